@@ -1,0 +1,217 @@
+# yaml-language-server: $schema=../schemas/animset.schema.json
+#
+# The default animation set: an infantry soldier who stands and crouches, walks, runs and
+# crouch-walks, starts in eight directions, stops on either foot, turns while running, turns in
+# place, takes single steps and jumps over low obstacles from a run.
+#
+# Angles are degrees, positive to the left; lengths are metres; times are seconds.
+# Spaces are hand-tweaked: the floor a clip needs along its travel direction.
+format: 1
+name: soldier
+description: Infantry soldier, stand and crouch, walk / run / crouch-walk, jump over low cover.
+default_stance: stand
+
+settings:
+  failsafe_turn_tolerance_deg: 25
+  failsafe_step_max_m: 1.0
+
+stances:
+  stand:
+    idle: [stand_idle, stand_idle_look_around]
+    pretransfer:
+      # Starts into the run in eight directions, relative to the facing at the start.
+      - {clip: stand_start_run_f,     transfer: run, direction: 0,    space: 2.2, exit_foot: left}
+      - {clip: stand_start_run_fl45,  transfer: run, direction: 45,   space: 2.3, exit_foot: left}
+      - {clip: stand_start_run_l90,   transfer: run, direction: 90,   space: 2.5, exit_foot: right}
+      - {clip: stand_start_run_bl135, transfer: run, direction: 135,  space: 2.8, exit_foot: right}
+      - {clip: stand_start_run_b180,  transfer: run, direction: 180,  space: 3.0, exit_foot: left}
+      - {clip: stand_start_run_br135, transfer: run, direction: -135, space: 2.8, exit_foot: left}
+      - {clip: stand_start_run_r90,   transfer: run, direction: -90,  space: 2.5, exit_foot: left}
+      - {clip: stand_start_run_fr45,  transfer: run, direction: -45,  space: 2.3, exit_foot: right}
+      # Starts into the walk.
+      - {clip: stand_start_walk_f,    transfer: walk, direction: 0,   space: 0.9, exit_foot: left}
+      - {clip: stand_start_walk_l90,  transfer: walk, direction: 90,  space: 1.1, exit_foot: right}
+      - {clip: stand_start_walk_r90,  transfer: walk, direction: -90, space: 1.1, exit_foot: left}
+      - {clip: stand_start_walk_b180, transfer: walk, direction: 180, space: 1.3, exit_foot: left}
+    changes:
+      - {clip: stand_to_crouch, to: crouch, space: 0.3}
+    failsafe:
+      turn: [stand_turn_l45, stand_turn_r45, stand_turn_l90, stand_turn_r90, stand_turn_180]
+      step: [stand_step_f]
+
+  crouch:
+    idle: [crouch_idle]
+    # No crouch-to-run clip on purpose: to run from a crouch the planner stands up first.
+    pretransfer:
+      - {clip: crouch_start_walk_f,    transfer: crouch_walk, direction: 0,   space: 0.8, exit_foot: left}
+      - {clip: crouch_start_walk_l90,  transfer: crouch_walk, direction: 90,  space: 1.0, exit_foot: right}
+      - {clip: crouch_start_walk_r90,  transfer: crouch_walk, direction: -90, space: 1.0, exit_foot: left}
+      - {clip: crouch_start_walk_b180, transfer: crouch_walk, direction: 180, space: 1.2, exit_foot: left}
+    changes:
+      - {clip: crouch_to_stand, to: stand, space: 0.3}
+    failsafe:
+      turn: [crouch_turn_l45, crouch_turn_r45, crouch_turn_l90, crouch_turn_r90, crouch_turn_180]
+      step: [crouch_step_f]
+
+transfers:
+  walk:
+    stance: stand
+    loop: [walk_loop]
+    speed: 1.5
+    cycle: {length: 1.1, left: [0.0, 0.6], right: [0.5, 0.1]}
+    limits: {speed_scale: [0.8, 1.2], playback_rate: [0.85, 1.15], rate_change_per_s: 0.5}
+    posttransfer:
+      - {clip: walk_stop_l,    to: {stance: stand}, space: 0.9, entry_foot: left}
+      - {clip: walk_stop_r,    to: {stance: stand}, space: 0.9, entry_foot: right}
+      - {clip: walk_turn_l90,  to: {transfer: walk}, turn: 90,  space: 1.2, entry_foot: left}
+      - {clip: walk_turn_r90,  to: {transfer: walk}, turn: -90, space: 1.2, entry_foot: right}
+      - {clip: walk_turn_180,  to: {transfer: walk}, turn: 180, space: 1.0, entry_foot: left}
+      - {clip: walk_to_run,    to: {transfer: run},  space: 1.6, entry_foot: left}
+
+  run:
+    stance: stand
+    loop: [run_loop]
+    speed: 3.5
+    cycle: {length: 0.7, left: [0.0, 0.35], right: [0.5, 0.85]}
+    limits: {speed_scale: [0.85, 1.15], playback_rate: [0.9, 1.1], rate_change_per_s: 0.6}
+    posttransfer:
+      - {clip: run_stop_l,      to: {stance: stand}, space: 2.4, entry_foot: left}
+      - {clip: run_stop_r,      to: {stance: stand}, space: 2.4, entry_foot: right}
+      - {clip: run_turn_l45,    to: {transfer: run}, turn: 45,   space: 2.0, entry_foot: right}
+      - {clip: run_turn_r45,    to: {transfer: run}, turn: -45,  space: 2.0, entry_foot: left}
+      - {clip: run_turn_l90,    to: {transfer: run}, turn: 90,   space: 2.6, entry_foot: right}
+      - {clip: run_turn_r90,    to: {transfer: run}, turn: -90,  space: 2.6, entry_foot: left}
+      - {clip: run_turn_l135,   to: {transfer: run}, turn: 135,  space: 3.0, entry_foot: right}
+      - {clip: run_turn_r135,   to: {transfer: run}, turn: -135, space: 3.0, entry_foot: left}
+      - {clip: run_turn_180,    to: {transfer: run}, turn: 180,  space: 3.2, entry_foot: left}
+      - {clip: run_to_walk,     to: {transfer: walk}, space: 1.8, entry_foot: right}
+      - {clip: run_jump_takeoff, to: {transfer: jump_over}, space: 1.5, entry_foot: left}
+      # A hard stop that leaves the soldier off balance: not final, the recovery must follow.
+      - clip: run_stop_skid
+        to: {stance: stand}
+        space: 1.9
+        entry_foot: right
+        final: false
+        then: [stand_skid_recover]
+
+  crouch_walk:
+    stance: crouch
+    loop: [crouch_walk_loop]
+    speed: 1.0
+    cycle: {length: 1.3, left: [0.0, 0.62], right: [0.5, 0.12]}
+    limits: {speed_scale: [0.8, 1.2], playback_rate: [0.85, 1.15], rate_change_per_s: 0.5}
+    posttransfer:
+      - {clip: crouch_walk_stop_l,   to: {stance: crouch}, space: 0.7, entry_foot: left}
+      - {clip: crouch_walk_stop_r,   to: {stance: crouch}, space: 0.7, entry_foot: right}
+      - {clip: crouch_walk_turn_l90, to: {transfer: crouch_walk}, turn: 90,  space: 1.0, entry_foot: left}
+      - {clip: crouch_walk_turn_r90, to: {transfer: crouch_walk}, turn: -90, space: 1.0, entry_foot: right}
+      - {clip: crouch_walk_turn_180, to: {transfer: crouch_walk}, turn: 180, space: 0.9, entry_foot: left}
+
+  jump_over:
+    description: Vault a low obstacle (up to 1 m high) from a run; entered only from run_jump_takeoff.
+    stance: stand
+    kind: traversal
+    flag: jump
+    distance: 2.4
+    loop: [jump_over_low]
+    speed: 4.0
+    cycle: {length: 0.6, left: [0.0, 0.15], right: [0.85, 1.0]}
+    limits: {speed_scale: [0.95, 1.05], playback_rate: [0.95, 1.05], rate_change_per_s: 0.2}
+    posttransfer:
+      - {clip: jump_land_run,  to: {transfer: run},   space: 1.2, entry_foot: right}
+      - {clip: jump_land_stop, to: {stance: stand},   space: 2.2, entry_foot: right}
+
+direct:
+  # Single steps (the fail-safe step is the forward one).
+  - {clip: stand_step_f,  from: {stance: stand}, to: {stance: stand}, displacement: [0.6, 0.0],  space: 0.7}
+  - {clip: stand_step_b,  from: {stance: stand}, to: {stance: stand}, displacement: [-0.5, 0.0], space: 0.6}
+  - {clip: stand_step_l,  from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 0.5],  space: 0.6}
+  - {clip: stand_step_r,  from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -0.5], space: 0.6}
+  - {clip: stand_two_steps_f, from: {stance: stand}, to: {stance: stand}, displacement: [1.2, 0.0], space: 1.3}
+  # Turns in place.
+  - {clip: stand_turn_l45, from: {stance: stand}, to: {stance: stand}, turn: 45,  space: 0.5}
+  - {clip: stand_turn_r45, from: {stance: stand}, to: {stance: stand}, turn: -45, space: 0.5}
+  - {clip: stand_turn_l90, from: {stance: stand}, to: {stance: stand}, turn: 90,  space: 0.5}
+  - {clip: stand_turn_r90, from: {stance: stand}, to: {stance: stand}, turn: -90, space: 0.5}
+  - {clip: stand_turn_180, from: {stance: stand}, to: {stance: stand}, turn: 180, space: 0.6}
+  # Recovery after the skid stop.
+  - {clip: stand_skid_recover, from: {stance: stand}, to: {stance: stand}, displacement: [0.3, 0.0], space: 0.4}
+  # Crouched steps and turns.
+  - {clip: crouch_step_f,   from: {stance: crouch}, to: {stance: crouch}, displacement: [0.4, 0.0], space: 0.5}
+  - {clip: crouch_turn_l45, from: {stance: crouch}, to: {stance: crouch}, turn: 45,  space: 0.5}
+  - {clip: crouch_turn_r45, from: {stance: crouch}, to: {stance: crouch}, turn: -45, space: 0.5}
+  - {clip: crouch_turn_l90, from: {stance: crouch}, to: {stance: crouch}, turn: 90,  space: 0.5}
+  - {clip: crouch_turn_r90, from: {stance: crouch}, to: {stance: crouch}, turn: -90, space: 0.5}
+  - {clip: crouch_turn_180, from: {stance: crouch}, to: {stance: crouch}, turn: 180, space: 0.6}
+  # From a run straight into cover: slide and end crouched.
+  - {clip: run_slide_to_crouch, from: {transfer: run}, to: {stance: crouch}, displacement: [3.0, 0.0], space: 3.4}
+
+clips:
+  stand_idle:             {duration: 4.0, loop: true}
+  stand_idle_look_around: {duration: 3.2}
+  stand_start_run_f:      {duration: 0.9}
+  stand_start_run_fl45:   {duration: 0.95}
+  stand_start_run_l90:    {duration: 1.0}
+  stand_start_run_bl135:  {duration: 1.15}
+  stand_start_run_b180:   {duration: 1.2}
+  stand_start_run_br135:  {duration: 1.15}
+  stand_start_run_r90:    {duration: 1.0}
+  stand_start_run_fr45:   {duration: 0.95}
+  stand_start_walk_f:     {duration: 0.8}
+  stand_start_walk_l90:   {duration: 0.95}
+  stand_start_walk_r90:   {duration: 0.95}
+  stand_start_walk_b180:  {duration: 1.1}
+  stand_to_crouch:        {duration: 0.6}
+  crouch_idle:            {duration: 3.0, loop: true}
+  crouch_start_walk_f:    {duration: 0.8}
+  crouch_start_walk_l90:  {duration: 0.95}
+  crouch_start_walk_r90:  {duration: 0.95}
+  crouch_start_walk_b180: {duration: 1.1}
+  crouch_to_stand:        {duration: 0.7}
+  walk_loop:              {duration: 1.1, loop: true}
+  walk_stop_l:            {duration: 0.9}
+  walk_stop_r:            {duration: 0.9}
+  walk_turn_l90:          {duration: 1.0}
+  walk_turn_r90:          {duration: 1.0}
+  walk_turn_180:          {duration: 1.2}
+  walk_to_run:            {duration: 0.7}
+  run_loop:               {duration: 0.7, loop: true}
+  run_stop_l:             {duration: 1.1}
+  run_stop_r:             {duration: 1.1}
+  run_turn_l45:           {duration: 0.6}
+  run_turn_r45:           {duration: 0.6}
+  run_turn_l90:           {duration: 0.8}
+  run_turn_r90:           {duration: 0.8}
+  run_turn_l135:          {duration: 0.95}
+  run_turn_r135:          {duration: 0.95}
+  run_turn_180:           {duration: 1.1}
+  run_to_walk:            {duration: 0.8}
+  run_jump_takeoff:       {duration: 0.4}
+  run_stop_skid:          {duration: 0.8}
+  crouch_walk_loop:       {duration: 1.3, loop: true}
+  crouch_walk_stop_l:     {duration: 0.8}
+  crouch_walk_stop_r:     {duration: 0.8}
+  crouch_walk_turn_l90:   {duration: 1.0}
+  crouch_walk_turn_r90:   {duration: 1.0}
+  crouch_walk_turn_180:   {duration: 1.2}
+  jump_over_low:          {duration: 0.6}
+  jump_land_run:          {duration: 0.4}
+  jump_land_stop:         {duration: 0.9}
+  stand_step_f:           {duration: 0.7}
+  stand_step_b:           {duration: 0.7}
+  stand_step_l:           {duration: 0.7}
+  stand_step_r:           {duration: 0.7}
+  stand_two_steps_f:      {duration: 1.2}
+  stand_turn_l45:         {duration: 0.6}
+  stand_turn_r45:         {duration: 0.6}
+  stand_turn_l90:         {duration: 0.8}
+  stand_turn_r90:         {duration: 0.8}
+  stand_turn_180:         {duration: 1.1}
+  stand_skid_recover:     {duration: 0.7}
+  crouch_step_f:          {duration: 0.8}
+  crouch_turn_l45:        {duration: 0.7}
+  crouch_turn_r45:        {duration: 0.7}
+  crouch_turn_l90:        {duration: 0.9}
+  crouch_turn_r90:        {duration: 0.9}
+  crouch_turn_180:        {duration: 1.2}
+  run_slide_to_crouch:    {duration: 1.1}

@@ -1,0 +1,201 @@
+"""locomo's command line: a thin face over the ``toolkit`` library.
+
+Each command parses its arguments, calls the library and renders the result. Exit codes: 0 ok,
+1 findings (errors, or warnings with --strict), 2 usage, unreadable input or internal error.
+Library modules are imported inside the commands so that ``locomo validate`` starts fast.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Callable
+from enum import Enum
+from pathlib import Path
+from typing import Any, NoReturn, TypeVar
+
+import typer
+
+app = typer.Typer(
+    name="locomo",
+    help="Prove animation sets, compile them to tables, plan and simulate locomotion on them.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+T = TypeVar("T")
+
+
+class ReportFormat(str, Enum):
+    text = "text"
+    json = "json"
+    github = "github"
+    sarif = "sarif"
+    junit = "junit"
+
+
+def _fail(message: str, code: int = 2) -> NoReturn:
+    typer.echo(f"locomo: {message}", err=True)
+    raise typer.Exit(code)
+
+
+def _guarded(ctx: typer.Context, job: Callable[[], T]) -> T:
+    """Run a command body: library errors become messages and exit codes, never tracebacks."""
+    from toolkit.errors import LocomoError
+
+    debug = bool(ctx.obj and ctx.obj.get("debug"))
+    try:
+        return job()
+    except typer.Exit:
+        raise
+    except LocomoError as exc:
+        if debug:
+            raise
+        _fail(str(exc), exc.exit_code)
+    except KeyboardInterrupt:
+        _fail("interrupted", 130)
+    except Exception as exc:  # an exception here is a bug: say so, and how to report it
+        if debug:
+            raise
+        _fail(f"internal error: {type(exc).__name__}: {exc} (run with --debug for the traceback "
+              "and report it)", 2)
+
+
+def _version(value: bool) -> None:
+    if value:
+        from toolkit import __version__
+
+        typer.echo(f"locomo {__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _root(
+    ctx: typer.Context,
+    debug: bool = typer.Option(False, "--debug", help="Show tracebacks (for bug reports)."),
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                 help="Print the version and exit."),
+) -> None:
+    ctx.obj = {"debug": debug}
+
+
+def _progress(total: int) -> tuple[Callable[[str], None] | None, Callable[[], None]]:
+    """A progress bar on stderr for long runs in a terminal; nothing otherwise."""
+    if total < 20 or not sys.stderr.isatty():
+        return None, lambda: None
+    from rich.progress import Progress
+
+    bar = Progress(transient=True, console=None)
+    task = bar.add_task("validating", total=total)
+    bar.start()
+    return (lambda _file: bar.advance(task)), bar.stop
+
+
+def _validate(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path | None,
+              output: Path | None) -> int:
+    from toolkit.validate import collect_files, load_config, validate_paths
+    from toolkit.validate.report import render
+
+    cfg = load_config(config) if config else None
+    total = len(collect_files(paths))
+    if total == 0:
+        _fail("no *.yaml or *.yml files found in " + ", ".join(map(str, paths)), 2)
+    advance, done = _progress(total)
+    try:
+        report = validate_paths(paths, cfg, progress=advance)
+    finally:
+        done()
+    text = render(report, fmt.value)
+    if output is not None:
+        from toolkit.io import write_text_atomic
+
+        write_text_atomic(output, text)
+    else:
+        typer.echo(text, nl=False)
+    return report.exit_code(strict)
+
+
+_FORMAT = typer.Option(ReportFormat.text, "--format", "-f", help="Output format.")
+_STRICT = typer.Option(False, "--strict", help="Warnings fail too (exit 1).")
+_CONFIG = typer.Option(None, "--config", help="Rule configuration (locomo.toml or pyproject.toml); "
+                       "default: the nearest one above each file.")
+_OUTPUT = typer.Option(None, "--output", "-o", help="Write the report to this file (atomically).")
+
+
+@app.command()
+def validate(
+    ctx: typer.Context,
+    paths: list[Path] = typer.Argument(..., help="Animation-set files or folders (searched for "
+                                       "*.yaml / *.yml)."),
+    fmt: ReportFormat = _FORMAT,
+    strict: bool = _STRICT,
+    config: Path | None = _CONFIG,
+    output: Path | None = _OUTPUT,
+) -> None:
+    """Check animation sets: every mistake at its line, with how to fix it."""
+    code = _guarded(ctx, lambda: _validate(paths, fmt, strict, config, output))
+    raise typer.Exit(code)
+
+
+@app.command()
+def lint(
+    ctx: typer.Context,
+    paths: list[Path] = typer.Argument(None, help="Files or folders (default: animsets/ if it "
+                                       "exists, else the current folder)."),
+    fmt: ReportFormat | None = typer.Option(None, "--format", "-f", help="Output format (default: "
+                                            "github under GitHub Actions, else text)."),
+    strict: bool = typer.Option(True, "--strict/--no-strict", help="Warnings fail (default on)."),
+    config: Path | None = _CONFIG,
+    output: Path | None = _OUTPUT,
+) -> None:
+    """Validate with CI defaults: strict, GitHub annotations under GitHub Actions."""
+    if not paths:
+        paths = [Path("animsets")] if Path("animsets").is_dir() else [Path(".")]
+    if fmt is None:
+        fmt = ReportFormat.github if os.environ.get("GITHUB_ACTIONS") == "true" else ReportFormat.text
+    code = _guarded(ctx, lambda: _validate(paths, fmt, strict, config, output))
+    raise typer.Exit(code)
+
+
+@app.command()
+def rules() -> None:
+    """List every rule: id, name, default severity and what it checks."""
+    from toolkit.validate import RULES
+
+    for rule in RULES.values():
+        typer.echo(f"{rule.id}  {rule.name:<28} {rule.severity.value:<8} {rule.summary}")
+
+
+@app.command()
+def explain(rule: str = typer.Argument(..., help="A rule id (R001) or name (unknown-clip).")) -> None:
+    """Explain a rule, with failing and passing examples."""
+    from toolkit.validate import explain as explain_rule
+
+    text = explain_rule(rule)
+    if text is None:
+        _fail(f"no rule '{rule}'; `locomo rules` lists them", 2)
+    typer.echo(text)
+
+
+@app.command()
+def schema(
+    name: str = typer.Argument("animset", help="animset (or tables, once compiled tables exist)."),
+) -> None:
+    """Print the path of a bundled JSON Schema (for editors and check-jsonschema)."""
+    from toolkit.resources import schema_path
+
+    path = schema_path(name)
+    if not path.is_file():
+        _fail(f"no schema '{name}'", 2)
+    typer.echo(str(path))
+
+
+def main() -> Any:
+    """Console entry point."""
+    return app()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,65 @@
+"""Findings: what the loader and the validator say about a file, as plain data with a position.
+
+A designer's mistake is a finding, never an exception. Every output format (text, json, github,
+sarif, junit) renders the same `Finding` objects.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from enum import Enum
+from typing import Any
+
+Path = tuple[Any, ...]
+"""A position in the loaded data: keys and list indices from the document root."""
+
+
+class Severity(str, Enum):
+    ERROR = "error"
+    WARNING = "warning"
+    INFO = "info"
+
+    @property
+    def rank(self) -> int:
+        return {"error": 0, "warning": 1, "info": 2}[self.value]
+
+
+@dataclass(frozen=True, slots=True)
+class Finding:
+    """One problem (or derived figure) at one place in one file.
+
+    ``line`` and ``column`` are 1-based; 0 means "the file as a whole".
+    ``path`` is where in the data the finding points (used to find the line when the rule
+    does not know it); ``clip`` names the clip the finding concerns, for per-clip suppression;
+    ``related`` holds other (line, column) places the message mentions.
+    """
+
+    rule: str
+    severity: Severity
+    message: str
+    file: str = ""
+    line: int = 0
+    column: int = 0
+    path: Path | None = None
+    clip: str | None = None
+    state: str | None = None
+    related: tuple[tuple[int, int], ...] = field(default=())
+
+    def at(self, file: str, line: int, column: int) -> Finding:
+        return replace(self, file=file, line=line, column=column)
+
+    def with_severity(self, severity: Severity) -> Finding:
+        return replace(self, severity=severity)
+
+    def sort_key(self) -> tuple[str, int, int, str, str]:
+        return (self.file, self.line, self.column, self.rule, self.message)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "file": self.file,
+            "line": self.line,
+            "column": self.column,
+            "rule": self.rule,
+            "severity": self.severity.value,
+            "message": self.message,
+        }

@@ -1,0 +1,106 @@
+"""Per-project rule configuration: ``[tool.locomo]`` in pyproject.toml, or a ``locomo.toml``.
+
+::
+
+    [tool.locomo]                  # in locomo.toml the same keys sit at the top level
+    disable = ["R005"]             # rule ids or names
+    [tool.locomo.severity]
+    C003 = "error"                 # or "warning", "info"
+    stop-on-each-foot = "error"    # names work too
+
+The nearest such file above the validated file wins (``--config`` overrides the search).
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..errors import UsageError
+from ..findings import Severity
+from .rules import rule_id
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+
+@dataclass(frozen=True)
+class Config:
+    severity: dict[str, Severity] = field(default_factory=dict)
+    disabled: frozenset[str] = frozenset()
+    source: str | None = None
+
+    def effective(self, rule: str, default: Severity) -> Severity | None:
+        """The severity of ``rule`` here, or None when it is disabled."""
+        if rule in self.disabled:
+            return None
+        return self.severity.get(rule, default)
+
+
+def _parse(table: Any, source: str) -> Config:
+    if not isinstance(table, dict):
+        raise UsageError(f"{source}: [tool.locomo] must be a table")
+    unknown = set(table) - {"disable", "severity"}
+    if unknown:
+        raise UsageError(f"{source}: unknown key(s) {', '.join(sorted(unknown))} in locomo "
+                         "settings; expected 'disable' and 'severity'")
+    disabled = set()
+    for name in table.get("disable", []):
+        rid = rule_id(str(name))
+        if rid is None:
+            raise UsageError(f"{source}: 'disable' names unknown rule '{name}' (see `locomo rules`)")
+        disabled.add(rid)
+    severities: dict[str, Severity] = {}
+    sev_table = table.get("severity", {})
+    if not isinstance(sev_table, dict):
+        raise UsageError(f"{source}: 'severity' must be a table of rule = \"error|warning|info\"")
+    for name, value in sev_table.items():
+        rid = rule_id(str(name))
+        if rid is None:
+            raise UsageError(f"{source}: 'severity' names unknown rule '{name}' (see `locomo rules`)")
+        try:
+            severities[rid] = Severity(str(value))
+        except ValueError:
+            raise UsageError(f"{source}: severity of {name} must be error, warning or info, "
+                             f"not {value!r}") from None
+    return Config(severity=severities, disabled=frozenset(disabled), source=source)
+
+
+def load_config(path: str | Path) -> Config:
+    """Read a locomo.toml or pyproject.toml; a missing [tool.locomo] gives the defaults."""
+    path = Path(path)
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except OSError as exc:
+        raise UsageError(f"{path}: cannot read config: {exc.strerror}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise UsageError(f"{path}: invalid TOML: {exc}") from None
+    if path.name == "pyproject.toml":
+        table = data.get("tool", {}).get("locomo")
+        return _parse(table, str(path)) if table is not None else Config(source=str(path))
+    return _parse(data, str(path))
+
+
+def find_config(start: str | Path) -> Path | None:
+    """The nearest locomo.toml, or pyproject.toml with [tool.locomo], at or above ``start``."""
+    here = Path(start).resolve()
+    if here.is_file():
+        here = here.parent
+    for folder in (here, *here.parents):
+        candidate = folder / "locomo.toml"
+        if candidate.is_file():
+            return candidate
+        pyproject = folder / "pyproject.toml"
+        if pyproject.is_file():
+            try:
+                with open(pyproject, "rb") as fh:
+                    if "locomo" in tomllib.load(fh).get("tool", {}):
+                        return pyproject
+            except (OSError, tomllib.TOMLDecodeError):
+                continue
+    return None

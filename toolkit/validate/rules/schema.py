@@ -1,0 +1,23 @@
+"""Schema: the document must match ``schemas/animset.schema.json``.
+
+S001 schema — every schema error, each at its own node: unknown keys (with a did-you-mean),
+missing keys (with what they mean), wrong types, values out of range, names that are not names.
+    Fails:  ``- {clip: run_stop_l, to: {stance: stand}, space: 2.4}`` (no entry_foot)
+    Passes: ``- {clip: run_stop_l, to: {stance: stand}, space: 2.4, entry_foot: left}``
+
+While the schema reports errors the semantic rules (R, G, F, C, P, D) do not run: they need a
+well-formed set to say anything reliable. Fix the schema errors and validate again.
+"""
+
+from __future__ import annotations
+
+from ...findings import Severity
+from .base import Family, Rule
+
+FAMILY = Family("schema", (
+    Rule("S001", "schema", Severity.ERROR, "the document does not match the animation-set schema",
+         __doc__ or ""),
+    Rule("S002", "semantic-checks-skipped", Severity.INFO,
+         "semantic checks wait until the schema errors are fixed",
+         "Reported once per file that has schema errors."),
+), None)
