@@ -32,6 +32,8 @@ def check(ctx: Context) -> Iterator[Finding]:
         for start in stance.starts:
             by_transfer.setdefault(start.transfer, []).append(start.direction)
         for transfer, directions in by_transfer.items():
+            if transfer not in a.transfers:
+                continue  # R003 reports it
             gap, middle = circular_gaps(directions)
             if gap > s.start_direction_gap_deg + 1e-9:
                 yield ctx.finding(STARTS, f"stance '{stance.name}' starts into '{transfer}' leave a "

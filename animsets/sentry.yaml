@@ -1,0 +1,60 @@
+# yaml-language-server: $schema=../schemas/animset.schema.json
+#
+# A sentry robot on a short leash: it stands, runs and stops, with the fewest clips that still
+# prove sound. Starts in four directions, stops on either foot, 90 and 180 degree running turns.
+format: 1
+name: sentry
+description: Bipedal sentry robot; runs only, no walk, no crouch.
+default_stance: stand
+
+settings:
+  failsafe_turn_tolerance_deg: 45
+  failsafe_max_turns: 2
+  max_accel_mps2: 8
+
+stances:
+  stand:
+    idle: [sentry_idle]
+    pretransfer:
+      - {clip: sentry_start_f,    transfer: run, direction: 0,   space: 2.0, exit_foot: right}
+      - {clip: sentry_start_l90,  transfer: run, direction: 90,  space: 2.2, exit_foot: left}
+      - {clip: sentry_start_r90,  transfer: run, direction: -90, space: 2.2, exit_foot: right}
+      - {clip: sentry_start_b180, transfer: run, direction: 180, space: 2.6, exit_foot: right}
+    failsafe:
+      turn: [sentry_turn_l90, sentry_turn_r90]
+      step: [sentry_step_f]
+
+transfers:
+  run:
+    stance: stand
+    loop: [sentry_run_loop]
+    speed: 4.0
+    cycle: {length: 0.6, left: [0.0, 0.3], right: [0.5, 0.8]}
+    limits: {speed_scale: [0.9, 1.1], playback_rate: [0.9, 1.1], rate_change_per_s: 0.4}
+    posttransfer:
+      - {clip: sentry_stop_l,     to: {stance: stand}, space: 2.8, entry_foot: left}
+      - {clip: sentry_stop_r,     to: {stance: stand}, space: 2.8, entry_foot: right}
+      - {clip: sentry_turn_run_l90, to: {transfer: run}, turn: 90,  space: 3.0, entry_foot: right}
+      - {clip: sentry_turn_run_r90, to: {transfer: run}, turn: -90, space: 3.0, entry_foot: left}
+      - {clip: sentry_turn_run_180, to: {transfer: run}, turn: 180, space: 3.5, entry_foot: left}
+
+direct:
+  - {clip: sentry_step_f,   from: {stance: stand}, to: {stance: stand}, displacement: [0.7, 0.0], space: 0.8}
+  - {clip: sentry_turn_l90, from: {stance: stand}, to: {stance: stand}, turn: 90,  space: 0.6}
+  - {clip: sentry_turn_r90, from: {stance: stand}, to: {stance: stand}, turn: -90, space: 0.6}
+
+clips:
+  sentry_idle:         {duration: 2.0, loop: true}
+  sentry_start_f:      {duration: 0.9}
+  sentry_start_l90:    {duration: 1.0}
+  sentry_start_r90:    {duration: 1.0}
+  sentry_start_b180:   {duration: 1.2}
+  sentry_run_loop:     {duration: 1.2, loop: true}
+  sentry_stop_l:       {duration: 1.2}
+  sentry_stop_r:       {duration: 1.2}
+  sentry_turn_run_l90: {duration: 0.9}
+  sentry_turn_run_r90: {duration: 0.9}
+  sentry_turn_run_180: {duration: 1.2}
+  sentry_step_f:       {duration: 0.7}
+  sentry_turn_l90:     {duration: 0.7}
+  sentry_turn_r90:     {duration: 0.7}
