@@ -1,0 +1,95 @@
+"""Shared test helpers: small animation sets built inline, and the repository's folders."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+ANIMSETS = ROOT / "animsets"
+BROKEN = ROOT / "examples" / "broken"
+
+# A small, valid walk-only set; tests edit it with str.replace to make one mistake at a time.
+BASE = """\
+format: 1
+name: base
+default_stance: stand
+stances:
+  stand:
+    idle: [idle]
+    pretransfer:
+      - {clip: start_f,    transfer: walk, direction: 0,   space: 0.8, exit_foot: left}
+      - {clip: start_l90,  transfer: walk, direction: 90,  space: 1.0, exit_foot: right}
+      - {clip: start_r90,  transfer: walk, direction: -90, space: 1.0, exit_foot: left}
+      - {clip: start_b180, transfer: walk, direction: 180, space: 1.2, exit_foot: left}
+    failsafe:
+      turn: [turn_l90, turn_r90, turn_180, turn_l45, turn_r45]
+      step: [step_f]
+transfers:
+  walk:
+    stance: stand
+    loop: [walk_loop]
+    speed: 1.3
+    cycle: {length: 1.15, left: [0.0, 0.6], right: [0.5, 0.1]}
+    posttransfer:
+      - {clip: stop_l, to: {stance: stand}, space: 0.8, entry_foot: left}
+      - {clip: stop_r, to: {stance: stand}, space: 0.8, entry_foot: right}
+      - {clip: turn_walk_l90, to: {transfer: walk}, turn: 90, space: 1.1, entry_foot: left}
+      - {clip: turn_walk_r90, to: {transfer: walk}, turn: -90, space: 1.1, entry_foot: right}
+      - {clip: turn_walk_180, to: {transfer: walk}, turn: 180, space: 1.0, entry_foot: left}
+direct:
+  - {clip: step_f, from: {stance: stand}, to: {stance: stand}, displacement: [0.55, 0.0], space: 0.65}
+  - {clip: turn_l45, from: {stance: stand}, to: {stance: stand}, turn: 45, space: 0.5}
+  - {clip: turn_r45, from: {stance: stand}, to: {stance: stand}, turn: -45, space: 0.5}
+  - {clip: turn_l90, from: {stance: stand}, to: {stance: stand}, turn: 90, space: 0.5}
+  - {clip: turn_r90, from: {stance: stand}, to: {stance: stand}, turn: -90, space: 0.5}
+  - {clip: turn_180, from: {stance: stand}, to: {stance: stand}, turn: 180, space: 0.6}
+clips:
+  idle: {duration: 5.0, loop: true}
+  start_f: {duration: 0.8}
+  start_l90: {duration: 1.0}
+  start_r90: {duration: 1.0}
+  start_b180: {duration: 1.2}
+  walk_loop: {duration: 2.3, loop: true}
+  stop_l: {duration: 0.9}
+  stop_r: {duration: 0.9}
+  turn_walk_l90: {duration: 1.1}
+  turn_walk_r90: {duration: 1.1}
+  turn_walk_180: {duration: 1.3}
+  step_f: {duration: 0.7}
+  turn_l45: {duration: 0.6}
+  turn_r45: {duration: 0.6}
+  turn_l90: {duration: 0.8}
+  turn_r90: {duration: 0.8}
+  turn_180: {duration: 1.1}
+"""
+
+
+def edit(text: str, *pairs: tuple[str, str]) -> str:
+    """Apply replacements, failing loudly when a replacement does not apply."""
+    for old, new in pairs:
+        assert old in text, f"edit target not found: {old!r}"
+        text = text.replace(old, new, 1)
+    return text
+
+
+def line_of(text: str, needle: str) -> int:
+    """1-based line of the first line containing ``needle``."""
+    for number, line in enumerate(text.splitlines(), start=1):
+        if needle in line:
+            return number
+    raise AssertionError(f"{needle!r} not in text")
+
+
+def col_of(text: str, needle: str, within: str | None = None) -> int:
+    """1-based column of ``needle`` on the first line containing ``within`` (default: needle)."""
+    for line in text.splitlines():
+        if (within or needle) in line:
+            return line.index(needle) + 1
+    raise AssertionError(f"{needle!r} not in text")
+
+
+@pytest.fixture
+def base() -> str:
+    return BASE
