@@ -108,6 +108,8 @@ def _validate(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path |
     finally:
         done()
     text = render(report, fmt.value)
+    for message in report.unreadable:
+        typer.echo(f"locomo: {message}", err=True)
     if output is not None:
         from toolkit.io import write_text_atomic
 
@@ -127,14 +129,18 @@ _OUTPUT = typer.Option(None, "--output", "-o", help="Write the report to this fi
 @app.command()
 def validate(
     ctx: typer.Context,
-    paths: list[Path] = typer.Argument(..., help="Animation-set files or folders (searched for "
-                                       "*.yaml / *.yml)."),
+    paths: list[Path] = typer.Argument(None, help="Animation-set files or folders (searched for "
+                                       "*.yaml / *.yml). Default: the bundled soldier set."),
     fmt: ReportFormat = _FORMAT,
     strict: bool = _STRICT,
     config: Path | None = _CONFIG,
     output: Path | None = _OUTPUT,
 ) -> None:
     """Check animation sets: every mistake at its line, with how to fix it."""
+    if not paths:
+        from toolkit.resources import DEFAULT_ANIMSET, bundled_animset
+
+        paths = [bundled_animset(DEFAULT_ANIMSET)]
     code = _guarded(ctx, lambda: _validate(paths, fmt, strict, config, output))
     raise typer.Exit(code)
 

@@ -9,7 +9,16 @@ from __future__ import annotations
 
 import networkx as nx
 
-from .model import AnimSet, Direct, Post, StanceChange, Start, StateRef, action_source, action_target
+from .model import (
+    AnimSet,
+    Direct,
+    Post,
+    StanceChange,
+    Start,
+    StateRef,
+    action_source,
+    action_target,
+)
 
 
 def action_kind(action: object) -> str:

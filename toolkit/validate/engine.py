@@ -40,6 +40,8 @@ class FileResult:
 @dataclass
 class Report:
     files: list[FileResult] = field(default_factory=list)
+    unreadable: list[str] = field(default_factory=list)
+    """Messages for files that could not be read at all (exit 2)."""
 
     @property
     def findings(self) -> list[Finding]:
@@ -53,6 +55,8 @@ class Report:
                 "warnings": self.count(Severity.WARNING), "infos": self.count(Severity.INFO)}
 
     def exit_code(self, strict: bool = False) -> int:
+        if self.unreadable:
+            return 2
         if self.count(Severity.ERROR):
             return 1
         if strict and self.count(Severity.WARNING):
@@ -136,6 +140,8 @@ def validate_text(text: str, file: str = "<string>", config: Config | None = Non
 def validate_file(file: str | os.PathLike[str], config: Config | None = None) -> FileResult:
     """Validate one file. Raises ``InputError`` when it cannot be read at all."""
     name = str(file)
+    if os.path.exists(name) and not os.path.isdir(name) and not os.path.isfile(name):
+        raise InputError(f"{name}: not a regular file (a pipe or device?)")
     try:
         doc = load_file(name)
     except IsADirectoryError:
@@ -178,7 +184,10 @@ def validate_paths(paths: Iterable[str | os.PathLike[str]], config: Config | Non
                 found = find_config(folder)
                 configs[folder] = load_config(found) if found else Config()
             cfg = configs[folder]
-        report.files.append(validate_file(file, cfg))
+        try:
+            report.files.append(validate_file(file, cfg))
+        except InputError as exc:
+            report.unreadable.append(str(exc))
         if progress is not None:
             progress(file)
     return report

@@ -6,9 +6,8 @@ A new family is a module with a ``FAMILY``; add it to ``FAMILIES`` and the engin
 
 from __future__ import annotations
 
-
-from .base import Context, Family, Rule
 from . import coverage, derived, failsafe, reachability, references, schema, space, yaml_hygiene
+from .base import Context, Family, Rule
 
 FAMILIES: tuple[Family, ...] = (
     yaml_hygiene.FAMILY,
