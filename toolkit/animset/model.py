@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, Literal, NamedTuple
 
 from ..findings import Path
 
@@ -18,9 +18,11 @@ StateKind = Literal["stance", "transfer"]
 Foot = Literal["left", "right"]
 
 
-@dataclass(frozen=True, slots=True, order=True)
-class StateRef:
-    """A state of the character: idle in a stance, or moving in a transfer."""
+class StateRef(NamedTuple):
+    """A state of the character: idle in a stance, or moving in a transfer.
+
+    A named tuple rather than a dataclass: states are graph nodes, hashed and compared often.
+    """
 
     kind: StateKind
     name: str

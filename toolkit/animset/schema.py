@@ -1,4 +1,11 @@
-"""Schema check: every JSON Schema error of a loaded document, each as a finding at its node."""
+"""Schema check: every JSON Schema error of a loaded document, each as a finding at its node.
+
+jsonschema finds every error with its path, but walks a 10,000-clip set in seconds. Large sets are
+therefore checked entry by entry: a validator compiled by fastjsonschema says whether an entry (a
+stance, a transfer, a direct transition, a clip) is valid, and jsonschema explains only the entries
+that are not. The top level is checked the same way with the entries themselves left out.
+Both paths give the same findings (tests/test_schema_paths.py).
+"""
 
 from __future__ import annotations
 
@@ -58,12 +65,77 @@ def _where(path: tuple[Any, ...]) -> str:
     return ".".join(str(p) for p in path) if path else "the top level"
 
 
+LARGE_ENTRIES = 300
+"""Above this many entries the entry-by-entry path is used."""
+
+# Where the entries of an animation set live: (top-level key, definition of one entry).
+_GROUPS = (("stances", "stance"), ("transfers", "transfer"), ("direct", "direct"), ("clips", "clip"))
+
+
+def _entries(data: Any) -> int:
+    if not isinstance(data, dict):
+        return 0
+    return sum(len(v) for k, _ in _GROUPS if isinstance(v := data.get(k), (dict, list)))
+
+
+@lru_cache(maxsize=16)
+def _fast(name: str, definition: str | None) -> Any:
+    """A compiled yes/no validator for the whole schema without entries, or for one definition."""
+    import fastjsonschema
+
+    return fastjsonschema.compile(_subschema(name, definition))
+
+
+@lru_cache(maxsize=16)
+def _detailed(name: str, definition: str | None) -> Any:
+    import jsonschema
+
+    sub = _subschema(name, definition)
+    return jsonschema.validators.validator_for(load_schema(name))(sub)
+
+
+def _subschema(name: str, definition: str | None) -> dict[str, Any]:
+    root = load_schema(name)
+    if definition is not None:
+        return {"$schema": root["$schema"], "definitions": root["definitions"],
+                "$ref": f"#/definitions/{definition}"}
+    shallow = json.loads(json.dumps(root))
+    for key, _ in _GROUPS:
+        prop = shallow["properties"][key]
+        if "additionalProperties" in prop:
+            prop["additionalProperties"] = {}
+        if "items" in prop:
+            prop["items"] = {}
+    return shallow
+
+
+def _errors(name: str, definition: str | None, instance: Any) -> list[Any]:
+    import fastjsonschema
+
+    try:
+        _fast(name, definition)(instance)
+        return []
+    except fastjsonschema.JsonSchemaException:
+        return list(_detailed(name, definition).iter_errors(instance))
+
+
 def check(doc: Document, name: str = "animset") -> list[Finding]:
     """All schema errors of ``doc`` as findings with positions (loader-reported paths skipped)."""
     root = load_schema(name)
+    if name != "animset" or _entries(doc.data) <= LARGE_ENTRIES:
+        located = [(tuple(e.absolute_path), e) for e in _validator(name).iter_errors(doc.data)]
+    else:
+        located = [(tuple(e.absolute_path), e) for e in _errors(name, None, doc.data)]
+        data = doc.data
+        for key, definition in _GROUPS:
+            group = data.get(key)
+            items = group.items() if isinstance(group, dict) else \
+                enumerate(group) if isinstance(group, list) else ()
+            for entry_key, entry in items:
+                for error in _errors(name, definition, entry):
+                    located.append(((key, entry_key, *error.absolute_path), error))
     findings: list[Finding] = []
-    for error in _validator(name).iter_errors(doc.data):
-        path = tuple(error.absolute_path)
+    for path, error in located:
         if path in doc.trap_paths:
             continue
         findings.extend(_to_findings(error, path, doc, root))

@@ -297,9 +297,50 @@ def _syntax_finding(exc: yaml.YAMLError, text: str) -> Finding:
     return _finding(Y_SYNTAX, message, line, column)
 
 
+def _events(text: str) -> Any:
+    """libyaml's events, pulled straight from its parser (PyYAML's own generator costs 15%)."""
+    if not yaml.__with_libyaml__:  # pragma: no cover - pure-Python PyYAML
+        yield from yaml.parse(text, Loader=yaml.SafeLoader)
+        return
+    parser = yaml.CSafeLoader(text)
+    get = parser.get_event
+    end = yaml.StreamEndEvent
+    try:
+        while True:
+            event = get()
+            if event is None or event.__class__ is end:
+                return
+            yield event
+    finally:
+        parser.dispose()
+
+
+class _Frame:
+    """An open mapping or list while its events arrive."""
+
+    __slots__ = ("container", "marks", "is_map", "key", "kline", "kcol", "anchor", "size", "path",
+                 "line", "column", "merged")
+
+    def __init__(self, is_map: bool, anchor: str | None, path: Path, line: int, column: int) -> None:
+        self.is_map = is_map
+        self.container: Any = {} if is_map else []
+        self.marks: Any = {} if is_map else []
+        self.key: Any = None
+        self.kline = self.kcol = 0
+        self.anchor = anchor
+        self.size = 1
+        self.path = path
+        self.line = line
+        self.column = column
+        self.merged: set[str] | None = None
+
+    def child_path(self) -> Path:
+        return (*self.path, self.key if self.is_map else len(self.container))
+
+
 def _build(text: str, smap: SourceMap, doc: Document) -> Any:
     """Turn the event stream into data, recording positions and findings as it goes."""
-    # Local names: this loop is the loader's hot path.
+    # This loop is the loader's hot path: names are local, the common case comes first.
     ScalarEvent = yaml.ScalarEvent
     MappingStartEvent = yaml.MappingStartEvent
     SequenceStartEvent = yaml.SequenceStartEvent
@@ -307,114 +348,121 @@ def _build(text: str, smap: SourceMap, doc: Document) -> Any:
     SequenceEndEvent = yaml.SequenceEndEvent
     AliasEvent = yaml.AliasEvent
     DocumentStartEvent = yaml.DocumentStartEvent
+    word_start = _WORD_START
+    special_start = _WORD_START | _NUMERIC_START  # plain scalars that may not be plain text
     findings = doc.findings
     traps = doc.trap_paths
 
-    # A frame: [container, marks, is_map, pending key or None, key mark, anchor, size, path,
-    #           line, column, keys that came from a merge]
-    stack: list[list[Any]] = []
+    stack: list[_Frame] = []
+    top: _Frame | None = None
     anchors: dict[str, tuple[Any, int]] = {}
     root: Any = None
     have_root = False
-    documents = 0
-    aliases = 0
-    written = 0
-    expanded = 0
+    documents = aliases = written = expanded = 0
 
-    def child_path(frame: list[Any]) -> Path:
-        if frame[2]:
-            return (*frame[7], frame[3])
-        return (*frame[7], len(frame[0]))
-
-    def put(value: Any, size: int, line: int, column: int) -> None:
-        """Attach a finished value to the container on top of the stack (or make it the root)."""
+    def attach(value: Any, size: int, line: int, column: int) -> None:
+        """Attach a finished value to the open container (or make it the root)."""
         nonlocal root, have_root
-        if not stack:
+        if top is None:
             root, have_root = value, True
             smap.root = Mark(line, column)
             return
-        frame = stack[-1]
-        frame[6] += size
-        if frame[2]:
-            key = frame[3]
-            frame[3] = None
-            if key is _MERGE:
-                _merge(frame, value, line, column)
-                return
-            container = frame[0]
-            if key in container and key not in frame[10]:
-                kl, kc, _, _ = frame[1][key]
-                findings.append(_finding(
-                    Y_DUPLICATE,
-                    f"duplicate key '{key}' (first written at line {kl}); YAML readers disagree on "
-                    f"which one wins — keep one",
-                    frame[4][0], frame[4][1], (*frame[7], key), related=((kl, kc),)))
-                return
-            container[key] = value
-            frame[10].discard(key)
-            frame[1][key] = (frame[4][0], frame[4][1], line, column)
-        else:
-            frame[0].append(value)
-            frame[1].append((line, column))
+        top.size += size
+        if not top.is_map:
+            top.container.append(value)
+            top.marks.append((line, column))
+            return
+        key = top.key
+        top.key = None
+        if key is _MERGE:
+            _merge(top, value, line, column)
+            return
+        container = top.container
+        if key in container and not (top.merged and key in top.merged):
+            kl, kc, _, _ = top.marks[key]
+            findings.append(_finding(
+                Y_DUPLICATE,
+                f"duplicate key '{key}' (first written at line {kl}); YAML readers disagree on "
+                f"which one wins — keep one",
+                top.kline, top.kcol, (*top.path, key), related=((kl, kc),)))
+            return
+        container[key] = value
+        if top.merged:
+            top.merged.discard(key)
+        top.marks[key] = (top.kline, top.kcol, line, column)
 
-    def _merge(frame: list[Any], value: Any, line: int, column: int) -> None:
+    def _merge(frame: _Frame, value: Any, line: int, column: int) -> None:
         sources = value if isinstance(value, list) else [value]
         for source in sources:
             if not isinstance(source, dict):
                 findings.append(_finding(Y_UNSUPPORTED, "a merge key '<<' needs a mapping (or a list "
-                                         "of mappings) to merge", line, column, tuple(frame[7])))
+                                         "of mappings) to merge", line, column, frame.path))
                 return
             marks = smap._maps.get(id(source), {})
             for key, item in source.items():
-                if key not in frame[0]:
-                    frame[0][key] = item
-                    frame[1][key] = marks.get(key, (line, column, line, column))
-                    frame[10].add(key)
-
-    def key_from(event: Any, line: int, column: int) -> Any:
-        """A mapping key: its text (names are strings), with YAML 1.1 traps reported."""
-        text = event.value
-        if event.tag is None and not event.style:
-            if text == "<<":
-                return _MERGE
-            _, rule, why = resolve_plain(text)
-            if rule == Y_BOOL11:
-                findings.append(_finding(rule, why, line, column, (*stack[-1][7], text)))
-        return text
+                if key not in frame.container:
+                    frame.container[key] = item
+                    frame.marks[key] = marks.get(key, (line, column, line, column))
+                    if frame.merged is None:
+                        frame.merged = set()
+                    frame.merged.add(key)
 
     try:
-        events = yaml.parse(text, Loader=yaml.CSafeLoader if yaml.__with_libyaml__ else yaml.SafeLoader)
-        for event in events:
+        for event in _events(text):
             cls = event.__class__
             if cls is ScalarEvent:
                 mark = event.start_mark
-                line, column = mark.line + 1, mark.column + 1
-                written += 1
-                if stack and stack[-1][2] and stack[-1][3] is None:
-                    frame = stack[-1]
-                    frame[3] = key_from(event, line, column)
-                    frame[4] = (line, column)
-                    continue
+                line = mark.line + 1
+                column = mark.column + 1
+                value = event.value
                 tag = event.tag
-                if tag is None or tag == "!":
-                    if not event.style and tag is None:
-                        value, rule, why = resolve_plain(event.value)
+                plain = tag is None and not event.style
+                if top is not None and top.is_map and top.key is None:
+                    # A key: names are strings as written; YAML 1.1 booleans are reported.
+                    if plain and value and value[0] in word_start and value in _BOOL11:
+                        _, rule, why = resolve_plain(value)
+                        findings.append(_finding(rule or Y_BOOL11, why, line, column, (*top.path, value)))
+                    top.key = _MERGE if plain and value == "<<" else value
+                    top.kline, top.kcol = line, column
+                    continue
+                if plain:
+                    if not value:
+                        value, rule = None, None
+                    elif value[0] in special_start:
+                        value, rule, why = resolve_plain(value)
                     else:
-                        value, rule, why = event.value, None, ""
+                        rule = None
+                elif tag is None or tag == "!":
+                    rule = None
                 else:
-                    value, rule, why = _resolve_tagged(tag, event.value)
+                    value, rule, why = _resolve_tagged(tag, value)
                 if rule is not None:
-                    path = child_path(stack[-1]) if stack else ()
+                    path = top.child_path() if top is not None else ()
                     findings.append(_finding(rule, why, line, column, path))
                     traps.add(path)
                 if event.anchor is not None:
                     anchors[event.anchor] = (value, 1)
-                put(value, 1, line, column)
+                if top is None:
+                    attach(value, 1, line, column)
+                elif not top.is_map:
+                    top.size += 1
+                    top.container.append(value)
+                    top.marks.append((line, column))
+                else:
+                    key = top.key
+                    container = top.container
+                    if key is _MERGE or key in container:
+                        attach(value, 1, line, column)  # merges and duplicates: the slow path
+                    else:
+                        top.size += 1
+                        top.key = None
+                        container[key] = value
+                        top.marks[key] = (top.kline, top.kcol, line, column)
             elif cls is MappingStartEvent or cls is SequenceStartEvent:
                 mark = event.start_mark
                 line, column = mark.line + 1, mark.column + 1
                 written += 1
-                if stack and stack[-1][2] and stack[-1][3] is None:
+                if top is not None and top.is_map and top.key is None:
                     raise _Abort(_finding(Y_UNSUPPORTED, "a mapping or list used as a key is not "
                                           "supported; keys are names", line, column))
                 if len(stack) >= MAX_DEPTH:
@@ -423,22 +471,19 @@ def _build(text: str, smap: SourceMap, doc: Document) -> Any:
                 if event.tag not in (None, "!", _TAG + "map", _TAG + "seq"):
                     findings.append(_finding(Y_UNSUPPORTED, f"the tag '{event.tag}' is not supported "
                                              "in animation sets; remove it", line, column))
-                path = child_path(stack[-1]) if stack else ()
-                is_map = cls is MappingStartEvent
-                container: Any = {} if is_map else []
-                marks: Any = {} if is_map else []
-                stack.append([container, marks, is_map, None, (line, column), event.anchor, 1, path,
-                              line, column, set()])
+                path = top.child_path() if top is not None else ()
+                top = _Frame(cls is MappingStartEvent, event.anchor, path, line, column)
+                stack.append(top)
             elif cls is MappingEndEvent or cls is SequenceEndEvent:
                 frame = stack.pop()
-                container, marks, is_map = frame[0], frame[1], frame[2]
-                if is_map:
-                    smap._add_map(container, marks)
+                top = stack[-1] if stack else None
+                if frame.is_map:
+                    smap._add_map(frame.container, frame.marks)
                 else:
-                    smap._add_seq(container, marks)
-                if frame[5] is not None:
-                    anchors[frame[5]] = (container, frame[6])
-                put(container, frame[6], frame[8], frame[9])
+                    smap._add_seq(frame.container, frame.marks)
+                if frame.anchor is not None:
+                    anchors[frame.anchor] = (frame.container, frame.size)
+                attach(frame.container, frame.size, frame.line, frame.column)
             elif cls is AliasEvent:
                 mark = event.start_mark
                 line, column = mark.line + 1, mark.column + 1
@@ -455,10 +500,10 @@ def _build(text: str, smap: SourceMap, doc: Document) -> Any:
                     raise _Abort(_finding(Y_ALIAS, f"aliases expand this document past "
                                           f"{MAX_ALIAS_EXPANSION:,} extra nodes (an alias bomb?); "
                                           "refused", line, column))
-                if stack and stack[-1][2] and stack[-1][3] is None:
+                if top is not None and top.is_map and top.key is None:
                     raise _Abort(_finding(Y_UNSUPPORTED, "an alias used as a key is not supported",
                                           line, column))
-                put(value, size, line, column)
+                attach(value, size, line, column)
             elif cls is DocumentStartEvent:
                 documents += 1
                 if documents > 1:
