@@ -31,12 +31,12 @@ def check(ctx: Context) -> Iterator[Finding]:
         by_transfer: dict[str, list[float]] = {}
         for start in stance.starts:
             by_transfer.setdefault(start.transfer, []).append(start.direction)
-        for transfer, directions in by_transfer.items():
-            if transfer not in a.transfers:
+        for tname, directions in by_transfer.items():
+            if tname not in a.transfers:
                 continue  # R003 reports it
             gap, middle = circular_gaps(directions)
             if gap > s.start_direction_gap_deg + 1e-9:
-                yield ctx.finding(STARTS, f"stance '{stance.name}' starts into '{transfer}' leave a "
+                yield ctx.finding(STARTS, f"stance '{stance.name}' starts into '{tname}' leave a "
                                   f"{gap:.0f} deg gap around {middle:+.0f} deg (allowed "
                                   f"{s.start_direction_gap_deg:g}); add a start near "
                                   f"{middle:+.0f}", (*stance.path, "pretransfer"), key=True,
