@@ -187,7 +187,7 @@ def explain(rule: str = typer.Argument(..., help="A rule id (R001) or name (unkn
 
 @app.command()
 def schema(
-    name: str = typer.Argument("animset", help="animset (or tables, once compiled tables exist)."),
+    name: str = typer.Argument("animset", help="animset or tables."),
 ) -> None:
     """Print the path of a bundled JSON Schema (for editors and check-jsonschema)."""
     from toolkit.resources import schema_path
@@ -196,6 +196,109 @@ def schema(
     if not path.is_file():
         _fail(f"no schema '{name}'", 2)
     typer.echo(str(path))
+
+
+class TableFormat(str, Enum):
+    json = "json"
+    npz = "npz"
+
+
+def _print_findings(findings: list[Any], err: bool = True) -> None:
+    for f in findings:
+        typer.echo(f"{f.file}:{f.line}:{f.column}: {f.severity.value} {f.rule} {f.message}", err=err)
+
+
+def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bool) -> int:
+    from toolkit.compile.compiler import compile_file, output_format
+    from toolkit.errors import FindingsError
+    from toolkit.io import write_bytes_atomic
+
+    try:
+        compiled = compile_file(animset)
+    except FindingsError as exc:
+        _print_findings(exc.findings, err=False)
+        typer.echo(f"locomo: {exc}", err=True)
+        return 1
+    _print_findings(compiled.warnings)
+    if check:
+        if out is None:
+            _fail("--check needs the compiled file: locomo compile --check ANIMSET OUT", 2)
+        try:
+            current = out.read_bytes()
+        except FileNotFoundError:
+            typer.echo(f"{out}: missing; compile it with `locomo compile {animset} -o {out}`")
+            return 1
+        except OSError as exc:
+            _fail(f"{out}: cannot read: {exc.strerror}", 2)
+        kind = "npz" if current[:4] == b"PK\x03\x04" else "json"
+        if compiled.tables.to_bytes(fmt.value if fmt else kind) == current:
+            typer.echo(f"{out}: up to date with {animset}")
+            return 0
+        typer.echo(f"{out}: stale; recompile with `locomo compile {animset} -o {out}`")
+        return 1
+    kind = output_format(out, fmt.value if fmt else None)
+    target = out or Path(f"{animset.stem}.tables.{kind}")
+    write_bytes_atomic(target, compiled.tables.to_bytes(kind))
+    t = compiled.tables
+    typer.echo(f"wrote {target}: {len(t.state_names)} states, {len(t.clip_names)} clips, "
+               f"min segment {t.derived['min_segment_m']:g} m (sha256 {t.source_sha256[:12]})")
+    return 0
+
+
+@app.command("compile")
+def compile_(
+    ctx: typer.Context,
+    animset: Path = typer.Argument(..., help="The animation set (YAML)."),
+    out: Path | None = typer.Argument(None, help="With --check: the compiled file to check."),
+    output: Path | None = typer.Option(None, "--output", "-o", help="Where to write the tables "
+                                       "(default: ./NAME.tables.json)."),
+    fmt: TableFormat | None = typer.Option(None, "--format", "-f", help="json (default) or npz; default: "
+                                           "from the output's suffix."),
+    check: bool = typer.Option(False, "--check", help="Exit 1 when OUT is stale (or missing), 0 when "
+                               "current; writes nothing."),
+) -> None:
+    """Compile an animation set to the tables the planner reads (refuses sets with errors)."""
+    if out is not None and not check:
+        if output is not None:
+            _fail("give the output once: -o OUT", 2)
+        output = out
+    target = out if check else output
+    if check and target is None:
+        target = output
+    code = _guarded(ctx, lambda: _compile(animset, target, fmt, check))
+    raise typer.Exit(code)
+
+
+def _graph(animset: Path, output: Path | None) -> int:
+    from toolkit.diagram import render, state_diagram
+    from toolkit.findings import Severity
+    from toolkit.validate import validate_paths
+
+    report = validate_paths([animset])  # the project's rule configuration applies, as in validate
+    for message in report.unreadable:
+        _fail(message, 2)
+    result = report.files[0]
+    if result.animset is None:  # the model could not be built: schema or YAML errors
+        _print_findings([f for f in result.findings if f.severity is Severity.ERROR], err=False)
+        typer.echo(f"locomo: {animset}: fix these errors to draw the set", err=True)
+        return 1
+    target = output or Path(f"{animset.stem}.svg")
+    written = render(state_diagram(result.animset, result.findings), target)
+    problems = [f for f in result.findings if f.rule in ("G001", "G002", "F001", "F002")]
+    typer.echo(f"wrote {written}" + (f" ({len(problems)} problem(s) highlighted)" if problems else ""))
+    return 0
+
+
+@app.command()
+def graph(
+    ctx: typer.Context,
+    animset: Path = typer.Argument(..., help="The animation set (YAML)."),
+    output: Path | None = typer.Option(None, "--output", "-o", help="OUT.svg, .png, .pdf or .dot "
+                                       "(default: ./NAME.svg)."),
+) -> None:
+    """Draw the set's state machines; unreachable states, traps and missing fail-safes highlighted."""
+    code = _guarded(ctx, lambda: _graph(animset, output))
+    raise typer.Exit(code)
 
 
 def main() -> Any:

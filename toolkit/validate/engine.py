@@ -194,7 +194,13 @@ def validate_paths(paths: Iterable[str | os.PathLike[str]], config: Config | Non
 
 
 def load_animset(file: str | os.PathLike[str], config: Config | None = None) -> FileResult:
-    """Validate a file for a later stage; the result's ``animset`` is None when it has errors."""
+    """Validate a file for a later stage; the result's ``animset`` is None when it has errors.
+
+    Without ``config`` the nearest project configuration applies, as for ``locomo validate``.
+    """
+    if config is None:
+        found = find_config(Path(file).resolve().parent)
+        config = load_config(found) if found else Config()
     result = validate_file(file, config)
     if not result.ok:
         result.animset = None
