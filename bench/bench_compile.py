@@ -37,7 +37,7 @@ def route_lookup(path: Path, queries: int, label: str) -> None:
     start = time.perf_counter()
     theirs = [len(nx.shortest_path(graph, states[i], states[j], weight="duration")) - 1 for i, j in pairs]
     t_nx = time.perf_counter() - start
-    same = sum(a == b for a, b in zip(ours, theirs))
+    same = sum(a == b for a, b in zip(ours, theirs, strict=True))
     print(f"| {label}: {len(states)} states, {queries:,} random queries | tables {t_tables / queries * 1e6:.2f} us "
           f"| networkx {t_nx / queries * 1e6:.1f} us | **{t_nx / t_tables:.0f}x** | same hop count "
           f"{same}/{queries} |")

@@ -35,7 +35,7 @@ def time_command(cmd: list[str], cwd: Path = ROOT) -> float:
 def side_by_side(commands: dict[str, list[str]], rounds: int) -> dict[str, list[float]]:
     """Run the commands in turn, ``rounds`` times, so machine noise hits them alike."""
     times: dict[str, list[float]] = {name: [] for name in commands}
-    for name, cmd in commands.items():  # warm the file cache and bytecode once
+    for cmd in commands.values():  # warm the file cache and bytecode once
         time_command(cmd)
     for _ in range(rounds):
         for name, cmd in commands.items():

@@ -6,10 +6,10 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import ANIMSETS, BASE, BROKEN, edit
 from typer.testing import CliRunner
 
 from cli import app
+from conftest import ANIMSETS, BASE, BROKEN, edit
 
 NO_STOP_R = (("      - {clip: stop_r, to: {stance: stand}, space: 0.8, entry_foot: right}\n", ""),
              ("  stop_r: {duration: 0.9}\n", ""))

@@ -9,10 +9,10 @@ from xml.etree import ElementTree as ET
 
 import jsonschema
 import pytest
-from conftest import BASE, edit
 from typer.testing import CliRunner
 
 from cli import app
+from conftest import BASE, edit
 
 GOLDEN = Path(__file__).parent / "golden"
 DATA = Path(__file__).parent / "data"

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import pytest
-from conftest import BASE, BROKEN, edit, line_of
 
+from conftest import BASE, BROKEN, edit, line_of
 from toolkit.findings import Severity
 from toolkit.validate import RULES, validate_text
 from toolkit.validate.config import Config
@@ -134,7 +134,6 @@ def test_rule_fails_at_its_line_and_column(rule, edits, line_text, col_text):
 @pytest.mark.parametrize("rule", sorted(RULES))
 def test_rule_passes_on_the_base_set_and_the_bundled_sets(rule, tmp_path):
     from conftest import ANIMSETS
-
     from toolkit.validate import validate_file
 
     assert hits(run(BASE), rule) == [] or RULES[rule].severity is Severity.INFO

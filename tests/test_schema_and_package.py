@@ -10,8 +10,8 @@ import zipfile
 
 import jsonschema
 import pytest
-from conftest import ANIMSETS, BROKEN, ROOT
 
+from conftest import ANIMSETS, BROKEN, ROOT
 from toolkit.animset.yamlload import load_file
 
 SCHEMA = ROOT / "schemas" / "animset.schema.json"

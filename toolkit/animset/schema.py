@@ -126,11 +126,13 @@ def check(doc: Document, name: str = "animset") -> list[Finding]:
         located = [(tuple(e.absolute_path), e) for e in _validator(name).iter_errors(doc.data)]
     else:
         located = [(tuple(e.absolute_path), e) for e in _errors(name, None, doc.data)]
-        data = doc.data
+        data = doc.data if isinstance(doc.data, dict) else {}
         for key, definition in _GROUPS:
             group = data.get(key)
-            items = group.items() if isinstance(group, dict) else \
-                enumerate(group) if isinstance(group, list) else ()
+            wanted = list if key == "direct" else dict  # the wrong container is a top-level error
+            if not isinstance(group, wanted):
+                continue
+            items = group.items() if isinstance(group, dict) else enumerate(group)
             for entry_key, entry in items:
                 for error in _errors(name, definition, entry):
                     located.append(((key, entry_key, *error.absolute_path), error))

@@ -44,7 +44,9 @@ def state_diagram(animset: AnimSet, findings: Iterable[Finding] = ()) -> str:
     """The DOT source of the set's state machines, with the findings' problems highlighted."""
     import graphviz
 
-    unreachable, traps, failsafe = set(), set(), {}
+    unreachable: set[str] = set()
+    traps: set[str] = set()
+    failsafe: dict[str, list[str]] = {}
     for f in findings:
         if f.rule == "G001" and f.state:
             unreachable.add(f.state)
