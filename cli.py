@@ -301,6 +301,110 @@ def graph(
     raise typer.Exit(code)
 
 
+def _coords(value: str | None) -> list[float] | None:
+    if value is None:
+        return None
+    import math
+
+    try:
+        numbers = [float(v) for v in value.split(",")]
+    except ValueError:
+        raise typer.BadParameter(f"'{value}' is not X,Y or X,Y,Z") from None
+    if len(numbers) not in (2, 3) or not all(math.isfinite(v) for v in numbers):
+        raise typer.BadParameter(f"'{value}' is not X,Y or X,Y,Z with finite numbers")
+    return numbers
+
+
+def _tables_for(animset: Path | None) -> Any:
+    """Compiled tables from a tables file, or compiled in memory from a YAML set (default: soldier)."""
+    from toolkit.compile import load_tables
+    from toolkit.compile.compiler import compile_file
+    from toolkit.resources import DEFAULT_ANIMSET, bundled_animset
+
+    if animset is None:
+        return compile_file(bundled_animset(DEFAULT_ANIMSET)).tables
+    if animset.suffix.lower() in (".yaml", ".yml"):
+        return compile_file(animset).tables
+    return load_tables(animset)
+
+
+class TextOrJson(str, Enum):
+    text = "text"
+    json = "json"
+
+
+def _path(level_file: Path, start: list[float] | None, goal: list[float] | None, animset: Path | None,
+          fmt: TextOrJson, plot: Path | None, up: str, cell_size: float, min_segment: float | None) -> int:
+    import json
+
+    from toolkit.errors import UsageError
+    from toolkit.navigation import ProcessOptions, load_level, load_polyline, path_from_polyline, path_on_level
+
+    tables = _tables_for(animset)
+    overrides = {"min_segment": min_segment} if min_segment is not None else {}
+    options = ProcessOptions.from_tables(tables, **overrides)
+    if level_file.suffix.lower() == ".json":
+        result = path_from_polyline(load_polyline(level_file), options)
+    else:
+        if start is None or goal is None:
+            raise UsageError("give --from X,Y[,Z] and --to X,Y[,Z] (a polyline .json needs neither)")
+        level = load_level(level_file, up=up, cell_size=cell_size)
+        result = path_on_level(level, start, goal, options)
+    level, path = result.level, result.path
+    for warning in level.warnings:
+        typer.echo(f"warning: {warning}", err=True)
+
+    def coords(point: Any, height: float | None) -> list[float]:
+        return [round(v, 6) for v in level.to_level(point, height if level.kind == "navmesh" else None)]
+
+    points = [coords(p, h) for p, h in zip(path.points, path.heights, strict=True)]
+    raw = [coords(p, h) for p, h in zip(result.raw.points, result.raw.heights or [0.0] * len(result.raw.points),
+                                        strict=True)]
+    length = round(path.length / level.scale, 6)
+    if fmt is TextOrJson.json:
+        doc = {"points": points, "corridor": path.corridor, "length": length,
+               "flags": [sorted(f) for f in path.flags], "raw_points": raw,
+               "min_segment_m": options.min_segment, "notes": path.notes}
+        typer.echo("{\n" + ",\n".join(f" {json.dumps(k)}: {json.dumps(v)}" for k, v in doc.items()) + "\n}")
+    else:
+        typer.echo(f"path on {level_file.name} ({level.kind}, {len(level.polys)} polygons): {len(points)} points, "
+                   f"{length:g} long, corridor of {len(path.corridor)} polygons; minimum segment "
+                   f"{options.min_segment:g} m")
+        for i, (p, f) in enumerate(zip(points, path.flags, strict=True)):
+            tags = f"  [{', '.join(sorted(f))}]" if f else ""
+            typer.echo(f"  {i:>3}  " + "  ".join(f"{v:>10.3f}" for v in p) + tags)
+        for note in path.notes:
+            typer.echo(f"  note: {note}")
+    if plot is not None:
+        from toolkit.navigation.plot import plot_path
+
+        plot_path(level, result.raw.points, path.points, path.flags, path.corridor, plot,
+                  f"{level_file.name}: {length:g} long")
+        typer.echo(f"wrote {plot}", err=True)
+    return 0
+
+
+@app.command()
+def path(
+    ctx: typer.Context,
+    level: Path = typer.Argument(..., help="A navmesh .obj, a Moving AI .map or a polyline .json."),
+    start: str | None = typer.Option(None, "--from", help="Start X,Y[,Z] in the level's own coordinates "
+                                     "(grid maps: cell units; cell (i, j) has its centre at i+0.5, j+0.5)."),
+    goal: str | None = typer.Option(None, "--to", help="Goal X,Y[,Z]."),
+    animset: Path | None = typer.Option(None, "--animset", help="Animation set (.yaml) or compiled tables "
+                                        "whose figures shape the path (default: the bundled soldier)."),
+    fmt: TextOrJson = typer.Option(TextOrJson.text, "--format", "-f", help="Output format."),
+    plot: Path | None = typer.Option(None, "--plot", help="Write a picture of the level and path (svg/png/pdf)."),
+    up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
+    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
+    min_segment: float | None = typer.Option(None, "--min-segment", help="Override the minimum segment (m)."),
+) -> None:
+    """Find the path on a level and shape it for animations (points and corridor)."""
+    start_xy, goal_xy = _coords(start), _coords(goal)
+    code = _guarded(ctx, lambda: _path(level, start_xy, goal_xy, animset, fmt, plot, up, cell_size, min_segment))
+    raise typer.Exit(code)
+
+
 def main() -> Any:
     """Console entry point."""
     return app()

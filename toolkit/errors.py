@@ -29,3 +29,9 @@ class FindingsError(LocomoError):
     def __init__(self, message: str, findings: list | None = None) -> None:
         super().__init__(message)
         self.findings = findings or []
+
+
+class NavigationError(LocomoError):
+    """No path: a start or goal off the walkable area, or no route between them (exit 1)."""
+
+    exit_code = 1

@@ -1,0 +1,248 @@
+"""A level as convex walkable polygons, in one internal frame.
+
+Whatever the source (a navmesh OBJ, a grid map, a polyline with a corridor), a level is a set of
+convex polygons, counter-clockwise in plan, with a height at each vertex. Internally positions are
+metres in plan (x, y) plus a height; ``Level.to_level`` / ``from_level`` convert to and from the
+source's own coordinates (an OBJ's axes, a grid map's cell units).
+
+Polygons that share an edge, or part of one, are neighbours; the shared part is a *portal*,
+stored per polygon as it is seen when leaving it (left and right end, facing out).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+EPS = 1e-9
+
+Point = tuple[float, float]
+
+
+def cross(o: Point, a: Point, b: Point) -> float:
+    """Twice the signed area of (o, a, b): > 0 when b is left of o->a."""
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def polygon_area(points: Sequence[Point]) -> float:
+    """Signed area (> 0 for counter-clockwise)."""
+    total = 0.0
+    n = len(points)
+    for i in range(n):
+        x1, y1 = points[i]
+        x2, y2 = points[(i + 1) % n]
+        total += x1 * y2 - x2 * y1
+    return total / 2.0
+
+
+def is_convex(points: Sequence[Point], eps: float = 1e-9) -> bool:
+    n = len(points)
+    for i in range(n):
+        if cross(points[i], points[(i + 1) % n], points[(i + 2) % n]) < -eps:
+            return False
+    return True
+
+
+@dataclass(frozen=True, slots=True)
+class Portal:
+    """The shared part of an edge, seen from the polygon being left: left and right ends."""
+
+    neighbour: int
+    left: Point
+    right: Point
+
+    @property
+    def midpoint(self) -> Point:
+        return ((self.left[0] + self.right[0]) / 2.0, (self.left[1] + self.right[1]) / 2.0)
+
+    @property
+    def width(self) -> float:
+        return math.dist(self.left, self.right)
+
+
+@dataclass
+class Level:
+    """Convex walkable polygons with their portals. Build one with the loaders."""
+
+    kind: str
+    """'navmesh', 'grid' or 'polyline'."""
+    verts: np.ndarray
+    """(N, 3): plan x, plan y, height, in metres."""
+    polys: list[tuple[int, ...]]
+    """Vertex indices of each polygon, counter-clockwise in plan."""
+    flags: list[frozenset[str]]
+    """Per polygon: area flags (crouch, no_run, jump, ...)."""
+    portals: list[list[Portal]] = field(default_factory=list)
+    scale: float = 1.0
+    """Metres per level unit (a grid map's cell size)."""
+    up: str = "y"
+    """The source's up axis (OBJ files): 'y' or 'z'."""
+    source: str = ""
+    warnings: list[str] = field(default_factory=list)
+    grid: np.ndarray | None = None
+    """Grid maps: (rows, cols) polygon id of each cell, -1 where blocked."""
+    passable: np.ndarray | None = None
+    """Grid maps: (rows, cols) True where the cell is passable."""
+    _boxes: np.ndarray | None = field(default=None, repr=False)
+
+    # -- coordinates ----------------------------------------------------------------------------
+    def from_level(self, coords: Sequence[float]) -> tuple[Point, float | None]:
+        """Level coordinates to (plan point in metres, height or None)."""
+        c = [float(v) for v in coords]
+        if self.kind == "navmesh":
+            if len(c) == 3:
+                if self.up == "y":
+                    return (c[0] * self.scale, c[2] * self.scale), c[1] * self.scale
+                return (c[0] * self.scale, c[1] * self.scale), c[2] * self.scale
+            return (c[0] * self.scale, c[1] * self.scale), None
+        height = c[2] * self.scale if len(c) == 3 else None
+        return (c[0] * self.scale, c[1] * self.scale), height
+
+    def to_level(self, point: Point, height: float | None = None) -> list[float]:
+        """A plan point (and height) back to the level's own coordinates."""
+        x, y = point[0] / self.scale, point[1] / self.scale
+        if self.kind == "navmesh":
+            h = (height if height is not None else 0.0) / self.scale
+            return [x, h, y] if self.up == "y" else [x, y, h]
+        return [x, y]
+
+    # -- geometry ---------------------------------------------------------------------------------
+    def polygon(self, i: int) -> list[Point]:
+        return [(float(self.verts[v, 0]), float(self.verts[v, 1])) for v in self.polys[i]]
+
+    def contains(self, i: int, p: Point, eps: float = 1e-7) -> bool:
+        pts = self.polygon(i)
+        n = len(pts)
+        return all(cross(pts[k], pts[(k + 1) % n], p) >= -eps for k in range(n))
+
+    def height_at(self, i: int, p: Point) -> float:
+        """Height of polygon ``i`` at plan point ``p`` (from the fan triangle that holds it)."""
+        idx = self.polys[i]
+        v0 = self.verts[idx[0]]
+        best = float(v0[2])
+        for k in range(1, len(idx) - 1):
+            a, b, c = self.verts[idx[0]], self.verts[idx[k]], self.verts[idx[k + 1]]
+            det = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
+            if abs(det) < EPS:
+                continue
+            u = ((p[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (p[1] - a[1])) / det
+            v = ((b[0] - a[0]) * (p[1] - a[1]) - (p[0] - a[0]) * (b[1] - a[1])) / det
+            h = float(a[2] + u * (b[2] - a[2]) + v * (c[2] - a[2]))
+            if u >= -1e-7 and v >= -1e-7 and u + v <= 1 + 1e-7:
+                return h
+            best = h
+        return best
+
+    def boxes(self) -> np.ndarray:
+        """(P, 4) plan bounding boxes: min x, min y, max x, max y."""
+        if self._boxes is None:
+            boxes = np.empty((len(self.polys), 4))
+            for i, idx in enumerate(self.polys):
+                pts = self.verts[list(idx), :2]
+                boxes[i, :2] = pts.min(axis=0)
+                boxes[i, 2:] = pts.max(axis=0)
+            self._boxes = boxes
+        return self._boxes
+
+    def polygons_at(self, p: Point) -> list[int]:
+        """Every polygon whose plan area holds ``p`` (several where floors overlap)."""
+        if self.grid is not None:
+            col, row = int(math.floor(p[0] / self.scale)), int(math.floor(p[1] / self.scale))
+            hits = []
+            rows, cols = self.grid.shape
+            # A point on a cell border belongs to the cells on both sides.
+            for r in {row, int(math.floor(p[1] / self.scale - 1e-9))}:
+                for c in {col, int(math.floor(p[0] / self.scale - 1e-9))}:
+                    if 0 <= r < rows and 0 <= c < cols and self.grid[r, c] >= 0:
+                        hits.append(int(self.grid[r, c]))
+            return sorted(set(hits))
+        b = self.boxes()
+        candidates = np.flatnonzero((b[:, 0] <= p[0] + 1e-7) & (b[:, 2] >= p[0] - 1e-7)
+                                    & (b[:, 1] <= p[1] + 1e-7) & (b[:, 3] >= p[1] - 1e-7))
+        return [int(i) for i in candidates if self.contains(int(i), p)]
+
+    def center(self, i: int) -> Point:
+        pts = self.verts[list(self.polys[i]), :2]
+        return (float(pts[:, 0].mean()), float(pts[:, 1].mean()))
+
+    def plan_bounds(self) -> tuple[float, float, float, float]:
+        if not len(self.verts):
+            return (0.0, 0.0, 1.0, 1.0)
+        return (float(self.verts[:, 0].min()), float(self.verts[:, 1].min()),
+                float(self.verts[:, 0].max()), float(self.verts[:, 1].max()))
+
+
+def build_portals(level: Level, height_tolerance: float = 0.5) -> None:
+    """Find neighbours: polygons sharing an edge or a collinear part of one (partial portals).
+
+    Edges are bucketed by their supporting line so that the search stays near linear; two edges
+    on one line in opposite directions that overlap by more than a hair make a portal, provided
+    their heights agree there (overlapping floors do not connect).
+    """
+    verts = level.verts
+    buckets: dict[tuple[int, int, int], list[tuple[int, float, float, Point, Point, int, int]]] = {}
+    scale = max(1e-6, max((level.plan_bounds()[2] - level.plan_bounds()[0]),
+                          (level.plan_bounds()[3] - level.plan_bounds()[1]), 1.0))
+    quant = 1e-5 * scale
+    for pi, idx in enumerate(level.polys):
+        n = len(idx)
+        for k in range(n):
+            a, b = idx[k], idx[(k + 1) % n]
+            p = (float(verts[a, 0]), float(verts[a, 1]))
+            q = (float(verts[b, 0]), float(verts[b, 1]))
+            dx, dy = q[0] - p[0], q[1] - p[1]
+            length = math.hypot(dx, dy)
+            if length < EPS:
+                continue
+            ux, uy = dx / length, dy / length
+            # Canonical undirected line: direction with positive x (or positive y when vertical).
+            if ux < -1e-12 or (abs(ux) <= 1e-12 and uy < 0):
+                cx, cy, sign = -ux, -uy, -1
+            else:
+                cx, cy, sign = ux, uy, 1
+            offset = -cy * p[0] + cx * p[1]  # signed distance of the line from the origin
+            t0 = cx * p[0] + cy * p[1]
+            t1 = cx * q[0] + cy * q[1]
+            key = (round(cx / 1e-6), round(cy / 1e-6), round(offset / quant))
+            buckets.setdefault(key, []).append((pi, t0, t1, p, q, sign, k))
+    portals: list[list[Portal]] = [[] for _ in level.polys]
+    for edges in buckets.values():
+        if len(edges) < 2:
+            continue
+        for i in range(len(edges)):
+            pa, a0, a1, ap, aq, asg, _ = edges[i]
+            for j in range(i + 1, len(edges)):
+                pb, b0, b1, bp, bq, bsg, _ = edges[j]
+                if pa == pb or asg == bsg:
+                    continue  # same polygon, or same direction (not facing each other)
+                lo = max(min(a0, a1), min(b0, b1))
+                hi = min(max(a0, a1), max(b0, b1))
+                if hi - lo <= 1e-6 * scale:
+                    continue
+                if not _heights_agree(level, pa, pb, ap, aq, a0, a1, lo, hi, height_tolerance):
+                    continue
+                # The overlap, as points on edge a (running a0 -> a1).
+                s, e = sorted(((lo - a0) / (a1 - a0), (hi - a0) / (a1 - a0)))
+                p0 = (ap[0] + (aq[0] - ap[0]) * s, ap[1] + (aq[1] - ap[1]) * s)
+                p1 = (ap[0] + (aq[0] - ap[0]) * e, ap[1] + (aq[1] - ap[1]) * e)
+                # Leaving a counter-clockwise polygon through its edge p->q: left is q's side.
+                portals[pa].append(Portal(pb, left=p1, right=p0))
+                portals[pb].append(Portal(pa, left=p0, right=p1))
+    for row in portals:
+        row.sort(key=lambda portal: (portal.neighbour, portal.left, portal.right))
+    level.portals = portals
+
+
+def _heights_agree(level: Level, pa: int, pb: int, ap: Point, aq: Point, a0: float, a1: float,
+                   lo: float, hi: float, tolerance: float) -> bool:
+    if level.kind == "grid":
+        return True
+    for t in (lo, hi):
+        f = (t - a0) / (a1 - a0)
+        point = (ap[0] + (aq[0] - ap[0]) * f, ap[1] + (aq[1] - ap[1]) * f)
+        if abs(level.height_at(pa, point) - level.height_at(pb, point)) > tolerance:
+            return False
+    return True

@@ -1,0 +1,333 @@
+"""Path processing: the funnel path shaped for animations.
+
+In order:
+1. area entries: where the path enters an area with other flags (crouch, no_run, jump), a point
+   is added on the portal it crosses, carrying the new area's flags;
+2. points closer than ``merge_tolerance`` merge (flags are kept);
+3. before each ``jump`` point an *approach point* is added so that the traversal is entered
+   straight, along the direction it crosses the obstacle (shortened if the level has no room);
+4. segments shorter than ``min_segment`` are removed where a shortcut stays walkable;
+5. two opposite sharp turns closer than ``turn_space`` are moved apart along their segments when
+   the level has room; otherwise the first is marked ``failsafe`` (stop there, step, start again).
+
+Every change is accepted only when the new segments are walkable on the level (a ray walk through
+the polygons' portals), so the processed path never leaves the walkable area.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .level import Level, Point
+from .search import RawPath, heights_along, locate
+
+FLAG_FAILSAFE = "failsafe"
+FLAG_APPROACH = "approach"
+
+
+@dataclass(frozen=True)
+class ProcessOptions:
+    """Tolerances of path processing; ``from_tables`` takes them from a compiled animation set."""
+
+    merge_tolerance: float = 0.05
+    min_segment: float = 0.0
+    """Minimum segment length in metres (the animation set's shortest stop)."""
+    sharp_turn_deg: float = 60.0
+    """Corners turning more than this need a turning clip."""
+    turn_space: float = 2.6
+    """Space two successive sharp turns need between them (the turning clips' space)."""
+    approach_distance: float = 2.0
+    """Run-up before a traversal (its takeoff clip's space)."""
+
+    @classmethod
+    def from_tables(cls, tables: object, **overrides: float) -> ProcessOptions:
+        """Minimum segment = shortest stop; turn space = the largest sharp running turn's space;
+        approach = the largest space of a clip that enters a traversal."""
+        import numpy as np
+
+        t = tables  # toolkit.compile.Tables (numpy columns only)
+        clips, states = t.clips, t.states  # type: ignore[attr-defined]
+        sharp = cls.sharp_turn_deg
+        post = clips["kind"] == 3
+        moving_to = np.isin(clips["to"], np.flatnonzero(states["kind"] == 1))
+        turning = post & moving_to & (np.abs(clips["turn"]) > sharp)
+        into_traversal = np.isin(clips["to"], np.flatnonzero(states["transfer_kind"] == 1)) & post
+        values = {
+            "min_segment": float(t.derived["min_segment_m"]),  # type: ignore[attr-defined]
+            "turn_space": float(clips["space"][turning].max()) if turning.any() else cls.turn_space,
+            "approach_distance": float(clips["space"][into_traversal].max()) if into_traversal.any()
+            else cls.approach_distance,
+        }
+        values.update(overrides)
+        return cls(**values)
+
+
+@dataclass
+class ProcessedPath:
+    points: list[Point]
+    heights: list[float]
+    flags: list[frozenset[str]]
+    corridor: list[int]
+    raw_points: list[Point]
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def length(self) -> float:
+        return sum(math.dist(a, b) for a, b in zip(self.points, self.points[1:], strict=False))
+
+    def segments(self) -> list[float]:
+        return [math.dist(a, b) for a, b in zip(self.points, self.points[1:], strict=False)]
+
+
+# -- walkability ----------------------------------------------------------------------------------
+
+def segment_walkable(level: Level, p: Point, q: Point, start_poly: int | None = None) -> bool:
+    """Whether the straight segment p -> q stays on the level (crossing only through portals)."""
+    polys = [start_poly] if start_poly is not None else level.polygons_at(p)
+    return any(_walk(level, poly, p, q) is not None for poly in polys)
+
+
+def walk_polys(level: Level, p: Point, q: Point) -> list[int] | None:
+    """Polygons the segment p -> q passes through, or None when it leaves the level."""
+    for poly in level.polygons_at(p):
+        visited = _walk(level, poly, p, q)
+        if visited is not None:
+            return visited
+    return None
+
+
+def _walk(level: Level, poly: int, p: Point, q: Point) -> list[int] | None:
+    dx, dy = q[0] - p[0], q[1] - p[1]
+    visited = [poly]
+    t = 0.0
+    length = math.hypot(dx, dy)
+    eps = 1e-9 * max(1.0, length)
+    for _ in range(len(level.polys) + 2):
+        if level.contains(poly, q, eps=1e-7):
+            return visited
+        pts = level.polygon(poly)
+        n = len(pts)
+        # Where the ray leaves this convex polygon (Cyrus-Beck): the least exit parameter.
+        t_exit = math.inf
+        for k in range(n):
+            a, b = pts[k], pts[(k + 1) % n]
+            # Inside is left of each edge: f(t) = cross(edge, p + t dir - a) >= 0. The ray leaves
+            # through an edge where f decreases, at t = f(0) / -cross(edge, dir).
+            denom = (b[0] - a[0]) * dy - (b[1] - a[1]) * dx
+            if denom < -1e-10 * math.hypot(b[0] - a[0], b[1] - a[1]) * length:  # not along the edge
+                num = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+                t_exit = min(t_exit, num / -denom)
+        if t_exit == math.inf or t_exit < t - 1e-9:
+            return None
+        x = (p[0] + dx * t_exit, p[1] + dy * t_exit)
+        beyond = (p[0] + dx * min(1.0, t_exit + 1e-6 / max(length, 1e-12)),
+                  p[1] + dy * min(1.0, t_exit + 1e-6 / max(length, 1e-12)))
+        nxt = None
+        for portal in level.portals[poly]:
+            if _on_segment(x, portal.left, portal.right, eps * 10 + 1e-9) and \
+                    level.contains(portal.neighbour, beyond, eps=1e-6):
+                nxt = portal.neighbour
+                break
+        if nxt is None:
+            for portal in level.portals[poly]:  # a corner: any neighbour that holds what lies beyond
+                if portal.neighbour not in visited and level.contains(portal.neighbour, beyond, eps=1e-6) \
+                        and _near_segment(x, portal.left, portal.right, 1e-6):
+                    nxt = portal.neighbour
+                    break
+        if nxt is None:
+            return None
+        poly = nxt
+        visited.append(poly)
+        t = t_exit
+    return None
+
+
+def _on_segment(x: Point, a: Point, b: Point, eps: float) -> bool:
+    return _near_segment(x, a, b, eps)
+
+
+def _near_segment(x: Point, a: Point, b: Point, eps: float) -> bool:
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    l2 = dx * dx + dy * dy
+    if l2 < 1e-24:
+        return math.dist(x, a) <= eps
+    t = ((x[0] - a[0]) * dx + (x[1] - a[1]) * dy) / l2
+    t = min(max(t, 0.0), 1.0)
+    return math.dist(x, (a[0] + dx * t, a[1] + dy * t)) <= eps
+
+
+def path_walkable(level: Level, points: list[Point]) -> bool:
+    return all(segment_walkable(level, a, b) for a, b in zip(points, points[1:], strict=False))
+
+
+# -- processing -----------------------------------------------------------------------------------
+
+def turn_angle(a: Point, b: Point, c: Point) -> float:
+    """Signed heading change at b, in degrees (positive left)."""
+    h1 = math.atan2(b[1] - a[1], b[0] - a[0])
+    h2 = math.atan2(c[1] - b[1], c[0] - b[0])
+    d = math.degrees(h2 - h1)
+    return (d + 180.0) % 360.0 - 180.0
+
+
+def _unit(a: Point, b: Point) -> Point:
+    d = math.dist(a, b)
+    return ((b[0] - a[0]) / d, (b[1] - a[1]) / d) if d > 1e-12 else (0.0, 0.0)
+
+
+def _area_entries(level: Level, raw: RawPath, flags: list[frozenset[str]]) -> tuple[list[Point], list[frozenset[str]]]:
+    """Add a point where the path crosses into a corridor polygon with different area flags."""
+    polys = raw.corridor.polys
+    points = list(raw.points)
+    if len(polys) < 2 or not any(level.flags[p] for p in polys):
+        return points, flags
+    out_points = [points[0]]
+    out_flags = [flags[0] | level.flags[polys[0]]]
+    seg = 0
+    for k, (left, right) in enumerate(raw.corridor.portals):
+        before, after = level.flags[polys[k]], level.flags[polys[k + 1]]
+        while seg < len(points) - 2 and not _crosses(points[seg], points[seg + 1], left, right):
+            seg += 1
+            out_points.append(points[seg])
+            out_flags.append(flags[seg] | level.flags[polys[min(k, len(polys) - 1)]])
+        if before != after:
+            x = _intersection(points[seg], points[seg + 1], left, right)
+            if x is not None and math.dist(x, out_points[-1]) > 1e-9:
+                out_points.append(x)
+                out_flags.append(after)
+    for j in range(seg + 1, len(points)):
+        out_points.append(points[j])
+        out_flags.append(flags[j] | (level.flags[polys[-1]] if j == len(points) - 1 else frozenset()))
+    return out_points, out_flags
+
+
+def _crosses(p: Point, q: Point, a: Point, b: Point) -> bool:
+    return _intersection(p, q, a, b) is not None
+
+
+def _intersection(p: Point, q: Point, a: Point, b: Point) -> Point | None:
+    r = (q[0] - p[0], q[1] - p[1])
+    s = (b[0] - a[0], b[1] - a[1])
+    denom = r[0] * s[1] - r[1] * s[0]
+    if abs(denom) < 1e-15:
+        return None
+    t = ((a[0] - p[0]) * s[1] - (a[1] - p[1]) * s[0]) / denom
+    u = ((a[0] - p[0]) * r[1] - (a[1] - p[1]) * r[0]) / denom
+    if -1e-9 <= t <= 1 + 1e-9 and -1e-9 <= u <= 1 + 1e-9:
+        return (p[0] + r[0] * t, p[1] + r[1] * t)
+    return None
+
+
+def process_path(level: Level, raw: RawPath, options: ProcessOptions,
+                 point_flags: list[frozenset[str]] | None = None) -> ProcessedPath:
+    """Shape a funnel path for animations (see the module docstring for the steps)."""
+    notes: list[str] = []
+    flags = list(point_flags) if point_flags is not None else [frozenset()] * len(raw.points)
+    points, flags = _area_entries(level, raw, flags)
+
+    # 2. Merge near points (the start and the goal stay where they are).
+    merged_p, merged_f = [points[0]], [flags[0]]
+    last = len(points) - 1
+    for j in range(1, len(points)):
+        p, f = points[j], flags[j]
+        if math.dist(p, merged_p[-1]) < options.merge_tolerance and (j < last or len(merged_p) > 1):
+            merged_f[-1] = merged_f[-1] | f
+            if j == last:
+                merged_p[-1] = p  # the goal wins over the interior point it swallows
+            notes.append(f"merged a point within {options.merge_tolerance:g} m")
+            continue
+        merged_p.append(p)
+        merged_f.append(f)
+    points, flags = merged_p, merged_f
+
+    # 3. Approach points before traversals.
+    i = 1
+    while i < len(points) - 1:
+        if "jump" in flags[i] and FLAG_APPROACH not in flags[i - 1]:
+            d = _unit(points[i], points[i + 1])
+            for distance in (options.approach_distance, options.approach_distance / 2,
+                             options.approach_distance / 4):
+                a = (points[i][0] - d[0] * distance, points[i][1] - d[1] * distance)
+                if math.dist(a, points[i - 1]) > options.merge_tolerance and \
+                        segment_walkable(level, points[i - 1], a) and segment_walkable(level, a, points[i]):
+                    points.insert(i, a)
+                    flags.insert(i, frozenset({FLAG_APPROACH}))
+                    notes.append(f"approach point {distance:g} m before the jump at point {i}")
+                    i += 1
+                    break
+            else:
+                notes.append(f"no room for an approach point before the jump at point {i}")
+        i += 1
+
+    # 4. Minimum segment length: shortcut across short segments where the level allows.
+    if options.min_segment > 0:
+        changed = True
+        while changed and len(points) > 2:
+            changed = False
+            for k in range(len(points) - 1):
+                if math.dist(points[k], points[k + 1]) >= options.min_segment - 1e-9:
+                    continue
+                # Remove an interior end of the short segment, unflagged first.
+                for j in (k + 1, k) if k + 1 < len(points) - 1 else (k,):
+                    if j == 0 or j == len(points) - 1 or flags[j] - {FLAG_FAILSAFE}:
+                        continue
+                    if segment_walkable(level, points[j - 1], points[j + 1]):
+                        notes.append(f"removed point {j}: segment of {math.dist(points[k], points[k + 1]):.2f} m "
+                                     f"is under the minimum {options.min_segment:g} m")
+                        del points[j]
+                        del flags[j]
+                        changed = True
+                        break
+                if changed:
+                    break
+
+    # 5. Opposite sharp turns too close together.
+    k = 1
+    while k < len(points) - 2:
+        t1 = turn_angle(points[k - 1], points[k], points[k + 1])
+        t2 = turn_angle(points[k], points[k + 1], points[k + 2])
+        gap = math.dist(points[k], points[k + 1])
+        if abs(t1) > options.sharp_turn_deg and abs(t2) > options.sharp_turn_deg and t1 * t2 < 0 \
+                and gap < options.turn_space:
+            moved = _spread(level, points, k, options)
+            if moved is not None:
+                points[k], points[k + 1] = moved
+                notes.append(f"moved the turns at points {k} and {k + 1} apart to "
+                             f"{math.dist(*moved):.2f} m")
+            else:
+                flags[k] = flags[k] | {FLAG_FAILSAFE}
+                notes.append(f"turns at points {k} and {k + 1} are {gap:.2f} m apart (need "
+                             f"{options.turn_space:g} m) and the level has no room: fail-safe at point {k}")
+        k += 1
+
+    polys: list[int] = []
+    for a, b in zip(points, points[1:], strict=False):
+        visited = walk_polys(level, a, b) or []
+        for poly in visited:
+            if not polys or polys[-1] != poly:
+                polys.append(poly)
+    if not polys:
+        polys = [locate(level, points[0]).poly] if level.polygons_at(points[0]) else []
+    heights = heights_along(level, polys, points) if polys else [0.0] * len(points)
+    return ProcessedPath(points=points, heights=heights, flags=flags, corridor=polys,
+                         raw_points=list(raw.points), notes=notes)
+
+
+def _spread(level: Level, points: list[Point], k: int, options: ProcessOptions) -> tuple[Point, Point] | None:
+    a, b, c, d = points[k - 1], points[k], points[k + 1], points[k + 2]
+    back = _unit(b, a)
+    fwd = _unit(c, d)
+    room_back, room_fwd = math.dist(a, b), math.dist(c, d)
+    for step in range(1, 21):
+        s = options.turn_space * step / 10.0
+        if s >= room_back - options.min_segment or s >= room_fwd - options.min_segment:
+            break
+        nb = (b[0] + back[0] * s, b[1] + back[1] * s)
+        nc = (c[0] + fwd[0] * s, c[1] + fwd[1] * s)
+        if math.dist(nb, nc) < options.turn_space:
+            continue
+        if segment_walkable(level, a, nb) and segment_walkable(level, nb, nc) and segment_walkable(level, nc, d):
+            return nb, nc
+    return None
+

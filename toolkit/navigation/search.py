@@ -1,0 +1,224 @@
+"""Path finding on a level: point location, A* over the polygon graph, the funnel algorithm.
+
+A* runs over polygons; each polygon is entered at the point of its portal that lies on the
+straightest line from where the previous one was entered toward the goal, so that g-costs follow
+taut paths rather than portal midpoints. The corridor it finds is then string-pulled by the
+funnel algorithm (Mononen's "simple stupid funnel") into the shortest path through it.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from dataclasses import dataclass, field
+
+from ..errors import NavigationError
+from .level import Level, Point, Portal, cross
+
+
+@dataclass(frozen=True, slots=True)
+class Location:
+    poly: int
+    point: Point
+    height: float
+
+
+@dataclass
+class Corridor:
+    """Polygons from start to goal and the portals between them (as left, right pairs)."""
+
+    polys: list[int]
+    portals: list[tuple[Point, Point]]
+
+
+@dataclass
+class RawPath:
+    start: Location
+    goal: Location
+    corridor: Corridor
+    points: list[Point]
+    heights: list[float] = field(default_factory=list)
+
+    @property
+    def length(self) -> float:
+        return sum(math.dist(a, b) for a, b in zip(self.points, self.points[1:], strict=False))
+
+
+def locate(level: Level, point: Point, height: float | None = None, what: str = "point",
+           max_height_gap: float = 2.0) -> Location:
+    """The polygon under ``point``; with a height, the floor nearest to it."""
+    hits = level.polygons_at(point)
+    if not hits:
+        raise NavigationError(f"the {what} {_fmt(level, point, height)} is off the walkable area")
+    floors = [(level.height_at(i, point), i) for i in hits]
+    if height is None:
+        heights = sorted({round(h, 3) for h, _ in floors})
+        if len(heights) > 1:
+            raise NavigationError(f"the {what} {_fmt(level, point, None)} is over {len(heights)} floors "
+                                  f"(heights {', '.join(f'{h:g}' for h in heights)}); give its height too")
+        h, i = min(floors)
+        return Location(i, point, h)
+    gap, h, i = min((abs(fh - height), fh, i) for fh, i in floors)
+    if gap > max_height_gap:
+        raise NavigationError(f"the {what} {_fmt(level, point, height)} is {gap:.2f} m from the nearest "
+                              "floor there")
+    return Location(i, point, h)
+
+
+def _fmt(level: Level, point: Point, height: float | None) -> str:
+    coords = level.to_level(point, height)
+    if height is None and level.kind == "navmesh":
+        coords = [coords[0], coords[2]] if level.up == "y" else coords[:2]
+    return "(" + ", ".join(f"{c:g}" for c in coords) + ")"
+
+
+def _entry(a: Point, b: Point, left: Point, right: Point) -> Point:
+    """The point x of segment [left, right] minimising |a x| + |x b|."""
+    dx, dy = right[0] - left[0], right[1] - left[1]
+    length = math.hypot(dx, dy)
+    if length < 1e-12:
+        return left
+    ux, uy = dx / length, dy / length
+    da = -uy * (a[0] - left[0]) + ux * (a[1] - left[1])
+    db = -uy * (b[0] - left[0]) + ux * (b[1] - left[1])
+    ta = ux * (a[0] - left[0]) + uy * (a[1] - left[1])
+    tb = ux * (b[0] - left[0]) + uy * (b[1] - left[1])
+    wa, wb = abs(da), abs(db)
+    t = (ta + tb) / 2.0 if wa + wb < 1e-12 else ta + (tb - ta) * wa / (wa + wb)
+    t = min(max(t, 0.0), length)
+    return (left[0] + ux * t, left[1] + uy * t)
+
+
+def find_corridor(level: Level, start: Location, goal: Location) -> Corridor:
+    """A* over polygons from the start's polygon to the goal's."""
+    if start.poly == goal.poly:
+        return Corridor([start.poly], [])
+    goal_point = goal.point
+    portals = level.portals
+    g: dict[int, float] = {start.poly: 0.0}
+    entry: dict[int, Point] = {start.poly: start.point}
+    parent: dict[int, tuple[int, Portal]] = {}
+    heap: list[tuple[float, int, int]] = [(math.dist(start.point, goal_point), 0, start.poly)]
+    closed: set[int] = set()
+    counter = 0
+    dist = math.dist
+    while heap:
+        _, _, u = heapq.heappop(heap)
+        if u in closed:
+            continue
+        if u == goal.poly:
+            break
+        closed.add(u)
+        here = entry[u]
+        gu = g[u]
+        for portal in portals[u]:
+            v = portal.neighbour
+            if v in closed:
+                continue
+            p = _entry(here, goal_point, portal.left, portal.right)
+            cost = gu + dist(here, p)
+            if v == goal.poly:
+                cost += 0.0
+            if cost < g.get(v, math.inf) - 1e-12:
+                g[v] = cost
+                entry[v] = p
+                parent[v] = (u, portal)
+                counter += 1
+                heapq.heappush(heap, (cost + dist(p, goal_point), counter, v))
+    if goal.poly not in parent:
+        raise NavigationError("no route from the start to the goal on this level")
+    polys = [goal.poly]
+    steps: list[tuple[Point, Point]] = []
+    node = goal.poly
+    while node != start.poly:
+        prev, portal = parent[node]
+        steps.append((portal.left, portal.right))
+        polys.append(prev)
+        node = prev
+    polys.reverse()
+    steps.reverse()
+    return Corridor(polys, steps)
+
+
+def string_pull(start: Point, goal: Point, portals: list[tuple[Point, Point]]) -> list[Point]:
+    """The funnel algorithm: the shortest path from start to goal through the portals in order."""
+    gates = [(start, start), *portals, (goal, goal)]
+    path = [start]
+    apex = left = right = start
+    apex_i = left_i = right_i = 0
+    i = 1
+    while i < len(gates):
+        new_left, new_right = gates[i]
+        # Tighten the right side.
+        if cross(apex, right, new_right) >= 0.0:
+            if apex == right or cross(apex, left, new_right) < 0.0:
+                right, right_i = new_right, i
+            else:  # the right crossed over the left: the left corner is on the path
+                if path[-1] != left:
+                    path.append(left)
+                apex, apex_i = left, left_i
+                left = right = apex
+                left_i = right_i = apex_i
+                i = apex_i + 1
+                continue
+        # Tighten the left side.
+        if cross(apex, left, new_left) <= 0.0:
+            if apex == left or cross(apex, right, new_left) > 0.0:
+                left, left_i = new_left, i
+            else:
+                if path[-1] != right:
+                    path.append(right)
+                apex, apex_i = right, right_i
+                left = right = apex
+                left_i = right_i = apex_i
+                i = apex_i + 1
+                continue
+        i += 1
+    if path[-1] != goal:
+        path.append(goal)
+    return path
+
+
+def drop_collinear(points: list[Point], eps: float = 1e-9) -> list[Point]:
+    """Remove points that lie on the straight line between their neighbours (and duplicates)."""
+    out: list[Point] = []
+    for p in points:
+        if out and math.dist(out[-1], p) < 1e-12:
+            continue
+        while len(out) >= 2:
+            a, b = out[-2], out[-1]
+            scale = max(math.dist(a, b), math.dist(b, p), 1e-12)
+            if abs(cross(a, b, p)) <= eps * scale * scale and \
+                    (b[0] - a[0]) * (p[0] - b[0]) + (b[1] - a[1]) * (p[1] - b[1]) >= 0:
+                out.pop()
+            else:
+                break
+        out.append(p)
+    return out
+
+
+def find_path(level: Level, start: Point, goal: Point, start_height: float | None = None,
+              goal_height: float | None = None) -> RawPath:
+    """Locate both ends, find the corridor, string-pull it."""
+    a = locate(level, start, start_height, "start")
+    b = locate(level, goal, goal_height, "goal")
+    corridor = find_corridor(level, a, b)
+    points = drop_collinear(string_pull(a.point, b.point, corridor.portals))
+    path = RawPath(a, b, corridor, points)
+    path.heights = heights_along(level, corridor.polys, points)
+    return path
+
+
+def heights_along(level: Level, polys: list[int], points: list[Point]) -> list[float]:
+    """Height of each point, taken from the first corridor polygon (in order) that holds it."""
+    heights = []
+    k = 0
+    for p in points:
+        for j in range(k, len(polys)):
+            if level.contains(polys[j], p, eps=1e-6):
+                k = j
+                heights.append(level.height_at(polys[j], p))
+                break
+        else:
+            heights.append(level.height_at(polys[min(k, len(polys) - 1)], p))
+    return heights
