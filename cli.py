@@ -53,7 +53,14 @@ def _guarded(ctx: typer.Context, job: Callable[[], T]) -> T:
     except LocomoError as exc:
         if debug:
             raise
+        from toolkit.errors import FindingsError
+
+        if isinstance(exc, FindingsError):
+            _print_findings([f for f in exc.findings if f.severity.value != "info"], err=False)
         _fail(str(exc), exc.exit_code)
+    except BrokenPipeError:  # the reader went away (`locomo plan | head`): stop quietly
+        sys.stderr = open(os.devnull, "w")  # noqa: SIM115 - Python flushes it at exit
+        raise typer.Exit(141) from None
     except KeyboardInterrupt:
         _fail("interrupted", 130)
     except Exception as exc:  # an exception here is a bug: say so, and how to report it
@@ -402,6 +409,109 @@ def path(
     """Find the path on a level and shape it for animations (points and corridor)."""
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _path(level, start_xy, goal_xy, animset, fmt, plot, up, cell_size, min_segment))
+    raise typer.Exit(code)
+
+
+_KIND_COLOURS = {"pretransfer": "#2e7d32", "transfer": "#1565c0", "posttransfer": "#6a1b9a", "direct": "#ef6c00",
+                 "stance": "#00838f", "extra": "#f9a825", "failsafe": "#c62828"}
+
+
+def _plan(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
+          path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
+          cell_size: float) -> int:
+    import json
+
+    from toolkit.errors import UsageError
+    from toolkit.navigation import ProcessOptions, load_level, load_polyline, path_from_polyline, path_on_level
+    from toolkit.planning import plan_path
+    from toolkit.resources import DEFAULT_FROM, DEFAULT_LEVEL, DEFAULT_TO, bundled_level
+
+    tables = _tables_for(animset)
+    options = ProcessOptions.from_tables(tables)
+    if path_file is not None:
+        if level_file is not None:
+            raise UsageError("give either --path or --level, not both")
+        result = path_from_polyline(load_polyline(path_file), options)
+        where = path_file.name
+    else:
+        if level_file is None:
+            level_file = bundled_level(DEFAULT_LEVEL)
+            start = start or DEFAULT_FROM
+            goal = goal or DEFAULT_TO
+        if start is None or goal is None:
+            raise UsageError("give --from X,Y[,Z] and --to X,Y[,Z] with --level")
+        level = load_level(level_file, up=up, cell_size=cell_size)
+        result = path_on_level(level, start, goal, options)
+        where = level_file.name
+    level, path = result.level, result.path
+    plan = plan_path(tables, path.points, path.flags, start_state=start_state)
+
+    def lv(point: Any) -> list[float]:
+        return [round(v / level.scale, 4) for v in point]
+
+    if fmt is TextOrJson.json:
+        actions = []
+        for a in plan.actions:
+            d = a.as_dict()
+            d["start"], d["end"] = lv(a.start), lv(a.end)
+            actions.append(d)
+        doc = {"animset": tables.animset,
+               "path": {"points": [lv(p) for p in path.points], "flags": [sorted(f) for f in path.flags],
+                        "corridor": path.corridor, "length": round(path.length / level.scale, 4)},
+               "actions": actions, "warnings": plan.warnings,
+               "duration": round(plan.duration, 4)}
+        typer.echo("{\n" + ",\n".join(f" {json.dumps(k)}: {json.dumps(v)}" for k, v in doc.items()) + "\n}")
+    else:
+        typer.echo(f"{tables.animset} on {where}: {len(path.points)} path points, {path.length:.2f} m, "
+                   f"{len(plan.actions)} actions, {plan.duration:.2f} s")
+        typer.echo(f"{'#':>3} {'seg':>3}  {'kind':<12} {'clip':<24} {'start':>15}  {'end':>15}  {'heading':>13}  "
+                   f"{'at':>6}  {'scale':>5}  {'rate':>5}  {'time':>5}  foot")
+        for n, a in enumerate(plan.actions):
+            s_, e_ = lv(a.start), lv(a.end)
+            typer.echo(f"{n:>3} {a.segment:>3}  {a.kind:<12} {a.clip:<24} {s_[0]:>7.2f},{s_[1]:>7.2f}  "
+                       f"{e_[0]:>7.2f},{e_[1]:>7.2f}  {a.heading_in:>6.1f}>{a.heading_out:>6.1f}  "
+                       f"{a.trigger_at:>6.2f}  {a.speed_scale:>5.3f}  {a.playback_rate:>5.3f}  {a.duration:>5.2f}  "
+                       f"{a.foot or '-'}")
+        for w in plan.warnings:
+            typer.echo(f"warning: {w}")
+    if plot is not None:
+        from toolkit.navigation.plot import plot_path
+
+        def draw(ax: Any) -> None:
+            seen = set()
+            for a in plan.actions:
+                label = a.kind if a.kind not in seen else None
+                seen.add(a.kind)
+                ax.plot([a.start[0], a.end[0]], [a.start[1], a.end[1]], "-", lw=4, alpha=0.75,
+                        color=_KIND_COLOURS.get(a.kind, "#000000"), label=label, solid_capstyle="butt")
+
+        plot_path(level, result.raw.points, path.points, path.flags, path.corridor, plot,
+                  f"{tables.animset} on {where}: {len(plan.actions)} actions, {plan.duration:.1f} s", extra=draw)
+        typer.echo(f"wrote {plot}", err=True)
+    return 0
+
+
+@app.command()
+def plan(
+    ctx: typer.Context,
+    animset: Path | None = typer.Argument(None, help="Animation set (.yaml) or compiled tables (default: the "
+                                          "bundled soldier)."),
+    level: Path | None = typer.Option(None, "--level", help="A navmesh .obj or a Moving AI .map (default: the "
+                                      "bundled courtyard, from 2,0,2 to 28,0,18)."),
+    start: str | None = typer.Option(None, "--from", help="Start X,Y[,Z] in the level's own coordinates."),
+    goal: str | None = typer.Option(None, "--to", help="Goal X,Y[,Z]."),
+    path_file: Path | None = typer.Option(None, "--path", help="A polyline .json to follow instead of a level."),
+    start_state: str | None = typer.Option(None, "--start-state", help="The stance the character starts in "
+                                           "(default: the set's default stance)."),
+    fmt: TextOrJson = typer.Option(TextOrJson.text, "--format", "-f", help="Output format."),
+    plot: Path | None = typer.Option(None, "--plot", help="Picture of the level, path and actions (svg/png/pdf)."),
+    up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
+    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
+) -> None:
+    """Plan the action stack that follows a path and stops exactly at the goal."""
+    start_xy, goal_xy = _coords(start), _coords(goal)
+    code = _guarded(ctx, lambda: _plan(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot, up,
+                                       cell_size))
     raise typer.Exit(code)
 
 

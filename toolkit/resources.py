@@ -27,4 +27,11 @@ def bundled_animset(name: str = "soldier") -> Path:
     return bundled_dir("animsets") / f"{name}.yaml"
 
 
+def bundled_level(name: str = "courtyard.obj") -> Path:
+    return bundled_dir("levels") / name
+
+
 DEFAULT_ANIMSET = "soldier"
+DEFAULT_LEVEL = "courtyard.obj"
+DEFAULT_FROM = [2.0, 0.0, 2.0]
+DEFAULT_TO = [28.0, 0.0, 18.0]

@@ -23,10 +23,17 @@ def new_figure(level: Level, title: str, corridor: Sequence[int] = ()):  # type:
     if level.kind != "polyline" or len(level.polys) > 1 or span < 1e5:
         polys = [level.polygon(i) for i in range(len(level.polys))]
         ax.add_collection(PolyCollection(polys, facecolors="#eceff1", edgecolors="#b0bec5", linewidths=0.4))
+        flagged = [i for i in range(len(level.polys)) if level.flags[i]]
+        if flagged:
+            ax.add_collection(PolyCollection([polys[i] for i in flagged], facecolors="#ffe0b2", edgecolors="#ffb74d",
+                                             linewidths=0.6, hatch="//", zorder=2))
+            for i in flagged:
+                c = level.center(i)
+                ax.annotate(",".join(sorted(level.flags[i])), c, fontsize=7, color="#e65100", ha="center")
         chosen = set(corridor)
         if chosen:
             ax.add_collection(PolyCollection([polys[i] for i in sorted(chosen)], facecolors="#bbdefb",
-                                             edgecolors="#90caf9", linewidths=0.5))
+                                             edgecolors="#90caf9", linewidths=0.5, alpha=0.6, zorder=1))
         ax.set_xlim(x0 - 0.02 * span, x1 + 0.02 * span)
         ax.set_ylim(y0 - 0.02 * span, y1 + 0.02 * span)
     if level.kind == "grid":

@@ -2,7 +2,8 @@
 
 In order:
 1. area entries: where the path enters an area with other flags (crouch, no_run, jump), a point
-   is added on the portal it crosses, carrying the new area's flags;
+   is added on the portal it crosses, carrying the new area's flags (and where it leaves a crouch
+   or no-run area, a point without them);
 2. points closer than ``merge_tolerance`` merge (flags are kept);
 3. before each ``jump`` point an *approach point* is added so that the traversal is entered
    straight, along the direction it crosses the obstacle (shortened if the level has no room);
@@ -191,7 +192,9 @@ def _area_entries(level: Level, raw: RawPath, flags: list[frozenset[str]]) -> tu
             seg += 1
             out_points.append(points[seg])
             out_flags.append(flags[seg] | level.flags[polys[min(k, len(polys) - 1)]])
-        if before != after:
+        # Entering an area with new flags gets a point; so does leaving a crouch / no-run area
+        # (the character may speed up there). Leaving a jump area does not: the traversal lands.
+        if (after - before) or ((before - after) - {"jump"}):
             x = _intersection(points[seg], points[seg + 1], left, right)
             if x is not None and math.dist(x, out_points[-1]) > 1e-9:
                 out_points.append(x)

@@ -1,0 +1,626 @@
+"""The locomotion planner: action stacks for path segments, chosen backwards from the goal.
+
+For each segment the planner first decides how it must end — stopped at its end point, still
+moving after a turning clip at the corner, passing a shallow corner in the transfer, or taking off
+over an obstacle — by looking at the next segments (is there room after the corner to carry on?).
+Then it fills the segment backwards from that end: the end clip, the transfer before it (length
+and speed scale chosen so that the end clip's entry foot is down when it starts, inside the
+transfer's limits), and, from idle, the start clip (with a turn in place first when no start points
+the right way). Short moves use one direct transition (a step); a stance with no start into the
+best transfer changes stance first (routes from the compiled tables); when nothing fits the
+fail-safe plays: turn toward the target, step there. Candidates are ranked by one cost (time,
+corrections, foot mismatches, stops where the path goes on, fail-safes) and scored with numpy over
+the compiled tables' candidate lists.
+
+The planner reads compiled ``Tables`` only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from ..compile.tables import Tables
+from ..errors import LocomoError, UsageError
+from .model import Action, CharacterState, Plan, Segment, SegmentPlan, along, heading_of, wrap
+
+IDLE, LOOP, PRE, POST, STANCE, DIRECT = 0, 1, 2, 3, 4, 5
+START_CORRECTION_DEG = 30.0
+"""A start may be steered this far from its authored direction."""
+TURN_CORRECTION_DEG = 25.0
+"""A turning clip may be warped this far from its authored turn."""
+PASS_TURN_DEG = 12.0
+"""Corners shallower than this are steered through by the transfer, with no clip."""
+DIRECT_WARP = 0.4
+DIRECT_ANGLE_DEG = 30.0
+FAILSAFE_COST = 20.0
+STOP_COST = 4.0
+FOOT_MISMATCH_COST = 3.0
+NOT_FINAL_COST = 0.5
+EXTRA_COST = 1.0
+
+
+class PlanningError(LocomoError):
+    """The set offers nothing that reaches the goal (no fail-safe either)."""
+
+    exit_code = 1
+
+
+@dataclass
+class _Candidate:
+    cost: float
+    actions: list[Action]
+    end: CharacterState
+    goal: str
+    warnings: list[str] = field(default_factory=list)
+
+
+class Planner:
+    """Plans on one compiled animation set. Reusable for many characters and paths."""
+
+    def __init__(self, tables: Tables) -> None:
+        self.t = tables
+        c = tables.clips
+        s = tables.states
+        self.kind = c["kind"].astype(np.int64)
+        self.src = c["from"].astype(np.int64)
+        self.dst = c["to"].astype(np.int64)
+        self.space = c["space"]
+        self.duration = c["duration"]
+        self.turn = c["turn"]
+        self.direction = c["direction"]
+        self.disp = c["displacement"]
+        self.entry = c["entry_foot"].astype(np.int64)
+        self.exit = c["exit_foot"].astype(np.int64)
+        self.final = c["final"].astype(bool)
+        self.state_kind = s["kind"].astype(np.int64)
+        self.stance_of = s["stance"].astype(np.int64)
+        self.tkind = s["transfer_kind"].astype(np.int64)
+        self.speed = s["speed"]
+        self.cycle = s["cycle_length"]
+        self.phases = np.stack([s["left_phase"][:, 0], s["right_phase"][:, 0]], axis=1)
+        self.scale_limits = s["speed_scale"]
+        self.rate_limits = s["playback_rate"]
+        self.names = tables.clip_names
+        self.state_names = tables.state_names
+        self.tolerance = float(tables.derived.get("failsafe_turn_tolerance_deg", 30.0))
+
+    # -- tables by state ------------------------------------------------------------------------
+    @cached_property
+    def gaits(self) -> list[int]:
+        return [i for i in range(len(self.state_names)) if self.state_kind[i] == 1 and self.tkind[i] == 0]
+
+    def clips_from(self, state: int, kind: int) -> np.ndarray:
+        row = self.t.candidates.row(state)
+        return row[self.kind[row] == kind]
+
+    def allowed_gaits(self, flags: frozenset[str]) -> list[int]:
+        gaits = self.gaits
+        if "crouch" in flags:
+            crouched = [g for g in gaits if "crouch" in self.state_names[int(self.stance_of[g])]]
+            gaits = crouched or gaits
+        if "no_run" in flags or "walk" in flags:
+            slow = [g for g in gaits if self.speed[g] <= 2.0]
+            gaits = slow or [min(gaits, key=lambda g: self.speed[g])]
+        return gaits
+
+    # -- foot phase and speed scale -------------------------------------------------------------
+    def _phase_after_start(self, clip: int) -> float:
+        gait = int(self.dst[clip])
+        foot = int(self.exit[clip])
+        return float(self.phases[gait, foot]) if foot >= 0 else 0.0
+
+    def _phase_after_post(self, clip: int) -> float:
+        gait = int(self.dst[clip])
+        if self.state_kind[gait] != 1 or self.cycle[gait] <= 0:
+            return 0.0
+        foot = int(self.entry[clip])
+        base = float(self.phases[int(self.src[clip]), foot]) if foot >= 0 else 0.0
+        return (base + float(self.duration[clip]) / float(self.cycle[gait])) % 1.0
+
+    def fit_scale(self, gait: int, distance: float, phase0: float, feet: np.ndarray) -> tuple[np.ndarray, ...]:
+        """For each wanted entry foot: (speed scale, playback rate, feasible) to land on it.
+
+        Ground speed is speed x speed_scale and cadence playback_rate / cycle, so the stride is
+        speed x cycle x speed_scale / playback_rate; the stride ratio r = speed_scale / playback_rate
+        sets how many cycles cover ``distance``. It must make the foot plant as the end clip starts.
+        """
+        v, c = float(self.speed[gait]), float(self.cycle[gait])
+        s_lo, s_hi = self.scale_limits[gait]
+        p_lo, p_hi = self.rate_limits[gait]
+        n = len(feet)
+        if distance <= 1e-9 or v <= 0 or c <= 0:
+            ok = np.array([abs(((self.phases[gait, f] - phase0 + 0.5) % 1.0) - 0.5) < 0.08 if f >= 0 else True
+                           for f in feet], dtype=bool)
+            return np.ones(n), np.ones(n), ok
+        cycles = distance / (v * c)
+        target = np.where(feet >= 0, self.phases[gait, np.maximum(feet, 0)], phase0)
+        delta = (target - phase0) % 1.0
+        ks = np.floor(cycles - delta)[:, None] + np.array([-1.0, 0.0, 1.0, 2.0])[None, :]
+        wanted = ks + delta[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(wanted > 1e-9, cycles / wanted, np.inf)
+        scale = np.clip(ratio, s_lo, s_hi)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rate = np.where(np.isfinite(ratio), scale / ratio, np.inf)
+        ok = np.isfinite(ratio) & (rate >= p_lo - 1e-9) & (rate <= p_hi + 1e-9)
+        cost = np.where(ok, np.abs(scale - 1) + np.abs(rate - 1), np.inf)
+        best = np.argmin(cost, axis=1)
+        rows = np.arange(n)
+        any_ok = np.isfinite(cost[rows, best]) & (feet >= 0)
+        free = feet < 0
+        s = np.where(any_ok, scale[rows, best], 1.0)
+        p = np.where(any_ok, rate[rows, best], 1.0)
+        return s, p, any_ok | free
+
+    # -- the plan -------------------------------------------------------------------------------
+    def plan(self, points: list[tuple[float, float]], flags: list[frozenset[str]] | None = None,
+             start: CharacterState | None = None, start_state: int | None = None,
+             facing: float | None = None) -> Plan:
+        """Plan a whole path: each segment from the state the previous one ends in."""
+        if len(points) < 2:
+            raise PlanningError("a path needs at least two points")
+        flags = flags or [frozenset()] * len(points)
+        segments = [Segment(i, points[i], points[i + 1], flags[i], flags[i + 1]) for i in range(len(points) - 1)]
+        if start is None:
+            st = self.t.default_state if start_state is None else start_state
+            if self.state_kind[st] != 0:
+                raise PlanningError(f"the start state must be a stance, not {self.state_names[st]}")
+            start = CharacterState(st, points[0], facing if facing is not None else segments[0].heading,
+                                   facing if facing is not None else segments[0].heading, False)
+        state = start
+        plans: list[SegmentPlan] = []
+        warnings: list[str] = []
+        for seg in segments:
+            sp = self.plan_segment(state, segments, seg.index)
+            plans.append(sp)
+            warnings.extend(sp.warnings)
+            state = sp.end
+        actions = [a for sp in plans for a in sp.actions]
+        return Plan(actions, plans, state, warnings)
+
+    def plan_segment(self, state: CharacterState, segments: list[Segment], i: int) -> SegmentPlan:
+        """The action stack for segment ``i`` from ``state`` (incremental planning)."""
+        seg = segments[i]
+        actions: list[Action] = []
+        warnings: list[str] = []
+        if self.state_kind[state.state] == 1 and self.tkind[state.state] == 1:
+            state = self._traverse(state, seg, actions)
+        options: list[_Candidate] = []
+        if state.moving:
+            options = self._moving_options(state, segments, i)
+            if not options:  # nothing fits: stop as soon as possible, past the end if need be
+                options = [self._emergency_stop(state, seg)]
+        else:
+            options = self._idle_options(state, segments, i, depth=0)
+            if not options:
+                options = [self._failsafe(state, seg)]
+        best = min(options, key=lambda c: c.cost)
+        actions += best.actions
+        warnings += best.warnings
+        return SegmentPlan(i, actions, best.end, best.goal, warnings, best.cost)
+
+    # -- ends -------------------------------------------------------------------------------------
+    def _end_options(self, gait: int, segments: list[Segment], i: int,
+                     ) -> list[tuple[str, int, float, float]]:
+        """How segment i may end in ``gait``: (goal, clip or -1, space before the end point, carry)."""
+        seg = segments[i]
+        last = i == len(segments) - 1
+        out: list[tuple[str, int, float, float]] = []
+        posts = self.clips_from(gait, POST)
+        stops = [int(c) for c in posts if self.state_kind[self.dst[c]] == 0]
+        out += [("stop", c, float(self.space[c]) + self._then_length(c), 0.0) for c in stops]
+        if last or seg.end_flags & {"stop", "failsafe"}:
+            return out
+        nxt = segments[i + 1]
+        if "jump" in seg.end_flags:
+            for c in posts:
+                to = int(self.dst[c])
+                if self.state_kind[to] == 1 and self.tkind[to] == 1 and \
+                        (self.t.flags[to] in (None, "jump")):
+                    out.append(("traverse", int(c), float(self.space[c]), 0.0))
+            return out
+        alpha = wrap(nxt.heading - seg.heading)
+        allowed_next = set(self.allowed_gaits(nxt.flags))
+        need_next = self._least_end_space(segments, i + 1)
+        if abs(alpha) <= PASS_TURN_DEG and gait in allowed_next and nxt.length >= need_next:
+            out.append(("pass", -1, 0.0, 0.0))
+        for c in posts:
+            to = int(self.dst[c])
+            if self.state_kind[to] != 1 or self.tkind[to] != 0 or to not in allowed_next:
+                continue
+            if abs(wrap(float(self.turn[c]) - alpha)) > TURN_CORRECTION_DEG:
+                continue
+            half = float(self.space[c]) / 2.0
+            if nxt.length >= half + self._least_end_space(segments, i + 1, gait=to):
+                out.append(("turn", int(c), half, half))
+        return out
+
+    def _then_length(self, clip: int) -> float:
+        """How far the clip that must follow a not-final clip moves (0 for final clips)."""
+        row = self.t.then.row(clip)
+        return float(np.hypot(*self.disp[int(row[0])])) if len(row) else 0.0
+
+    def _least_end_space(self, segments: list[Segment], i: int, gait: int | None = None) -> float:
+        """The least room segment i needs for its own end (its shortest stop, or half a turn)."""
+        gaits = [gait] if gait is not None else self.allowed_gaits(segments[i].flags)
+        best = math.inf
+        for g in gaits:
+            for c in self.clips_from(g, POST):
+                to = int(self.dst[c])
+                need = float(self.space[c]) if self.state_kind[to] == 0 else float(self.space[c]) / 2.0
+                if i == len(segments) - 1 and self.state_kind[to] != 0:
+                    continue
+                best = min(best, need)
+        return 0.0 if best == math.inf else best
+
+    # -- moving -----------------------------------------------------------------------------------
+    def _moving_options(self, state: CharacterState, segments: list[Segment], i: int) -> list[_Candidate]:
+        seg = segments[i]
+        gait = state.state
+        remaining = seg.length - state.offset
+        out = []
+        for goal, clip, before, carry in self._end_options(gait, segments, i):
+            cand = self._fill(state, seg, segments, i, gait, remaining, goal, clip, before, carry,
+                              start_actions=[], start_cost=0.0)
+            if cand is not None:
+                out.append(cand)
+        return out
+
+    def _fill(self, state: CharacterState, seg: Segment, segments: list[Segment], i: int, gait: int,
+              remaining: float, goal: str, clip: int, before: float, carry: float,
+              start_actions: list[Action], start_cost: float) -> _Candidate | None:
+        """Transfer then end clip over what is left of the segment; None if it does not fit."""
+        distance = remaining - before
+        if distance < -1e-6:
+            return None
+        distance = max(distance, 0.0)
+        heading = seg.heading
+        at = seg.length - remaining
+        pos = along(seg.start, heading, at)
+        actions = list(start_actions)
+        cost = start_cost
+        warnings: list[str] = []
+        feet = np.array([int(self.entry[clip]) if clip >= 0 else -1])
+        fit_distance = distance
+        if goal == "pass":  # aim the feet at the next segment's end clip, which follows unbroken
+            feet, fit_distance = self._pass_target(gait, segments, i, distance)
+        scale, rate, ok = self.fit_scale(gait, fit_distance, state.phase, feet)
+        s, p = float(scale[0]), float(rate[0])
+        if not ok[0]:
+            cost += FOOT_MISMATCH_COST
+            warnings.append(f"segment {seg.index}: '{self.names[clip]}' starts on the wrong foot (no speed scale "
+                            f"inside the limits of {self.state_names[gait]} lands on it)")
+        v = float(self.speed[gait])
+        if distance > 1e-9:
+            end_pos = along(pos, heading, distance)
+            duration = distance / (v * s)
+            loop = self._loop_clip(gait)
+            actions.append(Action("transfer", loop, pos, end_pos, heading, heading, at, s, p, duration, seg.index,
+                                  note=f"{distance:.2f} m"))
+            cost += duration + 10 * (abs(s - 1) + abs(p - 1))
+            pos = end_pos
+        phase = (state.phase + distance * p / (v * s * float(self.cycle[gait]))) % 1.0 if distance > 0 else state.phase
+        trigger = seg.length - before
+        if goal == "pass":
+            nxt = segments[i + 1]
+            end = CharacterState(gait, seg.end, nxt.heading, nxt.heading, True, phase, 0.0)
+            return _Candidate(cost, actions, end, goal, warnings)
+        space = float(self.space[clip])
+        duration = float(self.duration[clip])
+        name = self.names[clip]
+        foot = ("left", "right")[int(self.entry[clip])] if self.entry[clip] >= 0 else None
+        if goal == "stop":
+            then_len = self._then_length(clip)
+            stop_end = along(seg.end, heading, -then_len)
+            actions.append(Action("posttransfer", name, pos, stop_end, heading, wrap(heading + float(self.turn[clip])),
+                                  trigger, 1.0, p, duration, seg.index, foot=foot))
+            cost += duration + (NOT_FINAL_COST if not self.final[clip] else 0.0)
+            stance = int(self.dst[clip])
+            end = CharacterState(stance, stop_end, heading, heading, False, 0.0, seg.length - then_len)
+            if i < len(segments) - 1 and not (seg.end_flags & {"stop", "failsafe"}):
+                cost += STOP_COST
+            follow = self.t.then.row(clip)
+            if len(follow):  # a not-final stop: play what must follow, ending on the end point
+                f = int(follow[0])
+                actions.append(self._direct_action(f, end, seg.index, seg.length - then_len, "then"))
+                cost += float(self.duration[f])
+                end = self._after_direct(f, end)
+            end = end.at(position=seg.end, offset=0.0)
+            return _Candidate(cost, actions, end, goal, warnings)
+        if goal == "traverse":
+            to = int(self.dst[clip])
+            actions.append(Action("posttransfer", name, pos, seg.end, heading, heading, trigger, 1.0, p, duration,
+                                  seg.index, foot=foot, note="takeoff"))
+            cost += duration
+            nxt = segments[i + 1]
+            end = CharacterState(to, seg.end, nxt.heading, nxt.heading, True, 0.0, 0.0)
+            return _Candidate(cost, actions, end, goal, warnings)
+        # A turning clip across the corner: half before it, half into the next segment.
+        nxt = segments[i + 1]
+        to = int(self.dst[clip])
+        out_pos = along(seg.end, nxt.heading, carry)
+        warp = wrap(wrap(nxt.heading - heading) - float(self.turn[clip]))
+        actions.append(Action("posttransfer", name, pos, out_pos, heading, nxt.heading, trigger, 1.0, p, duration,
+                              seg.index, foot=foot, note=f"turn {float(self.turn[clip]):+.0f}, warp {warp:+.1f} deg"))
+        cost += duration + 0.02 * abs(warp)
+        end = CharacterState(to, out_pos, nxt.heading, nxt.heading, True, self._phase_after_post(clip), carry)
+        return _Candidate(cost, actions, end, goal, warnings)
+
+    def _pass_target(self, gait: int, segments: list[Segment], i: int, distance: float) -> tuple[np.ndarray, float]:
+        """Foot and distance to aim at when passing a corner: the next segment's best end clip."""
+        nxt = segments[i + 1]
+        best: tuple[float, int, float] | None = None
+        for goal, clip, before, _carry in self._end_options(gait, segments, i + 1):
+            if goal == "pass" or clip < 0:
+                continue
+            total = distance + nxt.length - before
+            if total < 0:
+                continue
+            s, p, ok = self.fit_scale(gait, total, 0.0, np.array([int(self.entry[clip])]))
+            key = (0.0 if ok[0] else 1.0) + float(self.space[clip]) * 1e-3
+            if best is None or key < best[0]:
+                best = (key, int(self.entry[clip]), total)
+        if best is None:
+            return np.array([-1]), distance
+        return np.array([best[1]]), best[2]
+
+    def _loop_clip(self, gait: int) -> str:
+        row = self.t.candidates.row(gait)
+        loops = [int(c) for c in range(len(self.names)) if self.kind[c] == LOOP and self.src[c] == gait]
+        _ = row
+        return self.names[loops[0]] if loops else self.state_names[gait]
+
+    def _traverse(self, state: CharacterState, seg: Segment, actions: list[Action]) -> CharacterState:
+        """Play a traversal over its fixed distance, then land (into a gait, or stopping)."""
+        gait = state.state
+        distance = float(self.t.states["distance"][gait])
+        heading = seg.heading
+        pos = along(seg.start, heading, state.offset)
+        end_pos = along(pos, heading, distance)
+        v = float(self.speed[gait])
+        actions.append(Action("transfer", self._loop_clip(gait), pos, end_pos, heading, heading, state.offset, 1.0,
+                              1.0, distance / v if v > 0 else 0.0, seg.index, note="traversal"))
+        landings = [int(c) for c in self.clips_from(gait, POST)]
+        moving = [c for c in landings if self.state_kind[self.dst[c]] == 1]
+        clip = (moving or landings)[0]
+        land_end = along(end_pos, heading, float(self.space[clip]))
+        foot = ("left", "right")[int(self.entry[clip])] if self.entry[clip] >= 0 else None
+        actions.append(Action("posttransfer", self.names[clip], end_pos, land_end, heading, heading,
+                              state.offset + distance, 1.0, 1.0, float(self.duration[clip]), seg.index, foot=foot,
+                              note="landing"))
+        to = int(self.dst[clip])
+        offset = state.offset + distance + float(self.space[clip])
+        return CharacterState(to, land_end, heading, heading, bool(self.state_kind[to] == 1),
+                              self._phase_after_post(clip), offset)
+
+    def _emergency_stop(self, state: CharacterState, seg: Segment) -> _Candidate:
+        stops = [int(c) for c in self.clips_from(state.state, POST) if self.state_kind[self.dst[c]] == 0]
+        if not stops:
+            raise PlanningError(f"{self.state_names[state.state]} has no stop")
+        clip = min(stops, key=lambda c: float(self.space[c]))
+        remaining = seg.length - state.offset
+        pos = along(seg.start, seg.heading, state.offset)
+        foot = ("left", "right")[int(self.entry[clip])] if self.entry[clip] >= 0 else None
+        action = Action("posttransfer", self.names[clip], pos, seg.end, seg.heading, seg.heading, state.offset, 1.0,
+                        1.0, float(self.duration[clip]), seg.index, foot=foot, note="squeezed stop")
+        end = CharacterState(int(self.dst[clip]), seg.end, seg.heading, seg.heading, False)
+        return _Candidate(100.0, [action], end, "stop",
+                          [f"segment {seg.index}: only {remaining:.2f} m left to stop from "
+                           f"{self.state_names[state.state]} ({self.names[clip]} needs {self.space[clip]:g} m)"])
+
+    # -- idle -------------------------------------------------------------------------------------
+    def _idle_options(self, state: CharacterState, segments: list[Segment], i: int, depth: int) -> list[_Candidate]:
+        seg = segments[i]
+        stance = state.state
+        remaining = seg.length - state.offset
+        heading = seg.heading
+        out: list[_Candidate] = []
+        direct = self._direct_option(state, seg)
+        if direct is not None:
+            out.append(direct)
+        if remaining < 1e-6:
+            out.append(self._turn_only(state, seg))
+            return out
+        for gait in self.allowed_gaits(seg.flags):
+            starts = self.clips_from(stance, PRE)
+            starts = starts[self.dst[starts] == gait]
+            if len(starts):
+                out += self._start_options(state, segments, i, gait, starts)
+            elif depth < 2:
+                out += self._via_route(state, segments, i, gait, depth)
+        if not out:
+            return out
+        _ = heading
+        return out
+
+    def _start_options(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
+                       starts: np.ndarray) -> list[_Candidate]:
+        seg = segments[i]
+        heading = seg.heading
+        need = wrap(heading - state.facing)
+        # Vectorised over the starts: how far each is from the direction needed.
+        miss = np.abs((self.direction[starts] - need + 180.0) % 360.0 - 180.0)
+        out = []
+        ends = self._end_options(gait, segments, i)
+        remaining = seg.length - state.offset
+        for k in np.argsort(miss, kind="stable")[:3]:
+            clip = int(starts[k])
+            extra: list[Action] = []
+            facing = state.facing
+            extra_cost = 0.0
+            if miss[k] > START_CORRECTION_DEG:
+                turn = self._turn_to(state.state, wrap(heading - float(self.direction[clip]) - facing))
+                if turn is None:
+                    continue
+                for t in turn:
+                    extra.append(self._direct_action(t, state.at(facing=facing, heading=facing), seg.index,
+                                                     state.offset, "extra"))
+                    facing = wrap(facing + float(self.turn[t]))
+                    extra_cost += float(self.duration[t]) + EXTRA_COST
+                if abs(wrap(heading - facing - float(self.direction[clip]))) > START_CORRECTION_DEG:
+                    continue
+            correction = wrap(heading - facing - float(self.direction[clip]))
+            s_pre = float(self.space[clip])
+            pos = along(seg.start, heading, state.offset)
+            start_end = along(pos, heading, s_pre)
+            pre = Action("pretransfer", self.names[clip], pos, start_end, facing, heading, state.offset, 1.0, 1.0,
+                         float(self.duration[clip]), seg.index, foot=("left", "right")[int(self.exit[clip])],
+                         note=f"direction {float(self.direction[clip]):+.0f}, corrected {correction:+.1f} deg")
+            moving = CharacterState(gait, start_end, heading, heading, True, self._phase_after_start(clip),
+                                    state.offset + s_pre)
+            base_cost = extra_cost + float(self.duration[clip]) + 0.02 * abs(correction)
+            for goal, end_clip, before, carry in ends:
+                cand = self._fill(moving, seg, segments, i, gait, remaining - s_pre, goal, end_clip, before, carry,
+                                  extra + [pre], base_cost)
+                if cand is not None:
+                    out.append(cand)
+        return out
+
+    def _via_route(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
+                   depth: int) -> list[_Candidate]:
+        """No start from this stance into ``gait``: change stance along the best route first."""
+        first = int(self.t.route_next["time"][state.state, gait])
+        if first < 0 or self.kind[first] not in (STANCE, DIRECT) or self.state_kind[self.dst[first]] != 0:
+            return []
+        seg = segments[i]
+        action = self._direct_action(first, state, seg.index, state.offset, "stance")
+        after = self._after_direct(first, state)
+        out = []
+        for cand in self._idle_options(after, segments, i, depth + 1):
+            cand.actions.insert(0, action)
+            cand.cost += float(self.duration[first])
+            out.append(cand)
+        return out
+
+    def _direct_action(self, clip: int, state: CharacterState, segment: int, trigger: float, kind: str) -> Action:
+        fwd, left = (float(v) for v in self.disp[clip])
+        r = math.radians(state.facing)
+        end = (state.position[0] + fwd * math.cos(r) - left * math.sin(r),
+               state.position[1] + fwd * math.sin(r) + left * math.cos(r))
+        out = wrap(state.facing + float(self.turn[clip]))
+        kind_name = kind if kind in ("extra", "failsafe", "stance") else "direct"
+        return Action(kind_name, self.names[clip], state.position, end, state.facing, out, trigger, 1.0, 1.0,
+                      float(self.duration[clip]), segment, note=kind if kind == "then" else "")
+
+    def _after_direct(self, clip: int, state: CharacterState) -> CharacterState:
+        fwd, left = (float(v) for v in self.disp[clip])
+        r = math.radians(state.facing)
+        pos = (state.position[0] + fwd * math.cos(r) - left * math.sin(r),
+               state.position[1] + fwd * math.sin(r) + left * math.cos(r))
+        facing = wrap(state.facing + float(self.turn[clip]))
+        return CharacterState(int(self.dst[clip]), pos, facing, facing, False, 0.0,
+                              state.offset + math.hypot(fwd, left))
+
+    def _direct_option(self, state: CharacterState, seg: Segment) -> _Candidate | None:
+        """One direct transition (a step) covering the rest of the segment, if one is close."""
+        remaining = seg.length - state.offset
+        if remaining < 1e-6:
+            return None
+        need = wrap(seg.heading - state.facing)
+        rows = self.clips_from(state.state, DIRECT)
+        rows = rows[self.dst[rows] == state.state]
+        if not len(rows):
+            return None
+        lengths = np.hypot(self.disp[rows, 0], self.disp[rows, 1])
+        moving = lengths > 1e-6
+        angle = np.degrees(np.arctan2(self.disp[rows, 1], self.disp[rows, 0]))
+        miss = np.abs((angle - need + 180.0) % 360.0 - 180.0)
+        warp = np.abs(remaining / np.where(moving, lengths, np.inf) - 1.0)
+        fits = moving & (miss <= DIRECT_ANGLE_DEG) & (warp <= DIRECT_WARP)
+        if not fits.any():
+            return None
+        cost = np.where(fits, self.duration[rows] + 5 * warp + 0.02 * miss, np.inf)
+        k = int(np.argmin(cost))
+        clip = int(rows[k])
+        pos = along(seg.start, seg.heading, state.offset)
+        action = Action("direct", self.names[clip], pos, seg.end, state.facing, state.facing, state.offset,
+                        float(remaining / lengths[k]), 1.0, float(self.duration[clip]), seg.index,
+                        note=f"warped {remaining / lengths[k] - 1:+.0%} to {remaining:.2f} m")
+        end = CharacterState(state.state, seg.end, state.facing, state.facing, False, 0.0, 0.0)
+        return _Candidate(float(cost[k]) + (STOP_COST * 0 if True else 0), [action], end, "stop")
+
+    def _turn_to(self, stance: int, angle: float, failsafe_only: bool = False) -> list[int] | None:
+        """Turn clips in place (up to three) whose sum is nearest ``angle``; None if none exist."""
+        if failsafe_only:
+            pool = [int(c) for c in self.t.failsafe_turn.row(stance)]
+        else:
+            pool = [int(c) for c in self.clips_from(stance, DIRECT)
+                    if self.dst[c] == stance and abs(float(self.turn[c])) > 1e-6
+                    and np.hypot(*self.disp[c]) < 1e-6]
+        if not pool:
+            return None
+        best: tuple[float, float, list[int]] = (abs(wrap(angle)), 0.0, [])
+        frontier: list[tuple[float, list[int]]] = [(0.0, [])]
+        for _ in range(3):
+            nxt = []
+            for total, seq in frontier:
+                for c in pool:
+                    t = total + float(self.turn[c])
+                    s2 = seq + [c]
+                    miss = abs(wrap(angle - t))
+                    dur = float(sum(self.duration[x] for x in s2))
+                    if (miss, dur) < best[:2]:
+                        best = (miss, dur, s2)
+                    nxt.append((t, s2))
+            frontier = nxt[:200]
+        return best[2]
+
+    def _turn_only(self, state: CharacterState, seg: Segment) -> _Candidate:
+        turns = self._turn_to(state.state, wrap(seg.heading - state.facing)) or []
+        actions = []
+        s = state
+        for t in turns:
+            actions.append(self._direct_action(t, s, seg.index, seg.length, "extra"))
+            s = self._after_direct(t, s)
+        return _Candidate(sum(a.duration for a in actions), actions, s.at(offset=0.0, position=seg.end), "stop")
+
+    def _failsafe(self, state: CharacterState, seg: Segment) -> _Candidate:
+        """What always works: turn toward the target, then step there (steps warped to fit)."""
+        stance = state.state
+        turns = self._turn_to(stance, wrap(seg.heading - state.facing), failsafe_only=True)
+        steps = [int(c) for c in self.t.failsafe_step.row(stance)]
+        if turns is None or not steps:
+            raise PlanningError(f"stance {self.state_names[stance]} has no fail-safe turn and step, and nothing "
+                                f"else reaches {seg.end} (validate the set: F001/F002)")
+        actions: list[Action] = []
+        s = state.at(position=along(seg.start, seg.heading, state.offset))
+        for t in turns:
+            actions.append(self._direct_action(t, s, seg.index, state.offset, "failsafe"))
+            s = self._after_direct(t, s)
+        step = min(steps, key=lambda c: -np.hypot(*self.disp[c]))
+        step_len = float(np.hypot(*self.disp[step]))
+        remaining = seg.length - state.offset
+        count = max(1, math.ceil(remaining / step_len - 1e-9)) if remaining > 1e-6 else 0
+        heading = seg.heading
+        pos = s.position
+        for k in range(count):
+            end = along(pos, heading, remaining / count)
+            actions.append(Action("failsafe", self.names[step], pos, end, s.facing, s.facing,
+                                  state.offset + k * remaining / count, remaining / count / step_len, 1.0,
+                                  float(self.duration[step]), seg.index, note="fail-safe step"))
+            pos = end
+        end_state = CharacterState(stance, seg.end, s.facing, s.facing, False)
+        cost = FAILSAFE_COST + sum(a.duration for a in actions)
+        return _Candidate(cost, actions, end_state, "stop", [f"segment {seg.index}: fail-safe (turn and "
+                                                              f"{count} step(s))"])
+
+
+def plan_path(tables: Tables, points: list[tuple[float, float]], flags: list[frozenset[str]] | None = None,
+              start_state: str | None = None, facing: float | None = None) -> Plan:
+    """Plan a processed path with a fresh planner. ``start_state`` names a stance."""
+    planner = Planner(tables)
+    st = None
+    if start_state is not None:
+        try:
+            st = tables.state_index(start_state, "stance")
+        except KeyError:
+            stances = [n for i, n in enumerate(tables.state_names) if tables.states["kind"][i] == 0]
+            raise UsageError(f"unknown stance '{start_state}'; this set has: {', '.join(stances)}") from None
+    return planner.plan(points, flags, start_state=st, facing=facing)
+
+
+_unused = heading_of
