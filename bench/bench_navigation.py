@@ -16,7 +16,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from common import ROOT, machine  # noqa: E402
-
 from toolkit.errors import NavigationError  # noqa: E402
 from toolkit.navigation import find_path, grid_level, load_grid_map  # noqa: E402
 

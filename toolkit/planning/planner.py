@@ -43,6 +43,9 @@ NOT_FINAL_COST = 0.5
 EXTRA_COST = 1.0
 
 
+_KS = np.array([-1.0, 0.0, 1.0, 2.0])
+
+
 class PlanningError(LocomoError):
     """The set offers nothing that reaches the goal (no fail-safe either)."""
 
@@ -87,6 +90,13 @@ class Planner:
         self.names = tables.clip_names
         self.state_names = tables.state_names
         self.tolerance = float(tables.derived.get("failsafe_turn_tolerance_deg", 30.0))
+        self._loops: dict[int, str] = {}
+        for c in range(len(self.names)):
+            if self.kind[c] == LOOP:
+                self._loops.setdefault(int(self.src[c]), self.names[c])
+        self._combos: dict[tuple[int, bool], tuple[np.ndarray, np.ndarray, list[list[int]]]] = {}
+        self._memo: dict[tuple, object] = {}
+        self._memo_for: object = None
 
     # -- tables by state ------------------------------------------------------------------------
     @cached_property
@@ -121,40 +131,44 @@ class Planner:
         base = float(self.phases[int(self.src[clip]), foot]) if foot >= 0 else 0.0
         return (base + float(self.duration[clip]) / float(self.cycle[gait])) % 1.0
 
-    def fit_scale(self, gait: int, distance: float, phase0: float, feet: np.ndarray) -> tuple[np.ndarray, ...]:
-        """For each wanted entry foot: (speed scale, playback rate, feasible) to land on it.
+    def fit_scale(self, gait: int, distance: float | np.ndarray, phase0: float,
+                  feet: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """For each (distance, wanted entry foot): speed scale, playback rate, and whether it lands.
 
         Ground speed is speed x speed_scale and cadence playback_rate / cycle, so the stride is
         speed x cycle x speed_scale / playback_rate; the stride ratio r = speed_scale / playback_rate
-        sets how many cycles cover ``distance``. It must make the foot plant as the end clip starts.
+        sets how many cycles cover the distance. It must make the foot plant as the end clip starts.
+        Vectorised over the candidates; a foot of -1 means "any foot".
         """
+        feet = np.asarray(feet)
+        n = len(feet)
+        dist = np.broadcast_to(np.asarray(distance, dtype=np.float64), (n,))
         v, c = float(self.speed[gait]), float(self.cycle[gait])
+        free = feet < 0
+        if v <= 0 or c <= 0:
+            return np.ones(n), np.ones(n), np.ones(n, dtype=bool)
         s_lo, s_hi = self.scale_limits[gait]
         p_lo, p_hi = self.rate_limits[gait]
-        n = len(feet)
-        if distance <= 1e-9 or v <= 0 or c <= 0:
-            ok = np.array([abs(((self.phases[gait, f] - phase0 + 0.5) % 1.0) - 0.5) < 0.08 if f >= 0 else True
-                           for f in feet], dtype=bool)
-            return np.ones(n), np.ones(n), ok
-        cycles = distance / (v * c)
-        target = np.where(feet >= 0, self.phases[gait, np.maximum(feet, 0)], phase0)
+        cycles = dist / (v * c)
+        target = np.where(free, phase0, self.phases[gait, np.maximum(feet, 0)])
         delta = (target - phase0) % 1.0
-        ks = np.floor(cycles - delta)[:, None] + np.array([-1.0, 0.0, 1.0, 2.0])[None, :]
-        wanted = ks + delta[:, None]
+        wanted = np.floor(cycles - delta)[:, None] + _KS[None, :] + delta[:, None]
         with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(wanted > 1e-9, cycles / wanted, np.inf)
-        scale = np.clip(ratio, s_lo, s_hi)
-        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(wanted > 1e-9, cycles[:, None] / wanted, np.inf)
+            scale = np.clip(ratio, s_lo, s_hi)
             rate = np.where(np.isfinite(ratio), scale / ratio, np.inf)
-        ok = np.isfinite(ratio) & (rate >= p_lo - 1e-9) & (rate <= p_hi + 1e-9)
-        cost = np.where(ok, np.abs(scale - 1) + np.abs(rate - 1), np.inf)
+        good = np.isfinite(ratio) & (rate >= p_lo - 1e-9) & (rate <= p_hi + 1e-9)
+        cost = np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf)
         best = np.argmin(cost, axis=1)
         rows = np.arange(n)
-        any_ok = np.isfinite(cost[rows, best]) & (feet >= 0)
-        free = feet < 0
-        s = np.where(any_ok, scale[rows, best], 1.0)
-        p = np.where(any_ok, rate[rows, best], 1.0)
-        return s, p, any_ok | free
+        found = np.isfinite(cost[rows, best])
+        s = np.where(found & ~free, scale[rows, best], 1.0)
+        p = np.where(found & ~free, rate[rows, best], 1.0)
+        # No distance left: only a foot that is already (nearly) planted lands.
+        still = dist <= 1e-9
+        near = np.abs(((target - phase0) + 0.5) % 1.0 - 0.5) < 0.08
+        ok = np.where(still, near, found) | free
+        return np.where(still, 1.0, s), np.where(still, 1.0, p), ok
 
     # -- the plan -------------------------------------------------------------------------------
     def plan(self, points: list[tuple[float, float]], flags: list[frozenset[str]] | None = None,
@@ -239,6 +253,88 @@ class Planner:
                 out.append(("turn", int(c), half, half))
         return out
 
+    def _cached(self, segments: list[Segment], key: tuple, make):  # type: ignore[no-untyped-def]
+        """Per-path memo (the segments list identifies the path being planned)."""
+        if self._memo_for is not segments:
+            self._memo, self._memo_for = {}, segments
+        if key not in self._memo:
+            self._memo[key] = make()
+        return self._memo[key]
+
+    def _end_table(self, gait: int, segments: list[Segment], i: int) -> dict[str, np.ndarray | list[str]]:
+        """The ways segment i can end in ``gait``, as arrays, with the cost of each end clip."""
+        def make() -> dict[str, np.ndarray | list[str]]:
+            options = self._end_options(gait, segments, i)
+            goes_on = i < len(segments) - 1 and not (segments[i].end_flags & {"stop", "failsafe"})
+            fixed = []
+            for goal, clip, _before, _carry in options:
+                if goal == "pass":
+                    fixed.append(0.0)
+                    continue
+                cost = float(self.duration[clip])
+                if goal == "stop":
+                    row = self.t.then.row(clip)
+                    cost += float(self.duration[int(row[0])]) if len(row) else 0.0
+                    cost += 0.0 if self.final[clip] else NOT_FINAL_COST
+                    cost += STOP_COST if goes_on else 0.0
+                elif goal == "turn":
+                    alpha = wrap(segments[i + 1].heading - segments[i].heading)
+                    cost += 0.02 * abs(wrap(alpha - float(self.turn[clip])))
+                fixed.append(cost)
+            return {
+                "goal": [o[0] for o in options],
+                "clip": np.array([o[1] for o in options], dtype=np.int64),
+                "before": np.array([o[2] for o in options], dtype=np.float64),
+                "carry": np.array([o[3] for o in options], dtype=np.float64),
+                "feet": np.array([int(self.entry[o[1]]) if o[1] >= 0 else -1 for o in options], dtype=np.int64),
+                "fixed": np.array(fixed, dtype=np.float64),
+            }
+
+        return self._cached(segments, ("ends", gait, i), make)  # type: ignore[no-any-return]
+
+    def _score(self, gait: int, phase0: float, remaining: float, ends: dict, segments: list[Segment],
+               i: int) -> np.ndarray:
+        """Total cost of each end option from here (inf where it does not fit). Vectorised."""
+        n = len(ends["goal"])
+        if n == 0:
+            return np.zeros(0)
+        distance = remaining - ends["before"]
+        fits = distance >= -1e-6
+        distance = np.maximum(distance, 0.0)
+        feet = ends["feet"].copy()
+        fit_distance = distance.copy()
+        passing = np.array([g == "pass" for g in ends["goal"]])
+        if passing.any():
+            foot, extra = self._pass_lookahead(gait, segments, i)
+            feet[passing] = foot
+            fit_distance[passing] = distance[passing] + extra
+        scale, rate, ok = self.fit_scale(gait, fit_distance, phase0, feet)
+        v = float(self.speed[gait])
+        travel = np.where(distance > 1e-9, distance / (v * scale), 0.0)
+        cost = ends["fixed"] + travel + 10 * (np.abs(scale - 1) + np.abs(rate - 1)) + np.where(ok, 0.0,
+                                                                                                 FOOT_MISMATCH_COST)
+        return np.where(fits, cost, np.inf)
+
+    def _pass_lookahead(self, gait: int, segments: list[Segment], i: int) -> tuple[int, float]:
+        """Passing corner i+1 unbroken: the next segment's best end foot and the distance to it."""
+        def make() -> tuple[int, float]:
+            nxt = segments[i + 1]
+            ends = self._end_table(gait, segments, i + 1)
+            best: tuple[float, int, float] | None = None
+            for k, goal in enumerate(ends["goal"]):
+                if goal == "pass":
+                    continue
+                extra = nxt.length - float(ends["before"][k])
+                if extra < -1e-6:
+                    continue
+                extra = max(extra, 0.0)
+                key = float(ends["fixed"][k])
+                if best is None or key < best[0]:
+                    best = (key, int(ends["feet"][k]), extra)
+            return (-1, 0.0) if best is None else (best[1], best[2])
+
+        return self._cached(segments, ("pass", gait, i), make)  # type: ignore[no-any-return]
+
     def _then_length(self, clip: int) -> float:
         """How far the clip that must follow a not-final clip moves (0 for final clips)."""
         row = self.t.then.row(clip)
@@ -262,13 +358,14 @@ class Planner:
         seg = segments[i]
         gait = state.state
         remaining = seg.length - state.offset
-        out = []
-        for goal, clip, before, carry in self._end_options(gait, segments, i):
-            cand = self._fill(state, seg, segments, i, gait, remaining, goal, clip, before, carry,
-                              start_actions=[], start_cost=0.0)
-            if cand is not None:
-                out.append(cand)
-        return out
+        ends = self._end_table(gait, segments, i)
+        costs = self._score(gait, state.phase, remaining, ends, segments, i)
+        if not len(costs) or not np.isfinite(costs).any():
+            return []
+        k = int(np.argmin(costs))
+        cand = self._fill(state, seg, segments, i, gait, remaining, ends["goal"][k], int(ends["clip"][k]),
+                          float(ends["before"][k]), float(ends["carry"][k]), start_actions=[], start_cost=0.0)
+        return [cand] if cand is not None else []
 
     def _fill(self, state: CharacterState, seg: Segment, segments: list[Segment], i: int, gait: int,
               remaining: float, goal: str, clip: int, before: float, carry: float,
@@ -287,7 +384,8 @@ class Planner:
         feet = np.array([int(self.entry[clip]) if clip >= 0 else -1])
         fit_distance = distance
         if goal == "pass":  # aim the feet at the next segment's end clip, which follows unbroken
-            feet, fit_distance = self._pass_target(gait, segments, i, distance)
+            foot, extra = self._pass_lookahead(gait, segments, i)
+            feet, fit_distance = np.array([foot]), distance + extra
         scale, rate, ok = self.fit_scale(gait, fit_distance, state.phase, feet)
         s, p = float(scale[0]), float(rate[0])
         if not ok[0]:
@@ -350,29 +448,8 @@ class Planner:
         end = CharacterState(to, out_pos, nxt.heading, nxt.heading, True, self._phase_after_post(clip), carry)
         return _Candidate(cost, actions, end, goal, warnings)
 
-    def _pass_target(self, gait: int, segments: list[Segment], i: int, distance: float) -> tuple[np.ndarray, float]:
-        """Foot and distance to aim at when passing a corner: the next segment's best end clip."""
-        nxt = segments[i + 1]
-        best: tuple[float, int, float] | None = None
-        for goal, clip, before, _carry in self._end_options(gait, segments, i + 1):
-            if goal == "pass" or clip < 0:
-                continue
-            total = distance + nxt.length - before
-            if total < 0:
-                continue
-            s, p, ok = self.fit_scale(gait, total, 0.0, np.array([int(self.entry[clip])]))
-            key = (0.0 if ok[0] else 1.0) + float(self.space[clip]) * 1e-3
-            if best is None or key < best[0]:
-                best = (key, int(self.entry[clip]), total)
-        if best is None:
-            return np.array([-1]), distance
-        return np.array([best[1]]), best[2]
-
     def _loop_clip(self, gait: int) -> str:
-        row = self.t.candidates.row(gait)
-        loops = [int(c) for c in range(len(self.names)) if self.kind[c] == LOOP and self.src[c] == gait]
-        _ = row
-        return self.names[loops[0]] if loops else self.state_names[gait]
+        return self._loops.get(gait, self.state_names[gait])
 
     def _traverse(self, state: CharacterState, seg: Segment, actions: list[Action]) -> CharacterState:
         """Play a traversal over its fixed distance, then land (into a gait, or stopping)."""
@@ -439,46 +516,62 @@ class Planner:
 
     def _start_options(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
                        starts: np.ndarray) -> list[_Candidate]:
+        """The best start into ``gait`` (turning to face first if need be) and its best end."""
         seg = segments[i]
         heading = seg.heading
         need = wrap(heading - state.facing)
         # Vectorised over the starts: how far each is from the direction needed.
         miss = np.abs((self.direction[starts] - need + 180.0) % 360.0 - 180.0)
-        out = []
-        ends = self._end_options(gait, segments, i)
+        ends = self._end_table(gait, segments, i)
         remaining = seg.length - state.offset
+        best: tuple[float, int, list[int], float, int] | None = None
+        # A set whose starts and turns are coarse (it says so with its fail-safe tolerance) gets
+        # steered further; past that, a larger correction still beats stepping the whole way.
+        cap = max(START_CORRECTION_DEG, self.tolerance)
         for k in np.argsort(miss, kind="stable")[:3]:
             clip = int(starts[k])
-            extra: list[Action] = []
+            turns: list[int] = []
             facing = state.facing
             extra_cost = 0.0
-            if miss[k] > START_CORRECTION_DEG:
-                turn = self._turn_to(state.state, wrap(heading - float(self.direction[clip]) - facing))
-                if turn is None:
-                    continue
-                for t in turn:
-                    extra.append(self._direct_action(t, state.at(facing=facing, heading=facing), seg.index,
-                                                     state.offset, "extra"))
-                    facing = wrap(facing + float(self.turn[t]))
-                    extra_cost += float(self.duration[t]) + EXTRA_COST
-                if abs(wrap(heading - facing - float(self.direction[clip]))) > START_CORRECTION_DEG:
-                    continue
+            if miss[k] > cap:
+                found = self._turn_to(state.state, wrap(heading - float(self.direction[clip]) - facing))
+                if found:
+                    turns = found
+                    facing = wrap(facing + float(sum(self.turn[t] for t in turns)))
+                    extra_cost = float(sum(self.duration[t] for t in turns)) + EXTRA_COST * len(turns)
             correction = wrap(heading - facing - float(self.direction[clip]))
-            s_pre = float(self.space[clip])
-            pos = along(seg.start, heading, state.offset)
-            start_end = along(pos, heading, s_pre)
-            pre = Action("pretransfer", self.names[clip], pos, start_end, facing, heading, state.offset, 1.0, 1.0,
-                         float(self.duration[clip]), seg.index, foot=("left", "right")[int(self.exit[clip])],
-                         note=f"direction {float(self.direction[clip]):+.0f}, corrected {correction:+.1f} deg")
-            moving = CharacterState(gait, start_end, heading, heading, True, self._phase_after_start(clip),
-                                    state.offset + s_pre)
-            base_cost = extra_cost + float(self.duration[clip]) + 0.02 * abs(correction)
-            for goal, end_clip, before, carry in ends:
-                cand = self._fill(moving, seg, segments, i, gait, remaining - s_pre, goal, end_clip, before, carry,
-                                  extra + [pre], base_cost)
-                if cand is not None:
-                    out.append(cand)
-        return out
+            if abs(correction) > 90.0:
+                continue
+            base = extra_cost + float(self.duration[clip]) + 0.02 * abs(correction) + \
+                0.2 * max(0.0, abs(correction) - cap)
+            costs = self._score(gait, self._phase_after_start(clip), remaining - float(self.space[clip]), ends,
+                                segments, i)
+            if not len(costs):
+                continue
+            e = int(np.argmin(costs))
+            if np.isfinite(costs[e]) and (best is None or base + costs[e] < best[0]):
+                best = (base + float(costs[e]), clip, turns, base, e)
+        if best is None:
+            return []
+        _, clip, turns, base, e = best
+        extra: list[Action] = []
+        s = state.at(position=along(seg.start, heading, state.offset))
+        for t in turns:
+            extra.append(self._direct_action(t, s, seg.index, state.offset, "extra"))
+            s = self._after_direct(t, s)
+        facing = s.facing
+        correction = wrap(heading - facing - float(self.direction[clip]))
+        s_pre = float(self.space[clip])
+        pos = along(seg.start, heading, state.offset)
+        start_end = along(pos, heading, s_pre)
+        pre = Action("pretransfer", self.names[clip], pos, start_end, facing, heading, state.offset, 1.0, 1.0,
+                     float(self.duration[clip]), seg.index, foot=("left", "right")[int(self.exit[clip])],
+                     note=f"direction {float(self.direction[clip]):+.0f}, corrected {correction:+.1f} deg")
+        moving = CharacterState(gait, start_end, heading, heading, True, self._phase_after_start(clip),
+                                state.offset + s_pre)
+        cand = self._fill(moving, seg, segments, i, gait, remaining - s_pre, ends["goal"][e], int(ends["clip"][e]),
+                          float(ends["before"][e]), float(ends["carry"][e]), extra + [pre], base)
+        return [cand] if cand is not None else []
 
     def _via_route(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
                    depth: int) -> list[_Candidate]:
@@ -544,30 +637,29 @@ class Planner:
         return _Candidate(float(cost[k]) + (STOP_COST * 0 if True else 0), [action], end, "stop")
 
     def _turn_to(self, stance: int, angle: float, failsafe_only: bool = False) -> list[int] | None:
-        """Turn clips in place (up to three) whose sum is nearest ``angle``; None if none exist."""
-        if failsafe_only:
-            pool = [int(c) for c in self.t.failsafe_turn.row(stance)]
-        else:
-            pool = [int(c) for c in self.clips_from(stance, DIRECT)
-                    if self.dst[c] == stance and abs(float(self.turn[c])) > 1e-6
-                    and np.hypot(*self.disp[c]) < 1e-6]
-        if not pool:
+        """Turn clips in place (up to three) whose sum is nearest ``angle``, quickest first; None if none."""
+        key = (stance, failsafe_only)
+        if key not in self._combos:
+            if failsafe_only:
+                pool = [int(c) for c in self.t.failsafe_turn.row(stance)]
+            else:
+                pool = [int(c) for c in self.clips_from(stance, DIRECT)
+                        if self.dst[c] == stance and abs(float(self.turn[c])) > 1e-6
+                        and np.hypot(*self.disp[c]) < 1e-6]
+            seqs: list[list[int]] = [[]]
+            frontier: list[list[int]] = [[]]
+            for _ in range(3):
+                frontier = [f + [c] for f in frontier for c in pool if not f or c >= f[-1]]
+                seqs += frontier
+            totals = np.array([float(sum(self.turn[c] for c in q)) for q in seqs])
+            durations = np.array([float(sum(self.duration[c] for c in q)) for q in seqs])
+            self._combos[key] = (totals, durations, seqs) if pool else (np.zeros(0), np.zeros(0), [])
+        totals, durations, seqs = self._combos[key]
+        if not seqs:
             return None
-        best: tuple[float, float, list[int]] = (abs(wrap(angle)), 0.0, [])
-        frontier: list[tuple[float, list[int]]] = [(0.0, [])]
-        for _ in range(3):
-            nxt = []
-            for total, seq in frontier:
-                for c in pool:
-                    t = total + float(self.turn[c])
-                    s2 = seq + [c]
-                    miss = abs(wrap(angle - t))
-                    dur = float(sum(self.duration[x] for x in s2))
-                    if (miss, dur) < best[:2]:
-                        best = (miss, dur, s2)
-                    nxt.append((t, s2))
-            frontier = nxt[:200]
-        return best[2]
+        miss = np.abs((angle - totals + 180.0) % 360.0 - 180.0)
+        k = int(np.argmin(np.round(miss, 6) * 1e3 + durations))
+        return list(seqs[k])
 
     def _turn_only(self, state: CharacterState, seg: Segment) -> _Candidate:
         turns = self._turn_to(state.state, wrap(seg.heading - state.facing)) or []

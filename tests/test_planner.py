@@ -1,0 +1,313 @@
+"""The planner: the chapter's cases, contiguity and goal-reaching invariants, `locomo plan`."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from typer.testing import CliRunner
+
+from cli import app
+from conftest import ANIMSETS, BASE, edit
+from toolkit.compile.compiler import compile_animset, compile_file
+from toolkit.planning import Planner, PlanningError
+from toolkit.validate import validate_text
+
+SOLDIER = compile_file(ANIMSETS / "soldier.yaml").tables
+PLANNER = Planner(SOLDIER)
+
+
+def kinds(plan):
+    return [(a.kind, a.clip) for a in plan.actions]
+
+
+def assert_contiguous_and_reaches(plan, goal, tol=1e-6):
+    for a, b in zip(plan.actions, plan.actions[1:], strict=False):
+        assert math.dist(a.end, b.start) < tol, (a, b)
+    assert math.dist(plan.actions[-1].end, goal) < tol
+    assert math.dist(plan.final.position, goal) < tol
+    assert not plan.final.moving
+
+
+def phase_at_end_of_transfer(tables, plan, start_clip, transfer_action):
+    gait = tables.state_index("transfer:run")
+    foot = int(tables.clips["exit_foot"][tables.clip_index(start_clip)])
+    phase0 = [tables.states["left_phase"][gait][0], tables.states["right_phase"][gait][0]][foot]
+    distance = math.dist(transfer_action.start, transfer_action.end)
+    v, c = tables.states["speed"][gait], tables.states["cycle_length"][gait]
+    return (phase0 + distance * transfer_action.playback_rate / (v * transfer_action.speed_scale * c)) % 1.0
+
+
+def test_a_20_m_run_stops_on_the_planted_foot_exactly_at_the_goal():
+    plan = PLANNER.plan([(0.0, 0.0), (20.0, 0.0)])
+    assert [k for k, _ in kinds(plan)] == ["pretransfer", "transfer", "posttransfer"]
+    start, loop, stop = plan.actions
+    assert (start.clip, loop.clip) == ("stand_start_run_f", "run_loop")
+    assert stop.clip in ("run_stop_l", "run_stop_r")
+    assert_contiguous_and_reaches(plan, (20.0, 0.0))
+    lo, hi = SOLDIER.states["speed_scale"][SOLDIER.state_index("transfer:run")]
+    assert lo <= loop.speed_scale <= hi
+    phase = phase_at_end_of_transfer(SOLDIER, plan, start.clip, loop)
+    gait = SOLDIER.state_index("transfer:run")
+    wanted = {"left": SOLDIER.states["left_phase"][gait][0], "right": SOLDIER.states["right_phase"][gait][0]}
+    assert stop.foot in wanted
+    assert abs(((phase - wanted[stop.foot]) + 0.5) % 1.0 - 0.5) < 1e-9
+    assert stop.trigger_at == pytest.approx(20.0 - 2.4)
+    assert plan.warnings == []
+
+
+def test_a_0_8_m_move_uses_a_step_not_a_run():
+    plan = PLANNER.plan([(0.0, 0.0), (0.8, 0.0)])
+    assert [k for k, _ in kinds(plan)] == ["direct"]
+    assert plan.actions[0].clip in ("stand_step_f", "stand_two_steps_f")
+    assert_contiguous_and_reaches(plan, (0.8, 0.0))
+
+
+def test_a_90_degree_corner_at_running_speed_uses_the_turning_clip_when_it_fits():
+    plan = PLANNER.plan([(0.0, 0.0), (12.0, 0.0), (12.0, 12.0)])
+    assert ("posttransfer", "run_turn_l90") in kinds(plan)
+    assert not any(c in ("run_stop_l", "run_stop_r") and a.segment == 0
+                   for (k, c), a in zip(kinds(plan), plan.actions, strict=True))
+    turn = next(a for a in plan.actions if a.clip == "run_turn_l90")
+    assert (turn.heading_in, turn.heading_out) == (0.0, 90.0)
+    assert turn.trigger_at == pytest.approx(12.0 - 1.3)
+    assert_contiguous_and_reaches(plan, (12.0, 12.0))
+
+
+def test_a_90_degree_corner_too_close_to_the_goal_stops_turns_and_starts_again():
+    plan = PLANNER.plan([(0.0, 0.0), (20.0, 0.0), (20.0, 2.0)])
+    names = [c for _, c in kinds(plan)]
+    assert "run_turn_l90" not in names
+    first_stop = next(i for i, a in enumerate(plan.actions) if a.clip in ("run_stop_l", "run_stop_r"))
+    assert plan.actions[first_stop].end == (20.0, 0.0)
+    after = plan.actions[first_stop + 1]
+    assert after.kind == "pretransfer" and after.clip == "stand_start_walk_l90"
+    assert_contiguous_and_reaches(plan, (20.0, 2.0))
+
+
+def test_a_crouched_start_with_no_crouch_to_run_clip_stands_up_first():
+    plan = PLANNER.plan([(0.0, 0.0), (20.0, 0.0)], start_state=SOLDIER.state_index("stance:crouch"))
+    assert kinds(plan)[:2] == [("stance", "crouch_to_stand"), ("pretransfer", "stand_start_run_f")]
+    assert_contiguous_and_reaches(plan, (20.0, 0.0))
+
+
+def test_a_start_behind_the_character_uses_the_backward_start():
+    plan = PLANNER.plan([(0.0, 0.0), (-10.0, 0.0)], facing=0.0)
+    assert plan.actions[0].clip == "stand_start_run_b180"
+    assert_contiguous_and_reaches(plan, (-10.0, 0.0))
+
+
+def test_four_direction_starts_turn_to_face_first_when_the_direction_is_off():
+    civilian = Planner(compile_file(ANIMSETS / "civilian.yaml").tables)
+    plan = civilian.plan([(0.0, 0.0), (-7.0, -7.0)], facing=0.0)  # 135 deg to the left, no 135 start
+    first, second = plan.actions[0], plan.actions[1]
+    assert first.kind == "extra" and first.clip in ("civ_turn_l45", "civ_turn_r45")
+    assert second.kind == "pretransfer"
+    assert_contiguous_and_reaches(plan, (-7.0, -7.0))
+
+
+FAILSAFE_ONLY = """\
+format: 1
+name: failsafe_only
+default_stance: stand
+stances:
+  stand:
+    idle: [idle]
+    failsafe: {turn: [turn_l90, turn_r90, turn_l45, turn_r45, turn_180], step: [step_f]}
+direct:
+  - {clip: step_f, from: {stance: stand}, to: {stance: stand}, displacement: [0.5, 0.0], space: 0.6}
+  - {clip: turn_l45, from: {stance: stand}, to: {stance: stand}, turn: 45, space: 0.5}
+  - {clip: turn_r45, from: {stance: stand}, to: {stance: stand}, turn: -45, space: 0.5}
+  - {clip: turn_l90, from: {stance: stand}, to: {stance: stand}, turn: 90, space: 0.5}
+  - {clip: turn_r90, from: {stance: stand}, to: {stance: stand}, turn: -90, space: 0.5}
+  - {clip: turn_180, from: {stance: stand}, to: {stance: stand}, turn: 180, space: 0.6}
+clips:
+  idle: {duration: 3}
+  step_f: {duration: 0.7}
+  turn_l45: {duration: 0.6}
+  turn_r45: {duration: 0.6}
+  turn_l90: {duration: 0.8}
+  turn_r90: {duration: 0.8}
+  turn_180: {duration: 1.1}
+"""
+
+
+def test_a_set_with_only_a_failsafe_still_reaches_the_goal():
+    result = validate_text(FAILSAFE_ONLY, "failsafe_only.yaml")
+    assert result.ok, result.findings
+    tables = compile_animset(result.animset, FAILSAFE_ONLY.encode(), "failsafe_only.yaml")
+    plan = Planner(tables).plan([(0.0, 0.0), (0.0, 4.0), (3.0, 4.0)], facing=0.0)
+    assert {a.kind for a in plan.actions} == {"failsafe"}
+    turns = [a for a in plan.actions if a.clip.startswith("turn")]
+    assert turns[0].clip == "turn_l90" and turns[0].segment == 0
+    steps = [a for a in plan.actions if a.clip == "step_f"]
+    assert [a.segment for a in steps] == [0] * 8 + [1] * 6
+    assert all(a.speed_scale == pytest.approx(1.0) for a in steps)
+    assert_contiguous_and_reaches(plan, (3.0, 4.0))
+    assert any("fail-safe" in w for w in plan.warnings)
+
+
+def test_not_final_stops_are_followed_by_their_then_clip_and_end_on_the_goal():
+    # Make the skid stop the only stop of the run.
+    text = (ANIMSETS / "soldier.yaml").read_text()
+    text = text.replace("      - {clip: run_stop_l,      to: {stance: stand}, space: 2.4, entry_foot: left}\n", "")
+    text = text.replace("      - {clip: run_stop_r,      to: {stance: stand}, space: 2.4, entry_foot: right}\n", "")
+    text = text.replace("  run_stop_l:             {duration: 1.1}\n  run_stop_r:             {duration: 1.1}\n", "")
+    result = validate_text(text, "soldier.yaml")
+    assert result.ok, [f for f in result.findings if f.severity.value == "error"]
+    tables = compile_animset(result.animset, text.encode(), "soldier.yaml")
+    plan = Planner(tables).plan([(0.0, 0.0), (20.0, 0.0)])
+    names = [c for _, c in kinds(plan)]
+    assert names[-2:] == ["run_stop_skid", "stand_skid_recover"]
+    assert plan.actions[-2].end == pytest.approx((19.7, 0.0))
+    assert_contiguous_and_reaches(plan, (20.0, 0.0))
+
+
+def test_jump_points_take_off_traverse_and_land():
+    flags = [frozenset(), frozenset({"approach"}), frozenset({"jump"}), frozenset()]
+    plan = PLANNER.plan([(0.0, 0.0), (10.5, 0.0), (12.0, 0.0), (20.0, 0.0)], flags)
+    names = [c for _, c in kinds(plan)]
+    i = names.index("run_jump_takeoff")
+    assert names[i + 1:i + 3] == ["jump_over_low", "jump_land_run"]
+    assert plan.actions[i].end == (12.0, 0.0)
+    assert plan.actions[i + 1].end == pytest.approx((14.4, 0.0))
+    assert_contiguous_and_reaches(plan, (20.0, 0.0))
+
+
+def test_speed_scales_and_rates_stay_inside_the_declared_limits():
+    plan = PLANNER.plan([(0.0, 0.0), (13.0, 0.0), (13.0, 9.0), (3.0, 12.0), (3.0, 30.0)])
+    for a in plan.actions:
+        if a.kind == "transfer":
+            gait = next(i for i, n in enumerate(SOLDIER.state_names)
+                        if SOLDIER.states["kind"][i] == 1 and a.clip.startswith(n.split("_")[0]))
+            lo, hi = SOLDIER.states["speed_scale"][gait]
+            plo, phi = SOLDIER.states["playback_rate"][gait]
+            assert lo - 1e-9 <= a.speed_scale <= hi + 1e-9
+            assert plo - 1e-9 <= a.playback_rate <= phi + 1e-9
+    assert_contiguous_and_reaches(plan, (3.0, 30.0))
+
+
+def test_a_plan_is_the_concatenation_of_segment_plans_from_the_state_reached():
+    points = [(0.0, 0.0), (12.0, 0.0), (12.0, 12.0), (0.0, 12.0)]
+    whole = PLANNER.plan(points)
+    from toolkit.planning import CharacterState, Segment
+
+    segments = [Segment(i, points[i], points[i + 1], frozenset(), frozenset()) for i in range(3)]
+    state = CharacterState(SOLDIER.default_state, points[0], 0.0, 0.0, False)
+    actions = []
+    for i in range(3):
+        sp = PLANNER.plan_segment(state, segments, i)
+        actions += sp.actions
+        state = sp.end
+    assert actions == whole.actions
+
+
+def test_bad_start_states_are_refused():
+    with pytest.raises(PlanningError, match="must be a stance"):
+        PLANNER.plan([(0.0, 0.0), (5.0, 0.0)], start_state=SOLDIER.state_index("transfer:run"))
+    with pytest.raises(PlanningError, match="at least two points"):
+        PLANNER.plan([(0.0, 0.0)])
+
+
+@settings(max_examples=80, deadline=None)
+@given(points=st.lists(st.tuples(st.floats(-30, 30), st.floats(-30, 30)), min_size=2, max_size=6),
+       stance=st.sampled_from(["stand", "crouch"]), facing=st.floats(-180, 180),
+       animset=st.sampled_from(["soldier", "civilian", "sentry"]))
+def test_random_paths_and_start_states_always_reach_the_goal(points, stance, facing, animset):
+    cleaned = [points[0]]
+    for p in points[1:]:
+        if math.dist(p, cleaned[-1]) > 0.05:
+            cleaned.append(p)
+    if len(cleaned) < 2:
+        return
+    tables = SOLDIER if animset == "soldier" else compile_file(ANIMSETS / f"{animset}.yaml").tables
+    planner = PLANNER if animset == "soldier" else Planner(tables)
+    st_index = tables.state_index(f"stance:{stance}") if stance in tables.state_names else None
+    plan = planner.plan(cleaned, start_state=st_index, facing=facing)
+    assert_contiguous_and_reaches(plan, cleaned[-1], tol=1e-5)
+    assert len(plan.actions) <= 40 * len(cleaned)
+
+
+def test_the_planner_reads_tables_only():
+    import toolkit.planning.planner as planner_module
+
+    source = open(planner_module.__file__).read()
+    assert "import yaml" not in source and "toolkit.validate" not in source and "animset.model" not in source
+
+
+# -- CLI --------------------------------------------------------------------------------------------
+
+def run(*args: str):
+    result = CliRunner().invoke(app, list(args))
+    assert "Traceback" not in result.output
+    return result
+
+
+def test_locomo_plan_with_no_arguments_plans_the_bundled_example():
+    result = run("plan")
+    assert result.exit_code == 0, result.output
+    lines = result.stdout.splitlines()
+    assert lines[0].startswith("soldier on courtyard.obj: 5 path points")
+    assert "run_jump_takeoff" in result.stdout and "run_turn_l45" in result.stdout
+    assert lines[-1].split()[3] in ("run_stop_l", "run_stop_r")
+
+
+def test_locomo_plan_json_shape(tmp_path):
+    result = run("plan", "-f", "json", "--plot", str(tmp_path / "p.svg"))
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    assert doc["animset"] == "soldier"
+    assert set(doc["path"]) >= {"points", "flags", "corridor", "length"}
+    keys = {"kind", "clip", "start", "end", "heading_in", "heading_out", "trigger_at", "speed_scale",
+            "playback_rate", "duration"}
+    assert all(keys <= set(a) for a in doc["actions"])
+    assert doc["actions"][-1]["end"] == [28.0, 18.0]
+    assert (tmp_path / "p.svg").read_bytes().startswith(b"<?xml")
+
+
+def test_locomo_plan_on_a_polyline_with_a_yaml_set(tmp_path):
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps([[0, 0], [8, 0], [8, 6]]))
+    (tmp_path / "base.yaml").write_text(BASE)
+    result = run("plan", str(tmp_path / "base.yaml"), "--path", str(path), "-f", "json")
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    assert doc["animset"] == "base" and doc["actions"][-1]["end"] == [8.0, 6.0]
+
+
+def test_locomo_plan_with_compiled_tables(tmp_path):
+    assert run("compile", str(ANIMSETS / "sentry.yaml"), "-o", str(tmp_path / "t.npz")).exit_code == 0
+    result = run("plan", str(tmp_path / "t.npz"))
+    assert result.exit_code == 0 and result.stdout.startswith("sentry on courtyard.obj")
+
+
+@pytest.mark.parametrize("args, code, message", [
+    (["--start-state", "prone"], 2, "unknown stance 'prone'; this set has: stand, crouch"),
+    (["--level", "nope.obj", "--from", "1,0,1", "--to", "2,0,2"], 2, "nope.obj: no such level file"),
+    (["--from", "100,0,100", "--to", "2,0,2", "--level", "COURTYARD"], 1, "off the walkable area"),
+])
+def test_locomo_plan_bad_inputs(args, code, message):
+    from toolkit.resources import bundled_level
+
+    args = [str(bundled_level()) if a == "COURTYARD" else a for a in args]
+    result = run("plan", *args)
+    assert result.exit_code == code
+    assert message in result.output
+
+
+def test_locomo_plan_refuses_an_invalid_set(tmp_path):
+    (tmp_path / "bad.yaml").write_text(edit(BASE, ("    idle: [idle]", "    idle: [idel]")))
+    result = run("plan", str(tmp_path / "bad.yaml"))
+    assert result.exit_code == 1
+    assert "bad.yaml:6:12: error R001" in result.output and "does not compile" in result.output
+
+
+def test_locomo_plan_refuses_damaged_tables(tmp_path):
+    (tmp_path / "t.json").write_text('{"format": "locomo-tables", "format_version": 7}')
+    result = run("plan", str(tmp_path / "t.json"))
+    assert result.exit_code == 2 and "format version 7" in result.output
+
+
