@@ -91,9 +91,9 @@ class Planner:
         self.state_names = tables.state_names
         self.tolerance = float(tables.derived.get("failsafe_turn_tolerance_deg", 30.0))
         self._loops: dict[int, str] = {}
-        for c in range(len(self.names)):
-            if self.kind[c] == LOOP:
-                self._loops.setdefault(int(self.src[c]), self.names[c])
+        for clip in range(len(self.names)):
+            if self.kind[clip] == LOOP:
+                self._loops.setdefault(int(self.src[clip]), self.names[clip])
         self._combos: dict[tuple[int, bool], tuple[np.ndarray, np.ndarray, list[list[int]]]] = {}
         self._memo: dict[tuple, object] = {}
         self._memo_for: object = None
@@ -131,7 +131,7 @@ class Planner:
         base = float(self.phases[int(self.src[clip]), foot]) if foot >= 0 else 0.0
         return (base + float(self.duration[clip]) / float(self.cycle[gait])) % 1.0
 
-    def fit_scale(self, gait: int, distance: float | np.ndarray, phase0: float,
+    def fit_scale(self, gait: int, distance: float | np.ndarray, phase0: float | np.ndarray,
                   feet: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """For each (distance, wanted entry foot): speed scale, playback rate, and whether it lands.
 
@@ -150,6 +150,7 @@ class Planner:
         s_lo, s_hi = self.scale_limits[gait]
         p_lo, p_hi = self.rate_limits[gait]
         cycles = dist / (v * c)
+        phase0 = np.broadcast_to(np.asarray(phase0, dtype=np.float64), (n,))
         target = np.where(free, phase0, self.phases[gait, np.maximum(feet, 0)])
         delta = (target - phase0) % 1.0
         wanted = np.floor(cycles - delta)[:, None] + _KS[None, :] + delta[:, None]
@@ -292,28 +293,37 @@ class Planner:
 
         return self._cached(segments, ("ends", gait, i), make)  # type: ignore[no-any-return]
 
-    def _score(self, gait: int, phase0: float, remaining: float, ends: dict, segments: list[Segment],
-               i: int) -> np.ndarray:
-        """Total cost of each end option from here (inf where it does not fit). Vectorised."""
+    def _score(self, gait: int, phase0: float | np.ndarray, remaining: float | np.ndarray, ends: dict,
+               segments: list[Segment], i: int) -> np.ndarray:
+        """Total cost of each end option (inf where it does not fit), for one or K starting points.
+
+        Vectorised: K starting points (phase, remaining length) by E end options in one pass.
+        """
         n = len(ends["goal"])
+        phase0 = np.atleast_1d(np.asarray(phase0, dtype=np.float64))
+        remaining = np.atleast_1d(np.asarray(remaining, dtype=np.float64))
+        k = max(len(phase0), len(remaining))
         if n == 0:
-            return np.zeros(0)
-        distance = remaining - ends["before"]
+            return np.zeros((k, 0)) if k > 1 else np.zeros(0)
+        distance = remaining[:, None] - ends["before"][None, :]
         fits = distance >= -1e-6
         distance = np.maximum(distance, 0.0)
-        feet = ends["feet"].copy()
+        feet = np.broadcast_to(ends["feet"], (k, n)).copy()
         fit_distance = distance.copy()
         passing = np.array([g == "pass" for g in ends["goal"]])
         if passing.any():
             foot, extra = self._pass_lookahead(gait, segments, i)
-            feet[passing] = foot
-            fit_distance[passing] = distance[passing] + extra
-        scale, rate, ok = self.fit_scale(gait, fit_distance, phase0, feet)
+            feet[:, passing] = foot
+            fit_distance[:, passing] += extra
+        phases = np.broadcast_to(phase0[:, None], (k, n))
+        scale, rate, ok = self.fit_scale(gait, fit_distance.ravel(), phases.ravel(), feet.ravel())
+        scale, rate, ok = scale.reshape(k, n), rate.reshape(k, n), ok.reshape(k, n)
         v = float(self.speed[gait])
         travel = np.where(distance > 1e-9, distance / (v * scale), 0.0)
-        cost = ends["fixed"] + travel + 10 * (np.abs(scale - 1) + np.abs(rate - 1)) + np.where(ok, 0.0,
-                                                                                                 FOOT_MISMATCH_COST)
-        return np.where(fits, cost, np.inf)
+        cost = ends["fixed"][None, :] + travel + 10 * (np.abs(scale - 1) + np.abs(rate - 1)) + \
+            np.where(ok, 0.0, FOOT_MISMATCH_COST)
+        cost = np.where(fits, cost, np.inf)
+        return cost if k > 1 or len(phase0) > 1 else cost[0]
 
     def _pass_lookahead(self, gait: int, segments: list[Segment], i: int) -> tuple[int, float]:
         """Passing corner i+1 unbroken: the next segment's best end foot and the distance to it."""
@@ -342,6 +352,10 @@ class Planner:
 
     def _least_end_space(self, segments: list[Segment], i: int, gait: int | None = None) -> float:
         """The least room segment i needs for its own end (its shortest stop, or half a turn)."""
+        return self._cached(segments, ("least", i, gait),  # type: ignore[no-any-return]
+                            lambda: self._least_end_space_uncached(segments, i, gait))
+
+    def _least_end_space_uncached(self, segments: list[Segment], i: int, gait: int | None) -> float:
         gaits = [gait] if gait is not None else self.allowed_gaits(segments[i].flags)
         best = math.inf
         for g in gaits:
@@ -384,8 +398,8 @@ class Planner:
         feet = np.array([int(self.entry[clip]) if clip >= 0 else -1])
         fit_distance = distance
         if goal == "pass":  # aim the feet at the next segment's end clip, which follows unbroken
-            foot, extra = self._pass_lookahead(gait, segments, i)
-            feet, fit_distance = np.array([foot]), distance + extra
+            pass_foot, extra = self._pass_lookahead(gait, segments, i)
+            feet, fit_distance = np.array([pass_foot]), distance + extra
         scale, rate, ok = self.fit_scale(gait, fit_distance, state.phase, feet)
         s, p = float(scale[0]), float(rate[0])
         if not ok[0]:
@@ -407,7 +421,6 @@ class Planner:
             nxt = segments[i + 1]
             end = CharacterState(gait, seg.end, nxt.heading, nxt.heading, True, phase, 0.0)
             return _Candidate(cost, actions, end, goal, warnings)
-        space = float(self.space[clip])
         duration = float(self.duration[clip])
         name = self.names[clip]
         foot = ("left", "right")[int(self.entry[clip])] if self.entry[clip] >= 0 else None
@@ -490,7 +503,8 @@ class Planner:
                            f"{self.state_names[state.state]} ({self.names[clip]} needs {self.space[clip]:g} m)"])
 
     # -- idle -------------------------------------------------------------------------------------
-    def _idle_options(self, state: CharacterState, segments: list[Segment], i: int, depth: int) -> list[_Candidate]:
+    def _idle_options(self, state: CharacterState, segments: list[Segment], i: int, depth: int,
+                      visited: frozenset[int] = frozenset()) -> list[_Candidate]:
         seg = segments[i]
         stance = state.state
         remaining = seg.length - state.offset
@@ -502,13 +516,22 @@ class Planner:
         if remaining < 1e-6:
             out.append(self._turn_only(state, seg))
             return out
+        later = []
         for gait in self.allowed_gaits(seg.flags):
             starts = self.clips_from(stance, PRE)
             starts = starts[self.dst[starts] == gait]
             if len(starts):
                 out += self._start_options(state, segments, i, gait, starts)
             elif depth < 2:
-                out += self._via_route(state, segments, i, gait, depth)
+                later.append(gait)
+        for gait in later:
+            # Branch and bound: the stance change plus covering the rest at the gait's top speed is a
+            # lower bound of anything that route gives; skip it when something cheaper is in hand.
+            bound = float(self.t.route_cost["time"][stance, gait]) + \
+                remaining / (float(self.speed[gait]) * float(self.scale_limits[gait][1]))
+            if out and bound >= min(c.cost for c in out):
+                continue
+            out += self._via_route(state, segments, i, gait, depth, visited | {stance})
         if not out:
             return out
         _ = heading
@@ -528,6 +551,7 @@ class Planner:
         # A set whose starts and turns are coarse (it says so with its fail-safe tolerance) gets
         # steered further; past that, a larger correction still beats stepping the whole way.
         cap = max(START_CORRECTION_DEG, self.tolerance)
+        picked: list[tuple[int, list[int], float]] = []
         for k in np.argsort(miss, kind="stable")[:3]:
             clip = int(starts[k])
             turns: list[int] = []
@@ -544,13 +568,16 @@ class Planner:
                 continue
             base = extra_cost + float(self.duration[clip]) + 0.02 * abs(correction) + \
                 0.2 * max(0.0, abs(correction) - cap)
-            costs = self._score(gait, self._phase_after_start(clip), remaining - float(self.space[clip]), ends,
-                                segments, i)
-            if not len(costs):
-                continue
-            e = int(np.argmin(costs))
-            if np.isfinite(costs[e]) and (best is None or base + costs[e] < best[0]):
-                best = (base + float(costs[e]), clip, turns, base, e)
+            picked.append((clip, turns, base))
+        if picked and len(ends["goal"]):
+            clips = [p[0] for p in picked]
+            costs = self._score(gait, np.array([self._phase_after_start(c) for c in clips]),
+                                remaining - self.space[clips], ends, segments, i).reshape(len(clips), -1)
+            totals = costs + np.array([p[2] for p in picked])[:, None]
+            flat = int(np.argmin(totals))
+            row, e = divmod(flat, totals.shape[1])
+            if np.isfinite(totals[row, e]):
+                best = (float(totals[row, e]), picked[row][0], picked[row][1], picked[row][2], e)
         if best is None:
             return []
         _, clip, turns, base, e = best
@@ -574,16 +601,17 @@ class Planner:
         return [cand] if cand is not None else []
 
     def _via_route(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
-                   depth: int) -> list[_Candidate]:
+                   depth: int, visited: frozenset[int]) -> list[_Candidate]:
         """No start from this stance into ``gait``: change stance along the best route first."""
         first = int(self.t.route_next["time"][state.state, gait])
-        if first < 0 or self.kind[first] not in (STANCE, DIRECT) or self.state_kind[self.dst[first]] != 0:
+        if first < 0 or self.kind[first] not in (STANCE, DIRECT) or self.state_kind[self.dst[first]] != 0 \
+                or int(self.dst[first]) in visited:
             return []
         seg = segments[i]
         action = self._direct_action(first, state, seg.index, state.offset, "stance")
         after = self._after_direct(first, state)
         out = []
-        for cand in self._idle_options(after, segments, i, depth + 1):
+        for cand in self._idle_options(after, segments, i, depth + 1, visited):
             cand.actions.insert(0, action)
             cand.cost += float(self.duration[first])
             out.append(cand)

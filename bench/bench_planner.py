@@ -1,0 +1,87 @@
+"""Planner benchmarks (issue 5): planning one segment from compiled tables, against a networkx baseline.
+
+The baseline searches clip combinations per query the straightforward way: on a networkx graph of
+the compiled states and clips it enumerates every clip chain of up to three clips from the idle
+stance back to a stance (start, loop, stop), keeps those whose spaces fit the segment, and picks
+the quickest. It knows nothing of feet, speed scales, turns or look-ahead, so it does less work
+than the planner; it is the floor a graph search per query costs.
+
+    python bench/bench_planner.py
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import networkx as nx
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from common import ROOT, machine  # noqa: E402
+
+from toolkit.compile.compiler import compile_file  # noqa: E402
+from toolkit.planning import CharacterState, Planner, Segment  # noqa: E402
+
+
+def baseline(tables, length: float) -> list[str]:  # type: ignore[no-untyped-def]
+    graph = nx.MultiDiGraph()
+    c = tables.clips
+    for k, name in enumerate(tables.clip_names):
+        if c["kind"][k] in (2, 3, 4, 5):
+            graph.add_edge(int(c["from"][k]), int(c["to"][k]), key=name, space=float(c["space"][k]),
+                           duration=float(c["duration"][k]))
+    home = tables.default_state
+    best: tuple[float, list[str]] = (float("inf"), [])
+    for path in nx.all_simple_edge_paths(graph, home, [s for s in graph if tables.states["kind"][s] == 0 and s != home]
+                                         + [home], cutoff=3):
+        space = sum(graph.edges[e]["space"] for e in path)
+        if space <= length:
+            duration = sum(graph.edges[e]["duration"] for e in path)
+            if duration < best[0]:
+                best = (duration, [e[2] for e in path])
+    for u, v, k, d in graph.out_edges(home, keys=True, data=True):  # single direct clips
+        if v == home and d["space"] <= length and d["duration"] < best[0]:
+            best = (d["duration"], [k])
+    return best[1]
+
+
+def timed(fn, repeats: int) -> float:  # type: ignore[no-untyped-def]
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def main() -> None:
+    print(f"machine: {machine()}")
+    print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
+    tables = compile_file(ROOT / "animsets" / "soldier.yaml").tables
+    planner = Planner(tables)
+    points = [(0.0, 0.0), (12.0, 0.0), (12.0, 12.0), (0.0, 12.0)]
+    segments = [Segment(i, points[i], points[i + 1], frozenset(), frozenset()) for i in range(3)]
+    idle = CharacterState(tables.default_state, points[0], 0.0, 0.0, False)
+    moving = planner.plan_segment(idle, segments, 0).end
+
+    def fresh(state: CharacterState, i: int) -> None:  # a new path each time: no memo carried over
+        segs = [Segment(k, points[k], points[k + 1], frozenset(), frozenset()) for k in range(3)]
+        planner.plan_segment(state, segs, i)
+
+    t_idle = timed(lambda: fresh(idle, 0), 300)
+    t_moving = timed(lambda: fresh(moving, 1), 300)
+    t_base = timed(lambda: baseline(tables, 12.0), 100)
+    print(f"| soldier, 12 m segment from idle ending in a running 90-degree turn | planner {t_idle * 1e6:.0f} us |")
+    print(f"| soldier, 12 m segment while running, turning again | planner {t_moving * 1e6:.0f} us |")
+    print(f"| baseline: networkx clip-chain search per query (start-stop only) | {t_base * 1e6:.0f} us | "
+          f"planner from idle is {t_base / t_idle:.1f}x faster |")
+    whole = timed(lambda: planner.plan(points), 100)
+    print(f"| whole 3-segment path (plan) | {whole * 1e3:.2f} ms |")
+
+
+if __name__ == "__main__":
+    main()
