@@ -22,7 +22,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from common import ROOT, machine  # noqa: E402
-
 from toolkit.compile.compiler import compile_file  # noqa: E402
 from toolkit.planning import CharacterState, Planner, Segment  # noqa: E402
 
