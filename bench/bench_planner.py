@@ -42,7 +42,7 @@ def baseline(tables, length: float) -> list[str]:  # type: ignore[no-untyped-def
             duration = sum(graph.edges[e]["duration"] for e in path)
             if duration < best[0]:
                 best = (duration, [e[2] for e in path])
-    for u, v, k, d in graph.out_edges(home, keys=True, data=True):  # single direct clips
+    for _u, v, k, d in graph.out_edges(home, keys=True, data=True):  # single direct clips
         if v == home and d["space"] <= length and d["duration"] < best[0]:
             best = (d["duration"], [k])
     return best[1]
