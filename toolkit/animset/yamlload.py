@@ -513,7 +513,11 @@ def _build(text: str, smap: SourceMap, doc: Document) -> Any:
                                              mark.line + 1, mark.column + 1))
                     break
     except yaml.YAMLError as exc:
-        raise _Abort(_syntax_finding(exc, text)) from None
+        finding = _syntax_finding(exc, text)
+        if "nesting depth" in finding.message:  # newer libyaml refuses deep nesting itself
+            finding = _finding(Y_LIMIT, f"nesting is deeper than {MAX_DEPTH} levels; an animation set needs "
+                               "fewer than ten", finding.line, finding.column)
+        raise _Abort(finding) from None
     if not have_root or (root is None and documents <= 1):
         raise _Abort(_finding(Y_UNSUPPORTED, "the file is empty; an animation set starts with "
                               "'format: 1' and names its stances", 0, 0))
