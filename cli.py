@@ -515,6 +515,104 @@ def plan(
     raise typer.Exit(code)
 
 
+class MeasureFormat(str, Enum):
+    text = "text"
+    json = "json"
+    yaml = "yaml"
+
+
+def _measure(paths: list[Path], fmt: MeasureFormat, plot: Path | None, unit_scale: float | None,
+             up: str | None) -> int:
+    import json
+
+    from toolkit.errors import UsageError
+    from toolkit.mocap.measure import measure
+
+    files: list[Path] = []
+    for p in paths:
+        if p.is_dir():
+            files += sorted(f for f in p.rglob("*") if f.suffix.lower() == ".bvh" and f.is_file())
+        elif p.exists():
+            files.append(p)
+        else:
+            raise UsageError(f"{p}: no such file or folder")
+    if not files:
+        raise UsageError("no .bvh files found in " + ", ".join(map(str, paths)))
+    if up is not None and up.lower() not in ("x", "y", "z"):
+        raise UsageError(f"--up must be x, y or z, not {up!r}")
+    results = [measure(f, unit_scale=unit_scale, up=up) for f in files]
+    if fmt is MeasureFormat.json:
+        typer.echo(json.dumps([r.as_dict() for r in results], indent=1))
+    elif fmt is MeasureFormat.yaml:
+        typer.echo("# Measured by `locomo measure`; paste into an animation set and tweak by hand.")
+        typer.echo("clips:")
+        for r in results:
+            name = Path(r.file).stem.replace(" ", "_")
+            typer.echo(f"  {name}: {{duration: {r.duration_s:.4g}, loop: {str(r.loop).lower()}, source: {r.file}}}"
+                       f"  # {r.kind_guess}")
+        for r in results:
+            name = Path(r.file).stem.replace(" ", "_")
+            typer.echo(f"# {name}: space {r.space_m:.2f} m, speed {r.speed_mps:.2f} m/s, turn "
+                       f"{r.heading_change_deg:+.0f} deg, direction {r.travel_direction_deg:+.0f} deg, entry foot "
+                       f"{r.entry_foot or '-'}, exit foot {r.exit_foot or '-'}")
+    else:
+        for r in results:
+            typer.echo(f"{r.file}: {r.kind_guess}, {r.frames} frames at {r.fps:g} fps ({r.duration_s:.2f} s), "
+                       f"unit {r.unit_scale:g} m, {r.up} up")
+            typer.echo(f"  distance {r.distance_m:.2f} m, displacement forward {r.displacement_m[0]:+.2f} left "
+                       f"{r.displacement_m[1]:+.2f} m, speed {r.speed_mps:.2f} m/s (start {r.start_speed_mps:.2f}, "
+                       f"end {r.end_speed_mps:.2f})")
+            typer.echo(f"  heading change {r.heading_change_deg:+.1f} deg, travel direction "
+                       f"{r.travel_direction_deg:+.1f} deg, space {r.space_m:.2f} m, loop {'yes' if r.loop else 'no'}")
+            feet = "; ".join(f"{k} " + ", ".join(f"{a:.2f}-{b:.2f}" for a, b in v) for k, v in r.contacts.items())
+            typer.echo(f"  planted: {feet or '-'}; entry foot {r.entry_foot or '-'}, exit foot {r.exit_foot or '-'}")
+    if plot is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from toolkit.navigation.plot import save
+
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+        for r in results:
+            t = [i / r.fps for i in range(len(r.speed_profile))]
+            axes[1].plot(t, r.speed_profile, label=Path(r.file).stem)
+        axes[1].set_xlabel("time (s)")
+        axes[1].set_ylabel("ground speed (m/s)")
+        axes[1].legend(fontsize=7)
+        from toolkit.mocap.bvh import load_bvh
+        from toolkit.mocap.measure import _hips
+
+        for r in results:
+            motion = load_bvh(r.file)
+            P = motion.world_positions() * r.unit_scale
+            a, b = {"y": (2, 0), "z": (0, 1), "x": (1, 2)}[r.up]
+            h = _hips(motion)
+            axes[0].plot(P[:, h, b], P[:, h, a], label=Path(r.file).stem)
+        axes[0].set_aspect("equal")
+        axes[0].set_title("root track on the ground (m)")
+        save(fig, plot)
+        typer.echo(f"wrote {plot}", err=True)
+    return 0
+
+
+@app.command("measure")
+def measure_cmd(
+    ctx: typer.Context,
+    paths: list[Path] = typer.Argument(..., help="BVH files or folders."),
+    fmt: MeasureFormat = typer.Option(MeasureFormat.text, "--format", "-f", help="text, json, or yaml entries "
+                                      "to paste into an animation set."),
+    plot: Path | None = typer.Option(None, "--plot", help="Root tracks and speed profiles (svg/png/pdf)."),
+    unit_scale: float | None = typer.Option(None, "--unit-scale", help="Metres per file unit (default: guessed "
+                                            "from the hip height)."),
+    up: str | None = typer.Option(None, "--up", help="Up axis x, y or z (default: detected)."),
+) -> None:
+    """Measure clips from motion capture: duration, speed, displacement, turn, space, foot contacts."""
+    code = _guarded(ctx, lambda: _measure(paths, fmt, plot, unit_scale, up))
+    raise typer.Exit(code)
+
+
 def main() -> Any:
     """Console entry point."""
     return app()

@@ -59,7 +59,9 @@ def test_every_property_has_a_description():
 def test_schema_has_defaults_and_enums():
     text = SCHEMA.read_text()
     assert text.count('"default"') >= 15
-    assert '"enum": ["left", "right"]' in text and '"enum": ["gait", "traversal"]' in text
+    schema = json.loads(text)
+    assert schema["definitions"]["foot"]["enum"] == ["left", "right"]
+    assert schema["definitions"]["transfer"]["properties"]["kind"]["enum"] == ["gait", "traversal"]
 
 
 @pytest.mark.parametrize("path", sorted(ANIMSETS.glob("*.yaml")) + sorted(BROKEN.glob("*.yaml")),

@@ -148,6 +148,8 @@ class Settings:
     max_space_m: float = 12.0
     max_accel_mps2: float = 10.0
     min_segment_m: float | None = None
+    measure_tolerance: float = 0.25
+    measure_turn_tolerance_deg: float = 20.0
 
 
 Action = Start | StanceChange | Post | Direct

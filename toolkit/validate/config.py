@@ -33,6 +33,8 @@ class Config:
     severity: dict[str, Severity] = field(default_factory=dict)
     disabled: frozenset[str] = frozenset()
     source: str | None = None
+    allow_sources_outside: bool = False
+    """Whether clips may name source files outside their animation set's folder."""
 
     def effective(self, rule: str, default: Severity) -> Severity | None:
         """The severity of ``rule`` here, or None when it is disabled."""
@@ -44,10 +46,13 @@ class Config:
 def _parse(table: Any, source: str) -> Config:
     if not isinstance(table, dict):
         raise UsageError(f"{source}: [tool.locomo] must be a table")
-    unknown = set(table) - {"disable", "severity"}
+    unknown = set(table) - {"disable", "severity", "allow_sources_outside"}
     if unknown:
         raise UsageError(f"{source}: unknown key(s) {', '.join(sorted(unknown))} in locomo "
-                         "settings; expected 'disable' and 'severity'")
+                         "settings; expected 'disable', 'severity' and 'allow_sources_outside'")
+    allow = table.get("allow_sources_outside", False)
+    if not isinstance(allow, bool):
+        raise UsageError(f"{source}: allow_sources_outside must be true or false")
     disabled = set()
     for name in table.get("disable", []):
         rid = rule_id(str(name))
@@ -67,7 +72,7 @@ def _parse(table: Any, source: str) -> Config:
         except ValueError:
             raise UsageError(f"{source}: severity of {name} must be error, warning or info, "
                              f"not {value!r}") from None
-    return Config(severity=severities, disabled=frozenset(disabled), source=source)
+    return Config(severity=severities, disabled=frozenset(disabled), source=source, allow_sources_outside=allow)
 
 
 def load_config(path: str | Path) -> Config:

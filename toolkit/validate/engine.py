@@ -102,7 +102,7 @@ def validate_document(doc: Document, config: Config | None = None) -> FileResult
         findings.extend(schema_findings)
         if _semantic_ready(doc, schema_findings):
             animset = build(doc.data, file=doc.file, default_name=Path(doc.file).stem)
-            ctx = Context(doc=doc, animset=animset)
+            ctx = Context(doc=doc, animset=animset, allow_sources_outside=config.allow_sources_outside)
             for family in FAMILIES:
                 if family.check is not None:
                     findings.extend(family.check(ctx))

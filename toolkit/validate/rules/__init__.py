@@ -6,7 +6,7 @@ A new family is a module with a ``FAMILY``; add it to ``FAMILIES`` and the engin
 
 from __future__ import annotations
 
-from . import coverage, derived, failsafe, reachability, references, schema, space, yaml_hygiene
+from . import coverage, derived, failsafe, measured, reachability, references, schema, space, yaml_hygiene
 from .base import Context, Family, Rule
 
 FAMILIES: tuple[Family, ...] = (
@@ -17,13 +17,14 @@ FAMILIES: tuple[Family, ...] = (
     failsafe.FAMILY,
     coverage.FAMILY,
     space.FAMILY,
+    measured.FAMILY,
     derived.FAMILY,
 )
 
 _MODULES = {
     "yaml": yaml_hygiene, "schema": schema, "references": references,
     "reachability": reachability, "failsafe": failsafe, "coverage": coverage, "space": space,
-    "derived": derived,
+    "measured": measured, "derived": derived,
 }
 
 RULES: dict[str, Rule] = {}

@@ -35,6 +35,7 @@ class Context:
     doc: Document
     animset: AnimSet
     cache: dict[str, Any] = field(default_factory=dict)
+    allow_sources_outside: bool = False
 
     @cached_property
     def graph(self) -> nx.MultiDiGraph:

@@ -1,0 +1,78 @@
+"""Measured: hand-tweaked figures checked against the clip's own motion capture.
+
+A clip may name its animation ``source`` (a BVH file, relative to the animation set's folder). The
+validator then measures it (once per file content) and compares:
+
+M001 measured-mismatch — the hand-tweaked space of a start, stop, turn, stance change or direct
+    transition, a transfer's speed (against its loop clip), or a turn, differs from the measured
+    figure by more than ``settings.measure_tolerance`` (a fraction; 0.25) or
+    ``settings.measure_turn_tolerance_deg`` (20). Reported at the hand value's line (warning).
+M002 source-unreadable — the source file is missing or is not a readable BVH file.
+M003 source-outside — the source path leaves the animation set's folder (through ``..`` or a link);
+    allowed only with ``allow_sources_outside = true`` in the project configuration.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+from ...findings import Finding, Severity
+from .base import Context, Family, Rule
+
+MISMATCH = Rule("M001", "measured-mismatch", Severity.WARNING,
+                "a hand-tweaked space, speed or turn disagrees with the clip's motion capture")
+UNREADABLE = Rule("M002", "source-unreadable", Severity.ERROR, "a clip's source file cannot be measured")
+OUTSIDE = Rule("M003", "source-outside", Severity.ERROR, "a clip's source file is outside the set's folder")
+
+
+def check(ctx: Context) -> Iterator[Finding]:
+    from ...mocap import BvhError, measure_cached
+
+    a = ctx.animset
+    sourced = {name: info for name, info in a.clips.items() if info.source}
+    if not sourced:
+        return
+    folder = Path(ctx.doc.file).resolve().parent
+    measured = {}
+    for name, info in sourced.items():
+        path = (folder / str(info.source)).resolve()
+        where = (*info.path, "source")
+        if not ctx.allow_sources_outside and folder not in path.parents:
+            yield ctx.finding(OUTSIDE, f"source '{info.source}' of clip '{name}' leaves the animation set's folder; "
+                              "move the file under it, or set allow_sources_outside = true in the project's "
+                              "[tool.locomo]", where, clip=name)
+            continue
+        try:
+            measured[name] = measure_cached(str(path))
+        except (BvhError, OSError) as exc:
+            yield ctx.finding(UNREADABLE, f"source of clip '{name}' cannot be measured: {exc}", where, clip=name)
+    s = a.settings
+    tol, turn_tol = s.measure_tolerance, s.measure_turn_tolerance_deg
+
+    def rel(hand: float, got: float) -> float:
+        return abs(hand - got) / max(abs(got), 1e-6)
+
+    for action in a.actions():
+        m = measured.get(action.clip)
+        if m is None:
+            continue
+        if m.space_m > 0 and rel(action.space, m.space_m) > tol:
+            yield ctx.finding(MISMATCH, f"'{action.clip}' claims {action.space:g} m of space but its source measures "
+                              f"{m.space_m:.2f} m (tolerance {tol:.0%})", (*action.path, "space"), clip=action.clip)
+        turn = getattr(action, "turn", None)
+        if turn is not None and abs(turn - m.heading_change_deg) > turn_tol:
+            doc_path = (*action.path, "turn")
+            yield ctx.finding(MISMATCH, f"'{action.clip}' turns {turn:+g} deg but its source turns "
+                              f"{m.heading_change_deg:+.1f} deg (tolerance {turn_tol:g} deg)", doc_path,
+                              clip=action.clip)
+    for transfer in a.transfers.values():
+        for clip in transfer.loop[:1]:
+            m = measured.get(clip)
+            if m is not None and m.speed_mps > 0 and rel(transfer.speed, m.speed_mps) > tol:
+                yield ctx.finding(MISMATCH, f"'{transfer.name}' runs at {transfer.speed:g} m/s but its loop '{clip}' "
+                                  f"measures {m.speed_mps:.2f} m/s (tolerance {tol:.0%})", (*transfer.path, "speed"),
+                                  clip=clip)
+
+
+FAMILY = Family("measured", (MISMATCH, UNREADABLE, OUTSIDE), check)
