@@ -12,6 +12,7 @@ applied in the order the CHANNELS line lists them (intrinsic), degrees.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -64,41 +65,53 @@ class Motion:
         raise KeyError(name)
 
     def world_positions(self) -> np.ndarray:
-        """(frames, joints, 3) world positions in file units, vectorised over frames."""
+        """(frames, joints, 3) world positions in file units, vectorised over frames.
+
+        Rotations compose as quaternions (element-wise on arrays of frames): on stacks of 3 x 3
+        matrices numpy's batched matmul is several times slower.
+        """
         n = self.frames
         count = len(self.joints)
-        rot = np.empty((count, n, 3, 3))
-        pos = np.empty((count, n, 3))
+        quat = np.empty((count, 4, n))
+        pos = np.empty((count, 3, n))
         for j, joint in enumerate(self.joints):
             cols = self.channel_index[j]
-            local_t = np.broadcast_to(joint.offset, (n, 3)).copy()
-            local_r = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
+            local_t = np.repeat(joint.offset[:, None], n, axis=1)
+            local_q = np.zeros((4, n))
+            local_q[0] = 1.0
             for name, col in zip(joint.channels, cols, strict=True):
                 axis = _AXES[name[0].upper()]
                 values = self.data[:, col]
                 if name.lower().endswith("position"):
-                    local_t[:, axis] = values
+                    local_t[axis] = values
                 else:
-                    local_r = local_r @ _rotation(axis, np.radians(values))
+                    half = np.radians(values) / 2.0
+                    q = np.zeros((4, n))
+                    q[0] = np.cos(half)
+                    q[1 + axis] = np.sin(half)
+                    local_q = _qmul(local_q, q)
             if joint.parent < 0:
-                rot[j], pos[j] = local_r, local_t
+                quat[j], pos[j] = local_q, local_t
             else:
                 p = joint.parent
-                rot[j] = rot[p] @ local_r
-                pos[j] = pos[p] + np.einsum("nij,nj->ni", rot[p], local_t)
-        return pos.transpose(1, 0, 2)
+                quat[j] = _qmul(quat[p], local_q)
+                pos[j] = pos[p] + _qrotate(quat[p], local_t)
+        return pos.transpose(2, 0, 1)
 
 
-def _rotation(axis: int, angle: np.ndarray) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    m = np.zeros((len(angle), 3, 3))
-    a, b = [(1, 2), (2, 0), (0, 1)][axis]
-    m[:, axis, axis] = 1.0
-    m[:, a, a] = c
-    m[:, a, b] = -s
-    m[:, b, a] = s
-    m[:, b, b] = c
-    return m
+def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return np.stack([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+                     w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+                     w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+
+
+def _qrotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    w, u = q[0], q[1:]
+    t = 2.0 * np.cross(u, v, axis=0)
+    return v + w * t + np.cross(u, t, axis=0)
 
 
 def load_bvh(path: str | Path) -> Motion:
@@ -171,12 +184,12 @@ def parse_bvh(text: str, file: str = "<bvh>") -> Motion:
             if not stack:
                 raise err(ln, "OFFSET outside a joint")
             try:
-                values = [float(v) for v in words[1:4]]
+                offset = [float(v) for v in words[1:4]]
             except ValueError:
                 raise err(ln, f"OFFSET needs three numbers: {lines[ln - 1].strip()!r}") from None
-            if len(values) != 3 or not np.isfinite(values).all():
+            if len(offset) != 3 or not np.isfinite(offset).all():
                 raise err(ln, "OFFSET needs three finite numbers")
-            joints[stack[-1]].offset = np.array(values)
+            joints[stack[-1]].offset = np.array(offset)
         elif head == "CHANNELS":
             if not stack:
                 raise err(ln, "CHANNELS outside a joint")
@@ -226,15 +239,26 @@ def parse_bvh(text: str, file: str = "<bvh>") -> Motion:
     rows = [(n + 1, line) for n, line in enumerate(lines[i:], start=i) if line.strip()]
     if len(rows) < frames:
         raise err(len(lines), f"the header says {frames} frames but the file has {len(rows)} (cut short?)")
-    data = np.empty((frames, n_channels))
-    for k, (ln, line) in enumerate(rows[:frames]):
-        parts = line.split()
-        if len(parts) != n_channels:
-            raise err(ln, f"frame {k} has {len(parts)} values, the hierarchy has {n_channels} channels")
+    body = " ".join(line for _, line in rows[:frames])
+    with warnings.catch_warnings():
+        # fromstring parses in C; on a bad token it stops early (and warns): the size check catches it.
+        warnings.simplefilter("ignore")
         try:
-            data[k] = [float(v) for v in parts]
-        except ValueError:
-            raise err(ln, f"frame {k} has a value that is not a number") from None
+            values = np.fromstring(body, dtype=np.float64, sep=" ")
+        except ValueError:  # newer numpy raises instead of stopping early
+            values = np.zeros(0)
+    if values.size != frames * n_channels:
+        # Slow path only to say where the problem is.
+        for k, (ln, line) in enumerate(rows[:frames]):
+            parts = line.split()
+            if len(parts) != n_channels:
+                raise err(ln, f"frame {k} has {len(parts)} values, the hierarchy has {n_channels} channels")
+            try:
+                [float(v) for v in parts]
+            except ValueError:
+                raise err(ln, f"frame {k} has a value that is not a number") from None
+        raise err(len(lines), "motion data does not match the hierarchy")
+    data = values.reshape(frames, n_channels)
     if not np.isfinite(data).all():
         raise err(i, "motion data holds NaN or infinity")
     return Motion(file, joints, frame_time, data, channel_index)
