@@ -219,9 +219,25 @@ class Planner:
         return SegmentPlan(i, actions, best.end, best.goal, warnings, best.cost)
 
     # -- ends -------------------------------------------------------------------------------------
-    def _end_options(self, gait: int, segments: list[Segment], i: int,
+    def _end_options(self, gait: int, segments: list[Segment], i: int, depth: int = 0,
                      ) -> list[tuple[str, int, float, float]]:
-        """How segment i may end in ``gait``: (goal, clip or -1, space before the end point, carry)."""
+        """How segment i may end in ``gait``: (goal, clip or -1, space before the end point, carry).
+
+        Ends that keep moving into the next segment are offered only when that segment can be
+        finished from there (looked at up to three segments ahead).
+        """
+        return self._cached(segments, ("end-options", gait, i, min(depth, 3)),  # type: ignore[no-any-return]
+                            lambda: self._end_options_uncached(gait, segments, i, depth))
+
+    def _can_finish(self, gait: int, segments: list[Segment], i: int, carry: float, depth: int) -> bool:
+        """Whether segment i, entered moving in ``gait`` with ``carry`` already covered, can end."""
+        if depth > 2:
+            return True  # beyond the look-ahead: the plan for that segment will decide
+        room = segments[i].length - carry
+        return any(before <= room + 1e-6 for _goal, _clip, before, _c in self._end_options(gait, segments, i, depth))
+
+    def _end_options_uncached(self, gait: int, segments: list[Segment], i: int,
+                              depth: int) -> list[tuple[str, int, float, float]]:
         seg = segments[i]
         last = i == len(segments) - 1
         out: list[tuple[str, int, float, float]] = []
@@ -240,8 +256,8 @@ class Planner:
             return out
         alpha = wrap(nxt.heading - seg.heading)
         allowed_next = set(self.allowed_gaits(nxt.flags))
-        need_next = self._least_end_space(segments, i + 1)
-        if abs(alpha) <= PASS_TURN_DEG and gait in allowed_next and nxt.length >= need_next:
+        if abs(alpha) <= PASS_TURN_DEG and gait in allowed_next and \
+                self._can_finish(gait, segments, i + 1, 0.0, depth + 1):
             out.append(("pass", -1, 0.0, 0.0))
         for c in posts:
             to = int(self.dst[c])
@@ -250,7 +266,7 @@ class Planner:
             if abs(wrap(float(self.turn[c]) - alpha)) > TURN_CORRECTION_DEG:
                 continue
             half = float(self.space[c]) / 2.0
-            if nxt.length >= half + self._least_end_space(segments, i + 1, gait=to):
+            if self._can_finish(to, segments, i + 1, half, depth + 1):
                 out.append(("turn", int(c), half, half))
         return out
 
@@ -350,23 +366,6 @@ class Planner:
         row = self.t.then.row(clip)
         return float(np.hypot(*self.disp[int(row[0])])) if len(row) else 0.0
 
-    def _least_end_space(self, segments: list[Segment], i: int, gait: int | None = None) -> float:
-        """The least room segment i needs for its own end (its shortest stop, or half a turn)."""
-        return self._cached(segments, ("least", i, gait),  # type: ignore[no-any-return]
-                            lambda: self._least_end_space_uncached(segments, i, gait))
-
-    def _least_end_space_uncached(self, segments: list[Segment], i: int, gait: int | None) -> float:
-        gaits = [gait] if gait is not None else self.allowed_gaits(segments[i].flags)
-        best = math.inf
-        for g in gaits:
-            for c in self.clips_from(g, POST):
-                to = int(self.dst[c])
-                need = float(self.space[c]) if self.state_kind[to] == 0 else float(self.space[c]) / 2.0
-                if i == len(segments) - 1 and self.state_kind[to] != 0:
-                    continue
-                best = min(best, need)
-        return 0.0 if best == math.inf else best
-
     # -- moving -----------------------------------------------------------------------------------
     def _moving_options(self, state: CharacterState, segments: list[Segment], i: int) -> list[_Candidate]:
         seg = segments[i]
@@ -404,7 +403,8 @@ class Planner:
         s, p = float(scale[0]), float(rate[0])
         if not ok[0]:
             cost += FOOT_MISMATCH_COST
-            warnings.append(f"segment {seg.index}: '{self.names[clip]}' starts on the wrong foot (no speed scale "
+            what = f"'{self.names[clip]}'" if clip >= 0 else "the next segment's end clip (corner passed)"
+            warnings.append(f"segment {seg.index}: {what} starts on the wrong foot (no speed scale "
                             f"inside the limits of {self.state_names[gait]} lands on it)")
         v = float(self.speed[gait])
         if distance > 1e-9:
