@@ -416,14 +416,11 @@ _KIND_COLOURS = {"pretransfer": "#2e7d32", "transfer": "#1565c0", "posttransfer"
                  "stance": "#00838f", "extra": "#f9a825", "failsafe": "#c62828"}
 
 
-def _plan(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
-          path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
-          cell_size: float) -> int:
-    import json
-
+def _resolve(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
+             path_file: Path | None, up: str, cell_size: float) -> tuple[Any, Any, str]:
+    """Tables, the processed path on its level, and a name for it (shared by plan and simulate)."""
     from toolkit.errors import UsageError
     from toolkit.navigation import ProcessOptions, load_level, load_polyline, path_from_polyline, path_on_level
-    from toolkit.planning import plan_path
     from toolkit.resources import DEFAULT_FROM, DEFAULT_LEVEL, DEFAULT_TO, bundled_level
 
     tables = _tables_for(animset)
@@ -431,18 +428,25 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
     if path_file is not None:
         if level_file is not None:
             raise UsageError("give either --path or --level, not both")
-        result = path_from_polyline(load_polyline(path_file), options)
-        where = path_file.name
-    else:
-        if level_file is None:
-            level_file = bundled_level(DEFAULT_LEVEL)
-            start = start or DEFAULT_FROM
-            goal = goal or DEFAULT_TO
-        if start is None or goal is None:
-            raise UsageError("give --from X,Y[,Z] and --to X,Y[,Z] with --level")
-        level = load_level(level_file, up=up, cell_size=cell_size)
-        result = path_on_level(level, start, goal, options)
-        where = level_file.name
+        return tables, path_from_polyline(load_polyline(path_file), options), path_file.name
+    if level_file is None:
+        level_file = bundled_level(DEFAULT_LEVEL)
+        start = start or DEFAULT_FROM
+        goal = goal or DEFAULT_TO
+    if start is None or goal is None:
+        raise UsageError("give --from X,Y[,Z] and --to X,Y[,Z] with --level")
+    level = load_level(level_file, up=up, cell_size=cell_size)
+    return tables, path_on_level(level, start, goal, options), level_file.name
+
+
+def _plan(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
+          path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
+          cell_size: float) -> int:
+    import json
+
+    from toolkit.planning import plan_path
+
+    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size)
     level, path = result.level, result.path
     plan = plan_path(tables, path.points, path.flags, start_state=start_state)
 
@@ -610,6 +614,111 @@ def measure_cmd(
 ) -> None:
     """Measure clips from motion capture: duration, speed, displacement, turn, space, foot contacts."""
     code = _guarded(ctx, lambda: _measure(paths, fmt, plot, unit_scale, up))
+    raise typer.Exit(code)
+
+
+def _obstacle(value: str) -> tuple[float, float, float]:
+    import math
+
+    try:
+        x, y, r = (float(v) for v in value.split(","))
+    except ValueError:
+        raise typer.BadParameter(f"'{value}' is not X,Y,R") from None
+    if not all(math.isfinite(v) for v in (x, y, r)) or r <= 0:
+        raise typer.BadParameter(f"'{value}': X,Y,R must be finite with R > 0")
+    return x, y, r
+
+
+def _simulate(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
+              path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
+              cell_size: float, dt: float, obstacles: list[tuple[float, float, float]], trace: Path | None) -> int:
+    import json
+
+    from toolkit.errors import UsageError
+    from toolkit.execution import Obstacle, simulate
+    from toolkit.navigation import segment_walkable
+    from toolkit.planning import plan_path
+
+    if not (0 < dt <= 0.5):
+        raise UsageError(f"--dt must be in (0, 0.5] seconds, not {dt}")
+    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size)
+    level, path = result.level, result.path
+    plan = plan_path(tables, path.points, path.flags, start_state=start_state)
+    scale = level.scale
+    obs = [Obstacle(x * scale, y * scale, r * scale) for x, y, r in obstacles]
+    sim = simulate(tables, plan, path.points, path.flags, dt=dt, obstacles=obs,
+                   walkable=lambda p, q: segment_walkable(level, p, q))
+    if trace is not None:
+        import csv
+        import io
+
+        from toolkit.io import write_text_atomic
+
+        buffer = io.StringIO()
+        writer = csv.writer(buffer, lineterminator="\n")
+        writer.writerow(["time_s", "clip", "kind", "x", "y", "heading_deg", "speed_scale", "playback_rate",
+                         "left_foot_planted", "right_foot_planted"])
+        for f in sim.frames:
+            writer.writerow([f"{f.t:.4f}", f.clip, f.kind, f"{f.x / scale:.4f}", f"{f.y / scale:.4f}",
+                             f"{f.heading:.3f}", f"{f.speed_scale:.4f}", f"{f.playback_rate:.4f}", int(f.left),
+                             int(f.right)])
+        write_text_atomic(trace, buffer.getvalue())
+    if fmt is TextOrJson.json:
+        doc = {"metrics": sim.metrics, "actions": [a.as_dict() for a in sim.actions], "events": sim.events}
+        typer.echo(json.dumps(doc, indent=1))
+    else:
+        m = sim.metrics
+        typer.echo(f"{tables.animset} on {where}: {len(sim.actions)} actions played, {len(sim.frames)} frames of "
+                   f"{dt * 1000:.1f} ms, {m['duration_s']:.2f} s, {m['distance_m']:.2f} m")
+        for key, value in m.items():
+            typer.echo(f"  {key:<32} {value}")
+        for e in sim.events:
+            typer.echo("  event: " + ", ".join(f"{k}={v}" for k, v in e.items()))
+    if plot is not None:
+        from toolkit.navigation.plot import plot_path
+
+        def draw(ax: Any) -> None:
+            ax.plot([f.x for f in sim.frames], [f.y for f in sim.frames], "-", color="#ef6c00", lw=1.2,
+                    label="executed")
+            for e in sim.events:
+                frame = min(sim.frames, key=lambda f: abs(f.t - float(e["t"])))  # type: ignore[arg-type]
+                ax.plot([frame.x], [frame.y], "x", color="#c62828", ms=9)
+                ax.annotate(str(e["event"]), (frame.x, frame.y), fontsize=7, color="#c62828")
+            for o in obs:
+                import matplotlib.patches as patches
+
+                ax.add_patch(patches.Circle((o.x, o.y), o.r, color="#616161", alpha=0.5))
+
+        plot_path(level, result.raw.points, sim.path, [frozenset()] * len(sim.path), path.corridor, plot,
+                  f"{tables.animset} on {where}: planned vs executed", extra=draw)
+        typer.echo(f"wrote {plot}", err=True)
+    return 0
+
+
+@app.command()
+def simulate(
+    ctx: typer.Context,
+    animset: Path | None = typer.Argument(None, help="Animation set (.yaml) or compiled tables (default: soldier)."),
+    level: Path | None = typer.Option(None, "--level", help="A navmesh .obj or a Moving AI .map (default: the "
+                                      "bundled courtyard)."),
+    start: str | None = typer.Option(None, "--from", help="Start X,Y[,Z]."),
+    goal: str | None = typer.Option(None, "--to", help="Goal X,Y[,Z]."),
+    path_file: Path | None = typer.Option(None, "--path", help="A polyline .json instead of a level."),
+    start_state: str | None = typer.Option(None, "--start-state", help="The stance the character starts in."),
+    fmt: TextOrJson = typer.Option(TextOrJson.text, "--format", "-f", help="Output format."),
+    plot: Path | None = typer.Option(None, "--plot", help="Planned vs executed path, actions, events (svg/png/pdf)."),
+    up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
+    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
+    dt: float = typer.Option(1.0 / 60.0, "--dt", help="Frame time in seconds."),
+    obstacle: list[str] = typer.Option(None, "--obstacle", help="A dynamic obstacle X,Y,R on the plan (repeatable)."),
+    trace: Path | None = typer.Option(None, "--trace", help="Per-frame CSV: clip, time, position, heading, speed "
+                                      "scale, playback rate, foot contacts."),
+) -> None:
+    """Play the plan frame by frame and report how close the character came to where it was asked to go."""
+    start_xy, goal_xy = _coords(start), _coords(goal)
+    obstacles = [_obstacle(o) for o in (obstacle or [])]
+    code = _guarded(ctx, lambda: _simulate(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot,
+                                           up, cell_size, dt, obstacles, trace))
     raise typer.Exit(code)
 
 

@@ -1,0 +1,189 @@
+"""The executor and two-bone IK: landing on the goal, limits held every frame, obstacles, `locomo simulate`."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from cli import app
+from conftest import ANIMSETS
+from toolkit.compile.compiler import compile_file
+from toolkit.execution import Executor, Obstacle, simulate, two_bone_ik
+from toolkit.planning import Planner
+from toolkit.planning.model import Action
+
+SOLDIER = compile_file(ANIMSETS / "soldier.yaml").tables
+PLANNER = Planner(SOLDIER)
+
+
+# -- IK --------------------------------------------------------------------------------------------
+
+def test_ik_reaches_a_target_within_reach_exactly():
+    hip = np.array([0.0, 0.0, 1.0])
+    target = np.array([0.3, 0.0, 0.2])
+    r = two_bone_ik(hip, target, 0.5, 0.5, pole=np.array([1.0, 0.0, 0.0]))
+    assert r.reached and r.error == pytest.approx(0.0, abs=1e-12)
+    np.testing.assert_allclose(r.foot, target, atol=1e-12)
+    assert np.linalg.norm(r.knee - hip) == pytest.approx(0.5)
+    assert np.linalg.norm(r.foot - r.knee) == pytest.approx(0.5)
+
+
+def test_ik_knee_bends_toward_the_pole():
+    hip = np.array([0.0, 0.0, 1.0])
+    target = np.array([0.0, 0.0, 0.3])
+    forward = two_bone_ik(hip, target, 0.5, 0.5, pole=np.array([1.0, 0.0, 0.0]))
+    backward = two_bone_ik(hip, target, 0.5, 0.5, pole=np.array([-1.0, 0.0, 0.0]))
+    assert forward.knee[0] > 0.1 and backward.knee[0] < -0.1
+    assert forward.knee[1] == pytest.approx(0.0) and forward.knee[2] == pytest.approx(0.65)
+
+
+def test_ik_out_of_reach_stretches_toward_the_target():
+    hip = np.array([0.0, 0.0, 1.0])
+    target = np.array([2.0, 0.0, 1.0])
+    r = two_bone_ik(hip, target, 0.5, 0.4, pole=np.array([0.0, 0.0, 1.0]))
+    assert not r.reached
+    np.testing.assert_allclose(r.foot, [0.9, 0.0, 1.0], atol=1e-12)
+    assert r.error == pytest.approx(1.1)
+    np.testing.assert_allclose(r.knee, [0.5, 0.0, 1.0], atol=1e-9)  # straight leg
+
+
+def test_ik_too_close_folds_to_the_shortest_reach():
+    hip = np.array([0.0, 0.0, 1.0])
+    r = two_bone_ik(hip, np.array([0.0, 0.0, 0.95]), 0.5, 0.4, pole=np.array([1.0, 0.0, 0.0]))
+    assert not r.reached and r.error == pytest.approx(0.05)
+    assert np.linalg.norm(r.foot - hip) == pytest.approx(0.1)
+
+
+# -- the executor ----------------------------------------------------------------------------------
+
+def run_plan(points, flags=None, **kw):
+    plan = PLANNER.plan(points, flags)
+    return plan, simulate(SOLDIER, plan, points, flags, **kw)
+
+
+def limits(name):
+    i = SOLDIER.state_index(f"transfer:{name}")
+    return (SOLDIER.states["speed_scale"][i], SOLDIER.states["playback_rate"][i],
+            float(SOLDIER.states["rate_change_per_s"][i]))
+
+
+def test_a_straight_run_stops_on_the_goal():
+    plan, sim = run_plan([(0.0, 0.0), (20.0, 0.0)])
+    m = sim.metrics
+    assert m["final_position_error_m"] <= 0.02 and m["final_heading_error_deg"] <= 2.0
+    assert m["replans"] == 0 and sim.events == []
+    assert m["distance_m"] == pytest.approx(20.0, abs=0.05)
+    assert [f.kind for f in sim.frames[:1]] == ["pretransfer"] and sim.frames[-1].kind == "posttransfer"
+
+
+def test_a_corner_with_a_turning_clip_is_followed_closely():
+    plan, sim = run_plan([(0.0, 0.0), (12.0, 0.0), (12.0, 12.0)])
+    assert any(a.clip == "run_turn_l90" for a in sim.actions)
+    m = sim.metrics
+    assert m["final_position_error_m"] <= 0.02 and m["final_heading_error_deg"] <= 2.0
+    assert m["max_lateral_deviation_m"] < 0.6  # the turning arc cuts the corner by less than this
+
+
+def test_speed_scale_and_playback_rate_stay_inside_the_limits_every_frame():
+    plan, sim = run_plan([(0.0, 0.0), (13.0, 0.0), (13.0, 9.0), (3.0, 12.0), (3.0, 30.0)])
+    (s_lo, s_hi), (p_lo, p_hi), rate_limit = limits("run")
+    previous = None
+    for f in sim.frames:
+        if f.kind == "transfer" and f.clip == "run_loop":
+            assert s_lo - 1e-9 <= f.speed_scale <= s_hi + 1e-9
+            assert p_lo - 1e-9 <= f.playback_rate <= p_hi + 1e-9
+            if previous is not None and previous.clip == "run_loop":
+                assert abs(f.speed_scale - previous.speed_scale) <= rate_limit / 60.0 + 1e-9
+        previous = f
+    assert sim.metrics["max_playback_rate_change_per_s"] <= max(rate_limit, 0.5) + 1e-9
+
+
+def test_the_transfer_lands_the_next_clip_on_its_foot():
+    plan, sim = run_plan([(0.0, 0.0), (20.0, 0.0)])
+    stop = next(a for a in plan.actions if a.kind == "posttransfer")
+    last_loop = [f for f in sim.frames if f.kind == "transfer"][-1]
+    assert (last_loop.left if stop.foot == "left" else last_loop.right)
+
+
+def test_an_obstacle_plays_an_evasive_clip_then_re_plans_and_still_reaches_the_goal():
+    points = [(0.0, 0.0), (20.0, 0.0)]
+    plan, sim = run_plan(points, obstacles=[Obstacle(10.0, 0.2, 0.5)])
+    kinds = [e["event"] for e in sim.events]
+    assert kinds[:2] == ["obstacle_hit", "replan"]
+    assert any(a.note == "evasive" for a in sim.actions)
+    assert sim.metrics["replans"] == 1
+    assert sim.metrics["final_position_error_m"] <= 0.02
+    # The re-planned path passes the obstacle outside its radius plus the body's.
+    assert all(math.hypot(f.x - 10.0, f.y - 0.2) > 0.5 for f in sim.frames if f.t > sim.events[1]["t"])
+
+
+def test_a_clip_far_from_its_plan_is_warped_up_to_the_cap_and_re_planned():
+    plan = PLANNER.plan([(0.0, 0.0), (10.0, 0.0)])
+    stop = plan.actions[-1]
+    plan.actions[-1] = Action(stop.kind, stop.clip, (stop.start[0], stop.start[1] + 2.0), (stop.end[0], 2.0),
+                              stop.heading_in, stop.heading_out, stop.trigger_at, stop.speed_scale,
+                              stop.playback_rate, stop.duration, stop.segment, stop.note, stop.foot)
+    sim = Executor(SOLDIER).run(plan, [(0.0, 0.0), (10.0, 0.0)])
+    assert sim.events[0]["event"] == "missed_start" and sim.events[0]["distance_m"] == pytest.approx(2.0)
+
+
+def test_small_start_offsets_are_warped_away_exactly():
+    plan = PLANNER.plan([(0.0, 0.0), (10.0, 0.0)])
+    sim = Executor(SOLDIER).run(plan, [(0.0, 0.0), (10.0, 0.0)], start=(0.0, 0.2), start_heading=10.0)
+    assert sim.events == []
+    assert sim.metrics["final_position_error_m"] <= 1e-9
+    assert sim.metrics["final_heading_error_deg"] <= 1e-9
+    assert sim.metrics["foot_slide_cm_per_m"] > 0  # the warp dragged a planted foot
+
+
+def test_foot_slide_grows_with_the_speed_scale_and_ik_removes_it_within_reach():
+    plan, sim = run_plan([(0.0, 0.0), (20.0, 0.0)])
+    assert sim.metrics["foot_slide_cm_per_m"] > 0
+    assert sim.metrics["foot_slide_after_ik_cm_per_m"] < sim.metrics["foot_slide_cm_per_m"]
+
+
+def test_bad_dt_is_refused():
+    with pytest.raises(ValueError):
+        Executor(SOLDIER, dt=0.0)
+
+
+# -- CLI --------------------------------------------------------------------------------------------
+
+def run(*args: str):
+    result = CliRunner().invoke(app, list(args))
+    assert "Traceback" not in result.output
+    return result
+
+
+def test_cli_simulate_json_metrics_names(tmp_path):
+    result = run("simulate", "-f", "json", "--trace", str(tmp_path / "t.csv"), "--plot", str(tmp_path / "s.svg"))
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    assert set(doc) == {"metrics", "actions", "events"}
+    for key in ("final_position_error_m", "final_heading_error_deg", "max_lateral_deviation_m",
+                "p95_lateral_deviation_m", "foot_slide_cm_per_m", "foot_slide_after_ik_cm_per_m", "min_speed_scale",
+                "max_speed_scale", "max_playback_rate_change_per_s", "replans", "failsafes", "duration_s"):
+        assert key in doc["metrics"]
+    assert doc["metrics"]["final_position_error_m"] <= 0.02
+    rows = list(csv.DictReader((tmp_path / "t.csv").open()))
+    assert rows[0].keys() >= {"time_s", "clip", "x", "y", "heading_deg", "speed_scale", "playback_rate",
+                              "left_foot_planted", "right_foot_planted"}
+    assert (tmp_path / "s.svg").read_bytes().startswith(b"<?xml")
+
+
+def test_cli_simulate_with_an_obstacle_reports_the_events():
+    result = run("simulate", "--obstacle", "10,4.3,0.5")
+    assert result.exit_code == 0, result.output
+    assert "event: t=" in result.stdout and "obstacle_hit" in result.stdout and "replan" in result.stdout
+
+
+@pytest.mark.parametrize("args, message", [(["--dt", "0"], "--dt must be in"), (["--obstacle", "1,2"], "X,Y,R"),
+                                           (["--obstacle", "1,2,-1"], "R > 0")])
+def test_cli_simulate_bad_options(args, message):
+    result = run("simulate", *args)
+    assert result.exit_code == 2 and message in result.output
