@@ -16,7 +16,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from common import ROOT, machine  # noqa: E402
-
 from toolkit.compile.compiler import compile_file  # noqa: E402
 from toolkit.execution import Executor  # noqa: E402
 from toolkit.navigation import ProcessOptions, load_grid_map, load_obj, path_on_level, segment_walkable  # noqa: E402
@@ -77,8 +76,8 @@ def main() -> None:
     rows, frames, seconds, inside = run_many(tables, level, pairs)
     pos = [r["final_position_error_m"] for r in rows]
     head = [r["final_heading_error_deg"] for r in rows]
-    print(f"| Moving AI den312d, {len(rows)} random start/goal pairs, soldier | final position error: {describe(pos)} m; "
-          f"heading error: {describe(head)} deg | within 2 cm and 2 deg: {sum(p <= 0.02 for p in pos)}"
+    print(f"| Moving AI den312d, {len(rows)} random start/goal pairs, soldier | final position error: "
+          f"{describe(pos)} m; heading error: {describe(head)} deg | within 2 cm and 2 deg: {sum(p <= 0.02 for p in pos)}"
           f"/{len(rows)} and {sum(h <= 2.0 for h in head)}/{len(rows)} |")
     print(f"| same runs | foot slide before IK: {describe([r['foot_slide_cm_per_m'] for r in rows])} cm/m; after IK: "
           f"{describe([r['foot_slide_after_ik_cm_per_m'] for r in rows])} cm/m | speed scale inside limits every "
