@@ -77,8 +77,8 @@ def main() -> None:
     pos = [r["final_position_error_m"] for r in rows]
     head = [r["final_heading_error_deg"] for r in rows]
     print(f"| Moving AI den312d, {len(rows)} random start/goal pairs, soldier | final position error: "
-          f"{describe(pos)} m; heading error: {describe(head)} deg | within 2 cm and 2 deg: {sum(p <= 0.02 for p in pos)}"
-          f"/{len(rows)} and {sum(h <= 2.0 for h in head)}/{len(rows)} |")
+          f"{describe(pos)} m; heading error: {describe(head)} deg | within 2 cm and 2 deg: "
+          f"{sum(p <= 0.02 for p in pos)}/{len(rows)} and {sum(h <= 2.0 for h in head)}/{len(rows)} |")
     print(f"| same runs | foot slide before IK: {describe([r['foot_slide_cm_per_m'] for r in rows])} cm/m; after IK: "
           f"{describe([r['foot_slide_after_ik_cm_per_m'] for r in rows])} cm/m | speed scale inside limits every "
           f"frame: {inside}; re-plans {sum(r['replans'] for r in rows)}, fail-safe clips "
