@@ -199,3 +199,12 @@ main()
     assert out.read_bytes() == before
     assert json.loads(out.read_bytes())["format"] == "locomo-tables"
     _ = random
+
+
+@pytest.mark.parametrize("command", [["path", "{f}", "--from", "1,1", "--to", "2,2"], ["measure", "{f}"],
+                                     ["plan", "--level", "{f}", "--from", "1,1", "--to", "2,2"]])
+def test_pipes_are_refused_not_read(tmp_path, command):
+    fifo = tmp_path / ("level.obj" if command[0] != "measure" else "clip.bvh")
+    os.mkfifo(fifo)
+    result = run(*[c.replace("{f}", str(fifo)) for c in command])
+    assert result.exit_code == 2 and "not a regular file" in result.output

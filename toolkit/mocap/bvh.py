@@ -115,17 +115,10 @@ def _qrotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def load_bvh(path: str | Path) -> Motion:
+    from ..io import read_input
+
     path = Path(path)
-    try:
-        if path.stat().st_size > MAX_BVH_BYTES:
-            raise BvhError(f"{path}: larger than {MAX_BVH_BYTES // 2**20} MiB")
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise BvhError(f"{path}: no such BVH file") from None
-    except IsADirectoryError:
-        raise BvhError(f"{path}: is a folder") from None
-    except OSError as exc:
-        raise BvhError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    raw = read_input(path, "BVH file", MAX_BVH_BYTES, BvhError)
     if b"\x00" in raw[:4096]:
         raise BvhError(f"{path}: binary file, not BVH text")
     try:

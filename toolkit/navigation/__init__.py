@@ -8,7 +8,6 @@ polygons; ``search`` locates points, runs A* over the polygons and string-pulls 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 from .level import Level, Point, Portal
 from .loaders import Polyline, grid_level, load_grid_map, load_level, load_obj, load_polyline
@@ -44,4 +43,4 @@ def path_from_polyline(poly: Polyline, options: ProcessOptions) -> PathResult:
 __all__ = ["Corridor", "Level", "Location", "PathResult", "Point", "Polyline", "Portal", "ProcessOptions",
            "ProcessedPath", "RawPath", "find_corridor", "find_path", "grid_level", "load_grid_map",
            "load_level", "load_obj", "load_polyline", "locate", "path_from_polyline", "path_on_level",
-           "path_walkable", "process_path", "segment_walkable", "string_pull", "Path"]
+           "path_walkable", "process_path", "segment_walkable", "string_pull"]

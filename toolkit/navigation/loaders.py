@@ -30,17 +30,9 @@ MAX_GRID_CELLS = 4096 * 4096
 
 
 def _read_text(path: Path) -> str:
-    try:
-        size = path.stat().st_size
-        if size > MAX_LEVEL_BYTES:
-            raise InputError(f"{path}: level file is larger than {MAX_LEVEL_BYTES // 2**20} MiB")
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such level file") from None
-    except IsADirectoryError:
-        raise InputError(f"{path}: is a folder, not a level file") from None
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    from ..io import read_input
+
+    data = read_input(path, "level file", MAX_LEVEL_BYTES)
     if b"\x00" in data[:4096]:
         raise InputError(f"{path}: binary file; a level is an OBJ, a .map or a JSON text file")
     try:

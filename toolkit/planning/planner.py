@@ -25,7 +25,7 @@ import numpy as np
 
 from ..compile.tables import Tables
 from ..errors import LocomoError, UsageError
-from .model import Action, CharacterState, Plan, Segment, SegmentPlan, along, heading_of, wrap
+from .model import Action, CharacterState, Plan, Segment, SegmentPlan, along, wrap
 
 IDLE, LOOP, PRE, POST, STANCE, DIRECT = 0, 1, 2, 3, 4, 5
 START_CORRECTION_DEG = 30.0
@@ -508,9 +508,9 @@ class Planner:
         seg = segments[i]
         stance = state.state
         remaining = seg.length - state.offset
-        heading = seg.heading
         out: list[_Candidate] = []
-        direct = self._direct_option(state, seg)
+        goes_on = i < len(segments) - 1 and not (seg.end_flags & {"stop", "failsafe"})
+        direct = self._direct_option(state, seg, goes_on)
         if direct is not None:
             out.append(direct)
         if remaining < 1e-6:
@@ -532,9 +532,6 @@ class Planner:
             if out and bound >= min(c.cost for c in out):
                 continue
             out += self._via_route(state, segments, i, gait, depth, visited | {stance})
-        if not out:
-            return out
-        _ = heading
         return out
 
     def _start_options(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
@@ -636,7 +633,7 @@ class Planner:
         return CharacterState(int(self.dst[clip]), pos, facing, facing, False, 0.0,
                               state.offset + math.hypot(fwd, left))
 
-    def _direct_option(self, state: CharacterState, seg: Segment) -> _Candidate | None:
+    def _direct_option(self, state: CharacterState, seg: Segment, goes_on: bool = False) -> _Candidate | None:
         """One direct transition (a step) covering the rest of the segment, if one is close."""
         remaining = seg.length - state.offset
         if remaining < 1e-6:
@@ -662,7 +659,7 @@ class Planner:
                         float(remaining / lengths[k]), 1.0, float(self.duration[clip]), seg.index,
                         note=f"warped {remaining / lengths[k] - 1:+.0%} to {remaining:.2f} m")
         end = CharacterState(state.state, seg.end, state.facing, state.facing, False, 0.0, 0.0)
-        return _Candidate(float(cost[k]) + (STOP_COST * 0 if True else 0), [action], end, "stop")
+        return _Candidate(float(cost[k]) + (STOP_COST if goes_on else 0.0), [action], end, "stop")
 
     def _turn_to(self, stance: int, angle: float, failsafe_only: bool = False) -> list[int] | None:
         """Turn clips in place (up to three) whose sum is nearest ``angle``, quickest first; None if none."""
@@ -742,5 +739,3 @@ def plan_path(tables: Tables, points: list[tuple[float, float]], flags: list[fro
             raise UsageError(f"unknown stance '{start_state}'; this set has: {', '.join(stances)}") from None
     return planner.plan(points, flags, start_state=st, facing=facing)
 
-
-_unused = heading_of

@@ -139,19 +139,14 @@ def validate_text(text: str, file: str = "<string>", config: Config | None = Non
 
 def validate_file(file: str | os.PathLike[str], config: Config | None = None) -> FileResult:
     """Validate one file. Raises ``InputError`` when it cannot be read at all."""
+    from ..io import check_regular, input_error
+
     name = str(file)
-    if os.path.exists(name) and not os.path.isdir(name) and not os.path.isfile(name):
-        raise InputError(f"{name}: not a regular file (a pipe or device?)")
+    check_regular(name)
     try:
-        doc = load_file(name)
-    except IsADirectoryError:
-        raise InputError(f"{name}: is a folder; give a file or use validate on the folder") from None
-    except FileNotFoundError:
-        raise InputError(f"{name}: no such file") from None
-    except PermissionError:
-        raise InputError(f"{name}: permission denied") from None
+        doc = load_file(name)  # the size limit is a finding (Y007), so the loader reads the file
     except OSError as exc:
-        raise InputError(f"{name}: cannot read: {exc.strerror or exc}") from None
+        raise input_error(name, exc) from None
     return validate_document(doc, config)
 
 
