@@ -88,14 +88,14 @@ def _root(
     ctx.obj = {"debug": debug}
 
 
-def _progress(total: int) -> tuple[Callable[[str], None] | None, Callable[[], None]]:
+def _progress(total: int, what: str = "validating") -> tuple[Callable[[str], None] | None, Callable[[], None]]:
     """A progress bar on stderr for long runs in a terminal; nothing otherwise."""
     if total < 20 or not sys.stderr.isatty():
         return None, lambda: None
     from rich.progress import Progress
 
     bar = Progress(transient=True, console=None)
-    task = bar.add_task("validating", total=total)
+    task = bar.add_task(what, total=total)
     bar.start()
     return (lambda _file: bar.advance(task)), bar.stop
 
@@ -719,6 +719,73 @@ def simulate(
     obstacles = [_obstacle(o) for o in (obstacle or [])]
     code = _guarded(ctx, lambda: _simulate(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot,
                                            up, cell_size, dt, obstacles, trace))
+    raise typer.Exit(code)
+
+
+def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, budget_ms: float | None,
+           budget_units: float | None, seed: int, fmt: TextOrJson, plot: Path | None, up: str, cell_size: float) -> int:
+    import json
+
+    from toolkit.errors import UsageError
+    from toolkit.navigation import load_level
+    from toolkit.runtime import run_crowd
+    from toolkit.runtime.crowd import MAX_AGENTS
+
+    if not 1 <= agents <= MAX_AGENTS:
+        raise UsageError(f"--agents must be between 1 and {MAX_AGENTS}")
+    if frames < 1 or frames > 1_000_000:
+        raise UsageError("--frames must be between 1 and 1,000,000")
+    if (budget_ms is None) == (budget_units is None):
+        raise UsageError("give --budget-ms or --budget-units (one of them)")
+    if (budget_ms is not None and budget_ms <= 0) or (budget_units is not None and budget_units <= 0):
+        raise UsageError("the budget must be positive")
+    tables = _tables_for(animset)
+    level = load_level(level_file, up=up, cell_size=cell_size)
+    progress, done = _progress(frames) if frames >= 600 else (None, lambda: None)
+    try:
+        result = run_crowd(tables, level, agents, frames, budget_ms=budget_ms, budget_units=budget_units, seed=seed,
+                           progress=(lambda _f: progress("")) if progress else None, keep_positions=plot is not None)
+    finally:
+        done()
+    metrics = result.metrics()
+    if fmt is TextOrJson.json:
+        typer.echo(json.dumps({"metrics": metrics}, indent=1))
+    else:
+        budget = f"{budget_ms:g} ms" if budget_ms is not None else f"{budget_units:g} units"
+        typer.echo(f"{agents} agents, {frames} frames on {level_file.name}, planning budget {budget} per frame")
+        for key, value in metrics.items():
+            typer.echo(f"  {key:<26} {value}")
+    if plot is not None:
+        from toolkit.navigation.plot import new_figure, save
+
+        fig, ax = new_figure(level, f"crowd of {agents}: tracks over {frames} frames")
+        tracks = list(zip(*result.positions, strict=True)) if result.positions else []
+        for track in tracks:
+            ax.plot([p[0] for p in track], [p[1] for p in track], lw=0.6, alpha=0.6)
+        save(fig, plot)
+        typer.echo(f"wrote {plot}", err=True)
+    return 0
+
+
+@app.command()
+def crowd(
+    ctx: typer.Context,
+    animset: Path | None = typer.Argument(None, help="Animation set (.yaml) or compiled tables (default: soldier)."),
+    level: Path = typer.Option(..., "--level", help="A navmesh .obj or a Moving AI .map."),
+    agents: int = typer.Option(50, "--agents", help="How many characters."),
+    frames: int = typer.Option(600, "--frames", help="How many frames to run (60 per second)."),
+    budget_ms: float | None = typer.Option(None, "--budget-ms", help="Planning budget per frame, in milliseconds."),
+    budget_units: float | None = typer.Option(None, "--budget-units", help="Planning budget per frame in work "
+                                              "units (deterministic; a path is 3, a segment's stack 1)."),
+    seed: int = typer.Option(0, "--seed", help="Random seed for positions, goals and re-targeting."),
+    fmt: TextOrJson = typer.Option(TextOrJson.text, "--format", "-f", help="Output format."),
+    plot: Path | None = typer.Option(None, "--plot", help="Tracks of every agent (svg/png/pdf)."),
+    up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
+    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
+) -> None:
+    """Run a crowd with random goals and a re-targeting AI under a per-frame planning budget."""
+    code = _guarded(ctx, lambda: _crowd(animset, level, agents, frames, budget_ms, budget_units, seed, fmt, plot, up,
+                                        cell_size))
     raise typer.Exit(code)
 
 

@@ -1,0 +1,162 @@
+"""Runtime: the scheduler's budget and priorities, patient requests, forced stops, `locomo crowd`."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from cli import app
+from conftest import ANIMSETS, ROOT
+from toolkit.compile.compiler import compile_file
+from toolkit.navigation import ProcessOptions, load_grid_map
+from toolkit.planning import Planner
+from toolkit.runtime import Agent, Job, Priority, Scheduler, Status, run_crowd
+
+SOLDIER = compile_file(ANIMSETS / "soldier.yaml").tables
+ARENA = load_grid_map(ROOT / "tests" / "data" / "levels" / "arena.map")
+
+
+def test_priorities_run_moving_stacks_first_then_idle_then_paths_under_a_tight_budget():
+    order: list[str] = []
+    scheduler = Scheduler(budget_units=2)
+    for name, priority in (("path-a", Priority.PATH), ("idle-a", Priority.IDLE_STACK), ("path-b", Priority.PATH),
+                           ("moving-a", Priority.MOVING_STACK), ("moving-b", Priority.MOVING_STACK)):
+        scheduler.submit(Job(priority, 0, lambda name=name: order.append(name), units=1))
+    first = scheduler.run_frame()
+    assert order == ["moving-a", "moving-b"] and first.deferred == 3
+    scheduler.run_frame()
+    assert order[2:] == ["idle-a", "path-a"]
+    third = scheduler.run_frame()
+    assert order[4:] == ["path-b"] and third.waits == [2]
+
+
+def test_a_frame_overruns_by_at_most_the_job_that_was_running():
+    now = [0.0]
+    scheduler = Scheduler(budget_ms=2.0, clock=lambda: now[0])
+
+    def job(ms: float):  # a job that takes ``ms`` of the fake clock
+        def run() -> None:
+            now[0] += ms / 1000.0
+        return run
+
+    for ms in (1.5, 1.5, 1.5):
+        scheduler.submit(Job(Priority.IDLE_STACK, 0, job(ms)))
+    stats = scheduler.run_frame()
+    assert stats.jobs == 2  # the second starts with 0.5 ms left and overruns by 1.0 ms
+    assert stats.spent_ms == pytest.approx(3.0)
+    assert stats.spent_ms - 2.0 <= stats.last_job_ms + 1e-9
+    assert stats.deferred == 1
+
+
+def test_a_budget_is_required_once():
+    with pytest.raises(ValueError):
+        Scheduler()
+    with pytest.raises(ValueError):
+        Scheduler(budget_ms=1, budget_units=1)
+
+
+def agent(budget: float = 10, start=(2.5, 11.5)):
+    scheduler = Scheduler(budget_units=budget)
+    a = Agent(0, ARENA, Planner(SOLDIER), ProcessOptions.from_tables(SOLDIER), scheduler, start)
+    return a, scheduler
+
+
+def step(a, scheduler, frames: int, start: int = 0):
+    for f in range(start, start + frames):
+        scheduler.run_frame()
+        a.update(f, 1 / 60)
+
+
+def test_an_agent_reports_status_and_arrives():
+    a, scheduler = agent()
+    assert a.request((40.5, 40.5), 0) == (True, "accepted")
+    assert a.status is Status.PLANNING
+    step(a, scheduler, 2)  # frame 0: the path; frame 1: the first segment's stack
+    assert a.status in (Status.MOVING, Status.ARRIVING)
+    step(a, scheduler, 1200, 1)
+    assert a.status is Status.ARRIVED and a.position == pytest.approx((40.5, 40.5))
+    messages = [m for _, m in a.log]
+    assert messages[0] == "status idle -> planning" and messages[-1].endswith("-> arrived")
+
+
+def test_invalid_requests_are_refused_with_the_subsystem_that_failed():
+    a, _ = agent()
+    ok, reason = a.request((0.5, 0.5), 0)  # a wall
+    assert not ok and reason.startswith("navigation: the goal (0.50, 0.50) is off the walkable area")
+    assert a.status is Status.IDLE
+
+
+def test_requests_within_the_debounce_window_replace_the_pending_one():
+    a, scheduler = agent(budget=0.5)  # nothing runs in frame 0 (a path costs 3 units)
+    a.request((40.5, 40.5), 0)
+    ok, reason = a.request((20.5, 30.5), 3)
+    assert (ok, reason) == (True, "debounced")
+    assert scheduler.pending(0) == 1
+    step(a, scheduler, 20)
+    assert a.points[-1] == (20.5, 30.5)
+
+
+def test_a_new_goal_while_moving_keeps_the_current_stack_and_replaces_only_the_tail():
+    a, scheduler = agent()
+    a.request((40.5, 40.5), 0)
+    step(a, scheduler, 60)
+    assert a.status is Status.MOVING
+    playing = [p.action for p in a.queue]
+    kept = a.points[: a.next_segment + 1]
+    a.request((40.5, 20.5), 60)
+    step(a, scheduler, 1, 60)
+    assert a.queue and a.queue[0].action in playing  # what was playing goes on
+    assert a.points[: len(kept)] == kept  # the processed prefix is kept
+    assert a.points[-1] == (40.5, 20.5)
+    assert not any("status moving -> planning" in m for _, m in a.log)  # no stop-start
+    step(a, scheduler, 1500, 61)
+    assert a.status is Status.ARRIVED and a.position == pytest.approx((40.5, 20.5))
+
+
+def test_a_moving_agent_starved_of_planning_stops_and_waits_then_goes_on():
+    a, scheduler = agent(budget=10)
+    a.request((40.5, 40.5), 0)
+    step(a, scheduler, 2)
+    assert a.state.moving  # the first segment ends in a running turn: the next stack is needed moving
+    frame = 2
+    while not a.forced_stops and frame < 2000:  # the scheduler is starved: no job runs
+        a.update(frame, 1 / 60)
+        frame += 1
+    assert a.forced_stops == 1 and a.status is Status.WAITING
+    assert any("stopped on the spot" in m for _, m in a.log)
+    assert scheduler.pending(0) == 1 and scheduler.queues[Priority.IDLE_STACK]  # re-asked, from idle
+    step(a, scheduler, 1500, frame)
+    assert a.status is Status.ARRIVED and a.position == pytest.approx((40.5, 40.5))
+
+
+def test_a_small_crowd_in_work_units_is_deterministic():
+    one = run_crowd(SOLDIER, ARENA, agents=8, frames=240, budget_units=4, seed=3).metrics()
+    two = run_crowd(SOLDIER, ARENA, agents=8, frames=240, budget_units=4, seed=3).metrics()
+    for key in ("deferrals", "wait_frames", "forced_stops", "jobs", "requests", "arrivals"):
+        assert one[key] == two[key]
+    assert one["failed"] == 0 and one["rejected"] == 0
+
+
+def test_cli_crowd_json(tmp_path):
+    result = CliRunner().invoke(app, ["crowd", "--level", str(ROOT / "tests" / "data" / "levels" / "arena.map"),
+                                      "--agents", "10", "--frames", "120", "--budget-ms", "2", "-f", "json",
+                                      "--plot", str(tmp_path / "c.png")])
+    assert result.exit_code == 0, result.output
+    m = json.loads(result.stdout)["metrics"]
+    assert set(m["planning_ms"]) == {"p50", "p99", "max"} and set(m["wait_frames"]) == {"p50", "p99", "max"}
+    for key in ("budget_overrun_ms_max", "deferrals", "forced_stops"):
+        assert key in m
+    assert m["overrun_beyond_one_job_ms_max"] <= 0.05  # bookkeeping after the last job
+    assert (tmp_path / "c.png").read_bytes().startswith(b"\x89PNG")
+
+
+@pytest.mark.parametrize("args, message", [(["--agents", "0"], "--agents must be"),
+                                           ([], "give --budget-ms or --budget-units"),
+                                           (["--budget-ms", "-1"], "must be positive")])
+def test_cli_crowd_bad_options(args, message):
+    base = ["crowd", "--level", str(ROOT / "tests" / "data" / "levels" / "arena.map"), "--frames", "5"]
+    extra = [] if "--budget-ms" in args or not args else ["--budget-ms", "2"]
+    result = CliRunner().invoke(app, base + args + extra)
+    assert result.exit_code == 2 and message in result.output

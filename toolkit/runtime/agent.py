@@ -1,0 +1,226 @@
+"""The locomotion interface of one character: the hub between AI / gameplay and animation.
+
+It accepts requests (and refuses invalid ones with the reason, so it is clear which subsystem
+failed), hands work to the scheduler (a navigation path, then an action stack per segment), plays
+the stacks it gets, reports its status back (idle, planning, moving, arriving, arrived, waiting,
+failed) and keeps a decision log.
+
+Requests are handled patiently: a request within ``debounce_frames`` of the last one replaces it
+instead of starting anew; while moving, a new goal keeps the current segment's stack and the path
+up to that segment's end, and only the tail after it is replaced; clips already playing finish. A
+moving character whose next stack is late plays its stop (on the spot) and waits idle rather than
+freezing or running off its path.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+
+from ..errors import NavigationError
+from ..navigation import Level, ProcessOptions, process_path
+from ..navigation.search import find_path
+from ..planning import Action, CharacterState, Planner, Segment
+from ..planning.model import wrap
+from .scheduler import Job, Priority, Scheduler
+
+Point = tuple[float, float]
+LOOKAHEAD_S = 0.5
+"""Ask for the next segment's stack this long before the current one runs out."""
+
+
+class Status(str, Enum):
+    IDLE = "idle"
+    PLANNING = "planning"
+    MOVING = "moving"
+    ARRIVING = "arriving"
+    ARRIVED = "arrived"
+    WAITING = "waiting"
+    FAILED = "failed"
+
+
+@dataclass
+class Playing:
+    action: Action
+    elapsed: float = 0.0
+
+
+@dataclass
+class Agent:
+    """One character's locomotion interface."""
+
+    id: int
+    level: Level
+    planner: Planner
+    options: ProcessOptions
+    scheduler: Scheduler
+    position: Point
+    heading: float = 0.0
+    debounce_frames: int = 10
+    status: Status = Status.IDLE
+    reason: str = ""
+    log: list[tuple[int, str]] = field(default_factory=list)
+    forced_stops: int = 0
+    arrivals: int = 0
+    request_frames: list[int] = field(default_factory=list)
+    latencies: list[int] = field(default_factory=list)
+    """Frames from a request to the first clip of its plan."""
+
+    def __post_init__(self) -> None:
+        self.state = CharacterState(self.planner.t.default_state, self.position, self.heading, self.heading, False)
+        self.goal: Point | None = None
+        self.points: list[Point] = []
+        self.flags: list[frozenset[str]] = []
+        self.segments: list[Segment] = []
+        self.next_segment = 0
+        self.queue: list[Playing] = []
+        self.stack_asked = False
+        self.path_job: Job | None = None
+        self.pending_since: int | None = None
+        self.frame = 0
+
+    # -- requests ---------------------------------------------------------------------------------
+    def request(self, goal: Point, frame: int) -> tuple[bool, str]:
+        """Ask to go to ``goal`` (plan coordinates). Returns (accepted, reason)."""
+        self.frame = frame
+        if not self.level.polygons_at(goal):
+            reason = f"navigation: the goal ({goal[0]:.2f}, {goal[1]:.2f}) is off the walkable area"
+            self._say(f"rejected request: {reason}")
+            return False, reason
+        if self.path_job is not None and self.pending_since is not None and \
+                frame - self.pending_since <= self.debounce_frames:
+            self.goal = goal
+            self._say(f"debounced: the pending request now goes to ({goal[0]:.2f}, {goal[1]:.2f})")
+            return True, "debounced"
+        self.goal = goal
+        self.pending_since = frame
+        self.request_frames.append(frame)
+        moving = self.state.moving or bool(self.queue)
+        if moving and self.segments:
+            # Keep what plays now and the path to the current segment's end; replace the tail.
+            self._say("new goal while moving: keeping the current stack, replacing the path after it")
+        else:
+            self._set_status(Status.PLANNING)
+        self.scheduler.cancel(self.id, Priority.PATH)
+        self.path_job = Job(Priority.PATH, self.id, self._path_job, units=3.0, label="path")
+        self.scheduler.submit(self.path_job)
+        return True, "accepted"
+
+    def _path_job(self) -> None:
+        self.path_job = None
+        goal = self.goal
+        if goal is None:
+            return
+        keep_until = self.next_segment  # segments already planned (and playing) are kept
+        origin = self.segments[keep_until - 1].end if self.segments and keep_until > 0 and self.queue else self.position
+        try:
+            raw = find_path(self.level, origin, goal)
+        except NavigationError as exc:
+            self._fail(f"navigation: {exc}")
+            return
+        tail = process_path(self.level, raw, self.options)
+        if self.segments and keep_until > 0 and self.queue:
+            prefix = self.points[:keep_until + 1]
+            prefix_flags = self.flags[:keep_until + 1]
+            self.points = prefix + tail.points[1:]
+            self.flags = prefix_flags + tail.flags[1:]
+        else:
+            self.points, self.flags = list(tail.points), list(tail.flags)
+            self.next_segment = 0
+            keep_until = 0
+        if len(self.points) < 2:
+            self._set_status(Status.ARRIVED)
+            return
+        self.segments = [Segment(i, self.points[i], self.points[i + 1], self.flags[i], self.flags[i + 1])
+                         for i in range(len(self.points) - 1)]
+        self._say(f"path of {len(self.points)} points ({len(tail.points)} new)")
+        if not self.queue:
+            self._ask_stack()
+
+    def _ask_stack(self) -> None:
+        if self.next_segment >= len(self.segments) or self.stack_asked:
+            return
+        priority = Priority.MOVING_STACK if self.state.moving else Priority.IDLE_STACK
+        self.stack_asked = True
+        self.scheduler.submit(Job(priority, self.id, self._stack_job, units=1.0, label=f"stack {self.next_segment}"))
+
+    def _stack_job(self) -> None:
+        self.stack_asked = False
+        i = self.next_segment
+        if i >= len(self.segments):
+            return
+        plan = self.planner.plan_segment(self.state, self.segments, i)
+        was_empty = not self.queue
+        self.queue += [Playing(a) for a in plan.actions]
+        self.state = plan.end
+        self.next_segment += 1
+        if was_empty and self.pending_since is not None:
+            self.latencies.append(self.scheduler.frame - self.pending_since)
+            self.pending_since = None
+        last = self.next_segment >= len(self.segments)
+        self._set_status(Status.ARRIVING if last else Status.MOVING)
+
+    # -- playing ------------------------------------------------------------------------------------
+    def update(self, frame: int, dt: float) -> None:
+        """Advance the clips by one frame; ask for the next stack ahead of time; stop if it is late."""
+        self.frame = frame
+        if self.queue:
+            budget = dt
+            while self.queue and budget > 0:
+                head = self.queue[0]
+                a = head.action
+                left = a.duration - head.elapsed
+                step = min(left, budget)
+                head.elapsed += step
+                budget -= step
+                u = head.elapsed / a.duration if a.duration > 0 else 1.0
+                self.position = (a.start[0] + (a.end[0] - a.start[0]) * u, a.start[1] + (a.end[1] - a.start[1]) * u)
+                self.heading = wrap(a.heading_in + wrap(a.heading_out - a.heading_in) * u)
+                if head.elapsed >= a.duration - 1e-12:
+                    self.queue.pop(0)
+            remaining = sum(p.action.duration - p.elapsed for p in self.queue)
+            if remaining < LOOKAHEAD_S and self.next_segment < len(self.segments):
+                self._ask_stack()
+            if not self.queue:
+                if self.next_segment >= len(self.segments):
+                    self._set_status(Status.ARRIVED)
+                elif self.state.moving:
+                    self._forced_stop()
+        elif self.status is Status.WAITING and not self.stack_asked and self.next_segment < len(self.segments):
+            self._ask_stack()
+
+    def _forced_stop(self) -> None:
+        """The next stack is late: stop on the spot and wait idle (the late job is re-planned from idle)."""
+        self.forced_stops += 1
+        t = self.planner.t
+        c = t.clips
+        gait = self.state.state
+        stops = [i for i in range(len(t.clip_names)) if c["kind"][i] == 3 and c["from"][i] == gait
+                 and t.states["kind"][int(c["to"][i])] == 0]
+        stance = int(c["to"][min(stops, key=lambda i: float(c["space"][i]))]) if stops else t.default_state
+        self.scheduler.cancel(self.id, Priority.MOVING_STACK)
+        self.stack_asked = False
+        seg = self.segments[self.next_segment]
+        self.position = seg.start
+        self.state = CharacterState(stance, seg.start, self.heading, self.heading, False)
+        self._say("next stack late: stopped on the spot, waiting idle")
+        self._set_status(Status.WAITING)
+        self._ask_stack()
+
+    # -- status -------------------------------------------------------------------------------------
+    def _set_status(self, status: Status, reason: str = "") -> None:
+        if status is Status.ARRIVED and self.status is not Status.ARRIVED:
+            self.arrivals += 1
+        if status is not self.status:
+            self._say(f"status {self.status.value} -> {status.value}" + (f" ({reason})" if reason else ""))
+        self.status, self.reason = status, reason
+
+    def _fail(self, reason: str) -> None:
+        self._set_status(Status.FAILED, reason)
+
+    def _say(self, message: str) -> None:
+        self.log.append((self.frame, message))
+
+    def distance_to_goal(self) -> float:
+        return math.dist(self.position, self.goal) if self.goal is not None else 0.0
