@@ -1,0 +1,81 @@
+"""Runtime benchmarks (issue 7): a crowd under a 2 ms budget; planned versus reactive per-frame cost.
+
+    python bench/bench_runtime.py [--agents 500] [--frames 600]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from common import ROOT, machine  # noqa: E402
+from toolkit.compile.compiler import compile_file  # noqa: E402
+from toolkit.navigation import load_grid_map  # noqa: E402
+from toolkit.runtime import run_crowd  # noqa: E402
+from toolkit.runtime.crowd import random_point  # noqa: E402
+
+
+def reactive_cost(tables, level, agents: int, frames: int) -> float:  # type: ignore[no-untyped-def]
+    """A reactive controller: every frame every character re-checks every stop clip of its gait
+    against the distance left to its goal (and every running turn against the next corner)."""
+    import random
+
+    rng = random.Random(1)
+    c = tables.clips
+    run = tables.state_index("transfer:run")
+    stops = [(float(c["space"][i]), float(c["duration"][i])) for i in range(len(tables.clip_names))
+             if c["kind"][i] == 3 and c["from"][i] == run]
+    pos = [random_point(level, rng) for _ in range(agents)]
+    goals = [random_point(level, rng) for _ in range(agents)]
+    speed = float(tables.states["speed"][run])
+    start = time.perf_counter()
+    for _ in range(frames):
+        for k in range(agents):
+            left = math.dist(pos[k], goals[k])
+            best = min(stops, key=lambda s: abs(left - s[0]))  # noqa: B023 - per character, per frame
+            if abs(left - best[0]) < speed / 60:
+                goals[k] = random_point(level, rng)
+            x, y = pos[k]
+            gx, gy = goals[k]
+            step = speed / 60 / max(left, 1e-9)
+            pos[k] = (x + (gx - x) * step, y + (gy - y) * step)
+    return (time.perf_counter() - start) / (frames * agents)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--agents", type=int, default=500)
+    parser.add_argument("--frames", type=int, default=600)
+    args = parser.parse_args()
+    print(f"machine: {machine()}")
+    print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
+    tables = compile_file(ROOT / "animsets" / "soldier.yaml").tables
+    level = load_grid_map(ROOT / "tests" / "data" / "levels" / "arena.map")
+    start = time.perf_counter()
+    result = run_crowd(tables, level, args.agents, args.frames, budget_ms=2.0, seed=7, retarget_s=10.0)
+    wall = time.perf_counter() - start
+    m = result.metrics()
+    print(f"| {args.agents} agents re-targeting (every ~10 s), {args.frames} frames, budget 2 ms | planning per frame "
+          f"{m['planning_ms']} ms | overrun beyond one job: max {m['overrun_beyond_one_job_ms_max']} ms "
+          f"(overrun {m['budget_overrun_ms_max']} ms) |")
+    print(f"| same | moving-character stacks waited {m['wait_frames']} frames; request latency "
+          f"{m['request_latency_frames']} frames; forced stops {m['forced_stops']}; arrivals {m['arrivals']}; "
+          f"jobs {m['jobs']}, requests {m['requests']} | wall {wall:.1f} s |")
+    # Planned execution per frame: the agents' update (planning excluded: that is the budget above).
+    frames_total = args.frames * args.agents
+    planning_total = sum(result.planning_ms) / 1000.0
+    per_frame_planned = (wall - planning_total) / frames_total
+    per_frame_reactive = reactive_cost(tables, level, args.agents, 120)
+    print(f"| per character per frame, execution | planned (play the stack, incl. the AI) "
+          f"{per_frame_planned * 1e6:.1f} us | reactive (re-check every stop every frame) "
+          f"{per_frame_reactive * 1e6:.1f} us | ratio reactive/planned {per_frame_reactive / per_frame_planned:.2f} |")
+
+
+if __name__ == "__main__":
+    main()
