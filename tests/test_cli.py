@@ -225,3 +225,18 @@ def test_internal_errors_are_reported_without_traceback(workdir, monkeypatch):
     assert "internal error: RuntimeError: kaput (run with --debug" in result.output
     debug = CliRunner().invoke(app, ["--debug", "validate", "a.yaml"])
     assert isinstance(debug.exception, RuntimeError)
+
+
+def test_validating_a_set_without_sources_imports_neither_numpy_nor_the_mocap_reader():
+    """Start-up matters for validate-on-save: the heavy stages stay unloaded."""
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    code = ("import sys; sys.argv = ['locomo', 'validate', sys.argv[1]]; import cli\n"
+            "try:\n    cli.main()\nexcept SystemExit:\n    pass\n"
+            "print(sorted(m for m in ('numpy', 'toolkit.mocap', 'matplotlib', 'toolkit.planning') if m in sys.modules))")
+    done = subprocess.run([sys.executable, "-c", code, str(ANIMSETS / "soldier.yaml")], capture_output=True,
+                          text=True, cwd=ROOT)
+    assert done.stdout.strip().splitlines()[-1] == "[]", done.stdout + done.stderr

@@ -27,12 +27,12 @@ OUTSIDE = Rule("M003", "source-outside", Severity.ERROR, "a clip's source file i
 
 
 def check(ctx: Context) -> Iterator[Finding]:
-    from ...mocap import BvhError, measure_cached
-
     a = ctx.animset
     sourced = {name: info for name, info in a.clips.items() if info.source}
     if not sourced:
         return
+    from ...mocap import BvhError, measure_cached  # numpy and the BVH reader only when a clip has a source
+
     folder = Path(ctx.doc.file).resolve().parent
     measured = {}
     for name, info in sourced.items():
