@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+FUZZ = max(1, int(os.environ.get("LOCOMO_FUZZ_SCALE", "1")))
+"""Multiplies the property tests' example counts (bench/fuzz.py runs them long)."""
 ANIMSETS = ROOT / "animsets"
 BROKEN = ROOT / "examples" / "broken"
 

@@ -236,7 +236,8 @@ def test_validating_a_set_without_sources_imports_neither_numpy_nor_the_mocap_re
 
     code = ("import sys; sys.argv = ['locomo', 'validate', sys.argv[1]]; import cli\n"
             "try:\n    cli.main()\nexcept SystemExit:\n    pass\n"
-            "print(sorted(m for m in ('numpy', 'toolkit.mocap', 'matplotlib', 'toolkit.planning') if m in sys.modules))")
+            "heavy = ('numpy', 'toolkit.mocap', 'matplotlib', 'toolkit.planning')\n"
+            "print(sorted(m for m in heavy if m in sys.modules))")
     done = subprocess.run([sys.executable, "-c", code, str(ANIMSETS / "soldier.yaml")], capture_output=True,
                           text=True, cwd=ROOT)
     assert done.stdout.strip().splitlines()[-1] == "[]", done.stdout + done.stderr

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from cli import app
-from conftest import ANIMSETS, BASE, ROOT
+from conftest import ANIMSETS, BASE, FUZZ, ROOT
 from toolkit.animset.yamlload import load_text
 from toolkit.validate import validate_text
 
@@ -78,7 +78,7 @@ def _dump(data) -> str:
     return json.dumps(data)  # JSON is YAML: the loader reads it
 
 
-@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=200 * FUZZ, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(name=st.sampled_from(sorted(SETS)), data=st.data(),
        action=st.sampled_from(["delete", "retype", "rename", "duplicate"]))
 def test_mutated_bundled_sets_never_raise(name, data, action):
@@ -208,3 +208,48 @@ def test_pipes_are_refused_not_read(tmp_path, command):
     os.mkfifo(fifo)
     result = run(*[c.replace("{f}", str(fifo)) for c in command])
     assert result.exit_code == 2 and "not a regular file" in result.output
+
+
+def test_too_many_entries_is_a_limit_finding(monkeypatch):
+    import toolkit.validate.engine as engine
+
+    monkeypatch.setattr(engine, "MAX_ENTRIES", 10)
+    findings = validate_text(BASE, "set.yaml").findings
+    assert [(f.rule, f.line) for f in findings if f.severity.value == "error"] == [("Y007", 1)]
+    assert "more than 10 entries" in findings[0].message
+
+
+def test_too_long_polylines_and_paths_are_refused(tmp_path, monkeypatch):
+    import toolkit.navigation.loaders as loaders
+    import toolkit.planning.planner as planner_module
+    from toolkit.compile.compiler import compile_file
+    from toolkit.planning import Planner, PlanningError
+
+    monkeypatch.setattr(loaders, "MAX_POLYLINE_POINTS", 3)
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps([[0, 0], [1, 0], [2, 0], [3, 0]]))
+    result = run("path", str(path))
+    assert result.exit_code == 2 and "more than 3 points" in result.output
+    monkeypatch.setattr(planner_module, "MAX_PATH_POINTS", 3)
+    with pytest.raises(PlanningError, match="more than 3 points"):
+        Planner(compile_file(ANIMSETS / "civilian.yaml").tables).plan([(0, 0), (1, 0), (2, 0), (3, 0)])
+
+
+@pytest.mark.parametrize("command", [["simulate", "--level", "{f}", "--from", "1,1", "--to", "2,2"],
+                                     ["crowd", "--level", "{f}", "--frames", "2", "--budget-ms", "1"]])
+@pytest.mark.parametrize("content", [b"", b"\x00\x01", b"v 1 2\n", b"type octile\n"])
+def test_simulate_and_crowd_refuse_hostile_levels(tmp_path, command, content):
+    level = tmp_path / ("level.map" if content.startswith(b"type") else "level.obj")
+    level.write_bytes(content)
+    result = run(*[c.replace("{f}", str(level)) for c in command])
+    assert result.exit_code in (1, 2) and result.output.strip()
+
+
+@pytest.mark.parametrize("kind", ["empty", "binary", "bomb"])
+def test_simulate_and_crowd_refuse_hostile_sets(tmp_path, monkeypatch, kind):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "set.yaml").write_bytes(HOSTILE[kind])
+    for args in (["simulate", "set.yaml"], ["crowd", "set.yaml", "--level", str(ROOT / "tests" / "data" / "levels" /
+                                                                               "arena.map"), "--budget-ms", "1"]):
+        result = run(*args)
+        assert result.exit_code in (1, 2) and result.output.strip(), args

@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from cli import app
+from conftest import FUZZ
 from toolkit.errors import InputError, NavigationError
 from toolkit.navigation import (
     ProcessOptions,
@@ -365,7 +366,7 @@ def test_jump_areas_get_an_entry_point_and_an_approach_point(tmp_path):
     assert approach == [(8.0, 1.0)]
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60 * FUZZ, deadline=None)
 @given(seed=st.integers(0, 10_000), data=st.data())
 def test_processed_paths_stay_inside_the_walkable_area(seed, data):
     rng = np.random.default_rng(seed)

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from cli import app
-from conftest import ANIMSETS, BASE, edit
+from conftest import ANIMSETS, BASE, FUZZ, edit
 from toolkit.compile.compiler import compile_animset, compile_file
 from toolkit.planning import Planner, PlanningError
 from toolkit.validate import validate_text
@@ -212,7 +212,7 @@ def test_bad_start_states_are_refused():
         PLANNER.plan([(0.0, 0.0)])
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=80 * FUZZ, deadline=None)
 @given(points=st.lists(st.tuples(st.floats(-30, 30), st.floats(-30, 30)), min_size=2, max_size=6),
        stance=st.sampled_from(["stand", "crouch"]), facing=st.floats(-180, 180),
        animset=st.sampled_from(["soldier", "civilian", "sentry"]))

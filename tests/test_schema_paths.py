@@ -7,7 +7,7 @@ import copy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import BASE
+from conftest import BASE, FUZZ
 from toolkit.animset import schema
 from toolkit.animset.yamlload import load_text
 
@@ -57,7 +57,7 @@ def _both(doc):
     return whole, entries
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=150 * FUZZ, deadline=None)
 @given(path=st.sampled_from(ALL_PATHS), action=st.sampled_from(["delete", "replace", "add"]),
        value=VALUES)
 def test_entry_path_matches_whole_document_path(path, action, value):

@@ -72,7 +72,8 @@ LARGE_ENTRIES = 300
 _GROUPS = (("stances", "stance"), ("transfers", "transfer"), ("direct", "direct"), ("clips", "clip"))
 
 
-def _entries(data: Any) -> int:
+def entry_count(data: Any) -> int:
+    """How many entries (stances, transfers, direct transitions, clips) a document holds."""
     if not isinstance(data, dict):
         return 0
     return sum(len(v) for k, _ in _GROUPS if isinstance(v := data.get(k), (dict, list)))
@@ -122,7 +123,7 @@ def _errors(name: str, definition: str | None, instance: Any) -> list[Any]:
 def check(doc: Document, name: str = "animset") -> list[Finding]:
     """All schema errors of ``doc`` as findings with positions (loader-reported paths skipped)."""
     root = load_schema(name)
-    if name != "animset" or _entries(doc.data) <= LARGE_ENTRIES:
+    if name != "animset" or entry_count(doc.data) <= LARGE_ENTRIES:
         located = [(tuple(e.absolute_path), e) for e in _validator(name).iter_errors(doc.data)]
     else:
         located = [(tuple(e.absolute_path), e) for e in _errors(name, None, doc.data)]

@@ -27,6 +27,8 @@ MAX_DEPTH = 64
 MAX_ALIASES = 100
 MAX_ALIAS_EXPANSION = 100_000
 """Nodes that aliases may add to the document, over the nodes actually written."""
+MAX_ENTRIES = 250_000
+"""Clips, stances, transfers and direct transitions in one set, together."""
 
 Y_SYNTAX = "Y001"
 Y_DUPLICATE = "Y002"

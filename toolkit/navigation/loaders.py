@@ -27,6 +27,7 @@ POINT_FLAGS = frozenset({"crouch", "no_run", "jump", "walk", "stop"})
 PASSABLE = frozenset(".GS")
 MAX_LEVEL_BYTES = 256 * 1024 * 1024
 MAX_GRID_CELLS = 4096 * 4096
+MAX_POLYLINE_POINTS = 100_000
 
 
 def _read_text(path: Path) -> str:
@@ -257,6 +258,8 @@ def load_polyline(path: str | Path) -> Polyline:
         doc = {"points": doc}
     if not isinstance(doc, dict) or not isinstance(doc.get("points"), list):
         raise InputError(f"{path}: a polyline is a list of [x, y] points, or an object with 'points'")
+    if len(doc["points"]) > MAX_POLYLINE_POINTS:
+        raise InputError(f"{path}: more than {MAX_POLYLINE_POINTS:,} points; split the path")
     points: list[Point] = []
     flags: list[frozenset[str]] = []
     given_flags = doc.get("flags")

@@ -44,6 +44,7 @@ EXTRA_COST = 1.0
 
 
 _KS = np.array([-1.0, 0.0, 1.0, 2.0])
+MAX_PATH_POINTS = 100_000
 
 
 class PlanningError(LocomoError):
@@ -178,6 +179,8 @@ class Planner:
         """Plan a whole path: each segment from the state the previous one ends in."""
         if len(points) < 2:
             raise PlanningError("a path needs at least two points")
+        if len(points) > MAX_PATH_POINTS:
+            raise PlanningError(f"a path of more than {MAX_PATH_POINTS:,} points; plan it in parts")
         flags = flags or [frozenset()] * len(points)
         segments = [Segment(i, points[i], points[i + 1], flags[i], flags[i + 1]) for i in range(len(points) - 1)]
         if start is None:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from ..animset import schema as schema_check
 from ..animset.model import AnimSet, build
-from ..animset.yamlload import Y_DUPLICATE, Document, load_file, load_text
+from ..animset.yamlload import MAX_ENTRIES, Y_DUPLICATE, Document, load_file, load_text
 from ..errors import InputError, UsageError
 from ..findings import Finding, Severity
 from .config import Config, find_config, load_config
@@ -97,6 +97,10 @@ def validate_document(doc: Document, config: Config | None = None) -> FileResult
     config = config or Config()
     findings = list(doc.findings)
     animset: AnimSet | None = None
+    if doc.data is not None and schema_check.entry_count(doc.data) > MAX_ENTRIES:
+        findings.append(Finding(rule="Y007", severity=Severity.ERROR, file=doc.file, line=1, column=1,
+                                message=f"more than {MAX_ENTRIES:,} entries (clips, stances, transfers and direct "
+                                "transitions together); split the set"))
     if doc.data is not None and not any(f.rule in ("Y005", "Y007") for f in findings):
         schema_findings = schema_check.check(doc)
         findings.extend(schema_findings)
