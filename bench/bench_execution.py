@@ -17,7 +17,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from common import ROOT, machine  # noqa: E402
 from toolkit.compile.compiler import compile_file  # noqa: E402
-from toolkit.execution import Executor  # noqa: E402
+from toolkit.execution import BatchExecutor, Executor  # noqa: E402
 from toolkit.navigation import ProcessOptions, load_grid_map, load_obj, path_on_level, segment_walkable  # noqa: E402
 from toolkit.planning import Planner  # noqa: E402
 
@@ -83,8 +83,29 @@ def main() -> None:
           f"{describe([r['foot_slide_after_ik_cm_per_m'] for r in rows])} cm/m | speed scale inside limits every "
           f"frame: {inside}; re-plans {sum(r['replans'] for r in rows)}, fail-safe clips "
           f"{sum(r['failsafes'] for r in rows)} |")
-    print(f"| cost | {frames:,} frames in {seconds:.2f} s: **{seconds / frames * 1e6:.1f} us per character per frame** "
-          f"(one character at a time) |")
+    print(f"| cost, one character at a time (Executor) | {frames:,} frames in {seconds:.2f} s: "
+          f"{seconds / frames * 1e6:.1f} us per character per frame |")
+    batch(tables, level, free, rng)
+
+
+def batch(tables, level, free, rng, size: int = 1000) -> None:  # type: ignore[no-untyped-def]
+    planner = Planner(tables)
+    options = ProcessOptions.from_tables(tables)
+    plans, goals = [], []
+    while len(plans) < size:
+        a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
+        path = path_on_level(level, [a[1] + 0.5, a[0] + 0.5], [b[1] + 0.5, b[0] + 0.5], options).path
+        if len(path.points) >= 2:
+            plans.append(planner.plan(path.points, path.flags))
+            goals.append(path.points[-1])
+    start = time.perf_counter()
+    result = BatchExecutor(tables).run(plans, goals)
+    seconds = time.perf_counter() - start
+    frames = int(result.frames.sum())
+    worst = max(m["final_position_error_m"] for m in result.metrics)
+    print(f"| cost, a batch of {size:,} characters (BatchExecutor, same frames as Executor) | {frames:,} character "
+          f"frames in {seconds:.2f} s: **{seconds / frames * 1e6:.2f} us per character per frame**, amortised; "
+          f"worst final position error {worst} m |")
 
 
 if __name__ == "__main__":

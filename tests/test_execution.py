@@ -187,3 +187,26 @@ def test_cli_simulate_with_an_obstacle_reports_the_events():
 def test_cli_simulate_bad_options(args, message):
     result = run("simulate", *args)
     assert result.exit_code == 2 and message in result.output
+
+
+def test_the_batch_executor_plays_exactly_what_the_single_executor_plays():
+    from conftest import ROOT
+    from toolkit.execution import BatchExecutor
+    from toolkit.navigation import ProcessOptions, load_grid_map, path_on_level
+
+    level = load_grid_map(ROOT / "tests" / "data" / "levels" / "den312d.map")
+    options = ProcessOptions.from_tables(SOLDIER)
+    pairs = [([53.5, 37.5], [57.5, 70.5]), ([59.5, 75.5], [35.5, 24.5]), ([25.5, 11.5], [15.5, 54.5]),
+             ([19.5, 57.5], [28.5, 66.5]), ([19.5, 57.5], [19.5, 58.5])]
+    plans, goals, singles = [], [], []
+    for a, b in pairs:
+        path = path_on_level(level, a, b, options).path
+        plan = PLANNER.plan(path.points, path.flags)
+        plans.append(plan)
+        goals.append(path.points[-1])
+        singles.append(Executor(SOLDIER).run(plan, path.points))
+    batch = BatchExecutor(SOLDIER).run(plans, goals)
+    for single, metrics, frames in zip(singles, batch.metrics, batch.frames, strict=True):
+        assert frames == len(single.frames)
+        for key, value in metrics.items():
+            assert value == pytest.approx(single.metrics[key], abs=1e-9), key
