@@ -149,7 +149,7 @@ def test_loader_refuses_other_versions_and_other_files(tmp_path):
     good["format_version"] = 99
     path = tmp_path / "t.json"
     path.write_text(json.dumps(good))
-    with pytest.raises(InputError, match="format version 99, this locomo reads version 1"):
+    with pytest.raises(InputError, match="format version 99, this locomo reads version 2"):
         load_tables(path)
     path.write_text('{"hello": 1}')
     with pytest.raises(InputError, match="not a locomo tables file"):

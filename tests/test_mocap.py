@@ -279,3 +279,27 @@ def test_validate_text_without_a_folder_still_runs_the_rule():
     rules = {f.rule for f in validate_text(text, "set.yaml").findings}
     assert "M002" in rules
 
+
+
+def test_compiled_tables_carry_the_measured_root_curve_and_the_executor_follows_it(tmp_path):
+    from toolkit.compile.compiler import compile_file
+    from toolkit.execution import BatchExecutor, Executor
+    from toolkit.planning import Planner
+
+    write(tmp_path, walk_bvh(), "walk.bvh")  # constant speed: the measured curve is a straight ramp
+    (tmp_path / "set.yaml").write_text(with_source(BASE, "start_f", "walk.bvh"))
+    tables = compile_file(tmp_path / "set.yaml").tables
+    i = tables.clip_index("start_f")
+    assert tables.clips["has_curve"][i] == 1 and tables.clips["has_curve"].sum() == 1
+    np.testing.assert_allclose(tables.clips["progress"][i], np.linspace(0, 1, 17), atol=1e-6)
+    plan = Planner(tables).plan([(0.0, 0.0), (10.0, 0.0)])
+    start = plan.actions[0]
+    assert start.clip == "start_f"
+    sim = Executor(tables).run(plan, [(0.0, 0.0), (10.0, 0.0)])
+    frames = [f for f in sim.frames if f.clip == "start_f"]
+    middle = frames[len(frames) // 2 - 1]
+    u = len(frames) // 2 / len(frames)
+    assert middle.x == pytest.approx(start.start[0] + (start.end[0] - start.start[0]) * u, abs=1e-9)
+    batch = BatchExecutor(tables).run([plan], [(10.0, 0.0)])
+    assert batch.frames[0] == len(sim.frames)
+    assert batch.metrics[0]["distance_m"] == pytest.approx(sim.metrics["distance_m"], abs=1e-9)

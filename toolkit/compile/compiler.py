@@ -22,7 +22,7 @@ from .. import __version__
 from ..animset.derived import largest_space, min_segment_length
 from ..animset.model import AnimSet, Direct, Post, StanceChange, Start, StateRef, action_source, action_target
 from ..errors import FindingsError, InputError
-from .tables import CLIP_KINDS, FEET, ROUTE_METRICS, STATE_KINDS, TRANSFER_KINDS, Csr, Tables
+from .tables import CLIP_KINDS, CURVE_SAMPLES, FEET, ROUTE_METRICS, STATE_KINDS, TRANSFER_KINDS, Csr, Tables
 
 _KIND = {name: i for i, name in enumerate(CLIP_KINDS)}
 _FOOT = {name: i for i, name in enumerate(FEET)}
@@ -67,8 +67,10 @@ def all_pairs_routes(n: int, edges: list[tuple[int, int, float, int]]) -> tuple[
     return cost, nxt
 
 
-def compile_animset(animset: AnimSet, source_bytes: bytes, source_name: str) -> Tables:
-    """Tables for a validated set. ``source_bytes`` is hashed into the output."""
+def compile_animset(animset: AnimSet, source_bytes: bytes, source_name: str,
+                    folder: str | os.PathLike[str] | None = None) -> Tables:
+    """Tables for a validated set. ``source_bytes`` is hashed into the output; with the set's
+    ``folder``, clips that name a motion-capture source get their measured root-motion curve."""
     states = animset.states()
     index = {s: i for i, s in enumerate(states)}
     n = len(states)
@@ -111,7 +113,22 @@ def compile_animset(animset: AnimSet, source_bytes: bytes, source_name: str) -> 
         "entry_foot": np.full(m, -1, dtype=np.int8), "exit_foot": np.full(m, -1, dtype=np.int8),
         "final": np.ones(m, dtype=np.int8),
         "loop": np.array([int(animset.clips[c].loop) for c in clip_names], dtype=np.int8),
+        "has_curve": np.zeros(m, dtype=np.int8),
+        "progress": np.tile(np.linspace(0.0, 1.0, CURVE_SAMPLES), (m, 1)),
     }
+    if folder is not None:  # root-motion curves measured from the clips' motion capture
+        from ..mocap import BvhError, measure_cached
+
+        for c, name in enumerate(clip_names):
+            source = animset.clips[name].source
+            if not source:
+                continue
+            try:
+                measured = measure_cached(str((Path(folder) / source).resolve()))
+            except (BvhError, OSError):
+                continue  # the validator reports it (M002)
+            cl["has_curve"][c] = 1
+            cl["progress"][c] = measured.progress
     for stance in animset.stances.values():
         i = index[StateRef("stance", stance.name)]
         for name in stance.idle:
@@ -208,7 +225,8 @@ def compile_file(path: str | os.PathLike[str]) -> Compiled:
     except OSError as exc:
         raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
     warnings = [f for f in result.findings if f.severity is Severity.WARNING]
-    return Compiled(compile_animset(result.animset, source, Path(path).name), warnings)
+    return Compiled(compile_animset(result.animset, source, Path(path).name, folder=Path(path).resolve().parent),
+                    warnings)
 
 
 def output_format(path: str | os.PathLike[str] | None, fmt: str | None) -> str:

@@ -21,7 +21,8 @@ import numpy as np
 from ..errors import InputError
 
 FORMAT = "locomo-tables"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+CURVE_SAMPLES = 17
 
 STATE_KINDS = ("stance", "transfer")
 CLIP_KINDS = ("idle", "loop", "pretransfer", "posttransfer", "stance", "direct", "unused")
@@ -40,7 +41,7 @@ STATE_COLUMNS: dict[str, str] = {
 CLIP_COLUMNS: dict[str, str] = {
     "kind": "int8", "from": "int32", "to": "int32", "direction": "float64", "turn": "float64",
     "displacement": "float64", "space": "float64", "duration": "float64", "entry_foot": "int8",
-    "exit_foot": "int8", "final": "int8", "loop": "int8",
+    "exit_foot": "int8", "final": "int8", "loop": "int8", "has_curve": "int8", "progress": "float64",
 }
 PAIR_COLUMNS = {"left_phase", "right_phase", "speed_scale", "playback_rate", "displacement"}
 

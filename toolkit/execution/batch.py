@@ -18,7 +18,7 @@ from ..compile.tables import Tables
 from ..planning.model import Plan
 from .executor import HIP_HALF_WIDTH, HIP_HEIGHT, LEG, REACH, Executor
 
-_SMOOTH, _LINEAR, _ACCEL, _DECEL = 0, 1, 2, 3
+_SMOOTH, _LINEAR, _ACCEL, _DECEL, _CURVE = 0, 1, 2, 3, 4
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
@@ -102,6 +102,8 @@ class BatchExecutor:
         right_iv = np.zeros((n, 2))
         contact_fraction = np.zeros(n)
         finished_clip = np.zeros(n, dtype=bool)
+        samples = self.t.clips["progress"].shape[1]
+        curve = np.zeros((n, samples))
 
         def load(c: int) -> None:
             """Start character c's action idx[c] (from where it is)."""
@@ -155,7 +157,11 @@ class BatchExecutor:
             ctrl[c] = control if control is not None else (0.0, 0.0)
             dist = math.dist(a.start, a.end)
             prof[c] = _SMOOTH
-            if a.kind in ("pretransfer", "posttransfer"):
+            clip = self.single.clip_index.get(a.clip)
+            if clip is not None and self.t.clips["has_curve"][clip]:
+                prof[c] = _CURVE
+                curve[c] = self.t.clips["progress"][clip]
+            elif a.kind in ("pretransfer", "posttransfer"):
                 v = self.single._speed_near(a)
                 if dist >= 1e-9 and v > 0:
                     ends_still = a.kind == "posttransfer" and "turn" not in a.note and \
@@ -211,7 +217,15 @@ class BatchExecutor:
                 code = prof[C]
                 f = np.where(code == _SMOOTH, _smooth(u), np.where(code == _LINEAR, u, np.where(code == _ACCEL, acc_u,
                                                                                                acc_d)))
-                f = np.where(code >= _ACCEL, np.clip(f, 0.0, 1.0), f)
+                f = np.where((code == _ACCEL) | (code == _DECEL), np.clip(f, 0.0, 1.0), f)
+                on_curve = code == _CURVE
+                if on_curve.any():
+                    x = u[on_curve] * (samples - 1)
+                    lo_i = np.minimum(np.floor(x).astype(np.int64), samples - 2)
+                    part = x - lo_i
+                    rows_c = curve[np.flatnonzero(C)[on_curve]]
+                    pick = np.arange(len(x))
+                    f[on_curve] = rows_c[pick, lo_i] * (1 - part) + rows_c[pick, lo_i + 1] * part
                 s0, s1, cc = a_start[C], a_end[C], ctrl[C]
                 straight = s0 + (s1 - s0) * f[:, None]
                 bez = ((1 - f) ** 2)[:, None] * s0 + (2 * (1 - f) * f)[:, None] * cc + (f * f)[:, None] * s1

@@ -1,9 +1,10 @@
 """The executor: play an action stack frame by frame, adjusting it so that it lands where planned.
 
 Root motion comes from each clip's data in the compiled tables: loops move at the transfer's speed
-times its speed scale; starts accelerate from rest to the transfer's speed over their space, stops
-decelerate to rest, turning clips follow the arc between their headings, direct transitions ease in
-and out. One mechanism adjusts every non-transfer clip: a *warp* blends the difference between
+times its speed scale; a clip whose tables carry a progress curve measured from its motion capture
+follows that curve; otherwise starts accelerate from rest to the transfer's speed over their space,
+stops decelerate to rest, turning clips follow the arc between their headings, direct transitions
+ease in and out. One mechanism adjusts every non-transfer clip: a *warp* blends the difference between
 where the clip was planned to start and where the character really is out over the clip (capped, as
 engines cap warped speed), so that it ends exactly on its planned end and heading. Transfers steer
 toward their line, end when the character reaches the next clip's trigger point, and change speed
@@ -98,6 +99,7 @@ class Executor:
         self.max_replans = max_replans
         self.gait_of_loop = {name: int(tables.clips["from"][i]) for i, name in enumerate(tables.clip_names)
                              if tables.clips["kind"][i] == 1}
+        self.clip_index = {name: i for i, name in enumerate(tables.clip_names)}
 
     # -- the run ---------------------------------------------------------------------------------
     def run(self, plan: Plan, points: Sequence[Point], flags: Sequence[frozenset[str]] | None = None,
@@ -224,7 +226,12 @@ class Executor:
         return (w0 * a.start[0] + w1 * control[0] + w2 * a.end[0], w0 * a.start[1] + w1 * control[1] + w2 * a.end[1])
 
     def _progress(self, a: Action, u: float, dist: float, duration: float) -> float:
-        """Fraction of the clip's path covered at normalised time u (its root-motion profile)."""
+        """Fraction of the clip's path covered at normalised time u: the curve measured from its
+        motion capture when the tables carry one, else the profile of its kind."""
+        clip = self.clip_index.get(a.clip)
+        if clip is not None and self.t.clips["has_curve"][clip]:
+            curve = self.t.clips["progress"][clip]
+            return float(np.interp(u, np.linspace(0.0, 1.0, len(curve)), curve))
         if a.kind == "pretransfer" or a.kind == "posttransfer":
             v = self._speed_near(a)
             if dist < 1e-9 or v <= 0:

@@ -31,6 +31,8 @@ import numpy as np
 from .bvh import Motion, load_bvh
 
 STILL_MPS = 0.25
+CURVE_SAMPLES = 17
+"""Samples of a clip's root-motion progress curve (fraction of its ground path at even times)."""
 
 
 @dataclass
@@ -62,11 +64,14 @@ class Measurement:
     start_speed_mps: float
     end_speed_mps: float
     speed_profile: list[float] = field(repr=False)
+    progress: list[float] = field(default_factory=list, repr=False)
+    """Fraction of the ground path covered at CURVE_SAMPLES even times (0 ... 1)."""
 
     def as_dict(self, profile: bool = False) -> dict[str, object]:
         d = asdict(self)
         if not profile:
             d.pop("speed_profile")
+            d.pop("progress")
         return d
 
 
@@ -164,6 +169,10 @@ def measure_motion(motion: Motion, unit_scale: float | None = None, up: str | No
     left = float(-disp[0] * s + disp[1] * c)
     steps = np.linalg.norm(np.diff(track, axis=0), axis=1)
     distance = float(steps.sum())
+    covered = np.concatenate([[0.0], np.cumsum(steps)])
+    times = np.linspace(0.0, n - 1, CURVE_SAMPLES)
+    progress = np.interp(times, np.arange(n), covered / distance) if distance > 1e-6 else \
+        np.linspace(0.0, 1.0, CURVE_SAMPLES)
     duration = (n - 1) / fps if n > 1 else 1.0 / fps
     speed = np.zeros(n)
     if n > 1:
@@ -191,7 +200,7 @@ def measure_motion(motion: Motion, unit_scale: float | None = None, up: str | No
         heading_change_deg=round(heading_change, 2), travel_direction_deg=round(travel, 2), space_m=round(space, 4),
         contacts=contacts, entry_foot=entry, exit_foot=exit_, loop=loop, kind_guess=kind,
         start_speed_mps=round(start_speed, 4), end_speed_mps=round(end_speed, 4),
-        speed_profile=[round(float(x), 4) for x in speed])
+        speed_profile=[round(float(x), 4) for x in speed], progress=[round(float(x), 6) for x in progress])
 
 
 def _guess_unit(hip_height: float) -> float:
