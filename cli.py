@@ -495,22 +495,33 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
     return 0
 
 
+# Options shared by the commands that take a set and a level (plan, simulate, path, crowd).
+_ANIMSET_ARG = typer.Argument(None, help="Animation set (.yaml) or compiled tables (default: the bundled soldier).")
+_LEVEL_OPT = typer.Option(None, "--level", help="A navmesh .obj or a Moving AI .map (default: the bundled "
+                          "courtyard, from 2,0,2 to 28,0,18).")
+_FROM_OPT = typer.Option(None, "--from", help="Start X,Y[,Z] in the level's own coordinates (grid maps: cell "
+                         "units; cell (i, j) has its centre at i+0.5, j+0.5).")
+_TO_OPT = typer.Option(None, "--to", help="Goal X,Y[,Z].")
+_PATH_OPT = typer.Option(None, "--path", help="A polyline .json to follow instead of a level.")
+_START_STATE_OPT = typer.Option(None, "--start-state", help="The stance the character starts in (default: the "
+                                "set's default stance).")
+_UP_OPT = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z.")
+_CELL_OPT = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.")
+
+
 @app.command()
 def plan(
     ctx: typer.Context,
-    animset: Path | None = typer.Argument(None, help="Animation set (.yaml) or compiled tables (default: the "
-                                          "bundled soldier)."),
-    level: Path | None = typer.Option(None, "--level", help="A navmesh .obj or a Moving AI .map (default: the "
-                                      "bundled courtyard, from 2,0,2 to 28,0,18)."),
-    start: str | None = typer.Option(None, "--from", help="Start X,Y[,Z] in the level's own coordinates."),
-    goal: str | None = typer.Option(None, "--to", help="Goal X,Y[,Z]."),
-    path_file: Path | None = typer.Option(None, "--path", help="A polyline .json to follow instead of a level."),
-    start_state: str | None = typer.Option(None, "--start-state", help="The stance the character starts in "
-                                           "(default: the set's default stance)."),
+    animset: Path | None = _ANIMSET_ARG,
+    level: Path | None = _LEVEL_OPT,
+    start: str | None = _FROM_OPT,
+    goal: str | None = _TO_OPT,
+    path_file: Path | None = _PATH_OPT,
+    start_state: str | None = _START_STATE_OPT,
     fmt: TextOrJson = typer.Option(TextOrJson.text, "--format", "-f", help="Output format."),
     plot: Path | None = typer.Option(None, "--plot", help="Picture of the level, path and actions (svg/png/pdf)."),
-    up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
-    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
+    up: str = _UP_OPT,
+    cell_size: float = _CELL_OPT,
 ) -> None:
     """Plan the action stack that follows a path and stops exactly at the goal."""
     start_xy, goal_xy = _coords(start), _coords(goal)
@@ -698,17 +709,16 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
 @app.command()
 def simulate(
     ctx: typer.Context,
-    animset: Path | None = typer.Argument(None, help="Animation set (.yaml) or compiled tables (default: soldier)."),
-    level: Path | None = typer.Option(None, "--level", help="A navmesh .obj or a Moving AI .map (default: the "
-                                      "bundled courtyard)."),
-    start: str | None = typer.Option(None, "--from", help="Start X,Y[,Z]."),
-    goal: str | None = typer.Option(None, "--to", help="Goal X,Y[,Z]."),
-    path_file: Path | None = typer.Option(None, "--path", help="A polyline .json instead of a level."),
-    start_state: str | None = typer.Option(None, "--start-state", help="The stance the character starts in."),
+    animset: Path | None = _ANIMSET_ARG,
+    level: Path | None = _LEVEL_OPT,
+    start: str | None = _FROM_OPT,
+    goal: str | None = _TO_OPT,
+    path_file: Path | None = _PATH_OPT,
+    start_state: str | None = _START_STATE_OPT,
     fmt: TextOrJson = typer.Option(TextOrJson.text, "--format", "-f", help="Output format."),
     plot: Path | None = typer.Option(None, "--plot", help="Planned vs executed path, actions, events (svg/png/pdf)."),
-    up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
-    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
+    up: str = _UP_OPT,
+    cell_size: float = _CELL_OPT,
     dt: float = typer.Option(1.0 / 60.0, "--dt", help="Frame time in seconds."),
     obstacle: list[str] = typer.Option(None, "--obstacle", help="A dynamic obstacle X,Y,R on the plan (repeatable)."),
     trace: Path | None = typer.Option(None, "--trace", help="Per-frame CSV: clip, time, position, heading, speed "

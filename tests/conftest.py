@@ -96,3 +96,26 @@ def col_of(text: str, needle: str, within: str | None = None) -> int:
 @pytest.fixture
 def base() -> str:
     return BASE
+
+
+def cli_run(*args: str, env: dict[str, str] | None = None):  # type: ignore[no-untyped-def]
+    """Run the CLI in-process; whatever it is given, it must never show a traceback."""
+    from typer.testing import CliRunner
+
+    from cli import app
+
+    result = CliRunner().invoke(app, list(args), env=env)
+    assert "Traceback" not in result.output, result.output
+    assert result.exception is None or isinstance(result.exception, SystemExit), result.exception
+    return result
+
+
+def data_paths(node, prefix=()):  # type: ignore[no-untyped-def]
+    """Every path (keys and indices) into loaded data, the root first."""
+    yield prefix
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from data_paths(v, (*prefix, k))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from data_paths(v, (*prefix, i))

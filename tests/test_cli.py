@@ -10,15 +10,12 @@ from typer.testing import CliRunner
 
 from cli import app
 from conftest import ANIMSETS, BASE, BROKEN, edit
+from conftest import cli_run as run
 
 NO_STOP_R = (("      - {clip: stop_r, to: {stance: stand}, space: 0.8, entry_foot: right}\n", ""),
              ("  stop_r: {duration: 0.9}\n", ""))
 
 
-def run(*args: str, env: dict[str, str] | None = None):
-    result = CliRunner().invoke(app, list(args), env=env)
-    assert "Traceback" not in result.output
-    return result
 
 
 @pytest.fixture

@@ -12,10 +12,9 @@ import jsonschema
 import networkx as nx
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
-from cli import app
 from conftest import ANIMSETS, BASE, ROOT, edit
+from conftest import cli_run as run
 from toolkit.compile import FORMAT_VERSION, load_tables, tables_from_json, tables_from_npz
 from toolkit.compile.compiler import all_pairs_routes, compile_file
 from toolkit.errors import FindingsError, InputError
@@ -24,10 +23,6 @@ GOLDEN = Path(__file__).parent / "golden"
 SCHEMA = json.loads((ROOT / "schemas" / "tables.schema.json").read_text())
 
 
-def run(*args: str, env: dict[str, str] | None = None):
-    result = CliRunner().invoke(app, list(args), env=env)
-    assert "Traceback" not in result.output
-    return result
 
 
 @pytest.fixture

@@ -8,10 +8,9 @@ import math
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
-from cli import app
 from conftest import ANIMSETS
+from conftest import cli_run as run
 from toolkit.compile.compiler import compile_file
 from toolkit.execution import Executor, Obstacle, simulate, two_bone_ik
 from toolkit.planning import Planner
@@ -154,10 +153,6 @@ def test_bad_dt_is_refused():
 
 # -- CLI --------------------------------------------------------------------------------------------
 
-def run(*args: str):
-    result = CliRunner().invoke(app, list(args))
-    assert "Traceback" not in result.output
-    return result
 
 
 def test_cli_simulate_json_metrics_names(tmp_path):

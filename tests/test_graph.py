@@ -7,10 +7,9 @@ import shutil
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
-from cli import app
 from conftest import BASE, BROKEN
+from conftest import cli_run as run
 from toolkit.diagram import state_diagram
 from toolkit.validate import validate_text
 
@@ -18,10 +17,6 @@ GOLDEN = Path(__file__).parent / "golden"
 HAVE_DOT = shutil.which("dot") is not None
 
 
-def run(*args: str, env: dict[str, str] | None = None):
-    result = CliRunner().invoke(app, list(args), env=env)
-    assert "Traceback" not in result.output
-    return result
 
 
 def test_dot_source_matches_golden():

@@ -16,18 +16,14 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from cli import app
-from conftest import ANIMSETS, BASE, FUZZ, ROOT
+from conftest import ANIMSETS, BASE, FUZZ, ROOT, data_paths
+from conftest import cli_run as run
 from toolkit.animset.yamlload import load_text
 from toolkit.validate import validate_text
 
 SUITE = json.loads((Path(__file__).parent / "data" / "yaml-test-suite.json").read_text())["cases"]
 
 
-def run(*args: str):
-    result = CliRunner().invoke(app, list(args))
-    assert "Traceback" not in result.output, result.output
-    assert not isinstance(result.exception, Exception) or isinstance(result.exception, SystemExit), result.exception
-    return result
 
 
 # Invalid documents that libyaml (and so PyYAML's C loader) accepts anyway; locomo then reports them
@@ -57,14 +53,6 @@ def test_every_yaml_test_suite_document_gives_a_message_and_exit_1_or_2(tmp_path
 
 # -- mutations of the bundled sets: findings or a clean pass, never an exception ------------------
 
-def _paths(node, prefix=()):
-    yield prefix
-    if isinstance(node, dict):
-        for k, v in node.items():
-            yield from _paths(v, (*prefix, k))
-    elif isinstance(node, list):
-        for i, v in enumerate(node):
-            yield from _paths(v, (*prefix, i))
 
 
 SETS = {p.stem: load_text(p.read_text(), p.name).data for p in sorted(ANIMSETS.glob("*.yaml"))}
@@ -85,7 +73,7 @@ def test_mutated_bundled_sets_never_raise(name, data, action):
     import copy
 
     doc = copy.deepcopy(SETS[name])
-    paths = [p for p in _paths(doc) if p]
+    paths = [p for p in data_paths(doc) if p]
     path = data.draw(st.sampled_from(paths))
     parent = doc
     for step in path[:-1]:

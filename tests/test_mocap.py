@@ -9,10 +9,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
-from cli import app
 from conftest import BASE, edit
+from conftest import cli_run as run
 from toolkit.mocap import BvhError, load_bvh, measure, parse_bvh
 from toolkit.validate import validate_text
 
@@ -187,10 +186,6 @@ def test_truncated_real_file_is_a_clear_error(tmp_path):
 
 # -- CLI --------------------------------------------------------------------------------------------
 
-def run(*args: str):
-    result = CliRunner().invoke(app, list(args))
-    assert "Traceback" not in result.output
-    return result
 
 
 def test_cli_measure_json_fields(tmp_path):

@@ -10,10 +10,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from typer.testing import CliRunner
 
-from cli import app
 from conftest import FUZZ
+from conftest import cli_run as run
 from toolkit.errors import InputError, NavigationError
 from toolkit.navigation import (
     ProcessOptions,
@@ -392,10 +391,6 @@ def test_processed_paths_stay_inside_the_walkable_area(seed, data):
 
 # -- CLI ----------------------------------------------------------------------------------------------
 
-def run(*args: str):
-    result = CliRunner().invoke(app, list(args))
-    assert "Traceback" not in result.output
-    return result
 
 
 def test_cli_path_json_on_a_grid_map():

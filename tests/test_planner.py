@@ -8,10 +8,9 @@ import math
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from typer.testing import CliRunner
 
-from cli import app
 from conftest import ANIMSETS, BASE, FUZZ, edit
+from conftest import cli_run as run
 from toolkit.compile.compiler import compile_animset, compile_file
 from toolkit.planning import Planner, PlanningError
 from toolkit.validate import validate_text
@@ -240,10 +239,6 @@ def test_the_planner_reads_tables_only():
 
 # -- CLI --------------------------------------------------------------------------------------------
 
-def run(*args: str):
-    result = CliRunner().invoke(app, list(args))
-    assert "Traceback" not in result.output
-    return result
 
 
 def test_locomo_plan_with_no_arguments_plans_the_bundled_example():

@@ -7,7 +7,7 @@ import copy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import BASE, FUZZ
+from conftest import BASE, FUZZ, data_paths
 from toolkit.animset import schema
 from toolkit.animset.yamlload import load_text
 
@@ -17,17 +17,9 @@ VALUES = st.one_of(st.none(), st.booleans(), st.integers(-5, 5), st.floats(-1e3,
                    st.dictionaries(st.text(max_size=3), st.integers(), max_size=2))
 
 
-def _paths(node, prefix=()):
-    yield prefix
-    if isinstance(node, dict):
-        for k, v in node.items():
-            yield from _paths(v, (*prefix, k))
-    elif isinstance(node, list):
-        for i, v in enumerate(node):
-            yield from _paths(v, (*prefix, i))
 
 
-ALL_PATHS = [p for p in _paths(BASE_DOC.data) if p]
+ALL_PATHS = [p for p in data_paths(BASE_DOC.data) if p]
 
 
 def _mutate(data, path, action, value):
