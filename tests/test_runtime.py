@@ -148,7 +148,7 @@ def test_cli_crowd_json(tmp_path):
     assert set(m["planning_ms"]) == {"p50", "p99", "max"} and set(m["wait_frames"]) == {"p50", "p99", "max"}
     for key in ("budget_overrun_ms_max", "deferrals", "forced_stops"):
         assert key in m
-    assert m["overrun_beyond_one_job_ms_max"] <= 0.05  # bookkeeping after the last job
+    assert m["overrun_beyond_one_job_ms_max"] == 0.0  # no job starts once the budget is spent
     assert (tmp_path / "c.png").read_bytes().startswith(b"\x89PNG")
 
 

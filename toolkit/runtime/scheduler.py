@@ -96,12 +96,13 @@ class Scheduler:
                 job = queue.popleft()
                 began = self.clock()
                 job.run()
-                stats.last_job_ms = (self.clock() - began) * 1000.0
+                ended = self.clock()
+                stats.last_job_ms = (ended - began) * 1000.0
+                stats.spent_ms = (ended - start) * 1000.0  # planning time: up to the end of the last job
                 spent_units += job.units
                 stats.jobs += 1
                 stats.waits.append(self.frame - job.submitted)
                 stats.priorities.append(priority)
-        stats.spent_ms = (self.clock() - start) * 1000.0
         stats.spent_units = spent_units
         stats.deferred = self.pending()
         self.frame += 1
