@@ -1,9 +1,10 @@
 """BVH import: the hierarchy, its channels in any rotation order, and forward kinematics.
 
-A small numpy importer rather than a library: the maintained BVH packages on PyPI (bvh, pymo,
-bvhio) either parse only (no vectorised kinematics), need pandas, or load frame by frame in Python;
-this one reads a 1,000-frame, 30-joint clip and computes every joint's world position for every
-frame in a few milliseconds, and reports malformed files with their line.
+A small numpy importer rather than a library: on PyPI, ``bvh`` only parses (no forward kinematics),
+``bvhio`` builds a tree of per-joint transform objects instead of arrays over frames, and the
+pandas-based PyMO is not published there. This one reads a 1,000-frame, 30-joint clip and computes
+every joint's world position for every frame in milliseconds, and reports malformed files with
+their line.
 
 Position channels replace a joint's OFFSET (real files repeat frame 0's position in the root's
 OFFSET, or carry 6 channels on every joint with positions equal to their offsets). Rotations are
