@@ -306,3 +306,36 @@ def test_locomo_plan_refuses_damaged_tables(tmp_path):
     assert result.exit_code == 2 and "format version 7" in result.output
 
 
+
+
+CROUCH_LEVEL = """\
+v 0 0 0
+v 0 0 4
+v 10 0 4
+v 10 0 0
+v 14 0 4
+v 14 0 0
+v 30 0 4
+v 30 0 0
+usemtl floor
+f 1 2 3 4
+usemtl crouch
+f 4 3 5 6
+usemtl floor
+f 6 5 7 8
+"""
+
+
+def test_a_crouch_area_is_crossed_crouched_and_left_standing(tmp_path):
+    from toolkit.navigation import ProcessOptions, load_obj, path_on_level
+
+    (tmp_path / "crouch.obj").write_text(CROUCH_LEVEL)
+    level = load_obj(tmp_path / "crouch.obj")
+    path = path_on_level(level, [1, 0, 2], [28, 0, 2], ProcessOptions.from_tables(SOLDIER)).path
+    assert path.points == [(1.0, 2.0), (10.0, 2.0), (14.0, 2.0), (28.0, 2.0)]
+    assert path.flags[1] == frozenset({"crouch"}) and path.flags[2] == frozenset()
+    plan = PLANNER.plan(path.points, path.flags)
+    by_segment = {s: [a.clip for a in plan.actions if a.segment == s] for s in range(3)}
+    assert "stand_to_crouch" in by_segment[1] and "crouch_walk_loop" in by_segment[1]
+    assert by_segment[2][:2] == ["crouch_to_stand", "stand_start_run_f"]
+    assert_contiguous_and_reaches(plan, (28.0, 2.0))

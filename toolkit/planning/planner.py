@@ -286,17 +286,25 @@ class Planner:
         def make() -> dict[str, np.ndarray | list[str]]:
             options = self._end_options(gait, segments, i)
             goes_on = i < len(segments) - 1 and not (segments[i].end_flags & {"stop", "failsafe"})
+            # Look-ahead cost: how long the next segment takes in the gait an end leaves the character
+            # in (moving on), or in the fastest gait it allows (stopping first and starting again).
+            ahead_len = segments[i + 1].length if i + 1 < len(segments) else 0.0
+            fastest = max((float(self.speed[g]) for g in self.allowed_gaits(segments[i + 1].flags)), default=0.0) \
+                if i + 1 < len(segments) else 0.0
             fixed = []
             for goal, clip, _before, _carry in options:
                 if goal == "pass":
-                    fixed.append(0.0)
+                    fixed.append(ahead_len / max(float(self.speed[gait]), 1e-6))
                     continue
                 cost = float(self.duration[clip])
+                if goal == "turn":
+                    cost += ahead_len / max(float(self.speed[int(self.dst[clip])]), 1e-6)
                 if goal == "stop":
                     row = self.t.then.row(clip)
                     cost += float(self.duration[int(row[0])]) if len(row) else 0.0
                     cost += 0.0 if self.final[clip] else NOT_FINAL_COST
                     cost += STOP_COST if goes_on else 0.0
+                    cost += ahead_len / fastest if goes_on and fastest > 0 else 0.0
                 elif goal == "turn":
                     alpha = wrap(segments[i + 1].heading - segments[i].heading)
                     cost += 0.02 * abs(wrap(alpha - float(self.turn[clip])))
