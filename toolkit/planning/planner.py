@@ -45,6 +45,10 @@ EXTRA_COST = 1.0
 
 _KS = np.array([-1.0, 0.0, 1.0, 2.0])
 MAX_PATH_POINTS = 100_000
+FEASIBILITY_DEPTH = 6
+"""How many segments ahead "can the character still finish from there" is checked (costs are
+looked at over the next segment only; feasibility further, so that short runs of segments cannot
+trap a moving character)."""
 
 
 class PlanningError(LocomoError):
@@ -227,14 +231,14 @@ class Planner:
         """How segment i may end in ``gait``: (goal, clip or -1, space before the end point, carry).
 
         Ends that keep moving into the next segment are offered only when that segment can be
-        finished from there (looked at up to three segments ahead).
+        finished from there (checked up to ``FEASIBILITY_DEPTH`` segments ahead).
         """
-        return self._cached(segments, ("end-options", gait, i, min(depth, 3)),  # type: ignore[no-any-return]
+        return self._cached(segments, ("end-options", gait, i, min(depth, FEASIBILITY_DEPTH + 1)),  # type: ignore[no-any-return]
                             lambda: self._end_options_uncached(gait, segments, i, depth))
 
     def _can_finish(self, gait: int, segments: list[Segment], i: int, carry: float, depth: int) -> bool:
         """Whether segment i, entered moving in ``gait`` with ``carry`` already covered, can end."""
-        if depth > 2:
+        if depth > FEASIBILITY_DEPTH:
             return True  # beyond the look-ahead: the plan for that segment will decide
         room = segments[i].length - carry
         return any(before <= room + 1e-6 for _goal, _clip, before, _c in self._end_options(gait, segments, i, depth))
