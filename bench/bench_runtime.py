@@ -48,6 +48,43 @@ def reactive_cost(tables, level, agents: int, frames: int) -> float:  # type: ig
     return (time.perf_counter() - start) / (frames * agents)
 
 
+def batch_planning(tables, level, count: int) -> None:  # type: ignore[no-untyped-def]
+    """``count`` characters, each moving on its own path, plan their next segment in one batch."""
+    import numpy as np
+
+    from toolkit.navigation import ProcessOptions, path_on_level
+    from toolkit.planning import CharacterState, Planner, Segment
+
+    planner = Planner(tables)
+    options = ProcessOptions.from_tables(tables)
+    free = np.argwhere(level.passable)
+    rng = np.random.default_rng(5)
+    requests = []
+    while len(requests) < count:
+        a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
+        path = path_on_level(level, [a[1] + 0.5, a[0] + 0.5], [b[1] + 0.5, b[0] + 0.5], options).path
+        if len(path.points) < 3:
+            continue
+        segments = [Segment(i, path.points[i], path.points[i + 1], path.flags[i], path.flags[i + 1])
+                    for i in range(len(path.points) - 1)]
+        first = planner.plan_segment(CharacterState(tables.default_state, path.points[0], 0.0, 0.0, False),
+                                     segments, 0)
+        requests.append((first.end, segments, 1))
+    fresh = [(s, [Segment(g.index, g.start, g.end, g.flags, g.end_flags) for g in segs], i) for s, segs, i in requests]
+    start = time.perf_counter()
+    Planner(tables).plan_segments(fresh)
+    batch = time.perf_counter() - start
+    fresh = [(s, [Segment(g.index, g.start, g.end, g.flags, g.end_flags) for g in segs], i) for s, segs, i in requests]
+    one = Planner(tables)
+    start = time.perf_counter()
+    for r in fresh:
+        one.plan_segment(*r)
+    sequential = time.perf_counter() - start
+    moving = sum(r[0].moving for r in requests)
+    print(f"| batch planning, {count:,} characters' next segment ({moving:,} moving) | "
+          f"batch **{batch * 1000:.0f} ms** | one at a time {sequential * 1000:.0f} ms |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--agents", type=int, default=500)
@@ -72,6 +109,7 @@ def main() -> None:
     planning_total = sum(result.planning_ms) / 1000.0
     per_frame_planned = (wall - planning_total) / frames_total
     per_frame_reactive = reactive_cost(tables, level, args.agents, 120)
+    batch_planning(tables, level, 1000)
     print(f"| per character per frame, execution | planned (play the stack, incl. the AI) "
           f"{per_frame_planned * 1e6:.1f} us | reactive (re-check every stop every frame) "
           f"{per_frame_reactive * 1e6:.1f} us | ratio reactive/planned {per_frame_reactive / per_frame_planned:.2f} |")

@@ -160,3 +160,34 @@ def test_cli_crowd_bad_options(args, message):
     extra = [] if "--budget-ms" in args or not args else ["--budget-ms", "2"]
     result = CliRunner().invoke(app, base + args + extra)
     assert result.exit_code == 2 and message in result.output
+
+
+def test_batch_planning_gives_the_same_plans_as_one_at_a_time():
+    import random
+
+    import numpy as np
+
+    from toolkit.navigation import path_on_level
+    from toolkit.planning import CharacterState, Segment
+
+    planner = Planner(SOLDIER)
+    options = ProcessOptions.from_tables(SOLDIER)
+    free = np.argwhere(ARENA.passable)
+    rng = random.Random(4)
+    requests = []
+    while len(requests) < 40:
+        a, b = free[rng.randrange(len(free))], free[rng.randrange(len(free))]
+        path = path_on_level(ARENA, [a[1] + 0.5, a[0] + 0.5], [b[1] + 0.5, b[0] + 0.5], options).path
+        if len(path.points) < 3:
+            continue
+        segments = [Segment(i, path.points[i], path.points[i + 1], path.flags[i], path.flags[i + 1])
+                    for i in range(len(path.points) - 1)]
+        first = planner.plan_segment(CharacterState(SOLDIER.default_state, path.points[0], 0.0, 0.0, False),
+                                     segments, 0)
+        requests.append((first.end, segments, 1))  # moving, mostly
+        requests.append((CharacterState(SOLDIER.default_state, path.points[0], 0.0, 0.0, False), segments, 0))
+    one_by_one = [Planner(SOLDIER).plan_segment(*r) for r in requests]
+    together = planner.plan_segments(requests)
+    assert sum(r[0].moving for r in requests) >= 15  # the rest stopped at their first corner
+    assert [p.actions for p in together] == [p.actions for p in one_by_one]
+    assert [p.end for p in together] == [p.end for p in one_by_one]

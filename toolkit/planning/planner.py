@@ -18,6 +18,7 @@ The planner reads compiled ``Tables`` only.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -45,6 +46,7 @@ EXTRA_COST = 1.0
 
 _KS = np.array([-1.0, 0.0, 1.0, 2.0])
 MAX_PATH_POINTS = 100_000
+MEMO_PATHS = 20_000
 FEASIBILITY_DEPTH = 6
 """How many segments ahead "can the character still finish from there" is checked (costs are
 looked at over the next segment only; feasibility further, so that short runs of segments cannot
@@ -100,8 +102,7 @@ class Planner:
             if self.kind[clip] == LOOP:
                 self._loops.setdefault(int(self.src[clip]), self.names[clip])
         self._combos: dict[tuple[int, bool], tuple[np.ndarray, np.ndarray, list[list[int]]]] = {}
-        self._memo: dict[tuple, object] = {}
-        self._memo_for: object = None
+        self._memos: dict[int, tuple[list[Segment], dict[tuple, object]]] = {}
 
     # -- tables by state ------------------------------------------------------------------------
     @cached_property
@@ -225,6 +226,64 @@ class Planner:
         warnings += best.warnings
         return SegmentPlan(i, actions, best.end, best.goal, warnings, best.cost)
 
+    def plan_segments(self, requests: Sequence[tuple[CharacterState, list[Segment], int]]) -> list[SegmentPlan]:
+        """Plan many characters' segments together (batch planning).
+
+        Characters moving in a gait have every end option of every character scored in one
+        vectorised pass per gait (the same element-wise arithmetic as ``plan_segment``, so the plans
+        are the same); the others (idle, traversing, nothing fitting) are planned one by one.
+        """
+        out: list[SegmentPlan | None] = [None] * len(requests)
+        groups: dict[int, list[int]] = {}
+        for k, (state, segments, i) in enumerate(requests):
+            traversing = self.state_kind[state.state] == 1 and self.tkind[state.state] == 1
+            if not state.moving or traversing or not len(self._end_table(state.state, segments, i)["goal"]):
+                out[k] = self.plan_segment(state, segments, i)
+            else:
+                groups.setdefault(state.state, []).append(k)
+        for gait, ks in groups.items():
+            tables = [self._end_table(gait, requests[k][1], requests[k][2]) for k in ks]
+            sizes = [len(e["goal"]) for e in tables]
+            remaining = np.concatenate([np.full(n, requests[k][1][requests[k][2]].length - requests[k][0].offset)
+                                        for k, n in zip(ks, sizes, strict=True)])
+            phase0 = np.concatenate([np.full(n, requests[k][0].phase) for k, n in zip(ks, sizes, strict=True)])
+            before = np.concatenate([e["before"] for e in tables])
+            fixed = np.concatenate([e["fixed"] for e in tables])
+            feet = np.concatenate([e["feet"] for e in tables]).copy()
+            extra = np.zeros(len(feet))
+            start = 0
+            for k, e, n in zip(ks, tables, sizes, strict=True):
+                passing = np.array([g == "pass" for g in e["goal"]])
+                if passing.any():
+                    foot, ahead = self._pass_lookahead(gait, requests[k][1], requests[k][2])
+                    feet[start:start + n][passing] = foot
+                    extra[start:start + n][passing] = ahead
+                start += n
+            distance = remaining - before
+            fits = distance >= -1e-6
+            distance = np.maximum(distance, 0.0)
+            scale, rate, ok = self.fit_scale(gait, distance + extra, phase0, feet)
+            v = float(self.speed[gait])
+            travel = np.where(distance > 1e-9, distance / (v * scale), 0.0)
+            cost = fixed + travel + 10 * (np.abs(scale - 1) + np.abs(rate - 1)) + np.where(ok, 0.0, FOOT_MISMATCH_COST)
+            cost = np.where(fits, cost, np.inf)
+            start = 0
+            for k, e, n in zip(ks, tables, sizes, strict=True):
+                row = cost[start:start + n]
+                start += n
+                state, segments, i = requests[k]
+                best = int(np.argmin(row))
+                cand = None
+                if np.isfinite(row[best]):
+                    cand = self._fill(state, segments[i], segments, i, gait, segments[i].length - state.offset,
+                                      e["goal"][best], int(e["clip"][best]), float(e["before"][best]),
+                                      float(e["carry"][best]), start_actions=[], start_cost=0.0)
+                if cand is None:
+                    out[k] = self.plan_segment(state, segments, i)
+                else:
+                    out[k] = SegmentPlan(i, cand.actions, cand.end, cand.goal, cand.warnings, cand.cost)
+        return [p for p in out if p is not None]
+
     # -- ends -------------------------------------------------------------------------------------
     def _end_options(self, gait: int, segments: list[Segment], i: int, depth: int = 0,
                      ) -> list[tuple[str, int, float, float]]:
@@ -278,12 +337,17 @@ class Planner:
         return out
 
     def _cached(self, segments: list[Segment], key: tuple, make):  # type: ignore[no-untyped-def]
-        """Per-path memo (the segments list identifies the path being planned)."""
-        if self._memo_for is not segments:
-            self._memo, self._memo_for = {}, segments
-        if key not in self._memo:
-            self._memo[key] = make()
-        return self._memo[key]
+        """Per-path memo (the segments list identifies the path being planned); many paths at once
+        for batch planning, the oldest forgotten past MEMO_PATHS."""
+        entry = self._memos.get(id(segments))
+        if entry is None or entry[0] is not segments:
+            if len(self._memos) >= MEMO_PATHS:
+                self._memos.pop(next(iter(self._memos)))
+            entry = self._memos[id(segments)] = (segments, {})
+        memo = entry[1]
+        if key not in memo:
+            memo[key] = make()
+        return memo[key]
 
     def _end_table(self, gait: int, segments: list[Segment], i: int) -> dict[str, np.ndarray | list[str]]:
         """The ways segment i can end in ``gait``, as arrays, with the cost of each end clip."""
