@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -339,3 +340,69 @@ def test_a_crouch_area_is_crossed_crouched_and_left_standing(tmp_path):
     assert "stand_to_crouch" in by_segment[1] and "crouch_walk_loop" in by_segment[1]
     assert by_segment[2][:2] == ["crouch_to_stand", "stand_start_run_f"]
     assert_contiguous_and_reaches(plan, (28.0, 2.0))
+
+
+# -- the one-segment search's plain-Python fast path agrees with its vectorised definitions ---------
+CIVILIAN = compile_file(ANIMSETS / "civilian.yaml").tables
+SENTRY = compile_file(ANIMSETS / "sentry.yaml").tables
+
+
+@settings(max_examples=300 * FUZZ, deadline=None)
+@given(st.sampled_from([SOLDIER, CIVILIAN, SENTRY]), st.data(),
+       st.one_of(st.floats(0.0, 60.0), st.sampled_from([0.0, 1e-10, 1e-9, 2e-9, 0.5, 1.0])),
+       st.floats(0.0, 0.999999), st.sampled_from([-1, 0, 1]))
+def test_fit_one_is_fit_scale_element_for_element(tables, data, distance, phase, foot):
+    planner = Planner(tables)
+    gait = data.draw(st.sampled_from(planner.gaits))
+    s, p, ok = planner.fit_scale(gait, distance, phase, np.array([foot]))
+    assert planner.fit_one(gait, distance, phase, foot) == (float(s[0]), float(p[0]), bool(ok[0]))
+
+
+@settings(max_examples=200 * FUZZ, deadline=None)
+@given(st.sampled_from([SOLDIER, CIVILIAN, SENTRY]), st.floats(-720.0, 720.0), st.booleans())
+def test_turn_to_is_the_argmin_over_every_turn_sequence(tables, angle, failsafe_only):
+    planner = Planner(tables)
+    for stance in (i for i in range(len(tables.state_names)) if tables.states["kind"][i] == 0):
+        got = planner._turn_to(stance, angle, failsafe_only)
+        if failsafe_only:
+            pool = [int(c) for c in tables.failsafe_turn.row(stance)]
+        else:
+            pool = [int(c) for c in planner.clips_from(stance, 5) if planner.dst[c] == stance
+                    and abs(float(planner.turn[c])) > 1e-6 and np.hypot(*planner.disp[c]) < 1e-6]
+        if not pool:
+            assert got is None
+            continue
+        seqs = [[]]
+        frontier = [[]]
+        for _ in range(3):
+            frontier = [f + [c] for f in frontier for c in pool if not f or c >= f[-1]]
+            seqs += frontier
+        totals = np.array([float(sum(planner.turn[c] for c in q)) for q in seqs])
+        durations = np.array([float(sum(planner.duration[c] for c in q)) for q in seqs])
+        miss = np.abs((angle - totals + 180.0) % 360.0 - 180.0)
+        assert got == seqs[int(np.argmin(np.round(miss, 6) * 1e3 + durations))]
+
+
+@settings(max_examples=150 * FUZZ, deadline=None)
+@given(st.sampled_from([SOLDIER, CIVILIAN, SENTRY]), st.lists(st.tuples(st.floats(0.3, 30.0), st.floats(-170, 170)),
+                                                              min_size=1, max_size=4),
+       st.floats(-180, 180), st.data())
+def test_a_start_costed_before_it_is_built_costs_the_same_built(tables, legs, facing, data):
+    planner = Planner(tables)
+    points = [(0.0, 0.0)]
+    heading = 0.0
+    for length, turn in legs:
+        heading += turn
+        points.append((points[-1][0] + length * math.cos(math.radians(heading)),
+                       points[-1][1] + length * math.sin(math.radians(heading))))
+    from toolkit.planning import CharacterState, Segment
+    segments = [Segment(i, points[i], points[i + 1], frozenset(), frozenset()) for i in range(len(points) - 1)]
+    stance = data.draw(st.sampled_from([i for i in range(len(tables.state_names)) if tables.states["kind"][i] == 0]))
+    state = CharacterState(stance, points[0], facing, facing, False)
+    for gait in planner.gaits:
+        starts = planner._starts.get((stance, gait))
+        if not starts:
+            continue
+        for cand in planner._start_options(state, segments, 0, gait, starts):
+            assert cand.actions == [] and cand.make is not None
+            assert cand.built().cost == cand.cost

@@ -7,7 +7,9 @@ Angles are degrees in the plan, counter-clockwise from +x; headings are absolute
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
+from operator import itemgetter
+from typing import NamedTuple
 
 from ..navigation.level import Point
 
@@ -29,9 +31,9 @@ def along(a: Point, heading: float, distance: float) -> Point:
     return (a[0] + math.cos(r) * distance, a[1] + math.sin(r) * distance)
 
 
-@dataclass(frozen=True, slots=True)
-class CharacterState:
-    """Where the character is and what it is doing.
+class CharacterState(NamedTuple):
+    """Where the character is and what it is doing (an immutable record: a named tuple, because the
+    planner makes thousands of them a second and a frozen dataclass costs four times as much to build).
 
     ``state`` is a row of the compiled tables: a stance (idle) or a transfer (moving). ``phase`` is
     the foot-cycle fraction while moving (0 when the left foot plants, by the cycle's phases).
@@ -47,30 +49,48 @@ class CharacterState:
     offset: float = 0.0
 
     def at(self, **changes: object) -> CharacterState:
-        return replace(self, **changes)  # type: ignore[arg-type]
+        return self._replace(**changes)  # type: ignore[arg-type]
 
 
-@dataclass(frozen=True, slots=True)
-class Segment:
-    index: int
-    start: Point
-    end: Point
-    flags: frozenset[str]
-    """Flags of the segment's start point (crouch, no_run, ...), which hold along it."""
-    end_flags: frozenset[str]
-    """Flags of its end point (jump, stop, failsafe, ...)."""
+class Segment(tuple):  # noqa: SLOT001 - an immutable record; slots are empty below
+    """One straight piece of a path: ``Segment(index, start, end, flags, end_flags)``.
 
-    @property
-    def length(self) -> float:
-        return math.dist(self.start, self.end)
+    ``flags`` are the flags of the start point (crouch, no_run, ...), which hold along it;
+    ``end_flags`` those of its end point (jump, stop, failsafe, ...). Its length and heading are
+    computed once, when it is made (the planner reads them many times per segment).
+    """
 
-    @property
-    def heading(self) -> float:
-        return heading_of(self.start, self.end)
+    __slots__ = ()
+
+    def __new__(cls, index: int, start: Point, end: Point, flags: frozenset[str],
+                end_flags: frozenset[str]) -> Segment:
+        heading = heading_of(start, end)
+        r = math.radians(heading)
+        return tuple.__new__(cls, (index, start, end, flags, end_flags, math.dist(start, end), heading,
+                                   math.cos(r), math.sin(r)))
+
+    def __getnewargs__(self) -> tuple:  # type: ignore[override]
+        return tuple(self[:5])
+
+    def __repr__(self) -> str:
+        return (f"Segment(index={self[0]!r}, start={self[1]!r}, end={self[2]!r}, flags={self[3]!r}, "
+                f"end_flags={self[4]!r})")
+
+    index = property(itemgetter(0))
+    start = property(itemgetter(1))
+    end = property(itemgetter(2))
+    flags = property(itemgetter(3))
+    end_flags = property(itemgetter(4))
+    length = property(itemgetter(5))
+    heading = property(itemgetter(6))
+    ux = property(itemgetter(7))
+    """cos and sin of the heading: ``along(p, seg.heading, d) == (p[0] + seg.ux * d, p[1] + seg.uy * d)``."""
+    uy = property(itemgetter(8))
 
 
-@dataclass(frozen=True, slots=True)
-class Action:
+class Action(NamedTuple):
+    """One clip of an action stack (an immutable named tuple, for the same reason as CharacterState)."""
+
     kind: str
     clip: str
     start: Point

@@ -9,16 +9,22 @@ transfer's limits), and, from idle, the start clip (with a turn in place first w
 the right way). Short moves use one direct transition (a step); a stance with no start into the
 best transfer changes stance first (routes from the compiled tables); when nothing fits the
 fail-safe plays: turn toward the target, step there. Candidates are ranked by one cost (time,
-corrections, foot mismatches, stops where the path goes on, fail-safes) and scored with numpy over
-the compiled tables' candidate lists.
+corrections, foot mismatches, stops where the path goes on, fail-safes).
+
+Planning one segment is a branch and bound over the compiled tables' candidate lists, read into
+plain Python per state: gaits, then (start, end clip) pairs, are costed in order of a lower bound
+and the search stops when the bound passes the best cost in hand; only the winner's actions are
+built. It gives exactly the plan an exhaustive argmin gives (tests compare the parts with their
+numpy definitions). Many characters at once: ``toolkit.planning.batch`` (numpy over characters).
 
 The planner reads compiled ``Tables`` only.
 """
 
 from __future__ import annotations
 
+import heapq
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -45,12 +51,25 @@ EXTRA_COST = 1.0
 
 
 _KS = np.array([-1.0, 0.0, 1.0, 2.0])
+_KS_LIST = (-1.0, 0.0, 1.0, 2.0)
+"""Whole foot cycles around the nearest count tried when fitting a transfer's length (see fit_scale)."""
+_STOP_FLAGS = frozenset({"stop", "failsafe"})
+_FEET = {0: "left", 1: "right", -1: None}
+EndRow = tuple[str, int, float, float, int, float, float]
 MAX_PATH_POINTS = 100_000
 MEMO_PATHS = 20_000
 FEASIBILITY_DEPTH = 6
 """How many segments ahead "can the character still finish from there" is checked (costs are
 looked at over the next segment only; feasibility further, so that short runs of segments cannot
 trap a moving character)."""
+
+
+def _total(values: list[float], clips: list[int]) -> float:
+    """The sum of ``values`` over ``clips``, added left to right (the same float as a plain loop)."""
+    out = 0.0
+    for c in clips:
+        out += values[c]
+    return out
 
 
 class PlanningError(LocomoError):
@@ -63,13 +82,25 @@ class PlanningError(LocomoError):
 class _Candidate:
     cost: float
     actions: list[Action]
-    end: CharacterState
+    end: CharacterState | None
     goal: str
     warnings: list[str] = field(default_factory=list)
+    make: Callable[[], _Candidate] | None = None
+    """Set on a candidate costed but not yet built (its actions are made only if it is chosen)."""
+
+    def built(self) -> _Candidate:
+        if self.make is None:
+            return self
+        return self.make()
 
 
 class Planner:
-    """Plans on one compiled animation set. Reusable for many characters and paths."""
+    """Plans on one compiled animation set. Reusable for many characters and paths.
+
+    The tables are read once into two forms: numpy arrays (``self.kind``, ``self.space``, ...) for
+    the batch planner, and plain Python lists and tuples per state (``self._posts``, ...) for planning
+    one segment, where a handful of candidates makes numpy's per-call overhead the whole cost.
+    """
 
     def __init__(self, tables: Tables) -> None:
         self.t = tables
@@ -101,8 +132,94 @@ class Planner:
         for clip in range(len(self.names)):
             if self.kind[clip] == LOOP:
                 self._loops.setdefault(int(self.src[clip]), self.names[clip])
-        self._combos: dict[tuple[int, bool], tuple[np.ndarray, np.ndarray, list[list[int]]]] = {}
+        self._combos: dict[tuple[int, bool], list[tuple[float, float, list[int]]]] = {}
         self._memos: dict[int, tuple[list[Segment], dict[tuple, object]]] = {}
+        self._gait_cache: dict[frozenset[str], list[int]] = {}
+        self._python_tables()
+
+    def _python_tables(self) -> None:
+        """Plain-Python copies of what the one-segment search reads (same values as the arrays)."""
+        self._kind: list[int] = self.kind.tolist()
+        self._src: list[int] = self.src.tolist()
+        self._dst: list[int] = self.dst.tolist()
+        self._space: list[float] = self.space.tolist()
+        self._dur: list[float] = self.duration.tolist()
+        self._turn: list[float] = self.turn.tolist()
+        self._dir: list[float] = self.direction.tolist()
+        self._entry: list[int] = self.entry.tolist()
+        self._exit: list[int] = self.exit.tolist()
+        self._final: list[bool] = self.final.tolist()
+        self._skind: list[int] = self.state_kind.tolist()
+        self._tkind: list[int] = self.tkind.tolist()
+        self._speed: list[float] = self.speed.tolist()
+        self._cycle: list[float] = self.cycle.tolist()
+        self._disp: list[list[float]] = self.disp.tolist()
+        nstates = len(self.state_names)
+        self._rows: list[list[tuple[int, ...]]] = []
+        for st in range(nstates):
+            row = [int(v) for v in self.t.candidates.row(st)]
+            self._rows.append([tuple(cl for cl in row if self._kind[cl] == k) for k in range(6)])
+        self._gait: list[tuple[float, float, float, float, float, float, tuple[float, float]]] = []
+        phases = self.phases.tolist()
+        for st in range(nstates):
+            s_lo, s_hi = (float(v) for v in self.scale_limits[st])
+            p_lo, p_hi = (float(v) for v in self.rate_limits[st])
+            self._gait.append((self._speed[st], self._cycle[st], s_lo, s_hi, p_lo, p_hi,
+                               (phases[st][0], phases[st][1])))
+        nclips = len(self.names)
+        self._then_first = [-1] * nclips
+        self._then_len = [0.0] * nclips
+        self._then_dur = [0.0] * nclips
+        for cl in range(nclips):
+            follow = self.t.then.row(cl)
+            if len(follow):
+                f = int(follow[0])
+                self._then_first[cl] = f
+                self._then_len[cl] = float(np.hypot(*self.disp[f]))
+                self._then_dur[cl] = self._dur[f]
+        # Per gait: its stops as end options (always offered) and the least room one needs.
+        self._stop_options: list[list[tuple[str, int, float, float]]] = []
+        self._min_stop: list[float] = []
+        for st in range(nstates):
+            stops = [("stop", cl, self._space[cl] + self._then_len[cl], 0.0)
+                     for cl in self._rows[st][POST] if self._skind[self._dst[cl]] == 0]
+            self._stop_options.append(stops)
+            self._min_stop.append(min((o[2] for o in stops), default=math.inf))
+        # Per gait: its turning clips into gaits, (clip, gait after, turn, half its space), and the
+        # part of each stop's cost that does not depend on the path, added in _end_table's order.
+        self._turn_posts: list[list[tuple[int, int, float, float]]] = []
+        for st in range(nstates):
+            self._turn_posts.append([(cl, self._dst[cl], self._turn[cl], self._space[cl] / 2.0)
+                                     for cl in self._rows[st][POST]
+                                     if self._skind[self._dst[cl]] == 1 and self._tkind[self._dst[cl]] == 0])
+        self._stop_fixed = [(self._dur[cl] + self._then_dur[cl]) + (0.0 if self._final[cl] else NOT_FINAL_COST)
+                            for cl in range(nclips)]
+        self._least_turns: dict[int, float] = {}
+        self._loop_names = [self._loop_clip(st) for st in range(nstates)]
+        self._fastest: dict[frozenset[str], tuple[list[int], float]] = {}
+        self._final_stop_rows: list[list[EndRow]] = [
+            [(goal, cl, before, carry, self._entry[cl], self._stop_fixed[cl], 0.0)
+             for goal, cl, before, carry in self._stop_options[st]] for st in range(nstates)]
+        # Per stance: the direct clips back into it (steps), with length, angle and duration.
+        lengths = np.hypot(self.disp[:, 0], self.disp[:, 1]).tolist() if nclips else []
+        angles = np.degrees(np.arctan2(self.disp[:, 1], self.disp[:, 0])).tolist() if nclips else []
+        self._steps: list[list[tuple[int, float, float, float]]] = []
+        for st in range(nstates):
+            self._steps.append([(cl, lengths[cl], angles[cl], self._dur[cl])
+                                for cl in self._rows[st][DIRECT] if self._dst[cl] == st])
+        self._starts: dict[tuple[int, int], tuple[int, ...]] = {}
+        for st in range(nstates):
+            for cl in self._rows[st][PRE]:
+                self._starts.setdefault((st, self._dst[cl]), ())
+                self._starts[(st, self._dst[cl])] += (cl,)
+        # For the gait bound: the quickest start's duration and the widest start's space, the most
+        # room any end clip of a gait takes before the end point, and its quickest stop.
+        self._start_costs = {key: (min(self._dur[cl] for cl in clips), max(self._space[cl] for cl in clips))
+                             for key, clips in self._starts.items()}
+        self._longest_end = [max([o[2] for o in self._stop_options[st]]
+                                 + [self._space[cl] for cl in self._rows[st][POST]] + [0.0]) for st in range(nstates)]
+        self._quickest_stop = [min([self._dur[o[1]] for o in self._stop_options[st]], default=0.0)
+                               for st in range(nstates)]
 
     # -- tables by state ------------------------------------------------------------------------
     @cached_property
@@ -114,6 +231,9 @@ class Planner:
         return row[self.kind[row] == kind]
 
     def allowed_gaits(self, flags: frozenset[str]) -> list[int]:
+        cached = self._gait_cache.get(flags)
+        if cached is not None:
+            return cached
         gaits = self.gaits
         if "crouch" in flags:
             crouched = [g for g in gaits if "crouch" in self.state_names[int(self.stance_of[g])]]
@@ -121,21 +241,22 @@ class Planner:
         if "no_run" in flags or "walk" in flags:
             slow = [g for g in gaits if self.speed[g] <= 2.0]
             gaits = slow or [min(gaits, key=lambda g: self.speed[g])]
+        self._gait_cache[flags] = gaits
         return gaits
 
     # -- foot phase and speed scale -------------------------------------------------------------
     def _phase_after_start(self, clip: int) -> float:
-        gait = int(self.dst[clip])
-        foot = int(self.exit[clip])
-        return float(self.phases[gait, foot]) if foot >= 0 else 0.0
+        gait = self._dst[clip]
+        foot = self._exit[clip]
+        return self._gait[gait][6][foot] if foot >= 0 else 0.0
 
     def _phase_after_post(self, clip: int) -> float:
-        gait = int(self.dst[clip])
-        if self.state_kind[gait] != 1 or self.cycle[gait] <= 0:
+        gait = self._dst[clip]
+        if self._skind[gait] != 1 or self._cycle[gait] <= 0:
             return 0.0
-        foot = int(self.entry[clip])
-        base = float(self.phases[int(self.src[clip]), foot]) if foot >= 0 else 0.0
-        return (base + float(self.duration[clip]) / float(self.cycle[gait])) % 1.0
+        foot = self._entry[clip]
+        base = self._gait[self._src[clip]][6][foot] if foot >= 0 else 0.0
+        return (base + self._dur[clip] / self._cycle[gait]) % 1.0
 
     def fit_scale(self, gait: int, distance: float | np.ndarray, phase0: float | np.ndarray,
                   feet: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -144,7 +265,8 @@ class Planner:
         Ground speed is speed x speed_scale and cadence playback_rate / cycle, so the stride is
         speed x cycle x speed_scale / playback_rate; the stride ratio r = speed_scale / playback_rate
         sets how many cycles cover the distance. It must make the foot plant as the end clip starts.
-        Vectorised over the candidates; a foot of -1 means "any foot".
+        Vectorised over the candidates; a foot of -1 means "any foot". ``fit_one`` is the same
+        arithmetic for one candidate in plain Python (tested equal, element for element).
         """
         feet = np.asarray(feet)
         n = len(feet)
@@ -176,6 +298,63 @@ class Planner:
         near = np.abs(((target - phase0) + 0.5) % 1.0 - 0.5) < 0.08
         ok = np.where(still, near, found) | free
         return np.where(still, 1.0, s), np.where(still, 1.0, p), ok
+
+    def fit_one(self, gait: int, dist: float, phase0: float, foot: int) -> tuple[float, float, bool]:
+        """``fit_scale`` for one (distance, start phase, foot), in plain Python (same arithmetic)."""
+        v, c, s_lo, s_hi, p_lo, p_hi, phases = self._gait[gait]
+        if v <= 0 or c <= 0:
+            return 1.0, 1.0, True
+        target = phase0 if foot < 0 else phases[foot]
+        if dist <= 1e-9:  # no distance left: only a foot that is already (nearly) planted lands
+            return 1.0, 1.0, foot < 0 or abs(((target - phase0) + 0.5) % 1.0 - 0.5) < 0.08
+        if foot < 0:
+            return 1.0, 1.0, True
+        cycles = dist / (v * c)
+        delta = (target - phase0) % 1.0
+        base = math.floor(cycles - delta)
+        best = math.inf
+        s = p = 1.0
+        lo, hi = p_lo - 1e-9, p_hi + 1e-9
+        for k in _KS_LIST:
+            wanted = (base + k) + delta
+            if wanted <= 1e-9:
+                continue
+            ratio = cycles / wanted
+            scale = ratio if ratio > s_lo else s_lo  # np.clip: min(max(ratio, lo), hi)
+            if scale > s_hi:
+                scale = s_hi
+            if ratio == 0.0:
+                continue  # the rate would be infinite
+            rate = scale / ratio
+            if lo <= rate <= hi:
+                cost = abs(scale - 1) + abs(rate - 1)
+                if cost < best:
+                    best, s, p = cost, scale, rate
+        return (s, p, True) if best != math.inf else (1.0, 1.0, False)
+
+    def _end_cost(self, gait: int, remaining: float, phase0: float, option: EndRow,
+                  ) -> tuple[float, tuple[float, float, bool]]:
+        """Total cost of covering ``remaining`` moving in ``gait`` and ending with ``option``
+        (an end-table row), inf when it does not fit; and the speed scale, rate and foot fit."""
+        distance = remaining - option[2]
+        if distance < -1e-6:
+            return math.inf, (1.0, 1.0, False)
+        distance = max(distance, 0.0)
+        fit = self.fit_one(gait, distance + option[6], phase0, option[4])
+        s, p, ok = fit
+        travel = distance / (self._speed[gait] * s) if distance > 1e-9 else 0.0
+        return option[5] + travel + 10 * (abs(s - 1) + abs(p - 1)) + (0.0 if ok else FOOT_MISMATCH_COST), fit
+
+    def _travel_bound(self, gait: int, distance: float) -> float:
+        """A lower bound of travel + speed-scale penalty over ``distance`` (metres, >= 0): the
+        minimum over speed scales s of D/s + 10|s - 1|, D the time at speed scale 1."""
+        if distance <= 1e-9:
+            return 0.0
+        d = distance / self._speed[gait]
+        if d <= 10.0:
+            return d
+        s = min(math.sqrt(d / 10.0), max(self._gait[gait][3], 1.0))
+        return d / s + 10.0 * (s - 1.0)
 
     # -- the plan -------------------------------------------------------------------------------
     def plan(self, points: list[tuple[float, float]], flags: list[frozenset[str]] | None = None,
@@ -210,7 +389,7 @@ class Planner:
         seg = segments[i]
         actions: list[Action] = []
         warnings: list[str] = []
-        if self.state_kind[state.state] == 1 and self.tkind[state.state] == 1:
+        if self._skind[state.state] == 1 and self._tkind[state.state] == 1:
             state = self._traverse(state, seg, actions)
         options: list[_Candidate] = []
         if state.moving:
@@ -221,68 +400,15 @@ class Planner:
             options = self._idle_options(state, segments, i, depth=0)
             if not options:
                 options = [self._failsafe(state, seg)]
-        best = min(options, key=lambda c: c.cost)
+        best = min(options, key=lambda c: c.cost).built()
+        assert best.end is not None
         actions += best.actions
         warnings += best.warnings
         return SegmentPlan(i, actions, best.end, best.goal, warnings, best.cost)
 
     def plan_segments(self, requests: Sequence[tuple[CharacterState, list[Segment], int]]) -> list[SegmentPlan]:
-        """Plan many characters' segments together (batch planning).
-
-        Characters moving in a gait have every end option of every character scored in one
-        vectorised pass per gait (the same element-wise arithmetic as ``plan_segment``, so the plans
-        are the same); the others (idle, traversing, nothing fitting) are planned one by one.
-        """
-        out: list[SegmentPlan | None] = [None] * len(requests)
-        groups: dict[int, list[int]] = {}
-        for k, (state, segments, i) in enumerate(requests):
-            traversing = self.state_kind[state.state] == 1 and self.tkind[state.state] == 1
-            if not state.moving or traversing or not len(self._end_table(state.state, segments, i)["goal"]):
-                out[k] = self.plan_segment(state, segments, i)
-            else:
-                groups.setdefault(state.state, []).append(k)
-        for gait, ks in groups.items():
-            tables = [self._end_table(gait, requests[k][1], requests[k][2]) for k in ks]
-            sizes = [len(e["goal"]) for e in tables]
-            remaining = np.concatenate([np.full(n, requests[k][1][requests[k][2]].length - requests[k][0].offset)
-                                        for k, n in zip(ks, sizes, strict=True)])
-            phase0 = np.concatenate([np.full(n, requests[k][0].phase) for k, n in zip(ks, sizes, strict=True)])
-            before = np.concatenate([e["before"] for e in tables])
-            fixed = np.concatenate([e["fixed"] for e in tables])
-            feet = np.concatenate([e["feet"] for e in tables]).copy()
-            extra = np.zeros(len(feet))
-            start = 0
-            for k, e, n in zip(ks, tables, sizes, strict=True):
-                passing = np.array([g == "pass" for g in e["goal"]])
-                if passing.any():
-                    foot, ahead = self._pass_lookahead(gait, requests[k][1], requests[k][2])
-                    feet[start:start + n][passing] = foot
-                    extra[start:start + n][passing] = ahead
-                start += n
-            distance = remaining - before
-            fits = distance >= -1e-6
-            distance = np.maximum(distance, 0.0)
-            scale, rate, ok = self.fit_scale(gait, distance + extra, phase0, feet)
-            v = float(self.speed[gait])
-            travel = np.where(distance > 1e-9, distance / (v * scale), 0.0)
-            cost = fixed + travel + 10 * (np.abs(scale - 1) + np.abs(rate - 1)) + np.where(ok, 0.0, FOOT_MISMATCH_COST)
-            cost = np.where(fits, cost, np.inf)
-            start = 0
-            for k, e, n in zip(ks, tables, sizes, strict=True):
-                row = cost[start:start + n]
-                start += n
-                state, segments, i = requests[k]
-                best = int(np.argmin(row))
-                cand = None
-                if np.isfinite(row[best]):
-                    cand = self._fill(state, segments[i], segments, i, gait, segments[i].length - state.offset,
-                                      e["goal"][best], int(e["clip"][best]), float(e["before"][best]),
-                                      float(e["carry"][best]), start_actions=[], start_cost=0.0)
-                if cand is None:
-                    out[k] = self.plan_segment(state, segments, i)
-                else:
-                    out[k] = SegmentPlan(i, cand.actions, cand.end, cand.goal, cand.warnings, cand.cost)
-        return [p for p in out if p is not None]
+        """Plan many characters' segments (see ``toolkit.planning.batch`` for the vectorised batch)."""
+        return [self.plan_segment(state, segments, i) for state, segments, i in requests]
 
     # -- ends -------------------------------------------------------------------------------------
     def _end_options(self, gait: int, segments: list[Segment], i: int, depth: int = 0,
@@ -300,40 +426,39 @@ class Planner:
         if depth > FEASIBILITY_DEPTH:
             return True  # beyond the look-ahead: the plan for that segment will decide
         room = segments[i].length - carry
+        if self._min_stop[gait] <= room + 1e-6:
+            return True  # a stop fits (stops are always among the end options)
         return any(before <= room + 1e-6 for _goal, _clip, before, _c in self._end_options(gait, segments, i, depth))
 
     def _end_options_uncached(self, gait: int, segments: list[Segment], i: int,
                               depth: int) -> list[tuple[str, int, float, float]]:
         seg = segments[i]
         last = i == len(segments) - 1
-        out: list[tuple[str, int, float, float]] = []
-        posts = self.clips_from(gait, POST)
-        stops = [int(c) for c in posts if self.state_kind[self.dst[c]] == 0]
-        out += [("stop", c, float(self.space[c]) + self._then_length(c), 0.0) for c in stops]
-        if last or seg.end_flags & {"stop", "failsafe"}:
+        out: list[tuple[str, int, float, float]] = list(self._stop_options[gait])
+        if last or seg.end_flags & _STOP_FLAGS:
             return out
         nxt = segments[i + 1]
         if "jump" in seg.end_flags:
-            for c in posts:
-                to = int(self.dst[c])
-                if self.state_kind[to] == 1 and self.tkind[to] == 1 and \
-                        (self.t.flags[to] in (None, "jump")):
-                    out.append(("traverse", int(c), float(self.space[c]), 0.0))
+            for c in self._rows[gait][POST]:
+                to = self._dst[c]
+                if self._skind[to] == 1 and self._tkind[to] == 1 and (self.t.flags[to] in (None, "jump")):
+                    out.append(("traverse", c, self._space[c], 0.0))
             return out
         alpha = wrap(nxt.heading - seg.heading)
-        allowed_next = set(self.allowed_gaits(nxt.flags))
+        allowed_next = self.allowed_gaits(nxt.flags)
         if abs(alpha) <= PASS_TURN_DEG and gait in allowed_next and \
                 self._can_finish(gait, segments, i + 1, 0.0, depth + 1):
             out.append(("pass", -1, 0.0, 0.0))
-        for c in posts:
-            to = int(self.dst[c])
-            if self.state_kind[to] != 1 or self.tkind[to] != 0 or to not in allowed_next:
+        room = nxt.length + 1e-6
+        min_stop = self._min_stop
+        for c, to, turn, half in self._turn_posts[gait]:
+            if to not in allowed_next:
                 continue
-            if abs(wrap(float(self.turn[c]) - alpha)) > TURN_CORRECTION_DEG:
+            miss = (turn - alpha + 180.0) % 360.0 - 180.0  # wrap(turn - alpha), but for +-180
+            if abs(miss) > TURN_CORRECTION_DEG and abs(wrap(turn - alpha)) > TURN_CORRECTION_DEG:
                 continue
-            half = float(self.space[c]) / 2.0
-            if self._can_finish(to, segments, i + 1, half, depth + 1):
-                out.append(("turn", int(c), half, half))
+            if min_stop[to] <= room - half or self._can_finish(to, segments, i + 1, half, depth + 1):
+                out.append(("turn", c, half, half))
         return out
 
     def _cached(self, segments: list[Segment], key: tuple, make):  # type: ignore[no-untyped-def]
@@ -349,196 +474,276 @@ class Planner:
             memo[key] = make()
         return memo[key]
 
-    def _end_table(self, gait: int, segments: list[Segment], i: int) -> dict[str, np.ndarray | list[str]]:
-        """The ways segment i can end in ``gait``, as arrays, with the cost of each end clip."""
-        def make() -> dict[str, np.ndarray | list[str]]:
-            options = self._end_options(gait, segments, i)
-            goes_on = i < len(segments) - 1 and not (segments[i].end_flags & {"stop", "failsafe"})
-            # Look-ahead cost: how long the next segment takes in the gait an end leaves the character
-            # in (moving on), or in the fastest gait it allows (stopping first and starting again).
-            ahead_len = segments[i + 1].length if i + 1 < len(segments) else 0.0
-            fastest = max((float(self.speed[g]) for g in self.allowed_gaits(segments[i + 1].flags)), default=0.0) \
-                if i + 1 < len(segments) else 0.0
-            fixed = []
-            for goal, clip, _before, _carry in options:
-                if goal == "pass":
-                    fixed.append(ahead_len / max(float(self.speed[gait]), 1e-6))
-                    continue
-                cost = float(self.duration[clip])
-                if goal == "turn":
-                    cost += ahead_len / max(float(self.speed[int(self.dst[clip])]), 1e-6)
-                if goal == "stop":
-                    row = self.t.then.row(clip)
-                    cost += float(self.duration[int(row[0])]) if len(row) else 0.0
-                    cost += 0.0 if self.final[clip] else NOT_FINAL_COST
-                    cost += STOP_COST if goes_on else 0.0
-                    cost += ahead_len / fastest if goes_on and fastest > 0 else 0.0
-                elif goal == "turn":
-                    alpha = wrap(segments[i + 1].heading - segments[i].heading)
-                    cost += 0.02 * abs(wrap(alpha - float(self.turn[clip])))
-                fixed.append(cost)
-            return {
-                "goal": [o[0] for o in options],
-                "clip": np.array([o[1] for o in options], dtype=np.int64),
-                "before": np.array([o[2] for o in options], dtype=np.float64),
-                "carry": np.array([o[3] for o in options], dtype=np.float64),
-                "feet": np.array([int(self.entry[o[1]]) if o[1] >= 0 else -1 for o in options], dtype=np.int64),
-                "fixed": np.array(fixed, dtype=np.float64),
-            }
+    def _memo(self, segments: list[Segment]) -> dict:
+        """The memo of the path ``segments`` (see ``_cached``)."""
+        entry = self._memos.get(id(segments))
+        if entry is None or entry[0] is not segments:
+            if len(self._memos) >= MEMO_PATHS:
+                self._memos.pop(next(iter(self._memos)))
+            entry = self._memos[id(segments)] = (segments, {})
+        return entry[1]
 
-        return self._cached(segments, ("ends", gait, i), make)  # type: ignore[no-any-return]
+    def _end_table(self, gait: int, segments: list[Segment], i: int) -> list[EndRow]:
+        """The ways segment i can end in ``gait`` (the ends of ``_end_options``), each with the cost
+        of its end clip: rows (goal, clip, before, carry, entry foot, fixed cost, extra distance to
+        fit the feet over). Look-ahead cost: how long the next segment takes in the gait an end leaves
+        the character in (moving on), or in the fastest gait it allows (stopping and starting again)."""
+        memo = self._memo(segments)
+        key = ("ends", gait, i)
+        rows = memo.get(key)
+        if rows is not None:
+            return rows  # type: ignore[no-any-return]
+        seg = segments[i]
+        if i == len(segments) - 1 or seg.end_flags & _STOP_FLAGS:
+            rows = memo[key] = self._final_stop_rows[gait]
+            return rows
+        nxt = segments[i + 1]
+        ahead_len = nxt.length
+        allowed, fastest = self._allowed_and_fastest(nxt.flags)
+        tail = ahead_len / fastest if fastest > 0 else 0.0
+        rows = [(goal, clip, before, carry, foot, (fixed + STOP_COST) + tail, extra)
+                for goal, clip, before, carry, foot, fixed, extra in self._final_stop_rows[gait]]
+        if "jump" in seg.end_flags:
+            for c in self._rows[gait][POST]:
+                to = self._dst[c]
+                if self._skind[to] == 1 and self._tkind[to] == 1 and (self.t.flags[to] in (None, "jump")):
+                    rows.append(("traverse", c, self._space[c], 0.0, self._entry[c], self._dur[c], 0.0))
+            memo[key] = rows
+            return rows
+        alpha = wrap(nxt.heading - seg.heading)
+        if abs(alpha) <= PASS_TURN_DEG and gait in allowed and self._can_finish(gait, segments, i + 1, 0.0, 1):
+            rows.append(("pass", -1, 0.0, 0.0, -1, ahead_len / max(self._speed[gait], 1e-6), 0.0))
+        min_stop, speed = self._min_stop, self._speed
+        for c, to, turn, half in self._turn_posts[gait]:
+            if to not in allowed or abs((turn - alpha + 180.0) % 360.0 - 180.0) > TURN_CORRECTION_DEG:
+                continue
+            if min_stop[to] <= (ahead_len - half) + 1e-6 or self._can_finish(to, segments, i + 1, half, 1):
+                fixed = self._dur[c] + ahead_len / max(speed[to], 1e-6)
+                fixed += 0.02 * abs(wrap(alpha - turn))
+                rows.append(("turn", c, half, half, self._entry[c], fixed, 0.0))
+        memo[key] = rows
+        return rows
 
-    def _score(self, gait: int, phase0: float | np.ndarray, remaining: float | np.ndarray, ends: dict,
-               segments: list[Segment], i: int) -> np.ndarray:
-        """Total cost of each end option (inf where it does not fit), for one or K starting points.
+    def _allowed_and_fastest(self, flags: frozenset[str]) -> tuple[list[int], float]:
+        """The gaits a segment with ``flags`` allows, and the top speed among them (0 if none)."""
+        got = self._fastest.get(flags)
+        if got is None:
+            allowed = self.allowed_gaits(flags)
+            got = self._fastest[flags] = (allowed, max((self._speed[g] for g in allowed), default=0.0))
+        return got
 
-        Vectorised: K starting points (phase, remaining length) by E end options in one pass.
-        """
-        n = len(ends["goal"])
-        phase0 = np.atleast_1d(np.asarray(phase0, dtype=np.float64))
-        remaining = np.atleast_1d(np.asarray(remaining, dtype=np.float64))
-        k = max(len(phase0), len(remaining))
-        if n == 0:
-            return np.zeros((k, 0)) if k > 1 else np.zeros(0)
-        distance = remaining[:, None] - ends["before"][None, :]
-        fits = distance >= -1e-6
-        distance = np.maximum(distance, 0.0)
-        feet = np.broadcast_to(ends["feet"], (k, n)).copy()
-        fit_distance = distance.copy()
-        passing = np.array([g == "pass" for g in ends["goal"]])
-        if passing.any():
-            foot, extra = self._pass_lookahead(gait, segments, i)
-            feet[:, passing] = foot
-            fit_distance[:, passing] += extra
-        phases = np.broadcast_to(phase0[:, None], (k, n))
-        scale, rate, ok = self.fit_scale(gait, fit_distance.ravel(), phases.ravel(), feet.ravel())
-        scale, rate, ok = scale.reshape(k, n), rate.reshape(k, n), ok.reshape(k, n)
-        v = float(self.speed[gait])
-        travel = np.where(distance > 1e-9, distance / (v * scale), 0.0)
-        cost = ends["fixed"][None, :] + travel + 10 * (np.abs(scale - 1) + np.abs(rate - 1)) + \
-            np.where(ok, 0.0, FOOT_MISMATCH_COST)
-        cost = np.where(fits, cost, np.inf)
-        return cost if k > 1 or len(phase0) > 1 else cost[0]
+    def _score_rows(self, gait: int, segments: list[Segment], i: int) -> list[EndRow]:
+        """The end table with a passed corner's rows aimed at the next segment's end clip."""
+        memo = self._memo(segments)
+        key = ("rows", gait, i)
+        rows = memo.get(key)
+        if rows is None:
+            rows = self._end_table(gait, segments, i)
+            for r in rows:
+                if r[0] == "pass":
+                    foot, extra = self._pass_lookahead(gait, segments, i)
+                    rows = [(r[0], r[1], r[2], r[3], foot, r[5], extra) if r[0] == "pass" else r for r in rows]
+                    break
+            memo[key] = rows
+        return rows  # type: ignore[no-any-return]
 
     def _pass_lookahead(self, gait: int, segments: list[Segment], i: int) -> tuple[int, float]:
         """Passing corner i+1 unbroken: the next segment's best end foot and the distance to it."""
         def make() -> tuple[int, float]:
-            nxt = segments[i + 1]
-            ends = self._end_table(gait, segments, i + 1)
+            length = segments[i + 1].length
             best: tuple[float, int, float] | None = None
-            for k, goal in enumerate(ends["goal"]):
-                if goal == "pass":
+            for row in self._end_table(gait, segments, i + 1):
+                if row[0] == "pass":
                     continue
-                extra = nxt.length - float(ends["before"][k])
+                extra = length - row[2]
                 if extra < -1e-6:
                     continue
                 extra = max(extra, 0.0)
-                key = float(ends["fixed"][k])
-                if best is None or key < best[0]:
-                    best = (key, int(ends["feet"][k]), extra)
+                if best is None or row[5] < best[0]:
+                    best = (row[5], row[4], extra)
             return (-1, 0.0) if best is None else (best[1], best[2])
 
         return self._cached(segments, ("pass", gait, i), make)  # type: ignore[no-any-return]
 
-    def _then_length(self, clip: int) -> float:
-        """How far the clip that must follow a not-final clip moves (0 for final clips)."""
-        row = self.t.then.row(clip)
-        return float(np.hypot(*self.disp[int(row[0])])) if len(row) else 0.0
+    def _best_end(self, gait: int, starts: list[list], rows: list[EndRow],
+                  resolve: Callable[[int], float] | None = None) -> tuple[float, int, int, tuple[float, float, bool]]:
+        """The cheapest (start, end row) pair. Each start is [remaining length, foot phase, cost so
+        far, exact]: a start not exact carries a lower bound of its cost so far, and ``resolve(r)``
+        gives the exact one (inf to drop it) when a pair of it has to be costed.
+
+        Branch and bound, exact: pairs are costed in order of a lower bound (fixed cost plus the
+        least travel and speed-scale penalty), and the search stops once the bound passes the best
+        cost found; ties go to the first pair in (start, row) order, as an argmin over the whole grid
+        would. Returns (cost, start, row, fit), cost inf and -1s if nothing fits."""
+        n = len(rows)
+        heap = []
+        v = self._speed[gait]
+        for r, (remaining, _phase, base, _exact) in enumerate(starts):
+            for e in range(n):
+                row = rows[e]
+                distance = remaining - row[2]
+                if distance < -1e-6:
+                    continue
+                d = distance / v if distance > 1e-9 else 0.0  # the travel bound, inline when <= 10 s
+                heap.append((row[5] + (d if d <= 10.0 else self._travel_bound(gait, distance)) + base, r * n + e))
+        heapq.heapify(heap)
+        best, best_flat, best_fit = math.inf, -1, (1.0, 1.0, False)
+        while heap:
+            lb, flat = heapq.heappop(heap)
+            if lb - 1e-9 > best:
+                break
+            r, e = divmod(flat, n)
+            start = starts[r]
+            if not start[3]:  # a lower bound so far: make it exact, and queue its pairs again
+                assert resolve is not None
+                start[2], start[3] = resolve(r), True
+                if start[2] == math.inf:
+                    heap = [h for h in heap if h[1] // n != r]
+                    heapq.heapify(heap)
+                    continue
+                heap = [h for h in heap if h[1] // n != r]
+                for e2 in range(n):
+                    distance = start[0] - rows[e2][2]
+                    if distance >= -1e-6:
+                        heap.append((rows[e2][5] + self._travel_bound(gait, max(distance, 0.0)) + start[2], r * n + e2))
+                heapq.heapify(heap)
+                continue
+            cost, fit = self._end_cost(gait, start[0], start[1], rows[e])
+            cost += start[2]
+            if cost < best or (cost == best and flat < best_flat):
+                best, best_flat, best_fit = cost, flat, fit
+        if best_flat < 0:
+            return math.inf, -1, -1, best_fit
+        r, e = divmod(best_flat, n)
+        return best, r, e, best_fit
 
     # -- moving -----------------------------------------------------------------------------------
     def _moving_options(self, state: CharacterState, segments: list[Segment], i: int) -> list[_Candidate]:
         seg = segments[i]
         gait = state.state
         remaining = seg.length - state.offset
-        ends = self._end_table(gait, segments, i)
-        costs = self._score(gait, state.phase, remaining, ends, segments, i)
-        if not len(costs) or not np.isfinite(costs).any():
+        rows = self._score_rows(gait, segments, i)
+        _cost, _r, k, fit = self._best_end(gait, [[remaining, state.phase, 0.0, True]], rows)
+        if k < 0:
             return []
-        k = int(np.argmin(costs))
-        cand = self._fill(state, seg, segments, i, gait, remaining, ends["goal"][k], int(ends["clip"][k]),
-                          float(ends["before"][k]), float(ends["carry"][k]), start_actions=[], start_cost=0.0)
+        goal, clip, before, carry = rows[k][:4]
+        cand = self._fill(state, seg, segments, i, gait, remaining, goal, clip, before, carry,
+                          start_actions=[], start_cost=0.0, fit=fit)
         return [cand] if cand is not None else []
 
     def _fill(self, state: CharacterState, seg: Segment, segments: list[Segment], i: int, gait: int,
               remaining: float, goal: str, clip: int, before: float, carry: float,
-              start_actions: list[Action], start_cost: float) -> _Candidate | None:
-        """Transfer then end clip over what is left of the segment; None if it does not fit."""
+              start_actions: list[Action], start_cost: float,
+              fit: tuple[float, float, bool] | None = None) -> _Candidate | None:
+        """Transfer then end clip over what is left of the segment; None if it does not fit.
+        ``fit`` is the transfer's (speed scale, rate, foot lands) when already computed.
+        ``_fill_cost`` is its cost without the actions (kept in step with it: tested)."""
         distance = remaining - before
         if distance < -1e-6:
             return None
-        distance = max(distance, 0.0)
+        if distance < 0.0:
+            distance = 0.0
         heading = seg.heading
-        at = seg.length - remaining
-        pos = along(seg.start, heading, at)
+        length = seg.length
+        at = length - remaining
+        ux, uy = seg.ux, seg.uy
+        pos = (seg.start[0] + ux * at, seg.start[1] + uy * at)
         actions = list(start_actions)
         cost = start_cost
         warnings: list[str] = []
-        feet = np.array([int(self.entry[clip]) if clip >= 0 else -1])
+        foot_wanted = self._entry[clip] if clip >= 0 else -1
         fit_distance = distance
         if goal == "pass":  # aim the feet at the next segment's end clip, which follows unbroken
-            pass_foot, extra = self._pass_lookahead(gait, segments, i)
-            feet, fit_distance = np.array([pass_foot]), distance + extra
-        scale, rate, ok = self.fit_scale(gait, fit_distance, state.phase, feet)
-        s, p = float(scale[0]), float(rate[0])
-        if not ok[0]:
+            foot_wanted, extra = self._pass_lookahead(gait, segments, i)
+            fit_distance = distance + extra
+        s, p, ok = fit if fit is not None else self.fit_one(gait, fit_distance, state.phase, foot_wanted)
+        if not ok:
             cost += FOOT_MISMATCH_COST
             what = f"'{self.names[clip]}'" if clip >= 0 else "the next segment's end clip (corner passed)"
             warnings.append(f"segment {seg.index}: {what} starts on the wrong foot (no speed scale "
                             f"inside the limits of {self.state_names[gait]} lands on it)")
-        v = float(self.speed[gait])
+        v = self._speed[gait]
         if distance > 1e-9:
-            end_pos = along(pos, heading, distance)
+            end_pos = (pos[0] + ux * distance, pos[1] + uy * distance)
             duration = distance / (v * s)
-            loop = self._loop_clip(gait)
+            loop = self._loop_names[gait]
             actions.append(Action("transfer", loop, pos, end_pos, heading, heading, at, s, p, duration, seg.index,
                                   note=f"{distance:.2f} m"))
             cost += duration + 10 * (abs(s - 1) + abs(p - 1))
             pos = end_pos
-        phase = (state.phase + distance * p / (v * s * float(self.cycle[gait]))) % 1.0 if distance > 0 else state.phase
-        trigger = seg.length - before
+        phase = (state.phase + distance * p / (v * s * self._cycle[gait])) % 1.0 if distance > 0 else state.phase
+        trigger = length - before
         if goal == "pass":
             nxt = segments[i + 1]
-            end = CharacterState(gait, seg.end, nxt.heading, nxt.heading, True, phase, 0.0)
+            h = nxt.heading
+            end = CharacterState(gait, seg.end, h, h, True, phase, 0.0)
             return _Candidate(cost, actions, end, goal, warnings)
-        duration = float(self.duration[clip])
+        duration = self._dur[clip]
         name = self.names[clip]
-        foot = ("left", "right")[int(self.entry[clip])] if self.entry[clip] >= 0 else None
+        foot = _FEET[self._entry[clip]]
         if goal == "stop":
-            then_len = self._then_length(clip)
-            stop_end = along(seg.end, heading, -then_len)
-            actions.append(Action("posttransfer", name, pos, stop_end, heading, wrap(heading + float(self.turn[clip])),
+            then_len = self._then_len[clip]
+            stop_end = (seg.end[0] + ux * -then_len, seg.end[1] + uy * -then_len)
+            actions.append(Action("posttransfer", name, pos, stop_end, heading, wrap(heading + self._turn[clip]),
                                   trigger, 1.0, p, duration, seg.index, foot=foot))
-            cost += duration + (NOT_FINAL_COST if not self.final[clip] else 0.0)
-            stance = int(self.dst[clip])
-            end = CharacterState(stance, stop_end, heading, heading, False, 0.0, seg.length - then_len)
-            if i < len(segments) - 1 and not (seg.end_flags & {"stop", "failsafe"}):
+            cost += duration + (NOT_FINAL_COST if not self._final[clip] else 0.0)
+            stance = self._dst[clip]
+            end = CharacterState(stance, stop_end, heading, heading, False, 0.0, length - then_len)
+            if i < len(segments) - 1 and not (seg.end_flags & _STOP_FLAGS):
                 cost += STOP_COST
-            follow = self.t.then.row(clip)
-            if len(follow):  # a not-final stop: play what must follow, ending on the end point
-                f = int(follow[0])
-                actions.append(self._direct_action(f, end, seg.index, seg.length - then_len, "then"))
-                cost += float(self.duration[f])
+            f = self._then_first[clip]
+            if f >= 0:  # a not-final stop: play what must follow, ending on the end point
+                actions.append(self._direct_action(f, end, seg.index, length - then_len, "then"))
+                cost += self._dur[f]
                 end = self._after_direct(f, end)
-            end = end.at(position=seg.end, offset=0.0)
+            end = end._replace(position=seg.end, offset=0.0)
             return _Candidate(cost, actions, end, goal, warnings)
         if goal == "traverse":
-            to = int(self.dst[clip])
+            to = self._dst[clip]
             actions.append(Action("posttransfer", name, pos, seg.end, heading, heading, trigger, 1.0, p, duration,
                                   seg.index, foot=foot, note="takeoff"))
             cost += duration
-            nxt = segments[i + 1]
-            end = CharacterState(to, seg.end, nxt.heading, nxt.heading, True, 0.0, 0.0)
+            h = segments[i + 1].heading
+            end = CharacterState(to, seg.end, h, h, True, 0.0, 0.0)
             return _Candidate(cost, actions, end, goal, warnings)
         # A turning clip across the corner: half before it, half into the next segment.
         nxt = segments[i + 1]
-        to = int(self.dst[clip])
-        out_pos = along(seg.end, nxt.heading, carry)
-        warp = wrap(wrap(nxt.heading - heading) - float(self.turn[clip]))
-        actions.append(Action("posttransfer", name, pos, out_pos, heading, nxt.heading, trigger, 1.0, p, duration,
-                              seg.index, foot=foot, note=f"turn {float(self.turn[clip]):+.0f}, warp {warp:+.1f} deg"))
+        h = nxt.heading
+        to = self._dst[clip]
+        out_pos = (seg.end[0] + nxt.ux * carry, seg.end[1] + nxt.uy * carry)
+        turn = self._turn[clip]
+        warp = wrap(wrap(h - heading) - turn)
+        actions.append(Action("posttransfer", name, pos, out_pos, heading, h, trigger, 1.0, p, duration,
+                              seg.index, foot=foot, note=f"turn {turn:+.0f}, warp {warp:+.1f} deg"))
         cost += duration + 0.02 * abs(warp)
-        end = CharacterState(to, out_pos, nxt.heading, nxt.heading, True, self._phase_after_post(clip), carry)
+        end = CharacterState(to, out_pos, h, h, True, self._phase_after_post(clip), carry)
         return _Candidate(cost, actions, end, goal, warnings)
+
+    def _fill_cost(self, segments: list[Segment], i: int, gait: int, remaining: float, goal: str, clip: int,
+                   before: float, start_cost: float, fit: tuple[float, float, bool]) -> float:
+        """The cost ``_fill`` gives, computed the same way, without making its actions."""
+        s, p, ok = fit
+        distance = max(remaining - before, 0.0)
+        cost = start_cost
+        if not ok:
+            cost += FOOT_MISMATCH_COST
+        if distance > 1e-9:
+            cost += distance / (self._speed[gait] * s) + 10 * (abs(s - 1) + abs(p - 1))
+        if goal == "pass":
+            return cost
+        duration = self._dur[clip]
+        if goal == "stop":
+            cost += duration + (NOT_FINAL_COST if not self._final[clip] else 0.0)
+            if i < len(segments) - 1 and not (segments[i].end_flags & _STOP_FLAGS):
+                cost += STOP_COST
+            f = self._then_first[clip]
+            if f >= 0:
+                cost += self._dur[f]
+            return cost
+        if goal == "traverse":
+            return cost + duration
+        warp = wrap(wrap(segments[i + 1].heading - segments[i].heading) - self._turn[clip])
+        return cost + (duration + 0.02 * abs(warp))
 
     def _loop_clip(self, gait: int) -> str:
         return self._loops.get(gait, self.state_names[gait])
@@ -588,7 +793,7 @@ class Planner:
         stance = state.state
         remaining = seg.length - state.offset
         out: list[_Candidate] = []
-        goes_on = i < len(segments) - 1 and not (seg.end_flags & {"stop", "failsafe"})
+        goes_on = i < len(segments) - 1 and not (seg.end_flags & _STOP_FLAGS)
         direct = self._direct_option(state, seg, goes_on)
         if direct is not None:
             out.append(direct)
@@ -596,12 +801,24 @@ class Planner:
             out.append(self._turn_only(state, seg))
             return out
         later = []
-        for gait in self.allowed_gaits(seg.flags):
-            starts = self.clips_from(stance, PRE)
-            starts = starts[self.dst[starts] == gait]
-            if len(starts):
-                out += self._start_options(state, segments, i, gait, starts)
-            elif depth < 2:
+        gaits = self.allowed_gaits(seg.flags)
+        # Branch and bound over the gaits: the gait with the least lower bound is costed first, and
+        # a gait whose bound is above the best cost in hand cannot win (nor tie), so it is skipped.
+        stops_only = not goes_on
+        bounds = sorted((self._gait_bound(stance, g, remaining, stops_only), k) for k, g in enumerate(gaits)
+                        if (stance, g) in self._starts)
+        best = min((c.cost for c in out), default=math.inf)
+        found: dict[int, list[_Candidate]] = {}
+        for bound, k in bounds:
+            if bound - 1e-9 > best:
+                break
+            gait = gaits[k]
+            found[gait] = self._start_options(state, segments, i, gait, self._starts[(stance, gait)])
+            best = min([best] + [c.cost for c in found[gait]])
+        for gait in gaits:
+            if gait in found:
+                out += found[gait]
+            elif (stance, gait) not in self._starts and depth < 2:
                 later.append(gait)
         for gait in later:
             # Branch and bound: the stance change plus covering the rest at the gait's top speed is a
@@ -613,68 +830,96 @@ class Planner:
             out += self._via_route(state, segments, i, gait, depth, visited | {stance})
         return out
 
+    def _gait_bound(self, stance: int, gait: int, remaining: float, stops_only: bool) -> float:
+        """A lower bound of the cost of any plan that starts from ``stance`` into ``gait`` and
+        covers ``remaining``: the quickest start, the least travel over what is left after the
+        widest start and the longest end clip, and (when the segment must end stopped) the quickest
+        stop."""
+        quickest, widest = self._start_costs[(stance, gait)]
+        distance = remaining - widest - self._longest_end[gait]
+        d = distance / self._speed[gait] if distance > 1e-9 else 0.0
+        travel = d if d <= 10.0 else self._travel_bound(gait, distance)
+        return quickest + travel + (self._quickest_stop[gait] if stops_only else 0.0)
+
     def _start_options(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
-                       starts: np.ndarray) -> list[_Candidate]:
-        """The best start into ``gait`` (turning to face first if need be) and its best end."""
+                       starts: Sequence[int]) -> list[_Candidate]:
+        """The best start into ``gait`` (turning to face first if need be) and its best end, costed;
+        its actions are built only if it is chosen (``_Candidate.make``)."""
         seg = segments[i]
         heading = seg.heading
         need = wrap(heading - state.facing)
-        # Vectorised over the starts: how far each is from the direction needed.
-        miss = np.abs((self.direction[starts] - need + 180.0) % 360.0 - 180.0)
-        ends = self._end_table(gait, segments, i)
+        dirs = self._dir
+        # How far each start is from the direction needed; the three nearest are tried.
+        miss = [abs((dirs[c] - need + 180.0) % 360.0 - 180.0) for c in starts]
+        rows = self._score_rows(gait, segments, i)
+        if not rows:
+            return []
         remaining = seg.length - state.offset
-        best: tuple[float, int, list[int], float, int] | None = None
         # A set whose starts and turns are coarse (it says so with its fail-safe tolerance) gets
         # steered further; past that, a larger correction still beats stepping the whole way.
         cap = max(START_CORRECTION_DEG, self.tolerance)
-        picked: list[tuple[int, list[int], float]] = []
-        for k in np.argsort(miss, kind="stable")[:3]:
-            clip = int(starts[k])
-            turns: list[int] = []
+        nearest = sorted(range(len(starts)), key=miss.__getitem__)[:3]
+        clips = [starts[k] for k in nearest]
+        turns: list[list[int]] = [[] for _ in nearest]
+
+        def base_of(r: int) -> float:
+            """The exact cost of start r before its transfer (inf when it cannot be used)."""
+            clip = clips[r]
             facing = state.facing
             extra_cost = 0.0
-            if miss[k] > cap:
-                found = self._turn_to(state.state, wrap(heading - float(self.direction[clip]) - facing))
+            if miss[nearest[r]] > cap:
+                found = self._turn_to(state.state, wrap(heading - dirs[clip] - facing))
                 if found:
-                    turns = found
-                    facing = wrap(facing + float(sum(self.turn[t] for t in turns)))
-                    extra_cost = float(sum(self.duration[t] for t in turns)) + EXTRA_COST * len(turns)
-            correction = wrap(heading - facing - float(self.direction[clip]))
+                    turns[r] = found
+                    facing = wrap(facing + _total(self._turn, found))
+                    extra_cost = _total(self._dur, found) + EXTRA_COST * len(found)
+            correction = wrap(heading - facing - dirs[clip])
             if abs(correction) > 90.0:
-                continue
-            base = extra_cost + float(self.duration[clip]) + 0.02 * abs(correction) + \
-                0.2 * max(0.0, abs(correction) - cap)
-            picked.append((clip, turns, base))
-        if picked and len(ends["goal"]):
-            clips = [p[0] for p in picked]
-            costs = self._score(gait, np.array([self._phase_after_start(c) for c in clips]),
-                                remaining - self.space[clips], ends, segments, i).reshape(len(clips), -1)
-            totals = costs + np.array([p[2] for p in picked])[:, None]
-            flat = int(np.argmin(totals))
-            row, e = divmod(flat, totals.shape[1])
-            if np.isfinite(totals[row, e]):
-                best = (float(totals[row, e]), picked[row][0], picked[row][1], picked[row][2], e)
-        if best is None:
+                return math.inf
+            return extra_cost + self._dur[clip] + 0.02 * abs(correction) + 0.2 * max(0.0, abs(correction) - cap)
+
+        least_turn = self._least_turn(state.state)
+        table: list[list] = []
+        for r, k in enumerate(nearest):
+            clip = clips[r]
+            pre = [remaining - self._space[clip], self._phase_after_start(clip), 0.0, False]
+            if miss[k] > cap:  # a turn in place first, maybe: cost it only if it could win
+                m = miss[k]
+                pre[2] = self._dur[clip] + min(0.02 * m + 0.2 * (m - cap), EXTRA_COST + least_turn) - 1e-6
+            else:
+                pre[2], pre[3] = base_of(r), True
+            table.append(pre)
+        if all(p[2] == math.inf for p in table):
             return []
-        _, clip, turns, base, e = best
-        extra: list[Action] = []
-        s = state.at(position=along(seg.start, heading, state.offset))
-        for t in turns:
-            extra.append(self._direct_action(t, s, seg.index, state.offset, "extra"))
-            s = self._after_direct(t, s)
-        facing = s.facing
-        correction = wrap(heading - facing - float(self.direction[clip]))
-        s_pre = float(self.space[clip])
-        pos = along(seg.start, heading, state.offset)
-        start_end = along(pos, heading, s_pre)
-        pre = Action("pretransfer", self.names[clip], pos, start_end, facing, heading, state.offset, 1.0, 1.0,
-                     float(self.duration[clip]), seg.index, foot=("left", "right")[int(self.exit[clip])],
-                     note=f"direction {float(self.direction[clip]):+.0f}, corrected {correction:+.1f} deg")
-        moving = CharacterState(gait, start_end, heading, heading, True, self._phase_after_start(clip),
-                                state.offset + s_pre)
-        cand = self._fill(moving, seg, segments, i, gait, remaining - s_pre, ends["goal"][e], int(ends["clip"][e]),
-                          float(ends["before"][e]), float(ends["carry"][e]), extra + [pre], base)
-        return [cand] if cand is not None else []
+        total, r, e, fit = self._best_end(gait, table, rows, base_of)
+        if r < 0:
+            return []
+        clip, base = clips[r], table[r][2]
+        goal, end_clip, before, carry = rows[e][:4]
+        s_pre = self._space[clip]
+
+        def make(cost_only: bool = False) -> _Candidate:
+            extra: list[Action] = []
+            pos = (seg.start[0] + seg.ux * state.offset, seg.start[1] + seg.uy * state.offset)
+            s = CharacterState(state.state, pos, state.facing, state.heading, state.moving, state.phase, state.offset)
+            for t in turns[r]:
+                extra.append(self._direct_action(t, s, seg.index, state.offset, "extra"))
+                s = self._after_direct(t, s)
+            facing = s.facing
+            correction = wrap(heading - facing - dirs[clip])
+            start_end = (pos[0] + seg.ux * s_pre, pos[1] + seg.uy * s_pre)
+            pre = Action("pretransfer", self.names[clip], pos, start_end, facing, heading, state.offset, 1.0, 1.0,
+                         self._dur[clip], seg.index, foot=_FEET[self._exit[clip]],
+                         note=f"direction {dirs[clip]:+.0f}, corrected {correction:+.1f} deg")
+            moving = CharacterState(gait, start_end, heading, heading, True, self._phase_after_start(clip),
+                                    state.offset + s_pre)
+            cand = self._fill(moving, seg, segments, i, gait, remaining - s_pre, goal, end_clip, before, carry,
+                              extra + [pre], base, fit=fit)
+            assert cand is not None  # it fitted when costed
+            return cand
+
+        cost = self._fill_cost(segments, i, gait, remaining - s_pre, goal, end_clip, before, base, fit)
+        return [_Candidate(cost, [], None, goal, make=make)]
 
     def _via_route(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
                    depth: int, visited: frozenset[int]) -> list[_Candidate]:
@@ -687,83 +932,107 @@ class Planner:
         action = self._direct_action(first, state, seg.index, state.offset, "stance")
         after = self._after_direct(first, state)
         out = []
-        for cand in self._idle_options(after, segments, i, depth + 1, visited):
+        for option in self._idle_options(after, segments, i, depth + 1, visited):
+            cand = option.built()
             cand.actions.insert(0, action)
             cand.cost += float(self.duration[first])
             out.append(cand)
         return out
 
     def _direct_action(self, clip: int, state: CharacterState, segment: int, trigger: float, kind: str) -> Action:
-        fwd, left = (float(v) for v in self.disp[clip])
+        fwd, left = self._disp[clip]
         r = math.radians(state.facing)
-        end = (state.position[0] + fwd * math.cos(r) - left * math.sin(r),
-               state.position[1] + fwd * math.sin(r) + left * math.cos(r))
-        out = wrap(state.facing + float(self.turn[clip]))
+        cos, sin = math.cos(r), math.sin(r)
+        end = (state.position[0] + fwd * cos - left * sin, state.position[1] + fwd * sin + left * cos)
+        out = wrap(state.facing + self._turn[clip])
         kind_name = kind if kind in ("extra", "failsafe", "stance") else "direct"
         return Action(kind_name, self.names[clip], state.position, end, state.facing, out, trigger, 1.0, 1.0,
-                      float(self.duration[clip]), segment, note=kind if kind == "then" else "")
+                      self._dur[clip], segment, note=kind if kind == "then" else "")
 
     def _after_direct(self, clip: int, state: CharacterState) -> CharacterState:
-        fwd, left = (float(v) for v in self.disp[clip])
+        fwd, left = self._disp[clip]
         r = math.radians(state.facing)
-        pos = (state.position[0] + fwd * math.cos(r) - left * math.sin(r),
-               state.position[1] + fwd * math.sin(r) + left * math.cos(r))
-        facing = wrap(state.facing + float(self.turn[clip]))
-        return CharacterState(int(self.dst[clip]), pos, facing, facing, False, 0.0,
-                              state.offset + math.hypot(fwd, left))
+        cos, sin = math.cos(r), math.sin(r)
+        pos = (state.position[0] + fwd * cos - left * sin, state.position[1] + fwd * sin + left * cos)
+        facing = wrap(state.facing + self._turn[clip])
+        return CharacterState(self._dst[clip], pos, facing, facing, False, 0.0, state.offset + math.hypot(fwd, left))
 
     def _direct_option(self, state: CharacterState, seg: Segment, goes_on: bool = False) -> _Candidate | None:
         """One direct transition (a step) covering the rest of the segment, if one is close."""
-        remaining = seg.length - state.offset
+        length = seg.length
+        remaining = length - state.offset
         if remaining < 1e-6:
             return None
+        steps = self._steps[state.state]
+        if not steps:
+            return None
         need = wrap(seg.heading - state.facing)
-        rows = self.clips_from(state.state, DIRECT)
-        rows = rows[self.dst[rows] == state.state]
-        if not len(rows):
+        best, pick = math.inf, -1
+        for k, (_clip, step, angle, duration) in enumerate(steps):
+            if step <= 1e-6:
+                continue
+            miss = abs((angle - need + 180.0) % 360.0 - 180.0)
+            warp = abs(remaining / step - 1.0)
+            if miss <= DIRECT_ANGLE_DEG and warp <= DIRECT_WARP:
+                cost = duration + 5 * warp + 0.02 * miss
+                if cost < best:
+                    best, pick = cost, k
+        if pick < 0:
             return None
-        lengths = np.hypot(self.disp[rows, 0], self.disp[rows, 1])
-        moving = lengths > 1e-6
-        angle = np.degrees(np.arctan2(self.disp[rows, 1], self.disp[rows, 0]))
-        miss = np.abs((angle - need + 180.0) % 360.0 - 180.0)
-        warp = np.abs(remaining / np.where(moving, lengths, np.inf) - 1.0)
-        fits = moving & (miss <= DIRECT_ANGLE_DEG) & (warp <= DIRECT_WARP)
-        if not fits.any():
-            return None
-        cost = np.where(fits, self.duration[rows] + 5 * warp + 0.02 * miss, np.inf)
-        k = int(np.argmin(cost))
-        clip = int(rows[k])
-        pos = along(seg.start, seg.heading, state.offset)
+        clip, step = steps[pick][0], steps[pick][1]
+        pos = (seg.start[0] + seg.ux * state.offset, seg.start[1] + seg.uy * state.offset)
         action = Action("direct", self.names[clip], pos, seg.end, state.facing, state.facing, state.offset,
-                        float(remaining / lengths[k]), 1.0, float(self.duration[clip]), seg.index,
-                        note=f"warped {remaining / lengths[k] - 1:+.0%} to {remaining:.2f} m")
+                        remaining / step, 1.0, self._dur[clip], seg.index,
+                        note=f"warped {remaining / step - 1:+.0%} to {remaining:.2f} m")
         end = CharacterState(state.state, seg.end, state.facing, state.facing, False, 0.0, 0.0)
-        return _Candidate(float(cost[k]) + (STOP_COST if goes_on else 0.0), [action], end, "stop")
+        return _Candidate(best + (STOP_COST if goes_on else 0.0), [action], end, "stop")
 
-    def _turn_to(self, stance: int, angle: float, failsafe_only: bool = False) -> list[int] | None:
-        """Turn clips in place (up to three) whose sum is nearest ``angle``, quickest first; None if none."""
+    def _turn_table(self, stance: int, failsafe_only: bool) -> list[tuple[float, float, list[int]]]:
+        """Every sequence of up to three turns in place (clip order not decreasing), as (total turn,
+        duration, clips); of sequences with the same total only the quickest (the first of equals)."""
         key = (stance, failsafe_only)
         if key not in self._combos:
             if failsafe_only:
                 pool = [int(c) for c in self.t.failsafe_turn.row(stance)]
             else:
-                pool = [int(c) for c in self.clips_from(stance, DIRECT)
-                        if self.dst[c] == stance and abs(float(self.turn[c])) > 1e-6
-                        and np.hypot(*self.disp[c]) < 1e-6]
+                pool = [c for c in self._rows[stance][DIRECT]
+                        if self._dst[c] == stance and abs(self._turn[c]) > 1e-6 and np.hypot(*self.disp[c]) < 1e-6]
             seqs: list[list[int]] = [[]]
             frontier: list[list[int]] = [[]]
             for _ in range(3):
                 frontier = [f + [c] for f in frontier for c in pool if not f or c >= f[-1]]
                 seqs += frontier
-            totals = np.array([float(sum(self.turn[c] for c in q)) for q in seqs])
-            durations = np.array([float(sum(self.duration[c] for c in q)) for q in seqs])
-            self._combos[key] = (totals, durations, seqs) if pool else (np.zeros(0), np.zeros(0), [])
-        totals, durations, seqs = self._combos[key]
-        if not seqs:
+            kept: dict[float, tuple[float, float, list[int]]] = {}
+            for q in seqs if pool else []:
+                total, duration = _total(self._turn, q), _total(self._dur, q)
+                if total not in kept or duration < kept[total][1]:
+                    kept[total] = (total, duration, q)
+            # in the order of each kept sequence's place among all, as an argmin over all would see them
+            order = {id(q): n for n, q in enumerate(seqs)}
+            self._combos[key] = sorted(kept.values(), key=lambda t: order[id(t[2])])
+        return self._combos[key]
+
+    def _least_turn(self, stance: int) -> float:
+        """The shortest duration of a non-empty turn in place from ``stance`` (inf if none)."""
+        if stance not in self._least_turns:
+            self._least_turns[stance] = min((d for _t, d, q in self._turn_table(stance, False) if q), default=math.inf)
+        return self._least_turns[stance]
+
+    def _turn_to(self, stance: int, angle: float, failsafe_only: bool = False) -> list[int] | None:
+        """Turn clips in place (up to three) whose sum is nearest ``angle``, quickest first; None if none.
+
+        The miss is rounded as numpy rounds (x 1e6, to even, / 1e6) so that near-equal misses go to
+        the quicker sequence."""
+        table = self._turn_table(stance, failsafe_only)
+        if not table:
             return None
-        miss = np.abs((angle - totals + 180.0) % 360.0 - 180.0)
-        k = int(np.argmin(np.round(miss, 6) * 1e3 + durations))
-        return list(seqs[k])
+        best, pick = math.inf, table[0][2]
+        for total, duration, q in table:
+            miss = abs((angle - total + 180.0) % 360.0 - 180.0)
+            key = round(miss * 1e6) / 1e6 * 1e3 + duration
+            if key < best:
+                best, pick = key, q
+        return list(pick)
 
     def _turn_only(self, state: CharacterState, seg: Segment) -> _Candidate:
         turns = self._turn_to(state.state, wrap(seg.heading - state.facing)) or []
@@ -772,7 +1041,7 @@ class Planner:
         for t in turns:
             actions.append(self._direct_action(t, s, seg.index, seg.length, "extra"))
             s = self._after_direct(t, s)
-        return _Candidate(sum(a.duration for a in actions), actions, s.at(offset=0.0, position=seg.end), "stop")
+        return _Candidate(sum(a.duration for a in actions), actions, s._replace(offset=0.0, position=seg.end), "stop")
 
     def _failsafe(self, state: CharacterState, seg: Segment) -> _Candidate:
         """What always works: turn toward the target, then step there (steps warped to fit)."""
@@ -783,7 +1052,7 @@ class Planner:
             raise PlanningError(f"stance {self.state_names[stance]} has no fail-safe turn and step, and nothing "
                                 f"else reaches {seg.end} (validate the set: F001/F002)")
         actions: list[Action] = []
-        s = state.at(position=along(seg.start, seg.heading, state.offset))
+        s = state._replace(position=along(seg.start, seg.heading, state.offset))
         for t in turns:
             actions.append(self._direct_action(t, s, seg.index, state.offset, "failsafe"))
             s = self._after_direct(t, s)
