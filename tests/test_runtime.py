@@ -191,3 +191,12 @@ def test_batch_planning_gives_the_same_plans_as_one_at_a_time():
     assert sum(r[0].moving for r in requests) >= 15  # the rest stopped at their first corner
     assert [p.actions for p in together] == [p.actions for p in one_by_one]
     assert [p.end for p in together] == [p.end for p in one_by_one]
+    assert [(p.cost, p.goal, p.warnings) for p in together] == [(p.cost, p.goal, p.warnings) for p in one_by_one]
+    # and the moving characters were planned in the vectorised pass, not one at a time
+    from toolkit.planning.batch import BatchPlanner, CharacterBatch, PathTable
+    paths = [r[1] for r in requests]
+    batch = BatchPlanner(planner).plan(CharacterBatch.from_states([r[0] for r in requests], range(len(requests)),
+                                                                  [r[2] for r in requests]),
+                                       PathTable.from_segments(paths))
+    assert [bool(v) for v in batch.vectorised] == [r[0].moving for r in requests]
+    assert [batch.segment_plan(k).actions for k in range(len(requests))] == [p.actions for p in one_by_one]

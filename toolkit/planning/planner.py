@@ -282,7 +282,7 @@ class Planner:
         target = np.where(free, phase0, self.phases[gait, np.maximum(feet, 0)])
         delta = (target - phase0) % 1.0
         wanted = np.floor(cycles - delta)[:, None] + _KS[None, :] + delta[:, None]
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             ratio = np.where(wanted > 1e-9, cycles[:, None] / wanted, np.inf)
             scale = np.clip(ratio, s_lo, s_hi)
             rate = np.where(np.isfinite(ratio), scale / ratio, np.inf)
@@ -407,8 +407,11 @@ class Planner:
         return SegmentPlan(i, actions, best.end, best.goal, warnings, best.cost)
 
     def plan_segments(self, requests: Sequence[tuple[CharacterState, list[Segment], int]]) -> list[SegmentPlan]:
-        """Plan many characters' segments (see ``toolkit.planning.batch`` for the vectorised batch)."""
-        return [self.plan_segment(state, segments, i) for state, segments, i in requests]
+        """Plan many characters' segments as one batch (``toolkit.planning.batch``: vectorised over
+        the characters; the same plans as ``plan_segment`` one at a time)."""
+        from .batch import plan_batch
+
+        return plan_batch(self, requests)
 
     # -- ends -------------------------------------------------------------------------------------
     def _end_options(self, gait: int, segments: list[Segment], i: int, depth: int = 0,
@@ -567,6 +570,61 @@ class Planner:
 
     def _best_end(self, gait: int, starts: list[list], rows: list[EndRow],
                   resolve: Callable[[int], float] | None = None) -> tuple[float, int, int, tuple[float, float, bool]]:
+        """The cheapest (start, end row) pair. Each start is [remaining length, foot phase, cost so
+        far, exact]: a start not exact carries a lower bound of its cost so far, and ``resolve(r)``
+        gives the exact one (inf to drop it) when a pair of it has to be costed.
+
+        Branch and bound, exact: a pair's cost is at least its fixed cost plus the least travel and
+        speed-scale penalty; pairs are costed in order of that bound and the search stops once the
+        bound passes the best cost found; ties go to the first pair in (start, row) order, as an
+        argmin over the whole grid would. When every start has at most 10 s to go the bound is
+        separable, start part + row part (``rem / v + base`` and ``fixed - before / v``), and the two
+        sorted lists are walked with early exits; otherwise pairs go through a heap.
+        Returns (cost, start, row, fit), cost inf and -1s if nothing fits."""
+        v = self._speed[gait]
+        n = len(rows)
+        if v <= 0 or not n:
+            return math.inf, -1, -1, (1.0, 1.0, False)
+        firsts = []
+        for st in starts:
+            if st[0] > 10.0 * v:
+                return self._best_end_heap(gait, starts, rows, resolve)
+            firsts.append(st[2] + st[0] / v)
+        keys = [row[5] - row[2] / v for row in rows]
+        least = min(keys)
+        best, best_flat, best_fit = math.inf, -1, (1.0, 1.0, False)
+        # The pair of least bound first (often the answer), then every pair whose bound is not above
+        # the best in hand; a skipped pair's bound is above a cost found, so it cannot win or tie.
+        r0, e0 = firsts.index(min(firsts)), keys.index(least)
+        pairs = [(r0, e0)]
+        if len(starts) > 1 or n > 1:
+            pairs += [(r, e) for r in range(len(starts)) for e in range(n)]
+        for r, e in pairs:
+            start = starts[r]
+            if firsts[r] + keys[e] - 1e-6 > best or (r == r0 and e == e0 and best_flat >= 0):
+                continue
+            if not start[3]:  # a lower bound so far: make it exact
+                assert resolve is not None
+                start[2], start[3] = resolve(r), True
+                firsts[r] = start[2] + start[0] / v
+                if firsts[r] + keys[e] - 1e-6 > best:
+                    continue
+            row = rows[e]
+            if start[0] - row[2] < -1e-6:
+                continue
+            cost, fit = self._end_cost(gait, start[0], start[1], row)
+            cost += start[2]
+            flat = r * n + e
+            if cost < best or (cost == best and flat < best_flat):
+                best, best_flat, best_fit = cost, flat, fit
+        if best_flat < 0:
+            return math.inf, -1, -1, best_fit
+        r, e = divmod(best_flat, n)
+        return best, r, e, best_fit
+
+    def _best_end_heap(self, gait: int, starts: list[list], rows: list[EndRow],
+                       resolve: Callable[[int], float] | None = None,
+                       ) -> tuple[float, int, int, tuple[float, float, bool]]:
         """The cheapest (start, end row) pair. Each start is [remaining length, foot phase, cost so
         far, exact]: a start not exact carries a lower bound of its cost so far, and ``resolve(r)``
         gives the exact one (inf to drop it) when a pair of it has to be costed.
