@@ -198,5 +198,5 @@ def test_batch_planning_gives_the_same_plans_as_one_at_a_time():
     batch = BatchPlanner(planner).plan(CharacterBatch.from_states([r[0] for r in requests], range(len(requests)),
                                                                   [r[2] for r in requests]),
                                        PathTable.from_segments(paths))
-    assert [bool(v) for v in batch.vectorised] == [r[0].moving for r in requests]
+    assert batch.vectorised.all()  # moving and standing alike; none needed the planner one at a time
     assert [batch.segment_plan(k).actions for k in range(len(requests))] == [p.actions for p in one_by_one]

@@ -19,17 +19,22 @@ nothing fits (the squeezed stop). ``BatchPlan.vectorised`` says which were which
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .model import Action, CharacterState, Segment, SegmentPlan
+from .model import Action, CharacterState, Segment, SegmentPlan, wrap
 from .planner import (
+    DIRECT_ANGLE_DEG,
+    DIRECT_WARP,
+    EXTRA_COST,
     FEASIBILITY_DEPTH,
     FOOT_MISMATCH_COST,
     NOT_FINAL_COST,
     PASS_TURN_DEG,
+    START_CORRECTION_DEG,
     STOP_COST,
     TURN_CORRECTION_DEG,
     Planner,
@@ -41,6 +46,8 @@ FLAG_BITS = {"crouch": CROUCH, "no_run": NO_RUN, "walk": WALK, "stop": STOP, "fa
 GAIT_FLAGS = CROUCH | NO_RUN | WALK
 STOP_KIND, PASS_KIND, TURN_KIND, TRAVERSE_KIND = 0, 1, 2, 3
 GOALS = ("stop", "pass", "turn", "traverse")
+PLAN_MOVING, PLAN_DIRECT, PLAN_START = 0, 1, 2
+"""What a vectorised plan is: the end of a transfer, a step from a stance, a start from a stance."""
 _FEET = {0: "left", 1: "right", -1: None}
 
 
@@ -165,19 +172,58 @@ class BatchPlan:
         return [self.others[k] if k in self.others else self._read(k, {n: v[k] for n, v in rows.items()})
                 for k in range(len(self))]
 
-    def _read(self, k: int, r: dict) -> SegmentPlan:  # noqa: C901 - one branch per kind of end
+    def _read(self, k: int, r: dict) -> SegmentPlan:
+        p = self.planner
+        c = self.chars
+        state = c.character(k)
+        first = int(r.get("route_clip", -1))
+        if first < 0:
+            return self._read_from(k, r, state)
+        seg = self.paths.segments[int(c.path[k])][int(c.segment[k])]
+        action = p._direct_action(first, state, seg.index, state.offset, "stance")
+        plan = self._read_from(k, r, p._after_direct(first, state))
+        plan.actions.insert(0, action)
+        return plan
+
+    def _read_from(self, k: int, r: dict, start: CharacterState) -> SegmentPlan:  # noqa: C901 - a branch per end
         p = self.planner
         c = self.chars
         path, i = int(c.path[k]), int(c.segment[k])
         segments = self.paths.segments[path]
         seg = segments[i]
-        gait = int(c.state[k])
-        goal = GOALS[int(r["goal"])]
+        heading = seg.heading
+        kind = int(r["kind"])
         clip = int(r["clip"])
+        end_position = (float(r["end_x"]), float(r["end_y"]))
+        if kind == PLAN_DIRECT:
+            offset, facing = start.offset, start.facing
+            remaining = seg.length - offset
+            step = p._steps[start.state]
+            length = next(v[1] for v in step if v[0] == clip)
+            pos = (seg.start[0] + seg.ux * offset, seg.start[1] + seg.uy * offset)
+            action = Action("direct", p.names[clip], pos, seg.end, facing, facing, offset, remaining / length, 1.0,
+                            p._dur[clip], seg.index, note=f"warped {remaining / length - 1:+.0%} to {remaining:.2f} m")
+            end = CharacterState(start.state, seg.end, facing, facing, False, 0.0, 0.0)
+            return SegmentPlan(i, [action], end, "stop", [], float(r["cost"]))
+        gait = start.state if kind == PLAN_MOVING else p._dst[int(r["start_clip"])]
+        goal = GOALS[int(r["goal"])]
         s, rate = float(r["speed_scale"]), float(r["playback_rate"])
         actions: list[Action] = []
         warnings: list[str] = []
-        heading = seg.heading
+        if kind == PLAN_START:  # the turns in place and the start, as Planner._start_options makes them
+            offset = start.offset
+            at = (seg.start[0] + seg.ux * offset, seg.start[1] + seg.uy * offset)
+            state = CharacterState(start.state, at, start.facing, start.heading, start.moving, start.phase, offset)
+            for t in [int(v) for v in r["turn_seq"] if int(v) >= 0]:
+                actions.append(p._direct_action(t, state, seg.index, offset, "extra"))
+                state = p._after_direct(t, state)
+            first = int(r["start_clip"])
+            correction = wrap(heading - state.facing - p._dir[first])
+            s_pre = p._space[first]
+            actions.append(Action("pretransfer", p.names[first], at, (at[0] + seg.ux * s_pre, at[1] + seg.uy * s_pre),
+                                  state.facing, heading, offset, 1.0, 1.0, p._dur[first], seg.index,
+                                  foot=_FEET[p._exit[first]],
+                                  note=f"direction {p._dir[first]:+.0f}, corrected {correction:+.1f} deg"))
         if not bool(r["foot_ok"]):
             what = f"'{p.names[clip]}'" if clip >= 0 else "the next segment's end clip (corner passed)"
             warnings.append(f"segment {seg.index}: {what} starts on the wrong foot (no speed scale "
@@ -190,7 +236,6 @@ class BatchPlan:
                                   s, rate, float(r["tr_duration"]), seg.index, note=f"{distance:.2f} m"))
             pos = end_pos
         end_state = int(r["end_state"])
-        end_position = (float(r["end_x"]), float(r["end_y"]))
         end_heading = float(r["end_heading"])
         end = CharacterState(end_state, end_position, end_heading, end_heading, bool(r["end_moving"]),
                              float(r["end_phase"]), float(r["end_offset"]))
@@ -276,49 +321,95 @@ class BatchPlanner:
         self.disp = np.array(p._disp + [[0.0, 0.0]], dtype=np.float64).reshape(-1, 2)
         self.after_post = np.array([p._phase_after_post(cl) for cl in range(len(p.names))] + [0.0], dtype=np.float64)
         self.moving_gait = np.array([p._skind[st] == 1 and p._tkind[st] == 0 for st in range(n)], dtype=bool)
+        self._idle_tables()
+
+    def _idle_tables(self) -> None:
+        """What planning from a stance reads: steps, starts by gait, turn-in-place sequences."""
+        p = self.p
+        n = len(p.state_names)
+        self.stance: np.ndarray = np.array([p._skind[st] == 0 for st in range(n)], dtype=bool)
+        self.gaits = list(p.gaits)
+        width = max([len(p._steps[st]) for st in range(n)] + [1])
+        self.step_clip = np.full((n, width), -1, dtype=np.int64)
+        self.step_len = np.zeros((n, width))
+        self.step_angle = np.zeros((n, width))
+        self.step_dur = np.zeros((n, width))
+        for st in range(n):
+            for k, (cl, length, angle, dur) in enumerate(p._steps[st]):
+                self.step_clip[st, k], self.step_len[st, k], self.step_angle[st, k], self.step_dur[st, k] = \
+                    cl, length, angle, dur
+        width = max([len(v) for v in p._starts.values()] + [3])  # at least the three nearest
+        self.start_clip = np.full((n, n, width), -1, dtype=np.int64)
+        for (st, g), clips in p._starts.items():
+            self.start_clip[st, g, :len(clips)] = clips
+        self.has_starts: np.ndarray = np.asarray((self.start_clip >= 0).any(axis=2))
+        self.dirs = np.array(p._dir + [0.0], dtype=np.float64)
+        self.space = np.array(p._space + [0.0], dtype=np.float64)
+        self.after_start = np.array([p._phase_after_start(cl) for cl in range(len(p.names))] + [0.0])
+        tables = [p._turn_table(st, False) if self.stance[st] else [] for st in range(n)]
+        width = max([len(t) for t in tables] + [1])
+        self.tt_total = np.zeros((n, width))
+        self.tt_dur = np.full((n, width), np.inf)
+        self.tt_len = np.zeros((n, width), dtype=np.int64)
+        self.tt_clips = np.full((n, width, 3), -1, dtype=np.int64)
+        for st, table in enumerate(tables):
+            for q, (total, dur, seq) in enumerate(table):
+                self.tt_total[st, q], self.tt_dur[st, q], self.tt_len[st, q] = total, dur, len(seq)
+                self.tt_clips[st, q, :len(seq)] = seq
+        self.has_turns = np.array([bool(t) for t in tables], dtype=bool)
+        self.route_time = np.asarray(p.t.route_cost["time"], dtype=np.float64)
+        self.top_speed = self.speed * self.s_hi
+        self.cap = max(START_CORRECTION_DEG, p.tolerance)
+        first = np.asarray(p.t.route_next["time"], dtype=np.int64)
+        self.route_first = first
+        safe = np.where(first >= 0, first, 0)
+        self.route_dst = np.where(first >= 0, self.clip_dst[safe], -1)
+        kinds = np.array(p._kind + [-1], dtype=np.int64)
+        self.route_ok = (first >= 0) & np.isin(kinds[safe], (4, 5)) & self.stance[np.maximum(self.route_dst, 0)]
+        self.step_hypot = np.array([math.hypot(*d) for d in p._disp] + [0.0])
+        self._fallback = np.zeros(0, dtype=bool)
 
     # -- the end table, vectorised ------------------------------------------------------------------
     def _ends(self, st: np.ndarray, seg: np.ndarray, left: np.ndarray, paths: PathTable,
-              with_pass: bool) -> tuple[np.ndarray, np.ndarray]:
+              with_pass: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """For characters in gait ``st`` ending global segment ``seg`` (``left`` segments after it
-        on their path): per column of their gait, the fixed cost and whether it is offered."""
-        kind, base, to, turn, before = self.kind[st], self.base[st], self.to[st], self.turn[st], self.before[st]
+        on their path): the end options offered (``Planner._end_table``), as (row, column) pairs of
+        the gait's column table, with each one's fixed cost."""
+        kind, to, turn = self.kind[st], self.to[st], self.turn[st]
         ef = paths.end_flags[seg]
         final = (left == 0) | ((ef & (STOP | FAILSAFE)) != 0)
         jump = ~final & ((ef & JUMP) != 0)
         nxt = np.where(left == 0, seg, seg + 1)
         ahead = paths.length[nxt]
         bits = paths.flags[nxt] & GAIT_FLAGS
-        fastest = self.fastest[bits]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tail = np.where(fastest > 0, ahead / np.where(fastest > 0, fastest, 1.0), 0.0)
         alpha = _wrap(paths.heading[nxt] - paths.heading[seg])
-        fixed = np.where(final[:, None], base, (base + STOP_COST) + tail[:, None])  # the stop columns
-        is_stop = kind == STOP_KIND
-        offered = is_stop.copy()
         stays = ~final & ~jump
         allowed_to = np.take_along_axis(self.allowed[bits], to, axis=1)
-        # a passed corner
-        is_pass = kind == PASS_KIND
-        pass_ok = stays[:, None] & is_pass & (np.abs(alpha) <= PASS_TURN_DEG)[:, None] & allowed_to
-        if not with_pass:
-            pass_ok &= False
-        quick = self.min_stop[to] <= (ahead[:, None] - 0.0) + 1e-6
-        offered |= pass_ok & (quick | self._deeper(pass_ok & ~quick, to, 0.0, nxt, left, paths))
-        fixed = np.where(is_pass, ahead[:, None] / self.inv_speed[to], fixed)
+        offered = (kind == STOP_KIND) | ((kind == TRAVERSE_KIND) & jump[:, None])
+        if with_pass:  # a passed corner
+            ask = (kind == PASS_KIND) & (stays & (np.abs(alpha) <= PASS_TURN_DEG))[:, None] & allowed_to
+            quick = self.min_stop[to] <= (ahead[:, None] - 0.0) + 1e-6
+            offered |= ask & (quick | self._deeper(ask & ~quick, to, 0.0, nxt, left, paths))
         # turning clips across the corner
-        is_turn = kind == TURN_KIND
         miss = np.abs(((turn - alpha[:, None]) + 180.0) % 360.0 - 180.0)
-        turn_ok = stays[:, None] & is_turn & allowed_to & (miss <= TURN_CORRECTION_DEG)
-        quick = self.min_stop[to] <= (ahead[:, None] - before) + 1e-6
-        offered |= turn_ok & (quick | self._deeper(turn_ok & ~quick, to, before, nxt, left, paths))
-        turn_fixed = (base + ahead[:, None] / self.inv_speed[to]) + 0.02 * np.abs(_wrap(alpha[:, None] - turn))
-        fixed = np.where(is_turn, turn_fixed, fixed)
-        # take-offs
-        is_jump = kind == TRAVERSE_KIND
-        offered |= is_jump & jump[:, None]
-        fixed = np.where(is_jump, base, fixed)
-        return fixed, offered
+        ask = (kind == TURN_KIND) & stays[:, None] & allowed_to & (miss <= TURN_CORRECTION_DEG)
+        if ask.any():
+            before = self.before[st]
+            quick = self.min_stop[to] <= (ahead[:, None] - before) + 1e-6
+            offered |= ask & (quick | self._deeper(ask & ~quick, to, before, nxt, left, paths))
+        pi, pc = np.nonzero(offered)
+        g, k = st[pi], self.kind[st[pi], pc]
+        base = self.base[g, pc]
+        fastest = self.fastest[bits[pi]]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tail = np.where(fastest > 0, ahead[pi] / np.where(fastest > 0, fastest, 1.0), 0.0)
+            fixed = np.where(final[pi], base, (base + STOP_COST) + tail)  # stops
+            ahead_time = ahead[pi] / self.inv_speed[self.to[g, pc]]
+            fixed = np.where(k == PASS_KIND, ahead_time, fixed)
+            fixed = np.where(k == TURN_KIND, (base + ahead_time) + 0.02 * np.abs(_wrap(alpha[pi] - self.turn[g, pc])),
+                             fixed)
+        fixed = np.where(k == TRAVERSE_KIND, base, fixed)
+        return pi, pc, fixed
 
     def _deeper(self, ask: np.ndarray, to: np.ndarray, carry: np.ndarray | float, nxt: np.ndarray,
                 left: np.ndarray, paths: PathTable) -> np.ndarray:
@@ -393,134 +484,318 @@ class BatchPlanner:
         degenerate = (v <= 0) | (c <= 0)
         return (np.where(still | degenerate, 1.0, s), np.where(still | degenerate, 1.0, p), ok | degenerate)
 
-    # -- the batch --------------------------------------------------------------------------------
-    def plan(self, chars: CharacterBatch, paths: PathTable) -> BatchPlan:  # noqa: PLR0915 - one pass, in order
-        """Plan every character's current segment (see the module's docstring)."""
-        n = len(chars)
-        st = chars.state
-        left = paths.count[chars.path] - 1 - chars.segment
-        seg = paths.first[chars.path] + chars.segment
-        cand = chars.moving & self.moving_gait[st]
-        idx = np.flatnonzero(cand)
-        st_c, seg_c, left_c = st[idx], seg[idx], left[idx]
-        fixed, offered = self._ends(st_c, seg_c, left_c, paths, with_pass=True)
-        # A passed corner aims the feet at the next segment's best end clip (by fixed cost).
-        kind = self.kind[st_c]
-        feet = self.foot[st_c].copy()
-        extra = np.zeros(fixed.shape)
-        passing = np.flatnonzero((offered & (kind == PASS_KIND)).any(axis=1))
-        if len(passing):
-            seg2, left2 = seg_c[passing] + 1, left_c[passing] - 1
-            fixed2, offered2 = self._ends(st_c[passing], seg2, left2, paths, with_pass=False)
-            room = paths.length[seg2][:, None] - self.before[st_c[passing]]
-            usable = offered2 & (room >= -1e-6)
-            key = np.where(usable, fixed2, np.inf)
+    # -- scoring and filling, shared by moving and idle characters ----------------------------------
+    def _score(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, remaining: np.ndarray,
+               phase: np.ndarray, base: np.ndarray, paths: PathTable) -> dict[str, np.ndarray]:
+        """For characters (rows) entering the transfer of ``gait`` from R ways in (columns of
+        ``remaining``, ``phase``, ``base``: the length left, the foot phase, the cost so far; base inf
+        where a way in is not usable), the cheapest (way in, end) pair: ``Planner._best_end``'s
+        answer (first of equals in (way in, end) order). Rows with none have ``found`` False."""
+        n, ways = remaining.shape
+        width = self.kind.shape[1]
+        pi, pc, fixed = self._ends(gait, seg, left, paths, with_pass=True)
+        g = gait[pi]
+        feet = self.foot[g, pc]
+        extra = np.zeros(len(pi))
+        is_pass = self.kind[g, pc] == PASS_KIND
+        if is_pass.any():  # a passed corner aims the feet at the next segment's best end clip
+            passing = pi[is_pass]
+            seg2 = seg[passing] + 1
+            qi, qc, fixed2 = self._ends(gait[passing], seg2, left[passing] - 1, paths, with_pass=False)
+            room = paths.length[seg2[qi]] - self.before[gait[passing[qi]], qc]
+            key = np.full((len(passing), width), np.inf)
+            key[qi, qc] = np.where(room >= -1e-6, fixed2, np.inf)
+            roomy = np.zeros((len(passing), width))
+            roomy[qi, qc] = room
             pick = np.argmin(key, axis=1)
             rows = np.arange(len(passing))
             some = np.isfinite(key[rows, pick])
-            foot = np.where(some, self.foot[st_c[passing]][rows, pick], -1)
-            ahead = np.where(some, np.maximum(room[rows, pick], 0.0), 0.0)
-            col = np.where(kind[passing] == PASS_KIND)
-            feet[passing[col[0]], col[1]] = foot[col[0]]
-            extra[passing[col[0]], col[1]] = ahead[col[0]]
-        # Score every offered end of every character.
-        remaining = paths.length[seg_c] - chars.offset[idx]
-        before = self.before[st_c]
-        distance = remaining[:, None] - before
-        fits = offered & (distance >= -1e-6)
-        ci, cj = np.nonzero(fits)
-        d = distance[ci, cj]
+            feet[is_pass] = np.where(some, self.foot[gait[passing], pick], -1)
+            extra[is_pass] = np.where(some, np.maximum(roomy[rows, pick], 0.0), 0.0)
+        distance = remaining[pi] - self.before[g, pc][:, None]
+        fits = np.isfinite(base[pi]) & (distance >= -1e-6)
+        fp, fr = np.nonzero(fits)
+        d = distance[fp, fr]
         d = np.where(d < 0.0, 0.0, d)
-        gait = st_c[ci]
-        s, rate, ok = self._fit(gait, d + extra[ci, cj], chars.phase[idx][ci], feet[ci, cj])
+        row, col = pi[fp], pc[fp]
+        g = gait[row]
+        # Branch and bound, exact: a pair costs at least its fixed cost, its cost so far, and the least
+        # travel and speed-scale penalty over its distance (``Planner._travel_bound``). The pair of
+        # least bound of each character is costed; only pairs whose bound is not above that cost can
+        # be the cheapest (or tie), so only they are costed too.
         with np.errstate(divide="ignore", invalid="ignore"):
-            travel = np.where(d > 1e-9, d / (self.speed[gait] * s), 0.0)
-        cost = ((fixed[ci, cj] + travel) + 10 * (np.abs(s - 1) + np.abs(rate - 1))) \
+            v = self.speed[g]
+            time = np.where(d > 1e-9, d / v, 0.0)
+            top = np.minimum(np.maximum(np.sqrt(time / 10.0), 1.0), np.maximum(self.s_hi[g], 1.0))
+            least = np.where(time <= 10.0, time, time / top + 10.0 * (top - 1.0))
+            bound = np.where(v > 0, fixed[fp] + least + base[row, fr], -np.inf)
+        flat = fr * width + col
+        grid = np.full((n, ways * width), np.inf)
+        grid[row, flat] = bound
+        where = np.zeros((n, ways * width), dtype=np.int64)
+        where[row, flat] = np.arange(len(row))
+        lowest = np.argmin(grid, axis=1) if n else np.zeros(0, dtype=np.int64)
+        first = where[np.arange(n), lowest][np.isfinite(grid[np.arange(n), lowest])]
+        s1, r1, ok1 = self._fit(g[first], d[first] + extra[fp[first]], phase[row[first], fr[first]], feet[fp[first]])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t1 = np.where(d[first] > 1e-9, d[first] / (self.speed[g[first]] * s1), 0.0)
+        c1 = ((fixed[fp[first]] + t1) + 10 * (np.abs(s1 - 1) + np.abs(r1 - 1))) + np.where(ok1, 0.0, FOOT_MISMATCH_COST)
+        upper = np.full(n, np.inf)
+        upper[row[first]] = c1 + base[row[first], fr[first]]
+        keep = np.flatnonzero(bound - 1e-6 <= upper[row])
+        fp, fr, d, row, col, g = fp[keep], fr[keep], d[keep], row[keep], col[keep], g[keep]
+        s, rate, ok = self._fit(g, d + extra[fp], phase[row, fr], feet[fp])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            travel = np.where(d > 1e-9, d / (self.speed[g] * s), 0.0)
+        cost = ((fixed[fp] + travel) + 10 * (np.abs(s - 1) + np.abs(rate - 1))) \
             + np.where(ok, 0.0, FOOT_MISMATCH_COST)
-        grid = np.full(fixed.shape, np.inf)
-        grid[ci, cj] = cost
-        where = np.full(fixed.shape, -1, dtype=np.int64)
-        where[ci, cj] = np.arange(len(ci))
-        best = np.argmin(grid, axis=1)
-        rows = np.arange(len(idx))
+        cost = cost + base[row, fr]
+        grid = np.full((n, ways * width), np.inf)
+        flat = fr * width + col
+        grid[row, flat] = cost
+        where = np.zeros((n, ways * width), dtype=np.int64)
+        where[row, flat] = np.arange(len(row))
+        best = np.argmin(grid, axis=1) if n else np.zeros(0, dtype=np.int64)
+        rows = np.arange(n)
         found = np.isfinite(grid[rows, best])
-        idx, rows, best = idx[found], rows[found], best[found]
         e = where[rows, best]
-        d, s, rate, ok = d[e], s[e], rate[e], ok[e]
-        st_f, seg_f = st[idx], seg[idx]
-        kind_f = self.kind[st_f, best]
-        clip = self.clip[st_f, best]
-        before_f, carry = self.before[st_f, best], self.carry[st_f, best]
-        remaining = remaining[rows]
-        # The actions and the state reached (``Planner._fill``'s arithmetic).
-        length, heading = paths.length[seg_f], paths.heading[seg_f]
-        ux, uy = paths.ux[seg_f], paths.uy[seg_f]
-        sx, sy = paths.start[seg_f, 0], paths.start[seg_f, 1]
-        ex, ey = paths.end[seg_f, 0], paths.end[seg_f, 1]
+        if not len(row):
+            e = np.zeros(n, dtype=np.int64)
+            d = s = rate = np.ones(1)
+            ok = np.ones(1, dtype=bool)
+        return {"found": found, "way": best // width, "col": best % width, "cost": grid[rows, best],
+                "d": np.where(found, d[e], 0.0), "s": np.where(found, s[e], 1.0),
+                "rate": np.where(found, rate[e], 1.0), "ok": np.where(found, ok[e], True)}
+
+    def _fill(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, remaining: np.ndarray,
+              phase0: np.ndarray, col: np.ndarray, d: np.ndarray, s: np.ndarray, rate: np.ndarray,
+              ok: np.ndarray, start_cost: np.ndarray, paths: PathTable) -> dict[str, np.ndarray]:
+        """``Planner._fill`` for many characters: the transfer over ``d`` then end column ``col``."""
+        kind = self.kind[gait, col]
+        clip = self.clip[gait, col]
+        before, carry = self.before[gait, col], self.carry[gait, col]
+        length, heading = paths.length[seg], paths.heading[seg]
+        ux, uy = paths.ux[seg], paths.uy[seg]
+        sx, sy = paths.start[seg, 0], paths.start[seg, 1]
+        ex, ey = paths.end[seg, 0], paths.end[seg, 1]
         at = length - remaining
         px, py = sx + ux * at, sy + uy * at
-        v = self.speed[st_f]
-        cost = np.where(ok, 0.0, FOOT_MISMATCH_COST)
+        v = self.speed[gait]
+        cost = np.where(ok, start_cost, start_cost + FOOT_MISMATCH_COST)
         moves = d > 1e-9
         tx, ty = px + ux * d, py + uy * d
         with np.errstate(divide="ignore", invalid="ignore"):
             tr_duration = d / (v * s)
             cost = np.where(moves, cost + (tr_duration + 10 * (np.abs(s - 1) + np.abs(rate - 1))), cost)
-            phase0 = chars.phase[idx]
-            phase = np.where(d > 0, (phase0 + d * rate / (v * s * self.cycle[st_f])) % 1.0, phase0)
-        trigger = length - before_f
-        last = paths.count[chars.path[idx]] - 1 - chars.segment[idx] == 0
-        nxt = np.where(last, seg_f, seg_f + 1)
+            phase = np.where(d > 0, (phase0 + d * rate / (v * s * self.cycle[gait])) % 1.0, phase0)
+        trigger = length - before
+        last = left == 0
+        nxt = np.where(last, seg, seg + 1)
         h1 = paths.heading[nxt]
         dur = self.dur[clip]
         safe = np.where(clip >= 0, clip, -1)
-        # stops
-        is_stop = kind_f == STOP_KIND
+        is_stop = kind == STOP_KIND
         then_len = self.then_len[safe]
         stop_x, stop_y = ex + ux * -then_len, ey + uy * -then_len
-        goes_on = ~last & ((paths.end_flags[seg_f] & (STOP | FAILSAFE)) == 0)
+        goes_on = ~last & ((paths.end_flags[seg] & (STOP | FAILSAFE)) == 0)
         stop_cost = cost + (dur + np.where(self.final[safe], 0.0, NOT_FINAL_COST))
         stop_cost = np.where(goes_on, stop_cost + STOP_COST, stop_cost)
         then = np.where(is_stop, self.then_first[safe], -1)
         stop_cost = np.where(then >= 0, stop_cost + self.dur[then], stop_cost)
-        then_turn = self.clip_turn[then]
-        stop_heading = np.where(then >= 0, _wrap(heading + then_turn), heading)
-        # turns
-        is_turn = kind_f == TURN_KIND
+        stop_heading = np.where(then >= 0, _wrap(heading + self.clip_turn[then]), heading)
+        is_turn = kind == TURN_KIND
         nux, nuy = paths.ux[nxt], paths.uy[nxt]
         warp = _wrap(_wrap(h1 - heading) - self.clip_turn[safe])
         turn_cost = cost + (dur + 0.02 * np.abs(warp))
-        # take-offs and passes
-        is_jump = kind_f == TRAVERSE_KIND
-        is_pass = kind_f == PASS_KIND
-        out = {
-            "goal": kind_f, "clip": clip, "distance": d, "speed_scale": s, "playback_rate": rate, "foot_ok": ok,
+        is_jump = kind == TRAVERSE_KIND
+        is_pass = kind == PASS_KIND
+        return {
+            "goal": kind, "clip": clip, "distance": d, "speed_scale": s, "playback_rate": rate, "foot_ok": ok,
             "has_transfer": moves, "tr_start_x": px, "tr_start_y": py, "tr_end_x": tx, "tr_end_y": ty, "tr_at": at,
             "tr_duration": tr_duration, "trigger": trigger, "warp": warp, "then_clip": then,
             "post_end_x": np.where(is_stop, stop_x, np.where(is_turn, ex + nux * carry, ex)),
             "post_end_y": np.where(is_stop, stop_y, np.where(is_turn, ey + nuy * carry, ey)),
             "post_heading_out": np.where(is_stop, _wrap(heading + self.clip_turn[safe]), h1),
-            "end_state": np.where(is_pass, st_f, np.where(then >= 0, self.clip_dst[then], self.clip_dst[safe])),
+            "end_state": np.where(is_pass, gait, np.where(then >= 0, self.clip_dst[then], self.clip_dst[safe])),
             "end_x": np.where(is_turn, ex + nux * carry, ex), "end_y": np.where(is_turn, ey + nuy * carry, ey),
             "end_heading": np.where(is_stop, stop_heading, h1),
             "end_moving": ~is_stop,
             "end_phase": np.where(is_pass, phase, np.where(is_turn, self.after_post[safe], 0.0)),
             "end_offset": np.where(is_turn, carry, 0.0),
-            "cost": np.where(is_stop, stop_cost, np.where(is_turn, turn_cost,
-                                                          np.where(is_jump, cost + dur, cost))),
+            "cost": np.where(is_stop, stop_cost, np.where(is_turn, turn_cost, np.where(is_jump, cost + dur, cost))),
         }
+
+    # -- the batch --------------------------------------------------------------------------------
+    def plan(self, chars: CharacterBatch, paths: PathTable) -> BatchPlan:  # noqa: PLR0915 - one pass, in order
+        """Plan every character's current segment (see the module's docstring).
+
+        Characters standing in a stance are planned as ``Planner._idle_options`` ranks their options:
+        a step, a start into each allowed gait, and, for a gait with no start from the stance unless
+        bounded out, the stance change along the best route followed by the options of the new
+        stance. The options after a stance change are costed for every route that might be taken
+        (before the bound is known), so that every start of every character, and every moving
+        character's end, is scored in one pass."""
+        n = len(chars)
+        st = chars.state
+        left_all = paths.count[chars.path] - 1 - chars.segment
+        seg_all = paths.first[chars.path] + chars.segment
+        gaits = np.array(self.gaits, dtype=np.int64)
+        ng = len(gaits)
         arrays: dict[str, np.ndarray] = {}
-        for name, values in out.items():
-            full = np.zeros(n, dtype=values.dtype)
-            full[idx] = values
-            arrays[name] = full
         vectorised = np.zeros(n, dtype=bool)
-        vectorised[idx] = True
+
+        def put(idx: np.ndarray, values: dict[str, np.ndarray]) -> None:
+            for name, v in values.items():
+                if name not in arrays:
+                    fill = -1 if name in ("turn_seq", "start_clip", "route_clip") else 0
+                    arrays[name] = np.full((n,) + v.shape[1:], fill, dtype=v.dtype)
+                arrays[name][idx] = v
+            vectorised[idx] = True
+
+        # Standing characters (depth 0) and, for each gait they have no start into, the state after
+        # the first clip of the route to it (depth 1).
+        idle = np.flatnonzero(~chars.moving & self.stance[st])
+        s0 = st[idle]
+        rem0 = paths.length[seg_all[idle]] - chars.offset[idle]
+        allowed0 = self.allowed[paths.flags[seg_all[idle]] & GAIT_FLAGS][:, gaits]
+        route0 = allowed0 & ~self.has_starts[s0[:, None], gaits[None, :]] & (rem0 >= 1e-6)[:, None] \
+            & self.route_ok[s0[:, None], gaits[None, :]] & (self.route_dst[s0[:, None], gaits[None, :]] != s0[:, None])
+        ri, rg = np.nonzero(route0)
+        first = self.route_first[s0[ri], gaits[rg]]
+        m0, m1 = len(idle), len(ri)
+        owner = np.concatenate([idle, idle[ri]])
+        stance = np.concatenate([s0, self.clip_dst[first]])
+        facing = np.concatenate([chars.facing[idle], _wrap(chars.facing[idle][ri] + self.clip_turn[first])])
+        offset = np.concatenate([chars.offset[idle], chars.offset[idle][ri] + self.step_hypot[first]])
+        visited = np.concatenate([np.full(m0, -1), s0[ri]])
+        seg, left = seg_all[owner], left_all[owner]
+        length, heading = paths.length[seg], paths.heading[seg]
+        remaining = length - offset
+        goes_on = (left > 0) & ((paths.end_flags[seg] & (STOP | FAILSAFE)) == 0)
+        rows = np.arange(m0 + m1)
+        # A step: the direct transition back into the stance nearest the distance and direction.
+        need = _wrap(heading - facing)
+        step = self.step_len[stance]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            miss = np.abs((self.step_angle[stance] - need[:, None] + 180.0) % 360.0 - 180.0)
+            warp = np.abs(remaining[:, None] / step - 1.0)
+        fits = (self.step_clip[stance] >= 0) & (step > 1e-6) & (miss <= DIRECT_ANGLE_DEG) & (warp <= DIRECT_WARP)
+        cost = np.where(fits, self.step_dur[stance] + 5 * warp + 0.02 * miss, np.inf)
+        pick = np.argmin(cost, axis=1) if cost.shape[1] else np.zeros(len(rows), dtype=np.int64)
+        direct = np.where(remaining < 1e-6, np.inf, cost[rows, pick] + np.where(goes_on, STOP_COST, 0.0))
+        # Starts: every (standing state, allowed gait with a start from its stance) pair.
+        allowed = self.allowed[paths.flags[seg] & GAIT_FLAGS][:, gaits]
+        ai, ag = np.nonzero(allowed & self.has_starts[stance[:, None], gaits[None, :]] & (remaining >= 1e-6)[:, None])
+        ways = self._ways(gaits[ag], stance[ai], heading[ai], facing[ai], remaining[ai])
+        # One scoring pass: every moving character's end, every start's (start, end) pair.
+        mov = np.flatnonzero(chars.moving & self.moving_gait[st])
+        nm = len(mov)
+        rem_m = paths.length[seg_all[mov]] - chars.offset[mov]
+        pad = np.full((nm, 2), np.inf)
+        gait = np.concatenate([st[mov], gaits[ag]])
+        seg_r, left_r = np.concatenate([seg_all[mov], seg[ai]]), np.concatenate([left_all[mov], left[ai]])
+        rest = np.concatenate([np.column_stack([rem_m, pad]), ways["rest"]])
+        phase = np.concatenate([np.column_stack([chars.phase[mov], pad]), ways["phase"]])
+        base = np.concatenate([np.column_stack([np.zeros(nm), pad]), ways["base"]])
+        best = self._score(gait, seg_r, left_r, rest, phase, base, paths)
+        found = np.flatnonzero(best["found"])
+        way = best["way"][found]
+        fill = self._fill(gait[found], seg_r[found], left_r[found], rest[found, way], phase[found, way],
+                          best["col"][found], best["d"][found], best["s"][found], best["rate"][found],
+                          best["ok"][found], base[found, way], paths)
+        moved = found < nm
+        put(mov[found[moved]], {name: v[moved] for name, v in fill.items()}
+            | {"kind": np.full(int(moved.sum()), PLAN_MOVING)})
+        # Each standing state's options, in the planner's order: the step, then a start per gait.
+        options = np.full((m0 + m1, 1 + ng), np.inf)
+        options[:, 0] = direct
+        at = np.full(len(ai), -1, dtype=np.int64)  # pair -> row of ``fill``
+        at[found[~moved] - nm] = np.flatnonzero(~moved)
+        options[ai[at >= 0], 1 + ag[at >= 0]] = fill["cost"][at[at >= 0]]
+        pair = np.full((m0 + m1, ng), -1, dtype=np.int64)
+        pair[ai, ag] = np.arange(len(ai))
+        fallback = remaining < 1e-6  # only a turn in place left: the planner's
+        best_here = np.min(options, axis=1)
+        for col, g in enumerate(gaits):  # after a stance change, a second one: the planner's
+            later = allowed[:, col] & ~self.has_starts[stance, g] & ~fallback
+            bound = self.route_time[stance, g] + remaining / self.top_speed[g]
+            again = later & ~(np.isfinite(best_here) & (bound >= best_here)) & self.route_ok[stance, g] \
+                & (self.route_dst[stance, g] != stance) & (self.route_dst[stance, g] != visited)
+            fallback |= again & (visited >= 0)
+        # Standing characters: their own options, then (gait by gait, unless bounded out) a route's.
+        columns = [options[:m0]]
+        best0 = np.min(options[:m0], axis=1) if m0 else np.zeros(0)
+        fallback0 = fallback[:m0].copy()
+        inner = np.full((m0, ng), -1, dtype=np.int64)  # depth-1 row per (character, gait)
+        inner[ri, rg] = m0 + np.arange(m1)
+        for col, g in enumerate(gaits):
+            bound = self.route_time[s0, g] + rem0 / self.top_speed[g]
+            explore = route0[:, col] & ~(np.isfinite(best0) & (bound >= best0)) & ~fallback[:m0]
+            block = np.full((m0, 1 + ng), np.inf)
+            r1 = inner[explore, col]
+            block[explore] = options[r1] + self.dur[first[r1 - m0]][:, None]
+            fallback0[explore] |= fallback[r1]
+            columns.append(block)
+            best0 = np.minimum(best0, np.min(block, axis=1))
+        costs = np.concatenate(columns, axis=1)
+        choice = np.argmin(costs, axis=1) if m0 else np.zeros(0, dtype=np.int64)
+        chosen = costs[np.arange(m0), choice]
+        k = np.flatnonzero(np.isfinite(chosen) & ~fallback0)
+        blocks, cols = choice[k] // (1 + ng), choice[k] % (1 + ng)
+        row = np.where(blocks == 0, k, inner[k, np.maximum(blocks - 1, 0)])
+        routed = blocks > 0
+        d = cols == 0
+        if d.any():
+            r = row[d]
+            put(idle[k[d]], {"kind": np.full(len(r), PLAN_DIRECT), "clip": self.step_clip[stance[r], pick[r]],
+                             "cost": chosen[k[d]], "end_state": stance[r], "end_x": paths.end[seg[r], 0],
+                             "end_y": paths.end[seg[r], 1], "end_heading": facing[r],
+                             "end_moving": np.zeros(len(r), dtype=bool), "end_phase": np.zeros(len(r)),
+                             "end_offset": np.zeros(len(r))})
+        if (~d).any():
+            r = row[~d]
+            pidx = pair[r, cols[~d] - 1]
+            way = best["way"][nm + pidx]
+            values = {name: v[at[pidx]] for name, v in fill.items()}
+            values.update({"kind": np.full(len(r), PLAN_START), "start_clip": ways["start"][pidx, way],
+                           "turn_seq": ways["turns_all"][pidx, way], "cost": chosen[k[~d]]})
+            put(idle[k[~d]], values)
+        if routed.any():
+            put(idle[k[routed]], {"route_clip": first[row[routed] - m0]})
         result = BatchPlan(self.p, chars, paths, vectorised, {}, arrays)
-        for k in np.flatnonzero(~vectorised).tolist():
-            segments = paths.segments[int(chars.path[k])]
-            result.others[k] = self.p.plan_segment(chars.character(k), segments, int(chars.segment[k]))
+        for c in np.flatnonzero(~vectorised).tolist():
+            segments = paths.segments[int(chars.path[c])]
+            result.others[c] = self.p.plan_segment(chars.character(c), segments, int(chars.segment[c]))
         return result
+
+    def _ways(self, g: np.ndarray, stance: np.ndarray, heading: np.ndarray, facing: np.ndarray,
+              remaining: np.ndarray) -> dict[str, np.ndarray]:
+        """The ways into gait ``g`` for many standing states (``Planner._start_options``): the three
+        starts nearest the direction (stable order), each after a turn in place if more than the cap
+        off, with the length left after it, its foot phase and its cost so far (inf if unusable)."""
+        clips = self.start_clip[stance, g]
+        need = _wrap(heading - facing)
+        miss = np.where(clips >= 0, np.abs((self.dirs[clips] - need[:, None] + 180.0) % 360.0 - 180.0), np.inf)
+        nearest = np.argsort(miss, axis=1, kind="stable")[:, :3]
+        clip3 = np.take_along_axis(clips, nearest, axis=1)
+        miss3 = np.take_along_axis(miss, nearest, axis=1)
+        real = (clip3 >= 0) & np.isfinite(miss3)
+        # a turn in place first, for a start more than the cap off
+        angle = _wrap((heading[:, None] - self.dirs[clip3]) - facing[:, None])
+        tmiss = np.abs((angle[:, :, None] - self.tt_total[stance][:, None, :] + 180.0) % 360.0 - 180.0)
+        key = np.rint(tmiss * 1e6) / 1e6 * 1e3 + self.tt_dur[stance][:, None, :]
+        q = np.argmin(key, axis=2)
+        count = self.tt_len[stance[:, None], q]
+        turned = real & (miss3 > self.cap) & self.has_turns[stance][:, None] & (count > 0)
+        after = np.where(turned, _wrap(facing[:, None] + self.tt_total[stance[:, None], q]), facing[:, None])
+        extra = np.where(turned, self.tt_dur[stance[:, None], q] + EXTRA_COST * count, 0.0)
+        correction = _wrap((heading[:, None] - after) - self.dirs[clip3])
+        usable = real & (np.abs(correction) <= 90.0)
+        base = ((extra + self.dur[clip3]) + 0.02 * np.abs(correction)) \
+            + 0.2 * np.maximum(0.0, np.abs(correction) - self.cap)
+        return {"base": np.where(usable, base, np.inf), "rest": remaining[:, None] - self.space[clip3],
+                "phase": self.after_start[clip3], "start": clip3,
+                "turns_all": np.where(turned[:, :, None], self.tt_clips[stance[:, None], q], -1)}
 
 
 def plan_batch(planner: Planner, requests: Sequence[tuple[CharacterState, list[Segment], int]]) -> list[SegmentPlan]:
