@@ -20,7 +20,7 @@ nothing fits (the squeezed stop). ``BatchPlan.vectorised`` says which were which
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -30,6 +30,7 @@ from .planner import (
     DIRECT_ANGLE_DEG,
     DIRECT_WARP,
     EXTRA_COST,
+    FAILSAFE_COST,
     FEASIBILITY_DEPTH,
     FOOT_MISMATCH_COST,
     NOT_FINAL_COST,
@@ -46,9 +47,16 @@ FLAG_BITS = {"crouch": CROUCH, "no_run": NO_RUN, "walk": WALK, "stop": STOP, "fa
 GAIT_FLAGS = CROUCH | NO_RUN | WALK
 STOP_KIND, PASS_KIND, TURN_KIND, TRAVERSE_KIND = 0, 1, 2, 3
 GOALS = ("stop", "pass", "turn", "traverse")
-PLAN_MOVING, PLAN_DIRECT, PLAN_START = 0, 1, 2
-"""What a vectorised plan is: the end of a transfer, a step from a stance, a start from a stance."""
+PLAN_MOVING, PLAN_DIRECT, PLAN_START, PLAN_FAILSAFE = 0, 1, 2, 3
+"""What a vectorised plan is: the end of a transfer, a step from a stance, a start from a stance,
+the fail-safe."""
 _FEET = {0: "left", 1: "right", -1: None}
+
+
+_KS = np.array([[-1.0, 0.0, 1.0, 2.0]])
+SINGLE_PASS_PAIRS = 4000
+"""Up to this many (standing character, gait) pairs are scored in one pass; past it, in two (the
+gaits' branch and bound: fewer pairs scored, for the cost of a second pass)."""
 
 
 def flag_bits(flags: frozenset[str]) -> int:
@@ -195,6 +203,10 @@ class BatchPlan:
         kind = int(r["kind"])
         clip = int(r["clip"])
         end_position = (float(r["end_x"]), float(r["end_y"]))
+        if kind == PLAN_FAILSAFE:  # the planner's own making of it (the same clips, counted above)
+            made = p._failsafe(start, seg)
+            assert made.end is not None
+            return SegmentPlan(i, made.actions, made.end, made.goal, made.warnings, made.cost)
         if kind == PLAN_DIRECT:
             offset, facing = start.offset, start.facing
             remaining = seg.length - offset
@@ -321,6 +333,14 @@ class BatchPlanner:
         self.disp = np.array(p._disp + [[0.0, 0.0]], dtype=np.float64).reshape(-1, 2)
         self.after_post = np.array([p._phase_after_post(cl) for cl in range(len(p.names))] + [0.0], dtype=np.float64)
         self.moving_gait = np.array([p._skind[st] == 1 and p._tkind[st] == 0 for st in range(n)], dtype=bool)
+        # per gait: how many stop columns (the first ones; the pass column follows), the turn angles
+        # of its turning columns (after the pass column; nan where none)
+        self.n_stops = np.array([sum(1 for c in cols if c[0] == STOP_KIND) for cols in columns], dtype=np.int64)
+        turns = max([sum(1 for c in cols if c[0] == TURN_KIND) for cols in columns] + [1])
+        self.turn_angle = np.full((n, turns), np.nan)
+        for st, cols in enumerate(columns):
+            angles = [c[7] for c in cols if c[0] == TURN_KIND]
+            self.turn_angle[st, :len(angles)] = angles
         self._idle_tables()
 
     def _idle_tables(self) -> None:
@@ -357,8 +377,32 @@ class BatchPlanner:
                 self.tt_total[st, q], self.tt_dur[st, q], self.tt_len[st, q] = total, dur, len(seq)
                 self.tt_clips[st, q, :len(seq)] = seq
         self.has_turns = np.array([bool(t) for t in tables], dtype=bool)
+        # the fail-safe: its turn sequences and its longest step, per stance
+        fs = [p._turn_table(st, True) if self.stance[st] else [] for st in range(n)]
+        width = max([len(t) for t in fs] + [1])
+        self.fs_total = np.zeros((n, width))
+        self.fs_dur = np.full((n, width), np.inf)
+        self.fs_clips = np.full((n, width, 3), -1, dtype=np.int64)
+        for st, table in enumerate(fs):
+            for q, (total, dur, seq) in enumerate(table):
+                self.fs_total[st, q], self.fs_dur[st, q] = total, dur
+                self.fs_clips[st, q, :len(seq)] = seq
+        self.fs_step = np.full(n, -1, dtype=np.int64)
+        self.fs_step_len = np.ones(n)
+        for st in range(n):
+            steps = [int(c) for c in p.t.failsafe_step.row(st)] if self.stance[st] else []
+            if steps:
+                self.fs_step[st] = min(steps, key=lambda c: -np.hypot(*p.disp[c]))
+                self.fs_step_len[st] = float(np.hypot(*p.disp[self.fs_step[st]]))
+        self.fs_ok = np.array([bool(fs[st]) and self.fs_step[st] >= 0 for st in range(n)], dtype=bool)
         self.route_time = np.asarray(p.t.route_cost["time"], dtype=np.float64)
         self.top_speed = self.speed * self.s_hi
+        self.quickest_start = np.full((n, n), np.inf)
+        self.widest_start = np.zeros((n, n))
+        for (st, g), (quick, wide) in p._start_costs.items():
+            self.quickest_start[st, g], self.widest_start[st, g] = quick, wide
+        self.longest_end = np.array(p._longest_end, dtype=np.float64)
+        self.quickest_stop = np.array(p._quickest_stop, dtype=np.float64)
         self.cap = max(START_CORRECTION_DEG, p.tolerance)
         first = np.asarray(p.t.route_next["time"], dtype=np.int64)
         self.route_first = first
@@ -374,42 +418,66 @@ class BatchPlanner:
               with_pass: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """For characters in gait ``st`` ending global segment ``seg`` (``left`` segments after it
         on their path): the end options offered (``Planner._end_table``), as (row, column) pairs of
-        the gait's column table, with each one's fixed cost."""
-        kind, to, turn = self.kind[st], self.to[st], self.turn[st]
+        the gait's column table, with each one's fixed cost. Stops are always offered; a passed
+        corner, turning clips and take-offs are looked at only where they can be."""
+        n = len(st)
         ef = paths.end_flags[seg]
         final = (left == 0) | ((ef & (STOP | FAILSAFE)) != 0)
         jump = ~final & ((ef & JUMP) != 0)
         nxt = np.where(left == 0, seg, seg + 1)
         ahead = paths.length[nxt]
         bits = paths.flags[nxt] & GAIT_FLAGS
-        alpha = _wrap(paths.heading[nxt] - paths.heading[seg])
         stays = ~final & ~jump
-        allowed_to = np.take_along_axis(self.allowed[bits], to, axis=1)
-        offered = (kind == STOP_KIND) | ((kind == TRAVERSE_KIND) & jump[:, None])
-        if with_pass:  # a passed corner
-            ask = (kind == PASS_KIND) & (stays & (np.abs(alpha) <= PASS_TURN_DEG))[:, None] & allowed_to
-            quick = self.min_stop[to] <= (ahead[:, None] - 0.0) + 1e-6
-            offered |= ask & (quick | self._deeper(ask & ~quick, to, 0.0, nxt, left, paths))
-        # turning clips across the corner
-        miss = np.abs(((turn - alpha[:, None]) + 180.0) % 360.0 - 180.0)
-        ask = (kind == TURN_KIND) & stays[:, None] & allowed_to & (miss <= TURN_CORRECTION_DEG)
-        if ask.any():
-            before = self.before[st]
-            quick = self.min_stop[to] <= (ahead[:, None] - before) + 1e-6
-            offered |= ask & (quick | self._deeper(ask & ~quick, to, before, nxt, left, paths))
-        pi, pc = np.nonzero(offered)
-        g, k = st[pi], self.kind[st[pi], pc]
-        base = self.base[g, pc]
-        fastest = self.fastest[bits[pi]]
+        rows, cols, fixed = [], [], []
+        # the stops: the first columns of each gait
+        count = self.n_stops[st]
+        r = np.repeat(np.arange(n), count)
+        c = np.arange(len(r)) - np.repeat(np.cumsum(count) - count, count)
+        base = self.base[st[r], c]
+        fastest = self.fastest[bits[r]]
         with np.errstate(divide="ignore", invalid="ignore"):
-            tail = np.where(fastest > 0, ahead[pi] / np.where(fastest > 0, fastest, 1.0), 0.0)
-            fixed = np.where(final[pi], base, (base + STOP_COST) + tail)  # stops
-            ahead_time = ahead[pi] / self.inv_speed[self.to[g, pc]]
-            fixed = np.where(k == PASS_KIND, ahead_time, fixed)
-            fixed = np.where(k == TURN_KIND, (base + ahead_time) + 0.02 * np.abs(_wrap(alpha[pi] - self.turn[g, pc])),
-                             fixed)
-        fixed = np.where(k == TRAVERSE_KIND, base, fixed)
-        return pi, pc, fixed
+            tail = np.where(fastest > 0, ahead[r] / np.where(fastest > 0, fastest, 1.0), 0.0)
+        rows.append(r)
+        cols.append(c)
+        fixed.append(np.where(final[r], base, (base + STOP_COST) + tail))
+        alpha = _wrap(paths.heading[nxt] - paths.heading[seg])
+        if with_pass:  # a passed corner
+            r = np.flatnonzero(stays & (np.abs(alpha) <= PASS_TURN_DEG) & self.allowed[bits, st])
+            g = st[r]
+            quick = self.min_stop[g] <= (ahead[r] - 0.0) + 1e-6
+            slow = np.flatnonzero(~quick)
+            if len(slow):
+                quick[slow] = self._can_finish(g[slow], nxt[r[slow]], left[r[slow]] - 1, np.zeros(len(slow)), 1, paths)
+            r = r[quick]
+            rows.append(r)
+            cols.append(self.n_stops[st[r]])
+            fixed.append(ahead[r] / self.inv_speed[st[r]])
+        # turning clips across the corner: those within the correction of the corner's angle
+        miss = np.abs(((self.turn_angle[st] - alpha[:, None]) + 180.0) % 360.0 - 180.0)
+        r, t = np.nonzero((miss <= TURN_CORRECTION_DEG) & stays[:, None])
+        if len(r):
+            g = st[r]
+            c = self.n_stops[g] + 1 + t
+            to = self.to[g, c]
+            keep = self.allowed[bits[r], to]
+            r, g, c, to = r[keep], g[keep], c[keep], to[keep]
+            half = self.before[g, c]
+            quick = self.min_stop[to] <= (ahead[r] - half) + 1e-6
+            slow = np.flatnonzero(~quick)
+            if len(slow):
+                quick[slow] = self._can_finish(to[slow], nxt[r[slow]], left[r[slow]] - 1, half[slow], 1, paths)
+            r, g, c, to = r[quick], g[quick], c[quick], to[quick]
+            rows.append(r)
+            cols.append(c)
+            fixed.append((self.base[g, c] + ahead[r] / self.inv_speed[to])
+                         + 0.02 * np.abs(_wrap(alpha[r] - self.turn[g, c])))
+        # take-offs
+        if jump.any():
+            r, c = np.nonzero(jump[:, None] & (self.kind[st] == TRAVERSE_KIND))
+            rows.append(r)
+            cols.append(c)
+            fixed.append(self.base[st[r], c])
+        return np.concatenate(rows), np.concatenate(cols), np.concatenate(fixed)
 
     def _deeper(self, ask: np.ndarray, to: np.ndarray, carry: np.ndarray | float, nxt: np.ndarray,
                 left: np.ndarray, paths: PathTable) -> np.ndarray:
@@ -466,7 +534,7 @@ class BatchPlanner:
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             cycles = dist / (v * c)
             delta = (target - phase0) % 1.0
-            wanted = np.floor(cycles - delta)[:, None] + np.array([-1.0, 0.0, 1.0, 2.0])[None, :] + delta[:, None]
+            wanted = np.floor(cycles - delta)[:, None] + _KS + delta[:, None]
             ratio = np.where(wanted > 1e-9, cycles[:, None] / wanted, np.inf)
             scale = np.minimum(np.maximum(ratio, self.s_lo[gait][:, None]), self.s_hi[gait][:, None])
             rate = np.where(np.isfinite(ratio), scale / ratio, np.inf)
@@ -686,34 +754,77 @@ class BatchPlanner:
         # Starts: every (standing state, allowed gait with a start from its stance) pair.
         allowed = self.allowed[paths.flags[seg] & GAIT_FLAGS][:, gaits]
         ai, ag = np.nonzero(allowed & self.has_starts[stance[:, None], gaits[None, :]] & (remaining >= 1e-6)[:, None])
-        ways = self._ways(gaits[ag], stance[ai], heading[ai], facing[ai], remaining[ai])
-        # One scoring pass: every moving character's end, every start's (start, end) pair.
+        npair = len(ai)
+        pair = np.full((m0 + m1, ng), -1, dtype=np.int64)
+        pair[ai, ag] = np.arange(npair)
         mov = np.flatnonzero(chars.moving & self.moving_gait[st])
-        nm = len(mov)
-        rem_m = paths.length[seg_all[mov]] - chars.offset[mov]
-        pad = np.full((nm, 2), np.inf)
-        gait = np.concatenate([st[mov], gaits[ag]])
-        seg_r, left_r = np.concatenate([seg_all[mov], seg[ai]]), np.concatenate([left_all[mov], left[ai]])
-        rest = np.concatenate([np.column_stack([rem_m, pad]), ways["rest"]])
-        phase = np.concatenate([np.column_stack([chars.phase[mov], pad]), ways["phase"]])
-        base = np.concatenate([np.column_stack([np.zeros(nm), pad]), ways["base"]])
-        best = self._score(gait, seg_r, left_r, rest, phase, base, paths)
-        found = np.flatnonzero(best["found"])
-        way = best["way"][found]
-        fill = self._fill(gait[found], seg_r[found], left_r[found], rest[found, way], phase[found, way],
-                          best["col"][found], best["d"][found], best["s"][found], best["rate"][found],
-                          best["ok"][found], base[found, way], paths)
-        moved = found < nm
-        put(mov[found[moved]], {name: v[moved] for name, v in fill.items()}
-            | {"kind": np.full(int(moved.sum()), PLAN_MOVING)})
-        # Each standing state's options, in the planner's order: the step, then a start per gait.
+        pair_fill: dict[str, np.ndarray] = {}
+        pair_found = np.zeros(npair, dtype=bool)
+        pair_way = np.zeros(npair, dtype=np.int64)
+        pair_start = np.full(npair, -1, dtype=np.int64)
+        pair_turns = np.full((npair, 3), -1, dtype=np.int64)
+
+        def evaluate(pairs: np.ndarray, moving: np.ndarray) -> None:
+            """Score and fill the given start pairs (and moving characters) in one pass."""
+            ways = self._ways(gaits[ag[pairs]], stance[ai[pairs]], heading[ai[pairs]], facing[ai[pairs]],
+                              remaining[ai[pairs]])
+            k = len(moving)
+            pad = np.full((k, 2), np.inf)
+            gait = np.concatenate([st[moving], gaits[ag[pairs]]])
+            seg_r = np.concatenate([seg_all[moving], seg[ai[pairs]]])
+            left_r = np.concatenate([left_all[moving], left[ai[pairs]]])
+            rest = np.concatenate([np.column_stack([paths.length[seg_all[moving]] - chars.offset[moving], pad]),
+                                   ways["rest"]])
+            phase = np.concatenate([np.column_stack([chars.phase[moving], pad]), ways["phase"]])
+            base = np.concatenate([np.column_stack([np.zeros(k), pad]), ways["base"]])
+            best = self._score(gait, seg_r, left_r, rest, phase, base, paths)
+            found = np.flatnonzero(best["found"])
+            way = best["way"][found]
+            fill = self._fill(gait[found], seg_r[found], left_r[found], rest[found, way], phase[found, way],
+                              best["col"][found], best["d"][found], best["s"][found], best["rate"][found],
+                              best["ok"][found], base[found, way], paths)
+            moved = found < k
+            if moved.any():
+                put(moving[found[moved]], {name: v[moved] for name, v in fill.items()}
+                    | {"kind": np.full(int(moved.sum()), PLAN_MOVING)})
+            started = ~moved
+            p = pairs[found[started] - k]
+            for name, v in fill.items():
+                if name not in pair_fill:
+                    pair_fill[name] = np.zeros((npair,) + v.shape[1:], dtype=v.dtype)
+                pair_fill[name][p] = v[started]
+            pair_found[p] = True
+            w = way[started]
+            pair_way[p] = w
+            pair_start[p] = ways["start"][found[started] - k, w]
+            pair_turns[p] = ways["turns_all"][found[started] - k, w]
+
+        # Branch and bound over the gaits, in two passes: each standing character's gait of least
+        # lower bound (``Planner._gait_bound``) with the moving characters; then only the pairs whose
+        # bound is not above the best option found (others cannot win or tie), and the routes not
+        # bounded out by it (a superset of those the planner explores: the final choice is exact).
+        if npair <= SINGLE_PASS_PAIRS:  # few: one pass over all (a second pass costs more than it saves)
+            evaluate(np.arange(npair), mov)
+            firsts = np.zeros(0, dtype=np.int64)
+        else:
+            firsts = self._first_pass(stance, gaits, ai, ag, pair, remaining, goes_on, m0, evaluate, mov)
         options = np.full((m0 + m1, 1 + ng), np.inf)
         options[:, 0] = direct
-        at = np.full(len(ai), -1, dtype=np.int64)  # pair -> row of ``fill``
-        at[found[~moved] - nm] = np.flatnonzero(~moved)
-        options[ai[at >= 0], 1 + ag[at >= 0]] = fill["cost"][at[at >= 0]]
-        pair = np.full((m0 + m1, ng), -1, dtype=np.int64)
-        pair[ai, ag] = np.arange(len(ai))
+        done = np.flatnonzero(pair_found)
+        options[ai[done], 1 + ag[done]] = pair_fill["cost"][done] if len(done) else np.zeros(0)
+        if npair > SINGLE_PASS_PAIRS:
+            best1 = np.min(options[:m0], axis=1) if m0 else np.zeros(0)
+            owner_best = np.concatenate([best1, best1[ri]])
+            later_bound = self.route_time[s0[ri], gaits[rg]] + rem0[ri] / self.top_speed[gaits[rg]]
+            open_route = np.concatenate([np.zeros(m0, dtype=bool),
+                                         ~(np.isfinite(best1[ri]) & (later_bound >= best1[ri]))])
+            second = np.ones(npair, dtype=bool)
+            second[firsts] = False
+            lb = self._gait_bounds(stance[ai], gaits[ag], remaining[ai], ~goes_on[ai])
+            second &= np.where(ai < m0, lb - 1e-9 <= owner_best[ai], open_route[ai])
+            evaluate(np.flatnonzero(second), np.zeros(0, dtype=np.int64))
+            done = np.flatnonzero(pair_found)
+            options[ai[done], 1 + ag[done]] = pair_fill["cost"][done] if len(done) else np.zeros(0)
         fallback = remaining < 1e-6  # only a turn in place left: the planner's
         best_here = np.min(options, axis=1)
         for col, g in enumerate(gaits):  # after a stance change, a second one: the planner's
@@ -755,18 +866,71 @@ class BatchPlanner:
         if (~d).any():
             r = row[~d]
             pidx = pair[r, cols[~d] - 1]
-            way = best["way"][nm + pidx]
-            values = {name: v[at[pidx]] for name, v in fill.items()}
-            values.update({"kind": np.full(len(r), PLAN_START), "start_clip": ways["start"][pidx, way],
-                           "turn_seq": ways["turns_all"][pidx, way], "cost": chosen[k[~d]]})
+            values = {name: v[pidx] for name, v in pair_fill.items()}
+            values.update({"kind": np.full(len(r), PLAN_START), "start_clip": pair_start[pidx],
+                           "turn_seq": pair_turns[pidx], "cost": chosen[k[~d]]})
             put(idle[k[~d]], values)
         if routed.any():
             put(idle[k[routed]], {"route_clip": first[row[routed] - m0]})
+        # Nothing fits: the fail-safe (turn toward the target, step there).
+        f = np.flatnonzero(~np.isfinite(chosen) & ~fallback0 & self.fs_ok[s0])
+        if len(f):
+            put(idle[f], self._failsafe(s0[f], seg_all[idle[f]], chars.facing[idle[f]], chars.offset[idle[f]], paths))
         result = BatchPlan(self.p, chars, paths, vectorised, {}, arrays)
         for c in np.flatnonzero(~vectorised).tolist():
             segments = paths.segments[int(chars.path[c])]
             result.others[c] = self.p.plan_segment(chars.character(c), segments, int(chars.segment[c]))
         return result
+
+    def _first_pass(self, stance: np.ndarray, gaits: np.ndarray, ai: np.ndarray, ag: np.ndarray, pair: np.ndarray,
+                    remaining: np.ndarray, goes_on: np.ndarray, m0: int, evaluate: Callable, mov: np.ndarray,
+                    ) -> np.ndarray:
+        """The first pass of the gait branch and bound: each standing character's (depth 0) start pair
+        of least gait bound, scored with the moving characters. Returns the pairs scored."""
+        lb = self._gait_bounds(stance[ai], gaits[ag], remaining[ai], ~goes_on[ai])
+        grid = np.full((pair.shape[0], len(gaits)), np.inf)
+        grid[ai, ag] = lb
+        lowest = np.argmin(grid[:m0], axis=1) if m0 else np.zeros(0, dtype=np.int64)
+        firsts = pair[np.arange(m0), lowest]
+        firsts = firsts[firsts >= 0]
+        evaluate(firsts, mov)
+        return firsts
+
+    def _gait_bounds(self, stance: np.ndarray, gait: np.ndarray, remaining: np.ndarray,
+                     stops_only: np.ndarray) -> np.ndarray:
+        """``Planner._gait_bound`` for many (stance, gait) pairs."""
+        distance = remaining - self.widest_start[stance, gait] - self.longest_end[gait]
+        v = self.speed[gait]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            d = np.where(distance > 1e-9, distance / v, 0.0)
+            top = np.minimum(np.maximum(np.sqrt(d / 10.0), 1.0), np.maximum(self.s_hi[gait], 1.0))
+            travel = np.where(d <= 10.0, d, d / top + 10.0 * (top - 1.0))
+        return self.quickest_start[stance, gait] + travel + np.where(stops_only, self.quickest_stop[gait], 0.0)
+
+    def _failsafe(self, stance: np.ndarray, seg: np.ndarray, facing: np.ndarray, offset: np.ndarray,
+                  paths: PathTable) -> dict[str, np.ndarray]:
+        """``Planner._failsafe`` for many characters: the fail-safe turn sequence nearest the
+        direction, then as many longest fail-safe steps as cover the rest (each warped to fit)."""
+        heading = paths.heading[seg]
+        angle = _wrap(heading - facing)
+        tmiss = np.abs((angle[:, None] - self.fs_total[stance] + 180.0) % 360.0 - 180.0)
+        q = np.argmin(np.rint(tmiss * 1e6) / 1e6 * 1e3 + self.fs_dur[stance], axis=1)
+        seq = self.fs_clips[stance, q]
+        after, spent = facing.copy(), np.zeros(len(stance))
+        for j in range(3):  # turn by turn, as the actions are made
+            t = seq[:, j]
+            after = np.where(t >= 0, _wrap(after + self.clip_turn[t]), after)
+            spent = np.where(t >= 0, spent + self.dur[t], spent)
+        remaining = paths.length[seg] - offset
+        step = self.fs_step[stance]
+        count = np.where(remaining > 1e-6, np.maximum(1, np.ceil(remaining / self.fs_step_len[stance] - 1e-9)), 0)
+        count = count.astype(np.int64)
+        for k in range(int(count.max(initial=0))):
+            spent = np.where(k < count, spent + self.dur[step], spent)
+        return {"kind": np.full(len(stance), PLAN_FAILSAFE), "clip": step, "turn_seq": seq, "steps": count,
+                "cost": FAILSAFE_COST + spent, "end_state": stance, "end_x": paths.end[seg, 0],
+                "end_y": paths.end[seg, 1], "end_heading": after, "end_moving": np.zeros(len(stance), dtype=bool),
+                "end_phase": np.zeros(len(stance)), "end_offset": np.zeros(len(stance))}
 
     def _ways(self, g: np.ndarray, stance: np.ndarray, heading: np.ndarray, facing: np.ndarray,
               remaining: np.ndarray) -> dict[str, np.ndarray]:
@@ -780,22 +944,27 @@ class BatchPlanner:
         clip3 = np.take_along_axis(clips, nearest, axis=1)
         miss3 = np.take_along_axis(miss, nearest, axis=1)
         real = (clip3 >= 0) & np.isfinite(miss3)
-        # a turn in place first, for a start more than the cap off
-        angle = _wrap((heading[:, None] - self.dirs[clip3]) - facing[:, None])
-        tmiss = np.abs((angle[:, :, None] - self.tt_total[stance][:, None, :] + 180.0) % 360.0 - 180.0)
-        key = np.rint(tmiss * 1e6) / 1e6 * 1e3 + self.tt_dur[stance][:, None, :]
-        q = np.argmin(key, axis=2)
-        count = self.tt_len[stance[:, None], q]
-        turned = real & (miss3 > self.cap) & self.has_turns[stance][:, None] & (count > 0)
-        after = np.where(turned, _wrap(facing[:, None] + self.tt_total[stance[:, None], q]), facing[:, None])
-        extra = np.where(turned, self.tt_dur[stance[:, None], q] + EXTRA_COST * count, 0.0)
+        # a turn in place first, for a start more than the cap off (only those are looked at)
+        after = np.repeat(facing[:, None], 3, axis=1)
+        extra = np.zeros(clip3.shape)
+        turns = np.full(clip3.shape + (3,), -1, dtype=np.int64)
+        ti, tw = np.nonzero(real & (miss3 > self.cap) & self.has_turns[stance][:, None])
+        if len(ti):
+            st = stance[ti]
+            angle = _wrap((heading[ti] - self.dirs[clip3[ti, tw]]) - facing[ti])
+            tmiss = np.abs((angle[:, None] - self.tt_total[st] + 180.0) % 360.0 - 180.0)
+            q = np.argmin(np.rint(tmiss * 1e6) / 1e6 * 1e3 + self.tt_dur[st], axis=1)
+            count = self.tt_len[st, q]
+            turned = count > 0
+            after[ti, tw] = np.where(turned, _wrap(facing[ti] + self.tt_total[st, q]), facing[ti])
+            extra[ti, tw] = np.where(turned, self.tt_dur[st, q] + EXTRA_COST * count, 0.0)
+            turns[ti, tw] = np.where(turned[:, None], self.tt_clips[st, q], -1)
         correction = _wrap((heading[:, None] - after) - self.dirs[clip3])
         usable = real & (np.abs(correction) <= 90.0)
         base = ((extra + self.dur[clip3]) + 0.02 * np.abs(correction)) \
             + 0.2 * np.maximum(0.0, np.abs(correction) - self.cap)
         return {"base": np.where(usable, base, np.inf), "rest": remaining[:, None] - self.space[clip3],
-                "phase": self.after_start[clip3], "start": clip3,
-                "turns_all": np.where(turned[:, :, None], self.tt_clips[stance[:, None], q], -1)}
+                "phase": self.after_start[clip3], "start": clip3, "turns_all": turns}
 
 
 def plan_batch(planner: Planner, requests: Sequence[tuple[CharacterState, list[Segment], int]]) -> list[SegmentPlan]:

@@ -1127,7 +1127,7 @@ class Planner:
                                   float(self.duration[step]), seg.index, note="fail-safe step"))
             pos = end
         end_state = CharacterState(stance, seg.end, s.facing, s.facing, False)
-        cost = FAILSAFE_COST + sum(a.duration for a in actions)
+        cost = FAILSAFE_COST + _total([a.duration for a in actions], list(range(len(actions))))
         return _Candidate(cost, actions, end_state, "stop", [f"segment {seg.index}: fail-safe (turn and "
                                                               f"{count} step(s))"])
 
