@@ -78,7 +78,7 @@ class PlanningError(LocomoError):
     exit_code = 1
 
 
-@dataclass
+@dataclass(slots=True)
 class _Candidate:
     cost: float
     actions: list[Action]
@@ -196,6 +196,7 @@ class Planner:
                             for cl in range(nclips)]
         self._least_turns: dict[int, float] = {}
         self._loop_names = [self._loop_clip(st) for st in range(nstates)]
+        self._after_post = [self._phase_after_post(cl) for cl in range(nclips)]
         self._fastest: dict[frozenset[str], tuple[list[int], float]] = {}
         self._final_stop_rows: list[list[EndRow]] = [
             [(goal, cl, before, carry, self._entry[cl], self._stop_fixed[cl], 0.0)
@@ -396,6 +397,9 @@ class Planner:
             options = self._moving_options(state, segments, i)
             if not options:  # nothing fits: stop as soon as possible, past the end if need be
                 options = [self._emergency_stop(state, seg)]
+            if not actions:
+                best = options[0]
+                return SegmentPlan(i, best.actions, best.end, best.goal, best.warnings, best.cost)  # type: ignore[arg-type]
         else:
             options = self._idle_options(state, segments, i, depth=0)
             if not options:
@@ -675,13 +679,37 @@ class Planner:
         r, e = divmod(best_flat, n)
         return best, r, e, best_fit
 
+    def _moving_end(self, gait: int, remaining: float, phase: float, rows: list[EndRow],
+                    ) -> tuple[int, tuple[float, float, bool]]:
+        """``_best_end`` for one way in with nothing spent (a moving character): the row of least
+        bound first, then every row whose bound is not above the best cost in hand."""
+        v = self._speed[gait]
+        n = len(rows)
+        if v <= 0 or not n or remaining > 10.0 * v:
+            _c, _r, e, fit = self._best_end(gait, [[remaining, phase, 0.0, True]], rows)
+            return e, fit
+        first = remaining / v
+        keys = [row[5] - row[2] / v for row in rows]
+        e0 = keys.index(min(keys))
+        best, pick, best_fit = math.inf, -1, (1.0, 1.0, False)
+        for e in [e0] + list(range(n)):
+            if first + keys[e] - 1e-6 > best or (e == e0 and pick >= 0):
+                continue
+            row = rows[e]
+            if remaining - row[2] < -1e-6:
+                continue
+            cost, fit = self._end_cost(gait, remaining, phase, row)
+            if cost < best or (cost == best and e < pick):
+                best, pick, best_fit = cost, e, fit
+        return pick, best_fit
+
     # -- moving -----------------------------------------------------------------------------------
     def _moving_options(self, state: CharacterState, segments: list[Segment], i: int) -> list[_Candidate]:
         seg = segments[i]
         gait = state.state
         remaining = seg.length - state.offset
         rows = self._score_rows(gait, segments, i)
-        _cost, _r, k, fit = self._best_end(gait, [[remaining, state.phase, 0.0, True]], rows)
+        k, fit = self._moving_end(gait, remaining, state.phase, rows)
         if k < 0:
             return []
         goal, clip, before, carry = rows[k][:4]
@@ -709,12 +737,14 @@ class Planner:
         actions = list(start_actions)
         cost = start_cost
         warnings: list[str] = []
-        foot_wanted = self._entry[clip] if clip >= 0 else -1
-        fit_distance = distance
-        if goal == "pass":  # aim the feet at the next segment's end clip, which follows unbroken
-            foot_wanted, extra = self._pass_lookahead(gait, segments, i)
-            fit_distance = distance + extra
-        s, p, ok = fit if fit is not None else self.fit_one(gait, fit_distance, state.phase, foot_wanted)
+        if fit is None:
+            foot_wanted = self._entry[clip] if clip >= 0 else -1
+            fit_distance = distance
+            if goal == "pass":  # aim the feet at the next segment's end clip, which follows unbroken
+                foot_wanted, extra = self._pass_lookahead(gait, segments, i)
+                fit_distance = distance + extra
+            fit = self.fit_one(gait, fit_distance, state.phase, foot_wanted)
+        s, p, ok = fit
         if not ok:
             cost += FOOT_MISMATCH_COST
             what = f"'{self.names[clip]}'" if clip >= 0 else "the next segment's end clip (corner passed)"
@@ -726,7 +756,7 @@ class Planner:
             duration = distance / (v * s)
             loop = self._loop_names[gait]
             actions.append(Action("transfer", loop, pos, end_pos, heading, heading, at, s, p, duration, seg.index,
-                                  note=f"{distance:.2f} m"))
+                                  f"{distance:.2f} m"))
             cost += duration + 10 * (abs(s - 1) + abs(p - 1))
             pos = end_pos
         phase = (state.phase + distance * p / (v * s * self._cycle[gait])) % 1.0 if distance > 0 else state.phase
@@ -772,9 +802,9 @@ class Planner:
         turn = self._turn[clip]
         warp = wrap(wrap(h - heading) - turn)
         actions.append(Action("posttransfer", name, pos, out_pos, heading, h, trigger, 1.0, p, duration,
-                              seg.index, foot=foot, note=f"turn {turn:+.0f}, warp {warp:+.1f} deg"))
+                              seg.index, f"turn {turn:+.0f}, warp {warp:+.1f} deg", foot))
         cost += duration + 0.02 * abs(warp)
-        end = CharacterState(to, out_pos, h, h, True, self._phase_after_post(clip), carry)
+        end = CharacterState(to, out_pos, h, h, True, self._after_post[clip], carry)
         return _Candidate(cost, actions, end, goal, warnings)
 
     def _fill_cost(self, segments: list[Segment], i: int, gait: int, remaining: float, goal: str, clip: int,
