@@ -80,6 +80,43 @@ def main() -> None:
           f"planner from idle is {t_base / t_idle:.1f}x faster |")
     whole = timed(lambda: planner.plan(points), 100)
     print(f"| whole 3-segment path (plan) | {whole * 1e3:.2f} ms |")
+    mix(tables)
+
+
+def mix(tables) -> None:  # type: ignore[no-untyped-def]
+    """Every segment of 200 random Moving AI den312d paths planned one at a time, as a game plans
+    them (from the state reached; each path's memo fresh), timed one segment at a time."""
+    import numpy as np
+
+    from toolkit.navigation import ProcessOptions, load_grid_map, path_on_level
+
+    level = load_grid_map(ROOT / "tests" / "data" / "levels" / "den312d.map")
+    options = ProcessOptions.from_tables(tables)
+    free = np.argwhere(level.passable)
+    rng = np.random.default_rng(11)
+    paths = []
+    while len(paths) < 200:
+        a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
+        if abs(int(a[0]) - int(b[0])) + abs(int(a[1]) - int(b[1])) < 10:
+            continue
+        path = path_on_level(level, [a[1] + 0.5, a[0] + 0.5], [b[1] + 0.5, b[0] + 0.5], options).path
+        paths.append([Segment(i, path.points[i], path.points[i + 1], path.flags[i], path.flags[i + 1])
+                      for i in range(len(path.points) - 1)])
+    planner = Planner(tables)
+    idle_times, moving_times = [], []
+    for segments in paths:
+        state = CharacterState(tables.default_state, segments[0].start, segments[0].heading, segments[0].heading,
+                               False)
+        for i in range(len(segments)):
+            start = time.perf_counter()
+            plan = planner.plan_segment(state, segments, i)
+            (moving_times if state.moving else idle_times).append(time.perf_counter() - start)
+            state = plan.end
+    every = idle_times + moving_times
+    print(f"| every segment of 200 random den312d paths ({len(every):,} segments: {len(moving_times):,} planned "
+          f"while moving, {len(idle_times):,} from a stance) | median **{statistics.median(every) * 1e6:.0f} us** "
+          f"(moving {statistics.median(moving_times) * 1e6:.0f} us, from a stance "
+          f"{statistics.median(idle_times) * 1e6:.0f} us; p95 {np.percentile(every, 95) * 1e6:.0f} us) |")
 
 
 if __name__ == "__main__":

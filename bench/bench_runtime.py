@@ -48,8 +48,9 @@ def reactive_cost(tables, level, agents: int, frames: int) -> float:  # type: ig
     return (time.perf_counter() - start) / (frames * agents)
 
 
-def batch_planning(tables, level, count: int) -> None:  # type: ignore[no-untyped-def]
-    """``count`` characters, each moving on its own path, plan their next segment in one batch."""
+def batch_requests(tables, level, count: int, seed: int = 5):  # type: ignore[no-untyped-def]
+    """``count`` characters on their own random paths, each about to plan its second segment (from
+    the state its first left it in: still running after a turning clip, or stopped at a corner)."""
     import numpy as np
 
     from toolkit.navigation import ProcessOptions, path_on_level
@@ -58,7 +59,7 @@ def batch_planning(tables, level, count: int) -> None:  # type: ignore[no-untype
     planner = Planner(tables)
     options = ProcessOptions.from_tables(tables)
     free = np.argwhere(level.passable)
-    rng = np.random.default_rng(5)
+    rng = np.random.default_rng(seed)
     requests = []
     while len(requests) < count:
         a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
@@ -70,19 +71,42 @@ def batch_planning(tables, level, count: int) -> None:  # type: ignore[no-untype
         first = planner.plan_segment(CharacterState(tables.default_state, path.points[0], 0.0, 0.0, False),
                                      segments, 0)
         requests.append((first.end, segments, 1))
-    fresh = [(s, [Segment(g.index, g.start, g.end, g.flags, g.end_flags) for g in segs], i) for s, segs, i in requests]
+    return requests
+
+
+def batch_planning(tables, requests, label: str, sequential: bool) -> None:  # type: ignore[no-untyped-def]
+    """Plan the requests' next segments in one batch (median of 5 runs, fresh planner each), against
+    one at a time; the arrays are built before the clock starts, as a game keeps them."""
+    import statistics
+
+    from toolkit.planning import Planner
+    from toolkit.planning.batch import BatchPlanner, CharacterBatch, PathTable
+
     start = time.perf_counter()
-    Planner(tables).plan_segments(fresh)
-    batch = time.perf_counter() - start
-    fresh = [(s, [Segment(g.index, g.start, g.end, g.flags, g.end_flags) for g in segs], i) for s, segs, i in requests]
-    one = Planner(tables)
+    table = PathTable.from_segments([r[1] for r in requests])
+    chars = CharacterBatch.from_states([r[0] for r in requests], range(len(requests)), [r[2] for r in requests])
+    setup = time.perf_counter() - start
+    runs = []
+    for _ in range(5):
+        batcher = BatchPlanner(Planner(tables))
+        start = time.perf_counter()
+        result = batcher.plan(chars, table)
+        runs.append(time.perf_counter() - start)
     start = time.perf_counter()
-    for r in fresh:
-        one.plan_segment(*r)
-    sequential = time.perf_counter() - start
+    result.plans()
+    read = time.perf_counter() - start
     moving = sum(r[0].moving for r in requests)
-    print(f"| batch planning, {count:,} characters' next segment ({moving:,} moving) | "
-          f"batch **{batch * 1000:.0f} ms** | one at a time {sequential * 1000:.0f} ms |")
+    line = (f"| {label}: {len(requests):,} characters' next segment ({moving:,} moving, "
+            f"{len(requests) - moving:,} standing; {len(result.others)} left to the planner) | batch "
+            f"**{statistics.median(runs) * 1000:.1f} ms** (min {min(runs) * 1000:.1f}) | arrays built "
+            f"{setup * 1000:.0f} ms; read back as objects {read * 1000:.0f} ms")
+    if sequential:
+        one = Planner(tables)
+        start = time.perf_counter()
+        for r in requests:
+            one.plan_segment(*r)
+        line += f" | one at a time {(time.perf_counter() - start) * 1000:.0f} ms"
+    print(line + " |")
 
 
 def main() -> None:
@@ -109,7 +133,12 @@ def main() -> None:
     planning_total = sum(result.planning_ms) / 1000.0
     per_frame_planned = (wall - planning_total) / frames_total
     per_frame_reactive = reactive_cost(tables, level, args.agents, 120)
-    batch_planning(tables, level, 1000)
+    mixed = batch_requests(tables, level, 13_000)
+    batch_planning(tables, mixed[:1000], "batch planning", sequential=True)
+    batch_planning(tables, mixed[:10_000], "batch planning", sequential=True)
+    moving = [r for r in mixed if r[0].moving]
+    batch_planning(tables, moving[:1000], "moving only", sequential=False)
+    batch_planning(tables, moving[:10_000], "moving only", sequential=False)
     print(f"| per character per frame, execution | planned (play the stack, incl. the AI) "
           f"{per_frame_planned * 1e6:.1f} us | reactive (re-check every stop every frame) "
           f"{per_frame_reactive * 1e6:.1f} us | ratio reactive/planned {per_frame_reactive / per_frame_planned:.2f} |")

@@ -91,13 +91,13 @@ class Scheduler:
             while queue:
                 if self.budget_units is not None and spent_units >= self.budget_units:
                     break
-                if self.budget_ms is not None and (self.clock() - start) * 1000.0 >= self.budget_ms:
+                admitted = self.clock()  # a job's cost runs from the check that let it in
+                if self.budget_ms is not None and (admitted - start) * 1000.0 >= self.budget_ms:
                     break
                 job = queue.popleft()
-                began = self.clock()
                 job.run()
                 ended = self.clock()
-                stats.last_job_ms = (ended - began) * 1000.0
+                stats.last_job_ms = (ended - admitted) * 1000.0
                 stats.spent_ms = (ended - start) * 1000.0  # planning time: up to the end of the last job
                 spent_units += job.units
                 stats.jobs += 1
