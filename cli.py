@@ -340,8 +340,14 @@ class TextOrJson(str, Enum):
     json = "json"
 
 
+class CorridorSearch(str, Enum):
+    taut = "taut"
+    detour = "detour"
+
+
 def _path(level_file: Path, start: list[float] | None, goal: list[float] | None, animset: Path | None,
-          fmt: TextOrJson, plot: Path | None, up: str, cell_size: float, min_segment: float | None) -> int:
+          fmt: TextOrJson, plot: Path | None, up: str, cell_size: float, min_segment: float | None,
+          corridor: CorridorSearch = CorridorSearch.taut) -> int:
     import json
 
     from toolkit.errors import UsageError
@@ -356,7 +362,7 @@ def _path(level_file: Path, start: list[float] | None, goal: list[float] | None,
         if start is None or goal is None:
             raise UsageError("give --from X,Y[,Z] and --to X,Y[,Z] (a polyline .json needs neither)")
         level = load_level(level_file, up=up, cell_size=cell_size)
-        result = path_on_level(level, start, goal, options)
+        result = path_on_level(level, start, goal, options, corridor=corridor.value)
     level, path = result.level, result.path
     for warning in level.warnings:
         typer.echo(f"warning: {warning}", err=True)
@@ -405,10 +411,14 @@ def path(
     up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
     cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
     min_segment: float | None = typer.Option(None, "--min-segment", help="Override the minimum segment (m)."),
+    corridor: CorridorSearch = typer.Option(CorridorSearch.taut, "--corridor",
+                                            help="Polygon search: taut (shortest corridors) or detour "
+                                                 "(the corridors Detour's findPath picks)."),
 ) -> None:
     """Find the path on a level and shape it for animations (points and corridor)."""
     start_xy, goal_xy = _coords(start), _coords(goal)
-    code = _guarded(ctx, lambda: _path(level, start_xy, goal_xy, animset, fmt, plot, up, cell_size, min_segment))
+    code = _guarded(ctx, lambda: _path(level, start_xy, goal_xy, animset, fmt, plot, up, cell_size, min_segment,
+                                       corridor))
     raise typer.Exit(code)
 
 

@@ -440,3 +440,59 @@ def test_cli_path_on_a_polyline(tmp_path):
     doc = json.loads(result.stdout)
     assert doc["points"][0] == [0.0, 0.0] and doc["points"][-1] == [10.0, 10.0]
     assert len(doc["points"]) == 3
+
+
+# -- Detour's own paths on the Recast navmesh (recorded from Detour; see tests/data/README.md) -------
+DETOUR = json.loads((DATA / "nav_test.detour-paths.json").read_text())["queries"]
+
+
+def _same_corners(ours, theirs, tol=1e-3):
+    return len(ours) == len(theirs) and all(math.dist(a, b) <= tol for a, b in zip(ours, theirs, strict=True))
+
+
+def _portals_along(level, polys):
+    out = []
+    for u, v in zip(polys, polys[1:], strict=False):
+        portal = next(p for p in level.portals[u] if p.neighbour == v)
+        out.append((portal.left, portal.right))
+    return out
+
+
+def test_the_funnel_gives_detours_corners_on_the_same_corridor():
+    from toolkit.navigation import locate, string_pull
+
+    level = load_obj(DATA / "nav_test.navmesh.obj")
+    assert len(DETOUR) == 300
+    for q in DETOUR:
+        a = locate(level, (q["start"][0], q["start"][2]), q["start"][1])
+        b = locate(level, (q["goal"][0], q["goal"][2]), q["goal"][1])
+        for corridor, corners in ((q["detour_corridor"], q["detour_corners"]),
+                                  (q["taut_corridor"], q["detour_corners_on_taut"])):
+            assert (a.poly, b.poly) == (corridor[0], corridor[-1])
+            ours = drop_collinear(string_pull(a.point, b.point, _portals_along(level, corridor)))
+            assert _same_corners(ours, corners), (q["start"], q["goal"])
+
+
+def test_detour_corridor_search_finds_detours_corridor_and_path_end_to_end():
+    level = load_obj(DATA / "nav_test.navmesh.obj")
+    for q in DETOUR:
+        s, g = q["start"], q["goal"]
+        path = find_path(level, (s[0], s[2]), (g[0], g[2]), s[1], g[1], corridor="detour")
+        assert path.corridor.polys == q["detour_corridor"]
+        assert _same_corners(path.points, q["detour_corners"])
+        taut = find_path(level, (s[0], s[2]), (g[0], g[2]), s[1], g[1])
+        assert taut.corridor.polys == q["taut_corridor"]
+        assert _same_corners(taut.points, q["detour_corners_on_taut"])
+    with pytest.raises(ValueError, match="corridor must be one of taut, detour"):
+        find_path(level, (s[0], s[2]), (g[0], g[2]), corridor="midpoint")
+
+
+def test_cli_path_takes_the_detour_corridor_search():
+    q = DETOUR[1]
+    s, g = ",".join(map(str, q["start"])), ",".join(map(str, q["goal"]))
+    result = run("path", str(DATA / "nav_test.navmesh.obj"), "--from", s, "--to", g, "--corridor", "detour",
+                 "--format", "json")
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout)["corridor"] == q["detour_corridor"]
+    bad = run("path", str(DATA / "nav_test.navmesh.obj"), "--from", s, "--to", g, "--corridor", "midpoint")
+    assert bad.exit_code == 2

@@ -12,7 +12,17 @@ from dataclasses import dataclass
 from .level import Level, Point, Portal
 from .loaders import Polyline, grid_level, load_grid_map, load_level, load_obj, load_polyline
 from .process import ProcessedPath, ProcessOptions, path_walkable, process_path, segment_walkable
-from .search import Corridor, Location, RawPath, find_corridor, find_path, locate, string_pull
+from .search import (
+    CORRIDORS,
+    Corridor,
+    Location,
+    RawPath,
+    find_corridor,
+    find_corridor_detour,
+    find_path,
+    locate,
+    string_pull,
+)
 
 
 @dataclass
@@ -22,11 +32,13 @@ class PathResult:
     path: ProcessedPath
 
 
-def path_on_level(level: Level, start: list[float], goal: list[float], options: ProcessOptions) -> PathResult:
-    """Find and process a path between two points given in the level's own coordinates."""
+def path_on_level(level: Level, start: list[float], goal: list[float], options: ProcessOptions,
+                  corridor: str = "taut") -> PathResult:
+    """Find and process a path between two points given in the level's own coordinates; ``corridor``
+    is the polygon search (``taut``, or ``detour`` for the corridors Detour's findPath picks)."""
     a, ah = level.from_level(start)
     b, bh = level.from_level(goal)
-    raw = find_path(level, a, b, ah, bh)
+    raw = find_path(level, a, b, ah, bh, corridor=corridor)
     return PathResult(level, raw, process_path(level, raw, options))
 
 
@@ -40,7 +52,7 @@ def path_from_polyline(poly: Polyline, options: ProcessOptions) -> PathResult:
     return PathResult(poly.level, raw, process_path(poly.level, raw, options, poly.flags))
 
 
-__all__ = ["Corridor", "Level", "Location", "PathResult", "Point", "Polyline", "Portal", "ProcessOptions",
-           "ProcessedPath", "RawPath", "find_corridor", "find_path", "grid_level", "load_grid_map",
-           "load_level", "load_obj", "load_polyline", "locate", "path_from_polyline", "path_on_level",
-           "path_walkable", "process_path", "segment_walkable", "string_pull"]
+__all__ = ["CORRIDORS", "Corridor", "Level", "Location", "PathResult", "Point", "Polyline", "Portal",
+           "ProcessOptions", "ProcessedPath", "RawPath", "find_corridor", "find_corridor_detour", "find_path",
+           "grid_level", "load_grid_map", "load_level", "load_obj", "load_polyline", "locate", "path_from_polyline",
+           "path_on_level", "path_walkable", "process_path", "segment_walkable", "string_pull"]

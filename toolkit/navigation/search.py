@@ -4,6 +4,11 @@ A* runs over polygons; each polygon is entered at the point of its portal that l
 straightest line from where the previous one was entered toward the goal, so that g-costs follow
 taut paths rather than portal midpoints. The corridor it finds is then string-pulled by the
 funnel algorithm (Mononen's "simple stupid funnel") into the shortest path through it.
+
+``corridor="detour"`` runs A* as Detour's ``dtNavMeshQuery::findPath`` does instead (each polygon
+entered at the 3D midpoint of the edge it was first reached through, 3D distances, heuristic x
+0.999, closed polygons reopened when reached cheaper), for a game whose runtime is Detour and wants
+the same corridors offline; the string pulling is the same either way.
 """
 
 from __future__ import annotations
@@ -197,15 +202,81 @@ def drop_collinear(points: list[Point], eps: float = 1e-9) -> list[Point]:
     return out
 
 
+CORRIDORS = ("taut", "detour")
+
+
+def find_corridor_detour(level: Level, start: Location, goal: Location) -> Corridor:
+    """A* over polygons as Detour's ``findPath`` runs it (see the module's docstring)."""
+    if start.poly == goal.poly:
+        return Corridor([start.poly], [])
+    h_scale = 0.999
+    end = (goal.point[0], goal.point[1], goal.height)
+    here = (start.point[0], start.point[1], start.height)
+    pos: dict[int, tuple[float, float, float]] = {start.poly: here}
+    cost: dict[int, float] = {start.poly: 0.0}
+    total: dict[int, float] = {start.poly: math.dist(here, end) * h_scale}
+    parent: dict[int, tuple[int, Portal] | None] = {start.poly: None}
+    state: dict[int, str] = {start.poly: "open"}
+    heap: list[tuple[float, int, int]] = [(total[start.poly], 0, start.poly)]
+    counter = 0
+    reached = False
+    while heap:
+        t, _, u = heapq.heappop(heap)
+        if state.get(u) != "open" or t != total[u]:
+            continue  # a stale entry
+        state[u] = "closed"
+        if u == goal.poly:
+            reached = True
+            break
+        came = parent[u]
+        for portal in level.portals[u]:
+            v = portal.neighbour
+            if came is not None and v == came[0]:
+                continue  # not back to where it came from
+            if v not in pos:  # first visit: the 3D midpoint of the edge it is reached through
+                hl, hr = level.height_at(u, portal.left), level.height_at(u, portal.right)
+                pos[v] = ((portal.left[0] + portal.right[0]) * 0.5, (portal.left[1] + portal.right[1]) * 0.5,
+                          (hl + hr) * 0.5)
+            step = math.dist(pos[u], pos[v])
+            if v == goal.poly:
+                c = cost[u] + step + math.dist(pos[v], end)
+                h = 0.0
+            else:
+                c = cost[u] + step
+                h = math.dist(pos[v], end) * h_scale
+            if v in state and c + h >= total[v]:
+                continue
+            cost[v], total[v], parent[v], state[v] = c, c + h, (u, portal), "open"
+            counter += 1
+            heapq.heappush(heap, (c + h, counter, v))
+    if not reached:
+        raise NavigationError("no route from the start to the goal on this level")
+    polys = [goal.poly]
+    steps: list[tuple[Point, Point]] = []
+    node = goal.poly
+    while node != start.poly:
+        link = parent[node]
+        assert link is not None
+        prev, portal = link
+        steps.append((portal.left, portal.right))
+        polys.append(prev)
+        node = prev
+    polys.reverse()
+    steps.reverse()
+    return Corridor(polys, steps)
+
+
 def find_path(level: Level, start: Point, goal: Point, start_height: float | None = None,
-              goal_height: float | None = None) -> RawPath:
-    """Locate both ends, find the corridor, string-pull it."""
+              goal_height: float | None = None, corridor: str = "taut") -> RawPath:
+    """Locate both ends, find the corridor (``taut`` A*, or as ``detour`` finds it), string-pull it."""
+    if corridor not in CORRIDORS:
+        raise ValueError(f"corridor must be one of {', '.join(CORRIDORS)}, not {corridor!r}")
     a = locate(level, start, start_height, "start")
     b = locate(level, goal, goal_height, "goal")
-    corridor = find_corridor(level, a, b)
-    points = drop_collinear(string_pull(a.point, b.point, corridor.portals))
-    path = RawPath(a, b, corridor, points)
-    path.heights = heights_along(level, corridor.polys, points)
+    found = find_corridor(level, a, b) if corridor == "taut" else find_corridor_detour(level, a, b)
+    points = drop_collinear(string_pull(a.point, b.point, found.portals))
+    path = RawPath(a, b, found, points)
+    path.heights = heights_along(level, found.polys, points)
     return path
 
 
