@@ -771,20 +771,23 @@ class Planner:
         foot = _FEET[self._entry[clip]]
         if goal == "stop":
             then_len = self._then_len[clip]
-            stop_end = (seg.end[0] + ux * -then_len, seg.end[1] + uy * -then_len)
+            seg_end = seg.end
+            stop_end = (seg_end[0] + ux * -then_len, seg_end[1] + uy * -then_len)
             actions.append(Action("posttransfer", name, pos, stop_end, heading, wrap(heading + self._turn[clip]),
-                                  trigger, 1.0, p, duration, seg.index, foot=foot))
+                                  trigger, 1.0, p, duration, seg.index, "", foot))
             cost += duration + (NOT_FINAL_COST if not self._final[clip] else 0.0)
             stance = self._dst[clip]
-            end = CharacterState(stance, stop_end, heading, heading, False, 0.0, length - then_len)
             if i < len(segments) - 1 and not (seg.end_flags & _STOP_FLAGS):
                 cost += STOP_COST
             f = self._then_first[clip]
             if f >= 0:  # a not-final stop: play what must follow, ending on the end point
+                end = CharacterState(stance, stop_end, heading, heading, False, 0.0, length - then_len)
                 actions.append(self._direct_action(f, end, seg.index, length - then_len, "then"))
                 cost += self._dur[f]
-                end = self._after_direct(f, end)
-            end = end._replace(position=seg.end, offset=0.0)
+                after = self._after_direct(f, end)
+                end = CharacterState(after.state, seg_end, after.facing, after.heading, False, 0.0, 0.0)
+            else:
+                end = CharacterState(stance, seg_end, heading, heading, False, 0.0, 0.0)
             return _Candidate(cost, actions, end, goal, warnings)
         if goal == "traverse":
             to = self._dst[clip]
