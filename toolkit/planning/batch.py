@@ -2,19 +2,24 @@
 
 A game keeps its characters and their paths in flat arrays; so does this module. ``PathTable``
 holds many paths' segments (geometry computed exactly as ``Segment`` computes it) and
-``CharacterBatch`` many characters' states. ``BatchPlanner.plan`` plans, for every character moving
-in a gait, the action stack of its current segment in one numpy pass over all characters and
-all end options of their gaits (stops, a passed corner, turning clips, take-offs): the end table,
-the look-ahead of a passed corner, the speed scale that puts the right foot down, the cost, the
-argmin, and the actions and end state, as arrays (``BatchPlan``). The arithmetic is the same,
-operation for operation, as ``Planner.plan_segment``'s, so the plans are the same (tested, to the
-last bit): a plan read back with ``BatchPlan.segment_plan(k)`` equals the one-at-a-time plan.
+``CharacterBatch`` many characters' states. ``BatchPlanner.plan`` plans every character's current
+segment in one numpy pass over all characters and all their options:
 
-Characters the vectorised pass does not cover are planned one at a time by the planner and
-returned in the same ``BatchPlan``: idle characters (starts, steps, stance changes, turns in place),
-characters in a traversal, a next segment shorter than every stop of a gait an end would leave the
-character in (whether it can still be finished is a recursive look-ahead), and a segment where
-nothing fits (the squeezed stop). ``BatchPlan.vectorised`` says which were which.
+- moving in a gait: the end table of its gait (stops, a passed corner, turning clips, take-offs),
+  the recursive "can the next segments still be finished" look-ahead (as a worklist), the passed
+  corner's aim at the next end clip, the speed scale that puts the right foot down, the cost;
+- standing in a stance: the step, the three starts nearest the direction into each allowed gait
+  (each after a turn in place if it needs one), a stance change along a route and the options after
+  it, and the fail-safe when nothing fits;
+
+then the argmin, the actions and the state reached, as arrays (``BatchPlan``). The arithmetic is
+the planner's, operation for operation and in the same order, so the plans are the same to the last
+bit (a property test holds it): ``BatchPlan.segment_plan(k)`` equals ``Planner.plan_segment``'s.
+
+Left to the planner, one at a time, and returned in the same ``BatchPlan``: characters in a
+traversal, a moving character for whom nothing fits (the squeezed stop), a standing one whose
+segment is already covered (a turn in place) or who would need a second stance change.
+``BatchPlan.vectorised`` says which were which.
 """
 
 from __future__ import annotations
@@ -478,17 +483,6 @@ class BatchPlanner:
             cols.append(c)
             fixed.append(self.base[st[r], c])
         return np.concatenate(rows), np.concatenate(cols), np.concatenate(fixed)
-
-    def _deeper(self, ask: np.ndarray, to: np.ndarray, carry: np.ndarray | float, nxt: np.ndarray,
-                left: np.ndarray, paths: PathTable) -> np.ndarray:
-        """Where ``ask``: can the next segment be finished entered in gait ``to`` with ``carry`` covered
-        (``Planner._can_finish`` at depth 1)? False elsewhere."""
-        out = np.zeros(ask.shape, dtype=bool)
-        ci, cj = np.nonzero(ask)
-        if len(ci):
-            carry = np.broadcast_to(carry, ask.shape)[ci, cj]
-            out[ci, cj] = self._can_finish(to[ci, cj], nxt[ci], left[ci] - 1, carry, 1, paths)
-        return out
 
     def _can_finish(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, carry: np.ndarray, depth: int,
                     paths: PathTable) -> np.ndarray:
