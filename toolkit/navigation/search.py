@@ -132,10 +132,15 @@ def find_corridor(level: Level, start: Location, goal: Location) -> Corridor:
                 heapq.heappush(heap, (cost + dist(p, goal_point), counter, v))
     if goal.poly not in parent:
         raise NavigationError("no route from the start to the goal on this level")
-    polys = [goal.poly]
+    return _walk_back(parent, start.poly, goal.poly)
+
+
+def _walk_back(parent: dict, start: int, goal: int) -> Corridor:
+    """The corridor from ``start`` to ``goal`` by the parents A* left (polygon, portal crossed)."""
+    polys = [goal]
     steps: list[tuple[Point, Point]] = []
-    node = goal.poly
-    while node != start.poly:
+    node = goal
+    while node != start:
         prev, portal = parent[node]
         steps.append((portal.left, portal.right))
         polys.append(prev)
@@ -251,19 +256,7 @@ def find_corridor_detour(level: Level, start: Location, goal: Location) -> Corri
             heapq.heappush(heap, (c + h, counter, v))
     if not reached:
         raise NavigationError("no route from the start to the goal on this level")
-    polys = [goal.poly]
-    steps: list[tuple[Point, Point]] = []
-    node = goal.poly
-    while node != start.poly:
-        link = parent[node]
-        assert link is not None
-        prev, portal = link
-        steps.append((portal.left, portal.right))
-        polys.append(prev)
-        node = prev
-    polys.reverse()
-    steps.reverse()
-    return Corridor(polys, steps)
+    return _walk_back(parent, start.poly, goal.poly)
 
 
 def find_path(level: Level, start: Point, goal: Point, start_height: float | None = None,
