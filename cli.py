@@ -345,6 +345,10 @@ class CorridorSearch(str, Enum):
     detour = "detour"
 
 
+_CORRIDOR_OPT = typer.Option(CorridorSearch.taut, "--corridor", help="Polygon search: taut (shortest corridors) "
+                             "or detour (the corridors Detour's findPath picks).")
+
+
 def _path(level_file: Path, start: list[float] | None, goal: list[float] | None, animset: Path | None,
           fmt: TextOrJson, plot: Path | None, up: str, cell_size: float, min_segment: float | None,
           corridor: CorridorSearch = CorridorSearch.taut) -> int:
@@ -411,9 +415,7 @@ def path(
     up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
     cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
     min_segment: float | None = typer.Option(None, "--min-segment", help="Override the minimum segment (m)."),
-    corridor: CorridorSearch = typer.Option(CorridorSearch.taut, "--corridor",
-                                            help="Polygon search: taut (shortest corridors) or detour "
-                                                 "(the corridors Detour's findPath picks)."),
+    corridor: CorridorSearch = _CORRIDOR_OPT,
 ) -> None:
     """Find the path on a level and shape it for animations (points and corridor)."""
     start_xy, goal_xy = _coords(start), _coords(goal)
@@ -427,7 +429,8 @@ _KIND_COLOURS = {"pretransfer": "#2e7d32", "transfer": "#1565c0", "posttransfer"
 
 
 def _resolve(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
-             path_file: Path | None, up: str, cell_size: float) -> tuple[Any, Any, str]:
+             path_file: Path | None, up: str, cell_size: float,
+             corridor: CorridorSearch = CorridorSearch.taut) -> tuple[Any, Any, str]:
     """Tables, the processed path on its level, and a name for it (shared by plan and simulate)."""
     from toolkit.errors import UsageError
     from toolkit.navigation import ProcessOptions, load_level, load_polyline, path_from_polyline, path_on_level
@@ -446,17 +449,17 @@ def _resolve(animset: Path | None, level_file: Path | None, start: list[float] |
     if start is None or goal is None:
         raise UsageError("give --from X,Y[,Z] and --to X,Y[,Z] with --level")
     level = load_level(level_file, up=up, cell_size=cell_size)
-    return tables, path_on_level(level, start, goal, options), level_file.name
+    return tables, path_on_level(level, start, goal, options, corridor=corridor.value), level_file.name
 
 
 def _plan(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
           path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
-          cell_size: float) -> int:
+          cell_size: float, corridor: CorridorSearch = CorridorSearch.taut) -> int:
     import json
 
     from toolkit.planning import plan_path
 
-    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size)
+    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor)
     level, path = result.level, result.path
     plan = plan_path(tables, path.points, path.flags, start_state=start_state)
 
@@ -532,11 +535,12 @@ def plan(
     plot: Path | None = typer.Option(None, "--plot", help="Picture of the level, path and actions (svg/png/pdf)."),
     up: str = _UP_OPT,
     cell_size: float = _CELL_OPT,
+    corridor: CorridorSearch = _CORRIDOR_OPT,
 ) -> None:
     """Plan the action stack that follows a path and stops exactly at the goal."""
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _plan(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot, up,
-                                       cell_size))
+                                       cell_size, corridor))
     raise typer.Exit(code)
 
 
@@ -652,7 +656,8 @@ def _obstacle(value: str) -> tuple[float, float, float]:
 
 def _simulate(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
               path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
-              cell_size: float, dt: float, obstacles: list[tuple[float, float, float]], trace: Path | None) -> int:
+              cell_size: float, dt: float, obstacles: list[tuple[float, float, float]], trace: Path | None,
+              corridor: CorridorSearch = CorridorSearch.taut) -> int:
     import json
 
     from toolkit.errors import UsageError
@@ -662,7 +667,7 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
 
     if not (0 < dt <= 0.5):
         raise UsageError(f"--dt must be in (0, 0.5] seconds, not {dt}")
-    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size)
+    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor)
     level, path = result.level, result.path
     plan = plan_path(tables, path.points, path.flags, start_state=start_state)
     scale = level.scale
@@ -733,12 +738,13 @@ def simulate(
     obstacle: list[str] = typer.Option(None, "--obstacle", help="A dynamic obstacle X,Y,R on the plan (repeatable)."),
     trace: Path | None = typer.Option(None, "--trace", help="Per-frame CSV: clip, time, position, heading, speed "
                                       "scale, playback rate, foot contacts."),
+    corridor: CorridorSearch = _CORRIDOR_OPT,
 ) -> None:
     """Play the plan frame by frame and report how close the character came to where it was asked to go."""
     start_xy, goal_xy = _coords(start), _coords(goal)
     obstacles = [_obstacle(o) for o in (obstacle or [])]
     code = _guarded(ctx, lambda: _simulate(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot,
-                                           up, cell_size, dt, obstacles, trace))
+                                           up, cell_size, dt, obstacles, trace, corridor))
     raise typer.Exit(code)
 
 

@@ -496,3 +496,17 @@ def test_cli_path_takes_the_detour_corridor_search():
     assert json.loads(result.stdout)["corridor"] == q["detour_corridor"]
     bad = run("path", str(DATA / "nav_test.navmesh.obj"), "--from", s, "--to", g, "--corridor", "midpoint")
     assert bad.exit_code == 2
+
+
+def test_plan_and_simulate_take_the_corridor_search_too():
+    q = DETOUR[1]
+    s, g = ",".join(map(str, q["start"])), ",".join(map(str, q["goal"]))
+    for command in ("plan", "simulate"):
+        result = run(command, "--level", str(DATA / "nav_test.navmesh.obj"), "--from", s, "--to", g,
+                     "--corridor", "detour", "--format", "json")
+        assert result.exit_code == 0, result.output
+        doc = json.loads(result.stdout)
+        if command == "plan":
+            assert doc["path"]["corridor"] == q["detour_corridor"]
+        else:
+            assert doc["metrics"]["final_position_error_m"] < 0.02
