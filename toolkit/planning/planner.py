@@ -196,7 +196,11 @@ class Planner:
                             for cl in range(nclips)]
         self._least_turns: dict[int, float] = {}
         self._loop_names = [self._loop_clip(st) for st in range(nstates)]
+        self._route_time: list[list[float]] = np.asarray(self.t.route_cost["time"], dtype=np.float64).tolist()
+        self._top_speed = [float(self.speed[st]) * float(self.scale_limits[st][1]) for st in range(nstates)]
         self._after_post = [self._phase_after_post(cl) for cl in range(nclips)]
+        self._after_start = [self._phase_after_start(cl) for cl in range(nclips)]
+        self._cap = max(START_CORRECTION_DEG, self.tolerance)
         self._fastest: dict[frozenset[str], tuple[list[int], float]] = {}
         self._final_stop_rows: list[list[EndRow]] = [
             [(goal, cl, before, carry, self._entry[cl], self._stop_fixed[cl], 0.0)
@@ -891,31 +895,33 @@ class Planner:
         if remaining < 1e-6:
             out.append(self._turn_only(state, seg))
             return out
-        later = []
         gaits = self.allowed_gaits(seg.flags)
         # Branch and bound over the gaits: the gait with the least lower bound is costed first, and
         # a gait whose bound is above the best cost in hand cannot win (nor tie), so it is skipped.
         stops_only = not goes_on
-        bounds = sorted((self._gait_bound(stance, g, remaining, stops_only), k) for k, g in enumerate(gaits)
-                        if (stance, g) in self._starts)
-        best = min((c.cost for c in out), default=math.inf)
-        found: dict[int, list[_Candidate]] = {}
+        starts = self._starts
+        bounds = sorted([(self._gait_bound(stance, g, remaining, stops_only), k) for k, g in enumerate(gaits)
+                         if (stance, g) in starts])
+        best = direct.cost if direct is not None else math.inf
+        found: dict[int, _Candidate] = {}
         for bound, k in bounds:
             if bound - 1e-9 > best:
                 break
             gait = gaits[k]
-            found[gait] = self._start_options(state, segments, i, gait, self._starts[(stance, gait)])
-            best = min([best] + [c.cost for c in found[gait]])
+            for cand in self._start_options(state, segments, i, gait, starts[(stance, gait)]):
+                found[gait] = cand
+                if cand.cost < best:
+                    best = cand.cost
+        later = []
         for gait in gaits:
             if gait in found:
-                out += found[gait]
-            elif (stance, gait) not in self._starts and depth < 2:
+                out.append(found[gait])
+            elif depth < 2 and (stance, gait) not in starts:
                 later.append(gait)
         for gait in later:
             # Branch and bound: the stance change plus covering the rest at the gait's top speed is a
             # lower bound of anything that route gives; skip it when something cheaper is in hand.
-            bound = float(self.t.route_cost["time"][stance, gait]) + \
-                remaining / (float(self.speed[gait]) * float(self.scale_limits[gait][1]))
+            bound = self._route_time[stance][gait] + remaining / self._top_speed[gait]
             if out and bound >= min(c.cost for c in out):
                 continue
             out += self._via_route(state, segments, i, gait, depth, visited | {stance})
@@ -948,7 +954,7 @@ class Planner:
         remaining = seg.length - state.offset
         # A set whose starts and turns are coarse (it says so with its fail-safe tolerance) gets
         # steered further; past that, a larger correction still beats stepping the whole way.
-        cap = max(START_CORRECTION_DEG, self.tolerance)
+        cap = self._cap
         nearest = sorted(range(len(starts)), key=miss.__getitem__)[:3]
         clips = [starts[k] for k in nearest]
         turns: list[list[int]] = [[] for _ in nearest]
@@ -973,7 +979,7 @@ class Planner:
         table: list[list] = []
         for r, k in enumerate(nearest):
             clip = clips[r]
-            pre = [remaining - self._space[clip], self._phase_after_start(clip), 0.0, False]
+            pre = [remaining - self._space[clip], self._after_start[clip], 0.0, False]
             if miss[k] > cap:  # a turn in place first, maybe: cost it only if it could win
                 m = miss[k]
                 pre[2] = self._dur[clip] + min(0.02 * m + 0.2 * (m - cap), EXTRA_COST + least_turn) - 1e-6
@@ -1000,9 +1006,9 @@ class Planner:
             correction = wrap(heading - facing - dirs[clip])
             start_end = (pos[0] + seg.ux * s_pre, pos[1] + seg.uy * s_pre)
             pre = Action("pretransfer", self.names[clip], pos, start_end, facing, heading, state.offset, 1.0, 1.0,
-                         self._dur[clip], seg.index, foot=_FEET[self._exit[clip]],
-                         note=f"direction {dirs[clip]:+.0f}, corrected {correction:+.1f} deg")
-            moving = CharacterState(gait, start_end, heading, heading, True, self._phase_after_start(clip),
+                         self._dur[clip], seg.index, f"direction {dirs[clip]:+.0f}, corrected {correction:+.1f} deg",
+                         _FEET[self._exit[clip]])
+            moving = CharacterState(gait, start_end, heading, heading, True, self._after_start[clip],
                                     state.offset + s_pre)
             cand = self._fill(moving, seg, segments, i, gait, remaining - s_pre, goal, end_clip, before, carry,
                               extra + [pre], base, fit=fit)
