@@ -44,6 +44,7 @@ from .planner import (
     STOP_COST,
     TURN_CORRECTION_DEG,
     Planner,
+    fit_arrays,
 )
 
 CROUCH, NO_RUN, WALK, STOP, FAILSAFE, JUMP = 1, 2, 4, 8, 16, 32
@@ -58,7 +59,6 @@ the fail-safe."""
 _FEET = {0: "left", 1: "right", -1: None}
 
 
-_KS = np.array([[-1.0, 0.0, 1.0, 2.0]])
 SINGLE_PASS_PAIRS = 4000
 """Up to this many (standing character, gait) pairs are scored in one pass; past it, in two (the
 gaits' branch and bound: fewer pairs scored, for the cost of a second pass)."""
@@ -521,30 +521,9 @@ class BatchPlanner:
 
     def _fit(self, gait: np.ndarray, dist: np.ndarray, phase0: np.ndarray, feet: np.ndarray,
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``Planner.fit_scale`` with each element's gait its own (the same arithmetic)."""
-        v, c = self.speed[gait], self.cycle[gait]
-        free = feet < 0
-        target = np.where(free, phase0, self.phases[gait, np.maximum(feet, 0)])
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            cycles = dist / (v * c)
-            delta = (target - phase0) % 1.0
-            wanted = np.floor(cycles - delta)[:, None] + _KS + delta[:, None]
-            ratio = np.where(wanted > 1e-9, cycles[:, None] / wanted, np.inf)
-            scale = np.minimum(np.maximum(ratio, self.s_lo[gait][:, None]), self.s_hi[gait][:, None])
-            rate = np.where(np.isfinite(ratio), scale / ratio, np.inf)
-        lo, hi = (self.p_lo[gait] - 1e-9)[:, None], (self.p_hi[gait] + 1e-9)[:, None]
-        good = np.isfinite(ratio) & (rate >= lo) & (rate <= hi)
-        cost = np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf)
-        best = np.argmin(cost, axis=1)
-        rows = np.arange(len(dist))
-        found = np.isfinite(cost[rows, best])
-        s = np.where(found & ~free, scale[rows, best], 1.0)
-        p = np.where(found & ~free, rate[rows, best], 1.0)
-        still = dist <= 1e-9
-        near = np.abs(((target - phase0) + 0.5) % 1.0 - 0.5) < 0.08
-        ok = np.where(still, near, found) | free
-        degenerate = (v <= 0) | (c <= 0)
-        return (np.where(still | degenerate, 1.0, s), np.where(still | degenerate, 1.0, p), ok | degenerate)
+        """``Planner.fit_scale`` with each element's gait its own (``fit_arrays``)."""
+        return fit_arrays(self.speed[gait], self.cycle[gait], self.s_lo[gait], self.s_hi[gait], self.p_lo[gait],
+                          self.p_hi[gait], self.phases[gait, np.maximum(feet, 0)], dist, phase0, feet)
 
     # -- scoring and filling, shared by moving and idle characters ----------------------------------
     def _score(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, remaining: np.ndarray,

@@ -72,6 +72,36 @@ def _total(values: list[float], clips: list[int]) -> float:
     return out
 
 
+def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray, p_lo: np.ndarray,
+               p_hi: np.ndarray, foot_phase: np.ndarray, dist: np.ndarray, phase0: np.ndarray, feet: np.ndarray,
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The speed-scale fit element for element, each element with its gait's figures (speed, cycle,
+    limits, and the phase of the wanted foot); see ``Planner.fit_scale``. Shared by the planner and
+    the batch planner, so that both do the same arithmetic."""
+    free = feet < 0
+    target = np.where(free, phase0, foot_phase)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        cycles = dist / (v * c)
+        delta = (target - phase0) % 1.0
+        wanted = np.floor(cycles - delta)[:, None] + _KS[None, :] + delta[:, None]
+        ratio = np.where(wanted > 1e-9, cycles[:, None] / wanted, np.inf)
+        scale = np.minimum(np.maximum(ratio, s_lo[:, None]), s_hi[:, None])  # np.clip, per element
+        rate = np.where(np.isfinite(ratio), scale / ratio, np.inf)
+    good = np.isfinite(ratio) & (rate >= (p_lo - 1e-9)[:, None]) & (rate <= (p_hi + 1e-9)[:, None])
+    cost = np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf)
+    best = np.argmin(cost, axis=1)
+    rows = np.arange(len(dist))
+    found = np.isfinite(cost[rows, best])
+    s = np.where(found & ~free, scale[rows, best], 1.0)
+    p = np.where(found & ~free, rate[rows, best], 1.0)
+    # No distance left: only a foot that is already (nearly) planted lands.
+    still = dist <= 1e-9
+    near = np.abs(((target - phase0) + 0.5) % 1.0 - 0.5) < 0.08
+    ok = np.where(still, near, found) | free
+    degenerate = (v <= 0) | (c <= 0)  # a gait that does not move: nothing to fit
+    return np.where(still | degenerate, 1.0, s), np.where(still | degenerate, 1.0, p), ok | degenerate
+
+
 class PlanningError(LocomoError):
     """The set offers nothing that reaches the goal (no fail-safe either)."""
 
@@ -275,34 +305,12 @@ class Planner:
         """
         feet = np.asarray(feet)
         n = len(feet)
-        dist = np.broadcast_to(np.asarray(distance, dtype=np.float64), (n,))
-        v, c = float(self.speed[gait]), float(self.cycle[gait])
-        free = feet < 0
-        if v <= 0 or c <= 0:
-            return np.ones(n), np.ones(n), np.ones(n, dtype=bool)
-        s_lo, s_hi = self.scale_limits[gait]
-        p_lo, p_hi = self.rate_limits[gait]
-        cycles = dist / (v * c)
-        phase0 = np.broadcast_to(np.asarray(phase0, dtype=np.float64), (n,))
-        target = np.where(free, phase0, self.phases[gait, np.maximum(feet, 0)])
-        delta = (target - phase0) % 1.0
-        wanted = np.floor(cycles - delta)[:, None] + _KS[None, :] + delta[:, None]
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            ratio = np.where(wanted > 1e-9, cycles[:, None] / wanted, np.inf)
-            scale = np.clip(ratio, s_lo, s_hi)
-            rate = np.where(np.isfinite(ratio), scale / ratio, np.inf)
-        good = np.isfinite(ratio) & (rate >= p_lo - 1e-9) & (rate <= p_hi + 1e-9)
-        cost = np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf)
-        best = np.argmin(cost, axis=1)
-        rows = np.arange(n)
-        found = np.isfinite(cost[rows, best])
-        s = np.where(found & ~free, scale[rows, best], 1.0)
-        p = np.where(found & ~free, rate[rows, best], 1.0)
-        # No distance left: only a foot that is already (nearly) planted lands.
-        still = dist <= 1e-9
-        near = np.abs(((target - phase0) + 0.5) % 1.0 - 0.5) < 0.08
-        ok = np.where(still, near, found) | free
-        return np.where(still, 1.0, s), np.where(still, 1.0, p), ok
+        gaits = np.full(n, gait, dtype=np.int64)
+        return fit_arrays(self.speed[gaits], self.cycle[gaits], self.scale_limits[gaits, 0],
+                          self.scale_limits[gaits, 1], self.rate_limits[gaits, 0], self.rate_limits[gaits, 1],
+                          self.phases[gaits, np.maximum(feet, 0)],
+                          np.broadcast_to(np.asarray(distance, dtype=np.float64), (n,)),
+                          np.broadcast_to(np.asarray(phase0, dtype=np.float64), (n,)), feet)
 
     def fit_one(self, gait: int, dist: float, phase0: float, foot: int) -> tuple[float, float, bool]:
         """``fit_scale`` for one (distance, start phase, foot), in plain Python (same arithmetic)."""
