@@ -612,27 +612,29 @@ class Planner:
         # The pair of least bound first (often the answer), then every pair whose bound is not above
         # the best in hand; a skipped pair's bound is above a cost found, so it cannot win or tie.
         r0, e0 = firsts.index(min(firsts)), keys.index(least)
-        pairs = [(r0, e0)]
-        if len(starts) > 1 or n > 1:
-            pairs += [(r, e) for r in range(len(starts)) for e in range(n)]
-        for r, e in pairs:
-            start = starts[r]
-            if firsts[r] + keys[e] - 1e-6 > best or (r == r0 and e == e0 and best_flat >= 0):
-                continue
-            if not start[3]:  # a lower bound so far: make it exact
-                assert resolve is not None
-                start[2], start[3] = resolve(r), True
-                firsts[r] = start[2] + start[0] / v
-                if firsts[r] + keys[e] - 1e-6 > best:
+        end_cost = self._end_cost
+        for sweep in (0, 1):
+            for r in ((r0,) if sweep == 0 else range(len(starts))):
+                start = starts[r]
+                if firsts[r] + least - 1e-6 > best:
                     continue
-            row = rows[e]
-            if start[0] - row[2] < -1e-6:
-                continue
-            cost, fit = self._end_cost(gait, start[0], start[1], row)
-            cost += start[2]
-            flat = r * n + e
-            if cost < best or (cost == best and flat < best_flat):
-                best, best_flat, best_fit = cost, flat, fit
+                if not start[3]:  # a lower bound so far: make it exact
+                    assert resolve is not None
+                    start[2], start[3] = resolve(r), True
+                    firsts[r] = start[2] + start[0] / v
+                remaining, phase, base = start[0], start[1], start[2]
+                first = firsts[r]
+                for e in ((e0,) if sweep == 0 else range(n)):
+                    if sweep and r == r0 and e == e0:
+                        continue  # costed in the first sweep
+                    row = rows[e]
+                    if first + keys[e] - 1e-6 > best or remaining - row[2] < -1e-6:
+                        continue
+                    cost, fit = end_cost(gait, remaining, phase, row)
+                    cost += base
+                    flat = r * n + e
+                    if cost < best or (cost == best and flat < best_flat):
+                        best, best_flat, best_fit = cost, flat, fit
         if best_flat < 0:
             return math.inf, -1, -1, best_fit
         r, e = divmod(best_flat, n)
