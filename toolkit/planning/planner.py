@@ -1008,11 +1008,13 @@ class Planner:
         def make(cost_only: bool = False) -> _Candidate:
             extra: list[Action] = []
             pos = (seg.start[0] + seg.ux * state.offset, seg.start[1] + seg.uy * state.offset)
-            s = CharacterState(state.state, pos, state.facing, state.heading, state.moving, state.phase, state.offset)
-            for t in turns[r]:
-                extra.append(self._direct_action(t, s, seg.index, state.offset, "extra"))
-                s = self._after_direct(t, s)
-            facing = s.facing
+            facing = state.facing
+            if turns[r]:
+                s = CharacterState(state.state, pos, facing, state.heading, state.moving, state.phase, state.offset)
+                for t in turns[r]:
+                    extra.append(self._direct_action(t, s, seg.index, state.offset, "extra"))
+                    s = self._after_direct(t, s)
+                facing = s.facing
             correction = wrap(heading - facing - dirs[clip])
             start_end = (pos[0] + seg.ux * s_pre, pos[1] + seg.uy * s_pre)
             pre = Action("pretransfer", self.names[clip], pos, start_end, facing, heading, state.offset, 1.0, 1.0,
