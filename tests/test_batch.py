@@ -79,3 +79,33 @@ def test_moving_standing_and_routed_characters_are_vectorised_and_read_back_exac
     assert [a.kind for a in batch.segment_plan(3).actions][:2] == ["stance", "pretransfer"]
     assert [batch.segment_plan(k) for k in range(4)] == expected
     assert batch.plans() == expected
+
+
+@settings(max_examples=25 * FUZZ, deadline=None)
+@given(st.sampled_from(sorted(SETS)), st.lists(st.tuples(legs, st.floats(-180, 180), st.integers(0, 5)),
+                                                min_size=2, max_size=8))
+def test_the_two_pass_gait_bound_of_large_batches_plans_the_same(name, characters):
+    import toolkit.planning.batch as batch
+
+    tables = SETS[name]
+    planner = Planner(tables)
+    stances = [i for i in range(len(tables.state_names)) if tables.states["kind"][i] == 0]
+    asked, expected = [], []
+    for path, facing, pick in characters:
+        points, flags, heading = [(0.0, 0.0)], [frozenset()], 0.0
+        for length, stretch, turn, flag in path:
+            heading += turn
+            points.append((points[-1][0] + length * stretch * math.cos(math.radians(heading)),
+                           points[-1][1] + length * stretch * math.sin(math.radians(heading))))
+            flags.append(flag)
+        a, e = walk(planner, points, flags, stances[pick % len(stances)], facing)
+        asked += a
+        expected += e
+    single = batch.SINGLE_PASS_PAIRS
+    batch.SINGLE_PASS_PAIRS = 0  # as a batch of thousands would: two passes
+    try:
+        got = planner.plan_segments(asked)
+    finally:
+        batch.SINGLE_PASS_PAIRS = single
+    for g, e in zip(got, expected, strict=True):
+        assert (g.actions, g.end, g.goal, g.warnings, g.cost) == (e.actions, e.end, e.goal, e.warnings, e.cost)

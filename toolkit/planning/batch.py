@@ -742,14 +742,17 @@ class BatchPlanner:
             ways = self._ways(gaits[ag[pairs]], stance[ai[pairs]], heading[ai[pairs]], facing[ai[pairs]],
                               remaining[ai[pairs]])
             k = len(moving)
-            pad = np.full((k, 2), np.inf)
+            pad = np.full((k, 2 if len(pairs) else 0), np.inf)  # moving characters have one way in
             gait = np.concatenate([st[moving], gaits[ag[pairs]]])
             seg_r = np.concatenate([seg_all[moving], seg[ai[pairs]]])
             left_r = np.concatenate([left_all[moving], left[ai[pairs]]])
-            rest = np.concatenate([np.column_stack([paths.length[seg_all[moving]] - chars.offset[moving], pad]),
-                                   ways["rest"]])
-            phase = np.concatenate([np.column_stack([chars.phase[moving], pad]), ways["phase"]])
-            base = np.concatenate([np.column_stack([np.zeros(k), pad]), ways["base"]])
+            rest = np.column_stack([paths.length[seg_all[moving]] - chars.offset[moving], pad])
+            phase = np.column_stack([chars.phase[moving], pad])
+            base = np.column_stack([np.zeros(k), pad])
+            if len(pairs):
+                rest = np.concatenate([rest, ways["rest"]])
+                phase = np.concatenate([phase, ways["phase"]])
+                base = np.concatenate([base, ways["base"]])
             best = self._score(gait, seg_r, left_r, rest, phase, base, paths)
             found = np.flatnonzero(best["found"])
             way = best["way"][found]
@@ -866,7 +869,8 @@ class BatchPlanner:
         lowest = np.argmin(grid[:m0], axis=1) if m0 else np.zeros(0, dtype=np.int64)
         firsts = pair[np.arange(m0), lowest]
         firsts = firsts[firsts >= 0]
-        evaluate(firsts, mov)
+        evaluate(firsts, mov[:0])
+        evaluate(firsts[:0], mov)  # apart: a moving character has one way in, a standing one three
         return firsts
 
     def _gait_bounds(self, stance: np.ndarray, gait: np.ndarray, remaining: np.ndarray,
