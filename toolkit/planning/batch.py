@@ -740,7 +740,7 @@ class BatchPlanner:
         def evaluate(pairs: np.ndarray, moving: np.ndarray) -> None:
             """Score and fill the given start pairs (and moving characters) in one pass."""
             ways = self._ways(gaits[ag[pairs]], stance[ai[pairs]], heading[ai[pairs]], facing[ai[pairs]],
-                              remaining[ai[pairs]])
+                              remaining[ai[pairs]]) if len(pairs) else {}
             k = len(moving)
             pad = np.full((k, 2 if len(pairs) else 0), np.inf)  # moving characters have one way in
             gait = np.concatenate([st[moving], gaits[ag[pairs]]])
@@ -760,6 +760,9 @@ class BatchPlanner:
                               best["col"][found], best["d"][found], best["s"][found], best["rate"][found],
                               best["ok"][found], base[found, way], paths)
             moved = found < k
+            if not len(pairs):  # moving characters only
+                put(moving[found], fill | {"kind": np.full(len(found), PLAN_MOVING)})
+                return
             if moved.any():
                 put(moving[found[moved]], {name: v[moved] for name, v in fill.items()}
                     | {"kind": np.full(int(moved.sum()), PLAN_MOVING)})
