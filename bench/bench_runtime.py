@@ -48,6 +48,92 @@ def reactive_cost(tables, level, agents: int, frames: int) -> float:  # type: ig
     return (time.perf_counter() - start) / (frames * agents)
 
 
+def decision_costs(tables, level, agents: int = 300):  # type: ignore[no-untyped-def]
+    """The locomotion decision alone, per character per frame, side by side on the same running
+    characters and paths, each followed from start to goal at running speed (the executor's
+    playback, the same in both, left out):
+
+    - planned: every segment planned once by the planner (timed), then each frame the distance run
+      is compared with the next action's trigger point;
+    - reactive: each frame every stop clip of the gait, and every turning clip when a corner
+      follows, is checked: would starting it now end it at the segment's end (within a frame's
+      run) on its entry foot?
+    Returns (planned, reactive, planning share of planned) in seconds per character per frame."""
+    import numpy as np
+
+    from toolkit.navigation import ProcessOptions, path_on_level
+    from toolkit.planning import CharacterState, Planner, Segment
+
+    planner = Planner(tables)
+    options = ProcessOptions.from_tables(tables)
+    free = np.argwhere(level.passable)
+    rng = np.random.default_rng(3)
+    run = tables.state_index("transfer:run")
+    v, cycle = float(tables.states["speed"][run]), float(tables.states["cycle_length"][run])
+    feet = (float(tables.states["left_phase"][run][0]), float(tables.states["right_phase"][run][0]))
+    c = tables.clips
+    posts = [i for i in range(len(tables.clip_names)) if c["kind"][i] == 3 and c["from"][i] == run]
+    stops = [(float(c["space"][i]), feet[max(int(c["entry_foot"][i]), 0)]) for i in posts
+             if tables.states["kind"][c["to"][i]] == 0]
+    turns = [(float(c["turn"][i]), float(c["space"][i]) / 2, feet[max(int(c["entry_foot"][i]), 0)]) for i in posts
+             if tables.states["kind"][c["to"][i]] == 1]
+    paths = []
+    while len(paths) < agents:
+        a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
+        path = path_on_level(level, [a[1] + 0.5, a[0] + 0.5], [b[1] + 0.5, b[0] + 0.5], options).path
+        if len(path.points) >= 3:
+            paths.append([Segment(i, path.points[i], path.points[i + 1], path.flags[i], path.flags[i + 1])
+                          for i in range(len(path.points) - 1)])
+    dt, step = 1.0 / 60.0, v / 60.0
+    # planned: plan every segment, then follow the triggers
+    start = time.perf_counter()
+    triggers = []
+    for segments in paths:
+        state = CharacterState(tables.default_state, segments[0].start, segments[0].heading, segments[0].heading,
+                               False)
+        at, marks = 0.0, []
+        for i, seg in enumerate(segments):
+            plan = planner.plan_segment(state, segments, i)
+            marks += [at + a.trigger_at for a in plan.actions]
+            at += seg.length
+            state = plan.end
+        triggers.append(marks)
+    planning = time.perf_counter() - start
+    frames = [max(1, int(sum(seg.length for seg in segments) / step)) for segments in paths]
+    start = time.perf_counter()
+    for k in range(agents):
+        marks, nxt, run_so_far = triggers[k], 0, 0.0
+        for _ in range(frames[k]):
+            run_so_far += step
+            while nxt < len(marks) and run_so_far >= marks[nxt]:
+                nxt += 1
+    following = time.perf_counter() - start
+    # reactive: re-check every end clip every frame
+    start = time.perf_counter()
+    for k, segments in enumerate(paths):
+        i, into, phase = 0, 0.0, 0.0
+        for _ in range(frames[k]):
+            seg = segments[i]
+            left = seg.length - into
+            for space, foot in stops:
+                if abs(left - space) < step and abs(((phase - foot) + 0.5) % 1.0 - 0.5) < 0.08:
+                    break
+            if i + 1 < len(segments):
+                alpha = (segments[i + 1].heading - seg.heading + 180.0) % 360.0 - 180.0
+                for turn, half, foot in turns:
+                    if abs((turn - alpha + 180.0) % 360.0 - 180.0) <= 25.0 and abs(left - half) < step and \
+                            abs(((phase - foot) + 0.5) % 1.0 - 0.5) < 0.08:
+                        break
+            into += step
+            phase = (phase + dt / cycle) % 1.0
+            if into >= seg.length and i + 1 < len(segments):
+                into -= seg.length
+                i += 1
+    reactive = time.perf_counter() - start
+    frames_total = sum(frames)
+    return (planning + following) / frames_total, reactive / frames_total, planning / (planning + following)
+
+
 def batch_requests(tables, level, count: int, seed: int = 5):  # type: ignore[no-untyped-def]
     """``count`` characters on their own random paths, each about to plan its second segment (from
     the state its first left it in: still running after a turning clip, or stopped at a corner)."""
@@ -139,6 +225,10 @@ def main() -> None:
     moving = [r for r in mixed if r[0].moving]
     batch_planning(tables, moving[:1000], "moving only", sequential=False)
     batch_planning(tables, moving[:10_000], "moving only", sequential=False)
+    planned, reactive, share = decision_costs(tables, level)
+    print(f"| per character per frame, the decision alone (300 characters, each start to goal) | planned "
+          f"{planned * 1e6:.2f} us (of which planning {share:.0%}) | reactive {reactive * 1e6:.2f} us | "
+          f"ratio reactive/planned {reactive / planned:.2f} |")
     print(f"| per character per frame, execution | planned (play the stack, incl. the AI) "
           f"{per_frame_planned * 1e6:.1f} us | reactive (re-check every stop every frame) "
           f"{per_frame_reactive * 1e6:.1f} us | ratio reactive/planned {per_frame_reactive / per_frame_planned:.2f} |")
