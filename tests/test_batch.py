@@ -33,12 +33,8 @@ def walk(planner, points, flags, stance, facing):
     return asked, plans
 
 
-@settings(max_examples=60 * FUZZ, deadline=None)
-@given(st.sampled_from(sorted(SETS)), st.lists(st.tuples(legs, st.floats(-180, 180), st.integers(0, 5)),
-                                                min_size=1, max_size=6))
-def test_a_batch_plans_what_one_at_a_time_plans(name, characters):
-    tables = SETS[name]
-    planner = Planner(tables)
+def walk_all(tables, planner, characters):
+    """``walk`` for each drawn character (legs, facing, stance pick), everything asked and planned."""
     stances = [i for i in range(len(tables.state_names)) if tables.states["kind"][i] == 0]
     asked, expected = [], []
     for path, facing, pick in characters:
@@ -51,6 +47,16 @@ def test_a_batch_plans_what_one_at_a_time_plans(name, characters):
         a, e = walk(planner, points, flags, stances[pick % len(stances)], facing)
         asked += a
         expected += e
+    return asked, expected
+
+
+@settings(max_examples=60 * FUZZ, deadline=None)
+@given(st.sampled_from(sorted(SETS)), st.lists(st.tuples(legs, st.floats(-180, 180), st.integers(0, 5)),
+                                                min_size=1, max_size=6))
+def test_a_batch_plans_what_one_at_a_time_plans(name, characters):
+    tables = SETS[name]
+    planner = Planner(tables)
+    asked, expected = walk_all(tables, planner, characters)
     got = planner.plan_segments(asked)
     for g, e in zip(got, expected, strict=True):
         assert (g.actions, g.end, g.goal, g.warnings, g.cost, g.segment) == \
@@ -89,18 +95,7 @@ def test_the_two_pass_gait_bound_of_large_batches_plans_the_same(name, character
 
     tables = SETS[name]
     planner = Planner(tables)
-    stances = [i for i in range(len(tables.state_names)) if tables.states["kind"][i] == 0]
-    asked, expected = [], []
-    for path, facing, pick in characters:
-        points, flags, heading = [(0.0, 0.0)], [frozenset()], 0.0
-        for length, stretch, turn, flag in path:
-            heading += turn
-            points.append((points[-1][0] + length * stretch * math.cos(math.radians(heading)),
-                           points[-1][1] + length * stretch * math.sin(math.radians(heading))))
-            flags.append(flag)
-        a, e = walk(planner, points, flags, stances[pick % len(stances)], facing)
-        asked += a
-        expected += e
+    asked, expected = walk_all(tables, planner, characters)
     single = batch.SINGLE_PASS_PAIRS
     batch.SINGLE_PASS_PAIRS = 0  # as a batch of thousands would: two passes
     try:
