@@ -281,6 +281,45 @@ class BatchPlan:
         return SegmentPlan(i, actions, end, goal, warnings, float(r["cost"]))
 
 
+class _TurnFinder:
+    """The turn-in-place sequence nearest an angle, per stance, as the planner picks it (the least
+    ``rint(miss * 1e6) / 1e6 * 1e3 + duration``, first of equals), found among a few candidates:
+    for each 1-degree bin of the angle, the sequences that can be the least for some angle in it
+    (their miss can exceed the nearest one's by at most the bin's width and the spread of the
+    durations / 1e3), the rest never. The same answer as the argmin over the whole table."""
+
+    WIDTH = 1.0
+
+    def __init__(self, total: np.ndarray, dur: np.ndarray) -> None:
+        n, width = total.shape
+        bins = int(round(360.0 / self.WIDTH))
+        sets: list[list[list[int]]] = []
+        for st in range(n):
+            valid = [q for q in range(width) if math.isfinite(dur[st, q])]
+            rows: list[list[int]] = []
+            if not valid:
+                rows = [[0]] * bins
+            else:
+                spread = float(dur[st, valid].max() - dur[st, valid].min())
+                slack = self.WIDTH + spread / 1e3 + 1e-3
+                centres = -180.0 + (np.arange(bins) + 0.5) * self.WIDTH
+                gap = np.maximum(np.abs(_wrap(total[st, valid][None, :] - centres[:, None])) - self.WIDTH / 2, 0.0)
+                near = gap.min(axis=1, keepdims=True)
+                rows = [[valid[j] for j in np.flatnonzero(row).tolist()] for row in gap <= near + slack]
+            sets.append(rows)
+        k = max(len(r) for rows in sets for r in rows)
+        self.candidates = np.array([[r + [r[-1]] * (k - len(r)) for r in rows] for rows in sets], dtype=np.int64)
+        self.total, self.dur, self.bins = total, dur, bins
+
+    def find(self, stance: np.ndarray, angle: np.ndarray) -> np.ndarray:
+        b = np.minimum(np.maximum(np.floor((angle + 180.0) / self.WIDTH), 0), self.bins - 1).astype(np.int64)
+        qs = self.candidates[stance, b]
+        st = stance[:, None]
+        tmiss = np.abs((angle[:, None] - self.total[st, qs] + 180.0) % 360.0 - 180.0)
+        pick = np.argmin(np.rint(tmiss * 1e6) / 1e6 * 1e3 + self.dur[st, qs], axis=1)
+        return qs[np.arange(len(stance)), pick]
+
+
 class BatchPlanner:
     """Vectorised planning of many characters' next segments on one compiled set."""
 
@@ -382,6 +421,7 @@ class BatchPlanner:
                 self.tt_total[st, q], self.tt_dur[st, q], self.tt_len[st, q] = total, dur, len(seq)
                 self.tt_clips[st, q, :len(seq)] = seq
         self.has_turns = np.array([bool(t) for t in tables], dtype=bool)
+        self.tt_find = _TurnFinder(self.tt_total, self.tt_dur)
         # the fail-safe: its turn sequences and its longest step, per stance
         fs = [p._turn_table(st, True) if self.stance[st] else [] for st in range(n)]
         width = max([len(t) for t in fs] + [1])
@@ -392,6 +432,7 @@ class BatchPlanner:
             for q, (total, dur, seq) in enumerate(table):
                 self.fs_total[st, q], self.fs_dur[st, q] = total, dur
                 self.fs_clips[st, q, :len(seq)] = seq
+        self.fs_find = _TurnFinder(self.fs_total, self.fs_dur)
         self.fs_step = np.full(n, -1, dtype=np.int64)
         self.fs_step_len = np.ones(n)
         for st in range(n):
@@ -527,7 +568,8 @@ class BatchPlanner:
 
     # -- scoring and filling, shared by moving and idle characters ----------------------------------
     def _score(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, remaining: np.ndarray,
-               phase: np.ndarray, base: np.ndarray, paths: PathTable) -> dict[str, np.ndarray]:
+               phase: np.ndarray, base: np.ndarray, group: np.ndarray, upper0: np.ndarray, paths: PathTable,
+               ) -> dict[str, np.ndarray]:
         """For characters (rows) entering the transfer of ``gait`` from R ways in (columns of
         ``remaining``, ``phase``, ``base``: the length left, the foot phase, the cost so far; base inf
         where a way in is not usable), the cheapest (way in, end) pair: ``Planner._best_end``'s
@@ -561,9 +603,11 @@ class BatchPlanner:
         row, col = pi[fp], pc[fp]
         g = gait[row]
         # Branch and bound, exact: a pair costs at least its fixed cost, its cost so far, and the least
-        # travel and speed-scale penalty over its distance (``Planner._travel_bound``). The pair of
-        # least bound of each character is costed; only pairs whose bound is not above that cost can
-        # be the cheapest (or tie), so only they are costed too.
+        # travel and speed-scale penalty over its distance (``Planner._travel_bound``). Rows belong to
+        # groups (a character's options, compared in the end), each with a known upper bound (an
+        # option already costed, inf if none). In each group the pairs of least bound are costed; only
+        # pairs whose bound is not above the group's best cost so far can be the cheapest (or tie), so
+        # only they are costed too; each pair is costed once.
         with np.errstate(divide="ignore", invalid="ignore"):
             v = self.speed[g]
             time = np.where(d > 1e-9, d / v, 0.0)
@@ -575,29 +619,38 @@ class BatchPlanner:
         grid[row, flat] = bound
         where = np.zeros((n, ways * width), dtype=np.int64)
         where[row, flat] = np.arange(len(row))
+        rows = np.arange(n)
         lowest = np.argmin(grid, axis=1) if n else np.zeros(0, dtype=np.int64)
-        first = where[np.arange(n), lowest][np.isfinite(grid[np.arange(n), lowest])]
-        s1, r1, ok1 = self._fit(g[first], d[first] + extra[fp[first]], phase[row[first], fr[first]], feet[fp[first]])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t1 = np.where(d[first] > 1e-9, d[first] / (self.speed[g[first]] * s1), 0.0)
-        c1 = ((fixed[fp[first]] + t1) + 10 * (np.abs(s1 - 1) + np.abs(r1 - 1))) + np.where(ok1, 0.0, FOOT_MISMATCH_COST)
-        upper = np.full(n, np.inf)
-        upper[row[first]] = c1 + base[row[first], fr[first]]
-        keep = np.flatnonzero(bound - 1e-6 <= upper[row])
-        fp, fr, d, row, col, g = fp[keep], fr[keep], d[keep], row[keep], col[keep], g[keep]
-        s, rate, ok = self._fit(g, d + extra[fp], phase[row, fr], feet[fp])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            travel = np.where(d > 1e-9, d / (self.speed[g] * s), 0.0)
-        cost = ((fixed[fp] + travel) + 10 * (np.abs(s - 1) + np.abs(rate - 1))) \
-            + np.where(ok, 0.0, FOOT_MISMATCH_COST)
-        cost = cost + base[row, fr]
+        row_bound = grid[rows, lowest]
+        group_bound = np.full(len(upper0), np.inf)
+        np.minimum.at(group_bound, group, row_bound)
+        leads = np.flatnonzero(np.isfinite(row_bound) & (row_bound <= group_bound[group]))
+        first = where[leads, lowest[leads]]
+
+        def costed(e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+            s, rate, ok = self._fit(g[e], d[e] + extra[fp[e]], phase[row[e], fr[e]], feet[fp[e]])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                travel = np.where(d[e] > 1e-9, d[e] / (self.speed[g[e]] * s), 0.0)
+            cost = ((fixed[fp[e]] + travel) + 10 * (np.abs(s - 1) + np.abs(rate - 1))) \
+                + np.where(ok, 0.0, FOOT_MISMATCH_COST)
+            return cost + base[row[e], fr[e]], s, rate, ok
+
+        c1, s1, r1, ok1 = costed(first)
+        upper = upper0.copy()
+        np.minimum.at(upper, group[row[first]], c1)
+        keep = bound - 1e-6 <= upper[group[row]]
+        keep[first] = False
+        more = np.flatnonzero(keep)
+        c2, s2, r2, ok2 = costed(more)
+        e_all = np.concatenate([first, more])
+        cost = np.concatenate([c1, c2])
+        s, rate, ok = np.concatenate([s1, s2]), np.concatenate([r1, r2]), np.concatenate([ok1, ok2])
+        d, row, flat = d[e_all], row[e_all], flat[e_all]
         grid = np.full((n, ways * width), np.inf)
-        flat = fr * width + col
         grid[row, flat] = cost
         where = np.zeros((n, ways * width), dtype=np.int64)
         where[row, flat] = np.arange(len(row))
         best = np.argmin(grid, axis=1) if n else np.zeros(0, dtype=np.int64)
-        rows = np.arange(n)
         found = np.isfinite(grid[rows, best])
         e = where[rows, best]
         if not len(row):
@@ -737,8 +790,9 @@ class BatchPlanner:
         pair_start = np.full(npair, -1, dtype=np.int64)
         pair_turns = np.full((npair, 3), -1, dtype=np.int64)
 
-        def evaluate(pairs: np.ndarray, moving: np.ndarray) -> None:
-            """Score and fill the given start pairs (and moving characters) in one pass."""
+        def evaluate(pairs: np.ndarray, moving: np.ndarray, upper: np.ndarray) -> None:
+            """Score and fill the given start pairs (and moving characters) in one pass; ``upper`` is,
+            per standing row, the cost of an option it already has (inf if none)."""
             ways = self._ways(gaits[ag[pairs]], stance[ai[pairs]], heading[ai[pairs]], facing[ai[pairs]],
                               remaining[ai[pairs]]) if len(pairs) else {}
             k = len(moving)
@@ -753,7 +807,11 @@ class BatchPlanner:
                 rest = np.concatenate([rest, ways["rest"]])
                 phase = np.concatenate([phase, ways["phase"]])
                 base = np.concatenate([base, ways["base"]])
-            best = self._score(gait, seg_r, left_r, rest, phase, base, paths)
+            # a character's start pairs are one group (its options compete); a moving character and a
+            # row after a stance change are groups of their own
+            group = np.arange(len(gait))
+            upper0 = np.full(len(gait), np.inf)
+            best = self._score(gait, seg_r, left_r, rest, phase, base, group, upper0, paths)
             found = np.flatnonzero(best["found"])
             way = best["way"][found]
             fill = self._fill(gait[found], seg_r[found], left_r[found], rest[found, way], phase[found, way],
@@ -778,15 +836,16 @@ class BatchPlanner:
             pair_start[p] = ways["start"][found[started] - k, w]
             pair_turns[p] = ways["turns_all"][found[started] - k, w]
 
+        own_upper = np.concatenate([direct[:m0], np.full(m1, np.inf)])  # a step is an option already
         # Branch and bound over the gaits, in two passes: each standing character's gait of least
         # lower bound (``Planner._gait_bound``) with the moving characters; then only the pairs whose
         # bound is not above the best option found (others cannot win or tie), and the routes not
         # bounded out by it (a superset of those the planner explores: the final choice is exact).
         if npair <= SINGLE_PASS_PAIRS:  # few: one pass over all (a second pass costs more than it saves)
-            evaluate(np.arange(npair), mov)
+            evaluate(np.arange(npair), mov, own_upper)
             firsts = np.zeros(0, dtype=np.int64)
         else:
-            firsts = self._first_pass(stance, gaits, ai, ag, pair, remaining, goes_on, m0, evaluate, mov)
+            firsts = self._first_pass(stance, gaits, ai, ag, pair, remaining, goes_on, m0, evaluate, mov, own_upper)
         options = np.full((m0 + m1, 1 + ng), np.inf)
         options[:, 0] = direct
         done = np.flatnonzero(pair_found)
@@ -801,7 +860,8 @@ class BatchPlanner:
             second[firsts] = False
             lb = self._gait_bounds(stance[ai], gaits[ag], remaining[ai], ~goes_on[ai])
             second &= np.where(ai < m0, lb - 1e-9 <= owner_best[ai], open_route[ai])
-            evaluate(np.flatnonzero(second), np.zeros(0, dtype=np.int64))
+            evaluate(np.flatnonzero(second), np.zeros(0, dtype=np.int64),
+                     np.concatenate([best1, np.full(m1, np.inf)]))
             done = np.flatnonzero(pair_found)
             options[ai[done], 1 + ag[done]] = pair_fill["cost"][done] if len(done) else np.zeros(0)
         fallback = remaining < 1e-6  # only a turn in place left: the planner's
@@ -863,7 +923,7 @@ class BatchPlanner:
 
     def _first_pass(self, stance: np.ndarray, gaits: np.ndarray, ai: np.ndarray, ag: np.ndarray, pair: np.ndarray,
                     remaining: np.ndarray, goes_on: np.ndarray, m0: int, evaluate: Callable, mov: np.ndarray,
-                    ) -> np.ndarray:
+                    upper: np.ndarray) -> np.ndarray:
         """The first pass of the gait branch and bound: each standing character's (depth 0) start pair
         of least gait bound, scored with the moving characters. Returns the pairs scored."""
         lb = self._gait_bounds(stance[ai], gaits[ag], remaining[ai], ~goes_on[ai])
@@ -872,8 +932,8 @@ class BatchPlanner:
         lowest = np.argmin(grid[:m0], axis=1) if m0 else np.zeros(0, dtype=np.int64)
         firsts = pair[np.arange(m0), lowest]
         firsts = firsts[firsts >= 0]
-        evaluate(firsts, mov[:0])
-        evaluate(firsts[:0], mov)  # apart: a moving character has one way in, a standing one three
+        evaluate(firsts, mov[:0], upper)
+        evaluate(firsts[:0], mov, upper)  # apart: a moving character has one way in, a standing one three
         return firsts
 
     def _gait_bounds(self, stance: np.ndarray, gait: np.ndarray, remaining: np.ndarray,
@@ -893,8 +953,7 @@ class BatchPlanner:
         direction, then as many longest fail-safe steps as cover the rest (each warped to fit)."""
         heading = paths.heading[seg]
         angle = _wrap(heading - facing)
-        tmiss = np.abs((angle[:, None] - self.fs_total[stance] + 180.0) % 360.0 - 180.0)
-        q = np.argmin(np.rint(tmiss * 1e6) / 1e6 * 1e3 + self.fs_dur[stance], axis=1)
+        q = self.fs_find.find(stance, angle)
         seq = self.fs_clips[stance, q]
         after, spent = facing.copy(), np.zeros(len(stance))
         for j in range(3):  # turn by turn, as the actions are made
@@ -932,8 +991,7 @@ class BatchPlanner:
         if len(ti):
             st = stance[ti]
             angle = _wrap((heading[ti] - self.dirs[clip3[ti, tw]]) - facing[ti])
-            tmiss = np.abs((angle[:, None] - self.tt_total[st] + 180.0) % 360.0 - 180.0)
-            q = np.argmin(np.rint(tmiss * 1e6) / 1e6 * 1e3 + self.tt_dur[st], axis=1)
+            q = self.tt_find.find(st, angle)
             count = self.tt_len[st, q]
             turned = count > 0
             after[ti, tw] = np.where(turned, _wrap(facing[ti] + self.tt_total[st, q]), facing[ti])
