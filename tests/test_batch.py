@@ -104,3 +104,46 @@ def test_the_two_pass_gait_bound_of_large_batches_plans_the_same(name, character
         batch.SINGLE_PASS_PAIRS = single
     for g, e in zip(got, expected, strict=True):
         assert (g.actions, g.end, g.goal, g.warnings, g.cost) == (e.actions, e.end, e.goal, e.warnings, e.cost)
+
+
+@settings(max_examples=50 * FUZZ, deadline=None)
+@given(st.sampled_from(sorted(SETS)), st.lists(st.tuples(st.integers(0, 5), st.one_of(
+    st.floats(-180, 180), st.integers(-4, 4).map(lambda k: 45.0 * k), st.integers(-180, 180).map(float))),
+    min_size=1, max_size=50))
+def test_the_turn_in_place_finder_picks_what_the_whole_table_picks(name, asked):
+    import numpy as np
+
+    batcher = BatchPlanner(Planner(SETS[name]))
+    for finder in (batcher.tt_find, batcher.fs_find):
+        stance = np.array([s % finder.total.shape[0] for s, _ in asked], dtype=np.int64)
+        angle = np.array([a if a > -180.0 else 180.0 for _, a in asked])
+        tmiss = np.abs((angle[:, None] - finder.total[stance] + 180.0) % 360.0 - 180.0)
+        whole = np.argmin(np.rint(tmiss * 1e6) / 1e6 * 1e3 + finder.dur[stance], axis=1)
+        assert finder.find(stance, angle).tolist() == whole.tolist()
+
+
+edge_angles = st.one_of(st.floats(-1e4, 1e4), st.sampled_from(
+    [-720.0, -540.0, -360.0, -180.0, -0.0, 0.0, 180.0, 360.0, 540.0, 720.0, 719.9999999999999, -1e-300, 1e-300,
+     -360.00000000000006, 359.99999999999994, float("inf"), float("nan")]))
+
+
+@settings(max_examples=200 * FUZZ, deadline=None)
+@given(st.lists(edge_angles, min_size=1, max_size=40), st.floats(-400.0, 400.0))
+def test_the_cheap_remainders_are_numpys_to_the_last_bit(values, shift):
+    import numpy as np
+
+    from toolkit.planning.batch import _wrap
+    from toolkit.planning.model import wrap
+    from toolkit.planning.planner import frac, rem360
+
+    def same_bits(got, want):  # nan where nan, and every other value bit for bit (-0.0 is not 0.0)
+        nan = np.isnan(want)
+        return (np.isnan(got) == nan).all() and got[~nan].tobytes() == want[~nan].tobytes()
+
+    x = np.array(values)
+    for a in (x, x + shift, x / 360.0):
+        with np.errstate(invalid="ignore"):
+            assert same_bits(frac(a), a % 1.0)
+            assert same_bits(rem360(a), a % 360.0)
+    finite = x[np.isfinite(x)]
+    assert same_bits(_wrap(finite), np.array([wrap(float(v)) for v in finite]))

@@ -406,3 +406,51 @@ def test_a_start_costed_before_it_is_built_costs_the_same_built(tables, legs, fa
         for cand in planner._start_options(state, segments, 0, gait, starts):
             assert cand.actions == [] and cand.make is not None
             assert cand.built().cost == cand.cost
+
+
+def _fit_all_counts(v, c, s_lo, s_hi, p_lo, p_hi, foot_phase, dist, phase0, feet):
+    """The speed-scale fit over all four counts (fit_arrays before it looked at two)."""
+    free = feet < 0
+    target = np.where(free, phase0, foot_phase)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        cycles = dist / (v * c)
+        delta = (target - phase0) % 1.0
+        wanted = np.floor(cycles - delta)[:, None] + np.array([-1.0, 0.0, 1.0, 2.0])[None, :] + delta[:, None]
+        ratio = np.where(wanted > 1e-9, cycles[:, None] / wanted, np.inf)
+        scale = np.minimum(np.maximum(ratio, s_lo[:, None]), s_hi[:, None])
+        rate = np.where(np.isfinite(ratio), scale / ratio, np.inf)
+    good = np.isfinite(ratio) & (rate >= (p_lo - 1e-9)[:, None]) & (rate <= (p_hi + 1e-9)[:, None])
+    cost = np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf)
+    best = np.argmin(cost, axis=1)
+    rows = np.arange(len(dist))
+    found = np.isfinite(cost[rows, best])
+    s = np.where(found & ~free, scale[rows, best], 1.0)
+    p = np.where(found & ~free, rate[rows, best], 1.0)
+    still = dist <= 1e-9
+    near = np.abs(((target - phase0) + 0.5) % 1.0 - 0.5) < 0.08
+    ok = np.where(still, near, found) | free
+    degenerate = (v <= 0) | (c <= 0)
+    return np.where(still | degenerate, 1.0, s), np.where(still | degenerate, 1.0, p), ok | degenerate
+
+
+@settings(max_examples=300 * FUZZ, deadline=None)
+@given(st.lists(st.tuples(
+    st.sampled_from([(4.0, 0.7), (1.5, 1.1), (0.6, 1.3), (3.3, 0.66)]),
+    st.sampled_from([(0.8, 1.2, 0.8, 1.2), (1.0, 1.0, 1.0, 1.0), (0.5, 2.0, 0.9, 1.1), (0.9, 1.5, 1.0, 1.3),
+                     (1.1, 1.4, 0.8, 1.2), (0.7, 0.9, 1.1, 1.5)]),
+    st.floats(0.0, 0.999999), st.floats(0.0, 0.999999), st.sampled_from([-1, 0, 1]),
+    st.one_of(st.floats(0.0, 200.0), st.integers(0, 60), st.sampled_from([1e-10, 1e-9, 1e-3])),
+    st.booleans()), min_size=1, max_size=30))
+def test_the_fit_looks_at_two_counts_and_finds_what_four_find(rows):
+    from toolkit.planning.planner import fit_arrays
+
+    cols = list(zip(*[(v, c, *lim, fp, p0, foot, (n * v * c + (fp - p0) % 1.0 * v * c) if exact else n)
+                      for (v, c), lim, fp, p0, foot, n, exact in rows], strict=True))
+    v, c, s_lo, s_hi, p_lo, p_hi, fp, p0 = (np.array(x, dtype=np.float64) for x in cols[:8])
+    feet, dist = np.array(cols[8], dtype=np.int64), np.array(cols[9], dtype=np.float64)
+    for pick in (slice(None), [0]):  # the whole batch (all limits around 1, or not), and one row
+        args = (v[pick], c[pick], s_lo[pick], s_hi[pick], p_lo[pick], p_hi[pick], fp[pick], dist[pick], p0[pick],
+                feet[pick])
+        got, want = fit_arrays(*args), _fit_all_counts(*args)
+        for g, w in zip(got, want, strict=True):
+            assert g.tobytes() == w.tobytes()

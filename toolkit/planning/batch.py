@@ -45,6 +45,8 @@ from .planner import (
     TURN_CORRECTION_DEG,
     Planner,
     fit_arrays,
+    frac,
+    rem360,
 )
 
 CROUCH, NO_RUN, WALK, STOP, FAILSAFE, JUMP = 1, 2, 4, 8, 16, 32
@@ -73,8 +75,9 @@ def flag_bits(flags: frozenset[str]) -> int:
 
 def _wrap(x: np.ndarray) -> np.ndarray:
     """``wrap`` element for element: an angle in (-180, 180]."""
-    a = (x + 180.0) % 360.0 - 180.0
-    return np.where(a == -180.0, 180.0, a)
+    a = rem360(x + 180.0) - 180.0
+    a += 360.0 * (a == -180.0)  # (a is never -0.0: r - 180.0 is +0.0 for r = 180)
+    return a
 
 
 @dataclass
@@ -315,7 +318,7 @@ class _TurnFinder:
         b = np.minimum(np.maximum(np.floor((angle + 180.0) / self.WIDTH), 0), self.bins - 1).astype(np.int64)
         qs = self.candidates[stance, b]
         st = stance[:, None]
-        tmiss = np.abs((angle[:, None] - self.total[st, qs] + 180.0) % 360.0 - 180.0)
+        tmiss = np.abs(rem360(angle[:, None] - self.total[st, qs] + 180.0) - 180.0)
         pick = np.argmin(np.rint(tmiss * 1e6) / 1e6 * 1e3 + self.dur[st, qs], axis=1)
         return qs[np.arange(len(stance)), pick]
 
@@ -499,7 +502,7 @@ class BatchPlanner:
             cols.append(self.n_stops[st[r]])
             fixed.append(ahead[r] / self.inv_speed[st[r]])
         # turning clips across the corner: those within the correction of the corner's angle
-        miss = np.abs(((self.turn_angle[st] - alpha[:, None]) + 180.0) % 360.0 - 180.0)
+        miss = np.abs(rem360((self.turn_angle[st] - alpha[:, None]) + 180.0) - 180.0)
         r, t = np.nonzero((miss <= TURN_CORRECTION_DEG) & stays[:, None])
         if len(r):
             g = st[r]
@@ -552,7 +555,7 @@ class BatchPlanner:
         ask = stays[:, None] & fits & allowed_to & (
             ((kind == PASS_KIND) & (np.abs(alpha) <= PASS_TURN_DEG)[:, None])
             | ((kind == TURN_KIND)
-               & (np.abs(((turn - alpha[:, None]) + 180.0) % 360.0 - 180.0) <= TURN_CORRECTION_DEG)))
+               & (np.abs(rem360((turn - alpha[:, None]) + 180.0) - 180.0) <= TURN_CORRECTION_DEG)))
         ci, cj = np.nonzero(ask)
         if len(ci):
             ok = self._can_finish(to[ci, cj], nxt[ci], left[ci] - 1, self.carry[g][ci, cj], depth + 1, paths)
@@ -681,7 +684,7 @@ class BatchPlanner:
         with np.errstate(divide="ignore", invalid="ignore"):
             tr_duration = d / (v * s)
             cost = np.where(moves, cost + (tr_duration + 10 * (np.abs(s - 1) + np.abs(rate - 1))), cost)
-            phase = np.where(d > 0, (phase0 + d * rate / (v * s * self.cycle[gait])) % 1.0, phase0)
+            phase = np.where(d > 0, frac(phase0 + d * rate / (v * s * self.cycle[gait])), phase0)
         trigger = length - before
         last = left == 0
         nxt = np.where(last, seg, seg + 1)
@@ -771,7 +774,7 @@ class BatchPlanner:
         need = _wrap(heading - facing)
         step = self.step_len[stance]
         with np.errstate(divide="ignore", invalid="ignore"):
-            miss = np.abs((self.step_angle[stance] - need[:, None] + 180.0) % 360.0 - 180.0)
+            miss = np.abs(rem360(self.step_angle[stance] - need[:, None] + 180.0) - 180.0)
             warp = np.abs(remaining[:, None] / step - 1.0)
         fits = (self.step_clip[stance] >= 0) & (step > 1e-6) & (miss <= DIRECT_ANGLE_DEG) & (warp <= DIRECT_WARP)
         cost = np.where(fits, self.step_dur[stance] + 5 * warp + 0.02 * miss, np.inf)
@@ -859,7 +862,10 @@ class BatchPlanner:
             second = np.ones(npair, dtype=bool)
             second[firsts] = False
             lb = self._gait_bounds(stance[ai], gaits[ag], remaining[ai], ~goes_on[ai])
-            second &= np.where(ai < m0, lb - 1e-9 <= owner_best[ai], open_route[ai])
+            # a pair after a stance change costs that clip too (its options are the block's, plus it)
+            change = np.concatenate([np.zeros(m0), self.dur[first]])
+            second &= (change[ai] + lb) - 1e-9 <= owner_best[ai]
+            second &= np.where(ai < m0, True, open_route[ai])
             evaluate(np.flatnonzero(second), np.zeros(0, dtype=np.int64),
                      np.concatenate([best1, np.full(m1, np.inf)]))
             done = np.flatnonzero(pair_found)
@@ -978,7 +984,7 @@ class BatchPlanner:
         off, with the length left after it, its foot phase and its cost so far (inf if unusable)."""
         clips = self.start_clip[stance, g]
         need = _wrap(heading - facing)
-        miss = np.where(clips >= 0, np.abs((self.dirs[clips] - need[:, None] + 180.0) % 360.0 - 180.0), np.inf)
+        miss = np.where(clips >= 0, np.abs(rem360(self.dirs[clips] - need[:, None] + 180.0) - 180.0), np.inf)
         nearest = np.argsort(miss, axis=1, kind="stable")[:, :3]
         clip3 = np.take_along_axis(clips, nearest, axis=1)
         miss3 = np.take_along_axis(miss, nearest, axis=1)

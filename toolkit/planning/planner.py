@@ -53,6 +53,16 @@ EXTRA_COST = 1.0
 _KS = np.array([-1.0, 0.0, 1.0, 2.0])
 _KS_LIST = (-1.0, 0.0, 1.0, 2.0)
 """Whole foot cycles around the nearest count tried when fitting a transfer's length (see fit_scale)."""
+_PAIR = np.array([0.0, 1.0])
+_bracket = """Why two counts are enough (``fit_arrays``). With the speed-scale and playback-rate limits
+around 1, the fit's cost, as a function of ratio = cycles / wanted, falls strictly to ratio = 1 and
+rises strictly after it (|ratio - 1| inside the scale limits, then the clamped scale plus the rate's
+distance from 1), and the counts allowed by the rate limits make an interval around 1. The ratios
+fall as the count rises, so the least cost is at one of the two counts whose wanted lengths bracket
+``cycles`` (wanted <= cycles < next wanted; picked in floats, so that a rounded floor cannot shift
+them), the lower one on a tie, which is what the argmin over all four counts returns: no count
+beyond them can tie (adjacent ratios differ by about 1 / wanted, far above rounding while cycles
+< 1e9). Sets with limits that do not contain 1 get all four counts."""
 _STOP_FLAGS = frozenset({"stop", "failsafe"})
 _FEET = {0: "left", 1: "right", -1: None}
 EndRow = tuple[str, int, float, float, int, float, float]
@@ -72,6 +82,23 @@ def _total(values: list[float], clips: list[int]) -> float:
     return out
 
 
+def frac(x: np.ndarray) -> np.ndarray:
+    """``x % 1.0`` element for element, to the last bit, at a fraction of numpy's cost: for x >= 0
+    both are the exact fractional part; for x < 0, ``%`` adds 1.0 to the exact fmod, the same single
+    rounding as x - floor(x)."""
+    return x - np.floor(x)
+
+
+def rem360(a: np.ndarray) -> np.ndarray:
+    """``a % 360.0`` element for element, to the last bit: on [-360, 720) it is a, a - 360 (exact)
+    or a + 360 (one rounding, as ``%`` makes it); anything else goes to ``%``."""
+    if a.size == 0 or not (a.min() >= -360.0 and a.max() < 720.0):
+        return a % 360.0
+    r = a - 360.0 * (a >= 360.0)
+    r += 360.0 * (a < 0.0)
+    return r
+
+
 def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray, p_lo: np.ndarray,
                p_hi: np.ndarray, foot_phase: np.ndarray, dist: np.ndarray, phase0: np.ndarray, feet: np.ndarray,
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -82,8 +109,14 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
     target = np.where(free, phase0, foot_phase)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         cycles = dist / (v * c)
-        delta = (target - phase0) % 1.0
-        wanted = np.floor(cycles - delta)[:, None] + _KS[None, :] + delta[:, None]
+        delta = frac(target - phase0)
+        base = np.floor(cycles - delta)
+        ks = _KS[None, :]
+        if bool(((s_lo <= 1.0) & (s_hi >= 1.0) & (p_lo <= 1.0) & (p_hi >= 1.0) & (cycles < 1e9)).all()):
+            # Only the two counts around the exact one can be the least (see ``_bracket``).
+            ks = np.where(base + delta > cycles, -1.0, np.where((base + 1.0) + delta <= cycles, 1.0, 0.0))[:, None] \
+                + _PAIR[None, :]
+        wanted = (base[:, None] + ks) + delta[:, None]
         ratio = np.where(wanted > 1e-9, cycles[:, None] / wanted, np.inf)
         scale = np.minimum(np.maximum(ratio, s_lo[:, None]), s_hi[:, None])  # np.clip, per element
         rate = np.where(np.isfinite(ratio), scale / ratio, np.inf)
@@ -96,7 +129,7 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
     p = np.where(found & ~free, rate[rows, best], 1.0)
     # No distance left: only a foot that is already (nearly) planted lands.
     still = dist <= 1e-9
-    near = np.abs(((target - phase0) + 0.5) % 1.0 - 0.5) < 0.08
+    near = np.abs(frac((target - phase0) + 0.5) - 0.5) < 0.08
     ok = np.where(still, near, found) | free
     degenerate = (v <= 0) | (c <= 0)  # a gait that does not move: nothing to fit
     return np.where(still | degenerate, 1.0, s), np.where(still | degenerate, 1.0, p), ok | degenerate
