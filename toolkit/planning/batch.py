@@ -571,8 +571,7 @@ class BatchPlanner:
 
     # -- scoring and filling, shared by moving and idle characters ----------------------------------
     def _score(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, remaining: np.ndarray,
-               phase: np.ndarray, base: np.ndarray, group: np.ndarray, upper0: np.ndarray, paths: PathTable,
-               ) -> dict[str, np.ndarray]:
+               phase: np.ndarray, base: np.ndarray, paths: PathTable) -> dict[str, np.ndarray]:
         """For characters (rows) entering the transfer of ``gait`` from R ways in (columns of
         ``remaining``, ``phase``, ``base``: the length left, the foot phase, the cost so far; base inf
         where a way in is not usable), the cheapest (way in, end) pair: ``Planner._best_end``'s
@@ -606,11 +605,11 @@ class BatchPlanner:
         row, col = pi[fp], pc[fp]
         g = gait[row]
         # Branch and bound, exact: a pair costs at least its fixed cost, its cost so far, and the least
-        # travel and speed-scale penalty over its distance (``Planner._travel_bound``). Rows belong to
-        # groups (a character's options, compared in the end), each with a known upper bound (an
-        # option already costed, inf if none). In each group the pairs of least bound are costed; only
-        # pairs whose bound is not above the group's best cost so far can be the cheapest (or tie), so
-        # only they are costed too; each pair is costed once.
+        # travel and speed-scale penalty over its distance (``Planner._travel_bound``). Each row's pair
+        # of least bound is costed; only pairs whose bound is not above that cost can be the row's
+        # cheapest (or tie), so only they are costed too; each pair is costed once. (Rows are not
+        # bounded against each other: a row's score counts the next segment's travel, which its
+        # option's cost does not.)
         with np.errstate(divide="ignore", invalid="ignore"):
             v = self.speed[g]
             time = np.where(d > 1e-9, d / v, 0.0)
@@ -624,10 +623,7 @@ class BatchPlanner:
         where[row, flat] = np.arange(len(row))
         rows = np.arange(n)
         lowest = np.argmin(grid, axis=1) if n else np.zeros(0, dtype=np.int64)
-        row_bound = grid[rows, lowest]
-        group_bound = np.full(len(upper0), np.inf)
-        np.minimum.at(group_bound, group, row_bound)
-        leads = np.flatnonzero(np.isfinite(row_bound) & (row_bound <= group_bound[group]))
+        leads = np.flatnonzero(np.isfinite(grid[rows, lowest]))
         first = where[leads, lowest[leads]]
 
         def costed(e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -639,9 +635,9 @@ class BatchPlanner:
             return cost + base[row[e], fr[e]], s, rate, ok
 
         c1, s1, r1, ok1 = costed(first)
-        upper = upper0.copy()
-        np.minimum.at(upper, group[row[first]], c1)
-        keep = bound - 1e-6 <= upper[group[row]]
+        upper = np.full(n, np.inf)
+        upper[row[first]] = c1
+        keep = bound - 1e-6 <= upper[row]
         keep[first] = False
         more = np.flatnonzero(keep)
         c2, s2, r2, ok2 = costed(more)
@@ -793,9 +789,8 @@ class BatchPlanner:
         pair_start = np.full(npair, -1, dtype=np.int64)
         pair_turns = np.full((npair, 3), -1, dtype=np.int64)
 
-        def evaluate(pairs: np.ndarray, moving: np.ndarray, upper: np.ndarray) -> None:
-            """Score and fill the given start pairs (and moving characters) in one pass; ``upper`` is,
-            per standing row, the cost of an option it already has (inf if none)."""
+        def evaluate(pairs: np.ndarray, moving: np.ndarray) -> None:
+            """Score and fill the given start pairs (and moving characters) in one pass."""
             ways = self._ways(gaits[ag[pairs]], stance[ai[pairs]], heading[ai[pairs]], facing[ai[pairs]],
                               remaining[ai[pairs]]) if len(pairs) else {}
             k = len(moving)
@@ -810,11 +805,7 @@ class BatchPlanner:
                 rest = np.concatenate([rest, ways["rest"]])
                 phase = np.concatenate([phase, ways["phase"]])
                 base = np.concatenate([base, ways["base"]])
-            # a character's start pairs are one group (its options compete); a moving character and a
-            # row after a stance change are groups of their own
-            group = np.arange(len(gait))
-            upper0 = np.full(len(gait), np.inf)
-            best = self._score(gait, seg_r, left_r, rest, phase, base, group, upper0, paths)
+            best = self._score(gait, seg_r, left_r, rest, phase, base, paths)
             found = np.flatnonzero(best["found"])
             way = best["way"][found]
             fill = self._fill(gait[found], seg_r[found], left_r[found], rest[found, way], phase[found, way],
@@ -839,16 +830,15 @@ class BatchPlanner:
             pair_start[p] = ways["start"][found[started] - k, w]
             pair_turns[p] = ways["turns_all"][found[started] - k, w]
 
-        own_upper = np.concatenate([direct[:m0], np.full(m1, np.inf)])  # a step is an option already
         # Branch and bound over the gaits, in two passes: each standing character's gait of least
         # lower bound (``Planner._gait_bound``) with the moving characters; then only the pairs whose
         # bound is not above the best option found (others cannot win or tie), and the routes not
         # bounded out by it (a superset of those the planner explores: the final choice is exact).
         if npair <= SINGLE_PASS_PAIRS:  # few: one pass over all (a second pass costs more than it saves)
-            evaluate(np.arange(npair), mov, own_upper)
+            evaluate(np.arange(npair), mov)
             firsts = np.zeros(0, dtype=np.int64)
         else:
-            firsts = self._first_pass(stance, gaits, ai, ag, pair, remaining, goes_on, m0, evaluate, mov, own_upper)
+            firsts = self._first_pass(stance, gaits, ai, ag, pair, remaining, goes_on, m0, evaluate, mov)
         options = np.full((m0 + m1, 1 + ng), np.inf)
         options[:, 0] = direct
         done = np.flatnonzero(pair_found)
@@ -866,8 +856,7 @@ class BatchPlanner:
             change = np.concatenate([np.zeros(m0), self.dur[first]])
             second &= (change[ai] + lb) - 1e-9 <= owner_best[ai]
             second &= np.where(ai < m0, True, open_route[ai])
-            evaluate(np.flatnonzero(second), np.zeros(0, dtype=np.int64),
-                     np.concatenate([best1, np.full(m1, np.inf)]))
+            evaluate(np.flatnonzero(second), np.zeros(0, dtype=np.int64))
             done = np.flatnonzero(pair_found)
             options[ai[done], 1 + ag[done]] = pair_fill["cost"][done] if len(done) else np.zeros(0)
         fallback = remaining < 1e-6  # only a turn in place left: the planner's
@@ -929,7 +918,7 @@ class BatchPlanner:
 
     def _first_pass(self, stance: np.ndarray, gaits: np.ndarray, ai: np.ndarray, ag: np.ndarray, pair: np.ndarray,
                     remaining: np.ndarray, goes_on: np.ndarray, m0: int, evaluate: Callable, mov: np.ndarray,
-                    upper: np.ndarray) -> np.ndarray:
+                    ) -> np.ndarray:
         """The first pass of the gait branch and bound: each standing character's (depth 0) start pair
         of least gait bound, scored with the moving characters. Returns the pairs scored."""
         lb = self._gait_bounds(stance[ai], gaits[ag], remaining[ai], ~goes_on[ai])
@@ -938,8 +927,8 @@ class BatchPlanner:
         lowest = np.argmin(grid[:m0], axis=1) if m0 else np.zeros(0, dtype=np.int64)
         firsts = pair[np.arange(m0), lowest]
         firsts = firsts[firsts >= 0]
-        evaluate(firsts, mov[:0], upper)
-        evaluate(firsts[:0], mov, upper)  # apart: a moving character has one way in, a standing one three
+        evaluate(firsts, mov[:0])
+        evaluate(firsts[:0], mov)  # apart: a moving character has one way in, a standing one three
         return firsts
 
     def _gait_bounds(self, stance: np.ndarray, gait: np.ndarray, remaining: np.ndarray,
