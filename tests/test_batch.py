@@ -147,3 +147,23 @@ def test_the_cheap_remainders_are_numpys_to_the_last_bit(values, shift):
             assert same_bits(rem360(a), a % 360.0)
     finite = x[np.isfinite(x)]
     assert same_bits(_wrap(finite), np.array([wrap(float(v)) for v in finite]))
+
+
+@settings(max_examples=50 * FUZZ, deadline=None)
+@given(st.sampled_from(sorted(SETS)), st.lists(st.tuples(st.integers(0, 5), st.one_of(
+    st.floats(-180, 180), st.integers(-8, 8).map(lambda k: 22.5 * k), st.integers(-180, 180).map(float),
+    st.sampled_from([25.0, -25.0, 20.0, 70.0, 115.0, 155.0, -155.0, 179.99999999999997]))), min_size=1, max_size=50))
+def test_the_turning_slots_looked_at_are_all_that_can_match(name, asked):
+    import numpy as np
+
+    from toolkit.planning.batch import TURN_CORRECTION_DEG, _wrap
+
+    batcher = BatchPlanner(Planner(SETS[name]))
+    gait = np.array([g % batcher.turn_angle.shape[0] for g, _ in asked], dtype=np.int64)
+    alpha = _wrap(np.array([a for _, a in asked]))
+    with np.errstate(invalid="ignore"):
+        whole = np.abs(((batcher.turn_angle[gait] - alpha[:, None]) + 180.0) % 360.0 - 180.0) <= TURN_CORRECTION_DEG
+    slots = batcher.turn_slots[gait, np.minimum(np.floor(alpha + 180.0), 359.0).astype(np.int64)]
+    found = [set(slots[k][whole[k, np.minimum(slots[k], whole.shape[1] - 1)] & (slots[k] < whole.shape[1])].tolist())
+             for k in range(len(asked))]
+    assert found == [set(np.flatnonzero(row).tolist()) for row in whole]

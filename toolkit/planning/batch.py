@@ -388,7 +388,30 @@ class BatchPlanner:
         for st, cols in enumerate(columns):
             angles = [c[7] for c in cols if c[0] == TURN_KIND]
             self.turn_angle[st, :len(angles)] = angles
+        self.turn_slots = self._turn_slots(self.turn_angle)
+        self.turn_angle_padded = np.column_stack([self.turn_angle, np.full(n, np.nan)])  # the slot past the end
         self._idle_tables()
+
+    @staticmethod
+    def _turn_slots(angles: np.ndarray) -> np.ndarray:
+        """Per gait and per 1-degree bin of a corner's angle (bin b holds angles in [b - 180,
+        b - 179]), the turning slots whose clip can be within ``TURN_CORRECTION_DEG`` of some angle
+        in it (ascending; padded with the slot past the end, whose angle is nan). Any other
+        slot misses every angle of the bin by more than the correction (a margin of 0.01 degree
+        covers the rounding), so looking at these alone finds the same clips."""
+        n, width = angles.shape
+        centres = -180.0 + np.arange(360) + 0.5
+        rows = []
+        for st in range(n):
+            valid = np.flatnonzero(~np.isnan(angles[st]))
+            far = np.maximum(np.abs(_wrap(angles[st, valid][None, :] - centres[:, None])) - 0.5, 0.0)
+            rows.append([valid[row].tolist() for row in far <= TURN_CORRECTION_DEG + 0.01])
+        k = max([len(r) for rows_ in rows for r in rows_] + [1])
+        table = np.full((n, 360, k), width, dtype=np.int64)
+        for st, rows_ in enumerate(rows):
+            for b, r in enumerate(rows_):
+                table[st, b, :len(r)] = r
+        return table
 
     def _idle_tables(self) -> None:
         """What planning from a stance reads: steps, starts by gait, turn-in-place sequences."""
@@ -502,8 +525,11 @@ class BatchPlanner:
             cols.append(self.n_stops[st[r]])
             fixed.append(ahead[r] / self.inv_speed[st[r]])
         # turning clips across the corner: those within the correction of the corner's angle
-        miss = np.abs(rem360((self.turn_angle[st] - alpha[:, None]) + 180.0) - 180.0)
-        r, t = np.nonzero((miss <= TURN_CORRECTION_DEG) & stays[:, None])
+        # (looked at only among the few a corner of about this angle can match: ``_turn_slots``)
+        slots = self.turn_slots[st, np.minimum(np.floor(alpha + 180.0), 359.0).astype(np.int64)]
+        miss = np.abs(rem360((self.turn_angle_padded[st[:, None], slots] - alpha[:, None]) + 180.0) - 180.0)
+        r, j = np.nonzero((miss <= TURN_CORRECTION_DEG) & stays[:, None])
+        t = slots[r, j]
         if len(r):
             g = st[r]
             c = self.n_stops[g] + 1 + t
