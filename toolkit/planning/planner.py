@@ -99,6 +99,17 @@ def rem360(a: np.ndarray) -> np.ndarray:
     return r
 
 
+def _fit_column(cycles: np.ndarray, wanted: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray, p_lo: np.ndarray,
+                p_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One count's column of ``fit_arrays``: its cost (inf where the rate limits refuse it), scale, rate."""
+    ratio = np.where(wanted > 1e-9, cycles / wanted, np.inf)
+    scale = np.minimum(np.maximum(ratio, s_lo), s_hi)  # np.clip, per element
+    finite = np.isfinite(ratio)
+    rate = np.where(finite, scale / ratio, np.inf)
+    good = finite & (rate >= (p_lo - 1e-9)) & (rate <= (p_hi + 1e-9))
+    return np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf), scale, rate
+
+
 def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray, p_lo: np.ndarray,
                p_hi: np.ndarray, foot_phase: np.ndarray, dist: np.ndarray, phase0: np.ndarray, feet: np.ndarray,
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -111,22 +122,29 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
         cycles = dist / (v * c)
         delta = frac(target - phase0)
         base = np.floor(cycles - delta)
-        ks = _KS[None, :]
         if bool(((s_lo <= 1.0) & (s_hi >= 1.0) & (p_lo <= 1.0) & (p_hi >= 1.0) & (cycles < 1e9)).all()):
-            # Only the two counts around the exact one can be the least (see ``_bracket``).
-            ks = np.where(base + delta > cycles, -1.0, np.where((base + 1.0) + delta <= cycles, 1.0, 0.0))[:, None] \
-                + _PAIR[None, :]
-        wanted = (base[:, None] + ks) + delta[:, None]
-        ratio = np.where(wanted > 1e-9, cycles[:, None] / wanted, np.inf)
-        scale = np.minimum(np.maximum(ratio, s_lo[:, None]), s_hi[:, None])  # np.clip, per element
-        rate = np.where(np.isfinite(ratio), scale / ratio, np.inf)
-    good = np.isfinite(ratio) & (rate >= (p_lo - 1e-9)[:, None]) & (rate <= (p_hi + 1e-9)[:, None])
-    cost = np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf)
-    best = np.argmin(cost, axis=1)
-    rows = np.arange(len(dist))
-    found = np.isfinite(cost[rows, best])
-    s = np.where(found & ~free, scale[rows, best], 1.0)
-    p = np.where(found & ~free, rate[rows, best], 1.0)
+            # Only the two counts around the exact one can be the least (see ``_bracket``): each
+            # column on its own, the lower count first (the argmin's first of equals).
+            k0 = np.where(base + delta > cycles, -1.0, np.where((base + 1.0) + delta <= cycles, 1.0, 0.0))
+            fits = [_fit_column(cycles, (base + k) + delta, s_lo, s_hi, p_lo, p_hi) for k in (k0, k0 + 1.0)]
+            (c0, s0, r0), (c1, s1, r1) = fits
+            second = c1 < c0
+            found = np.isfinite(np.where(second, c1, c0))
+            use = found & ~free
+            s = np.where(use, np.where(second, s1, s0), 1.0)
+            p = np.where(use, np.where(second, r1, r0), 1.0)
+        else:
+            wanted = (base[:, None] + _KS[None, :]) + delta[:, None]
+            ratio = np.where(wanted > 1e-9, cycles[:, None] / wanted, np.inf)
+            scale = np.minimum(np.maximum(ratio, s_lo[:, None]), s_hi[:, None])  # np.clip, per element
+            rate = np.where(np.isfinite(ratio), scale / ratio, np.inf)
+            good = np.isfinite(ratio) & (rate >= (p_lo - 1e-9)[:, None]) & (rate <= (p_hi + 1e-9)[:, None])
+            cost = np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf)
+            best = np.argmin(cost, axis=1)
+            rows = np.arange(len(dist))
+            found = np.isfinite(cost[rows, best])
+            s = np.where(found & ~free, scale[rows, best], 1.0)
+            p = np.where(found & ~free, rate[rows, best], 1.0)
     # No distance left: only a foot that is already (nearly) planted lands.
     still = dist <= 1e-9
     near = np.abs(frac((target - phase0) + 0.5) - 0.5) < 0.08
