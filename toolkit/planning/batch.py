@@ -643,14 +643,11 @@ class BatchPlanner:
             least = np.where(time <= 10.0, time, time / top + 10.0 * (top - 1.0))
             bound = np.where(v > 0, fixed[fp] + least + base[row, fr], -np.inf)
         flat = fr * width + col
-        grid = np.full((n, ways * width), np.inf)
-        grid[row, flat] = bound
-        where = np.zeros((n, ways * width), dtype=np.int64)
-        where[row, flat] = np.arange(len(row))
-        rows = np.arange(n)
-        lowest = np.argmin(grid, axis=1) if n else np.zeros(0, dtype=np.int64)
-        leads = np.flatnonzero(np.isfinite(grid[rows, lowest]))
-        first = where[leads, lowest[leads]]
+        # each row's least bound (by scatter-min: a dense (rows, ways x ends) grid and an argmin along
+        # its short rows cost ten times as much); the pairs at it are costed first
+        row_bound = np.full(n, np.inf)
+        np.minimum.at(row_bound, row, bound)
+        first = np.flatnonzero((bound == row_bound[row]) & np.isfinite(bound))
 
         def costed(e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
             s, rate, ok = self._fit(g[e], d[e] + extra[fp[e]], phase[row[e], fr[e]], feet[fp[e]])
@@ -662,7 +659,7 @@ class BatchPlanner:
 
         c1, s1, r1, ok1 = costed(first)
         upper = np.full(n, np.inf)
-        upper[row[first]] = c1
+        np.minimum.at(upper, row[first], c1)
         keep = bound - 1e-6 <= upper[row]
         keep[first] = False
         more = np.flatnonzero(keep)
@@ -671,18 +668,21 @@ class BatchPlanner:
         cost = np.concatenate([c1, c2])
         s, rate, ok = np.concatenate([s1, s2]), np.concatenate([r1, r2]), np.concatenate([ok1, ok2])
         d, row, flat = d[e_all], row[e_all], flat[e_all]
-        grid = np.full((n, ways * width), np.inf)
-        grid[row, flat] = cost
-        where = np.zeros((n, ways * width), dtype=np.int64)
-        where[row, flat] = np.arange(len(row))
-        best = np.argmin(grid, axis=1) if n else np.zeros(0, dtype=np.int64)
-        found = np.isfinite(grid[rows, best])
-        e = where[rows, best]
+        # each row's cheapest pair, the first of equals in (way in, end) order
+        least = np.full(n, np.inf)
+        np.minimum.at(least, row, cost)
+        at_least = np.flatnonzero(cost == least[row])
+        order = np.full(n, ways * width, dtype=np.int64)
+        np.minimum.at(order, row[at_least], flat[at_least])
+        chosen = at_least[flat[at_least] == order[row[at_least]]]
+        found = np.isfinite(least)
+        e = np.zeros(n, dtype=np.int64)
+        e[row[chosen]] = chosen
+        best = np.where(found, order, 0)
         if not len(row):
-            e = np.zeros(n, dtype=np.int64)
             d = s = rate = np.ones(1)
             ok = np.ones(1, dtype=bool)
-        return {"found": found, "way": best // width, "col": best % width, "cost": grid[rows, best],
+        return {"found": found, "way": best // width, "col": best % width, "cost": least,
                 "d": np.where(found, d[e], 0.0), "s": np.where(found, s[e], 1.0),
                 "rate": np.where(found, rate[e], 1.0), "ok": np.where(found, ok[e], True)}
 
