@@ -145,8 +145,12 @@ def test_the_cheap_remainders_are_numpys_to_the_last_bit(values, shift):
         with np.errstate(invalid="ignore"):
             assert same_bits(frac(a), a % 1.0)
             assert same_bits(rem360(a), a % 360.0)
+        inside = a[(a >= -360.0) & (a < 720.0)]  # what a caller that knows the range may skip checking
+        assert same_bits(rem360(inside, checked=False), inside % 360.0)
     finite = x[np.isfinite(x)]
     assert same_bits(_wrap(finite), np.array([wrap(float(v)) for v in finite]))
+    near = finite[(finite >= -540.0) & (finite < 540.0)]
+    assert same_bits(_wrap(near, checked=False), np.array([wrap(float(v)) for v in near]))
 
 
 @settings(max_examples=50 * FUZZ, deadline=None)

@@ -73,9 +73,10 @@ def flag_bits(flags: frozenset[str]) -> int:
     return bits
 
 
-def _wrap(x: np.ndarray) -> np.ndarray:
-    """``wrap`` element for element: an angle in (-180, 180]."""
-    a = rem360(x + 180.0) - 180.0
+def _wrap(x: np.ndarray, checked: bool = True) -> np.ndarray:
+    """``wrap`` element for element: an angle in (-180, 180]. ``checked=False`` where x is known
+    to be in [-540, 540) (a sum or difference of two angles in [-180, 180], for one)."""
+    a = rem360(x + 180.0, checked) - 180.0
     a += 360.0 * (a == -180.0)  # (a is never -0.0: r - 180.0 is +0.0 for r = 180)
     return a
 
@@ -97,6 +98,11 @@ class PathTable:
     uy: np.ndarray
     flags: np.ndarray
     end_flags: np.ndarray
+    bounded: bool = field(init=False)
+    """Every heading in [-180, 180] (as ``Segment`` makes them)."""
+
+    def __post_init__(self) -> None:
+        self.bounded = bool(((self.heading >= -180.0) & (self.heading <= 180.0)).all())
 
     @classmethod
     def from_segments(cls, paths: Sequence[list[Segment]]) -> PathTable:
@@ -389,6 +395,11 @@ class BatchPlanner:
             angles = [c[7] for c in cols if c[0] == TURN_KIND]
             self.turn_angle[st, :len(angles)] = angles
         self.turn_slots = self._turn_slots(self.turn_angle)
+        angles = np.concatenate([np.array(p._turn + p._dir, dtype=np.float64),
+                                 np.array([a for st in p._steps for (_c, _l, a, _d) in st], dtype=np.float64)])
+        self.angles_ok = bool(((angles >= -180.0) & (angles <= 180.0)).all())
+        """Every clip's turn and direction, and every step's angle, in [-180, 180] (as compiled sets
+        have them): sums and differences with wrapped angles then need no range check."""
         self.turn_angle_padded = np.column_stack([self.turn_angle, np.full(n, np.nan)])  # the slot past the end
         self._idle_tables()
 
@@ -512,7 +523,8 @@ class BatchPlanner:
         rows.append(r)
         cols.append(c)
         fixed.append(np.where(final[r], base, (base + STOP_COST) + tail))
-        alpha = _wrap(paths.heading[nxt] - paths.heading[seg])
+        alpha = _wrap(paths.heading[nxt] - paths.heading[seg], not paths.bounded)
+        sure = self.angles_ok and paths.bounded  # table angles and headings in [-180, 180]
         if with_pass:  # a passed corner
             r = np.flatnonzero(stays & (np.abs(alpha) <= PASS_TURN_DEG) & self.allowed[bits, st])
             g = st[r]
@@ -527,7 +539,8 @@ class BatchPlanner:
         # turning clips across the corner: those within the correction of the corner's angle
         # (looked at only among the few a corner of about this angle can match: ``_turn_slots``)
         slots = self.turn_slots[st, np.minimum(np.floor(alpha + 180.0), 359.0).astype(np.int64)]
-        miss = np.abs(rem360((self.turn_angle_padded[st[:, None], slots] - alpha[:, None]) + 180.0) - 180.0)
+        miss = np.abs(rem360((self.turn_angle_padded[st[:, None], slots] - alpha[:, None]) + 180.0, not self.angles_ok)
+                      - 180.0)
         r, j = np.nonzero((miss <= TURN_CORRECTION_DEG) & stays[:, None])
         t = slots[r, j]
         if len(r):
@@ -545,7 +558,7 @@ class BatchPlanner:
             rows.append(r)
             cols.append(c)
             fixed.append((self.base[g, c] + ahead[r] / self.inv_speed[to])
-                         + 0.02 * np.abs(_wrap(alpha[r] - self.turn[g, c])))
+                         + 0.02 * np.abs(_wrap(alpha[r] - self.turn[g, c], not sure)))
         # take-offs
         if jump.any():
             r, c = np.nonzero(jump[:, None] & (self.kind[st] == TRAVERSE_KIND))
@@ -577,11 +590,12 @@ class BatchPlanner:
         nxt = np.where(left == 0, seg, seg + 1)
         bits = paths.flags[nxt] & GAIT_FLAGS
         allowed_to = np.take_along_axis(self.allowed[bits], to, axis=1)
-        alpha = _wrap(paths.heading[nxt] - paths.heading[seg])
+        alpha = _wrap(paths.heading[nxt] - paths.heading[seg], not paths.bounded)
         ask = stays[:, None] & fits & allowed_to & (
             ((kind == PASS_KIND) & (np.abs(alpha) <= PASS_TURN_DEG)[:, None])
             | ((kind == TURN_KIND)
-               & (np.abs(rem360((turn - alpha[:, None]) + 180.0) - 180.0) <= TURN_CORRECTION_DEG)))
+               & (np.abs(rem360((turn - alpha[:, None]) + 180.0, not self.angles_ok) - 180.0)
+                  <= TURN_CORRECTION_DEG)))
         ci, cj = np.nonzero(ask)
         if len(ci):
             ok = self._can_finish(to[ci, cj], nxt[ci], left[ci] - 1, self.carry[g][ci, cj], depth + 1, paths)
@@ -721,10 +735,11 @@ class BatchPlanner:
         stop_cost = np.where(goes_on, stop_cost + STOP_COST, stop_cost)
         then = np.where(is_stop, self.then_first[safe], -1)
         stop_cost = np.where(then >= 0, stop_cost + self.dur[then], stop_cost)
-        stop_heading = np.where(then >= 0, _wrap(heading + self.clip_turn[then]), heading)
+        sure = self.angles_ok and paths.bounded
+        stop_heading = np.where(then >= 0, _wrap(heading + self.clip_turn[then], not sure), heading)
         is_turn = kind == TURN_KIND
         nux, nuy = paths.ux[nxt], paths.uy[nxt]
-        warp = _wrap(_wrap(h1 - heading) - self.clip_turn[safe])
+        warp = _wrap(_wrap(h1 - heading, not paths.bounded) - self.clip_turn[safe], not sure)
         turn_cost = cost + (dur + 0.02 * np.abs(warp))
         is_jump = kind == TRAVERSE_KIND
         is_pass = kind == PASS_KIND
@@ -734,7 +749,7 @@ class BatchPlanner:
             "tr_duration": tr_duration, "trigger": trigger, "warp": warp, "then_clip": then,
             "post_end_x": np.where(is_stop, stop_x, np.where(is_turn, ex + nux * carry, ex)),
             "post_end_y": np.where(is_stop, stop_y, np.where(is_turn, ey + nuy * carry, ey)),
-            "post_heading_out": np.where(is_stop, _wrap(heading + self.clip_turn[safe]), h1),
+            "post_heading_out": np.where(is_stop, _wrap(heading + self.clip_turn[safe], not sure), h1),
             "end_state": np.where(is_pass, gait, np.where(then >= 0, self.clip_dst[then], self.clip_dst[safe])),
             "end_x": np.where(is_turn, ex + nux * carry, ex), "end_y": np.where(is_turn, ey + nuy * carry, ey),
             "end_heading": np.where(is_stop, stop_heading, h1),
@@ -796,7 +811,7 @@ class BatchPlanner:
         need = _wrap(heading - facing)
         step = self.step_len[stance]
         with np.errstate(divide="ignore", invalid="ignore"):
-            miss = np.abs(rem360(self.step_angle[stance] - need[:, None] + 180.0) - 180.0)
+            miss = np.abs(rem360(self.step_angle[stance] - need[:, None] + 180.0, not self.angles_ok) - 180.0)
             warp = np.abs(remaining[:, None] / step - 1.0)
         fits = (self.step_clip[stance] >= 0) & (step > 1e-6) & (miss <= DIRECT_ANGLE_DEG) & (warp <= DIRECT_WARP)
         cost = np.where(fits, self.step_dur[stance] + 5 * warp + 0.02 * miss, np.inf)
@@ -999,7 +1014,8 @@ class BatchPlanner:
         off, with the length left after it, its foot phase and its cost so far (inf if unusable)."""
         clips = self.start_clip[stance, g]
         need = _wrap(heading - facing)
-        miss = np.where(clips >= 0, np.abs(rem360(self.dirs[clips] - need[:, None] + 180.0) - 180.0), np.inf)
+        off = np.abs(rem360(self.dirs[clips] - need[:, None] + 180.0, not self.angles_ok) - 180.0)
+        miss = np.where(clips >= 0, off, np.inf)
         nearest = np.argsort(miss, axis=1, kind="stable")[:, :3]
         clip3 = np.take_along_axis(clips, nearest, axis=1)
         miss3 = np.take_along_axis(miss, nearest, axis=1)
