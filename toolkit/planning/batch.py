@@ -395,9 +395,9 @@ class BatchPlanner:
             angles = [c[7] for c in cols if c[0] == TURN_KIND]
             self.turn_angle[st, :len(angles)] = angles
         self.turn_slots = self._turn_slots(self.turn_angle)
-        angles = np.concatenate([np.array(p._turn + p._dir, dtype=np.float64),
-                                 np.array([a for st in p._steps for (_c, _l, a, _d) in st], dtype=np.float64)])
-        self.angles_ok = bool(((angles >= -180.0) & (angles <= 180.0)).all())
+        table_angles = np.concatenate([np.array(p._turn + p._dir, dtype=np.float64),
+                                       np.array([a for st in p._steps for (_c, _l, a, _d) in st], dtype=np.float64)])
+        self.angles_ok = bool(((table_angles >= -180.0) & (table_angles <= 180.0)).all())
         """Every clip's turn and direction, and every step's angle, in [-180, 180] (as compiled sets
         have them): sums and differences with wrapped angles then need no range check."""
         self.turn_angle_padded = np.column_stack([self.turn_angle, np.full(n, np.nan)])  # the slot past the end
