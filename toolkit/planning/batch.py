@@ -75,7 +75,7 @@ def flag_bits(flags: frozenset[str]) -> int:
 
 def _wrap(x: np.ndarray, checked: bool = True) -> np.ndarray:
     """``wrap`` element for element: an angle in (-180, 180]. ``checked=False`` where x is known
-    to be in [-540, 540) (a sum or difference of two angles in [-180, 180], for one)."""
+    to be in [-540, 900) (a sum or difference of two or three angles in [-180, 180], for one)."""
     a = rem360(x + 180.0, checked) - 180.0
     a += 360.0 * (a == -180.0)  # (a is never -0.0: r - 180.0 is +0.0 for r = 180)
     return a
@@ -141,6 +141,11 @@ class CharacterBatch:
     path: np.ndarray
     segment: np.ndarray
     """Index of the segment to plan, within its path."""
+    bounded: bool = field(init=False)
+    """Every facing in [-180, 180] (as the planner leaves them)."""
+
+    def __post_init__(self) -> None:
+        self.bounded = bool(((self.facing >= -180.0) & (self.facing <= 180.0)).all())
 
     @classmethod
     def from_states(cls, states: Sequence[CharacterState], path: Sequence[int], segment: Sequence[int],
@@ -799,7 +804,8 @@ class BatchPlanner:
         m0, m1 = len(idle), len(ri)
         owner = np.concatenate([idle, idle[ri]])
         stance = np.concatenate([s0, self.clip_dst[first]])
-        facing = np.concatenate([chars.facing[idle], _wrap(chars.facing[idle][ri] + self.clip_turn[first])])
+        sure = self.angles_ok and paths.bounded and chars.bounded  # every angle here in [-180, 180]
+        facing = np.concatenate([chars.facing[idle], _wrap(chars.facing[idle][ri] + self.clip_turn[first], not sure)])
         offset = np.concatenate([chars.offset[idle], chars.offset[idle][ri] + self.step_hypot[first]])
         visited = np.concatenate([np.full(m0, -1), s0[ri]])
         seg, left = seg_all[owner], left_all[owner]
@@ -808,7 +814,7 @@ class BatchPlanner:
         goes_on = (left > 0) & ((paths.end_flags[seg] & (STOP | FAILSAFE)) == 0)
         rows = np.arange(m0 + m1)
         # A step: the direct transition back into the stance nearest the distance and direction.
-        need = _wrap(heading - facing)
+        need = _wrap(heading - facing, not sure)
         step = self.step_len[stance]
         with np.errstate(divide="ignore", invalid="ignore"):
             miss = np.abs(rem360(self.step_angle[stance] - need[:, None] + 180.0, not self.angles_ok) - 180.0)
@@ -833,7 +839,7 @@ class BatchPlanner:
         def evaluate(pairs: np.ndarray, moving: np.ndarray) -> None:
             """Score and fill the given start pairs (and moving characters) in one pass."""
             ways = self._ways(gaits[ag[pairs]], stance[ai[pairs]], heading[ai[pairs]], facing[ai[pairs]],
-                              remaining[ai[pairs]]) if len(pairs) else {}
+                              remaining[ai[pairs]], sure) if len(pairs) else {}
             k = len(moving)
             pad = np.full((k, 2 if len(pairs) else 0), np.inf)  # moving characters have one way in
             gait = np.concatenate([st[moving], gaits[ag[pairs]]])
@@ -950,7 +956,8 @@ class BatchPlanner:
         # Nothing fits: the fail-safe (turn toward the target, step there).
         f = np.flatnonzero(~np.isfinite(chosen) & ~fallback0 & self.fs_ok[s0])
         if len(f):
-            put(idle[f], self._failsafe(s0[f], seg_all[idle[f]], chars.facing[idle[f]], chars.offset[idle[f]], paths))
+            put(idle[f], self._failsafe(s0[f], seg_all[idle[f]], chars.facing[idle[f]], chars.offset[idle[f]], paths,
+                                        sure))
         result = BatchPlan(self.p, chars, paths, vectorised, {}, arrays)
         for c in np.flatnonzero(~vectorised).tolist():
             segments = paths.segments[int(chars.path[c])]
@@ -984,17 +991,17 @@ class BatchPlanner:
         return self.quickest_start[stance, gait] + travel + np.where(stops_only, self.quickest_stop[gait], 0.0)
 
     def _failsafe(self, stance: np.ndarray, seg: np.ndarray, facing: np.ndarray, offset: np.ndarray,
-                  paths: PathTable) -> dict[str, np.ndarray]:
+                  paths: PathTable, sure: bool) -> dict[str, np.ndarray]:
         """``Planner._failsafe`` for many characters: the fail-safe turn sequence nearest the
         direction, then as many longest fail-safe steps as cover the rest (each warped to fit)."""
         heading = paths.heading[seg]
-        angle = _wrap(heading - facing)
+        angle = _wrap(heading - facing, not sure)
         q = self.fs_find.find(stance, angle)
         seq = self.fs_clips[stance, q]
         after, spent = facing.copy(), np.zeros(len(stance))
         for j in range(3):  # turn by turn, as the actions are made
             t = seq[:, j]
-            after = np.where(t >= 0, _wrap(after + self.clip_turn[t]), after)
+            after = np.where(t >= 0, _wrap(after + self.clip_turn[t], not sure), after)
             spent = np.where(t >= 0, spent + self.dur[t], spent)
         remaining = paths.length[seg] - offset
         step = self.fs_step[stance]
@@ -1008,12 +1015,12 @@ class BatchPlanner:
                 "end_phase": np.zeros(len(stance)), "end_offset": np.zeros(len(stance))}
 
     def _ways(self, g: np.ndarray, stance: np.ndarray, heading: np.ndarray, facing: np.ndarray,
-              remaining: np.ndarray) -> dict[str, np.ndarray]:
+              remaining: np.ndarray, sure: bool = False) -> dict[str, np.ndarray]:
         """The ways into gait ``g`` for many standing states (``Planner._start_options``): the three
         starts nearest the direction (stable order), each after a turn in place if more than the cap
         off, with the length left after it, its foot phase and its cost so far (inf if unusable)."""
         clips = self.start_clip[stance, g]
-        need = _wrap(heading - facing)
+        need = _wrap(heading - facing, not sure)
         off = np.abs(rem360(self.dirs[clips] - need[:, None] + 180.0, not self.angles_ok) - 180.0)
         miss = np.where(clips >= 0, off, np.inf)
         nearest = np.argsort(miss, axis=1, kind="stable")[:, :3]
@@ -1027,14 +1034,14 @@ class BatchPlanner:
         ti, tw = np.nonzero(real & (miss3 > self.cap) & self.has_turns[stance][:, None])
         if len(ti):
             st = stance[ti]
-            angle = _wrap((heading[ti] - self.dirs[clip3[ti, tw]]) - facing[ti])
+            angle = _wrap((heading[ti] - self.dirs[clip3[ti, tw]]) - facing[ti], not sure)
             q = self.tt_find.find(st, angle)
             count = self.tt_len[st, q]
             turned = count > 0
             after[ti, tw] = np.where(turned, _wrap(facing[ti] + self.tt_total[st, q]), facing[ti])
             extra[ti, tw] = np.where(turned, self.tt_dur[st, q] + EXTRA_COST * count, 0.0)
             turns[ti, tw] = np.where(turned[:, None], self.tt_clips[st, q], -1)
-        correction = _wrap((heading[:, None] - after) - self.dirs[clip3])
+        correction = _wrap((heading[:, None] - after) - self.dirs[clip3], not sure)  # after: wrapped
         usable = real & (np.abs(correction) <= 90.0)
         base = ((extra + self.dur[clip3]) + 0.02 * np.abs(correction)) \
             + 0.2 * np.maximum(0.0, np.abs(correction) - self.cap)

@@ -90,12 +90,14 @@ def frac(x: np.ndarray) -> np.ndarray:
 
 
 def rem360(a: np.ndarray, checked: bool = True) -> np.ndarray:
-    """``a % 360.0`` element for element, to the last bit: on [-360, 720) it is a, a - 360 (exact)
-    or a + 360 (one rounding, as ``%`` makes it); anything else goes to ``%``. ``checked=False``
-    is for a caller that knows a is in [-360, 720) or nan (the range is then not looked at)."""
-    if checked and (a.size == 0 or not (a.min() >= -360.0 and a.max() < 720.0)):
+    """``a % 360.0`` element for element, to the last bit: on [-360, 1080) it is a, a - 360 or
+    a - 720 (exact: whole numbers off a float of about their size) or a + 360 (one rounding, as
+    ``%`` makes it); anything else goes to ``%``. ``checked=False`` is for a caller that knows a is
+    in [-360, 1080) or nan (the range is then not looked at)."""
+    if checked and (a.size == 0 or not (a.min() >= -360.0 and a.max() < 1080.0)):
         return a % 360.0
     r = a - 360.0 * (a >= 360.0)
+    r -= 360.0 * (a >= 720.0)
     r += 360.0 * (a < 0.0)
     return r
 
