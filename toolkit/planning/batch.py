@@ -530,40 +530,44 @@ class BatchPlanner:
         fixed.append(np.where(final[r], base, (base + STOP_COST) + tail))
         alpha = _wrap(paths.heading[nxt] - paths.heading[seg], not paths.bounded)
         sure = self.angles_ok and paths.bounded  # table angles and headings in [-180, 180]
-        if with_pass:  # a passed corner
-            r = np.flatnonzero(stays & (np.abs(alpha) <= PASS_TURN_DEG) & self.allowed[bits, st])
-            g = st[r]
-            quick = self.min_stop[g] <= (ahead[r] - 0.0) + 1e-6
-            slow = np.flatnonzero(~quick)
-            if len(slow):
-                quick[slow] = self._can_finish(g[slow], nxt[r[slow]], left[r[slow]] - 1, np.zeros(len(slow)), 1, paths)
-            r = r[quick]
-            rows.append(r)
-            cols.append(self.n_stops[st[r]])
-            fixed.append(ahead[r] / self.inv_speed[st[r]])
-        # turning clips across the corner: those within the correction of the corner's angle
-        # (looked at only among the few a corner of about this angle can match: ``_turn_slots``)
+        # a passed corner, and the turning clips across the corner: those within the correction of
+        # the corner's angle (looked at only among the few a corner of about this angle can match:
+        # ``_turn_slots``); each only if the segments after it can still be finished (one look-ahead
+        # for both)
+        if with_pass:
+            pr = np.flatnonzero(stays & (np.abs(alpha) <= PASS_TURN_DEG) & self.allowed[bits, st])
+        else:
+            pr = np.zeros(0, dtype=np.int64)
         slots = self.turn_slots[st, np.minimum(np.floor(alpha + 180.0), 359.0).astype(np.int64)]
         miss = np.abs(rem360((self.turn_angle_padded[st[:, None], slots] - alpha[:, None]) + 180.0, not self.angles_ok)
                       - 180.0)
         r, j = np.nonzero((miss <= TURN_CORRECTION_DEG) & stays[:, None])
-        t = slots[r, j]
-        if len(r):
-            g = st[r]
-            c = self.n_stops[g] + 1 + t
-            to = self.to[g, c]
-            keep = self.allowed[bits[r], to]
-            r, g, c, to = r[keep], g[keep], c[keep], to[keep]
-            half = self.before[g, c]
-            quick = self.min_stop[to] <= (ahead[r] - half) + 1e-6
-            slow = np.flatnonzero(~quick)
-            if len(slow):
-                quick[slow] = self._can_finish(to[slow], nxt[r[slow]], left[r[slow]] - 1, half[slow], 1, paths)
-            r, g, c, to = r[quick], g[quick], c[quick], to[quick]
-            rows.append(r)
-            cols.append(c)
-            fixed.append((self.base[g, c] + ahead[r] / self.inv_speed[to])
-                         + 0.02 * np.abs(_wrap(alpha[r] - self.turn[g, c], not sure)))
+        g = st[r]
+        c = self.n_stops[g] + 1 + slots[r, j]
+        to = self.to[g, c]
+        keep = self.allowed[bits[r], to]
+        r, g, c, to = r[keep], g[keep], c[keep], to[keep]
+        half = self.before[g, c]
+        # both kinds at once: the gait moved in after the corner, the room taken of the next segment
+        passes = len(pr)
+        after_gait = np.concatenate([st[pr], to])
+        taken = np.concatenate([np.zeros(len(pr)), half])
+        at = np.concatenate([pr, r])
+        quick = self.min_stop[after_gait] <= (ahead[at] - taken) + 1e-6
+        slow = np.flatnonzero(~quick)
+        if len(slow):
+            quick[slow] = self._can_finish(after_gait[slow], nxt[at[slow]], left[at[slow]] - 1, taken[slow], 1, paths)
+        if with_pass:
+            pr = pr[quick[:passes]]
+            rows.append(pr)
+            cols.append(self.n_stops[st[pr]])
+            fixed.append(ahead[pr] / self.inv_speed[st[pr]])
+        ok = quick[passes:]
+        r, g, c, to = r[ok], g[ok], c[ok], to[ok]
+        rows.append(r)
+        cols.append(c)
+        fixed.append((self.base[g, c] + ahead[r] / self.inv_speed[to])
+                     + 0.02 * np.abs(_wrap(alpha[r] - self.turn[g, c], not sure)))
         # take-offs
         if jump.any():
             r, c = np.nonzero(jump[:, None] & (self.kind[st] == TRAVERSE_KIND))
