@@ -449,6 +449,13 @@ class BatchPlanner:
         for (st, g), clips in p._starts.items():
             self.start_clip[st, g, :len(clips)] = clips
         self.has_starts: np.ndarray = np.asarray((self.start_clip >= 0).any(axis=2))
+        self.shortest_start = np.full((n, n), np.inf)  # the least room a start from a stance into a gait takes
+        for (st, g), clips in p._starts.items():
+            if clips:
+                self.shortest_start[st, g] = min(p._space[c] for c in clips)
+        ends = (self.kind == STOP_KIND) | (self.kind == TURN_KIND) | (self.kind == TRAVERSE_KIND)
+        self.shortest_end = np.where(ends, self.before, np.inf).min(axis=1)
+        """Per gait, the least room before its end point an end clip other than a passed corner takes."""
         self.dirs = np.array(p._dir + [0.0], dtype=np.float64)
         self.space = np.array(p._space + [0.0], dtype=np.float64)
         self.after_start = np.array([p._phase_after_start(cl) for cl in range(len(p.names))] + [0.0])
@@ -829,7 +836,13 @@ class BatchPlanner:
         direct = np.where(remaining < 1e-6, np.inf, cost[rows, pick] + np.where(goes_on, STOP_COST, 0.0))
         # Starts: every (standing state, allowed gait with a start from its stance) pair.
         allowed = self.allowed[paths.flags[seg] & GAIT_FLAGS][:, gaits]
-        ai, ag = np.nonzero(allowed & self.has_starts[stance[:, None], gaits[None, :]] & (remaining >= 1e-6)[:, None])
+        # (a pair whose shortest start and shortest end clip cannot both fit is left out: it would find nothing)
+        alpha = _wrap(paths.heading[np.where(left == 0, seg, seg + 1)] - heading, not paths.bounded)
+        passes = goes_on & (np.abs(alpha) <= PASS_TURN_DEG)  # a passed corner may be offered (its room is 0)
+        room = remaining[:, None] - self.shortest_start[stance[:, None], gaits[None, :]]
+        fit = room - np.where(passes[:, None], 0.0, self.shortest_end[gaits][None, :]) >= -1e-6
+        ai, ag = np.nonzero(allowed & self.has_starts[stance[:, None], gaits[None, :]] & (remaining >= 1e-6)[:, None]
+                            & fit)
         npair = len(ai)
         pair = np.full((m0 + m1, ng), -1, dtype=np.int64)
         pair[ai, ag] = np.arange(npair)
