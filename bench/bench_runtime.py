@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import argparse
+import gc
 import math
 import sys
 import time
@@ -225,6 +226,8 @@ def main() -> None:
     moving = [r for r in mixed if r[0].moving]
     batch_planning(tables, moving[:1000], "moving only", sequential=False)
     batch_planning(tables, moving[:10_000], "moving only", sequential=False)
+    del mixed, moving  # the 13,000 requests above would slow the collector in what follows
+    gc.collect()
     planned, reactive, share = decision_costs(tables, level)
     print(f"| per character per frame, the decision alone (300 characters, each start to goal) | planned "
           f"{planned * 1e6:.2f} us (of which planning {share:.0%}) | reactive {reactive * 1e6:.2f} us | "
