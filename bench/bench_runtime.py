@@ -196,6 +196,51 @@ def batch_planning(tables, requests, label: str, sequential: bool) -> None:  # t
     print(line + " |")
 
 
+def batch_scaling(tables, requests) -> None:  # type: ignore[no-untyped-def]
+    """Where a batch's time goes: its fixed cost (10 characters) against its cost per character
+    (100, 1,000, 2,000), for the mixed, moving and standing characters of ``requests``."""
+    import statistics
+
+    from toolkit.planning import Planner
+    from toolkit.planning.batch import BatchPlanner, CharacterBatch, PathTable
+
+    batcher = BatchPlanner(Planner(tables))
+    groups = {"mixed": requests, "moving": [r for r in requests if r[0].moving],
+              "standing": [r for r in requests if not r[0].moving]}
+    for label, group in groups.items():
+        cells = []
+        for n in (10, 100, 1000, 2000):
+            reqs = group[:n]
+            table = PathTable.from_segments([r[1] for r in reqs])
+            chars = CharacterBatch.from_states([r[0] for r in reqs], range(len(reqs)), [r[2] for r in reqs])
+            runs = []
+            for _ in range(7):
+                start = time.perf_counter()
+                batcher.plan(chars, table)
+                runs.append(time.perf_counter() - start)
+            cells.append(f"{statistics.median(runs) * 1000:.2f}")
+        print(f"| batch scaling, {label} | " + " | ".join(cells) + " |")
+
+
+def crowd_requests(tables, level, agents: int, frames: int):  # type: ignore[no-untyped-def]
+    """The (state, segments, i) requests a crowd run makes of its planner, as it makes them."""
+    from toolkit.planning import Planner
+
+    asked = []
+    plan_segment = Planner.plan_segment
+
+    def recorded(self, state, segments, i, *args, **kwargs):  # type: ignore[no-untyped-def]
+        asked.append((state, segments, i))
+        return plan_segment(self, state, segments, i, *args, **kwargs)
+
+    Planner.plan_segment = recorded  # type: ignore[method-assign]
+    try:
+        run_crowd(tables, level, agents, frames, budget_ms=2.0, seed=7, retarget_s=10.0)
+    finally:
+        Planner.plan_segment = plan_segment  # type: ignore[method-assign]
+    return asked
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--agents", type=int, default=500)
@@ -226,7 +271,10 @@ def main() -> None:
     moving = [r for r in mixed if r[0].moving]
     batch_planning(tables, moving[:1000], "moving only", sequential=False)
     batch_planning(tables, moving[:10_000], "moving only", sequential=False)
-    del mixed, moving  # the 13,000 requests above would slow the collector in what follows
+    batch_scaling(tables, mixed)
+    asked = crowd_requests(tables, level, args.agents, args.frames)
+    batch_planning(tables, asked[:1000], "the crowd's own requests", sequential=True)
+    del mixed, moving, asked  # the 14,000 requests above would slow the collector in what follows
     gc.collect()
     planned, reactive, share = decision_costs(tables, level)
     print(f"| per character per frame, the decision alone (300 characters, each start to goal) | planned "
