@@ -324,14 +324,18 @@ class _TurnFinder:
         k = max(len(r) for rows in sets for r in rows)
         self.candidates = np.array([[r + [r[-1]] * (k - len(r)) for r in rows] for rows in sets], dtype=np.int64)
         self.total, self.dur, self.bins = total, dur, bins
+        # the candidates, their totals and durations, by stance * bins + bin (one 1-D lookup each)
+        rows = np.arange(n)[:, None, None]
+        self._flat_q = self.candidates.reshape(n * bins, -1)
+        self._flat_total = total[rows, self.candidates].reshape(n * bins, -1)
+        self._flat_dur = dur[rows, self.candidates].reshape(n * bins, -1)
 
     def find(self, stance: np.ndarray, angle: np.ndarray) -> np.ndarray:
         b = np.minimum(np.maximum(np.floor((angle + 180.0) / self.WIDTH), 0), self.bins - 1).astype(np.int64)
-        qs = self.candidates[stance, b]
-        st = stance[:, None]
-        tmiss = np.abs(rem360(angle[:, None] - self.total[st, qs] + 180.0) - 180.0)
-        pick = np.argmin(np.rint(tmiss * 1e6) / 1e6 * 1e3 + self.dur[st, qs], axis=1)
-        return qs[np.arange(len(stance)), pick]
+        at = stance * self.bins + b
+        tmiss = np.abs(rem360(angle[:, None] - self._flat_total[at] + 180.0) - 180.0)
+        pick = np.argmin(np.rint(tmiss * 1e6) / 1e6 * 1e3 + self._flat_dur[at], axis=1)
+        return self._flat_q[at, pick]
 
 
 class BatchPlanner:
@@ -406,6 +410,8 @@ class BatchPlanner:
         """Every clip's turn and direction, and every step's angle, in [-180, 180] (as compiled sets
         have them): sums and differences with wrapped angles then need no range check."""
         self.turn_angle_padded = np.column_stack([self.turn_angle, np.full(n, np.nan)])  # the slot past the end
+        self._slots_flat = self.turn_slots.reshape(n * 360, -1)  # by gait * 360 + bin
+        self._slot_angles = self.turn_angle_padded[np.arange(n)[:, None, None], self.turn_slots].reshape(n * 360, -1)
         self._idle_tables()
 
     @staticmethod
@@ -545,9 +551,9 @@ class BatchPlanner:
             pr = np.flatnonzero(stays & (np.abs(alpha) <= PASS_TURN_DEG) & self.allowed[bits, st])
         else:
             pr = np.zeros(0, dtype=np.int64)
-        slots = self.turn_slots[st, np.minimum(np.floor(alpha + 180.0), 359.0).astype(np.int64)]
-        miss = np.abs(rem360((self.turn_angle_padded[st[:, None], slots] - alpha[:, None]) + 180.0, not self.angles_ok)
-                      - 180.0)
+        at = st * 360 + np.minimum(np.floor(alpha + 180.0), 359.0).astype(np.int64)
+        slots = self._slots_flat[at]
+        miss = np.abs(rem360((self._slot_angles[at] - alpha[:, None]) + 180.0, not self.angles_ok) - 180.0)
         r, j = np.nonzero((miss <= TURN_CORRECTION_DEG) & stays[:, None])
         g = st[r]
         c = self.n_stops[g] + 1 + slots[r, j]
