@@ -124,7 +124,7 @@ def test_the_turn_in_place_finder_picks_what_the_whole_table_picks(name, asked):
 
 edge_angles = st.one_of(st.floats(-1e4, 1e4), st.sampled_from(
     [-720.0, -540.0, -360.0, -180.0, -0.0, 0.0, 180.0, 360.0, 540.0, 720.0, 719.9999999999999, 900.0, 1080.0,
-     1079.9999999999998, 899.9999999999999, 1e-300, -1e-300,
+     1079.9999999999998, 899.9999999999999, 539.9999999999999, 360.00000000000006, 1e-300, -1e-300,
      -360.00000000000006, 359.99999999999994, float("inf"), float("nan")]))
 
 
@@ -148,10 +148,14 @@ def test_the_cheap_remainders_are_numpys_to_the_last_bit(values, shift):
             assert same_bits(rem360(a), a % 360.0)
         inside = a[(a >= -360.0) & (a < 1080.0)]  # what a caller that knows the range may skip checking
         assert same_bits(rem360(inside, checked=False), inside % 360.0)
+        narrow = a[(a >= -360.0) & (a < 720.0)]
+        assert same_bits(rem360(narrow, checked=False, narrow=True), narrow % 360.0)
     finite = x[np.isfinite(x)]
     assert same_bits(_wrap(finite), np.array([wrap(float(v)) for v in finite]))
-    near = finite[(finite >= -540.0) & (finite < 900.0)]
+    near = finite[(finite >= -540.0) & (finite < 540.0)]
     assert same_bits(_wrap(near, checked=False), np.array([wrap(float(v)) for v in near]))
+    wider = finite[(finite >= -540.0) & (finite < 900.0)]
+    assert same_bits(_wrap(wider, checked=False, wide=True), np.array([wrap(float(v)) for v in wider]))
 
 
 @settings(max_examples=50 * FUZZ, deadline=None)

@@ -73,10 +73,11 @@ def flag_bits(flags: frozenset[str]) -> int:
     return bits
 
 
-def _wrap(x: np.ndarray, checked: bool = True) -> np.ndarray:
+def _wrap(x: np.ndarray, checked: bool = True, wide: bool = False) -> np.ndarray:
     """``wrap`` element for element: an angle in (-180, 180]. ``checked=False`` where x is known
-    to be in [-540, 900) (a sum or difference of two or three angles in [-180, 180], for one)."""
-    a = rem360(x + 180.0, checked) - 180.0
+    to be in [-540, 540) (the sum or difference of two angles in [-180, 180]), or, ``wide``, in
+    [-540, 900) (of three)."""
+    a = rem360(x + 180.0, checked, not wide) - 180.0
     a += 360.0 * (a == -180.0)  # (a is never -0.0: r - 180.0 is +0.0 for r = 180)
     return a
 
@@ -553,7 +554,7 @@ class BatchPlanner:
             pr = np.zeros(0, dtype=np.int64)
         at = st * 360 + np.minimum(np.floor(alpha + 180.0), 359.0).astype(np.int64)
         slots = self._slots_flat[at]
-        miss = np.abs(rem360((self._slot_angles[at] - alpha[:, None]) + 180.0, not self.angles_ok) - 180.0)
+        miss = np.abs(rem360((self._slot_angles[at] - alpha[:, None]) + 180.0, not self.angles_ok, True) - 180.0)
         r, j = np.nonzero((miss <= TURN_CORRECTION_DEG) & stays[:, None])
         g = st[r]
         c = self.n_stops[g] + 1 + slots[r, j]
@@ -616,7 +617,7 @@ class BatchPlanner:
         ask = stays[:, None] & fits & allowed_to & (
             ((kind == PASS_KIND) & (np.abs(alpha) <= PASS_TURN_DEG)[:, None])
             | ((kind == TURN_KIND)
-               & (np.abs(rem360((turn - alpha[:, None]) + 180.0, not self.angles_ok) - 180.0)
+               & (np.abs(rem360((turn - alpha[:, None]) + 180.0, not self.angles_ok, True) - 180.0)
                   <= TURN_CORRECTION_DEG)))
         ci, cj = np.nonzero(ask)
         if len(ci):
@@ -834,7 +835,7 @@ class BatchPlanner:
         need = _wrap(heading - facing, not sure)
         step = self.step_len[stance]
         with np.errstate(divide="ignore", invalid="ignore"):
-            miss = np.abs(rem360(self.step_angle[stance] - need[:, None] + 180.0, not self.angles_ok) - 180.0)
+            miss = np.abs(rem360(self.step_angle[stance] - need[:, None] + 180.0, not self.angles_ok, True) - 180.0)
             warp = np.abs(remaining[:, None] / step - 1.0)
         fits = (self.step_clip[stance] >= 0) & (step > 1e-6) & (miss <= DIRECT_ANGLE_DEG) & (warp <= DIRECT_WARP)
         cost = np.where(fits, self.step_dur[stance] + 5 * warp + 0.02 * miss, np.inf)
@@ -1044,7 +1045,7 @@ class BatchPlanner:
         off, with the length left after it, its foot phase and its cost so far (inf if unusable)."""
         clips = self.start_clip[stance, g]
         need = _wrap(heading - facing, not sure)
-        off = np.abs(rem360(self.dirs[clips] - need[:, None] + 180.0, not self.angles_ok) - 180.0)
+        off = np.abs(rem360(self.dirs[clips] - need[:, None] + 180.0, not self.angles_ok, True) - 180.0)
         miss = np.where(clips >= 0, off, np.inf)
         nearest = np.argsort(miss, axis=1, kind="stable")[:, :3]
         clip3 = np.take_along_axis(clips, nearest, axis=1)
@@ -1057,14 +1058,14 @@ class BatchPlanner:
         ti, tw = np.nonzero(real & (miss3 > self.cap) & self.has_turns[stance][:, None])
         if len(ti):
             st = stance[ti]
-            angle = _wrap((heading[ti] - self.dirs[clip3[ti, tw]]) - facing[ti], not sure)
+            angle = _wrap((heading[ti] - self.dirs[clip3[ti, tw]]) - facing[ti], not sure, wide=True)
             q = self.tt_find.find(st, angle)
             count = self.tt_len[st, q]
             turned = count > 0
             after[ti, tw] = np.where(turned, _wrap(facing[ti] + self.tt_total[st, q]), facing[ti])
             extra[ti, tw] = np.where(turned, self.tt_dur[st, q] + EXTRA_COST * count, 0.0)
             turns[ti, tw] = np.where(turned[:, None], self.tt_clips[st, q], -1)
-        correction = _wrap((heading[:, None] - after) - self.dirs[clip3], not sure)  # after: wrapped
+        correction = _wrap((heading[:, None] - after) - self.dirs[clip3], not sure, wide=True)  # after: wrapped
         usable = real & (np.abs(correction) <= 90.0)
         base = ((extra + self.dur[clip3]) + 0.02 * np.abs(correction)) \
             + 0.2 * np.maximum(0.0, np.abs(correction) - self.cap)

@@ -89,15 +89,19 @@ def frac(x: np.ndarray) -> np.ndarray:
     return x - np.floor(x)
 
 
-def rem360(a: np.ndarray, checked: bool = True) -> np.ndarray:
+def rem360(a: np.ndarray, checked: bool = True, narrow: bool = False) -> np.ndarray:
     """``a % 360.0`` element for element, to the last bit: on [-360, 1080) it is a, a - 360 or
     a - 720 (exact: whole numbers off a float of about their size) or a + 360 (one rounding, as
     ``%`` makes it); anything else goes to ``%``. ``checked=False`` is for a caller that knows a is
-    in [-360, 1080) or nan (the range is then not looked at)."""
-    if checked and (a.size == 0 or not (a.min() >= -360.0 and a.max() < 1080.0)):
-        return a % 360.0
+    in [-360, 1080) or nan (the range is then not looked at), and ``narrow`` for one that knows it
+    is in [-360, 720) (the sum or difference of two angles in [-180, 180], plus 180)."""
+    if checked:
+        if a.size == 0 or not (a.min() >= -360.0 and a.max() < 1080.0):
+            return a % 360.0
+        narrow = False
     r = a - 360.0 * (a >= 360.0)
-    r -= 360.0 * (a >= 720.0)
+    if not narrow:
+        r -= 360.0 * (a >= 720.0)
     r += 360.0 * (a < 0.0)
     return r
 
