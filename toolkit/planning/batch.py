@@ -326,10 +326,10 @@ class _TurnFinder:
         self.candidates = np.array([[r + [r[-1]] * (k - len(r)) for r in rows] for rows in sets], dtype=np.int64)
         self.total, self.dur, self.bins = total, dur, bins
         # the candidates, their totals and durations, by stance * bins + bin (one 1-D lookup each)
-        rows = np.arange(n)[:, None, None]
+        each = np.arange(n)[:, None, None]
         self._flat_q = self.candidates.reshape(n * bins, -1)
-        self._flat_total = total[rows, self.candidates].reshape(n * bins, -1)
-        self._flat_dur = dur[rows, self.candidates].reshape(n * bins, -1)
+        self._flat_total = total[each, self.candidates].reshape(n * bins, -1)
+        self._flat_dur = dur[each, self.candidates].reshape(n * bins, -1)
 
     def find(self, stance: np.ndarray, angle: np.ndarray) -> np.ndarray:
         b = np.minimum(np.maximum(np.floor((angle + 180.0) / self.WIDTH), 0), self.bins - 1).astype(np.int64)
