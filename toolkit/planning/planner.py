@@ -53,16 +53,6 @@ EXTRA_COST = 1.0
 _KS = np.array([-1.0, 0.0, 1.0, 2.0])
 _KS_LIST = (-1.0, 0.0, 1.0, 2.0)
 """Whole foot cycles around the nearest count tried when fitting a transfer's length (see fit_scale)."""
-_PAIR = np.array([0.0, 1.0])
-_bracket = """Why two counts are enough (``fit_arrays``). With the speed-scale and playback-rate limits
-around 1, the fit's cost, as a function of ratio = cycles / wanted, falls strictly to ratio = 1 and
-rises strictly after it (|ratio - 1| inside the scale limits, then the clamped scale plus the rate's
-distance from 1), and the counts allowed by the rate limits make an interval around 1. The ratios
-fall as the count rises, so the least cost is at one of the two counts whose wanted lengths bracket
-``cycles`` (wanted <= cycles < next wanted; picked in floats, so that a rounded floor cannot shift
-them), the lower one on a tie, which is what the argmin over all four counts returns: no count
-beyond them can tie (adjacent ratios differ by about 1 / wanted, far above rounding while cycles
-< 1e9). Sets with limits that do not contain 1 get all four counts."""
 _STOP_FLAGS = frozenset({"stop", "failsafe"})
 _FEET = {0: "left", 1: "right", -1: None}
 EndRow = tuple[str, int, float, float, int, float, float]
@@ -108,7 +98,8 @@ def rem360(a: np.ndarray, checked: bool = True, narrow: bool = False) -> np.ndar
 
 def _fit_column(cycles: np.ndarray, wanted: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray, p_lo: np.ndarray,
                 p_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """One count's column of ``fit_arrays``: its cost (inf where the rate limits refuse it), scale, rate."""
+    """One count's column of ``fit_arrays`` (or, broadcast, several): its cost (inf where the rate
+    limits refuse it), scale, rate."""
     ratio = np.where(wanted > 1e-9, cycles / wanted, np.inf)
     scale = np.minimum(np.maximum(ratio, s_lo), s_hi)  # np.clip, per element
     finite = np.isfinite(ratio)
@@ -122,7 +113,16 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The speed-scale fit element for element, each element with its gait's figures (speed, cycle,
     limits, and the phase of the wanted foot); see ``Planner.fit_scale``. Shared by the planner and
-    the batch planner, so that both do the same arithmetic."""
+    the batch planner, so that both do the same arithmetic.
+
+    Two foot-cycle counts are enough where the limits contain 1 (``fit_one`` tries four): the fit's
+    cost, as a function of ratio = cycles / wanted, falls strictly to ratio = 1 and rises strictly
+    after it (|ratio - 1| inside the scale limits, then the clamped scale plus the rate's distance
+    from 1), and the counts the rate limits allow make an interval around 1. The ratios fall as the
+    count rises, so the least cost is at one of the two counts whose wanted lengths bracket
+    ``cycles`` (wanted <= cycles < next wanted, picked in floats so that a rounded floor cannot shift
+    them), the lower on a tie, which is what the argmin over all four returns: no count beyond them
+    can tie (adjacent ratios differ by about 1 / wanted, far above rounding while cycles < 1e9)."""
     free = feet < 0
     target = np.where(free, phase0, foot_phase)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -130,8 +130,8 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
         delta = frac(target - phase0)
         base = np.floor(cycles - delta)
         if bool(((s_lo <= 1.0) & (s_hi >= 1.0) & (p_lo <= 1.0) & (p_hi >= 1.0) & (cycles < 1e9)).all()):
-            # Only the two counts around the exact one can be the least (see ``_bracket``): each
-            # column on its own, the lower count first (the argmin's first of equals).
+            # Only the two counts around the exact one can be the least (see above): each column on
+            # its own, the lower count first (the argmin's first of equals).
             k0 = np.where(base + delta > cycles, -1.0, np.where((base + 1.0) + delta <= cycles, 1.0, 0.0))
             fits = [_fit_column(cycles, (base + k) + delta, s_lo, s_hi, p_lo, p_hi) for k in (k0, k0 + 1.0)]
             (c0, s0, r0), (c1, s1, r1) = fits
@@ -141,12 +141,8 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
             s = np.where(use, np.where(second, s1, s0), 1.0)
             p = np.where(use, np.where(second, r1, r0), 1.0)
         else:
-            wanted = (base[:, None] + _KS[None, :]) + delta[:, None]
-            ratio = np.where(wanted > 1e-9, cycles[:, None] / wanted, np.inf)
-            scale = np.minimum(np.maximum(ratio, s_lo[:, None]), s_hi[:, None])  # np.clip, per element
-            rate = np.where(np.isfinite(ratio), scale / ratio, np.inf)
-            good = np.isfinite(ratio) & (rate >= (p_lo - 1e-9)[:, None]) & (rate <= (p_hi + 1e-9)[:, None])
-            cost = np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf)
+            cost, scale, rate = _fit_column(cycles[:, None], (base[:, None] + _KS[None, :]) + delta[:, None],
+                                            s_lo[:, None], s_hi[:, None], p_lo[:, None], p_hi[:, None])
             best = np.argmin(cost, axis=1)
             rows = np.arange(len(dist))
             found = np.isfinite(cost[rows, best])
