@@ -162,8 +162,10 @@ def batch_requests(tables, level, count: int, seed: int = 5):  # type: ignore[no
 
 
 def batch_planning(tables, requests, label: str, sequential: bool) -> None:  # type: ignore[no-untyped-def]
-    """Plan the requests' next segments in one batch (median of 5 runs, fresh planner each), against
-    one at a time; the arrays are built before the clock starts, as a game keeps them."""
+    """Plan the requests' next segments in one batch, against one at a time. The arrays are built
+    before the clock starts and the batch planner once per set, as a game keeps them (it keeps no
+    results between batches: only its planner's path memo, which serves the few characters left to
+    the planner); the first batch is timed apart, then the median of 7."""
     import statistics
 
     from toolkit.planning import Planner
@@ -173,19 +175,21 @@ def batch_planning(tables, requests, label: str, sequential: bool) -> None:  # t
     table = PathTable.from_segments([r[1] for r in requests])
     chars = CharacterBatch.from_states([r[0] for r in requests], range(len(requests)), [r[2] for r in requests])
     setup = time.perf_counter() - start
+    batcher = BatchPlanner(Planner(tables))
     runs = []
-    for _ in range(5):
-        batcher = BatchPlanner(Planner(tables))
+    for _ in range(8):
         start = time.perf_counter()
         result = batcher.plan(chars, table)
         runs.append(time.perf_counter() - start)
+    first, runs = runs[0], runs[1:]
     start = time.perf_counter()
     result.plans()
     read = time.perf_counter() - start
     moving = sum(r[0].moving for r in requests)
     line = (f"| {label}: {len(requests):,} characters' next segment ({moving:,} moving, "
             f"{len(requests) - moving:,} standing; {len(result.others)} left to the planner) | batch "
-            f"**{statistics.median(runs) * 1000:.1f} ms** (min {min(runs) * 1000:.1f}) | arrays built "
+            f"**{statistics.median(runs) * 1000:.1f} ms** (min {min(runs) * 1000:.1f}; first batch "
+            f"{first * 1000:.1f}) | arrays built "
             f"{setup * 1000:.0f} ms; read back as objects {read * 1000:.0f} ms")
     if sequential:
         one = Planner(tables)

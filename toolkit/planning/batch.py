@@ -513,7 +513,6 @@ class BatchPlanner:
         kinds = np.array(p._kind + [-1], dtype=np.int64)
         self.route_ok = (first >= 0) & np.isin(kinds[safe], (4, 5)) & self.stance[np.maximum(self.route_dst, 0)]
         self.step_hypot = np.array([math.hypot(*d) for d in p._disp] + [0.0])
-        self._fallback = np.zeros(0, dtype=bool)
 
     # -- the end table, vectorised ------------------------------------------------------------------
     def _ends(self, st: np.ndarray, seg: np.ndarray, left: np.ndarray, paths: PathTable,
