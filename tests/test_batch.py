@@ -176,3 +176,26 @@ def test_the_turning_slots_looked_at_are_all_that_can_match(name, asked):
     found = [set(slots[k][whole[k, np.minimum(slots[k], whole.shape[1] - 1)] & (slots[k] < whole.shape[1])].tolist())
              for k in range(len(asked))]
     assert found == [set(np.flatnonzero(row).tolist()) for row in whole]
+
+
+@settings(max_examples=50 * FUZZ, deadline=None)
+@given(st.sampled_from(sorted(SETS)), st.lists(st.tuples(st.integers(0, 5), st.one_of(
+    st.floats(-180, 180), st.integers(-12, 12).map(lambda k: 15.0 * k),
+    st.sampled_from([30.0, -30.0, 179.99999999999997]))), min_size=1, max_size=50))
+def test_the_steps_looked_at_are_all_that_can_be_within_reach(name, asked):
+    import numpy as np
+
+    from toolkit.planning.batch import DIRECT_ANGLE_DEG, _wrap
+
+    batcher = BatchPlanner(Planner(SETS[name]))
+    stance = np.array([s % batcher.step_clip.shape[0] for s, _ in asked], dtype=np.int64)
+    need = _wrap(np.array([a for _, a in asked]))
+    miss = np.abs(((batcher.step_angle[stance] - need[:, None]) + 180.0) % 360.0 - 180.0)
+    usable = (batcher.step_clip[stance] >= 0) & (batcher.step_len[stance] > 1e-6)
+    near = usable & (miss <= DIRECT_ANGLE_DEG)
+    whole = [set(batcher.step_clip[s][row].tolist()) for s, row in zip(stance, near, strict=True)]
+    at = stance * 360 + np.minimum(np.floor(need + 180.0), 359.0).astype(np.int64)
+    slot_miss = np.abs(((batcher.step_slot_angle[at] - need[:, None]) + 180.0) % 360.0 - 180.0)
+    found = [set(clips[(clips >= 0) & (m <= DIRECT_ANGLE_DEG)].tolist())
+             for clips, m in zip(batcher.step_slot[at], slot_miss, strict=True)]
+    assert found == whole

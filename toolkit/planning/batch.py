@@ -404,7 +404,7 @@ class BatchPlanner:
         for st, cols in enumerate(columns):
             angles = [c[7] for c in cols if c[0] == TURN_KIND]
             self.turn_angle[st, :len(angles)] = angles
-        self.turn_slots = self._turn_slots(self.turn_angle)
+        self.turn_slots = self._slots(self.turn_angle, TURN_CORRECTION_DEG)
         table_angles = np.concatenate([np.array(p._turn + p._dir, dtype=np.float64),
                                        np.array([a for st in p._steps for (_c, _l, a, _d) in st], dtype=np.float64)])
         self.angles_ok = bool(((table_angles >= -180.0) & (table_angles <= 180.0)).all())
@@ -416,19 +416,19 @@ class BatchPlanner:
         self._idle_tables()
 
     @staticmethod
-    def _turn_slots(angles: np.ndarray) -> np.ndarray:
-        """Per gait and per 1-degree bin of a corner's angle (bin b holds angles in [b - 180,
-        b - 179]), the turning slots whose clip can be within ``TURN_CORRECTION_DEG`` of some angle
-        in it (ascending; padded with the slot past the end, whose angle is nan). Any other
-        slot misses every angle of the bin by more than the correction (a margin of 0.01 degree
-        covers the rounding), so looking at these alone finds the same clips."""
+    def _slots(angles: np.ndarray, reach: float) -> np.ndarray:
+        """Per row (a gait's turning clips, a stance's steps) and per 1-degree bin of an angle (bin b
+        holds angles in [b - 180, b - 179]), the columns whose angle can be within ``reach`` of some
+        angle in it (ascending; padded with the column past the end; nan angles are never taken).
+        Any other column misses every angle of the bin by more than the reach (a margin of 0.01
+        degree covers the rounding), so looking at these alone finds the same clips."""
         n, width = angles.shape
         centres = -180.0 + np.arange(360) + 0.5
         rows = []
         for st in range(n):
             valid = np.flatnonzero(~np.isnan(angles[st]))
             far = np.maximum(np.abs(_wrap(angles[st, valid][None, :] - centres[:, None])) - 0.5, 0.0)
-            rows.append([valid[row].tolist() for row in far <= TURN_CORRECTION_DEG + 0.01])
+            rows.append([valid[row].tolist() for row in far <= reach + 0.01])
         k = max([len(r) for rows_ in rows for r in rows_] + [1])
         table = np.full((n, 360, k), width, dtype=np.int64)
         for st, rows_ in enumerate(rows):
@@ -451,6 +451,15 @@ class BatchPlanner:
             for k, (cl, length, angle, dur) in enumerate(p._steps[st]):
                 self.step_clip[st, k], self.step_len[st, k], self.step_angle[st, k], self.step_dur[st, k] = \
                     cl, length, angle, dur
+        # the steps that can be within reach of a direction, per stance and 1-degree bin (``_slots``)
+        usable = (self.step_clip >= 0) & (self.step_len > 1e-6)
+        slots = self._slots(np.where(usable, self.step_angle, np.nan), DIRECT_ANGLE_DEG).reshape(n * 360, -1)
+        each = np.repeat(np.arange(n), 360)[:, None]
+        pad = lambda a, v: np.column_stack([a, np.full(n, v, dtype=a.dtype)])  # noqa: E731 - the column past the end
+        self.step_slot = pad(self.step_clip, -1)[each, slots]
+        self.step_slot_len = pad(self.step_len, 0.0)[each, slots]
+        self.step_slot_angle = pad(self.step_angle, 0.0)[each, slots]
+        self.step_slot_dur = pad(self.step_dur, 0.0)[each, slots]
         width = max([len(v) for v in p._starts.values()] + [3])  # at least the three nearest
         self.start_clip = np.full((n, n, width), -1, dtype=np.int64)
         for (st, g), clips in p._starts.items():
@@ -831,14 +840,17 @@ class BatchPlanner:
         goes_on = (left > 0) & ((paths.end_flags[seg] & (STOP | FAILSAFE)) == 0)
         rows = np.arange(m0 + m1)
         # A step: the direct transition back into the stance nearest the distance and direction.
+        # (only the steps that can be within reach of the direction: ``step_slot``)
         need = _wrap(heading - facing, not sure)
-        step = self.step_len[stance]
+        at = stance * 360 + np.minimum(np.floor(need + 180.0), 359.0).astype(np.int64)
+        step = self.step_slot_len[at]
         with np.errstate(divide="ignore", invalid="ignore"):
-            miss = np.abs(rem360(self.step_angle[stance] - need[:, None] + 180.0, not self.angles_ok, True) - 180.0)
+            miss = np.abs(rem360(self.step_slot_angle[at] - need[:, None] + 180.0, not self.angles_ok, True) - 180.0)
             warp = np.abs(remaining[:, None] / step - 1.0)
-        fits = (self.step_clip[stance] >= 0) & (step > 1e-6) & (miss <= DIRECT_ANGLE_DEG) & (warp <= DIRECT_WARP)
-        cost = np.where(fits, self.step_dur[stance] + 5 * warp + 0.02 * miss, np.inf)
-        pick = np.argmin(cost, axis=1) if cost.shape[1] else np.zeros(len(rows), dtype=np.int64)
+        fits = (self.step_slot[at] >= 0) & (step > 1e-6) & (miss <= DIRECT_ANGLE_DEG) & (warp <= DIRECT_WARP)
+        cost = np.where(fits, self.step_slot_dur[at] + 5 * warp + 0.02 * miss, np.inf)
+        pick = np.argmin(cost, axis=1)
+        step_clip = self.step_slot[at, pick]
         direct = np.where(remaining < 1e-6, np.inf, cost[rows, pick] + np.where(goes_on, STOP_COST, 0.0))
         # Starts: every (standing state, allowed gait with a start from its stance) pair.
         allowed = self.allowed[paths.flags[seg] & GAIT_FLAGS][:, gaits]
@@ -962,7 +974,7 @@ class BatchPlanner:
         d = cols == 0
         if d.any():
             r = row[d]
-            put(idle[k[d]], {"kind": np.full(len(r), PLAN_DIRECT), "clip": self.step_clip[stance[r], pick[r]],
+            put(idle[k[d]], {"kind": np.full(len(r), PLAN_DIRECT), "clip": step_clip[r],
                              "cost": chosen[k[d]], "end_state": stance[r], "end_x": paths.end[seg[r], 0],
                              "end_y": paths.end[seg[r], 1], "end_heading": facing[r],
                              "end_moving": np.zeros(len(r), dtype=bool), "end_phase": np.zeros(len(r)),
