@@ -554,7 +554,7 @@ class BatchPlanner:
         sure = self.angles_ok and paths.bounded  # table angles and headings in [-180, 180]
         # a passed corner, and the turning clips across the corner: those within the correction of
         # the corner's angle (looked at only among the few a corner of about this angle can match:
-        # ``_turn_slots``); each only if the segments after it can still be finished (one look-ahead
+        # ``_slots``); each only if the segments after it can still be finished (one look-ahead
         # for both)
         if with_pass:
             pr = np.flatnonzero(stays & (np.abs(alpha) <= PASS_TURN_DEG) & self.allowed[bits, st])
