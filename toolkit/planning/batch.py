@@ -73,6 +73,11 @@ def flag_bits(flags: frozenset[str]) -> int:
     return bits
 
 
+def _idx(mask: np.ndarray) -> np.ndarray:
+    """``np.flatnonzero`` of a 1-D mask, without its Python-level wrapper (a batch makes ~20 calls)."""
+    return mask.nonzero()[0]
+
+
 def _wrap(x: np.ndarray, checked: bool = True, wide: bool = False) -> np.ndarray:
     """``wrap`` element for element: an angle in (-180, 180]. ``checked=False`` where x is known
     to be in [-540, 540) (the sum or difference of two angles in [-180, 180]), or, ``wide``, in
@@ -320,7 +325,7 @@ class _TurnFinder:
                 centres = -180.0 + (np.arange(bins) + 0.5) * self.WIDTH
                 gap = np.maximum(np.abs(_wrap(total[st, valid][None, :] - centres[:, None])) - self.WIDTH / 2, 0.0)
                 near = gap.min(axis=1, keepdims=True)
-                rows = [[valid[j] for j in np.flatnonzero(row).tolist()] for row in gap <= near + slack]
+                rows = [[valid[j] for j in _idx(row).tolist()] for row in gap <= near + slack]
             sets.append(rows)
         k = max(len(r) for rows in sets for r in rows)
         self.candidates = np.array([[r + [r[-1]] * (k - len(r)) for r in rows] for rows in sets], dtype=np.int64)
@@ -426,7 +431,7 @@ class BatchPlanner:
         centres = -180.0 + np.arange(360) + 0.5
         rows = []
         for st in range(n):
-            valid = np.flatnonzero(~np.isnan(angles[st]))
+            valid = _idx(~np.isnan(angles[st]))
             far = np.maximum(np.abs(_wrap(angles[st, valid][None, :] - centres[:, None])) - 0.5, 0.0)
             rows.append([valid[row].tolist() for row in far <= reach + 0.01])
         k = max([len(r) for rows_ in rows for r in rows_] + [1])
@@ -557,7 +562,7 @@ class BatchPlanner:
         # ``_slots``); each only if the segments after it can still be finished (one look-ahead
         # for both)
         if with_pass:
-            pr = np.flatnonzero(stays & (np.abs(alpha) <= PASS_TURN_DEG) & self.allowed[bits, st])
+            pr = _idx(stays & (np.abs(alpha) <= PASS_TURN_DEG) & self.allowed[bits, st])
         else:
             pr = np.zeros(0, dtype=np.int64)
         at = st * 360 + np.minimum(np.floor(alpha + 180.0), 359.0).astype(np.int64)
@@ -576,7 +581,7 @@ class BatchPlanner:
         taken = np.concatenate([np.zeros(len(pr)), half])
         at = np.concatenate([pr, r])
         quick = self.min_stop[after_gait] <= (ahead[at] - taken) + 1e-6
-        slow = np.flatnonzero(~quick)
+        slow = _idx(~quick)
         if len(slow):
             quick[slow] = self._can_finish(after_gait[slow], nxt[at[slow]], left[at[slow]] - 1, taken[slow], 1, paths)
         if with_pass:
@@ -606,7 +611,7 @@ class BatchPlanner:
         if depth > FEASIBILITY_DEPTH or not len(gait):
             return out
         room = paths.length[seg] - carry
-        todo = np.flatnonzero(~(self.min_stop[gait] <= room + 1e-6))  # a stop fits: done
+        todo = _idx(~(self.min_stop[gait] <= room + 1e-6))  # a stop fits: done
         if not len(todo):
             return out
         g, seg, left, room = gait[todo], seg[todo], left[todo], room[todo]
@@ -620,7 +625,7 @@ class BatchPlanner:
         stays = ~final & ~jump
         nxt = np.where(left == 0, seg, seg + 1)
         bits = paths.flags[nxt] & GAIT_FLAGS
-        allowed_to = np.take_along_axis(self.allowed[bits], to, axis=1)
+        allowed_to = self.allowed[bits[:, None], to]
         alpha = _wrap(paths.heading[nxt] - paths.heading[seg], not paths.bounded)
         ask = stays[:, None] & fits & allowed_to & (
             ((kind == PASS_KIND) & (np.abs(alpha) <= PASS_TURN_DEG)[:, None])
@@ -692,7 +697,7 @@ class BatchPlanner:
         # its short rows cost ten times as much); the pairs at it are costed first
         row_bound = np.full(n, np.inf)
         np.minimum.at(row_bound, row, bound)
-        first = np.flatnonzero((bound == row_bound[row]) & np.isfinite(bound))
+        first = _idx((bound == row_bound[row]) & np.isfinite(bound))
 
         def costed(e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
             s, rate, ok = self._fit(g[e], d[e] + extra[fp[e]], phase[row[e], fr[e]], feet[fp[e]])
@@ -707,7 +712,7 @@ class BatchPlanner:
         np.minimum.at(upper, row[first], c1)
         keep = bound - 1e-6 <= upper[row]
         keep[first] = False
-        more = np.flatnonzero(keep)
+        more = _idx(keep)
         c2, s2, r2, ok2 = costed(more)
         e_all = np.concatenate([first, more])
         cost = np.concatenate([c1, c2])
@@ -716,7 +721,7 @@ class BatchPlanner:
         # each row's cheapest pair, the first of equals in (way in, end) order
         least = np.full(n, np.inf)
         np.minimum.at(least, row, cost)
-        at_least = np.flatnonzero(cost == least[row])
+        at_least = _idx(cost == least[row])
         order = np.full(n, ways * width, dtype=np.int64)
         np.minimum.at(order, row[at_least], flat[at_least])
         chosen = at_least[flat[at_least] == order[row[at_least]]]
@@ -819,7 +824,7 @@ class BatchPlanner:
 
         # Standing characters (depth 0) and, for each gait they have no start into, the state after
         # the first clip of the route to it (depth 1).
-        idle = np.flatnonzero(~chars.moving & self.stance[st])
+        idle = _idx(~chars.moving & self.stance[st])
         s0 = st[idle]
         rem0 = paths.length[seg_all[idle]] - chars.offset[idle]
         allowed0 = self.allowed[paths.flags[seg_all[idle]] & GAIT_FLAGS][:, gaits]
@@ -864,7 +869,7 @@ class BatchPlanner:
         npair = len(ai)
         pair = np.full((m0 + m1, ng), -1, dtype=np.int64)
         pair[ai, ag] = np.arange(npair)
-        mov = np.flatnonzero(chars.moving & self.moving_gait[st])
+        mov = _idx(chars.moving & self.moving_gait[st])
         pair_fill: dict[str, np.ndarray] = {}
         pair_found = np.zeros(npair, dtype=bool)
         pair_way = np.zeros(npair, dtype=np.int64)
@@ -888,7 +893,7 @@ class BatchPlanner:
                 phase = np.concatenate([phase, ways["phase"]])
                 base = np.concatenate([base, ways["base"]])
             best = self._score(gait, seg_r, left_r, rest, phase, base, paths)
-            found = np.flatnonzero(best["found"])
+            found = _idx(best["found"])
             way = best["way"][found]
             fill = self._fill(gait[found], seg_r[found], left_r[found], rest[found, way], phase[found, way],
                               best["col"][found], best["d"][found], best["s"][found], best["rate"][found],
@@ -923,7 +928,7 @@ class BatchPlanner:
             firsts = self._first_pass(stance, gaits, ai, ag, pair, remaining, goes_on, m0, evaluate, mov)
         options = np.full((m0 + m1, 1 + ng), np.inf)
         options[:, 0] = direct
-        done = np.flatnonzero(pair_found)
+        done = _idx(pair_found)
         options[ai[done], 1 + ag[done]] = pair_fill["cost"][done] if len(done) else np.zeros(0)
         if npair > SINGLE_PASS_PAIRS:
             best1 = np.min(options[:m0], axis=1) if m0 else np.zeros(0)
@@ -938,8 +943,8 @@ class BatchPlanner:
             change = np.concatenate([np.zeros(m0), self.dur[first]])
             second &= (change[ai] + lb) - 1e-9 <= owner_best[ai]
             second &= np.where(ai < m0, True, open_route[ai])
-            evaluate(np.flatnonzero(second), np.zeros(0, dtype=np.int64))
-            done = np.flatnonzero(pair_found)
+            evaluate(_idx(second), np.zeros(0, dtype=np.int64))
+            done = _idx(pair_found)
             options[ai[done], 1 + ag[done]] = pair_fill["cost"][done] if len(done) else np.zeros(0)
         fallback = remaining < 1e-6  # only a turn in place left: the planner's
         best_here = np.min(options, axis=1)
@@ -967,7 +972,7 @@ class BatchPlanner:
         costs = np.concatenate(columns, axis=1)
         choice = np.argmin(costs, axis=1) if m0 else np.zeros(0, dtype=np.int64)
         chosen = costs[np.arange(m0), choice]
-        k = np.flatnonzero(np.isfinite(chosen) & ~fallback0)
+        k = _idx(np.isfinite(chosen) & ~fallback0)
         blocks, cols = choice[k] // (1 + ng), choice[k] % (1 + ng)
         row = np.where(blocks == 0, k, inner[k, np.maximum(blocks - 1, 0)])
         routed = blocks > 0
@@ -989,12 +994,12 @@ class BatchPlanner:
         if routed.any():
             put(idle[k[routed]], {"route_clip": first[row[routed] - m0]})
         # Nothing fits: the fail-safe (turn toward the target, step there).
-        f = np.flatnonzero(~np.isfinite(chosen) & ~fallback0 & self.fs_ok[s0])
+        f = _idx(~np.isfinite(chosen) & ~fallback0 & self.fs_ok[s0])
         if len(f):
             put(idle[f], self._failsafe(s0[f], seg_all[idle[f]], chars.facing[idle[f]], chars.offset[idle[f]], paths,
                                         sure))
         result = BatchPlan(self.p, chars, paths, vectorised, {}, arrays)
-        for c in np.flatnonzero(~vectorised).tolist():
+        for c in _idx(~vectorised).tolist():
             segments = paths.segments[int(chars.path[c])]
             result.others[c] = self.p.plan_segment(chars.character(c), segments, int(chars.segment[c]))
         return result
@@ -1059,8 +1064,8 @@ class BatchPlanner:
         off = np.abs(rem360(self.dirs[clips] - need[:, None] + 180.0, not self.angles_ok, True) - 180.0)
         miss = np.where(clips >= 0, off, np.inf)
         nearest = np.argsort(miss, axis=1, kind="stable")[:, :3]
-        clip3 = np.take_along_axis(clips, nearest, axis=1)
-        miss3 = np.take_along_axis(miss, nearest, axis=1)
+        each = np.arange(len(clips))[:, None]
+        clip3, miss3 = clips[each, nearest], miss[each, nearest]
         real = (clip3 >= 0) & np.isfinite(miss3)
         # a turn in place first, for a start more than the cap off (only those are looked at)
         after = np.repeat(facing[:, None], 3, axis=1)
