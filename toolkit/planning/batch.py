@@ -340,7 +340,7 @@ class _TurnFinder:
         b = np.minimum(np.maximum(np.floor((angle + 180.0) / self.WIDTH), 0), self.bins - 1).astype(np.int64)
         at = stance * self.bins + b
         tmiss = np.abs(rem360(angle[:, None] - self._flat_total[at] + 180.0) - 180.0)
-        pick = np.argmin(np.rint(tmiss * 1e6) / 1e6 * 1e3 + self._flat_dur[at], axis=1)
+        pick = (np.rint(tmiss * 1e6) / 1e6 * 1e3 + self._flat_dur[at]).argmin(axis=1)
         return self._flat_q[at, pick]
 
 
@@ -546,8 +546,8 @@ class BatchPlanner:
         rows, cols, fixed = [], [], []
         # the stops: the first columns of each gait
         count = self.n_stops[st]
-        r = np.repeat(np.arange(n), count)
-        c = np.arange(len(r)) - np.repeat(np.cumsum(count) - count, count)
+        r = np.arange(n).repeat(count)
+        c = np.arange(len(r)) - (count.cumsum() - count).repeat(count)
         base = self.base[st[r], c]
         fastest = self.fastest[bits[r]]
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -568,7 +568,7 @@ class BatchPlanner:
         at = st * 360 + np.minimum(np.floor(alpha + 180.0), 359.0).astype(np.int64)
         slots = self._slots_flat[at]
         miss = np.abs(rem360((self._slot_angles[at] - alpha[:, None]) + 180.0, not self.angles_ok, True) - 180.0)
-        r, j = np.nonzero((miss <= TURN_CORRECTION_DEG) & stays[:, None])
+        r, j = ((miss <= TURN_CORRECTION_DEG) & stays[:, None]).nonzero()
         g = st[r]
         c = self.n_stops[g] + 1 + slots[r, j]
         to = self.to[g, c]
@@ -597,7 +597,7 @@ class BatchPlanner:
                      + 0.02 * np.abs(_wrap(alpha[r] - self.turn[g, c], not sure)))
         # take-offs
         if jump.any():
-            r, c = np.nonzero(jump[:, None] & (self.kind[st] == TRAVERSE_KIND))
+            r, c = (jump[:, None] & (self.kind[st] == TRAVERSE_KIND)).nonzero()
             rows.append(r)
             cols.append(c)
             fixed.append(self.base[st[r], c])
@@ -632,7 +632,7 @@ class BatchPlanner:
             | ((kind == TURN_KIND)
                & (np.abs(rem360((turn - alpha[:, None]) + 180.0, not self.angles_ok, True) - 180.0)
                   <= TURN_CORRECTION_DEG)))
-        ci, cj = np.nonzero(ask)
+        ci, cj = ask.nonzero()
         if len(ci):
             ok = self._can_finish(to[ci, cj], nxt[ci], left[ci] - 1, self.carry[g][ci, cj], depth + 1, paths)
             found[ci[ok]] = True
@@ -668,14 +668,14 @@ class BatchPlanner:
             key[qi, qc] = np.where(room >= -1e-6, fixed2, np.inf)
             roomy = np.zeros((len(passing), width))
             roomy[qi, qc] = room
-            pick = np.argmin(key, axis=1)
+            pick = key.argmin(axis=1)
             rows = np.arange(len(passing))
             some = np.isfinite(key[rows, pick])
             feet[is_pass] = np.where(some, self.foot[gait[passing], pick], -1)
             extra[is_pass] = np.where(some, np.maximum(roomy[rows, pick], 0.0), 0.0)
         distance = remaining[pi] - self.before[g, pc][:, None]
         fits = np.isfinite(base[pi]) & (distance >= -1e-6)
-        fp, fr = np.nonzero(fits)
+        fp, fr = fits.nonzero()
         d = distance[fp, fr]
         d = np.where(d < 0.0, 0.0, d)
         row, col = pi[fp], pc[fp]
@@ -830,7 +830,7 @@ class BatchPlanner:
         allowed0 = self.allowed[paths.flags[seg_all[idle]] & GAIT_FLAGS][:, gaits]
         route0 = allowed0 & ~self.has_starts[s0[:, None], gaits[None, :]] & (rem0 >= 1e-6)[:, None] \
             & self.route_ok[s0[:, None], gaits[None, :]] & (self.route_dst[s0[:, None], gaits[None, :]] != s0[:, None])
-        ri, rg = np.nonzero(route0)
+        ri, rg = route0.nonzero()
         first = self.route_first[s0[ri], gaits[rg]]
         m0, m1 = len(idle), len(ri)
         owner = np.concatenate([idle, idle[ri]])
@@ -854,7 +854,7 @@ class BatchPlanner:
             warp = np.abs(remaining[:, None] / step - 1.0)
         fits = (self.step_slot[at] >= 0) & (step > 1e-6) & (miss <= DIRECT_ANGLE_DEG) & (warp <= DIRECT_WARP)
         cost = np.where(fits, self.step_slot_dur[at] + 5 * warp + 0.02 * miss, np.inf)
-        pick = np.argmin(cost, axis=1)
+        pick = cost.argmin(axis=1)
         step_clip = self.step_slot[at, pick]
         direct = np.where(remaining < 1e-6, np.inf, cost[rows, pick] + np.where(goes_on, STOP_COST, 0.0))
         # Starts: every (standing state, allowed gait with a start from its stance) pair.
@@ -864,8 +864,8 @@ class BatchPlanner:
         passes = goes_on & (np.abs(alpha) <= PASS_TURN_DEG)  # a passed corner may be offered (its room is 0)
         room = remaining[:, None] - self.shortest_start[stance[:, None], gaits[None, :]]
         fit = room - np.where(passes[:, None], 0.0, self.shortest_end[gaits][None, :]) >= -1e-6
-        ai, ag = np.nonzero(allowed & self.has_starts[stance[:, None], gaits[None, :]] & (remaining >= 1e-6)[:, None]
-                            & fit)
+        ai, ag = (allowed & self.has_starts[stance[:, None], gaits[None, :]] & (remaining >= 1e-6)[:, None]
+                  & fit).nonzero()
         npair = len(ai)
         pair = np.full((m0 + m1, ng), -1, dtype=np.int64)
         pair[ai, ag] = np.arange(npair)
@@ -885,9 +885,9 @@ class BatchPlanner:
             gait = np.concatenate([st[moving], gaits[ag[pairs]]])
             seg_r = np.concatenate([seg_all[moving], seg[ai[pairs]]])
             left_r = np.concatenate([left_all[moving], left[ai[pairs]]])
-            rest = np.column_stack([paths.length[seg_all[moving]] - chars.offset[moving], pad])
-            phase = np.column_stack([chars.phase[moving], pad])
-            base = np.column_stack([np.zeros(k), pad])
+            rest = np.concatenate([(paths.length[seg_all[moving]] - chars.offset[moving])[:, None], pad], axis=1)
+            phase = np.concatenate([chars.phase[moving][:, None], pad], axis=1)
+            base = np.concatenate([np.zeros((k, 1)), pad], axis=1)
             if len(pairs):
                 rest = np.concatenate([rest, ways["rest"]])
                 phase = np.concatenate([phase, ways["phase"]])
@@ -931,7 +931,7 @@ class BatchPlanner:
         done = _idx(pair_found)
         options[ai[done], 1 + ag[done]] = pair_fill["cost"][done] if len(done) else np.zeros(0)
         if npair > SINGLE_PASS_PAIRS:
-            best1 = np.min(options[:m0], axis=1) if m0 else np.zeros(0)
+            best1 = options[:m0].min(axis=1) if m0 else np.zeros(0)
             owner_best = np.concatenate([best1, best1[ri]])
             later_bound = self.route_time[s0[ri], gaits[rg]] + rem0[ri] / self.top_speed[gaits[rg]]
             open_route = np.concatenate([np.zeros(m0, dtype=bool),
@@ -947,7 +947,7 @@ class BatchPlanner:
             done = _idx(pair_found)
             options[ai[done], 1 + ag[done]] = pair_fill["cost"][done] if len(done) else np.zeros(0)
         fallback = remaining < 1e-6  # only a turn in place left: the planner's
-        best_here = np.min(options, axis=1)
+        best_here = options.min(axis=1)
         for col, g in enumerate(gaits):  # after a stance change, a second one: the planner's
             later = allowed[:, col] & ~self.has_starts[stance, g] & ~fallback
             bound = self.route_time[stance, g] + remaining / self.top_speed[g]
@@ -956,7 +956,7 @@ class BatchPlanner:
             fallback |= again & (visited >= 0)
         # Standing characters: their own options, then (gait by gait, unless bounded out) a route's.
         columns = [options[:m0]]
-        best0 = np.min(options[:m0], axis=1) if m0 else np.zeros(0)
+        best0 = options[:m0].min(axis=1) if m0 else np.zeros(0)
         fallback0 = fallback[:m0].copy()
         inner = np.full((m0, ng), -1, dtype=np.int64)  # depth-1 row per (character, gait)
         inner[ri, rg] = m0 + np.arange(m1)
@@ -968,9 +968,9 @@ class BatchPlanner:
             block[explore] = options[r1] + self.dur[first[r1 - m0]][:, None]
             fallback0[explore] |= fallback[r1]
             columns.append(block)
-            best0 = np.minimum(best0, np.min(block, axis=1))
+            best0 = np.minimum(best0, block.min(axis=1))
         costs = np.concatenate(columns, axis=1)
-        choice = np.argmin(costs, axis=1) if m0 else np.zeros(0, dtype=np.int64)
+        choice = costs.argmin(axis=1) if m0 else np.zeros(0, dtype=np.int64)
         chosen = costs[np.arange(m0), choice]
         k = _idx(np.isfinite(chosen) & ~fallback0)
         blocks, cols = choice[k] // (1 + ng), choice[k] % (1 + ng)
@@ -1012,7 +1012,7 @@ class BatchPlanner:
         lb = self._gait_bounds(stance[ai], gaits[ag], remaining[ai], ~goes_on[ai])
         grid = np.full((pair.shape[0], len(gaits)), np.inf)
         grid[ai, ag] = lb
-        lowest = np.argmin(grid[:m0], axis=1) if m0 else np.zeros(0, dtype=np.int64)
+        lowest = grid[:m0].argmin(axis=1) if m0 else np.zeros(0, dtype=np.int64)
         firsts = pair[np.arange(m0), lowest]
         firsts = firsts[firsts >= 0]
         evaluate(firsts, mov[:0])
@@ -1068,10 +1068,10 @@ class BatchPlanner:
         clip3, miss3 = clips[each, nearest], miss[each, nearest]
         real = (clip3 >= 0) & np.isfinite(miss3)
         # a turn in place first, for a start more than the cap off (only those are looked at)
-        after = np.repeat(facing[:, None], 3, axis=1)
+        after = facing[:, None].repeat(3, axis=1)
         extra = np.zeros(clip3.shape)
         turns = np.full(clip3.shape + (3,), -1, dtype=np.int64)
-        ti, tw = np.nonzero(real & (miss3 > self.cap) & self.has_turns[stance][:, None])
+        ti, tw = (real & (miss3 > self.cap) & self.has_turns[stance][:, None]).nonzero()
         if len(ti):
             st = stance[ti]
             angle = _wrap((heading[ti] - self.dirs[clip3[ti, tw]]) - facing[ti], not sure, wide=True)
