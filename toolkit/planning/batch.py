@@ -29,6 +29,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import DTypeLike
 
 from .model import Action, CharacterState, Segment, SegmentPlan, wrap
 from .planner import (
@@ -76,6 +77,13 @@ def flag_bits(flags: frozenset[str]) -> int:
 def _idx(mask: np.ndarray) -> np.ndarray:
     """``np.flatnonzero`` of a 1-D mask, without its Python-level wrapper (a batch makes ~20 calls)."""
     return mask.nonzero()[0]
+
+
+def _full(shape: int | tuple[int, ...], value: float, dtype: DTypeLike = np.float64) -> np.ndarray:
+    """``np.full``, without its Python-level wrapper (half its cost for the small arrays of a batch)."""
+    out: np.ndarray = np.empty(shape, dtype=dtype)
+    out.fill(value)
+    return out
 
 
 def _wrap(x: np.ndarray, checked: bool = True, wide: bool = False) -> np.ndarray:
@@ -405,7 +413,7 @@ class BatchPlanner:
         # of its turning columns (after the pass column; nan where none)
         self.n_stops = np.array([sum(1 for c in cols if c[0] == STOP_KIND) for cols in columns], dtype=np.int64)
         turns = max([sum(1 for c in cols if c[0] == TURN_KIND) for cols in columns] + [1])
-        self.turn_angle = np.full((n, turns), np.nan)
+        self.turn_angle = _full((n, turns), np.nan)
         for st, cols in enumerate(columns):
             angles = [c[7] for c in cols if c[0] == TURN_KIND]
             self.turn_angle[st, :len(angles)] = angles
@@ -415,7 +423,7 @@ class BatchPlanner:
         self.angles_ok = bool(((table_angles >= -180.0) & (table_angles <= 180.0)).all())
         """Every clip's turn and direction, and every step's angle, in [-180, 180] (as compiled sets
         have them): sums and differences with wrapped angles then need no range check."""
-        self.turn_angle_padded = np.column_stack([self.turn_angle, np.full(n, np.nan)])  # the slot past the end
+        self.turn_angle_padded = np.column_stack([self.turn_angle, _full(n, np.nan)])  # the slot past the end
         self._slots_flat = self.turn_slots.reshape(n * 360, -1)  # by gait * 360 + bin
         self._slot_angles = self.turn_angle_padded[np.arange(n)[:, None, None], self.turn_slots].reshape(n * 360, -1)
         self._idle_tables()
@@ -435,7 +443,7 @@ class BatchPlanner:
             far = np.maximum(np.abs(_wrap(angles[st, valid][None, :] - centres[:, None])) - 0.5, 0.0)
             rows.append([valid[row].tolist() for row in far <= reach + 0.01])
         k = max([len(r) for rows_ in rows for r in rows_] + [1])
-        table = np.full((n, 360, k), width, dtype=np.int64)
+        table = _full((n, 360, k), width, dtype=np.int64)
         for st, rows_ in enumerate(rows):
             for b, r in enumerate(rows_):
                 table[st, b, :len(r)] = r
@@ -448,7 +456,7 @@ class BatchPlanner:
         self.stance: np.ndarray = np.array([p._skind[st] == 0 for st in range(n)], dtype=bool)
         self.gaits = list(p.gaits)
         width = max([len(p._steps[st]) for st in range(n)] + [1])
-        self.step_clip = np.full((n, width), -1, dtype=np.int64)
+        self.step_clip = _full((n, width), -1, dtype=np.int64)
         self.step_len = np.zeros((n, width))
         self.step_angle = np.zeros((n, width))
         self.step_dur = np.zeros((n, width))
@@ -460,17 +468,17 @@ class BatchPlanner:
         usable = (self.step_clip >= 0) & (self.step_len > 1e-6)
         slots = self._slots(np.where(usable, self.step_angle, np.nan), DIRECT_ANGLE_DEG).reshape(n * 360, -1)
         each = np.repeat(np.arange(n), 360)[:, None]
-        pad = lambda a, v: np.column_stack([a, np.full(n, v, dtype=a.dtype)])  # noqa: E731 - the column past the end
+        pad = lambda a, v: np.column_stack([a, _full(n, v, dtype=a.dtype)])  # noqa: E731 - the column past the end
         self.step_slot = pad(self.step_clip, -1)[each, slots]
         self.step_slot_len = pad(self.step_len, 0.0)[each, slots]
         self.step_slot_angle = pad(self.step_angle, 0.0)[each, slots]
         self.step_slot_dur = pad(self.step_dur, 0.0)[each, slots]
         width = max([len(v) for v in p._starts.values()] + [3])  # at least the three nearest
-        self.start_clip = np.full((n, n, width), -1, dtype=np.int64)
+        self.start_clip = _full((n, n, width), -1, dtype=np.int64)
         for (st, g), clips in p._starts.items():
             self.start_clip[st, g, :len(clips)] = clips
         self.has_starts: np.ndarray = np.asarray((self.start_clip >= 0).any(axis=2))
-        self.shortest_start = np.full((n, n), np.inf)  # the least room a start from a stance into a gait takes
+        self.shortest_start = _full((n, n), np.inf)  # the least room a start from a stance into a gait takes
         for (st, g), clips in p._starts.items():
             if clips:
                 self.shortest_start[st, g] = min(p._space[c] for c in clips)
@@ -483,9 +491,9 @@ class BatchPlanner:
         tables = [p._turn_table(st, False) if self.stance[st] else [] for st in range(n)]
         width = max([len(t) for t in tables] + [1])
         self.tt_total = np.zeros((n, width))
-        self.tt_dur = np.full((n, width), np.inf)
+        self.tt_dur = _full((n, width), np.inf)
         self.tt_len = np.zeros((n, width), dtype=np.int64)
-        self.tt_clips = np.full((n, width, 3), -1, dtype=np.int64)
+        self.tt_clips = _full((n, width, 3), -1, dtype=np.int64)
         for st, table in enumerate(tables):
             for q, (total, dur, seq) in enumerate(table):
                 self.tt_total[st, q], self.tt_dur[st, q], self.tt_len[st, q] = total, dur, len(seq)
@@ -496,14 +504,14 @@ class BatchPlanner:
         fs = [p._turn_table(st, True) if self.stance[st] else [] for st in range(n)]
         width = max([len(t) for t in fs] + [1])
         self.fs_total = np.zeros((n, width))
-        self.fs_dur = np.full((n, width), np.inf)
-        self.fs_clips = np.full((n, width, 3), -1, dtype=np.int64)
+        self.fs_dur = _full((n, width), np.inf)
+        self.fs_clips = _full((n, width, 3), -1, dtype=np.int64)
         for st, table in enumerate(fs):
             for q, (total, dur, seq) in enumerate(table):
                 self.fs_total[st, q], self.fs_dur[st, q] = total, dur
                 self.fs_clips[st, q, :len(seq)] = seq
         self.fs_find = _TurnFinder(self.fs_total, self.fs_dur)
-        self.fs_step = np.full(n, -1, dtype=np.int64)
+        self.fs_step = _full(n, -1, dtype=np.int64)
         self.fs_step_len = np.ones(n)
         for st in range(n):
             steps = [int(c) for c in p.t.failsafe_step.row(st)] if self.stance[st] else []
@@ -513,7 +521,7 @@ class BatchPlanner:
         self.fs_ok = np.array([bool(fs[st]) and self.fs_step[st] >= 0 for st in range(n)], dtype=bool)
         self.route_time = np.asarray(p.t.route_cost["time"], dtype=np.float64)
         self.top_speed = self.speed * self.s_hi
-        self.quickest_start = np.full((n, n), np.inf)
+        self.quickest_start = _full((n, n), np.inf)
         self.widest_start = np.zeros((n, n))
         for (st, g), (quick, wide) in p._start_costs.items():
             self.quickest_start[st, g], self.widest_start[st, g] = quick, wide
@@ -664,7 +672,7 @@ class BatchPlanner:
             seg2 = seg[passing] + 1
             qi, qc, fixed2 = self._ends(gait[passing], seg2, left[passing] - 1, paths, with_pass=False)
             room = paths.length[seg2[qi]] - self.before[gait[passing[qi]], qc]
-            key = np.full((len(passing), width), np.inf)
+            key = _full((len(passing), width), np.inf)
             key[qi, qc] = np.where(room >= -1e-6, fixed2, np.inf)
             roomy = np.zeros((len(passing), width))
             roomy[qi, qc] = room
@@ -695,7 +703,7 @@ class BatchPlanner:
         flat = fr * width + col
         # each row's least bound (by scatter-min: a dense (rows, ways x ends) grid and an argmin along
         # its short rows cost ten times as much); the pairs at it are costed first
-        row_bound = np.full(n, np.inf)
+        row_bound = _full(n, np.inf)
         np.minimum.at(row_bound, row, bound)
         first = _idx((bound == row_bound[row]) & np.isfinite(bound))
 
@@ -708,7 +716,7 @@ class BatchPlanner:
             return cost + base[row[e], fr[e]], s, rate, ok
 
         c1, s1, r1, ok1 = costed(first)
-        upper = np.full(n, np.inf)
+        upper = _full(n, np.inf)
         np.minimum.at(upper, row[first], c1)
         keep = bound - 1e-6 <= upper[row]
         keep[first] = False
@@ -719,10 +727,10 @@ class BatchPlanner:
         s, rate, ok = np.concatenate([s1, s2]), np.concatenate([r1, r2]), np.concatenate([ok1, ok2])
         d, row, flat = d[e_all], row[e_all], flat[e_all]
         # each row's cheapest pair, the first of equals in (way in, end) order
-        least = np.full(n, np.inf)
+        least = _full(n, np.inf)
         np.minimum.at(least, row, cost)
         at_least = _idx(cost == least[row])
-        order = np.full(n, ways * width, dtype=np.int64)
+        order = _full(n, ways * width, dtype=np.int64)
         np.minimum.at(order, row[at_least], flat[at_least])
         chosen = at_least[flat[at_least] == order[row[at_least]]]
         found = np.isfinite(least)
@@ -818,7 +826,7 @@ class BatchPlanner:
             for name, v in values.items():
                 if name not in arrays:
                     fill = -1 if name in ("turn_seq", "start_clip", "route_clip") else 0
-                    arrays[name] = np.full((n,) + v.shape[1:], fill, dtype=v.dtype)
+                    arrays[name] = _full((n,) + v.shape[1:], fill, dtype=v.dtype)
                 arrays[name][idx] = v
             vectorised[idx] = True
 
@@ -838,7 +846,7 @@ class BatchPlanner:
         sure = self.angles_ok and paths.bounded and chars.bounded  # every angle here in [-180, 180]
         facing = np.concatenate([chars.facing[idle], _wrap(chars.facing[idle][ri] + self.clip_turn[first], not sure)])
         offset = np.concatenate([chars.offset[idle], chars.offset[idle][ri] + self.step_hypot[first]])
-        visited = np.concatenate([np.full(m0, -1), s0[ri]])
+        visited = np.concatenate([_full(m0, -1), s0[ri]])
         seg, left = seg_all[owner], left_all[owner]
         length, heading = paths.length[seg], paths.heading[seg]
         remaining = length - offset
@@ -867,21 +875,21 @@ class BatchPlanner:
         ai, ag = (allowed & self.has_starts[stance[:, None], gaits[None, :]] & (remaining >= 1e-6)[:, None]
                   & fit).nonzero()
         npair = len(ai)
-        pair = np.full((m0 + m1, ng), -1, dtype=np.int64)
+        pair = _full((m0 + m1, ng), -1, dtype=np.int64)
         pair[ai, ag] = np.arange(npair)
         mov = _idx(chars.moving & self.moving_gait[st])
         pair_fill: dict[str, np.ndarray] = {}
         pair_found = np.zeros(npair, dtype=bool)
         pair_way = np.zeros(npair, dtype=np.int64)
-        pair_start = np.full(npair, -1, dtype=np.int64)
-        pair_turns = np.full((npair, 3), -1, dtype=np.int64)
+        pair_start = _full(npair, -1, dtype=np.int64)
+        pair_turns = _full((npair, 3), -1, dtype=np.int64)
 
         def evaluate(pairs: np.ndarray, moving: np.ndarray) -> None:
             """Score and fill the given start pairs (and moving characters) in one pass."""
             ways = self._ways(gaits[ag[pairs]], stance[ai[pairs]], heading[ai[pairs]], facing[ai[pairs]],
                               remaining[ai[pairs]], sure) if len(pairs) else {}
             k = len(moving)
-            pad = np.full((k, 2 if len(pairs) else 0), np.inf)  # moving characters have one way in
+            pad = _full((k, 2 if len(pairs) else 0), np.inf)  # moving characters have one way in
             gait = np.concatenate([st[moving], gaits[ag[pairs]]])
             seg_r = np.concatenate([seg_all[moving], seg[ai[pairs]]])
             left_r = np.concatenate([left_all[moving], left[ai[pairs]]])
@@ -900,11 +908,11 @@ class BatchPlanner:
                               best["ok"][found], base[found, way], paths)
             moved = found < k
             if not len(pairs):  # moving characters only
-                put(moving[found], fill | {"kind": np.full(len(found), PLAN_MOVING)})
+                put(moving[found], fill | {"kind": _full(len(found), PLAN_MOVING)})
                 return
             if moved.any():
                 put(moving[found[moved]], {name: v[moved] for name, v in fill.items()}
-                    | {"kind": np.full(int(moved.sum()), PLAN_MOVING)})
+                    | {"kind": _full(int(moved.sum()), PLAN_MOVING)})
             started = ~moved
             p = pairs[found[started] - k]
             for name, v in fill.items():
@@ -926,7 +934,7 @@ class BatchPlanner:
             firsts = np.zeros(0, dtype=np.int64)
         else:
             firsts = self._first_pass(stance, gaits, ai, ag, pair, remaining, goes_on, m0, evaluate, mov)
-        options = np.full((m0 + m1, 1 + ng), np.inf)
+        options = _full((m0 + m1, 1 + ng), np.inf)
         options[:, 0] = direct
         done = _idx(pair_found)
         options[ai[done], 1 + ag[done]] = pair_fill["cost"][done] if len(done) else np.zeros(0)
@@ -958,12 +966,12 @@ class BatchPlanner:
         columns = [options[:m0]]
         best0 = options[:m0].min(axis=1) if m0 else np.zeros(0)
         fallback0 = fallback[:m0].copy()
-        inner = np.full((m0, ng), -1, dtype=np.int64)  # depth-1 row per (character, gait)
+        inner = _full((m0, ng), -1, dtype=np.int64)  # depth-1 row per (character, gait)
         inner[ri, rg] = m0 + np.arange(m1)
         for col, g in enumerate(gaits):
             bound = self.route_time[s0, g] + rem0 / self.top_speed[g]
             explore = route0[:, col] & ~(np.isfinite(best0) & (bound >= best0)) & ~fallback[:m0]
-            block = np.full((m0, 1 + ng), np.inf)
+            block = _full((m0, 1 + ng), np.inf)
             r1 = inner[explore, col]
             block[explore] = options[r1] + self.dur[first[r1 - m0]][:, None]
             fallback0[explore] |= fallback[r1]
@@ -979,7 +987,7 @@ class BatchPlanner:
         d = cols == 0
         if d.any():
             r = row[d]
-            put(idle[k[d]], {"kind": np.full(len(r), PLAN_DIRECT), "clip": step_clip[r],
+            put(idle[k[d]], {"kind": _full(len(r), PLAN_DIRECT), "clip": step_clip[r],
                              "cost": chosen[k[d]], "end_state": stance[r], "end_x": paths.end[seg[r], 0],
                              "end_y": paths.end[seg[r], 1], "end_heading": facing[r],
                              "end_moving": np.zeros(len(r), dtype=bool), "end_phase": np.zeros(len(r)),
@@ -988,7 +996,7 @@ class BatchPlanner:
             r = row[~d]
             pidx = pair[r, cols[~d] - 1]
             values = {name: v[pidx] for name, v in pair_fill.items()}
-            values.update({"kind": np.full(len(r), PLAN_START), "start_clip": pair_start[pidx],
+            values.update({"kind": _full(len(r), PLAN_START), "start_clip": pair_start[pidx],
                            "turn_seq": pair_turns[pidx], "cost": chosen[k[~d]]})
             put(idle[k[~d]], values)
         if routed.any():
@@ -1010,7 +1018,7 @@ class BatchPlanner:
         """The first pass of the gait branch and bound: each standing character's (depth 0) start pair
         of least gait bound, scored with the moving characters. Returns the pairs scored."""
         lb = self._gait_bounds(stance[ai], gaits[ag], remaining[ai], ~goes_on[ai])
-        grid = np.full((pair.shape[0], len(gaits)), np.inf)
+        grid = _full((pair.shape[0], len(gaits)), np.inf)
         grid[ai, ag] = lb
         lowest = grid[:m0].argmin(axis=1) if m0 else np.zeros(0, dtype=np.int64)
         firsts = pair[np.arange(m0), lowest]
@@ -1049,7 +1057,7 @@ class BatchPlanner:
         count = count.astype(np.int64)
         for k in range(int(count.max(initial=0))):
             spent = np.where(k < count, spent + self.dur[step], spent)
-        return {"kind": np.full(len(stance), PLAN_FAILSAFE), "clip": step, "turn_seq": seq, "steps": count,
+        return {"kind": _full(len(stance), PLAN_FAILSAFE), "clip": step, "turn_seq": seq, "steps": count,
                 "cost": FAILSAFE_COST + spent, "end_state": stance, "end_x": paths.end[seg, 0],
                 "end_y": paths.end[seg, 1], "end_heading": after, "end_moving": np.zeros(len(stance), dtype=bool),
                 "end_phase": np.zeros(len(stance)), "end_offset": np.zeros(len(stance))}
@@ -1070,7 +1078,7 @@ class BatchPlanner:
         # a turn in place first, for a start more than the cap off (only those are looked at)
         after = facing[:, None].repeat(3, axis=1)
         extra = np.zeros(clip3.shape)
-        turns = np.full(clip3.shape + (3,), -1, dtype=np.int64)
+        turns = _full(clip3.shape + (3,), -1, dtype=np.int64)
         ti, tw = (real & (miss3 > self.cap) & self.has_turns[stance][:, None]).nonzero()
         if len(ti):
             st = stance[ti]
