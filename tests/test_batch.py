@@ -199,3 +199,20 @@ def test_the_steps_looked_at_are_all_that_can_be_within_reach(name, asked):
     found = [set(clips[(clips >= 0) & (m <= DIRECT_ANGLE_DEG)].tolist())
              for clips, m in zip(batcher.step_slot[at], slot_miss, strict=True)]
     assert found == whole
+
+
+@settings(max_examples=20 * FUZZ, deadline=None)
+@given(st.sampled_from(sorted(SETS)), st.lists(st.tuples(legs, st.floats(-180, 180), st.integers(0, 5)),
+                                                min_size=1, max_size=4),
+       st.sampled_from([360.0, -360.0, 720.0, 1000.0, -900.5]))
+def test_facings_outside_a_turn_plan_the_same_through_the_checked_wraps(name, characters, turns):
+    """Facings beyond [-180, 180] (a caller's own) take the range-checked remainders; the plans stay
+    the planner's."""
+    tables = SETS[name]
+    planner = Planner(tables)
+    asked, _ = walk_all(tables, planner, characters)
+    asked = [(s._replace(facing=s.facing + turns, heading=s.heading + turns), segs, i) for s, segs, i in asked]
+    expected = [planner.plan_segment(*a) for a in asked]
+    got = planner.plan_segments(asked)
+    for g, e in zip(got, expected, strict=True):
+        assert (g.actions, g.end, g.goal, g.warnings, g.cost) == (e.actions, e.end, e.goal, e.warnings, e.cost)
