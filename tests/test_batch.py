@@ -81,6 +81,12 @@ def test_moving_standing_and_routed_characters_are_vectorised_and_read_back_exac
     batch = BatchPlanner(planner).plan(chars, PathTable.from_segments(paths))
     assert batch.vectorised.tolist() == [True, True, True, True]
     assert batch.arrays["kind"].tolist() == [PLAN_START, PLAN_MOVING, PLAN_DIRECT, PLAN_START]
+    import numpy as np
+
+    for name in ("kind", "goal", "clip", "then_clip", "end_state", "start_clip", "route_clip", "turn_seq"):
+        assert batch.arrays[name].dtype == np.int64, name  # clips and kinds stay integers
+    for name in ("foot_ok", "has_transfer", "end_moving"):
+        assert batch.arrays[name].dtype == np.bool_, name
     assert int(batch.arrays["route_clip"][3]) >= 0  # crouched: stand up first
     assert [a.kind for a in batch.segment_plan(3).actions][:2] == ["stance", "pretransfer"]
     assert [batch.segment_plan(k) for k in range(4)] == expected

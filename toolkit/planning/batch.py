@@ -80,7 +80,8 @@ def _idx(mask: np.ndarray) -> np.ndarray:
 
 
 def _full(shape: int | tuple[int, ...], value: float, dtype: DTypeLike = np.float64) -> np.ndarray:
-    """``np.full``, without its Python-level wrapper (half its cost for the small arrays of a batch)."""
+    """``np.full``, without its Python-level wrapper (half its cost for the small arrays of a batch);
+    unlike it, the dtype is not taken from the value (float unless given)."""
     out: np.ndarray = np.empty(shape, dtype=dtype)
     out.fill(value)
     return out
@@ -846,7 +847,7 @@ class BatchPlanner:
         sure = self.angles_ok and paths.bounded and chars.bounded  # every angle here in [-180, 180]
         facing = np.concatenate([chars.facing[idle], _wrap(chars.facing[idle][ri] + self.clip_turn[first], not sure)])
         offset = np.concatenate([chars.offset[idle], chars.offset[idle][ri] + self.step_hypot[first]])
-        visited = np.concatenate([_full(m0, -1), s0[ri]])
+        visited = np.concatenate([_full(m0, -1, np.int64), s0[ri]])
         seg, left = seg_all[owner], left_all[owner]
         length, heading = paths.length[seg], paths.heading[seg]
         remaining = length - offset
@@ -908,11 +909,11 @@ class BatchPlanner:
                               best["ok"][found], base[found, way], paths)
             moved = found < k
             if not len(pairs):  # moving characters only
-                put(moving[found], fill | {"kind": _full(len(found), PLAN_MOVING)})
+                put(moving[found], fill | {"kind": _full(len(found), PLAN_MOVING, np.int64)})
                 return
             if moved.any():
                 put(moving[found[moved]], {name: v[moved] for name, v in fill.items()}
-                    | {"kind": _full(int(moved.sum()), PLAN_MOVING)})
+                    | {"kind": _full(int(moved.sum()), PLAN_MOVING, np.int64)})
             started = ~moved
             p = pairs[found[started] - k]
             for name, v in fill.items():
@@ -987,7 +988,7 @@ class BatchPlanner:
         d = cols == 0
         if d.any():
             r = row[d]
-            put(idle[k[d]], {"kind": _full(len(r), PLAN_DIRECT), "clip": step_clip[r],
+            put(idle[k[d]], {"kind": _full(len(r), PLAN_DIRECT, np.int64), "clip": step_clip[r],
                              "cost": chosen[k[d]], "end_state": stance[r], "end_x": paths.end[seg[r], 0],
                              "end_y": paths.end[seg[r], 1], "end_heading": facing[r],
                              "end_moving": np.zeros(len(r), dtype=bool), "end_phase": np.zeros(len(r)),
@@ -996,7 +997,7 @@ class BatchPlanner:
             r = row[~d]
             pidx = pair[r, cols[~d] - 1]
             values = {name: v[pidx] for name, v in pair_fill.items()}
-            values.update({"kind": _full(len(r), PLAN_START), "start_clip": pair_start[pidx],
+            values.update({"kind": _full(len(r), PLAN_START, np.int64), "start_clip": pair_start[pidx],
                            "turn_seq": pair_turns[pidx], "cost": chosen[k[~d]]})
             put(idle[k[~d]], values)
         if routed.any():
@@ -1057,7 +1058,7 @@ class BatchPlanner:
         count = count.astype(np.int64)
         for k in range(int(count.max(initial=0))):
             spent = np.where(k < count, spent + self.dur[step], spent)
-        return {"kind": _full(len(stance), PLAN_FAILSAFE), "clip": step, "turn_seq": seq, "steps": count,
+        return {"kind": _full(len(stance), PLAN_FAILSAFE, np.int64), "clip": step, "turn_seq": seq, "steps": count,
                 "cost": FAILSAFE_COST + spent, "end_state": stance, "end_x": paths.end[seg, 0],
                 "end_y": paths.end[seg, 1], "end_heading": after, "end_moving": np.zeros(len(stance), dtype=bool),
                 "end_phase": np.zeros(len(stance)), "end_offset": np.zeros(len(stance))}
