@@ -50,6 +50,13 @@ def walk_all(tables, planner, characters):
     return asked, expected
 
 
+def assert_same_plans(got, expected):
+    """Plan for plan: the same actions, state reached, goal, warnings, cost and segment."""
+    for g, e in zip(got, expected, strict=True):
+        assert (g.actions, g.end, g.goal, g.warnings, g.cost, g.segment) == \
+            (e.actions, e.end, e.goal, e.warnings, e.cost, e.segment)
+
+
 @settings(max_examples=60 * FUZZ, deadline=None)
 @given(st.sampled_from(sorted(SETS)), st.lists(st.tuples(legs, st.floats(-180, 180), st.integers(0, 5)),
                                                 min_size=1, max_size=6))
@@ -58,9 +65,7 @@ def test_a_batch_plans_what_one_at_a_time_plans(name, characters):
     planner = Planner(tables)
     asked, expected = walk_all(tables, planner, characters)
     got = planner.plan_segments(asked)
-    for g, e in zip(got, expected, strict=True):
-        assert (g.actions, g.end, g.goal, g.warnings, g.cost, g.segment) == \
-            (e.actions, e.end, e.goal, e.warnings, e.cost, e.segment)
+    assert_same_plans(got, expected)
 
 
 def test_moving_standing_and_routed_characters_are_vectorised_and_read_back_exactly():
@@ -108,8 +113,7 @@ def test_the_two_pass_gait_bound_of_large_batches_plans_the_same(name, character
         got = planner.plan_segments(asked)
     finally:
         batch.SINGLE_PASS_PAIRS = single
-    for g, e in zip(got, expected, strict=True):
-        assert (g.actions, g.end, g.goal, g.warnings, g.cost) == (e.actions, e.end, e.goal, e.warnings, e.cost)
+    assert_same_plans(got, expected)
 
 
 @settings(max_examples=50 * FUZZ, deadline=None)
@@ -220,5 +224,4 @@ def test_facings_outside_a_turn_plan_the_same_through_the_checked_wraps(name, ch
     asked = [(s._replace(facing=s.facing + turns, heading=s.heading + turns), segs, i) for s, segs, i in asked]
     expected = [planner.plan_segment(*a) for a in asked]
     got = planner.plan_segments(asked)
-    for g, e in zip(got, expected, strict=True):
-        assert (g.actions, g.end, g.goal, g.warnings, g.cost) == (e.actions, e.end, e.goal, e.warnings, e.cost)
+    assert_same_plans(got, expected)

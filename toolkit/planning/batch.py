@@ -476,13 +476,12 @@ class BatchPlanner:
         self.step_slot_dur = pad(self.step_dur, 0.0)[each, slots]
         width = max([len(v) for v in p._starts.values()] + [3])  # at least the three nearest
         self.start_clip = _full((n, n, width), -1, dtype=np.int64)
-        for (st, g), clips in p._starts.items():
-            self.start_clip[st, g, :len(clips)] = clips
-        self.has_starts: np.ndarray = np.asarray((self.start_clip >= 0).any(axis=2))
         self.shortest_start = _full((n, n), np.inf)  # the least room a start from a stance into a gait takes
         for (st, g), clips in p._starts.items():
+            self.start_clip[st, g, :len(clips)] = clips
             if clips:
                 self.shortest_start[st, g] = min(p._space[c] for c in clips)
+        self.has_starts: np.ndarray = np.asarray((self.start_clip >= 0).any(axis=2))
         ends = (self.kind == STOP_KIND) | (self.kind == TURN_KIND) | (self.kind == TRAVERSE_KIND)
         self.shortest_end = np.where(ends, self.before, np.inf).min(axis=1)
         """Per gait, the least room before its end point an end clip other than a passed corner takes."""
