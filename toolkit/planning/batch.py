@@ -115,9 +115,16 @@ class PathTable:
     end_flags: np.ndarray
     bounded: bool = field(init=False)
     """Every heading in [-180, 180] (as ``Segment`` makes them)."""
+    start_x: np.ndarray = field(init=False)
+    start_y: np.ndarray = field(init=False)
+    end_x: np.ndarray = field(init=False)
+    end_y: np.ndarray = field(init=False)
+    """The coordinates apart (what planning gathers from; cheaper than pairs of indices)."""
 
     def __post_init__(self) -> None:
         self.bounded = bool(((self.heading >= -180.0) & (self.heading <= 180.0)).all())
+        self.start_x, self.start_y = self.start[:, 0].copy(), self.start[:, 1].copy()
+        self.end_x, self.end_y = self.end[:, 0].copy(), self.end[:, 1].copy()
 
     @classmethod
     def from_segments(cls, paths: Sequence[list[Segment]]) -> PathTable:
@@ -138,8 +145,8 @@ class PathTable:
 
         flags = np.array([b(s[3]) for s in flat], dtype=np.int64)
         end_flags = np.array([b(s[4]) for s in flat], dtype=np.int64)
-        return cls(list(paths), first, count, geo[:, 0:2], geo[:, 2:4], geo[:, 4], geo[:, 5], geo[:, 6], geo[:, 7],
-                   flags, end_flags)
+        return cls(list(paths), first, count, geo[:, 0:2], geo[:, 2:4], geo[:, 4].copy(), geo[:, 5].copy(),
+                   geo[:, 6].copy(), geo[:, 7].copy(), flags, end_flags)
 
 
 @dataclass
@@ -401,6 +408,14 @@ class BatchPlanner:
             allowed[bits, gaits] = True
             fastest[bits] = top
         self.allowed, self.fastest = allowed, fastest
+        # The (gait, column) tables flat, read at gait * width + column, and ``allowed`` at
+        # bits * states + state: numpy's 1-D gathers cost a fifth of its 2-D ones (index pairs).
+        self.width = width
+        self.kind_at, self.clip_at, self.before_at, self.carry_at = (
+            self.kind.ravel(), self.clip.ravel(), self.before.ravel(), self.carry.ravel())
+        self.foot_at, self.base_at, self.to_at, self.turn_at = (
+            self.foot.ravel(), self.base.ravel(), self.to.ravel(), self.turn.ravel())
+        self.allowed_at = allowed.ravel()
         self.dur = np.array(p._dur + [0.0], dtype=np.float64)
         self.final = np.array(p._final + [True], dtype=bool)
         self.then_first = np.array(p._then_first + [-1], dtype=np.int64)
@@ -552,11 +567,12 @@ class BatchPlanner:
         bits = paths.flags[nxt] & GAIT_FLAGS
         stays = ~final & ~jump
         rows, cols, fixed = [], [], []
+        w, states = self.width, len(self.inv_speed)
         # the stops: the first columns of each gait
         count = self.n_stops[st]
         r = np.arange(n).repeat(count)
         c = np.arange(len(r)) - (count.cumsum() - count).repeat(count)
-        base = self.base[st[r], c]
+        base = self.base_at[st[r] * w + c]
         fastest = self.fastest[bits[r]]
         with np.errstate(divide="ignore", invalid="ignore"):
             tail = np.where(fastest > 0, ahead[r] / np.where(fastest > 0, fastest, 1.0), 0.0)
@@ -570,19 +586,22 @@ class BatchPlanner:
         # ``_slots``); each only if the segments after it can still be finished (one look-ahead
         # for both)
         if with_pass:
-            pr = _idx(stays & (np.abs(alpha) <= PASS_TURN_DEG) & self.allowed[bits, st])
+            pr = _idx(stays & (np.abs(alpha) <= PASS_TURN_DEG) & self.allowed_at[bits * states + st])
         else:
             pr = np.zeros(0, dtype=np.int64)
         at = st * 360 + np.minimum(np.floor(alpha + 180.0), 359.0).astype(np.int64)
-        slots = self._slots_flat[at]
-        miss = np.abs(rem360((self._slot_angles[at] - alpha[:, None]) + 180.0, not self.angles_ok, True) - 180.0)
-        r, j = ((miss <= TURN_CORRECTION_DEG) & stays[:, None]).nonzero()
+        slots = self._slots_flat.take(at, axis=0)
+        miss = np.abs(rem360((self._slot_angles.take(at, axis=0) - alpha[:, None]) + 180.0, not self.angles_ok, True)
+                      - 180.0)
+        near = _idx(((miss <= TURN_CORRECTION_DEG) & stays[:, None]).ravel())  # (row, slot), flat
+        r = near // slots.shape[1] if slots.shape[1] > 1 else near
         g = st[r]
-        c = self.n_stops[g] + 1 + slots[r, j]
-        to = self.to[g, c]
-        keep = self.allowed[bits[r], to]
-        r, g, c, to = r[keep], g[keep], c[keep], to[keep]
-        half = self.before[g, c]
+        c = self.n_stops[g] + 1 + slots.ravel()[near]
+        gc = g * w + c
+        to = self.to_at[gc]
+        keep = self.allowed_at[bits[r] * states + to]
+        r, g, c, to, gc = r[keep], g[keep], c[keep], to[keep], gc[keep]
+        half = self.before_at[gc]
         # both kinds at once: the gait moved in after the corner, the room taken of the next segment
         passes = len(pr)
         after_gait = np.concatenate([st[pr], to])
@@ -598,17 +617,20 @@ class BatchPlanner:
             cols.append(self.n_stops[st[pr]])
             fixed.append(ahead[pr] / self.inv_speed[st[pr]])
         ok = quick[passes:]
-        r, g, c, to = r[ok], g[ok], c[ok], to[ok]
+        r, c, to, gc = r[ok], c[ok], to[ok], gc[ok]
         rows.append(r)
         cols.append(c)
-        fixed.append((self.base[g, c] + ahead[r] / self.inv_speed[to])
-                     + 0.02 * np.abs(_wrap(alpha[r] - self.turn[g, c], not sure)))
+        fixed.append((self.base_at[gc] + ahead[r] / self.inv_speed[to])
+                     + 0.02 * np.abs(_wrap(alpha[r] - self.turn_at[gc], not sure)))
         # take-offs
-        if jump.any():
-            r, c = (jump[:, None] & (self.kind[st] == TRAVERSE_KIND)).nonzero()
+        jr = _idx(jump)
+        if len(jr):
+            off = _idx((self.kind.take(st[jr], axis=0) == TRAVERSE_KIND).ravel())
+            q = off // w
+            r, c = jr[q], off - q * w
             rows.append(r)
             cols.append(c)
-            fixed.append(self.base[st[r], c])
+            fixed.append(self.base_at[st[r] * w + c])
         return np.concatenate(rows), np.concatenate(cols), np.concatenate(fixed)
 
     def _can_finish(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, carry: np.ndarray, depth: int,
@@ -661,33 +683,39 @@ class BatchPlanner:
         where a way in is not usable), the cheapest (way in, end) pair: ``Planner._best_end``'s
         answer (first of equals in (way in, end) order). Rows with none have ``found`` False."""
         n, ways = remaining.shape
-        width = self.kind.shape[1]
+        width = self.width
         pi, pc, fixed = self._ends(gait, seg, left, paths, with_pass=True)
-        g = gait[pi]
-        feet = self.foot[g, pc]
+        gc = gait[pi] * width + pc  # (gait, column), flat
+        feet = self.foot_at[gc]
         extra = np.zeros(len(pi))
-        is_pass = self.kind[g, pc] == PASS_KIND
+        is_pass = self.kind_at[gc] == PASS_KIND
         if is_pass.any():  # a passed corner aims the feet at the next segment's best end clip
             passing = pi[is_pass]
             seg2 = seg[passing] + 1
             qi, qc, fixed2 = self._ends(gait[passing], seg2, left[passing] - 1, paths, with_pass=False)
-            room = paths.length[seg2[qi]] - self.before[gait[passing[qi]], qc]
-            key = _full((len(passing), width), np.inf)
-            key[qi, qc] = np.where(room >= -1e-6, fixed2, np.inf)
-            roomy = np.zeros((len(passing), width))
-            roomy[qi, qc] = room
-            pick = key.argmin(axis=1)
-            rows = np.arange(len(passing))
-            some = np.isfinite(key[rows, pick])
-            feet[is_pass] = np.where(some, self.foot[gait[passing], pick], -1)
-            extra[is_pass] = np.where(some, np.maximum(roomy[rows, pick], 0.0), 0.0)
-        distance = remaining[pi] - self.before[g, pc][:, None]
-        fits = np.isfinite(base[pi]) & (distance >= -1e-6)
-        fp, fr = fits.nonzero()
-        d = distance[fp, fr]
+            room = paths.length[seg2[qi]] - self.before_at[gait[passing[qi]] * width + qc]
+            at = qi * width + qc
+            key = _full(len(passing) * width, np.inf)
+            key[at] = np.where(room >= -1e-6, fixed2, np.inf)
+            roomy = np.zeros(len(passing) * width)
+            roomy[at] = room
+            pick = key.reshape(len(passing), width).argmin(axis=1)
+            at = np.arange(len(passing)) * width + pick
+            some = np.isfinite(key[at])
+            feet[is_pass] = np.where(some, self.foot_at[gait[passing] * width + pick], -1)
+            extra[is_pass] = np.where(some, np.maximum(roomy[at], 0.0), 0.0)
+        # (rows gathered with take, pairs read flat: numpy's 2-D fancy indexing costs several times more)
+        distance = remaining.take(pi, axis=0) - self.before_at[gc][:, None]
+        fits = np.isfinite(base.take(pi, axis=0)) & (distance >= -1e-6)
+        fl = _idx(fits.ravel())  # (end option, way in), flat
+        fp = fl // ways if ways > 1 else fl
+        fr = fl - fp * ways
+        d = distance.ravel()[fl]
         d = np.where(d < 0.0, 0.0, d)
         row, col = pi[fp], pc[fp]
         g = gait[row]
+        rw = row * ways + fr  # (row, way in), flat
+        base_at, phase_at = base.ravel(), phase.ravel()
         # Branch and bound, exact: a pair costs at least its fixed cost, its cost so far, and the least
         # travel and speed-scale penalty over its distance (``Planner._travel_bound``). Each row's pair
         # of least bound is costed; only pairs whose bound is not above that cost can be the row's
@@ -699,7 +727,7 @@ class BatchPlanner:
             time = np.where(d > 1e-9, d / v, 0.0)
             top = np.minimum(np.maximum(np.sqrt(time / 10.0), 1.0), np.maximum(self.s_hi[g], 1.0))
             least = np.where(time <= 10.0, time, time / top + 10.0 * (top - 1.0))
-            bound = np.where(v > 0, fixed[fp] + least + base[row, fr], -np.inf)
+            bound = np.where(v > 0, fixed[fp] + least + base_at[rw], -np.inf)
         flat = fr * width + col
         # each row's least bound (by scatter-min: a dense (rows, ways x ends) grid and an argmin along
         # its short rows cost ten times as much); the pairs at it are costed first
@@ -708,12 +736,12 @@ class BatchPlanner:
         first = _idx((bound == row_bound[row]) & np.isfinite(bound))
 
         def costed(e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-            s, rate, ok = self._fit(g[e], d[e] + extra[fp[e]], phase[row[e], fr[e]], feet[fp[e]])
+            s, rate, ok = self._fit(g[e], d[e] + extra[fp[e]], phase_at[rw[e]], feet[fp[e]])
             with np.errstate(divide="ignore", invalid="ignore"):
                 travel = np.where(d[e] > 1e-9, d[e] / (self.speed[g[e]] * s), 0.0)
             cost = ((fixed[fp[e]] + travel) + 10 * (np.abs(s - 1) + np.abs(rate - 1))) \
                 + np.where(ok, 0.0, FOOT_MISMATCH_COST)
-            return cost + base[row[e], fr[e]], s, rate, ok
+            return cost + base_at[rw[e]], s, rate, ok
 
         c1, s1, r1, ok1 = costed(first)
         upper = _full(n, np.inf)
@@ -748,13 +776,14 @@ class BatchPlanner:
               phase0: np.ndarray, col: np.ndarray, d: np.ndarray, s: np.ndarray, rate: np.ndarray,
               ok: np.ndarray, start_cost: np.ndarray, paths: PathTable) -> dict[str, np.ndarray]:
         """``Planner._fill`` for many characters: the transfer over ``d`` then end column ``col``."""
-        kind = self.kind[gait, col]
-        clip = self.clip[gait, col]
-        before, carry = self.before[gait, col], self.carry[gait, col]
+        gc = gait * self.width + col
+        kind = self.kind_at[gc]
+        clip = self.clip_at[gc]
+        before, carry = self.before_at[gc], self.carry_at[gc]
         length, heading = paths.length[seg], paths.heading[seg]
         ux, uy = paths.ux[seg], paths.uy[seg]
-        sx, sy = paths.start[seg, 0], paths.start[seg, 1]
-        ex, ey = paths.end[seg, 0], paths.end[seg, 1]
+        sx, sy = paths.start_x[seg], paths.start_y[seg]
+        ex, ey = paths.end_x[seg], paths.end_y[seg]
         at = length - remaining
         px, py = sx + ux * at, sy + uy * at
         v = self.speed[gait]
@@ -903,9 +932,10 @@ class BatchPlanner:
             best = self._score(gait, seg_r, left_r, rest, phase, base, paths)
             found = _idx(best["found"])
             way = best["way"][found]
-            fill = self._fill(gait[found], seg_r[found], left_r[found], rest[found, way], phase[found, way],
+            at = found * rest.shape[1] + way  # (row, way in), flat
+            fill = self._fill(gait[found], seg_r[found], left_r[found], rest.ravel()[at], phase.ravel()[at],
                               best["col"][found], best["d"][found], best["s"][found], best["rate"][found],
-                              best["ok"][found], base[found, way], paths)
+                              best["ok"][found], base.ravel()[at], paths)
             moved = found < k
             if not len(pairs):  # moving characters only
                 put(moving[found], fill | {"kind": _full(len(found), PLAN_MOVING, np.int64)})
@@ -988,8 +1018,8 @@ class BatchPlanner:
         if d.any():
             r = row[d]
             put(idle[k[d]], {"kind": _full(len(r), PLAN_DIRECT, np.int64), "clip": step_clip[r],
-                             "cost": chosen[k[d]], "end_state": stance[r], "end_x": paths.end[seg[r], 0],
-                             "end_y": paths.end[seg[r], 1], "end_heading": facing[r],
+                             "cost": chosen[k[d]], "end_state": stance[r], "end_x": paths.end_x[seg[r]],
+                             "end_y": paths.end_y[seg[r]], "end_heading": facing[r],
                              "end_moving": np.zeros(len(r), dtype=bool), "end_phase": np.zeros(len(r)),
                              "end_offset": np.zeros(len(r))})
         if (~d).any():
@@ -1058,8 +1088,8 @@ class BatchPlanner:
         for k in range(int(count.max(initial=0))):
             spent = np.where(k < count, spent + self.dur[step], spent)
         return {"kind": _full(len(stance), PLAN_FAILSAFE, np.int64), "clip": step, "turn_seq": seq, "steps": count,
-                "cost": FAILSAFE_COST + spent, "end_state": stance, "end_x": paths.end[seg, 0],
-                "end_y": paths.end[seg, 1], "end_heading": after, "end_moving": np.zeros(len(stance), dtype=bool),
+                "cost": FAILSAFE_COST + spent, "end_state": stance, "end_x": paths.end_x[seg],
+                "end_y": paths.end_y[seg], "end_heading": after, "end_moving": np.zeros(len(stance), dtype=bool),
                 "end_phase": np.zeros(len(stance)), "end_offset": np.zeros(len(stance))}
 
     def _ways(self, g: np.ndarray, stance: np.ndarray, heading: np.ndarray, facing: np.ndarray,
