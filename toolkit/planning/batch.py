@@ -87,6 +87,23 @@ def _full(shape: int | tuple[int, ...], value: float, dtype: DTypeLike = np.floa
     return out
 
 
+def _row_min(a: np.ndarray) -> np.ndarray:
+    """``a.min(axis=1)`` of a matrix with a few columns (at least one), column by column: numpy's
+    reduction along short rows costs several times as much. The same values (a minimum rounds nothing)."""
+    out = a[:, 0]
+    for j in range(1, a.shape[1]):
+        out = np.minimum(out, a[:, j])
+    return out
+
+
+def _row_any(a: np.ndarray) -> np.ndarray:
+    """``a.any(axis=1)`` of a boolean matrix with a few columns, column by column (see ``_row_min``)."""
+    out = np.zeros(a.shape[0], dtype=bool)
+    for j in range(a.shape[1]):
+        out = out | a[:, j]
+    return out
+
+
 def _wrap(x: np.ndarray, checked: bool = True, wide: bool = False) -> np.ndarray:
     """``wrap`` element for element: an angle in (-180, 180]. ``checked=False`` where x is known
     to be in [-540, 540) (the sum or difference of two angles in [-180, 180]), or, ``wide``, in
@@ -355,9 +372,9 @@ class _TurnFinder:
     def find(self, stance: np.ndarray, angle: np.ndarray) -> np.ndarray:
         b = np.minimum(np.maximum(np.floor((angle + 180.0) / self.WIDTH), 0), self.bins - 1).astype(np.int64)
         at = stance * self.bins + b
-        tmiss = np.abs(rem360(angle[:, None] - self._flat_total[at] + 180.0) - 180.0)
-        pick = (np.rint(tmiss * 1e6) / 1e6 * 1e3 + self._flat_dur[at]).argmin(axis=1)
-        return self._flat_q[at, pick]
+        tmiss = np.abs(rem360(angle[:, None] - self._flat_total.take(at, axis=0) + 180.0) - 180.0)
+        pick = (np.rint(tmiss * 1e6) / 1e6 * 1e3 + self._flat_dur.take(at, axis=0)).argmin(axis=1)
+        return self._flat_q.ravel()[at * self._flat_q.shape[1] + pick]
 
 
 class BatchPlanner:
@@ -491,12 +508,15 @@ class BatchPlanner:
         self.step_slot_dur = pad(self.step_dur, 0.0)[each, slots]
         width = max([len(v) for v in p._starts.values()] + [3])  # at least the three nearest
         self.start_clip = _full((n, n, width), -1, dtype=np.int64)
+        self.start_width = width
         self.shortest_start = _full((n, n), np.inf)  # the least room a start from a stance into a gait takes
         for (st, g), clips in p._starts.items():
             self.start_clip[st, g, :len(clips)] = clips
             if clips:
                 self.shortest_start[st, g] = min(p._space[c] for c in clips)
         self.has_starts: np.ndarray = np.asarray((self.start_clip >= 0).any(axis=2))
+        self.start_rows = self.start_clip.reshape(n * n, width)  # by stance * states + gait
+        self.start_dirs = np.array(p._dir + [0.0], dtype=np.float64)[self.start_rows]
         ends = (self.kind == STOP_KIND) | (self.kind == TURN_KIND) | (self.kind == TRAVERSE_KIND)
         self.shortest_end = np.where(ends, self.before, np.inf).min(axis=1)
         """Per gait, the least room before its end point an end clip other than a passed corner takes."""
@@ -515,6 +535,11 @@ class BatchPlanner:
                 self.tt_clips[st, q, :len(seq)] = seq
         self.has_turns = np.array([bool(t) for t in tables], dtype=bool)
         self.tt_find = _TurnFinder(self.tt_total, self.tt_dur)
+        # flat, by stance * width + sequence; the clips' row past the end is no turn at all
+        self.tt_total_at, self.tt_dur_at = self.tt_total.ravel(), self.tt_dur.ravel()
+        self.tt_len_at = self.tt_len.ravel()
+        self.tt_rows = np.vstack([self.tt_clips.reshape(-1, 3), _full((1, 3), -1, dtype=np.int64)])
+        self.no_turn = self.tt_total.size
         # the fail-safe: its turn sequences and its longest step, per stance
         fs = [p._turn_table(st, True) if self.stance[st] else [] for st in range(n)]
         width = max([len(t) for t in fs] + [1])
@@ -550,6 +575,18 @@ class BatchPlanner:
         kinds = np.array(p._kind + [-1], dtype=np.int64)
         self.route_ok = (first >= 0) & np.isin(kinds[safe], (4, 5)) & self.stance[np.maximum(self.route_dst, 0)]
         self.step_hypot = np.array([math.hypot(*d) for d in p._disp] + [0.0])
+        # the (stance, gait) tables for the gaits alone, read a stance's row at a time
+        ids = np.array(self.gaits, dtype=np.int64)
+        self.gait_ids = ids
+        self.g_allowed = self.allowed[:, ids]
+        self.g_has_starts = self.has_starts[:, ids]
+        self.g_shortest_start = self.shortest_start[:, ids]
+        self.g_route_first = self.route_first[:, ids]
+        self.g_route_time = self.route_time[:, ids]
+        self.g_route_dst = self.route_dst[:, ids]
+        away = self.route_ok[:, ids] & (self.g_route_dst != np.arange(n)[:, None])
+        self.g_route_away = away  # a route to the gait that leaves the stance
+        self.g_route_new = ~self.g_has_starts & away  # and is needed: no start into the gait
 
     # -- the end table, vectorised ------------------------------------------------------------------
     def _ends(self, st: np.ndarray, seg: np.ndarray, left: np.ndarray, paths: PathTable,
@@ -846,8 +883,9 @@ class BatchPlanner:
         st = chars.state
         left_all = paths.count[chars.path] - 1 - chars.segment
         seg_all = paths.first[chars.path] + chars.segment
-        gaits = np.array(self.gaits, dtype=np.int64)
+        gaits = self.gait_ids
         ng = len(gaits)
+        per = max(ng, 1)  # (row, gait) pairs are flat: row * per + gait column
         arrays: dict[str, np.ndarray] = {}
         vectorised = np.zeros(n, dtype=bool)
 
@@ -864,11 +902,12 @@ class BatchPlanner:
         idle = _idx(~chars.moving & self.stance[st])
         s0 = st[idle]
         rem0 = paths.length[seg_all[idle]] - chars.offset[idle]
-        allowed0 = self.allowed[paths.flags[seg_all[idle]] & GAIT_FLAGS][:, gaits]
-        route0 = allowed0 & ~self.has_starts[s0[:, None], gaits[None, :]] & (rem0 >= 1e-6)[:, None] \
-            & self.route_ok[s0[:, None], gaits[None, :]] & (self.route_dst[s0[:, None], gaits[None, :]] != s0[:, None])
-        ri, rg = route0.nonzero()
-        first = self.route_first[s0[ri], gaits[rg]]
+        allowed0 = self.g_allowed.take(paths.flags[seg_all[idle]] & GAIT_FLAGS, axis=0)
+        route0 = allowed0 & self.g_route_new.take(s0, axis=0) & (rem0 >= 1e-6)[:, None]
+        rf = _idx(route0.ravel())
+        ri = rf // per
+        rg = rf - ri * per
+        first = self.g_route_first.ravel()[s0[ri] * per + rg]
         m0, m1 = len(idle), len(ri)
         owner = np.concatenate([idle, idle[ri]])
         stance = np.concatenate([s0, self.clip_dst[first]])
@@ -885,33 +924,36 @@ class BatchPlanner:
         # (only the steps that can be within reach of the direction: ``step_slot``)
         need = _wrap(heading - facing, not sure)
         at = stance * 360 + np.minimum(np.floor(need + 180.0), 359.0).astype(np.int64)
-        step = self.step_slot_len[at]
+        step = self.step_slot_len.take(at, axis=0)
+        slot = self.step_slot.take(at, axis=0)
         with np.errstate(divide="ignore", invalid="ignore"):
-            miss = np.abs(rem360(self.step_slot_angle[at] - need[:, None] + 180.0, not self.angles_ok, True) - 180.0)
+            miss = np.abs(rem360(self.step_slot_angle.take(at, axis=0) - need[:, None] + 180.0, not self.angles_ok,
+                                 True) - 180.0)
             warp = np.abs(remaining[:, None] / step - 1.0)
-        fits = (self.step_slot[at] >= 0) & (step > 1e-6) & (miss <= DIRECT_ANGLE_DEG) & (warp <= DIRECT_WARP)
-        cost = np.where(fits, self.step_slot_dur[at] + 5 * warp + 0.02 * miss, np.inf)
-        pick = cost.argmin(axis=1)
-        step_clip = self.step_slot[at, pick]
-        direct = np.where(remaining < 1e-6, np.inf, cost[rows, pick] + np.where(goes_on, STOP_COST, 0.0))
+        fits = (slot >= 0) & (step > 1e-6) & (miss <= DIRECT_ANGLE_DEG) & (warp <= DIRECT_WARP)
+        cost = np.where(fits, self.step_slot_dur.take(at, axis=0) + 5 * warp + 0.02 * miss, np.inf)
+        pick = cost.argmin(axis=1) + rows * cost.shape[1]  # flat
+        step_clip = slot.ravel()[pick]
+        direct = np.where(remaining < 1e-6, np.inf, cost.ravel()[pick] + np.where(goes_on, STOP_COST, 0.0))
         # Starts: every (standing state, allowed gait with a start from its stance) pair.
-        allowed = self.allowed[paths.flags[seg] & GAIT_FLAGS][:, gaits]
+        allowed = self.g_allowed.take(paths.flags[seg] & GAIT_FLAGS, axis=0)
         # (a pair whose shortest start and shortest end clip cannot both fit is left out: it would find nothing)
         alpha = _wrap(paths.heading[np.where(left == 0, seg, seg + 1)] - heading, not paths.bounded)
         passes = goes_on & (np.abs(alpha) <= PASS_TURN_DEG)  # a passed corner may be offered (its room is 0)
-        room = remaining[:, None] - self.shortest_start[stance[:, None], gaits[None, :]]
+        room = remaining[:, None] - self.g_shortest_start.take(stance, axis=0)
         fit = room - np.where(passes[:, None], 0.0, self.shortest_end[gaits][None, :]) >= -1e-6
-        ai, ag = (allowed & self.has_starts[stance[:, None], gaits[None, :]] & (remaining >= 1e-6)[:, None]
-                  & fit).nonzero()
+        af = _idx((allowed & self.g_has_starts.take(stance, axis=0) & (remaining >= 1e-6)[:, None] & fit).ravel())
+        ai = af // per
+        ag = af - ai * per
         npair = len(ai)
-        pair = _full((m0 + m1, ng), -1, dtype=np.int64)
-        pair[ai, ag] = np.arange(npair)
+        pair = _full((m0 + m1) * per, -1, dtype=np.int64)  # by row * per + gait column
+        pair[af] = np.arange(npair)
         mov = _idx(chars.moving & self.moving_gait[st])
         pair_fill: dict[str, np.ndarray] = {}
         pair_found = np.zeros(npair, dtype=bool)
         pair_way = np.zeros(npair, dtype=np.int64)
         pair_start = _full(npair, -1, dtype=np.int64)
-        pair_turns = _full((npair, 3), -1, dtype=np.int64)
+        pair_turns = _full(npair, self.no_turn, dtype=np.int64)  # rows of tt_rows
 
         def evaluate(pairs: np.ndarray, moving: np.ndarray) -> None:
             """Score and fill the given start pairs (and moving characters) in one pass."""
@@ -952,8 +994,9 @@ class BatchPlanner:
             pair_found[p] = True
             w = way[started]
             pair_way[p] = w
-            pair_start[p] = ways["start"][found[started] - k, w]
-            pair_turns[p] = ways["turns_all"][found[started] - k, w]
+            at = (found[started] - k) * 3 + w  # (pair, way in), flat
+            pair_start[p] = ways["start"].ravel()[at]
+            pair_turns[p] = ways["turns_all"][at]
 
         # Branch and bound over the gaits, in two passes: each standing character's gait of least
         # lower bound (``Planner._gait_bound``) with the moving characters; then only the pairs whose
@@ -966,12 +1009,13 @@ class BatchPlanner:
             firsts = self._first_pass(stance, gaits, ai, ag, pair, remaining, goes_on, m0, evaluate, mov)
         options = _full((m0 + m1, 1 + ng), np.inf)
         options[:, 0] = direct
+        opt_at = ai * (1 + ng) + 1 + ag  # a pair's place in ``options``, flat
         done = _idx(pair_found)
-        options[ai[done], 1 + ag[done]] = pair_fill["cost"][done] if len(done) else np.zeros(0)
+        options.ravel()[opt_at[done]] = pair_fill["cost"][done] if len(done) else np.zeros(0)
         if npair > SINGLE_PASS_PAIRS:
-            best1 = options[:m0].min(axis=1) if m0 else np.zeros(0)
+            best1 = _row_min(options[:m0])
             owner_best = np.concatenate([best1, best1[ri]])
-            later_bound = self.route_time[s0[ri], gaits[rg]] + rem0[ri] / self.top_speed[gaits[rg]]
+            later_bound = self.g_route_time.ravel()[s0[ri] * per + rg] + rem0[ri] / self.top_speed[gaits[rg]]
             open_route = np.concatenate([np.zeros(m0, dtype=bool),
                                          ~(np.isfinite(best1[ri]) & (later_bound >= best1[ri]))])
             second = np.ones(npair, dtype=bool)
@@ -983,36 +1027,36 @@ class BatchPlanner:
             second &= np.where(ai < m0, True, open_route[ai])
             evaluate(_idx(second), np.zeros(0, dtype=np.int64))
             done = _idx(pair_found)
-            options[ai[done], 1 + ag[done]] = pair_fill["cost"][done] if len(done) else np.zeros(0)
-        fallback = remaining < 1e-6  # only a turn in place left: the planner's
-        best_here = options.min(axis=1)
-        for col, g in enumerate(gaits):  # after a stance change, a second one: the planner's
-            later = allowed[:, col] & ~self.has_starts[stance, g] & ~fallback
-            bound = self.route_time[stance, g] + remaining / self.top_speed[g]
-            again = later & ~(np.isfinite(best_here) & (bound >= best_here)) & self.route_ok[stance, g] \
-                & (self.route_dst[stance, g] != stance) & (self.route_dst[stance, g] != visited)
-            fallback |= again & (visited >= 0)
+            options.ravel()[opt_at[done]] = pair_fill["cost"][done] if len(done) else np.zeros(0)
+        # after a stance change, a second one: the planner's (all gaits at once: a row found to need
+        # one stays so, whichever gait found it first)
+        best_here = _row_min(options)[:, None]
+        dst = self.g_route_dst.take(stance, axis=0)
+        bound = self.g_route_time.take(stance, axis=0) + remaining[:, None] / self.top_speed[gaits][None, :]
+        again = allowed & ~self.g_has_starts.take(stance, axis=0) & ~(np.isfinite(best_here) & (bound >= best_here)) \
+            & self.g_route_away.take(stance, axis=0) & (dst != visited[:, None])
+        fallback = (remaining < 1e-6) | (_row_any(again) & (visited >= 0))
         # Standing characters: their own options, then (gait by gait, unless bounded out) a route's.
         columns = [options[:m0]]
-        best0 = options[:m0].min(axis=1) if m0 else np.zeros(0)
+        best0 = _row_min(options[:m0])
         fallback0 = fallback[:m0].copy()
-        inner = _full((m0, ng), -1, dtype=np.int64)  # depth-1 row per (character, gait)
-        inner[ri, rg] = m0 + np.arange(m1)
+        inner = _full(m0 * per, -1, dtype=np.int64)  # depth-1 row per (character, gait), flat
+        inner[rf] = m0 + np.arange(m1)
         for col, g in enumerate(gaits):
             bound = self.route_time[s0, g] + rem0 / self.top_speed[g]
-            explore = route0[:, col] & ~(np.isfinite(best0) & (bound >= best0)) & ~fallback[:m0]
+            explore = _idx(route0[:, col] & ~(np.isfinite(best0) & (bound >= best0)) & ~fallback[:m0])
             block = _full((m0, 1 + ng), np.inf)
-            r1 = inner[explore, col]
-            block[explore] = options[r1] + self.dur[first[r1 - m0]][:, None]
+            r1 = inner[explore * per + col]
+            block[explore] = options.take(r1, axis=0) + self.dur[first[r1 - m0]][:, None]
             fallback0[explore] |= fallback[r1]
             columns.append(block)
-            best0 = np.minimum(best0, block.min(axis=1))
+            best0 = np.minimum(best0, _row_min(block))
         costs = np.concatenate(columns, axis=1)
         choice = costs.argmin(axis=1) if m0 else np.zeros(0, dtype=np.int64)
-        chosen = costs[np.arange(m0), choice]
+        chosen = costs.ravel()[np.arange(m0) * costs.shape[1] + choice]
         k = _idx(np.isfinite(chosen) & ~fallback0)
         blocks, cols = choice[k] // (1 + ng), choice[k] % (1 + ng)
-        row = np.where(blocks == 0, k, inner[k, np.maximum(blocks - 1, 0)])
+        row = np.where(blocks == 0, k, inner[k * per + np.maximum(blocks - 1, 0)])
         routed = blocks > 0
         d = cols == 0
         if d.any():
@@ -1024,10 +1068,10 @@ class BatchPlanner:
                              "end_offset": np.zeros(len(r))})
         if (~d).any():
             r = row[~d]
-            pidx = pair[r, cols[~d] - 1]
+            pidx = pair[r * per + cols[~d] - 1]
             values = {name: v[pidx] for name, v in pair_fill.items()}
             values.update({"kind": _full(len(r), PLAN_START, np.int64), "start_clip": pair_start[pidx],
-                           "turn_seq": pair_turns[pidx], "cost": chosen[k[~d]]})
+                           "turn_seq": self.tt_rows.take(pair_turns[pidx], axis=0), "cost": chosen[k[~d]]})
             put(idle[k[~d]], values)
         if routed.any():
             put(idle[k[routed]], {"route_clip": first[row[routed] - m0]})
@@ -1048,10 +1092,11 @@ class BatchPlanner:
         """The first pass of the gait branch and bound: each standing character's (depth 0) start pair
         of least gait bound, scored with the moving characters. Returns the pairs scored."""
         lb = self._gait_bounds(stance[ai], gaits[ag], remaining[ai], ~goes_on[ai])
-        grid = _full((pair.shape[0], len(gaits)), np.inf)
-        grid[ai, ag] = lb
-        lowest = grid[:m0].argmin(axis=1) if m0 else np.zeros(0, dtype=np.int64)
-        firsts = pair[np.arange(m0), lowest]
+        per = max(len(gaits), 1)  # ``pair`` is by row * per + gait column
+        grid = _full(len(pair), np.inf)
+        grid[ai * per + ag] = lb
+        lowest = grid[:m0 * per].reshape(m0, per).argmin(axis=1) if m0 else np.zeros(0, dtype=np.int64)
+        firsts = pair[np.arange(m0) * per + lowest]
         firsts = firsts[firsts >= 0]
         evaluate(firsts, mov[:0])
         evaluate(firsts[:0], mov)  # apart: a moving character has one way in, a standing one three
@@ -1097,28 +1142,32 @@ class BatchPlanner:
         """The ways into gait ``g`` for many standing states (``Planner._start_options``): the three
         starts nearest the direction (stable order), each after a turn in place if more than the cap
         off, with the length left after it, its foot phase and its cost so far (inf if unusable)."""
-        clips = self.start_clip[stance, g]
+        sg = stance * len(self.stance) + g  # (stance, gait), flat
+        clips = self.start_rows.take(sg, axis=0)
         need = _wrap(heading - facing, not sure)
-        off = np.abs(rem360(self.dirs[clips] - need[:, None] + 180.0, not self.angles_ok, True) - 180.0)
+        off = np.abs(rem360(self.start_dirs.take(sg, axis=0) - need[:, None] + 180.0, not self.angles_ok, True)
+                     - 180.0)
         miss = np.where(clips >= 0, off, np.inf)
-        nearest = np.argsort(miss, axis=1, kind="stable")[:, :3]
-        each = np.arange(len(clips))[:, None]
-        clip3, miss3 = clips[each, nearest], miss[each, nearest]
+        nearest = np.argsort(miss, axis=1, kind="stable")[:, :3] + (np.arange(len(clips)) * self.start_width)[:, None]
+        clip3, miss3 = clips.ravel()[nearest], miss.ravel()[nearest]
         real = (clip3 >= 0) & np.isfinite(miss3)
-        # a turn in place first, for a start more than the cap off (only those are looked at)
-        after = facing[:, None].repeat(3, axis=1)
-        extra = np.zeros(clip3.shape)
-        turns = _full(clip3.shape + (3,), -1, dtype=np.int64)
-        ti, tw = (real & (miss3 > self.cap) & self.has_turns[stance][:, None]).nonzero()
-        if len(ti):
+        # a turn in place first, for a start more than the cap off (only those are looked at); the
+        # (pair, way in) arrays flat; ``turns_all``: the sequence's row of ``tt_rows``
+        after_at = facing.repeat(3)
+        extra_at = np.zeros(clip3.size)
+        turns = _full(clip3.size, self.no_turn, dtype=np.int64)
+        tf = _idx((real & (miss3 > self.cap) & self.has_turns[stance][:, None]).ravel())
+        if len(tf):
+            ti = tf // 3
             st = stance[ti]
-            angle = _wrap((heading[ti] - self.dirs[clip3[ti, tw]]) - facing[ti], not sure, wide=True)
-            q = self.tt_find.find(st, angle)
-            count = self.tt_len[st, q]
+            angle = _wrap((heading[ti] - self.dirs[clip3.ravel()[tf]]) - facing[ti], not sure, wide=True)
+            sq = st * self.tt_total.shape[1] + self.tt_find.find(st, angle)
+            count = self.tt_len_at[sq]
             turned = count > 0
-            after[ti, tw] = np.where(turned, _wrap(facing[ti] + self.tt_total[st, q]), facing[ti])
-            extra[ti, tw] = np.where(turned, self.tt_dur[st, q] + EXTRA_COST * count, 0.0)
-            turns[ti, tw] = np.where(turned[:, None], self.tt_clips[st, q], -1)
+            after_at[tf] = np.where(turned, _wrap(facing[ti] + self.tt_total_at[sq]), facing[ti])
+            extra_at[tf] = np.where(turned, self.tt_dur_at[sq] + EXTRA_COST * count, 0.0)
+            turns[tf] = np.where(turned, sq, self.no_turn)
+        after, extra = after_at.reshape(-1, 3), extra_at.reshape(-1, 3)
         correction = _wrap((heading[:, None] - after) - self.dirs[clip3], not sure, wide=True)  # after: wrapped
         usable = real & (np.abs(correction) <= 90.0)
         base = ((extra + self.dur[clip3]) + 0.02 * np.abs(correction)) \
