@@ -551,6 +551,13 @@ class BatchPlanner:
                 self.fs_total[st, q], self.fs_dur[st, q] = total, dur
                 self.fs_clips[st, q, :len(seq)] = seq
         self.fs_find = _TurnFinder(self.fs_total, self.fs_dur)
+        # per sequence: how many turns, their durations added one by one from 0 (as the planner adds them)
+        self.fs_turns = (self.fs_clips >= 0).sum(axis=2)
+        self.fs_spent = np.zeros(self.fs_total.shape)
+        for st, table in enumerate(fs):
+            for q, (_total, _dur, seq) in enumerate(table):
+                for c in seq:
+                    self.fs_spent[st, q] += float(self.dur[c])
         self.fs_step = _full(n, -1, dtype=np.int64)
         self.fs_step_len = np.ones(n)
         for st in range(n):
@@ -683,7 +690,9 @@ class BatchPlanner:
             return out
         g, seg, left, room = gait[todo], seg[todo], left[todo], room[todo]
         # Stops do not fit; does another end clip (its room before the end point within ``room``)?
-        kind, before, to, turn = self.kind[g], self.before[g], self.to[g], self.turn[g]
+        # (the gaits' rows by take; the (row, column) pairs flat)
+        kind, before, to, turn = (self.kind.take(g, axis=0), self.before.take(g, axis=0), self.to.take(g, axis=0),
+                                  self.turn.take(g, axis=0))
         ef = paths.end_flags[seg]
         final = (left == 0) | ((ef & (STOP | FAILSAFE)) != 0)
         jump = ~final & ((ef & JUMP) != 0)
@@ -692,16 +701,18 @@ class BatchPlanner:
         stays = ~final & ~jump
         nxt = np.where(left == 0, seg, seg + 1)
         bits = paths.flags[nxt] & GAIT_FLAGS
-        allowed_to = self.allowed[bits[:, None], to]
+        allowed_to = self.allowed_at[(bits * len(self.inv_speed))[:, None] + to]
         alpha = _wrap(paths.heading[nxt] - paths.heading[seg], not paths.bounded)
         ask = stays[:, None] & fits & allowed_to & (
             ((kind == PASS_KIND) & (np.abs(alpha) <= PASS_TURN_DEG)[:, None])
             | ((kind == TURN_KIND)
                & (np.abs(rem360((turn - alpha[:, None]) + 180.0, not self.angles_ok, True) - 180.0)
                   <= TURN_CORRECTION_DEG)))
-        ci, cj = ask.nonzero()
-        if len(ci):
-            ok = self._can_finish(to[ci, cj], nxt[ci], left[ci] - 1, self.carry[g][ci, cj], depth + 1, paths)
+        cf = _idx(ask.ravel())
+        if len(cf):
+            ci = cf // self.width
+            gc = g[ci] * self.width + (cf - ci * self.width)
+            ok = self._can_finish(to.ravel()[cf], nxt[ci], left[ci] - 1, self.carry_at[gc], depth + 1, paths)
             found[ci[ok]] = True
         out[todo] = found
         return out
@@ -710,7 +721,7 @@ class BatchPlanner:
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``Planner.fit_scale`` with each element's gait its own (``fit_arrays``)."""
         return fit_arrays(self.speed[gait], self.cycle[gait], self.s_lo[gait], self.s_hi[gait], self.p_lo[gait],
-                          self.p_hi[gait], self.phases[gait, np.maximum(feet, 0)], dist, phase0, feet)
+                          self.p_hi[gait], self.phases.ravel()[gait * 2 + np.maximum(feet, 0)], dist, phase0, feet)
 
     # -- scoring and filling, shared by moving and idle characters ----------------------------------
     def _score(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, remaining: np.ndarray,
@@ -1119,13 +1130,12 @@ class BatchPlanner:
         direction, then as many longest fail-safe steps as cover the rest (each warped to fit)."""
         heading = paths.heading[seg]
         angle = _wrap(heading - facing, not sure)
-        q = self.fs_find.find(stance, angle)
-        seq = self.fs_clips[stance, q]
-        after, spent = facing.copy(), np.zeros(len(stance))
-        for j in range(3):  # turn by turn, as the actions are made
+        sq = stance * self.fs_total.shape[1] + self.fs_find.find(stance, angle)
+        seq = self.fs_clips.reshape(-1, 3).take(sq, axis=0)
+        after, spent = facing, self.fs_spent.ravel()[sq]
+        for j in range(int(self.fs_turns.ravel()[sq].max(initial=0))):  # turn by turn, as the actions are made
             t = seq[:, j]
             after = np.where(t >= 0, _wrap(after + self.clip_turn[t], not sure), after)
-            spent = np.where(t >= 0, spent + self.dur[t], spent)
         remaining = paths.length[seg] - offset
         step = self.fs_step[stance]
         count = np.where(remaining > 1e-6, np.maximum(1, np.ceil(remaining / self.fs_step_len[stance] - 1e-9)), 0)
