@@ -442,6 +442,20 @@ class BatchPlanner:
         self.disp = np.array(p._disp + [[0.0, 0.0]], dtype=np.float64).reshape(-1, 2)
         self.after_post = np.array([p._phase_after_post(cl) for cl in range(len(p.names))] + [0.0], dtype=np.float64)
         self.moving_gait = np.array([p._skind[st] == 1 and p._tkind[st] == 0 for st in range(n)], dtype=bool)
+        # what filling a plan reads of its end column, per (gait, column), flat: the clip's duration,
+        # the not-final stop's clip after it (``then``), the state, phase and offset the end leaves
+        clip = self.clip_at
+        stop, turning = self.kind_at == STOP_KIND, self.kind_at == TURN_KIND
+        self.dur_at = self.dur[clip]
+        self.stop_add_at = self.dur_at + np.where(self.final[clip], 0.0, NOT_FINAL_COST)
+        self.then_at = np.where(stop, self.then_first[clip], -1)
+        self.then_dur_at, self.then_turn_at = self.dur[self.then_at], self.clip_turn[self.then_at]
+        self.clip_turn_at = self.clip_turn[clip]
+        self.end_state_at = np.where(self.kind_at == PASS_KIND, self.to_at,
+                                     np.where(self.then_at >= 0, self.clip_dst[self.then_at], self.clip_dst[clip]))
+        self.end_phase_at = np.where(turning, self.after_post[clip], 0.0)
+        self.end_offset_at = np.where(turning, self.carry_at, 0.0)
+        self.then_len_at = self.then_len[clip]
         # per gait: how many stop columns (the first ones; the pass column follows), the turn angles
         # of its turning columns (after the pass column; nan where none)
         self.n_stops = np.array([sum(1 for c in cols if c[0] == STOP_KIND) for cols in columns], dtype=np.int64)
@@ -846,37 +860,37 @@ class BatchPlanner:
         last = left == 0
         nxt = np.where(last, seg, seg + 1)
         h1 = paths.heading[nxt]
-        dur = self.dur[clip]
-        safe = np.where(clip >= 0, clip, -1)
+        dur = self.dur_at[gc]
         is_stop = kind == STOP_KIND
-        then_len = self.then_len[safe]
-        stop_x, stop_y = ex + ux * -then_len, ey + uy * -then_len
+        then_len = self.then_len_at[gc]
+        stop_x, stop_y = ex - ux * then_len, ey - uy * then_len  # (the same floats as ex + ux * -then_len)
         goes_on = ~last & ((paths.end_flags[seg] & (STOP | FAILSAFE)) == 0)
-        stop_cost = cost + (dur + np.where(self.final[safe], 0.0, NOT_FINAL_COST))
+        stop_cost = cost + self.stop_add_at[gc]
         stop_cost = np.where(goes_on, stop_cost + STOP_COST, stop_cost)
-        then = np.where(is_stop, self.then_first[safe], -1)
-        stop_cost = np.where(then >= 0, stop_cost + self.dur[then], stop_cost)
+        then = self.then_at[gc]
+        stop_cost = np.where(then >= 0, stop_cost + self.then_dur_at[gc], stop_cost)
         sure = self.angles_ok and paths.bounded
-        stop_heading = np.where(then >= 0, _wrap(heading + self.clip_turn[then], not sure), heading)
+        stop_heading = np.where(then >= 0, _wrap(heading + self.then_turn_at[gc], not sure), heading)
         is_turn = kind == TURN_KIND
         nux, nuy = paths.ux[nxt], paths.uy[nxt]
-        warp = _wrap(_wrap(h1 - heading, not paths.bounded) - self.clip_turn[safe], not sure)
+        turn_turn = self.clip_turn_at[gc]
+        warp = _wrap(_wrap(h1 - heading, not paths.bounded) - turn_turn, not sure)
         turn_cost = cost + (dur + 0.02 * np.abs(warp))
         is_jump = kind == TRAVERSE_KIND
         is_pass = kind == PASS_KIND
+        end_x = np.where(is_turn, ex + nux * carry, ex)
+        end_y = np.where(is_turn, ey + nuy * carry, ey)
         return {
             "goal": kind, "clip": clip, "distance": d, "speed_scale": s, "playback_rate": rate, "foot_ok": ok,
             "has_transfer": moves, "tr_start_x": px, "tr_start_y": py, "tr_end_x": tx, "tr_end_y": ty, "tr_at": at,
             "tr_duration": tr_duration, "trigger": trigger, "warp": warp, "then_clip": then,
-            "post_end_x": np.where(is_stop, stop_x, np.where(is_turn, ex + nux * carry, ex)),
-            "post_end_y": np.where(is_stop, stop_y, np.where(is_turn, ey + nuy * carry, ey)),
-            "post_heading_out": np.where(is_stop, _wrap(heading + self.clip_turn[safe], not sure), h1),
-            "end_state": np.where(is_pass, gait, np.where(then >= 0, self.clip_dst[then], self.clip_dst[safe])),
-            "end_x": np.where(is_turn, ex + nux * carry, ex), "end_y": np.where(is_turn, ey + nuy * carry, ey),
+            "post_end_x": np.where(is_stop, stop_x, end_x), "post_end_y": np.where(is_stop, stop_y, end_y),
+            "post_heading_out": np.where(is_stop, _wrap(heading + turn_turn, not sure), h1),
+            "end_state": self.end_state_at[gc], "end_x": end_x, "end_y": end_y,
             "end_heading": np.where(is_stop, stop_heading, h1),
             "end_moving": ~is_stop,
-            "end_phase": np.where(is_pass, phase, np.where(is_turn, self.after_post[safe], 0.0)),
-            "end_offset": np.where(is_turn, carry, 0.0),
+            "end_phase": np.where(is_pass, phase, self.end_phase_at[gc]),
+            "end_offset": self.end_offset_at[gc],
             "cost": np.where(is_stop, stop_cost, np.where(is_turn, turn_cost, np.where(is_jump, cost + dur, cost))),
         }
 
@@ -903,8 +917,9 @@ class BatchPlanner:
         def put(idx: np.ndarray, values: dict[str, np.ndarray]) -> None:
             for name, v in values.items():
                 if name not in arrays:
-                    fill = -1 if name in ("turn_seq", "start_clip", "route_clip") else 0
-                    arrays[name] = _full((n,) + v.shape[1:], fill, dtype=v.dtype)
+                    shape = (n,) + v.shape[1:]
+                    arrays[name] = _full(shape, -1, dtype=v.dtype) if name in ("turn_seq", "start_clip", "route_clip") \
+                        else np.zeros(shape, dtype=v.dtype)
                 arrays[name][idx] = v
             vectorised[idx] = True
 
@@ -960,9 +975,11 @@ class BatchPlanner:
         pair = _full((m0 + m1) * per, -1, dtype=np.int64)  # by row * per + gait column
         pair[af] = np.arange(npair)
         mov = _idx(chars.moving & self.moving_gait[st])
-        pair_fill: dict[str, np.ndarray] = {}
+        # the started pairs' plans, as ``_fill`` made them (a part per pass), and each pair's row in them
+        pair_parts: list[dict[str, np.ndarray]] = []
+        pair_row = _full(npair, -1, dtype=np.int64)
+        pair_cost = _full(npair, np.inf)
         pair_found = np.zeros(npair, dtype=bool)
-        pair_way = np.zeros(npair, dtype=np.int64)
         pair_start = _full(npair, -1, dtype=np.int64)
         pair_turns = _full(npair, self.no_turn, dtype=np.int64)  # rows of tt_rows
 
@@ -989,23 +1006,21 @@ class BatchPlanner:
             fill = self._fill(gait[found], seg_r[found], left_r[found], rest.ravel()[at], phase.ravel()[at],
                               best["col"][found], best["d"][found], best["s"][found], best["rate"][found],
                               best["ok"][found], base.ravel()[at], paths)
-            moved = found < k
             if not len(pairs):  # moving characters only
                 put(moving[found], fill | {"kind": _full(len(found), PLAN_MOVING, np.int64)})
                 return
-            if moved.any():
-                put(moving[found[moved]], {name: v[moved] for name, v in fill.items()}
-                    | {"kind": _full(int(moved.sum()), PLAN_MOVING, np.int64)})
-            started = ~moved
-            p = pairs[found[started] - k]
-            for name, v in fill.items():
-                if name not in pair_fill:
-                    pair_fill[name] = np.zeros((npair,) + v.shape[1:], dtype=v.dtype)
-                pair_fill[name][p] = v[started]
+            moved = int(found.searchsorted(k))  # the moving characters' rows come first
+            if moved:
+                put(moving[found[:moved]], {name: v[:moved] for name, v in fill.items()}
+                    | {"kind": _full(moved, PLAN_MOVING, np.int64)})
+            p = pairs[found[moved:] - k]
+            part = {name: v[moved:] for name, v in fill.items()}
+            pair_row[p] = sum(len(q["cost"]) for q in pair_parts) + np.arange(len(p))
+            pair_parts.append(part)
+            pair_cost[p] = part["cost"]
             pair_found[p] = True
-            w = way[started]
-            pair_way[p] = w
-            at = (found[started] - k) * 3 + w  # (pair, way in), flat
+            w = way[moved:]
+            at = (found[moved:] - k) * 3 + w  # (pair, way in), flat
             pair_start[p] = ways["start"].ravel()[at]
             pair_turns[p] = ways["turns_all"][at]
 
@@ -1022,7 +1037,7 @@ class BatchPlanner:
         options[:, 0] = direct
         opt_at = ai * (1 + ng) + 1 + ag  # a pair's place in ``options``, flat
         done = _idx(pair_found)
-        options.ravel()[opt_at[done]] = pair_fill["cost"][done] if len(done) else np.zeros(0)
+        options.ravel()[opt_at[done]] = pair_cost[done]
         if npair > SINGLE_PASS_PAIRS:
             best1 = _row_min(options[:m0])
             owner_best = np.concatenate([best1, best1[ri]])
@@ -1038,7 +1053,7 @@ class BatchPlanner:
             second &= np.where(ai < m0, True, open_route[ai])
             evaluate(_idx(second), np.zeros(0, dtype=np.int64))
             done = _idx(pair_found)
-            options.ravel()[opt_at[done]] = pair_fill["cost"][done] if len(done) else np.zeros(0)
+            options.ravel()[opt_at[done]] = pair_cost[done]
         # after a stance change, a second one: the planner's (all gaits at once: a row found to need
         # one stays so, whichever gait found it first)
         best_here = _row_min(options)[:, None]
@@ -1080,7 +1095,9 @@ class BatchPlanner:
         if (~d).any():
             r = row[~d]
             pidx = pair[r * per + cols[~d] - 1]
-            values = {name: v[pidx] for name, v in pair_fill.items()}
+            plans = pair_parts[0] if len(pair_parts) == 1 else \
+                {name: np.concatenate([q[name] for q in pair_parts]) for name in pair_parts[0]}
+            values = {name: v[pair_row[pidx]] for name, v in plans.items()}
             values.update({"kind": _full(len(r), PLAN_START, np.int64), "start_clip": pair_start[pidx],
                            "turn_seq": self.tt_rows.take(pair_turns[pidx], axis=0), "cost": chosen[k[~d]]})
             put(idle[k[~d]], values)
