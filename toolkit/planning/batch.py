@@ -611,24 +611,40 @@ class BatchPlanner:
 
     # -- the end table, vectorised ------------------------------------------------------------------
     def _ends(self, st: np.ndarray, seg: np.ndarray, left: np.ndarray, paths: PathTable,
-              with_pass: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """For characters in gait ``st`` ending global segment ``seg`` (``left`` segments after it
         on their path): the end options offered (``Planner._end_table``), as (row, column) pairs of
         the gait's column table, with each one's fixed cost. Stops are always offered; a passed
-        corner, turning clips and take-offs are looked at only where they can be."""
-        n = len(st)
-        ef = paths.end_flags[seg]
-        final = (left == 0) | ((ef & (STOP | FAILSAFE)) != 0)
-        jump = ~final & ((ef & JUMP) != 0)
-        nxt = np.where(left == 0, seg, seg + 1)
-        ahead = paths.length[nxt]
-        bits = paths.flags[nxt] & GAIT_FLAGS
-        stays = ~final & ~jump
-        rows, cols, fixed = [], [], []
+        corner, turning clips and take-offs are looked at only where they can be.
+
+        The rows ``pr`` (returned last) where a passed corner may be offered have their next
+        segment's end options too (what a passed corner aims the feet at; no corner passed there),
+        as rows ``n + j`` for ``pr[j]`` (n rows given): both tables in one pass, with one look-ahead."""
         w, states = self.width, len(self.inv_speed)
+
+        def rows_of(st: np.ndarray, seg: np.ndarray, left: np.ndarray) -> tuple[np.ndarray, ...]:
+            ef = paths.end_flags[seg]
+            final = (left == 0) | ((ef & (STOP | FAILSAFE)) != 0)
+            jump = ~final & ((ef & JUMP) != 0)
+            nxt = np.where(left == 0, seg, seg + 1)
+            alpha = _wrap(paths.heading[nxt] - paths.heading[seg], not paths.bounded)
+            return final, jump, nxt, paths.flags[nxt] & GAIT_FLAGS, alpha
+
+        final, jump, nxt, bits, alpha = rows_of(st, seg, left)
+        stays = ~final & ~jump
+        pr = _idx(stays & (np.abs(alpha) <= PASS_TURN_DEG) & self.allowed_at[bits * states + st])
+        if len(pr):  # the next segments of the rows that may pass their corner, as more rows
+            more = rows_of(st[pr], seg[pr] + 1, left[pr] - 1)
+            st, seg, left = np.concatenate([st, st[pr]]), np.concatenate([seg, seg[pr] + 1]), \
+                np.concatenate([left, left[pr] - 1])
+            final, jump, nxt, bits, alpha = (np.concatenate([a, b]) for a, b in zip((final, jump, nxt, bits, alpha),
+                                                                                     more, strict=True))
+            stays = ~final & ~jump
+        ahead = paths.length[nxt]
+        rows, cols, fixed = [], [], []
         # the stops: the first columns of each gait
         count = self.n_stops[st]
-        r = np.arange(n).repeat(count)
+        r = np.arange(len(st)).repeat(count)
         c = np.arange(len(r)) - (count.cumsum() - count).repeat(count)
         base = self.base_at[st[r] * w + c]
         fastest = self.fastest[bits[r]]
@@ -637,16 +653,11 @@ class BatchPlanner:
         rows.append(r)
         cols.append(c)
         fixed.append(np.where(final[r], base, (base + STOP_COST) + tail))
-        alpha = _wrap(paths.heading[nxt] - paths.heading[seg], not paths.bounded)
         sure = self.angles_ok and paths.bounded  # table angles and headings in [-180, 180]
         # a passed corner, and the turning clips across the corner: those within the correction of
         # the corner's angle (looked at only among the few a corner of about this angle can match:
         # ``_slots``); each only if the segments after it can still be finished (one look-ahead
-        # for both)
-        if with_pass:
-            pr = _idx(stays & (np.abs(alpha) <= PASS_TURN_DEG) & self.allowed_at[bits * states + st])
-        else:
-            pr = np.zeros(0, dtype=np.int64)
+        # for all)
         at = st * 360 + np.minimum(np.floor(alpha + 180.0), 359.0).astype(np.int64)
         slots = self._slots_flat.take(at, axis=0)
         miss = np.abs(rem360((self._slot_angles.take(at, axis=0) - alpha[:, None]) + 180.0, not self.angles_ok, True)
@@ -669,11 +680,10 @@ class BatchPlanner:
         slow = _idx(~quick)
         if len(slow):
             quick[slow] = self._can_finish(after_gait[slow], nxt[at[slow]], left[at[slow]] - 1, taken[slow], 1, paths)
-        if with_pass:
-            pr = pr[quick[:passes]]
-            rows.append(pr)
-            cols.append(self.n_stops[st[pr]])
-            fixed.append(ahead[pr] / self.inv_speed[st[pr]])
+        kept = pr[quick[:passes]]
+        rows.append(kept)
+        cols.append(self.n_stops[st[kept]])
+        fixed.append(ahead[kept] / self.inv_speed[st[kept]])
         ok = quick[passes:]
         r, c, to, gc = r[ok], c[ok], to[ok], gc[ok]
         rows.append(r)
@@ -689,7 +699,7 @@ class BatchPlanner:
             rows.append(r)
             cols.append(c)
             fixed.append(self.base_at[st[r] * w + c])
-        return np.concatenate(rows), np.concatenate(cols), np.concatenate(fixed)
+        return np.concatenate(rows), np.concatenate(cols), np.concatenate(fixed), pr
 
     def _can_finish(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, carry: np.ndarray, depth: int,
                     paths: PathTable) -> np.ndarray:
@@ -746,23 +756,25 @@ class BatchPlanner:
         answer (first of equals in (way in, end) order). Rows with none have ``found`` False."""
         n, ways = remaining.shape
         width = self.width
-        pi, pc, fixed = self._ends(gait, seg, left, paths, with_pass=True)
+        ei, ec, efixed, pr = self._ends(gait, seg, left, paths)
+        mine = ei < n  # the rows' own end options; the others are the next segments' of ``pr``
+        pi, pc, fixed = ei[mine], ec[mine], efixed[mine]
         gc = gait[pi] * width + pc  # (gait, column), flat
         feet = self.foot_at[gc]
         extra = np.zeros(len(pi))
         is_pass = self.kind_at[gc] == PASS_KIND
         if is_pass.any():  # a passed corner aims the feet at the next segment's best end clip
-            passing = pi[is_pass]
-            seg2 = seg[passing] + 1
-            qi, qc, fixed2 = self._ends(gait[passing], seg2, left[passing] - 1, paths, with_pass=False)
-            room = paths.length[seg2[qi]] - self.before_at[gait[passing[qi]] * width + qc]
+            qi, qc, fixed2 = ei[~mine] - n, ec[~mine], efixed[~mine]
+            room = paths.length[seg[pr[qi]] + 1] - self.before_at[gait[pr[qi]] * width + qc]
             at = qi * width + qc
-            key = _full(len(passing) * width, np.inf)
+            key = _full(len(pr) * width, np.inf)
             key[at] = np.where(room >= -1e-6, fixed2, np.inf)
-            roomy = np.zeros(len(passing) * width)
+            roomy = np.zeros(len(pr) * width)
             roomy[at] = room
-            pick = key.reshape(len(passing), width).argmin(axis=1)
-            at = np.arange(len(passing)) * width + pick
+            passing = pi[is_pass]
+            j = pr.searchsorted(passing)  # (``pr`` holds every row that may pass, in order)
+            pick = key.reshape(len(pr), width).take(j, axis=0).argmin(axis=1)
+            at = j * width + pick
             some = np.isfinite(key[at])
             feet[is_pass] = np.where(some, self.foot_at[gait[passing] * width + pick], -1)
             extra[is_pass] = np.where(some, np.maximum(roomy[at], 0.0), 0.0)
