@@ -417,6 +417,10 @@ class BatchPlanner:
         g = np.array([p._gait[st][:6] for st in range(n)], dtype=np.float64).reshape(n, 6)
         self.s_lo, self.s_hi, self.p_lo, self.p_hi = g[:, 2], g[:, 3], g[:, 4], g[:, 5]
         self.phases = np.array([p._gait[st][6] for st in range(n)], dtype=np.float64).reshape(n, 2)
+        gaits_moving = [st for st in range(n) if p._skind[st] == 1 and p._tkind[st] == 0]
+        self.fit_regular = all(self.s_lo[st] <= 1.0 <= self.s_hi[st] and self.p_lo[st] <= 1.0 <= self.p_hi[st]
+                               and self.speed[st] > 0 and self.cycle[st] > 0 for st in gaits_moving)
+        """Every moving gait's limits contain 1, its speed and cycle positive (``fit_arrays``' regular)."""
         allowed = np.zeros((GAIT_FLAGS + 1, n), dtype=bool)
         fastest = np.zeros(GAIT_FLAGS + 1)
         for bits in range(GAIT_FLAGS + 1):
@@ -745,7 +749,8 @@ class BatchPlanner:
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``Planner.fit_scale`` with each element's gait its own (``fit_arrays``)."""
         return fit_arrays(self.speed[gait], self.cycle[gait], self.s_lo[gait], self.s_hi[gait], self.p_lo[gait],
-                          self.p_hi[gait], self.phases.ravel()[gait * 2 + np.maximum(feet, 0)], dist, phase0, feet)
+                          self.p_hi[gait], self.phases.ravel()[gait * 2 + np.maximum(feet, 0)], dist, phase0, feet,
+                          self.fit_regular)
 
     # -- scoring and filling, shared by moving and idle characters ----------------------------------
     def _score(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, remaining: np.ndarray,

@@ -96,21 +96,21 @@ def rem360(a: np.ndarray, checked: bool = True, narrow: bool = False) -> np.ndar
     return r
 
 
-def _fit_column(cycles: np.ndarray, wanted: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray, p_lo: np.ndarray,
-                p_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _fit_column(cycles: np.ndarray, wanted: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray, rate_lo: np.ndarray,
+                rate_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One count's column of ``fit_arrays`` (or, broadcast, several): its cost (inf where the rate
-    limits refuse it), scale, rate."""
+    limits, widened by 1e-9 each way, refuse it), scale, rate."""
     ratio = np.where(wanted > 1e-9, cycles / wanted, np.inf)
     scale = np.minimum(np.maximum(ratio, s_lo), s_hi)  # np.clip, per element
     finite = np.isfinite(ratio)
     rate = np.where(finite, scale / ratio, np.inf)
-    good = finite & (rate >= (p_lo - 1e-9)) & (rate <= (p_hi + 1e-9))
+    good = finite & (rate >= rate_lo) & (rate <= rate_hi)
     return np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf), scale, rate
 
 
 def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray, p_lo: np.ndarray,
                p_hi: np.ndarray, foot_phase: np.ndarray, dist: np.ndarray, phase0: np.ndarray, feet: np.ndarray,
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+               regular: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The speed-scale fit element for element, each element with its gait's figures (speed, cycle,
     limits, and the phase of the wanted foot); see ``Planner.fit_scale``. Shared by the planner and
     the batch planner, so that both do the same arithmetic.
@@ -122,18 +122,23 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
     count rises, so the least cost is at one of the two counts whose wanted lengths bracket
     ``cycles`` (wanted <= cycles < next wanted, picked in floats so that a rounded floor cannot shift
     them), the lower on a tie, which is what the argmin over all four returns: no count beyond them
-    can tie (adjacent ratios differ by about 1 / wanted, far above rounding while cycles < 1e9)."""
+    can tie (adjacent ratios differ by about 1 / wanted, far above rounding while cycles < 1e9).
+
+    ``regular``: the caller knows that every element's limits contain 1 and its speed and cycle are
+    positive (they are then not looked at)."""
     free = feet < 0
     target = np.where(free, phase0, foot_phase)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         cycles = dist / (v * c)
         delta = frac(target - phase0)
         base = np.floor(cycles - delta)
-        if bool(((s_lo <= 1.0) & (s_hi >= 1.0) & (p_lo <= 1.0) & (p_hi >= 1.0) & (cycles < 1e9)).all()):
+        rate_lo, rate_hi = p_lo - 1e-9, p_hi + 1e-9
+        if bool((cycles < 1e9).all()) and (regular or bool(
+                ((s_lo <= 1.0) & (s_hi >= 1.0) & (p_lo <= 1.0) & (p_hi >= 1.0)).all())):
             # Only the two counts around the exact one can be the least (see above): each column on
             # its own, the lower count first (the argmin's first of equals).
             k0 = np.where(base + delta > cycles, -1.0, np.where((base + 1.0) + delta <= cycles, 1.0, 0.0))
-            fits = [_fit_column(cycles, (base + k) + delta, s_lo, s_hi, p_lo, p_hi) for k in (k0, k0 + 1.0)]
+            fits = [_fit_column(cycles, (base + k) + delta, s_lo, s_hi, rate_lo, rate_hi) for k in (k0, k0 + 1.0)]
             (c0, s0, r0), (c1, s1, r1) = fits
             second = c1 < c0
             found = np.isfinite(np.where(second, c1, c0))
@@ -142,7 +147,7 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
             p = np.where(use, np.where(second, r1, r0), 1.0)
         else:
             cost, scale, rate = _fit_column(cycles[:, None], (base[:, None] + _KS[None, :]) + delta[:, None],
-                                            s_lo[:, None], s_hi[:, None], p_lo[:, None], p_hi[:, None])
+                                            s_lo[:, None], s_hi[:, None], rate_lo[:, None], rate_hi[:, None])
             best = np.argmin(cost, axis=1)
             rows = np.arange(len(dist))
             found = np.isfinite(cost[rows, best])
@@ -152,6 +157,8 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
     still = dist <= 1e-9
     near = np.abs(frac((target - phase0) + 0.5) - 0.5) < 0.08
     ok = np.where(still, near, found) | free
+    if regular:
+        return np.where(still, 1.0, s), np.where(still, 1.0, p), ok
     degenerate = (v <= 0) | (c <= 0)  # a gait that does not move: nothing to fit
     return np.where(still | degenerate, 1.0, s), np.where(still | degenerate, 1.0, p), ok | degenerate
 
