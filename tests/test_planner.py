@@ -454,3 +454,8 @@ def test_the_fit_looks_at_two_counts_and_finds_what_four_find(rows):
         got, want = fit_arrays(*args), _fit_all_counts(*args)
         for g, w in zip(got, want, strict=True):
             assert g.tobytes() == w.tobytes()
+        a_lo, a_hi, a_plo, a_phi = args[2], args[3], args[4], args[5]
+        if ((a_lo <= 1.0) & (a_hi >= 1.0) & (a_plo <= 1.0) & (a_phi >= 1.0)).all():
+            # the regular path (what the batch planner asks for when its gaits qualify): the same bytes
+            for g, w in zip(fit_arrays(*args, regular=True), want, strict=True):
+                assert g.tobytes() == w.tobytes()

@@ -419,8 +419,10 @@ class BatchPlanner:
         self.phases = np.array([p._gait[st][6] for st in range(n)], dtype=np.float64).reshape(n, 2)
         gaits_moving = [st for st in range(n) if p._skind[st] == 1 and p._tkind[st] == 0]
         self.fit_regular = all(self.s_lo[st] <= 1.0 <= self.s_hi[st] and self.p_lo[st] <= 1.0 <= self.p_hi[st]
+                               and self.p_lo[st] > 1e-9 and math.isfinite(self.p_hi[st])
                                and self.speed[st] > 0 and self.cycle[st] > 0 for st in gaits_moving)
-        """Every moving gait's limits contain 1, its speed and cycle positive (``fit_arrays``' regular)."""
+        """Every moving gait's limits contain 1, its rate limits are positive and finite, its speed and
+        cycle positive (``fit_arrays``' regular)."""
         allowed = np.zeros((GAIT_FLAGS + 1, n), dtype=bool)
         fastest = np.zeros(GAIT_FLAGS + 1)
         for bits in range(GAIT_FLAGS + 1):
@@ -652,8 +654,7 @@ class BatchPlanner:
         c = np.arange(len(r)) - (count.cumsum() - count).repeat(count)
         base = self.base_at[st[r] * w + c]
         fastest = self.fastest[bits[r]]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tail = np.where(fastest > 0, ahead[r] / np.where(fastest > 0, fastest, 1.0), 0.0)
+        tail = np.where(fastest > 0, ahead[r] / np.where(fastest > 0, fastest, 1.0), 0.0)
         rows.append(r)
         cols.append(c)
         fixed.append(np.where(final[r], base, (base + STOP_COST) + tail))
@@ -801,12 +802,11 @@ class BatchPlanner:
         # cheapest (or tie), so only they are costed too; each pair is costed once. (Rows are not
         # bounded against each other: a row's score counts the next segment's travel, which its
         # option's cost does not.)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            v = self.speed[g]
-            time = np.where(d > 1e-9, d / v, 0.0)
-            top = np.minimum(np.maximum(np.sqrt(time / 10.0), 1.0), np.maximum(self.s_hi[g], 1.0))
-            least = np.where(time <= 10.0, time, time / top + 10.0 * (top - 1.0))
-            bound = np.where(v > 0, fixed[fp] + least + base_at[rw], -np.inf)
+        v = self.speed[g]
+        time = np.where(d > 1e-9, d / v, 0.0)
+        top = np.minimum(np.maximum(np.sqrt(time / 10.0), 1.0), np.maximum(self.s_hi[g], 1.0))
+        least = np.where(time <= 10.0, time, time / top + 10.0 * (top - 1.0))
+        bound = np.where(v > 0, fixed[fp] + least + base_at[rw], -np.inf)
         flat = fr * width + col
         # each row's least bound (by scatter-min: a dense (rows, ways x ends) grid and an argmin along
         # its short rows cost ten times as much); the pairs at it are costed first
@@ -816,8 +816,7 @@ class BatchPlanner:
 
         def costed(e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
             s, rate, ok = self._fit(g[e], d[e] + extra[fp[e]], phase_at[rw[e]], feet[fp[e]])
-            with np.errstate(divide="ignore", invalid="ignore"):
-                travel = np.where(d[e] > 1e-9, d[e] / (self.speed[g[e]] * s), 0.0)
+            travel = np.where(d[e] > 1e-9, d[e] / (self.speed[g[e]] * s), 0.0)
             cost = ((fixed[fp[e]] + travel) + 10 * (np.abs(s - 1) + np.abs(rate - 1))) \
                 + np.where(ok, 0.0, FOOT_MISMATCH_COST)
             return cost + base_at[rw[e]], s, rate, ok
@@ -869,10 +868,9 @@ class BatchPlanner:
         cost = np.where(ok, start_cost, start_cost + FOOT_MISMATCH_COST)
         moves = d > 1e-9
         tx, ty = px + ux * d, py + uy * d
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tr_duration = d / (v * s)
-            cost = np.where(moves, cost + (tr_duration + 10 * (np.abs(s - 1) + np.abs(rate - 1))), cost)
-            phase = np.where(d > 0, frac(phase0 + d * rate / (v * s * self.cycle[gait])), phase0)
+        tr_duration = d / (v * s)
+        cost = np.where(moves, cost + (tr_duration + 10 * (np.abs(s - 1) + np.abs(rate - 1))), cost)
+        phase = np.where(d > 0, frac(phase0 + d * rate / (v * s * self.cycle[gait])), phase0)
         trigger = length - before
         last = left == 0
         nxt = np.where(last, seg, seg + 1)
@@ -912,7 +910,7 @@ class BatchPlanner:
         }
 
     # -- the batch --------------------------------------------------------------------------------
-    def plan(self, chars: CharacterBatch, paths: PathTable) -> BatchPlan:  # noqa: PLR0915 - one pass, in order
+    def plan(self, chars: CharacterBatch, paths: PathTable) -> BatchPlan:
         """Plan every character's current segment (see the module's docstring).
 
         Characters standing in a stance are planned as ``Planner._idle_options`` ranks their options:
@@ -921,6 +919,10 @@ class BatchPlanner:
         stance. The options after a stance change are costed for every route that might be taken
         (before the bound is known), so that every start of every character, and every moving
         character's end, is scored in one pass."""
+        with np.errstate(divide="ignore", invalid="ignore"):  # (once: inf and nan are masked where they arise)
+            return self._plan(chars, paths)
+
+    def _plan(self, chars: CharacterBatch, paths: PathTable) -> BatchPlan:  # noqa: PLR0915 - one pass, in order
         n = len(chars)
         st = chars.state
         left_all = paths.count[chars.path] - 1 - chars.segment
@@ -969,10 +971,9 @@ class BatchPlanner:
         at = stance * 360 + np.minimum(np.floor(need + 180.0), 359.0).astype(np.int64)
         step = self.step_slot_len.take(at, axis=0)
         slot = self.step_slot.take(at, axis=0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            miss = np.abs(rem360(self.step_slot_angle.take(at, axis=0) - need[:, None] + 180.0, not self.angles_ok,
-                                 True) - 180.0)
-            warp = np.abs(remaining[:, None] / step - 1.0)
+        miss = np.abs(rem360(self.step_slot_angle.take(at, axis=0) - need[:, None] + 180.0, not self.angles_ok,
+                             True) - 180.0)
+        warp = np.abs(remaining[:, None] / step - 1.0)
         fits = (slot >= 0) & (step > 1e-6) & (miss <= DIRECT_ANGLE_DEG) & (warp <= DIRECT_WARP)
         cost = np.where(fits, self.step_slot_dur.take(at, axis=0) + 5 * warp + 0.02 * miss, np.inf)
         pick = cost.argmin(axis=1) + rows * cost.shape[1]  # flat
@@ -1002,8 +1003,9 @@ class BatchPlanner:
 
         def evaluate(pairs: np.ndarray, moving: np.ndarray) -> None:
             """Score and fill the given start pairs (and moving characters) in one pass."""
-            ways = self._ways(gaits[ag[pairs]], stance[ai[pairs]], heading[ai[pairs]], facing[ai[pairs]],
-                              remaining[ai[pairs]], sure) if len(pairs) else {}
+            rp = ai[pairs]
+            ways = self._ways(gaits[ag[pairs]], stance[rp], heading[rp], facing[rp], need[rp], remaining[rp],
+                              sure) if len(pairs) else {}
             k = len(moving)
             pad = _full((k, 2 if len(pairs) else 0), np.inf)  # moving characters have one way in
             gait = np.concatenate([st[moving], gaits[ag[pairs]]])
@@ -1152,10 +1154,9 @@ class BatchPlanner:
         """``Planner._gait_bound`` for many (stance, gait) pairs."""
         distance = remaining - self.widest_start[stance, gait] - self.longest_end[gait]
         v = self.speed[gait]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            d = np.where(distance > 1e-9, distance / v, 0.0)
-            top = np.minimum(np.maximum(np.sqrt(d / 10.0), 1.0), np.maximum(self.s_hi[gait], 1.0))
-            travel = np.where(d <= 10.0, d, d / top + 10.0 * (top - 1.0))
+        d = np.where(distance > 1e-9, distance / v, 0.0)
+        top = np.minimum(np.maximum(np.sqrt(d / 10.0), 1.0), np.maximum(self.s_hi[gait], 1.0))
+        travel = np.where(d <= 10.0, d, d / top + 10.0 * (top - 1.0))
         return self.quickest_start[stance, gait] + travel + np.where(stops_only, self.quickest_stop[gait], 0.0)
 
     def _failsafe(self, stance: np.ndarray, seg: np.ndarray, facing: np.ndarray, offset: np.ndarray,
@@ -1181,14 +1182,13 @@ class BatchPlanner:
                 "end_y": paths.end_y[seg], "end_heading": after, "end_moving": np.zeros(len(stance), dtype=bool),
                 "end_phase": np.zeros(len(stance)), "end_offset": np.zeros(len(stance))}
 
-    def _ways(self, g: np.ndarray, stance: np.ndarray, heading: np.ndarray, facing: np.ndarray,
+    def _ways(self, g: np.ndarray, stance: np.ndarray, heading: np.ndarray, facing: np.ndarray, need: np.ndarray,
               remaining: np.ndarray, sure: bool = False) -> dict[str, np.ndarray]:
         """The ways into gait ``g`` for many standing states (``Planner._start_options``): the three
         starts nearest the direction (stable order), each after a turn in place if more than the cap
         off, with the length left after it, its foot phase and its cost so far (inf if unusable)."""
         sg = stance * len(self.stance) + g  # (stance, gait), flat
-        clips = self.start_rows.take(sg, axis=0)
-        need = _wrap(heading - facing, not sure)
+        clips = self.start_rows.take(sg, axis=0)  # (need: the direction off the facing, wrapped)
         off = np.abs(rem360(self.start_dirs.take(sg, axis=0) - need[:, None] + 180.0, not self.angles_ok, True)
                      - 180.0)
         miss = np.where(clips >= 0, off, np.inf)

@@ -108,6 +108,19 @@ def _fit_column(cycles: np.ndarray, wanted: np.ndarray, s_lo: np.ndarray, s_hi: 
     return np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf), scale, rate
 
 
+def _fit_column_regular(cycles: np.ndarray, wanted: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
+                        rate_lo: np.ndarray, rate_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``_fit_column`` for rate limits known to be positive and finite: an infinite ratio then
+    gives a rate of 0 and a zero one an infinite rate, both outside them, so that the ratio's
+    finiteness need not be looked at (the same cost; the scale and rate differ only where the
+    cost is inf, and are not used there)."""
+    ratio = np.where(wanted > 1e-9, cycles / wanted, np.inf)
+    scale = np.minimum(np.maximum(ratio, s_lo), s_hi)
+    rate = scale / ratio
+    good = (rate >= rate_lo) & (rate <= rate_hi)
+    return np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf), scale, rate
+
+
 def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray, p_lo: np.ndarray,
                p_hi: np.ndarray, foot_phase: np.ndarray, dist: np.ndarray, phase0: np.ndarray, feet: np.ndarray,
                regular: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -124,13 +137,14 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
     them), the lower on a tie, which is what the argmin over all four returns: no count beyond them
     can tie (adjacent ratios differ by about 1 / wanted, far above rounding while cycles < 1e9).
 
-    ``regular``: the caller knows that every element's limits contain 1 and its speed and cycle are
-    positive (they are then not looked at)."""
+    ``regular``: the caller knows that every element's limits contain 1, its rate limits are
+    positive and finite, and its speed and cycle positive (they are then not looked at)."""
     free = feet < 0
     target = np.where(free, phase0, foot_phase)
+    offset = target - phase0
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         cycles = dist / (v * c)
-        delta = frac(target - phase0)
+        delta = frac(offset)
         base = np.floor(cycles - delta)
         rate_lo, rate_hi = p_lo - 1e-9, p_hi + 1e-9
         if bool((cycles < 1e9).all()) and (regular or bool(
@@ -138,7 +152,8 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
             # Only the two counts around the exact one can be the least (see above): each column on
             # its own, the lower count first (the argmin's first of equals).
             k0 = np.where(base + delta > cycles, -1.0, np.where((base + 1.0) + delta <= cycles, 1.0, 0.0))
-            fits = [_fit_column(cycles, (base + k) + delta, s_lo, s_hi, rate_lo, rate_hi) for k in (k0, k0 + 1.0)]
+            column = _fit_column_regular if regular else _fit_column
+            fits = [column(cycles, (base + k) + delta, s_lo, s_hi, rate_lo, rate_hi) for k in (k0, k0 + 1.0)]
             (c0, s0, r0), (c1, s1, r1) = fits
             second = c1 < c0
             found = np.isfinite(np.where(second, c1, c0))
@@ -155,7 +170,7 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
             p = np.where(found & ~free, rate[rows, best], 1.0)
     # No distance left: only a foot that is already (nearly) planted lands.
     still = dist <= 1e-9
-    near = np.abs(frac((target - phase0) + 0.5) - 0.5) < 0.08
+    near = np.abs(frac(offset + 0.5) - 0.5) < 0.08
     ok = np.where(still, near, found) | free
     if regular:
         return np.where(still, 1.0, s), np.where(still, 1.0, p), ok
