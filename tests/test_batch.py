@@ -116,6 +116,24 @@ def test_the_two_pass_gait_bound_of_large_batches_plans_the_same(name, character
     assert_same_plans(got, expected)
 
 
+@settings(max_examples=40 * FUZZ, deadline=None)
+@given(st.sampled_from(sorted(SETS)), st.lists(st.tuples(legs, st.floats(-180, 180), st.integers(0, 5)),
+                                                min_size=1, max_size=8))
+def test_the_look_ahead_answers_the_same_with_arrays_as_one_by_one(name, characters):
+    import toolkit.planning.batch as batch
+
+    tables = SETS[name]
+    planner = Planner(tables)
+    asked, expected = walk_all(tables, planner, characters)
+    one_by_one = batch.LOOK_AHEAD_ONE_BY_ONE
+    batch.LOOK_AHEAD_ONE_BY_ONE = 0  # as the look-ahead of a batch of thousands: every level with arrays
+    try:
+        got = planner.plan_segments(asked)
+    finally:
+        batch.LOOK_AHEAD_ONE_BY_ONE = one_by_one
+    assert_same_plans(got, expected)
+
+
 @settings(max_examples=50 * FUZZ, deadline=None)
 @given(st.sampled_from(sorted(SETS)), st.lists(st.tuples(st.integers(0, 5), st.one_of(
     st.floats(-180, 180), st.integers(-4, 4).map(lambda k: 45.0 * k), st.integers(-180, 180).map(float))),

@@ -62,6 +62,11 @@ the fail-safe."""
 _FEET = {0: "left", 1: "right", -1: None}
 
 
+LOOK_AHEAD_ONE_BY_ONE = 48
+"""Up to this many look-ahead questions are answered one by one (``BatchPlanner._finishes``); more
+at once with arrays. (A level of the look-ahead costs some 90 numpy calls, ~0.2 ms, whatever its
+size, a question answered in Python a few microseconds; a batch of 1,000 asks some 40.)"""
+
 SINGLE_PASS_PAIRS = 4000
 """Up to this many (standing character, gait) pairs are scored in one pass; past it, in two (the
 gaits' branch and bound: fewer pairs scored, for the cost of a second pass)."""
@@ -439,6 +444,12 @@ class BatchPlanner:
         self.foot_at, self.base_at, self.to_at, self.turn_at = (
             self.foot.ravel(), self.base.ravel(), self.to.ravel(), self.turn.ravel())
         self.allowed_at = allowed.ravel()
+        # the same as Python lists, for the look-ahead's questions answered one by one
+        self._columns = [[(int(k), float(b), int(t), float(a), float(c)) for k, b, t, a, c in
+                          zip(self.kind[st], self.before[st], self.to[st], self.turn[st], self.carry[st], strict=True)
+                          if k >= 0] for st in range(n)]
+        self._allowed_rows = allowed.tolist()
+        self._min_stop = [float(x) for x in p._min_stop]
         self.dur = np.array(p._dur + [0.0], dtype=np.float64)
         self.final = np.array(p._final + [True], dtype=bool)
         self.then_first = np.array(p._then_first + [-1], dtype=np.int64)
@@ -713,6 +724,11 @@ class BatchPlanner:
         out = np.ones(len(gait), dtype=bool)
         if depth > FEASIBILITY_DEPTH or not len(gait):
             return out
+        if len(gait) <= LOOK_AHEAD_ONE_BY_ONE:
+            for k, (g, s, n_left, c) in enumerate(zip(gait.tolist(), seg.tolist(), left.tolist(), carry.tolist(),
+                                                      strict=True)):
+                out[k] = self._finishes(g, s, n_left, c, depth, paths)
+            return out
         room = paths.length[seg] - carry
         todo = _idx(~(self.min_stop[gait] <= room + 1e-6))  # a stop fits: done
         if not len(todo):
@@ -745,6 +761,36 @@ class BatchPlanner:
             found[ci[ok]] = True
         out[todo] = found
         return out
+
+    def _finishes(self, g: int, s: int, left: int, carry: float, depth: int, paths: PathTable) -> bool:
+        """``_can_finish`` for one question, in plain Python floats (the same tests in the same
+        order, so the same answers: Python's ``%`` is numpy's, and ``wrap`` is ``_wrap``'s)."""
+        if depth > FEASIBILITY_DEPTH:
+            return True
+        room = float(paths.length[s]) - carry
+        slack = room + 1e-6
+        if self._min_stop[g] <= slack:
+            return True
+        ef = int(paths.end_flags[s])
+        if left == 0 or ef & (STOP | FAILSAFE):
+            return False  # only a stop ends it, and none fits
+        columns = self._columns[g]
+        if ef & JUMP:
+            return any(kind == TRAVERSE_KIND and before <= slack for kind, before, _to, _turn, _carry in columns)
+        nxt = s + 1
+        allowed = self._allowed_rows[int(paths.flags[nxt]) & GAIT_FLAGS]
+        alpha = wrap(float(paths.heading[nxt]) - float(paths.heading[s]))
+        for kind, before, to, turn, after in columns:
+            if not (before <= slack and allowed[to]):
+                continue
+            if kind == PASS_KIND:
+                if abs(alpha) > PASS_TURN_DEG:
+                    continue
+            elif kind != TURN_KIND or abs(((turn - alpha) + 180.0) % 360.0 - 180.0) > TURN_CORRECTION_DEG:
+                continue
+            if self._finishes(to, nxt, left - 1, after, depth + 1, paths):
+                return True
+        return False
 
     def _fit(self, gait: np.ndarray, dist: np.ndarray, phase0: np.ndarray, feet: np.ndarray,
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
