@@ -1039,8 +1039,11 @@ class BatchPlanner:
         pair = _full((m0 + m1) * per, -1, dtype=np.int64)  # by row * per + gait column
         pair[af] = np.arange(npair)
         mov = _idx(chars.moving & self.moving_gait[st])
-        # the started pairs' plans, as ``_fill`` made them (a part per pass), and each pair's row in them
-        pair_parts: list[dict[str, np.ndarray]] = []
+        # every plan ``_fill`` made (a part per pass, rows counted across the parts), which moving
+        # characters' they are, and each started pair's row in them
+        fills: list[dict[str, np.ndarray]] = []
+        moving_to: list[np.ndarray] = []
+        moving_from: list[np.ndarray] = []
         pair_row = _full(npair, -1, dtype=np.int64)
         pair_cost = _full(npair, np.inf)
         pair_found = np.zeros(npair, dtype=bool)
@@ -1071,18 +1074,16 @@ class BatchPlanner:
             fill = self._fill(gait[found], seg_r[found], left_r[found], rest.ravel()[at], phase.ravel()[at],
                               best["col"][found], best["d"][found], best["s"][found], best["rate"][found],
                               best["ok"][found], base.ravel()[at], paths)
-            if not len(pairs):  # moving characters only
-                put(moving[found], fill | {"kind": _full(len(found), PLAN_MOVING, np.int64)})
-                return
+            offset = sum(len(q["cost"]) for q in fills)
+            fills.append(fill)
             moved = int(found.searchsorted(k))  # the moving characters' rows come first
-            if moved:
-                put(moving[found[:moved]], {name: v[:moved] for name, v in fill.items()}
-                    | {"kind": _full(moved, PLAN_MOVING, np.int64)})
+            moving_to.append(moving[found[:moved]])
+            moving_from.append(offset + np.arange(moved))
+            if not len(pairs):
+                return
             p = pairs[found[moved:] - k]
-            part = {name: v[moved:] for name, v in fill.items()}
-            pair_row[p] = sum(len(q["cost"]) for q in pair_parts) + np.arange(len(p))
-            pair_parts.append(part)
-            pair_cost[p] = part["cost"]
+            pair_row[p] = offset + moved + np.arange(len(p))
+            pair_cost[p] = fill["cost"][moved:]
             pair_found[p] = True
             w = way[moved:]
             at = (found[moved:] - k) * 3 + w  # (pair, way in), flat
@@ -1157,15 +1158,21 @@ class BatchPlanner:
                              "end_y": paths.end_y[seg[r]], "end_heading": facing[r],
                              "end_moving": np.zeros(len(r), dtype=bool), "end_phase": np.zeros(len(r)),
                              "end_offset": np.zeros(len(r))})
-        if (~d).any():
-            r = row[~d]
-            pidx = pair[r * per + cols[~d] - 1]
-            plans = pair_parts[0] if len(pair_parts) == 1 else \
-                {name: np.concatenate([q[name] for q in pair_parts]) for name in pair_parts[0]}
-            values = {name: v[pair_row[pidx]] for name, v in plans.items()}
-            values.update({"kind": _full(len(r), PLAN_START, np.int64), "start_clip": pair_start[pidx],
-                           "turn_seq": self.tt_rows.take(pair_turns[pidx], axis=0), "cost": chosen[k[~d]]})
-            put(idle[k[~d]], values)
+        # The moving characters' plans and the chosen starts', from the fills in one gather each
+        started = ~d
+        r = row[started]
+        pidx = pair[r * per + cols[started] - 1]
+        moving_done = np.concatenate(moving_to) if moving_to else np.zeros(0, dtype=np.int64)
+        to = np.concatenate([moving_done, idle[k[started]]])
+        if len(to):
+            plans = fills[0] if len(fills) == 1 else \
+                {name: np.concatenate([q[name] for q in fills]) for name in fills[0]}
+            at = np.concatenate(moving_from + [pair_row[pidx]])
+            put(to, {name: v[at] for name, v in plans.items()} | {"kind": np.concatenate(
+                [_full(len(moving_done), PLAN_MOVING, np.int64), _full(len(r), PLAN_START, np.int64)])})
+        if len(r):
+            put(idle[k[started]], {"start_clip": pair_start[pidx], "cost": chosen[k[started]],
+                                   "turn_seq": self.tt_rows.take(pair_turns[pidx], axis=0)})
         if routed.any():
             put(idle[k[routed]], {"route_clip": first[row[routed] - m0]})
         # Nothing fits: the fail-safe (turn toward the target, step there).
