@@ -45,11 +45,14 @@ from .planner import (
     STOP_COST,
     TURN_CORRECTION_DEG,
     Planner,
+    _180,
+    _360,
     fit_arrays,
     frac,
     rem360,
 )
 
+_M180 = np.array(-180.0)
 CROUCH, NO_RUN, WALK, STOP, FAILSAFE, JUMP = 1, 2, 4, 8, 16, 32
 FLAG_BITS = {"crouch": CROUCH, "no_run": NO_RUN, "walk": WALK, "stop": STOP, "failsafe": FAILSAFE, "jump": JUMP}
 """The flags the planner reads, as bits (other flags do not change a plan)."""
@@ -113,8 +116,8 @@ def _wrap(x: np.ndarray, checked: bool = True, wide: bool = False) -> np.ndarray
     """``wrap`` element for element: an angle in (-180, 180]. ``checked=False`` where x is known
     to be in [-540, 540) (the sum or difference of two angles in [-180, 180]), or, ``wide``, in
     [-540, 900) (of three)."""
-    a = rem360(x + 180.0, checked, not wide) - 180.0
-    a += 360.0 * (a == -180.0)  # (a is never -0.0: r - 180.0 is +0.0 for r = 180)
+    a = rem360(x + _180, checked, not wide) - _180
+    a += _360 * (a == _M180)  # (a is never -0.0: r - 180.0 is +0.0 for r = 180); 0-d constants: see planner._0
     return a
 
 

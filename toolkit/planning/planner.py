@@ -79,6 +79,12 @@ def frac(x: np.ndarray) -> np.ndarray:
     return x - np.floor(x)
 
 
+_0, _180, _360, _720 = (np.array(x) for x in (0.0, 180.0, 360.0, 720.0))
+"""Constants as 0-d arrays, for the array arithmetic called most often: numpy converts a Python
+float operand on every call (~0.5 us on these machines), a 0-d float64 array it takes as it is (the
+same values, the same results)."""
+
+
 def rem360(a: np.ndarray, checked: bool = True, narrow: bool = False) -> np.ndarray:
     """``a % 360.0`` element for element, to the last bit: on [-360, 1080) it is a, a - 360 or
     a - 720 (exact: whole numbers off a float of about their size) or a + 360 (one rounding, as
@@ -89,10 +95,10 @@ def rem360(a: np.ndarray, checked: bool = True, narrow: bool = False) -> np.ndar
         if a.size == 0 or not (a.min() >= -360.0 and a.max() < 1080.0):
             return a % 360.0
         narrow = False
-    r = a - 360.0 * (a >= 360.0)
+    r = a - _360 * (a >= _360)
     if not narrow:
-        r -= 360.0 * (a >= 720.0)
-    r += 360.0 * (a < 0.0)
+        r -= _360 * (a >= _720)
+    r += _360 * (a < _0)
     return r
 
 
