@@ -631,7 +631,7 @@ class BatchPlanner:
 
     # -- the end table, vectorised ------------------------------------------------------------------
     def _ends(self, st: np.ndarray, seg: np.ndarray, left: np.ndarray, paths: PathTable,
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """For characters in gait ``st`` ending global segment ``seg`` (``left`` segments after it
         on their path): the end options offered (``Planner._end_table``), as (row, column) pairs of
         the gait's column table, with each one's fixed cost. Stops are always offered; a passed
@@ -639,7 +639,8 @@ class BatchPlanner:
 
         The rows ``pr`` (returned last) where a passed corner may be offered have their next
         segment's end options too (what a passed corner aims the feet at; no corner passed there),
-        as rows ``n + j`` for ``pr[j]`` (n rows given): both tables in one pass, with one look-ahead."""
+        as rows ``n + j`` for ``pr[j]`` (n rows given): both tables in one pass, with one look-ahead.
+        Last, each row's corner angle (the next segment's heading off this one's, wrapped)."""
         w, states = self.width, len(self.inv_speed)
 
         def rows_of(st: np.ndarray, seg: np.ndarray, left: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -718,7 +719,7 @@ class BatchPlanner:
             rows.append(r)
             cols.append(c)
             fixed.append(self.base_at[st[r] * w + c])
-        return np.concatenate(rows), np.concatenate(cols), np.concatenate(fixed), pr
+        return np.concatenate(rows), np.concatenate(cols), np.concatenate(fixed), pr, alpha
 
     def _can_finish(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, carry: np.ndarray, depth: int,
                     paths: PathTable) -> np.ndarray:
@@ -811,7 +812,7 @@ class BatchPlanner:
         answer (first of equals in (way in, end) order). Rows with none have ``found`` False."""
         n, ways = remaining.shape
         width = self.width
-        ei, ec, efixed, pr = self._ends(gait, seg, left, paths)
+        ei, ec, efixed, pr, alpha = self._ends(gait, seg, left, paths)
         mine = ei < n  # the rows' own end options; the others are the next segments' of ``pr``
         pi, pc, fixed = ei[mine], ec[mine], efixed[mine]
         gc = gait[pi] * width + pc  # (gait, column), flat
@@ -895,14 +896,15 @@ class BatchPlanner:
         if not len(row):
             d = s = rate = np.ones(1)
             ok = np.ones(1, dtype=bool)
-        return {"found": found, "way": best // width, "col": best % width, "cost": least,
+        return {"found": found, "way": best // width, "col": best % width, "cost": least, "alpha": alpha[:n],
                 "d": np.where(found, d[e], 0.0), "s": np.where(found, s[e], 1.0),
                 "rate": np.where(found, rate[e], 1.0), "ok": np.where(found, ok[e], True)}
 
     def _fill(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, remaining: np.ndarray,
               phase0: np.ndarray, col: np.ndarray, d: np.ndarray, s: np.ndarray, rate: np.ndarray,
-              ok: np.ndarray, start_cost: np.ndarray, paths: PathTable) -> dict[str, np.ndarray]:
-        """``Planner._fill`` for many characters: the transfer over ``d`` then end column ``col``."""
+              ok: np.ndarray, start_cost: np.ndarray, alpha: np.ndarray, paths: PathTable) -> dict[str, np.ndarray]:
+        """``Planner._fill`` for many characters: the transfer over ``d`` then end column ``col``
+        (``alpha``: the corner's angle, as ``_ends`` gives it)."""
         gc = gait * self.width + col
         kind = self.kind_at[gc]
         clip = self.clip_at[gc]
@@ -938,7 +940,7 @@ class BatchPlanner:
         is_turn = kind == TURN_KIND
         nux, nuy = paths.ux[nxt], paths.uy[nxt]
         turn_turn = self.clip_turn_at[gc]
-        warp = _wrap(_wrap(h1 - heading, not paths.bounded) - turn_turn, not sure)
+        warp = _wrap(alpha - turn_turn, not sure)
         turn_cost = cost + (dur + 0.02 * np.abs(warp))
         is_jump = kind == TRAVERSE_KIND
         is_pass = kind == PASS_KIND
@@ -1076,7 +1078,7 @@ class BatchPlanner:
             at = found * rest.shape[1] + way  # (row, way in), flat
             fill = self._fill(gait[found], seg_r[found], left_r[found], rest.ravel()[at], phase.ravel()[at],
                               best["col"][found], best["d"][found], best["s"][found], best["rate"][found],
-                              best["ok"][found], base.ravel()[at], paths)
+                              best["ok"][found], base.ravel()[at], best["alpha"][found], paths)
             offset = sum(len(q["cost"]) for q in fills)
             fills.append(fill)
             moved = int(found.searchsorted(k))  # the moving characters' rows come first
