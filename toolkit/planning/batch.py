@@ -540,6 +540,9 @@ class BatchPlanner:
         self.step_slot_len = pad(self.step_len, 0.0)[each, slots]
         self.step_slot_angle = pad(self.step_angle, 0.0)[each, slots]
         self.step_slot_dur = pad(self.step_dur, 0.0)[each, slots]
+        # past 1.5 times a stance's longest step no step fits (it warps to at most 1.4 times its length)
+        longest = np.where(usable, self.step_len, -np.inf).max(axis=1, initial=-np.inf)
+        self.step_reach = 1.5 * longest
         width = max([len(v) for v in p._starts.values()] + [3])  # at least the three nearest
         self.start_clip = _full((n, n, width), -1, dtype=np.int64)
         self.start_width = width
@@ -996,9 +999,9 @@ class BatchPlanner:
         # Standing characters (depth 0) and, for each gait they have no start into, the state after
         # the first clip of the route to it (depth 1).
         idle = _idx(~chars.moving & self.stance[st])
-        s0 = st[idle]
-        rem0 = paths.length[seg_all[idle]] - chars.offset[idle]
-        allowed0 = self.g_allowed.take(paths.flags[seg_all[idle]] & GAIT_FLAGS, axis=0)
+        s0, seg0, facing0, offset0 = st[idle], seg_all[idle], chars.facing[idle], chars.offset[idle]
+        rem0 = paths.length[seg0] - offset0
+        allowed0 = self.g_allowed.take(paths.flags[seg0] & GAIT_FLAGS, axis=0)
         route0 = allowed0 & self.g_route_new.take(s0, axis=0) & (rem0 >= 1e-6)[:, None]
         rf = _idx(route0.ravel())
         ri = rf // per
@@ -1008,28 +1011,33 @@ class BatchPlanner:
         owner = np.concatenate([idle, idle[ri]])
         stance = np.concatenate([s0, self.clip_dst[first]])
         sure = self.angles_ok and paths.bounded and chars.bounded  # every angle here in [-180, 180]
-        facing = np.concatenate([chars.facing[idle], _wrap(chars.facing[idle][ri] + self.clip_turn[first], not sure)])
-        offset = np.concatenate([chars.offset[idle], chars.offset[idle][ri] + self.step_hypot[first]])
+        facing = np.concatenate([facing0, _wrap(facing0[ri] + self.clip_turn[first], not sure)])
+        offset = np.concatenate([offset0, offset0[ri] + self.step_hypot[first]])
         visited = np.concatenate([_full(m0, -1, np.int64), s0[ri]])
         seg, left = seg_all[owner], left_all[owner]
         length, heading = paths.length[seg], paths.heading[seg]
         remaining = length - offset
         goes_on = (left > 0) & ((paths.end_flags[seg] & (STOP | FAILSAFE)) == 0)
-        rows = np.arange(m0 + m1)
-        # A step: the direct transition back into the stance nearest the distance and direction.
-        # (only the steps that can be within reach of the direction: ``step_slot``)
         need = _wrap(heading - facing, not sure)
-        at = stance * 360 + np.minimum(np.floor(need + 180.0), 359.0).astype(np.int64)
-        step = self.step_slot_len.take(at, axis=0)
-        slot = self.step_slot.take(at, axis=0)
-        miss = np.abs(rem360(self.step_slot_angle.take(at, axis=0) - need[:, None] + 180.0, not self.angles_ok,
-                             True) - 180.0)
-        warp = np.abs(remaining[:, None] / step - 1.0)
-        fits = (slot >= 0) & (step > 1e-6) & (miss <= DIRECT_ANGLE_DEG) & (warp <= DIRECT_WARP)
-        cost = np.where(fits, self.step_slot_dur.take(at, axis=0) + 5 * warp + 0.02 * miss, np.inf)
-        pick = cost.argmin(axis=1) + rows * cost.shape[1]  # flat
-        step_clip = slot.ravel()[pick]
-        direct = np.where(remaining < 1e-6, np.inf, cost.ravel()[pick] + np.where(goes_on, STOP_COST, 0.0))
+        # A step: the direct transition back into the stance nearest the distance and direction.
+        # (only the steps that can be within reach of the direction: ``step_slot``; only for the rows
+        # whose length left a step can be warped to: no step fits past 1.4 times its length)
+        near = _idx((remaining >= 1e-6) & (remaining <= self.step_reach[stance]))
+        step_clip = _full(m0 + m1, -1, dtype=np.int64)
+        direct = _full(m0 + m1, np.inf)
+        if len(near):
+            nd = need[near]
+            at = stance[near] * 360 + np.minimum(np.floor(nd + 180.0), 359.0).astype(np.int64)
+            step = self.step_slot_len.take(at, axis=0)
+            slot = self.step_slot.take(at, axis=0)
+            miss = np.abs(rem360(self.step_slot_angle.take(at, axis=0) - nd[:, None] + 180.0, not self.angles_ok,
+                                 True) - 180.0)
+            warp = np.abs(remaining[near][:, None] / step - 1.0)
+            fits = (slot >= 0) & (step > 1e-6) & (miss <= DIRECT_ANGLE_DEG) & (warp <= DIRECT_WARP)
+            cost = np.where(fits, self.step_slot_dur.take(at, axis=0) + 5 * warp + 0.02 * miss, np.inf)
+            pick = cost.argmin(axis=1) + np.arange(len(near)) * cost.shape[1]  # flat
+            step_clip[near] = slot.ravel()[pick]
+            direct[near] = cost.ravel()[pick] + np.where(goes_on[near], STOP_COST, 0.0)
         # Starts: every (standing state, allowed gait with a start from its stance) pair.
         allowed = self.g_allowed.take(paths.flags[seg] & GAIT_FLAGS, axis=0)
         # (a pair whose shortest start and shortest end clip cannot both fit is left out: it would find nothing)
