@@ -169,21 +169,26 @@ def test_the_cheap_remainders_are_numpys_to_the_last_bit(values, shift):
         nan = np.isnan(want)
         return (np.isnan(got) == nan).all() and got[~nan].tobytes() == want[~nan].tobytes()
 
+    def big(v):  # and the same values repeated past 640: the arithmetic, not ``%``
+        return (v, np.tile(v, 1 + 700 // len(v))) if len(v) else (v,)
+
     x = np.array(values)
     for a in (x, x + shift, x / 360.0):
-        with np.errstate(invalid="ignore"):
-            assert same_bits(frac(a), a % 1.0)
-            assert same_bits(rem360(a), a % 360.0)
-        inside = a[(a >= -360.0) & (a < 1080.0)]  # what a caller that knows the range may skip checking
-        assert same_bits(rem360(inside, checked=False), inside % 360.0)
-        narrow = a[(a >= -360.0) & (a < 720.0)]
-        assert same_bits(rem360(narrow, checked=False, narrow=True), narrow % 360.0)
+        for b in big(a):
+            with np.errstate(invalid="ignore"):
+                assert same_bits(frac(b), b % 1.0)
+                assert same_bits(rem360(b), b % 360.0)
+        for inside in big(a[(a >= -360.0) & (a < 1080.0)]):  # what a caller that knows the range may skip checking
+            assert same_bits(rem360(inside, checked=False), inside % 360.0)
+        for narrow in big(a[(a >= -360.0) & (a < 720.0)]):
+            assert same_bits(rem360(narrow, checked=False, narrow=True), narrow % 360.0)
     finite = x[np.isfinite(x)]
-    assert same_bits(_wrap(finite), np.array([wrap(float(v)) for v in finite]))
-    near = finite[(finite >= -540.0) & (finite < 540.0)]
-    assert same_bits(_wrap(near, checked=False), np.array([wrap(float(v)) for v in near]))
-    wider = finite[(finite >= -540.0) & (finite < 900.0)]
-    assert same_bits(_wrap(wider, checked=False, wide=True), np.array([wrap(float(v)) for v in wider]))
+    for f in big(finite):
+        assert same_bits(_wrap(f), np.array([wrap(float(v)) for v in f]))
+    for near in big(finite[(finite >= -540.0) & (finite < 540.0)]):
+        assert same_bits(_wrap(near, checked=False), np.array([wrap(float(v)) for v in near]))
+    for wider in big(finite[(finite >= -540.0) & (finite < 900.0)]):
+        assert same_bits(_wrap(wider, checked=False, wide=True), np.array([wrap(float(v)) for v in wider]))
 
 
 @settings(max_examples=50 * FUZZ, deadline=None)

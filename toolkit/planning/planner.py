@@ -91,8 +91,10 @@ def rem360(a: np.ndarray, checked: bool = True, narrow: bool = False) -> np.ndar
     ``%`` makes it); anything else goes to ``%``. ``checked=False`` is for a caller that knows a is
     in [-360, 1080) or nan (the range is then not looked at), and ``narrow`` for one that knows it
     is in [-360, 720) (the sum or difference of two angles in [-180, 180], plus 180)."""
+    if a.size <= 640:  # small: one ``%`` costs less than the six calls below (the same values)
+        return a % 360.0
     if checked:
-        if a.size == 0 or not (a.min() >= -360.0 and a.max() < 1080.0):
+        if not (a.min() >= -360.0 and a.max() < 1080.0):
             return a % 360.0
         narrow = False
     r = a - _360 * (a >= _360)
