@@ -812,7 +812,8 @@ class BatchPlanner:
         """For characters (rows) entering the transfer of ``gait`` from R ways in (columns of
         ``remaining``, ``phase``, ``base``: the length left, the foot phase, the cost so far; base inf
         where a way in is not usable), the cheapest (way in, end) pair: ``Planner._best_end``'s
-        answer (first of equals in (way in, end) order). Rows with none have ``found`` False."""
+        answer (first of equals in (way in, end) order): ``rows``, the rows that have one (in order),
+        and for each its way in, end column, distance, speed scale, rate, foot fit and corner angle."""
         n, ways = remaining.shape
         width = self.width
         ei, ec, efixed, pr, alpha = self._ends(gait, seg, left, paths)
@@ -892,16 +893,14 @@ class BatchPlanner:
         order = _full(n, ways * width, dtype=np.int64)
         np.minimum.at(order, row[at_least], flat[at_least])
         chosen = at_least[flat[at_least] == order[row[at_least]]]
-        found = np.isfinite(least)
+        found = _idx(np.isfinite(least))  # the rows with a pair, in order, and each one's pair
         e = np.zeros(n, dtype=np.int64)
         e[row[chosen]] = chosen
-        best = np.where(found, order, 0)
-        if not len(row):
-            d = s = rate = np.ones(1)
-            ok = np.ones(1, dtype=bool)
-        return {"found": found, "way": best // width, "col": best % width, "cost": least, "alpha": alpha[:n],
-                "d": np.where(found, d[e], 0.0), "s": np.where(found, s[e], 1.0),
-                "rate": np.where(found, rate[e], 1.0), "ok": np.where(found, ok[e], True)}
+        e = e[found]
+        best = order[found]
+        way = best // width
+        return {"rows": found, "way": way, "col": best - way * width, "alpha": alpha[found],
+                "d": d[e], "s": s[e], "rate": rate[e], "ok": ok[e]}
 
     def _fill(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, remaining: np.ndarray,
               phase0: np.ndarray, col: np.ndarray, d: np.ndarray, s: np.ndarray, rate: np.ndarray,
@@ -1081,12 +1080,12 @@ class BatchPlanner:
                 phase = np.concatenate([phase, ways["phase"]])
                 base = np.concatenate([base, ways["base"]])
             best = self._score(gait, seg_r, left_r, rest, phase, base, paths)
-            found = _idx(best["found"])
-            way = best["way"][found]
+            found = best["rows"]
+            way = best["way"]
             at = found * rest.shape[1] + way  # (row, way in), flat
             fill = self._fill(gait[found], seg_r[found], left_r[found], rest.ravel()[at], phase.ravel()[at],
-                              best["col"][found], best["d"][found], best["s"][found], best["rate"][found],
-                              best["ok"][found], base.ravel()[at], best["alpha"][found], paths)
+                              best["col"], best["d"], best["s"], best["rate"], best["ok"], base.ravel()[at],
+                              best["alpha"], paths)
             offset = sum(len(q["cost"]) for q in fills)
             fills.append(fill)
             moved = int(found.searchsorted(k))  # the moving characters' rows come first
