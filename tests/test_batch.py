@@ -98,40 +98,35 @@ def test_moving_standing_and_routed_characters_are_vectorised_and_read_back_exac
     assert batch.plans() == expected
 
 
-@settings(max_examples=25 * FUZZ, deadline=None)
-@given(st.sampled_from(sorted(SETS)), st.lists(st.tuples(legs, st.floats(-180, 180), st.integers(0, 5)),
-                                                min_size=2, max_size=8))
-def test_the_two_pass_gait_bound_of_large_batches_plans_the_same(name, characters):
+def batched_as_if_large(name, characters, setting, value):
+    """Plan the drawn characters one at a time, then as a batch with the batch module's ``setting``
+    at ``value`` (what a batch of thousands would meet); both plans."""
     import toolkit.planning.batch as batch
 
     tables = SETS[name]
     planner = Planner(tables)
     asked, expected = walk_all(tables, planner, characters)
-    single = batch.SINGLE_PASS_PAIRS
-    batch.SINGLE_PASS_PAIRS = 0  # as a batch of thousands would: two passes
+    kept = getattr(batch, setting)
+    setattr(batch, setting, value)
     try:
-        got = planner.plan_segments(asked)
+        return planner.plan_segments(asked), expected
     finally:
-        batch.SINGLE_PASS_PAIRS = single
-    assert_same_plans(got, expected)
+        setattr(batch, setting, kept)
+
+
+@settings(max_examples=25 * FUZZ, deadline=None)
+@given(st.sampled_from(sorted(SETS)), st.lists(st.tuples(legs, st.floats(-180, 180), st.integers(0, 5)),
+                                                min_size=2, max_size=8))
+def test_the_two_pass_gait_bound_of_large_batches_plans_the_same(name, characters):
+    assert_same_plans(*batched_as_if_large(name, characters, "SINGLE_PASS_PAIRS", 0))  # two passes
 
 
 @settings(max_examples=40 * FUZZ, deadline=None)
 @given(st.sampled_from(sorted(SETS)), st.lists(st.tuples(legs, st.floats(-180, 180), st.integers(0, 5)),
                                                 min_size=1, max_size=8))
 def test_the_look_ahead_answers_the_same_with_arrays_as_one_by_one(name, characters):
-    import toolkit.planning.batch as batch
-
-    tables = SETS[name]
-    planner = Planner(tables)
-    asked, expected = walk_all(tables, planner, characters)
-    one_by_one = batch.LOOK_AHEAD_ONE_BY_ONE
-    batch.LOOK_AHEAD_ONE_BY_ONE = 0  # as the look-ahead of a batch of thousands: every level with arrays
-    try:
-        got = planner.plan_segments(asked)
-    finally:
-        batch.LOOK_AHEAD_ONE_BY_ONE = one_by_one
-    assert_same_plans(got, expected)
+    # every level of the look-ahead with arrays (small batches answer one by one)
+    assert_same_plans(*batched_as_if_large(name, characters, "LOOK_AHEAD_ONE_BY_ONE", 0))
 
 
 @settings(max_examples=50 * FUZZ, deadline=None)
