@@ -447,10 +447,11 @@ class BatchPlanner:
         self.foot_at, self.base_at, self.to_at, self.turn_at = (
             self.foot.ravel(), self.base.ravel(), self.to.ravel(), self.turn.ravel())
         self.allowed_at = allowed.ravel()
-        # the same as Python lists, for the look-ahead's questions answered one by one
+        # the same as Python lists, for the look-ahead's questions answered one by one (only the
+        # columns it asks about: a passed corner, turning clips, take-offs; stops are one test)
         self._columns = [[(int(k), float(b), int(t), float(a), float(c)) for k, b, t, a, c in
                           zip(self.kind[st], self.before[st], self.to[st], self.turn[st], self.carry[st], strict=True)
-                          if k >= 0] for st in range(n)]
+                          if k in (PASS_KIND, TURN_KIND, TRAVERSE_KIND)] for st in range(n)]
         self._allowed_rows = allowed.tolist()
         self._min_stop = [float(x) for x in p._min_stop]
         self.dur = np.array(p._dur + [0.0], dtype=np.float64)
@@ -793,7 +794,7 @@ class BatchPlanner:
             if kind == PASS_KIND:
                 if abs(alpha) > PASS_TURN_DEG:
                     continue
-            elif kind != TURN_KIND or abs(((turn - alpha) + 180.0) % 360.0 - 180.0) > TURN_CORRECTION_DEG:
+            elif kind == TRAVERSE_KIND or abs(((turn - alpha) + 180.0) % 360.0 - 180.0) > TURN_CORRECTION_DEG:
                 continue
             if self._finishes(to, nxt, left - 1, after, depth + 1, paths):
                 return True
