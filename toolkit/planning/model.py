@@ -106,6 +106,14 @@ class Action(NamedTuple):
     note: str = ""
     foot: str | None = None
     """For posttransfers: the foot planted when it starts; for starts: the foot it leaves on."""
+    end_kind: str | None = None
+    """``EndKind`` of the segment end this clip makes (``None`` for clips that end no segment)."""
+    turn_warp_deg: float = 0.0
+    """Turning clips: how far the played turn departs from the clip's authored turn (played - authored)."""
+    start_correction_deg: float = 0.0
+    """Starts: how far the played start direction departs from the clip's authored direction."""
+    step_stretch: float = 1.0
+    """Direct transitions and fail-safe steps: played displacement length / authored length."""
 
     def as_dict(self) -> dict[str, object]:
         def r(v: float, digits: int) -> float:
