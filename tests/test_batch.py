@@ -156,9 +156,9 @@ edge_angles = st.one_of(st.floats(-1e4, 1e4), st.sampled_from(
 def test_the_cheap_remainders_are_numpys_to_the_last_bit(values, shift):
     import numpy as np
 
-    from toolkit.planning.batch import _wrap
     from toolkit.planning.model import wrap
-    from toolkit.planning.planner import frac, rem360
+    from toolkit.planning.numeric import frac, rem360
+    from toolkit.planning.numeric import wrap_array as _wrap
 
     def same_bits(got, want):  # nan where nan, and every other value bit for bit (-0.0 is not 0.0)
         nan = np.isnan(want)
@@ -193,7 +193,8 @@ def test_the_cheap_remainders_are_numpys_to_the_last_bit(values, shift):
 def test_the_turning_slots_looked_at_are_all_that_can_match(name, asked):
     import numpy as np
 
-    from toolkit.planning.batch import TURN_CORRECTION_DEG, _wrap
+    from toolkit.planning.costs import TURN_CORRECTION_DEG
+    from toolkit.planning.numeric import wrap_array as _wrap
 
     batcher = BatchPlanner(Planner(SETS[name]))
     gait = np.array([g % batcher.turn_angle.shape[0] for g, _ in asked], dtype=np.int64)
@@ -213,7 +214,8 @@ def test_the_turning_slots_looked_at_are_all_that_can_match(name, asked):
 def test_the_steps_looked_at_are_all_that_can_be_within_reach(name, asked):
     import numpy as np
 
-    from toolkit.planning.batch import DIRECT_ANGLE_DEG, _wrap
+    from toolkit.planning.costs import DIRECT_ANGLE_DEG
+    from toolkit.planning.numeric import wrap_array as _wrap
 
     batcher = BatchPlanner(Planner(SETS[name]))
     stance = np.array([s % batcher.step_clip.shape[0] for s, _ in asked], dtype=np.int64)

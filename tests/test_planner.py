@@ -442,7 +442,7 @@ def _fit_all_counts(v, c, s_lo, s_hi, p_lo, p_hi, foot_phase, dist, phase0, feet
     st.one_of(st.floats(0.0, 200.0), st.integers(0, 60), st.sampled_from([1e-10, 1e-9, 1e-3])),
     st.booleans()), min_size=1, max_size=30))
 def test_the_fit_looks_at_two_counts_and_finds_what_four_find(rows):
-    from toolkit.planning.planner import fit_arrays
+    from toolkit.planning.fitting import fit_arrays
 
     cols = list(zip(*[(v, c, *lim, fp, p0, foot, (n * v * c + (fp - p0) % 1.0 * v * c) if exact else n)
                       for (v, c), lim, fp, p0, foot, n, exact in rows], strict=True))

@@ -19,16 +19,19 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from ..kinds import ClipKind, Foot, StateKind, TransferKind
 
 FORMAT = "locomo-tables"
 FORMAT_VERSION = 2
 CURVE_SAMPLES = 17
 
-STATE_KINDS = ("stance", "transfer")
-CLIP_KINDS = ("idle", "loop", "pretransfer", "posttransfer", "stance", "direct", "unused")
-FEET = ("left", "right")
-TRANSFER_KINDS = ("gait", "traversal")
-ACTION_KINDS = (2, 3, 4, 5)  # clip kinds that move the character between states
+# The names of the kind codes, in code order, from the one definition (toolkit/kinds.py).
+STATE_KINDS = tuple(k.name.lower() for k in StateKind)
+CLIP_KINDS = tuple(k.name.lower() for k in ClipKind)
+FEET = tuple(k.label for k in Foot)
+TRANSFER_KINDS = tuple(k.name.lower() for k in TransferKind)
+ACTION_KINDS = (ClipKind.PRETRANSFER, ClipKind.POSTTRANSFER, ClipKind.STANCE, ClipKind.DIRECT)
+"""Clip kinds that move the character between states."""
 ROUTE_METRICS = ("time", "space")
 
 # Column name -> dtype, in the order they are written. Indices are -1 where nothing applies.

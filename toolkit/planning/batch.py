@@ -31,28 +31,29 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import DTypeLike
 
-from .model import Action, CharacterState, Segment, SegmentPlan, wrap
-from .planner import (
+from .costs import (
+    CORRECTION_COST_PER_DEG,
     DIRECT_ANGLE_DEG,
     DIRECT_WARP,
     EXTRA_COST,
     FAILSAFE_COST,
-    FEASIBILITY_DEPTH,
+    FIT_WEIGHT,
     FOOT_MISMATCH_COST,
     NOT_FINAL_COST,
+    OVER_CAP_COST_PER_DEG,
     PASS_TURN_DEG,
     START_CORRECTION_DEG,
+    STEP_WARP_WEIGHT,
     STOP_COST,
     TURN_CORRECTION_DEG,
-    Planner,
-    _180,
-    _360,
-    fit_arrays,
-    frac,
-    rem360,
+    least_travel_array,
 )
+from .fitting import fit_arrays
+from .model import Action, CharacterState, Segment, SegmentPlan, wrap
+from .numeric import frac, rem360
+from .numeric import wrap_array as _wrap
+from .planner import FEASIBILITY_DEPTH, Planner
 
-_M180 = np.array(-180.0)
 CROUCH, NO_RUN, WALK, STOP, FAILSAFE, JUMP = 1, 2, 4, 8, 16, 32
 FLAG_BITS = {"crouch": CROUCH, "no_run": NO_RUN, "walk": WALK, "stop": STOP, "failsafe": FAILSAFE, "jump": JUMP}
 """The flags the planner reads, as bits (other flags do not change a plan)."""
@@ -110,15 +111,6 @@ def _row_any(a: np.ndarray) -> np.ndarray:
     for j in range(a.shape[1]):
         out = out | a[:, j]
     return out
-
-
-def _wrap(x: np.ndarray, checked: bool = True, wide: bool = False) -> np.ndarray:
-    """``wrap`` element for element: an angle in (-180, 180]. ``checked=False`` where x is known
-    to be in [-540, 540) (the sum or difference of two angles in [-180, 180]), or, ``wide``, in
-    [-540, 900) (of three)."""
-    a = rem360(x + _180, checked, not wide) - _180
-    a += _360 * (a == _M180)  # (a is never -0.0: r - 180.0 is +0.0 for r = 180); 0-d constants: see planner._0
-    return a
 
 
 @dataclass
@@ -713,7 +705,7 @@ class BatchPlanner:
         rows.append(r)
         cols.append(c)
         fixed.append((self.base_at[gc] + ahead[r] / self.inv_speed[to])
-                     + 0.02 * np.abs(_wrap(alpha[r] - self.turn_at[gc], not sure)))
+                     + CORRECTION_COST_PER_DEG * np.abs(_wrap(alpha[r] - self.turn_at[gc], not sure)))
         # take-offs
         jr = _idx(jump)
         if len(jr):
@@ -859,8 +851,7 @@ class BatchPlanner:
         # option's cost does not.)
         v = self.speed[g]
         time = np.where(d > 1e-9, d / v, 0.0)
-        top = np.minimum(np.maximum(np.sqrt(time / 10.0), 1.0), np.maximum(self.s_hi[g], 1.0))
-        least = np.where(time <= 10.0, time, time / top + 10.0 * (top - 1.0))
+        least = least_travel_array(time, self.s_hi[g])
         bound = np.where(v > 0, fixed[fp] + least + base_at[rw], -np.inf)
         flat = fr * width + col
         # each row's least bound (by scatter-min: a dense (rows, ways x ends) grid and an argmin along
@@ -872,7 +863,7 @@ class BatchPlanner:
         def costed(e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
             s, rate, ok = self._fit(g[e], d[e] + extra[fp[e]], phase_at[rw[e]], feet[fp[e]])
             travel = np.where(d[e] > 1e-9, d[e] / (self.speed[g[e]] * s), 0.0)
-            cost = ((fixed[fp[e]] + travel) + 10 * (np.abs(s - 1) + np.abs(rate - 1))) \
+            cost = ((fixed[fp[e]] + travel) + FIT_WEIGHT * (np.abs(s - 1) + np.abs(rate - 1))) \
                 + np.where(ok, 0.0, FOOT_MISMATCH_COST)
             return cost + base_at[rw[e]], s, rate, ok
 
@@ -923,7 +914,7 @@ class BatchPlanner:
         moves = d > 1e-9
         tx, ty = px + ux * d, py + uy * d
         tr_duration = d / (v * s)
-        cost = np.where(moves, cost + (tr_duration + 10 * (np.abs(s - 1) + np.abs(rate - 1))), cost)
+        cost = np.where(moves, cost + (tr_duration + FIT_WEIGHT * (np.abs(s - 1) + np.abs(rate - 1))), cost)
         phase = np.where(d > 0, frac(phase0 + d * rate / (v * s * self.cycle[gait])), phase0)
         trigger = length - before
         last = left == 0
@@ -944,7 +935,7 @@ class BatchPlanner:
         nux, nuy = paths.ux[nxt], paths.uy[nxt]
         turn_turn = self.clip_turn_at[gc]
         warp = _wrap(alpha - turn_turn, not sure)
-        turn_cost = cost + (dur + 0.02 * np.abs(warp))
+        turn_cost = cost + (dur + CORRECTION_COST_PER_DEG * np.abs(warp))
         is_jump = kind == TRAVERSE_KIND
         is_pass = kind == PASS_KIND
         end_x = np.where(is_turn, ex + nux * carry, ex)
@@ -1034,7 +1025,8 @@ class BatchPlanner:
                                  True) - 180.0)
             warp = np.abs(remaining[near][:, None] / step - 1.0)
             fits = (slot >= 0) & (step > 1e-6) & (miss <= DIRECT_ANGLE_DEG) & (warp <= DIRECT_WARP)
-            cost = np.where(fits, self.step_slot_dur.take(at, axis=0) + 5 * warp + 0.02 * miss, np.inf)
+            cost = np.where(fits, self.step_slot_dur.take(at, axis=0) + STEP_WARP_WEIGHT * warp
+                            + CORRECTION_COST_PER_DEG * miss, np.inf)
             pick = cost.argmin(axis=1) + np.arange(len(near)) * cost.shape[1]  # flat
             step_clip[near] = slot.ravel()[pick]
             direct[near] = cost.ravel()[pick] + np.where(goes_on[near], STOP_COST, 0.0)
@@ -1221,8 +1213,7 @@ class BatchPlanner:
         distance = remaining - self.widest_start[stance, gait] - self.longest_end[gait]
         v = self.speed[gait]
         d = np.where(distance > 1e-9, distance / v, 0.0)
-        top = np.minimum(np.maximum(np.sqrt(d / 10.0), 1.0), np.maximum(self.s_hi[gait], 1.0))
-        travel = np.where(d <= 10.0, d, d / top + 10.0 * (top - 1.0))
+        travel = least_travel_array(d, self.s_hi[gait])
         return self.quickest_start[stance, gait] + travel + np.where(stops_only, self.quickest_stop[gait], 0.0)
 
     def _failsafe(self, stance: np.ndarray, seg: np.ndarray, facing: np.ndarray, offset: np.ndarray,
@@ -1280,8 +1271,8 @@ class BatchPlanner:
         after, extra = after_at.reshape(-1, 3), extra_at.reshape(-1, 3)
         correction = _wrap((heading[:, None] - after) - self.dirs[clip3], not sure, wide=True)  # after: wrapped
         usable = real & (np.abs(correction) <= 90.0)
-        base = ((extra + self.dur[clip3]) + 0.02 * np.abs(correction)) \
-            + 0.2 * np.maximum(0.0, np.abs(correction) - self.cap)
+        base = ((extra + self.dur[clip3]) + CORRECTION_COST_PER_DEG * np.abs(correction)) \
+            + OVER_CAP_COST_PER_DEG * np.maximum(0.0, np.abs(correction) - self.cap)
         return {"base": np.where(usable, base, np.inf), "rest": remaining[:, None] - self.space[clip3],
                 "phase": self.after_start[clip3], "start": clip3, "turns_all": turns}
 

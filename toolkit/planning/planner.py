@@ -32,27 +32,30 @@ import numpy as np
 
 from ..compile.tables import Tables
 from ..errors import LocomoError, UsageError
+from .costs import (
+    CORRECTION_COST_PER_DEG,
+    DIRECT_ANGLE_DEG,
+    DIRECT_WARP,
+    EXTRA_COST,
+    FAILSAFE_COST,
+    FIT_WEIGHT,
+    FOOT_MISMATCH_COST,
+    NOT_FINAL_COST,
+    OVER_CAP_COST_PER_DEG,
+    PASS_TURN_DEG,
+    SQUEEZED_STOP_COST,
+    START_CORRECTION_DEG,
+    STEP_WARP_WEIGHT,
+    STOP_COST,
+    TURN_CORRECTION_DEG,
+    least_travel,
+)
+from .fitting import fit_arrays, fit_one
 from .model import Action, CharacterState, Plan, Segment, SegmentPlan, along, wrap
 
 IDLE, LOOP, PRE, POST, STANCE, DIRECT = 0, 1, 2, 3, 4, 5
-START_CORRECTION_DEG = 30.0
-"""A start may be steered this far from its authored direction."""
-TURN_CORRECTION_DEG = 25.0
-"""A turning clip may be warped this far from its authored turn."""
-PASS_TURN_DEG = 12.0
-"""Corners shallower than this are steered through by the transfer, with no clip."""
-DIRECT_WARP = 0.4
-DIRECT_ANGLE_DEG = 30.0
-FAILSAFE_COST = 20.0
-STOP_COST = 4.0
-FOOT_MISMATCH_COST = 3.0
-NOT_FINAL_COST = 0.5
-EXTRA_COST = 1.0
 
 
-_KS = np.array([-1.0, 0.0, 1.0, 2.0])
-_KS_LIST = (-1.0, 0.0, 1.0, 2.0)
-"""Whole foot cycles around the nearest count tried when fitting a transfer's length (see fit_scale)."""
 _STOP_FLAGS = frozenset({"stop", "failsafe"})
 _FEET = {0: "left", 1: "right", -1: None}
 EndRow = tuple[str, int, float, float, int, float, float]
@@ -70,120 +73,6 @@ def _total(values: list[float], clips: list[int]) -> float:
     for c in clips:
         out += values[c]
     return out
-
-
-def frac(x: np.ndarray) -> np.ndarray:
-    """``x % 1.0`` element for element, to the last bit, at a fraction of numpy's cost: for x >= 0
-    both are the exact fractional part; for x < 0, ``%`` adds 1.0 to the exact fmod, the same single
-    rounding as x - floor(x)."""
-    return x - np.floor(x)
-
-
-_0, _180, _360, _720 = (np.array(x) for x in (0.0, 180.0, 360.0, 720.0))
-"""Constants as 0-d arrays, for the array arithmetic called most often: numpy converts a Python
-float operand on every call (~0.5 us on these machines), a 0-d float64 array it takes as it is (the
-same values, the same results)."""
-
-
-def rem360(a: np.ndarray, checked: bool = True, narrow: bool = False) -> np.ndarray:
-    """``a % 360.0`` element for element, to the last bit: on [-360, 1080) it is a, a - 360 or
-    a - 720 (exact: whole numbers off a float of about their size) or a + 360 (one rounding, as
-    ``%`` makes it); anything else goes to ``%``. ``checked=False`` is for a caller that knows a is
-    in [-360, 1080) or nan (the range is then not looked at), and ``narrow`` for one that knows it
-    is in [-360, 720) (the sum or difference of two angles in [-180, 180], plus 180)."""
-    if a.size <= 640:  # small: one ``%`` costs less than the six calls below (the same values)
-        return a % 360.0
-    if checked:
-        if not (a.min() >= -360.0 and a.max() < 1080.0):
-            return a % 360.0
-        narrow = False
-    r = a - _360 * (a >= _360)
-    if not narrow:
-        r -= _360 * (a >= _720)
-    r += _360 * (a < _0)
-    return r
-
-
-def _fit_column(cycles: np.ndarray, wanted: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray, rate_lo: np.ndarray,
-                rate_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """One count's column of ``fit_arrays`` (or, broadcast, several): its cost (inf where the rate
-    limits, widened by 1e-9 each way, refuse it), scale, rate."""
-    ratio = np.where(wanted > 1e-9, cycles / wanted, np.inf)
-    scale = np.minimum(np.maximum(ratio, s_lo), s_hi)  # np.clip, per element
-    finite = np.isfinite(ratio)
-    rate = np.where(finite, scale / ratio, np.inf)
-    good = finite & (rate >= rate_lo) & (rate <= rate_hi)
-    return np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf), scale, rate
-
-
-def _fit_column_regular(cycles: np.ndarray, wanted: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
-                        rate_lo: np.ndarray, rate_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``_fit_column`` for rate limits known to be positive and finite: an infinite ratio then
-    gives a rate of 0 and a zero one an infinite rate, both outside them, so that the ratio's
-    finiteness need not be looked at (the same cost; the scale and rate differ only where the
-    cost is inf, and are not used there)."""
-    ratio = np.where(wanted > 1e-9, cycles / wanted, np.inf)
-    scale = np.minimum(np.maximum(ratio, s_lo), s_hi)
-    rate = scale / ratio
-    good = (rate >= rate_lo) & (rate <= rate_hi)
-    return np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf), scale, rate
-
-
-def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray, p_lo: np.ndarray,
-               p_hi: np.ndarray, foot_phase: np.ndarray, dist: np.ndarray, phase0: np.ndarray, feet: np.ndarray,
-               regular: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The speed-scale fit element for element, each element with its gait's figures (speed, cycle,
-    limits, and the phase of the wanted foot); see ``Planner.fit_scale``. Shared by the planner and
-    the batch planner, so that both do the same arithmetic.
-
-    Two foot-cycle counts are enough where the limits contain 1 (``fit_one`` tries four): the fit's
-    cost, as a function of ratio = cycles / wanted, falls strictly to ratio = 1 and rises strictly
-    after it (|ratio - 1| inside the scale limits, then the clamped scale plus the rate's distance
-    from 1), and the counts the rate limits allow make an interval around 1. The ratios fall as the
-    count rises, so the least cost is at one of the two counts whose wanted lengths bracket
-    ``cycles`` (wanted <= cycles < next wanted, picked in floats so that a rounded floor cannot shift
-    them), the lower on a tie, which is what the argmin over all four returns: no count beyond them
-    can tie (adjacent ratios differ by about 1 / wanted, far above rounding while cycles < 1e9).
-
-    ``regular``: the caller knows that every element's limits contain 1, its rate limits are
-    positive and finite, and its speed and cycle positive (they are then not looked at)."""
-    free = feet < 0
-    target = np.where(free, phase0, foot_phase)
-    offset = target - phase0
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        cycles = dist / (v * c)
-        delta = frac(offset)
-        base = np.floor(cycles - delta)
-        rate_lo, rate_hi = p_lo - 1e-9, p_hi + 1e-9
-        if bool((cycles < 1e9).all()) and (regular or bool(
-                ((s_lo <= 1.0) & (s_hi >= 1.0) & (p_lo <= 1.0) & (p_hi >= 1.0)).all())):
-            # Only the two counts around the exact one can be the least (see above): each column on
-            # its own, the lower count first (the argmin's first of equals).
-            k0 = np.where(base + delta > cycles, -1.0, np.where((base + 1.0) + delta <= cycles, 1.0, 0.0))
-            column = _fit_column_regular if regular else _fit_column
-            fits = [column(cycles, (base + k) + delta, s_lo, s_hi, rate_lo, rate_hi) for k in (k0, k0 + 1.0)]
-            (c0, s0, r0), (c1, s1, r1) = fits
-            second = c1 < c0
-            found = np.isfinite(np.where(second, c1, c0))
-            use = found & ~free
-            s = np.where(use, np.where(second, s1, s0), 1.0)
-            p = np.where(use, np.where(second, r1, r0), 1.0)
-        else:
-            cost, scale, rate = _fit_column(cycles[:, None], (base[:, None] + _KS[None, :]) + delta[:, None],
-                                            s_lo[:, None], s_hi[:, None], rate_lo[:, None], rate_hi[:, None])
-            best = np.argmin(cost, axis=1)
-            rows = np.arange(len(dist))
-            found = np.isfinite(cost[rows, best])
-            s = np.where(found & ~free, scale[rows, best], 1.0)
-            p = np.where(found & ~free, rate[rows, best], 1.0)
-    # No distance left: only a foot that is already (nearly) planted lands.
-    still = dist <= 1e-9
-    near = np.abs(frac(offset + 0.5) - 0.5) < 0.08
-    ok = np.where(still, near, found) | free
-    if regular:
-        return np.where(still, 1.0, s), np.where(still, 1.0, p), ok
-    degenerate = (v <= 0) | (c <= 0)  # a gait that does not move: nothing to fit
-    return np.where(still | degenerate, 1.0, s), np.where(still | degenerate, 1.0, p), ok | degenerate
 
 
 class PlanningError(LocomoError):
@@ -397,37 +286,8 @@ class Planner:
                           np.broadcast_to(np.asarray(phase0, dtype=np.float64), (n,)), feet)
 
     def fit_one(self, gait: int, dist: float, phase0: float, foot: int) -> tuple[float, float, bool]:
-        """``fit_scale`` for one (distance, start phase, foot), in plain Python (same arithmetic)."""
-        v, c, s_lo, s_hi, p_lo, p_hi, phases = self._gait[gait]
-        if v <= 0 or c <= 0:
-            return 1.0, 1.0, True
-        target = phase0 if foot < 0 else phases[foot]
-        if dist <= 1e-9:  # no distance left: only a foot that is already (nearly) planted lands
-            return 1.0, 1.0, foot < 0 or abs(((target - phase0) + 0.5) % 1.0 - 0.5) < 0.08
-        if foot < 0:
-            return 1.0, 1.0, True
-        cycles = dist / (v * c)
-        delta = (target - phase0) % 1.0
-        base = math.floor(cycles - delta)
-        best = math.inf
-        s = p = 1.0
-        lo, hi = p_lo - 1e-9, p_hi + 1e-9
-        for k in _KS_LIST:
-            wanted = (base + k) + delta
-            if wanted <= 1e-9:
-                continue
-            ratio = cycles / wanted
-            scale = ratio if ratio > s_lo else s_lo  # np.clip: min(max(ratio, lo), hi)
-            if scale > s_hi:
-                scale = s_hi
-            if ratio == 0.0:
-                continue  # the rate would be infinite
-            rate = scale / ratio
-            if lo <= rate <= hi:
-                cost = abs(scale - 1) + abs(rate - 1)
-                if cost < best:
-                    best, s, p = cost, scale, rate
-        return (s, p, True) if best != math.inf else (1.0, 1.0, False)
+        """``fit_scale`` for one (distance, start phase, foot), in plain Python (``fitting.fit_one``)."""
+        return fit_one(self._gait[gait], dist, phase0, foot)
 
     def _end_cost(self, gait: int, remaining: float, phase0: float, option: EndRow,
                   ) -> tuple[float, tuple[float, float, bool]]:
@@ -437,10 +297,10 @@ class Planner:
         if distance < -1e-6:
             return math.inf, (1.0, 1.0, False)
         distance = max(distance, 0.0)
-        fit = self.fit_one(gait, distance + option[6], phase0, option[4])
+        fit = fit_one(self._gait[gait], distance + option[6], phase0, option[4])
         s, p, ok = fit
         travel = distance / (self._speed[gait] * s) if distance > 1e-9 else 0.0
-        return option[5] + travel + 10 * (abs(s - 1) + abs(p - 1)) + (0.0 if ok else FOOT_MISMATCH_COST), fit
+        return option[5] + travel + FIT_WEIGHT * (abs(s - 1) + abs(p - 1)) + (0.0 if ok else FOOT_MISMATCH_COST), fit
 
     def _travel_bound(self, gait: int, distance: float) -> float:
         """A lower bound of travel + speed-scale penalty over ``distance`` (metres, >= 0): the
@@ -448,10 +308,7 @@ class Planner:
         if distance <= 1e-9:
             return 0.0
         d = distance / self._speed[gait]
-        if d <= 10.0:
-            return d
-        s = min(math.sqrt(d / 10.0), max(self._gait[gait][3], 1.0))
-        return d / s + 10.0 * (s - 1.0)
+        return least_travel(d, self._gait[gait][3])
 
     # -- the plan -------------------------------------------------------------------------------
     def plan(self, points: list[tuple[float, float]], flags: list[frozenset[str]] | None = None,
@@ -622,7 +479,7 @@ class Planner:
                 continue
             if min_stop[to] <= (ahead_len - half) + 1e-6 or self._can_finish(to, segments, i + 1, half, 1):
                 fixed = self._dur[c] + ahead_len / max(speed[to], 1e-6)
-                fixed += 0.02 * abs(wrap(alpha - turn))
+                fixed += CORRECTION_COST_PER_DEG * abs(wrap(alpha - turn))
                 rows.append(("turn", c, half, half, self._entry[c], fixed, 0.0))
         memo[key] = rows
         return rows
@@ -687,7 +544,7 @@ class Planner:
             return math.inf, -1, -1, (1.0, 1.0, False)
         firsts = []
         for st in starts:
-            if st[0] > 10.0 * v:
+            if st[0] > FIT_WEIGHT * v:
                 return self._best_end_heap(gait, starts, rows, resolve)
             firsts.append(st[2] + st[0] / v)
         keys = [row[5] - row[2] / v for row in rows]
@@ -745,7 +602,7 @@ class Planner:
                 if distance < -1e-6:
                     continue
                 d = distance / v if distance > 1e-9 else 0.0  # the travel bound, inline when <= 10 s
-                heap.append((row[5] + (d if d <= 10.0 else self._travel_bound(gait, distance)) + base, r * n + e))
+                heap.append((row[5] + (d if d <= FIT_WEIGHT else self._travel_bound(gait, distance)) + base, r * n + e))
         heapq.heapify(heap)
         best, best_flat, best_fit = math.inf, -1, (1.0, 1.0, False)
         while heap:
@@ -783,7 +640,7 @@ class Planner:
         bound first, then every row whose bound is not above the best cost in hand."""
         v = self._speed[gait]
         n = len(rows)
-        if v <= 0 or not n or remaining > 10.0 * v:
+        if v <= 0 or not n or remaining > FIT_WEIGHT * v:
             _c, _r, e, fit = self._best_end(gait, [[remaining, phase, 0.0, True]], rows)
             return e, fit
         first = remaining / v
@@ -841,7 +698,7 @@ class Planner:
             if goal == "pass":  # aim the feet at the next segment's end clip, which follows unbroken
                 foot_wanted, extra = self._pass_lookahead(gait, segments, i)
                 fit_distance = distance + extra
-            fit = self.fit_one(gait, fit_distance, state.phase, foot_wanted)
+            fit = fit_one(self._gait[gait], fit_distance, state.phase, foot_wanted)
         s, p, ok = fit
         if not ok:
             cost += FOOT_MISMATCH_COST
@@ -855,7 +712,7 @@ class Planner:
             loop = self._loop_names[gait]
             actions.append(Action("transfer", loop, pos, end_pos, heading, heading, at, s, p, duration, seg.index,
                                   f"{distance:.2f} m"))
-            cost += duration + 10 * (abs(s - 1) + abs(p - 1))
+            cost += duration + FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
             pos = end_pos
         phase = (state.phase + distance * p / (v * s * self._cycle[gait])) % 1.0 if distance > 0 else state.phase
         trigger = length - before
@@ -904,7 +761,7 @@ class Planner:
         warp = wrap(wrap(h - heading) - turn)
         actions.append(Action("posttransfer", name, pos, out_pos, heading, h, trigger, 1.0, p, duration,
                               seg.index, f"turn {turn:+.0f}, warp {warp:+.1f} deg", foot))
-        cost += duration + 0.02 * abs(warp)
+        cost += duration + CORRECTION_COST_PER_DEG * abs(warp)
         end = CharacterState(to, out_pos, h, h, True, self._after_post[clip], carry)
         return _Candidate(cost, actions, end, goal, warnings)
 
@@ -917,7 +774,7 @@ class Planner:
         if not ok:
             cost += FOOT_MISMATCH_COST
         if distance > 1e-9:
-            cost += distance / (self._speed[gait] * s) + 10 * (abs(s - 1) + abs(p - 1))
+            cost += distance / (self._speed[gait] * s) + FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
         if goal == "pass":
             return cost
         duration = self._dur[clip]
@@ -932,7 +789,7 @@ class Planner:
         if goal == "traverse":
             return cost + duration
         warp = wrap(wrap(segments[i + 1].heading - segments[i].heading) - self._turn[clip])
-        return cost + (duration + 0.02 * abs(warp))
+        return cost + (duration + CORRECTION_COST_PER_DEG * abs(warp))
 
     def _loop_clip(self, gait: int) -> str:
         return self._loops.get(gait, self.state_names[gait])
@@ -971,7 +828,7 @@ class Planner:
         action = Action("posttransfer", self.names[clip], pos, seg.end, seg.heading, seg.heading, state.offset, 1.0,
                         1.0, float(self.duration[clip]), seg.index, foot=foot, note="squeezed stop")
         end = CharacterState(int(self.dst[clip]), seg.end, seg.heading, seg.heading, False)
-        return _Candidate(100.0, [action], end, "stop",
+        return _Candidate(SQUEEZED_STOP_COST, [action], end, "stop",
                           [f"segment {seg.index}: only {remaining:.2f} m left to stop from "
                            f"{self.state_names[state.state]} ({self.names[clip]} needs {self.space[clip]:g} m)"])
 
@@ -1029,7 +886,7 @@ class Planner:
         quickest, widest = self._start_costs[(stance, gait)]
         distance = remaining - widest - self._longest_end[gait]
         d = distance / self._speed[gait] if distance > 1e-9 else 0.0
-        travel = d if d <= 10.0 else self._travel_bound(gait, distance)
+        travel = d if d <= FIT_WEIGHT else self._travel_bound(gait, distance)
         return quickest + travel + (self._quickest_stop[gait] if stops_only else 0.0)
 
     def _start_options(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
@@ -1067,7 +924,8 @@ class Planner:
             correction = wrap(heading - facing - dirs[clip])
             if abs(correction) > 90.0:
                 return math.inf
-            return extra_cost + self._dur[clip] + 0.02 * abs(correction) + 0.2 * max(0.0, abs(correction) - cap)
+            return extra_cost + self._dur[clip] + CORRECTION_COST_PER_DEG * abs(correction) \
+                + OVER_CAP_COST_PER_DEG * max(0.0, abs(correction) - cap)
 
         least_turn = self._least_turn(state.state)
         table: list[list] = []
@@ -1076,7 +934,8 @@ class Planner:
             pre = [remaining - self._space[clip], self._after_start[clip], 0.0, False]
             if miss[k] > cap:  # a turn in place first, maybe: cost it only if it could win
                 m = miss[k]
-                pre[2] = self._dur[clip] + min(0.02 * m + 0.2 * (m - cap), EXTRA_COST + least_turn) - 1e-6
+                pre[2] = self._dur[clip] + min(CORRECTION_COST_PER_DEG * m + OVER_CAP_COST_PER_DEG * (m - cap),
+                                                EXTRA_COST + least_turn) - 1e-6
             else:
                 pre[2], pre[3] = base_of(r), True
             table.append(pre)
@@ -1167,7 +1026,7 @@ class Planner:
             miss = abs((angle - need + 180.0) % 360.0 - 180.0)
             warp = abs(remaining / step - 1.0)
             if miss <= DIRECT_ANGLE_DEG and warp <= DIRECT_WARP:
-                cost = duration + 5 * warp + 0.02 * miss
+                cost = duration + STEP_WARP_WEIGHT * warp + CORRECTION_COST_PER_DEG * miss
                 if cost < best:
                     best, pick = cost, k
         if pick < 0:

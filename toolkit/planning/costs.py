@@ -1,0 +1,79 @@
+"""The planner's cost model and limits: every weight a plan is ranked by, named once.
+
+A candidate's cost is its time (seconds of clips and travel) plus penalties in the same unit. Both
+drivers — the one-character search (``planner.py``) and the batch driver (``batch.py``) — read
+these names; neither writes a weight as a bare number. Issue 12 (plan quality) changes the model
+here.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+# -- limits: what may be warped or steered, and how far --------------------------------------------
+START_CORRECTION_DEG = 30.0
+"""A start may be steered this far from its authored direction (at no more than the correction cost)."""
+TURN_CORRECTION_DEG = 25.0
+"""A turning clip may be warped this far from its authored turn."""
+PASS_TURN_DEG = 12.0
+"""Corners shallower than this are steered through by the transfer, with no clip."""
+DIRECT_WARP = 0.4
+"""A step (direct transition) may be stretched or shrunk by this fraction of its length."""
+DIRECT_ANGLE_DEG = 30.0
+"""A step may be played this far off its authored direction."""
+
+# -- weights ------------------------------------------------------------------------------------------
+CORRECTION_COST_PER_DEG = 0.02
+"""Per degree a clip is played off its authored angle: a start's correction, a turning clip's warp,
+a step's direction miss."""
+OVER_CAP_COST_PER_DEG = 0.2
+"""Per degree of a start's correction beyond the cap (``max(START_CORRECTION_DEG, the set's
+fail-safe tolerance)``), on top of ``CORRECTION_COST_PER_DEG``."""
+FIT_WEIGHT = 10.0
+"""Per unit the transfer's speed scale and playback rate depart from 1: ``FIT_WEIGHT * (|s - 1| + |p - 1|)``.
+Also the travel time past which the least travel cost (``least_travel``) is below the time itself."""
+STEP_WARP_WEIGHT = 5.0
+"""Per unit a step is stretched or shrunk (``|played length / authored length - 1|``)."""
+FAILSAFE_COST = 20.0
+"""Playing the fail-safe (turn toward the target, step there)."""
+STOP_COST = 4.0
+"""Stopping where the path goes on."""
+FOOT_MISMATCH_COST = 3.0
+"""An end clip that starts on the wrong foot (no speed scale inside the limits lands on it)."""
+NOT_FINAL_COST = 0.5
+"""A stop that is not final (a clip must follow it)."""
+EXTRA_COST = 1.0
+"""Each turn in place played before a start."""
+SQUEEZED_STOP_COST = 100.0
+"""A moving character for whom nothing fits stops as soon as it can, past the end if need be."""
+
+
+def fit_penalty(s: float, p: float) -> float:
+    """What a transfer's speed scale ``s`` and playback rate ``p`` cost (scalars or arrays)."""
+    return FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
+
+
+def least_travel(time: float, s_hi: float) -> float:
+    """A lower bound of travel time plus ``fit_penalty`` over a distance that takes ``time`` seconds
+    at speed scale 1, the scale at most ``max(s_hi, 1)``: min over s of time / s + FIT_WEIGHT (s - 1),
+    at s = sqrt(time / FIT_WEIGHT) (>= 1 once time passes FIT_WEIGHT; below it, time itself)."""
+    if time <= FIT_WEIGHT:
+        return time
+    s = min(math.sqrt(time / FIT_WEIGHT), max(s_hi, 1.0))
+    return time / s + FIT_WEIGHT * (s - 1.0)
+
+
+def least_travel_array(time: np.ndarray, s_hi: np.ndarray) -> np.ndarray:
+    """``least_travel`` element for element (the same floats)."""
+    top = np.minimum(np.maximum(np.sqrt(time / FIT_WEIGHT), 1.0), np.maximum(s_hi, 1.0))
+    return np.where(time <= FIT_WEIGHT, time, time / top + FIT_WEIGHT * (top - 1.0))
+
+
+__all__ = [
+    "CORRECTION_COST_PER_DEG", "DIRECT_ANGLE_DEG", "DIRECT_WARP", "EXTRA_COST", "FAILSAFE_COST", "FIT_WEIGHT",
+    "FOOT_MISMATCH_COST", "NOT_FINAL_COST", "OVER_CAP_COST_PER_DEG", "PASS_TURN_DEG", "SQUEEZED_STOP_COST",
+    "START_CORRECTION_DEG", "STEP_WARP_WEIGHT", "STOP_COST", "TURN_CORRECTION_DEG", "fit_penalty", "least_travel",
+    "least_travel_array",
+]
