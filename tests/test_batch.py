@@ -99,9 +99,12 @@ def test_moving_standing_and_routed_characters_are_vectorised_and_read_back_exac
 
 
 def batched_as_if_large(name, characters, setting, value):
-    """Plan the drawn characters one at a time, then as a batch with the batch module's ``setting``
+    """Plan the drawn characters one at a time, then as a batch with the planning module's ``setting``
     at ``value`` (what a batch of thousands would meet); both plans."""
-    import toolkit.planning.batch as batch
+    import toolkit.planning.batch
+    import toolkit.planning.lookahead
+
+    batch = toolkit.planning.lookahead if setting == "LOOK_AHEAD_ONE_BY_ONE" else toolkit.planning.batch
 
     tables = SETS[name]
     planner = Planner(tables)

@@ -31,6 +31,18 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import DTypeLike
 
+from ..kinds import ActionKind, EndKind
+from .actions import (
+    after_direct,
+    direct_action,
+    end_action,
+    failsafe,
+    start_action,
+    step_action,
+    transfer_action,
+    wrong_foot_warning,
+)
+from .core import PlanTables, SegmentPlanner
 from .costs import (
     CORRECTION_COST_PER_DEG,
     DIRECT_ANGLE_DEG,
@@ -48,39 +60,26 @@ from .costs import (
     TURN_CORRECTION_DEG,
     least_travel_array,
 )
+from .ends import KIND_OF_CODE
+from .ends import PASS as PASS_KIND  # noqa: E402
+from .ends import STOP as STOP_KIND  # noqa: E402
+from .ends import TRAVERSE as TRAVERSE_KIND  # noqa: E402
+from .ends import TURN as TURN_KIND  # noqa: E402
 from .fitting import fit_arrays
+from .lookahead import can_finish
 from .model import Action, CharacterState, Segment, SegmentPlan, wrap
 from .numeric import frac, rem360
 from .numeric import wrap_array as _wrap
-from .planner import FEASIBILITY_DEPTH, Planner
+from .paths import FAILSAFE, GAIT_FLAGS, JUMP, STOP, CharacterBatch, PathTable, flag_bits
 
-CROUCH, NO_RUN, WALK, STOP, FAILSAFE, JUMP = 1, 2, 4, 8, 16, 32
-FLAG_BITS = {"crouch": CROUCH, "no_run": NO_RUN, "walk": WALK, "stop": STOP, "failsafe": FAILSAFE, "jump": JUMP}
-"""The flags the planner reads, as bits (other flags do not change a plan)."""
-GAIT_FLAGS = CROUCH | NO_RUN | WALK
-STOP_KIND, PASS_KIND, TURN_KIND, TRAVERSE_KIND = 0, 1, 2, 3
-GOALS = ("stop", "pass", "turn", "traverse")
 PLAN_MOVING, PLAN_DIRECT, PLAN_START, PLAN_FAILSAFE = 0, 1, 2, 3
 """What a vectorised plan is: the end of a transfer, a step from a stance, a start from a stance,
 the fail-safe."""
-_FEET = {0: "left", 1: "right", -1: None}
 
-
-LOOK_AHEAD_ONE_BY_ONE = 48
-"""Up to this many look-ahead questions are answered one by one (``BatchPlanner._finishes``); more
-at once with arrays. (A level of the look-ahead costs some 90 numpy calls, ~0.2 ms, whatever its
-size, a question answered in Python a few microseconds; a batch of 1,000 asks some 40.)"""
 
 SINGLE_PASS_PAIRS = 4000
 """Up to this many (standing character, gait) pairs are scored in one pass; past it, in two (the
 gaits' branch and bound: fewer pairs scored, for the cost of a second pass)."""
-
-
-def flag_bits(flags: frozenset[str]) -> int:
-    bits = 0
-    for name in flags:
-        bits |= FLAG_BITS.get(name, 0)
-    return bits
 
 
 def _idx(mask: np.ndarray) -> np.ndarray:
@@ -114,97 +113,6 @@ def _row_any(a: np.ndarray) -> np.ndarray:
 
 
 @dataclass
-class PathTable:
-    """Many paths' segments in flat arrays. Path p's segments are rows ``first[p]`` to
-    ``first[p] + count[p] - 1``; ``segments[p]`` keeps them as ``Segment`` objects (for the
-    characters planned one at a time and for reading plans back)."""
-
-    segments: list[list[Segment]]
-    first: np.ndarray
-    count: np.ndarray
-    start: np.ndarray
-    end: np.ndarray
-    length: np.ndarray
-    heading: np.ndarray
-    ux: np.ndarray
-    uy: np.ndarray
-    flags: np.ndarray
-    end_flags: np.ndarray
-    bounded: bool = field(init=False)
-    """Every heading in [-180, 180] (as ``Segment`` makes them)."""
-    start_x: np.ndarray = field(init=False)
-    start_y: np.ndarray = field(init=False)
-    end_x: np.ndarray = field(init=False)
-    end_y: np.ndarray = field(init=False)
-    """The coordinates apart (what planning gathers from; cheaper than pairs of indices)."""
-
-    def __post_init__(self) -> None:
-        self.bounded = bool(((self.heading >= -180.0) & (self.heading <= 180.0)).all())
-        self.start_x, self.start_y = self.start[:, 0].copy(), self.start[:, 1].copy()
-        self.end_x, self.end_y = self.end[:, 0].copy(), self.end[:, 1].copy()
-
-    @classmethod
-    def from_segments(cls, paths: Sequence[list[Segment]]) -> PathTable:
-        flat = [s for segs in paths for s in segs]
-        count = np.array([len(segs) for segs in paths], dtype=np.int64)
-        first = np.concatenate([[0], np.cumsum(count)[:-1]]).astype(np.int64) if len(paths) else np.zeros(0, np.int64)
-        if flat:
-            geo = np.array([(s[1][0], s[1][1], s[2][0], s[2][1], s[5], s[6], s[7], s[8]) for s in flat],
-                           dtype=np.float64)
-        else:
-            geo = np.zeros((0, 8))
-        bits: dict[frozenset[str], int] = {}
-
-        def b(f: frozenset[str]) -> int:
-            if f not in bits:
-                bits[f] = flag_bits(f)
-            return bits[f]
-
-        flags = np.array([b(s[3]) for s in flat], dtype=np.int64)
-        end_flags = np.array([b(s[4]) for s in flat], dtype=np.int64)
-        return cls(list(paths), first, count, geo[:, 0:2], geo[:, 2:4], geo[:, 4].copy(), geo[:, 5].copy(),
-                   geo[:, 6].copy(), geo[:, 7].copy(), flags, end_flags)
-
-
-@dataclass
-class CharacterBatch:
-    """Many characters' states (the fields of ``CharacterState``) and where on which path they are."""
-
-    state: np.ndarray
-    position: np.ndarray
-    facing: np.ndarray
-    heading: np.ndarray
-    moving: np.ndarray
-    phase: np.ndarray
-    offset: np.ndarray
-    path: np.ndarray
-    segment: np.ndarray
-    """Index of the segment to plan, within its path."""
-    bounded: bool = field(init=False)
-    """Every facing in [-180, 180] (as the planner leaves them)."""
-
-    def __post_init__(self) -> None:
-        self.bounded = bool(((self.facing >= -180.0) & (self.facing <= 180.0)).all())
-
-    @classmethod
-    def from_states(cls, states: Sequence[CharacterState], path: Sequence[int], segment: Sequence[int],
-                    ) -> CharacterBatch:
-        n = len(states)
-        rows = np.array([(s[0], s[1][0], s[1][1], s[2], s[3], s[4], s[5], s[6]) for s in states],
-                        dtype=np.float64).reshape(n, 8)
-        return cls(rows[:, 0].astype(np.int64), rows[:, 1:3], rows[:, 3], rows[:, 4], rows[:, 5].astype(bool),
-                   rows[:, 6], rows[:, 7], np.asarray(path, dtype=np.int64), np.asarray(segment, dtype=np.int64))
-
-    def character(self, k: int) -> CharacterState:
-        x, y = self.position[k].tolist()
-        return CharacterState(int(self.state[k]), (x, y), float(self.facing[k]), float(self.heading[k]),
-                              bool(self.moving[k]), float(self.phase[k]), float(self.offset[k]))
-
-    def __len__(self) -> int:
-        return len(self.state)
-
-
-@dataclass
 class BatchPlan:
     """Plans of a batch, as arrays over characters (rows of characters not planned in the vectorised
     pass hold zeros; their plans are in ``others``).
@@ -217,7 +125,7 @@ class BatchPlan:
     (``end_state``, ``end_position``, ``end_heading``, ``end_moving``, ``end_phase``, ``end_offset``),
     ``foot_ok`` and ``cost``."""
 
-    planner: Planner
+    core: PlanTables
     chars: CharacterBatch
     paths: PathTable
     vectorised: np.ndarray
@@ -239,20 +147,20 @@ class BatchPlan:
                 for k in range(len(self))]
 
     def _read(self, k: int, r: dict) -> SegmentPlan:
-        p = self.planner
+        p = self.core
         c = self.chars
         state = c.character(k)
         first = int(r.get("route_clip", -1))
         if first < 0:
             return self._read_from(k, r, state)
         seg = self.paths.segments[int(c.path[k])][int(c.segment[k])]
-        action = p._direct_action(first, state, seg.index, state.offset, "stance")
-        plan = self._read_from(k, r, p._after_direct(first, state))
+        action = direct_action(p, first, state, seg.index, state.offset, ActionKind.STANCE)
+        plan = self._read_from(k, r, after_direct(p, first, state))
         plan.actions.insert(0, action)
         return plan
 
     def _read_from(self, k: int, r: dict, start: CharacterState) -> SegmentPlan:  # noqa: C901 - a branch per end
-        p = self.planner
+        p = self.core
         c = self.chars
         path, i = int(c.path[k]), int(c.segment[k])
         segments = self.paths.segments[path]
@@ -261,76 +169,64 @@ class BatchPlan:
         kind = int(r["kind"])
         clip = int(r["clip"])
         end_position = (float(r["end_x"]), float(r["end_y"]))
-        if kind == PLAN_FAILSAFE:  # the planner's own making of it (the same clips, counted above)
-            made = p._failsafe(start, seg)
-            assert made.end is not None
-            return SegmentPlan(i, made.actions, made.end, made.goal, made.warnings, made.cost)
+        if kind == PLAN_FAILSAFE:  # made as the planner makes it (the same clips, counted above)
+            made, end, cost, warns = failsafe(p, start, seg)
+            return SegmentPlan(i, made, end, EndKind.STOP, warns, cost)
         if kind == PLAN_DIRECT:
             offset, facing = start.offset, start.facing
             remaining = seg.length - offset
-            step = p._steps[start.state]
-            length = next(v[1] for v in step if v[0] == clip)
+            length = p.step_lengths[clip]
             pos = (seg.start[0] + seg.ux * offset, seg.start[1] + seg.uy * offset)
-            action = Action("direct", p.names[clip], pos, seg.end, facing, facing, offset, remaining / length, 1.0,
-                            p._dur[clip], seg.index, note=f"warped {remaining / length - 1:+.0%} to {remaining:.2f} m")
+            action = step_action(p, clip, pos, seg.end, facing, offset, remaining, length, seg.index)
             end = CharacterState(start.state, seg.end, facing, facing, False, 0.0, 0.0)
-            return SegmentPlan(i, [action], end, "stop", [], float(r["cost"]))
-        gait = start.state if kind == PLAN_MOVING else p._dst[int(r["start_clip"])]
-        goal = GOALS[int(r["goal"])]
+            return SegmentPlan(i, [action], end, EndKind.STOP, [], float(r["cost"]))
+        gait = start.state if kind == PLAN_MOVING else p.dst[int(r["start_clip"])]
+        goal = KIND_OF_CODE[int(r["goal"])]
         s, rate = float(r["speed_scale"]), float(r["playback_rate"])
         actions: list[Action] = []
         warnings: list[str] = []
-        if kind == PLAN_START:  # the turns in place and the start, as Planner._start_options makes them
+        if kind == PLAN_START:  # the turns in place and the start, as the planner makes them
             offset = start.offset
             at = (seg.start[0] + seg.ux * offset, seg.start[1] + seg.uy * offset)
             state = CharacterState(start.state, at, start.facing, start.heading, start.moving, start.phase, offset)
             for t in [int(v) for v in r["turn_seq"] if int(v) >= 0]:
-                actions.append(p._direct_action(t, state, seg.index, offset, "extra"))
-                state = p._after_direct(t, state)
+                actions.append(direct_action(p, t, state, seg.index, offset, ActionKind.EXTRA))
+                state = after_direct(p, t, state)
             first = int(r["start_clip"])
-            correction = wrap(heading - state.facing - p._dir[first])
-            s_pre = p._space[first]
-            actions.append(Action("pretransfer", p.names[first], at, (at[0] + seg.ux * s_pre, at[1] + seg.uy * s_pre),
-                                  state.facing, heading, offset, 1.0, 1.0, p._dur[first], seg.index,
-                                  foot=_FEET[p._exit[first]],
-                                  note=f"direction {p._dir[first]:+.0f}, corrected {correction:+.1f} deg"))
+            correction = wrap(heading - state.facing - p.dir[first])
+            s_pre = p.space[first]
+            actions.append(start_action(p, first, at, (at[0] + seg.ux * s_pre, at[1] + seg.uy * s_pre), state.facing,
+                                        heading, offset, correction, seg.index))
         if not bool(r["foot_ok"]):
-            what = f"'{p.names[clip]}'" if clip >= 0 else "the next segment's end clip (corner passed)"
-            warnings.append(f"segment {seg.index}: {what} starts on the wrong foot (no speed scale "
-                            f"inside the limits of {p.state_names[gait]} lands on it)")
+            warnings.append(wrong_foot_warning(p, seg.index, clip, gait))
         pos = (float(r["tr_start_x"]), float(r["tr_start_y"]))
         if bool(r["has_transfer"]):
             end_pos = (float(r["tr_end_x"]), float(r["tr_end_y"]))
-            distance = float(r["distance"])
-            actions.append(Action("transfer", p._loop_names[gait], pos, end_pos, heading, heading, float(r["tr_at"]),
-                                  s, rate, float(r["tr_duration"]), seg.index, note=f"{distance:.2f} m"))
+            actions.append(transfer_action(p, gait, pos, end_pos, heading, float(r["tr_at"]), s, rate,
+                                           float(r["tr_duration"]), float(r["distance"]), seg.index,
+                                           goal is EndKind.PASS))
             pos = end_pos
         end_state = int(r["end_state"])
         end_heading = float(r["end_heading"])
         end = CharacterState(end_state, end_position, end_heading, end_heading, bool(r["end_moving"]),
                              float(r["end_phase"]), float(r["end_offset"]))
-        if goal != "pass":
-            name = p.names[clip]
-            foot = _FEET[p._entry[clip]]
+        if goal is not EndKind.PASS:
             post_end = (float(r["post_end_x"]), float(r["post_end_y"]))
-            trigger, duration = float(r["trigger"]), p._dur[clip]
-            if goal == "stop":
-                actions.append(Action("posttransfer", name, pos, post_end, heading, float(r["post_heading_out"]),
-                                      trigger, 1.0, rate, duration, seg.index, foot=foot))
+            trigger = float(r["trigger"])
+            if goal is EndKind.STOP:
+                actions.append(end_action(p, goal, clip, pos, post_end, heading, float(r["post_heading_out"]),
+                                          trigger, rate, seg.index))
                 f = int(r["then_clip"])
                 if f >= 0:
-                    stop_state = CharacterState(p._dst[clip], post_end, heading, heading, False, 0.0,
-                                                seg.length - p._then_len[clip])
-                    actions.append(p._direct_action(f, stop_state, seg.index, seg.length - p._then_len[clip], "then"))
-            elif goal == "traverse":
-                actions.append(Action("posttransfer", name, pos, seg.end, heading, heading, trigger, 1.0, rate,
-                                      duration, seg.index, foot=foot, note="takeoff"))
+                    stop_state = CharacterState(p.dst[clip], post_end, heading, heading, False, 0.0,
+                                                seg.length - p.then_len[clip])
+                    actions.append(direct_action(p, f, stop_state, seg.index, seg.length - p.then_len[clip],
+                                                 ActionKind.DIRECT, "then"))
+            elif goal is EndKind.TRAVERSE:
+                actions.append(end_action(p, goal, clip, pos, seg.end, heading, heading, trigger, rate, seg.index))
             else:
-                turn = p._turn[clip]
-                warp = float(r["warp"])
-                actions.append(Action("posttransfer", name, pos, post_end, heading, float(r["post_heading_out"]),
-                                      trigger, 1.0, rate, duration, seg.index, foot=foot,
-                                      note=f"turn {turn:+.0f}, warp {warp:+.1f} deg"))
+                actions.append(end_action(p, goal, clip, pos, post_end, heading, float(r["post_heading_out"]),
+                                          trigger, rate, seg.index, float(r["warp"])))
         return SegmentPlan(i, actions, end, goal, warnings, float(r["cost"]))
 
 
@@ -380,81 +276,45 @@ class _TurnFinder:
 class BatchPlanner:
     """Vectorised planning of many characters' next segments on one compiled set."""
 
-    def __init__(self, planner: Planner) -> None:
-        self.p = planner
-        p = planner
+    def __init__(self, planner: SegmentPlanner) -> None:
+        self.one = planner
+        """What plans the characters the vectorised pass leaves (``SegmentPlanner``)."""
+        self.core = p = planner.core
         n = len(p.state_names)
-        columns: list[list[tuple]] = []
-        for st in range(n):
-            cols: list[tuple] = []
-            if p._skind[st] == 1 and p._tkind[st] == 0:
-                for _goal, cl, before, _carry, foot, fixed, _x in p._final_stop_rows[st]:
-                    cols.append((STOP_KIND, cl, before, 0.0, foot, fixed, -1, 0.0))
-                cols.append((PASS_KIND, -1, 0.0, 0.0, -1, 0.0, st, 0.0))
-                for cl, to, turn, half in p._turn_posts[st]:
-                    cols.append((TURN_KIND, cl, half, half, p._entry[cl], p._dur[cl], to, turn))
-                for cl in p._rows[st][3]:
-                    to = p._dst[cl]
-                    if p._skind[to] == 1 and p._tkind[to] == 1 and (p.t.flags[to] in (None, "jump")):
-                        cols.append((TRAVERSE_KIND, cl, p._space[cl], 0.0, p._entry[cl], p._dur[cl], to, 0.0))
-            columns.append(cols)
-        width = max([len(c) for c in columns] + [1])
-        pad = (-1, -1, 0.0, 0.0, -1, 0.0, 0, 0.0)
-        table = [cols + [pad] * (width - len(cols)) for cols in columns]
-        self.kind = np.array([[c[0] for c in row] for row in table], dtype=np.int64)
-        self.clip = np.array([[c[1] for c in row] for row in table], dtype=np.int64)
-        self.before = np.array([[c[2] for c in row] for row in table], dtype=np.float64)
-        self.carry = np.array([[c[3] for c in row] for row in table], dtype=np.float64)
-        self.foot = np.array([[c[4] for c in row] for row in table], dtype=np.int64)
-        self.base = np.array([[c[5] for c in row] for row in table], dtype=np.float64)
-        self.to = np.array([[c[6] for c in row] for row in table], dtype=np.int64)
-        self.turn = np.array([[c[7] for c in row] for row in table], dtype=np.float64)
-        speeds = np.array(p._speed, dtype=np.float64)
+        # the end table: each gait's columns (ends.py), as (gait, column) arrays, and flat
+        self.ends = e = p.end_table
+        columns = e.columns
+        width = e.width
+        self.kind, self.clip, self.before, self.carry = e.kind, e.clip, e.before, e.carry
+        self.foot, self.base, self.to, self.turn = e.foot, e.base, e.to, e.turn
+        speeds = np.array(p.speed, dtype=np.float64)
         self.inv_speed = np.maximum(speeds, 1e-6)  # what the look-ahead divides by
-        self.min_stop = np.array(p._min_stop, dtype=np.float64)
+        self.min_stop = e.min_stop
         self.speed = speeds
-        self.cycle = np.array(p._cycle, dtype=np.float64)
-        g = np.array([p._gait[st][:6] for st in range(n)], dtype=np.float64).reshape(n, 6)
+        self.cycle = np.array(p.cycle, dtype=np.float64)
+        g = np.array([p.gait[st][:6] for st in range(n)], dtype=np.float64).reshape(n, 6)
         self.s_lo, self.s_hi, self.p_lo, self.p_hi = g[:, 2], g[:, 3], g[:, 4], g[:, 5]
-        self.phases = np.array([p._gait[st][6] for st in range(n)], dtype=np.float64).reshape(n, 2)
-        gaits_moving = [st for st in range(n) if p._skind[st] == 1 and p._tkind[st] == 0]
+        self.phases = np.array([p.gait[st][6] for st in range(n)], dtype=np.float64).reshape(n, 2)
+        gaits_moving = [st for st in range(n) if p.skind[st] == 1 and p.tkind[st] == 0]
         self.fit_regular = all(self.s_lo[st] <= 1.0 <= self.s_hi[st] and self.p_lo[st] <= 1.0 <= self.p_hi[st]
                                and self.p_lo[st] > 1e-9 and math.isfinite(self.p_hi[st])
                                and self.speed[st] > 0 and self.cycle[st] > 0 for st in gaits_moving)
         """Every moving gait's limits contain 1, its rate limits are positive and finite, its speed and
         cycle positive (``fit_arrays``' regular)."""
-        allowed = np.zeros((GAIT_FLAGS + 1, n), dtype=bool)
-        fastest = np.zeros(GAIT_FLAGS + 1)
-        for bits in range(GAIT_FLAGS + 1):
-            names = frozenset(name for name, bit in FLAG_BITS.items() if bits & bit)
-            gaits, top = p._allowed_and_fastest(names)
-            allowed[bits, gaits] = True
-            fastest[bits] = top
-        self.allowed, self.fastest = allowed, fastest
-        # The (gait, column) tables flat, read at gait * width + column, and ``allowed`` at
-        # bits * states + state: numpy's 1-D gathers cost a fifth of its 2-D ones (index pairs).
+        self.allowed, self.fastest = e.allowed, e.fastest
         self.width = width
-        self.kind_at, self.clip_at, self.before_at, self.carry_at = (
-            self.kind.ravel(), self.clip.ravel(), self.before.ravel(), self.carry.ravel())
-        self.foot_at, self.base_at, self.to_at, self.turn_at = (
-            self.foot.ravel(), self.base.ravel(), self.to.ravel(), self.turn.ravel())
-        self.allowed_at = allowed.ravel()
-        # the same as Python lists, for the look-ahead's questions answered one by one (only the
-        # columns it asks about: a passed corner, turning clips, take-offs; stops are one test)
-        self._columns = [[(int(k), float(b), int(t), float(a), float(c)) for k, b, t, a, c in
-                          zip(self.kind[st], self.before[st], self.to[st], self.turn[st], self.carry[st], strict=True)
-                          if k in (PASS_KIND, TURN_KIND, TRAVERSE_KIND)] for st in range(n)]
-        self._allowed_rows = allowed.tolist()
-        self._min_stop = [float(x) for x in p._min_stop]
-        self.dur = np.array(p._dur + [0.0], dtype=np.float64)
-        self.final = np.array(p._final + [True], dtype=bool)
-        self.then_first = np.array(p._then_first + [-1], dtype=np.int64)
-        self.then_len = np.array(p._then_len + [0.0], dtype=np.float64)
-        self.clip_dst = np.array(p._dst + [0], dtype=np.int64)
-        self.clip_turn = np.array(p._turn + [0.0], dtype=np.float64)
-        self.disp = np.array(p._disp + [[0.0, 0.0]], dtype=np.float64).reshape(-1, 2)
-        self.after_post = np.array([p._phase_after_post(cl) for cl in range(len(p.names))] + [0.0], dtype=np.float64)
-        self.moving_gait = np.array([p._skind[st] == 1 and p._tkind[st] == 0 for st in range(n)], dtype=bool)
+        self.kind_at, self.clip_at, self.before_at, self.carry_at = e.kind_at, e.clip_at, e.before_at, e.carry_at
+        self.foot_at, self.base_at, self.to_at, self.turn_at = e.foot_at, e.base_at, e.to_at, e.turn_at
+        self.allowed_at = e.allowed_at
+        self.dur = np.array(p.dur + [0.0], dtype=np.float64)
+        self.final = np.array(p.final + [True], dtype=bool)
+        self.then_first = np.array(p.then_first + [-1], dtype=np.int64)
+        self.then_len = np.array(p.then_len + [0.0], dtype=np.float64)
+        self.clip_dst = np.array(p.dst + [0], dtype=np.int64)
+        self.clip_turn = np.array(p.turn + [0.0], dtype=np.float64)
+        self.disp = np.array(p.disp + [[0.0, 0.0]], dtype=np.float64).reshape(-1, 2)
+        self.after_post = np.array([p.phase_after_post(cl) for cl in range(len(p.names))] + [0.0], dtype=np.float64)
+        self.moving_gait = np.array([p.skind[st] == 1 and p.tkind[st] == 0 for st in range(n)], dtype=bool)
         # what filling a plan reads of its end column, per (gait, column), flat: the clip's duration,
         # the not-final stop's clip after it (``then``), the state, phase and offset the end leaves
         clip = self.clip_at
@@ -471,18 +331,14 @@ class BatchPlanner:
         self.then_len_at = self.then_len[clip]
         # per gait: how many stop columns (the first ones; the pass column follows), the turn angles
         # of its turning columns (after the pass column; nan where none)
-        self.n_stops = np.array([sum(1 for c in cols if c[0] == STOP_KIND) for cols in columns], dtype=np.int64)
-        turns = max([sum(1 for c in cols if c[0] == TURN_KIND) for cols in columns] + [1])
+        self.n_stops = e.n_stops
+        turns = max([sum(1 for c in cols if c.code == TURN_KIND) for cols in columns] + [1])
         self.turn_angle = _full((n, turns), np.nan)
         for st, cols in enumerate(columns):
-            angles = [c[7] for c in cols if c[0] == TURN_KIND]
+            angles = [c.turn for c in cols if c.code == TURN_KIND]
             self.turn_angle[st, :len(angles)] = angles
         self.turn_slots = self._slots(self.turn_angle, TURN_CORRECTION_DEG)
-        table_angles = np.concatenate([np.array(p._turn + p._dir, dtype=np.float64),
-                                       np.array([a for st in p._steps for (_c, _l, a, _d) in st], dtype=np.float64)])
-        self.angles_ok = bool(((table_angles >= -180.0) & (table_angles <= 180.0)).all())
-        """Every clip's turn and direction, and every step's angle, in [-180, 180] (as compiled sets
-        have them): sums and differences with wrapped angles then need no range check."""
+        self.angles_ok = e.angles_ok
         self.turn_angle_padded = np.column_stack([self.turn_angle, _full(n, np.nan)])  # the slot past the end
         self._slots_flat = self.turn_slots.reshape(n * 360, -1)  # by gait * 360 + bin
         self._slot_angles = self.turn_angle_padded[np.arange(n)[:, None, None], self.turn_slots].reshape(n * 360, -1)
@@ -511,17 +367,17 @@ class BatchPlanner:
 
     def _idle_tables(self) -> None:
         """What planning from a stance reads: steps, starts by gait, turn-in-place sequences."""
-        p = self.p
+        p = self.core
         n = len(p.state_names)
-        self.stance: np.ndarray = np.array([p._skind[st] == 0 for st in range(n)], dtype=bool)
+        self.stance: np.ndarray = np.array([p.skind[st] == 0 for st in range(n)], dtype=bool)
         self.gaits = list(p.gaits)
-        width = max([len(p._steps[st]) for st in range(n)] + [1])
+        width = max([len(p.steps[st]) for st in range(n)] + [1])
         self.step_clip = _full((n, width), -1, dtype=np.int64)
         self.step_len = np.zeros((n, width))
         self.step_angle = np.zeros((n, width))
         self.step_dur = np.zeros((n, width))
         for st in range(n):
-            for k, (cl, length, angle, dur) in enumerate(p._steps[st]):
+            for k, (cl, length, angle, dur) in enumerate(p.steps[st]):
                 self.step_clip[st, k], self.step_len[st, k], self.step_angle[st, k], self.step_dur[st, k] = \
                     cl, length, angle, dur
         # the steps that can be within reach of a direction, per stance and 1-degree bin (``_slots``)
@@ -536,24 +392,24 @@ class BatchPlanner:
         # past 1.5 times a stance's longest step no step fits (it warps to at most 1.4 times its length)
         longest = np.where(usable, self.step_len, -np.inf).max(axis=1, initial=-np.inf)
         self.step_reach = 1.5 * longest
-        width = max([len(v) for v in p._starts.values()] + [3])  # at least the three nearest
+        width = max([len(v) for v in p.starts.values()] + [3])  # at least the three nearest
         self.start_clip = _full((n, n, width), -1, dtype=np.int64)
         self.start_width = width
         self.shortest_start = _full((n, n), np.inf)  # the least room a start from a stance into a gait takes
-        for (st, g), clips in p._starts.items():
+        for (st, g), clips in p.starts.items():
             self.start_clip[st, g, :len(clips)] = clips
             if clips:
-                self.shortest_start[st, g] = min(p._space[c] for c in clips)
+                self.shortest_start[st, g] = min(p.space[c] for c in clips)
         self.has_starts: np.ndarray = np.asarray((self.start_clip >= 0).any(axis=2))
         self.start_rows = self.start_clip.reshape(n * n, width)  # by stance * states + gait
-        self.start_dirs = np.array(p._dir + [0.0], dtype=np.float64)[self.start_rows]
+        self.start_dirs = np.array(p.dir + [0.0], dtype=np.float64)[self.start_rows]
         ends = (self.kind == STOP_KIND) | (self.kind == TURN_KIND) | (self.kind == TRAVERSE_KIND)
         self.shortest_end = np.where(ends, self.before, np.inf).min(axis=1)
         """Per gait, the least room before its end point an end clip other than a passed corner takes."""
-        self.dirs = np.array(p._dir + [0.0], dtype=np.float64)
-        self.space = np.array(p._space + [0.0], dtype=np.float64)
-        self.after_start = np.array([p._phase_after_start(cl) for cl in range(len(p.names))] + [0.0])
-        tables = [p._turn_table(st, False) if self.stance[st] else [] for st in range(n)]
+        self.dirs = np.array(p.dir + [0.0], dtype=np.float64)
+        self.space = np.array(p.space + [0.0], dtype=np.float64)
+        self.after_start = np.array([p.phase_after_start(cl) for cl in range(len(p.names))] + [0.0])
+        tables = [p.turn_table(st, False) if self.stance[st] else [] for st in range(n)]
         width = max([len(t) for t in tables] + [1])
         self.tt_total = np.zeros((n, width))
         self.tt_dur = _full((n, width), np.inf)
@@ -571,7 +427,7 @@ class BatchPlanner:
         self.tt_rows = np.vstack([self.tt_clips.reshape(-1, 3), _full((1, 3), -1, dtype=np.int64)])
         self.no_turn = self.tt_total.size
         # the fail-safe: its turn sequences and its longest step, per stance
-        fs = [p._turn_table(st, True) if self.stance[st] else [] for st in range(n)]
+        fs = [p.turn_table(st, True) if self.stance[st] else [] for st in range(n)]
         width = max([len(t) for t in fs] + [1])
         self.fs_total = np.zeros((n, width))
         self.fs_dur = _full((n, width), np.inf)
@@ -593,25 +449,25 @@ class BatchPlanner:
         for st in range(n):
             steps = [int(c) for c in p.t.failsafe_step.row(st)] if self.stance[st] else []
             if steps:
-                self.fs_step[st] = min(steps, key=lambda c: -np.hypot(*p.disp[c]))
-                self.fs_step_len[st] = float(np.hypot(*p.disp[self.fs_step[st]]))
+                self.fs_step[st] = min(steps, key=lambda c: -np.hypot(*p.disp_array[c]))
+                self.fs_step_len[st] = float(np.hypot(*p.disp_array[self.fs_step[st]]))
         self.fs_ok = np.array([bool(fs[st]) and self.fs_step[st] >= 0 for st in range(n)], dtype=bool)
         self.route_time = np.asarray(p.t.route_cost["time"], dtype=np.float64)
         self.top_speed = self.speed * self.s_hi
         self.quickest_start = _full((n, n), np.inf)
         self.widest_start = np.zeros((n, n))
-        for (st, g), (quick, wide) in p._start_costs.items():
+        for (st, g), (quick, wide) in p.start_costs.items():
             self.quickest_start[st, g], self.widest_start[st, g] = quick, wide
-        self.longest_end = np.array(p._longest_end, dtype=np.float64)
-        self.quickest_stop = np.array(p._quickest_stop, dtype=np.float64)
+        self.longest_end = np.array(p.longest_end, dtype=np.float64)
+        self.quickest_stop = np.array(p.quickest_stop, dtype=np.float64)
         self.cap = max(START_CORRECTION_DEG, p.tolerance)
         first = np.asarray(p.t.route_next["time"], dtype=np.int64)
         self.route_first = first
         safe = np.where(first >= 0, first, 0)
         self.route_dst = np.where(first >= 0, self.clip_dst[safe], -1)
-        kinds = np.array(p._kind + [-1], dtype=np.int64)
+        kinds = np.array(p.kinds + [-1], dtype=np.int64)
         self.route_ok = (first >= 0) & np.isin(kinds[safe], (4, 5)) & self.stance[np.maximum(self.route_dst, 0)]
-        self.step_hypot = np.array([math.hypot(*d) for d in p._disp] + [0.0])
+        self.step_hypot = np.array([math.hypot(*d) for d in p.disp] + [0.0])
         # the (stance, gait) tables for the gaits alone, read a stance's row at a time
         ids = np.array(self.gaits, dtype=np.int64)
         self.gait_ids = ids
@@ -695,7 +551,8 @@ class BatchPlanner:
         quick = self.min_stop[after_gait] <= (ahead[at] - taken) + 1e-6
         slow = _idx(~quick)
         if len(slow):
-            quick[slow] = self._can_finish(after_gait[slow], nxt[at[slow]], left[at[slow]] - 1, taken[slow], 1, paths)
+            quick[slow] = can_finish(self.ends, after_gait[slow], nxt[at[slow]], left[at[slow]] - 1, taken[slow], 1,
+                                     paths)
         kept = pr[quick[:passes]]
         rows.append(kept)
         cols.append(self.n_stops[st[kept]])
@@ -716,81 +573,6 @@ class BatchPlanner:
             cols.append(c)
             fixed.append(self.base_at[st[r] * w + c])
         return np.concatenate(rows), np.concatenate(cols), np.concatenate(fixed), pr, alpha
-
-    def _can_finish(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, carry: np.ndarray, depth: int,
-                    paths: PathTable) -> np.ndarray:
-        """``Planner._can_finish`` for many (gait, segment, carry) at once: whether the segment, entered
-        moving in the gait with ``carry`` already covered, can end (looked at ``FEASIBILITY_DEPTH`` deep)."""
-        out = np.ones(len(gait), dtype=bool)
-        if depth > FEASIBILITY_DEPTH or not len(gait):
-            return out
-        if len(gait) <= LOOK_AHEAD_ONE_BY_ONE:
-            for k, (g, s, n_left, c) in enumerate(zip(gait.tolist(), seg.tolist(), left.tolist(), carry.tolist(),
-                                                      strict=True)):
-                out[k] = self._finishes(g, s, n_left, c, depth, paths)
-            return out
-        room = paths.length[seg] - carry
-        todo = _idx(~(self.min_stop[gait] <= room + 1e-6))  # a stop fits: done
-        if not len(todo):
-            return out
-        g, seg, left, room = gait[todo], seg[todo], left[todo], room[todo]
-        # Stops do not fit; does another end clip (its room before the end point within ``room``)?
-        # (the gaits' rows by take; the (row, column) pairs flat)
-        kind, before, to, turn = (self.kind.take(g, axis=0), self.before.take(g, axis=0), self.to.take(g, axis=0),
-                                  self.turn.take(g, axis=0))
-        ef = paths.end_flags[seg]
-        final = (left == 0) | ((ef & (STOP | FAILSAFE)) != 0)
-        jump = ~final & ((ef & JUMP) != 0)
-        fits = before <= (room + 1e-6)[:, None]
-        found = (jump[:, None] & (kind == TRAVERSE_KIND) & fits).any(axis=1)
-        stays = ~final & ~jump
-        nxt = np.where(left == 0, seg, seg + 1)
-        bits = paths.flags[nxt] & GAIT_FLAGS
-        allowed_to = self.allowed_at[(bits * len(self.inv_speed))[:, None] + to]
-        alpha = _wrap(paths.heading[nxt] - paths.heading[seg], not paths.bounded)
-        ask = stays[:, None] & fits & allowed_to & (
-            ((kind == PASS_KIND) & (np.abs(alpha) <= PASS_TURN_DEG)[:, None])
-            | ((kind == TURN_KIND)
-               & (np.abs(rem360((turn - alpha[:, None]) + 180.0, not self.angles_ok, True) - 180.0)
-                  <= TURN_CORRECTION_DEG)))
-        cf = _idx(ask.ravel())
-        if len(cf):
-            ci = cf // self.width
-            gc = g[ci] * self.width + (cf - ci * self.width)
-            ok = self._can_finish(to.ravel()[cf], nxt[ci], left[ci] - 1, self.carry_at[gc], depth + 1, paths)
-            found[ci[ok]] = True
-        out[todo] = found
-        return out
-
-    def _finishes(self, g: int, s: int, left: int, carry: float, depth: int, paths: PathTable) -> bool:
-        """``_can_finish`` for one question, in plain Python floats (the same tests in the same
-        order, so the same answers: Python's ``%`` is numpy's, and ``wrap`` is ``_wrap``'s)."""
-        if depth > FEASIBILITY_DEPTH:
-            return True
-        room = float(paths.length[s]) - carry
-        slack = room + 1e-6
-        if self._min_stop[g] <= slack:
-            return True
-        ef = int(paths.end_flags[s])
-        if left == 0 or ef & (STOP | FAILSAFE):
-            return False  # only a stop ends it, and none fits
-        columns = self._columns[g]
-        if ef & JUMP:
-            return any(kind == TRAVERSE_KIND and before <= slack for kind, before, _to, _turn, _carry in columns)
-        nxt = s + 1
-        allowed = self._allowed_rows[int(paths.flags[nxt]) & GAIT_FLAGS]
-        alpha = wrap(float(paths.heading[nxt]) - float(paths.heading[s]))
-        for kind, before, to, turn, after in columns:
-            if not (before <= slack and allowed[to]):
-                continue
-            if kind == PASS_KIND:
-                if abs(alpha) > PASS_TURN_DEG:
-                    continue
-            elif kind == TRAVERSE_KIND or abs(((turn - alpha) + 180.0) % 360.0 - 180.0) > TURN_CORRECTION_DEG:
-                continue
-            if self._finishes(to, nxt, left - 1, after, depth + 1, paths):
-                return True
-        return False
 
     def _fit(self, gait: np.ndarray, dist: np.ndarray, phase0: np.ndarray, feet: np.ndarray,
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -1185,10 +967,10 @@ class BatchPlanner:
         if len(f):
             put(idle[f], self._failsafe(s0[f], seg_all[idle[f]], chars.facing[idle[f]], chars.offset[idle[f]], paths,
                                         sure))
-        result = BatchPlan(self.p, chars, paths, vectorised, {}, arrays)
+        result = BatchPlan(self.core, chars, paths, vectorised, {}, arrays)
         for c in _idx(~vectorised).tolist():
             segments = paths.segments[int(chars.path[c])]
-            result.others[c] = self.p.plan_segment(chars.character(c), segments, int(chars.segment[c]))
+            result.others[c] = self.one.plan_segment(chars.character(c), segments, int(chars.segment[c]))
         return result
 
     def _first_pass(self, stance: np.ndarray, gaits: np.ndarray, ai: np.ndarray, ag: np.ndarray, pair: np.ndarray,
@@ -1277,7 +1059,8 @@ class BatchPlanner:
                 "phase": self.after_start[clip3], "start": clip3, "turns_all": turns}
 
 
-def plan_batch(planner: Planner, requests: Sequence[tuple[CharacterState, list[Segment], int]]) -> list[SegmentPlan]:
+def plan_batch(planner: SegmentPlanner, requests: Sequence[tuple[CharacterState, list[Segment], int]],
+               ) -> list[SegmentPlan]:
     """``Planner.plan_segment`` for each (state, segments, i), planned as one batch."""
     paths: list[list[Segment]] = []
     seen: dict[int, int] = {}

@@ -11,9 +11,17 @@ from dataclasses import dataclass, field
 from operator import itemgetter
 from typing import NamedTuple
 
+from ..errors import LocomoError
+from ..kinds import ActionKind, EndKind
 from ..navigation.level import Point
 
-ACTION_KINDS = ("pretransfer", "transfer", "posttransfer", "direct", "stance", "extra", "failsafe")
+ACTION_KINDS = tuple(k.value for k in ActionKind)
+
+
+class PlanningError(LocomoError):
+    """The set offers nothing that reaches the goal (no fail-safe either)."""
+
+    exit_code = 1
 
 
 def wrap(angle: float) -> float:
@@ -134,8 +142,8 @@ class SegmentPlan:
     segment: int
     actions: list[Action]
     end: CharacterState
-    goal: str
-    """What the segment was planned to end in: 'stop', 'turn', 'pass', 'traverse'."""
+    goal: EndKind
+    """What the segment was planned to end in (a ``str`` enum: compares equal to 'stop', 'turn', ...)."""
     warnings: list[str] = field(default_factory=list)
     cost: float = 0.0
 

@@ -26,59 +26,50 @@ import heapq
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from functools import cached_property
 
 import numpy as np
 
 from ..compile.tables import Tables
-from ..errors import LocomoError, UsageError
+from ..errors import UsageError
+from ..kinds import ActionKind, EndKind
+from .actions import (
+    after_direct,
+    direct_action,
+    end_action,
+    failsafe,
+    start_action,
+    step_action,
+    transfer_action,
+    wrong_foot_warning,
+)
+from .core import EndRow, PlanTables, _total
 from .costs import (
     CORRECTION_COST_PER_DEG,
     DIRECT_ANGLE_DEG,
     DIRECT_WARP,
     EXTRA_COST,
-    FAILSAFE_COST,
     FIT_WEIGHT,
     FOOT_MISMATCH_COST,
     NOT_FINAL_COST,
     OVER_CAP_COST_PER_DEG,
     PASS_TURN_DEG,
     SQUEEZED_STOP_COST,
-    START_CORRECTION_DEG,
     STEP_WARP_WEIGHT,
     STOP_COST,
     TURN_CORRECTION_DEG,
     least_travel,
 )
 from .fitting import fit_arrays, fit_one
-from .model import Action, CharacterState, Plan, Segment, SegmentPlan, along, wrap
+from .lookahead import finishes
+from .model import Action, CharacterState, Plan, PlanningError, Segment, SegmentPlan, along, wrap
 
 IDLE, LOOP, PRE, POST, STANCE, DIRECT = 0, 1, 2, 3, 4, 5
 
 
 _STOP_FLAGS = frozenset({"stop", "failsafe"})
 _FEET = {0: "left", 1: "right", -1: None}
-EndRow = tuple[str, int, float, float, int, float, float]
 MAX_PATH_POINTS = 100_000
 MEMO_PATHS = 20_000
-FEASIBILITY_DEPTH = 6
-"""How many segments ahead "can the character still finish from there" is checked (costs are
-looked at over the next segment only; feasibility further, so that short runs of segments cannot
-trap a moving character)."""
-
-
-def _total(values: list[float], clips: list[int]) -> float:
-    """The sum of ``values`` over ``clips``, added left to right (the same float as a plain loop)."""
-    out = 0.0
-    for c in clips:
-        out += values[c]
-    return out
-
-
-class PlanningError(LocomoError):
-    """The set offers nothing that reaches the goal (no fail-safe either)."""
-
-    exit_code = 1
 
 
 @dataclass(slots=True)
@@ -86,7 +77,7 @@ class _Candidate:
     cost: float
     actions: list[Action]
     end: CharacterState | None
-    goal: str
+    goal: EndKind
     warnings: list[str] = field(default_factory=list)
     make: Callable[[], _Candidate] | None = None
     """Set on a candidate costed but not yet built (its actions are made only if it is chosen)."""
@@ -107,165 +98,40 @@ class Planner:
 
     def __init__(self, tables: Tables) -> None:
         self.t = tables
-        c = tables.clips
-        s = tables.states
-        self.kind = c["kind"].astype(np.int64)
-        self.src = c["from"].astype(np.int64)
-        self.dst = c["to"].astype(np.int64)
-        self.space = c["space"]
-        self.duration = c["duration"]
-        self.turn = c["turn"]
-        self.direction = c["direction"]
-        self.disp = c["displacement"]
-        self.entry = c["entry_foot"].astype(np.int64)
-        self.exit = c["exit_foot"].astype(np.int64)
-        self.final = c["final"].astype(bool)
-        self.state_kind = s["kind"].astype(np.int64)
-        self.stance_of = s["stance"].astype(np.int64)
-        self.tkind = s["transfer_kind"].astype(np.int64)
-        self.speed = s["speed"]
-        self.cycle = s["cycle_length"]
-        self.phases = np.stack([s["left_phase"][:, 0], s["right_phase"][:, 0]], axis=1)
-        self.scale_limits = s["speed_scale"]
-        self.rate_limits = s["playback_rate"]
-        self.names = tables.clip_names
-        self.state_names = tables.state_names
-        self.tolerance = float(tables.derived.get("failsafe_turn_tolerance_deg", 30.0))
-        self._loops: dict[int, str] = {}
-        for clip in range(len(self.names)):
-            if self.kind[clip] == LOOP:
-                self._loops.setdefault(int(self.src[clip]), self.names[clip])
-        self._combos: dict[tuple[int, bool], list[tuple[float, float, list[int]]]] = {}
+        self.core = core = PlanTables(tables)
+        # the numpy columns (what tests and the batch driver compare against)
+        self.kind, self.src, self.dst, self.space = core.kind, core.src, core.dst_array, core.space_array
+        self.duration, self.turn, self.direction, self.disp = (core.duration, core.turn_array, core.direction,
+                                                               core.disp_array)
+        self.entry, self.exit, self.final = core.entry_array, core.exit_array, core.final_array
+        self.state_kind, self.stance_of, self.tkind = core.state_kind, core.stance_of, core.tkind_array
+        self.speed, self.cycle, self.phases = core.speed_array, core.cycle_array, core.phases
+        self.scale_limits, self.rate_limits = core.scale_limits, core.rate_limits
+        self.names, self.state_names, self.tolerance = core.names, core.state_names, core.tolerance
+        self.gaits = core.gaits
+        self.allowed_gaits = core.allowed_gaits
+        self.clips_from = core.clips_from
+        self._allowed_and_fastest = core.allowed_and_fastest
+        self._turn_table = core.turn_table
+        self._least_turn = core.least_turn
+        self._turn_to = core.turn_to
+        # the plain-Python tables the search reads (PlanTables' lists, under short local names)
+        self._kind, self._dst, self._space, self._dur = core.kinds, core.dst, core.space, core.dur
+        self._turn, self._dir, self._entry, self._exit = core.turn, core.dir, core.entry, core.exit
+        self._final, self._skind, self._tkind = core.final, core.skind, core.tkind
+        self._speed, self._cycle, self._disp, self._rows, self._gait = (core.speed, core.cycle, core.disp,
+                                                                        core.rows, core.gait)
+        self._then_first, self._then_len = core.then_first, core.then_len
+        self._min_stop, self._turn_posts, self._takeoffs = core.min_stop, core.turn_posts, core.takeoff_columns
+        self._loop_names, self._route_time, self._top_speed = core.loop_names, core.route_time, core.top_speed
+        self._after_post, self._after_start, self._cap = core.after_post, core.after_start, core.cap
+        self._final_stop_rows, self._steps, self._starts = core.final_stop_rows, core.steps, core.starts
+        self._start_costs, self._longest_end, self._quickest_stop = (core.start_costs, core.longest_end,
+                                                                     core.quickest_stop)
+        self._ends = core.end_table
         self._memos: dict[int, tuple[list[Segment], dict[tuple, object]]] = {}
-        self._gait_cache: dict[frozenset[str], list[int]] = {}
-        self._python_tables()
-
-    def _python_tables(self) -> None:
-        """Plain-Python copies of what the one-segment search reads (same values as the arrays)."""
-        self._kind: list[int] = self.kind.tolist()
-        self._src: list[int] = self.src.tolist()
-        self._dst: list[int] = self.dst.tolist()
-        self._space: list[float] = self.space.tolist()
-        self._dur: list[float] = self.duration.tolist()
-        self._turn: list[float] = self.turn.tolist()
-        self._dir: list[float] = self.direction.tolist()
-        self._entry: list[int] = self.entry.tolist()
-        self._exit: list[int] = self.exit.tolist()
-        self._final: list[bool] = self.final.tolist()
-        self._skind: list[int] = self.state_kind.tolist()
-        self._tkind: list[int] = self.tkind.tolist()
-        self._speed: list[float] = self.speed.tolist()
-        self._cycle: list[float] = self.cycle.tolist()
-        self._disp: list[list[float]] = self.disp.tolist()
-        nstates = len(self.state_names)
-        self._rows: list[list[tuple[int, ...]]] = []
-        for st in range(nstates):
-            row = [int(v) for v in self.t.candidates.row(st)]
-            self._rows.append([tuple(cl for cl in row if self._kind[cl] == k) for k in range(6)])
-        self._gait: list[tuple[float, float, float, float, float, float, tuple[float, float]]] = []
-        phases = self.phases.tolist()
-        for st in range(nstates):
-            s_lo, s_hi = (float(v) for v in self.scale_limits[st])
-            p_lo, p_hi = (float(v) for v in self.rate_limits[st])
-            self._gait.append((self._speed[st], self._cycle[st], s_lo, s_hi, p_lo, p_hi,
-                               (phases[st][0], phases[st][1])))
-        nclips = len(self.names)
-        self._then_first = [-1] * nclips
-        self._then_len = [0.0] * nclips
-        self._then_dur = [0.0] * nclips
-        for cl in range(nclips):
-            follow = self.t.then.row(cl)
-            if len(follow):
-                f = int(follow[0])
-                self._then_first[cl] = f
-                self._then_len[cl] = float(np.hypot(*self.disp[f]))
-                self._then_dur[cl] = self._dur[f]
-        # Per gait: its stops as end options (always offered) and the least room one needs.
-        self._stop_options: list[list[tuple[str, int, float, float]]] = []
-        self._min_stop: list[float] = []
-        for st in range(nstates):
-            stops = [("stop", cl, self._space[cl] + self._then_len[cl], 0.0)
-                     for cl in self._rows[st][POST] if self._skind[self._dst[cl]] == 0]
-            self._stop_options.append(stops)
-            self._min_stop.append(min((o[2] for o in stops), default=math.inf))
-        # Per gait: its turning clips into gaits, (clip, gait after, turn, half its space), and the
-        # part of each stop's cost that does not depend on the path, added in _end_table's order.
-        self._turn_posts: list[list[tuple[int, int, float, float]]] = []
-        for st in range(nstates):
-            self._turn_posts.append([(cl, self._dst[cl], self._turn[cl], self._space[cl] / 2.0)
-                                     for cl in self._rows[st][POST]
-                                     if self._skind[self._dst[cl]] == 1 and self._tkind[self._dst[cl]] == 0])
-        self._stop_fixed = [(self._dur[cl] + self._then_dur[cl]) + (0.0 if self._final[cl] else NOT_FINAL_COST)
-                            for cl in range(nclips)]
-        self._least_turns: dict[int, float] = {}
-        self._loop_names = [self._loop_clip(st) for st in range(nstates)]
-        self._route_time: list[list[float]] = np.asarray(self.t.route_cost["time"], dtype=np.float64).tolist()
-        self._top_speed = [float(self.speed[st]) * float(self.scale_limits[st][1]) for st in range(nstates)]
-        self._after_post = [self._phase_after_post(cl) for cl in range(nclips)]
-        self._after_start = [self._phase_after_start(cl) for cl in range(nclips)]
-        self._cap = max(START_CORRECTION_DEG, self.tolerance)
-        self._fastest: dict[frozenset[str], tuple[list[int], float]] = {}
-        self._final_stop_rows: list[list[EndRow]] = [
-            [(goal, cl, before, carry, self._entry[cl], self._stop_fixed[cl], 0.0)
-             for goal, cl, before, carry in self._stop_options[st]] for st in range(nstates)]
-        # Per stance: the direct clips back into it (steps), with length, angle and duration.
-        lengths = np.hypot(self.disp[:, 0], self.disp[:, 1]).tolist() if nclips else []
-        angles = np.degrees(np.arctan2(self.disp[:, 1], self.disp[:, 0])).tolist() if nclips else []
-        self._steps: list[list[tuple[int, float, float, float]]] = []
-        for st in range(nstates):
-            self._steps.append([(cl, lengths[cl], angles[cl], self._dur[cl])
-                                for cl in self._rows[st][DIRECT] if self._dst[cl] == st])
-        self._starts: dict[tuple[int, int], tuple[int, ...]] = {}
-        for st in range(nstates):
-            for cl in self._rows[st][PRE]:
-                self._starts.setdefault((st, self._dst[cl]), ())
-                self._starts[(st, self._dst[cl])] += (cl,)
-        # For the gait bound: the quickest start's duration and the widest start's space, the most
-        # room any end clip of a gait takes before the end point, and its quickest stop.
-        self._start_costs = {key: (min(self._dur[cl] for cl in clips), max(self._space[cl] for cl in clips))
-                             for key, clips in self._starts.items()}
-        self._longest_end = [max([o[2] for o in self._stop_options[st]]
-                                 + [self._space[cl] for cl in self._rows[st][POST]] + [0.0]) for st in range(nstates)]
-        self._quickest_stop = [min([self._dur[o[1]] for o in self._stop_options[st]], default=0.0)
-                               for st in range(nstates)]
-
-    # -- tables by state ------------------------------------------------------------------------
-    @cached_property
-    def gaits(self) -> list[int]:
-        return [i for i in range(len(self.state_names)) if self.state_kind[i] == 1 and self.tkind[i] == 0]
-
-    def clips_from(self, state: int, kind: int) -> np.ndarray:
-        row = self.t.candidates.row(state)
-        return row[self.kind[row] == kind]
-
-    def allowed_gaits(self, flags: frozenset[str]) -> list[int]:
-        cached = self._gait_cache.get(flags)
-        if cached is not None:
-            return cached
-        gaits = self.gaits
-        if "crouch" in flags:
-            crouched = [g for g in gaits if "crouch" in self.state_names[int(self.stance_of[g])]]
-            gaits = crouched or gaits
-        if "no_run" in flags or "walk" in flags:
-            slow = [g for g in gaits if self.speed[g] <= 2.0]
-            gaits = slow or [min(gaits, key=lambda g: self.speed[g])]
-        self._gait_cache[flags] = gaits
-        return gaits
 
     # -- foot phase and speed scale -------------------------------------------------------------
-    def _phase_after_start(self, clip: int) -> float:
-        gait = self._dst[clip]
-        foot = self._exit[clip]
-        return self._gait[gait][6][foot] if foot >= 0 else 0.0
-
-    def _phase_after_post(self, clip: int) -> float:
-        gait = self._dst[clip]
-        if self._skind[gait] != 1 or self._cycle[gait] <= 0:
-            return 0.0
-        foot = self._entry[clip]
-        base = self._gait[self._src[clip]][6][foot] if foot >= 0 else 0.0
-        return (base + self._dur[clip] / self._cycle[gait]) % 1.0
-
     def fit_scale(self, gait: int, distance: float | np.ndarray, phase0: float | np.ndarray,
                   feet: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """For each (distance, wanted entry foot): speed scale, playback rate, and whether it lands.
@@ -371,55 +237,15 @@ class Planner:
         return plan_batch(self, requests)
 
     # -- ends -------------------------------------------------------------------------------------
-    def _end_options(self, gait: int, segments: list[Segment], i: int, depth: int = 0,
-                     ) -> list[tuple[str, int, float, float]]:
-        """How segment i may end in ``gait``: (goal, clip or -1, space before the end point, carry).
-
-        Ends that keep moving into the next segment are offered only when that segment can be
-        finished from there (checked up to ``FEASIBILITY_DEPTH`` segments ahead).
-        """
-        return self._cached(segments, ("end-options", gait, i, min(depth, FEASIBILITY_DEPTH + 1)),  # type: ignore[no-any-return]
-                            lambda: self._end_options_uncached(gait, segments, i, depth))
-
     def _can_finish(self, gait: int, segments: list[Segment], i: int, carry: float, depth: int) -> bool:
-        """Whether segment i, entered moving in ``gait`` with ``carry`` already covered, can end."""
-        if depth > FEASIBILITY_DEPTH:
-            return True  # beyond the look-ahead: the plan for that segment will decide
-        room = segments[i].length - carry
-        if self._min_stop[gait] <= room + 1e-6:
-            return True  # a stop fits (stops are always among the end options)
-        return any(before <= room + 1e-6 for _goal, _clip, before, _c in self._end_options(gait, segments, i, depth))
-
-    def _end_options_uncached(self, gait: int, segments: list[Segment], i: int,
-                              depth: int) -> list[tuple[str, int, float, float]]:
-        seg = segments[i]
-        last = i == len(segments) - 1
-        out: list[tuple[str, int, float, float]] = list(self._stop_options[gait])
-        if last or seg.end_flags & _STOP_FLAGS:
-            return out
-        nxt = segments[i + 1]
-        if "jump" in seg.end_flags:
-            for c in self._rows[gait][POST]:
-                to = self._dst[c]
-                if self._skind[to] == 1 and self._tkind[to] == 1 and (self.t.flags[to] in (None, "jump")):
-                    out.append(("traverse", c, self._space[c], 0.0))
-            return out
-        alpha = wrap(nxt.heading - seg.heading)
-        allowed_next = self.allowed_gaits(nxt.flags)
-        if abs(alpha) <= PASS_TURN_DEG and gait in allowed_next and \
-                self._can_finish(gait, segments, i + 1, 0.0, depth + 1):
-            out.append(("pass", -1, 0.0, 0.0))
-        room = nxt.length + 1e-6
-        min_stop = self._min_stop
-        for c, to, turn, half in self._turn_posts[gait]:
-            if to not in allowed_next:
-                continue
-            miss = (turn - alpha + 180.0) % 360.0 - 180.0  # wrap(turn - alpha), but for +-180
-            if abs(miss) > TURN_CORRECTION_DEG and abs(wrap(turn - alpha)) > TURN_CORRECTION_DEG:
-                continue
-            if min_stop[to] <= room - half or self._can_finish(to, segments, i + 1, half, depth + 1):
-                out.append(("turn", c, half, half))
-        return out
+        """Whether segment i, entered moving in ``gait`` with ``carry`` already covered, can end
+        (``lookahead.finishes``, remembered per path)."""
+        memo = self._memo(segments)
+        key = ("finish", gait, i, carry, depth)
+        got = memo.get(key)
+        if got is None:
+            got = memo[key] = finishes(self._ends, gait, segments, i, carry, depth)
+        return got  # type: ignore[no-any-return]
 
     def _cached(self, segments: list[Segment], key: tuple, make):  # type: ignore[no-untyped-def]
         """Per-path memo (the segments list identifies the path being planned); many paths at once
@@ -464,15 +290,12 @@ class Planner:
         rows = [(goal, clip, before, carry, foot, (fixed + STOP_COST) + tail, extra)
                 for goal, clip, before, carry, foot, fixed, extra in self._final_stop_rows[gait]]
         if "jump" in seg.end_flags:
-            for c in self._rows[gait][POST]:
-                to = self._dst[c]
-                if self._skind[to] == 1 and self._tkind[to] == 1 and (self.t.flags[to] in (None, "jump")):
-                    rows.append(("traverse", c, self._space[c], 0.0, self._entry[c], self._dur[c], 0.0))
+            rows += [(EndKind.TRAVERSE, c.clip, c.before, 0.0, c.foot, c.fixed, 0.0) for c in self._takeoffs[gait]]
             memo[key] = rows
             return rows
         alpha = wrap(nxt.heading - seg.heading)
         if abs(alpha) <= PASS_TURN_DEG and gait in allowed and self._can_finish(gait, segments, i + 1, 0.0, 1):
-            rows.append(("pass", -1, 0.0, 0.0, -1, ahead_len / max(self._speed[gait], 1e-6), 0.0))
+            rows.append((EndKind.PASS, -1, 0.0, 0.0, -1, ahead_len / max(self._speed[gait], 1e-6), 0.0))
         min_stop, speed = self._min_stop, self._speed
         for c, to, turn, half in self._turn_posts[gait]:
             if to not in allowed or abs((turn - alpha + 180.0) % 360.0 - 180.0) > TURN_CORRECTION_DEG:
@@ -480,17 +303,9 @@ class Planner:
             if min_stop[to] <= (ahead_len - half) + 1e-6 or self._can_finish(to, segments, i + 1, half, 1):
                 fixed = self._dur[c] + ahead_len / max(speed[to], 1e-6)
                 fixed += CORRECTION_COST_PER_DEG * abs(wrap(alpha - turn))
-                rows.append(("turn", c, half, half, self._entry[c], fixed, 0.0))
+                rows.append((EndKind.TURN, c, half, half, self._entry[c], fixed, 0.0))
         memo[key] = rows
         return rows
-
-    def _allowed_and_fastest(self, flags: frozenset[str]) -> tuple[list[int], float]:
-        """The gaits a segment with ``flags`` allows, and the top speed among them (0 if none)."""
-        got = self._fastest.get(flags)
-        if got is None:
-            allowed = self.allowed_gaits(flags)
-            got = self._fastest[flags] = (allowed, max((self._speed[g] for g in allowed), default=0.0))
-        return got
 
     def _score_rows(self, gait: int, segments: list[Segment], i: int) -> list[EndRow]:
         """The end table with a passed corner's rows aimed at the next segment's end clip."""
@@ -500,9 +315,9 @@ class Planner:
         if rows is None:
             rows = self._end_table(gait, segments, i)
             for r in rows:
-                if r[0] == "pass":
+                if r[0] is EndKind.PASS:
                     foot, extra = self._pass_lookahead(gait, segments, i)
-                    rows = [(r[0], r[1], r[2], r[3], foot, r[5], extra) if r[0] == "pass" else r for r in rows]
+                    rows = [(r[0], r[1], r[2], r[3], foot, r[5], extra) if r[0] is EndKind.PASS else r for r in rows]
                     break
             memo[key] = rows
         return rows  # type: ignore[no-any-return]
@@ -513,7 +328,7 @@ class Planner:
             length = segments[i + 1].length
             best: tuple[float, int, float] | None = None
             for row in self._end_table(gait, segments, i + 1):
-                if row[0] == "pass":
+                if row[0] is EndKind.PASS:
                     continue
                 extra = length - row[2]
                 if extra < -1e-6:
@@ -523,7 +338,7 @@ class Planner:
                     best = (row[5], row[4], extra)
             return (-1, 0.0) if best is None else (best[1], best[2])
 
-        return self._cached(segments, ("pass", gait, i), make)  # type: ignore[no-any-return]
+        return self._cached(segments, (EndKind.PASS, gait, i), make)  # type: ignore[no-any-return]
 
     def _best_end(self, gait: int, starts: list[list], rows: list[EndRow],
                   resolve: Callable[[int], float] | None = None) -> tuple[float, int, int, tuple[float, float, bool]]:
@@ -673,7 +488,7 @@ class Planner:
         return [cand] if cand is not None else []
 
     def _fill(self, state: CharacterState, seg: Segment, segments: list[Segment], i: int, gait: int,
-              remaining: float, goal: str, clip: int, before: float, carry: float,
+              remaining: float, goal: EndKind, clip: int, before: float, carry: float,
               start_actions: list[Action], start_cost: float,
               fit: tuple[float, float, bool] | None = None) -> _Candidate | None:
         """Transfer then end clip over what is left of the segment; None if it does not fit.
@@ -695,41 +510,36 @@ class Planner:
         if fit is None:
             foot_wanted = self._entry[clip] if clip >= 0 else -1
             fit_distance = distance
-            if goal == "pass":  # aim the feet at the next segment's end clip, which follows unbroken
+            if goal is EndKind.PASS:  # aim the feet at the next segment's end clip, which follows unbroken
                 foot_wanted, extra = self._pass_lookahead(gait, segments, i)
                 fit_distance = distance + extra
             fit = fit_one(self._gait[gait], fit_distance, state.phase, foot_wanted)
         s, p, ok = fit
         if not ok:
             cost += FOOT_MISMATCH_COST
-            what = f"'{self.names[clip]}'" if clip >= 0 else "the next segment's end clip (corner passed)"
-            warnings.append(f"segment {seg.index}: {what} starts on the wrong foot (no speed scale "
-                            f"inside the limits of {self.state_names[gait]} lands on it)")
+            warnings.append(wrong_foot_warning(self.core, seg.index, clip, gait))
         v = self._speed[gait]
         if distance > 1e-9:
             end_pos = (pos[0] + ux * distance, pos[1] + uy * distance)
             duration = distance / (v * s)
-            loop = self._loop_names[gait]
-            actions.append(Action("transfer", loop, pos, end_pos, heading, heading, at, s, p, duration, seg.index,
-                                  f"{distance:.2f} m"))
+            actions.append(transfer_action(self.core, gait, pos, end_pos, heading, at, s, p, duration, distance,
+                                           seg.index, goal is EndKind.PASS))
             cost += duration + FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
             pos = end_pos
         phase = (state.phase + distance * p / (v * s * self._cycle[gait])) % 1.0 if distance > 0 else state.phase
         trigger = length - before
-        if goal == "pass":
+        if goal is EndKind.PASS:
             nxt = segments[i + 1]
             h = nxt.heading
             end = CharacterState(gait, seg.end, h, h, True, phase, 0.0)
             return _Candidate(cost, actions, end, goal, warnings)
         duration = self._dur[clip]
-        name = self.names[clip]
-        foot = _FEET[self._entry[clip]]
-        if goal == "stop":
+        if goal is EndKind.STOP:
             then_len = self._then_len[clip]
             seg_end = seg.end
             stop_end = (seg_end[0] + ux * -then_len, seg_end[1] + uy * -then_len)
-            actions.append(Action("posttransfer", name, pos, stop_end, heading, wrap(heading + self._turn[clip]),
-                                  trigger, 1.0, p, duration, seg.index, "", foot))
+            actions.append(end_action(self.core, goal, clip, pos, stop_end, heading, wrap(heading + self._turn[clip]),
+                                      trigger, p, seg.index))
             cost += duration + (NOT_FINAL_COST if not self._final[clip] else 0.0)
             stance = self._dst[clip]
             if i < len(segments) - 1 and not (seg.end_flags & _STOP_FLAGS):
@@ -737,17 +547,17 @@ class Planner:
             f = self._then_first[clip]
             if f >= 0:  # a not-final stop: play what must follow, ending on the end point
                 end = CharacterState(stance, stop_end, heading, heading, False, 0.0, length - then_len)
-                actions.append(self._direct_action(f, end, seg.index, length - then_len, "then"))
+                actions.append(direct_action(self.core, f, end, seg.index, length - then_len, ActionKind.DIRECT,
+                                             "then"))
                 cost += self._dur[f]
-                after = self._after_direct(f, end)
+                after = after_direct(self.core, f, end)
                 end = CharacterState(after.state, seg_end, after.facing, after.heading, False, 0.0, 0.0)
             else:
                 end = CharacterState(stance, seg_end, heading, heading, False, 0.0, 0.0)
             return _Candidate(cost, actions, end, goal, warnings)
-        if goal == "traverse":
+        if goal is EndKind.TRAVERSE:
             to = self._dst[clip]
-            actions.append(Action("posttransfer", name, pos, seg.end, heading, heading, trigger, 1.0, p, duration,
-                                  seg.index, foot=foot, note="takeoff"))
+            actions.append(end_action(self.core, goal, clip, pos, seg.end, heading, heading, trigger, p, seg.index))
             cost += duration
             h = segments[i + 1].heading
             end = CharacterState(to, seg.end, h, h, True, 0.0, 0.0)
@@ -759,13 +569,12 @@ class Planner:
         out_pos = (seg.end[0] + nxt.ux * carry, seg.end[1] + nxt.uy * carry)
         turn = self._turn[clip]
         warp = wrap(wrap(h - heading) - turn)
-        actions.append(Action("posttransfer", name, pos, out_pos, heading, h, trigger, 1.0, p, duration,
-                              seg.index, f"turn {turn:+.0f}, warp {warp:+.1f} deg", foot))
+        actions.append(end_action(self.core, goal, clip, pos, out_pos, heading, h, trigger, p, seg.index, warp))
         cost += duration + CORRECTION_COST_PER_DEG * abs(warp)
         end = CharacterState(to, out_pos, h, h, True, self._after_post[clip], carry)
         return _Candidate(cost, actions, end, goal, warnings)
 
-    def _fill_cost(self, segments: list[Segment], i: int, gait: int, remaining: float, goal: str, clip: int,
+    def _fill_cost(self, segments: list[Segment], i: int, gait: int, remaining: float, goal: EndKind, clip: int,
                    before: float, start_cost: float, fit: tuple[float, float, bool]) -> float:
         """The cost ``_fill`` gives, computed the same way, without making its actions."""
         s, p, ok = fit
@@ -775,10 +584,10 @@ class Planner:
             cost += FOOT_MISMATCH_COST
         if distance > 1e-9:
             cost += distance / (self._speed[gait] * s) + FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
-        if goal == "pass":
+        if goal is EndKind.PASS:
             return cost
         duration = self._dur[clip]
-        if goal == "stop":
+        if goal is EndKind.STOP:
             cost += duration + (NOT_FINAL_COST if not self._final[clip] else 0.0)
             if i < len(segments) - 1 and not (segments[i].end_flags & _STOP_FLAGS):
                 cost += STOP_COST
@@ -786,13 +595,10 @@ class Planner:
             if f >= 0:
                 cost += self._dur[f]
             return cost
-        if goal == "traverse":
+        if goal is EndKind.TRAVERSE:
             return cost + duration
         warp = wrap(wrap(segments[i + 1].heading - segments[i].heading) - self._turn[clip])
         return cost + (duration + CORRECTION_COST_PER_DEG * abs(warp))
-
-    def _loop_clip(self, gait: int) -> str:
-        return self._loops.get(gait, self.state_names[gait])
 
     def _traverse(self, state: CharacterState, seg: Segment, actions: list[Action]) -> CharacterState:
         """Play a traversal over its fixed distance, then land (into a gait, or stopping)."""
@@ -802,20 +608,21 @@ class Planner:
         pos = along(seg.start, heading, state.offset)
         end_pos = along(pos, heading, distance)
         v = float(self.speed[gait])
-        actions.append(Action("transfer", self._loop_clip(gait), pos, end_pos, heading, heading, state.offset, 1.0,
+        actions.append(Action(ActionKind.TRANSFER, self._loop_names[gait], pos, end_pos, heading, heading, state.offset,
+                              1.0,
                               1.0, distance / v if v > 0 else 0.0, seg.index, note="traversal"))
         landings = [int(c) for c in self.clips_from(gait, POST)]
         moving = [c for c in landings if self.state_kind[self.dst[c]] == 1]
         clip = (moving or landings)[0]
         land_end = along(end_pos, heading, float(self.space[clip]))
         foot = ("left", "right")[int(self.entry[clip])] if self.entry[clip] >= 0 else None
-        actions.append(Action("posttransfer", self.names[clip], end_pos, land_end, heading, heading,
+        actions.append(Action(ActionKind.POSTTRANSFER, self.names[clip], end_pos, land_end, heading, heading,
                               state.offset + distance, 1.0, 1.0, float(self.duration[clip]), seg.index, foot=foot,
                               note="landing"))
         to = int(self.dst[clip])
         offset = state.offset + distance + float(self.space[clip])
         return CharacterState(to, land_end, heading, heading, bool(self.state_kind[to] == 1),
-                              self._phase_after_post(clip), offset)
+                              self.core.phase_after_post(clip), offset)
 
     def _emergency_stop(self, state: CharacterState, seg: Segment) -> _Candidate:
         stops = [int(c) for c in self.clips_from(state.state, POST) if self.state_kind[self.dst[c]] == 0]
@@ -825,10 +632,11 @@ class Planner:
         remaining = seg.length - state.offset
         pos = along(seg.start, seg.heading, state.offset)
         foot = ("left", "right")[int(self.entry[clip])] if self.entry[clip] >= 0 else None
-        action = Action("posttransfer", self.names[clip], pos, seg.end, seg.heading, seg.heading, state.offset, 1.0,
-                        1.0, float(self.duration[clip]), seg.index, foot=foot, note="squeezed stop")
+        action = Action(ActionKind.POSTTRANSFER, self.names[clip], pos, seg.end, seg.heading, seg.heading,
+                        state.offset, 1.0, 1.0, float(self.duration[clip]), seg.index, foot=foot, note="squeezed stop",
+                        end_kind=EndKind.STOP)
         end = CharacterState(int(self.dst[clip]), seg.end, seg.heading, seg.heading, False)
-        return _Candidate(SQUEEZED_STOP_COST, [action], end, "stop",
+        return _Candidate(SQUEEZED_STOP_COST, [action], end, EndKind.STOP,
                           [f"segment {seg.index}: only {remaining:.2f} m left to stop from "
                            f"{self.state_names[state.state]} ({self.names[clip]} needs {self.space[clip]:g} m)"])
 
@@ -955,14 +763,12 @@ class Planner:
             if turns[r]:
                 s = CharacterState(state.state, pos, facing, state.heading, state.moving, state.phase, state.offset)
                 for t in turns[r]:
-                    extra.append(self._direct_action(t, s, seg.index, state.offset, "extra"))
-                    s = self._after_direct(t, s)
+                    extra.append(direct_action(self.core, t, s, seg.index, state.offset, ActionKind.EXTRA))
+                    s = after_direct(self.core, t, s)
                 facing = s.facing
             correction = wrap(heading - facing - dirs[clip])
             start_end = (pos[0] + seg.ux * s_pre, pos[1] + seg.uy * s_pre)
-            pre = Action("pretransfer", self.names[clip], pos, start_end, facing, heading, state.offset, 1.0, 1.0,
-                         self._dur[clip], seg.index, f"direction {dirs[clip]:+.0f}, corrected {correction:+.1f} deg",
-                         _FEET[self._exit[clip]])
+            pre = start_action(self.core, clip, pos, start_end, facing, heading, state.offset, correction, seg.index)
             moving = CharacterState(gait, start_end, heading, heading, True, self._after_start[clip],
                                     state.offset + s_pre)
             cand = self._fill(moving, seg, segments, i, gait, remaining - s_pre, goal, end_clip, before, carry,
@@ -981,8 +787,8 @@ class Planner:
                 or int(self.dst[first]) in visited:
             return []
         seg = segments[i]
-        action = self._direct_action(first, state, seg.index, state.offset, "stance")
-        after = self._after_direct(first, state)
+        action = direct_action(self.core, first, state, seg.index, state.offset, ActionKind.STANCE)
+        after = after_direct(self.core, first, state)
         out = []
         for option in self._idle_options(after, segments, i, depth + 1, visited):
             cand = option.built()
@@ -990,24 +796,6 @@ class Planner:
             cand.cost += float(self.duration[first])
             out.append(cand)
         return out
-
-    def _direct_action(self, clip: int, state: CharacterState, segment: int, trigger: float, kind: str) -> Action:
-        fwd, left = self._disp[clip]
-        r = math.radians(state.facing)
-        cos, sin = math.cos(r), math.sin(r)
-        end = (state.position[0] + fwd * cos - left * sin, state.position[1] + fwd * sin + left * cos)
-        out = wrap(state.facing + self._turn[clip])
-        kind_name = kind if kind in ("extra", "failsafe", "stance") else "direct"
-        return Action(kind_name, self.names[clip], state.position, end, state.facing, out, trigger, 1.0, 1.0,
-                      self._dur[clip], segment, note=kind if kind == "then" else "")
-
-    def _after_direct(self, clip: int, state: CharacterState) -> CharacterState:
-        fwd, left = self._disp[clip]
-        r = math.radians(state.facing)
-        cos, sin = math.cos(r), math.sin(r)
-        pos = (state.position[0] + fwd * cos - left * sin, state.position[1] + fwd * sin + left * cos)
-        facing = wrap(state.facing + self._turn[clip])
-        return CharacterState(self._dst[clip], pos, facing, facing, False, 0.0, state.offset + math.hypot(fwd, left))
 
     def _direct_option(self, state: CharacterState, seg: Segment, goes_on: bool = False) -> _Candidate | None:
         """One direct transition (a step) covering the rest of the segment, if one is close."""
@@ -1033,97 +821,24 @@ class Planner:
             return None
         clip, step = steps[pick][0], steps[pick][1]
         pos = (seg.start[0] + seg.ux * state.offset, seg.start[1] + seg.uy * state.offset)
-        action = Action("direct", self.names[clip], pos, seg.end, state.facing, state.facing, state.offset,
-                        remaining / step, 1.0, self._dur[clip], seg.index,
-                        note=f"warped {remaining / step - 1:+.0%} to {remaining:.2f} m")
+        action = step_action(self.core, clip, pos, seg.end, state.facing, state.offset, remaining, step, seg.index)
         end = CharacterState(state.state, seg.end, state.facing, state.facing, False, 0.0, 0.0)
-        return _Candidate(best + (STOP_COST if goes_on else 0.0), [action], end, "stop")
-
-    def _turn_table(self, stance: int, failsafe_only: bool) -> list[tuple[float, float, list[int]]]:
-        """Every sequence of up to three turns in place (clip order not decreasing), as (total turn,
-        duration, clips); of sequences with the same total only the quickest (the first of equals)."""
-        key = (stance, failsafe_only)
-        if key not in self._combos:
-            if failsafe_only:
-                pool = [int(c) for c in self.t.failsafe_turn.row(stance)]
-            else:
-                pool = [c for c in self._rows[stance][DIRECT]
-                        if self._dst[c] == stance and abs(self._turn[c]) > 1e-6 and np.hypot(*self.disp[c]) < 1e-6]
-            seqs: list[list[int]] = [[]]
-            frontier: list[list[int]] = [[]]
-            for _ in range(3):
-                frontier = [f + [c] for f in frontier for c in pool if not f or c >= f[-1]]
-                seqs += frontier
-            kept: dict[float, tuple[float, float, list[int]]] = {}
-            for q in seqs if pool else []:
-                total, duration = _total(self._turn, q), _total(self._dur, q)
-                if total not in kept or duration < kept[total][1]:
-                    kept[total] = (total, duration, q)
-            # in the order of each kept sequence's place among all, as an argmin over all would see them
-            order = {id(q): n for n, q in enumerate(seqs)}
-            self._combos[key] = sorted(kept.values(), key=lambda t: order[id(t[2])])
-        return self._combos[key]
-
-    def _least_turn(self, stance: int) -> float:
-        """The shortest duration of a non-empty turn in place from ``stance`` (inf if none)."""
-        if stance not in self._least_turns:
-            self._least_turns[stance] = min((d for _t, d, q in self._turn_table(stance, False) if q), default=math.inf)
-        return self._least_turns[stance]
-
-    def _turn_to(self, stance: int, angle: float, failsafe_only: bool = False) -> list[int] | None:
-        """Turn clips in place (up to three) whose sum is nearest ``angle``, quickest first; None if none.
-
-        The miss is rounded as numpy rounds (x 1e6, to even, / 1e6) so that near-equal misses go to
-        the quicker sequence."""
-        table = self._turn_table(stance, failsafe_only)
-        if not table:
-            return None
-        best, pick = math.inf, table[0][2]
-        for total, duration, q in table:
-            miss = abs((angle - total + 180.0) % 360.0 - 180.0)
-            key = round(miss * 1e6) / 1e6 * 1e3 + duration
-            if key < best:
-                best, pick = key, q
-        return list(pick)
+        return _Candidate(best + (STOP_COST if goes_on else 0.0), [action], end, EndKind.STOP)
 
     def _turn_only(self, state: CharacterState, seg: Segment) -> _Candidate:
         turns = self._turn_to(state.state, wrap(seg.heading - state.facing)) or []
         actions = []
         s = state
         for t in turns:
-            actions.append(self._direct_action(t, s, seg.index, seg.length, "extra"))
-            s = self._after_direct(t, s)
-        return _Candidate(sum(a.duration for a in actions), actions, s._replace(offset=0.0, position=seg.end), "stop")
+            actions.append(direct_action(self.core, t, s, seg.index, seg.length, ActionKind.EXTRA))
+            s = after_direct(self.core, t, s)
+        return _Candidate(sum(a.duration for a in actions), actions, s._replace(offset=0.0, position=seg.end),
+                          EndKind.STOP)
 
     def _failsafe(self, state: CharacterState, seg: Segment) -> _Candidate:
-        """What always works: turn toward the target, then step there (steps warped to fit)."""
-        stance = state.state
-        turns = self._turn_to(stance, wrap(seg.heading - state.facing), failsafe_only=True)
-        steps = [int(c) for c in self.t.failsafe_step.row(stance)]
-        if turns is None or not steps:
-            raise PlanningError(f"stance {self.state_names[stance]} has no fail-safe turn and step, and nothing "
-                                f"else reaches {seg.end} (validate the set: F001/F002)")
-        actions: list[Action] = []
-        s = state._replace(position=along(seg.start, seg.heading, state.offset))
-        for t in turns:
-            actions.append(self._direct_action(t, s, seg.index, state.offset, "failsafe"))
-            s = self._after_direct(t, s)
-        step = min(steps, key=lambda c: -np.hypot(*self.disp[c]))
-        step_len = float(np.hypot(*self.disp[step]))
-        remaining = seg.length - state.offset
-        count = max(1, math.ceil(remaining / step_len - 1e-9)) if remaining > 1e-6 else 0
-        heading = seg.heading
-        pos = s.position
-        for k in range(count):
-            end = along(pos, heading, remaining / count)
-            actions.append(Action("failsafe", self.names[step], pos, end, s.facing, s.facing,
-                                  state.offset + k * remaining / count, remaining / count / step_len, 1.0,
-                                  float(self.duration[step]), seg.index, note="fail-safe step"))
-            pos = end
-        end_state = CharacterState(stance, seg.end, s.facing, s.facing, False)
-        cost = FAILSAFE_COST + _total([a.duration for a in actions], list(range(len(actions))))
-        return _Candidate(cost, actions, end_state, "stop", [f"segment {seg.index}: fail-safe (turn and "
-                                                              f"{count} step(s))"])
+        """What always works: turn toward the target, then step there (``actions.failsafe``)."""
+        actions, end, cost, warnings = failsafe(self.core, state, seg)
+        return _Candidate(cost, actions, end, EndKind.STOP, warnings)
 
 
 def plan_path(tables: Tables, points: list[tuple[float, float]], flags: list[frozenset[str]] | None = None,

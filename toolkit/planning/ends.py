@@ -1,0 +1,240 @@
+"""The kinds of segment end, as one table of entries both planning drivers read.
+
+A planned segment ends in one of the ways listed in ``ENTRIES``: stopped at its end point, passing
+a shallow corner in the transfer, across the corner in a turning clip, or taking off over an
+obstacle. Each entry says, once:
+
+- ``columns``: which of a gait's clips give it columns of the end table (one column per clip; a
+  kind with no clip has one column);
+- ``offered``: when it is offered (``Offer``: always; at a shallow corner; at a corner its clip's
+  turn matches; at a jump flag), and so how far ahead the look-ahead must see;
+- ``span``: where its clip plays against the end point (wholly before it, or half before and half
+  after), which sets each column's ``before`` (room taken before the end point) and ``carry``
+  (metres already covered of the next segment);
+- ``fixed``: the part of its cost that does not depend on the path (the clip's duration, a stop's
+  not-final follow-up and penalty), in the named weights of ``costs.py``; the path-dependent part
+  (the next segment's time, the corner's warp, stopping where the path goes on) goes with ``offered``;
+- ``after``: the state it leaves the character in (``After``);
+- ``writes``: the fields of the ``Action`` its clip is written with (beyond those every action has).
+
+``end_columns`` turns the entries into each gait's columns (``EndColumn``), which the one-character
+search (``planner.py``) reads as rows of its end table and the batch driver (``batch.py``) as its
+(gait, column) arrays; an entry's ``code`` is its column kind there. Adding a kind of end whose
+rules are among those below is one entry here (and a motion profile in execution, and a case in
+``tests/test_ends.py``); see docs/architecture.md for a worked example.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from enum import Enum
+from typing import TYPE_CHECKING, NamedTuple
+
+from ..kinds import ClipKind, EndKind, StateKind, TransferKind
+from .costs import NOT_FINAL_COST
+
+if TYPE_CHECKING:
+    from .core import PlanTables
+
+
+class Offer(Enum):
+    """When an end kind is offered at a segment's end."""
+
+    ALWAYS = "always"
+    """At every segment end; at the path's last point and at stop and failsafe flags, the only kind."""
+    SHALLOW_CORNER = "shallow corner"
+    """At a corner within ``PASS_TURN_DEG`` whose next segment allows the gait and can be finished."""
+    MATCHING_TURN = "matching turn"
+    """At a corner the clip's turn matches within ``TURN_CORRECTION_DEG``, into a gait the next
+    segment allows, from which the next segment can be finished after the carry."""
+    JUMP_FLAG = "jump flag"
+    """At an end point flagged ``jump``, into a traversal that allows jumping."""
+
+
+class Span(Enum):
+    """Where an end kind's clip plays against the segment's end point."""
+
+    NONE = "no clip"
+    BEFORE = "wholly before"
+    """before = the clip's space; carry 0."""
+    BEFORE_WITH_FOLLOW_UP = "wholly before, with the clip a not-final stop must play after it"
+    """before = the clip's space and its follow-up's length; carry 0."""
+    ACROSS = "half before, half after"
+    """before = carry = half the clip's space."""
+
+
+class After(Enum):
+    """The state an end leaves the character in."""
+
+    STANDING = "standing at the end point, in the stop's stance (after its follow-up clip if not final)"
+    SAME_GAIT = "moving on in the same gait along the next segment, the foot phase carried"
+    CLIP_GAIT = "moving in the clip's gait, carry metres into the next segment, at the phase after the clip"
+    TRAVERSAL = "in the traversal at the end point, along the next segment"
+
+
+class EndColumn(NamedTuple):
+    """One column of a gait's end table: an end kind with one clip (or none)."""
+
+    code: int
+    """The end kind's code (``EndEntry.code``)."""
+    clip: int
+    """The end clip, -1 for a kind with no clip."""
+    before: float
+    """Room it takes before the segment's end point."""
+    carry: float
+    """How far into the next segment it leaves the character."""
+    foot: int
+    """The foot that must be planted when it starts (-1: any)."""
+    fixed: float
+    """The path-independent part of its cost."""
+    to: int
+    """The state after its clip (for a kind with no clip, the gait itself)."""
+    turn: float
+    """Its clip's turn (degrees; 0 where it does not turn)."""
+
+
+@dataclass(frozen=True)
+class EndEntry:
+    kind: EndKind
+    code: int
+    columns: str
+    """Which of a gait's clips give its columns, in words (``clips`` picks them)."""
+    clips: Callable[[PlanTables, int], list[int]]
+    offered: Offer
+    span: Span
+    fixed: Callable[[PlanTables, int], float]
+    """The path-independent cost of a column with this clip (-1: no clip)."""
+    after: After
+    writes: tuple[str, ...]
+
+
+def _posts(t: PlanTables, gait: int) -> list[int]:
+    return list(t.rows[gait][ClipKind.POSTTRANSFER])
+
+
+def _into_stance(t: PlanTables, gait: int) -> list[int]:
+    return [c for c in _posts(t, gait) if t.skind[t.dst[c]] == StateKind.STANCE]
+
+
+def _into_gait(t: PlanTables, gait: int) -> list[int]:
+    return [c for c in _posts(t, gait)
+            if t.skind[t.dst[c]] == StateKind.TRANSFER and t.tkind[t.dst[c]] == TransferKind.GAIT]
+
+
+def _into_jump(t: PlanTables, gait: int) -> list[int]:
+    return [c for c in _posts(t, gait)
+            if t.skind[t.dst[c]] == StateKind.TRANSFER and t.tkind[t.dst[c]] == TransferKind.TRAVERSAL
+            and t.state_flags[t.dst[c]] in (None, "jump")]
+
+
+def _no_clip(_t: PlanTables, _gait: int) -> list[int]:
+    return [-1]
+
+
+def _stop_fixed(t: PlanTables, clip: int) -> float:
+    return (t.dur[clip] + t.then_dur[clip]) + (0.0 if t.final[clip] else NOT_FINAL_COST)
+
+
+ENTRIES: tuple[EndEntry, ...] = (
+    EndEntry(EndKind.STOP, 0, "posttransfers into a stance", _into_stance, Offer.ALWAYS, Span.BEFORE_WITH_FOLLOW_UP,
+             _stop_fixed,
+             After.STANDING, ("foot", "heading_out", "end_kind")),
+    EndEntry(EndKind.PASS, 1, "none (the transfer steers through)", _no_clip, Offer.SHALLOW_CORNER, Span.NONE,
+             lambda _t, _c: 0.0, After.SAME_GAIT, ()),
+    EndEntry(EndKind.TURN, 2, "posttransfers into a gait", _into_gait, Offer.MATCHING_TURN, Span.ACROSS,
+             lambda t, c: t.dur[c], After.CLIP_GAIT, ("foot", "heading_out", "end_kind", "turn_warp_deg")),
+    EndEntry(EndKind.TRAVERSE, 3, "posttransfers into a traversal that allows jumping", _into_jump,
+             Offer.JUMP_FLAG, Span.BEFORE, lambda t, c: t.dur[c], After.TRAVERSAL, ("foot", "end_kind")),
+)
+"""Every kind of segment end, in column order (a gait's stops first; ties go to the first column)."""
+
+BY_KIND = {e.kind: e for e in ENTRIES}
+KIND_OF_CODE = tuple(e.kind for e in ENTRIES)
+"""``EndKind`` by column code."""
+STOP, PASS, TURN, TRAVERSE = (BY_KIND[k].code for k in (EndKind.STOP, EndKind.PASS, EndKind.TURN, EndKind.TRAVERSE))
+assert [e.code for e in ENTRIES] == list(range(len(ENTRIES))), "codes are the entries' places"
+
+
+def column(t: PlanTables, entry: EndEntry, gait: int, clip: int) -> EndColumn:
+    """The column ``entry`` makes of ``clip`` (-1: none) when ending in ``gait``."""
+    if entry.span is Span.NONE:
+        return EndColumn(entry.code, -1, 0.0, 0.0, -1, entry.fixed(t, clip), gait, 0.0)
+    if entry.span is Span.ACROSS:
+        half = t.space[clip] / 2.0
+        before, carry = half, half
+    elif entry.span is Span.BEFORE_WITH_FOLLOW_UP:
+        before, carry = t.space[clip] + t.then_len[clip], 0.0
+    else:
+        before, carry = t.space[clip], 0.0
+    return EndColumn(entry.code, clip, before, carry, t.entry[clip], entry.fixed(t, clip), t.dst[clip], t.turn[clip])
+
+
+def end_columns(t: PlanTables, gait: int) -> list[EndColumn]:
+    """Every column of ``gait``'s end table, entry by entry (clips in candidate order)."""
+    return [column(t, entry, gait, clip) for entry in ENTRIES for clip in entry.clips(t, gait)]
+
+
+__all__ = ["BY_KIND", "ENTRIES", "KIND_OF_CODE", "After", "EndColumn", "EndEntry", "Offer", "Span", "column",
+           "end_columns"]
+
+
+class EndTable:
+    """Every gait's end columns as (gait, column) arrays, padded to one width, with what the
+    look-ahead reads: the gaits each combination of gait flags allows (and its fastest speed), the
+    least room a stop needs. Built once per ``PlanTables`` (``PlanTables.end_table``); the batch
+    driver scores on it and both drivers' look-ahead (``lookahead.py``) reads it."""
+
+    PAD = EndColumn(-1, -1, 0.0, 0.0, -1, 0.0, 0, 0.0)
+
+    def __init__(self, t: PlanTables) -> None:
+        import numpy as np
+
+        from .paths import FLAG_BITS, GAIT_FLAGS
+
+        n = len(t.state_names)
+        moving = set(t.gaits)
+        columns: list[list[EndColumn]] = [list(t.columns[st]) if st in moving else [] for st in range(n)]
+        self.columns = columns
+        width = max([len(c) for c in columns] + [1])
+        table = [cols + [self.PAD] * (width - len(cols)) for cols in columns]
+        self.width, self.states = width, n
+        self.kind = np.array([[c.code for c in row] for row in table], dtype=np.int64)
+        self.clip = np.array([[c.clip for c in row] for row in table], dtype=np.int64)
+        self.before = np.array([[c.before for c in row] for row in table], dtype=np.float64)
+        self.carry = np.array([[c.carry for c in row] for row in table], dtype=np.float64)
+        self.foot = np.array([[c.foot for c in row] for row in table], dtype=np.int64)
+        self.base = np.array([[c.fixed for c in row] for row in table], dtype=np.float64)
+        self.to = np.array([[c.to for c in row] for row in table], dtype=np.int64)
+        self.turn = np.array([[c.turn for c in row] for row in table], dtype=np.float64)
+        # flat, read at gait * width + column: numpy's 1-D gathers cost a fifth of its 2-D ones
+        self.kind_at, self.clip_at, self.before_at, self.carry_at = (
+            self.kind.ravel(), self.clip.ravel(), self.before.ravel(), self.carry.ravel())
+        self.foot_at, self.base_at, self.to_at, self.turn_at = (
+            self.foot.ravel(), self.base.ravel(), self.to.ravel(), self.turn.ravel())
+        allowed = np.zeros((GAIT_FLAGS + 1, n), dtype=bool)
+        fastest = np.zeros(GAIT_FLAGS + 1)
+        for bits in range(GAIT_FLAGS + 1):
+            names = frozenset(name for name, bit in FLAG_BITS.items() if bits & bit)
+            gaits, top = t.allowed_and_fastest(names)
+            allowed[bits, gaits] = True
+            fastest[bits] = top
+        self.allowed, self.fastest = allowed, fastest
+        self.allowed_at = allowed.ravel()
+        """By gait bits * states + state."""
+        self.allowed_rows: list[list[bool]] = allowed.tolist()
+        self.min_stop = np.array(t.min_stop, dtype=np.float64)
+        self.min_stop_list = list(t.min_stop)
+        self.n_stops = np.array([sum(1 for c in cols if c.code == STOP) for cols in columns], dtype=np.int64)
+        # per gait, the columns the look-ahead asks about (a passed corner, turning clips, take-offs;
+        # stops are one test), as (code, before, to, turn, carry)
+        self.ahead: list[list[tuple[int, float, int, float, float]]] = [
+            [(c.code, c.before, c.to, c.turn, c.carry) for c in cols if c.code in (PASS, TURN, TRAVERSE)]
+            for cols in columns]
+        angles = np.array(t.turn + t.dir + [a for st in t.steps for (_c, _l, a, _d) in st], dtype=np.float64)
+        self.angles_ok = bool(((angles >= -180.0) & (angles <= 180.0)).all())
+        """Every clip's turn and direction, and every step's angle, in [-180, 180] (as compiled sets
+        have them): sums and differences with wrapped angles then need no range check."""
+
+
+__all__ += ["EndTable"]

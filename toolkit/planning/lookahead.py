@@ -1,0 +1,113 @@
+"""The look-ahead both drivers share: can a segment still be finished, entered moving in a gait?
+
+An end that keeps the character moving into the next segment (a passed corner, a turning clip) is
+offered only when that segment can be ended from there — by a stop that fits in what is left of it,
+or by an end of its own that carries on, and so on up to ``FEASIBILITY_DEPTH`` segments ahead (so
+that short runs of segments cannot trap a moving character). The rules are the ends' (``ends.py``:
+``Offer``); the columns and the gaits allowed are the ``EndTable``'s. ``finishes`` answers one
+question in Python floats (the one-character search, and a batch's few questions), ``can_finish``
+many at once with arrays (a batch's many); the same tests in the same order, so the same answers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .costs import PASS_TURN_DEG, TURN_CORRECTION_DEG
+from .ends import PASS, TRAVERSE, TURN, EndTable
+from .model import Segment, wrap
+from .numeric import rem360, wrap_array
+from .paths import FAILSAFE, GAIT_FLAGS, JUMP, STOP, PathTable, flag_bits
+
+FEASIBILITY_DEPTH = 6
+"""How many segments ahead "can the character still finish from there" is checked (costs are
+looked at over the next segment only; feasibility further)."""
+
+LOOK_AHEAD_ONE_BY_ONE = 48
+"""Up to this many questions at once are answered one by one (``finishes``); more with arrays. (A
+level of the array look-ahead costs some 90 numpy calls, ~0.2 ms, whatever its size, a question
+answered in Python a few microseconds; a batch of 1,000 asks some 40.)"""
+
+_STOP_FLAGS = frozenset({"stop", "failsafe"})
+
+
+def finishes(e: EndTable, g: int, segments: list[Segment], i: int, carry: float, depth: int) -> bool:
+    """Whether segment ``i`` of ``segments``, entered moving in gait ``g`` with ``carry`` metres of
+    it already covered, can end (looked at up to ``FEASIBILITY_DEPTH`` deep from ``depth``)."""
+    if depth > FEASIBILITY_DEPTH:
+        return True  # beyond the look-ahead: the plan for that segment will decide
+    seg = segments[i]
+    room = seg[5] - carry
+    slack = room + 1e-6
+    if e.min_stop_list[g] <= slack:
+        return True  # a stop fits (stops are always offered)
+    end_flags = seg[4]
+    if i == len(segments) - 1 or end_flags & _STOP_FLAGS:
+        return False  # only a stop ends it, and none fits
+    columns = e.ahead[g]
+    if "jump" in end_flags:
+        return any(kind == TRAVERSE and before <= slack for kind, before, _to, _turn, _carry in columns)
+    nxt = segments[i + 1]
+    allowed = e.allowed_rows[flag_bits(nxt[3]) & GAIT_FLAGS]
+    alpha = wrap(nxt[6] - seg[6])
+    for kind, before, to, turn, after in columns:
+        if not (before <= slack and allowed[to]):
+            continue
+        if kind == PASS:
+            if abs(alpha) > PASS_TURN_DEG:
+                continue
+        elif kind == TRAVERSE or abs(((turn - alpha) + 180.0) % 360.0 - 180.0) > TURN_CORRECTION_DEG:
+            continue
+        if finishes(e, to, segments, i + 1, after, depth + 1):
+            return True
+    return False
+
+
+def can_finish(e: EndTable, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, carry: np.ndarray, depth: int,
+               paths: PathTable) -> np.ndarray:
+    """``finishes`` for many (gait, global segment of ``paths``, carry) at once (``left``: how many
+    segments follow on its path)."""
+    out = np.ones(len(gait), dtype=bool)
+    if depth > FEASIBILITY_DEPTH or not len(gait):
+        return out
+    if len(gait) <= LOOK_AHEAD_ONE_BY_ONE:
+        owner = paths.first.searchsorted(seg, "right") - 1
+        for k, (g, s, p, c) in enumerate(zip(gait.tolist(), seg.tolist(), owner.tolist(), carry.tolist(),
+                                             strict=True)):
+            out[k] = finishes(e, g, paths.segments[p], s - int(paths.first[p]), c, depth)
+        return out
+    room = paths.length[seg] - carry
+    todo = (~(e.min_stop[gait] <= room + 1e-6)).nonzero()[0]  # a stop fits: done
+    if not len(todo):
+        return out
+    g, seg, left, room = gait[todo], seg[todo], left[todo], room[todo]
+    # Stops do not fit; does another end clip (its room before the end point within ``room``)?
+    # (the gaits' rows by take; the (row, column) pairs flat)
+    kind, before, to, turn = (e.kind.take(g, axis=0), e.before.take(g, axis=0), e.to.take(g, axis=0),
+                              e.turn.take(g, axis=0))
+    ef = paths.end_flags[seg]
+    final = (left == 0) | ((ef & (STOP | FAILSAFE)) != 0)
+    jump = ~final & ((ef & JUMP) != 0)
+    fits = before <= (room + 1e-6)[:, None]
+    found = (jump[:, None] & (kind == TRAVERSE) & fits).any(axis=1)
+    stays = ~final & ~jump
+    nxt = np.where(left == 0, seg, seg + 1)
+    bits = paths.flags[nxt] & GAIT_FLAGS
+    allowed_to = e.allowed_at[(bits * e.states)[:, None] + to]
+    alpha = wrap_array(paths.heading[nxt] - paths.heading[seg], not paths.bounded)
+    ask = stays[:, None] & fits & allowed_to & (
+        ((kind == PASS) & (np.abs(alpha) <= PASS_TURN_DEG)[:, None])
+        | ((kind == TURN)
+           & (np.abs(rem360((turn - alpha[:, None]) + 180.0, not e.angles_ok, True) - 180.0)
+              <= TURN_CORRECTION_DEG)))
+    cf = ask.ravel().nonzero()[0]
+    if len(cf):
+        ci = cf // e.width
+        gc = g[ci] * e.width + (cf - ci * e.width)
+        ok = can_finish(e, to.ravel()[cf], nxt[ci], left[ci] - 1, e.carry_at[gc], depth + 1, paths)
+        found[ci[ok]] = True
+    out[todo] = found
+    return out
+
+
+__all__ = ["FEASIBILITY_DEPTH", "LOOK_AHEAD_ONE_BY_ONE", "can_finish", "finishes"]
