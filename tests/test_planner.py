@@ -258,8 +258,16 @@ def test_locomo_plan_json_shape(tmp_path):
     assert doc["animset"] == "soldier"
     assert set(doc["path"]) >= {"points", "flags", "corridor", "length"}
     keys = {"kind", "clip", "start", "end", "heading_in", "heading_out", "trigger_at", "speed_scale",
-            "playback_rate", "duration"}
-    assert all(keys <= set(a) for a in doc["actions"])
+            "playback_rate", "duration", "segment", "foot", "note", "end_kind", "turn_warp_deg",
+            "start_correction_deg", "step_stretch"}
+    assert all(keys == set(a) for a in doc["actions"])
+    ends = [a for a in doc["actions"] if a["end_kind"] is not None]
+    assert {a["end_kind"] for a in ends} <= {"stop", "pass", "turn", "traverse"}
+    assert doc["actions"][-1]["end_kind"] == "stop" and doc["actions"][-1]["kind"] == "posttransfer"
+    turns = [a for a in doc["actions"] if a["end_kind"] == "turn"]
+    assert turns and all(a["kind"] == "posttransfer" for a in turns)
+    starts = [a for a in doc["actions"] if a["kind"] == "pretransfer"]
+    assert starts and all(abs(a["start_correction_deg"]) <= 90.0 for a in starts)
     assert doc["actions"][-1]["end"] == [28.0, 18.0]
     assert (tmp_path / "p.svg").read_bytes().startswith(b"<?xml")
 

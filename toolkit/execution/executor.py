@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..compile.tables import Tables
+from ..kinds import ActionKind
 from ..planning.model import Action, CharacterState, Plan, heading_of, wrap
 from ..planning.planner import Planner
 from .ik import two_bone_ik
@@ -383,8 +384,8 @@ class Executor:
         self.events.append({"t": round(self.time, 4), "event": "obstacle_hit", "obstacle": k,
                             "evasive_clip": self.t.clip_names[clip] if clip is not None else None})
         if clip is not None:
-            evasive = Action("extra", self.t.clip_names[clip], self.pos, self.pos, self.heading, self.heading, 0.0,
-                             1.0, 1.0, float(c["duration"][clip]), a.segment, note="evasive")
+            evasive = Action(ActionKind.EXTRA, self.t.clip_names[clip], self.pos, self.pos, self.heading, self.heading,
+                             0.0, 1.0, 1.0, float(c["duration"][clip]), a.segment, note="evasive")
             self._clip(evasive)
             self.played.append(evasive)
             self.state = int(c["to"][clip])

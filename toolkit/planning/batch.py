@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import DTypeLike
 
-from ..kinds import ActionKind, EndKind
+from ..kinds import ActionKind, ClipKind, EndKind, StateKind
 from .actions import (
     after_direct,
     direct_action,
@@ -295,7 +295,7 @@ class BatchPlanner:
         g = np.array([p.gait[st][:6] for st in range(n)], dtype=np.float64).reshape(n, 6)
         self.s_lo, self.s_hi, self.p_lo, self.p_hi = g[:, 2], g[:, 3], g[:, 4], g[:, 5]
         self.phases = np.array([p.gait[st][6] for st in range(n)], dtype=np.float64).reshape(n, 2)
-        gaits_moving = [st for st in range(n) if p.skind[st] == 1 and p.tkind[st] == 0]
+        gaits_moving = p.gaits
         self.fit_regular = all(self.s_lo[st] <= 1.0 <= self.s_hi[st] and self.p_lo[st] <= 1.0 <= self.p_hi[st]
                                and self.p_lo[st] > 1e-9 and math.isfinite(self.p_hi[st])
                                and self.speed[st] > 0 and self.cycle[st] > 0 for st in gaits_moving)
@@ -314,7 +314,7 @@ class BatchPlanner:
         self.clip_turn = np.array(p.turn + [0.0], dtype=np.float64)
         self.disp = np.array(p.disp + [[0.0, 0.0]], dtype=np.float64).reshape(-1, 2)
         self.after_post = np.array([p.phase_after_post(cl) for cl in range(len(p.names))] + [0.0], dtype=np.float64)
-        self.moving_gait = np.array([p.skind[st] == 1 and p.tkind[st] == 0 for st in range(n)], dtype=bool)
+        self.moving_gait = np.isin(np.arange(n), p.gaits)
         # what filling a plan reads of its end column, per (gait, column), flat: the clip's duration,
         # the not-final stop's clip after it (``then``), the state, phase and offset the end leaves
         clip = self.clip_at
@@ -369,7 +369,7 @@ class BatchPlanner:
         """What planning from a stance reads: steps, starts by gait, turn-in-place sequences."""
         p = self.core
         n = len(p.state_names)
-        self.stance: np.ndarray = np.array([p.skind[st] == 0 for st in range(n)], dtype=bool)
+        self.stance: np.ndarray = np.array([p.skind[st] == StateKind.STANCE for st in range(n)], dtype=bool)
         self.gaits = list(p.gaits)
         width = max([len(p.steps[st]) for st in range(n)] + [1])
         self.step_clip = _full((n, width), -1, dtype=np.int64)
@@ -466,7 +466,8 @@ class BatchPlanner:
         safe = np.where(first >= 0, first, 0)
         self.route_dst = np.where(first >= 0, self.clip_dst[safe], -1)
         kinds = np.array(p.kinds + [-1], dtype=np.int64)
-        self.route_ok = (first >= 0) & np.isin(kinds[safe], (4, 5)) & self.stance[np.maximum(self.route_dst, 0)]
+        changes = np.isin(kinds[safe], (ClipKind.STANCE, ClipKind.DIRECT))
+        self.route_ok = (first >= 0) & changes & self.stance[np.maximum(self.route_dst, 0)]
         self.step_hypot = np.array([math.hypot(*d) for d in p.disp] + [0.0])
         # the (stance, gait) tables for the gaits alone, read a stance's row at a time
         ids = np.array(self.gaits, dtype=np.int64)

@@ -99,7 +99,8 @@ class Segment(tuple):  # noqa: SLOT001 - an immutable record; slots are empty be
 class Action(NamedTuple):
     """One clip of an action stack (an immutable named tuple, for the same reason as CharacterState)."""
 
-    kind: str
+    kind: ActionKind
+    """What the clip is (a ``str`` enum: compares equal to its name, 'posttransfer', ...)."""
     clip: str
     start: Point
     end: Point
@@ -114,7 +115,7 @@ class Action(NamedTuple):
     note: str = ""
     foot: str | None = None
     """For posttransfers: the foot planted when it starts; for starts: the foot it leaves on."""
-    end_kind: str | None = None
+    end_kind: EndKind | None = None
     """``EndKind`` of the segment end this clip makes (``None`` for clips that end no segment)."""
     turn_warp_deg: float = 0.0
     """Turning clips: how far the played turn departs from the clip's authored turn (played - authored)."""
@@ -128,12 +129,15 @@ class Action(NamedTuple):
             return round(v, digits) + 0.0  # no "-0.0"
 
         return {
-            "kind": self.kind, "clip": self.clip,
+            "kind": str(self.kind), "clip": self.clip,
             "start": [r(v, 4) for v in self.start], "end": [r(v, 4) for v in self.end],
             "heading_in": r(self.heading_in, 3), "heading_out": r(self.heading_out, 3),
             "trigger_at": r(self.trigger_at, 4), "speed_scale": r(self.speed_scale, 4),
             "playback_rate": r(self.playback_rate, 4), "duration": r(self.duration, 4),
             "segment": self.segment, "foot": self.foot, "note": self.note,
+            "end_kind": None if self.end_kind is None else str(self.end_kind),
+            "turn_warp_deg": r(self.turn_warp_deg, 3), "start_correction_deg": r(self.start_correction_deg, 3),
+            "step_stretch": r(self.step_stretch, 4),
         }
 
 

@@ -31,7 +31,7 @@ import numpy as np
 
 from ..compile.tables import Tables
 from ..errors import UsageError
-from ..kinds import ActionKind, EndKind
+from ..kinds import ActionKind, ClipKind, EndKind, StateKind, TransferKind
 from .actions import (
     after_direct,
     direct_action,
@@ -62,9 +62,6 @@ from .costs import (
 from .fitting import fit_arrays, fit_one
 from .lookahead import finishes
 from .model import Action, CharacterState, Plan, PlanningError, Segment, SegmentPlan, along, wrap
-
-IDLE, LOOP, PRE, POST, STANCE, DIRECT = 0, 1, 2, 3, 4, 5
-
 
 _STOP_FLAGS = frozenset({"stop", "failsafe"})
 _FEET = {0: "left", 1: "right", -1: None}
@@ -189,7 +186,7 @@ class Planner:
         segments = [Segment(i, points[i], points[i + 1], flags[i], flags[i + 1]) for i in range(len(points) - 1)]
         if start is None:
             st = self.t.default_state if start_state is None else start_state
-            if self.state_kind[st] != 0:
+            if self.state_kind[st] != StateKind.STANCE:
                 raise PlanningError(f"the start state must be a stance, not {self.state_names[st]}")
             start = CharacterState(st, points[0], facing if facing is not None else segments[0].heading,
                                    facing if facing is not None else segments[0].heading, False)
@@ -209,7 +206,7 @@ class Planner:
         seg = segments[i]
         actions: list[Action] = []
         warnings: list[str] = []
-        if self._skind[state.state] == 1 and self._tkind[state.state] == 1:
+        if self._skind[state.state] == StateKind.TRANSFER and self._tkind[state.state] == TransferKind.TRAVERSAL:
             state = self._traverse(state, seg, actions)
         options: list[_Candidate] = []
         if state.moving:
@@ -611,8 +608,8 @@ class Planner:
         actions.append(Action(ActionKind.TRANSFER, self._loop_names[gait], pos, end_pos, heading, heading, state.offset,
                               1.0,
                               1.0, distance / v if v > 0 else 0.0, seg.index, note="traversal"))
-        landings = [int(c) for c in self.clips_from(gait, POST)]
-        moving = [c for c in landings if self.state_kind[self.dst[c]] == 1]
+        landings = [int(c) for c in self.clips_from(gait, ClipKind.POSTTRANSFER)]
+        moving = [c for c in landings if self.state_kind[self.dst[c]] == StateKind.TRANSFER]
         clip = (moving or landings)[0]
         land_end = along(end_pos, heading, float(self.space[clip]))
         foot = ("left", "right")[int(self.entry[clip])] if self.entry[clip] >= 0 else None
@@ -621,11 +618,12 @@ class Planner:
                               note="landing"))
         to = int(self.dst[clip])
         offset = state.offset + distance + float(self.space[clip])
-        return CharacterState(to, land_end, heading, heading, bool(self.state_kind[to] == 1),
+        return CharacterState(to, land_end, heading, heading, bool(self.state_kind[to] == StateKind.TRANSFER),
                               self.core.phase_after_post(clip), offset)
 
     def _emergency_stop(self, state: CharacterState, seg: Segment) -> _Candidate:
-        stops = [int(c) for c in self.clips_from(state.state, POST) if self.state_kind[self.dst[c]] == 0]
+        stops = [int(c) for c in self.clips_from(state.state, ClipKind.POSTTRANSFER)
+                 if self.state_kind[self.dst[c]] == StateKind.STANCE]
         if not stops:
             raise PlanningError(f"{self.state_names[state.state]} has no stop")
         clip = min(stops, key=lambda c: float(self.space[c]))
@@ -783,7 +781,8 @@ class Planner:
                    depth: int, visited: frozenset[int]) -> list[_Candidate]:
         """No start from this stance into ``gait``: change stance along the best route first."""
         first = int(self.t.route_next["time"][state.state, gait])
-        if first < 0 or self.kind[first] not in (STANCE, DIRECT) or self.state_kind[self.dst[first]] != 0 \
+        if first < 0 or self.kind[first] not in (ClipKind.STANCE, ClipKind.DIRECT) \
+                or self.state_kind[self.dst[first]] != StateKind.STANCE \
                 or int(self.dst[first]) in visited:
             return []
         seg = segments[i]
@@ -850,7 +849,7 @@ def plan_path(tables: Tables, points: list[tuple[float, float]], flags: list[fro
         try:
             st = tables.state_index(start_state, "stance")
         except KeyError:
-            stances = [n for i, n in enumerate(tables.state_names) if tables.states["kind"][i] == 0]
+            stances = [n for i, n in enumerate(tables.state_names) if tables.states["kind"][i] == StateKind.STANCE]
             raise UsageError(f"unknown stance '{start_state}'; this set has: {', '.join(stances)}") from None
     return planner.plan(points, flags, start_state=st, facing=facing)
 
