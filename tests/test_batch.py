@@ -248,3 +248,76 @@ def test_facings_outside_a_turn_plan_the_same_through_the_checked_wraps(name, ch
     expected = [planner.plan_segment(*a) for a in asked]
     got = planner.plan_segments(asked)
     assert_same_plans(got, expected)
+
+
+# -- generated sets: the one core holds on sets nobody wrote ----------------------------------------
+
+_GENERATED: dict[int, object] = {}
+
+
+def generated(seed):  # type: ignore[no-untyped-def]
+    """The tables of ``bench/gen_animset.random_set(seed)`` (compiled once per seed)."""
+    if seed not in _GENERATED:
+        import sys
+        import tempfile
+        from pathlib import Path
+
+        from conftest import ROOT
+
+        sys.path.insert(0, str(ROOT / "bench"))
+        from gen_animset import random_set
+
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / f"random_{seed}.yaml"
+            path.write_text(random_set(seed))
+            _GENERATED[seed] = compile_file(path).tables
+    return _GENERATED[seed]
+
+
+def test_generated_sets_have_limits_without_1_every_end_kind_and_several_stances():
+    """What the property test below draws from really varies: over its seeds some gaits' limits
+    leave out 1, some sets have two stances, take-offs, not-final stops."""
+    import numpy as np
+
+    from toolkit.planning.ends import ENTRIES
+
+    seen_kinds, without_one, two_stances = set(), 0, 0
+    for seed in range(40):
+        tables = generated(seed)
+        planner = Planner(tables)
+        lo, hi = tables.states["speed_scale"][:, 0], tables.states["speed_scale"][:, 1]
+        without_one += int(((lo > 1.0) | (hi < 1.0))[planner.gaits].sum())
+        two_stances += int((tables.states["kind"] == 0).sum() == 2)
+        seen_kinds |= {int(k) for k in np.unique(planner.core.end_table.kind) if k >= 0}
+    assert seen_kinds == {e.code for e in ENTRIES}
+    assert without_one >= 10 and two_stances >= 10
+
+
+@settings(max_examples=40 * FUZZ, deadline=None)
+@given(st.integers(0, 39), st.lists(st.tuples(legs, st.floats(-180, 180), st.integers(0, 5)), min_size=1,
+                                    max_size=6))
+def test_a_batch_plans_what_one_at_a_time_plans_on_generated_sets(seed, characters):
+    tables = generated(seed)
+    planner = Planner(tables)
+    asked, expected = walk_all(tables, planner, characters)
+    assert_same_plans(planner.plan_segments(asked), expected)
+
+
+@settings(max_examples=15 * FUZZ, deadline=None)
+@given(st.integers(0, 39), st.lists(st.tuples(legs, st.floats(-180, 180), st.integers(0, 5)), min_size=2,
+                                    max_size=8), st.sampled_from(["SINGLE_PASS_PAIRS", "LOOK_AHEAD_ONE_BY_ONE"]))
+def test_large_batch_paths_plan_the_same_on_generated_sets(seed, characters, setting):
+    """The two-pass gait bound and the array look-ahead (what batches of thousands take) on generated sets."""
+    import toolkit.planning.batch
+    import toolkit.planning.lookahead
+
+    module = toolkit.planning.lookahead if setting == "LOOK_AHEAD_ONE_BY_ONE" else toolkit.planning.batch
+    tables = generated(seed)
+    planner = Planner(tables)
+    asked, expected = walk_all(tables, planner, characters)
+    kept = getattr(module, setting)
+    setattr(module, setting, 0)
+    try:
+        assert_same_plans(planner.plan_segments(asked), expected)
+    finally:
+        setattr(module, setting, kept)

@@ -231,11 +231,33 @@ def test_random_paths_and_start_states_always_reach_the_goal(points, stance, fac
     assert len(plan.actions) <= 40 * len(cleaned)
 
 
-def test_the_planner_reads_tables_only():
-    import toolkit.planning.planner as planner_module
+def test_the_planner_reads_tables_only(tmp_path):
+    """A fresh interpreter that loads compiled tables and plans with both drivers has imported no
+    YAML, no validator, no animation-set model, no navigation: planning reads tables only."""
+    import subprocess
+    import sys
 
-    source = open(planner_module.__file__).read()
-    assert "import yaml" not in source and "toolkit.validate" not in source and "animset.model" not in source
+    from conftest import ROOT
+
+    compiled = tmp_path / "soldier.tables.json"
+    compiled.write_bytes(SOLDIER.to_json_bytes())
+    script = (
+        "import sys\n"
+        "from toolkit.compile import load_tables\n"
+        "from toolkit.planning import CharacterState, Planner, Segment\n"
+        f"t = load_tables({str(compiled)!r})\n"
+        "p = Planner(t)\n"
+        "segs = [Segment(0, (0.0, 0.0), (9.0, 0.0), frozenset(), frozenset())]\n"
+        "state = CharacterState(t.default_state, (0.0, 0.0), 0.0, 0.0, False)\n"
+        "assert p.plan_segments([(state, segs, 0)]) == [p.plan_segment(state, segs, 0)]\n"
+        "print(' '.join(sorted(m for m in sys.modules if m.startswith('toolkit') or m in ('yaml', 'ruamel'))))\n")
+    out = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True, text=True, check=True)
+    loaded = set(out.stdout.split())
+    assert "toolkit.planning.batch" in loaded and "toolkit.compile.tables" in loaded
+    allowed = {"toolkit", "toolkit.kinds", "toolkit.errors", "toolkit.compile"}
+    extra = {m for m in loaded if m not in allowed and not m.startswith(("toolkit.planning", "toolkit.compile."))}
+    assert extra == set()
+    assert not {m for m in loaded if m.startswith(("toolkit.compile.compiler", "toolkit.validate", "toolkit.animset"))}
 
 
 # -- CLI --------------------------------------------------------------------------------------------

@@ -13,7 +13,9 @@ from typing import NamedTuple
 
 from ..errors import LocomoError
 from ..kinds import ActionKind, EndKind
-from ..navigation.level import Point
+
+Point = tuple[float, float]
+"""A position in the plan, metres (the same as ``toolkit.navigation.level.Point``)."""
 
 ACTION_KINDS = tuple(k.value for k in ActionKind)
 
