@@ -80,10 +80,48 @@ def main() -> None:
           f"planner from idle is {t_base / t_idle:.1f}x faster |")
     whole = timed(lambda: planner.plan(points), 100)
     print(f"| whole 3-segment path (plan) | {whole * 1e3:.2f} ms |")
-    mix(tables)
+    every = mix(tables)
+    # The issue's bar, side by side in this process: one networkx shortest path on a graph of
+    # 30 states and 200 clips, against one segment planned from a stance and along a path. Rounds
+    # alternate so that the load other processes put on the machine falls on both alike.
+    query = shortest_path_query()
+    rounds: dict[str, list[float]] = {"nx": [], "idle": [], "moving": []}
+    for _ in range(7):
+        rounds["nx"].append(timed(query, 300))
+        rounds["idle"].append(timed(lambda: fresh(idle, 0), 300))
+        rounds["moving"].append(timed(lambda: fresh(moving, 1), 300))
+    nx_t, idle_t, moving_t = (statistics.median(rounds[k]) for k in ("nx", "idle", "moving"))
+    print(f"| networkx.shortest_path, 30 states, 200 clips (same process, alternating rounds) | "
+          f"{nx_t * 1e6:.0f} us | one segment from a stance **{idle_t * 1e6:.0f} us** ({idle_t / nx_t:.2f}x); "
+          f"while moving {moving_t * 1e6:.0f} us ({moving_t / nx_t:.2f}x); every segment along 200 den312d paths, "
+          f"median {every * 1e6:.0f} us ({every / nx_t:.2f}x) |")
 
 
-def mix(tables) -> None:  # type: ignore[no-untyped-def]
+def shortest_path_query():  # type: ignore[no-untyped-def]
+    """One Dijkstra shortest path per call between random states of a random multigraph of 30
+    states and 200 clips (weights: durations), as a graph-search planner would make per query."""
+    import random
+
+    rng = random.Random(3)
+    graph = nx.MultiDiGraph()
+    graph.add_nodes_from(range(30))
+    for k in range(200):
+        graph.add_edge(rng.randrange(30), rng.randrange(30), key=f"clip{k}", weight=rng.uniform(0.3, 2.0))
+    pairs = [(rng.randrange(30), rng.randrange(30)) for _ in range(1000)]
+    state = {"k": 0}
+
+    def query() -> None:
+        a, b = pairs[state["k"] % len(pairs)]
+        state["k"] += 1
+        try:
+            nx.shortest_path(graph, a, b, weight="weight")
+        except nx.NetworkXNoPath:
+            pass
+
+    return query
+
+
+def mix(tables) -> float:  # type: ignore[no-untyped-def]
     """Every segment of 200 random Moving AI den312d paths planned one at a time, as a game plans
     them (from the state reached; each path's memo fresh), timed one segment at a time."""
     import numpy as np
@@ -117,6 +155,7 @@ def mix(tables) -> None:  # type: ignore[no-untyped-def]
           f"while moving, {len(idle_times):,} from a stance) | median **{statistics.median(every) * 1e6:.0f} us** "
           f"(moving {statistics.median(moving_times) * 1e6:.0f} us, from a stance "
           f"{statistics.median(idle_times) * 1e6:.0f} us; p95 {np.percentile(every, 95) * 1e6:.0f} us) |")
+    return float(statistics.median(every))
 
 
 if __name__ == "__main__":

@@ -162,35 +162,40 @@ def batch_requests(tables, level, count: int, seed: int = 5):  # type: ignore[no
 
 
 def batch_planning(tables, requests, label: str, sequential: bool) -> None:  # type: ignore[no-untyped-def]
-    """Plan the requests' next segments in one batch, against one at a time. The arrays are built
-    before the clock starts and the batch planner once per set, as a game keeps them (it keeps no
-    results between batches: only its planner's path memo, which serves the few characters left to
-    the planner); the first batch is timed apart, then the median of 7."""
+    """Plan the requests' next segments in one batch and read back what a runtime needs (every
+    character's action stack and end state as arrays: ``BatchPlan.stacks()``), against one at a time.
+    The arrays are built before the clock starts and the batch planner once per set, as a game keeps
+    them (``Planner.batch_planner``; it keeps no results between batches: only its planner's path
+    memo, which serves the few characters left to the planner); the first batch is timed apart,
+    then the median of 7."""
     import statistics
 
     from toolkit.planning import Planner
-    from toolkit.planning.batch import BatchPlanner, CharacterBatch, PathTable
+    from toolkit.planning.batch import CharacterBatch, PathTable
 
     start = time.perf_counter()
     table = PathTable.from_segments([r[1] for r in requests])
     chars = CharacterBatch.from_states([r[0] for r in requests], range(len(requests)), [r[2] for r in requests])
     setup = time.perf_counter() - start
-    batcher = BatchPlanner(Planner(tables))
-    runs = []
+    batcher = Planner(tables).batch_planner
+    runs, plans_only = [], []
     for _ in range(8):
         start = time.perf_counter()
         result = batcher.plan(chars, table)
+        middle = time.perf_counter()
+        result.stacks()
         runs.append(time.perf_counter() - start)
-    first, runs = runs[0], runs[1:]
+        plans_only.append(middle - start)
+    first, runs, plans_only = runs[0], runs[1:], plans_only[1:]
     start = time.perf_counter()
     result.plans()
     read = time.perf_counter() - start
     moving = sum(r[0].moving for r in requests)
     line = (f"| {label}: {len(requests):,} characters' next segment ({moving:,} moving, "
-            f"{len(requests) - moving:,} standing; {len(result.others)} left to the planner) | batch "
+            f"{len(requests) - moving:,} standing; {len(result.others)} left to the planner) | batch and read back "
             f"**{statistics.median(runs) * 1000:.1f} ms** (min {min(runs) * 1000:.1f}; first batch "
-            f"{first * 1000:.1f}) | arrays built "
-            f"{setup * 1000:.0f} ms; read back as objects {read * 1000:.0f} ms")
+            f"{first * 1000:.1f}; planning alone {statistics.median(plans_only) * 1000:.1f}) | arrays built "
+            f"{setup * 1000:.0f} ms; read back as objects instead {read * 1000:.0f} ms")
     if sequential:
         one = Planner(tables)
         start = time.perf_counter()
@@ -249,11 +254,18 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--agents", type=int, default=500)
     parser.add_argument("--frames", type=int, default=600)
+    parser.add_argument("--batch-only", action="store_true", help="only the batch planning rows")
     args = parser.parse_args()
     print(f"machine: {machine()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
     tables = compile_file(ROOT / "animsets" / "soldier.yaml").tables
     level = load_grid_map(ROOT / "tests" / "data" / "levels" / "arena.map")
+    if args.batch_only:
+        mixed = batch_requests(tables, level, 10_000)
+        for _ in range(3):
+            batch_planning(tables, mixed[:1000], "batch planning", sequential=False)
+            batch_planning(tables, mixed, "batch planning", sequential=False)
+        return
     start = time.perf_counter()
     result = run_crowd(tables, level, args.agents, args.frames, budget_ms=2.0, seed=7, retarget_s=10.0)
     wall = time.perf_counter() - start

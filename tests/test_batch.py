@@ -96,6 +96,7 @@ def test_moving_standing_and_routed_characters_are_vectorised_and_read_back_exac
     assert [a.kind for a in batch.segment_plan(3).actions][:2] == ["stance", "pretransfer"]
     assert [batch.segment_plan(k) for k in range(4)] == expected
     assert batch.plans() == expected
+    assert_stacks_equal_plans(batch)  # the stance change read back as arrays too
 
 
 def batched_as_if_large(name, characters, setting, value):
@@ -321,3 +322,33 @@ def test_large_batch_paths_plan_the_same_on_generated_sets(seed, characters, set
         assert_same_plans(planner.plan_segments(asked), expected)
     finally:
         setattr(module, setting, kept)
+
+
+def assert_stacks_equal_plans(batch):  # type: ignore[no-untyped-def]
+    """``BatchPlan.stacks()`` holds what ``plans()`` holds, value for value (all but the notes)."""
+    from toolkit.planning.ends import KIND_OF_CODE
+
+    stacks, plans = batch.stacks(), batch.plans()
+    assert stacks.count.tolist() == [len(p.actions) for p in plans]
+    for k, plan in enumerate(plans):
+        assert stacks.end(k) == plan.end and KIND_OF_CODE[int(stacks.goal[k])] == plan.goal
+        assert float(stacks.cost[k]) == plan.cost
+        for j, action in enumerate(plan.actions):
+            assert stacks.action(int(stacks.first[k]) + j) == action._replace(note=""), (k, j)
+
+
+@settings(max_examples=30 * FUZZ, deadline=None)
+@given(st.one_of(st.sampled_from(sorted(SETS)), st.integers(0, 39)),
+       st.lists(st.tuples(legs, st.floats(-180, 180), st.integers(0, 5)), min_size=1, max_size=6))
+def test_the_batch_read_back_as_arrays_holds_the_plans(name, characters):
+    tables = SETS[name] if isinstance(name, str) else generated(name)
+    planner = Planner(tables)
+    asked, _expected = walk_all(tables, planner, characters)
+    paths = []
+    which: dict[int, int] = {}
+    for _s, segments, _i in asked:
+        if id(segments) not in which:
+            which[id(segments)] = len(paths)
+            paths.append(segments)
+    chars = CharacterBatch.from_states([a[0] for a in asked], [which[id(a[1])] for a in asked], [a[2] for a in asked])
+    assert_stacks_equal_plans(BatchPlanner(planner).plan(chars, PathTable.from_segments(paths)))

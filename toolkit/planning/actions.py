@@ -16,6 +16,16 @@ from .core import PlanTables, _total
 from .costs import FAILSAFE_COST
 from .model import Action, CharacterState, PlanningError, Point, Segment, along, wrap
 
+# The kinds as module constants: an enum member looked up on its class costs ~0.2 us, a global ~20 ns.
+_A_DIRECT = ActionKind.DIRECT
+_A_FAILSAFE = ActionKind.FAILSAFE
+_A_POSTTRANSFER = ActionKind.POSTTRANSFER
+_A_PRETRANSFER = ActionKind.PRETRANSFER
+_A_TRANSFER = ActionKind.TRANSFER
+_E_PASS = EndKind.PASS
+_E_TRAVERSE = EndKind.TRAVERSE
+_E_TURN = EndKind.TURN
+
 # (Actions are made with every field given in order: a named tuple built with keywords costs more.)
 
 FEET = {0: "left", 1: "right", -1: None}
@@ -48,14 +58,14 @@ def step_action(t: PlanTables, clip: int, start: Point, end: Point, facing: floa
                 step: float, segment: int) -> Action:
     """A step (direct transition) stretched from its authored ``step`` metres to ``remaining``."""
     stretch = remaining / step
-    return Action(ActionKind.DIRECT, t.names[clip], start, end, facing, facing, trigger, stretch, 1.0, t.dur[clip],
+    return Action(_A_DIRECT, t.names[clip], start, end, facing, facing, trigger, stretch, 1.0, t.dur[clip],
                   segment, f"warped {stretch - 1:+.0%} to {remaining:.2f} m", None, None, 0.0, 0.0, stretch)
 
 
 def start_action(t: PlanTables, clip: int, start: Point, end: Point, facing: float, heading: float, trigger: float,
                  correction: float, segment: int) -> Action:
     """A start (pretransfer) steered by ``correction`` degrees off its authored direction."""
-    return Action(ActionKind.PRETRANSFER, t.names[clip], start, end, facing, heading, trigger, 1.0, 1.0, t.dur[clip],
+    return Action(_A_PRETRANSFER, t.names[clip], start, end, facing, heading, trigger, 1.0, 1.0, t.dur[clip],
                   segment, f"direction {t.dir[clip]:+.0f}, corrected {correction:+.1f} deg", FEET[t.exit[clip]], None,
                   0.0, correction, 1.0)
 
@@ -63,21 +73,21 @@ def start_action(t: PlanTables, clip: int, start: Point, end: Point, facing: flo
 def transfer_action(t: PlanTables, gait: int, start: Point, end: Point, heading: float, trigger: float, scale: float,
                     rate: float, duration: float, distance: float, segment: int, passes: bool = False) -> Action:
     """The transfer (the gait's loop) over ``distance`` at speed scale ``scale`` and playback ``rate``;
-    ``passes``: it ends the segment itself, steering through the corner (``EndKind.PASS``)."""
-    return Action(ActionKind.TRANSFER, t.loop_names[gait], start, end, heading, heading, trigger, scale, rate,
-                  duration, segment, f"{distance:.2f} m", None, EndKind.PASS if passes else None, 0.0, 0.0, 1.0)
+    ``passes``: it ends the segment itself, steering through the corner (``_E_PASS``)."""
+    return Action(_A_TRANSFER, t.loop_names[gait], start, end, heading, heading, trigger, scale, rate,
+                  duration, segment, f"{distance:.2f} m", None, _E_PASS if passes else None, 0.0, 0.0, 1.0)
 
 
 def end_action(t: PlanTables, kind: EndKind, clip: int, start: Point, end: Point, heading_in: float,
                heading_out: float, trigger: float, rate: float, segment: int, warp: float = 0.0) -> Action:
     """The clip that ends a segment in ``kind`` (see ``ends.ENTRIES``: the fields each kind writes)."""
     note = ""
-    if kind is EndKind.TURN:
+    if kind is _E_TURN:
         note = f"turn {t.turn[clip]:+.0f}, warp {warp:+.1f} deg"
-    elif kind is EndKind.TRAVERSE:
+    elif kind is _E_TRAVERSE:
         note = "takeoff"
-    return Action(ActionKind.POSTTRANSFER, t.names[clip], start, end, heading_in, heading_out, trigger, 1.0, rate,
-                  t.dur[clip], segment, note, FEET[t.entry[clip]], kind, warp if kind is EndKind.TURN else 0.0, 0.0,
+    return Action(_A_POSTTRANSFER, t.names[clip], start, end, heading_in, heading_out, trigger, 1.0, rate,
+                  t.dur[clip], segment, note, FEET[t.entry[clip]], kind, warp if kind is _E_TURN else 0.0, 0.0,
                   1.0)
 
 
@@ -101,7 +111,7 @@ def failsafe(t: PlanTables, state: CharacterState, seg: Segment,
     actions: list[Action] = []
     s = state._replace(position=along(seg.start, seg.heading, state.offset))
     for q in turns:
-        actions.append(direct_action(t, q, s, seg.index, state.offset, ActionKind.FAILSAFE))
+        actions.append(direct_action(t, q, s, seg.index, state.offset, _A_FAILSAFE))
         s = after_direct(t, q, s)
     step = min(steps, key=lambda c: -t.step_lengths[c])
     step_len = t.step_lengths[step]
@@ -112,7 +122,7 @@ def failsafe(t: PlanTables, state: CharacterState, seg: Segment,
     for k in range(count):
         end = along(pos, heading, remaining / count)
         stretch = remaining / count / step_len
-        actions.append(Action(ActionKind.FAILSAFE, t.names[step], pos, end, s.facing, s.facing,
+        actions.append(Action(_A_FAILSAFE, t.names[step], pos, end, s.facing, s.facing,
                               state.offset + k * remaining / count, stretch, 1.0, t.dur[step], seg.index,
                               note="fail-safe step", step_stretch=stretch))
         pos = end

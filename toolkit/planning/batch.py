@@ -71,11 +71,15 @@ from .model import Action, CharacterState, Segment, SegmentPlan, wrap
 from .numeric import frac, rem360
 from .numeric import wrap_array as _wrap
 from .paths import FAILSAFE, GAIT_FLAGS, JUMP, STOP, CharacterBatch, PathTable, flag_bits
+from .stacks import PLAN_DIRECT, PLAN_FAILSAFE, PLAN_MOVING, PLAN_START, Stacks, read_stacks
 
-PLAN_MOVING, PLAN_DIRECT, PLAN_START, PLAN_FAILSAFE = 0, 1, 2, 3
-"""What a vectorised plan is: the end of a transfer, a step from a stance, a start from a stance,
-the fail-safe."""
-
+# The kinds as module constants: an enum member looked up on its class costs ~0.2 us, a global ~20 ns.
+_A_DIRECT = ActionKind.DIRECT
+_A_EXTRA = ActionKind.EXTRA
+_A_STANCE = ActionKind.STANCE
+_E_PASS = EndKind.PASS
+_E_STOP = EndKind.STOP
+_E_TRAVERSE = EndKind.TRAVERSE
 
 SINGLE_PASS_PAIRS = 4000
 """Up to this many (standing character, gait) pairs are scored in one pass; past it, in two (the
@@ -141,6 +145,11 @@ class BatchPlan:
             return self.others[k]
         return self._read(k, {name: a[k] for name, a in self.arrays.items()})
 
+    def stacks(self) -> Stacks:
+        """Every character's action stack and end state as arrays (``stacks.Stacks``; the same
+        values as ``plans()``, at a fraction of the cost: what a runtime reads back)."""
+        return read_stacks(self)
+
     def plans(self) -> list[SegmentPlan]:
         rows = {name: a.tolist() for name, a in self.arrays.items()}
         return [self.others[k] if k in self.others else self._read(k, {n: v[k] for n, v in rows.items()})
@@ -154,7 +163,7 @@ class BatchPlan:
         if first < 0:
             return self._read_from(k, r, state)
         seg = self.paths.segments[int(c.path[k])][int(c.segment[k])]
-        action = direct_action(p, first, state, seg.index, state.offset, ActionKind.STANCE)
+        action = direct_action(p, first, state, seg.index, state.offset, _A_STANCE)
         plan = self._read_from(k, r, after_direct(p, first, state))
         plan.actions.insert(0, action)
         return plan
@@ -171,7 +180,7 @@ class BatchPlan:
         end_position = (float(r["end_x"]), float(r["end_y"]))
         if kind == PLAN_FAILSAFE:  # made as the planner makes it (the same clips, counted above)
             made, end, cost, warns = failsafe(p, start, seg)
-            return SegmentPlan(i, made, end, EndKind.STOP, warns, cost)
+            return SegmentPlan(i, made, end, _E_STOP, warns, cost)
         if kind == PLAN_DIRECT:
             offset, facing = start.offset, start.facing
             remaining = seg.length - offset
@@ -179,7 +188,7 @@ class BatchPlan:
             pos = (seg.start[0] + seg.ux * offset, seg.start[1] + seg.uy * offset)
             action = step_action(p, clip, pos, seg.end, facing, offset, remaining, length, seg.index)
             end = CharacterState(start.state, seg.end, facing, facing, False, 0.0, 0.0)
-            return SegmentPlan(i, [action], end, EndKind.STOP, [], float(r["cost"]))
+            return SegmentPlan(i, [action], end, _E_STOP, [], float(r["cost"]))
         gait = start.state if kind == PLAN_MOVING else p.dst[int(r["start_clip"])]
         goal = KIND_OF_CODE[int(r["goal"])]
         s, rate = float(r["speed_scale"]), float(r["playback_rate"])
@@ -190,7 +199,7 @@ class BatchPlan:
             at = (seg.start[0] + seg.ux * offset, seg.start[1] + seg.uy * offset)
             state = CharacterState(start.state, at, start.facing, start.heading, start.moving, start.phase, offset)
             for t in [int(v) for v in r["turn_seq"] if int(v) >= 0]:
-                actions.append(direct_action(p, t, state, seg.index, offset, ActionKind.EXTRA))
+                actions.append(direct_action(p, t, state, seg.index, offset, _A_EXTRA))
                 state = after_direct(p, t, state)
             first = int(r["start_clip"])
             correction = wrap(heading - state.facing - p.dir[first])
@@ -204,16 +213,16 @@ class BatchPlan:
             end_pos = (float(r["tr_end_x"]), float(r["tr_end_y"]))
             actions.append(transfer_action(p, gait, pos, end_pos, heading, float(r["tr_at"]), s, rate,
                                            float(r["tr_duration"]), float(r["distance"]), seg.index,
-                                           goal is EndKind.PASS))
+                                           goal is _E_PASS))
             pos = end_pos
         end_state = int(r["end_state"])
         end_heading = float(r["end_heading"])
         end = CharacterState(end_state, end_position, end_heading, end_heading, bool(r["end_moving"]),
                              float(r["end_phase"]), float(r["end_offset"]))
-        if goal is not EndKind.PASS:
+        if goal is not _E_PASS:
             post_end = (float(r["post_end_x"]), float(r["post_end_y"]))
             trigger = float(r["trigger"])
-            if goal is EndKind.STOP:
+            if goal is _E_STOP:
                 actions.append(end_action(p, goal, clip, pos, post_end, heading, float(r["post_heading_out"]),
                                           trigger, rate, seg.index))
                 f = int(r["then_clip"])
@@ -221,8 +230,8 @@ class BatchPlan:
                     stop_state = CharacterState(p.dst[clip], post_end, heading, heading, False, 0.0,
                                                 seg.length - p.then_len[clip])
                     actions.append(direct_action(p, f, stop_state, seg.index, seg.length - p.then_len[clip],
-                                                 ActionKind.DIRECT, "then"))
-            elif goal is EndKind.TRAVERSE:
+                                                 _A_DIRECT, "then"))
+            elif goal is _E_TRAVERSE:
                 actions.append(end_action(p, goal, clip, pos, seg.end, heading, heading, trigger, rate, seg.index))
             else:
                 actions.append(end_action(p, goal, clip, pos, post_end, heading, float(r["post_heading_out"]),
@@ -1060,9 +1069,9 @@ class BatchPlanner:
                 "phase": self.after_start[clip3], "start": clip3, "turns_all": turns}
 
 
-def plan_batch(planner: SegmentPlanner, requests: Sequence[tuple[CharacterState, list[Segment], int]],
-               ) -> list[SegmentPlan]:
-    """``Planner.plan_segment`` for each (state, segments, i), planned as one batch."""
+def batch_of(requests: Sequence[tuple[CharacterState, list[Segment], int]]) -> tuple[CharacterBatch, PathTable]:
+    """(state, segments, i) requests as a batch: the characters, and their paths (each list of
+    segments once)."""
     paths: list[list[Segment]] = []
     seen: dict[int, int] = {}
     ids = []
@@ -1071,9 +1080,17 @@ def plan_batch(planner: SegmentPlanner, requests: Sequence[tuple[CharacterState,
             seen[id(segments)] = len(paths)
             paths.append(segments)
         ids.append(seen[id(segments)])
-    table = PathTable.from_segments(paths)
-    chars = CharacterBatch.from_states([r[0] for r in requests], ids, [r[2] for r in requests])
-    return BatchPlanner(planner).plan(chars, table).plans()
+    return (CharacterBatch.from_states([r[0] for r in requests], ids, [r[2] for r in requests]),
+            PathTable.from_segments(paths))
 
 
-__all__ = ["BatchPlan", "BatchPlanner", "CharacterBatch", "PathTable", "flag_bits", "plan_batch"]
+def plan_batch(planner: SegmentPlanner | BatchPlanner,
+               requests: Sequence[tuple[CharacterState, list[Segment], int]]) -> BatchPlan:
+    """Plan each (state, segments, i) as one batch (a ``BatchPlanner`` kept, or one made for the planner)."""
+    batcher = planner if isinstance(planner, BatchPlanner) else BatchPlanner(planner)
+    chars, paths = batch_of(requests)
+    return batcher.plan(chars, paths)
+
+
+__all__ = ["BatchPlan", "BatchPlanner", "CharacterBatch", "PathTable", "Stacks", "batch_of", "flag_bits",
+           "plan_batch"]

@@ -24,6 +24,9 @@ from .ends import STOP, TRAVERSE, TURN, EndColumn, EndTable, end_columns
 from .fitting import GaitRow
 from .model import CharacterState, Segment, SegmentPlan
 
+# The kinds as module constants: an enum member looked up on its class costs ~0.2 us, a global ~20 ns.
+_E_STOP = EndKind.STOP
+
 EndRow = tuple[EndKind, int, float, float, int, float, float]
 """A row of the one-character search's end table: (end kind, clip, before, carry, entry foot, fixed
 cost, extra distance the feet are fitted over)."""
@@ -77,10 +80,10 @@ class PlanTables:
         self.state_names: list[str] = tables.state_names
         self.state_flags = tables.flags
         self.tolerance = float(tables.derived.get("failsafe_turn_tolerance_deg", 30.0))
-        loops: dict[int, str] = {}
+        loops: dict[int, int] = {}
         for clip in range(len(self.names)):
             if self.kind[clip] == ClipKind.LOOP:
-                loops.setdefault(int(self.src[clip]), self.names[clip])
+                loops.setdefault(int(self.src[clip]), clip)
         # plain Python, per clip and per state (the same values)
         self.kinds: list[int] = self.kind.tolist()
         self.srcs: list[int] = self.src.tolist()
@@ -131,10 +134,13 @@ class PlanTables:
             [TurnPost(c.clip, c.to, c.turn, c.before) for c in cols if c.code == TURN] for cols in self.columns]
         self.takeoff_columns = [[c for c in cols if c.code == TRAVERSE] for cols in self.columns]
         self.final_stop_rows: list[list[EndRow]] = [
-            [(EndKind.STOP, c.clip, c.before, c.carry, c.foot, c.fixed, 0.0) for c in cols]
+            [(_E_STOP, c.clip, c.before, c.carry, c.foot, c.fixed, 0.0) for c in cols]
             for cols in self.stop_columns]
         """Per gait: its stops as end-table rows (all a final segment offers)."""
-        self.loop_names = [loops.get(st, self.state_names[st]) for st in range(nstates)]
+        self.loop_clip = [loops.get(st, -1) for st in range(nstates)]
+        """Per state, its first loop clip (-1 if none)."""
+        self.loop_names = [self.names[c] if c >= 0 else self.state_names[st] for st, c in enumerate(self.loop_clip)]
+        """The clip name a transfer in the state plays (its first loop; the state's name if it has none)."""
         self.route_time: list[list[float]] = np.asarray(tables.route_cost["time"], dtype=np.float64).tolist()
         self.top_speed = [float(self.speed_array[st]) * float(self.scale_limits[st][1]) for st in range(nstates)]
         self.after_post = [self.phase_after_post(cl) for cl in range(nclips)]

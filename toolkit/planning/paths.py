@@ -45,6 +45,8 @@ class PathTable:
     uy: np.ndarray
     flags: np.ndarray
     end_flags: np.ndarray
+    index: np.ndarray | None = None
+    """Each segment's ``Segment.index`` (None: its place in its path)."""
     bounded: bool = field(init=False)
     """Every heading in [-180, 180] (as ``Segment`` makes them)."""
     start_x: np.ndarray = field(init=False)
@@ -77,8 +79,9 @@ class PathTable:
 
         flags = np.array([b(s[3]) for s in flat], dtype=np.int64)
         end_flags = np.array([b(s[4]) for s in flat], dtype=np.int64)
+        index = np.array([s[0] for s in flat], dtype=np.int64)
         return cls(list(paths), first, count, geo[:, 0:2], geo[:, 2:4], geo[:, 4].copy(), geo[:, 5].copy(),
-                   geo[:, 6].copy(), geo[:, 7].copy(), flags, end_flags)
+                   geo[:, 6].copy(), geo[:, 7].copy(), flags, end_flags, index)
 
 
 @dataclass

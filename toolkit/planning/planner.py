@@ -26,6 +26,7 @@ import heapq
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -42,6 +43,7 @@ from .actions import (
     transfer_action,
     wrong_foot_warning,
 )
+from .batch import BatchPlan, BatchPlanner, plan_batch
 from .core import EndRow, PlanTables, _total
 from .costs import (
     CORRECTION_COST_PER_DEG,
@@ -62,6 +64,17 @@ from .costs import (
 from .fitting import fit_arrays, fit_one
 from .lookahead import finishes
 from .model import Action, CharacterState, Plan, PlanningError, Segment, SegmentPlan, along, wrap
+
+# The kinds as module constants: an enum member looked up on its class costs ~0.2 us, a global ~20 ns.
+_A_DIRECT = ActionKind.DIRECT
+_A_EXTRA = ActionKind.EXTRA
+_A_POSTTRANSFER = ActionKind.POSTTRANSFER
+_A_STANCE = ActionKind.STANCE
+_A_TRANSFER = ActionKind.TRANSFER
+_E_PASS = EndKind.PASS
+_E_STOP = EndKind.STOP
+_E_TRAVERSE = EndKind.TRAVERSE
+_E_TURN = EndKind.TURN
 
 _STOP_FLAGS = frozenset({"stop", "failsafe"})
 _FEET = {0: "left", 1: "right", -1: None}
@@ -126,6 +139,8 @@ class Planner:
         self._start_costs, self._longest_end, self._quickest_stop = (core.start_costs, core.longest_end,
                                                                      core.quickest_stop)
         self._ends = core.end_table
+        self._traversal = [k == StateKind.TRANSFER and t == TransferKind.TRAVERSAL
+                           for k, t in zip(core.skind, core.tkind, strict=True)]
         self._memos: dict[int, tuple[list[Segment], dict[tuple, object]]] = {}
 
     # -- foot phase and speed scale -------------------------------------------------------------
@@ -206,7 +221,7 @@ class Planner:
         seg = segments[i]
         actions: list[Action] = []
         warnings: list[str] = []
-        if self._skind[state.state] == StateKind.TRANSFER and self._tkind[state.state] == TransferKind.TRAVERSAL:
+        if self._traversal[state.state]:
             state = self._traverse(state, seg, actions)
         options: list[_Candidate] = []
         if state.moving:
@@ -228,15 +243,25 @@ class Planner:
 
     def plan_segments(self, requests: Sequence[tuple[CharacterState, list[Segment], int]]) -> list[SegmentPlan]:
         """Plan many characters' segments as one batch (``toolkit.planning.batch``: vectorised over
-        the characters; the same plans as ``plan_segment`` one at a time)."""
-        from .batch import plan_batch
+        the characters; the same plans as ``plan_segment`` one at a time), as the planner's objects."""
+        return self.plan_batch(requests).plans()
 
-        return plan_batch(self, requests)
+    def plan_batch(self, requests: Sequence[tuple[CharacterState, list[Segment], int]]) -> BatchPlan:
+        """``plan_segments``, the plans left as arrays (``BatchPlan``: ``stacks()`` reads them back
+        fast, ``plans()`` as objects)."""
+        return plan_batch(self.batch_planner, requests)
+
+    @cached_property
+    def batch_planner(self) -> BatchPlanner:
+        """This planner's batch driver, made once and kept (its tables are built from this planner's)."""
+        return BatchPlanner(self)
 
     # -- ends -------------------------------------------------------------------------------------
     def _can_finish(self, gait: int, segments: list[Segment], i: int, carry: float, depth: int) -> bool:
         """Whether segment i, entered moving in ``gait`` with ``carry`` already covered, can end
         (``lookahead.finishes``, remembered per path)."""
+        if self._min_stop[gait] <= (segments[i][5] - carry) + 1e-6:
+            return True  # a stop fits (the look-ahead's first test, before its memo)
         memo = self._memo(segments)
         key = ("finish", gait, i, carry, depth)
         got = memo.get(key)
@@ -287,12 +312,12 @@ class Planner:
         rows = [(goal, clip, before, carry, foot, (fixed + STOP_COST) + tail, extra)
                 for goal, clip, before, carry, foot, fixed, extra in self._final_stop_rows[gait]]
         if "jump" in seg.end_flags:
-            rows += [(EndKind.TRAVERSE, c.clip, c.before, 0.0, c.foot, c.fixed, 0.0) for c in self._takeoffs[gait]]
+            rows += [(_E_TRAVERSE, c.clip, c.before, 0.0, c.foot, c.fixed, 0.0) for c in self._takeoffs[gait]]
             memo[key] = rows
             return rows
         alpha = wrap(nxt.heading - seg.heading)
         if abs(alpha) <= PASS_TURN_DEG and gait in allowed and self._can_finish(gait, segments, i + 1, 0.0, 1):
-            rows.append((EndKind.PASS, -1, 0.0, 0.0, -1, ahead_len / max(self._speed[gait], 1e-6), 0.0))
+            rows.append((_E_PASS, -1, 0.0, 0.0, -1, ahead_len / max(self._speed[gait], 1e-6), 0.0))
         min_stop, speed = self._min_stop, self._speed
         for c, to, turn, half in self._turn_posts[gait]:
             if to not in allowed or abs((turn - alpha + 180.0) % 360.0 - 180.0) > TURN_CORRECTION_DEG:
@@ -300,7 +325,7 @@ class Planner:
             if min_stop[to] <= (ahead_len - half) + 1e-6 or self._can_finish(to, segments, i + 1, half, 1):
                 fixed = self._dur[c] + ahead_len / max(speed[to], 1e-6)
                 fixed += CORRECTION_COST_PER_DEG * abs(wrap(alpha - turn))
-                rows.append((EndKind.TURN, c, half, half, self._entry[c], fixed, 0.0))
+                rows.append((_E_TURN, c, half, half, self._entry[c], fixed, 0.0))
         memo[key] = rows
         return rows
 
@@ -312,9 +337,9 @@ class Planner:
         if rows is None:
             rows = self._end_table(gait, segments, i)
             for r in rows:
-                if r[0] is EndKind.PASS:
+                if r[0] is _E_PASS:
                     foot, extra = self._pass_lookahead(gait, segments, i)
-                    rows = [(r[0], r[1], r[2], r[3], foot, r[5], extra) if r[0] is EndKind.PASS else r for r in rows]
+                    rows = [(r[0], r[1], r[2], r[3], foot, r[5], extra) if r[0] is _E_PASS else r for r in rows]
                     break
             memo[key] = rows
         return rows  # type: ignore[no-any-return]
@@ -325,7 +350,7 @@ class Planner:
             length = segments[i + 1].length
             best: tuple[float, int, float] | None = None
             for row in self._end_table(gait, segments, i + 1):
-                if row[0] is EndKind.PASS:
+                if row[0] is _E_PASS:
                     continue
                 extra = length - row[2]
                 if extra < -1e-6:
@@ -335,7 +360,7 @@ class Planner:
                     best = (row[5], row[4], extra)
             return (-1, 0.0) if best is None else (best[1], best[2])
 
-        return self._cached(segments, (EndKind.PASS, gait, i), make)  # type: ignore[no-any-return]
+        return self._cached(segments, (_E_PASS, gait, i), make)  # type: ignore[no-any-return]
 
     def _best_end(self, gait: int, starts: list[list], rows: list[EndRow],
                   resolve: Callable[[int], float] | None = None) -> tuple[float, int, int, tuple[float, float, bool]]:
@@ -507,7 +532,7 @@ class Planner:
         if fit is None:
             foot_wanted = self._entry[clip] if clip >= 0 else -1
             fit_distance = distance
-            if goal is EndKind.PASS:  # aim the feet at the next segment's end clip, which follows unbroken
+            if goal is _E_PASS:  # aim the feet at the next segment's end clip, which follows unbroken
                 foot_wanted, extra = self._pass_lookahead(gait, segments, i)
                 fit_distance = distance + extra
             fit = fit_one(self._gait[gait], fit_distance, state.phase, foot_wanted)
@@ -520,18 +545,18 @@ class Planner:
             end_pos = (pos[0] + ux * distance, pos[1] + uy * distance)
             duration = distance / (v * s)
             actions.append(transfer_action(self.core, gait, pos, end_pos, heading, at, s, p, duration, distance,
-                                           seg.index, goal is EndKind.PASS))
+                                           seg.index, goal is _E_PASS))
             cost += duration + FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
             pos = end_pos
         phase = (state.phase + distance * p / (v * s * self._cycle[gait])) % 1.0 if distance > 0 else state.phase
         trigger = length - before
-        if goal is EndKind.PASS:
+        if goal is _E_PASS:
             nxt = segments[i + 1]
             h = nxt.heading
             end = CharacterState(gait, seg.end, h, h, True, phase, 0.0)
             return _Candidate(cost, actions, end, goal, warnings)
         duration = self._dur[clip]
-        if goal is EndKind.STOP:
+        if goal is _E_STOP:
             then_len = self._then_len[clip]
             seg_end = seg.end
             stop_end = (seg_end[0] + ux * -then_len, seg_end[1] + uy * -then_len)
@@ -544,7 +569,7 @@ class Planner:
             f = self._then_first[clip]
             if f >= 0:  # a not-final stop: play what must follow, ending on the end point
                 end = CharacterState(stance, stop_end, heading, heading, False, 0.0, length - then_len)
-                actions.append(direct_action(self.core, f, end, seg.index, length - then_len, ActionKind.DIRECT,
+                actions.append(direct_action(self.core, f, end, seg.index, length - then_len, _A_DIRECT,
                                              "then"))
                 cost += self._dur[f]
                 after = after_direct(self.core, f, end)
@@ -552,7 +577,7 @@ class Planner:
             else:
                 end = CharacterState(stance, seg_end, heading, heading, False, 0.0, 0.0)
             return _Candidate(cost, actions, end, goal, warnings)
-        if goal is EndKind.TRAVERSE:
+        if goal is _E_TRAVERSE:
             to = self._dst[clip]
             actions.append(end_action(self.core, goal, clip, pos, seg.end, heading, heading, trigger, p, seg.index))
             cost += duration
@@ -581,10 +606,10 @@ class Planner:
             cost += FOOT_MISMATCH_COST
         if distance > 1e-9:
             cost += distance / (self._speed[gait] * s) + FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
-        if goal is EndKind.PASS:
+        if goal is _E_PASS:
             return cost
         duration = self._dur[clip]
-        if goal is EndKind.STOP:
+        if goal is _E_STOP:
             cost += duration + (NOT_FINAL_COST if not self._final[clip] else 0.0)
             if i < len(segments) - 1 and not (segments[i].end_flags & _STOP_FLAGS):
                 cost += STOP_COST
@@ -592,7 +617,7 @@ class Planner:
             if f >= 0:
                 cost += self._dur[f]
             return cost
-        if goal is EndKind.TRAVERSE:
+        if goal is _E_TRAVERSE:
             return cost + duration
         warp = wrap(wrap(segments[i + 1].heading - segments[i].heading) - self._turn[clip])
         return cost + (duration + CORRECTION_COST_PER_DEG * abs(warp))
@@ -605,7 +630,7 @@ class Planner:
         pos = along(seg.start, heading, state.offset)
         end_pos = along(pos, heading, distance)
         v = float(self.speed[gait])
-        actions.append(Action(ActionKind.TRANSFER, self._loop_names[gait], pos, end_pos, heading, heading, state.offset,
+        actions.append(Action(_A_TRANSFER, self._loop_names[gait], pos, end_pos, heading, heading, state.offset,
                               1.0,
                               1.0, distance / v if v > 0 else 0.0, seg.index, note="traversal"))
         landings = [int(c) for c in self.clips_from(gait, ClipKind.POSTTRANSFER)]
@@ -613,7 +638,7 @@ class Planner:
         clip = (moving or landings)[0]
         land_end = along(end_pos, heading, float(self.space[clip]))
         foot = ("left", "right")[int(self.entry[clip])] if self.entry[clip] >= 0 else None
-        actions.append(Action(ActionKind.POSTTRANSFER, self.names[clip], end_pos, land_end, heading, heading,
+        actions.append(Action(_A_POSTTRANSFER, self.names[clip], end_pos, land_end, heading, heading,
                               state.offset + distance, 1.0, 1.0, float(self.duration[clip]), seg.index, foot=foot,
                               note="landing"))
         to = int(self.dst[clip])
@@ -630,11 +655,11 @@ class Planner:
         remaining = seg.length - state.offset
         pos = along(seg.start, seg.heading, state.offset)
         foot = ("left", "right")[int(self.entry[clip])] if self.entry[clip] >= 0 else None
-        action = Action(ActionKind.POSTTRANSFER, self.names[clip], pos, seg.end, seg.heading, seg.heading,
+        action = Action(_A_POSTTRANSFER, self.names[clip], pos, seg.end, seg.heading, seg.heading,
                         state.offset, 1.0, 1.0, float(self.duration[clip]), seg.index, foot=foot, note="squeezed stop",
-                        end_kind=EndKind.STOP)
+                        end_kind=_E_STOP)
         end = CharacterState(int(self.dst[clip]), seg.end, seg.heading, seg.heading, False)
-        return _Candidate(SQUEEZED_STOP_COST, [action], end, EndKind.STOP,
+        return _Candidate(SQUEEZED_STOP_COST, [action], end, _E_STOP,
                           [f"segment {seg.index}: only {remaining:.2f} m left to stop from "
                            f"{self.state_names[state.state]} ({self.names[clip]} needs {self.space[clip]:g} m)"])
 
@@ -761,7 +786,7 @@ class Planner:
             if turns[r]:
                 s = CharacterState(state.state, pos, facing, state.heading, state.moving, state.phase, state.offset)
                 for t in turns[r]:
-                    extra.append(direct_action(self.core, t, s, seg.index, state.offset, ActionKind.EXTRA))
+                    extra.append(direct_action(self.core, t, s, seg.index, state.offset, _A_EXTRA))
                     s = after_direct(self.core, t, s)
                 facing = s.facing
             correction = wrap(heading - facing - dirs[clip])
@@ -786,7 +811,7 @@ class Planner:
                 or int(self.dst[first]) in visited:
             return []
         seg = segments[i]
-        action = direct_action(self.core, first, state, seg.index, state.offset, ActionKind.STANCE)
+        action = direct_action(self.core, first, state, seg.index, state.offset, _A_STANCE)
         after = after_direct(self.core, first, state)
         out = []
         for option in self._idle_options(after, segments, i, depth + 1, visited):
@@ -822,22 +847,22 @@ class Planner:
         pos = (seg.start[0] + seg.ux * state.offset, seg.start[1] + seg.uy * state.offset)
         action = step_action(self.core, clip, pos, seg.end, state.facing, state.offset, remaining, step, seg.index)
         end = CharacterState(state.state, seg.end, state.facing, state.facing, False, 0.0, 0.0)
-        return _Candidate(best + (STOP_COST if goes_on else 0.0), [action], end, EndKind.STOP)
+        return _Candidate(best + (STOP_COST if goes_on else 0.0), [action], end, _E_STOP)
 
     def _turn_only(self, state: CharacterState, seg: Segment) -> _Candidate:
         turns = self._turn_to(state.state, wrap(seg.heading - state.facing)) or []
         actions = []
         s = state
         for t in turns:
-            actions.append(direct_action(self.core, t, s, seg.index, seg.length, ActionKind.EXTRA))
+            actions.append(direct_action(self.core, t, s, seg.index, seg.length, _A_EXTRA))
             s = after_direct(self.core, t, s)
         return _Candidate(sum(a.duration for a in actions), actions, s._replace(offset=0.0, position=seg.end),
-                          EndKind.STOP)
+                          _E_STOP)
 
     def _failsafe(self, state: CharacterState, seg: Segment) -> _Candidate:
         """What always works: turn toward the target, then step there (``actions.failsafe``)."""
         actions, end, cost, warnings = failsafe(self.core, state, seg)
-        return _Candidate(cost, actions, end, EndKind.STOP, warnings)
+        return _Candidate(cost, actions, end, _E_STOP, warnings)
 
 
 def plan_path(tables: Tables, points: list[tuple[float, float]], flags: list[frozenset[str]] | None = None,
