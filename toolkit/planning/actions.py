@@ -14,6 +14,7 @@ import math
 from ..kinds import ActionKind, EndKind
 from .core import PlanTables, _total
 from .costs import FAILSAFE_COST
+from .ends import AFTER, After
 from .model import Action, CharacterState, PlanningError, Point, Segment, along, wrap
 
 # The kinds as module constants: an enum member looked up on its class costs ~0.2 us, a global ~20 ns.
@@ -23,8 +24,7 @@ _A_POSTTRANSFER = ActionKind.POSTTRANSFER
 _A_PRETRANSFER = ActionKind.PRETRANSFER
 _A_TRANSFER = ActionKind.TRANSFER
 _E_PASS = EndKind.PASS
-_E_TRAVERSE = EndKind.TRAVERSE
-_E_TURN = EndKind.TURN
+_CLIP_GAIT, _TRAVERSAL = After.CLIP_GAIT, After.TRAVERSAL
 
 # (Actions are made with every field given in order: a named tuple built with keywords costs more.)
 
@@ -73,7 +73,7 @@ def start_action(t: PlanTables, clip: int, start: Point, end: Point, facing: flo
 def transfer_action(t: PlanTables, gait: int, start: Point, end: Point, heading: float, trigger: float, scale: float,
                     rate: float, duration: float, distance: float, segment: int, passes: bool = False) -> Action:
     """The transfer (the gait's loop) over ``distance`` at speed scale ``scale`` and playback ``rate``;
-    ``passes``: it ends the segment itself, steering through the corner (``_E_PASS``)."""
+    ``passes``: it ends the segment itself, steering through the corner (``EndKind.PASS``)."""
     return Action(_A_TRANSFER, t.loop_names[gait], start, end, heading, heading, trigger, scale, rate,
                   duration, segment, f"{distance:.2f} m", None, _E_PASS if passes else None, 0.0, 0.0, 1.0)
 
@@ -81,13 +81,14 @@ def transfer_action(t: PlanTables, gait: int, start: Point, end: Point, heading:
 def end_action(t: PlanTables, kind: EndKind, clip: int, start: Point, end: Point, heading_in: float,
                heading_out: float, trigger: float, rate: float, segment: int, warp: float = 0.0) -> Action:
     """The clip that ends a segment in ``kind`` (see ``ends.ENTRIES``: the fields each kind writes)."""
+    after = AFTER[kind]
     note = ""
-    if kind is _E_TURN:
+    if after is _CLIP_GAIT:
         note = f"turn {t.turn[clip]:+.0f}, warp {warp:+.1f} deg"
-    elif kind is _E_TRAVERSE:
+    elif after is _TRAVERSAL:
         note = "takeoff"
     return Action(_A_POSTTRANSFER, t.names[clip], start, end, heading_in, heading_out, trigger, 1.0, rate,
-                  t.dur[clip], segment, note, FEET[t.entry[clip]], kind, warp if kind is _E_TURN else 0.0, 0.0,
+                  t.dur[clip], segment, note, FEET[t.entry[clip]], kind, warp if after is _CLIP_GAIT else 0.0, 0.0,
                   1.0)
 
 

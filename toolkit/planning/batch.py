@@ -60,11 +60,7 @@ from .costs import (
     TURN_CORRECTION_DEG,
     least_travel_array,
 )
-from .ends import KIND_OF_CODE
-from .ends import PASS as PASS_KIND  # noqa: E402
-from .ends import STOP as STOP_KIND  # noqa: E402
-from .ends import TRAVERSE as TRAVERSE_KIND  # noqa: E402
-from .ends import TURN as TURN_KIND  # noqa: E402
+from .ends import AFTER, KIND_OF_CODE, OFFER_OF_CODE, After, Offer
 from .fitting import fit_arrays
 from .lookahead import can_finish
 from .model import Action, CharacterState, Segment, SegmentPlan, wrap
@@ -77,9 +73,8 @@ from .stacks import PLAN_DIRECT, PLAN_FAILSAFE, PLAN_MOVING, PLAN_START, Stacks,
 _A_DIRECT = ActionKind.DIRECT
 _A_EXTRA = ActionKind.EXTRA
 _A_STANCE = ActionKind.STANCE
-_E_PASS = EndKind.PASS
 _E_STOP = EndKind.STOP
-_E_TRAVERSE = EndKind.TRAVERSE
+_JUMP_OFFER = list(Offer).index(Offer.JUMP_FLAG)
 
 SINGLE_PASS_PAIRS = 4000
 """Up to this many (standing character, gait) pairs are scored in one pass; past it, in two (the
@@ -191,6 +186,7 @@ class BatchPlan:
             return SegmentPlan(i, [action], end, _E_STOP, [], float(r["cost"]))
         gait = start.state if kind == PLAN_MOVING else p.dst[int(r["start_clip"])]
         goal = KIND_OF_CODE[int(r["goal"])]
+        after = AFTER[goal]
         s, rate = float(r["speed_scale"]), float(r["playback_rate"])
         actions: list[Action] = []
         warnings: list[str] = []
@@ -213,16 +209,16 @@ class BatchPlan:
             end_pos = (float(r["tr_end_x"]), float(r["tr_end_y"]))
             actions.append(transfer_action(p, gait, pos, end_pos, heading, float(r["tr_at"]), s, rate,
                                            float(r["tr_duration"]), float(r["distance"]), seg.index,
-                                           goal is _E_PASS))
+                                           after is After.SAME_GAIT))
             pos = end_pos
         end_state = int(r["end_state"])
         end_heading = float(r["end_heading"])
         end = CharacterState(end_state, end_position, end_heading, end_heading, bool(r["end_moving"]),
                              float(r["end_phase"]), float(r["end_offset"]))
-        if goal is not _E_PASS:
+        if after is not After.SAME_GAIT:
             post_end = (float(r["post_end_x"]), float(r["post_end_y"]))
             trigger = float(r["trigger"])
-            if goal is _E_STOP:
+            if after is After.STANDING:
                 actions.append(end_action(p, goal, clip, pos, post_end, heading, float(r["post_heading_out"]),
                                           trigger, rate, seg.index))
                 f = int(r["then_clip"])
@@ -231,7 +227,7 @@ class BatchPlan:
                                                 seg.length - p.then_len[clip])
                     actions.append(direct_action(p, f, stop_state, seg.index, seg.length - p.then_len[clip],
                                                  _A_DIRECT, "then"))
-            elif goal is _E_TRAVERSE:
+            elif after is After.TRAVERSAL:
                 actions.append(end_action(p, goal, clip, pos, seg.end, heading, heading, trigger, rate, seg.index))
             else:
                 actions.append(end_action(p, goal, clip, pos, post_end, heading, float(r["post_heading_out"]),
@@ -327,13 +323,18 @@ class BatchPlanner:
         # what filling a plan reads of its end column, per (gait, column), flat: the clip's duration,
         # the not-final stop's clip after it (``then``), the state, phase and offset the end leaves
         clip = self.clip_at
-        stop, turning = self.kind_at == STOP_KIND, self.kind_at == TURN_KIND
+        afters = list(After)
+        stop = self.ends.after_at == afters.index(After.STANDING)
+        turning = self.ends.after_at == afters.index(After.CLIP_GAIT)
+        self.standing_at, self.turning_at = stop, turning
+        self.traversal_at = self.ends.after_at == afters.index(After.TRAVERSAL)
+        self.passing_at = self.ends.after_at == afters.index(After.SAME_GAIT)
         self.dur_at = self.dur[clip]
         self.stop_add_at = self.dur_at + np.where(self.final[clip], 0.0, NOT_FINAL_COST)
         self.then_at = np.where(stop, self.then_first[clip], -1)
         self.then_dur_at, self.then_turn_at = self.dur[self.then_at], self.clip_turn[self.then_at]
         self.clip_turn_at = self.clip_turn[clip]
-        self.end_state_at = np.where(self.kind_at == PASS_KIND, self.to_at,
+        self.end_state_at = np.where(self.passing_at, self.to_at,
                                      np.where(self.then_at >= 0, self.clip_dst[self.then_at], self.clip_dst[clip]))
         self.end_phase_at = np.where(turning, self.after_post[clip], 0.0)
         self.end_offset_at = np.where(turning, self.carry_at, 0.0)
@@ -341,10 +342,11 @@ class BatchPlanner:
         # per gait: how many stop columns (the first ones; the pass column follows), the turn angles
         # of its turning columns (after the pass column; nan where none)
         self.n_stops = e.n_stops
-        turns = max([sum(1 for c in cols if c.code == TURN_KIND) for cols in columns] + [1])
+        turning_cols = [[c for c in cols if OFFER_OF_CODE[c.code] is Offer.MATCHING_TURN] for cols in columns]
+        turns = max([len(c) for c in turning_cols] + [1])
         self.turn_angle = _full((n, turns), np.nan)
-        for st, cols in enumerate(columns):
-            angles = [c.turn for c in cols if c.code == TURN_KIND]
+        for st, cols in enumerate(turning_cols):
+            angles = [c.turn for c in cols]
             self.turn_angle[st, :len(angles)] = angles
         self.turn_slots = self._slots(self.turn_angle, TURN_CORRECTION_DEG)
         self.angles_ok = e.angles_ok
@@ -412,7 +414,7 @@ class BatchPlanner:
         self.has_starts: np.ndarray = np.asarray((self.start_clip >= 0).any(axis=2))
         self.start_rows = self.start_clip.reshape(n * n, width)  # by stance * states + gait
         self.start_dirs = np.array(p.dir + [0.0], dtype=np.float64)[self.start_rows]
-        ends = (self.kind == STOP_KIND) | (self.kind == TURN_KIND) | (self.kind == TRAVERSE_KIND)
+        ends = (self.kind >= 0) & ~self.passing_at.reshape(self.kind.shape)
         self.shortest_end = np.where(ends, self.before, np.inf).min(axis=1)
         """Per gait, the least room before its end point an end clip other than a passed corner takes."""
         self.dirs = np.array(p.dir + [0.0], dtype=np.float64)
@@ -576,7 +578,7 @@ class BatchPlanner:
         # take-offs
         jr = _idx(jump)
         if len(jr):
-            off = _idx((self.kind.take(st[jr], axis=0) == TRAVERSE_KIND).ravel())
+            off = _idx((self.ends.offer.take(st[jr], axis=0) == _JUMP_OFFER).ravel())
             q = off // w
             r, c = jr[q], off - q * w
             rows.append(r)
@@ -607,7 +609,7 @@ class BatchPlanner:
         gc = gait[pi] * width + pc  # (gait, column), flat
         feet = self.foot_at[gc]
         extra = np.zeros(len(pi))
-        is_pass = self.kind_at[gc] == PASS_KIND
+        is_pass = self.passing_at[gc]
         if is_pass.any():  # a passed corner aims the feet at the next segment's best end clip
             qi, qc, fixed2 = ei[~mine] - n, ec[~mine], efixed[~mine]
             room = paths.length[seg[pr[qi]] + 1] - self.before_at[gait[pr[qi]] * width + qc]
@@ -713,7 +715,7 @@ class BatchPlanner:
         nxt = np.where(last, seg, seg + 1)
         h1 = paths.heading[nxt]
         dur = self.dur_at[gc]
-        is_stop = kind == STOP_KIND
+        is_stop = self.standing_at[gc]
         then_len = self.then_len_at[gc]
         stop_x, stop_y = ex - ux * then_len, ey - uy * then_len  # (the same floats as ex + ux * -then_len)
         goes_on = ~last & ((paths.end_flags[seg] & (STOP | FAILSAFE)) == 0)
@@ -723,13 +725,13 @@ class BatchPlanner:
         stop_cost = np.where(then >= 0, stop_cost + self.then_dur_at[gc], stop_cost)
         sure = self.angles_ok and paths.bounded
         stop_heading = np.where(then >= 0, _wrap(heading + self.then_turn_at[gc], not sure), heading)
-        is_turn = kind == TURN_KIND
+        is_turn = self.turning_at[gc]
         nux, nuy = paths.ux[nxt], paths.uy[nxt]
         turn_turn = self.clip_turn_at[gc]
         warp = _wrap(alpha - turn_turn, not sure)
         turn_cost = cost + (dur + CORRECTION_COST_PER_DEG * np.abs(warp))
-        is_jump = kind == TRAVERSE_KIND
-        is_pass = kind == PASS_KIND
+        is_jump = self.traversal_at[gc]
+        is_pass = self.passing_at[gc]
         end_x = np.where(is_turn, ex + nux * carry, ex)
         end_y = np.where(is_turn, ey + nuy * carry, ey)
         return {

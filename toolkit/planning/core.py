@@ -20,12 +20,9 @@ import numpy as np
 from ..compile.tables import Tables
 from ..kinds import ClipKind, EndKind, StateKind, TransferKind
 from .costs import START_CORRECTION_DEG
-from .ends import STOP, TRAVERSE, TURN, EndColumn, EndTable, end_columns
+from .ends import KIND_OF_CODE, OFFER_OF_CODE, EndColumn, EndTable, Offer, end_columns
 from .fitting import GaitRow
 from .model import CharacterState, Segment, SegmentPlan
-
-# The kinds as module constants: an enum member looked up on its class costs ~0.2 us, a global ~20 ns.
-_E_STOP = EndKind.STOP
 
 EndRow = tuple[EndKind, int, float, float, int, float, float]
 """A row of the one-character search's end table: (end kind, clip, before, carry, entry foot, fixed
@@ -128,13 +125,17 @@ class PlanTables:
         # Per state: its end columns (ends.py), and from them its stops (always offered; the least
         # room one needs), turning clips into gaits and take-offs, in column order.
         self.columns: list[list[EndColumn]] = [end_columns(self, st) for st in range(nstates)]
-        self.stop_columns = [[c for c in cols if c.code == STOP] for cols in self.columns]
+        self.stop_columns = [[c for c in cols if OFFER_OF_CODE[c.code] is Offer.ALWAYS] for cols in self.columns]
+        """Per state, the columns always offered (stops)."""
         self.min_stop: list[float] = [min((c.before for c in cols), default=math.inf) for cols in self.stop_columns]
         self.turn_posts: list[list[TurnPost]] = [
-            [TurnPost(c.clip, c.to, c.turn, c.before) for c in cols if c.code == TURN] for cols in self.columns]
-        self.takeoff_columns = [[c for c in cols if c.code == TRAVERSE] for cols in self.columns]
+            [TurnPost(c.clip, c.to, c.turn, c.before) for c in cols if OFFER_OF_CODE[c.code] is Offer.MATCHING_TURN]
+            for cols in self.columns]
+        self.turn_kinds = [[KIND_OF_CODE[c.code] for c in cols if OFFER_OF_CODE[c.code] is Offer.MATCHING_TURN]
+                           for cols in self.columns]
+        self.takeoff_columns = [[c for c in cols if OFFER_OF_CODE[c.code] is Offer.JUMP_FLAG] for cols in self.columns]
         self.final_stop_rows: list[list[EndRow]] = [
-            [(_E_STOP, c.clip, c.before, c.carry, c.foot, c.fixed, 0.0) for c in cols]
+            [(KIND_OF_CODE[c.code], c.clip, c.before, c.carry, c.foot, c.fixed, 0.0) for c in cols]
             for cols in self.stop_columns]
         """Per gait: its stops as end-table rows (all a final segment offers)."""
         self.loop_clip = [loops.get(st, -1) for st in range(nstates)]

@@ -149,7 +149,14 @@ ENTRIES: tuple[EndEntry, ...] = (
 )
 """Every kind of segment end, in column order (a gait's stops first; ties go to the first column)."""
 
+assert [e.offered for e in ENTRIES] == sorted((e.offered for e in ENTRIES), key=list(Offer).index), \
+    "entries come by offer: those always offered first (the batch driver reads them as each gait's first columns)"
+
 BY_KIND = {e.kind: e for e in ENTRIES}
+AFTER = {e.kind: e.after for e in ENTRIES}
+"""The state each ``EndKind`` leaves the character in."""
+AFTER_OF_CODE = tuple(e.after for e in ENTRIES)
+OFFER_OF_CODE = tuple(e.offered for e in ENTRIES)
 KIND_OF_CODE = tuple(e.kind for e in ENTRIES)
 """``EndKind`` by column code."""
 STOP, PASS, TURN, TRAVERSE = (BY_KIND[k].code for k in (EndKind.STOP, EndKind.PASS, EndKind.TURN, EndKind.TRAVERSE))
@@ -175,7 +182,8 @@ def end_columns(t: PlanTables, gait: int) -> list[EndColumn]:
     return [column(t, entry, gait, clip) for entry in ENTRIES for clip in entry.clips(t, gait)]
 
 
-__all__ = ["BY_KIND", "ENTRIES", "KIND_OF_CODE", "After", "EndColumn", "EndEntry", "Offer", "Span", "column",
+__all__ = ["AFTER", "AFTER_OF_CODE", "BY_KIND", "ENTRIES", "KIND_OF_CODE", "OFFER_OF_CODE", "After", "EndColumn",
+           "EndEntry", "Offer", "Span", "column",
            "end_columns"]
 
 
@@ -225,12 +233,22 @@ class EndTable:
         self.allowed_rows: list[list[bool]] = allowed.tolist()
         self.min_stop = np.array(t.min_stop, dtype=np.float64)
         self.min_stop_list = list(t.min_stop)
-        self.n_stops = np.array([sum(1 for c in cols if c.code == STOP) for cols in columns], dtype=np.int64)
+        offers, afters = list(Offer), list(After)
+        self.offer = np.array([[offers.index(OFFER_OF_CODE[c.code]) if c.code >= 0 else -1 for c in row]
+                               for row in table], dtype=np.int64)
+        """Per (gait, column): its entry's ``Offer``, by index (-1: padding)."""
+        self.after = np.array([[afters.index(AFTER_OF_CODE[c.code]) if c.code >= 0 else -1 for c in row]
+                               for row in table], dtype=np.int64)
+        """Per (gait, column): its entry's ``After``, by index (-1: padding)."""
+        self.offer_at, self.after_at = self.offer.ravel(), self.after.ravel()
+        always = offers.index(Offer.ALWAYS)
+        self.n_stops = (self.offer == always).sum(axis=1).astype(np.int64)
+        """Per gait, how many columns are always offered (its first ones: stops)."""
         # per gait, the columns the look-ahead asks about (a passed corner, turning clips, take-offs;
-        # stops are one test), as (code, before, to, turn, carry)
-        self.ahead: list[list[tuple[int, float, int, float, float]]] = [
-            [(c.code, c.before, c.to, c.turn, c.carry) for c in cols if c.code in (PASS, TURN, TRAVERSE)]
-            for cols in columns]
+        # what is always offered is one test), as (offer, before, to, turn, carry)
+        self.ahead: list[list[tuple[Offer, float, int, float, float]]] = [
+            [(OFFER_OF_CODE[c.code], c.before, c.to, c.turn, c.carry) for c in cols
+             if OFFER_OF_CODE[c.code] is not Offer.ALWAYS] for cols in columns]
         angles = np.array(t.turn + t.dir + [a for st in t.steps for (_c, _l, a, _d) in st], dtype=np.float64)
         self.angles_ok = bool(((angles >= -180.0) & (angles <= 180.0)).all())
         """Every clip's turn and direction, and every step's angle, in [-180, 180] (as compiled sets

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .costs import PASS_TURN_DEG, TURN_CORRECTION_DEG
-from .ends import PASS, TRAVERSE, TURN, EndTable
+from .ends import EndTable, Offer
 from .model import Segment, wrap
 from .numeric import rem360, wrap_array
 from .paths import FAILSAFE, GAIT_FLAGS, JUMP, STOP, PathTable, flag_bits
@@ -29,6 +29,9 @@ level of the array look-ahead costs some 90 numpy calls, ~0.2 ms, whatever its s
 answered in Python a few microseconds; a batch of 1,000 asks some 40.)"""
 
 _STOP_FLAGS = frozenset({"stop", "failsafe"})
+_SHALLOW, _JUMP = Offer.SHALLOW_CORNER, Offer.JUMP_FLAG
+_OFFERS = list(Offer)
+_SHALLOW_I, _TURN_I, _JUMP_I = (_OFFERS.index(o) for o in (Offer.SHALLOW_CORNER, Offer.MATCHING_TURN, Offer.JUMP_FLAG))
 
 
 def finishes(e: EndTable, g: int, segments: list[Segment], i: int, carry: float, depth: int) -> bool:
@@ -46,17 +49,17 @@ def finishes(e: EndTable, g: int, segments: list[Segment], i: int, carry: float,
         return False  # only a stop ends it, and none fits
     columns = e.ahead[g]
     if "jump" in end_flags:
-        return any(kind == TRAVERSE and before <= slack for kind, before, _to, _turn, _carry in columns)
+        return any(offer is _JUMP and before <= slack for offer, before, _to, _turn, _carry in columns)
     nxt = segments[i + 1]
     allowed = e.allowed_rows[flag_bits(nxt[3]) & GAIT_FLAGS]
     alpha = wrap(nxt[6] - seg[6])
-    for kind, before, to, turn, after in columns:
+    for offer, before, to, turn, after in columns:
         if not (before <= slack and allowed[to]):
             continue
-        if kind == PASS:
+        if offer is _SHALLOW:
             if abs(alpha) > PASS_TURN_DEG:
                 continue
-        elif kind == TRAVERSE or abs(((turn - alpha) + 180.0) % 360.0 - 180.0) > TURN_CORRECTION_DEG:
+        elif offer is _JUMP or abs(((turn - alpha) + 180.0) % 360.0 - 180.0) > TURN_CORRECTION_DEG:
             continue
         if finishes(e, to, segments, i + 1, after, depth + 1):
             return True
@@ -83,21 +86,21 @@ def can_finish(e: EndTable, gait: np.ndarray, seg: np.ndarray, left: np.ndarray,
     g, seg, left, room = gait[todo], seg[todo], left[todo], room[todo]
     # Stops do not fit; does another end clip (its room before the end point within ``room``)?
     # (the gaits' rows by take; the (row, column) pairs flat)
-    kind, before, to, turn = (e.kind.take(g, axis=0), e.before.take(g, axis=0), e.to.take(g, axis=0),
-                              e.turn.take(g, axis=0))
+    offer, before, to, turn = (e.offer.take(g, axis=0), e.before.take(g, axis=0), e.to.take(g, axis=0),
+                               e.turn.take(g, axis=0))
     ef = paths.end_flags[seg]
     final = (left == 0) | ((ef & (STOP | FAILSAFE)) != 0)
     jump = ~final & ((ef & JUMP) != 0)
     fits = before <= (room + 1e-6)[:, None]
-    found = (jump[:, None] & (kind == TRAVERSE) & fits).any(axis=1)
+    found = (jump[:, None] & (offer == _JUMP_I) & fits).any(axis=1)
     stays = ~final & ~jump
     nxt = np.where(left == 0, seg, seg + 1)
     bits = paths.flags[nxt] & GAIT_FLAGS
     allowed_to = e.allowed_at[(bits * e.states)[:, None] + to]
     alpha = wrap_array(paths.heading[nxt] - paths.heading[seg], not paths.bounded)
     ask = stays[:, None] & fits & allowed_to & (
-        ((kind == PASS) & (np.abs(alpha) <= PASS_TURN_DEG)[:, None])
-        | ((kind == TURN)
+        ((offer == _SHALLOW_I) & (np.abs(alpha) <= PASS_TURN_DEG)[:, None])
+        | ((offer == _TURN_I)
            & (np.abs(rem360((turn - alpha[:, None]) + 180.0, not e.angles_ok, True) - 180.0)
               <= TURN_CORRECTION_DEG)))
     cf = ask.ravel().nonzero()[0]

@@ -61,6 +61,7 @@ from .costs import (
     TURN_CORRECTION_DEG,
     least_travel,
 )
+from .ends import AFTER, KIND_OF_CODE, After
 from .fitting import fit_arrays, fit_one
 from .lookahead import finishes
 from .model import Action, CharacterState, Plan, PlanningError, Segment, SegmentPlan, along, wrap
@@ -73,11 +74,10 @@ _A_STANCE = ActionKind.STANCE
 _A_TRANSFER = ActionKind.TRANSFER
 _E_PASS = EndKind.PASS
 _E_STOP = EndKind.STOP
-_E_TRAVERSE = EndKind.TRAVERSE
-_E_TURN = EndKind.TURN
 
+_AFTER = AFTER
+_STANDING, _SAME_GAIT, _TRAVERSAL = After.STANDING, After.SAME_GAIT, After.TRAVERSAL
 _STOP_FLAGS = frozenset({"stop", "failsafe"})
-_FEET = {0: "left", 1: "right", -1: None}
 MAX_PATH_POINTS = 100_000
 MEMO_PATHS = 20_000
 
@@ -133,6 +133,7 @@ class Planner:
                                                                         core.rows, core.gait)
         self._then_first, self._then_len = core.then_first, core.then_len
         self._min_stop, self._turn_posts, self._takeoffs = core.min_stop, core.turn_posts, core.takeoff_columns
+        self._turn_kinds = core.turn_kinds
         self._loop_names, self._route_time, self._top_speed = core.loop_names, core.route_time, core.top_speed
         self._after_post, self._after_start, self._cap = core.after_post, core.after_start, core.cap
         self._final_stop_rows, self._steps, self._starts = core.final_stop_rows, core.steps, core.starts
@@ -312,20 +313,20 @@ class Planner:
         rows = [(goal, clip, before, carry, foot, (fixed + STOP_COST) + tail, extra)
                 for goal, clip, before, carry, foot, fixed, extra in self._final_stop_rows[gait]]
         if "jump" in seg.end_flags:
-            rows += [(_E_TRAVERSE, c.clip, c.before, 0.0, c.foot, c.fixed, 0.0) for c in self._takeoffs[gait]]
+            rows += [(KIND_OF_CODE[c.code], c.clip, c.before, 0.0, c.foot, c.fixed, 0.0) for c in self._takeoffs[gait]]
             memo[key] = rows
             return rows
         alpha = wrap(nxt.heading - seg.heading)
         if abs(alpha) <= PASS_TURN_DEG and gait in allowed and self._can_finish(gait, segments, i + 1, 0.0, 1):
             rows.append((_E_PASS, -1, 0.0, 0.0, -1, ahead_len / max(self._speed[gait], 1e-6), 0.0))
         min_stop, speed = self._min_stop, self._speed
-        for c, to, turn, half in self._turn_posts[gait]:
+        for (c, to, turn, half), kind in zip(self._turn_posts[gait], self._turn_kinds[gait], strict=True):
             if to not in allowed or abs((turn - alpha + 180.0) % 360.0 - 180.0) > TURN_CORRECTION_DEG:
                 continue
             if min_stop[to] <= (ahead_len - half) + 1e-6 or self._can_finish(to, segments, i + 1, half, 1):
                 fixed = self._dur[c] + ahead_len / max(speed[to], 1e-6)
                 fixed += CORRECTION_COST_PER_DEG * abs(wrap(alpha - turn))
-                rows.append((_E_TURN, c, half, half, self._entry[c], fixed, 0.0))
+                rows.append((kind, c, half, half, self._entry[c], fixed, 0.0))
         memo[key] = rows
         return rows
 
@@ -515,7 +516,9 @@ class Planner:
               fit: tuple[float, float, bool] | None = None) -> _Candidate | None:
         """Transfer then end clip over what is left of the segment; None if it does not fit.
         ``fit`` is the transfer's (speed scale, rate, foot lands) when already computed.
-        ``_fill_cost`` is its cost without the actions (kept in step with it: tested)."""
+        ``_fill_cost`` is its cost without the actions (kept in step with it: tested). What it makes
+        follows the end kind's ``After`` (ends.py)."""
+        after = _AFTER[goal]
         distance = remaining - before
         if distance < -1e-6:
             return None
@@ -532,7 +535,7 @@ class Planner:
         if fit is None:
             foot_wanted = self._entry[clip] if clip >= 0 else -1
             fit_distance = distance
-            if goal is _E_PASS:  # aim the feet at the next segment's end clip, which follows unbroken
+            if after is _SAME_GAIT:  # aim the feet at the next segment's end clip, which follows unbroken
                 foot_wanted, extra = self._pass_lookahead(gait, segments, i)
                 fit_distance = distance + extra
             fit = fit_one(self._gait[gait], fit_distance, state.phase, foot_wanted)
@@ -545,18 +548,18 @@ class Planner:
             end_pos = (pos[0] + ux * distance, pos[1] + uy * distance)
             duration = distance / (v * s)
             actions.append(transfer_action(self.core, gait, pos, end_pos, heading, at, s, p, duration, distance,
-                                           seg.index, goal is _E_PASS))
+                                           seg.index, after is _SAME_GAIT))
             cost += duration + FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
             pos = end_pos
         phase = (state.phase + distance * p / (v * s * self._cycle[gait])) % 1.0 if distance > 0 else state.phase
         trigger = length - before
-        if goal is _E_PASS:
+        if after is _SAME_GAIT:
             nxt = segments[i + 1]
             h = nxt.heading
             end = CharacterState(gait, seg.end, h, h, True, phase, 0.0)
             return _Candidate(cost, actions, end, goal, warnings)
         duration = self._dur[clip]
-        if goal is _E_STOP:
+        if after is _STANDING:
             then_len = self._then_len[clip]
             seg_end = seg.end
             stop_end = (seg_end[0] + ux * -then_len, seg_end[1] + uy * -then_len)
@@ -572,12 +575,12 @@ class Planner:
                 actions.append(direct_action(self.core, f, end, seg.index, length - then_len, _A_DIRECT,
                                              "then"))
                 cost += self._dur[f]
-                after = after_direct(self.core, f, end)
-                end = CharacterState(after.state, seg_end, after.facing, after.heading, False, 0.0, 0.0)
+                followed = after_direct(self.core, f, end)
+                end = CharacterState(followed.state, seg_end, followed.facing, followed.heading, False, 0.0, 0.0)
             else:
                 end = CharacterState(stance, seg_end, heading, heading, False, 0.0, 0.0)
             return _Candidate(cost, actions, end, goal, warnings)
-        if goal is _E_TRAVERSE:
+        if after is _TRAVERSAL:
             to = self._dst[clip]
             actions.append(end_action(self.core, goal, clip, pos, seg.end, heading, heading, trigger, p, seg.index))
             cost += duration
@@ -599,6 +602,7 @@ class Planner:
     def _fill_cost(self, segments: list[Segment], i: int, gait: int, remaining: float, goal: EndKind, clip: int,
                    before: float, start_cost: float, fit: tuple[float, float, bool]) -> float:
         """The cost ``_fill`` gives, computed the same way, without making its actions."""
+        after = _AFTER[goal]
         s, p, ok = fit
         distance = max(remaining - before, 0.0)
         cost = start_cost
@@ -606,10 +610,10 @@ class Planner:
             cost += FOOT_MISMATCH_COST
         if distance > 1e-9:
             cost += distance / (self._speed[gait] * s) + FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
-        if goal is _E_PASS:
+        if after is _SAME_GAIT:
             return cost
         duration = self._dur[clip]
-        if goal is _E_STOP:
+        if after is _STANDING:
             cost += duration + (NOT_FINAL_COST if not self._final[clip] else 0.0)
             if i < len(segments) - 1 and not (segments[i].end_flags & _STOP_FLAGS):
                 cost += STOP_COST
@@ -617,7 +621,7 @@ class Planner:
             if f >= 0:
                 cost += self._dur[f]
             return cost
-        if goal is _E_TRAVERSE:
+        if after is _TRAVERSAL:
             return cost + duration
         warp = wrap(wrap(segments[i + 1].heading - segments[i].heading) - self._turn[clip])
         return cost + (duration + CORRECTION_COST_PER_DEG * abs(warp))

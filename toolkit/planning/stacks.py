@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..kinds import ActionKind, EndKind
-from .ends import KIND_OF_CODE, PASS, STOP, TRAVERSE, TURN
+from .ends import AFTER_OF_CODE, KIND_OF_CODE, STOP, After
 from .model import Action, CharacterState
 from .numeric import wrap_array
 
@@ -33,6 +33,9 @@ ACTION_KINDS: tuple[ActionKind, ...] = tuple(ActionKind)
 _KIND = {k: i for i, k in enumerate(ACTION_KINDS)}
 _END = {k: i for i, k in enumerate(KIND_OF_CODE)}
 _FOOT = {None: -1, "left": 0, "right": 1}
+_AFTERS = list(After)
+_AFTER_OF_CODE = np.array([_AFTERS.index(a) for a in AFTER_OF_CODE], dtype=np.int64)
+_STANDING, _SAME_GAIT, _CLIP_GAIT, _TRAVERSAL = (_AFTERS.index(a) for a in After)
 FIELDS = ("kind", "clip", "start_x", "start_y", "end_x", "end_y", "heading_in", "heading_out", "trigger_at",
           "speed_scale", "playback_rate", "duration", "segment", "foot", "end_kind", "turn_warp_deg",
           "start_correction_deg", "step_stretch")
@@ -176,6 +179,7 @@ def read_stacks(plan: BatchPlan) -> Stacks:  # noqa: PLR0915 - one slot after an
         started = kind[m] == PLAN_START
         g[started] = t.dst_array[a["start_clip"][m[started]]]
         goal = a["goal"][m]
+        after = _AFTER_OF_CODE[goal]
         has = a["has_transfer"][m]
         tr = has.nonzero()[0]
         loop_ids = np.array(t.loop_clip + [-1], dtype=np.int64)
@@ -184,24 +188,24 @@ def read_stacks(plan: BatchPlan) -> Stacks:  # noqa: PLR0915 - one slot after an
             heading_in=heading[m[tr]], heading_out=heading[m[tr]], trigger_at=a["tr_at"][m[tr]],
             speed_scale=a["speed_scale"][m[tr]], playback_rate=a["playback_rate"][m[tr]],
             duration=a["tr_duration"][m[tr]], segment=index[m[tr]], foot=-1,
-            end_kind=np.where(goal[tr] == PASS, PASS, -1), turn_warp_deg=0.0, start_correction_deg=0.0,
+            end_kind=np.where(after[tr] == _SAME_GAIT, goal[tr], -1), turn_warp_deg=0.0, start_correction_deg=0.0,
             step_stretch=1.0)
         gait_of[TRANSFER] = g[tr]
-        e = (goal != PASS).nonzero()[0]
+        e = (after != _SAME_GAIT).nonzero()[0]
         me = m[e]
         clip = a["clip"][me]
-        ge = goal[e]
+        ge, ae = goal[e], after[e]
         px = np.where(has[e], a["tr_end_x"][me], a["tr_start_x"][me])
         py = np.where(has[e], a["tr_end_y"][me], a["tr_start_y"][me])
-        jump = ge == TRAVERSE
+        jump = ae == _TRAVERSAL
         ex = np.where(jump, paths.end_x[seg[me]], a["post_end_x"][me])
         ey = np.where(jump, paths.end_y[seg[me]], a["post_end_y"][me])
         add(END, me, kind=_KIND[ActionKind.POSTTRANSFER], clip=clip, start_x=px, start_y=py, end_x=ex, end_y=ey,
             heading_in=heading[me], heading_out=np.where(jump, heading[me], a["post_heading_out"][me]),
             trigger_at=a["trigger"][me], speed_scale=1.0, playback_rate=a["playback_rate"][me],
             duration=t.duration[clip], segment=index[me], foot=t.entry_array[clip], end_kind=ge,
-            turn_warp_deg=np.where(ge == TURN, a["warp"][me], 0.0), start_correction_deg=0.0, step_stretch=1.0)
-        f = ((ge == STOP) & (a["then_clip"][me] >= 0)).nonzero()[0]
+            turn_warp_deg=np.where(ae == _CLIP_GAIT, a["warp"][me], 0.0), start_correction_deg=0.0, step_stretch=1.0)
+        f = ((ae == _STANDING) & (a["then_clip"][me] >= 0)).nonzero()[0]
         if len(f):
             mf, fc = me[f], a["then_clip"][me[f]]
             ex, ey, out, _ = _direct_rows(t, fc, a["post_end_x"][mf], a["post_end_y"][mf], heading[mf])
