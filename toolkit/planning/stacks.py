@@ -236,28 +236,32 @@ def read_stacks(plan: BatchPlan) -> Stacks:  # noqa: PLR0915 - one slot after an
         end["end_phase"][k], end["end_offset"][k] = e_.phase, e_.offset
         goals[k], costs[k] = _END[EndKind(sp.goal)], sp.cost
         extra_rows += [(k, j, act) for j, act in enumerate(sp.actions)]
-    # every row, by (character, slot, place): each field written slot by slot into one array, then sorted
-    sizes = [len(r[1]) for r in rows] + [len(extra_rows)]
-    total = sum(sizes)
-    owner = np.empty(total, dtype=np.int64)
-    order = np.empty(total, dtype=np.int64)
-    gait_of_row = np.full(total, -1, dtype=np.int64)
+    # every row at its place: a character's rows come slot by slot (at most one row per character in
+    # each slot, added in the actions' order), its objects' rows in their order
+    count = np.zeros(n, dtype=np.int64)
+    for _slot, who, _fields in rows:
+        count[who] += 1
+    if extra_rows:
+        np.add.at(count, np.array([k for k, _j, _a in extra_rows], dtype=np.int64), 1)
+    first = np.zeros(n, dtype=np.int64)
+    if n > 1:
+        np.cumsum(count[:-1], out=first[1:])
+    total = int(count.sum())
     columns = {f: np.empty(total, dtype=np.int64 if f in _INT else np.float64) for f in FIELDS}
-    at = 0
-    for (slot, who, fields), size in zip(rows, sizes, strict=False):
-        owner[at:at + size] = who
-        order[at:at + size] = slot * 1000
+    gait_of_row = np.full(total, -1, dtype=np.int64)
+    filled = first.copy()
+    for slot, who, fields in rows:
+        at = filled[who]
+        filled[who] += 1
         if slot == TRANSFER:
-            gait_of_row[at:at + size] = gait_of[TRANSFER]
+            gait_of_row[at] = gait_of[TRANSFER]
         for f in FIELDS:
-            columns[f][at:at + size] = fields[f]
-        at += size
+            columns[f][at] = fields[f]
     if extra_rows:
         names = {name: i for i, name in enumerate(t.names)}
-        owner[at:] = [k for k, _j, _a in extra_rows]
-        order[at:] = [j for _k, j, _a in extra_rows]
-        gait_of_row[at:] = [t.loop_names.index(act.clip) if act.kind is ActionKind.TRANSFER
-                            and act.clip in t.loop_names else -1 for _k, _j, act in extra_rows]
+        at = np.array([int(first[k]) + j for k, j, _a in extra_rows], dtype=np.int64)
+        gait_of_row[at] = [t.loop_names.index(act.clip) if act.kind is ActionKind.TRANSFER
+                           and act.clip in t.loop_names else -1 for _k, _j, act in extra_rows]
         values: dict[str, list] = {f: [] for f in FIELDS}
         for _k, _j, act in extra_rows:
             values["kind"].append(_KIND[ActionKind(act.kind)])
@@ -272,12 +276,7 @@ def read_stacks(plan: BatchPlan) -> Stacks:  # noqa: PLR0915 - one slot after an
             values["foot"].append(_FOOT[act.foot])
             values["end_kind"].append(-1 if act.end_kind is None else _END[EndKind(act.end_kind)])
         for f in FIELDS:
-            columns[f][at:] = values[f]
-    sort = np.lexsort((order, owner))
-    columns = {f: v[sort] for f, v in columns.items()}
-    gait_of_row = gait_of_row[sort]
-    count = np.bincount(owner, minlength=n) if total else np.zeros(n, dtype=np.int64)
-    first = np.concatenate([[0], np.cumsum(count)[:-1]]).astype(np.int64) if n else zeros_i
+            columns[f][at] = values[f]
     return Stacks(first, count, columns, end["end_state"], end["end_x"], end["end_y"], end["end_heading"],
                   end["end_moving"], end["end_phase"], end["end_offset"], goals, costs, list(t.names),
                   list(t.loop_names), gait_of_row)
