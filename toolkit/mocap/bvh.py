@@ -22,6 +22,8 @@ import numpy as np
 from ..errors import InputError
 
 MAX_BVH_BYTES = 512 * 1024 * 1024
+MIN_FRAME_TIME = 1e-4
+MAX_FRAME_TIME = 10.0
 _AXES = {"X": 0, "Y": 1, "Z": 2}
 
 
@@ -115,11 +117,18 @@ def _qrotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     return v + w * t + np.cross(u, t, axis=0)
 
 
-def load_bvh(path: str | Path) -> Motion:
+def read_bvh_bytes(path: str | Path) -> bytes:
+    """A BVH file's bytes: regular files only, the size checked before anything is read."""
     from ..io import read_input
 
-    path = Path(path)
-    raw = read_input(path, "BVH file", MAX_BVH_BYTES, BvhError)
+    return read_input(path, "BVH file", MAX_BVH_BYTES, BvhError)
+
+
+def load_bvh(path: str | Path) -> Motion:
+    return decode_bvh(read_bvh_bytes(path), str(path))
+
+
+def decode_bvh(raw: bytes, path: str) -> Motion:
     if b"\x00" in raw[:4096]:
         raise BvhError(f"{path}: binary file, not BVH text")
     try:
@@ -228,8 +237,11 @@ def parse_bvh(text: str, file: str = "<bvh>") -> Motion:
             raise err(ln, f"bad number in {lines[ln - 1].strip()!r}") from None
     if frames is None or frame_time is None:
         raise err(i, "'Frames:' or 'Frame Time:' missing")
-    if frames <= 0 or not (0 < frame_time < 10):
-        raise err(i, f"{frames} frames of {frame_time} s is not a clip")
+    if frames <= 0:
+        raise err(i, f"{frames} frames is not a clip")
+    if not (MIN_FRAME_TIME <= frame_time <= MAX_FRAME_TIME):
+        raise err(i, f"Frame Time {frame_time:g} s is not a clip's (expected {MIN_FRAME_TIME:g} to "
+                     f"{MAX_FRAME_TIME:g} s: 10,000 to 0.1 frames per second)")
     rows = [(n + 1, line) for n, line in enumerate(lines[i:], start=i) if line.strip()]
     if len(rows) < frames:
         raise err(len(lines), f"the header says {frames} frames but the file has {len(rows)} (cut short?)")
