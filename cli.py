@@ -551,48 +551,41 @@ class MeasureFormat(str, Enum):
 
 
 def _measure(paths: list[Path], fmt: MeasureFormat, plot: Path | None, unit_scale: float | None,
-             up: str | None) -> int:
+             up: str | None, root: str | None, relative_to: Path | None) -> int:
     import json
 
     from toolkit.errors import UsageError
     from toolkit.mocap.measure import measure
+    from toolkit.mocap.scaffold import bvh_files, comment, measure_entries_yaml
 
     files: list[Path] = []
     for p in paths:
         if p.is_dir():
-            files += sorted(f for f in p.rglob("*") if f.suffix.lower() == ".bvh" and f.is_file())
+            files += bvh_files(p)
         elif p.exists():
             files.append(p)
         else:
             raise UsageError(f"{p}: no such file or folder")
-    if not files:
-        raise UsageError("no .bvh files found in " + ", ".join(map(str, paths)))
-    if up is not None and up.lower() not in ("x", "y", "z"):
-        raise UsageError(f"--up must be x, y or z, not {up!r}")
-    results = [measure(f, unit_scale=unit_scale, up=up) for f in files]
+    results = [measure(f, unit_scale=unit_scale, up=up, root=root) for f in files]
+    for r in results:
+        for w in r.warnings:
+            typer.echo(comment(f"locomo: warning: {r.file}: {w}"), err=True)
     if fmt is MeasureFormat.json:
         typer.echo(json.dumps([r.as_dict() for r in results], indent=1))
     elif fmt is MeasureFormat.yaml:
-        typer.echo("# Measured by `locomo measure`; paste into an animation set and tweak by hand.")
-        typer.echo("clips:")
-        for r in results:
-            name = Path(r.file).stem.replace(" ", "_")
-            typer.echo(f"  {name}: {{duration: {r.duration_s:.4g}, loop: {str(r.loop).lower()}, source: {r.file}}}"
-                       f"  # {r.kind_guess}")
-        for r in results:
-            name = Path(r.file).stem.replace(" ", "_")
-            typer.echo(f"# {name}: space {r.space_m:.2f} m, speed {r.speed_mps:.2f} m/s, turn "
-                       f"{r.heading_change_deg:+.0f} deg, direction {r.travel_direction_deg:+.0f} deg, entry foot "
-                       f"{r.entry_foot or '-'}, exit foot {r.exit_foot or '-'}")
+        typer.echo(measure_entries_yaml(results, relative_to or Path.cwd()), nl=False)
     else:
         for r in results:
-            typer.echo(f"{r.file}: {r.kind_guess}, {r.frames} frames at {r.fps:g} fps ({r.duration_s:.2f} s), "
-                       f"unit {r.unit_scale:g} m, {r.up} up")
+            conf = ", ".join(f"{k} {v:.2f}" for k, v in r.confidence.items())
+            typer.echo(comment(f"{r.file}: {r.kind.value}, {r.frames} frames at {r.fps:g} fps ({r.duration_s:.2f} s), "
+                               f"unit {r.unit} ({r.unit_scale:.6g} m), {r.up} up, root motion on "
+                               f"{r.root_joint} ({r.layout.value}); confidence {conf}"))
             typer.echo(f"  distance {r.distance_m:.2f} m, displacement forward {r.displacement_m[0]:+.2f} left "
                        f"{r.displacement_m[1]:+.2f} m, speed {r.speed_mps:.2f} m/s (start {r.start_speed_mps:.2f}, "
                        f"end {r.end_speed_mps:.2f})")
             typer.echo(f"  heading change {r.heading_change_deg:+.1f} deg, travel direction "
-                       f"{r.travel_direction_deg:+.1f} deg, space {r.space_m:.2f} m, loop {'yes' if r.loop else 'no'}")
+                       f"{r.travel_direction_deg:+.1f} deg (at the end {r.end_direction_deg:+.1f}), space "
+                       f"{r.space_m:.2f} m, loop {'yes' if r.loop else 'no'}, stature {r.stature_m:.2f} m")
             feet = "; ".join(f"{k} " + ", ".join(f"{a:.2f}-{b:.2f}" for a, b in v) for k, v in r.contacts.items())
             typer.echo(f"  planted: {feet or '-'}; entry foot {r.entry_foot or '-'}, exit foot {r.exit_foot or '-'}")
     if plot is not None:
@@ -611,19 +604,40 @@ def _measure(paths: list[Path], fmt: MeasureFormat, plot: Path | None, unit_scal
         axes[1].set_ylabel("ground speed (m/s)")
         axes[1].legend(fontsize=7)
         from toolkit.mocap.bvh import load_bvh
-        from toolkit.mocap.measure import _hips
 
         for r in results:
             motion = load_bvh(r.file)
             P = motion.world_positions() * r.unit_scale
             a, b = {"y": (2, 0), "z": (0, 1), "x": (1, 2)}[r.up]
-            h = _hips(motion)
+            h = motion.index(r.root_joint)
             axes[0].plot(P[:, h, b], P[:, h, a], label=Path(r.file).stem)
         axes[0].set_aspect("equal")
         axes[0].set_title("root track on the ground (m)")
         save(fig, plot)
         typer.echo(f"wrote {plot}", err=True)
     return 0
+
+
+def _up_axis(value: str | None) -> str | None:
+    if value is not None and value.lower() not in ("x", "y", "z"):
+        raise typer.BadParameter(f"must be x, y or z, not {value!r}")
+    return value
+
+
+def _unit_scale(value: float | None) -> float | None:
+    import math
+
+    if value is not None and not (math.isfinite(value) and value > 0):
+        raise typer.BadParameter(f"must be a finite number above 0, not {value!r}")
+    return value
+
+
+_UNIT_SCALE_OPT = typer.Option(None, "--unit-scale", callback=_unit_scale, help="Metres per file unit (default: "
+                               "the unit among m, cm, mm, inch and CMU's that gives a human stature).")
+_MOCAP_UP_OPT = typer.Option(None, "--up", callback=_up_axis, help="Up axis x, y or z (default: the axis of the "
+                             "head over the feet).")
+_ROOT_OPT = typer.Option(None, "--root", help="The joint that carries the root motion (default: a ground root "
+                         "that travels, else the hips).")
 
 
 @app.command("measure")
@@ -633,12 +647,50 @@ def measure_cmd(
     fmt: MeasureFormat = typer.Option(MeasureFormat.text, "--format", "-f", help="text, json, or yaml entries "
                                       "to paste into an animation set."),
     plot: Path | None = typer.Option(None, "--plot", help="Root tracks and speed profiles (svg/png/pdf)."),
-    unit_scale: float | None = typer.Option(None, "--unit-scale", help="Metres per file unit (default: guessed "
-                                            "from the hip height)."),
-    up: str | None = typer.Option(None, "--up", help="Up axis x, y or z (default: detected)."),
+    unit_scale: float | None = _UNIT_SCALE_OPT,
+    up: str | None = _MOCAP_UP_OPT,
+    root: str | None = _ROOT_OPT,
+    relative_to: Path | None = typer.Option(None, "--relative-to", help="With -f yaml: write sources relative "
+                                            "to this folder, the folder of the set they are pasted into "
+                                            "(default: the current folder)."),
 ) -> None:
     """Measure clips from motion capture: duration, speed, displacement, turn, space, foot contacts."""
-    code = _guarded(ctx, lambda: _measure(paths, fmt, plot, unit_scale, up))
+    code = _guarded(ctx, lambda: _measure(paths, fmt, plot, unit_scale, up, root, relative_to))
+    raise typer.Exit(code)
+
+
+def _scaffold(folder: Path, output: Path, force: bool) -> int:
+    from toolkit.errors import UsageError
+    from toolkit.io import write_text_atomic
+    from toolkit.mocap.scaffold import comment, scaffold
+
+    if output.exists() and not force:
+        raise UsageError(f"{output} exists; give --force to replace it")
+    if output.is_dir():
+        raise UsageError(f"{output} is a folder; give the file to write")
+    draft = scaffold(folder, output)
+    write_text_atomic(output, draft.text)
+    for note in draft.notes:
+        typer.echo(comment(f"{output}: {note.severity.value} scaffold: {note.message}"))
+    _print_findings([f for f in draft.findings if f.severity.value != "info"], err=False)
+    placed = sum(role.name != "UNUSED" for role in draft.roles.values())
+    typer.echo(f"wrote {output}: {placed} of {len(draft.roles)} clips placed, {len(draft.notes)} notes, "
+               f"{len(draft.findings)} findings", err=True)
+    return 1 if draft.errors else 0
+
+
+@app.command("scaffold")
+def scaffold_cmd(
+    ctx: typer.Context,
+    folder: Path = typer.Argument(..., help="Folder of BVH clips (searched recursively)."),
+    output: Path = typer.Option(..., "--output", "-o", help="The animation set to write (sources relative to it)."),
+    force: bool = typer.Option(False, "--force", help="Replace the output if it exists."),
+) -> None:
+    """Draft an animation set from a folder of clips: measure, place by kind, validate, say what is missing.
+
+    Exit 0: written, no errors; 1: written, with errors to fix (missing clips); 2: not written.
+    """
+    code = _guarded(ctx, lambda: _scaffold(folder, output, force))
     raise typer.Exit(code)
 
 

@@ -25,7 +25,8 @@ Rules (stated once, used everywhere):
   unwrapped change of facing from the first frame to the last (single frames: a loop's ends are in
   the same phase of the gait, where the swing cancels);
 - displacement is the track's ground displacement in the initial facing frame: (forward, left);
-  travel direction is its direction relative to the initial facing;
+  travel direction is its direction relative to the initial facing, end direction that of the
+  track over the last window (the direction a start leaves in);
 - distance is the track's ground path sampled at 10 Hz (mocap jitter at 120 Hz adds up);
   speed is distance over duration; start and end speeds are the track's chord over the first and
   last window (10% of the clip, 0.1 to 0.5 s) over that window's time;
@@ -133,6 +134,8 @@ class Measurement:
     speed_mps: float
     heading_change_deg: float
     travel_direction_deg: float
+    end_direction_deg: float
+    """Direction of travel over the last window, relative to the initial facing (a start's direction)."""
     space_m: float
     contacts: dict[str, list[list[float]]]
     entry_foot: str | None
@@ -395,6 +398,12 @@ def measure_motion(motion: Motion, unit_scale: float | None = None, up: str | No
     window = min(max(1, n // 10, int(round(fps * 0.1))), max(1, int(round(fps * 0.5))), max(1, n - 1))
     start_speed = float(np.linalg.norm(track[window] - track[0])) * fps / window if n > 1 else 0.0
     end_speed = float(np.linalg.norm(track[-1] - track[-1 - window])) * fps / window if n > 1 else 0.0
+    tail = track[-1] - track[-1 - window] if n > 1 else np.zeros(2)
+    if float(np.linalg.norm(tail)) > 1e-6:
+        end_dir = math.degrees(math.atan2(float(tail[1]), float(tail[0])) - f0)
+        end_dir = (end_dir + 180.0) % 360.0 - 180.0
+    else:
+        end_dir = travel
     contacts, entry, exit_ = _contacts(P, roles, up_axis, ground, fps, hip_height, speed)
     loop = _is_loop(P, roles, ground, track, facing, fps, hip_height, distance / duration if duration > 0 else 0.0)
     kind = classify(moved, distance, heading_change, loop, start_speed, end_speed)
@@ -404,7 +413,8 @@ def measure_motion(motion: Motion, unit_scale: float | None = None, up: str | No
         confidence={"up": round(up_conf, 3), "unit": round(unit_conf, 3), "layout": round(layout_conf, 3)},
         warnings=warnings, distance_m=round(distance, 4), displacement_m=[round(fwd, 4), round(left, 4)],
         speed_mps=round(distance / duration, 4) if duration > 0 else 0.0,
-        heading_change_deg=round(heading_change, 2), travel_direction_deg=round(travel, 2), space_m=round(space, 4),
+        heading_change_deg=round(heading_change, 2), travel_direction_deg=round(travel, 2),
+        end_direction_deg=round(end_dir, 2), space_m=round(space, 4),
         contacts=contacts, entry_foot=entry, exit_foot=exit_, loop=loop, kind=kind,
         start_speed_mps=round(start_speed, 4), end_speed_mps=round(end_speed, 4),
         stature_m=round(stature_file * unit_scale, 3),
