@@ -22,8 +22,9 @@ Rules (stated once, used everywhere):
   (override ``root``);
 - facing is perpendicular to the line from the right to the left thigh plus the line from the
   right to the left shoulder (their sum halves the pelvis' swing); heading change is the
-  unwrapped change of facing from the first frame to the last (single frames: a loop's ends are in
-  the same phase of the gait, where the swing cancels);
+  unwrapped change of facing from the start to the end, where an end at which the body moves is
+  its single frame (a loop's ends are in the same phase of the gait, where the swing cancels) and
+  an end at which it stands still is the mean over the start or end speed's window;
 - displacement is the track's ground displacement in the initial facing frame: (forward, left);
   travel direction is its direction relative to the initial facing, end direction that of the
   track over the last window (the direction a start leaves in);
@@ -44,8 +45,8 @@ Rules (stated once, used everywhere):
   quarter of the speed;
 - kind (:class:`MotionKind`), the first that applies: *idle* (moves under 0.15 m, path under
   0.3 m, turns under 20 deg); *turn* in place (turns 30 deg or more, moves under 0.5 m, begins and
-  ends still); *loop* (a loop, moving at both ends); *moving-turn* (moving at both ends, turns
-  30 deg or more: ``heading_change_deg`` is its angle); *start* (begins still, ends moving);
+  ends still); *moving-turn* (moving at both ends, turns 30 deg or more: ``heading_change_deg`` is
+  its angle; a loop that turns is one too); *loop* (a loop, moving at both ends); *start* (begins still, ends moving);
   *stop* (begins moving, ends still); *step* (begins and ends still, moves 1 m or less);
   *start-stop* (begins and ends still); otherwise *move*. Still is under 0.25 m/s, moving
   0.5 m/s or more.
@@ -373,7 +374,11 @@ def measure_motion(motion: Motion, unit_scale: float | None = None, up: str | No
         layout_conf = 1.0
     track = P[:, track_joint, :][:, ground]
     facing = _facing(P, roles, ground, track, fps)
-    f0, f1 = float(facing[0]), float(facing[-1])
+    window = min(max(1, n // 10, int(round(fps * 0.1))), max(1, int(round(fps * 0.5))), max(1, n - 1))
+    start_speed = float(np.linalg.norm(track[window] - track[0])) * fps / window if n > 1 else 0.0
+    end_speed = float(np.linalg.norm(track[-1] - track[-1 - window])) * fps / window if n > 1 else 0.0
+    f0 = float(facing[: window + 1].mean()) if start_speed < STILL_MPS else float(facing[0])
+    f1 = float(facing[-1 - window:].mean()) if end_speed < STILL_MPS else float(facing[-1])
     heading_change = math.degrees(f1 - f0)
     disp = track[-1] - track[0]
     c, s = math.cos(f0), math.sin(f0)
@@ -395,9 +400,6 @@ def measure_motion(motion: Motion, unit_scale: float | None = None, up: str | No
         space = float(proj.max() - proj.min())
     else:
         space = float(np.linalg.norm(track - track[0], axis=1).max())
-    window = min(max(1, n // 10, int(round(fps * 0.1))), max(1, int(round(fps * 0.5))), max(1, n - 1))
-    start_speed = float(np.linalg.norm(track[window] - track[0])) * fps / window if n > 1 else 0.0
-    end_speed = float(np.linalg.norm(track[-1] - track[-1 - window])) * fps / window if n > 1 else 0.0
     tail = track[-1] - track[-1 - window] if n > 1 else np.zeros(2)
     if float(np.linalg.norm(tail)) > 1e-6:
         end_dir = math.degrees(math.atan2(float(tail[1]), float(tail[0])) - f0)
@@ -544,10 +546,10 @@ def classify(moved: float, distance: float, heading: float, loop: bool, start: f
         return MotionKind.IDLE
     if abs(heading) >= 30 and moved < 0.5 and begins_still and ends_still:
         return MotionKind.TURN
-    if loop and begins_moving and ends_moving:
-        return MotionKind.LOOP
     if begins_moving and ends_moving and abs(heading) >= 30:
         return MotionKind.MOVING_TURN
+    if loop and begins_moving and ends_moving:
+        return MotionKind.LOOP
     if begins_still and ends_moving:
         return MotionKind.START
     if begins_moving and ends_still:
