@@ -3,11 +3,11 @@
     python bench/check_mocap.py [--shared ../shared/data/mocap] [--before ../main]
 
 Reads the real clips from /work/shared/data/mocap when present (the Bandai Namco clips are CC BY-NC:
-read there, never copied into the project) and derives more clips from them: crops (a start and a
-stop cut from CMU 131_01 where its stylised walk is steady, that stop played backwards as a start,
-an idle from its still end; the clip's one start from standing turns 100 degrees as it sets off,
-while the walker faces 25 degrees off its travel: no steady facing to compare against) and turns (the clip's world positions turned
-about the vertical at a steady rate: the body turns by exactly that angle).
+read there, never copied into the project) and derives more clips from them: crops (a stop cut
+from CMU 131_01 where its stylised walk is steady, that stop played backwards as a start, an idle
+from its still end; the clip's one start from standing turns 100 degrees as it sets off while the
+walker faces 25 degrees off its travel: no steady facing to compare against) and turns (each
+frame's step and pose turned by an eased angle: the body turns by exactly that angle).
 
 Reference figures are computed here without the measurement code, from the hips' own trajectory
 with the axis and unit the datasets document (Y up; Bandai centimetres, CMU 1/0.45 inch):
@@ -56,9 +56,9 @@ class Case:
 
 
 class Turned(Motion):
-    """A clip turned by ``total_deg`` (eased in and out over the middle 60%) as a walker turns: every frame's step of the
-    hips on the ground and the body around them are turned by the angle reached at that frame, so
-    the path curves with the facing (a turn in place stays in place)."""
+    """A clip turned by ``total_deg`` (eased in and out over the middle 60%) as a walker turns: every
+    frame's step of the hips on the ground and the body around them are turned by the angle reached
+    at that frame, so the path curves with the facing (a turn in place stays in place)."""
 
     total_deg: float = 0.0
 
@@ -181,8 +181,8 @@ def main() -> int:
     cmu = shared / "cmu_131_01.bvh"
     c = load_bvh(cmu)
     ft = c.frame_time
-    cases.append(Case("cmu_131_01 4.75-8.27 s (stop)", crop(c, 4.75, 8.27), CMU_UNIT, bvh=crop_text(cmu, 4.75, 8.27, ft)))
     stop = crop(c, 4.75, 8.27)
+    cases.append(Case("cmu_131_01 4.75-8.27 s (stop)", stop, CMU_UNIT, bvh=crop_text(cmu, 4.75, 8.27, ft)))
     cases.append(Case("cmu_131_01 4.75-8.27 s played backwards (start)", replace(stop, data=stop.data[::-1].copy()),
                       CMU_UNIT))
     cases.append(Case("cmu_131_01 7.0-8.27 s (idle)", crop(c, 7.0, 8.27), CMU_UNIT, bvh=crop_text(cmu, 7.0, 8.27, ft)))

@@ -1,5 +1,10 @@
-"""Motion capture: BVH import, measurement on generated clips with exact answers, the CMU clip,
-malformed files, `locomo measure`, and the validator's check of hand-tweaked figures (M rules)."""
+"""Motion capture: BVH import, measurement on generated clips with known answers (three root
+layouts, Y and Z up, four units) and on the CMU clip, malformed and hostile files, `locomo measure`,
+`locomo scaffold`, and the validator's check of hand-tweaked figures (M rules).
+
+The CMU clip (tests/data/mocap/cmu_131_01.bvh) is from the CMU Graphics Lab Motion Capture Database
+(mocap.cs.cmu.edu), free for all uses. No Bandai Namco clip is used here (CC BY-NC); they are
+checked by bench/check_mocap.py where present."""
 
 from __future__ import annotations
 
@@ -12,7 +17,24 @@ import pytest
 
 from conftest import BASE, edit
 from conftest import cli_run as run
-from toolkit.mocap import BvhError, load_bvh, measure, parse_bvh
+from toolkit.errors import UsageError
+from toolkit.kinds import ClipKind
+from toolkit.mocap import BvhError, MotionKind, RootLayout, load_bvh, measure, measure_cached, parse_bvh
+from toolkit.mocap.measure import classify, measure_motion
+from toolkit.mocap.scaffold import build, clip_names, scaffold
+from toolkit.mocap.synth import (
+    LAYOUTS,
+    ClipSpec,
+    Phase,
+    idle,
+    moving_turn,
+    start,
+    step,
+    stop,
+    synth_bvh,
+    turn_in_place,
+    walk_loop,
+)
 from toolkit.validate import validate_text
 
 DATA = Path(__file__).parent / "data" / "mocap"
@@ -120,41 +142,188 @@ def test_rotation_order_is_the_channel_order():
     np.testing.assert_allclose(pos[1], [1, 0, 0], atol=1e-12)
 
 
-def test_measuring_a_generated_walk_gives_the_exact_figures(tmp_path):
-    m = measure(write(tmp_path, walk_bvh()))
-    assert (m.frames, m.fps, m.duration_s) == (31, pytest.approx(30.0, rel=1e-5), pytest.approx(1.0, rel=1e-5))
-    assert (m.up, m.unit_scale) == ("y", 0.01)
-    assert m.distance_m == pytest.approx(1.5)
-    assert m.displacement_m == [pytest.approx(1.5), pytest.approx(0.0)]
-    assert m.speed_mps == pytest.approx(1.5, rel=1e-5)
-    assert m.heading_change_deg == pytest.approx(0.0)
-    assert m.travel_direction_deg == pytest.approx(0.0)
-    assert m.space_m == pytest.approx(1.5)
-    assert m.contacts == {"left": [[0.0, 0.5], [pytest.approx(26 / 30, abs=1e-4), 1.0]],
-                          "right": [[pytest.approx(5 / 30, abs=1e-4), pytest.approx(20 / 30, abs=1e-4)]]}
-    assert (m.entry_foot, m.exit_foot) == ("left", "left")
-    assert m.kind_guess == "move" and not m.loop
+# -- measuring generated clips: every layout, up axis and unit ----------------------------------------
+
+UNITS = [("y", 0.01, "cm"), ("z", 1.0, "m"), ("y", 0.0254, "inch"), ("z", 0.0254 / 0.45, "cmu"), ("y", 0.001, "mm")]
+KINDS = [("loop", walk_loop(), MotionKind.LOOP), ("start", start(), MotionKind.START),
+         ("stop", stop(), MotionKind.STOP), ("turn", turn_in_place(90), MotionKind.TURN),
+         ("moving-turn", moving_turn(-90), MotionKind.MOVING_TURN), ("step", step(0.5), MotionKind.STEP),
+         ("idle", idle(), MotionKind.IDLE), ("start-left", start(turn_deg=90), MotionKind.START),
+         ("start-stop", ClipSpec((Phase(0.4), Phase(1.2, 0.0, 1.3), Phase(1.0, 1.3, 1.3), Phase(1.2, 1.3, 0.0),
+                                  Phase(0.4))), MotionKind.START_STOP),
+         ("move", ClipSpec((Phase(1.0, 1.3, 1.3), Phase(1.0, 1.3, 2.0), Phase(0.5, 2.0, 2.0)), walk_speed=2.0),
+          MotionKind.MOVE)]
 
 
-def test_measuring_a_turn_in_place(tmp_path):
-    m = measure(write(tmp_path, walk_bvh(turn_deg=90.0)))
-    assert m.heading_change_deg == pytest.approx(90.0)
-    assert m.distance_m == pytest.approx(0.0, abs=1e-9)
-    assert m.kind_guess == "turn"
+def measured(spec: ClipSpec, **kw) -> tuple[object, object]:  # type: ignore[no-untyped-def]
+    s = synth_bvh(spec, **kw)
+    return s, measure_motion(parse_bvh(s.text))
 
 
-def test_unit_scale_and_up_axis_can_be_given(tmp_path):
-    m = measure(write(tmp_path, walk_bvh()), unit_scale=0.02, up="y")
-    assert m.distance_m == pytest.approx(3.0)
+@pytest.mark.parametrize("layout", LAYOUTS)
+@pytest.mark.parametrize("up, unit_m, unit", UNITS)
+@pytest.mark.parametrize("name, spec, kind", KINDS, ids=[k[0] for k in KINDS])
+def test_generated_clips_measure_their_kind_axis_unit_distance_and_turn(layout, up, unit_m, unit, name, spec, kind):
+    s, m = measured(spec, layout=layout, up=up, unit_m=unit_m, noise_m=0.001, seed=3)
+    assert (m.up, m.unit, m.kind) == (up, unit, kind)
+    assert m.unit_scale == pytest.approx(unit_m)
+    assert m.distance_m == pytest.approx(s.distance_m, rel=0.02, abs=0.05)
+    assert m.heading_change_deg == pytest.approx(s.heading_change_deg, abs=3.0)
+    assert m.confidence["up"] > 0.95 and m.confidence["unit"] > 0.75 and m.warnings == []
 
 
-def test_the_cmu_clip_is_a_start_walk_stop_that_ends_still():
+@pytest.mark.parametrize("layout, expected, joint", [("ground-root", RootLayout.GROUND_ROOT, "joint_Root"),
+                                                     ("static-root", RootLayout.HIPS, "Hips"),
+                                                     ("hips-root", RootLayout.HIPS, "Hips")])
+def test_the_root_motion_is_on_the_joint_that_travels(layout, expected, joint):
+    _, m = measured(walk_loop(), layout=layout)
+    assert (m.layout, m.root_joint, m.confidence["layout"]) == (expected, joint, pytest.approx(1.0, abs=0.01))
+
+
+def test_a_static_ground_root_at_the_origin_does_not_turn_the_up_axis():
+    # The issue's misreading: the static joint_Root was the lowest joint, making z up and 0.002 m units.
+    s, m = measured(ClipSpec((Phase(6.0, 1.2, 1.2),)), layout="static-root", up="y", unit_m=0.01)
+    assert (m.up, m.unit, m.layout) == ("y", "cm", RootLayout.HIPS)
+    assert m.distance_m == pytest.approx(s.distance_m, rel=0.005) and m.distance_m == pytest.approx(7.2, rel=0.01)
+
+
+def test_a_loop_reads_its_whole_speed_at_both_ends():
+    _, m = measured(walk_loop(speed=1.4), layout="hips-root")
+    assert m.loop and m.kind is MotionKind.LOOP
+    assert m.start_speed_mps == pytest.approx(1.4, rel=0.02) and m.end_speed_mps == pytest.approx(1.4, rel=0.02)
+    assert m.speed_mps == pytest.approx(1.4, rel=0.01)
+
+
+def test_feet_contacts_follow_the_generated_plants():
+    s, m = measured(walk_loop(cycles=3), layout="ground-root", fps=60.0)
+    n = len(s.planted["left"])
+    for side in ("left", "right"):
+        got = np.zeros(n, dtype=bool)
+        for a, b in m.contacts[side]:
+            got[int(round(a * (n - 1))): int(round(b * (n - 1))) + 1] = True
+        assert (got == s.planted[side]).mean() > 0.95, side
+
+
+def test_entry_and_exit_feet_are_read_from_the_contacts():
+    # A stop from phase 0 begins with the left foot just landed (the right about to lift); from
+    # phase 0.5 the right has just landed. A start leaves on the foot planted at its end.
+    from dataclasses import replace
+
+    _, left = measured(stop())
+    _, right = measured(replace(stop(), start_phase=0.5))
+    assert (left.entry_foot, right.entry_foot) == ("left", "right")
+    s, st = measured(start())
+    down = [side for side in ("left", "right") if s.planted[side][-1]]
+    assert st.exit_foot in down
+
+
+def test_a_still_body_has_both_feet_planted():
+    _, m = measured(idle(2.0), layout="hips-root", noise_m=0.002)
+    assert m.contacts == {"left": [[0.0, 1.0]], "right": [[0.0, 1.0]]}
+
+
+def test_the_cmu_clip_reads_its_own_unit_and_plants_the_still_end():
     m = measure(DATA / "cmu_131_01.bvh")
-    assert m.frames == 994 and m.fps == pytest.approx(120, rel=1e-4) and m.up == "y"
-    assert 0.05 < m.unit_scale < 0.065  # CMU's own unit, guessed from the hip height
-    assert m.kind_guess == "start-stop"
-    assert m.end_speed_mps < 0.25 and m.start_speed_mps < 0.25
-    assert 2.0 < m.displacement_m[0] < 3.0
+    assert m.frames == 994 and m.fps == pytest.approx(120, rel=1e-4)
+    assert (m.up, m.unit, m.layout, m.root_joint) == ("y", "cmu", RootLayout.HIPS, "Hips")
+    assert m.unit_scale == pytest.approx(0.0254 / 0.45) and m.confidence["unit"] > 0.9
+    assert m.kind is MotionKind.START_STOP and m.start_speed_mps < 0.25 and m.end_speed_mps < 0.25
+    # The last 1.4 s stand still: both feet are planted to the end.
+    still_from = 1 - 1.4 / m.duration_s
+    for side in ("left", "right"):
+        a, b = m.contacts[side][-1]
+        assert a <= still_from + 0.02 and b == 1.0, (side, m.contacts[side][-1])
+    assert m.warnings == []
+
+
+def test_overrides_win_over_detection(tmp_path):
+    path = write(tmp_path, synth_bvh(walk_loop(), layout="ground-root").text)
+    m = measure(path, unit_scale=0.02, up="y", root="Hips")
+    assert (m.unit, m.unit_scale, m.root_joint, m.layout) == ("given", 0.02, "Hips", RootLayout.HIPS)
+    assert m.confidence == {"up": 1.0, "unit": 1.0, "layout": 1.0}
+    assert m.distance_m == pytest.approx(2 * measure(path).distance_m, rel=0.01)
+
+
+@pytest.mark.parametrize("kw, message", [({"unit_scale": float("nan")}, "unit scale must be a finite number above 0"),
+                                         ({"unit_scale": 0.0}, "unit scale must be a finite number above 0"),
+                                         ({"up": "w"}, "up axis must be x, y or z, not 'w'"),
+                                         ({"root": "Tail"}, "no joint named 'Tail' (joints: joint_Root, Hips,")])
+def test_bad_overrides_are_usage_errors(tmp_path, kw, message):
+    path = write(tmp_path, synth_bvh(walk_loop()).text)
+    with pytest.raises(UsageError, match=re.escape(message)):
+        measure(path, **kw)
+
+
+def test_a_body_no_unit_fits_is_scaled_with_a_warning(tmp_path):
+    m = measure(write(tmp_path, synth_bvh(walk_loop(), unit_m=0.2).text))  # 0.2 m per unit: a stature of 8.8 units
+    assert m.unit == "fitted" and m.confidence["unit"] == 0.0 and m.stature_m == pytest.approx(1.7)
+    assert m.warnings and "no known unit gives a human stature" in m.warnings[0]
+
+
+def test_a_skeleton_without_head_or_feet_names_warns_about_its_up_axis():
+    text = "HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n JOINT B\n {\n" \
+           "  OFFSET 0 -90 0\n  End Site\n  {\n   OFFSET 0 0 0\n  }\n }\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n" \
+           "0 90 0\n0 90 10\n"
+    m = measure_motion(parse_bvh(text))
+    assert m.up == "y" and m.confidence["up"] == 0.5
+    assert any("up axis y is uncertain" in w for w in m.warnings)
+
+
+@pytest.mark.parametrize("figures, kind", [
+    ((0.1, 0.2, 10.0, False, 0.0, 0.0), MotionKind.IDLE),
+    ((0.1, 0.2, 90.0, False, 0.0, 0.0), MotionKind.TURN),
+    ((0.6, 0.7, 90.0, False, 0.0, 0.0), MotionKind.STEP),  # turns but moves 0.6 m: a step
+    ((2.0, 2.0, 0.0, True, 1.3, 1.3), MotionKind.LOOP),
+    ((2.0, 2.0, 45.0, True, 1.3, 1.3), MotionKind.MOVING_TURN),  # a loop that turns is a moving turn
+    ((2.0, 2.0, 29.0, False, 1.3, 1.3), MotionKind.MOVE),
+    ((1.5, 1.5, 0.0, False, 0.1, 1.0), MotionKind.START),
+    ((1.5, 1.5, 0.0, False, 1.0, 0.1), MotionKind.STOP),
+    ((0.9, 0.9, 0.0, False, 0.1, 0.1), MotionKind.STEP),
+    ((1.1, 1.1, 0.0, False, 0.1, 0.1), MotionKind.START_STOP),
+    ((1.5, 1.5, 0.0, False, 0.3, 1.0), MotionKind.MOVE),  # begins neither still nor moving
+])
+def test_kind_rules(figures, kind):
+    assert classify(*figures) is kind
+
+
+def test_kinds_map_onto_the_shared_clip_kinds():
+    assert MotionKind.START.clip_kind is ClipKind.PRETRANSFER and MotionKind.STOP.clip_kind is ClipKind.POSTTRANSFER
+    assert MotionKind.MOVING_TURN.clip_kind is ClipKind.POSTTRANSFER and MotionKind.STEP.clip_kind is ClipKind.DIRECT
+    assert {k.clip_kind for k in MotionKind} <= set(ClipKind)
+
+
+try:
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+except ImportError:  # pragma: no cover
+    given = None
+
+if given is not None:
+    from conftest import FUZZ
+
+    @settings(max_examples=25 * FUZZ, deadline=None)
+    @given(speed=st.floats(0.8, 2.2), turn=st.floats(-170, 170), layout=st.sampled_from(LAYOUTS),
+           units=st.sampled_from(UNITS), seed=st.integers(0, 1000))
+    def test_moving_turns_measure_within_the_targets(speed, turn, layout, units, seed):
+        up, unit_m, unit = units
+        s, m = measured(moving_turn(turn, speed), layout=layout, up=up, unit_m=unit_m, noise_m=0.001, seed=seed)
+        assert (m.up, m.unit) == (up, unit)
+        assert m.distance_m == pytest.approx(s.distance_m, rel=0.02)
+        assert m.heading_change_deg == pytest.approx(turn, abs=5.0)
+        # A straight one may happen to hold whole gait cycles: then it is a loop.
+        assert m.kind in ({MotionKind.MOVING_TURN} if abs(turn) >= 30 else {MotionKind.MOVE, MotionKind.LOOP})
+
+    @settings(max_examples=25 * FUZZ, deadline=None)
+    @given(speed=st.floats(0.8, 2.2), turn=st.floats(-170, 170), still=st.floats(0.2, 1.0),
+           layout=st.sampled_from(LAYOUTS), stopping=st.booleans())
+    def test_starts_and_stops_are_told_apart_with_their_turn(speed, turn, still, layout, stopping):
+        moving = (Phase(0.6, speed, speed),)
+        spec = ClipSpec((Phase(still), Phase(1.2, 0.0, speed, turn), *moving)) if not stopping else \
+            ClipSpec((*moving, Phase(1.2, speed, 0.0, turn), Phase(still)))
+        s, m = measured(spec, layout=layout)
+        assert m.kind is (MotionKind.STOP if stopping else MotionKind.START)
+        assert m.heading_change_deg == pytest.approx(turn, abs=5.0)
+        assert m.distance_m == pytest.approx(s.distance_m, rel=0.02)
 
 
 @pytest.mark.parametrize("text, message", [
@@ -184,27 +353,85 @@ def test_truncated_real_file_is_a_clear_error(tmp_path):
         load_bvh(cut)
 
 
-# -- CLI --------------------------------------------------------------------------------------------
+# -- hostile BVH input ------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("frame_time", ["1e-300", "0", "-0.1", "11", "1e308"])
+def test_a_frame_time_that_is_no_clips_is_a_clear_error(tmp_path, frame_time):
+    text = synth_bvh(idle(0.5)).text.replace("Frame Time: 0.03333333", f"Frame Time: {frame_time}")
+    path = write(tmp_path, text)
+    with pytest.raises(BvhError, match=r"clip\.bvh:\d+: Frame Time .* s is not a clip's \(expected 0.0001 to 10 s"):
+        load_bvh(path)
+    result = run("measure", str(path))
+    assert result.exit_code == 2 and "Frame Time" in result.output and "internal error" not in result.output
 
 
+def test_a_huge_sparse_bvh_is_refused_by_its_size_before_reading(tmp_path):
+    path = tmp_path / "huge.bvh"
+    with open(path, "wb") as fh:
+        fh.truncate(20 * 2**30)  # 20 GB of holes: reading or hashing it would take minutes and memory
+    for job in (lambda: load_bvh(path), lambda: measure_cached(str(path))):
+        with pytest.raises(BvhError, match="larger than 512 MiB"):
+            job()
+
+
+def test_a_device_as_bvh_is_refused():
+    with pytest.raises(BvhError, match="not a regular file"):
+        measure_cached("/dev/zero")
+
+
+# -- CLI: measure -------------------------------------------------------------------------------------
 
 def test_cli_measure_json_fields(tmp_path):
-    write(tmp_path, walk_bvh(), "walk.bvh")
+    write(tmp_path, synth_bvh(walk_loop(speed=1.5)).text, "walk.bvh")
     result = run("measure", str(tmp_path), "-f", "json")
     assert result.exit_code == 0, result.output
     (doc,) = json.loads(result.stdout)
-    for key in ("file", "duration_s", "fps", "frames", "distance_m", "displacement_m", "speed_mps",
-                "heading_change_deg", "travel_direction_deg", "space_m", "contacts", "kind_guess"):
-        assert key in doc
-    assert doc["speed_mps"] == pytest.approx(1.5, rel=1e-4)
+    assert {"file", "duration_s", "fps", "frames", "distance_m", "displacement_m", "speed_mps", "heading_change_deg",
+            "travel_direction_deg", "end_direction_deg", "space_m", "contacts", "kind", "unit", "up", "layout",
+            "root_joint", "confidence", "warnings", "stature_m"} <= set(doc)
+    assert (doc["kind"], doc["layout"], doc["unit"]) == ("loop", "ground-root", "cm")
+    assert doc["speed_mps"] == pytest.approx(1.5, rel=1e-3)
 
 
-def test_cli_measure_yaml_and_plot(tmp_path):
-    path = write(tmp_path, walk_bvh(), "walk.bvh")
-    result = run("measure", str(path), "-f", "yaml", "--plot", str(tmp_path / "m.svg"))
+def test_cli_measure_yaml_is_valid_yaml_with_sources_relative_to_the_set(tmp_path, monkeypatch):
+    import yaml
+
+    clips = tmp_path / "sets" / "mocap"
+    clips.mkdir(parents=True)
+    for name in ("no", "walk: 1 #x", "1st"):  # a YAML 1.1 boolean, YAML syntax, a leading digit
+        write(clips, synth_bvh(walk_loop()).text, f"{name}.bvh")
+    monkeypatch.chdir(tmp_path)
+    result = run("measure", str(clips), "-f", "yaml", "--relative-to", str(tmp_path / "sets"))
     assert result.exit_code == 0, result.output
-    assert "clips:\n  walk: {duration: 1, loop: false, source: " in result.stdout
+    doc = yaml.safe_load(result.stdout)
+    assert list(doc["clips"]) == ["_1st", "no", "walk__1__x"]
+    assert {c["source"] for c in doc["clips"].values()} == {"mocap/1st.bvh", "mocap/no.bvh", "mocap/walk: 1 #x.bvh"}
+    default = yaml.safe_load(run("measure", str(clips / "no.bvh"), "-f", "yaml").stdout)
+    assert default["clips"]["no"]["source"] == "sets/mocap/no.bvh"  # the current folder
+    # Pasted into a set in sets/, the sources resolve (no M002).
+    entry = yaml.safe_dump({"walk_loop": doc["clips"]["no"]}, default_flow_style=True).strip()[1:-1]
+    text = edit(BASE, ("  walk_loop: {duration: 2.3, loop: true}", f"  {entry}"))
+    (tmp_path / "sets" / "set.yaml").write_text(text)
+    from toolkit.validate import validate_file
+
+    assert [f.rule for f in validate_file(tmp_path / "sets" / "set.yaml").findings if f.rule.startswith("M")] == []
+
+
+def test_cli_measure_text_and_plot(tmp_path):
+    path = write(tmp_path, synth_bvh(stop(), layout="static-root").text, "stop.bvh")
+    result = run("measure", str(path), "--plot", str(tmp_path / "m.svg"))
+    assert result.exit_code == 0, result.output
+    assert "stop.bvh: stop, " in result.stdout and "root motion on Hips (hips)" in result.stdout
     assert (tmp_path / "m.svg").read_bytes().startswith(b"<?xml")
+
+
+def test_cli_measure_options_are_checked(tmp_path):
+    path = write(tmp_path, synth_bvh(walk_loop()).text)
+    for args, message in ((["--unit-scale", "nan"], "must be a finite number above 0"),
+                          (["--unit-scale", "-1"], "must be a finite number above 0"),
+                          (["--up", "w"], "must be x, y or z"), (["--root", "Tail"], "no joint named 'Tail'")):
+        result = run("measure", str(path), *args)
+        assert result.exit_code == 2 and message in result.output, (args, result.output)
 
 
 def test_cli_measure_errors(tmp_path):
@@ -214,6 +441,116 @@ def test_cli_measure_errors(tmp_path):
     assert result.exit_code == 2 and "bad.bvh" in result.output
 
 
+# -- scaffold -------------------------------------------------------------------------------------------
+
+FULL = {"walk_loop": walk_loop(), "walk_start_f": start(), "walk_start_l90": start(turn_deg=90),
+        "walk_start_r90": start(turn_deg=-90), "walk_start_180": start(turn_deg=180), "walk_stop_l": stop(),
+        "turn_l45": turn_in_place(45), "turn_r45": turn_in_place(-45), "turn_l90": turn_in_place(90),
+        "turn_r90": turn_in_place(-90), "turn_180": turn_in_place(180), "walk_turn_l90": moving_turn(90),
+        "walk_turn_r90": moving_turn(-90), "walk_turn_180": moving_turn(180), "step_f": step(0.5),
+        "stand_idle": idle()}
+
+
+def clip_folder(root: Path, specs: dict[str, ClipSpec], **kw) -> Path:  # type: ignore[no-untyped-def]
+    folder = root / "clips"
+    folder.mkdir()
+    for name, spec in specs.items():
+        write(folder, synth_bvh(spec, **kw).text, f"{name}.bvh")
+    return folder
+
+
+def test_scaffold_places_every_generated_clip_and_the_set_validates(tmp_path):
+    from dataclasses import replace
+
+    import yaml
+
+    specs = {**FULL, "walk_stop_r": replace(stop(), start_phase=0.5)}
+    folder = clip_folder(tmp_path, specs, layout="static-root", up="z", unit_m=0.0254)
+    result = run("scaffold", str(folder), "-o", str(tmp_path / "set.yaml"))
+    assert result.exit_code == 0, result.output
+    doc = yaml.safe_load((tmp_path / "set.yaml").read_text())
+    stand = doc["stances"]["stand"]
+    assert stand["idle"] == ["stand_idle"]
+    assert {(s["clip"], s["direction"], s["exit_foot"] in ("left", "right")) for s in stand["pretransfer"]} == {
+        ("walk_start_f", 0, True), ("walk_start_l90", 90, True), ("walk_start_r90", -90, True),
+        ("walk_start_180", 180, True)}
+    walk = doc["transfers"]["walk"]
+    assert walk["loop"] == ["walk_loop"] and walk["speed"] == pytest.approx(1.3, rel=0.01)
+    assert walk["cycle"]["length"] == pytest.approx(doc["clips"]["walk_loop"]["duration"] / 2, abs=1e-3)
+    posts = {p["clip"]: p for p in walk["posttransfer"]}
+    assert (posts["walk_stop_l"]["entry_foot"], posts["walk_stop_r"]["entry_foot"]) == ("left", "right")
+    assert (posts["walk_turn_l90"]["turn"], posts["walk_turn_r90"]["turn"], posts["walk_turn_180"]["turn"]) == \
+        (90, -90, 180)
+    assert posts["walk_turn_l90"]["to"] == {"transfer": "walk"}
+    assert sorted(stand["failsafe"]["turn"]) == ["turn_180", "turn_l45", "turn_l90", "turn_r45", "turn_r90"]
+    assert stand["failsafe"]["step"] == ["step_f"]
+    assert doc["clips"]["walk_loop"]["source"] == "clips/walk_loop.bvh" and doc["clips"]["walk_loop"]["loop"]
+    checked = run("validate", str(tmp_path / "set.yaml"))
+    assert checked.exit_code == 0 and "0 error(s), 0 warning(s)" in checked.stdout, checked.stdout
+
+
+def test_scaffold_findings_say_what_is_missing(tmp_path):
+    specs = {k: v for k, v in FULL.items() if k not in ("turn_l45", "turn_r45", "walk_turn_180")}
+    folder = clip_folder(tmp_path, specs)
+    draft = scaffold(folder, tmp_path / "set.yaml")
+    assert sorted({(f.rule, f.severity.value) for f in draft.findings if f.severity.value != "info"}) == [
+        ("C002", "warning"), ("C003", "warning"), ("F001", "error")]
+    c003 = next(f for f in draft.findings if f.rule == "C003")
+    assert "no stop entered on the right foot" in c003.message
+    assert draft.notes == [] and draft.roles["walk_stop_l"] is ClipKind.POSTTRANSFER
+
+
+def test_scaffold_notes_clips_it_cannot_place(tmp_path):
+    folder = clip_folder(tmp_path, {"walk_start": start(), "long_walk": ClipSpec((Phase(2.0, 1.3, 1.3),
+                                                                                 Phase(1.0, 1.3, 2.0)))})
+    draft = scaffold(folder, tmp_path / "set.yaml")
+    assert [(n.severity.value, n.message) for n in draft.notes] == [
+        ("error", "no idle clip: stance 'stand' needs one under idle: (a clip that stands still and turns less than "
+                  "20 degrees)"),
+        ("error", "start 'walk_start' not placed: no loop clip to be its transfer"),
+        ("warning", "clip 'long_walk' is a move: no place in a set by itself (cut it into a start, a loop and a stop)")]
+    assert draft.roles == {"long_walk": ClipKind.UNUSED, "walk_start": ClipKind.UNUSED} or \
+        draft.roles == {"long_walk": ClipKind.UNUSED}
+    result = run("scaffold", str(folder), "-o", str(tmp_path / "set.yaml"))
+    assert result.exit_code == 1 and "error scaffold: no idle clip" in result.stdout
+
+
+def test_scaffold_never_replaces_a_file_without_force(tmp_path):
+    folder = clip_folder(tmp_path, {"stand_idle": idle()})
+    out = tmp_path / "set.yaml"
+    out.write_text("mine\n")
+    result = run("scaffold", str(folder), "-o", str(out))
+    assert result.exit_code == 2 and "exists; give --force" in result.output and out.read_text() == "mine\n"
+    assert run("scaffold", str(folder), "-o", str(out), "--force").exit_code in (0, 1)
+    assert out.read_text().startswith("# Draft animation set")
+    assert [p.name for p in tmp_path.iterdir()] == sorted(["clips", "set.yaml"]) or \
+        sorted(p.name for p in tmp_path.iterdir()) == ["clips", "set.yaml"]
+
+
+def test_scaffold_of_an_empty_or_missing_folder_is_a_usage_error(tmp_path):
+    assert run("scaffold", str(tmp_path / "nope"), "-o", str(tmp_path / "s.yaml")).exit_code == 2
+    result = run("scaffold", str(tmp_path), "-o", str(tmp_path / "s.yaml"))
+    assert result.exit_code == 2 and "no .bvh files found" in result.output
+    assert not (tmp_path / "s.yaml").exists()
+
+
+def test_clip_names_are_valid_and_unique():
+    assert clip_names([Path("a b.bvh"), Path("a_b.bvh"), Path("9x.bvh"), Path("ü.bvh")]) == \
+        ["a_b", "a_b_2", "_9x", "_"]
+
+
+def test_a_loop_cycle_is_read_from_its_contacts():
+    _, m = measured(walk_loop(cycles=2))
+    doc, roles, notes = build([("walk_loop", m)], Path("set.yaml"))
+    cyc = doc["transfers"]["walk"]["cycle"]
+    assert cyc["length"] == pytest.approx(m.duration_s / 2, abs=1e-4)
+    left, right = cyc["left"], cyc["right"]
+    assert left[0] == pytest.approx(0.0, abs=0.04) and right[0] == pytest.approx(0.5, abs=0.04)
+    duty = (left[1] - left[0]) % 1.0
+    assert duty == pytest.approx(0.6, abs=0.06)
+    assert roles == {"walk_loop": ClipKind.LOOP}
+
+
 # -- the validator's link ---------------------------------------------------------------------------
 
 def with_source(text: str, clip: str, source: str) -> str:
@@ -221,7 +558,7 @@ def with_source(text: str, clip: str, source: str) -> str:
 
 
 def test_hand_speed_far_from_the_measured_loop_is_reported_at_the_speed_line(tmp_path):
-    write(tmp_path, walk_bvh(), "walk.bvh")  # 1.5 m/s
+    write(tmp_path, synth_bvh(walk_loop(speed=1.5)).text, "walk.bvh")  # 1.5 m/s
     text = with_source(edit(BASE, ("    speed: 1.3", "    speed: 3.0")), "walk_loop", "walk.bvh")
     (tmp_path / "set.yaml").write_text(text)
     from toolkit.validate import validate_file
@@ -233,7 +570,7 @@ def test_hand_speed_far_from_the_measured_loop_is_reported_at_the_speed_line(tmp
 
 
 def test_hand_speed_close_to_the_measurement_passes(tmp_path):
-    write(tmp_path, walk_bvh(), "walk.bvh")
+    write(tmp_path, synth_bvh(walk_loop(speed=1.5)).text, "walk.bvh")
     text = with_source(BASE, "walk_loop", "walk.bvh")  # 1.3 vs 1.5: within 25 %
     (tmp_path / "set.yaml").write_text(text)
     from toolkit.validate import validate_file
@@ -242,20 +579,20 @@ def test_hand_speed_close_to_the_measurement_passes(tmp_path):
 
 
 def test_hand_space_and_turn_are_checked(tmp_path):
-    write(tmp_path, walk_bvh(turn_deg=90.0), "turn.bvh")
+    write(tmp_path, synth_bvh(turn_in_place(90.0)).text, "turn.bvh")
     text = with_source(BASE, "turn_l45", "turn.bvh")
     (tmp_path / "set.yaml").write_text(text)
     from toolkit.validate import validate_file
 
     found = [f.message for f in validate_file(tmp_path / "set.yaml").findings if f.rule == "M001"]
-    assert any("turns +45 deg but its source turns +90.0 deg" in m for m in found)
+    assert any(re.search(r"turns \+45 deg but its source turns \+9\d\.\d deg", m) for m in found), found
 
 
 def test_missing_and_outside_sources(tmp_path):
     from toolkit.validate import validate_file
 
     (tmp_path / "sets").mkdir()
-    write(tmp_path, walk_bvh(), "walk.bvh")
+    write(tmp_path, synth_bvh(walk_loop()).text, "walk.bvh")
     outside = with_source(BASE, "walk_loop", "../walk.bvh")
     (tmp_path / "sets" / "a.yaml").write_text(outside)
     rules = [f.rule for f in validate_file(tmp_path / "sets" / "a.yaml").findings]
@@ -281,7 +618,7 @@ def test_compiled_tables_carry_the_measured_root_curve_and_the_executor_follows_
     from toolkit.execution import BatchExecutor, Executor
     from toolkit.planning import Planner
 
-    write(tmp_path, walk_bvh(), "walk.bvh")  # constant speed: the measured curve is a straight ramp
+    write(tmp_path, synth_bvh(walk_loop()).text, "walk.bvh")  # constant speed: the measured curve is a ramp
     (tmp_path / "set.yaml").write_text(with_source(BASE, "start_f", "walk.bvh"))
     tables = compile_file(tmp_path / "set.yaml").tables
     i = tables.clip_index("start_f")

@@ -174,7 +174,8 @@ def build(measured: list[tuple[str, Measurement]], output: Path) -> tuple[dict[s
         if gait in transfers:
             transfers[gait]["loop"].append(name)
             roles[name] = ClipKind.LOOP
-            notes.append(Note(Severity.INFO, f"loop '{name}' joins transfer '{gait}' (speed from its first loop)", name))
+            notes.append(Note(Severity.INFO, f"loop '{name}' joins transfer '{gait}' (speed from its first loop)",
+                              name))
             continue
         cyc, note = cycle(m)
         if note:
@@ -247,9 +248,9 @@ def build(measured: list[tuple[str, Measurement]], output: Path) -> tuple[dict[s
             roles[name] = ClipKind.UNUSED
             notes.append(Note(Severity.WARNING, f"clip '{name}' is a {kind.value}: no place in a set by itself "
                               "(cut it into a start, a loop and a stop)", name))
-    for t in transfers.values():
-        if not t["posttransfer"]:
-            del t["posttransfer"]
+    for entry in transfers.values():
+        if not entry["posttransfer"]:
+            del entry["posttransfer"]
     doc: dict[str, Any] = {"format": 1, "name": _NAME.sub("_", output.stem) or "draft", "default_stance": STANCE,
                            "stances": {STANCE: stance}}
     if transfers:

@@ -61,7 +61,8 @@ class Synth:
 
 
 def walk_loop(cycles: int = 2, speed: float = 1.3) -> ClipSpec:
-    return ClipSpec((Phase(cycles / (CADENCE_HZ * speed / 1.3), speed, speed),), walk_speed=speed)
+    """Whole gait cycles at a steady ``speed`` (at full cadence: the last frame continues the first)."""
+    return ClipSpec((Phase(cycles / CADENCE_HZ, speed, speed),), walk_speed=speed)
 
 
 def start(speed: float = 1.3, turn_deg: float = 0.0, travel_deg: float = 0.0) -> ClipSpec:
@@ -198,8 +199,8 @@ def synth_bvh(spec: ClipSpec, *, layout: str = "ground-root", up: str = "y", uni
         world[f"Toes_{side}"] = toe
     if noise_m > 0:
         rng = np.random.default_rng(seed)
-        for k in world:
-            world[k] = world[k] + rng.normal(0.0, noise_m, world[k].shape)
+        for joint in world:
+            world[joint] = world[joint] + rng.normal(0.0, noise_m, world[joint].shape)
     tree = [("Hips", None), ("Spine", "Hips"), ("Neck", "Spine"), ("Head", "Neck"), ("Shoulder_L", "Neck"),
             ("Shoulder_R", "Neck"), ("UpperLeg_L", "Hips"), ("LowerLeg_L", "UpperLeg_L"), ("Foot_L", "LowerLeg_L"),
             ("Toes_L", "Foot_L"), ("UpperLeg_R", "Hips"), ("LowerLeg_R", "UpperLeg_R"), ("Foot_R", "LowerLeg_R"),
