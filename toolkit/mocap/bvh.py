@@ -80,24 +80,30 @@ class Motion:
         for j, joint in enumerate(self.joints):
             cols = self.channel_index[j]
             local_t = np.repeat(joint.offset[:, None], n, axis=1)
-            local_q = np.zeros((4, n))
-            local_q[0] = 1.0
+            local_q: np.ndarray | None = None  # None: no rotation yet (identity)
             for name, col in zip(joint.channels, cols, strict=True):
                 axis = _AXES[name[0].upper()]
                 values = self.data[:, col]
                 if name.lower().endswith("position"):
                     local_t[axis] = values
                 else:
-                    half = np.radians(values) / 2.0
-                    q = np.zeros((4, n))
-                    q[0] = np.cos(half)
-                    q[1 + axis] = np.sin(half)
-                    local_q = _qmul(local_q, q)
+                    half = np.radians(values) * 0.5
+                    c, s = np.cos(half), np.sin(half)
+                    if local_q is None:
+                        local_q = np.zeros((4, n))
+                        local_q[0], local_q[1 + axis] = c, s
+                    else:
+                        local_q = _qmul_axis(local_q, c, s, axis)
             if joint.parent < 0:
-                quat[j], pos[j] = local_q, local_t
+                if local_q is None:
+                    quat[j] = 0.0
+                    quat[j, 0] = 1.0
+                else:
+                    quat[j] = local_q
+                pos[j] = local_t
             else:
                 p = joint.parent
-                quat[j] = _qmul(quat[p], local_q)
+                quat[j] = quat[p] if local_q is None else _qmul(quat[p], local_q)
                 pos[j] = pos[p] + _qrotate(quat[p], local_t)
         return pos.transpose(2, 0, 1)
 
@@ -105,16 +111,39 @@ class Motion:
 def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     w1, x1, y1, z1 = a
     w2, x2, y2, z2 = b
-    return np.stack([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-                     w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-                     w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+    out = np.empty_like(a)
+    out[0] = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2
+    out[1] = w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2
+    out[2] = w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2
+    out[3] = w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2
+    return out
+
+
+def _qmul_axis(a: np.ndarray, c: np.ndarray, s: np.ndarray, axis: int) -> np.ndarray:
+    """``a`` times the rotation (c, s along one axis): the general product with its zero terms dropped."""
+    w, x, y, z = a
+    out = np.empty_like(a)
+    if axis == 0:
+        out[0], out[1], out[2], out[3] = w * c - x * s, w * s + x * c, y * c + z * s, z * c - y * s
+    elif axis == 1:
+        out[0], out[1], out[2], out[3] = w * c - y * s, x * c - z * s, w * s + y * c, z * c + x * s
+    else:
+        out[0], out[1], out[2], out[3] = w * c - z * s, x * c + y * s, y * c - x * s, w * s + z * c
+    return out
 
 
 def _qrotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    w, u = q[0], q[1:]
-    t = 2.0 * np.cross(u, v, axis=0)
-    return v + w * t + np.cross(u, t, axis=0)
+    """Rotate vectors ``v`` (3, n) by unit quaternions ``q`` (4, n): v + w t + u x t with t = 2 u x v."""
+    w, ux, uy, uz = q
+    vx, vy, vz = v
+    tx = 2.0 * (uy * vz - uz * vy)
+    ty = 2.0 * (uz * vx - ux * vz)
+    tz = 2.0 * (ux * vy - uy * vx)
+    out = np.empty_like(v)
+    out[0] = vx + w * tx + (uy * tz - uz * ty)
+    out[1] = vy + w * ty + (uz * tx - ux * tz)
+    out[2] = vz + w * tz + (ux * ty - uy * tx)
+    return out
 
 
 def read_bvh_bytes(path: str | Path) -> bytes:
