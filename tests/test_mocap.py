@@ -374,6 +374,16 @@ def test_a_huge_sparse_bvh_is_refused_by_its_size_before_reading(tmp_path):
             job()
 
 
+def test_coordinates_no_body_reaches_are_a_clear_error(tmp_path):
+    text = "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n}\nMOTION\n" \
+           "Frames: 2\nFrame Time: 0.1\n1e300 1e300 1e300\n-1e300 -1e300 -1e300\n"
+    path = write(tmp_path, text)
+    with pytest.raises(BvhError, match=r"clip\.bvh: joints reach 1e\+300 file units from the origin"):
+        measure(path)
+    result = run("measure", str(path))
+    assert result.exit_code == 2 and "not the motion of a body" in result.output
+
+
 def test_a_device_as_bvh_is_refused():
     with pytest.raises(BvhError, match="not a regular file"):
         measure_cached("/dev/zero")

@@ -63,7 +63,7 @@ import numpy as np
 
 from ..errors import UsageError
 from ..kinds import ClipKind
-from .bvh import Motion, load_bvh
+from .bvh import BvhError, Motion, load_bvh
 
 STILL_MPS = 0.25
 MOVING_MPS = 0.5
@@ -72,6 +72,8 @@ CURVE_SAMPLES = 17
 STATURE_M = 1.70
 UNITS: dict[str, float] = {"m": 1.0, "cm": 0.01, "mm": 0.001, "inch": 0.0254, "cmu": 0.0254 / 0.45}
 """Metres per file unit of the units a clip may be written in (CMU's: 1/0.45 inch)."""
+MAX_REACH = 1e9
+"""Joints farther than this from the origin, in file units, are not a body's motion (1e9 mm is 1,000 km)."""
 CONFIDENT = 0.75
 """Below this confidence a decision comes with a warning."""
 
@@ -344,6 +346,10 @@ def measure_motion(motion: Motion, unit_scale: float | None = None, up: str | No
         raise UsageError(f"{motion.file}: no joint named {root!r} (joints: {names})")
     warnings: list[str] = []
     P = motion.world_positions()  # (frames, joints, 3) in file units
+    reach = float(np.abs(P).max()) if np.isfinite(P).all() else math.inf
+    if reach > MAX_REACH:
+        raise BvhError(f"{motion.file}: joints reach {reach:.3g} file units from the origin (more than "
+                       f"{MAX_REACH:.0e}): not the motion of a body")
     roles = _roles(motion, P)
     if up is None:
         up_axis, up_conf = _up_axis(P, roles, warnings)
