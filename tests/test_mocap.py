@@ -598,6 +598,16 @@ def test_hand_space_and_turn_are_checked(tmp_path):
     assert any(re.search(r"turns \+45 deg but its source turns \+9\d\.\d deg", m) for m in found), found
 
 
+def test_a_half_turn_matches_round_the_circle(tmp_path):
+    write(tmp_path, synth_bvh(turn_in_place(-179.0)).text, "turn.bvh")  # measured about -179: hand 180 agrees
+    text = with_source(BASE, "turn_180", "turn.bvh")
+    (tmp_path / "set.yaml").write_text(text)
+    from toolkit.validate import validate_file
+
+    found = [f.message for f in validate_file(tmp_path / "set.yaml").findings if f.rule == "M001"]
+    assert not any("turns +180 deg" in m for m in found), found
+
+
 def test_missing_and_outside_sources(tmp_path):
     from toolkit.validate import validate_file
 

@@ -116,9 +116,10 @@ def _gait(name: str) -> str | None:
     return next((w for w in GAIT_WORDS if w in low), None)
 
 
-def _angle(deg: float) -> float:
-    a = (deg + 180.0) % 360.0 - 180.0
-    return float(round(a if a != -180.0 else 180.0))  # the schema allows [-180, 180]
+def _angle(deg: float) -> int:
+    """Whole degrees in [-180, 180] (the schema's range), a half turn written as 180."""
+    a = round((deg + 180.0) % 360.0 - 180.0)
+    return 180 if a == -180 else int(a)
 
 
 def _space(m: Measurement) -> float:

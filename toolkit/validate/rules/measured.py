@@ -6,7 +6,8 @@ validator then measures it (once per file content) and compares:
 M001 measured-mismatch — the hand-tweaked space of a start, stop, turn, stance change or direct
     transition, a transfer's speed (against its loop clip), or a turn, differs from the measured
     figure by more than ``settings.measure_tolerance`` (a fraction; 0.25) or
-    ``settings.measure_turn_tolerance_deg`` (20). Reported at the hand value's line (warning).
+    ``settings.measure_turn_tolerance_deg`` (20; angles compared round the circle, so 180 and -179
+    agree). Reported at the hand value's line (warning).
 M002 source-unreadable — the source file is missing or is not a readable BVH file.
 M003 source-outside — the source path leaves the animation set's folder (through ``..`` or a link);
     allowed only with ``allow_sources_outside = true`` in the project configuration.
@@ -61,7 +62,7 @@ def check(ctx: Context) -> Iterator[Finding]:
             yield ctx.finding(MISMATCH, f"'{action.clip}' claims {action.space:g} m of space but its source measures "
                               f"{m.space_m:.2f} m (tolerance {tol:.0%})", (*action.path, "space"), clip=action.clip)
         turn = getattr(action, "turn", None)
-        if turn is not None and abs(turn - m.heading_change_deg) > turn_tol:
+        if turn is not None and abs((turn - m.heading_change_deg + 180.0) % 360.0 - 180.0) > turn_tol:
             doc_path = (*action.path, "turn")
             yield ctx.finding(MISMATCH, f"'{action.clip}' turns {turn:+g} deg but its source turns "
                               f"{m.heading_change_deg:+.1f} deg (tolerance {turn_tol:g} deg)", doc_path,
