@@ -180,6 +180,14 @@ def test_the_root_motion_is_on_the_joint_that_travels(layout, expected, joint):
     assert (m.layout, m.root_joint, m.confidence["layout"]) == (expected, joint, pytest.approx(1.0, abs=0.01))
 
 
+@pytest.mark.parametrize("names", ["bandai", "mixamo", "mixamorig"])
+def test_joint_naming_conventions_are_read(names):
+    s, m = measured(moving_turn(75), names=names, layout="hips-root", up="z", unit_m=0.01)
+    assert (m.up, m.unit, m.kind, m.warnings) == ("z", "cm", MotionKind.MOVING_TURN, [])
+    assert m.heading_change_deg == pytest.approx(75, abs=1.0)
+    assert m.entry_foot is not None and m.exit_foot is not None
+
+
 def test_a_static_ground_root_at_the_origin_does_not_turn_the_up_axis():
     # The misreading: the static joint_Root was the lowest joint, making z up and 0.002 m units.
     s, m = measured(ClipSpec((Phase(6.0, 1.2, 1.2),)), layout="static-root", up="y", unit_m=0.01)
@@ -535,6 +543,14 @@ def test_scaffold_never_replaces_a_file_without_force(tmp_path):
     assert out.read_text().startswith("# Draft animation set")
     assert [p.name for p in tmp_path.iterdir()] == sorted(["clips", "set.yaml"]) or \
         sorted(p.name for p in tmp_path.iterdir()) == ["clips", "set.yaml"]
+
+
+def test_scaffold_refuses_to_write_over_one_of_its_clips(tmp_path):
+    folder = clip_folder(tmp_path, {"stand_idle": idle()})
+    before = (folder / "stand_idle.bvh").read_bytes()
+    result = run("scaffold", str(folder), "-o", str(folder / "stand_idle.bvh"), "--force")
+    assert result.exit_code == 2 and "is one of the clips to measure" in result.output
+    assert (folder / "stand_idle.bvh").read_bytes() == before
 
 
 def test_scaffold_of_an_empty_or_missing_folder_is_a_usage_error(tmp_path):

@@ -2,11 +2,11 @@
 
 Rules (stated once, used everywhere):
 
-- joints by role, from their names: the hips (``hips``/``pelvis``/``hip``, else the first joint),
-  the head (``head``, else the highest joint of the hips' non-sided subtree), the thighs
-  (``upleg``/``upperleg``/``thigh``, then ``hip``, then ``leg``), the shoulders (``shoulder``,
-  ``upperarm``, ``arm``) and the feet (``foot``/``ankle``/``toe`` and their end sites), each with
-  its side (``Left``/``L``/``_l``...);
+- joints by role, from their names (without a ``namespace:`` prefix): the hips (``hips``,
+  ``pelvis`` or ``hip``, else the first joint), the head (``head``, else the deepest unsided joint
+  below the hips), the thighs (``upleg``/``upperleg``/``thigh``, then ``hip``, then ``leg``), the
+  shoulders (``shoulder``, ``upperarm``, ``arm``) and the feet (``foot``/``ankle``/``toe`` and their
+  end sites), each with its side (``Left``/``L``/``_l``...);
 - the body is the hips and every joint below them; a ground root above the hips is not body;
 - up axis: the axis along which the head stands above the feet, averaged over the clip (override
   ``up``); its confidence is the share of that axis in the head-over-feet vector;
@@ -168,7 +168,13 @@ class Measurement:
 
 # -- joints by role -----------------------------------------------------------------------------------
 
+def _bare(name: str) -> str:
+    """A joint's name without its namespace (``mixamorig:LeftFoot`` -> ``LeftFoot``)."""
+    return name.rsplit(":", 1)[-1]
+
+
 def _side(name: str) -> str | None:
+    name = _bare(name)
     low = name.lower()
     if low.startswith("left") or low.endswith(("_l", ".l", "left")) or (len(name) > 1 and name[0] == "L"
                                                                           and name[1].isupper()):
@@ -185,12 +191,12 @@ def _side(name: str) -> str | None:
 
 def _find(motion: Motion, words: tuple[str, ...], side: str | None) -> list[int]:
     return [i for i, j in enumerate(motion.joints)
-            if not j.end_site and any(w in j.name.lower() for w in words) and _side(j.name) == side]
+            if not j.end_site and any(w in _bare(j.name).lower() for w in words) and _side(j.name) == side]
 
 
 def _hips(motion: Motion) -> int:
     for i, j in enumerate(motion.joints):
-        if j.name.lower() in ("hips", "pelvis", "hip"):
+        if _bare(j.name).lower() in ("hips", "pelvis", "hip"):
             return i
     return 0
 

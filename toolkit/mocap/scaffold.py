@@ -285,6 +285,8 @@ def scaffold(folder: Path, output: Path, measure: Callable[[Path], Measurement] 
     from . import measure_cached
 
     files = bvh_files(folder)
+    if output.resolve() in {f.resolve() for f in files}:
+        raise UsageError(f"{output} is one of the clips to measure; write the set elsewhere")
     names = clip_names(files)
     measure_one = measure or (lambda p: measure_cached(str(p)))
     measured = [(name, measure_one(f)) for name, f in zip(names, files, strict=True)]

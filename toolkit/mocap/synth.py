@@ -114,7 +114,10 @@ def _profiles(spec: ClipSpec, fps: float) -> tuple[np.ndarray, np.ndarray, np.nd
 
 def synth_bvh(spec: ClipSpec, *, layout: str = "ground-root", up: str = "y", unit_m: float = 0.01,
               fps: float = 30.0, noise_m: float = 0.0, seed: int = 0, names: str = "bandai") -> Synth:
-    """The BVH text of ``spec`` and its known figures (metres, degrees; see the module docstring)."""
+    """The BVH text of ``spec`` and its known figures (metres, degrees; see the module docstring).
+
+    ``names``: joint names as in Bandai Namco's files (``UpperLeg_L``), Mixamo's (``LeftUpLeg``) or
+    Mixamo's with its namespace (``mixamorig:LeftUpLeg``)."""
     if layout not in LAYOUTS:
         raise ValueError(f"layout must be one of {LAYOUTS}")
     t, speed, heading = _profiles(spec, fps)
@@ -257,9 +260,12 @@ def synth_bvh(spec: ClipSpec, *, layout: str = "ground-root", up: str = "y", uni
                  (n - 1) / fps, planted)
 
 
+_MIXAMO = {"Shoulder_L": "LeftShoulder", "Shoulder_R": "RightShoulder", "UpperLeg_L": "LeftUpLeg",
+           "UpperLeg_R": "RightUpLeg", "LowerLeg_L": "LeftLeg", "LowerLeg_R": "RightLeg", "Foot_L": "LeftFoot",
+           "Foot_R": "RightFoot", "Toes_L": "LeftToeBase", "Toes_R": "RightToeBase"}
 _NAMES: dict[str, dict[str, str]] = {
+    "mixamorig": {k: f"mixamorig:{_MIXAMO.get(k, k)}" for k in
+                  ("Hips", "Spine", "Neck", "Head", *_MIXAMO)},
     "bandai": {},
-    "mixamo": {"Shoulder_L": "LeftShoulder", "Shoulder_R": "RightShoulder", "UpperLeg_L": "LeftUpLeg",
-               "UpperLeg_R": "RightUpLeg", "LowerLeg_L": "LeftLeg", "LowerLeg_R": "RightLeg", "Foot_L": "LeftFoot",
-               "Foot_R": "RightFoot", "Toes_L": "LeftToeBase", "Toes_R": "RightToeBase"},
+    "mixamo": _MIXAMO,
 }
