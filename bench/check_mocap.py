@@ -7,7 +7,8 @@ read there, never copied into the project) and derives more clips from them: cro
 from CMU 131_01 where its stylised walk is steady, that stop played backwards as a start, an idle
 from its still end; the clip's one start from standing turns 100 degrees as it sets off while the
 walker faces 25 degrees off its travel: no steady facing to compare against) and turns (each
-frame's step and pose turned by an eased angle: the body turns by exactly that angle).
+frame's step and pose turned by an eased angle: the body turns by exactly that angle), and two
+clips written Z-up in inches (the same motion: the same reference figures, with z up).
 
 Reference figures are computed here without the measurement code, from the hips' own trajectory
 with the axis and unit the datasets document (Y up; Bandai centimetres, CMU 1/0.45 inch):
@@ -80,6 +81,17 @@ class Turned(Motion):
         return out
 
 
+class ZUp(Motion):
+    """A Y-up clip written Z-up in inches: (x, y, z) -> (z, x, y), a right-handed frame, times
+    ``to_inch`` (1/2.54 from centimetres, 1/0.45 from CMU's unit)."""
+
+    to_inch: float = 1.0
+
+    def world_positions(self) -> np.ndarray:
+        P = super().world_positions()
+        return np.stack([P[:, :, 2], P[:, :, 0], P[:, :, 1]], axis=2) * self.to_inch
+
+
 def turned(motion: Motion, total_deg: float) -> Turned:
     t = Turned(motion.file, motion.joints, motion.frame_time, motion.data, motion.channel_index)
     t.total_deg = total_deg
@@ -101,6 +113,9 @@ def crop_text(path: Path, start_s: float, end_s: float, frame_time: float) -> st
 
 def reference(case: Case) -> dict[str, object]:
     m = case.motion
+    if isinstance(m, ZUp):  # the same motion: the same figures, with z up
+        base = Motion(m.file, m.joints, m.frame_time, m.data, m.channel_index)
+        return {**reference(Case(case.name, base, case.unit)), "up": "z"}
     P = m.world_positions() * case.unit
     names = [j.name for j in m.joints]
     hips = names.index("Hips")
@@ -192,6 +207,13 @@ def main() -> int:
                       ("dataset-1_run_normal_001.bvh", -45.0)):
         if (shared / name).is_file():
             cases.append(Case(f"{name[:-4]} turned {deg:+.0f}", turned(load_bvh(shared / name), deg), 0.01, deg))
+    for name in ("dataset-2_walk_normal_005.bvh", "cmu_131_01.bvh"):
+        if (shared / name).is_file():
+            base = load_bvh(shared / name)
+            z = ZUp(base.file, base.joints, base.frame_time, base.data, base.channel_index)
+            cmu_file = name.startswith("cmu")
+            z.to_inch = 1 / 0.45 if cmu_file else 1 / 2.54
+            cases.append(Case(f"{name[:-4]} written Z-up in inches", z, CMU_UNIT if cmu_file else 0.01))
     cli = Path(args.before) / "cli.py" if args.before else None
     failures = 0
     print("| clip | up | distance m (ref) | heading deg (ref) | kind (ref) | before: up, distance, heading, kind |"

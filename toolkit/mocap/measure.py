@@ -12,8 +12,9 @@ Rules (stated once, used everywhere):
   ``up``); its confidence is the share of that axis in the head-over-feet vector;
 - floor: the 5th percentile of the feet's heights (a static joint at the origin does not count);
 - unit: of metres, centimetres, millimetres, inches and CMU's own (1/0.45 inch), the one that
-  makes the body's stature nearest 1.70 m, stature being read from the hips' and the head's height
-  above the floor (90th percentile over frames: upright frames); confidence 1 at an exact fit,
+  makes the body's stature nearest 1.70 m, the stature being the geometric mean of the hips'
+  height over 0.55 and the head joint's over 0.85 (heights above the floor, 90th percentile over
+  the frames: upright ones); confidence 1 at an exact fit,
   0.5 halfway (in log scale) to the next unit; no unit within 1.2-2.2 m: the scale that makes the
   stature 1.70 m, confidence 0 (override ``unit_scale``);
 - layout: the root motion is on a ground root (the file's root is not the hips, sits low, and
