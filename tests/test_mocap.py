@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import BASE, edit
+from conftest import BASE, edit, line_of
 from conftest import cli_run as run
 from toolkit.errors import UsageError
 from toolkit.kinds import ClipKind
@@ -622,6 +622,17 @@ def test_a_half_turn_matches_round_the_circle(tmp_path):
 
     found = [f.message for f in validate_file(tmp_path / "set.yaml").findings if f.rule == "M001"]
     assert not any("turns +180 deg" in m for m in found), found
+
+
+def test_a_source_measured_with_doubts_is_reported_at_its_line(tmp_path):
+    write(tmp_path, synth_bvh(walk_loop(), unit_m=0.2).text, "walk.bvh")  # no known unit fits
+    text = with_source(BASE, "walk_loop", "walk.bvh")
+    (tmp_path / "set.yaml").write_text(text)
+    from toolkit.validate import validate_file
+
+    found = [f for f in validate_file(tmp_path / "set.yaml").findings if f.rule == "M004"]
+    assert [(f.line, f.severity.value) for f in found] == [(line_of(text, "walk_loop: {source:"), "warning")]
+    assert "no known unit gives a human stature" in found[0].message and "may be off" in found[0].message
 
 
 def test_missing_and_outside_sources(tmp_path):

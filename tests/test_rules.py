@@ -143,7 +143,8 @@ def test_rule_passes_on_the_base_set_and_the_bundled_sets(rule, tmp_path):
 
 
 def test_every_rule_has_a_failing_case():
-    covered = {c[0] for c in CASES} | {"Y005", "Y007", "Y008", "S002", "D001", "D002"} | {"M001", "M002", "M003"}
+    covered = {c[0] for c in CASES} | {"Y005", "Y007", "Y008", "S002", "D001", "D002"} | \
+        {"M001", "M002", "M003", "M004"}
     assert covered == set(RULES)
 
 

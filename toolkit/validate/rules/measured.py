@@ -11,6 +11,9 @@ M001 measured-mismatch — the hand-tweaked space of a start, stop, turn, stance
 M002 source-unreadable — the source file is missing or is not a readable BVH file.
 M003 source-outside — the source path leaves the animation set's folder (through ``..`` or a link);
     allowed only with ``allow_sources_outside = true`` in the project configuration.
+M004 measured-uncertain — the source's up axis, unit or root layout could not be read with
+    confidence (``locomo measure`` says why); the figures M001 compares against may be off.
+    Reported at the source's line (warning).
 """
 
 from __future__ import annotations
@@ -25,6 +28,8 @@ MISMATCH = Rule("M001", "measured-mismatch", Severity.WARNING,
                 "a hand-tweaked space, speed or turn disagrees with the clip's motion capture")
 UNREADABLE = Rule("M002", "source-unreadable", Severity.ERROR, "a clip's source file cannot be measured")
 OUTSIDE = Rule("M003", "source-outside", Severity.ERROR, "a clip's source file is outside the set's folder")
+UNCERTAIN = Rule("M004", "measured-uncertain", Severity.WARNING,
+                 "a clip's source could not be measured with confidence (axis, unit or root)")
 
 
 def check(ctx: Context) -> Iterator[Finding]:
@@ -48,6 +53,10 @@ def check(ctx: Context) -> Iterator[Finding]:
             measured[name] = measure_cached(str(path))
         except (BvhError, OSError) as exc:
             yield ctx.finding(UNREADABLE, f"source of clip '{name}' cannot be measured: {exc}", where, clip=name)
+            continue
+        for doubt in measured[name].warnings:
+            yield ctx.finding(UNCERTAIN, f"source of clip '{name}': {doubt}; the measured figures may be off",
+                              where, clip=name)
     s = a.settings
     tol, turn_tol = s.measure_tolerance, s.measure_turn_tolerance_deg
 
@@ -76,4 +85,4 @@ def check(ctx: Context) -> Iterator[Finding]:
                                   clip=clip)
 
 
-FAMILY = Family("measured", (MISMATCH, UNREADABLE, OUTSIDE), check)
+FAMILY = Family("measured", (MISMATCH, UNREADABLE, OUTSIDE, UNCERTAIN), check)
