@@ -159,9 +159,7 @@ def build(measured: list[tuple[str, Measurement]], output: Path) -> tuple[dict[s
     roles: dict[str, ClipKind] = {}
     by_kind: dict[MotionKind, list[tuple[str, Measurement]]] = {}
     for name, m in measured:
-        by_kind.setdefault(m.kind, []).append((name, m))
-        for w in m.warnings:
-            notes.append(Note(Severity.WARNING, f"clip '{name}': {w}", name))
+        by_kind.setdefault(m.kind, []).append((name, m))  # doubts about a clip's reading: the validator's M004
     stance: dict[str, Any] = {"idle": [n for n, _ in by_kind.get(MotionKind.IDLE, [])]}
     for n in stance["idle"]:
         roles[n] = ClipKind.IDLE
