@@ -318,8 +318,10 @@ if given is not None:
         assert (m.up, m.unit) == (up, unit)
         assert m.distance_m == pytest.approx(s.distance_m, rel=0.02)
         assert m.heading_change_deg == pytest.approx(turn, abs=5.0)
-        # A straight one may happen to hold whole gait cycles: then it is a loop.
-        assert m.kind in ({MotionKind.MOVING_TURN} if abs(turn) >= 30 else {MotionKind.MOVE, MotionKind.LOOP})
+        # A straight one may happen to hold whole gait cycles: then it is a loop. Within the heading's
+        # tolerance of the 30-degree rule, either side is right.
+        turning, straight = {MotionKind.MOVING_TURN}, {MotionKind.MOVE, MotionKind.LOOP}
+        assert m.kind in (turning if abs(turn) >= 35 else straight if abs(turn) < 25 else turning | straight)
 
     @settings(max_examples=25 * FUZZ, deadline=None)
     @given(speed=st.floats(0.8, 2.2), turn=st.floats(-170, 170), still=st.floats(0.2, 1.0),
