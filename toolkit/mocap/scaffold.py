@@ -286,7 +286,8 @@ def scaffold(folder: Path, output: Path, measure: Callable[[Path], Measurement] 
     if output.resolve() in {f.resolve() for f in files}:
         raise UsageError(f"{output} is one of the clips to measure; write the set elsewhere")
     names = clip_names(files)
-    measure_one = measure or (lambda p: measure_cached(str(p)))
+    # Resolved paths, as the validator's M rules measure them: its pass then finds every clip cached.
+    measure_one = measure or (lambda p: measure_cached(str(p.resolve())))
     measured = [(name, measure_one(f)) for name, f in zip(names, files, strict=True)]
     doc, roles, notes = build(measured, output)
     header = (f"# Draft animation set scaffolded by `locomo scaffold` from {len(files)} clips.\n"
