@@ -531,6 +531,9 @@ def test_scaffold_notes_clips_it_cannot_place(tmp_path):
         ("warning", "clip 'long_walk' is a move: no place in a set by itself (cut it into a start, a loop and a stop)")]
     assert draft.roles == {"long_walk": ClipKind.UNUSED, "walk_start": ClipKind.UNUSED} or \
         draft.roles == {"long_walk": ClipKind.UNUSED}
+    # The schema error for the missing idle does not hide the rest of what is missing.
+    assert sorted(f.rule for f in draft.findings) == ["F001", "F002", "G005", "R005", "R005", "S001"]
+    assert not any("_missing_idle" in f.message for f in draft.findings)
     result = run("scaffold", str(folder), "-o", str(tmp_path / "set.yaml"))
     assert result.exit_code == 1 and "error scaffold: no idle clip" in result.stdout
 

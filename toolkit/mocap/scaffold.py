@@ -9,7 +9,8 @@ posttransfers to the stance (entry foot), moving turns as posttransfers back int
 moving turn goes to the transfer whose gait word its name shares, else to the one nearest its
 speed. Spaces are the measured ones; sources are relative to the output set's folder. The draft is
 then validated: the validator's findings, with the scaffold's own notes (clips it could not
-place, figures it could not read), tell the designer what is missing.
+place, figures it could not read), tell the designer what is missing. Without an idle clip the
+schema error would hold back every other check, so those run on the draft with a stand-in idle.
 
 The YAML is written by PyYAML's safe dumper, which quotes every string that needs it, so the file
 is valid YAML whatever the clip or file names hold.
@@ -295,5 +296,15 @@ def scaffold(folder: Path, output: Path, measure: Callable[[Path], Measurement] 
     text = header + _dump(doc)
     found = find_config(output.parent) if output.parent.exists() else None
     config = load_config(found) if found else None
-    result = validate_text(text, str(output), config)
-    return Draft(text, output, roles, notes, list(result.findings))
+    findings = list(validate_text(text, str(output), config).findings)
+    if not doc["stances"][STANCE]["idle"]:
+        # The schema error (no idle) holds back every other check; run them on the draft with a
+        # stand-in idle clip, added after every other line, so the designer sees all that is missing.
+        stand_in = "_missing_idle"
+        doc["stances"][STANCE]["idle"] = [stand_in]
+        doc["clips"][stand_in] = {"duration": 1.0, "loop": True}
+        probe = header + _dump(doc)
+        more = [f for f in validate_text(probe, str(output), config).findings
+                if stand_in not in f.message and f.rule not in ("S001", "S002")]
+        findings = [f for f in findings if f.rule != "S002"] + more
+    return Draft(text, output, roles, notes, findings)
