@@ -529,8 +529,7 @@ def test_scaffold_notes_clips_it_cannot_place(tmp_path):
                   "20 degrees)"),
         ("error", "start 'walk_start' not placed: no loop clip to be its transfer"),
         ("warning", "clip 'long_walk' is a move: no place in a set by itself (cut it into a start, a loop and a stop)")]
-    assert draft.roles == {"long_walk": ClipKind.UNUSED, "walk_start": ClipKind.UNUSED} or \
-        draft.roles == {"long_walk": ClipKind.UNUSED}
+    assert draft.roles == {"long_walk": ClipKind.UNUSED, "walk_start": ClipKind.UNUSED}
     # The schema error for the missing idle does not hide the rest of what is missing.
     assert sorted(f.rule for f in draft.findings) == ["F001", "F002", "G005", "R005", "R005", "S001"]
     assert not any("_missing_idle" in f.message for f in draft.findings)
@@ -546,8 +545,7 @@ def test_scaffold_never_replaces_a_file_without_force(tmp_path):
     assert result.exit_code == 2 and "exists; give --force" in result.output and out.read_text() == "mine\n"
     assert run("scaffold", str(folder), "-o", str(out), "--force").exit_code in (0, 1)
     assert out.read_text().startswith("# Draft animation set")
-    assert [p.name for p in tmp_path.iterdir()] == sorted(["clips", "set.yaml"]) or \
-        sorted(p.name for p in tmp_path.iterdir()) == ["clips", "set.yaml"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["clips", "set.yaml"]  # no temporary file left
 
 
 def test_scaffold_refuses_to_write_over_one_of_its_clips(tmp_path):
@@ -563,6 +561,31 @@ def test_scaffold_of_an_empty_or_missing_folder_is_a_usage_error(tmp_path):
     result = run("scaffold", str(tmp_path), "-o", str(tmp_path / "s.yaml"))
     assert result.exit_code == 2 and "no .bvh files found" in result.output
     assert not (tmp_path / "s.yaml").exists()
+
+
+if given is not None:
+    _TEXTS: dict[str, str] = {}
+
+    @settings(max_examples=8 * FUZZ, deadline=None)
+    @given(chosen=st.sets(st.sampled_from(sorted(FULL)), min_size=1))
+    def test_any_folder_scaffolds_to_a_set_with_every_clip_once(chosen):
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as tmp:
+            folder = Path(tmp) / "clips"
+            folder.mkdir()
+            for name in chosen:
+                text = _TEXTS.setdefault(name, synth_bvh(FULL[name]).text)
+                (folder / f"{name}.bvh").write_text(text)
+            draft = scaffold(folder, Path(tmp) / "set.yaml")
+        rules = {f.rule for f in draft.findings}
+        # Never a set the loader or the reference checks reject: only missing things are reported.
+        assert not rules & {"Y001", "R001", "R002", "R003", "R004", "P002", "M001", "M002", "M003"}, rules
+        assert ("S001" in rules) == ("stand_idle" not in chosen)
+        assert set(draft.roles) == chosen
+        placed = {c for c, role in draft.roles.items() if role is not ClipKind.UNUSED}
+        if "walk_loop" not in chosen:
+            assert not placed & {c for c in chosen if c.startswith("walk_")}
 
 
 def test_clip_names_are_valid_and_unique():

@@ -196,6 +196,7 @@ def build(measured: list[tuple[str, Measurement]], output: Path) -> tuple[dict[s
     def transfer_for(name: str, speed: float, what: str) -> str | None:
         if not transfers:
             notes.append(Note(Severity.ERROR, f"{what} '{name}' not placed: no loop clip to be its transfer", name))
+            roles[name] = ClipKind.UNUSED
             return None
         gait = _gait(name)
         if gait in transfers:
