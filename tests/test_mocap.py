@@ -527,7 +527,7 @@ def test_scaffold_notes_clips_it_cannot_place(tmp_path):
     assert [(n.severity.value, n.message) for n in draft.notes] == [
         ("error", "no idle clip: stance 'stand' needs one under idle: (a clip that stands still and turns less than "
                   "20 degrees)"),
-        ("error", "start 'walk_start' not placed: no loop clip to be its transfer"),
+        ("error", "start 'walk_start' not placed: no loop clip of stance 'stand' to be its transfer"),
         ("warning", "clip 'long_walk' is a move: no place in a set by itself (cut it into a start, a loop and a stop)")]
     assert draft.roles == {"long_walk": ClipKind.UNUSED, "walk_start": ClipKind.UNUSED}
     # The schema error for the missing idle does not hide the rest of what is missing.
@@ -586,6 +586,29 @@ if given is not None:
         placed = {c for c, role in draft.roles.items() if role is not ClipKind.UNUSED}
         if "walk_loop" not in chosen:
             assert not placed & {c for c in chosen if c.startswith("walk_")}
+
+
+def test_clips_are_grouped_into_stances_by_their_names(tmp_path):
+    from dataclasses import replace
+
+    specs = {**FULL, "walk_stop_r": replace(stop(), start_phase=0.5)}
+    crouched = {f"crouch_{k}": v for k, v in specs.items()}
+    folder = clip_folder(tmp_path, {**specs, **crouched, "stand_to_crouch": step(0.2),
+                                    "crouch_to_stand": step(0.2)})
+    draft = scaffold(folder, tmp_path / "set.yaml")
+    import yaml
+
+    doc = yaml.safe_load(draft.text)
+    assert doc["default_stance"] == "stand" and sorted(doc["stances"]) == ["crouch", "stand"]
+    assert doc["stances"]["stand"]["changes"] == [{"clip": "stand_to_crouch", "to": "crouch", "space": 0.2}]
+    assert doc["stances"]["crouch"]["changes"] == [{"clip": "crouch_to_stand", "to": "stand", "space": 0.2}]
+    assert doc["stances"]["crouch"]["idle"] == ["crouch_stand_idle"]
+    assert doc["transfers"]["crouch_walk"]["stance"] == "crouch"
+    assert doc["transfers"]["crouch_walk"]["loop"] == ["crouch_walk_loop"]
+    posts = doc["transfers"]["crouch_walk"]["posttransfer"]
+    assert {p["clip"]: p["to"] for p in posts}["crouch_walk_stop_l"] == {"stance": "crouch"}
+    assert draft.roles["stand_to_crouch"] is ClipKind.STANCE
+    assert [f.rule for f in draft.findings if f.severity.value != "info"] == []
 
 
 def test_clip_names_are_valid_and_unique():

@@ -2,15 +2,16 @@
 
 Each clip of a folder is measured and placed by its kind (:class:`~toolkit.mocap.measure.MotionKind`):
 idles in the stance's ``idle``; loops as transfers (grouped by the gait word in their names —
-walk, run, jog, sprint, crouch, sneak — with the measured speed and a foot cycle read from the
-contacts); starts as pretransfers (direction of travel at their end, exit foot), stops as
+walk, run, jog, sprint, sneak, crawl, strafe — with the measured speed and a foot cycle read from
+the contacts); starts as pretransfers (direction of travel at their end, exit foot), stops as
 posttransfers to the stance (entry foot), moving turns as posttransfers back into their transfer
 (turn, entry foot), turns in place and steps as direct transitions and fail-safes. A start, stop or
-moving turn goes to the transfer whose gait word its name shares, else to the one nearest its
-speed. Spaces are the measured ones; sources are relative to the output set's folder. The draft is
-then validated: the validator's findings, with the scaffold's own notes (clips it could not
-place, figures it could not read), tell the designer what is missing. Without an idle clip the
-schema error would hold back every other check, so those run on the draft with a stand-in idle.
+moving turn goes to the transfer of its stance whose gait word its name shares, else to the one
+nearest its speed; stances come from the clips' names (:func:`build`). Spaces are the measured
+ones; sources are relative to the output set's folder. The draft is then validated: the
+validator's findings, with the scaffold's own notes (clips it could not place, figures it could
+not read), tell the designer what is missing. Without an idle clip the schema error would hold
+back every other check, so those run on the draft with a stand-in idle.
 
 The YAML is written by PyYAML's safe dumper, which quotes every string that needs it, so the file
 is valid YAML whatever the clip or file names hold.
@@ -31,8 +32,10 @@ from ..findings import Finding, Severity
 from ..kinds import ClipKind
 from .measure import Measurement, MotionKind
 
-GAIT_WORDS = ("sprint", "run", "jog", "walk", "crouch", "sneak", "strafe")
+GAIT_WORDS = ("sprint", "run", "jog", "walk", "sneak", "crawl", "strafe")
+STANCE_WORDS = ("crouch", "prone", "kneel")
 STANCE = "stand"
+_CHANGE = re.compile(r"(stand|crouch|prone|kneel)_?to_?(stand|crouch|prone|kneel)")
 MIN_SPACE_M = 0.05
 _NAME = re.compile(r"[^A-Za-z0-9_.-]")
 
@@ -153,37 +156,42 @@ def cycle(m: Measurement) -> tuple[dict[str, Any], str | None]:
     return out, note
 
 
+def _stance(name: str) -> str:
+    low = name.lower()
+    return next((w for w in STANCE_WORDS if w in low), STANCE)
+
+
+def _change(name: str) -> tuple[str, str] | None:
+    """(from, to) stances of a clip named like ``stand_to_crouch``, else None."""
+    m = _CHANGE.search(name.lower())
+    return (m.group(1), m.group(2)) if m else None
+
+
 def build(measured: list[tuple[str, Measurement]], output: Path) -> tuple[dict[str, Any], dict[str, ClipKind],
                                                                           list[Note]]:
-    """The draft set (as data) for named measurements, the role of each clip, and the notes."""
+    """The draft set (as data) for named measurements, the role of each clip, and the notes.
+
+    Clips are grouped into stances by a stance word in their names (``crouch``, ``prone``, ``kneel``;
+    none: ``stand``); a clip named ``A_to_B`` with two stance words is a stance change from A to B.
+    Within a stance, clips are placed by their kind (the module docstring)."""
     notes: list[Note] = []
     roles: dict[str, ClipKind] = {}
-    by_kind: dict[MotionKind, list[tuple[str, Measurement]]] = {}
-    for name, m in measured:
-        by_kind.setdefault(m.kind, []).append((name, m))  # doubts about a clip's reading: the validator's M004
-    stance: dict[str, Any] = {"idle": [n for n, _ in by_kind.get(MotionKind.IDLE, [])]}
-    for n in stance["idle"]:
-        roles[n] = ClipKind.IDLE
-    if not stance["idle"]:
-        notes.append(Note(Severity.ERROR, f"no idle clip: stance '{STANCE}' needs one under idle: (a clip that "
-                          "stands still and turns less than 20 degrees)"))
-    transfers: dict[str, dict[str, Any]] = {}
-    speeds: dict[str, float] = {}
-    for name, m in by_kind.get(MotionKind.LOOP, []):
-        gait = _gait(name) or name
-        if gait in transfers:
-            transfers[gait]["loop"].append(name)
-            roles[name] = ClipKind.LOOP
-            notes.append(Note(Severity.INFO, f"loop '{name}' joins transfer '{gait}' (speed from its first loop)",
-                              name))
+    groups: dict[str, dict[MotionKind, list[tuple[str, Measurement]]]] = {}
+    changes: dict[str, list[dict[str, Any]]] = {}
+    for name, m in measured:  # doubts about a clip's reading are the validator's M004
+        change = _change(name)
+        if change is not None:
+            changes.setdefault(change[0], []).append({"clip": name, "to": change[1], "space": _space(m)})
+            roles[name] = ClipKind.STANCE
+            groups.setdefault(change[1], {})
+            groups.setdefault(change[0], {})
             continue
-        cyc, note = cycle(m)
-        if note:
-            notes.append(Note(Severity.WARNING, f"loop '{name}': {note}", name))
-        transfers[gait] = {"stance": STANCE, "loop": [name], "speed": round(m.speed_mps, 3), "cycle": cyc,
-                           "posttransfer": []}
-        speeds[gait] = m.speed_mps
-        roles[name] = ClipKind.LOOP
+        groups.setdefault(_stance(name), {}).setdefault(m.kind, []).append((name, m))
+    if not groups:
+        groups[STANCE] = {}
+    stances: dict[str, dict[str, Any]] = {}
+    transfers: dict[str, dict[str, Any]] = {}
+    direct: list[dict[str, Any]] = []
 
     def foot(name: str, m: Measurement, which: str) -> str:
         got = m.entry_foot if which == "entry" else m.exit_foot
@@ -193,73 +201,107 @@ def build(measured: list[tuple[str, Measurement]], output: Path) -> tuple[dict[s
             return "left"
         return got
 
-    def transfer_for(name: str, speed: float, what: str) -> str | None:
-        if not transfers:
-            notes.append(Note(Severity.ERROR, f"{what} '{name}' not placed: no loop clip to be its transfer", name))
-            roles[name] = ClipKind.UNUSED
-            return None
-        gait = _gait(name)
-        if gait in transfers:
-            return gait
-        best = min(transfers, key=lambda t: abs(speeds[t] - speed))
-        notes.append(Note(Severity.INFO, f"{what} '{name}' placed in transfer '{best}' by its speed "
-                          f"({speed:.2f} m/s)", name))
-        return best
+    for stance_name in sorted(groups, key=lambda s: (s != STANCE, s)):
+        by_kind = groups[stance_name]
+        stance: dict[str, Any] = {"idle": [n for n, _ in by_kind.get(MotionKind.IDLE, [])]}
+        for n in stance["idle"]:
+            roles[n] = ClipKind.IDLE
+        if not stance["idle"]:
+            notes.append(Note(Severity.ERROR, f"no idle clip: stance '{stance_name}' needs one under idle: (a clip "
+                              "that stands still and turns less than 20 degrees)"))
+        mine: dict[str, float] = {}  # this stance's transfers and their speeds
+        for name, m in by_kind.get(MotionKind.LOOP, []):
+            gait = _gait(name) or name
+            if stance_name != STANCE and gait != name:
+                gait = f"{stance_name}_{gait}"
+            if gait in transfers:
+                transfers[gait]["loop"].append(name)
+                roles[name] = ClipKind.LOOP
+                notes.append(Note(Severity.INFO, f"loop '{name}' joins transfer '{gait}' (speed from its first "
+                                  "loop)", name))
+                continue
+            cyc, note = cycle(m)
+            if note:
+                notes.append(Note(Severity.WARNING, f"loop '{name}': {note}", name))
+            transfers[gait] = {"stance": stance_name, "loop": [name], "speed": round(m.speed_mps, 3), "cycle": cyc,
+                               "posttransfer": []}
+            mine[gait] = m.speed_mps
+            roles[name] = ClipKind.LOOP
 
-    starts: list[dict[str, Any]] = []
-    for name, m in by_kind.get(MotionKind.START, []):
-        t = transfer_for(name, m.end_speed_mps, "start")
-        if t is not None:
-            starts.append({"clip": name, "transfer": t, "direction": _angle(m.end_direction_deg),
-                           "space": _space(m), "exit_foot": foot(name, m, "exit")})
-            roles[name] = ClipKind.PRETRANSFER
-    if starts:
-        stance["pretransfer"] = starts
-    for name, m in by_kind.get(MotionKind.STOP, []):
-        t = transfer_for(name, m.start_speed_mps, "stop")
-        if t is not None:
-            transfers[t]["posttransfer"].append({"clip": name, "to": {"stance": STANCE}, "space": _space(m),
-                                                 "entry_foot": foot(name, m, "entry")})
-            roles[name] = ClipKind.POSTTRANSFER
-    for name, m in by_kind.get(MotionKind.MOVING_TURN, []):
-        t = transfer_for(name, m.speed_mps, "moving turn")
-        if t is not None:
-            transfers[t]["posttransfer"].append({"clip": name, "to": {"transfer": t},
-                                                 "turn": _angle(m.heading_change_deg), "space": _space(m),
-                                                 "entry_foot": foot(name, m, "entry")})
-            roles[name] = ClipKind.POSTTRANSFER
-    direct: list[dict[str, Any]] = []
-    failsafe: dict[str, list[str]] = {}
-    here = {"stance": STANCE}
-    for name, m in by_kind.get(MotionKind.TURN, []):
-        direct.append({"clip": name, "from": dict(here), "to": dict(here), "turn": _angle(m.heading_change_deg),
-                       "space": _space(m)})
-        failsafe.setdefault("turn", []).append(name)
-        roles[name] = ClipKind.DIRECT
-    for name, m in by_kind.get(MotionKind.STEP, []):
-        direct.append({"clip": name, "from": dict(here), "to": dict(here),
-                       "displacement": [round(m.displacement_m[0], 3), round(m.displacement_m[1], 3)],
-                       "space": _space(m)})
-        failsafe.setdefault("step", []).append(name)
-        roles[name] = ClipKind.DIRECT
-    if failsafe:
-        stance["failsafe"] = failsafe
-    for kind in (MotionKind.START_STOP, MotionKind.MOVE):
-        for name, _m in by_kind.get(kind, []):
-            roles[name] = ClipKind.UNUSED
-            notes.append(Note(Severity.WARNING, f"clip '{name}' is a {kind.value}: no place in a set by itself "
-                              "(cut it into a start, a loop and a stop)", name))
+        def transfer_for(name: str, speed: float, what: str, mine: dict[str, float] = mine,
+                         stance_name: str = stance_name) -> str | None:
+            if not mine:
+                notes.append(Note(Severity.ERROR, f"{what} '{name}' not placed: no loop clip of stance "
+                                  f"'{stance_name}' to be its transfer", name))
+                roles[name] = ClipKind.UNUSED
+                return None
+            gait = _gait(name)
+            for candidate in (gait, f"{stance_name}_{gait}"):
+                if candidate in mine:
+                    return candidate
+            best = min(mine, key=lambda gait_name: abs(mine[gait_name] - speed))
+            notes.append(Note(Severity.INFO, f"{what} '{name}' placed in transfer '{best}' by its speed "
+                              f"({speed:.2f} m/s)", name))
+            return best
+
+        starts: list[dict[str, Any]] = []
+        for name, m in by_kind.get(MotionKind.START, []):
+            t = transfer_for(name, m.end_speed_mps, "start")
+            if t is not None:
+                starts.append({"clip": name, "transfer": t, "direction": _angle(m.end_direction_deg),
+                               "space": _space(m), "exit_foot": foot(name, m, "exit")})
+                roles[name] = ClipKind.PRETRANSFER
+        if starts:
+            stance["pretransfer"] = starts
+        if changes.get(stance_name):
+            stance["changes"] = changes[stance_name]
+        for name, m in by_kind.get(MotionKind.STOP, []):
+            t = transfer_for(name, m.start_speed_mps, "stop")
+            if t is not None:
+                transfers[t]["posttransfer"].append({"clip": name, "to": {"stance": stance_name},
+                                                     "space": _space(m), "entry_foot": foot(name, m, "entry")})
+                roles[name] = ClipKind.POSTTRANSFER
+        for name, m in by_kind.get(MotionKind.MOVING_TURN, []):
+            t = transfer_for(name, m.speed_mps, "moving turn")
+            if t is not None:
+                transfers[t]["posttransfer"].append({"clip": name, "to": {"transfer": t},
+                                                     "turn": _angle(m.heading_change_deg), "space": _space(m),
+                                                     "entry_foot": foot(name, m, "entry")})
+                roles[name] = ClipKind.POSTTRANSFER
+        failsafe: dict[str, list[str]] = {}
+        here = {"stance": stance_name}
+        for name, m in by_kind.get(MotionKind.TURN, []):
+            direct.append({"clip": name, "from": dict(here), "to": dict(here),
+                           "turn": _angle(m.heading_change_deg), "space": _space(m)})
+            failsafe.setdefault("turn", []).append(name)
+            roles[name] = ClipKind.DIRECT
+        for name, m in by_kind.get(MotionKind.STEP, []):
+            direct.append({"clip": name, "from": dict(here), "to": dict(here),
+                           "displacement": [round(m.displacement_m[0], 3), round(m.displacement_m[1], 3)],
+                           "space": _space(m)})
+            failsafe.setdefault("step", []).append(name)
+            roles[name] = ClipKind.DIRECT
+        if failsafe:
+            stance["failsafe"] = failsafe
+        for kind in (MotionKind.START_STOP, MotionKind.MOVE):
+            for name, _m in by_kind.get(kind, []):
+                roles[name] = ClipKind.UNUSED
+                notes.append(Note(Severity.WARNING, f"clip '{name}' is a {kind.value}: no place in a set by itself "
+                                  "(cut it into a start, a loop and a stop)", name))
+        stances[stance_name] = stance
     for entry in transfers.values():
         if not entry["posttransfer"]:
             del entry["posttransfer"]
-    doc: dict[str, Any] = {"format": 1, "name": _NAME.sub("_", output.stem) or "draft", "default_stance": STANCE,
-                           "stances": {STANCE: stance}}
+    default = STANCE if STANCE in stances else next(iter(stances))
+    doc: dict[str, Any] = {"format": 1, "name": _NAME.sub("_", output.stem) or "draft", "default_stance": default,
+                           "stances": stances}
     if transfers:
         doc["transfers"] = transfers
     if direct:
         doc["direct"] = direct
     doc["clips"] = {name: {"duration": round(m.duration_s, 4),
-                           **({"loop": True} if m.kind in (MotionKind.LOOP, MotionKind.IDLE) else {}),
+                           **({"loop": True} if m.kind in (MotionKind.LOOP, MotionKind.IDLE) and
+                              _change(name) is None else {}),
                            "source": source_path(Path(m.file), output.parent)} for name, m in measured}
     return doc, roles, notes
 
@@ -298,11 +340,13 @@ def scaffold(folder: Path, output: Path, measure: Callable[[Path], Measurement] 
     found = find_config(output.parent) if output.parent.exists() else None
     config = load_config(found) if found else None
     findings = list(validate_text(text, str(output), config).findings)
-    if not doc["stances"][STANCE]["idle"]:
+    bare = [st for st in doc["stances"].values() if not st["idle"]]
+    if bare:
         # The schema error (no idle) holds back every other check; run them on the draft with a
         # stand-in idle clip, added after every other line, so the designer sees all that is missing.
         stand_in = "_missing_idle"
-        doc["stances"][STANCE]["idle"] = [stand_in]
+        for st in bare:
+            st["idle"] = [stand_in]
         doc["clips"][stand_in] = {"duration": 1.0, "loop": True}
         probe = header + _dump(doc)
         more = [f for f in validate_text(probe, str(output), config).findings
