@@ -6,10 +6,14 @@ validator then measures it (once per file content) and compares:
 M001 measured-mismatch — the hand-tweaked space of a start, stop, turn, stance change or direct
     transition, a transfer's speed (against its loop clip), or a turn, differs from the measured
     figure by more than ``settings.measure_tolerance`` (a fraction; 0.25) or
-    ``settings.measure_turn_tolerance_deg`` (20). Reported at the hand value's line (warning).
+    ``settings.measure_turn_tolerance_deg`` (20; angles compared round the circle, so 180 and -179
+    agree). Reported at the hand value's line (warning).
 M002 source-unreadable — the source file is missing or is not a readable BVH file.
 M003 source-outside — the source path leaves the animation set's folder (through ``..`` or a link);
     allowed only with ``allow_sources_outside = true`` in the project configuration.
+M004 measured-uncertain — the source's up axis, unit or root layout could not be read with
+    confidence (``locomo measure`` says why); the figures M001 compares against may be off.
+    Reported at the source's line (warning).
 """
 
 from __future__ import annotations
@@ -24,6 +28,8 @@ MISMATCH = Rule("M001", "measured-mismatch", Severity.WARNING,
                 "a hand-tweaked space, speed or turn disagrees with the clip's motion capture")
 UNREADABLE = Rule("M002", "source-unreadable", Severity.ERROR, "a clip's source file cannot be measured")
 OUTSIDE = Rule("M003", "source-outside", Severity.ERROR, "a clip's source file is outside the set's folder")
+UNCERTAIN = Rule("M004", "measured-uncertain", Severity.WARNING,
+                 "a clip's source could not be measured with confidence (axis, unit or root)")
 
 
 def check(ctx: Context) -> Iterator[Finding]:
@@ -47,6 +53,10 @@ def check(ctx: Context) -> Iterator[Finding]:
             measured[name] = measure_cached(str(path))
         except (BvhError, OSError) as exc:
             yield ctx.finding(UNREADABLE, f"source of clip '{name}' cannot be measured: {exc}", where, clip=name)
+            continue
+        for doubt in measured[name].warnings:
+            yield ctx.finding(UNCERTAIN, f"source of clip '{name}': {doubt}; the measured figures may be off",
+                              where, clip=name)
     s = a.settings
     tol, turn_tol = s.measure_tolerance, s.measure_turn_tolerance_deg
 
@@ -61,7 +71,7 @@ def check(ctx: Context) -> Iterator[Finding]:
             yield ctx.finding(MISMATCH, f"'{action.clip}' claims {action.space:g} m of space but its source measures "
                               f"{m.space_m:.2f} m (tolerance {tol:.0%})", (*action.path, "space"), clip=action.clip)
         turn = getattr(action, "turn", None)
-        if turn is not None and abs(turn - m.heading_change_deg) > turn_tol:
+        if turn is not None and abs((turn - m.heading_change_deg + 180.0) % 360.0 - 180.0) > turn_tol:
             doc_path = (*action.path, "turn")
             yield ctx.finding(MISMATCH, f"'{action.clip}' turns {turn:+g} deg but its source turns "
                               f"{m.heading_change_deg:+.1f} deg (tolerance {turn_tol:g} deg)", doc_path,
@@ -75,4 +85,4 @@ def check(ctx: Context) -> Iterator[Finding]:
                                   clip=clip)
 
 
-FAMILY = Family("measured", (MISMATCH, UNREADABLE, OUTSIDE), check)
+FAMILY = Family("measured", (MISMATCH, UNREADABLE, OUTSIDE, UNCERTAIN), check)
