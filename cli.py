@@ -452,9 +452,16 @@ def _resolve(animset: Path | None, level_file: Path | None, start: list[float] |
     return tables, path_on_level(level, start, goal, options, corridor=corridor.value), level_file.name
 
 
+def _html_page(out: Path, doc: dict[str, Any]) -> None:
+    from toolkit.view import write_page
+
+    size = write_page(out, doc)
+    typer.echo(f"wrote {out} ({size / 1e6:.2f} MB)", err=True)
+
+
 def _plan(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
           path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
-          cell_size: float, corridor: CorridorSearch = CorridorSearch.taut) -> int:
+          cell_size: float, corridor: CorridorSearch = CorridorSearch.taut, html: Path | None = None) -> int:
     import json
 
     from toolkit.planning import plan_path
@@ -505,6 +512,11 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
         plot_path(level, result.raw.points, path.points, path.flags, path.corridor, plot,
                   f"{tables.animset} on {where}: {len(plan.actions)} actions, {plan.duration:.1f} s", extra=draw)
         typer.echo(f"wrote {plot}", err=True)
+    if html is not None:
+        from toolkit.view import plan_document
+
+        _html_page(html, plan_document(tables, level, path.points, path.flags, path.corridor, plan,
+                                       f"{tables.animset} on {where}: plan", funnel=result.raw.points))
     return 0
 
 
@@ -520,6 +532,8 @@ _START_STATE_OPT = typer.Option(None, "--start-state", help="The stance the char
                                 "set's default stance).")
 _UP_OPT = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z.")
 _CELL_OPT = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.")
+_HTML_OPT = typer.Option(None, "--html", help="Write a self-contained page (OUT.html) with the level, paths and a "
+                         "scrubbable timeline of clips, feet, speed, corrections and events.")
 
 
 @app.command()
@@ -536,11 +550,12 @@ def plan(
     up: str = _UP_OPT,
     cell_size: float = _CELL_OPT,
     corridor: CorridorSearch = _CORRIDOR_OPT,
+    html: Path | None = _HTML_OPT,
 ) -> None:
     """Plan the action stack that follows a path and stops exactly at the goal."""
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _plan(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot, up,
-                                       cell_size, corridor))
+                                       cell_size, corridor, html))
     raise typer.Exit(code)
 
 
@@ -657,7 +672,7 @@ def _obstacle(value: str) -> tuple[float, float, float]:
 def _simulate(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
               path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
               cell_size: float, dt: float, obstacles: list[tuple[float, float, float]], trace: Path | None,
-              corridor: CorridorSearch = CorridorSearch.taut) -> int:
+              corridor: CorridorSearch = CorridorSearch.taut, html: Path | None = None) -> int:
     import json
 
     from toolkit.errors import UsageError
@@ -718,6 +733,12 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
         plot_path(level, result.raw.points, sim.path, [frozenset()] * len(sim.path), path.corridor, plot,
                   f"{tables.animset} on {where}: planned vs executed", extra=draw)
         typer.echo(f"wrote {plot}", err=True)
+    if html is not None:
+        from toolkit.view import simulation_document
+
+        _html_page(html, simulation_document(tables, level, path.points, path.flags, path.corridor, plan, sim,
+                                             f"{tables.animset} on {where}: simulation", funnel=result.raw.points,
+                                             obstacles=obs))
     return 0
 
 
@@ -739,17 +760,19 @@ def simulate(
     trace: Path | None = typer.Option(None, "--trace", help="Per-frame CSV: clip, time, position, heading, speed "
                                       "scale, playback rate, foot contacts."),
     corridor: CorridorSearch = _CORRIDOR_OPT,
+    html: Path | None = _HTML_OPT,
 ) -> None:
     """Play the plan frame by frame and report how close the character came to where it was asked to go."""
     start_xy, goal_xy = _coords(start), _coords(goal)
     obstacles = [_obstacle(o) for o in (obstacle or [])]
     code = _guarded(ctx, lambda: _simulate(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot,
-                                           up, cell_size, dt, obstacles, trace, corridor))
+                                           up, cell_size, dt, obstacles, trace, corridor, html))
     raise typer.Exit(code)
 
 
 def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, budget_ms: float | None,
-           budget_units: float | None, seed: int, fmt: TextOrJson, plot: Path | None, up: str, cell_size: float) -> int:
+           budget_units: float | None, seed: int, fmt: TextOrJson, plot: Path | None, up: str, cell_size: float,
+           html: Path | None = None) -> int:
     import json
 
     from toolkit.errors import UsageError
@@ -770,7 +793,7 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
     progress, done = _progress(frames) if frames >= 600 else (None, lambda: None)
     try:
         result = run_crowd(tables, level, agents, frames, budget_ms=budget_ms, budget_units=budget_units, seed=seed,
-                           progress=(lambda _f: progress("")) if progress else None, keep_positions=plot is not None)
+                           progress=(lambda _f: progress("")) if progress else None, keep_positions=plot is not None or html is not None)
     finally:
         done()
     metrics = result.metrics()
@@ -790,6 +813,12 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
             ax.plot([p[0] for p in track], [p[1] for p in track], lw=0.6, alpha=0.6)
         save(fig, plot)
         typer.echo(f"wrote {plot}", err=True)
+    if html is not None:
+        from toolkit.view import crowd_document
+
+        _html_page(html, crowd_document(level, result.positions, result.planning_ms, metrics,
+                                        f"crowd of {agents} on {level_file.name}", budget_ms=budget_ms,
+                                        budget_units=budget_units))
     return 0
 
 
@@ -808,10 +837,11 @@ def crowd(
     plot: Path | None = typer.Option(None, "--plot", help="Tracks of every agent (svg/png/pdf)."),
     up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
     cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
+    html: Path | None = _HTML_OPT,
 ) -> None:
     """Run a crowd with random goals and a re-targeting AI under a per-frame planning budget."""
     code = _guarded(ctx, lambda: _crowd(animset, level, agents, frames, budget_ms, budget_units, seed, fmt, plot, up,
-                                        cell_size))
+                                        cell_size, html))
     raise typer.Exit(code)
 
 
