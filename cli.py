@@ -738,7 +738,7 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
 
         _html_page(html, simulation_document(tables, level, path.points, path.flags, path.corridor, plan, sim,
                                              f"{tables.animset} on {where}: simulation", funnel=result.raw.points,
-                                             obstacles=obs))
+                                             obstacles=obs, dt=dt))
     return 0
 
 

@@ -21,7 +21,8 @@ The document (``version`` 1); every key is always present unless marked optional
   - ``ActionDoc``: the ``Action`` fields (``kind``, ``clip``, ``start``, ``end``, ``heading_in``,
     ``heading_out``, ``trigger_at``, ``speed_scale``, ``playback_rate``, ``duration``, ``segment``,
     ``foot``, ``note``, ``end_kind``, ``turn_warp_deg``, ``start_correction_deg``, ``step_stretch``) and
-    ``index``, ``t0``, ``t1``, ``role``, ``limits`` (``{"gait", "speed_scale": [lo, hi],
+    ``index``, ``t0``, ``t1``, ``role``, ``origin`` (``"plan"``, ``"re-plan"``: from a stack made while
+    simulating, ``"executor"``: an evasive clip the executor inserted), ``limits`` (``{"gait", "speed_scale": [lo, hi],
     "playback_rate": [lo, hi], "rate_change_per_s"}`` or ``None``), ``warp`` (simulation: ``{"m", "deg"}``
     the executor blended out over the clip, measured from the frames; else ``None``);
   - ``SegmentDoc``: one run of consecutive actions of a segment: ``{"segment", "generation", "goal",
@@ -49,7 +50,7 @@ from ..compile.tables import Tables
 from ..execution.executor import BODY_RADIUS, Obstacle, Simulation
 from ..kinds import ActionKind
 from ..navigation.level import Level
-from ..planning.model import Action, Plan, wrap
+from ..planning.model import Action, Plan, heading_of, wrap
 from .roles import COLOURS, gait_of, role
 
 VERSION = 1
@@ -105,7 +106,7 @@ def _action(index: int, a: Action, tables: Tables, t0: float, t1: float, warp: D
         "end_kind": None if a.end_kind is None else str(a.end_kind),
         "turn_warp_deg": _r(a.turn_warp_deg, 3), "start_correction_deg": _r(a.start_correction_deg, 3),
         "step_stretch": _r(a.step_stretch, 4),
-        "t0": _r(t0, 4), "t1": _r(t1, 4), "limits": _limits(a, tables), "warp": warp,
+        "t0": _r(t0, 4), "t1": _r(t1, 4), "limits": _limits(a, tables), "warp": warp, "origin": "plan",
     }
 
 
@@ -121,6 +122,8 @@ def _segments(plan: Plan, actions: Sequence[Doc], replans: Sequence[float] = ())
     cuts = sorted(replans)
     out: list[Doc] = []
     for a in actions:
+        if a["origin"] == "executor":
+            continue
         generation = sum(1 for c in cuts if a["t0"] >= c - 1e-6)
         if out and out[-1]["segment"] == a["segment"] and out[-1]["generation"] == generation:
             out[-1]["actions"].append(a["index"])
@@ -209,49 +212,73 @@ def plan_document(tables: Tables, level: Level, points: Sequence[Sequence[float]
     }
 
 
-def _frame_actions(sim: Simulation) -> list[int]:
+def _frame_actions(sim: Simulation, dt: float) -> list[int]:
     """Which played action each frame belongs to (-1: none).
 
     The executor appends frames clip by clip and names each frame's clip and kind; ``sim.actions``
     lists the played actions nearly in that order (an evasive clip is listed before the transfer it
-    cut short, whose frames come first). So frames are cut into runs of one clip and kind, a run also
-    ending at a re-plan (stamped with the time of the interrupted action's last frame), and each run
-    takes the first unclaimed action of its clip and kind among the next few. An action that played
-    no frame (a transfer already at its end) gets none.
+    cut short, whose frames come first). So each new run of frames takes the first unclaimed action
+    of its clip and kind among the next few. A run ends where the clip or kind changes, at a re-plan
+    (stamped with the time of the interrupted action's last frame), and for a clip other than a
+    transfer after the frames it plays: ``max(1, round(duration / playback rate / dt))``, the
+    executor's own count (three fail-safe steps in a row are three runs), and for a transfer at the
+    frame that reaches its end along its line (the executor's end test; a corner passed without a
+    clip is two transfers in a row). An action that played no frame (a transfer already at its end)
+    gets none.
     """
     cuts = {round(float(e["t"]), 6) for e in sim.events if e.get("event") == "replan"}  # type: ignore[arg-type]
     acts = sim.actions
     claimed = [False] * len(acts)
     out: list[int] = []
     first_free = 0
-    current = -1
+    current, left, done = -1, 0, False
     for i, f in enumerate(sim.frames):
         prev = sim.frames[i - 1] if i else None
-        new_run = prev is None or f.clip != prev.clip or f.kind != prev.kind or round(prev.t, 6) in cuts
+        new_run = (prev is None or f.clip != prev.clip or f.kind != prev.kind or round(prev.t, 6) in cuts
+                   or done or (current >= 0 and acts[current].kind != ActionKind.TRANSFER and left <= 0))
         if new_run:
             current = -1
             for k in range(first_free, min(len(acts), first_free + 4)):
                 if not claimed[k] and acts[k].clip == f.clip and acts[k].kind == f.kind:
                     current = k
                     claimed[k] = True
+                    a = acts[k]
+                    left = max(1, int(round(a.duration / max(a.playback_rate, 1e-6) / dt)))
                     break
             while first_free < len(acts) and claimed[first_free]:
                 first_free += 1
+        left -= 1
+        done = False
+        if current >= 0 and acts[current].kind == ActionKind.TRANSFER:
+            a = acts[current]
+            length = math.dist(a.start, a.end)
+            if length > 1e-9:  # as the executor measures it
+                h = math.radians(heading_of(a.start, a.end))
+                along = (f.x - a.start[0]) * math.cos(h) + (f.y - a.start[1]) * math.sin(h)
+                done = length - along <= 1e-9
         out.append(current)
     return out
 
 
 def simulation_document(tables: Tables, level: Level, points: Sequence[Sequence[float]],
                         flags: Sequence[frozenset[str]], corridor: Sequence[int], plan: Plan, sim: Simulation,
-                        title: str, funnel: Sequence[Sequence[float]] = (), obstacles: Sequence[Obstacle] = ()) -> Doc:
-    """A simulation's page: every frame the executor played, the actions it played, its events."""
-    owner = _frame_actions(sim)
+                        title: str, funnel: Sequence[Sequence[float]] = (), obstacles: Sequence[Obstacle] = (),
+                        start: tuple[float, float] | None = None, start_heading: float | None = None,
+                        dt: float | None = None) -> Doc:
+    """A simulation's page: every frame the executor played, the actions it played, its events.
+
+    ``start`` and ``start_heading``: where the run began when not on the plan's first action (as given
+    to ``Executor.run``); the first clip's warp is measured from there. ``dt``: the frame time the
+    simulation ran at (default: read from the frames).
+    """
+    if dt is None:
+        dt = sim.frames[1].t - sim.frames[0].t if len(sim.frames) > 1 else (sim.frames[0].t if sim.frames else 1 / 60)
+    owner = _frame_actions(sim, dt)
     spans: dict[int, list[int]] = {}
     for i, k in enumerate(owner):
         if k >= 0:
             spans.setdefault(k, [i, i])[1] = i
     actions = []
-    dt = sim.frames[1].t - sim.frames[0].t if len(sim.frames) > 1 else (sim.frames[0].t if sim.frames else 0.0)
     for k, a in enumerate(sim.actions):
         if k in spans:
             first, last = spans[k]
@@ -263,10 +290,27 @@ def simulation_document(tables: Tables, level: Level, points: Sequence[Sequence[
             before = None
         warp = None
         if a.kind != ActionKind.TRANSFER:
-            pos = (before.x, before.y) if before is not None else a.start
-            heading = before.heading if before is not None else a.heading_in
+            if before is not None:
+                pos, heading = (before.x, before.y), before.heading
+            elif k == 0:
+                pos = start if start is not None else a.start
+                heading = start_heading if start_heading is not None else a.heading_in
+            else:
+                pos, heading = a.start, a.heading_in
             warp = {"m": _r(math.dist(pos, a.start), 4), "deg": _r(abs(wrap(heading - a.heading_in)), 2)}
         actions.append(_action(k, a, tables, max(0.0, t0), t1, warp))
+    # The evasive clips the executor inserts when an obstacle is hit: the event names the clip, at the
+    # time its first frame plays. Actions after a re-plan come from the new stacks.
+    replans = [float(e["t"]) for e in sim.events if e.get("event") == "replan"]  # type: ignore[arg-type]
+    for d in actions:
+        if any(d["t0"] >= c - 1e-6 for c in replans):
+            d["origin"] = "re-plan"
+    for e in sim.events:
+        if e.get("event") == "obstacle_hit" and e.get("evasive_clip"):
+            t = float(e["t"])  # type: ignore[arg-type]
+            hit = [d for d in actions if d["clip"] == e["evasive_clip"] and abs(d["t0"] - t) <= 1.5 * dt]
+            if hit:
+                hit[0]["origin"] = "executor"
     fr = sim.frames
     frames = {
         "t": [_r(f.t, 4) for f in fr], "x": [_r(f.x) for f in fr], "y": [_r(f.y) for f in fr],
@@ -292,8 +336,7 @@ def simulation_document(tables: Tables, level: Level, points: Sequence[Sequence[
         "path": _path_doc(points, flags, funnel, replanned),
         "timeline": {"source": "simulated", "duration": _r(fr[-1].t if fr else 0.0, 4), "body_radius": BODY_RADIUS,
                      "frames": frames, "actions": actions,
-                     "segments": _segments(plan, actions, [float(e["t"]) for e in sim.events  # type: ignore[arg-type]
-                                                           if e.get("event") == "replan"]),
+                     "segments": _segments(plan, actions, replans),
                      "events": events, "foot_marks": _foot_marks(actions),
                      "obstacles": [[_r(o.x), _r(o.y), _r(o.r)] for o in obstacles],
                      "roles": {str(k): v for k, v in COLOURS.items()}},

@@ -1,0 +1,371 @@
+"""Plan viewer pages (toolkit.view): the documents, the self-contained page, and the page in a real browser.
+
+The browser tests open each page from file:// in the system's headless Chromium through Playwright.
+Without Chromium or Playwright they skip, saying which is missing; CI sets LOCOMO_REQUIRE_BROWSER=1,
+and then a missing browser fails them instead.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from conftest import ANIMSETS, FUZZ, ROOT
+from conftest import cli_run as run
+from toolkit.compile.compiler import compile_file
+from toolkit.execution import Obstacle, simulate
+from toolkit.navigation import ProcessOptions, load_level, path_on_level, segment_walkable
+from toolkit.planning import plan_path
+from toolkit.view import (
+    Role,
+    crowd_document,
+    evaluate_document,
+    plan_document,
+    render_page,
+    role,
+    scenario,
+    simulation_document,
+    write_page,
+)
+from toolkit.view import browser as chromium
+from toolkit.view.document import _frame_actions
+
+SOLDIER = compile_file(ANIMSETS / "soldier.yaml").tables
+COURTYARD = load_level(ROOT / "toolkit" / "levels" / "courtyard.obj")
+OPTIONS = ProcessOptions.from_tables(SOLDIER)
+PATH = path_on_level(COURTYARD, [2, 0, 2], [28, 0, 18], OPTIONS).path
+PLAN = plan_path(SOLDIER, PATH.points, PATH.flags)
+OBSTACLES = [Obstacle(10.0, 3.8, 0.5), Obstacle(22.0, 9.0, 0.4)]
+
+
+def _walkable(p, q):  # type: ignore[no-untyped-def]
+    return segment_walkable(COURTYARD, p, q)
+
+
+SIM = simulate(SOLDIER, PLAN, PATH.points, PATH.flags, obstacles=OBSTACLES, walkable=_walkable)
+
+
+def _plan_doc():  # type: ignore[no-untyped-def]
+    return plan_document(SOLDIER, COURTYARD, PATH.points, PATH.flags, PATH.corridor, PLAN, "soldier plan",
+                         funnel=PATH.raw_points)
+
+
+def _sim_doc():  # type: ignore[no-untyped-def]
+    return simulation_document(SOLDIER, COURTYARD, PATH.points, PATH.flags, PATH.corridor, PLAN, SIM,
+                               "soldier simulation", obstacles=OBSTACLES)
+
+
+# -- roles ------------------------------------------------------------------------------------------
+
+def test_roles_tell_stops_turns_takeoffs_and_landings_apart_on_the_courtyard_plan():
+    roles = {a.clip: role(a, SOLDIER) for a in PLAN.actions}
+    assert roles == {"stand_start_run_f": Role.START, "run_loop": Role.GAIT, "run_turn_l45": Role.TURN,
+                     "run_jump_takeoff": Role.TAKEOFF, "jump_over_low": Role.TRAVERSAL,
+                     "jump_land_run": Role.LANDING, "run_stop_l": Role.STOP}
+
+
+# -- documents --------------------------------------------------------------------------------------
+
+def test_plan_document_lays_the_actions_end_to_end_and_places_the_character_on_them():
+    doc = _plan_doc()
+    tl = doc["timeline"]
+    acts = tl["actions"]
+    assert [a["clip"] for a in acts] == [a.clip for a in PLAN.actions]
+    assert acts[0]["t0"] == 0.0
+    for a, b in zip(acts, acts[1:], strict=False):
+        assert b["t0"] == a["t1"]
+    assert tl["duration"] == pytest.approx(PLAN.duration, abs=1e-3)
+    frames = tl["frames"]
+    n = len(frames["t"])
+    assert all(len(frames[k]) == n for k in ("x", "y", "heading", "speed_scale", "playback_rate", "action"))
+    assert frames["left"] == [] and frames["right"] == []  # a plan has no per-frame feet
+    assert (frames["x"][0], frames["y"][0]) == (2.0, 2.0)
+    assert (frames["x"][-1], frames["y"][-1]) == (28.0, 18.0)
+    # posttransfers start on their foot, the start leaves on its foot
+    assert {(m["foot"], m["t"]) for m in tl["foot_marks"]} >= {("left", acts[0]["t1"]), ("left", acts[-1]["t0"])}
+    run_loop = acts[1]
+    assert run_loop["limits"] == {"gait": "run", "speed_scale": [0.85, 1.15], "playback_rate": [0.9, 1.1],
+                                  "rate_change_per_s": 0.6}
+    assert acts[0]["limits"]["gait"] == "run" and acts[0]["warp"] is None
+    seg = tl["segments"][0]
+    assert seg["goal"] == "turn" and seg["actions"] == [0, 1, 2]
+    assert seg["choice"] == {"cost": seg["cost"], "terms": None, "runner_up": None}
+
+
+def test_simulation_document_gives_every_frame_to_the_action_that_played_it_despite_the_evasive_clip():
+    owner = _frame_actions(SIM, 1 / 60)
+    assert len(owner) == len(SIM.frames)
+    for f, k in zip(SIM.frames, owner, strict=True):
+        assert k >= 0 and (SIM.actions[k].clip, SIM.actions[k].kind) == (f.clip, f.kind)
+    # the evasive stop is listed before the transfer it cut short, but its frames come after
+    evasive = next(k for k, a in enumerate(SIM.actions) if a.note == "evasive")
+    assert SIM.actions[evasive + 1].kind == "transfer"
+    assert owner.index(evasive + 1) < owner.index(evasive)
+    doc = _sim_doc()
+    tl = doc["timeline"]
+    assert [e["event"] for e in tl["events"]] == ["obstacle_hit", "replan", "obstacle_hit", "replan"]
+    assert tl["obstacles"] == [[10.0, 3.8, 0.5], [22.0, 9.0, 0.4]]
+    assert doc["summary"]["replans"] == 2
+    assert len(tl["frames"]["left"]) == len(SIM.frames)
+    gens = [s["generation"] for s in tl["segments"]]
+    assert gens == sorted(gens) and gens[-1] == 2
+    assert all(s["choice"] is None for s in tl["segments"] if s["generation"])
+    assert doc["path"]["replanned"] != []
+
+
+def test_a_clip_warped_onto_its_start_shows_the_warp_measured_from_the_frames():
+    # start the character 0.3 m off: the first clip blends that out
+    from toolkit.execution import Executor
+
+    sim = Executor(SOLDIER).run(PLAN, PATH.points, PATH.flags, start=(2.0, 2.3))
+    doc = simulation_document(SOLDIER, COURTYARD, PATH.points, PATH.flags, PATH.corridor, PLAN, sim, "off start",
+                              start=(2.0, 2.3))
+    first = doc["timeline"]["actions"][0]
+    assert first["warp"] == {"m": 0.3, "deg": 0.0}
+
+
+@settings(max_examples=8 * FUZZ, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(x=st.floats(1.0, 29.0), y=st.floats(0.5, 5.5), ox=st.floats(4.0, 18.0), r=st.floats(0.3, 0.8))
+def test_every_simulated_frame_belongs_to_an_action_of_its_clip_for_random_goals_and_obstacles(x, y, ox, r):
+    path = path_on_level(COURTYARD, [2, 0, 2], [x, 0, y + 14.0], OPTIONS).path
+    plan = plan_path(SOLDIER, path.points, path.flags)
+    oy = 2.0 + (ox - 2.0) * 0.2
+    sim = simulate(SOLDIER, plan, path.points, path.flags, obstacles=[Obstacle(ox, oy, r)], walkable=_walkable)
+    owner = _frame_actions(sim, 1 / 60)
+    for f, k in zip(sim.frames, owner, strict=True):
+        assert k >= 0 and (sim.actions[k].clip, sim.actions[k].kind) == (f.clip, f.kind)
+    doc = simulation_document(SOLDIER, COURTYARD, path.points, path.flags, path.corridor, plan, sim, "random")
+    for a in doc["timeline"]["actions"]:
+        assert a["t1"] >= a["t0"]
+    json.dumps(doc, allow_nan=False)
+
+
+def test_crowd_document_thins_tracks_to_its_size_budget_and_keeps_the_last_frame():
+    positions = [[(float(f), float(k)) for k in range(3)] for f in range(10)]
+    doc = crowd_document(COURTYARD, positions, [0.5] * 10, {"agents": 3}, "crowd", budget_ms=1.0)
+    cr = doc["crowd"]
+    assert cr["stride"] == 1 and cr["kept"] == list(range(10))
+    assert cr["agents"][2]["track"][:4] == [0.0, 2.0, 1.0, 2.0]
+    assert cr["agents"][1]["distance_m"] == 9.0 and cr["agents"][1]["end"] == [9.0, 1.0]
+    import toolkit.view.document as document
+
+    old = document.MAX_CROWD_POINTS
+    document.MAX_CROWD_POINTS = 12
+    try:
+        thin = crowd_document(COURTYARD, positions, [0.5] * 10, {}, "crowd")["crowd"]
+    finally:
+        document.MAX_CROWD_POINTS = old
+    assert thin["stride"] == 3 and thin["kept"] == [0, 3, 6, 9]
+    assert len(thin["agents"][0]["track"]) == 8
+
+
+def test_a_scenario_opens_only_a_plan_or_a_simulation():
+    with pytest.raises(ValueError, match="opens a plan or simulation document, not 'crowd'"):
+        scenario("x", {}, {"kind": "crowd"})
+
+
+# -- the page ---------------------------------------------------------------------------------------
+
+def test_the_page_is_self_contained_and_its_data_cannot_end_the_script_early():
+    doc = _plan_doc()
+    doc["title"] = "</script><script>alert(1)</script> & co"
+    text = render_page(doc)
+    assert text.count("</script>") == 2  # the data's and the viewer's, nothing from the title
+    assert "<title>&lt;/script&gt;&lt;script&gt;alert(1)&lt;/script&gt; &amp; co — locomo</title>" in text
+    # nothing fetched: no src/href other than an inline icon, no address but the SVG namespace
+    assert re.findall(r"\b(?:src|href)=\"([^\"]*)\"", text) == ["data:,"]
+    assert set(re.findall(r"https?://[^\s\"')]+", text)) == {"http://www.w3.org/2000/svg"}
+    data = re.search(r'<script id="locomo-data" type="application/json">(.*?)</script>', text, re.S)
+    assert data is not None and json.loads(data.group(1))["title"] == doc["title"]
+
+
+def test_render_page_refuses_documents_it_cannot_draw():
+    with pytest.raises(ValueError, match="version 7"):
+        render_page({"version": 7, "kind": "plan"})
+    with pytest.raises(ValueError, match="kind 'graph' is not"):
+        render_page({"version": 1, "kind": "graph"})
+
+
+def test_cli_plan_simulate_and_crowd_write_pages(tmp_path):
+    result = run("plan", "--html", str(tmp_path / "p.html"))
+    assert result.exit_code == 0, result.output
+    assert re.search(r"wrote .*p\.html \(0\.\d\d MB\)", result.stderr)
+    assert (tmp_path / "p.html").read_text().startswith("<!DOCTYPE html>")
+    result = run("simulate", "--obstacle", "10,3.8,0.5", "--html", str(tmp_path / "s.html"), "-f", "json")
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout)["metrics"]["replans"] == 1
+    page = (tmp_path / "s.html").read_text()
+    assert '"kind":"simulation"' in page and '"event":"obstacle_hit"' in page
+    result = run("crowd", "--level", str(ROOT / "toolkit" / "levels" / "courtyard.obj"), "--agents", "4",
+                 "--frames", "60", "--budget-units", "4", "--html", str(tmp_path / "c.html"))
+    assert result.exit_code == 0, result.output
+    assert '"kind":"crowd"' in (tmp_path / "c.html").read_text()
+
+
+def test_cli_html_into_a_missing_folder_is_a_usage_error(tmp_path):
+    result = run("plan", "--html", str(tmp_path / "nope" / "p.html"))
+    assert result.exit_code == 2
+    assert f"{tmp_path / 'nope' / 'p.html'}: folder {tmp_path / 'nope'} does not exist" in result.stderr
+
+
+# -- in a real browser ------------------------------------------------------------------------------
+
+MISSING = chromium.missing()
+if MISSING and os.environ.get("LOCOMO_REQUIRE_BROWSER") == "1":
+    raise RuntimeError(f"LOCOMO_REQUIRE_BROWSER=1 but {MISSING}")
+needs_browser = pytest.mark.skipif(MISSING is not None, reason=f"browser tests need Chromium: {MISSING}")
+
+
+@pytest.fixture(scope="module")
+def context():  # type: ignore[no-untyped-def]
+    with chromium.browser() as ctx:
+        yield ctx
+
+
+class Opened:
+    def __init__(self, page, problems, requests):  # type: ignore[no-untyped-def]
+        self.page, self.problems, self.requests = page, problems, requests
+
+
+@pytest.fixture()
+def open_page(context, tmp_path):  # type: ignore[no-untyped-def]
+    pages = []
+
+    def opener(doc, name="page.html"):  # type: ignore[no-untyped-def]
+        path = tmp_path / name
+        write_page(path, doc)
+        page = context.new_page()
+        problems: list[str] = []
+        requests: list[str] = []
+        page.on("console", lambda m: problems.append(f"{m.type}: {m.text}") if m.type in ("error", "warning")
+                else None)
+        page.on("pageerror", lambda e: problems.append(f"pageerror: {e}"))
+        page.on("request", lambda r: requests.append(r.url))
+        page.goto(path.as_uri())
+        page.wait_for_selector("body[data-ready='1']", timeout=10_000)
+        pages.append(page)
+        return Opened(page, problems, requests)
+
+    yield opener
+    for page in pages:
+        page.close()
+
+
+def _character(page):  # type: ignore[no-untyped-def]
+    return page.evaluate("() => window.locomoView.character()")
+
+
+@needs_browser
+def test_browser_plan_page_loads_clean_names_the_clips_and_scrubbing_moves_the_character(open_page, tmp_path):
+    opened = open_page(_plan_doc())
+    page = opened.page
+    assert opened.problems == []
+    assert opened.requests == [(tmp_path / "page.html").as_uri()]  # nothing fetched but the page
+    names = page.eval_on_selector_all("#timeline .clip", "nodes => nodes.map(n => n.dataset.clip)")
+    assert names == [a.clip for a in PLAN.actions]
+    shown = page.text_content("#timeline")
+    for clip in ("stand_start_run_f", "run_loop", "run_turn_l45", "run_stop_l"):
+        assert clip in shown
+    assert _character(page) == {"x": 2, "y": 2}
+    # the scrub bar, by keyboard: to the end is the goal
+    page.focus("#scrub")
+    page.keyboard.press("End")
+    assert _character(page) == {"x": 28, "y": 18}
+    assert page.inner_text("#time") == "10.13 / 10.13 s"
+    # dragging on the timeline: half way is somewhere on the long run
+    box = page.locator("#timeline").bounding_box()
+    assert box is not None
+    y = box["y"] + 120
+    page.mouse.move(box["x"] + 100, y)
+    page.mouse.down()
+    page.mouse.move(box["x"] + box["width"] * 0.3, y)
+    page.mouse.up()
+    here = _character(page)
+    assert 5 < here["x"] < 19 and here["y"] < 6
+    assert "run_loop (gait, segment 0)" in page.inner_text("#readout")
+    assert opened.problems == []
+
+
+@needs_browser
+def test_browser_clicking_a_clip_shows_its_fields_and_says_what_the_planner_does_not_expose(open_page):
+    page = open_page(_plan_doc()).page
+    page.click("#timeline .clip[data-clip='run_turn_l45']")
+    assert page.inner_text("#details-title").lower() == "clip 2: run_turn_l45"
+    details = page.inner_text("#details")
+    assert "posttransfer" in details and "turn" in details and "right" in details
+    assert "segment 0 ends in: turn" in details
+    assert "does not expose its cost terms or the runner-up" in details
+    assert page.eval_on_selector("#map .action.selected", "n => n.dataset.index") == "2"
+
+
+@needs_browser
+def test_browser_play_advances_and_pause_stops(open_page):
+    page = open_page(_sim_doc()).page
+    page.click("#play")
+    page.wait_for_function("() => Number(document.getElementById('scrub').value) > 10", timeout=5000)
+    page.click("#play")
+    frame = page.eval_on_selector("#scrub", "n => Number(n.value)")
+    page.wait_for_timeout(200)
+    assert page.eval_on_selector("#scrub", "n => Number(n.value)") == frame
+    page.click("#step-fwd")
+    assert page.eval_on_selector("#scrub", "n => Number(n.value)") == frame + 1
+
+
+@needs_browser
+def test_browser_simulation_page_shows_events_obstacles_and_feet(open_page):
+    opened = open_page(_sim_doc())
+    page = opened.page
+    assert opened.problems == []
+    labels = page.eval_on_selector_all("#timeline [data-lane='events'] text",
+                                       "nodes => nodes.map(n => n.firstChild.nodeValue)")
+    assert labels == ["events", "obstacle hit", "replan", "obstacle hit", "replan"]
+    assert page.locator("#timeline [data-lane='left foot'] rect").count() > 10
+    page.click("#timeline .clip[data-clip='run_stop_skid'] >> nth=0")
+    assert "played outside the plan" in page.inner_text("#details")
+
+
+@needs_browser
+def test_browser_crowd_page_lists_agents_and_scrubbing_moves_them(open_page):
+    positions = [[(2.0 + 0.1 * f, 2.0 + k) for k in range(3)] for f in range(120)]
+    opened = open_page(crowd_document(COURTYARD, positions, [0.2] * 119 + [3.0], {"agents": 3}, "crowd",
+                                      budget_ms=1.0))
+    page = opened.page
+    assert opened.problems == []
+    assert page.locator("#agents tr[data-agent]").count() == 3
+    assert page.evaluate("() => window.locomoView.agent(1)") == {"x": 2, "y": -3}  # y is drawn upwards
+    page.focus("#scrub")
+    page.keyboard.press("End")
+    assert page.evaluate("() => window.locomoView.agent(1)") == {"x": 13.9, "y": -3}
+    assert "1 frames over" in page.text_content("#timeline")
+    page.click("#agents tr[data-agent='2']")
+    assert page.inner_text("#details-title").lower() == "agent 2"
+
+
+@needs_browser
+def test_browser_evaluate_page_opens_each_scenario(open_page):
+    doc = evaluate_document([scenario("obstacles", {"replans": 2}, _sim_doc()),
+                             scenario("plain plan", {"replans": 0}, _plan_doc())], "evaluate")
+    opened = open_page(doc)
+    page = opened.page
+    assert page.locator(".scenario").count() == 2
+    assert page.inner_text("#title") == "evaluate — obstacles"
+    page.click(".scenario[data-scenario='1']")
+    assert page.inner_text("#title") == "evaluate — plain plan"
+    names = page.eval_on_selector_all("#timeline .clip", "nodes => nodes.map(n => n.dataset.clip)")
+    assert names == [a.clip for a in PLAN.actions]
+    page.focus("#scrub")
+    page.keyboard.press("End")
+    assert _character(page) == {"x": 28, "y": 18}
+    assert opened.problems == []
+
+
+def test_browser_missing_reason_names_what_is_missing(monkeypatch):
+    monkeypatch.setenv("LOCOMO_CHROMIUM", "/nonexistent/chromium")
+    assert chromium.missing() == "no system Chromium (apt-get install chromium, or set LOCOMO_CHROMIUM)"
+    assert math.isfinite(1.0)
