@@ -56,8 +56,8 @@ from .roles import COLOURS, gait_of, role
 VERSION = 1
 PLAN_DT = 1.0 / 30.0
 """Frame step of a plan's timeline (a plan has no frames of its own; the page interpolates)."""
-MAX_CROWD_POINTS = 600_000
-"""Agent positions kept on a crowd page at most (2 numbers each): about 5 MB of JSON."""
+MAX_CROWD_POINTS = 400_000
+"""Agent positions kept on a crowd page at most (2 numbers each): about 4.5 MB of JSON."""
 
 Doc = dict[str, Any]
 
@@ -71,10 +71,21 @@ def _pt(p: Sequence[float]) -> list[float]:
     return [_r(p[0]), _r(p[1])]
 
 
-def level_document(level: Level, corridor: Sequence[int] = ()) -> Doc:
-    """The level as the page draws it: walkable polygons (flat x, y lists), flags, the corridor."""
+POLYLINE_MARGIN = 3.0
+"""Metres shown around a polyline path (its level is one unbounded polygon)."""
+
+
+def level_document(level: Level, corridor: Sequence[int] = (), focus: Sequence[Sequence[float]] = ()) -> Doc:
+    """The level as the page draws it: walkable polygons (flat x, y lists), flags, the corridor.
+
+    A polyline's level has no edges of its own to frame; its view is ``focus`` (the paths) with a margin.
+    """
     polys = [[_r(v) for p in level.polygon(i) for v in p] for i in range(len(level.polys))]
     x0, y0, x1, y1 = level.plan_bounds()
+    if level.kind == "polyline" and focus:
+        m = POLYLINE_MARGIN
+        x0, x1 = min(p[0] for p in focus) - m, max(p[0] for p in focus) + m
+        y0, y1 = min(p[1] for p in focus) - m, max(p[1] for p in focus) + m
     return {
         "polygons": polys,
         "flags": {str(i): sorted(f) for i, f in enumerate(level.flags) if f},
@@ -203,7 +214,7 @@ def plan_document(tables: Tables, level: Level, points: Sequence[Sequence[float]
         "summary": {"actions": len(plan.actions), "duration_s": _r(plan.duration, 3),
                     "path_m": _r(sum(math.dist(p, q) for p, q in zip(points, points[1:], strict=False)), 3),
                     "warnings": len(plan.warnings)},
-        "level": level_document(level, corridor),
+        "level": level_document(level, corridor, [*points, *funnel]),
         "path": _path_doc(points, flags, funnel),
         "timeline": {"source": "planned", "duration": _r(t, 4), "body_radius": BODY_RADIUS, "frames": frames,
                      "actions": actions, "segments": _segments(plan, actions), "events": events,
@@ -332,7 +343,7 @@ def simulation_document(tables: Tables, level: Level, points: Sequence[Sequence[
     replanned = sim.path if [tuple(p) for p in sim.path] != [tuple(p) for p in points] else []
     return {
         "version": VERSION, "kind": "simulation", "title": title, "summary": summary,
-        "level": level_document(level, corridor),
+        "level": level_document(level, corridor, [*points, *replanned, *((f.x, f.y) for f in fr)]),
         "path": _path_doc(points, flags, funnel, replanned),
         "timeline": {"source": "simulated", "duration": _r(fr[-1].t if fr else 0.0, 4), "body_radius": BODY_RADIUS,
                      "frames": frames, "actions": actions,

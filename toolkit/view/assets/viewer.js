@@ -439,7 +439,7 @@
       { label: "walkable", colour: C.walkable, border: "#90a4ae" },
       { label: "corridor", colour: C.corridor, border: "#93c5fd" },
       { label: "not walkable", colour: C.blocked },
-      { label: "flagged area", colour: C.flagged, border: C.flagEdge },
+      { label: "flagged area", colour: C.flagged, border: C.flagEdge, skip: !Object.keys(doc.level.flags).length },
       { label: "character (disc, facing)", colour: C.character, shape: "disc" },
       { label: "start", colour: "#2e7d32", shape: "disc" }, { label: "goal", colour: C.event, shape: "disc" }
     ].filter(function (it) { return it.label && !it.skip; });
@@ -793,5 +793,6 @@
   if (DOC.kind === "crowd") crowdPage(DOC);
   else if (DOC.kind === "evaluate") evaluatePage(DOC);
   else timelinePage(DOC);
+  document.body.setAttribute("data-ready-ms", String(Math.round(performance.now())));
   document.body.setAttribute("data-ready", "1");
 })();
