@@ -396,7 +396,7 @@ def _path(level_file: Path, start: list[float] | None, goal: list[float] | None,
         from toolkit.navigation.plot import plot_path
 
         plot_path(level, result.raw.points, path.points, path.flags, path.corridor, plot,
-                  f"{level_file.name}: {length:g} long")
+                  f"{level_file.name}: path {path.length:.2f} m")
         typer.echo(f"wrote {plot}", err=True)
     return 0
 
@@ -422,10 +422,6 @@ def path(
     code = _guarded(ctx, lambda: _path(level, start_xy, goal_xy, animset, fmt, plot, up, cell_size, min_segment,
                                        corridor))
     raise typer.Exit(code)
-
-
-_KIND_COLOURS = {"pretransfer": "#2e7d32", "transfer": "#1565c0", "posttransfer": "#6a1b9a", "direct": "#ef6c00",
-                 "stance": "#00838f", "extra": "#f9a825", "failsafe": "#c62828"}
 
 
 def _resolve(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
@@ -499,18 +495,10 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
         for w in plan.warnings:
             typer.echo(f"warning: {w}")
     if plot is not None:
-        from toolkit.navigation.plot import plot_path
+        from toolkit.view.plots import plot_plan
 
-        def draw(ax: Any) -> None:
-            seen = set()
-            for a in plan.actions:
-                label = a.kind if a.kind not in seen else None
-                seen.add(a.kind)
-                ax.plot([a.start[0], a.end[0]], [a.start[1], a.end[1]], "-", lw=4, alpha=0.75,
-                        color=_KIND_COLOURS.get(a.kind, "#000000"), label=label, solid_capstyle="butt")
-
-        plot_path(level, result.raw.points, path.points, path.flags, path.corridor, plot,
-                  f"{tables.animset} on {where}: {len(plan.actions)} actions, {plan.duration:.1f} s", extra=draw)
+        plot_plan(level, tables, result.raw.points, path.points, path.corridor, plan, plot,
+                  f"{tables.animset} on {where}: {len(plan.actions)} actions, {plan.duration:.1f} s")
         typer.echo(f"wrote {plot}", err=True)
     if html is not None:
         from toolkit.view import plan_document
@@ -611,32 +599,9 @@ def _measure(paths: list[Path], fmt: MeasureFormat, plot: Path | None, unit_scal
             feet = "; ".join(f"{k} " + ", ".join(f"{a:.2f}-{b:.2f}" for a, b in v) for k, v in r.contacts.items())
             typer.echo(f"  planted: {feet or '-'}; entry foot {r.entry_foot or '-'}, exit foot {r.exit_foot or '-'}")
     if plot is not None:
-        import matplotlib
+        from toolkit.view.plots import plot_measure
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        from toolkit.navigation.plot import save
-
-        fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
-        for r in results:
-            t = [i / r.fps for i in range(len(r.speed_profile))]
-            axes[1].plot(t, r.speed_profile, label=Path(r.file).stem)
-        axes[1].set_xlabel("time (s)")
-        axes[1].set_ylabel("ground speed (m/s)")
-        axes[1].legend(fontsize=7)
-        from toolkit.mocap.bvh import load_bvh
-        from toolkit.mocap.measure import _hips
-
-        for r in results:
-            motion = load_bvh(r.file)
-            P = motion.world_positions() * r.unit_scale
-            a, b = {"y": (2, 0), "z": (0, 1), "x": (1, 2)}[r.up]
-            h = _hips(motion)
-            axes[0].plot(P[:, h, b], P[:, h, a], label=Path(r.file).stem)
-        axes[0].set_aspect("equal")
-        axes[0].set_title("root track on the ground (m)")
-        save(fig, plot)
+        plot_measure(results, plot)
         typer.echo(f"wrote {plot}", err=True)
     return 0
 
@@ -716,22 +681,10 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
         for e in sim.events:
             typer.echo("  event: " + ", ".join(f"{k}={v}" for k, v in e.items()))
     if plot is not None:
-        from toolkit.navigation.plot import plot_path
+        from toolkit.view.plots import plot_simulation
 
-        def draw(ax: Any) -> None:
-            ax.plot([f.x for f in sim.frames], [f.y for f in sim.frames], "-", color="#ef6c00", lw=1.2,
-                    label="executed")
-            for e in sim.events:
-                frame = min(sim.frames, key=lambda f: abs(f.t - float(e["t"])))  # type: ignore[arg-type]
-                ax.plot([frame.x], [frame.y], "x", color="#c62828", ms=9)
-                ax.annotate(str(e["event"]), (frame.x, frame.y), fontsize=7, color="#c62828")
-            for o in obs:
-                import matplotlib.patches as patches
-
-                ax.add_patch(patches.Circle((o.x, o.y), o.r, color="#616161", alpha=0.5))
-
-        plot_path(level, result.raw.points, sim.path, [frozenset()] * len(sim.path), path.corridor, plot,
-                  f"{tables.animset} on {where}: planned vs executed", extra=draw)
+        plot_simulation(level, tables, result.raw.points, path.points, path.corridor, sim, obs, plot,
+                        f"{tables.animset} on {where}: planned vs executed")
         typer.echo(f"wrote {plot}", err=True)
     if html is not None:
         from toolkit.view import simulation_document
@@ -793,7 +746,8 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
     progress, done = _progress(frames) if frames >= 600 else (None, lambda: None)
     try:
         result = run_crowd(tables, level, agents, frames, budget_ms=budget_ms, budget_units=budget_units, seed=seed,
-                           progress=(lambda _f: progress("")) if progress else None, keep_positions=plot is not None or html is not None)
+                           progress=(lambda _f: progress("")) if progress else None,
+                           keep_positions=plot is not None or html is not None)
     finally:
         done()
     metrics = result.metrics()
@@ -805,13 +759,9 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
         for key, value in metrics.items():
             typer.echo(f"  {key:<26} {value}")
     if plot is not None:
-        from toolkit.navigation.plot import new_figure, save
+        from toolkit.view.plots import plot_crowd
 
-        fig, ax = new_figure(level, f"crowd of {agents}: tracks over {frames} frames")
-        tracks = list(zip(*result.positions, strict=True)) if result.positions else []
-        for track in tracks:
-            ax.plot([p[0] for p in track], [p[1] for p in track], lw=0.6, alpha=0.6)
-        save(fig, plot)
+        plot_crowd(level, result.positions, plot, f"crowd of {agents} on {level_file.name}: {frames} frames")
         typer.echo(f"wrote {plot}", err=True)
     if html is not None:
         from toolkit.view import crowd_document

@@ -25,12 +25,18 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from common import ROOT, machine  # noqa: E402
 from toolkit.compile.compiler import compile_file  # noqa: E402
 from toolkit.execution import Obstacle, simulate  # noqa: E402
-from toolkit.navigation import ProcessOptions, load_level, load_polyline, path_from_polyline, path_on_level  # noqa: E402
-from toolkit.navigation import segment_walkable  # noqa: E402
+from toolkit.navigation import (  # noqa: E402
+    ProcessOptions,
+    load_level,
+    load_polyline,
+    path_from_polyline,
+    path_on_level,
+    segment_walkable,  # noqa: E402
+)
 from toolkit.planning import plan_path  # noqa: E402
 from toolkit.runtime import run_crowd  # noqa: E402
-from toolkit.view import crowd_document, plan_document, simulation_document, write_page  # noqa: E402
 from toolkit.view import browser as chromium  # noqa: E402
+from toolkit.view import crowd_document, plan_document, simulation_document, write_page  # noqa: E402
 
 
 def zigzag_simulation(tables, seconds: float, folder: Path):  # type: ignore[no-untyped-def]

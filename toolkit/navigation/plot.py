@@ -1,15 +1,41 @@
-"""Plots of levels and paths (matplotlib, no display needed): polygons, corridor, raw and processed path."""
+"""Plots of levels and paths (matplotlib, no display needed): polygons, corridor, raw and processed path.
+
+The level reads as a floor plan: what is not walkable is the grey background, walkable polygons are
+pale, the corridor the path crosses is blue-tinted, flagged areas (jump, crouch) are hatched orange;
+the legend says so. ``place_labels`` puts text where it overprints nothing already placed. The
+colours here are the level's and paths' in every picture and on the HTML pages (toolkit/view).
+"""
 
 from __future__ import annotations
 
 import io
 import os
 from collections.abc import Callable, Sequence
+from typing import Any
 
 from .level import Level, Point
 
+WALKABLE = "#fafafa"
+WALKABLE_EDGE = "#cfd8dc"
+CORRIDOR = "#dbeafe"
+CORRIDOR_EDGE = "#93c5fd"
+BLOCKED = "#b0bec5"
+"""Not walkable: the background behind the walkable polygons."""
+FLAGGED = "#ffe0b2"
+FLAGGED_EDGE = "#ffb74d"
+PLANNED = "#1565c0"
+"""The processed (planned) path."""
+FUNNEL = "#9e9e9e"
+START = "#2e7d32"
+GOAL = "#c62828"
 
-def new_figure(level: Level, title: str, corridor: Sequence[int] = ()):  # type: ignore[no-untyped-def]
+
+def new_figure(level: Level, title: str, corridor: Sequence[int] = (), ax: Any = None,
+               focus: Sequence[Point] = ()):  # type: ignore[no-untyped-def]
+    """A figure (or the given axes) with the level drawn as a floor plan; returns (fig, ax).
+
+    ``focus``: points to frame when the level has no edges of its own (a polyline's level).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -17,25 +43,31 @@ def new_figure(level: Level, title: str, corridor: Sequence[int] = ()):  # type:
     from matplotlib.collections import PolyCollection
 
     x0, y0, x1, y1 = level.plan_bounds()
+    if level.kind == "polyline" and focus:
+        x0, x1 = min(p[0] for p in focus) - 3.0, max(p[0] for p in focus) + 3.0
+        y0, y1 = min(p[1] for p in focus) - 3.0, max(p[1] for p in focus) + 3.0
     span = max(x1 - x0, y1 - y0, 1e-6)
-    size = 9.0
-    fig, ax = plt.subplots(figsize=(size, size * max(0.3, min(3.0, (y1 - y0 + 1e-9) / (x1 - x0 + 1e-9)))))
-    if level.kind != "polyline" or len(level.polys) > 1 or span < 1e5:
-        polys = [level.polygon(i) for i in range(len(level.polys))]
-        ax.add_collection(PolyCollection(polys, facecolors="#eceff1", edgecolors="#b0bec5", linewidths=0.4))
-        flagged = [i for i in range(len(level.polys)) if level.flags[i]]
-        if flagged:
-            ax.add_collection(PolyCollection([polys[i] for i in flagged], facecolors="#ffe0b2", edgecolors="#ffb74d",
-                                             linewidths=0.6, hatch="//", zorder=2))
-            for i in flagged:
-                c = level.center(i)
-                ax.annotate(",".join(sorted(level.flags[i])), c, fontsize=7, color="#e65100", ha="center")
-        chosen = set(corridor)
-        if chosen:
-            ax.add_collection(PolyCollection([polys[i] for i in sorted(chosen)], facecolors="#bbdefb",
-                                             edgecolors="#90caf9", linewidths=0.5, alpha=0.6, zorder=1))
-        ax.set_xlim(x0 - 0.02 * span, x1 + 0.02 * span)
-        ax.set_ylim(y0 - 0.02 * span, y1 + 0.02 * span)
+    if ax is None:
+        size = 9.0
+        fig, ax = plt.subplots(figsize=(size, size * max(0.3, min(3.0, (y1 - y0 + 1e-9) / (x1 - x0 + 1e-9)))))
+    else:
+        fig = ax.figure
+    ax.set_facecolor(BLOCKED)
+    polys = [level.polygon(i) for i in range(len(level.polys))]
+    ax.add_collection(PolyCollection(polys, facecolors=WALKABLE, edgecolors=WALKABLE_EDGE, linewidths=0.4))
+    chosen = sorted(set(corridor))
+    if chosen:
+        ax.add_collection(PolyCollection([polys[i] for i in chosen], facecolors=CORRIDOR, edgecolors=CORRIDOR_EDGE,
+                                         linewidths=0.5, zorder=1))
+    flagged = [i for i in range(len(level.polys)) if level.flags[i]]
+    if flagged:
+        ax.add_collection(PolyCollection([polys[i] for i in flagged], facecolors=FLAGGED, edgecolors=FLAGGED_EDGE,
+                                         linewidths=0.6, hatch="//", zorder=2))
+        for i in flagged:
+            ax.annotate(",".join(sorted(level.flags[i])), level.center(i), fontsize=7, color="#e65100", ha="center",
+                        zorder=3)
+    ax.set_xlim(x0 - 0.02 * span, x1 + 0.02 * span)
+    ax.set_ylim(y0 - 0.02 * span, y1 + 0.02 * span)
     if level.kind == "grid":
         ax.invert_yaxis()  # rows grow downwards, as the map file reads
     ax.set_aspect("equal")
@@ -45,10 +77,68 @@ def new_figure(level: Level, title: str, corridor: Sequence[int] = ()):  # type:
     return fig, ax
 
 
-def draw_path(ax, points: Sequence[Point], style: str = "-", colour: str = "#1565c0", label: str = "",  # type: ignore[no-untyped-def]
-              width: float = 1.8) -> None:
+def level_legend(level: Level, corridor: Sequence[int] = ()) -> list[Any]:
+    """Legend handles for what ``new_figure`` draws: walkable, corridor, not walkable, flagged."""
+    from matplotlib.patches import Patch
+
+    flagged = any(level.flags)
+    bounded = level.kind != "polyline"
+    handles = []
+    if bounded:
+        handles.append(Patch(facecolor=WALKABLE, edgecolor="#90a4ae", label="walkable"))
+    if corridor:
+        handles.append(Patch(facecolor=CORRIDOR, edgecolor=CORRIDOR_EDGE, label="corridor (polygons on the path)"))
+    if bounded:
+        handles.append(Patch(facecolor=BLOCKED, label="not walkable"))
+    if flagged:
+        handles.append(Patch(facecolor=FLAGGED, edgecolor=FLAGGED_EDGE, hatch="//", label="flagged area"))
+    return handles
+
+
+def legend(ax: Any, level: Level, corridor: Sequence[int] = (), extra: Sequence[Any] = (), **kwargs: Any) -> Any:
+    """The axes' own labelled artists, then the level's handles; outside the plot on the right."""
+    handles, _ = ax.get_legend_handles_labels()
+    options: dict[str, Any] = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "fontsize": 8, "frameon": False}
+    options.update(kwargs)
+    return ax.legend(handles=[*handles, *extra, *level_legend(level, corridor)], **options)
+
+
+def draw_path(ax, points: Sequence[Point], style: str = "-", colour: str = PLANNED, label: str = "",  # type: ignore[no-untyped-def]
+              width: float = 1.8, zorder: float = 4) -> None:
     if points:
-        ax.plot([p[0] for p in points], [p[1] for p in points], style, color=colour, lw=width, label=label)
+        ax.plot([p[0] for p in points], [p[1] for p in points], style, color=colour, lw=width, label=label,
+                zorder=zorder)
+
+
+OFFSETS = ((0, 7), (0, -13), (9, -3), (-9, -3), (9, 7), (-9, 7), (9, -13), (-9, -13), (0, 19), (0, -25),
+           (18, -3), (-18, -3))
+"""Where ``place_labels`` tries a label, in points from its anchor, in order."""
+
+
+def place_labels(ax: Any, labels: Sequence[tuple[float, float, str, str, int]], fontsize: float = 7.0) -> int:
+    """Annotate ``(x, y, text, colour, priority)`` labels (lowest priority first) where each overlaps
+    no label already placed, trying the ``OFFSETS`` in turn; returns how many found no free place."""
+    fig = ax.figure
+    renderer = fig.canvas.get_renderer()
+    placed: list[Any] = []
+    dropped = 0
+    for x, y, text, colour, _ in sorted(labels, key=lambda item: item[4]):
+        for dx, dy in OFFSETS:
+            ann = ax.annotate(text, (x, y), xytext=(dx, dy), textcoords="offset points", fontsize=fontsize,
+                              color=colour, ha="center" if dx == 0 else ("left" if dx > 0 else "right"),
+                              va="center", zorder=8,
+                              bbox={"boxstyle": "round,pad=0.15", "facecolor": "white", "edgecolor": "none",
+                                    "alpha": 0.8})
+            box = ann.get_window_extent(renderer).expanded(1.04, 1.1)
+            inside = ax.get_window_extent(renderer)
+            if not any(box.overlaps(other) for other in placed) and inside.contains(box.x0, box.y0) and \
+                    inside.contains(box.x1, box.y1):
+                placed.append(box)
+                break
+            ann.remove()
+        else:
+            dropped += 1
+    return dropped
 
 
 def save(fig, out: str | os.PathLike[str]) -> None:  # type: ignore[no-untyped-def]
@@ -63,7 +153,8 @@ def save(fig, out: str | os.PathLike[str]) -> None:  # type: ignore[no-untyped-d
         plt.close(fig)
         raise InputError(f"{out}: plots are svg, png or pdf")
     buffer = io.BytesIO()
-    fig.savefig(buffer, format=fmt, bbox_inches="tight", metadata={"Date": None} if fmt == "svg" else None)
+    fig.savefig(buffer, format=fmt, bbox_inches="tight", dpi=110,
+                metadata={"Date": None} if fmt == "svg" else None)
     plt.close(fig)
     write_bytes_atomic(out, buffer.getvalue())
 
@@ -71,18 +162,19 @@ def save(fig, out: str | os.PathLike[str]) -> None:  # type: ignore[no-untyped-d
 def plot_path(level: Level, raw: Sequence[Point], points: Sequence[Point], flags: Sequence[frozenset[str]],
               corridor: Sequence[int], out: str | os.PathLike[str], title: str,
               extra: Callable[..., None] | None = None) -> None:
-    fig, ax = new_figure(level, title, corridor)
-    draw_path(ax, raw, "--", "#9e9e9e", "funnel path", 1.0)
-    draw_path(ax, points, "-", "#1565c0", "processed path")
+    fig, ax = new_figure(level, title, corridor, focus=[*raw, *points])
+    draw_path(ax, raw, "--", FUNNEL, "funnel path", 1.0)
+    draw_path(ax, points, "-", PLANNED, "processed path")
+    labels = []
     for p, f in zip(points, flags, strict=False):
         if f:
-            ax.annotate(",".join(sorted(f)), p, fontsize=7, color="#c62828", xytext=(3, 3),
-                        textcoords="offset points")
-            ax.plot([p[0]], [p[1]], "o", color="#c62828", ms=4)
+            labels.append((p[0], p[1], ",".join(sorted(f)), "#c62828", 1))
+            ax.plot([p[0]], [p[1]], "o", color="#c62828", ms=4, zorder=6)
     if points:
-        ax.plot([points[0][0]], [points[0][1]], "s", color="#2e7d32", ms=7, label="start")
-        ax.plot([points[-1][0]], [points[-1][1]], "*", color="#c62828", ms=11, label="goal")
+        ax.plot([points[0][0]], [points[0][1]], "s", color=START, ms=7, label="start", zorder=7)
+        ax.plot([points[-1][0]], [points[-1][1]], "*", color=GOAL, ms=11, label="goal", zorder=7)
     if extra is not None:
         extra(ax)
-    ax.legend(loc="best", fontsize=8)
+    place_labels(ax, labels)
+    legend(ax, level, corridor)
     save(fig, out)

@@ -7,6 +7,7 @@ metres, rounded, with per-frame values as columns (a 60 s simulation is a few hu
 The document (``version`` 1); every key is always present unless marked optional:
 
 - ``kind``: ``"plan"`` | ``"simulation"`` | ``"crowd"`` | ``"evaluate"``; ``title``: str;
+  ``palette``: ``{"colours": {name: colour}, "events": {event: colour}}`` (the pictures' colours);
   ``summary``: ``{name: number | str}`` shown in the header (the metrics);
 - ``level``: ``{"polygons": [[x, y, x, y, ...], ...], "flags": {poly: [flag, ...]}, "corridor": [poly],
   "bounds": [x0, y0, x1, y1], "flip_y": bool, "axes": [x label, y label]}``;
@@ -17,7 +18,7 @@ The document (``version`` 1); every key is always present unless marked optional
   (columns of equal length; ``left``/``right`` 1 while planted, ``[]`` when unknown; ``action`` indexes
   ``actions``), ``"actions": [ActionDoc]``, ``"segments": [SegmentDoc]``, ``"events": [{"t", "event",
   "text", ...}]``, ``"foot_marks": [{"t", "foot", "what"}]``, ``"obstacles": [[x, y, r]]``,
-  ``"roles": {role: colour}``};
+  ``"roles": {role: colour}``, ``"role_labels": {role: text colour}``};
   - ``ActionDoc``: the ``Action`` fields (``kind``, ``clip``, ``start``, ``end``, ``heading_in``,
     ``heading_out``, ``trigger_at``, ``speed_scale``, ``playback_rate``, ``duration``, ``segment``,
     ``foot``, ``note``, ``end_kind``, ``turn_warp_deg``, ``start_correction_deg``, ``step_stretch``) and
@@ -51,7 +52,7 @@ from ..execution.executor import BODY_RADIUS, Obstacle, Simulation
 from ..kinds import ActionKind
 from ..navigation.level import Level
 from ..planning.model import Action, Plan, heading_of, wrap
-from .roles import COLOURS, gait_of, role
+from .roles import COLOURS, EVENT_COLOURS, LABEL_COLOURS, PALETTE, gait_of, role
 
 VERSION = 1
 PLAN_DT = 1.0 / 30.0
@@ -73,6 +74,10 @@ def _pt(p: Sequence[float]) -> list[float]:
 
 POLYLINE_MARGIN = 3.0
 """Metres shown around a polyline path (its level is one unbounded polygon)."""
+
+
+def _palette() -> Doc:
+    return {"colours": dict(PALETTE), "events": dict(EVENT_COLOURS)}
 
 
 def level_document(level: Level, corridor: Sequence[int] = (), focus: Sequence[Sequence[float]] = ()) -> Doc:
@@ -210,7 +215,7 @@ def plan_document(tables: Tables, level: Level, points: Sequence[Sequence[float]
               if d["kind"] == ActionKind.FAILSAFE]
     events += [{"t": 0.0, "event": "warning", "text": w} for w in plan.warnings]
     return {
-        "version": VERSION, "kind": "plan", "title": title,
+        "version": VERSION, "kind": "plan", "title": title, "palette": _palette(),
         "summary": {"actions": len(plan.actions), "duration_s": _r(plan.duration, 3),
                     "path_m": _r(sum(math.dist(p, q) for p, q in zip(points, points[1:], strict=False)), 3),
                     "warnings": len(plan.warnings)},
@@ -219,7 +224,8 @@ def plan_document(tables: Tables, level: Level, points: Sequence[Sequence[float]
         "timeline": {"source": "planned", "duration": _r(t, 4), "body_radius": BODY_RADIUS, "frames": frames,
                      "actions": actions, "segments": _segments(plan, actions), "events": events,
                      "foot_marks": _foot_marks(actions), "obstacles": [],
-                     "roles": {str(k): v for k, v in COLOURS.items()}},
+                     "roles": {str(k): v for k, v in COLOURS.items()},
+                     "role_labels": {str(k): v for k, v in LABEL_COLOURS.items()}},
     }
 
 
@@ -342,7 +348,7 @@ def simulation_document(tables: Tables, level: Level, points: Sequence[Sequence[
     summary: Doc = {k: v for k, v in sim.metrics.items()}
     replanned = sim.path if [tuple(p) for p in sim.path] != [tuple(p) for p in points] else []
     return {
-        "version": VERSION, "kind": "simulation", "title": title, "summary": summary,
+        "version": VERSION, "kind": "simulation", "title": title, "palette": _palette(), "summary": summary,
         "level": level_document(level, corridor, [*points, *replanned, *((f.x, f.y) for f in fr)]),
         "path": _path_doc(points, flags, funnel, replanned),
         "timeline": {"source": "simulated", "duration": _r(fr[-1].t if fr else 0.0, 4), "body_radius": BODY_RADIUS,
@@ -350,7 +356,8 @@ def simulation_document(tables: Tables, level: Level, points: Sequence[Sequence[
                      "segments": _segments(plan, actions, replans),
                      "events": events, "foot_marks": _foot_marks(actions),
                      "obstacles": [[_r(o.x), _r(o.y), _r(o.r)] for o in obstacles],
-                     "roles": {str(k): v for k, v in COLOURS.items()}},
+                     "roles": {str(k): v for k, v in COLOURS.items()},
+                     "role_labels": {str(k): v for k, v in LABEL_COLOURS.items()}},
     }
 
 
@@ -371,7 +378,7 @@ def crowd_document(level: Level, positions: Sequence[Sequence[tuple[float, float
         out.append({"id": k, "track": [_r(v, 2) for f in kept for v in positions[f][k]],
                     "start": _pt(track[0]), "end": _pt(track[-1]), "distance_m": _r(distance, 2)})
     return {
-        "version": VERSION, "kind": "crowd", "title": title,
+        "version": VERSION, "kind": "crowd", "title": title, "palette": _palette(),
         "summary": {k: v for k, v in metrics.items()},
         "level": level_document(level),
         "crowd": {"frames": frames, "dt": dt, "stride": stride, "kept": kept, "agents": out,
@@ -400,6 +407,6 @@ def scenario(name: str, summary: Mapping[str, Any], document: Doc) -> Scenario:
 def evaluate_document(scenarios: Sequence[Scenario], title: str, summary: Mapping[str, Any] | None = None) -> Doc:
     """An evaluate page: the scenarios in the order given (worst first), each openable."""
     return {
-        "version": VERSION, "kind": "evaluate", "title": title, "summary": dict(summary or {}),
+        "version": VERSION, "kind": "evaluate", "title": title, "palette": _palette(), "summary": dict(summary or {}),
         "scenarios": [{"name": s.name, "summary": dict(s.summary), "document": s.document} for s in scenarios],
     }

@@ -13,6 +13,19 @@ from enum import Enum
 
 from ..compile.tables import Tables
 from ..kinds import ActionKind, ClipKind, StateKind, TransferKind
+from ..navigation.plot import (
+    BLOCKED,
+    CORRIDOR,
+    CORRIDOR_EDGE,
+    FLAGGED,
+    FLAGGED_EDGE,
+    FUNNEL,
+    GOAL,
+    PLANNED,
+    START,
+    WALKABLE,
+    WALKABLE_EDGE,
+)
 from ..planning.model import Action
 
 
@@ -48,18 +61,22 @@ COLOURS: dict[Role, str] = {
 }
 """Clip colours by role (also the page's lane colours)."""
 
-PLANNED = "#1565c0"
-"""The processed (planned) path."""
+LABEL_COLOURS: dict[Role, str] = {**COLOURS, Role.GAIT: "#455a64", Role.TRAVERSAL: "#9a6700"}
+"""Clip-name colours by role: the fill colours, darker where a light fill would not read on white."""
+
 EXECUTED = "#d81b60"
-"""The executed root path."""
-FUNNEL = "#9e9e9e"
-WALKABLE = "#fafafa"
-CORRIDOR = "#dbeafe"
-BLOCKED = "#b0bec5"
-"""Not walkable: the background behind the walkable polygons."""
-FLAGGED = "#ffe0b2"
-EVENT = "#c62828"
+"""The executed root path (magenta: apart from the planned path's blue and from every clip colour)."""
 OBSTACLE = "#616161"
+EVENT_COLOURS = {"replan": "#6a1b9a", "obstacle_hit": "#c62828", "missed_start": "#ef6c00",
+                 "left_corridor": "#ef6c00", "failsafe": "#212121", "warning": "#8d6e63"}
+"""Executor and planner events, by the executor's event names."""
+FEET = {"left": "#1e88e5", "right": "#fb8c00"}
+
+PALETTE = {"planned": PLANNED, "executed": EXECUTED, "funnel": FUNNEL, "walkable": WALKABLE,
+           "walkEdge": WALKABLE_EDGE, "corridor": CORRIDOR, "corridorEdge": CORRIDOR_EDGE, "blocked": BLOCKED,
+           "flagged": FLAGGED, "flagEdge": FLAGGED_EDGE, "obstacle": OBSTACLE, "start": START, "goal": GOAL,
+           "left": FEET["left"], "right": FEET["right"]}
+"""The colours the HTML page draws with (it reads them from the document), the pictures' own."""
 
 
 def role(action: Action, tables: Tables) -> Role:

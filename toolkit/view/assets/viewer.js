@@ -3,15 +3,14 @@
 (function () {
   "use strict";
   var SVG = "http://www.w3.org/2000/svg";
-  var C = {
-    planned: "#1565c0", executed: "#d81b60", funnel: "#9e9e9e", walkable: "#fafafa", walkEdge: "#cfd8dc",
-    corridor: "#dbeafe", blocked: "#b0bec5", flagged: "#ffe0b2", flagEdge: "#ffb74d", event: "#c62828",
-    obstacle: "#616161", band: "#e3edf9", left: "#1e88e5", right: "#fb8c00", budget: "#c62828",
-    character: "#263238"
-  };
-  var EVENT_COLOURS = { replan: "#6a1b9a", obstacle_hit: "#c62828", missed_start: "#ef6c00",
-    left_corridor: "#ef6c00", failsafe: "#212121", warning: "#8d6e63" };
+  // Page-only colours; the level's, paths', feet's and events' come with the document (its palette).
+  var C = { event: "#c62828", band: "#cfe0f3", budget: "#c62828", character: "#263238" };
+  var EVENT_COLOURS = {};
   var DOC = JSON.parse(document.getElementById("locomo-data").textContent);
+  if (DOC.palette) {  // the pictures' colours, from toolkit/view/roles.py
+    Object.keys(DOC.palette.colours).forEach(function (k) { C[k] = DOC.palette.colours[k]; });
+    Object.keys(DOC.palette.events).forEach(function (k) { EVENT_COLOURS[k] = DOC.palette.events[k]; });
+  }
 
   function el(name, attrs, parent, ns) {
     var e = ns === false ? document.createElement(name) : document.createElementNS(SVG, name);
@@ -138,7 +137,7 @@
     el("path", { d: polyPath(all), fill: C.walkable, stroke: C.walkEdge, "stroke-width": 0.6,
       "vector-effect": "non-scaling-stroke" }, root);
     if (lv.corridor.length) {
-      el("path", { d: polyPath(lv.corridor), fill: C.corridor, stroke: "#93c5fd", "stroke-width": 0.6,
+      el("path", { d: polyPath(lv.corridor), fill: C.corridor, stroke: C.corridorEdge, "stroke-width": 0.6,
         "vector-effect": "non-scaling-stroke" }, root);
     }
     var flagged = Object.keys(lv.flags).map(Number);
@@ -365,7 +364,7 @@
         if (!a.limits || a.t1 <= a.t0) return;
         var b = a.limits[limitKey];
         el("rect", { x: tl.x(a.t0), width: Math.max(0.5, tl.x(a.t1) - tl.x(a.t0)), y: Y(b[1]),
-          height: Math.max(0.5, Y(b[0]) - Y(b[1])), fill: "#cfe0f3", "fill-opacity": 0.9 }, g);
+          height: Math.max(0.5, Y(b[0]) - Y(b[1])), fill: C.band, "fill-opacity": 0.9 }, g);
       });
       el("line", { x1: tl.x(0), x2: tl.x(tl.duration), y1: Y(1), y2: Y(1), stroke: "#9aa7b3",
         "stroke-dasharray": "3 3" }, g);
@@ -407,8 +406,8 @@
     });
     var pts = doc.path.planned;
     if (pts.length) {
-      map.dot(pts[0][0], pts[0][1], 5, "#2e7d32", { stroke: "#fff" });
-      map.dot(pts[pts.length - 1][0], pts[pts.length - 1][1], 6, C.event, { stroke: "#fff" });
+      map.dot(pts[0][0], pts[0][1], 5, C.start, { stroke: "#fff" });
+      map.dot(pts[pts.length - 1][0], pts[pts.length - 1][1], 6, C.goal, { stroke: "#fff" });
     }
     tl.events.forEach(function (e) {
       var i = frameAt(e.t);
@@ -418,8 +417,7 @@
     // clip names on the map, one per action long enough to carry it
     acts.forEach(function (a) {
       var rank = { stop: 1, turn: 2, start: 3, "fail-safe": 1, extra: 2, gait: 9 }[a.role] || 5;
-      map.label((a.start[0] + a.end[0]) / 2, (a.start[1] + a.end[1]) / 2, a.clip,
-        a.role === "gait" ? "#546e7a" : roles[a.role], rank);
+      map.label((a.start[0] + a.end[0]) / 2, (a.start[1] + a.end[1]) / 2, a.clip, tl.role_labels[a.role], rank);
     });
     var ch = el("g", { id: "character" }, map.overlay);
     var disc = el("circle", { cx: 0, cy: 0, r: tl.body_radius, fill: C.character, "fill-opacity": 0.25,
@@ -437,11 +435,11 @@
       { label: "re-planned path", colour: C.planned, shape: "line", dashed: true, skip: !doc.path.replanned.length },
       { label: "funnel path", colour: C.funnel, shape: "line", dashed: true, skip: !doc.path.funnel.length },
       { label: "walkable", colour: C.walkable, border: "#90a4ae" },
-      { label: "corridor", colour: C.corridor, border: "#93c5fd" },
+      { label: "corridor", colour: C.corridor, border: C.corridorEdge },
       { label: "not walkable", colour: C.blocked },
       { label: "flagged area", colour: C.flagged, border: C.flagEdge, skip: !Object.keys(doc.level.flags).length },
       { label: "character (disc, facing)", colour: C.character, shape: "disc" },
-      { label: "start", colour: "#2e7d32", shape: "disc" }, { label: "goal", colour: C.event, shape: "disc" }
+      { label: "start", colour: C.start, shape: "disc" }, { label: "goal", colour: C.goal, shape: "disc" }
     ].filter(function (it) { return it.label && !it.skip; });
     if (tl.obstacles.length) items.push({ label: "obstacle", colour: C.obstacle, shape: "disc" });
     Object.keys(roles).forEach(function (r) { if (used[r]) items.push({ label: "clip: " + r, colour: roles[r] }); });
