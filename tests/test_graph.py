@@ -33,7 +33,40 @@ def test_dot_has_a_cluster_per_stance_and_labelled_edges():
     source = state_diagram(result.animset, result.findings)
     assert "subgraph cluster_stand {" in source
     assert '"stance/stand" -> "transfer/walk" [label="start_f\n0.8 m"' in source
-    assert source.count("->") == 4 + 5 + 1  # starts, posttransfers, one loop for steps and turns
+    assert source.count("->") == 4 + 2  # starts and stops; turns while walking and steps are in their states
+    assert '"stance/stand" -> "stance/stand"' not in source
+
+
+def test_clips_back_to_the_same_state_are_listed_inside_it_not_drawn_as_crossed_loops():
+    from conftest import ANIMSETS
+    from toolkit.validate import validate_file
+
+    result = validate_file(ANIMSETS / "soldier.yaml")
+    source = state_diagram(result.animset, result.findings)
+    run = source[source.index('"transfer/run" [label=<'):]
+    run = run[: run.index("\n")]
+    assert "<b>turns while moving:</b>" in run and "  run_turn_l45 2 m" in run and "  run_turn_180 3.2 m" in run
+    assert '"transfer/run" -> "transfer/run"' not in source
+
+
+def test_edges_are_coloured_by_what_the_clip_does_and_a_key_explains_them():
+    from conftest import ANIMSETS
+    from toolkit.diagram import clip_role
+    from toolkit.validate import validate_file
+    from toolkit.view.palette import COLOURS, Role
+
+    result = validate_file(ANIMSETS / "soldier.yaml")
+    model = result.animset
+    roles = {a.clip: clip_role(model, a) for a in model.actions()}
+    assert (roles["run_stop_l"], roles["run_turn_l90"], roles["walk_to_run"], roles["run_jump_takeoff"],
+            roles["jump_land_run"], roles["stand_start_run_f"], roles["stand_to_crouch"], roles["stand_step_f"]) == (
+        Role.STOP, Role.TURN, Role.GAIT_CHANGE, Role.TAKEOFF, Role.LANDING, Role.START, Role.STANCE, Role.IN_PLACE)
+    source = state_diagram(model, result.findings)
+    assert f'"transfer/run" -> "stance/stand" [label="run_stop_l\n2.4 m" color="{COLOURS[Role.STOP]}"' in source
+    assert f'"transfer/walk" -> "transfer/run" [label="walk_to_run\n1.6 m" color="{COLOURS[Role.GAIT_CHANGE]}"' \
+        in source
+    assert COLOURS[Role.STOP] != COLOURS[Role.TURN]
+    assert "legend [label=<" in source and "stop (gait to stance)" in source
 
 
 def test_problems_are_highlighted():

@@ -2,8 +2,8 @@
 
 The level reads as a floor plan: what is not walkable is the grey background, walkable polygons are
 pale, the corridor the path crosses is blue-tinted, flagged areas (jump, crouch) are hatched orange;
-the legend says so. ``place_labels`` puts text where it overprints nothing already placed. The
-colours here are the level's and paths' in every picture and on the HTML pages (toolkit/view).
+the legend says so. ``place_labels`` puts text where it overprints nothing already placed. The colours
+are toolkit/view/palette.py's, shared with every picture and the HTML pages.
 """
 
 from __future__ import annotations
@@ -13,21 +13,20 @@ import os
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from ..view.palette import (
+    BLOCKED,
+    CORRIDOR,
+    CORRIDOR_EDGE,
+    FLAGGED,
+    FLAGGED_EDGE,
+    FUNNEL,
+    GOAL,
+    PLANNED,
+    START,
+    WALKABLE,
+    WALKABLE_EDGE,
+)
 from .level import Level, Point
-
-WALKABLE = "#fafafa"
-WALKABLE_EDGE = "#cfd8dc"
-CORRIDOR = "#dbeafe"
-CORRIDOR_EDGE = "#93c5fd"
-BLOCKED = "#b0bec5"
-"""Not walkable: the background behind the walkable polygons."""
-FLAGGED = "#ffe0b2"
-FLAGGED_EDGE = "#ffb74d"
-PLANNED = "#1565c0"
-"""The processed (planned) path."""
-FUNNEL = "#9e9e9e"
-START = "#2e7d32"
-GOAL = "#c62828"
 
 
 def new_figure(level: Level, title: str, corridor: Sequence[int] = (), ax: Any = None,

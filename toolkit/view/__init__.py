@@ -12,17 +12,37 @@ for the pages and the matplotlib pictures alike; ``plots`` draws those pictures.
 An evaluation links its worst scenarios: ``evaluate_document([scenario(name, figures, doc), ...], title)``.
 """
 
-from .document import (
-    Scenario,
-    crowd_document,
-    evaluate_document,
-    level_document,
-    plan_document,
-    scenario,
-    simulation_document,
-)
-from .page import render_page, write_page
-from .roles import COLOURS, Role, role
+from __future__ import annotations
+
+from importlib import import_module
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .document import (
+        Scenario,
+        crowd_document,
+        evaluate_document,
+        level_document,
+        plan_document,
+        scenario,
+        simulation_document,
+    )
+    from .page import render_page, write_page
+    from .palette import COLOURS, Role
+    from .roles import role
+
+# Loaded on first use, so that the graph command can read the palette without the planner's imports.
+_WHERE = {"Scenario": "document", "crowd_document": "document", "evaluate_document": "document",
+          "level_document": "document", "plan_document": "document", "scenario": "document",
+          "simulation_document": "document", "render_page": "page", "write_page": "page", "COLOURS": "palette",
+          "Role": "palette", "role": "roles"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _WHERE:
+        return getattr(import_module(f".{_WHERE[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = ["COLOURS", "Role", "Scenario", "crowd_document", "evaluate_document", "level_document",
            "plan_document", "render_page", "role", "scenario", "simulation_document", "write_page"]
