@@ -335,7 +335,7 @@ def simulation_document(tables: Tables, level: Level, points: Sequence[Sequence[
         "playback_rate": [_r(f.playback_rate, 4) for f in fr], "left": [int(f.left) for f in fr],
         "right": [int(f.right) for f in fr], "action": owner,
     }
-    events = []
+    events: list[Doc] = []
     for e in sim.events:
         extra = {k: v for k, v in e.items() if k not in ("t", "event")}
         events.append({"t": _r(float(e["t"]), 4), "event": str(e["event"]),  # type: ignore[arg-type]
@@ -344,7 +344,7 @@ def simulation_document(tables: Tables, level: Level, points: Sequence[Sequence[
                        **extra})
     events += [{"t": d["t0"], "event": "failsafe", "text": f"fail-safe {d['clip']}"} for d in actions
                if d["kind"] == ActionKind.FAILSAFE]
-    events.sort(key=lambda e: e["t"])
+    events.sort(key=lambda e: float(e["t"]))
     summary: Doc = {k: v for k, v in sim.metrics.items()}
     replanned = sim.path if [tuple(p) for p in sim.path] != [tuple(p) for p in points] else []
     return {

@@ -17,7 +17,7 @@ from .document import VERSION
 
 
 def _asset(name: str) -> str:
-    return resources.files("toolkit.view").joinpath("assets", name).read_text(encoding="utf-8")
+    return resources.files("toolkit.view").joinpath("assets").joinpath(name).read_text(encoding="utf-8")
 
 
 def _json_for_script(doc: Any) -> str:

@@ -56,7 +56,7 @@
     var top = html("div", { id: "top" }, stage);
     var wrap = html("div", { id: "map-wrap" }, top);
     el("svg", { id: "map", role: "img", "aria-label": "level and paths" }, wrap);
-    html("div", { id: "map-hint" }, wrap, "wheel: zoom · drag: pan · double-click: fit");
+    html("div", { id: "map-hint" }, wrap, "wheel: zoom · drag: pan · double-click: whole level");
     var aside = html("aside", null, top);
     html("h2", null, aside, "legend");
     html("div", { id: "legend", "class": "legend" }, aside);
@@ -155,9 +155,20 @@
     this.apply();
     this.interact();
   }
+  MapView.prototype.focus = function (points) {  // start on the paths' area; double-click shows the level
+    if (!points.length) return;
+    var Y = this.Y, xs = points.map(function (p) { return p[0]; }), ys = points.map(function (p) { return Y(p[1]); });
+    var x0 = Math.min.apply(null, xs), x1 = Math.max.apply(null, xs), y0 = Math.min.apply(null, ys), y1 = Math.max.apply(null, ys);
+    var m = Math.max(4, 0.2 * Math.max(x1 - x0, y1 - y0));
+    var v = [Math.max(this.fit[0], x0 - m), Math.max(this.fit[1], y0 - m)];
+    v.push(Math.min(this.fit[0] + this.fit[2], x1 + m) - v[0], Math.min(this.fit[1] + this.fit[3], y1 + m) - v[1]);
+    if (v[2] > 0 && v[3] > 0) { this.view = v; this.apply(); }
+  };
   MapView.prototype.apply = function () {
     this.svg.setAttribute("viewBox", this.view.join(" "));
-    var px = this.view[2] / Math.max(1, this.svg.clientWidth || 800);
+    // world units per screen pixel: the viewBox is fitted (aspect kept) into the element
+    var px = Math.max(this.view[2] / Math.max(1, this.svg.clientWidth || 800),
+                      this.view[3] / Math.max(1, this.svg.clientHeight || 500));
     this.px = px;
     var labels = Array.prototype.slice.call(this.svg.querySelectorAll("text.maplabel"));
     for (var i = 0; i < labels.length; i++) { labels[i].setAttribute("font-size", 11 * px); labels[i].removeAttribute("visibility"); }
@@ -373,7 +384,7 @@
       for (var i = 0; i < frames.t.length; i += step) pts.push(tl.x(frames.t[i]).toFixed(1) + "," + Y(frames[key][i]).toFixed(1));
       el("polyline", { points: pts.join(" "), fill: "none", stroke: "#263238", "stroke-width": 1.2 }, g);
       var t1 = el("text", { x: tl.width - tl.right - 2, y: 10, "text-anchor": "end", "class": "lane-label" }, g);
-      t1.textContent = "band: declared limits · " + fmt(lo + pad, 2) + "–" + fmt(hi - pad, 2);
+      t1.textContent = "shaded: declared limits · axis " + fmt(lo, 2) + "–" + fmt(hi, 2);
     } };
   }
 
@@ -425,6 +436,7 @@
     var face = el("line", { x1: 0, y1: 0, x2: tl.body_radius * 2, y2: 0, stroke: C.character, "stroke-width": 2.5,
       "vector-effect": "non-scaling-stroke" }, ch);
     void disc; void face;
+    map.focus(doc.path.planned.concat(doc.path.replanned, acts.map(function (a) { return a.end; })));
     map.apply();
 
     var used = {};
