@@ -94,12 +94,16 @@ def level_legend(level: Level, corridor: Sequence[int] = ()) -> list[Any]:
     return handles
 
 
-def legend(ax: Any, level: Level, corridor: Sequence[int] = (), extra: Sequence[Any] = (), **kwargs: Any) -> Any:
-    """The axes' own labelled artists, then the level's handles; outside the plot on the right."""
+def legend(ax: Any, level: Level, corridor: Sequence[int] = (), extra: Sequence[Any] = (), target: Any = None,
+           **kwargs: Any) -> Any:
+    """The axes' own labelled artists, then the level's handles; outside the plot on the right (or in
+    ``target``, an axes of its own)."""
     handles, _ = ax.get_legend_handles_labels()
     options: dict[str, Any] = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "fontsize": 8, "frameon": False}
+    if target is not None:
+        options.update(bbox_to_anchor=(0.0, 1.0), borderaxespad=0.0)
     options.update(kwargs)
-    return ax.legend(handles=[*handles, *extra, *level_legend(level, corridor)], **options)
+    return (target or ax).legend(handles=[*handles, *extra, *level_legend(level, corridor)], **options)
 
 
 def draw_path(ax, points: Sequence[Point], style: str = "-", colour: str = PLANNED, label: str = "",  # type: ignore[no-untyped-def]

@@ -95,12 +95,21 @@ def plot_simulation(level: Level, tables: Tables, raw: Sequence[Point], points: 
     t = np.array([f.t for f in sim.frames])
     followed = sim.path or list(points)
     dev = _deviation(xy, followed) if len(xy) else np.zeros(0)
+    focus = [*points, *map(tuple, xy)]
     x0, y0, x1, y1 = level.plan_bounds()
-    aspect = max(0.3, min(3.0, (y1 - y0 + 1e-9) / (x1 - x0 + 1e-9))) if level.kind != "polyline" else 0.6
-    fig = plt.figure(figsize=(9.0, 9.0 * aspect + 2.2))
-    grid = fig.add_gridspec(2, 1, height_ratios=[9.0 * aspect, 1.6], hspace=0.28)
-    ax = fig.add_subplot(grid[0])
-    new_figure(level, title, corridor, ax=ax, focus=[*points, *map(tuple, xy)])
+    if level.kind == "polyline" and focus:
+        x0, x1 = min(p[0] for p in focus) - 3.0, max(p[0] for p in focus) + 3.0
+        y0, y1 = min(p[1] for p in focus) - 3.0, max(p[1] for p in focus) + 3.0
+    aspect = max(0.25, min(1.5, (y1 - y0 + 1e-9) / (x1 - x0 + 1e-9)))
+    # map and deviation strip on the left; the legend and the zoom on the right, each in its own axes
+    fig = plt.figure(figsize=(12.5, 9.0 * aspect + 2.6))
+    grid = fig.add_gridspec(2, 2, height_ratios=[max(9.0 * aspect, 4.2), 1.6], width_ratios=[9.0, 3.3],
+                            hspace=0.3, wspace=0.08)
+    ax = fig.add_subplot(grid[0, 0])
+    side = grid[0, 1].subgridspec(2, 1, height_ratios=[1.0, 1.0], hspace=0.25)
+    key = fig.add_subplot(side[0])
+    key.axis("off")
+    new_figure(level, title, corridor, ax=ax, focus=focus)
     draw_path(ax, raw, "--", FUNNEL, "funnel path", 1.0)
     draw_path(ax, points, "-", PLANNED, "planned path", 1.8)
     if followed != list(points):
@@ -129,7 +138,7 @@ def plot_simulation(level: Level, tables: Tables, raw: Sequence[Point], points: 
         worst = int(np.argmax(dev))
         r = max(0.8, 4.0 * float(dev[worst]))
         cx, cy = xy[worst]
-        inset = ax.inset_axes((1.02, 0.0, 0.34, 0.34))
+        inset = fig.add_subplot(side[1])
         new_figure(level, "", corridor, ax=inset)
         draw_path(inset, followed, "-", PLANNED, "", 1.8)
         inset.plot(xy[:, 0], xy[:, 1], "-", color=EXECUTED, lw=1.4)
@@ -143,8 +152,8 @@ def plot_simulation(level: Level, tables: Tables, raw: Sequence[Point], points: 
         inset.tick_params(labelsize=6)
         ax.indicate_inset_zoom(inset, edgecolor="#37474f")
     place_labels(ax, labels)
-    legend(ax, level, corridor, loc="upper left", bbox_to_anchor=(1.02, 1.0))
-    strip = fig.add_subplot(grid[1])
+    legend(ax, level, corridor, target=key)
+    strip = fig.add_subplot(grid[1, 0])
     if len(dev):
         strip.fill_between(t, 0, dev, color=EXECUTED, alpha=0.25, lw=0)
         strip.plot(t, dev, color=EXECUTED, lw=1.0)

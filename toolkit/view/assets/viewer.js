@@ -585,6 +585,7 @@
       var box = document.getElementById("details");
       clear(box);
       document.getElementById("details-title").textContent = "clip " + a.index + ": " + a.clip;
+      var whyBox = html("div", null, box);
       var table = html("table", null, box);
       var rows = [["kind", a.kind], ["role", a.role], ["segment", a.segment], ["time", fmt(a.t0, 3) + " – " + fmt(a.t1, 3) + " s"],
         ["start", fmt(a.start)], ["end", fmt(a.end)], ["heading", fmt(a.heading_in, 1) + "° → " + fmt(a.heading_out, 1) + "°"],
@@ -600,7 +601,8 @@
       if (a.note) rows.push(["note", a.note]);
       rows.forEach(function (r) { var tr = html("tr", null, table); html("td", null, tr, r[0]); html("td", null, tr, String(r[1])); });
       var seg = tl.segments.filter(function (s) { return s.segment === a.segment && s.actions.indexOf(a.index) >= 0; })[0];
-      var why = html("div", { "class": "why" }, box);
+      var why = html("div", { "class": "why" }, whyBox);
+      why.style.marginTop = "0"; why.style.marginBottom = "8px";
       html("h3", null, why, "why it won");
       if (!seg) {
         html("div", { "class": "note" }, why, "This clip was played outside the plan (for example an evasive clip); " +
