@@ -369,3 +369,11 @@ def test_browser_missing_reason_names_what_is_missing(monkeypatch):
     monkeypatch.setenv("LOCOMO_CHROMIUM", "/nonexistent/chromium")
     assert chromium.missing() == "no system Chromium (apt-get install chromium, or set LOCOMO_CHROMIUM)"
     assert math.isfinite(1.0)
+
+
+def test_a_scenario_page_needs_no_level_and_frames_its_paths():
+    doc = simulation_document(SOLDIER, None, PATH.points, PATH.flags, [], PLAN, SIM, "no level")
+    assert doc["level"]["polygons"] == [] and doc["level"]["corridor"] == []
+    xs = [p[0] for p in doc["path"]["planned"]] + doc["timeline"]["frames"]["x"]
+    assert doc["level"]["bounds"][0] == round(min(xs) - 3.0, 3)
+    render_page(evaluate_document([scenario("s", {}, doc)], "evaluate"))

@@ -2,7 +2,8 @@
 
 One *view document* per page. Builders take what the stages return (``Level``, ``ProcessedPath``,
 ``Plan``, ``Simulation``, ``CrowdResult``, ``Tables``) and keep only what the page draws, in plan
-metres, rounded, with per-frame values as columns (a 60 s simulation is a few hundred kB).
+metres, rounded, with per-frame values as columns (a 60 s simulation is a few hundred kB). The level
+may be ``None`` (a scenario that kept only its path): the page then frames the paths.
 
 The document (``version`` 1); every key is always present unless marked optional:
 
@@ -80,11 +81,19 @@ def _palette() -> Doc:
     return {"colours": dict(PALETTE), "events": dict(EVENT_COLOURS)}
 
 
-def level_document(level: Level, corridor: Sequence[int] = (), focus: Sequence[Sequence[float]] = ()) -> Doc:
+def level_document(level: Level | None, corridor: Sequence[int] = (), focus: Sequence[Sequence[float]] = ()) -> Doc:
     """The level as the page draws it: walkable polygons (flat x, y lists), flags, the corridor.
 
-    A polyline's level has no edges of its own to frame; its view is ``focus`` (the paths) with a margin.
+    A polyline's level has no edges of its own to frame; its view is ``focus`` (the paths) with a
+    margin. Without a level (``None``: a scenario that kept only its path) nothing is walkable-drawn.
     """
+    if level is None:
+        pts = list(focus) or [(0.0, 0.0)]
+        m = POLYLINE_MARGIN
+        return {"polygons": [], "flags": {}, "corridor": [],
+                "bounds": [_r(min(p[0] for p in pts) - m), _r(min(p[1] for p in pts) - m),
+                           _r(max(p[0] for p in pts) + m), _r(max(p[1] for p in pts) + m)],
+                "flip_y": False, "axes": ["x (m)", "y (m)"]}
     polys = [[_r(v) for p in level.polygon(i) for v in p] for i in range(len(level.polys))]
     x0, y0, x1, y1 = level.plan_bounds()
     if level.kind == "polyline" and focus:
@@ -177,7 +186,7 @@ def _path_doc(points: Sequence[Sequence[float]], flags: Sequence[frozenset[str]]
             "funnel": [_pt(p) for p in funnel], "replanned": [_pt(p) for p in replanned]}
 
 
-def plan_document(tables: Tables, level: Level, points: Sequence[Sequence[float]], flags: Sequence[frozenset[str]],
+def plan_document(tables: Tables, level: Level | None, points: Sequence[Sequence[float]], flags: Sequence[frozenset[str]],
                   corridor: Sequence[int], plan: Plan, title: str, funnel: Sequence[Sequence[float]] = ()) -> Doc:
     """A plan's page: its actions laid end to end at their planned durations.
 
@@ -277,7 +286,7 @@ def _frame_actions(sim: Simulation, dt: float) -> list[int]:
     return out
 
 
-def simulation_document(tables: Tables, level: Level, points: Sequence[Sequence[float]],
+def simulation_document(tables: Tables, level: Level | None, points: Sequence[Sequence[float]],
                         flags: Sequence[frozenset[str]], corridor: Sequence[int], plan: Plan, sim: Simulation,
                         title: str, funnel: Sequence[Sequence[float]] = (), obstacles: Sequence[Obstacle] = (),
                         start: tuple[float, float] | None = None, start_heading: float | None = None,

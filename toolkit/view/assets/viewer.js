@@ -119,7 +119,9 @@
     this.fit = [b[0] - m, y0 - m, b[2] - b[0] + 2 * m, y1 - y0 + 2 * m];
     this.view = this.fit.slice();
     this.svg = svg;
-    el("rect", { x: this.fit[0], y: this.fit[1], width: this.fit[2], height: this.fit[3], fill: C.blocked }, svg);
+    // no polygons (a scenario kept without its level): nothing to tell apart, so no "not walkable" grey
+    el("rect", { x: this.fit[0], y: this.fit[1], width: this.fit[2], height: this.fit[3],
+      fill: lv.polygons.length ? C.blocked : C.walkable }, svg);
     var root = el("g", null, svg);
     this.root = root;
     function polyPath(indices) {
