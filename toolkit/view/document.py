@@ -141,7 +141,7 @@ def _segments(plan: Plan, actions: Sequence[Doc], replans: Sequence[float] = ())
     Before the first re-plan the actions are the plan's, and its ``SegmentPlan`` says how the segment
     ends and what the stack cost. After a re-plan, segment numbers restart on the new path and the
     executor keeps no ``SegmentPlan`` of the new stacks: the goal is then the end kind of the run's
-    last clip, when the planner filled it in, and the cost is unknown (``None``).
+    last clip, when the planner filled it in (else ``None``), and the cost is unknown (``None``).
     """
     by_index = {sp.segment: sp for sp in plan.segments}
     cuts = sorted(replans)
@@ -161,7 +161,7 @@ def _segments(plan: Plan, actions: Sequence[Doc], replans: Sequence[float] = ())
                    "warnings": list(sp.warnings), "actions": [a["index"]],
                    "choice": {"cost": _r(sp.cost, 4), "terms": None, "runner_up": None}}
         else:
-            run = {"segment": a["segment"], "generation": generation, "goal": a["end_kind"] or "?", "cost": None,
+            run = {"segment": a["segment"], "generation": generation, "goal": a["end_kind"], "cost": None,
                    "warnings": [], "actions": [a["index"]], "choice": None}
         out.append(run)
     return out

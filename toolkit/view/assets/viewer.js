@@ -478,7 +478,8 @@
         el("rect", { x: t.x(t0), width: Math.max(1, t.x(t1) - t.x(t0)), y: 1, height: h - 2,
           fill: k % 2 ? "#e4e9ee" : "#d3dbe3" }, g);
         var lab = el("text", { x: t.x(t0) + 3, y: h - 4 }, g);
-        lab.textContent = (s.generation ? "re-plan " + s.generation + " · " : "") + "segment " + s.segment + " · " + s.goal;
+        lab.textContent = (s.generation ? "re-plan " + s.generation + " · " : "") + "segment " + s.segment +
+          (s.goal ? " · " + s.goal : "");
       });
     } });
     lanes.push({ name: "clips", height: 24, draw: function (g, t, h) {
@@ -612,7 +613,8 @@
         return;
       }
       if (!seg.choice) {
-        html("div", null, why, "segment " + seg.segment + " of re-plan " + seg.generation + " ends in: " + seg.goal);
+        html("div", null, why, "segment " + seg.segment + " of re-plan " + seg.generation +
+          (seg.goal ? " ends in: " + seg.goal : ""));
         html("div", { "class": "note" }, why, "This stack came from a re-plan during the simulation; the executor " +
           "keeps no record of its cost, so why it won cannot be shown.");
         return;
