@@ -377,3 +377,82 @@ def test_a_scenario_page_needs_no_level_and_frames_its_paths():
     xs = [p[0] for p in doc["path"]["planned"]] + doc["timeline"]["frames"]["x"]
     assert doc["level"]["bounds"][0] == round(min(xs) - 3.0, 3)
     render_page(evaluate_document([scenario("s", {}, doc)], "evaluate"))
+
+
+# -- pictures ---------------------------------------------------------------------------------------
+
+def _svg_texts(path):  # type: ignore[no-untyped-def]
+    import html as _html
+
+    return [_html.unescape(t) for t in re.findall(r"<text[^>]*>([^<]*)</text>", path.read_text())]
+
+
+def test_plan_picture_names_every_clip_and_keys_stops_and_turns_apart_from_the_path(tmp_path):
+    from toolkit.view.palette import COLOURS, PLANNED
+    from toolkit.view.plots import plot_plan
+
+    out = tmp_path / "plan.svg"
+    plot_plan(COURTYARD, SOLDIER, PATH.raw_points, PATH.points, PATH.corridor, PLAN, out, "plan")
+    texts = _svg_texts(out)
+    for a in PLAN.actions:
+        assert a.clip in texts
+    for entry in ("clip: stop", "clip: turn", "clip: gait", "planned path", "not walkable", "walkable",
+                  "corridor (polygons on the path)", "flagged area"):
+        assert entry in texts
+    colours = {COLOURS[Role.STOP], COLOURS[Role.TURN], COLOURS[Role.GAIT], COLOURS[Role.START], PLANNED}
+    assert len(colours) == 5
+
+
+def test_simulation_picture_shows_the_largest_deviation_and_labels_events(tmp_path):
+    from toolkit.view.plots import plot_simulation
+
+    plain = simulate(SOLDIER, PLAN, PATH.points, PATH.flags)
+    out = tmp_path / "sim.svg"
+    plot_simulation(COURTYARD, SOLDIER, PATH.raw_points, PATH.points, PATH.corridor, plain, [], out, "sim")
+    texts = _svg_texts(out)
+    assert f"largest deviation {plain.metrics['max_lateral_deviation_m']:.2f} m (zoom)" in texts
+    assert "largest deviation 0.17 m (zoom)" in texts
+    assert "executed root path" in texts and "planned path" in texts
+    out = tmp_path / "obstacles.svg"
+    plot_simulation(COURTYARD, SOLDIER, PATH.raw_points, PATH.points, PATH.corridor, SIM, OBSTACLES, out, "sim")
+    texts = _svg_texts(out)
+    assert [t for t in texts if t.startswith(("obstacle hit ", "replan "))] == [
+        "obstacle hit 2.5 s", "replan 3.2 s", "obstacle hit 13.9 s", "replan 14.7 s"]
+
+
+def test_crowd_and_measure_pictures_have_their_keys(tmp_path):
+    from toolkit.mocap.measure import measure
+    from toolkit.view.plots import plot_crowd, plot_measure
+
+    positions = [[(2.0 + 0.1 * f, 2.0 + k) for k in range(3)] for f in range(30)]
+    plot_crowd(COURTYARD, positions, tmp_path / "c.svg", "crowd")
+    texts = _svg_texts(tmp_path / "c.svg")
+    assert {"track (3 agents, one colour each)", "start", "end (last frame)", "not walkable"} <= set(texts)
+    bvh = ROOT / "tests" / "data" / "mocap" / "cmu_131_01.bvh"
+    plot_measure([measure(bvh)], tmp_path / "m.svg")
+    texts = _svg_texts(tmp_path / "m.svg")
+    assert {"forward (m)", "right of the initial facing (m)", "left foot planted", "right foot planted",
+            "time (s)", "ground speed (m/s)"} <= set(texts)
+
+
+@settings(max_examples=25 * FUZZ, deadline=None)
+@given(st.lists(st.tuples(st.floats(0, 30), st.floats(0, 20), st.integers(0, 3)), min_size=1, max_size=25))
+def test_placed_labels_never_overlap(points):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from toolkit.navigation.plot import place_labels
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.set_xlim(0, 30)
+    ax.set_ylim(0, 20)
+    dropped = place_labels(ax, [(x, y, f"label_{i}", "#000000", p) for i, (x, y, p) in enumerate(points)])
+    renderer = fig.canvas.get_renderer()
+    boxes = [t.get_window_extent(renderer) for t in ax.texts]
+    plt.close(fig)
+    assert len(boxes) + dropped == len(points)
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1:]:
+            assert not a.overlaps(b)

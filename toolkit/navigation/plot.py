@@ -155,9 +155,13 @@ def save(fig, out: str | os.PathLike[str]) -> None:  # type: ignore[no-untyped-d
     if fmt not in ("svg", "png", "pdf"):
         plt.close(fig)
         raise InputError(f"{out}: plots are svg, png or pdf")
+    import matplotlib
+
     buffer = io.BytesIO()
-    fig.savefig(buffer, format=fmt, bbox_inches="tight", dpi=110,
-                metadata={"Date": None} if fmt == "svg" else None)
+    # SVG text stays text (selectable, searchable, smaller) rather than outlines
+    with matplotlib.rc_context({"svg.fonttype": "none"}):
+        fig.savefig(buffer, format=fmt, bbox_inches="tight", dpi=110,
+                    metadata={"Date": None} if fmt == "svg" else None)
     plt.close(fig)
     write_bytes_atomic(out, buffer.getvalue())
 

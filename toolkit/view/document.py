@@ -186,8 +186,9 @@ def _path_doc(points: Sequence[Sequence[float]], flags: Sequence[frozenset[str]]
             "funnel": [_pt(p) for p in funnel], "replanned": [_pt(p) for p in replanned]}
 
 
-def plan_document(tables: Tables, level: Level | None, points: Sequence[Sequence[float]], flags: Sequence[frozenset[str]],
-                  corridor: Sequence[int], plan: Plan, title: str, funnel: Sequence[Sequence[float]] = ()) -> Doc:
+def plan_document(tables: Tables, level: Level | None, points: Sequence[Sequence[float]],
+                  flags: Sequence[frozenset[str]], corridor: Sequence[int], plan: Plan, title: str,
+                  funnel: Sequence[Sequence[float]] = ()) -> Doc:
     """A plan's page: its actions laid end to end at their planned durations.
 
     The character is placed by interpolating each action from its start to its end (heading from
