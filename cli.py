@@ -448,6 +448,12 @@ def _resolve(animset: Path | None, level_file: Path | None, start: list[float] |
     return tables, path_on_level(level, start, goal, options, corridor=corridor.value), level_file.name
 
 
+def _html_target(html: Path | None) -> None:
+    """Refuse an --html target that would not open as a page, before any work is done."""
+    if html is not None and html.suffix.lower() not in (".html", ".htm"):
+        _fail(f"--html {html}: the page is HTML; give a file ending in .html", 2)
+
+
 def _html_page(out: Path, doc: dict[str, Any]) -> None:
     from toolkit.view import write_page
 
@@ -541,6 +547,7 @@ def plan(
     html: Path | None = _HTML_OPT,
 ) -> None:
     """Plan the action stack that follows a path and stops exactly at the goal."""
+    _html_target(html)
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _plan(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot, up,
                                        cell_size, corridor, html))
@@ -716,6 +723,7 @@ def simulate(
     html: Path | None = _HTML_OPT,
 ) -> None:
     """Play the plan frame by frame and report how close the character came to where it was asked to go."""
+    _html_target(html)
     start_xy, goal_xy = _coords(start), _coords(goal)
     obstacles = [_obstacle(o) for o in (obstacle or [])]
     code = _guarded(ctx, lambda: _simulate(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot,
@@ -790,6 +798,7 @@ def crowd(
     html: Path | None = _HTML_OPT,
 ) -> None:
     """Run a crowd with random goals and a re-targeting AI under a per-frame planning budget."""
+    _html_target(html)
     code = _guarded(ctx, lambda: _crowd(animset, level, agents, frames, budget_ms, budget_units, seed, fmt, plot, up,
                                         cell_size, html))
     raise typer.Exit(code)

@@ -456,3 +456,13 @@ def test_placed_labels_never_overlap(points):
     for i, a in enumerate(boxes):
         for b in boxes[i + 1:]:
             assert not a.overlaps(b)
+
+
+@pytest.mark.parametrize("command", [["plan"], ["simulate"], ["crowd", "--level", "l.obj", "--agents", "1",
+                                                               "--frames", "1", "--budget-ms", "1"]])
+def test_cli_html_must_be_an_html_file_and_is_refused_before_any_work(command, tmp_path):
+    result = run(*command, "--html", str(tmp_path / "page.svg"))
+    assert result.exit_code == 2
+    assert result.stdout == ""
+    assert f"--html {tmp_path / 'page.svg'}: the page is HTML; give a file ending in .html" in result.stderr
+    assert not (tmp_path / "page.svg").exists()
