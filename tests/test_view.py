@@ -466,3 +466,22 @@ def test_cli_html_must_be_an_html_file_and_is_refused_before_any_work(command, t
     assert result.stdout == ""
     assert f"--html {tmp_path / 'page.svg'}: the page is HTML; give a file ending in .html" in result.stderr
     assert not (tmp_path / "page.svg").exists()
+
+
+@needs_browser
+def test_browser_corrections_lane_shows_the_planners_corrections_by_clip(open_page):
+    from toolkit.planning.model import Plan
+
+    acts = list(PLAN.actions)
+    acts[0] = acts[0]._replace(start_correction_deg=-15.6)
+    acts[2] = acts[2]._replace(turn_warp_deg=4.25)
+    plan = Plan(acts, PLAN.segments, PLAN.final, PLAN.warnings)
+    doc = plan_document(SOLDIER, COURTYARD, PATH.points, PATH.flags, PATH.corridor, plan, "corrected")
+    opened = open_page(doc)
+    page = opened.page
+    titles = page.eval_on_selector_all("#timeline [data-lane='corrections'] rect title",
+                                       "nodes => nodes.map(n => n.textContent)")
+    assert titles == ["stand_start_run_f: start corr. -15.6°", "run_turn_l45: turn warp 4.3°"]
+    page.click("#timeline .clip[data-clip='run_turn_l45']")
+    assert "turn warp\t4.25°" in page.inner_text("#details")
+    assert opened.problems == []

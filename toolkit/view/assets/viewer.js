@@ -517,24 +517,27 @@
     lanes.push(seriesLane("speed scale", "speed_scale", fr, acts, "speed_scale"));
     lanes.push(seriesLane("playback rate", "playback_rate", fr, acts, "playback_rate"));
     lanes.push({ name: "corrections", height: 22, draw: function (g, t, h) {
-      var any = false;
+      var marks = [];
       acts.forEach(function (a) {
         var parts = [];
         if (a.warp && (a.warp.m >= 0.005 || a.warp.deg >= 0.5)) parts.push("warp " + fmt(a.warp.m, 2) + " m " + fmt(a.warp.deg, 1) + "°");
         if (Math.abs(a.turn_warp_deg) >= 0.05) parts.push("turn warp " + fmt(a.turn_warp_deg, 1) + "°");
         if (Math.abs(a.start_correction_deg) >= 0.05) parts.push("start corr. " + fmt(a.start_correction_deg, 1) + "°");
         if (Math.abs(a.step_stretch - 1) >= 0.005) parts.push("stretch ×" + fmt(a.step_stretch, 3));
-        if (!parts.length) return;
-        any = true;
-        var x = t.x(a.t0), w = Math.max(2, t.x(a.t1) - x);
-        var mark = el("rect", { x: x, width: w, y: 3, height: h - 6, fill: "#ffe082", stroke: "#f9a825" }, g);
-        var title = el("title", null, mark); title.textContent = a.clip + ": " + parts.join(", ");
-        if (w > 40) {
-          var txt = el("text", { x: x + 2, y: h / 2 + 4, "class": "clipname" }, g);
-          txt.textContent = parts.join(", ").slice(0, Math.floor((w - 4) / 5.5));
+        if (parts.length) marks.push({ a: a, x: t.x(a.t0), w: Math.max(2, t.x(a.t1) - t.x(a.t0)), text: parts.join(", ") });
+      });
+      marks.forEach(function (m, k) {
+        var mark = el("rect", { x: m.x, width: m.w, y: 3, height: h - 6, fill: "#ffe082", stroke: "#f9a825" }, g);
+        var title = el("title", null, mark); title.textContent = m.a.clip + ": " + m.text;
+        // the label may run on past its clip, up to the next mark
+        var room = (k + 1 < marks.length ? marks[k + 1].x : t.width - t.right) - m.x - 4;
+        var chars = Math.floor(room / 5.6);
+        if (chars >= 4) {
+          var txt = el("text", { x: m.x + 2, y: h / 2 + 4, "class": "clipname" }, g);
+          txt.textContent = m.text.length > chars ? m.text.slice(0, chars - 1) + "…" : m.text;
         }
       });
-      if (!any) {
+      if (!marks.length) {
         var note = el("text", { x: t.left + 4, y: h / 2 + 4, "class": "lane-label" }, g);
         note.textContent = "no warps or corrections";
       }
