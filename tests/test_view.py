@@ -485,3 +485,25 @@ def test_browser_corrections_lane_shows_the_planners_corrections_by_clip(open_pa
     page.click("#timeline .clip[data-clip='run_turn_l45']")
     assert "turn warp\t4.25°" in page.inner_text("#details")
     assert opened.problems == []
+
+
+@needs_browser
+def test_browser_timeline_zooms_in_time_and_seeks_inside_the_zoomed_window(open_page):
+    page = open_page(_plan_doc()).page
+    box = page.locator("#timeline").bounding_box()
+    assert box is not None
+    lanes_left, lanes_right = box["x"] + 92, box["x"] + box["width"] - 14
+    middle = (lanes_left + lanes_right) / 2
+    y = box["y"] + 120  # the speed-scale lane (a click on a clip would select it instead)
+    page.mouse.move(middle, y)
+    for _ in range(5):
+        page.mouse.wheel(0, -100)  # zoom in around the middle, 1.25x per notch
+    ticks = page.eval_on_selector_all("#timeline .axis text", "nodes => nodes.map(n => n.textContent)")
+    assert ticks[0] != "0 s"  # the window no longer starts at 0
+    page.mouse.click(lanes_left + 1, y)
+    t = page.eval_on_selector("#scrub", "n => Number(n.value)") / 30.0
+    span = 10.13 / 1.25 ** 5
+    assert (10.13 - span) / 2 - 0.1 < t < (10.13 - span) / 2 + 0.2
+    page.mouse.dblclick(middle, y)
+    ticks = page.eval_on_selector_all("#timeline .axis text", "nodes => nodes.map(n => n.textContent)")
+    assert ticks[0] == "0 s"

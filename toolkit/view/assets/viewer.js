@@ -56,7 +56,7 @@
     var top = html("div", { id: "top" }, stage);
     var wrap = html("div", { id: "map-wrap" }, top);
     el("svg", { id: "map", role: "img", "aria-label": "level and paths" }, wrap);
-    html("div", { id: "map-hint" }, wrap, "wheel: zoom · drag: pan · double-click: whole level");
+    html("div", { id: "map-hint" }, wrap, "map: wheel zooms, drag pans, double-click shows the whole level · timeline: wheel zooms time, double-click shows the whole run");
     var aside = html("aside", null, top);
     html("h2", null, aside, "legend");
     html("div", { id: "legend", "class": "legend" }, aside);
@@ -297,55 +297,82 @@
   function Timeline(duration, lanes, onSeek) {
     this.svg = fresh("timeline");
     this.duration = Math.max(duration, 1e-6);
+    this.view = [0, this.duration];
+    this.lanes = lanes;
     this.left = 92; this.right = 14;
-    this.width = Math.max(400, this.svg.clientWidth || document.body.clientWidth || 1000);
-    this.svg.setAttribute("width", this.width);
-    var y = 18, self = this;
-    this.axis = el("g", { "class": "axis" }, this.svg);
-    lanes.forEach(function (lane) {
-      var g = el("g", { "class": "lane", "data-lane": lane.name, transform: "translate(0," + y + ")" }, self.svg);
+    this.now = 0;
+    var self = this, svg = this.svg, dragging = false;
+    this.render();
+    function timeAt(ev) {
+      var r = svg.getBoundingClientRect();
+      var u = (ev.clientX - r.left - self.left) / (self.width - self.left - self.right);
+      return self.view[0] + u * (self.view[1] - self.view[0]);
+    }
+    svg.addEventListener("pointerdown", function (ev) {
+      if (ev.target.closest && ev.target.closest(".clip")) return;
+      dragging = true; svg.setPointerCapture(ev.pointerId);
+      onSeek(Math.max(0, Math.min(self.duration, timeAt(ev))));
+    });
+    svg.addEventListener("pointermove", function (ev) {
+      if (dragging) onSeek(Math.max(0, Math.min(self.duration, timeAt(ev))));
+    });
+    svg.addEventListener("pointerup", function () { dragging = false; });
+    svg.addEventListener("pointercancel", function () { dragging = false; });
+    // wheel: zoom time around the pointer; double-click: the whole run
+    svg.addEventListener("wheel", function (ev) {
+      ev.preventDefault();
+      var t = timeAt(ev), f = ev.deltaY > 0 ? 1.25 : 1 / 1.25, v = self.view;
+      var span = Math.max(0.5, Math.min(self.duration, (v[1] - v[0]) * f));
+      var a = t - (t - v[0]) * span / (v[1] - v[0]);
+      a = Math.max(0, Math.min(self.duration - span, a));
+      self.view = [a, a + span];
+      self.render();
+    }, { passive: false });
+    svg.addEventListener("dblclick", function () { self.view = [0, self.duration]; self.render(); });
+  }
+  Timeline.prototype.render = function () {
+    var self = this, svg = this.svg;
+    clear(svg);
+    this.width = Math.max(400, svg.clientWidth || document.body.clientWidth || 1000);
+    svg.setAttribute("width", this.width);
+    var defs = el("defs", null, svg);
+    var clip = el("clipPath", { id: "lane-clip" }, defs);
+    el("rect", { x: this.left, y: -2, width: this.width - this.left - this.right, height: 400 }, clip);
+    var y = 18;
+    this.axis = el("g", { "class": "axis" }, svg);
+    this.lanes.forEach(function (lane) {
+      var g = el("g", { "class": "lane", "data-lane": lane.name, transform: "translate(0," + y + ")" }, svg);
       el("rect", { x: self.left, y: 0, width: self.width - self.left - self.right, height: lane.height,
         fill: lane.background || "#f5f7f9" }, g);
       var label = el("text", { x: 6, y: lane.height / 2 + 4, "class": "lane-label" }, g);
       label.textContent = lane.name;
-      lane.draw(g, self, lane.height);
+      lane.draw(el("g", { "clip-path": "url(#lane-clip)" }, g), self, lane.height);
       y += lane.height + 4;
     });
     this.height = y + 2;
-    this.svg.setAttribute("height", this.height);
+    svg.setAttribute("height", this.height);
     this.drawAxis();
     this.head = el("line", { x1: 0, x2: 0, y1: 14, y2: this.height, stroke: "#263238", "stroke-width": 1.5,
-      "pointer-events": "none" }, this.svg);
-    var dragging = false;
-    function seekAt(ev) {
-      var r = self.svg.getBoundingClientRect();
-      var t = (ev.clientX - r.left - self.left) / (self.width - self.left - self.right) * self.duration;
-      onSeek(Math.max(0, Math.min(self.duration, t)));
-    }
-    var svg = this.svg;
-    svg.addEventListener("pointerdown", function (ev) {
-      if (ev.target.closest && ev.target.closest(".clip")) return;
-      dragging = true; svg.setPointerCapture(ev.pointerId); seekAt(ev);
-    });
-    svg.addEventListener("pointermove", function (ev) { if (dragging) seekAt(ev); });
-    svg.addEventListener("pointerup", function () { dragging = false; });
-    svg.addEventListener("pointercancel", function () { dragging = false; });
-  }
+      "pointer-events": "none" }, svg);
+    this.setTime(this.now);
+  };
   Timeline.prototype.x = function (t) {
-    return this.left + t / this.duration * (this.width - this.left - this.right);
+    return this.left + (t - this.view[0]) / (this.view[1] - this.view[0]) * (this.width - this.left - this.right);
   };
   Timeline.prototype.drawAxis = function () {
-    var d = this.duration, steps = [0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 30, 60, 120, 300, 600], step = steps[steps.length - 1];
+    var d = this.view[1] - this.view[0], steps = [0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 30, 60, 120, 300, 600];
+    var step = steps[steps.length - 1];
     for (var i = 0; i < steps.length; i++) { if (d / steps[i] <= 12) { step = steps[i]; break; } }
-    for (var t = 0; t <= d + 1e-9; t += step) {
+    for (var t = Math.ceil(this.view[0] / step - 1e-9) * step; t <= this.view[1] + 1e-9; t += step) {
       var x = this.x(t);
       el("line", { x1: x, x2: x, y1: 12, y2: this.height, stroke: "#e1e6eb" }, this.axis);
       var lab = el("text", { x: x, y: 10, "text-anchor": "middle" }, this.axis);
-      lab.textContent = fmt(t, step < 1 ? 1 : 0) + " s";
+      lab.textContent = fmt(t, step < 0.1 ? 2 : step < 1 ? 1 : 0) + " s";
     }
   };
   Timeline.prototype.setTime = function (t) {
-    var x = this.x(t);
+    this.now = t;
+    var x = Math.max(this.left, Math.min(this.width - this.right, this.x(t)));
     this.head.setAttribute("x1", x); this.head.setAttribute("x2", x);
   };
 
