@@ -30,12 +30,13 @@ cost, extra distance the feet are fitted over)."""
 
 
 class TurnPost(NamedTuple):
-    """A gait's turning clip into a gait: the clip, the gait after, its turn, half its space."""
+    """A gait's turning clip into a gait: the clip, the gait after, its turn, half its space, its end kind."""
 
     clip: int
     to: int
     turn: float
     half: float
+    kind: EndKind
 
 
 def _total(values: list[float], clips: list[int]) -> float:
@@ -129,10 +130,8 @@ class PlanTables:
         """Per state, the columns always offered (stops)."""
         self.min_stop: list[float] = [min((c.before for c in cols), default=math.inf) for cols in self.stop_columns]
         self.turn_posts: list[list[TurnPost]] = [
-            [TurnPost(c.clip, c.to, c.turn, c.before) for c in cols if OFFER_OF_CODE[c.code] is Offer.MATCHING_TURN]
-            for cols in self.columns]
-        self.turn_kinds = [[KIND_OF_CODE[c.code] for c in cols if OFFER_OF_CODE[c.code] is Offer.MATCHING_TURN]
-                           for cols in self.columns]
+            [TurnPost(c.clip, c.to, c.turn, c.before, KIND_OF_CODE[c.code]) for c in cols
+             if OFFER_OF_CODE[c.code] is Offer.MATCHING_TURN] for cols in self.columns]
         self.takeoff_columns = [[c for c in cols if OFFER_OF_CODE[c.code] is Offer.JUMP_FLAG] for cols in self.columns]
         self.final_stop_rows: list[list[EndRow]] = [
             [(KIND_OF_CODE[c.code], c.clip, c.before, c.carry, c.foot, c.fixed, 0.0) for c in cols]

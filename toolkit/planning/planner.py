@@ -133,7 +133,6 @@ class Planner:
                                                                         core.rows, core.gait)
         self._then_first, self._then_len = core.then_first, core.then_len
         self._min_stop, self._turn_posts, self._takeoffs = core.min_stop, core.turn_posts, core.takeoff_columns
-        self._turn_kinds = core.turn_kinds
         self._loop_names, self._route_time, self._top_speed = core.loop_names, core.route_time, core.top_speed
         self._after_post, self._after_start, self._cap = core.after_post, core.after_start, core.cap
         self._final_stop_rows, self._steps, self._starts = core.final_stop_rows, core.steps, core.starts
@@ -320,7 +319,7 @@ class Planner:
         if abs(alpha) <= PASS_TURN_DEG and gait in allowed and self._can_finish(gait, segments, i + 1, 0.0, 1):
             rows.append((_E_PASS, -1, 0.0, 0.0, -1, ahead_len / max(self._speed[gait], 1e-6), 0.0))
         min_stop, speed = self._min_stop, self._speed
-        for (c, to, turn, half), kind in zip(self._turn_posts[gait], self._turn_kinds[gait], strict=True):
+        for c, to, turn, half, kind in self._turn_posts[gait]:
             if to not in allowed or abs((turn - alpha + 180.0) % 360.0 - 180.0) > TURN_CORRECTION_DEG:
                 continue
             if min_stop[to] <= (ahead_len - half) + 1e-6 or self._can_finish(to, segments, i + 1, half, 1):
