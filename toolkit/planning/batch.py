@@ -55,6 +55,7 @@ from .costs import (
     OVER_CAP_COST_PER_DEG,
     PASS_TURN_DEG,
     START_CORRECTION_DEG,
+    STEP_REACH,
     STEP_WARP_WEIGHT,
     STOP_COST,
     TURN_CORRECTION_DEG,
@@ -400,9 +401,9 @@ class BatchPlanner:
         self.step_slot_len = pad(self.step_len, 0.0)[each, slots]
         self.step_slot_angle = pad(self.step_angle, 0.0)[each, slots]
         self.step_slot_dur = pad(self.step_dur, 0.0)[each, slots]
-        # past 1.5 times a stance's longest step no step fits (it warps to at most 1.4 times its length)
+        # past STEP_REACH times a stance's longest step no step fits (the planner's bound too)
         longest = np.where(usable, self.step_len, -np.inf).max(axis=1, initial=-np.inf)
-        self.step_reach = 1.5 * longest
+        self.step_reach = STEP_REACH * longest
         width = max([len(v) for v in p.starts.values()] + [3])  # at least the three nearest
         self.start_clip = _full((n, n, width), -1, dtype=np.int64)
         self.start_width = width

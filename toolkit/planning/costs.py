@@ -23,6 +23,9 @@ DIRECT_WARP = 0.4
 """A step (direct transition) may be stretched or shrunk by this fraction of its length."""
 DIRECT_ANGLE_DEG = 30.0
 """A step may be played this far off its authored direction."""
+STEP_REACH = 1.0 + DIRECT_WARP + 0.1
+"""Past this many times a stance's longest step no step fits (a bound with a margin over ``1 + DIRECT_WARP``;
+both drivers skip the steps there)."""
 
 # -- weights ------------------------------------------------------------------------------------------
 CORRECTION_COST_PER_DEG = 0.02
@@ -32,7 +35,8 @@ OVER_CAP_COST_PER_DEG = 0.2
 """Per degree of a start's correction beyond the cap (``max(START_CORRECTION_DEG, the set's
 fail-safe tolerance)``), on top of ``CORRECTION_COST_PER_DEG``."""
 FIT_WEIGHT = 10.0
-"""Per unit the transfer's speed scale and playback rate depart from 1: ``FIT_WEIGHT * (|s - 1| + |p - 1|)``.
+"""Per unit the transfer's speed scale and playback rate depart from 1: ``FIT_WEIGHT * (|s - 1| + |p - 1|)``
+(both drivers write that product inline, in its place in their sums: the float order is part of the plan).
 Also the travel time past which the least travel cost (``least_travel``) is below the time itself."""
 STEP_WARP_WEIGHT = 5.0
 """Per unit a step is stretched or shrunk (``|played length / authored length - 1|``)."""
@@ -50,13 +54,8 @@ SQUEEZED_STOP_COST = 100.0
 """A moving character for whom nothing fits stops as soon as it can, past the end if need be."""
 
 
-def fit_penalty(s: float, p: float) -> float:
-    """What a transfer's speed scale ``s`` and playback rate ``p`` cost (scalars or arrays)."""
-    return FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
-
-
 def least_travel(time: float, s_hi: float) -> float:
-    """A lower bound of travel time plus ``fit_penalty`` over a distance that takes ``time`` seconds
+    """A lower bound of travel time plus the fit penalty over a distance that takes ``time`` seconds
     at speed scale 1, the scale at most ``max(s_hi, 1)``: min over s of time / s + FIT_WEIGHT (s - 1),
     at s = sqrt(time / FIT_WEIGHT) (>= 1 once time passes FIT_WEIGHT; below it, time itself)."""
     if time <= FIT_WEIGHT:
@@ -74,6 +73,6 @@ def least_travel_array(time: np.ndarray, s_hi: np.ndarray) -> np.ndarray:
 __all__ = [
     "CORRECTION_COST_PER_DEG", "DIRECT_ANGLE_DEG", "DIRECT_WARP", "EXTRA_COST", "FAILSAFE_COST", "FIT_WEIGHT",
     "FOOT_MISMATCH_COST", "NOT_FINAL_COST", "OVER_CAP_COST_PER_DEG", "PASS_TURN_DEG", "SQUEEZED_STOP_COST",
-    "START_CORRECTION_DEG", "STEP_WARP_WEIGHT", "STOP_COST", "TURN_CORRECTION_DEG", "fit_penalty", "least_travel",
+    "START_CORRECTION_DEG", "STEP_REACH", "STEP_WARP_WEIGHT", "STOP_COST", "TURN_CORRECTION_DEG", "least_travel",
     "least_travel_array",
 ]

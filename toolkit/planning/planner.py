@@ -56,6 +56,7 @@ from .costs import (
     OVER_CAP_COST_PER_DEG,
     PASS_TURN_DEG,
     SQUEEZED_STOP_COST,
+    STEP_REACH,
     STEP_WARP_WEIGHT,
     STOP_COST,
     TURN_CORRECTION_DEG,
@@ -139,6 +140,8 @@ class Planner:
         self._start_costs, self._longest_end, self._quickest_stop = (core.start_costs, core.longest_end,
                                                                      core.quickest_stop)
         self._ends = core.end_table
+        self._step_reach = [STEP_REACH * max([st[1] for st in steps if st[1] > 1e-6], default=-math.inf)
+                            for steps in core.steps]
         self._traversal = [k == StateKind.TRANSFER and t == TransferKind.TRAVERSAL
                            for k, t in zip(core.skind, core.tkind, strict=True)]
         self._memos: dict[int, tuple[list[Segment], dict[tuple, object]]] = {}
@@ -831,8 +834,8 @@ class Planner:
         if remaining < 1e-6:
             return None
         steps = self._steps[state.state]
-        if not steps:
-            return None
+        if not steps or remaining > self._step_reach[state.state]:
+            return None  # no step (or none that can be stretched this far)
         need = wrap(seg.heading - state.facing)
         best, pick = math.inf, -1
         for k, (_clip, step, angle, duration) in enumerate(steps):
