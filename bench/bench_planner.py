@@ -85,14 +85,24 @@ def main() -> None:
     # 30 states and 200 clips, against one segment planned from a stance and along a path. Rounds
     # alternate so that the load other processes put on the machine falls on both alike.
     query = shortest_path_query()
-    rounds: dict[str, list[float]] = {"nx": [], "idle": [], "moving": []}
+    rounds: dict[str, list[float]] = {"nx": [], "idle": [], "moving": [], "alone": []}
     for _ in range(7):
         rounds["nx"].append(timed(query, 300))
         rounds["idle"].append(timed(lambda: fresh(idle, 0), 300))
         rounds["moving"].append(timed(lambda: fresh(moving, 1), 300))
-    nx_t, idle_t, moving_t = (statistics.median(rounds[k]) for k in ("nx", "idle", "moving"))
+        # the planning alone: each call a new path (no memo carried), its segments built before the clock
+        paths = [[Segment(k, points[k], points[k + 1], frozenset(), frozenset()) for k in range(3)]
+                 for _ in range(300)]
+        times = []
+        for segs in paths:
+            start = time.perf_counter()
+            planner.plan_segment(idle, segs, 0)
+            times.append(time.perf_counter() - start)
+        rounds["alone"].append(statistics.median(times))
+    nx_t, idle_t, moving_t, alone_t = (statistics.median(rounds[k]) for k in ("nx", "idle", "moving", "alone"))
     print(f"| networkx.shortest_path, 30 states, 200 clips (same process, alternating rounds) | "
-          f"{nx_t * 1e6:.0f} us | one segment from a stance **{idle_t * 1e6:.0f} us** ({idle_t / nx_t:.2f}x); "
+          f"{nx_t * 1e6:.0f} us | one segment from a stance **{idle_t * 1e6:.0f} us** ({idle_t / nx_t:.2f}x; "
+          f"without building the path's 3 segments {alone_t * 1e6:.0f} us, {alone_t / nx_t:.2f}x); "
           f"while moving {moving_t * 1e6:.0f} us ({moving_t / nx_t:.2f}x); every segment along 200 den312d paths, "
           f"median {every * 1e6:.0f} us ({every / nx_t:.2f}x) |")
 

@@ -764,7 +764,6 @@ class Planner:
             return extra_cost + self._dur[clip] + CORRECTION_COST_PER_DEG * abs(correction) \
                 + OVER_CAP_COST_PER_DEG * max(0.0, abs(correction) - cap)
 
-        least_turn = self._least_turn(state.state)
         table: list[list] = []
         for r, k in enumerate(nearest):
             clip = clips[r]
@@ -772,7 +771,7 @@ class Planner:
             if miss[k] > cap:  # a turn in place first, maybe: cost it only if it could win
                 m = miss[k]
                 pre[2] = self._dur[clip] + min(CORRECTION_COST_PER_DEG * m + OVER_CAP_COST_PER_DEG * (m - cap),
-                                                EXTRA_COST + least_turn) - 1e-6
+                                                EXTRA_COST + self._least_turn(state.state)) - 1e-6
             else:
                 pre[2], pre[3] = base_of(r), True
             table.append(pre)
