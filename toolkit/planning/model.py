@@ -118,7 +118,9 @@ class Action(NamedTuple):
     foot: str | None = None
     """For posttransfers: the foot planted when it starts; for starts: the foot it leaves on."""
     end_kind: EndKind | None = None
-    """``EndKind`` of the segment end this clip makes (``None`` for clips that end no segment)."""
+    """``EndKind`` of the segment end this clip makes: set on end clips (a stop, a turning clip, a
+    take-off, the squeezed stop) and on the transfer that passes a corner; ``None`` on the rest
+    (starts, turns in place, stance changes, steps, fail-safe clips, landings)."""
     turn_warp_deg: float = 0.0
     """Turning clips: how far the played turn departs from the clip's authored turn (played - authored)."""
     start_correction_deg: float = 0.0
