@@ -96,12 +96,16 @@ def test_moving_standing_and_routed_characters_are_vectorised_and_read_back_exac
     assert [a.kind for a in batch.segment_plan(3).actions][:2] == ["stance", "pretransfer"]
     assert [batch.segment_plan(k) for k in range(4)] == expected
     assert batch.plans() == expected
+    assert_stacks_equal_plans(batch)  # the stance change read back as arrays too
 
 
 def batched_as_if_large(name, characters, setting, value):
-    """Plan the drawn characters one at a time, then as a batch with the batch module's ``setting``
+    """Plan the drawn characters one at a time, then as a batch with the planning module's ``setting``
     at ``value`` (what a batch of thousands would meet); both plans."""
-    import toolkit.planning.batch as batch
+    import toolkit.planning.batch
+    import toolkit.planning.lookahead
+
+    batch = toolkit.planning.lookahead if setting == "LOOK_AHEAD_ONE_BY_ONE" else toolkit.planning.batch
 
     tables = SETS[name]
     planner = Planner(tables)
@@ -156,9 +160,9 @@ edge_angles = st.one_of(st.floats(-1e4, 1e4), st.sampled_from(
 def test_the_cheap_remainders_are_numpys_to_the_last_bit(values, shift):
     import numpy as np
 
-    from toolkit.planning.batch import _wrap
     from toolkit.planning.model import wrap
-    from toolkit.planning.planner import frac, rem360
+    from toolkit.planning.numeric import frac, rem360
+    from toolkit.planning.numeric import wrap_array as _wrap
 
     def same_bits(got, want):  # nan where nan, and every other value bit for bit (-0.0 is not 0.0)
         nan = np.isnan(want)
@@ -193,7 +197,8 @@ def test_the_cheap_remainders_are_numpys_to_the_last_bit(values, shift):
 def test_the_turning_slots_looked_at_are_all_that_can_match(name, asked):
     import numpy as np
 
-    from toolkit.planning.batch import TURN_CORRECTION_DEG, _wrap
+    from toolkit.planning.costs import TURN_CORRECTION_DEG
+    from toolkit.planning.numeric import wrap_array as _wrap
 
     batcher = BatchPlanner(Planner(SETS[name]))
     gait = np.array([g % batcher.turn_angle.shape[0] for g, _ in asked], dtype=np.int64)
@@ -213,7 +218,8 @@ def test_the_turning_slots_looked_at_are_all_that_can_match(name, asked):
 def test_the_steps_looked_at_are_all_that_can_be_within_reach(name, asked):
     import numpy as np
 
-    from toolkit.planning.batch import DIRECT_ANGLE_DEG, _wrap
+    from toolkit.planning.costs import DIRECT_ANGLE_DEG
+    from toolkit.planning.numeric import wrap_array as _wrap
 
     batcher = BatchPlanner(Planner(SETS[name]))
     stance = np.array([s % batcher.step_clip.shape[0] for s, _ in asked], dtype=np.int64)
@@ -243,3 +249,106 @@ def test_facings_outside_a_turn_plan_the_same_through_the_checked_wraps(name, ch
     expected = [planner.plan_segment(*a) for a in asked]
     got = planner.plan_segments(asked)
     assert_same_plans(got, expected)
+
+
+# -- generated sets: the one core holds on sets nobody wrote ----------------------------------------
+
+_GENERATED: dict[int, object] = {}
+
+
+def generated(seed):  # type: ignore[no-untyped-def]
+    """The tables of ``bench/gen_animset.random_set(seed)`` (compiled once per seed)."""
+    if seed not in _GENERATED:
+        import sys
+        import tempfile
+        from pathlib import Path
+
+        from conftest import ROOT
+
+        sys.path.insert(0, str(ROOT / "bench"))
+        from gen_animset import random_set
+
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / f"random_{seed}.yaml"
+            path.write_text(random_set(seed))
+            _GENERATED[seed] = compile_file(path).tables
+    return _GENERATED[seed]
+
+
+def test_generated_sets_have_limits_without_1_every_end_kind_and_several_stances():
+    """What the property test below draws from really varies: over its seeds some gaits' limits
+    leave out 1, some sets have two stances, take-offs, not-final stops."""
+    import numpy as np
+
+    from toolkit.planning.ends import ENTRIES
+
+    seen_kinds, without_one, two_stances = set(), 0, 0
+    for seed in range(40):
+        tables = generated(seed)
+        planner = Planner(tables)
+        lo, hi = tables.states["speed_scale"][:, 0], tables.states["speed_scale"][:, 1]
+        without_one += int(((lo > 1.0) | (hi < 1.0))[planner.gaits].sum())
+        two_stances += int((tables.states["kind"] == 0).sum() == 2)
+        seen_kinds |= {int(k) for k in np.unique(planner.core.end_table.kind) if k >= 0}
+    assert seen_kinds == {e.code for e in ENTRIES}
+    assert without_one >= 10 and two_stances >= 10
+
+
+@settings(max_examples=40 * FUZZ, deadline=None)
+@given(st.integers(0, 39), st.lists(st.tuples(legs, st.floats(-180, 180), st.integers(0, 5)), min_size=1,
+                                    max_size=6))
+def test_a_batch_plans_what_one_at_a_time_plans_on_generated_sets(seed, characters):
+    tables = generated(seed)
+    planner = Planner(tables)
+    asked, expected = walk_all(tables, planner, characters)
+    assert_same_plans(planner.plan_segments(asked), expected)
+
+
+@settings(max_examples=15 * FUZZ, deadline=None)
+@given(st.integers(0, 39), st.lists(st.tuples(legs, st.floats(-180, 180), st.integers(0, 5)), min_size=2,
+                                    max_size=8), st.sampled_from(["SINGLE_PASS_PAIRS", "LOOK_AHEAD_ONE_BY_ONE"]))
+def test_large_batch_paths_plan_the_same_on_generated_sets(seed, characters, setting):
+    """The two-pass gait bound and the array look-ahead (what batches of thousands take) on generated sets."""
+    import toolkit.planning.batch
+    import toolkit.planning.lookahead
+
+    module = toolkit.planning.lookahead if setting == "LOOK_AHEAD_ONE_BY_ONE" else toolkit.planning.batch
+    tables = generated(seed)
+    planner = Planner(tables)
+    asked, expected = walk_all(tables, planner, characters)
+    kept = getattr(module, setting)
+    setattr(module, setting, 0)
+    try:
+        assert_same_plans(planner.plan_segments(asked), expected)
+    finally:
+        setattr(module, setting, kept)
+
+
+def assert_stacks_equal_plans(batch):  # type: ignore[no-untyped-def]
+    """``BatchPlan.stacks()`` holds what ``plans()`` holds, value for value (all but the notes)."""
+    from toolkit.planning.ends import KIND_OF_CODE
+
+    stacks, plans = batch.stacks(), batch.plans()
+    assert stacks.count.tolist() == [len(p.actions) for p in plans]
+    for k, plan in enumerate(plans):
+        assert stacks.end(k) == plan.end and KIND_OF_CODE[int(stacks.goal[k])] == plan.goal
+        assert float(stacks.cost[k]) == plan.cost
+        for j, action in enumerate(plan.actions):
+            assert stacks.action(int(stacks.first[k]) + j) == action._replace(note=""), (k, j)
+
+
+@settings(max_examples=30 * FUZZ, deadline=None)
+@given(st.one_of(st.sampled_from(sorted(SETS)), st.integers(0, 39)),
+       st.lists(st.tuples(legs, st.floats(-180, 180), st.integers(0, 5)), min_size=1, max_size=6))
+def test_the_batch_read_back_as_arrays_holds_the_plans(name, characters):
+    tables = SETS[name] if isinstance(name, str) else generated(name)
+    planner = Planner(tables)
+    asked, _expected = walk_all(tables, planner, characters)
+    paths = []
+    which: dict[int, int] = {}
+    for _s, segments, _i in asked:
+        if id(segments) not in which:
+            which[id(segments)] = len(paths)
+            paths.append(segments)
+    chars = CharacterBatch.from_states([a[0] for a in asked], [which[id(a[1])] for a in asked], [a[2] for a in asked])
+    assert_stacks_equal_plans(BatchPlanner(planner).plan(chars, PathTable.from_segments(paths)))
