@@ -510,3 +510,66 @@ def test_plan_and_simulate_take_the_corridor_search_too():
             assert doc["path"]["corridor"] == q["detour_corridor"]
         else:
             assert doc["metrics"]["final_position_error_m"] < 0.02
+
+
+# -- sliced queries -----------------------------------------------------------------------------------
+
+def _sliced(level, start, goal, slice_steps, **kw):
+    from toolkit.navigation import PathQuery
+
+    query = PathQuery(level, start, goal, **kw)
+    updates, before = 0, 0
+    while not query.update(slice_steps):
+        updates += 1
+        assert query.steps - before == slice_steps  # an unfinished slice does exactly its budget
+        before = query.steps
+        assert not query.done
+    assert query.done and query.steps - before <= slice_steps
+    return query, updates
+
+
+@pytest.mark.parametrize("corridor", ["taut", "detour"])
+def test_a_sliced_query_equals_the_one_piece_search_on_every_scenario(corridor):
+    level = load_grid_map(DATA / "den312d.map")
+    sliced_some = 0
+    for (sx, sy, gx, gy), _ in list(scenarios("den312d"))[::8]:
+        a, b = (sx + 0.5, sy + 0.5), (gx + 0.5, gy + 0.5)
+        whole = find_path(level, a, b, corridor=corridor)
+        for slice_steps in (1, 7):
+            query, updates = _sliced(level, a, b, slice_steps, corridor=corridor)
+            path = query.result()
+            assert path.points == whole.points and path.corridor.polys == whole.corridor.polys
+            sliced_some += updates > 0
+    assert sliced_some > 10
+
+
+def test_a_sliced_query_fails_as_find_path_does_and_steps_stop_when_done():
+    from toolkit.navigation import PathQuery
+
+    level = load_obj(DATA / "nav_test.navmesh.obj")
+    start, other_island = (51.57069, -43.30015), (-12.13932, 14.04985)
+    with pytest.raises(NavigationError) as whole:
+        find_path(level, start, other_island)
+    query, _ = _sliced(level, start, other_island, 3)
+    with pytest.raises(NavigationError) as sliced:
+        query.result()
+    assert str(sliced.value) == str(whole.value)
+    steps = query.steps
+    assert query.update(5) is True and query.steps == steps  # no more work once done
+    off = PathQuery(level, (1e4, 1e4), start)
+    assert off.steps == 0 and not off.done  # locating is a step too, not the constructor's work
+    with pytest.raises(NavigationError, match="off the walkable area"):
+        off.result()
+    with pytest.raises(ValueError, match="corridor must be one of"):
+        PathQuery(level, start, start, corridor="midpoint")
+
+
+def test_result_finishes_an_unfinished_query():
+    from toolkit.navigation import PathQuery
+
+    level = load_grid_map(DATA / "arena.map")
+    (sx, sy, gx, gy), _ = list(scenarios("arena"))[-1]
+    a, b = (sx + 0.5, sy + 0.5), (gx + 0.5, gy + 0.5)
+    query = PathQuery(level, a, b)
+    assert query.update(2) is False
+    assert query.result().points == find_path(level, a, b).points and query.done

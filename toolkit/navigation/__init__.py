@@ -16,6 +16,7 @@ from .search import (
     CORRIDORS,
     Corridor,
     Location,
+    PathQuery,
     RawPath,
     find_corridor,
     find_corridor_detour,
@@ -52,7 +53,7 @@ def path_from_polyline(poly: Polyline, options: ProcessOptions) -> PathResult:
     return PathResult(poly.level, raw, process_path(poly.level, raw, options, poly.flags))
 
 
-__all__ = ["CORRIDORS", "Corridor", "Level", "Location", "PathResult", "Point", "Polyline", "Portal",
+__all__ = ["CORRIDORS", "Corridor", "Level", "Location", "PathQuery", "PathResult", "Point", "Polyline", "Portal",
            "ProcessOptions", "ProcessedPath", "RawPath", "find_corridor", "find_corridor_detour", "find_path",
            "grid_level", "load_grid_map", "load_level", "load_obj", "load_polyline", "locate", "path_from_polyline",
            "path_on_level", "path_walkable", "process_path", "segment_walkable", "string_pull"]

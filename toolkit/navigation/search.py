@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import heapq
 import math
+from collections.abc import Generator
 from dataclasses import dataclass, field
 
 from ..errors import NavigationError
@@ -96,6 +97,20 @@ def _entry(a: Point, b: Point, left: Point, right: Point) -> Point:
 
 def find_corridor(level: Level, start: Location, goal: Location) -> Corridor:
     """A* over polygons from the start's polygon to the goal's."""
+    return _run(_taut_steps(level, start, goal))
+
+
+def _run(steps: Generator[None, None, Corridor]) -> Corridor:
+    """Run a stepwise search to its end."""
+    while True:
+        try:
+            next(steps)
+        except StopIteration as stop:
+            return stop.value
+
+
+def _taut_steps(level: Level, start: Location, goal: Location) -> Generator[None, None, Corridor]:
+    """The taut A*, one polygon expansion per step (a generator that returns the corridor)."""
     if start.poly == goal.poly:
         return Corridor([start.poly], [])
     goal_point = goal.point
@@ -113,6 +128,7 @@ def find_corridor(level: Level, start: Location, goal: Location) -> Corridor:
             continue
         if u == goal.poly:
             break
+        yield
         closed.add(u)
         here = entry[u]
         gu = g[u]
@@ -212,6 +228,11 @@ CORRIDORS = ("taut", "detour")
 
 def find_corridor_detour(level: Level, start: Location, goal: Location) -> Corridor:
     """A* over polygons as Detour's ``findPath`` runs it (see the module's docstring)."""
+    return _run(_detour_steps(level, start, goal))
+
+
+def _detour_steps(level: Level, start: Location, goal: Location) -> Generator[None, None, Corridor]:
+    """Detour's A*, one polygon expansion per step."""
     if start.poly == goal.poly:
         return Corridor([start.poly], [])
     h_scale = 0.999
@@ -233,6 +254,7 @@ def find_corridor_detour(level: Level, start: Location, goal: Location) -> Corri
         if u == goal.poly:
             reached = True
             break
+        yield
         came = parent[u]
         for portal in level.portals[u]:
             v = portal.neighbour
@@ -260,17 +282,89 @@ def find_corridor_detour(level: Level, start: Location, goal: Location) -> Corri
 
 
 def find_path(level: Level, start: Point, goal: Point, start_height: float | None = None,
-              goal_height: float | None = None, corridor: str = "taut") -> RawPath:
-    """Locate both ends, find the corridor (``taut`` A*, or as ``detour`` finds it), string-pull it."""
-    if corridor not in CORRIDORS:
-        raise ValueError(f"corridor must be one of {', '.join(CORRIDORS)}, not {corridor!r}")
-    a = locate(level, start, start_height, "start")
-    b = locate(level, goal, goal_height, "goal")
-    found = find_corridor(level, a, b) if corridor == "taut" else find_corridor_detour(level, a, b)
-    points = drop_collinear(string_pull(a.point, b.point, found.portals))
-    path = RawPath(a, b, found, points)
-    path.heights = heights_along(level, found.polys, points)
-    return path
+              goal_height: float | None = None, corridor: str = "taut", radius: float = 0.0) -> RawPath:
+    """Locate both ends, find the corridor (``taut`` A*, or as ``detour`` finds it), string-pull it.
+
+    The same search as ``PathQuery`` run in one piece."""
+    return PathQuery(level, start, goal, start_height, goal_height, corridor=corridor, radius=radius).result()
+
+
+class PathQuery:
+    """A path search that runs in slices: ``update(max_steps)`` does at most that many steps of work
+    and returns True once the search has finished (found a path or failed); ``result()`` gives the
+    path (finishing the search first if it has not) or raises what ``find_path`` raises.
+
+    A step is one unit of search work: locating an end, or expanding one search node. The result
+    is the same however the work is sliced, and equal to ``find_path``'s.
+    """
+
+    def __init__(self, level: Level, start: Point, goal: Point, start_height: float | None = None,
+                 goal_height: float | None = None, *, corridor: str = "taut", radius: float = 0.0) -> None:
+        if corridor not in CORRIDORS:
+            raise ValueError(f"corridor must be one of {', '.join(CORRIDORS)}, not {corridor!r}")
+        if not (math.isfinite(radius) and radius >= 0.0):
+            raise ValueError(f"radius must be a finite number >= 0, not {radius!r}")
+        if radius > 0.0:
+            raise ValueError("clearance (radius > 0) is not available in this version; use radius=0")
+        self.level = level
+        self.corridor = corridor
+        self.radius = radius
+        self._steps_gen = self._search(level, (float(start[0]), float(start[1])),
+                                       (float(goal[0]), float(goal[1])), start_height, goal_height)
+        self._steps = 0
+        self._done = False
+        self._path: RawPath | None = None
+        self._error: NavigationError | None = None
+
+    @property
+    def done(self) -> bool:
+        """Whether the search has finished (with a path or with an error)."""
+        return self._done
+
+    @property
+    def steps(self) -> int:
+        """Steps of work done so far."""
+        return self._steps
+
+    def update(self, max_steps: int) -> bool:
+        """Do at most ``max_steps`` steps; True when the search has finished."""
+        if max_steps < 0:
+            raise ValueError(f"max_steps must be >= 0, not {max_steps}")
+        budget = max_steps
+        while not self._done and budget > 0:
+            try:
+                next(self._steps_gen)
+            except StopIteration as stop:
+                self._path = stop.value
+                self._done = True
+            except NavigationError as exc:
+                self._error = exc
+                self._done = True
+            self._steps += 1
+            budget -= 1
+        return self._done
+
+    def result(self) -> RawPath:
+        """The path; raises ``NavigationError`` when there is none. Finishes the search if needed."""
+        while not self._done:
+            self.update(1 << 30)
+        if self._error is not None:
+            raise self._error
+        assert self._path is not None
+        return self._path
+
+    def _search(self, level: Level, start: Point, goal: Point, start_height: float | None,
+                goal_height: float | None) -> Generator[None, None, RawPath]:
+        a = locate(level, start, start_height, "start")
+        yield
+        b = locate(level, goal, goal_height, "goal")
+        yield
+        steps = _taut_steps(level, a, b) if self.corridor == "taut" else _detour_steps(level, a, b)
+        found = yield from steps
+        points = drop_collinear(string_pull(a.point, b.point, found.portals))
+        path = RawPath(a, b, found, points)
+        path.heights = heights_along(level, found.polys, points)
+        return path
 
 
 def heights_along(level: Level, polys: list[int], points: list[Point]) -> list[float]:
