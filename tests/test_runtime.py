@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -12,7 +13,8 @@ from conftest import ANIMSETS, ROOT
 from toolkit.compile.compiler import compile_file
 from toolkit.navigation import ProcessOptions, load_grid_map
 from toolkit.planning import Planner
-from toolkit.runtime import Agent, Job, Priority, Scheduler, Status, run_crowd
+from toolkit.runtime import BatchStackPlanner, Job, Priority, Scheduler, Status, run_crowd
+from toolkit.runtime.agent import Agent
 
 SOLDIER = compile_file(ANIMSETS / "soldier.yaml").tables
 ARENA = load_grid_map(ROOT / "tests" / "data" / "levels" / "arena.map")
@@ -58,8 +60,9 @@ def test_a_budget_is_required_once():
 
 
 def agent(budget: float = 10, start=(2.5, 11.5)):
-    scheduler = Scheduler(budget_units=budget)
-    a = Agent(0, ARENA, Planner(SOLDIER), ProcessOptions.from_tables(SOLDIER), scheduler, start)
+    planner = Planner(SOLDIER)
+    scheduler = Scheduler(budget_units=budget, stacks=BatchStackPlanner(planner))
+    a = Agent(0, ARENA, planner, ProcessOptions.from_tables(SOLDIER), scheduler, start)
     return a, scheduler
 
 
@@ -126,7 +129,8 @@ def test_a_moving_agent_starved_of_planning_stops_and_waits_then_goes_on():
         frame += 1
     assert a.forced_stops == 1 and a.status is Status.WAITING
     assert any("stopped on the spot" in m for _, m in a.log)
-    assert scheduler.pending(0) == 1 and scheduler.queues[Priority.IDLE_STACK]  # re-asked, from idle
+    waiting = [r for r in scheduler.requests[Priority.IDLE_STACK] if not r.cancelled]
+    assert scheduler.pending(0) == 1 and len(waiting) == 1 and not waiting[0].moving  # re-asked, from idle
     step(a, scheduler, 1500, frame)
     assert a.status is Status.ARRIVED and a.position == pytest.approx((40.5, 40.5))
 
@@ -200,3 +204,157 @@ def test_batch_planning_gives_the_same_plans_as_one_at_a_time():
                                        PathTable.from_segments(paths))
     assert batch.vectorised.all()  # moving and standing alike; none needed the planner one at a time
     assert [batch.segment_plan(k).actions for k in range(len(requests))] == [p.actions for p in one_by_one]
+
+
+# -- batched stacks, sliced paths, random points ----------------------------------------------------
+
+def test_the_stack_requests_of_a_frame_are_planned_as_one_batch_with_the_planners_plans():
+    from toolkit.planning import CharacterState, Segment
+    from toolkit.runtime import StackRequest
+
+    planner = Planner(SOLDIER)
+    scheduler = Scheduler(budget_units=100, stacks=BatchStackPlanner(planner))
+    paths = [[(2.5, 11.5), (20.5, 11.5), (20.5, 30.5)], [(40.5, 40.5), (10.5, 40.5)], [(5.5, 5.5), (5.5, 25.5)]]
+    got: dict[int, object] = {}
+    expected = []
+    for k, pts in enumerate(paths):
+        segments = [Segment(i, pts[i], pts[i + 1], frozenset(), frozenset()) for i in range(len(pts) - 1)]
+        state = CharacterState(SOLDIER.default_state, pts[0], 0.0, 0.0, False)
+        expected.append(Planner(SOLDIER).plan_segment(state, segments, 0))
+        scheduler.request_stack(StackRequest(k, state, segments, 0, lambda plan, k=k: got.__setitem__(k, plan),
+                                             moving=False))
+    stats = scheduler.run_frame()
+    assert (scheduler.batches, scheduler.batched_requests, stats.batch_size, stats.jobs) == (1, 3, 3, 1)
+    assert [got[k].actions for k in range(3)] == [p.actions for p in expected]  # type: ignore[attr-defined]
+    assert stats.waits == [0, 0, 0] and scheduler.pending() == 0
+
+
+def test_moving_stack_requests_all_go_first_and_idle_ones_only_while_the_budget_lasts():
+    from toolkit.planning import CharacterState, Segment
+    from toolkit.runtime import StackRequest
+
+    planner = Planner(SOLDIER)
+    scheduler = Scheduler(budget_units=3, stacks=BatchStackPlanner(planner))
+    segments = [Segment(0, (2.5, 11.5), (30.5, 11.5), frozenset(), frozenset())]
+    idle = CharacterState(SOLDIER.default_state, (2.5, 11.5), 0.0, 0.0, False)
+    done: list[int] = []
+    for k in range(4):  # four idle requests, then two moving ones (queued later, planned first)
+        scheduler.request_stack(StackRequest(k, idle, segments, 0, lambda _p, k=k: done.append(k), moving=False))
+    first = Planner(SOLDIER).plan_segment(idle, segments, 0)
+    assert first.end.moving is False  # a 28 m segment alone: the stop ends it, so plan a moving one by hand
+    run = SOLDIER.state_index("transfer:run")
+    moving = CharacterState(run, (2.5, 11.5), 0.0, 0.0, True)
+    for k in (10, 11):
+        scheduler.request_stack(StackRequest(k, moving, segments, 0, lambda _p, k=k: done.append(k), moving=True))
+    stats = scheduler.run_frame()
+    assert done == [10, 11, 0] and stats.batch_size == 3  # 3 units: both moving, one idle
+    assert stats.priorities == [Priority.MOVING_STACK, Priority.MOVING_STACK, Priority.IDLE_STACK]
+    scheduler.run_frame()
+    assert done == [10, 11, 0, 1, 2, 3] and scheduler.batches == 2
+
+
+def test_a_sliced_job_runs_again_first_in_its_queue_and_a_slice_starts_only_when_its_estimate_fits():
+    now = [0.0]
+    scheduler = Scheduler(budget_ms=4.0, clock=lambda: now[0])
+    work = {"a": 5, "b": 1}  # slices left
+    order: list[str] = []
+
+    def slice_of(name: str):  # type: ignore[no-untyped-def]
+        def run() -> bool:
+            now[0] += 0.001  # 1 ms a slice
+            order.append(name)
+            work[name] -= 1
+            return work[name] == 0
+        return run
+
+    scheduler.submit(Job(Priority.PATH, 0, slice_of("a"), cost_ms=lambda: 1.0))
+    scheduler.submit(Job(Priority.PATH, 1, slice_of("b"), cost_ms=lambda: 1.0))
+    stats = scheduler.run_frame()
+    assert order == ["a"] * 4 and stats.spent_ms == pytest.approx(4.0) and stats.jobs == 0  # the 5th does not fit
+    stats = scheduler.run_frame()
+    assert order == ["a"] * 5 + ["b"] and stats.jobs == 2 and stats.waits == [1, 1]
+    # a slice whose estimate exceeds what is left waits for the next frame (the frame does not overrun)
+    scheduler.submit(Job(Priority.PATH, 2, lambda: (now.__setitem__(0, now[0] + 0.0035), True)[1],
+                         cost_ms=lambda: 3.5))
+    scheduler.submit(Job(Priority.IDLE_STACK, 3, lambda: now.__setitem__(0, now[0] + 0.001), cost_ms=lambda: 1.0))
+    stats = scheduler.run_frame()
+    assert stats.jobs == 1 and stats.spent_ms == pytest.approx(1.0)  # only the 1 ms job: 3.5 > 3 left
+    stats = scheduler.run_frame()
+    assert stats.jobs == 1 and stats.spent_ms == pytest.approx(3.5)
+    # a slice larger than the whole budget still runs, alone, at the start of a frame
+    scheduler.submit(Job(Priority.PATH, 4, lambda: now.__setitem__(0, now[0] + 0.006), cost_ms=lambda: 6.0))
+    stats = scheduler.run_frame()
+    assert stats.jobs == 1 and stats.slices == 1 and stats.spent_ms == pytest.approx(6.0)
+
+
+def test_a_path_job_in_slices_finds_what_find_path_and_process_path_find():
+    from toolkit.navigation import find_path, process_path
+    from toolkit.runtime import PathCosts, PathJob
+
+    options = ProcessOptions.from_tables(SOLDIER)
+    for origin, goal in (((2.5, 11.5), (40.5, 40.5)), ((40.5, 40.5), (10.5, 5.5))):
+        got: list = []
+        job = PathJob(ARENA, lambda o=origin, g=goal: (o, g, 7), options, PathCosts(),
+                      deliver=lambda path, token, got=got: got.append((path, token)), fail=pytest.fail,
+                      slice_steps=3)
+        slices = 1
+        while not job.run():
+            slices += 1
+        whole = process_path(ARENA, find_path(ARENA, origin, goal), options)
+        assert got[0][0].points == whole.points and got[0][0].flags == whole.flags and got[0][1] == 7
+        assert job.query is not None and slices == -(-job.query.steps // 3) + 1  # search slices, then processing
+
+
+def test_a_path_job_with_no_route_fails_with_the_navigation_reason():
+    from toolkit.navigation import grid_level
+    from toolkit.runtime import PathCosts, PathJob
+
+    grid = np.ones((5, 9), dtype=bool)
+    grid[:, 4] = False  # a wall across the level
+    level = grid_level(grid)
+    failed: list[str] = []
+    job = PathJob(level, lambda: ((1.5, 2.5), (7.5, 2.5), -1), ProcessOptions(), PathCosts(),
+                  deliver=lambda p, t: pytest.fail("no path exists"), fail=failed.append, slice_steps=2)
+    while not job.run():
+        pass
+    assert failed == ["navigation: no route from the start to the goal on this level"]
+
+
+def test_random_points_are_walkable_deterministic_and_do_not_measure_the_polygons_again():
+    import random
+
+    from toolkit.runtime import RandomPoints
+
+    points = RandomPoints(ARENA)
+    calls = []
+    original = ARENA.polygon
+    ARENA.polygon = lambda i: calls.append(i) or original(i)  # type: ignore[method-assign]
+    try:
+        one = [points.sample(random.Random(9)) for _ in range(3)]
+        many = [points.sample(rng) for rng in [random.Random(2)] for _ in range(500)]
+    finally:
+        del ARENA.polygon
+    assert calls == []
+    assert one[0] == one[1] == one[2]
+    assert all(ARENA.polygons_at(p) for p in many)
+    # uniform over the walkable area: each half of the walkable cells gets about half the points
+    xs = np.array([p[0] for p in many])
+    cells = np.argwhere(ARENA.passable)[:, 1] + 0.5
+    assert abs((xs < np.median(cells)).mean() - 0.5) < 0.08
+
+
+def test_crowd_metrics_count_the_batches_and_the_requests_they_planned():
+    m = run_crowd(SOLDIER, ARENA, agents=12, frames=120, budget_units=6, seed=2).metrics()
+    assert 1 <= m["batches"] <= 120 and m["batched_requests"] >= 12  # each agent's first stack at least
+    assert m["batched_requests"] > m["batches"]  # requests of a frame go together
+    assert m["forced_stops"] == 0 and m["failed"] == 0
+
+
+def test_the_crowd_can_plan_its_stacks_one_at_a_time_with_the_same_protocol():
+    batch = run_crowd(SOLDIER, ARENA, agents=6, frames=90, budget_units=8, seed=4, keep_positions=True)
+    single = run_crowd(SOLDIER, ARENA, agents=6, frames=90, budget_units=8, seed=4, stacks="sequential",
+                       keep_positions=True)
+    assert len(batch.positions) == 90 and len(set(batch.positions[-1])) == 6
+    assert batch.positions == single.positions and batch.latencies == single.latencies  # same plans, same order
+    with pytest.raises(ValueError, match="stacks must be one of"):
+        run_crowd(SOLDIER, ARENA, agents=1, frames=1, budget_units=1, stacks="magic")

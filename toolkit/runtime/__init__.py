@@ -1,8 +1,11 @@
 """Runtime for many characters: budgeted scheduling, the per-character locomotion interface, crowds."""
 
 from .agent import Agent, Status
-from .crowd import CrowdResult, random_point, run_crowd
+from .crowd import CrowdResult, RandomPoints, random_point, run_crowd
+from .paths import PathCosts, PathJob
 from .scheduler import FrameStats, Job, Priority, Scheduler
+from .stacks import BatchStackPlanner, SequentialStackPlanner, StackPlanner, StackRequest
 
-__all__ = ["Agent", "CrowdResult", "FrameStats", "Job", "Priority", "Scheduler", "Status", "random_point",
-           "run_crowd"]
+__all__ = ["Agent", "BatchStackPlanner", "CrowdResult", "FrameStats", "Job", "PathCosts", "PathJob", "Priority",
+           "RandomPoints", "Scheduler", "SequentialStackPlanner", "StackPlanner", "StackRequest", "Status",
+           "random_point", "run_crowd"]

@@ -18,12 +18,12 @@ import math
 from dataclasses import dataclass, field
 from enum import Enum
 
-from ..errors import NavigationError
-from ..navigation import Level, ProcessOptions, process_path
-from ..navigation.search import find_path
-from ..planning import Action, CharacterState, Planner, Segment
+from ..navigation import Level, ProcessedPath, ProcessOptions
+from ..planning import Action, CharacterState, Planner, Segment, SegmentPlan
 from ..planning.model import wrap
+from .paths import PathCosts, PathJob
 from .scheduler import Job, Priority, Scheduler
+from .stacks import StackRequest
 
 Point = tuple[float, float]
 LOOKAHEAD_S = 0.5
@@ -66,6 +66,10 @@ class Agent:
     request_frames: list[int] = field(default_factory=list)
     latencies: list[int] = field(default_factory=list)
     """Frames from a request to the first clip of its plan."""
+    path_restarts: int = 0
+    """Paths searched again because the plan had moved past their origin when they arrived."""
+    path_costs: PathCosts = field(default_factory=PathCosts)
+    """What path slices cost on this level (shared by a crowd's agents)."""
 
     def __post_init__(self) -> None:
         self.state = CharacterState(self.planner.t.default_state, self.position, self.heading, self.heading, False)
@@ -75,8 +79,9 @@ class Agent:
         self.segments: list[Segment] = []
         self.next_segment = 0
         self.queue: list[Playing] = []
-        self.stack_asked = False
+        self.stack_asked: StackRequest | None = None
         self.path_job: Job | None = None
+        self.path_work: PathJob | None = None
         self.pending_since: int | None = None
         self.frame = 0
 
@@ -89,9 +94,16 @@ class Agent:
             self._say(f"rejected request: {reason}")
             return False, reason
         if self.path_job is not None and self.pending_since is not None and \
-                frame - self.pending_since <= self.debounce_frames:
+                (frame - self.pending_since <= self.debounce_frames or
+                 (self.path_work is not None and not self.path_work.started)):
+            # Within the debounce window, or while the pending search has not begun: the pending
+            # job keeps its place in the queue and searches for the new goal (it reads the goal
+            # when it starts); the wait is counted from the first request still unanswered.
             self.goal = goal
             self._say(f"debounced: the pending request now goes to ({goal[0]:.2f}, {goal[1]:.2f})")
+            if self.path_work is not None and self.path_work.started:  # its search began: begin again
+                self.scheduler.cancel(self.id, Priority.PATH)
+                self._submit_path()
             return True, "debounced"
         self.goal = goal
         self.pending_since = frame
@@ -103,54 +115,70 @@ class Agent:
         else:
             self._set_status(Status.PLANNING)
         self.scheduler.cancel(self.id, Priority.PATH)
-        self.path_job = Job(Priority.PATH, self.id, self._path_job, units=3.0, label="path")
-        self.scheduler.submit(self.path_job)
+        self._submit_path()
         return True, "accepted"
 
-    def _path_job(self) -> None:
-        self.path_job = None
-        goal = self.goal
-        if goal is None:
+    def _submit_path(self) -> None:
+        self.path_work = PathJob(self.level, self._ends, self.options, self.path_costs, deliver=self._path_found,
+                                 fail=self._path_failed)
+        self.path_job = Job(Priority.PATH, self.id, self.path_work.run, units=1.0, label="path",
+                            cost_ms=self.path_work.cost_ms)
+        self.scheduler.submit(self.path_job)
+
+    def _ends(self) -> tuple[Point, Point, int]:
+        origin, kept = self._origin()
+        assert self.goal is not None
+        return origin, self.goal, kept
+
+    def _origin(self) -> tuple[Point, int]:
+        """Where a new path starts: the end of the segment being played (kept), or where the agent
+        stands; and how many segments are kept (-1: none)."""
+        if self.segments and self.next_segment > 0 and self.queue:
+            return self.segments[self.next_segment - 1].end, self.next_segment
+        return self.position, -1
+
+    def _path_failed(self, reason: str) -> None:
+        self.path_job = self.path_work = None
+        self._fail(reason)
+
+    def _path_found(self, tail: ProcessedPath, kept: int) -> None:
+        """A path job's result: the new path after what is kept (what plays now, to its segment's end)."""
+        self.path_job = self.path_work = None
+        if self._origin()[1] != kept:  # planned past (or stopped short of) where this path starts
+            self.path_restarts += 1
+            self._say("path arrived after the plan moved on: searching again from the new origin")
+            self._submit_path()
             return
-        keep_until = self.next_segment  # segments already planned (and playing) are kept
-        origin = self.segments[keep_until - 1].end if self.segments and keep_until > 0 and self.queue else self.position
-        try:
-            raw = find_path(self.level, origin, goal)
-        except NavigationError as exc:
-            self._fail(f"navigation: {exc}")
-            return
-        tail = process_path(self.level, raw, self.options)
-        if self.segments and keep_until > 0 and self.queue:
-            prefix = self.points[:keep_until + 1]
-            prefix_flags = self.flags[:keep_until + 1]
-            self.points = prefix + tail.points[1:]
-            self.flags = prefix_flags + tail.flags[1:]
+        keep_until = self.next_segment
+        if kept >= 0:
+            self.points = self.points[:keep_until + 1] + tail.points[1:]
+            self.flags = self.flags[:keep_until + 1] + tail.flags[1:]
         else:
             self.points, self.flags = list(tail.points), list(tail.flags)
             self.next_segment = 0
-            keep_until = 0
+        if self.stack_asked is not None:  # asked for the old path's segments
+            self.scheduler.cancel(self.id, Priority.MOVING_STACK)
+            self.scheduler.cancel(self.id, Priority.IDLE_STACK)
+            self.stack_asked = None
         if len(self.points) < 2:
+            self.segments = []
             self._set_status(Status.ARRIVED)
             return
         self.segments = [Segment(i, self.points[i], self.points[i + 1], self.flags[i], self.flags[i + 1])
                          for i in range(len(self.points) - 1)]
         self._say(f"path of {len(self.points)} points ({len(tail.points)} new)")
-        if not self.queue:
+        if not self.queue or self._queued_s() < LOOKAHEAD_S:
             self._ask_stack()
 
     def _ask_stack(self) -> None:
-        if self.next_segment >= len(self.segments) or self.stack_asked:
+        if self.next_segment >= len(self.segments) or self.stack_asked is not None:
             return
-        priority = Priority.MOVING_STACK if self.state.moving else Priority.IDLE_STACK
-        self.stack_asked = True
-        self.scheduler.submit(Job(priority, self.id, self._stack_job, units=1.0, label=f"stack {self.next_segment}"))
+        self.stack_asked = StackRequest(self.id, self.state, self.segments, self.next_segment, self._stack_done,
+                                        moving=bool(self.state.moving))
+        self.scheduler.request_stack(self.stack_asked)
 
-    def _stack_job(self) -> None:
-        self.stack_asked = False
-        i = self.next_segment
-        if i >= len(self.segments):
-            return
-        plan = self.planner.plan_segment(self.state, self.segments, i)
+    def _stack_done(self, plan: SegmentPlan) -> None:
+        self.stack_asked = None
         was_empty = not self.queue
         self.queue += [Playing(a) for a in plan.actions]
         self.state = plan.end
@@ -160,6 +188,9 @@ class Agent:
             self.pending_since = None
         last = self.next_segment >= len(self.segments)
         self._set_status(Status.ARRIVING if last else Status.MOVING)
+
+    def _queued_s(self) -> float:
+        return sum(p.action.duration - p.elapsed for p in self.queue)
 
     # -- playing ------------------------------------------------------------------------------------
     def update(self, frame: int, dt: float) -> None:
@@ -179,15 +210,14 @@ class Agent:
                 self.heading = wrap(a.heading_in + wrap(a.heading_out - a.heading_in) * u)
                 if head.elapsed >= a.duration - 1e-12:
                     self.queue.pop(0)
-            remaining = sum(p.action.duration - p.elapsed for p in self.queue)
-            if remaining < LOOKAHEAD_S and self.next_segment < len(self.segments):
+            if self._queued_s() < LOOKAHEAD_S and self.next_segment < len(self.segments):
                 self._ask_stack()
             if not self.queue:
                 if self.next_segment >= len(self.segments):
                     self._set_status(Status.ARRIVED)
                 elif self.state.moving:
                     self._forced_stop()
-        elif self.status is Status.WAITING and not self.stack_asked and self.next_segment < len(self.segments):
+        elif self.status is Status.WAITING and self.stack_asked is None and self.next_segment < len(self.segments):
             self._ask_stack()
 
     def _forced_stop(self) -> None:
@@ -200,7 +230,7 @@ class Agent:
                  and t.states["kind"][int(c["to"][i])] == 0]
         stance = int(c["to"][min(stops, key=lambda i: float(c["space"][i]))]) if stops else t.default_state
         self.scheduler.cancel(self.id, Priority.MOVING_STACK)
-        self.stack_asked = False
+        self.stack_asked = None
         seg = self.segments[self.next_segment]
         self.position = seg.start
         self.state = CharacterState(stance, seg.start, self.heading, self.heading, False)

@@ -6,7 +6,9 @@ scheduler runs planning jobs within the budget, and every agent plays one frame 
 
 from __future__ import annotations
 
+import itertools
 import random
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -16,32 +18,48 @@ from ..compile.tables import Tables
 from ..navigation import Level, ProcessOptions
 from ..planning import Planner
 from .agent import Agent, Status
+from .paths import PathCosts
 from .scheduler import Priority, Scheduler
+from .stacks import STACK_PLANNERS
+
+Point = tuple[float, float]
 
 MAX_AGENTS = 100_000
 
 
-def random_point(level: Level, rng: random.Random) -> tuple[float, float]:
-    """A uniformly random walkable point (polygons weighted by area)."""
-    areas = _areas(level)
-    i = rng.choices(range(len(level.polys)), weights=areas)[0]
-    pts = level.polygon(i)
-    tris = [(pts[0], pts[k], pts[k + 1]) for k in range(1, len(pts) - 1)]
-    w = [abs((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])) for a, b, c in tris]
-    a, b, c = rng.choices(tris, weights=w)[0]
-    r1, r2 = rng.random(), rng.random()
-    if r1 + r2 > 1:
-        r1, r2 = 1 - r1, 1 - r2
-    return (a[0] + r1 * (b[0] - a[0]) + r2 * (c[0] - a[0]), a[1] + r1 * (b[1] - a[1]) + r2 * (c[1] - a[1]))
+class RandomPoints:
+    """Uniformly random walkable points of one level: polygons weighted by area, then a triangle of
+    the polygon's fan by area. The areas and the cumulative weights are computed once, here (a
+    point costs two binary searches)."""
+
+    def __init__(self, level: Level) -> None:
+        self.level = level
+        self.fans: list[list[tuple[Point, Point, Point]]] = []
+        self.fan_weights: list[list[float]] = []
+        areas = []
+        for i in range(len(level.polys)):
+            pts = level.polygon(i)
+            tris = [(pts[0], pts[k], pts[k + 1]) for k in range(1, len(pts) - 1)]
+            w = [abs((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])) for a, b, c in tris]
+            self.fans.append(tris)
+            self.fan_weights.append(list(itertools.accumulate(w)))
+            areas.append(sum(w) / 2)
+        self.cumulative = list(itertools.accumulate(areas))
+        if not self.cumulative or self.cumulative[-1] <= 0:
+            raise ValueError("the level has no walkable area")
+
+    def sample(self, rng: random.Random) -> Point:
+        i = rng.choices(range(len(self.cumulative)), cum_weights=self.cumulative)[0]
+        a, b, c = rng.choices(self.fans[i], cum_weights=self.fan_weights[i])[0]
+        r1, r2 = rng.random(), rng.random()
+        if r1 + r2 > 1:
+            r1, r2 = 1 - r1, 1 - r2
+        return (a[0] + r1 * (b[0] - a[0]) + r2 * (c[0] - a[0]), a[1] + r1 * (b[1] - a[1]) + r2 * (c[1] - a[1]))
 
 
-def _areas(level: Level) -> list[float]:
-    out = []
-    for i in range(len(level.polys)):
-        pts = level.polygon(i)
-        out.append(abs(sum(pts[k][0] * pts[(k + 1) % len(pts)][1] - pts[(k + 1) % len(pts)][0] * pts[k][1]
-                           for k in range(len(pts)))) / 2)
-    return out
+def random_point(level: Level, rng: random.Random) -> Point:
+    """One uniformly random walkable point (for many, keep a ``RandomPoints``)."""
+    return RandomPoints(level).sample(rng)
 
 
 @dataclass
@@ -60,6 +78,13 @@ class CrowdResult:
     requests: int
     rejected: int
     jobs: int
+    batches: int = 0
+    """Stack batches planned (one a frame at most)."""
+    batched_requests: int = 0
+    """Stack requests planned in those batches."""
+    slices: int = 0
+    path_restarts: int = 0
+    over_estimate_ms: list[float] = field(default_factory=list)
     positions: list[list[tuple[float, float]]] = field(default_factory=list)
 
     def metrics(self) -> dict[str, object]:
@@ -78,29 +103,45 @@ class CrowdResult:
             "wait_frames": stats(self.waits_moving),
             "request_latency_frames": stats(self.latencies),
             "forced_stops": self.forced_stops,
-            "jobs": self.jobs, "requests": self.requests, "rejected": self.rejected,
+            "slice_over_estimate_ms_max": round(max(self.over_estimate_ms, default=0.0), 4),
+            "jobs": self.jobs, "batches": self.batches, "batched_requests": self.batched_requests,
+            "slices": self.slices, "path_restarts": self.path_restarts, "requests": self.requests,
+            "rejected": self.rejected,
             "arrivals": self.arrived, "failed": self.failed, "agents": self.agents, "frames": self.frames,
         }
 
 
 def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms: float | None = None,
               budget_units: float | None = None, seed: int = 0, dt: float = 1.0 / 60.0, retarget_s: float = 10.0,
-              progress: Callable[[int], None] | None = None, keep_positions: bool = False) -> CrowdResult:
+              progress: Callable[[int], None] | None = None, keep_positions: bool = False,
+              stacks: str = "batch", clock: Callable[[], float] = time.perf_counter) -> CrowdResult:
+    """Run ``agents`` characters for ``frames`` frames under one planning budget; ``stacks`` names
+    the stack planner (``STACK_PLANNERS``: the batch driver, or one at a time); ``clock`` is what the
+    budget is measured by (wall time; ``time.thread_time`` measures this thread's CPU time, which
+    leaves out the time the machine gave to other processes)."""
     if not 1 <= agents <= MAX_AGENTS:
         raise ValueError(f"agents must be between 1 and {MAX_AGENTS}")
+    if stacks not in STACK_PLANNERS:
+        raise ValueError(f"stacks must be one of {', '.join(STACK_PLANNERS)}, not {stacks!r}")
     rng = random.Random(seed)
     planner = Planner(tables)
     options = ProcessOptions.from_tables(tables)
-    scheduler = Scheduler(budget_ms=budget_ms, budget_units=budget_units)
-    crowd = [Agent(k, level, planner, options, scheduler, random_point(level, rng)) for k in range(agents)]
+    scheduler = Scheduler(budget_ms=budget_ms, budget_units=budget_units, clock=clock,
+                          stacks=STACK_PLANNERS[stacks](planner))
+    points = RandomPoints(level)
+    costs = PathCosts()
+    crowd = [Agent(k, level, planner, options, scheduler, points.sample(rng), path_costs=costs)
+             for k in range(agents)]
     requests = rejected = 0
     for agent in crowd:
-        ok, _ = agent.request(random_point(level, rng), 0)
+        ok, _ = agent.request(points.sample(rng), 0)
         requests += 1
         rejected += not ok
     planning: list[float] = []
     overruns: list[float] = []
     beyond: list[float] = []
+    over_estimate: list[float] = []
+    slices = 0
     waits: list[int] = []
     deferrals = jobs = 0
     positions: list[list[tuple[float, float]]] = []
@@ -108,7 +149,7 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
     for frame in range(frames):
         for agent in crowd:
             if agent.status in (Status.ARRIVED, Status.FAILED) or rng.random() < p_retarget:
-                ok, _ = agent.request(random_point(level, rng), frame)
+                ok, _ = agent.request(points.sample(rng), frame)
                 requests += 1
                 rejected += not ok
         stats = scheduler.run_frame()
@@ -117,6 +158,8 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
             over = max(0.0, stats.spent_ms - budget_ms)
             overruns.append(over)
             beyond.append(max(0.0, over - stats.last_job_ms))
+            over_estimate.append(stats.over_estimate_ms)
+        slices += stats.slices
         deferrals += stats.deferred
         jobs += stats.jobs
         waits += [w for w, p in zip(stats.waits, stats.priorities, strict=True) if p is Priority.MOVING_STACK]
@@ -132,6 +175,9 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
                        forced_stops=sum(a.forced_stops for a in crowd),
                        arrived=sum(a.arrivals for a in crowd),
                        failed=sum(1 for a in crowd if a.status is Status.FAILED), requests=requests,
-                       rejected=rejected, jobs=jobs, positions=positions)
+                       rejected=rejected, jobs=jobs, batches=scheduler.batches,
+                       batched_requests=scheduler.batched_requests, slices=slices,
+                       path_restarts=sum(a.path_restarts for a in crowd), over_estimate_ms=over_estimate,
+                       positions=positions)
 
 

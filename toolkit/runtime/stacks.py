@@ -1,0 +1,132 @@
+"""Action-stack requests and the planners that answer them many at a time.
+
+An agent that needs its next segment's stack files a ``StackRequest``; the scheduler gathers the
+requests queued in a frame and hands them to its ``StackPlanner`` as one job. ``BatchStackPlanner``
+answers them with the batch driver (``toolkit.planning.batch``: one numpy pass over all the
+characters, the same plans as one at a time), keeping one ``BatchPlanner`` per ``Planner``;
+``SequentialStackPlanner`` plans them one at a time (for comparison and for tiny crowds). Both say
+in advance what a batch of n requests will cost (a line fitted to what the last batches took), so
+that the scheduler only starts a batch that fits what is left of the frame's budget.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from ..planning import CharacterState, Planner, Segment, SegmentPlan
+from ..planning.batch import BatchPlanner, CharacterBatch, PathTable
+
+
+@dataclass(eq=False)
+class StackRequest:
+    """Plan segment ``index`` of ``segments`` from ``state``; ``deliver`` gets the plan."""
+
+    agent: int
+    state: CharacterState
+    segments: list[Segment]
+    index: int
+    deliver: Callable[[SegmentPlan], None]
+    moving: bool
+    submitted: int = 0
+    cancelled: bool = False
+
+
+class StackPlanner(Protocol):
+    """What the scheduler calls to plan the stack requests of a frame."""
+
+    def plan(self, requests: Sequence[StackRequest]) -> list[SegmentPlan]:
+        """The plans, in the order of ``requests``."""
+        ...
+
+    def estimate_ms(self, count: int) -> float:
+        """What planning ``count`` requests together is expected to take."""
+        ...
+
+
+@dataclass
+class CostLine:
+    """``fixed + per_item * n`` milliseconds, fitted by least squares to recent batches (older ones
+    weigh less: each new observation scales the old by ``decay``)."""
+
+    fixed: float
+    per_item: float
+    decay: float = 0.97
+    _sums: list[float] = field(default_factory=lambda: [0.0] * 5)  # w, wn, wnn, wy, wny
+
+    def observe(self, count: int, ms: float) -> None:
+        s = self._sums
+        d = self.decay
+        for k, v in enumerate((1.0, count, count * count, ms, count * ms)):
+            s[k] = s[k] * d + v
+        w, wn, wnn, wy, wny = s
+        det = w * wnn - wn * wn
+        if w < 3.0 or det <= 1e-9 * max(w * wnn, 1.0):  # too few batches, or all of one size
+            scale = (wy / w) / max(self.predict(int(round(wn / w))), 1e-9)
+            self.fixed *= scale
+            self.per_item *= scale
+            return
+        per = (w * wny - wn * wy) / det
+        fixed = (wy - per * wn) / w
+        self.per_item = max(per, 0.0)
+        self.fixed = max(fixed, 0.0)
+
+    def predict(self, count: int) -> float:
+        return self.fixed + self.per_item * count
+
+
+class BatchStackPlanner:
+    """The batch driver behind the protocol: one ``BatchPlanner`` for the planner, kept."""
+
+    def __init__(self, planner: Planner) -> None:
+        self.planner = planner
+        self.batcher = BatchPlanner(planner)
+        self.cost = CostLine(fixed=1.0, per_item=0.04)
+
+    def plan(self, requests: Sequence[StackRequest]) -> list[SegmentPlan]:
+        if not requests:
+            return []
+        start = time.perf_counter()
+        paths: list[list[Segment]] = []
+        seen: dict[int, int] = {}
+        ids = []
+        for r in requests:
+            key = id(r.segments)
+            if key not in seen:
+                seen[key] = len(paths)
+                paths.append(r.segments)
+            ids.append(seen[key])
+        table = PathTable.from_segments(paths)
+        chars = CharacterBatch.from_states([r.state for r in requests], ids, [r.index for r in requests])
+        result = self.batcher.plan(chars, table)
+        plans = [result.segment_plan(k) for k in range(len(requests))]
+        self.cost.observe(len(requests), (time.perf_counter() - start) * 1000.0)
+        return plans
+
+    def estimate_ms(self, count: int) -> float:
+        return self.cost.predict(count)
+
+
+class SequentialStackPlanner:
+    """The same protocol, planned one request at a time by ``Planner.plan_segment``."""
+
+    def __init__(self, planner: Planner) -> None:
+        self.planner = planner
+        self.cost = CostLine(fixed=0.0, per_item=0.06)
+
+    def plan(self, requests: Sequence[StackRequest]) -> list[SegmentPlan]:
+        start = time.perf_counter()
+        plans = [self.planner.plan_segment(r.state, r.segments, r.index) for r in requests]
+        if requests:
+            self.cost.observe(len(requests), (time.perf_counter() - start) * 1000.0)
+        return plans
+
+    def estimate_ms(self, count: int) -> float:
+        return self.cost.predict(count)
+
+
+STACK_PLANNERS: dict[str, Callable[[Planner], StackPlanner]] = {
+    "batch": BatchStackPlanner, "sequential": SequentialStackPlanner}
+"""The stack planners by the name ``run_crowd`` and ``locomo crowd --stacks`` take."""
