@@ -8,6 +8,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from conftest import ANIMSETS
 from conftest import cli_run as run
@@ -184,24 +186,154 @@ def test_cli_simulate_bad_options(args, message):
     assert result.exit_code == 2 and message in result.output
 
 
-def test_the_batch_executor_plays_exactly_what_the_single_executor_plays():
+# -- one playback: the batch executor plays the single executor's frames -----------------------------
+
+def assert_same_frames(tables, plans, paths, leg=None):  # type: ignore[no-untyped-def]
+    """Every frame of every character: position, heading, planted feet and where they are pinned."""
+    from toolkit.execution import BatchExecutor, Leg
+
+    leg = leg or Leg()
+    singles = [Executor(tables, leg=leg).run(plan, points) for plan, points in zip(plans, paths, strict=True)]
+    batch = BatchExecutor(tables, leg=leg).run(plans, [p[-1] for p in paths], record=True)
+    trace = batch.trace
+    assert trace is not None
+    for c, single in enumerate(singles):
+        rows = trace.rows[c]
+        assert len(rows) == len(single.frames) == batch.frames[c]
+        xs = np.array([[f.x, f.y, f.heading] for f in single.frames])
+        np.testing.assert_allclose(np.column_stack([trace.x[rows], trace.y[rows], trace.heading[rows]]), xs,
+                                   rtol=0, atol=1e-9)
+        assert trace.left[rows].tolist() == [f.left for f in single.frames]
+        assert trace.right[rows].tolist() == [f.right for f in single.frames]
+        for name, got in (("left_foot", trace.left_foot[rows]), ("right_foot", trace.right_foot[rows])):
+            want = np.array([getattr(f, name) or (np.nan, np.nan) for f in single.frames])
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-9, equal_nan=True)
+        for key, value in batch.metrics[c].items():
+            assert value == pytest.approx(single.metrics[key], abs=1e-9), key
+    return singles, batch
+
+
+def level_paths(tables, level, pairs):  # type: ignore[no-untyped-def]
+    from toolkit.navigation import ProcessOptions, path_on_level
+
+    options = ProcessOptions.from_tables(tables)
+    planner = Planner(tables)
+    paths = [path_on_level(level, a, b, options).path for a, b in pairs]
+    return [planner.plan(p.points, p.flags) for p in paths], [p.points for p in paths]
+
+
+def test_the_batch_executor_plays_the_single_executors_frames_on_den312d():
     from conftest import ROOT
-    from toolkit.execution import BatchExecutor
-    from toolkit.navigation import ProcessOptions, load_grid_map, path_on_level
+    from toolkit.navigation import load_grid_map
 
     level = load_grid_map(ROOT / "tests" / "data" / "levels" / "den312d.map")
-    options = ProcessOptions.from_tables(SOLDIER)
     pairs = [([53.5, 37.5], [57.5, 70.5]), ([59.5, 75.5], [35.5, 24.5]), ([25.5, 11.5], [15.5, 54.5]),
              ([19.5, 57.5], [28.5, 66.5]), ([19.5, 57.5], [19.5, 58.5])]
-    plans, goals, singles = [], [], []
-    for a, b in pairs:
-        path = path_on_level(level, a, b, options).path
-        plan = PLANNER.plan(path.points, path.flags)
-        plans.append(plan)
-        goals.append(path.points[-1])
-        singles.append(Executor(SOLDIER).run(plan, path.points))
-    batch = BatchExecutor(SOLDIER).run(plans, goals)
-    for single, metrics, frames in zip(singles, batch.metrics, batch.frames, strict=True):
-        assert frames == len(single.frames)
-        for key, value in metrics.items():
-            assert value == pytest.approx(single.metrics[key], abs=1e-9), key
+    for name, some in (("soldier", pairs[:2] + pairs[3:]), ("civilian", pairs[2:3]), ("sentry", pairs[1:2])):
+        tables = SOLDIER if name == "soldier" else compile_file(ANIMSETS / f"{name}.yaml").tables
+        plans, paths = level_paths(tables, level, some)
+        singles, _ = assert_same_frames(tables, plans, paths)
+        assert sum(len(s.frames) for s in singles) > 500
+
+
+def test_the_batch_executor_plays_the_single_executors_frames_over_a_jump():
+    from toolkit.navigation import load_level
+
+    level = load_level(ANIMSETS.parent / "toolkit" / "levels" / "courtyard.obj")
+    plans, paths = level_paths(SOLDIER, level, [([2, 0, 2], [28, 0, 18]), ([28, 0, 18], [2, 0, 2])])
+    assert any(a.clip == "run_jump_takeoff" for a in plans[0].actions)
+    assert_same_frames(SOLDIER, plans, paths)
+
+
+GENERATED = None
+
+
+def generated_tables():  # type: ignore[no-untyped-def]
+    """A generated set (bench/gen_animset.py, 3 groups), compiled once."""
+    global GENERATED
+    if GENERATED is None:
+        import sys
+        import tempfile
+        from pathlib import Path
+
+        from conftest import ROOT
+
+        sys.path.insert(0, str(ROOT / "bench"))
+        from gen_animset import generate
+
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "generated.yaml"
+            path.write_text(generate(57))
+            GENERATED = compile_file(path).tables
+    return GENERATED
+
+
+polylines = st.lists(st.tuples(st.integers(-6, 6), st.integers(-6, 6)), min_size=2, max_size=4).map(
+    lambda pts: [(float(x) * 1.5, float(y) * 1.5) for x, y in pts]).filter(
+    lambda pts: all(math.dist(a, b) >= 3.0 for a, b in zip(pts, pts[1:], strict=False)))
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(polylines, min_size=1, max_size=2), st.sampled_from(["soldier", "generated"]),
+       st.sampled_from([(0.5, 0.5), (0.55, 0.42), (1.2, 0.2)]))
+def test_batch_frames_equal_single_frames_on_generated_paths_sets_and_legs(paths, which, bones):
+    from toolkit.execution import Leg
+
+    tables = SOLDIER if which == "soldier" else generated_tables()
+    planner = PLANNER if which == "soldier" else Planner(tables)
+    plans = [planner.plan(points) for points in paths]
+    assert_same_frames(tables, plans, paths, Leg(*bones))
+
+
+def test_unequal_bones_fold_the_leg_and_both_executors_pin_the_feet_by_it():
+    """A thigh of 1.2 m over a shin of 0.2 m cannot reach the ground under hips at 0.85 m (its
+    shortest reach is 1.0 m): IK folds the leg and pushes the planted foot out to 1.0 m, a slide
+    that a reach check against the longest reach alone never sees."""
+    from toolkit.execution import Leg
+
+    points = [(0.0, 0.0), (15.0, 0.0), (15.0, 12.0)]
+    plan = PLANNER.plan(points)
+    singles, batch = assert_same_frames(SOLDIER, [plan], [points], Leg(1.2, 0.2))
+    even, _ = assert_same_frames(SOLDIER, [plan], [points], Leg(0.5, 0.5))
+    folded = singles[0].metrics["foot_slide_after_ik_cm_per_m"]
+    assert folded > 10 * max(even[0].metrics["foot_slide_after_ik_cm_per_m"], 0.1)
+    frame = next(f for f in singles[0].frames if f.left_foot is not None)
+    hip_to_foot = math.dist((frame.x, frame.y), frame.left_foot)  # type: ignore[arg-type]
+    assert hip_to_foot == pytest.approx(math.sqrt(1.0 - 0.85 ** 2), abs=0.1 + 0.01)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(*[st.floats(-1.5, 1.5)] * 3), min_size=3, max_size=3),
+       st.floats(0.1, 1.2), st.floats(0.1, 1.2))
+def test_ik_for_many_legs_equals_ik_leg_by_leg_and_keeps_the_bone_lengths(vectors, upper, lower):
+    from toolkit.execution import two_bone_ik_arrays
+
+    hip, target, pole = (np.array(v) for v in vectors)
+    rows = two_bone_ik_arrays(np.stack([hip, target]), np.stack([target, hip]), upper, lower, np.stack([pole, pole]))
+    for k, (h, t) in enumerate(((hip, target), (target, hip))):
+        one = two_bone_ik(h, t, upper, lower, pole)
+        np.testing.assert_allclose(rows.foot[k], one.foot, atol=1e-12)
+        np.testing.assert_allclose(rows.knee[k], one.knee, atol=1e-12)
+        reach = np.linalg.norm(one.foot - h)
+        assert abs(upper - lower) - 1e-9 <= reach <= upper + lower + 1e-9
+        assert np.linalg.norm(one.knee - h) == pytest.approx(upper, abs=1e-9)
+        assert np.linalg.norm(one.foot - one.knee) == pytest.approx(lower, abs=1e-9)
+
+
+def test_the_motion_profile_comes_from_the_clip_and_state_kinds_not_the_note():
+    from toolkit.execution import Profile, Rules
+
+    rules = Rules(SOLDIER)
+
+    def action(kind: str, clip: str, note: str = "") -> Action:
+        return Action(kind, clip, (0.0, 0.0), (2.0, 0.0), 0.0, 0.0, 0.0, 1.0, 1.0, 0.8, 0, note=note)
+
+    assert rules.profile(action("pretransfer", "stand_start_run_f"))[0] is Profile.ACCEL
+    assert rules.profile(action("posttransfer", "run_stop_l"))[0] is Profile.DECEL
+    assert rules.profile(action("posttransfer", "run_stop_l", note="turn +90, warp +0.0 deg"))[0] is Profile.DECEL
+    assert rules.profile(action("posttransfer", "run_turn_l90"))[0] is Profile.LINEAR
+    assert rules.profile(action("posttransfer", "run_jump_takeoff"))[0] is Profile.LINEAR
+    assert rules.profile(action("posttransfer", "jump_land_run", note="stop"))[0] is Profile.LINEAR
+    assert rules.profile(action("posttransfer", "jump_land_stop", note="landing"))[0] is Profile.DECEL
+    assert rules.profile(action("direct", "stand_step_f"))[0] is Profile.SMOOTH
+    assert rules.profile(action("extra", "run_stop_l", note="evasive"))[0] is Profile.SMOOTH

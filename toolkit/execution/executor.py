@@ -27,17 +27,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..compile.tables import Tables
+from ..kinds import ActionKind
 from ..planning.model import Action, CharacterState, Plan, heading_of, wrap
 from ..planning.planner import Planner
-from .ik import two_bone_ik
+from . import playback as pb
+from .playback import BODY_RADIUS, Leg
 
 Point = tuple[float, float]
-HIP_HEIGHT = 0.85
-LEG = (0.5, 0.5)
-REACH = math.sqrt((LEG[0] + LEG[1]) ** 2 - HIP_HEIGHT ** 2)
-"""How far (horizontally) a planted foot may be from its hip before the leg is straight."""
-HIP_HALF_WIDTH = 0.1
-BODY_RADIUS = 0.35
 
 
 @dataclass(frozen=True)
@@ -59,6 +55,9 @@ class Frame:
     playback_rate: float
     left: bool
     right: bool
+    left_foot: Point | None = None
+    """Where the planted left foot is (after IK), while a transfer pins it; None otherwise."""
+    right_foot: Point | None = None
 
 
 @dataclass
@@ -71,23 +70,12 @@ class Simulation:
     path: list[Point] = field(default_factory=list)
 
 
-def _smooth(u: float) -> float:
-    return u * u * (3.0 - 2.0 * u)
-
-
-def _planted(phase: float, interval: Sequence[float]) -> bool:
-    a, b = float(interval[0]), float(interval[1])
-    if a <= b:
-        return a <= phase <= b
-    return phase >= a or phase <= b
-
-
 class Executor:
     """Plays plans made on one compiled animation set."""
 
     def __init__(self, tables: Tables, dt: float = 1.0 / 60.0, warp_cap: float = 0.5,
                  corridor_tolerance: float = 0.75, walkable: Callable[[Point, Point], bool] | None = None,
-                 max_replans: int = 8) -> None:
+                 max_replans: int = 8, leg: Leg = Leg()) -> None:
         if not (0 < dt <= 0.5):
             raise ValueError("dt must be in (0, 0.5] seconds")
         self.t = tables
@@ -97,9 +85,10 @@ class Executor:
         self.corridor_tolerance = corridor_tolerance
         self.walkable = walkable
         self.max_replans = max_replans
-        self.gait_of_loop = {name: int(tables.clips["from"][i]) for i, name in enumerate(tables.clip_names)
-                             if tables.clips["kind"][i] == 1}
-        self.clip_index = {name: i for i, name in enumerate(tables.clip_names)}
+        self.rules = pb.Rules(tables, dt=dt, warp_cap=warp_cap, leg=leg)
+        self.leg = leg
+        self.gait_of_loop = self.rules.gait_of_loop
+        self.clip_index = self.rules.clip_index
 
     # -- the run ---------------------------------------------------------------------------------
     def run(self, plan: Plan, points: Sequence[Point], flags: Sequence[frozenset[str]] | None = None,
@@ -120,7 +109,8 @@ class Executor:
         self.max_rate_change = 0.0
         self.phase = 0.0
         self.state = plan.segments[0].end.state if plan.segments else self.t.default_state
-        self.feet: dict[str, np.ndarray | None] = {"left": None, "right": None}  # pinned while planted
+        self.pinned = np.zeros((1, 2, 2))  # (left, right) feet pinned while planted, x and y
+        self.pinned_ok = np.zeros((1, 2), dtype=bool)
         self.slide_raw = 0.0
         self.slide_ik = 0.0
         self.travelled = 0.0
@@ -154,104 +144,31 @@ class Executor:
     # -- clips -------------------------------------------------------------------------------------
     def _clip(self, a: Action) -> str | None:
         """A non-transfer clip, warped from where the character is onto its planned end."""
-        offset = (self.pos[0] - a.start[0], self.pos[1] - a.start[1])
-        miss = math.hypot(*offset)
+        c = self.rules.start_clip(a, self.pos, self.heading)
         event = None
-        residual = (0.0, 0.0)
-        if miss > self.warp_cap:  # warp only as far as the cap; the rest is left for a re-plan
+        if c.missed:
             self.events.append({"t": round(self.time, 4), "event": "missed_start", "clip": a.clip,
-                                "distance_m": round(miss, 4)})
+                                "distance_m": round(c.missed, 4)})
             event = "missed_start"
-            keep = 1.0 - self.warp_cap / miss
-            residual = (offset[0] * keep, offset[1] * keep)
-            miss = self.warp_cap
-        heading_offset = wrap(self.heading - a.heading_in)
-        rate_target = a.playback_rate
-        duration = a.duration / max(rate_target, 1e-6)
-        n = max(1, int(round(duration / self.dt)))
-        dist = math.dist(a.start, a.end)
-        control = self._control(a)
-        gait = None
-        if a.kind == "pretransfer":
-            gait = self._gait_to(a)
-        for k in range(1, n + 1):
-            u = k / n
-            f = self._progress(a, u, dist, duration)
-            planned = self._along(a, f, control)
-            g = _smooth(u)
-            x = planned[0] + (1 - g) * (offset[0] - residual[0]) + residual[0]
-            y = planned[1] + (1 - g) * (offset[1] - residual[1]) + residual[1]
+        raw, after_ik = self.rules.warp_slide(c.miss)
+        self.slide_raw += raw
+        self.slide_ik += after_ik
+        control = c.control if c.control is not None else (0.0, 0.0)
+        for k in range(1, c.frames + 1):
+            u = k / c.frames
+            x, y, heading = pb.clip_frame(a.start[0], a.start[1], a.end[0], a.end[1], control[0], control[1],
+                                          c.control is not None, c.profile, c.ratio, c.curve, c.offset[0],
+                                          c.offset[1], c.residual[0], c.residual[1], a.heading_in, a.heading_out,
+                                          c.heading_offset, u)
             old = self.pos
             self.pos = (x, y)
-            turned = wrap(a.heading_out - a.heading_in) * _smooth(u)
-            self.heading = wrap(a.heading_in + turned + (1 - g) * heading_offset)
-            self._ramp_rate(rate_target, 0.5)
+            self.heading = heading
+            self._ramp_rate(a.playback_rate, pb.RATE_EASE_PER_S)
             self.travelled += math.dist(old, self.pos)
             self._frame(a, True, True)
-        # The clip's own feet do not slide; the warp drags whichever foot is planted by its length.
-        # IK pins the foot while the drag stays within the leg's reach.
-        self.slide_raw += miss
-        self.slide_ik += max(0.0, miss - REACH)
-        self.feet = {"left": None, "right": None}
-        if a.kind in ("posttransfer", "direct", "stance", "extra", "failsafe"):
-            self.phase = 0.0
-        if gait is not None:
-            self.phase = float(self.t.states["left_phase"][gait][0] if a.foot == "left"
-                               else self.t.states["right_phase"][gait][0])
+        self.pinned_ok[:] = False
+        self.phase = self.rules.phase_after(a, self.phase)
         return event
-
-    def _gait_to(self, a: Action) -> int | None:
-        i = self.t.clip_names.index(a.clip)
-        return int(self.t.clips["to"][i])
-
-    def _control(self, a: Action) -> Point | None:
-        """The corner of a turning clip's arc (where its two heading lines meet)."""
-        turn = wrap(a.heading_out - a.heading_in)
-        if a.kind != "posttransfer" or abs(turn) < 1.0:
-            return None
-        h1, h2 = math.radians(a.heading_in), math.radians(a.heading_out)
-        d1 = (math.cos(h1), math.sin(h1))
-        d2 = (math.cos(h2), math.sin(h2))
-        denom = d1[0] * d2[1] - d1[1] * d2[0]
-        if abs(denom) < 1e-9:
-            return None
-        dx, dy = a.end[0] - a.start[0], a.end[1] - a.start[1]
-        t = (dx * d2[1] - dy * d2[0]) / denom
-        return (a.start[0] + d1[0] * t, a.start[1] + d1[1] * t)
-
-    def _along(self, a: Action, f: float, control: Point | None) -> Point:
-        if control is None:
-            return (a.start[0] + (a.end[0] - a.start[0]) * f, a.start[1] + (a.end[1] - a.start[1]) * f)
-        w0, w1, w2 = (1 - f) ** 2, 2 * (1 - f) * f, f * f
-        return (w0 * a.start[0] + w1 * control[0] + w2 * a.end[0], w0 * a.start[1] + w1 * control[1] + w2 * a.end[1])
-
-    def _progress(self, a: Action, u: float, dist: float, duration: float) -> float:
-        """Fraction of the clip's path covered at normalised time u: the curve measured from its
-        motion capture when the tables carry one, else the profile of its kind."""
-        clip = self.clip_index.get(a.clip)
-        if clip is not None and self.t.clips["has_curve"][clip]:
-            curve = self.t.clips["progress"][clip]
-            return float(np.interp(u, np.linspace(0.0, 1.0, len(curve)), curve))
-        if a.kind == "pretransfer" or a.kind == "posttransfer":
-            v = self._speed_near(a)
-            if dist < 1e-9 or v <= 0:
-                return _smooth(u)
-            ratio = min(max(v * duration / dist, 0.0), 3.0)  # end (or start) speed in units of dist/duration
-            ends_still = a.kind == "posttransfer" and "turn" not in a.note and a.note not in ("takeoff", "landing")
-            if a.kind == "posttransfer" and not ends_still:
-                return u
-            def accel(x: float) -> float:  # 0 -> 1 starting at rest, ending at ``ratio`` times the mean speed
-                return (3 - ratio) * x * x + (ratio - 2) * x ** 3
-
-            value = accel(u) if a.kind == "pretransfer" else 1 - accel(1 - u)
-            return min(max(value, 0.0), 1.0)
-        return _smooth(u)
-
-    def _speed_near(self, a: Action) -> float:
-        i = self.t.clip_names.index(a.clip)
-        c = self.t.clips
-        gait = int(c["to"][i]) if a.kind == "pretransfer" else int(c["from"][i])
-        return float(self.t.states["speed"][gait])
 
     # -- transfers ---------------------------------------------------------------------------------
     def _transfer(self, a: Action, nxt: Action | None) -> str | None:
@@ -263,13 +180,16 @@ class Executor:
         s_lo, s_hi = (float(x) for x in st["speed_scale"][gait])
         p_lo, p_hi = (float(x) for x in st["playback_rate"][gait])
         limit = float(st["rate_change_per_s"][gait]) or 0.5
+        left_lo, left_hi = (float(x) for x in st["left_phase"][gait])
+        right_lo, right_hi = (float(x) for x in st["right_phase"][gait])
+        contact_fraction = (left_hi - left_lo) % 1.0
         line_h = math.radians(heading_of(a.start, a.end)) if math.dist(a.start, a.end) > 1e-9 else \
             math.radians(a.heading_in)
         ux, uy = math.cos(line_h), math.sin(line_h)
         length = math.dist(a.start, a.end)
         target_phase = None
-        if nxt is not None and nxt.foot is not None and nxt.kind == "posttransfer":
-            target_phase = float(st["left_phase"][gait][0] if nxt.foot == "left" else st["right_phase"][gait][0])
+        if nxt is not None and nxt.foot is not None and nxt.kind == ActionKind.POSTTRANSFER:
+            target_phase = left_lo if nxt.foot == "left" else right_lo
         self.rate = min(max(self.rate, p_lo), p_hi)
         steps = 0
         while True:
@@ -278,33 +198,22 @@ class Executor:
             if remaining <= 1e-9 or steps > 100000:
                 break
             wanted = a.speed_scale
-            if target_phase is not None and remaining > 0.05:
-                wanted = self._scale_for(remaining, v, cycle, target_phase, s_lo, s_hi, a.speed_scale)
-            step_limit = limit * self.dt
-            self.scale += max(-step_limit, min(step_limit, wanted - self.scale))
-            self.scale = min(max(self.scale, s_lo), s_hi)
-            self._ramp_rate(a.playback_rate, limit, (p_lo, p_hi))
-            speed = v * self.scale
-            move = min(speed * self.dt, remaining)
-            # Steer toward a point ahead on the line.
-            lateral = -(self.pos[0] - a.start[0]) * uy + (self.pos[1] - a.start[1]) * ux
-            ahead = along + max(1.0, speed * 0.5)
-            aim = (a.start[0] + ux * ahead, a.start[1] + uy * ahead)  # steer back onto the line
-            h = math.atan2(aim[1] - self.pos[1], aim[0] - self.pos[0])
-            self.pos = (self.pos[0] + math.cos(h) * move, self.pos[1] + math.sin(h) * move)
-            self.heading = math.degrees(h)
-            self.travelled += move
-            self.phase = (self.phase + self.dt * self.rate / cycle) % 1.0
-            left = _planted(self.phase, st["left_phase"][gait])
-            right = _planted(self.phase, st["right_phase"][gait])
-            slide_speed = abs(v * (self.scale - self.rate))
-            for planted in (left, right):
-                if planted:
-                    self.slide_raw += slide_speed * self.dt
-            contact_travel = speed * self._contact_time(gait)
-            self._feet(left, right, ahead=contact_travel / 2.0)
+            if target_phase is not None and remaining > pb.AIM_FEET_FROM_M:
+                wanted = float(pb.scale_for(*(np.array([x]) for x in (
+                    remaining, v, cycle, target_phase, self.phase, self.rate, s_lo, s_hi, a.speed_scale)))[0])
+            lateral = -(self.pos[0] - a.start[0]) * uy + (self.pos[1] - a.start[1]) * ux  # before the step
+            f = pb.transfer_frame(self.pos[0], self.pos[1], along, remaining, self.scale, self.rate, self.phase,
+                                  wanted, v, cycle, s_lo, s_hi, p_lo, p_hi, limit, a.playback_rate, a.start[0],
+                                  a.start[1], ux, uy, left_lo, left_hi, right_lo, right_hi, contact_fraction,
+                                  self.dt)
+            self.max_rate_change = max(self.max_rate_change, abs(f.rate - self.rate) / self.dt)
+            self.pos, self.heading = (f.x, f.y), f.heading
+            self.scale, self.rate, self.phase = f.scale, f.rate, f.phase
+            self.travelled += f.move
+            self.slide_raw += f.slide
+            self._feet(f.left, f.right, f.ahead)
             self.scales.append(self.scale)
-            self._frame(a, left, right)
+            self._frame(a, f.left, f.right, feet=True)
             steps += 1
             if abs(lateral) > self.corridor_tolerance:
                 self.events.append({"t": round(self.time, 4), "event": "left_corridor", "clip": a.clip,
@@ -315,56 +224,18 @@ class Executor:
                 return self._evade(a, gait, hit)
         return None
 
-    def _scale_for(self, remaining: float, v: float, cycle: float, target: float, lo: float, hi: float,
-                   planned: float) -> float:
-        """The speed scale (inside the limits, nearest the planned one) that plants the foot on time."""
-        delta = (target - self.phase) % 1.0
-        cycles = remaining * self.rate / (v * cycle)
-        best, best_cost = planned, math.inf
-        for k in range(max(0, int(cycles - delta) - 1), int(cycles - delta) + 3):
-            n = k + delta
-            if n <= 1e-6:
-                continue
-            s = cycles / n
-            if lo - 1e-9 <= s <= hi + 1e-9 and abs(s - planned) < best_cost:
-                best, best_cost = s, abs(s - planned)
-        return best
-
-    def _ramp_rate(self, target: float, limit: float, bounds: tuple[float, float] | None = None) -> None:
-        step = limit * self.dt
-        new = self.rate + max(-step, min(step, target - self.rate))
-        if bounds is not None:
-            new = min(max(new, bounds[0]), bounds[1])
+    def _ramp_rate(self, target: float, limit: float) -> None:
+        new = pb.ramp(self.rate, target, limit, self.dt)
         self.max_rate_change = max(self.max_rate_change, abs(new - self.rate) / self.dt)
         self.rate = new
 
     # -- feet --------------------------------------------------------------------------------------
-    def _contact_time(self, gait: int) -> float:
-        st = self.t.states
-        a, b = (float(x) for x in st["left_phase"][gait])
-        fraction = (b - a) % 1.0
-        return fraction * float(st["cycle_length"][gait]) / max(self.rate, 1e-6)
-
     def _feet(self, left: bool, right: bool, ahead: float) -> None:
-        """Pin planted feet where they strike (ahead of the hip by half the ground covered while
-        planted); two-bone IK holds them there while the leg reaches, else they are dragged."""
-        h = math.radians(self.heading)
-        fwd = (math.cos(h), math.sin(h))
-        side = (-fwd[1], fwd[0])
-        for name, planted, sign in (("left", left, 1.0), ("right", right, -1.0)):
-            hip = np.array([self.pos[0] + side[0] * HIP_HALF_WIDTH * sign,
-                            self.pos[1] + side[1] * HIP_HALF_WIDTH * sign, HIP_HEIGHT])
-            if not planted:
-                self.feet[name] = None
-                continue
-            pinned = self.feet[name]
-            if pinned is None:
-                self.feet[name] = np.array([hip[0] + fwd[0] * ahead, hip[1] + fwd[1] * ahead, 0.0])
-                continue
-            result = two_bone_ik(hip, pinned, LEG[0], LEG[1], pole=np.array([fwd[0], fwd[1], 0.0]))
-            if not result.reached:
-                self.slide_ik += result.error
-                self.feet[name] = np.array([result.foot[0], result.foot[1], 0.0])
+        """Pin planted feet where they strike; two-bone IK holds them there while the leg reaches,
+        else they are dragged (``playback.pin_feet``)."""
+        slide = pb.pin_feet(self.leg, np.array([self.pos[0]]), np.array([self.pos[1]]), np.array([self.heading]),
+                            np.array([[left, right]]), np.array([ahead]), self.pinned, self.pinned_ok)
+        self.slide_ik += float(slide[0])
 
     # -- obstacles and re-planning -----------------------------------------------------------------
     def _obstacle_hit(self) -> int | None:
@@ -440,10 +311,13 @@ class Executor:
         return None
 
     # -- output ------------------------------------------------------------------------------------
-    def _frame(self, a: Action, left: bool, right: bool) -> None:
+    def _frame(self, a: Action, left: bool, right: bool, feet: bool = False) -> None:
         self.time += self.dt
+        lf = (float(self.pinned[0, 0, 0]), float(self.pinned[0, 0, 1])) if feet and left else None
+        rf = (float(self.pinned[0, 1, 0]), float(self.pinned[0, 1, 1])) if feet and right else None
         self.frames.append(Frame(round(self.time, 6), a.clip, a.kind, self.pos[0], self.pos[1], self.heading,
-                                 self.scale if a.kind == "transfer" else 1.0, self.rate, left, right))
+                                 self.scale if a.kind == "transfer" else 1.0, self.rate, bool(left), bool(right),
+                                 lf, rf))
 
     def _metrics(self, goal: Point, final_heading: float, replans: int) -> dict[str, float]:
         lateral = [self._distance_to_path(f.x, f.y) for f in self.frames] or [0.0]

@@ -18,6 +18,9 @@ import math
 from dataclasses import dataclass, field
 from enum import Enum
 
+from ..execution import playback as pb
+from ..execution.playback import ClipStart, Rules
+from ..kinds import ActionKind
 from ..navigation import Level, ProcessedPath, ProcessOptions
 from ..planning import Action, CharacterState, Planner, Segment, SegmentPlan
 from ..planning.model import wrap
@@ -44,6 +47,8 @@ class Status(str, Enum):
 class Playing:
     action: Action
     elapsed: float = 0.0
+    clip: ClipStart | None = None
+    """How a non-transfer clip plays (``playback.Rules.start_clip``), once it has started."""
 
 
 @dataclass
@@ -70,8 +75,13 @@ class Agent:
     """Paths searched again because the plan had moved past their origin when they arrived."""
     path_costs: PathCosts = field(default_factory=PathCosts)
     """What path slices cost on this level (shared by a crowd's agents)."""
+    rules: Rules | None = None
+    """The playback rules the clips move by (shared by a crowd's agents; made from the planner's
+    tables when not given)."""
 
     def __post_init__(self) -> None:
+        if self.rules is None:
+            self.rules = Rules(self.planner.t)
         self.state = CharacterState(self.planner.t.default_state, self.position, self.heading, self.heading, False)
         self.goal: Point | None = None
         self.points: list[Point] = []
@@ -206,8 +216,7 @@ class Agent:
                 head.elapsed += step
                 budget -= step
                 u = head.elapsed / a.duration if a.duration > 0 else 1.0
-                self.position = (a.start[0] + (a.end[0] - a.start[0]) * u, a.start[1] + (a.end[1] - a.start[1]) * u)
-                self.heading = wrap(a.heading_in + wrap(a.heading_out - a.heading_in) * u)
+                self.position, self.heading = self._pose(head, u)
                 if head.elapsed >= a.duration - 1e-12:
                     self.queue.pop(0)
             if self._queued_s() < LOOKAHEAD_S and self.next_segment < len(self.segments):
@@ -219,6 +228,23 @@ class Agent:
                     self._forced_stop()
         elif self.status is Status.WAITING and self.stack_asked is None and self.next_segment < len(self.segments):
             self._ask_stack()
+
+    def _pose(self, head: Playing, u: float) -> tuple[Point, float]:
+        """Where the clip playing puts the character at normalised time u, by the playback rules
+        (its motion profile and arc; a transfer runs its line at its planned speed)."""
+        a = head.action
+        if a.kind == ActionKind.TRANSFER:
+            return (a.start[0] + (a.end[0] - a.start[0]) * u, a.start[1] + (a.end[1] - a.start[1]) * u), \
+                wrap(a.heading_in + wrap(a.heading_out - a.heading_in) * u)
+        if head.clip is None:
+            assert self.rules is not None
+            head.clip = self.rules.start_clip(a, a.start, a.heading_in)  # planned start: nothing to warp
+        c = head.clip
+        control = c.control if c.control is not None else (0.0, 0.0)
+        x, y, heading = pb.clip_frame(a.start[0], a.start[1], a.end[0], a.end[1], control[0], control[1],
+                                      c.control is not None, c.profile, c.ratio, c.curve, 0.0, 0.0, 0.0, 0.0,
+                                      a.heading_in, a.heading_out, 0.0, u)
+        return (x, y), heading
 
     def _forced_stop(self) -> None:
         """The next stack is late: stop on the spot and wait idle (the late job is re-planned from idle)."""

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..compile.tables import Tables
+from ..execution.playback import Rules
 from ..navigation import Level, ProcessOptions
 from ..planning import Planner
 from .agent import Agent, Status
@@ -130,7 +131,8 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
                           stacks=STACK_PLANNERS[stacks](planner))
     points = RandomPoints(level)
     costs = PathCosts()
-    crowd = [Agent(k, level, planner, options, scheduler, points.sample(rng), path_costs=costs)
+    rules = Rules(tables, dt=dt)
+    crowd = [Agent(k, level, planner, options, scheduler, points.sample(rng), path_costs=costs, rules=rules)
              for k in range(agents)]
     requests = rejected = 0
     for agent in crowd:

@@ -1,0 +1,415 @@
+"""The per-clip playback rules, once: what every executor does to play a clip or a transfer.
+
+Used by the single executor (``executor.py``, one character, with re-planning and obstacles), the
+batch executor (``batch.py``, many characters in numpy passes) and the runtime's agents. Each rule
+is written once, with arithmetic operators only or through the small helpers below, so that it
+takes Python floats (one character) or numpy arrays (many) and gives the same numbers either way:
+
+- **motion profile** (``Rules.profile``): chosen from typed data — the clip's ``ClipKind`` and the
+  ``StateKind`` of its destination state in the compiled tables, and the action's ``ActionKind``:
+  a curve measured from motion capture when the tables carry one; a start accelerates from rest; a
+  posttransfer into a stance (a stop) decelerates to rest; one into a moving state (a turning
+  clip, a take-off, a landing) keeps its speed (linear); everything else eases in and out;
+- **warps**: the difference between where a clip was planned to start and where the character is
+  is blended out over the clip (capped at ``warp_cap``; the rest is kept for a re-plan), the
+  heading likewise; a turning posttransfer follows the arc between its two heading lines;
+- **speed-scale ramp** of a transfer: toward the scale that plants the next clip's entry foot on
+  time (``scale_for``), never faster than the transfer's rate limit; the playback rate likewise;
+- **feet**: the cycle phases say which foot is planted; a planted foot is pinned where it strikes
+  and held by two-bone IK (``ik.two_bone_ik_arrays``) while the leg reaches; the slide is measured
+  before and after IK.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import IntEnum
+from typing import Any
+
+import numpy as np
+
+from ..compile.tables import Tables
+from ..kinds import ActionKind, ClipKind, StateKind
+from ..planning.model import Action
+from .ik import two_bone_ik_arrays
+
+Point = tuple[float, float]
+Num = Any  # a float, or a numpy array of them (every rule below takes either)
+
+
+class Profile(IntEnum):
+    """How a clip's root moves along its path over its normalised time."""
+
+    SMOOTH = 0
+    LINEAR = 1
+    ACCEL = 2
+    DECEL = 3
+    CURVE = 4
+
+
+@dataclass(frozen=True, slots=True)
+class Leg:
+    """The leg the feet are pinned with: bone lengths and where the hips are."""
+
+    upper: float = 0.5
+    lower: float = 0.5
+    hip_height: float = 0.85
+    hip_half_width: float = 0.1
+
+    @property
+    def reach(self) -> float:
+        """How far (horizontally) a planted foot may be from its hip before the leg is straight."""
+        return math.sqrt(max((self.upper + self.lower) ** 2 - self.hip_height ** 2, 0.0))
+
+
+BODY_RADIUS = 0.35
+RATE_EASE_PER_S = 0.5
+"""How fast a non-transfer clip eases the playback rate toward its own (per second)."""
+AIM_FEET_FROM_M = 0.05
+"""A transfer aims its speed scale at the next foot while more than this is left to run."""
+PHASE_RESET = frozenset({ActionKind.POSTTRANSFER, ActionKind.DIRECT, ActionKind.STANCE, ActionKind.EXTRA,
+                         ActionKind.FAILSAFE})
+"""Clips after which the foot cycle starts again (at 0)."""
+
+
+# -- helpers that take floats or arrays --------------------------------------------------------------
+
+def _array(x: Num) -> bool:
+    return isinstance(x, np.ndarray)
+
+
+def clip(x: Num, lo: Num, hi: Num) -> Num:
+    return np.minimum(np.maximum(x, lo), hi) if _array(x) or _array(lo) else min(max(x, lo), hi)
+
+
+def wrap(a: Num) -> Num:
+    """An angle in (-180, 180]."""
+    w = (a + 180.0) % 360.0 - 180.0
+    if _array(w):
+        return np.where(w == -180.0, 180.0, w)
+    return 180.0 if w == -180.0 else w
+
+
+def smooth(u: Num) -> Num:
+    return u * u * (3.0 - 2.0 * u)
+
+
+def accel(u: Num, ratio: Num) -> Num:
+    """0 -> 1 starting at rest and ending at ``ratio`` times the clip's mean speed."""
+    return (3 - ratio) * u * u + (ratio - 2) * u ** 3
+
+
+def decel(u: Num, ratio: Num) -> Num:
+    """0 -> 1 starting at ``ratio`` times the mean speed and ending at rest."""
+    v = 1 - u
+    return 1 - accel(v, ratio)
+
+
+def curve_at(u: Num, curve: np.ndarray) -> Num:
+    """A measured progress curve (samples at even times) at normalised time u; rows of ``curve``
+    for arrays of u."""
+    samples = curve.shape[-1]
+    x = u * (samples - 1)
+    if _array(u):
+        lo = np.minimum(np.floor(x).astype(np.int64), samples - 2)
+        part = x - lo
+        rows = np.arange(len(u))
+        return curve[rows, lo] * (1 - part) + curve[rows, lo + 1] * part
+    lo_i = min(int(math.floor(x)), samples - 2)
+    part = x - lo_i
+    return float(curve[lo_i]) * (1 - part) + float(curve[lo_i + 1]) * part
+
+
+def progress(profile: Num, u: Num, ratio: Num, curve: np.ndarray | None = None) -> Num:
+    """Fraction of a clip's path covered at normalised time u, by its profile."""
+    if _array(profile):
+        f = np.where(profile == Profile.SMOOTH, smooth(u), np.where(profile == Profile.LINEAR, u, np.where(
+            profile == Profile.ACCEL, accel(u, ratio), decel(u, ratio))))
+        f = np.where((profile == Profile.ACCEL) | (profile == Profile.DECEL), np.clip(f, 0.0, 1.0), f)
+        on_curve = profile == Profile.CURVE
+        if on_curve.any() and curve is not None:
+            f[on_curve] = curve_at(u[on_curve], curve[on_curve])
+        return f
+    if profile == Profile.CURVE:
+        assert curve is not None
+        return curve_at(u, curve)
+    if profile == Profile.LINEAR:
+        return u
+    if profile == Profile.ACCEL:
+        return clip(accel(u, ratio), 0.0, 1.0)
+    if profile == Profile.DECEL:
+        return clip(decel(u, ratio), 0.0, 1.0)
+    return smooth(u)
+
+
+def along_path(s0x: Num, s0y: Num, s1x: Num, s1y: Num, cx: Num, cy: Num, curved: Num, f: Num) -> tuple[Num, Num]:
+    """The planned root at fraction f: the straight line, or the arc through the turn's corner."""
+    if _array(f):
+        w0, w1, w2 = (1 - f) ** 2, 2 * (1 - f) * f, f * f
+        return (np.where(curved, w0 * s0x + w1 * cx + w2 * s1x, s0x + (s1x - s0x) * f),
+                np.where(curved, w0 * s0y + w1 * cy + w2 * s1y, s0y + (s1y - s0y) * f))
+    if curved:
+        w0, w1, w2 = (1 - f) ** 2, 2 * (1 - f) * f, f * f
+        return (w0 * s0x + w1 * cx + w2 * s1x, w0 * s0y + w1 * cy + w2 * s1y)
+    return (s0x + (s1x - s0x) * f, s0y + (s1y - s0y) * f)
+
+
+def warped(planned: Num, offset: Num, residual: Num, u: Num) -> Num:
+    """The planned coordinate with the start offset blended out over the clip (the residual stays)."""
+    g = smooth(u)
+    return planned + (1 - g) * (offset - residual) + residual
+
+
+def clip_heading(h_in: Num, h_out: Num, h_offset: Num, u: Num) -> Num:
+    g = smooth(u)
+    return wrap(h_in + wrap(h_out - h_in) * g + (1 - g) * h_offset)
+
+
+def ramp(value: Num, target: Num, limit: Num, dt: float) -> Num:
+    """``value`` moved toward ``target`` by at most ``limit * dt``."""
+    step = limit * dt
+    return value + clip(target - value, -step, step)
+
+
+def planted(phase: Num, lo: Num, hi: Num) -> Num:
+    """Whether the foot whose contact phases are [lo, hi] (wrapping past 1) is down."""
+    if _array(phase):
+        return np.where(lo <= hi, (lo <= phase) & (phase <= hi), (phase >= lo) | (phase <= hi))
+    if lo <= hi:
+        return lo <= phase <= hi
+    return phase >= lo or phase <= hi
+
+
+def scale_for(remaining: np.ndarray, v: np.ndarray, cycle: np.ndarray, target: np.ndarray, phase: np.ndarray,
+              rate: np.ndarray, lo: np.ndarray, hi: np.ndarray, planned: np.ndarray) -> np.ndarray:
+    """The speed scale (inside the limits, nearest the planned one) that brings the foot cycle to
+    ``target`` when ``remaining`` metres have been run: the cycle counts that bracket the exact one."""
+    delta = (target - phase) % 1.0
+    cycles = remaining * rate / (v * cycle)
+    t = np.trunc(cycles - delta)
+    first = np.maximum(0.0, t - 1.0)
+    ks = first[:, None] + np.arange(4)[None, :]
+    valid_k = ks < (t + 3.0)[:, None]
+    nn = ks + delta[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = cycles[:, None] / nn
+    ok = valid_k & (nn > 1e-6) & (s >= lo[:, None] - 1e-9) & (s <= hi[:, None] + 1e-9)
+    cost = np.where(ok, np.abs(s - planned[:, None]), np.inf)
+    best = np.argmin(cost, axis=1)
+    rows = np.arange(len(remaining))
+    found = np.isfinite(cost[rows, best])
+    return np.where(found, s[rows, best], planned)
+
+
+def steer(x: Num, y: Num, start_x: Num, start_y: Num, ux: Num, uy: Num, along: Num, speed: Num,
+          move: Num) -> tuple[Num, Num, Num]:
+    """One frame of a transfer: toward a point ahead on its line (back onto it). New x, y, heading."""
+    ahead = along + (np.maximum(1.0, speed * 0.5) if _array(speed) else max(1.0, speed * 0.5))
+    ax, ay = start_x + ux * ahead, start_y + uy * ahead
+    if _array(x):
+        h = np.arctan2(ay - y, ax - x)
+        return x + np.cos(h) * move, y + np.sin(h) * move, np.degrees(h)
+    h = math.atan2(ay - y, ax - x)
+    return x + math.cos(h) * move, y + math.sin(h) * move, math.degrees(h)
+
+
+def maximum(a: Num, b: Num) -> Num:
+    return np.maximum(a, b) if _array(a) or _array(b) else max(a, b)
+
+
+def minimum(a: Num, b: Num) -> Num:
+    return np.minimum(a, b) if _array(a) or _array(b) else min(a, b)
+
+
+def clip_frame(s0x: Num, s0y: Num, s1x: Num, s1y: Num, cx: Num, cy: Num, curved: Num, profile: Num, ratio: Num,
+               curve: np.ndarray | None, ox: Num, oy: Num, rx: Num, ry: Num, h_in: Num, h_out: Num, h_offset: Num,
+               u: Num) -> tuple[Num, Num, Num]:
+    """Where a non-transfer clip puts the root at normalised time u: its profile along its planned
+    path (or arc), the start offset blended out. Returns x, y, heading."""
+    f = progress(profile, u, ratio, curve)
+    px, py = along_path(s0x, s0y, s1x, s1y, cx, cy, curved, f)
+    return warped(px, ox, rx, u), warped(py, oy, ry, u), clip_heading(h_in, h_out, h_offset, u)
+
+
+@dataclass(slots=True)
+class TransferFrame:
+    x: Num
+    y: Num
+    heading: Num
+    scale: Num
+    rate: Num
+    phase: Num
+    left: Num
+    right: Num
+    move: Num
+    slide: Num
+    """Slide of the planted feet this frame before IK (stride against playback rate)."""
+    ahead: Num
+    """Where a foot that strikes now is pinned: this far ahead of its hip."""
+
+
+def transfer_frame(x: Num, y: Num, along: Num, remaining: Num, scale: Num, rate: Num, phase: Num, wanted: Num,
+                   v: Num, cycle: Num, s_lo: Num, s_hi: Num, p_lo: Num, p_hi: Num, limit: Num, planned_rate: Num,
+                   start_x: Num, start_y: Num, ux: Num, uy: Num, left_lo: Num, left_hi: Num, right_lo: Num,
+                   right_hi: Num, contact_fraction: Num, dt: float) -> TransferFrame:
+    """One frame of a transfer: the speed scale ramped toward ``wanted`` and the playback rate toward
+    its planned value (both at most ``limit`` per second, inside their limits), the step steered back
+    onto the line, the foot cycle advanced and the planted feet's slide."""
+    scale = clip(ramp(scale, wanted, limit, dt), s_lo, s_hi)
+    rate = clip(ramp(rate, planned_rate, limit, dt), p_lo, p_hi)
+    speed = v * scale
+    move = minimum(speed * dt, remaining)
+    x, y, heading = steer(x, y, start_x, start_y, ux, uy, along, speed, move)
+    phase = (phase + dt * rate / cycle) % 1.0
+    left, right = planted(phase, left_lo, left_hi), planted(phase, right_lo, right_hi)
+    feet_down = left * 1.0 + right * 1.0
+    slide = abs(v * (scale - rate)) * dt * feet_down
+    ahead = speed * (contact_fraction * cycle / maximum(rate, 1e-6)) / 2.0
+    return TransferFrame(x, y, heading, scale, rate, phase, left, right, move, slide, ahead)
+
+
+# -- the clip table ------------------------------------------------------------------------------------
+
+@dataclass(frozen=True, slots=True)
+class ClipStart:
+    """What playing a non-transfer clip from where the character is needs, decided at its start."""
+
+    frames: int
+    profile: Profile
+    ratio: float
+    offset: Point
+    residual: Point
+    miss: float
+    """The start offset the warp blends out (capped)."""
+    missed: float
+    """The whole start offset when it exceeded the cap (0 when it did not)."""
+    heading_offset: float
+    control: Point | None
+    curve: np.ndarray | None
+
+
+class Rules:
+    """The per-clip data of one compiled set, as playback reads it."""
+
+    def __init__(self, tables: Tables, dt: float = 1.0 / 60.0, warp_cap: float = 0.5, leg: Leg = Leg()) -> None:
+        self.t = tables
+        self.dt = dt
+        self.warp_cap = warp_cap
+        self.leg = leg
+        c, st = tables.clips, tables.states
+        self.clip_index = {name: i for i, name in enumerate(tables.clip_names)}
+        self.clip_kind = [ClipKind(int(k)) for k in c["kind"]]
+        self.src = [int(x) for x in c["from"]]
+        self.dst = [int(x) for x in c["to"]]
+        self.state_kind = [StateKind(int(k)) for k in st["kind"]]
+        self.has_curve = [bool(x) for x in c["has_curve"]]
+        self.gait_of_loop = {name: self.src[i] for i, name in enumerate(tables.clip_names)
+                             if self.clip_kind[i] is ClipKind.LOOP}
+        self.samples = int(c["progress"].shape[1])
+
+    def profile(self, a: Action) -> tuple[Profile, float]:
+        """The clip's motion profile and, for starts and stops, its end (or start) speed in units of
+        its mean speed; from the clip's kind and its destination state's kind in the tables."""
+        i = self.clip_index.get(a.clip)
+        if i is not None and self.has_curve[i]:
+            return Profile.CURVE, 0.0
+        kind = ActionKind(a.kind)
+        if i is None or kind not in (ActionKind.PRETRANSFER, ActionKind.POSTTRANSFER):
+            return Profile.SMOOTH, 0.0
+        v = float(self.t.states["speed"][self.dst[i] if kind is ActionKind.PRETRANSFER else self.src[i]])
+        dist = math.dist(a.start, a.end)
+        if dist < 1e-9 or v <= 0:
+            return Profile.SMOOTH, 0.0
+        if kind is ActionKind.POSTTRANSFER and self.state_kind[self.dst[i]] is not StateKind.STANCE:
+            return Profile.LINEAR, 0.0  # a turning clip, a take-off or a landing: it keeps moving
+        duration = a.duration / max(a.playback_rate, 1e-6)
+        ratio = min(max(v * duration / dist, 0.0), 3.0)
+        return (Profile.ACCEL if kind is ActionKind.PRETRANSFER else Profile.DECEL), ratio
+
+    def start_clip(self, a: Action, pos: Point, heading: float) -> ClipStart:
+        """A non-transfer clip started at ``pos``, ``heading``: its warp, frames and profile."""
+        offset = (pos[0] - a.start[0], pos[1] - a.start[1])
+        miss = math.hypot(*offset)
+        residual = (0.0, 0.0)
+        missed = 0.0
+        if miss > self.warp_cap:  # warp only as far as the cap; the rest is left for a re-plan
+            missed = miss
+            keep = 1.0 - self.warp_cap / miss
+            residual = (offset[0] * keep, offset[1] * keep)
+            miss = self.warp_cap
+        duration = a.duration / max(a.playback_rate, 1e-6)
+        frames = max(1, int(round(duration / self.dt)))
+        profile, ratio = self.profile(a)
+        i = self.clip_index.get(a.clip)
+        curve = self.t.clips["progress"][i] if profile is Profile.CURVE and i is not None else None
+        return ClipStart(frames, profile, ratio, offset, residual, miss, missed, wrap(heading - a.heading_in),
+                         turn_control(a), curve)
+
+    def warp_slide(self, miss: Num) -> tuple[Num, Num]:
+        """Foot slide of a warp: it drags whichever foot is planted by its length; IK pins the foot
+        while the drag stays within the leg's reach. (Before IK, after IK.)"""
+        after = np.maximum(0.0, miss - self.leg.reach) if _array(miss) else max(0.0, miss - self.leg.reach)
+        return miss, after
+
+    def phase_after(self, a: Action, phase: float) -> float:
+        """The foot-cycle phase when clip ``a`` has played: a start leaves on its foot, stops and
+        other clips restart the cycle."""
+        kind = ActionKind(a.kind)
+        if kind is ActionKind.PRETRANSFER:
+            gait = self.dst[self.clip_index[a.clip]]
+            phases = self.t.states["left_phase"] if a.foot == "left" else self.t.states["right_phase"]
+            return float(phases[gait][0])
+        if kind in PHASE_RESET:
+            return 0.0
+        return phase
+
+
+def turn_control(a: Action) -> Point | None:
+    """The corner of a turning clip's arc (where its two heading lines meet)."""
+    turn = wrap(a.heading_out - a.heading_in)
+    if a.kind != ActionKind.POSTTRANSFER or abs(turn) < 1.0:
+        return None
+    h1, h2 = math.radians(a.heading_in), math.radians(a.heading_out)
+    d1 = (math.cos(h1), math.sin(h1))
+    d2 = (math.cos(h2), math.sin(h2))
+    denom = d1[0] * d2[1] - d1[1] * d2[0]
+    if abs(denom) < 1e-9:
+        return None
+    dx, dy = a.end[0] - a.start[0], a.end[1] - a.start[1]
+    t = (dx * d2[1] - dy * d2[0]) / denom
+    return (a.start[0] + d1[0] * t, a.start[1] + d1[1] * t)
+
+
+def pin_feet(leg: Leg, x: np.ndarray, y: np.ndarray, heading: np.ndarray, down: np.ndarray, ahead: np.ndarray,
+             pinned: np.ndarray, pinned_ok: np.ndarray) -> np.ndarray:
+    """Feet of n characters in one frame: a foot that comes down is pinned ahead of its hip by
+    ``ahead`` (half the ground covered while it is planted); a pinned foot is held by two-bone IK,
+    and where the leg cannot reach it the foot goes where IK puts it (its slide). ``down`` is (n, 2)
+    (left, right); ``pinned`` (n, 2, 2) and ``pinned_ok`` (n, 2) are updated in place. Returns the
+    slide after IK, (n,)."""
+    h = np.radians(heading)
+    fx, fy = np.cos(h), np.sin(h)
+    slide = np.zeros(len(x))
+    for foot, sign in ((0, 1.0), (1, -1.0)):
+        hip_x = x - fy * leg.hip_half_width * sign
+        hip_y = y + fx * leg.hip_half_width * sign
+        now = down[:, foot]
+        had = pinned_ok[:, foot]
+        new = now & ~had
+        if new.any():
+            pinned[new, foot, 0] = hip_x[new] + fx[new] * ahead[new]
+            pinned[new, foot, 1] = hip_y[new] + fy[new] * ahead[new]
+        held = np.flatnonzero(now & had)
+        if len(held):
+            hip = np.column_stack([hip_x[held], hip_y[held], np.full(len(held), leg.hip_height)])
+            target = np.column_stack([pinned[held, foot], np.zeros(len(held))])
+            pole = np.column_stack([fx[held], fy[held], np.zeros(len(held))])
+            r = two_bone_ik_arrays(hip, target, leg.upper, leg.lower, pole)
+            moved = ~r.reached
+            if moved.any():
+                rows = held[moved]
+                slide[rows] += r.error[moved]
+                pinned[rows, foot] = r.foot[moved, :2]
+        pinned_ok[:, foot] = now
+    return slide
