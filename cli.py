@@ -749,13 +749,15 @@ def simulate(
 
 
 def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, budget_ms: float | None,
-           budget_units: float | None, seed: int, fmt: TextOrJson, plot: Path | None, up: str, cell_size: float) -> int:
+           budget_units: float | None, seed: int, fmt: TextOrJson, plot: Path | None, up: str, cell_size: float,
+           stacks: str = "batch") -> int:
     import json
 
     from toolkit.errors import UsageError
     from toolkit.navigation import load_level
     from toolkit.runtime import run_crowd
     from toolkit.runtime.crowd import MAX_AGENTS
+    from toolkit.runtime.stacks import STACK_PLANNERS
 
     if not 1 <= agents <= MAX_AGENTS:
         raise UsageError(f"--agents must be between 1 and {MAX_AGENTS}")
@@ -765,12 +767,15 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
         raise UsageError("give --budget-ms or --budget-units (one of them)")
     if (budget_ms is not None and budget_ms <= 0) or (budget_units is not None and budget_units <= 0):
         raise UsageError("the budget must be positive")
+    if stacks not in STACK_PLANNERS:
+        raise UsageError(f"--stacks must be one of {', '.join(STACK_PLANNERS)}, not {stacks!r}")
     tables = _tables_for(animset)
     level = load_level(level_file, up=up, cell_size=cell_size)
     progress, done = _progress(frames) if frames >= 600 else (None, lambda: None)
     try:
         result = run_crowd(tables, level, agents, frames, budget_ms=budget_ms, budget_units=budget_units, seed=seed,
-                           progress=(lambda _f: progress("")) if progress else None, keep_positions=plot is not None)
+                           progress=(lambda _f: progress("")) if progress else None, keep_positions=plot is not None,
+                           stacks=stacks)
     finally:
         done()
     metrics = result.metrics()
@@ -808,10 +813,12 @@ def crowd(
     plot: Path | None = typer.Option(None, "--plot", help="Tracks of every agent (svg/png/pdf)."),
     up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
     cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
+    stacks: str = typer.Option("batch", "--stacks", help="How a frame's stack requests are planned: batch (the "
+                               "batch driver), sequential (one at a time) or adaptive (whichever is cheaper)."),
 ) -> None:
     """Run a crowd with random goals and a re-targeting AI under a per-frame planning budget."""
     code = _guarded(ctx, lambda: _crowd(animset, level, agents, frames, budget_ms, budget_units, seed, fmt, plot, up,
-                                        cell_size))
+                                        cell_size, stacks))
     raise typer.Exit(code)
 
 

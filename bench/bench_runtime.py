@@ -1,6 +1,13 @@
 """Runtime benchmarks (issue 7): a crowd under a 2 ms budget; planned versus reactive per-frame cost.
 
     python bench/bench_runtime.py [--agents 500] [--frames 600]
+    python bench/bench_runtime.py --crowd-target [--before REV] [--rounds 3]
+
+``--crowd-target`` is issue 15's crowd row: ``locomo crowd soldier --level <247x167 map> --agents
+2000 --frames 300 --budget-ms 4``, on a rooms-and-corridors map made by ``bench/gen_level.py``
+(no 247 x 167 Moving AI map is on these machines), the CLI of this tree and of ``REV`` (checked
+out with ``git archive`` into a temporary folder) run alternately, then this tree's library with
+the budget measured in wall time and in this thread's CPU time, and with each stack planner.
 """
 
 from __future__ import annotations
@@ -8,6 +15,7 @@ from __future__ import annotations
 import argparse
 import gc
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -19,7 +27,7 @@ from common import ROOT, machine  # noqa: E402
 from toolkit.compile.compiler import compile_file  # noqa: E402
 from toolkit.navigation import load_grid_map  # noqa: E402
 from toolkit.runtime import run_crowd  # noqa: E402
-from toolkit.runtime.crowd import random_point  # noqa: E402
+from toolkit.runtime.crowd import RandomPoints  # noqa: E402
 
 
 def reactive_cost(tables, level, agents: int, frames: int) -> float:  # type: ignore[no-untyped-def]
@@ -32,8 +40,9 @@ def reactive_cost(tables, level, agents: int, frames: int) -> float:  # type: ig
     run = tables.state_index("transfer:run")
     stops = [(float(c["space"][i]), float(c["duration"][i])) for i in range(len(tables.clip_names))
              if c["kind"][i] == 3 and c["from"][i] == run]
-    pos = [random_point(level, rng) for _ in range(agents)]
-    goals = [random_point(level, rng) for _ in range(agents)]
+    points = RandomPoints(level)
+    pos = [points.sample(rng) for _ in range(agents)]
+    goals = [points.sample(rng) for _ in range(agents)]
     speed = float(tables.states["speed"][run])
     start = time.perf_counter()
     for _ in range(frames):
@@ -41,7 +50,7 @@ def reactive_cost(tables, level, agents: int, frames: int) -> float:  # type: ig
             left = math.dist(pos[k], goals[k])
             best = min(stops, key=lambda s: abs(left - s[0]))  # noqa: B023 - per character, per frame
             if abs(left - best[0]) < speed / 60:
-                goals[k] = random_point(level, rng)
+                goals[k] = points.sample(rng)
             x, y = pos[k]
             gx, gy = goals[k]
             step = speed / 60 / max(left, 1e-9)
@@ -245,11 +254,79 @@ def crowd_requests(tables, level, agents: int, frames: int):  # type: ignore[no-
     return asked
 
 
+CROWD_ARGS = ["--agents", "2000", "--frames", "300", "--budget-ms", "4"]
+
+
+def _crowd_cli(tree: Path, level: Path) -> tuple[dict, float]:  # type: ignore[type-arg]
+    import json
+    import subprocess
+
+    start = time.perf_counter()
+    out = subprocess.run([sys.executable, "cli.py", "crowd", "--level", str(level), *CROWD_ARGS, "-f", "json"],
+                         cwd=tree, capture_output=True, text=True, check=True, env={"PYTHONPATH": str(tree),
+                                                                                    "PATH": "/usr/bin:/bin"})
+    return json.loads(out.stdout)["metrics"], time.perf_counter() - start
+
+
+def _row(label: str, m: dict, wall: float | None = None) -> str:  # type: ignore[type-arg]
+    p, lat = m["planning_ms"], m["request_latency_frames"]
+    over = m.get("frames_over_budget", "-")
+    extra = (f"{m['unanswered_requests']} unanswered (oldest {m['unanswered_age_frames']['max']:.0f})"
+             if "unanswered_requests" in m else "not counted")
+    batches = f"{m['batches']} / {m['batched_requests']}" if "batches" in m else "- (one job per stack)"
+    return (f"| {label} | {p['p50']:.2f} / {p['p99']:.2f} / **{p['max']:.2f}** | {over} | "
+            f"{lat['p50']:.0f} / **{lat['p99']:.0f}** | {extra} | {m['wait_frames']['max']:.0f} | "
+            f"{m['forced_stops']} | {m['jobs']} | {batches} |" + (f" {wall:.1f} s |" if wall is not None else " - |"))
+
+
+def crowd_target(before: str, rounds: int) -> None:
+    import subprocess
+    import tempfile
+
+    from gen_level import generate, write_map
+
+    from toolkit.navigation import load_grid_map
+    from toolkit.runtime import run_crowd
+
+    print("| run | planning ms p50 / p99 / max | frames over 4 ms | request latency frames p50 / p99 | "
+          "still waiting at the end | moving stack wait max | forced stops | jobs | batches / batched requests "
+          "| wall |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as tmp:
+        level = Path(tmp) / "rooms247x167.map"
+        write_map(level, generate(247, 167, 312))
+        old = Path(tmp) / "before"
+        old.mkdir()
+        archive = subprocess.run(["git", "archive", before], cwd=ROOT, capture_output=True, check=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(old)], input=archive, check=True)
+        for r in range(rounds):
+            for label, tree in ((f"before ({before[:7]}), CLI", old), ("after, CLI", ROOT)):
+                m, wall = _crowd_cli(tree, level)
+                print(_row(f"{label}, run {r + 1}", m, wall))
+        tables = compile_file(ROOT / "animsets" / "soldier.yaml").tables
+        grid = load_grid_map(level)
+        for r in range(rounds):
+            for label, kw in (("after, budget in CPU time (thread_time)", {"clock": time.thread_time}),
+                              ("after, stacks one at a time (same protocol)", {"stacks": "sequential"})):
+                start = time.perf_counter()
+                result = run_crowd(tables, grid, 2000, 300, budget_ms=4.0, **kw)  # type: ignore[arg-type]
+                print(_row(f"{label}, run {r + 1}", result.metrics(), time.perf_counter() - start))
+    print(f"uptime: {os.getloadavg()}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--agents", type=int, default=500)
     parser.add_argument("--frames", type=int, default=600)
+    parser.add_argument("--crowd-target", action="store_true", help="issue 15's crowd row, before and after")
+    parser.add_argument("--before", default="de8fc81", help="the revision the crowd target is compared with")
+    parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args()
+    if args.crowd_target:
+        print(f"machine: {machine()}")
+        print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
+        crowd_target(args.before, args.rounds)
+        return
     print(f"machine: {machine()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
     tables = compile_file(ROOT / "animsets" / "soldier.yaml").tables

@@ -388,3 +388,48 @@ def test_agents_move_by_the_playback_rules_a_start_accelerates_and_a_stop_slows_
         if profile is Profile.DECEL and 0.5 < u < 0.8:  # a stop has covered more than its share late on
             assert math.dist(act.start, a.position) > u * math.dist(act.start, act.end)
     assert {Profile.ACCEL, Profile.DECEL} <= seen
+
+
+def test_a_slice_too_large_for_what_is_left_lets_a_smaller_one_behind_it_run_and_runs_after_three_frames():
+    now = [0.0]
+    scheduler = Scheduler(budget_ms=4.0, clock=lambda: now[0])
+    order: list[str] = []
+
+    def job(name: str, ms: float) -> Job:
+        def run() -> None:
+            now[0] += ms / 1000.0
+            order.append(name)
+        return Job(Priority.PATH, 0, run, cost_ms=lambda: ms)
+
+    scheduler.submit(Job(Priority.MOVING_STACK, 9, lambda: now.__setitem__(0, now[0] + 0.002), cost_ms=lambda: 2.0))
+    for name, ms in (("big", 3.0), ("small", 1.0), ("small2", 1.0)):
+        scheduler.submit(job(name, ms))
+    stats = scheduler.run_frame()  # 2 ms spent first: "big" does not fit, the two small ones behind it do
+    assert order == ["small", "small2"] and stats.spent_ms == pytest.approx(4.0)
+    for _ in range(2):  # a frame that has spent part of its budget never fits "big" (3 ms) ...
+        scheduler.submit(Job(Priority.MOVING_STACK, 9, lambda: now.__setitem__(0, now[0] + 0.002),
+                             cost_ms=lambda: 2.0))
+        scheduler.run_frame()
+    assert order == ["small", "small2"]
+    scheduler.submit(Job(Priority.MOVING_STACK, 9, lambda: now.__setitem__(0, now[0] + 0.002), cost_ms=lambda: 2.0))
+    stats = scheduler.run_frame()  # ... so after three frames at the head it runs anyway: one slice over
+    assert order == ["small", "small2", "big"] and stats.spent_ms == pytest.approx(5.0)
+
+
+def test_the_adaptive_stack_planner_gives_the_batch_plans_and_picks_the_cheaper_way():
+    from toolkit.planning import CharacterState, Segment
+    from toolkit.runtime import StackRequest
+    from toolkit.runtime.stacks import AdaptiveStackPlanner
+
+    planner = Planner(SOLDIER)
+    adaptive = AdaptiveStackPlanner(planner)
+    segments = [Segment(0, (2.5, 11.5), (30.5, 11.5), frozenset(), frozenset()),
+                Segment(1, (30.5, 11.5), (30.5, 40.5), frozenset(), frozenset())]
+    state = CharacterState(SOLDIER.default_state, (2.5, 11.5), 0.0, 0.0, False)
+    requests = [StackRequest(k, state, segments, 0, lambda _p: None, moving=False) for k in range(3)]
+    adaptive.batch.cost.fixed, adaptive.batch.cost.per_item = 5.0, 0.01  # batches look expensive
+    adaptive.sequential.cost.fixed, adaptive.sequential.cost.per_item = 0.0, 0.1
+    assert adaptive.estimate_ms(3) == pytest.approx(0.3)
+    plans = adaptive.plan(requests)
+    assert adaptive.sequential.cost.fixed + adaptive.sequential.cost.per_item != pytest.approx(0.1)  # it learned
+    assert [p.actions for p in plans] == [Planner(SOLDIER).plan_segment(state, segments, 0).actions] * 3

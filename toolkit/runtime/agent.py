@@ -71,6 +71,8 @@ class Agent:
     request_frames: list[int] = field(default_factory=list)
     latencies: list[int] = field(default_factory=list)
     """Frames from a request to the first clip of its plan."""
+    paths: int = 0
+    """Paths found (and taken)."""
     path_restarts: int = 0
     """Paths searched again because the plan had moved past their origin when they arrived."""
     path_costs: PathCosts = field(default_factory=PathCosts)
@@ -93,6 +95,7 @@ class Agent:
         self.path_job: Job | None = None
         self.path_work: PathJob | None = None
         self.pending_since: int | None = None
+        self.answered_by_stack = False
         self.frame = 0
 
     # -- requests ---------------------------------------------------------------------------------
@@ -159,6 +162,8 @@ class Agent:
             self._say("path arrived after the plan moved on: searching again from the new origin")
             self._submit_path()
             return
+        self.paths += 1
+        self.answered_by_stack = True  # the request is answered when this path's first stack is planned
         keep_until = self.next_segment
         if kept >= 0:
             self.points = self.points[:keep_until + 1] + tail.points[1:]
@@ -189,13 +194,13 @@ class Agent:
 
     def _stack_done(self, plan: SegmentPlan) -> None:
         self.stack_asked = None
-        was_empty = not self.queue
         self.queue += [Playing(a) for a in plan.actions]
         self.state = plan.end
         self.next_segment += 1
-        if was_empty and self.pending_since is not None:
+        if self.answered_by_stack and self.pending_since is not None and self.path_job is None:
             self.latencies.append(self.scheduler.frame - self.pending_since)
             self.pending_since = None
+        self.answered_by_stack = False
         last = self.next_segment >= len(self.segments)
         self._set_status(Status.ARRIVING if last else Status.MOVING)
 

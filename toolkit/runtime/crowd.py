@@ -84,8 +84,14 @@ class CrowdResult:
     batched_requests: int = 0
     """Stack requests planned in those batches."""
     slices: int = 0
+    paths: int = 0
+    """Paths found."""
     path_restarts: int = 0
     over_estimate_ms: list[float] = field(default_factory=list)
+    unanswered: list[int] = field(default_factory=list)
+    """Ages (frames) of the requests still waiting for their first clip when the run ended (not in
+    ``latencies``, which counts the answered ones)."""
+    budget_ms: float | None = None
     positions: list[list[tuple[float, float]]] = field(default_factory=list)
 
     def metrics(self) -> dict[str, object]:
@@ -103,10 +109,13 @@ class CrowdResult:
             "deferrals": self.deferrals,
             "wait_frames": stats(self.waits_moving),
             "request_latency_frames": stats(self.latencies),
+            "unanswered_requests": len(self.unanswered),
+            "unanswered_age_frames": stats(self.unanswered),
+            "frames_over_budget": sum(1 for v in self.planning_ms if self.budget_ms is not None and v > self.budget_ms),
             "forced_stops": self.forced_stops,
             "slice_over_estimate_ms_max": round(max(self.over_estimate_ms, default=0.0), 4),
             "jobs": self.jobs, "batches": self.batches, "batched_requests": self.batched_requests,
-            "slices": self.slices, "path_restarts": self.path_restarts, "requests": self.requests,
+            "slices": self.slices, "paths": self.paths, "path_restarts": self.path_restarts, "requests": self.requests,
             "rejected": self.rejected,
             "arrivals": self.arrived, "failed": self.failed, "agents": self.agents, "frames": self.frames,
         }
@@ -179,7 +188,9 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
                        failed=sum(1 for a in crowd if a.status is Status.FAILED), requests=requests,
                        rejected=rejected, jobs=jobs, batches=scheduler.batches,
                        batched_requests=scheduler.batched_requests, slices=slices,
-                       path_restarts=sum(a.path_restarts for a in crowd), over_estimate_ms=over_estimate,
+                       paths=sum(a.paths for a in crowd), path_restarts=sum(a.path_restarts for a in crowd), over_estimate_ms=over_estimate,
+                       unanswered=[frames - a.pending_since for a in crowd if a.pending_since is not None],
+                       budget_ms=budget_ms,
                        positions=positions)
 
 

@@ -32,8 +32,8 @@ class PathCosts:
     """Processing a found path, per polygon of its corridor."""
 
     def observe_search(self, ms: float, steps: int) -> None:
-        if steps > 0:
-            self.per_step += 0.05 * (ms / steps - self.per_step)
+        if steps > 0:  # (an interrupted slice counts at most three times the estimate, as in CostLine)
+            self.per_step += 0.05 * (min(ms / steps, 3.0 * self.per_step) - self.per_step)
 
 
 class PathJob:

@@ -19,6 +19,7 @@ stack requests declare.
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections import deque
 from collections.abc import Callable
@@ -50,8 +51,15 @@ class Job:
     cost_ms: Callable[[], float] | None = None
     """What the next slice is expected to take (ms); a slice is started only when it fits."""
     slices: int = 0
+    waited: int = 0
+    """Frames this job has been at the head of its queue without a slice run."""
+    ran_frame: int = -1
 
 
+LOOK_PAST = 8
+"""How far into a queue the scheduler looks for a job whose next slice fits what is left."""
+FORCE_AFTER = 3
+"""Frames the head of a queue may wait for its slice to fit; then it runs even if it does not."""
 STACK_UNITS = 1.0
 """Work units of one stack request (when the budget is in units)."""
 
@@ -159,26 +167,47 @@ class Scheduler:
         for priority in sorted(Priority, reverse=True):
             queue = self.queues[priority]
             while queue:
-                job = queue[0]
-                estimate = job.cost_ms() if job.cost_ms is not None else 0.0
-                if not fits(estimate, job.units):
+                if self.budget_units is not None and spent_units >= self.budget_units:
                     break
+                if self.budget_ms is not None and left_ms() <= 0.0:
+                    break
+                pick = self._next_fitting(queue, fits)
+                if pick is None:
+                    break
+                job = queue[pick]
+                estimate = job.cost_ms() if job.cost_ms is not None else 0.0
                 admitted = self.clock()  # a slice's cost runs from the check that let it in
                 finished = job.run() is not False
                 job.slices += 1
+                job.waited, job.ran_frame = 0, self.frame
                 ran(admitted, estimate, job.units)
                 if finished:
-                    queue.popleft()
+                    del queue[pick]
                     stats.jobs += 1
                     stats.waits.append(self.frame - job.submitted)
                     stats.priorities.append(priority)
             else:
                 continue
             break  # out of budget: lower priorities wait too
+        for queue in self.queues.values():
+            if queue and queue[0].ran_frame != self.frame:
+                queue[0].waited += 1
         stats.spent_units = spent_units
         stats.deferred = self.pending()
         self.frame += 1
         return stats
+
+    @staticmethod
+    def _next_fitting(queue: deque[Job], fits: Callable[[float, float], bool]) -> int | None:
+        """The first of the queue's first ``LOOK_PAST`` jobs whose next slice fits; the head of the
+        queue when it has waited ``FORCE_AFTER`` frames (then it runs, alone if need be)."""
+        head = queue[0]
+        if head.waited >= FORCE_AFTER:
+            return 0
+        for k, job in enumerate(itertools.islice(queue, LOOK_PAST)):
+            if fits(job.cost_ms() if job.cost_ms is not None else 0.0, job.units):
+                return k
+        return None
 
     def _run_stacks(self, stats: FrameStats, fits: Callable[[float, float], bool],
                     ran: Callable[[float, float, float], None]) -> None:

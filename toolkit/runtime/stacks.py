@@ -4,7 +4,8 @@ An agent that needs its next segment's stack files a ``StackRequest``; the sched
 requests queued in a frame and hands them to its ``StackPlanner`` as one job. ``BatchStackPlanner``
 answers them with the batch driver (``toolkit.planning.batch``: one numpy pass over all the
 characters, the same plans as one at a time), keeping one ``BatchPlanner`` per ``Planner``;
-``SequentialStackPlanner`` plans them one at a time (for comparison and for tiny crowds). Both say
+``SequentialStackPlanner`` plans them one at a time (for comparison and for tiny crowds), and
+``AdaptiveStackPlanner`` picks, batch by batch, whichever is predicted cheaper. Each says
 in advance what a batch of n requests will cost (a line fitted to what the last batches took), so
 that the scheduler only starts a batch that fits what is left of the frame's budget.
 """
@@ -57,6 +58,9 @@ class CostLine:
     _sums: list[float] = field(default_factory=lambda: [0.0] * 5)  # w, wn, wnn, wy, wny
 
     def observe(self, count: int, ms: float) -> None:
+        # A slice the machine interrupted (another process ran) says nothing about the work: an
+        # observation counts at most three times what was expected (and 0.05 ms).
+        ms = min(ms, 3.0 * max(self.predict(count), 0.05))
         s = self._sums
         d = self.decay
         for k, v in enumerate((1.0, count, count * count, ms, count * ms)):
@@ -127,6 +131,24 @@ class SequentialStackPlanner:
         return self.cost.predict(count)
 
 
+class AdaptiveStackPlanner:
+    """The batch driver for batches large enough to repay its fixed cost, one at a time below that:
+    each batch goes the way whose fitted cost line predicts less for its size (both lines learn
+    from the batches they plan; the same plans either way)."""
+
+    def __init__(self, planner: Planner) -> None:
+        self.batch = BatchStackPlanner(planner)
+        self.sequential = SequentialStackPlanner(planner)
+
+    def plan(self, requests: Sequence[StackRequest]) -> list[SegmentPlan]:
+        n = len(requests)
+        way = self.batch if self.batch.estimate_ms(n) < self.sequential.estimate_ms(n) else self.sequential
+        return way.plan(requests)
+
+    def estimate_ms(self, count: int) -> float:
+        return min(self.batch.estimate_ms(count), self.sequential.estimate_ms(count))
+
+
 STACK_PLANNERS: dict[str, Callable[[Planner], StackPlanner]] = {
-    "batch": BatchStackPlanner, "sequential": SequentialStackPlanner}
+    "batch": BatchStackPlanner, "sequential": SequentialStackPlanner, "adaptive": AdaptiveStackPlanner}
 """The stack planners by the name ``run_crowd`` and ``locomo crowd --stacks`` take."""
