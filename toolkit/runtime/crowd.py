@@ -111,7 +111,8 @@ class CrowdResult:
             "request_latency_frames": stats(self.latencies),
             "unanswered_requests": len(self.unanswered),
             "unanswered_age_frames": stats(self.unanswered),
-            "frames_over_budget": sum(1 for v in self.planning_ms if self.budget_ms is not None and v > self.budget_ms),
+            "frames_over_budget": sum(1 for v in self.planning_ms
+                                      if self.budget_ms is not None and v > self.budget_ms),
             "forced_stops": self.forced_stops,
             "slice_over_estimate_ms_max": round(max(self.over_estimate_ms, default=0.0), 4),
             "jobs": self.jobs, "batches": self.batches, "batched_requests": self.batched_requests,
@@ -188,7 +189,8 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
                        failed=sum(1 for a in crowd if a.status is Status.FAILED), requests=requests,
                        rejected=rejected, jobs=jobs, batches=scheduler.batches,
                        batched_requests=scheduler.batched_requests, slices=slices,
-                       paths=sum(a.paths for a in crowd), path_restarts=sum(a.path_restarts for a in crowd), over_estimate_ms=over_estimate,
+                       paths=sum(a.paths for a in crowd), path_restarts=sum(a.path_restarts for a in crowd),
+                       over_estimate_ms=over_estimate,
                        unanswered=[frames - a.pending_since for a in crowd if a.pending_since is not None],
                        budget_ms=budget_ms,
                        positions=positions)
