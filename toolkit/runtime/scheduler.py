@@ -54,6 +54,7 @@ class Job:
     waited: int = 0
     """Frames this job has been at the head of its queue without a slice run."""
     ran_frame: int = -1
+    cancelled: bool = False
 
 
 LOOK_PAST = 8
@@ -84,6 +85,12 @@ class FrameStats:
     """How much the slice that overran the budget took beyond its own estimate (0 if none overran)."""
 
 
+def _priority(entry: Job | StackRequest) -> Priority:
+    if isinstance(entry, StackRequest):
+        return Priority.MOVING_STACK if entry.moving else Priority.IDLE_STACK
+    return entry.priority
+
+
 class Scheduler:
     def __init__(self, budget_ms: float | None = None, budget_units: float | None = None,
                  clock: Callable[[], float] = time.perf_counter, stacks: StackPlanner | None = None) -> None:
@@ -98,6 +105,8 @@ class Scheduler:
         self.queues: dict[Priority, deque[Job]] = {p: deque() for p in Priority}
         self.requests: dict[Priority, deque[StackRequest]] = {Priority.MOVING_STACK: deque(),
                                                               Priority.IDLE_STACK: deque()}
+        self._live: dict[int, list[Job | StackRequest]] = {}
+        """Each agent's queued work that is not cancelled."""
         self.frame = 0
         self.batches = 0
         self.batched_requests = 0
@@ -105,37 +114,49 @@ class Scheduler:
     # -- submitting --------------------------------------------------------------------------------
     def submit(self, job: Job) -> None:
         job.submitted = self.frame
+        job.cancelled = False
         self.queues[job.priority].append(job)
+        self._live.setdefault(job.agent, []).append(job)
 
     def request_stack(self, request: StackRequest) -> None:
         """Queue a stack request for the next batch (needs a ``StackPlanner``)."""
         if self.stacks is None:
             raise ValueError("this scheduler has no stack planner")
         request.submitted = self.frame
-        self.requests[Priority.MOVING_STACK if request.moving else Priority.IDLE_STACK].append(request)
+        self.requests[_priority(request)].append(request)
+        self._live.setdefault(request.agent, []).append(request)
 
     def cancel(self, agent: int, priority: Priority | None = None) -> int:
-        """Drop an agent's queued jobs and stack requests (all, or of one priority); how many."""
-        dropped = 0
-        for p, queue in self.queues.items():
-            if priority is not None and p != priority:
-                continue
-            keep = deque(j for j in queue if j.agent != agent)
-            dropped += len(queue) - len(keep)
-            self.queues[p] = keep
-        for p, requests in self.requests.items():
-            if priority is not None and p != priority:
-                continue
-            for r in requests:
-                if r.agent == agent and not r.cancelled:
-                    r.cancelled = True
-                    dropped += 1
+        """Drop an agent's queued jobs and stack requests (all, or of one priority); how many. (They
+        are marked and skipped when their queue reaches them: a cancel costs what the agent has
+        queued, not what everyone has.)"""
+        live = self._live.get(agent)
+        if not live:
+            return 0
+        keep = []
+        for entry in live:
+            if priority is None or _priority(entry) == priority:
+                entry.cancelled = True
+            else:
+                keep.append(entry)
+        dropped = len(live) - len(keep)
+        if keep:
+            self._live[agent] = keep
+        else:
+            del self._live[agent]
         return dropped
 
+    def _done(self, entry: Job | StackRequest) -> None:
+        live = self._live.get(entry.agent)
+        if live is not None:
+            live.remove(entry)
+            if not live:
+                del self._live[entry.agent]
+
     def pending(self, agent: int | None = None) -> int:
-        jobs = sum(1 for q in self.queues.values() for j in q if agent is None or j.agent == agent)
-        return jobs + sum(1 for q in self.requests.values() for r in q
-                          if not r.cancelled and (agent is None or r.agent == agent))
+        if agent is not None:
+            return len(self._live.get(agent, ()))
+        return sum(len(v) for v in self._live.values())
 
     # -- a frame -----------------------------------------------------------------------------------
     def run_frame(self) -> FrameStats:
@@ -167,6 +188,9 @@ class Scheduler:
         for priority in sorted(Priority, reverse=True):
             queue = self.queues[priority]
             while queue:
+                if queue[0].cancelled:
+                    queue.popleft()
+                    continue
                 if self.budget_units is not None and spent_units >= self.budget_units:
                     break
                 if self.budget_ms is not None and left_ms() <= 0.0:
@@ -183,6 +207,7 @@ class Scheduler:
                 ran(admitted, estimate, job.units)
                 if finished:
                     del queue[pick]
+                    self._done(job)
                     stats.jobs += 1
                     stats.waits.append(self.frame - job.submitted)
                     stats.priorities.append(priority)
@@ -205,7 +230,7 @@ class Scheduler:
         if head.waited >= FORCE_AFTER:
             return 0
         for k, job in enumerate(itertools.islice(queue, LOOK_PAST)):
-            if fits(job.cost_ms() if job.cost_ms is not None else 0.0, job.units):
+            if not job.cancelled and fits(job.cost_ms() if job.cost_ms is not None else 0.0, job.units):
                 return k
         return None
 
@@ -244,6 +269,8 @@ class Scheduler:
         moving.clear()
         for _ in range(taken_idle):
             idle.popleft()
+        for r in chosen:
+            self._done(r)
         for r, plan in zip(chosen, plans, strict=True):
             r.deliver(plan)
             stats.waits.append(self.frame - r.submitted)
