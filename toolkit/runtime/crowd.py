@@ -6,6 +6,7 @@ scheduler runs planning jobs within the budget, and every agent plays one frame 
 
 from __future__ import annotations
 
+import gc
 import itertools
 import random
 import time
@@ -144,6 +145,21 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
     rules = Rules(tables, dt=dt)
     crowd = [Agent(k, level, planner, options, scheduler, points.sample(rng), path_costs=costs, rules=rules)
              for k in range(agents)]
+    # The crowd's long-lived objects (level, tables, agents) leave the collector's generations for
+    # the run, so that a full collection does not walk them inside a frame (with 2,000 agents one
+    # took ~40 ms of a 4 ms budget); they are handed back at the end.
+    gc.collect()
+    gc.freeze()
+    try:
+        return _run(crowd, scheduler, points, rng, frames, budget_ms, dt, retarget_s, progress, keep_positions)
+    finally:
+        gc.unfreeze()
+
+
+def _run(crowd: list[Agent], scheduler: Scheduler, points: RandomPoints, rng: random.Random, frames: int,
+         budget_ms: float | None, dt: float, retarget_s: float, progress: Callable[[int], None] | None,
+         keep_positions: bool) -> CrowdResult:
+    agents = len(crowd)
     requests = rejected = 0
     for agent in crowd:
         ok, _ = agent.request(points.sample(rng), 0)
