@@ -87,7 +87,7 @@ def decision_costs(tables, level, agents: int = 300):  # type: ignore[no-untyped
              if tables.states["kind"][c["to"][i]] == 0]
     turns = [(float(c["turn"][i]), float(c["space"][i]) / 2, feet[max(int(c["entry_foot"][i]), 0)]) for i in posts
              if tables.states["kind"][c["to"][i]] == 1]
-    paths = []
+    paths: list[list[Segment]] = []
     while len(paths) < agents:
         a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
         path = path_on_level(level, [a[1] + 0.5, a[0] + 0.5], [b[1] + 0.5, b[0] + 0.5], options).path
@@ -156,7 +156,7 @@ def batch_requests(tables, level, count: int, seed: int = 5):  # type: ignore[no
     options = ProcessOptions.from_tables(tables)
     free = np.argwhere(level.passable)
     rng = np.random.default_rng(seed)
-    requests = []
+    requests: list[tuple[CharacterState, list[Segment], int]] = []
     while len(requests) < count:
         a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
         path = path_on_level(level, [a[1] + 0.5, a[0] + 0.5], [b[1] + 0.5, b[0] + 0.5], options).path
@@ -279,19 +279,52 @@ def _row(label: str, m: dict, wall: float | None = None) -> str:  # type: ignore
             f"{m['forced_stops']} | {m['jobs']} | {batches} |" + (f" {wall:.1f} s |" if wall is not None else " - |"))
 
 
+CROWD_CHILD = """
+import gc, inspect, json, sys, time
+import numpy as np
+from toolkit.compile.compiler import compile_file
+from toolkit.navigation import load_grid_map
+from toolkit.runtime import run_crowd
+from toolkit.runtime import scheduler as S
+kw = {}
+if "clock" in inspect.signature(run_crowd).parameters:
+    kw["clock"] = time.thread_time
+else:  # a runtime without the option: its scheduler's default clock
+    d = list(S.Scheduler.__init__.__defaults__)
+    d[2] = time.thread_time
+    S.Scheduler.__init__.__defaults__ = tuple(d)
+if sys.argv[2] != "-":
+    kw["stacks"] = sys.argv[2]
+tables = compile_file("animsets/soldier.yaml").tables
+level = load_grid_map(sys.argv[1])
+start = time.thread_time()
+r = run_crowd(tables, level, 2000, 300, budget_ms=4.0, **kw)
+cpu = time.thread_time() - start
+p = np.array(r.planning_ms)
+lat = np.array(r.latencies or [0])
+print(json.dumps({"p50": float(np.percentile(p, 50)), "p99": float(np.percentile(p, 99)), "max": float(p.max()),
+                  "over45": int((p > 4.5).sum()), "answered": len(r.latencies), "requests": r.requests,
+                  "lat50": float(np.percentile(lat, 50)), "lat99": float(np.percentile(lat, 99)),
+                  "forced": r.forced_stops, "wait": max(r.waits_moving, default=0), "cpu": cpu,
+                  "batches": getattr(r, "batches", None), "batched": getattr(r, "batched_requests", None)}))
+"""
+
+
+def _crowd_child(tree: Path, level: Path, stacks: str) -> dict:  # type: ignore[type-arg]
+    import json
+    import subprocess
+
+    out = subprocess.run([sys.executable, "-c", CROWD_CHILD, str(level), stacks], cwd=tree, capture_output=True,
+                         text=True, check=True, env={"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"})
+    return json.loads(out.stdout)  # type: ignore[no-any-return]
+
+
 def crowd_target(before: str, rounds: int) -> None:
     import subprocess
     import tempfile
 
     from gen_level import generate, write_map
 
-    from toolkit.navigation import load_grid_map
-    from toolkit.runtime import run_crowd
-
-    print("| run | planning ms p50 / p99 / max | frames over 4 ms | request latency frames p50 / p99 | "
-          "still waiting at the end | moving stack wait max | forced stops | jobs | batches / batched requests "
-          "| wall |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         level = Path(tmp) / "rooms247x167.map"
         write_map(level, generate(247, 167, 312))
@@ -299,19 +332,32 @@ def crowd_target(before: str, rounds: int) -> None:
         old.mkdir()
         archive = subprocess.run(["git", "archive", before], cwd=ROOT, capture_output=True, check=True).stdout
         subprocess.run(["tar", "-x", "-C", str(old)], input=archive, check=True)
+        print(f"uptime before: {os.getloadavg()}")
+        print("\nThe CLI, budget in wall time:\n")
+        print("| run | planning ms p50 / p99 / max | frames over 4 ms | request latency frames p50 / p99 | "
+              "still waiting at the end | moving stack wait max | forced stops | jobs | batches / batched requests "
+              "| wall |")
+        print("|---|---|---|---|---|---|---|---|---|---|")
         for r in range(rounds):
-            for label, tree in ((f"before ({before[:7]}), CLI", old), ("after, CLI", ROOT)):
+            for label, tree in ((f"before ({before[:7]})", old), ("after", ROOT)):
                 m, wall = _crowd_cli(tree, level)
                 print(_row(f"{label}, run {r + 1}", m, wall))
-        tables = compile_file(ROOT / "animsets" / "soldier.yaml").tables
-        grid = load_grid_map(level)
+        print("\nThe library, budget in this thread's CPU time (time.thread_time: what the other processes on "
+              "the machine take is left out):\n")
+        print("| run | planning ms p50 / p99 / max | frames over 4.5 ms | requests answered (of all made) | "
+              "latency frames p50 / p99 | moving stack wait max | forced stops | batches / batched requests | "
+              "CPU |")
+        print("|---|---|---|---|---|---|---|---|---|")
         for r in range(rounds):
-            for label, kw in (("after, budget in CPU time (thread_time)", {"clock": time.thread_time}),
-                              ("after, stacks one at a time (same protocol)", {"stacks": "sequential"})):
-                start = time.perf_counter()
-                result = run_crowd(tables, grid, 2000, 300, budget_ms=4.0, **kw)  # type: ignore[arg-type]
-                print(_row(f"{label}, run {r + 1}", result.metrics(), time.perf_counter() - start))
-    print(f"uptime: {os.getloadavg()}")
+            for label, tree, stacks in ((f"before ({before[:7]})", old, "-"), ("after, --stacks batch", ROOT, "batch"),
+                                        ("after, --stacks adaptive", ROOT, "adaptive"),
+                                        ("after, --stacks sequential", ROOT, "sequential")):
+                m = _crowd_child(tree, level, stacks)
+                batches = f"{m['batches']} / {m['batched']}" if m["batches"] is not None else "-"
+                print(f"| {label}, run {r + 1} | {m['p50']:.2f} / {m['p99']:.2f} / **{m['max']:.2f}** | "
+                      f"{m['over45']} | **{m['answered']}** ({m['requests']}) | {m['lat50']:.0f} / {m['lat99']:.0f} | "
+                      f"{m['wait']} | {m['forced']} | {batches} | {m['cpu']:.1f} s |")
+    print(f"\nuptime after: {os.getloadavg()}")
 
 
 def main() -> None:
