@@ -205,8 +205,9 @@ class BatchExecutor:
                 aim = ~np.isnan(target_phase[T]) & (rem > pb.AIM_FEET_FROM_M)
                 if aim.any():
                     r = T[aim]
-                    wanted[aim] = pb.scale_for(rem[aim], speed[r], cycle[r], target_phase[r], phase[r], rate[r],
-                                               s_lo[r], s_hi[r], planned_scale[r])
+                    with np.errstate(divide="ignore", invalid="ignore"):
+                        wanted[aim] = pb.scale_for(rem[aim], speed[r], cycle[r], target_phase[r], phase[r], rate[r],
+                                                   s_lo[r], s_hi[r], planned_scale[r])
                 f = pb.transfer_frame(x[T], y[T], along[T], rem, scale[T], rate[T], phase[T], wanted, speed[T],
                                       cycle[T], s_lo[T], s_hi[T], p_lo[T], p_hi[T], limit[T], planned_rate[T],
                                       s0x[T], s0y[T], ux[T], uy[T], left_lo[T], left_hi[T], right_lo[T],
@@ -216,10 +217,14 @@ class BatchExecutor:
                 scale[T], rate[T], phase[T] = f.scale, f.rate, f.phase
                 travelled[T] += f.move
                 slide_raw[T] += f.slide
-                down = np.column_stack([f.left, f.right])
-                sub_pinned, sub_ok = pinned[T], pinned_ok[T]
-                slide_ik[T] += pb.pin_feet(self.leg, x[T], y[T], heading[T], down, f.ahead, sub_pinned, sub_ok)
-                pinned[T], pinned_ok[T] = sub_pinned, sub_ok
+                h = np.radians(heading[T])
+                fx, fy = np.cos(h), np.sin(h)
+                for foot, side, down in ((0, 1.0, f.left), (1, -1.0, f.right)):
+                    px, py, slide = pb.pin_foot(self.leg, x[T], y[T], fx, fy, side, down, pinned_ok[T, foot],
+                                                pinned[T, foot, 0], pinned[T, foot, 1], f.ahead)
+                    pinned[T, foot, 0], pinned[T, foot, 1] = px, py
+                    pinned_ok[T, foot] = down
+                    slide_ik[T] += slide
                 min_scale[T] = np.minimum(min_scale[T], f.scale)
                 max_scale[T] = np.maximum(max_scale[T], f.scale)
                 frames[T] += 1

@@ -109,8 +109,8 @@ class Executor:
         self.max_rate_change = 0.0
         self.phase = 0.0
         self.state = plan.segments[0].end.state if plan.segments else self.t.default_state
-        self.pinned = np.zeros((1, 2, 2))  # (left, right) feet pinned while planted, x and y
-        self.pinned_ok = np.zeros((1, 2), dtype=bool)
+        self.pinned: list[Point] = [(0.0, 0.0), (0.0, 0.0)]  # (left, right) feet pinned while planted
+        self.pinned_ok = [False, False]
         self.slide_raw = 0.0
         self.slide_ik = 0.0
         self.travelled = 0.0
@@ -166,7 +166,7 @@ class Executor:
             self._ramp_rate(a.playback_rate, pb.RATE_EASE_PER_S)
             self.travelled += math.dist(old, self.pos)
             self._frame(a, True, True)
-        self.pinned_ok[:] = False
+        self.pinned_ok = [False, False]
         self.phase = self.rules.phase_after(a, self.phase)
         return event
 
@@ -199,8 +199,8 @@ class Executor:
                 break
             wanted = a.speed_scale
             if target_phase is not None and remaining > pb.AIM_FEET_FROM_M:
-                wanted = float(pb.scale_for(*(np.array([x]) for x in (
-                    remaining, v, cycle, target_phase, self.phase, self.rate, s_lo, s_hi, a.speed_scale)))[0])
+                wanted = pb.scale_for(remaining, v, cycle, target_phase, self.phase, self.rate, s_lo, s_hi,
+                                      a.speed_scale)
             lateral = -(self.pos[0] - a.start[0]) * uy + (self.pos[1] - a.start[1]) * ux  # before the step
             f = pb.transfer_frame(self.pos[0], self.pos[1], along, remaining, self.scale, self.rate, self.phase,
                                   wanted, v, cycle, s_lo, s_hi, p_lo, p_hi, limit, a.playback_rate, a.start[0],
@@ -233,9 +233,14 @@ class Executor:
     def _feet(self, left: bool, right: bool, ahead: float) -> None:
         """Pin planted feet where they strike; two-bone IK holds them there while the leg reaches,
         else they are dragged (``playback.pin_feet``)."""
-        slide = pb.pin_feet(self.leg, np.array([self.pos[0]]), np.array([self.pos[1]]), np.array([self.heading]),
-                            np.array([[left, right]]), np.array([ahead]), self.pinned, self.pinned_ok)
-        self.slide_ik += float(slide[0])
+        h = math.radians(self.heading)
+        fx, fy = math.cos(h), math.sin(h)
+        for foot, side, down in ((0, 1.0, left), (1, -1.0, right)):
+            px, py, slide = pb.pin_foot(self.leg, self.pos[0], self.pos[1], fx, fy, side, down, self.pinned_ok[foot],
+                                        self.pinned[foot][0], self.pinned[foot][1], ahead)
+            self.pinned[foot] = (px, py)
+            self.pinned_ok[foot] = down
+            self.slide_ik += slide
 
     # -- obstacles and re-planning -----------------------------------------------------------------
     def _obstacle_hit(self) -> int | None:
@@ -313,8 +318,8 @@ class Executor:
     # -- output ------------------------------------------------------------------------------------
     def _frame(self, a: Action, left: bool, right: bool, feet: bool = False) -> None:
         self.time += self.dt
-        lf = (float(self.pinned[0, 0, 0]), float(self.pinned[0, 0, 1])) if feet and left else None
-        rf = (float(self.pinned[0, 1, 0]), float(self.pinned[0, 1, 1])) if feet and right else None
+        lf = self.pinned[0] if feet and left else None
+        rf = self.pinned[1] if feet and right else None
         self.frames.append(Frame(round(self.time, 6), a.clip, a.kind, self.pos[0], self.pos[1], self.heading,
                                  self.scale if a.kind == "transfer" else 1.0, self.rate, bool(left), bool(right),
                                  lf, rf))

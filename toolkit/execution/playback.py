@@ -32,7 +32,7 @@ import numpy as np
 from ..compile.tables import Tables
 from ..kinds import ActionKind, ClipKind, StateKind
 from ..planning.model import Action
-from .ik import two_bone_ik_arrays
+from .ik import two_bone_ik_xyz
 
 Point = tuple[float, float]
 Num = Any  # a float, or a numpy array of them (every rule below takes either)
@@ -181,25 +181,25 @@ def planted(phase: Num, lo: Num, hi: Num) -> Num:
     return phase >= lo or phase <= hi
 
 
-def scale_for(remaining: np.ndarray, v: np.ndarray, cycle: np.ndarray, target: np.ndarray, phase: np.ndarray,
-              rate: np.ndarray, lo: np.ndarray, hi: np.ndarray, planned: np.ndarray) -> np.ndarray:
+def scale_for(remaining: Num, v: Num, cycle: Num, target: Num, phase: Num, rate: Num, lo: Num, hi: Num,
+              planned: Num) -> Num:
     """The speed scale (inside the limits, nearest the planned one) that brings the foot cycle to
-    ``target`` when ``remaining`` metres have been run: the cycle counts that bracket the exact one."""
+    ``target`` when ``remaining`` metres have been run: the cycle counts that bracket the exact one
+    (the first of the nearest when two are as near)."""
     delta = (target - phase) % 1.0
     cycles = remaining * rate / (v * cycle)
-    t = np.trunc(cycles - delta)
-    first = np.maximum(0.0, t - 1.0)
-    ks = first[:, None] + np.arange(4)[None, :]
-    valid_k = ks < (t + 3.0)[:, None]
-    nn = ks + delta[:, None]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = cycles[:, None] / nn
-    ok = valid_k & (nn > 1e-6) & (s >= lo[:, None] - 1e-9) & (s <= hi[:, None] + 1e-9)
-    cost = np.where(ok, np.abs(s - planned[:, None]), np.inf)
-    best = np.argmin(cost, axis=1)
-    rows = np.arange(len(remaining))
-    found = np.isfinite(cost[rows, best])
-    return np.where(found, s[rows, best], planned)
+    t = np.trunc(cycles - delta) if _array(cycles) else float(math.trunc(cycles - delta))
+    first = maximum(0.0, t - 1.0)
+    best, best_cost = planned, math.inf
+    for j in range(4):
+        k = first + j
+        n = k + delta
+        usable = (k < t + 3.0) & (n > 1e-6)
+        s = cycles / select(usable, n, 1.0)
+        cost = select(usable & (s >= lo - 1e-9) & (s <= hi + 1e-9), abs(s - planned), math.inf)
+        better = cost < best_cost
+        best, best_cost = select(better, s, best), select(better, cost, best_cost)
+    return best
 
 
 def steer(x: Num, y: Num, start_x: Num, start_y: Num, ux: Num, uy: Num, along: Num, speed: Num,
@@ -212,6 +212,12 @@ def steer(x: Num, y: Num, start_x: Num, start_y: Num, ux: Num, uy: Num, along: N
         return x + np.cos(h) * move, y + np.sin(h) * move, np.degrees(h)
     h = math.atan2(ay - y, ax - x)
     return x + math.cos(h) * move, y + math.sin(h) * move, math.degrees(h)
+
+
+def select(cond: Num, a: Num, b: Num) -> Num:
+    if _array(cond):
+        return np.where(cond, a, b)
+    return a if cond else b
 
 
 def maximum(a: Num, b: Num) -> Num:
@@ -381,35 +387,20 @@ def turn_control(a: Action) -> Point | None:
     return (a.start[0] + d1[0] * t, a.start[1] + d1[1] * t)
 
 
-def pin_feet(leg: Leg, x: np.ndarray, y: np.ndarray, heading: np.ndarray, down: np.ndarray, ahead: np.ndarray,
-             pinned: np.ndarray, pinned_ok: np.ndarray) -> np.ndarray:
-    """Feet of n characters in one frame: a foot that comes down is pinned ahead of its hip by
-    ``ahead`` (half the ground covered while it is planted); a pinned foot is held by two-bone IK,
-    and where the leg cannot reach it the foot goes where IK puts it (its slide). ``down`` is (n, 2)
-    (left, right); ``pinned`` (n, 2, 2) and ``pinned_ok`` (n, 2) are updated in place. Returns the
-    slide after IK, (n,)."""
-    h = np.radians(heading)
-    fx, fy = np.cos(h), np.sin(h)
-    slide = np.zeros(len(x))
-    for foot, sign in ((0, 1.0), (1, -1.0)):
-        hip_x = x - fy * leg.hip_half_width * sign
-        hip_y = y + fx * leg.hip_half_width * sign
-        now = down[:, foot]
-        had = pinned_ok[:, foot]
-        new = now & ~had
-        if new.any():
-            pinned[new, foot, 0] = hip_x[new] + fx[new] * ahead[new]
-            pinned[new, foot, 1] = hip_y[new] + fy[new] * ahead[new]
-        held = np.flatnonzero(now & had)
-        if len(held):
-            hip = np.column_stack([hip_x[held], hip_y[held], np.full(len(held), leg.hip_height)])
-            target = np.column_stack([pinned[held, foot], np.zeros(len(held))])
-            pole = np.column_stack([fx[held], fy[held], np.zeros(len(held))])
-            r = two_bone_ik_arrays(hip, target, leg.upper, leg.lower, pole)
-            moved = ~r.reached
-            if moved.any():
-                rows = held[moved]
-                slide[rows] += r.error[moved]
-                pinned[rows, foot] = r.foot[moved, :2]
-        pinned_ok[:, foot] = now
-    return slide
+def pin_foot(leg: Leg, x: Num, y: Num, fx: Num, fy: Num, side: float, down: Num, had: Num, pinned_x: Num,
+             pinned_y: Num, ahead: Num) -> tuple[Num, Num, Num]:
+    """One foot (``side`` 1 left, -1 right) of one character (floats) or many (arrays) in one frame:
+    a foot that comes down is pinned ahead of its hip by ``ahead`` (half the ground covered while it
+    is planted); a pinned foot is held by two-bone IK, and where the leg cannot reach it the foot
+    goes where IK puts it (its slide). ``fx, fy`` is the facing direction. Returns the pinned x, y
+    and the slide after IK."""
+    hip_x = x - fy * leg.hip_half_width * side
+    hip_y = y + fx * leg.hip_half_width * side
+    new = down & ~had if _array(down) else (down and not had)
+    px = select(new, hip_x + fx * ahead, pinned_x)
+    py = select(new, hip_y + fy * ahead, pinned_y)
+    held = down & had if _array(down) else (down and had)
+    _kx, _ky, _kz, foot_x, foot_y, _fz, error = two_bone_ik_xyz(hip_x, hip_y, leg.hip_height, px, py, 0.0,
+                                                                leg.upper, leg.lower, fx, fy, 0.0)
+    moved = held & (error >= 1e-9) if _array(held) else (held and error >= 1e-9)
+    return select(moved, foot_x, px), select(moved, foot_y, py), select(moved, error, 0.0)
