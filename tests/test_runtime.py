@@ -433,3 +433,26 @@ def test_the_adaptive_stack_planner_gives_the_batch_plans_and_picks_the_cheaper_
     plans = adaptive.plan(requests)
     assert adaptive.sequential.cost.fixed + adaptive.sequential.cost.per_item != pytest.approx(0.1)  # it learned
     assert [p.actions for p in plans] == [Planner(SOLDIER).plan_segment(state, segments, 0).actions] * 3
+
+
+def test_the_generated_rooms_map_is_a_deterministic_connected_moving_ai_map(tmp_path):
+    import sys
+    from collections import deque
+
+    sys.path.insert(0, str(ROOT / "bench"))
+    from gen_level import generate, write_map
+
+    rows = generate(247, 167, 312)
+    assert rows == generate(247, 167, 312) and rows != generate(247, 167, 313)
+    write_map(tmp_path / "rooms.map", rows)
+    level = load_grid_map(tmp_path / "rooms.map")
+    assert level.passable.shape == (167, 247) and not level.passable[0].any() and not level.passable[:, 0].any()
+    free = {(int(r), int(c)) for r, c in np.argwhere(level.passable)}
+    seen, todo = {min(free)}, deque([min(free)])
+    while todo:  # every walkable cell reachable from any other (4-connected)
+        r, c = todo.popleft()
+        for n in ((r + 1, c), (r - 1, c), (r, c + 1), (r, c - 1)):
+            if n in free and n not in seen:
+                seen.add(n)
+                todo.append(n)
+    assert len(seen) == len(free) > 10_000
