@@ -18,12 +18,15 @@ import math
 from dataclasses import dataclass, field
 from enum import Enum
 
-from ..errors import NavigationError
-from ..navigation import Level, ProcessOptions, process_path
-from ..navigation.search import find_path
-from ..planning import Action, CharacterState, Planner, Segment
+from ..execution import playback as pb
+from ..execution.playback import ClipStart, Rules
+from ..kinds import ActionKind
+from ..navigation import Level, ProcessedPath, ProcessOptions
+from ..planning import Action, CharacterState, Planner, Segment, SegmentPlan
 from ..planning.model import wrap
+from .paths import PathCosts, PathJob
 from .scheduler import Job, Priority, Scheduler
+from .stacks import StackRequest
 
 Point = tuple[float, float]
 LOOKAHEAD_S = 0.5
@@ -44,6 +47,8 @@ class Status(str, Enum):
 class Playing:
     action: Action
     elapsed: float = 0.0
+    clip: ClipStart | None = None
+    """How a non-transfer clip plays (``playback.Rules.start_clip``), once it has started."""
 
 
 @dataclass
@@ -66,8 +71,19 @@ class Agent:
     request_frames: list[int] = field(default_factory=list)
     latencies: list[int] = field(default_factory=list)
     """Frames from a request to the first clip of its plan."""
+    paths: int = 0
+    """Paths found (and taken)."""
+    path_restarts: int = 0
+    """Paths searched again because the plan had moved past their origin when they arrived."""
+    path_costs: PathCosts = field(default_factory=PathCosts)
+    """What path slices cost on this level (shared by a crowd's agents)."""
+    rules: Rules | None = None
+    """The playback rules the clips move by (shared by a crowd's agents; made from the planner's
+    tables when not given)."""
 
     def __post_init__(self) -> None:
+        if self.rules is None:
+            self.rules = Rules(self.planner.t)
         self.state = CharacterState(self.planner.t.default_state, self.position, self.heading, self.heading, False)
         self.goal: Point | None = None
         self.points: list[Point] = []
@@ -75,9 +91,11 @@ class Agent:
         self.segments: list[Segment] = []
         self.next_segment = 0
         self.queue: list[Playing] = []
-        self.stack_asked = False
+        self.stack_asked: StackRequest | None = None
         self.path_job: Job | None = None
+        self.path_work: PathJob | None = None
         self.pending_since: int | None = None
+        self.answered_by_stack = False
         self.frame = 0
 
     # -- requests ---------------------------------------------------------------------------------
@@ -89,9 +107,16 @@ class Agent:
             self._say(f"rejected request: {reason}")
             return False, reason
         if self.path_job is not None and self.pending_since is not None and \
-                frame - self.pending_since <= self.debounce_frames:
+                (frame - self.pending_since <= self.debounce_frames or
+                 (self.path_work is not None and not self.path_work.started)):
+            # Within the debounce window, or while the pending search has not begun: the pending
+            # job keeps its place in the queue and searches for the new goal (it reads the goal
+            # when it starts); the wait is counted from the first request still unanswered.
             self.goal = goal
             self._say(f"debounced: the pending request now goes to ({goal[0]:.2f}, {goal[1]:.2f})")
+            if self.path_work is not None and self.path_work.started:  # its search began: begin again
+                self.scheduler.cancel(self.id, Priority.PATH)
+                self._submit_path()
             return True, "debounced"
         self.goal = goal
         self.pending_since = frame
@@ -103,63 +128,84 @@ class Agent:
         else:
             self._set_status(Status.PLANNING)
         self.scheduler.cancel(self.id, Priority.PATH)
-        self.path_job = Job(Priority.PATH, self.id, self._path_job, units=3.0, label="path")
-        self.scheduler.submit(self.path_job)
+        self._submit_path()
         return True, "accepted"
 
-    def _path_job(self) -> None:
-        self.path_job = None
-        goal = self.goal
-        if goal is None:
+    def _submit_path(self) -> None:
+        self.path_work = PathJob(self.level, self._ends, self.options, self.path_costs, deliver=self._path_found,
+                                 fail=self._path_failed)
+        self.path_job = Job(Priority.PATH, self.id, self.path_work.run, units=1.0, label="path",
+                            cost_ms=self.path_work.cost_ms)
+        self.scheduler.submit(self.path_job)
+
+    def _ends(self) -> tuple[Point, Point, int]:
+        origin, kept = self._origin()
+        assert self.goal is not None
+        return origin, self.goal, kept
+
+    def _origin(self) -> tuple[Point, int]:
+        """Where a new path starts: the end of the segment being played (kept), or where the agent
+        stands; and how many segments are kept (-1: none)."""
+        if self.segments and self.next_segment > 0 and self.queue:
+            return self.segments[self.next_segment - 1].end, self.next_segment
+        return self.position, -1
+
+    def _path_failed(self, reason: str) -> None:
+        self.path_job = self.path_work = None
+        self._fail(reason)
+
+    def _path_found(self, tail: ProcessedPath, kept: int) -> None:
+        """A path job's result: the new path after what is kept (what plays now, to its segment's end)."""
+        self.path_job = self.path_work = None
+        if self._origin()[1] != kept:  # planned past (or stopped short of) where this path starts
+            self.path_restarts += 1
+            self._say("path arrived after the plan moved on: searching again from the new origin")
+            self._submit_path()
             return
-        keep_until = self.next_segment  # segments already planned (and playing) are kept
-        origin = self.segments[keep_until - 1].end if self.segments and keep_until > 0 and self.queue else self.position
-        try:
-            raw = find_path(self.level, origin, goal)
-        except NavigationError as exc:
-            self._fail(f"navigation: {exc}")
-            return
-        tail = process_path(self.level, raw, self.options)
-        if self.segments and keep_until > 0 and self.queue:
-            prefix = self.points[:keep_until + 1]
-            prefix_flags = self.flags[:keep_until + 1]
-            self.points = prefix + tail.points[1:]
-            self.flags = prefix_flags + tail.flags[1:]
+        self.paths += 1
+        self.answered_by_stack = True  # the request is answered when this path's first stack is planned
+        keep_until = self.next_segment
+        if kept >= 0:
+            self.points = self.points[:keep_until + 1] + tail.points[1:]
+            self.flags = self.flags[:keep_until + 1] + tail.flags[1:]
         else:
             self.points, self.flags = list(tail.points), list(tail.flags)
             self.next_segment = 0
-            keep_until = 0
+        if self.stack_asked is not None:  # asked for the old path's segments
+            self.scheduler.cancel(self.id, Priority.MOVING_STACK)
+            self.scheduler.cancel(self.id, Priority.IDLE_STACK)
+            self.stack_asked = None
         if len(self.points) < 2:
+            self.segments = []
             self._set_status(Status.ARRIVED)
             return
         self.segments = [Segment(i, self.points[i], self.points[i + 1], self.flags[i], self.flags[i + 1])
                          for i in range(len(self.points) - 1)]
         self._say(f"path of {len(self.points)} points ({len(tail.points)} new)")
-        if not self.queue:
+        if not self.queue or self._queued_s() < LOOKAHEAD_S:
             self._ask_stack()
 
     def _ask_stack(self) -> None:
-        if self.next_segment >= len(self.segments) or self.stack_asked:
+        if self.next_segment >= len(self.segments) or self.stack_asked is not None:
             return
-        priority = Priority.MOVING_STACK if self.state.moving else Priority.IDLE_STACK
-        self.stack_asked = True
-        self.scheduler.submit(Job(priority, self.id, self._stack_job, units=1.0, label=f"stack {self.next_segment}"))
+        self.stack_asked = StackRequest(self.id, self.state, self.segments, self.next_segment, self._stack_done,
+                                        moving=bool(self.state.moving))
+        self.scheduler.request_stack(self.stack_asked)
 
-    def _stack_job(self) -> None:
-        self.stack_asked = False
-        i = self.next_segment
-        if i >= len(self.segments):
-            return
-        plan = self.planner.plan_segment(self.state, self.segments, i)
-        was_empty = not self.queue
+    def _stack_done(self, plan: SegmentPlan) -> None:
+        self.stack_asked = None
         self.queue += [Playing(a) for a in plan.actions]
         self.state = plan.end
         self.next_segment += 1
-        if was_empty and self.pending_since is not None:
+        if self.answered_by_stack and self.pending_since is not None and self.path_job is None:
             self.latencies.append(self.scheduler.frame - self.pending_since)
             self.pending_since = None
+        self.answered_by_stack = False
         last = self.next_segment >= len(self.segments)
         self._set_status(Status.ARRIVING if last else Status.MOVING)
+
+    def _queued_s(self) -> float:
+        return sum(p.action.duration - p.elapsed for p in self.queue)
 
     # -- playing ------------------------------------------------------------------------------------
     def update(self, frame: int, dt: float) -> None:
@@ -175,20 +221,35 @@ class Agent:
                 head.elapsed += step
                 budget -= step
                 u = head.elapsed / a.duration if a.duration > 0 else 1.0
-                self.position = (a.start[0] + (a.end[0] - a.start[0]) * u, a.start[1] + (a.end[1] - a.start[1]) * u)
-                self.heading = wrap(a.heading_in + wrap(a.heading_out - a.heading_in) * u)
+                self.position, self.heading = self._pose(head, u)
                 if head.elapsed >= a.duration - 1e-12:
                     self.queue.pop(0)
-            remaining = sum(p.action.duration - p.elapsed for p in self.queue)
-            if remaining < LOOKAHEAD_S and self.next_segment < len(self.segments):
+            if self._queued_s() < LOOKAHEAD_S and self.next_segment < len(self.segments):
                 self._ask_stack()
             if not self.queue:
                 if self.next_segment >= len(self.segments):
                     self._set_status(Status.ARRIVED)
                 elif self.state.moving:
                     self._forced_stop()
-        elif self.status is Status.WAITING and not self.stack_asked and self.next_segment < len(self.segments):
+        elif self.status is Status.WAITING and self.stack_asked is None and self.next_segment < len(self.segments):
             self._ask_stack()
+
+    def _pose(self, head: Playing, u: float) -> tuple[Point, float]:
+        """Where the clip playing puts the character at normalised time u, by the playback rules
+        (its motion profile and arc; a transfer runs its line at its planned speed)."""
+        a = head.action
+        if a.kind == ActionKind.TRANSFER:
+            return (a.start[0] + (a.end[0] - a.start[0]) * u, a.start[1] + (a.end[1] - a.start[1]) * u), \
+                wrap(a.heading_in + wrap(a.heading_out - a.heading_in) * u)
+        if head.clip is None:
+            assert self.rules is not None
+            head.clip = self.rules.start_clip(a, a.start, a.heading_in)  # planned start: nothing to warp
+        c = head.clip
+        control = c.control if c.control is not None else (0.0, 0.0)
+        x, y, heading = pb.clip_frame(a.start[0], a.start[1], a.end[0], a.end[1], control[0], control[1],
+                                      c.control is not None, c.profile, c.ratio, c.curve, 0.0, 0.0, 0.0, 0.0,
+                                      a.heading_in, a.heading_out, 0.0, u)
+        return (x, y), heading
 
     def _forced_stop(self) -> None:
         """The next stack is late: stop on the spot and wait idle (the late job is re-planned from idle)."""
@@ -200,7 +261,7 @@ class Agent:
                  and t.states["kind"][int(c["to"][i])] == 0]
         stance = int(c["to"][min(stops, key=lambda i: float(c["space"][i]))]) if stops else t.default_state
         self.scheduler.cancel(self.id, Priority.MOVING_STACK)
-        self.stack_asked = False
+        self.stack_asked = None
         seg = self.segments[self.next_segment]
         self.position = seg.start
         self.state = CharacterState(stance, seg.start, self.heading, self.heading, False)
