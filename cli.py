@@ -37,7 +37,9 @@ class ReportFormat(str, Enum):
 
 
 def _fail(message: str, code: int = 2) -> NoReturn:
-    typer.echo(f"locomo: {message}", err=True)
+    from toolkit.findings import printable
+
+    typer.echo(f"locomo: {printable(message)}", err=True)
     raise typer.Exit(code)
 
 
@@ -102,12 +104,20 @@ def _progress(total: int, what: str = "validating") -> tuple[Callable[[str], Non
 
 def _validate(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path | None,
               output: Path | None) -> int:
-    from toolkit.validate import collect_files, load_config, validate_paths
+    from toolkit.validate import load_config, validate_paths
+    from toolkit.validate.engine import collect
     from toolkit.validate.report import render
 
     cfg = load_config(config) if config else None
-    total = len(collect_files(paths))
+    files, refused = collect(paths)
+    total = len(files)
+    if output is not None:
+        from toolkit.io import check_not_input
+
+        check_not_input(output, files)
     if total == 0:
+        for message in refused:
+            typer.echo(f"locomo: {message}", err=True)
         _fail("no *.yaml or *.yml files found in " + ", ".join(map(str, paths)), 2)
     advance, done = _progress(total)
     try:
@@ -115,12 +125,14 @@ def _validate(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path |
     finally:
         done()
     text = render(report, fmt.value)
+    from toolkit.findings import printable
+
     for message in report.unreadable:
-        typer.echo(f"locomo: {message}", err=True)
+        typer.echo(f"locomo: {printable(message)}", err=True)
     if output is not None:
         from toolkit.io import write_text_atomic
 
-        write_text_atomic(output, text)
+        write_text_atomic(output, text, inputs=files)
     else:
         typer.echo(text, nl=False)
     return report.exit_code(strict)
@@ -211,15 +223,21 @@ class TableFormat(str, Enum):
 
 
 def _print_findings(findings: list[Any], err: bool = True) -> None:
+    from toolkit.findings import printable
+
     for f in findings:
-        typer.echo(f"{f.file}:{f.line}:{f.column}: {f.severity.value} {f.rule} {f.message}", err=err)
+        typer.echo(printable(f"{f.file}:{f.line}:{f.column}: {f.severity.value} {f.rule} {f.message}"), err=err)
 
 
 def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bool) -> int:
     from toolkit.compile.compiler import compile_file, output_format
-    from toolkit.errors import FindingsError
+    from toolkit.errors import FindingsError, UsageError
     from toolkit.io import write_bytes_atomic
 
+    if not check and out is not None and fmt is not None and out.suffix.lower() in (".json", ".npz") \
+            and out.suffix.lower() != f".{fmt.value}":
+        raise UsageError(f"--format {fmt.value} and the output name {out} disagree; name it "
+                         f"{out.with_suffix('.' + fmt.value)}, or leave --format out")
     try:
         compiled = compile_file(animset)
     except FindingsError as exc:
@@ -230,13 +248,13 @@ def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bo
     if check:
         if out is None:
             _fail("--check needs the compiled file: locomo compile --check ANIMSET OUT", 2)
-        try:
-            current = out.read_bytes()
-        except FileNotFoundError:
+        from toolkit.compile.check import MAX_TABLES_BYTES
+        from toolkit.io import read_input
+
+        if not out.exists() and not out.is_symlink():
             typer.echo(f"{out}: missing; compile it with `locomo compile {animset} -o {out}`")
             return 1
-        except OSError as exc:
-            _fail(f"{out}: cannot read: {exc.strerror}", 2)
+        current = read_input(out, "tables file", MAX_TABLES_BYTES)
         kind = "npz" if current[:4] == b"PK\x03\x04" else "json"
         if compiled.tables.to_bytes(fmt.value if fmt else kind) == current:
             typer.echo(f"{out}: up to date with {animset}")
@@ -245,7 +263,7 @@ def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bo
         return 1
     kind = output_format(out, fmt.value if fmt else None)
     target = out or Path(f"{animset.stem}.tables.{kind}")
-    write_bytes_atomic(target, compiled.tables.to_bytes(kind))
+    write_bytes_atomic(target, compiled.tables.to_bytes(kind), inputs=[animset])
     t = compiled.tables
     typer.echo(f"wrote {target}: {len(t.state_names)} states, {len(t.clip_names)} clips, "
                f"min segment {t.derived['min_segment_m']:g} m (sha256 {t.source_sha256[:12]})")
@@ -688,7 +706,7 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
             writer.writerow([f"{f.t:.4f}", f.clip, f.kind, f"{f.x / scale:.4f}", f"{f.y / scale:.4f}",
                              f"{f.heading:.3f}", f"{f.speed_scale:.4f}", f"{f.playback_rate:.4f}", int(f.left),
                              int(f.right)])
-        write_text_atomic(trace, buffer.getvalue())
+        write_text_atomic(trace, buffer.getvalue(), inputs=[p for p in (animset, level_file, path_file) if p])
     if fmt is TextOrJson.json:
         doc = {"metrics": sim.metrics, "actions": [a.as_dict() for a in sim.actions], "events": sim.events}
         typer.echo(json.dumps(doc, indent=1))
@@ -816,8 +834,22 @@ def crowd(
 
 
 def main() -> Any:
-    """Console entry point."""
-    return app()
+    """Console entry point. Standard output that cannot be written (full, closed, a device error) is
+    exit 2 with a message, in every command, --help and --version included; never a traceback."""
+    from toolkit.errors import LocomoError
+    from toolkit.io import guard_stdout
+
+    guard_stdout()
+    try:
+        try:
+            return app()
+        finally:
+            sys.stdout.flush()
+    except LocomoError as exc:
+        typer.echo(f"locomo: {exc}", err=True)
+        sys.exit(exc.exit_code)
+    except BrokenPipeError:
+        sys.exit(141)
 
 
 if __name__ == "__main__":

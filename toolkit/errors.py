@@ -35,3 +35,7 @@ class NavigationError(LocomoError):
     """No path: a start or goal off the walkable area, or no route between them (exit 1)."""
 
     exit_code = 1
+
+
+class OutputError(LocomoError):
+    """Standard output cannot be written (a full disk, closed, a device error): exit 2, not success."""

@@ -10,6 +10,18 @@ from dataclasses import dataclass, field, replace
 from enum import Enum
 from typing import Any
 
+_ESCAPES = {c: f"\\x{c:02x}" for c in (*range(0x00, 0x20), 0x7F, *range(0x80, 0xA0))}
+_ESCAPES.update({0x09: "\\t", 0x0A: "\\n", 0x0D: "\\r"})
+_ESCAPES.update({c: f"\\u{c:04x}" for c in (0x2028, 0x2029, *range(0x202A, 0x202F), *range(0x2066, 0x206A))})
+
+
+def printable(text: str) -> str:
+    """``text`` with control characters written as escapes (``\\n``, ``\\x1b``): a name in a
+    message can neither start a forged line of output nor send a terminal its commands. Line and
+    paragraph separators and bidirectional overrides are escaped too."""
+    return text.translate(_ESCAPES)
+
+
 Path = tuple[Any, ...]
 """A position in the loaded data: keys and list indices from the document root."""
 

@@ -226,9 +226,9 @@ def _resolve_tagged(tag: str, text: str) -> tuple[Any, str | None, str]:
 
 
 def _read(file: str) -> bytes:
-    with open(file, "rb") as fh:
-        data = fh.read(MAX_FILE_BYTES + 1)
-    return data
+    from ..io import read_bounded
+
+    return read_bounded(file, MAX_FILE_BYTES)  # past the limit: Y007, below
 
 
 def decode(raw: bytes) -> tuple[str | None, Finding | None]:
@@ -253,7 +253,8 @@ def decode(raw: bytes) -> tuple[str | None, Finding | None]:
 
 
 def load_file(file: str) -> Document:
-    """Load ``file``; problems become findings on the document. Raises ``OSError`` if unreadable."""
+    """Load ``file``; problems become findings on the document. Raises ``InputError`` if unreadable
+    (missing, a folder, a pipe or device, a loop of links)."""
     raw = _read(file)
     text, problem = decode(raw)
     if text is None:

@@ -219,6 +219,8 @@ def _none_to_inf(value: Any) -> Any:
 
 
 def _check_header(header: dict[str, Any], where: str) -> None:
+    if not isinstance(header, dict):
+        raise InputError(f"{where}: not a locomo tables file")
     if header.get("format") != FORMAT:
         raise InputError(f"{where}: not a locomo tables file (format is {header.get('format')!r})")
     version = header.get("format_version")
@@ -227,19 +229,32 @@ def _check_header(header: dict[str, Any], where: str) -> None:
                          f"{FORMAT_VERSION}; recompile with `locomo compile`")
 
 
+def _cast(values: Any, dtype: str) -> np.ndarray:
+    """A column as ``dtype``, or ValueError when its values are not of that kind or do not fit it
+    (a cast would wrap 2**40 to 0 and read 1.5 as 1)."""
+    array = np.asarray(values)
+    target = np.dtype(dtype)
+    if array.size and array.dtype.kind not in ("iu" if target.kind == "i" else "iuf"):
+        raise ValueError(f"a column of {array.dtype} values where {dtype} values belong")
+    if target.kind == "i" and array.size:
+        info = np.iinfo(target)
+        if array.min() < info.min or array.max() > info.max:
+            raise ValueError(f"a value out of range for {dtype}")
+    return array.astype(target, copy=False)
+
+
 def _build(header: dict[str, Any], columns: dict[str, np.ndarray], where: str) -> Tables:
     try:
         n_states, n_clips = len(header["state_names"]), len(header["clip_names"])
-        states = {k: np.asarray(columns[f"states.{k}"], dtype=v) for k, v in STATE_COLUMNS.items()}
-        clips = {k: np.asarray(columns[f"clips.{k}"], dtype=v) for k, v in CLIP_COLUMNS.items()}
+        states = {k: _cast(columns[f"states.{k}"], v) for k, v in STATE_COLUMNS.items()}
+        clips = {k: _cast(columns[f"clips.{k}"], v) for k, v in CLIP_COLUMNS.items()}
         for group, table, size in (("states", states, n_states), ("clips", clips, n_clips)):
             for k, col in table.items():
                 if col.shape[0] != size:
                     raise InputError(f"{where}: column {group}.{k} has {col.shape[0]} rows, expected {size}")
 
         def csr(name: str) -> Csr:
-            return Csr(np.asarray(columns[f"{name}.offsets"], dtype=np.int32),
-                       np.asarray(columns[f"{name}.items"], dtype=np.int32))
+            return Csr(_cast(columns[f"{name}.offsets"], "int32"), _cast(columns[f"{name}.items"], "int32"))
 
         return Tables(
             animset=header["animset"], source_file=header["source"]["file"],
@@ -248,11 +263,11 @@ def _build(header: dict[str, Any], columns: dict[str, np.ndarray], where: str) -
             states=states, clips=clips, flags=list(header["flags"]), default_state=int(header["default_state"]),
             candidates=csr("candidates"), then=csr("then"), failsafe_turn=csr("failsafe.turn"),
             failsafe_step=csr("failsafe.step"),
-            route_next={m: np.asarray(columns[f"routes.{m}.next_clip"], dtype=np.int32) for m in ROUTE_METRICS},
-            route_cost={m: np.asarray(columns[f"routes.{m}.cost"], dtype=np.float64) for m in ROUTE_METRICS},
+            route_next={m: _cast(columns[f"routes.{m}.next_clip"], "int32") for m in ROUTE_METRICS},
+            route_cost={m: _cast(columns[f"routes.{m}.cost"], "float64") for m in ROUTE_METRICS},
             derived=dict(header["derived"]),
         )
-    except (KeyError, TypeError, ValueError) as exc:
+    except (KeyError, TypeError, ValueError, OverflowError) as exc:
         raise InputError(f"{where}: damaged tables file ({type(exc).__name__}: {exc})") from None
 
 
@@ -280,6 +295,8 @@ def tables_from_json(data: bytes, where: str = "<tables>") -> Tables:
             columns[f"routes.{m}.cost"] = _from_json_floats(doc["routes"][m]["cost"])
     except (KeyError, TypeError) as exc:
         raise InputError(f"{where}: damaged tables file (missing {exc})") from None
+    except (ValueError, OverflowError) as exc:
+        raise InputError(f"{where}: damaged tables file ({exc})") from None
     return _build(doc, columns, where)
 
 
@@ -298,14 +315,8 @@ def tables_from_npz(data: bytes, where: str = "<tables>") -> Tables:
 
 
 def load_tables(path: str | Path) -> Tables:
-    """Load compiled tables (JSON or npz, told apart by content) and check their format version."""
-    path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such tables file; compile one with `locomo compile`") from None
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    if data[:4] == b"PK\x03\x04":
-        return tables_from_npz(data, str(path))
-    return tables_from_json(data, str(path))
+    """Load compiled tables (JSON or npz, told apart by content), check their format version and
+    validate them (``toolkit.compile.check``: sizes, ranges, invariants; "damaged tables file")."""
+    from .check import load_checked
+
+    return load_checked(path)

@@ -43,21 +43,36 @@ class Config:
         return self.severity.get(rule, default)
 
 
+MAX_CONFIG_BYTES = 1024 * 1024
+
+
+def _rule_list(value: Any, source: str) -> list[str]:
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise UsageError(f"{source}: 'disable' must be a list of rule ids or names, like disable = [\"R005\"], "
+                         f"not {_shown(value)}")
+    return value
+
+
+def _shown(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
 def _parse(table: Any, source: str) -> Config:
     if not isinstance(table, dict):
         raise UsageError(f"{source}: [tool.locomo] must be a table")
     unknown = set(table) - {"disable", "severity", "allow_sources_outside"}
     if unknown:
-        raise UsageError(f"{source}: unknown key(s) {', '.join(sorted(unknown))} in locomo "
+        raise UsageError(f"{source}: unknown key(s) {', '.join(sorted(_shown(k)[1:-1] for k in unknown))} in locomo "
                          "settings; expected 'disable', 'severity' and 'allow_sources_outside'")
     allow = table.get("allow_sources_outside", False)
     if not isinstance(allow, bool):
         raise UsageError(f"{source}: allow_sources_outside must be true or false")
     disabled = set()
-    for name in table.get("disable", []):
-        rid = rule_id(str(name))
+    for name in _rule_list(table.get("disable", []), source):
+        rid = rule_id(name)
         if rid is None:
-            raise UsageError(f"{source}: 'disable' names unknown rule '{name}' (see `locomo rules`)")
+            raise UsageError(f"{source}: 'disable' names unknown rule {_shown(name)} (see `locomo rules`)")
         disabled.add(rid)
     severities: dict[str, Severity] = {}
     sev_table = table.get("severity", {})
@@ -66,33 +81,49 @@ def _parse(table: Any, source: str) -> Config:
     for name, value in sev_table.items():
         rid = rule_id(str(name))
         if rid is None:
-            raise UsageError(f"{source}: 'severity' names unknown rule '{name}' (see `locomo rules`)")
+            raise UsageError(f"{source}: 'severity' names unknown rule {_shown(name)} (see `locomo rules`)")
         try:
-            severities[rid] = Severity(str(value))
+            if not isinstance(value, str):
+                raise ValueError
+            severities[rid] = Severity(value)
         except ValueError:
             raise UsageError(f"{source}: severity of {name} must be error, warning or info, "
-                             f"not {value!r}") from None
+                             f"not {_shown(value)}") from None
     return Config(severity=severities, disabled=frozenset(disabled), source=source, allow_sources_outside=allow)
+
+
+def _read_toml(path: Path) -> dict[str, Any]:
+    """A TOML file's data, or ``UsageError`` saying why it cannot be read (never skipped silently)."""
+    from ..io import read_input
+
+    raw = read_input(path, "configuration file", MAX_CONFIG_BYTES, UsageError)
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise UsageError(f"{path}: invalid TOML: not UTF-8 text (byte {exc.start + 1})") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise UsageError(f"{path}: invalid TOML: {exc}") from None
+    except RecursionError:
+        raise UsageError(f"{path}: invalid TOML: nested too deeply") from None
 
 
 def load_config(path: str | Path) -> Config:
     """Read a locomo.toml or pyproject.toml; a missing [tool.locomo] gives the defaults."""
     path = Path(path)
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except OSError as exc:
-        raise UsageError(f"{path}: cannot read config: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise UsageError(f"{path}: invalid TOML: {exc}") from None
+    data = _read_toml(path)
     if path.name == "pyproject.toml":
-        table = data.get("tool", {}).get("locomo")
+        tool = data.get("tool", {})
+        table = tool.get("locomo") if isinstance(tool, dict) else None
         return _parse(table, str(path)) if table is not None else Config(source=str(path))
     return _parse(data, str(path))
 
 
 def find_config(start: str | Path) -> Path | None:
-    """The nearest locomo.toml, or pyproject.toml with [tool.locomo], at or above ``start``."""
+    """The nearest locomo.toml, or pyproject.toml with [tool.locomo], at or above ``start``.
+
+    A pyproject.toml on the way that is not valid TOML is an error (it may hold the settings)."""
     here = Path(start).resolve()
     if here.is_file():
         here = here.parent
@@ -103,9 +134,9 @@ def find_config(start: str | Path) -> Path | None:
         pyproject = folder / "pyproject.toml"
         if pyproject.is_file():
             try:
-                with open(pyproject, "rb") as fh:
-                    if "locomo" in tomllib.load(fh).get("tool", {}):
-                        return pyproject
-            except (OSError, tomllib.TOMLDecodeError):
-                continue
+                tool = _read_toml(pyproject).get("tool", {})
+            except UsageError as exc:
+                raise UsageError(f"{exc}; fix it, or give --config") from None
+            if isinstance(tool, dict) and "locomo" in tool:
+                return pyproject
     return None

@@ -15,11 +15,12 @@ from ..animset import schema as schema_check
 from ..animset.model import AnimSet, build
 from ..animset.yamlload import MAX_ENTRIES, Y_DUPLICATE, Document, load_file, load_text
 from ..errors import InputError, UsageError
-from ..findings import Finding, Severity
+from ..findings import Finding, Severity, printable
 from .config import Config, find_config, load_config
 from .rules import FAMILIES, RULES, Context, rule_id
 
 YAML_SUFFIXES = (".yaml", ".yml")
+NOT_CHECKED = "S002"
 
 
 @dataclass
@@ -111,13 +112,14 @@ def validate_document(doc: Document, config: Config | None = None) -> FileResult
                 if family.check is not None:
                     findings.extend(family.check(ctx))
         else:
-            findings.append(Finding(rule="S002", severity=Severity.INFO, file=doc.file, line=0,
+            findings.append(Finding(rule=NOT_CHECKED, severity=Severity.INFO, file=doc.file, line=0,
                                     column=0, message="semantic checks (references, reachability, "
                                     "fail-safes, coverage, space) run once the errors above are "
                                     "fixed"))
     by_clip, by_state = _suppressions(animset) if animset else ({}, {})
     kept: list[Finding] = []
     suppressed = 0
+    file = printable(doc.file)
     for f in findings:
         rule = RULES.get(f.rule)
         severity = config.effective(f.rule, rule.severity if rule else f.severity)
@@ -127,14 +129,14 @@ def validate_document(doc: Document, config: Config | None = None) -> FileResult
                 (f.state and f.rule in by_state.get(f.state, ())):
             suppressed += 1
             continue
-        if severity is f.severity and f.file and f.line and f.column:
-            kept.append(f)
-        else:  # whole-file findings are placed at 1:1, as editors and SARIF expect
-            kept.append(Finding(rule=f.rule, severity=severity, message=f.message,
-                                file=f.file or doc.file, line=f.line or 1, column=f.column or 1,
-                                path=f.path, clip=f.clip, state=f.state, related=f.related))
-    kept.sort(key=Finding.sort_key)
-    return FileResult(file=doc.file, findings=kept, animset=animset, suppressed=suppressed)
+        # Every output format shows names from the file: control characters are escaped here, once.
+        # Whole-file findings are placed at 1:1, as editors and SARIF expect.
+        kept.append(Finding(rule=f.rule, severity=severity, message=printable(f.message),
+                            file=printable(f.file) if f.file else file, line=f.line or 1, column=f.column or 1,
+                            path=f.path, clip=f.clip, state=f.state, related=f.related))
+    # S002 speaks of "the errors above": it comes after them.
+    kept.sort(key=lambda f: (f.rule == NOT_CHECKED, f.sort_key()))
+    return FileResult(file=file, findings=kept, animset=animset, suppressed=suppressed)
 
 
 def validate_text(text: str, file: str = "<string>", config: Config | None = None) -> FileResult:
@@ -143,31 +145,44 @@ def validate_text(text: str, file: str = "<string>", config: Config | None = Non
 
 def validate_file(file: str | os.PathLike[str], config: Config | None = None) -> FileResult:
     """Validate one file. Raises ``InputError`` when it cannot be read at all."""
-    from ..io import check_regular, input_error
-
     name = str(file)
-    check_regular(name)
-    try:
-        doc = load_file(name)  # the size limit is a finding (Y007), so the loader reads the file
-    except OSError as exc:
-        raise input_error(name, exc) from None
+    doc = load_file(name)  # the size limit is a finding (Y007), so the loader reads the file
     return validate_document(doc, config)
 
 
-def collect_files(paths: Iterable[str | os.PathLike[str]]) -> list[str]:
-    """Files to validate: files as given, folders searched recursively for *.yaml / *.yml."""
+def collect(paths: Iterable[str | os.PathLike[str]]) -> tuple[list[str], list[str]]:
+    """Files to validate (files as given, folders searched recursively for *.yaml / *.yml), and
+    messages for what a folder holds but is not read: a symbolic link to a file outside that
+    folder is not followed (validating a pull request's folder must not print other files)."""
     files: list[str] = []
+    refused: list[str] = []
     for p in paths:
         path = Path(p)
         if path.is_dir():
-            found = sorted(str(f) for f in path.rglob("*") if f.suffix in YAML_SUFFIXES
-                           and f.is_file())
-            files.extend(found)
-        elif path.exists():
+            root = path.resolve()
+            for f in sorted(path.rglob("*"), key=str):
+                if f.suffix not in YAML_SUFFIXES:
+                    continue
+                try:
+                    real = f.resolve()
+                    is_file = f.is_file()
+                except (OSError, RuntimeError):  # a loop of links
+                    refused.append(f"{f}: a loop of symbolic links; not read")
+                    continue
+                if root not in real.parents:
+                    refused.append(f"{f}: a symbolic link to a file outside {p}; not followed")
+                elif is_file:
+                    files.append(str(f))
+        elif path.exists() or path.is_symlink():
             files.append(str(path))
         else:
             raise UsageError(f"{p}: no such file or folder")
-    return files
+    return files, refused
+
+
+def collect_files(paths: Iterable[str | os.PathLike[str]]) -> list[str]:
+    """The files ``collect`` finds."""
+    return collect(paths)[0]
 
 
 def validate_paths(paths: Iterable[str | os.PathLike[str]], config: Config | None = None,
@@ -175,7 +190,8 @@ def validate_paths(paths: Iterable[str | os.PathLike[str]], config: Config | Non
     """Validate files and folders. Each file uses ``config`` or else its nearest project config."""
     report = Report()
     configs: dict[Path, Config] = {}
-    for file in collect_files(paths):
+    files, report.unreadable = collect(paths)
+    for file in files:
         cfg = config
         if cfg is None:
             folder = Path(file).resolve().parent
