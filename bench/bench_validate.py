@@ -83,10 +83,59 @@ def alias_bomb() -> None:
               f"whole process {rss_kb / 1024:.0f} MB | findings {out[2].strip()} |")
 
 
+def stances_without_starts(n: int) -> str:
+    """A set of ``n`` stances without a start clip (G005 for each), chained by stance changes."""
+    lines = ["format: 1", f"name: no_starts_{n}", "default_stance: s0", "stances:"]
+    clips = []
+    for i in range(n):
+        lines += [f"  s{i}:", f"    idle: [i{i}]", "    changes:", f"      - {{clip: c{i}, to: s{(i + 1) % n}, space: 0.3}}"]
+        clips += [f"  c{i}: {{duration: 0.5}}", f"  i{i}: {{duration: 2.0, loop: true}}"]
+    return "\n".join(lines + ["clips:", *clips]) + "\n"
+
+
+def not_final_chain(n: int) -> str:
+    """A gait whose stop starts a chain of ``n`` not-final clips, each naming the next in ``then``;
+    the last one is final (every link of the chain is checked by G003)."""
+    lines = ["format: 1", f"name: chain_{n}", "default_stance: stand", "stances:", "  stand:",
+             "    idle: [idle]", "    pretransfer: [{clip: start, transfer: walk, direction: 0, space: 1.0, "
+             "exit_foot: left}]", "transfers:", "  walk:", "    stance: stand", "    loop: [walk_loop]",
+             "    speed: 1.4", "    cycle: {length: 1.1, left: [0.0, 0.6], right: [0.5, 0.1]}", "    posttransfer:"]
+    clips = ["  idle: {duration: 2.0, loop: true}", "  start: {duration: 0.9}", "  walk_loop: {duration: 1.1, loop: true}"]
+    for i in range(n):
+        last = i == n - 1
+        then = "" if last else f", final: false, then: [p{i + 1}]"
+        # each link turns back into the gait, where the next one starts (R007); the last one stops
+        target = "{stance: stand}" if last else "{transfer: walk}, turn: 90"
+        lines.append(f"      - {{clip: p{i}, to: {target}, space: 1.0, entry_foot: left{then}}}")
+        clips.append(f"  p{i}: {{duration: 0.5}}")
+    return "\n".join(lines + ["clips:", *clips]) + "\n"
+
+
+def worst_cases() -> None:
+    """The issue-21 worst cases of the validator: G005 on 15,000 stances, G003 on a 32,000-clip chain."""
+    from toolkit.validate import validate_file
+
+    for label, text in (("15,000 stances without a start (G005 each)", stances_without_starts(15_000)),
+                        ("a not-final chain of 32,000 clips (G003)", not_final_chain(32_000))):
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "worst.yaml"
+            path.write_text(text)
+            start = time.perf_counter()
+            result = validate_file(path)
+            took = time.perf_counter() - start
+        rules = sorted({f.rule for f in result.findings})
+        print(f"| {label} ({len(text) / 1e6:.1f} MB) | library `validate_file` {took:.1f} s | findings "
+              f"{len(result.findings):,} ({', '.join(rules)}) |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--rounds", type=int, default=15)
+    parser.add_argument("--worst", action="store_true", help="only the issue-21 worst cases")
     args = parser.parse_args()
+    if args.worst:
+        worst_cases()
+        return
     print(f"machine: {machine()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
     alias_bomb()

@@ -367,7 +367,9 @@ class GuardedStdout:
         raise OutputError(f"cannot write to standard output: {_reason(exc)}") from None
 
     def write(self, text: str) -> int:
-        if self._failed:
+        if not isinstance(text, str):  # how click tells a text stream from a binary one
+            raise TypeError(f"write() argument must be str, not {type(text).__name__}")
+        if self._failed or not text:  # an empty write fails on /dev/full
             return len(text)
         try:
             return int(self._stream.write(text))

@@ -2,8 +2,9 @@
 
 States (stances, then transfers, in file order) and clips (in ``clips:`` order) become numeric
 columns; each state gets its candidate list sorted for the planner's search; best routes between
-every pair of states are precomputed by time and by space (Floyd-Warshall with next-hop, ties broken
-by clip order, so the result is deterministic); fail-safe lists and derived figures are copied.
+every pair of states are precomputed by time and by space (Dijkstra from every state, then the
+first clip of a least route, ties broken by clip order, so the result is deterministic); fail-safe
+lists and derived figures are copied.
 
 Not-final posttransfers are left out of the routes: a route must be playable clip after clip, and
 a not-final clip is only playable with its follow-up, which the planner chooses itself.
@@ -39,31 +40,57 @@ def _action_kind(action: object) -> int:
     return _KIND["direct"]
 
 
+MAX_STATES = 2048
+"""Most states a set may have to compile: the tables hold a route between every pair of states
+(2,048 states: 4.2 million pairs per metric, about 200 MB of JSON; measured in docs/benchmarks.md)."""
+ROUTE_SLACK = 1e-9
+"""Relative slack within which two route costs are equal (sums of the same clips in another order)."""
+
+
 def all_pairs_routes(n: int, edges: list[tuple[int, int, float, int]]) -> tuple[np.ndarray, np.ndarray]:
     """Best routes between all pairs of ``n`` states.
 
-    ``edges`` are (from, to, weight, clip). Returns (cost, next_clip): cost[i, j] is the least total
-    weight from i to j (inf when unreachable, 0 on the diagonal); next_clip[i, j] the first clip of
-    such a route (-1 when none or i == j). Among equal routes the one with the lower clip index wins.
+    ``edges`` are (from, to, weight, clip), weights positive. Returns (cost, next_clip): cost[i, j]
+    is the least total weight from i to j (inf when unreachable, 0 on the diagonal); next_clip[i, j]
+    the first clip of such a route (-1 when none or i == j): among the clips that start a least
+    route, the one of lowest index, so the result is deterministic.
+
+    Costs come from Dijkstra's search from every state (scipy, O(n E log n)); the first clips from
+    one pass over each state's clips against the cost matrix (O(E n)). Floyd-Warshall, O(n^3), took
+    136 s and 2.3 GB for 2,000 states.
     """
     cost = np.full((n, n), np.inf)
     nxt = np.full((n, n), -1, dtype=np.int32)
-    for u, v, w, clip in sorted(edges, key=lambda e: (e[3],)):
-        if u == v:
-            continue
-        if w < cost[u, v]:
-            cost[u, v], nxt[u, v] = w, clip
+    best: dict[tuple[int, int], tuple[float, int]] = {}
+    for u, v, w, clip in edges:
+        if u != v and ((u, v) not in best or (w, clip) < best[(u, v)]):
+            best[(u, v)] = (w, clip)
     np.fill_diagonal(cost, 0.0)
-    alt = np.empty((n, n))
-    limit = np.empty((n, n))
-    better = np.empty((n, n), dtype=bool)
-    for k in range(n):  # in place: no n x n allocations per step
-        np.add(cost[:, k, None], cost[None, k, :], out=alt)
-        np.subtract(cost, 1e-12, out=limit)
-        np.less(alt, limit, out=better)
-        if better.any():
-            np.copyto(cost, alt, where=better)
-            np.copyto(nxt, np.broadcast_to(nxt[:, k, None], (n, n)), where=better)
+    if not best:
+        return cost, nxt
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    pairs = sorted(best.items(), key=lambda item: item[1][1])  # by clip index
+    src = np.array([u for (u, _v), _ in pairs], dtype=np.int64)
+    dst = np.array([v for (_u, v), _ in pairs], dtype=np.int64)
+    weight = np.array([w for _, (w, _c) in pairs], dtype=np.float64)
+    clip = np.array([c for _, (_w, c) in pairs], dtype=np.int32)
+    graph = csr_matrix((weight, (src, dst)), shape=(n, n))
+    cost = np.asarray(dijkstra(graph, directed=True), dtype=np.float64)
+    order = np.argsort(src, kind="stable")  # each state's clips, in clip order
+    bounds = np.searchsorted(src[order], np.arange(n + 1))
+    for i in range(n):
+        mine = order[bounds[i]:bounds[i + 1]]
+        if mine.size == 0:
+            continue
+        through = weight[mine, None] + cost[dst[mine], :]  # clip first, then the best from where it ends
+        target = cost[i]
+        starts = through <= target + ROUTE_SLACK * np.maximum(1.0, target)
+        starts &= np.isfinite(through)
+        found = starts.any(axis=0)
+        found[i] = False
+        nxt[i, found] = clip[mine[np.argmax(starts[:, found], axis=0)]]
     return cost, nxt
 
 
@@ -74,6 +101,9 @@ def compile_animset(animset: AnimSet, source_bytes: bytes, source_name: str,
     states = animset.states()
     index = {s: i for i, s in enumerate(states)}
     n = len(states)
+    if n > MAX_STATES:
+        raise InputError(f"{source_name}: {n:,} states (stances and transfers); compiled tables hold a route "
+                         f"between every pair of states and are limited to {MAX_STATES:,} states")
     clip_names = list(animset.clips)
     clip_index = {c: i for i, c in enumerate(clip_names)}
     m = len(clip_names)
@@ -220,10 +250,10 @@ def compile_file(path: str | os.PathLike[str]) -> Compiled:
     if result.animset is None:
         errors = [f for f in result.findings if f.severity is Severity.ERROR]
         raise FindingsError(f"{path}: {len(errors)} error(s); the set does not compile", result.findings)
-    try:
-        source = Path(path).read_bytes()
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    from ..animset.yamlload import MAX_FILE_BYTES
+    from ..io import read_input
+
+    source = read_input(path, "animation set", MAX_FILE_BYTES)
     warnings = [f for f in result.findings if f.severity is Severity.WARNING]
     return Compiled(compile_animset(result.animset, source, Path(path).name, folder=Path(path).resolve().parent),
                     warnings)

@@ -158,9 +158,20 @@ class Tables:
         doc["candidates"] = self.candidates.to_json()
         doc["then"] = self.then.to_json()
         doc["failsafe"] = {"turn": self.failsafe_turn.to_json(), "step": self.failsafe_step.to_json()}
-        doc["routes"] = {m: {"next_clip": self.route_next[m].tolist(),
-                             "cost": _jsonable(self.route_cost[m])} for m in ROUTE_METRICS}
-        return (json.dumps(doc, indent=1, sort_keys=True, ensure_ascii=False, allow_nan=False) + "\n").encode()
+        # The n x n route matrices are written by _json_matrix (the same bytes json.dumps writes, in a
+        # fraction of the time and memory: 2,000 states are 16 million numbers): placeholders first.
+        matrices = [a for m in ROUTE_METRICS for a in (self.route_next[m], self.route_cost[m])]
+        doc["routes"] = {m: {"next_clip": f"@@matrix{2 * i}@@", "cost": f"@@matrix{2 * i + 1}@@"}
+                         for i, m in enumerate(ROUTE_METRICS)}
+        text = json.dumps(doc, indent=1, sort_keys=True, ensure_ascii=False, allow_nan=False) + "\n"
+        parts = []
+        pieces = text.split('"@@matrix')  # in the order sort_keys wrote them
+        parts.append(pieces[0])
+        for piece in pieces[1:]:
+            number, rest = piece.split('@@"', 1)
+            parts.append(_json_matrix(matrices[int(number)], _indent_of(parts[-1])))
+            parts.append(rest)
+        return "".join(parts).encode()
 
     def to_npz_bytes(self) -> bytes:
         arrays: dict[str, np.ndarray] = {
@@ -190,6 +201,34 @@ class Tables:
 
     def to_bytes(self, fmt: str) -> bytes:
         return self.to_npz_bytes() if fmt == "npz" else self.to_json_bytes()
+
+
+def _indent_of(head: str) -> int:
+    """The indentation of the last line of ``head`` (where a placeholder's key is written)."""
+    line = head.rsplit("\n", 1)[-1]
+    return len(line) - len(line.lstrip(" "))
+
+
+def _json_matrix(array: np.ndarray, depth: int) -> str:
+    """A 2-D array as ``json.dumps(array.tolist(), indent=1)`` would write it at indentation
+    ``depth`` (infinities as null, as ``_jsonable``); NaN is refused, as ``allow_nan=False`` does."""
+    if array.ndim != 2 or array.shape[0] == 0:
+        return json.dumps(_jsonable(array), indent=1).replace("\n", "\n" + " " * depth)
+    floats = array.dtype.kind == "f"
+    if floats and np.isnan(array).any():
+        raise ValueError("Out of range float values are not JSON compliant")
+    number_sep = ",\n" + " " * (depth + 2)
+    rows = []
+    for row in array.tolist():
+        if not row:
+            rows.append("[]")
+            continue
+        body = number_sep.join(map(repr if floats else str, row))
+        if floats:
+            body = body.replace("-inf", "null").replace("inf", "null")
+        rows.append("[\n" + " " * (depth + 2) + body + "\n" + " " * (depth + 1) + "]")
+    inner = "\n" + " " * (depth + 1)
+    return "[" + inner + ("," + inner).join(rows) + "\n" + " " * depth + "]"
 
 
 def _jsonable(array: np.ndarray) -> Any:

@@ -15,6 +15,7 @@ G005 stance-without-start — a stance with no start clip (warning): the charact
 from __future__ import annotations
 
 from collections.abc import Iterator
+from typing import Any
 
 import networkx as nx
 
@@ -56,16 +57,20 @@ def check(ctx: Context) -> Iterator[Finding]:
                               key=True, state=str(state))
 
     # Not-final chains: a clip terminates when it is final or one of its 'then' clips terminates.
+    # One pass backwards from the clips that end (linear in the clips and their 'then' lists).
     posts = {p.clip: p for t in a.transfers.values() for p in t.posts}
     actions = {act.clip for act in a.actions()}
     ends = {c for c in actions if not (c in posts and not posts[c].final)}
-    changed = True
-    while changed:
-        changed = False
-        for clip, post in posts.items():
-            if clip not in ends and any(n in ends for n in post.then):
+    led_by: dict[str, list[str]] = {}
+    for clip, post in posts.items():
+        for follow in post.then:
+            led_by.setdefault(follow, []).append(clip)
+    queue = list(ends)
+    while queue:
+        for clip in led_by.get(queue.pop(), ()):
+            if clip not in ends:
                 ends.add(clip)
-                changed = True
+                queue.append(clip)
     for clip, post in posts.items():
         if not post.final and clip not in ends:
             yield ctx.finding(ENDLESS, f"not-final clip '{clip}' never leads to a final clip through "
@@ -84,16 +89,41 @@ def check(ctx: Context) -> Iterator[Finding]:
                               f"{transfer.stance}}})", transfer.path, key=True,
                               state=str(node))
 
+    # Per stance without a start: the first (by name) stance with a start that it can change to.
+    # One pass over the condensation of the graph (linear), not a search from every stance.
+    via = _first_reachable_starter(a, graph)
     for stance in a.stances.values():
         if stance.starts:
             continue
         node = StateRef("stance", stance.name)
-        others = [s for s in nx.descendants(graph, node)
-                  if s.kind == "stance" and a.stances[s.name].starts] if node in graph else []
-        via = f", or by changing to '{sorted(others)[0].name}' first" if others else ""
+        other = via.get(node)
+        hint = f", or by changing to '{other.name}' first" if other is not None else ""
         yield ctx.finding(NO_START, f"stance '{stance.name}' has no start (pretransfer) clip; the "
-                          f"character moves from it only by fail-safe steps{via}", stance.path,
+                          f"character moves from it only by fail-safe steps{hint}", stance.path,
                           key=True, state=str(node))
+
+
+def _first_reachable_starter(a: Any, graph: nx.DiGraph) -> dict[StateRef, StateRef]:
+    """For each state, the least stance with a start clip among the other states it reaches;
+    computed once over the strongly connected components (linear), not by a search per state."""
+    if all(s.starts for s in a.stances.values()):
+        return {}
+    starters = {StateRef("stance", s.name) for s in a.stances.values() if s.starts}
+    condensed = nx.condensation(graph)
+    own: dict[int, StateRef | None] = {}  # the least starter inside a component
+    down: dict[int, StateRef | None] = {}  # the least starter in the components it leads to
+    for c in reversed(list(nx.topological_sort(condensed))):
+        found = [s for s in condensed.nodes[c]["members"] if s in starters]
+        own[c] = min(found) if found else None
+        options = [x for d in condensed.successors(c) for x in (own[d], down[d]) if x is not None]
+        down[c] = min(options) if options else None
+    out: dict[StateRef, StateRef] = {}
+    for state, c in condensed.graph["mapping"].items():
+        # a state without a start is not a starter itself: its component's starters are others
+        options = [x for x in (own[c], down[c]) if x is not None and x != state]
+        if options:
+            out[state] = min(options)
+    return out
 
 
 FAMILY = Family("reachability", (UNREACHABLE, TRAP, ENDLESS, NO_STOP, NO_START), check)
