@@ -88,7 +88,8 @@ def stances_without_starts(n: int) -> str:
     lines = ["format: 1", f"name: no_starts_{n}", "default_stance: s0", "stances:"]
     clips = []
     for i in range(n):
-        lines += [f"  s{i}:", f"    idle: [i{i}]", "    changes:", f"      - {{clip: c{i}, to: s{(i + 1) % n}, space: 0.3}}"]
+        lines += [f"  s{i}:", f"    idle: [i{i}]", "    changes:",
+                  f"      - {{clip: c{i}, to: s{(i + 1) % n}, space: 0.3}}"]
         clips += [f"  c{i}: {{duration: 0.5}}", f"  i{i}: {{duration: 2.0, loop: true}}"]
     return "\n".join(lines + ["clips:", *clips]) + "\n"
 
@@ -100,7 +101,8 @@ def not_final_chain(n: int) -> str:
              "    idle: [idle]", "    pretransfer: [{clip: start, transfer: walk, direction: 0, space: 1.0, "
              "exit_foot: left}]", "transfers:", "  walk:", "    stance: stand", "    loop: [walk_loop]",
              "    speed: 1.4", "    cycle: {length: 1.1, left: [0.0, 0.6], right: [0.5, 0.1]}", "    posttransfer:"]
-    clips = ["  idle: {duration: 2.0, loop: true}", "  start: {duration: 0.9}", "  walk_loop: {duration: 1.1, loop: true}"]
+    clips = ["  idle: {duration: 2.0, loop: true}", "  start: {duration: 0.9}",
+             "  walk_loop: {duration: 1.1, loop: true}"]
     for i in range(n):
         last = i == n - 1
         then = "" if last else f", final: false, then: [p{i + 1}]"
