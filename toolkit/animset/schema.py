@@ -182,6 +182,9 @@ def _to_findings(error: Any, path: tuple[Any, ...], doc: Document,
         article = "an" if str(expected)[0] in "aeiou" else "a"
         return [_finding(doc, path, f"{_where(path)} must be {article} {expected}, "
                          f"not {_kind(instance)} {_short(instance)}")]
+    if keyword == "pattern" and path and path[-1] == "source":
+        return [_finding(doc, path, f"{_where(path)}: '{instance}' has a control character (a NUL byte, a "
+                         "newline, ...); a file name has none")]
     if keyword == "pattern":
         return [_finding(doc, path, f"{_where(path)}: '{instance}' is not a valid name: use letters, "
                          "digits, '_', '-' or '.', starting with a letter or '_'")]

@@ -195,6 +195,8 @@ def resolve_plain(text: str) -> tuple[Any, str | None, str]:
                 return text, Y_NONFINITE, f"'{text[:24]}' overflows to infinity; use a smaller figure"
             return value, None, ""
         if _HEX.match(text):
+            if len(text) > 17:  # 0x and 15 digits: what a 64-bit engine field holds, with room
+                return text, Y_NONFINITE, f"'{text[:24]}…' is out of range for a number here"
             return int(text, 16), None, ""
         if _NUMBER11.match(text):
             return text, Y_NUMBER11, (
@@ -297,6 +299,9 @@ def _syntax_finding(exc: yaml.YAMLError, text: str) -> Finding:
         context_mark = getattr(exc, "context_mark", None)
         where = f" (line {context_mark.line + 1})" if context_mark is not None else ""
         message += f", {context}{where}"
+    lines = text.splitlines()
+    if 0 < line <= len(lines) and "\t" in lines[line - 1][:max(column, 1)]:
+        message += "; this line has a tab: YAML does not allow tabs for indentation, indent with spaces"
     return _finding(Y_SYNTAX, message, line, column)
 
 

@@ -31,19 +31,26 @@ def check(ctx: Context) -> Iterator[Finding]:
     sourced = {name: info for name, info in a.clips.items() if info.source}
     if not sourced:
         return
+    from ...io import check_regular
     from ...mocap import BvhError, measure_cached  # numpy and the BVH reader only when a clip has a source
 
     folder = Path(ctx.doc.file).resolve().parent
     measured = {}
     for name, info in sourced.items():
-        path = (folder / str(info.source)).resolve()
         where = (*info.path, "source")
+        try:
+            path = (folder / str(info.source)).resolve()
+        except (OSError, RuntimeError, ValueError):  # a loop of symbolic links (RuntimeError before 3.13)
+            yield ctx.finding(UNREADABLE, f"source of clip '{name}' cannot be measured: a loop of symbolic links",
+                              where, clip=name)
+            continue
         if not ctx.allow_sources_outside and folder not in path.parents:
             yield ctx.finding(OUTSIDE, f"source '{info.source}' of clip '{name}' leaves the animation set's folder; "
                               "move the file under it, or set allow_sources_outside = true in the project's "
                               "[tool.locomo]", where, clip=name)
             continue
         try:
+            check_regular(path, BvhError)  # a pipe or a device would block or never end
             measured[name] = measure_cached(str(path))
         except (BvhError, OSError) as exc:
             yield ctx.finding(UNREADABLE, f"source of clip '{name}' cannot be measured: {exc}", where, clip=name)
