@@ -118,7 +118,29 @@ CASES = [
      "space: 0.05", "0.05"),
     ("P004", [("  walk_loop: {duration: 2.3, loop: true}", "  walk_loop: {duration: 1.7, loop: true}")],
      "    loop: [walk_loop]", "walk_loop"),
+    ("V001", [("    speed: 1.3\n", "    speed: 1e-300\n")], "speed: 1e-300", "1e-300"),
 ]
+
+
+@pytest.mark.parametrize("edit_from, edit_to, message", [
+    ("    speed: 1.3\n", "    speed: 1e-300\n",
+     "transfers.walk.speed is 1e-300 m/s: implausible for a transfer's speed; a character's figures lie between "
+     "0.05 and 20 m/s"),
+    ("  stop_r: {duration: 0.9}", "  stop_r: {duration: 0.000001}",
+     "clips.stop_r.duration is 1e-06 s: implausible for a clip's duration (shorter than a frame at 120 fps?); a "
+     "character's figures lie between 0.00833 and 600 s"),
+    ("displacement: [0.55, 0.0]", "displacement: [0.55, 1e-9]",
+     "direct.0.displacement.1 is 1e-09 m: implausible for a displacement (less than a millimetre?); a character's "
+     "figures lie between 0.001 and 50 m"),
+])
+def test_implausible_values_are_errors_that_name_the_figure(edit_from, edit_to, message):
+    findings = [f for f in run(edit(BASE, (edit_from, edit_to))) if f.rule == "V001"]
+    assert [f.message for f in findings] == [message]
+
+
+def test_zero_turns_and_displacements_are_plausible():
+    text = edit(BASE, ("displacement: [0.55, 0.0]", "displacement: [0.55, 0]"))
+    assert hits(run(text), "V001") == []
 
 
 @pytest.mark.parametrize("rule, edits, line_text, col_text", CASES, ids=[c[0] for c in CASES])

@@ -6,7 +6,18 @@ A new family is a module with a ``FAMILY``; add it to ``FAMILIES`` and the engin
 
 from __future__ import annotations
 
-from . import coverage, derived, failsafe, measured, reachability, references, schema, space, yaml_hygiene
+from . import (
+    coverage,
+    derived,
+    failsafe,
+    measured,
+    plausible,
+    reachability,
+    references,
+    schema,
+    space,
+    yaml_hygiene,
+)
 from .base import Context, Family, Rule
 
 FAMILIES: tuple[Family, ...] = (
@@ -17,6 +28,7 @@ FAMILIES: tuple[Family, ...] = (
     failsafe.FAMILY,
     coverage.FAMILY,
     space.FAMILY,
+    plausible.FAMILY,
     measured.FAMILY,
     derived.FAMILY,
 )
@@ -24,6 +36,7 @@ FAMILIES: tuple[Family, ...] = (
 _MODULES = {
     "yaml": yaml_hygiene, "schema": schema, "references": references,
     "reachability": reachability, "failsafe": failsafe, "coverage": coverage, "space": space,
+    "plausible": plausible,
     "measured": measured, "derived": derived,
 }
 

@@ -1,0 +1,96 @@
+"""Plausible values: figures inside the schema's ranges that no designer could mean.
+
+The schema bounds every figure from above and keeps it positive, but ``speed: 1e-300`` is positive:
+it validates, compiles, and plans a move of 2.7e301 seconds. This rule puts a floor (and, where the
+schema has none, a ceiling) under the figures of the physical world a clip lives in.
+
+V001 implausible-value — a figure outside what a character does:
+
+    ======================================  ==================  ========================
+    figure                                  plausible           why
+    ======================================  ==================  ========================
+    a clip's ``duration``                   1/120 s to 600 s    shorter than a frame
+    a transfer's ``speed``                  0.05 to 20 m/s      slower than a creep
+    a foot ``cycle.length``                 0.1 to 10 s
+    a traversal's ``distance``              0.05 to 50 m
+    ``limits.speed_scale`` / ``playback_rate``  0.1 to 10
+    ``limits.rate_change_per_s``            0.001 to 10 /s
+    a clip's ``space``                      0.01 to 100 m       less than a centimetre
+    a ``displacement`` component            0, or 1 mm to 50 m
+    a ``turn`` / ``direction``              0, or 0.01 to 180 deg
+    ``settings.max_space_m``                0.1 to 1,000 m
+    ``settings.max_accel_mps2``             0.1 to 1,000 m/s^2
+    ``settings.min_segment_m``              0.01 to 100 m
+    ======================================  ==================  ========================
+
+    Fails:  ``speed: 1e-300``, ``duration: 0.000001``, ``displacement: [1e-9, 0]``
+    Passes: ``speed: 1.4``, ``duration: 0.7``, ``displacement: [0.6, 0]``
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import Any
+
+from ...findings import Finding, Severity
+from .base import Context, Family, Rule
+
+IMPLAUSIBLE = Rule("V001", "implausible-value", Severity.ERROR,
+                   "a figure no character could mean (a speed of 1e-300 m/s, a clip shorter than a frame)")
+
+_ANY = object()
+_SPACES = (("stances", _ANY, "pretransfer", _ANY, "space"), ("stances", _ANY, "changes", _ANY, "space"),
+           ("transfers", _ANY, "posttransfer", _ANY, "space"), ("direct", _ANY, "space"))
+_ANGLES = (("stances", _ANY, "pretransfer", _ANY, "direction"), ("stances", _ANY, "changes", _ANY, "turn"),
+           ("transfers", _ANY, "posttransfer", _ANY, "turn"), ("direct", _ANY, "turn"))
+
+# (where, low, high, zero allowed, unit, what it is)
+RANGES: tuple[tuple[tuple[Any, ...], float, float, bool, str, str], ...] = (
+    (("clips", _ANY, "duration"), 1 / 120, 600.0, False, "s", "a clip's duration (shorter than a frame at 120 fps?)"),
+    (("transfers", _ANY, "speed"), 0.05, 20.0, False, "m/s", "a transfer's speed"),
+    (("transfers", _ANY, "cycle", "length"), 0.1, 10.0, False, "s", "a foot cycle"),
+    (("transfers", _ANY, "distance"), 0.05, 50.0, False, "m", "a traversal's distance"),
+    (("transfers", _ANY, "limits", "speed_scale", _ANY), 0.1, 10.0, False, "", "a speed-scale limit"),
+    (("transfers", _ANY, "limits", "playback_rate", _ANY), 0.1, 10.0, False, "", "a playback-rate limit"),
+    (("transfers", _ANY, "limits", "rate_change_per_s"), 0.001, 10.0, False, "/s", "a rate limit"),
+    *((where, 0.01, 100.0, False, "m", "a clip's space (less than a centimetre?)") for where in _SPACES),
+    (("direct", _ANY, "displacement", _ANY), 0.001, 50.0, True, "m", "a displacement (less than a millimetre?)"),
+    *((where, 0.01, 180.0, True, "deg", "an angle") for where in _ANGLES),
+    (("settings", "max_space_m"), 0.1, 1000.0, False, "m", "max_space_m"),
+    (("settings", "max_accel_mps2"), 0.1, 1000.0, False, "m/s^2", "max_accel_mps2"),
+    (("settings", "min_segment_m"), 0.01, 100.0, False, "m", "min_segment_m"),
+)
+
+
+def _values(node: Any, pattern: tuple[Any, ...], path: tuple[Any, ...] = ()) -> Iterator[tuple[tuple[Any, ...], Any]]:
+    """(path, value) of every value of the document at ``pattern`` (``_ANY`` matches any key or index)."""
+    if not pattern:
+        yield path, node
+        return
+    step, rest = pattern[0], pattern[1:]
+    if isinstance(node, dict):
+        keys = node.keys() if step is _ANY else ([step] if step in node else [])
+        for key in keys:
+            yield from _values(node[key], rest, (*path, key))
+    elif isinstance(node, list) and step is _ANY:
+        for i, item in enumerate(node):
+            yield from _values(item, rest, (*path, i))
+
+
+def check(ctx: Context) -> Iterator[Finding]:
+    data = ctx.doc.data
+    for where, low, high, zero_ok, unit, what in RANGES:
+        for path, value in _values(data, where):
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                continue  # the schema reports what is not a number
+            size = abs(value)
+            if (zero_ok and size == 0) or low <= size <= high:
+                continue
+            clip = path[1] if path[0] == "clips" else None
+            shown = f"{value:g} {unit}".strip()
+            yield ctx.finding(IMPLAUSIBLE, f"{'.'.join(map(str, path))} is {shown}: implausible for {what}; "
+                              f"a character's figures lie between {low:.3g} and {high:g} {unit}".rstrip(),
+                              path, clip=clip)
+
+
+FAMILY = Family("plausible", (IMPLAUSIBLE,), check)
