@@ -43,6 +43,32 @@ def _fail(message: str, code: int = 2) -> NoReturn:
     raise typer.Exit(code)
 
 
+MAX_OPTION_FIGURE = 1e9
+"""Largest figure a numeric option takes (a coordinate, a size, a budget): past it, a typo."""
+
+
+def _figure(value: float | None, positive: bool) -> float | None:
+    """A numeric option checked while the options are parsed: finite, within MAX_OPTION_FIGURE, and
+    above 0 (``positive``) or at least 0; ``typer.BadParameter`` (exit 2, the option named) if not."""
+    import math
+
+    if value is None:
+        return None
+    bound = "above 0" if positive else "0 or more"
+    if not math.isfinite(value) or abs(value) > MAX_OPTION_FIGURE or (value <= 0 if positive else value < 0):
+        raise typer.BadParameter(f"{value:g} is not a figure here: give a finite number {bound}, at most "
+                                 f"{MAX_OPTION_FIGURE:g}")
+    return value
+
+
+def _positive(value: float | None) -> float | None:
+    return _figure(value, positive=True)
+
+
+def _not_negative(value: float | None) -> float | None:
+    return _figure(value, positive=False)
+
+
 def _guarded(ctx: typer.Context, job: Callable[[], T]) -> T:
     """Run a command body: library errors become messages and exit codes, never tracebacks."""
     from toolkit.errors import LocomoError
@@ -335,8 +361,9 @@ def _coords(value: str | None) -> list[float] | None:
         numbers = [float(v) for v in value.split(",")]
     except ValueError:
         raise typer.BadParameter(f"'{value}' is not X,Y or X,Y,Z") from None
-    if len(numbers) not in (2, 3) or not all(math.isfinite(v) for v in numbers):
-        raise typer.BadParameter(f"'{value}' is not X,Y or X,Y,Z with finite numbers")
+    if len(numbers) not in (2, 3) or not all(math.isfinite(v) and abs(v) <= MAX_OPTION_FIGURE for v in numbers):
+        raise typer.BadParameter(f"'{value}' is not X,Y or X,Y,Z with finite numbers (at most "
+                                 f"{MAX_OPTION_FIGURE:g} each)")
     return numbers
 
 
@@ -431,8 +458,9 @@ def path(
     fmt: TextOrJson = typer.Option(TextOrJson.text, "--format", "-f", help="Output format."),
     plot: Path | None = typer.Option(None, "--plot", help="Write a picture of the level and path (svg/png/pdf)."),
     up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
-    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
-    min_segment: float | None = typer.Option(None, "--min-segment", help="Override the minimum segment (m)."),
+    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.", callback=_positive),
+    min_segment: float | None = typer.Option(None, "--min-segment", help="Override the minimum segment (m).",
+                                             callback=_not_negative),
     corridor: CorridorSearch = _CORRIDOR_OPT,
 ) -> None:
     """Find the path on a level and shape it for animations (points and corridor)."""
@@ -537,7 +565,7 @@ _PATH_OPT = typer.Option(None, "--path", help="A polyline .json to follow instea
 _START_STATE_OPT = typer.Option(None, "--start-state", help="The stance the character starts in (default: the "
                                 "set's default stance).")
 _UP_OPT = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z.")
-_CELL_OPT = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.")
+_CELL_OPT = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.", callback=_positive)
 
 
 @app.command()
@@ -651,7 +679,8 @@ def measure_cmd(
     fmt: MeasureFormat = typer.Option(MeasureFormat.text, "--format", "-f", help="text, json, or yaml entries "
                                       "to paste into an animation set."),
     plot: Path | None = typer.Option(None, "--plot", help="Root tracks and speed profiles (svg/png/pdf)."),
-    unit_scale: float | None = typer.Option(None, "--unit-scale", help="Metres per file unit (default: guessed "
+    unit_scale: float | None = typer.Option(None, "--unit-scale", callback=_positive, help="Metres per file unit "
+                                            "(default: guessed "
                                             "from the hip height)."),
     up: str | None = typer.Option(None, "--up", help="Up axis x, y or z (default: detected)."),
 ) -> None:
@@ -818,14 +847,16 @@ def crowd(
     level: Path = typer.Option(..., "--level", help="A navmesh .obj or a Moving AI .map."),
     agents: int = typer.Option(50, "--agents", help="How many characters."),
     frames: int = typer.Option(600, "--frames", help="How many frames to run (60 per second)."),
-    budget_ms: float | None = typer.Option(None, "--budget-ms", help="Planning budget per frame, in milliseconds."),
-    budget_units: float | None = typer.Option(None, "--budget-units", help="Planning budget per frame in work "
+    budget_ms: float | None = typer.Option(None, "--budget-ms", help="Planning budget per frame, in milliseconds.",
+                                           callback=_positive),
+    budget_units: float | None = typer.Option(None, "--budget-units", callback=_positive, help="Planning budget "
+                                              "per frame in work "
                                               "units (deterministic; a path is 3, a segment's stack 1)."),
     seed: int = typer.Option(0, "--seed", help="Random seed for positions, goals and re-targeting."),
     fmt: TextOrJson = typer.Option(TextOrJson.text, "--format", "-f", help="Output format."),
     plot: Path | None = typer.Option(None, "--plot", help="Tracks of every agent (svg/png/pdf)."),
     up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
-    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
+    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.", callback=_positive),
 ) -> None:
     """Run a crowd with random goals and a re-targeting AI under a per-frame planning budget."""
     code = _guarded(ctx, lambda: _crowd(animset, level, agents, frames, budget_ms, budget_units, seed, fmt, plot, up,
