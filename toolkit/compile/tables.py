@@ -282,6 +282,12 @@ def _cast(values: Any, dtype: str) -> np.ndarray:
     return array.astype(target, copy=False)
 
 
+def _index(value: Any) -> int:
+    if not isinstance(value, int) or isinstance(value, bool):
+        raise TypeError(f"an index must be an integer, not {value!r}")
+    return value
+
+
 def _build(header: dict[str, Any], columns: dict[str, np.ndarray], where: str) -> Tables:
     try:
         n_states, n_clips = len(header["state_names"]), len(header["clip_names"])
@@ -299,7 +305,7 @@ def _build(header: dict[str, Any], columns: dict[str, np.ndarray], where: str) -
             animset=header["animset"], source_file=header["source"]["file"],
             source_sha256=header["source"]["sha256"], tool_version=header["tool"]["version"],
             state_names=list(header["state_names"]), clip_names=list(header["clip_names"]),
-            states=states, clips=clips, flags=list(header["flags"]), default_state=int(header["default_state"]),
+            states=states, clips=clips, flags=list(header["flags"]), default_state=_index(header["default_state"]),
             candidates=csr("candidates"), then=csr("then"), failsafe_turn=csr("failsafe.turn"),
             failsafe_step=csr("failsafe.step"),
             route_next={m: _cast(columns[f"routes.{m}.next_clip"], "int32") for m in ROUTE_METRICS},
