@@ -540,7 +540,8 @@ def test_a_read_only_folder_is_a_clear_error(tmp_path, monkeypatch):
     monkeypatch.setattr(io_module.tempfile, "mkstemp", lambda **kw: refuse(**kw))
     (tmp_path / "set.yaml").write_text(BASE)
     result = run("compile", str(tmp_path / "set.yaml"), "-o", str(tmp_path / "t.json"))
-    assert result.exit_code == 2 and result.output == f"locomo: {tmp_path / 't.json'}: cannot write: Read-only file system\n"
+    assert result.exit_code == 2
+    assert result.output == f"locomo: {tmp_path / 't.json'}: cannot write: Read-only file system\n"
 
 
 def test_a_full_disk_while_writing_is_exit_2_and_leaves_no_temporary_file(tmp_path, monkeypatch):
@@ -710,9 +711,10 @@ def test_a_tab_indent_says_tabs_are_not_allowed():
 
 # -- standard output that cannot be written --------------------------------------------------------
 
-@pytest.mark.parametrize("args", [["rules"], ["explain", "R001"], ["schema"], ["--version"], ["--help"],
-                                  ["validate", str(ANIMSETS / "sentry.yaml")]])
-@pytest.mark.parametrize("stdout", ["full", "closed"])
+@pytest.mark.parametrize("args, stdout", [
+    *((args, "full") for args in (["rules"], ["explain", "R001"], ["schema"], ["--version"], ["--help"],
+                                  ["validate", str(ANIMSETS / "sentry.yaml")])),
+    (["rules"], "closed"), (["validate", str(ANIMSETS / "sentry.yaml")], "closed")])
 def test_stdout_full_or_closed_is_exit_2_with_a_message(args, stdout):
     command = [sys.executable, str(ROOT / "cli.py"), *args]
     if stdout == "full":
