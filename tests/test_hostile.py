@@ -727,3 +727,67 @@ def test_stdout_full_or_closed_is_exit_2_with_a_message(args, stdout):
         reason = "standard output is closed"
     assert done.returncode == 2
     assert done.stderr == f"locomo: cannot write to standard output: {reason}\n"
+
+
+# -- property tests for the long fuzz run (bench/fuzz.py): options, tables, levels --------------------
+
+OPTION_VALUES = st.one_of(st.floats(), st.sampled_from(["nan", "inf", "-inf", "0", "-0", "1e308", "1e-300", "",
+                                                        "1,2", "x", "9" * 400]),
+                          st.integers(-10**6, 10**6).map(str))
+
+
+@settings(max_examples=8 * FUZZ, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(option=st.sampled_from(["--cell-size", "--min-segment", "--from", "--to"]), value=OPTION_VALUES)
+def test_random_option_values_are_answered_cleanly(option, value):
+    level = str(ROOT / "tests" / "data" / "levels")
+    maps = sorted(Path(level).glob("*.map"))
+    target = str(maps[0]) if maps else str(ROOT / "toolkit" / "levels" / "courtyard.obj")
+    args = {"--from": "1.5,1.5", "--to": "2.5,2.5", option: str(value)}
+    result = run("path", target, *[x for k, v in args.items() for x in (k, v) if k != "--cell-size" or
+                                   option == "--cell-size"])
+    assert result.exit_code in (0, 1, 2)
+
+
+@settings(max_examples=20 * FUZZ, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_randomly_damaged_tables_are_refused_or_plan_cleanly(tmp_path_factory, data):
+    """A random number of the tables changed: refused as damaged, or (when still consistent) planned
+    with a clean answer; never an exception that is not a locomo error."""
+    from toolkit.compile import load_tables
+    from toolkit.errors import LocomoError
+    from toolkit.planning import plan_path
+
+    doc = _base_tables_doc()
+    leaves = [p for p in data_paths(doc) if p and p[0] in ("states", "clips", "routes", "candidates", "default_state")]
+    path = data.draw(st.sampled_from(leaves))
+    node = doc
+    for step in path[:-1]:
+        node = node[step]
+    if isinstance(node[path[-1]], (list, dict)):
+        return
+    node[path[-1]] = data.draw(st.one_of(st.integers(-3, 40), st.floats(), st.none(), st.text(max_size=2)))
+    out = tmp_path_factory.mktemp("t") / "t.json"
+    out.write_text(json.dumps(doc))
+    try:
+        tables = load_tables(out)
+    except LocomoError as exc:
+        assert str(exc).startswith(str(out))
+        return
+    try:
+        plan = plan_path(tables, [(0.0, 0.0), (6.0, 0.0), (6.0, 5.0)], [frozenset()] * 3)
+    except LocomoError:
+        return
+    assert all(np.isfinite(a.duration) and a.duration >= 0 for a in plan.actions)
+
+
+@settings(max_examples=10 * FUZZ, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(kind=st.sampled_from([".obj", ".map"]),
+       lines=st.lists(st.one_of(st.sampled_from(["v 0 0 0", "v 1 0 0", "v 0 0 1", "v 1e308 0 -1e308", "f 1 2 3",
+                                                 "f 1 2 9", "f -1 -2 -3", "usemtl jump", "type octile", "height 3",
+                                                 "width 3", "map", "...", ".@.", "width 99999"]),
+                                st.text(max_size=12)), max_size=12))
+def test_random_level_files_are_answered_cleanly(tmp_path_factory, kind, lines):
+    level = tmp_path_factory.mktemp("l") / f"level{kind}"
+    level.write_text("\n".join(lines) + "\n")
+    result = run("path", str(level), "--from", "0.5,0.5", "--to", "0.6,0.6")
+    assert result.exit_code in (0, 1, 2)
