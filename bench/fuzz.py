@@ -53,8 +53,9 @@ def run(argv: list[str], cwd: Path, stdout: int | None = None) -> tuple[int | No
 def corpus() -> int:
     sys.path.insert(0, str(ROOT / "tests"))
     sys.path.insert(0, str(ROOT))
-    from conftest import BASE
     from test_hostile import FORGED, table_mutations
+
+    from conftest import BASE
 
     counts = {"runs": 0, "tracebacks": 0, "hangs": 0, "replaced": 0, "plans from damaged tables": 0,
               "escapes or forged lines": 0, "stdout failures not exit 2": 0}
