@@ -106,7 +106,8 @@ def corpus() -> int:
             *(["crowd", "--level", level, option, value, "--agents", "2", "--frames", "2"]
               for option in ("--budget-ms", "--budget-units") for value in ("nan", "inf", "0", "-1")),
             *(["path", level, "--from", "2,0,2", "--to", "28,0,18", "--min-segment", value] for value in ("nan", "-1")),
-            ["measure", "x.bvh", "--unit-scale", "0"], ["plan", "--level", level, "--from", "1e308,0,0", "--to", "2,0,2"],
+            ["measure", "x.bvh", "--unit-scale", "0"],
+            ["plan", "--level", level, "--from", "1e308,0,0", "--to", "2,0,2"],
         ]
         for argv in cases:
             code, text, took = run(argv, tmp)

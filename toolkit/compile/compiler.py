@@ -75,7 +75,7 @@ def all_pairs_routes(n: int, edges: list[tuple[int, int, float, int]]) -> tuple[
     src = np.array([u for (u, _v), _ in pairs], dtype=np.int64)
     dst = np.array([v for (_u, v), _ in pairs], dtype=np.int64)
     weight = np.array([w for _, (w, _c) in pairs], dtype=np.float64)
-    clip = np.array([c for _, (_w, c) in pairs], dtype=np.int32)
+    first = np.array([c for _, (_w, c) in pairs], dtype=np.int32)
     graph = csr_matrix((weight, (src, dst)), shape=(n, n))
     cost = np.asarray(dijkstra(graph, directed=True), dtype=np.float64)
     order = np.argsort(src, kind="stable")  # each state's clips, in clip order
@@ -90,7 +90,7 @@ def all_pairs_routes(n: int, edges: list[tuple[int, int, float, int]]) -> tuple[
         starts &= np.isfinite(through)
         found = starts.any(axis=0)
         found[i] = False
-        nxt[i, found] = clip[mine[np.argmax(starts[:, found], axis=0)]]
+        nxt[i, found] = first[mine[np.argmax(starts[:, found], axis=0)]]
     return cost, nxt
 
 
