@@ -1,6 +1,11 @@
 """Compiler benchmarks (issue 3): route look-up from tables against networkx per query; compile time.
 
     python bench/bench_compile.py
+    python bench/bench_compile.py --states 2000 [--against /work/main] [--rounds 2]
+
+``--states`` (issue 21) compiles a generated set of that many states with the whole CLI, in a separate
+process, and reports wall time, CPU time and peak memory; with ``--against TREE`` the same set is
+compiled by that tree's cli.py too, alternating, so the two are compared under the same load.
 """
 
 from __future__ import annotations
@@ -54,7 +59,48 @@ def compile_time(n_clips: int) -> None:
               f"{len(data) / 1e6:.1f} MB of JSON |")
 
 
+def compile_process(tree: Path, animset: Path, out: Path) -> tuple[float, float, float]:
+    """(wall s, CPU s, peak RSS MB) of `python TREE/cli.py compile ANIMSET -o OUT`."""
+    import os
+    import subprocess
+
+    start = time.perf_counter()
+    child = subprocess.Popen([sys.executable, str(tree / "cli.py"), "compile", str(animset), "-o", str(out)],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, status, usage = os.wait4(child.pid, 0)
+    wall = time.perf_counter() - start
+    if os.waitstatus_to_exitcode(status) != 0:
+        raise SystemExit(f"{tree}: compile failed")
+    return wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024
+
+
+def worst(states: int, against: Path | None, rounds: int) -> None:
+    trees = [("this tree", ROOT)] + ([(str(against), against)] if against else [])
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "gen.yaml"
+        path.write_text(generate(max(1, (states - 1) // 2) * 19))
+        for r in range(rounds):
+            for label, tree in trees:
+                out = Path(tmp) / f"out{r}.json"
+                wall, cpu, rss = compile_process(tree, path, out)
+                size = out.stat().st_size / 1e6
+                print(f"| compile {states:,} states ({path.stat().st_size / 1e6:.1f} MB set), {label}, round {r + 1} "
+                      f"| wall {wall:.1f} s | CPU {cpu:.1f} s | peak RSS {rss:.0f} MB | {size:.0f} MB of JSON |")
+                out.unlink()
+
+
 def main() -> None:
+    import argparse
+
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--states", type=int, default=0)
+    parser.add_argument("--against", type=Path, default=None)
+    parser.add_argument("--rounds", type=int, default=1)
+    args = parser.parse_args()
+    if args.states:
+        print(f"machine: {machine()}; date: {time.strftime('%Y-%m-%d %H:%M')}")
+        worst(args.states, args.against, args.rounds)
+        return
     print(f"machine: {machine()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
     route_lookup(ROOT / "animsets" / "soldier.yaml", 20_000, "soldier")
