@@ -791,3 +791,14 @@ def test_random_level_files_are_answered_cleanly(tmp_path_factory, kind, lines):
     level.write_text("\n".join(lines) + "\n")
     result = run("path", str(level), "--from", "0.5,0.5", "--to", "0.6,0.6")
     assert result.exit_code in (0, 1, 2)
+
+
+@pytest.mark.parametrize("text, message", [("[" * 100_000 + "]" * 100_000, "JSON nested too deeply"),
+                                           ("[[0, 0], [1" + "0" * 400 + ", 0]]", "has more than 18 digits"),
+                                           ("[[0, 0], [NaN, 0]]", "NaN is not a number JSON allows"),
+                                           ("[[0, 0], [1e999, 0]]", "overflows to infinity")])
+def test_hostile_polyline_json_is_a_clear_error(tmp_path, text, message):
+    path = tmp_path / "line.json"
+    path.write_text(text)
+    result = run("path", str(path))
+    assert result.exit_code == 2 and message in result.output

@@ -384,3 +384,42 @@ class GuardedStdout:
             self._stream.flush()
         except OSError as exc:
             self._fail(exc)
+
+
+# -- JSON from users -------------------------------------------------------------------------------
+
+MAX_JSON_DIGITS = 18
+"""Longest integer a user's JSON file may hold (more is a typo or an attack: 400 digits, 2**4000)."""
+
+
+def load_json(text: str | bytes, where: str, error: type[LocomoError] = InputError) -> Any:
+    """A user's JSON document, or ``error`` "WHERE: ..." for what Python's reader raises or lets
+    through: bad syntax, nesting deeper than the interpreter's stack, NaN / Infinity, integers of
+    more than MAX_JSON_DIGITS digits and numbers that overflow to infinity."""
+    import json
+    import math
+
+    def integer(digits: str) -> int:
+        if len(digits.lstrip("-")) > MAX_JSON_DIGITS:
+            raise ValueError(f"the number {digits[:24]}... has more than {MAX_JSON_DIGITS} digits")
+        return int(digits)
+
+    def real(digits: str) -> float:
+        value = float(digits)
+        if not math.isfinite(value):
+            raise ValueError(f"the number {digits[:24]} overflows to infinity")
+        return value
+
+    def constant(name: str) -> float:
+        raise ValueError(f"{name} is not a number JSON allows")
+
+    try:
+        return json.loads(text, parse_int=integer, parse_float=real, parse_constant=constant)
+    except json.JSONDecodeError as exc:
+        raise error(f"{where}:{exc.lineno}:{exc.colno}: invalid JSON: {exc.msg}") from None
+    except RecursionError:
+        raise error(f"{where}: JSON nested too deeply") from None
+    except UnicodeDecodeError:
+        raise error(f"{where}: not UTF-8 text") from None
+    except ValueError as exc:
+        raise error(f"{where}: {exc}") from None

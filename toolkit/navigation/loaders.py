@@ -12,7 +12,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -249,11 +248,9 @@ class Polyline:
 
 def load_polyline(path: str | Path) -> Polyline:
     path = Path(path)
-    text = _read_text(path)
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{path}:{exc.lineno}:{exc.colno}: invalid JSON: {exc.msg}") from None
+    from ..io import load_json
+
+    doc = load_json(_read_text(path), str(path))  # deep nesting, NaN and 400-digit numbers are errors too
     if isinstance(doc, list):
         doc = {"points": doc}
     if not isinstance(doc, dict) or not isinstance(doc.get("points"), list):
