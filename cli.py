@@ -54,10 +54,9 @@ def _figure(value: float | None, positive: bool) -> float | None:
 
     if value is None:
         return None
-    bound = "above 0" if positive else "0 or more"
+    bound = "positive" if positive else "0 or more"
     if not math.isfinite(value) or abs(value) > MAX_OPTION_FIGURE or (value <= 0 if positive else value < 0):
-        raise typer.BadParameter(f"{value:g} is not a figure here: give a finite number {bound}, at most "
-                                 f"{MAX_OPTION_FIGURE:g}")
+        raise typer.BadParameter(f"{value:g}: must be {bound} and finite, at most {MAX_OPTION_FIGURE:g}")
     return value
 
 
