@@ -78,13 +78,14 @@ def worst(states: int, against: Path | None, rounds: int) -> None:
     trees = [("this tree", ROOT)] + ([(str(against), against)] if against else [])
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "gen.yaml"
-        path.write_text(generate(max(1, (states - 1) // 2) * 19))
+        path.write_text(generate(max(1, states // 2) * 19))  # groups of a stance and a gait, and the home stance
         for r in range(rounds):
             for label, tree in trees:
                 out = Path(tmp) / f"out{r}.json"
                 wall, cpu, rss = compile_process(tree, path, out)
                 size = out.stat().st_size / 1e6
-                print(f"| compile {states:,} states ({path.stat().st_size / 1e6:.1f} MB set), {label}, round {r + 1} "
+                n = 2 * max(1, states // 2) + 1
+                print(f"| compile {n:,} states ({path.stat().st_size / 1e6:.1f} MB set), {label}, round {r + 1} "
                       f"| wall {wall:.1f} s | CPU {cpu:.1f} s | peak RSS {rss:.0f} MB | {size:.0f} MB of JSON |")
                 out.unlink()
 
