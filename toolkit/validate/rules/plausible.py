@@ -4,24 +4,8 @@ The schema bounds every figure from above and keeps it positive, but ``speed: 1e
 it validates, compiles, and plans a move of 2.7e301 seconds. This rule puts a floor (and, where the
 schema has none, a ceiling) under the figures of the physical world a clip lives in.
 
-V001 implausible-value — a figure outside what a character does:
-
-    ======================================  ==================  ========================
-    figure                                  plausible           why
-    ======================================  ==================  ========================
-    a clip's ``duration``                   1/120 s to 600 s    shorter than a frame
-    a transfer's ``speed``                  0.05 to 20 m/s      slower than a creep
-    a foot ``cycle.length``                 0.1 to 10 s
-    a traversal's ``distance``              0.05 to 50 m
-    ``limits.speed_scale`` / ``playback_rate``  0.1 to 10
-    ``limits.rate_change_per_s``            0.001 to 10 /s
-    a clip's ``space``                      0.01 to 100 m       less than a centimetre
-    a ``displacement`` component            0, or 1 mm to 50 m
-    a ``turn`` / ``direction``              0, or 0.01 to 180 deg
-    ``settings.max_space_m``                0.1 to 1,000 m
-    ``settings.max_accel_mps2``             0.1 to 1,000 m/s^2
-    ``settings.min_segment_m``              0.01 to 100 m
-    ======================================  ==================  ========================
+V001 implausible-value — a figure outside what a character does (the ranges, from ``RANGES``, are
+    listed below).
 
     Fails:  ``speed: 1e-300``, ``duration: 0.000001``, ``displacement: [1e-9, 0]``
     Passes: ``speed: 1.4``, ``duration: 0.7``, ``displacement: [0.6, 0]``
@@ -92,5 +76,16 @@ def check(ctx: Context) -> Iterator[Finding]:
                               f"a character's figures lie between {low:.3g} and {high:g} {unit}".rstrip(),
                               path, clip=clip)
 
+
+def _ranges_text() -> str:
+    rows = []
+    for where, low, high, zero_ok, unit, what in RANGES:
+        name = ".".join("*" if step is _ANY else str(step) for step in where)
+        rows.append(f"    {name:<44} {'0, or ' if zero_ok else ''}{low:.3g} to {high:g} {unit}".rstrip()
+                    + f"  ({what})")
+    return "Plausible ranges:\n\n" + "\n".join(rows) + "\n"
+
+
+__doc__ = (__doc__ or "") + "\n" + _ranges_text()
 
 FAMILY = Family("plausible", (IMPLAUSIBLE,), check)
