@@ -231,11 +231,33 @@ def test_random_paths_and_start_states_always_reach_the_goal(points, stance, fac
     assert len(plan.actions) <= 40 * len(cleaned)
 
 
-def test_the_planner_reads_tables_only():
-    import toolkit.planning.planner as planner_module
+def test_the_planner_reads_tables_only(tmp_path):
+    """A fresh interpreter that loads compiled tables and plans with both drivers has imported no
+    YAML, no validator, no animation-set model, no navigation: planning reads tables only."""
+    import subprocess
+    import sys
 
-    source = open(planner_module.__file__).read()
-    assert "import yaml" not in source and "toolkit.validate" not in source and "animset.model" not in source
+    from conftest import ROOT
+
+    compiled = tmp_path / "soldier.tables.json"
+    compiled.write_bytes(SOLDIER.to_json_bytes())
+    script = (
+        "import sys\n"
+        "from toolkit.compile import load_tables\n"
+        "from toolkit.planning import CharacterState, Planner, Segment\n"
+        f"t = load_tables({str(compiled)!r})\n"
+        "p = Planner(t)\n"
+        "segs = [Segment(0, (0.0, 0.0), (9.0, 0.0), frozenset(), frozenset())]\n"
+        "state = CharacterState(t.default_state, (0.0, 0.0), 0.0, 0.0, False)\n"
+        "assert p.plan_segments([(state, segs, 0)]) == [p.plan_segment(state, segs, 0)]\n"
+        "print(' '.join(sorted(m for m in sys.modules if m.startswith('toolkit') or m in ('yaml', 'ruamel'))))\n")
+    out = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True, text=True, check=True)
+    loaded = set(out.stdout.split())
+    assert "toolkit.planning.batch" in loaded and "toolkit.compile.tables" in loaded
+    allowed = {"toolkit", "toolkit.kinds", "toolkit.errors", "toolkit.compile"}
+    extra = {m for m in loaded if m not in allowed and not m.startswith(("toolkit.planning", "toolkit.compile."))}
+    assert extra == set()
+    assert not {m for m in loaded if m.startswith(("toolkit.compile.compiler", "toolkit.validate", "toolkit.animset"))}
 
 
 # -- CLI --------------------------------------------------------------------------------------------
@@ -258,8 +280,16 @@ def test_locomo_plan_json_shape(tmp_path):
     assert doc["animset"] == "soldier"
     assert set(doc["path"]) >= {"points", "flags", "corridor", "length"}
     keys = {"kind", "clip", "start", "end", "heading_in", "heading_out", "trigger_at", "speed_scale",
-            "playback_rate", "duration"}
-    assert all(keys <= set(a) for a in doc["actions"])
+            "playback_rate", "duration", "segment", "foot", "note", "end_kind", "turn_warp_deg",
+            "start_correction_deg", "step_stretch"}
+    assert all(keys == set(a) for a in doc["actions"])
+    ends = [a for a in doc["actions"] if a["end_kind"] is not None]
+    assert {a["end_kind"] for a in ends} <= {"stop", "pass", "turn", "traverse"}
+    assert doc["actions"][-1]["end_kind"] == "stop" and doc["actions"][-1]["kind"] == "posttransfer"
+    turns = [a for a in doc["actions"] if a["end_kind"] == "turn"]
+    assert turns and all(a["kind"] == "posttransfer" for a in turns)
+    starts = [a for a in doc["actions"] if a["kind"] == "pretransfer"]
+    assert starts and all(abs(a["start_correction_deg"]) <= 90.0 for a in starts)
     assert doc["actions"][-1]["end"] == [28.0, 18.0]
     assert (tmp_path / "p.svg").read_bytes().startswith(b"<?xml")
 
@@ -442,7 +472,7 @@ def _fit_all_counts(v, c, s_lo, s_hi, p_lo, p_hi, foot_phase, dist, phase0, feet
     st.one_of(st.floats(0.0, 200.0), st.integers(0, 60), st.sampled_from([1e-10, 1e-9, 1e-3])),
     st.booleans()), min_size=1, max_size=30))
 def test_the_fit_looks_at_two_counts_and_finds_what_four_find(rows):
-    from toolkit.planning.planner import fit_arrays
+    from toolkit.planning.fitting import fit_arrays
 
     cols = list(zip(*[(v, c, *lim, fp, p0, foot, (n * v * c + (fp - p0) % 1.0 * v * c) if exact else n)
                       for (v, c), lim, fp, p0, foot, n, exact in rows], strict=True))
