@@ -4,6 +4,7 @@
 from ``toolkit.compile.compiler``.
 """
 
-from .tables import FORMAT_VERSION, Csr, Tables, load_tables, tables_from_json, tables_from_npz
+from .check import load_tables
+from .tables import FORMAT_VERSION, Csr, Tables, tables_from_json, tables_from_npz
 
 __all__ = ["FORMAT_VERSION", "Csr", "Tables", "load_tables", "tables_from_json", "tables_from_npz"]

@@ -1,6 +1,6 @@
 """Compiled tables validated on load: a damaged or hostile tables file never reaches the planner.
 
-``load_checked`` is what ``load_tables`` does: it reads the file with the one input reader (a
+``load_tables`` (exported by ``toolkit.compile``) reads the file with the one input reader (a
 regular file, at most ``MAX_TABLES_BYTES``), refuses an npz archive whose members would decompress
 past ``MAX_UNPACKED_BYTES`` (a zip bomb is refused from the archive's directory, before anything is
 inflated), parses it, then ``check_tables`` checks what ``schemas/tables.schema.json`` says and the
@@ -57,11 +57,12 @@ ROUTE_TOLERANCE = 1e-6
 
 
 class Damaged(Exception):
-    """One violated invariant; ``load_checked`` turns it into the file's InputError."""
+    """One violated invariant; ``load_tables`` turns it into the file's InputError."""
 
 
-def load_checked(path: str | Path) -> Tables:
-    """Load compiled tables (JSON or npz, told apart by content) and validate them."""
+def load_tables(path: str | Path) -> Tables:
+    """Load compiled tables (JSON or npz, told apart by content), check their format version and
+    validate them: a damaged file is ``InputError`` "FILE: damaged tables file: WHAT"."""
     from ..io import read_input
 
     path = Path(path)

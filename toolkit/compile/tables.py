@@ -13,7 +13,6 @@ import io
 import json
 import zipfile
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -360,11 +359,3 @@ def tables_from_npz(data: bytes, where: str = "<tables>") -> Tables:
         raise InputError(f"{where}: not a locomo tables file (no header)") from None
     _check_header(header, where)
     return _build(header, columns, where)
-
-
-def load_tables(path: str | Path) -> Tables:
-    """Load compiled tables (JSON or npz, told apart by content), check their format version and
-    validate them (``toolkit.compile.check``: sizes, ranges, invariants; "damaged tables file")."""
-    from .check import load_checked
-
-    return load_checked(path)
