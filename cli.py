@@ -341,17 +341,19 @@ class TextOrJson(str, Enum):
 
 
 class CorridorSearch(str, Enum):
+    shortest = "shortest"
     taut = "taut"
     detour = "detour"
 
 
-_CORRIDOR_OPT = typer.Option(CorridorSearch.taut, "--corridor", help="Polygon search: taut (shortest corridors) "
-                             "or detour (the corridors Detour's findPath picks).")
+_CORRIDOR_OPT = typer.Option(CorridorSearch.shortest, "--corridor", help="Path search: shortest (the Euclidean "
+                             "shortest path, Polyanya), taut (A* over polygons, then the funnel) or detour (the "
+                             "corridors Detour's findPath picks, then the funnel).")
 
 
 def _path(level_file: Path, start: list[float] | None, goal: list[float] | None, animset: Path | None,
           fmt: TextOrJson, plot: Path | None, up: str, cell_size: float, min_segment: float | None,
-          corridor: CorridorSearch = CorridorSearch.taut) -> int:
+          corridor: CorridorSearch = CorridorSearch.shortest) -> int:
     import json
 
     from toolkit.errors import UsageError
@@ -430,7 +432,7 @@ _KIND_COLOURS = {"pretransfer": "#2e7d32", "transfer": "#1565c0", "posttransfer"
 
 def _resolve(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
              path_file: Path | None, up: str, cell_size: float,
-             corridor: CorridorSearch = CorridorSearch.taut) -> tuple[Any, Any, str]:
+             corridor: CorridorSearch = CorridorSearch.shortest) -> tuple[Any, Any, str]:
     """Tables, the processed path on its level, and a name for it (shared by plan and simulate)."""
     from toolkit.errors import UsageError
     from toolkit.navigation import ProcessOptions, load_level, load_polyline, path_from_polyline, path_on_level
@@ -454,7 +456,7 @@ def _resolve(animset: Path | None, level_file: Path | None, start: list[float] |
 
 def _plan(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
           path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
-          cell_size: float, corridor: CorridorSearch = CorridorSearch.taut) -> int:
+          cell_size: float, corridor: CorridorSearch = CorridorSearch.shortest) -> int:
     import json
 
     from toolkit.planning import plan_path
@@ -657,7 +659,7 @@ def _obstacle(value: str) -> tuple[float, float, float]:
 def _simulate(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
               path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
               cell_size: float, dt: float, obstacles: list[tuple[float, float, float]], trace: Path | None,
-              corridor: CorridorSearch = CorridorSearch.taut) -> int:
+              corridor: CorridorSearch = CorridorSearch.shortest) -> int:
     import json
 
     from toolkit.errors import UsageError

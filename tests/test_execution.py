@@ -172,7 +172,7 @@ def test_cli_simulate_json_metrics_names(tmp_path):
 
 
 def test_cli_simulate_with_an_obstacle_reports_the_events():
-    result = run("simulate", "--obstacle", "10,4.3,0.5")
+    result = run("simulate", "--obstacle", "6,8,0.5")  # on the default (shortest) path
     assert result.exit_code == 0, result.output
     assert "event: t=" in result.stdout and "obstacle_hit" in result.stdout and "replan" in result.stdout
 

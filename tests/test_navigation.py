@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +29,9 @@ from toolkit.navigation import (
 from toolkit.navigation.search import drop_collinear
 
 DATA = Path(__file__).parent / "data" / "levels"
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "bench"))
+
+from visibility_oracle import VisibilityOracle  # noqa: E402
 
 
 def obj(tmp_path: Path, text: str, name: str = "level.obj") -> Path:
@@ -266,16 +270,45 @@ def crosses_blocked(passable: np.ndarray, a, b) -> bool:
 
 
 @pytest.mark.parametrize("name", ["arena", "den312d"])
-def test_moving_ai_paths_are_no_longer_than_optimal_octile_and_cross_no_blocked_cell(name):
+def test_moving_ai_paths_are_the_euclidean_shortest_paths_and_cross_no_blocked_cell(name):
     level = load_grid_map(DATA / f"{name}.map")
+    oracle = VisibilityOracle(level.passable)
     count = 0
-    for (sx, sy, gx, gy), optimal in scenarios(name):
-        path = find_path(level, (sx + 0.5, sy + 0.5), (gx + 0.5, gy + 0.5))
-        assert path.length <= optimal * 1.001 + 1e-9, (sx, sy, gx, gy, path.length, optimal)
-        for a, b in zip(path.points, path.points[1:], strict=False):
-            assert not crosses_blocked(level.passable, a, b), (sx, sy, gx, gy, a, b)
+    for i, ((sx, sy, gx, gy), optimal) in enumerate(scenarios(name)):
+        a, b = (sx + 0.5, sy + 0.5), (gx + 0.5, gy + 0.5)
+        path = find_path(level, a, b)
+        assert path.length <= optimal * (1 + 1e-5), (sx, sy, gx, gy, path.length, optimal)  # 5-digit optima
+        if i % 3 == 0:  # every scenario against the oracle: bench/bench_navigation.py
+            assert path.length == pytest.approx(oracle.shortest(a, b), rel=1e-9), (sx, sy, gx, gy)
+        for p, q in zip(path.points, path.points[1:], strict=False):
+            assert not crosses_blocked(level.passable, p, q), (sx, sy, gx, gy, p, q)
         count += 1
     assert count == {"arena": 160, "den312d": 320}[name]
+
+
+@settings(max_examples=150 * FUZZ, deadline=None)
+@given(st.integers(3, 9), st.integers(3, 9), st.floats(0.15, 0.45), st.integers(0, 2**32 - 1))
+def test_shortest_paths_on_random_grids_equal_the_visibility_graph(rows, cols, density, seed):
+    rng = np.random.default_rng(seed)
+    passable = rng.random((rows, cols)) > density
+    free = np.argwhere(passable)
+    if len(free) < 2:
+        return
+    level = grid_level(passable)
+    oracle = VisibilityOracle(passable)
+    for _ in range(4):
+        (r0, c0), (r1, c1) = free[rng.integers(len(free))], free[rng.integers(len(free))]
+        a, b = (c0 + rng.uniform(0.05, 0.95), r0 + rng.uniform(0.05, 0.95)), (c1 + 0.5, r1 + 0.5)
+        expected = oracle.shortest(a, b)
+        if expected == math.inf:
+            with pytest.raises(NavigationError, match="no route"):
+                find_path(level, a, b)
+            continue
+        path = find_path(level, a, b)
+        assert path.length == pytest.approx(expected, rel=1e-9)
+        assert path.length <= find_path(level, a, b, corridor="taut").length + 1e-9
+        for p, q in zip(path.points, path.points[1:], strict=False):
+            assert not crosses_blocked(passable, p, q)
 
 
 def test_crossing_check_itself_catches_a_cut_corner():
@@ -480,11 +513,34 @@ def test_detour_corridor_search_finds_detours_corridor_and_path_end_to_end():
         path = find_path(level, (s[0], s[2]), (g[0], g[2]), s[1], g[1], corridor="detour")
         assert path.corridor.polys == q["detour_corridor"]
         assert _same_corners(path.points, q["detour_corners"])
-        taut = find_path(level, (s[0], s[2]), (g[0], g[2]), s[1], g[1])
+        taut = find_path(level, (s[0], s[2]), (g[0], g[2]), s[1], g[1], corridor="taut")
         assert taut.corridor.polys == q["taut_corridor"]
         assert _same_corners(taut.points, q["detour_corners_on_taut"])
-    with pytest.raises(ValueError, match="corridor must be one of taut, detour"):
+    with pytest.raises(ValueError, match="corridor must be one of shortest, taut, detour"):
         find_path(level, (s[0], s[2]), (g[0], g[2]), corridor="midpoint")
+
+
+def _plan_length(points) -> float:
+    return sum(math.dist(p, q) for p, q in zip(points, points[1:], strict=False))
+
+
+def test_shortest_paths_on_a_recast_navmesh_are_never_longer_than_detours():
+    level = load_obj(DATA / "nav_test.navmesh.obj")
+    shorter = 0
+    for q in DETOUR:
+        s, g = q["start"], q["goal"]
+        path = find_path(level, (s[0], s[2]), (g[0], g[2]), s[1], g[1])
+        detour = _plan_length(q["detour_corners"])
+        # Detour computes in float32 and stores corners to 6 decimals: ~1e-5 m off ours on one corridor.
+        assert path.length <= detour * (1 + 1e-6) + 1e-5, (s, g, path.length, detour)
+        assert path_walkable(level, path.points)
+        shorter += path.length < detour * (1 - 1e-6)
+        corridor = path.corridor
+        assert (corridor.polys[0], corridor.polys[-1]) == (path.start.poly, path.goal.poly)
+        for (u, v), (left, right) in zip(zip(corridor.polys, corridor.polys[1:], strict=False), corridor.portals,
+                                          strict=True):
+            assert any(p.neighbour == v and (p.left, p.right) == (left, right) for p in level.portals[u])
+    assert shorter > 20
 
 
 def test_cli_path_takes_the_detour_corridor_search():

@@ -247,8 +247,10 @@ def test_locomo_plan_with_no_arguments_plans_the_bundled_example():
     assert result.exit_code == 0, result.output
     lines = result.stdout.splitlines()
     assert lines[0].startswith("soldier on courtyard.obj: 5 path points")
-    assert "run_jump_takeoff" in result.stdout and "run_turn_l45" in result.stdout
-    assert lines[-1].split()[3] in ("run_stop_l", "run_stop_r")
+    # The yard has two shortest routes around the building (32.8613 m each); either turns 45 degrees.
+    assert "run_jump_takeoff" in result.stdout and ("run_turn_l45" in result.stdout or "run_turn_r45" in result.stdout)
+    actions = [line for line in lines[2:] if not line.startswith("warning:")]
+    assert actions[-1].split()[3] in ("run_stop_l", "run_stop_r", "run_stop_skid")
 
 
 def test_locomo_plan_json_shape(tmp_path):

@@ -1,7 +1,8 @@
 """Navigation: levels in, processed paths out.
 
 ``loaders`` reads navmesh OBJ files, Moving AI grid maps and polylines into a ``Level`` of convex
-polygons; ``search`` locates points, runs A* over the polygons and string-pulls the corridor;
+polygons; ``search`` locates points and finds the path (``anyangle``: Polyanya, the Euclidean
+shortest path; or A* over the polygons and the funnel), in one piece or sliced (``PathQuery``);
 ``process`` shapes the path for animations; ``plan_path`` does all three.
 """
 
@@ -14,6 +15,7 @@ from .loaders import Polyline, grid_level, load_grid_map, load_level, load_obj, 
 from .process import ProcessedPath, ProcessOptions, path_walkable, process_path, segment_walkable
 from .search import (
     CORRIDORS,
+    DEFAULT_CORRIDOR,
     Corridor,
     Location,
     PathQuery,
@@ -34,9 +36,9 @@ class PathResult:
 
 
 def path_on_level(level: Level, start: list[float], goal: list[float], options: ProcessOptions,
-                  corridor: str = "taut") -> PathResult:
+                  corridor: str = DEFAULT_CORRIDOR) -> PathResult:
     """Find and process a path between two points given in the level's own coordinates; ``corridor``
-    is the polygon search (``taut``, or ``detour`` for the corridors Detour's findPath picks)."""
+    is the search (``shortest``, ``taut`` or ``detour``: see ``search.CORRIDORS``)."""
     a, ah = level.from_level(start)
     b, bh = level.from_level(goal)
     raw = find_path(level, a, b, ah, bh, corridor=corridor)
@@ -53,7 +55,8 @@ def path_from_polyline(poly: Polyline, options: ProcessOptions) -> PathResult:
     return PathResult(poly.level, raw, process_path(poly.level, raw, options, poly.flags))
 
 
-__all__ = ["CORRIDORS", "Corridor", "Level", "Location", "PathQuery", "PathResult", "Point", "Polyline", "Portal",
+__all__ = ["CORRIDORS", "DEFAULT_CORRIDOR", "Corridor", "Level", "Location", "PathQuery", "PathResult", "Point",
+           "Polyline", "Portal",
            "ProcessOptions", "ProcessedPath", "RawPath", "find_corridor", "find_corridor_detour", "find_path",
            "grid_level", "load_grid_map", "load_level", "load_obj", "load_polyline", "locate", "path_from_polyline",
            "path_on_level", "path_walkable", "process_path", "segment_walkable", "string_pull"]

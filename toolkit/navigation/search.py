@@ -19,6 +19,7 @@ from collections.abc import Generator
 from dataclasses import dataclass, field
 
 from ..errors import NavigationError
+from .anyangle import polyanya_steps
 from .level import Level, Point, Portal, cross
 
 
@@ -223,7 +224,10 @@ def drop_collinear(points: list[Point], eps: float = 1e-9) -> list[Point]:
     return out
 
 
-CORRIDORS = ("taut", "detour")
+CORRIDORS = ("shortest", "taut", "detour")
+"""Polygon searches: ``shortest`` (Polyanya, the default), ``taut`` (A* over polygons + funnel, the
+earlier default), ``detour`` (as Detour's findPath)."""
+DEFAULT_CORRIDOR = "shortest"
 
 
 def find_corridor_detour(level: Level, start: Location, goal: Location) -> Corridor:
@@ -282,7 +286,7 @@ def _detour_steps(level: Level, start: Location, goal: Location) -> Generator[No
 
 
 def find_path(level: Level, start: Point, goal: Point, start_height: float | None = None,
-              goal_height: float | None = None, corridor: str = "taut", radius: float = 0.0) -> RawPath:
+              goal_height: float | None = None, corridor: str = DEFAULT_CORRIDOR, radius: float = 0.0) -> RawPath:
     """Locate both ends, find the corridor (``taut`` A*, or as ``detour`` finds it), string-pull it.
 
     The same search as ``PathQuery`` run in one piece."""
@@ -299,7 +303,7 @@ class PathQuery:
     """
 
     def __init__(self, level: Level, start: Point, goal: Point, start_height: float | None = None,
-                 goal_height: float | None = None, *, corridor: str = "taut", radius: float = 0.0) -> None:
+                 goal_height: float | None = None, *, corridor: str = DEFAULT_CORRIDOR, radius: float = 0.0) -> None:
         if corridor not in CORRIDORS:
             raise ValueError(f"corridor must be one of {', '.join(CORRIDORS)}, not {corridor!r}")
         if not (math.isfinite(radius) and radius >= 0.0):
@@ -359,9 +363,14 @@ class PathQuery:
         yield
         b = locate(level, goal, goal_height, "goal")
         yield
-        steps = _taut_steps(level, a, b) if self.corridor == "taut" else _detour_steps(level, a, b)
-        found = yield from steps
-        points = drop_collinear(string_pull(a.point, b.point, found.portals))
+        if self.corridor == "shortest":
+            shortest = yield from polyanya_steps(level, a.point, a.poly, b.point, b.poly)
+            found = Corridor(shortest.polys, [(p.left, p.right) for p in shortest.portals])
+            points = drop_collinear(shortest.points)
+        else:
+            steps = _taut_steps(level, a, b) if self.corridor == "taut" else _detour_steps(level, a, b)
+            found = yield from steps
+            points = drop_collinear(string_pull(a.point, b.point, found.portals))
         path = RawPath(a, b, found, points)
         path.heights = heights_along(level, found.polys, points)
         return path

@@ -1,0 +1,407 @@
+"""Optimal any-angle paths on a polygon mesh: Polyanya (Cui, Harabor, Grastien, IJCAI 2017).
+
+Polyanya searches over *intervals*: a node is a root point (the start or a corner of the walkable
+area) and a segment of a polygon edge that is visible from the root through the polygons searched
+so far. Expanding a node projects the two rays root->left and root->right through the polygon
+beyond the interval: what lies between them is seen from the same root (observable successors);
+what lies beside them is reached by turning at the interval's end, when that end is a corner
+(non-observable successors, rooted there). The f-value is the exact length of the shortest path
+through the interval to the goal ignoring obstacles, so the first node popped that enters the goal's
+polygon gives the Euclidean shortest path: optimal, any-angle, and not tied to a corridor.
+
+The search needs a *conforming* mesh: every edge shared whole by at most two polygons. A level's
+partial portals (T-junctions of grid rectangles, Recast tile borders) are resolved by inserting the
+neighbour's vertex into the edge, which keeps each polygon convex (the vertex is collinear).
+Corners are the vertices where the walkable area turns by more than 180 degrees (an obstacle's
+convex corner); only they can be turning points of a shortest path.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections.abc import Generator
+from dataclasses import dataclass
+
+from ..errors import NavigationError
+from .level import Level, Point, Portal
+
+_NO_NEIGHBOUR = -1
+_FINAL = -2
+"""The entering edge of a final node (the goal reached; its cost is exact)."""
+
+
+@dataclass
+class Mesh:
+    """A level's polygons with each edge shared whole: vertices, neighbour and twin edge per edge."""
+
+    points: list[list[Point]]
+    """Per polygon: its vertices, counter-clockwise (with the neighbours' vertices inserted)."""
+    neighbours: list[list[int]]
+    """Per polygon and edge k (points[k] -> points[k + 1]): the polygon across, or -1."""
+    twins: list[list[int]]
+    """Per polygon and edge: the index of the same edge in the neighbour's list (or -1)."""
+    portals: list[list[Portal | None]]
+    """Per polygon and edge: the level's portal the edge lies in (or None)."""
+    corner: list[list[bool]]
+    """Per polygon and vertex: whether the vertex is a corner of the walkable area."""
+    keys: list[list[tuple[float, float, float]]]
+    """Per polygon and vertex: the vertex's identity (plan position and height)."""
+    eps: float
+
+
+def build_mesh(level: Level) -> Mesh:
+    """The conforming mesh of a level (cached on the level)."""
+    cached = getattr(level, "_mesh", None)
+    if cached is not None:
+        return cached
+    lo_x, lo_y, hi_x, hi_y = level.plan_bounds()
+    size = max(hi_x - lo_x, hi_y - lo_y, 1.0)
+    eps = 1e-9 * size
+    verts = level.verts
+    exact: dict[Point, Point] = {}
+    for v in range(len(verts)):
+        p = (float(verts[v, 0]), float(verts[v, 1]))
+        exact.setdefault(_snap(p, eps), p)
+    points: list[list[Point]] = []
+    neighbours: list[list[int]] = []
+    portals_of: list[list[Portal | None]] = []
+    keys: list[list[tuple[float, float, float]]] = []
+    for pi, idx in enumerate(level.polys):
+        pts = [(float(verts[v, 0]), float(verts[v, 1])) for v in idx]
+        hs = [float(verts[v, 2]) for v in idx]
+        n = len(pts)
+        out_pts: list[Point] = []
+        out_nb: list[int] = []
+        out_portal: list[Portal | None] = []
+        out_keys: list[tuple[float, float, float]] = []
+        portals = level.portals[pi] if level.portals else []
+        for k in range(n):
+            a, b = pts[k], pts[(k + 1) % n]
+            ha, hb = hs[k], hs[(k + 1) % n]
+            dx, dy = b[0] - a[0], b[1] - a[1]
+            length2 = dx * dx + dy * dy
+            # Portals on this edge, as parameter spans along a -> b.
+            spans: list[tuple[float, float, Point, Point, Portal]] = []
+            for portal in portals:
+                # Leaving through a -> b, a portal's right end is on a's side, its left on b's.
+                r, left = portal.right, portal.left
+                if _off_line(a, b, r, eps) or _off_line(a, b, left, eps):
+                    continue
+                t0 = ((r[0] - a[0]) * dx + (r[1] - a[1]) * dy) / length2
+                t1 = ((left[0] - a[0]) * dx + (left[1] - a[1]) * dy) / length2
+                if t0 < -1e-9 or t1 > 1 + 1e-9 or t1 - t0 <= 1e-12:
+                    continue
+                spans.append((t0, t1, r, left, portal))
+            cuts: dict[float, Point] = {0.0: a}
+            for t0, t1, r, left, _ in spans:
+                for t, p in ((t0, r), (t1, left)):
+                    if 1e-9 < t < 1 - 1e-9 and not any(abs(t - c) <= 1e-9 for c in cuts):
+                        cuts[t] = exact.get(_snap(p, eps), p)
+            ts = sorted(cuts)
+            for j, t in enumerate(ts):
+                t_next = ts[j + 1] if j + 1 < len(ts) else 1.0
+                mid = (t + t_next) / 2.0
+                owner = next((s for s in spans if s[0] - 1e-9 <= mid <= s[1] + 1e-9), None)
+                out_pts.append(cuts[t])
+                out_keys.append((cuts[t][0], cuts[t][1], ha + (hb - ha) * t))
+                out_nb.append(owner[4].neighbour if owner else _NO_NEIGHBOUR)
+                out_portal.append(owner[4] if owner else None)
+        points.append(out_pts)
+        neighbours.append(out_nb)
+        portals_of.append(out_portal)
+        keys.append(out_keys)
+    # Twin edges: the same two points in the other order, in the neighbour.
+    where: dict[tuple[int, Point, Point], int] = {}
+    for pi, pts in enumerate(points):
+        n = len(pts)
+        for k in range(n):
+            where[(pi, _snap(pts[k], eps), _snap(pts[(k + 1) % n], eps))] = k
+    twins: list[list[int]] = []
+    for pi, pts in enumerate(points):
+        n = len(pts)
+        row = []
+        for k in range(n):
+            nb = neighbours[pi][k]
+            twin = -1
+            if nb != _NO_NEIGHBOUR:
+                twin = where.get((nb, _snap(pts[(k + 1) % n], eps), _snap(pts[k], eps)), -1)
+                if twin == -1:  # the two sides disagree on the split: treat the edge as a wall
+                    neighbours[pi][k] = _NO_NEIGHBOUR
+                    portals_of[pi][k] = None
+            row.append(twin)
+        twins.append(row)
+    # Corners: vertices on the boundary where the walkable angle around them exceeds 180 degrees.
+    angle: dict[Point, float] = {}
+    boundary: set[Point] = set()
+    for pi, pts in enumerate(points):
+        n = len(pts)
+        for k in range(n):
+            key = _snap(pts[k], eps)
+            prev, here, nxt = pts[k - 1], pts[k], pts[(k + 1) % n]
+            a1 = math.atan2(prev[1] - here[1], prev[0] - here[0])
+            a2 = math.atan2(nxt[1] - here[1], nxt[0] - here[0])
+            inner = (a1 - a2) % (2 * math.pi)  # counter-clockwise polygon: from next round to prev
+            angle[key] = angle.get(key, 0.0) + inner
+            if neighbours[pi][k] == _NO_NEIGHBOUR:
+                boundary.add(key)
+                boundary.add(_snap(nxt, eps))
+    corner = [[_snap(p, eps) in boundary and angle[_snap(p, eps)] > math.pi + 1e-7 for p in pts]
+              for pts in points]
+    mesh = Mesh(points, neighbours, twins, portals_of, corner, keys, eps)
+    level._mesh = mesh  # type: ignore[attr-defined]
+    return mesh
+
+
+def _snap(p: Point, eps: float) -> Point:
+    q = eps * 16
+    return (round(p[0] / q) * q, round(p[1] / q) * q)
+
+
+def _off_line(a: Point, b: Point, p: Point, eps: float) -> bool:
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length = math.hypot(dx, dy)
+    return abs(dx * (p[1] - a[1]) - dy * (p[0] - a[0])) > 1e3 * eps * max(length, 1.0)
+
+
+def _cross(o: Point, a: Point, b: Point) -> float:
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def _h(root: Point, left: Point, right: Point, goal: Point) -> float:
+    """Length of the shortest path from root through the interval [left, right] to goal, ignoring
+    obstacles (the goal reflected across the interval's line when it is on the root's side)."""
+    side_root = _cross(left, right, root)
+    side_goal = _cross(left, right, goal)
+    if side_root == 0.0:  # on the interval's line: straight if inside it, else via the nearer end
+        near = left if math.dist(root, left) <= math.dist(root, right) else right
+        dx, dy = right[0] - left[0], right[1] - left[1]
+        t = ((root[0] - left[0]) * dx + (root[1] - left[1]) * dy) / max(dx * dx + dy * dy, 1e-300)
+        if 0.0 <= t <= 1.0:
+            return math.dist(root, goal)
+        return math.dist(root, near) + math.dist(near, goal)
+    if (side_root > 0) == (side_goal > 0) and side_goal != 0.0:
+        dx, dy = right[0] - left[0], right[1] - left[1]
+        length2 = dx * dx + dy * dy
+        if length2 > 0.0:
+            t = ((goal[0] - left[0]) * dx + (goal[1] - left[1]) * dy) / length2
+            fx, fy = left[0] + dx * t, left[1] + dy * t
+            goal = (2 * fx - goal[0], 2 * fy - goal[1])
+    if _cross(root, right, goal) < 0.0:
+        return math.dist(root, right) + math.dist(right, goal)
+    if _cross(root, left, goal) > 0.0:
+        return math.dist(root, left) + math.dist(left, goal)
+    return math.dist(root, goal)
+
+
+@dataclass
+class AnyAnglePath:
+    points: list[Point]
+    polys: list[int]
+    """The polygons the search went through, start to goal (consecutive ones share an edge)."""
+    portals: list[Portal]
+
+
+def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point,
+                   goal_poly: int) -> Generator[None, None, AnyAnglePath]:
+    """Polyanya from ``start`` (in ``start_poly``) to ``goal`` (in ``goal_poly``); one node
+    expansion per step. Returns the shortest path, or raises ``NavigationError``."""
+    mesh = build_mesh(level)
+    eps = mesh.eps
+    starts = _fan(level, mesh, start_poly, start)
+    goals = _fan(level, mesh, goal_poly, goal)
+    common = [p for p in starts if p in goals]
+    if common:
+        return AnyAnglePath([start, goal] if start != goal else [start], [common[0]], [])
+    # A node: (f, -g, counter, root, root key, left, right, poly, entering edge, record); ``record``
+    # indexes ``records``: (root, parent record, polygon, portal crossed to reach the polygon).
+    records: list[tuple[Point, int, int, Portal | None]] = []
+    heap: list[tuple] = []
+    best_g: dict[tuple[float, float, float], float] = {}
+    counter = 0
+    for sp in starts:
+        records.append((start, -1, sp, None))
+        rec = len(records) - 1
+        pts, nbs = mesh.points[sp], mesh.neighbours[sp]
+        n = len(pts)
+        for k in range(n):
+            nb = nbs[k]
+            a, b = pts[k], pts[(k + 1) % n]
+            if nb == _NO_NEIGHBOUR or nb in starts:
+                continue
+            counter += 1
+            heapq.heappush(heap, (_h(start, b, a, goal), -0.0, counter, start, None, b, a, nb, mesh.twins[sp][k], rec))
+    dist = math.dist
+    cross = _cross
+    while heap:
+        f, g, _, root, root_key, left, right, poly, edge, rec = heapq.heappop(heap)
+        g = -g  # stored negated: among equal f, the node further along first
+        yield
+        if edge == _FINAL:
+            return _finish(records, rec, left, goal)
+        if root_key is not None and best_g[root_key] + 1e-9 * max(1.0, g) < g:
+            continue  # the root has been reached more cheaply since
+        prev = records[rec][2]
+        records.append((root, rec, poly, mesh.portals[prev][mesh.twins[poly][edge]]))
+        here = len(records) - 1
+        if poly in goals:
+            # The goal is in this convex polygon: straight from the root, or turning at an end of the
+            # interval. The exact cost goes back on the heap: the first final node popped is optimal.
+            bend = _bend(root, left, right, goal, eps)
+            cost = g + (dist(root, goal) if bend is None else dist(root, bend) + dist(bend, goal))
+            counter += 1
+            heapq.heappush(heap, (cost, -cost, counter, root, root_key, bend, None, poly, _FINAL, here))
+            continue
+        pts, nbs, twins, corner = mesh.points[poly], mesh.neighbours[poly], mesh.twins[poly], mesh.corner[poly]
+        n = len(pts)
+        v_left, v_right = pts[edge], pts[(edge + 1) % n]
+        if dist(left, v_left) <= eps:
+            left = v_left
+        if dist(right, v_right) <= eps:
+            right = v_right
+        if abs(cross(left, right, root)) <= 10 * eps * dist(left, right):
+            # The root is on the entering edge's line. Inside the interval it is a vertex of the
+            # polygon and sees all of it. Outside, the path runs along the line to the nearer end and
+            # can only go on by turning there, when that end is a corner of the polygon.
+            if not _on_segment(root, left, right, eps * 10):
+                near_left = dist(root, left) <= dist(root, right)
+                k_near = edge if near_left else (edge + 1) % n
+                near = left if near_left else right
+                if near is not pts[k_near] or not corner[k_near]:
+                    continue
+                g = g + dist(root, near)
+                root, root_key = near, mesh.keys[poly][k_near]
+                if best_g.get(root_key, math.inf) + 1e-9 * max(1.0, g) < g:
+                    continue
+                best_g[root_key] = min(best_g.get(root_key, math.inf), g)
+                records.append((root, here, poly, None))
+                here = len(records) - 1
+            for k in range(n):
+                nb = nbs[k]
+                if k == edge or nb == _NO_NEIGHBOUR:
+                    continue
+                a, b = pts[k], pts[(k + 1) % n]
+                counter += 1
+                heapq.heappush(heap, (g + _h(root, b, a, goal), -g, counter, root, root_key, b, a, nb, twins[k], here))
+            continue
+        left_corner = left is v_left and corner[edge]
+        right_corner = right is v_right and corner[(edge + 1) % n]
+        g_left = g + dist(root, left) if left_corner else 0.0
+        g_right = g + dist(root, right) if right_corner else 0.0
+        key_left = mesh.keys[poly][edge]
+        key_right = mesh.keys[poly][(edge + 1) % n]
+        if left_corner:
+            if best_g.get(key_left, math.inf) + 1e-9 * max(1.0, g_left) < g_left:
+                left_corner = False
+            else:
+                best_g[key_left] = min(best_g.get(key_left, math.inf), g_left)
+        if right_corner:
+            if best_g.get(key_right, math.inf) + 1e-9 * max(1.0, g_right) < g_right:
+                right_corner = False
+            else:
+                best_g[key_right] = min(best_g.get(key_right, math.inf), g_right)
+        for step in range(1, n):
+            k = (edge + step) % n
+            nb = nbs[k]
+            if nb == _NO_NEIGHBOUR:
+                continue
+            a, b = pts[k], pts[(k + 1) % n]
+            ra, rb = cross(root, right, a), cross(root, right, b)
+            la, lb = cross(root, left, a), cross(root, left, b)
+            cuts = [0.0, 1.0]
+            if (ra < 0.0 < rb) or (rb < 0.0 < ra):
+                cuts.append(ra / (ra - rb))
+            if (la < 0.0 < lb) or (lb < 0.0 < la):
+                cuts.append(la / (la - lb))
+            cuts.sort()
+            for j in range(len(cuts) - 1):
+                t0, t1 = cuts[j], cuts[j + 1]
+                if t1 - t0 <= 1e-12:
+                    continue
+                p0 = a if t0 == 0.0 else (a[0] + (b[0] - a[0]) * t0, a[1] + (b[1] - a[1]) * t0)
+                p1 = b if t1 == 1.0 else (a[0] + (b[0] - a[0]) * t1, a[1] + (b[1] - a[1]) * t1)
+                if dist(p0, p1) <= eps:
+                    continue
+                tm = (t0 + t1) / 2.0
+                rm = ra + (rb - ra) * tm
+                lm = la + (lb - la) * tm
+                # Seen from the root, a successor's left end is toward b, its right toward a.
+                if rm < 0.0:
+                    if right_corner:
+                        counter += 1
+                        heapq.heappush(heap, (g_right + _h(right, p1, p0, goal), -g_right, counter, right, key_right,
+                                              p1, p0, nb, twins[k], here))
+                elif lm > 0.0:
+                    if left_corner:
+                        counter += 1
+                        heapq.heappush(heap, (g_left + _h(left, p1, p0, goal), -g_left, counter, left, key_left,
+                                              p1, p0, nb, twins[k], here))
+                else:
+                    counter += 1
+                    heapq.heappush(heap, (g + _h(root, p1, p0, goal), -g, counter, root, root_key, p1, p0, nb,
+                                          twins[k], here))
+    raise NavigationError("no route from the start to the goal on this level")
+
+
+def _on_segment(p: Point, a: Point, b: Point, eps: float) -> bool:
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length2 = dx * dx + dy * dy
+    if length2 <= 0.0:
+        return math.dist(p, a) <= eps
+    t = ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2
+    return -eps <= t * math.sqrt(length2) <= math.sqrt(length2) + eps
+
+
+def _fan(level: Level, mesh: Mesh, poly: int, p: Point) -> list[int]:
+    """``poly`` and the polygons around it that also hold ``p`` (on a shared edge or vertex)."""
+    out = [poly]
+    todo = [poly]
+    while todo:
+        u = todo.pop()
+        pts, nbs = mesh.points[u], mesh.neighbours[u]
+        n = len(pts)
+        for k in range(n):
+            v = nbs[k]
+            a, b = pts[k], pts[(k + 1) % n]
+            if v != _NO_NEIGHBOUR and v not in out and _on_segment(p, a, b, mesh.eps * 10) \
+                    and abs(_cross(a, b, p)) <= mesh.eps * 10 * max(1.0, math.dist(a, b)):
+                out.append(v)
+                todo.append(v)
+    return out
+
+
+def _bend(root: Point, left: Point, right: Point, goal: Point, eps: float) -> Point | None:
+    """Where a path from ``root`` through [left, right] to ``goal`` just beyond it turns (or None)."""
+    if abs(_cross(left, right, root)) <= 10 * eps * math.dist(left, right):
+        if _on_segment(root, left, right, eps * 10):
+            return None
+        return left if math.dist(root, left) <= math.dist(root, right) else right
+    if _cross(root, right, goal) < 0.0:
+        return right
+    if _cross(root, left, goal) > 0.0:
+        return left
+    return None
+
+
+def _finish(records: list[tuple[Point, int, int, Portal | None]], last: int, bend: Point | None,
+            goal: Point) -> AnyAnglePath:
+    """Walk the records back: the turning points and the polygons passed."""
+    points = [goal]
+    if bend is not None:
+        points.append(bend)
+    polys: list[int] = []
+    portals: list[Portal] = []
+    rec = last
+    while rec >= 0:
+        point, parent, poly, portal = records[rec]
+        if points[-1] != point:
+            points.append(point)
+        if not polys or polys[-1] != poly:
+            polys.append(poly)
+        if portal is not None:
+            portals.append(portal)
+        rec = parent
+    points.reverse()
+    polys.reverse()
+    portals.reverse()
+    return AnyAnglePath(points, polys, portals)
