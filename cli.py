@@ -351,45 +351,89 @@ _CORRIDOR_OPT = typer.Option(CorridorSearch.shortest, "--corridor", help="Path s
                              "corridors Detour's findPath picks, then the funnel).")
 
 
-def _path(level_file: Path, start: list[float] | None, goal: list[float] | None, animset: Path | None,
-          fmt: TextOrJson, plot: Path | None, up: str, cell_size: float, min_segment: float | None,
-          corridor: CorridorSearch = CorridorSearch.shortest) -> int:
-    import json
+_RADIUS_OPT = typer.Option(None, "--radius", help="Clearance kept from walls, in metres, on grid maps and "
+                           "polylines (default: the set's character radius where it has one, else 0; navmeshes "
+                           "from Recast are eroded when baked and take 0).")
+_EXTENTS_OPT = typer.Option(None, "--extents", help="Half-extents X,Y,Z, in the level's axes, of the box an end is "
+                            "looked for in, as Detour's findNearestPoly (default 2,4,2 on navmeshes, Y up; grid "
+                            "maps and polylines: the point must be on the walkable area).")
+
+
+def _nav_settings(level: Any, tables: Any, radius: float | None, extents: str | None) -> tuple[float, Any]:
+    """The clearance radius (metres) and the locate extents a command searches with."""
+    import math
 
     from toolkit.errors import UsageError
+    from toolkit.navigation import Extents, character_radius
+
+    if radius is not None and not (math.isfinite(radius) and radius >= 0):
+        raise UsageError(f"--radius must be a finite number >= 0, not {radius:g}")
+    if radius is None:
+        radius = (character_radius(tables) or 0.0) if level.kind == "grid" else 0.0
+    box = None
+    if extents is not None:
+        try:
+            x, y, z = (float(v) for v in extents.split(","))
+        except ValueError:
+            raise UsageError(f"--extents must be X,Y,Z (three numbers), not {extents!r}") from None
+        if not all(math.isfinite(v) and v >= 0 for v in (x, y, z)):
+            raise UsageError(f"--extents must be finite numbers >= 0, not {extents!r}")
+        plan = (x, z, y) if level.kind == "navmesh" and level.up == "y" else (x, y, z)
+        box = Extents(plan[0] * level.scale, plan[1] * level.scale, plan[2] * level.scale)
+    return radius, box
+
+
+def _path(level_file: Path, start: list[float] | None, goal: list[float] | None, animset: Path | None,
+          fmt: TextOrJson, plot: Path | None, up: str, cell_size: float, min_segment: float | None,
+          corridor: CorridorSearch = CorridorSearch.shortest, radius: float | None = None,
+          extents: str | None = None, queries: Path | None = None) -> int:
+    import json
+
+    from toolkit.errors import NavigationError, UsageError
     from toolkit.navigation import ProcessOptions, load_level, load_polyline, path_from_polyline, path_on_level
 
     tables = _tables_for(animset)
     overrides = {"min_segment": min_segment} if min_segment is not None else {}
     options = ProcessOptions.from_tables(tables, **overrides)
+    if queries is not None:
+        if level_file.suffix.lower() == ".json" or start is not None or goal is not None:
+            raise UsageError("--queries takes the ends from its file: give a .obj or .map level and no --from/--to")
+        level = load_level(level_file, up=up, cell_size=cell_size)
+        rad, box = _nav_settings(level, tables, radius, extents)
+        results = []
+        for a, b in _read_queries(queries):
+            try:
+                one = path_on_level(level, a, b, options, corridor=corridor.value, radius=rad, extents=box)
+                results.append(_path_doc(one, options))
+            except NavigationError as exc:
+                results.append({"error": str(exc)})
+        typer.echo('{"results": [\n' + ",\n".join(json.dumps(r) for r in results) + "\n]}")
+        return 1 if any("error" in r for r in results) else 0
     if level_file.suffix.lower() == ".json":
-        result = path_from_polyline(load_polyline(level_file), options)
+        poly = load_polyline(level_file)
+        rad = radius if radius is not None else 0.0
+        result = path_from_polyline(poly, options, radius=_nav_settings(poly.level, tables, rad, None)[0])
     else:
         if start is None or goal is None:
             raise UsageError("give --from X,Y[,Z] and --to X,Y[,Z] (a polyline .json needs neither)")
         level = load_level(level_file, up=up, cell_size=cell_size)
-        result = path_on_level(level, start, goal, options, corridor=corridor.value)
+        rad, box = _nav_settings(level, tables, radius, extents)
+        result = path_on_level(level, start, goal, options, corridor=corridor.value, radius=rad, extents=box)
     level, path = result.level, result.path
     for warning in level.warnings:
         typer.echo(f"warning: {warning}", err=True)
-
-    def coords(point: Any, height: float | None) -> list[float]:
-        return [round(v, 6) for v in level.to_level(point, height if level.kind == "navmesh" else None)]
-
-    points = [coords(p, h) for p, h in zip(path.points, path.heights, strict=True)]
-    raw = [coords(p, h) for p, h in zip(result.raw.points, result.raw.heights or [0.0] * len(result.raw.points),
-                                        strict=True)]
-    length = round(path.length / level.scale, 6)
+    doc = _path_doc(result, options)
     if fmt is TextOrJson.json:
-        doc = {"points": points, "corridor": path.corridor, "length": length,
-               "flags": [sorted(f) for f in path.flags], "raw_points": raw,
-               "min_segment_m": options.min_segment, "notes": path.notes}
         typer.echo("{\n" + ",\n".join(f" {json.dumps(k)}: {json.dumps(v)}" for k, v in doc.items()) + "\n}")
     else:
-        typer.echo(f"path on {level_file.name} ({level.kind}, {len(level.polys)} polygons): {len(points)} points, "
-                   f"{length:g} long, corridor of {len(path.corridor)} polygons; minimum segment "
-                   f"{options.min_segment:g} m")
-        for i, (p, f) in enumerate(zip(points, path.flags, strict=True)):
+        unit = "cells" if level.kind == "grid" else "m"
+        metres = f" ({path.length:g} m)" if level.kind == "grid" and level.scale != 1.0 else ""
+        count = len(path.corridor)
+        typer.echo(f"path on {level_file.name} ({level.kind}, {_plural(len(level.polys), 'polygon')}): "
+                   f"{_plural(len(doc['points']), 'point')}, {doc['length']:g} {unit} long{metres}, corridor of "
+                   f"{_plural(count, 'polygon')}; minimum segment {options.min_segment:g} m"
+                   + (f"; clearance {doc['radius_m']:g} m" if doc["radius_m"] else ""))
+        for i, (p, f) in enumerate(zip(doc["points"], path.flags, strict=True)):
             tags = f"  [{', '.join(sorted(f))}]" if f else ""
             typer.echo(f"  {i:>3}  " + "  ".join(f"{v:>10.3f}" for v in p) + tags)
         for note in path.notes:
@@ -398,9 +442,60 @@ def _path(level_file: Path, start: list[float] | None, goal: list[float] | None,
         from toolkit.navigation.plot import plot_path
 
         plot_path(level, result.raw.points, path.points, path.flags, path.corridor, plot,
-                  f"{level_file.name}: {length:g} long")
+                  f"{level_file.name}: {doc['length']:g} long")
         typer.echo(f"wrote {plot}", err=True)
     return 0
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n:,} {word}" + ("" if n == 1 else "s")
+
+
+def _path_doc(result: Any, options: Any) -> dict[str, Any]:
+    """One path answer, as ``path -f json`` prints it."""
+    level, path = result.level, result.path
+
+    def coords(point: Any, height: float | None) -> list[float]:
+        return [round(v, 6) for v in level.to_level(point, height if level.kind == "navmesh" else None)]
+
+    raw_heights = result.raw.heights or [0.0] * len(result.raw.points)
+    return {"points": [coords(p, h) for p, h in zip(path.points, path.heights, strict=True)],
+            "corridor": path.corridor, "length": round(path.length / level.scale, 6),
+            "flags": [sorted(f) for f in path.flags],
+            "raw_points": [coords(p, h) for p, h in zip(result.raw.points, raw_heights, strict=True)],
+            "min_segment_m": options.min_segment, "radius_m": result.radius, "notes": path.notes}
+
+
+def _read_queries(path: Path) -> list[tuple[list[float], list[float]]]:
+    """The queries of a ``--queries`` file: a JSON list of {"from": [x, y(, z)], "to": [...]}."""
+    import json
+    import math
+
+    from toolkit.errors import InputError
+    from toolkit.io import read_input
+
+    data = read_input(path, "queries file", 64 * 1024 * 1024)
+    try:
+        doc = json.loads(data.decode("utf-8-sig"))
+    except UnicodeDecodeError:
+        raise InputError(f"{path}: not UTF-8 text") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{path}:{exc.lineno}:{exc.colno}: invalid JSON: {exc.msg}") from None
+    except RecursionError:
+        raise InputError(f"{path}: JSON nested too deeply") from None
+    if not isinstance(doc, list):
+        raise InputError(f"{path}: a queries file is a JSON list of {{\"from\": [x, y], \"to\": [x, y]}}")
+    out = []
+    for i, item in enumerate(doc):
+        ends = []
+        for key in ("from", "to"):
+            value = item.get(key) if isinstance(item, dict) else None
+            if not (isinstance(value, list) and len(value) in (2, 3) and all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)):
+                raise InputError(f"{path}: query {i}: {key!r} must be [x, y] or [x, y, z] with finite numbers")
+            ends.append([float(v) for v in value])
+        out.append((ends[0], ends[1]))
+    return out
 
 
 @app.command()
@@ -418,11 +513,16 @@ def path(
     cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
     min_segment: float | None = typer.Option(None, "--min-segment", help="Override the minimum segment (m)."),
     corridor: CorridorSearch = _CORRIDOR_OPT,
+    radius: float | None = _RADIUS_OPT,
+    extents: str | None = _EXTENTS_OPT,
+    queries: Path | None = typer.Option(None, "--queries", help="Answer many queries in one run: a JSON list of "
+                                        "{\"from\": [x, y(, z)], \"to\": [...]}; prints {\"results\": [...]}, "
+                                        "each a path answer (as -f json) or {\"error\": ...}, in order."),
 ) -> None:
     """Find the path on a level and shape it for animations (points and corridor)."""
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _path(level, start_xy, goal_xy, animset, fmt, plot, up, cell_size, min_segment,
-                                       corridor))
+                                       corridor, radius, extents, queries))
     raise typer.Exit(code)
 
 
@@ -432,7 +532,8 @@ _KIND_COLOURS = {"pretransfer": "#2e7d32", "transfer": "#1565c0", "posttransfer"
 
 def _resolve(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
              path_file: Path | None, up: str, cell_size: float,
-             corridor: CorridorSearch = CorridorSearch.shortest) -> tuple[Any, Any, str]:
+             corridor: CorridorSearch = CorridorSearch.shortest, radius: float | None = None,
+             extents: str | None = None) -> tuple[Any, Any, str]:
     """Tables, the processed path on its level, and a name for it (shared by plan and simulate)."""
     from toolkit.errors import UsageError
     from toolkit.navigation import ProcessOptions, load_level, load_polyline, path_from_polyline, path_on_level
@@ -443,7 +544,9 @@ def _resolve(animset: Path | None, level_file: Path | None, start: list[float] |
     if path_file is not None:
         if level_file is not None:
             raise UsageError("give either --path or --level, not both")
-        return tables, path_from_polyline(load_polyline(path_file), options), path_file.name
+        poly = load_polyline(path_file)
+        rad = _nav_settings(poly.level, tables, radius if radius is not None else 0.0, None)[0]
+        return tables, path_from_polyline(poly, options, radius=rad), path_file.name
     if level_file is None:
         level_file = bundled_level(DEFAULT_LEVEL)
         start = start or DEFAULT_FROM
@@ -451,17 +554,21 @@ def _resolve(animset: Path | None, level_file: Path | None, start: list[float] |
     if start is None or goal is None:
         raise UsageError("give --from X,Y[,Z] and --to X,Y[,Z] with --level")
     level = load_level(level_file, up=up, cell_size=cell_size)
-    return tables, path_on_level(level, start, goal, options, corridor=corridor.value), level_file.name
+    rad, box = _nav_settings(level, tables, radius, extents)
+    return tables, path_on_level(level, start, goal, options, corridor=corridor.value, radius=rad,
+                                 extents=box), level_file.name
 
 
 def _plan(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
           path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
-          cell_size: float, corridor: CorridorSearch = CorridorSearch.shortest) -> int:
+          cell_size: float, corridor: CorridorSearch = CorridorSearch.shortest, radius: float | None = None,
+          extents: str | None = None) -> int:
     import json
 
     from toolkit.planning import plan_path
 
-    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor)
+    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
+                                     extents)
     level, path = result.level, result.path
     plan = plan_path(tables, path.points, path.flags, start_state=start_state)
 
@@ -538,11 +645,13 @@ def plan(
     up: str = _UP_OPT,
     cell_size: float = _CELL_OPT,
     corridor: CorridorSearch = _CORRIDOR_OPT,
+    radius: float | None = _RADIUS_OPT,
+    extents: str | None = _EXTENTS_OPT,
 ) -> None:
     """Plan the action stack that follows a path and stops exactly at the goal."""
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _plan(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot, up,
-                                       cell_size, corridor))
+                                       cell_size, corridor, radius, extents))
     raise typer.Exit(code)
 
 
@@ -659,7 +768,8 @@ def _obstacle(value: str) -> tuple[float, float, float]:
 def _simulate(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
               path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
               cell_size: float, dt: float, obstacles: list[tuple[float, float, float]], trace: Path | None,
-              corridor: CorridorSearch = CorridorSearch.shortest) -> int:
+              corridor: CorridorSearch = CorridorSearch.shortest, radius: float | None = None,
+              extents: str | None = None) -> int:
     import json
 
     from toolkit.errors import UsageError
@@ -669,7 +779,8 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
 
     if not (0 < dt <= 0.5):
         raise UsageError(f"--dt must be in (0, 0.5] seconds, not {dt}")
-    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor)
+    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
+                                     extents)
     level, path = result.level, result.path
     plan = plan_path(tables, path.points, path.flags, start_state=start_state)
     scale = level.scale
@@ -741,12 +852,14 @@ def simulate(
     trace: Path | None = typer.Option(None, "--trace", help="Per-frame CSV: clip, time, position, heading, speed "
                                       "scale, playback rate, foot contacts."),
     corridor: CorridorSearch = _CORRIDOR_OPT,
+    radius: float | None = _RADIUS_OPT,
+    extents: str | None = _EXTENTS_OPT,
 ) -> None:
     """Play the plan frame by frame and report how close the character came to where it was asked to go."""
     start_xy, goal_xy = _coords(start), _coords(goal)
     obstacles = [_obstacle(o) for o in (obstacle or [])]
     code = _guarded(ctx, lambda: _simulate(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot,
-                                           up, cell_size, dt, obstacles, trace, corridor))
+                                           up, cell_size, dt, obstacles, trace, corridor, radius, extents))
     raise typer.Exit(code)
 
 

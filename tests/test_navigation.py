@@ -629,3 +629,219 @@ def test_result_finishes_an_unfinished_query():
     query = PathQuery(level, a, b)
     assert query.update(2) is False
     assert query.result().points == find_path(level, a, b).points and query.done
+
+
+# -- Detour's query tolerance ---------------------------------------------------------------------------
+
+RAMP = """v 0 0 0
+v 10 7 0
+v 10 7 4
+v 0 0 4
+v 10 7 0
+v 20 7 0
+v 20 7 4
+v 10 7 4
+f 1 4 3 2
+f 5 8 7 6
+"""
+
+
+def test_points_are_located_like_detours_find_nearest_poly(tmp_path):
+    from toolkit.navigation import locate
+    from toolkit.navigation.search import Extents
+
+    level = load_obj(obj(tmp_path, RAMP))  # a ramp rising 7 m over 10 m, then a flat 7 m up
+    # Over the ramp, 2.07 m above its surface: within the ramp's own span (0..7) widened by 4 up.
+    at = locate(level, (5.0, 2.0), 3.5 + 2.07)
+    assert at.poly == 0 and at.point == (5.0, 2.0) and at.height == pytest.approx(3.5)
+    # Beside the mesh (1 m off in plan): the nearest point in 3D wins, the ramp's (9, 0) at 6.3 m
+    # (1.22 m away) over the flat's (10, 0) at 7 m (1.41 m away).
+    near = locate(level, (9.0, -1.0), 7.0)
+    assert near.poly == 0 and near.point == (9.0, 0.0) and near.height == pytest.approx(6.3)
+    # Off the mesh by 1.5 m in plan: moved to the nearest edge point.
+    off = locate(level, (25.0 - 3.5, 5.5), 7.0)
+    assert off.poly == 1 and off.point == (20.0, 4.0)
+    with pytest.raises(NavigationError, match=r"the goal \(23, 7, 2\) is off the walkable area \(nothing "
+                                              r"within 2 x 2 in plan, 4 up: --extents\)"):
+        locate(level, (23.0, 2.0), 7.0, "goal")
+    assert locate(level, (23.0, 2.0), 7.0, "goal", Extents(3.5, 3.5, 1.0)).point == (20.0, 2.0)
+    with pytest.raises(NavigationError, match="the floor there is 12.00 away in height"):
+        locate(level, (15.0, 2.0), 19.0)
+    with pytest.raises(ValueError, match="extents must be finite"):
+        Extents(-1.0, 2.0, 2.0)
+
+
+def test_grid_maps_need_exact_points_unless_extents_are_given():
+    from toolkit.navigation import locate
+    from toolkit.navigation.search import Extents
+
+    level = load_grid_map(DATA / "arena.map")
+    with pytest.raises(NavigationError, match=r"off the walkable area \(give --extents"):
+        locate(level, (0.5, 0.5))
+    snapped = locate(level, (0.5, 0.5), extents=Extents(2.0, 2.0, 0.0))
+    assert snapped.poly in level.polygons_at(snapped.point)
+    assert 0 < math.dist(snapped.point, (0.5, 0.5)) <= 2 * math.sqrt(2)
+
+
+# -- clearance --------------------------------------------------------------------------------------------
+
+def _segment_box_distance(a, b, box) -> float:
+    """Euclidean distance between segment a-b and an axis-aligned box (x0, y0, x1, y1); 0 when they meet."""
+    x0, y0, x1, y1 = box
+    # Liang-Barsky: does the segment enter the box?
+    t0, t1 = 0.0, 1.0
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    inside = True
+    for p, q in ((-dx, a[0] - x0), (dx, x1 - a[0]), (-dy, a[1] - y0), (dy, y1 - a[1])):
+        if p == 0:
+            if q < 0:
+                inside = False
+                break
+        else:
+            t = q / p
+            if p < 0:
+                t0 = max(t0, t)
+            else:
+                t1 = min(t1, t)
+    if inside and t0 <= t1:
+        return 0.0
+
+    def point_box(px, py):
+        return math.hypot(max(x0 - px, 0.0, px - x1), max(y0 - py, 0.0, py - y1))
+
+    def point_segment(px, py):
+        length2 = dx * dx + dy * dy
+        t = 0.0 if length2 == 0 else min(1.0, max(0.0, ((px - a[0]) * dx + (py - a[1]) * dy) / length2))
+        return math.hypot(a[0] + dx * t - px, a[1] + dy * t - py)
+
+    return min(point_box(*a), point_box(*b), *(point_segment(x, y) for x in (x0, x1) for y in (y0, y1)))
+
+
+def _clearance(passable: np.ndarray, points) -> float:
+    rows, cols = passable.shape
+    walls = [(c, r, c + 1, r + 1) for r, c in np.argwhere(~passable)]
+    walls += [(-1, -1, cols + 1, 0), (-1, rows, cols + 1, rows + 1), (-1, 0, 0, rows), (cols, 0, cols + 1, rows)]
+    boxes = np.array(walls, dtype=float)
+    best = math.inf
+    for a, b in zip(points, points[1:], strict=False):
+        near = boxes[(boxes[:, 0] - 1 <= max(a[0], b[0])) & (boxes[:, 2] + 1 >= min(a[0], b[0]))
+                     & (boxes[:, 1] - 1 <= max(a[1], b[1])) & (boxes[:, 3] + 1 >= min(a[1], b[1]))]
+        best = min([best, *(_segment_box_distance(a, b, tuple(w)) for w in near.tolist())])
+    return best
+
+
+def test_box_distance_itself():
+    assert _segment_box_distance((0, 0), (3, 0), (1, -1, 2, 1)) == 0.0
+    assert _segment_box_distance((0, 2), (3, 2), (1, -1, 2, 1)) == pytest.approx(1.0)
+    assert _segment_box_distance((0, 3), (3, 0), (2, 2, 3, 3)) == pytest.approx(math.sqrt(0.5))
+
+
+@pytest.mark.parametrize("name", ["arena", "den312d"])
+def test_paths_with_a_radius_keep_it_from_every_wall(name):
+    level = load_grid_map(DATA / f"{name}.map")
+    for i, ((sx, sy, gx, gy), _) in enumerate(scenarios(name)):
+        if i % 2:
+            continue
+        a, b = (sx + 0.5, sy + 0.5), (gx + 0.5, gy + 0.5)
+        path = find_path(level, a, b, radius=0.3)
+        assert _clearance(level.passable, path.points) >= 0.3 - 1e-9, (sx, sy, gx, gy)
+        assert path.length >= find_path(level, a, b).length - 1e-9
+
+
+def test_clearance_on_an_open_map_costs_little_and_starts_near_walls_are_refused():
+    from toolkit.navigation import PathQuery
+
+    passable = np.ones((60, 60), dtype=bool)
+    passable[20:40, 28:32] = False  # one pillar in an open yard
+    level = grid_level(passable)
+    a, b = (30.0, 5.0), (30.0, 55.0)
+    free, kept = find_path(level, a, b), find_path(level, a, b, radius=0.3)
+    assert _clearance(passable, kept.points) == pytest.approx(0.3)
+    assert free.length < kept.length <= free.length * 1.02
+    query = PathQuery(level, (27.8, 30.0), b, radius=0.3)
+    with pytest.raises(NavigationError, match=r"the start \(27.8, 30\) is closer than the radius 0.3 to a wall"):
+        query.result()
+    assert query.level is not level and query.level.kind == "grid"
+    with pytest.raises(ValueError, match="radius must be"):
+        PathQuery(level, a, b, radius=-1.0)
+
+
+def test_a_radius_on_a_navmesh_or_a_corridor_is_refused_and_the_open_plane_ignores_it(tmp_path):
+    from toolkit.errors import UsageError
+    from toolkit.navigation import clearance_level
+
+    with pytest.raises(UsageError, match="Recast navmeshes are eroded"):
+        find_path(load_obj(DATA / "nav_test.navmesh.obj"), (51.57069, -43.30015), (29.76069, -15.25015),
+                  radius=0.3)
+    open_plane = load_polyline(write_json(tmp_path / "p.json", [[0, 0], [5, 0]])).level
+    assert clearance_level(open_plane, 0.3) is open_plane
+
+
+# -- the CLI's navigation options ----------------------------------------------------------------------------
+
+def write_json(path: Path, doc) -> Path:
+    path.write_text(json.dumps(doc))
+    return path
+
+
+def test_cli_path_answers_many_queries_in_order(tmp_path):
+    queries = write_json(tmp_path / "q.json", [{"from": [3.5, 3.5], "to": [40.5, 40.5]},
+                                                {"from": [0.5, 0.5], "to": [4.5, 4.5]},
+                                                {"from": [20.5, 20.5], "to": [3.5, 3.5]}])
+    result = run("path", str(DATA / "arena.map"), "--queries", str(queries))
+    assert result.exit_code == 1  # one query has no answer
+    doc = json.loads(result.stdout)["results"]
+    assert [("error" in r) for r in doc] == [False, True, False]
+    one = json.loads(run("path", str(DATA / "arena.map"), "--from", "20.5,20.5", "--to", "3.5,3.5",
+                         "-f", "json").stdout)
+    assert doc[2] == one
+    assert doc[1]["error"].startswith("the start (0.5, 0.5) is off the walkable area")
+    bad = write_json(tmp_path / "bad.json", [{"from": [1, 2], "to": "x"}])
+    result = run("path", str(DATA / "arena.map"), "--queries", str(bad))
+    assert result.exit_code == 2 and "query 0: 'to' must be [x, y] or [x, y, z]" in result.output
+
+
+def test_cli_path_radius_and_extents_options():
+    args = ["path", str(DATA / "arena.map"), "--from", "3.5,3.5", "--to", "40.5,40.5", "-f", "json"]
+    kept = json.loads(run(*args, "--radius", "0.3").stdout)
+    assert kept["radius_m"] == 0.3 and kept["length"] > json.loads(run(*args).stdout)["length"]
+    snapped = run("path", str(DATA / "arena.map"), "--from", "0.5,0.5", "--to", "40.5,40.5", "--extents", "2,2,0")
+    assert snapped.exit_code == 0, snapped.output
+    for bad, message in ((["--radius", "-1"], "--radius must be a finite number >= 0"),
+                         (["--extents", "1,2"], "--extents must be X,Y,Z"),
+                         (["--extents", "1,nan,2"], "--extents must be finite numbers >= 0")):
+        result = run(*args, *bad)
+        assert result.exit_code == 2 and message in result.output
+    navmesh = run("path", str(DATA / "nav_test.navmesh.obj"), "--from", "51.57,-3.29,-43.3",
+                  "--to", "29.76,-0.89,-15.25", "--radius", "0.5")
+    assert navmesh.exit_code == 2 and "Recast navmeshes are eroded" in navmesh.output
+    plan = run("plan", "--level", str(DATA / "arena.map"), "--from", "3.5,3.5", "--to", "40.5,40.5",
+               "--radius", "0.3", "--cell-size", "1", "-f", "json")
+    assert plan.exit_code == 0, plan.output
+
+
+def test_cli_path_text_says_its_units_and_counts_in_the_singular():
+    result = run("path", str(DATA / "arena.map"), "--from", "3.5,3.5", "--to", "4.5,3.5")
+    assert result.exit_code == 0, result.output
+    assert " 2 points, 1 cells long, corridor of 1 polygon;" in result.stdout
+    metres = run("path", str(DATA / "arena.map"), "--from", "3.5,3.5", "--to", "5.5,3.5", "--cell-size", "0.5")
+    assert "2 cells long (1 m)" in metres.stdout
+    navmesh = run("path", str(DATA / "nav_test.navmesh.obj"), "--from", "51.57,-3.29,-43.3",
+                  "--to", "29.76,-0.89,-15.25")
+    assert " m long, corridor of " in navmesh.stdout
+
+
+def test_a_path_exactly_through_mesh_vertices_reports_the_polygons_it_crosses(tmp_path):
+    n = 6
+    lines = [f"v {i} 0 {j}" for j in range(n + 1) for i in range(n + 1)]
+    for j in range(n):
+        for i in range(n):
+            a, b, c, d = j * (n + 1) + i + 1, j * (n + 1) + i + 2, (j + 1) * (n + 1) + i + 2, (j + 1) * (n + 1) + i + 1
+            lines += [f"f {a} {b} {c}", f"f {a} {c} {d}"]
+    level_file = obj(tmp_path, "\n".join(lines) + "\n", "triangles.obj")
+    result = run("path", str(level_file), "--from", "0.2,0,0.2", "--to", "5.8,0,5.8", "-f", "json")
+    corridor = json.loads(result.stdout)["corridor"]
+    assert corridor[0] == 0 and corridor[-1] == 2 * (n * n) - 2 and len(corridor) >= 2 * n - 1
+    level = load_obj(level_file)
+    for u, v in zip(corridor, corridor[1:], strict=False):
+        assert any(p.neighbour == v for p in level.portals[u])

@@ -202,10 +202,25 @@ class AnyAnglePath:
     portals: list[Portal]
 
 
-def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point,
-                   goal_poly: int) -> Generator[None, None, AnyAnglePath]:
+def straight_polys(level: Level, p: Point, p_poly: int, q: Point, q_poly: int) -> list[int] | None:
+    """The polygons the straight segment p -> q runs through, or None when it leaves the walkable
+    area: the shortest path, searched only as far as paths of the segment's own length."""
+    steps = polyanya_steps(level, p, p_poly, q, q_poly, max_length=math.dist(p, q) * (1 + 1e-9) + 1e-9)
+    try:
+        while True:
+            next(steps)
+    except StopIteration as stop:
+        path: AnyAnglePath = stop.value
+        return path.polys if len(path.points) <= 2 else None
+    except NavigationError:
+        return None
+
+
+def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goal_poly: int,
+                   max_length: float = math.inf) -> Generator[None, None, AnyAnglePath]:
     """Polyanya from ``start`` (in ``start_poly``) to ``goal`` (in ``goal_poly``); one node
-    expansion per step. Returns the shortest path, or raises ``NavigationError``."""
+    expansion per step. Returns the shortest path, or raises ``NavigationError`` (also when it is
+    longer than ``max_length``)."""
     mesh = build_mesh(level)
     eps = mesh.eps
     starts = _fan(level, mesh, start_poly, start)
@@ -236,6 +251,8 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point,
     while heap:
         f, g, _, root, root_key, left, right, poly, edge, rec = heapq.heappop(heap)
         g = -g  # stored negated: among equal f, the node further along first
+        if f > max_length:
+            break
         yield
         if edge == _FINAL:
             return _finish(records, rec, left, goal)

@@ -86,6 +86,10 @@ class Level:
     """Grid maps: (rows, cols) polygon id of each cell, -1 where blocked."""
     passable: np.ndarray | None = None
     """Grid maps: (rows, cols) True where the cell is passable."""
+    cell_xs: np.ndarray | None = None
+    """Grid levels: the plan x of each column border (cols + 1; uneven after erosion)."""
+    cell_ys: np.ndarray | None = None
+    """Grid levels: the plan y of each row border (rows + 1)."""
     _boxes: np.ndarray | None = field(default=None, repr=False)
 
     # -- coordinates ----------------------------------------------------------------------------
@@ -149,15 +153,16 @@ class Level:
 
     def polygons_at(self, p: Point) -> list[int]:
         """Every polygon whose plan area holds ``p`` (several where floors overlap)."""
-        if self.grid is not None:
-            col, row = int(math.floor(p[0] / self.scale)), int(math.floor(p[1] / self.scale))
-            hits = []
+        if self.grid is not None and self.cell_xs is not None and self.cell_ys is not None:
             rows, cols = self.grid.shape
+            xs, ys = self.cell_xs, self.cell_ys
             # A point on a cell border belongs to the cells on both sides.
-            for r in {row, int(math.floor(p[1] / self.scale - 1e-9))}:
-                for c in {col, int(math.floor(p[0] / self.scale - 1e-9))}:
-                    if 0 <= r < rows and 0 <= c < cols and self.grid[r, c] >= 0:
-                        hits.append(int(self.grid[r, c]))
+            cs = {int(np.searchsorted(xs, p[0] + 1e-9 * self.scale, "right")) - 1,
+                  int(np.searchsorted(xs, p[0] - 1e-9 * self.scale, "left")) - 1}
+            rs = {int(np.searchsorted(ys, p[1] + 1e-9 * self.scale, "right")) - 1,
+                  int(np.searchsorted(ys, p[1] - 1e-9 * self.scale, "left")) - 1}
+            hits = [int(self.grid[r, c]) for r in rs for c in cs
+                    if 0 <= r < rows and 0 <= c < cols and self.grid[r, c] >= 0]
             return sorted(set(hits))
         b = self.boxes()
         candidates = np.flatnonzero((b[:, 0] <= p[0] + 1e-7) & (b[:, 2] >= p[0] - 1e-7)

@@ -164,73 +164,104 @@ def load_grid_map(path: str | Path, *, cell_size: float = 1.0) -> Level:
 
 
 def grid_level(passable: np.ndarray, *, cell_size: float = 1.0, source: str = "") -> Level:
-    """A level from a boolean grid (rows, cols): maximal rectangles of passable cells."""
+    """A level from a boolean grid (rows, cols): passable runs of each row, merged down the rows
+    while they span the same columns (convex rectangles; linear time, numpy throughout)."""
     rows, cols = passable.shape
-    owner = np.full((rows, cols), -1, dtype=np.int32)
-    rects: list[tuple[int, int, int, int]] = []  # col0, row0, col1 (exclusive), row1 (exclusive)
-    free = passable.copy()
-    for r in range(rows):
-        c = 0
-        row = free[r]
-        while c < cols:
-            if not row[c]:
-                c += 1
-                continue
-            c1 = c
-            while c1 < cols and row[c1]:
-                c1 += 1
-            r1 = r + 1
-            while r1 < rows and free[r1, c:c1].all():
-                r1 += 1
-            rid = len(rects)
-            rects.append((c, r, c1, r1))
-            owner[r:r1, c:c1] = rid
-            free[r:r1, c:c1] = False
-            c = c1
-    verts: list[tuple[float, float, float]] = []
-    polys: list[tuple[int, ...]] = []
-    for c0, r0, c1, r1 in rects:
-        base = len(verts)
-        # Counter-clockwise in plan with x = column, y = row.
-        verts += [(c0 * cell_size, r0 * cell_size, 0.0), (c1 * cell_size, r0 * cell_size, 0.0),
-                  (c1 * cell_size, r1 * cell_size, 0.0), (c0 * cell_size, r1 * cell_size, 0.0)]
-        polys.append((base, base + 1, base + 2, base + 3))
-    level = Level(kind="grid", verts=np.array(verts, dtype=np.float64).reshape(-1, 3), polys=polys,
-                  flags=[frozenset()] * len(polys), scale=cell_size, source=source, grid=owner,
-                  passable=passable)
-    if not polys:
-        raise InputError(f"{source}: no passable cell ('.', 'G' or 'S') in the map")
-    _grid_portals(level, rects, owner, cell_size)
+    xs = np.arange(cols + 1, dtype=np.float64) * cell_size
+    ys = np.arange(rows + 1, dtype=np.float64) * cell_size
+    level = rect_level(passable, xs, ys, kind="grid", scale=cell_size, source=source)
+    level.passable = passable
     return level
 
 
-def _grid_portals(level: Level, rects: list[tuple[int, int, int, int]], owner: np.ndarray,
-                  cell_size: float) -> None:
-    """Portals between rectangles from cell adjacency (exact, and linear in the map size)."""
+def rect_level(free: np.ndarray, xs: np.ndarray, ys: np.ndarray, *, kind: str, scale: float,
+               source: str) -> Level:
+    """A level of rectangles from a boolean grid whose column c spans [xs[c], xs[c + 1]] and row r
+    [ys[r], ys[r + 1]] (metres)."""
+    rows, cols = free.shape
+    padded = np.zeros((rows, cols + 2), dtype=np.int8)
+    padded[:, 1:-1] = free
+    step = np.diff(padded, axis=1)
+    run_r, run_c0 = np.nonzero(step == 1)
+    _, run_c1 = np.nonzero(step == -1)  # row-major order: the ends pair with the starts
+    if not len(run_r):
+        raise InputError(f"{source}: no passable cell ('.', 'G' or 'S') in the map")
+    # Runs spanning the same columns in consecutive rows are one rectangle.
+    order = np.lexsort((run_r, run_c1, run_c0))
+    r_s, c0_s, c1_s = run_r[order], run_c0[order], run_c1[order]
+    new = np.ones(len(order), dtype=bool)
+    new[1:] = (c0_s[1:] != c0_s[:-1]) | (c1_s[1:] != c1_s[:-1]) | (r_s[1:] != r_s[:-1] + 1)
+    rect_of_sorted = np.cumsum(new) - 1
+    count = int(rect_of_sorted[-1]) + 1
+    first = np.flatnonzero(new)
+    last = np.append(first[1:], len(order)) - 1
+    rc0, rc1, rr0, rr1 = c0_s[first], c1_s[first], r_s[first], r_s[last] + 1
+    # Number the rectangles in reading order (top row first, then left to right).
+    reading = np.lexsort((rc0, rr0))
+    renumber = np.empty(count, dtype=np.int64)
+    renumber[reading] = np.arange(count)
+    rc0, rc1, rr0, rr1 = rc0[reading], rc1[reading], rr0[reading], rr1[reading]
+    owner = np.full((rows, cols), -1, dtype=np.int32)
+    run_rect = np.empty(len(order), dtype=np.int64)
+    run_rect[order] = renumber[rect_of_sorted]
+    # Paint each run with its rectangle: a difference array along the row.
+    paint = np.zeros((rows, cols + 1), dtype=np.int64)
+    np.add.at(paint, (run_r, run_c0), run_rect + 1)
+    np.add.at(paint, (run_r, run_c1), -(run_rect + 1))
+    owner[:] = (np.cumsum(paint, axis=1)[:, :cols] - 1).astype(np.int32)
+    verts = np.zeros((count * 4, 3))
+    x0, x1, y0, y1 = xs[rc0], xs[rc1], ys[rr0], ys[rr1]
+    # Counter-clockwise in plan with x = column, y = row.
+    verts[0::4, 0], verts[0::4, 1] = x0, y0
+    verts[1::4, 0], verts[1::4, 1] = x1, y0
+    verts[2::4, 0], verts[2::4, 1] = x1, y1
+    verts[3::4, 0], verts[3::4, 1] = x0, y1
+    base = np.arange(count) * 4
+    polys: list[tuple[int, ...]] = list(zip(base.tolist(), (base + 1).tolist(), (base + 2).tolist(),
+                                            (base + 3).tolist(), strict=True))
+    no_flags: frozenset[str] = frozenset()
+    level = Level(kind=kind, verts=verts, polys=polys, flags=[no_flags] * count, scale=scale, source=source,
+                  grid=owner, cell_xs=xs, cell_ys=ys)
+    _grid_portals(level, owner, xs, ys)
+    return level
+
+
+def _grid_portals(level: Level, owner: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> None:
+    """Portals between rectangles from cell adjacency (exact, linear in the map size)."""
     from .level import Portal
 
-    rows, cols = owner.shape
-    spans: dict[tuple[int, int, str], list[int]] = {}
-    # Vertical borders between column c-1 and c; horizontal borders between row r-1 and r.
-    left, right = owner[:, :-1], owner[:, 1:]
-    for r, c in zip(*np.nonzero((left >= 0) & (right >= 0) & (left != right)), strict=True):
-        spans.setdefault((int(left[r, c]), int(right[r, c]), "v"), []).append(int(r))
-    top, bottom = owner[:-1, :], owner[1:, :]
-    for r, c in zip(*np.nonzero((top >= 0) & (bottom >= 0) & (top != bottom)), strict=True):
-        spans.setdefault((int(top[r, c]), int(bottom[r, c]), "h"), []).append(int(c))
-    portals: list[list[Portal]] = [[] for _ in rects]
-    for (a, b, kind), cells in spans.items():
-        lo, hi = min(cells) * cell_size, (max(cells) + 1) * cell_size
-        if kind == "v":
-            x = rects[a][2] * cell_size  # a is left of b
-            # Plan x is the column and y the row; the rectangles are counter-clockwise in that
-            # frame, so facing +x (leaving a) the left side is +y.
-            portals[a].append(Portal(b, left=(x, hi), right=(x, lo)))
-            portals[b].append(Portal(a, left=(x, lo), right=(x, hi)))
+    portals: list[list[Portal]] = [[] for _ in level.polys]
+    # Vertical borders between columns c-1 and c, horizontal ones between rows r-1 and r.
+    for axis in (1, 0):
+        a_ids = owner[:, :-1] if axis == 1 else owner[:-1, :]
+        b_ids = owner[:, 1:] if axis == 1 else owner[1:, :]
+        mask = (a_ids >= 0) & (b_ids >= 0) & (a_ids != b_ids)
+        rr, cc = np.nonzero(mask)
+        if not len(rr):
+            continue
+        a, b = a_ids[rr, cc].astype(np.int64), b_ids[rr, cc].astype(np.int64)
+        along = rr if axis == 1 else cc  # the cell index along the shared border
+        key = a * (len(level.polys) + 1) + b
+        order = np.lexsort((along, key))
+        key_s, along_s = key[order], along[order]
+        starts = np.flatnonzero(np.r_[True, key_s[1:] != key_s[:-1]])
+        ends = np.r_[starts[1:], len(order)] - 1
+        pa = (key_s[starts] // (len(level.polys) + 1)).tolist()
+        pb = (key_s[starts] % (len(level.polys) + 1)).tolist()
+        lo_i, hi_i = along_s[starts], along_s[ends] + 1
+        if axis == 1:
+            line = xs[cc[order][starts] + 1]  # a is left of b
+            lo, hi = ys[lo_i], ys[hi_i]
+            for ai, bi, x, l0, h0 in zip(pa, pb, line.tolist(), lo.tolist(), hi.tolist(), strict=True):
+                # Facing +x (leaving a), the left side is +y.
+                portals[ai].append(Portal(bi, left=(x, h0), right=(x, l0)))
+                portals[bi].append(Portal(ai, left=(x, l0), right=(x, h0)))
         else:
-            y = rects[a][3] * cell_size  # a has the smaller rows; facing +y, left is -x
-            portals[a].append(Portal(b, left=(lo, y), right=(hi, y)))
-            portals[b].append(Portal(a, left=(hi, y), right=(lo, y)))
+            line = ys[rr[order][starts] + 1]  # a has the smaller rows; facing +y, left is -x
+            lo, hi = xs[lo_i], xs[hi_i]
+            for ai, bi, y, l0, h0 in zip(pa, pb, line.tolist(), lo.tolist(), hi.tolist(), strict=True):
+                portals[ai].append(Portal(bi, left=(l0, y), right=(h0, y)))
+                portals[bi].append(Portal(ai, left=(h0, y), right=(l0, y)))
     for row in portals:
         row.sort(key=lambda portal: (portal.neighbour, portal.left, portal.right))
     level.portals = portals

@@ -85,16 +85,27 @@ class ProcessedPath:
 
 def segment_walkable(level: Level, p: Point, q: Point, start_poly: int | None = None) -> bool:
     """Whether the straight segment p -> q stays on the level (crossing only through portals)."""
-    polys = [start_poly] if start_poly is not None else level.polygons_at(p)
-    return any(_walk(level, poly, p, q) is not None for poly in polys)
+    return walk_polys(level, p, q, start_poly) is not None
 
 
-def walk_polys(level: Level, p: Point, q: Point) -> list[int] | None:
-    """Polygons the segment p -> q passes through, or None when it leaves the level."""
-    for poly in level.polygons_at(p):
+def walk_polys(level: Level, p: Point, q: Point, start_poly: int | None = None) -> list[int] | None:
+    """Polygons the segment p -> q passes through, or None when it leaves the level.
+
+    A ray walk through the portals first; where it cannot tell (the segment runs exactly through
+    mesh vertices or along edges), the shortest-path search bounded by the segment's length."""
+    from .anyangle import straight_polys
+
+    starts = [start_poly] if start_poly is not None else level.polygons_at(p)
+    for poly in starts:
         visited = _walk(level, poly, p, q)
         if visited is not None:
             return visited
+    ends = level.polygons_at(q)
+    for poly in starts:
+        for end in ends:
+            found = straight_polys(level, p, poly, q, end)
+            if found is not None:
+                return found
     return None
 
 

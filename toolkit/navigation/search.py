@@ -18,6 +18,8 @@ import math
 from collections.abc import Generator
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from ..errors import NavigationError
 from .anyangle import polyanya_steps
 from .level import Level, Point, Portal, cross
@@ -51,25 +53,124 @@ class RawPath:
         return sum(math.dist(a, b) for a, b in zip(self.points, self.points[1:], strict=False))
 
 
+@dataclass(frozen=True, slots=True)
+class Extents:
+    """Half-extents of the box a point is looked for in, like Detour's ``findNearestPoly``: plan x and
+    y and up, in metres."""
+
+    x: float
+    y: float
+    up: float
+
+    def __post_init__(self) -> None:
+        for v in (self.x, self.y, self.up):
+            if not (math.isfinite(v) and v >= 0.0):
+                raise ValueError(f"extents must be finite numbers >= 0, not {self.x:g}, {self.y:g}, {self.up:g}")
+
+
+DETOUR_EXTENTS = Extents(2.0, 2.0, 4.0)
+"""RecastDemo's half-extents (2, 4, 2 with Y up): the default on navmeshes."""
+EXACT = Extents(0.0, 0.0, 0.0)
+"""No tolerance: the point must lie on the walkable area (the default on grid maps and polylines)."""
+
+
+def default_extents(level: Level) -> Extents:
+    return DETOUR_EXTENTS if level.kind == "navmesh" else EXACT
+
+
 def locate(level: Level, point: Point, height: float | None = None, what: str = "point",
-           max_height_gap: float = 2.0) -> Location:
-    """The polygon under ``point``; with a height, the floor nearest to it."""
+           extents: Extents | None = None) -> Location:
+    """The polygon a point is on, found as Detour's ``findNearestPoly`` finds it.
+
+    Polygons whose plan area holds the point come first: with a height, those whose own vertical
+    span, widened by ``extents.up``, holds it, the nearest floor in height winning; without, the one
+    floor there (several floors need a height). Otherwise the nearest polygon whose closest point
+    lies within the plan extents (and whose span holds the height) is taken, and the point moves to
+    that closest point. ``extents`` defaults to ``default_extents(level)``.
+    """
+    ext = extents if extents is not None else default_extents(level)
     hits = level.polygons_at(point)
-    if not hits:
-        raise NavigationError(f"the {what} {_fmt(level, point, height)} is off the walkable area")
-    floors = [(level.height_at(i, point), i) for i in hits]
+    spans = _spans(level)
     if height is None:
+        floors = [(level.height_at(i, point), i) for i in hits]
         heights = sorted({round(h, 3) for h, _ in floors})
         if len(heights) > 1:
             raise NavigationError(f"the {what} {_fmt(level, point, None)} is over {len(heights)} floors "
                                   f"(heights {', '.join(f'{h:g}' for h in heights)}); give its height too")
-        h, i = min(floors)
-        return Location(i, point, h)
-    gap, h, i = min((abs(fh - height), fh, i) for fh, i in floors)
-    if gap > max_height_gap:
-        raise NavigationError(f"the {what} {_fmt(level, point, height)} is {gap:.2f} m from the nearest "
-                              "floor there")
-    return Location(i, point, h)
+        if floors:
+            h, i = min(floors)
+            return Location(i, point, h)
+    else:
+        over = [(abs(level.height_at(i, point) - height), i) for i in hits
+                if spans[i, 0] - ext.up <= height <= spans[i, 1] + ext.up]
+        if over:
+            _, i = min(over)
+            return Location(i, point, level.height_at(i, point))
+    near = _nearest(level, point, height, ext) if ext.x > 0 or ext.y > 0 else None
+    if near is not None:
+        return near
+    box = f"{ext.x / level.scale:g} x {ext.y / level.scale:g} in plan, {ext.up / level.scale:g} up"
+    if ext.x > 0 or ext.y > 0 or ext.up > 0:
+        where = f"(nothing within {box}: --extents)"
+    else:
+        where = "(give --extents X,Y,Z to accept the nearest walkable point)"
+    if hits and height is not None:
+        gap = min(abs(level.height_at(i, point) - height) for i in hits)
+        raise NavigationError(f"the {what} {_fmt(level, point, height)} is off the walkable area: the floor "
+                              f"there is {gap / level.scale:.2f} away in height {where}")
+    raise NavigationError(f"the {what} {_fmt(level, point, height)} is off the walkable area {where}")
+
+
+def _spans(level: Level) -> np.ndarray:
+    """(P, 2): each polygon's lowest and highest vertex height (cached on the level)."""
+    spans = getattr(level, "_spans", None)
+    if spans is None:
+        spans = np.empty((len(level.polys), 2))
+        for i, idx in enumerate(level.polys):
+            hs = level.verts[list(idx), 2]
+            spans[i] = (hs.min(), hs.max())
+        level._spans = spans  # type: ignore[attr-defined]
+    return spans
+
+
+def _nearest(level: Level, point: Point, height: float | None, ext: Extents) -> Location | None:
+    """The nearest polygon point within the plan extents (3D distance, as Detour)."""
+    b = level.boxes()
+    x, y = point
+    near = np.flatnonzero((b[:, 0] <= x + ext.x) & (b[:, 2] >= x - ext.x) & (b[:, 1] <= y + ext.y)
+                          & (b[:, 3] >= y - ext.y))
+    if height is not None:
+        spans = _spans(level)
+        near = near[(spans[near, 0] - ext.up <= height) & (spans[near, 1] + ext.up >= height)]
+    best: tuple[float, int, Point, float] | None = None
+    for i in near:
+        c = _closest_on_polygon(level.polygon(int(i)), point)
+        if abs(c[0] - x) > ext.x + 1e-12 or abs(c[1] - y) > ext.y + 1e-12:
+            continue
+        h = level.height_at(int(i), c)
+        d = math.hypot(c[0] - x, c[1] - y, (h - height) if height is not None else 0.0)
+        if best is None or d < best[0]:
+            best = (d, int(i), c, h)
+    if best is None:
+        return None
+    return Location(best[1], best[2], best[3])
+
+
+def _closest_on_polygon(pts: list[Point], p: Point) -> Point:
+    n = len(pts)
+    if all(cross(pts[k], pts[(k + 1) % n], p) >= 0.0 for k in range(n)):
+        return p
+    best, best_d = p, math.inf
+    for k in range(n):
+        a, b = pts[k], pts[(k + 1) % n]
+        dx, dy = b[0] - a[0], b[1] - a[1]
+        length2 = dx * dx + dy * dy
+        t = 0.0 if length2 == 0 else min(1.0, max(0.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2))
+        c = (a[0] + dx * t, a[1] + dy * t)
+        d = math.dist(c, p)
+        if d < best_d:
+            best, best_d = c, d
+    return best
 
 
 def _fmt(level: Level, point: Point, height: float | None) -> str:
@@ -286,11 +387,11 @@ def _detour_steps(level: Level, start: Location, goal: Location) -> Generator[No
 
 
 def find_path(level: Level, start: Point, goal: Point, start_height: float | None = None,
-              goal_height: float | None = None, corridor: str = DEFAULT_CORRIDOR, radius: float = 0.0) -> RawPath:
-    """Locate both ends, find the corridor (``taut`` A*, or as ``detour`` finds it), string-pull it.
-
-    The same search as ``PathQuery`` run in one piece."""
-    return PathQuery(level, start, goal, start_height, goal_height, corridor=corridor, radius=radius).result()
+              goal_height: float | None = None, corridor: str = DEFAULT_CORRIDOR, radius: float = 0.0,
+              extents: Extents | None = None) -> RawPath:
+    """Locate both ends (``locate``) and find the path (see ``CORRIDORS``): ``PathQuery`` in one piece."""
+    return PathQuery(level, start, goal, start_height, goal_height, corridor=corridor, radius=radius,
+                     extents=extents).result()
 
 
 class PathQuery:
@@ -303,17 +404,17 @@ class PathQuery:
     """
 
     def __init__(self, level: Level, start: Point, goal: Point, start_height: float | None = None,
-                 goal_height: float | None = None, *, corridor: str = DEFAULT_CORRIDOR, radius: float = 0.0) -> None:
+                 goal_height: float | None = None, *, corridor: str = DEFAULT_CORRIDOR, radius: float = 0.0,
+                 extents: Extents | None = None) -> None:
         if corridor not in CORRIDORS:
             raise ValueError(f"corridor must be one of {', '.join(CORRIDORS)}, not {corridor!r}")
         if not (math.isfinite(radius) and radius >= 0.0):
             raise ValueError(f"radius must be a finite number >= 0, not {radius!r}")
-        if radius > 0.0:
-            raise ValueError("clearance (radius > 0) is not available in this version; use radius=0")
-        self.level = level
+        self.source_level = level
         self.corridor = corridor
         self.radius = radius
-        self._steps_gen = self._search(level, (float(start[0]), float(start[1])),
+        self.extents = extents
+        self._steps_gen = self._search((float(start[0]), float(start[1])),
                                        (float(goal[0]), float(goal[1])), start_height, goal_height)
         self._steps = 0
         self._done = False
@@ -357,11 +458,31 @@ class PathQuery:
         assert self._path is not None
         return self._path
 
-    def _search(self, level: Level, start: Point, goal: Point, start_height: float | None,
+    def _locate(self, level: Level, point: Point, height: float | None, what: str) -> Location:
+        try:
+            return locate(level, point, height, what, self.extents)
+        except NavigationError:
+            if level is self.source_level or not self.source_level.polygons_at(point):
+                raise
+            raise NavigationError(f"the {what} {_fmt(self.source_level, point, height)} is closer than the "
+                                  f"radius {self.radius / self.source_level.scale:g} to a wall") from None
+
+    @property
+    def level(self) -> Level:
+        """The level searched: the given one, or its clearance level (``clearance_level``) when
+        ``radius`` > 0; the path's corridor polygons are this level's. Building it is the first step."""
+        from .clearance import clearance_level
+
+        return clearance_level(self.source_level, self.radius)
+
+    def _search(self, start: Point, goal: Point, start_height: float | None,
                 goal_height: float | None) -> Generator[None, None, RawPath]:
-        a = locate(level, start, start_height, "start")
+        level = self.level
+        if self.radius > 0.0:
+            yield
+        a = self._locate(level, start, start_height, "start")
         yield
-        b = locate(level, goal, goal_height, "goal")
+        b = self._locate(level, goal, goal_height, "goal")
         yield
         if self.corridor == "shortest":
             shortest = yield from polyanya_steps(level, a.point, a.poly, b.point, b.poly)
