@@ -845,3 +845,31 @@ def test_a_path_exactly_through_mesh_vertices_reports_the_polygons_it_crosses(tm
     level = load_obj(level_file)
     for u, v in zip(corridor, corridor[1:], strict=False):
         assert any(p.neighbour == v for p in level.portals[u])
+
+
+# -- limits and large inputs -------------------------------------------------------------------------------
+
+def test_a_long_strip_of_collinear_edges_connects_each_quad_to_its_neighbours(tmp_path):
+    n = 3000
+    lines = [f"v {i * 0.5} 0 {z}" for i in range(n + 1) for z in (0, 1)]
+    lines += [f"f {2 * i + 1} {2 * i + 2} {2 * i + 4} {2 * i + 3}" for i in range(n)]
+    level = load_obj(obj(tmp_path, "\n".join(lines) + "\n", "strip.obj"))
+    assert [sorted(p.neighbour for p in row) for row in level.portals[:3]] == [[1], [0, 2], [1, 3]]
+    assert sum(len(row) for row in level.portals) == 2 * (n - 1)
+    path = find_path(level, (0.2, 0.5), (n * 0.5 - 0.2, 0.5))
+    assert path.points == [(0.2, 0.5), (n * 0.5 - 0.2, 0.5)] and len(path.corridor.polys) == n
+
+
+def test_coordinates_beyond_the_limit_are_refused_with_their_line(tmp_path):
+    with pytest.raises(InputError, match=r"level.obj:2:1: vertex coordinate beyond 1e\+07"):
+        load_obj(obj(tmp_path, "v 0 0 0\nv 1e308 0 0\nv 1 0 1\nf 1 2 3\n"))
+    with pytest.raises(InputError, match="point 1 must be"):
+        load_polyline(write_json(tmp_path / "far.json", [[0, 0], [1e308, 0]]))
+
+
+def test_grid_maps_too_fragmented_for_a_level_are_refused(monkeypatch):
+    from toolkit.navigation import loaders
+
+    monkeypatch.setattr(loaders, "MAX_GRID_POLYGONS", 10)
+    with pytest.raises(InputError, match=r"make 32 rectangles, more than the 10 a level may have"):
+        grid_level(np.indices((8, 8)).sum(axis=0) % 2 == 0)  # a checkerboard: one rectangle per cell

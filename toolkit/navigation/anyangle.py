@@ -31,131 +31,182 @@ _FINAL = -2
 """The entering edge of a final node (the goal reached; its cost is exact)."""
 
 
-@dataclass
+class MeshPolygon:
+    """One polygon of the conforming mesh: vertices, and per edge k (pts[k] -> pts[k + 1]) the
+    polygon across (-1 for a wall), the edge's index in it, and the level's portal it lies in; per
+    vertex whether it is a corner and its identity (plan position and height)."""
+
+    __slots__ = ("pts", "nbs", "twins", "portals", "corner", "keys", "index")
+
+    def __init__(self, pts: list[Point], nbs: list[int], portals: list[Portal | None],
+                 keys: list[tuple[float, float, float]], index: dict) -> None:
+        self.pts, self.nbs, self.portals, self.keys, self.index = pts, nbs, portals, keys, index
+        self.twins: list[int] = []
+        self.corner: list[bool] = []
+
+
 class Mesh:
-    """A level's polygons with each edge shared whole: vertices, neighbour and twin edge per edge."""
+    """A level's polygons with each edge shared whole, built polygon by polygon as the search
+    reaches them (grid maps), or at once where corners need every polygon (navmeshes)."""
 
-    points: list[list[Point]]
-    """Per polygon: its vertices, counter-clockwise (with the neighbours' vertices inserted)."""
-    neighbours: list[list[int]]
-    """Per polygon and edge k (points[k] -> points[k + 1]): the polygon across, or -1."""
-    twins: list[list[int]]
-    """Per polygon and edge: the index of the same edge in the neighbour's list (or -1)."""
-    portals: list[list[Portal | None]]
-    """Per polygon and edge: the level's portal the edge lies in (or None)."""
-    corner: list[list[bool]]
-    """Per polygon and vertex: whether the vertex is a corner of the walkable area."""
-    keys: list[list[tuple[float, float, float]]]
-    """Per polygon and vertex: the vertex's identity (plan position and height)."""
-    eps: float
+    def __init__(self, level: Level) -> None:
+        self.level = level
+        lo_x, lo_y, hi_x, hi_y = level.plan_bounds()
+        self.eps = eps = 1e-9 * max(hi_x - lo_x, hi_y - lo_y, 1.0)
+        self.vl = level._vertex_list()
+        self.grid = level.kind == "grid" and level.grid is not None and level.cell_xs is not None
+        self.exact: dict[tuple[int, int], Point] = {}
+        if not self.grid:
+            for v in self.vl:
+                p = (v[0], v[1])
+                self.exact.setdefault(_snap(p, eps), p)
+        self._base: list[MeshPolygon | None] = [None] * len(level.polys)
+        self._done: list[bool] = [False] * len(level.polys)
+        if self.grid:
+            assert level.cell_xs is not None and level.cell_ys is not None
+            self.col_of = {x: i for i, x in enumerate(level.cell_xs.tolist())}
+            self.row_of = {y: i for i, y in enumerate(level.cell_ys.tolist())}
+        else:
+            self._corners_by_angle()
 
+    def key(self, p: Point) -> tuple:
+        """A point's identity: exact on grids (sums of cell borders), rounded elsewhere."""
+        return p if self.grid else _snap(p, self.eps)
 
-def build_mesh(level: Level) -> Mesh:
-    """The conforming mesh of a level (cached on the level)."""
-    cached = getattr(level, "_mesh", None)
-    if cached is not None:
-        return cached
-    lo_x, lo_y, hi_x, hi_y = level.plan_bounds()
-    size = max(hi_x - lo_x, hi_y - lo_y, 1.0)
-    eps = 1e-9 * size
-    verts = level.verts
-    exact: dict[Point, Point] = {}
-    for v in range(len(verts)):
-        p = (float(verts[v, 0]), float(verts[v, 1]))
-        exact.setdefault(_snap(p, eps), p)
-    points: list[list[Point]] = []
-    neighbours: list[list[int]] = []
-    portals_of: list[list[Portal | None]] = []
-    keys: list[list[tuple[float, float, float]]] = []
-    for pi, idx in enumerate(level.polys):
-        pts = [(float(verts[v, 0]), float(verts[v, 1])) for v in idx]
-        hs = [float(verts[v, 2]) for v in idx]
+    def poly(self, pi: int) -> MeshPolygon:
+        mp = self.base(pi)
+        if self._done[pi]:
+            return mp
+        twins = []
+        for k, nb in enumerate(mp.nbs):
+            twin = -1
+            if nb != _NO_NEIGHBOUR:
+                n = len(mp.pts)
+                twin = self.base(nb).index.get((self.key(mp.pts[(k + 1) % n]), self.key(mp.pts[k])), -1)
+                if twin == -1:  # the two sides disagree on the split: the edge is a wall
+                    mp.nbs[k] = _NO_NEIGHBOUR
+                    mp.portals[k] = None
+            twins.append(twin)
+        mp.twins = twins
+        if self.grid:
+            mp.corner = [self._grid_corner(p) for p in mp.pts]
+        self._done[pi] = True
+        return mp
+
+    def _grid_corner(self, p: Point) -> bool:
+        """A grid vertex is a corner when exactly three of the four cells around it are walkable."""
+        grid = self.level.grid
+        assert grid is not None
+        c, r = self.col_of.get(p[0]), self.row_of.get(p[1])
+        if c is None or r is None:
+            return False
+        rows, cols = grid.shape
+        free = 0
+        for rr in (r - 1, r):
+            for cc in (c - 1, c):
+                if 0 <= rr < rows and 0 <= cc < cols and grid[rr, cc] >= 0:
+                    free += 1
+        return free == 3
+
+    def _corners_by_angle(self) -> None:
+        """Corners of a general mesh: boundary vertices with more than 180 degrees walkable around."""
+        polys = [self.poly(pi) for pi in range(len(self.level.polys))]
+        boundary: set = set()
+        for mp in polys:
+            n = len(mp.pts)
+            for k in range(n):
+                if mp.nbs[k] == _NO_NEIGHBOUR:
+                    boundary.add(self.key(mp.pts[k]))
+                    boundary.add(self.key(mp.pts[(k + 1) % n]))
+        angle: dict = {}
+        for mp in polys:
+            pts = mp.pts
+            n = len(pts)
+            for k in range(n):
+                here = pts[k]
+                kh = self.key(here)
+                if kh not in boundary:
+                    continue
+                prev, nxt = pts[k - 1], pts[(k + 1) % n]
+                a1 = math.atan2(prev[1] - here[1], prev[0] - here[0])
+                a2 = math.atan2(nxt[1] - here[1], nxt[0] - here[0])
+                angle[kh] = angle.get(kh, 0.0) + (a1 - a2) % (2 * math.pi)  # ccw: from next round to prev
+        for mp in polys:
+            mp.corner = [angle.get(self.key(p), 0.0) > math.pi + 1e-7 for p in mp.pts]
+
+    def base(self, pi: int) -> MeshPolygon:
+        """Polygon ``pi`` with its neighbours' vertices inserted into its edges."""
+        mp = self._base[pi]
+        if mp is not None:
+            return mp
+        level, vl, eps, exact = self.level, self.vl, self.eps, self.exact
+        idx = level.polys[pi]
+        pts = [(vl[v][0], vl[v][1]) for v in idx]
+        hs = [vl[v][2] for v in idx]
         n = len(pts)
         out_pts: list[Point] = []
         out_nb: list[int] = []
         out_portal: list[Portal | None] = []
         out_keys: list[tuple[float, float, float]] = []
-        portals = level.portals[pi] if level.portals else []
-        for k in range(n):
-            a, b = pts[k], pts[(k + 1) % n]
-            ha, hb = hs[k], hs[(k + 1) % n]
-            dx, dy = b[0] - a[0], b[1] - a[1]
-            length2 = dx * dx + dy * dy
-            # Portals on this edge, as parameter spans along a -> b.
-            spans: list[tuple[float, float, Point, Point, Portal]] = []
-            for portal in portals:
-                # Leaving through a -> b, a portal's right end is on a's side, its left on b's.
-                r, left = portal.right, portal.left
-                if _off_line(a, b, r, eps) or _off_line(a, b, left, eps):
+        # Each portal lies on one edge: both its ends on the edge's line.
+        on_edge: list[list[tuple[float, float, Point, Point, Portal]]] = [[] for _ in range(n)]
+        for portal in level.portals[pi] if level.portals else []:
+            r, left = portal.right, portal.left
+            for k in range(n):
+                a, b = pts[k], pts[(k + 1) % n]
+                dx, dy = b[0] - a[0], b[1] - a[1]
+                tol = 1e3 * eps * max(abs(dx) + abs(dy), 1.0)
+                if abs(dx * (r[1] - a[1]) - dy * (r[0] - a[0])) > tol or \
+                        abs(dx * (left[1] - a[1]) - dy * (left[0] - a[0])) > tol:
                     continue
+                length2 = dx * dx + dy * dy
+                # Leaving through a -> b, a portal's right end is on a's side, its left on b's.
                 t0 = ((r[0] - a[0]) * dx + (r[1] - a[1]) * dy) / length2
                 t1 = ((left[0] - a[0]) * dx + (left[1] - a[1]) * dy) / length2
-                if t0 < -1e-9 or t1 > 1 + 1e-9 or t1 - t0 <= 1e-12:
-                    continue
-                spans.append((t0, t1, r, left, portal))
-            cuts: dict[float, Point] = {0.0: a}
+                if t0 >= -1e-9 and t1 <= 1 + 1e-9 and t1 - t0 > 1e-12:
+                    on_edge[k].append((t0, t1, r, left, portal))
+                    break
+        for k in range(n):
+            ha, hb = hs[k], hs[(k + 1) % n]
+            spans = sorted(on_edge[k], key=lambda sp: sp[0])
+            cuts: list[tuple[float, Point]] = [(0.0, pts[k])]
             for t0, t1, r, left, _ in spans:
                 for t, p in ((t0, r), (t1, left)):
-                    if 1e-9 < t < 1 - 1e-9 and not any(abs(t - c) <= 1e-9 for c in cuts):
-                        cuts[t] = exact.get(_snap(p, eps), p)
-            ts = sorted(cuts)
-            for j, t in enumerate(ts):
-                t_next = ts[j + 1] if j + 1 < len(ts) else 1.0
+                    if 1e-9 < t < 1 - 1e-9 and all(abs(t - c[0]) > 1e-9 for c in cuts[-2:]):
+                        cuts.append((t, exact.get(_snap(p, eps), p) if exact else p))
+            cuts.sort(key=lambda c: c[0])
+            for j, (t, point) in enumerate(cuts):
+                t_next = cuts[j + 1][0] if j + 1 < len(cuts) else 1.0
                 mid = (t + t_next) / 2.0
-                owner = next((s for s in spans if s[0] - 1e-9 <= mid <= s[1] + 1e-9), None)
-                out_pts.append(cuts[t])
-                out_keys.append((cuts[t][0], cuts[t][1], ha + (hb - ha) * t))
-                out_nb.append(owner[4].neighbour if owner else _NO_NEIGHBOUR)
-                out_portal.append(owner[4] if owner else None)
-        points.append(out_pts)
-        neighbours.append(out_nb)
-        portals_of.append(out_portal)
-        keys.append(out_keys)
-    # Twin edges: the same two points in the other order, in the neighbour.
-    where: dict[tuple[int, Point, Point], int] = {}
-    for pi, pts in enumerate(points):
-        n = len(pts)
-        for k in range(n):
-            where[(pi, _snap(pts[k], eps), _snap(pts[(k + 1) % n], eps))] = k
-    twins: list[list[int]] = []
-    for pi, pts in enumerate(points):
-        n = len(pts)
-        row = []
-        for k in range(n):
-            nb = neighbours[pi][k]
-            twin = -1
-            if nb != _NO_NEIGHBOUR:
-                twin = where.get((nb, _snap(pts[(k + 1) % n], eps), _snap(pts[k], eps)), -1)
-                if twin == -1:  # the two sides disagree on the split: treat the edge as a wall
-                    neighbours[pi][k] = _NO_NEIGHBOUR
-                    portals_of[pi][k] = None
-            row.append(twin)
-        twins.append(row)
-    # Corners: vertices on the boundary where the walkable angle around them exceeds 180 degrees.
-    angle: dict[Point, float] = {}
-    boundary: set[Point] = set()
-    for pi, pts in enumerate(points):
-        n = len(pts)
-        for k in range(n):
-            key = _snap(pts[k], eps)
-            prev, here, nxt = pts[k - 1], pts[k], pts[(k + 1) % n]
-            a1 = math.atan2(prev[1] - here[1], prev[0] - here[0])
-            a2 = math.atan2(nxt[1] - here[1], nxt[0] - here[0])
-            inner = (a1 - a2) % (2 * math.pi)  # counter-clockwise polygon: from next round to prev
-            angle[key] = angle.get(key, 0.0) + inner
-            if neighbours[pi][k] == _NO_NEIGHBOUR:
-                boundary.add(key)
-                boundary.add(_snap(nxt, eps))
-    corner = [[_snap(p, eps) in boundary and angle[_snap(p, eps)] > math.pi + 1e-7 for p in pts]
-              for pts in points]
-    mesh = Mesh(points, neighbours, twins, portals_of, corner, keys, eps)
-    level._mesh = mesh  # type: ignore[attr-defined]
-    return mesh
+                owner = None
+                for sp in spans:
+                    if sp[0] - 1e-9 <= mid <= sp[1] + 1e-9:
+                        owner = sp[4]
+                        break
+                out_pts.append(point)
+                out_keys.append((point[0], point[1], ha + (hb - ha) * t))
+                out_nb.append(owner.neighbour if owner else _NO_NEIGHBOUR)
+                out_portal.append(owner)
+        m = len(out_pts)
+        index = {(self.key(out_pts[k]), self.key(out_pts[(k + 1) % m])): k for k in range(m)}
+        mp = MeshPolygon(out_pts, out_nb, out_portal, out_keys, index)
+        self._base[pi] = mp
+        return mp
 
 
-def _snap(p: Point, eps: float) -> Point:
+def build_mesh(level: Level) -> Mesh:
+    """The conforming mesh of a level (cached on the level)."""
+    cached = level.__dict__.get("_mesh")
+    if cached is None:
+        cached = Mesh(level)
+        level.__dict__["_mesh"] = cached
+    return cached
+
+
+def _snap(p: Point, eps: float) -> tuple[int, int]:
+    """A point's identity up to rounding (16 eps)."""
     q = eps * 16
-    return (round(p[0] / q) * q, round(p[1] / q) * q)
+    return (round(p[0] / q), round(p[1] / q))
 
 
 def _off_line(a: Point, b: Point, p: Point, eps: float) -> bool:
@@ -237,7 +288,8 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
     for sp in starts:
         records.append((start, -1, sp, None))
         rec = len(records) - 1
-        pts, nbs = mesh.points[sp], mesh.neighbours[sp]
+        msp = mesh.poly(sp)
+        pts, nbs = msp.pts, msp.nbs
         n = len(pts)
         for k in range(n):
             nb = nbs[k]
@@ -245,7 +297,7 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
             if nb == _NO_NEIGHBOUR or nb in starts:
                 continue
             counter += 1
-            heapq.heappush(heap, (_h(start, b, a, goal), -0.0, counter, start, None, b, a, nb, mesh.twins[sp][k], rec))
+            heapq.heappush(heap, (_h(start, b, a, goal), -0.0, counter, start, None, b, a, nb, msp.twins[k], rec))
     dist = math.dist
     cross = _cross
     while heap:
@@ -259,7 +311,8 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
         if root_key is not None and best_g[root_key] + 1e-9 * max(1.0, g) < g:
             continue  # the root has been reached more cheaply since
         prev = records[rec][2]
-        records.append((root, rec, poly, mesh.portals[prev][mesh.twins[poly][edge]]))
+        mp = mesh.poly(poly)
+        records.append((root, rec, poly, mesh.poly(prev).portals[mp.twins[edge]]))
         here = len(records) - 1
         if poly in goals:
             # The goal is in this convex polygon: straight from the root, or turning at an end of the
@@ -269,7 +322,7 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
             counter += 1
             heapq.heappush(heap, (cost, -cost, counter, root, root_key, bend, None, poly, _FINAL, here))
             continue
-        pts, nbs, twins, corner = mesh.points[poly], mesh.neighbours[poly], mesh.twins[poly], mesh.corner[poly]
+        pts, nbs, twins, corner = mp.pts, mp.nbs, mp.twins, mp.corner
         n = len(pts)
         v_left, v_right = pts[edge], pts[(edge + 1) % n]
         if dist(left, v_left) <= eps:
@@ -287,7 +340,7 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
                 if near is not pts[k_near] or not corner[k_near]:
                     continue
                 g = g + dist(root, near)
-                root, root_key = near, mesh.keys[poly][k_near]
+                root, root_key = near, mp.keys[k_near]
                 if best_g.get(root_key, math.inf) + 1e-9 * max(1.0, g) < g:
                     continue
                 best_g[root_key] = min(best_g.get(root_key, math.inf), g)
@@ -305,8 +358,8 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
         right_corner = right is v_right and corner[(edge + 1) % n]
         g_left = g + dist(root, left) if left_corner else 0.0
         g_right = g + dist(root, right) if right_corner else 0.0
-        key_left = mesh.keys[poly][edge]
-        key_right = mesh.keys[poly][(edge + 1) % n]
+        key_left = mp.keys[edge]
+        key_right = mp.keys[(edge + 1) % n]
         if left_corner:
             if best_g.get(key_left, math.inf) + 1e-9 * max(1.0, g_left) < g_left:
                 left_corner = False
@@ -375,7 +428,8 @@ def _fan(level: Level, mesh: Mesh, poly: int, p: Point) -> list[int]:
     todo = [poly]
     while todo:
         u = todo.pop()
-        pts, nbs = mesh.points[u], mesh.neighbours[u]
+        mu = mesh.poly(u)
+        pts, nbs = mu.pts, mu.nbs
         n = len(pts)
         for k in range(n):
             v = nbs[k]

@@ -38,6 +38,15 @@ def polygon_area(points: Sequence[Point]) -> float:
     return total / 2.0
 
 
+def _in_triangle(a: Sequence[float], b: Sequence[float], c: Sequence[float], p: Point) -> bool:
+    det = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
+    if abs(det) < EPS:
+        return False
+    u = ((p[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (p[1] - a[1])) / det
+    v = ((b[0] - a[0]) * (p[1] - a[1]) - (p[0] - a[0]) * (b[1] - a[1])) / det
+    return u >= -1e-7 and v >= -1e-7 and u + v <= 1 + 1e-7
+
+
 def is_convex(points: Sequence[Point], eps: float = 1e-9) -> bool:
     n = len(points)
     for i in range(n):
@@ -114,8 +123,17 @@ class Level:
         return [x, y]
 
     # -- geometry ---------------------------------------------------------------------------------
+    def _vertex_list(self) -> list[list[float]]:
+        """The vertices as Python floats (cached: per-vertex numpy indexing is slow)."""
+        cached = self.__dict__.get("_vl")
+        if cached is None or len(cached) != len(self.verts):
+            cached = self.verts.tolist()
+            self.__dict__["_vl"] = cached
+        return cached
+
     def polygon(self, i: int) -> list[Point]:
-        return [(float(self.verts[v, 0]), float(self.verts[v, 1])) for v in self.polys[i]]
+        vl = self._vertex_list()
+        return [(vl[v][0], vl[v][1]) for v in self.polys[i]]
 
     def contains(self, i: int, p: Point, eps: float = 1e-7) -> bool:
         pts = self.polygon(i)
@@ -125,16 +143,22 @@ class Level:
     def height_at(self, i: int, p: Point) -> float:
         """Height of polygon ``i`` at plan point ``p`` (from the fan triangle that holds it)."""
         idx = self.polys[i]
-        v0 = self.verts[idx[0]]
-        best = float(v0[2])
+        vl = self._vertex_list()
+        a = vl[idx[0]]
+        best = a[2]
         for k in range(1, len(idx) - 1):
-            a, b, c = self.verts[idx[0]], self.verts[idx[k]], self.verts[idx[k + 1]]
+            b, c = vl[idx[k]], vl[idx[k + 1]]
+            if a[2] == b[2] == c[2]:
+                if _in_triangle(a, b, c, p):
+                    return a[2]
+                best = a[2]
+                continue
             det = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
             if abs(det) < EPS:
                 continue
             u = ((p[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (p[1] - a[1])) / det
             v = ((b[0] - a[0]) * (p[1] - a[1]) - (p[0] - a[0]) * (b[1] - a[1])) / det
-            h = float(a[2] + u * (b[2] - a[2]) + v * (c[2] - a[2]))
+            h = a[2] + u * (b[2] - a[2]) + v * (c[2] - a[2])
             if u >= -1e-7 and v >= -1e-7 and u + v <= 1 + 1e-7:
                 return h
             best = h
@@ -187,7 +211,7 @@ def build_portals(level: Level, height_tolerance: float = 0.5) -> None:
     on one line in opposite directions that overlap by more than a hair make a portal, provided
     their heights agree there (overlapping floors do not connect).
     """
-    verts = level.verts
+    vl = level._vertex_list()
     buckets: dict[tuple[int, int, int], list[tuple[int, float, float, Point, Point, int, int]]] = {}
     scale = max(1e-6, max((level.plan_bounds()[2] - level.plan_bounds()[0]),
                           (level.plan_bounds()[3] - level.plan_bounds()[1]), 1.0))
@@ -196,8 +220,8 @@ def build_portals(level: Level, height_tolerance: float = 0.5) -> None:
         n = len(idx)
         for k in range(n):
             a, b = idx[k], idx[(k + 1) % n]
-            p = (float(verts[a, 0]), float(verts[a, 1]))
-            q = (float(verts[b, 0]), float(verts[b, 1]))
+            p = (vl[a][0], vl[a][1])
+            q = (vl[b][0], vl[b][1])
             dx, dy = q[0] - p[0], q[1] - p[1]
             length = math.hypot(dx, dy)
             if length < EPS:
@@ -217,13 +241,19 @@ def build_portals(level: Level, height_tolerance: float = 0.5) -> None:
     for edges in buckets.values():
         if len(edges) < 2:
             continue
-        for i in range(len(edges)):
-            pa, a0, a1, ap, aq, asg, _ = edges[i]
-            for j in range(i + 1, len(edges)):
-                pb, b0, b1, bp, bq, bsg, _ = edges[j]
+        # A sweep along the line: each edge meets only those whose span overlaps its own, so many
+        # collinear edges (a long strip) cost n log n, not n squared.
+        edges.sort(key=lambda e: min(e[1], e[2]))
+        active: list[tuple[float, int]] = []  # (end of span, index), ended ones dropped lazily
+        for j, edge_b in enumerate(edges):
+            pb, b0, b1, bp, bq, bsg, _ = edge_b
+            start_b = min(b0, b1)
+            active = [(end, i) for end, i in active if end - start_b > 1e-6 * scale]
+            for _, i in active:
+                pa, a0, a1, ap, aq, asg, _ = edges[i]
                 if pa == pb or asg == bsg:
                     continue  # same polygon, or same direction (not facing each other)
-                lo = max(min(a0, a1), min(b0, b1))
+                lo = max(min(a0, a1), start_b)
                 hi = min(max(a0, a1), max(b0, b1))
                 if hi - lo <= 1e-6 * scale:
                     continue
@@ -236,6 +266,7 @@ def build_portals(level: Level, height_tolerance: float = 0.5) -> None:
                 # Leaving a counter-clockwise polygon through its edge p->q: left is q's side.
                 portals[pa].append(Portal(pb, left=p1, right=p0))
                 portals[pb].append(Portal(pa, left=p0, right=p1))
+            active.append((max(b0, b1), j))
     for row in portals:
         row.sort(key=lambda portal: (portal.neighbour, portal.left, portal.right))
     level.portals = portals

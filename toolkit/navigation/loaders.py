@@ -28,6 +28,11 @@ PASSABLE = frozenset(".GS")
 MAX_LEVEL_BYTES = 256 * 1024 * 1024
 MAX_GRID_CELLS = 4096 * 4096
 MAX_POLYLINE_POINTS = 100_000
+MAX_GRID_POLYGONS = 300_000
+"""Most rectangles a grid map may break into (a 4096 x 4096 map of noise makes 3.5 million, which
+would take minutes and gigabytes): beyond it the map is refused as too fragmented."""
+MAX_COORDINATE = 1e7
+"""Largest coordinate a level may have (10,000 km): beyond it, distances lose their precision."""
 
 
 def _read_text(path: Path) -> str:
@@ -77,6 +82,9 @@ def load_obj(path: str | Path, *, up: str = "y") -> Level:
                 raise InputError(f"{path}:{number}:1: a vertex needs three numbers: {line.strip()!r}") from None
             if not all(math.isfinite(v) for v in (x, y, z)):
                 raise InputError(f"{path}:{number}:1: vertex is not finite: {line.strip()!r}")
+            if not all(abs(v) <= MAX_COORDINATE for v in (x, y, z)):
+                raise InputError(f"{path}:{number}:1: vertex coordinate beyond {MAX_COORDINATE:g}: "
+                                 f"{line.strip()[:80]!r}")
             raw.append((x, y, z))
         elif tag == "f":
             idx = []
@@ -99,15 +107,20 @@ def load_obj(path: str | Path, *, up: str = "y") -> Level:
     polys: list[tuple[int, ...]] = []
     flags: list[frozenset[str]] = []
     warnings: list[str] = []
+    plan = verts[:, :2].tolist()
+
+    def same(i: int, j: int) -> bool:
+        return abs(plan[i][0] - plan[j][0]) <= 1e-9 and abs(plan[i][1] - plan[j][1]) <= 1e-9
+
     for idx, area, number in faces:
         # Drop repeated vertices (consecutive, or by position), then check the polygon.
         clean: list[int] = []
         for i in idx:
-            if not clean or not np.allclose(verts[i, :2], verts[clean[-1], :2], atol=1e-9):
+            if not clean or not same(i, clean[-1]):
                 clean.append(i)
-        if len(clean) > 1 and np.allclose(verts[clean[0], :2], verts[clean[-1], :2], atol=1e-9):
+        if len(clean) > 1 and same(clean[0], clean[-1]):
             clean.pop()
-        pts: list[Point] = [(float(verts[i, 0]), float(verts[i, 1])) for i in clean]
+        pts: list[Point] = [(plan[i][0], plan[i][1]) for i in clean]
         area_value = polygon_area(pts) if len(pts) >= 3 else 0.0
         if len(pts) < 3 or abs(area_value) < 1e-9:
             warnings.append(f"{path}:{number}: degenerate face (no area in plan) ignored")
@@ -156,10 +169,17 @@ def load_grid_map(path: str | Path, *, cell_size: float = 1.0) -> Level:
     if len(rows) < height:
         raise InputError(f"{path}: the header says {height} rows but the file has {len(rows)}")
     passable = np.zeros((height, width), dtype=bool)
+    table = np.zeros(256, dtype=bool)
+    for ch in PASSABLE:
+        table[ord(ch)] = True
     for r, row in enumerate(rows):
         if len(row) < width:
             raise InputError(f"{path}:{row0 + r + 1}: row has {len(row)} cells, expected {width}")
-        passable[r] = [ch in PASSABLE for ch in row[:width]]
+        cells = row[:width].encode("utf-8", "replace")
+        if len(cells) == width:  # plain ASCII: one byte per cell
+            passable[r] = table[np.frombuffer(cells, dtype=np.uint8)]
+        else:
+            passable[r] = [ch in PASSABLE for ch in row[:width]]
     return grid_level(passable, cell_size=cell_size, source=str(path))
 
 
@@ -193,6 +213,9 @@ def rect_level(free: np.ndarray, xs: np.ndarray, ys: np.ndarray, *, kind: str, s
     new[1:] = (c0_s[1:] != c0_s[:-1]) | (c1_s[1:] != c1_s[:-1]) | (r_s[1:] != r_s[:-1] + 1)
     rect_of_sorted = np.cumsum(new) - 1
     count = int(rect_of_sorted[-1]) + 1
+    if count > MAX_GRID_POLYGONS:
+        raise InputError(f"{source}: the passable cells make {count:,} rectangles, more than the "
+                         f"{MAX_GRID_POLYGONS:,} a level may have: the map is too fragmented")
     first = np.flatnonzero(new)
     last = np.append(first[1:], len(order)) - 1
     rc0, rc1, rr0, rr1 = c0_s[first], c1_s[first], r_s[first], r_s[last] + 1
@@ -302,8 +325,10 @@ def load_polyline(path: str | Path) -> Polyline:
         else:
             coords = item
         if not isinstance(coords, list) or len(coords) < 2 or not all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in coords[:2]):
-            raise InputError(f"{path}: point {i} must be [x, y] with finite numbers, not {item!r}")
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                and abs(v) <= MAX_COORDINATE for v in coords[:2]):
+            raise InputError(f"{path}: point {i} must be [x, y] with finite numbers within +-{MAX_COORDINATE:g}, "
+                             f"not {str(item)[:80]}")
         if isinstance(given_flags, list) and i < len(given_flags) and isinstance(given_flags[i], list):
             point_flags += given_flags[i]
         unknown = set(point_flags) - POINT_FLAGS
@@ -328,7 +353,9 @@ def load_polyline(path: str | Path) -> Polyline:
         except (TypeError, ValueError):
             raise InputError(f"{path}: corridor polygon {k} must be a list of [x, y] points") from None
         area = polygon_area(pts) if len(pts) >= 3 else 0.0
-        if abs(area) < 1e-12 or not all(math.isfinite(v) for p in pts for v in p):
+        if not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for p in pts for v in p):
+            raise InputError(f"{path}: corridor polygon {k} has a coordinate beyond +-{MAX_COORDINATE:g}")
+        if abs(area) < 1e-12:
             raise InputError(f"{path}: corridor polygon {k} is degenerate")
         if area < 0:
             pts.reverse()

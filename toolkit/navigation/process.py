@@ -274,27 +274,28 @@ def process_path(level: Level, raw: RawPath, options: ProcessOptions,
                 notes.append(f"no room for an approach point before the jump at point {i}")
         i += 1
 
-    # 4. Minimum segment length: shortcut across short segments where the level allows.
+    # 4. Minimum segment length: shortcut across short segments where the level allows. One pass
+    #    forward, stepping back one segment after a removal (the new segment may be short too).
     if options.min_segment > 0:
-        changed = True
-        while changed and len(points) > 2:
-            changed = False
-            for k in range(len(points) - 1):
-                if math.dist(points[k], points[k + 1]) >= options.min_segment - 1e-9:
+        k = 0
+        while k < len(points) - 1 and len(points) > 2:
+            short = math.dist(points[k], points[k + 1])
+            if short >= options.min_segment - 1e-9:
+                k += 1
+                continue
+            removed = False
+            # Remove an interior end of the short segment, the far one first.
+            for j in (k + 1, k) if k + 1 < len(points) - 1 else (k,):
+                if j == 0 or j == len(points) - 1 or flags[j] - {FLAG_FAILSAFE}:
                     continue
-                # Remove an interior end of the short segment, unflagged first.
-                for j in (k + 1, k) if k + 1 < len(points) - 1 else (k,):
-                    if j == 0 or j == len(points) - 1 or flags[j] - {FLAG_FAILSAFE}:
-                        continue
-                    if segment_walkable(level, points[j - 1], points[j + 1]):
-                        notes.append(f"removed point {j}: segment of {math.dist(points[k], points[k + 1]):.2f} m "
-                                     f"is under the minimum {options.min_segment:g} m")
-                        del points[j]
-                        del flags[j]
-                        changed = True
-                        break
-                if changed:
+                if segment_walkable(level, points[j - 1], points[j + 1]):
+                    notes.append(f"removed point {j}: segment of {short:.2f} m is under the minimum "
+                                 f"{options.min_segment:g} m")
+                    del points[j]
+                    del flags[j]
+                    removed = True
                     break
+            k = max(k - 1, 0) if removed else k + 1
 
     # 5. Opposite sharp turns too close together.
     k = 1
