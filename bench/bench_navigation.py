@@ -1,12 +1,26 @@
-"""Navigation benchmarks (issue 4): a 512 x 512 grid map query; the Moving AI scenarios.
+"""Navigation benchmarks (issues 4, 18, 21), side by side in one run.
 
-    python bench/bench_navigation.py
+    python bench/bench_navigation.py [--queries N]
+
+1. Every Moving AI scenario of tests/data/levels (arena, den312d): the shortest path (Polyanya)
+   against the published octile optimum and an independent visibility-graph oracle
+   (bench/visibility_oracle.py); blocked cells crossed; with a 0.3 radius, the least distance from
+   a path point to a wall.
+2. The Recast navmesh of tests/data: the shortest path against Detour's on its 300 stored queries.
+3. 512 x 512 maps generated here deterministically in Moving AI format (rooms, a maze, random
+   obstacles; no 512 x 512 map ships with the project): random queries timed in-process,
+   Polyanya and the earlier A* + funnel ("taut") on the same queries, alternating.
+4. Sliced queries: the time of one ``PathQuery.update(STEPS)`` slice.
 """
 
 from __future__ import annotations
 
+import argparse
+import json
+import math
 import statistics
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -15,15 +29,68 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from visibility_oracle import VisibilityOracle  # noqa: E402
+
 from common import ROOT, machine  # noqa: E402
 from toolkit.errors import NavigationError  # noqa: E402
-from toolkit.navigation import find_path, grid_level, load_grid_map  # noqa: E402
+from toolkit.navigation import PathQuery, find_path, load_grid_map, load_obj  # noqa: E402
 
 DATA = ROOT / "tests" / "data" / "levels"
+SLICE_STEPS = 64
 
 
-def city_map(size: int = 512, seed: int = 3, count: int = 655, largest: int = 24) -> np.ndarray:
-    """Passable grid with ``count`` random rectangular blocks up to ``largest`` cells wide."""
+# -- generated 512 x 512 maps --------------------------------------------------------------------------
+
+def rooms_map(size: int = 512, room: int = 32, door: int = 4, seed: int = 1) -> np.ndarray:
+    """Square rooms with one-cell walls and a door in each wall at a random place."""
+    rng = np.random.default_rng(seed)
+    grid = np.ones((size, size), dtype=bool)
+    for k in range(0, size, room):
+        grid[k, :] = False
+        grid[:, k] = False
+    for r in range(0, size, room):
+        for c in range(0, size, room):
+            if c + room < size:  # door in the east wall
+                d = r + 1 + int(rng.integers(0, room - door - 1))
+                grid[d:d + door, c + room] = True
+            if r + room < size:  # door in the south wall
+                d = c + 1 + int(rng.integers(0, room - door - 1))
+                grid[r + room, d:d + door] = True
+    return grid
+
+
+def maze_map(size: int = 512, cell: int = 16, wall: int = 4, seed: int = 2) -> np.ndarray:
+    """A perfect maze (depth-first) of corridors ``cell - wall`` wide."""
+    rng = np.random.default_rng(seed)
+    n = size // cell
+    grid = np.zeros((size, size), dtype=bool)
+    seen = np.zeros((n, n), dtype=bool)
+    stack = [(0, 0)]
+    seen[0, 0] = True
+
+    def open_cell(r: int, c: int) -> None:
+        grid[r * cell + wall:(r + 1) * cell, c * cell + wall:(c + 1) * cell] = True
+
+    open_cell(0, 0)
+    while stack:
+        r, c = stack[-1]
+        options = [(r + dr, c + dc) for dr, dc in ((0, 1), (1, 0), (0, -1), (-1, 0))
+                   if 0 <= r + dr < n and 0 <= c + dc < n and not seen[r + dr, c + dc]]
+        if not options:
+            stack.pop()
+            continue
+        nr, nc = options[int(rng.integers(len(options)))]
+        seen[nr, nc] = True
+        open_cell(nr, nc)
+        r0, r1 = sorted((r, nr))
+        c0, c1 = sorted((c, nc))
+        grid[r0 * cell + wall:(r1 + 1) * cell, c0 * cell + wall:(c1 + 1) * cell] = True
+        stack.append((nr, nc))
+    return grid
+
+
+def obstacles_map(size: int = 512, seed: int = 3, count: int = 655, largest: int = 24) -> np.ndarray:
+    """Random rectangular blocks up to ``largest`` cells wide."""
     rng = np.random.default_rng(seed)
     grid = np.ones((size, size), dtype=bool)
     for _ in range(count):
@@ -33,56 +100,153 @@ def city_map(size: int = 512, seed: int = 3, count: int = 655, largest: int = 24
     return grid
 
 
-def grid_queries(grid: np.ndarray, label: str, queries: int = 300) -> None:
-    start = time.perf_counter()
-    level = grid_level(grid)
-    load = time.perf_counter() - start
-    free = np.argwhere(grid)
-    rng = np.random.default_rng(11)
-    times, lengths = [], []
-    while len(times) < queries:
-        a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
-        t0 = time.perf_counter()
-        try:
-            path = find_path(level, (a[1] + 0.5, a[0] + 0.5), (b[1] + 0.5, b[0] + 0.5))
-        except NavigationError:
+def write_map(grid: np.ndarray, path: Path) -> Path:
+    rows = ["".join("." if v else "@" for v in row) for row in grid]
+    path.write_text(f"type octile\nheight {grid.shape[0]}\nwidth {grid.shape[1]}\nmap\n" + "\n".join(rows) + "\n")
+    return path
+
+
+# -- checks ---------------------------------------------------------------------------------------------
+
+def crosses_blocked(passable: np.ndarray, a, b) -> bool:
+    """Whether segment a-b passes through the inside of a blocked cell (touching borders is fine)."""
+    ts = {0.0, 1.0}
+    for axis in (0, 1):
+        lo, hi = sorted((a[axis], b[axis]))
+        if b[axis] != a[axis]:
+            for k in range(math.ceil(lo), math.floor(hi) + 1):
+                ts.add((k - a[axis]) / (b[axis] - a[axis]))
+    ordered = sorted(t for t in ts if 0 <= t <= 1)
+    rows, cols = passable.shape
+    for t0, t1 in zip(ordered, ordered[1:], strict=False):
+        if t1 - t0 < 1e-12:
             continue
-        times.append(time.perf_counter() - t0)
-        lengths.append(path.length)
-    times.sort()
-    print(f"| 512 x 512 {label} map, {grid.mean() * 100:.0f}% passable, {len(level.polys):,} rectangles "
-          f"(built in {load:.2f} s) | {queries} random queries, mean length {statistics.mean(lengths):.0f} cells "
-          f"| median **{statistics.median(times) * 1000:.2f} ms**, p90 {times[int(0.9 * len(times))] * 1000:.2f} ms, "
-          f"max {times[-1] * 1000:.2f} ms |")
+        t = (t0 + t1) / 2
+        x, y = a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t
+        cells = {(cy, cx) for cx in {math.floor(x), math.ceil(x) - 1} for cy in {math.floor(y), math.ceil(y) - 1}}
+        if not any(0 <= r < rows and 0 <= c < cols and passable[r, c] for r, c in cells):
+            return True
+    return False
+
+
+def clearance(passable: np.ndarray, points) -> float:
+    """Least Euclidean distance from the path to a blocked cell or the map's outside."""
+    rows, cols = passable.shape
+    walls = [(c, r, c + 1, r + 1) for r, c in np.argwhere(~passable)]
+    walls += [(-1, -1, cols + 1, 0), (-1, rows, cols + 1, rows + 1), (-1, 0, 0, rows), (cols, 0, cols + 1, rows)]
+    boxes = np.array(walls, dtype=float)
+    best = math.inf
+    for a, b in zip(points, points[1:], strict=False):
+        near = boxes[(boxes[:, 0] - 1 <= max(a[0], b[0])) & (boxes[:, 2] + 1 >= min(a[0], b[0]))
+                     & (boxes[:, 1] - 1 <= max(a[1], b[1])) & (boxes[:, 3] + 1 >= min(a[1], b[1]))]
+        for x0, y0, x1, y1 in near.tolist():
+            # Sample-free: distance between the segment and the box via a fine parameter search.
+            ts = np.linspace(0.0, 1.0, 65)
+            xs, ys = a[0] + (b[0] - a[0]) * ts, a[1] + (b[1] - a[1]) * ts
+            d = np.hypot(np.maximum(np.maximum(x0 - xs, 0), xs - x1), np.maximum(np.maximum(y0 - ys, 0), ys - y1))
+            best = min(best, float(d.min()))
+    return best
 
 
 def moving_ai() -> None:
+    print("| map | scenarios | longer than octile | worst length / oracle - 1 | blocked cells crossed | "
+          "radius 0.3: least clearance | median query |")
+    print("|---|---|---|---|---|---|---|")
     for name in ("arena", "den312d"):
         level = load_grid_map(DATA / f"{name}.map")
-        worst, count, times = 0.0, 0, []
+        oracle = VisibilityOracle(level.passable)
+        longer, worst, crossed, least, times, count = 0, 0.0, 0, math.inf, [], 0
         for line in (DATA / f"{name}.map.scen").read_text().splitlines()[1:]:
             f = line.split("\t")
             if len(f) < 9:
                 continue
-            sx, sy, gx, gy = map(int, f[4:8])
-            optimal = float(f[8])
+            a, b = (int(f[4]) + 0.5, int(f[5]) + 0.5), (int(f[6]) + 0.5, int(f[7]) + 0.5)
             t0 = time.perf_counter()
-            path = find_path(level, (sx + 0.5, sy + 0.5), (gx + 0.5, gy + 0.5))
+            path = find_path(level, a, b)
             times.append(time.perf_counter() - t0)
-            if optimal > 0:
-                worst = max(worst, path.length / optimal)
+            optimal = float(f[8])
+            longer += path.length > optimal * (1 + 1e-5) + 1e-9  # the published optima have 5 decimals
+            expected = oracle.shortest(a, b)
+            worst = max(worst, abs(path.length - expected) / max(expected, 1e-12))
+            crossed += any(crosses_blocked(level.passable, p, q) for p, q in zip(path.points, path.points[1:],
+                                                                                  strict=False))
+            kept = find_path(level, a, b, radius=0.3)
+            least = min(least, clearance(level.passable, kept.points))
             count += 1
-        print(f"| Moving AI {name} ({len(level.polys)} rectangles) | {count} scenarios | worst length / optimal "
-              f"octile **{worst:.6f}** (published optima are rounded to 5 decimals) | median "
+        print(f"| {name} | {count} | {longer} | {worst:.1e} | {crossed} | {least:.6f} | "
               f"{statistics.median(times) * 1000:.2f} ms |")
 
 
+def navmesh_vs_detour() -> None:
+    level = load_obj(DATA / "nav_test.navmesh.obj")
+    queries = json.loads((DATA / "nav_test.detour-paths.json").read_text())["queries"]
+    longer, shorter, worst = 0, 0, 0.0
+    for q in queries:
+        s, g = q["start"], q["goal"]
+        path = find_path(level, (s[0], s[2]), (g[0], g[2]), s[1], g[1])
+        corners = q["detour_corners"]
+        detour = sum(math.dist(p, r) for p, r in zip(corners, corners[1:], strict=False))
+        longer += path.length > detour * (1 + 1e-6) + 1e-5  # Detour's float32, corners stored to 6 decimals
+        shorter += path.length < detour * (1 - 1e-6)
+        worst = max(worst, path.length / detour - 1 if detour > 0 else 0.0)
+    print(f"\nRecast navmesh, {len(queries)} Detour queries: longer than Detour {longer}, shorter {shorter}, "
+          f"worst length / Detour - 1 = {worst:.1e}")
+
+
+def generated(queries: int) -> None:
+    print(f"\n| 512 x 512 map | rectangles | {queries} queries: shortest median / p95 / max | taut (A* + funnel) "
+          f"median / p95 | shortest / taut length | slice of {SLICE_STEPS} steps: median / max |")
+    print("|---|---|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as tmp:
+        for label, grid in (("rooms", rooms_map()), ("maze", maze_map()), ("random obstacles", obstacles_map())):
+            level = load_grid_map(write_map(grid, Path(tmp) / f"{label.replace(' ', '_')}.map"))
+            # One component: queries between cells that reach each other.
+            free = np.argwhere(grid)
+            rng = np.random.default_rng(11)
+            shortest, taut, ratio, slices = [], [], [], []
+            while len(shortest) < queries:
+                a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
+                pa, pb = (a[1] + 0.5, a[0] + 0.5), (b[1] + 0.5, b[0] + 0.5)
+                try:
+                    t0 = time.perf_counter()
+                    one = find_path(level, pa, pb)
+                    t1 = time.perf_counter()
+                    other = find_path(level, pa, pb, corridor="taut")
+                    t2 = time.perf_counter()
+                except NavigationError:
+                    continue
+                shortest.append(t1 - t0)
+                taut.append(t2 - t1)
+                ratio.append(one.length / other.length if other.length > 0 else 1.0)
+                query = PathQuery(level, pa, pb)
+                while True:
+                    s0 = time.perf_counter()
+                    done = query.update(SLICE_STEPS)
+                    slices.append(time.perf_counter() - s0)
+                    if done:
+                        break
+                assert query.result().points == one.points
+            shortest.sort()
+            taut.sort()
+            ms = 1000.0
+            print(f"| {label} | {len(level.polys):,} | **{statistics.median(shortest) * ms:.2f}** / "
+                  f"{shortest[int(0.95 * len(shortest))] * ms:.2f} / {shortest[-1] * ms:.2f} ms | "
+                  f"{statistics.median(taut) * ms:.2f} / {taut[int(0.95 * len(taut))] * ms:.2f} ms | "
+                  f"mean {statistics.mean(ratio):.4f}, worst {max(ratio):.4f} | "
+                  f"{statistics.median(slices) * ms:.3f} / {max(slices) * ms:.2f} ms |")
+
+
 def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--queries", type=int, default=300)
+    args = parser.parse_args()
     print(f"machine: {machine()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
+    with open("/proc/loadavg") as f:
+        print(f"load: {f.read().split()[:3]}")
     moving_ai()
-    grid_queries(city_map(), "city (large blocks)")
-    grid_queries(city_map(seed=5, count=512 * 512 // 60, largest=8), "scatter (small blocks)", 150)
+    navmesh_vs_detour()
+    generated(args.queries)
 
 
 if __name__ == "__main__":

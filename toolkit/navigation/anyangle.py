@@ -61,6 +61,9 @@ class Mesh:
                 p = (v[0], v[1])
                 self.exact.setdefault(_snap(p, eps), p)
         self._base: list[MeshPolygon | None] = [None] * len(level.polys)
+        self.dead_end = [len({p.neighbour for p in row}) <= 1 for row in level.portals] if level.portals \
+            else [True] * len(level.polys)
+        """Per polygon: whether it has at most one neighbour (a search entering it cannot go on)."""
         self._done: list[bool] = [False] * len(level.polys)
         if self.grid:
             assert level.cell_xs is not None and level.cell_ys is not None
@@ -280,13 +283,13 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
     if common:
         return AnyAnglePath([start, goal] if start != goal else [start], [common[0]], [])
     # A node: (f, -g, counter, root, root key, left, right, poly, entering edge, record); ``record``
-    # indexes ``records``: (root, parent record, polygon, portal crossed to reach the polygon).
-    records: list[tuple[Point, int, int, Portal | None]] = []
+    # indexes ``records``: (root, parent record, polygon, the edge it was entered by or -1).
+    records: list[tuple[Point, int, int, int]] = []
     heap: list[tuple] = []
     best_g: dict[tuple[float, float, float], float] = {}
     counter = 0
     for sp in starts:
-        records.append((start, -1, sp, None))
+        records.append((start, -1, sp, -1))
         rec = len(records) - 1
         msp = mesh.poly(sp)
         pts, nbs = msp.pts, msp.nbs
@@ -300,6 +303,7 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
             heapq.heappush(heap, (_h(start, b, a, goal), -0.0, counter, start, None, b, a, nb, msp.twins[k], rec))
     dist = math.dist
     cross = _cross
+    dead_end = mesh.dead_end
     while heap:
         f, g, _, root, root_key, left, right, poly, edge, rec = heapq.heappop(heap)
         g = -g  # stored negated: among equal f, the node further along first
@@ -307,12 +311,11 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
             break
         yield
         if edge == _FINAL:
-            return _finish(records, rec, left, goal)
+            return _finish(mesh, records, rec, left, goal)
         if root_key is not None and best_g[root_key] + 1e-9 * max(1.0, g) < g:
             continue  # the root has been reached more cheaply since
-        prev = records[rec][2]
         mp = mesh.poly(poly)
-        records.append((root, rec, poly, mesh.poly(prev).portals[mp.twins[edge]]))
+        records.append((root, rec, poly, edge))  # the portal crossed is found when the path is read back
         here = len(records) - 1
         if poly in goals:
             # The goal is in this convex polygon: straight from the root, or turning at an end of the
@@ -344,7 +347,7 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
                 if best_g.get(root_key, math.inf) + 1e-9 * max(1.0, g) < g:
                     continue
                 best_g[root_key] = min(best_g.get(root_key, math.inf), g)
-                records.append((root, here, poly, None))
+                records.append((root, here, poly, -1))
                 here = len(records) - 1
             for k in range(n):
                 nb = nbs[k]
@@ -370,14 +373,30 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
                 right_corner = False
             else:
                 best_g[key_right] = min(best_g.get(key_right, math.inf), g_right)
+        # Each vertex's side of the two rays, once: > 0 left of root->right (inside), < 0 right of it;
+        # < 0 right of root->left (inside), > 0 left of it.
+        x0, y0 = root
+        rx, ry = right[0] - x0, right[1] - y0
+        lx, ly = left[0] - x0, left[1] - y0
+        side_r = [rx * (p[1] - y0) - ry * (p[0] - x0) for p in pts]
+        side_l = [lx * (p[1] - y0) - ly * (p[0] - x0) for p in pts]
         for step in range(1, n):
             k = (edge + step) % n
             nb = nbs[k]
-            if nb == _NO_NEIGHBOUR:
+            if nb == _NO_NEIGHBOUR or (dead_end[nb] and nb not in goals):
+                continue  # a wall, or a polygon the search could only leave the way it came
+            k1 = (k + 1) % n
+            ra, rb, la, lb = side_r[k], side_r[k1], side_l[k], side_l[k1]
+            if ra >= 0.0 and rb >= 0.0 and la <= 0.0 and lb <= 0.0:  # all of the edge is seen
+                a, b = pts[k], pts[k1]
+                counter += 1
+                heapq.heappush(heap, (g + _h(root, b, a, goal), -g, counter, root, root_key, b, a, nb, twins[k],
+                                      here))
                 continue
-            a, b = pts[k], pts[(k + 1) % n]
-            ra, rb = cross(root, right, a), cross(root, right, b)
-            la, lb = cross(root, left, a), cross(root, left, b)
+            if (not right_corner and ra <= 0.0 and rb <= 0.0 and (ra < 0.0 or rb < 0.0)) or \
+                    (not left_corner and la >= 0.0 and lb >= 0.0 and (la > 0.0 or lb > 0.0)):
+                continue  # beside the cone, with no corner to turn at
+            a, b = pts[k], pts[k1]
             cuts = [0.0, 1.0]
             if (ra < 0.0 < rb) or (rb < 0.0 < ra):
                 cuts.append(ra / (ra - rb))
@@ -454,9 +473,9 @@ def _bend(root: Point, left: Point, right: Point, goal: Point, eps: float) -> Po
     return None
 
 
-def _finish(records: list[tuple[Point, int, int, Portal | None]], last: int, bend: Point | None,
+def _finish(mesh: Mesh, records: list[tuple[Point, int, int, int]], last: int, bend: Point | None,
             goal: Point) -> AnyAnglePath:
-    """Walk the records back: the turning points and the polygons passed."""
+    """Walk the records back: the turning points, the polygons passed and the portals crossed."""
     points = [goal]
     if bend is not None:
         points.append(bend)
@@ -464,12 +483,15 @@ def _finish(records: list[tuple[Point, int, int, Portal | None]], last: int, ben
     portals: list[Portal] = []
     rec = last
     while rec >= 0:
-        point, parent, poly, portal = records[rec]
+        point, parent, poly, edge = records[rec]
         if points[-1] != point:
             points.append(point)
         if not polys or polys[-1] != poly:
             polys.append(poly)
-        if portal is not None:
+        if edge >= 0:  # entered ``poly`` through its edge ``edge`` from the parent's polygon
+            mp = mesh.poly(poly)
+            portal = mesh.poly(mp.nbs[edge]).portals[mp.twins[edge]]
+            assert portal is not None
             portals.append(portal)
         rec = parent
     points.reverse()
