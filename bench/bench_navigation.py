@@ -236,6 +236,27 @@ def generated(queries: int) -> None:
                   f"{statistics.median(slices) * ms:.3f} / {max(slices) * ms:.2f} ms |")
 
 
+def clearance_cost(queries: int) -> None:
+    """Length with a 0.3 radius over the shortest length, on the open generated maps."""
+    for label, grid in (("rooms", rooms_map()), ("random obstacles", obstacles_map())):
+        from toolkit.navigation import grid_level
+
+        level = grid_level(grid)
+        free = np.argwhere(grid)
+        rng = np.random.default_rng(5)
+        ratios: list[float] = []
+        while len(ratios) < queries:
+            a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
+            pa, pb = (a[1] + 0.5, a[0] + 0.5), (b[1] + 0.5, b[0] + 0.5)
+            try:
+                kept = find_path(level, pa, pb, radius=0.3)
+            except NavigationError:
+                continue
+            ratios.append(kept.length / max(find_path(level, pa, pb).length, 1e-9))
+        print(f"{label}: radius 0.3 length / shortest length over {queries} queries: "
+              f"mean {statistics.mean(ratios):.4f}, median {statistics.median(ratios):.4f}, worst {max(ratios):.4f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--queries", type=int, default=300)
@@ -247,6 +268,8 @@ def main() -> None:
     moving_ai()
     navmesh_vs_detour()
     generated(args.queries)
+    print()
+    clearance_cost(min(args.queries, 100))
 
 
 if __name__ == "__main__":
