@@ -815,6 +815,103 @@ def crowd(
     raise typer.Exit(code)
 
 
+class EvaluateFormat(str, Enum):
+    text = "text"
+    json = "json"
+    junit = "junit"
+    html = "html"
+
+
+def _evaluate(animsets: list[Path], corpora: list[str], levels: list[Path], scenarios: int | None, seed: int,
+              jobs: int | None, scheduler: str | None, fmt: EvaluateFormat, output: Path | None,
+              baseline: Path | None, write_baseline: Path | None, atlas: Path | None) -> int:
+    import json
+
+    from toolkit.errors import UsageError
+    from toolkit.io import write_text_atomic
+    from toolkit.quality import evaluate, find_thresholds
+    from toolkit.quality.atlas import svg
+    from toolkit.quality.judge import baseline_doc, read_baseline
+    from toolkit.quality.report import RENDERERS
+    from toolkit.resources import bundled_dir
+
+    if not animsets:
+        animsets = sorted(bundled_dir("animsets").glob("*.yaml"))
+    for level in levels:
+        if not level.is_file():
+            raise UsageError(f"{level}: no such level file")
+    sets = []
+    for path in animsets:
+        if not path.exists():
+            raise UsageError(f"{path}: no such animation set")
+        tables = _tables_for(path)
+        if any(name == tables.animset for name, _t in sets):
+            raise UsageError(f"two sets are named '{tables.animset}'; evaluate them apart")
+        sets.append((tables.animset, tables))
+    thresholds, _source = find_thresholds(Path.cwd())
+    base = read_baseline(baseline) if baseline is not None else None
+    state: dict[str, Any] = {}
+
+    def on_total(n: int) -> None:
+        state["advance"], state["done"] = _progress(n, "evaluating")
+
+    def progress(n: int) -> None:
+        if state.get("advance"):
+            for _ in range(n):
+                state["advance"]("")
+
+    try:
+        ev = evaluate(sets, corpora or None, levels, scenarios, seed, jobs, scheduler, thresholds, base,
+                      progress=progress, on_total=on_total)
+    finally:
+        if state.get("done"):
+            state["done"]()
+    text = RENDERERS[fmt.value](ev)
+    if output is not None:
+        write_text_atomic(output, text)
+        typer.echo(f"wrote {output}: {'FAIL' if ev.failures else 'ok'}, {len(ev.failures)} failure(s)", err=True)
+    else:
+        typer.echo(text, nl=False)
+    if write_baseline is not None:
+        write_text_atomic(write_baseline, json.dumps(baseline_doc(ev.results), indent=1, sort_keys=True) + "\n")
+        typer.echo(f"wrote baseline {write_baseline}", err=True)
+    if atlas is not None:
+        if not ev.atlases:
+            raise UsageError("--atlas needs the straight or corners corpus")
+        write_text_atomic(atlas, "\n".join(svg(a) for a in ev.atlases.values()) + "\n" if len(ev.atlases) == 1
+                          else "<html><body>" + "".join(svg(a) for a in ev.atlases.values()) + "</body></html>\n")
+        typer.echo(f"wrote {atlas}", err=True)
+    return ev.exit_code
+
+
+@app.command("evaluate")
+def evaluate_cmd(
+    ctx: typer.Context,
+    animsets: list[Path] = typer.Argument(None, help="Animation sets (.yaml) or compiled tables; default: every "
+                                          "bundled set."),
+    corpus: list[str] = typer.Option(None, "--corpus", help="straight, corners, zigzag, flags or levels "
+                                     "(repeatable; default: all but levels, and levels with --level)."),
+    level: list[Path] = typer.Option(None, "--level", help="A level for the levels corpus: navmesh .obj, grid "
+                                     ".map, or a Moving AI .scen (its map beside it). Repeatable."),
+    scenarios: int | None = typer.Option(None, "--scenarios", help="Random start/goal pairs per level (default 20; "
+                                         "a .scen file: that many of its rows, spread)."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the levels corpus' random pairs."),
+    jobs: int | None = typer.Option(None, "--jobs", "-j", help="Local worker processes (default: all cores)."),
+    scheduler: str | None = typer.Option(None, "--scheduler", help="Run on a Dask distributed scheduler, "
+                                         "tcp://HOST:PORT (needs the cluster extra)."),
+    fmt: EvaluateFormat = typer.Option(EvaluateFormat.text, "--format", "-f", help="Report format."),
+    output: Path | None = typer.Option(None, "--output", "-o", help="Write the report here (atomically)."),
+    baseline: Path | None = typer.Option(None, "--baseline", help="Fail when a metric is worse than this "
+                                         "baseline beyond its noise band."),
+    write_baseline: Path | None = typer.Option(None, "--write-baseline", help="Store this run as a baseline."),
+    atlas: Path | None = typer.Option(None, "--atlas", help="Write the coverage atlas picture (SVG)."),
+) -> None:
+    """Judge how good the motion is: corpora of paths planned and played, measured, held to thresholds."""
+    code = _guarded(ctx, lambda: _evaluate(animsets or [], corpus or [], level or [], scenarios, seed, jobs,
+                                           scheduler, fmt, output, baseline, write_baseline, atlas))
+    raise typer.Exit(code)
+
+
 def main() -> Any:
     """Console entry point."""
     return app()

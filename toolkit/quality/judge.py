@@ -1,0 +1,283 @@
+"""Summaries, thresholds and baselines: what the figures of a run add up to, and whether they hold.
+
+Per set and metric the summary gives p50, p95, max and total over the scenarios that have the metric.
+A ``Threshold`` bounds one statistic of one metric (``share``: the metric's total over another
+metric's total, e.g. stops where the path goes on per corner). The defaults are the targets the
+bundled sets are held to (issue 17); ``[tool.locomo.evaluate]`` overrides them::
+
+    [tool.locomo.evaluate]
+    turn_warp_deg = {p95 = 8.0}                                  # tighter
+    stops_where_path_goes_on = {share = 0.10, of = "corners"}
+    final_heading_error_deg = false                              # not judged
+
+A baseline (``write_baseline``) keeps every scenario's deterministic metrics and, apart, its timings;
+``compare`` names each metric and the scenarios where a run is worse than the baseline beyond the
+metric's noise band (timings: their set's median beyond ``TIMING_FACTOR`` times the baseline's).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError, UsageError
+from .metrics import BY_NAME, METRIC_NAMES, TIMING_METRICS
+from .run import ScenarioResult
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+STATS = ("p50", "p95", "max", "total", "share")
+BASELINE_FORMAT = "locomo-evaluate-baseline"
+BASELINE_VERSION = 1
+DETERMINISTIC_BAND = 1e-6
+"""Figures are rounded to 1e-6: a change smaller than that is noise."""
+TIMING_FACTOR = 2.0
+TIMING_FLOOR_US = 50.0
+HIGHER_IS_WORSE = frozenset(m for m in METRIC_NAMES if m not in {
+    "corners", "segments", "distance_m", "duration_s", "speed_scale_min", "speed_scale_max",
+    "playback_rate_min", "playback_rate_max"})
+"""Metrics where a larger value is a worse motion (the rest describe the scenario or have a limit share)."""
+
+
+@dataclass(frozen=True)
+class Threshold:
+    metric: str
+    stat: str
+    limit: float
+    of: str | None = None
+
+    def describe(self) -> str:
+        if self.stat == "share":
+            return f"{self.metric} per {self.of} <= {self.limit:g}"
+        return f"{self.stat} {self.metric} <= {self.limit:g}"
+
+    def as_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {"metric": self.metric, "stat": self.stat, "limit": self.limit}
+        if self.of:
+            d["of"] = self.of
+        return d
+
+
+DEFAULT_THRESHOLDS: tuple[Threshold, ...] = (
+    Threshold("final_position_error_m", "max", 0.02),
+    Threshold("final_heading_error_deg", "max", 2.0),
+    Threshold("stops_where_path_goes_on", "share", 0.05, "corners"),
+    Threshold("failsafe_segments", "share", 0.02, "segments"),
+    Threshold("duration_regret_s", "max", 0.25),
+    Threshold("turn_warp_deg", "p95", 10.0),
+    Threshold("wrong_foot_entries", "total", 0.0),
+    Threshold("clearance_violation_frames", "total", 0.0),
+    Threshold("ends_in_other_stance", "total", 0.0),
+    Threshold("unrequested_stance_changes", "total", 0.0),
+)
+
+
+@dataclass
+class Failure:
+    animset: str
+    metric: str
+    value: float
+    threshold: float
+    scenarios: list[str]
+    kind: str = "threshold"
+    """threshold, regression, timing or error."""
+    stat: str = "max"
+    detail: str = ""
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"animset": self.animset, "metric": self.metric, "value": _num(self.value),
+                "threshold": _num(self.threshold), "scenarios": self.scenarios, "kind": self.kind,
+                "stat": self.stat, "detail": self.detail}
+
+
+def _num(v: float) -> float | None:
+    return None if isinstance(v, float) and not math.isfinite(v) else v
+
+
+# -- configuration ---------------------------------------------------------------------------------
+
+def parse_thresholds(table: Any, source: str) -> tuple[Threshold, ...]:
+    """The defaults with a ``[tool.locomo.evaluate]`` table's overrides applied."""
+    if not isinstance(table, dict):
+        raise UsageError(f"{source}: [tool.locomo.evaluate] must be a table")
+    by_metric: dict[str, list[Threshold]] = {}
+    for t in DEFAULT_THRESHOLDS:
+        by_metric.setdefault(t.metric, []).append(t)
+    for metric, value in table.items():
+        if metric not in BY_NAME:
+            raise UsageError(f"{source}: [tool.locomo.evaluate] names unknown metric '{metric}' (docs/quality.md "
+                             "lists them)")
+        if value is False:
+            by_metric.pop(metric, None)
+            continue
+        if not isinstance(value, dict) or not value:
+            raise UsageError(f"{source}: {metric} must be a table such as {{max = 1.0}} or false")
+        of = value.get("of")
+        new: list[Threshold] = []
+        for stat, limit in value.items():
+            if stat == "of":
+                continue
+            if stat not in STATS:
+                raise UsageError(f"{source}: {metric}: unknown statistic '{stat}'; use {', '.join(STATS)}")
+            if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not math.isfinite(limit):
+                raise UsageError(f"{source}: {metric}.{stat} must be a finite number")
+            if stat == "share" and (not isinstance(of, str) or of not in BY_NAME):
+                raise UsageError(f"{source}: {metric}: a share needs of = \"METRIC\" (a known metric)")
+            new.append(Threshold(metric, stat, float(limit), of if stat == "share" else None))
+        by_metric[metric] = new
+    return tuple(t for ts in by_metric.values() for t in ts)
+
+
+def find_thresholds(start: str | Path = ".") -> tuple[tuple[Threshold, ...], str | None]:
+    """Thresholds from the nearest ``pyproject.toml`` with ``[tool.locomo.evaluate]`` (or ``locomo.toml``
+    with ``[evaluate]``) at or above ``start``; the defaults when there is none."""
+    here = Path(start).resolve()
+    for folder in (here, *here.parents):
+        for name in ("locomo.toml", "pyproject.toml"):
+            f = folder / name
+            if not f.is_file():
+                continue
+            try:
+                with open(f, "rb") as fh:
+                    data = tomllib.load(fh)
+            except OSError as exc:
+                raise UsageError(f"{f}: cannot read: {exc.strerror}") from None
+            except tomllib.TOMLDecodeError as exc:
+                raise UsageError(f"{f}: invalid TOML: {exc}") from None
+            table = data.get("evaluate") if name == "locomo.toml" else data.get("tool", {}).get("locomo", {}).get(
+                "evaluate")
+            if table is not None:
+                return parse_thresholds(table, str(f)), str(f)
+    return DEFAULT_THRESHOLDS, None
+
+
+# -- summary and thresholds -------------------------------------------------------------------------
+
+def summarise(results: Sequence[ScenarioResult]) -> dict[str, dict[str, dict[str, float]]]:
+    """Per set, per metric: p50, p95, max, total (and n, the scenarios that have it)."""
+    out: dict[str, dict[str, dict[str, float]]] = {}
+    for animset in dict.fromkeys(r.animset for r in results):
+        rs = [r for r in results if r.animset == animset and not r.error]
+        per: dict[str, dict[str, float]] = {}
+        for metric in METRIC_NAMES:
+            values = np.array([r.metrics[metric] for r in rs if metric in r.metrics], dtype=np.float64)
+            if not len(values):
+                continue
+            per[metric] = {"p50": _r(np.percentile(values, 50)), "p95": _r(np.percentile(values, 95)),
+                           "max": _r(values.max()), "total": _r(values.sum()), "n": int(len(values))}
+        out[animset] = per
+    return out
+
+
+def _r(v: float) -> float:
+    return round(float(v), 6) + 0.0
+
+
+def check(results: Sequence[ScenarioResult], summary: dict[str, dict[str, dict[str, float]]],
+          thresholds: Iterable[Threshold]) -> list[Failure]:
+    failures: list[Failure] = []
+    for animset, per in summary.items():
+        rs = [r for r in results if r.animset == animset]
+        broken = [r.id for r in rs if r.error]
+        if broken:
+            failures.append(Failure(animset, "error", float(len(broken)), 0.0, broken, "error", "total",
+                                    "scenarios that could not be planned or played"))
+        for t in thresholds:
+            s = per.get(t.metric)
+            if s is None:
+                continue
+            if t.stat == "share":
+                denom = per.get(t.of or "", {}).get("total", 0.0)
+                value = s["total"] / denom if denom > 0 else 0.0
+                named = [r.id for r in rs if r.metrics.get(t.metric, 0) > 0]
+            else:
+                value = s[t.stat]
+                named = [r.id for r in rs if r.metrics.get(t.metric, -math.inf) > t.limit + 1e-12] \
+                    if t.stat != "total" else [r.id for r in rs if r.metrics.get(t.metric, 0) > 0]
+            if value > t.limit + 1e-12:
+                failures.append(Failure(animset, t.metric, _r(value), t.limit, named, "threshold", t.stat,
+                                        t.describe()))
+    return failures
+
+
+def mark(results: Sequence[ScenarioResult], failures: Sequence[Failure]) -> dict[tuple[str, str], list[str]]:
+    """Per (set, scenario id): the metrics it is named under in the failures."""
+    out: dict[tuple[str, str], list[str]] = {(r.animset, r.id): [] for r in results}
+    for f in failures:
+        for sid in f.scenarios:
+            names = out.setdefault((f.animset, sid), [])
+            if f.metric not in names:
+                names.append(f.metric)
+    return out
+
+
+# -- baselines ----------------------------------------------------------------------------------------
+
+def baseline_doc(results: Sequence[ScenarioResult]) -> dict[str, Any]:
+    scenarios: dict[str, dict[str, float]] = {}
+    timings: dict[str, dict[str, float]] = {}
+    for r in results:
+        key = f"{r.animset}|{r.id}"
+        scenarios[key] = {k: v for k, v in r.metrics.items() if k not in TIMING_METRICS}
+        timings[key] = {k: v for k, v in r.metrics.items() if k in TIMING_METRICS}
+    return {"format": BASELINE_FORMAT, "version": BASELINE_VERSION, "scenarios": scenarios, "timings": timings}
+
+
+def read_baseline(path: Path) -> dict[str, Any]:
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read the baseline: {exc.strerror}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: not a baseline (invalid JSON: {exc})") from None
+    if not isinstance(doc, dict) or doc.get("format") != BASELINE_FORMAT or not isinstance(doc.get("scenarios"), dict):
+        raise InputError(f"{path}: not a locomo evaluate baseline (write one with --write-baseline)")
+    if doc.get("version") != BASELINE_VERSION:
+        raise InputError(f"{path}: baseline version {doc.get('version')!r}; this locomo reads {BASELINE_VERSION}")
+    return doc
+
+
+def compare(results: Sequence[ScenarioResult], baseline: dict[str, Any]) -> list[Failure]:
+    """Regressions against a baseline: per set and metric, the scenarios now worse beyond the band."""
+    base = baseline["scenarios"]
+    worse: dict[tuple[str, str], list[tuple[str, float]]] = {}
+    for r in results:
+        old = base.get(f"{r.animset}|{r.id}")
+        if not isinstance(old, dict):
+            continue
+        for metric, value in r.metrics.items():
+            if metric not in HIGHER_IS_WORSE or metric in TIMING_METRICS or not isinstance(old.get(metric), (int, float)):
+                continue
+            if value > old[metric] + DETERMINISTIC_BAND:
+                worse.setdefault((r.animset, metric), []).append((r.id, value - old[metric]))
+    failures = [Failure(animset, metric, _r(max(d for _s, d in items)), DETERMINISTIC_BAND, [s for s, _d in items],
+                        "regression", "max", f"worse than the baseline in {len(items)} scenario(s)")
+                for (animset, metric), items in worse.items()]
+    old_t = baseline.get("timings", {})
+    for animset in dict.fromkeys(r.animset for r in results):
+        for metric in sorted(TIMING_METRICS):
+            now = [r.metrics[metric] for r in results if r.animset == animset and metric in r.metrics]
+            was = [v[metric] for k, v in old_t.items() if k.startswith(animset + "|") and isinstance(v, dict)
+                   and metric in v]
+            if not now or not was:
+                continue
+            limit = float(np.median(was)) * TIMING_FACTOR + TIMING_FLOOR_US
+            median = float(np.median(now))
+            if median > limit:
+                failures.append(Failure(animset, metric, _r(median), _r(limit), [], "timing", "p50",
+                                        f"median {median:g} against the baseline's {float(np.median(was)):g}"))
+    return failures
+
+
+__all__ = ["DEFAULT_THRESHOLDS", "Failure", "Threshold", "baseline_doc", "check", "compare", "find_thresholds",
+           "mark", "parse_thresholds", "read_baseline", "summarise"]

@@ -1,0 +1,174 @@
+"""Run scenarios: find or process the path, plan it, play it, measure it.
+
+A ``Job`` is what a worker gets (plain data: the compiled tables as bytes, a chunk of scenarios);
+``run_job`` returns one ``ScenarioResult`` per scenario, in order. Every step is the library's
+public one, the same as ``locomo simulate --path`` (synthetic corpora: the path is processed as a
+polyline on open ground) or ``locomo simulate --level`` (levels corpus), so a scenario's figures can
+be checked against ``locomo simulate --trace``. Worker processes keep what they loaded (tables by
+their hash, levels by path) for the next chunk.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from ..compile.tables import Tables, tables_from_json
+from ..errors import LocomoError, NavigationError
+from ..execution import simulate
+from ..kinds import ActionKind
+from ..navigation import (
+    Level,
+    ProcessOptions,
+    load_level,
+    path_from_polyline,
+    path_on_level,
+    segment_walkable,
+)
+from ..navigation.loaders import Polyline
+from ..planning import Planner
+from ..planning.model import Plan
+from .clearance import Hallway, LevelArea
+from .corpora import HALLWAY_HALF_WIDTH_M, Scenario, random_pair, read_scen, scen_map
+from .metrics import measure
+
+DT = 1.0 / 60.0
+BODY_RADIUS_M = 0.35
+"""The character's radius when the set declares none (the executor's body radius)."""
+PAIR_ATTEMPTS = 20
+
+
+@dataclass(frozen=True)
+class Job:
+    animset: str
+    tables_json: bytes
+    scenarios: tuple[Scenario, ...]
+    dt: float = DT
+
+
+@dataclass
+class ScenarioResult:
+    id: str
+    animset: str
+    corpus: str
+    path: dict[str, object]
+    metrics: dict[str, float]
+    error: str | None = None
+    clips: list[str] = field(default_factory=list)
+    """What was played, as ``kind:clip`` (for the coverage atlas)."""
+    gaits: list[str] = field(default_factory=list)
+    """The transfers played, by state name, in order (repeats merged)."""
+
+
+@lru_cache(maxsize=8)
+def _tables(data: bytes) -> Tables:
+    return tables_from_json(data)
+
+
+@lru_cache(maxsize=8)
+def _level(path: str) -> tuple[Level, LevelArea]:
+    p = Path(path)
+    if p.suffix.lower() == ".scen":
+        p = scen_map(p, read_scen(p))
+    level = load_level(p)
+    return level, LevelArea(level)
+
+
+def radius_of(tables: Tables) -> float:
+    """The character's radius: the set's own when its tables carry one, else ``BODY_RADIUS_M``."""
+    value = tables.derived.get("radius_m") if isinstance(tables.derived, dict) else None
+    return float(value) if isinstance(value, (int, float)) and value > 0 else BODY_RADIUS_M
+
+
+def open_ground(points: Sequence[tuple[float, float]], name: str) -> Level:
+    """Open ground around a synthetic path (as a polyline without a corridor is read)."""
+    xs, ys = [p[0] for p in points], [p[1] for p in points]
+    m = 1e6
+    verts = np.array([(min(xs) - m, min(ys) - m, 0.0), (max(xs) + m, min(ys) - m, 0.0),
+                      (max(xs) + m, max(ys) + m, 0.0), (min(xs) - m, max(ys) + m, 0.0)])
+    return Level(kind="polyline", verts=verts, polys=[(0, 1, 2, 3)], flags=[frozenset()], portals=[[]], source=name)
+
+
+def _path(scenario: Scenario, options: ProcessOptions) -> tuple[object, object, object]:
+    """(processed path, walkable area, walkable test for the executor)."""
+    if scenario.level is None:
+        pts = [tuple(p) for p in scenario.points]
+        poly = Polyline(list(pts), list(scenario.flags), open_ground(pts, scenario.id))  # type: ignore[arg-type]
+        path = path_from_polyline(poly, options).path
+        return path, Hallway(path.points, HALLWAY_HALF_WIDTH_M), None
+    level, area = _level(scenario.level)
+    if scenario.points:  # a .scen row: cell coordinates
+        result = path_on_level(level, list(scenario.points[0]), list(scenario.points[1]), options)
+    else:
+        seed, k = int(scenario.tags[0]), int(scenario.tags[1])
+        name = Path(scenario.level).name
+        result = None
+        for attempt in range(PAIR_ATTEMPTS):
+            a, b = random_pair(level, name, seed, k, attempt)
+            try:
+                result = path_on_level(level, _level_coords(level, a), _level_coords(level, b), options)
+                break
+            except NavigationError:
+                continue
+        if result is None:
+            raise NavigationError(f"{name}: no connected start and goal in {PAIR_ATTEMPTS} draws")
+    return result.path, area, (lambda p, q: segment_walkable(level, p, q))
+
+
+def _level_coords(level: Level, p: tuple[float, float]) -> list[float]:
+    polys = level.polygons_at(p)
+    height = level.height_at(polys[0], p) if polys and level.kind == "navmesh" else None
+    return level.to_level(p, height)
+
+
+def run_scenario(animset: str, tables: Tables, scenario: Scenario, dt: float = DT,
+                 keep: bool = False) -> tuple[ScenarioResult, object | None]:
+    """One scenario's result (and, with ``keep``, its simulation, for drawing)."""
+    options = ProcessOptions.from_tables(tables)
+    try:
+        path, area, walkable = _path(scenario, options)
+        points = [tuple(map(float, p)) for p in path.points]  # type: ignore[attr-defined]
+        flags = list(path.flags)  # type: ignore[attr-defined]
+        start_state = tables.state_index(scenario.start_stance, "stance") if scenario.start_stance else None
+        planner = Planner(tables)
+        t0 = time.perf_counter()
+        plan: Plan = planner.plan(points, flags, start_state=start_state, facing=scenario.facing)
+        planning = time.perf_counter() - t0
+        sim = simulate(tables, plan, points, flags, dt=dt, walkable=walkable)  # type: ignore[arg-type]
+        facing = scenario.facing if scenario.facing is not None else \
+            math.degrees(math.atan2(points[1][1] - points[0][1], points[1][0] - points[0][0]))
+        metrics = measure(tables, sim, points, flags, points[0], facing, area, radius_of(tables), dt,  # type: ignore[arg-type]
+                          planned=plan.actions)
+    except (LocomoError, KeyError) as exc:
+        message = str(exc) if not isinstance(exc, KeyError) else f"unknown stance {exc}"
+        return ScenarioResult(scenario.id, animset, scenario.corpus, scenario.path_dict(), {}, message), None
+    segments = max(len(points) - 1, 1)
+    metrics["planning_us_per_segment"] = round(1e6 * planning / segments, 1)
+    path_doc = {"points": [[round(x, 6), round(y, 6)] for x, y in points], "flags": [sorted(f) for f in flags]}
+    clips = [f"{a.kind}:{a.clip}" for a in sim.actions]
+    gaits: list[str] = []
+    for a in sim.actions:
+        if a.kind == ActionKind.TRANSFER and a.clip in tables.clip_names:
+            name = tables.state_names[int(tables.clips["from"][tables.clip_index(a.clip)])]
+            if not gaits or gaits[-1] != name:
+                gaits.append(name)
+    return ScenarioResult(scenario.id, animset, scenario.corpus, path_doc, metrics, None, clips, gaits), \
+        (sim if keep else None)
+
+
+def run_job(job: Job) -> list[ScenarioResult]:
+    tables = _tables(job.tables_json)
+    return [run_scenario(job.animset, tables, s, job.dt)[0] for s in job.scenarios]
+
+
+def chunks(scenarios: Sequence[Scenario], size: int) -> list[tuple[Scenario, ...]]:
+    return [tuple(scenarios[i:i + size]) for i in range(0, len(scenarios), max(1, size))]
+
+
+__all__ = ["BODY_RADIUS_M", "DT", "Job", "ScenarioResult", "chunks", "radius_of", "run_job", "run_scenario"]
