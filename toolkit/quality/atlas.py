@@ -115,9 +115,9 @@ def build_atlas(animset: str, results: Sequence[ScenarioResult]) -> Atlas:
     rs = [r for r in results if r.animset == animset]
     straight = [r for r in rs if r.corpus == "straight"]
     for r in straight:
-        _, d, f = r.id.split("/")
-        if float(f[2:]) == 0:
-            atlas.distances.append(Cell(float(d[2:]), _distance_class(r), _moves(r)))
+        _, dist, facing = r.id.split("/")
+        if float(facing[2:]) == 0:
+            atlas.distances.append(Cell(float(dist[2:]), _distance_class(r), _moves(r)))
     gait = _main_gait(straight + [r for r in rs if r.corpus == "corners"])
     for lo, hi, cls in _ranges(atlas.distances, {"fail-safe", "slow", "other stance", "error"}):
         span = f"{lo:g}-{hi:g} m" if hi > lo else f"{lo:g} m"
@@ -125,8 +125,8 @@ def build_atlas(animset: str, results: Sequence[ScenarioResult]) -> Atlas:
             s = f"add a step (direct transition) of about {(lo + hi) / 2:.2g} m" if hi <= 1.5 else \
                 f"add a short start and stop that fit {lo:g} m"
         elif cls == "slow":
-            s = f"add a quicker start and stop for {span} (they take over {REGRET_LIMIT_S:g} s longer than a slightly " \
-                f"longer distance)"
+            s = f"add a quicker start and stop for {span} (they take over {REGRET_LIMIT_S:g} s longer than " \
+                "a slightly longer distance)"
         elif cls == "other stance":
             s = f"add a standing step or start and stop for {span} (today it changes stance and stays there)"
         else:
@@ -234,7 +234,8 @@ def svg(atlas: Atlas, width: int = 720) -> str:
         for c in cells:
             a = math.radians(c.key) * sign
             ex, ey = cx + radius * math.cos(a), cy - radius * math.sin(a)
-            out.append(f'<line x1="{cx}" y1="{cy}" x2="{ex:.1f}" y2="{ey:.1f}" stroke="{COLOURS.get(c.cls, "#9e9e9e")}" '
+            colour = COLOURS.get(c.cls, "#9e9e9e")
+            out.append(f'<line x1="{cx}" y1="{cy}" x2="{ex:.1f}" y2="{ey:.1f}" stroke="{colour}" '
                        f'stroke-width="4"><title>{sign * c.key:+g} deg: {escape(c.cls)} (turn warp {c.value:g} deg): '
                        f'{escape(", ".join(c.clips))}</title></line>')
     out.append(f'<text x="{cx + radius + 6}" y="{cy + 4}">0</text>')

@@ -100,6 +100,7 @@ def zigzag(angle: float, gap: float) -> Scenario:
 
 def flag_area(flag: str) -> Scenario:
     third = FLAG_LENGTH_M / 3
+    pts: tuple[tuple[float, float], ...]
     if flag == "jump":  # a jump point in the middle: the traversal's obstacle
         pts = ((0.0, 0.0), (FLAG_LENGTH_M / 2, 0.0), (FLAG_LENGTH_M, 0.0))
         fl: tuple[frozenset[str], ...] = (frozenset(), frozenset({"jump"}), frozenset())
@@ -166,7 +167,8 @@ def scen_map(path: Path, rows: Sequence[ScenRow]) -> Path:
 
 def _seed(*parts: object) -> np.random.Generator:
     """A generator seeded by the parts (a file name is hashed), so that every pair is drawn alone."""
-    words = [zlib.crc32(str(p).encode()) if isinstance(p, str) else int(p) for p in parts]
+    words = [zlib.crc32(p.encode()) if isinstance(p, str) else int(p) for p in parts  # type: ignore[call-overload]
+             ]
     return np.random.default_rng(words)
 
 

@@ -83,7 +83,7 @@ def evaluate(sets: Sequence[tuple[str, Tables]], corpora: Sequence[str] | None =
     if workers < 1:
         raise UsageError("--jobs must be at least 1")
     per_set: list[list[Scenario]] = []
-    for name, tables in sets:
+    for _name, tables in sets:
         scen = build(chosen, stances_of(tables), tables.state_names[tables.default_state], levels, scenarios, seed)
         per_set.append(scen)
     total = sum(len(s) for s in per_set)

@@ -256,7 +256,8 @@ def compare(results: Sequence[ScenarioResult], baseline: dict[str, Any]) -> list
         if not isinstance(old, dict):
             continue
         for metric, value in r.metrics.items():
-            if metric not in HIGHER_IS_WORSE or metric in TIMING_METRICS or not isinstance(old.get(metric), (int, float)):
+            known = isinstance(old.get(metric), (int, float))
+            if metric not in HIGHER_IS_WORSE or metric in TIMING_METRICS or not known:
                 continue
             if value > old[metric] + DETERMINISTIC_BAND:
                 worse.setdefault((r.animset, metric), []).append((r.id, value - old[metric]))

@@ -289,7 +289,8 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
     final_state = _final_state(tables, played)
     wants_crouch = _requested_crouch(tables, flags, len(points) - 2)
     final_stance = _stance_of(tables, final_state) if final_state is not None else tables.default_state
-    other = _crouched(tables, final_stance) != wants_crouch or (not wants_crouch and final_stance != tables.default_state)
+    other = _crouched(tables, final_stance) != wants_crouch or \
+        (not wants_crouch and final_stance != tables.default_state)
     m["ends_in_other_stance"] = int(other)
 
     in_place = 0

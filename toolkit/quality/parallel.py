@@ -15,6 +15,7 @@ from concurrent.futures import ProcessPoolExecutor
 from ..errors import UsageError
 from .run import Job, ScenarioResult, run_job
 
+CONNECT_TIMEOUT_S = 10.0
 Progress = Callable[[int], None]
 """Called with how many scenarios have just finished."""
 
@@ -58,7 +59,7 @@ def run_dask(jobs: Sequence[Job], address: str, progress: Progress | None = None
     except ImportError:
         raise UsageError("--scheduler needs Dask distributed: pip install 'locomo[cluster]'") from None
     try:
-        client = Client(address, timeout="10s", set_as_default=False)
+        client = Client(address, timeout=f"{CONNECT_TIMEOUT_S}s", set_as_default=False)
     except (OSError, TimeoutError) as exc:
         raise UsageError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
     try:

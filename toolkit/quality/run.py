@@ -116,8 +116,9 @@ def _path(scenario: Scenario, options: ProcessOptions) -> tuple[object, object, 
                 break
             except NavigationError:
                 continue
-        if result is None:
+        if result is None:  # pragma: no cover - a level with walkable area always has some connected pair
             raise NavigationError(f"{name}: no connected start and goal in {PAIR_ATTEMPTS} draws")
+    assert result is not None
     return result.path, area, (lambda p, q: segment_walkable(level, p, q))
 
 
@@ -133,7 +134,7 @@ def run_scenario(animset: str, tables: Tables, scenario: Scenario, dt: float = D
     options = ProcessOptions.from_tables(tables)
     try:
         path, area, walkable = _path(scenario, options)
-        points = [tuple(map(float, p)) for p in path.points]  # type: ignore[attr-defined]
+        points = [(float(p[0]), float(p[1])) for p in path.points]  # type: ignore[attr-defined]
         flags = list(path.flags)  # type: ignore[attr-defined]
         start_state = tables.state_index(scenario.start_stance, "stance") if scenario.start_stance else None
         planner = Planner(tables)
@@ -150,7 +151,8 @@ def run_scenario(animset: str, tables: Tables, scenario: Scenario, dt: float = D
         return ScenarioResult(scenario.id, animset, scenario.corpus, scenario.path_dict(), {}, message), None
     segments = max(len(points) - 1, 1)
     metrics["planning_us_per_segment"] = round(1e6 * planning / segments, 1)
-    path_doc = {"points": [[round(x, 6), round(y, 6)] for x, y in points], "flags": [sorted(f) for f in flags]}
+    path_doc: dict[str, object] = {"points": [[round(x, 6), round(y, 6)] for x, y in points],
+                                   "flags": [sorted(f) for f in flags]}
     clips = [f"{a.kind}:{a.clip}" for a in sim.actions]
     gaits: list[str] = []
     for a in sim.actions:

@@ -1,0 +1,484 @@
+"""The quality judge (`locomo evaluate`): each metric against a hand-computed case, counts against an
+independent count of `locomo simulate --trace` frames, runners that agree, reports, baselines, the
+poor example that must fail."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from typer.testing import CliRunner
+
+from cli import app
+from conftest import ANIMSETS, FUZZ, ROOT
+from toolkit.compile.compiler import compile_file
+from toolkit.execution import Frame
+from toolkit.planning.model import Action
+from toolkit.quality import corpora, evaluate, scenario_from_id
+from toolkit.quality.clearance import Hallway, LevelArea, walls
+from toolkit.quality.corrections import facts, fields_filled
+from toolkit.quality.judge import (
+    DEFAULT_THRESHOLDS,
+    Threshold,
+    baseline_doc,
+    check,
+    compare,
+    parse_thresholds,
+    summarise,
+)
+from toolkit.quality.metrics import match_frames, measure, regrets
+from toolkit.quality.report import as_json, render_html, render_junit, render_text
+from toolkit.quality.run import ScenarioResult, run_scenario
+
+POOR = ROOT / "examples" / "poor" / "shuffler.yaml"
+DT = 0.1
+
+
+@lru_cache(maxsize=4)
+def tables(name: str = "soldier"):  # type: ignore[no-untyped-def]
+    return compile_file(ANIMSETS / f"{name}.yaml").tables
+
+
+@dataclass
+class FakeSim:
+    frames: list[Frame]
+    actions: list[Action]
+    metrics: dict[str, float] = field(default_factory=lambda: {
+        "foot_slide_cm_per_m": 1.5, "foot_slide_after_ik_cm_per_m": 0.0, "max_lateral_deviation_m": 0.2,
+        "replans": 0})
+
+
+def act(kind: str, clip: str, start, end, h_in: float, h_out: float, duration: float = 0.2,
+        foot: str | None = None, segment: int = 0) -> Action:
+    return Action(kind, clip, start, end, h_in, h_out, 0.0, 1.0, 1.0, duration, segment, foot=foot)
+
+
+def fr(clip: str, kind: str, x: float, y: float, h: float, left: bool = True, right: bool = True,
+       scale: float = 1.0, rate: float = 1.0) -> Frame:
+    return Frame(0.0, clip, kind, x, y, h, scale, rate, left, right)
+
+
+def run_hand(frames, actions, points, flags=None, start=(0.0, 0.0), facing=0.0, area=None, radius=0.35,
+             name="soldier"):  # type: ignore[no-untyped-def]
+    flags = flags or [frozenset()] * len(points)
+    return measure(tables(name), FakeSim(frames, actions), points, flags, start, facing,
+                   area or Hallway(points, 1.0), radius, DT)
+
+
+# -- hand-computed cases ----------------------------------------------------------------------------
+
+def test_turning_clip_played_as_68_degrees_has_a_turn_warp_of_23_and_a_root_warp_of_its_run_out():
+    # run_turn_l45 from (0,0) heading 0: planned to the corner (1,0), then 1 m out at 68 degrees.
+    out = (1 + math.cos(math.radians(68)), math.sin(math.radians(68)))
+    a = [act("transfer", "run_loop", (-1.0, 0.0), (0.0, 0.0), 0, 0),
+         act("posttransfer", "run_turn_l45", (0.0, 0.0), out, 0, 68, foot="right", duration=0.3),
+         act("transfer", "run_loop", out, (out[0] + 0.5, out[1]), 68, 68)]
+    frames = [fr("run_loop", "transfer", -0.5, 0, 0), fr("run_loop", "transfer", 0, 0, 0, left=False, right=True),
+              fr("run_turn_l45", "posttransfer", 0.5, 0.1, 30), fr("run_turn_l45", "posttransfer", 1.0, 0.5, 50),
+              fr("run_turn_l45", "posttransfer", out[0], out[1], 68),
+              fr("run_loop", "transfer", out[0] + 0.5, out[1], 68)]
+    m = run_hand(frames, a, [(-1.0, 0.0), (1.0, 0.0), (out[0] + 0.5, out[1])], start=(-1.0, 0.0))
+    assert m["turn_warp_deg"] == pytest.approx(23.0)
+    assert m["root_warp_deg"] == pytest.approx(23.0)
+    # Its own motion: 1 m to the corner, then 1 m at 45 degrees; played at 68: the ends differ by a chord.
+    assert m["root_warp_m"] == pytest.approx(2 * math.sin(math.radians(23) / 2), abs=1e-6)
+    assert m["wrong_foot_entries"] == 0  # right foot planted in the frame before it
+    assert m["stops_where_path_goes_on"] == 0 and m["corners"] == 1
+    # 20 degrees in 0.1 s is the largest heading step: 200 deg/s.
+    assert m["max_heading_rate_deg_per_s"] == pytest.approx(300.0)  # 0 -> 30 in one frame
+
+
+def test_stop_entered_on_the_foot_that_is_in_the_air_is_a_wrong_foot_entry():
+    a = [act("transfer", "run_loop", (0.0, 0.0), (1.0, 0.0), 0, 0),
+         act("posttransfer", "run_stop_l", (1.0, 0.0), (3.4, 0.0), 0, 0, foot="left")]
+    frames = [fr("run_loop", "transfer", 0.5, 0, 0), fr("run_loop", "transfer", 1.0, 0, 0, left=False, right=True),
+              fr("run_stop_l", "posttransfer", 2.0, 0, 0), fr("run_stop_l", "posttransfer", 3.4, 0, 0)]
+    m = run_hand(frames, a, [(0.0, 0.0), (3.4, 0.0)])
+    assert m["wrong_foot_entries"] == 1
+    assert m["final_position_error_m"] == 0.0 and m["final_heading_error_deg"] == 0.0
+    assert m["duration_s"] == pytest.approx(0.4)
+    assert m["distance_m"] == pytest.approx(3.4)
+
+
+def test_stop_at_a_corner_the_path_goes_on_from_counts_and_a_stop_flag_excuses_it():
+    a = [act("transfer", "run_loop", (0.0, 0.0), (1.0, 0.0), 0, 0),
+         act("posttransfer", "run_stop_r", (1.0, 0.0), (3.4, 0.0), 0, 0, foot="right"),
+         act("pretransfer", "stand_start_run_l90", (3.4, 0.0), (3.4, 2.5), 0, 90, foot="right"),
+         act("posttransfer", "run_stop_r", (3.4, 2.5), (3.4, 4.9), 90, 90, foot="right")]
+    frames = [fr("run_loop", "transfer", 1.0, 0, 0, left=False), fr("run_stop_r", "posttransfer", 3.4, 0, 0),
+              fr("stand_start_run_l90", "pretransfer", 3.4, 1.0, 60),
+              fr("stand_start_run_l90", "pretransfer", 3.4, 2.5, 100),
+              fr("run_stop_r", "posttransfer", 3.4, 4.9, 90)]
+    points = [(0.0, 0.0), (3.4, 0.0), (3.4, 4.9)]
+    m = run_hand(frames, a, points)
+    assert m["stops_where_path_goes_on"] == 1 and m["corners"] == 1 and m["segments"] == 2
+    assert m["start_correction_deg"] == pytest.approx(10.0)  # played +100 against its +90
+    assert m["wrong_foot_entries"] == 0  # the start leaves on the right foot, the stop enters on it
+    excused = run_hand(frames, a, points, flags=[frozenset(), frozenset({"stop"}), frozenset()])
+    assert excused["stops_where_path_goes_on"] == 0
+
+
+def test_step_stretched_to_075_m_and_failsafe_steps_are_counted_per_run():
+    a = [act("direct", "stand_step_f", (0.0, 0.0), (0.75, 0.0), 0, 0),
+         act("failsafe", "stand_turn_l90", (0.75, 0.0), (0.75, 0.0), 0, 90),
+         act("failsafe", "stand_step_f", (0.75, 0.0), (0.75, 0.45), 90, 90),
+         act("failsafe", "stand_step_f", (0.75, 0.45), (0.75, 0.9), 90, 90)]
+    frames = [fr("stand_step_f", "direct", 0.75, 0, 0), fr("stand_turn_l90", "failsafe", 0.75, 0, 90),
+              fr("stand_step_f", "failsafe", 0.75, 0.2, 90), fr("stand_step_f", "failsafe", 0.75, 0.45, 90),
+              fr("stand_step_f", "failsafe", 0.75, 0.7, 90), fr("stand_step_f", "failsafe", 0.75, 0.9, 90)]
+    m = run_hand(frames, a, [(0.0, 0.0), (0.75, 0.0), (0.75, 0.9)])
+    assert m["step_stretch"] == pytest.approx(0.25)
+    assert m["failsafe_step_scale"] == pytest.approx(0.25)  # 0.45 m against 0.6
+    assert m["failsafe_clips"] == 3 and m["failsafe_segments"] == 1
+    assert m["root_warp_m"] == pytest.approx(0.15)  # the step's own 0.6 m played as 0.75
+    assert m["stops_where_path_goes_on"] == 1  # idle at the corner: it turned in place there
+
+
+def test_matching_frames_splits_identical_clips_evenly_and_gives_empty_transfers_nothing():
+    a = [act("failsafe", "stand_step_f", (0, 0), (0.4, 0), 0, 0),
+         act("failsafe", "stand_step_f", (0.4, 0), (0.8, 0), 0, 0),
+         act("transfer", "run_loop", (0.8, 0), (0.8, 0), 0, 0),
+         act("direct", "stand_turn_l90", (0.8, 0), (0.8, 0), 0, 90)]
+    frames = [fr("stand_step_f", "failsafe", 0, 0, 0)] * 6 + [fr("stand_turn_l90", "direct", 0, 0, 0)] * 2
+    assert match_frames(frames, a) == [(0, 3), (3, 6), (6, 6), (6, 8)]
+
+
+def test_crouching_on_open_ground_is_an_unrequested_change_and_ends_in_another_stance():
+    a = [act("stance", "stand_to_crouch", (0.0, 0.0), (0.0, 0.0), 0, 0),
+         act("extra", "crouch_turn_l45", (0.0, 0.0), (0.0, 0.0), 0, 45),
+         act("pretransfer", "crouch_start_walk_f", (0.0, 0.0), (0.8, 0.8), 45, 45, foot="left")]
+    frames = [fr("stand_to_crouch", "stance", 0, 0, 0), fr("crouch_turn_l45", "extra", 0, 0, 45),
+              fr("crouch_start_walk_f", "pretransfer", 0.8, 0.8, 45)]
+    m = run_hand(frames, a, [(0.0, 0.0), (0.8, 0.8)], facing=0.0)
+    assert m["unrequested_stance_changes"] == 1 and m["ends_in_other_stance"] == 1
+    assert m["turns_in_place_before_start"] == 1
+    asked = run_hand(frames, a, [(0.0, 0.0), (0.8, 0.8)], flags=[frozenset({"crouch"}), frozenset()])
+    assert asked["unrequested_stance_changes"] == 0 and asked["ends_in_other_stance"] == 0
+
+
+def test_speed_scale_and_playback_rate_use_a_share_of_their_declared_limits():
+    # run: speed scale [0.85, 1.15], playback rate [0.9, 1.1]
+    a = [act("transfer", "run_loop", (0.0, 0.0), (2.0, 0.0), 0, 0)]
+    frames = [fr("run_loop", "transfer", 1.0, 0, 0, scale=1.075, rate=0.95),
+              fr("run_loop", "transfer", 2.0, 0, 0, scale=0.97, rate=1.0)]
+    m = run_hand(frames, a, [(0.0, 0.0), (2.0, 0.0)])
+    assert m["speed_scale_limit_share"] == pytest.approx(0.5)
+    assert m["playback_rate_limit_share"] == pytest.approx(0.5)
+    assert (m["speed_scale_min"], m["speed_scale_max"]) == (0.97, 1.075)
+    assert (m["playback_rate_min"], m["playback_rate_max"]) == (0.95, 1.0)
+
+
+def test_disc_leaving_the_hallway_counts_frames_and_the_deepest_penetration():
+    a = [act("transfer", "run_loop", (0.0, 0.0), (3.0, 0.0), 0, 0)]
+    frames = [fr("run_loop", "transfer", 1.0, 0.5, 0), fr("run_loop", "transfer", 2.0, 0.8, 0),
+              fr("run_loop", "transfer", 3.0, 0.0, 0)]
+    m = run_hand(frames, a, [(0.0, 0.0), (3.0, 0.0)], area=Hallway([(0.0, 0.0), (3.0, 0.0)], 1.0), radius=0.35)
+    assert m["clearance_violation_frames"] == 1
+    assert m["max_penetration_m"] == pytest.approx(0.15)
+
+
+def test_walls_of_a_level_are_the_edges_no_portal_covers():
+    from toolkit.navigation import grid_level
+
+    level = grid_level(np.array([[True, True], [True, False]]))  # an L of three cells: two rectangles
+    w = walls(level)
+    assert sum(math.dist(*seg) for seg in w) == pytest.approx(8.0)  # the L's perimeter
+    area = LevelArea(level)
+    pen = area.penetration(np.array([[0.5, 0.5], [1.8, 0.5], [1.5, 1.5]]), 0.35)
+    assert pen[0] == pytest.approx(-0.15)  # 0.5 m from the walls
+    assert pen[1] == pytest.approx(0.15)   # 0.2 m from the right wall
+    assert pen[2] == pytest.approx(0.35 + 0.5)  # the blocked cell: 0.5 m outside
+
+
+def test_duration_regret_is_time_over_the_quickest_of_the_next_metre():
+    assert regrets({1.0: 2.0, 1.25: 1.5, 1.5: 1.8, 2.5: 1.0}) == {1.0: 0.5, 1.25: 0.0, 1.5: 0.8, 2.5: 0.0}
+
+
+# -- the adapter ------------------------------------------------------------------------------------
+
+def test_adapter_derives_the_planned_turn_warp_and_the_executed_frames_agree():
+    t = tables("soldier")
+    res, sim = run_scenario("soldier", t, scenario_from_id("corners/a=60/L"), keep=True)
+    turns = [facts(a, t, fields_filled(sim.actions)) for a in sim.actions if a.kind == "posttransfer"]
+    planned = max(abs(f.turn_warp_deg) for f in turns)
+    assert planned == pytest.approx(15.0)  # run_turn_l45 across a 60-degree corner
+    assert res.metrics["turn_warp_deg"] == pytest.approx(planned, abs=0.01)
+
+
+# -- against `locomo simulate --trace` ----------------------------------------------------------------
+
+def _trace_counts(trace: Path, t, points) -> dict[str, float]:  # type: ignore[no-untyped-def]
+    """Counts from a trace CSV alone (rows, clip names, feet) and the tables: an independent count."""
+    rows = list(csv.DictReader(trace.open()))
+    runs: list[list[dict[str, str]]] = []
+    for r in rows:
+        if runs and (runs[-1][0]["clip"], runs[-1][0]["kind"]) == (r["clip"], r["kind"]):
+            runs[-1].append(r)
+        else:
+            runs.append([r])
+    c = t.clips
+    wrong = 0
+    failsafe = 0
+    for k, run in enumerate(runs):
+        clip = t.clip_index(run[0]["clip"])
+        if run[0]["kind"] == "failsafe":
+            failsafe += round(len(run) / max(1, round(float(c["duration"][clip]) * 60)))
+        if run[0]["kind"] == "posttransfer" and k > 0 and runs[k - 1][0]["kind"] == "transfer":
+            foot = "left" if int(c["entry_foot"][clip]) == 0 else "right"
+            if runs[k - 1][-1][f"{foot}_foot_planted"] != "1":
+                wrong += 1
+    stops = 0
+    xs = np.array([float(r["x"]) for r in rows])
+    ys = np.array([float(r["y"]) for r in rows])
+    after = 0
+    for p in points[1:-1]:
+        j = after + int(np.argmin(np.hypot(xs[after:] - p[0], ys[after:] - p[1])))
+        after = j
+        kind, clip = rows[j]["kind"], t.clip_index(rows[j]["clip"])
+        into_gait = kind == "posttransfer" and int(t.states["kind"][int(c["to"][clip])]) == 1
+        stops += 0 if kind == "transfer" or into_gait else 1
+    hs = [float(r["heading_deg"]) for r in rows]
+    rate = max(abs((b - a + 180) % 360 - 180) for a, b in zip(hs, hs[1:], strict=False)) * 60
+    return {"wrong_foot_entries": wrong, "failsafe_clips": failsafe, "stops_where_path_goes_on": stops,
+            "frames": len(rows), "max_heading_rate": rate}
+
+
+@pytest.mark.parametrize("animset,sid", [("civilian", "corners/a=60/L"), ("soldier", "corners/a=130/R"),
+                                         ("sentry", "straight/d=1.5/f=0"), ("soldier", "zigzag/a=90/g=2"),
+                                         ("civilian", "corners/a=120/R")])
+def test_counts_agree_with_an_independent_count_of_simulate_trace_frames(tmp_path, animset, sid):
+    t = tables(animset)
+    res, _ = run_scenario(animset, t, scenario_from_id(sid))
+    path = tmp_path / "path.json"
+    path.write_text(json.dumps({"points": res.path["points"], "flags": res.path["flags"]}))
+    trace = tmp_path / "trace.csv"
+    out = CliRunner().invoke(app, ["simulate", str(ANIMSETS / f"{animset}.yaml"), "--path", str(path), "--trace",
+                                   str(trace)])
+    assert out.exit_code == 0, out.output
+    counts = _trace_counts(trace, t, res.path["points"])
+    for key in ("wrong_foot_entries", "failsafe_clips", "stops_where_path_goes_on"):
+        assert res.metrics[key] == counts[key], key
+    assert res.metrics["duration_s"] == pytest.approx(counts["frames"] / 60, abs=1e-6)
+    assert res.metrics["max_heading_rate_deg_per_s"] == pytest.approx(counts["max_heading_rate"], abs=0.1)
+
+
+# -- corpora -----------------------------------------------------------------------------------------
+
+def test_every_scenario_is_rebuilt_from_its_id():
+    built = corpora.build(["straight", "corners", "zigzag", "flags"], ["stand", "crouch"], "stand")
+    assert len(built) == 500 + 70 + 15 + 3 + 2
+    assert len({s.id for s in built}) == len(built)
+    for s in built:
+        assert scenario_from_id(s.id) == s
+
+
+def test_levels_corpus_reads_scen_rows_and_draws_reproducible_pairs(tmp_path):
+    grid = tmp_path / "room.map"
+    grid.write_text("type octile\nheight 6\nwidth 8\nmap\n........\n........\n...@@...\n...@@...\n........\n"
+                    "........\n")
+    scen = tmp_path / "room.map.scen"
+    scen.write_text("version 1\n0\tmaps/x/room.map\t8\t6\t0\t0\t7\t5\t9.0\n0\tmaps/x/room.map\t8\t6\t7\t0\t0\t5\t9.0\n")
+    built = corpora.build(["levels"], ["stand"], "stand", [grid, scen], scenarios=3, seed=5)
+    assert [s.id for s in built] == ["levels/room.map/s=5/0", "levels/room.map/s=5/1", "levels/room.map/s=5/2",
+                                     "levels/room.map.scen/0", "levels/room.map.scen/1"]
+    assert scenario_from_id("levels/room.map.scen/1", [grid, scen]).points == ((7.5, 0.5), (0.5, 5.5))
+    t = tables("civilian")
+    first = [run_scenario("civilian", t, s)[0] for s in built]
+    again = [run_scenario("civilian", t, scenario_from_id(s.id, [grid, scen]))[0] for s in built]
+    assert [r.error for r in first] == [None] * 5
+    assert [r.path for r in first] == [r.path for r in again]
+    assert all(r.metrics["segments"] >= 1 for r in first)
+
+
+def test_a_bad_scen_row_is_reported_at_its_line(tmp_path):
+    scen = tmp_path / "bad.scen"
+    scen.write_text("version 1\n0\tx.map\t8\t6\t0\n")
+    with pytest.raises(Exception, match=r"bad.scen:2:1: a scenario row has 9 fields"):
+        corpora.read_scen(scen)
+
+
+# -- judge ------------------------------------------------------------------------------------------
+
+def _result(sid: str, **metrics: float) -> ScenarioResult:
+    return ScenarioResult(sid, "s", "corners", {}, dict(metrics))
+
+
+def test_thresholds_name_the_failing_statistic_and_scenarios():
+    rs = [_result("a", stops_where_path_goes_on=1, corners=1, turn_warp_deg=30.0),
+          _result("b", stops_where_path_goes_on=0, corners=1, turn_warp_deg=0.0),
+          _result("c", stops_where_path_goes_on=0, corners=2, turn_warp_deg=4.0)]
+    summary = summarise(rs)
+    assert summary["s"]["turn_warp_deg"] == {"p50": 4.0, "p95": 27.4, "max": 30.0, "total": 34.0, "n": 3}
+    failures = check(rs, summary, DEFAULT_THRESHOLDS)
+    by = {f.metric: f for f in failures}
+    assert by["stops_where_path_goes_on"].value == 0.25 and by["stops_where_path_goes_on"].scenarios == ["a"]
+    assert by["turn_warp_deg"].stat == "p95" and by["turn_warp_deg"].scenarios == ["a"]
+    relaxed = parse_thresholds({"turn_warp_deg": {"p95": 30}, "stops_where_path_goes_on": False}, "x.toml")
+    assert not check(rs, summary, relaxed)
+    assert Threshold("turn_warp_deg", "p95", 30.0) in relaxed
+
+
+@pytest.mark.parametrize("table,message", [({"nonsense": {"max": 1}}, "unknown metric 'nonsense'"),
+                                           ({"turn_warp_deg": {"p99": 1}}, "unknown statistic 'p99'"),
+                                           ({"corners": {"share": 1}}, "a share needs of"),
+                                           ({"turn_warp_deg": 3}, "must be a table")])
+def test_bad_threshold_configuration_is_a_usage_error(table, message):
+    from toolkit.errors import UsageError
+
+    with pytest.raises(UsageError, match=message):
+        parse_thresholds(table, "pyproject.toml")
+
+
+def test_baseline_fails_only_beyond_the_band_and_keeps_timings_apart():
+    rs = [_result("a", turn_warp_deg=5.0, planning_us_per_segment=100.0)]
+    doc = baseline_doc(rs)
+    assert doc["scenarios"] == {"s|a": {"turn_warp_deg": 5.0}}
+    assert doc["timings"] == {"s|a": {"planning_us_per_segment": 100.0}}
+    assert compare(rs, doc) == []
+    assert compare([_result("a", turn_warp_deg=5.0000005, planning_us_per_segment=240.0)], doc) == []
+    worse = compare([_result("a", turn_warp_deg=6.0, planning_us_per_segment=400.0)], doc)
+    assert [(f.metric, f.kind, f.scenarios) for f in worse] == [("turn_warp_deg", "regression", ["a"]),
+                                                                ("planning_us_per_segment", "timing", [])]
+
+
+# -- the whole judge, its runners and reports ---------------------------------------------------------
+
+def _strip(ev):  # type: ignore[no-untyped-def]
+    return [(r.animset, r.id, {k: v for k, v in r.metrics.items() if k != "planning_us_per_segment"}, r.path)
+            for r in ev.results]
+
+
+def test_local_processes_give_the_same_results_in_the_same_order():
+    sets = [("soldier", tables("soldier")), ("civilian", tables("civilian"))]
+    one = evaluate(sets, ["zigzag", "flags"], jobs=1)
+    two = evaluate(sets, ["zigzag", "flags"], jobs=2)
+    assert _strip(one) == _strip(two)
+    assert [(f.animset, f.metric, f.scenarios) for f in one.failures] == \
+        [(f.animset, f.metric, f.scenarios) for f in two.failures]
+
+
+def test_dask_cluster_on_the_loopback_gives_the_same_results():
+    distributed = pytest.importorskip("distributed", reason="Dask distributed is not installed (extra: cluster)")
+    sets = [("sentry", tables("sentry"))]
+    local = evaluate(sets, ["zigzag"], jobs=1)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        remote = evaluate(sets, ["zigzag"], scheduler=cluster.scheduler_address)
+    assert _strip(local) == _strip(remote)
+
+
+def test_unreachable_scheduler_is_a_usage_error(monkeypatch):
+    pytest.importorskip("distributed", reason="Dask distributed is not installed (extra: cluster)")
+    from toolkit.quality import parallel
+
+    monkeypatch.setattr(parallel, "CONNECT_TIMEOUT_S", 1.0)
+    result = CliRunner().invoke(app, ["evaluate", str(ANIMSETS / "sentry.yaml"), "--corpus", "zigzag",
+                                      "--scheduler", "tcp://127.0.0.1:9"])
+    assert result.exit_code == 2 and "cannot reach the Dask scheduler" in result.output
+
+
+def test_the_poor_example_validates_and_the_judge_fails_it_saying_why(tmp_path):
+    runner = CliRunner()
+    assert runner.invoke(app, ["validate", "--strict", str(POOR)]).exit_code == 0
+    out = tmp_path / "r.json"
+    result = runner.invoke(app, ["evaluate", str(POOR), "--corpus", "corners", "-j", "1", "-f", "json", "-o", str(out)])
+    assert result.exit_code == 1, result.output
+    doc = json.loads(out.read_text())
+    failed = {f["metric"] for f in doc["failures"]}
+    assert {"wrong_foot_entries", "clearance_violation_frames", "stops_where_path_goes_on"} <= failed
+    clearance = next(f for f in doc["failures"] if f["metric"] == "clearance_violation_frames")
+    assert "corners/a=90/L" in clearance["scenarios"]
+    text = runner.invoke(app, ["evaluate", str(POOR), "--corpus", "corners", "-j", "1"])
+    assert text.exit_code == 1
+    assert "FAIL clearance_violation_frames" in text.output and "corners/a=90/L" in text.output
+    assert "add a walk turn near" in text.output  # the atlas' shot list
+
+
+def test_json_has_the_documented_shape_and_junit_one_case_per_scenario(tmp_path):
+    ev = evaluate([("soldier", tables("soldier"))], ["zigzag", "corners"], jobs=1)
+    doc = as_json(ev)
+    assert set(doc) >= {"animsets", "scenarios", "summary", "thresholds", "failures"}
+    s = doc["scenarios"][0]
+    assert set(s) == {"id", "animset", "corpus", "path", "metrics", "failures"}
+    assert set(doc["failures"][0]) >= {"animset", "metric", "value", "threshold", "scenarios"}
+    assert set(s["path"]) == {"points", "flags"}
+    root = ET.fromstring(render_junit(ev))
+    cases = root.findall(".//testcase")
+    assert [c.get("name") for c in cases] == [r.id for r in ev.results]
+    failed = {c.get("name") for c in cases if c.find("failure") is not None}
+    assert failed == {r.id for r in ev.results if ev.marks[("soldier", r.id)]}
+    html = render_html(ev)
+    assert "<svg" in html and "coverage atlas" in html and "worst scenarios" in html
+    assert "src=" not in html and "href=" not in html and "<script" not in html  # nothing fetched
+    assert render_text(ev).splitlines()[-1].startswith("FAIL: 85 scenarios on 1 set(s)")
+
+
+def test_cli_baseline_round_trip_and_regression_names_metric_and_scenario(tmp_path):
+    runner = CliRunner()
+    base = tmp_path / "base.json"
+    sentry = str(ANIMSETS / "sentry.yaml")
+    first = runner.invoke(app, ["evaluate", sentry, "--corpus", "zigzag", "-j", "1", "--write-baseline", str(base)])
+    assert first.exit_code in (0, 1)
+    (tmp_path / "locomo.toml").write_text("[evaluate]\n" + "\n".join(f"{t.metric} = false" for t in DEFAULT_THRESHOLDS))
+    import os
+
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        same = runner.invoke(app, ["evaluate", sentry, "--corpus", "zigzag", "-j", "1", "--baseline", str(base)])
+        assert same.exit_code == 0, same.output
+        doc = json.loads(base.read_text())
+        doc["scenarios"]["sentry|zigzag/a=90/g=2"]["root_warp_m"] -= 0.5
+        base.write_text(json.dumps(doc))
+        worse = runner.invoke(app, ["evaluate", sentry, "--corpus", "zigzag", "-j", "1", "--baseline", str(base)])
+    finally:
+        os.chdir(cwd)
+    assert worse.exit_code == 1
+    assert "FAIL root_warp_m" in worse.output and "zigzag/a=90/g=2" in worse.output and "regression" in worse.output
+
+
+@pytest.mark.parametrize("args,message", [(["--corpus", "mountains"], "unknown corpus mountains"),
+                                          (["--jobs", "0"], "--jobs must be at least 1"),
+                                          (["--corpus", "levels"], "needs --level"),
+                                          (["--baseline", "nope.json"], "cannot read the baseline"),
+                                          (["--scenarios", "0", "--level", "x.map"], "no such level file")])
+def test_usage_errors_exit_2_with_a_message(args, message):
+    result = CliRunner().invoke(app, ["evaluate", str(ANIMSETS / "sentry.yaml"), *args])
+    assert result.exit_code == 2 and message in result.output, result.output
+
+
+# -- properties over generated paths --------------------------------------------------------------------
+
+@settings(max_examples=25 * FUZZ, deadline=None)
+@given(st.sampled_from(["soldier", "civilian", "sentry"]),
+       st.lists(st.tuples(st.floats(0.8, 9.0), st.floats(-170, 170)), min_size=1, max_size=4),
+       st.sampled_from([None, 0.0, 90.0, -135.0]))
+def test_metrics_hold_their_invariants_on_generated_paths(name, legs, facing):
+    points = [(0.0, 0.0)]
+    heading = 0.0
+    for length, turn in legs:
+        heading += turn
+        r = math.radians(heading)
+        points.append((points[-1][0] + length * math.cos(r), points[-1][1] + length * math.sin(r)))
+    s = corpora.Scenario("generated", "generated", tuple(points), (frozenset(),) * len(points), facing=facing)
+    res, sim = run_scenario(name, tables(name), s, keep=True)
+    if res.error:
+        return
+    m = res.metrics
+    ranges = match_frames(sim.frames, sim.actions)
+    covered = [k for lo, hi in ranges for k in range(lo, hi)]
+    assert covered == list(range(len(sim.frames)))  # every frame belongs to exactly one action, in order
+    assert 0 <= m["stops_where_path_goes_on"] <= m["corners"] == len(res.path["points"]) - 2
+    assert m["failsafe_segments"] <= m["failsafe_clips"]
+    assert 0 <= m["clearance_violation_frames"] <= len(sim.frames)
+    assert m["turn_warp_deg"] <= m["root_warp_deg"] + 1e-6 or m["turn_warp_deg"] <= 180
+    assert all(v >= 0 for k, v in m.items() if not k.startswith(("speed_scale_m", "playback_rate_m")))
