@@ -32,6 +32,7 @@ from toolkit.quality.judge import (
     baseline_doc,
     check,
     compare,
+    find_thresholds,
     parse_thresholds,
     summarise,
 )
@@ -482,3 +483,17 @@ def test_metrics_hold_their_invariants_on_generated_paths(name, legs, facing):
     assert 0 <= m["clearance_violation_frames"] <= len(sim.frames)
     assert m["turn_warp_deg"] <= m["root_warp_deg"] + 1e-6 or m["turn_warp_deg"] <= 180
     assert all(v >= 0 for k, v in m.items() if not k.startswith(("speed_scale_m", "playback_rate_m")))
+
+
+def test_thresholds_come_from_tool_locomo_evaluate_and_validate_accepts_the_table(tmp_path):
+    (tmp_path / "pyproject.toml").write_text("[tool.locomo]\ndisable = []\n[tool.locomo.evaluate]\n"
+                                             "turn_warp_deg = {p95 = 30.0}\nwrong_foot_entries = false\n")
+    (tmp_path / "sets").mkdir()
+    found, source = find_thresholds(tmp_path / "sets")
+    assert source == str(tmp_path / "pyproject.toml")
+    assert Threshold("turn_warp_deg", "p95", 30.0) in found
+    assert not any(t.metric == "wrong_foot_entries" for t in found)
+    assert len(found) == len(DEFAULT_THRESHOLDS) - 1
+    target = tmp_path / "sets" / "civilian.yaml"
+    target.write_text((ANIMSETS / "civilian.yaml").read_text())
+    assert CliRunner().invoke(app, ["validate", str(target)]).exit_code == 0

@@ -46,7 +46,7 @@ class Config:
 def _parse(table: Any, source: str) -> Config:
     if not isinstance(table, dict):
         raise UsageError(f"{source}: [tool.locomo] must be a table")
-    unknown = set(table) - {"disable", "severity", "allow_sources_outside"}
+    unknown = set(table) - {"disable", "severity", "allow_sources_outside", "evaluate"}  # evaluate: toolkit.quality
     if unknown:
         raise UsageError(f"{source}: unknown key(s) {', '.join(sorted(unknown))} in locomo "
                          "settings; expected 'disable', 'severity' and 'allow_sources_outside'")
