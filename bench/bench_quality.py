@@ -76,7 +76,8 @@ def main() -> None:
         t0 = time.perf_counter()
         subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False)
         walls.append(time.perf_counter() - t0)
-    print(f"locomo evaluate {args.set} --corpus straight --corpus corners --jobs 2: median {statistics.median(walls):.2f} s "
+    print(f"locomo evaluate {args.set} --corpus straight --corpus corners --jobs 2: "
+          f"median {statistics.median(walls):.2f} s "
           f"(runs {', '.join(f'{t:.2f}' for t in walls)}); load after: {os.getloadavg()}")
 
 

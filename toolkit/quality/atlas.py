@@ -19,7 +19,7 @@ from .run import ScenarioResult
 TURN_WARP_LIMIT_DEG = 10.0
 REGRET_LIMIT_S = 0.25
 COLOURS = {"turn": "#2e7d32", "warped turn": "#f9a825", "passed": "#1565c0", "stop": "#c62828",
-           "fail-safe": "#6a1b9a", "step": "#00838f", "start-stop": "#2e7d32", "slow": "#f9a825",
+           "fail-safe": "#6a1b9a", "step": "#00838f", "start-stop": "#66bb6a", "slow": "#8d6e63",
            "other stance": "#ef6c00", "error": "#000000"}
 
 
@@ -238,7 +238,7 @@ def svg(atlas: Atlas, width: int = 720) -> str:
             out.append(f'<line x1="{cx}" y1="{cy}" x2="{ex:.1f}" y2="{ey:.1f}" stroke="{colour}" '
                        f'stroke-width="4"><title>{sign * c.key:+g} deg: {escape(c.cls)} (turn warp {c.value:g} deg): '
                        f'{escape(", ".join(c.clips))}</title></line>')
-    out.append(f'<text x="{cx + radius + 6}" y="{cy + 4}">0</text>')
+    out.append(f'<text x="{cx + radius + 10}" y="{cy + 4}">0 deg</text>')
     ly = 95.0
     for name, colour in COLOURS.items():
         out.append(f'<rect x="{width - 200}" y="{ly}" width="12" height="12" fill="{colour}"/>'

@@ -103,7 +103,11 @@ def render_junit(ev: Evaluation) -> str:
     return "\n".join(out) + "\n"
 
 
-def _draw(path: dict[str, Any], xs: list[float], ys: list[float], title: str, size: int = 300) -> str:
+def _draw(path: dict[str, Any], xs: list[float], ys: list[float], title: str, size: int = 300,
+          hs: list[float] | None = None) -> str:
+    """The planned path (grey), the executed track (orange) and the facing every tenth frame (ticks)."""
+    import math
+
     pts = [tuple(p) for p in path["points"]]
     allx = [p[0] for p in pts] + xs
     ally = [p[1] for p in pts] + ys
@@ -116,20 +120,35 @@ def _draw(path: dict[str, Any], xs: list[float], ys: list[float], title: str, si
 
     planned = " ".join(tx(*p) for p in pts)
     track = " ".join(tx(x, y) for x, y in zip(xs[::2], ys[::2], strict=False))
+    tick = max(0.25, span / 25)
+    ticks = "".join(
+        f'<line x1="{tx(x, y).split(",")[0]}" y1="{tx(x, y).split(",")[1]}" '
+        f'x2="{tx(x + tick * math.cos(math.radians(h)), y + tick * math.sin(math.radians(h))).split(",")[0]}" '
+        f'y2="{tx(x + tick * math.cos(math.radians(h)), y + tick * math.sin(math.radians(h))).split(",")[1]}" '
+        f'stroke="#1565c0" stroke-width="1"/>'
+        for x, y, h in zip(xs[::10], ys[::10], (hs or [])[::10], strict=False))
     return (f'<figure><svg xmlns="http://www.w3.org/2000/svg" width="{size}" height="{size}" '
             f'style="background:#fafafa;border:1px solid #ddd">'
             f'<polyline points="{planned}" fill="none" stroke="#9e9e9e" stroke-width="6" stroke-opacity="0.5"/>'
-            f'<polyline points="{track}" fill="none" stroke="#ef6c00" stroke-width="1.5"/>'
+            f'<polyline points="{track}" fill="none" stroke="#ef6c00" stroke-width="1.5"/>{ticks}'
             + "".join(f'<circle cx="{tx(*p).split(",")[0]}" cy="{tx(*p).split(",")[1]}" r="3" fill="#616161"/>'
                       for p in pts)
             + f'</svg><figcaption>{escape(title)}</figcaption></figure>')
 
 
-def worst(ev: Evaluation, name: str, n: int = 6) -> list[str]:
-    """The scenarios of a set named under the most failures (then by id order)."""
-    rs = [r for r in ev.results if r.animset == name]
-    scored = [(len(ev.marks.get((name, r.id), [])), -k, r.id) for k, r in enumerate(rs)]
-    return [sid for c, _k, sid in sorted(scored, reverse=True)[:n] if c > 0]
+def worst(ev: Evaluation, name: str, n: int = 8) -> list[str]:
+    """Per failure of a set, its worst scenario (the largest value of the failing metric; the first of
+    equals), each once, at most ``n``."""
+    by_id = {r.id: r for r in ev.results if r.animset == name}
+    out: list[str] = []
+    for f in ev.failures:
+        if f.animset != name or not f.scenarios:
+            continue
+        pick = max(f.scenarios, key=lambda sid: (by_id[sid].metrics.get(f.metric, 0.0) if sid in by_id else 0.0,
+                                                 -f.scenarios.index(sid)))
+        if pick not in out:
+            out.append(pick)
+    return out[:n]
 
 
 def render_html(ev: Evaluation) -> str:
@@ -173,8 +192,10 @@ def render_html(ev: Evaluation) -> str:
                 res, sim = run_scenario(name, tables, by_id[sid], keep=True)
                 frames = sim.frames if sim is not None else []  # type: ignore[attr-defined]
                 marks = ev.marks.get((name, sid), [])
-                title = f"{sid}: " + ", ".join(f"{m} {res.metrics.get(m, '-')}" for m in marks)
-                parts.append(_draw(res.path, [f.x for f in frames], [f.y for f in frames], title))
+                judged = next(r for r in ev.results if r.animset == name and r.id == sid)
+                title = f"{sid}: " + ", ".join(f"{m} {judged.metrics.get(m, '-')}" for m in marks)
+                parts.append(_draw(res.path, [f.x for f in frames], [f.y for f in frames], title,
+                                   hs=[f.heading for f in frames]))
         if name in ev.atlases:
             a = ev.atlases[name]
             parts.append("<h3>coverage atlas</h3>" + atlas_mod.svg(a))
