@@ -481,7 +481,9 @@ def test_metrics_hold_their_invariants_on_generated_paths(name, legs, facing):
     assert 0 <= m["stops_where_path_goes_on"] <= m["corners"] == len(res.path["points"]) - 2
     assert m["failsafe_segments"] <= m["failsafe_clips"]
     assert 0 <= m["clearance_violation_frames"] <= len(sim.frames)
-    assert m["turn_warp_deg"] <= m["root_warp_deg"] + 1e-6 or m["turn_warp_deg"] <= 180
+    # a turning clip's warp and a start's correction are parts of the root's turn beyond its own
+    assert m["turn_warp_deg"] <= m["root_warp_deg"] + 1e-6 and m["start_correction_deg"] <= m["root_warp_deg"] + 1e-6
+    assert m["duration_s"] == pytest.approx(len(sim.frames) / 60)
     assert all(v >= 0 for k, v in m.items() if not k.startswith(("speed_scale_m", "playback_rate_m")))
 
 
