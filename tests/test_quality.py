@@ -164,6 +164,13 @@ def test_crouching_on_open_ground_is_an_unrequested_change_and_ends_in_another_s
     assert m["turns_in_place_before_start"] == 1
     asked = run_hand(frames, a, [(0.0, 0.0), (0.8, 0.8)], flags=[frozenset({"crouch"}), frozenset()])
     assert asked["unrequested_stance_changes"] == 0 and asked["ends_in_other_stance"] == 0
+    # Crouching on open ground just before a crouch area anticipates it; two segments before, it does not.
+    ahead = run_hand(frames, a, [(0.0, 0.0), (0.4, 0.4), (0.8, 0.8)],
+                     flags=[frozenset(), frozenset({"crouch"}), frozenset()])
+    assert ahead["unrequested_stance_changes"] == 0 and ahead["ends_in_other_stance"] == 0
+    early = run_hand(frames, a, [(0.0, 0.0), (0.2, 0.2), (0.4, 0.4), (0.8, 0.8)],
+                     flags=[frozenset(), frozenset(), frozenset({"crouch"}), frozenset()])
+    assert early["unrequested_stance_changes"] == 1
 
 
 def test_speed_scale_and_playback_rate_use_a_share_of_their_declared_limits():

@@ -280,9 +280,10 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
         if src < 0 or dst < 0 or _stance_of(tables, src) == _stance_of(tables, dst):
             continue
         seg = _nearest_segment(points, p.action.start)
-        wants_crouch = _requested_crouch(tables, flags, seg)
         to = _stance_of(tables, dst)
-        if _crouched(tables, to) != wants_crouch or (not wants_crouch and to != tables.default_state):
+        # The stance its segment asks for, or the next one's (a change may anticipate an area's edge).
+        asked = [_requested_crouch(tables, flags, k) for k in (seg, seg + 1) if k < len(points) - 1]
+        if not any(_crouched(tables, to) == w and (w or to == tables.default_state) for w in asked):
             unrequested += 1
     m["unrequested_stance_changes"] = unrequested
 
