@@ -506,3 +506,10 @@ def test_thresholds_come_from_tool_locomo_evaluate_and_validate_accepts_the_tabl
     target = tmp_path / "sets" / "civilian.yaml"
     target.write_text((ANIMSETS / "civilian.yaml").read_text())
     assert CliRunner().invoke(app, ["validate", str(target)]).exit_code == 0
+
+
+def test_an_unreadable_level_is_a_usage_error_before_anything_runs(tmp_path):
+    bad = tmp_path / "bad.map"
+    bad.write_text("garbage\n")
+    result = CliRunner().invoke(app, ["evaluate", str(ANIMSETS / "sentry.yaml"), "--level", str(bad)])
+    assert result.exit_code == 2 and "not a Moving AI map" in result.output

@@ -22,7 +22,7 @@ from .judge import (
 )
 from .metrics import regrets
 from .parallel import Progress, default_jobs, run_dask, run_local
-from .run import DT, Job, ScenarioResult, chunks
+from .run import DT, Job, ScenarioResult, chunks, level_area
 
 MAX_CHUNK = 24
 
@@ -82,6 +82,8 @@ def evaluate(sets: Sequence[tuple[str, Tables]], corpora: Sequence[str] | None =
     workers = jobs if jobs is not None else default_jobs()
     if workers < 1:
         raise UsageError("--jobs must be at least 1")
+    for level in levels:  # unreadable levels are usage errors here, not failed scenarios in the workers
+        level_area(str(level))
     per_set: list[list[Scenario]] = []
     for _name, tables in sets:
         scen = build(chosen, stances_of(tables), tables.state_names[tables.default_state], levels, scenarios, seed)

@@ -72,7 +72,7 @@ def _tables(data: bytes) -> Tables:
 
 
 @lru_cache(maxsize=8)
-def _level(path: str) -> tuple[Level, LevelArea]:
+def level_area(path: str) -> tuple[Level, LevelArea]:
     p = Path(path)
     if p.suffix.lower() == ".scen":
         p = scen_map(p, read_scen(p))
@@ -102,7 +102,7 @@ def _path(scenario: Scenario, options: ProcessOptions) -> tuple[object, object, 
         poly = Polyline(list(pts), list(scenario.flags), open_ground(pts, scenario.id))  # type: ignore[arg-type]
         path = path_from_polyline(poly, options).path
         return path, Hallway(path.points, HALLWAY_HALF_WIDTH_M), None
-    level, area = _level(scenario.level)
+    level, area = level_area(scenario.level)
     if scenario.points:  # a .scen row: cell coordinates
         result = path_on_level(level, list(scenario.points[0]), list(scenario.points[1]), options)
     else:
