@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -31,6 +32,12 @@ def strip(ev):  # type: ignore[no-untyped-def]
     return [(r.id, {k: v for k, v in r.metrics.items() if k != "planning_us_per_segment"}) for r in ev.results]
 
 
+def _cpu() -> float:
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--set", default="soldier")
@@ -47,16 +54,19 @@ def main() -> None:
         from distributed import LocalCluster
 
         cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                               dashboard_address=None)
+                               dashboard_address=":0")
         runners["dask, 2 workers"] = {"scheduler": cluster.scheduler_address}
     times: dict[str, list[float]] = {k: [] for k in runners}
+    cpu: dict[str, list[float]] = {k: [] for k in runners}
     reference = None
     n = 0
     for _ in range(args.rounds):
         for name, kw in runners.items():
             t0 = time.perf_counter()
+            c0 = _cpu()
             ev = evaluate(sets, corpora, **kw)
             times[name].append(time.perf_counter() - t0)
+            cpu[name].append(_cpu() - c0)  # this process and its finished worker processes
             n = len(ev.results)
             got = strip(ev)
             if reference is None:
@@ -67,8 +77,9 @@ def main() -> None:
     base = statistics.median(times["1 process"])
     for name, ts in times.items():
         med = statistics.median(ts)
+        cpu_note = "" if name.startswith("dask") else f"; CPU {statistics.median(cpu[name]):.2f} s"
         print(f"{name:<16} {n} scenarios: median {med:.2f} s ({n / med:.0f} scenarios/s), runs "
-              f"{', '.join(f'{t:.2f}' for t in ts)}; speed-up {base / med:.2f}x")
+              f"{', '.join(f'{t:.2f}' for t in ts)}; speed-up {base / med:.2f}x{cpu_note}")
     cmd = [sys.executable, str(ROOT / "cli.py"), "evaluate", str(ROOT / "animsets" / f"{args.set}.yaml"),
            "--corpus", "straight", "--corpus", "corners", "--jobs", "2", "-f", "json", "-o", os.devnull]
     walls = []

@@ -253,7 +253,7 @@ def _trace_counts(trace: Path, t, points) -> dict[str, float]:  # type: ignore[n
         after = j
         kind, clip = rows[j]["kind"], t.clip_index(rows[j]["clip"])
         into_gait = kind == "posttransfer" and int(t.states["kind"][int(c["to"][clip])]) == 1
-        stops += 0 if kind == "transfer" or into_gait else 1
+        stops += 0 if kind in ("transfer", "pretransfer") or into_gait else 1
     hs = [float(r["heading_deg"]) for r in rows]
     rate = max(abs((b - a + 180) % 360 - 180) for a, b in zip(hs, hs[1:], strict=False)) * 60
     return {"wrong_foot_entries": wrong, "failsafe_clips": failsafe, "stops_where_path_goes_on": stops,
@@ -379,7 +379,7 @@ def test_dask_cluster_on_the_loopback_gives_the_same_results():
     sets = [("sentry", tables("sentry"))]
     local = evaluate(sets, ["zigzag"], jobs=1)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address=None) as cluster:
+                                  dashboard_address=":0") as cluster:
         remote = evaluate(sets, ["zigzag"], scheduler=cluster.scheduler_address)
     assert _strip(local) == _strip(remote)
 

@@ -106,7 +106,7 @@ def facts(a: Action, tables: Tables, filled: bool) -> Facts:
     # Derived from the plan's geometry and the tables (the planner's fields not yet filled).
     end_kind: EndKind | None = None
     if kind == ClipKind.POSTTRANSFER:
-        if a.note == "landing":
+        if src >= 0 and int(st["transfer_kind"][src]) == 1:  # a landing: out of a traversal, ends no segment
             end_kind = None
         elif to_stance:
             end_kind = EndKind.STOP

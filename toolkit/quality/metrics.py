@@ -264,8 +264,10 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
             j = after + int(np.argmin(d))
             after = j
             a_ = played[int(owner[j])]
-            moving = a_.action.kind == ActionKind.TRANSFER or (a_.action.kind == ActionKind.POSTTRANSFER
-                                                               and not a_.facts.stops)
+            # Moving: in a transfer, a start under way (one that began at the corner leaves the frame
+            # before it, idle, as near) or a posttransfer that does not stop.
+            moving = a_.action.kind in (ActionKind.TRANSFER, ActionKind.PRETRANSFER) or (
+                a_.action.kind == ActionKind.POSTTRANSFER and not a_.facts.stops)
             if not moving and not (flags[k] & STOP_FLAGS):
                 stops += 1
     m["stops_where_path_goes_on"] = stops
@@ -320,7 +322,7 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
     wrong = 0
     for n, p in enumerate(played):
         a = p.action
-        if a.kind != ActionKind.POSTTRANSFER or a.foot is None or p.hi <= p.lo or a.note == "landing":
+        if a.kind != ActionKind.POSTTRANSFER or a.foot is None or p.hi <= p.lo:
             continue
         entry = Foot.LEFT if a.foot == Foot.LEFT.label else Foot.RIGHT
         before = [q for q in played[:n] if q.hi > q.lo]
