@@ -25,13 +25,13 @@ from ..execution import simulate
 from ..kinds import ActionKind
 from ..navigation import (
     Level,
+    Polyline,
     ProcessOptions,
     load_level,
     path_from_polyline,
     path_on_level,
     segment_walkable,
 )
-from ..navigation.loaders import Polyline
 from ..planning import Planner
 from ..planning.model import Plan
 from .clearance import Hallway, LevelArea
