@@ -44,8 +44,11 @@ class Facts(NamedTuple):
 
 
 def fields_filled(actions: Sequence[Action]) -> bool:
-    """Whether the planner filled the correction fields (it gives every segment end an ``end_kind``)."""
-    return any(a.end_kind is not None for a in actions)
+    """Whether the planner filled the correction fields: some action carries an ``end_kind`` or a
+    correction other than its default (a plan whose every field holds its default gives the same
+    figures either way)."""
+    return any(a.end_kind is not None or a.turn_warp_deg != 0.0 or a.start_correction_deg != 0.0
+               or a.step_stretch != 1.0 for a in actions)
 
 
 def _corner(a: Action) -> tuple[float, float] | None:
@@ -114,8 +117,6 @@ def facts(a: Action, tables: Tables, filled: bool) -> Facts:
             end_kind = EndKind.TRAVERSE
         elif turning:
             end_kind = EndKind.TURN
-    elif a.kind in (ActionKind.DIRECT, ActionKind.FAILSAFE) and math.dist(a.start, a.end) > 1e-9:
-        end_kind = EndKind.STOP
     turn_warp = wrap(planned_turn - turn) if turning else 0.0
     start_corr = wrap(planned_turn - direction) if kind == ClipKind.PRETRANSFER else 0.0
     authored = math.hypot(own[0], own[1])
