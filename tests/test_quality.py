@@ -104,7 +104,14 @@ def test_stop_entered_on_the_foot_that_is_in_the_air_is_a_wrong_foot_entry():
     frames = [fr("run_loop", "transfer", 0.5, 0, 0), fr("run_loop", "transfer", 1.0, 0, 0, left=False, right=True),
               fr("run_stop_l", "posttransfer", 2.0, 0, 0), fr("run_stop_l", "posttransfer", 3.4, 0, 0)]
     m = run_hand(frames, a, [(0.0, 0.0), (3.4, 0.0)])
-    assert m["wrong_foot_entries"] == 1
+    assert m["wrong_foot_entries"] == 1  # in the air for 1 frame of a 4.55-frame swing (0.65 x 0.7 s / 0.1 s)
+    # In the air for 4 frames, it strikes within the next frame: on time.
+    late = [fr("run_loop", "transfer", 0.0, 0, 0)] + [fr("run_loop", "transfer", 0.2 * k, 0, 0, left=False)
+                                                      for k in range(1, 5)]
+    assert run_hand(late + frames[2:], a, [(0.0, 0.0), (3.4, 0.0)])["wrong_foot_entries"] == 0
+    early = [fr("run_loop", "transfer", 0.0, 0, 0)] + [fr("run_loop", "transfer", 0.3 * k, 0, 0, left=False)
+                                                       for k in range(1, 4)]
+    assert run_hand(early + frames[2:], a, [(0.0, 0.0), (3.4, 0.0)])["wrong_foot_entries"] == 1  # 1.55 frames off
     assert m["final_position_error_m"] == 0.0 and m["final_heading_error_deg"] == 0.0
     assert m["duration_s"] == pytest.approx(0.4)
     assert m["distance_m"] == pytest.approx(3.4)
@@ -256,7 +263,18 @@ def _trace_counts(trace: Path, t, points) -> dict[str, float]:  # type: ignore[n
             failsafe += round(len(run) / max(1, round(float(c["duration"][clip]) * 60)))
         if run[0]["kind"] == "posttransfer" and k > 0 and runs[k - 1][0]["kind"] == "transfer":
             foot = "left" if int(c["entry_foot"][clip]) == 0 else "right"
-            if runs[k - 1][-1][f"{foot}_foot_planted"] != "1":
+            gait = int(c["from"][clip])
+            lo, hi = (float(v) for v in t.states[f"{foot}_phase"][gait])
+            last = runs[k - 1][-1]
+            swing_s = (1 - (hi - lo) % 1.0) * float(t.states["cycle_length"][gait]) / float(last["playback_rate"])
+            air = 0
+            for row in reversed(runs[k - 1]):
+                if row[f"{foot}_foot_planted"] == "1":
+                    break
+                air += 1
+            else:
+                air = -1  # never planted in this transfer: no swing to measure
+            if last[f"{foot}_foot_planted"] != "1" and not (air >= 0 and air / 60 >= swing_s - 1 / 60):
                 wrong += 1
     stops = 0
     xs = np.array([float(r["x"]) for r in rows])
@@ -276,7 +294,7 @@ def _trace_counts(trace: Path, t, points) -> dict[str, float]:  # type: ignore[n
 
 @pytest.mark.parametrize("animset,sid", [("civilian", "corners/a=60/L"), ("soldier", "corners/a=130/R"),
                                          ("sentry", "straight/d=1.5/f=0"), ("soldier", "zigzag/a=90/g=2"),
-                                         ("civilian", "corners/a=120/R")])
+                                         ("civilian", "corners/a=120/R"), ("soldier", "zigzag/a=135/g=3")])
 def test_counts_agree_with_an_independent_count_of_simulate_trace_frames(tmp_path, animset, sid):
     t = tables(animset)
     res, _ = run_scenario(animset, t, scenario_from_id(sid))
@@ -416,7 +434,7 @@ def test_the_poor_example_validates_and_the_judge_fails_it_saying_why(tmp_path):
     assert result.exit_code == 1, result.output
     doc = json.loads(out.read_text())
     failed = {f["metric"] for f in doc["failures"]}
-    assert {"wrong_foot_entries", "clearance_violation_frames", "stops_where_path_goes_on"} <= failed
+    assert {"clearance_violation_frames", "stops_where_path_goes_on", "turn_warp_deg"} <= failed
     clearance = next(f for f in doc["failures"] if f["metric"] == "clearance_violation_frames")
     assert "corners/a=90/L" in clearance["scenarios"]
     text = runner.invoke(app, ["evaluate", str(POOR), "--corpus", "corners", "-j", "1"])

@@ -4,10 +4,11 @@
 # `locomo evaluate examples/poor/shuffler.yaml` fails it, saying why. The judge's own test that it can fail.
 #
 # What is poor about it, and what the judge reports:
-# - the walk's speed scale and playback rate may change by only 1%, so the walk cannot be fitted to
-#   bring a stop's or a turn's entry foot down on time: wrong_foot_entries;
-# - its only walking turns are 90 and 180 degrees: every other corner is a stop where the path goes
-#   on (stops_where_path_goes_on per corner);
+# - its only walking turns are 90 and 180 degrees: most other corners are stops where the path goes
+#   on (stops_where_path_goes_on per corner), the rest turning clips warped by up to 20 degrees
+#   (turn_warp_deg);
+# - the walk's speed scale and playback rate may change by only 1%, so the walk can seldom be fitted
+#   to bring a stop's or a turn's entry foot down on time (wrong_foot_entries, where it cannot);
 # - its 90-degree walking turns need 7 m (a wide arc): played across a corner they cut it, and the
 #   character's disc leaves the 2 m hallway (clearance_violation_frames);
 # - short moves have one step: fail-safes (failsafe_segments per segment) and slow short distances

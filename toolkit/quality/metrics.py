@@ -69,8 +69,8 @@ METRICS: tuple[Metric, ...] = (
     Metric("duration_regret_s", "s", "straight corpus: this distance's duration minus the quickest of the next "
            "1 m of distances (0 if none is quicker)"),
     Metric("max_heading_rate_deg_per_s", "deg/s", "largest heading change between two frames, per second"),
-    Metric("wrong_foot_entries", "count", "posttransfers whose entry foot is not planted in the frame before them",
-           count=True),
+    Metric("wrong_foot_entries", "count", "posttransfers whose entry foot is not planted in the frame before them "
+           "(nor strikes within a frame)", count=True),
     Metric("foot_slide_cm_per_m", "cm/m", "planted-foot slide before IK per metre travelled (the executor's)"),
     Metric("foot_slide_after_ik_cm_per_m", "cm/m", "slide left after two-bone IK (the executor's)",
            by_construction=True),
@@ -87,6 +87,8 @@ METRIC_NAMES = tuple(m.name for m in METRICS)
 BY_NAME = {m.name: m for m in METRICS}
 TIMING_METRICS = frozenset(m.name for m in METRICS if m.timing)
 REGRET_WINDOW_M = 1.0
+FOOT_TOLERANCE_FRAMES = 1.0
+"""An entry foot that strikes within this many frames after its clip starts is on time (frame quantisation)."""
 
 
 class Area(Protocol):
@@ -330,9 +332,7 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
             continue
         prev_p = before[-1]
         if prev_p.action.kind == ActionKind.TRANSFER:
-            fr = frames[p.lo - 1]
-            planted = fr.left if entry == Foot.LEFT else fr.right
-            wrong += 0 if planted else 1
+            wrong += 0 if _foot_on_time(tables, frames, prev_p, p.lo, entry, dt) else 1
         elif prev_p.facts.clip >= 0 and int(c["kind"][prev_p.facts.clip]) == ClipKind.PRETRANSFER:
             wrong += 0 if int(c["exit_foot"][prev_p.facts.clip]) == int(entry) else 1
     m["wrong_foot_entries"] = wrong
@@ -350,6 +350,32 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
     m["distance_m"] = float(np.hypot(np.diff(np.r_[start[0], xs]), np.diff(np.r_[start[1], ys])).sum()) if frames \
         else 0.0
     return {k: (round(float(v), 6) + 0.0 if not isinstance(v, int) else v) for k, v in m.items()}
+
+
+def _foot_on_time(tables: Tables, frames: Sequence[object], transfer: Played, lo: int, foot: Foot,
+                  dt: float) -> bool:
+    """Whether ``foot`` is planted in the frame before frame ``lo`` (the transfer's last), or strikes
+    within ``FOOT_TOLERANCE_FRAMES``: it has been in the air, back through the transfer's frames, for
+    all of its swing (the gait's unplanted share of the cycle at the frame's playback rate) but that."""
+    def down(f: object) -> bool:
+        return bool(f.left if foot == Foot.LEFT else f.right)  # type: ignore[attr-defined]
+
+    if down(frames[lo - 1]):
+        return True
+    st = tables.states
+    gait = int(tables.clips["from"][transfer.facts.clip]) if transfer.facts.clip >= 0 else -1
+    if gait < 0:
+        return False
+    a, b = (float(v) for v in st["left_phase" if foot == Foot.LEFT else "right_phase"][gait])
+    planted = (b - a) % 1.0
+    rate = max(float(frames[lo - 1].playback_rate), 1e-6)  # type: ignore[attr-defined]
+    swing = (1.0 - planted) * float(st["cycle_length"][gait]) / rate / dt
+    air = 0
+    k = lo - 1
+    while k >= transfer.lo and not down(frames[k]):
+        air += 1
+        k -= 1
+    return k >= transfer.lo and air >= swing - FOOT_TOLERANCE_FRAMES
 
 
 def _share(value: float, lo: float, hi: float) -> float:
