@@ -396,7 +396,7 @@ def _path(level_file: Path, start: list[float] | None, goal: list[float] | None,
         from toolkit.navigation.plot import plot_path
 
         plot_path(level, result.raw.points, path.points, path.flags, path.corridor, plot,
-                  f"{level_file.name}: {length:g} long")
+                  f"{level_file.name}: path {path.length:.2f} m")
         typer.echo(f"wrote {plot}", err=True)
     return 0
 
@@ -424,10 +424,6 @@ def path(
     raise typer.Exit(code)
 
 
-_KIND_COLOURS = {"pretransfer": "#2e7d32", "transfer": "#1565c0", "posttransfer": "#6a1b9a", "direct": "#ef6c00",
-                 "stance": "#00838f", "extra": "#f9a825", "failsafe": "#c62828"}
-
-
 def _resolve(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
              path_file: Path | None, up: str, cell_size: float,
              corridor: CorridorSearch = CorridorSearch.taut) -> tuple[Any, Any, str]:
@@ -452,9 +448,22 @@ def _resolve(animset: Path | None, level_file: Path | None, start: list[float] |
     return tables, path_on_level(level, start, goal, options, corridor=corridor.value), level_file.name
 
 
+def _html_target(html: Path | None) -> None:
+    """Refuse an --html target that would not open as a page, before any work is done."""
+    if html is not None and html.suffix.lower() not in (".html", ".htm"):
+        _fail(f"--html {html}: the page is HTML; give a file ending in .html", 2)
+
+
+def _html_page(out: Path, doc: dict[str, Any]) -> None:
+    from toolkit.view import write_page
+
+    size = write_page(out, doc)
+    typer.echo(f"wrote {out} ({size / 1e6:.2f} MB)", err=True)
+
+
 def _plan(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
           path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
-          cell_size: float, corridor: CorridorSearch = CorridorSearch.taut) -> int:
+          cell_size: float, corridor: CorridorSearch = CorridorSearch.taut, html: Path | None = None) -> int:
     import json
 
     from toolkit.planning import plan_path
@@ -492,19 +501,16 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
         for w in plan.warnings:
             typer.echo(f"warning: {w}")
     if plot is not None:
-        from toolkit.navigation.plot import plot_path
+        from toolkit.view.plots import plot_plan
 
-        def draw(ax: Any) -> None:
-            seen = set()
-            for a in plan.actions:
-                label = a.kind if a.kind not in seen else None
-                seen.add(a.kind)
-                ax.plot([a.start[0], a.end[0]], [a.start[1], a.end[1]], "-", lw=4, alpha=0.75,
-                        color=_KIND_COLOURS.get(a.kind, "#000000"), label=label, solid_capstyle="butt")
-
-        plot_path(level, result.raw.points, path.points, path.flags, path.corridor, plot,
-                  f"{tables.animset} on {where}: {len(plan.actions)} actions, {plan.duration:.1f} s", extra=draw)
+        plot_plan(level, tables, result.raw.points, path.points, path.corridor, plan, plot,
+                  f"{tables.animset} on {where}: {len(plan.actions)} actions, {plan.duration:.1f} s")
         typer.echo(f"wrote {plot}", err=True)
+    if html is not None:
+        from toolkit.view import plan_document
+
+        _html_page(html, plan_document(tables, level, path.points, path.flags, path.corridor, plan,
+                                       f"{tables.animset} on {where}: plan", funnel=result.raw.points))
     return 0
 
 
@@ -520,6 +526,8 @@ _START_STATE_OPT = typer.Option(None, "--start-state", help="The stance the char
                                 "set's default stance).")
 _UP_OPT = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z.")
 _CELL_OPT = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.")
+_HTML_OPT = typer.Option(None, "--html", help="Write a self-contained page (OUT.html) with the level, paths and a "
+                         "scrubbable timeline of clips, feet, speed, corrections and events.")
 
 
 @app.command()
@@ -536,11 +544,13 @@ def plan(
     up: str = _UP_OPT,
     cell_size: float = _CELL_OPT,
     corridor: CorridorSearch = _CORRIDOR_OPT,
+    html: Path | None = _HTML_OPT,
 ) -> None:
     """Plan the action stack that follows a path and stops exactly at the goal."""
+    _html_target(html)
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _plan(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot, up,
-                                       cell_size, corridor))
+                                       cell_size, corridor, html))
     raise typer.Exit(code)
 
 
@@ -551,79 +561,71 @@ class MeasureFormat(str, Enum):
 
 
 def _measure(paths: list[Path], fmt: MeasureFormat, plot: Path | None, unit_scale: float | None,
-             up: str | None) -> int:
+             up: str | None, root: str | None, relative_to: Path | None) -> int:
     import json
 
     from toolkit.errors import UsageError
     from toolkit.mocap.measure import measure
+    from toolkit.mocap.scaffold import bvh_files, comment, measure_entries_yaml
 
     files: list[Path] = []
     for p in paths:
         if p.is_dir():
-            files += sorted(f for f in p.rglob("*") if f.suffix.lower() == ".bvh" and f.is_file())
+            files += bvh_files(p)
         elif p.exists():
             files.append(p)
         else:
             raise UsageError(f"{p}: no such file or folder")
-    if not files:
-        raise UsageError("no .bvh files found in " + ", ".join(map(str, paths)))
-    if up is not None and up.lower() not in ("x", "y", "z"):
-        raise UsageError(f"--up must be x, y or z, not {up!r}")
-    results = [measure(f, unit_scale=unit_scale, up=up) for f in files]
+    results = [measure(f, unit_scale=unit_scale, up=up, root=root) for f in files]
+    for r in results:
+        for w in r.warnings:
+            typer.echo(comment(f"locomo: warning: {r.file}: {w}"), err=True)
     if fmt is MeasureFormat.json:
         typer.echo(json.dumps([r.as_dict() for r in results], indent=1))
     elif fmt is MeasureFormat.yaml:
-        typer.echo("# Measured by `locomo measure`; paste into an animation set and tweak by hand.")
-        typer.echo("clips:")
-        for r in results:
-            name = Path(r.file).stem.replace(" ", "_")
-            typer.echo(f"  {name}: {{duration: {r.duration_s:.4g}, loop: {str(r.loop).lower()}, source: {r.file}}}"
-                       f"  # {r.kind_guess}")
-        for r in results:
-            name = Path(r.file).stem.replace(" ", "_")
-            typer.echo(f"# {name}: space {r.space_m:.2f} m, speed {r.speed_mps:.2f} m/s, turn "
-                       f"{r.heading_change_deg:+.0f} deg, direction {r.travel_direction_deg:+.0f} deg, entry foot "
-                       f"{r.entry_foot or '-'}, exit foot {r.exit_foot or '-'}")
+        typer.echo(measure_entries_yaml(results, relative_to or Path.cwd()), nl=False)
     else:
         for r in results:
-            typer.echo(f"{r.file}: {r.kind_guess}, {r.frames} frames at {r.fps:g} fps ({r.duration_s:.2f} s), "
-                       f"unit {r.unit_scale:g} m, {r.up} up")
+            conf = ", ".join(f"{k} {v:.2f}" for k, v in r.confidence.items())
+            typer.echo(comment(f"{r.file}: {r.kind.value}, {r.frames} frames at {r.fps:g} fps ({r.duration_s:.2f} s), "
+                               f"unit {r.unit} ({r.unit_scale:.6g} m), {r.up} up, root motion on "
+                               f"{r.root_joint} ({r.layout.value}); confidence {conf}"))
             typer.echo(f"  distance {r.distance_m:.2f} m, displacement forward {r.displacement_m[0]:+.2f} left "
                        f"{r.displacement_m[1]:+.2f} m, speed {r.speed_mps:.2f} m/s (start {r.start_speed_mps:.2f}, "
                        f"end {r.end_speed_mps:.2f})")
             typer.echo(f"  heading change {r.heading_change_deg:+.1f} deg, travel direction "
-                       f"{r.travel_direction_deg:+.1f} deg, space {r.space_m:.2f} m, loop {'yes' if r.loop else 'no'}")
+                       f"{r.travel_direction_deg:+.1f} deg (at the end {r.end_direction_deg:+.1f}), space "
+                       f"{r.space_m:.2f} m, loop {'yes' if r.loop else 'no'}, stature {r.stature_m:.2f} m")
             feet = "; ".join(f"{k} " + ", ".join(f"{a:.2f}-{b:.2f}" for a, b in v) for k, v in r.contacts.items())
             typer.echo(f"  planted: {feet or '-'}; entry foot {r.entry_foot or '-'}, exit foot {r.exit_foot or '-'}")
     if plot is not None:
-        import matplotlib
+        from toolkit.view.plots import plot_measure
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        from toolkit.navigation.plot import save
-
-        fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
-        for r in results:
-            t = [i / r.fps for i in range(len(r.speed_profile))]
-            axes[1].plot(t, r.speed_profile, label=Path(r.file).stem)
-        axes[1].set_xlabel("time (s)")
-        axes[1].set_ylabel("ground speed (m/s)")
-        axes[1].legend(fontsize=7)
-        from toolkit.mocap.bvh import load_bvh
-        from toolkit.mocap.measure import _hips
-
-        for r in results:
-            motion = load_bvh(r.file)
-            P = motion.world_positions() * r.unit_scale
-            a, b = {"y": (2, 0), "z": (0, 1), "x": (1, 2)}[r.up]
-            h = _hips(motion)
-            axes[0].plot(P[:, h, b], P[:, h, a], label=Path(r.file).stem)
-        axes[0].set_aspect("equal")
-        axes[0].set_title("root track on the ground (m)")
-        save(fig, plot)
+        plot_measure(results, plot)
         typer.echo(f"wrote {plot}", err=True)
     return 0
+
+
+def _up_axis(value: str | None) -> str | None:
+    if value is not None and value.lower() not in ("x", "y", "z"):
+        raise typer.BadParameter(f"must be x, y or z, not {value!r}")
+    return value
+
+
+def _unit_scale(value: float | None) -> float | None:
+    import math
+
+    if value is not None and not (math.isfinite(value) and value > 0):
+        raise typer.BadParameter(f"must be a finite number above 0, not {value!r}")
+    return value
+
+
+_UNIT_SCALE_OPT = typer.Option(None, "--unit-scale", callback=_unit_scale, help="Metres per file unit (default: "
+                               "the unit among m, cm, mm, inch and CMU's that gives a human stature).")
+_MOCAP_UP_OPT = typer.Option(None, "--up", callback=_up_axis, help="Up axis x, y or z (default: the axis of the "
+                             "head over the feet).")
+_ROOT_OPT = typer.Option(None, "--root", help="The joint that carries the root motion (default: a ground root "
+                         "that travels, else the hips).")
 
 
 @app.command("measure")
@@ -633,12 +635,50 @@ def measure_cmd(
     fmt: MeasureFormat = typer.Option(MeasureFormat.text, "--format", "-f", help="text, json, or yaml entries "
                                       "to paste into an animation set."),
     plot: Path | None = typer.Option(None, "--plot", help="Root tracks and speed profiles (svg/png/pdf)."),
-    unit_scale: float | None = typer.Option(None, "--unit-scale", help="Metres per file unit (default: guessed "
-                                            "from the hip height)."),
-    up: str | None = typer.Option(None, "--up", help="Up axis x, y or z (default: detected)."),
+    unit_scale: float | None = _UNIT_SCALE_OPT,
+    up: str | None = _MOCAP_UP_OPT,
+    root: str | None = _ROOT_OPT,
+    relative_to: Path | None = typer.Option(None, "--relative-to", help="With -f yaml: write sources relative "
+                                            "to this folder, the folder of the set they are pasted into "
+                                            "(default: the current folder)."),
 ) -> None:
     """Measure clips from motion capture: duration, speed, displacement, turn, space, foot contacts."""
-    code = _guarded(ctx, lambda: _measure(paths, fmt, plot, unit_scale, up))
+    code = _guarded(ctx, lambda: _measure(paths, fmt, plot, unit_scale, up, root, relative_to))
+    raise typer.Exit(code)
+
+
+def _scaffold(folder: Path, output: Path, force: bool) -> int:
+    from toolkit.errors import UsageError
+    from toolkit.io import write_text_atomic
+    from toolkit.mocap.scaffold import comment, scaffold
+
+    if output.exists() and not force:
+        raise UsageError(f"{output} exists; give --force to replace it")
+    if output.is_dir():
+        raise UsageError(f"{output} is a folder; give the file to write")
+    draft = scaffold(folder, output)
+    write_text_atomic(output, draft.text)
+    for note in draft.notes:
+        typer.echo(comment(f"{output}: {note.severity.value} scaffold: {note.message}"))
+    _print_findings([f for f in draft.findings if f.severity.value != "info"], err=False)
+    placed = sum(role.name != "UNUSED" for role in draft.roles.values())
+    typer.echo(f"wrote {output}: {placed} of {len(draft.roles)} clips placed, {len(draft.notes)} notes, "
+               f"{len(draft.findings)} findings", err=True)
+    return 1 if draft.errors else 0
+
+
+@app.command("scaffold")
+def scaffold_cmd(
+    ctx: typer.Context,
+    folder: Path = typer.Argument(..., help="Folder of BVH clips (searched recursively)."),
+    output: Path = typer.Option(..., "--output", "-o", help="The animation set to write (sources relative to it)."),
+    force: bool = typer.Option(False, "--force", help="Replace the output if it exists."),
+) -> None:
+    """Draft an animation set from a folder of clips: measure, place by kind, validate, say what is missing.
+
+    Exit 0: written, no errors; 1: written, with errors to fix (missing clips); 2: not written.
+    """
+    code = _guarded(ctx, lambda: _scaffold(folder, output, force))
     raise typer.Exit(code)
 
 
@@ -657,7 +697,7 @@ def _obstacle(value: str) -> tuple[float, float, float]:
 def _simulate(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
               path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
               cell_size: float, dt: float, obstacles: list[tuple[float, float, float]], trace: Path | None,
-              corridor: CorridorSearch = CorridorSearch.taut) -> int:
+              corridor: CorridorSearch = CorridorSearch.taut, html: Path | None = None) -> int:
     import json
 
     from toolkit.errors import UsageError
@@ -701,23 +741,17 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
         for e in sim.events:
             typer.echo("  event: " + ", ".join(f"{k}={v}" for k, v in e.items()))
     if plot is not None:
-        from toolkit.navigation.plot import plot_path
+        from toolkit.view.plots import plot_simulation
 
-        def draw(ax: Any) -> None:
-            ax.plot([f.x for f in sim.frames], [f.y for f in sim.frames], "-", color="#ef6c00", lw=1.2,
-                    label="executed")
-            for e in sim.events:
-                frame = min(sim.frames, key=lambda f: abs(f.t - float(e["t"])))  # type: ignore[arg-type]
-                ax.plot([frame.x], [frame.y], "x", color="#c62828", ms=9)
-                ax.annotate(str(e["event"]), (frame.x, frame.y), fontsize=7, color="#c62828")
-            for o in obs:
-                import matplotlib.patches as patches
-
-                ax.add_patch(patches.Circle((o.x, o.y), o.r, color="#616161", alpha=0.5))
-
-        plot_path(level, result.raw.points, sim.path, [frozenset()] * len(sim.path), path.corridor, plot,
-                  f"{tables.animset} on {where}: planned vs executed", extra=draw)
+        plot_simulation(level, tables, result.raw.points, path.points, path.corridor, sim, obs, plot,
+                        f"{tables.animset} on {where}: planned vs executed")
         typer.echo(f"wrote {plot}", err=True)
+    if html is not None:
+        from toolkit.view import simulation_document
+
+        _html_page(html, simulation_document(tables, level, path.points, path.flags, path.corridor, plan, sim,
+                                             f"{tables.animset} on {where}: simulation", funnel=result.raw.points,
+                                             obstacles=obs, dt=dt))
     return 0
 
 
@@ -739,17 +773,20 @@ def simulate(
     trace: Path | None = typer.Option(None, "--trace", help="Per-frame CSV: clip, time, position, heading, speed "
                                       "scale, playback rate, foot contacts."),
     corridor: CorridorSearch = _CORRIDOR_OPT,
+    html: Path | None = _HTML_OPT,
 ) -> None:
     """Play the plan frame by frame and report how close the character came to where it was asked to go."""
+    _html_target(html)
     start_xy, goal_xy = _coords(start), _coords(goal)
     obstacles = [_obstacle(o) for o in (obstacle or [])]
     code = _guarded(ctx, lambda: _simulate(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot,
-                                           up, cell_size, dt, obstacles, trace, corridor))
+                                           up, cell_size, dt, obstacles, trace, corridor, html))
     raise typer.Exit(code)
 
 
 def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, budget_ms: float | None,
-           budget_units: float | None, seed: int, fmt: TextOrJson, plot: Path | None, up: str, cell_size: float) -> int:
+           budget_units: float | None, seed: int, fmt: TextOrJson, plot: Path | None, up: str, cell_size: float,
+           html: Path | None = None) -> int:
     import json
 
     from toolkit.errors import UsageError
@@ -770,7 +807,8 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
     progress, done = _progress(frames) if frames >= 600 else (None, lambda: None)
     try:
         result = run_crowd(tables, level, agents, frames, budget_ms=budget_ms, budget_units=budget_units, seed=seed,
-                           progress=(lambda _f: progress("")) if progress else None, keep_positions=plot is not None)
+                           progress=(lambda _f: progress("")) if progress else None,
+                           keep_positions=plot is not None or html is not None)
     finally:
         done()
     metrics = result.metrics()
@@ -782,14 +820,16 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
         for key, value in metrics.items():
             typer.echo(f"  {key:<26} {value}")
     if plot is not None:
-        from toolkit.navigation.plot import new_figure, save
+        from toolkit.view.plots import plot_crowd
 
-        fig, ax = new_figure(level, f"crowd of {agents}: tracks over {frames} frames")
-        tracks = list(zip(*result.positions, strict=True)) if result.positions else []
-        for track in tracks:
-            ax.plot([p[0] for p in track], [p[1] for p in track], lw=0.6, alpha=0.6)
-        save(fig, plot)
+        plot_crowd(level, result.positions, plot, f"crowd of {agents} on {level_file.name}: {frames} frames")
         typer.echo(f"wrote {plot}", err=True)
+    if html is not None:
+        from toolkit.view import crowd_document
+
+        _html_page(html, crowd_document(level, result.positions, result.planning_ms, metrics,
+                                        f"crowd of {agents} on {level_file.name}", budget_ms=budget_ms,
+                                        budget_units=budget_units))
     return 0
 
 
@@ -808,10 +848,12 @@ def crowd(
     plot: Path | None = typer.Option(None, "--plot", help="Tracks of every agent (svg/png/pdf)."),
     up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
     cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
+    html: Path | None = _HTML_OPT,
 ) -> None:
     """Run a crowd with random goals and a re-targeting AI under a per-frame planning budget."""
+    _html_target(html)
     code = _guarded(ctx, lambda: _crowd(animset, level, agents, frames, budget_ms, budget_units, seed, fmt, plot, up,
-                                        cell_size))
+                                        cell_size, html))
     raise typer.Exit(code)
 
 
