@@ -866,7 +866,8 @@ class EvaluateFormat(str, Enum):
 
 def _evaluate(animsets: list[Path], corpora: list[str], levels: list[Path], scenarios: int | None, seed: int,
               jobs: int | None, scheduler: str | None, fmt: EvaluateFormat, output: Path | None,
-              baseline: Path | None, write_baseline: Path | None, atlas: Path | None) -> int:
+              baseline: Path | None, write_baseline: Path | None, atlas: Path | None,
+              html: Path | None = None) -> int:
     import json
 
     from toolkit.errors import UsageError
@@ -923,6 +924,10 @@ def _evaluate(animsets: list[Path], corpora: list[str], levels: list[Path], scen
         write_text_atomic(atlas, "\n".join(svg(a) for a in ev.atlases.values()) + "\n" if len(ev.atlases) == 1
                           else "<html><body>" + "".join(svg(a) for a in ev.atlases.values()) + "</body></html>\n")
         typer.echo(f"wrote {atlas}", err=True)
+    if html is not None:
+        from toolkit.quality.report import view_document
+
+        _html_page(html, view_document(ev))
     return ev.exit_code
 
 
@@ -947,10 +952,13 @@ def evaluate_cmd(
                                          "baseline beyond its noise band."),
     write_baseline: Path | None = typer.Option(None, "--write-baseline", help="Store this run as a baseline."),
     atlas: Path | None = typer.Option(None, "--atlas", help="Write the coverage atlas picture (SVG)."),
+    html: Path | None = typer.Option(None, "--html", help="Write a viewer page (OUT.html): each failure's worst "
+                                     "scenario, openable with its timeline."),
 ) -> None:
     """Judge how good the motion is: corpora of paths planned and played, measured, held to thresholds."""
+    _html_target(html)
     code = _guarded(ctx, lambda: _evaluate(animsets or [], corpus or [], level or [], scenarios, seed, jobs,
-                                           scheduler, fmt, output, baseline, write_baseline, atlas))
+                                           scheduler, fmt, output, baseline, write_baseline, atlas, html))
     raise typer.Exit(code)
 
 

@@ -545,3 +545,21 @@ def test_an_unreadable_level_is_a_usage_error_before_anything_runs(tmp_path):
     bad.write_text("garbage\n")
     result = CliRunner().invoke(app, ["evaluate", str(ANIMSETS / "sentry.yaml"), "--level", str(bad)])
     assert result.exit_code == 2 and "not a Moving AI map" in result.output
+
+
+def test_html_option_writes_the_viewer_page_of_each_failures_worst_scenario(tmp_path):
+    from toolkit.quality.report import view_document, worst
+
+    ev = evaluate([("soldier", tables("soldier"))], ["zigzag"], jobs=1)
+    doc = view_document(ev)
+    assert doc["kind"] == "evaluate"
+    assert [s["name"] for s in doc["scenarios"]] == [f"soldier: {sid}" for sid in worst(ev, "soldier")]
+    assert all(s["document"]["kind"] == "simulation" for s in doc["scenarios"])
+    first = doc["scenarios"][0]
+    assert set(first["summary"]) == set(ev.marks[("soldier", first["name"].split(": ", 1)[1])])
+    page = tmp_path / "ev.html"
+    result = CliRunner().invoke(app, ["evaluate", str(ANIMSETS / "soldier.yaml"), "--corpus", "zigzag", "-j", "1",
+                                      "--html", str(page)])
+    assert result.exit_code == 1 and page.read_text().startswith("<!DOCTYPE html>")
+    bad = CliRunner().invoke(app, ["evaluate", "--corpus", "zigzag", "--html", str(tmp_path / "ev.txt")])
+    assert bad.exit_code == 2

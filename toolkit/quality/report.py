@@ -207,3 +207,28 @@ def render_html(ev: Evaluation) -> str:
 RENDERERS = {"text": render_text, "json": render_json, "junit": render_junit, "html": render_html}
 
 __all__ = ["RENDERERS", "as_json", "render_html", "render_json", "render_junit", "render_text", "worst"]
+
+
+def view_document(ev: Evaluation, n: int = 8) -> dict[str, Any]:
+    """The evaluation as a viewer page (``toolkit.view``): per set, each failure's worst scenario as a
+    simulation page with its timeline (run again here: the same frames), the set's failures as the
+    page's summary."""
+    from ..view import evaluate_document, scenario, simulation_document
+
+    entries = []
+    summary: dict[str, Any] = {}
+    by_id = {s.id: s for s in ev.scenarios}
+    for name in ev.animsets:
+        fails = [f for f in ev.failures if f.animset == name]
+        summary[name] = "; ".join(f"{f.metric} {f.value:g} > {f.threshold:g}" for f in fails) or "ok"
+        for sid in worst(ev, name, n):
+            res, replay = run_scenario(name, ev.tables[name], by_id[sid], keep=True)
+            if replay is None:
+                continue
+            judged = next(r for r in ev.results if r.animset == name and r.id == sid)
+            marks = ev.marks.get((name, sid), [])
+            doc = simulation_document(ev.tables[name], replay.level, replay.path.points, replay.path.flags,
+                                      replay.path.corridor, replay.plan, replay.sim, f"{name}: {sid}")
+            entries.append(scenario(f"{name}: {sid}", {m: judged.metrics.get(m) for m in marks}, doc))
+    return evaluate_document(entries, f"locomo evaluate: {len(ev.results)} scenarios, {len(ev.failures)} failure(s)",
+                             summary)

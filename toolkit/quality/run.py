@@ -16,16 +16,18 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from ..compile.tables import Tables, tables_from_json
 from ..errors import LocomoError, NavigationError
-from ..execution import simulate
+from ..execution import Simulation, simulate
 from ..kinds import ActionKind
 from ..navigation import (
     Level,
     Polyline,
+    ProcessedPath,
     ProcessOptions,
     load_level,
     path_from_polyline,
@@ -128,9 +130,27 @@ def _level_coords(level: Level, p: tuple[float, float]) -> list[float]:
     return level.to_level(p, height)
 
 
+class Replay(NamedTuple):
+    """What a scenario played (kept for drawing and for the view page)."""
+
+    sim: Simulation
+    plan: Plan
+    path: ProcessedPath
+    level: Level | None
+    """The scenario's level (None: open ground)."""
+
+    @property
+    def frames(self) -> list:
+        return self.sim.frames
+
+    @property
+    def actions(self) -> list:
+        return self.sim.actions
+
+
 def run_scenario(animset: str, tables: Tables, scenario: Scenario, dt: float = DT,
-                 keep: bool = False) -> tuple[ScenarioResult, object | None]:
-    """One scenario's result (and, with ``keep``, its simulation, for drawing)."""
+                 keep: bool = False) -> tuple[ScenarioResult, Replay | None]:
+    """One scenario's result (and, with ``keep``, what it played)."""
     options = ProcessOptions.from_tables(tables)
     try:
         path, area, walkable = _path(scenario, options)
@@ -160,8 +180,9 @@ def run_scenario(animset: str, tables: Tables, scenario: Scenario, dt: float = D
             name = tables.state_names[int(tables.clips["from"][tables.clip_index(a.clip)])]
             if not gaits or gaits[-1] != name:
                 gaits.append(name)
-    return ScenarioResult(scenario.id, animset, scenario.corpus, path_doc, metrics, None, clips, gaits), \
-        (sim if keep else None)
+    level = level_area(scenario.level)[0] if scenario.level is not None else None
+    replay = Replay(sim, plan, path, level) if keep else None  # type: ignore[arg-type]
+    return ScenarioResult(scenario.id, animset, scenario.corpus, path_doc, metrics, None, clips, gaits), replay
 
 
 def run_job(job: Job) -> list[ScenarioResult]:
