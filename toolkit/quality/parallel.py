@@ -8,6 +8,7 @@ extra) and, for ``levels`` scenarios, the level files at the same path on every 
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -16,6 +17,7 @@ from ..errors import UsageError
 from .run import Job, ScenarioResult, run_job
 
 CONNECT_TIMEOUT_S = 10.0
+SPAWN = "spawn"
 Progress = Callable[[int], None]
 """Called with how many scenarios have just finished."""
 
@@ -42,7 +44,8 @@ def run_local(jobs: Sequence[Job], workers: int, progress: Progress | None = Non
         raise UsageError("--jobs must be at least 1")
     if workers == 1 or len(jobs) <= 1:
         return run_serial(jobs, progress)
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    # Spawned, not forked: the parent may run threads (a progress bar), and a fork copies their locks.
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(SPAWN)) as pool:
         futures = [pool.submit(run_job, job) for job in jobs]
         out = []
         for job, fut in zip(jobs, futures, strict=True):  # in order: the results' order is the jobs'
