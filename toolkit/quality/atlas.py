@@ -181,7 +181,8 @@ def text(atlas: Atlas) -> list[str]:
             groups[-1] = (groups[-1][0], c.key, c.cls, sig)
         else:
             groups.append((c.key, c.key, c.cls, sig))
-    lines.append("  distances (facing along the path):")
+    if groups:
+        lines.append("  distances (facing along the path):")
     for lo, hi, cls, sig in groups:
         span = f"{lo:g}-{hi:g} m" if hi > lo else f"{lo:g} m"
         lines.append(f"    {span:<14} {cls:<13} {sig}")
