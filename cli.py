@@ -70,7 +70,7 @@ def _not_negative(value: float | None) -> float | None:
 
 def _guarded(ctx: typer.Context, job: Callable[[], T]) -> T:
     """Run a command body: library errors become messages and exit codes, never tracebacks."""
-    from toolkit.errors import LocomoError
+    from toolkit.errors import LocomoError, OptionError
 
     debug = bool(ctx.obj and ctx.obj.get("debug"))
     try:
@@ -84,7 +84,7 @@ def _guarded(ctx: typer.Context, job: Callable[[], T]) -> T:
 
         if isinstance(exc, FindingsError):
             _print_findings([f for f in exc.findings if f.severity.value != "info"], err=False)
-        _fail(str(exc), exc.exit_code)
+        _fail(exc.spelled(_option) if isinstance(exc, OptionError) else str(exc), exc.exit_code)
     except BrokenPipeError:  # the reader went away (`locomo plan | head`): stop quietly
         sys.stderr = open(os.devnull, "w")  # noqa: SIM115 - Python flushes it at exit
         raise typer.Exit(141) from None
@@ -95,6 +95,11 @@ def _guarded(ctx: typer.Context, job: Callable[[], T]) -> T:
             raise
         _fail(f"internal error: {type(exc).__name__}: {exc} (run with --debug for the traceback "
               "and report it)", 2)
+
+
+def _option(name: str) -> str:
+    """A library parameter as the command line spells its option: ``budget_ms`` -> ``--budget-ms``."""
+    return "--" + name.replace("_", "-")
 
 
 def _version(value: bool) -> None:
@@ -857,13 +862,12 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
               radius: float | None = None, extents: str | None = None) -> int:
     import json
 
-    from toolkit.errors import UsageError
     from toolkit.execution import Obstacle, simulate
+    from toolkit.execution.executor import check_dt
     from toolkit.navigation import segment_walkable
     from toolkit.planning import plan_path
 
-    if not (0 < dt <= 0.5):
-        raise UsageError(f"--dt must be in (0, 0.5] seconds, not {dt}")
+    check_dt(dt)
     tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
                                      extents)
     level, path = result.level, result.path
@@ -950,22 +954,11 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
            html: Path | None = None, stacks: str = "batch") -> int:
     import json
 
-    from toolkit.errors import UsageError
     from toolkit.navigation import load_level
     from toolkit.runtime import run_crowd
-    from toolkit.runtime.crowd import MAX_AGENTS
-    from toolkit.runtime.stacks import STACK_PLANNERS
+    from toolkit.runtime.crowd import check_crowd
 
-    if not 1 <= agents <= MAX_AGENTS:
-        raise UsageError(f"--agents must be between 1 and {MAX_AGENTS}")
-    if frames < 1 or frames > 1_000_000:
-        raise UsageError("--frames must be between 1 and 1,000,000")
-    if (budget_ms is None) == (budget_units is None):
-        raise UsageError("give --budget-ms or --budget-units (one of them)")
-    if (budget_ms is not None and budget_ms <= 0) or (budget_units is not None and budget_units <= 0):
-        raise UsageError("the budget must be positive")
-    if stacks not in STACK_PLANNERS:
-        raise UsageError(f"--stacks must be one of {', '.join(STACK_PLANNERS)}, not {stacks!r}")
+    check_crowd(agents, frames, budget_ms, budget_units, stacks)  # before the set and the level are read
     tables = _tables_for(animset)
     level = load_level(level_file, up=up, cell_size=cell_size)
     progress, done = _progress(frames) if frames >= 600 else (None, lambda: None)

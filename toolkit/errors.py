@@ -6,6 +6,8 @@ does not exist, a bad option) and for inputs that cannot be processed at all.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 
 class LocomoError(Exception):
     """Base of all locomo errors; ``exit_code`` is what the CLI exits with."""
@@ -15,6 +17,22 @@ class LocomoError(Exception):
 
 class UsageError(LocomoError):
     """Bad arguments or configuration (exit 2)."""
+
+
+class OptionError(UsageError, ValueError):
+    """A value a library function does not take (exit 2). ``requirement`` is a message with the
+    parameters it names as ``{name}`` fields, so that each caller spells them its own way: the
+    library as its parameter names, the command line as its options (``{budget_ms}`` -> ``--budget-ms``).
+    A ``ValueError`` too, for callers that check values that way."""
+
+    def __init__(self, requirement: str, *names: str) -> None:
+        self.requirement = requirement
+        self.names = names
+        super().__init__(self.spelled(str))
+
+    def spelled(self, spell: Callable[[str], str]) -> str:
+        """The message with each named parameter written as ``spell(name)``."""
+        return self.requirement.format(**{name: spell(name) for name in self.names})
 
 
 class InputError(LocomoError):

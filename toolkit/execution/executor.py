@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..compile.tables import Tables
+from ..errors import OptionError
 from ..kinds import ActionKind
 from ..planning.model import Action, CharacterState, Plan, heading_of, wrap
 from ..planning.planner import Planner
@@ -70,14 +71,26 @@ class Simulation:
     path: list[Point] = field(default_factory=list)
 
 
+MIN_DT = 1e-4
+"""Shortest frame time the executor plays, in seconds (10,000 frames a second): below it a run of a
+few seconds takes millions of frames, and a typo (``1e-300``) would never end."""
+MAX_DT = 0.5
+"""Longest frame time, in seconds: past it a frame skips whole clips and the feet cannot be followed."""
+
+
+def check_dt(dt: float) -> None:
+    """Refuse a frame time outside [MIN_DT, MAX_DT] (``OptionError``, exit 2 on the command line)."""
+    if not (MIN_DT <= dt <= MAX_DT):  # false for NaN too
+        raise OptionError(f"{{dt}} must be in [{MIN_DT:g}, {MAX_DT:g}] seconds, not {dt:g}", "dt")
+
+
 class Executor:
     """Plays plans made on one compiled animation set."""
 
     def __init__(self, tables: Tables, dt: float = 1.0 / 60.0, warp_cap: float = 0.5,
                  corridor_tolerance: float = 0.75, walkable: Callable[[Point, Point], bool] | None = None,
                  max_replans: int = 8, leg: Leg = Leg()) -> None:
-        if not (0 < dt <= 0.5):
-            raise ValueError("dt must be in (0, 0.5] seconds")
+        check_dt(dt)
         self.t = tables
         self.planner = Planner(tables)
         self.dt = dt

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..compile.tables import Tables
+from ..errors import OptionError
 from ..execution.playback import Rules
 from ..navigation import Level, ProcessOptions
 from ..planning import Planner
@@ -27,6 +28,8 @@ from .stacks import STACK_PLANNERS
 Point = tuple[float, float]
 
 MAX_AGENTS = 100_000
+MAX_FRAMES = 1_000_000
+"""Longest run, in frames (4.6 hours at 60 per second)."""
 
 
 class RandomPoints:
@@ -123,6 +126,23 @@ class CrowdResult:
         }
 
 
+def check_crowd(agents: int, frames: int, budget_ms: float | None, budget_units: float | None,
+                stacks: str = "batch") -> None:
+    """Refuse a crowd ``run_crowd`` cannot run (``OptionError``, exit 2 on the command line), before
+    any work: agents within 1..MAX_AGENTS, frames within 1..MAX_FRAMES, one budget, positive, and a
+    stack planner of ``STACK_PLANNERS``."""
+    if not 1 <= agents <= MAX_AGENTS:
+        raise OptionError(f"{{agents}} must be between 1 and {MAX_AGENTS}", "agents")
+    if not 1 <= frames <= MAX_FRAMES:
+        raise OptionError(f"{{frames}} must be between 1 and {MAX_FRAMES:,}", "frames")
+    if (budget_ms is None) == (budget_units is None):
+        raise OptionError("give {budget_ms} or {budget_units} (one of them)", "budget_ms", "budget_units")
+    if not (budget_ms is None or budget_ms > 0) or not (budget_units is None or budget_units > 0):
+        raise OptionError("the budget must be positive")
+    if stacks not in STACK_PLANNERS:
+        raise OptionError(f"{{stacks}} must be one of {', '.join(STACK_PLANNERS)}, not {stacks!r}", "stacks")
+
+
 def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms: float | None = None,
               budget_units: float | None = None, seed: int = 0, dt: float = 1.0 / 60.0, retarget_s: float = 10.0,
               progress: Callable[[int], None] | None = None, keep_positions: bool = False,
@@ -131,10 +151,7 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
     the stack planner (``STACK_PLANNERS``: the batch driver, or one at a time); ``clock`` is what the
     budget is measured by (wall time; ``time.thread_time`` measures this thread's CPU time, which
     leaves out the time the machine gave to other processes)."""
-    if not 1 <= agents <= MAX_AGENTS:
-        raise ValueError(f"agents must be between 1 and {MAX_AGENTS}")
-    if stacks not in STACK_PLANNERS:
-        raise ValueError(f"stacks must be one of {', '.join(STACK_PLANNERS)}, not {stacks!r}")
+    check_crowd(agents, frames, budget_ms, budget_units, stacks)
     rng = random.Random(seed)
     planner = Planner(tables)
     options = ProcessOptions.from_tables(tables)
