@@ -256,18 +256,17 @@ def _print_findings(findings: list[Any], err: bool = True) -> None:
     from toolkit.findings import printable
 
     for f in findings:
-        typer.echo(printable(f"{f.file}:{f.line}:{f.column}: {f.severity.value} {f.rule} {f.message}"), err=err)
+        typer.echo(printable(f.text()), err=err)
 
 
 def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bool) -> int:
     from toolkit.compile.compiler import compile_file, output_format
-    from toolkit.errors import FindingsError, UsageError
+    from toolkit.compile.output import Freshness, check_output_name, freshness
+    from toolkit.errors import FindingsError
     from toolkit.io import write_bytes_atomic
 
-    if not check and out is not None and fmt is not None and out.suffix.lower() in (".json", ".npz") \
-            and out.suffix.lower() != f".{fmt.value}":
-        raise UsageError(f"--format {fmt.value} and the output name {out} disagree; name it "
-                         f"{out.with_suffix('.' + fmt.value)}, or leave --format out")
+    if not check:
+        check_output_name(out, fmt.value if fmt else None)
     try:
         compiled = compile_file(animset)
     except FindingsError as exc:
@@ -278,15 +277,11 @@ def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bo
     if check:
         if out is None:
             _fail("--check needs the compiled file: locomo compile --check ANIMSET OUT", 2)
-        from toolkit.compile.check import MAX_TABLES_BYTES
-        from toolkit.io import read_input
-
-        if not out.exists() and not out.is_symlink():
+        state = freshness(compiled.tables, out, fmt.value if fmt else None)
+        if state is Freshness.MISSING:
             typer.echo(f"{out}: missing; compile it with `locomo compile {animset} -o {out}`")
             return 1
-        current = read_input(out, "tables file", MAX_TABLES_BYTES)
-        kind = "npz" if current[:4] == b"PK\x03\x04" else "json"
-        if compiled.tables.to_bytes(fmt.value if fmt else kind) == current:
+        if state is Freshness.CURRENT:
             typer.echo(f"{out}: up to date with {animset}")
             return 0
         typer.echo(f"{out}: stale; recompile with `locomo compile {animset} -o {out}`")
@@ -325,7 +320,7 @@ def compile_(
 
 
 def _graph(animset: Path, output: Path | None) -> int:
-    from toolkit.diagram import render, state_diagram
+    from toolkit.diagram import highlighted, render, state_diagram
     from toolkit.findings import Severity
     from toolkit.validate import validate_paths
 
@@ -339,7 +334,7 @@ def _graph(animset: Path, output: Path | None) -> int:
         return 1
     target = output or Path(f"{animset.stem}.svg")
     written = render(state_diagram(result.animset, result.findings), target)
-    problems = [f for f in result.findings if f.rule in ("G001", "G002", "F001", "F002")]
+    problems = highlighted(result.findings)
     typer.echo(f"wrote {written}" + (f" ({len(problems)} problem(s) highlighted)" if problems else ""))
     return 0
 
@@ -372,16 +367,9 @@ def _coords(value: str | None) -> list[float] | None:
 
 
 def _tables_for(animset: Path | None) -> Any:
-    """Compiled tables from a tables file, or compiled in memory from a YAML set (default: soldier)."""
-    from toolkit.compile import load_tables
-    from toolkit.compile.compiler import compile_file
-    from toolkit.resources import DEFAULT_ANIMSET, bundled_animset
+    from toolkit.compile.compiler import load_or_compile
 
-    if animset is None:
-        return compile_file(bundled_animset(DEFAULT_ANIMSET)).tables
-    if animset.suffix.lower() in (".yaml", ".yml"):
-        return compile_file(animset).tables
-    return load_tables(animset)
+    return load_or_compile(animset)
 
 
 class TextOrJson(str, Enum):

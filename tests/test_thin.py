@@ -10,7 +10,6 @@ import pytest
 
 from toolkit.errors import OptionError, UsageError
 
-
 # -- option checks live in the functions that take the values ------------------------------------
 
 def test_option_error_names_parameters_and_each_caller_spells_them():
@@ -70,3 +69,73 @@ def test_cli_simulate_with_a_tiny_dt_stops_at_once_with_the_range():
     result = CliRunner().invoke(app, ["simulate", "--dt", "1e-300"])
     assert result.exit_code == 2
     assert result.output.strip() == "locomo: --dt must be in [0.0001, 0.5] seconds, not 1e-300"
+
+
+# -- compile: the output's name, the format of a file, staleness ---------------------------------
+
+def _soldier():  # type: ignore[no-untyped-def]
+    from toolkit.compile.compiler import load_or_compile
+
+    return load_or_compile(None)
+
+
+def test_a_format_the_output_name_contradicts_is_refused_and_others_are_taken():
+    from toolkit.compile.output import check_output_name
+
+    with pytest.raises(OptionError) as caught:
+        check_output_name("out/x.JSON", "npz")
+    assert caught.value.spelled(lambda n: "--" + n) == ("--format npz and the output name out/x.JSON disagree; "
+                                                        "name it out/x.npz, or leave --format out")
+    for out, fmt in (("x.json", "json"), ("x.tables", "npz"), ("x.npz", None), (None, "npz")):
+        check_output_name(out, fmt)
+
+
+def test_the_format_of_tables_is_read_from_their_bytes():
+    from toolkit.compile.output import sniff_format
+
+    tables = _soldier()
+    assert sniff_format(tables.to_bytes("npz")) == "npz"
+    assert sniff_format(tables.to_bytes("json")) == "json"
+    assert sniff_format(b"") == "json"
+
+
+def test_freshness_of_a_compiled_file(tmp_path):
+    from toolkit.compile.output import Freshness, freshness
+
+    tables = _soldier()
+    assert freshness(tables, tmp_path / "none.json") is Freshness.MISSING
+    npz_named_json = tmp_path / "t.json"  # the bytes decide the format, not the name
+    npz_named_json.write_bytes(tables.to_bytes("npz"))
+    assert freshness(tables, npz_named_json) is Freshness.CURRENT
+    assert freshness(tables, npz_named_json, "json") is Freshness.STALE
+    changed = tmp_path / "changed.json"
+    changed.write_bytes(tables.to_bytes("json").replace(b'"soldier"', b'"soldier2"', 1))
+    assert freshness(tables, changed) is Freshness.STALE
+
+
+def test_tables_come_from_yaml_compiled_in_memory_or_from_a_tables_file(tmp_path):
+    from conftest import ANIMSETS
+    from toolkit.compile.compiler import load_or_compile
+
+    tables = load_or_compile(ANIMSETS / "soldier.yaml")
+    assert tables.animset == "soldier" and load_or_compile(None).to_bytes("json") == tables.to_bytes("json")
+    compiled = tmp_path / "SOLDIER.YML.npz"
+    compiled.write_bytes(tables.to_bytes("npz"))
+    assert load_or_compile(compiled).to_bytes("json") == tables.to_bytes("json")
+
+
+# -- findings are printed in one format; the diagram says which it marks -------------------------
+
+def test_a_finding_prints_as_file_line_col_severity_rule_message():
+    from toolkit.findings import Finding, Severity
+
+    assert Finding("R001", Severity.ERROR, "unknown clip 'x'", "a.yaml", 3, 7).text() == \
+        "a.yaml:3:7: error R001 unknown clip 'x'"
+
+
+def test_the_diagram_marks_unreachable_traps_and_missing_failsafes_only():
+    from toolkit.diagram import highlighted
+    from toolkit.findings import Finding, Severity
+
+    found = [Finding(rule, Severity.WARNING, "m") for rule in ("R001", "G001", "F002", "G002", "F001", "G003")]
+    assert [f.rule for f in highlighted(found)] == ["G001", "F002", "G002", "F001"]

@@ -66,6 +66,10 @@ class Finding:
     def sort_key(self) -> tuple[str, int, int, str, str]:
         return (self.file, self.line, self.column, self.rule, self.message)
 
+    def text(self) -> str:
+        """``file:line:col: severity RULE message``, the one line every text output prints."""
+        return f"{self.file}:{self.line}:{self.column}: {self.severity.value} {self.rule} {self.message}"
+
     def as_dict(self) -> dict[str, Any]:
         return {
             "file": self.file,

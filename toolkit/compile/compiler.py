@@ -259,6 +259,19 @@ def compile_file(path: str | os.PathLike[str]) -> Compiled:
                     warnings)
 
 
+def load_or_compile(path: str | os.PathLike[str] | None) -> Tables:
+    """The tables a command runs on: compiled in memory from a YAML set (``.yaml``/``.yml``), else read
+    from a compiled tables file; ``None`` is the bundled default set."""
+    from ..resources import DEFAULT_ANIMSET, bundled_animset
+    from .check import load_tables
+
+    if path is None:
+        return compile_file(bundled_animset(DEFAULT_ANIMSET)).tables
+    if Path(path).suffix.lower() in (".yaml", ".yml"):
+        return compile_file(path).tables
+    return load_tables(path)
+
+
 def output_format(path: str | os.PathLike[str] | None, fmt: str | None) -> str:
     """The table format: as asked, else from the output's suffix, else JSON."""
     if fmt:

@@ -93,6 +93,15 @@ def _legend(dot: Any) -> None:
              + "</table>>", shape="note", color="#b0bec5", fillcolor="#fafafa", style="filled")
 
 
+HIGHLIGHTED_RULES = ("G001", "G002", "F001", "F002")
+"""The rules whose findings the diagram marks: unreachable states, traps, missing fail-safes."""
+
+
+def highlighted(findings: Iterable[Finding]) -> list[Finding]:
+    """The findings ``state_diagram`` marks on the picture, in order."""
+    return [f for f in findings if f.rule in HIGHLIGHTED_RULES]
+
+
 def state_diagram(animset: AnimSet, findings: Iterable[Finding] = ()) -> str:
     """The DOT source of the set's state machines, with the findings' problems highlighted.
 

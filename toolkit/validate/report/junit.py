@@ -29,7 +29,7 @@ def render(report: Report) -> str:
             if tag == "failure":
                 node.set("type", f.rule)
                 node.set("message", f.message)
-            node.text = f"{f.file}:{f.line}:{f.column}: {f.severity.value} {f.rule} {f.message}"
+            node.text = f.text()
         if cases == 0:
             ET.SubElement(suite, "testcase", classname=result.file, name="valid")
             cases = 1

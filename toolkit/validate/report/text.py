@@ -6,8 +6,7 @@ from ..engine import Report
 
 
 def render(report: Report) -> str:
-    lines = [f"{f.file}:{f.line}:{f.column}: {f.severity.value} {f.rule} {f.message}"
-             for f in report.findings]
+    lines = [f.text() for f in report.findings]
     s = report.summary()
     files = "file" if s["files"] == 1 else "files"
     lines.append(f"{s['files']} {files} checked: {s['errors']} error(s), {s['warnings']} "
