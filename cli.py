@@ -396,38 +396,14 @@ _EXTENTS_OPT = typer.Option(None, "--extents", help="Half-extents X,Y,Z, in the 
                             "maps and polylines: the point must be on the walkable area).")
 
 
-def _nav_settings(level: Any, tables: Any, radius: float | None, extents: str | None) -> tuple[float, Any]:
-    """The clearance radius (metres) and the locate extents a command searches with."""
-    import math
-
-    from toolkit.errors import UsageError
-    from toolkit.navigation import Extents, character_radius
-
-    if radius is not None and not (math.isfinite(radius) and radius >= 0):
-        raise UsageError(f"--radius must be a finite number >= 0, not {radius:g}")
-    if radius is None:
-        radius = (character_radius(tables) or 0.0) if level.kind == "grid" else 0.0
-    box = None
-    if extents is not None:
-        try:
-            x, y, z = (float(v) for v in extents.split(","))
-        except ValueError:
-            raise UsageError(f"--extents must be X,Y,Z (three numbers), not {extents!r}") from None
-        if not all(math.isfinite(v) and v >= 0 for v in (x, y, z)):
-            raise UsageError(f"--extents must be finite numbers >= 0, not {extents!r}")
-        plan = (x, z, y) if level.kind == "navmesh" and level.up == "y" else (x, y, z)
-        box = Extents(plan[0] * level.scale, plan[1] * level.scale, plan[2] * level.scale)
-    return radius, box
-
-
 def _path(level_file: Path, start: list[float] | None, goal: list[float] | None, animset: Path | None,
           fmt: TextOrJson, plot: Path | None, up: str, cell_size: float, min_segment: float | None,
           corridor: CorridorSearch = CorridorSearch.shortest, radius: float | None = None,
           extents: str | None = None, queries: Path | None = None) -> int:
-    import json
-
-    from toolkit.errors import NavigationError, UsageError
-    from toolkit.navigation import ProcessOptions, load_level, load_polyline, path_from_polyline, path_on_level
+    from toolkit.documents import Layout, dumps, path_doc, queries_doc
+    from toolkit.errors import UsageError
+    from toolkit.navigation import ProcessOptions
+    from toolkit.navigation.request import find_path, read_queries
 
     tables = _tables_for(animset)
     overrides = {"min_segment": min_segment} if min_segment is not None else {}
@@ -435,33 +411,17 @@ def _path(level_file: Path, start: list[float] | None, goal: list[float] | None,
     if queries is not None:
         if level_file.suffix.lower() == ".json" or start is not None or goal is not None:
             raise UsageError("--queries takes the ends from its file: give a .obj or .map level and no --from/--to")
-        level = load_level(level_file, up=up, cell_size=cell_size)
-        rad, box = _nav_settings(level, tables, radius, extents)
-        results = []
-        for a, b in _read_queries(queries):
-            try:
-                one = path_on_level(level, a, b, options, corridor=corridor.value, radius=rad, extents=box)
-                results.append(_path_doc(one, options))
-            except NavigationError as exc:
-                results.append({"error": str(exc)})
-        typer.echo('{"results": [\n' + ",\n".join(json.dumps(r) for r in results) + "\n]}")
-        return 1 if any("error" in r for r in results) else 0
-    if level_file.suffix.lower() == ".json":
-        poly = load_polyline(level_file)
-        rad = radius if radius is not None else 0.0
-        result = path_from_polyline(poly, options, radius=_nav_settings(poly.level, tables, rad, None)[0])
-    else:
-        if start is None or goal is None:
-            raise UsageError("give --from X,Y[,Z] and --to X,Y[,Z] (a polyline .json needs neither)")
-        level = load_level(level_file, up=up, cell_size=cell_size)
-        rad, box = _nav_settings(level, tables, radius, extents)
-        result = path_on_level(level, start, goal, options, corridor=corridor.value, radius=rad, extents=box)
+        answers = queries_doc(level_file, read_queries(queries), tables, options, up, cell_size, corridor.value,
+                              radius, extents)
+        typer.echo(dumps(answers, Layout.RESULT_PER_LINE))
+        return 1 if any("error" in r for r in answers["results"]) else 0
+    result = find_path(level_file, start, goal, tables, options, up, cell_size, corridor.value, radius, extents)
     level, path = result.level, result.path
     for warning in level.warnings:
         typer.echo(f"warning: {warning}", err=True)
-    doc = _path_doc(result, options)
+    doc = path_doc(result, options)
     if fmt is TextOrJson.json:
-        typer.echo("{\n" + ",\n".join(f" {json.dumps(k)}: {json.dumps(v)}" for k, v in doc.items()) + "\n}")
+        typer.echo(dumps(doc, Layout.KEY_PER_LINE))
     else:
         unit = "cells" if level.kind == "grid" else "m"
         metres = f" ({path.length:g} m)" if level.kind == "grid" and level.scale != 1.0 else ""
@@ -486,53 +446,6 @@ def _path(level_file: Path, start: list[float] | None, goal: list[float] | None,
 
 def _plural(n: int, word: str) -> str:
     return f"{n:,} {word}" + ("" if n == 1 else "s")
-
-
-def _path_doc(result: Any, options: Any) -> dict[str, Any]:
-    """One path answer, as ``path -f json`` prints it."""
-    level, path = result.level, result.path
-
-    def coords(point: Any, height: float | None) -> list[float]:
-        return [round(v, 6) for v in level.to_level(point, height if level.kind == "navmesh" else None)]
-
-    raw_heights = result.raw.heights or [0.0] * len(result.raw.points)
-    return {"points": [coords(p, h) for p, h in zip(path.points, path.heights, strict=True)],
-            "corridor": path.corridor, "length": round(path.length / level.scale, 6),
-            "flags": [sorted(f) for f in path.flags],
-            "raw_points": [coords(p, h) for p, h in zip(result.raw.points, raw_heights, strict=True)],
-            "min_segment_m": options.min_segment, "radius_m": result.radius, "notes": path.notes}
-
-
-def _read_queries(path: Path) -> list[tuple[list[float], list[float]]]:
-    """The queries of a ``--queries`` file: a JSON list of {"from": [x, y(, z)], "to": [...]}."""
-    import json
-    import math
-
-    from toolkit.errors import InputError
-    from toolkit.io import read_input
-
-    data = read_input(path, "queries file", 64 * 1024 * 1024)
-    try:
-        doc = json.loads(data.decode("utf-8-sig"))
-    except UnicodeDecodeError:
-        raise InputError(f"{path}: not UTF-8 text") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{path}:{exc.lineno}:{exc.colno}: invalid JSON: {exc.msg}") from None
-    except RecursionError:
-        raise InputError(f"{path}: JSON nested too deeply") from None
-    if not isinstance(doc, list):
-        raise InputError(f"{path}: a queries file is a JSON list of {{\"from\": [x, y], \"to\": [x, y]}}")
-    out = []
-    for i, item in enumerate(doc):
-        ends = []
-        for key in ("from", "to"):
-            value = item.get(key) if isinstance(item, dict) else None
-            if not (isinstance(value, list) and len(value) in (2, 3) and all(
-                    isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)):
-                raise InputError(f"{path}: query {i}: {key!r} must be [x, y] or [x, y, z] with finite numbers")
-            ends.append([float(v) for v in value])
-        out.append((ends[0], ends[1]))
-    return out
 
 
 @app.command()
@@ -569,28 +482,12 @@ def _resolve(animset: Path | None, level_file: Path | None, start: list[float] |
              corridor: CorridorSearch = CorridorSearch.shortest, radius: float | None = None,
              extents: str | None = None) -> tuple[Any, Any, str]:
     """Tables, the processed path on its level, and a name for it (shared by plan and simulate)."""
-    from toolkit.errors import UsageError
-    from toolkit.navigation import ProcessOptions, load_level, load_polyline, path_from_polyline, path_on_level
-    from toolkit.resources import DEFAULT_FROM, DEFAULT_LEVEL, DEFAULT_TO, bundled_level
+    from toolkit.navigation.request import route
 
     tables = _tables_for(animset)
-    options = ProcessOptions.from_tables(tables)
-    if path_file is not None:
-        if level_file is not None:
-            raise UsageError("give either --path or --level, not both")
-        poly = load_polyline(path_file)
-        rad = _nav_settings(poly.level, tables, radius if radius is not None else 0.0, None)[0]
-        return tables, path_from_polyline(poly, options, radius=rad), path_file.name
-    if level_file is None:
-        level_file = bundled_level(DEFAULT_LEVEL)
-        start = start or DEFAULT_FROM
-        goal = goal or DEFAULT_TO
-    if start is None or goal is None:
-        raise UsageError("give --from X,Y[,Z] and --to X,Y[,Z] with --level")
-    level = load_level(level_file, up=up, cell_size=cell_size)
-    rad, box = _nav_settings(level, tables, radius, extents)
-    return tables, path_on_level(level, start, goal, options, corridor=corridor.value, radius=rad,
-                                 extents=box), level_file.name
+    result, where = route(tables, level_file, start, goal, path_file, up, cell_size, corridor.value, radius,
+                          extents)
+    return tables, result, where
 
 
 def _html_target(html: Path | None) -> None:
@@ -610,8 +507,7 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
           path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
           cell_size: float, corridor: CorridorSearch = CorridorSearch.shortest, html: Path | None = None,
           radius: float | None = None, extents: str | None = None) -> int:
-    import json
-
+    from toolkit.documents import Layout, dumps, level_coords, plan_doc
     from toolkit.planning import plan_path
 
     tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
@@ -620,20 +516,10 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
     plan = plan_path(tables, path.points, path.flags, start_state=start_state)
 
     def lv(point: Any) -> list[float]:
-        return [round(v / level.scale, 4) for v in point]
+        return level_coords(point, level.scale)
 
     if fmt is TextOrJson.json:
-        actions = []
-        for a in plan.actions:
-            d = a.as_dict()
-            d["start"], d["end"] = lv(a.start), lv(a.end)
-            actions.append(d)
-        doc = {"animset": tables.animset,
-               "path": {"points": [lv(p) for p in path.points], "flags": [sorted(f) for f in path.flags],
-                        "corridor": path.corridor, "length": round(path.length / level.scale, 4)},
-               "actions": actions, "warnings": plan.warnings,
-               "duration": round(plan.duration, 4)}
-        typer.echo("{\n" + ",\n".join(f" {json.dumps(k)}: {json.dumps(v)}" for k, v in doc.items()) + "\n}")
+        typer.echo(dumps(plan_doc(tables, result, plan), Layout.KEY_PER_LINE))
     else:
         typer.echo(f"{tables.animset} on {where}: {len(path.points)} path points, {path.length:.2f} m, "
                    f"{len(plan.actions)} actions, {plan.duration:.2f} s")
@@ -848,8 +734,7 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
               cell_size: float, dt: float, obstacles: list[tuple[float, float, float]], trace: Path | None,
               corridor: CorridorSearch = CorridorSearch.shortest, html: Path | None = None,
               radius: float | None = None, extents: str | None = None) -> int:
-    import json
-
+    from toolkit.documents import Layout, dumps, simulation_doc
     from toolkit.execution import Obstacle, simulate
     from toolkit.execution.executor import check_dt
     from toolkit.navigation import segment_walkable
@@ -880,8 +765,7 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
                              int(f.right)])
         write_text_atomic(trace, buffer.getvalue(), inputs=[p for p in (animset, level_file, path_file) if p])
     if fmt is TextOrJson.json:
-        doc = {"metrics": sim.metrics, "actions": [a.as_dict() for a in sim.actions], "events": sim.events}
-        typer.echo(json.dumps(doc, indent=1))
+        typer.echo(dumps(simulation_doc(sim), Layout.INDENTED))
     else:
         m = sim.metrics
         typer.echo(f"{tables.animset} on {where}: {len(sim.actions)} actions played, {len(sim.frames)} frames of "
@@ -940,8 +824,7 @@ def simulate(
 def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, budget_ms: float | None,
            budget_units: float | None, seed: int, fmt: TextOrJson, plot: Path | None, up: str, cell_size: float,
            html: Path | None = None, stacks: str = "batch") -> int:
-    import json
-
+    from toolkit.documents import Layout, crowd_doc, dumps
     from toolkit.navigation import load_level
     from toolkit.runtime import run_crowd
     from toolkit.runtime.crowd import check_crowd
@@ -958,7 +841,7 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
         done()
     metrics = result.metrics()
     if fmt is TextOrJson.json:
-        typer.echo(json.dumps({"metrics": metrics}, indent=1))
+        typer.echo(dumps(crowd_doc(metrics), Layout.INDENTED))
     else:
         budget = f"{budget_ms:g} ms" if budget_ms is not None else f"{budget_units:g} units"
         typer.echo(f"{agents} agents, {frames} frames on {level_file.name}, planning budget {budget} per frame")
@@ -1032,7 +915,7 @@ def _evaluate(animsets: list[Path], corpora: list[str], levels: list[Path], scen
     for level in levels:
         if not level.is_file():
             raise UsageError(f"{level}: no such level file")
-    sets = []
+    sets: list[tuple[str, Any]] = []
     for path in animsets:
         if not path.exists():
             raise UsageError(f"{path}: no such animation set")

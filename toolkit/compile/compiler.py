@@ -269,7 +269,7 @@ def load_or_compile(path: str | os.PathLike[str] | None) -> Tables:
         return compile_file(bundled_animset(DEFAULT_ANIMSET)).tables
     if Path(path).suffix.lower() in (".yaml", ".yml"):
         return compile_file(path).tables
-    return load_tables(path)
+    return load_tables(Path(path))
 
 
 def output_format(path: str | os.PathLike[str] | None, fmt: str | None) -> str:
