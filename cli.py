@@ -750,20 +750,11 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
     sim = simulate(tables, plan, path.points, path.flags, dt=dt, obstacles=obs,
                    walkable=lambda p, q: segment_walkable(level, p, q))
     if trace is not None:
-        import csv
-        import io
-
+        from toolkit.execution.trace import trace_csv
         from toolkit.io import write_text_atomic
 
-        buffer = io.StringIO()
-        writer = csv.writer(buffer, lineterminator="\n")
-        writer.writerow(["time_s", "clip", "kind", "x", "y", "heading_deg", "speed_scale", "playback_rate",
-                         "left_foot_planted", "right_foot_planted"])
-        for f in sim.frames:
-            writer.writerow([f"{f.t:.4f}", f.clip, f.kind, f"{f.x / scale:.4f}", f"{f.y / scale:.4f}",
-                             f"{f.heading:.3f}", f"{f.speed_scale:.4f}", f"{f.playback_rate:.4f}", int(f.left),
-                             int(f.right)])
-        write_text_atomic(trace, buffer.getvalue(), inputs=[p for p in (animset, level_file, path_file) if p])
+        write_text_atomic(trace, trace_csv(sim.frames, scale),
+                          inputs=[p for p in (animset, level_file, path_file) if p])
     if fmt is TextOrJson.json:
         typer.echo(dumps(simulation_doc(sim), Layout.INDENTED))
     else:

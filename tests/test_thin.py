@@ -139,3 +139,144 @@ def test_the_diagram_marks_unreachable_traps_and_missing_failsafes_only():
 
     found = [Finding(rule, Severity.WARNING, "m") for rule in ("R001", "G001", "F002", "G002", "F001", "G003")]
     assert [f.rule for f in highlighted(found)] == ["G001", "F002", "G002", "F001"]
+
+
+# -- the JSON documents and the trace, built by the library ----------------------------------------
+
+def _courtyard_run():  # type: ignore[no-untyped-def]
+    from toolkit.execution import simulate
+    from toolkit.navigation import segment_walkable
+    from toolkit.navigation.request import route
+    from toolkit.planning import plan_path
+
+    tables = _soldier()
+    result, where = route(tables, None, None, None, None)
+    path = result.path
+    plan = plan_path(tables, path.points, path.flags)
+    sim = simulate(tables, plan, path.points, path.flags, walkable=lambda p, q: segment_walkable(result.level, p, q))
+    return tables, result, where, plan, sim
+
+
+def test_route_defaults_to_the_bundled_courtyard_between_its_default_ends():
+    from toolkit.resources import DEFAULT_FROM, DEFAULT_TO
+
+    _tables, result, where, _plan, _sim = _courtyard_run()
+    assert where == "courtyard.obj"
+    first, last = result.level.to_level(result.path.points[0]), result.level.to_level(result.path.points[-1])
+    assert [round(v, 6) for v in first] == [float(v) for v in DEFAULT_FROM]
+    assert [round(v, 6) for v in last] == [float(v) for v in DEFAULT_TO]
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"level_file": "x.obj", "path_file": "p.json"}, "give either path or level, not both"),
+    ({"level_file": "x.obj", "start": [1.0, 2.0]}, "give from X,Y[,Z] and to X,Y[,Z] with level"),
+])
+def test_a_route_with_conflicting_or_missing_ends_is_refused(kwargs, message):
+    from pathlib import Path
+
+    from toolkit.navigation.request import route
+
+    args = {"level_file": None, "start": None, "goal": None, "path_file": None} | kwargs
+    args = {k: Path(v) if k.endswith("_file") and v else v for k, v in args.items()}
+    with pytest.raises(OptionError) as caught:
+        route(_soldier(), **args)
+    assert str(caught.value) == message
+
+
+def test_search_settings_default_radius_and_extents_in_level_axes():
+    import dataclasses
+
+    from conftest import ROOT
+    from toolkit.navigation import load_grid_map, load_obj
+    from toolkit.navigation.request import search_settings
+    from toolkit.resources import DEFAULT_LEVEL, bundled_level
+
+    tables = _soldier()
+    navmesh = load_obj(bundled_level(DEFAULT_LEVEL))
+    radius, box = search_settings(navmesh, tables, None, "1,2,3")
+    assert radius == 0.0 and (box.x, box.y, box.up) == (1.0, 3.0, 2.0)  # Y up: the level's Y is the height
+    grid = load_grid_map(ROOT / "tests" / "data" / "levels" / "arena.map", cell_size=0.5)
+    radius, box = search_settings(grid, tables, None, "1,2,3")
+    assert radius == 0.0 and (box.x, box.y, box.up) == (0.5, 1.0, 1.5)  # the soldier states no radius
+    wide = dataclasses.replace(tables, derived={**tables.derived, "character_radius_m": 0.3})
+    assert search_settings(grid, wide, None, None) == (0.3, None)  # grid maps keep the set's radius
+    assert search_settings(navmesh, wide, None, None) == (0.0, None)  # navmeshes were eroded when baked
+    for radius, extents, message in ((-1.0, None, "radius must be a finite number >= 0, not -1"),
+                                     (None, "1,2", "extents must be X,Y,Z (three numbers), not '1,2'"),
+                                     (None, "1,nan,2", "extents must be finite numbers >= 0, not '1,nan,2'")):
+        with pytest.raises(OptionError) as caught:
+            search_settings(navmesh, tables, radius, extents)
+        assert str(caught.value) == message
+
+
+def test_plan_document_is_in_level_units_with_every_action():
+    from toolkit.documents import Layout, dumps, plan_doc
+
+    tables, result, _where, plan, _sim = _courtyard_run()
+    doc = plan_doc(tables, result, plan)
+    assert list(doc) == ["animset", "path", "actions", "warnings", "duration"]
+    assert doc["animset"] == "soldier" and doc["duration"] == round(plan.duration, 4)
+    assert doc["path"]["points"][0] == [2.0, 2.0] and doc["path"]["points"][-1] == [28.0, 18.0]
+    assert len(doc["actions"]) == len(plan.actions)
+    first = plan.actions[0].as_dict() | {"start": [round(v, 4) for v in plan.actions[0].start],
+                                         "end": [round(v, 4) for v in plan.actions[0].end]}
+    assert doc["actions"][0] == first
+    text = dumps(doc, Layout.KEY_PER_LINE)
+    assert text.startswith('{\n "animset": "soldier",\n "path": {"points": [[2.0, 2.0], ') and text.endswith("\n}")
+    assert len(text.splitlines()) == 2 + len(doc)
+
+
+def test_simulation_and_crowd_documents():
+    import json
+
+    from toolkit.documents import Layout, crowd_doc, dumps, simulation_doc
+
+    _tables, _result, _where, _plan, sim = _courtyard_run()
+    doc = simulation_doc(sim)
+    assert doc == {"metrics": sim.metrics, "actions": [a.as_dict() for a in sim.actions], "events": sim.events}
+    assert dumps(doc, Layout.INDENTED) == json.dumps(doc, indent=1)
+    assert crowd_doc({"arrivals": 3}) == {"metrics": {"arrivals": 3}}
+
+
+def test_path_answers_one_per_query_with_errors_in_place():
+    import json
+
+    from toolkit.documents import Layout, dumps, path_doc, queries_doc
+    from toolkit.navigation import ProcessOptions, load_obj, path_on_level
+    from toolkit.resources import DEFAULT_LEVEL, bundled_level
+
+    tables = _soldier()
+    options = ProcessOptions.from_tables(tables)
+    level_file = bundled_level(DEFAULT_LEVEL)
+    doc = queries_doc(level_file, [([2, 0, 2], [28, 0, 18]), ([2, 0, 2], [900, 0, 900])], tables, options)
+    one = path_doc(path_on_level(load_obj(level_file), [2, 0, 2], [28, 0, 18], options), options)
+    assert doc["results"][0] == one and list(doc["results"][1]) == ["error"]
+    assert one["points"][0] == [2.0, 0.0, 2.0] and one["points"][-1] == [28.0, 0.0, 18.0]
+    assert one["min_segment_m"] == options.min_segment and one["radius_m"] == 0.0
+    lines = dumps(doc, Layout.RESULT_PER_LINE).splitlines()
+    assert lines[0] == '{"results": [' and lines[-1] == "]}" and json.loads(lines[1].rstrip(",")) == one
+
+
+def test_queries_file_is_read_or_refused_at_its_place(tmp_path):
+    from toolkit.errors import InputError
+    from toolkit.navigation.request import read_queries
+
+    good = tmp_path / "q.json"
+    good.write_text('[{"from": [1, 2], "to": [3, 4, 5]}]')
+    assert read_queries(good) == [([1.0, 2.0], [3.0, 4.0, 5.0])]
+    for text, message in (('[{"from": [1, 2], "to": [true, 4]}]', r"query 0: 'to' must be \[x, y\] or \[x, y, z\]"),
+                          ("[1,\n 2", ":2:3: invalid JSON"), ('{"from": 1}', "a queries file is a JSON list")):
+        good.write_text(text)
+        with pytest.raises(InputError, match=message):
+            read_queries(good)
+
+
+def test_trace_has_a_row_a_frame_in_level_units():
+    from toolkit.execution.trace import TRACE_COLUMNS, trace_csv
+
+    _tables, _result, _where, _plan, sim = _courtyard_run()
+    rows = trace_csv(sim.frames, scale=2.0).splitlines()
+    assert rows[0] == ",".join(TRACE_COLUMNS) and len(rows) == 1 + len(sim.frames)
+    f = sim.frames[1]
+    assert rows[2] == (f"{f.t:.4f},{f.clip},{f.kind},{f.x / 2:.4f},{f.y / 2:.4f},{f.heading:.3f},"
+                       f"{f.speed_scale:.4f},{f.playback_rate:.4f},{int(f.left)},{int(f.right)}")
