@@ -173,6 +173,14 @@ def lint(
 
 
 @app.command()
+def lsp(ctx: typer.Context) -> None:
+    """Serve the language server protocol on stdin/stdout: the validator's findings while you type."""
+    from toolkit.lsp import serve
+
+    _guarded(ctx, serve)
+
+
+@app.command()
 def rules() -> None:
     """List every rule: id, name, default severity and what it checks."""
     from toolkit.validate import RULES

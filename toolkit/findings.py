@@ -31,7 +31,9 @@ class Finding:
     ``line`` and ``column`` are 1-based; 0 means "the file as a whole".
     ``path`` is where in the data the finding points (used to find the line when the rule
     does not know it); ``clip`` names the clip the finding concerns, for per-clip suppression;
-    ``related`` holds other (line, column) places the message mentions.
+    ``related`` holds other (line, column) places the message mentions; ``suggestion`` is the
+    name the message proposes instead of the one written at the position (did-you-mean), for
+    editors' quick fixes.
     """
 
     rule: str
@@ -44,6 +46,7 @@ class Finding:
     clip: str | None = None
     state: str | None = None
     related: tuple[tuple[int, int], ...] = field(default=())
+    suggestion: str | None = None
 
     def at(self, file: str, line: int, column: int) -> Finding:
         return replace(self, file=file, line=line, column=column)
@@ -63,3 +66,11 @@ class Finding:
             "severity": self.severity.value,
             "message": self.message,
         }
+
+
+def closest_name(word: str, options: list[str]) -> str | None:
+    """The option a misspelt ``word`` most likely meant (did-you-mean), or None."""
+    import difflib
+
+    close = difflib.get_close_matches(word, options, n=1, cutoff=0.6)
+    return close[0] if close else None

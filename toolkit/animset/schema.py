@@ -9,12 +9,12 @@ Both paths give the same findings (tests/test_schema_paths.py).
 
 from __future__ import annotations
 
-import difflib
 import json
+from dataclasses import replace
 from functools import lru_cache
 from typing import Any
 
-from ..findings import Finding, Severity
+from ..findings import Finding, Severity, closest_name
 from ..resources import schema_path
 from .yamlload import Document
 
@@ -57,8 +57,8 @@ def _describe(prop_schema: dict[str, Any] | None, root: dict[str, Any]) -> str:
 
 
 def _suggest(word: str, options: list[str]) -> str:
-    close = difflib.get_close_matches(word, options, n=1, cutoff=0.6)
-    return f"; did you mean '{close[0]}'?" if close else ""
+    close = closest_name(word, options)
+    return f"; did you mean '{close}'?" if close else ""
 
 
 def _where(path: tuple[Any, ...]) -> str:
@@ -160,8 +160,9 @@ def _to_findings(error: Any, path: tuple[Any, ...], doc: Document,
         known = list(schema.get("properties", {}))
         extras = [k for k in instance if k not in known]
         return [
-            _finding(doc, (*path, k), f"unknown key '{k}' in {_where(path)}; expected one of: "
-                     f"{', '.join(known)}{_suggest(str(k), known)}", key=True)
+            replace(_finding(doc, (*path, k), f"unknown key '{k}' in {_where(path)}; expected one of: "
+                             f"{', '.join(known)}{_suggest(str(k), known)}", key=True),
+                    suggestion=closest_name(str(k), known))
             for k in extras
         ]
     if keyword == "required":
@@ -174,8 +175,9 @@ def _to_findings(error: Any, path: tuple[Any, ...], doc: Document,
                          "digits, '_', '-' or '.', starting with a letter or '_'", key=True)]
     if keyword == "enum":
         options = [str(o) for o in error.validator_value]
-        return [_finding(doc, path, f"{_where(path)} is {instance!r}; expected one of: "
-                         f"{', '.join(options)}{_suggest(str(instance), options)}")]
+        return [replace(_finding(doc, path, f"{_where(path)} is {instance!r}; expected one of: "
+                                 f"{', '.join(options)}{_suggest(str(instance), options)}"),
+                        suggestion=closest_name(str(instance), options))]
     if keyword == "type":
         expected = error.validator_value
         expected = " or ".join(expected) if isinstance(expected, list) else expected

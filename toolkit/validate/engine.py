@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..animset import schema as schema_check
@@ -130,9 +130,8 @@ def validate_document(doc: Document, config: Config | None = None) -> FileResult
         if severity is f.severity and f.file and f.line and f.column:
             kept.append(f)
         else:  # whole-file findings are placed at 1:1, as editors and SARIF expect
-            kept.append(Finding(rule=f.rule, severity=severity, message=f.message,
-                                file=f.file or doc.file, line=f.line or 1, column=f.column or 1,
-                                path=f.path, clip=f.clip, state=f.state, related=f.related))
+            kept.append(replace(f, severity=severity, file=f.file or doc.file, line=f.line or 1,
+                                column=f.column or 1))
     kept.sort(key=Finding.sort_key)
     return FileResult(file=doc.file, findings=kept, animset=animset, suppressed=suppressed)
 

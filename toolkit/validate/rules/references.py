@@ -18,9 +18,10 @@ R008 traversal-fields — a traversal without ``flag`` and ``distance``, or a ga
 from __future__ import annotations
 
 from collections.abc import Iterator
+from dataclasses import replace
 
 from ...animset.model import Direct, StateRef, action_source
-from ...findings import Finding, Severity
+from ...findings import Finding, Severity, closest_name
 from .base import Context, Family, Rule
 
 E, W = Severity.ERROR, Severity.WARNING
@@ -38,10 +39,8 @@ TRAVERSAL_FIELDS = Rule("R008", "traversal-fields", E,
 
 
 def _suggest(name: str, options: list[str]) -> str:
-    import difflib
-
-    close = difflib.get_close_matches(name, options, n=1, cutoff=0.6)
-    return f"; did you mean '{close[0]}'?" if close else ""
+    close = closest_name(name, options)
+    return f"; did you mean '{close}'?" if close else ""
 
 
 def check(ctx: Context) -> Iterator[Finding]:
@@ -52,20 +51,22 @@ def check(ctx: Context) -> Iterator[Finding]:
 
     def clip_ref(name: str, path: tuple) -> Iterator[Finding]:
         if name not in a.clips:
-            yield ctx.finding(UNKNOWN_CLIP, f"clip '{name}' is not defined under clips:; add it "
-                              f"there with its duration{_suggest(name, clip_names)}", path, clip=name)
+            yield replace(ctx.finding(UNKNOWN_CLIP, f"clip '{name}' is not defined under clips:; add it "
+                                      f"there with its duration{_suggest(name, clip_names)}", path, clip=name),
+                          suggestion=closest_name(name, clip_names))
 
     def stance_ref(name: str, path: tuple) -> Iterator[Finding]:
         if name not in a.stances:
-            yield ctx.finding(UNKNOWN_STANCE, f"stance '{name}' is not defined under stances: "
-                              f"(known: {', '.join(stance_names)}){_suggest(name, stance_names)}",
-                              path)
+            yield replace(ctx.finding(UNKNOWN_STANCE, f"stance '{name}' is not defined under stances: "
+                                      f"(known: {', '.join(stance_names)}){_suggest(name, stance_names)}",
+                                      path), suggestion=closest_name(name, stance_names))
 
     def transfer_ref(name: str, path: tuple) -> Iterator[Finding]:
         if name not in a.transfers:
             known = ", ".join(transfer_names) or "none"
-            yield ctx.finding(UNKNOWN_TRANSFER, f"transfer '{name}' is not defined under "
-                              f"transfers: (known: {known}){_suggest(name, transfer_names)}", path)
+            yield replace(ctx.finding(UNKNOWN_TRANSFER, f"transfer '{name}' is not defined under "
+                                      f"transfers: (known: {known}){_suggest(name, transfer_names)}", path),
+                          suggestion=closest_name(name, transfer_names))
 
     def state_ref(state: StateRef, path: tuple) -> Iterator[Finding]:
         if state.kind == "stance":

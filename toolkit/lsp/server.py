@@ -1,0 +1,172 @@
+"""The language server: pygls wiring around ``analysis`` (diagnostics, hover, definition, fixes).
+
+Documents are validated when opened or saved, and after a pause in typing (``DEBOUNCE_S``): each
+change restarts the pause, so a burst of keystrokes costs one validation. Validation runs on one
+worker thread, off the protocol's loop, and a result is published only if the document has not
+changed meanwhile.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+
+from lsprotocol import types
+from pygls import uris
+from pygls.lsp.server import LanguageServer
+from pygls.workspace import ServerTextPosition, ServerTextRange, TextDocument
+
+from .. import __version__
+from ..validate.config import Config
+from . import analysis as an
+
+DEBOUNCE_S = 0.1
+"""The pause in typing after which a changed document is validated (seconds)."""
+
+SOURCE = "locomo"
+
+
+@dataclass
+class _State:
+    """Per-server state: the latest analysis and the pending validation of each document."""
+
+    analyses: dict[str, an.Analysis] = field(default_factory=dict)
+    pending: dict[str, asyncio.Task[None]] = field(default_factory=dict)
+    worker: ThreadPoolExecutor = field(default_factory=lambda: ThreadPoolExecutor(1, "locomo-validate"))
+
+
+def _file_of(uri: str) -> tuple[str, bool]:
+    """The file name findings are reported for, and whether it is a file on disk."""
+    path = uris.to_fs_path(uri) if uri.startswith("file:") else None
+    return (path, True) if path else (uri, False)
+
+
+def _analyse(uri: str, text: str) -> an.Analysis:
+    file, on_disk = _file_of(uri)
+    return an.analyse(text, file, None if on_disk else Config())
+
+
+def _range(doc: TextDocument, span: an.Span) -> types.Range:
+    server = ServerTextRange(ServerTextPosition(span.line, span.column),
+                             ServerTextPosition(span.end_line, span.end_column))
+    return doc.range_to_client_units(server)
+
+
+def diagnostics(doc: TextDocument, result: an.Analysis) -> list[types.Diagnostic]:
+    """The analysis' findings as LSP diagnostics (code = rule id, severity, related places)."""
+    out = []
+    for f in result.findings:
+        related = [types.DiagnosticRelatedInformation(
+            types.Location(doc.uri, _range(doc, an.token_span(result.lines, line, column))), "mentioned here")
+            for line, column in f.related]
+        out.append(types.Diagnostic(range=_range(doc, an.finding_span(result, f)), message=f.message,
+                                    severity=types.DiagnosticSeverity(an.severity_rank(f.severity)),
+                                    code=f.rule, source=SOURCE, related_information=related or None))
+    return out
+
+
+def create_server() -> LanguageServer:
+    """A locomo language server, not yet started (``server.start_io()`` serves stdin/stdout)."""
+    server = LanguageServer("locomo", __version__, text_document_sync_kind=types.TextDocumentSyncKind.Incremental)
+    state = _State()
+
+    def current(uri: str) -> tuple[TextDocument, an.Analysis]:
+        """The document and an analysis of exactly its current text."""
+        doc = server.workspace.get_text_document(uri)
+        known = state.analyses.get(uri)
+        if known is None or known.text != doc.source:
+            known = _analyse(uri, doc.source)
+            state.analyses[uri] = known
+        return doc, known
+
+    async def validate(uri: str, delay: float) -> None:
+        if delay:
+            await asyncio.sleep(delay)
+        doc = server.workspace.get_text_document(uri)
+        text, version = doc.source, doc.version
+        result = await asyncio.get_running_loop().run_in_executor(state.worker, _analyse, uri, text)
+        doc = server.workspace.get_text_document(uri)
+        if doc.version != version or doc.source != text:
+            return  # changed meanwhile: the newer change's own validation publishes
+        state.analyses[uri] = result
+        server.text_document_publish_diagnostics(
+            types.PublishDiagnosticsParams(uri=uri, version=version, diagnostics=diagnostics(doc, result)))
+
+    def schedule(uri: str, delay: float) -> None:
+        old = state.pending.pop(uri, None)
+        if old is not None:
+            old.cancel()
+        task = asyncio.ensure_future(validate(uri, delay))
+        state.pending[uri] = task
+        task.add_done_callback(lambda t: state.pending.pop(uri, None) if state.pending.get(uri) is t else None)
+
+    @server.feature(types.TEXT_DOCUMENT_DID_OPEN)
+    def did_open(params: types.DidOpenTextDocumentParams) -> None:
+        schedule(params.text_document.uri, 0.0)
+
+    @server.feature(types.TEXT_DOCUMENT_DID_CHANGE)
+    def did_change(params: types.DidChangeTextDocumentParams) -> None:
+        schedule(params.text_document.uri, DEBOUNCE_S)
+
+    @server.feature(types.TEXT_DOCUMENT_DID_SAVE)
+    def did_save(params: types.DidSaveTextDocumentParams) -> None:
+        schedule(params.text_document.uri, 0.0)  # sources and project config may have changed on disk
+
+    @server.feature(types.TEXT_DOCUMENT_DID_CLOSE)
+    def did_close(params: types.DidCloseTextDocumentParams) -> None:
+        uri = params.text_document.uri
+        task = state.pending.pop(uri, None)
+        if task is not None:
+            task.cancel()
+        state.analyses.pop(uri, None)
+        server.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=[]))
+
+    @server.feature(types.TEXT_DOCUMENT_HOVER)
+    def hover(params: types.HoverParams) -> types.Hover | None:
+        doc, result = current(params.text_document.uri)
+        pos = doc.position_from_client_units(params.position)
+        found = an.hover(result, pos.line, pos.character)
+        if found is None:
+            return None
+        text, span = found
+        return types.Hover(types.MarkupContent(types.MarkupKind.Markdown, text), _range(doc, span))
+
+    @server.feature(types.TEXT_DOCUMENT_DEFINITION)
+    def definition(params: types.DefinitionParams) -> types.Location | None:
+        doc, result = current(params.text_document.uri)
+        pos = doc.position_from_client_units(params.position)
+        span = an.definition(result, pos.line, pos.character)
+        return None if span is None else types.Location(doc.uri, _range(doc, span))
+
+    @server.feature(types.TEXT_DOCUMENT_CODE_ACTION,
+                    types.CodeActionOptions(code_action_kinds=[types.CodeActionKind.QuickFix]))
+    def code_action(params: types.CodeActionParams) -> list[types.CodeAction]:
+        doc, result = current(params.text_document.uri)
+        r = doc.range_from_client_units(params.range)
+        span = an.Span(r.start.line, r.start.character, r.end.line, r.end.character)
+        actions = []
+        for fix in an.fixes(result, span):
+            edits = [types.TextEdit(_range(doc, e.span), e.new_text) for e in fix.edits]
+            diag = diagnostics_for(doc, result, fix)
+            actions.append(types.CodeAction(title=fix.title, kind=types.CodeActionKind.QuickFix,
+                                            diagnostics=diag, is_preferred=fix.preferred,
+                                            edit=types.WorkspaceEdit(changes={doc.uri: edits})))
+        return actions
+
+    def diagnostics_for(doc: TextDocument, result: an.Analysis, fix: an.Fix) -> list[types.Diagnostic]:
+        f = fix.finding
+        return [types.Diagnostic(range=_range(doc, an.finding_span(result, f)), message=f.message,
+                                 severity=types.DiagnosticSeverity(an.severity_rank(f.severity)),
+                                 code=f.rule, source=SOURCE)]
+
+    @server.feature(types.SHUTDOWN)
+    def shutdown(params: None) -> None:
+        state.worker.shutdown(wait=False, cancel_futures=True)
+
+    return server
+
+
+def serve() -> None:
+    """Serve the language server protocol on stdin and stdout until the client exits."""
+    create_server().start_io()
