@@ -101,14 +101,18 @@ def _progress(total: int, what: str = "validating") -> tuple[Callable[[str], Non
 
 
 def _validate(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path | None,
-              output: Path | None) -> int:
+              output: Path | None, files: list[str] | None = None) -> int:
+    """Validate ``paths`` (or exactly ``files``, when lint's discovery chose them) and render the report."""
     from toolkit.validate import collect_files, load_config, validate_paths
     from toolkit.validate.report import render
 
     cfg = load_config(config) if config else None
-    total = len(collect_files(paths))
-    if total == 0:
-        _fail("no *.yaml or *.yml files found in " + ", ".join(map(str, paths)), 2)
+    if files is None:
+        files = collect_files(paths)
+        if not files:
+            _fail("no *.yaml or *.yml files found in " + ", ".join(map(str, paths)), 2)
+    total = len(files)
+    paths = [Path(f) for f in files]
     advance, done = _progress(total)
     try:
         report = validate_paths(paths, cfg, progress=advance)
@@ -162,14 +166,38 @@ def lint(
     strict: bool = typer.Option(True, "--strict/--no-strict", help="Warnings fail (default on)."),
     config: Path | None = _CONFIG,
     output: Path | None = _OUTPUT,
+    only_animsets: bool = typer.Option(False, "--only-animsets", help="Files named too are checked only when "
+                                       "they are animation sets (for pre-commit, which names every YAML file)."),
 ) -> None:
-    """Validate with CI defaults: strict, GitHub annotations under GitHub Actions."""
+    """Validate with CI defaults: strict, GitHub annotations under GitHub Actions.
+
+    Folders are searched for animation sets only (see toolkit/validate/discover.py): hidden folders,
+    virtual environments and build folders are skipped, and a YAML file counts when it declares the
+    animset schema or has the set's top-level keys.
+    """
     if not paths:
         paths = [Path("animsets")] if Path("animsets").is_dir() else [Path(".")]
     if fmt is None:
         fmt = ReportFormat.github if os.environ.get("GITHUB_ACTIONS") == "true" else ReportFormat.text
-    code = _guarded(ctx, lambda: _validate(paths, fmt, strict, config, output))
+    code = _guarded(ctx, lambda: _lint(paths, fmt, strict, config, output, only_animsets))
     raise typer.Exit(code)
+
+
+def _lint(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path | None, output: Path | None,
+          only_animsets: bool) -> int:
+    from toolkit.validate.discover import discover
+
+    found = discover(paths, only_animsets=only_animsets)
+    if found.skipped:
+        shown = ", ".join(found.skipped[:3]) + (f" and {len(found.skipped) - 3} more" if len(found.skipped) > 3 else "")
+        typer.echo(f"locomo: skipped {len(found.skipped)} YAML file(s) that are not animation sets (neither the "
+                   f"animset schema modeline nor two of the keys format, default_stance, stances, transfers, direct, "
+                   f"clips at the top level): {shown}", err=True)
+    if not found.files:
+        if only_animsets:
+            return 0  # the hook was handed no animation set: nothing to check
+        _fail("no animation sets found in " + ", ".join(map(str, paths)), 2)
+    return _validate(paths, fmt, strict, config, output, files=found.files)
 
 
 @app.command()
@@ -491,12 +519,14 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
                    f"{len(plan.actions)} actions, {plan.duration:.2f} s")
         typer.echo(f"{'#':>3} {'seg':>3}  {'kind':<12} {'clip':<24} {'start':>15}  {'end':>15}  {'heading':>13}  "
                    f"{'at':>6}  {'scale':>5}  {'rate':>5}  {'time':>5}  foot")
+        from toolkit.text import decimals as fx
+
         for n, a in enumerate(plan.actions):
             s_, e_ = lv(a.start), lv(a.end)
-            typer.echo(f"{n:>3} {a.segment:>3}  {a.kind:<12} {a.clip:<24} {s_[0]:>7.2f},{s_[1]:>7.2f}  "
-                       f"{e_[0]:>7.2f},{e_[1]:>7.2f}  {a.heading_in:>6.1f}>{a.heading_out:>6.1f}  "
-                       f"{a.trigger_at:>6.2f}  {a.speed_scale:>5.3f}  {a.playback_rate:>5.3f}  {a.duration:>5.2f}  "
-                       f"{a.foot or '-'}")
+            typer.echo(f"{n:>3} {a.segment:>3}  {a.kind:<12} {a.clip:<24} {fx(s_[0]):>7},{fx(s_[1]):>7}  "
+                       f"{fx(e_[0]):>7},{fx(e_[1]):>7}  {fx(a.heading_in, 1):>6}>{fx(a.heading_out, 1):>6}  "
+                       f"{fx(a.trigger_at):>6}  {fx(a.speed_scale, 3):>5}  {fx(a.playback_rate, 3):>5}  "
+                       f"{fx(a.duration):>5}  {a.foot or '-'}")
         for w in plan.warnings:
             typer.echo(f"warning: {w}")
     if plot is not None:
@@ -704,10 +734,12 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
         m = sim.metrics
         typer.echo(f"{tables.animset} on {where}: {len(sim.actions)} actions played, {len(sim.frames)} frames of "
                    f"{dt * 1000:.1f} ms, {m['duration_s']:.2f} s, {m['distance_m']:.2f} m")
-        for key, value in m.items():
-            typer.echo(f"  {key:<32} {value}")
+        from toolkit.text import figure, metric_lines
+
+        for line in metric_lines(m):
+            typer.echo(line)
         for e in sim.events:
-            typer.echo("  event: " + ", ".join(f"{k}={v}" for k, v in e.items()))
+            typer.echo("  event: " + ", ".join(f"{k}={figure(v)}" for k, v in e.items()))
     if plot is not None:
         from toolkit.navigation.plot import plot_path
 
@@ -775,7 +807,7 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
         raise UsageError("the budget must be positive")
     tables = _tables_for(animset)
     level = load_level(level_file, up=up, cell_size=cell_size)
-    progress, done = _progress(frames) if frames >= 600 else (None, lambda: None)
+    progress, done = _progress(frames, "crowd: frames") if frames >= 600 else (None, lambda: None)
     try:
         result = run_crowd(tables, level, agents, frames, budget_ms=budget_ms, budget_units=budget_units, seed=seed,
                            progress=(lambda _f: progress("")) if progress else None, keep_positions=plot is not None)
@@ -787,8 +819,10 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
     else:
         budget = f"{budget_ms:g} ms" if budget_ms is not None else f"{budget_units:g} units"
         typer.echo(f"{agents} agents, {frames} frames on {level_file.name}, planning budget {budget} per frame")
-        for key, value in metrics.items():
-            typer.echo(f"  {key:<26} {value}")
+        from toolkit.text import metric_lines
+
+        for line in metric_lines(metrics):
+            typer.echo(line)
     if plot is not None:
         from toolkit.navigation.plot import new_figure, save
 

@@ -25,7 +25,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from common import ROOT, machine  # noqa: E402
 from gen_animset import clip_count, generate  # noqa: E402
-
 from toolkit.lsp.client import StdioClient  # noqa: E402
 from toolkit.lsp.server import DEBOUNCE_S  # noqa: E402
 from toolkit.validate import validate_text  # noqa: E402

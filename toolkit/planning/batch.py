@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import DTypeLike
 
+from ..text import decimals
 from .model import Action, CharacterState, Segment, SegmentPlan, wrap
 from .planner import (
     DIRECT_ANGLE_DEG,
@@ -301,7 +302,8 @@ class BatchPlan:
             actions.append(Action("pretransfer", p.names[first], at, (at[0] + seg.ux * s_pre, at[1] + seg.uy * s_pre),
                                   state.facing, heading, offset, 1.0, 1.0, p._dur[first], seg.index,
                                   foot=_FEET[p._exit[first]],
-                                  note=f"direction {p._dir[first]:+.0f}, corrected {correction:+.1f} deg"))
+                                  note=f"direction {p._dir[first]:+.0f}, "
+                                  f"corrected {decimals(correction, 1, True)} deg"))
         if not bool(r["foot_ok"]):
             what = f"'{p.names[clip]}'" if clip >= 0 else "the next segment's end clip (corner passed)"
             warnings.append(f"segment {seg.index}: {what} starts on the wrong foot (no speed scale "
@@ -338,7 +340,7 @@ class BatchPlan:
                 warp = float(r["warp"])
                 actions.append(Action("posttransfer", name, pos, post_end, heading, float(r["post_heading_out"]),
                                       trigger, 1.0, rate, duration, seg.index, foot=foot,
-                                      note=f"turn {turn:+.0f}, warp {warp:+.1f} deg"))
+                                      note=f"turn {turn:+.0f}, warp {decimals(warp, 1, sign=True)} deg"))
         return SegmentPlan(i, actions, end, goal, warnings, float(r["cost"]))
 
 

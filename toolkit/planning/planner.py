@@ -32,6 +32,7 @@ import numpy as np
 
 from ..compile.tables import Tables
 from ..errors import LocomoError, UsageError
+from ..text import decimals
 from .model import Action, CharacterState, Plan, Segment, SegmentPlan, along, wrap
 
 IDLE, LOOP, PRE, POST, STANCE, DIRECT = 0, 1, 2, 3, 4, 5
@@ -903,7 +904,7 @@ class Planner:
         turn = self._turn[clip]
         warp = wrap(wrap(h - heading) - turn)
         actions.append(Action("posttransfer", name, pos, out_pos, heading, h, trigger, 1.0, p, duration,
-                              seg.index, f"turn {turn:+.0f}, warp {warp:+.1f} deg", foot))
+                              seg.index, f"turn {turn:+.0f}, warp {decimals(warp, 1, sign=True)} deg", foot))
         cost += duration + 0.02 * abs(warp)
         end = CharacterState(to, out_pos, h, h, True, self._after_post[clip], carry)
         return _Candidate(cost, actions, end, goal, warnings)
@@ -1102,7 +1103,8 @@ class Planner:
             correction = wrap(heading - facing - dirs[clip])
             start_end = (pos[0] + seg.ux * s_pre, pos[1] + seg.uy * s_pre)
             pre = Action("pretransfer", self.names[clip], pos, start_end, facing, heading, state.offset, 1.0, 1.0,
-                         self._dur[clip], seg.index, f"direction {dirs[clip]:+.0f}, corrected {correction:+.1f} deg",
+                         self._dur[clip], seg.index, f"direction {dirs[clip]:+.0f}, "
+                         f"corrected {decimals(correction, 1, True)} deg",
                          _FEET[self._exit[clip]])
             moving = CharacterState(gait, start_end, heading, heading, True, self._after_start[clip],
                                     state.offset + s_pre)

@@ -9,7 +9,7 @@ from typing import Any
 from ... import __version__
 from ...findings import Severity
 from ..engine import Report
-from ..rules import RULES
+from ..rules import RULES, explain, plain_text, rule_section
 
 _LEVEL = {Severity.ERROR: "error", Severity.WARNING: "warning", Severity.INFO: "note"}
 
@@ -25,9 +25,11 @@ def render(report: Report) -> str:
         "id": rid,
         "name": RULES[rid].name,
         "shortDescription": {"text": RULES[rid].summary},
-        "fullDescription": {"text": RULES[rid].doc.strip() or RULES[rid].summary},
+        "fullDescription": {"text": plain_text(rule_section(rid)) or RULES[rid].summary},
         "defaultConfiguration": {"level": _LEVEL[RULES[rid].severity]},
-        "helpUri": f"https://locomo.invalid/rules/{rid}",
+        # locomo has no public web address to link to: the rule's documentation travels inline
+        # (what `locomo explain` prints), which code-scanning dashboards show beside each result.
+        "help": {"text": explain(rid) or RULES[rid].summary},
     } for rid in ids]
     results = []
     for f in report.findings:
@@ -47,8 +49,7 @@ def render(report: Report) -> str:
         "$schema": "https://json.schemastore.org/sarif-2.1.0.json",
         "version": "2.1.0",
         "runs": [{
-            "tool": {"driver": {"name": "locomo", "version": __version__,
-                                "informationUri": "https://locomo.invalid", "rules": rules}},
+            "tool": {"driver": {"name": "locomo", "version": __version__, "rules": rules}},
             "artifacts": [{"location": {"uri": _uri(r.file)}} for r in report.files],
             "results": results,
         }],

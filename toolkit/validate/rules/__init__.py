@@ -6,6 +6,8 @@ A new family is a module with a ``FAMILY``; add it to ``FAMILIES`` and the engin
 
 from __future__ import annotations
 
+import re
+
 from . import coverage, derived, failsafe, measured, reachability, references, schema, space, yaml_hygiene
 from .base import Context, Family, Rule
 
@@ -43,20 +45,43 @@ def rule_id(name_or_id: str) -> str | None:
     return BY_NAME.get(name_or_id.lower())
 
 
+def rule_section(rid: str) -> str:
+    """A rule's own part of its family module's docstring: from its ``ID name —`` line to the next
+    rule or blank line (the docstrings are written so: one block per rule, examples indented)."""
+    lines = (_MODULES[RULES[rid].family].__doc__ or "").splitlines()
+    out: list[str] = []
+    for line in lines:
+        starts_rule = bool(re.match(r"[A-Z]\d{3} ", line))
+        if out and (starts_rule or not line.strip()):
+            break
+        if out:
+            out.append(line[4:] if line.startswith("    ") else line)
+        elif line.startswith(f"{rid} "):
+            out.append(line.split(" — ", 1)[-1])  # the id and name are in explain's header already
+    if out:
+        out[0] = out[0][:1].upper() + out[0][1:]
+    return "\n".join(out)
+
+
 def explain(name_or_id: str) -> str | None:
-    """The user documentation of a rule: its summary and its family module's docstring."""
+    """A rule's user documentation as plain text: its header, summary, and its part of the docs."""
     rid = rule_id(name_or_id)
     if rid is None:
         return None
     rule = RULES[rid]
-    module = _MODULES[rule.family]
-    doc = (module.__doc__ or "").strip()
-    lines = [f"{rule.id} {rule.name} ({rule.severity.value}, family {rule.family})",
-             "", rule.summary + "."]
-    if rule.doc and rule.doc != module.__doc__:
+    summary = rule.summary[:1].upper() + rule.summary[1:]
+    lines = [f"{rule.id} {rule.name} ({rule.severity.value}, family {rule.family})", "", summary + "."]
+    if rule.doc and rule.doc != _MODULES[rule.family].__doc__:
         lines += ["", rule.doc.strip()]
-    lines += ["", doc]
-    return "\n".join(lines)
+    section = rule_section(rid)
+    if section:
+        lines += ["", section]
+    return plain_text("\n".join(lines))
 
 
-__all__ = ["Context", "Family", "Rule", "FAMILIES", "RULES", "rule_id", "explain"]
+def plain_text(rst: str) -> str:
+    """The docstrings' RST literals (double backticks) as plain text, for terminals and dashboards."""
+    return re.sub(r"``(.+?)``", r"\1", rst)
+
+
+__all__ = ["Context", "Family", "Rule", "FAMILIES", "RULES", "rule_id", "rule_section", "explain", "plain_text"]

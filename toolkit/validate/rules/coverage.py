@@ -2,12 +2,14 @@
 
 C001 start-directions — between the directions of a stance's starts into one transfer there is
     a gap wider than ``settings.start_direction_gap_deg``; starting that way needs a turn first.
-    Fails:  starts at 0 and 90 only (gap of 270 degrees).
+    Fails:  starts at ``direction: 0`` and ``direction: 90`` only (a gap of 270 degrees)
+    Passes: starts at ``direction: 0``, ``direction: 90``, ``direction: -90`` and ``direction: 180``
 C002 turn-angles — between the turn angles a gait can take while moving (straight ahead counts as
     0) there is a gap wider than ``settings.turn_angle_gap_deg``; such corners need a stop.
 C003 stop-on-each-foot — a gait cannot stop on one of its feet; stops then wait for that foot or
     need a big speed adjustment.
-    Fails:  only ``run_stop_l``     Passes: ``run_stop_l`` and ``run_stop_r``
+    Fails:  ``run_stop_l`` the only stop of ``run``
+    Passes: ``run_stop_l`` and ``run_stop_r``
 """
 
 from __future__ import annotations

@@ -3,7 +3,10 @@
 F001 failsafe-turn — the stance's fail-safe turns (chained up to ``settings.failsafe_max_turns``)
     must bring the character within ``settings.failsafe_turn_tolerance_deg`` of any heading.
     Fails:  ``turn: [stand_turn_l90]`` with ``failsafe_max_turns: 1`` (only 0 and +90 reachable)
-    Passes: ``turn: [stand_turn_l90, stand_turn_r90, stand_turn_180]``
+    Fails:  ``turn: [stand_turn_l90, stand_turn_r90, stand_turn_180]`` at
+        ``failsafe_turn_tolerance_deg: 25`` (+45 is 45 degrees from the nearest reachable heading)
+    Passes: ``turn: [stand_turn_l45, stand_turn_r45, stand_turn_l90, stand_turn_r90, stand_turn_180]`` at
+        ``failsafe_turn_tolerance_deg: 25`` (every heading within 22.5 degrees)
 F002 failsafe-step — the stance needs a fail-safe step that moves more than 0 and at most
     ``settings.failsafe_step_max_m``.
 """

@@ -1,13 +1,16 @@
 """References: every name must name something, and every clip is used once.
 
 R001 unknown-clip — a clip named in a stance, transfer or direct transition is not under ``clips:``.
-    Fails:  ``idle: [stand_idel]`` with ``clips: {stand_idle: ...}``
+    Fails:  ``idle: [stand_idel]`` (the clip under ``clips:`` is ``stand_idle``)
+    Passes: ``idle: [stand_idle]``
 R002 unknown-stance — a stance name (default_stance, a transfer's stance, a change's ``to``, a
     state ``{stance: X}``) that is not under ``stances:``.
 R003 unknown-transfer — a transfer name (a start's ``transfer``, a state ``{transfer: X}``) that is
     not under ``transfers:``.
 R004 duplicate-clip — one clip used by two entries; the compiled tables have one row per clip.
-    Fails:  ``run_stop_l`` as the stop of both ``walk`` and ``run``.
+    Fails:  ``- {clip: run_stop_l, to: {stance: stand}, space: 2.4, entry_foot: right}`` beside the
+        left-foot stop that plays ``run_stop_l`` already
+    Passes: ``- {clip: run_stop_r, to: {stance: stand}, space: 2.4, entry_foot: right}``
 R005 unused-clip — a clip under ``clips:`` that no entry uses (warning).
 R006 failsafe-entry — a fail-safe list names a clip that is not a direct transition from the
     stance to itself, or a "turn" that does not turn / a "step" that does not move.

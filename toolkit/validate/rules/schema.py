@@ -1,12 +1,11 @@
 """Schema: the document must match ``schemas/animset.schema.json``.
 
 S001 schema — every schema error, each at its own node: unknown keys (with a did-you-mean),
-missing keys (with what they mean), wrong types, values out of range, names that are not names.
-    Fails:  ``- {clip: run_stop_l, to: {stance: stand}, space: 2.4}`` (no entry_foot)
+    missing keys (with what they mean), wrong types, values out of range, names that are not names.
+    While there are any, the semantic rules (R, G, F, C, P, M, D) wait (S002): they need a
+    well-formed set to say anything reliable.
+    Fails:  ``- {clip: run_stop_l, to: {stance: stand}, space: 2.4}`` (no ``entry_foot``)
     Passes: ``- {clip: run_stop_l, to: {stance: stand}, space: 2.4, entry_foot: left}``
-
-While the schema reports errors the semantic rules (R, G, F, C, P, D) do not run: they need a
-well-formed set to say anything reliable. Fix the schema errors and validate again.
 """
 
 from __future__ import annotations

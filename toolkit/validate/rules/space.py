@@ -2,7 +2,8 @@
 
 P001 space-too-large — a clip needs more than ``settings.max_space_m`` (warning): is it metres?
 P002 space-below-displacement — a direct transition moves farther than the space it claims.
-    Fails:  ``displacement: [1.2, 0], space: 0.8``   Passes: ``space: 1.3``
+    Fails:  ``displacement: [1.2, 0.0], space: 0.8``
+    Passes: ``displacement: [1.2, 0.0], space: 1.3``
 P003 implausible-acceleration — a start or stop reaches or leaves its transfer's speed within its
     space harder than ``settings.max_accel_mps2`` (v^2 / 2s), a sign the space is too small.
 P004 cycle-mismatch — a loop clip is not a whole number of foot cycles long, or a traversal's

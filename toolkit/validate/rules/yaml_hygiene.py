@@ -1,16 +1,20 @@
 """YAML hygiene: problems the strict loader finds before any rule looks at the data.
 
 Y001 yaml-syntax — the file is not valid YAML (or not UTF-8 text).
-    Fails:  ``stances: [stand``      Passes: ``stances: [stand]``
+    Fails:  ``idle: [stand_idle, stand_idle_look_around`` (the list is never closed)
+    Passes: ``idle: [stand_idle, stand_idle_look_around]``
 Y002 duplicate-key — the same key twice in one mapping; readers disagree on which one wins.
-    Fails:  ``run: ...`` twice under ``transfers``.
+    Fails:  ``run_stop_l: {duration: 1.1}`` twice under ``clips:``
 Y003 yaml11-boolean — ``on``/``off``/``yes``/``no`` where YAML 1.1 readers see a boolean.
-    Fails:  ``to: no``               Passes: ``to: 'no'`` or ``final: false``
+    Fails:  ``final: no``
+    Passes: ``final: false`` (or ``'no'`` in quotes where a name is meant)
 Y004 yaml11-number — sexagesimal ``1:30``, octal ``017``, ``0b101``, ``1_000``.
-    Fails:  ``duration: 1:30``       Passes: ``duration: 90``
+    Fails:  ``duration: 1:30``
+    Passes: ``duration: 90``
 Y005 alias-limit — more than 100 aliases, or aliases that blow the document up (alias bombs).
 Y006 non-finite — ``.nan``, ``.inf`` or a figure too large to be a number.
-    Fails:  ``space: .inf``          Passes: ``space: 2.5``
+    Fails:  ``space: .inf``
+    Passes: ``space: 2.5``
 Y007 size-limit — file over 64 MiB or nesting deeper than 64 levels.
 Y008 unsupported — empty file, binary file, several documents, tags, complex keys.
 """

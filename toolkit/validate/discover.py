@@ -1,0 +1,97 @@
+"""Which YAML files in a repository are animation sets (for ``locomo lint`` and its pre-commit hook).
+
+A repository holds other YAML too: CI workflows, compose files, virtual environments' and build
+folders' copies of packages' data. Discovery skips folders no animation set lives in (hidden ones
+such as ``.git`` and ``.github``, virtual environments — any folder with a ``pyvenv.cfg`` — and the
+usual build and cache folders), and keeps a file only when it declares itself an animation set:
+the animset schema in a yaml-language-server modeline, or a top-level ``format:`` key beside one
+of the set's own top-level keys, or two of those keys. Any file under ``animsets/`` is taken as
+given (that folder is the convention). A broken set is still found: the test is on the text, before
+any YAML is parsed, so a syntax error does not hide it.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import UsageError
+
+YAML_SUFFIXES = (".yaml", ".yml")
+
+SKIPPED_FOLDERS = frozenset({"venv", "env", "build", "dist", "node_modules", "__pycache__", "site-packages",
+                             "htmlcov", "target"})
+"""Folder names never searched (besides hidden folders and virtual environments)."""
+
+SNIFF_BYTES = 64 * 1024
+"""How much of a file is read to tell whether it is an animation set."""
+
+_MODELINE = re.compile(r"^#\s*yaml-language-server:\s*\$schema=\S*animset\.schema\.json", re.MULTILINE)
+_TOP_KEY = re.compile(r"^(format|default_stance|stances|transfers|direct|clips)\s*:", re.MULTILINE)
+
+
+def looks_like_animset(text: str) -> bool:
+    """Whether a YAML text declares itself an animation set (see the module docstring)."""
+    if _MODELINE.search(text):
+        return True
+    keys = set(_TOP_KEY.findall(text))
+    return len(keys) >= 2
+
+
+def _is_animset_file(path: Path) -> bool:
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(SNIFF_BYTES)
+    except OSError:
+        return True  # unreadable: let the validator say why (exit 2), rather than skip it unmentioned
+    if head[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        return looks_like_animset(head.decode("utf-16", errors="replace"))
+    return looks_like_animset(head.decode("utf-8", errors="replace"))
+
+
+def _skipped_folder(folder: Path) -> bool:
+    return folder.name.startswith(".") or folder.name in SKIPPED_FOLDERS or (folder / "pyvenv.cfg").is_file()
+
+
+@dataclass
+class Discovery:
+    """The animation sets found, and how many other YAML files were looked at and left out."""
+
+    files: list[str] = field(default_factory=list)
+    skipped: list[str] = field(default_factory=list)
+
+
+def _search(root: Path, out: Discovery) -> None:
+    for folder, subfolders, names in os.walk(root):
+        here = Path(folder)
+        subfolders[:] = sorted(d for d in subfolders if not _skipped_folder(here / d))
+        for name in sorted(names):
+            path = here / name
+            if path.suffix not in YAML_SUFFIXES or not path.is_file():
+                continue
+            if "animsets" in path.relative_to(root).parts[:-1] or root.name == "animsets" or _is_animset_file(path):
+                out.files.append(str(path))
+            else:
+                out.skipped.append(str(path))
+
+
+def discover(paths: Iterable[str | os.PathLike[str]], only_animsets: bool = False) -> Discovery:
+    """The animation sets among ``paths``: folders are searched as described above; files named are
+    kept as given, or, with ``only_animsets`` (the pre-commit hook, handed every staged YAML file),
+    only when they look like animation sets."""
+    out = Discovery()
+    for p in paths:
+        path = Path(p)
+        if path.is_dir():
+            _search(path, out)
+        elif path.exists():
+            if not only_animsets or _is_animset_file(path):
+                out.files.append(str(path))
+            else:
+                out.skipped.append(str(path))
+        else:
+            raise UsageError(f"{p}: no such file or folder")
+    return out
