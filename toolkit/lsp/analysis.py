@@ -18,6 +18,7 @@ from typing import Any
 from ..animset.yamlload import Document, load_text
 from ..findings import Finding, Severity
 from ..validate.config import Config, find_config, load_config
+from ..validate.discover import declares_animset
 from ..validate.engine import FileResult, validate_document
 
 NAME_CHARS = re.compile(r"[A-Za-z0-9_.\-]")
@@ -81,6 +82,11 @@ def analyse(text: str, file: str, config: Config | None = None) -> Analysis:
     document = load_text(text, file)
     result = validate_document(document, config if config is not None else config_for(file))
     return Analysis(text=text, lines=tuple(text.split("\n")), document=document, result=result)
+
+
+def is_animset(text: str, file: str) -> bool:
+    """Whether the server should check this text at all: the test ``locomo lint`` finds sets by."""
+    return declares_animset(file, text)
 
 
 # --- positions -------------------------------------------------------------------------------

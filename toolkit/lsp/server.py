@@ -42,8 +42,11 @@ def _file_of(uri: str) -> tuple[str, bool]:
     return (path, True) if path else (uri, False)
 
 
-def _analyse(uri: str, text: str) -> an.Analysis:
+def _analyse(uri: str, text: str) -> an.Analysis | None:
+    """The analysis of an animation set; None for other YAML (workflows, compose files), left alone."""
     file, on_disk = _file_of(uri)
+    if not an.is_animset(text, file):
+        return None
     return an.analyse(text, file, None if on_disk else Config())
 
 
@@ -71,13 +74,16 @@ def create_server() -> LanguageServer:
     server = LanguageServer("locomo", __version__, text_document_sync_kind=types.TextDocumentSyncKind.Incremental)
     state = _State()
 
-    def current(uri: str) -> tuple[TextDocument, an.Analysis]:
-        """The document and an analysis of exactly its current text."""
+    def current(uri: str) -> tuple[TextDocument, an.Analysis | None]:
+        """The document and an analysis of exactly its current text (None: not an animation set)."""
         doc = server.workspace.get_text_document(uri)
         known = state.analyses.get(uri)
         if known is None or known.text != doc.source:
             known = _analyse(uri, doc.source)
-            state.analyses[uri] = known
+            if known is None:
+                state.analyses.pop(uri, None)
+            else:
+                state.analyses[uri] = known
         return doc, known
 
     async def validate(uri: str, delay: float) -> None:
@@ -89,9 +95,12 @@ def create_server() -> LanguageServer:
         doc = server.workspace.get_text_document(uri)
         if doc.version != version or doc.source != text:
             return  # changed meanwhile: the newer change's own validation publishes
-        state.analyses[uri] = result
-        server.text_document_publish_diagnostics(
-            types.PublishDiagnosticsParams(uri=uri, version=version, diagnostics=diagnostics(doc, result)))
+        if result is None:
+            state.analyses.pop(uri, None)
+        else:
+            state.analyses[uri] = result
+        server.text_document_publish_diagnostics(types.PublishDiagnosticsParams(
+            uri=uri, version=version, diagnostics=diagnostics(doc, result) if result is not None else []))
 
     def schedule(uri: str, delay: float) -> None:
         old = state.pending.pop(uri, None)
@@ -125,6 +134,8 @@ def create_server() -> LanguageServer:
     @server.feature(types.TEXT_DOCUMENT_HOVER)
     def hover(params: types.HoverParams) -> types.Hover | None:
         doc, result = current(params.text_document.uri)
+        if result is None:
+            return None
         pos = doc.position_from_client_units(params.position)
         found = an.hover(result, pos.line, pos.character)
         if found is None:
@@ -135,6 +146,8 @@ def create_server() -> LanguageServer:
     @server.feature(types.TEXT_DOCUMENT_DEFINITION)
     def definition(params: types.DefinitionParams) -> types.Location | None:
         doc, result = current(params.text_document.uri)
+        if result is None:
+            return None
         pos = doc.position_from_client_units(params.position)
         span = an.definition(result, pos.line, pos.character)
         return None if span is None else types.Location(doc.uri, _range(doc, span))
@@ -143,6 +156,8 @@ def create_server() -> LanguageServer:
                     types.CodeActionOptions(code_action_kinds=[types.CodeActionKind.QuickFix]))
     def code_action(params: types.CodeActionParams) -> list[types.CodeAction]:
         doc, result = current(params.text_document.uri)
+        if result is None:
+            return []
         r = doc.range_from_client_units(params.range)
         span = an.Span(r.start.line, r.start.character, r.end.line, r.end.character)
         actions = []

@@ -41,6 +41,12 @@ def looks_like_animset(text: str) -> bool:
     return len(keys) >= 2
 
 
+def declares_animset(path: str | os.PathLike[str], text: str) -> bool:
+    """Whether the file at ``path`` with contents ``text`` is an animation set: under an ``animsets``
+    folder, or declared by its text (``looks_like_animset``). The language server asks the same."""
+    return "animsets" in Path(path).parts[:-1] or looks_like_animset(text[:SNIFF_BYTES])
+
+
 def _is_animset_file(path: Path) -> bool:
     try:
         with open(path, "rb") as fh:
@@ -48,8 +54,8 @@ def _is_animset_file(path: Path) -> bool:
     except OSError:
         return True  # unreadable: let the validator say why (exit 2), rather than skip it unmentioned
     if head[:2] in (b"\xff\xfe", b"\xfe\xff"):
-        return looks_like_animset(head.decode("utf-16", errors="replace"))
-    return looks_like_animset(head.decode("utf-8", errors="replace"))
+        return declares_animset(path, head.decode("utf-16", errors="replace"))
+    return declares_animset(path, head.decode("utf-8", errors="replace"))
 
 
 def _skipped_folder(folder: Path) -> bool:
@@ -72,7 +78,7 @@ def _search(root: Path, out: Discovery) -> None:
             path = here / name
             if path.suffix not in YAML_SUFFIXES or not path.is_file():
                 continue
-            if "animsets" in path.relative_to(root).parts[:-1] or root.name == "animsets" or _is_animset_file(path):
+            if _is_animset_file(path):
                 out.files.append(str(path))
             else:
                 out.skipped.append(str(path))
