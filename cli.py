@@ -92,9 +92,10 @@ def _progress(total: int, what: str = "validating") -> tuple[Callable[[str], Non
     """A progress bar on stderr for long runs in a terminal; nothing otherwise."""
     if total < 20 or not sys.stderr.isatty():
         return None, lambda: None
+    from rich.console import Console
     from rich.progress import Progress
 
-    bar = Progress(transient=True, console=None)
+    bar = Progress(transient=True, console=Console(stderr=True))  # stdout stays the report's
     task = bar.add_task(what, total=total)
     bar.start()
     return (lambda _file: bar.advance(task)), bar.stop

@@ -230,3 +230,14 @@ def test_a_did_you_mean_fix_always_names_a_defined_clip(which: tuple[str, str], 
             lines[e.span.line] = row[:e.span.column] + e.new_text + row[e.span.end_column:]
             after = an.analyse("\n".join(lines), "typo.yaml")
             assert not [f for f in after.findings if f.rule == "R001"]
+
+
+def test_yaml_that_is_not_an_animation_set_gets_no_diagnostics(client: Any, tmp_path: Path) -> None:
+    workflow = tmp_path / ".github" / "workflows" / "ci.yml"
+    uri = workflow.as_uri()
+    client.open(uri, "on: push\njobs: {}\n")
+    assert client.diagnostics(uri, 1) == []
+    assert client.at("textDocument/hover", uri, 0, 1) is None
+    assert client.code_actions(uri, 0, 0, 0, 2) == []
+    version = client.change(uri, "# yaml-language-server: $schema=animset.schema.json\non: push\n")
+    assert "Y003" in {d["code"] for d in client.diagnostics(uri, version)}  # declared a set: checked
