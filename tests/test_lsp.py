@@ -113,8 +113,9 @@ def test_hover_on_a_clip_with_a_source_shows_the_measured_figures(client: Any, t
     client.diagnostics(uri)
     row = text.split("\n").index("    loop: [walk_loop]")
     value = client.at("textDocument/hover", uri, row, 12)["contents"]["value"]
-    assert "measured from `walk.bvh`:" in value
-    assert " fps; distance " in value and "m/s" in value
+    assert value.startswith("**clip `walk_loop`** — loop of transfer `walk`")
+    assert "Measured from `walk.bvh`:" in value
+    assert " fps; does not loop\n- distance " in value and "m/s" in value
 
 
 def test_go_to_definition_of_a_clip_lands_on_its_key_under_clips(client: Any, tmp_path: Path) -> None:
@@ -241,3 +242,29 @@ def test_yaml_that_is_not_an_animation_set_gets_no_diagnostics(client: Any, tmp_
     assert client.code_actions(uri, 0, 0, 0, 2) == []
     version = client.change(uri, "# yaml-language-server: $schema=animset.schema.json\non: push\n")
     assert "Y003" in {d["code"] for d in client.diagnostics(uri, version)}  # declared a set: checked
+
+
+@settings(max_examples=60, deadline=None)
+@given(data=st.data())
+def test_any_half_typed_text_gives_findings_hover_definition_and_fixes_without_error(data: st.DataObject) -> None:
+    """An editor sends every intermediate text: cut, doubled or replaced characters anywhere."""
+    text = BASE
+    for _ in range(data.draw(st.integers(1, 4))):
+        i = data.draw(st.integers(0, len(text) - 1))
+        j = data.draw(st.integers(i, min(len(text), i + 12)))
+        typed = data.draw(st.sampled_from(["", ":", "{", "[", "'", " ", "\t", "-", "\n", "no", "é"]))
+        text = text[:i] + typed + text[j:]
+    result = an.analyse(text, "typed.yaml")
+    assert [(f.rule, f.line, f.column) for f in result.findings] == \
+        [(f.rule, f.line, f.column) for f in validate_text(text, "typed.yaml").findings]
+    lines = text.split("\n")
+    for f in result.findings:
+        span = an.finding_span(result, f)
+        assert 0 <= span.line < len(lines) and span.column <= span.end_column <= len(lines[span.line])
+    row = data.draw(st.integers(0, len(lines) - 1))
+    col = data.draw(st.integers(0, len(lines[row])))
+    an.hover(result, row, col)
+    target = an.definition(result, row, col)
+    assert target is None or lines[target.line][target.column:target.end_column] in result.document.data["clips"]
+    for fix in an.fixes(result):
+        assert all(0 <= e.span.line < len(lines) for e in fix.edits)

@@ -191,22 +191,18 @@ def _entry_text(analysis: Analysis, path: tuple[Any, ...]) -> str:
     return "\n".join(out)
 
 
-def _uses(analysis: Analysis, name: str) -> list[str]:
-    """The entries that play clip ``name``, as written (from the model when the set has one)."""
+def _roles(analysis: Analysis, name: str) -> tuple[list[str], list[str]]:
+    """What clip ``name`` is (idle of a stance, loop of a transfer) and the entries that play it, as
+    written (from the model, when the set has one)."""
     animset = analysis.result.animset
     if animset is None:
-        return []
-    found = []
-    for action in animset.actions():
-        if action.clip == name:
-            found.append(_entry_text(analysis, action.path))
-    for stance in animset.stances.values():
-        if name in stance.idle:
-            found.append(f"idle of stance {stance.name}")
-    for transfer in animset.transfers.values():
-        if name in transfer.loop:
-            found.append(f"loop of transfer {transfer.name}")
-    return found
+        return [], []
+    roles = [f"idle of stance `{s.name}`" for s in animset.stances.values() if name in s.idle]
+    roles += [f"loop of transfer `{t.name}`" for t in animset.transfers.values() if name in t.loop]
+    roles += [f"fail-safe of stance `{s.name}`" for s in animset.stances.values()
+              if name in s.failsafe_turn or name in s.failsafe_step]
+    entries = [_entry_text(analysis, action.path) for action in animset.actions() if action.clip == name]
+    return roles, entries
 
 
 def _measured(analysis: Analysis, source: str) -> str:
@@ -216,12 +212,14 @@ def _measured(analysis: Analysis, source: str) -> str:
     try:
         m = measure_cached(str(path))
     except (BvhError, OSError, ValueError) as exc:
-        return f"source `{source}`: cannot be measured ({exc})"
-    feet = f"entry foot {m.entry_foot or '-'}, exit foot {m.exit_foot or '-'}"
-    return (f"measured from `{source}`: {m.duration_s:.2f} s, {m.frames} frames at {m.fps:g} fps; "
-            f"distance {m.distance_m:.2f} m, space {m.space_m:.2f} m, speed {m.speed_mps:.2f} m/s; "
-            f"turn {m.heading_change_deg:+.0f} deg, travel direction {m.travel_direction_deg:+.0f} deg; "
-            f"{feet}; {'loops' if m.loop else 'does not loop'}; looks like a {m.kind_guess}")
+        return f"Source `{source}` cannot be measured: {exc}"
+    return "\n".join([
+        f"Measured from `{source}`:",
+        f"- {m.duration_s:.2f} s, {m.frames} frames at {m.fps:g} fps; {'loops' if m.loop else 'does not loop'}",
+        f"- distance {m.distance_m:.2f} m, space {m.space_m:.2f} m, speed {m.speed_mps:.2f} m/s",
+        f"- turn {m.heading_change_deg:+.0f} deg, travel direction {m.travel_direction_deg:+.0f} deg",
+        f"- entry foot {m.entry_foot or '-'}, exit foot {m.exit_foot or '-'}; looks like a {m.kind_guess}",
+    ])
 
 
 def hover(analysis: Analysis, line: int, column: int) -> tuple[str, Span] | None:
@@ -231,10 +229,11 @@ def hover(analysis: Analysis, line: int, column: int) -> tuple[str, Span] | None
     if hit is None or hit[0] not in clips:
         return None
     name, span = hit
-    parts = [f"**clip `{name}`**", "```yaml\n" + _entry_text(analysis, ("clips", name)) + "\n```"]
-    uses = _uses(analysis, name)
-    if uses:
-        parts.append("played by:\n```yaml\n" + "\n".join(uses) + "\n```")
+    roles, entries = _roles(analysis, name)
+    title = f"**clip `{name}`**" + (" — " + "; ".join(roles) if roles else "")
+    parts = [title, "```yaml\n" + _entry_text(analysis, ("clips", name)) + "\n```"]
+    if entries:
+        parts.append("Played by:\n```yaml\n" + "\n".join(entries) + "\n```")
     entry = clips[name]
     source = entry.get("source") if isinstance(entry, dict) else None
     if isinstance(source, str):

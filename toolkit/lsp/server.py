@@ -91,7 +91,13 @@ def create_server() -> LanguageServer:
             await asyncio.sleep(delay)
         doc = server.workspace.get_text_document(uri)
         text, version = doc.source, doc.version
-        result = await asyncio.get_running_loop().run_in_executor(state.worker, _analyse, uri, text)
+        try:
+            result = await asyncio.get_running_loop().run_in_executor(state.worker, _analyse, uri, text)
+        except Exception as exc:  # a bug in the validator: say so in the editor's log, keep serving
+            server.window_log_message(types.LogMessageParams(
+                types.MessageType.Error, f"locomo: internal error validating {uri}: {type(exc).__name__}: {exc} "
+                "(please report it with the file)"))
+            return
         doc = server.workspace.get_text_document(uri)
         if doc.version != version or doc.source != text:
             return  # changed meanwhile: the newer change's own validation publishes
