@@ -206,7 +206,7 @@ def lsp(ctx: typer.Context) -> None:
     """Serve the language server protocol on stdin/stdout: the validator's findings while you type."""
     from toolkit.lsp import serve
 
-    _guarded(ctx, serve)
+    _guarded(ctx, lambda: serve(debug=bool(ctx.obj and ctx.obj.get("debug"))))
 
 
 @app.command()

@@ -268,3 +268,14 @@ def test_any_half_typed_text_gives_findings_hover_definition_and_fixes_without_e
     assert target is None or lines[target.line][target.column:target.end_column] in result.document.data["clips"]
     for fix in an.fixes(result):
         assert all(0 <= e.span.line < len(lines) for e in fix.edits)
+
+
+def test_a_malformed_message_is_logged_in_one_line_and_the_server_goes_on() -> None:
+    c = StdioClient([sys.executable, str(ROOT / "cli.py"), "lsp"], cwd=ROOT)
+    assert c.process.stdin is not None
+    c.process.stdin.write(b"Content-Length: 5\r\n\r\n{bad}")
+    c.process.stdin.flush()
+    assert "capabilities" in c.initialize(ROOT)
+    assert c.close() == 0
+    assert c.stderr.splitlines() == ["locomo lsp: ERROR Unable to handle message: JSONDecodeError: Expecting property "
+                                     "name enclosed in double quotes: line 1 column 2 (char 1)"]

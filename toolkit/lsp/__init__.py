@@ -9,11 +9,11 @@ from __future__ import annotations
 from .analysis import Analysis, Edit, Fix, Span, analyse, definition, fixes, hover
 
 
-def serve() -> None:
+def serve(debug: bool = False) -> None:
     """Serve the language server protocol on stdin and stdout (imports pygls only when called)."""
     from .server import serve as _serve
 
-    _serve()
+    _serve(debug)
 
 
 __all__ = ["Analysis", "Edit", "Fix", "Span", "analyse", "definition", "fixes", "hover", "serve"]

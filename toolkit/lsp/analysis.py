@@ -98,8 +98,11 @@ def token_span(lines: tuple[str, ...], line: int, column: int) -> Span:
     A finding about the file as a whole (1:1 on an empty or comment line) spans nothing.
     """
     row, col = line - 1, column - 1
-    if not 0 <= row < len(lines):
-        return Span(max(row, 0), max(col, 0), max(row, 0), max(col, 0))
+    if not lines:
+        return Span(0, 0, 0, 0)
+    if not 0 <= row < len(lines):  # past the end (a syntax error at end of file): the end of the text
+        row = min(max(row, 0), len(lines) - 1)
+        col = len(lines[row].rstrip("\r"))
     text = lines[row].rstrip("\r")
     col = min(max(col, 0), len(text))
     if col < len(text) and text[col] in "'\"":

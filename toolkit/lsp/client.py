@@ -34,6 +34,8 @@ class StdioClient:
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
         self.versions: dict[str, int] = {}
+        self.stderr = ""
+        """What the server wrote to stderr (its log), read when it has exited."""
 
     # --- framing ---------------------------------------------------------------------------
 
@@ -162,11 +164,15 @@ class StdioClient:
             if self.process.poll() is None:
                 self.request("shutdown", None, timeout=10)
                 self.notify("exit", None)
+                if self.process.stdin is not None:
+                    self.process.stdin.close()  # end of input too, as an editor that quits does
             return self.process.wait(timeout=10)
         except (LspError, OSError, subprocess.TimeoutExpired):
             self.process.kill()
             return self.process.wait()
         finally:
+            if self.process.stderr is not None:
+                self.stderr = self.process.stderr.read().decode("utf-8", "replace")
             for stream in (self.process.stdin, self.process.stdout, self.process.stderr):
                 if stream is not None:
                     stream.close()

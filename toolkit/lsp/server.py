@@ -9,6 +9,8 @@ changed meanwhile.
 from __future__ import annotations
 
 import asyncio
+import logging
+import sys
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
@@ -188,6 +190,28 @@ def create_server() -> LanguageServer:
     return server
 
 
-def serve() -> None:
-    """Serve the language server protocol on stdin and stdout until the client exits."""
+class _NoTraceback(logging.Filter):
+    """Protocol errors (a malformed message) are logged as one line: the editor's log is for people."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if record.exc_info and record.exc_info[1] is not None:
+            record.msg = f"{record.getMessage()}: {type(record.exc_info[1]).__name__}: {record.exc_info[1]}"
+            record.args = None
+            record.exc_info = None
+        return True
+
+
+def serve(debug: bool = False) -> None:
+    """Serve the language server protocol on stdin and stdout until the client exits.
+
+    Log lines go to stderr (editors show them in the server's log); with ``debug`` they are verbose
+    and keep their tracebacks.
+    """
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("locomo lsp: %(levelname)s %(message)s"))
+    if not debug:
+        handler.addFilter(_NoTraceback())
+    root = logging.getLogger()
+    root.addHandler(handler)
+    root.setLevel(logging.DEBUG if debug else logging.WARNING)
     create_server().start_io()
