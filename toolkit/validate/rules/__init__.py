@@ -46,21 +46,26 @@ def rule_id(name_or_id: str) -> str | None:
 
 
 def rule_section(rid: str) -> str:
-    """A rule's own part of its family module's docstring: from its ``ID name —`` line to the next
-    rule or blank line (the docstrings are written so: one block per rule, examples indented)."""
+    """A rule's own part of its family module's docstring: from its ``ID name —`` line up to the
+    next rule, or to a blank line after which the text is no longer indented (the docstrings are
+    written so: one block per rule, its continuation, tables and examples indented)."""
     lines = (_MODULES[RULES[rid].family].__doc__ or "").splitlines()
     out: list[str] = []
-    for line in lines:
-        starts_rule = bool(re.match(r"[A-Z]\d{3} ", line))
-        if out and (starts_rule or not line.strip()):
+    for i, line in enumerate(lines):
+        if not out:
+            if line.startswith(f"{rid} "):
+                out.append(line.split(" — ", 1)[-1])  # the id and name are in explain's header already
+            continue
+        if re.match(r"[A-Z]\d{3} ", line):
             break
-        if out:
-            out.append(line[4:] if line.startswith("    ") else line)
-        elif line.startswith(f"{rid} "):
-            out.append(line.split(" — ", 1)[-1])  # the id and name are in explain's header already
+        if not line.strip():
+            following = next((t for t in lines[i + 1:] if t.strip()), "")
+            if not following.startswith(" "):
+                break
+        out.append(line[4:] if line.startswith("    ") else line)
     if out:
         out[0] = out[0][:1].upper() + out[0][1:]
-    return "\n".join(out)
+    return "\n".join(out).rstrip()
 
 
 def explain(name_or_id: str) -> str | None:
