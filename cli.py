@@ -189,16 +189,19 @@ def _lint(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path | Non
     from toolkit.validate.discover import discover
 
     found = discover(paths, only_animsets=only_animsets)
+    for message in found.refused:
+        typer.echo(f"locomo: {message}", err=True)
     if found.skipped:
         shown = ", ".join(found.skipped[:3]) + (f" and {len(found.skipped) - 3} more" if len(found.skipped) > 3 else "")
         typer.echo(f"locomo: skipped {len(found.skipped)} YAML file(s) that are not animation sets (neither the "
                    f"animset schema modeline nor two of the keys format, default_stance, stances, transfers, direct, "
                    f"clips at the top level): {shown}", err=True)
     if not found.files:
-        if only_animsets:
+        if only_animsets and not found.refused:
             return 0  # the hook was handed no animation set: nothing to check
         _fail("no animation sets found in " + ", ".join(map(str, paths)), 2)
-    return _validate(paths, fmt, strict, config, output, files=found.files)
+    code = _validate(paths, fmt, strict, config, output, files=found.files)
+    return 2 if found.refused else code
 
 
 @app.command()

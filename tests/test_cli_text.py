@@ -180,3 +180,14 @@ def test_no_placeholder_addresses_in_the_schemas_or_sarif() -> None:
     r001 = next(r for r in rules if r["id"] == "R001")
     assert r001["help"]["text"] == run("explain", "R001").stdout.rstrip("\n")
     assert "R002" not in r001["fullDescription"]["text"]
+
+
+def test_lint_does_not_follow_a_link_out_of_the_folder(repo: Path, tmp_path_factory: pytest.TempPathFactory) -> None:
+    secret = tmp_path_factory.mktemp("outside") / "secret.yaml"
+    secret.write_text("format: 1\nstances: {private: {}}\n")
+    (repo / "sets" / "link.yaml").symlink_to(secret)
+    result = run("lint", "sets", env={"GITHUB_ACTIONS": ""})
+    assert result.exit_code == 2
+    assert "sets/link.yaml: a symbolic link to a file outside sets; not followed" in result.stderr
+    assert "private" not in result.output
+    assert "sets/broken.yaml:10:12: error R001" in result.stdout  # the rest is still checked

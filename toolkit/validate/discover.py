@@ -68,15 +68,29 @@ class Discovery:
 
     files: list[str] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
+    refused: list[str] = field(default_factory=list)
+    """Messages for what a folder holds but is not read: links to files outside it (as validate)."""
 
 
 def _search(root: Path, out: Discovery) -> None:
-    for folder, subfolders, names in os.walk(root):
+    real_root = root.resolve()
+    for folder, subfolders, names in os.walk(root):  # links to folders are not followed
         here = Path(folder)
         subfolders[:] = sorted(d for d in subfolders if not _skipped_folder(here / d))
         for name in sorted(names):
             path = here / name
-            if path.suffix not in YAML_SUFFIXES or not path.is_file():
+            if path.suffix not in YAML_SUFFIXES:
+                continue
+            try:
+                inside = real_root in path.resolve().parents
+                is_file = path.is_file()
+            except (OSError, RuntimeError):  # a loop of links
+                out.refused.append(f"{path}: a loop of symbolic links; not read")
+                continue
+            if not inside:  # a pull request's folder must not make lint print other files
+                out.refused.append(f"{path}: a symbolic link to a file outside {root}; not followed")
+                continue
+            if not is_file:
                 continue
             if _is_animset_file(path):
                 out.files.append(str(path))

@@ -75,10 +75,12 @@ def explain(name_or_id: str) -> str | None:
         return None
     rule = RULES[rid]
     summary = rule.summary[:1].upper() + rule.summary[1:]
-    lines = [f"{rule.id} {rule.name} ({rule.severity.value}, family {rule.family})", "", summary + "."]
+    section = rule_section(rid)
+    lines = [f"{rule.id} {rule.name} ({rule.severity.value}, family {rule.family})"]
+    if not plain_text(section).lower().startswith(plain_text(summary).rstrip(".").lower()):
+        lines += ["", summary + "."]  # unless the rule's block says it in the same words
     if rule.doc and rule.doc != _MODULES[rule.family].__doc__:
         lines += ["", rule.doc.strip()]
-    section = rule_section(rid)
     if section:
         lines += ["", section]
     return plain_text("\n".join(lines))
