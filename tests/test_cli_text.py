@@ -121,10 +121,14 @@ def test_decimals_never_prints_a_negative_zero(value: float, digits: int, sign: 
 
 def test_plan_prints_no_negative_zero() -> None:
     text = run("plan").stdout
-    assert "-0.00" not in text and " -0.0" not in text
-    notes = [a["note"] for a in json.loads(run("plan", "--format", "json").stdout)["actions"]]
+    assert "-0.00" not in text and " -0.0" not in text  # the take-off's trigger was -0.00
+    # A start whose direction correction is a hair below zero (it printed "corrected -0.0 deg").
+    level = str(ROOT / "toolkit" / "levels" / "courtyard.obj")
+    plan = run("plan", "--level", level, "--from", "21.201563412331513,0,13.801451854515033",
+               "--to", "27.22033643038487,0,8.597925999305474", "--format", "json")
+    notes = [a["note"] for a in json.loads(plan.stdout)["actions"]]
+    assert "direction +0, corrected +0.0 deg" in notes
     assert not [n for n in notes if "-0.0 deg" in n]
-    assert any("corrected +0.0 deg" in n for n in notes)
 
 
 def test_crowd_text_shows_metrics_as_figures_not_dicts() -> None:
