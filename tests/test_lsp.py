@@ -185,12 +185,6 @@ def test_columns_are_utf16_code_units_past_characters_outside_the_bmp(client: An
     assert got["stances.stand.idle.1"] == {"start": {"line": 5, "character": 17}, "end": {"line": 5, "character": 18}}
 
 
-def test_the_server_exits_cleanly_on_shutdown_and_exit() -> None:
-    c = StdioClient([sys.executable, str(ROOT / "cli.py"), "lsp"], cwd=ROOT)
-    c.initialize(ROOT)
-    assert c.close() == 0
-
-
 # --- the analysis on its own ---------------------------------------------------------------------
 
 
@@ -270,7 +264,7 @@ def test_any_half_typed_text_gives_findings_hover_definition_and_fixes_without_e
         assert all(0 <= e.span.line < len(lines) for e in fix.edits)
 
 
-def test_a_malformed_message_is_logged_in_one_line_and_the_server_goes_on() -> None:
+def test_a_malformed_message_is_logged_in_one_line_and_the_server_goes_on_and_exits_cleanly() -> None:
     c = StdioClient([sys.executable, str(ROOT / "cli.py"), "lsp"], cwd=ROOT)
     assert c.process.stdin is not None
     c.process.stdin.write(b"Content-Length: 5\r\n\r\n{bad}")
