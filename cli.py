@@ -102,18 +102,14 @@ def _progress(total: int, what: str = "validating") -> tuple[Callable[[str], Non
 
 
 def _validate(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path | None,
-              output: Path | None, files: list[str] | None = None) -> int:
-    """Validate ``paths`` (or exactly ``files``, when lint's discovery chose them) and render the report."""
+              output: Path | None) -> int:
     from toolkit.validate import collect_files, load_config, validate_paths
     from toolkit.validate.report import render
 
     cfg = load_config(config) if config else None
-    if files is None:
-        files = collect_files(paths)
-        if not files:
-            _fail("no *.yaml or *.yml files found in " + ", ".join(map(str, paths)), 2)
-    total = len(files)
-    paths = [Path(f) for f in files]
+    total = len(collect_files(paths))
+    if total == 0:
+        _fail("no *.yaml or *.yml files found in " + ", ".join(map(str, paths)), 2)
     advance, done = _progress(total)
     try:
         report = validate_paths(paths, cfg, progress=advance)
@@ -200,7 +196,7 @@ def _lint(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path | Non
         if only_animsets and not found.refused:
             return 0  # the hook was handed no animation set: nothing to check
         _fail("no animation sets found in " + ", ".join(map(str, paths)), 2)
-    code = _validate(paths, fmt, strict, config, output, files=found.files)
+    code = _validate([Path(f) for f in found.files], fmt, strict, config, output)  # files, taken as given
     return 2 if found.refused else code
 
 
