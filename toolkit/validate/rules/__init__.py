@@ -6,8 +6,6 @@ A new family is a module with a ``FAMILY``; add it to ``FAMILIES`` and the engin
 
 from __future__ import annotations
 
-import re
-
 from . import coverage, derived, failsafe, measured, reachability, references, schema, space, yaml_hygiene
 from .base import Context, Family, Rule
 
@@ -49,6 +47,8 @@ def rule_section(rid: str) -> str:
     """A rule's own part of its family module's docstring: from its ``ID name —`` line up to the
     next rule, or to a blank line after which the text is no longer indented (the docstrings are
     written so: one block per rule, its continuation, tables and examples indented)."""
+    import re
+
     lines = (_MODULES[RULES[rid].family].__doc__ or "").splitlines()
     out: list[str] = []
     for i, line in enumerate(lines):
@@ -88,6 +88,8 @@ def explain(name_or_id: str) -> str | None:
 
 def plain_text(rst: str) -> str:
     """The docstrings' RST literals (double backticks) as plain text, for terminals and dashboards."""
+    import re
+
     return re.sub(r"``(.+?)``", r"\1", rst)
 
 
