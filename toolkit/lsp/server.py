@@ -76,12 +76,13 @@ def create_server() -> LanguageServer:
     server = LanguageServer("locomo", __version__, text_document_sync_kind=types.TextDocumentSyncKind.Incremental)
     state = _State()
 
-    def current(uri: str) -> tuple[TextDocument, an.Analysis | None]:
-        """The document and an analysis of exactly its current text (None: not an animation set)."""
+    async def current(uri: str) -> tuple[TextDocument, an.Analysis | None]:
+        """The document and an analysis of exactly its current text (None: not an animation set);
+        a text not analysed yet is analysed on the worker, after any validation already running."""
         doc = server.workspace.get_text_document(uri)
         known = state.analyses.get(uri)
         if known is None or known.text != doc.source:
-            known = _analyse(uri, doc.source)
+            known = await asyncio.get_running_loop().run_in_executor(state.worker, _analyse, uri, doc.source)
             if known is None:
                 state.analyses.pop(uri, None)
             else:
@@ -140,8 +141,8 @@ def create_server() -> LanguageServer:
         server.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=[]))
 
     @server.feature(types.TEXT_DOCUMENT_HOVER)
-    def hover(params: types.HoverParams) -> types.Hover | None:
-        doc, result = current(params.text_document.uri)
+    async def hover(params: types.HoverParams) -> types.Hover | None:
+        doc, result = await current(params.text_document.uri)
         if result is None:
             return None
         pos = doc.position_from_client_units(params.position)
@@ -152,8 +153,8 @@ def create_server() -> LanguageServer:
         return types.Hover(types.MarkupContent(types.MarkupKind.Markdown, text), _range(doc, span))
 
     @server.feature(types.TEXT_DOCUMENT_DEFINITION)
-    def definition(params: types.DefinitionParams) -> types.Location | None:
-        doc, result = current(params.text_document.uri)
+    async def definition(params: types.DefinitionParams) -> types.Location | None:
+        doc, result = await current(params.text_document.uri)
         if result is None:
             return None
         pos = doc.position_from_client_units(params.position)
@@ -162,8 +163,8 @@ def create_server() -> LanguageServer:
 
     @server.feature(types.TEXT_DOCUMENT_CODE_ACTION,
                     types.CodeActionOptions(code_action_kinds=[types.CodeActionKind.QuickFix]))
-    def code_action(params: types.CodeActionParams) -> list[types.CodeAction]:
-        doc, result = current(params.text_document.uri)
+    async def code_action(params: types.CodeActionParams) -> list[types.CodeAction]:
+        doc, result = await current(params.text_document.uri)
         if result is None:
             return []
         r = doc.range_from_client_units(params.range)
