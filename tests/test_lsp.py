@@ -273,3 +273,24 @@ def test_a_malformed_message_is_logged_in_one_line_and_the_server_goes_on_and_ex
     assert c.close() == 0
     assert c.stderr.splitlines() == ["locomo lsp: ERROR Unable to handle message: JSONDecodeError: Expecting property "
                                      "name enclosed in double quotes: line 1 column 2 (char 1)"]
+
+
+def test_completion_offers_the_names_of_the_kind_the_key_wants_even_while_the_text_does_not_load(
+        client: Any, tmp_path: Path) -> None:
+    uri = (tmp_path / "complete.yaml").as_uri()
+    client.open(uri, BASE)
+    client.diagnostics(uri, 1)
+    row = BASE.split("\n").index("    idle: [idle]")
+    version = client.edit(uri, row, 10, row, 16, "[st")  # "    idle: [st": an unclosed list, Y001
+    assert "Y001" in {d["code"] for d in client.diagnostics(uri, version)}
+    got = client.at("textDocument/completion", uri, row, 13)
+    clips = [line.split(":")[0].strip() for line in BASE.split("clips:\n")[1].splitlines() if line.strip()]
+    assert [i["label"] for i in got["items"]] == sorted(clips)
+    assert {i["detail"] for i in got["items"]} == {"clip"}
+    assert got["items"][0]["textEdit"]["range"] == {"start": {"line": row, "character": 11},
+                                                   "end": {"line": row, "character": 13}}
+    lines = BASE.split("\n")
+    start = next(i for i, t in enumerate(lines) if "{clip: start_f," in t)
+    col = lines[start].index("walk")
+    assert [i["label"] for i in client.at("textDocument/completion", uri, start, col + 2)["items"]] == ["walk"]
+    assert client.at("textDocument/completion", uri, 0, 8) is None  # after "format: ": no name wanted

@@ -270,3 +270,44 @@ def fixes(analysis: Analysis, span: Span | None = None) -> list[Fix]:
 def severity_rank(severity: Severity) -> int:
     """LSP's DiagnosticSeverity number for a finding's severity."""
     return {Severity.ERROR: 1, Severity.WARNING: 2, Severity.INFO: 3}[severity]
+
+
+# --- completion of names ----------------------------------------------------------------------
+
+CLIP_KEYS = frozenset({"clip", "idle", "loop", "turn", "step", "then"})
+"""Keys whose values name clips (a flow list's items included)."""
+
+_VALUE_AT = re.compile(r"(?:^|[\s{,\[])([A-Za-z_]+)\s*:\s*(?:\[(?:[^\]\[]*,)?)?\s*([A-Za-z0-9_.\-]*)$")
+
+
+def _names(data: Any, group: str) -> list[str]:
+    names = data.get(group) if isinstance(data, dict) else None
+    return sorted(str(k) for k in names) if isinstance(names, dict) else []
+
+
+def completion(analysis: Analysis, line: int, column: int,
+               names_from: Analysis | None = None) -> tuple[str, list[str], Span] | None:
+    """The kind of name wanted at the cursor (``clip``, ``stance``, ``transfer``), the names of that
+    kind defined in the text, and the span of the part already typed; None where no name is wanted.
+
+    A text being typed often does not load (an unclosed ``[``): ``names_from``, an earlier analysis
+    of the same document that did, then supplies the names."""
+    if not 0 <= line < len(analysis.lines):
+        return None
+    before = analysis.lines[line][:column]
+    match = _VALUE_AT.search(before)
+    if match is None:
+        return None
+    key, typed = match.group(1), match.group(2)
+    if key in CLIP_KEYS:
+        kind, group = "clip", "clips"
+    elif key in ("stance", "default_stance") or (key == "to" and "{" not in before[match.start(1):]):
+        kind, group = "stance", "stances"
+    elif key == "transfer":
+        kind, group = "transfer", "transfers"
+    else:
+        return None
+    data = analysis.document.data
+    if not isinstance(data, dict) and names_from is not None:
+        data = names_from.document.data
+    return kind, _names(data, group), Span(line, column - len(typed), line, column)

@@ -34,6 +34,8 @@ class _State:
     """Per-server state: the latest analysis and the pending validation of each document."""
 
     analyses: dict[str, an.Analysis] = field(default_factory=dict)
+    loaded: dict[str, an.Analysis] = field(default_factory=dict)
+    """The latest analysis of each document whose text loaded (names to complete mid-edit)."""
     pending: dict[str, asyncio.Task[None]] = field(default_factory=dict)
     worker: ThreadPoolExecutor = field(default_factory=lambda: ThreadPoolExecutor(1, "locomo-validate"))
 
@@ -83,11 +85,17 @@ def create_server() -> LanguageServer:
         known = state.analyses.get(uri)
         if known is None or known.text != doc.source:
             known = await asyncio.get_running_loop().run_in_executor(state.worker, _analyse, uri, doc.source)
-            if known is None:
-                state.analyses.pop(uri, None)
-            else:
-                state.analyses[uri] = known
+            remember(uri, known)
         return doc, known
+
+    def remember(uri: str, result: an.Analysis | None) -> None:
+        if result is None:
+            state.analyses.pop(uri, None)
+            state.loaded.pop(uri, None)
+            return
+        state.analyses[uri] = result
+        if isinstance(result.document.data, dict):
+            state.loaded[uri] = result
 
     async def validate(uri: str, delay: float) -> None:
         if delay:
@@ -104,10 +112,7 @@ def create_server() -> LanguageServer:
         doc = server.workspace.get_text_document(uri)
         if doc.version != version or doc.source != text:
             return  # changed meanwhile: the newer change's own validation publishes
-        if result is None:
-            state.analyses.pop(uri, None)
-        else:
-            state.analyses[uri] = result
+        remember(uri, result)
         server.text_document_publish_diagnostics(types.PublishDiagnosticsParams(
             uri=uri, version=version, diagnostics=diagnostics(doc, result) if result is not None else []))
 
@@ -137,7 +142,7 @@ def create_server() -> LanguageServer:
         task = state.pending.pop(uri, None)
         if task is not None:
             task.cancel()
-        state.analyses.pop(uri, None)
+        remember(uri, None)
         server.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=[]))
 
     @server.feature(types.TEXT_DOCUMENT_HOVER)
@@ -160,6 +165,22 @@ def create_server() -> LanguageServer:
         pos = doc.position_from_client_units(params.position)
         span = an.definition(result, pos.line, pos.character)
         return None if span is None else types.Location(doc.uri, _range(doc, span))
+
+    @server.feature(types.TEXT_DOCUMENT_COMPLETION, types.CompletionOptions(trigger_characters=[" ", "["]))
+    async def completion(params: types.CompletionParams) -> types.CompletionList | None:
+        uri = params.text_document.uri
+        doc, result = await current(uri)
+        if result is None:
+            return None
+        pos = doc.position_from_client_units(params.position)
+        found = an.completion(result, pos.line, pos.character, state.loaded.get(uri))
+        if found is None:
+            return None
+        kind, names, span = found
+        where = _range(doc, span)
+        return types.CompletionList(is_incomplete=False, items=[
+            types.CompletionItem(label=name, kind=types.CompletionItemKind.Reference, detail=kind,
+                                 text_edit=types.TextEdit(where, name)) for name in names])
 
     @server.feature(types.TEXT_DOCUMENT_CODE_ACTION,
                     types.CodeActionOptions(code_action_kinds=[types.CodeActionKind.QuickFix]))
