@@ -221,7 +221,8 @@ def _measured(analysis: Analysis, source: str) -> str:
         f"- {m.duration_s:.2f} s, {m.frames} frames at {m.fps:g} fps; {'loops' if m.loop else 'does not loop'}",
         f"- distance {m.distance_m:.2f} m, space {m.space_m:.2f} m, speed {m.speed_mps:.2f} m/s",
         f"- turn {m.heading_change_deg:+.0f} deg, travel direction {m.travel_direction_deg:+.0f} deg",
-        f"- entry foot {m.entry_foot or '-'}, exit foot {m.exit_foot or '-'}",
+        f"- entry foot {m.entry_foot or '-'}, exit foot {m.exit_foot or '-'}; the motion of a {m.kind.value}",
+        *(f"- note: {w}" for w in m.warnings),
     ])
 
 
