@@ -19,9 +19,10 @@ from pygls import uris
 from pygls.lsp.server import LanguageServer
 from pygls.workspace import ServerTextPosition, ServerTextRange, TextDocument
 
+import toolkit.lsp.analysis as an  # the module, not the package: no import cycle
+
 from .. import __version__
 from ..validate.config import Config
-from . import analysis as an
 
 DEBOUNCE_S = 0.1
 """The pause in typing after which a changed document is validated (seconds)."""
