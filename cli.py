@@ -37,8 +37,35 @@ class ReportFormat(str, Enum):
 
 
 def _fail(message: str, code: int = 2) -> NoReturn:
-    typer.echo(f"locomo: {message}", err=True)
+    from toolkit.findings import printable
+
+    typer.echo(f"locomo: {printable(message)}", err=True)
     raise typer.Exit(code)
+
+
+MAX_OPTION_FIGURE = 1e9
+"""Largest figure a numeric option takes (a coordinate, a size, a budget): past it, a typo."""
+
+
+def _figure(value: float | None, positive: bool) -> float | None:
+    """A numeric option checked while the options are parsed: finite, within MAX_OPTION_FIGURE, and
+    above 0 (``positive``) or at least 0; ``typer.BadParameter`` (exit 2, the option named) if not."""
+    import math
+
+    if value is None:
+        return None
+    bound = "positive" if positive else "0 or more"
+    if not math.isfinite(value) or abs(value) > MAX_OPTION_FIGURE or (value <= 0 if positive else value < 0):
+        raise typer.BadParameter(f"{value:g}: must be {bound} and finite, at most {MAX_OPTION_FIGURE:g}")
+    return value
+
+
+def _positive(value: float | None) -> float | None:
+    return _figure(value, positive=True)
+
+
+def _not_negative(value: float | None) -> float | None:
+    return _figure(value, positive=False)
 
 
 def _guarded(ctx: typer.Context, job: Callable[[], T]) -> T:
@@ -103,12 +130,20 @@ def _progress(total: int, what: str = "validating") -> tuple[Callable[[str], Non
 
 def _validate(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path | None,
               output: Path | None) -> int:
-    from toolkit.validate import collect_files, load_config, validate_paths
+    from toolkit.validate import load_config, validate_paths
+    from toolkit.validate.engine import collect
     from toolkit.validate.report import render
 
     cfg = load_config(config) if config else None
-    total = len(collect_files(paths))
+    files, refused = collect(paths)
+    total = len(files)
+    if output is not None:
+        from toolkit.io import check_not_input
+
+        check_not_input(output, files)
     if total == 0:
+        for message in refused:
+            typer.echo(f"locomo: {message}", err=True)
         _fail("no *.yaml or *.yml files found in " + ", ".join(map(str, paths)), 2)
     advance, done = _progress(total)
     try:
@@ -116,12 +151,14 @@ def _validate(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path |
     finally:
         done()
     text = render(report, fmt.value)
+    from toolkit.findings import printable
+
     for message in report.unreadable:
-        typer.echo(f"locomo: {message}", err=True)
+        typer.echo(f"locomo: {printable(message)}", err=True)
     if output is not None:
         from toolkit.io import write_text_atomic
 
-        write_text_atomic(output, text)
+        write_text_atomic(output, text, inputs=files)
     else:
         typer.echo(text, nl=False)
     return report.exit_code(strict)
@@ -250,15 +287,21 @@ class TableFormat(str, Enum):
 
 
 def _print_findings(findings: list[Any], err: bool = True) -> None:
+    from toolkit.findings import printable
+
     for f in findings:
-        typer.echo(f"{f.file}:{f.line}:{f.column}: {f.severity.value} {f.rule} {f.message}", err=err)
+        typer.echo(printable(f"{f.file}:{f.line}:{f.column}: {f.severity.value} {f.rule} {f.message}"), err=err)
 
 
 def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bool) -> int:
     from toolkit.compile.compiler import compile_file, output_format
-    from toolkit.errors import FindingsError
+    from toolkit.errors import FindingsError, UsageError
     from toolkit.io import write_bytes_atomic
 
+    if not check and out is not None and fmt is not None and out.suffix.lower() in (".json", ".npz") \
+            and out.suffix.lower() != f".{fmt.value}":
+        raise UsageError(f"--format {fmt.value} and the output name {out} disagree; name it "
+                         f"{out.with_suffix('.' + fmt.value)}, or leave --format out")
     try:
         compiled = compile_file(animset)
     except FindingsError as exc:
@@ -269,13 +312,13 @@ def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bo
     if check:
         if out is None:
             _fail("--check needs the compiled file: locomo compile --check ANIMSET OUT", 2)
-        try:
-            current = out.read_bytes()
-        except FileNotFoundError:
+        from toolkit.compile.check import MAX_TABLES_BYTES
+        from toolkit.io import read_input
+
+        if not out.exists() and not out.is_symlink():
             typer.echo(f"{out}: missing; compile it with `locomo compile {animset} -o {out}`")
             return 1
-        except OSError as exc:
-            _fail(f"{out}: cannot read: {exc.strerror}", 2)
+        current = read_input(out, "tables file", MAX_TABLES_BYTES)
         kind = "npz" if current[:4] == b"PK\x03\x04" else "json"
         if compiled.tables.to_bytes(fmt.value if fmt else kind) == current:
             typer.echo(f"{out}: up to date with {animset}")
@@ -284,7 +327,7 @@ def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bo
         return 1
     kind = output_format(out, fmt.value if fmt else None)
     target = out or Path(f"{animset.stem}.tables.{kind}")
-    write_bytes_atomic(target, compiled.tables.to_bytes(kind))
+    write_bytes_atomic(target, compiled.tables.to_bytes(kind), inputs=[animset])
     t = compiled.tables
     typer.echo(f"wrote {target}: {len(t.state_names)} states, {len(t.clip_names)} clips, "
                f"min segment {t.derived['min_segment_m']:g} m (sha256 {t.source_sha256[:12]})")
@@ -356,8 +399,9 @@ def _coords(value: str | None) -> list[float] | None:
         numbers = [float(v) for v in value.split(",")]
     except ValueError:
         raise typer.BadParameter(f"'{value}' is not X,Y or X,Y,Z") from None
-    if len(numbers) not in (2, 3) or not all(math.isfinite(v) for v in numbers):
-        raise typer.BadParameter(f"'{value}' is not X,Y or X,Y,Z with finite numbers")
+    if len(numbers) not in (2, 3) or not all(math.isfinite(v) and abs(v) <= MAX_OPTION_FIGURE for v in numbers):
+        raise typer.BadParameter(f"'{value}' is not X,Y or X,Y,Z with finite numbers (at most "
+                                 f"{MAX_OPTION_FIGURE:g} each)")
     return numbers
 
 
@@ -452,8 +496,9 @@ def path(
     fmt: TextOrJson = typer.Option(TextOrJson.text, "--format", "-f", help="Output format."),
     plot: Path | None = typer.Option(None, "--plot", help="Write a picture of the level and path (svg/png/pdf)."),
     up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
-    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
-    min_segment: float | None = typer.Option(None, "--min-segment", help="Override the minimum segment (m)."),
+    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.", callback=_positive),
+    min_segment: float | None = typer.Option(None, "--min-segment", help="Override the minimum segment (m).",
+                                             callback=_not_negative),
     corridor: CorridorSearch = _CORRIDOR_OPT,
 ) -> None:
     """Find the path on a level and shape it for animations (points and corridor)."""
@@ -566,7 +611,7 @@ _PATH_OPT = typer.Option(None, "--path", help="A polyline .json to follow instea
 _START_STATE_OPT = typer.Option(None, "--start-state", help="The stance the character starts in (default: the "
                                 "set's default stance).")
 _UP_OPT = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z.")
-_CELL_OPT = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.")
+_CELL_OPT = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.", callback=_positive)
 _HTML_OPT = typer.Option(None, "--html", help="Write a self-contained page (OUT.html) with the level, paths and a "
                          "scrubbable timeline of clips, feet, speed, corrections and events.")
 
@@ -769,7 +814,7 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
             writer.writerow([f"{f.t:.4f}", f.clip, f.kind, f"{f.x / scale:.4f}", f"{f.y / scale:.4f}",
                              f"{f.heading:.3f}", f"{f.speed_scale:.4f}", f"{f.playback_rate:.4f}", int(f.left),
                              int(f.right)])
-        write_text_atomic(trace, buffer.getvalue())
+        write_text_atomic(trace, buffer.getvalue(), inputs=[p for p in (animset, level_file, path_file) if p])
     if fmt is TextOrJson.json:
         doc = {"metrics": sim.metrics, "actions": [a.as_dict() for a in sim.actions], "events": sim.events}
         typer.echo(json.dumps(doc, indent=1))
@@ -829,13 +874,14 @@ def simulate(
 
 def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, budget_ms: float | None,
            budget_units: float | None, seed: int, fmt: TextOrJson, plot: Path | None, up: str, cell_size: float,
-           html: Path | None = None) -> int:
+           html: Path | None = None, stacks: str = "batch") -> int:
     import json
 
     from toolkit.errors import UsageError
     from toolkit.navigation import load_level
     from toolkit.runtime import run_crowd
     from toolkit.runtime.crowd import MAX_AGENTS
+    from toolkit.runtime.stacks import STACK_PLANNERS
 
     if not 1 <= agents <= MAX_AGENTS:
         raise UsageError(f"--agents must be between 1 and {MAX_AGENTS}")
@@ -845,13 +891,15 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
         raise UsageError("give --budget-ms or --budget-units (one of them)")
     if (budget_ms is not None and budget_ms <= 0) or (budget_units is not None and budget_units <= 0):
         raise UsageError("the budget must be positive")
+    if stacks not in STACK_PLANNERS:
+        raise UsageError(f"--stacks must be one of {', '.join(STACK_PLANNERS)}, not {stacks!r}")
     tables = _tables_for(animset)
     level = load_level(level_file, up=up, cell_size=cell_size)
     progress, done = _progress(frames, "crowd: frames") if frames >= 600 else (None, lambda: None)
     try:
         result = run_crowd(tables, level, agents, frames, budget_ms=budget_ms, budget_units=budget_units, seed=seed,
                            progress=(lambda _f: progress("")) if progress else None,
-                           keep_positions=plot is not None or html is not None)
+                           keep_positions=plot is not None or html is not None, stacks=stacks)
     finally:
         done()
     metrics = result.metrics()
@@ -885,26 +933,44 @@ def crowd(
     level: Path = typer.Option(..., "--level", help="A navmesh .obj or a Moving AI .map."),
     agents: int = typer.Option(50, "--agents", help="How many characters."),
     frames: int = typer.Option(600, "--frames", help="How many frames to run (60 per second)."),
-    budget_ms: float | None = typer.Option(None, "--budget-ms", help="Planning budget per frame, in milliseconds."),
-    budget_units: float | None = typer.Option(None, "--budget-units", help="Planning budget per frame in work "
+    budget_ms: float | None = typer.Option(None, "--budget-ms", help="Planning budget per frame, in milliseconds.",
+                                           callback=_positive),
+    budget_units: float | None = typer.Option(None, "--budget-units", callback=_positive, help="Planning budget "
+                                              "per frame in work "
                                               "units (deterministic; a path is 3, a segment's stack 1)."),
     seed: int = typer.Option(0, "--seed", help="Random seed for positions, goals and re-targeting."),
     fmt: TextOrJson = typer.Option(TextOrJson.text, "--format", "-f", help="Output format."),
     plot: Path | None = typer.Option(None, "--plot", help="Tracks of every agent (svg/png/pdf)."),
     up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
-    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
+    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.", callback=_positive),
     html: Path | None = _HTML_OPT,
+    stacks: str = typer.Option("batch", "--stacks", help="How a frame's stack requests are planned: batch (the "
+                               "batch driver), sequential (one at a time) or adaptive (whichever is cheaper)."),
 ) -> None:
     """Run a crowd with random goals and a re-targeting AI under a per-frame planning budget."""
     _html_target(html)
     code = _guarded(ctx, lambda: _crowd(animset, level, agents, frames, budget_ms, budget_units, seed, fmt, plot, up,
-                                        cell_size, html))
+                                        cell_size, html, stacks))
     raise typer.Exit(code)
 
 
 def main() -> Any:
-    """Console entry point."""
-    return app()
+    """Console entry point. Standard output that cannot be written (full, closed, a device error) is
+    exit 2 with a message, in every command, --help and --version included; never a traceback."""
+    from toolkit.errors import LocomoError
+    from toolkit.io import guard_stdout
+
+    guard_stdout()
+    try:
+        try:
+            return app()
+        finally:
+            sys.stdout.flush()
+    except LocomoError as exc:
+        typer.echo(f"locomo: {exc}", err=True)
+        sys.exit(exc.exit_code)
+    except BrokenPipeError:
+        sys.exit(141)
 
 
 if __name__ == "__main__":

@@ -112,6 +112,8 @@ EXAMPLES: dict[tuple[str, str, int], tuple[tuple[str, str], ...]] = {
     ("F001", "Passes", 0): (),
     ("P002", "Fails", 0): ((_STEP, "displacement: [1.2, 0.0], space: 0.8"),),
     ("P002", "Passes", 0): ((_STEP, "displacement: [1.2, 0.0], space: 1.3"),),
+    ("V001", "Fails", 0): (("speed: 3.5 ", "speed: 1e-300 "),),
+    ("V001", "Passes", 0): (("speed: 3.5 ", "speed: 1.4 "),),
 }
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import os
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -237,4 +238,7 @@ def serve(debug: bool = False) -> None:
     root = logging.getLogger()
     root.addHandler(handler)
     root.setLevel(logging.DEBUG if debug else logging.WARNING)
-    create_server().start_io()
+    # pygls closes the stream it writes to when the client exits; it gets its own handle on fd 1,
+    # so that sys.stdout (flushed by the CLI at exit) stays open.
+    with os.fdopen(os.dup(sys.stdout.fileno()), "wb") as out:
+        create_server().start_io(sys.stdin.buffer, out)
