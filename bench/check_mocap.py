@@ -85,11 +85,24 @@ class ZUp(Motion):
     """A Y-up clip written Z-up in inches: (x, y, z) -> (z, x, y), a right-handed frame, times
     ``to_inch`` (1/2.54 from centimetres, 1/0.45 from CMU's unit)."""
 
-    to_inch: float = 1.0
+    base: Motion
+
+    @classmethod
+    def of(cls, base: Motion, to_inch: float) -> ZUp:
+        """``base`` in inches: its offsets and position channels scaled (bone lengths scale with them)."""
+        joints = [replace(j, offset=j.offset * to_inch) for j in base.joints]
+        data = base.data.copy()
+        for j, joint in enumerate(base.joints):
+            for name, col in zip(joint.channels, base.channel_index[j], strict=True):
+                if name.lower().endswith("position"):
+                    data[:, col] *= to_inch
+        z = cls(base.file, joints, base.frame_time, data, base.channel_index)
+        z.base = base
+        return z
 
     def world_positions(self) -> np.ndarray:
         P = super().world_positions()
-        return np.stack([P[:, :, 2], P[:, :, 0], P[:, :, 1]], axis=2) * self.to_inch
+        return np.stack([P[:, :, 2], P[:, :, 0], P[:, :, 1]], axis=2)
 
 
 def turned(motion: Motion, total_deg: float) -> Turned:
@@ -114,8 +127,7 @@ def crop_text(path: Path, start_s: float, end_s: float, frame_time: float) -> st
 def reference(case: Case) -> dict[str, object]:
     m = case.motion
     if isinstance(m, ZUp):  # the same motion: the same figures, with z up
-        base = Motion(m.file, m.joints, m.frame_time, m.data, m.channel_index)
-        return {**reference(Case(case.name, base, case.unit)), "up": "z"}
+        return {**reference(Case(case.name, m.base, case.unit)), "up": "z"}
     P = m.world_positions() * case.unit
     names = [j.name for j in m.joints]
     hips = names.index("Hips")
@@ -210,9 +222,8 @@ def main() -> int:
     for name in ("dataset-2_walk_normal_005.bvh", "cmu_131_01.bvh"):
         if (shared / name).is_file():
             base = load_bvh(shared / name)
-            z = ZUp(base.file, base.joints, base.frame_time, base.data, base.channel_index)
             cmu_file = name.startswith("cmu")
-            z.to_inch = 1 / 0.45 if cmu_file else 1 / 2.54
+            z = ZUp.of(base, 1 / 0.45 if cmu_file else 1 / 2.54)
             cases.append(Case(f"{name[:-4]} written Z-up in inches", z, CMU_UNIT if cmu_file else 0.01))
     cli = Path(args.before) / "cli.py" if args.before else None
     failures = 0

@@ -254,7 +254,7 @@ def test_overrides_win_over_detection(tmp_path):
 
 @pytest.mark.parametrize("kw, message", [({"unit_scale": float("nan")}, "unit scale must be a finite number above 0"),
                                          ({"unit_scale": 0.0}, "unit scale must be a finite number above 0"),
-                                         ({"up": "w"}, "up axis must be x, y or z, not 'w'"),
+                                         ({"up": "w"}, "up axis must be one of x, y, z, -x, -y, -z, not 'w'"),
                                          ({"root": "Tail"}, "no joint named 'Tail' (joints: joint_Root, Hips,")])
 def test_bad_overrides_are_usage_errors(tmp_path, kw, message):
     path = write(tmp_path, synth_bvh(walk_loop()).text)

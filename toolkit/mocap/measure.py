@@ -56,7 +56,8 @@ Rules (stated once, used everywhere):
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+import re
+from dataclasses import asdict, dataclass, field, replace
 from enum import Enum
 from pathlib import Path
 
@@ -75,6 +76,8 @@ UNITS: dict[str, float] = {"m": 1.0, "cm": 0.01, "mm": 0.001, "inch": 0.0254, "c
 """Metres per file unit of the units a clip may be written in (CMU's: 1/0.45 inch)."""
 MAX_REACH = 1e9
 """Joints farther than this from the origin, in file units, are not a body's motion (1e9 mm is 1,000 km)."""
+BONES_OF_STATURE = 0.82
+"""Hips to ankle plus hips to head along the bones, as a share of a human's stature."""
 CONFIDENT = 0.75
 """Below this confidence a decision comes with a warning."""
 
@@ -174,32 +177,188 @@ def _bare(name: str) -> str:
     return name.rsplit(":", 1)[-1]
 
 
+_TOKENS = re.compile(r"[A-Z]+(?=[A-Z][a-z])|[A-Z]?[a-z]+|[A-Z]+|\d+")
+_LEFT = frozenset(("left", "l", "lft", "lt"))
+_RIGHT = frozenset(("right", "r", "rgt", "rt"))
+_BODY_PARTS = ("hand", "foot", "toe", "ankle", "thigh", "leg", "upleg", "hip", "knee", "arm", "shoulder", "clavicle")
+
+
 def _side(name: str) -> str | None:
-    name = _bare(name)
-    low = name.lower()
-    if low.startswith("left") or low.endswith(("_l", ".l", "left")) or (len(name) > 1 and name[0] == "L"
-                                                                          and name[1].isupper()):
-        return "left"
-    if low.startswith("right") or low.endswith(("_r", ".r", "right")) or (len(name) > 1 and name[0] == "R"
-                                                                            and name[1].isupper()):
-        return "right"
-    if low.startswith("l") and len(low) > 1 and low[1:] in ("hand", "foot", "toe", "ankle"):
-        return "left"
-    if low.startswith("r") and len(low) > 1 and low[1:] in ("hand", "foot", "toe", "ankle"):
-        return "right"
+    """``left``/``right`` from a side token in a joint's name in any common convention (``Bip01 L Thigh``,
+    ``LeftUpLeg``, ``Character1_LeftFoot``, ``L_Thigh``, ``l_foot``, ``UpperLeg_L``, ``thigh.l``, ``LHipJoint``,
+    ``lfoot``), else None."""
+    words = [w.lower() for w in _TOKENS.findall(_bare(name))]
+    left, right = any(w in _LEFT for w in words), any(w in _RIGHT for w in words)
+    if left != right:
+        return "left" if left else "right"
+    for w in words:  # one lower-case word: lfoot, rhand
+        if len(w) > 1 and w[0] in "lr" and w[1:] in _BODY_PARTS:
+            return "left" if w[0] == "l" else "right"
     return None
 
 
-def _find(motion: Motion, words: tuple[str, ...], side: str | None) -> list[int]:
-    return [i for i, j in enumerate(motion.joints)
-            if not j.end_site and any(w in _bare(j.name).lower() for w in words) and _side(j.name) == side]
+def _bones(motion: Motion) -> np.ndarray:
+    """Each joint's bone length (its translation from its parent, median over the frames: position
+    channels move joints, rotations do not change the length), in file units."""
+    out = np.zeros(len(motion.joints))
+    for j, joint in enumerate(motion.joints):
+        t = np.repeat(joint.offset[None, :], motion.frames, axis=0)
+        for name, col in zip(joint.channels, motion.channel_index[j], strict=True):
+            if name.lower().endswith("position"):
+                t[:, _AXIS[name[0].upper()]] = motion.data[:, col]
+        out[j] = float(np.median(np.linalg.norm(t, axis=1)))
+    return out
 
 
-def _hips(motion: Motion) -> int:
-    for i, j in enumerate(motion.joints):
-        if _bare(j.name).lower() in ("hips", "pelvis", "hip"):
-            return i
-    return 0
+_AXIS = {"X": 0, "Y": 1, "Z": 2}
+
+
+@dataclass(frozen=True, slots=True)
+class _Tree:
+    bone: np.ndarray
+    reach: np.ndarray
+    """Longest path (sum of bone lengths) from each joint down to a leaf."""
+    down: list[int]
+    """The child on that path (-1 at a leaf)."""
+    size: list[int]
+    """Joints in each joint's subtree (end sites not counted)."""
+
+
+def _tree(motion: Motion) -> _Tree:
+    n = len(motion.joints)
+    bone = _bones(motion)
+    reach = np.zeros(n)
+    down = [-1] * n
+    size = [0 if j.end_site else 1 for j in motion.joints]
+    for j in range(n - 1, -1, -1):  # parents come before their children in a BVH file
+        for c in motion.joints[j].children:
+            size[j] += size[c]
+            if bone[c] + reach[c] > reach[j] or down[j] < 0:
+                reach[j], down[j] = bone[c] + reach[c], c
+    return _Tree(bone, reach, down, size)
+
+
+def _chain(tree: _Tree, top: int) -> list[int]:
+    out = [top]
+    while tree.down[out[-1]] >= 0:
+        out.append(tree.down[out[-1]])
+    return out
+
+
+def _fork(motion: Motion, tree: _Tree, within: list[int], hips: bool) -> tuple[int, list[int], int] | None:
+    """The joint (of ``within``) where two limbs and a trunk branch: among joints with three branches or
+    more, the one with the largest subtree. Returns it, its two limbs' first joints and the trunk's.
+    At the hips the trunk is the largest branch (it holds the arms and head) and the legs the two
+    longest others; at the chest the arms are the two longest branches and the neck the longest other."""
+    best = None
+    for j in within:
+        kids = [c for c in motion.joints[j].children if tree.size[c] > 0]
+        if len(kids) < 3 or (best is not None and tree.size[j] <= tree.size[best[0]]):
+            continue
+        by_reach = sorted(kids, key=lambda c: -(tree.bone[c] + tree.reach[c]))
+        if hips:
+            trunk = max(kids, key=lambda c: (tree.size[c], tree.bone[c] + tree.reach[c]))
+            limbs = [c for c in by_reach if c != trunk][:2]
+        else:
+            limbs, trunk = by_reach[:2], by_reach[2]
+        best = (j, limbs, trunk)
+    return best
+
+
+@dataclass(frozen=True, slots=True)
+class _Roles:
+    hips: int
+    body: list[int]
+    head: int | None
+    thighs: tuple[int | None, int | None]
+    """(left, right)"""
+    shoulders: tuple[int | None, int | None]
+    feet: dict[str, list[int]]
+    leg_m: float
+    """Hips to ankle along a leg, in file units (bone lengths: any posture)."""
+    trunk_m: float
+    """Hips to head along the spine, in file units."""
+    sided_by: str
+    """``names``, ``geometry`` or ``none``: how left and right were told apart."""
+
+
+def _lateral(tree: _Tree, chain: list[int], leg: float) -> int:
+    """The first joint of a limb's chain away from the trunk (a zero-length hip or clavicle joint is not)."""
+    run = 0.0
+    for j in chain:
+        run += float(tree.bone[j])
+        if run > 0.03 * leg:
+            return j
+    return chain[0]
+
+
+def _roles(motion: Motion) -> _Roles:
+    """Joints by their place in the skeleton (the module docstring); sides by name where names say."""
+    tree = _tree(motion)
+    everything = list(range(len(motion.joints)))
+    fork = _fork(motion, tree, everything, hips=True)
+    if fork is None:
+        return _roles_by_name(motion, tree)
+    hips, legs, trunk = fork
+    body = _subtree(motion, hips)
+    leg_chains = [_chain(tree, top) for top in legs]
+    leg_len = max(float(tree.bone[top] + tree.reach[top]) for top in legs)
+    feet_sets, ankles = [], []
+    for chain in leg_chains:
+        total = float(tree.bone[chain[0]] + tree.reach[chain[0]])
+        tail = [j for j in chain if float(tree.reach[j]) <= 0.35 * total]
+        feet_sets.append(tail)
+        ankles.append(tail[0] if tail else chain[-1])
+    legs_m = [sum(float(tree.bone[j]) for j in chain[: chain.index(a) + 1]) for chain, a in zip(leg_chains, ankles,
+                                                                                                  strict=True)]
+    trunk_chain = [hips] + _chain(tree, trunk)
+    upper = _fork(motion, tree, _subtree(motion, trunk), hips=False)
+    shoulders: list[int | None] = [None, None]
+    if upper is not None:
+        chest, arms, neck = upper
+        shoulders = [_lateral(tree, _chain(tree, a), leg_len) for a in arms]
+        path = [hips]
+        while path[-1] != chest:  # hips to chest
+            path.append(next(c for c in motion.joints[path[-1]].children if chest in _subtree(motion, c)))
+        trunk_chain = path + _chain(tree, neck)
+    heads = [j for j in trunk_chain if not motion.joints[j].end_site]
+    head = heads[-1] if len(heads) > 1 else None
+    trunk_m = sum(float(tree.bone[j]) for j in trunk_chain[1: trunk_chain.index(head) + 1]) if head is not None \
+        else 0.0
+    thighs = [_lateral(tree, chain, leg_len) for chain in leg_chains]
+
+    def side_of(chain: list[int]) -> str | None:
+        votes = [_side(motion.joints[j].name) for j in chain]
+        got = {v for v in votes if v}
+        return got.pop() if len(got) == 1 else None
+
+    sides = [side_of(chain) for chain in leg_chains]
+    sided_by = "names" if set(sides) == {"left", "right"} else "none"
+    if sided_by == "none":
+        sides = ["left", "right"]  # provisional: told apart by geometry once the up axis is known
+    order = [0, 1] if sides[0] == "left" else [1, 0]
+    if upper is not None:
+        arm_sides = [side_of(_chain(tree, a)) for a in upper[1]]
+        if set(arm_sides) == {"left", "right"} and sided_by == "names":
+            shoulders = shoulders if arm_sides[0] == "left" else shoulders[::-1]
+        elif sided_by == "none":
+            shoulders = [None, None]  # no names: the thighs alone give the facing
+    return _Roles(hips, body, head, (thighs[order[0]], thighs[order[1]]), (shoulders[0], shoulders[1]),
+                  {"left": feet_sets[order[0]], "right": feet_sets[order[1]]}, float(np.mean(legs_m)), trunk_m,
+                  sided_by)
+
+
+def _roles_by_name(motion: Motion, tree: _Tree) -> _Roles:
+    """A skeleton without a fork of two legs and a trunk: the joint named hips or pelvis, else the root."""
+    hips = next((i for i, j in enumerate(motion.joints) if {"hips", "pelvis", "hip"} &
+                 {w.lower() for w in _TOKENS.findall(_bare(j.name))}), 0)
+    body = _subtree(motion, hips)
+    depth = {hips: 0}
+    for i in body[1:]:
+        depth[i] = depth.get(motion.joints[i].parent, 0) + 1
+    spine = [i for i in body if _side(motion.joints[i].name) is None and not motion.joints[i].end_site]
+    head = max(spine, key=lambda i: depth[i]) if len(spine) > 1 else None
+    return _Roles(hips, body, head, (None, None), (None, None), {}, 0.0, 0.0, "none")
 
 
 def _subtree(motion: Motion, top: int) -> list[int]:
@@ -210,88 +369,76 @@ def _subtree(motion: Motion, top: int) -> list[int]:
     return sorted(inside)
 
 
-def _first(motion: Motion, side: str, *groups: tuple[str, ...]) -> list[int]:
-    for words in groups:
-        found = _find(motion, words, side)
-        if found:
-            return found
-    return []
-
-
-@dataclass(frozen=True, slots=True)
-class _Roles:
-    hips: int
-    body: list[int]
-    head: int | None
-    thighs: tuple[int | None, int | None]
-    shoulders: tuple[int | None, int | None]
-    feet: dict[str, list[int]]
-
-
-def _roles(motion: Motion, P: np.ndarray) -> _Roles:
-    hips = _hips(motion)
-    body = _subtree(motion, hips)
-    inside = set(body)
-
-    def far(cands: list[int]) -> int | None:
-        cands = [c for c in cands if c in inside]
-        if not cands:
-            return None
-        return max(cands, key=lambda j: float(np.linalg.norm(P[0, j] - P[0, hips])))
-
-    thighs = (far(_first(motion, "left", ("upleg", "upperleg", "thigh"), ("hip",), ("leg",))),
-              far(_first(motion, "right", ("upleg", "upperleg", "thigh"), ("hip",), ("leg",))))
-    shoulders = (far(_first(motion, "left", ("shoulder",), ("upperarm",), ("arm",))),
-                 far(_first(motion, "right", ("shoulder",), ("upperarm",), ("arm",))))
-    feet: dict[str, list[int]] = {}
-    for side in ("left", "right"):
-        joints = [j for j in _find(motion, ("foot", "ankle", "toe"), side) if j in inside]
-        joints += [i for i, j in enumerate(motion.joints) if j.end_site and j.parent in joints]
-        if joints:
-            feet[side] = joints
-    heads = [i for i in _find(motion, ("head",), None) if i in inside]
-    head: int | None = heads[0] if heads else None
-    if head is None:  # the deepest unsided joint below the hips: the top of the spine
-        spine = [i for i in body if _side(motion.joints[i].name) is None and not motion.joints[i].end_site]
-        depth = {hips: 0}
-        for i in body[1:]:
-            depth[i] = depth.get(motion.joints[i].parent, 0) + 1
-        head = max(spine, key=lambda i: depth[i]) if len(spine) > 1 else None
-    return _Roles(hips, body, head, thighs, shoulders, feet)
-
-
 # -- axes, units, layout --------------------------------------------------------------------------------
 
-_GROUND = {0: [1, 2], 1: [2, 0], 2: [0, 1]}
+_GROUND = {0: (1, 2), 1: (2, 0), 2: (0, 1)}
 """Ground axes (a, b) with a x b = up: the ground frame stays right-handed with up out of it."""
+UP_AXES = ("x", "y", "z", "-x", "-y", "-z")
 
 
-def _up_axis(P: np.ndarray, roles: _Roles, warnings: list[str]) -> tuple[int, float]:
+def check_up(up: str) -> str:
+    """``up`` as one of :data:`UP_AXES` (lower case), else a usage error."""
+    if up.lower() not in UP_AXES:
+        raise UsageError(f"up axis must be one of {', '.join(UP_AXES)}, not {up!r}")
+    return up.lower()
+
+
+def check_unit_scale(unit_scale: float) -> float:
+    if not (math.isfinite(unit_scale) and unit_scale > 0):
+        raise UsageError(f"unit scale must be a finite number above 0, not {unit_scale!r}")
+    return float(unit_scale)
+
+
+def ground_axes(up: str) -> tuple[int, int, int, float]:
+    """For an up axis (``y``, ``-z``...): the file axes (a, b) of the ground, the up axis and its sign,
+    with a x b = up (a right-handed ground frame with up out of it). The one place axes are decided."""
+    up = check_up(up)
+    k = "xyz".index(up[-1])
+    a, b = _GROUND[k]
+    return (a, b, k, 1.0) if not up.startswith("-") else (b, a, k, -1.0)
+
+
+def to_ground_frame(P: np.ndarray, up: str) -> np.ndarray:
+    """Positions (..., 3) in file axes as (ground a, ground b, height) for the up axis ``up``."""
+    a, b, k, sign = ground_axes(up)
+    return np.stack([P[..., a], P[..., b], sign * P[..., k]], axis=-1)
+
+
+def _up_axis(P: np.ndarray, roles: _Roles, warnings: list[str]) -> tuple[str, float]:
+    """The up axis (signed) and its confidence (the module docstring)."""
     feet = [j for js in roles.feet.values() for j in js]
     if roles.head is not None and feet:
         v = (P[:, roles.head, :] - P[:, feet, :].mean(axis=1)).mean(axis=0)
         what = "the head over the feet"
+        lt, rt = roles.thighs
+        if lt is not None and rt is not None and float(np.linalg.norm(v)) < 0.35 * (roles.leg_m + roles.trunk_m):
+            # Head and feet at about one height: a lying body. Up is out of the plane of its length
+            # and its hips' width (feet to head, crossed with right to left: up for a body face down).
+            across = (P[:, lt, :] - P[:, rt, :]).mean(axis=0)
+            v = np.cross(v, across)
+            what = "the plane of a lying body (face down)"
     else:
         lowest = P[:, roles.body, :].min(axis=1)
         v = (P[:, roles.hips, :] - lowest).mean(axis=0)
-        what = "the hips over the lowest joint (no head or feet found by name)"
+        what = "the hips over the lowest joint (no legs and trunk found)"
     axis = int(np.argmax(np.abs(v)))
     norm = float(np.linalg.norm(v))
     confidence = abs(float(v[axis])) / norm if norm > 0 else 0.0
-    if what.startswith("the hips"):
-        confidence = min(confidence, 0.5)
-    if v[axis] < 0:
-        warnings.append(f"the body stands along -{'xyz'[axis]} ({what}); measured as if {'xyz'[axis]} were up")
-        confidence = min(confidence, 0.5)
-    elif confidence < CONFIDENT:
-        warnings.append(f"up axis {'xyz'[axis]} is uncertain (confidence {confidence:.2f}, from {what}); "
-                        "give --up if it is wrong")
-    return axis, confidence
+    if not what.startswith("the head"):  # a guess: said with a warning
+        confidence = min(confidence, 0.6 if what.startswith("the plane") else 0.5)
+    name = ("-" if v[axis] < 0 else "") + "xyz"[axis]
+    if confidence < CONFIDENT:
+        warnings.append(f"up axis {name} is uncertain (confidence {confidence:.2f}, from {what}); {_OVERRIDE % 'up'}")
+    return name, confidence
+
+
+_OVERRIDE = ("if it is wrong, give %s: with `locomo measure` as an option (--up, --unit-scale, --root), in a set as a "
+             "key of the clip's entry under clips:")
 
 
 def _unit(stature_file: float, warnings: list[str]) -> tuple[str, float, float]:
     if not stature_file > 0:
-        warnings.append("the body has no height; unit taken as metres (give --unit-scale)")
+        warnings.append(f"the body has no height; unit taken as metres ({_OVERRIDE % 'unit_scale'})")
         return "m", 1.0, 0.0
     off = sorted((abs(math.log(stature_file * scale / STATURE_M)), name) for name, scale in UNITS.items())
     (best, name), (second, _) = off[0], off[1]
@@ -299,13 +446,40 @@ def _unit(stature_file: float, warnings: list[str]) -> tuple[str, float, float]:
     if not 1.2 <= implied <= 2.2:
         scale = STATURE_M / stature_file
         warnings.append(f"no known unit gives a human stature (metres would make it {stature_file:.3g} m); "
-                        f"scaled to {STATURE_M} m ({scale:.4g} m per unit; give --unit-scale)")
+                        f"scaled to {STATURE_M} m ({scale:.4g} m per unit; {_OVERRIDE % 'unit_scale'})")
         return "fitted", scale, 0.0
     confidence = 1.0 - best / (best + second) if best + second > 0 else 1.0
     if confidence < CONFIDENT:
         warnings.append(f"unit {name} is uncertain (stature {implied:.2f} m, confidence {confidence:.2f}); "
-                        "give --unit-scale if it is wrong")
+                        f"{_OVERRIDE % 'unit_scale'}")
     return name, UNITS[name], confidence
+
+
+def _sides(P: np.ndarray, roles: _Roles, up_conf: float, warnings: list[str]) -> tuple[_Roles, bool]:
+    """Left and right by geometry: the feet point forward (ankle to toe), and left is to the left of
+    forward. Without side names the legs are told apart so; with them, names on the wrong sides of an
+    upright body mean a mirrored (left-handed) file. Returns the roles and whether it is mirrored.
+    ``P`` is in the ground frame."""
+    lt, rt = roles.thighs
+    if lt is None or rt is None or len(roles.feet.get("left", [])) < 2 or len(roles.feet.get("right", [])) < 2:
+        return roles, False
+    fwd = sum(P[:, f[-1], :2] - P[:, f[0], :2] for f in roles.feet.values())
+    foot = sum(np.linalg.norm(P[:, f[-1], :] - P[:, f[0], :], axis=1) for f in roles.feet.values())
+    across = P[:, lt, :2] - P[:, rt, :2]
+    pointing = np.linalg.norm(fwd, axis=1) > 0.5 * foot  # feet flat enough to point
+    if not pointing.any():
+        return roles, False
+    lefts = (fwd[:, 0] * across[:, 1] - fwd[:, 1] * across[:, 0])[pointing]
+    agree = float(np.mean(lefts > 0))
+    if roles.sided_by == "none":
+        if agree < 0.5:
+            roles = replace(roles, thighs=(rt, lt), feet={"left": roles.feet["right"], "right": roles.feet["left"]})
+        return replace(roles, sided_by="geometry"), False
+    if agree < 0.2 and up_conf >= CONFIDENT:
+        warnings.append("the joints named left stand on the body's right (the feet point forward): a mirrored, "
+                        "left-handed file; measured mirrored back")
+        return roles, True
+    return roles, False
 
 
 def _path(track: np.ndarray, fps: float) -> float:
@@ -325,12 +499,15 @@ def _layout(motion: Motion, P: np.ndarray, roles: _Roles, ground: list[int], up:
     if hips_path < 0.1:  # a body that stays put: either reading gives the same figures
         return (RootLayout.GROUND_ROOT if low else RootLayout.HIPS), (root if low else hips), 0.5
     share = root_path / hips_path
+    beside = float(np.median(np.linalg.norm(P[:, root, :][:, ground] - P[:, hips, :][:, ground], axis=1)))
+    if share >= 0.5 and not low and beside < 0.5 * hip_height:  # a root at the pelvis: it is the hips
+        return RootLayout.HIPS, hips, min(1.0, 0.5 + share / 2)
     if share >= 0.5 and low:
         return RootLayout.GROUND_ROOT, root, min(1.0, 0.5 + share / 2)
     if share <= 0.1:
         return RootLayout.HIPS, hips, 1.0 - share
     warnings.append(f"root '{motion.joints[root].name}' travels {share:.0%} as far as the hips; the track "
-                    "is taken on the hips (give --root to choose)")
+                    f"is taken on the hips ({_OVERRIDE % 'root'})")
     return RootLayout.HIPS, hips, 0.5
 
 
@@ -344,10 +521,10 @@ def measure(path: str | Path, unit_scale: float | None = None, up: str | None = 
 
 def measure_motion(motion: Motion, unit_scale: float | None = None, up: str | None = None,
                    root: str | None = None) -> Measurement:
-    if unit_scale is not None and not (math.isfinite(unit_scale) and unit_scale > 0):
-        raise UsageError(f"unit scale must be a finite number above 0, not {unit_scale!r}")
-    if up is not None and up.lower() not in ("x", "y", "z"):
-        raise UsageError(f"up axis must be x, y or z, not {up!r}")
+    if unit_scale is not None:
+        unit_scale = check_unit_scale(unit_scale)
+    if up is not None:
+        up = check_up(up)
     if root is not None and root not in {j.name for j in motion.joints}:
         names = ", ".join(j.name for j in motion.joints if not j.end_site)
         raise UsageError(f"{motion.file}: no joint named {root!r} (joints: {names})")
@@ -357,34 +534,42 @@ def measure_motion(motion: Motion, unit_scale: float | None = None, up: str | No
     if reach > MAX_REACH:
         raise BvhError(f"{motion.file}: joints reach {reach:.3g} file units from the origin (more than "
                        f"{MAX_REACH:.0e}): not the motion of a body")
-    roles = _roles(motion, P)
+    roles = _roles(motion)
     if up is None:
-        up_axis, up_conf = _up_axis(P, roles, warnings)
+        up, up_conf = _up_axis(P, roles, warnings)
     else:
-        up_axis, up_conf = "xyz".index(up.lower()), 1.0
-    ground = _GROUND[up_axis]
+        up_conf = 1.0
+    P = to_ground_frame(P, up)  # from here on: (ground a, ground b, height)
+    ground, up_axis = [0, 1], 2
+    roles, mirrored = _sides(P, roles, up_conf, warnings)
+    if mirrored:
+        P[:, :, 0] *= -1.0
     feet = [j for js in roles.feet.values() for j in js]
     floor = float(np.percentile(P[:, feet or roles.body, up_axis], 5))
     hips = roles.hips
     hip_height_file = float(np.percentile(P[:, hips, up_axis], 90) - floor)
-    statures = [hip_height_file / 0.55]
-    if roles.head is not None:
-        statures.append(float(np.percentile(P[:, roles.head, up_axis], 90) - floor) / 0.85)
-    stature_file = math.sqrt(statures[0] * statures[-1]) if min(statures) > 0 else max(statures)
+    if roles.leg_m > 0 and roles.trunk_m > 0:  # bone lengths: the same in any posture
+        stature_file = (roles.leg_m + roles.trunk_m) / BONES_OF_STATURE
+    else:  # heights of a standing body
+        statures = [hip_height_file / 0.55]
+        if roles.head is not None:
+            statures.append(float(np.percentile(P[:, roles.head, up_axis], 90) - floor) / 0.85)
+        stature_file = math.sqrt(statures[0] * statures[-1]) if min(statures) > 0 else max(statures)
     if unit_scale is None:
         unit, unit_scale, unit_conf = _unit(stature_file, warnings)
     else:
         unit, unit_conf = "given", 1.0
     P = P * unit_scale
-    hip_height = hip_height_file * unit_scale
+    leg = roles.leg_m * unit_scale if roles.leg_m > 0 else hip_height_file * unit_scale
     fps = motion.fps
     n = motion.frames
     if root is None:
-        layout, track_joint, layout_conf = _layout(motion, P, roles, ground, up_axis, fps, hip_height, warnings)
+        layout, track_joint, layout_conf = _layout(motion, P, roles, ground, up_axis, fps, leg, warnings)
     else:
         track_joint = motion.index(root)
         layout = RootLayout.HIPS if track_joint == hips else RootLayout.GROUND_ROOT
         layout_conf = 1.0
+    hip_height = leg
     track = P[:, track_joint, :][:, ground]
     facing = _facing(P, roles, ground, track, fps)
     window = min(max(1, n // 10, int(round(fps * 0.1))), max(1, int(round(fps * 0.5))), max(1, n - 1))
@@ -420,11 +605,12 @@ def measure_motion(motion: Motion, unit_scale: float | None = None, up: str | No
     else:
         end_dir = travel
     contacts, entry, exit_ = _contacts(P, roles, up_axis, ground, fps, hip_height, speed)
-    loop = _is_loop(P, roles, ground, track, facing, fps, hip_height, distance / duration if duration > 0 else 0.0)
+    loop = _is_loop(P, roles, ground, track, facing, fps, hip_height,
+                    distance / duration if duration > 0 else 0.0, window)
     kind = classify(moved, distance, heading_change, loop, start_speed, end_speed)
     return Measurement(
         file=motion.file, duration_s=round(duration, 6), fps=round(fps, 6), frames=n, unit_scale=unit_scale,
-        unit=unit, up="xyz"[up_axis], layout=layout, root_joint=motion.joints[track_joint].name,
+        unit=unit, up=up, layout=layout, root_joint=motion.joints[track_joint].name,
         confidence={"up": round(up_conf, 3), "unit": round(unit_conf, 3), "layout": round(layout_conf, 3)},
         warnings=warnings, distance_m=round(distance, 4), displacement_m=[round(fwd, 4), round(left, 4)],
         speed_mps=round(distance / duration, 4) if duration > 0 else 0.0,
@@ -451,6 +637,7 @@ def _facing(P: np.ndarray, roles: _Roles, ground: list[int], track: np.ndarray, 
 
 def _smooth(x: np.ndarray, width: int) -> np.ndarray:
     """Moving average that stays unbiased at the ends (it averages only the samples it has)."""
+    width = min(width, len(x))  # np.convolve's "same" returns max(len(x), width) samples
     if width <= 1 or len(x) < 2:
         return x
     kernel = np.ones(width)
@@ -529,7 +716,7 @@ def _clean(mask: np.ndarray, gap: int, shortest: int) -> np.ndarray:
 
 
 def _is_loop(P: np.ndarray, roles: _Roles, ground: list[int], track: np.ndarray, facing: np.ndarray, fps: float,
-             hip_height: float, speed: float) -> bool:
+             hip_height: float, speed: float, window: int) -> bool:
     if P.shape[0] < 4:
         return False
 
@@ -540,8 +727,9 @@ def _is_loop(P: np.ndarray, roles: _Roles, ground: list[int], track: np.ndarray,
         return np.concatenate([flat, others], axis=1)
 
     pose_gap = float(np.abs(pose(0) - pose(P.shape[0] - 1)).max())
-    v0 = _turn2((track[1] - track[0]) * fps, -float(facing[0]))
-    v1 = _turn2((track[-1] - track[-2]) * fps, -float(facing[-1]))
+    w = window  # velocities over the start and end speeds' window: mocap jitter cancels over it
+    v0 = _turn2((track[w] - track[0]) * fps / w, -float(facing[: w + 1].mean()))
+    v1 = _turn2((track[-1] - track[-1 - w]) * fps / w, -float(facing[-1 - w:].mean()))
     return pose_gap < 0.12 * hip_height and float(np.linalg.norm(v0 - v1)) < 0.3 + 0.25 * speed
 
 
