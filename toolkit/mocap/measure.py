@@ -404,19 +404,28 @@ def to_ground_frame(P: np.ndarray, up: str) -> np.ndarray:
     return np.stack([P[..., a], P[..., b], sign * P[..., k]], axis=-1)
 
 
-def _up_axis(P: np.ndarray, roles: _Roles, warnings: list[str]) -> tuple[str, float]:
+def _up_axis(P: np.ndarray, roles: _Roles, fps: float, warnings: list[str]) -> tuple[str, float]:
     """The up axis (signed) and its confidence (the module docstring)."""
     feet = [j for js in roles.feet.values() for j in js]
     if roles.head is not None and feet:
         v = (P[:, roles.head, :] - P[:, feet, :].mean(axis=1)).mean(axis=0)
         what = "the head over the feet"
         lt, rt = roles.thighs
-        if lt is not None and rt is not None and float(np.linalg.norm(v)) < 0.35 * (roles.leg_m + roles.trunk_m):
-            # Head and feet at about one height: a lying body. Up is out of the plane of its length
-            # and its hips' width (feet to head, crossed with right to left: up for a body face down).
-            across = (P[:, lt, :] - P[:, rt, :]).mean(axis=0)
-            v = np.cross(v, across)
-            what = "the plane of a lying body (face down)"
+        if lt is not None and rt is not None:
+            # A body lying face down has its head and feet at one height: up is then out of the plane
+            # of its length and its hips' width (feet to head crossed with right to left). Told apart
+            # by the travel: up is across the way the hips move (a standing walk moves along that
+            # normal, a crawl along the length); a body that stays put is taken as upright.
+            n = np.cross(v, (P[:, lt, :] - P[:, rt, :]).mean(axis=0))
+            every = max(1, int(round(fps / 10.0)))  # 10 Hz: mocap jitter does not add up
+            steps = np.diff(P[::every, roles.hips, :], axis=0)
+
+            def along(u: np.ndarray) -> float:
+                norm = float(np.linalg.norm(u))
+                return float(np.abs(steps @ (u / norm)).sum()) if norm > 0 else 0.0
+
+            if along(v) > max(2.0 * along(n), 0.2 * roles.leg_m):
+                v, what = n, "the plane of a lying body (face down), across its travel"
     else:
         lowest = P[:, roles.body, :].min(axis=1)
         v = (P[:, roles.hips, :] - lowest).mean(axis=0)
@@ -536,7 +545,7 @@ def measure_motion(motion: Motion, unit_scale: float | None = None, up: str | No
                        f"{MAX_REACH:.0e}): not the motion of a body")
     roles = _roles(motion)
     if up is None:
-        up, up_conf = _up_axis(P, roles, warnings)
+        up, up_conf = _up_axis(P, roles, motion.fps, warnings)
     else:
         up_conf = 1.0
     P = to_ground_frame(P, up)  # from here on: (ground a, ground b, height)
@@ -730,7 +739,7 @@ def _is_loop(P: np.ndarray, roles: _Roles, ground: list[int], track: np.ndarray,
     w = window  # velocities over the start and end speeds' window: mocap jitter cancels over it
     v0 = _turn2((track[w] - track[0]) * fps / w, -float(facing[: w + 1].mean()))
     v1 = _turn2((track[-1] - track[-1 - w]) * fps / w, -float(facing[-1 - w:].mean()))
-    return pose_gap < 0.12 * hip_height and float(np.linalg.norm(v0 - v1)) < 0.3 + 0.25 * speed
+    return pose_gap < 0.12 * hip_height and float(np.linalg.norm(v0 - v1)) < 0.2 + 0.15 * speed
 
 
 def _turn2(v: np.ndarray, angle: float) -> np.ndarray:

@@ -90,6 +90,51 @@ def idle(seconds: float = 2.0) -> ClipSpec:
     return ClipSpec((Phase(seconds),))
 
 
+LEG_M = 0.43
+"""Thigh and shin length (m): the knee is placed so that both keep it (while the foot is in reach)."""
+POSTURES: dict[str, tuple[float, float]] = {"stand": (0.93, 0.0), "crouch": (0.58, 35.0), "prone": (0.15, 90.0)}
+"""Posture: the hips' height (m) and the trunk's lean forward (degrees; 90: lying face down)."""
+
+
+def _knee(hip: np.ndarray, ankle: np.ndarray, forward: np.ndarray, bend: float) -> np.ndarray:
+    """Two-bone IK: the knee LEG_M from the hip and the ankle, bent towards ``bend`` x forward."""
+    d = ankle - hip
+    dist = np.linalg.norm(d, axis=1, keepdims=True)
+    unit = d / np.maximum(dist, 1e-9)
+    perp = forward * bend - np.sum(forward * bend * unit, axis=1, keepdims=True) * unit
+    perp /= np.maximum(np.linalg.norm(perp, axis=1, keepdims=True), 1e-9)
+    out = np.sqrt(np.maximum(LEG_M ** 2 - (dist / 2) ** 2, 0.0))
+    return (hip + ankle) / 2 + perp * out
+
+
+def _rotation(axis: int, angle: np.ndarray) -> np.ndarray:
+    """(n, 3, 3) rotations by ``angle`` radians about a file axis."""
+    c, s = np.cos(angle), np.sin(angle)
+    out = np.zeros((len(angle), 3, 3))
+    i, j = (axis + 1) % 3, (axis + 2) % 3
+    out[:, axis, axis] = 1.0
+    out[:, i, i], out[:, i, j], out[:, j, i], out[:, j, j] = c, -s, s, c
+    return out
+
+
+def _swing(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(n, 3, 3) shortest rotations taking unit vectors ``a`` to ``b`` (n, 3)."""
+    v = np.cross(a, b)
+    c = np.sum(a * b, axis=1)
+    k = np.zeros((len(a), 3, 3))
+    k[:, 0, 1], k[:, 0, 2], k[:, 1, 2] = -v[:, 2], v[:, 1], -v[:, 0]
+    k[:, 1, 0], k[:, 2, 0], k[:, 2, 1] = v[:, 2], -v[:, 1], v[:, 0]
+    return np.eye(3)[None] + k + (k @ k) / (1.0 + c)[:, None, None]
+
+
+def _euler_zxy(r: np.ndarray) -> np.ndarray:
+    """Degrees (z, x, y) with r = Rz Rx Ry: the BVH channels ``Zrotation Xrotation Yrotation``."""
+    x = np.arcsin(np.clip(r[:, 2, 1], -1.0, 1.0))
+    z = np.arctan2(-r[:, 0, 1], r[:, 1, 1])
+    y = np.arctan2(-r[:, 2, 0], r[:, 2, 2])
+    return np.degrees(np.stack([z, x, y], axis=1))
+
+
 def _smoothstep(u: np.ndarray) -> np.ndarray:
     return u * u * (3.0 - 2.0 * u)
 
@@ -113,11 +158,18 @@ def _profiles(spec: ClipSpec, fps: float) -> tuple[np.ndarray, np.ndarray, np.nd
 
 
 def synth_bvh(spec: ClipSpec, *, layout: str = "ground-root", up: str = "y", unit_m: float = 0.01,
-              fps: float = 30.0, noise_m: float = 0.0, seed: int = 0, names: str = "bandai") -> Synth:
+              fps: float = 30.0, noise_m: float = 0.0, seed: int = 0, names: str = "bandai",
+              posture: str = "stand", rotations: bool = False, mirror: bool = False) -> Synth:
     """The BVH text of ``spec`` and its known figures (metres, degrees; see the module docstring).
 
-    ``names``: joint names as in Bandai Namco's files (``UpperLeg_L``), Mixamo's (``LeftUpLeg``) or
-    Mixamo's with its namespace (``mixamorig:LeftUpLeg``)."""
+    ``names``: joint names as in Bandai Namco's files (``UpperLeg_L``), Mixamo's (``LeftUpLeg``),
+    Mixamo's with its namespace (``mixamorig:LeftUpLeg``) or a character prefix
+    (``Character1_LeftUpLeg``), 3ds Max Biped's (``Bip01 L Thigh``), lower case (``l_thigh``) or
+    names that say nothing of sides (``none``: ``j0``, ``j1``...). ``posture``: ``stand``,
+    ``crouch`` (hips at 0.58 m, trunk leaning 35 degrees, knees bent) or ``prone`` (lying face down,
+    legs stretched behind). ``rotations``: joints carry rotation channels (each bone turns towards
+    its child, the hips with the heading), with position channels only where a bone's length
+    changes. ``mirror``: X negated (a left-handed file)."""
     if layout not in LAYOUTS:
         raise ValueError(f"layout must be one of {LAYOUTS}")
     t, speed, heading = _profiles(spec, fps)
@@ -139,22 +191,20 @@ def synth_bvh(spec: ClipSpec, *, layout: str = "ground-root", up: str = "y", uni
         return np.concatenate([g, np.broadcast_to(np.asarray(h, dtype=float).reshape(-1, 1), (n, 1))], axis=1)
 
     bob = 0.015 * np.cos(4 * math.pi * phase) * np.minimum(speed / max(spec.walk_speed, 1e-9), 1.0)
-    world["Hips"] = at(ground, 0.0, 0.0, 0.93 + bob)
-    world["Spine"] = at(ground, 0.0, 0.0, 1.10 + bob)
-    world["Neck"] = at(ground, 0.0, 0.0, 1.48 + bob)
-    world["Head"] = at(ground, 0.02, 0.0, 1.58 + bob)
+    hips_h, lean = POSTURES[posture]
+    lean_r = math.radians(lean)
+    up_f, up_h = math.sin(lean_r), math.cos(lean_r)  # the trunk's direction: (forward, up)
+    world["Hips"] = at(ground, 0.0, 0.0, hips_h + bob)
+    for joint, along, ahead in (("Spine", 0.17, 0.0), ("Neck", 0.55, 0.0), ("Head", 0.65, 0.02)):
+        world[joint] = at(ground, along * up_f + ahead * up_h, 0.0, hips_h + along * up_h - ahead * up_f + bob)
     planted: dict[str, np.ndarray] = {}
     covered = (phase - spec.start_phase) * spec.walk_speed / CADENCE_HZ  # ground path so far
     still = speed < 1e-9
+    prone = posture == "prone"
 
-    def _spot(a: int, b: int, offset: float, lateral: float) -> np.ndarray:
-        """Where a foot is planted: under the body if it stands still in the plant, else where the
-        body is at mid-stance (the phase at which the foot is 0.3 cycles into its stance)."""
-        rest = np.flatnonzero(still[a:b])
-        if rest.size:
-            k = a + int(rest[0])
-            return ground[k] + left[k] * lateral
-        mid = math.floor(phase[a] + offset) + 0.3 - offset
+    def _spot_mid(mid: float, lateral: float) -> np.ndarray:
+        """Where the body is (on the ground, ``lateral`` to its left) when the gait is at phase ``mid``
+        (extrapolated along the first or last step beyond the clip's ends)."""
         s_mid = (mid - spec.start_phase) * spec.walk_speed / CADENCE_HZ
         k = int(np.clip(np.searchsorted(covered, s_mid), 1, n - 1))
         k0 = k - 1
@@ -164,17 +214,28 @@ def synth_bvh(spec: ClipSpec, *, layout: str = "ground-root", up: str = "y", uni
         h = heading[k0] + (heading[k] - heading[k0]) * min(max(u, 0.0), 1.0)
         return pos + np.array([-math.sin(h), math.cos(h)]) * lateral
 
+    def _spot(a: int, b: int, offset: float, lateral: float) -> np.ndarray:
+        """Where a foot is planted: under the body if it stands still in the plant, else where the
+        body is at mid-stance (the phase at which the foot is 0.3 cycles into its stance)."""
+        rest = np.flatnonzero(still[a:b])
+        if rest.size:
+            k = a + int(rest[0])
+            return ground[k] + left[k] * lateral
+        return _spot_mid(math.floor(phase[a] + offset) + 0.3 - offset, lateral)
+
     for side, sign, offset in (("L", 1.0, 0.0), ("R", -1.0, 0.5)):
-        world[f"Shoulder_{side}"] = at(ground, 0.0, sign * 0.18, 1.42 + bob)
-        world[f"UpperLeg_{side}"] = at(ground, 0.0, sign * width, 0.90 + bob)
+        world[f"Shoulder_{side}"] = at(ground, 0.49 * up_f, sign * 0.18, hips_h + 0.49 * up_h + bob)
+        world[f"UpperLeg_{side}"] = at(ground, 0.03 * up_f, sign * width, hips_h - 0.03 + bob)
         ideal = ground + left * sign * width
         stance = np.mod(phase + offset, 1.0) < 0.6 - 1e-9
-        stance |= speed < 1e-9  # standing still: both feet down
-        # A stance interval holds the foot where the ideal foot is in its middle.
+        stance |= still  # standing still: both feet down
         foot = np.zeros((n, 2))
         lift = np.zeros(n)
+        if prone:  # legs stretched out behind, feet dragged along on the floor
+            stance = np.ones(n, dtype=bool)
+            foot[:] = ideal - fwd * LEG_M * 1.95
         edges = np.flatnonzero(np.diff(np.concatenate([[0], stance.astype(np.int8), [0]])))
-        plants = list(zip(edges[::2], edges[1::2], strict=True))
+        plants = [] if prone else list(zip(edges[::2], edges[1::2], strict=True))
         spots = [_spot(a, b, offset, sign * width) for a, b in plants]
         for (a, b), spot in zip(plants, spots, strict=True):
             foot[a:b] = spot
@@ -182,22 +243,34 @@ def synth_bvh(spec: ClipSpec, *, layout: str = "ground-root", up: str = "y", uni
             u = _smoothstep((np.arange(b, a2) - (b - 1)) / (a2 - b + 1))
             foot[b:a2] = spots[k] + (spots[k + 1] - spots[k]) * u[:, None]
             lift[b:a2] = 0.12 * np.sin(math.pi * u)
-        if plants and plants[0][0] > 0:  # swinging into the first plant
-            foot[: plants[0][0]] = spots[0]
-            lift[: plants[0][0]] = 0.05
+        # Before the first plant and after the last the foot swings, from the plant before the clip
+        # and towards the one after it (the swing is the last 0.4 of the foot's cycle).
+        swing_u = _smoothstep(np.clip((np.mod(phase + offset, 1.0) - 0.6) / 0.4, 0.0, 1.0))
+        if plants and plants[0][0] > 0:
+            a0 = plants[0][0]
+            before = _spot_mid(math.floor(phase[a0] + offset) - 1 + 0.3 - offset, sign * width)
+            u = swing_u[:a0, None]
+            foot[:a0] = before + (spots[0] - before) * u
+            lift[:a0] = 0.12 * np.sin(math.pi * u[:, 0])
         if plants and plants[-1][1] < n:
-            foot[plants[-1][1]:] = spots[-1]
-            lift[plants[-1][1]:] = 0.05
-        if not plants:
+            b1 = plants[-1][1]
+            after = _spot_mid(math.floor(phase[plants[-1][0]] + offset) + 1 + 0.3 - offset, sign * width)
+            u = swing_u[b1:, None]
+            foot[b1:] = spots[-1] + (after - spots[-1]) * u
+            lift[b1:] = 0.12 * np.sin(math.pi * u[:, 0])
+        if not plants and not prone:
             foot[:] = ideal
             lift[:] = 0.05
-        planted[{"L": "left", "R": "right"}[side]] = stance if plants else np.zeros(n, dtype=bool)
-        ankle = np.concatenate([foot, (0.08 + lift)[:, None]], axis=1)
-        toe = np.concatenate([foot + fwd * 0.12, (0.02 + lift)[:, None]], axis=1)
+        planted[{"L": "left", "R": "right"}[side]] = stance if (plants or prone) else np.zeros(n, dtype=bool)
         hip = world[f"UpperLeg_{side}"]
-        knee = (hip + ankle) / 2
-        knee[:, :2] += fwd * 0.05
-        world[f"LowerLeg_{side}"] = knee
+        if prone:
+            ankle = np.concatenate([foot, np.full((n, 1), 0.10)], axis=1)
+            toe = np.concatenate([foot - fwd * 0.10, np.full((n, 1), 0.03)], axis=1)
+        else:
+            ankle = np.concatenate([foot, (0.08 + lift)[:, None]], axis=1)
+            toe = np.concatenate([foot + fwd * 0.12, (0.02 + lift)[:, None]], axis=1)
+        world[f"LowerLeg_{side}"] = _knee(hip, ankle, np.concatenate([fwd, np.zeros((n, 1))], axis=1),
+                                          -1.0 if prone else 1.0)
         world[f"Foot_{side}"] = ankle
         world[f"Toes_{side}"] = toe
     if noise_m > 0:
@@ -223,24 +296,50 @@ def synth_bvh(spec: ClipSpec, *, layout: str = "ground-root", up: str = "y", uni
 
     rename = _NAMES[names]
     file_pos = {k: to_file(v) for k, v in world.items()}
+    if mirror:  # a left-handed file: X negated
+        for v in file_pos.values():
+            v[:, 0] *= -1.0
     lines = ["HIERARCHY"]
     columns: list[np.ndarray] = []
     children: dict[str | None, list[str]] = {}
     for name, parent in tree:
         children.setdefault(parent, []).append(name)
+    rot: dict[str, np.ndarray] = {}
+    if rotations:
+        yaw = _rotation(axes[2], heading - heading[0])
+        for name, _parent in tree:
+            kids = children.get(name, [])
+            rot[name] = yaw
+            if len(kids) == 1:  # the bone turns to its child: the child's offset stays put in its frame
+                d = file_pos[kids[0]] - file_pos[name]
+                d = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+                rot[name] = _swing(np.einsum("nij,j->ni", yaw, d[0]), d) @ yaw
 
     def emit(name: str, parent: str | None, depth: int) -> None:
         pad = "\t" * depth
         local = file_pos[name] - (file_pos[parent] if parent else 0.0)
         lines.append(f"{pad}{'ROOT' if parent is None else 'JOINT'} {rename.get(name, name)}")
         lines.append(pad + "{")
-        lines.append(f"{pad}\tOFFSET {local[0, 0]:.6f} {local[0, 1]:.6f} {local[0, 2]:.6f}")
-        if parent is None:
-            lines.append(f"{pad}\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation")
-            columns.append(np.concatenate([local, np.zeros((n, 3))], axis=1))
+        if rotations:  # local translation and rotation in the parent's frame
+            frame = rot[parent] if parent else np.repeat(np.eye(3)[None], n, axis=0)
+            local = np.einsum("nji,nj->ni", frame, local)
+            angles = _euler_zxy(np.einsum("nji,njk->nik", frame, rot[name]))
+            moves = parent is None or float(np.ptp(local, axis=0).max()) > 1e-6
+            lines.append(f"{pad}\tOFFSET {local[0, 0]:.6f} {local[0, 1]:.6f} {local[0, 2]:.6f}")
+            if moves:
+                lines.append(f"{pad}\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation")
+                columns.append(np.concatenate([local, angles], axis=1))
+            else:
+                lines.append(f"{pad}\tCHANNELS 3 Zrotation Xrotation Yrotation")
+                columns.append(angles)
         else:
-            lines.append(f"{pad}\tCHANNELS 3 Xposition Yposition Zposition")
-            columns.append(local)
+            lines.append(f"{pad}\tOFFSET {local[0, 0]:.6f} {local[0, 1]:.6f} {local[0, 2]:.6f}")
+            if parent is None:
+                lines.append(f"{pad}\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation")
+                columns.append(np.concatenate([local, np.zeros((n, 3))], axis=1))
+            else:
+                lines.append(f"{pad}\tCHANNELS 3 Xposition Yposition Zposition")
+                columns.append(local)
         kids = children.get(name, [])
         for kid in kids:
             emit(kid, name, depth + 1)
@@ -251,7 +350,7 @@ def synth_bvh(spec: ClipSpec, *, layout: str = "ground-root", up: str = "y", uni
     emit(tree[0][0], None, 0)
     data = np.concatenate(columns, axis=1)
     lines += ["MOTION", f"Frames: {n}", f"Frame Time: {1.0 / fps:.8f}"]
-    lines += [" ".join(f"{v:.5f}" for v in row) for row in data]
+    lines += [" ".join(f"{v:.6f}" for v in row) for row in data]
     steps = np.linalg.norm(np.diff(ground, axis=0), axis=1)
     d = ground[-1] - ground[0]
     h0 = heading[0]
@@ -263,9 +362,21 @@ def synth_bvh(spec: ClipSpec, *, layout: str = "ground-root", up: str = "y", uni
 _MIXAMO = {"Shoulder_L": "LeftShoulder", "Shoulder_R": "RightShoulder", "UpperLeg_L": "LeftUpLeg",
            "UpperLeg_R": "RightUpLeg", "LowerLeg_L": "LeftLeg", "LowerLeg_R": "RightLeg", "Foot_L": "LeftFoot",
            "Foot_R": "RightFoot", "Toes_L": "LeftToeBase", "Toes_R": "RightToeBase"}
+_JOINTS = ("joint_Root", "Hips", "Spine", "Neck", "Head", *_MIXAMO)
+_BIPED = {"joint_Root": "Bip01", "Hips": "Bip01 Pelvis", "Spine": "Bip01 Spine", "Neck": "Bip01 Neck",
+          "Head": "Bip01 Head", **{k: "Bip01 " + v for k, v in {
+              "Shoulder_L": "L Clavicle", "Shoulder_R": "R Clavicle", "UpperLeg_L": "L Thigh", "UpperLeg_R": "R Thigh",
+              "LowerLeg_L": "L Calf", "LowerLeg_R": "R Calf", "Foot_L": "L Foot", "Foot_R": "R Foot",
+              "Toes_L": "L Toe0", "Toes_R": "R Toe0"}.items()}}
+_LOWER = {"Hips": "pelvis", "Spine": "spine_01", "Neck": "neck_01", "Head": "head", "Shoulder_L": "l_clavicle",
+          "Shoulder_R": "r_clavicle", "UpperLeg_L": "l_thigh", "UpperLeg_R": "r_thigh", "LowerLeg_L": "l_calf",
+          "LowerLeg_R": "r_calf", "Foot_L": "l_foot", "Foot_R": "r_foot", "Toes_L": "l_ball", "Toes_R": "r_ball"}
 _NAMES: dict[str, dict[str, str]] = {
-    "mixamorig": {k: f"mixamorig:{_MIXAMO.get(k, k)}" for k in
-                  ("Hips", "Spine", "Neck", "Head", *_MIXAMO)},
+    "mixamorig": {k: f"mixamorig:{_MIXAMO.get(k, k)}" for k in ("Hips", "Spine", "Neck", "Head", *_MIXAMO)},
+    "character1": {k: f"Character1_{_MIXAMO.get(k, k)}" for k in _JOINTS},
     "bandai": {},
     "mixamo": _MIXAMO,
+    "biped": _BIPED,
+    "lower": _LOWER,
+    "none": {k: f"j{i}" for i, k in enumerate(_JOINTS)},
 }
