@@ -576,7 +576,18 @@ def _measure(paths: list[Path], fmt: MeasureFormat, plot: Path | None, unit_scal
             files.append(p)
         else:
             raise UsageError(f"{p}: no such file or folder")
-    results = [measure(f, unit_scale=unit_scale, up=up, root=root) for f in files]
+    from toolkit.mocap import BvhError
+
+    results = []
+    unreadable = 0
+    for f in files:  # one unreadable file does not hold back the others
+        try:
+            results.append(measure(f, unit_scale=unit_scale, up=up, root=root))
+        except (BvhError, OSError) as exc:
+            if len(files) == 1:
+                raise
+            unreadable += 1
+            typer.echo(comment(f"locomo: error: {exc}"), err=True)
     for r in results:
         for w in r.warnings:
             typer.echo(comment(f"locomo: warning: {r.file}: {w}"), err=True)
@@ -590,11 +601,11 @@ def _measure(paths: list[Path], fmt: MeasureFormat, plot: Path | None, unit_scal
             typer.echo(comment(f"{r.file}: {r.kind.value}, {r.frames} frames at {r.fps:g} fps ({r.duration_s:.2f} s), "
                                f"unit {r.unit} ({r.unit_scale:.6g} m), {r.up} up, root motion on "
                                f"{r.root_joint} ({r.layout.value}); confidence {conf}"))
-            typer.echo(f"  distance {r.distance_m:.2f} m, displacement forward {r.displacement_m[0]:+.2f} left "
-                       f"{r.displacement_m[1]:+.2f} m, speed {r.speed_mps:.2f} m/s (start {r.start_speed_mps:.2f}, "
+            typer.echo(f"  distance {r.distance_m:.2f} m, displacement forward {_signed(r.displacement_m[0], 2)} left "
+                       f"{_signed(r.displacement_m[1], 2)} m, speed {r.speed_mps:.2f} m/s (start {r.start_speed_mps:.2f}, "
                        f"end {r.end_speed_mps:.2f})")
-            typer.echo(f"  heading change {r.heading_change_deg:+.1f} deg, travel direction "
-                       f"{r.travel_direction_deg:+.1f} deg (at the end {r.end_direction_deg:+.1f}), space "
+            typer.echo(f"  heading change {_signed(r.heading_change_deg)} deg, travel direction "
+                       f"{_signed(r.travel_direction_deg)} deg (at the end {_signed(r.end_direction_deg)}), space "
                        f"{r.space_m:.2f} m, loop {'yes' if r.loop else 'no'}, stature {r.stature_m:.2f} m")
             feet = "; ".join(f"{k} " + ", ".join(f"{a:.2f}-{b:.2f}" for a, b in v) for k, v in r.contacts.items())
             typer.echo(f"  planted: {feet or '-'}; entry foot {r.entry_foot or '-'}, exit foot {r.exit_foot or '-'}")
@@ -603,27 +614,38 @@ def _measure(paths: list[Path], fmt: MeasureFormat, plot: Path | None, unit_scal
 
         plot_measure(results, plot)
         typer.echo(f"wrote {plot}", err=True)
-    return 0
+    return 1 if unreadable else 0
+
+
+def _signed(value: float, digits: int = 1) -> str:
+    """``value`` with its sign, a rounded-away negative zero written +0."""
+    return f"{round(value, digits) + 0.0:+.{digits}f}"
 
 
 def _up_axis(value: str | None) -> str | None:
-    if value is not None and value.lower() not in ("x", "y", "z"):
-        raise typer.BadParameter(f"must be x, y or z, not {value!r}")
-    return value
+    from toolkit.errors import UsageError
+    from toolkit.mocap.measure import check_up
+
+    try:
+        return None if value is None else check_up(value, subject="")
+    except UsageError as exc:
+        raise typer.BadParameter(str(exc)) from None
 
 
 def _unit_scale(value: float | None) -> float | None:
-    import math
+    from toolkit.errors import UsageError
+    from toolkit.mocap.measure import check_unit_scale
 
-    if value is not None and not (math.isfinite(value) and value > 0):
-        raise typer.BadParameter(f"must be a finite number above 0, not {value!r}")
-    return value
+    try:
+        return None if value is None else check_unit_scale(value, subject="")
+    except UsageError as exc:
+        raise typer.BadParameter(str(exc)) from None
 
 
 _UNIT_SCALE_OPT = typer.Option(None, "--unit-scale", callback=_unit_scale, help="Metres per file unit (default: "
                                "the unit among m, cm, mm, inch and CMU's that gives a human stature).")
-_MOCAP_UP_OPT = typer.Option(None, "--up", callback=_up_axis, help="Up axis x, y or z (default: the axis of the "
-                             "head over the feet).")
+_MOCAP_UP_OPT = typer.Option(None, "--up", callback=_up_axis, help="Up axis x, y, z, -x, -y or -z (default: the "
+                             "axis of the head over the feet; of a lying body, out of its plane).")
 _ROOT_OPT = typer.Option(None, "--root", help="The joint that carries the root motion (default: a ground root "
                          "that travels, else the hips).")
 
@@ -647,7 +669,7 @@ def measure_cmd(
     raise typer.Exit(code)
 
 
-def _scaffold(folder: Path, output: Path, force: bool) -> int:
+def _scaffold(folder: Path, output: Path, force: bool, up: str | None, unit_scale: float | None) -> int:
     from toolkit.errors import UsageError
     from toolkit.io import write_text_atomic
     from toolkit.mocap.scaffold import comment, scaffold
@@ -656,7 +678,7 @@ def _scaffold(folder: Path, output: Path, force: bool) -> int:
         raise UsageError(f"{output} exists; give --force to replace it")
     if output.is_dir():
         raise UsageError(f"{output} is a folder; give the file to write")
-    draft = scaffold(folder, output)
+    draft = scaffold(folder, output, up=up, unit_scale=unit_scale)
     write_text_atomic(output, draft.text)
     for note in draft.notes:
         typer.echo(comment(f"{output}: {note.severity.value} scaffold: {note.message}"))
@@ -673,12 +695,16 @@ def scaffold_cmd(
     folder: Path = typer.Argument(..., help="Folder of BVH clips (searched recursively)."),
     output: Path = typer.Option(..., "--output", "-o", help="The animation set to write (sources relative to it)."),
     force: bool = typer.Option(False, "--force", help="Replace the output if it exists."),
+    unit_scale: float | None = _UNIT_SCALE_OPT,
+    up: str | None = _MOCAP_UP_OPT,
 ) -> None:
     """Draft an animation set from a folder of clips: measure, place by kind, validate, say what is missing.
 
+    --up and --unit-scale say what every clip holds; they are written into each clip's entry (a clip's
+    entry can also say root:). A clip that cannot be read is left out with an error note.
     Exit 0: written, no errors; 1: written, with errors to fix (missing clips); 2: not written.
     """
-    code = _guarded(ctx, lambda: _scaffold(folder, output, force))
+    code = _guarded(ctx, lambda: _scaffold(folder, output, force, up, unit_scale))
     raise typer.Exit(code)
 
 

@@ -136,6 +136,10 @@ class ClipInfo:
     source: str | None
     path: Path
     suppress: tuple[str, ...] = ()
+    up: str | None = None
+    """Measuring overrides of the source: up axis, metres per unit, root-motion joint."""
+    unit_scale: float | None = None
+    root: str | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -266,7 +270,8 @@ def build(data: Mapping[str, Any], file: str = "", default_name: str = "animset"
     )
     clips = {
         name: ClipInfo(name=name, duration=float(c["duration"]), loop=bool(c.get("loop", False)),
-                       source=c.get("source"), path=("clips", name), suppress=_rules(c))
+                       source=c.get("source"), path=("clips", name), suppress=_rules(c), up=c.get("up"),
+                       unit_scale=c.get("unit_scale"), root=c.get("root"))
         for name, c in data["clips"].items()
     }
     settings_data = data.get("settings", {})

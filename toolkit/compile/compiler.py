@@ -117,6 +117,7 @@ def compile_animset(animset: AnimSet, source_bytes: bytes, source_name: str,
         "progress": np.tile(np.linspace(0.0, 1.0, CURVE_SAMPLES), (m, 1)),
     }
     if folder is not None:  # root-motion curves measured from the clips' motion capture
+        from ..errors import UsageError
         from ..mocap import BvhError, measure_cached
 
         for c, name in enumerate(clip_names):
@@ -124,8 +125,9 @@ def compile_animset(animset: AnimSet, source_bytes: bytes, source_name: str,
             if not source:
                 continue
             try:
-                measured = measure_cached(str((Path(folder) / source).resolve()))
-            except (BvhError, OSError):
+                info = animset.clips[name]
+                measured = measure_cached(str((Path(folder) / source).resolve()), info.up, info.unit_scale, info.root)
+            except (BvhError, OSError, UsageError):
                 continue  # the validator reports it (M002)
             cl["has_curve"][c] = 1
             cl["progress"][c] = measured.progress

@@ -376,16 +376,17 @@ _GROUND = {0: (1, 2), 1: (2, 0), 2: (0, 1)}
 UP_AXES = ("x", "y", "z", "-x", "-y", "-z")
 
 
-def check_up(up: str) -> str:
-    """``up`` as one of :data:`UP_AXES` (lower case), else a usage error."""
+def check_up(up: str, subject: str = "up axis ") -> str:
+    """``up`` as one of :data:`UP_AXES` (lower case), else a usage error (``subject`` starts its message)."""
     if up.lower() not in UP_AXES:
-        raise UsageError(f"up axis must be one of {', '.join(UP_AXES)}, not {up!r}")
+        raise UsageError(f"{subject}must be one of {', '.join(UP_AXES)}, not {up!r}")
     return up.lower()
 
 
-def check_unit_scale(unit_scale: float) -> float:
+def check_unit_scale(unit_scale: float, subject: str = "unit scale ") -> float:
+    """``unit_scale`` (metres per file unit) if finite and above 0, else a usage error."""
     if not (math.isfinite(unit_scale) and unit_scale > 0):
-        raise UsageError(f"unit scale must be a finite number above 0, not {unit_scale!r}")
+        raise UsageError(f"{subject}must be a finite number above 0, not {unit_scale!r}")
     return float(unit_scale)
 
 

@@ -110,7 +110,7 @@ def measure_entries_yaml(results: list[Measurement], relative_to: Path) -> str:
              _dump({"clips": clips}).rstrip("\n")]
     for name, r in zip(names, results, strict=True):
         lines.append(comment(f"# {name}: {r.kind.value}, space {r.space_m:.2f} m, speed {r.speed_mps:.2f} m/s, turn "
-                             f"{r.heading_change_deg:+.0f} deg, direction {r.travel_direction_deg:+.0f} deg, "
+                             f"{_angle(r.heading_change_deg):+d} deg, direction {_angle(r.travel_direction_deg):+d} deg, "
                              f"entry foot {r.entry_foot or '-'}, exit foot {r.exit_foot or '-'}"))
     return "\n".join(lines) + "\n"
 
@@ -167,8 +167,8 @@ def _change(name: str) -> tuple[str, str] | None:
     return (m.group(1), m.group(2)) if m else None
 
 
-def build(measured: list[tuple[str, Measurement]], output: Path) -> tuple[dict[str, Any], dict[str, ClipKind],
-                                                                          list[Note]]:
+def build(measured: list[tuple[str, Measurement]], output: Path,
+          overrides: dict[str, Any] | None = None) -> tuple[dict[str, Any], dict[str, ClipKind], list[Note]]:
     """The draft set (as data) for named measurements, the role of each clip, and the notes.
 
     Clips are grouped into stances by a stance word in their names (``crouch``, ``prone``, ``kneel``;
@@ -302,7 +302,8 @@ def build(measured: list[tuple[str, Measurement]], output: Path) -> tuple[dict[s
     doc["clips"] = {name: {"duration": round(m.duration_s, 4),
                            **({"loop": True} if m.kind in (MotionKind.LOOP, MotionKind.IDLE) and
                               _change(name) is None else {}),
-                           "source": source_path(Path(m.file), output.parent)} for name, m in measured}
+                           "source": source_path(Path(m.file), output.parent), **(overrides or {})}
+                    for name, m in measured}
     return doc, roles, notes
 
 
@@ -316,30 +317,56 @@ def bvh_files(folder: Path) -> list[Path]:
     return files
 
 
-def scaffold(folder: Path, output: Path, measure: Callable[[Path], Measurement] | None = None) -> Draft:
+def scaffold(folder: Path, output: Path, measure: Callable[[Path], Measurement] | None = None,
+             up: str | None = None, unit_scale: float | None = None) -> Draft:
     """Measure every clip under ``folder`` and draft the set that ``output`` will hold; validate it.
 
     ``measure`` measures one file (default: the cached measurement the validator also uses, so that
-    its M001 check compares against the same figures). Nothing is written here.
+    its M001 check compares against the same figures). ``up`` and ``unit_scale`` say what every clip
+    holds (as ``locomo measure``'s options); they are written into each clip's entry, where the
+    validator measures with them too. A file that cannot be measured is left out with an error note.
+    Nothing is written here.
     """
     from ..validate import validate_text
     from ..validate.config import find_config, load_config
-    from . import measure_cached
+    from . import BvhError, measure_cached
+    from .measure import check_unit_scale, check_up
 
     files = bvh_files(folder)
     if output.resolve() in {f.resolve() for f in files}:
         raise UsageError(f"{output} is one of the clips to measure; write the set elsewhere")
+    overrides: dict[str, Any] = {}
+    if up is not None:
+        overrides["up"] = check_up(up)
+    if unit_scale is not None:
+        overrides["unit_scale"] = check_unit_scale(unit_scale)
     names = clip_names(files)
     # Resolved paths, as the validator's M rules measure them: its pass then finds every clip cached.
-    measure_one = measure or (lambda p: measure_cached(str(p.resolve())))
-    measured = [(name, measure_one(f)) for name, f in zip(names, files, strict=True)]
-    doc, roles, notes = build(measured, output)
+    measure_one = measure or (lambda p: measure_cached(str(p.resolve()), overrides.get("up"),
+                                                       overrides.get("unit_scale")))
+    measured: list[tuple[str, Measurement]] = []
+    unread: list[Note] = []
+    for name, f in zip(names, files, strict=True):
+        try:
+            measured.append((name, measure_one(f)))
+        except (BvhError, OSError) as exc:
+            unread.append(Note(Severity.ERROR, f"clip '{name}' left out: {exc}", name))
+    doc, roles, notes = build(measured, output, overrides)
+    notes = unread + notes
+    folder_r, out_r = folder.resolve(), output.resolve().parent
+    outside = out_r != folder_r and out_r not in folder_r.parents
     header = (f"# Draft animation set scaffolded by `locomo scaffold` from {len(files)} clips.\n"
               "# Figures are measured from the motion capture; check the feet, spaces and angles by hand.\n")
     text = header + _dump(doc)
     found = find_config(output.parent) if output.parent.exists() else None
     config = load_config(found) if found else None
     findings = list(validate_text(text, str(output), config).findings)
+    if outside and not (config is not None and config.allow_sources_outside):
+        # One note says it for every clip (the validator's M003 on each source would repeat it).
+        notes.insert(0, Note(Severity.ERROR, f"the set is not in or above {folder}: every source leaves the set's "
+                             f"folder (M003); write the set in or above {folder}, or set allow_sources_outside = "
+                             "true in the project's [tool.locomo]"))
+        findings = [f for f in findings if f.rule != "M003"]
     bare = [st for st in doc["stances"].values() if not st["idle"]]
     if bare:
         # The schema error (no idle) holds back every other check; run them on the draft with a
@@ -351,5 +378,5 @@ def scaffold(folder: Path, output: Path, measure: Callable[[Path], Measurement] 
         probe = header + _dump(doc)
         more = [f for f in validate_text(probe, str(output), config).findings
                 if stand_in not in f.message and f.rule not in ("S001", "S002")]
-        findings = [f for f in findings if f.rule != "S002"] + more
+        findings = [f for f in findings if f.rule != "S002"] + [f for f in more if not (outside and f.rule == "M003")]
     return Draft(text, output, roles, notes, findings)

@@ -8,12 +8,15 @@ M001 measured-mismatch — the hand-tweaked space of a start, stop, turn, stance
     figure by more than ``settings.measure_tolerance`` (a fraction; 0.25) or
     ``settings.measure_turn_tolerance_deg`` (20; angles compared round the circle, so 180 and -179
     agree). Reported at the hand value's line (warning).
-M002 source-unreadable — the source file is missing or is not a readable BVH file.
+M002 source-unreadable — the source file is missing or is not a readable BVH file (or has no joint of
+    the clip's ``root:`` name).
 M003 source-outside — the source path leaves the animation set's folder (through ``..`` or a link);
     allowed only with ``allow_sources_outside = true`` in the project configuration.
 M004 measured-uncertain — the source's up axis, unit or root layout could not be read with
     confidence (``locomo measure`` says why); the figures M001 compares against may be off.
-    Reported at the source's line (warning).
+    Reported at the source's line (warning). The clip's entry can say what the file holds:
+    ``up:`` (``x``, ``y``, ``z``, ``-x``, ``-y``, ``-z``), ``unit_scale:`` (metres per unit) and
+    ``root:`` (the joint carrying the root motion); what it says is not doubted.
 """
 
 from __future__ import annotations
@@ -37,6 +40,7 @@ def check(ctx: Context) -> Iterator[Finding]:
     sourced = {name: info for name, info in a.clips.items() if info.source}
     if not sourced:
         return
+    from ...errors import UsageError
     from ...mocap import BvhError, measure_cached  # numpy and the BVH reader only when a clip has a source
 
     folder = Path(ctx.doc.file).resolve().parent
@@ -50,8 +54,8 @@ def check(ctx: Context) -> Iterator[Finding]:
                               "[tool.locomo]", where, clip=name)
             continue
         try:
-            measured[name] = measure_cached(str(path))
-        except (BvhError, OSError) as exc:
+            measured[name] = measure_cached(str(path), info.up, info.unit_scale, info.root)
+        except (BvhError, OSError, UsageError) as exc:  # UsageError: a root joint the file does not have
             yield ctx.finding(UNREADABLE, f"source of clip '{name}' cannot be measured: {exc}", where, clip=name)
             continue
         for doubt in measured[name].warnings:
