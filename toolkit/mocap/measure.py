@@ -425,8 +425,14 @@ def _up_axis(P: np.ndarray, roles: _Roles, fps: float, warnings: list[str]) -> t
                 norm = float(np.linalg.norm(u))
                 return float(np.abs(steps @ (u / norm)).sum()) if norm > 0 else 0.0
 
-            if along(v) > max(2.0 * along(n), 0.2 * roles.leg_m):
-                v, what = n, "the plane of a lying body (face down), across its travel"
+            unit_v = v / max(float(np.linalg.norm(v)), 1e-12)
+            lengthwise = float(np.mean([np.abs(d @ unit_v) / np.maximum(np.linalg.norm(d, axis=1), 1e-12)
+                                        for d in (P[:, f[-1], :] - P[:, f[0], :] for f in roles.feet.values())]))
+            moves = max(along(v), along(n)) > 0.2 * roles.leg_m
+            if (moves and along(v) > 2.0 * along(n)) or (not moves and lengthwise > 0.7):
+                # Moving: along its length (a crawl). Still: feet pointing along the body (toes
+                # stretched behind), not across it as a standing or kneeling body's feet do.
+                v, what = n, "the plane of a lying body (face down)"
     else:
         lowest = P[:, roles.body, :].min(axis=1)
         v = (P[:, roles.hips, :] - lowest).mean(axis=0)
@@ -438,17 +444,18 @@ def _up_axis(P: np.ndarray, roles: _Roles, fps: float, warnings: list[str]) -> t
         confidence = min(confidence, 0.6 if what.startswith("the plane") else 0.5)
     name = ("-" if v[axis] < 0 else "") + "xyz"[axis]
     if confidence < CONFIDENT:
-        warnings.append(f"up axis {name} is uncertain (confidence {confidence:.2f}, from {what}); {_OVERRIDE % 'up'}")
+        warnings.append(f"up axis {name} is uncertain (confidence {confidence:.2f}, from {what}); {_override('up')}")
     return name, confidence
 
 
-_OVERRIDE = ("if it is wrong, give %s: with `locomo measure` as an option (--up, --unit-scale, --root), in a set as a "
-             "key of the clip's entry under clips:")
+def _override(key: str) -> str:
+    """How to say what a file holds when it is read wrong: an option of measure/scaffold, a key in a set."""
+    return f"if it is wrong, say so: --{key.replace('_', '-')} to locomo measure, {key}: on the clip's entry in a set"
 
 
 def _unit(stature_file: float, warnings: list[str]) -> tuple[str, float, float]:
     if not stature_file > 0:
-        warnings.append(f"the body has no height; unit taken as metres ({_OVERRIDE % 'unit_scale'})")
+        warnings.append(f"the body has no height; unit taken as metres ({_override('unit_scale')})")
         return "m", 1.0, 0.0
     off = sorted((abs(math.log(stature_file * scale / STATURE_M)), name) for name, scale in UNITS.items())
     (best, name), (second, _) = off[0], off[1]
@@ -456,12 +463,12 @@ def _unit(stature_file: float, warnings: list[str]) -> tuple[str, float, float]:
     if not 1.2 <= implied <= 2.2:
         scale = STATURE_M / stature_file
         warnings.append(f"no known unit gives a human stature (metres would make it {stature_file:.3g} m); "
-                        f"scaled to {STATURE_M} m ({scale:.4g} m per unit; {_OVERRIDE % 'unit_scale'})")
+                        f"scaled to {STATURE_M} m ({scale:.4g} m per unit; {_override('unit_scale')})")
         return "fitted", scale, 0.0
     confidence = 1.0 - best / (best + second) if best + second > 0 else 1.0
     if confidence < CONFIDENT:
         warnings.append(f"unit {name} is uncertain (stature {implied:.2f} m, confidence {confidence:.2f}); "
-                        f"{_OVERRIDE % 'unit_scale'}")
+                        f"{_override('unit_scale')}")
     return name, UNITS[name], confidence
 
 
@@ -517,7 +524,7 @@ def _layout(motion: Motion, P: np.ndarray, roles: _Roles, ground: list[int], up:
     if share <= 0.1:
         return RootLayout.HIPS, hips, 1.0 - share
     warnings.append(f"root '{motion.joints[root].name}' travels {share:.0%} as far as the hips; the track "
-                    f"is taken on the hips ({_OVERRIDE % 'root'})")
+                    f"is taken on the hips ({_override('root')})")
     return RootLayout.HIPS, hips, 0.5
 
 
