@@ -209,7 +209,7 @@ def test_feet_contacts_follow_the_generated_plants():
         got = np.zeros(n, dtype=bool)
         for a, b in m.contacts[side]:
             got[int(round(a * (n - 1))): int(round(b * (n - 1))) + 1] = True
-        assert (got == s.planted[side]).mean() > 0.95, side
+        assert (got == s.planted[side]).mean() > 0.99, side
 
 
 def test_entry_and_exit_feet_are_read_from_the_contacts():
@@ -297,7 +297,11 @@ def test_kind_rules(figures, kind):
 def test_kinds_map_onto_the_shared_clip_kinds():
     assert MotionKind.START.clip_kind is ClipKind.PRETRANSFER and MotionKind.STOP.clip_kind is ClipKind.POSTTRANSFER
     assert MotionKind.MOVING_TURN.clip_kind is ClipKind.POSTTRANSFER and MotionKind.STEP.clip_kind is ClipKind.DIRECT
-    assert {k.clip_kind for k in MotionKind} <= set(ClipKind)
+    assert {k: k.clip_kind for k in MotionKind} == {
+        MotionKind.IDLE: ClipKind.IDLE, MotionKind.TURN: ClipKind.DIRECT, MotionKind.LOOP: ClipKind.LOOP,
+        MotionKind.MOVING_TURN: ClipKind.POSTTRANSFER, MotionKind.START: ClipKind.PRETRANSFER,
+        MotionKind.STOP: ClipKind.POSTTRANSFER, MotionKind.STEP: ClipKind.DIRECT,
+        MotionKind.START_STOP: ClipKind.UNUSED, MotionKind.MOVE: ClipKind.UNUSED}
 
 
 try:
@@ -733,3 +737,227 @@ def test_compiled_tables_carry_the_measured_root_curve_and_the_executor_follows_
     batch = BatchExecutor(tables).run([plan], [(10.0, 0.0)])
     assert batch.frames[0] == len(sim.frames)
     assert batch.metrics[0]["distance_m"] == pytest.approx(sim.metrics["distance_m"], abs=1e-9)
+
+
+# -- second wave (review of issue 19): each test failed before its fix --------------------------------------
+
+
+def test_a_clip_shorter_than_the_smoothing_window_is_measured():
+    s, m = measured(ClipSpec((Phase(0.05, 1.3, 1.3),)), fps=120.0)  # 7 frames, smoothing over 12
+    assert m.frames == 7 and len(m.speed_profile) == 7
+    assert m.distance_m == pytest.approx(s.distance_m, rel=0.02)
+
+
+def test_scaffold_of_a_folder_with_a_short_clip_writes_the_set(tmp_path):
+    folder = clip_folder(tmp_path, {"idle": idle(), "blip": ClipSpec((Phase(0.05, 1.3, 1.3),))}, fps=120.0)
+    result = run("scaffold", str(folder), "-o", str(tmp_path / "set.yaml"))
+    assert result.exit_code in (0, 1) and (tmp_path / "set.yaml").is_file(), result.output
+
+
+NAMING = ["bandai", "mixamo", "mixamorig", "character1", "biped", "lower", "none"]
+
+
+@pytest.mark.parametrize("names", NAMING)
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_the_skeleton_is_read_from_its_structure_in_any_naming(names, layout):
+    # Biped (Bip01 L Thigh), Character1_LeftFoot, l_foot and names that say nothing of sides.
+    s, m = measured(moving_turn(90, speed=1.3), names=names, layout=layout, up="y", unit_m=0.01)
+    assert (m.up, m.unit, m.kind, m.warnings) == ("y", "cm", MotionKind.MOVING_TURN, [])
+    assert m.heading_change_deg == pytest.approx(90, abs=1.0)
+    assert m.distance_m == pytest.approx(s.distance_m, rel=0.01)
+    assert m.entry_foot is not None and m.contacts["left"] and m.contacts["right"]
+
+
+@pytest.mark.parametrize("names", NAMING)
+def test_left_and_right_are_told_apart_in_any_naming(names):
+    from dataclasses import replace
+
+    _, left = measured(stop(), names=names)
+    _, right = measured(replace(stop(), start_phase=0.5), names=names)
+    assert (left.entry_foot, right.entry_foot) == ("left", "right")
+
+
+def test_a_biped_walk_on_a_ground_root_is_not_an_idle():
+    s, m = measured(walk_loop(cycles=5), names="biped", layout="static-root", up="y", unit_m=0.01)
+    assert (m.up, m.unit, m.kind, m.root_joint) == ("y", "cm", MotionKind.LOOP, "Bip01 Pelvis")
+    assert m.distance_m == pytest.approx(s.distance_m, rel=0.01)
+
+
+@pytest.mark.parametrize("posture", ["crouch", "prone"])
+@pytest.mark.parametrize("up", ["y", "z"])
+@pytest.mark.parametrize("name, spec, kind", [("loop", walk_loop(speed=0.8), MotionKind.LOOP),
+                                              ("idle", idle(), MotionKind.IDLE),
+                                              ("stop", stop(0.8), MotionKind.STOP),
+                                              ("start", start(0.8, turn_deg=90), MotionKind.START)])
+def test_crouched_and_prone_clips_read_their_unit_from_the_bones(posture, up, name, spec, kind):
+    # Heights say nothing of the unit of a crouched or lying body; its bones' lengths do.
+    s, m = measured(spec, posture=posture, up=up, unit_m=0.01, fps=60.0, noise_m=0.001)
+    assert (m.up, m.unit, m.kind) == (up, "cm", kind)
+    assert m.stature_m == pytest.approx(1.96, abs=0.05)  # the generated body's bones
+    if s.distance_m > 0:
+        assert m.distance_m == pytest.approx(s.distance_m, rel=0.02)
+    assert m.heading_change_deg == pytest.approx(s.heading_change_deg, abs=2.0)
+    # A standing body is read as upright with confidence; a lying one says its up axis is a guess.
+    assert (m.confidence["up"] >= 0.75) == (posture == "crouch")
+
+
+@pytest.mark.parametrize("fps, noise", [(120.0, 0.002), (240.0, 0.001), (30.0, 0.001)])
+def test_a_loop_with_mocap_jitter_is_a_loop(fps, noise):
+    kinds = {measured(walk_loop(), fps=fps, noise_m=noise, seed=seed)[1].kind for seed in range(6)}
+    assert kinds == {MotionKind.LOOP}
+
+
+def test_a_clip_that_speeds_up_is_not_a_loop():
+    _, m = measured(ClipSpec((Phase(2.0, 1.3, 1.3), Phase(1.0, 1.3, 2.0))))
+    assert not m.loop and m.kind is MotionKind.MOVE
+
+
+@pytest.mark.parametrize("fps", [30.0, 60.0, 100.0, 240.0])
+def test_generated_feet_stay_within_a_legs_reach_and_a_perfect_loop_is_a_loop(fps):
+    s = synth_bvh(walk_loop(), fps=fps)
+    motion = parse_bvh(s.text)
+    P = motion.world_positions() * 0.01
+    hips = P[:, motion.index("Hips")]
+    for foot in ("Foot_L", "Foot_R"):
+        apart = P[:, motion.index(foot)] - hips
+        assert np.linalg.norm(apart[:, [0, 2]], axis=1).max() < 0.5  # was 1.0-1.3 m after the last plant
+    assert measure_motion(motion).kind is MotionKind.LOOP
+
+
+@pytest.mark.parametrize("spec", [walk_loop(), start(turn_deg=60), moving_turn(90), stop()],
+                         ids=["loop", "start", "moving-turn", "stop"])
+@pytest.mark.parametrize("up", ["y", "z"])
+def test_rotation_driven_clips_place_every_joint_as_the_position_driven_ones(spec, up):
+    flat = parse_bvh(synth_bvh(spec, up=up, fps=60.0).text)
+    turned = parse_bvh(synth_bvh(spec, up=up, fps=60.0, rotations=True).text)
+    rotating = [j.name for j in turned.joints if any(c.endswith("rotation") for c in j.channels)]
+    assert len(rotating) == 15 and turned.frames > 60
+    assert np.abs(turned.data[:, turned.channel_index[turned.index("Hips")]]).max() > 1.0  # rotates for real
+    assert np.abs(turned.world_positions() - flat.world_positions()).max() < 1e-3  # cm, every joint, every frame
+    a, b = measure_motion(flat), measure_motion(turned)
+    assert (a.kind, a.distance_m, a.heading_change_deg, a.contacts) == (b.kind, b.distance_m, b.heading_change_deg,
+                                                                        b.contacts)
+
+
+def test_a_mirrored_file_is_measured_mirrored_back_with_a_warning():
+    _, plain = measured(start(turn_deg=60))
+    _, mirrored = measured(start(turn_deg=60), mirror=True)
+    assert mirrored.heading_change_deg == pytest.approx(plain.heading_change_deg, abs=0.5)
+    assert mirrored.travel_direction_deg == pytest.approx(plain.travel_direction_deg, abs=0.5)
+    assert mirrored.end_direction_deg == pytest.approx(plain.end_direction_deg, abs=0.5)
+    assert plain.warnings == [] and any("mirrored" in w for w in mirrored.warnings)
+
+
+def test_ground_axes_are_right_handed_with_up_out_of_the_ground():
+    from toolkit.mocap.measure import UP_AXES, ground_axes
+
+    for up in UP_AXES:
+        a, b, k, sign = ground_axes(up)
+        e = np.eye(3)
+        assert np.allclose(np.cross(e[a], e[b]), sign * e[k]), up
+
+
+def test_an_upside_down_file_is_measured_with_a_negative_up_axis(tmp_path):
+    s = synth_bvh(walk_loop(), up="z")
+    flipped = flip_axes(s.text, [1, 2])  # y and z negated: a proper rotation, z down
+    m = measure(write(tmp_path, flipped))
+    assert (m.up, m.unit, m.kind) == ("-z", "cm", MotionKind.LOOP)
+    assert m.distance_m == pytest.approx(s.distance_m, rel=0.01) and m.stature_m > 0
+    given = measure(write(tmp_path, flipped), up="-z")
+    assert (given.distance_m, given.confidence["up"]) == (m.distance_m, 1.0)
+    result = run("measure", str(tmp_path / "clip.bvh"), "--up", "-z")
+    assert result.exit_code == 0 and "-z up" in result.output
+
+
+def flip_axes(text: str, axes: list[int]) -> str:
+    """Negate file axes in a position-channel BVH (every OFFSET and every position channel)."""
+    motion = parse_bvh(text)
+    out, in_motion = [], False
+    cols = [c for j, joint in enumerate(motion.joints) for name, c in zip(joint.channels, motion.channel_index[j],
+                                                                           strict=True)
+            if name.endswith("position") and "XYZ".index(name[0]) in axes]
+    for line in text.splitlines():
+        words = line.split()
+        if words and words[0] == "OFFSET":
+            v = [float(x) for x in words[1:4]]
+            for a in axes:
+                v[a] = -v[a] + 0.0
+            line = line[: len(line) - len(line.lstrip())] + "OFFSET " + " ".join(f"{x:.6f}" for x in v)
+        elif line == "MOTION":
+            in_motion = True
+        elif in_motion and words and not line.startswith("Frame"):
+            vals = np.array([float(x) for x in words])
+            vals[cols] *= -1.0
+            line = " ".join(f"{x:.6f}" for x in vals)
+        out.append(line)
+    return "\n".join(out) + "\n"
+
+
+def test_a_lying_clip_read_wrong_is_corrected_in_the_set(tmp_path):
+    # A still body lying face down: its up is a guess (M004). Saying up: in the clip's entry settles it.
+    write(tmp_path, synth_bvh(idle(), posture="prone", up="z").text, "walk.bvh")
+    text = with_source(BASE, "walk_loop", "walk.bvh")
+    from toolkit.validate import validate_text
+
+    (tmp_path / "set.yaml").write_text(text)
+    before = [f.rule for f in validate_text(text, str(tmp_path / "set.yaml")).findings if f.rule.startswith("M")]
+    assert "M004" in before
+    fixed = edit(text, ("walk_loop: {source: walk.bvh, ", "walk_loop: {source: walk.bvh, up: z, unit_scale: 0.01, "))
+    after = [f.rule for f in validate_text(fixed, str(tmp_path / "set.yaml")).findings if f.rule.startswith("M")]
+    assert "M004" not in after
+    bad_root = edit(text, ("walk_loop: {source: walk.bvh, ", "walk_loop: {source: walk.bvh, root: Tail, "))
+    found = [f for f in validate_text(bad_root, str(tmp_path / "set.yaml")).findings if f.rule == "M002"]
+    assert len(found) == 1 and "no joint named 'Tail'" in found[0].message
+
+
+def test_the_override_keys_are_checked_by_the_schema(tmp_path):
+    from toolkit.validate import validate_text
+
+    text = edit(with_source(BASE, "walk_loop", "walk.bvh"), ("walk_loop: {source: walk.bvh, ",
+                                                             "walk_loop: {source: walk.bvh, up: w, "))
+    assert "S001" in {f.rule for f in validate_text(text, str(tmp_path / "set.yaml")).findings}
+
+
+def test_scaffold_writes_the_axis_and_unit_it_is_given(tmp_path):
+    import yaml
+
+    folder = clip_folder(tmp_path, {"idle": idle(), "walk_loop": walk_loop()}, up="z", unit_m=0.0254)
+    result = run("scaffold", str(folder), "-o", str(tmp_path / "set.yaml"), "--up", "z", "--unit-scale", "0.0254")
+    assert result.exit_code == 1 and "M004" not in result.output, result.output  # errors: no stop, no fail-safes
+    doc = yaml.safe_load((tmp_path / "set.yaml").read_text())
+    assert {name: (c["up"], c["unit_scale"]) for name, c in doc["clips"].items()} == {
+        "idle": ("z", 0.0254), "walk_loop": ("z", 0.0254)}
+    assert run("scaffold", str(folder), "-o", str(tmp_path / "b.yaml"), "--up", "w").exit_code == 2
+
+
+def test_an_unreadable_clip_is_left_out_with_a_note(tmp_path):
+    folder = clip_folder(tmp_path, {"idle": idle(), "walk_loop": walk_loop()})
+    good = (folder / "walk_loop.bvh").read_text()
+    (folder / "broken.bvh").write_text(good[: len(good) // 2])
+    draft = scaffold(folder, tmp_path / "set.yaml")
+    assert set(draft.roles) == {"idle", "walk_loop"}
+    assert [(n.severity.value, n.clip) for n in draft.notes] == [("error", "broken")]
+    assert "cut short" in draft.notes[0].message
+    result = run("scaffold", str(folder), "-o", str(tmp_path / "set.yaml"))
+    assert result.exit_code == 1 and (tmp_path / "set.yaml").is_file()
+    result = run("measure", str(folder), "-f", "json")
+    assert result.exit_code == 1 and "broken.bvh" in result.stderr
+    assert [Path(r["file"]).name for r in json.loads(result.stdout)] == ["idle.bvh", "walk_loop.bvh"]
+
+
+def test_a_set_outside_its_clips_folder_gets_one_note_not_an_error_per_clip(tmp_path):
+    folder = clip_folder(tmp_path, {"idle": idle(), "walk_loop": walk_loop(), "walk_stop": stop()})
+    draft = scaffold(folder, tmp_path / "elsewhere" / "set.yaml")
+    assert [f.rule for f in draft.findings if f.rule == "M003"] == []
+    assert draft.notes[0].severity.value == "error" and "not in or above" in draft.notes[0].message
+    inside = scaffold(folder, tmp_path / "set.yaml")
+    assert not any("not in or above" in n.message for n in inside.notes)
+
+
+def test_measure_text_never_says_minus_zero(tmp_path):
+    path = write(tmp_path, synth_bvh(walk_loop(), noise_m=0.001, seed=3).text)
+    result = run("measure", str(path))
+    import re
+
+    assert result.exit_code == 0 and "heading change +" in result.stdout
+    assert not re.search(r"(^|[\s(])-0\.0+(?![0-9])", result.stdout), result.stdout

@@ -2,24 +2,39 @@
 
 Rules (stated once, used everywhere):
 
-- joints by role, from their names (without a ``namespace:`` prefix): the hips (``hips``,
-  ``pelvis`` or ``hip``, else the first joint), the head (``head``, else the deepest unsided joint
-  below the hips), the thighs (``upleg``/``upperleg``/``thigh``, then ``hip``, then ``leg``), the
-  shoulders (``shoulder``, ``upperarm``, ``arm``) and the feet (``foot``/``ankle``/``toe`` and their
-  end sites), each with its side (``Left``/``L``/``_l``...);
+- joints by role, from the skeleton's structure (names only for sides): the hips are the joint
+  where two legs and a trunk branch (of the joints with three branches or more, the one with the
+  largest subtree; its largest branch is the trunk, the two longest others — by bone lengths — the
+  legs); the chest likewise inside the trunk (the two longest branches the arms, the longest other
+  the neck); the head the last joint of the neck's longest chain; a foot the joints of a leg's
+  longest chain within 35% of its length from the chain's end; a thigh or shoulder the first joint
+  of its chain away from the fork. A skeleton without such a fork: the joint named hips or pelvis
+  (as a word), else the root, and no legs;
+- sides from a left/right token in the names of a leg's (arm's) chain in any common convention
+  (``Bip01 L Thigh``, ``LeftUpLeg``, ``Character1_LeftFoot``, ``L_Thigh``, ``l_foot``, ``UpperLeg_L``,
+  ``LHipJoint``, ``lfoot``); names that do not tell the legs apart: by geometry, the left leg being
+  to the left of where the feet point (ankle to toe) with up out of the ground; names that put the
+  left leg on the right of an upright body: a mirrored (left-handed) file, measured mirrored back
+  with a warning;
 - the body is the hips and every joint below them; a ground root above the hips is not body;
-- up axis: the axis along which the head stands above the feet, averaged over the clip (override
-  ``up``); its confidence is the share of that axis in the head-over-feet vector;
+- up axis (signed: ``-y`` is y down): the direction in which the head stands above the feet,
+  averaged over the clip; its confidence is the share of that axis in the head-over-feet vector.
+  A body lying face down has its head and feet at one height: its up is out of the plane of its
+  length and its hips' width, taken when the hips travel along its length (a crawl; a standing walk
+  travels across it) or, still, when the feet point along the body (toes stretched behind), with
+  confidence 0.6 (override ``up``);
+- the ground frame: axes (a, b) with a x b = up (:func:`ground_axes`, the one place axes are decided);
 - floor: the 5th percentile of the feet's heights (a static joint at the origin does not count);
 - unit: of metres, centimetres, millimetres, inches and CMU's own (1/0.45 inch), the one that
-  makes the body's stature nearest 1.70 m, the stature being the geometric mean of the hips'
-  height over 0.55 and the head joint's over 0.85 (heights above the floor, 90th percentile over
-  the frames: upright ones); confidence 1 at an exact fit,
-  0.5 halfway (in log scale) to the next unit; no unit within 1.2-2.2 m: the scale that makes the
-  stature 1.70 m, confidence 0 (override ``unit_scale``);
+  makes the body's stature nearest 1.70 m, the stature being the bones' hips-to-ankle plus
+  hips-to-head lengths over 0.82 (bone lengths, the median over the frames of each joint's
+  translation from its parent, are the same crouched, kneeling or lying; without legs and a trunk,
+  the geometric mean of the hips' height over 0.55 and the head's over 0.85); confidence 1 at an
+  exact fit, 0.5 halfway (in log scale) to the next unit; no unit within 1.2-2.2 m: the scale that
+  makes the stature 1.70 m, confidence 0 (override ``unit_scale``);
 - layout: the root motion is on a ground root (the file's root is not the hips, sits low, and
-  travels at least half as far as the hips) or on the hips (the root is the hips, or a ground root
-  that stays put while the hips travel); the track is that joint's projection on the ground
+  travels at least half as far as the hips) or on the hips (the root is the hips, a root at the
+  pelvis that travels with them, or a ground root that stays put while the hips travel); the track is that joint's projection on the ground
   (override ``root``);
 - facing is perpendicular to the line from the right to the left thigh plus the line from the
   right to the left shoulder (their sum halves the pelvis' swing); heading change is the
@@ -35,15 +50,15 @@ Rules (stated once, used everywhere):
 - space is the extent of the ground track along the travel direction (for clips that hardly move,
   the largest distance of the track from its start);
 - a foot is planted while its lowest point (ankle, toe or toe end) is near its ground level (the
-  5th percentile of that point's height; within 5 cm or 4% of the hip height) and slow (under
+  5th percentile of that point's height; within 5 cm or 4% of the leg's length) and slow (under
   0.35 m/s); while the body is still (track under 0.25 m/s) a slow foot within 15 cm of its ground
   level is planted as well (a body at rest stands on its feet); gaps under 0.06 s are closed and
   plants under 0.04 s dropped; the entry foot is the planted foot at the first frame (both: the one
   that stays down longer; none: the one that lands first), the exit foot likewise at the last
   frame (none: the one that lifted last);
 - loop: the last frame continues the first: the body's pose relative to the hips, turned into the
-  facing, matches within 12% of the hip height and the hips' ground velocity within 0.3 m/s plus a
-  quarter of the speed;
+  facing, matches within 12% of the leg's length and the track's ground velocity over the start
+  and end speeds' windows (turned into the mean facing there) within 0.2 m/s plus 15% of the speed;
 - kind (:class:`MotionKind`), the first that applies: *idle* (moves under 0.15 m, path under
   0.3 m, turns under 20 deg); *turn* in place (turns 30 deg or more, moves under 0.5 m, begins and
   ends still); *moving-turn* (moving at both ends, turns 30 deg or more: ``heading_change_deg`` is
@@ -492,7 +507,10 @@ def _sides(P: np.ndarray, roles: _Roles, up_conf: float, warnings: list[str]) ->
         if agree < 0.5:
             roles = replace(roles, thighs=(rt, lt), feet={"left": roles.feet["right"], "right": roles.feet["left"]})
         return replace(roles, sided_by="geometry"), False
-    if agree < 0.2 and up_conf >= CONFIDENT:
+    feet = [j for js in roles.feet.values() for j in js]
+    rise = (P[:, roles.head, :] - P[:, feet, :].mean(axis=1)).mean(axis=0) if roles.head is not None else np.zeros(3)
+    upright = float(rise[2]) > 0.7 * float(np.linalg.norm(rise))  # a lying body's feet point any way
+    if agree < 0.2 and upright and up_conf >= CONFIDENT:
         warnings.append("the joints named left stand on the body's right (the feet point forward): a mirrored, "
                         "left-handed file; measured mirrored back")
         return roles, True
