@@ -801,9 +801,11 @@ def test_crouched_and_prone_clips_read_their_unit_from_the_bones(posture, up, na
     assert (m.confidence["up"] >= 0.75) == (posture == "crouch")
 
 
-@pytest.mark.parametrize("fps, noise", [(120.0, 0.002), (240.0, 0.001), (30.0, 0.001)])
-def test_a_loop_with_mocap_jitter_is_a_loop(fps, noise):
-    kinds = {measured(walk_loop(), fps=fps, noise_m=noise, seed=seed)[1].kind for seed in range(6)}
+@pytest.mark.parametrize("fps, noise", [(120.0, 0.002), (240.0, 0.002), (30.0, 0.001)])
+@pytest.mark.parametrize("layout", ["hips-root", "static-root"])
+def test_a_loop_with_mocap_jitter_is_a_loop(fps, noise, layout):
+    # Single-frame velocities read 4 (120 fps, 2 mm) and 1 (240 fps) of 10 such loops as loops.
+    kinds = {measured(walk_loop(), fps=fps, noise_m=noise, seed=seed, layout=layout)[1].kind for seed in range(6)}
     assert kinds == {MotionKind.LOOP}
 
 
