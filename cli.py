@@ -647,12 +647,14 @@ def _measure(paths: list[Path], fmt: MeasureFormat, plot: Path | None, unit_scal
                                f"unit {r.unit} ({r.unit_scale:.6g} m), {r.up} up, root motion on "
                                f"{r.root_joint} ({r.layout.value}); confidence {conf}"))
             typer.echo(f"  distance {r.distance_m:.2f} m, displacement forward {_signed(r.displacement_m[0], 2)} left "
-                       f"{_signed(r.displacement_m[1], 2)} m, speed {r.speed_mps:.2f} m/s (start {r.start_speed_mps:.2f}, "
+                       f"{_signed(r.displacement_m[1], 2)} m, speed {r.speed_mps:.2f} m/s "
+                       f"(start {r.start_speed_mps:.2f}, "
                        f"end {r.end_speed_mps:.2f})")
             typer.echo(f"  heading change {_signed(r.heading_change_deg)} deg, travel direction "
                        f"{_signed(r.travel_direction_deg)} deg (at the end {_signed(r.end_direction_deg)}), space "
                        f"{r.space_m:.2f} m, loop {'yes' if r.loop else 'no'}, stature {r.stature_m:.2f} m")
-            feet = "; ".join(f"{k} " + ", ".join(f"{a:.2f}-{b:.2f}" for a, b in v) for k, v in r.contacts.items())
+            feet = "; ".join(f"{k} " + (", ".join(f"{a:.2f}-{b:.2f}" for a, b in v) or "-")
+                             for k, v in r.contacts.items())
             typer.echo(f"  planted: {feet or '-'}; entry foot {r.entry_foot or '-'}, exit foot {r.exit_foot or '-'}")
     if plot is not None:
         from toolkit.view.plots import plot_measure

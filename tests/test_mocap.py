@@ -453,7 +453,8 @@ def test_cli_measure_options_are_checked(tmp_path):
     path = write(tmp_path, synth_bvh(walk_loop()).text)
     for args, message in ((["--unit-scale", "nan"], "must be a finite number above 0"),
                           (["--unit-scale", "-1"], "must be a finite number above 0"),
-                          (["--up", "w"], "must be one of x, y, z, -x, -y, -z"), (["--root", "Tail"], "no joint named 'Tail'")):
+                          (["--up", "w"], "must be one of x, y, z, -x, -y, -z"),
+                          (["--root", "Tail"], "no joint named 'Tail'")):
         result = run("measure", str(path), *args)
         assert result.exit_code == 2 and message in result.output, (args, result.output)
 

@@ -34,8 +34,8 @@ Rules (stated once, used everywhere):
   makes the stature 1.70 m, confidence 0 (override ``unit_scale``);
 - layout: the root motion is on a ground root (the file's root is not the hips, sits low, and
   travels at least half as far as the hips) or on the hips (the root is the hips, a root at the
-  pelvis that travels with them, or a ground root that stays put while the hips travel); the track is that joint's projection on the ground
-  (override ``root``);
+  pelvis that travels with them, or a ground root that stays put while the hips travel); the
+  track is that joint's projection on the ground (override ``root``);
 - facing is perpendicular to the line from the right to the left thigh plus the line from the
   right to the left shoulder (their sum halves the pelvis' swing); heading change is the
   unwrapped change of facing from the start to the end, where an end at which the body moves is
@@ -167,6 +167,8 @@ class Measurement:
     start_speed_mps: float
     end_speed_mps: float
     stature_m: float
+    mirrored: bool
+    """A left-handed file (the joints named left on the right): measured mirrored back (ground axis a negated)."""
     speed_profile: list[float] = field(repr=False)
     progress: list[float] = field(default_factory=list, repr=False)
     """Fraction of the ground path covered at CURVE_SAMPLES even times (0 ... 1)."""
@@ -653,7 +655,7 @@ def measure_motion(motion: Motion, unit_scale: float | None = None, up: str | No
         end_direction_deg=round(end_dir, 2), space_m=round(space, 4),
         contacts=contacts, entry_foot=entry, exit_foot=exit_, loop=loop, kind=kind,
         start_speed_mps=round(start_speed, 4), end_speed_mps=round(end_speed, 4),
-        stature_m=round(stature_file * unit_scale, 3),
+        stature_m=round(stature_file * unit_scale, 3), mirrored=mirrored,
         speed_profile=[round(float(x), 4) for x in speed], progress=[round(float(x), 6) for x in progress])
 
 

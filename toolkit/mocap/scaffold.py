@@ -110,7 +110,8 @@ def measure_entries_yaml(results: list[Measurement], relative_to: Path) -> str:
              _dump({"clips": clips}).rstrip("\n")]
     for name, r in zip(names, results, strict=True):
         lines.append(comment(f"# {name}: {r.kind.value}, space {r.space_m:.2f} m, speed {r.speed_mps:.2f} m/s, turn "
-                             f"{_angle(r.heading_change_deg):+d} deg, direction {_angle(r.travel_direction_deg):+d} deg, "
+                             f"{_angle(r.heading_change_deg):+d} deg, "
+                             f"direction {_angle(r.travel_direction_deg):+d} deg, "
                              f"entry foot {r.entry_foot or '-'}, exit foot {r.exit_foot or '-'}"))
     return "\n".join(lines) + "\n"
 

@@ -195,18 +195,19 @@ def plot_measure(results: Sequence[Any], out: str | os.PathLike[str]) -> None:
     import matplotlib.pyplot as plt
 
     from ..mocap.bvh import load_bvh
+    from ..mocap.measure import to_ground_frame
 
     fig, (track_ax, speed_ax) = plt.subplots(1, 2, figsize=(12, 5), gridspec_kw={"width_ratios": [1, 1.4]})
     cmap = plt.get_cmap("tab10")
-    ground = {"y": (2, 0), "x": (1, 2), "z": (0, 1)}
     bars = []
     for n, r in enumerate(results):
         colour = cmap(n % 10)
         name = os.path.basename(str(r.file)).rsplit(".", 1)[0]
         motion = load_bvh(r.file)
         P = motion.world_positions() * r.unit_scale
-        a, b = ground[r.up]
-        g = P[:, motion.index(r.root_joint)][:, [a, b]]
+        g = to_ground_frame(P[:, motion.index(r.root_joint)], r.up)[:, :2]  # the axes measure decided
+        if r.mirrored:
+            g[:, 0] *= -1.0
         g = g - g[0]
         # the measured displacement is (forward, left) of the initial facing: turn the track to match
         world = math.atan2(g[-1, 1], g[-1, 0])
