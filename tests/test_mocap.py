@@ -304,6 +304,9 @@ def test_kinds_map_onto_the_shared_clip_kinds():
         MotionKind.START_STOP: ClipKind.UNUSED, MotionKind.MOVE: ClipKind.UNUSED}
 
 
+NAMING = ["bandai", "mixamo", "mixamorig", "character1", "biped", "lower", "none"]
+"""The joint namings synth writes (sides: Bandai, Mixamo, Character1_, Biped, lower case; none)."""
+
 try:
     from hypothesis import given, settings
     from hypothesis import strategies as st
@@ -338,6 +341,21 @@ if given is not None:
         assert m.kind is (MotionKind.STOP if stopping else MotionKind.START)
         assert m.heading_change_deg == pytest.approx(turn, abs=5.0)
         assert m.distance_m == pytest.approx(s.distance_m, rel=0.02)
+
+    @settings(max_examples=12 * FUZZ, deadline=None)
+    @given(turn=st.floats(-170, 170), names=st.sampled_from(NAMING), layout=st.sampled_from(LAYOUTS),
+           units=st.sampled_from(UNITS), rotations=st.booleans(), mirror=st.booleans(),
+           posture=st.sampled_from(["stand", "crouch"]), seed=st.integers(0, 1000))
+    def test_any_naming_layout_posture_and_channels_measure_alike(turn, names, layout, units, rotations, mirror,
+                                                                  posture, seed):
+        # The figures do not depend on how the skeleton is named, driven or written, nor on the posture.
+        up, unit_m, unit = units
+        s, m = measured(moving_turn(turn, 1.2), names=names, layout=layout, up=up, unit_m=unit_m, noise_m=0.001,
+                        seed=seed, rotations=rotations, mirror=mirror and names != "none", posture=posture)
+        assert (m.up, m.unit) == (up, unit)
+        assert m.distance_m == pytest.approx(s.distance_m, rel=0.02)
+        assert m.heading_change_deg == pytest.approx(turn, abs=5.0)
+        assert m.mirrored == (mirror and names != "none")
 
 
 @pytest.mark.parametrize("text, message", [
@@ -753,9 +771,6 @@ def test_scaffold_of_a_folder_with_a_short_clip_writes_the_set(tmp_path):
     folder = clip_folder(tmp_path, {"idle": idle(), "blip": ClipSpec((Phase(0.05, 1.3, 1.3),))}, fps=120.0)
     result = run("scaffold", str(folder), "-o", str(tmp_path / "set.yaml"))
     assert result.exit_code in (0, 1) and (tmp_path / "set.yaml").is_file(), result.output
-
-
-NAMING = ["bandai", "mixamo", "mixamorig", "character1", "biped", "lower", "none"]
 
 
 @pytest.mark.parametrize("names", NAMING)
