@@ -639,7 +639,8 @@ def _measure(paths: list[Path], fmt: MeasureFormat, plot: Path | None, unit_scal
     if fmt is MeasureFormat.json:
         typer.echo(json.dumps([r.as_dict() for r in results], indent=1))
     elif fmt is MeasureFormat.yaml:
-        typer.echo(measure_entries_yaml(results, relative_to or Path.cwd()), nl=False)
+        given = {"up": up, "unit_scale": unit_scale, "root": root}
+        typer.echo(measure_entries_yaml(results, relative_to or Path.cwd(), given), nl=False)
     else:
         for r in results:
             conf = ", ".join(f"{k} {v:.2f}" for k, v in r.confidence.items())

@@ -972,6 +972,17 @@ def test_a_set_outside_its_clips_folder_gets_one_note_not_an_error_per_clip(tmp_
     assert not any("not in or above" in n.message for n in inside.notes)
 
 
+def test_measure_yaml_entries_carry_the_overrides_given(tmp_path):
+    import yaml
+
+    path = write(tmp_path, synth_bvh(walk_loop(), up="z").text, "walk.bvh")
+    result = run("measure", str(path), "-f", "yaml", "--up", "z", "--unit-scale", "0.01", "--relative-to",
+                 str(tmp_path))
+    assert result.exit_code == 0
+    assert yaml.safe_load(result.stdout)["clips"]["walk"] == {"duration": 2.2333, "loop": True, "source": "walk.bvh",
+                                                              "up": "z", "unit_scale": 0.01}
+
+
 def test_measure_text_never_says_minus_zero(tmp_path):
     path = write(tmp_path, synth_bvh(walk_loop(), noise_m=0.001, seed=3).text)
     result = run("measure", str(path))

@@ -99,13 +99,17 @@ def _dump(doc: dict[str, Any]) -> str:
     return str(yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, allow_unicode=True, width=1 << 20))
 
 
-def measure_entries_yaml(results: list[Measurement], relative_to: Path) -> str:
-    """``clips:`` entries for measured files (sources relative to ``relative_to``) and a comment per clip
-    with the figures the set's entries need."""
+def measure_entries_yaml(results: list[Measurement], relative_to: Path,
+                         overrides: dict[str, Any] | None = None) -> str:
+    """``clips:`` entries for measured files (sources relative to ``relative_to``; the measuring
+    ``overrides`` given — ``up``, ``unit_scale``, ``root`` — written into each, so that the set measures
+    alike) and a comment per clip with the figures the set's entries need."""
     names = clip_names([Path(r.file) for r in results])
+    given = {k: v for k, v in (overrides or {}).items() if v is not None}
     clips = {name: {"duration": round(r.duration_s, 4), "loop": r.loop and r.kind in (MotionKind.LOOP,
                                                                                        MotionKind.IDLE),
-                    "source": source_path(Path(r.file), relative_to)} for name, r in zip(names, results, strict=True)}
+                    "source": source_path(Path(r.file), relative_to), **given}
+             for name, r in zip(names, results, strict=True)}
     lines = ["# Measured by `locomo measure`; paste into an animation set and tweak by hand.",
              _dump({"clips": clips}).rstrip("\n")]
     for name, r in zip(names, results, strict=True):
