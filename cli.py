@@ -1125,7 +1125,7 @@ def _evaluate(animsets: list[Path], corpora: list[str], levels: list[Path], scen
     for level in levels:
         if not level.is_file():
             raise UsageError(f"{level}: no such level file")
-    sets = []
+    sets: list[tuple[str, Any]] = []
     for path in animsets:
         if not path.exists():
             raise UsageError(f"{path}: no such animation set")
