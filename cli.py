@@ -640,30 +640,13 @@ def _measure(paths: list[Path], fmt: MeasureFormat, plot: Path | None, unit_scal
              up: str | None, root: str | None, relative_to: Path | None) -> int:
     import json
 
-    from toolkit.errors import UsageError
-    from toolkit.mocap.measure import measure
-    from toolkit.mocap.scaffold import bvh_files, comment, measure_entries_yaml
+    from toolkit.mocap.measure import measure_files
+    from toolkit.mocap.scaffold import clip_files, comment, measure_entries_yaml
 
-    files: list[Path] = []
-    for p in paths:
-        if p.is_dir():
-            files += bvh_files(p)
-        elif p.exists():
-            files.append(p)
-        else:
-            raise UsageError(f"{p}: no such file or folder")
-    from toolkit.mocap import BvhError
-
-    results = []
-    unreadable = 0
-    for f in files:  # one unreadable file does not hold back the others
-        try:
-            results.append(measure(f, unit_scale=unit_scale, up=up, root=root))
-        except (BvhError, OSError) as exc:
-            if len(files) == 1:
-                raise
-            unreadable += 1
-            typer.echo(comment(f"locomo: error: {exc}"), err=True)
+    results, errors = measure_files(clip_files(paths), unit_scale=unit_scale, up=up, root=root)
+    unreadable = len(errors)
+    for exc in errors:
+        typer.echo(comment(f"locomo: error: {exc}"), err=True)
     for r in results:
         for w in r.warnings:
             typer.echo(comment(f"locomo: warning: {r.file}: {w}"), err=True)

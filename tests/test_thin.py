@@ -280,3 +280,31 @@ def test_trace_has_a_row_a_frame_in_level_units():
     f = sim.frames[1]
     assert rows[2] == (f"{f.t:.4f},{f.clip},{f.kind},{f.x / 2:.4f},{f.y / 2:.4f},{f.heading:.3f},"
                        f"{f.speed_scale:.4f},{f.playback_rate:.4f},{int(f.left)},{int(f.right)}")
+
+
+# -- measure: which files, and one unreadable file among many ------------------------------------
+
+def test_clip_files_are_each_folders_bvh_files_then_files_as_given(tmp_path):
+    from toolkit.mocap.scaffold import clip_files
+
+    (tmp_path / "set" / "b").mkdir(parents=True)
+    for name in ("set/b/2.BVH", "set/1.bvh", "set/notes.txt", "loose.bvh"):
+        (tmp_path / name).write_text("x")
+    assert clip_files([tmp_path / "loose.bvh", tmp_path / "set"]) == [
+        tmp_path / "loose.bvh", tmp_path / "set" / "1.bvh", tmp_path / "set" / "b" / "2.BVH"]
+    with pytest.raises(UsageError, match="nothing.bvh: no such file or folder"):
+        clip_files([tmp_path / "nothing.bvh"])
+
+
+def test_an_unreadable_clip_among_several_is_returned_and_alone_is_raised(tmp_path):
+    from conftest import ROOT
+    from toolkit.mocap import BvhError
+    from toolkit.mocap.measure import measure_files
+
+    good = ROOT / "tests" / "data" / "mocap" / "cmu_131_01.bvh"
+    bad = tmp_path / "bad.bvh"
+    bad.write_text("HIERARCHY\nnot a skeleton\n")
+    results, errors = measure_files([bad, good])
+    assert [r.file for r in results] == [str(good)] and len(errors) == 1 and isinstance(errors[0], BvhError)
+    with pytest.raises(BvhError):
+        measure_files([bad])

@@ -556,6 +556,22 @@ def measure(path: str | Path, unit_scale: float | None = None, up: str | None = 
     return measure_motion(motion, unit_scale=unit_scale, up=up, root=root)
 
 
+def measure_files(files: list[Path], unit_scale: float | None = None, up: str | None = None,
+                  root: str | None = None) -> tuple[list[Measurement], list[BvhError | OSError]]:
+    """Measure each file; one that cannot be read does not hold back the others: the measurements
+    of those read, and the errors of those not, each in order. A single file's error is raised."""
+    results: list[Measurement] = []
+    errors: list[BvhError | OSError] = []
+    for f in files:
+        try:
+            results.append(measure(f, unit_scale=unit_scale, up=up, root=root))
+        except (BvhError, OSError) as exc:
+            if len(files) == 1:
+                raise
+            errors.append(exc)
+    return results, errors
+
+
 def measure_motion(motion: Motion, unit_scale: float | None = None, up: str | None = None,
                    root: str | None = None) -> Measurement:
     if unit_scale is not None:

@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 import os
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -319,6 +319,20 @@ def bvh_files(folder: Path) -> list[Path]:
     files = sorted(f for f in folder.rglob("*") if f.suffix.lower() == ".bvh" and f.is_file())
     if not files:
         raise UsageError(f"no .bvh files found in {folder}")
+    return files
+
+
+def clip_files(paths: Iterable[Path]) -> list[Path]:
+    """The clips a command is given: each folder's ``.bvh`` files (``bvh_files``), each file as it is,
+    in order; a path that does not exist is a ``UsageError``."""
+    files: list[Path] = []
+    for p in paths:
+        if p.is_dir():
+            files += bvh_files(p)
+        elif p.exists():
+            files.append(p)
+        else:
+            raise UsageError(f"{p}: no such file or folder")
     return files
 
 
