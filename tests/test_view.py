@@ -368,7 +368,6 @@ def test_browser_evaluate_page_opens_each_scenario(open_page):
 def test_browser_missing_reason_names_what_is_missing(monkeypatch):
     monkeypatch.setenv("LOCOMO_CHROMIUM", "/nonexistent/chromium")
     assert chromium.missing() == "no system Chromium (apt-get install chromium, or set LOCOMO_CHROMIUM)"
-    assert math.isfinite(1.0)
 
 
 def test_a_scenario_page_needs_no_level_and_frames_its_paths():
@@ -399,8 +398,40 @@ def test_plan_picture_names_every_clip_and_keys_stops_and_turns_apart_from_the_p
     for entry in ("clip: stop", "clip: turn", "clip: gait", "planned path", "not walkable", "walkable",
                   "corridor (polygons on the path)", "flagged area"):
         assert entry in texts
-    colours = {COLOURS[Role.STOP], COLOURS[Role.TURN], COLOURS[Role.GAIT], COLOURS[Role.START], PLANNED}
-    assert len(colours) == 5
+    # the colours of the strokes drawn are the roles' (gait is the commonest: it must be in the picture)
+    strokes = set(re.findall(r"stroke: ?(#[0-9a-f]{6})", out.read_text()))
+    assert {COLOURS[Role.STOP], COLOURS[Role.TURN], COLOURS[Role.GAIT], COLOURS[Role.START], PLANNED} <= strokes
+
+
+def _lab(colour: str) -> tuple[float, float, float]:
+    """CIE L*a*b* (D65) of an sRGB ``#rrggbb``."""
+    rgb = [int(colour[i:i + 2], 16) / 255 for i in (1, 3, 5)]
+    r, g, b = (c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in rgb)
+    xyz = (0.4124 * r + 0.3576 * g + 0.1805 * b) / 0.95047, 0.2126 * r + 0.7152 * g + 0.0722 * b, \
+        (0.0193 * r + 0.1192 * g + 0.9505 * b) / 1.08883
+    fx, fy, fz = (t ** (1 / 3) if t > 0.008856 else 7.787 * t + 16 / 116 for t in xyz)
+    return 116 * fy - 16, 500 * (fx - fy), 200 * (fy - fz)
+
+
+MIN_DELTA_E = 12.0
+"""Colours drawn on one map differ by at least this CIE76 distance (2.3 is just noticeable side by side;
+a thin stroke on a fill needs far more)."""
+
+
+def test_every_colour_drawn_on_a_map_is_far_from_every_other():
+    from toolkit.view import palette as P
+
+    # everything a plan or simulation map draws, in the pictures and on the page: the level, the paths,
+    # obstacles and every clip role (the start and goal markers reuse the start and stop clips' colours,
+    # on purpose: the same meaning, and a marker's shape tells them from a stroke)
+    shared = {"walkable": P.WALKABLE, "corridor": P.CORRIDOR, "not walkable": P.BLOCKED, "flagged": P.FLAGGED,
+              "funnel": P.FUNNEL, "planned": P.PLANNED, "executed": P.EXECUTED, "obstacle": P.OBSTACLE,
+              **{f"clip: {r}": c for r, c in P.COLOURS.items()}}
+    assert len(P.COLOURS) == len(Role)
+    assert (P.START, P.GOAL) == (P.COLOURS[Role.START], P.COLOURS[Role.STOP])
+    near = [(a, b, round(math.dist(_lab(x), _lab(y)), 1)) for i, (a, x) in enumerate(shared.items())
+            for b, y in list(shared.items())[i + 1:] if math.dist(_lab(x), _lab(y)) < MIN_DELTA_E]
+    assert near == []
 
 
 def test_simulation_picture_shows_the_largest_deviation_and_labels_events(tmp_path):

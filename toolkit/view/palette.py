@@ -44,7 +44,7 @@ class Role(str, Enum):
 
 COLOURS: dict[Role, str] = {
     Role.START: "#2e7d32",      # green: the character sets off
-    Role.GAIT: "#90a4ae",       # blue-grey: the neutral base of a plan (not the path's blue)
+    Role.GAIT: "#a5d6a7",       # pale sage: the base of a plan (not the path's blue, not the grey of walls)
     Role.TAKEOFF: "#ef6c00",
     Role.TRAVERSAL: "#ffb300",
     Role.LANDING: "#8d6e63",

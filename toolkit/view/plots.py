@@ -1,7 +1,7 @@
 """The pictures of plans, simulations, crowds and measured clips (matplotlib; svg, png or pdf).
 
 Plans: each clip a thick stroke coloured by its role (stops red, turns purple, starts green, gaits
-blue-grey: none of them the path's blue), its name beside it where it overprints nothing.
+pale sage: none of them the path's blue or the walls' grey), its name beside it where it overprints nothing.
 Simulations: the planned path blue, the executed root magenta, a zoomed inset where they are furthest
 apart and a strip of the deviation over time with the events, so a 0.17 m deviation is visible.
 Crowds: each agent's track in its own colour, its start (ring) and end (square). Measured clips: the
