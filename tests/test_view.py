@@ -330,6 +330,39 @@ def test_browser_simulation_page_shows_events_obstacles_and_feet(open_page):
     assert "played outside the plan" in page.inner_text("#details")
 
 
+def _event_names(page):  # type: ignore[no-untyped-def]
+    return page.eval_on_selector_all(
+        "#timeline [data-lane='events'] text.event-name",
+        "nodes => nodes.map(n => { const b = n.getBBox(); return [n.firstChild.nodeValue, b.x, b.y, b.width, b.height]; })")
+
+
+def _overlapping(boxes):  # type: ignore[no-untyped-def]
+    return [(a[0], b[0]) for i, a in enumerate(boxes) for b in boxes[i + 1:]
+            if a[1] < b[1] + b[3] and b[1] < a[1] + a[3] and a[2] < b[2] + b[4] and b[2] < a[2] + a[4]]
+
+
+@needs_browser
+def test_browser_event_names_never_overprint_each_other(open_page):
+    # the obstacles the review found overprinting: a hit, a re-plan and four fail-safes within 3 s
+    obstacles = [Obstacle(12.0, 3.8, 0.6), Obstacle(22.0, 9.0, 0.5)]
+    sim = simulate(SOLDIER, PLAN, PATH.points, PATH.flags, obstacles=obstacles, walkable=_walkable)
+    doc = simulation_document(SOLDIER, COURTYARD, PATH.points, PATH.flags, PATH.corridor, PLAN, sim, "crowded",
+                              obstacles=obstacles)
+    assert len(doc["timeline"]["events"]) == 8
+    page = open_page(doc).page
+    names = _event_names(page)
+    assert [n[0] for n in names] == [e["event"].replace("_", " ") for e in doc["timeline"]["events"]]
+    assert _overlapping(names) == []
+    assert page.locator("#timeline .event-hidden").count() == 0
+    # twelve events in 0.2 s: four rows of names, the rest counted under the lane's name, none overprinted
+    doc["timeline"]["events"] = [{"t": 5.0 + 0.02 * k, "event": "replan", "text": f"replan {k}"} for k in range(12)]
+    page = open_page(doc, "dense.html").page
+    names = _event_names(page)
+    assert len(names) == 4 and _overlapping(names) == []
+    assert page.eval_on_selector("#timeline .event-hidden", "n => n.firstChild.nodeValue") == "+8 unnamed"
+    assert page.locator("#timeline [data-lane='events'] line.event-line").count() == 12
+
+
 @needs_browser
 def test_browser_crowd_page_lists_agents_and_scrubbing_moves_them(open_page):
     positions = [[(2.0 + 0.1 * f, 2.0 + k) for k in range(3)] for f in range(120)]

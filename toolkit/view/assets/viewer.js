@@ -342,12 +342,15 @@
     this.axis = el("g", { "class": "axis" }, svg);
     this.lanes.forEach(function (lane) {
       var g = el("g", { "class": "lane", "data-lane": lane.name, transform: "translate(0," + y + ")" }, svg);
-      el("rect", { x: self.left, y: 0, width: self.width - self.left - self.right, height: lane.height,
+      var bg = el("rect", { x: self.left, y: 0, width: self.width - self.left - self.right, height: lane.height,
         fill: lane.background || "#f5f7f9" }, g);
       var label = el("text", { x: 6, y: lane.height / 2 + 4, "class": "lane-label" }, g);
       label.textContent = lane.name;
-      lane.draw(el("g", { "clip-path": "url(#lane-clip)" }, g), self, lane.height);
-      y += lane.height + 4;
+      // a lane may need more height than it was given (its labels in rows): draw returns the height it used
+      var used = lane.draw(el("g", { "clip-path": "url(#lane-clip)" }, g), self, lane.height);
+      var h = Math.max(lane.height, used || 0);
+      bg.setAttribute("height", h); label.setAttribute("y", h / 2 + 4);
+      y += h + 4;
     });
     this.height = y + 2;
     svg.setAttribute("height", this.height);
@@ -570,20 +573,41 @@
       }
     } });
     lanes.push({ name: "events", height: 22, draw: function (g, t, h) {
-      var lastEnd = -1, row = 0;
+      // each event a line; its name in the first row where it overprints no other name (text measured
+      // as drawn). Rows grow the lane up to EVENT_ROWS; a name with no room left is not written (its
+      // line keeps the tooltip) and the lane says how many, so nothing is overprinted at any zoom.
+      var ROW = 12, EVENT_ROWS = 4, rowsEnd = [], hidden = 0, lo = t.left, hi = t.width - t.right;
+      var lines = el("g", null, g), names = el("g", null, g);  // names over every line, on a halo
       tl.events.forEach(function (e) {
         var x = t.x(e.t), colour = EVENT_COLOURS[e.event] || C.event;
-        el("line", { x1: x, x2: x, y1: 0, y2: h, stroke: colour, "stroke-width": 2 }, g);
-        row = x < lastEnd ? (row + 1) % 2 : 0;
-        var txt = el("text", { x: x + 3, y: row ? h - 2 : 10, fill: colour }, g);
+        if (x < lo - 1 || x > hi + 1) return;
+        var line = el("line", { x1: x, x2: x, y1: 0, y2: h, stroke: colour, "stroke-width": 2, "class": "event-line" }, lines);
+        var lt = el("title", null, line); lt.textContent = fmt(e.t, 2) + " s: " + e.text;
+        var txt = el("text", { x: x + 3, y: 10, "class": "event-name" }, names);
+        txt.style.fill = colour;  // the stylesheet's text colour would win over an attribute
         txt.textContent = e.event.replace(/_/g, " ");
-        var title = el("title", null, txt); title.textContent = e.text;
-        lastEnd = x + 6 * e.event.length + 6;
+        var w = txt.getComputedTextLength(), row = 0;
+        var x0 = x + 3 + w <= hi ? x + 3 : x - 3 - w;  // right of its line, or left of it at the end
+        while (row < rowsEnd.length && rowsEnd[row] > x0) row++;
+        if (row >= EVENT_ROWS || x0 < lo) { names.removeChild(txt); hidden++; return; }
+        rowsEnd[row] = x0 + w + 4;
+        txt.setAttribute("x", x0); txt.setAttribute("y", 10 + row * ROW);
+        var title = el("title", null, txt); title.textContent = fmt(e.t, 2) + " s: " + e.text;
       });
+      var used = Math.max(h, rowsEnd.length * ROW + 2, hidden ? 36 : 0);
+      g.querySelectorAll("line.event-line").forEach(function (l) { l.setAttribute("y2", used); });
+      if (hidden) {  // under the lane's name, outside the clipped lane
+        var more = el("text", { x: 6, y: used / 2 + 15, "class": "lane-label event-hidden" }, g.parentNode);
+        more.textContent = "+" + hidden + " unnamed";
+        var mt = el("title", null, more);
+        mt.textContent = hidden + " event name" + (hidden > 1 ? "s" : "") + " not written for want of room: " +
+          "zoom in, or hover the lines";
+      }
       if (!tl.events.length) {
         var note = el("text", { x: t.left + 4, y: h / 2 + 4, "class": "lane-label" }, g);
         note.textContent = "no re-plans, obstacles or fail-safes";
       }
+      return used;
     } });
 
     var clock;
