@@ -650,6 +650,7 @@ def measure_cmd(
 def _scaffold(folder: Path, output: Path, force: bool) -> int:
     from toolkit.errors import UsageError
     from toolkit.io import write_text_atomic
+    from toolkit.kinds import ClipKind
     from toolkit.mocap.scaffold import comment, scaffold
 
     if output.exists() and not force:
@@ -661,7 +662,7 @@ def _scaffold(folder: Path, output: Path, force: bool) -> int:
     for note in draft.notes:
         typer.echo(comment(f"{output}: {note.severity.value} scaffold: {note.message}"))
     _print_findings([f for f in draft.findings if f.severity.value != "info"], err=False)
-    placed = sum(role.name != "UNUSED" for role in draft.roles.values())
+    placed = sum(role is not ClipKind.UNUSED for role in draft.roles.values())
     typer.echo(f"wrote {output}: {placed} of {len(draft.roles)} clips placed, {len(draft.notes)} notes, "
                f"{len(draft.findings)} findings", err=True)
     return 1 if draft.errors else 0

@@ -535,6 +535,7 @@ def test_scaffold_notes_clips_it_cannot_place(tmp_path):
     assert not any("_missing_idle" in f.message for f in draft.findings)
     result = run("scaffold", str(folder), "-o", str(tmp_path / "set.yaml"))
     assert result.exit_code == 1 and "error scaffold: no idle clip" in result.stdout
+    assert f"wrote {tmp_path / 'set.yaml'}: 0 of 2 clips placed" in result.stderr
 
 
 def test_scaffold_never_replaces_a_file_without_force(tmp_path):

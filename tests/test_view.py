@@ -289,6 +289,8 @@ def test_browser_plan_page_loads_clean_names_the_clips_and_scrubbing_moves_the_c
     here = _character(page)
     assert 5 < here["x"] < 19 and here["y"] < 6
     assert "run_loop (gait, segment 0)" in page.inner_text("#readout")
+    # the readout names the axes from the document's names, not from the labels meant for people
+    assert re.search(r" · x \d+(\.\d+)?, z \d+(\.\d+)? · heading ", page.inner_text("#readout"))
     assert opened.problems == []
 
 
@@ -333,7 +335,8 @@ def test_browser_simulation_page_shows_events_obstacles_and_feet(open_page):
 def _event_names(page):  # type: ignore[no-untyped-def]
     return page.eval_on_selector_all(
         "#timeline [data-lane='events'] text.event-name",
-        "nodes => nodes.map(n => { const b = n.getBBox(); return [n.firstChild.nodeValue, b.x, b.y, b.width, b.height]; })")
+        "nodes => nodes.map(n => { const b = n.getBBox(); "
+        "return [n.firstChild.nodeValue, b.x, b.y, b.width, b.height]; })")
 
 
 def _overlapping(boxes):  # type: ignore[no-untyped-def]
@@ -401,6 +404,28 @@ def test_browser_evaluate_page_opens_each_scenario(open_page):
 def test_browser_missing_reason_names_what_is_missing(monkeypatch):
     monkeypatch.setenv("LOCOMO_CHROMIUM", "/nonexistent/chromium")
     assert chromium.missing() == "no system Chromium (apt-get install chromium, or set LOCOMO_CHROMIUM)"
+
+
+def test_pictures_and_pages_frame_a_level_one_way():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from toolkit.navigation.loaders import _corridor_around
+    from toolkit.navigation.plot import POLYLINE_MARGIN, frame_bounds, ground_axes, new_figure
+
+    line = _corridor_around([(0.0, 0.0), (40.0, 10.0)], "line")  # what a polyline without a corridor gets
+    focus = [(5.0, 1.0), (20.0, 6.0)]
+    assert frame_bounds(line, focus) == (5.0 - POLYLINE_MARGIN, 1.0 - POLYLINE_MARGIN, 20.0 + POLYLINE_MARGIN,
+                                         6.0 + POLYLINE_MARGIN)
+    assert frame_bounds(COURTYARD, focus) == COURTYARD.plan_bounds()
+    assert frame_bounds(None, ()) == (-POLYLINE_MARGIN, -POLYLINE_MARGIN, POLYLINE_MARGIN, POLYLINE_MARGIN)
+    doc = plan_document(SOLDIER, line, focus, [frozenset()] * 2, [], plan_path(SOLDIER, focus), "line")
+    assert doc["level"]["bounds"] == [2.0, -2.0, 23.0, 9.0]
+    assert doc["level"]["axis_names"] == ["x", "y"] and ground_axes(COURTYARD) == ("x", "z")
+    fig, ax = new_figure(line, "line", focus=focus)
+    span = 23.0 - 2.0  # the picture adds 2% of the longer side around the frame
+    assert ax.get_xlim() == pytest.approx((2.0 - 0.02 * span, 23.0 + 0.02 * span))
+    assert ax.get_ylabel() == "y (m)"
 
 
 def test_a_scenario_page_needs_no_level_and_frames_its_paths():

@@ -466,13 +466,19 @@ class Executor:
         }
 
     def _distance_to_path(self, x: float, y: float) -> float:
-        best = math.inf
-        for a, b in zip(self.path, self.path[1:], strict=False):
-            dx, dy = b[0] - a[0], b[1] - a[1]
-            l2 = dx * dx + dy * dy
-            t = 0.0 if l2 < 1e-12 else min(1.0, max(0.0, ((x - a[0]) * dx + (y - a[1]) * dy) / l2))
-            best = min(best, math.hypot(x - a[0] - dx * t, y - a[1] - dy * t))
-        return 0.0 if best == math.inf else best
+        return distance_to_path(self.path, x, y)
+
+
+def distance_to_path(path: Sequence[Point], x: float, y: float) -> float:
+    """Distance of ``(x, y)`` to the polyline ``path`` (0 for a path of fewer than two points): the
+    lateral deviation the metrics report, and the pictures draw."""
+    best = math.inf
+    for a, b in zip(path, path[1:], strict=False):
+        dx, dy = b[0] - a[0], b[1] - a[1]
+        l2 = dx * dx + dy * dy
+        t = 0.0 if l2 < 1e-12 else min(1.0, max(0.0, ((x - a[0]) * dx + (y - a[1]) * dy) / l2))
+        best = min(best, math.hypot(x - a[0] - dx * t, y - a[1] - dy * t))
+    return 0.0 if best == math.inf else best
 
 
 def simulate(tables: Tables, plan: Plan, points: Sequence[Point], flags: Sequence[frozenset[str]] | None = None,

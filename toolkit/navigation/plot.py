@@ -28,6 +28,28 @@ from ..view.palette import (
 )
 from .level import Level, Point
 
+POLYLINE_MARGIN = 3.0
+"""Metres shown around the paths on a level with no edges of its own (a polyline's, or none)."""
+
+
+def frame_bounds(level: Level | None, focus: Sequence[Point] = ()) -> tuple[float, float, float, float]:
+    """The plan rectangle ``(x0, y0, x1, y1)`` a picture or page of ``level`` shows.
+
+    A level's own bounds; a polyline's level (one unbounded polygon) or no level at all frames
+    ``focus`` (the paths drawn on it) with ``POLYLINE_MARGIN`` around it.
+    """
+    if level is not None and (level.kind != "polyline" or not focus):
+        return level.plan_bounds()
+    pts = list(focus) or [(0.0, 0.0)]
+    m = POLYLINE_MARGIN
+    return (min(p[0] for p in pts) - m, min(p[1] for p in pts) - m,
+            max(p[0] for p in pts) + m, max(p[1] for p in pts) + m)
+
+
+def ground_axes(level: Level | None) -> tuple[str, str]:
+    """The names of the plan's two axes: ``x`` and ``z`` on a y-up navmesh, else ``x`` and ``y``."""
+    return ("x", "z") if level is not None and level.kind == "navmesh" and level.up == "y" else ("x", "y")
+
 
 def new_figure(level: Level, title: str, corridor: Sequence[int] = (), ax: Any = None,
                focus: Sequence[Point] = ()):  # type: ignore[no-untyped-def]
@@ -41,10 +63,7 @@ def new_figure(level: Level, title: str, corridor: Sequence[int] = (), ax: Any =
     import matplotlib.pyplot as plt
     from matplotlib.collections import PolyCollection
 
-    x0, y0, x1, y1 = level.plan_bounds()
-    if level.kind == "polyline" and focus:
-        x0, x1 = min(p[0] for p in focus) - 3.0, max(p[0] for p in focus) + 3.0
-        y0, y1 = min(p[1] for p in focus) - 3.0, max(p[1] for p in focus) + 3.0
+    x0, y0, x1, y1 = frame_bounds(level, focus)
     span = max(x1 - x0, y1 - y0, 1e-6)
     if ax is None:
         size = 9.0
@@ -71,8 +90,9 @@ def new_figure(level: Level, title: str, corridor: Sequence[int] = (), ax: Any =
         ax.invert_yaxis()  # rows grow downwards, as the map file reads
     ax.set_aspect("equal")
     ax.set_title(title)
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("z (m)" if level.kind == "navmesh" and level.up == "y" else "y (m)")
+    names = ground_axes(level)
+    ax.set_xlabel(f"{names[0]} (m)")
+    ax.set_ylabel(f"{names[1]} (m)")
     return fig, ax
 
 

@@ -11,7 +11,8 @@ The document (``version`` 1); every key is always present unless marked optional
   ``palette``: ``{"colours": {name: colour}, "events": {event: colour}}`` (the pictures' colours);
   ``summary``: ``{name: number | str}`` shown in the header (the metrics);
 - ``level``: ``{"polygons": [[x, y, x, y, ...], ...], "flags": {poly: [flag, ...]}, "corridor": [poly],
-  "bounds": [x0, y0, x1, y1], "flip_y": bool, "axes": [x label, y label]}``;
+  "bounds": [x0, y0, x1, y1], "flip_y": bool, "axis_names": [x name, y name] (``"x"``, ``"y"`` or ``"z"``),
+  "axes": [x label, y label]}`` (labels for people: ``"x (m)"``);
 - ``path`` (plan, simulation): ``{"planned": [[x, y]], "flags": [[flag]], "funnel": [[x, y]],
   "replanned": [[x, y]]}`` (``replanned``: the path the executor followed after re-plans, else ``[]``);
 - ``timeline`` (plan, simulation): ``{"source": "planned" | "simulated", "duration": s, "body_radius": m,
@@ -52,6 +53,7 @@ from ..compile.tables import Tables
 from ..execution.executor import BODY_RADIUS, Obstacle, Simulation
 from ..kinds import ActionKind
 from ..navigation.level import Level
+from ..navigation.plot import frame_bounds, ground_axes
 from ..planning.model import Action, Plan, heading_of, wrap
 from .roles import COLOURS, EVENT_COLOURS, LABEL_COLOURS, PALETTE, gait_of, role
 
@@ -73,10 +75,6 @@ def _pt(p: Sequence[float]) -> list[float]:
     return [_r(p[0]), _r(p[1])]
 
 
-POLYLINE_MARGIN = 3.0
-"""Metres shown around a polyline path (its level is one unbounded polygon)."""
-
-
 def _palette() -> Doc:
     return {"colours": dict(PALETTE), "events": dict(EVENT_COLOURS)}
 
@@ -84,30 +82,20 @@ def _palette() -> Doc:
 def level_document(level: Level | None, corridor: Sequence[int] = (), focus: Sequence[Sequence[float]] = ()) -> Doc:
     """The level as the page draws it: walkable polygons (flat x, y lists), flags, the corridor.
 
-    A polyline's level has no edges of its own to frame; its view is ``focus`` (the paths) with a
-    margin. Without a level (``None``: a scenario that kept only its path) nothing is walkable-drawn.
+    Framed as the pictures are (``navigation.plot.frame_bounds``: a polyline's level, or none, a
+    scenario that kept only its path, frames ``focus``, the paths). Without a level nothing is
+    walkable-drawn.
     """
+    x0, y0, x1, y1 = frame_bounds(level, [(float(p[0]), float(p[1])) for p in focus])
+    names = ground_axes(level)
+    out: Doc = {"polygons": [], "flags": {}, "corridor": [], "bounds": [_r(x0), _r(y0), _r(x1), _r(y1)],
+                "flip_y": False, "axis_names": list(names), "axes": [f"{n} (m)" for n in names]}
     if level is None:
-        pts = list(focus) or [(0.0, 0.0)]
-        m = POLYLINE_MARGIN
-        return {"polygons": [], "flags": {}, "corridor": [],
-                "bounds": [_r(min(p[0] for p in pts) - m), _r(min(p[1] for p in pts) - m),
-                           _r(max(p[0] for p in pts) + m), _r(max(p[1] for p in pts) + m)],
-                "flip_y": False, "axes": ["x (m)", "y (m)"]}
-    polys = [[_r(v) for p in level.polygon(i) for v in p] for i in range(len(level.polys))]
-    x0, y0, x1, y1 = level.plan_bounds()
-    if level.kind == "polyline" and focus:
-        m = POLYLINE_MARGIN
-        x0, x1 = min(p[0] for p in focus) - m, max(p[0] for p in focus) + m
-        y0, y1 = min(p[1] for p in focus) - m, max(p[1] for p in focus) + m
-    return {
-        "polygons": polys,
-        "flags": {str(i): sorted(f) for i, f in enumerate(level.flags) if f},
-        "corridor": sorted(set(int(c) for c in corridor)),
-        "bounds": [_r(x0), _r(y0), _r(x1), _r(y1)],
-        "flip_y": level.kind == "grid",
-        "axes": ["x (m)", "z (m)" if level.kind == "navmesh" and level.up == "y" else "y (m)"],
-    }
+        return out
+    out.update(polygons=[[_r(v) for p in level.polygon(i) for v in p] for i in range(len(level.polys))],
+               flags={str(i): sorted(f) for i, f in enumerate(level.flags) if f},
+               corridor=sorted(set(int(c) for c in corridor)), flip_y=level.kind == "grid")
+    return out
 
 
 def _limits(action: Action, tables: Tables) -> Doc | None:

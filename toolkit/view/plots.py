@@ -19,9 +19,20 @@ from typing import Any
 import numpy as np
 
 from ..compile.tables import Tables
-from ..execution.executor import Obstacle, Simulation
+from ..execution.executor import Obstacle, Simulation, distance_to_path
 from ..navigation.level import Level, Point
-from ..navigation.plot import FUNNEL, GOAL, PLANNED, START, draw_path, legend, new_figure, place_labels, save
+from ..navigation.plot import (
+    FUNNEL,
+    GOAL,
+    PLANNED,
+    START,
+    draw_path,
+    frame_bounds,
+    legend,
+    new_figure,
+    place_labels,
+    save,
+)
 from ..planning.model import Plan
 from .roles import COLOURS, EVENT_COLOURS, EXECUTED, FEET, LABEL_COLOURS, OBSTACLE, Role, role
 
@@ -72,17 +83,6 @@ def plot_plan(level: Level, tables: Tables, raw: Sequence[Point], points: Sequen
     save(fig, out)
 
 
-def _deviation(xy: np.ndarray, path: Sequence[Point]) -> np.ndarray:
-    """Distance of each point to the polyline ``path``."""
-    best = np.full(len(xy), np.inf)
-    for a, b in zip(path, path[1:], strict=False):
-        a_, d = np.asarray(a, float), np.asarray(b, float) - np.asarray(a, float)
-        l2 = float(d @ d)
-        t = np.zeros(len(xy)) if l2 < 1e-12 else np.clip(((xy - a_) @ d) / l2, 0.0, 1.0)
-        best = np.minimum(best, np.linalg.norm(xy - (a_ + t[:, None] * d), axis=1))
-    return np.where(np.isfinite(best), best, 0.0)
-
-
 def plot_simulation(level: Level, tables: Tables, raw: Sequence[Point], points: Sequence[Point],
                     corridor: Sequence[int], sim: Simulation, obstacles: Sequence[Obstacle],
                     out: str | os.PathLike[str], title: str) -> None:
@@ -94,12 +94,9 @@ def plot_simulation(level: Level, tables: Tables, raw: Sequence[Point], points: 
     xy = np.array([(f.x, f.y) for f in sim.frames]) if sim.frames else np.zeros((0, 2))
     t = np.array([f.t for f in sim.frames])
     followed = sim.path or list(points)
-    dev = _deviation(xy, followed) if len(xy) else np.zeros(0)
+    dev = np.array([distance_to_path(followed, f.x, f.y) for f in sim.frames])
     focus = [*points, *map(tuple, xy)]
-    x0, y0, x1, y1 = level.plan_bounds()
-    if level.kind == "polyline" and focus:
-        x0, x1 = min(p[0] for p in focus) - 3.0, max(p[0] for p in focus) + 3.0
-        y0, y1 = min(p[1] for p in focus) - 3.0, max(p[1] for p in focus) + 3.0
+    x0, y0, x1, y1 = frame_bounds(level, focus)
     aspect = max(0.25, min(1.5, (y1 - y0 + 1e-9) / (x1 - x0 + 1e-9)))
     # map and deviation strip on the left; the legend and the zoom on the right, each in its own axes
     fig = plt.figure(figsize=(12.5, 9.0 * aspect + 2.6))

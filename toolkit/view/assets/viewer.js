@@ -622,7 +622,7 @@
       timeBox.textContent = fmt(fr.t[i], 2) + " / " + fmt(tl.duration, 2) + " s";
       var feet = fr.left.length ? (fr.left[i] ? "L" : "·") + (fr.right[i] ? "R" : "·") : "–";
       readout.textContent = (a ? a.clip + " (" + a.role + ", segment " + a.segment + ")" : "") +
-        " · " + doc.level.axes[0].split(" ")[0] + " " + fmt(x, 2) + ", " + doc.level.axes[1].split(" ")[0] + " " +
+        " · " + doc.level.axis_names[0] + " " + fmt(x, 2) + ", " + doc.level.axis_names[1] + " " +
         fmt(y, 2) + " · heading " + fmt(h, 1) + "° · speed scale " + fmt(fr.speed_scale[i], 3) +
         " · rate " + fmt(fr.playback_rate[i], 3) + " · feet " + feet;
     });
