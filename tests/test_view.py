@@ -522,6 +522,18 @@ def test_crowd_and_measure_pictures_have_their_keys(tmp_path):
     texts = _svg_texts(tmp_path / "m.svg")
     assert {"forward (m)", "right of the initial facing (m)", "left foot planted", "right foot planted",
             "time (s)", "ground speed (m/s)"} <= set(texts)
+    # each clip's contact rows named on their own axis (not on negative speed ticks)
+    assert {"cmu_131_01 L", "cmu_131_01 R"} <= set(texts)
+    assert "foot planted (L blue, R orange), by clip" in texts
+    # beyond tab20's 20 colours the key says they repeat; the page takes the picture's colours
+    many = [[(2.0 + 0.1 * f, 1.0 + 0.5 * k) for k in range(25)] for f in range(3)]
+    plot_crowd(COURTYARD, many, tmp_path / "c25.svg", "crowd")
+    key = "track (25 agents; the 20 colours repeat: agents 20 apart share one)"
+    assert key in _svg_texts(tmp_path / "c25.svg")
+    doc = crowd_document(COURTYARD, many, [0.1] * 3, {}, "crowd")
+    assert doc["crowd"]["track_key"] == key
+    assert doc["crowd"]["agents"][20]["colour"] == doc["crowd"]["agents"][0]["colour"] != \
+        doc["crowd"]["agents"][1]["colour"]
 
 
 @settings(max_examples=25 * FUZZ, deadline=None)
@@ -564,13 +576,15 @@ def test_browser_corrections_lane_shows_the_planners_corrections_by_clip(open_pa
     acts = list(PLAN.actions)
     acts[0] = acts[0]._replace(start_correction_deg=-15.6)
     acts[2] = acts[2]._replace(turn_warp_deg=4.25)
+    acts[-1] = acts[-1]._replace(step_stretch=1.0625)
     plan = Plan(acts, PLAN.segments, PLAN.final, PLAN.warnings)
     doc = plan_document(SOLDIER, COURTYARD, PATH.points, PATH.flags, PATH.corridor, plan, "corrected")
     opened = open_page(doc)
     page = opened.page
     titles = page.eval_on_selector_all("#timeline [data-lane='corrections'] rect title",
                                        "nodes => nodes.map(n => n.textContent)")
-    assert titles == ["stand_start_run_f: start corr. -15.6°", "run_turn_l45: turn warp 4.3°"]
+    assert titles == ["stand_start_run_f: start corr. -15.6°", "run_turn_l45: turn warp 4.3°",
+                      "run_stop_l: stretch ×1.063"]
     page.click("#timeline .clip[data-clip='run_turn_l45']")
     assert "turn warp\t4.25°" in page.inner_text("#details")
     assert opened.problems == []

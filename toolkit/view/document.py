@@ -33,8 +33,9 @@ The document (``version`` 1); every key is always present unless marked optional
     ``choice`` is what the planner says about why this stack won: ``{"cost": total, "terms": {name: value}
     | None, "runner_up": {...} | None}`` (the current planner gives the total cost only), ``None`` for
     stacks made by a re-plan (the executor keeps none of their ``SegmentPlan``);
-- ``crowd`` (crowd): ``{"frames", "dt", "stride", "agents": [{"id", "track": [x, y, x, y, ...], "start",
-  "end", "distance_m"}], "planning_ms": [ms per frame], "budget_ms": ms | None, "budget_units": u | None}``
+- ``crowd`` (crowd): ``{"frames", "dt", "stride", "agents": [{"id", "colour", "track": [x, y, x, y, ...],
+  "start", "end", "distance_m"}], "track_key": legend text (says when colours repeat),
+  "planning_ms": [ms per frame], "budget_ms": ms | None, "budget_units": u | None}``
   (``track`` holds every ``stride``-th frame, so that a page stays under its size budget);
 - ``scenarios`` (evaluate): ``[{"name", "summary": {metric: value}, "document": a plan or simulation
   document}]``, worst first.
@@ -55,6 +56,7 @@ from ..kinds import ActionKind
 from ..navigation.level import Level
 from ..navigation.plot import frame_bounds, ground_axes
 from ..planning.model import Action, Plan, heading_of, wrap
+from .palette import agent_colour, agent_key
 from .roles import COLOURS, EVENT_COLOURS, LABEL_COLOURS, PALETTE, gait_of, role
 
 VERSION = 1
@@ -373,13 +375,14 @@ def crowd_document(level: Level, positions: Sequence[Sequence[tuple[float, float
     for k in range(agents):
         track = [positions[f][k] for f in range(frames)]
         distance = sum(math.dist(p, q) for p, q in zip(track, track[1:], strict=False))
-        out.append({"id": k, "track": [_r(v, 2) for f in kept for v in positions[f][k]],
+        out.append({"id": k, "colour": agent_colour(k), "track": [_r(v, 2) for f in kept for v in positions[f][k]],
                     "start": _pt(track[0]), "end": _pt(track[-1]), "distance_m": _r(distance, 2)})
     return {
         "version": VERSION, "kind": "crowd", "title": title, "palette": _palette(),
         "summary": {k: v for k, v in metrics.items()},
         "level": level_document(level),
         "crowd": {"frames": frames, "dt": dt, "stride": stride, "kept": kept, "agents": out,
+                  "track_key": agent_key(agents),
                   "planning_ms": [_r(v, 4) for v in planning_ms], "budget_ms": budget_ms,
                   "budget_units": budget_units},
     }

@@ -74,3 +74,20 @@ PALETTE = {"planned": PLANNED, "executed": EXECUTED, "funnel": FUNNEL, "walkable
            "flagged": FLAGGED, "flagEdge": FLAGGED_EDGE, "obstacle": OBSTACLE, "start": START, "goal": GOAL,
            "left": FEET["left"], "right": FEET["right"]}
 """The colours the HTML page draws with (it reads them from the document), the pictures' own."""
+
+AGENT_COLOURS = ("#1f77b4", "#aec7e8", "#ff7f0e", "#ffbb78", "#2ca02c", "#98df8a", "#d62728", "#ff9896", "#9467bd",
+                 "#c5b0d5", "#8c564b", "#c49c94", "#e377c2", "#f7b6d2", "#7f7f7f", "#c7c7c7", "#bcbd22", "#dbdb8d",
+                 "#17becf", "#9edae5")
+"""A crowd's track colours (matplotlib's tab20), agent by agent; the picture and the page both use them."""
+
+
+def agent_colour(agent: int) -> str:
+    return AGENT_COLOURS[agent % len(AGENT_COLOURS)]
+
+
+def agent_key(agents: int) -> str:
+    """The legend's words for a crowd's tracks: whether each agent has a colour of its own."""
+    n = len(AGENT_COLOURS)
+    if agents <= n:
+        return f"track ({agents} agent{'s' if agents != 1 else ''}, one colour each)"
+    return f"track ({agents} agents; the {n} colours repeat: agents {n} apart share one)"

@@ -34,6 +34,7 @@ from ..navigation.plot import (
     save,
 )
 from ..planning.model import Plan
+from .palette import agent_colour, agent_key
 from .roles import COLOURS, EVENT_COLOURS, EXECUTED, FEET, LABEL_COLOURS, OBSTACLE, Role, role
 
 _RANK = {Role.STOP: 0, Role.FAILSAFE: 0, Role.TURN: 1, Role.START: 2, Role.TAKEOFF: 2, Role.LANDING: 3,
@@ -167,20 +168,18 @@ def plot_simulation(level: Level, tables: Tables, raw: Sequence[Point], points: 
 
 
 def plot_crowd(level: Level, positions: Sequence[Sequence[Point]], out: str | os.PathLike[str], title: str) -> None:
-    """Every agent's track in its own colour, with its start and where it is at the end."""
-    import matplotlib.pyplot as plt
+    """Every agent's track in its colour (``palette.agent_colour``), its start and where it is at the end."""
     from matplotlib.lines import Line2D
 
     fig, ax = new_figure(level, title)
     agents = len(positions[0]) if positions else 0
-    cmap = plt.get_cmap("tab20")
     for k in range(agents):
-        colour = cmap(k % 20)
+        colour = agent_colour(k)
         track = np.array([frame[k] for frame in positions])
         ax.plot(track[:, 0], track[:, 1], "-", lw=0.9, alpha=0.75, color=colour, zorder=4)
         ax.plot([track[0, 0]], [track[0, 1]], "o", ms=5, mfc="white", mec=colour, mew=1.4, zorder=6)
         ax.plot([track[-1, 0]], [track[-1, 1]], "s", ms=5, color=colour, mec="white", mew=0.6, zorder=6)
-    extra = [Line2D([], [], color=cmap(0), lw=1.2, label=f"track ({agents} agents, one colour each)"),
+    extra = [Line2D([], [], color=agent_colour(0), lw=1.2, label=agent_key(agents)),
              Line2D([], [], ls="none", marker="o", mfc="white", mec="#37474f", label="start"),
              Line2D([], [], ls="none", marker="s", color="#37474f", label="end (last frame)")]
     legend(ax, level, (), extra)
@@ -188,21 +187,36 @@ def plot_crowd(level: Level, positions: Sequence[Sequence[Point]], out: str | os
 
 
 def plot_measure(results: Sequence[Any], out: str | os.PathLike[str]) -> None:
-    """Measured clips: root tracks (initial facing frame, metres) with planted feet; speed with contacts."""
+    """Measured clips: root tracks (initial facing frame, metres) with planted feet; the speed profile;
+    under it each clip's left and right foot contacts, one labelled row each, on their own axis.
+
+    ``Measurement`` carries no ground track, so each BVH is read again here and its root joint's track
+    turned into the initial facing frame by the angle between its world displacement and the measured
+    one (mocap's measure exposes neither the track nor the facing; when it does, this should take them).
+    """
     import matplotlib.pyplot as plt
 
     from ..mocap.bvh import load_bvh
+    from ..mocap.measure import _GROUND
 
-    fig, (track_ax, speed_ax) = plt.subplots(1, 2, figsize=(12, 5), gridspec_kw={"width_ratios": [1, 1.4]})
+    rows = 2 * len(results)
+    fig = plt.figure(figsize=(12, 5 + 0.22 * rows))
+    grid = fig.add_gridspec(2, 2, width_ratios=[1, 1.4], height_ratios=[4.2, 0.6 + 0.22 * rows], hspace=0.2)
+    track_ax = fig.add_subplot(grid[:, 0])
+    speed_ax = fig.add_subplot(grid[0, 1])
+    feet_ax = fig.add_subplot(grid[1, 1], sharex=speed_ax)
     cmap = plt.get_cmap("tab10")
-    ground = {"y": (2, 0), "x": (1, 2), "z": (0, 1)}
     bars = []
+    names = []
     for n, r in enumerate(results):
         colour = cmap(n % 10)
         name = os.path.basename(str(r.file)).rsplit(".", 1)[0]
+        names.append(name)
         motion = load_bvh(r.file)
         P = motion.world_positions() * r.unit_scale
-        a, b = ground[r.up]
+        a, b = _GROUND["xyz".index(r.up[-1])]  # mocap's ground axes for its up axis (a x b = up)
+        if r.up.startswith("-"):
+            a, b = b, a
         g = P[:, motion.index(r.root_joint)][:, [a, b]]
         g = g - g[0]
         # the measured displacement is (forward, left) of the initial facing: turn the track to match
@@ -229,10 +243,13 @@ def plot_measure(results: Sequence[Any], out: str | os.PathLike[str]) -> None:
                 bars.append((n, foot, t0, t1))
         times = np.arange(len(r.speed_profile)) / r.fps
         speed_ax.plot(times, r.speed_profile, color=colour, lw=1.2, label=name)
-    top = max((max(r.speed_profile, default=0.0) for r in results), default=1.0) or 1.0
-    for n, foot, t0, t1 in bars:
-        y = -0.07 * top * (1 + 2 * n + (foot == "right"))
-        speed_ax.broken_barh([(t0, t1 - t0)], (y - 0.025 * top, 0.05 * top), color=FEET[foot])
+    for n, foot, t0, t1 in bars:  # row 2n: the clip's left foot, 2n + 1 its right, top down
+        feet_ax.broken_barh([(t0, t1 - t0)], (2 * n + (foot == "right") - 0.35, 0.7), color=FEET[foot])
+    feet_ax.set_yticks(range(rows), [f"{name} {foot}" for name in names for foot in ("L", "R")], fontsize=7)
+    feet_ax.set_ylim(rows - 0.5, -0.5)
+    feet_ax.set_xlabel("time (s)")
+    feet_ax.set_title("foot planted (L blue, R orange), by clip", fontsize=8, loc="left")
+    feet_ax.grid(alpha=0.3, axis="x")
     track_ax.plot([], [], "-", color=FEET["left"], lw=3.5, label="left foot planted")
     track_ax.plot([], [], "-", color=FEET["right"], lw=3.5, label="right foot planted")
     track_ax.plot([], [], "o", mfc="white", mec="#37474f", ls="none", label="start")
@@ -243,10 +260,10 @@ def plot_measure(results: Sequence[Any], out: str | os.PathLike[str]) -> None:
     track_ax.set_title("root track on the ground")
     track_ax.grid(alpha=0.3)
     track_ax.legend(fontsize=7, loc="best")
-    speed_ax.axhline(0, color="#90a4ae", lw=0.8)
-    speed_ax.set_xlabel("time (s)")
+    speed_ax.set_ylim(bottom=0)
+    speed_ax.tick_params(labelbottom=False)
     speed_ax.set_ylabel("ground speed (m/s)")
-    speed_ax.set_title("speed; bars below: left (blue) and right (orange) foot planted")
+    speed_ax.set_title("ground speed of the root")
     speed_ax.grid(alpha=0.3)
     speed_ax.legend(fontsize=7, loc="upper right")
     save(fig, out)

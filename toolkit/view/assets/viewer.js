@@ -703,7 +703,7 @@
     var cr = doc.crowd, map = new MapView(doc), agents = cr.agents, n = cr.kept.length;
     document.getElementById("source").textContent = agents.length + " agents over " + cr.frames + " frames" +
       (cr.stride > 1 ? " (tracks keep every " + cr.stride + "th frame to keep the page small)" : "");
-    function hue(k) { return "hsl(" + Math.round((k * 137.508) % 360) + ",65%,42%)"; }
+    function hue(k) { return agents[k].colour; }  // the document's colours, the picture's
     var tracks = agents.map(function (a) {
       var pts = [];
       for (var i = 0; i < a.track.length; i += 2) pts.push([a.track[i], a.track[i + 1]]);
@@ -733,9 +733,9 @@
     legend([
       { label: "walkable", colour: C.walkable, border: "#90a4ae" }, { label: "not walkable", colour: C.blocked },
       { label: "flagged area", colour: C.flagged, border: C.flagEdge },
-      { label: "track (one colour per agent)", colour: hue(3), shape: "line" },
+      { label: cr.track_key, colour: agents.length ? hue(0) : C.planned, shape: "line" },
       { label: "start", colour: "#fff", shape: "disc", border: "#37474f" }, { label: "end", colour: "#37474f" },
-      { label: "agent now", colour: hue(5), shape: "disc" },
+      { label: "agent now", colour: agents.length ? hue(0) : C.planned, shape: "disc" },
       { label: "planning ms", colour: "#546e7a", shape: "line" },
       { label: cr.budget_ms !== null ? "budget " + fmt(cr.budget_ms) + " ms" : "budget in work units (not ms)", colour: C.budget, shape: "line", dashed: true }
     ]);
