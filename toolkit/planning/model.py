@@ -11,9 +11,19 @@ from dataclasses import dataclass, field
 from operator import itemgetter
 from typing import NamedTuple
 
-from ..navigation.level import Point
+from ..errors import LocomoError
+from ..kinds import ActionKind, EndKind
 
-ACTION_KINDS = ("pretransfer", "transfer", "posttransfer", "direct", "stance", "extra", "failsafe")
+Point = tuple[float, float]
+"""A position in the plan, metres (the same as ``toolkit.navigation.level.Point``)."""
+
+ACTION_KINDS = tuple(k.value for k in ActionKind)
+
+
+class PlanningError(LocomoError):
+    """The set offers nothing that reaches the goal (no fail-safe either)."""
+
+    exit_code = 1
 
 
 def wrap(angle: float) -> float:
@@ -91,7 +101,8 @@ class Segment(tuple):  # noqa: SLOT001 - an immutable record; slots are empty be
 class Action(NamedTuple):
     """One clip of an action stack (an immutable named tuple, for the same reason as CharacterState)."""
 
-    kind: str
+    kind: ActionKind
+    """What the clip is (a ``str`` enum: compares equal to its name, 'posttransfer', ...)."""
     clip: str
     start: Point
     end: Point
@@ -106,8 +117,10 @@ class Action(NamedTuple):
     note: str = ""
     foot: str | None = None
     """For posttransfers: the foot planted when it starts; for starts: the foot it leaves on."""
-    end_kind: str | None = None
-    """``EndKind`` of the segment end this clip makes (``None`` for clips that end no segment)."""
+    end_kind: EndKind | None = None
+    """``EndKind`` of the segment end this clip makes: set on end clips (a stop, a turning clip, a
+    take-off, the squeezed stop) and on the transfer that passes a corner; ``None`` on the rest
+    (starts, turns in place, stance changes, steps, fail-safe clips, landings)."""
     turn_warp_deg: float = 0.0
     """Turning clips: how far the played turn departs from the clip's authored turn (played - authored)."""
     start_correction_deg: float = 0.0
@@ -120,12 +133,15 @@ class Action(NamedTuple):
             return round(v, digits) + 0.0  # no "-0.0"
 
         return {
-            "kind": self.kind, "clip": self.clip,
+            "kind": str(self.kind), "clip": self.clip,
             "start": [r(v, 4) for v in self.start], "end": [r(v, 4) for v in self.end],
             "heading_in": r(self.heading_in, 3), "heading_out": r(self.heading_out, 3),
             "trigger_at": r(self.trigger_at, 4), "speed_scale": r(self.speed_scale, 4),
             "playback_rate": r(self.playback_rate, 4), "duration": r(self.duration, 4),
             "segment": self.segment, "foot": self.foot, "note": self.note,
+            "end_kind": None if self.end_kind is None else str(self.end_kind),
+            "turn_warp_deg": r(self.turn_warp_deg, 3), "start_correction_deg": r(self.start_correction_deg, 3),
+            "step_stretch": r(self.step_stretch, 4),
         }
 
 
@@ -134,8 +150,8 @@ class SegmentPlan:
     segment: int
     actions: list[Action]
     end: CharacterState
-    goal: str
-    """What the segment was planned to end in: 'stop', 'turn', 'pass', 'traverse'."""
+    goal: EndKind
+    """What the segment was planned to end in (a ``str`` enum: compares equal to 'stop', 'turn', ...)."""
     warnings: list[str] = field(default_factory=list)
     cost: float = 0.0
 
