@@ -200,8 +200,8 @@ def plot_measure(results: Sequence[Any], out: str | os.PathLike[str]) -> None:
     from ..mocap.measure import _GROUND
 
     rows = 2 * len(results)
-    fig = plt.figure(figsize=(12, 5 + 0.22 * rows))
-    grid = fig.add_gridspec(2, 2, width_ratios=[1, 1.4], height_ratios=[4.2, 0.6 + 0.22 * rows], hspace=0.2)
+    fig = plt.figure(figsize=(12, 5 + 0.22 * rows), layout="constrained")  # room for the rows' names
+    grid = fig.add_gridspec(2, 2, width_ratios=[1, 1.4], height_ratios=[4.2, 0.6 + 0.22 * rows])
     track_ax = fig.add_subplot(grid[:, 0])
     speed_ax = fig.add_subplot(grid[0, 1])
     feet_ax = fig.add_subplot(grid[1, 1], sharex=speed_ax)
