@@ -36,7 +36,10 @@ def _imports(tree: ast.AST, name: str, package: bool, known: dict) -> set[str]: 
                 here = name.split(".") if package else name.split(".")[:-1]
                 here = here[:len(here) - (node.level - 1)]
                 base = ".".join(here + ([node.module] if node.module else []))
-            targets = [base] + [f"{base}.{a.name}" for a in node.names]
+            subs = [f"{base}.{a.name}" for a in node.names if f"{base}.{a.name}" in known]
+            # ``from . import playback`` imports the submodule, not the names of its package's
+            # ``__init__`` (which is only being initialised, as for any submodule import)
+            targets = subs if subs and len(subs) == len(node.names) else [base] + subs
         else:
             continue
         found |= {t for t in targets if t in known and t != name}

@@ -195,6 +195,8 @@ def resolve_plain(text: str) -> tuple[Any, str | None, str]:
                 return text, Y_NONFINITE, f"'{text[:24]}' overflows to infinity; use a smaller figure"
             return value, None, ""
         if _HEX.match(text):
+            if len(text) > 17:  # 0x and 15 digits: what a 64-bit engine field holds, with room
+                return text, Y_NONFINITE, f"'{text[:24]}…' is out of range for a number here"
             return int(text, 16), None, ""
         if _NUMBER11.match(text):
             return text, Y_NUMBER11, (
@@ -226,9 +228,9 @@ def _resolve_tagged(tag: str, text: str) -> tuple[Any, str | None, str]:
 
 
 def _read(file: str) -> bytes:
-    with open(file, "rb") as fh:
-        data = fh.read(MAX_FILE_BYTES + 1)
-    return data
+    from ..io import read_bounded
+
+    return read_bounded(file, MAX_FILE_BYTES)  # past the limit: Y007, below
 
 
 def decode(raw: bytes) -> tuple[str | None, Finding | None]:
@@ -253,7 +255,8 @@ def decode(raw: bytes) -> tuple[str | None, Finding | None]:
 
 
 def load_file(file: str) -> Document:
-    """Load ``file``; problems become findings on the document. Raises ``OSError`` if unreadable."""
+    """Load ``file``; problems become findings on the document. Raises ``InputError`` if unreadable
+    (missing, a folder, a pipe or device, a loop of links)."""
     raw = _read(file)
     text, problem = decode(raw)
     if text is None:
@@ -296,6 +299,9 @@ def _syntax_finding(exc: yaml.YAMLError, text: str) -> Finding:
         context_mark = getattr(exc, "context_mark", None)
         where = f" (line {context_mark.line + 1})" if context_mark is not None else ""
         message += f", {context}{where}"
+    lines = text.splitlines()
+    if 0 < line <= len(lines) and "\t" in lines[line - 1][:max(column, 1)]:
+        message += "; this line has a tab: YAML does not allow tabs for indentation, indent with spaces"
     return _finding(Y_SYNTAX, message, line, column)
 
 
