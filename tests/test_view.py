@@ -437,7 +437,8 @@ def test_a_scenario_page_needs_no_level_and_frames_its_paths():
     assert doc["level"]["polygons"] == [] and doc["level"]["corridor"] == []
     xs = [p[0] for p in doc["path"]["planned"]] + doc["timeline"]["frames"]["x"]
     assert doc["level"]["bounds"][0] == round(min(xs) - 3.0, 3)
-    render_page(evaluate_document([scenario("s", {}, doc)], "evaluate"))
+    page = render_page(evaluate_document([scenario("no level s", {}, doc)], "evaluate"))
+    assert '"name":"no level s"' in page and '"polygons":[]' in page
 
 
 # -- pictures ---------------------------------------------------------------------------------------
