@@ -68,7 +68,8 @@ def check(ctx: Context) -> Iterator[Finding]:
             path = (*transfer.path, "loop", i)
             if transfer.kind == "gait":
                 cycles = info.duration / transfer.cycle.length
-                if round(cycles) < 1 or abs(cycles - round(cycles)) > 0.02 * max(1, round(cycles)):
+                if not math.isfinite(cycles) or round(cycles) < 1 or \
+                        abs(cycles - round(cycles)) > 0.02 * max(1, round(cycles)):
                     yield ctx.finding(CYCLE, f"loop '{name}' lasts {info.duration:g} s = "
                                       f"{cycles:.2f} cycles of {transfer.cycle.length:g} s; a loop "
                                       "must hold a whole number of cycles", path, clip=name)
