@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..animset import schema as schema_check
@@ -130,10 +130,10 @@ def validate_document(doc: Document, config: Config | None = None) -> FileResult
             suppressed += 1
             continue
         # Every output format shows names from the file: control characters are escaped here, once.
-        # Whole-file findings are placed at 1:1, as editors and SARIF expect.
-        kept.append(Finding(rule=f.rule, severity=severity, message=printable(f.message),
-                            file=printable(f.file) if f.file else file, line=f.line or 1, column=f.column or 1,
-                            path=f.path, clip=f.clip, state=f.state, related=f.related))
+        # Whole-file findings are placed at 1:1, as editors and SARIF expect. replace() keeps every
+        # other field (the suggestion a quick fix applies, related places).
+        kept.append(replace(f, severity=severity, message=printable(f.message),
+                            file=printable(f.file) if f.file else file, line=f.line or 1, column=f.column or 1))
     # S002 speaks of "the errors above": it comes after them.
     kept.sort(key=lambda f: (f.rule == NOT_CHECKED, f.sort_key()))
     return FileResult(file=file, findings=kept, animset=animset, suppressed=suppressed)

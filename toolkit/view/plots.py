@@ -197,7 +197,7 @@ def plot_measure(results: Sequence[Any], out: str | os.PathLike[str]) -> None:
     import matplotlib.pyplot as plt
 
     from ..mocap.bvh import load_bvh
-    from ..mocap.measure import _GROUND
+    from ..mocap.measure import to_ground_frame
 
     rows = 2 * len(results)
     fig = plt.figure(figsize=(12, 5 + 0.22 * rows), layout="constrained")  # room for the rows' names
@@ -214,10 +214,9 @@ def plot_measure(results: Sequence[Any], out: str | os.PathLike[str]) -> None:
         names.append(name)
         motion = load_bvh(r.file)
         P = motion.world_positions() * r.unit_scale
-        a, b = _GROUND["xyz".index(r.up[-1])]  # mocap's ground axes for its up axis (a x b = up)
-        if r.up.startswith("-"):
-            a, b = b, a
-        g = P[:, motion.index(r.root_joint)][:, [a, b]]
+        g = to_ground_frame(P[:, motion.index(r.root_joint)], r.up)[:, :2]  # the axes measure decided
+        if r.mirrored:
+            g[:, 0] *= -1.0
         g = g - g[0]
         # the measured displacement is (forward, left) of the initial facing: turn the track to match
         world = math.atan2(g[-1, 1], g[-1, 0])
