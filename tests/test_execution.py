@@ -337,3 +337,13 @@ def test_the_motion_profile_comes_from_the_clip_and_state_kinds_not_the_note():
     assert rules.profile(action("posttransfer", "jump_land_stop", note="landing"))[0] is Profile.DECEL
     assert rules.profile(action("direct", "stand_step_f"))[0] is Profile.SMOOTH
     assert rules.profile(action("extra", "run_stop_l", note="evasive"))[0] is Profile.SMOOTH
+
+
+def test_a_second_re_plan_keeps_the_corners_of_the_path_still_ahead():
+    # Two obstacles on a three-corner path: the second re-plan's segment numbers count from the
+    # first re-plan's points, so the executed path must splice there, not at the original index.
+    points = [(0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (20.0, 10.0)]
+    plan, sim = run_plan(points, obstacles=[Obstacle(5.0, 0.1, 0.4), Obstacle(10.1, 5.0, 0.4)])
+    assert [e["event"] for e in sim.events].count("replan") == 2
+    assert (10.0, 10.0) in sim.path and sim.path[-1] == (20.0, 10.0)
+    assert sim.metrics["max_lateral_deviation_m"] < 0.5

@@ -116,11 +116,13 @@ class Executor:
         self.travelled = 0.0
         self.scales: list[float] = []
         self.path = list(points)
+        self.path_base = 0  # where the points being played (the last re-plan's) start in self.path
         self.obstacles = list(obstacles)
         self.hit: set[int] = set()
         replans = 0
         actions = list(plan.actions)
         remaining_points = list(points)
+        remaining_flags = list(flags)
         i = 0
         while i < len(actions):
             action = actions[i]
@@ -132,8 +134,10 @@ class Executor:
             self.played.append(action)
             if outcome is not None and replans < self.max_replans:
                 replans += 1
-                new = self._replan(outcome, remaining_points, flags, action)
-                if new is not None:
+                replanned = self._replan(outcome, remaining_points, remaining_flags, action)
+                if replanned is not None:
+                    # the new plan's segments count from its own points: later re-plans read those
+                    new, remaining_points, remaining_flags = replanned
                     actions = actions[: i + 1] + new.actions
             i += 1
         goal = points[-1]
@@ -266,8 +270,10 @@ class Executor:
             self.state = int(c["to"][clip])
         return "obstacle"
 
-    def _replan(self, reason: str, points: list[Point], flags: list[frozenset[str]], action: Action) -> Plan | None:
-        """The rest of the path from the state reached (around a hit obstacle, with a detour point)."""
+    def _replan(self, reason: str, points: list[Point], flags: list[frozenset[str]],
+                action: Action) -> tuple[Plan, list[Point], list[frozenset[str]]] | None:
+        """The rest of the path from the state reached (around a hit obstacle, with a detour point):
+        the new plan, and the points and flags its segments count along."""
         seg = action.segment
         rest = [p for p in points[seg + 1:]]
         rest_flags = list(flags[seg + 1:])
@@ -294,10 +300,13 @@ class Executor:
         state = CharacterState(self.state, self.pos, self.heading, self.heading, bool(moving), self.phase, 0.0)
         plan = self.planner.plan(cleaned_p, cleaned_f, start=state if moving else None,
                                  start_state=None if moving else self._stance(), facing=self.heading)
-        self.path = self.path[: seg + 1] + cleaned_p
+        # ``seg`` counts segments of the points being played, which start at ``path_base`` of the
+        # whole path once a re-plan has replaced its tail
+        self.path_base += seg + 1
+        self.path = self.path[: self.path_base] + cleaned_p
         self.events.append({"t": round(self.time, 4), "event": "replan", "reason": reason,
                             "actions": len(plan.actions)})
-        return plan
+        return plan, cleaned_p, cleaned_f
 
     def _stance(self) -> int:
         st = self.t.states
