@@ -129,11 +129,13 @@ class Executor:
         self.travelled = 0.0
         self.scales: list[float] = []
         self.path = list(points)
+        self.path_base = 0  # where the points being played (the last re-plan's) start in self.path
         self.obstacles = list(obstacles)
         self.hit: set[int] = set()
         replans = 0
         actions = list(plan.actions)
         remaining_points = list(points)
+        remaining_flags = list(flags)
         i = 0
         while i < len(actions):
             action = actions[i]
@@ -145,8 +147,10 @@ class Executor:
             self.played.append(action)
             if outcome is not None and replans < self.max_replans:
                 replans += 1
-                new = self._replan(outcome, remaining_points, flags, action)
-                if new is not None:
+                replanned = self._replan(outcome, remaining_points, remaining_flags, action)
+                if replanned is not None:
+                    # the new plan's segments count from its own points: later re-plans read those
+                    new, remaining_points, remaining_flags = replanned
                     actions = actions[: i + 1] + new.actions
             i += 1
         goal = points[-1]
@@ -279,8 +283,10 @@ class Executor:
             self.state = int(c["to"][clip])
         return "obstacle"
 
-    def _replan(self, reason: str, points: list[Point], flags: list[frozenset[str]], action: Action) -> Plan | None:
-        """The rest of the path from the state reached (around a hit obstacle, with a detour point)."""
+    def _replan(self, reason: str, points: list[Point], flags: list[frozenset[str]],
+                action: Action) -> tuple[Plan, list[Point], list[frozenset[str]]] | None:
+        """The rest of the path from the state reached (around a hit obstacle, with a detour point):
+        the new plan, and the points and flags its segments count along."""
         seg = action.segment
         rest = [p for p in points[seg + 1:]]
         rest_flags = list(flags[seg + 1:])
@@ -307,10 +313,13 @@ class Executor:
         state = CharacterState(self.state, self.pos, self.heading, self.heading, bool(moving), self.phase, 0.0)
         plan = self.planner.plan(cleaned_p, cleaned_f, start=state if moving else None,
                                  start_state=None if moving else self._stance(), facing=self.heading)
-        self.path = self.path[: seg + 1] + cleaned_p
+        # ``seg`` counts segments of the points being played, which start at ``path_base`` of the
+        # whole path once a re-plan has replaced its tail
+        self.path_base += seg + 1
+        self.path = self.path[: self.path_base] + cleaned_p
         self.events.append({"t": round(self.time, 4), "event": "replan", "reason": reason,
                             "actions": len(plan.actions)})
-        return plan
+        return plan, cleaned_p, cleaned_f
 
     def _stance(self) -> int:
         st = self.t.states
@@ -358,13 +367,19 @@ class Executor:
         }
 
     def _distance_to_path(self, x: float, y: float) -> float:
-        best = math.inf
-        for a, b in zip(self.path, self.path[1:], strict=False):
-            dx, dy = b[0] - a[0], b[1] - a[1]
-            l2 = dx * dx + dy * dy
-            t = 0.0 if l2 < 1e-12 else min(1.0, max(0.0, ((x - a[0]) * dx + (y - a[1]) * dy) / l2))
-            best = min(best, math.hypot(x - a[0] - dx * t, y - a[1] - dy * t))
-        return 0.0 if best == math.inf else best
+        return distance_to_path(self.path, x, y)
+
+
+def distance_to_path(path: Sequence[Point], x: float, y: float) -> float:
+    """Distance of ``(x, y)`` to the polyline ``path`` (0 for a path of fewer than two points): the
+    lateral deviation the metrics report, and the pictures draw."""
+    best = math.inf
+    for a, b in zip(path, path[1:], strict=False):
+        dx, dy = b[0] - a[0], b[1] - a[1]
+        l2 = dx * dx + dy * dy
+        t = 0.0 if l2 < 1e-12 else min(1.0, max(0.0, ((x - a[0]) * dx + (y - a[1]) * dy) / l2))
+        best = min(best, math.hypot(x - a[0] - dx * t, y - a[1] - dy * t))
+    return 0.0 if best == math.inf else best
 
 
 def simulate(tables: Tables, plan: Plan, points: Sequence[Point], flags: Sequence[frozenset[str]] | None = None,
