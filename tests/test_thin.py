@@ -61,6 +61,16 @@ def test_a_crowd_that_cannot_run_is_refused_with_its_parameter_named(args, messa
     assert str(caught.value) == message
 
 
+def test_a_crowd_refuses_a_frame_time_outside_the_range_before_running():
+    from conftest import ROOT
+    from toolkit.navigation import load_grid_map
+    from toolkit.runtime import run_crowd
+
+    arena = load_grid_map(ROOT / "tests" / "data" / "levels" / "arena.map")
+    with pytest.raises(OptionError, match="dt must be in"):
+        run_crowd(_soldier(), arena, agents=1, frames=1, budget_units=1, dt=1e-300)
+
+
 def test_cli_simulate_with_a_tiny_dt_stops_at_once_with_the_range():
     from typer.testing import CliRunner
 

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..compile.tables import Tables
 from ..errors import OptionError
+from ..execution.executor import check_dt
 from ..execution.playback import Rules
 from ..navigation import Level, ProcessOptions
 from ..planning import Planner
@@ -152,6 +153,7 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
     budget is measured by (wall time; ``time.thread_time`` measures this thread's CPU time, which
     leaves out the time the machine gave to other processes)."""
     check_crowd(agents, frames, budget_ms, budget_units, stacks)
+    check_dt(dt)
     rng = random.Random(seed)
     planner = Planner(tables)
     options = ProcessOptions.from_tables(tables)
