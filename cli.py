@@ -947,7 +947,8 @@ def simulate(
 
 def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, budget_ms: float | None,
            budget_units: float | None, seed: int, fmt: TextOrJson, plot: Path | None, up: str, cell_size: float,
-           html: Path | None = None, stacks: str = "batch") -> int:
+           html: Path | None = None, stacks: str = "batch", radius: float | None = None,
+           extents: str | None = None) -> int:
     import json
 
     from toolkit.errors import UsageError
@@ -968,11 +969,13 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
         raise UsageError(f"--stacks must be one of {', '.join(STACK_PLANNERS)}, not {stacks!r}")
     tables = _tables_for(animset)
     level = load_level(level_file, up=up, cell_size=cell_size)
+    radius_m, box = _nav_settings(level, tables, radius, extents)
     progress, done = _progress(frames) if frames >= 600 else (None, lambda: None)
     try:
         result = run_crowd(tables, level, agents, frames, budget_ms=budget_ms, budget_units=budget_units, seed=seed,
                            progress=(lambda _f: progress("")) if progress else None,
-                           keep_positions=plot is not None or html is not None, stacks=stacks)
+                           keep_positions=plot is not None or html is not None, stacks=stacks,
+                           radius=radius_m, extents=box)
     finally:
         done()
     metrics = result.metrics()
@@ -1017,11 +1020,13 @@ def crowd(
     html: Path | None = _HTML_OPT,
     stacks: str = typer.Option("batch", "--stacks", help="How a frame's stack requests are planned: batch (the "
                                "batch driver), sequential (one at a time) or adaptive (whichever is cheaper)."),
+    radius: float | None = _RADIUS_OPT,
+    extents: str | None = _EXTENTS_OPT,
 ) -> None:
     """Run a crowd with random goals and a re-targeting AI under a per-frame planning budget."""
     _html_target(html)
     code = _guarded(ctx, lambda: _crowd(animset, level, agents, frames, budget_ms, budget_units, seed, fmt, plot, up,
-                                        cell_size, html, stacks))
+                                        cell_size, html, stacks, radius, extents))
     raise typer.Exit(code)
 
 

@@ -18,6 +18,7 @@ convex corner); only they can be turning points of a shortest path.
 
 from __future__ import annotations
 
+import bisect
 import heapq
 import math
 from collections.abc import Generator
@@ -36,13 +37,15 @@ class MeshPolygon:
     polygon across (-1 for a wall), the edge's index in it, and the level's portal it lies in; per
     vertex whether it is a corner and its identity (plan position and height)."""
 
-    __slots__ = ("pts", "nbs", "twins", "portals", "corner", "keys", "index")
+    __slots__ = ("pts", "nbs", "twins", "portals", "corner", "keys", "index", "open")
 
     def __init__(self, pts: list[Point], nbs: list[int], portals: list[Portal | None],
                  keys: list[tuple[float, float, float]], index: dict) -> None:
         self.pts, self.nbs, self.portals, self.keys, self.index = pts, nbs, portals, keys, index
         self.twins: list[int] = []
         self.corner: list[bool] = []
+        self.open: list[int] = []
+        """The edges with a polygon across, in order."""
 
 
 class Mesh:
@@ -65,6 +68,8 @@ class Mesh:
             else [True] * len(level.polys)
         """Per polygon: whether it has at most one neighbour (a search entering it cannot go on)."""
         self._done: list[bool] = [False] * len(level.polys)
+        self.built = 0
+        """Polygons set up so far (``base``): the search counts each as a step of work."""
         if self.grid:
             assert level.cell_xs is not None and level.cell_ys is not None
             self.col_of = {x: i for i, x in enumerate(level.cell_xs.tolist())}
@@ -91,6 +96,7 @@ class Mesh:
                     mp.portals[k] = None
             twins.append(twin)
         mp.twins = twins
+        mp.open = [k for k, nb in enumerate(mp.nbs) if nb != _NO_NEIGHBOUR]
         if self.grid:
             mp.corner = [self._grid_corner(p) for p in mp.pts]
         self._done[pi] = True
@@ -194,6 +200,7 @@ class Mesh:
         index = {(self.key(out_pts[k]), self.key(out_pts[(k + 1) % m])): k for k in range(m)}
         mp = MeshPolygon(out_pts, out_nb, out_portal, out_keys, index)
         self._base[pi] = mp
+        self.built += 1
         return mp
 
 
@@ -225,27 +232,33 @@ def _cross(o: Point, a: Point, b: Point) -> float:
 def _h(root: Point, left: Point, right: Point, goal: Point) -> float:
     """Length of the shortest path from root through the interval [left, right] to goal, ignoring
     obstacles (the goal reflected across the interval's line when it is on the root's side)."""
-    side_root = _cross(left, right, root)
-    side_goal = _cross(left, right, goal)
+    x0, y0 = root
+    lx, ly = left
+    rx, ry = right
+    gx, gy = goal
+    dx, dy = rx - lx, ry - ly
+    side_root = dx * (y0 - ly) - dy * (x0 - lx)
+    side_goal = dx * (gy - ly) - dy * (gx - lx)
     if side_root == 0.0:  # on the interval's line: straight if inside it, else via the nearer end
-        near = left if math.dist(root, left) <= math.dist(root, right) else right
-        dx, dy = right[0] - left[0], right[1] - left[1]
-        t = ((root[0] - left[0]) * dx + (root[1] - left[1]) * dy) / max(dx * dx + dy * dy, 1e-300)
+        t = ((x0 - lx) * dx + (y0 - ly) * dy) / max(dx * dx + dy * dy, 1e-300)
         if 0.0 <= t <= 1.0:
-            return math.dist(root, goal)
-        return math.dist(root, near) + math.dist(near, goal)
-    if (side_root > 0) == (side_goal > 0) and side_goal != 0.0:
-        dx, dy = right[0] - left[0], right[1] - left[1]
+            return _hypot(gx - x0, gy - y0)
+        if _hypot(lx - x0, ly - y0) <= _hypot(rx - x0, ry - y0):
+            return _hypot(lx - x0, ly - y0) + _hypot(gx - lx, gy - ly)
+        return _hypot(rx - x0, ry - y0) + _hypot(gx - rx, gy - ry)
+    if side_goal != 0.0 and (side_root > 0) == (side_goal > 0):
         length2 = dx * dx + dy * dy
         if length2 > 0.0:
-            t = ((goal[0] - left[0]) * dx + (goal[1] - left[1]) * dy) / length2
-            fx, fy = left[0] + dx * t, left[1] + dy * t
-            goal = (2 * fx - goal[0], 2 * fy - goal[1])
-    if _cross(root, right, goal) < 0.0:
-        return math.dist(root, right) + math.dist(right, goal)
-    if _cross(root, left, goal) > 0.0:
-        return math.dist(root, left) + math.dist(left, goal)
-    return math.dist(root, goal)
+            t = ((gx - lx) * dx + (gy - ly) * dy) / length2
+            gx, gy = 2 * (lx + dx * t) - gx, 2 * (ly + dy * t) - gy
+    if (rx - x0) * (gy - y0) - (ry - y0) * (gx - x0) < 0.0:
+        return _hypot(rx - x0, ry - y0) + _hypot(gx - rx, gy - ry)
+    if (lx - x0) * (gy - y0) - (ly - y0) * (gx - x0) > 0.0:
+        return _hypot(lx - x0, ly - y0) + _hypot(gx - lx, gy - ly)
+    return _hypot(gx - x0, gy - y0)
+
+
+_hypot = math.hypot
 
 
 @dataclass
@@ -302,10 +315,14 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
             counter += 1
             heapq.heappush(heap, (_h(start, b, a, goal), -0.0, counter, start, None, b, a, nb, msp.twins[k], rec))
     dist = math.dist
-    cross = _cross
     dead_end = mesh.dead_end
+    ready = mesh._done
+    done_polys = mesh._base
+    heappop, heappush = heapq.heappop, heapq.heappush
+    h = _h
+    inf = math.inf
     while heap:
-        f, g, _, root, root_key, left, right, poly, edge, rec = heapq.heappop(heap)
+        f, g, _, root, root_key, left, right, poly, edge, rec = heappop(heap)
         g = -g  # stored negated: among equal f, the node further along first
         if f > max_length:
             break
@@ -314,7 +331,13 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
             return _finish(mesh, records, rec, left, goal)
         if root_key is not None and best_g[root_key] + 1e-9 * max(1.0, g) < g:
             continue  # the root has been reached more cheaply since
-        mp = mesh.poly(poly)
+        if ready[poly]:
+            mp = done_polys[poly]  # type: ignore[assignment]
+        else:  # setting a polygon up (and its neighbours' edges) is work of its own: one step each
+            built = mesh.built
+            mp = mesh.poly(poly)
+            for _ in range(mesh.built - built):
+                yield
         records.append((root, rec, poly, edge))  # the portal crossed is found when the path is read back
         here = len(records) - 1
         if poly in goals:
@@ -323,16 +346,19 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
             bend = _bend(root, left, right, goal, eps)
             cost = g + (dist(root, goal) if bend is None else dist(root, bend) + dist(bend, goal))
             counter += 1
-            heapq.heappush(heap, (cost, -cost, counter, root, root_key, bend, None, poly, _FINAL, here))
+            heappush(heap, (cost, -cost, counter, root, root_key, bend, None, poly, _FINAL, here))
             continue
         pts, nbs, twins, corner = mp.pts, mp.nbs, mp.twins, mp.corner
         n = len(pts)
         v_left, v_right = pts[edge], pts[(edge + 1) % n]
-        if dist(left, v_left) <= eps:
+        if left is not v_left and dist(left, v_left) <= eps:
             left = v_left
-        if dist(right, v_right) <= eps:
+        if right is not v_right and dist(right, v_right) <= eps:
             right = v_right
-        if abs(cross(left, right, root)) <= 10 * eps * dist(left, right):
+        x0, y0 = root
+        lx, ly = left[0] - x0, left[1] - y0
+        rx, ry = right[0] - x0, right[1] - y0
+        if abs(lx * ry - ly * rx) <= 10 * eps * dist(left, right):
             # The root is on the entering edge's line. Inside the interval it is a vertex of the
             # polygon and sees all of it. Outside, the path runs along the line to the nearer end and
             # can only go on by turning there, when that end is a corner of the polygon.
@@ -355,7 +381,7 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
                     continue
                 a, b = pts[k], pts[(k + 1) % n]
                 counter += 1
-                heapq.heappush(heap, (g + _h(root, b, a, goal), -g, counter, root, root_key, b, a, nb, twins[k], here))
+                heappush(heap, (g + h(root, b, a, goal), -g, counter, root, root_key, b, a, nb, twins[k], here))
             continue
         left_corner = left is v_left and corner[edge]
         right_corner = right is v_right and corner[(edge + 1) % n]
@@ -364,39 +390,40 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
         key_left = mp.keys[edge]
         key_right = mp.keys[(edge + 1) % n]
         if left_corner:
-            if best_g.get(key_left, math.inf) + 1e-9 * max(1.0, g_left) < g_left:
+            known = best_g.get(key_left, inf)
+            if known + 1e-9 * max(1.0, g_left) < g_left:
                 left_corner = False
-            else:
-                best_g[key_left] = min(best_g.get(key_left, math.inf), g_left)
+            elif g_left < known:
+                best_g[key_left] = g_left
         if right_corner:
-            if best_g.get(key_right, math.inf) + 1e-9 * max(1.0, g_right) < g_right:
+            known = best_g.get(key_right, inf)
+            if known + 1e-9 * max(1.0, g_right) < g_right:
                 right_corner = False
-            else:
-                best_g[key_right] = min(best_g.get(key_right, math.inf), g_right)
+            elif g_right < known:
+                best_g[key_right] = g_right
         # Each vertex's side of the two rays, once: > 0 left of root->right (inside), < 0 right of it;
         # < 0 right of root->left (inside), > 0 left of it.
-        x0, y0 = root
-        rx, ry = right[0] - x0, right[1] - y0
-        lx, ly = left[0] - x0, left[1] - y0
-        side_r = [rx * (p[1] - y0) - ry * (p[0] - x0) for p in pts]
-        side_l = [lx * (p[1] - y0) - ly * (p[0] - x0) for p in pts]
-        for step in range(1, n):
-            k = (edge + step) % n
+        # Only the polygon's open edges (``MeshPolygon.open``), counter-clockwise from the entering one.
+        opened = mp.open
+        at = bisect.bisect_right(opened, edge)
+        for k in opened[at:] + opened[:at]:
             nb = nbs[k]
-            if nb == _NO_NEIGHBOUR or (dead_end[nb] and nb not in goals):
-                continue  # a wall, or a polygon the search could only leave the way it came
-            k1 = (k + 1) % n
-            ra, rb, la, lb = side_r[k], side_r[k1], side_l[k], side_l[k1]
+            if k == edge or (dead_end[nb] and nb not in goals):
+                continue  # the way in, or a polygon the search could only leave the way it came
+            k1 = k + 1 if k + 1 < n else 0
+            pa, pb = pts[k], pts[k1]
+            ra = rx * (pa[1] - y0) - ry * (pa[0] - x0)
+            rb = rx * (pb[1] - y0) - ry * (pb[0] - x0)
+            la = lx * (pa[1] - y0) - ly * (pa[0] - x0)
+            lb = lx * (pb[1] - y0) - ly * (pb[0] - x0)
             if ra >= 0.0 and rb >= 0.0 and la <= 0.0 and lb <= 0.0:  # all of the edge is seen
-                a, b = pts[k], pts[k1]
                 counter += 1
-                heapq.heappush(heap, (g + _h(root, b, a, goal), -g, counter, root, root_key, b, a, nb, twins[k],
-                                      here))
+                heappush(heap, (g + h(root, pb, pa, goal), -g, counter, root, root_key, pb, pa, nb, twins[k], here))
                 continue
             if (not right_corner and ra <= 0.0 and rb <= 0.0 and (ra < 0.0 or rb < 0.0)) or \
                     (not left_corner and la >= 0.0 and lb >= 0.0 and (la > 0.0 or lb > 0.0)):
                 continue  # beside the cone, with no corner to turn at
-            a, b = pts[k], pts[k1]
+            a, b = pa, pb
             cuts = [0.0, 1.0]
             if (ra < 0.0 < rb) or (rb < 0.0 < ra):
                 cuts.append(ra / (ra - rb))
@@ -418,17 +445,17 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
                 if rm < 0.0:
                     if right_corner:
                         counter += 1
-                        heapq.heappush(heap, (g_right + _h(right, p1, p0, goal), -g_right, counter, right, key_right,
-                                              p1, p0, nb, twins[k], here))
+                        heappush(heap, (g_right + h(right, p1, p0, goal), -g_right, counter, right, key_right,
+                                        p1, p0, nb, twins[k], here))
                 elif lm > 0.0:
                     if left_corner:
                         counter += 1
-                        heapq.heappush(heap, (g_left + _h(left, p1, p0, goal), -g_left, counter, left, key_left,
-                                              p1, p0, nb, twins[k], here))
+                        heappush(heap, (g_left + h(left, p1, p0, goal), -g_left, counter, left, key_left,
+                                        p1, p0, nb, twins[k], here))
                 else:
                     counter += 1
-                    heapq.heappush(heap, (g + _h(root, p1, p0, goal), -g, counter, root, root_key, p1, p0, nb,
-                                          twins[k], here))
+                    heappush(heap, (g + h(root, p1, p0, goal), -g, counter, root, root_key, p1, p0, nb,
+                                    twins[k], here))
     raise NavigationError("no route from the start to the goal on this level")
 
 

@@ -21,7 +21,7 @@ from enum import Enum
 from ..execution import playback as pb
 from ..execution.playback import ClipStart, Rules
 from ..kinds import ActionKind
-from ..navigation import Level, ProcessedPath, ProcessOptions
+from ..navigation import Extents, Level, ProcessedPath, ProcessOptions
 from ..planning import Action, CharacterState, Planner, Segment, SegmentPlan
 from ..planning.model import wrap
 from .paths import PathCosts, PathJob
@@ -77,6 +77,8 @@ class Agent:
     """Paths searched again because the plan had moved past their origin when they arrived."""
     path_costs: PathCosts = field(default_factory=PathCosts)
     """What path slices cost on this level (shared by a crowd's agents)."""
+    extents: Extents | None = None
+    """Half-extents path ends are located with (``PathQuery``; None: the default)."""
     rules: Rules | None = None
     """The playback rules the clips move by (shared by a crowd's agents; made from the planner's
     tables when not given)."""
@@ -133,7 +135,7 @@ class Agent:
 
     def _submit_path(self) -> None:
         self.path_work = PathJob(self.level, self._ends, self.options, self.path_costs, deliver=self._path_found,
-                                 fail=self._path_failed)
+                                 fail=self._path_failed, extents=self.extents)
         self.path_job = Job(Priority.PATH, self.id, self.path_work.run, units=1.0, label="path",
                             cost_ms=self.path_work.cost_ms)
         self.scheduler.submit(self.path_job)

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..compile.tables import Tables
 from ..execution.playback import Rules
-from ..navigation import Level, ProcessOptions
+from ..navigation import Extents, Level, ProcessOptions, clearance_level
 from ..planning import Planner
 from .agent import Agent, Status
 from .paths import PathCosts
@@ -126,15 +126,19 @@ class CrowdResult:
 def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms: float | None = None,
               budget_units: float | None = None, seed: int = 0, dt: float = 1.0 / 60.0, retarget_s: float = 10.0,
               progress: Callable[[int], None] | None = None, keep_positions: bool = False,
-              stacks: str = "batch", clock: Callable[[], float] = time.perf_counter) -> CrowdResult:
+              stacks: str = "batch", clock: Callable[[], float] = time.perf_counter, radius: float = 0.0,
+              extents: Extents | None = None) -> CrowdResult:
     """Run ``agents`` characters for ``frames`` frames under one planning budget; ``stacks`` names
     the stack planner (``STACK_PLANNERS``: the batch driver, or one at a time); ``clock`` is what the
     budget is measured by (wall time; ``time.thread_time`` measures this thread's CPU time, which
-    leaves out the time the machine gave to other processes)."""
+    leaves out the time the machine gave to other processes). ``radius`` is the clearance kept from
+    walls (the crowd walks ``clearance_level(level, radius)``: positions, goals and paths keep it, as
+    ``find_path(radius=...)`` does); ``extents`` the half-extents path ends are located with."""
     if not 1 <= agents <= MAX_AGENTS:
         raise ValueError(f"agents must be between 1 and {MAX_AGENTS}")
     if stacks not in STACK_PLANNERS:
         raise ValueError(f"stacks must be one of {', '.join(STACK_PLANNERS)}, not {stacks!r}")
+    level = clearance_level(level, radius)  # (raises ValueError for a radius that is not >= 0)
     rng = random.Random(seed)
     planner = Planner(tables)
     options = ProcessOptions.from_tables(tables)
@@ -143,8 +147,8 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
     points = RandomPoints(level)
     costs = PathCosts()
     rules = Rules(tables, dt=dt)
-    crowd = [Agent(k, level, planner, options, scheduler, points.sample(rng), path_costs=costs, rules=rules)
-             for k in range(agents)]
+    crowd = [Agent(k, level, planner, options, scheduler, points.sample(rng), path_costs=costs, rules=rules,
+                   extents=extents) for k in range(agents)]
     # The crowd's long-lived objects (level, tables, agents) leave the collector's generations for
     # the run, so that a full collection does not walk them inside a frame (with 2,000 agents one
     # took ~40 ms of a 4 ms budget); they are handed back at the end.

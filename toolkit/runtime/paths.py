@@ -15,7 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from ..errors import NavigationError
-from ..navigation import Level, PathQuery, ProcessedPath, ProcessOptions, RawPath, process_path
+from ..navigation import Extents, Level, PathQuery, ProcessedPath, ProcessOptions, RawPath, process_path
 from .stacks import CostLine
 
 Point = tuple[float, float]
@@ -47,8 +47,10 @@ class PathJob:
 
     def __init__(self, level: Level, ends: Callable[[], tuple[Point, Point, int]], options: ProcessOptions,
                  costs: PathCosts, deliver: Callable[[ProcessedPath, int], None], fail: Callable[[str], None],
-                 slice_steps: int = SLICE_STEPS) -> None:
+                 slice_steps: int = SLICE_STEPS, extents: Extents | None = None) -> None:
         self.level = level
+        self.extents = extents
+        """Half-extents the ends are located with (Detour's ``findNearestPoly``; None: the default)."""
         self.ends = ends
         self.options = options
         self.costs = costs
@@ -73,7 +75,7 @@ class PathJob:
         start = time.perf_counter()
         if self.query is None:
             origin, goal, self.token = self.ends()
-            self.query = PathQuery(self.level, origin, goal)
+            self.query = PathQuery(self.level, origin, goal, extents=self.extents)
         if self.raw is None:
             before = self.query.steps
             finished = self.query.update(self.slice_steps)
