@@ -213,6 +213,15 @@ def build_mesh(level: Level) -> Mesh:
     return cached
 
 
+def prepare_mesh(level: Level) -> Mesh:
+    """The conforming mesh of a level with every polygon set up: what a runtime does once at load
+    (like baking a navmesh), so that no search slice pays for a polygon's first visit."""
+    mesh = build_mesh(level)
+    for pi in range(len(level.polys)):
+        mesh.poly(pi)
+    return mesh
+
+
 def _snap(p: Point, eps: float) -> tuple[int, int]:
     """A point's identity up to rounding (16 eps)."""
     q = eps * 16

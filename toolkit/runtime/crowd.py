@@ -18,6 +18,7 @@ import numpy as np
 from ..compile.tables import Tables
 from ..execution.playback import Rules
 from ..navigation import Extents, Level, ProcessOptions, clearance_level
+from ..navigation.anyangle import prepare_mesh
 from ..planning import Planner
 from .agent import Agent, Status
 from .paths import PathCosts
@@ -139,6 +140,7 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
     if stacks not in STACK_PLANNERS:
         raise ValueError(f"stacks must be one of {', '.join(STACK_PLANNERS)}, not {stacks!r}")
     level = clearance_level(level, radius)  # (raises ValueError for a radius that is not >= 0)
+    prepare_mesh(level)  # once, before the first frame: no slice sets a polygon up
     rng = random.Random(seed)
     planner = Planner(tables)
     options = ProcessOptions.from_tables(tables)

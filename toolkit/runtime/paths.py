@@ -28,12 +28,18 @@ class PathCosts:
     """What path work costs on one level, as measured (milliseconds)."""
 
     per_step: float = 0.012
+    first_slice: float = 0.5
+    """A job's first slice: the query set up, both ends located, the search's first steps (about
+    twice a later slice, measured apart so that neither estimate is off by the other)."""
     process: CostLine = field(default_factory=lambda: CostLine(fixed=0.1, per_item=0.02))
     """Processing a found path, per polygon of its corridor."""
 
     def observe_search(self, ms: float, steps: int) -> None:
         if steps > 0:  # (an interrupted slice counts at most three times the estimate, as in CostLine)
             self.per_step += 0.05 * (min(ms / steps, 3.0 * self.per_step) - self.per_step)
+
+    def observe_first(self, ms: float) -> None:
+        self.first_slice += 0.05 * (min(ms, 3.0 * self.first_slice) - self.first_slice)
 
 
 class PathJob:
@@ -67,19 +73,26 @@ class PathJob:
 
     def cost_ms(self) -> float:
         """What the next slice should take."""
+        if self.query is None:
+            return self.costs.first_slice
         if self.raw is None:
             return self.costs.per_step * self.slice_steps
         return self.costs.process.predict(len(self.raw.corridor.polys))
 
     def run(self) -> bool:
         start = time.perf_counter()
+        first = self.query is None
         if self.query is None:
             origin, goal, self.token = self.ends()
             self.query = PathQuery(self.level, origin, goal, extents=self.extents)
         if self.raw is None:
             before = self.query.steps
             finished = self.query.update(self.slice_steps)
-            self.costs.observe_search((time.perf_counter() - start) * 1000.0, self.query.steps - before)
+            ms = (time.perf_counter() - start) * 1000.0
+            if first:
+                self.costs.observe_first(ms)
+            else:
+                self.costs.observe_search(ms, self.query.steps - before)
             if not finished:
                 return False
             try:
