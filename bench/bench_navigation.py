@@ -193,47 +193,93 @@ def navmesh_vs_detour() -> None:
           f"worst length / Detour - 1 = {worst:.1e}")
 
 
-def generated(queries: int) -> None:
+def earlier_search(rev: str):  # type: ignore[no-untyped-def]
+    """``polyanya_steps`` and ``Mesh`` as revision ``rev`` of anyangle.py has them (to time the
+    search before and after side by side, in one process, on the same queries)."""
+    import importlib.util
+    import subprocess
+
+    text = subprocess.run(["git", "show", f"{rev}:toolkit/navigation/anyangle.py"], cwd=ROOT, capture_output=True,
+                          text=True, check=True).stdout
+    text = text.replace("from ..errors", "from toolkit.errors").replace("from .level", "from toolkit.navigation.level")
+    path = Path(tempfile.mkdtemp()) / "earlier_anyangle.py"
+    path.write_text(text)
+    spec = importlib.util.spec_from_file_location("earlier_anyangle", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["earlier_anyangle"] = module  # (dataclasses look their module up)
+    spec.loader.exec_module(module)
+    return module
+
+
+def generated(queries: int, before: str | None = None) -> None:
+    """Times are this process's CPU time (``time.process_time``): the machine is shared, and wall
+    time counts what the other processes took. Every mesh is set up before timing (as a runtime
+    does at load, ``prepare_mesh``)."""
+    import toolkit.navigation.search as search_module
+    from toolkit.navigation.anyangle import polyanya_steps, prepare_mesh
+
+    earlier = earlier_search(before) if before else None
+    head = f" | before ({before}) median / p95 | before / after median" if earlier else ""
     print(f"\n| 512 x 512 map | rectangles | {queries} queries: shortest median / p95 / max | taut (A* + funnel) "
-          f"median / p95 | shortest / taut length | slice of {SLICE_STEPS} steps: median / max |")
-    print("|---|---|---|---|---|---|")
+          f"median / p95 | shortest / taut length | slice of {SLICE_STEPS} steps: median / max{head} |")
+    print("|---|---|---|---|---|---|" + ("---|---|" if earlier else ""))
+    clock = time.process_time
     with tempfile.TemporaryDirectory() as tmp:
         for label, grid in (("rooms", rooms_map()), ("maze", maze_map()), ("random obstacles", obstacles_map())):
             level = load_grid_map(write_map(grid, Path(tmp) / f"{label.replace(' ', '_')}.map"))
+            mesh = prepare_mesh(level)
+            old_mesh = None
+            if earlier:
+                old_mesh = earlier.Mesh(level)
+                for pi in range(len(level.polys)):
+                    old_mesh.poly(pi)
             # One component: queries between cells that reach each other.
             free = np.argwhere(grid)
             rng = np.random.default_rng(11)
-            shortest, taut, ratio, slices = [], [], [], []
+            shortest, taut, ratio, slices, old = [], [], [], [], []
             while len(shortest) < queries:
                 a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
                 pa, pb = (a[1] + 0.5, a[0] + 0.5), (b[1] + 0.5, b[0] + 0.5)
                 try:
-                    t0 = time.perf_counter()
+                    t0 = clock()
                     one = find_path(level, pa, pb)
-                    t1 = time.perf_counter()
+                    t1 = clock()
                     other = find_path(level, pa, pb, corridor="taut")
-                    t2 = time.perf_counter()
+                    t2 = clock()
                 except NavigationError:
                     continue
+                if earlier:
+                    search_module.polyanya_steps = earlier.polyanya_steps  # type: ignore[attr-defined]
+                    level.__dict__["_mesh"] = old_mesh
+                    t3 = clock()
+                    then = find_path(level, pa, pb)
+                    old.append(clock() - t3)
+                    search_module.polyanya_steps = polyanya_steps  # type: ignore[attr-defined]
+                    level.__dict__["_mesh"] = mesh
+                    assert then.points == one.points, (pa, pb)
                 shortest.append(t1 - t0)
                 taut.append(t2 - t1)
                 ratio.append(one.length / other.length if other.length > 0 else 1.0)
                 query = PathQuery(level, pa, pb)
                 while True:
-                    s0 = time.perf_counter()
+                    s0 = clock()
                     done = query.update(SLICE_STEPS)
-                    slices.append(time.perf_counter() - s0)
+                    slices.append(clock() - s0)
                     if done:
                         break
                 assert query.result().points == one.points
             shortest.sort()
             taut.sort()
+            old.sort()
             ms = 1000.0
+            tail = f" {statistics.median(old) * ms:.2f} / {old[int(0.95 * len(old))] * ms:.2f} ms | " \
+                   f"{statistics.median(old) / statistics.median(shortest):.2f}x |" if old else ""
             print(f"| {label} | {len(level.polys):,} | **{statistics.median(shortest) * ms:.2f}** / "
                   f"{shortest[int(0.95 * len(shortest))] * ms:.2f} / {shortest[-1] * ms:.2f} ms | "
                   f"{statistics.median(taut) * ms:.2f} / {taut[int(0.95 * len(taut))] * ms:.2f} ms | "
                   f"mean {statistics.mean(ratio):.4f}, worst {max(ratio):.4f} | "
-                  f"{statistics.median(slices) * ms:.3f} / {max(slices) * ms:.2f} ms |")
+                  f"{statistics.median(slices) * ms:.3f} / {max(slices) * ms:.2f} ms |{tail}")
 
 
 def clearance_cost(queries: int) -> None:
@@ -260,16 +306,20 @@ def clearance_cost(queries: int) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--queries", type=int, default=300)
+    parser.add_argument("--before", default=None, help="a revision whose Polyanya is timed beside this tree's")
+    parser.add_argument("--only-generated", action="store_true", help="only the 512 x 512 rows")
     args = parser.parse_args()
     print(f"machine: {machine()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
     with open("/proc/loadavg") as f:
         print(f"load: {f.read().split()[:3]}")
-    moving_ai()
-    navmesh_vs_detour()
-    generated(args.queries)
-    print()
-    clearance_cost(min(args.queries, 100))
+    if not args.only_generated:
+        moving_ai()
+        navmesh_vs_detour()
+    generated(args.queries, args.before)
+    if not args.only_generated:
+        print()
+        clearance_cost(min(args.queries, 100))
 
 
 if __name__ == "__main__":

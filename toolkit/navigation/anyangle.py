@@ -337,7 +337,7 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
             break
         yield
         if edge == _FINAL:
-            return _finish(mesh, records, rec, left, goal)
+            return (yield from _finish(mesh, records, rec, left, goal))
         if root_key is not None and best_g[root_key] + 1e-9 * max(1.0, g) < g:
             continue  # the root has been reached more cheaply since
         if ready[poly]:
@@ -509,16 +509,25 @@ def _bend(root: Point, left: Point, right: Point, goal: Point, eps: float) -> Po
     return None
 
 
+FINISH_STEP = 64
+"""Records read back per step of ``_finish`` (a long path's reading is sliced too)."""
+
+
 def _finish(mesh: Mesh, records: list[tuple[Point, int, int, int]], last: int, bend: Point | None,
-            goal: Point) -> AnyAnglePath:
-    """Walk the records back: the turning points, the polygons passed and the portals crossed."""
+            goal: Point) -> Generator[None, None, AnyAnglePath]:
+    """Walk the records back: the turning points, the polygons passed and the portals crossed (one
+    step per ``FINISH_STEP`` records)."""
     points = [goal]
     if bend is not None:
         points.append(bend)
     polys: list[int] = []
     portals: list[Portal] = []
     rec = last
+    read = 0
     while rec >= 0:
+        read += 1
+        if read % FINISH_STEP == 0:
+            yield
         point, parent, poly, edge = records[rec]
         if points[-1] != point:
             points.append(point)

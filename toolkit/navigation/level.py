@@ -140,6 +140,16 @@ class Level:
         n = len(pts)
         return all(cross(pts[k], pts[(k + 1) % n], p) >= -eps for k in range(n))
 
+    def flat_height(self) -> float | None:
+        """The one height of every vertex when the level is flat (grid maps, polylines), else None:
+        then ``height_at`` is that height everywhere."""
+        cached = self.__dict__.get("_flat")
+        if cached is None or cached[0] != len(self.verts):
+            h = self.verts[:, 2] if len(self.verts) else np.zeros(1)
+            cached = (len(self.verts), float(h[0]) if float(h.min()) == float(h.max()) else None)
+            self.__dict__["_flat"] = cached
+        return cached[1]
+
     def height_at(self, i: int, p: Point) -> float:
         """Height of polygon ``i`` at plan point ``p`` (from the fan triangle that holds it)."""
         idx = self.polys[i]

@@ -499,6 +499,9 @@ class PathQuery:
 
 def heights_along(level: Level, polys: list[int], points: list[Point]) -> list[float]:
     """Height of each point, taken from the first corridor polygon (in order) that holds it."""
+    flat = level.flat_height()
+    if flat is not None:  # a flat level: the same height everywhere, whichever polygon holds a point
+        return [flat] * len(points)
     heights = []
     k = 0
     for p in points:
