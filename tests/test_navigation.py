@@ -873,3 +873,47 @@ def test_grid_maps_too_fragmented_for_a_level_are_refused(monkeypatch):
     monkeypatch.setattr(loaders, "MAX_GRID_POLYGONS", 10)
     with pytest.raises(InputError, match=r"make 32 rectangles, more than the 10 a level may have"):
         grid_level(np.indices((8, 8)).sum(axis=0) % 2 == 0)  # a checkerboard: one rectangle per cell
+
+
+def test_setting_a_polygon_up_is_a_step_of_the_search_and_a_prepared_mesh_needs_none():
+    from toolkit.navigation import PathQuery
+    from toolkit.navigation.anyangle import build_mesh, prepare_mesh
+
+    ends = ((9.0, 1.5), (41.0, 47.5))
+    cold = PathQuery(load_grid_map(DATA / "arena.map"), *ends)
+    cold_path = cold.result()
+    warm_level = load_grid_map(DATA / "arena.map")
+    mesh = prepare_mesh(warm_level)
+    assert all(mesh._done) and mesh.built == len(warm_level.polys)
+    warm = PathQuery(warm_level, *ends)
+    assert warm.result().points == cold_path.points
+    # the cold search set up polygons as it went, one step each; the prepared one set up none
+    assert cold.steps - warm.steps == build_mesh(cold.level).built > 0
+
+
+def test_a_path_is_read_back_in_steps_and_sliced_reading_gives_the_same_path():
+    from toolkit.navigation import PathQuery, anyangle
+
+    level = load_grid_map(DATA / "den312d.map")
+    anyangle.prepare_mesh(level)
+    start, goal = level.center(0), level.center(len(level.polys) - 1)
+    whole = PathQuery(level, start, goal)
+    path = whole.result()
+    assert len(path.corridor.polys) > 8
+    kept = anyangle.FINISH_STEP
+    anyangle.FINISH_STEP = 2
+    try:
+        sliced = PathQuery(level, start, goal)
+        while not sliced.update(1):
+            pass
+    finally:
+        anyangle.FINISH_STEP = kept
+    assert sliced.result().points == path.points and sliced.result().corridor.polys == path.corridor.polys
+    # two records a step instead of 64: the reading back is spread over more steps
+    assert sliced.steps > whole.steps
+
+
+def test_a_flat_level_has_one_height_and_a_navmesh_none(tmp_path):
+    grid = load_grid_map(DATA / "arena.map")
+    assert grid.flat_height() == 0.0
+    assert load_obj(DATA / "nav_test.navmesh.obj").flat_height() is None

@@ -159,7 +159,9 @@ def test_cli_crowd_json(tmp_path):
 
 @pytest.mark.parametrize("args, message", [(["--agents", "0"], "--agents must be"),
                                            ([], "give --budget-ms or --budget-units"),
-                                           (["--budget-ms", "-1"], "must be positive")])
+                                           (["--budget-ms", "-1"], "must be positive"),
+                                           (["--radius", "-1"], "--radius must be a finite number"),
+                                           (["--extents", "2,4"], "--extents must be X,Y,Z")])
 def test_cli_crowd_bad_options(args, message):
     base = ["crowd", "--level", str(ROOT / "tests" / "data" / "levels" / "arena.map"), "--frames", "5"]
     extra = [] if "--budget-ms" in args or not args else ["--budget-ms", "2"]
@@ -456,3 +458,17 @@ def test_the_generated_rooms_map_is_a_deterministic_connected_moving_ai_map(tmp_
                 seen.add(n)
                 todo.append(n)
     assert len(seen) == len(free) > 10_000
+
+
+def test_a_crowd_with_a_radius_walks_the_clearance_level_and_locates_with_the_extents():
+    from toolkit.navigation import Extents, clearance_level
+
+    kept = clearance_level(ARENA, 0.45)
+    result = run_crowd(SOLDIER, ARENA, agents=6, frames=90, budget_units=4, seed=2, radius=0.45,
+                       extents=Extents(0.5, 0.5, 1.0), keep_positions=True)
+    assert result.failed == 0 and result.rejected == 0 and result.paths > 0
+    assert all(kept.polygons_at(p) for p in result.positions[0])  # the agents start off the eroded walls
+    # ... and a start in a cell that the radius takes away is off the clearance level
+    assert ARENA.polygons_at((3.1, 1.1)) and not kept.polygons_at((3.1, 1.1))
+    with pytest.raises(ValueError, match="radius must be"):
+        run_crowd(SOLDIER, ARENA, agents=2, frames=2, budget_units=4, radius=-1.0)

@@ -299,6 +299,7 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
     longer than ``max_length``)."""
     mesh = build_mesh(level)
     eps = mesh.eps
+    built_before = mesh.built
     starts = _fan(level, mesh, start_poly, start)
     goals = _fan(level, mesh, goal_poly, goal)
     common = [p for p in starts if p in goals]
@@ -323,6 +324,8 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
                 continue
             counter += 1
             heapq.heappush(heap, (_h(start, b, a, goal), -0.0, counter, start, None, b, a, nb, msp.twins[k], rec))
+    for _ in range(mesh.built - built_before):  # the polygons set up around the ends: a step each
+        yield
     dist = math.dist
     dead_end = mesh.dead_end
     ready = mesh._done
