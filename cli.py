@@ -119,9 +119,10 @@ def _progress(total: int, what: str = "validating") -> tuple[Callable[[str], Non
     """A progress bar on stderr for long runs in a terminal; nothing otherwise."""
     if total < 20 or not sys.stderr.isatty():
         return None, lambda: None
+    from rich.console import Console
     from rich.progress import Progress
 
-    bar = Progress(transient=True, console=None)
+    bar = Progress(transient=True, console=Console(stderr=True))  # stdout stays the report's
     task = bar.add_task(what, total=total)
     bar.start()
     return (lambda _file: bar.advance(task)), bar.stop
@@ -199,14 +200,52 @@ def lint(
     strict: bool = typer.Option(True, "--strict/--no-strict", help="Warnings fail (default on)."),
     config: Path | None = _CONFIG,
     output: Path | None = _OUTPUT,
+    only_animsets: bool = typer.Option(False, "--only-animsets", help="Files named too are checked only when "
+                                       "they are animation sets (for pre-commit, which names every YAML file)."),
 ) -> None:
-    """Validate with CI defaults: strict, GitHub annotations under GitHub Actions."""
+    """Validate with CI defaults: strict, GitHub annotations under GitHub Actions.
+
+    Folders are searched for animation sets only (see toolkit/validate/discover.py): hidden folders,
+    virtual environments and build folders are skipped, and a YAML file counts when it declares the
+    animset schema or has the set's top-level keys.
+    """
     if not paths:
         paths = [Path("animsets")] if Path("animsets").is_dir() else [Path(".")]
     if fmt is None:
         fmt = ReportFormat.github if os.environ.get("GITHUB_ACTIONS") == "true" else ReportFormat.text
-    code = _guarded(ctx, lambda: _validate(paths, fmt, strict, config, output))
+    code = _guarded(ctx, lambda: _lint(paths, fmt, strict, config, output, only_animsets))
     raise typer.Exit(code)
+
+
+def _lint(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path | None, output: Path | None,
+          only_animsets: bool) -> int:
+    from toolkit.validate.discover import discover
+
+    found = discover(paths, only_animsets=only_animsets)
+    for message in found.refused:
+        typer.echo(f"locomo: {message}", err=True)
+    if found.skipped:
+        shown = ", ".join(found.skipped[:3]) + (f" and {len(found.skipped) - 3} more" if len(found.skipped) > 3 else "")
+        typer.echo(f"locomo: skipped {len(found.skipped)} YAML file(s) that are not animation sets (neither the "
+                   f"animset schema modeline nor two of the keys format, default_stance, stances, transfers, direct, "
+                   f"clips at the top level): {shown}", err=True)
+    if not found.files:
+        if only_animsets and not found.refused:
+            return 0  # the hook was handed no animation set: nothing to check
+        _fail("no animation sets found in " + ", ".join(map(str, paths)), 2)
+    code = _validate([Path(f) for f in found.files], fmt, strict, config, output)  # files, taken as given
+    return 2 if found.refused else code
+
+
+@app.command()
+def lsp(ctx: typer.Context) -> None:
+    """Serve the language server protocol on stdin/stdout: the validator's findings while you type."""
+    from toolkit.lsp import serve
+
+    if sys.stdin.isatty():
+        typer.echo("locomo lsp: a language server talks to an editor over stdin/stdout, not to a terminal; "
+                   "start it from the editor (README: In the editor). Ctrl-D quits.", err=True)
+    _guarded(ctx, lambda: serve(debug=bool(ctx.obj and ctx.obj.get("debug"))))
 
 
 @app.command()
@@ -646,12 +685,14 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
                    f"{len(plan.actions)} actions, {plan.duration:.2f} s")
         typer.echo(f"{'#':>3} {'seg':>3}  {'kind':<12} {'clip':<24} {'start':>15}  {'end':>15}  {'heading':>13}  "
                    f"{'at':>6}  {'scale':>5}  {'rate':>5}  {'time':>5}  foot")
+        from toolkit.text import decimals as fx
+
         for n, a in enumerate(plan.actions):
             s_, e_ = lv(a.start), lv(a.end)
-            typer.echo(f"{n:>3} {a.segment:>3}  {a.kind:<12} {a.clip:<24} {s_[0]:>7.2f},{s_[1]:>7.2f}  "
-                       f"{e_[0]:>7.2f},{e_[1]:>7.2f}  {a.heading_in:>6.1f}>{a.heading_out:>6.1f}  "
-                       f"{a.trigger_at:>6.2f}  {a.speed_scale:>5.3f}  {a.playback_rate:>5.3f}  {a.duration:>5.2f}  "
-                       f"{a.foot or '-'}")
+            typer.echo(f"{n:>3} {a.segment:>3}  {a.kind:<12} {a.clip:<24} {fx(s_[0]):>7},{fx(s_[1]):>7}  "
+                       f"{fx(e_[0]):>7},{fx(e_[1]):>7}  {fx(a.heading_in, 1):>6}>{fx(a.heading_out, 1):>6}  "
+                       f"{fx(a.trigger_at):>6}  {fx(a.speed_scale, 3):>5}  {fx(a.playback_rate, 3):>5}  "
+                       f"{fx(a.duration):>5}  {a.foot or '-'}")
         for w in plan.warnings:
             typer.echo(f"warning: {w}")
     if plot is not None:
@@ -732,54 +773,79 @@ def _measure(paths: list[Path], fmt: MeasureFormat, plot: Path | None, unit_scal
             files.append(p)
         else:
             raise UsageError(f"{p}: no such file or folder")
-    results = [measure(f, unit_scale=unit_scale, up=up, root=root) for f in files]
+    from toolkit.mocap import BvhError
+
+    results = []
+    unreadable = 0
+    for f in files:  # one unreadable file does not hold back the others
+        try:
+            results.append(measure(f, unit_scale=unit_scale, up=up, root=root))
+        except (BvhError, OSError) as exc:
+            if len(files) == 1:
+                raise
+            unreadable += 1
+            typer.echo(comment(f"locomo: error: {exc}"), err=True)
     for r in results:
         for w in r.warnings:
             typer.echo(comment(f"locomo: warning: {r.file}: {w}"), err=True)
     if fmt is MeasureFormat.json:
         typer.echo(json.dumps([r.as_dict() for r in results], indent=1))
     elif fmt is MeasureFormat.yaml:
-        typer.echo(measure_entries_yaml(results, relative_to or Path.cwd()), nl=False)
+        given = {"up": up, "unit_scale": unit_scale, "root": root}
+        typer.echo(measure_entries_yaml(results, relative_to or Path.cwd(), given), nl=False)
     else:
         for r in results:
             conf = ", ".join(f"{k} {v:.2f}" for k, v in r.confidence.items())
             typer.echo(comment(f"{r.file}: {r.kind.value}, {r.frames} frames at {r.fps:g} fps ({r.duration_s:.2f} s), "
                                f"unit {r.unit} ({r.unit_scale:.6g} m), {r.up} up, root motion on "
                                f"{r.root_joint} ({r.layout.value}); confidence {conf}"))
-            typer.echo(f"  distance {r.distance_m:.2f} m, displacement forward {r.displacement_m[0]:+.2f} left "
-                       f"{r.displacement_m[1]:+.2f} m, speed {r.speed_mps:.2f} m/s (start {r.start_speed_mps:.2f}, "
+            typer.echo(f"  distance {r.distance_m:.2f} m, displacement forward {_signed(r.displacement_m[0], 2)} left "
+                       f"{_signed(r.displacement_m[1], 2)} m, speed {r.speed_mps:.2f} m/s "
+                       f"(start {r.start_speed_mps:.2f}, "
                        f"end {r.end_speed_mps:.2f})")
-            typer.echo(f"  heading change {r.heading_change_deg:+.1f} deg, travel direction "
-                       f"{r.travel_direction_deg:+.1f} deg (at the end {r.end_direction_deg:+.1f}), space "
+            typer.echo(f"  heading change {_signed(r.heading_change_deg)} deg, travel direction "
+                       f"{_signed(r.travel_direction_deg)} deg (at the end {_signed(r.end_direction_deg)}), space "
                        f"{r.space_m:.2f} m, loop {'yes' if r.loop else 'no'}, stature {r.stature_m:.2f} m")
-            feet = "; ".join(f"{k} " + ", ".join(f"{a:.2f}-{b:.2f}" for a, b in v) for k, v in r.contacts.items())
+            feet = "; ".join(f"{k} " + (", ".join(f"{a:.2f}-{b:.2f}" for a, b in v) or "-")
+                             for k, v in r.contacts.items())
             typer.echo(f"  planted: {feet or '-'}; entry foot {r.entry_foot or '-'}, exit foot {r.exit_foot or '-'}")
     if plot is not None:
         from toolkit.view.plots import plot_measure
 
         plot_measure(results, plot)
         typer.echo(f"wrote {plot}", err=True)
-    return 0
+    return 1 if unreadable else 0
+
+
+def _signed(value: float, digits: int = 1) -> str:
+    """``value`` with its sign, a rounded-away negative zero written +0."""
+    return f"{round(value, digits) + 0.0:+.{digits}f}"
 
 
 def _up_axis(value: str | None) -> str | None:
-    if value is not None and value.lower() not in ("x", "y", "z"):
-        raise typer.BadParameter(f"must be x, y or z, not {value!r}")
-    return value
+    from toolkit.errors import UsageError
+    from toolkit.mocap.measure import check_up
+
+    try:
+        return None if value is None else check_up(value, subject="")
+    except UsageError as exc:
+        raise typer.BadParameter(str(exc)) from None
 
 
 def _unit_scale(value: float | None) -> float | None:
-    import math
+    from toolkit.errors import UsageError
+    from toolkit.mocap.measure import check_unit_scale
 
-    if value is not None and not (math.isfinite(value) and value > 0):
-        raise typer.BadParameter(f"must be a finite number above 0, not {value!r}")
-    return value
+    try:
+        return None if value is None else check_unit_scale(value, subject="")
+    except UsageError as exc:
+        raise typer.BadParameter(str(exc)) from None
 
 
 _UNIT_SCALE_OPT = typer.Option(None, "--unit-scale", callback=_unit_scale, help="Metres per file unit (default: "
                                "the unit among m, cm, mm, inch and CMU's that gives a human stature).")
-_MOCAP_UP_OPT = typer.Option(None, "--up", callback=_up_axis, help="Up axis x, y or z (default: the axis of the "
-                             "head over the feet).")
+_MOCAP_UP_OPT = typer.Option(None, "--up", callback=_up_axis, help="Up axis x, y, z, -x, -y or -z (default: the "
+                             "axis of the head over the feet; of a lying body, out of its plane).")
 _ROOT_OPT = typer.Option(None, "--root", help="The joint that carries the root motion (default: a ground root "
                          "that travels, else the hips).")
 
@@ -803,7 +869,7 @@ def measure_cmd(
     raise typer.Exit(code)
 
 
-def _scaffold(folder: Path, output: Path, force: bool) -> int:
+def _scaffold(folder: Path, output: Path, force: bool, up: str | None, unit_scale: float | None) -> int:
     from toolkit.errors import UsageError
     from toolkit.io import write_text_atomic
     from toolkit.mocap.scaffold import comment, scaffold
@@ -812,7 +878,7 @@ def _scaffold(folder: Path, output: Path, force: bool) -> int:
         raise UsageError(f"{output} exists; give --force to replace it")
     if output.is_dir():
         raise UsageError(f"{output} is a folder; give the file to write")
-    draft = scaffold(folder, output)
+    draft = scaffold(folder, output, up=up, unit_scale=unit_scale)
     write_text_atomic(output, draft.text)
     for note in draft.notes:
         typer.echo(comment(f"{output}: {note.severity.value} scaffold: {note.message}"))
@@ -829,12 +895,16 @@ def scaffold_cmd(
     folder: Path = typer.Argument(..., help="Folder of BVH clips (searched recursively)."),
     output: Path = typer.Option(..., "--output", "-o", help="The animation set to write (sources relative to it)."),
     force: bool = typer.Option(False, "--force", help="Replace the output if it exists."),
+    unit_scale: float | None = _UNIT_SCALE_OPT,
+    up: str | None = _MOCAP_UP_OPT,
 ) -> None:
     """Draft an animation set from a folder of clips: measure, place by kind, validate, say what is missing.
 
+    --up and --unit-scale say what every clip holds; they are written into each clip's entry (a clip's
+    entry can also say root:). A clip that cannot be read is left out with an error note.
     Exit 0: written, no errors; 1: written, with errors to fix (missing clips); 2: not written.
     """
-    code = _guarded(ctx, lambda: _scaffold(folder, output, force))
+    code = _guarded(ctx, lambda: _scaffold(folder, output, force, up, unit_scale))
     raise typer.Exit(code)
 
 
@@ -894,10 +964,12 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
         m = sim.metrics
         typer.echo(f"{tables.animset} on {where}: {len(sim.actions)} actions played, {len(sim.frames)} frames of "
                    f"{dt * 1000:.1f} ms, {m['duration_s']:.2f} s, {m['distance_m']:.2f} m")
-        for key, value in m.items():
-            typer.echo(f"  {key:<32} {value}")
+        from toolkit.text import figure, metric_lines
+
+        for line in metric_lines(m):
+            typer.echo(line)
         for e in sim.events:
-            typer.echo("  event: " + ", ".join(f"{k}={v}" for k, v in e.items()))
+            typer.echo("  event: " + ", ".join(f"{k}={figure(v)}" for k, v in e.items()))
     if plot is not None:
         from toolkit.view.plots import plot_simulation
 
@@ -970,7 +1042,7 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
     tables = _tables_for(animset)
     level = load_level(level_file, up=up, cell_size=cell_size)
     radius_m, box = _nav_settings(level, tables, radius, extents)
-    progress, done = _progress(frames) if frames >= 600 else (None, lambda: None)
+    progress, done = _progress(frames, "crowd: frames") if frames >= 600 else (None, lambda: None)
     try:
         result = run_crowd(tables, level, agents, frames, budget_ms=budget_ms, budget_units=budget_units, seed=seed,
                            progress=(lambda _f: progress("")) if progress else None,
@@ -984,8 +1056,10 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
     else:
         budget = f"{budget_ms:g} ms" if budget_ms is not None else f"{budget_units:g} units"
         typer.echo(f"{agents} agents, {frames} frames on {level_file.name}, planning budget {budget} per frame")
-        for key, value in metrics.items():
-            typer.echo(f"  {key:<26} {value}")
+        from toolkit.text import metric_lines
+
+        for line in metric_lines(metrics):
+            typer.echo(line)
     if plot is not None:
         from toolkit.view.plots import plot_crowd
 
@@ -1056,7 +1130,7 @@ def _evaluate(animsets: list[Path], corpora: list[str], levels: list[Path], scen
     for level in levels:
         if not level.is_file():
             raise UsageError(f"{level}: no such level file")
-    sets = []
+    sets: list[tuple[str, Any]] = []
     for path in animsets:
         if not path.exists():
             raise UsageError(f"{path}: no such animation set")

@@ -17,6 +17,11 @@ from .costs import FAILSAFE_COST
 from .ends import AFTER, After
 from .model import Action, CharacterState, PlanningError, Point, Segment, along, wrap
 
+
+def _no_minus_zero(value: float, digits: int) -> float:
+    """``value`` rounded as the note prints it, a rounded -0 made 0 (notes never read "-0.0 deg")."""
+    return round(value, digits) + 0.0
+
 # The kinds as module constants: an enum member looked up on its class costs ~0.2 us, a global ~20 ns.
 _A_DIRECT = ActionKind.DIRECT
 _A_FAILSAFE = ActionKind.FAILSAFE
@@ -59,15 +64,16 @@ def step_action(t: PlanTables, clip: int, start: Point, end: Point, facing: floa
     """A step (direct transition) stretched from its authored ``step`` metres to ``remaining``."""
     stretch = remaining / step
     return Action(_A_DIRECT, t.names[clip], start, end, facing, facing, trigger, stretch, 1.0, t.dur[clip],
-                  segment, f"warped {stretch - 1:+.0%} to {remaining:.2f} m", None, None, 0.0, 0.0, stretch)
+                  segment, f"warped {_no_minus_zero((stretch - 1) * 100, 0):+.0f}% to {remaining:.2f} m", None,
+                  None, 0.0, 0.0, stretch)
 
 
 def start_action(t: PlanTables, clip: int, start: Point, end: Point, facing: float, heading: float, trigger: float,
                  correction: float, segment: int) -> Action:
     """A start (pretransfer) steered by ``correction`` degrees off its authored direction."""
     return Action(_A_PRETRANSFER, t.names[clip], start, end, facing, heading, trigger, 1.0, 1.0, t.dur[clip],
-                  segment, f"direction {t.dir[clip]:+.0f}, corrected {correction:+.1f} deg", FEET[t.exit[clip]], None,
-                  0.0, correction, 1.0)
+                  segment, f"direction {t.dir[clip]:+.0f}, corrected {_no_minus_zero(correction, 1):+.1f} deg",
+                  FEET[t.exit[clip]], None, 0.0, correction, 1.0)
 
 
 def transfer_action(t: PlanTables, gait: int, start: Point, end: Point, heading: float, trigger: float, scale: float,
@@ -84,7 +90,7 @@ def end_action(t: PlanTables, kind: EndKind, clip: int, start: Point, end: Point
     after = AFTER[kind]
     note = ""
     if after is _CLIP_GAIT:
-        note = f"turn {t.turn[clip]:+.0f}, warp {warp:+.1f} deg"
+        note = f"turn {t.turn[clip]:+.0f}, warp {_no_minus_zero(warp, 1):+.1f} deg"
     elif after is _TRAVERSAL:
         note = "takeoff"
     return Action(_A_POSTTRANSFER, t.names[clip], start, end, heading_in, heading_out, trigger, 1.0, rate,

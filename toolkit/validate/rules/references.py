@@ -1,13 +1,16 @@
 """References: every name must name something, and every clip is used once.
 
 R001 unknown-clip — a clip named in a stance, transfer or direct transition is not under ``clips:``.
-    Fails:  ``idle: [stand_idel]`` with ``clips: {stand_idle: ...}``
+    Fails:  ``idle: [stand_idel]`` (the clip under ``clips:`` is ``stand_idle``)
+    Passes: ``idle: [stand_idle]``
 R002 unknown-stance — a stance name (default_stance, a transfer's stance, a change's ``to``, a
     state ``{stance: X}``) that is not under ``stances:``.
 R003 unknown-transfer — a transfer name (a start's ``transfer``, a state ``{transfer: X}``) that is
     not under ``transfers:``.
 R004 duplicate-clip — one clip used by two entries; the compiled tables have one row per clip.
-    Fails:  ``run_stop_l`` as the stop of both ``walk`` and ``run``.
+    Fails:  ``- {clip: run_stop_l, to: {stance: stand}, space: 2.4, entry_foot: right}`` beside the
+        left-foot stop that plays ``run_stop_l`` already
+    Passes: ``- {clip: run_stop_r, to: {stance: stand}, space: 2.4, entry_foot: right}``
 R005 unused-clip — a clip under ``clips:`` that no entry uses (warning).
 R006 failsafe-entry — a fail-safe list names a clip that is not a direct transition from the
     stance to itself, or a "turn" that does not turn / a "step" that does not move.
@@ -18,9 +21,10 @@ R008 traversal-fields — a traversal without ``flag`` and ``distance``, or a ga
 from __future__ import annotations
 
 from collections.abc import Iterator
+from dataclasses import replace
 
 from ...animset.model import Direct, StateRef, action_source
-from ...findings import Finding, Severity
+from ...findings import Finding, Severity, closest_name
 from .base import Context, Family, Rule
 
 E, W = Severity.ERROR, Severity.WARNING
@@ -38,10 +42,8 @@ TRAVERSAL_FIELDS = Rule("R008", "traversal-fields", E,
 
 
 def _suggest(name: str, options: list[str]) -> str:
-    import difflib
-
-    close = difflib.get_close_matches(name, options, n=1, cutoff=0.6)
-    return f"; did you mean '{close[0]}'?" if close else ""
+    close = closest_name(name, options)
+    return f"; did you mean '{close}'?" if close else ""
 
 
 def check(ctx: Context) -> Iterator[Finding]:
@@ -52,20 +54,22 @@ def check(ctx: Context) -> Iterator[Finding]:
 
     def clip_ref(name: str, path: tuple) -> Iterator[Finding]:
         if name not in a.clips:
-            yield ctx.finding(UNKNOWN_CLIP, f"clip '{name}' is not defined under clips:; add it "
-                              f"there with its duration{_suggest(name, clip_names)}", path, clip=name)
+            yield replace(ctx.finding(UNKNOWN_CLIP, f"clip '{name}' is not defined under clips:; add it "
+                                      f"there with its duration{_suggest(name, clip_names)}", path, clip=name),
+                          suggestion=closest_name(name, clip_names))
 
     def stance_ref(name: str, path: tuple) -> Iterator[Finding]:
         if name not in a.stances:
-            yield ctx.finding(UNKNOWN_STANCE, f"stance '{name}' is not defined under stances: "
-                              f"(known: {', '.join(stance_names)}){_suggest(name, stance_names)}",
-                              path)
+            yield replace(ctx.finding(UNKNOWN_STANCE, f"stance '{name}' is not defined under stances: "
+                                      f"(known: {', '.join(stance_names)}){_suggest(name, stance_names)}",
+                                      path), suggestion=closest_name(name, stance_names))
 
     def transfer_ref(name: str, path: tuple) -> Iterator[Finding]:
         if name not in a.transfers:
             known = ", ".join(transfer_names) or "none"
-            yield ctx.finding(UNKNOWN_TRANSFER, f"transfer '{name}' is not defined under "
-                              f"transfers: (known: {known}){_suggest(name, transfer_names)}", path)
+            yield replace(ctx.finding(UNKNOWN_TRANSFER, f"transfer '{name}' is not defined under "
+                                      f"transfers: (known: {known}){_suggest(name, transfer_names)}", path),
+                          suggestion=closest_name(name, transfer_names))
 
     def state_ref(state: StateRef, path: tuple) -> Iterator[Finding]:
         if state.kind == "stance":
