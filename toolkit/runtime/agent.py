@@ -71,6 +71,9 @@ class Agent:
     request_frames: list[int] = field(default_factory=list)
     latencies: list[int] = field(default_factory=list)
     """Frames from a request to the first clip of its plan."""
+    path_latencies: list[int] = field(default_factory=list)
+    """Frames from a request to its path (the path taken; a moving character's first clip of it
+    may be planned later, when its look-ahead reaches the new path)."""
     paths: int = 0
     """Paths found (and taken)."""
     path_restarts: int = 0
@@ -165,6 +168,8 @@ class Agent:
             self._submit_path()
             return
         self.paths += 1
+        if self.pending_since is not None:
+            self.path_latencies.append(self.scheduler.frame - self.pending_since)
         self.answered_by_stack = True  # the request is answered when this path's first stack is planned
         keep_until = self.next_segment
         if kept >= 0:

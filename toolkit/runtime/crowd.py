@@ -94,6 +94,10 @@ class CrowdResult:
     """Ages (frames) of the requests still waiting for their first clip when the run ended (not in
     ``latencies``, which counts the answered ones)."""
     budget_ms: float | None = None
+    path_latencies: list[int] = field(default_factory=list)
+    """Frames from a request to its path (``Agent.path_latencies``)."""
+    paths_unanswered: list[int] = field(default_factory=list)
+    """Ages (frames) of the requests still waiting for their path when the run ended."""
     positions: list[list[tuple[float, float]]] = field(default_factory=list)
 
     def metrics(self) -> dict[str, object]:
@@ -113,6 +117,9 @@ class CrowdResult:
             "request_latency_frames": stats(self.latencies),
             "unanswered_requests": len(self.unanswered),
             "unanswered_age_frames": stats(self.unanswered),
+            "path_latency_frames": stats(self.path_latencies),
+            "path_latency_p99_with_unanswered_frames": stats(self.path_latencies + self.paths_unanswered)["p99"],
+            "paths_unanswered": len(self.paths_unanswered),
             "frames_over_budget": sum(1 for v in self.planning_ms
                                       if self.budget_ms is not None and v > self.budget_ms),
             "forced_stops": self.forced_stops,
@@ -215,6 +222,9 @@ def _run(crowd: list[Agent], scheduler: Scheduler, points: RandomPoints, rng: ra
                        over_estimate_ms=over_estimate,
                        unanswered=[frames - a.pending_since for a in crowd if a.pending_since is not None],
                        budget_ms=budget_ms,
+                       path_latencies=[x for a in crowd for x in a.path_latencies],
+                       paths_unanswered=[frames - a.pending_since for a in crowd
+                                         if a.pending_since is not None and a.path_job is not None],
                        positions=positions)
 
 
