@@ -11,7 +11,8 @@ The document (``version`` 1); every key is always present unless marked optional
   ``palette``: ``{"colours": {name: colour}, "events": {event: colour}}`` (the pictures' colours);
   ``summary``: ``{name: number | str}`` shown in the header (the metrics);
 - ``level``: ``{"polygons": [[x, y, x, y, ...], ...], "flags": {poly: [flag, ...]}, "corridor": [poly],
-  "bounds": [x0, y0, x1, y1], "flip_y": bool, "axes": [x label, y label]}``;
+  "bounds": [x0, y0, x1, y1], "flip_y": bool, "axis_names": [x name, y name] (``"x"``, ``"y"`` or ``"z"``),
+  "axes": [x label, y label]}`` (labels for people: ``"x (m)"``);
 - ``path`` (plan, simulation): ``{"planned": [[x, y]], "flags": [[flag]], "funnel": [[x, y]],
   "replanned": [[x, y]]}`` (``replanned``: the path the executor followed after re-plans, else ``[]``);
 - ``timeline`` (plan, simulation): ``{"source": "planned" | "simulated", "duration": s, "body_radius": m,
@@ -32,8 +33,9 @@ The document (``version`` 1); every key is always present unless marked optional
     ``choice`` is what the planner says about why this stack won: ``{"cost": total, "terms": {name: value}
     | None, "runner_up": {...} | None}`` (the current planner gives the total cost only), ``None`` for
     stacks made by a re-plan (the executor keeps none of their ``SegmentPlan``);
-- ``crowd`` (crowd): ``{"frames", "dt", "stride", "agents": [{"id", "track": [x, y, x, y, ...], "start",
-  "end", "distance_m"}], "planning_ms": [ms per frame], "budget_ms": ms | None, "budget_units": u | None}``
+- ``crowd`` (crowd): ``{"frames", "dt", "stride", "agents": [{"id", "colour", "track": [x, y, x, y, ...],
+  "start", "end", "distance_m"}], "track_key": legend text (says when colours repeat),
+  "planning_ms": [ms per frame], "budget_ms": ms | None, "budget_units": u | None}``
   (``track`` holds every ``stride``-th frame, so that a page stays under its size budget);
 - ``scenarios`` (evaluate): ``[{"name", "summary": {metric: value}, "document": a plan or simulation
   document}]``, worst first.
@@ -52,7 +54,9 @@ from ..compile.tables import Tables
 from ..execution.executor import BODY_RADIUS, Obstacle, Simulation
 from ..kinds import ActionKind
 from ..navigation.level import Level
+from ..navigation.plot import frame_bounds, ground_axes
 from ..planning.model import Action, Plan, heading_of, wrap
+from .palette import agent_colour, agent_key
 from .roles import COLOURS, EVENT_COLOURS, LABEL_COLOURS, PALETTE, gait_of, role
 
 VERSION = 1
@@ -73,10 +77,6 @@ def _pt(p: Sequence[float]) -> list[float]:
     return [_r(p[0]), _r(p[1])]
 
 
-POLYLINE_MARGIN = 3.0
-"""Metres shown around a polyline path (its level is one unbounded polygon)."""
-
-
 def _palette() -> Doc:
     return {"colours": dict(PALETTE), "events": dict(EVENT_COLOURS)}
 
@@ -84,30 +84,20 @@ def _palette() -> Doc:
 def level_document(level: Level | None, corridor: Sequence[int] = (), focus: Sequence[Sequence[float]] = ()) -> Doc:
     """The level as the page draws it: walkable polygons (flat x, y lists), flags, the corridor.
 
-    A polyline's level has no edges of its own to frame; its view is ``focus`` (the paths) with a
-    margin. Without a level (``None``: a scenario that kept only its path) nothing is walkable-drawn.
+    Framed as the pictures are (``navigation.plot.frame_bounds``: a polyline's level, or none, a
+    scenario that kept only its path, frames ``focus``, the paths). Without a level nothing is
+    walkable-drawn.
     """
+    x0, y0, x1, y1 = frame_bounds(level, [(float(p[0]), float(p[1])) for p in focus])
+    names = ground_axes(level)
+    out: Doc = {"polygons": [], "flags": {}, "corridor": [], "bounds": [_r(x0), _r(y0), _r(x1), _r(y1)],
+                "flip_y": False, "axis_names": list(names), "axes": [f"{n} (m)" for n in names]}
     if level is None:
-        pts = list(focus) or [(0.0, 0.0)]
-        m = POLYLINE_MARGIN
-        return {"polygons": [], "flags": {}, "corridor": [],
-                "bounds": [_r(min(p[0] for p in pts) - m), _r(min(p[1] for p in pts) - m),
-                           _r(max(p[0] for p in pts) + m), _r(max(p[1] for p in pts) + m)],
-                "flip_y": False, "axes": ["x (m)", "y (m)"]}
-    polys = [[_r(v) for p in level.polygon(i) for v in p] for i in range(len(level.polys))]
-    x0, y0, x1, y1 = level.plan_bounds()
-    if level.kind == "polyline" and focus:
-        m = POLYLINE_MARGIN
-        x0, x1 = min(p[0] for p in focus) - m, max(p[0] for p in focus) + m
-        y0, y1 = min(p[1] for p in focus) - m, max(p[1] for p in focus) + m
-    return {
-        "polygons": polys,
-        "flags": {str(i): sorted(f) for i, f in enumerate(level.flags) if f},
-        "corridor": sorted(set(int(c) for c in corridor)),
-        "bounds": [_r(x0), _r(y0), _r(x1), _r(y1)],
-        "flip_y": level.kind == "grid",
-        "axes": ["x (m)", "z (m)" if level.kind == "navmesh" and level.up == "y" else "y (m)"],
-    }
+        return out
+    out.update(polygons=[[_r(v) for p in level.polygon(i) for v in p] for i in range(len(level.polys))],
+               flags={str(i): sorted(f) for i, f in enumerate(level.flags) if f},
+               corridor=sorted(set(int(c) for c in corridor)), flip_y=level.kind == "grid")
+    return out
 
 
 def _limits(action: Action, tables: Tables) -> Doc | None:
@@ -385,13 +375,14 @@ def crowd_document(level: Level, positions: Sequence[Sequence[tuple[float, float
     for k in range(agents):
         track = [positions[f][k] for f in range(frames)]
         distance = sum(math.dist(p, q) for p, q in zip(track, track[1:], strict=False))
-        out.append({"id": k, "track": [_r(v, 2) for f in kept for v in positions[f][k]],
+        out.append({"id": k, "colour": agent_colour(k), "track": [_r(v, 2) for f in kept for v in positions[f][k]],
                     "start": _pt(track[0]), "end": _pt(track[-1]), "distance_m": _r(distance, 2)})
     return {
         "version": VERSION, "kind": "crowd", "title": title, "palette": _palette(),
         "summary": {k: v for k, v in metrics.items()},
         "level": level_document(level),
         "crowd": {"frames": frames, "dt": dt, "stride": stride, "kept": kept, "agents": out,
+                  "track_key": agent_key(agents),
                   "planning_ms": [_r(v, 4) for v in planning_ms], "budget_ms": budget_ms,
                   "budget_units": budget_units},
     }

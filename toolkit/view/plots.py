@@ -1,7 +1,7 @@
 """The pictures of plans, simulations, crowds and measured clips (matplotlib; svg, png or pdf).
 
 Plans: each clip a thick stroke coloured by its role (stops red, turns purple, starts green, gaits
-blue-grey: none of them the path's blue), its name beside it where it overprints nothing.
+pale sage: none of them the path's blue or the walls' grey), its name beside it where it overprints nothing.
 Simulations: the planned path blue, the executed root magenta, a zoomed inset where they are furthest
 apart and a strip of the deviation over time with the events, so a 0.17 m deviation is visible.
 Crowds: each agent's track in its own colour, its start (ring) and end (square). Measured clips: the
@@ -19,10 +19,22 @@ from typing import Any
 import numpy as np
 
 from ..compile.tables import Tables
-from ..execution.executor import Obstacle, Simulation
+from ..execution.executor import Obstacle, Simulation, distance_to_path
 from ..navigation.level import Level, Point
-from ..navigation.plot import FUNNEL, GOAL, PLANNED, START, draw_path, legend, new_figure, place_labels, save
+from ..navigation.plot import (
+    FUNNEL,
+    GOAL,
+    PLANNED,
+    START,
+    draw_path,
+    frame_bounds,
+    legend,
+    new_figure,
+    place_labels,
+    save,
+)
 from ..planning.model import Plan
+from .palette import agent_colour, agent_key
 from .roles import COLOURS, EVENT_COLOURS, EXECUTED, FEET, LABEL_COLOURS, OBSTACLE, Role, role
 
 _RANK = {Role.STOP: 0, Role.FAILSAFE: 0, Role.TURN: 1, Role.START: 2, Role.TAKEOFF: 2, Role.LANDING: 3,
@@ -72,17 +84,6 @@ def plot_plan(level: Level, tables: Tables, raw: Sequence[Point], points: Sequen
     save(fig, out)
 
 
-def _deviation(xy: np.ndarray, path: Sequence[Point]) -> np.ndarray:
-    """Distance of each point to the polyline ``path``."""
-    best = np.full(len(xy), np.inf)
-    for a, b in zip(path, path[1:], strict=False):
-        a_, d = np.asarray(a, float), np.asarray(b, float) - np.asarray(a, float)
-        l2 = float(d @ d)
-        t = np.zeros(len(xy)) if l2 < 1e-12 else np.clip(((xy - a_) @ d) / l2, 0.0, 1.0)
-        best = np.minimum(best, np.linalg.norm(xy - (a_ + t[:, None] * d), axis=1))
-    return np.where(np.isfinite(best), best, 0.0)
-
-
 def plot_simulation(level: Level, tables: Tables, raw: Sequence[Point], points: Sequence[Point],
                     corridor: Sequence[int], sim: Simulation, obstacles: Sequence[Obstacle],
                     out: str | os.PathLike[str], title: str) -> None:
@@ -94,12 +95,9 @@ def plot_simulation(level: Level, tables: Tables, raw: Sequence[Point], points: 
     xy = np.array([(f.x, f.y) for f in sim.frames]) if sim.frames else np.zeros((0, 2))
     t = np.array([f.t for f in sim.frames])
     followed = sim.path or list(points)
-    dev = _deviation(xy, followed) if len(xy) else np.zeros(0)
+    dev = np.array([distance_to_path(followed, f.x, f.y) for f in sim.frames])
     focus = [*points, *map(tuple, xy)]
-    x0, y0, x1, y1 = level.plan_bounds()
-    if level.kind == "polyline" and focus:
-        x0, x1 = min(p[0] for p in focus) - 3.0, max(p[0] for p in focus) + 3.0
-        y0, y1 = min(p[1] for p in focus) - 3.0, max(p[1] for p in focus) + 3.0
+    x0, y0, x1, y1 = frame_bounds(level, focus)
     aspect = max(0.25, min(1.5, (y1 - y0 + 1e-9) / (x1 - x0 + 1e-9)))
     # map and deviation strip on the left; the legend and the zoom on the right, each in its own axes
     fig = plt.figure(figsize=(12.5, 9.0 * aspect + 2.6))
@@ -170,20 +168,18 @@ def plot_simulation(level: Level, tables: Tables, raw: Sequence[Point], points: 
 
 
 def plot_crowd(level: Level, positions: Sequence[Sequence[Point]], out: str | os.PathLike[str], title: str) -> None:
-    """Every agent's track in its own colour, with its start and where it is at the end."""
-    import matplotlib.pyplot as plt
+    """Every agent's track in its colour (``palette.agent_colour``), its start and where it is at the end."""
     from matplotlib.lines import Line2D
 
     fig, ax = new_figure(level, title)
     agents = len(positions[0]) if positions else 0
-    cmap = plt.get_cmap("tab20")
     for k in range(agents):
-        colour = cmap(k % 20)
+        colour = agent_colour(k)
         track = np.array([frame[k] for frame in positions])
         ax.plot(track[:, 0], track[:, 1], "-", lw=0.9, alpha=0.75, color=colour, zorder=4)
         ax.plot([track[0, 0]], [track[0, 1]], "o", ms=5, mfc="white", mec=colour, mew=1.4, zorder=6)
         ax.plot([track[-1, 0]], [track[-1, 1]], "s", ms=5, color=colour, mec="white", mew=0.6, zorder=6)
-    extra = [Line2D([], [], color=cmap(0), lw=1.2, label=f"track ({agents} agents, one colour each)"),
+    extra = [Line2D([], [], color=agent_colour(0), lw=1.2, label=agent_key(agents)),
              Line2D([], [], ls="none", marker="o", mfc="white", mec="#37474f", label="start"),
              Line2D([], [], ls="none", marker="s", color="#37474f", label="end (last frame)")]
     legend(ax, level, (), extra)
@@ -191,18 +187,31 @@ def plot_crowd(level: Level, positions: Sequence[Sequence[Point]], out: str | os
 
 
 def plot_measure(results: Sequence[Any], out: str | os.PathLike[str]) -> None:
-    """Measured clips: root tracks (initial facing frame, metres) with planted feet; speed with contacts."""
+    """Measured clips: root tracks (initial facing frame, metres) with planted feet; the speed profile;
+    under it each clip's left and right foot contacts, one labelled row each, on their own axis.
+
+    ``Measurement`` carries no ground track, so each BVH is read again here and its root joint's track
+    turned into the initial facing frame by the angle between its world displacement and the measured
+    one (mocap's measure exposes neither the track nor the facing; when it does, this should take them).
+    """
     import matplotlib.pyplot as plt
 
     from ..mocap.bvh import load_bvh
     from ..mocap.measure import to_ground_frame
 
-    fig, (track_ax, speed_ax) = plt.subplots(1, 2, figsize=(12, 5), gridspec_kw={"width_ratios": [1, 1.4]})
+    rows = 2 * len(results)
+    fig = plt.figure(figsize=(12, 5 + 0.22 * rows), layout="constrained")  # room for the rows' names
+    grid = fig.add_gridspec(2, 2, width_ratios=[1, 1.4], height_ratios=[4.2, 0.6 + 0.22 * rows])
+    track_ax = fig.add_subplot(grid[:, 0])
+    speed_ax = fig.add_subplot(grid[0, 1])
+    feet_ax = fig.add_subplot(grid[1, 1], sharex=speed_ax)
     cmap = plt.get_cmap("tab10")
     bars = []
+    names = []
     for n, r in enumerate(results):
         colour = cmap(n % 10)
         name = os.path.basename(str(r.file)).rsplit(".", 1)[0]
+        names.append(name)
         motion = load_bvh(r.file)
         P = motion.world_positions() * r.unit_scale
         g = to_ground_frame(P[:, motion.index(r.root_joint)], r.up)[:, :2]  # the axes measure decided
@@ -233,10 +242,13 @@ def plot_measure(results: Sequence[Any], out: str | os.PathLike[str]) -> None:
                 bars.append((n, foot, t0, t1))
         times = np.arange(len(r.speed_profile)) / r.fps
         speed_ax.plot(times, r.speed_profile, color=colour, lw=1.2, label=name)
-    top = max((max(r.speed_profile, default=0.0) for r in results), default=1.0) or 1.0
-    for n, foot, t0, t1 in bars:
-        y = -0.07 * top * (1 + 2 * n + (foot == "right"))
-        speed_ax.broken_barh([(t0, t1 - t0)], (y - 0.025 * top, 0.05 * top), color=FEET[foot])
+    for n, foot, t0, t1 in bars:  # row 2n: the clip's left foot, 2n + 1 its right, top down
+        feet_ax.broken_barh([(t0, t1 - t0)], (2 * n + (foot == "right") - 0.35, 0.7), color=FEET[foot])
+    feet_ax.set_yticks(range(rows), [f"{name} {foot}" for name in names for foot in ("L", "R")], fontsize=7)
+    feet_ax.set_ylim(rows - 0.5, -0.5)
+    feet_ax.set_xlabel("time (s)")
+    feet_ax.set_title("foot planted (L blue, R orange), by clip", fontsize=8, loc="left")
+    feet_ax.grid(alpha=0.3, axis="x")
     track_ax.plot([], [], "-", color=FEET["left"], lw=3.5, label="left foot planted")
     track_ax.plot([], [], "-", color=FEET["right"], lw=3.5, label="right foot planted")
     track_ax.plot([], [], "o", mfc="white", mec="#37474f", ls="none", label="start")
@@ -247,10 +259,10 @@ def plot_measure(results: Sequence[Any], out: str | os.PathLike[str]) -> None:
     track_ax.set_title("root track on the ground")
     track_ax.grid(alpha=0.3)
     track_ax.legend(fontsize=7, loc="best")
-    speed_ax.axhline(0, color="#90a4ae", lw=0.8)
-    speed_ax.set_xlabel("time (s)")
+    speed_ax.set_ylim(bottom=0)
+    speed_ax.tick_params(labelbottom=False)
     speed_ax.set_ylabel("ground speed (m/s)")
-    speed_ax.set_title("speed; bars below: left (blue) and right (orange) foot planted")
+    speed_ax.set_title("ground speed of the root")
     speed_ax.grid(alpha=0.3)
     speed_ax.legend(fontsize=7, loc="upper right")
     save(fig, out)
