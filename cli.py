@@ -1021,8 +1021,9 @@ def simulate(
 def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, budget_ms: float | None,
            budget_units: float | None, seed: int, fmt: TextOrJson, plot: Path | None, up: str, cell_size: float,
            html: Path | None = None, stacks: str = "batch", radius: float | None = None,
-           extents: str | None = None) -> int:
+           extents: str | None = None, clock: str = "wall") -> int:
     import json
+    import time
 
     from toolkit.errors import UsageError
     from toolkit.navigation import load_level
@@ -1040,6 +1041,9 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
         raise UsageError("the budget must be positive")
     if stacks not in STACK_PLANNERS:
         raise UsageError(f"--stacks must be one of {', '.join(STACK_PLANNERS)}, not {stacks!r}")
+    clocks = {"wall": time.perf_counter, "cpu": time.thread_time}
+    if clock not in clocks:
+        raise UsageError(f"--clock must be wall or cpu, not {clock!r}")
     tables = _tables_for(animset)
     level = load_level(level_file, up=up, cell_size=cell_size)
     radius_m, box = _nav_settings(level, tables, radius, extents)
@@ -1048,7 +1052,7 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
         result = run_crowd(tables, level, agents, frames, budget_ms=budget_ms, budget_units=budget_units, seed=seed,
                            progress=(lambda _f: progress("")) if progress else None,
                            keep_positions=plot is not None or html is not None, stacks=stacks,
-                           radius=radius_m, extents=box)
+                           radius=radius_m, extents=box, clock=clocks[clock])
     finally:
         done()
     metrics = result.metrics()
@@ -1097,11 +1101,14 @@ def crowd(
                                "batch driver), sequential (one at a time) or adaptive (whichever is cheaper)."),
     radius: float | None = _RADIUS_OPT,
     extents: str | None = _EXTENTS_OPT,
+    clock: str = typer.Option("wall", "--clock", help="What the budget in milliseconds measures: wall (wall time) "
+                              "or cpu (this thread's CPU time, which leaves out what other processes on a busy "
+                              "machine take)."),
 ) -> None:
     """Run a crowd with random goals and a re-targeting AI under a per-frame planning budget."""
     _html_target(html)
     code = _guarded(ctx, lambda: _crowd(animset, level, agents, frames, budget_ms, budget_units, seed, fmt, plot, up,
-                                        cell_size, html, stacks, radius, extents))
+                                        cell_size, html, stacks, radius, extents, clock))
     raise typer.Exit(code)
 
 

@@ -161,7 +161,8 @@ def test_cli_crowd_json(tmp_path):
                                            ([], "give --budget-ms or --budget-units"),
                                            (["--budget-ms", "-1"], "must be positive"),
                                            (["--radius", "-1"], "--radius must be a finite number"),
-                                           (["--extents", "2,4"], "--extents must be X,Y,Z")])
+                                           (["--extents", "2,4"], "--extents must be X,Y,Z"),
+                                           (["--clock", "sundial"], "--clock must be wall or cpu")])
 def test_cli_crowd_bad_options(args, message):
     base = ["crowd", "--level", str(ROOT / "tests" / "data" / "levels" / "arena.map"), "--frames", "5"]
     extra = [] if "--budget-ms" in args or not args else ["--budget-ms", "2"]
