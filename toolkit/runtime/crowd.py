@@ -19,7 +19,8 @@ from ..compile.tables import Tables
 from ..errors import OptionError
 from ..execution.executor import check_dt
 from ..execution.playback import Rules
-from ..navigation import Level, ProcessOptions
+from ..navigation import Extents, Level, ProcessOptions, clearance_level
+from ..navigation.anyangle import prepare_mesh
 from ..planning import Planner
 from .agent import Agent, Status
 from .paths import PathCosts
@@ -97,6 +98,10 @@ class CrowdResult:
     """Ages (frames) of the requests still waiting for their first clip when the run ended (not in
     ``latencies``, which counts the answered ones)."""
     budget_ms: float | None = None
+    path_latencies: list[int] = field(default_factory=list)
+    """Frames from a request to its path (``Agent.path_latencies``)."""
+    paths_unanswered: list[int] = field(default_factory=list)
+    """Ages (frames) of the requests still waiting for their path when the run ended."""
     positions: list[list[tuple[float, float]]] = field(default_factory=list)
 
     def metrics(self) -> dict[str, object]:
@@ -116,6 +121,9 @@ class CrowdResult:
             "request_latency_frames": stats(self.latencies),
             "unanswered_requests": len(self.unanswered),
             "unanswered_age_frames": stats(self.unanswered),
+            "path_latency_frames": stats(self.path_latencies),
+            "path_latency_p99_with_unanswered_frames": stats(self.path_latencies + self.paths_unanswered)["p99"],
+            "paths_unanswered": len(self.paths_unanswered),
             "frames_over_budget": sum(1 for v in self.planning_ms
                                       if self.budget_ms is not None and v > self.budget_ms),
             "forced_stops": self.forced_stops,
@@ -147,13 +155,18 @@ def check_crowd(agents: int, frames: int, budget_ms: float | None, budget_units:
 def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms: float | None = None,
               budget_units: float | None = None, seed: int = 0, dt: float = 1.0 / 60.0, retarget_s: float = 10.0,
               progress: Callable[[int], None] | None = None, keep_positions: bool = False,
-              stacks: str = "batch", clock: Callable[[], float] = time.perf_counter) -> CrowdResult:
+              stacks: str = "batch", clock: Callable[[], float] = time.perf_counter, radius: float = 0.0,
+              extents: Extents | None = None) -> CrowdResult:
     """Run ``agents`` characters for ``frames`` frames under one planning budget; ``stacks`` names
     the stack planner (``STACK_PLANNERS``: the batch driver, or one at a time); ``clock`` is what the
     budget is measured by (wall time; ``time.thread_time`` measures this thread's CPU time, which
-    leaves out the time the machine gave to other processes)."""
+    leaves out the time the machine gave to other processes). ``radius`` is the clearance kept from
+    walls (the crowd walks ``clearance_level(level, radius)``: positions, goals and paths keep it, as
+    ``find_path(radius=...)`` does); ``extents`` the half-extents path ends are located with."""
     check_crowd(agents, frames, budget_ms, budget_units, stacks)
     check_dt(dt)
+    level = clearance_level(level, radius)  # (raises ValueError for a radius that is not >= 0)
+    prepare_mesh(level)  # once, before the first frame: no slice sets a polygon up
     rng = random.Random(seed)
     planner = Planner(tables)
     options = ProcessOptions.from_tables(tables)
@@ -162,8 +175,8 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
     points = RandomPoints(level)
     costs = PathCosts()
     rules = Rules(tables, dt=dt)
-    crowd = [Agent(k, level, planner, options, scheduler, points.sample(rng), path_costs=costs, rules=rules)
-             for k in range(agents)]
+    crowd = [Agent(k, level, planner, options, scheduler, points.sample(rng), path_costs=costs, rules=rules,
+                   extents=extents) for k in range(agents)]
     # The crowd's long-lived objects (level, tables, agents) leave the collector's generations for
     # the run, so that a full collection does not walk them inside a frame (with 2,000 agents one
     # took ~40 ms of a 4 ms budget); they are handed back at the end.
@@ -228,6 +241,9 @@ def _run(crowd: list[Agent], scheduler: Scheduler, points: RandomPoints, rng: ra
                        over_estimate_ms=over_estimate,
                        unanswered=[frames - a.pending_since for a in crowd if a.pending_since is not None],
                        budget_ms=budget_ms,
+                       path_latencies=[x for a in crowd for x in a.path_latencies],
+                       paths_unanswered=[frames - a.pending_since for a in crowd
+                                         if a.pending_since is not None and a.path_job is not None],
                        positions=positions)
 
 
