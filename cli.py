@@ -967,9 +967,10 @@ def _evaluate(animsets: list[Path], corpora: list[str], levels: list[Path], scen
     import json
 
     from toolkit.errors import UsageError
-    from toolkit.io import write_text_atomic
+    from toolkit.io import check_not_input, write_text_atomic
     from toolkit.quality import evaluate, find_thresholds
-    from toolkit.quality.atlas import svg
+    from toolkit.quality.atlas import svg_all
+    from toolkit.quality.evaluate import check_atlas
     from toolkit.quality.judge import baseline_doc, read_baseline
     from toolkit.quality.report import RENDERERS
     from toolkit.resources import bundled_dir
@@ -979,6 +980,16 @@ def _evaluate(animsets: list[Path], corpora: list[str], levels: list[Path], scen
     for level in levels:
         if not level.is_file():
             raise UsageError(f"{level}: no such level file")
+    if atlas is not None:
+        check_atlas(corpora or None, levels)
+    # Every output is refused before the run when it is one of the inputs (sets, levels, the map
+    # beside a .scen, the baseline), and written with them named so a link made meanwhile is refused too.
+    inputs: list[Path] = [*animsets, *levels, *[lv.with_suffix("") for lv in levels if lv.suffix.lower() == ".scen"]]
+    if baseline is not None:
+        inputs.append(baseline)
+    for out in (output, write_baseline, atlas, html):
+        if out is not None:
+            check_not_input(out, inputs)
     sets: list[tuple[str, Any]] = []
     for path in animsets:
         if not path.exists():
@@ -1007,18 +1018,16 @@ def _evaluate(animsets: list[Path], corpora: list[str], levels: list[Path], scen
             state["done"]()
     text = RENDERERS[fmt.value](ev)
     if output is not None:
-        write_text_atomic(output, text)
+        write_text_atomic(output, text, inputs)
         typer.echo(f"wrote {output}: {'FAIL' if ev.failures else 'ok'}, {len(ev.failures)} failure(s)", err=True)
     else:
         typer.echo(text, nl=False)
     if write_baseline is not None:
-        write_text_atomic(write_baseline, json.dumps(baseline_doc(ev.results), indent=1, sort_keys=True) + "\n")
+        write_text_atomic(write_baseline, json.dumps(baseline_doc(ev.results), indent=1, sort_keys=True) + "\n",
+                          inputs)
         typer.echo(f"wrote baseline {write_baseline}", err=True)
-    if atlas is not None:
-        if not ev.atlases:
-            raise UsageError("--atlas needs the straight or corners corpus")
-        write_text_atomic(atlas, "\n".join(svg(a) for a in ev.atlases.values()) + "\n" if len(ev.atlases) == 1
-                          else "<html><body>" + "".join(svg(a) for a in ev.atlases.values()) + "</body></html>\n")
+    if atlas is not None and ev.atlases:
+        write_text_atomic(atlas, svg_all(list(ev.atlases.values())), inputs)
         typer.echo(f"wrote {atlas}", err=True)
     if html is not None:
         from toolkit.quality.report import view_document

@@ -489,7 +489,7 @@ def test_cli_baseline_round_trip_and_regression_names_metric_and_scenario(tmp_pa
 @pytest.mark.parametrize("args,message", [(["--corpus", "mountains"], "unknown corpus mountains"),
                                           (["--jobs", "0"], "--jobs must be at least 1"),
                                           (["--corpus", "levels"], "needs --level"),
-                                          (["--baseline", "nope.json"], "cannot read the baseline"),
+                                          (["--baseline", "nope.json"], "no such baseline"),
                                           (["--scenarios", "0", "--level", "x.map"], "no such level file")])
 def test_usage_errors_exit_2_with_a_message(args, message):
     result = CliRunner().invoke(app, ["evaluate", str(ANIMSETS / "sentry.yaml"), *args])

@@ -208,11 +208,14 @@ def text(atlas: Atlas) -> list[str]:
     return lines
 
 
+ATLAS_HEIGHT = 330
+
+
 def svg(atlas: Atlas, width: int = 720) -> str:
     """The atlas as one SVG: the distance strip, and a fan of corner angles (left up, right down)."""
     import math
 
-    h = 330
+    h = ATLAS_HEIGHT
     out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{h}" viewBox="0 0 {width} {h}" '
            f'font-family="sans-serif" font-size="11">',
            f'<text x="10" y="16" font-size="13" font-weight="bold">coverage atlas: {escape(atlas.animset)}</text>']
@@ -249,4 +252,16 @@ def svg(atlas: Atlas, width: int = 720) -> str:
     return "\n".join(out)
 
 
-__all__ = ["Atlas", "Cell", "Gap", "build_atlas", "svg", "text"]
+def svg_all(atlases: Sequence[Atlas], width: int = 720) -> str:
+    """Every set's atlas in one SVG document, one below the other (one set: its own ``svg``)."""
+    if len(atlases) == 1:
+        return svg(atlases[0], width) + "\n"
+    h = ATLAS_HEIGHT * len(atlases)
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{h}" viewBox="0 0 {width} {h}">']
+    for n, a in enumerate(atlases):
+        out.append(svg(a, width).replace("<svg ", f'<svg y="{n * ATLAS_HEIGHT}" ', 1))
+    out.append("</svg>")
+    return "\n".join(out) + "\n"
+
+
+__all__ = ["ATLAS_HEIGHT", "Atlas", "Cell", "Gap", "build_atlas", "svg", "svg_all", "text"]

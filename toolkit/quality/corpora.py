@@ -31,6 +31,9 @@ from ..errors import InputError, UsageError
 
 CORPORA = ("straight", "corners", "zigzag", "flags", "levels")
 DEFAULT_CORPORA = ("straight", "corners", "zigzag", "flags")
+ATLAS_CORPORA = ("straight", "corners")
+"""The corpora the coverage atlas is drawn from."""
+MAX_SEED = 2**63 - 1
 """Run when no ``--corpus`` is given (``levels`` needs ``--level``; given a level, it runs too)."""
 STRAIGHT_DISTANCES = tuple(round(0.25 * k, 2) for k in range(1, 101))
 STRAIGHT_FACINGS = (0, 45, 90, 135, 180)
@@ -68,8 +71,21 @@ class Scenario:
     tags: tuple[str, ...] = field(default=())
 
     def path_dict(self) -> dict[str, object]:
-        return {"points": [[round(x, 6), round(y, 6)] for x, y in self.points],
-                "flags": [sorted(f) for f in self.flags]}
+        return path_document(self, self.points, self.flags)
+
+
+def path_document(scenario: Scenario, points: Sequence[tuple[float, float]],
+                  flags: Sequence[frozenset[str]]) -> dict[str, object]:
+    """The scenario's path as a polyline document: points and flags, and what else the run started
+    from, ``start_heading`` (degrees; only when the scenario gives a facing) and ``start_stance``
+    (only when not the set's default)."""
+    doc: dict[str, object] = {"points": [[round(x, 6), round(y, 6)] for x, y in points],
+                              "flags": [sorted(f) for f in flags]}
+    if scenario.facing is not None:
+        doc["start_heading"] = round(float(scenario.facing), 6) + 0.0
+    if scenario.start_stance is not None:
+        doc["start_stance"] = scenario.start_stance
+    return doc
 
 
 def _pt(x: float, y: float) -> tuple[float, float]:
@@ -227,6 +243,8 @@ def build(corpora: Sequence[str], stances: Sequence[str], default_stance: str, l
         raise UsageError(f"unknown corpus {', '.join(unknown)}; known: {', '.join(CORPORA)}")
     if scenarios is not None and not 1 <= scenarios <= MAX_SCENARIOS:
         raise UsageError(f"--scenarios must be between 1 and {MAX_SCENARIOS:,}")
+    if not 0 <= seed <= MAX_SEED:
+        raise UsageError(f"--seed must be between 0 and {MAX_SEED:,}")
     out: list[Scenario] = []
     for corpus in corpora:
         if corpus == "straight":

@@ -10,7 +10,7 @@ from pathlib import Path
 from ..compile.tables import Tables
 from ..errors import UsageError
 from .atlas import Atlas, build_atlas
-from .corpora import DEFAULT_CORPORA, Scenario, build
+from .corpora import ATLAS_CORPORA, DEFAULT_CORPORA, Scenario, build
 from .judge import (
     DEFAULT_THRESHOLDS,
     Failure,
@@ -66,6 +66,20 @@ def add_regrets(scenarios: Sequence[Scenario], results: Sequence[ScenarioResult]
             r.metrics["duration_regret_s"] = values[d]
 
 
+def chosen_corpora(corpora: Sequence[str] | None, levels: Sequence[Path] = ()) -> list[str]:
+    """The corpora a run uses: those named (the defaults when none), and ``levels`` with levels."""
+    chosen = list(corpora) if corpora else list(DEFAULT_CORPORA) + (["levels"] if levels else [])
+    if levels and "levels" not in chosen:
+        chosen.append("levels")
+    return chosen
+
+
+def check_atlas(corpora: Sequence[str] | None, levels: Sequence[Path] = ()) -> None:
+    """``UsageError`` before any run when the corpora give the coverage atlas nothing to draw."""
+    if not set(chosen_corpora(corpora, levels)) & set(ATLAS_CORPORA):
+        raise UsageError(f"--atlas needs the {' or '.join(ATLAS_CORPORA)} corpus")
+
+
 def evaluate(sets: Sequence[tuple[str, Tables]], corpora: Sequence[str] | None = None, levels: Sequence[Path] = (),
              scenarios: int | None = None, seed: int = 0, jobs: int | None = None, scheduler: str | None = None,
              thresholds: Sequence[Threshold] = DEFAULT_THRESHOLDS, baseline: dict | None = None,
@@ -74,9 +88,7 @@ def evaluate(sets: Sequence[tuple[str, Tables]], corpora: Sequence[str] | None =
     """Run the corpora on every (name, tables) set and judge the results."""
     if not sets:
         raise UsageError("no animation set to evaluate")
-    chosen = list(corpora) if corpora else list(DEFAULT_CORPORA) + (["levels"] if levels else [])
-    if levels and "levels" not in chosen:
-        chosen.append("levels")
+    chosen = chosen_corpora(corpora, levels)
     all_scenarios: list[Scenario] = []
     job_list: list[Job] = []
     workers = jobs if jobs is not None else default_jobs()
@@ -109,9 +121,9 @@ def evaluate(sets: Sequence[tuple[str, Tables]], corpora: Sequence[str] | None =
         failures += compare(results, baseline)
     names = [n for n, _t in sets]
     atlases = {n: build_atlas(n, results) for n in names
-               if any(r.animset == n and r.corpus in ("straight", "corners") for r in results)}
+               if any(r.animset == n and r.corpus in ATLAS_CORPORA for r in results)}
     return Evaluation(names, all_scenarios, results, summary, tuple(thresholds), failures, atlases,
                       mark(results, failures), tables={n: t for n, t in sets})
 
 
-__all__ = ["Evaluation", "add_regrets", "evaluate"]
+__all__ = ["Evaluation", "add_regrets", "check_atlas", "chosen_corpora", "evaluate"]

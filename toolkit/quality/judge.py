@@ -17,9 +17,7 @@ metric's noise band (timings: their set's median beyond ``TIMING_FACTOR`` times 
 
 from __future__ import annotations
 
-import json
 import math
-import sys
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,13 +26,9 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError, UsageError
+from ..findings import printable
 from .metrics import BY_NAME, METRIC_NAMES, TIMING_METRICS
 from .run import ScenarioResult
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 STATS = ("p50", "p95", "max", "total", "share")
 BASELINE_FORMAT = "locomo-evaluate-baseline"
@@ -90,7 +84,7 @@ class Failure:
     threshold: float
     scenarios: list[str]
     kind: str = "threshold"
-    """threshold, regression, timing or error."""
+    """threshold, regression, timing, baseline (scenarios the baseline lacks) or error."""
     stat: str = "max"
     detail: str = ""
 
@@ -123,6 +117,11 @@ def parse_thresholds(table: Any, source: str) -> tuple[Threshold, ...]:
         if not isinstance(value, dict) or not value:
             raise UsageError(f"{source}: {metric} must be a table such as {{max = 1.0}} or false")
         of = value.get("of")
+        if not any(stat != "of" for stat in value):
+            raise UsageError(f"{source}: {metric} names no statistic; give one of {', '.join(STATS)}, "
+                             "such as {max = 1.0}")
+        if "of" in value and "share" not in value:
+            raise UsageError(f"{source}: {metric}: of = ... belongs to a share; add share = LIMIT or drop it")
         new: list[Threshold] = []
         for stat, limit in value.items():
             if stat == "of":
@@ -139,26 +138,26 @@ def parse_thresholds(table: Any, source: str) -> tuple[Threshold, ...]:
 
 
 def find_thresholds(start: str | Path = ".") -> tuple[tuple[Threshold, ...], str | None]:
-    """Thresholds from the nearest ``pyproject.toml`` with ``[tool.locomo.evaluate]`` (or ``locomo.toml``
-    with ``[evaluate]``) at or above ``start``; the defaults when there is none."""
-    here = Path(start).resolve()
-    for folder in (here, *here.parents):
-        for name in ("locomo.toml", "pyproject.toml"):
-            f = folder / name
-            if not f.is_file():
-                continue
-            try:
-                with open(f, "rb") as fh:
-                    data = tomllib.load(fh)
-            except OSError as exc:
-                raise UsageError(f"{f}: cannot read: {exc.strerror}") from None
-            except tomllib.TOMLDecodeError as exc:
-                raise UsageError(f"{f}: invalid TOML: {exc}") from None
-            table = data.get("evaluate") if name == "locomo.toml" else data.get("tool", {}).get("locomo", {}).get(
-                "evaluate")
-            if table is not None:
-                return parse_thresholds(table, str(f)), str(f)
-    return DEFAULT_THRESHOLDS, None
+    """Thresholds from the project configuration the validator reads (``validate.config.find_config``:
+    the nearest ``locomo.toml``, with ``[evaluate]``, or ``pyproject.toml`` with ``[tool.locomo]``,
+    with ``[tool.locomo.evaluate]``) at or above ``start``; the defaults when it has no such table."""
+    from ..validate.config import _read_toml, find_config
+
+    found = find_config(start)
+    if found is None:
+        return DEFAULT_THRESHOLDS, None
+    data = _read_toml(found)
+    if found.name == "pyproject.toml":
+        tool = data.get("tool")
+        locomo = tool.get("locomo") if isinstance(tool, dict) else None
+        if not isinstance(locomo, dict):
+            raise UsageError(f"{found}: [tool.locomo] must be a table")
+        table = locomo.get("evaluate")
+    else:
+        table = data.get("evaluate")
+    if table is None:
+        return DEFAULT_THRESHOLDS, None
+    return parse_thresholds(table, str(found)), str(found)
 
 
 # -- summary and thresholds -------------------------------------------------------------------------
@@ -233,17 +232,33 @@ def baseline_doc(results: Sequence[ScenarioResult]) -> dict[str, Any]:
     return {"format": BASELINE_FORMAT, "version": BASELINE_VERSION, "scenarios": scenarios, "timings": timings}
 
 
+MAX_BASELINE_BYTES = 64 * 1024 * 1024
+
+
+def _figures(table: Any, path: Path, name: str) -> dict[str, dict[str, float]]:
+    if not isinstance(table, dict):
+        raise InputError(f"{path}: not a locomo evaluate baseline ('{name}' must be an object of scenarios)")
+    for key, metrics in table.items():
+        if not isinstance(metrics, dict) or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) for v in metrics.values()):
+            raise InputError(f"{path}: not a locomo evaluate baseline ('{name}' entry {printable(key)[:80]!r} "
+                             "must map metric names to numbers)")
+    return table
+
+
 def read_baseline(path: Path) -> dict[str, Any]:
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read the baseline: {exc.strerror}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"{path}: not a baseline (invalid JSON: {exc})") from None
-    if not isinstance(doc, dict) or doc.get("format") != BASELINE_FORMAT or not isinstance(doc.get("scenarios"), dict):
+    """A baseline written by ``--write-baseline``, read (bounded, regular files only) and checked for
+    shape before anything runs; an ``InputError`` saying what is wrong otherwise."""
+    from ..io import load_json, read_input
+
+    doc = load_json(read_input(path, "baseline", MAX_BASELINE_BYTES), str(path))
+    if not isinstance(doc, dict) or doc.get("format") != BASELINE_FORMAT:
         raise InputError(f"{path}: not a locomo evaluate baseline (write one with --write-baseline)")
     if doc.get("version") != BASELINE_VERSION:
-        raise InputError(f"{path}: baseline version {doc.get('version')!r}; this locomo reads {BASELINE_VERSION}")
+        raise InputError(f"{path}: baseline version {printable(str(doc.get('version')))[:40]}; this locomo reads "
+                         f"{BASELINE_VERSION}")
+    _figures(doc.get("scenarios"), path, "scenarios")
+    _figures(doc.get("timings", {}), path, "timings")
     return doc
 
 
@@ -251,9 +266,11 @@ def compare(results: Sequence[ScenarioResult], baseline: dict[str, Any]) -> list
     """Regressions against a baseline: per set and metric, the scenarios now worse beyond the band."""
     base = baseline["scenarios"]
     worse: dict[tuple[str, str], list[tuple[str, float]]] = {}
+    missing: dict[str, list[str]] = {}
     for r in results:
         old = base.get(f"{r.animset}|{r.id}")
         if not isinstance(old, dict):
+            missing.setdefault(r.animset, []).append(r.id)
             continue
         for metric, value in r.metrics.items():
             known = isinstance(old.get(metric), (int, float))
@@ -264,6 +281,11 @@ def compare(results: Sequence[ScenarioResult], baseline: dict[str, Any]) -> list
     failures = [Failure(animset, metric, _r(max(d for _s, d in items)), DETERMINISTIC_BAND, [s for s, _d in items],
                         "regression", "max", f"worse than the baseline in {len(items)} scenario(s)")
                 for (animset, metric), items in worse.items()]
+    for animset, ids in missing.items():  # a baseline of other scenarios (or sets) compares nothing
+        n = sum(1 for r in results if r.animset == animset)
+        failures.append(Failure(animset, "baseline", float(len(ids)), 0.0, ids, "baseline", "total",
+                                f"{len(ids)} of {n} scenario(s) are not in the baseline; write it again "
+                                "with --write-baseline"))
     old_t = baseline.get("timings", {})
     for animset in dict.fromkeys(r.animset for r in results):
         for metric in sorted(TIMING_METRICS):

@@ -11,6 +11,7 @@ from html import escape
 from typing import Any
 from xml.sax.saxutils import quoteattr
 
+from ..findings import printable
 from . import atlas as atlas_mod
 from .evaluate import Evaluation
 from .metrics import BY_NAME, METRIC_NAMES
@@ -74,7 +75,9 @@ def render_text(ev: Evaluation) -> str:
     n = len(ev.failures)
     lines.append(f"{'FAIL' if n else 'ok'}: {len(ev.results)} scenarios on {len(ev.animsets)} set(s), "
                  f"{n} failure(s)")
-    return "\n".join(lines) + "\n"
+    # Names come from the user's files (set, level, scenario ids, error messages): no line of the
+    # report may hold a control character that starts a forged line or drives the terminal.
+    return "\n".join(printable(line) for line in lines) + "\n"
 
 
 def render_junit(ev: Evaluation) -> str:

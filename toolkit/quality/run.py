@@ -37,7 +37,7 @@ from ..navigation import (
 from ..planning import Planner
 from ..planning.model import Plan
 from .clearance import Hallway, LevelArea
-from .corpora import HALLWAY_HALF_WIDTH_M, Scenario, random_pair, read_scen, scen_map
+from .corpora import HALLWAY_HALF_WIDTH_M, Scenario, path_document, random_pair, read_scen, scen_map
 from .metrics import measure
 
 DT = 1.0 / 60.0
@@ -171,8 +171,7 @@ def run_scenario(animset: str, tables: Tables, scenario: Scenario, dt: float = D
         return ScenarioResult(scenario.id, animset, scenario.corpus, scenario.path_dict(), {}, message), None
     segments = max(len(points) - 1, 1)
     metrics["planning_us_per_segment"] = round(1e6 * planning / segments, 1)
-    path_doc: dict[str, object] = {"points": [[round(x, 6), round(y, 6)] for x, y in points],
-                                   "flags": [sorted(f) for f in flags]}
+    path_doc = path_document(scenario, points, flags)
     clips = [f"{a.kind}:{a.clip}" for a in sim.actions]
     gaits: list[str] = []
     for a in sim.actions:
