@@ -34,6 +34,7 @@ from toolkit.quality.judge import (
     compare,
     find_thresholds,
     parse_thresholds,
+    read_baseline,
     summarise,
 )
 from toolkit.quality.metrics import match_frames, measure, regrets
@@ -462,34 +463,176 @@ def test_json_has_the_documented_shape_and_junit_one_case_per_scenario(tmp_path)
     assert render_text(ev).splitlines()[-1].startswith("FAIL: 85 scenarios on 1 set(s)")
 
 
-def test_cli_baseline_round_trip_and_regression_names_metric_and_scenario(tmp_path):
+def test_cli_baseline_round_trip_and_a_worsened_set_names_metric_and_scenario(tmp_path, monkeypatch):
+    """The baseline is left as written; the set is made worse (its 90 degree running turns authored
+    as 60 degree ones, so every 90 degree corner warps 30 degrees more)."""
     runner = CliRunner()
     base = tmp_path / "base.json"
     sentry = str(ANIMSETS / "sentry.yaml")
     first = runner.invoke(app, ["evaluate", sentry, "--corpus", "zigzag", "-j", "1", "--write-baseline", str(base)])
     assert first.exit_code in (0, 1)
+    written = base.read_text()
     (tmp_path / "locomo.toml").write_text("[evaluate]\n" + "\n".join(f"{t.metric} = false" for t in DEFAULT_THRESHOLDS))
+    text = (ANIMSETS / "sentry.yaml").read_text()
+    worse_text = text.replace("turn: 90,  space: 3.0", "turn: 60,  space: 3.0").replace(
+        "turn: -90, space: 3.0", "turn: -60, space: 3.0")
+    assert worse_text.count("60,  space: 3.0") == 1 and worse_text.count("-60, space: 3.0") == 1
+    worse_set = tmp_path / "sentry.yaml"
+    worse_set.write_text(worse_text.replace("$schema=../schemas/", f"$schema={ROOT}/schemas/"))
+    monkeypatch.chdir(tmp_path)
+    same = runner.invoke(app, ["evaluate", sentry, "--corpus", "zigzag", "-j", "1", "--baseline", str(base)])
+    assert same.exit_code == 0, same.output
+    worse = runner.invoke(app, ["evaluate", str(worse_set), "--corpus", "zigzag", "-j", "1", "--baseline", str(base)])
+    assert base.read_text() == written
+    assert worse.exit_code == 1, worse.output
+    (line,) = [x for x in worse.output.splitlines() if x.startswith("  FAIL turn_warp_deg")]
+    assert line.startswith("  FAIL turn_warp_deg: 15 > 1e-06 (regression: worse than the baseline in 4 scenario(s))")
+    assert "zigzag/a=90/g=3" in line
+
+
+def test_a_baseline_without_the_run_s_scenarios_fails_and_says_how_many():
+    rs = [_result("a", turn_warp_deg=5.0), _result("b", turn_warp_deg=1.0)]
+    doc = baseline_doc([rs[0]])
+    assert [(f.metric, f.kind, f.scenarios, f.value) for f in compare(rs, doc)] == [
+        ("baseline", "baseline", ["b"], 1.0)]
+    other = baseline_doc([ScenarioResult("x", "other", "corners", {}, {"turn_warp_deg": 0.0})])
+    (f,) = compare(rs, other)
+    assert f.kind == "baseline" and f.detail.startswith("2 of 2 scenario(s) are not in the baseline")
+
+
+def _evaluate_cli(tmp_path, *args):  # type: ignore[no-untyped-def]
+    return CliRunner().invoke(app, ["evaluate", str(tmp_path / "s.yaml"), "--corpus", "zigzag", "-j", "1", *args])
+
+
+@pytest.mark.parametrize("option", ["-o", "--write-baseline", "--atlas", "--html"])
+def test_evaluate_refuses_to_overwrite_its_own_set_before_running(tmp_path, option):
+    (tmp_path / "s.yaml").write_text((ANIMSETS / "sentry.yaml").read_text())
+    target = tmp_path / "s.yaml"
+    if option == "--html":
+        target = tmp_path / "s.html"
+        target.symlink_to(tmp_path / "s.yaml")
+    before = (tmp_path / "s.yaml").read_text()
+    result = _evaluate_cli(tmp_path, option, str(target), "--corpus", "corners")
+    assert result.exit_code == 2 and "is also an input of this command" in result.output, result.output
+    assert (tmp_path / "s.yaml").read_text() == before
+
+
+def test_evaluate_refuses_to_overwrite_its_baseline(tmp_path):
+    (tmp_path / "s.yaml").write_text((ANIMSETS / "sentry.yaml").read_text())
+    base = tmp_path / "b.json"
+    base.write_text(json.dumps(baseline_doc([])))
+    result = _evaluate_cli(tmp_path, "--baseline", str(base), "--write-baseline", str(base))
+    assert result.exit_code == 2 and "is also an input" in result.output, result.output
+
+
+@pytest.mark.parametrize("content,message", [
+    (None, "not a regular file (a pipe)"),
+    ('{"format": "locomo-evaluate-baseline", "version": 1, "scenarios": {}, "timings": ' + "9" * 5000 + "}",
+     "has more than 18 digits"),
+    ('{"format": "locomo-evaluate-baseline", "version": 1, "scenarios": {}, "timings": 5}',
+     "'timings' must be an object"),
+    ('{"format": "locomo-evaluate-baseline", "version": 1, "scenarios": {"s|a": {"x": "y"}}}',
+     "must map metric names to numbers"),
+    ("[" * 100_000, "nested too deeply")])
+def test_bad_baselines_are_input_errors_before_the_run(tmp_path, content, message):
     import os
 
-    cwd = os.getcwd()
-    os.chdir(tmp_path)
-    try:
-        same = runner.invoke(app, ["evaluate", sentry, "--corpus", "zigzag", "-j", "1", "--baseline", str(base)])
-        assert same.exit_code == 0, same.output
-        doc = json.loads(base.read_text())
-        doc["scenarios"]["sentry|zigzag/a=90/g=2"]["root_warp_m"] -= 0.5
-        base.write_text(json.dumps(doc))
-        worse = runner.invoke(app, ["evaluate", sentry, "--corpus", "zigzag", "-j", "1", "--baseline", str(base)])
-    finally:
-        os.chdir(cwd)
-    assert worse.exit_code == 1
-    assert "FAIL root_warp_m" in worse.output and "zigzag/a=90/g=2" in worse.output and "regression" in worse.output
+    (tmp_path / "s.yaml").write_text((ANIMSETS / "sentry.yaml").read_text())
+    base = tmp_path / "b.json"
+    if content is None:
+        os.mkfifo(base)
+    else:
+        base.write_text(content)
+    result = _evaluate_cli(tmp_path, "--baseline", str(base), "-o", str(tmp_path / "r.txt"))
+    assert result.exit_code == 2 and message in result.output and "internal" not in result.output, result.output
+    assert not (tmp_path / "r.txt").exists()  # refused before anything ran
+
+
+def test_a_device_baseline_is_refused():
+    from toolkit.errors import InputError
+
+    with pytest.raises(InputError, match="not a regular file"):
+        read_baseline(Path("/dev/zero"))
+
+
+@pytest.mark.parametrize("name,text,message", [
+    ("pyproject.toml", "[tool]\nlocomo = 5\n", "[tool.locomo] must be a table"),
+    ("locomo.toml", b"[evaluate]\nturn_warp_deg = {p95 = 8.0} # \xff\n", "not UTF-8"),
+    ("locomo.toml", "x = " + "[" * 5000 + "]" * 5000 + "\n", "invalid TOML"),
+    ("locomo.toml", '[evaluate]\nturn_warp_deg = {of = "corners"}\n', "names no statistic"),
+    ("locomo.toml", '[evaluate]\nturn_warp_deg = {p95 = 8.0, of = "corners"}\n', "belongs to a share")])
+def test_threshold_configuration_errors_are_usage_errors(tmp_path, name, text, message):
+    from toolkit.errors import UsageError
+
+    f = tmp_path / name
+    f.write_bytes(text if isinstance(text, bytes) else text.encode())
+    with pytest.raises(UsageError, match=message.replace("[", r"\[").replace(".", r"\.")):
+        find_thresholds(tmp_path)
+
+
+def test_thresholds_come_from_the_validator_s_configuration(tmp_path):
+    (tmp_path / "pyproject.toml").write_text("[tool.locomo.evaluate]\nturn_warp_deg = {p95 = 8.0}\n")
+    (tmp_path / "sub").mkdir()
+    thresholds, source = find_thresholds(tmp_path / "sub")
+    assert source == str(tmp_path / "pyproject.toml")
+    assert [t for t in thresholds if t.metric == "turn_warp_deg"] == [Threshold("turn_warp_deg", "p95", 8.0)]
+    (tmp_path / "sub" / "pyproject.toml").write_text("[tool.locomo]\ndisable = []\n")
+    assert find_thresholds(tmp_path / "sub") == (DEFAULT_THRESHOLDS, None)
+
+
+def test_a_negative_seed_is_a_usage_error():
+    result = CliRunner().invoke(app, ["evaluate", str(ANIMSETS / "sentry.yaml"), "--corpus", "levels", "--level",
+                                      str(ROOT / "tests" / "data" / "levels" / "arena.map"), "--seed", "-1"])
+    assert result.exit_code == 2 and "--seed must be between 0 and" in result.output, result.output
+
+
+def test_atlas_without_its_corpora_is_refused_before_anything_is_written(tmp_path):
+    (tmp_path / "s.yaml").write_text((ANIMSETS / "sentry.yaml").read_text())
+    result = _evaluate_cli(tmp_path, "--atlas", str(tmp_path / "a.svg"), "-o", str(tmp_path / "r.txt"),
+                           "--write-baseline", str(tmp_path / "b.json"))
+    assert result.exit_code == 2 and "--atlas needs the straight or corners corpus" in result.output
+    assert not any(p.name != "s.yaml" for p in tmp_path.iterdir())
+
+
+def test_the_atlas_of_several_sets_is_one_svg_document():
+    from toolkit.quality.atlas import build_atlas, svg_all
+
+    rs = [ScenarioResult("corners/a=90/L", n, "corners", {}, {"turn_warp_deg": 1.0}, None,
+                         ["posttransfer:x"]) for n in ("a", "b")]
+    doc = svg_all([build_atlas("a", rs), build_atlas("b", rs)])
+    root = ET.fromstring(doc)
+    assert root.tag == "{http://www.w3.org/2000/svg}svg" and "<html" not in doc
+    assert [e.get("y") for e in root if e.tag.endswith("svg")] == ["0", "330"]
+
+
+def test_the_text_report_escapes_names_from_the_user_s_files():
+    from toolkit.quality.evaluate import Evaluation
+
+    name = "lv\x1b[2J\nFAIL: x.map"
+    ev = Evaluation([name], [], [ScenarioResult(f"levels/{name}/0", name, "levels", {}, {}, "bad\rlevel")], {},
+                    (), [])
+    text = render_text(ev)
+    assert "\x1b" not in text and "\r" not in text
+    assert [line for line in text.splitlines() if line.startswith("FAIL")] == []
+    assert "lv\\x1b[2J\\nFAIL: x.map: 1 scenarios" in text
+
+
+def test_scenario_paths_carry_the_start_heading_and_stance():
+    assert corpora.straight(3.25, 90.0).path_dict()["start_heading"] == 90.0
+    assert corpora.straight(3.25, 0.0).path_dict()["start_heading"] == 0.0
+    assert "start_heading" not in corpora.corner(35, "L").path_dict()
+    flagged = corpora.start_stance("crouch", 3.0).path_dict()
+    assert flagged["start_stance"] == "crouch" and "start_heading" not in flagged
+    tables = compile_file(ANIMSETS / "sentry.yaml").tables
+    result, _ = run_scenario("sentry", tables, corpora.straight(2.0, 135.0), DT)
+    assert result.path["start_heading"] == 135.0 and result.path["points"] == [[0.0, 0.0], [2.0, 0.0]]
 
 
 @pytest.mark.parametrize("args,message", [(["--corpus", "mountains"], "unknown corpus mountains"),
                                           (["--jobs", "0"], "--jobs must be at least 1"),
                                           (["--corpus", "levels"], "needs --level"),
                                           (["--baseline", "nope.json"], "no such baseline"),
+                                          (["--seed", "-3"], "--seed must be between 0"),
                                           (["--scenarios", "0", "--level", "x.map"], "no such level file")])
 def test_usage_errors_exit_2_with_a_message(args, message):
     result = CliRunner().invoke(app, ["evaluate", str(ANIMSETS / "sentry.yaml"), *args])
