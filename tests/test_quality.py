@@ -706,3 +706,19 @@ def test_html_option_writes_the_viewer_page_of_each_failures_worst_scenario(tmp_
     assert result.exit_code == 1 and page.read_text().startswith("<!DOCTYPE html>")
     bad = CliRunner().invoke(app, ["evaluate", "--corpus", "zigzag", "--html", str(tmp_path / "ev.txt")])
     assert bad.exit_code == 2
+
+
+def test_atlas_corner_clips_leave_out_the_start_s_in_place_turn():
+    from toolkit.quality.atlas import build_atlas
+
+    r = ScenarioResult("corners/a=20/L", "s", "corners", {}, {"turn_warp_deg": 1.0}, None,
+                       ["extra:stand_turn_l45", "pretransfer:start_f", "transfer:walk", "posttransfer:turn_l45",
+                        "transfer:walk", "posttransfer:stop"])
+    assert build_atlas("s", [r]).corners["L"][0].clips == ["turn_l45"]
+
+
+def test_corrections_use_the_executor_s_turn_corner():
+    from toolkit.execution import playback
+    from toolkit.quality import corrections
+
+    assert corrections.turn_control is playback.turn_control and not hasattr(corrections, "_corner")

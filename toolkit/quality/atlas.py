@@ -89,8 +89,13 @@ def _corner_class(r: ScenarioResult) -> str:
 
 
 def _corner_clips(r: ScenarioResult) -> list[str]:
-    """The clips played at the corner: every posttransfer but the final stop, and clips in place."""
-    return [c.split(":", 1)[1] for c in r.clips[:-1] if c.split(":", 1)[0] in ("posttransfer", "extra", "failsafe")]
+    """The clips played at the corner: once the character has started (after its first start clip:
+    an in-place turn before it faces the first leg, not the corner), every posttransfer but the
+    final stop, and clips in place."""
+    kinds = [c.split(":", 1)[0] for c in r.clips]
+    begin = kinds.index("pretransfer") + 1 if "pretransfer" in kinds else 0
+    return [c.split(":", 1)[1] for c, k in zip(r.clips[begin:-1], kinds[begin:-1], strict=True)
+            if k in ("posttransfer", "extra", "failsafe")]
 
 
 def _ranges(cells: Sequence[Cell], bad: set[str]) -> list[tuple[float, float, str]]:

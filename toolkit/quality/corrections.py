@@ -20,6 +20,7 @@ from collections.abc import Sequence
 from typing import NamedTuple
 
 from ..compile.tables import Tables
+from ..execution.playback import turn_control
 from ..kinds import ActionKind, ClipKind, EndKind, StateKind
 from ..planning.model import Action, wrap
 
@@ -51,17 +52,6 @@ def fields_filled(actions: Sequence[Action]) -> bool:
                or a.step_stretch != 1.0 for a in actions)
 
 
-def _corner(a: Action) -> tuple[float, float] | None:
-    h1, h2 = math.radians(a.heading_in), math.radians(a.heading_out)
-    d1, d2 = (math.cos(h1), math.sin(h1)), (math.cos(h2), math.sin(h2))
-    denom = d1[0] * d2[1] - d1[1] * d2[0]
-    if abs(denom) < 1e-9:
-        return None
-    dx, dy = a.end[0] - a.start[0], a.end[1] - a.start[1]
-    t = (dx * d2[1] - dy * d2[0]) / denom
-    return (a.start[0] + d1[0] * t, a.start[1] + d1[1] * t)
-
-
 def facts(a: Action, tables: Tables, filled: bool) -> Facts:
     """The kinds and corrections of one planned (or played) action."""
     try:
@@ -90,7 +80,7 @@ def facts(a: Action, tables: Tables, filled: bool) -> Facts:
         r = math.radians(direction)
         own = (space * math.cos(r), space * math.sin(r), direction)
     elif turning:
-        corner = _corner(a)
+        corner = turn_control(a)  # the executor's own corner of a turning clip's arc
         if corner is None:
             own = (space, 0.0, turn)
         else:
