@@ -57,8 +57,8 @@ def corpus() -> int:
 
     from conftest import BASE
 
-    counts = {"runs": 0, "tracebacks": 0, "hangs": 0, "replaced": 0, "plans from damaged tables": 0,
-              "escapes or forged lines": 0, "stdout failures not exit 2": 0}
+    counts = {"runs": 0, "tracebacks": 0, "internal errors": 0, "hangs": 0, "replaced": 0,
+              "plans from damaged tables": 0, "escapes or forged lines": 0, "stdout failures not exit 2": 0}
     slowest = (0.0, "")
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
@@ -114,6 +114,7 @@ def corpus() -> int:
             counts["runs"] += 1
             counts["hangs"] += code is None
             counts["tracebacks"] += "Traceback" in text
+            counts["internal errors"] += "internal error" in text
             counts["escapes or forged lines"] += "\x1b" in text or "\nset.yaml:1:1" in text
             slowest = max(slowest, (took, " ".join(argv)))
         for argv in (["rules"], ["explain", "R001"], ["schema"], ["--version"], ["--help"], ["validate", "set.yaml"]):
@@ -122,6 +123,7 @@ def corpus() -> int:
             counts["runs"] += 1
             counts["hangs"] += code is None
             counts["tracebacks"] += "Traceback" in text
+            counts["internal errors"] += "internal error" in text
             counts["stdout failures not exit 2"] += code != 2
         for path, mode in protected.items():
             now = os.lstat(path).st_mode
@@ -135,6 +137,7 @@ def corpus() -> int:
             counts["runs"] += 1
             counts["hangs"] += code is None
             counts["tracebacks"] += "Traceback" in text
+            counts["internal errors"] += "internal error" in text
             counts["plans from damaged tables"] += code == 0
             slowest = max(slowest, (took, f"plan {name}"))
     print(" | ".join(f"{k} {v}" for k, v in counts.items()) + f" | slowest {slowest[0]:.1f} s ({slowest[1]})")

@@ -733,6 +733,12 @@ def test_stdout_full_or_closed_is_exit_2_with_a_message(args, stdout):
 
 # -- property tests for the long fuzz run (bench/fuzz.py): options, tables, levels --------------------
 
+def assert_answered(result) -> None:  # type: ignore[no-untyped-def]
+    """A clean answer: exit 0, 1 or 2 and, since an internal error also exits 2, never one."""
+    assert result.exit_code in (0, 1, 2), result.output
+    assert "internal error" not in result.output, result.output
+
+
 OPTION_VALUES = st.one_of(st.floats(), st.sampled_from(["nan", "inf", "-inf", "0", "-0", "1e308", "1e-300", "",
                                                         "1,2", "x", "9" * 400]),
                           st.integers(-10**6, 10**6).map(str))
@@ -747,7 +753,7 @@ def test_random_option_values_are_answered_cleanly(option, value):
     args = {"--from": "1.5,1.5", "--to": "2.5,2.5", option: str(value)}
     result = run("path", target, *[x for k, v in args.items() for x in (k, v) if k != "--cell-size" or
                                    option == "--cell-size"])
-    assert result.exit_code in (0, 1, 2)
+    assert_answered(result)
 
 
 @settings(max_examples=20 * FUZZ, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -792,7 +798,7 @@ def test_random_level_files_are_answered_cleanly(tmp_path_factory, kind, lines):
     level = tmp_path_factory.mktemp("l") / f"level{kind}"
     level.write_text("\n".join(lines) + "\n")
     result = run("path", str(level), "--from", "0.5,0.5", "--to", "0.6,0.6")
-    assert result.exit_code in (0, 1, 2)
+    assert_answered(result)
 
 
 @pytest.mark.parametrize("text, message", [("[" * 100_000 + "]" * 100_000, "JSON nested too deeply"),
@@ -804,3 +810,13 @@ def test_hostile_polyline_json_is_a_clear_error(tmp_path, text, message):
     path.write_text(text)
     result = run("path", str(path))
     assert result.exit_code == 2 and message in result.output
+
+
+def test_lint_only_animsets_refuses_a_fifo_instead_of_waiting_for_a_writer(tmp_path):
+    """The pre-commit path sniffs a named file with the one reader: a FIFO is refused, exit 2."""
+    pipe = tmp_path / "pipe.yaml"
+    os.mkfifo(pipe)
+    done = subprocess.run([sys.executable, str(ROOT / "cli.py"), "lint", "--only-animsets", str(pipe)],
+                          capture_output=True, text=True, timeout=20, cwd=tmp_path)
+    assert done.returncode == 2
+    assert f"{pipe}: not a regular file (a pipe)" in done.stderr

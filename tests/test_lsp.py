@@ -217,14 +217,15 @@ def test_a_did_you_mean_fix_always_names_a_defined_clip(which: tuple[str, str], 
     if not r001:  # the slip made another defined clip's name
         return
     (finding,) = r001
-    for fix in an.fixes(result, an.finding_span(result, finding)):
-        if fix.finding is finding:
-            lines = list(result.lines)
-            (e,) = fix.edits
-            row = lines[e.span.line]
-            lines[e.span.line] = row[:e.span.column] + e.new_text + row[e.span.end_column:]
-            after = an.analyse("\n".join(lines), "typo.yaml")
-            assert not [f for f in after.findings if f.rule == "R001"]
+    offered = [fix for fix in an.fixes(result, an.finding_span(result, finding)) if fix.finding is finding]
+    assert offered, f"no fix offered for {typo!r} (meant {name!r})"
+    for fix in offered:
+        lines = list(result.lines)
+        (e,) = fix.edits
+        row = lines[e.span.line]
+        lines[e.span.line] = row[:e.span.column] + e.new_text + row[e.span.end_column:]
+        after = an.analyse("\n".join(lines), "typo.yaml")
+        assert not [f for f in after.findings if f.rule == "R001"]
 
 
 def test_yaml_that_is_not_an_animation_set_gets_no_diagnostics(client: Any, tmp_path: Path) -> None:

@@ -48,10 +48,12 @@ def declares_animset(path: str | os.PathLike[str], text: str) -> bool:
 
 
 def _is_animset_file(path: Path) -> bool:
-    try:
-        with open(path, "rb") as fh:
-            head = fh.read(SNIFF_BYTES)
-    except OSError:
+    from ..errors import InputError
+    from ..io import read_bounded
+
+    try:  # the one reader: a FIFO or a device is refused, never opened to block
+        head = read_bounded(path, SNIFF_BYTES, "YAML file")[:SNIFF_BYTES]
+    except InputError:
         return True  # unreadable: let the validator say why (exit 2), rather than skip it unmentioned
     if head[:2] in (b"\xff\xfe", b"\xfe\xff"):
         return declares_animset(path, head.decode("utf-16", errors="replace"))
