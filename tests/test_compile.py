@@ -232,3 +232,68 @@ def test_interrupted_compile_leaves_the_previous_file_intact(base_file, monkeypa
     assert result.exit_code == 130
     assert Path("t.json").read_bytes() == before
     assert [p.name for p in Path(".").iterdir() if p.name.endswith(".tmp")] == []
+
+
+# -- implausible figures in tables: V001's ranges, applied on load (review2 #6) ---------------------------
+
+def _tables_doc() -> dict:
+    from toolkit.compile.compiler import compile_animset
+    from toolkit.validate import validate_text as vt
+
+    return json.loads(compile_animset(vt(BASE, "base.yaml").animset, BASE.encode(), "base.yaml").to_json_bytes())
+
+
+def _gait(doc: dict) -> int:
+    return next(i for i, (k, t) in enumerate(zip(doc["states"]["kind"], doc["states"]["transfer_kind"], strict=True))
+                if k != 0 and t == 0)
+
+
+@pytest.mark.parametrize("column, value, message", [
+    ("speed", 1e-300, "states.speed row {gait} is 1e-300 m/s: implausible for a transfer's speed; "
+                      "a character's figures lie between 0.05 and 20 m/s"),
+    ("duration", 1e-300, "clips.duration row 0 is 1e-300 s: implausible for a clip's duration"),
+    ("duration", 1e300, "clips.duration row 0 is 1e+300 s: implausible for a clip's duration"),
+])
+def test_tables_with_implausible_figures_are_refused_as_damaged(tmp_path, column, value, message):
+    doc = _tables_doc()
+    gait = _gait(doc)
+    group = "states" if column == "speed" else "clips"
+    doc[group][column][gait if group == "states" else 0] = value
+    path = tmp_path / "t.json"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(InputError) as err:
+        load_tables(path)
+    assert str(err.value).startswith(f"{path}: damaged tables file: {message.format(gait=gait)}")
+    result = run("plan", str(path))
+    assert result.exit_code == 2 and "damaged tables file" in result.output
+
+
+def test_tables_with_a_clip_name_twice_are_refused(tmp_path):
+    doc = _tables_doc()
+    doc["clip_names"][1] = doc["clip_names"][0]
+    path = tmp_path / "t.json"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(InputError, match=f"damaged tables file: clip_names name '{doc['clip_names'][0]}' twice"):
+        load_tables(path)
+
+
+def test_a_5000_digit_integer_in_tables_is_a_clear_error_not_an_internal_one(tmp_path):
+    text = json.dumps(_tables_doc()).replace('"default_state": ', '"default_state": ' + "9" * 5000 + "0 * ", 1)
+    text = text.replace("0 * ", "", 1)
+    path = tmp_path / "t.json"
+    path.write_text(text)
+    result = run("plan", str(path))
+    assert result.exit_code == 2 and "internal error" not in result.output
+    assert "has more than 18 digits" in result.output
+
+
+def test_v001_and_the_tables_check_read_one_table_of_ranges():
+    """Each range the tables check applies is one of V001's (the same object's bounds, not a copy)."""
+    from toolkit import plausible
+    from toolkit.compile.check import TABLE_RANGES
+    from toolkit.validate.rules.plausible import RANGES
+
+    shared = {(r.low, r.high, r.unit, r.what) for r in vars(plausible).values() if isinstance(r, plausible.Plausible)}
+    used = {(low, high, unit, what) for _w, low, high, _z, unit, what in RANGES}
+    assert used == shared
+    assert {(r.low, r.high, r.unit, r.what) for _g, _k, r, _z in TABLE_RANGES} <= used

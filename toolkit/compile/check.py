@@ -14,7 +14,10 @@ invariants the planner relies on:
 - figures finite (no NaN, no infinity except a route's cost where there is no route), durations,
   speeds and cycle lengths of gaits positive, spaces, distances and rates not negative, limits
   ordered (low <= high, both positive), routes' costs 0 on the diagonal and consistent with their
-  first clip (the cost of the clip plus the cost of the rest), so that following a route ends.
+  first clip (the cost of the clip plus the cost of the rest), so that following a route ends;
+- figures plausible: V001's ranges (``toolkit.plausible``, one table) on speeds, cycles, distances,
+  limits, durations, spaces and angles (a gait speed of 1e-300 would plan a move of 1e301 s);
+- names unique (a clip or state name twice would make lookups by name ambiguous).
 
 Any violation is ``InputError("FILE: damaged tables file: WHAT")`` (exit 2). Integer columns that do
 not fit their type are refused where they are cast (``tables._cast``), so 2**40 is not read as 0.
@@ -30,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import plausible as P
 from ..errors import InputError
 from .tables import (
     ACTION_KINDS,
@@ -135,6 +139,30 @@ def _within(name: str, array: np.ndarray, low: float, high: float) -> None:
               f"expected {low} to {high})")
 
 
+def _plausible(name: str, array: np.ndarray, rng: P.Plausible, zero_ok: bool) -> None:
+    """Every value of ``array`` inside the range V001 applies to the same figure of a set."""
+    size = np.abs(array)
+    bad = ~((size >= rng.low) & (size <= rng.high))
+    if zero_ok:
+        bad &= size != 0
+    if bad.any():
+        row = int(np.argwhere(bad)[0][0])
+        raise Damaged(f"{name} row {row} is {float(array.reshape(array.shape[0], -1)[row].flat[0]):g} "
+                      f"{rng.unit}".rstrip() + f": implausible for {rng.what}; a character's figures lie between "
+                      f"{rng.low:.3g} and {rng.high:g} {rng.unit}".rstrip())
+
+
+# The compiled columns V001's ranges apply to: (group, column, range, 0 allowed); a stance has no
+# speed, cycle or rate limit (0), a clip of no space 0.
+TABLE_RANGES: tuple[tuple[str, str, P.Plausible, bool], ...] = (
+    ("states", "speed", P.SPEED, True), ("states", "cycle_length", P.CYCLE, True),
+    ("states", "distance", P.DISTANCE, True), ("states", "speed_scale", P.SPEED_SCALE, False),
+    ("states", "playback_rate", P.PLAYBACK_RATE, False), ("states", "rate_change_per_s", P.RATE_CHANGE, True),
+    ("clips", "duration", P.DURATION, False), ("clips", "space", P.SPACE, True),
+    ("clips", "direction", P.ANGLE, True), ("clips", "turn", P.ANGLE, True),
+)
+
+
 def _text(name: str, value: Any) -> None:
     _need(isinstance(value, str), f"{name} is not a string")
 
@@ -155,6 +183,10 @@ def check_tables(t: Tables) -> None:
     for group in ("state_names", "clip_names"):
         names = getattr(t, group)
         _need(isinstance(names, list) and all(isinstance(n, str) for n in names), f"{group} are not strings")
+        seen: set[str] = set()
+        for name in names:
+            _need(name not in seen, f"{group} name '{name}' twice")
+            seen.add(name)
     n, m = len(t.state_names), len(t.clip_names)
     _need(n >= 1, "no states")
     _need(isinstance(t.flags, list) and len(t.flags) == n and all(f is None or isinstance(f, str) for f in t.flags),
@@ -202,6 +234,8 @@ def check_tables(t: Tables) -> None:
               f"states.{k} limits are not positive and ordered (low <= high)")
     for k in ("rate_change_per_s", "distance"):
         _need(bool(np.all(st[k] >= 0)), f"states.{k} is negative")
+    for group, k, rng, zero_ok in TABLE_RANGES:
+        _plausible(f"{group}.{k}", (st if group == "states" else cl)[k], rng, zero_ok)
 
     ck = cl["kind"]
     _within("clips.kind", ck, 0, len(CLIP_KINDS) - 1)

@@ -319,10 +319,9 @@ def _build(header: dict[str, Any], columns: dict[str, np.ndarray], where: str) -
 
 
 def tables_from_json(data: bytes, where: str = "<tables>") -> Tables:
-    try:
-        doc = json.loads(data)
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(f"{where}: not a JSON tables file: {exc}") from None
+    from ..io import load_json
+
+    doc = load_json(data, where)  # the one JSON reader: 5,000-digit integers, NaN, overflow refused
     if not isinstance(doc, dict):
         raise InputError(f"{where}: not a locomo tables file")
     _check_header(doc, where)
@@ -353,9 +352,12 @@ def tables_from_npz(data: bytes, where: str = "<tables>") -> Tables:
             columns = {name: npz[name] for name in npz.files}
     except (OSError, ValueError, zipfile.BadZipFile) as exc:
         raise InputError(f"{where}: not an npz tables file: {exc}") from None
+    from ..io import load_json
+
     try:
-        header = json.loads(str(columns.pop("header").reshape(-1)[0]))
-    except (KeyError, IndexError, json.JSONDecodeError):
+        text = str(columns.pop("header").reshape(-1)[0])
+    except (KeyError, IndexError):
         raise InputError(f"{where}: not a locomo tables file (no header)") from None
+    header = load_json(text, f"{where} (header)")
     _check_header(header, where)
     return _build(header, columns, where)

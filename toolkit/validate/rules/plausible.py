@@ -16,6 +16,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from typing import Any
 
+from ... import plausible as P
 from ...findings import Finding, Severity
 from .base import Context, Family, Rule
 
@@ -28,21 +29,27 @@ _SPACES = (("stances", _ANY, "pretransfer", _ANY, "space"), ("stances", _ANY, "c
 _ANGLES = (("stances", _ANY, "pretransfer", _ANY, "direction"), ("stances", _ANY, "changes", _ANY, "turn"),
            ("transfers", _ANY, "posttransfer", _ANY, "turn"), ("direct", _ANY, "turn"))
 
-# (where, low, high, zero allowed, unit, what it is)
+# (where, low, high, zero allowed, unit, what it is); the ranges are toolkit.plausible's, shared with
+# the check of compiled tables.
+def _at(where: tuple[Any, ...], rng: P.Plausible, zero_ok: bool = False
+        ) -> tuple[tuple[Any, ...], float, float, bool, str, str]:
+    return where, rng.low, rng.high, zero_ok, rng.unit, rng.what
+
+
 RANGES: tuple[tuple[tuple[Any, ...], float, float, bool, str, str], ...] = (
-    (("clips", _ANY, "duration"), 1 / 120, 600.0, False, "s", "a clip's duration (shorter than a frame at 120 fps?)"),
-    (("transfers", _ANY, "speed"), 0.05, 20.0, False, "m/s", "a transfer's speed"),
-    (("transfers", _ANY, "cycle", "length"), 0.1, 10.0, False, "s", "a foot cycle"),
-    (("transfers", _ANY, "distance"), 0.05, 50.0, False, "m", "a traversal's distance"),
-    (("transfers", _ANY, "limits", "speed_scale", _ANY), 0.1, 10.0, False, "", "a speed-scale limit"),
-    (("transfers", _ANY, "limits", "playback_rate", _ANY), 0.1, 10.0, False, "", "a playback-rate limit"),
-    (("transfers", _ANY, "limits", "rate_change_per_s"), 0.001, 10.0, False, "/s", "a rate limit"),
-    *((where, 0.01, 100.0, False, "m", "a clip's space (less than a centimetre?)") for where in _SPACES),
-    (("direct", _ANY, "displacement", _ANY), 0.001, 50.0, True, "m", "a displacement (less than a millimetre?)"),
-    *((where, 0.01, 180.0, True, "deg", "an angle") for where in _ANGLES),
-    (("settings", "max_space_m"), 0.1, 1000.0, False, "m", "max_space_m"),
-    (("settings", "max_accel_mps2"), 0.1, 1000.0, False, "m/s^2", "max_accel_mps2"),
-    (("settings", "min_segment_m"), 0.01, 100.0, False, "m", "min_segment_m"),
+    _at(("clips", _ANY, "duration"), P.DURATION),
+    _at(("transfers", _ANY, "speed"), P.SPEED),
+    _at(("transfers", _ANY, "cycle", "length"), P.CYCLE),
+    _at(("transfers", _ANY, "distance"), P.DISTANCE),
+    _at(("transfers", _ANY, "limits", "speed_scale", _ANY), P.SPEED_SCALE),
+    _at(("transfers", _ANY, "limits", "playback_rate", _ANY), P.PLAYBACK_RATE),
+    _at(("transfers", _ANY, "limits", "rate_change_per_s"), P.RATE_CHANGE),
+    *(_at(where, P.SPACE) for where in _SPACES),
+    _at(("direct", _ANY, "displacement", _ANY), P.DISPLACEMENT, zero_ok=True),
+    *(_at(where, P.ANGLE, zero_ok=True) for where in _ANGLES),
+    _at(("settings", "max_space_m"), P.MAX_SPACE),
+    _at(("settings", "max_accel_mps2"), P.MAX_ACCEL),
+    _at(("settings", "min_segment_m"), P.MIN_SEGMENT),
 )
 
 
