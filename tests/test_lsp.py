@@ -295,3 +295,19 @@ def test_completion_offers_the_names_of_the_kind_the_key_wants_even_while_the_te
     col = lines[start].index("walk")
     assert [i["label"] for i in client.at("textDocument/completion", uri, start, col + 2)["items"]] == ["walk"]
     assert client.at("textDocument/completion", uri, 0, 8) is None  # after "format: ": no name wanted
+
+
+def test_a_broken_project_configuration_is_one_diagnostic_at_1_1_with_validates_message(
+        client: Any, tmp_path: Path) -> None:
+    (tmp_path / "pyproject.toml").write_text('[tool.locomo]\ndisable = "R005"\n')
+    (tmp_path / "animsets").mkdir()
+    path = tmp_path / "animsets" / "set.yaml"
+    path.write_text(BASE)
+    uri = path.as_uri()
+    client.open(uri, BASE)
+    (d,) = client.diagnostics(uri, 1)
+    assert d["range"] == {"start": {"line": 0, "character": 0}, "end": {"line": 0, "character": 0}}
+    assert d["severity"] == 1 and d["message"] == (
+        f"{tmp_path / 'pyproject.toml'}: 'disable' must be a list of rule ids or names, like "
+        "disable = [\"R005\"], not 'R005'")
+    assert client.at("textDocument/hover", uri, 0, 1) is None  # no analysis, no crash

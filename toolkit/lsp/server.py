@@ -23,6 +23,7 @@ from pygls.workspace import ServerTextPosition, ServerTextRange, TextDocument
 import toolkit.lsp.analysis as an  # the module, not the package: no import cycle
 
 from .. import __version__
+from ..errors import LocomoError
 from ..validate.config import Config
 
 DEBOUNCE_S = 0.1
@@ -86,7 +87,10 @@ def create_server() -> LanguageServer:
         doc = server.workspace.get_text_document(uri)
         known = state.analyses.get(uri)
         if known is None or known.text != doc.source:
-            known = await asyncio.get_running_loop().run_in_executor(state.worker, _analyse, uri, doc.source)
+            try:
+                known = await asyncio.get_running_loop().run_in_executor(state.worker, _analyse, uri, doc.source)
+            except LocomoError:  # a broken project configuration: the diagnostic at 1:1 says so
+                known = None
             remember(uri, known)
         return doc, known
 
@@ -106,6 +110,15 @@ def create_server() -> LanguageServer:
         text, version = doc.source, doc.version
         try:
             result = await asyncio.get_running_loop().run_in_executor(state.worker, _analyse, uri, text)
+        except LocomoError as exc:  # what `locomo validate` stops at (a broken pyproject.toml): shown at 1:1
+            doc = server.workspace.get_text_document(uri)
+            if doc.version == version and doc.source == text:
+                remember(uri, None)
+                server.text_document_publish_diagnostics(types.PublishDiagnosticsParams(
+                    uri=uri, version=version, diagnostics=[types.Diagnostic(
+                        range=types.Range(types.Position(0, 0), types.Position(0, 0)), message=str(exc),
+                        severity=types.DiagnosticSeverity.Error, source=SOURCE)]))
+            return
         except Exception as exc:  # a bug in the validator: say so in the editor's log, keep serving
             server.window_log_message(types.LogMessageParams(
                 types.MessageType.Error, f"locomo: internal error validating {uri}: {type(exc).__name__}: {exc} "
