@@ -247,7 +247,7 @@ def lsp(ctx: typer.Context) -> None:
     """Serve the language server protocol on stdin/stdout: the validator's findings while you type."""
     from toolkit.lsp import serve
 
-    if sys.stdin.isatty():
+    if sys.stdin is not None and sys.stdin.isatty():
         typer.echo("locomo lsp: a language server talks to an editor over stdin/stdout, not to a terminal; "
                    "start it from the editor (README: In the editor). Ctrl-D quits.", err=True)
     _guarded(ctx, lambda: serve(debug=bool(ctx.obj and ctx.obj.get("debug"))))

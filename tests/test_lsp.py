@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import shutil
+import subprocess
 import sys
 from pathlib import Path
 from typing import Any
@@ -311,3 +313,22 @@ def test_a_broken_project_configuration_is_one_diagnostic_at_1_1_with_validates_
         f"{tmp_path / 'pyproject.toml'}: 'disable' must be a list of rule ids or names, like "
         "disable = [\"R005\"], not 'R005'")
     assert client.at("textDocument/hover", uri, 0, 1) is None  # no analysis, no crash
+
+
+def test_lsp_with_stdin_closed_is_a_usage_error_not_a_traceback(tmp_path: Path) -> None:
+    done = subprocess.run([sys.executable, str(ROOT / "cli.py"), "lsp"], stdin=subprocess.DEVNULL,
+                          capture_output=True, text=True, timeout=20, cwd=tmp_path,
+                          preexec_fn=lambda: os.close(0))
+    assert done.returncode == 2
+    assert done.stderr == ("locomo: standard input or output is closed: the language server talks to an editor "
+                           "over both (start `locomo lsp` from the editor)\n")
+
+
+def test_an_absurd_content_length_is_refused_exit_2_not_an_internal_error(tmp_path: Path) -> None:
+    done = subprocess.run([sys.executable, str(ROOT / "cli.py"), "lsp"],
+                          input=b"Content-Length: 99999999999999999999\r\n\r\n{}", capture_output=True,
+                          timeout=20, cwd=tmp_path)
+    assert done.returncode == 2
+    assert done.stderr.decode() == ("locomo: the client announced a message of 99999999999999999999 bytes "
+                                    "(Content-Length), more than 67,108,864; a broken client or not a "
+                                    "language-server client\n")

@@ -14,6 +14,7 @@ import os
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from typing import BinaryIO
 
 from lsprotocol import types
 from pygls import uris
@@ -23,13 +24,18 @@ from pygls.workspace import ServerTextPosition, ServerTextRange, TextDocument
 import toolkit.lsp.analysis as an  # the module, not the package: no import cycle
 
 from .. import __version__
-from ..errors import LocomoError
+from ..errors import InputError, LocomoError, UsageError
 from ..validate.config import Config
 
 DEBOUNCE_S = 0.1
 """The pause in typing after which a changed document is validated (seconds)."""
 
 SOURCE = "locomo"
+
+MAX_MESSAGE_BYTES = 64 * 1024 * 1024
+"""Largest message body a client may announce (``Content-Length``); a whole workspace's text is less."""
+MAX_HEADER_BYTES = 64 * 1024
+"""Longest header line read at once."""
 
 
 @dataclass
@@ -238,12 +244,33 @@ class _NoTraceback(logging.Filter):
         return True
 
 
+class _BoundedInput:
+    """The client's stream as pygls reads it, with the announced body length bounded: a
+    ``Content-Length`` of 10**20 is refused (exit 2), not passed on to ``read`` (OverflowError) or
+    honoured by allocating gigabytes."""
+
+    def __init__(self, stream: BinaryIO) -> None:
+        self._stream = stream
+
+    def readline(self) -> bytes:
+        return self._stream.readline(MAX_HEADER_BYTES)
+
+    def read(self, n: int) -> bytes:
+        if n > MAX_MESSAGE_BYTES:
+            raise InputError(f"the client announced a message of {n} bytes (Content-Length), more than "
+                             f"{MAX_MESSAGE_BYTES:,}; a broken client or not a language-server client")
+        return self._stream.read(n)
+
+
 def serve(debug: bool = False) -> None:
     """Serve the language server protocol on stdin and stdout until the client exits.
 
     Log lines go to stderr (editors show them in the server's log); with ``debug`` they are verbose
     and keep their tracebacks.
     """
+    if sys.stdin is None or sys.stdout is None:
+        raise UsageError("standard input or output is closed: the language server talks to an editor "
+                         "over both (start `locomo lsp` from the editor)")
     handler = logging.StreamHandler(sys.stderr)
     handler.setFormatter(logging.Formatter("locomo lsp: %(levelname)s %(message)s"))
     if not debug:
@@ -254,4 +281,4 @@ def serve(debug: bool = False) -> None:
     # pygls closes the stream it writes to when the client exits; it gets its own handle on fd 1,
     # so that sys.stdout (flushed by the CLI at exit) stays open.
     with os.fdopen(os.dup(sys.stdout.fileno()), "wb") as out:
-        create_server().start_io(sys.stdin.buffer, out)
+        create_server().start_io(_BoundedInput(sys.stdin.buffer), out)  # type: ignore[arg-type]
