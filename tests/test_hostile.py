@@ -820,3 +820,19 @@ def test_lint_only_animsets_refuses_a_fifo_instead_of_waiting_for_a_writer(tmp_p
                           capture_output=True, text=True, timeout=20, cwd=tmp_path)
     assert done.returncode == 2
     assert f"{pipe}: not a regular file (a pipe)" in done.stderr
+
+
+@pytest.mark.parametrize("command", [("lint", "--only-animsets"), ("validate",)])
+def test_a_named_set_linked_to_a_secret_never_shows_its_text(tmp_path, monkeypatch, command):
+    """animsets/x.yaml -> a file outside (like /etc/passwd): the finding says the top level is text, and
+    never quotes that text."""
+    secret = tmp_path / "outside" / "passwd"
+    secret.parent.mkdir()
+    secret.write_text("root:x:0:0:SECRET-TOKEN:/root:/bin/bash\ndaemon:x:1:1::/:/bin/false\n")
+    (tmp_path / "animsets").mkdir()
+    (tmp_path / "animsets" / "x.yaml").symlink_to(secret)
+    monkeypatch.chdir(tmp_path)
+    result = run(*command, "animsets/x.yaml")
+    assert result.exit_code == 1
+    assert "SECRET" not in result.output and "root:x" not in result.output
+    assert "animsets/x.yaml:1:1: error S001 the top level must be an object, not the text\n" in result.output

@@ -182,8 +182,9 @@ def _to_findings(error: Any, path: tuple[Any, ...], doc: Document,
         expected = error.validator_value
         expected = " or ".join(expected) if isinstance(expected, list) else expected
         article = "an" if str(expected)[0] in "aeiou" else "a"
+        shown = _short(instance) if path else ""  # a whole file's text (a link to /etc/passwd) is never quoted
         return [_finding(doc, path, f"{_where(path)} must be {article} {expected}, "
-                         f"not {_kind(instance)} {_short(instance)}")]
+                         f"not {_kind(instance)} {shown}".rstrip())]
     if keyword == "pattern" and path and path[-1] == "source":
         return [_finding(doc, path, f"{_where(path)}: '{instance}' has a control character (a NUL byte, a "
                          "newline, ...); a file name has none")]
