@@ -163,7 +163,7 @@ def _validate(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path |
     if output is not None:
         from toolkit.io import write_text_atomic
 
-        write_text_atomic(output, text, inputs=files)
+        write_text_atomic(output, text, inputs=[*files, *(p for r in report.files for p in r.inputs)])
     else:
         typer.echo(text, nl=False)
     return report.exit_code(strict)
@@ -327,7 +327,7 @@ def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bo
         return 1
     kind = output_format(out, fmt.value if fmt else None)
     target = out or Path(f"{animset.stem}.tables.{kind}")
-    write_bytes_atomic(target, compiled.tables.to_bytes(kind), inputs=[animset])
+    write_bytes_atomic(target, compiled.tables.to_bytes(kind), inputs=[animset, *compiled.inputs])
     t = compiled.tables
     typer.echo(f"wrote {target}: {len(t.state_names)} states, {len(t.clip_names)} clips, "
                f"min segment {t.derived['min_segment_m']:g} m (sha256 {t.source_sha256[:12]})")

@@ -297,3 +297,22 @@ def test_v001_and_the_tables_check_read_one_table_of_ranges():
     used = {(low, high, unit, what) for _w, low, high, _z, unit, what in RANGES}
     assert used == shared
     assert {(r.low, r.high, r.unit, r.what) for _g, _k, r, _z in TABLE_RANGES} <= used
+
+
+# -- a set's sources and configuration are inputs: never overwritten by -o (review2 #2) ------------------
+
+@pytest.mark.parametrize("command", ["compile", "validate"])
+@pytest.mark.parametrize("target", ["walk.bvh", "pyproject.toml"])
+def test_output_onto_a_clip_source_or_the_config_is_refused(tmp_path, monkeypatch, command, target):
+    import shutil
+
+    shutil.copy(ROOT / "tests" / "data" / "mocap" / "cmu_131_01.bvh", tmp_path / "walk.bvh")
+    (tmp_path / "pyproject.toml").write_text("[tool.locomo]\ndisable = [\"M001\", \"M004\"]\n")
+    (tmp_path / "s.yaml").write_text(edit(BASE, ("  walk_loop: {duration: 2.3, loop: true}",
+                                                 "  walk_loop: {duration: 2.3, loop: true, source: walk.bvh}")))
+    monkeypatch.chdir(tmp_path)
+    before = (tmp_path / target).read_bytes()
+    result = run(command, "s.yaml", "-o", target)
+    assert result.exit_code == 2, result.output
+    assert "internal error" not in result.output
+    assert (tmp_path / target).read_bytes() == before

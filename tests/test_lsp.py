@@ -332,3 +332,37 @@ def test_an_absurd_content_length_is_refused_exit_2_not_an_internal_error(tmp_pa
     assert done.stderr.decode() == ("locomo: the client announced a message of 99999999999999999999 bytes "
                                     "(Content-Length), more than 67,108,864; a broken client or not a "
                                     "language-server client\n")
+
+
+def _hover_of_walk_loop(tmp_path: Path, extra: str) -> str:
+    from toolkit.validate.config import Config
+
+    text = edit(BASE, ("  walk_loop: {duration: 2.3, loop: true}",
+                       "  walk_loop: {duration: 2.3, loop: true, " + extra + "}"))
+    result = an.analyse(text, str(tmp_path / "sets" / "set.yaml"), Config())
+    row = text.split("\n").index("    loop: [walk_loop]")
+    found = an.hover(result, row, 12)
+    assert found is not None
+    return found[0]
+
+
+def test_hover_does_not_measure_a_source_outside_the_sets_folder(tmp_path: Path) -> None:
+    """The validator's resolver: M003 for the set, no figures in the hover (it measured /etc/shadow)."""
+    (tmp_path / "sets").mkdir()
+    shutil.copy(ROOT / "tests" / "data" / "mocap" / "cmu_131_01.bvh", tmp_path / "outside.bvh")
+    value = _hover_of_walk_loop(tmp_path, "source: ../outside.bvh")
+    assert "Measured from" not in value
+    assert "Source `../outside.bvh` is not measured: it leaves the animation set's folder (M003;" in value
+
+
+def test_hover_measures_with_the_clips_own_unit_scale_as_the_validator_does(tmp_path: Path) -> None:
+    from toolkit.mocap import measure_cached
+
+    (tmp_path / "sets").mkdir()
+    bvh = tmp_path / "sets" / "walk.bvh"
+    shutil.copy(ROOT / "tests" / "data" / "mocap" / "cmu_131_01.bvh", bvh)
+    scaled = measure_cached(str(bvh), None, 0.5, None)
+    plain = measure_cached(str(bvh))
+    assert f"{scaled.distance_m:.2f}" != f"{plain.distance_m:.2f}"
+    value = _hover_of_walk_loop(tmp_path, "source: walk.bvh, unit_scale: 0.5")
+    assert f"- distance {scaled.distance_m:.2f} m, space {scaled.space_m:.2f} m" in value

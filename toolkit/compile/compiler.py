@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import hashlib
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -95,9 +95,10 @@ def all_pairs_routes(n: int, edges: list[tuple[int, int, float, int]]) -> tuple[
 
 
 def compile_animset(animset: AnimSet, source_bytes: bytes, source_name: str,
-                    folder: str | os.PathLike[str] | None = None) -> Tables:
+                    folder: str | os.PathLike[str] | None = None, allow_sources_outside: bool = False) -> Tables:
     """Tables for a validated set. ``source_bytes`` is hashed into the output; with the set's
-    ``folder``, clips that name a motion-capture source get their measured root-motion curve."""
+    ``folder``, clips that name a motion-capture source get their measured root-motion curve (sources
+    resolved as the validator does: outside the folder only if the project allows it, M003)."""
     states = animset.states()
     index = {s: i for i, s in enumerate(states)}
     n = len(states)
@@ -148,15 +149,20 @@ def compile_animset(animset: AnimSet, source_bytes: bytes, source_name: str,
     }
     if folder is not None:  # root-motion curves measured from the clips' motion capture
         from ..errors import UsageError
-        from ..mocap import BvhError, measure_cached
+        from ..mocap import BvhError
+        from ..validate.sources import resolve
 
         for c, name in enumerate(clip_names):
-            source = animset.clips[name].source
-            if not source:
+            info = animset.clips[name]
+            if not info.source:
+                continue
+            # The validator's resolver: a source outside the folder (M003) is never measured here either.
+            source = resolve(source_name, name, str(info.source), info.up, info.unit_scale, info.root,
+                             allow_sources_outside, folder=Path(folder))
+            if not source.measurable:
                 continue
             try:
-                info = animset.clips[name]
-                measured = measure_cached(str((Path(folder) / source).resolve()), info.up, info.unit_scale, info.root)
+                measured = source.measure()
             except (BvhError, OSError, UsageError):
                 continue  # the validator reports it (M002)
             cl["has_curve"][c] = 1
@@ -241,6 +247,8 @@ def compile_animset(animset: AnimSet, source_bytes: bytes, source_name: str,
 class Compiled:
     tables: Tables
     warnings: list
+    inputs: list[str] = field(default_factory=list)
+    """The files the tables were made from (the set, its configuration, its sources): never an output."""
 
 
 def compile_file(path: str | os.PathLike[str]) -> Compiled:
@@ -257,8 +265,11 @@ def compile_file(path: str | os.PathLike[str]) -> Compiled:
 
     source = read_input(path, "animation set", MAX_FILE_BYTES)
     warnings = [f for f in result.findings if f.severity is Severity.WARNING]
-    return Compiled(compile_animset(result.animset, source, Path(path).name, folder=Path(path).resolve().parent),
-                    warnings)
+    from ..validate.sources import set_folder
+
+    tables = compile_animset(result.animset, source, Path(path).name, folder=set_folder(path),
+                             allow_sources_outside=result.allow_sources_outside)
+    return Compiled(tables, warnings, result.inputs)
 
 
 def load_or_compile(path: str | os.PathLike[str] | None) -> Tables:

@@ -208,13 +208,23 @@ def _roles(analysis: Analysis, name: str) -> tuple[list[str], list[str]]:
     return roles, entries
 
 
-def _measured(analysis: Analysis, source: str) -> str:
-    from ..mocap import BvhError, measure_cached  # numpy and the BVH reader only for clips with a source
+def _measured(analysis: Analysis, name: str, entry: dict[str, Any]) -> str | None:
+    """What the validator measures from a clip's source (the one resolver: M003 containment, the
+    entry's ``up``/``unit_scale``/``root``); None when the entry names no source."""
+    from ..errors import UsageError
+    from ..mocap import BvhError  # numpy and the BVH reader only for clips with a source
+    from ..validate.sources import SourceProblem, entry_source
 
-    path = (Path(analysis.document.file).resolve().parent / source).resolve()
+    found = entry_source(analysis.document.file, name, entry, analysis.result.allow_sources_outside)
+    if found is None:
+        return None
+    source = found.written
+    if found.problem is SourceProblem.OUTSIDE:
+        return (f"Source `{source}` is not measured: it leaves the animation set's folder (M003; "
+                "allow_sources_outside = true in the project's [tool.locomo] allows it)")
     try:
-        m = measure_cached(str(path))
-    except (BvhError, OSError, ValueError) as exc:
+        m = found.measure()
+    except (BvhError, OSError, ValueError, UsageError) as exc:
         return f"Source `{source}` cannot be measured: {exc}"
     return "\n".join([
         f"Measured from `{source}`:",
@@ -239,9 +249,9 @@ def hover(analysis: Analysis, line: int, column: int) -> tuple[str, Span] | None
     if entries:
         parts.append("Played by:\n```yaml\n" + "\n".join(entries) + "\n```")
     entry = clips[name]
-    source = entry.get("source") if isinstance(entry, dict) else None
-    if isinstance(source, str):
-        parts.append(_measured(analysis, source))
+    measured = _measured(analysis, name, entry) if isinstance(entry, dict) else None
+    if measured is not None:
+        parts.append(measured)
     return "\n\n".join(parts), span
 
 

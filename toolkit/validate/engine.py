@@ -29,6 +29,10 @@ class FileResult:
     findings: list[Finding]
     animset: AnimSet | None = None
     suppressed: int = 0
+    inputs: list[str] = field(default_factory=list)
+    """The files read for this result: the set, its project configuration, its clips' sources
+    (``sources.inputs``); an output written for it may be none of them."""
+    allow_sources_outside: bool = False
 
     def count(self, severity: Severity) -> int:
         return sum(1 for f in self.findings if f.severity is severity)
@@ -136,7 +140,11 @@ def validate_document(doc: Document, config: Config | None = None) -> FileResult
                             file=printable(f.file) if f.file else file, line=f.line or 1, column=f.column or 1))
     # S002 speaks of "the errors above": it comes after them.
     kept.sort(key=lambda f: (f.rule == NOT_CHECKED, f.sort_key()))
-    return FileResult(file=file, findings=kept, animset=animset, suppressed=suppressed)
+    from .sources import inputs
+
+    read = inputs(doc.file, doc.data, config.source) if doc.file and not doc.file.startswith("<") else []
+    return FileResult(file=file, findings=kept, animset=animset, suppressed=suppressed, inputs=read,
+                      allow_sources_outside=config.allow_sources_outside)
 
 
 def validate_text(text: str, file: str = "<string>", config: Config | None = None) -> FileResult:

@@ -22,7 +22,6 @@ M004 measured-uncertain — the source's up axis, unit or root layout could not 
 from __future__ import annotations
 
 from collections.abc import Iterator
-from pathlib import Path
 
 from ...findings import Finding, Severity
 from .base import Context, Family, Rule
@@ -41,27 +40,25 @@ def check(ctx: Context) -> Iterator[Finding]:
     if not sourced:
         return
     from ...errors import UsageError
-    from ...io import check_regular
-    from ...mocap import BvhError, measure_cached  # numpy and the BVH reader only when a clip has a source
+    from ...mocap import BvhError  # numpy and the BVH reader only when a clip has a source
+    from ..sources import SourceProblem, resolve
 
-    folder = Path(ctx.doc.file).resolve().parent
     measured = {}
     for name, info in sourced.items():
         where = (*info.path, "source")
-        try:
-            path = (folder / str(info.source)).resolve()
-        except (OSError, RuntimeError, ValueError):  # a loop of symbolic links (RuntimeError before 3.13)
+        source = resolve(ctx.doc.file, name, str(info.source), info.up, info.unit_scale, info.root,
+                         ctx.allow_sources_outside)
+        if source.problem is SourceProblem.LOOP:
             yield ctx.finding(UNREADABLE, f"source of clip '{name}' cannot be measured: a loop of symbolic links",
                               where, clip=name)
             continue
-        if not ctx.allow_sources_outside and folder not in path.parents:
+        if source.problem is SourceProblem.OUTSIDE:
             yield ctx.finding(OUTSIDE, f"source '{info.source}' of clip '{name}' leaves the animation set's folder; "
                               "move the file under it, or set allow_sources_outside = true in the project's "
                               "[tool.locomo]", where, clip=name)
             continue
         try:
-            check_regular(path, BvhError)  # a pipe or a device would block or never end
-            measured[name] = measure_cached(str(path), info.up, info.unit_scale, info.root)
+            measured[name] = source.measure()
         except (BvhError, OSError, UsageError) as exc:  # UsageError: a root joint the file does not have
             yield ctx.finding(UNREADABLE, f"source of clip '{name}' cannot be measured: {exc}", where, clip=name)
             continue
