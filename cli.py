@@ -461,16 +461,30 @@ def _html_page(out: Path, doc: dict[str, Any]) -> None:
     typer.echo(f"wrote {out} ({size / 1e6:.2f} MB)", err=True)
 
 
+def _heading(deg: float | None) -> float | None:
+    """``--start-heading`` checked and wrapped to [-180, 180)."""
+    import math
+
+    from toolkit.errors import UsageError
+
+    if deg is None:
+        return None
+    if not math.isfinite(deg):
+        raise UsageError(f"--start-heading must be a finite number of degrees, not {deg}")
+    return (deg + 180.0) % 360.0 - 180.0
+
+
 def _plan(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
           path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
-          cell_size: float, corridor: CorridorSearch = CorridorSearch.taut, html: Path | None = None) -> int:
+          cell_size: float, corridor: CorridorSearch = CorridorSearch.taut, html: Path | None = None,
+          start_heading: float | None = None) -> int:
     import json
 
     from toolkit.planning import plan_path
 
     tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor)
     level, path = result.level, result.path
-    plan = plan_path(tables, path.points, path.flags, start_state=start_state)
+    plan = plan_path(tables, path.points, path.flags, start_state=start_state, facing=_heading(start_heading))
 
     def lv(point: Any) -> list[float]:
         return [round(v / level.scale, 4) for v in point]
@@ -524,6 +538,8 @@ _TO_OPT = typer.Option(None, "--to", help="Goal X,Y[,Z].")
 _PATH_OPT = typer.Option(None, "--path", help="A polyline .json to follow instead of a level.")
 _START_STATE_OPT = typer.Option(None, "--start-state", help="The stance the character starts in (default: the "
                                 "set's default stance).")
+_START_HEADING_OPT = typer.Option(None, "--start-heading", help="The way the character faces at the start, degrees "
+                                  "counter-clockwise from +x (default: along the path's first segment).")
 _UP_OPT = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z.")
 _CELL_OPT = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.")
 _HTML_OPT = typer.Option(None, "--html", help="Write a self-contained page (OUT.html) with the level, paths and a "
@@ -545,12 +561,13 @@ def plan(
     cell_size: float = _CELL_OPT,
     corridor: CorridorSearch = _CORRIDOR_OPT,
     html: Path | None = _HTML_OPT,
+    start_heading: float | None = _START_HEADING_OPT,
 ) -> None:
     """Plan the action stack that follows a path and stops exactly at the goal."""
     _html_target(html)
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _plan(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot, up,
-                                       cell_size, corridor, html))
+                                       cell_size, corridor, html, start_heading))
     raise typer.Exit(code)
 
 
@@ -697,7 +714,8 @@ def _obstacle(value: str) -> tuple[float, float, float]:
 def _simulate(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
               path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
               cell_size: float, dt: float, obstacles: list[tuple[float, float, float]], trace: Path | None,
-              corridor: CorridorSearch = CorridorSearch.taut, html: Path | None = None) -> int:
+              corridor: CorridorSearch = CorridorSearch.taut, html: Path | None = None,
+              start_heading: float | None = None) -> int:
     import json
 
     from toolkit.errors import UsageError
@@ -709,7 +727,7 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
         raise UsageError(f"--dt must be in (0, 0.5] seconds, not {dt}")
     tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor)
     level, path = result.level, result.path
-    plan = plan_path(tables, path.points, path.flags, start_state=start_state)
+    plan = plan_path(tables, path.points, path.flags, start_state=start_state, facing=_heading(start_heading))
     scale = level.scale
     obs = [Obstacle(x * scale, y * scale, r * scale) for x, y, r in obstacles]
     sim = simulate(tables, plan, path.points, path.flags, dt=dt, obstacles=obs,
@@ -774,13 +792,14 @@ def simulate(
                                       "scale, playback rate, foot contacts."),
     corridor: CorridorSearch = _CORRIDOR_OPT,
     html: Path | None = _HTML_OPT,
+    start_heading: float | None = _START_HEADING_OPT,
 ) -> None:
     """Play the plan frame by frame and report how close the character came to where it was asked to go."""
     _html_target(html)
     start_xy, goal_xy = _coords(start), _coords(goal)
     obstacles = [_obstacle(o) for o in (obstacle or [])]
     code = _guarded(ctx, lambda: _simulate(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot,
-                                           up, cell_size, dt, obstacles, trace, corridor, html))
+                                           up, cell_size, dt, obstacles, trace, corridor, html, start_heading))
     raise typer.Exit(code)
 
 
