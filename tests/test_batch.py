@@ -71,13 +71,13 @@ def test_a_batch_plans_what_one_at_a_time_plans(name, characters):
 def test_moving_standing_and_routed_characters_are_vectorised_and_read_back_exactly():
     tables = SETS["soldier"]
     planner = Planner(tables)
-    crouch = tables.state_index("crouch", "stance")
-    # a long run, a short step, a crouched character whose stance has no start into a standing gait
+    # a long run, a short step, a standing character on a segment flagged crouch (its stance has
+    # no start into a crouched gait: the flag asks for the stance change)
     asked, expected = [], []
-    for points, stance in (([(0.0, 0.0), (20.0, 0.0), (20.0, 20.0)], tables.default_state),
-                           ([(0.0, 0.0), (0.8, 0.0)], tables.default_state),
-                           ([(0.0, 0.0), (9.0, 0.0)], crouch)):
-        a, e = walk(planner, points, [frozenset()] * len(points), stance, 0.0)
+    for points, flags in (([(0.0, 0.0), (20.0, 0.0), (20.0, 20.0)], frozenset()),
+                          ([(0.0, 0.0), (0.8, 0.0)], frozenset()),
+                          ([(0.0, 0.0), (9.0, 0.0)], frozenset({"crouch"}))):
+        a, e = walk(planner, points, [flags] * len(points), tables.default_state, 0.0)
         asked += a
         expected += e
     paths = [asked[0][1], asked[2][1], asked[3][1]]
@@ -92,7 +92,7 @@ def test_moving_standing_and_routed_characters_are_vectorised_and_read_back_exac
         assert batch.arrays[name].dtype == np.int64, name  # clips and kinds stay integers
     for name in ("foot_ok", "has_transfer", "end_moving"):
         assert batch.arrays[name].dtype == np.bool_, name
-    assert int(batch.arrays["route_clip"][3]) >= 0  # crouched: stand up first
+    assert int(batch.arrays["route_clip"][3]) >= 0  # flagged crouch: crouch first
     assert [a.kind for a in batch.segment_plan(3).actions][:2] == ["stance", "pretransfer"]
     assert [batch.segment_plan(k) for k in range(4)] == expected
     assert batch.plans() == expected

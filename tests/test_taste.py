@@ -38,3 +38,15 @@ def test_start_heading_not_a_number_is_a_usage_error(tmp_path: Path) -> None:
     r = run("plan", str(ANIMSETS / "soldier.yaml"), "--path", str(_line(tmp_path, 5.0)), "--start-heading", "nan")
     assert r.exit_code == 2
     assert "--start-heading must be a finite number" in r.output
+
+
+@pytest.mark.parametrize("length", [2.25, 3.0, 9.0])
+def test_soldier_on_open_ground_keeps_its_stance(length: float) -> None:
+    from toolkit.compile.compiler import compile_file
+    from toolkit.kinds import ActionKind
+    from toolkit.planning import plan_path
+
+    tables = compile_file(ANIMSETS / "soldier.yaml").tables
+    plan = plan_path(tables, [(0.0, 0.0), (length, 0.0)])
+    assert ActionKind.STANCE not in [a.kind for a in plan.actions]
+    assert plan.final.state == tables.default_state

@@ -59,6 +59,7 @@ from .costs import (
     STEP_WARP_WEIGHT,
     STOP_COST,
     TURN_CORRECTION_DEG,
+    UNASKED_STANCE_COST,
     least_travel_array,
 )
 from .ends import AFTER, KIND_OF_CODE, OFFER_OF_CODE, After, Offer
@@ -934,12 +935,14 @@ class BatchPlanner:
         fallback0 = fallback[:m0].copy()
         inner = _full(m0 * per, -1, dtype=np.int64)  # depth-1 row per (character, gait), flat
         inner[rf] = m0 + np.arange(m1)
+        # a stance change is asked for only when no allowed gait has a start from the stance
+        unasked = np.where(_row_any(allowed0 & self.g_has_starts.take(s0, axis=0)), UNASKED_STANCE_COST, 0.0)
         for col, g in enumerate(gaits):
             bound = self.route_time[s0, g] + rem0 / self.top_speed[g]
             explore = _idx(route0[:, col] & ~(np.isfinite(best0) & (bound >= best0)) & ~fallback[:m0])
             block = _full((m0, 1 + ng), np.inf)
             r1 = inner[explore * per + col]
-            block[explore] = options.take(r1, axis=0) + self.dur[first[r1 - m0]][:, None]
+            block[explore] = (options.take(r1, axis=0) + self.dur[first[r1 - m0]][:, None]) + unasked[explore][:, None]
             fallback0[explore] |= fallback[r1]
             columns.append(block)
             best0 = np.minimum(best0, _row_min(block))

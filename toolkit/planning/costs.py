@@ -50,6 +50,9 @@ NOT_FINAL_COST = 0.5
 """A stop that is not final (a clip must follow it)."""
 EXTRA_COST = 1.0
 """Each turn in place played before a start."""
+UNASKED_STANCE_COST = 5.0
+"""A stance change nothing asks for: the segment's flags allow a gait the character's stance has a
+start into, and it changes stance anyway (a designer does not want a crouch on open ground)."""
 SQUEEZED_STOP_COST = 100.0
 """A moving character for whom nothing fits stops as soon as it can, past the end if need be."""
 
@@ -73,6 +76,7 @@ def least_travel_array(time: np.ndarray, s_hi: np.ndarray) -> np.ndarray:
 __all__ = [
     "CORRECTION_COST_PER_DEG", "DIRECT_ANGLE_DEG", "DIRECT_WARP", "EXTRA_COST", "FAILSAFE_COST", "FIT_WEIGHT",
     "FOOT_MISMATCH_COST", "NOT_FINAL_COST", "OVER_CAP_COST_PER_DEG", "PASS_TURN_DEG", "SQUEEZED_STOP_COST",
-    "START_CORRECTION_DEG", "STEP_REACH", "STEP_WARP_WEIGHT", "STOP_COST", "TURN_CORRECTION_DEG", "least_travel",
+    "START_CORRECTION_DEG", "STEP_REACH", "STEP_WARP_WEIGHT", "STOP_COST", "TURN_CORRECTION_DEG",
+    "UNASKED_STANCE_COST", "least_travel",
     "least_travel_array",
 ]

@@ -60,6 +60,7 @@ from .costs import (
     STEP_WARP_WEIGHT,
     STOP_COST,
     TURN_CORRECTION_DEG,
+    UNASKED_STANCE_COST,
     least_travel,
 )
 from .ends import AFTER, KIND_OF_CODE, After
@@ -706,13 +707,15 @@ class Planner:
                 out.append(found[gait])
             elif depth < 2 and (stance, gait) not in starts:
                 later.append(gait)
+        # a stance change is asked for only when no allowed gait has a start from this stance
+        unasked = UNASKED_STANCE_COST if any((stance, g) in starts for g in gaits) else 0.0
         for gait in later:
             # Branch and bound: the stance change plus covering the rest at the gait's top speed is a
             # lower bound of anything that route gives; skip it when something cheaper is in hand.
             bound = self._route_time[stance][gait] + remaining / self._top_speed[gait]
             if out and bound >= min(c.cost for c in out):
                 continue
-            out += self._via_route(state, segments, i, gait, depth, visited | {stance})
+            out += self._via_route(state, segments, i, gait, depth, visited | {stance}, unasked)
         return out
 
     def _gait_bound(self, stance: int, gait: int, remaining: float, stops_only: bool) -> float:
@@ -808,8 +811,9 @@ class Planner:
         return [_Candidate(cost, [], None, goal, make=make)]
 
     def _via_route(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
-                   depth: int, visited: frozenset[int]) -> list[_Candidate]:
-        """No start from this stance into ``gait``: change stance along the best route first."""
+                   depth: int, visited: frozenset[int], unasked: float = 0.0) -> list[_Candidate]:
+        """No start from this stance into ``gait``: change stance along the best route first (at
+        ``unasked`` more where nothing asks for the change: ``UNASKED_STANCE_COST``)."""
         first = int(self.t.route_next["time"][state.state, gait])
         if first < 0 or self.kind[first] not in (ClipKind.STANCE, ClipKind.DIRECT) \
                 or self.state_kind[self.dst[first]] != StateKind.STANCE \
@@ -823,6 +827,7 @@ class Planner:
             cand = option.built()
             cand.actions.insert(0, action)
             cand.cost += float(self.duration[first])
+            cand.cost += unasked
             out.append(cand)
         return out
 
