@@ -25,10 +25,10 @@ F = frozenset
 CASES: dict[EndKind, tuple[list[tuple[float, float]], list[frozenset[str]]]] = {
     EndKind.STOP: ([(0.0, 0.0), (10.0, 0.0)], [F(), F()]),
     EndKind.PASS: ([(0.0, 0.0), (10.0, 0.0), (20.0, 1.5)], [F(), F(), F()]),
-    EndKind.TURN: ([(0.0, 0.0), (10.0, 0.0), (13.0, 10.0)], [F(), F(), F()]),
+    EndKind.TURN: ([(0.0, 0.0), (10.0, 0.0), (12.0, 10.0)], [F(), F(), F()]),
     EndKind.TRAVERSE: ([(0.0, 0.0), (10.0, 0.0), (16.0, 0.0)], [F(), F({"jump"}), F()]),
 }
-"""A path whose first segment ends in the kind (the turn is 73 degrees, warped from a 90 or 45)."""
+"""A path whose first segment ends in the kind (the turn is 79 degrees, warped from a 90 within the 15-degree limit)."""
 
 
 def both_drivers(points, flags):  # type: ignore[no-untyped-def]

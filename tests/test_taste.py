@@ -50,3 +50,67 @@ def test_soldier_on_open_ground_keeps_its_stance(length: float) -> None:
     plan = plan_path(tables, [(0.0, 0.0), (length, 0.0)])
     assert ActionKind.STANCE not in [a.kind for a in plan.actions]
     assert plan.final.state == tables.default_state
+
+
+def _tables(name: str):  # type: ignore[no-untyped-def]
+    from toolkit.compile.compiler import compile_file
+
+    return compile_file(ANIMSETS / f"{name}.yaml").tables
+
+
+@pytest.mark.parametrize("angle", [15.0, 25.0, 40.0])
+def test_civilian_passes_a_corner_its_turning_clips_do_not_cover_along_an_arc(angle: float) -> None:
+    import math
+
+    from toolkit.kinds import ActionKind, EndKind
+    from toolkit.planning import plan_path
+
+    a = math.radians(angle)
+    plan = plan_path(_tables("civilian"), [(0.0, 0.0), (10.0, 0.0), (10.0 + 10.0 * math.cos(a), 10.0 * math.sin(a))])
+    first = [x for x in plan.actions if x.segment == 0]
+    assert first[-1].kind == ActionKind.TRANSFER and first[-1].end_kind is EndKind.PASS
+    assert [x.end_kind for x in plan.actions].count(EndKind.STOP) == 1  # only at the goal
+
+
+def test_an_arc_that_does_not_fit_the_segments_is_not_taken() -> None:
+    from toolkit.planning.costs import arc_fits, arc_radius, turn_rate_limit
+
+    r = arc_radius(4.0, turn_rate_limit(4.0, 0.0))  # a run at the default rate: 4 m
+    assert r == pytest.approx(4.0)
+    # a 40-degree corner: tangent 4 tan 20 = 1.46 m, within half of 3 m segments, not of 2.5 m ones
+    import math
+
+    ux1, uy1 = math.cos(math.radians(40.0)), math.sin(math.radians(40.0))
+    assert arc_fits(r, 1.0, 0.0, ux1, uy1, 3.0, 3.0)
+    assert not arc_fits(r, 1.0, 0.0, ux1, uy1, 2.5, 10.0)
+    assert not arc_fits(r, 1.0, 0.0, 0.0, 1.0, 100.0, 100.0)  # 90 degrees: for turning clips
+
+
+@pytest.mark.parametrize("name", ["civilian", "sentry", "soldier"])
+def test_a_passed_corner_is_played_within_the_gaits_turn_rate(name: str) -> None:
+    import math
+
+    from toolkit.execution import simulate
+    from toolkit.execution.playback import Rules
+    from toolkit.planning import plan_path
+
+    tables = _tables(name)
+    points = [(0.0, 0.0), (12.0, 0.0), (12.0 + 12.0 * math.cos(0.5), 12.0 * math.sin(0.5))]
+    plan = plan_path(tables, points)
+    sim = simulate(tables, plan, points, [frozenset()] * 3)
+    rules = Rules(tables)
+    loops = {a.clip for a in plan.actions if a.kind == "transfer"}
+    frames = sim.frames
+    worst = 0.0
+    for f0, f1 in zip(frames, frames[1:], strict=False):
+        if f1.clip in loops and f0.clip in loops:
+            rate = abs((f1.heading - f0.heading + 180.0) % 360.0 - 180.0) / (f1.t - f0.t)
+            worst = max(worst, rate / rules.turn_rate[rules.gait_of_loop[f1.clip]])
+    assert 0.1 < worst <= 1.0 + 1e-6  # it turns in the loop, never faster than the limit
+    assert sim.metrics["final_position_error_m"] < 0.02
+
+
+def test_turn_warp_is_the_sets_setting_default_15() -> None:
+    from toolkit.planning.core import PlanTables
+
+    assert PlanTables(_tables("soldier")).turn_warp == 15.0

@@ -417,7 +417,7 @@ def test_simulation_picture_shows_the_largest_deviation_and_labels_events(tmp_pa
     plot_simulation(COURTYARD, SOLDIER, PATH.raw_points, PATH.points, PATH.corridor, SIM, OBSTACLES, out, "sim")
     texts = _svg_texts(out)
     assert [t for t in texts if t.startswith(("obstacle hit ", "replan "))] == [
-        "obstacle hit 2.5 s", "replan 3.2 s", "obstacle hit 13.9 s", "replan 14.7 s"]
+        "obstacle hit 2.5 s", "replan 3.2 s", "obstacle hit 11.3 s", "replan 12.1 s"]
 
 
 def test_crowd_and_measure_pictures_have_their_keys(tmp_path):

@@ -6,7 +6,7 @@
 # What is poor about it, and what the judge reports:
 # - its only walking turns are 90 and 180 degrees: most other corners are stops where the path goes
 #   on (stops_where_path_goes_on per corner), the rest turning clips warped by up to 20 degrees
-#   (turn_warp_deg);
+#   (turn_warp_deg; it declares turn_warp_deg: 25, past the 15-degree default);
 # - the walk's speed scale and playback rate may change by only 1%, so the walk can seldom be fitted
 #   to bring a stop's or a turn's entry foot down on time (wrong_foot_entries, where it cannot);
 # - its 90-degree walking turns need 7 m (a wide arc): played across a corner they cut it, and the
@@ -17,6 +17,8 @@ format: 1
 name: shuffler
 description: "A deliberately poor set (examples/poor) - it validates, and locomo evaluate fails it."
 default_stance: stand
+settings:
+  turn_warp_deg: 25
 
 stances:
   stand:

@@ -96,6 +96,8 @@ class Limits:
     speed_scale: tuple[float, float] = (0.9, 1.1)
     playback_rate: tuple[float, float] = (0.9, 1.1)
     rate_change_per_s: float = 0.5
+    turn_rate_deg_s: float | None = None
+    """Declared turn-rate limit of the loop (None: the planner's default from the speed)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -141,6 +143,7 @@ class ClipInfo:
 @dataclass(frozen=True, slots=True)
 class Settings:
     failsafe_turn_tolerance_deg: float = 30.0
+    turn_warp_deg: float = 15.0
     failsafe_max_turns: int = 3
     failsafe_step_max_m: float = 1.0
     start_direction_gap_deg: float = 90.0
@@ -250,7 +253,8 @@ def build(data: Mapping[str, Any], file: str = "", default_name: str = "animset"
         lim = t.get("limits", {})
         limits = Limits(speed_scale=_pair(lim.get("speed_scale"), (0.9, 1.1)),
                         playback_rate=_pair(lim.get("playback_rate"), (0.9, 1.1)),
-                        rate_change_per_s=float(lim.get("rate_change_per_s", 0.5)))
+                        rate_change_per_s=float(lim.get("rate_change_per_s", 0.5)),
+                        turn_rate_deg_s=float(lim["turn_rate_deg_s"]) if "turn_rate_deg_s" in lim else None)
         transfers[tname] = Transfer(
             name=tname, stance=t["stance"], kind=t.get("kind", "gait"), loop=tuple(t["loop"]),
             speed=float(t["speed"]),

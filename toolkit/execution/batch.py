@@ -100,6 +100,7 @@ class BatchExecutor:
         curve = np.zeros((n, rules.samples))
         # transfers
         ux, uy = np.zeros(n), np.zeros(n)
+        nux, nuy, turn_rate = np.zeros(n), np.zeros(n), np.full(n, 1e9)
         length = np.zeros(n)
         speed = np.zeros(n)
         cycle = np.ones(n)
@@ -119,10 +120,9 @@ class BatchExecutor:
             if a.kind == ActionKind.TRANSFER:
                 gait = rules.gait_of_loop[a.clip]
                 is_transfer[c] = True
-                d = math.dist(a.start, a.end)
-                h = math.atan2(a.end[1] - a.start[1], a.end[0] - a.start[0]) if d > 1e-9 else math.radians(a.heading_in)
-                ux[c], uy[c] = math.cos(h), math.sin(h)
-                length[c] = d
+                nxt = actions[c][idx[c] + 1] if idx[c] + 1 < len(actions[c]) else None
+                ux[c], uy[c], length[c], nux[c], nuy[c] = rules.transfer_line(a, nxt)
+                turn_rate[c] = rules.turn_rate[gait]
                 speed[c] = float(st["speed"][gait])
                 cycle[c] = float(st["cycle_length"][gait]) or 1.0
                 s_lo[c], s_hi[c] = st["speed_scale"][gait]
@@ -211,7 +211,8 @@ class BatchExecutor:
                 f = pb.transfer_frame(x[T], y[T], along[T], rem, scale[T], rate[T], phase[T], wanted, speed[T],
                                       cycle[T], s_lo[T], s_hi[T], p_lo[T], p_hi[T], limit[T], planned_rate[T],
                                       s0x[T], s0y[T], ux[T], uy[T], left_lo[T], left_hi[T], right_lo[T],
-                                      right_hi[T], contact_fraction[T], dt)
+                                      right_hi[T], contact_fraction[T], dt, heading[T], length[T], nux[T], nuy[T],
+                                      turn_rate[T])
                 max_rate_change[T] = np.maximum(max_rate_change[T], np.abs(f.rate - rate[T]) / dt)
                 x[T], y[T], heading[T] = f.x, f.y, f.heading
                 scale[T], rate[T], phase[T] = f.scale, f.rate, f.phase

@@ -28,7 +28,7 @@ import numpy as np
 
 from ..compile.tables import Tables
 from ..kinds import ActionKind
-from ..planning.model import Action, CharacterState, Plan, heading_of, wrap
+from ..planning.model import Action, CharacterState, Plan, wrap
 from ..planning.planner import Planner
 from . import playback as pb
 from .playback import BODY_RADIUS, Leg
@@ -183,10 +183,8 @@ class Executor:
         left_lo, left_hi = (float(x) for x in st["left_phase"][gait])
         right_lo, right_hi = (float(x) for x in st["right_phase"][gait])
         contact_fraction = (left_hi - left_lo) % 1.0
-        line_h = math.radians(heading_of(a.start, a.end)) if math.dist(a.start, a.end) > 1e-9 else \
-            math.radians(a.heading_in)
-        ux, uy = math.cos(line_h), math.sin(line_h)
-        length = math.dist(a.start, a.end)
+        ux, uy, length, nux, nuy = self.rules.transfer_line(a, nxt)
+        turn_rate = self.rules.turn_rate[gait]
         target_phase = None
         if nxt is not None and nxt.foot is not None and nxt.kind == ActionKind.POSTTRANSFER:
             target_phase = left_lo if nxt.foot == "left" else right_lo
@@ -205,7 +203,7 @@ class Executor:
             f = pb.transfer_frame(self.pos[0], self.pos[1], along, remaining, self.scale, self.rate, self.phase,
                                   wanted, v, cycle, s_lo, s_hi, p_lo, p_hi, limit, a.playback_rate, a.start[0],
                                   a.start[1], ux, uy, left_lo, left_hi, right_lo, right_hi, contact_fraction,
-                                  self.dt)
+                                  self.dt, self.heading, length, nux, nuy, turn_rate)
             self.max_rate_change = max(self.max_rate_change, abs(f.rate - self.rate) / self.dt)
             self.pos, self.heading = (f.x, f.y), f.heading
             self.scale, self.rate, self.phase = f.scale, f.rate, f.phase

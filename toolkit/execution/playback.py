@@ -30,7 +30,8 @@ from typing import Any
 import numpy as np
 
 from ..compile.tables import Tables
-from ..kinds import ActionKind, ClipKind, StateKind
+from ..kinds import ActionKind, ClipKind, EndKind, StateKind
+from ..planning.costs import turn_rate_limit
 from ..planning.model import Action
 from .ik import two_bone_ik_xyz
 
@@ -202,16 +203,24 @@ def scale_for(remaining: Num, v: Num, cycle: Num, target: Num, phase: Num, rate:
     return best
 
 
-def steer(x: Num, y: Num, start_x: Num, start_y: Num, ux: Num, uy: Num, along: Num, speed: Num,
-          move: Num) -> tuple[Num, Num, Num]:
-    """One frame of a transfer: toward a point ahead on its line (back onto it). New x, y, heading."""
+def steer(x: Num, y: Num, heading: Num, start_x: Num, start_y: Num, ux: Num, uy: Num, length: Num, nux: Num,
+          nuy: Num, along: Num, speed: Num, move: Num, max_turn: Num) -> tuple[Num, Num, Num]:
+    """One frame of a transfer: toward a point ahead on its line (back onto it) — past the line's
+    end onto the next line (``nux``, ``nuy``: a corner passed in the gait is cut along a curve) —
+    the heading turned at most ``max_turn`` degrees from ``heading``. New x, y, heading."""
     ahead = along + (np.maximum(1.0, speed * 0.5) if _array(speed) else max(1.0, speed * 0.5))
-    ax, ay = start_x + ux * ahead, start_y + uy * ahead
+    past = maximum(ahead - length, 0.0)
+    on = ahead - past
+    ax, ay = start_x + ux * on + nux * past, start_y + uy * on + nuy * past
     if _array(x):
-        h = np.arctan2(ay - y, ax - x)
-        return x + np.cos(h) * move, y + np.sin(h) * move, np.degrees(h)
-    h = math.atan2(ay - y, ax - x)
-    return x + math.cos(h) * move, y + math.sin(h) * move, math.degrees(h)
+        want = np.degrees(np.arctan2(ay - y, ax - x))
+        h = heading + np.clip(wrap(want - heading), -max_turn, max_turn)
+        r = np.radians(h)
+        return x + np.cos(r) * move, y + np.sin(r) * move, wrap(h)
+    want = math.degrees(math.atan2(ay - y, ax - x))
+    h = heading + min(max(wrap(want - heading), -max_turn), max_turn)
+    r = math.radians(h)
+    return x + math.cos(r) * move, y + math.sin(r) * move, wrap(h)
 
 
 def select(cond: Num, a: Num, b: Num) -> Num:
@@ -258,15 +267,18 @@ class TransferFrame:
 def transfer_frame(x: Num, y: Num, along: Num, remaining: Num, scale: Num, rate: Num, phase: Num, wanted: Num,
                    v: Num, cycle: Num, s_lo: Num, s_hi: Num, p_lo: Num, p_hi: Num, limit: Num, planned_rate: Num,
                    start_x: Num, start_y: Num, ux: Num, uy: Num, left_lo: Num, left_hi: Num, right_lo: Num,
-                   right_hi: Num, contact_fraction: Num, dt: float) -> TransferFrame:
+                   right_hi: Num, contact_fraction: Num, dt: float, heading: Num = 0.0, length: Num = 0.0,
+                   nux: Num = 0.0, nuy: Num = 0.0, turn_rate: Num = 1e9) -> TransferFrame:
     """One frame of a transfer: the speed scale ramped toward ``wanted`` and the playback rate toward
     its planned value (both at most ``limit`` per second, inside their limits), the step steered back
-    onto the line, the foot cycle advanced and the planted feet's slide."""
+    onto the line (and past its end onto the next, ``nux``, ``nuy``) turning at most ``turn_rate``
+    degrees per second, the foot cycle advanced and the planted feet's slide."""
     scale = clip(ramp(scale, wanted, limit, dt), s_lo, s_hi)
     rate = clip(ramp(rate, planned_rate, limit, dt), p_lo, p_hi)
     speed = v * scale
     move = minimum(speed * dt, remaining)
-    x, y, heading = steer(x, y, start_x, start_y, ux, uy, along, speed, move)
+    x, y, heading = steer(x, y, heading, start_x, start_y, ux, uy, length, nux, nuy, along, speed, move,
+                          turn_rate * dt)
     phase = (phase + dt * rate / cycle) % 1.0
     left, right = planted(phase, left_lo, left_hi), planted(phase, right_lo, right_hi)
     feet_down = left * 1.0 + right * 1.0
@@ -313,6 +325,24 @@ class Rules:
         self.gait_of_loop = {name: self.src[i] for i, name in enumerate(tables.clip_names)
                              if self.clip_kind[i] is ClipKind.LOOP}
         self.samples = int(c["progress"].shape[1])
+        declared = list(tables.derived.get("turn_rate_deg_s") or [0.0] * len(tables.state_names))
+        self.turn_rate = [turn_rate_limit(float(v), float(d)) if v > 0 else 1e9
+                          for v, d in zip(st["speed"].tolist(), declared, strict=True)]
+        """Per state, how fast its loop may be turned (degrees per second; the planner's limit)."""
+
+    @staticmethod
+    def transfer_line(a: Action, nxt: Action | None) -> tuple[float, float, float, float, float]:
+        """A transfer's line (unit direction, length) and the line it steers onto past its end: the
+        next transfer's where it passes a corner in the gait (``EndKind.PASS``), else its own."""
+        d = math.dist(a.start, a.end)
+        h = math.atan2(a.end[1] - a.start[1], a.end[0] - a.start[0]) if d > 1e-9 else math.radians(a.heading_in)
+        ux, uy = math.cos(h), math.sin(h)
+        nux, nuy = ux, uy
+        if a.end_kind is EndKind.PASS and nxt is not None and nxt.kind == ActionKind.TRANSFER:
+            nd = math.dist(nxt.start, nxt.end)
+            if nd > 1e-9:
+                nux, nuy = (nxt.end[0] - nxt.start[0]) / nd, (nxt.end[1] - nxt.start[1]) / nd
+        return ux, uy, d, nux, nuy
 
     def profile(self, a: Action) -> tuple[Profile, float]:
         """The clip's motion profile and, for starts and stops, its end (or start) speed in units of

@@ -44,6 +44,7 @@ from .actions import (
 )
 from .core import PlanTables, SegmentPlanner
 from .costs import (
+    ARC_COST_PER_DEG,
     CORRECTION_COST_PER_DEG,
     DIRECT_ANGLE_DEG,
     DIRECT_WARP,
@@ -58,8 +59,8 @@ from .costs import (
     STEP_REACH,
     STEP_WARP_WEIGHT,
     STOP_COST,
-    TURN_CORRECTION_DEG,
     UNASKED_STANCE_COST,
+    arc_fits_array,
     least_travel_array,
 )
 from .ends import AFTER, KIND_OF_CODE, OFFER_OF_CODE, After, Offer
@@ -344,13 +345,17 @@ class BatchPlanner:
         # per gait: how many stop columns (the first ones; the pass column follows), the turn angles
         # of its turning columns (after the pass column; nan where none)
         self.n_stops = e.n_stops
+        self.arc = p.arc_array
+        self.arc_min = np.float64(min([p.arc[g] for g in p.gaits] + [math.inf]))
+        """The least arc radius of any gait: a corner no gait can pass along an arc is passed by none."""
         turning_cols = [[c for c in cols if OFFER_OF_CODE[c.code] is Offer.MATCHING_TURN] for cols in columns]
         turns = max([len(c) for c in turning_cols] + [1])
         self.turn_angle = _full((n, turns), np.nan)
         for st, cols in enumerate(turning_cols):
             angles = [c.turn for c in cols]
             self.turn_angle[st, :len(angles)] = angles
-        self.turn_slots = self._slots(self.turn_angle, TURN_CORRECTION_DEG)
+        self.turn_slots = self._slots(self.turn_angle, p.turn_warp)
+        self.turn_warp = p.turn_warp
         self.angles_ok = e.angles_ok
         self.turn_angle_padded = np.column_stack([self.turn_angle, _full(n, np.nan)])  # the slot past the end
         self._slots_flat = self.turn_slots.reshape(n * 360, -1)  # by gait * 360 + bin
@@ -519,7 +524,9 @@ class BatchPlanner:
 
         final, jump, nxt, bits, alpha = rows_of(st, seg, left)
         stays = ~final & ~jump
-        pr = _idx(stays & (np.abs(alpha) <= PASS_TURN_DEG) & self.allowed_at[bits * states + st])
+        arcs = arc_fits_array(self.arc[st], paths.ux[seg], paths.uy[seg], paths.ux[nxt], paths.uy[nxt],
+                              paths.length[seg], paths.length[nxt])
+        pr = _idx(stays & ((np.abs(alpha) <= PASS_TURN_DEG) | arcs) & self.allowed_at[bits * states + st])
         if len(pr):  # the next segments of the rows that may pass their corner, as more rows
             more = rows_of(st[pr], seg[pr] + 1, left[pr] - 1)
             st, seg, left = np.concatenate([st, st[pr]]), np.concatenate([seg, seg[pr] + 1]), \
@@ -548,7 +555,7 @@ class BatchPlanner:
         slots = self._slots_flat.take(at, axis=0)
         miss = np.abs(rem360((self._slot_angles.take(at, axis=0) - alpha[:, None]) + 180.0, not self.angles_ok, True)
                       - 180.0)
-        near = _idx(((miss <= TURN_CORRECTION_DEG) & stays[:, None]).ravel())  # (row, slot), flat
+        near = _idx(((miss <= self.turn_warp) & stays[:, None]).ravel())  # (row, slot), flat
         r = near // slots.shape[1] if slots.shape[1] > 1 else near
         g = st[r]
         c = self.n_stops[g] + 1 + slots.ravel()[near]
@@ -570,7 +577,9 @@ class BatchPlanner:
         kept = pr[quick[:passes]]
         rows.append(kept)
         cols.append(self.n_stops[st[kept]])
-        fixed.append(ahead[kept] / self.inv_speed[st[kept]])
+        bend = np.abs(alpha[kept])
+        fixed.append(ahead[kept] / self.inv_speed[st[kept]]
+                     + np.where(bend > PASS_TURN_DEG, ARC_COST_PER_DEG * bend, 0.0))
         ok = quick[passes:]
         r, c, to, gc = r[ok], c[ok], to[ok], gc[ok]
         rows.append(r)
@@ -830,7 +839,11 @@ class BatchPlanner:
         allowed = self.g_allowed.take(paths.flags[seg] & GAIT_FLAGS, axis=0)
         # (a pair whose shortest start and shortest end clip cannot both fit is left out: it would find nothing)
         alpha = _wrap(paths.heading[np.where(left == 0, seg, seg + 1)] - heading, not paths.bounded)
-        passes = goes_on & (np.abs(alpha) <= PASS_TURN_DEG)  # a passed corner may be offered (its room is 0)
+        # a passed corner may be offered (its room is 0): shallow, or an arc of any gait fits
+        nx_ = np.where(left == 0, seg, seg + 1)
+        passes = goes_on & ((np.abs(alpha) <= PASS_TURN_DEG)
+                            | arc_fits_array(self.arc_min, paths.ux[seg], paths.uy[seg], paths.ux[nx_], paths.uy[nx_],
+                                             paths.length[seg], paths.length[nx_]))
         room = remaining[:, None] - self.g_shortest_start.take(stance, axis=0)
         fit = room - np.where(passes[:, None], 0.0, self.shortest_end[gaits][None, :]) >= -1e-6
         af = _idx((allowed & self.g_has_starts.take(stance, axis=0) & (remaining >= 1e-6)[:, None] & fit).ravel())

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..compile.tables import Tables
 from ..kinds import ClipKind, EndKind, StateKind, TransferKind
-from .costs import START_CORRECTION_DEG
+from .costs import START_CORRECTION_DEG, TURN_CORRECTION_DEG, arc_radius, turn_rate_limit
 from .ends import KIND_OF_CODE, OFFER_OF_CODE, EndColumn, EndTable, Offer, end_columns
 from .fitting import GaitRow
 from .model import CharacterState, Segment, SegmentPlan
@@ -78,6 +78,16 @@ class PlanTables:
         self.state_names: list[str] = tables.state_names
         self.state_flags = tables.flags
         self.tolerance = float(tables.derived.get("failsafe_turn_tolerance_deg", 30.0))
+        self.turn_warp = float(tables.derived.get("turn_warp_deg", TURN_CORRECTION_DEG))
+        """How far a turning clip may be warped (the set's ``turn_warp_deg``)."""
+        declared = list(tables.derived.get("turn_rate_deg_s") or [0.0] * len(tables.state_names))
+        self.turn_rate: list[float] = [turn_rate_limit(float(v), float(d)) if v > 0 else 0.0
+                                       for v, d in zip(self.speed_array.tolist(), declared, strict=True)]
+        """Per state, its loop's turn-rate limit in degrees per second (0: it does not move)."""
+        self.arc: list[float] = [arc_radius(float(v), r) if r > 0 else 0.0
+                                 for v, r in zip(self.speed_array.tolist(), self.turn_rate, strict=True)]
+        """Per state, the radius of the arc its loop passes a corner along (``costs.arc_fits``)."""
+        self.arc_array = np.array(self.arc, dtype=np.float64)
         loops: dict[int, int] = {}
         for clip in range(len(self.names)):
             if self.kind[clip] == ClipKind.LOOP:

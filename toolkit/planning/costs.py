@@ -15,10 +15,22 @@ import numpy as np
 # -- limits: what may be warped or steered, and how far --------------------------------------------
 START_CORRECTION_DEG = 30.0
 """A start may be steered this far from its authored direction (at no more than the correction cost)."""
-TURN_CORRECTION_DEG = 25.0
-"""A turning clip may be warped this far from its authored turn."""
+TURN_CORRECTION_DEG = 15.0
+"""A turning clip may be warped this far from its authored turn: the default of the set's
+``settings.turn_warp_deg`` (tables that do not carry it)."""
 PASS_TURN_DEG = 12.0
-"""Corners shallower than this are steered through by the transfer, with no clip."""
+"""Corners shallower than this are steered through by the transfer, with no clip, wherever they are."""
+ARC_MAX_COS = 0.5
+"""Corners up to 60 degrees (the cosine of the angle at least this) may be passed along an arc;
+sharper ones are for turning clips (authored motion) or a stop."""
+ARC_ROOM = 0.5
+"""A corner up to 60 degrees is passed along an arc in the gait when the arc's tangent length (its
+radius times tan(angle / 2)) is within this fraction of both segments at the corner."""
+TURN_ACCEL_MPS2 = 4.0
+"""A gait with no declared turn-rate limit turns at most as fast as keeps the sideways
+acceleration (speed times turn rate) within this."""
+TURN_RATE_MAX_DEG_S = 180.0
+"""... and at most this many degrees per second."""
 DIRECT_WARP = 0.4
 """A step (direct transition) may be stretched or shrunk by this fraction of its length."""
 DIRECT_ANGLE_DEG = 30.0
@@ -31,6 +43,9 @@ both drivers skip the steps there)."""
 CORRECTION_COST_PER_DEG = 0.02
 """Per degree a clip is played off its authored angle: a start's correction, a turning clip's warp,
 a step's direction miss."""
+ARC_COST_PER_DEG = 0.05
+"""Per degree of a corner passed along an arc (corners within ``PASS_TURN_DEG``: none): an arc
+ranks below a turning clip that matches the corner closely (authored motion first)."""
 OVER_CAP_COST_PER_DEG = 0.2
 """Per degree of a start's correction beyond the cap (``max(START_CORRECTION_DEG, the set's
 fail-safe tolerance)``), on top of ``CORRECTION_COST_PER_DEG``."""
@@ -57,6 +72,37 @@ SQUEEZED_STOP_COST = 100.0
 """A moving character for whom nothing fits stops as soon as it can, past the end if need be."""
 
 
+def turn_rate_limit(speed: float, declared: float) -> float:
+    """A gait's turn-rate limit in degrees per second: the declared one (> 0), else from its speed
+    (``TURN_ACCEL_MPS2``, at most ``TURN_RATE_MAX_DEG_S``)."""
+    if declared > 0.0:
+        return declared
+    return min(TURN_RATE_MAX_DEG_S, math.degrees(TURN_ACCEL_MPS2 / max(speed, 1e-6)))
+
+
+def arc_radius(speed: float, rate_deg_s: float) -> float:
+    """The radius of the arc a gait at ``speed`` turned at ``rate_deg_s`` follows."""
+    return speed / math.radians(rate_deg_s)
+
+
+def arc_fits(radius: float, ux0: float, uy0: float, ux1: float, uy1: float, len0: float, len1: float) -> bool:
+    """Whether the corner between two segments (unit directions, lengths) is passed along an arc
+    of ``radius``: at most 60 degrees (``ARC_MAX_COS``), and its tangent length ``radius * tan(angle / 2)`` (from
+    the directions: |cross| / (1 + dot)) within ``ARC_ROOM`` of both (arithmetic only, so that the
+    array form gives the same floats)."""
+    dot = ux0 * ux1 + uy0 * uy1
+    cross = abs(ux0 * uy1 - uy0 * ux1)
+    return dot >= ARC_MAX_COS and radius * (cross / (1.0 + dot)) <= ARC_ROOM * min(len0, len1)
+
+
+def arc_fits_array(radius: np.ndarray, ux0: np.ndarray, uy0: np.ndarray, ux1: np.ndarray, uy1: np.ndarray,
+                   len0: np.ndarray, len1: np.ndarray) -> np.ndarray:
+    """``arc_fits`` element for element (the same floats)."""
+    dot = ux0 * ux1 + uy0 * uy1
+    cross = np.abs(ux0 * uy1 - uy0 * ux1)
+    return (dot >= ARC_MAX_COS) & (radius * (cross / (1.0 + dot)) <= ARC_ROOM * np.minimum(len0, len1))
+
+
 def least_travel(time: float, s_hi: float) -> float:
     """A lower bound of travel time plus the fit penalty over a distance that takes ``time`` seconds
     at speed scale 1, the scale at most ``max(s_hi, 1)``: min over s of time / s + FIT_WEIGHT (s - 1),
@@ -74,6 +120,8 @@ def least_travel_array(time: np.ndarray, s_hi: np.ndarray) -> np.ndarray:
 
 
 __all__ = [
+    "ARC_COST_PER_DEG", "ARC_MAX_COS", "ARC_ROOM", "TURN_ACCEL_MPS2", "TURN_RATE_MAX_DEG_S", "arc_fits",
+    "arc_fits_array", "arc_radius", "turn_rate_limit",
     "CORRECTION_COST_PER_DEG", "DIRECT_ANGLE_DEG", "DIRECT_WARP", "EXTRA_COST", "FAILSAFE_COST", "FIT_WEIGHT",
     "FOOT_MISMATCH_COST", "NOT_FINAL_COST", "OVER_CAP_COST_PER_DEG", "PASS_TURN_DEG", "SQUEEZED_STOP_COST",
     "START_CORRECTION_DEG", "STEP_REACH", "STEP_WARP_WEIGHT", "STOP_COST", "TURN_CORRECTION_DEG",

@@ -44,9 +44,10 @@ class Offer(Enum):
     ALWAYS = "always"
     """At every segment end; at the path's last point and at stop and failsafe flags, the only kind."""
     SHALLOW_CORNER = "shallow corner"
-    """At a corner within ``PASS_TURN_DEG`` whose next segment allows the gait and can be finished."""
+    """At a corner within ``PASS_TURN_DEG``, or one the gait's arc fits (``costs.arc_fits``), whose
+    next segment allows the gait and can be finished."""
     MATCHING_TURN = "matching turn"
-    """At a corner the clip's turn matches within ``TURN_CORRECTION_DEG``, into a gait the next
+    """At a corner the clip's turn matches within the set's ``turn_warp_deg``, into a gait the next
     segment allows, from which the next segment can be finished after the carry."""
     JUMP_FLAG = "jump flag"
     """At an end point flagged ``jump``, into a traversal that allows jumping."""
@@ -231,6 +232,10 @@ class EndTable:
         self.allowed_at = allowed.ravel()
         """By gait bits * states + state."""
         self.allowed_rows: list[list[bool]] = allowed.tolist()
+        self.arc, self.arc_list = t.arc_array, t.arc
+        """Per state, the radius of the arc it passes a corner along (``PlanTables.arc``)."""
+        self.turn_warp = t.turn_warp
+        """How far a turning clip may be warped (``PlanTables.turn_warp``)."""
         self.min_stop = np.array(t.min_stop, dtype=np.float64)
         self.min_stop_list = list(t.min_stop)
         offers, afters = list(Offer), list(After)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .costs import PASS_TURN_DEG, TURN_CORRECTION_DEG
+from .costs import PASS_TURN_DEG, arc_fits, arc_fits_array
 from .ends import EndTable, Offer
 from .model import Segment, wrap
 from .numeric import rem360, wrap_array
@@ -57,9 +57,10 @@ def finishes(e: EndTable, g: int, segments: list[Segment], i: int, carry: float,
         if not (before <= slack and allowed[to]):
             continue
         if offer is _SHALLOW:
-            if abs(alpha) > PASS_TURN_DEG:
+            if abs(alpha) > PASS_TURN_DEG and not arc_fits(e.arc_list[g], seg[7], seg[8], nxt[7], nxt[8], seg[5],
+                                                           nxt[5]):
                 continue
-        elif offer is _JUMP or abs(((turn - alpha) + 180.0) % 360.0 - 180.0) > TURN_CORRECTION_DEG:
+        elif offer is _JUMP or abs(((turn - alpha) + 180.0) % 360.0 - 180.0) > e.turn_warp:
             continue
         if finishes(e, to, segments, i + 1, after, depth + 1):
             return True
@@ -99,10 +100,12 @@ def can_finish(e: EndTable, gait: np.ndarray, seg: np.ndarray, left: np.ndarray,
     allowed_to = e.allowed_at[(bits * e.states)[:, None] + to]
     alpha = wrap_array(paths.heading[nxt] - paths.heading[seg], not paths.bounded)
     ask = stays[:, None] & fits & allowed_to & (
-        ((offer == _SHALLOW_I) & (np.abs(alpha) <= PASS_TURN_DEG)[:, None])
+        ((offer == _SHALLOW_I) & ((np.abs(alpha) <= PASS_TURN_DEG)
+                                  | arc_fits_array(e.arc[g], paths.ux[seg], paths.uy[seg], paths.ux[nxt],
+                                                   paths.uy[nxt], paths.length[seg], paths.length[nxt]))[:, None])
         | ((offer == _TURN_I)
            & (np.abs(rem360((turn - alpha[:, None]) + 180.0, not e.angles_ok, True) - 180.0)
-              <= TURN_CORRECTION_DEG)))
+              <= e.turn_warp)))
     cf = ask.ravel().nonzero()[0]
     if len(cf):
         ci = cf // e.width

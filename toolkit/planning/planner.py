@@ -46,6 +46,7 @@ from .actions import (
 from .batch import BatchPlan, BatchPlanner, plan_batch
 from .core import EndRow, PlanTables, _total
 from .costs import (
+    ARC_COST_PER_DEG,
     CORRECTION_COST_PER_DEG,
     DIRECT_ANGLE_DEG,
     DIRECT_WARP,
@@ -59,8 +60,8 @@ from .costs import (
     STEP_REACH,
     STEP_WARP_WEIGHT,
     STOP_COST,
-    TURN_CORRECTION_DEG,
     UNASKED_STANCE_COST,
+    arc_fits,
     least_travel,
 )
 from .ends import AFTER, KIND_OF_CODE, After
@@ -141,6 +142,7 @@ class Planner:
         self._start_costs, self._longest_end, self._quickest_stop = (core.start_costs, core.longest_end,
                                                                      core.quickest_stop)
         self._ends = core.end_table
+        self._arc, self._turn_warp = core.arc, core.turn_warp
         self._step_reach = [STEP_REACH * max([st[1] for st in steps if st[1] > 1e-6], default=-math.inf)
                             for steps in core.steps]
         self._traversal = [k == StateKind.TRANSFER and t == TransferKind.TRAVERSAL
@@ -320,11 +322,13 @@ class Planner:
             memo[key] = rows
             return rows
         alpha = wrap(nxt.heading - seg.heading)
-        if abs(alpha) <= PASS_TURN_DEG and gait in allowed and self._can_finish(gait, segments, i + 1, 0.0, 1):
-            rows.append((_E_PASS, -1, 0.0, 0.0, -1, ahead_len / max(self._speed[gait], 1e-6), 0.0))
+        if (abs(alpha) <= PASS_TURN_DEG or arc_fits(self._arc[gait], seg[7], seg[8], nxt[7], nxt[8], seg[5], nxt[5])) \
+                and gait in allowed and self._can_finish(gait, segments, i + 1, 0.0, 1):
+            arc = ARC_COST_PER_DEG * abs(alpha) if abs(alpha) > PASS_TURN_DEG else 0.0
+            rows.append((_E_PASS, -1, 0.0, 0.0, -1, ahead_len / max(self._speed[gait], 1e-6) + arc, 0.0))
         min_stop, speed = self._min_stop, self._speed
         for c, to, turn, half, kind in self._turn_posts[gait]:
-            if to not in allowed or abs((turn - alpha + 180.0) % 360.0 - 180.0) > TURN_CORRECTION_DEG:
+            if to not in allowed or abs((turn - alpha + 180.0) % 360.0 - 180.0) > self._turn_warp:
                 continue
             if min_stop[to] <= (ahead_len - half) + 1e-6 or self._can_finish(to, segments, i + 1, half, 1):
                 fixed = self._dur[c] + ahead_len / max(speed[to], 1e-6)
