@@ -37,8 +37,35 @@ class ReportFormat(str, Enum):
 
 
 def _fail(message: str, code: int = 2) -> NoReturn:
-    typer.echo(f"locomo: {message}", err=True)
+    from toolkit.findings import printable
+
+    typer.echo(f"locomo: {printable(message)}", err=True)
     raise typer.Exit(code)
+
+
+MAX_OPTION_FIGURE = 1e9
+"""Largest figure a numeric option takes (a coordinate, a size, a budget): past it, a typo."""
+
+
+def _figure(value: float | None, positive: bool) -> float | None:
+    """A numeric option checked while the options are parsed: finite, within MAX_OPTION_FIGURE, and
+    above 0 (``positive``) or at least 0; ``typer.BadParameter`` (exit 2, the option named) if not."""
+    import math
+
+    if value is None:
+        return None
+    bound = "positive" if positive else "0 or more"
+    if not math.isfinite(value) or abs(value) > MAX_OPTION_FIGURE or (value <= 0 if positive else value < 0):
+        raise typer.BadParameter(f"{value:g}: must be {bound} and finite, at most {MAX_OPTION_FIGURE:g}")
+    return value
+
+
+def _positive(value: float | None) -> float | None:
+    return _figure(value, positive=True)
+
+
+def _not_negative(value: float | None) -> float | None:
+    return _figure(value, positive=False)
 
 
 def _guarded(ctx: typer.Context, job: Callable[[], T]) -> T:
@@ -92,9 +119,10 @@ def _progress(total: int, what: str = "validating") -> tuple[Callable[[str], Non
     """A progress bar on stderr for long runs in a terminal; nothing otherwise."""
     if total < 20 or not sys.stderr.isatty():
         return None, lambda: None
+    from rich.console import Console
     from rich.progress import Progress
 
-    bar = Progress(transient=True, console=None)
+    bar = Progress(transient=True, console=Console(stderr=True))  # stdout stays the report's
     task = bar.add_task(what, total=total)
     bar.start()
     return (lambda _file: bar.advance(task)), bar.stop
@@ -102,12 +130,20 @@ def _progress(total: int, what: str = "validating") -> tuple[Callable[[str], Non
 
 def _validate(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path | None,
               output: Path | None) -> int:
-    from toolkit.validate import collect_files, load_config, validate_paths
+    from toolkit.validate import load_config, validate_paths
+    from toolkit.validate.engine import collect
     from toolkit.validate.report import render
 
     cfg = load_config(config) if config else None
-    total = len(collect_files(paths))
+    files, refused = collect(paths)
+    total = len(files)
+    if output is not None:
+        from toolkit.io import check_not_input
+
+        check_not_input(output, files)
     if total == 0:
+        for message in refused:
+            typer.echo(f"locomo: {message}", err=True)
         _fail("no *.yaml or *.yml files found in " + ", ".join(map(str, paths)), 2)
     advance, done = _progress(total)
     try:
@@ -115,12 +151,14 @@ def _validate(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path |
     finally:
         done()
     text = render(report, fmt.value)
+    from toolkit.findings import printable
+
     for message in report.unreadable:
-        typer.echo(f"locomo: {message}", err=True)
+        typer.echo(f"locomo: {printable(message)}", err=True)
     if output is not None:
         from toolkit.io import write_text_atomic
 
-        write_text_atomic(output, text)
+        write_text_atomic(output, text, inputs=files)
     else:
         typer.echo(text, nl=False)
     return report.exit_code(strict)
@@ -162,14 +200,52 @@ def lint(
     strict: bool = typer.Option(True, "--strict/--no-strict", help="Warnings fail (default on)."),
     config: Path | None = _CONFIG,
     output: Path | None = _OUTPUT,
+    only_animsets: bool = typer.Option(False, "--only-animsets", help="Files named too are checked only when "
+                                       "they are animation sets (for pre-commit, which names every YAML file)."),
 ) -> None:
-    """Validate with CI defaults: strict, GitHub annotations under GitHub Actions."""
+    """Validate with CI defaults: strict, GitHub annotations under GitHub Actions.
+
+    Folders are searched for animation sets only (see toolkit/validate/discover.py): hidden folders,
+    virtual environments and build folders are skipped, and a YAML file counts when it declares the
+    animset schema or has the set's top-level keys.
+    """
     if not paths:
         paths = [Path("animsets")] if Path("animsets").is_dir() else [Path(".")]
     if fmt is None:
         fmt = ReportFormat.github if os.environ.get("GITHUB_ACTIONS") == "true" else ReportFormat.text
-    code = _guarded(ctx, lambda: _validate(paths, fmt, strict, config, output))
+    code = _guarded(ctx, lambda: _lint(paths, fmt, strict, config, output, only_animsets))
     raise typer.Exit(code)
+
+
+def _lint(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path | None, output: Path | None,
+          only_animsets: bool) -> int:
+    from toolkit.validate.discover import discover
+
+    found = discover(paths, only_animsets=only_animsets)
+    for message in found.refused:
+        typer.echo(f"locomo: {message}", err=True)
+    if found.skipped:
+        shown = ", ".join(found.skipped[:3]) + (f" and {len(found.skipped) - 3} more" if len(found.skipped) > 3 else "")
+        typer.echo(f"locomo: skipped {len(found.skipped)} YAML file(s) that are not animation sets (neither the "
+                   f"animset schema modeline nor two of the keys format, default_stance, stances, transfers, direct, "
+                   f"clips at the top level): {shown}", err=True)
+    if not found.files:
+        if only_animsets and not found.refused:
+            return 0  # the hook was handed no animation set: nothing to check
+        _fail("no animation sets found in " + ", ".join(map(str, paths)), 2)
+    code = _validate([Path(f) for f in found.files], fmt, strict, config, output)  # files, taken as given
+    return 2 if found.refused else code
+
+
+@app.command()
+def lsp(ctx: typer.Context) -> None:
+    """Serve the language server protocol on stdin/stdout: the validator's findings while you type."""
+    from toolkit.lsp import serve
+
+    if sys.stdin.isatty():
+        typer.echo("locomo lsp: a language server talks to an editor over stdin/stdout, not to a terminal; "
+                   "start it from the editor (README: In the editor). Ctrl-D quits.", err=True)
+    _guarded(ctx, lambda: serve(debug=bool(ctx.obj and ctx.obj.get("debug"))))
 
 
 @app.command()
@@ -211,15 +287,21 @@ class TableFormat(str, Enum):
 
 
 def _print_findings(findings: list[Any], err: bool = True) -> None:
+    from toolkit.findings import printable
+
     for f in findings:
-        typer.echo(f"{f.file}:{f.line}:{f.column}: {f.severity.value} {f.rule} {f.message}", err=err)
+        typer.echo(printable(f"{f.file}:{f.line}:{f.column}: {f.severity.value} {f.rule} {f.message}"), err=err)
 
 
 def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bool) -> int:
     from toolkit.compile.compiler import compile_file, output_format
-    from toolkit.errors import FindingsError
+    from toolkit.errors import FindingsError, UsageError
     from toolkit.io import write_bytes_atomic
 
+    if not check and out is not None and fmt is not None and out.suffix.lower() in (".json", ".npz") \
+            and out.suffix.lower() != f".{fmt.value}":
+        raise UsageError(f"--format {fmt.value} and the output name {out} disagree; name it "
+                         f"{out.with_suffix('.' + fmt.value)}, or leave --format out")
     try:
         compiled = compile_file(animset)
     except FindingsError as exc:
@@ -230,13 +312,13 @@ def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bo
     if check:
         if out is None:
             _fail("--check needs the compiled file: locomo compile --check ANIMSET OUT", 2)
-        try:
-            current = out.read_bytes()
-        except FileNotFoundError:
+        from toolkit.compile.check import MAX_TABLES_BYTES
+        from toolkit.io import read_input
+
+        if not out.exists() and not out.is_symlink():
             typer.echo(f"{out}: missing; compile it with `locomo compile {animset} -o {out}`")
             return 1
-        except OSError as exc:
-            _fail(f"{out}: cannot read: {exc.strerror}", 2)
+        current = read_input(out, "tables file", MAX_TABLES_BYTES)
         kind = "npz" if current[:4] == b"PK\x03\x04" else "json"
         if compiled.tables.to_bytes(fmt.value if fmt else kind) == current:
             typer.echo(f"{out}: up to date with {animset}")
@@ -245,7 +327,7 @@ def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bo
         return 1
     kind = output_format(out, fmt.value if fmt else None)
     target = out or Path(f"{animset.stem}.tables.{kind}")
-    write_bytes_atomic(target, compiled.tables.to_bytes(kind))
+    write_bytes_atomic(target, compiled.tables.to_bytes(kind), inputs=[animset])
     t = compiled.tables
     typer.echo(f"wrote {target}: {len(t.state_names)} states, {len(t.clip_names)} clips, "
                f"min segment {t.derived['min_segment_m']:g} m (sha256 {t.source_sha256[:12]})")
@@ -317,8 +399,9 @@ def _coords(value: str | None) -> list[float] | None:
         numbers = [float(v) for v in value.split(",")]
     except ValueError:
         raise typer.BadParameter(f"'{value}' is not X,Y or X,Y,Z") from None
-    if len(numbers) not in (2, 3) or not all(math.isfinite(v) for v in numbers):
-        raise typer.BadParameter(f"'{value}' is not X,Y or X,Y,Z with finite numbers")
+    if len(numbers) not in (2, 3) or not all(math.isfinite(v) and abs(v) <= MAX_OPTION_FIGURE for v in numbers):
+        raise typer.BadParameter(f"'{value}' is not X,Y or X,Y,Z with finite numbers (at most "
+                                 f"{MAX_OPTION_FIGURE:g} each)")
     return numbers
 
 
@@ -341,53 +424,99 @@ class TextOrJson(str, Enum):
 
 
 class CorridorSearch(str, Enum):
+    shortest = "shortest"
     taut = "taut"
     detour = "detour"
 
 
-_CORRIDOR_OPT = typer.Option(CorridorSearch.taut, "--corridor", help="Polygon search: taut (shortest corridors) "
-                             "or detour (the corridors Detour's findPath picks).")
+_CORRIDOR_OPT = typer.Option(CorridorSearch.shortest, "--corridor", help="Path search: shortest (the Euclidean "
+                             "shortest path, Polyanya), taut (A* over polygons, then the funnel) or detour (the "
+                             "corridors Detour's findPath picks, then the funnel).")
+
+
+_RADIUS_OPT = typer.Option(None, "--radius", help="Clearance kept from walls, in metres, on grid maps and "
+                           "polylines (default: the set's character radius where it has one, else 0; navmeshes "
+                           "from Recast are eroded when baked and take 0).")
+_EXTENTS_OPT = typer.Option(None, "--extents", help="Half-extents X,Y,Z, in the level's axes, of the box an end is "
+                            "looked for in, as Detour's findNearestPoly (default 2,4,2 on navmeshes, Y up; grid "
+                            "maps and polylines: the point must be on the walkable area).")
+
+
+def _nav_settings(level: Any, tables: Any, radius: float | None, extents: str | None) -> tuple[float, Any]:
+    """The clearance radius (metres) and the locate extents a command searches with."""
+    import math
+
+    from toolkit.errors import UsageError
+    from toolkit.navigation import Extents, character_radius
+
+    if radius is not None and not (math.isfinite(radius) and radius >= 0):
+        raise UsageError(f"--radius must be a finite number >= 0, not {radius:g}")
+    if radius is None:
+        radius = (character_radius(tables) or 0.0) if level.kind == "grid" else 0.0
+    box = None
+    if extents is not None:
+        try:
+            x, y, z = (float(v) for v in extents.split(","))
+        except ValueError:
+            raise UsageError(f"--extents must be X,Y,Z (three numbers), not {extents!r}") from None
+        if not all(math.isfinite(v) and v >= 0 for v in (x, y, z)):
+            raise UsageError(f"--extents must be finite numbers >= 0, not {extents!r}")
+        plan = (x, z, y) if level.kind == "navmesh" and level.up == "y" else (x, y, z)
+        box = Extents(plan[0] * level.scale, plan[1] * level.scale, plan[2] * level.scale)
+    return radius, box
 
 
 def _path(level_file: Path, start: list[float] | None, goal: list[float] | None, animset: Path | None,
           fmt: TextOrJson, plot: Path | None, up: str, cell_size: float, min_segment: float | None,
-          corridor: CorridorSearch = CorridorSearch.taut) -> int:
+          corridor: CorridorSearch = CorridorSearch.shortest, radius: float | None = None,
+          extents: str | None = None, queries: Path | None = None) -> int:
     import json
 
-    from toolkit.errors import UsageError
+    from toolkit.errors import NavigationError, UsageError
     from toolkit.navigation import ProcessOptions, load_level, load_polyline, path_from_polyline, path_on_level
 
     tables = _tables_for(animset)
     overrides = {"min_segment": min_segment} if min_segment is not None else {}
     options = ProcessOptions.from_tables(tables, **overrides)
+    if queries is not None:
+        if level_file.suffix.lower() == ".json" or start is not None or goal is not None:
+            raise UsageError("--queries takes the ends from its file: give a .obj or .map level and no --from/--to")
+        level = load_level(level_file, up=up, cell_size=cell_size)
+        rad, box = _nav_settings(level, tables, radius, extents)
+        results = []
+        for a, b in _read_queries(queries):
+            try:
+                one = path_on_level(level, a, b, options, corridor=corridor.value, radius=rad, extents=box)
+                results.append(_path_doc(one, options))
+            except NavigationError as exc:
+                results.append({"error": str(exc)})
+        typer.echo('{"results": [\n' + ",\n".join(json.dumps(r) for r in results) + "\n]}")
+        return 1 if any("error" in r for r in results) else 0
     if level_file.suffix.lower() == ".json":
-        result = path_from_polyline(load_polyline(level_file), options)
+        poly = load_polyline(level_file)
+        rad = radius if radius is not None else 0.0
+        result = path_from_polyline(poly, options, radius=_nav_settings(poly.level, tables, rad, None)[0])
     else:
         if start is None or goal is None:
             raise UsageError("give --from X,Y[,Z] and --to X,Y[,Z] (a polyline .json needs neither)")
         level = load_level(level_file, up=up, cell_size=cell_size)
-        result = path_on_level(level, start, goal, options, corridor=corridor.value)
+        rad, box = _nav_settings(level, tables, radius, extents)
+        result = path_on_level(level, start, goal, options, corridor=corridor.value, radius=rad, extents=box)
     level, path = result.level, result.path
     for warning in level.warnings:
         typer.echo(f"warning: {warning}", err=True)
-
-    def coords(point: Any, height: float | None) -> list[float]:
-        return [round(v, 6) for v in level.to_level(point, height if level.kind == "navmesh" else None)]
-
-    points = [coords(p, h) for p, h in zip(path.points, path.heights, strict=True)]
-    raw = [coords(p, h) for p, h in zip(result.raw.points, result.raw.heights or [0.0] * len(result.raw.points),
-                                        strict=True)]
-    length = round(path.length / level.scale, 6)
+    doc = _path_doc(result, options)
     if fmt is TextOrJson.json:
-        doc = {"points": points, "corridor": path.corridor, "length": length,
-               "flags": [sorted(f) for f in path.flags], "raw_points": raw,
-               "min_segment_m": options.min_segment, "notes": path.notes}
         typer.echo("{\n" + ",\n".join(f" {json.dumps(k)}: {json.dumps(v)}" for k, v in doc.items()) + "\n}")
     else:
-        typer.echo(f"path on {level_file.name} ({level.kind}, {len(level.polys)} polygons): {len(points)} points, "
-                   f"{length:g} long, corridor of {len(path.corridor)} polygons; minimum segment "
-                   f"{options.min_segment:g} m")
-        for i, (p, f) in enumerate(zip(points, path.flags, strict=True)):
+        unit = "cells" if level.kind == "grid" else "m"
+        metres = f" ({path.length:g} m)" if level.kind == "grid" and level.scale != 1.0 else ""
+        count = len(path.corridor)
+        typer.echo(f"path on {level_file.name} ({level.kind}, {_plural(len(level.polys), 'polygon')}): "
+                   f"{_plural(len(doc['points']), 'point')}, {doc['length']:g} {unit} long{metres}, corridor of "
+                   f"{_plural(count, 'polygon')}; minimum segment {options.min_segment:g} m"
+                   + (f"; clearance {doc['radius_m']:g} m" if doc["radius_m"] else ""))
+        for i, (p, f) in enumerate(zip(doc["points"], path.flags, strict=True)):
             tags = f"  [{', '.join(sorted(f))}]" if f else ""
             typer.echo(f"  {i:>3}  " + "  ".join(f"{v:>10.3f}" for v in p) + tags)
         for note in path.notes:
@@ -399,6 +528,57 @@ def _path(level_file: Path, start: list[float] | None, goal: list[float] | None,
                   f"{level_file.name}: path {path.length:.2f} m")
         typer.echo(f"wrote {plot}", err=True)
     return 0
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n:,} {word}" + ("" if n == 1 else "s")
+
+
+def _path_doc(result: Any, options: Any) -> dict[str, Any]:
+    """One path answer, as ``path -f json`` prints it."""
+    level, path = result.level, result.path
+
+    def coords(point: Any, height: float | None) -> list[float]:
+        return [round(v, 6) for v in level.to_level(point, height if level.kind == "navmesh" else None)]
+
+    raw_heights = result.raw.heights or [0.0] * len(result.raw.points)
+    return {"points": [coords(p, h) for p, h in zip(path.points, path.heights, strict=True)],
+            "corridor": path.corridor, "length": round(path.length / level.scale, 6),
+            "flags": [sorted(f) for f in path.flags],
+            "raw_points": [coords(p, h) for p, h in zip(result.raw.points, raw_heights, strict=True)],
+            "min_segment_m": options.min_segment, "radius_m": result.radius, "notes": path.notes}
+
+
+def _read_queries(path: Path) -> list[tuple[list[float], list[float]]]:
+    """The queries of a ``--queries`` file: a JSON list of {"from": [x, y(, z)], "to": [...]}."""
+    import json
+    import math
+
+    from toolkit.errors import InputError
+    from toolkit.io import read_input
+
+    data = read_input(path, "queries file", 64 * 1024 * 1024)
+    try:
+        doc = json.loads(data.decode("utf-8-sig"))
+    except UnicodeDecodeError:
+        raise InputError(f"{path}: not UTF-8 text") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{path}:{exc.lineno}:{exc.colno}: invalid JSON: {exc.msg}") from None
+    except RecursionError:
+        raise InputError(f"{path}: JSON nested too deeply") from None
+    if not isinstance(doc, list):
+        raise InputError(f"{path}: a queries file is a JSON list of {{\"from\": [x, y], \"to\": [x, y]}}")
+    out = []
+    for i, item in enumerate(doc):
+        ends = []
+        for key in ("from", "to"):
+            value = item.get(key) if isinstance(item, dict) else None
+            if not (isinstance(value, list) and len(value) in (2, 3) and all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)):
+                raise InputError(f"{path}: query {i}: {key!r} must be [x, y] or [x, y, z] with finite numbers")
+            ends.append([float(v) for v in value])
+        out.append((ends[0], ends[1]))
+    return out
 
 
 @app.command()
@@ -413,20 +593,27 @@ def path(
     fmt: TextOrJson = typer.Option(TextOrJson.text, "--format", "-f", help="Output format."),
     plot: Path | None = typer.Option(None, "--plot", help="Write a picture of the level and path (svg/png/pdf)."),
     up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
-    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
-    min_segment: float | None = typer.Option(None, "--min-segment", help="Override the minimum segment (m)."),
+    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.", callback=_positive),
+    min_segment: float | None = typer.Option(None, "--min-segment", help="Override the minimum segment (m).",
+                                             callback=_not_negative),
     corridor: CorridorSearch = _CORRIDOR_OPT,
+    radius: float | None = _RADIUS_OPT,
+    extents: str | None = _EXTENTS_OPT,
+    queries: Path | None = typer.Option(None, "--queries", help="Answer many queries in one run: a JSON list of "
+                                        "{\"from\": [x, y(, z)], \"to\": [...]}; prints {\"results\": [...]}, "
+                                        "each a path answer (as -f json) or {\"error\": ...}, in order."),
 ) -> None:
     """Find the path on a level and shape it for animations (points and corridor)."""
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _path(level, start_xy, goal_xy, animset, fmt, plot, up, cell_size, min_segment,
-                                       corridor))
+                                       corridor, radius, extents, queries))
     raise typer.Exit(code)
 
 
 def _resolve(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
              path_file: Path | None, up: str, cell_size: float,
-             corridor: CorridorSearch = CorridorSearch.taut) -> tuple[Any, Any, str]:
+             corridor: CorridorSearch = CorridorSearch.shortest, radius: float | None = None,
+             extents: str | None = None) -> tuple[Any, Any, str]:
     """Tables, the processed path on its level, and a name for it (shared by plan and simulate)."""
     from toolkit.errors import UsageError
     from toolkit.navigation import ProcessOptions, load_level, load_polyline, path_from_polyline, path_on_level
@@ -437,7 +624,9 @@ def _resolve(animset: Path | None, level_file: Path | None, start: list[float] |
     if path_file is not None:
         if level_file is not None:
             raise UsageError("give either --path or --level, not both")
-        return tables, path_from_polyline(load_polyline(path_file), options), path_file.name
+        poly = load_polyline(path_file)
+        rad = _nav_settings(poly.level, tables, radius if radius is not None else 0.0, None)[0]
+        return tables, path_from_polyline(poly, options, radius=rad), path_file.name
     if level_file is None:
         level_file = bundled_level(DEFAULT_LEVEL)
         start = start or DEFAULT_FROM
@@ -445,7 +634,9 @@ def _resolve(animset: Path | None, level_file: Path | None, start: list[float] |
     if start is None or goal is None:
         raise UsageError("give --from X,Y[,Z] and --to X,Y[,Z] with --level")
     level = load_level(level_file, up=up, cell_size=cell_size)
-    return tables, path_on_level(level, start, goal, options, corridor=corridor.value), level_file.name
+    rad, box = _nav_settings(level, tables, radius, extents)
+    return tables, path_on_level(level, start, goal, options, corridor=corridor.value, radius=rad,
+                                 extents=box), level_file.name
 
 
 def _html_target(html: Path | None) -> None:
@@ -476,13 +667,14 @@ def _heading(deg: float | None) -> float | None:
 
 def _plan(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
           path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
-          cell_size: float, corridor: CorridorSearch = CorridorSearch.taut, html: Path | None = None,
-          start_heading: float | None = None) -> int:
+          cell_size: float, corridor: CorridorSearch = CorridorSearch.shortest, html: Path | None = None,
+          radius: float | None = None, extents: str | None = None, start_heading: float | None = None) -> int:
     import json
 
     from toolkit.planning import plan_path
 
-    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor)
+    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
+                                     extents)
     level, path = result.level, result.path
     plan = plan_path(tables, path.points, path.flags, start_state=start_state, facing=_heading(start_heading))
 
@@ -506,12 +698,14 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
                    f"{len(plan.actions)} actions, {plan.duration:.2f} s")
         typer.echo(f"{'#':>3} {'seg':>3}  {'kind':<12} {'clip':<24} {'start':>15}  {'end':>15}  {'heading':>13}  "
                    f"{'at':>6}  {'scale':>5}  {'rate':>5}  {'time':>5}  foot")
+        from toolkit.text import decimals as fx
+
         for n, a in enumerate(plan.actions):
             s_, e_ = lv(a.start), lv(a.end)
-            typer.echo(f"{n:>3} {a.segment:>3}  {a.kind:<12} {a.clip:<24} {s_[0]:>7.2f},{s_[1]:>7.2f}  "
-                       f"{e_[0]:>7.2f},{e_[1]:>7.2f}  {a.heading_in:>6.1f}>{a.heading_out:>6.1f}  "
-                       f"{a.trigger_at:>6.2f}  {a.speed_scale:>5.3f}  {a.playback_rate:>5.3f}  {a.duration:>5.2f}  "
-                       f"{a.foot or '-'}")
+            typer.echo(f"{n:>3} {a.segment:>3}  {a.kind:<12} {a.clip:<24} {fx(s_[0]):>7},{fx(s_[1]):>7}  "
+                       f"{fx(e_[0]):>7},{fx(e_[1]):>7}  {fx(a.heading_in, 1):>6}>{fx(a.heading_out, 1):>6}  "
+                       f"{fx(a.trigger_at):>6}  {fx(a.speed_scale, 3):>5}  {fx(a.playback_rate, 3):>5}  "
+                       f"{fx(a.duration):>5}  {a.foot or '-'}")
         for w in plan.warnings:
             typer.echo(f"warning: {w}")
     if plot is not None:
@@ -541,7 +735,7 @@ _START_STATE_OPT = typer.Option(None, "--start-state", help="The stance the char
 _START_HEADING_OPT = typer.Option(None, "--start-heading", help="The way the character faces at the start, degrees "
                                   "counter-clockwise from +x (default: along the path's first segment).")
 _UP_OPT = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z.")
-_CELL_OPT = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.")
+_CELL_OPT = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.", callback=_positive)
 _HTML_OPT = typer.Option(None, "--html", help="Write a self-contained page (OUT.html) with the level, paths and a "
                          "scrubbable timeline of clips, feet, speed, corrections and events.")
 
@@ -560,6 +754,8 @@ def plan(
     up: str = _UP_OPT,
     cell_size: float = _CELL_OPT,
     corridor: CorridorSearch = _CORRIDOR_OPT,
+    radius: float | None = _RADIUS_OPT,
+    extents: str | None = _EXTENTS_OPT,
     html: Path | None = _HTML_OPT,
     start_heading: float | None = _START_HEADING_OPT,
 ) -> None:
@@ -567,7 +763,7 @@ def plan(
     _html_target(html)
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _plan(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot, up,
-                                       cell_size, corridor, html, start_heading))
+                                       cell_size, corridor, html, radius, extents, start_heading))
     raise typer.Exit(code)
 
 
@@ -593,54 +789,79 @@ def _measure(paths: list[Path], fmt: MeasureFormat, plot: Path | None, unit_scal
             files.append(p)
         else:
             raise UsageError(f"{p}: no such file or folder")
-    results = [measure(f, unit_scale=unit_scale, up=up, root=root) for f in files]
+    from toolkit.mocap import BvhError
+
+    results = []
+    unreadable = 0
+    for f in files:  # one unreadable file does not hold back the others
+        try:
+            results.append(measure(f, unit_scale=unit_scale, up=up, root=root))
+        except (BvhError, OSError) as exc:
+            if len(files) == 1:
+                raise
+            unreadable += 1
+            typer.echo(comment(f"locomo: error: {exc}"), err=True)
     for r in results:
         for w in r.warnings:
             typer.echo(comment(f"locomo: warning: {r.file}: {w}"), err=True)
     if fmt is MeasureFormat.json:
         typer.echo(json.dumps([r.as_dict() for r in results], indent=1))
     elif fmt is MeasureFormat.yaml:
-        typer.echo(measure_entries_yaml(results, relative_to or Path.cwd()), nl=False)
+        given = {"up": up, "unit_scale": unit_scale, "root": root}
+        typer.echo(measure_entries_yaml(results, relative_to or Path.cwd(), given), nl=False)
     else:
         for r in results:
             conf = ", ".join(f"{k} {v:.2f}" for k, v in r.confidence.items())
             typer.echo(comment(f"{r.file}: {r.kind.value}, {r.frames} frames at {r.fps:g} fps ({r.duration_s:.2f} s), "
                                f"unit {r.unit} ({r.unit_scale:.6g} m), {r.up} up, root motion on "
                                f"{r.root_joint} ({r.layout.value}); confidence {conf}"))
-            typer.echo(f"  distance {r.distance_m:.2f} m, displacement forward {r.displacement_m[0]:+.2f} left "
-                       f"{r.displacement_m[1]:+.2f} m, speed {r.speed_mps:.2f} m/s (start {r.start_speed_mps:.2f}, "
+            typer.echo(f"  distance {r.distance_m:.2f} m, displacement forward {_signed(r.displacement_m[0], 2)} left "
+                       f"{_signed(r.displacement_m[1], 2)} m, speed {r.speed_mps:.2f} m/s "
+                       f"(start {r.start_speed_mps:.2f}, "
                        f"end {r.end_speed_mps:.2f})")
-            typer.echo(f"  heading change {r.heading_change_deg:+.1f} deg, travel direction "
-                       f"{r.travel_direction_deg:+.1f} deg (at the end {r.end_direction_deg:+.1f}), space "
+            typer.echo(f"  heading change {_signed(r.heading_change_deg)} deg, travel direction "
+                       f"{_signed(r.travel_direction_deg)} deg (at the end {_signed(r.end_direction_deg)}), space "
                        f"{r.space_m:.2f} m, loop {'yes' if r.loop else 'no'}, stature {r.stature_m:.2f} m")
-            feet = "; ".join(f"{k} " + ", ".join(f"{a:.2f}-{b:.2f}" for a, b in v) for k, v in r.contacts.items())
+            feet = "; ".join(f"{k} " + (", ".join(f"{a:.2f}-{b:.2f}" for a, b in v) or "-")
+                             for k, v in r.contacts.items())
             typer.echo(f"  planted: {feet or '-'}; entry foot {r.entry_foot or '-'}, exit foot {r.exit_foot or '-'}")
     if plot is not None:
         from toolkit.view.plots import plot_measure
 
         plot_measure(results, plot)
         typer.echo(f"wrote {plot}", err=True)
-    return 0
+    return 1 if unreadable else 0
+
+
+def _signed(value: float, digits: int = 1) -> str:
+    """``value`` with its sign, a rounded-away negative zero written +0."""
+    return f"{round(value, digits) + 0.0:+.{digits}f}"
 
 
 def _up_axis(value: str | None) -> str | None:
-    if value is not None and value.lower() not in ("x", "y", "z"):
-        raise typer.BadParameter(f"must be x, y or z, not {value!r}")
-    return value
+    from toolkit.errors import UsageError
+    from toolkit.mocap.measure import check_up
+
+    try:
+        return None if value is None else check_up(value, subject="")
+    except UsageError as exc:
+        raise typer.BadParameter(str(exc)) from None
 
 
 def _unit_scale(value: float | None) -> float | None:
-    import math
+    from toolkit.errors import UsageError
+    from toolkit.mocap.measure import check_unit_scale
 
-    if value is not None and not (math.isfinite(value) and value > 0):
-        raise typer.BadParameter(f"must be a finite number above 0, not {value!r}")
-    return value
+    try:
+        return None if value is None else check_unit_scale(value, subject="")
+    except UsageError as exc:
+        raise typer.BadParameter(str(exc)) from None
 
 
 _UNIT_SCALE_OPT = typer.Option(None, "--unit-scale", callback=_unit_scale, help="Metres per file unit (default: "
                                "the unit among m, cm, mm, inch and CMU's that gives a human stature).")
-_MOCAP_UP_OPT = typer.Option(None, "--up", callback=_up_axis, help="Up axis x, y or z (default: the axis of the "
-                             "head over the feet).")
+_MOCAP_UP_OPT = typer.Option(None, "--up", callback=_up_axis, help="Up axis x, y, z, -x, -y or -z (default: the "
+                             "axis of the head over the feet; of a lying body, out of its plane).")
 _ROOT_OPT = typer.Option(None, "--root", help="The joint that carries the root motion (default: a ground root "
                          "that travels, else the hips).")
 
@@ -664,21 +885,22 @@ def measure_cmd(
     raise typer.Exit(code)
 
 
-def _scaffold(folder: Path, output: Path, force: bool) -> int:
+def _scaffold(folder: Path, output: Path, force: bool, up: str | None, unit_scale: float | None) -> int:
     from toolkit.errors import UsageError
     from toolkit.io import write_text_atomic
+    from toolkit.kinds import ClipKind
     from toolkit.mocap.scaffold import comment, scaffold
 
     if output.exists() and not force:
         raise UsageError(f"{output} exists; give --force to replace it")
     if output.is_dir():
         raise UsageError(f"{output} is a folder; give the file to write")
-    draft = scaffold(folder, output)
+    draft = scaffold(folder, output, up=up, unit_scale=unit_scale)
     write_text_atomic(output, draft.text)
     for note in draft.notes:
         typer.echo(comment(f"{output}: {note.severity.value} scaffold: {note.message}"))
     _print_findings([f for f in draft.findings if f.severity.value != "info"], err=False)
-    placed = sum(role.name != "UNUSED" for role in draft.roles.values())
+    placed = sum(role is not ClipKind.UNUSED for role in draft.roles.values())
     typer.echo(f"wrote {output}: {placed} of {len(draft.roles)} clips placed, {len(draft.notes)} notes, "
                f"{len(draft.findings)} findings", err=True)
     return 1 if draft.errors else 0
@@ -690,12 +912,16 @@ def scaffold_cmd(
     folder: Path = typer.Argument(..., help="Folder of BVH clips (searched recursively)."),
     output: Path = typer.Option(..., "--output", "-o", help="The animation set to write (sources relative to it)."),
     force: bool = typer.Option(False, "--force", help="Replace the output if it exists."),
+    unit_scale: float | None = _UNIT_SCALE_OPT,
+    up: str | None = _MOCAP_UP_OPT,
 ) -> None:
     """Draft an animation set from a folder of clips: measure, place by kind, validate, say what is missing.
 
+    --up and --unit-scale say what every clip holds; they are written into each clip's entry (a clip's
+    entry can also say root:). A clip that cannot be read is left out with an error note.
     Exit 0: written, no errors; 1: written, with errors to fix (missing clips); 2: not written.
     """
-    code = _guarded(ctx, lambda: _scaffold(folder, output, force))
+    code = _guarded(ctx, lambda: _scaffold(folder, output, force, up, unit_scale))
     raise typer.Exit(code)
 
 
@@ -714,8 +940,8 @@ def _obstacle(value: str) -> tuple[float, float, float]:
 def _simulate(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
               path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
               cell_size: float, dt: float, obstacles: list[tuple[float, float, float]], trace: Path | None,
-              corridor: CorridorSearch = CorridorSearch.taut, html: Path | None = None,
-              start_heading: float | None = None) -> int:
+              corridor: CorridorSearch = CorridorSearch.shortest, html: Path | None = None,
+              radius: float | None = None, extents: str | None = None, start_heading: float | None = None) -> int:
     import json
 
     from toolkit.errors import UsageError
@@ -725,7 +951,8 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
 
     if not (0 < dt <= 0.5):
         raise UsageError(f"--dt must be in (0, 0.5] seconds, not {dt}")
-    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor)
+    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
+                                     extents)
     level, path = result.level, result.path
     plan = plan_path(tables, path.points, path.flags, start_state=start_state, facing=_heading(start_heading))
     scale = level.scale
@@ -746,7 +973,7 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
             writer.writerow([f"{f.t:.4f}", f.clip, f.kind, f"{f.x / scale:.4f}", f"{f.y / scale:.4f}",
                              f"{f.heading:.3f}", f"{f.speed_scale:.4f}", f"{f.playback_rate:.4f}", int(f.left),
                              int(f.right)])
-        write_text_atomic(trace, buffer.getvalue())
+        write_text_atomic(trace, buffer.getvalue(), inputs=[p for p in (animset, level_file, path_file) if p])
     if fmt is TextOrJson.json:
         doc = {"metrics": sim.metrics, "actions": [a.as_dict() for a in sim.actions], "events": sim.events}
         typer.echo(json.dumps(doc, indent=1))
@@ -754,10 +981,12 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
         m = sim.metrics
         typer.echo(f"{tables.animset} on {where}: {len(sim.actions)} actions played, {len(sim.frames)} frames of "
                    f"{dt * 1000:.1f} ms, {m['duration_s']:.2f} s, {m['distance_m']:.2f} m")
-        for key, value in m.items():
-            typer.echo(f"  {key:<32} {value}")
+        from toolkit.text import figure, metric_lines
+
+        for line in metric_lines(m):
+            typer.echo(line)
         for e in sim.events:
-            typer.echo("  event: " + ", ".join(f"{k}={v}" for k, v in e.items()))
+            typer.echo("  event: " + ", ".join(f"{k}={figure(v)}" for k, v in e.items()))
     if plot is not None:
         from toolkit.view.plots import plot_simulation
 
@@ -791,6 +1020,8 @@ def simulate(
     trace: Path | None = typer.Option(None, "--trace", help="Per-frame CSV: clip, time, position, heading, speed "
                                       "scale, playback rate, foot contacts."),
     corridor: CorridorSearch = _CORRIDOR_OPT,
+    radius: float | None = _RADIUS_OPT,
+    extents: str | None = _EXTENTS_OPT,
     html: Path | None = _HTML_OPT,
     start_heading: float | None = _START_HEADING_OPT,
 ) -> None:
@@ -799,7 +1030,8 @@ def simulate(
     start_xy, goal_xy = _coords(start), _coords(goal)
     obstacles = [_obstacle(o) for o in (obstacle or [])]
     code = _guarded(ctx, lambda: _simulate(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot,
-                                           up, cell_size, dt, obstacles, trace, corridor, html, start_heading))
+                                           up, cell_size, dt, obstacles, trace, corridor, html, radius,
+                                           extents, start_heading))
     raise typer.Exit(code)
 
 
@@ -826,7 +1058,7 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
         raise UsageError(f"--stacks must be one of {', '.join(STACK_PLANNERS)}, not {stacks!r}")
     tables = _tables_for(animset)
     level = load_level(level_file, up=up, cell_size=cell_size)
-    progress, done = _progress(frames) if frames >= 600 else (None, lambda: None)
+    progress, done = _progress(frames, "crowd: frames") if frames >= 600 else (None, lambda: None)
     try:
         result = run_crowd(tables, level, agents, frames, budget_ms=budget_ms, budget_units=budget_units, seed=seed,
                            progress=(lambda _f: progress("")) if progress else None,
@@ -839,8 +1071,10 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
     else:
         budget = f"{budget_ms:g} ms" if budget_ms is not None else f"{budget_units:g} units"
         typer.echo(f"{agents} agents, {frames} frames on {level_file.name}, planning budget {budget} per frame")
-        for key, value in metrics.items():
-            typer.echo(f"  {key:<26} {value}")
+        from toolkit.text import metric_lines
+
+        for line in metric_lines(metrics):
+            typer.echo(line)
     if plot is not None:
         from toolkit.view.plots import plot_crowd
 
@@ -862,14 +1096,16 @@ def crowd(
     level: Path = typer.Option(..., "--level", help="A navmesh .obj or a Moving AI .map."),
     agents: int = typer.Option(50, "--agents", help="How many characters."),
     frames: int = typer.Option(600, "--frames", help="How many frames to run (60 per second)."),
-    budget_ms: float | None = typer.Option(None, "--budget-ms", help="Planning budget per frame, in milliseconds."),
-    budget_units: float | None = typer.Option(None, "--budget-units", help="Planning budget per frame in work "
+    budget_ms: float | None = typer.Option(None, "--budget-ms", help="Planning budget per frame, in milliseconds.",
+                                           callback=_positive),
+    budget_units: float | None = typer.Option(None, "--budget-units", callback=_positive, help="Planning budget "
+                                              "per frame in work "
                                               "units (deterministic; a path is 3, a segment's stack 1)."),
     seed: int = typer.Option(0, "--seed", help="Random seed for positions, goals and re-targeting."),
     fmt: TextOrJson = typer.Option(TextOrJson.text, "--format", "-f", help="Output format."),
     plot: Path | None = typer.Option(None, "--plot", help="Tracks of every agent (svg/png/pdf)."),
     up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
-    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
+    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.", callback=_positive),
     html: Path | None = _HTML_OPT,
     stacks: str = typer.Option("batch", "--stacks", help="How a frame's stack requests are planned: batch (the "
                                "batch driver), sequential (one at a time) or adaptive (whichever is cheaper)."),
@@ -907,7 +1143,7 @@ def _evaluate(animsets: list[Path], corpora: list[str], levels: list[Path], scen
     for level in levels:
         if not level.is_file():
             raise UsageError(f"{level}: no such level file")
-    sets = []
+    sets: list[tuple[str, Any]] = []
     for path in animsets:
         if not path.exists():
             raise UsageError(f"{path}: no such animation set")
@@ -987,8 +1223,22 @@ def evaluate_cmd(
 
 
 def main() -> Any:
-    """Console entry point."""
-    return app()
+    """Console entry point. Standard output that cannot be written (full, closed, a device error) is
+    exit 2 with a message, in every command, --help and --version included; never a traceback."""
+    from toolkit.errors import LocomoError
+    from toolkit.io import guard_stdout
+
+    guard_stdout()
+    try:
+        try:
+            return app()
+        finally:
+            sys.stdout.flush()
+    except LocomoError as exc:
+        typer.echo(f"locomo: {exc}", err=True)
+        sys.exit(exc.exit_code)
+    except BrokenPipeError:
+        sys.exit(141)
 
 
 if __name__ == "__main__":

@@ -12,7 +12,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,6 +27,11 @@ PASSABLE = frozenset(".GS")
 MAX_LEVEL_BYTES = 256 * 1024 * 1024
 MAX_GRID_CELLS = 4096 * 4096
 MAX_POLYLINE_POINTS = 100_000
+MAX_GRID_POLYGONS = 300_000
+"""Most rectangles a grid map may break into (a 4096 x 4096 map of noise makes 3.5 million, which
+would take minutes and gigabytes): beyond it the map is refused as too fragmented."""
+MAX_COORDINATE = 1e7
+"""Largest coordinate a level may have (10,000 km): beyond it, distances lose their precision."""
 
 
 def _read_text(path: Path) -> str:
@@ -77,6 +81,9 @@ def load_obj(path: str | Path, *, up: str = "y") -> Level:
                 raise InputError(f"{path}:{number}:1: a vertex needs three numbers: {line.strip()!r}") from None
             if not all(math.isfinite(v) for v in (x, y, z)):
                 raise InputError(f"{path}:{number}:1: vertex is not finite: {line.strip()!r}")
+            if not all(abs(v) <= MAX_COORDINATE for v in (x, y, z)):
+                raise InputError(f"{path}:{number}:1: vertex coordinate beyond {MAX_COORDINATE:g}: "
+                                 f"{line.strip()[:80]!r}")
             raw.append((x, y, z))
         elif tag == "f":
             idx = []
@@ -99,15 +106,20 @@ def load_obj(path: str | Path, *, up: str = "y") -> Level:
     polys: list[tuple[int, ...]] = []
     flags: list[frozenset[str]] = []
     warnings: list[str] = []
+    plan = verts[:, :2].tolist()
+
+    def same(i: int, j: int) -> bool:
+        return abs(plan[i][0] - plan[j][0]) <= 1e-9 and abs(plan[i][1] - plan[j][1]) <= 1e-9
+
     for idx, area, number in faces:
         # Drop repeated vertices (consecutive, or by position), then check the polygon.
         clean: list[int] = []
         for i in idx:
-            if not clean or not np.allclose(verts[i, :2], verts[clean[-1], :2], atol=1e-9):
+            if not clean or not same(i, clean[-1]):
                 clean.append(i)
-        if len(clean) > 1 and np.allclose(verts[clean[0], :2], verts[clean[-1], :2], atol=1e-9):
+        if len(clean) > 1 and same(clean[0], clean[-1]):
             clean.pop()
-        pts: list[Point] = [(float(verts[i, 0]), float(verts[i, 1])) for i in clean]
+        pts: list[Point] = [(plan[i][0], plan[i][1]) for i in clean]
         area_value = polygon_area(pts) if len(pts) >= 3 else 0.0
         if len(pts) < 3 or abs(area_value) < 1e-9:
             warnings.append(f"{path}:{number}: degenerate face (no area in plan) ignored")
@@ -156,81 +168,122 @@ def load_grid_map(path: str | Path, *, cell_size: float = 1.0) -> Level:
     if len(rows) < height:
         raise InputError(f"{path}: the header says {height} rows but the file has {len(rows)}")
     passable = np.zeros((height, width), dtype=bool)
+    table = np.zeros(256, dtype=bool)
+    for ch in PASSABLE:
+        table[ord(ch)] = True
     for r, row in enumerate(rows):
         if len(row) < width:
             raise InputError(f"{path}:{row0 + r + 1}: row has {len(row)} cells, expected {width}")
-        passable[r] = [ch in PASSABLE for ch in row[:width]]
+        cells = row[:width].encode("utf-8", "replace")
+        if len(cells) == width:  # plain ASCII: one byte per cell
+            passable[r] = table[np.frombuffer(cells, dtype=np.uint8)]
+        else:
+            passable[r] = [ch in PASSABLE for ch in row[:width]]
     return grid_level(passable, cell_size=cell_size, source=str(path))
 
 
 def grid_level(passable: np.ndarray, *, cell_size: float = 1.0, source: str = "") -> Level:
-    """A level from a boolean grid (rows, cols): maximal rectangles of passable cells."""
+    """A level from a boolean grid (rows, cols): passable runs of each row, merged down the rows
+    while they span the same columns (convex rectangles; linear time, numpy throughout)."""
     rows, cols = passable.shape
-    owner = np.full((rows, cols), -1, dtype=np.int32)
-    rects: list[tuple[int, int, int, int]] = []  # col0, row0, col1 (exclusive), row1 (exclusive)
-    free = passable.copy()
-    for r in range(rows):
-        c = 0
-        row = free[r]
-        while c < cols:
-            if not row[c]:
-                c += 1
-                continue
-            c1 = c
-            while c1 < cols and row[c1]:
-                c1 += 1
-            r1 = r + 1
-            while r1 < rows and free[r1, c:c1].all():
-                r1 += 1
-            rid = len(rects)
-            rects.append((c, r, c1, r1))
-            owner[r:r1, c:c1] = rid
-            free[r:r1, c:c1] = False
-            c = c1
-    verts: list[tuple[float, float, float]] = []
-    polys: list[tuple[int, ...]] = []
-    for c0, r0, c1, r1 in rects:
-        base = len(verts)
-        # Counter-clockwise in plan with x = column, y = row.
-        verts += [(c0 * cell_size, r0 * cell_size, 0.0), (c1 * cell_size, r0 * cell_size, 0.0),
-                  (c1 * cell_size, r1 * cell_size, 0.0), (c0 * cell_size, r1 * cell_size, 0.0)]
-        polys.append((base, base + 1, base + 2, base + 3))
-    level = Level(kind="grid", verts=np.array(verts, dtype=np.float64).reshape(-1, 3), polys=polys,
-                  flags=[frozenset()] * len(polys), scale=cell_size, source=source, grid=owner,
-                  passable=passable)
-    if not polys:
-        raise InputError(f"{source}: no passable cell ('.', 'G' or 'S') in the map")
-    _grid_portals(level, rects, owner, cell_size)
+    xs = np.arange(cols + 1, dtype=np.float64) * cell_size
+    ys = np.arange(rows + 1, dtype=np.float64) * cell_size
+    level = rect_level(passable, xs, ys, kind="grid", scale=cell_size, source=source)
+    level.passable = passable
     return level
 
 
-def _grid_portals(level: Level, rects: list[tuple[int, int, int, int]], owner: np.ndarray,
-                  cell_size: float) -> None:
-    """Portals between rectangles from cell adjacency (exact, and linear in the map size)."""
+def rect_level(free: np.ndarray, xs: np.ndarray, ys: np.ndarray, *, kind: str, scale: float,
+               source: str) -> Level:
+    """A level of rectangles from a boolean grid whose column c spans [xs[c], xs[c + 1]] and row r
+    [ys[r], ys[r + 1]] (metres)."""
+    rows, cols = free.shape
+    padded = np.zeros((rows, cols + 2), dtype=np.int8)
+    padded[:, 1:-1] = free
+    step = np.diff(padded, axis=1)
+    run_r, run_c0 = np.nonzero(step == 1)
+    _, run_c1 = np.nonzero(step == -1)  # row-major order: the ends pair with the starts
+    if not len(run_r):
+        raise InputError(f"{source}: no passable cell ('.', 'G' or 'S') in the map")
+    # Runs spanning the same columns in consecutive rows are one rectangle.
+    order = np.lexsort((run_r, run_c1, run_c0))
+    r_s, c0_s, c1_s = run_r[order], run_c0[order], run_c1[order]
+    new = np.ones(len(order), dtype=bool)
+    new[1:] = (c0_s[1:] != c0_s[:-1]) | (c1_s[1:] != c1_s[:-1]) | (r_s[1:] != r_s[:-1] + 1)
+    rect_of_sorted = np.cumsum(new) - 1
+    count = int(rect_of_sorted[-1]) + 1
+    if count > MAX_GRID_POLYGONS:
+        raise InputError(f"{source}: the passable cells make {count:,} rectangles, more than the "
+                         f"{MAX_GRID_POLYGONS:,} a level may have: the map is too fragmented")
+    first = np.flatnonzero(new)
+    last = np.append(first[1:], len(order)) - 1
+    rc0, rc1, rr0, rr1 = c0_s[first], c1_s[first], r_s[first], r_s[last] + 1
+    # Number the rectangles in reading order (top row first, then left to right).
+    reading = np.lexsort((rc0, rr0))
+    renumber = np.empty(count, dtype=np.int64)
+    renumber[reading] = np.arange(count)
+    rc0, rc1, rr0, rr1 = rc0[reading], rc1[reading], rr0[reading], rr1[reading]
+    owner = np.full((rows, cols), -1, dtype=np.int32)
+    run_rect = np.empty(len(order), dtype=np.int64)
+    run_rect[order] = renumber[rect_of_sorted]
+    # Paint each run with its rectangle: a difference array along the row.
+    paint = np.zeros((rows, cols + 1), dtype=np.int64)
+    np.add.at(paint, (run_r, run_c0), run_rect + 1)
+    np.add.at(paint, (run_r, run_c1), -(run_rect + 1))
+    owner[:] = (np.cumsum(paint, axis=1)[:, :cols] - 1).astype(np.int32)
+    verts = np.zeros((count * 4, 3))
+    x0, x1, y0, y1 = xs[rc0], xs[rc1], ys[rr0], ys[rr1]
+    # Counter-clockwise in plan with x = column, y = row.
+    verts[0::4, 0], verts[0::4, 1] = x0, y0
+    verts[1::4, 0], verts[1::4, 1] = x1, y0
+    verts[2::4, 0], verts[2::4, 1] = x1, y1
+    verts[3::4, 0], verts[3::4, 1] = x0, y1
+    base = np.arange(count) * 4
+    polys: list[tuple[int, ...]] = list(zip(base.tolist(), (base + 1).tolist(), (base + 2).tolist(),
+                                            (base + 3).tolist(), strict=True))
+    no_flags: frozenset[str] = frozenset()
+    level = Level(kind=kind, verts=verts, polys=polys, flags=[no_flags] * count, scale=scale, source=source,
+                  grid=owner, cell_xs=xs, cell_ys=ys)
+    _grid_portals(level, owner, xs, ys)
+    return level
+
+
+def _grid_portals(level: Level, owner: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> None:
+    """Portals between rectangles from cell adjacency (exact, linear in the map size)."""
     from .level import Portal
 
-    rows, cols = owner.shape
-    spans: dict[tuple[int, int, str], list[int]] = {}
-    # Vertical borders between column c-1 and c; horizontal borders between row r-1 and r.
-    left, right = owner[:, :-1], owner[:, 1:]
-    for r, c in zip(*np.nonzero((left >= 0) & (right >= 0) & (left != right)), strict=True):
-        spans.setdefault((int(left[r, c]), int(right[r, c]), "v"), []).append(int(r))
-    top, bottom = owner[:-1, :], owner[1:, :]
-    for r, c in zip(*np.nonzero((top >= 0) & (bottom >= 0) & (top != bottom)), strict=True):
-        spans.setdefault((int(top[r, c]), int(bottom[r, c]), "h"), []).append(int(c))
-    portals: list[list[Portal]] = [[] for _ in rects]
-    for (a, b, kind), cells in spans.items():
-        lo, hi = min(cells) * cell_size, (max(cells) + 1) * cell_size
-        if kind == "v":
-            x = rects[a][2] * cell_size  # a is left of b
-            # Plan x is the column and y the row; the rectangles are counter-clockwise in that
-            # frame, so facing +x (leaving a) the left side is +y.
-            portals[a].append(Portal(b, left=(x, hi), right=(x, lo)))
-            portals[b].append(Portal(a, left=(x, lo), right=(x, hi)))
+    portals: list[list[Portal]] = [[] for _ in level.polys]
+    # Vertical borders between columns c-1 and c, horizontal ones between rows r-1 and r.
+    for axis in (1, 0):
+        a_ids = owner[:, :-1] if axis == 1 else owner[:-1, :]
+        b_ids = owner[:, 1:] if axis == 1 else owner[1:, :]
+        mask = (a_ids >= 0) & (b_ids >= 0) & (a_ids != b_ids)
+        rr, cc = np.nonzero(mask)
+        if not len(rr):
+            continue
+        a, b = a_ids[rr, cc].astype(np.int64), b_ids[rr, cc].astype(np.int64)
+        along = rr if axis == 1 else cc  # the cell index along the shared border
+        key = a * (len(level.polys) + 1) + b
+        order = np.lexsort((along, key))
+        key_s, along_s = key[order], along[order]
+        starts = np.flatnonzero(np.r_[True, key_s[1:] != key_s[:-1]])
+        ends = np.r_[starts[1:], len(order)] - 1
+        pa = (key_s[starts] // (len(level.polys) + 1)).tolist()
+        pb = (key_s[starts] % (len(level.polys) + 1)).tolist()
+        lo_i, hi_i = along_s[starts], along_s[ends] + 1
+        if axis == 1:
+            line = xs[cc[order][starts] + 1]  # a is left of b
+            lo, hi = ys[lo_i], ys[hi_i]
+            for ai, bi, x, l0, h0 in zip(pa, pb, line.tolist(), lo.tolist(), hi.tolist(), strict=True):
+                # Facing +x (leaving a), the left side is +y.
+                portals[ai].append(Portal(bi, left=(x, h0), right=(x, l0)))
+                portals[bi].append(Portal(ai, left=(x, l0), right=(x, h0)))
         else:
-            y = rects[a][3] * cell_size  # a has the smaller rows; facing +y, left is -x
-            portals[a].append(Portal(b, left=(lo, y), right=(hi, y)))
-            portals[b].append(Portal(a, left=(hi, y), right=(lo, y)))
+            line = ys[rr[order][starts] + 1]  # a has the smaller rows; facing +y, left is -x
+            lo, hi = xs[lo_i], xs[hi_i]
+            for ai, bi, y, l0, h0 in zip(pa, pb, line.tolist(), lo.tolist(), hi.tolist(), strict=True):
+                portals[ai].append(Portal(bi, left=(l0, y), right=(h0, y)))
+                portals[bi].append(Portal(ai, left=(h0, y), right=(l0, y)))
     for row in portals:
         row.sort(key=lambda portal: (portal.neighbour, portal.left, portal.right))
     level.portals = portals
@@ -249,11 +302,9 @@ class Polyline:
 
 def load_polyline(path: str | Path) -> Polyline:
     path = Path(path)
-    text = _read_text(path)
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{path}:{exc.lineno}:{exc.colno}: invalid JSON: {exc.msg}") from None
+    from ..io import load_json
+
+    doc = load_json(_read_text(path), str(path))  # deep nesting, NaN and 400-digit numbers are errors too
     if isinstance(doc, list):
         doc = {"points": doc}
     if not isinstance(doc, dict) or not isinstance(doc.get("points"), list):
@@ -271,8 +322,10 @@ def load_polyline(path: str | Path) -> Polyline:
         else:
             coords = item
         if not isinstance(coords, list) or len(coords) < 2 or not all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in coords[:2]):
-            raise InputError(f"{path}: point {i} must be [x, y] with finite numbers, not {item!r}")
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                and abs(v) <= MAX_COORDINATE for v in coords[:2]):
+            raise InputError(f"{path}: point {i} must be [x, y] with finite numbers within +-{MAX_COORDINATE:g}, "
+                             f"not {str(item)[:80]}")
         if isinstance(given_flags, list) and i < len(given_flags) and isinstance(given_flags[i], list):
             point_flags += given_flags[i]
         unknown = set(point_flags) - POINT_FLAGS
@@ -297,7 +350,9 @@ def load_polyline(path: str | Path) -> Polyline:
         except (TypeError, ValueError):
             raise InputError(f"{path}: corridor polygon {k} must be a list of [x, y] points") from None
         area = polygon_area(pts) if len(pts) >= 3 else 0.0
-        if abs(area) < 1e-12 or not all(math.isfinite(v) for p in pts for v in p):
+        if not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for p in pts for v in p):
+            raise InputError(f"{path}: corridor polygon {k} has a coordinate beyond +-{MAX_COORDINATE:g}")
+        if abs(area) < 1e-12:
             raise InputError(f"{path}: corridor polygon {k} is degenerate")
         if area < 0:
             pts.reverse()

@@ -6,7 +6,18 @@ A new family is a module with a ``FAMILY``; add it to ``FAMILIES`` and the engin
 
 from __future__ import annotations
 
-from . import coverage, derived, failsafe, measured, reachability, references, schema, space, yaml_hygiene
+from . import (
+    coverage,
+    derived,
+    failsafe,
+    measured,
+    plausible,
+    reachability,
+    references,
+    schema,
+    space,
+    yaml_hygiene,
+)
 from .base import Context, Family, Rule
 
 FAMILIES: tuple[Family, ...] = (
@@ -17,6 +28,7 @@ FAMILIES: tuple[Family, ...] = (
     failsafe.FAMILY,
     coverage.FAMILY,
     space.FAMILY,
+    plausible.FAMILY,
     measured.FAMILY,
     derived.FAMILY,
 )
@@ -24,6 +36,7 @@ FAMILIES: tuple[Family, ...] = (
 _MODULES = {
     "yaml": yaml_hygiene, "schema": schema, "references": references,
     "reachability": reachability, "failsafe": failsafe, "coverage": coverage, "space": space,
+    "plausible": plausible,
     "measured": measured, "derived": derived,
 }
 
@@ -43,20 +56,54 @@ def rule_id(name_or_id: str) -> str | None:
     return BY_NAME.get(name_or_id.lower())
 
 
+def rule_section(rid: str) -> str:
+    """A rule's own part of its family module's docstring: from its ``ID name —`` line up to the
+    next rule, or to a blank line after which the text is no longer indented (the docstrings are
+    written so: one block per rule, its continuation, tables and examples indented)."""
+    import re
+
+    lines = (_MODULES[RULES[rid].family].__doc__ or "").splitlines()
+    out: list[str] = []
+    for i, line in enumerate(lines):
+        if not out:
+            if line.startswith(f"{rid} "):
+                out.append(line.split(" — ", 1)[-1])  # the id and name are in explain's header already
+            continue
+        if re.match(r"[A-Z]\d{3} ", line):
+            break
+        if not line.strip():
+            following = next((t for t in lines[i + 1:] if t.strip()), "")
+            if not following.startswith(" "):
+                break
+        out.append(line[4:] if line.startswith("    ") else line)
+    if out:
+        out[0] = out[0][:1].upper() + out[0][1:]
+    return "\n".join(out).rstrip()
+
+
 def explain(name_or_id: str) -> str | None:
-    """The user documentation of a rule: its summary and its family module's docstring."""
+    """A rule's user documentation as plain text: its header, summary, and its part of the docs."""
     rid = rule_id(name_or_id)
     if rid is None:
         return None
     rule = RULES[rid]
-    module = _MODULES[rule.family]
-    doc = (module.__doc__ or "").strip()
-    lines = [f"{rule.id} {rule.name} ({rule.severity.value}, family {rule.family})",
-             "", rule.summary + "."]
-    if rule.doc and rule.doc != module.__doc__:
+    summary = rule.summary[:1].upper() + rule.summary[1:]
+    section = rule_section(rid)
+    lines = [f"{rule.id} {rule.name} ({rule.severity.value}, family {rule.family})"]
+    if not plain_text(section).lower().startswith(plain_text(summary).rstrip(".").lower()):
+        lines += ["", summary + "."]  # unless the rule's block says it in the same words
+    if rule.doc and rule.doc != _MODULES[rule.family].__doc__:
         lines += ["", rule.doc.strip()]
-    lines += ["", doc]
-    return "\n".join(lines)
+    if section:
+        lines += ["", section]
+    return plain_text("\n".join(lines))
 
 
-__all__ = ["Context", "Family", "Rule", "FAMILIES", "RULES", "rule_id", "explain"]
+def plain_text(rst: str) -> str:
+    """The docstrings' RST literals (double backticks) as plain text, for terminals and dashboards."""
+    import re
+
+    return re.sub(r"``(.+?)``", r"\1", rst)
+
+
+__all__ = ["Context", "Family", "Rule", "FAMILIES", "RULES", "rule_id", "rule_section", "explain", "plain_text"]

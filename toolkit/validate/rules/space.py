@@ -2,7 +2,8 @@
 
 P001 space-too-large — a clip needs more than ``settings.max_space_m`` (warning): is it metres?
 P002 space-below-displacement — a direct transition moves farther than the space it claims.
-    Fails:  ``displacement: [1.2, 0], space: 0.8``   Passes: ``space: 1.3``
+    Fails:  ``displacement: [1.2, 0.0], space: 0.8``
+    Passes: ``displacement: [1.2, 0.0], space: 1.3``
 P003 implausible-acceleration — a start or stop reaches or leaves its transfer's speed within its
     space harder than ``settings.max_accel_mps2`` (v^2 / 2s), a sign the space is too small.
 P004 cycle-mismatch — a loop clip is not a whole number of foot cycles long, or a traversal's
@@ -68,7 +69,8 @@ def check(ctx: Context) -> Iterator[Finding]:
             path = (*transfer.path, "loop", i)
             if transfer.kind == "gait":
                 cycles = info.duration / transfer.cycle.length
-                if round(cycles) < 1 or abs(cycles - round(cycles)) > 0.02 * max(1, round(cycles)):
+                if not math.isfinite(cycles) or round(cycles) < 1 or \
+                        abs(cycles - round(cycles)) > 0.02 * max(1, round(cycles)):
                     yield ctx.finding(CYCLE, f"loop '{name}' lasts {info.duration:g} s = "
                                       f"{cycles:.2f} cycles of {transfer.cycle.length:g} s; a loop "
                                       "must hold a whole number of cycles", path, clip=name)
