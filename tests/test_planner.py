@@ -254,7 +254,8 @@ def test_the_planner_reads_tables_only(tmp_path):
     out = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True, text=True, check=True)
     loaded = set(out.stdout.split())
     assert "toolkit.planning.batch" in loaded and "toolkit.compile.tables" in loaded
-    allowed = {"toolkit", "toolkit.kinds", "toolkit.errors", "toolkit.compile", "toolkit.io"}  # io: the one reader
+    allowed = {"toolkit", "toolkit.kinds", "toolkit.errors", "toolkit.compile", "toolkit.io",  # io: the one reader
+               "toolkit.plausible"}  # V001's ranges, which the tables check applies on load
     extra = {m for m in loaded if m not in allowed and not m.startswith(("toolkit.planning", "toolkit.compile."))}
     assert extra == set()
     assert not {m for m in loaded if m.startswith(("toolkit.compile.compiler", "toolkit.validate", "toolkit.animset"))}
