@@ -1,7 +1,8 @@
 # yaml-language-server: $schema=../schemas/animset.schema.json
 #
 # A walk-only civilian: one stance, one gait, starts in four directions, stops on either foot,
-# turns while walking, turns in place and single steps. No running, no crouching.
+# turns while walking (20, 45, 90, 135 and 180 degrees), turns in place, single, short and double
+# steps. No running, no crouching.
 format: 1
 name: civilian
 description: Walk-only townsperson.
@@ -14,6 +15,10 @@ stances:
       - {clip: civ_start_walk_f,    transfer: walk, direction: 0,   space: 0.8, exit_foot: left}
       - {clip: civ_start_walk_l90,  transfer: walk, direction: 90,  space: 1.0, exit_foot: right}
       - {clip: civ_start_walk_r90,  transfer: walk, direction: -90, space: 1.0, exit_foot: left}
+      - {clip: civ_start_walk_fl45, transfer: walk, direction: 45,  space: 0.9, exit_foot: right}
+      - {clip: civ_start_walk_fr45, transfer: walk, direction: -45, space: 0.9, exit_foot: left}
+      - {clip: civ_start_walk_bl135, transfer: walk, direction: 135,  space: 1.1, exit_foot: right}
+      - {clip: civ_start_walk_br135, transfer: walk, direction: -135, space: 1.1, exit_foot: left}
       - {clip: civ_start_walk_b180, transfer: walk, direction: 180, space: 1.2, exit_foot: left}
     failsafe:
       turn: [civ_turn_l90, civ_turn_r90, civ_turn_180, civ_turn_l45, civ_turn_r45]
@@ -32,9 +37,17 @@ transfers:
       - {clip: civ_walk_turn_l90, to: {transfer: walk}, turn: 90,  space: 1.1, entry_foot: left}
       - {clip: civ_walk_turn_r90, to: {transfer: walk}, turn: -90, space: 1.1, entry_foot: right}
       - {clip: civ_walk_turn_180, to: {transfer: walk}, turn: 180, space: 1.0, entry_foot: left}
+      - {clip: civ_walk_turn_l20, to: {transfer: walk}, turn: 20,  space: 1.2, entry_foot: left}
+      - {clip: civ_walk_turn_r20, to: {transfer: walk}, turn: -20, space: 1.2, entry_foot: right}
+      - {clip: civ_walk_turn_l45, to: {transfer: walk}, turn: 45,  space: 1.1, entry_foot: left}
+      - {clip: civ_walk_turn_r45, to: {transfer: walk}, turn: -45, space: 1.1, entry_foot: right}
+      - {clip: civ_walk_turn_l135, to: {transfer: walk}, turn: 135,  space: 1.0, entry_foot: left}
+      - {clip: civ_walk_turn_r135, to: {transfer: walk}, turn: -135, space: 1.0, entry_foot: right}
 
 direct:
   - {clip: civ_step_f,    from: {stance: stand}, to: {stance: stand}, displacement: [0.55, 0.0], space: 0.65}
+  - {clip: civ_step_short_f, from: {stance: stand}, to: {stance: stand}, displacement: [0.25, 0.0], space: 0.35}
+  - {clip: civ_two_steps_f,  from: {stance: stand}, to: {stance: stand}, displacement: [1.1, 0.0],  space: 1.2}
   - {clip: civ_turn_l45,  from: {stance: stand}, to: {stance: stand}, turn: 45,  space: 0.5}
   - {clip: civ_turn_r45,  from: {stance: stand}, to: {stance: stand}, turn: -45, space: 0.5}
   - {clip: civ_turn_l90,  from: {stance: stand}, to: {stance: stand}, turn: 90,  space: 0.5}
@@ -48,13 +61,25 @@ clips:
   civ_start_walk_l90:   {duration: 1.0}
   civ_start_walk_r90:   {duration: 1.0}
   civ_start_walk_b180:  {duration: 1.2}
+  civ_start_walk_fl45:  {duration: 0.9}
+  civ_start_walk_fr45:  {duration: 0.9}
+  civ_start_walk_bl135: {duration: 1.1}
+  civ_start_walk_br135: {duration: 1.1}
   civ_walk_loop:        {duration: 2.3, loop: true}
   civ_walk_stop_l:      {duration: 0.9}
   civ_walk_stop_r:      {duration: 0.9}
   civ_walk_turn_l90:    {duration: 1.1}
   civ_walk_turn_r90:    {duration: 1.1}
   civ_walk_turn_180:    {duration: 1.3}
+  civ_walk_turn_l20:    {duration: 0.95}
+  civ_walk_turn_r20:    {duration: 0.95}
+  civ_walk_turn_l45:    {duration: 0.95}
+  civ_walk_turn_r45:    {duration: 0.95}
+  civ_walk_turn_l135:   {duration: 1.2}
+  civ_walk_turn_r135:   {duration: 1.2}
   civ_step_f:           {duration: 0.7}
+  civ_step_short_f:     {duration: 0.5}
+  civ_two_steps_f:      {duration: 1.1}
   civ_turn_l45:         {duration: 0.6}
   civ_turn_r45:         {duration: 0.6}
   civ_turn_l90:         {duration: 0.8}

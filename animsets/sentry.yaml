@@ -1,7 +1,8 @@
 # yaml-language-server: $schema=../schemas/animset.schema.json
 #
 # A sentry robot on a short leash: it stands, runs and stops, with the fewest clips that still
-# prove sound. Starts in four directions, stops on either foot, 90 and 180 degree running turns.
+# prove sound. Starts in four directions, stops on either foot (a full and a quick, hard stop), 45,
+# 90, 135 and 180 degree running turns, and for short moves a short step, a double step and a dash.
 format: 1
 name: sentry
 description: Bipedal sentry robot; runs only, no walk, no crouch.
@@ -34,12 +35,21 @@ transfers:
     posttransfer:
       - {clip: sentry_stop_l,     to: {stance: stand}, space: 2.8, entry_foot: left}
       - {clip: sentry_stop_r,     to: {stance: stand}, space: 2.8, entry_foot: right}
+      - {clip: sentry_stop_quick_l, to: {stance: stand}, space: 1.3, entry_foot: left}
+      - {clip: sentry_stop_quick_r, to: {stance: stand}, space: 1.3, entry_foot: right}
+      - {clip: sentry_turn_run_l45, to: {transfer: run}, turn: 45,  space: 2.4, entry_foot: right}
+      - {clip: sentry_turn_run_r45, to: {transfer: run}, turn: -45, space: 2.4, entry_foot: left}
+      - {clip: sentry_turn_run_l135, to: {transfer: run}, turn: 135,  space: 3.2, entry_foot: right}
+      - {clip: sentry_turn_run_r135, to: {transfer: run}, turn: -135, space: 3.2, entry_foot: left}
       - {clip: sentry_turn_run_l90, to: {transfer: run}, turn: 90,  space: 3.0, entry_foot: right}
       - {clip: sentry_turn_run_r90, to: {transfer: run}, turn: -90, space: 3.0, entry_foot: left}
       - {clip: sentry_turn_run_180, to: {transfer: run}, turn: 180, space: 3.5, entry_foot: left}
 
 direct:
   - {clip: sentry_step_f,   from: {stance: stand}, to: {stance: stand}, displacement: [0.7, 0.0], space: 0.8}
+  - {clip: sentry_step_short_f, from: {stance: stand}, to: {stance: stand}, displacement: [0.25, 0.0], space: 0.35}
+  - {clip: sentry_two_steps_f,  from: {stance: stand}, to: {stance: stand}, displacement: [1.4, 0.0],  space: 1.5}
+  - {clip: sentry_dash_f,       from: {stance: stand}, to: {stance: stand}, displacement: [2.6, 0.0],  space: 2.8}
   - {clip: sentry_turn_l90, from: {stance: stand}, to: {stance: stand}, turn: 90,  space: 0.6}
   - {clip: sentry_turn_r90, from: {stance: stand}, to: {stance: stand}, turn: -90, space: 0.6}
 
@@ -52,9 +62,18 @@ clips:
   sentry_run_loop:     {duration: 1.2, loop: true}
   sentry_stop_l:       {duration: 1.2}
   sentry_stop_r:       {duration: 1.2}
+  sentry_stop_quick_l: {duration: 0.8}
+  sentry_stop_quick_r: {duration: 0.8}
+  sentry_turn_run_l45: {duration: 0.7}
+  sentry_turn_run_r45: {duration: 0.7}
+  sentry_turn_run_l135: {duration: 1.05}
+  sentry_turn_run_r135: {duration: 1.05}
   sentry_turn_run_l90: {duration: 0.9}
   sentry_turn_run_r90: {duration: 0.9}
   sentry_turn_run_180: {duration: 1.2}
   sentry_step_f:       {duration: 0.7}
+  sentry_step_short_f: {duration: 0.5}
+  sentry_two_steps_f:  {duration: 1.1}
+  sentry_dash_f:       {duration: 1.3}
   sentry_turn_l90:     {duration: 0.7}
   sentry_turn_r90:     {duration: 0.7}

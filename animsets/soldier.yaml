@@ -77,6 +77,11 @@ transfers:
     posttransfer:
       - {clip: run_stop_l,      to: {stance: stand}, space: 2.4, entry_foot: left}
       - {clip: run_stop_r,      to: {stance: stand}, space: 2.4, entry_foot: right}
+      # Quick stops (a harder deceleration, planted feet): short runs end sooner.
+      - {clip: run_stop_quick_l, to: {stance: stand}, space: 1.4, entry_foot: left}
+      - {clip: run_stop_quick_r, to: {stance: stand}, space: 1.4, entry_foot: right}
+      - {clip: run_turn_l20,    to: {transfer: run}, turn: 20,   space: 1.9, entry_foot: right}
+      - {clip: run_turn_r20,    to: {transfer: run}, turn: -20,  space: 1.9, entry_foot: left}
       - {clip: run_turn_l45,    to: {transfer: run}, turn: 45,   space: 2.0, entry_foot: right}
       - {clip: run_turn_r45,    to: {transfer: run}, turn: -45,  space: 2.0, entry_foot: left}
       - {clip: run_turn_l90,    to: {transfer: run}, turn: 90,   space: 2.6, entry_foot: right}
@@ -128,6 +133,7 @@ direct:
   - {clip: stand_step_l,  from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 0.5],  space: 0.6}
   - {clip: stand_step_r,  from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -0.5], space: 0.6}
   - {clip: stand_two_steps_f, from: {stance: stand}, to: {stance: stand}, displacement: [1.2, 0.0], space: 1.3}
+  - {clip: stand_three_steps_f, from: {stance: stand}, to: {stance: stand}, displacement: [1.8, 0.0], space: 1.9}
   # Turns in place.
   - {clip: stand_turn_l45, from: {stance: stand}, to: {stance: stand}, turn: 45,  space: 0.5}
   - {clip: stand_turn_r45, from: {stance: stand}, to: {stance: stand}, turn: -45, space: 0.5}
@@ -178,6 +184,10 @@ clips:
   run_loop:               {duration: 0.7, loop: true}
   run_stop_l:             {duration: 1.1}
   run_stop_r:             {duration: 1.1}
+  run_stop_quick_l:       {duration: 0.8}
+  run_stop_quick_r:       {duration: 0.8}
+  run_turn_l20:           {duration: 0.55}
+  run_turn_r20:           {duration: 0.55}
   run_turn_l45:           {duration: 0.6}
   run_turn_r45:           {duration: 0.6}
   run_turn_l90:           {duration: 0.8}
@@ -202,6 +212,7 @@ clips:
   stand_step_l:           {duration: 0.7}
   stand_step_r:           {duration: 0.7}
   stand_two_steps_f:      {duration: 1.2}
+  stand_three_steps_f:    {duration: 1.6}
   stand_turn_l45:         {duration: 0.6}
   stand_turn_r45:         {duration: 0.6}
   stand_turn_l90:         {duration: 0.8}
