@@ -48,6 +48,10 @@ direct:
   - {clip: civ_step_f,    from: {stance: stand}, to: {stance: stand}, displacement: [0.55, 0.0], space: 0.65}
   - {clip: civ_step_short_f, from: {stance: stand}, to: {stance: stand}, displacement: [0.25, 0.0], space: 0.35}
   - {clip: civ_two_steps_f,  from: {stance: stand}, to: {stance: stand}, displacement: [1.1, 0.0],  space: 1.2}
+  - {clip: civ_step_l,     from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 0.45],  space: 0.55}
+  - {clip: civ_step_r,     from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -0.45], space: 0.55}
+  - {clip: civ_step_fl45,  from: {stance: stand}, to: {stance: stand}, displacement: [0.4, 0.4],   space: 0.65}
+  - {clip: civ_step_fr45,  from: {stance: stand}, to: {stance: stand}, displacement: [0.4, -0.4],  space: 0.65}
   - {clip: civ_turn_l45,  from: {stance: stand}, to: {stance: stand}, turn: 45,  space: 0.5}
   - {clip: civ_turn_r45,  from: {stance: stand}, to: {stance: stand}, turn: -45, space: 0.5}
   - {clip: civ_turn_l90,  from: {stance: stand}, to: {stance: stand}, turn: 90,  space: 0.5}
@@ -80,6 +84,10 @@ clips:
   civ_step_f:           {duration: 0.7}
   civ_step_short_f:     {duration: 0.5}
   civ_two_steps_f:      {duration: 1.1}
+  civ_step_l:           {duration: 0.7}
+  civ_step_r:           {duration: 0.7}
+  civ_step_fl45:        {duration: 0.7}
+  civ_step_fr45:        {duration: 0.7}
   civ_turn_l45:         {duration: 0.6}
   civ_turn_r45:         {duration: 0.6}
   civ_turn_l90:         {duration: 0.8}

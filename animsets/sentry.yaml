@@ -49,6 +49,10 @@ direct:
   - {clip: sentry_step_f,   from: {stance: stand}, to: {stance: stand}, displacement: [0.7, 0.0], space: 0.8}
   - {clip: sentry_step_short_f, from: {stance: stand}, to: {stance: stand}, displacement: [0.25, 0.0], space: 0.35}
   - {clip: sentry_two_steps_f,  from: {stance: stand}, to: {stance: stand}, displacement: [1.4, 0.0],  space: 1.5}
+  - {clip: sentry_step_l,       from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 0.6],  space: 0.7}
+  - {clip: sentry_step_r,       from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -0.6], space: 0.7}
+  - {clip: sentry_step_fl45,    from: {stance: stand}, to: {stance: stand}, displacement: [0.5, 0.5],  space: 0.8}
+  - {clip: sentry_step_fr45,    from: {stance: stand}, to: {stance: stand}, displacement: [0.5, -0.5], space: 0.8}
   - {clip: sentry_dash_f,       from: {stance: stand}, to: {stance: stand}, displacement: [2.6, 0.0],  space: 2.8}
   - {clip: sentry_turn_l90, from: {stance: stand}, to: {stance: stand}, turn: 90,  space: 0.6}
   - {clip: sentry_turn_r90, from: {stance: stand}, to: {stance: stand}, turn: -90, space: 0.6}
@@ -75,5 +79,9 @@ clips:
   sentry_step_short_f: {duration: 0.5}
   sentry_two_steps_f:  {duration: 1.1}
   sentry_dash_f:       {duration: 1.3}
+  sentry_step_l:       {duration: 0.7}
+  sentry_step_r:       {duration: 0.7}
+  sentry_step_fl45:    {duration: 0.7}
+  sentry_step_fr45:    {duration: 0.7}
   sentry_turn_l90:     {duration: 0.7}
   sentry_turn_r90:     {duration: 0.7}

@@ -133,6 +133,8 @@ direct:
   - {clip: stand_step_l,  from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 0.5],  space: 0.6}
   - {clip: stand_step_r,  from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -0.5], space: 0.6}
   - {clip: stand_two_steps_f, from: {stance: stand}, to: {stance: stand}, displacement: [1.2, 0.0], space: 1.3}
+  - {clip: stand_step_fl45, from: {stance: stand}, to: {stance: stand}, displacement: [0.45, 0.45],  space: 0.75}
+  - {clip: stand_step_fr45, from: {stance: stand}, to: {stance: stand}, displacement: [0.45, -0.45], space: 0.75}
   - {clip: stand_three_steps_f, from: {stance: stand}, to: {stance: stand}, displacement: [1.8, 0.0], space: 1.9}
   # Turns in place.
   - {clip: stand_turn_l45, from: {stance: stand}, to: {stance: stand}, turn: 45,  space: 0.5}
@@ -213,6 +215,8 @@ clips:
   stand_step_r:           {duration: 0.7}
   stand_two_steps_f:      {duration: 1.2}
   stand_three_steps_f:    {duration: 1.6}
+  stand_step_fl45:        {duration: 0.7}
+  stand_step_fr45:        {duration: 0.7}
   stand_turn_l45:         {duration: 0.6}
   stand_turn_r45:         {duration: 0.6}
   stand_turn_l90:         {duration: 0.8}
