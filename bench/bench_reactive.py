@@ -138,7 +138,8 @@ def main() -> int:
             s = summarise(rows)
             for side in ("planned", "reactive"):
                 print(f"| {name} | {corpus} | {int(s['n'])} | {side} | {s[side + '.arrival_p95']:.3f} / "
-                      f"{s[side + '.arrival_max']:.3f} | {s[side + '.warp_m_p95']:.2f} / {s[side + '.warp_deg_p95']:.1f} "
+                      f"{s[side + '.arrival_max']:.3f} | {s[side + '.warp_m_p95']:.2f} / "
+                      f"{s[side + '.warp_deg_p95']:.1f} "
                       f"| {int(s[side + '.wrong_foot'])} | {s[side + '.stops_per_corner']:.3f} "
                       f"| {s[side + '.failsafe_per_segment']:.3f} | {s[side + '.duration']:.0f} |")
     print(f"\n{errors} scenario(s) could not be played")

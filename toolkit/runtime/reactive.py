@@ -167,7 +167,6 @@ class ReactiveController:
         state = stance if stance is not None else int(self.t.default_state)
         face = heads[0] if facing is None else float(facing)
         k, s = 0, 0.0
-        dt = self.o.dt
         st = self.t.states
 
         def play_clip(clip: _Clip) -> None:
