@@ -37,8 +37,35 @@ class ReportFormat(str, Enum):
 
 
 def _fail(message: str, code: int = 2) -> NoReturn:
-    typer.echo(f"locomo: {message}", err=True)
+    from toolkit.findings import printable
+
+    typer.echo(f"locomo: {printable(message)}", err=True)
     raise typer.Exit(code)
+
+
+MAX_OPTION_FIGURE = 1e9
+"""Largest figure a numeric option takes (a coordinate, a size, a budget): past it, a typo."""
+
+
+def _figure(value: float | None, positive: bool) -> float | None:
+    """A numeric option checked while the options are parsed: finite, within MAX_OPTION_FIGURE, and
+    above 0 (``positive``) or at least 0; ``typer.BadParameter`` (exit 2, the option named) if not."""
+    import math
+
+    if value is None:
+        return None
+    bound = "positive" if positive else "0 or more"
+    if not math.isfinite(value) or abs(value) > MAX_OPTION_FIGURE or (value <= 0 if positive else value < 0):
+        raise typer.BadParameter(f"{value:g}: must be {bound} and finite, at most {MAX_OPTION_FIGURE:g}")
+    return value
+
+
+def _positive(value: float | None) -> float | None:
+    return _figure(value, positive=True)
+
+
+def _not_negative(value: float | None) -> float | None:
+    return _figure(value, positive=False)
 
 
 def _guarded(ctx: typer.Context, job: Callable[[], T]) -> T:
@@ -102,12 +129,20 @@ def _progress(total: int, what: str = "validating") -> tuple[Callable[[str], Non
 
 def _validate(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path | None,
               output: Path | None) -> int:
-    from toolkit.validate import collect_files, load_config, validate_paths
+    from toolkit.validate import load_config, validate_paths
+    from toolkit.validate.engine import collect
     from toolkit.validate.report import render
 
     cfg = load_config(config) if config else None
-    total = len(collect_files(paths))
+    files, refused = collect(paths)
+    total = len(files)
+    if output is not None:
+        from toolkit.io import check_not_input
+
+        check_not_input(output, files)
     if total == 0:
+        for message in refused:
+            typer.echo(f"locomo: {message}", err=True)
         _fail("no *.yaml or *.yml files found in " + ", ".join(map(str, paths)), 2)
     advance, done = _progress(total)
     try:
@@ -115,12 +150,14 @@ def _validate(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path |
     finally:
         done()
     text = render(report, fmt.value)
+    from toolkit.findings import printable
+
     for message in report.unreadable:
-        typer.echo(f"locomo: {message}", err=True)
+        typer.echo(f"locomo: {printable(message)}", err=True)
     if output is not None:
         from toolkit.io import write_text_atomic
 
-        write_text_atomic(output, text)
+        write_text_atomic(output, text, inputs=files)
     else:
         typer.echo(text, nl=False)
     return report.exit_code(strict)
@@ -211,15 +248,21 @@ class TableFormat(str, Enum):
 
 
 def _print_findings(findings: list[Any], err: bool = True) -> None:
+    from toolkit.findings import printable
+
     for f in findings:
-        typer.echo(f"{f.file}:{f.line}:{f.column}: {f.severity.value} {f.rule} {f.message}", err=err)
+        typer.echo(printable(f"{f.file}:{f.line}:{f.column}: {f.severity.value} {f.rule} {f.message}"), err=err)
 
 
 def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bool) -> int:
     from toolkit.compile.compiler import compile_file, output_format
-    from toolkit.errors import FindingsError
+    from toolkit.errors import FindingsError, UsageError
     from toolkit.io import write_bytes_atomic
 
+    if not check and out is not None and fmt is not None and out.suffix.lower() in (".json", ".npz") \
+            and out.suffix.lower() != f".{fmt.value}":
+        raise UsageError(f"--format {fmt.value} and the output name {out} disagree; name it "
+                         f"{out.with_suffix('.' + fmt.value)}, or leave --format out")
     try:
         compiled = compile_file(animset)
     except FindingsError as exc:
@@ -230,13 +273,13 @@ def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bo
     if check:
         if out is None:
             _fail("--check needs the compiled file: locomo compile --check ANIMSET OUT", 2)
-        try:
-            current = out.read_bytes()
-        except FileNotFoundError:
+        from toolkit.compile.check import MAX_TABLES_BYTES
+        from toolkit.io import read_input
+
+        if not out.exists() and not out.is_symlink():
             typer.echo(f"{out}: missing; compile it with `locomo compile {animset} -o {out}`")
             return 1
-        except OSError as exc:
-            _fail(f"{out}: cannot read: {exc.strerror}", 2)
+        current = read_input(out, "tables file", MAX_TABLES_BYTES)
         kind = "npz" if current[:4] == b"PK\x03\x04" else "json"
         if compiled.tables.to_bytes(fmt.value if fmt else kind) == current:
             typer.echo(f"{out}: up to date with {animset}")
@@ -245,7 +288,7 @@ def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bo
         return 1
     kind = output_format(out, fmt.value if fmt else None)
     target = out or Path(f"{animset.stem}.tables.{kind}")
-    write_bytes_atomic(target, compiled.tables.to_bytes(kind))
+    write_bytes_atomic(target, compiled.tables.to_bytes(kind), inputs=[animset])
     t = compiled.tables
     typer.echo(f"wrote {target}: {len(t.state_names)} states, {len(t.clip_names)} clips, "
                f"min segment {t.derived['min_segment_m']:g} m (sha256 {t.source_sha256[:12]})")
@@ -317,8 +360,9 @@ def _coords(value: str | None) -> list[float] | None:
         numbers = [float(v) for v in value.split(",")]
     except ValueError:
         raise typer.BadParameter(f"'{value}' is not X,Y or X,Y,Z") from None
-    if len(numbers) not in (2, 3) or not all(math.isfinite(v) for v in numbers):
-        raise typer.BadParameter(f"'{value}' is not X,Y or X,Y,Z with finite numbers")
+    if len(numbers) not in (2, 3) or not all(math.isfinite(v) and abs(v) <= MAX_OPTION_FIGURE for v in numbers):
+        raise typer.BadParameter(f"'{value}' is not X,Y or X,Y,Z with finite numbers (at most "
+                                 f"{MAX_OPTION_FIGURE:g} each)")
     return numbers
 
 
@@ -341,53 +385,99 @@ class TextOrJson(str, Enum):
 
 
 class CorridorSearch(str, Enum):
+    shortest = "shortest"
     taut = "taut"
     detour = "detour"
 
 
-_CORRIDOR_OPT = typer.Option(CorridorSearch.taut, "--corridor", help="Polygon search: taut (shortest corridors) "
-                             "or detour (the corridors Detour's findPath picks).")
+_CORRIDOR_OPT = typer.Option(CorridorSearch.shortest, "--corridor", help="Path search: shortest (the Euclidean "
+                             "shortest path, Polyanya), taut (A* over polygons, then the funnel) or detour (the "
+                             "corridors Detour's findPath picks, then the funnel).")
+
+
+_RADIUS_OPT = typer.Option(None, "--radius", help="Clearance kept from walls, in metres, on grid maps and "
+                           "polylines (default: the set's character radius where it has one, else 0; navmeshes "
+                           "from Recast are eroded when baked and take 0).")
+_EXTENTS_OPT = typer.Option(None, "--extents", help="Half-extents X,Y,Z, in the level's axes, of the box an end is "
+                            "looked for in, as Detour's findNearestPoly (default 2,4,2 on navmeshes, Y up; grid "
+                            "maps and polylines: the point must be on the walkable area).")
+
+
+def _nav_settings(level: Any, tables: Any, radius: float | None, extents: str | None) -> tuple[float, Any]:
+    """The clearance radius (metres) and the locate extents a command searches with."""
+    import math
+
+    from toolkit.errors import UsageError
+    from toolkit.navigation import Extents, character_radius
+
+    if radius is not None and not (math.isfinite(radius) and radius >= 0):
+        raise UsageError(f"--radius must be a finite number >= 0, not {radius:g}")
+    if radius is None:
+        radius = (character_radius(tables) or 0.0) if level.kind == "grid" else 0.0
+    box = None
+    if extents is not None:
+        try:
+            x, y, z = (float(v) for v in extents.split(","))
+        except ValueError:
+            raise UsageError(f"--extents must be X,Y,Z (three numbers), not {extents!r}") from None
+        if not all(math.isfinite(v) and v >= 0 for v in (x, y, z)):
+            raise UsageError(f"--extents must be finite numbers >= 0, not {extents!r}")
+        plan = (x, z, y) if level.kind == "navmesh" and level.up == "y" else (x, y, z)
+        box = Extents(plan[0] * level.scale, plan[1] * level.scale, plan[2] * level.scale)
+    return radius, box
 
 
 def _path(level_file: Path, start: list[float] | None, goal: list[float] | None, animset: Path | None,
           fmt: TextOrJson, plot: Path | None, up: str, cell_size: float, min_segment: float | None,
-          corridor: CorridorSearch = CorridorSearch.taut) -> int:
+          corridor: CorridorSearch = CorridorSearch.shortest, radius: float | None = None,
+          extents: str | None = None, queries: Path | None = None) -> int:
     import json
 
-    from toolkit.errors import UsageError
+    from toolkit.errors import NavigationError, UsageError
     from toolkit.navigation import ProcessOptions, load_level, load_polyline, path_from_polyline, path_on_level
 
     tables = _tables_for(animset)
     overrides = {"min_segment": min_segment} if min_segment is not None else {}
     options = ProcessOptions.from_tables(tables, **overrides)
+    if queries is not None:
+        if level_file.suffix.lower() == ".json" or start is not None or goal is not None:
+            raise UsageError("--queries takes the ends from its file: give a .obj or .map level and no --from/--to")
+        level = load_level(level_file, up=up, cell_size=cell_size)
+        rad, box = _nav_settings(level, tables, radius, extents)
+        results = []
+        for a, b in _read_queries(queries):
+            try:
+                one = path_on_level(level, a, b, options, corridor=corridor.value, radius=rad, extents=box)
+                results.append(_path_doc(one, options))
+            except NavigationError as exc:
+                results.append({"error": str(exc)})
+        typer.echo('{"results": [\n' + ",\n".join(json.dumps(r) for r in results) + "\n]}")
+        return 1 if any("error" in r for r in results) else 0
     if level_file.suffix.lower() == ".json":
-        result = path_from_polyline(load_polyline(level_file), options)
+        poly = load_polyline(level_file)
+        rad = radius if radius is not None else 0.0
+        result = path_from_polyline(poly, options, radius=_nav_settings(poly.level, tables, rad, None)[0])
     else:
         if start is None or goal is None:
             raise UsageError("give --from X,Y[,Z] and --to X,Y[,Z] (a polyline .json needs neither)")
         level = load_level(level_file, up=up, cell_size=cell_size)
-        result = path_on_level(level, start, goal, options, corridor=corridor.value)
+        rad, box = _nav_settings(level, tables, radius, extents)
+        result = path_on_level(level, start, goal, options, corridor=corridor.value, radius=rad, extents=box)
     level, path = result.level, result.path
     for warning in level.warnings:
         typer.echo(f"warning: {warning}", err=True)
-
-    def coords(point: Any, height: float | None) -> list[float]:
-        return [round(v, 6) for v in level.to_level(point, height if level.kind == "navmesh" else None)]
-
-    points = [coords(p, h) for p, h in zip(path.points, path.heights, strict=True)]
-    raw = [coords(p, h) for p, h in zip(result.raw.points, result.raw.heights or [0.0] * len(result.raw.points),
-                                        strict=True)]
-    length = round(path.length / level.scale, 6)
+    doc = _path_doc(result, options)
     if fmt is TextOrJson.json:
-        doc = {"points": points, "corridor": path.corridor, "length": length,
-               "flags": [sorted(f) for f in path.flags], "raw_points": raw,
-               "min_segment_m": options.min_segment, "notes": path.notes}
         typer.echo("{\n" + ",\n".join(f" {json.dumps(k)}: {json.dumps(v)}" for k, v in doc.items()) + "\n}")
     else:
-        typer.echo(f"path on {level_file.name} ({level.kind}, {len(level.polys)} polygons): {len(points)} points, "
-                   f"{length:g} long, corridor of {len(path.corridor)} polygons; minimum segment "
-                   f"{options.min_segment:g} m")
-        for i, (p, f) in enumerate(zip(points, path.flags, strict=True)):
+        unit = "cells" if level.kind == "grid" else "m"
+        metres = f" ({path.length:g} m)" if level.kind == "grid" and level.scale != 1.0 else ""
+        count = len(path.corridor)
+        typer.echo(f"path on {level_file.name} ({level.kind}, {_plural(len(level.polys), 'polygon')}): "
+                   f"{_plural(len(doc['points']), 'point')}, {doc['length']:g} {unit} long{metres}, corridor of "
+                   f"{_plural(count, 'polygon')}; minimum segment {options.min_segment:g} m"
+                   + (f"; clearance {doc['radius_m']:g} m" if doc["radius_m"] else ""))
+        for i, (p, f) in enumerate(zip(doc["points"], path.flags, strict=True)):
             tags = f"  [{', '.join(sorted(f))}]" if f else ""
             typer.echo(f"  {i:>3}  " + "  ".join(f"{v:>10.3f}" for v in p) + tags)
         for note in path.notes:
@@ -399,6 +489,57 @@ def _path(level_file: Path, start: list[float] | None, goal: list[float] | None,
                   f"{level_file.name}: path {path.length:.2f} m")
         typer.echo(f"wrote {plot}", err=True)
     return 0
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n:,} {word}" + ("" if n == 1 else "s")
+
+
+def _path_doc(result: Any, options: Any) -> dict[str, Any]:
+    """One path answer, as ``path -f json`` prints it."""
+    level, path = result.level, result.path
+
+    def coords(point: Any, height: float | None) -> list[float]:
+        return [round(v, 6) for v in level.to_level(point, height if level.kind == "navmesh" else None)]
+
+    raw_heights = result.raw.heights or [0.0] * len(result.raw.points)
+    return {"points": [coords(p, h) for p, h in zip(path.points, path.heights, strict=True)],
+            "corridor": path.corridor, "length": round(path.length / level.scale, 6),
+            "flags": [sorted(f) for f in path.flags],
+            "raw_points": [coords(p, h) for p, h in zip(result.raw.points, raw_heights, strict=True)],
+            "min_segment_m": options.min_segment, "radius_m": result.radius, "notes": path.notes}
+
+
+def _read_queries(path: Path) -> list[tuple[list[float], list[float]]]:
+    """The queries of a ``--queries`` file: a JSON list of {"from": [x, y(, z)], "to": [...]}."""
+    import json
+    import math
+
+    from toolkit.errors import InputError
+    from toolkit.io import read_input
+
+    data = read_input(path, "queries file", 64 * 1024 * 1024)
+    try:
+        doc = json.loads(data.decode("utf-8-sig"))
+    except UnicodeDecodeError:
+        raise InputError(f"{path}: not UTF-8 text") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{path}:{exc.lineno}:{exc.colno}: invalid JSON: {exc.msg}") from None
+    except RecursionError:
+        raise InputError(f"{path}: JSON nested too deeply") from None
+    if not isinstance(doc, list):
+        raise InputError(f"{path}: a queries file is a JSON list of {{\"from\": [x, y], \"to\": [x, y]}}")
+    out = []
+    for i, item in enumerate(doc):
+        ends = []
+        for key in ("from", "to"):
+            value = item.get(key) if isinstance(item, dict) else None
+            if not (isinstance(value, list) and len(value) in (2, 3) and all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)):
+                raise InputError(f"{path}: query {i}: {key!r} must be [x, y] or [x, y, z] with finite numbers")
+            ends.append([float(v) for v in value])
+        out.append((ends[0], ends[1]))
+    return out
 
 
 @app.command()
@@ -413,20 +554,27 @@ def path(
     fmt: TextOrJson = typer.Option(TextOrJson.text, "--format", "-f", help="Output format."),
     plot: Path | None = typer.Option(None, "--plot", help="Write a picture of the level and path (svg/png/pdf)."),
     up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
-    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
-    min_segment: float | None = typer.Option(None, "--min-segment", help="Override the minimum segment (m)."),
+    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.", callback=_positive),
+    min_segment: float | None = typer.Option(None, "--min-segment", help="Override the minimum segment (m).",
+                                             callback=_not_negative),
     corridor: CorridorSearch = _CORRIDOR_OPT,
+    radius: float | None = _RADIUS_OPT,
+    extents: str | None = _EXTENTS_OPT,
+    queries: Path | None = typer.Option(None, "--queries", help="Answer many queries in one run: a JSON list of "
+                                        "{\"from\": [x, y(, z)], \"to\": [...]}; prints {\"results\": [...]}, "
+                                        "each a path answer (as -f json) or {\"error\": ...}, in order."),
 ) -> None:
     """Find the path on a level and shape it for animations (points and corridor)."""
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _path(level, start_xy, goal_xy, animset, fmt, plot, up, cell_size, min_segment,
-                                       corridor))
+                                       corridor, radius, extents, queries))
     raise typer.Exit(code)
 
 
 def _resolve(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
              path_file: Path | None, up: str, cell_size: float,
-             corridor: CorridorSearch = CorridorSearch.taut) -> tuple[Any, Any, str]:
+             corridor: CorridorSearch = CorridorSearch.shortest, radius: float | None = None,
+             extents: str | None = None) -> tuple[Any, Any, str]:
     """Tables, the processed path on its level, and a name for it (shared by plan and simulate)."""
     from toolkit.errors import UsageError
     from toolkit.navigation import ProcessOptions, load_level, load_polyline, path_from_polyline, path_on_level
@@ -437,7 +585,9 @@ def _resolve(animset: Path | None, level_file: Path | None, start: list[float] |
     if path_file is not None:
         if level_file is not None:
             raise UsageError("give either --path or --level, not both")
-        return tables, path_from_polyline(load_polyline(path_file), options), path_file.name
+        poly = load_polyline(path_file)
+        rad = _nav_settings(poly.level, tables, radius if radius is not None else 0.0, None)[0]
+        return tables, path_from_polyline(poly, options, radius=rad), path_file.name
     if level_file is None:
         level_file = bundled_level(DEFAULT_LEVEL)
         start = start or DEFAULT_FROM
@@ -445,7 +595,9 @@ def _resolve(animset: Path | None, level_file: Path | None, start: list[float] |
     if start is None or goal is None:
         raise UsageError("give --from X,Y[,Z] and --to X,Y[,Z] with --level")
     level = load_level(level_file, up=up, cell_size=cell_size)
-    return tables, path_on_level(level, start, goal, options, corridor=corridor.value), level_file.name
+    rad, box = _nav_settings(level, tables, radius, extents)
+    return tables, path_on_level(level, start, goal, options, corridor=corridor.value, radius=rad,
+                                 extents=box), level_file.name
 
 
 def _html_target(html: Path | None) -> None:
@@ -463,12 +615,14 @@ def _html_page(out: Path, doc: dict[str, Any]) -> None:
 
 def _plan(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
           path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
-          cell_size: float, corridor: CorridorSearch = CorridorSearch.taut, html: Path | None = None) -> int:
+          cell_size: float, corridor: CorridorSearch = CorridorSearch.shortest, html: Path | None = None,
+          radius: float | None = None, extents: str | None = None) -> int:
     import json
 
     from toolkit.planning import plan_path
 
-    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor)
+    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
+                                     extents)
     level, path = result.level, result.path
     plan = plan_path(tables, path.points, path.flags, start_state=start_state)
 
@@ -525,7 +679,7 @@ _PATH_OPT = typer.Option(None, "--path", help="A polyline .json to follow instea
 _START_STATE_OPT = typer.Option(None, "--start-state", help="The stance the character starts in (default: the "
                                 "set's default stance).")
 _UP_OPT = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z.")
-_CELL_OPT = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.")
+_CELL_OPT = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.", callback=_positive)
 _HTML_OPT = typer.Option(None, "--html", help="Write a self-contained page (OUT.html) with the level, paths and a "
                          "scrubbable timeline of clips, feet, speed, corrections and events.")
 
@@ -544,13 +698,15 @@ def plan(
     up: str = _UP_OPT,
     cell_size: float = _CELL_OPT,
     corridor: CorridorSearch = _CORRIDOR_OPT,
+    radius: float | None = _RADIUS_OPT,
+    extents: str | None = _EXTENTS_OPT,
     html: Path | None = _HTML_OPT,
 ) -> None:
     """Plan the action stack that follows a path and stops exactly at the goal."""
     _html_target(html)
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _plan(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot, up,
-                                       cell_size, corridor, html))
+                                       cell_size, corridor, html, radius, extents))
     raise typer.Exit(code)
 
 
@@ -697,7 +853,8 @@ def _obstacle(value: str) -> tuple[float, float, float]:
 def _simulate(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
               path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
               cell_size: float, dt: float, obstacles: list[tuple[float, float, float]], trace: Path | None,
-              corridor: CorridorSearch = CorridorSearch.taut, html: Path | None = None) -> int:
+              corridor: CorridorSearch = CorridorSearch.shortest, html: Path | None = None,
+              radius: float | None = None, extents: str | None = None) -> int:
     import json
 
     from toolkit.errors import UsageError
@@ -707,7 +864,8 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
 
     if not (0 < dt <= 0.5):
         raise UsageError(f"--dt must be in (0, 0.5] seconds, not {dt}")
-    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor)
+    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
+                                     extents)
     level, path = result.level, result.path
     plan = plan_path(tables, path.points, path.flags, start_state=start_state)
     scale = level.scale
@@ -728,7 +886,7 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
             writer.writerow([f"{f.t:.4f}", f.clip, f.kind, f"{f.x / scale:.4f}", f"{f.y / scale:.4f}",
                              f"{f.heading:.3f}", f"{f.speed_scale:.4f}", f"{f.playback_rate:.4f}", int(f.left),
                              int(f.right)])
-        write_text_atomic(trace, buffer.getvalue())
+        write_text_atomic(trace, buffer.getvalue(), inputs=[p for p in (animset, level_file, path_file) if p])
     if fmt is TextOrJson.json:
         doc = {"metrics": sim.metrics, "actions": [a.as_dict() for a in sim.actions], "events": sim.events}
         typer.echo(json.dumps(doc, indent=1))
@@ -773,6 +931,8 @@ def simulate(
     trace: Path | None = typer.Option(None, "--trace", help="Per-frame CSV: clip, time, position, heading, speed "
                                       "scale, playback rate, foot contacts."),
     corridor: CorridorSearch = _CORRIDOR_OPT,
+    radius: float | None = _RADIUS_OPT,
+    extents: str | None = _EXTENTS_OPT,
     html: Path | None = _HTML_OPT,
 ) -> None:
     """Play the plan frame by frame and report how close the character came to where it was asked to go."""
@@ -780,7 +940,8 @@ def simulate(
     start_xy, goal_xy = _coords(start), _coords(goal)
     obstacles = [_obstacle(o) for o in (obstacle or [])]
     code = _guarded(ctx, lambda: _simulate(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot,
-                                           up, cell_size, dt, obstacles, trace, corridor, html))
+                                           up, cell_size, dt, obstacles, trace, corridor, html, radius,
+                                           extents))
     raise typer.Exit(code)
 
 
@@ -843,14 +1004,16 @@ def crowd(
     level: Path = typer.Option(..., "--level", help="A navmesh .obj or a Moving AI .map."),
     agents: int = typer.Option(50, "--agents", help="How many characters."),
     frames: int = typer.Option(600, "--frames", help="How many frames to run (60 per second)."),
-    budget_ms: float | None = typer.Option(None, "--budget-ms", help="Planning budget per frame, in milliseconds."),
-    budget_units: float | None = typer.Option(None, "--budget-units", help="Planning budget per frame in work "
+    budget_ms: float | None = typer.Option(None, "--budget-ms", help="Planning budget per frame, in milliseconds.",
+                                           callback=_positive),
+    budget_units: float | None = typer.Option(None, "--budget-units", callback=_positive, help="Planning budget "
+                                              "per frame in work "
                                               "units (deterministic; a path is 3, a segment's stack 1)."),
     seed: int = typer.Option(0, "--seed", help="Random seed for positions, goals and re-targeting."),
     fmt: TextOrJson = typer.Option(TextOrJson.text, "--format", "-f", help="Output format."),
     plot: Path | None = typer.Option(None, "--plot", help="Tracks of every agent (svg/png/pdf)."),
     up: str = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z."),
-    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell."),
+    cell_size: float = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.", callback=_positive),
     html: Path | None = _HTML_OPT,
     stacks: str = typer.Option("batch", "--stacks", help="How a frame's stack requests are planned: batch (the "
                                "batch driver), sequential (one at a time) or adaptive (whichever is cheaper)."),
@@ -968,8 +1131,22 @@ def evaluate_cmd(
 
 
 def main() -> Any:
-    """Console entry point."""
-    return app()
+    """Console entry point. Standard output that cannot be written (full, closed, a device error) is
+    exit 2 with a message, in every command, --help and --version included; never a traceback."""
+    from toolkit.errors import LocomoError
+    from toolkit.io import guard_stdout
+
+    guard_stdout()
+    try:
+        try:
+            return app()
+        finally:
+            sys.stdout.flush()
+    except LocomoError as exc:
+        typer.echo(f"locomo: {exc}", err=True)
+        sys.exit(exc.exit_code)
+    except BrokenPipeError:
+        sys.exit(141)
 
 
 if __name__ == "__main__":

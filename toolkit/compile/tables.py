@@ -13,7 +13,6 @@ import io
 import json
 import zipfile
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -161,9 +160,20 @@ class Tables:
         doc["candidates"] = self.candidates.to_json()
         doc["then"] = self.then.to_json()
         doc["failsafe"] = {"turn": self.failsafe_turn.to_json(), "step": self.failsafe_step.to_json()}
-        doc["routes"] = {m: {"next_clip": self.route_next[m].tolist(),
-                             "cost": _jsonable(self.route_cost[m])} for m in ROUTE_METRICS}
-        return (json.dumps(doc, indent=1, sort_keys=True, ensure_ascii=False, allow_nan=False) + "\n").encode()
+        # The n x n route matrices are written by _json_matrix (the same bytes json.dumps writes, in a
+        # fraction of the time and memory: 2,000 states are 16 million numbers): placeholders first.
+        matrices = [a for m in ROUTE_METRICS for a in (self.route_next[m], self.route_cost[m])]
+        doc["routes"] = {m: {"next_clip": f"@@matrix{2 * i}@@", "cost": f"@@matrix{2 * i + 1}@@"}
+                         for i, m in enumerate(ROUTE_METRICS)}
+        text = json.dumps(doc, indent=1, sort_keys=True, ensure_ascii=False, allow_nan=False) + "\n"
+        parts = []
+        pieces = text.split('"@@matrix')  # in the order sort_keys wrote them
+        parts.append(pieces[0])
+        for piece in pieces[1:]:
+            number, rest = piece.split('@@"', 1)
+            parts.append(_json_matrix(matrices[int(number)], _indent_of(parts[-1])))
+            parts.append(rest)
+        return "".join(parts).encode()
 
     def to_npz_bytes(self) -> bytes:
         arrays: dict[str, np.ndarray] = {
@@ -195,6 +205,34 @@ class Tables:
         return self.to_npz_bytes() if fmt == "npz" else self.to_json_bytes()
 
 
+def _indent_of(head: str) -> int:
+    """The indentation of the last line of ``head`` (where a placeholder's key is written)."""
+    line = head.rsplit("\n", 1)[-1]
+    return len(line) - len(line.lstrip(" "))
+
+
+def _json_matrix(array: np.ndarray, depth: int) -> str:
+    """A 2-D array as ``json.dumps(array.tolist(), indent=1)`` would write it at indentation
+    ``depth`` (infinities as null, as ``_jsonable``); NaN is refused, as ``allow_nan=False`` does."""
+    if array.ndim != 2 or array.shape[0] == 0:
+        return json.dumps(_jsonable(array), indent=1).replace("\n", "\n" + " " * depth)
+    floats = array.dtype.kind == "f"
+    if floats and np.isnan(array).any():
+        raise ValueError("Out of range float values are not JSON compliant")
+    number_sep = ",\n" + " " * (depth + 2)
+    rows = []
+    for row in array.tolist():
+        if not row:
+            rows.append("[]")
+            continue
+        body = number_sep.join(map(repr if floats else str, row))
+        if floats:
+            body = body.replace("-inf", "null").replace("inf", "null")
+        rows.append("[\n" + " " * (depth + 2) + body + "\n" + " " * (depth + 1) + "]")
+    inner = "\n" + " " * (depth + 1)
+    return "[" + inner + ("," + inner).join(rows) + "\n" + " " * depth + "]"
+
+
 def _jsonable(array: np.ndarray) -> Any:
     """Arrays as JSON lists; infinities (no route) as null."""
     values = array.tolist()
@@ -222,6 +260,8 @@ def _none_to_inf(value: Any) -> Any:
 
 
 def _check_header(header: dict[str, Any], where: str) -> None:
+    if not isinstance(header, dict):
+        raise InputError(f"{where}: not a locomo tables file")
     if header.get("format") != FORMAT:
         raise InputError(f"{where}: not a locomo tables file (format is {header.get('format')!r})")
     version = header.get("format_version")
@@ -230,32 +270,51 @@ def _check_header(header: dict[str, Any], where: str) -> None:
                          f"{FORMAT_VERSION}; recompile with `locomo compile`")
 
 
+def _cast(values: Any, dtype: str) -> np.ndarray:
+    """A column as ``dtype``, or ValueError when its values are not of that kind or do not fit it
+    (a cast would wrap 2**40 to 0 and read 1.5 as 1)."""
+    array = np.asarray(values)
+    target = np.dtype(dtype)
+    if array.size and array.dtype.kind not in ("iu" if target.kind == "i" else "iuf"):
+        raise ValueError(f"a column of {array.dtype} values where {dtype} values belong")
+    if target.kind == "i" and array.size:
+        info = np.iinfo(target)
+        if array.min() < info.min or array.max() > info.max:
+            raise ValueError(f"a value out of range for {dtype}")
+    return array.astype(target, copy=False)
+
+
+def _index(value: Any) -> int:
+    if not isinstance(value, int) or isinstance(value, bool):
+        raise TypeError(f"an index must be an integer, not {value!r}")
+    return value
+
+
 def _build(header: dict[str, Any], columns: dict[str, np.ndarray], where: str) -> Tables:
     try:
         n_states, n_clips = len(header["state_names"]), len(header["clip_names"])
-        states = {k: np.asarray(columns[f"states.{k}"], dtype=v) for k, v in STATE_COLUMNS.items()}
-        clips = {k: np.asarray(columns[f"clips.{k}"], dtype=v) for k, v in CLIP_COLUMNS.items()}
+        states = {k: _cast(columns[f"states.{k}"], v) for k, v in STATE_COLUMNS.items()}
+        clips = {k: _cast(columns[f"clips.{k}"], v) for k, v in CLIP_COLUMNS.items()}
         for group, table, size in (("states", states, n_states), ("clips", clips, n_clips)):
             for k, col in table.items():
                 if col.shape[0] != size:
                     raise InputError(f"{where}: column {group}.{k} has {col.shape[0]} rows, expected {size}")
 
         def csr(name: str) -> Csr:
-            return Csr(np.asarray(columns[f"{name}.offsets"], dtype=np.int32),
-                       np.asarray(columns[f"{name}.items"], dtype=np.int32))
+            return Csr(_cast(columns[f"{name}.offsets"], "int32"), _cast(columns[f"{name}.items"], "int32"))
 
         return Tables(
             animset=header["animset"], source_file=header["source"]["file"],
             source_sha256=header["source"]["sha256"], tool_version=header["tool"]["version"],
             state_names=list(header["state_names"]), clip_names=list(header["clip_names"]),
-            states=states, clips=clips, flags=list(header["flags"]), default_state=int(header["default_state"]),
+            states=states, clips=clips, flags=list(header["flags"]), default_state=_index(header["default_state"]),
             candidates=csr("candidates"), then=csr("then"), failsafe_turn=csr("failsafe.turn"),
             failsafe_step=csr("failsafe.step"),
-            route_next={m: np.asarray(columns[f"routes.{m}.next_clip"], dtype=np.int32) for m in ROUTE_METRICS},
-            route_cost={m: np.asarray(columns[f"routes.{m}.cost"], dtype=np.float64) for m in ROUTE_METRICS},
+            route_next={m: _cast(columns[f"routes.{m}.next_clip"], "int32") for m in ROUTE_METRICS},
+            route_cost={m: _cast(columns[f"routes.{m}.cost"], "float64") for m in ROUTE_METRICS},
             derived=dict(header["derived"]),
         )
-    except (KeyError, TypeError, ValueError) as exc:
+    except (KeyError, TypeError, ValueError, OverflowError) as exc:
         raise InputError(f"{where}: damaged tables file ({type(exc).__name__}: {exc})") from None
 
 
@@ -283,6 +342,8 @@ def tables_from_json(data: bytes, where: str = "<tables>") -> Tables:
             columns[f"routes.{m}.cost"] = _from_json_floats(doc["routes"][m]["cost"])
     except (KeyError, TypeError) as exc:
         raise InputError(f"{where}: damaged tables file (missing {exc})") from None
+    except (ValueError, OverflowError) as exc:
+        raise InputError(f"{where}: damaged tables file ({exc})") from None
     return _build(doc, columns, where)
 
 
@@ -298,17 +359,3 @@ def tables_from_npz(data: bytes, where: str = "<tables>") -> Tables:
         raise InputError(f"{where}: not a locomo tables file (no header)") from None
     _check_header(header, where)
     return _build(header, columns, where)
-
-
-def load_tables(path: str | Path) -> Tables:
-    """Load compiled tables (JSON or npz, told apart by content) and check their format version."""
-    path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such tables file; compile one with `locomo compile`") from None
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    if data[:4] == b"PK\x03\x04":
-        return tables_from_npz(data, str(path))
-    return tables_from_json(data, str(path))
