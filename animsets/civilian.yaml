@@ -2,7 +2,7 @@
 #
 # A walk-only civilian: one stance, one gait, starts in four directions, stops on either foot,
 # turns while walking (20, 45, 90, 135 and 180 degrees), turns in place, single, short and double
-# steps. No running, no crouching.
+# steps in eight directions. No running, no crouching.
 format: 1
 name: civilian
 description: Walk-only townsperson.
@@ -15,10 +15,6 @@ stances:
       - {clip: civ_start_walk_f,    transfer: walk, direction: 0,   space: 0.8, exit_foot: left}
       - {clip: civ_start_walk_l90,  transfer: walk, direction: 90,  space: 1.0, exit_foot: right}
       - {clip: civ_start_walk_r90,  transfer: walk, direction: -90, space: 1.0, exit_foot: left}
-      - {clip: civ_start_walk_fl45, transfer: walk, direction: 45,  space: 0.9, exit_foot: right}
-      - {clip: civ_start_walk_fr45, transfer: walk, direction: -45, space: 0.9, exit_foot: left}
-      - {clip: civ_start_walk_bl135, transfer: walk, direction: 135,  space: 1.1, exit_foot: right}
-      - {clip: civ_start_walk_br135, transfer: walk, direction: -135, space: 1.1, exit_foot: left}
       - {clip: civ_start_walk_b180, transfer: walk, direction: 180, space: 1.2, exit_foot: left}
     failsafe:
       turn: [civ_turn_l90, civ_turn_r90, civ_turn_180, civ_turn_l45, civ_turn_r45]
@@ -52,6 +48,14 @@ direct:
   - {clip: civ_step_r,     from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -0.45], space: 0.55}
   - {clip: civ_step_fl45,  from: {stance: stand}, to: {stance: stand}, displacement: [0.4, 0.4],   space: 0.65}
   - {clip: civ_step_fr45,  from: {stance: stand}, to: {stance: stand}, displacement: [0.4, -0.4],  space: 0.65}
+  - {clip: civ_step_b, from: {stance: stand}, to: {stance: stand}, displacement: [-0.45, 0.0], space: 0.55}
+  - {clip: civ_step_bl135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.35, 0.35], space: 0.6}
+  - {clip: civ_step_br135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.35, -0.35], space: 0.6}
+  - {clip: civ_two_steps_l, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 1.1], space: 1.2}
+  - {clip: civ_two_steps_r, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -1.1], space: 1.2}
+  - {clip: civ_two_steps_b, from: {stance: stand}, to: {stance: stand}, displacement: [-0.9, 0.0], space: 1.0}
+  - {clip: civ_two_steps_fl45, from: {stance: stand}, to: {stance: stand}, displacement: [0.8, 0.8], space: 1.25}
+  - {clip: civ_two_steps_fr45, from: {stance: stand}, to: {stance: stand}, displacement: [0.8, -0.8], space: 1.25}
   - {clip: civ_turn_l45,  from: {stance: stand}, to: {stance: stand}, turn: 45,  space: 0.5}
   - {clip: civ_turn_r45,  from: {stance: stand}, to: {stance: stand}, turn: -45, space: 0.5}
   - {clip: civ_turn_l90,  from: {stance: stand}, to: {stance: stand}, turn: 90,  space: 0.5}
@@ -65,10 +69,6 @@ clips:
   civ_start_walk_l90:   {duration: 1.0}
   civ_start_walk_r90:   {duration: 1.0}
   civ_start_walk_b180:  {duration: 1.2}
-  civ_start_walk_fl45:  {duration: 0.9}
-  civ_start_walk_fr45:  {duration: 0.9}
-  civ_start_walk_bl135: {duration: 1.1}
-  civ_start_walk_br135: {duration: 1.1}
   civ_walk_loop:        {duration: 2.3, loop: true}
   civ_walk_stop_l:      {duration: 0.9}
   civ_walk_stop_r:      {duration: 0.9}
@@ -88,6 +88,14 @@ clips:
   civ_step_r:           {duration: 0.7}
   civ_step_fl45:        {duration: 0.7}
   civ_step_fr45:        {duration: 0.7}
+  civ_step_b:           {duration: 0.8}
+  civ_step_bl135:       {duration: 0.8}
+  civ_step_br135:       {duration: 0.8}
+  civ_two_steps_l:      {duration: 1.3}
+  civ_two_steps_r:      {duration: 1.3}
+  civ_two_steps_b:      {duration: 1.4}
+  civ_two_steps_fl45:   {duration: 1.2}
+  civ_two_steps_fr45:   {duration: 1.2}
   civ_turn_l45:         {duration: 0.6}
   civ_turn_r45:         {duration: 0.6}
   civ_turn_l90:         {duration: 0.8}

@@ -1,8 +1,9 @@
 # yaml-language-server: $schema=../schemas/animset.schema.json
 #
 # A sentry robot on a short leash: it stands, runs and stops, with the fewest clips that still
-# prove sound. Starts in four directions, stops on either foot (a full and a quick, hard stop), 45,
-# 90, 135 and 180 degree running turns, and for short moves a short step, a double step and a dash.
+# prove sound (and, since issue 17, the few more a designer adds so plans pass the quality judge).
+# Starts in four directions, stops on either foot (a full and a quick, hard stop), 20, 45, 90, 135
+# and 180 degree running turns; for short moves steps, double steps and dashes in eight directions.
 format: 1
 name: sentry
 description: Bipedal sentry robot; runs only, no walk, no crouch.
@@ -37,6 +38,8 @@ transfers:
       - {clip: sentry_stop_r,     to: {stance: stand}, space: 2.8, entry_foot: right}
       - {clip: sentry_stop_quick_l, to: {stance: stand}, space: 1.3, entry_foot: left}
       - {clip: sentry_stop_quick_r, to: {stance: stand}, space: 1.3, entry_foot: right}
+      - {clip: sentry_turn_run_l20, to: {transfer: run}, turn: 20,  space: 2.2, entry_foot: right}
+      - {clip: sentry_turn_run_r20, to: {transfer: run}, turn: -20, space: 2.2, entry_foot: left}
       - {clip: sentry_turn_run_l45, to: {transfer: run}, turn: 45,  space: 2.4, entry_foot: right}
       - {clip: sentry_turn_run_r45, to: {transfer: run}, turn: -45, space: 2.4, entry_foot: left}
       - {clip: sentry_turn_run_l135, to: {transfer: run}, turn: 135,  space: 3.2, entry_foot: right}
@@ -54,6 +57,21 @@ direct:
   - {clip: sentry_step_fl45,    from: {stance: stand}, to: {stance: stand}, displacement: [0.5, 0.5],  space: 0.8}
   - {clip: sentry_step_fr45,    from: {stance: stand}, to: {stance: stand}, displacement: [0.5, -0.5], space: 0.8}
   - {clip: sentry_dash_f,       from: {stance: stand}, to: {stance: stand}, displacement: [2.6, 0.0],  space: 2.8}
+  - {clip: sentry_step_b, from: {stance: stand}, to: {stance: stand}, displacement: [-0.55, 0.0], space: 0.65}
+  - {clip: sentry_step_bl135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.45, 0.45], space: 0.75}
+  - {clip: sentry_step_br135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.45, -0.45], space: 0.75}
+  - {clip: sentry_two_steps_l, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 1.2], space: 1.3}
+  - {clip: sentry_two_steps_r, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -1.2], space: 1.3}
+  - {clip: sentry_two_steps_b, from: {stance: stand}, to: {stance: stand}, displacement: [-1.1, 0.0], space: 1.2}
+  - {clip: sentry_two_steps_fl45, from: {stance: stand}, to: {stance: stand}, displacement: [1.0, 1.0], space: 1.5}
+  - {clip: sentry_two_steps_fr45, from: {stance: stand}, to: {stance: stand}, displacement: [1.0, -1.0], space: 1.5}
+  - {clip: sentry_dash_fl45, from: {stance: stand}, to: {stance: stand}, displacement: [1.85, 1.85], space: 2.8}
+  - {clip: sentry_dash_fr45, from: {stance: stand}, to: {stance: stand}, displacement: [1.85, -1.85], space: 2.8}
+  - {clip: sentry_dash_l, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 2.6], space: 2.8}
+  - {clip: sentry_dash_r, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -2.6], space: 2.8}
+  - {clip: sentry_dash_bl135, from: {stance: stand}, to: {stance: stand}, displacement: [-1.85, 1.85], space: 2.8}
+  - {clip: sentry_dash_br135, from: {stance: stand}, to: {stance: stand}, displacement: [-1.85, -1.85], space: 2.8}
+  - {clip: sentry_dash_b, from: {stance: stand}, to: {stance: stand}, displacement: [-2.6, 0.0], space: 2.8}
   - {clip: sentry_turn_l90, from: {stance: stand}, to: {stance: stand}, turn: 90,  space: 0.6}
   - {clip: sentry_turn_r90, from: {stance: stand}, to: {stance: stand}, turn: -90, space: 0.6}
 
@@ -68,6 +86,8 @@ clips:
   sentry_stop_r:       {duration: 1.2}
   sentry_stop_quick_l: {duration: 0.8}
   sentry_stop_quick_r: {duration: 0.8}
+  sentry_turn_run_l20: {duration: 0.6}
+  sentry_turn_run_r20: {duration: 0.6}
   sentry_turn_run_l45: {duration: 0.7}
   sentry_turn_run_r45: {duration: 0.7}
   sentry_turn_run_l135: {duration: 1.05}
@@ -79,9 +99,24 @@ clips:
   sentry_step_short_f: {duration: 0.5}
   sentry_two_steps_f:  {duration: 1.1}
   sentry_dash_f:       {duration: 1.3}
+  sentry_dash_fl45:    {duration: 1.35}
+  sentry_dash_fr45:    {duration: 1.35}
+  sentry_dash_l:       {duration: 1.35}
+  sentry_dash_r:       {duration: 1.35}
+  sentry_dash_bl135:   {duration: 1.4}
+  sentry_dash_br135:   {duration: 1.4}
+  sentry_dash_b:       {duration: 1.4}
   sentry_step_l:       {duration: 0.7}
   sentry_step_r:       {duration: 0.7}
   sentry_step_fl45:    {duration: 0.7}
   sentry_step_fr45:    {duration: 0.7}
+  sentry_step_b:       {duration: 0.8}
+  sentry_step_bl135:   {duration: 0.8}
+  sentry_step_br135:   {duration: 0.8}
+  sentry_two_steps_l:  {duration: 1.2}
+  sentry_two_steps_r:  {duration: 1.2}
+  sentry_two_steps_b:  {duration: 1.3}
+  sentry_two_steps_fl45: {duration: 1.1}
+  sentry_two_steps_fr45: {duration: 1.1}
   sentry_turn_l90:     {duration: 0.7}
   sentry_turn_r90:     {duration: 0.7}

@@ -77,9 +77,6 @@ transfers:
     posttransfer:
       - {clip: run_stop_l,      to: {stance: stand}, space: 2.4, entry_foot: left}
       - {clip: run_stop_r,      to: {stance: stand}, space: 2.4, entry_foot: right}
-      # Quick stops (a harder deceleration, planted feet): short runs end sooner.
-      - {clip: run_stop_quick_l, to: {stance: stand}, space: 1.4, entry_foot: left}
-      - {clip: run_stop_quick_r, to: {stance: stand}, space: 1.4, entry_foot: right}
       - {clip: run_turn_l20,    to: {transfer: run}, turn: 20,   space: 1.9, entry_foot: right}
       - {clip: run_turn_r20,    to: {transfer: run}, turn: -20,  space: 1.9, entry_foot: left}
       - {clip: run_turn_l45,    to: {transfer: run}, turn: 45,   space: 2.0, entry_foot: right}
@@ -136,6 +133,13 @@ direct:
   - {clip: stand_step_fl45, from: {stance: stand}, to: {stance: stand}, displacement: [0.45, 0.45],  space: 0.75}
   - {clip: stand_step_fr45, from: {stance: stand}, to: {stance: stand}, displacement: [0.45, -0.45], space: 0.75}
   - {clip: stand_three_steps_f, from: {stance: stand}, to: {stance: stand}, displacement: [1.8, 0.0], space: 1.9}
+  - {clip: stand_step_bl135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.4, 0.4], space: 0.7}
+  - {clip: stand_step_br135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.4, -0.4], space: 0.7}
+  - {clip: stand_two_steps_l, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 1.0], space: 1.1}
+  - {clip: stand_two_steps_r, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -1.0], space: 1.1}
+  - {clip: stand_two_steps_b, from: {stance: stand}, to: {stance: stand}, displacement: [-1.0, 0.0], space: 1.1}
+  - {clip: stand_two_steps_fl45, from: {stance: stand}, to: {stance: stand}, displacement: [0.85, 0.85], space: 1.3}
+  - {clip: stand_two_steps_fr45, from: {stance: stand}, to: {stance: stand}, displacement: [0.85, -0.85], space: 1.3}
   # Turns in place.
   - {clip: stand_turn_l45, from: {stance: stand}, to: {stance: stand}, turn: 45,  space: 0.5}
   - {clip: stand_turn_r45, from: {stance: stand}, to: {stance: stand}, turn: -45, space: 0.5}
@@ -186,8 +190,6 @@ clips:
   run_loop:               {duration: 0.7, loop: true}
   run_stop_l:             {duration: 1.1}
   run_stop_r:             {duration: 1.1}
-  run_stop_quick_l:       {duration: 0.8}
-  run_stop_quick_r:       {duration: 0.8}
   run_turn_l20:           {duration: 0.55}
   run_turn_r20:           {duration: 0.55}
   run_turn_l45:           {duration: 0.6}
@@ -217,6 +219,13 @@ clips:
   stand_three_steps_f:    {duration: 1.6}
   stand_step_fl45:        {duration: 0.7}
   stand_step_fr45:        {duration: 0.7}
+  stand_step_bl135:      {duration: 0.8}
+  stand_step_br135:      {duration: 0.8}
+  stand_two_steps_l:     {duration: 1.3}
+  stand_two_steps_r:     {duration: 1.3}
+  stand_two_steps_b:     {duration: 1.4}
+  stand_two_steps_fl45:  {duration: 1.2}
+  stand_two_steps_fr45:  {duration: 1.2}
   stand_turn_l45:         {duration: 0.6}
   stand_turn_r45:         {duration: 0.6}
   stand_turn_l90:         {duration: 0.8}

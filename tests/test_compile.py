@@ -158,13 +158,14 @@ def test_loader_refuses_other_versions_and_other_files(tmp_path):
 
 def test_loading_tables_imports_neither_yaml_nor_the_validator(tmp_path):
     out = tmp_path / "t.npz"
-    out.write_bytes(compile_file(ANIMSETS / "soldier.yaml").tables.to_npz_bytes())
+    tables = compile_file(ANIMSETS / "soldier.yaml").tables
+    out.write_bytes(tables.to_npz_bytes())
     code = ("import sys; from toolkit.compile import load_tables; t = load_tables(sys.argv[1]); "
             "bad = [m for m in sys.modules if m == 'yaml' or m.startswith(('yaml.', 'toolkit.validate', "
             "'toolkit.animset', 'jsonschema'))]; print(len(t.clip_names), bad)")
     done = subprocess.run([sys.executable, "-c", code, str(out)], capture_output=True, text=True, cwd=ROOT)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.strip() == "68 []"
+    assert done.stdout.strip() == f"{len(tables.clip_names)} []"
 
 
 # -- CLI -------------------------------------------------------------------------------------
