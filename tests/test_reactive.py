@@ -66,3 +66,12 @@ def test_every_straight_distance_arrives_or_reports_its_miss(soldier, d: float) 
     run = ReactiveController(soldier).play([(0.0, 0.0), (d, 0.0)])
     assert run.clips and 0.0 <= run.arrival_error_m <= run.warp_m + 1e-9
     assert run.segments == 1 and run.corners == 0
+
+
+def test_turned_away_it_turns_in_place_to_the_start_that_then_fits(soldier) -> None:  # type: ignore[no-untyped-def]
+    """The civilian has starts at 0, +-90 and 180: facing 135 degrees away from a 6 m path it turns
+    45 degrees in place, then starts backward, as an engine's turn-to-start rule would."""
+    civilian = compile_file("animsets/civilian.yaml").tables
+    run = ReactiveController(civilian).play([(0.0, 0.0), (6.0, 0.0)], facing=135.0)
+    assert run.clips[:2] == ["civ_turn_l45", "civ_start_walk_b180"]
+    assert run.turns_in_place == 1 and run.failsafe_segments == 0 and run.warp_deg == pytest.approx(0.0, abs=1e-9)

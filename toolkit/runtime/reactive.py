@@ -200,11 +200,12 @@ class ReactiveController:
                               for c in self._starts(state))
             if best is None and fits_turned:
                 turns = [c for c in self._directs(state) if abs(c.turn) > 1e-6 and math.hypot(*c.disp) < 1e-6]
+                starts = self._starts(state)
                 if turns:
-                    tc = min(turns, key=lambda c: abs(wrap(e - c.turn)))
-                    starts = self._starts(state)
-                    if min(abs(wrap(e - tc.turn - c.direction)) for c in starts) < \
-                            min(abs(wrap(e - c.direction)) for c in starts):
+                    # The turn in place after which some start is nearest the path's direction.
+                    after = {c.row: min(abs(wrap(e - c.turn - x.direction)) for x in starts) for c in turns}
+                    tc = min(turns, key=lambda c: (after[c.row], abs(c.turn)))
+                    if after[tc.row] <= self.start_limit:
                         play_clip(tc)
                         face = wrap(face + tc.turn)
                         run.turns_in_place += 1
