@@ -2,7 +2,7 @@
 #
 # A sentry robot on a short leash: it stands, runs and stops, with the fewest clips that still
 # prove sound (and, since issue 17, the few more a designer adds so plans pass the quality judge).
-# Starts in four directions, stops on either foot (a full and a quick, hard stop), 20, 45, 90, 135
+# Starts in eight directions, stops on either foot (a full and a quick, hard stop), 20, 45, 90, 135
 # and 180 degree running turns; for short moves steps, double steps and dashes in eight directions.
 format: 1
 name: sentry
@@ -22,6 +22,10 @@ stances:
       - {clip: sentry_start_l90,  transfer: run, direction: 90,  space: 2.2, exit_foot: left}
       - {clip: sentry_start_r90,  transfer: run, direction: -90, space: 2.2, exit_foot: right}
       - {clip: sentry_start_b180, transfer: run, direction: 180, space: 2.6, exit_foot: right}
+      - {clip: sentry_start_fl45,  transfer: run, direction: 45,   space: 2.1, exit_foot: left}
+      - {clip: sentry_start_fr45,  transfer: run, direction: -45,  space: 2.1, exit_foot: right}
+      - {clip: sentry_start_bl135, transfer: run, direction: 135,  space: 2.4, exit_foot: left}
+      - {clip: sentry_start_br135, transfer: run, direction: -135, space: 2.4, exit_foot: right}
     failsafe:
       turn: [sentry_turn_l90, sentry_turn_r90]
       step: [sentry_step_f]
@@ -81,6 +85,10 @@ clips:
   sentry_start_l90:    {duration: 1.0}
   sentry_start_r90:    {duration: 1.0}
   sentry_start_b180:   {duration: 1.2}
+  sentry_start_fl45:   {duration: 0.95}
+  sentry_start_fr45:   {duration: 0.95}
+  sentry_start_bl135:  {duration: 1.1}
+  sentry_start_br135:  {duration: 1.1}
   sentry_run_loop:     {duration: 1.2, loop: true}
   sentry_stop_l:       {duration: 1.2}
   sentry_stop_r:       {duration: 1.2}

@@ -11,7 +11,7 @@ motion (from its executed start pose) against the goal; *warp needed* the judge'
 ``root_warp_deg`` (largest over clips); wrong-foot entries, stops where the path goes on and fail-safe
 segments the judge's metrics. Reactive columns are the controller's figures of the same names.
 
-    python bench/bench_reactive.py [--levels N] [--jobs 2]
+    python bench/bench_reactive.py [--levels N] [--jobs 2] [--level FILE ...]
 """
 
 from __future__ import annotations
@@ -52,8 +52,8 @@ def planner_arrival(tables, replay, goal) -> float:  # type: ignore[no-untyped-d
     return 0.0
 
 
-def run_one(args: tuple[str, list[str]]) -> list[dict[str, object]]:
-    name, ids = args
+def run_one(args: tuple[str, list[str], tuple[Path, ...]]) -> list[dict[str, object]]:
+    name, ids, levels = args
     from toolkit.compile.compiler import compile_file
     from toolkit.quality.corpora import scenario_from_id
     from toolkit.quality.run import run_scenario
@@ -63,7 +63,7 @@ def run_one(args: tuple[str, list[str]]) -> list[dict[str, object]]:
     ctrl = ReactiveController(tables)
     out: list[dict[str, object]] = []
     for sid in ids:
-        scenario = scenario_from_id(sid, LEVELS)
+        scenario = scenario_from_id(sid, levels)
         result, replay = run_scenario(name, tables, scenario, keep=True)
         if replay is None:
             out.append({"id": sid, "error": result.error})
@@ -109,18 +109,21 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--levels", type=int, default=20, help="pairs per test map")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--level", type=Path, action="append", help="a level for the levels corpus (repeatable; "
+                    "default: the two Moving AI maps in tests/data/levels)")
     args = ap.parse_args()
+    levels = tuple(p.resolve() for p in (args.level or LEVELS))
     from toolkit.quality.corpora import build
 
-    scen = build(["straight", "corners"], ["stand"], "stand") + build(["levels"], ["stand"], "stand", list(LEVELS),
+    scen = build(["straight", "corners"], ["stand"], "stand") + build(["levels"], ["stand"], "stand", list(levels),
                                                                         scenarios=args.levels)
     ids = [s.id for s in scen]
-    work = [(name, ids[i::args.jobs * 2]) for name in SETS for i in range(args.jobs * 2)]
+    work = [(name, ids[i::args.jobs * 2], levels) for name in SETS for i in range(args.jobs * 2)]
     with ProcessPoolExecutor(args.jobs) as ex:
         results = list(ex.map(run_one, work))
     by: dict[tuple[str, str], list[dict[str, object]]] = {}
     errors = 0
-    for (name, _), rows in zip(work, results, strict=True):
+    for (name, _, _), rows in zip(work, results, strict=True):
         for r in rows:
             if "error" in r:
                 errors += 1
