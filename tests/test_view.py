@@ -289,6 +289,8 @@ def test_browser_plan_page_loads_clean_names_the_clips_and_scrubbing_moves_the_c
     here = _character(page)
     assert 5 < here["x"] < 19 and here["y"] < 6
     assert "run_loop (gait, segment 0)" in page.inner_text("#readout")
+    # the readout names the axes from the document's names, not from the labels meant for people
+    assert re.search(r" · x \d+(\.\d+)?, z \d+(\.\d+)? · heading ", page.inner_text("#readout"))
     assert opened.problems == []
 
 
@@ -330,6 +332,44 @@ def test_browser_simulation_page_shows_events_obstacles_and_feet(open_page):
     assert "played outside the plan" in page.inner_text("#details")
 
 
+def _event_names(page):  # type: ignore[no-untyped-def]
+    return page.eval_on_selector_all(
+        "#timeline [data-lane='events'] text.event-name",
+        "nodes => nodes.map(n => { const b = n.getBBox(); "
+        "return [n.firstChild.nodeValue, b.x, b.y, b.width, b.height]; })")
+
+
+def _overlapping(boxes):  # type: ignore[no-untyped-def]
+    return [(a[0], b[0]) for i, a in enumerate(boxes) for b in boxes[i + 1:]
+            if a[1] < b[1] + b[3] and b[1] < a[1] + a[3] and a[2] < b[2] + b[4] and b[2] < a[2] + a[4]]
+
+
+@needs_browser
+def test_browser_event_names_never_overprint_each_other(open_page):
+    # the obstacles the review found overprinting: a hit, a re-plan and four fail-safes within 3 s
+    obstacles = [Obstacle(12.0, 3.8, 0.6), Obstacle(22.0, 9.0, 0.5)]
+    sim = simulate(SOLDIER, PLAN, PATH.points, PATH.flags, obstacles=obstacles, walkable=_walkable)
+    doc = simulation_document(SOLDIER, COURTYARD, PATH.points, PATH.flags, PATH.corridor, PLAN, sim, "crowded",
+                              obstacles=obstacles)
+    assert len(doc["timeline"]["events"]) == 8
+    page = open_page(doc).page
+    names = _event_names(page)
+    assert [n[0] for n in names] == [e["event"].replace("_", " ") for e in doc["timeline"]["events"]]
+    assert _overlapping(names) == []
+    assert page.locator("#timeline .event-hidden").count() == 0
+    # the planner's step stretch of the fail-safe steps, in the corrections lane
+    marks = page.eval_on_selector_all("#timeline [data-lane='corrections'] rect title",
+                                      "nodes => nodes.map(n => n.textContent)")
+    assert [m for m in marks if "stretch" in m] == ["stand_step_f: stretch ×0.774"] * 3
+    # twelve events in 0.2 s: four rows of names, the rest counted under the lane's name, none overprinted
+    doc["timeline"]["events"] = [{"t": 5.0 + 0.02 * k, "event": "replan", "text": f"replan {k}"} for k in range(12)]
+    page = open_page(doc, "dense.html").page
+    names = _event_names(page)
+    assert len(names) == 4 and _overlapping(names) == []
+    assert page.eval_on_selector("#timeline .event-hidden", "n => n.firstChild.nodeValue") == "+8 unnamed"
+    assert page.locator("#timeline [data-lane='events'] line.event-line").count() == 12
+
+
 @needs_browser
 def test_browser_crowd_page_lists_agents_and_scrubbing_moves_them(open_page):
     positions = [[(2.0 + 0.1 * f, 2.0 + k) for k in range(3)] for f in range(120)]
@@ -368,7 +408,28 @@ def test_browser_evaluate_page_opens_each_scenario(open_page):
 def test_browser_missing_reason_names_what_is_missing(monkeypatch):
     monkeypatch.setenv("LOCOMO_CHROMIUM", "/nonexistent/chromium")
     assert chromium.missing() == "no system Chromium (apt-get install chromium, or set LOCOMO_CHROMIUM)"
-    assert math.isfinite(1.0)
+
+
+def test_pictures_and_pages_frame_a_level_one_way():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from toolkit.navigation.loaders import _corridor_around
+    from toolkit.navigation.plot import POLYLINE_MARGIN, frame_bounds, ground_axes, new_figure
+
+    line = _corridor_around([(0.0, 0.0), (40.0, 10.0)], "line")  # what a polyline without a corridor gets
+    focus = [(5.0, 1.0), (20.0, 6.0)]
+    assert frame_bounds(line, focus) == (5.0 - POLYLINE_MARGIN, 1.0 - POLYLINE_MARGIN, 20.0 + POLYLINE_MARGIN,
+                                         6.0 + POLYLINE_MARGIN)
+    assert frame_bounds(COURTYARD, focus) == COURTYARD.plan_bounds()
+    assert frame_bounds(None, ()) == (-POLYLINE_MARGIN, -POLYLINE_MARGIN, POLYLINE_MARGIN, POLYLINE_MARGIN)
+    doc = plan_document(SOLDIER, line, focus, [frozenset()] * 2, [], plan_path(SOLDIER, focus), "line")
+    assert doc["level"]["bounds"] == [2.0, -2.0, 23.0, 9.0]
+    assert doc["level"]["axis_names"] == ["x", "y"] and ground_axes(COURTYARD) == ("x", "z")
+    fig, ax = new_figure(line, "line", focus=focus)
+    span = 23.0 - 2.0  # the picture adds 2% of the longer side around the frame
+    assert ax.get_xlim() == pytest.approx((2.0 - 0.02 * span, 23.0 + 0.02 * span))
+    assert ax.get_ylabel() == "y (m)"
 
 
 def test_a_scenario_page_needs_no_level_and_frames_its_paths():
@@ -376,7 +437,8 @@ def test_a_scenario_page_needs_no_level_and_frames_its_paths():
     assert doc["level"]["polygons"] == [] and doc["level"]["corridor"] == []
     xs = [p[0] for p in doc["path"]["planned"]] + doc["timeline"]["frames"]["x"]
     assert doc["level"]["bounds"][0] == round(min(xs) - 3.0, 3)
-    render_page(evaluate_document([scenario("s", {}, doc)], "evaluate"))
+    page = render_page(evaluate_document([scenario("no level s", {}, doc)], "evaluate"))
+    assert '"name":"no level s"' in page and '"polygons":[]' in page
 
 
 # -- pictures ---------------------------------------------------------------------------------------
@@ -399,8 +461,40 @@ def test_plan_picture_names_every_clip_and_keys_stops_and_turns_apart_from_the_p
     for entry in ("clip: stop", "clip: turn", "clip: gait", "planned path", "not walkable", "walkable",
                   "corridor (polygons on the path)", "flagged area"):
         assert entry in texts
-    colours = {COLOURS[Role.STOP], COLOURS[Role.TURN], COLOURS[Role.GAIT], COLOURS[Role.START], PLANNED}
-    assert len(colours) == 5
+    # the colours of the strokes drawn are the roles' (gait is the commonest: it must be in the picture)
+    strokes = set(re.findall(r"stroke: ?(#[0-9a-f]{6})", out.read_text()))
+    assert {COLOURS[Role.STOP], COLOURS[Role.TURN], COLOURS[Role.GAIT], COLOURS[Role.START], PLANNED} <= strokes
+
+
+def _lab(colour: str) -> tuple[float, float, float]:
+    """CIE L*a*b* (D65) of an sRGB ``#rrggbb``."""
+    rgb = [int(colour[i:i + 2], 16) / 255 for i in (1, 3, 5)]
+    r, g, b = (c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in rgb)
+    xyz = (0.4124 * r + 0.3576 * g + 0.1805 * b) / 0.95047, 0.2126 * r + 0.7152 * g + 0.0722 * b, \
+        (0.0193 * r + 0.1192 * g + 0.9505 * b) / 1.08883
+    fx, fy, fz = (t ** (1 / 3) if t > 0.008856 else 7.787 * t + 16 / 116 for t in xyz)
+    return 116 * fy - 16, 500 * (fx - fy), 200 * (fy - fz)
+
+
+MIN_DELTA_E = 12.0
+"""Colours drawn on one map differ by at least this CIE76 distance (2.3 is just noticeable side by side;
+a thin stroke on a fill needs far more)."""
+
+
+def test_every_colour_drawn_on_a_map_is_far_from_every_other():
+    from toolkit.view import palette as P
+
+    # everything a plan or simulation map draws, in the pictures and on the page: the level, the paths,
+    # obstacles and every clip role (the start and goal markers reuse the start and stop clips' colours,
+    # on purpose: the same meaning, and a marker's shape tells them from a stroke)
+    shared = {"walkable": P.WALKABLE, "corridor": P.CORRIDOR, "not walkable": P.BLOCKED, "flagged": P.FLAGGED,
+              "funnel": P.FUNNEL, "planned": P.PLANNED, "executed": P.EXECUTED, "obstacle": P.OBSTACLE,
+              **{f"clip: {r}": c for r, c in P.COLOURS.items()}}
+    assert len(P.COLOURS) == len(Role)
+    assert (P.START, P.GOAL) == (P.COLOURS[Role.START], P.COLOURS[Role.STOP])
+    near = [(a, b, round(math.dist(_lab(x), _lab(y)), 1)) for i, (a, x) in enumerate(shared.items())
+            for b, y in list(shared.items())[i + 1:] if math.dist(_lab(x), _lab(y)) < MIN_DELTA_E]
+    assert near == []
 
 
 def test_simulation_picture_shows_the_largest_deviation_and_labels_events(tmp_path):
@@ -433,6 +527,18 @@ def test_crowd_and_measure_pictures_have_their_keys(tmp_path):
     texts = _svg_texts(tmp_path / "m.svg")
     assert {"forward (m)", "right of the initial facing (m)", "left foot planted", "right foot planted",
             "time (s)", "ground speed (m/s)"} <= set(texts)
+    # each clip's contact rows named on their own axis (not on negative speed ticks)
+    assert {"cmu_131_01 L", "cmu_131_01 R"} <= set(texts)
+    assert "foot planted (L blue, R orange), by clip" in texts
+    # beyond tab20's 20 colours the key says they repeat; the page takes the picture's colours
+    many = [[(2.0 + 0.1 * f, 1.0 + 0.5 * k) for k in range(25)] for f in range(3)]
+    plot_crowd(COURTYARD, many, tmp_path / "c25.svg", "crowd")
+    key = "track (25 agents; the 20 colours repeat: agents 20 apart share one)"
+    assert key in _svg_texts(tmp_path / "c25.svg")
+    doc = crowd_document(COURTYARD, many, [0.1] * 3, {}, "crowd")
+    assert doc["crowd"]["track_key"] == key
+    assert doc["crowd"]["agents"][20]["colour"] == doc["crowd"]["agents"][0]["colour"] != \
+        doc["crowd"]["agents"][1]["colour"]
 
 
 @settings(max_examples=25 * FUZZ, deadline=None)
@@ -475,13 +581,15 @@ def test_browser_corrections_lane_shows_the_planners_corrections_by_clip(open_pa
     acts = list(PLAN.actions)
     acts[0] = acts[0]._replace(start_correction_deg=-15.6)
     acts[2] = acts[2]._replace(turn_warp_deg=4.25)
+    acts[-1] = acts[-1]._replace(step_stretch=1.0625)
     plan = Plan(acts, PLAN.segments, PLAN.final, PLAN.warnings)
     doc = plan_document(SOLDIER, COURTYARD, PATH.points, PATH.flags, PATH.corridor, plan, "corrected")
     opened = open_page(doc)
     page = opened.page
     titles = page.eval_on_selector_all("#timeline [data-lane='corrections'] rect title",
                                        "nodes => nodes.map(n => n.textContent)")
-    assert titles == ["stand_start_run_f: start corr. -15.6°", "run_turn_l45: turn warp 4.3°"]
+    assert titles == ["stand_start_run_f: start corr. -15.6°", "run_turn_l45: turn warp 4.3°",
+                      "run_stop_l: stretch ×1.063"]
     page.click("#timeline .clip[data-clip='run_turn_l45']")
     assert "turn warp\t4.25°" in page.inner_text("#details")
     assert opened.problems == []
