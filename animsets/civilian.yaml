@@ -1,7 +1,7 @@
 # yaml-language-server: $schema=../schemas/animset.schema.json
 #
 # A walk-only civilian: one stance, one gait, starts in four directions, stops on either foot,
-# turns while walking (20, 45, 90, 135 and 180 degrees), turns in place, single, short and double
+# turns while walking (20, 45, 70, 90, 110, 135, 160 and 180 degrees), turns in place, single, short and double
 # steps in eight directions. No running, no crouching.
 format: 1
 name: civilian
@@ -39,6 +39,12 @@ transfers:
       - {clip: civ_walk_turn_r45, to: {transfer: walk}, turn: -45, space: 1.1, entry_foot: right}
       - {clip: civ_walk_turn_l135, to: {transfer: walk}, turn: 135,  space: 1.0, entry_foot: left}
       - {clip: civ_walk_turn_r135, to: {transfer: walk}, turn: -135, space: 1.0, entry_foot: right}
+      - {clip: civ_walk_turn_l70, to: {transfer: walk}, turn: 70, space: 1.1, entry_foot: left}
+      - {clip: civ_walk_turn_r70, to: {transfer: walk}, turn: -70, space: 1.1, entry_foot: right}
+      - {clip: civ_walk_turn_l110, to: {transfer: walk}, turn: 110, space: 1.05, entry_foot: left}
+      - {clip: civ_walk_turn_r110, to: {transfer: walk}, turn: -110, space: 1.05, entry_foot: right}
+      - {clip: civ_walk_turn_l160, to: {transfer: walk}, turn: 160, space: 1.0, entry_foot: left}
+      - {clip: civ_walk_turn_r160, to: {transfer: walk}, turn: -160, space: 1.0, entry_foot: right}
 
 direct:
   - {clip: civ_step_f,    from: {stance: stand}, to: {stance: stand}, displacement: [0.55, 0.0], space: 0.65}
@@ -81,6 +87,12 @@ clips:
   civ_walk_turn_r45:    {duration: 0.95}
   civ_walk_turn_l135:   {duration: 1.2}
   civ_walk_turn_r135:   {duration: 1.2}
+  civ_walk_turn_l70:    {duration: 1.05}
+  civ_walk_turn_r70:    {duration: 1.05}
+  civ_walk_turn_l110:   {duration: 1.15}
+  civ_walk_turn_r110:   {duration: 1.15}
+  civ_walk_turn_l160:   {duration: 1.25}
+  civ_walk_turn_r160:   {duration: 1.25}
   civ_step_f:           {duration: 0.7}
   civ_step_short_f:     {duration: 0.5}
   civ_two_steps_f:      {duration: 1.1}

@@ -2,8 +2,8 @@
 #
 # A sentry robot on a short leash: it stands, runs and stops, with the fewest clips that still
 # prove sound (and, since issue 17, the few more a designer adds so plans pass the quality judge).
-# Starts in eight directions, stops on either foot (a full and a quick, hard stop), 20, 45, 90, 135
-# and 180 degree running turns; for short moves steps, double steps and dashes in eight directions.
+# Starts in eight directions, stops on either foot (a full and a quick, hard stop), 20, 45, 70, 90, 110,
+# 135, 160 and 180 degree running turns; for short moves steps, double steps and dashes in eight directions.
 format: 1
 name: sentry
 description: Bipedal sentry robot; runs only, no walk, no crouch.
@@ -48,6 +48,12 @@ transfers:
       - {clip: sentry_turn_run_r45, to: {transfer: run}, turn: -45, space: 2.4, entry_foot: left}
       - {clip: sentry_turn_run_l135, to: {transfer: run}, turn: 135,  space: 3.2, entry_foot: right}
       - {clip: sentry_turn_run_r135, to: {transfer: run}, turn: -135, space: 3.2, entry_foot: left}
+      - {clip: sentry_turn_run_l70, to: {transfer: run}, turn: 70, space: 2.7, entry_foot: right}
+      - {clip: sentry_turn_run_r70, to: {transfer: run}, turn: -70, space: 2.7, entry_foot: left}
+      - {clip: sentry_turn_run_l110, to: {transfer: run}, turn: 110, space: 3.1, entry_foot: right}
+      - {clip: sentry_turn_run_r110, to: {transfer: run}, turn: -110, space: 3.1, entry_foot: left}
+      - {clip: sentry_turn_run_l160, to: {transfer: run}, turn: 160, space: 3.4, entry_foot: right}
+      - {clip: sentry_turn_run_r160, to: {transfer: run}, turn: -160, space: 3.4, entry_foot: left}
       - {clip: sentry_turn_run_l90, to: {transfer: run}, turn: 90,  space: 3.0, entry_foot: right}
       - {clip: sentry_turn_run_r90, to: {transfer: run}, turn: -90, space: 3.0, entry_foot: left}
       - {clip: sentry_turn_run_180, to: {transfer: run}, turn: 180, space: 3.5, entry_foot: left}
@@ -100,6 +106,12 @@ clips:
   sentry_turn_run_r45: {duration: 0.7}
   sentry_turn_run_l135: {duration: 1.05}
   sentry_turn_run_r135: {duration: 1.05}
+  sentry_turn_run_l70: {duration: 0.8}
+  sentry_turn_run_r70: {duration: 0.8}
+  sentry_turn_run_l110: {duration: 0.95}
+  sentry_turn_run_r110: {duration: 0.95}
+  sentry_turn_run_l160: {duration: 1.15}
+  sentry_turn_run_r160: {duration: 1.15}
   sentry_turn_run_l90: {duration: 0.9}
   sentry_turn_run_r90: {duration: 0.9}
   sentry_turn_run_180: {duration: 1.2}

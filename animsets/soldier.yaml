@@ -79,6 +79,12 @@ transfers:
       - {clip: run_stop_r,      to: {stance: stand}, space: 2.4, entry_foot: right}
       - {clip: run_turn_l20,    to: {transfer: run}, turn: 20,   space: 1.9, entry_foot: right}
       - {clip: run_turn_r20,    to: {transfer: run}, turn: -20,  space: 1.9, entry_foot: left}
+      - {clip: run_turn_l70, to: {transfer: run}, turn: 70, space: 2.3, entry_foot: right}
+      - {clip: run_turn_r70, to: {transfer: run}, turn: -70, space: 2.3, entry_foot: left}
+      - {clip: run_turn_l110, to: {transfer: run}, turn: 110, space: 2.8, entry_foot: right}
+      - {clip: run_turn_r110, to: {transfer: run}, turn: -110, space: 2.8, entry_foot: left}
+      - {clip: run_turn_l160, to: {transfer: run}, turn: 160, space: 3.1, entry_foot: right}
+      - {clip: run_turn_r160, to: {transfer: run}, turn: -160, space: 3.1, entry_foot: left}
       - {clip: run_turn_l45,    to: {transfer: run}, turn: 45,   space: 2.0, entry_foot: right}
       - {clip: run_turn_r45,    to: {transfer: run}, turn: -45,  space: 2.0, entry_foot: left}
       - {clip: run_turn_l90,    to: {transfer: run}, turn: 90,   space: 2.6, entry_foot: right}
@@ -192,6 +198,12 @@ clips:
   run_stop_r:             {duration: 1.1}
   run_turn_l20:           {duration: 0.55}
   run_turn_r20:           {duration: 0.55}
+  run_turn_l70:            {duration: 0.7}
+  run_turn_r70:            {duration: 0.7}
+  run_turn_l110:           {duration: 0.88}
+  run_turn_r110:           {duration: 0.88}
+  run_turn_l160:           {duration: 1.05}
+  run_turn_r160:           {duration: 1.05}
   run_turn_l45:           {duration: 0.6}
   run_turn_r45:           {duration: 0.6}
   run_turn_l90:           {duration: 0.8}
