@@ -13,7 +13,7 @@ ahead past the next path point or fit the gait's speed so that a foot lands on t
   warp), else the fail-safe (turn toward the point, fail-safe steps).
 - **In a gait**, each frame: the distance left to the next point is compared with each candidate
   clip's trigger distance (a stop's space at a goal or at a corner no turn covers; half a turning
-  clip's space at a corner, the turn within the warp limit of the corner's angle; no clip below the
+  clip's space at a corner, the turn within the set's warp limit of the corner's angle; no clip below the
   pass angle). The first clip that would end at the point and whose entry foot is planted is
   triggered; when the entry foot is not down it waits, frame by frame, up to ``max_foot_wait_m``
   past the trigger distance, then triggers anyway (a wrong-foot entry).
@@ -51,7 +51,8 @@ class ReactiveOptions:
     max_foot_wait_m: float = 0.25
     """How far past a clip's trigger distance the controller waits for the clip's entry foot."""
     turn_limit_deg: float = TURN_CORRECTION_DEG
-    """A turning clip is used for a corner within this many degrees of its turn (the planner's limit)."""
+    """A turning clip is used for a corner within this many degrees of its turn (the planner's limit,
+    for tables that do not declare ``turn_warp_deg``)."""
     pass_deg: float = PASS_TURN_DEG
     """Corners shallower than this are passed in the gait (the planner's limit)."""
     start_limit_deg: float = START_CORRECTION_DEG
@@ -121,6 +122,9 @@ class ReactiveController:
         self._from = [int(f) for f in c["from"]]
         tol = tables.derived.get("failsafe_turn_tolerance_deg") if isinstance(tables.derived, dict) else None
         self.start_limit = max(options.start_limit_deg, float(tol) if isinstance(tol, (int, float)) else 0.0)
+        warp = tables.derived.get("turn_warp_deg") if isinstance(tables.derived, dict) else None
+        self.turn_limit = float(warp) if isinstance(warp, (int, float)) else options.turn_limit_deg
+        """The set's declared turning-clip warp limit (``settings.turn_warp_deg``), as the planner reads it."""
 
         def gait(s: int) -> bool:
             return int(st["kind"][s]) == StateKind.TRANSFER and int(st["transfer_kind"][s]) == TransferKind.GAIT
@@ -302,7 +306,7 @@ class ReactiveController:
             elif goal:
                 cands = [(c, c.space, True) for c in stops]
             else:
-                near = [c for c in turns if abs(wrap(alpha - c.turn)) <= self.o.turn_limit_deg]
+                near = [c for c in turns if abs(wrap(alpha - c.turn)) <= self.turn_limit]
                 cands = [(c, c.space / 2, False) for c in near] if near else [(c, c.space, True) for c in stops]
             due = [(c, d, stop) for c, d, stop in cands if left <= d + v * dt / 2]
             if due:
