@@ -55,6 +55,8 @@ def test_soldier_on_open_ground_keeps_its_stance(length: float) -> None:
 def _tables(name: str):  # type: ignore[no-untyped-def]
     from toolkit.compile.compiler import compile_file
 
+    if name == "thin":  # the thin set (examples/poor): walking turns of 90 and 180 degrees only
+        return compile_file(ANIMSETS.parent / "examples" / "poor" / "shuffler.yaml").tables
     return compile_file(ANIMSETS / f"{name}.yaml").tables
 
 
@@ -66,7 +68,7 @@ def test_civilian_passes_a_corner_its_turning_clips_do_not_cover_along_an_arc(an
     from toolkit.planning import plan_path
 
     a = math.radians(angle)
-    plan = plan_path(_tables("civilian"), [(0.0, 0.0), (10.0, 0.0), (10.0 + 10.0 * math.cos(a), 10.0 * math.sin(a))])
+    plan = plan_path(_tables("thin"), [(0.0, 0.0), (10.0, 0.0), (10.0 + 10.0 * math.cos(a), 10.0 * math.sin(a))])
     first = [x for x in plan.actions if x.segment == 0]
     assert first[-1].kind == ActionKind.TRANSFER and first[-1].end_kind is EndKind.PASS
     assert [x.end_kind for x in plan.actions].count(EndKind.STOP) == 1  # only at the goal
@@ -86,8 +88,8 @@ def test_an_arc_that_does_not_fit_the_segments_is_not_taken() -> None:
     assert not arc_fits(r, 1.0, 0.0, 0.0, 1.0, 100.0, 100.0)  # 90 degrees: for turning clips
 
 
-@pytest.mark.parametrize("name", ["civilian", "sentry", "soldier"])
-def test_a_passed_corner_is_played_within_the_gaits_turn_rate(name: str) -> None:
+@pytest.mark.parametrize(("name", "corner"), [("thin", 0.5), ("sentry", 0.2), ("soldier", 0.2)])
+def test_a_passed_corner_is_played_within_the_gaits_turn_rate(name: str, corner: float) -> None:
     import math
 
     from toolkit.execution import simulate
@@ -95,7 +97,7 @@ def test_a_passed_corner_is_played_within_the_gaits_turn_rate(name: str) -> None
     from toolkit.planning import plan_path
 
     tables = _tables(name)
-    points = [(0.0, 0.0), (12.0, 0.0), (12.0 + 12.0 * math.cos(0.5), 12.0 * math.sin(0.5))]
+    points = [(0.0, 0.0), (12.0, 0.0), (12.0 + 12.0 * math.cos(corner), 12.0 * math.sin(corner))]
     plan = plan_path(tables, points)
     sim = simulate(tables, plan, points, [frozenset()] * 3)
     rules = Rules(tables)

@@ -351,7 +351,7 @@ def test_browser_event_names_never_overprint_each_other(open_page):
     sim = simulate(SOLDIER, PLAN, PATH.points, PATH.flags, obstacles=obstacles, walkable=_walkable)
     doc = simulation_document(SOLDIER, COURTYARD, PATH.points, PATH.flags, PATH.corridor, PLAN, sim, "crowded",
                               obstacles=obstacles)
-    assert len(doc["timeline"]["events"]) == 8
+    assert len(doc["timeline"]["events"]) == 4  # 8 before the soldier's issue-17 clips (four fail-safes gone)
     page = open_page(doc).page
     names = _event_names(page)
     assert [n[0] for n in names] == [e["event"].replace("_", " ") for e in doc["timeline"]["events"]]
@@ -511,7 +511,7 @@ def test_simulation_picture_shows_the_largest_deviation_and_labels_events(tmp_pa
     plot_simulation(COURTYARD, SOLDIER, PATH.raw_points, PATH.points, PATH.corridor, SIM, OBSTACLES, out, "sim")
     texts = _svg_texts(out)
     assert [t for t in texts if t.startswith(("obstacle hit ", "replan "))] == [
-        "obstacle hit 2.5 s", "replan 3.2 s", "obstacle hit 11.3 s", "replan 12.1 s"]
+        "obstacle hit 2.5 s", "replan 3.2 s", "obstacle hit 8.3 s", "replan 9.1 s"]
 
 
 def test_crowd_and_measure_pictures_have_their_keys(tmp_path):

@@ -163,6 +163,10 @@ def check_tables(t: Tables) -> None:
     for key, value in t.derived.items():
         if key.endswith("_clip"):
             _need(value is None or isinstance(value, str), f"derived.{key} is not a clip name")
+        elif isinstance(value, list):  # one figure per state (taste's derived.turn_rate_deg_s)
+            _need(len(value) == n and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                          and math.isfinite(v) and v >= 0 for v in value),
+                  f"derived.{key} is not a finite number >= 0 per state")
         else:
             _need(isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
                   and value >= 0, f"derived.{key} is not a finite number >= 0")
