@@ -357,10 +357,11 @@ def test_browser_event_names_never_overprint_each_other(open_page):
     assert [n[0] for n in names] == [e["event"].replace("_", " ") for e in doc["timeline"]["events"]]
     assert _overlapping(names) == []
     assert page.locator("#timeline .event-hidden").count() == 0
-    # the planner's step stretch of the fail-safe steps, in the corrections lane
+    # the planner's step stretch, in the corrections lane (since the soldier's issue-17 clips, one
+    # diagonal double step where three fail-safe steps of x0.774 were played)
     marks = page.eval_on_selector_all("#timeline [data-lane='corrections'] rect title",
                                       "nodes => nodes.map(n => n.textContent)")
-    assert [m for m in marks if "stretch" in m] == ["stand_step_f: stretch ×0.774"] * 3
+    assert [m for m in marks if "stretch" in m] == ["stand_two_steps_fl45: stretch ×1.159"]
     # twelve events in 0.2 s: four rows of names, the rest counted under the lane's name, none overprinted
     doc["timeline"]["events"] = [{"t": 5.0 + 0.02 * k, "event": "replan", "text": f"replan {k}"} for k in range(12)]
     page = open_page(doc, "dense.html").page
