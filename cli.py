@@ -70,7 +70,7 @@ def _not_negative(value: float | None) -> float | None:
 
 def _guarded(ctx: typer.Context, job: Callable[[], T]) -> T:
     """Run a command body: library errors become messages and exit codes, never tracebacks."""
-    from toolkit.errors import LocomoError
+    from toolkit.errors import LocomoError, OptionError
 
     debug = bool(ctx.obj and ctx.obj.get("debug"))
     try:
@@ -84,7 +84,7 @@ def _guarded(ctx: typer.Context, job: Callable[[], T]) -> T:
 
         if isinstance(exc, FindingsError):
             _print_findings([f for f in exc.findings if f.severity.value != "info"], err=False)
-        _fail(str(exc), exc.exit_code)
+        _fail(exc.spelled(_option) if isinstance(exc, OptionError) else str(exc), exc.exit_code)
     except BrokenPipeError:  # the reader went away (`locomo plan | head`): stop quietly
         sys.stderr = open(os.devnull, "w")  # noqa: SIM115 - Python flushes it at exit
         raise typer.Exit(141) from None
@@ -95,6 +95,11 @@ def _guarded(ctx: typer.Context, job: Callable[[], T]) -> T:
             raise
         _fail(f"internal error: {type(exc).__name__}: {exc} (run with --debug for the traceback "
               "and report it)", 2)
+
+
+def _option(name: str) -> str:
+    """A library parameter as the command line spells its option: ``budget_ms`` -> ``--budget-ms``."""
+    return "--" + name.replace("_", "-")
 
 
 def _version(value: bool) -> None:
@@ -290,18 +295,17 @@ def _print_findings(findings: list[Any], err: bool = True) -> None:
     from toolkit.findings import printable
 
     for f in findings:
-        typer.echo(printable(f"{f.file}:{f.line}:{f.column}: {f.severity.value} {f.rule} {f.message}"), err=err)
+        typer.echo(printable(f.text()), err=err)
 
 
 def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bool) -> int:
     from toolkit.compile.compiler import compile_file, output_format
-    from toolkit.errors import FindingsError, UsageError
+    from toolkit.compile.output import Freshness, check_output_name, freshness
+    from toolkit.errors import FindingsError
     from toolkit.io import write_bytes_atomic
 
-    if not check and out is not None and fmt is not None and out.suffix.lower() in (".json", ".npz") \
-            and out.suffix.lower() != f".{fmt.value}":
-        raise UsageError(f"--format {fmt.value} and the output name {out} disagree; name it "
-                         f"{out.with_suffix('.' + fmt.value)}, or leave --format out")
+    if not check:
+        check_output_name(out, fmt.value if fmt else None)
     try:
         compiled = compile_file(animset)
     except FindingsError as exc:
@@ -312,15 +316,11 @@ def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bo
     if check:
         if out is None:
             _fail("--check needs the compiled file: locomo compile --check ANIMSET OUT", 2)
-        from toolkit.compile.check import MAX_TABLES_BYTES
-        from toolkit.io import read_input
-
-        if not out.exists() and not out.is_symlink():
+        state = freshness(compiled.tables, out, fmt.value if fmt else None)
+        if state is Freshness.MISSING:
             typer.echo(f"{out}: missing; compile it with `locomo compile {animset} -o {out}`")
             return 1
-        current = read_input(out, "tables file", MAX_TABLES_BYTES)
-        kind = "npz" if current[:4] == b"PK\x03\x04" else "json"
-        if compiled.tables.to_bytes(fmt.value if fmt else kind) == current:
+        if state is Freshness.CURRENT:
             typer.echo(f"{out}: up to date with {animset}")
             return 0
         typer.echo(f"{out}: stale; recompile with `locomo compile {animset} -o {out}`")
@@ -359,7 +359,7 @@ def compile_(
 
 
 def _graph(animset: Path, output: Path | None) -> int:
-    from toolkit.diagram import render, state_diagram
+    from toolkit.diagram import highlighted, render, state_diagram
     from toolkit.findings import Severity
     from toolkit.validate import validate_paths
 
@@ -373,7 +373,7 @@ def _graph(animset: Path, output: Path | None) -> int:
         return 1
     target = output or Path(f"{animset.stem}.svg")
     written = render(state_diagram(result.animset, result.findings), target)
-    problems = [f for f in result.findings if f.rule in ("G001", "G002", "F001", "F002")]
+    problems = highlighted(result.findings)
     typer.echo(f"wrote {written}" + (f" ({len(problems)} problem(s) highlighted)" if problems else ""))
     return 0
 
@@ -406,16 +406,9 @@ def _coords(value: str | None) -> list[float] | None:
 
 
 def _tables_for(animset: Path | None) -> Any:
-    """Compiled tables from a tables file, or compiled in memory from a YAML set (default: soldier)."""
-    from toolkit.compile import load_tables
-    from toolkit.compile.compiler import compile_file
-    from toolkit.resources import DEFAULT_ANIMSET, bundled_animset
+    from toolkit.compile.compiler import load_or_compile
 
-    if animset is None:
-        return compile_file(bundled_animset(DEFAULT_ANIMSET)).tables
-    if animset.suffix.lower() in (".yaml", ".yml"):
-        return compile_file(animset).tables
-    return load_tables(animset)
+    return load_or_compile(animset)
 
 
 class TextOrJson(str, Enum):
@@ -442,38 +435,14 @@ _EXTENTS_OPT = typer.Option(None, "--extents", help="Half-extents X,Y,Z, in the 
                             "maps and polylines: the point must be on the walkable area).")
 
 
-def _nav_settings(level: Any, tables: Any, radius: float | None, extents: str | None) -> tuple[float, Any]:
-    """The clearance radius (metres) and the locate extents a command searches with."""
-    import math
-
-    from toolkit.errors import UsageError
-    from toolkit.navigation import Extents, character_radius
-
-    if radius is not None and not (math.isfinite(radius) and radius >= 0):
-        raise UsageError(f"--radius must be a finite number >= 0, not {radius:g}")
-    if radius is None:
-        radius = (character_radius(tables) or 0.0) if level.kind == "grid" else 0.0
-    box = None
-    if extents is not None:
-        try:
-            x, y, z = (float(v) for v in extents.split(","))
-        except ValueError:
-            raise UsageError(f"--extents must be X,Y,Z (three numbers), not {extents!r}") from None
-        if not all(math.isfinite(v) and v >= 0 for v in (x, y, z)):
-            raise UsageError(f"--extents must be finite numbers >= 0, not {extents!r}")
-        plan = (x, z, y) if level.kind == "navmesh" and level.up == "y" else (x, y, z)
-        box = Extents(plan[0] * level.scale, plan[1] * level.scale, plan[2] * level.scale)
-    return radius, box
-
-
 def _path(level_file: Path, start: list[float] | None, goal: list[float] | None, animset: Path | None,
           fmt: TextOrJson, plot: Path | None, up: str, cell_size: float, min_segment: float | None,
           corridor: CorridorSearch = CorridorSearch.shortest, radius: float | None = None,
           extents: str | None = None, queries: Path | None = None) -> int:
-    import json
-
-    from toolkit.errors import NavigationError, UsageError
-    from toolkit.navigation import ProcessOptions, load_level, load_polyline, path_from_polyline, path_on_level
+    from toolkit.documents import Layout, dumps, path_doc, queries_doc
+    from toolkit.errors import UsageError
+    from toolkit.navigation import ProcessOptions
+    from toolkit.navigation.request import find_path, read_queries
 
     tables = _tables_for(animset)
     overrides = {"min_segment": min_segment} if min_segment is not None else {}
@@ -481,33 +450,17 @@ def _path(level_file: Path, start: list[float] | None, goal: list[float] | None,
     if queries is not None:
         if level_file.suffix.lower() == ".json" or start is not None or goal is not None:
             raise UsageError("--queries takes the ends from its file: give a .obj or .map level and no --from/--to")
-        level = load_level(level_file, up=up, cell_size=cell_size)
-        rad, box = _nav_settings(level, tables, radius, extents)
-        results = []
-        for a, b in _read_queries(queries):
-            try:
-                one = path_on_level(level, a, b, options, corridor=corridor.value, radius=rad, extents=box)
-                results.append(_path_doc(one, options))
-            except NavigationError as exc:
-                results.append({"error": str(exc)})
-        typer.echo('{"results": [\n' + ",\n".join(json.dumps(r) for r in results) + "\n]}")
-        return 1 if any("error" in r for r in results) else 0
-    if level_file.suffix.lower() == ".json":
-        poly = load_polyline(level_file)
-        rad = radius if radius is not None else 0.0
-        result = path_from_polyline(poly, options, radius=_nav_settings(poly.level, tables, rad, None)[0])
-    else:
-        if start is None or goal is None:
-            raise UsageError("give --from X,Y[,Z] and --to X,Y[,Z] (a polyline .json needs neither)")
-        level = load_level(level_file, up=up, cell_size=cell_size)
-        rad, box = _nav_settings(level, tables, radius, extents)
-        result = path_on_level(level, start, goal, options, corridor=corridor.value, radius=rad, extents=box)
+        answers = queries_doc(level_file, read_queries(queries), tables, options, up, cell_size, corridor.value,
+                              radius, extents)
+        typer.echo(dumps(answers, Layout.RESULT_PER_LINE))
+        return 1 if any("error" in r for r in answers["results"]) else 0
+    result = find_path(level_file, start, goal, tables, options, up, cell_size, corridor.value, radius, extents)
     level, path = result.level, result.path
     for warning in level.warnings:
         typer.echo(f"warning: {warning}", err=True)
-    doc = _path_doc(result, options)
+    doc = path_doc(result, options)
     if fmt is TextOrJson.json:
-        typer.echo("{\n" + ",\n".join(f" {json.dumps(k)}: {json.dumps(v)}" for k, v in doc.items()) + "\n}")
+        typer.echo(dumps(doc, Layout.KEY_PER_LINE))
     else:
         unit = "cells" if level.kind == "grid" else "m"
         metres = f" ({path.length:g} m)" if level.kind == "grid" and level.scale != 1.0 else ""
@@ -532,53 +485,6 @@ def _path(level_file: Path, start: list[float] | None, goal: list[float] | None,
 
 def _plural(n: int, word: str) -> str:
     return f"{n:,} {word}" + ("" if n == 1 else "s")
-
-
-def _path_doc(result: Any, options: Any) -> dict[str, Any]:
-    """One path answer, as ``path -f json`` prints it."""
-    level, path = result.level, result.path
-
-    def coords(point: Any, height: float | None) -> list[float]:
-        return [round(v, 6) for v in level.to_level(point, height if level.kind == "navmesh" else None)]
-
-    raw_heights = result.raw.heights or [0.0] * len(result.raw.points)
-    return {"points": [coords(p, h) for p, h in zip(path.points, path.heights, strict=True)],
-            "corridor": path.corridor, "length": round(path.length / level.scale, 6),
-            "flags": [sorted(f) for f in path.flags],
-            "raw_points": [coords(p, h) for p, h in zip(result.raw.points, raw_heights, strict=True)],
-            "min_segment_m": options.min_segment, "radius_m": result.radius, "notes": path.notes}
-
-
-def _read_queries(path: Path) -> list[tuple[list[float], list[float]]]:
-    """The queries of a ``--queries`` file: a JSON list of {"from": [x, y(, z)], "to": [...]}."""
-    import json
-    import math
-
-    from toolkit.errors import InputError
-    from toolkit.io import read_input
-
-    data = read_input(path, "queries file", 64 * 1024 * 1024)
-    try:
-        doc = json.loads(data.decode("utf-8-sig"))
-    except UnicodeDecodeError:
-        raise InputError(f"{path}: not UTF-8 text") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{path}:{exc.lineno}:{exc.colno}: invalid JSON: {exc.msg}") from None
-    except RecursionError:
-        raise InputError(f"{path}: JSON nested too deeply") from None
-    if not isinstance(doc, list):
-        raise InputError(f"{path}: a queries file is a JSON list of {{\"from\": [x, y], \"to\": [x, y]}}")
-    out = []
-    for i, item in enumerate(doc):
-        ends = []
-        for key in ("from", "to"):
-            value = item.get(key) if isinstance(item, dict) else None
-            if not (isinstance(value, list) and len(value) in (2, 3) and all(
-                    isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)):
-                raise InputError(f"{path}: query {i}: {key!r} must be [x, y] or [x, y, z] with finite numbers")
-            ends.append([float(v) for v in value])
-        out.append((ends[0], ends[1]))
-    return out
 
 
 @app.command()
@@ -615,28 +521,12 @@ def _resolve(animset: Path | None, level_file: Path | None, start: list[float] |
              corridor: CorridorSearch = CorridorSearch.shortest, radius: float | None = None,
              extents: str | None = None) -> tuple[Any, Any, str]:
     """Tables, the processed path on its level, and a name for it (shared by plan and simulate)."""
-    from toolkit.errors import UsageError
-    from toolkit.navigation import ProcessOptions, load_level, load_polyline, path_from_polyline, path_on_level
-    from toolkit.resources import DEFAULT_FROM, DEFAULT_LEVEL, DEFAULT_TO, bundled_level
+    from toolkit.navigation.request import route
 
     tables = _tables_for(animset)
-    options = ProcessOptions.from_tables(tables)
-    if path_file is not None:
-        if level_file is not None:
-            raise UsageError("give either --path or --level, not both")
-        poly = load_polyline(path_file)
-        rad = _nav_settings(poly.level, tables, radius if radius is not None else 0.0, None)[0]
-        return tables, path_from_polyline(poly, options, radius=rad), path_file.name
-    if level_file is None:
-        level_file = bundled_level(DEFAULT_LEVEL)
-        start = start or DEFAULT_FROM
-        goal = goal or DEFAULT_TO
-    if start is None or goal is None:
-        raise UsageError("give --from X,Y[,Z] and --to X,Y[,Z] with --level")
-    level = load_level(level_file, up=up, cell_size=cell_size)
-    rad, box = _nav_settings(level, tables, radius, extents)
-    return tables, path_on_level(level, start, goal, options, corridor=corridor.value, radius=rad,
-                                 extents=box), level_file.name
+    result, where = route(tables, level_file, start, goal, path_file, up, cell_size, corridor.value, radius,
+                          extents)
+    return tables, result, where
 
 
 def _html_target(html: Path | None) -> None:
@@ -669,8 +559,7 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
           path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
           cell_size: float, corridor: CorridorSearch = CorridorSearch.shortest, html: Path | None = None,
           radius: float | None = None, extents: str | None = None, start_heading: float | None = None) -> int:
-    import json
-
+    from toolkit.documents import Layout, dumps, level_coords, plan_doc
     from toolkit.planning import plan_path
 
     tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
@@ -679,20 +568,10 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
     plan = plan_path(tables, path.points, path.flags, start_state=start_state, facing=_heading(start_heading))
 
     def lv(point: Any) -> list[float]:
-        return [round(v / level.scale, 4) for v in point]
+        return level_coords(point, level.scale)
 
     if fmt is TextOrJson.json:
-        actions = []
-        for a in plan.actions:
-            d = a.as_dict()
-            d["start"], d["end"] = lv(a.start), lv(a.end)
-            actions.append(d)
-        doc = {"animset": tables.animset,
-               "path": {"points": [lv(p) for p in path.points], "flags": [sorted(f) for f in path.flags],
-                        "corridor": path.corridor, "length": round(path.length / level.scale, 4)},
-               "actions": actions, "warnings": plan.warnings,
-               "duration": round(plan.duration, 4)}
-        typer.echo("{\n" + ",\n".join(f" {json.dumps(k)}: {json.dumps(v)}" for k, v in doc.items()) + "\n}")
+        typer.echo(dumps(plan_doc(tables, result, plan), Layout.KEY_PER_LINE))
     else:
         typer.echo(f"{tables.animset} on {where}: {len(path.points)} path points, {path.length:.2f} m, "
                    f"{len(plan.actions)} actions, {plan.duration:.2f} s")
@@ -777,30 +656,13 @@ def _measure(paths: list[Path], fmt: MeasureFormat, plot: Path | None, unit_scal
              up: str | None, root: str | None, relative_to: Path | None) -> int:
     import json
 
-    from toolkit.errors import UsageError
-    from toolkit.mocap.measure import measure
-    from toolkit.mocap.scaffold import bvh_files, comment, measure_entries_yaml
+    from toolkit.mocap.measure import measure_files
+    from toolkit.mocap.scaffold import clip_files, comment, measure_entries_yaml
 
-    files: list[Path] = []
-    for p in paths:
-        if p.is_dir():
-            files += bvh_files(p)
-        elif p.exists():
-            files.append(p)
-        else:
-            raise UsageError(f"{p}: no such file or folder")
-    from toolkit.mocap import BvhError
-
-    results = []
-    unreadable = 0
-    for f in files:  # one unreadable file does not hold back the others
-        try:
-            results.append(measure(f, unit_scale=unit_scale, up=up, root=root))
-        except (BvhError, OSError) as exc:
-            if len(files) == 1:
-                raise
-            unreadable += 1
-            typer.echo(comment(f"locomo: error: {exc}"), err=True)
+    results, errors = measure_files(clip_files(paths), unit_scale=unit_scale, up=up, root=root)
+    unreadable = len(errors)
+    for exc in errors:
+        typer.echo(comment(f"locomo: error: {exc}"), err=True)
     for r in results:
         for w in r.warnings:
             typer.echo(comment(f"locomo: warning: {r.file}: {w}"), err=True)
@@ -942,15 +804,13 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
               cell_size: float, dt: float, obstacles: list[tuple[float, float, float]], trace: Path | None,
               corridor: CorridorSearch = CorridorSearch.shortest, html: Path | None = None,
               radius: float | None = None, extents: str | None = None, start_heading: float | None = None) -> int:
-    import json
-
-    from toolkit.errors import UsageError
+    from toolkit.documents import Layout, dumps, simulation_doc
     from toolkit.execution import Obstacle, simulate
+    from toolkit.execution.executor import check_dt
     from toolkit.navigation import segment_walkable
     from toolkit.planning import plan_path
 
-    if not (0 < dt <= 0.5):
-        raise UsageError(f"--dt must be in (0, 0.5] seconds, not {dt}")
+    check_dt(dt)
     tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
                                      extents)
     level, path = result.level, result.path
@@ -960,23 +820,13 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
     sim = simulate(tables, plan, path.points, path.flags, dt=dt, obstacles=obs,
                    walkable=lambda p, q: segment_walkable(level, p, q))
     if trace is not None:
-        import csv
-        import io
-
+        from toolkit.execution.trace import trace_csv
         from toolkit.io import write_text_atomic
 
-        buffer = io.StringIO()
-        writer = csv.writer(buffer, lineterminator="\n")
-        writer.writerow(["time_s", "clip", "kind", "x", "y", "heading_deg", "speed_scale", "playback_rate",
-                         "left_foot_planted", "right_foot_planted"])
-        for f in sim.frames:
-            writer.writerow([f"{f.t:.4f}", f.clip, f.kind, f"{f.x / scale:.4f}", f"{f.y / scale:.4f}",
-                             f"{f.heading:.3f}", f"{f.speed_scale:.4f}", f"{f.playback_rate:.4f}", int(f.left),
-                             int(f.right)])
-        write_text_atomic(trace, buffer.getvalue(), inputs=[p for p in (animset, level_file, path_file) if p])
+        write_text_atomic(trace, trace_csv(sim.frames, scale),
+                          inputs=[p for p in (animset, level_file, path_file) if p])
     if fmt is TextOrJson.json:
-        doc = {"metrics": sim.metrics, "actions": [a.as_dict() for a in sim.actions], "events": sim.events}
-        typer.echo(json.dumps(doc, indent=1))
+        typer.echo(dumps(simulation_doc(sim), Layout.INDENTED))
     else:
         m = sim.metrics
         typer.echo(f"{tables.animset} on {where}: {len(sim.actions)} actions played, {len(sim.frames)} frames of "
@@ -1037,37 +887,35 @@ def simulate(
 
 def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, budget_ms: float | None,
            budget_units: float | None, seed: int, fmt: TextOrJson, plot: Path | None, up: str, cell_size: float,
-           html: Path | None = None, stacks: str = "batch") -> int:
-    import json
+           html: Path | None = None, stacks: str = "batch", radius: float | None = None,
+           extents: str | None = None, clock: str = "wall") -> int:
+    import time
 
+    from toolkit.documents import Layout, crowd_doc, dumps
     from toolkit.errors import UsageError
     from toolkit.navigation import load_level
+    from toolkit.navigation.request import search_settings
     from toolkit.runtime import run_crowd
-    from toolkit.runtime.crowd import MAX_AGENTS
-    from toolkit.runtime.stacks import STACK_PLANNERS
+    from toolkit.runtime.crowd import check_crowd
 
-    if not 1 <= agents <= MAX_AGENTS:
-        raise UsageError(f"--agents must be between 1 and {MAX_AGENTS}")
-    if frames < 1 or frames > 1_000_000:
-        raise UsageError("--frames must be between 1 and 1,000,000")
-    if (budget_ms is None) == (budget_units is None):
-        raise UsageError("give --budget-ms or --budget-units (one of them)")
-    if (budget_ms is not None and budget_ms <= 0) or (budget_units is not None and budget_units <= 0):
-        raise UsageError("the budget must be positive")
-    if stacks not in STACK_PLANNERS:
-        raise UsageError(f"--stacks must be one of {', '.join(STACK_PLANNERS)}, not {stacks!r}")
+    check_crowd(agents, frames, budget_ms, budget_units, stacks)  # before the set and the level are read
+    clocks = {"wall": time.perf_counter, "cpu": time.thread_time}
+    if clock not in clocks:
+        raise UsageError(f"--clock must be wall or cpu, not {clock!r}")
     tables = _tables_for(animset)
     level = load_level(level_file, up=up, cell_size=cell_size)
+    radius_m, box = search_settings(level, tables, radius, extents)
     progress, done = _progress(frames, "crowd: frames") if frames >= 600 else (None, lambda: None)
     try:
         result = run_crowd(tables, level, agents, frames, budget_ms=budget_ms, budget_units=budget_units, seed=seed,
                            progress=(lambda _f: progress("")) if progress else None,
-                           keep_positions=plot is not None or html is not None, stacks=stacks)
+                           keep_positions=plot is not None or html is not None, stacks=stacks,
+                           radius=radius_m, extents=box, clock=clocks[clock])
     finally:
         done()
     metrics = result.metrics()
     if fmt is TextOrJson.json:
-        typer.echo(json.dumps({"metrics": metrics}, indent=1))
+        typer.echo(dumps(crowd_doc(metrics), Layout.INDENTED))
     else:
         budget = f"{budget_ms:g} ms" if budget_ms is not None else f"{budget_units:g} units"
         typer.echo(f"{agents} agents, {frames} frames on {level_file.name}, planning budget {budget} per frame")
@@ -1109,11 +957,16 @@ def crowd(
     html: Path | None = _HTML_OPT,
     stacks: str = typer.Option("batch", "--stacks", help="How a frame's stack requests are planned: batch (the "
                                "batch driver), sequential (one at a time) or adaptive (whichever is cheaper)."),
+    radius: float | None = _RADIUS_OPT,
+    extents: str | None = _EXTENTS_OPT,
+    clock: str = typer.Option("wall", "--clock", help="What the budget in milliseconds measures: wall (wall time) "
+                              "or cpu (this thread's CPU time, which leaves out what other processes on a busy "
+                              "machine take)."),
 ) -> None:
     """Run a crowd with random goals and a re-targeting AI under a per-frame planning budget."""
     _html_target(html)
     code = _guarded(ctx, lambda: _crowd(animset, level, agents, frames, budget_ms, budget_units, seed, fmt, plot, up,
-                                        cell_size, html, stacks))
+                                        cell_size, html, stacks, radius, extents, clock))
     raise typer.Exit(code)
 
 
