@@ -1,7 +1,8 @@
 # yaml-language-server: $schema=../schemas/animset.schema.json
 #
 # A walk-only civilian: one stance, one gait, starts in four directions, stops on either foot,
-# turns while walking, turns in place and single steps. No running, no crouching.
+# turns while walking (20, 45, 70, 90, 110, 135, 160 and 180 degrees), turns in place, single, short and double
+# steps in eight directions. No running, no crouching.
 format: 1
 name: civilian
 description: Walk-only townsperson.
@@ -32,9 +33,35 @@ transfers:
       - {clip: civ_walk_turn_l90, to: {transfer: walk}, turn: 90,  space: 1.1, entry_foot: left}
       - {clip: civ_walk_turn_r90, to: {transfer: walk}, turn: -90, space: 1.1, entry_foot: right}
       - {clip: civ_walk_turn_180, to: {transfer: walk}, turn: 180, space: 1.0, entry_foot: left}
+      - {clip: civ_walk_turn_l20, to: {transfer: walk}, turn: 20,  space: 1.2, entry_foot: left}
+      - {clip: civ_walk_turn_r20, to: {transfer: walk}, turn: -20, space: 1.2, entry_foot: right}
+      - {clip: civ_walk_turn_l45, to: {transfer: walk}, turn: 45,  space: 1.1, entry_foot: left}
+      - {clip: civ_walk_turn_r45, to: {transfer: walk}, turn: -45, space: 1.1, entry_foot: right}
+      - {clip: civ_walk_turn_l135, to: {transfer: walk}, turn: 135,  space: 1.0, entry_foot: left}
+      - {clip: civ_walk_turn_r135, to: {transfer: walk}, turn: -135, space: 1.0, entry_foot: right}
+      - {clip: civ_walk_turn_l70, to: {transfer: walk}, turn: 70, space: 1.1, entry_foot: left}
+      - {clip: civ_walk_turn_r70, to: {transfer: walk}, turn: -70, space: 1.1, entry_foot: right}
+      - {clip: civ_walk_turn_l110, to: {transfer: walk}, turn: 110, space: 1.05, entry_foot: left}
+      - {clip: civ_walk_turn_r110, to: {transfer: walk}, turn: -110, space: 1.05, entry_foot: right}
+      - {clip: civ_walk_turn_l160, to: {transfer: walk}, turn: 160, space: 1.0, entry_foot: left}
+      - {clip: civ_walk_turn_r160, to: {transfer: walk}, turn: -160, space: 1.0, entry_foot: right}
 
 direct:
   - {clip: civ_step_f,    from: {stance: stand}, to: {stance: stand}, displacement: [0.55, 0.0], space: 0.65}
+  - {clip: civ_step_short_f, from: {stance: stand}, to: {stance: stand}, displacement: [0.25, 0.0], space: 0.35}
+  - {clip: civ_two_steps_f,  from: {stance: stand}, to: {stance: stand}, displacement: [1.1, 0.0],  space: 1.2}
+  - {clip: civ_step_l,     from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 0.45],  space: 0.55}
+  - {clip: civ_step_r,     from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -0.45], space: 0.55}
+  - {clip: civ_step_fl45,  from: {stance: stand}, to: {stance: stand}, displacement: [0.4, 0.4],   space: 0.65}
+  - {clip: civ_step_fr45,  from: {stance: stand}, to: {stance: stand}, displacement: [0.4, -0.4],  space: 0.65}
+  - {clip: civ_step_b, from: {stance: stand}, to: {stance: stand}, displacement: [-0.45, 0.0], space: 0.55}
+  - {clip: civ_step_bl135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.35, 0.35], space: 0.6}
+  - {clip: civ_step_br135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.35, -0.35], space: 0.6}
+  - {clip: civ_two_steps_l, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 1.1], space: 1.2}
+  - {clip: civ_two_steps_r, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -1.1], space: 1.2}
+  - {clip: civ_two_steps_b, from: {stance: stand}, to: {stance: stand}, displacement: [-0.9, 0.0], space: 1.0}
+  - {clip: civ_two_steps_fl45, from: {stance: stand}, to: {stance: stand}, displacement: [0.8, 0.8], space: 1.25}
+  - {clip: civ_two_steps_fr45, from: {stance: stand}, to: {stance: stand}, displacement: [0.8, -0.8], space: 1.25}
   - {clip: civ_turn_l45,  from: {stance: stand}, to: {stance: stand}, turn: 45,  space: 0.5}
   - {clip: civ_turn_r45,  from: {stance: stand}, to: {stance: stand}, turn: -45, space: 0.5}
   - {clip: civ_turn_l90,  from: {stance: stand}, to: {stance: stand}, turn: 90,  space: 0.5}
@@ -54,7 +81,33 @@ clips:
   civ_walk_turn_l90:    {duration: 1.1}
   civ_walk_turn_r90:    {duration: 1.1}
   civ_walk_turn_180:    {duration: 1.3}
+  civ_walk_turn_l20:    {duration: 0.95}
+  civ_walk_turn_r20:    {duration: 0.95}
+  civ_walk_turn_l45:    {duration: 0.95}
+  civ_walk_turn_r45:    {duration: 0.95}
+  civ_walk_turn_l135:   {duration: 1.2}
+  civ_walk_turn_r135:   {duration: 1.2}
+  civ_walk_turn_l70:    {duration: 1.05}
+  civ_walk_turn_r70:    {duration: 1.05}
+  civ_walk_turn_l110:   {duration: 1.15}
+  civ_walk_turn_r110:   {duration: 1.15}
+  civ_walk_turn_l160:   {duration: 1.25}
+  civ_walk_turn_r160:   {duration: 1.25}
   civ_step_f:           {duration: 0.7}
+  civ_step_short_f:     {duration: 0.5}
+  civ_two_steps_f:      {duration: 1.1}
+  civ_step_l:           {duration: 0.7}
+  civ_step_r:           {duration: 0.7}
+  civ_step_fl45:        {duration: 0.7}
+  civ_step_fr45:        {duration: 0.7}
+  civ_step_b:           {duration: 0.8}
+  civ_step_bl135:       {duration: 0.8}
+  civ_step_br135:       {duration: 0.8}
+  civ_two_steps_l:      {duration: 1.3}
+  civ_two_steps_r:      {duration: 1.3}
+  civ_two_steps_b:      {duration: 1.4}
+  civ_two_steps_fl45:   {duration: 1.2}
+  civ_two_steps_fr45:   {duration: 1.2}
   civ_turn_l45:         {duration: 0.6}
   civ_turn_r45:         {duration: 0.6}
   civ_turn_l90:         {duration: 0.8}
