@@ -351,16 +351,17 @@ def test_browser_event_names_never_overprint_each_other(open_page):
     sim = simulate(SOLDIER, PLAN, PATH.points, PATH.flags, obstacles=obstacles, walkable=_walkable)
     doc = simulation_document(SOLDIER, COURTYARD, PATH.points, PATH.flags, PATH.corridor, PLAN, sim, "crowded",
                               obstacles=obstacles)
-    assert len(doc["timeline"]["events"]) == 8
+    assert len(doc["timeline"]["events"]) == 4  # 8 before the soldier's issue-17 clips (four fail-safes gone)
     page = open_page(doc).page
     names = _event_names(page)
     assert [n[0] for n in names] == [e["event"].replace("_", " ") for e in doc["timeline"]["events"]]
     assert _overlapping(names) == []
     assert page.locator("#timeline .event-hidden").count() == 0
-    # the planner's step stretch of the fail-safe steps, in the corrections lane
+    # the planner's step stretch, in the corrections lane (since the soldier's issue-17 clips, one
+    # diagonal double step where three fail-safe steps of x0.774 were played)
     marks = page.eval_on_selector_all("#timeline [data-lane='corrections'] rect title",
                                       "nodes => nodes.map(n => n.textContent)")
-    assert [m for m in marks if "stretch" in m] == ["stand_step_f: stretch ×0.774"] * 3
+    assert [m for m in marks if "stretch" in m] == ["stand_two_steps_fl45: stretch ×1.159"]
     # twelve events in 0.2 s: four rows of names, the rest counted under the lane's name, none overprinted
     doc["timeline"]["events"] = [{"t": 5.0 + 0.02 * k, "event": "replan", "text": f"replan {k}"} for k in range(12)]
     page = open_page(doc, "dense.html").page
@@ -511,7 +512,7 @@ def test_simulation_picture_shows_the_largest_deviation_and_labels_events(tmp_pa
     plot_simulation(COURTYARD, SOLDIER, PATH.raw_points, PATH.points, PATH.corridor, SIM, OBSTACLES, out, "sim")
     texts = _svg_texts(out)
     assert [t for t in texts if t.startswith(("obstacle hit ", "replan "))] == [
-        "obstacle hit 2.5 s", "replan 3.2 s", "obstacle hit 11.3 s", "replan 12.1 s"]
+        "obstacle hit 2.5 s", "replan 3.2 s", "obstacle hit 8.3 s", "replan 9.1 s"]
 
 
 def test_crowd_and_measure_pictures_have_their_keys(tmp_path):
