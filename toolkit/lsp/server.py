@@ -14,6 +14,7 @@ import os
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from typing import BinaryIO
 
 from lsprotocol import types
 from pygls import uris
@@ -23,12 +24,18 @@ from pygls.workspace import ServerTextPosition, ServerTextRange, TextDocument
 import toolkit.lsp.analysis as an  # the module, not the package: no import cycle
 
 from .. import __version__
+from ..errors import InputError, LocomoError, UsageError
 from ..validate.config import Config
 
 DEBOUNCE_S = 0.1
 """The pause in typing after which a changed document is validated (seconds)."""
 
 SOURCE = "locomo"
+
+MAX_MESSAGE_BYTES = 64 * 1024 * 1024
+"""Largest message body a client may announce (``Content-Length``); a whole workspace's text is less."""
+MAX_HEADER_BYTES = 64 * 1024
+"""Longest header line read at once."""
 
 
 @dataclass
@@ -86,7 +93,10 @@ def create_server() -> LanguageServer:
         doc = server.workspace.get_text_document(uri)
         known = state.analyses.get(uri)
         if known is None or known.text != doc.source:
-            known = await asyncio.get_running_loop().run_in_executor(state.worker, _analyse, uri, doc.source)
+            try:
+                known = await asyncio.get_running_loop().run_in_executor(state.worker, _analyse, uri, doc.source)
+            except LocomoError:  # a broken project configuration: the diagnostic at 1:1 says so
+                known = None
             remember(uri, known)
         return doc, known
 
@@ -106,6 +116,15 @@ def create_server() -> LanguageServer:
         text, version = doc.source, doc.version
         try:
             result = await asyncio.get_running_loop().run_in_executor(state.worker, _analyse, uri, text)
+        except LocomoError as exc:  # what `locomo validate` stops at (a broken pyproject.toml): shown at 1:1
+            doc = server.workspace.get_text_document(uri)
+            if doc.version == version and doc.source == text:
+                remember(uri, None)
+                server.text_document_publish_diagnostics(types.PublishDiagnosticsParams(
+                    uri=uri, version=version, diagnostics=[types.Diagnostic(
+                        range=types.Range(types.Position(0, 0), types.Position(0, 0)), message=str(exc),
+                        severity=types.DiagnosticSeverity.Error, source=SOURCE)]))
+            return
         except Exception as exc:  # a bug in the validator: say so in the editor's log, keep serving
             server.window_log_message(types.LogMessageParams(
                 types.MessageType.Error, f"locomo: internal error validating {uri}: {type(exc).__name__}: {exc} "
@@ -225,12 +244,33 @@ class _NoTraceback(logging.Filter):
         return True
 
 
+class _BoundedInput:
+    """The client's stream as pygls reads it, with the announced body length bounded: a
+    ``Content-Length`` of 10**20 is refused (exit 2), not passed on to ``read`` (OverflowError) or
+    honoured by allocating gigabytes."""
+
+    def __init__(self, stream: BinaryIO) -> None:
+        self._stream = stream
+
+    def readline(self) -> bytes:
+        return self._stream.readline(MAX_HEADER_BYTES)
+
+    def read(self, n: int) -> bytes:
+        if n > MAX_MESSAGE_BYTES:
+            raise InputError(f"the client announced a message of {n} bytes (Content-Length), more than "
+                             f"{MAX_MESSAGE_BYTES:,}; a broken client or not a language-server client")
+        return self._stream.read(n)
+
+
 def serve(debug: bool = False) -> None:
     """Serve the language server protocol on stdin and stdout until the client exits.
 
     Log lines go to stderr (editors show them in the server's log); with ``debug`` they are verbose
     and keep their tracebacks.
     """
+    if sys.stdin is None or sys.stdout is None:
+        raise UsageError("standard input or output is closed: the language server talks to an editor "
+                         "over both (start `locomo lsp` from the editor)")
     handler = logging.StreamHandler(sys.stderr)
     handler.setFormatter(logging.Formatter("locomo lsp: %(levelname)s %(message)s"))
     if not debug:
@@ -241,4 +281,4 @@ def serve(debug: bool = False) -> None:
     # pygls closes the stream it writes to when the client exits; it gets its own handle on fd 1,
     # so that sys.stdout (flushed by the CLI at exit) stays open.
     with os.fdopen(os.dup(sys.stdout.fileno()), "wb") as out:
-        create_server().start_io(sys.stdin.buffer, out)
+        create_server().start_io(_BoundedInput(sys.stdin.buffer), out)  # type: ignore[arg-type]
