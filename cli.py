@@ -163,7 +163,7 @@ def _validate(paths: list[Path], fmt: ReportFormat, strict: bool, config: Path |
     if output is not None:
         from toolkit.io import write_text_atomic
 
-        write_text_atomic(output, text, inputs=files)
+        write_text_atomic(output, text, inputs=[*files, *(p for r in report.files for p in r.inputs)])
     else:
         typer.echo(text, nl=False)
     return report.exit_code(strict)
@@ -247,7 +247,7 @@ def lsp(ctx: typer.Context) -> None:
     """Serve the language server protocol on stdin/stdout: the validator's findings while you type."""
     from toolkit.lsp import serve
 
-    if sys.stdin.isatty():
+    if sys.stdin is not None and sys.stdin.isatty():
         typer.echo("locomo lsp: a language server talks to an editor over stdin/stdout, not to a terminal; "
                    "start it from the editor (README: In the editor). Ctrl-D quits.", err=True)
     _guarded(ctx, lambda: serve(debug=bool(ctx.obj and ctx.obj.get("debug"))))
@@ -327,7 +327,7 @@ def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bo
         return 1
     kind = output_format(out, fmt.value if fmt else None)
     target = out or Path(f"{animset.stem}.tables.{kind}")
-    write_bytes_atomic(target, compiled.tables.to_bytes(kind), inputs=[animset])
+    write_bytes_atomic(target, compiled.tables.to_bytes(kind), inputs=[animset, *compiled.inputs])
     t = compiled.tables
     typer.echo(f"wrote {target}: {len(t.state_names)} states, {len(t.clip_names)} clips, "
                f"min segment {t.derived['min_segment_m']:g} m (sha256 {t.source_sha256[:12]})")
@@ -542,17 +542,30 @@ def _html_page(out: Path, doc: dict[str, Any]) -> None:
     typer.echo(f"wrote {out} ({size / 1e6:.2f} MB)", err=True)
 
 
+def _heading(deg: float | None) -> float | None:
+    """``--start-heading`` checked and wrapped to [-180, 180)."""
+    import math
+
+    from toolkit.errors import UsageError
+
+    if deg is None:
+        return None
+    if not math.isfinite(deg):
+        raise UsageError(f"--start-heading must be a finite number of degrees, not {deg}")
+    return (deg + 180.0) % 360.0 - 180.0
+
+
 def _plan(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
           path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
           cell_size: float, corridor: CorridorSearch = CorridorSearch.shortest, html: Path | None = None,
-          radius: float | None = None, extents: str | None = None) -> int:
+          radius: float | None = None, extents: str | None = None, start_heading: float | None = None) -> int:
     from toolkit.documents import Layout, dumps, level_coords, plan_doc
     from toolkit.planning import plan_path
 
     tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
                                      extents)
     level, path = result.level, result.path
-    plan = plan_path(tables, path.points, path.flags, start_state=start_state)
+    plan = plan_path(tables, path.points, path.flags, start_state=start_state, facing=_heading(start_heading))
 
     def lv(point: Any) -> list[float]:
         return level_coords(point, level.scale)
@@ -598,6 +611,8 @@ _TO_OPT = typer.Option(None, "--to", help="Goal X,Y[,Z].")
 _PATH_OPT = typer.Option(None, "--path", help="A polyline .json to follow instead of a level.")
 _START_STATE_OPT = typer.Option(None, "--start-state", help="The stance the character starts in (default: the "
                                 "set's default stance).")
+_START_HEADING_OPT = typer.Option(None, "--start-heading", help="The way the character faces at the start, degrees "
+                                  "counter-clockwise from +x (default: along the path's first segment).")
 _UP_OPT = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z.")
 _CELL_OPT = typer.Option(1.0, "--cell-size", help="Metres per grid-map cell.", callback=_positive)
 _HTML_OPT = typer.Option(None, "--html", help="Write a self-contained page (OUT.html) with the level, paths and a "
@@ -621,12 +636,13 @@ def plan(
     radius: float | None = _RADIUS_OPT,
     extents: str | None = _EXTENTS_OPT,
     html: Path | None = _HTML_OPT,
+    start_heading: float | None = _START_HEADING_OPT,
 ) -> None:
     """Plan the action stack that follows a path and stops exactly at the goal."""
     _html_target(html)
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _plan(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot, up,
-                                       cell_size, corridor, html, radius, extents))
+                                       cell_size, corridor, html, radius, extents, start_heading))
     raise typer.Exit(code)
 
 
@@ -787,7 +803,7 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
               path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
               cell_size: float, dt: float, obstacles: list[tuple[float, float, float]], trace: Path | None,
               corridor: CorridorSearch = CorridorSearch.shortest, html: Path | None = None,
-              radius: float | None = None, extents: str | None = None) -> int:
+              radius: float | None = None, extents: str | None = None, start_heading: float | None = None) -> int:
     from toolkit.documents import Layout, dumps, simulation_doc
     from toolkit.execution import Obstacle, simulate
     from toolkit.execution.executor import check_dt
@@ -798,7 +814,7 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
     tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
                                      extents)
     level, path = result.level, result.path
-    plan = plan_path(tables, path.points, path.flags, start_state=start_state)
+    plan = plan_path(tables, path.points, path.flags, start_state=start_state, facing=_heading(start_heading))
     scale = level.scale
     obs = [Obstacle(x * scale, y * scale, r * scale) for x, y, r in obstacles]
     sim = simulate(tables, plan, path.points, path.flags, dt=dt, obstacles=obs,
@@ -857,6 +873,7 @@ def simulate(
     radius: float | None = _RADIUS_OPT,
     extents: str | None = _EXTENTS_OPT,
     html: Path | None = _HTML_OPT,
+    start_heading: float | None = _START_HEADING_OPT,
 ) -> None:
     """Play the plan frame by frame and report how close the character came to where it was asked to go."""
     _html_target(html)
@@ -864,7 +881,7 @@ def simulate(
     obstacles = [_obstacle(o) for o in (obstacle or [])]
     code = _guarded(ctx, lambda: _simulate(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot,
                                            up, cell_size, dt, obstacles, trace, corridor, html, radius,
-                                           extents))
+                                           extents, start_heading))
     raise typer.Exit(code)
 
 

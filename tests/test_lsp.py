@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import shutil
+import subprocess
 import sys
 from pathlib import Path
 from typing import Any
@@ -217,14 +219,15 @@ def test_a_did_you_mean_fix_always_names_a_defined_clip(which: tuple[str, str], 
     if not r001:  # the slip made another defined clip's name
         return
     (finding,) = r001
-    for fix in an.fixes(result, an.finding_span(result, finding)):
-        if fix.finding is finding:
-            lines = list(result.lines)
-            (e,) = fix.edits
-            row = lines[e.span.line]
-            lines[e.span.line] = row[:e.span.column] + e.new_text + row[e.span.end_column:]
-            after = an.analyse("\n".join(lines), "typo.yaml")
-            assert not [f for f in after.findings if f.rule == "R001"]
+    offered = [fix for fix in an.fixes(result, an.finding_span(result, finding)) if fix.finding is finding]
+    assert offered, f"no fix offered for {typo!r} (meant {name!r})"
+    for fix in offered:
+        lines = list(result.lines)
+        (e,) = fix.edits
+        row = lines[e.span.line]
+        lines[e.span.line] = row[:e.span.column] + e.new_text + row[e.span.end_column:]
+        after = an.analyse("\n".join(lines), "typo.yaml")
+        assert not [f for f in after.findings if f.rule == "R001"]
 
 
 def test_yaml_that_is_not_an_animation_set_gets_no_diagnostics(client: Any, tmp_path: Path) -> None:
@@ -294,3 +297,72 @@ def test_completion_offers_the_names_of_the_kind_the_key_wants_even_while_the_te
     col = lines[start].index("walk")
     assert [i["label"] for i in client.at("textDocument/completion", uri, start, col + 2)["items"]] == ["walk"]
     assert client.at("textDocument/completion", uri, 0, 8) is None  # after "format: ": no name wanted
+
+
+def test_a_broken_project_configuration_is_one_diagnostic_at_1_1_with_validates_message(
+        client: Any, tmp_path: Path) -> None:
+    (tmp_path / "pyproject.toml").write_text('[tool.locomo]\ndisable = "R005"\n')
+    (tmp_path / "animsets").mkdir()
+    path = tmp_path / "animsets" / "set.yaml"
+    path.write_text(BASE)
+    uri = path.as_uri()
+    client.open(uri, BASE)
+    (d,) = client.diagnostics(uri, 1)
+    assert d["range"] == {"start": {"line": 0, "character": 0}, "end": {"line": 0, "character": 0}}
+    assert d["severity"] == 1 and d["message"] == (
+        f"{tmp_path / 'pyproject.toml'}: 'disable' must be a list of rule ids or names, like "
+        "disable = [\"R005\"], not 'R005'")
+    assert client.at("textDocument/hover", uri, 0, 1) is None  # no analysis, no crash
+
+
+def test_lsp_with_stdin_closed_is_a_usage_error_not_a_traceback(tmp_path: Path) -> None:
+    done = subprocess.run([sys.executable, str(ROOT / "cli.py"), "lsp"], stdin=subprocess.DEVNULL,
+                          capture_output=True, text=True, timeout=20, cwd=tmp_path,
+                          preexec_fn=lambda: os.close(0))
+    assert done.returncode == 2
+    assert done.stderr == ("locomo: standard input or output is closed: the language server talks to an editor "
+                           "over both (start `locomo lsp` from the editor)\n")
+
+
+def test_an_absurd_content_length_is_refused_exit_2_not_an_internal_error(tmp_path: Path) -> None:
+    done = subprocess.run([sys.executable, str(ROOT / "cli.py"), "lsp"],
+                          input=b"Content-Length: 99999999999999999999\r\n\r\n{}", capture_output=True,
+                          timeout=20, cwd=tmp_path)
+    assert done.returncode == 2
+    assert done.stderr.decode() == ("locomo: the client announced a message of 99999999999999999999 bytes "
+                                    "(Content-Length), more than 67,108,864; a broken client or not a "
+                                    "language-server client\n")
+
+
+def _hover_of_walk_loop(tmp_path: Path, extra: str) -> str:
+    from toolkit.validate.config import Config
+
+    text = edit(BASE, ("  walk_loop: {duration: 2.3, loop: true}",
+                       "  walk_loop: {duration: 2.3, loop: true, " + extra + "}"))
+    result = an.analyse(text, str(tmp_path / "sets" / "set.yaml"), Config())
+    row = text.split("\n").index("    loop: [walk_loop]")
+    found = an.hover(result, row, 12)
+    assert found is not None
+    return found[0]
+
+
+def test_hover_does_not_measure_a_source_outside_the_sets_folder(tmp_path: Path) -> None:
+    """The validator's resolver: M003 for the set, no figures in the hover (it measured /etc/shadow)."""
+    (tmp_path / "sets").mkdir()
+    shutil.copy(ROOT / "tests" / "data" / "mocap" / "cmu_131_01.bvh", tmp_path / "outside.bvh")
+    value = _hover_of_walk_loop(tmp_path, "source: ../outside.bvh")
+    assert "Measured from" not in value
+    assert "Source `../outside.bvh` is not measured: it leaves the animation set's folder (M003;" in value
+
+
+def test_hover_measures_with_the_clips_own_unit_scale_as_the_validator_does(tmp_path: Path) -> None:
+    from toolkit.mocap import measure_cached
+
+    (tmp_path / "sets").mkdir()
+    bvh = tmp_path / "sets" / "walk.bvh"
+    shutil.copy(ROOT / "tests" / "data" / "mocap" / "cmu_131_01.bvh", bvh)
+    scaled = measure_cached(str(bvh), None, 0.5, None)
+    plain = measure_cached(str(bvh))
+    assert f"{scaled.distance_m:.2f}" != f"{plain.distance_m:.2f}"
+    value = _hover_of_walk_loop(tmp_path, "source: walk.bvh, unit_scale: 0.5")
+    assert f"- distance {scaled.distance_m:.2f} m, space {scaled.space_m:.2f} m" in value

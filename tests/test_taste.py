@@ -1,0 +1,118 @@
+"""Issue 17: plans a designer would accept (start heading, stance kept, corners steered, ...)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from conftest import ANIMSETS
+from conftest import cli_run as run
+
+
+def _line(tmp_path: Path, length: float) -> Path:
+    p = tmp_path / "line.json"
+    p.write_text(json.dumps({"points": [[0, 0], [length, 0]]}))
+    return p
+
+
+@pytest.mark.parametrize(("heading", "clip"), [(90.0, "stand_start_walk_r90"), (0.0, "stand_start_walk_f")])
+def test_start_heading_picks_the_start_that_turns_from_it(tmp_path: Path, heading: float, clip: str) -> None:
+    r = run("plan", str(ANIMSETS / "soldier.yaml"), "--path", str(_line(tmp_path, 5.0)), "--start-heading",
+            str(heading), "-f", "json")
+    assert r.exit_code == 0, r.output
+    actions = json.loads(r.output)["actions"]
+    assert actions[0]["clip"] == clip
+    assert actions[0]["heading_in"] == pytest.approx(heading)
+
+
+def test_start_heading_is_wrapped_and_simulated_to_the_goal(tmp_path: Path) -> None:
+    r = run("simulate", str(ANIMSETS / "soldier.yaml"), "--path", str(_line(tmp_path, 5.0)), "--start-heading",
+            "450", "-f", "json")
+    assert r.exit_code == 0, r.output
+    assert json.loads(r.output)["metrics"]["final_position_error_m"] < 0.02
+
+
+def test_start_heading_not_a_number_is_a_usage_error(tmp_path: Path) -> None:
+    r = run("plan", str(ANIMSETS / "soldier.yaml"), "--path", str(_line(tmp_path, 5.0)), "--start-heading", "nan")
+    assert r.exit_code == 2
+    assert "--start-heading must be a finite number" in r.output
+
+
+@pytest.mark.parametrize("length", [2.25, 3.0, 9.0])
+def test_soldier_on_open_ground_keeps_its_stance(length: float) -> None:
+    from toolkit.compile.compiler import compile_file
+    from toolkit.kinds import ActionKind
+    from toolkit.planning import plan_path
+
+    tables = compile_file(ANIMSETS / "soldier.yaml").tables
+    plan = plan_path(tables, [(0.0, 0.0), (length, 0.0)])
+    assert ActionKind.STANCE not in [a.kind for a in plan.actions]
+    assert plan.final.state == tables.default_state
+
+
+def _tables(name: str):  # type: ignore[no-untyped-def]
+    from toolkit.compile.compiler import compile_file
+
+    if name == "thin":  # the thin set (examples/poor): walking turns of 90 and 180 degrees only
+        return compile_file(ANIMSETS.parent / "examples" / "poor" / "shuffler.yaml").tables
+    return compile_file(ANIMSETS / f"{name}.yaml").tables
+
+
+@pytest.mark.parametrize("angle", [15.0, 25.0, 40.0])
+def test_civilian_passes_a_corner_its_turning_clips_do_not_cover_along_an_arc(angle: float) -> None:
+    import math
+
+    from toolkit.kinds import ActionKind, EndKind
+    from toolkit.planning import plan_path
+
+    a = math.radians(angle)
+    plan = plan_path(_tables("thin"), [(0.0, 0.0), (10.0, 0.0), (10.0 + 10.0 * math.cos(a), 10.0 * math.sin(a))])
+    first = [x for x in plan.actions if x.segment == 0]
+    assert first[-1].kind == ActionKind.TRANSFER and first[-1].end_kind is EndKind.PASS
+    assert [x.end_kind for x in plan.actions].count(EndKind.STOP) == 1  # only at the goal
+
+
+def test_an_arc_that_does_not_fit_the_segments_is_not_taken() -> None:
+    from toolkit.planning.costs import arc_fits, arc_radius, turn_rate_limit
+
+    r = arc_radius(4.0, turn_rate_limit(4.0, 0.0))  # a run at the default rate: 4 m
+    assert r == pytest.approx(4.0)
+    # a 40-degree corner: tangent 4 tan 20 = 1.46 m, within half of 3 m segments, not of 2.5 m ones
+    import math
+
+    ux1, uy1 = math.cos(math.radians(40.0)), math.sin(math.radians(40.0))
+    assert arc_fits(r, 1.0, 0.0, ux1, uy1, 3.0, 3.0)
+    assert not arc_fits(r, 1.0, 0.0, ux1, uy1, 2.5, 10.0)
+    assert not arc_fits(r, 1.0, 0.0, 0.0, 1.0, 100.0, 100.0)  # 90 degrees: for turning clips
+
+
+@pytest.mark.parametrize(("name", "corner"), [("thin", 0.5), ("sentry", 0.2), ("soldier", 0.2)])
+def test_a_passed_corner_is_played_within_the_gaits_turn_rate(name: str, corner: float) -> None:
+    import math
+
+    from toolkit.execution import simulate
+    from toolkit.execution.playback import Rules
+    from toolkit.planning import plan_path
+
+    tables = _tables(name)
+    points = [(0.0, 0.0), (12.0, 0.0), (12.0 + 12.0 * math.cos(corner), 12.0 * math.sin(corner))]
+    plan = plan_path(tables, points)
+    sim = simulate(tables, plan, points, [frozenset()] * 3)
+    rules = Rules(tables)
+    loops = {a.clip for a in plan.actions if a.kind == "transfer"}
+    frames = sim.frames
+    worst = 0.0
+    for f0, f1 in zip(frames, frames[1:], strict=False):
+        if f1.clip in loops and f0.clip in loops:
+            rate = abs((f1.heading - f0.heading + 180.0) % 360.0 - 180.0) / (f1.t - f0.t)
+            worst = max(worst, rate / rules.turn_rate[rules.gait_of_loop[f1.clip]])
+    assert 0.1 < worst <= 1.0 + 1e-6  # it turns in the loop, never faster than the limit
+    assert sim.metrics["final_position_error_m"] < 0.02
+
+
+def test_turn_warp_is_the_sets_setting_default_15() -> None:
+    from toolkit.planning.core import PlanTables
+
+    assert PlanTables(_tables("soldier")).turn_warp == 15.0
