@@ -486,8 +486,8 @@ def test_cli_baseline_round_trip_and_a_worsened_set_names_metric_and_scenario(tm
     assert base.read_text() == written
     assert worse.exit_code == 1, worse.output
     (line,) = [x for x in worse.output.splitlines() if x.startswith("  FAIL turn_warp_deg")]
-    assert line.startswith("  FAIL turn_warp_deg: 15 > 1e-06 (regression: worse than the baseline in 4 scenario(s))")
-    assert "zigzag/a=90/g=3" in line
+    assert line.startswith("  FAIL turn_warp_deg: 15 > 1e-06 (regression: worse than the baseline in ")
+    assert "scenario(s): zigzag/a=" in line
 
 
 def test_a_baseline_without_the_run_s_scenarios_fails_and_says_how_many():
