@@ -89,8 +89,13 @@ def _corner_class(r: ScenarioResult) -> str:
 
 
 def _corner_clips(r: ScenarioResult) -> list[str]:
-    """The clips played at the corner: every posttransfer but the final stop, and clips in place."""
-    return [c.split(":", 1)[1] for c in r.clips[:-1] if c.split(":", 1)[0] in ("posttransfer", "extra", "failsafe")]
+    """The clips played at the corner: once the character has started (after its first start clip:
+    an in-place turn before it faces the first leg, not the corner), every posttransfer but the
+    final stop, and clips in place."""
+    kinds = [c.split(":", 1)[0] for c in r.clips]
+    begin = kinds.index("pretransfer") + 1 if "pretransfer" in kinds else 0
+    return [c.split(":", 1)[1] for c, k in zip(r.clips[begin:-1], kinds[begin:-1], strict=True)
+            if k in ("posttransfer", "extra", "failsafe")]
 
 
 def _ranges(cells: Sequence[Cell], bad: set[str]) -> list[tuple[float, float, str]]:
@@ -208,11 +213,14 @@ def text(atlas: Atlas) -> list[str]:
     return lines
 
 
+ATLAS_HEIGHT = 330
+
+
 def svg(atlas: Atlas, width: int = 720) -> str:
     """The atlas as one SVG: the distance strip, and a fan of corner angles (left up, right down)."""
     import math
 
-    h = 330
+    h = ATLAS_HEIGHT
     out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{h}" viewBox="0 0 {width} {h}" '
            f'font-family="sans-serif" font-size="11">',
            f'<text x="10" y="16" font-size="13" font-weight="bold">coverage atlas: {escape(atlas.animset)}</text>']
@@ -249,4 +257,16 @@ def svg(atlas: Atlas, width: int = 720) -> str:
     return "\n".join(out)
 
 
-__all__ = ["Atlas", "Cell", "Gap", "build_atlas", "svg", "text"]
+def svg_all(atlases: Sequence[Atlas], width: int = 720) -> str:
+    """Every set's atlas in one SVG document, one below the other (one set: its own ``svg``)."""
+    if len(atlases) == 1:
+        return svg(atlases[0], width) + "\n"
+    h = ATLAS_HEIGHT * len(atlases)
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{h}" viewBox="0 0 {width} {h}">']
+    for n, a in enumerate(atlases):
+        out.append(svg(a, width).replace("<svg ", f'<svg y="{n * ATLAS_HEIGHT}" ', 1))
+    out.append("</svg>")
+    return "\n".join(out) + "\n"
+
+
+__all__ = ["ATLAS_HEIGHT", "Atlas", "Cell", "Gap", "build_atlas", "svg", "svg_all", "text"]
