@@ -29,7 +29,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from visibility_oracle import VisibilityOracle  # noqa: E402
+from visibility_oracle import VisibilityOracle, crosses_blocked  # noqa: E402
 
 from common import ROOT, machine  # noqa: E402
 from toolkit.errors import NavigationError  # noqa: E402
@@ -107,27 +107,6 @@ def write_map(grid: np.ndarray, path: Path) -> Path:
 
 
 # -- checks ---------------------------------------------------------------------------------------------
-
-def crosses_blocked(passable: np.ndarray, a, b) -> bool:
-    """Whether segment a-b passes through the inside of a blocked cell (touching borders is fine)."""
-    ts = {0.0, 1.0}
-    for axis in (0, 1):
-        lo, hi = sorted((a[axis], b[axis]))
-        if b[axis] != a[axis]:
-            for k in range(math.ceil(lo), math.floor(hi) + 1):
-                ts.add((k - a[axis]) / (b[axis] - a[axis]))
-    ordered = sorted(t for t in ts if 0 <= t <= 1)
-    rows, cols = passable.shape
-    for t0, t1 in zip(ordered, ordered[1:], strict=False):
-        if t1 - t0 < 1e-12:
-            continue
-        t = (t0 + t1) / 2
-        x, y = a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t
-        cells = {(cy, cx) for cx in {math.floor(x), math.ceil(x) - 1} for cy in {math.floor(y), math.ceil(y) - 1}}
-        if not any(0 <= r < rows and 0 <= c < cols and passable[r, c] for r, c in cells):
-            return True
-    return False
-
 
 def clearance(passable: np.ndarray, points) -> float:
     """Least Euclidean distance from the path to a blocked cell or the map's outside."""

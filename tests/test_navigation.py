@@ -31,7 +31,7 @@ from toolkit.navigation.search import drop_collinear
 DATA = Path(__file__).parent / "data" / "levels"
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "bench"))
 
-from visibility_oracle import VisibilityOracle  # noqa: E402
+from visibility_oracle import VisibilityOracle, crosses_blocked  # noqa: E402
 
 
 def obj(tmp_path: Path, text: str, name: str = "level.obj") -> Path:
@@ -243,30 +243,6 @@ def scenarios(name: str):
         f = line.split("\t")
         if len(f) >= 9:
             yield tuple(map(int, f[4:8])), float(f[8])
-
-
-def crosses_blocked(passable: np.ndarray, a, b) -> bool:
-    """Whether segment a-b passes through the inside of a blocked cell (touching borders is fine)."""
-    ts = {0.0, 1.0}
-    for axis in (0, 1):
-        lo, hi = sorted((a[axis], b[axis]))
-        if b[axis] != a[axis]:
-            for k in range(math.ceil(lo), math.floor(hi) + 1):
-                ts.add((k - a[axis]) / (b[axis] - a[axis]))
-    ts = sorted(t for t in ts if 0 <= t <= 1)
-    rows, cols = passable.shape
-    for t0, t1 in zip(ts, ts[1:], strict=False):
-        if t1 - t0 < 1e-12:
-            continue
-        t = (t0 + t1) / 2
-        x, y = a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t
-        cells = set()
-        for cx in {math.floor(x), math.ceil(x) - 1}:
-            for cy in {math.floor(y), math.ceil(y) - 1}:
-                cells.add((cy, cx))
-        if not any(0 <= r < rows and 0 <= c < cols and passable[r, c] for r, c in cells):
-            return True
-    return False
 
 
 @pytest.mark.parametrize("name", ["arena", "den312d"])
