@@ -29,7 +29,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from visibility_oracle import VisibilityOracle, crosses_blocked  # noqa: E402
+from visibility_oracle import VisibilityOracle, clearance, crosses_blocked  # noqa: E402
 
 from common import ROOT, machine  # noqa: E402
 from toolkit.errors import NavigationError  # noqa: E402
@@ -107,25 +107,6 @@ def write_map(grid: np.ndarray, path: Path) -> Path:
 
 
 # -- checks ---------------------------------------------------------------------------------------------
-
-def clearance(passable: np.ndarray, points) -> float:
-    """Least Euclidean distance from the path to a blocked cell or the map's outside."""
-    rows, cols = passable.shape
-    walls = [(c, r, c + 1, r + 1) for r, c in np.argwhere(~passable)]
-    walls += [(-1, -1, cols + 1, 0), (-1, rows, cols + 1, rows + 1), (-1, 0, 0, rows), (cols, 0, cols + 1, rows)]
-    boxes = np.array(walls, dtype=float)
-    best = math.inf
-    for a, b in zip(points, points[1:], strict=False):
-        near = boxes[(boxes[:, 0] - 1 <= max(a[0], b[0])) & (boxes[:, 2] + 1 >= min(a[0], b[0]))
-                     & (boxes[:, 1] - 1 <= max(a[1], b[1])) & (boxes[:, 3] + 1 >= min(a[1], b[1]))]
-        for x0, y0, x1, y1 in near.tolist():
-            # Sample-free: distance between the segment and the box via a fine parameter search.
-            ts = np.linspace(0.0, 1.0, 65)
-            xs, ys = a[0] + (b[0] - a[0]) * ts, a[1] + (b[1] - a[1]) * ts
-            d = np.hypot(np.maximum(np.maximum(x0 - xs, 0), xs - x1), np.maximum(np.maximum(y0 - ys, 0), ys - y1))
-            best = min(best, float(d.min()))
-    return best
-
 
 def moving_ai() -> None:
     print("| map | scenarios | longer than octile | worst length / oracle - 1 | blocked cells crossed | "

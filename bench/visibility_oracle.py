@@ -135,3 +135,49 @@ def crosses_blocked(passable: np.ndarray, a, b) -> bool:
         if not any(0 <= r < rows and 0 <= c < cols and passable[r, c] for r, c in cells):
             return True
     return False
+
+
+def segment_box_distance(a, b, box) -> float:
+    """Euclidean distance between segment a-b and an axis-aligned box (x0, y0, x1, y1); 0 when they meet."""
+    x0, y0, x1, y1 = box
+    # Liang-Barsky: does the segment enter the box?
+    t0, t1 = 0.0, 1.0
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    inside = True
+    for p, q in ((-dx, a[0] - x0), (dx, x1 - a[0]), (-dy, a[1] - y0), (dy, y1 - a[1])):
+        if p == 0:
+            if q < 0:
+                inside = False
+                break
+        else:
+            t = q / p
+            if p < 0:
+                t0 = max(t0, t)
+            else:
+                t1 = min(t1, t)
+    if inside and t0 <= t1:
+        return 0.0
+
+    def point_box(px, py):
+        return math.hypot(max(x0 - px, 0.0, px - x1), max(y0 - py, 0.0, py - y1))
+
+    def point_segment(px, py):
+        length2 = dx * dx + dy * dy
+        t = 0.0 if length2 == 0 else min(1.0, max(0.0, ((px - a[0]) * dx + (py - a[1]) * dy) / length2))
+        return math.hypot(a[0] + dx * t - px, a[1] + dy * t - py)
+
+    return min(point_box(*a), point_box(*b), *(point_segment(x, y) for x in (x0, x1) for y in (y0, y1)))
+
+
+def clearance(passable: np.ndarray, points) -> float:
+    """Least Euclidean distance from the path to a blocked cell or the map's outside (exact)."""
+    rows, cols = passable.shape
+    walls = [(c, r, c + 1, r + 1) for r, c in np.argwhere(~passable)]
+    walls += [(-1, -1, cols + 1, 0), (-1, rows, cols + 1, rows + 1), (-1, 0, 0, rows), (cols, 0, cols + 1, rows)]
+    boxes = np.array(walls, dtype=float)
+    best = math.inf
+    for a, b in zip(points, points[1:], strict=False):
+        near = boxes[(boxes[:, 0] - 1 <= max(a[0], b[0])) & (boxes[:, 2] + 1 >= min(a[0], b[0]))
+                     & (boxes[:, 1] - 1 <= max(a[1], b[1])) & (boxes[:, 3] + 1 >= min(a[1], b[1]))]
+        best = min([best, *(segment_box_distance(a, b, tuple(w)) for w in near.tolist())])
+    return best

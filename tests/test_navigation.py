@@ -31,7 +31,7 @@ from toolkit.navigation.search import drop_collinear
 DATA = Path(__file__).parent / "data" / "levels"
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "bench"))
 
-from visibility_oracle import VisibilityOracle, crosses_blocked  # noqa: E402
+from visibility_oracle import VisibilityOracle, clearance, crosses_blocked, segment_box_distance  # noqa: E402
 
 
 def obj(tmp_path: Path, text: str, name: str = "level.obj") -> Path:
@@ -661,55 +661,10 @@ def test_grid_maps_need_exact_points_unless_extents_are_given():
 
 # -- clearance --------------------------------------------------------------------------------------------
 
-def _segment_box_distance(a, b, box) -> float:
-    """Euclidean distance between segment a-b and an axis-aligned box (x0, y0, x1, y1); 0 when they meet."""
-    x0, y0, x1, y1 = box
-    # Liang-Barsky: does the segment enter the box?
-    t0, t1 = 0.0, 1.0
-    dx, dy = b[0] - a[0], b[1] - a[1]
-    inside = True
-    for p, q in ((-dx, a[0] - x0), (dx, x1 - a[0]), (-dy, a[1] - y0), (dy, y1 - a[1])):
-        if p == 0:
-            if q < 0:
-                inside = False
-                break
-        else:
-            t = q / p
-            if p < 0:
-                t0 = max(t0, t)
-            else:
-                t1 = min(t1, t)
-    if inside and t0 <= t1:
-        return 0.0
-
-    def point_box(px, py):
-        return math.hypot(max(x0 - px, 0.0, px - x1), max(y0 - py, 0.0, py - y1))
-
-    def point_segment(px, py):
-        length2 = dx * dx + dy * dy
-        t = 0.0 if length2 == 0 else min(1.0, max(0.0, ((px - a[0]) * dx + (py - a[1]) * dy) / length2))
-        return math.hypot(a[0] + dx * t - px, a[1] + dy * t - py)
-
-    return min(point_box(*a), point_box(*b), *(point_segment(x, y) for x in (x0, x1) for y in (y0, y1)))
-
-
-def _clearance(passable: np.ndarray, points) -> float:
-    rows, cols = passable.shape
-    walls = [(c, r, c + 1, r + 1) for r, c in np.argwhere(~passable)]
-    walls += [(-1, -1, cols + 1, 0), (-1, rows, cols + 1, rows + 1), (-1, 0, 0, rows), (cols, 0, cols + 1, rows)]
-    boxes = np.array(walls, dtype=float)
-    best = math.inf
-    for a, b in zip(points, points[1:], strict=False):
-        near = boxes[(boxes[:, 0] - 1 <= max(a[0], b[0])) & (boxes[:, 2] + 1 >= min(a[0], b[0]))
-                     & (boxes[:, 1] - 1 <= max(a[1], b[1])) & (boxes[:, 3] + 1 >= min(a[1], b[1]))]
-        best = min([best, *(_segment_box_distance(a, b, tuple(w)) for w in near.tolist())])
-    return best
-
-
 def test_box_distance_itself():
-    assert _segment_box_distance((0, 0), (3, 0), (1, -1, 2, 1)) == 0.0
-    assert _segment_box_distance((0, 2), (3, 2), (1, -1, 2, 1)) == pytest.approx(1.0)
-    assert _segment_box_distance((0, 3), (3, 0), (2, 2, 3, 3)) == pytest.approx(math.sqrt(0.5))
+    assert segment_box_distance((0, 0), (3, 0), (1, -1, 2, 1)) == 0.0
+    assert segment_box_distance((0, 2), (3, 2), (1, -1, 2, 1)) == pytest.approx(1.0)
+    assert segment_box_distance((0, 3), (3, 0), (2, 2, 3, 3)) == pytest.approx(math.sqrt(0.5))
 
 
 @pytest.mark.parametrize("name", ["arena", "den312d"])
@@ -720,7 +675,7 @@ def test_paths_with_a_radius_keep_it_from_every_wall(name):
             continue
         a, b = (sx + 0.5, sy + 0.5), (gx + 0.5, gy + 0.5)
         path = find_path(level, a, b, radius=0.3)
-        assert _clearance(level.passable, path.points) >= 0.3 - 1e-9, (sx, sy, gx, gy)
+        assert clearance(level.passable, path.points) >= 0.3 - 1e-9, (sx, sy, gx, gy)
         assert path.length >= find_path(level, a, b).length - 1e-9
 
 
@@ -732,7 +687,7 @@ def test_clearance_on_an_open_map_costs_little_and_starts_near_walls_are_refused
     level = grid_level(passable)
     a, b = (30.0, 5.0), (30.0, 55.0)
     free, kept = find_path(level, a, b), find_path(level, a, b, radius=0.3)
-    assert _clearance(passable, kept.points) == pytest.approx(0.3)
+    assert clearance(passable, kept.points) == pytest.approx(0.3)
     assert free.length < kept.length <= free.length * 1.02
     query = PathQuery(level, (27.8, 30.0), b, radius=0.3)
     with pytest.raises(NavigationError, match=r"the start \(27.8, 30\) is closer than the radius 0.3 to a wall"):
