@@ -174,6 +174,7 @@ class BatchExecutor:
                     if not is_transfer[c]:
                         pinned_ok[c] = False
                         phase[c] = rules.phase_after(actions[c][idx[c]], float(phase[c]))
+                        scale[c] = 1.0  # a clip plays its own motion: the next transfer ramps from 1
                     finished_clip[c] = False
                     idx[c] += 1
                     if idx[c] >= len(actions[c]):

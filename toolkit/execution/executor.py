@@ -185,6 +185,7 @@ class Executor:
             self._frame(a, True, True)
         self.pinned_ok = [False, False]
         self.phase = self.rules.phase_after(a, self.phase)
+        self.scale = 1.0  # a clip plays its own motion: the next transfer ramps from scale 1
         return event
 
     # -- transfers ---------------------------------------------------------------------------------

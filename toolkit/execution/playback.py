@@ -31,6 +31,7 @@ import numpy as np
 
 from ..compile.tables import Tables
 from ..kinds import ActionKind, ClipKind, EndKind, StateKind
+from ..planning.core import PlanTables
 from ..planning.costs import turn_rate_limit
 from ..planning.model import Action
 from .ik import two_bone_ik_xyz
@@ -329,6 +330,10 @@ class Rules:
         self.turn_rate = [turn_rate_limit(float(v), float(d)) if v > 0 else 1e9
                           for v, d in zip(st["speed"].tolist(), declared, strict=True)]
         """Per state, how fast its loop may be turned (degrees per second; the planner's limit)."""
+        core = PlanTables(tables)
+        self.after_start, self.after_post = core.after_start, core.after_post
+        """Per clip, the foot phase a start or a posttransfer leaves its gait in (the planner's: one
+        definition, ``PlanTables.phase_after_start`` / ``phase_after_post``; 0 into a stance)."""
 
     @staticmethod
     def transfer_line(a: Action, nxt: Action | None) -> tuple[float, float, float, float, float]:
@@ -389,13 +394,15 @@ class Rules:
         return miss, after
 
     def phase_after(self, a: Action, phase: float) -> float:
-        """The foot-cycle phase when clip ``a`` has played: a start leaves on its foot, stops and
-        other clips restart the cycle."""
+        """The foot-cycle phase when clip ``a`` has played: a start leaves on its foot, a turning
+        clip (or a take-off, a landing) at the phase the planner timed, stops and other clips
+        restart the cycle."""
         kind = ActionKind(a.kind)
-        if kind is ActionKind.PRETRANSFER:
-            gait = self.dst[self.clip_index[a.clip]]
-            phases = self.t.states["left_phase"] if a.foot == "left" else self.t.states["right_phase"]
-            return float(phases[gait][0])
+        i = self.clip_index.get(a.clip)
+        if kind is ActionKind.PRETRANSFER and i is not None:
+            return self.after_start[i]
+        if kind is ActionKind.POSTTRANSFER:  # into a gait: where the planner's foot timing leaves it
+            return self.after_post[i] if i is not None else 0.0
         if kind in PHASE_RESET:
             return 0.0
         return phase
