@@ -347,3 +347,37 @@ def test_a_second_re_plan_keeps_the_corners_of_the_path_still_ahead():
     assert [e["event"] for e in sim.events].count("replan") == 2
     assert (10.0, 10.0) in sim.path and sim.path[-1] == (20.0, 10.0)
     assert sim.metrics["max_lateral_deviation_m"] < 0.5
+
+
+def test_a_turning_clip_leaves_its_gait_at_the_foot_phase_the_planner_timed():
+    # The sentry's 20-degree running turn enters on the right foot (phase 0.5) and lasts one cycle: the
+    # planner times the next segment's stop from phase 0.5; playback must not restart the cycle at 0
+    # (before it did, the quick stop after this corner was entered on the foot in the air).
+    from toolkit.execution.playback import Rules
+    from toolkit.planning.core import PlanTables
+    from toolkit.quality import scenario_from_id
+    from toolkit.quality.run import run_scenario
+
+    sentry = compile_file(ANIMSETS / "sentry.yaml").tables
+    rules, core = Rules(sentry), PlanTables(sentry)
+    turn = sentry.clip_index("sentry_turn_run_l20")
+    assert rules.after_post == core.after_post and rules.after_post[turn] == pytest.approx(0.5)
+    result, replay = run_scenario("sentry", sentry, scenario_from_id("corners/a=20/L"), keep=True)
+    assert [a.clip for a in replay.actions] == ["sentry_start_f", "sentry_run_loop", "sentry_turn_run_l20",
+                                                "sentry_run_loop", "sentry_stop_quick_l"]
+    assert result.metrics["wrong_foot_entries"] == 0
+
+
+def test_a_transfer_after_a_clip_ramps_its_speed_scale_from_1():
+    # a run that stops then starts again: the second transfer's first frame is one ramp step from 1
+    tables = compile_file(ANIMSETS / "soldier.yaml").tables
+    points = [(0.0, 0.0), (9.0, 0.0), (9.0, 9.0)]
+    flags = [frozenset(), frozenset({"stop"}), frozenset()]
+    plan = Planner(tables).plan(points, flags)
+    sim = simulate(tables, plan, points, flags)
+    limit = float(tables.states["rate_change_per_s"][tables.state_index("run", "transfer")]) or 0.5
+    firsts = [k for k in range(1, len(sim.frames)) if sim.frames[k].kind == "transfer"
+              and sim.frames[k - 1].kind != "transfer"]
+    assert len(firsts) == 2
+    for k in firsts:
+        assert abs(sim.frames[k].speed_scale - 1.0) <= limit / 60 + 1e-12

@@ -734,8 +734,10 @@ def test_cli_path_answers_many_queries_in_order(tmp_path):
 
 def test_cli_path_radius_and_extents_options():
     args = ["path", str(DATA / "arena.map"), "--from", "3.5,3.5", "--to", "40.5,40.5", "-f", "json"]
-    kept = json.loads(run(*args, "--radius", "0.3").stdout)
-    assert kept["radius_m"] == 0.3 and kept["length"] > json.loads(run(*args).stdout)["length"]
+    kept = json.loads(run(*args, "--radius", "0.5").stdout)
+    assert kept["radius_m"] == 0.5 and kept["length"] > json.loads(run(*args, "--radius", "0").stdout)["length"]
+    # no --radius: the set's settings.character_radius_m (the bundled soldier: the default, 0.3)
+    assert json.loads(run(*args).stdout)["radius_m"] == 0.3
     snapped = run("path", str(DATA / "arena.map"), "--from", "0.5,0.5", "--to", "40.5,40.5", "--extents", "2,2,0")
     assert snapped.exit_code == 0, snapped.output
     for bad, message in ((["--radius", "-1"], "--radius must be a finite number >= 0"),

@@ -99,6 +99,25 @@ def test_turning_clip_played_as_68_degrees_has_a_turn_warp_of_23_and_a_root_warp
     assert m["max_heading_rate_deg_per_s"] == pytest.approx(300.0)  # 0 -> 30 in one frame
 
 
+def test_heading_rate_is_held_to_the_gait_s_limit_in_transfers_and_to_a_clip_s_own_rotation():
+    from toolkit.quality.metrics import turn_rate_limits
+
+    run = turn_rate_limits(tables())[tables().state_index("run", "transfer")]
+    # the soldier's run declares no limits.turn_rate_deg_s: 4 m/s^2 sideways at 3.5 m/s
+    assert run == pytest.approx(math.degrees(4.0 / 3.5))
+    # A transfer turning 6 then 7 degrees in frames of 0.1 s: 60 deg/s is within 65.5, 70 is over.
+    a = [act("transfer", "run_loop", (0.0, 0.0), (2.0, 0.0), 0, 0),
+         act("posttransfer", "run_turn_l45", (2.0, 0.0), (3.0, 1.0), 13, 58, foot="right", duration=0.3)]
+    frames = [fr("run_loop", "transfer", 0.5, 0, 6), fr("run_loop", "transfer", 1.0, 0, 13, right=True),
+              # the turning clip: 45 degrees authored over 0.3 s peaks at 1.5 x 150 = 225 deg/s, plus the
+              # run's 65.5 it may steer: 290.5; 0.1 s of 32 degrees (320 deg/s) is over, 13 (130) is not
+              fr("run_turn_l45", "posttransfer", 2.5, 0.3, 45), fr("run_turn_l45", "posttransfer", 2.8, 0.7, 58)]
+    m = run_hand(frames, a, [(0.0, 0.0), (2.0, 0.0), (3.0, 1.0)])
+    assert m["heading_rate_over_limit_frames"] == 2
+    assert m["heading_rate_limit_share"] == pytest.approx(320.0 / (225.0 + run), abs=1e-6)
+    assert m["max_heading_rate_deg_per_s"] == pytest.approx(320.0)
+
+
 def test_stop_entered_on_the_foot_that_is_in_the_air_is_a_wrong_foot_entry():
     a = [act("transfer", "run_loop", (0.0, 0.0), (1.0, 0.0), 0, 0),
          act("posttransfer", "run_stop_l", (1.0, 0.0), (3.4, 0.0), 0, 0, foot="left")]
@@ -663,6 +682,8 @@ def test_metrics_hold_their_invariants_on_generated_paths(name, legs, facing):
     assert 0 <= m["stops_where_path_goes_on"] <= m["corners"] == len(res.path["points"]) - 2
     assert m["failsafe_segments"] <= m["failsafe_clips"]
     assert 0 <= m["clearance_violation_frames"] <= len(sim.frames)
+    # the planner and the playback keep every frame within the heading rate of what plays in it
+    assert m["heading_rate_over_limit_frames"] == 0 and m["heading_rate_limit_share"] <= 1.0 + 1e-9
     # a turning clip's warp and a start's correction are parts of the root's turn beyond its own
     assert m["turn_warp_deg"] <= m["root_warp_deg"] + 1e-6 and m["start_correction_deg"] <= m["root_warp_deg"] + 1e-6
     assert m["duration_s"] == pytest.approx(len(sim.frames) / 60)
@@ -722,3 +743,22 @@ def test_corrections_use_the_executor_s_turn_corner():
     from toolkit.quality import corrections
 
     assert corrections.turn_control is playback.turn_control and not hasattr(corrections, "_corner")
+
+
+def test_the_character_radius_is_a_set_setting_compiled_into_the_tables_and_judged_with(tmp_path):
+    from toolkit.navigation import character_radius
+    from toolkit.quality.run import radius_of
+
+    assert tables("civilian").derived["character_radius_m"] == 0.3  # the setting's default
+    text = (ANIMSETS / "sentry.yaml").read_text().replace("  max_accel_mps2: 8\n",
+                                                          "  max_accel_mps2: 8\n  character_radius_m: 0.45\n")
+    (tmp_path / "sentry.yaml").write_text(text)
+    wide = compile_file(tmp_path / "sentry.yaml").tables
+    assert wide.derived["character_radius_m"] == 0.45
+    assert character_radius(wide) == 0.45 and radius_of(wide) == 0.45
+    # a level scenario searches its path with that clearance and judges the disc of that radius
+    level = ROOT / "tests" / "data" / "levels" / "arena.map"
+    scenario = corpora.level_scenario(level, 0, 3)
+    narrow, _ = run_scenario("sentry", tables("sentry"), scenario)
+    broad, _ = run_scenario("sentry", wide, scenario)
+    assert narrow.path["points"] != broad.path["points"]

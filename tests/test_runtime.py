@@ -383,7 +383,7 @@ def test_agents_move_by_the_playback_rules_a_start_accelerates_and_a_stop_slows_
         c = head.clip
         ctrl = c.control or (0.0, 0.0)
         want = clip_frame(act.start[0], act.start[1], act.end[0], act.end[1], ctrl[0], ctrl[1], c.control is not None,
-                          profile, ratio, c.curve, 0, 0, 0, 0, act.heading_in, act.heading_out, 0, u)
+                          profile, ratio, c.curve, 0, 0, 0, 0, act.heading_in, act.heading_out, 0, u, c.correction)
         assert a.position == pytest.approx(want[:2], abs=1e-12) and a.heading == pytest.approx(want[2], abs=1e-9)
         seen.add(profile)
         if profile is Profile.ACCEL and 0.2 < u < 0.5:  # a start covers less than its share of the way early on

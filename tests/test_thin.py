@@ -207,7 +207,8 @@ def test_search_settings_default_radius_and_extents_in_level_axes():
     assert radius == 0.0 and (box.x, box.y, box.up) == (1.0, 3.0, 2.0)  # Y up: the level's Y is the height
     grid = load_grid_map(ROOT / "tests" / "data" / "levels" / "arena.map", cell_size=0.5)
     radius, box = search_settings(grid, tables, None, "1,2,3")
-    assert radius == 0.0 and (box.x, box.y, box.up) == (0.5, 1.0, 1.5)  # the soldier states no radius
+    # the soldier keeps settings.character_radius_m's default, 0.3 m
+    assert radius == 0.3 and (box.x, box.y, box.up) == (0.5, 1.0, 1.5)
     wide = dataclasses.replace(tables, derived={**tables.derived, "character_radius_m": 0.3})
     assert search_settings(grid, wide, None, None) == (0.3, None)  # grid maps keep the set's radius
     assert search_settings(navmesh, wide, None, None) == (0.0, None)  # navmeshes were eroded when baked

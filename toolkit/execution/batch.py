@@ -90,7 +90,7 @@ class BatchExecutor:
         s0x, s0y, s1x, s1y = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
         cx, cy = np.zeros(n), np.zeros(n)
         curved = np.zeros(n, dtype=bool)
-        h_in, h_out, h_offset = np.zeros(n), np.zeros(n), np.zeros(n)
+        h_in, h_out, h_offset, correction = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
         n_frames = np.ones(n, dtype=np.int64)
         k = np.zeros(n, dtype=np.int64)
         ox, oy, rx, ry = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
@@ -147,6 +147,7 @@ class BatchExecutor:
             slide_raw[c] += raw
             slide_ik[c] += after_ik
             h_offset[c] = cs.heading_offset
+            correction[c] = cs.correction
             rate_target[c] = a.playback_rate
             n_frames[c] = cs.frames
             k[c] = 0
@@ -192,7 +193,7 @@ class BatchExecutor:
                 u = k[C] / n_frames[C]
                 nx, ny, nh = pb.clip_frame(s0x[C], s0y[C], s1x[C], s1y[C], cx[C], cy[C], curved[C], prof[C], ratio[C],
                                            curve[C] if (prof[C] == Profile.CURVE).any() else None, ox[C], oy[C],
-                                           rx[C], ry[C], h_in[C], h_out[C], h_offset[C], u)
+                                           rx[C], ry[C], h_in[C], h_out[C], h_offset[C], u, correction[C])
                 travelled[C] += np.hypot(nx - x[C], ny - y[C])
                 x[C], y[C], heading[C] = nx, ny, nh
                 new_rate = pb.ramp(rate[C], rate_target[C], pb.RATE_EASE_PER_S, dt)

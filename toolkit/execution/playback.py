@@ -163,9 +163,13 @@ def warped(planned: Num, offset: Num, residual: Num, u: Num) -> Num:
     return planned + (1 - g) * (offset - residual) + residual
 
 
-def clip_heading(h_in: Num, h_out: Num, h_offset: Num, u: Num) -> Num:
+def clip_heading(h_in: Num, h_out: Num, h_offset: Num, u: Num, correction: Num = 0.0) -> Num:
+    """The heading at normalised time u: the clip's own rotation on a smoothstep (as authored), the
+    planner's ``correction`` of it (a turning clip's warp, a start's correction: degrees) spread evenly
+    over the clip, so that it adds its mean rate rather than 1.5 times it to the peak, and the start
+    heading offset blended out."""
     g = smooth(u)
-    return wrap(h_in + wrap(h_out - h_in) * g + (1 - g) * h_offset)
+    return wrap(h_in + (wrap(h_out - h_in) - correction) * g + correction * u + (1 - g) * h_offset)
 
 
 def ramp(value: Num, target: Num, limit: Num, dt: float) -> Num:
@@ -240,12 +244,12 @@ def minimum(a: Num, b: Num) -> Num:
 
 def clip_frame(s0x: Num, s0y: Num, s1x: Num, s1y: Num, cx: Num, cy: Num, curved: Num, profile: Num, ratio: Num,
                curve: np.ndarray | None, ox: Num, oy: Num, rx: Num, ry: Num, h_in: Num, h_out: Num, h_offset: Num,
-               u: Num) -> tuple[Num, Num, Num]:
+               u: Num, correction: Num = 0.0) -> tuple[Num, Num, Num]:
     """Where a non-transfer clip puts the root at normalised time u: its profile along its planned
-    path (or arc), the start offset blended out. Returns x, y, heading."""
+    path (or arc), the start offset blended out (``clip_heading``: the heading). Returns x, y, heading."""
     f = progress(profile, u, ratio, curve)
     px, py = along_path(s0x, s0y, s1x, s1y, cx, cy, curved, f)
-    return warped(px, ox, rx, u), warped(py, oy, ry, u), clip_heading(h_in, h_out, h_offset, u)
+    return warped(px, ox, rx, u), warped(py, oy, ry, u), clip_heading(h_in, h_out, h_offset, u, correction)
 
 
 @dataclass(slots=True)
@@ -306,6 +310,8 @@ class ClipStart:
     heading_offset: float
     control: Point | None
     curve: np.ndarray | None
+    correction: float = 0.0
+    """The planner's correction of the clip's own turn (a turning clip's warp, a start's correction)."""
 
 
 class Rules:
@@ -384,8 +390,11 @@ class Rules:
         profile, ratio = self.profile(a)
         i = self.clip_index.get(a.clip)
         curve = self.t.clips["progress"][i] if profile is Profile.CURVE and i is not None else None
+        kind = ActionKind(a.kind)
+        correction = a.start_correction_deg if kind is ActionKind.PRETRANSFER else \
+            a.turn_warp_deg if kind is ActionKind.POSTTRANSFER else 0.0
         return ClipStart(frames, profile, ratio, offset, residual, miss, missed, wrap(heading - a.heading_in),
-                         turn_control(a), curve)
+                         turn_control(a), curve, correction)
 
     def warp_slide(self, miss: Num) -> tuple[Num, Num]:
         """Foot slide of a warp: it drags whichever foot is planted by its length; IK pins the foot

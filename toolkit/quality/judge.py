@@ -71,6 +71,7 @@ DEFAULT_THRESHOLDS: tuple[Threshold, ...] = (
     Threshold("turn_warp_deg", "p95", 10.0),
     Threshold("wrong_foot_entries", "total", 0.0),
     Threshold("clearance_violation_frames", "total", 0.0),
+    Threshold("heading_rate_over_limit_frames", "total", 0.0),
     Threshold("ends_in_other_stance", "total", 0.0),
     Threshold("unrequested_stance_changes", "total", 0.0),
 )

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..compile.tables import Tables
 from ..kinds import ActionKind, ClipKind, Foot, StateKind
+from ..planning.costs import turn_rate_limit
 from ..planning.model import Action, wrap
 from .corrections import Facts, facts, fields_filled
 
@@ -69,6 +70,9 @@ METRICS: tuple[Metric, ...] = (
     Metric("duration_regret_s", "s", "straight corpus: this distance's duration minus the quickest of the next "
            "1 m of distances (0 if none is quicker)"),
     Metric("max_heading_rate_deg_per_s", "deg/s", "largest heading change between two frames, per second"),
+    Metric("heading_rate_over_limit_frames", "count", "frames that turn faster than what plays allows (the gait's "
+           "turn-rate limit; a clip's own rotation)", count=True),
+    Metric("heading_rate_limit_share", "share", "most of that limit a frame used (1: at the limit)"),
     Metric("wrong_foot_entries", "count", "posttransfers whose entry foot is not planted in the frame before them "
            "(nor strikes within a frame)", count=True),
     Metric("foot_slide_cm_per_m", "cm/m", "planted-foot slide before IK per metre travelled (the executor's)"),
@@ -319,6 +323,9 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
         rate = max(rate, abs(wrap(float(h) - prev)) / dt)
         prev = float(h)
     m["max_heading_rate_deg_per_s"] = rate
+    over, share = _heading_rate_against_limits(tables, played, hs, start_facing, dt)
+    m["heading_rate_over_limit_frames"] = over
+    m["heading_rate_limit_share"] = share
 
     # Feet in the executed frames.
     wrong = 0
@@ -376,6 +383,59 @@ def _foot_on_time(tables: Tables, frames: Sequence[object], transfer: Played, lo
         air += 1
         k -= 1
     return k >= transfer.lo and air >= swing - FOOT_TOLERANCE_FRAMES
+
+
+HEADING_RATE_TOLERANCE_DEG_S = 1e-6
+"""A frame is over its heading-rate limit when it turns faster than the limit by more than this (rounding)."""
+SMOOTH_PEAK = 1.5
+"""The peak rate of the executor's smoothstep rotation (``playback.clip_heading``) over its mean."""
+
+
+def turn_rate_limits(tables: Tables) -> list[float]:
+    """Per state, the turn-rate limit of its loop in degrees per second (the planner's and playback's:
+    ``costs.turn_rate_limit`` of the declared ``limits.turn_rate_deg_s`` or the speed; 0 for stances)."""
+    st = tables.states
+    declared = list(tables.derived.get("turn_rate_deg_s") or [0.0] * len(tables.state_names))
+    return [turn_rate_limit(float(v), float(d)) if int(k) == StateKind.TRANSFER and v > 0 else 0.0
+            for v, d, k in zip(st["speed"].tolist(), declared, st["kind"].tolist(), strict=True)]
+
+
+def heading_rate_limit(tables: Tables, limits: Sequence[float], p: Played) -> float:
+    """How fast the frames of one played action may turn (degrees per second): a transfer, its gait's
+    turn-rate limit; any other clip, the peak rate of its own rotation (its authored turn, or a start's
+    authored direction, on the executor's smoothstep over its played duration) plus the turn-rate limit
+    of the gait it leaves or enters (what a gait may steer: the planner's warps and corrections, the
+    heading offset blended out)."""
+    c = tables.clips
+    i = p.facts.clip
+    if i < 0:
+        return math.inf
+    src, dst = int(c["from"][i]), int(c["to"][i])
+    if p.action.kind == ActionKind.TRANSFER:
+        return limits[src]
+    kind = int(c["kind"][i])
+    rotation = abs(p.facts.authored_direction) if kind == ClipKind.PRETRANSFER else abs(p.facts.authored_turn)
+    played = p.action.duration / max(p.action.playback_rate, 1e-9)
+    own = SMOOTH_PEAK * rotation / played if played > 1e-9 else (math.inf if rotation > 0 else 0.0)
+    steer = max(limits[src] if src >= 0 else 0.0, limits[dst] if dst >= 0 else 0.0)
+    return own + steer
+
+
+def _heading_rate_against_limits(tables: Tables, played: Sequence[Played], hs: np.ndarray, start_facing: float,
+                                 dt: float) -> tuple[int, float]:
+    """Frames over the heading-rate limit of what plays in them, and the largest rate / limit."""
+    limits = turn_rate_limits(tables)
+    over, share = 0, 0.0
+    for p in played:
+        if p.hi <= p.lo:
+            continue
+        limit = heading_rate_limit(tables, limits, p)
+        prev = np.r_[float(hs[p.lo - 1]) if p.lo > 0 else start_facing, hs[p.lo:p.hi - 1]]
+        rates = np.abs((hs[p.lo:p.hi] - prev + 180.0) % 360.0 - 180.0) / dt
+        over += int((rates > limit + HEADING_RATE_TOLERANCE_DEG_S).sum())
+        top = float(rates.max())
+        share = max(share, top / limit if limit > 0 else (math.inf if top > HEADING_RATE_TOLERANCE_DEG_S else 0.0))
+    return over, share
 
 
 def _share(value: float, lo: float, hi: float) -> float:

@@ -21,6 +21,7 @@ KEY_METRICS = ("stops_where_path_goes_on", "corners", "failsafe_segments", "segm
                "start_correction_deg", "root_warp_m", "root_warp_deg", "step_stretch", "duration_regret_s",
                "wrong_foot_entries", "clearance_violation_frames", "max_penetration_m", "ends_in_other_stance",
                "unrequested_stance_changes", "turns_in_place_before_start", "max_heading_rate_deg_per_s",
+               "heading_rate_over_limit_frames", "heading_rate_limit_share",
                "speed_scale_limit_share", "playback_rate_limit_share", "foot_slide_cm_per_m",
                "final_position_error_m", "final_heading_error_deg", "foot_slide_after_ik_cm_per_m",
                "planning_us_per_segment")

@@ -29,11 +29,13 @@ from ..navigation import (
     Polyline,
     ProcessedPath,
     ProcessOptions,
+    character_radius,
     load_level,
     path_from_polyline,
     path_on_level,
     segment_walkable,
 )
+from ..navigation.request import search_settings
 from ..planning import Planner
 from ..planning.model import Plan
 from .clearance import Hallway, LevelArea
@@ -41,8 +43,8 @@ from .corpora import HALLWAY_HALF_WIDTH_M, Scenario, path_document, random_pair,
 from .metrics import measure
 
 DT = 1.0 / 60.0
-BODY_RADIUS_M = 0.35
-"""The character's radius when the set declares none (the executor's body radius)."""
+DEFAULT_RADIUS_M = 0.3
+"""The character's radius when the tables carry none (``settings.character_radius_m``'s default)."""
 PAIR_ATTEMPTS = 20
 
 
@@ -83,9 +85,11 @@ def level_area(path: str) -> tuple[Level, LevelArea]:
 
 
 def radius_of(tables: Tables) -> float:
-    """The character's radius: the set's own when its tables carry one, else ``BODY_RADIUS_M``."""
-    value = tables.derived.get("radius_m") if isinstance(tables.derived, dict) else None
-    return float(value) if isinstance(value, (int, float)) and value > 0 else BODY_RADIUS_M
+    """The character's radius: the set's ``settings.character_radius_m`` (compiled as
+    ``derived.character_radius_m``), else ``DEFAULT_RADIUS_M`` (the setting's default, for tables
+    compiled before it)."""
+    value = character_radius(tables)
+    return value if value is not None else DEFAULT_RADIUS_M
 
 
 def open_ground(points: Sequence[tuple[float, float]], name: str) -> Level:
@@ -97,16 +101,19 @@ def open_ground(points: Sequence[tuple[float, float]], name: str) -> Level:
     return Level(kind="polyline", verts=verts, polys=[(0, 1, 2, 3)], flags=[frozenset()], portals=[[]], source=name)
 
 
-def _path(scenario: Scenario, options: ProcessOptions) -> tuple[object, object, object]:
-    """(processed path, walkable area, walkable test for the executor)."""
+def _path(scenario: Scenario, options: ProcessOptions, tables: Tables) -> tuple[object, object, object, float]:
+    """(processed path, walkable area, walkable test for the executor, the radius of the disc the
+    area is judged with: the character's; 0 on a navmesh, which Recast erodes by the agent radius
+    when it bakes it, so that its polygons are already where the centre may go)."""
     if scenario.level is None:
         pts = [tuple(p) for p in scenario.points]
         poly = Polyline(list(pts), list(scenario.flags), open_ground(pts, scenario.id))  # type: ignore[arg-type]
         path = path_from_polyline(poly, options).path
-        return path, Hallway(path.points, HALLWAY_HALF_WIDTH_M), None
+        return path, Hallway(path.points, HALLWAY_HALF_WIDTH_M), None, radius_of(tables)
     level, area = level_area(scenario.level)
+    radius = search_settings(level, tables, None, None)[0]  # as `locomo simulate --level` searches
     if scenario.points:  # a .scen row: cell coordinates
-        result = path_on_level(level, list(scenario.points[0]), list(scenario.points[1]), options)
+        result = path_on_level(level, list(scenario.points[0]), list(scenario.points[1]), options, radius=radius)
     else:
         seed, k = int(scenario.tags[0]), int(scenario.tags[1])
         name = Path(scenario.level).name
@@ -114,14 +121,17 @@ def _path(scenario: Scenario, options: ProcessOptions) -> tuple[object, object, 
         for attempt in range(PAIR_ATTEMPTS):
             a, b = random_pair(level, name, seed, k, attempt)
             try:
-                result = path_on_level(level, _level_coords(level, a), _level_coords(level, b), options)
+                result = path_on_level(level, _level_coords(level, a), _level_coords(level, b), options,
+                                       radius=radius)
                 break
             except NavigationError:
                 continue
         if result is None:  # pragma: no cover - a level with walkable area always has some connected pair
             raise NavigationError(f"{name}: no connected start and goal in {PAIR_ATTEMPTS} draws")
     assert result is not None
-    return result.path, area, (lambda p, q: segment_walkable(level, p, q))
+    searched = result.level  # the clearance level the path was searched on: where the centre may go
+    disc = 0.0 if level.kind == "navmesh" else radius_of(tables)
+    return result.path, area, (lambda p, q: segment_walkable(searched, p, q)), disc
 
 
 def _level_coords(level: Level, p: tuple[float, float]) -> list[float]:
@@ -153,7 +163,7 @@ def run_scenario(animset: str, tables: Tables, scenario: Scenario, dt: float = D
     """One scenario's result (and, with ``keep``, what it played)."""
     options = ProcessOptions.from_tables(tables)
     try:
-        path, area, walkable = _path(scenario, options)
+        path, area, walkable, disc = _path(scenario, options, tables)
         points = [(float(p[0]), float(p[1])) for p in path.points]  # type: ignore[attr-defined]
         flags = list(path.flags)  # type: ignore[attr-defined]
         start_state = tables.state_index(scenario.start_stance, "stance") if scenario.start_stance else None
@@ -164,7 +174,7 @@ def run_scenario(animset: str, tables: Tables, scenario: Scenario, dt: float = D
         sim = simulate(tables, plan, points, flags, dt=dt, walkable=walkable)  # type: ignore[arg-type]
         facing = scenario.facing if scenario.facing is not None else \
             math.degrees(math.atan2(points[1][1] - points[0][1], points[1][0] - points[0][0]))
-        metrics = measure(tables, sim, points, flags, points[0], facing, area, radius_of(tables), dt,  # type: ignore[arg-type]
+        metrics = measure(tables, sim, points, flags, points[0], facing, area, disc, dt,  # type: ignore[arg-type]
                           planned=plan.actions)
     except (LocomoError, KeyError) as exc:
         message = str(exc) if not isinstance(exc, KeyError) else f"unknown stance {exc}"
@@ -193,4 +203,4 @@ def chunks(scenarios: Sequence[Scenario], size: int) -> list[tuple[Scenario, ...
     return [tuple(scenarios[i:i + size]) for i in range(0, len(scenarios), max(1, size))]
 
 
-__all__ = ["BODY_RADIUS_M", "DT", "Job", "ScenarioResult", "chunks", "radius_of", "run_job", "run_scenario"]
+__all__ = ["DEFAULT_RADIUS_M", "DT", "Job", "ScenarioResult", "chunks", "radius_of", "run_job", "run_scenario"]

@@ -255,7 +255,7 @@ class Agent:
         control = c.control if c.control is not None else (0.0, 0.0)
         x, y, heading = pb.clip_frame(a.start[0], a.start[1], a.end[0], a.end[1], control[0], control[1],
                                       c.control is not None, c.profile, c.ratio, c.curve, 0.0, 0.0, 0.0, 0.0,
-                                      a.heading_in, a.heading_out, 0.0, u)
+                                      a.heading_in, a.heading_out, 0.0, u, c.correction)
         return (x, y), heading
 
     def _forced_stop(self) -> None:
