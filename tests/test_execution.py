@@ -381,3 +381,42 @@ def test_a_transfer_after_a_clip_ramps_its_speed_scale_from_1():
     assert len(firsts) == 2
     for k in firsts:
         assert abs(sim.frames[k].speed_scale - 1.0) <= limit / 60 + 1e-12
+
+
+def test_a_passed_corner_is_played_along_the_arc_the_planner_checks_and_a_turning_clip_along_its_curve():
+    from toolkit.execution.executor import distance_to_path
+    from toolkit.planning.core import PlanTables
+    from toolkit.planning.sweep import ARC_PURSUIT_M, pass_cut, turn_cut
+    from toolkit.quality import scenario_from_id
+    from toolkit.quality.metrics import match_frames
+    from toolkit.quality.run import run_scenario
+
+    soldier = compile_file(ANIMSETS / "soldier.yaml").tables
+    arc = PlanTables(soldier).arc[soldier.state_index("run", "transfer")]
+    for angle, kind in ((30, "pass"), (90, "turn")):
+        result, replay = run_scenario("soldier", soldier, scenario_from_id(f"corners/a={angle}/L"), keep=True)
+        points = [tuple(p) for p in result.path["points"]]
+        for a, (lo, hi) in zip(replay.actions, match_frames(replay.frames, replay.actions), strict=True):
+            if a.end_kind != kind or hi <= lo:
+                continue
+            deepest = max(distance_to_path(points, f.x, f.y) for f in replay.frames[lo:hi])
+            if kind == "pass":  # the arc's middle, within what steering toward it cuts off
+                want = pass_cut(arc, angle, 8.0, 8.0)
+                assert want - ARC_PURSUIT_M <= deepest <= want
+            else:  # 1.3 m in and out: the curve's middle is 1.3 / 4 from the corner's lines, at most
+                half = math.dist(a.start, points[1])
+                assert half == pytest.approx(1.3) and deepest <= turn_cut(half, half, angle) + 1e-9
+                assert deepest >= turn_cut(half, half, angle) - 0.02
+
+
+def test_a_corner_without_room_for_the_turning_clip_s_curve_is_not_turned_there():
+    sentry = compile_file(ANIMSETS / "sentry.yaml").tables
+    points = [(0.0, 0.0), (8.0, 0.0), (8.0, 8.0)]
+    planner = Planner(sentry)
+    turned = planner.plan(points)
+    assert [a.end_kind for a in turned.actions if a.kind == "posttransfer"] == ["turn", "stop"]
+    # sentry_turn_run_l90 runs 1.5 m in and out: its curve goes 1.5 / 4 = 0.375 m inside the corner
+    assert [a.clip for a in planner.plan(points, room=[math.inf, 0.376, math.inf]).actions][2] == \
+        "sentry_turn_run_l90"
+    tight = planner.plan(points, room=[math.inf, 0.374, math.inf])
+    assert [a.end_kind for a in tight.actions if a.kind == "posttransfer"] == ["stop", "stop"]

@@ -38,7 +38,14 @@ def phase_at_end_of_transfer(tables, plan, start_clip, transfer_action):
     phase0 = [tables.states["left_phase"][gait][0], tables.states["right_phase"][gait][0]][foot]
     distance = math.dist(transfer_action.start, transfer_action.end)
     v, c = tables.states["speed"][gait], tables.states["cycle_length"][gait]
-    return (phase0 + distance * transfer_action.playback_rate / (v * transfer_action.speed_scale * c)) % 1.0
+    # scale and rate ramp from 1 to the planned ones at the gait's rate_change_per_s, then hold
+    from toolkit.planning.fitting import ramp_of, ramp_time
+
+    ramp = ramp_of(float(tables.states["rate_change_per_s"][gait]))
+    s, p = transfer_action.speed_scale, transfer_action.playback_rate
+    time = ramp_time(distance / v, s, 1.0, ramp)
+    assert abs(p - 1.0) / ramp <= time  # the rate's ramp is over before the transfer is
+    return (phase0 + (p * time - (p - 1.0) * abs(p - 1.0) / (2.0 * ramp)) / c) % 1.0
 
 
 def test_a_20_m_run_stops_on_the_planted_foot_exactly_at_the_goal():
@@ -439,19 +446,19 @@ def test_a_start_costed_before_it_is_built_costs_the_same_built(tables, legs, fa
             assert cand.built().cost == cand.cost
 
 
-def _fit_all_counts(v, c, s_lo, s_hi, p_lo, p_hi, foot_phase, dist, phase0, feet):
-    """The speed-scale fit over all four counts (fit_arrays before it looked at two)."""
+def _fit_all_counts(v, c, s_lo, s_hi, p_lo, p_hi, foot_phase, dist, phase0, feet, ramp):
+    """The speed-scale fit over all four counts (fit_arrays before it looked at two), each count's
+    column as ``fitting._fit_column`` makes it (the ramped scale and rate)."""
+    from toolkit.planning.fitting import _fit_column
+
     free = feet < 0
     target = np.where(free, phase0, foot_phase)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         cycles = dist / (v * c)
         delta = (target - phase0) % 1.0
         wanted = np.floor(cycles - delta)[:, None] + np.array([-1.0, 0.0, 1.0, 2.0])[None, :] + delta[:, None]
-        ratio = np.where(wanted > 1e-9, cycles[:, None] / wanted, np.inf)
-        scale = np.minimum(np.maximum(ratio, s_lo[:, None]), s_hi[:, None])
-        rate = np.where(np.isfinite(ratio), scale / ratio, np.inf)
-    good = np.isfinite(ratio) & (rate >= (p_lo - 1e-9)[:, None]) & (rate <= (p_hi + 1e-9)[:, None])
-    cost = np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf)
+        cost, scale, rate = _fit_column((dist / v)[:, None], c[:, None], wanted, s_lo[:, None], s_hi[:, None],
+                                        (p_lo - 1e-9)[:, None], (p_hi + 1e-9)[:, None], ramp[:, None])
     best = np.argmin(cost, axis=1)
     rows = np.arange(len(dist))
     found = np.isfinite(cost[rows, best])
@@ -471,17 +478,18 @@ def _fit_all_counts(v, c, s_lo, s_hi, p_lo, p_hi, foot_phase, dist, phase0, feet
                      (1.1, 1.4, 0.8, 1.2), (0.7, 0.9, 1.1, 1.5)]),
     st.floats(0.0, 0.999999), st.floats(0.0, 0.999999), st.sampled_from([-1, 0, 1]),
     st.one_of(st.floats(0.0, 200.0), st.integers(0, 60), st.sampled_from([1e-10, 1e-9, 1e-3])),
-    st.booleans()), min_size=1, max_size=30))
+    st.booleans(), st.sampled_from([0.2, 0.5, 2.0, 1e6])), min_size=1, max_size=30))
 def test_the_fit_looks_at_two_counts_and_finds_what_four_find(rows):
     from toolkit.planning.fitting import fit_arrays
 
-    cols = list(zip(*[(v, c, *lim, fp, p0, foot, (n * v * c + (fp - p0) % 1.0 * v * c) if exact else n)
-                      for (v, c), lim, fp, p0, foot, n, exact in rows], strict=True))
+    cols = list(zip(*[(v, c, *lim, fp, p0, foot, (n * v * c + (fp - p0) % 1.0 * v * c) if exact else n, ramp)
+                      for (v, c), lim, fp, p0, foot, n, exact, ramp in rows], strict=True))
     v, c, s_lo, s_hi, p_lo, p_hi, fp, p0 = (np.array(x, dtype=np.float64) for x in cols[:8])
     feet, dist = np.array(cols[8], dtype=np.int64), np.array(cols[9], dtype=np.float64)
+    ramp = np.array(cols[10], dtype=np.float64)
     for pick in (slice(None), [0]):  # the whole batch (all limits around 1, or not), and one row
         args = (v[pick], c[pick], s_lo[pick], s_hi[pick], p_lo[pick], p_hi[pick], fp[pick], dist[pick], p0[pick],
-                feet[pick])
+                feet[pick], ramp[pick])
         got, want = fit_arrays(*args), _fit_all_counts(*args)
         for g, w in zip(got, want, strict=True):
             assert g.tobytes() == w.tobytes()

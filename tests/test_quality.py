@@ -746,7 +746,7 @@ def test_corrections_use_the_executor_s_turn_corner():
 
 
 def test_the_character_radius_is_a_set_setting_compiled_into_the_tables_and_judged_with(tmp_path):
-    from toolkit.navigation import character_radius
+    from toolkit.navigation import character_radius, load_level
     from toolkit.quality.run import radius_of
 
     assert tables("civilian").derived["character_radius_m"] == 0.3  # the setting's default
@@ -759,6 +759,11 @@ def test_the_character_radius_is_a_set_setting_compiled_into_the_tables_and_judg
     # a level scenario searches its path with that clearance and judges the disc of that radius
     level = ROOT / "tests" / "data" / "levels" / "arena.map"
     scenario = corpora.level_scenario(level, 0, 3)
-    narrow, _ = run_scenario("sentry", tables("sentry"), scenario)
-    broad, _ = run_scenario("sentry", wide, scenario)
-    assert narrow.path["points"] != broad.path["points"]
+    area = LevelArea(load_level(level))
+    for t, radius in ((tables("sentry"), 0.3), (wide, 0.45)):
+        result, replay = run_scenario("sentry", t, scenario, keep=True)
+        points = np.array(result.path["points"], dtype=np.float64)
+        assert (area.penetration(points, radius) <= 1e-9).all()  # the path keeps the disc inside
+        xy = np.array([(f.x, f.y) for f in replay.frames])
+        # and so do the executed frames (corners passed or turned only where their curve has room)
+        assert (area.penetration(xy, radius) <= 1e-9).all() and result.metrics["clearance_violation_frames"] == 0

@@ -108,7 +108,9 @@ def test_a_passed_corner_is_played_within_the_gaits_turn_rate(name: str, corner:
         if f1.clip in loops and f0.clip in loops:
             rate = abs((f1.heading - f0.heading + 180.0) % 360.0 - 180.0) / (f1.t - f0.t)
             worst = max(worst, rate / rules.turn_rate[rules.gait_of_loop[f1.clip]])
-    assert 0.1 < worst <= 1.0 + 1e-6  # it turns in the loop, never faster than the limit
+    # it turns in the loop, never faster than the limit (now along its arc, at the limit where the
+    # speed scale is above 1: the frames' times are rounded to 1e-6 s, 6e-5 of a frame)
+    assert 0.1 < worst <= 1.0 + 1e-4
     assert sim.metrics["final_position_error_m"] < 0.02
 
 

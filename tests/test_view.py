@@ -363,7 +363,7 @@ def test_browser_event_names_never_overprint_each_other(open_page):
                                       "nodes => nodes.map(n => n.textContent)")
     # (and, since the executor keeps the foot phase a turning clip leaves, a second one after the re-plan)
     assert [m for m in marks if "stretch" in m] == ["stand_two_steps_fl45: stretch ×1.159",
-                                                    "stand_two_steps_fr45: stretch ×1.248"]
+                                                    "stand_two_steps_fr45: stretch ×1.373"]
     # twelve events in 0.2 s: four rows of names, the rest counted under the lane's name, none overprinted
     doc["timeline"]["events"] = [{"t": 5.0 + 0.02 * k, "event": "replan", "text": f"replan {k}"} for k in range(12)]
     page = open_page(doc, "dense.html").page
@@ -514,7 +514,7 @@ def test_simulation_picture_shows_the_largest_deviation_and_labels_events(tmp_pa
     plot_simulation(COURTYARD, SOLDIER, PATH.raw_points, PATH.points, PATH.corridor, SIM, OBSTACLES, out, "sim")
     texts = _svg_texts(out)
     assert [t for t in texts if t.startswith(("obstacle hit ", "replan "))] == [
-        "obstacle hit 2.5 s", "replan 3.2 s", "obstacle hit 8.2 s", "replan 9.0 s"]
+        "obstacle hit 2.5 s", "replan 3.2 s", "obstacle hit 8.2 s", "replan 9.1 s"]
 
 
 def test_crowd_and_measure_pictures_have_their_keys(tmp_path):

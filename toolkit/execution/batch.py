@@ -101,6 +101,7 @@ class BatchExecutor:
         # transfers
         ux, uy = np.zeros(n), np.zeros(n)
         nux, nuy, turn_rate = np.zeros(n), np.zeros(n), np.full(n, 1e9)
+        tangent, arc_r = np.zeros(n), np.zeros(n)
         length = np.zeros(n)
         speed = np.zeros(n)
         cycle = np.ones(n)
@@ -108,6 +109,10 @@ class BatchExecutor:
         limit = np.full(n, 0.5)
         planned_scale, planned_rate = np.ones(n), np.ones(n)
         target_phase = np.full(n, np.nan)
+        target_foot = np.zeros(n, dtype=np.int64)
+        gait_of = np.zeros(n, dtype=np.int64)
+        fit_rows = np.array([row[:6] for row in rules.gait_row], dtype=np.float64).reshape(-1, 6)
+        fit_ramp = np.array([row[7] for row in rules.gait_row], dtype=np.float64)
         left_lo, left_hi, right_lo, right_hi = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
         contact_fraction = np.zeros(n)
         finished_clip = np.zeros(n, dtype=bool)
@@ -121,7 +126,7 @@ class BatchExecutor:
                 gait = rules.gait_of_loop[a.clip]
                 is_transfer[c] = True
                 nxt = actions[c][idx[c] + 1] if idx[c] + 1 < len(actions[c]) else None
-                ux[c], uy[c], length[c], nux[c], nuy[c] = rules.transfer_line(a, nxt)
+                ux[c], uy[c], length[c], nux[c], nuy[c], tangent[c], arc_r[c] = rules.transfer_line(a, nxt)
                 turn_rate[c] = rules.turn_rate[gait]
                 speed[c] = float(st["speed"][gait])
                 cycle[c] = float(st["cycle_length"][gait]) or 1.0
@@ -136,6 +141,8 @@ class BatchExecutor:
                 target_phase[c] = np.nan
                 if nxt is not None and nxt.foot is not None and nxt.kind == ActionKind.POSTTRANSFER:
                     target_phase[c] = left_lo[c] if nxt.foot == "left" else right_lo[c]
+                    target_foot[c] = 0 if nxt.foot == "left" else 1
+                gait_of[c] = gait
                 contact_fraction[c] = (float(left_hi[c]) - float(left_lo[c])) % 1.0
                 rate[c] = min(max(rate[c], p_lo[c]), p_hi[c])
                 return
@@ -203,18 +210,19 @@ class BatchExecutor:
                 finished_clip[C] = k[C] >= n_frames[C]
             if len(T):
                 rem = remaining[T]
-                wanted = planned_scale[T].copy()
+                wanted, wanted_rate = planned_scale[T].copy(), planned_rate[T].copy()
                 aim = ~np.isnan(target_phase[T]) & (rem > pb.AIM_FEET_FROM_M)
-                if aim.any():
+                if aim.any():  # re-aimed by the planner's own fit (``playback.aim``)
                     r = T[aim]
-                    with np.errstate(divide="ignore", invalid="ignore"):
-                        wanted[aim] = pb.scale_for(rem[aim], speed[r], cycle[r], target_phase[r], phase[r], rate[r],
-                                                   s_lo[r], s_hi[r], planned_scale[r])
+                    g = gait_of[r]
+                    wanted[aim], wanted_rate[aim] = pb.aim_arrays(fit_rows[g], fit_ramp[g], target_phase[r], rem[aim],
+                                                                  phase[r], target_foot[r], scale[r], rate[r],
+                                                                  planned_scale[r], planned_rate[r])
                 f = pb.transfer_frame(x[T], y[T], along[T], rem, scale[T], rate[T], phase[T], wanted, speed[T],
-                                      cycle[T], s_lo[T], s_hi[T], p_lo[T], p_hi[T], limit[T], planned_rate[T],
+                                      cycle[T], s_lo[T], s_hi[T], p_lo[T], p_hi[T], limit[T], wanted_rate,
                                       s0x[T], s0y[T], ux[T], uy[T], left_lo[T], left_hi[T], right_lo[T],
                                       right_hi[T], contact_fraction[T], dt, heading[T], length[T], nux[T], nuy[T],
-                                      turn_rate[T])
+                                      turn_rate[T], tangent[T], arc_r[T])
                 max_rate_change[T] = np.maximum(max_rate_change[T], np.abs(f.rate - rate[T]) / dt)
                 x[T], y[T], heading[T] = f.x, f.y, f.heading
                 scale[T], rate[T], phase[T] = f.scale, f.rate, f.phase

@@ -201,11 +201,12 @@ class Executor:
         left_lo, left_hi = (float(x) for x in st["left_phase"][gait])
         right_lo, right_hi = (float(x) for x in st["right_phase"][gait])
         contact_fraction = (left_hi - left_lo) % 1.0
-        ux, uy, length, nux, nuy = self.rules.transfer_line(a, nxt)
+        ux, uy, length, nux, nuy, tangent, arc_r = self.rules.transfer_line(a, nxt)
         turn_rate = self.rules.turn_rate[gait]
-        target_phase = None
+        target_foot = -1
         if nxt is not None and nxt.foot is not None and nxt.kind == ActionKind.POSTTRANSFER:
-            target_phase = left_lo if nxt.foot == "left" else right_lo
+            target_foot = 0 if nxt.foot == "left" else 1
+        row = self.rules.gait_row[gait]
         self.rate = min(max(self.rate, p_lo), p_hi)
         steps = 0
         while True:
@@ -213,15 +214,15 @@ class Executor:
             remaining = length - along
             if remaining <= 1e-9 or steps > 100000:
                 break
-            wanted = a.speed_scale
-            if target_phase is not None and remaining > pb.AIM_FEET_FROM_M:
-                wanted = pb.scale_for(remaining, v, cycle, target_phase, self.phase, self.rate, s_lo, s_hi,
-                                      a.speed_scale)
+            wanted, wanted_rate = a.speed_scale, a.playback_rate
+            if target_foot >= 0 and remaining > pb.AIM_FEET_FROM_M:  # re-aimed by the planner's own fit
+                wanted, wanted_rate = pb.aim(row, remaining, self.phase, target_foot, self.scale, self.rate,
+                                             a.speed_scale, a.playback_rate)
             lateral = -(self.pos[0] - a.start[0]) * uy + (self.pos[1] - a.start[1]) * ux  # before the step
             f = pb.transfer_frame(self.pos[0], self.pos[1], along, remaining, self.scale, self.rate, self.phase,
-                                  wanted, v, cycle, s_lo, s_hi, p_lo, p_hi, limit, a.playback_rate, a.start[0],
+                                  wanted, v, cycle, s_lo, s_hi, p_lo, p_hi, limit, wanted_rate, a.start[0],
                                   a.start[1], ux, uy, left_lo, left_hi, right_lo, right_hi, contact_fraction,
-                                  self.dt, self.heading, length, nux, nuy, turn_rate)
+                                  self.dt, self.heading, length, nux, nuy, turn_rate, tangent, arc_r)
             self.max_rate_change = max(self.max_rate_change, abs(f.rate - self.rate) / self.dt)
             self.pos, self.heading = (f.x, f.y), f.heading
             self.scale, self.rate, self.phase = f.scale, f.rate, f.phase

@@ -13,8 +13,9 @@ takes Python floats (one character) or numpy arrays (many) and gives the same nu
 - **warps**: the difference between where a clip was planned to start and where the character is
   is blended out over the clip (capped at ``warp_cap``; the rest is kept for a re-plan), the
   heading likewise; a turning posttransfer follows the arc between its two heading lines;
-- **speed-scale ramp** of a transfer: toward the scale that plants the next clip's entry foot on
-  time (``scale_for``), never faster than the transfer's rate limit; the playback rate likewise;
+- **speed-scale ramp** of a transfer: toward the scale and rate that plant the next clip's entry foot
+  on time, re-aimed every frame by the planner's own fit of the ramp (``aim``: ``fitting.fit_one``),
+  never faster than the transfer's rate limit;
 - **feet**: the cycle phases say which foot is planted; a planted foot is pinned where it strikes
   and held by two-bone IK (``ik.two_bone_ik_arrays``) while the leg reaches; the slide is measured
   before and after IK.
@@ -33,7 +34,9 @@ from ..compile.tables import Tables
 from ..kinds import ActionKind, ClipKind, EndKind, StateKind
 from ..planning.core import PlanTables
 from ..planning.costs import turn_rate_limit
+from ..planning.fitting import GaitRow, fit_arrays, fit_one
 from ..planning.model import Action
+from ..planning.sweep import ARC_LOOKAHEAD_M, pass_arc
 from .ik import two_bone_ik_xyz
 
 Point = tuple[float, float]
@@ -187,37 +190,58 @@ def planted(phase: Num, lo: Num, hi: Num) -> Num:
     return phase >= lo or phase <= hi
 
 
-def scale_for(remaining: Num, v: Num, cycle: Num, target: Num, phase: Num, rate: Num, lo: Num, hi: Num,
-              planned: Num) -> Num:
-    """The speed scale (inside the limits, nearest the planned one) that brings the foot cycle to
-    ``target`` when ``remaining`` metres have been run: the cycle counts that bracket the exact one
-    (the first of the nearest when two are as near)."""
-    delta = (target - phase) % 1.0
-    cycles = remaining * rate / (v * cycle)
-    t = np.trunc(cycles - delta) if _array(cycles) else float(math.trunc(cycles - delta))
-    first = maximum(0.0, t - 1.0)
-    best, best_cost = planned, math.inf
-    for j in range(4):
-        k = first + j
-        n = k + delta
-        usable = (k < t + 3.0) & (n > 1e-6)
-        s = cycles / select(usable, n, 1.0)
-        cost = select(usable & (s >= lo - 1e-9) & (s <= hi + 1e-9), abs(s - planned), math.inf)
-        better = cost < best_cost
-        best, best_cost = select(better, s, best), select(better, cost, best_cost)
-    return best
+def aim(row: GaitRow, remaining: float, phase: float, foot: int, scale: float, rate: float, planned_scale: float,
+        planned_rate: float) -> tuple[float, float]:
+    """The speed scale and playback rate a transfer ramps toward so that ``foot`` plants as its end
+    clip starts, ``remaining`` metres on: the planner's fit (``fitting.fit_one``) from the scale, rate
+    and phase it plays now, the same model of the ramp the plan was fitted with (the planned ones
+    where no scale and rate inside the limits land it)."""
+    s, p, ok = fit_one(row, remaining, phase, foot, scale, rate)
+    return (s, p) if ok else (planned_scale, planned_rate)
+
+
+def aim_arrays(rows: np.ndarray, ramp: np.ndarray, foot_phase: np.ndarray, remaining: np.ndarray,
+               phase: np.ndarray, foot: np.ndarray, scale: np.ndarray, rate: np.ndarray, planned_scale: np.ndarray,
+               planned_rate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``aim`` for many transfers (``fitting.fit_arrays``: the same numbers); ``rows`` their gaits'
+    (speed, cycle, scale and rate limits) columns."""
+    s, p, ok = fit_arrays(rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3], rows[:, 4], rows[:, 5], foot_phase,
+                          remaining, phase, foot, ramp, s_in=scale, r_in=rate)
+    return np.where(ok, s, planned_scale), np.where(ok, p, planned_rate)
 
 
 def steer(x: Num, y: Num, heading: Num, start_x: Num, start_y: Num, ux: Num, uy: Num, length: Num, nux: Num,
-          nuy: Num, along: Num, speed: Num, move: Num, max_turn: Num) -> tuple[Num, Num, Num]:
+          nuy: Num, along: Num, speed: Num, move: Num, max_turn: Num, tangent: Num = 0.0,
+          arc_r: Num = 0.0) -> tuple[Num, Num, Num]:
     """One frame of a transfer: toward a point ahead on its line (back onto it) — past the line's
-    end onto the next line (``nux``, ``nuy``: a corner passed in the gait is cut along a curve) —
-    the heading turned at most ``max_turn`` degrees from ``heading``. New x, y, heading."""
-    ahead = along + (np.maximum(1.0, speed * 0.5) if _array(speed) else max(1.0, speed * 0.5))
-    past = maximum(ahead - length, 0.0)
-    on = ahead - past
-    ax, ay = start_x + ux * on + nux * past, start_y + uy * on + nuy * past
-    if _array(x):
+    end onto the next line (``nux``, ``nuy``) — the heading turned at most ``max_turn`` degrees from
+    ``heading``. New x, y, heading. A corner passed in the gait (``tangent`` > 0) is rounded by the
+    arc of radius ``arc_r`` tangent to both lines ``tangent`` metres from the corner
+    (``planning.sweep.pass_arc``, what the planner checked against the walls), steered toward from
+    ``sweep.ARC_LOOKAHEAD_M`` ahead."""
+    arr = _array(x)
+    rounded = tangent > 0.0
+    lookahead = np.maximum(1.0, speed * 0.5) if arr else max(1.0, speed * 0.5)
+    ahead = along + select(rounded, ARC_LOOKAHEAD_M, lookahead)
+    # On the incoming line up to the arc, then the arc, then the next line (no arc: tangent 0).
+    s1 = length - tangent
+    cross = ux * nuy - uy * nux
+    dot = ux * nux + uy * nuy
+    side = select(cross >= 0.0, 1.0, -1.0)
+    turn = (np.arctan2(np.abs(cross), dot) if arr else math.atan2(abs(cross), dot)) * select(rounded, 1.0, 0.0)
+    arc_len = arc_r * turn
+    beyond = maximum(ahead - s1, 0.0)
+    on = ahead - beyond
+    on_arc = minimum(beyond, arc_len)
+    phi = select(rounded, on_arc / select(rounded, arc_r, 1.0), 0.0) * side
+    # the arc from its start T1 = start + u * s1 about its centre, T1 - centre = side * r * (uy, -ux)
+    t1x, t1y = start_x + ux * on, start_y + uy * on
+    rx, ry = side * arc_r * uy, side * arc_r * -ux
+    c, s = (np.cos(phi), np.sin(phi)) if arr else (math.cos(phi), math.sin(phi))
+    ox, oy = rx * c - ry * s - rx, rx * s + ry * c - ry  # the arc point relative to T1
+    rest = beyond - on_arc  # past the arc, along the next line
+    ax, ay = t1x + ox + nux * rest, t1y + oy + nuy * rest
+    if arr:
         want = np.degrees(np.arctan2(ay - y, ax - x))
         h = heading + np.clip(wrap(want - heading), -max_turn, max_turn)
         r = np.radians(h)
@@ -273,17 +297,19 @@ def transfer_frame(x: Num, y: Num, along: Num, remaining: Num, scale: Num, rate:
                    v: Num, cycle: Num, s_lo: Num, s_hi: Num, p_lo: Num, p_hi: Num, limit: Num, planned_rate: Num,
                    start_x: Num, start_y: Num, ux: Num, uy: Num, left_lo: Num, left_hi: Num, right_lo: Num,
                    right_hi: Num, contact_fraction: Num, dt: float, heading: Num = 0.0, length: Num = 0.0,
-                   nux: Num = 0.0, nuy: Num = 0.0, turn_rate: Num = 1e9) -> TransferFrame:
+                   nux: Num = 0.0, nuy: Num = 0.0, turn_rate: Num = 1e9, tangent: Num = 0.0,
+                   arc_r: Num = 0.0) -> TransferFrame:
     """One frame of a transfer: the speed scale ramped toward ``wanted`` and the playback rate toward
     its planned value (both at most ``limit`` per second, inside their limits), the step steered back
     onto the line (and past its end onto the next, ``nux``, ``nuy``) turning at most ``turn_rate``
-    degrees per second, the foot cycle advanced and the planted feet's slide."""
+    degrees per second (a passed corner along its arc: ``tangent``, ``arc_r``, see ``steer``), the
+    foot cycle advanced and the planted feet's slide."""
     scale = clip(ramp(scale, wanted, limit, dt), s_lo, s_hi)
     rate = clip(ramp(rate, planned_rate, limit, dt), p_lo, p_hi)
     speed = v * scale
     move = minimum(speed * dt, remaining)
     x, y, heading = steer(x, y, heading, start_x, start_y, ux, uy, length, nux, nuy, along, speed, move,
-                          turn_rate * dt)
+                          turn_rate * dt, tangent, arc_r)
     phase = (phase + dt * rate / cycle) % 1.0
     left, right = planted(phase, left_lo, left_hi), planted(phase, right_lo, right_hi)
     feet_down = left * 1.0 + right * 1.0
@@ -337,23 +363,33 @@ class Rules:
                           for v, d in zip(st["speed"].tolist(), declared, strict=True)]
         """Per state, how fast its loop may be turned (degrees per second; the planner's limit)."""
         core = PlanTables(tables)
+        self.arc = core.arc
+        self.gait_row = core.gait
+        """Per state, its fit row (``fitting.GaitRow``: the planner's)."""
+        """Per state, the radius of the arc its loop passes a corner along (the planner's)."""
         self.after_start, self.after_post = core.after_start, core.after_post
         """Per clip, the foot phase a start or a posttransfer leaves its gait in (the planner's: one
         definition, ``PlanTables.phase_after_start`` / ``phase_after_post``; 0 into a stance)."""
 
-    @staticmethod
-    def transfer_line(a: Action, nxt: Action | None) -> tuple[float, float, float, float, float]:
-        """A transfer's line (unit direction, length) and the line it steers onto past its end: the
-        next transfer's where it passes a corner in the gait (``EndKind.PASS``), else its own."""
+    def transfer_line(self, a: Action, nxt: Action | None) -> tuple[float, float, float, float, float, float, float]:
+        """A transfer's line (unit direction, length), the line it steers onto past its end — the
+        next transfer's where it passes a corner in the gait (``EndKind.PASS``), else its own — and
+        the arc it rounds that corner along (tangent length, radius: ``sweep.pass_arc`` of its
+        gait's radius; 0, 0 for none)."""
         d = math.dist(a.start, a.end)
         h = math.atan2(a.end[1] - a.start[1], a.end[0] - a.start[0]) if d > 1e-9 else math.radians(a.heading_in)
         ux, uy = math.cos(h), math.sin(h)
         nux, nuy = ux, uy
+        tangent = arc_r = 0.0
         if a.end_kind is EndKind.PASS and nxt is not None and nxt.kind == ActionKind.TRANSFER:
             nd = math.dist(nxt.start, nxt.end)
             if nd > 1e-9:
                 nux, nuy = (nxt.end[0] - nxt.start[0]) / nd, (nxt.end[1] - nxt.start[1]) / nd
-        return ux, uy, d, nux, nuy
+                turn = math.degrees(math.atan2(ux * nuy - uy * nux, ux * nux + uy * nuy))
+                gait = self.gait_of_loop.get(a.clip)
+                if gait is not None:
+                    tangent, arc_r = pass_arc(self.arc[gait], turn, d, nd)
+        return ux, uy, d, nux, nuy, tangent, arc_r
 
     def profile(self, a: Action) -> tuple[Profile, float]:
         """The clip's motion profile and, for starts and stops, its end (or start) speed in units of

@@ -303,6 +303,7 @@ class BatchPlanner:
         g = np.array([p.gait[st][:6] for st in range(n)], dtype=np.float64).reshape(n, 6)
         self.s_lo, self.s_hi, self.p_lo, self.p_hi = g[:, 2], g[:, 3], g[:, 4], g[:, 5]
         self.phases = np.array([p.gait[st][6] for st in range(n)], dtype=np.float64).reshape(n, 2)
+        self.ramp = np.array([p.gait[st][7] for st in range(n)], dtype=np.float64)
         gaits_moving = p.gaits
         self.fit_regular = all(self.s_lo[st] <= 1.0 <= self.s_hi[st] and self.p_lo[st] <= 1.0 <= self.p_hi[st]
                                and self.p_lo[st] > 1e-9 and math.isfinite(self.p_hi[st])
@@ -602,7 +603,7 @@ class BatchPlanner:
         """``Planner.fit_scale`` with each element's gait its own (``fit_arrays``)."""
         return fit_arrays(self.speed[gait], self.cycle[gait], self.s_lo[gait], self.s_hi[gait], self.p_lo[gait],
                           self.p_hi[gait], self.phases.ravel()[gait * 2 + np.maximum(feet, 0)], dist, phase0, feet,
-                          self.fit_regular)
+                          self.ramp[gait], self.fit_regular)
 
     # -- scoring and filling, shared by moving and idle characters ----------------------------------
     def _score(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, remaining: np.ndarray,

@@ -21,7 +21,7 @@ from ..compile.tables import Tables
 from ..kinds import ClipKind, EndKind, StateKind, TransferKind
 from .costs import START_CORRECTION_DEG, TURN_CORRECTION_DEG, arc_radius, turn_rate_limit
 from .ends import KIND_OF_CODE, OFFER_OF_CODE, EndColumn, EndTable, Offer, end_columns
-from .fitting import GaitRow
+from .fitting import GaitRow, ramp_of
 from .model import CharacterState, Segment, SegmentPlan
 
 EndRow = tuple[EndKind, int, float, float, int, float, float]
@@ -120,7 +120,8 @@ class PlanTables:
         for st in range(nstates):
             s_lo, s_hi = (float(v) for v in self.scale_limits[st])
             p_lo, p_hi = (float(v) for v in self.rate_limits[st])
-            self.gait.append((self.speed[st], self.cycle[st], s_lo, s_hi, p_lo, p_hi, (phases[st][0], phases[st][1])))
+            self.gait.append((self.speed[st], self.cycle[st], s_lo, s_hi, p_lo, p_hi, (phases[st][0], phases[st][1]),
+                              ramp_of(float(s["rate_change_per_s"][st]))))
         self.then_first = [-1] * nclips
         self.then_len = [0.0] * nclips
         self.then_dur = [0.0] * nclips

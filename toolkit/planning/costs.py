@@ -59,8 +59,11 @@ FAILSAFE_COST = 20.0
 """Playing the fail-safe (turn toward the target, step there)."""
 STOP_COST = 4.0
 """Stopping where the path goes on."""
-FOOT_MISMATCH_COST = 3.0
-"""An end clip that starts on the wrong foot (no speed scale inside the limits lands on it)."""
+FOOT_MISMATCH_COST = 4.9
+"""An end clip that starts on the wrong foot (no speed scale inside the limits lands on it): just
+under ``UNASKED_STANCE_COST``, so that a slower gait or another stop is taken before a wrong foot,
+but a wrong foot before a crouch nobody asked for (issue 17: at 3.0 the civilian and the soldier
+entered 1 and 10 straight-corpus stops on the wrong foot where another plan lands on the right one)."""
 NOT_FINAL_COST = 0.5
 """A stop that is not final (a clip must follow it)."""
 EXTRA_COST = 1.0

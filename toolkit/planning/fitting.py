@@ -1,10 +1,15 @@
 """The speed-scale fit: how a transfer covers a distance so that the right foot plants at its end.
 
-Ground speed is speed x speed_scale and cadence playback_rate / cycle, so the stride is
-speed x cycle x speed_scale / playback_rate; the stride ratio r = speed_scale / playback_rate sets how
-many cycles cover the distance. It must make the end clip's entry foot plant as the clip starts.
-``fit_one`` is the fit for one candidate in plain Python (the one-character search), ``fit_arrays``
-the same arithmetic element for element (the batch driver); tests hold them equal.
+Ground speed is speed x speed_scale and cadence playback_rate / cycle. A transfer does not jump to
+its speed scale and playback rate: playback ramps both from where they are (1 after a clip: the
+clip played its own motion) toward the fitted values at the gait's ``rate_change_per_s``, then holds
+them. The fit is made for that ramp (``ramped``, ``ramp_time``, written once): the time to cover the
+distance with the scale ramping from ``s_in`` to s, and the foot cycles played in that time with the
+rate ramping from ``r_in`` to p, must bring the wanted foot down as the end clip starts. Playback
+re-aims every frame with the same fit from the scale, rate, phase and distance it has, so the foot
+timing the planner chose is the one played. ``fit_one`` is the fit for one candidate in plain Python
+(the one-character search and playback), ``fit_arrays`` the same arithmetic element for element
+(the batch driver); tests hold them equal.
 """
 
 from __future__ import annotations
@@ -15,45 +20,87 @@ import numpy as np
 
 from .numeric import frac
 
-GaitRow = tuple[float, float, float, float, float, float, tuple[float, float]]
-"""A gait's (speed, cycle length, scale low, scale high, rate low, rate high, (left, right) phase)."""
+GaitRow = tuple[float, float, float, float, float, float, tuple[float, float], float]
+"""A gait's (speed, cycle length, scale low, scale high, rate low, rate high, (left, right) phase,
+ramp: how fast its speed scale and playback rate may change, per second)."""
+DEFAULT_RAMP_PER_S = 0.5
+"""A gait's ramp when it declares no ``rate_change_per_s`` (0)."""
+
+
+def ramp_of(declared: float) -> float:
+    """A gait's ramp per second: the declared ``rate_change_per_s``, else ``DEFAULT_RAMP_PER_S``."""
+    return declared if declared > 0 else DEFAULT_RAMP_PER_S
+
+
+def ramped(amount, time, start, ramp):  # type: ignore[no-untyped-def]
+    """The value x that, ramped to from ``start`` at ``ramp`` per second and then held, integrates
+    to ``amount`` over ``time`` seconds (a scale: distance / speed; a rate: cycles x cycle length),
+    and whether there is one (the ramp completes within the time): with q = x - start,
+    amount = start t + q t - q |q| / (2 ramp); floats or arrays, the same operations."""
+    k = amount - start * time
+    lt = ramp * time
+    disc = lt * lt - 2.0 * ramp * abs(k)
+    if isinstance(disc, np.ndarray):
+        r = lt - np.sqrt(np.maximum(disc, 0.0))
+        q = np.where(k > 0.0, r, np.where(k < 0.0, -r, 0.0))
+        return start + q, disc >= 0.0
+    if disc < 0.0:
+        return start, False
+    r = lt - math.sqrt(disc)
+    q = r if k > 0.0 else (-r if k < 0.0 else 0.0)
+    return start + q, True
+
+
+def ramp_time(amount, value, start, ramp):  # type: ignore[no-untyped-def]
+    """How long until ``amount`` is covered (``ramped``'s integral) when the value ramps from
+    ``start`` toward ``value`` at ``ramp`` per second and holds it; floats or arrays."""
+    q = value - start
+    tau = abs(q) / ramp
+    during = (start + value) * 0.5 * tau
+    done = tau + (amount - during) / value  # the ramp completes before the amount is covered
+    if isinstance(done, np.ndarray):
+        up = (np.sqrt(start * start + 2.0 * ramp * amount) - start) / ramp
+        down = (start - np.sqrt(np.maximum(start * start - 2.0 * ramp * amount, 0.0))) / ramp
+        return np.where(during <= amount, done, np.where(q > 0.0, up, down))
+    if during <= amount:
+        return done
+    if q > 0.0:
+        return (math.sqrt(start * start + 2.0 * ramp * amount) - start) / ramp
+    return (start - math.sqrt(max(start * start - 2.0 * ramp * amount, 0.0))) / ramp
 
 _KS = np.array([-1.0, 0.0, 1.0, 2.0])
 _KS_LIST = (-1.0, 0.0, 1.0, 2.0)
 """Whole foot cycles around the nearest count tried when fitting a transfer's length."""
 
 
-def _fit_column(cycles: np.ndarray, wanted: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray, rate_lo: np.ndarray,
-                rate_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """One count's column of ``fit_arrays`` (or, broadcast, several): its cost (inf where the rate
-    limits, widened by 1e-9 each way, refuse it), scale, rate."""
-    ratio = np.where(wanted > 1e-9, cycles / wanted, np.inf)
-    scale = np.minimum(np.maximum(ratio, s_lo), s_hi)  # np.clip, per element
-    finite = np.isfinite(ratio)
-    rate = np.where(finite, scale / ratio, np.inf)
-    good = finite & (rate >= rate_lo) & (rate <= rate_hi)
-    return np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf), scale, rate
-
-
-def _fit_column_regular(cycles: np.ndarray, wanted: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
-                        rate_lo: np.ndarray, rate_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``_fit_column`` for rate limits known to be positive and finite: an infinite ratio then
-    gives a rate of 0 and a zero one an infinite rate, both outside them, so that the ratio's
-    finiteness need not be looked at (the same cost; the scale and rate differ only where the
-    cost is inf, and are not used there)."""
-    ratio = np.where(wanted > 1e-9, cycles / wanted, np.inf)
-    scale = np.minimum(np.maximum(ratio, s_lo), s_hi)
-    rate = scale / ratio
-    good = (rate >= rate_lo) & (rate <= rate_hi)
+def _fit_column(dv: np.ndarray, cycle: np.ndarray, wanted: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
+                rate_lo: np.ndarray, rate_hi: np.ndarray, ramp: np.ndarray, s_in: np.ndarray | float = 1.0,
+                r_in: np.ndarray | float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One count's column of ``fit_arrays`` (or, broadcast, several): its cost (inf where no scale
+    and rate inside the limits, the rate's widened by 1e-9 each way, land the foot), scale, rate.
+    ``dv``: the distance over the speed (seconds at scale 1); ``wanted``: foot cycles to play.
+    The same steps as ``fit_one``'s loop body."""
+    usable = wanted > 1e-9
+    played = wanted * cycle  # seconds of cycle at rate 1
+    time = ramp_time(played, 1.0, r_in, ramp)
+    scale, reach = ramped(dv, time, s_in, ramp)
+    inside = reach & (scale >= s_lo) & (scale <= s_hi)
+    bound = np.where(reach, np.where(scale > s_hi, s_hi, s_lo), np.where(dv > time, s_hi, s_lo))
+    scale = np.where(inside, scale, bound)
+    t_bound = ramp_time(dv, scale, s_in, ramp)
+    rate, got = ramped(played, t_bound, r_in, ramp)
+    rate = np.where(inside, 1.0, rate)
+    good = usable & (inside | got) & (rate >= rate_lo) & (rate <= rate_hi)
     return np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf), scale, rate
 
 
 def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray, p_lo: np.ndarray,
                p_hi: np.ndarray, foot_phase: np.ndarray, dist: np.ndarray, phase0: np.ndarray, feet: np.ndarray,
-               regular: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+               ramp: np.ndarray, regular: bool = False, s_in: np.ndarray | None = None,
+               r_in: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The speed-scale fit element for element, each element with its gait's figures (speed, cycle,
-    limits, and the phase of the wanted foot); see the module's docstring. Shared by the planner and
-    the batch planner, so that both do the same arithmetic.
+    limits, the phase of the wanted foot, ramp), from scale and rate 1; see the module's docstring.
+    Shared by the planner and the batch planner, so that both do the same arithmetic.
 
     Two foot-cycle counts are enough where the limits contain 1 (``fit_one`` tries four): the fit's
     cost, as a function of ratio = cycles / wanted, falls strictly to ratio = 1 and rises strictly
@@ -65,22 +112,24 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
     can tie (adjacent ratios differ by about 1 / wanted, far above rounding while cycles < 1e9).
 
     ``regular``: the caller knows that every element's limits contain 1, its rate limits are
-    positive and finite, and its speed and cycle positive (they are then not looked at)."""
+    positive and finite, and its speed and cycle positive (they are then not looked at). ``s_in``,
+    ``r_in``: the scale and rate each transfer has now (playback re-aiming; default 1, as after a
+    clip); given, all four counts are looked at, as ``fit_one`` does."""
     free = feet < 0
     target = np.where(free, phase0, foot_phase)
     offset = target - phase0
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         cycles = dist / (v * c)
+        dv = dist / v
         delta = frac(offset)
         base = np.floor(cycles - delta)
         rate_lo, rate_hi = p_lo - 1e-9, p_hi + 1e-9
-        if bool((cycles < 1e9).all()) and (regular or bool(
+        if s_in is None and bool((cycles < 1e9).all()) and (regular or bool(
                 ((s_lo <= 1.0) & (s_hi >= 1.0) & (p_lo <= 1.0) & (p_hi >= 1.0)).all())):
             # Only the two counts around the exact one can be the least (see above): each column on
             # its own, the lower count first (the argmin's first of equals).
             k0 = np.where(base + delta > cycles, -1.0, np.where((base + 1.0) + delta <= cycles, 1.0, 0.0))
-            column = _fit_column_regular if regular else _fit_column
-            fits = [column(cycles, (base + k) + delta, s_lo, s_hi, rate_lo, rate_hi) for k in (k0, k0 + 1.0)]
+            fits = [_fit_column(dv, c, (base + k) + delta, s_lo, s_hi, rate_lo, rate_hi, ramp) for k in (k0, k0 + 1.0)]
             (c0, s0, r0), (c1, s1, r1) = fits
             second = c1 < c0
             found = np.isfinite(np.where(second, c1, c0))
@@ -88,8 +137,11 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
             s = np.where(use, np.where(second, s1, s0), 1.0)
             p = np.where(use, np.where(second, r1, r0), 1.0)
         else:
-            cost, scale, rate = _fit_column(cycles[:, None], (base[:, None] + _KS[None, :]) + delta[:, None],
-                                            s_lo[:, None], s_hi[:, None], rate_lo[:, None], rate_hi[:, None])
+            ones = np.ones(len(dist))
+            cost, scale, rate = _fit_column(dv[:, None], c[:, None], (base[:, None] + _KS[None, :]) + delta[:, None],
+                                            s_lo[:, None], s_hi[:, None], rate_lo[:, None], rate_hi[:, None],
+                                            ramp[:, None], (ones if s_in is None else s_in)[:, None],
+                                            (ones if r_in is None else r_in)[:, None])
             best = np.argmin(cost, axis=1)
             rows = np.arange(len(dist))
             found = np.isfinite(cost[rows, best])
@@ -106,10 +158,13 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
 
 
 
-def fit_one(gait: GaitRow, dist: float, phase0: float, foot: int) -> tuple[float, float, bool]:
+def fit_one(gait: GaitRow, dist: float, phase0: float, foot: int, s_in: float = 1.0,
+            r_in: float = 1.0) -> tuple[float, float, bool]:
     """``fit_arrays`` for one (distance, start phase, foot), in plain Python (the same arithmetic);
-    ``gait`` is the gait's (speed, cycle, scale limits, rate limits, (left, right) phases)."""
-    v, c, s_lo, s_hi, p_lo, p_hi, phases = gait
+    ``gait`` is the gait's (speed, cycle, scale limits, rate limits, (left, right) phases, ramp).
+    ``s_in``, ``r_in``: the scale and rate the transfer has now (the planner: 1, as after a clip;
+    playback: what it plays, when it re-aims)."""
+    v, c, s_lo, s_hi, p_lo, p_hi, phases, ramp = gait
     if v <= 0 or c <= 0:
         return 1.0, 1.0, True
     target = phase0 if foot < 0 else phases[foot]
@@ -118,6 +173,7 @@ def fit_one(gait: GaitRow, dist: float, phase0: float, foot: int) -> tuple[float
     if foot < 0:
         return 1.0, 1.0, True
     cycles = dist / (v * c)
+    dv = dist / v
     delta = (target - phase0) % 1.0
     base = math.floor(cycles - delta)
     best = math.inf
@@ -127,13 +183,15 @@ def fit_one(gait: GaitRow, dist: float, phase0: float, foot: int) -> tuple[float
         wanted = (base + k) + delta
         if wanted <= 1e-9:
             continue
-        ratio = cycles / wanted
-        scale = ratio if ratio > s_lo else s_lo  # np.clip: min(max(ratio, lo), hi)
-        if scale > s_hi:
-            scale = s_hi
-        if ratio == 0.0:
-            continue  # the rate would be infinite
-        rate = scale / ratio
+        played = wanted * c
+        time = ramp_time(played, 1.0, r_in, ramp)
+        scale, reach = ramped(dv, time, s_in, ramp)
+        rate = 1.0
+        if not (reach and s_lo <= scale <= s_hi):  # at a scale limit: the rate makes up the rest
+            scale = (s_hi if scale > s_hi else s_lo) if reach else (s_hi if dv > time else s_lo)
+            rate, got = ramped(played, ramp_time(dv, scale, s_in, ramp), r_in, ramp)
+            if not got:
+                continue
         if lo <= rate <= hi:
             cost = abs(scale - 1) + abs(rate - 1)
             if cost < best:
@@ -141,4 +199,4 @@ def fit_one(gait: GaitRow, dist: float, phase0: float, foot: int) -> tuple[float
     return (s, p, True) if best != math.inf else (1.0, 1.0, False)
 
 
-__all__ = ["GaitRow", "fit_arrays", "fit_one"]
+__all__ = ["DEFAULT_RAMP_PER_S", "GaitRow", "fit_arrays", "fit_one", "ramp_of", "ramp_time", "ramped"]

@@ -68,6 +68,7 @@ from .ends import AFTER, KIND_OF_CODE, After
 from .fitting import fit_arrays, fit_one
 from .lookahead import finishes
 from .model import Action, CharacterState, Plan, PlanningError, Segment, SegmentPlan, along, wrap
+from .sweep import pass_cut, turn_cut
 
 # The kinds as module constants: an enum member looked up on its class costs ~0.2 us, a global ~20 ns.
 _A_DIRECT = ActionKind.DIRECT
@@ -167,7 +168,8 @@ class Planner:
                           self.scale_limits[gaits, 1], self.rate_limits[gaits, 0], self.rate_limits[gaits, 1],
                           self.phases[gaits, np.maximum(feet, 0)],
                           np.broadcast_to(np.asarray(distance, dtype=np.float64), (n,)),
-                          np.broadcast_to(np.asarray(phase0, dtype=np.float64), (n,)), feet)
+                          np.broadcast_to(np.asarray(phase0, dtype=np.float64), (n,)), feet,
+                          np.array([self._gait[g][7] for g in gaits.tolist()]))
 
     def fit_one(self, gait: int, dist: float, phase0: float, foot: int) -> tuple[float, float, bool]:
         """``fit_scale`` for one (distance, start phase, foot), in plain Python (``fitting.fit_one``)."""
@@ -197,14 +199,21 @@ class Planner:
     # -- the plan -------------------------------------------------------------------------------
     def plan(self, points: list[tuple[float, float]], flags: list[frozenset[str]] | None = None,
              start: CharacterState | None = None, start_state: int | None = None,
-             facing: float | None = None) -> Plan:
-        """Plan a whole path: each segment from the state the previous one ends in."""
+             facing: float | None = None, room: Sequence[float] | None = None) -> Plan:
+        """Plan a whole path: each segment from the state the previous one ends in. ``room``: per
+        point, how far inside its corner the character's centre may stray from the path with its
+        disc still in the walkable area (metres; None: open ground); a passed corner's arc or a
+        turning clip's curve that goes deeper is not offered there (``sweep``)."""
         if len(points) < 2:
             raise PlanningError("a path needs at least two points")
         if len(points) > MAX_PATH_POINTS:
             raise PlanningError(f"a path of more than {MAX_PATH_POINTS:,} points; plan it in parts")
         flags = flags or [frozenset()] * len(points)
         segments = [Segment(i, points[i], points[i + 1], flags[i], flags[i + 1]) for i in range(len(points) - 1)]
+        if room is not None:
+            if len(room) != len(points):
+                raise PlanningError(f"room has {len(room)} values for {len(points)} points")
+            self._memo(segments)[("room",)] = tuple(float(r) for r in room)
         if start is None:
             st = self.t.default_state if start_state is None else start_state
             if self.state_kind[st] != StateKind.STANCE:
@@ -322,14 +331,19 @@ class Planner:
             memo[key] = rows
             return rows
         alpha = wrap(nxt.heading - seg.heading)
+        room = memo.get(("room",))
+        corner_room = room[i + 1] if room is not None else math.inf  # type: ignore[index]
         if (abs(alpha) <= PASS_TURN_DEG or arc_fits(self._arc[gait], seg[7], seg[8], nxt[7], nxt[8], seg[5], nxt[5])) \
-                and gait in allowed and self._can_finish(gait, segments, i + 1, 0.0, 1):
+                and gait in allowed and (corner_room == math.inf or pass_cut(self._arc[gait], alpha, seg[5], nxt[5])
+                                         <= corner_room) and self._can_finish(gait, segments, i + 1, 0.0, 1):
             arc = ARC_COST_PER_DEG * abs(alpha) if abs(alpha) > PASS_TURN_DEG else 0.0
             rows.append((_E_PASS, -1, 0.0, 0.0, -1, ahead_len / max(self._speed[gait], 1e-6) + arc, 0.0))
         min_stop, speed = self._min_stop, self._speed
         for c, to, turn, half, kind in self._turn_posts[gait]:
             if to not in allowed or abs((turn - alpha + 180.0) % 360.0 - 180.0) > self._turn_warp:
                 continue
+            if corner_room != math.inf and turn_cut(half, half, alpha) > corner_room:
+                continue  # its curve would take the disc out of the walkable area
             if min_stop[to] <= (ahead_len - half) + 1e-6 or self._can_finish(to, segments, i + 1, half, 1):
                 fixed = self._dur[c] + ahead_len / max(speed[to], 1e-6)
                 fixed += CORRECTION_COST_PER_DEG * abs(wrap(alpha - turn))

@@ -79,6 +79,44 @@ def walls(level: Level) -> np.ndarray:
     return np.asarray(out, dtype=np.float64).reshape(-1, 2, 2)
 
 
+def _segments_apart(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distances between one segment p -> q and many segments a -> b (0 where they cross)."""
+    ends = np.minimum(_segment_distances(np.array([p, q]), a, b).min(axis=0),
+                      np.minimum(_segment_distances(a, p[None, :], q[None, :])[:, 0],
+                                 _segment_distances(b, p[None, :], q[None, :])[:, 0]))
+
+    def side(o: np.ndarray, d: np.ndarray, x: np.ndarray) -> np.ndarray:
+        return d[..., 0] * (x[..., 1] - o[..., 1]) - d[..., 1] * (x[..., 0] - o[..., 0])
+
+    d = q - p
+    e = b - a
+    crosses = (side(p, d, a) * side(p, d, b) < 0) & (side(a, e, p) * side(a, e, q) < 0)
+    return np.where(crosses, 0.0, ends)
+
+
+def corner_room(walls: np.ndarray, points: Sequence[Point], radius: float, span: float) -> list[float]:
+    """Per path point, how far inside its corner the character's centre may stray from the path
+    (metres) with its disc of ``radius`` still clear of every wall: the least distance from the path
+    within ``span`` of the corner (on either segment) to a wall, less the radius (never below 0).
+    A point within that of the path there is at least ``radius`` from every wall. The ends get inf
+    (no corner); so does a level with no walls."""
+    pts = [np.asarray(p, dtype=np.float64) for p in points]
+    out = [math.inf] * len(pts)
+    if not len(walls):
+        return out
+    a, b = walls[:, 0], walls[:, 1]
+    for k in range(1, len(pts) - 1):
+        v = pts[k]
+        best = math.inf
+        for other in (pts[k - 1], pts[k + 1]):
+            d = other - v
+            length = float(np.hypot(*d))
+            end = v + d * (min(span, length) / length) if length > 1e-12 else v
+            best = min(best, float(_segments_apart(v, end, a, b).min()))
+        out[k] = max(best - radius, 0.0)
+    return out
+
+
 class LevelArea:
     """A level's walkable polygons; the walls are computed once."""
 
@@ -103,4 +141,4 @@ class LevelArea:
         return np.where(inside, radius - dist, radius + dist)
 
 
-__all__ = ["Hallway", "LevelArea", "walls"]
+__all__ = ["Hallway", "LevelArea", "corner_room", "walls"]
