@@ -179,13 +179,32 @@ def fit_one(gait: GaitRow, dist: float, phase0: float, foot: int, s_in: float = 
     best = math.inf
     s = p = 1.0
     lo, hi = p_lo - 1e-9, p_hi + 1e-9
-    for k in _KS_LIST:
+    ks = _KS_LIST
+    fresh = s_in == 1.0 and r_in == 1.0
+    two_ramp = 2.0 * ramp
+    if fresh and cycles < 1e9 and s_lo <= 1.0 <= s_hi and p_lo <= 1.0 <= p_hi:
+        # the two counts around the exact one, as ``fit_arrays`` looks at (the same least: see there)
+        k0 = -1.0 if base + delta > cycles else (1.0 if (base + 1.0) + delta <= cycles else 0.0)
+        ks = (k0, k0 + 1.0)
+    for k in ks:
         wanted = (base + k) + delta
         if wanted <= 1e-9:
             continue
         played = wanted * c
-        time = ramp_time(played, 1.0, r_in, ramp)
-        scale, reach = ramped(dv, time, s_in, ramp)
+        if fresh:  # ``ramped(dv, played, 1.0, ramp)`` written out (the same operations: the hot path)
+            time = played  # what ramp_time(played, 1.0, 1.0, ramp) gives, to the bit
+            kk = dv - time  # dv - 1.0 * time
+            lt = ramp * time
+            disc = lt * lt - two_ramp * (kk if kk >= 0.0 else -kk)
+            reach = disc >= 0.0
+            if reach:
+                r = lt - math.sqrt(disc)
+                scale = 1.0 + (r if kk > 0.0 else (-r if kk < 0.0 else 0.0))
+            else:
+                scale = 1.0
+        else:
+            time = ramp_time(played, 1.0, r_in, ramp)
+            scale, reach = ramped(dv, time, s_in, ramp)
         rate = 1.0
         if not (reach and s_lo <= scale <= s_hi):  # at a scale limit: the rate makes up the rest
             scale = (s_hi if scale > s_hi else s_lo) if reach else (s_hi if dv > time else s_lo)
