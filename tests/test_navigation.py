@@ -560,7 +560,7 @@ def _sliced(level, start, goal, slice_steps, **kw):
     return query, updates
 
 
-@pytest.mark.parametrize("corridor", ["taut", "detour"])
+@pytest.mark.parametrize("corridor", ["shortest", "taut", "detour"])
 def test_a_sliced_query_equals_the_one_piece_search_on_every_scenario(corridor):
     level = load_grid_map(DATA / "den312d.map")
     sliced_some = 0
@@ -806,7 +806,7 @@ def test_grid_maps_too_fragmented_for_a_level_are_refused(monkeypatch):
         grid_level(np.indices((8, 8)).sum(axis=0) % 2 == 0)  # a checkerboard: one rectangle per cell
 
 
-def test_setting_a_polygon_up_is_a_step_of_the_search_and_a_prepared_mesh_needs_none():
+def test_building_the_mesh_is_one_step_of_the_first_search_and_a_prepared_mesh_needs_none():
     from toolkit.navigation import PathQuery
     from toolkit.navigation.anyangle import build_mesh, prepare_mesh
 
@@ -815,14 +815,13 @@ def test_setting_a_polygon_up_is_a_step_of_the_search_and_a_prepared_mesh_needs_
     cold_path = cold.result()
     warm_level = load_grid_map(DATA / "arena.map")
     mesh = prepare_mesh(warm_level)
-    assert all(mesh._done) and mesh.built == len(warm_level.polys)
+    assert build_mesh(warm_level) is mesh and len(mesh.off) == len(warm_level.polys) + 1
     warm = PathQuery(warm_level, *ends)
     assert warm.result().points == cold_path.points
-    # the cold search set up polygons as it went, one step each; the prepared one set up none
-    assert cold.steps - warm.steps == build_mesh(cold.level).built > 0
+    assert cold.steps - warm.steps == 1
 
 
-def test_a_path_is_read_back_in_steps_and_sliced_reading_gives_the_same_path():
+def test_a_search_sliced_one_expansion_at_a_time_does_the_same_work_as_one_piece():
     from toolkit.navigation import PathQuery, anyangle
 
     level = load_grid_map(DATA / "den312d.map")
@@ -831,17 +830,13 @@ def test_a_path_is_read_back_in_steps_and_sliced_reading_gives_the_same_path():
     whole = PathQuery(level, start, goal)
     path = whole.result()
     assert len(path.corridor.polys) > 8
-    kept = anyangle.FINISH_STEP
-    anyangle.FINISH_STEP = 2
-    try:
-        sliced = PathQuery(level, start, goal)
-        while not sliced.update(1):
-            pass
-    finally:
-        anyangle.FINISH_STEP = kept
+    sliced = PathQuery(level, start, goal)
+    updates = 0
+    while not sliced.update(1):
+        updates += 1
     assert sliced.result().points == path.points and sliced.result().corridor.polys == path.corridor.polys
-    # two records a step instead of 64: the reading back is spread over more steps
-    assert sliced.steps > whole.steps
+    # the same expansions, one per update: the state kept between calls loses nothing
+    assert sliced.steps == whole.steps and updates == whole.steps - 1 > 50
 
 
 def test_a_flat_level_has_one_height_and_a_navmesh_none(tmp_path):

@@ -18,18 +18,21 @@ convex corner); only they can be turning points of a shortest path.
 
 from __future__ import annotations
 
-import bisect
-import heapq
+import importlib.util
 import math
-from collections.abc import Generator
+import os
+import warnings
+from collections.abc import Callable, Generator
 from dataclasses import dataclass
+from types import ModuleType
+
+import numpy as np
 
 from ..errors import NavigationError
+from . import _polyanya as _kernel
 from .level import Level, Point, Portal
 
 _NO_NEIGHBOUR = -1
-_FINAL = -2
-"""The entering edge of a final node (the goal reached; its cost is exact)."""
 
 
 class MeshPolygon:
@@ -204,70 +207,58 @@ class Mesh:
         return mp
 
 
-def build_mesh(level: Level) -> Mesh:
-    """The conforming mesh of a level (cached on the level)."""
-    cached = level.__dict__.get("_mesh")
-    if cached is None:
-        cached = Mesh(level)
-        level.__dict__["_mesh"] = cached
-    return cached
-
-
-def prepare_mesh(level: Level) -> Mesh:
-    """The conforming mesh of a level with every polygon set up: what a runtime does once at load
-    (like baking a navmesh), so that no search slice pays for a polygon's first visit."""
-    mesh = build_mesh(level)
-    for pi in range(len(level.polys)):
-        mesh.poly(pi)
-    return mesh
-
-
 def _snap(p: Point, eps: float) -> tuple[int, int]:
     """A point's identity up to rounding (16 eps)."""
     q = eps * 16
     return (round(p[0] / q), round(p[1] / q))
 
 
-def _off_line(a: Point, b: Point, p: Point, eps: float) -> bool:
-    dx, dy = b[0] - a[0], b[1] - a[1]
-    length = math.hypot(dx, dy)
-    return abs(dx * (p[1] - a[1]) - dy * (p[0] - a[0])) > 1e3 * eps * max(length, 1.0)
+class MeshArrays:
+    """The conforming mesh flattened for the compiled search (see ``_polyanya``): per edge slot the
+    vertex (``px``, ``py``, identity ``vid``, ``corner``), the polygon across (``nb``) and the edge's
+    index there (``twin``); per polygon its first slot (``off``) and whether it is a dead end."""
+
+    def __init__(self, mesh: Mesh) -> None:
+        level = mesh.level
+        polys = [mesh.poly(pi) for pi in range(len(level.polys))]
+        sizes = np.array([len(mp.pts) for mp in polys], dtype=np.int64)
+        self.off = np.zeros(len(polys) + 1, dtype=np.int64)
+        np.cumsum(sizes, out=self.off[1:])
+        self.max_n = int(sizes.max()) if len(sizes) else 0
+        pts = [p for mp in polys for p in mp.pts]
+        self.px = np.array([p[0] for p in pts], dtype=np.float64)
+        self.py = np.array([p[1] for p in pts], dtype=np.float64)
+        ids: dict[tuple[float, float, float], int] = {}
+        self.vid = np.array([ids.setdefault(key, len(ids)) for mp in polys for key in mp.keys], dtype=np.int64)
+        self.vertices = len(ids)
+        self.corner = np.array([c for mp in polys for c in mp.corner], dtype=np.bool_)
+        self.nb = np.array([v for mp in polys for v in mp.nbs], dtype=np.int64)
+        self.twin = np.array([t for mp in polys for t in mp.twins], dtype=np.int64)
+        self.dead = np.array(mesh.dead_end, dtype=np.bool_)
+        self.eps = mesh.eps
+        self.portals: list[Portal | None] = [None] * len(pts)
+        """Per slot: the level's portal crossed when entering the polygon through that edge."""
+        for pi, mp in enumerate(polys):
+            for k, v in enumerate(mp.nbs):
+                if v != _NO_NEIGHBOUR:
+                    self.portals[int(self.off[pi]) + k] = polys[v].portals[mp.twins[k]]
 
 
-def _cross(o: Point, a: Point, b: Point) -> float:
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+def build_mesh(level: Level) -> MeshArrays:
+    """The conforming mesh of a level, flattened for the search (built once, cached on the level)."""
+    cached = level.__dict__.get("_mesh_arrays")
+    if cached is None:
+        cached = MeshArrays(Mesh(level))
+        level.__dict__["_mesh_arrays"] = cached
+    return cached
 
 
-def _h(root: Point, left: Point, right: Point, goal: Point) -> float:
-    """Length of the shortest path from root through the interval [left, right] to goal, ignoring
-    obstacles (the goal reflected across the interval's line when it is on the root's side)."""
-    x0, y0 = root
-    lx, ly = left
-    rx, ry = right
-    gx, gy = goal
-    dx, dy = rx - lx, ry - ly
-    side_root = dx * (y0 - ly) - dy * (x0 - lx)
-    side_goal = dx * (gy - ly) - dy * (gx - lx)
-    if side_root == 0.0:  # on the interval's line: straight if inside it, else via the nearer end
-        t = ((x0 - lx) * dx + (y0 - ly) * dy) / max(dx * dx + dy * dy, 1e-300)
-        if 0.0 <= t <= 1.0:
-            return _hypot(gx - x0, gy - y0)
-        if _hypot(lx - x0, ly - y0) <= _hypot(rx - x0, ry - y0):
-            return _hypot(lx - x0, ly - y0) + _hypot(gx - lx, gy - ly)
-        return _hypot(rx - x0, ry - y0) + _hypot(gx - rx, gy - ry)
-    if side_goal != 0.0 and (side_root > 0) == (side_goal > 0):
-        length2 = dx * dx + dy * dy
-        if length2 > 0.0:
-            t = ((gx - lx) * dx + (gy - ly) * dy) / length2
-            gx, gy = 2 * (lx + dx * t) - gx, 2 * (ly + dy * t) - gy
-    if (rx - x0) * (gy - y0) - (ry - y0) * (gx - x0) < 0.0:
-        return _hypot(rx - x0, ry - y0) + _hypot(gx - rx, gy - ry)
-    if (lx - x0) * (gy - y0) - (ly - y0) * (gx - x0) > 0.0:
-        return _hypot(lx - x0, ly - y0) + _hypot(gx - lx, gy - ly)
-    return _hypot(gx - x0, gy - y0)
-
-
-_hypot = math.hypot
+def prepare_mesh(level: Level) -> MeshArrays:
+    """Build the level's mesh now: what a runtime does once at load (like baking a navmesh), so that
+    no search slice pays for it. Also loads (or compiles, the first time on a machine) the search."""
+    mesh = build_mesh(level)
+    warm_up()
+    return mesh
 
 
 @dataclass
@@ -276,6 +267,143 @@ class AnyAnglePath:
     polys: list[int]
     """The polygons the search went through, start to goal (consecutive ones share an edge)."""
     portals: list[Portal]
+
+
+_active: ModuleType = _kernel
+"""The search that runs: the compiled one, or the reference when numba is missing or fails."""
+_warm = False
+
+
+def warm_up() -> None:
+    """Run the search once on a tiny mesh, so that numba has compiled it (or loaded it from its
+    cache) before the first real query is timed. Where numba is missing, or compiling fails, the
+    plain Python reference runs instead (the same source, ~100x slower), with a warning saying why."""
+    global _warm, _active
+    if _warm:
+        return
+    _warm = True
+    from .loaders import grid_level
+
+    tiny = grid_level(np.array([[True, True, True], [True, False, True], [True, True, True]]))
+    a, b = (0.5, 0.5), (2.5, 2.5)
+    why = _kernel.WHY_NOT_COMPILED
+    if _kernel.COMPILED:
+        try:
+            search = Search(build_mesh(tiny), a, tiny.polygons_at(a), b, tiny.polygons_at(b), kernel=_kernel)
+            search.run(1 << 30)
+            search.path()
+            return
+        except Exception as exc:  # a numba that cannot compile the search: run it as Python
+            why = f"numba could not compile it ({type(exc).__name__}: {str(exc).splitlines()[0][:200]})"
+    _active = reference_kernel()
+    if why != "LOCOMO_NO_JIT is set":
+        warnings.warn(f"the shortest-path search runs as plain Python, ~100x slower: {why}", RuntimeWarning,
+                      stacklevel=2)
+
+
+class Search:
+    """One Polyanya search whose state lives in arrays between calls: ``run(max_steps)`` expands at
+    most that many nodes and says whether the search has ended (``path()`` then gives the path, or
+    raises ``NavigationError``)."""
+
+    def __init__(self, mesh: MeshArrays, start: Point, starts: list[int], goal: Point, goals: list[int],
+                 max_length: float = math.inf, capacity: int = 256, kernel: ModuleType | None = None) -> None:
+        kernel = kernel if kernel is not None else _active
+        self.mesh = mesh
+        self.kernel = kernel
+        self.goal_mask = np.zeros(len(mesh.dead), dtype=np.bool_)
+        self.goal_mask[goals] = True
+        self.nf = np.empty((capacity, 8))
+        self.ni = np.empty((capacity, 4), dtype=np.int64)
+        self.heap = np.empty(capacity, dtype=np.int64)
+        self.rf = np.empty((capacity, 2))
+        self.ri = np.empty((capacity, 3), dtype=np.int64)
+        self.best = np.full(mesh.vertices, math.inf)
+        self.si = np.zeros(5, dtype=np.int64)
+        self.sf = np.array([start[0], start[1], goal[0], goal[1], max_length])
+        self.start, self.goal = start, goal
+        self.status = kernel.RUNNING
+        self.steps = 0
+        while len(starts) * (mesh.max_n + 1) > len(self.nf):
+            self._grow()
+        kernel.start(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.twin, np.array(starts, dtype=np.int64),
+                      len(starts), self.nf, self.ni, self.heap, self.rf, self.ri, self.si, self.sf)
+
+    def _grow(self) -> None:
+        n = 2 * len(self.nf)
+        self.nf = np.resize(self.nf, (n, 8))
+        self.ni = np.resize(self.ni, (n, 4))
+        self.heap = np.resize(self.heap, n)
+        self.rf = np.resize(self.rf, (n, 2))
+        self.ri = np.resize(self.ri, (n, 3))
+
+    def run(self, max_steps: int) -> bool:
+        """Expand at most ``max_steps`` nodes (at least one when there is one); True once ended."""
+        m, kernel = self.mesh, self.kernel
+        while self.status in (kernel.RUNNING, kernel.NEED_SPACE) and max_steps > 0:
+            out = kernel.search(m.off, m.px, m.py, m.vid, m.corner, m.nb, m.twin, m.dead, m.eps, m.max_n,
+                                 self.goal_mask, self.nf, self.ni, self.heap, self.rf, self.ri, self.best, self.si,
+                                 self.sf, max_steps)
+            self.status, done = out % 4, out // 4
+            self.steps += done
+            max_steps -= done
+            if self.status == kernel.NEED_SPACE:
+                self._grow()
+            elif self.status == kernel.RUNNING:
+                break
+        return self.status in (kernel.FOUND, kernel.NO_ROUTE)
+
+    def path(self) -> AnyAnglePath:
+        kernel = self.kernel
+        if self.status != kernel.FOUND:
+            raise NavigationError("no route from the start to the goal on this level")
+        rows = int(self.si[kernel.N_RECS]) + 2
+        xy = np.empty((rows, 2))
+        polys = np.empty(rows, dtype=np.int64)
+        entries = np.empty((rows, 2), dtype=np.int64)
+        n_pts, n_polys, n_entries = kernel.read_back(self.nf, self.ni, self.rf, self.ri, self.si, self.sf, xy,
+                                                      polys, entries)
+        points = [(float(x), float(y)) for x, y in xy[n_pts - 1::-1].tolist()]
+        points[0], points[-1] = self.start, self.goal  # (the very same floats as given)
+        off, portals = self.mesh.off, self.mesh.portals
+        crossed: list[Portal] = []
+        for poly, edge in entries[n_entries - 1::-1].tolist():
+            portal = portals[int(off[poly]) + edge]
+            assert portal is not None
+            crossed.append(portal)
+        return AnyAnglePath(points, polys[n_polys - 1::-1].tolist(), crossed)
+
+
+_reference: ModuleType | None = None
+
+
+def reference_kernel() -> ModuleType:
+    """The search's source (``_polyanya``) loaded again as plain Python, without numba: the
+    reference the compiled search is checked against (and what runs where numba is missing)."""
+    global _reference
+    if _reference is None:
+        spec = importlib.util.spec_from_file_location("toolkit.navigation._polyanya_reference", _kernel.__file__)
+        assert spec is not None and spec.loader is not None
+        module = importlib.util.module_from_spec(spec)
+        kept = os.environ.get("LOCOMO_NO_JIT")
+        os.environ["LOCOMO_NO_JIT"] = "1"
+        try:
+            spec.loader.exec_module(module)
+        finally:
+            if kept is None:
+                del os.environ["LOCOMO_NO_JIT"]
+            else:
+                os.environ["LOCOMO_NO_JIT"] = kept
+        assert not module.COMPILED
+        _reference = module
+    return _reference
+
+
+def _fan(mesh: MeshArrays, poly: int, p: Point, kernel: ModuleType) -> list[int]:
+    """``poly`` and the polygons around it that also hold ``p`` (on a shared edge or vertex)."""
+    out = np.empty(64, dtype=np.int64)
+    count = kernel.fan(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.eps, poly, p[0], p[1], out)
+    return out[:count].tolist()
 
 
 def straight_polys(level: Level, p: Point, p_poly: int, q: Point, q_poly: int) -> list[int] | None:
@@ -293,256 +421,28 @@ def straight_polys(level: Level, p: Point, p_poly: int, q: Point, q_poly: int) -
 
 
 def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goal_poly: int,
-                   max_length: float = math.inf) -> Generator[None, None, AnyAnglePath]:
-    """Polyanya from ``start`` (in ``start_poly``) to ``goal`` (in ``goal_poly``); one node
-    expansion per step. Returns the shortest path, or raises ``NavigationError`` (also when it is
-    longer than ``max_length``)."""
+                   max_length: float = math.inf, budget: Callable[[], int] | None = None,
+                   kernel: ModuleType | None = None) -> Generator[int, None, AnyAnglePath]:
+    """Polyanya from ``start`` (in ``start_poly``) to ``goal`` (in ``goal_poly``), in pieces: each
+    ``next`` expands at most ``budget()`` nodes (all of them without a budget) and yields how many
+    it did; building the level's mesh, the first time, is one step. Returns the shortest path, or
+    raises ``NavigationError`` (also when it is longer than ``max_length``). ``kernel`` runs the
+    search: by default the compiled one (``warm_up``), or ``reference_kernel()``."""
+    built = "_mesh_arrays" in level.__dict__
     mesh = build_mesh(level)
-    eps = mesh.eps
-    built_before = mesh.built
-    starts = _fan(level, mesh, start_poly, start)
-    goals = _fan(level, mesh, goal_poly, goal)
+    warm_up()
+    if not built:
+        yield 1
+    kernel = kernel if kernel is not None else _active
+    starts = _fan(mesh, start_poly, start, kernel)
+    goals = _fan(mesh, goal_poly, goal, kernel)
     common = [p for p in starts if p in goals]
     if common:
         return AnyAnglePath([start, goal] if start != goal else [start], [common[0]], [])
-    # A node: (f, -g, counter, root, root key, left, right, poly, entering edge, record); ``record``
-    # indexes ``records``: (root, parent record, polygon, the edge it was entered by or -1).
-    records: list[tuple[Point, int, int, int]] = []
-    heap: list[tuple] = []
-    best_g: dict[tuple[float, float, float], float] = {}
-    counter = 0
-    for sp in starts:
-        records.append((start, -1, sp, -1))
-        rec = len(records) - 1
-        msp = mesh.poly(sp)
-        pts, nbs = msp.pts, msp.nbs
-        n = len(pts)
-        for k in range(n):
-            nb = nbs[k]
-            a, b = pts[k], pts[(k + 1) % n]
-            if nb == _NO_NEIGHBOUR or nb in starts:
-                continue
-            counter += 1
-            heapq.heappush(heap, (_h(start, b, a, goal), -0.0, counter, start, None, b, a, nb, msp.twins[k], rec))
-    for _ in range(mesh.built - built_before):  # the polygons set up around the ends: a step each
-        yield
-    dist = math.dist
-    dead_end = mesh.dead_end
-    ready = mesh._done
-    done_polys = mesh._base
-    heappop, heappush = heapq.heappop, heapq.heappush
-    h = _h
-    inf = math.inf
-    while heap:
-        f, g, _, root, root_key, left, right, poly, edge, rec = heappop(heap)
-        g = -g  # stored negated: among equal f, the node further along first
-        if f > max_length:
-            break
-        yield
-        if edge == _FINAL:
-            return (yield from _finish(mesh, records, rec, left, goal))
-        if root_key is not None and best_g[root_key] + 1e-9 * max(1.0, g) < g:
-            continue  # the root has been reached more cheaply since
-        if ready[poly]:
-            mp = done_polys[poly]  # type: ignore[assignment]
-        else:  # setting a polygon up (and its neighbours' edges) is work of its own: one step each
-            built = mesh.built
-            mp = mesh.poly(poly)
-            for _ in range(mesh.built - built):
-                yield
-        records.append((root, rec, poly, edge))  # the portal crossed is found when the path is read back
-        here = len(records) - 1
-        if poly in goals:
-            # The goal is in this convex polygon: straight from the root, or turning at an end of the
-            # interval. The exact cost goes back on the heap: the first final node popped is optimal.
-            bend = _bend(root, left, right, goal, eps)
-            cost = g + (dist(root, goal) if bend is None else dist(root, bend) + dist(bend, goal))
-            counter += 1
-            heappush(heap, (cost, -cost, counter, root, root_key, bend, None, poly, _FINAL, here))
-            continue
-        pts, nbs, twins, corner = mp.pts, mp.nbs, mp.twins, mp.corner
-        n = len(pts)
-        v_left, v_right = pts[edge], pts[(edge + 1) % n]
-        if left is not v_left and dist(left, v_left) <= eps:
-            left = v_left
-        if right is not v_right and dist(right, v_right) <= eps:
-            right = v_right
-        x0, y0 = root
-        lx, ly = left[0] - x0, left[1] - y0
-        rx, ry = right[0] - x0, right[1] - y0
-        if abs(lx * ry - ly * rx) <= 10 * eps * dist(left, right):
-            # The root is on the entering edge's line. Inside the interval it is a vertex of the
-            # polygon and sees all of it. Outside, the path runs along the line to the nearer end and
-            # can only go on by turning there, when that end is a corner of the polygon.
-            if not _on_segment(root, left, right, eps * 10):
-                near_left = dist(root, left) <= dist(root, right)
-                k_near = edge if near_left else (edge + 1) % n
-                near = left if near_left else right
-                if near is not pts[k_near] or not corner[k_near]:
-                    continue
-                g = g + dist(root, near)
-                root, root_key = near, mp.keys[k_near]
-                if best_g.get(root_key, math.inf) + 1e-9 * max(1.0, g) < g:
-                    continue
-                best_g[root_key] = min(best_g.get(root_key, math.inf), g)
-                records.append((root, here, poly, -1))
-                here = len(records) - 1
-            for k in range(n):
-                nb = nbs[k]
-                if k == edge or nb == _NO_NEIGHBOUR:
-                    continue
-                a, b = pts[k], pts[(k + 1) % n]
-                counter += 1
-                heappush(heap, (g + h(root, b, a, goal), -g, counter, root, root_key, b, a, nb, twins[k], here))
-            continue
-        left_corner = left is v_left and corner[edge]
-        right_corner = right is v_right and corner[(edge + 1) % n]
-        g_left = g + dist(root, left) if left_corner else 0.0
-        g_right = g + dist(root, right) if right_corner else 0.0
-        key_left = mp.keys[edge]
-        key_right = mp.keys[(edge + 1) % n]
-        if left_corner:
-            known = best_g.get(key_left, inf)
-            if known + 1e-9 * max(1.0, g_left) < g_left:
-                left_corner = False
-            elif g_left < known:
-                best_g[key_left] = g_left
-        if right_corner:
-            known = best_g.get(key_right, inf)
-            if known + 1e-9 * max(1.0, g_right) < g_right:
-                right_corner = False
-            elif g_right < known:
-                best_g[key_right] = g_right
-        # Each vertex's side of the two rays, once: > 0 left of root->right (inside), < 0 right of it;
-        # < 0 right of root->left (inside), > 0 left of it.
-        # Only the polygon's open edges (``MeshPolygon.open``), counter-clockwise from the entering one.
-        opened = mp.open
-        at = bisect.bisect_right(opened, edge)
-        for k in opened[at:] + opened[:at]:
-            nb = nbs[k]
-            if k == edge or (dead_end[nb] and nb not in goals):
-                continue  # the way in, or a polygon the search could only leave the way it came
-            k1 = k + 1 if k + 1 < n else 0
-            pa, pb = pts[k], pts[k1]
-            ra = rx * (pa[1] - y0) - ry * (pa[0] - x0)
-            rb = rx * (pb[1] - y0) - ry * (pb[0] - x0)
-            la = lx * (pa[1] - y0) - ly * (pa[0] - x0)
-            lb = lx * (pb[1] - y0) - ly * (pb[0] - x0)
-            if ra >= 0.0 and rb >= 0.0 and la <= 0.0 and lb <= 0.0:  # all of the edge is seen
-                counter += 1
-                heappush(heap, (g + h(root, pb, pa, goal), -g, counter, root, root_key, pb, pa, nb, twins[k], here))
-                continue
-            if (not right_corner and ra <= 0.0 and rb <= 0.0 and (ra < 0.0 or rb < 0.0)) or \
-                    (not left_corner and la >= 0.0 and lb >= 0.0 and (la > 0.0 or lb > 0.0)):
-                continue  # beside the cone, with no corner to turn at
-            a, b = pa, pb
-            cuts = [0.0, 1.0]
-            if (ra < 0.0 < rb) or (rb < 0.0 < ra):
-                cuts.append(ra / (ra - rb))
-            if (la < 0.0 < lb) or (lb < 0.0 < la):
-                cuts.append(la / (la - lb))
-            cuts.sort()
-            for j in range(len(cuts) - 1):
-                t0, t1 = cuts[j], cuts[j + 1]
-                if t1 - t0 <= 1e-12:
-                    continue
-                p0 = a if t0 == 0.0 else (a[0] + (b[0] - a[0]) * t0, a[1] + (b[1] - a[1]) * t0)
-                p1 = b if t1 == 1.0 else (a[0] + (b[0] - a[0]) * t1, a[1] + (b[1] - a[1]) * t1)
-                if dist(p0, p1) <= eps:
-                    continue
-                tm = (t0 + t1) / 2.0
-                rm = ra + (rb - ra) * tm
-                lm = la + (lb - la) * tm
-                # Seen from the root, a successor's left end is toward b, its right toward a.
-                if rm < 0.0:
-                    if right_corner:
-                        counter += 1
-                        heappush(heap, (g_right + h(right, p1, p0, goal), -g_right, counter, right, key_right,
-                                        p1, p0, nb, twins[k], here))
-                elif lm > 0.0:
-                    if left_corner:
-                        counter += 1
-                        heappush(heap, (g_left + h(left, p1, p0, goal), -g_left, counter, left, key_left,
-                                        p1, p0, nb, twins[k], here))
-                else:
-                    counter += 1
-                    heappush(heap, (g + h(root, p1, p0, goal), -g, counter, root, root_key, p1, p0, nb,
-                                    twins[k], here))
-    raise NavigationError("no route from the start to the goal on this level")
-
-
-def _on_segment(p: Point, a: Point, b: Point, eps: float) -> bool:
-    dx, dy = b[0] - a[0], b[1] - a[1]
-    length2 = dx * dx + dy * dy
-    if length2 <= 0.0:
-        return math.dist(p, a) <= eps
-    t = ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2
-    return -eps <= t * math.sqrt(length2) <= math.sqrt(length2) + eps
-
-
-def _fan(level: Level, mesh: Mesh, poly: int, p: Point) -> list[int]:
-    """``poly`` and the polygons around it that also hold ``p`` (on a shared edge or vertex)."""
-    out = [poly]
-    todo = [poly]
-    while todo:
-        u = todo.pop()
-        mu = mesh.poly(u)
-        pts, nbs = mu.pts, mu.nbs
-        n = len(pts)
-        for k in range(n):
-            v = nbs[k]
-            a, b = pts[k], pts[(k + 1) % n]
-            if v != _NO_NEIGHBOUR and v not in out and _on_segment(p, a, b, mesh.eps * 10) \
-                    and abs(_cross(a, b, p)) <= mesh.eps * 10 * max(1.0, math.dist(a, b)):
-                out.append(v)
-                todo.append(v)
-    return out
-
-
-def _bend(root: Point, left: Point, right: Point, goal: Point, eps: float) -> Point | None:
-    """Where a path from ``root`` through [left, right] to ``goal`` just beyond it turns (or None)."""
-    if abs(_cross(left, right, root)) <= 10 * eps * math.dist(left, right):
-        if _on_segment(root, left, right, eps * 10):
-            return None
-        return left if math.dist(root, left) <= math.dist(root, right) else right
-    if _cross(root, right, goal) < 0.0:
-        return right
-    if _cross(root, left, goal) > 0.0:
-        return left
-    return None
-
-
-FINISH_STEP = 64
-"""Records read back per step of ``_finish`` (a long path's reading is sliced too)."""
-
-
-def _finish(mesh: Mesh, records: list[tuple[Point, int, int, int]], last: int, bend: Point | None,
-            goal: Point) -> Generator[None, None, AnyAnglePath]:
-    """Walk the records back: the turning points, the polygons passed and the portals crossed (one
-    step per ``FINISH_STEP`` records)."""
-    points = [goal]
-    if bend is not None:
-        points.append(bend)
-    polys: list[int] = []
-    portals: list[Portal] = []
-    rec = last
-    read = 0
-    while rec >= 0:
-        read += 1
-        if read % FINISH_STEP == 0:
-            yield
-        point, parent, poly, edge = records[rec]
-        if points[-1] != point:
-            points.append(point)
-        if not polys or polys[-1] != poly:
-            polys.append(poly)
-        if edge >= 0:  # entered ``poly`` through its edge ``edge`` from the parent's polygon
-            mp = mesh.poly(poly)
-            portal = mesh.poly(mp.nbs[edge]).portals[mp.twins[edge]]
-            assert portal is not None
-            portals.append(portal)
-        rec = parent
-    points.reverse()
-    polys.reverse()
-    portals.reverse()
-    return AnyAnglePath(points, polys, portals)
+    search = Search(mesh, start, starts, goal, goals, max_length, kernel=kernel)
+    while True:
+        before = search.steps
+        ended = search.run(budget() if budget is not None else 1 << 62)
+        yield search.steps - before
+        if ended:
+            return search.path()

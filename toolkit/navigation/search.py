@@ -399,8 +399,11 @@ class PathQuery:
     and returns True once the search has finished (found a path or failed); ``result()`` gives the
     path (finishing the search first if it has not) or raises what ``find_path`` raises.
 
-    A step is one unit of search work: locating an end, or expanding one search node. The result
-    is the same however the work is sliced, and equal to ``find_path``'s.
+    A step is one unit of search work: locating an end, expanding one search node, building a
+    level's mesh the first time it is searched (``anyangle.prepare_mesh`` does that at load), or
+    reading the path back. The result is the same however the work is sliced, and equal to
+    ``find_path``'s; the shortest-path search keeps its state in arrays between calls and does the
+    same expansions in one piece or in many.
     """
 
     def __init__(self, level: Level, start: Point, goal: Point, start_height: float | None = None,
@@ -417,6 +420,7 @@ class PathQuery:
         self._steps_gen = self._search((float(start[0]), float(start[1])),
                                        (float(goal[0]), float(goal[1])), start_height, goal_height)
         self._steps = 0
+        self._budget = 0
         self._done = False
         self._path: RawPath | None = None
         self._error: NavigationError | None = None
@@ -435,18 +439,20 @@ class PathQuery:
         """Do at most ``max_steps`` steps; True when the search has finished."""
         if max_steps < 0:
             raise ValueError(f"max_steps must be >= 0, not {max_steps}")
-        budget = max_steps
-        while not self._done and budget > 0:
+        self._budget = max_steps
+        while not self._done and self._budget > 0:
+            used = 1
             try:
-                next(self._steps_gen)
+                done = next(self._steps_gen)
+                used = 1 if done is None else done
             except StopIteration as stop:
                 self._path = stop.value
                 self._done = True
             except NavigationError as exc:
                 self._error = exc
                 self._done = True
-            self._steps += 1
-            budget -= 1
+            self._steps += used
+            self._budget -= used
         return self._done
 
     def result(self) -> RawPath:
@@ -476,16 +482,17 @@ class PathQuery:
         return clearance_level(self.source_level, self.radius)
 
     def _search(self, start: Point, goal: Point, start_height: float | None,
-                goal_height: float | None) -> Generator[None, None, RawPath]:
+                goal_height: float | None) -> Generator[int | None, None, RawPath]:
         level = self.level
         if self.radius > 0.0:
-            yield
+            yield 1
         a = self._locate(level, start, start_height, "start")
-        yield
+        yield 1
         b = self._locate(level, goal, goal_height, "goal")
-        yield
+        yield 1
         if self.corridor == "shortest":
-            shortest = yield from polyanya_steps(level, a.point, a.poly, b.point, b.poly)
+            shortest = yield from polyanya_steps(level, a.point, a.poly, b.point, b.poly,
+                                                 budget=lambda: max(self._budget, 1))
             found = Corridor(shortest.polys, [(p.left, p.right) for p in shortest.portals])
             points = drop_collinear(shortest.points)
         else:

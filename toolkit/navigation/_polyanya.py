@@ -1,0 +1,471 @@
+"""Polyanya's inner loop on arrays, compiled by numba when it is installed (one source either way).
+
+Every function here is plain Python over numpy arrays and scalars; ``jit`` compiles it with numba
+(``cache=True``: the machine code is kept beside this file, or in numba's user cache when the
+package directory is read-only, so a process after the first loads it instead of compiling). With
+``LOCOMO_NO_JIT=1`` in the environment, or without numba, the same functions run as Python (some
+100x slower: the reference the tests compare against, and the fallback).
+
+The mesh (``MeshArrays`` in ``anyangle.py``) is flat: polygon ``p``'s edges are the slots
+``off[p] .. off[p + 1] - 1``; slot ``e`` holds the polygon's vertex ``k = e - off[p]`` (``px``,
+``py``; the vertex's identity ``vid``, whether it is a ``corner``) and the edge from that vertex
+to the next (the polygon across ``nb``, -1 for a wall, and the edge's index there ``twin``).
+
+A search's state is arrays too, so that it can stop after a bounded number of expansions and go on
+at the next call exactly where it stopped (the same result as one piece): nodes (``nf``: f, g,
+root x, y, left x, y, right x, y; ``ni``: root vertex id or -1, polygon, entering edge or FINAL,
+record), a binary heap of node indices ordered by (f, -g, index), records (``rf``: root x, y;
+``ri``: parent record, polygon, entering edge or -1), and per vertex the least g found for it as
+a root (``best``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+FINAL = -2
+"""The entering edge of a final node (the goal reached; its cost is exact)."""
+
+RUNNING, FOUND, NO_ROUTE, NEED_SPACE = 0, 1, 2, 3
+"""What a call of ``search`` ended with: the step budget spent, the goal reached, no route (or none
+within the length bound), or the arrays are full (grow them and call again)."""
+
+# scalars of a search: ints ``si``, floats ``sf``
+N_NODES, HEAP_SIZE, N_RECS, STATUS, FINAL_NODE = 0, 1, 2, 3, 4
+START_X, START_Y, GOAL_X, GOAL_Y, MAX_LENGTH = 0, 1, 2, 3, 4
+
+COMPILED = False
+"""Whether the functions below are numba-compiled (False: plain Python, the fallback)."""
+WHY_NOT_COMPILED = ""
+
+
+def _identity(fn):  # type: ignore[no-untyped-def]
+    return fn
+
+
+jit = _identity
+if os.environ.get("LOCOMO_NO_JIT", "") not in ("", "0"):
+    WHY_NOT_COMPILED = "LOCOMO_NO_JIT is set"
+else:
+    try:
+        import numba
+    except ImportError as exc:
+        WHY_NOT_COMPILED = f"numba is not installed ({exc})"
+    else:
+        jit = numba.njit(cache=True, nogil=True)
+        COMPILED = True
+
+
+@jit
+def _hypot(dx: float, dy: float) -> float:
+    """sqrt(dx^2 + dy^2) as IEEE arithmetic gives it: the same bits compiled or not (Python's
+    ``math.hypot`` and the C library's differ in the last place, which would reorder ties)."""
+    return math.sqrt(dx * dx + dy * dy)
+
+
+@jit
+def _dist(ax: float, ay: float, bx: float, by: float) -> float:
+    return _hypot(bx - ax, by - ay)
+
+
+@jit
+def _h(x0: float, y0: float, lx: float, ly: float, rx: float, ry: float, gx: float, gy: float) -> float:
+    """Length of the shortest path from the root through the interval [left, right] to the goal,
+    ignoring obstacles (the goal reflected across the interval's line when it is on the root's side)."""
+    dx, dy = rx - lx, ry - ly
+    side_root = dx * (y0 - ly) - dy * (x0 - lx)
+    side_goal = dx * (gy - ly) - dy * (gx - lx)
+    if side_root == 0.0:  # on the interval's line: straight if inside it, else via the nearer end
+        t = ((x0 - lx) * dx + (y0 - ly) * dy) / max(dx * dx + dy * dy, 1e-300)
+        if 0.0 <= t <= 1.0:
+            return _hypot(gx - x0, gy - y0)
+        if _hypot(lx - x0, ly - y0) <= _hypot(rx - x0, ry - y0):
+            return _hypot(lx - x0, ly - y0) + _hypot(gx - lx, gy - ly)
+        return _hypot(rx - x0, ry - y0) + _hypot(gx - rx, gy - ry)
+    if side_goal != 0.0 and (side_root > 0) == (side_goal > 0):
+        length2 = dx * dx + dy * dy
+        if length2 > 0.0:
+            t = ((gx - lx) * dx + (gy - ly) * dy) / length2
+            gx, gy = 2 * (lx + dx * t) - gx, 2 * (ly + dy * t) - gy
+    if (rx - x0) * (gy - y0) - (ry - y0) * (gx - x0) < 0.0:
+        return _hypot(rx - x0, ry - y0) + _hypot(gx - rx, gy - ry)
+    if (lx - x0) * (gy - y0) - (ly - y0) * (gx - x0) > 0.0:
+        return _hypot(lx - x0, ly - y0) + _hypot(gx - lx, gy - ly)
+    return _hypot(gx - x0, gy - y0)
+
+
+@jit
+def _on_segment(x: float, y: float, ax: float, ay: float, bx: float, by: float, eps: float) -> bool:
+    dx, dy = bx - ax, by - ay
+    length2 = dx * dx + dy * dy
+    if length2 <= 0.0:
+        return _hypot(x - ax, y - ay) <= eps
+    t = ((x - ax) * dx + (y - ay) * dy) / length2
+    return -eps <= t * math.sqrt(length2) <= math.sqrt(length2) + eps
+
+
+@jit
+def _cross(ox: float, oy: float, ax: float, ay: float, bx: float, by: float) -> float:
+    return (ax - ox) * (by - oy) - (ay - oy) * (bx - ox)
+
+
+@jit
+def fan(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, eps: float, poly: int,
+        x: float, y: float, out: np.ndarray) -> int:
+    """``poly`` and the polygons around it that also hold (x, y) (on a shared edge or vertex), into
+    ``out``; returns how many (at most ``len(out)``)."""
+    out[0] = poly
+    count = 1
+    done = 0
+    while done < count:
+        u = out[done]
+        done += 1
+        e0, e1 = off[u], off[u + 1]
+        n = e1 - e0
+        for k in range(n):
+            e = e0 + k
+            v = nb[e]
+            if v < 0:
+                continue
+            seen = False
+            for j in range(count):
+                if out[j] == v:
+                    seen = True
+                    break
+            if seen:
+                continue
+            f = e0 + (k + 1) % n
+            ax, ay, bx, by = px[e], py[e], px[f], py[f]
+            if _on_segment(x, y, ax, ay, bx, by, eps * 10) and \
+                    abs(_cross(ax, ay, bx, by, x, y)) <= eps * 10 * max(1.0, _hypot(bx - ax, by - ay)):
+                if count < len(out):
+                    out[count] = v
+                    count += 1
+    return count
+
+
+@jit
+def _less(nf: np.ndarray, a: int, b: int) -> bool:
+    """Heap order: f, then the node further along (larger g), then the one pushed first."""
+    fa, fb = nf[a, 0], nf[b, 0]
+    if fa != fb:
+        return fa < fb
+    ga, gb = nf[a, 1], nf[b, 1]
+    if ga != gb:
+        return ga > gb
+    return a < b
+
+
+@jit
+def _push(nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, si: np.ndarray, f: float, g: float,
+          rx: float, ry: float, rvid: int, lx: float, ly: float, qx: float, qy: float, poly: int,
+          edge: int, rec: int) -> None:
+    node = si[N_NODES]
+    si[N_NODES] = node + 1
+    nf[node, 0] = f
+    nf[node, 1] = g
+    nf[node, 2] = rx
+    nf[node, 3] = ry
+    nf[node, 4] = lx
+    nf[node, 5] = ly
+    nf[node, 6] = qx
+    nf[node, 7] = qy
+    ni[node, 0] = rvid
+    ni[node, 1] = poly
+    ni[node, 2] = edge
+    ni[node, 3] = rec
+    i = si[HEAP_SIZE]
+    si[HEAP_SIZE] = i + 1
+    while i > 0:
+        parent = (i - 1) >> 1
+        if _less(nf, node, heap[parent]):
+            heap[i] = heap[parent]
+            i = parent
+        else:
+            break
+    heap[i] = node
+
+
+@jit
+def _pop(nf: np.ndarray, heap: np.ndarray, si: np.ndarray) -> int:
+    top = heap[0]
+    size = si[HEAP_SIZE] - 1
+    si[HEAP_SIZE] = size
+    if size == 0:
+        return top
+    last = heap[size]
+    i = 0
+    while True:
+        c = 2 * i + 1
+        if c >= size:
+            break
+        if c + 1 < size and _less(nf, heap[c + 1], heap[c]):
+            c += 1
+        if _less(nf, heap[c], last):
+            heap[i] = heap[c]
+            i = c
+        else:
+            break
+    heap[i] = last
+    return top
+
+
+@jit
+def _record(rf: np.ndarray, ri: np.ndarray, si: np.ndarray, x: float, y: float, parent: int, poly: int,
+            edge: int) -> int:
+    r = si[N_RECS]
+    si[N_RECS] = r + 1
+    rf[r, 0] = x
+    rf[r, 1] = y
+    ri[r, 0] = parent
+    ri[r, 1] = poly
+    ri[r, 2] = edge
+    return r
+
+
+@jit
+def start(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, twin: np.ndarray,
+          starts: np.ndarray, n_starts: int, nf: np.ndarray, ni: np.ndarray, heap: np.ndarray,
+          rf: np.ndarray, ri: np.ndarray, si: np.ndarray, sf: np.ndarray) -> None:
+    """The first nodes: from the start through every open edge of the polygons holding it."""
+    x, y, gx, gy = sf[START_X], sf[START_Y], sf[GOAL_X], sf[GOAL_Y]
+    for s in range(n_starts):
+        sp = starts[s]
+        rec = _record(rf, ri, si, x, y, -1, sp, -1)
+        e0, e1 = off[sp], off[sp + 1]
+        n = e1 - e0
+        for k in range(n):
+            e = e0 + k
+            v = nb[e]
+            if v < 0:
+                continue
+            inside = False
+            for j in range(n_starts):
+                if starts[j] == v:
+                    inside = True
+            if inside:
+                continue
+            f = e0 + (k + 1) % n
+            ax, ay, bx, by = px[e], py[e], px[f], py[f]
+            _push(nf, ni, heap, si, _h(x, y, bx, by, ax, ay, gx, gy), 0.0, x, y, -1, bx, by, ax, ay, v, twin[e],
+                  rec)
+
+
+@jit
+def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corner: np.ndarray,
+           nb: np.ndarray, twin: np.ndarray, dead: np.ndarray, eps: float, max_n: int, goal_mask: np.ndarray,
+           nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, rf: np.ndarray, ri: np.ndarray, best: np.ndarray,
+           si: np.ndarray, sf: np.ndarray, max_steps: int) -> int:
+    """Expand at most ``max_steps`` nodes (each node popped is a step); returns the status (also
+    kept in ``si[STATUS]``, with the final node in ``si[FINAL_NODE]`` when FOUND) and the steps
+    done as ``status + 4 * steps``."""
+    gx, gy, max_length = sf[GOAL_X], sf[GOAL_Y], sf[MAX_LENGTH]
+    inf = math.inf
+    steps = 0
+    cap_nodes, cap_recs = nf.shape[0], rf.shape[0]
+    need = 3 * max_n + 2
+    cuts = np.empty(4)
+    while si[HEAP_SIZE] > 0:
+        if si[N_NODES] + need > cap_nodes or si[N_RECS] + 2 > cap_recs:
+            si[STATUS] = NEED_SPACE
+            return NEED_SPACE + 4 * steps
+        if steps >= max_steps:
+            si[STATUS] = RUNNING
+            return RUNNING + 4 * steps
+        node = heap[0]
+        if nf[node, 0] > max_length:
+            break
+        _pop(nf, heap, si)
+        steps += 1
+        g = nf[node, 1]
+        x0, y0 = nf[node, 2], nf[node, 3]
+        left_x, left_y, right_x, right_y = nf[node, 4], nf[node, 5], nf[node, 6], nf[node, 7]
+        root_vid, poly, edge, rec = ni[node, 0], ni[node, 1], ni[node, 2], ni[node, 3]
+        if edge == FINAL:
+            si[STATUS] = FOUND
+            si[FINAL_NODE] = node
+            return FOUND + 4 * steps
+        if root_vid >= 0 and best[root_vid] + 1e-9 * max(1.0, g) < g:
+            continue  # the root has been reached more cheaply since
+        here = _record(rf, ri, si, x0, y0, rec, poly, edge)
+        if goal_mask[poly]:
+            # The goal is in this convex polygon: straight from the root, or turning at an end of the
+            # interval. The exact cost goes back on the heap: the first final node popped is optimal.
+            bend = 0  # 0 none, 1 left, 2 right
+            if abs(_cross(left_x, left_y, right_x, right_y, x0, y0)) <= \
+                    10 * eps * _dist(left_x, left_y, right_x, right_y):
+                if not _on_segment(x0, y0, left_x, left_y, right_x, right_y, eps * 10):
+                    bend = 1 if _dist(x0, y0, left_x, left_y) <= _dist(x0, y0, right_x, right_y) else 2
+            elif _cross(x0, y0, right_x, right_y, gx, gy) < 0.0:
+                bend = 2
+            elif _cross(x0, y0, left_x, left_y, gx, gy) > 0.0:
+                bend = 1
+            if bend == 0:
+                cost = g + _dist(x0, y0, gx, gy)
+                bx, by = x0, y0
+            else:
+                bx, by = (left_x, left_y) if bend == 1 else (right_x, right_y)
+                cost = g + _dist(x0, y0, bx, by) + _dist(bx, by, gx, gy)
+            _push(nf, ni, heap, si, cost, cost, x0, y0, root_vid, bx, by, inf if bend == 0 else 0.0, 0.0, poly,
+                  FINAL, here)
+            continue
+        e0 = off[poly]
+        n = off[poly + 1] - e0
+        e_left = e0 + edge
+        e_right = e0 + (edge + 1) % n
+        # An end of the interval within eps of the edge's vertex is that vertex.
+        left_is_v = _dist(left_x, left_y, px[e_left], py[e_left]) <= eps
+        if left_is_v:
+            left_x, left_y = px[e_left], py[e_left]
+        right_is_v = _dist(right_x, right_y, px[e_right], py[e_right]) <= eps
+        if right_is_v:
+            right_x, right_y = px[e_right], py[e_right]
+        lx, ly = left_x - x0, left_y - y0
+        rx, ry = right_x - x0, right_y - y0
+        if abs(lx * ry - ly * rx) <= 10 * eps * _dist(left_x, left_y, right_x, right_y):
+            # The root is on the entering edge's line. Inside the interval it is a vertex of the
+            # polygon and sees all of it. Outside, the path runs along the line to the nearer end and
+            # can only go on by turning there, when that end is a corner of the polygon.
+            if not _on_segment(x0, y0, left_x, left_y, right_x, right_y, eps * 10):
+                near_left = _dist(x0, y0, left_x, left_y) <= _dist(x0, y0, right_x, right_y)
+                e_near = e_left if near_left else e_right
+                if not (left_is_v if near_left else right_is_v) or not corner[e_near]:
+                    continue
+                nx, ny = (left_x, left_y) if near_left else (right_x, right_y)
+                g = g + _dist(x0, y0, nx, ny)
+                x0, y0, root_vid = nx, ny, vid[e_near]
+                if best[root_vid] + 1e-9 * max(1.0, g) < g:
+                    continue
+                best[root_vid] = min(best[root_vid], g)
+                here = _record(rf, ri, si, x0, y0, here, poly, -1)
+            for k in range(n):
+                e = e0 + k
+                v = nb[e]
+                if k == edge or v < 0:
+                    continue
+                e2 = e0 + (k + 1) % n
+                ax, ay, bx, by = px[e], py[e], px[e2], py[e2]
+                _push(nf, ni, heap, si, g + _h(x0, y0, bx, by, ax, ay, gx, gy), g, x0, y0, root_vid, bx, by, ax, ay,
+                      v, twin[e], here)
+            continue
+        left_corner = left_is_v and corner[e_left]
+        right_corner = right_is_v and corner[e_right]
+        g_left = g + _dist(x0, y0, left_x, left_y) if left_corner else 0.0
+        g_right = g + _dist(x0, y0, right_x, right_y) if right_corner else 0.0
+        key_left, key_right = vid[e_left], vid[e_right]
+        if left_corner:
+            known = best[key_left]
+            if known + 1e-9 * max(1.0, g_left) < g_left:
+                left_corner = False
+            elif g_left < known:
+                best[key_left] = g_left
+        if right_corner:
+            known = best[key_right]
+            if known + 1e-9 * max(1.0, g_right) < g_right:
+                right_corner = False
+            elif g_right < known:
+                best[key_right] = g_right
+        # Each vertex's side of the two rays, once: > 0 left of root->right (inside), < 0 right of it;
+        # < 0 right of root->left (inside), > 0 left of it. The open edges counter-clockwise from the
+        # entering one.
+        for step_k in range(1, n):
+            k = (edge + step_k) % n
+            e = e0 + k
+            v = nb[e]
+            if v < 0 or (dead[v] and not goal_mask[v]):
+                continue  # a wall, or a polygon the search could only leave the way it came
+            e2 = e0 + (k + 1) % n
+            pax, pay, pbx, pby = px[e], py[e], px[e2], py[e2]
+            ra = rx * (pay - y0) - ry * (pax - x0)
+            rb = rx * (pby - y0) - ry * (pbx - x0)
+            la = lx * (pay - y0) - ly * (pax - x0)
+            lb = lx * (pby - y0) - ly * (pbx - x0)
+            if ra >= 0.0 and rb >= 0.0 and la <= 0.0 and lb <= 0.0:  # all of the edge is seen
+                _push(nf, ni, heap, si, g + _h(x0, y0, pbx, pby, pax, pay, gx, gy), g, x0, y0, root_vid,
+                      pbx, pby, pax, pay, v, twin[e], here)
+                continue
+            if (not right_corner and ra <= 0.0 and rb <= 0.0 and (ra < 0.0 or rb < 0.0)) or \
+                    (not left_corner and la >= 0.0 and lb >= 0.0 and (la > 0.0 or lb > 0.0)):
+                continue  # beside the cone, with no corner to turn at
+            cuts[0] = 0.0
+            cuts[1] = 1.0
+            m = 2
+            if (ra < 0.0 < rb) or (rb < 0.0 < ra):
+                cuts[m] = ra / (ra - rb)
+                m += 1
+            if (la < 0.0 < lb) or (lb < 0.0 < la):
+                cuts[m] = la / (la - lb)
+                m += 1
+            for i in range(1, m):  # insertion sort of at most four
+                c = cuts[i]
+                j = i - 1
+                while j >= 0 and cuts[j] > c:
+                    cuts[j + 1] = cuts[j]
+                    j -= 1
+                cuts[j + 1] = c
+            for j in range(m - 1):
+                t0, t1 = cuts[j], cuts[j + 1]
+                if t1 - t0 <= 1e-12:
+                    continue
+                if t0 == 0.0:
+                    p0x, p0y = pax, pay
+                else:
+                    p0x, p0y = pax + (pbx - pax) * t0, pay + (pby - pay) * t0
+                if t1 == 1.0:
+                    p1x, p1y = pbx, pby
+                else:
+                    p1x, p1y = pax + (pbx - pax) * t1, pay + (pby - pay) * t1
+                if _dist(p0x, p0y, p1x, p1y) <= eps:
+                    continue
+                tm = (t0 + t1) / 2.0
+                rm = ra + (rb - ra) * tm
+                lm = la + (lb - la) * tm
+                # Seen from the root, a successor's left end is toward b, its right toward a.
+                if rm < 0.0:
+                    if right_corner:
+                        _push(nf, ni, heap, si, g_right + _h(right_x, right_y, p1x, p1y, p0x, p0y, gx, gy), g_right,
+                              right_x, right_y, key_right, p1x, p1y, p0x, p0y, v, twin[e], here)
+                elif lm > 0.0:
+                    if left_corner:
+                        _push(nf, ni, heap, si, g_left + _h(left_x, left_y, p1x, p1y, p0x, p0y, gx, gy), g_left,
+                              left_x, left_y, key_left, p1x, p1y, p0x, p0y, v, twin[e], here)
+                else:
+                    _push(nf, ni, heap, si, g + _h(x0, y0, p1x, p1y, p0x, p0y, gx, gy), g, x0, y0, root_vid,
+                          p1x, p1y, p0x, p0y, v, twin[e], here)
+    si[STATUS] = NO_ROUTE
+    return NO_ROUTE + 4 * steps
+
+
+@jit
+def read_back(nf: np.ndarray, ni: np.ndarray, rf: np.ndarray, ri: np.ndarray, si: np.ndarray, sf: np.ndarray,
+              out_xy: np.ndarray, out_polys: np.ndarray, out_entries: np.ndarray) -> tuple[int, int, int]:
+    """The found path, goal first: its turning points into ``out_xy``, the polygons passed into
+    ``out_polys``, and each (polygon, edge) it was entered by into ``out_entries``; the three counts.
+    Each output has room for ``si[N_RECS] + 2`` rows."""
+    node = si[FINAL_NODE]
+    out_xy[0, 0], out_xy[0, 1] = sf[GOAL_X], sf[GOAL_Y]
+    n_pts = 1
+    if nf[node, 6] == 0.0:  # a bend before the goal (the final node's "right x" marks it)
+        out_xy[1, 0], out_xy[1, 1] = nf[node, 4], nf[node, 5]
+        n_pts = 2
+    n_polys = 0
+    n_entries = 0
+    rec = ni[node, 3]
+    while rec >= 0:
+        x, y = rf[rec, 0], rf[rec, 1]
+        if out_xy[n_pts - 1, 0] != x or out_xy[n_pts - 1, 1] != y:
+            out_xy[n_pts, 0], out_xy[n_pts, 1] = x, y
+            n_pts += 1
+        poly, edge = ri[rec, 1], ri[rec, 2]
+        if n_polys == 0 or out_polys[n_polys - 1] != poly:
+            out_polys[n_polys] = poly
+            n_polys += 1
+        if edge >= 0:
+            out_entries[n_entries, 0] = poly
+            out_entries[n_entries, 1] = edge
+            n_entries += 1
+        rec = ri[rec, 0]
+    return n_pts, n_polys, n_entries
