@@ -10,7 +10,9 @@
 3. 512 x 512 maps generated here deterministically in Moving AI format (rooms, a maze, random
    obstacles; no 512 x 512 map ships with the project): random queries timed in-process,
    Polyanya and the earlier A* + funnel ("taut") on the same queries, alternating.
-4. Sliced queries: the time of one ``PathQuery.update(STEPS)`` slice.
+4. Sliced queries: the time of one ``PathQuery.update(STEPS)`` slice (the runtime's slice size).
+5. The compiled search's start-up: compiling it with an empty numba cache (a fresh clone's first
+   run), loading it from the cache (every later process), and the CLI's ``path`` command both ways.
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ from toolkit.errors import NavigationError  # noqa: E402
 from toolkit.navigation import PathQuery, find_path, load_grid_map, load_obj  # noqa: E402
 
 DATA = ROOT / "tests" / "data" / "levels"
-SLICE_STEPS = 64
+SLICE_STEPS = 256  # toolkit/runtime/paths.py's SLICE_STEPS
 
 
 # -- generated 512 x 512 maps --------------------------------------------------------------------------
@@ -180,6 +182,9 @@ def generated(queries: int, before: str | None = None) -> None:
     from toolkit.navigation.anyangle import polyanya_steps, prepare_mesh
 
     earlier = earlier_search(before) if before else None
+
+    def earlier_steps(*args, budget=None, **kw):  # type: ignore[no-untyped-def]
+        return earlier.polyanya_steps(*args, **kw)  # (one expansion a step: no budget to pass)
     head = f" | before ({before}) median / p95 | before / after median" if earlier else ""
     print(f"\n| 512 x 512 map | rectangles | {queries} queries: shortest median / p95 / max | taut (A* + funnel) "
           f"median / p95 | shortest / taut length | slice of {SLICE_STEPS} steps: median / max{head} |")
@@ -210,7 +215,7 @@ def generated(queries: int, before: str | None = None) -> None:
                 except NavigationError:
                     continue
                 if earlier:
-                    search_module.polyanya_steps = earlier.polyanya_steps  # type: ignore[attr-defined]
+                    search_module.polyanya_steps = earlier_steps  # type: ignore[attr-defined]
                     level.__dict__["_mesh"] = old_mesh
                     t3 = clock()
                     then = find_path(level, pa, pb)
@@ -263,16 +268,63 @@ def clearance_cost(queries: int) -> None:
               f"mean {statistics.mean(ratios):.4f}, median {statistics.median(ratios):.4f}, worst {max(ratios):.4f}")
 
 
+STARTUP = """
+import time
+t0 = time.process_time()
+import numba  # noqa: F401
+t1 = time.process_time()
+from toolkit.navigation.anyangle import warm_up
+from toolkit.navigation import _polyanya
+warm_up()
+print(t1 - t0, time.process_time() - t1, _polyanya.COMPILED)
+"""
+
+
+def startup(rounds: int = 2) -> None:
+    """CPU seconds of a new process: importing numba, then compiling (empty cache) or loading the
+    search; and the CPU (and wall) time of ``locomo path`` on arena, both ways."""
+    import os
+    import resource
+    import subprocess
+
+    print("\n| start-up (CPU s, new process) | import numba | compile or load the search | `locomo path` arena: CPU (wall) |")
+    print("|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as tmp:
+        for r in range(rounds):
+            for label in ("empty cache: compile", "cached: load"):
+                cache = Path(tmp) / f"cache{r}"
+                env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "PYTHONPATH": str(ROOT)}
+                if label.startswith("empty"):
+                    subprocess.run(["rm", "-rf", str(cache)], check=True)
+                out = subprocess.run([sys.executable, "-c", STARTUP], cwd=ROOT, env=env, capture_output=True,
+                                     text=True, check=True).stdout.split()
+                if label.startswith("empty"):
+                    subprocess.run(["rm", "-rf", str(cache)], check=True)
+                before = resource.getrusage(resource.RUSAGE_CHILDREN)
+                t0 = time.perf_counter()
+                subprocess.run([sys.executable, "cli.py", "path", str(DATA / "arena.map"), "--from", "9,1",
+                                "--to", "41,47"], cwd=ROOT, env=env, capture_output=True, check=True)
+                wall = time.perf_counter() - t0
+                after = resource.getrusage(resource.RUSAGE_CHILDREN)
+                cpu = after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
+                print(f"| {label} (round {r + 1}) | {float(out[0]):.2f} | {float(out[1]):.2f} "
+                      f"(compiled: {out[2]}) | {cpu:.2f} s ({wall:.2f} s wall) |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--queries", type=int, default=300)
     parser.add_argument("--before", default=None, help="a revision whose Polyanya is timed beside this tree's")
     parser.add_argument("--only-generated", action="store_true", help="only the 512 x 512 rows")
+    parser.add_argument("--startup", action="store_true", help="only the compile / cached-load rows")
     args = parser.parse_args()
     print(f"machine: {machine()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
     with open("/proc/loadavg") as f:
         print(f"load: {f.read().split()[:3]}")
+    if args.startup:
+        startup()
+        return
     if not args.only_generated:
         moving_ai()
         navmesh_vs_detour()
@@ -280,6 +332,7 @@ def main() -> None:
     if not args.only_generated:
         print()
         clearance_cost(min(args.queries, 100))
+        startup()
 
 
 if __name__ == "__main__":

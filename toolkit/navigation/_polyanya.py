@@ -469,3 +469,78 @@ def read_back(nf: np.ndarray, ni: np.ndarray, rf: np.ndarray, ri: np.ndarray, si
             n_entries += 1
         rec = ri[rec, 0]
     return n_pts, n_polys, n_entries
+
+
+WALL, UNSURE = -1, -2
+"""What ``walk`` says instead of a count: the segment leaves through a wall, or it cannot tell
+(it passes through a vertex or starts on the polygon's border: the exact search decides)."""
+
+
+@jit
+def walk(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, poly: int, x0: float, y0: float,
+         x1: float, y1: float, out: np.ndarray) -> int:
+    """The polygons the segment (x0, y0) -> (x1, y1) runs through from ``poly``, into ``out``: a
+    ray walk (each convex polygon left where the ray's exit parameter is least, Cyrus-Beck) through
+    the edges' neighbours. Returns the count, ``WALL`` or ``UNSURE``."""
+    dx, dy = x1 - x0, y1 - y0
+    length = _hypot(dx, dy)
+    near = 1e-9 * max(1.0, length)
+    out[0] = poly
+    count = 1
+    t = 0.0
+    for _ in range(len(off) + 2):
+        e0 = off[poly]
+        n = off[poly + 1] - e0
+        inside = True
+        for k in range(n):
+            a, b = e0 + k, e0 + (k + 1) % n
+            if _cross(px[a], py[a], px[b], py[b], x1, y1) < -1e-7:
+                inside = False
+                break
+        if inside:
+            return count
+        t_exit = math.inf
+        e_exit = -1
+        for k in range(n):
+            a, b = e0 + k, e0 + (k + 1) % n
+            ex, ey = px[b] - px[a], py[b] - py[a]
+            # Inside is left of each edge: f(t) = cross(edge, p + t d - a) >= 0. The ray leaves through
+            # an edge where f decreases, at t = f(0) / -cross(edge, d).
+            denom = ex * dy - ey * dx
+            if denom < -1e-10 * _hypot(ex, ey) * length:
+                te = _cross(px[a], py[a], px[b], py[b], x0, y0) / -denom
+                if te < t_exit:
+                    t_exit, e_exit = te, a
+        if e_exit < 0 or t_exit < t - 1e-9 or t_exit > 1.0 + 1e-9:
+            return UNSURE
+        xx, yy = x0 + dx * t_exit, y0 + dy * t_exit
+        # Collinear edges (a side split at its neighbours' vertices) leave at the same parameter:
+        # the exit is through the one whose span holds the exit point.
+        e_exit = -1
+        for k in range(n):
+            a, b = e0 + k, e0 + (k + 1) % n
+            ex, ey = px[b] - px[a], py[b] - py[a]
+            denom = ex * dy - ey * dx
+            if denom < -1e-10 * _hypot(ex, ey) * length:
+                te = _cross(px[a], py[a], px[b], py[b], x0, y0) / -denom
+                if abs(te - t_exit) <= 1e-12 * max(1.0, abs(t_exit)):
+                    s = ((xx - px[a]) * ex + (yy - py[a]) * ey) / (ex * ex + ey * ey)
+                    if 0.0 <= s <= 1.0:
+                        e_exit = a
+                        break
+        if e_exit < 0:
+            return UNSURE
+        k_exit = e_exit - e0
+        b = e0 + (k_exit + 1) % n
+        if _dist(xx, yy, px[e_exit], py[e_exit]) <= near or _dist(xx, yy, px[b], py[b]) <= near:
+            return UNSURE  # through a vertex: which polygon is next is not the edge's to say
+        nxt = nb[e_exit]
+        if nxt < 0:
+            return UNSURE if t_exit * length <= near else WALL
+        if count >= len(out):
+            return UNSURE
+        poly = nxt
+        out[count] = poly
+        count += 1
+        t = t_exit
+    return UNSURE

@@ -236,6 +236,10 @@ class MeshArrays:
         self.twin = np.array([t for mp in polys for t in mp.twins], dtype=np.int64)
         self.dead = np.array(mesh.dead_end, dtype=np.bool_)
         self.eps = mesh.eps
+        self.walk_buffer = np.empty(len(polys) + 2, dtype=np.int64)
+        """Where ``ray_walk`` writes the polygons it passes (read at once)."""
+        self.pool: list[tuple[np.ndarray, ...]] = []
+        """Arrays of ended searches, for the next ones."""
         self.portals: list[Portal | None] = [None] * len(pts)
         """Per slot: the level's portal crossed when entering the polygon through that edge."""
         for pi, mp in enumerate(polys):
@@ -289,9 +293,10 @@ def warm_up() -> None:
     why = _kernel.WHY_NOT_COMPILED
     if _kernel.COMPILED:
         try:
-            search = Search(build_mesh(tiny), a, tiny.polygons_at(a), b, tiny.polygons_at(b), kernel=_kernel)
-            search.run(1 << 30)
-            search.path()
+            steps = polyanya_steps(tiny, a, tiny.polygons_at(a)[0], b, tiny.polygons_at(b)[0], kernel=_kernel)
+            for _ in steps:  # (every compiled function is loaded at its first call: fan, start, search, read_back)
+                pass
+            ray_walk(build_mesh(tiny), tiny.polygons_at(a)[0], a, b)
             return
         except Exception as exc:  # a numba that cannot compile the search: run it as Python
             why = f"numba could not compile it ({type(exc).__name__}: {str(exc).splitlines()[0][:200]})"
@@ -307,27 +312,36 @@ class Search:
     raises ``NavigationError``)."""
 
     def __init__(self, mesh: MeshArrays, start: Point, starts: list[int], goal: Point, goals: list[int],
-                 max_length: float = math.inf, capacity: int = 256, kernel: ModuleType | None = None) -> None:
+                 max_length: float = math.inf, capacity: int | None = None, kernel: ModuleType | None = None) -> None:
         kernel = kernel if kernel is not None else _active
         self.mesh = mesh
         self.kernel = kernel
-        self.goal_mask = np.zeros(len(mesh.dead), dtype=np.bool_)
+        # The arrays come from the mesh's pool when there are some (fresh memory costs more to touch
+        # than the search itself) and go back to it when the path has been read.
+        if capacity is None and mesh.pool:
+            self.nf, self.ni, self.heap, self.rf, self.ri, self.best, self.goal_mask = mesh.pool.pop()
+            self.best.fill(math.inf)
+        else:
+            capacity = capacity if capacity is not None else 1024
+            self.nf = np.empty((capacity, 8))
+            self.ni = np.empty((capacity, 4), dtype=np.int64)
+            self.heap = np.empty(capacity, dtype=np.int64)
+            self.rf = np.empty((capacity, 2))
+            self.ri = np.empty((capacity, 3), dtype=np.int64)
+            self.best = np.full(mesh.vertices, math.inf)
+            self.goal_mask = np.zeros(len(mesh.dead), dtype=np.bool_)
+        self.goals = goals
         self.goal_mask[goals] = True
-        self.nf = np.empty((capacity, 8))
-        self.ni = np.empty((capacity, 4), dtype=np.int64)
-        self.heap = np.empty(capacity, dtype=np.int64)
-        self.rf = np.empty((capacity, 2))
-        self.ri = np.empty((capacity, 3), dtype=np.int64)
-        self.best = np.full(mesh.vertices, math.inf)
         self.si = np.zeros(5, dtype=np.int64)
         self.sf = np.array([start[0], start[1], goal[0], goal[1], max_length])
         self.start, self.goal = start, goal
         self.status = kernel.RUNNING
         self.steps = 0
+        self._path: AnyAnglePath | None = None
         while len(starts) * (mesh.max_n + 1) > len(self.nf):
             self._grow()
         kernel.start(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.twin, np.array(starts, dtype=np.int64),
-                      len(starts), self.nf, self.ni, self.heap, self.rf, self.ri, self.si, self.sf)
+                     len(starts), self.nf, self.ni, self.heap, self.rf, self.ri, self.si, self.sf)
 
     def _grow(self) -> None:
         n = 2 * len(self.nf)
@@ -336,6 +350,15 @@ class Search:
         self.heap = np.resize(self.heap, n)
         self.rf = np.resize(self.rf, (n, 2))
         self.ri = np.resize(self.ri, (n, 3))
+
+    def _release(self) -> None:
+        """Give the arrays back to the mesh's pool (the search has ended and been read)."""
+        if self.goal_mask is None:
+            return
+        self.goal_mask[self.goals] = False
+        if len(self.mesh.pool) < 8:
+            self.mesh.pool.append((self.nf, self.ni, self.heap, self.rf, self.ri, self.best, self.goal_mask))
+        self.goal_mask = None  # type: ignore[assignment]
 
     def run(self, max_steps: int) -> bool:
         """Expand at most ``max_steps`` nodes (at least one when there is one); True once ended."""
@@ -354,8 +377,12 @@ class Search:
         return self.status in (kernel.FOUND, kernel.NO_ROUTE)
 
     def path(self) -> AnyAnglePath:
+        """The path found (read once; the arrays then go back to the pool)."""
+        if self._path is not None:
+            return self._path
         kernel = self.kernel
         if self.status != kernel.FOUND:
+            self._release()
             raise NavigationError("no route from the start to the goal on this level")
         rows = int(self.si[kernel.N_RECS]) + 2
         xy = np.empty((rows, 2))
@@ -371,7 +398,9 @@ class Search:
             portal = portals[int(off[poly]) + edge]
             assert portal is not None
             crossed.append(portal)
-        return AnyAnglePath(points, polys[n_polys - 1::-1].tolist(), crossed)
+        self._release()
+        self._path = AnyAnglePath(points, polys[n_polys - 1::-1].tolist(), crossed)
+        return self._path
 
 
 _reference: ModuleType | None = None
@@ -406,6 +435,18 @@ def _fan(mesh: MeshArrays, poly: int, p: Point, kernel: ModuleType) -> list[int]
     return out[:count].tolist()
 
 
+def ray_walk(mesh: MeshArrays, poly: int, p: Point, q: Point) -> list[int] | int:
+    """The polygons the segment p -> q runs through from ``poly`` (a ray walk, compiled), or
+    ``WALL`` when it leaves through a wall, or ``UNSURE`` when the walk cannot tell (through a
+    vertex; ``straight_polys`` decides exactly)."""
+    out = mesh.walk_buffer
+    count = _active.walk(mesh.off, mesh.px, mesh.py, mesh.nb, poly, p[0], p[1], q[0], q[1], out)
+    return out[:count].tolist() if count > 0 else int(count)
+
+
+WALL, UNSURE = _kernel.WALL, _kernel.UNSURE
+
+
 def straight_polys(level: Level, p: Point, p_poly: int, q: Point, q_poly: int) -> list[int] | None:
     """The polygons the straight segment p -> q runs through, or None when it leaves the walkable
     area: the shortest path, searched only as far as paths of the segment's own length."""
@@ -415,7 +456,13 @@ def straight_polys(level: Level, p: Point, p_poly: int, q: Point, q_poly: int) -
             next(steps)
     except StopIteration as stop:
         path: AnyAnglePath = stop.value
-        return path.polys if len(path.points) <= 2 else None
+        # Straight if it turns nowhere: every turning point on the segment (vertices it runs through)
+        eps, plain = build_mesh(level).eps, reference_kernel()  # (the plain functions: one call each)
+        if all(plain._on_segment(x, y, p[0], p[1], q[0], q[1], 10 * eps)
+               and abs(plain._cross(p[0], p[1], q[0], q[1], x, y)) <= 10 * eps * max(1.0, math.dist(p, q))
+               for x, y in path.points[1:-1]):
+            return path.polys
+        return None
     except NavigationError:
         return None
 
@@ -430,7 +477,8 @@ def polyanya_steps(level: Level, start: Point, start_poly: int, goal: Point, goa
     search: by default the compiled one (``warm_up``), or ``reference_kernel()``."""
     built = "_mesh_arrays" in level.__dict__
     mesh = build_mesh(level)
-    warm_up()
+    if kernel is None:
+        warm_up()
     if not built:
         yield 1
     kernel = kernel if kernel is not None else _active

@@ -11,6 +11,7 @@ stored per polygon as it is seen when leaving it (left and right end, facing out
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -188,16 +189,18 @@ class Level:
     def polygons_at(self, p: Point) -> list[int]:
         """Every polygon whose plan area holds ``p`` (several where floors overlap)."""
         if self.grid is not None and self.cell_xs is not None and self.cell_ys is not None:
-            rows, cols = self.grid.shape
-            xs, ys = self.cell_xs, self.cell_ys
+            cached = self.__dict__.get("_grid_lists")
+            if cached is None or cached[0] is not self.grid:  # (bisect on lists: numpy per point is slow)
+                cached = (self.grid, self.cell_xs.tolist(), self.cell_ys.tolist(), self.grid.tolist())
+                self.__dict__["_grid_lists"] = cached
+            _, xs, ys, owner = cached
+            rows, cols = len(owner), len(owner[0])
+            tol = 1e-9 * self.scale
             # A point on a cell border belongs to the cells on both sides.
-            cs = {int(np.searchsorted(xs, p[0] + 1e-9 * self.scale, "right")) - 1,
-                  int(np.searchsorted(xs, p[0] - 1e-9 * self.scale, "left")) - 1}
-            rs = {int(np.searchsorted(ys, p[1] + 1e-9 * self.scale, "right")) - 1,
-                  int(np.searchsorted(ys, p[1] - 1e-9 * self.scale, "left")) - 1}
-            hits = [int(self.grid[r, c]) for r in rs for c in cs
-                    if 0 <= r < rows and 0 <= c < cols and self.grid[r, c] >= 0]
-            return sorted(set(hits))
+            cs = {bisect.bisect_right(xs, p[0] + tol) - 1, bisect.bisect_left(xs, p[0] - tol) - 1}
+            rs = {bisect.bisect_right(ys, p[1] + tol) - 1, bisect.bisect_left(ys, p[1] - tol) - 1}
+            hits = {owner[r][c] for r in rs for c in cs if 0 <= r < rows and 0 <= c < cols and owner[r][c] >= 0}
+            return sorted(hits)
         b = self.boxes()
         candidates = np.flatnonzero((b[:, 0] <= p[0] + 1e-7) & (b[:, 2] >= p[0] - 1e-7)
                                     & (b[:, 1] <= p[1] + 1e-7) & (b[:, 3] >= p[1] - 1e-7))

@@ -91,15 +91,21 @@ def segment_walkable(level: Level, p: Point, q: Point, start_poly: int | None = 
 def walk_polys(level: Level, p: Point, q: Point, start_poly: int | None = None) -> list[int] | None:
     """Polygons the segment p -> q passes through, or None when it leaves the level.
 
-    A ray walk through the portals first; where it cannot tell (the segment runs exactly through
-    mesh vertices or along edges), the shortest-path search bounded by the segment's length."""
-    from .anyangle import straight_polys
+    A ray walk through the mesh's edges first (``anyangle.ray_walk``, compiled); where it cannot
+    tell (the segment runs exactly through mesh vertices, or starts on a border), the shortest-path
+    search bounded by the segment's length."""
+    from .anyangle import UNSURE, build_mesh, ray_walk, straight_polys
 
+    mesh = build_mesh(level)
     starts = [start_poly] if start_poly is not None else level.polygons_at(p)
+    unsure = False
     for poly in starts:
-        visited = _walk(level, poly, p, q)
-        if visited is not None:
+        visited = ray_walk(mesh, poly, p, q)
+        if isinstance(visited, list):
             return visited
+        unsure = unsure or visited == UNSURE
+    if not unsure:
+        return None  # through the inside of a wall
     ends = level.polygons_at(q)
     for poly in starts:
         for end in ends:
@@ -107,66 +113,6 @@ def walk_polys(level: Level, p: Point, q: Point, start_poly: int | None = None) 
             if found is not None:
                 return found
     return None
-
-
-def _walk(level: Level, poly: int, p: Point, q: Point) -> list[int] | None:
-    dx, dy = q[0] - p[0], q[1] - p[1]
-    visited = [poly]
-    t = 0.0
-    length = math.hypot(dx, dy)
-    eps = 1e-9 * max(1.0, length)
-    for _ in range(len(level.polys) + 2):
-        if level.contains(poly, q, eps=1e-7):
-            return visited
-        pts = level.polygon(poly)
-        n = len(pts)
-        # Where the ray leaves this convex polygon (Cyrus-Beck): the least exit parameter.
-        t_exit = math.inf
-        for k in range(n):
-            a, b = pts[k], pts[(k + 1) % n]
-            # Inside is left of each edge: f(t) = cross(edge, p + t dir - a) >= 0. The ray leaves
-            # through an edge where f decreases, at t = f(0) / -cross(edge, dir).
-            denom = (b[0] - a[0]) * dy - (b[1] - a[1]) * dx
-            if denom < -1e-10 * math.hypot(b[0] - a[0], b[1] - a[1]) * length:  # not along the edge
-                num = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
-                t_exit = min(t_exit, num / -denom)
-        if t_exit == math.inf or t_exit < t - 1e-9:
-            return None
-        x = (p[0] + dx * t_exit, p[1] + dy * t_exit)
-        beyond = (p[0] + dx * min(1.0, t_exit + 1e-6 / max(length, 1e-12)),
-                  p[1] + dy * min(1.0, t_exit + 1e-6 / max(length, 1e-12)))
-        nxt = None
-        for portal in level.portals[poly]:
-            if _on_segment(x, portal.left, portal.right, eps * 10 + 1e-9) and \
-                    level.contains(portal.neighbour, beyond, eps=1e-6):
-                nxt = portal.neighbour
-                break
-        if nxt is None:
-            for portal in level.portals[poly]:  # a corner: any neighbour that holds what lies beyond
-                if portal.neighbour not in visited and level.contains(portal.neighbour, beyond, eps=1e-6) \
-                        and _near_segment(x, portal.left, portal.right, 1e-6):
-                    nxt = portal.neighbour
-                    break
-        if nxt is None:
-            return None
-        poly = nxt
-        visited.append(poly)
-        t = t_exit
-    return None
-
-
-def _on_segment(x: Point, a: Point, b: Point, eps: float) -> bool:
-    return _near_segment(x, a, b, eps)
-
-
-def _near_segment(x: Point, a: Point, b: Point, eps: float) -> bool:
-    dx, dy = b[0] - a[0], b[1] - a[1]
-    l2 = dx * dx + dy * dy
-    if l2 < 1e-24:
-        return math.dist(x, a) <= eps
-    t = ((x[0] - a[0]) * dx + (x[1] - a[1]) * dy) / l2
-    t = min(max(t, 0.0), 1.0)
-    return math.dist(x, (a[0] + dx * t, a[1] + dy * t)) <= eps
 
 
 def path_walkable(level: Level, points: list[Point]) -> bool:

@@ -19,15 +19,16 @@ from ..navigation import Extents, Level, PathQuery, ProcessedPath, ProcessOption
 from .stacks import CostLine
 
 Point = tuple[float, float]
-SLICE_STEPS = 24
-"""Search steps per slice (a step locates an end or expands one polygon; ~10 us on grid maps)."""
+SLICE_STEPS = 256
+"""Search steps per slice (a step locates an end or expands one search node: ~0.3 us compiled, so
+that a slice of 256 is ~0.1 ms with its call overhead)."""
 
 
 @dataclass
 class PathCosts:
     """What path work costs on one level, as measured (milliseconds)."""
 
-    per_step: float = 0.012
+    per_step: float = 0.0004
     first_slice: float = 0.5
     """A job's first slice: the query set up, both ends located, the search's first steps (about
     twice a later slice, measured apart so that neither estimate is off by the other)."""
