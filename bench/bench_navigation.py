@@ -247,25 +247,71 @@ def generated(queries: int, before: str | None = None) -> None:
                   f"{statistics.median(slices) * ms:.3f} / {max(slices) * ms:.2f} ms |{tail}")
 
 
-def clearance_cost(queries: int) -> None:
-    """Length with a 0.3 radius over the shortest length, on the open generated maps."""
-    for label, grid in (("rooms", rooms_map()), ("random obstacles", obstacles_map())):
-        from toolkit.navigation import grid_level
+def octile_distances(grid: np.ndarray, source: tuple[int, int]) -> np.ndarray:
+    """Octile shortest distances from cell ``source`` (row, col) to every cell, as the Moving AI
+    benchmarks count them: 8 moves, diagonals only where both cells beside them are passable."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
 
+    rows, cols = grid.shape
+    ids = np.arange(rows * cols).reshape(rows, cols)
+    heads, tails, weights = [], [], []
+    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        r0, r1 = 0, rows - dr
+        c0, c1 = max(0, -dc), cols - max(0, dc)
+        a = grid[r0:r1, c0:c1] & grid[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
+        if dr and dc:  # no corner cutting
+            a = a & grid[r0 + dr:r1 + dr, c0:c1] & grid[r0:r1, c0 + dc:c1 + dc]
+        u = ids[r0:r1, c0:c1][a]
+        v = ids[r0 + dr:r1 + dr, c0 + dc:c1 + dc][a]
+        heads += [u, v]
+        tails += [v, u]
+        weights += [np.full(2 * len(u), math.sqrt(2.0) if dr and dc else 1.0)]
+    graph = coo_matrix((np.concatenate(weights), (np.concatenate(heads), np.concatenate(tails))),
+                       shape=(rows * cols, rows * cols)).tocsr()
+    return dijkstra(graph, indices=int(ids[source]))
+
+
+def clearance_cost(queries: int) -> None:
+    """Length with a 0.3 radius against the octile optimum (Moving AI's published one on arena, an
+    octile Dijkstra on the generated maps) and against the shortest length without a radius, on
+    the open maps (arena, random obstacles) and the rooms map."""
+    from toolkit.navigation import grid_level
+
+    print("| map | queries | radius 0.3 length / octile optimum: mean / worst | radius 0.3 / shortest: mean / worst |")
+    print("|---|---|---|---|")
+    arena = load_grid_map(DATA / "arena.map")
+    to_octile, to_shortest = [], []
+    for line in (DATA / "arena.map.scen").read_text().splitlines()[1:]:
+        f = line.split("\t")
+        if len(f) < 9:
+            continue
+        a, b = (int(f[4]) + 0.5, int(f[5]) + 0.5), (int(f[6]) + 0.5, int(f[7]) + 0.5)
+        try:
+            kept = find_path(arena, a, b, radius=0.3)
+        except NavigationError:
+            continue  # an end closer than 0.3 to a wall
+        to_octile.append(kept.length / float(f[8]) if float(f[8]) > 0 else 1.0)
+        to_shortest.append(kept.length / max(find_path(arena, a, b).length, 1e-9))
+    print(f"| arena (Moving AI) | {len(to_octile)} of 160 | {statistics.mean(to_octile):.4f} / {max(to_octile):.4f} | "
+          f"{statistics.mean(to_shortest):.4f} / {max(to_shortest):.4f} |")
+    for label, grid in (("random obstacles 512", obstacles_map()), ("rooms 512", rooms_map())):
         level = grid_level(grid)
         free = np.argwhere(grid)
         rng = np.random.default_rng(5)
-        ratios: list[float] = []
-        while len(ratios) < queries:
+        to_octile, to_shortest = [], []
+        while len(to_octile) < queries:
             a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
             pa, pb = (a[1] + 0.5, a[0] + 0.5), (b[1] + 0.5, b[0] + 0.5)
             try:
                 kept = find_path(level, pa, pb, radius=0.3)
             except NavigationError:
                 continue
-            ratios.append(kept.length / max(find_path(level, pa, pb).length, 1e-9))
-        print(f"{label}: radius 0.3 length / shortest length over {queries} queries: "
-              f"mean {statistics.mean(ratios):.4f}, median {statistics.median(ratios):.4f}, worst {max(ratios):.4f}")
+            octile = float(octile_distances(grid, (int(a[0]), int(a[1])))[int(b[0]) * grid.shape[1] + int(b[1])])
+            to_octile.append(kept.length / octile if octile > 0 else 1.0)
+            to_shortest.append(kept.length / max(find_path(level, pa, pb).length, 1e-9))
+        print(f"| {label} | {queries} | {statistics.mean(to_octile):.4f} / {max(to_octile):.4f} | "
+              f"{statistics.mean(to_shortest):.4f} / {max(to_shortest):.4f} |")
 
 
 STARTUP = """
@@ -287,7 +333,8 @@ def startup(rounds: int = 2) -> None:
     import resource
     import subprocess
 
-    print("\n| start-up (CPU s, new process) | import numba | compile or load the search | `locomo path` arena: CPU (wall) |")
+    print("\n| start-up (CPU s, new process) | import numba | compile or load the search | "
+          "`locomo path` arena: CPU (wall) |")
     print("|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(rounds):
@@ -317,6 +364,7 @@ def main() -> None:
     parser.add_argument("--before", default=None, help="a revision whose Polyanya is timed beside this tree's")
     parser.add_argument("--only-generated", action="store_true", help="only the 512 x 512 rows")
     parser.add_argument("--startup", action="store_true", help="only the compile / cached-load rows")
+    parser.add_argument("--clearance", action="store_true", help="only the radius-against-octile rows")
     args = parser.parse_args()
     print(f"machine: {machine()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
@@ -325,13 +373,16 @@ def main() -> None:
     if args.startup:
         startup()
         return
+    if args.clearance:
+        clearance_cost(min(args.queries, 50))
+        return
     if not args.only_generated:
         moving_ai()
         navmesh_vs_detour()
     generated(args.queries, args.before)
     if not args.only_generated:
         print()
-        clearance_cost(min(args.queries, 100))
+        clearance_cost(min(args.queries, 50))
         startup()
 
 

@@ -166,7 +166,7 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
     check_crowd(agents, frames, budget_ms, budget_units, stacks)
     check_dt(dt)
     level = clearance_level(level, radius)  # (raises ValueError for a radius that is not >= 0)
-    prepare_mesh(level)  # once, before the first frame: no slice sets a polygon up
+    prepare_mesh(level)  # once, before the first frame: no slice builds the mesh or loads the compiled search
     rng = random.Random(seed)
     planner = Planner(tables)
     options = ProcessOptions.from_tables(tables)
