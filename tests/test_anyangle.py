@@ -175,3 +175,25 @@ def test_without_numba_the_same_source_runs_as_python_with_a_warning_saying_why(
     assert missing.stdout.split()[0] == "False" and compiled.stdout.split()[0] == "True"
     asked = _child(ARENA_QUERY, LOCOMO_NO_JIT="1")  # asked for: no warning
     assert asked.returncode == 0 and asked.stderr == "" and asked.stdout == missing.stdout
+
+
+@settings(max_examples=60 * FUZZ, deadline=None)
+@given(grids, st.integers(0, 2**32 - 1))
+def test_the_compiled_ray_walk_says_walkable_exactly_where_the_oracle_sees_a_free_segment(passable, seed):
+    """Ends in random cells, half of them on cell corners (the walk then runs through mesh vertices
+    and defers to the exact search), against the visibility oracle's own segment test."""
+    from toolkit.navigation import segment_walkable
+
+    free = np.argwhere(passable)
+    if len(free) < 2:
+        return
+    rng = np.random.default_rng(seed)
+    level = grid_level(passable)
+    oracle = VisibilityOracle(passable)
+    for _ in range(8):
+        (r0, c0), (r1, c1) = free[rng.integers(len(free))], free[rng.integers(len(free))]
+        if rng.random() < 0.5:
+            a, b = (float(c0 + rng.integers(0, 2)), float(r0 + rng.integers(0, 2))), (c1 + 0.5, r1 + 0.5)
+        else:
+            a, b = (c0 + rng.uniform(0.05, 0.95), r0 + rng.uniform(0.05, 0.95)), (c1 + 0.5, r1 + 0.5)
+        assert segment_walkable(level, a, b) == oracle.free(a, b), (a, b)

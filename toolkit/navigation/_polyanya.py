@@ -471,9 +471,20 @@ def read_back(nf: np.ndarray, ni: np.ndarray, rf: np.ndarray, ri: np.ndarray, si
     return n_pts, n_polys, n_entries
 
 
+@jit
+def _contains(off: np.ndarray, px: np.ndarray, py: np.ndarray, poly: int, x: float, y: float, eps: float) -> bool:
+    e0 = off[poly]
+    n = off[poly + 1] - e0
+    for k in range(n):
+        a, b = e0 + k, e0 + (k + 1) % n
+        if _cross(px[a], py[a], px[b], py[b], x, y) < -eps:
+            return False
+    return True
+
+
 WALL, UNSURE = -1, -2
 """What ``walk`` says instead of a count: the segment leaves through a wall, or it cannot tell
-(it passes through a vertex or starts on the polygon's border: the exact search decides)."""
+(it passes through a vertex into a polygon that only touches it: the exact search decides)."""
 
 
 @jit
@@ -491,13 +502,7 @@ def walk(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, poly: 
     for _ in range(len(off) + 2):
         e0 = off[poly]
         n = off[poly + 1] - e0
-        inside = True
-        for k in range(n):
-            a, b = e0 + k, e0 + (k + 1) % n
-            if _cross(px[a], py[a], px[b], py[b], x1, y1) < -1e-7:
-                inside = False
-                break
-        if inside:
+        if _contains(off, px, py, poly, x1, y1, 1e-7):
             return count
         t_exit = math.inf
         e_exit = -1
@@ -532,11 +537,25 @@ def walk(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, poly: 
             return UNSURE
         k_exit = e_exit - e0
         b = e0 + (k_exit + 1) % n
-        if _dist(xx, yy, px[e_exit], py[e_exit]) <= near or _dist(xx, yy, px[b], py[b]) <= near:
-            return UNSURE  # through a vertex: which polygon is next is not the edge's to say
-        nxt = nb[e_exit]
-        if nxt < 0:
-            return UNSURE if t_exit * length <= near else WALL
+        at_a = _dist(xx, yy, px[e_exit], py[e_exit]) <= near
+        if at_a or _dist(xx, yy, px[b], py[b]) <= near:
+            # Through a vertex: next is the polygon across one of the two edges that meet there which
+            # holds the point just beyond; any other (one that only touches the vertex) is the exact
+            # search's to decide.
+            other = e0 + (k_exit + n - 1) % n if at_a else b
+            tb = min(1.0, t_exit + 1e-6 / max(length, 1e-12))
+            bx, by = x0 + dx * tb, y0 + dy * tb
+            nxt = -1
+            for cand in (nb[e_exit], nb[other]):
+                if cand >= 0 and cand != poly and _contains(off, px, py, cand, bx, by, 1e-6):
+                    nxt = cand
+                    break
+            if nxt < 0:
+                return UNSURE
+        else:
+            nxt = nb[e_exit]
+            if nxt < 0:
+                return WALL
         if count >= len(out):
             return UNSURE
         poly = nxt
