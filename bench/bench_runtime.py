@@ -311,7 +311,11 @@ print(json.dumps({"p50": float(np.percentile(p, 50)), "p99": float(np.percentile
                   "over45": int((p > 4.5).sum()), "answered": len(r.latencies), "requests": r.requests,
                   "lat50": float(np.percentile(lat, 50)), "lat99": float(np.percentile(lat, 99)),
                   "forced": r.forced_stops, "wait": max(r.waits_moving, default=0), "cpu": cpu,
-                  "batches": getattr(r, "batches", None), "batched": getattr(r, "batched_requests", None)}))
+                  "batches": getattr(r, "batches", None), "batched": getattr(r, "batched_requests", None),
+                  "paths": len(getattr(r, "path_latencies", [])),
+                  "path99": float(np.percentile(getattr(r, "path_latencies", []) or [0], 99)),
+                  "path99_all": float(np.percentile((getattr(r, "path_latencies", []) +
+                                                     getattr(r, "paths_unanswered", [])) or [0], 99))}))
 """
 
 
@@ -324,7 +328,7 @@ def _crowd_child(tree: Path, level: Path, stacks: str) -> dict:  # type: ignore[
     return json.loads(out.stdout)  # type: ignore[no-any-return]
 
 
-def crowd_target(before: str, rounds: int) -> None:
+def crowd_target(before: str, rounds: int, cli: bool = True) -> None:
     import subprocess
     import tempfile
 
@@ -343,16 +347,16 @@ def crowd_target(before: str, rounds: int) -> None:
               "still waiting at the end | moving stack wait max | forced stops | jobs | batches / batched requests "
               "| wall |")
         print("|---|---|---|---|---|---|---|---|---|---|")
-        for r in range(rounds):
+        for r in range(rounds if cli else 0):
             for label, tree in ((f"before ({before[:7]})", old), ("after", ROOT)):
                 m, wall = _crowd_cli(tree, level)
                 print(_row(f"{label}, run {r + 1}", m, wall))
         print("\nThe library, budget in this thread's CPU time (time.thread_time: what the other processes on "
               "the machine take is left out):\n")
         print("| run | planning ms p50 / p99 / max | frames over 4.5 ms | requests answered (of all made) | "
-              "latency frames p50 / p99 | moving stack wait max | forced stops | batches / batched requests | "
-              "CPU |")
-        print("|---|---|---|---|---|---|---|---|---|")
+              "latency frames p50 / p99 | paths delivered | path latency p99 / with the unanswered | "
+              "moving stack wait max | forced stops | batches / batched requests | CPU |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|")
         for r in range(rounds):
             for label, tree, stacks in ((f"before ({before[:7]})", old, "-"), ("after, --stacks batch", ROOT, "batch"),
                                         ("after, --stacks adaptive", ROOT, "adaptive"),
@@ -361,6 +365,7 @@ def crowd_target(before: str, rounds: int) -> None:
                 batches = f"{m['batches']} / {m['batched']}" if m["batches"] is not None else "-"
                 print(f"| {label}, run {r + 1} | {m['p50']:.2f} / {m['p99']:.2f} / **{m['max']:.2f}** | "
                       f"{m['over45']} | **{m['answered']}** ({m['requests']}) | {m['lat50']:.0f} / {m['lat99']:.0f} | "
+                      f"**{m['paths']}** | {m['path99']:.0f} / **{m['path99_all']:.0f}** | "
                       f"{m['wait']} | {m['forced']} | {batches} | {m['cpu']:.1f} s |")
     print(f"\nuptime after: {os.getloadavg()}")
 
@@ -371,13 +376,14 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=600)
     parser.add_argument("--batch-only", action="store_true", help="only the batch planning rows")
     parser.add_argument("--crowd-target", action="store_true", help="issue 15's crowd row, before and after")
+    parser.add_argument("--library-only", action="store_true", help="with --crowd-target: skip the CLI rows")
     parser.add_argument("--before", default="de8fc81", help="the revision the crowd target is compared with")
     parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args()
     if args.crowd_target:
         print(f"machine: {machine()}")
         print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
-        crowd_target(args.before, args.rounds)
+        crowd_target(args.before, args.rounds, cli=not args.library_only)
         return
     print(f"machine: {machine()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")

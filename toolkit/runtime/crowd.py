@@ -30,6 +30,8 @@ from .stacks import STACK_PLANNERS
 Point = tuple[float, float]
 
 MAX_AGENTS = 100_000
+FULL_COLLECTION_FRAMES = 600
+"""The crowd collects its young garbage after every frame and all of it every this many frames."""
 MAX_FRAMES = 1_000_000
 """Longest run, in frames (4.6 hours at 60 per second)."""
 
@@ -180,11 +182,17 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
     # The crowd's long-lived objects (level, tables, agents) leave the collector's generations for
     # the run, so that a full collection does not walk them inside a frame (with 2,000 agents one
     # took ~40 ms of a 4 ms budget); they are handed back at the end.
+    # The collector runs between frames, not inside one (``_run``): a full collection triggered by a
+    # path job's allocations took ~2-3 ms inside a slice.
     gc.collect()
     gc.freeze()
+    enabled = gc.isenabled()
+    gc.disable()
     try:
         return _run(crowd, scheduler, points, rng, frames, budget_ms, dt, retarget_s, progress, keep_positions)
     finally:
+        if enabled:
+            gc.enable()
         gc.unfreeze()
 
 
@@ -225,6 +233,11 @@ def _run(crowd: list[Agent], scheduler: Scheduler, points: RandomPoints, rng: ra
         waits += [w for w, p in zip(stats.waits, stats.priorities, strict=True) if p is Priority.MOVING_STACK]
         for agent in crowd:
             agent.update(frame, dt)
+        if (frame + 1) % FULL_COLLECTION_FRAMES:  # between frames (see run_crowd)
+            gc.collect(1)
+        else:  # all of it, and what survives joins the frozen objects (the next full one skips them)
+            gc.collect()
+            gc.freeze()
         if keep_positions:
             positions.append([a.position for a in crowd])
         if progress is not None:
