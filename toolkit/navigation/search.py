@@ -91,8 +91,9 @@ def locate(level: Level, point: Point, height: float | None = None, what: str = 
     ext = extents if extents is not None else default_extents(level)
     hits = level.polygons_at(point)
     spans = _spans(level)
+    flat = level.flat_height()
     if height is None:
-        floors = [(level.height_at(i, point), i) for i in hits]
+        floors = [(flat if flat is not None else level.height_at(i, point), i) for i in hits]
         heights = sorted({round(h, 3) for h, _ in floors})
         if len(heights) > 1:
             raise NavigationError(f"the {what} {_fmt(level, point, None)} is over {len(heights)} floors "
