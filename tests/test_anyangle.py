@@ -170,7 +170,7 @@ def test_without_numba_the_same_source_runs_as_python_with_a_warning_saying_why(
     assert compiled.returncode == 0 and compiled.stderr == "", compiled.stderr
     missing = _child("import sys; sys.modules['numba'] = None\n" + ARENA_QUERY)
     assert missing.returncode == 0, missing.stderr
-    assert "runs as plain Python, ~100x slower: numba is not installed" in missing.stderr
+    assert "runs as plain Python, ~50x slower: numba is not installed" in missing.stderr
     assert missing.stdout.split()[1:] == compiled.stdout.split()[1:]
     assert missing.stdout.split()[0] == "False" and compiled.stdout.split()[0] == "True"
     asked = _child(ARENA_QUERY, LOCOMO_NO_JIT="1")  # asked for: no warning

@@ -3,8 +3,9 @@
 Every function here is plain Python over numpy arrays and scalars; ``jit`` compiles it with numba
 (``cache=True``: the machine code is kept beside this file, or in numba's user cache when the
 package directory is read-only, so a process after the first loads it instead of compiling). With
-``LOCOMO_NO_JIT=1`` in the environment, or without numba, the same functions run as Python (some
-100x slower: the reference the tests compare against, and the fallback).
+``LOCOMO_NO_JIT=1`` in the environment, or without numba, the same functions run as Python (~50x
+slower a query, ~29 us an expansion against ~0.3-0.6: the reference the tests compare against, and
+the fallback).
 
 The mesh (``MeshArrays`` in ``anyangle.py``) is flat: polygon ``p``'s edges are the slots
 ``off[p] .. off[p + 1] - 1``; slot ``e`` holds the polygon's vertex ``k = e - off[p]`` (``px``,

@@ -281,7 +281,7 @@ _warm = False
 def warm_up() -> None:
     """Run the search once on a tiny mesh, so that numba has compiled it (or loaded it from its
     cache) before the first real query is timed. Where numba is missing, or compiling fails, the
-    plain Python reference runs instead (the same source, ~100x slower), with a warning saying why."""
+    plain Python reference runs instead (the same source, ~50x slower a query), with a warning saying why."""
     global _warm, _active
     if _warm:
         return
@@ -302,7 +302,7 @@ def warm_up() -> None:
             why = f"numba could not compile it ({type(exc).__name__}: {str(exc).splitlines()[0][:200]})"
     _active = reference_kernel()
     if why != "LOCOMO_NO_JIT is set":
-        warnings.warn(f"the shortest-path search runs as plain Python, ~100x slower: {why}", RuntimeWarning,
+        warnings.warn(f"the shortest-path search runs as plain Python, ~50x slower: {why}", RuntimeWarning,
                       stacklevel=2)
 
 
