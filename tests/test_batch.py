@@ -352,3 +352,27 @@ def test_the_batch_read_back_as_arrays_holds_the_plans(name, characters):
             paths.append(segments)
     chars = CharacterBatch.from_states([a[0] for a in asked], [which[id(a[1])] for a in asked], [a[2] for a in asked])
     assert_stacks_equal_plans(BatchPlanner(planner).plan(chars, PathTable.from_segments(paths)))
+
+
+@settings(max_examples=60 * FUZZ, deadline=None)
+@given(st.integers(0, 39), st.sampled_from(["soldier", "civilian", "sentry", None]),
+       st.floats(-180.0, 180.0) | st.sampled_from([-180.0, 180.0, 0.0, -0.0, 15.0, -15.0, 165.0, -165.0]),
+       st.sampled_from([None, 0.0, 5.0, 15.0, 44.999999, 179.9999999, 180.0]))
+def test_the_turning_clips_found_by_bisection_are_those_a_scan_of_all_finds(seed, name, alpha, warp):
+    """``Planner._turns_near`` (a bisection of each gait's turns, then the exact test) keeps every
+    turning clip the exact warp test over all of them keeps, in their order, at any corner angle
+    and warp limit (the few-clips shortcut off, so the bisection always runs)."""
+    import toolkit.planning.planner as planner_module
+
+    planner = Planner(generated(seed) if name is None else SETS[name])
+    if warp is not None:
+        planner._turn_warp = warp
+    kept = planner_module._FEW_TURNS
+    planner_module._FEW_TURNS = 0
+    try:
+        for gait in planner.gaits:
+            def exact(posts):  # type: ignore[no-untyped-def]
+                return [p for p in posts if abs((p.turn - alpha + 180.0) % 360.0 - 180.0) <= planner._turn_warp]
+            assert exact(planner._turns_near(gait, alpha)) == exact(planner._turn_posts[gait])
+    finally:
+        planner_module._FEW_TURNS = kept

@@ -22,6 +22,20 @@ def _no_minus_zero(value: float, digits: int) -> float:
     """``value`` rounded as the note prints it, a rounded -0 made 0 (notes never read "-0.0 deg")."""
     return round(value, digits) + 0.0
 
+
+_SIGNED_DEGREES: dict[float, str] = {}
+
+
+def _signed_degrees(value: float) -> str:
+    """``f"{value:+.0f}"``, remembered by value (a clip's authored direction or turn: a set has few,
+    and the notes of every start and turning clip print one)."""
+    text = _SIGNED_DEGREES.get(value)
+    if text is None:
+        if len(_SIGNED_DEGREES) > 4096:
+            _SIGNED_DEGREES.clear()
+        text = _SIGNED_DEGREES[value] = f"{value:+.0f}"
+    return text
+
 # The kinds as module constants: an enum member looked up on its class costs ~0.2 us, a global ~20 ns.
 _A_DIRECT = ActionKind.DIRECT
 _A_FAILSAFE = ActionKind.FAILSAFE
@@ -71,9 +85,9 @@ def step_action(t: PlanTables, clip: int, start: Point, end: Point, facing: floa
 def start_action(t: PlanTables, clip: int, start: Point, end: Point, facing: float, heading: float, trigger: float,
                  correction: float, segment: int) -> Action:
     """A start (pretransfer) steered by ``correction`` degrees off its authored direction."""
+    note = f"direction {_signed_degrees(t.dir[clip])}, corrected {_no_minus_zero(correction, 1):+.1f} deg"
     return Action(_A_PRETRANSFER, t.names[clip], start, end, facing, heading, trigger, 1.0, 1.0, t.dur[clip],
-                  segment, f"direction {t.dir[clip]:+.0f}, corrected {_no_minus_zero(correction, 1):+.1f} deg",
-                  FEET[t.exit[clip]], None, 0.0, correction, 1.0)
+                  segment, note, FEET[t.exit[clip]], None, 0.0, correction, 1.0)
 
 
 def transfer_action(t: PlanTables, gait: int, start: Point, end: Point, heading: float, trigger: float, scale: float,
@@ -90,7 +104,7 @@ def end_action(t: PlanTables, kind: EndKind, clip: int, start: Point, end: Point
     after = AFTER[kind]
     note = ""
     if after is _CLIP_GAIT:
-        note = f"turn {t.turn[clip]:+.0f}, warp {_no_minus_zero(warp, 1):+.1f} deg"
+        note = f"turn {_signed_degrees(t.turn[clip])}, warp {_no_minus_zero(warp, 1):+.1f} deg"
     elif after is _TRAVERSAL:
         note = "takeoff"
     return Action(_A_POSTTRANSFER, t.names[clip], start, end, heading_in, heading_out, trigger, 1.0, rate,

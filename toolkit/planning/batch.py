@@ -905,7 +905,7 @@ class BatchPlanner:
             pair_turns[p] = ways["turns_all"][at]
 
         # Branch and bound over the gaits, in two passes: each standing character's gait of least
-        # lower bound (``Planner._gait_bound``) with the moving characters; then only the pairs whose
+        # lower bound (``Planner._idle_options``' gait bound) with the moving characters; then only the pairs whose
         # bound is not above the best option found (others cannot win or tie), and the routes not
         # bounded out by it (a superset of those the planner explores: the final choice is exact).
         if npair <= SINGLE_PASS_PAIRS:  # few: one pass over all (a second pass costs more than it saves)
@@ -1020,7 +1020,7 @@ class BatchPlanner:
 
     def _gait_bounds(self, stance: np.ndarray, gait: np.ndarray, remaining: np.ndarray,
                      stops_only: np.ndarray) -> np.ndarray:
-        """``Planner._gait_bound`` for many (stance, gait) pairs."""
+        """``Planner._idle_options``' gait bound for many (stance, gait) pairs."""
         distance = remaining - self.widest_start[stance, gait] - self.longest_end[gait]
         v = self.speed[gait]
         d = np.where(distance > 1e-9, distance / v, 0.0)

@@ -24,9 +24,11 @@ from __future__ import annotations
 
 import heapq
 import math
+from bisect import bisect_left, bisect_right
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
+from operator import attrgetter
 
 import numpy as np
 
@@ -44,7 +46,7 @@ from .actions import (
     wrong_foot_warning,
 )
 from .batch import BatchPlan, BatchPlanner, plan_batch
-from .core import EndRow, PlanTables, _total
+from .core import EndRow, PlanTables, TurnPost, _total
 from .costs import (
     ARC_COST_PER_DEG,
     CORRECTION_COST_PER_DEG,
@@ -81,8 +83,12 @@ _E_STOP = EndKind.STOP
 _AFTER = AFTER
 _STANDING, _SAME_GAIT, _TRAVERSAL = After.STANDING, After.SAME_GAIT, After.TRAVERSAL
 _STOP_FLAGS = frozenset({"stop", "failsafe"})
+_COST = attrgetter("cost")
 MAX_PATH_POINTS = 100_000
-MEMO_PATHS = 20_000
+_FEW_TURNS = 4
+"""A gait with at most this many turning clips has them all tested at a corner (``_turns_near``)."""
+MEMO_PATHS = 64
+"""How many paths' memos a planner keeps (``Planner._memo``), the oldest forgotten first."""
 
 
 @dataclass(slots=True)
@@ -147,7 +153,15 @@ class Planner:
                             for steps in core.steps]
         self._traversal = [k == StateKind.TRANSFER and t == TransferKind.TRAVERSAL
                            for k, t in zip(core.skind, core.tkind, strict=True)]
+        self._turn_order: list[tuple[list[float], list[int]]] = []
+        """Per gait, its turning clips' turns mod 360 in increasing order and their places (``_turns_near``)."""
+        for posts in core.turn_posts:
+            order = sorted(range(len(posts)), key=lambda k, posts=posts: posts[k].turn % 360.0)  # type: ignore[misc]
+            self._turn_order.append(([posts[k].turn % 360.0 for k in order], order))
+        self._ways: dict[tuple[int, frozenset[str]], tuple[list[int], list[tuple], list[int], float]] = {}
         self._memos: dict[int, tuple[list[Segment], dict[tuple, object]]] = {}
+        self._last_path: list[Segment] | None = None
+        self._last_memo: dict[tuple, object] = {}
 
     # -- foot phase and speed scale -------------------------------------------------------------
     def fit_scale(self, gait: int, distance: float | np.ndarray, phase0: float | np.ndarray,
@@ -238,11 +252,13 @@ class Planner:
                 best = options[0]
                 return SegmentPlan(i, best.actions, best.end, best.goal, best.warnings, best.cost)  # type: ignore[arg-type]
         else:
-            options = self._idle_options(state, segments, i, depth=0)
+            options = self._idle_options(state, segments, i, 0)
             if not options:
                 options = [self._failsafe(state, seg)]
-        best = min(options, key=lambda c: c.cost).built()
+        best = (options[0] if len(options) == 1 else min(options, key=_COST)).built()
         assert best.end is not None
+        if not actions:  # the candidate's lists are its own
+            return SegmentPlan(i, best.actions, best.end, best.goal, best.warnings, best.cost)
         actions += best.actions
         warnings += best.warnings
         return SegmentPlan(i, actions, best.end, best.goal, warnings, best.cost)
@@ -276,25 +292,28 @@ class Planner:
         return got  # type: ignore[no-any-return]
 
     def _cached(self, segments: list[Segment], key: tuple, make):  # type: ignore[no-untyped-def]
-        """Per-path memo (the segments list identifies the path being planned); many paths at once
-        for batch planning, the oldest forgotten past MEMO_PATHS."""
-        entry = self._memos.get(id(segments))
-        if entry is None or entry[0] is not segments:
-            if len(self._memos) >= MEMO_PATHS:
-                self._memos.pop(next(iter(self._memos)))
-            entry = self._memos[id(segments)] = (segments, {})
-        memo = entry[1]
-        if key not in memo:
-            memo[key] = make()
-        return memo[key]
+        """``make()`` remembered under ``key`` in the memo of the path ``segments`` (``_memo``)."""
+        memo = self._memo(segments)
+        got = memo.get(key)
+        if got is None:
+            got = memo[key] = make()
+        return got
 
     def _memo(self, segments: list[Segment]) -> dict:
-        """The memo of the path ``segments`` (see ``_cached``)."""
-        entry = self._memos.get(id(segments))
+        """The memo of the path ``segments`` (the list identifies the path being planned): what one
+        segment's search worked out about the next ones, for when they are planned. Only the last
+        ``MEMO_PATHS`` paths are remembered (a memo holds its path's list, so a planner that kept
+        every path it was ever asked about would keep them all alive, and the garbage collector
+        would walk them all: planning from a stance took 1.6x as long with 20,000 kept)."""
+        if segments is self._last_path:
+            return self._last_memo
+        memos = self._memos
+        entry = memos.get(id(segments))
         if entry is None or entry[0] is not segments:
-            if len(self._memos) >= MEMO_PATHS:
-                self._memos.pop(next(iter(self._memos)))
-            entry = self._memos[id(segments)] = (segments, {})
+            if len(memos) >= MEMO_PATHS:
+                del memos[next(iter(memos))]
+            entry = memos[id(segments)] = (segments, {})
+        self._last_path, self._last_memo = segments, entry[1]
         return entry[1]
 
     def _end_table(self, gait: int, segments: list[Segment], i: int) -> list[EndRow]:
@@ -308,27 +327,28 @@ class Planner:
         if rows is not None:
             return rows  # type: ignore[no-any-return]
         seg = segments[i]
-        if i == len(segments) - 1 or seg.end_flags & _STOP_FLAGS:
+        end_flags = seg[4]
+        if i == len(segments) - 1 or end_flags & _STOP_FLAGS:
             rows = memo[key] = self._final_stop_rows[gait]
             return rows
         nxt = segments[i + 1]
-        ahead_len = nxt.length
-        allowed, fastest = self._allowed_and_fastest(nxt.flags)
+        ahead_len = nxt[5]
+        allowed, fastest = self._allowed_and_fastest(nxt[3])
         tail = ahead_len / fastest if fastest > 0 else 0.0
         rows = [(goal, clip, before, carry, foot, (fixed + STOP_COST) + tail, extra)
                 for goal, clip, before, carry, foot, fixed, extra in self._final_stop_rows[gait]]
-        if "jump" in seg.end_flags:
+        if "jump" in end_flags:
             rows += [(KIND_OF_CODE[c.code], c.clip, c.before, 0.0, c.foot, c.fixed, 0.0) for c in self._takeoffs[gait]]
             memo[key] = rows
             return rows
-        alpha = wrap(nxt.heading - seg.heading)
+        alpha = wrap(nxt[6] - seg[6])
         if (abs(alpha) <= PASS_TURN_DEG or arc_fits(self._arc[gait], seg[7], seg[8], nxt[7], nxt[8], seg[5], nxt[5])) \
                 and gait in allowed and self._can_finish(gait, segments, i + 1, 0.0, 1):
             arc = ARC_COST_PER_DEG * abs(alpha) if abs(alpha) > PASS_TURN_DEG else 0.0
             rows.append((_E_PASS, -1, 0.0, 0.0, -1, ahead_len / max(self._speed[gait], 1e-6) + arc, 0.0))
-        min_stop, speed = self._min_stop, self._speed
-        for c, to, turn, half, kind in self._turn_posts[gait]:
-            if to not in allowed or abs((turn - alpha + 180.0) % 360.0 - 180.0) > self._turn_warp:
+        min_stop, speed, warp = self._min_stop, self._speed, self._turn_warp
+        for c, to, turn, half, kind in self._turns_near(gait, alpha):
+            if to not in allowed or abs((turn - alpha + 180.0) % 360.0 - 180.0) > warp:
                 continue
             if min_stop[to] <= (ahead_len - half) + 1e-6 or self._can_finish(to, segments, i + 1, half, 1):
                 fixed = self._dur[c] + ahead_len / max(speed[to], 1e-6)
@@ -336,6 +356,26 @@ class Planner:
                 rows.append((kind, c, half, half, self._entry[c], fixed, 0.0))
         memo[key] = rows
         return rows
+
+    def _turns_near(self, gait: int, alpha: float) -> list[TurnPost]:
+        """The gait's turning clips whose turn may be within the warp limit of a corner of ``alpha``
+        degrees, in their table order: all of them when there are few, else those a bisection of
+        their turns (kept sorted, mod 360) finds within the limit and a margin (the caller tests
+        each exactly)."""
+        posts = self._turn_posts[gait]
+        if len(posts) <= _FEW_TURNS:
+            return posts
+        keys, order = self._turn_order[gait]
+        reach = self._turn_warp + 1e-6
+        if reach >= 180.0:
+            return posts
+        lo, hi = (alpha - reach) % 360.0, (alpha + reach) % 360.0
+        if lo <= hi:
+            near = order[bisect_left(keys, lo):bisect_right(keys, hi)]
+        else:  # the window crosses 0
+            near = order[bisect_left(keys, lo):] + order[:bisect_right(keys, hi)]
+        near.sort()
+        return [posts[k] for k in near]
 
     def _score_rows(self, gait: int, segments: list[Segment], i: int) -> list[EndRow]:
         """The end table with a passed corner's rows aimed at the next segment's end clip."""
@@ -524,7 +564,7 @@ class Planner:
         """Transfer then end clip over what is left of the segment; None if it does not fit.
         ``fit`` is the transfer's (speed scale, rate, foot lands) when already computed.
         ``_fill_cost`` is its cost without the actions (kept in step with it: tested). What it makes
-        follows the end kind's ``After`` (ends.py)."""
+        follows the end kind's ``After`` (ends.py). Its actions are appended to ``start_actions``."""
         after = _AFTER[goal]
         distance = remaining - before
         if distance < -1e-6:
@@ -536,7 +576,7 @@ class Planner:
         at = length - remaining
         ux, uy = seg.ux, seg.uy
         pos = (seg.start[0] + ux * at, seg.start[1] + uy * at)
-        actions = list(start_actions)
+        actions = start_actions
         cost = start_cost
         warnings: list[str] = []
         if fit is None:
@@ -688,31 +728,35 @@ class Planner:
         if remaining < 1e-6:
             out.append(self._turn_only(state, seg))
             return out
-        gaits = self.allowed_gaits(seg.flags)
+        gaits, ways, without, unasked = self._ways_from(stance, seg[3])
         # Branch and bound over the gaits: the gait with the least lower bound is costed first, and
         # a gait whose bound is above the best cost in hand cannot win (nor tie), so it is skipped.
+        # (The bound: the quickest start, the least travel over what is left after the widest start
+        # and the longest end clip, and, when the segment must end stopped, the quickest stop.)
         stops_only = not goes_on
-        starts = self._starts
-        bounds = sorted([(self._gait_bound(stance, g, remaining, stops_only), k) for k, g in enumerate(gaits)
-                         if (stance, g) in starts])
+        speed, longest_end, quickest_stop = self._speed, self._longest_end, self._quickest_stop
+        bounds = []
+        for k, gait, clips, quickest, widest in ways:
+            distance = remaining - widest - longest_end[gait]
+            d = distance / speed[gait] if distance > 1e-9 else 0.0
+            travel = d if d <= FIT_WEIGHT else self._travel_bound(gait, distance)
+            bounds.append((quickest + travel + (quickest_stop[gait] if stops_only else 0.0), k, gait, clips))
+        if len(bounds) > 1:
+            bounds.sort()
         best = direct.cost if direct is not None else math.inf
         found: dict[int, _Candidate] = {}
-        for bound, k in bounds:
+        for bound, _k, gait, clips in bounds:
             if bound - 1e-9 > best:
                 break
-            gait = gaits[k]
-            for cand in self._start_options(state, segments, i, gait, starts[(stance, gait)]):
+            for cand in self._start_options(state, segments, i, gait, clips):
                 found[gait] = cand
                 if cand.cost < best:
                     best = cand.cost
-        later = []
-        for gait in gaits:
-            if gait in found:
-                out.append(found[gait])
-            elif depth < 2 and (stance, gait) not in starts:
-                later.append(gait)
-        # a stance change is asked for only when no allowed gait has a start from this stance
-        unasked = UNASKED_STANCE_COST if any((stance, g) in starts for g in gaits) else 0.0
+        if len(found) == 1 and not out:
+            out = list(found.values())
+        else:
+            out += [found[gait] for gait in gaits if gait in found]
+        later = without if depth < 2 else ()
         for gait in later:
             # Branch and bound: the stance change plus covering the rest at the gait's top speed is a
             # lower bound of anything that route gives; skip it when something cheaper is in hand.
@@ -722,92 +766,106 @@ class Planner:
             out += self._via_route(state, segments, i, gait, depth, visited | {stance}, unasked)
         return out
 
-    def _gait_bound(self, stance: int, gait: int, remaining: float, stops_only: bool) -> float:
-        """A lower bound of the cost of any plan that starts from ``stance`` into ``gait`` and
-        covers ``remaining``: the quickest start, the least travel over what is left after the
-        widest start and the longest end clip, and (when the segment must end stopped) the quickest
-        stop."""
-        quickest, widest = self._start_costs[(stance, gait)]
-        distance = remaining - widest - self._longest_end[gait]
-        d = distance / self._speed[gait] if distance > 1e-9 else 0.0
-        travel = d if d <= FIT_WEIGHT else self._travel_bound(gait, distance)
-        return quickest + travel + (self._quickest_stop[gait] if stops_only else 0.0)
+    def _ways_from(self, stance: int, flags: frozenset[str]) -> tuple[list[int], list[tuple], list[int], float]:
+        """For a standing character in ``stance`` on a segment with ``flags``: the gaits allowed;
+        those it has starts into, as (place among the gaits, gait, its starts, the quickest start's
+        duration, the widest start's space); those it has none into; and what changing stance costs
+        unasked (``UNASKED_STANCE_COST`` when a start into an allowed gait exists, else 0). Worked
+        out once per (stance, flags)."""
+        key = (stance, flags)
+        got = self._ways.get(key)
+        if got is None:
+            gaits = self.allowed_gaits(flags)
+            starts = self._starts
+            ways = [(k, g, starts[(stance, g)]) + self._start_costs[(stance, g)] for k, g in enumerate(gaits)
+                    if (stance, g) in starts]
+            without = [g for g in gaits if (stance, g) not in starts]
+            got = self._ways[key] = (gaits, ways, without, UNASKED_STANCE_COST if ways else 0.0)
+        return got
 
     def _start_options(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
                        starts: Sequence[int]) -> list[_Candidate]:
         """The best start into ``gait`` (turning to face first if need be) and its best end, costed;
         its actions are built only if it is chosen (``_Candidate.make``)."""
         seg = segments[i]
-        heading = seg.heading
-        need = wrap(heading - state.facing)
+        heading = seg[6]
+        facing0 = state[2]
+        need = wrap(heading - facing0)
         dirs = self._dir
         # How far each start is from the direction needed; the three nearest are tried.
         miss = [abs((dirs[c] - need + 180.0) % 360.0 - 180.0) for c in starts]
         rows = self._score_rows(gait, segments, i)
         if not rows:
             return []
-        remaining = seg.length - state.offset
+        remaining = seg[5] - state[6]
         # A set whose starts and turns are coarse (it says so with its fail-safe tolerance) gets
         # steered further; past that, a larger correction still beats stepping the whole way.
         cap = self._cap
-        nearest = sorted(range(len(starts)), key=miss.__getitem__)[:3]
+        nearest = sorted(range(len(starts)), key=miss.__getitem__)[:3] if len(starts) > 1 else [0]
         clips = [starts[k] for k in nearest]
-        turns: list[list[int]] = [[] for _ in nearest]
+        turns: list[list[int]] = [[], [], []]
 
         def base_of(r: int) -> float:
             """The exact cost of start r before its transfer (inf when it cannot be used)."""
             clip = clips[r]
-            facing = state.facing
+            facing = facing0
             extra_cost = 0.0
             if miss[nearest[r]] > cap:
-                found = self._turn_to(state.state, wrap(heading - dirs[clip] - facing))
+                found = self._turn_to(state[0], wrap(heading - dirs[clip] - facing))
                 if found:
                     turns[r] = found
                     facing = wrap(facing + _total(self._turn, found))
                     extra_cost = _total(self._dur, found) + EXTRA_COST * len(found)
-            correction = wrap(heading - facing - dirs[clip])
-            if abs(correction) > 90.0:
+            correction = abs(wrap(heading - facing - dirs[clip]))
+            if correction > 90.0:
                 return math.inf
-            return extra_cost + self._dur[clip] + CORRECTION_COST_PER_DEG * abs(correction) \
-                + OVER_CAP_COST_PER_DEG * max(0.0, abs(correction) - cap)
+            return extra_cost + self._dur[clip] + CORRECTION_COST_PER_DEG * correction \
+                + OVER_CAP_COST_PER_DEG * max(0.0, correction - cap)
 
         table: list[list] = []
+        space, after_start, dur = self._space, self._after_start, self._dur
+        least_turn = -1.0
+        usable = False
         for r, k in enumerate(nearest):
             clip = clips[r]
-            pre = [remaining - self._space[clip], self._after_start[clip], 0.0, False]
-            if miss[k] > cap:  # a turn in place first, maybe: cost it only if it could win
-                m = miss[k]
-                pre[2] = self._dur[clip] + min(CORRECTION_COST_PER_DEG * m + OVER_CAP_COST_PER_DEG * (m - cap),
-                                                EXTRA_COST + self._least_turn(state.state)) - 1e-6
+            m = miss[k]
+            if m > cap:  # a turn in place first, maybe: cost it only if it could win
+                if least_turn < 0.0:
+                    least_turn = EXTRA_COST + self._least_turn(state[0])
+                bound = dur[clip] + min(CORRECTION_COST_PER_DEG * m + OVER_CAP_COST_PER_DEG * (m - cap),
+                                        least_turn) - 1e-6
+                table.append([remaining - space[clip], after_start[clip], bound, False])
             else:
-                pre[2], pre[3] = base_of(r), True
-            table.append(pre)
-        if all(p[2] == math.inf for p in table):
+                bound = base_of(r)
+                table.append([remaining - space[clip], after_start[clip], bound, True])
+            if bound != math.inf:
+                usable = True
+        if not usable:
             return []
         total, r, e, fit = self._best_end(gait, table, rows, base_of)
         if r < 0:
             return []
         clip, base = clips[r], table[r][2]
         goal, end_clip, before, carry = rows[e][:4]
-        s_pre = self._space[clip]
+        s_pre = space[clip]
 
-        def make(cost_only: bool = False) -> _Candidate:
-            extra: list[Action] = []
-            pos = (seg.start[0] + seg.ux * state.offset, seg.start[1] + seg.uy * state.offset)
-            facing = state.facing
+        def make() -> _Candidate:
+            offset = state[6]
+            pos = (seg[1][0] + seg[7] * offset, seg[1][1] + seg[8] * offset)
+            facing = facing0
+            actions: list[Action] = []
             if turns[r]:
-                s = CharacterState(state.state, pos, facing, state.heading, state.moving, state.phase, state.offset)
+                s = CharacterState(state[0], pos, facing, state[3], state[4], state[5], offset)
                 for t in turns[r]:
-                    extra.append(direct_action(self.core, t, s, seg.index, state.offset, _A_EXTRA))
+                    actions.append(direct_action(self.core, t, s, seg[0], offset, _A_EXTRA))
                     s = after_direct(self.core, t, s)
-                facing = s.facing
+                facing = s[2]
             correction = wrap(heading - facing - dirs[clip])
-            start_end = (pos[0] + seg.ux * s_pre, pos[1] + seg.uy * s_pre)
-            pre = start_action(self.core, clip, pos, start_end, facing, heading, state.offset, correction, seg.index)
-            moving = CharacterState(gait, start_end, heading, heading, True, self._after_start[clip],
-                                    state.offset + s_pre)
+            start_end = (pos[0] + seg[7] * s_pre, pos[1] + seg[8] * s_pre)
+            actions.append(start_action(self.core, clip, pos, start_end, facing, heading, offset, correction, seg[0]))
+            moving = CharacterState(gait, start_end, heading, heading, True, after_start[clip], offset + s_pre)
             cand = self._fill(moving, seg, segments, i, gait, remaining - s_pre, goal, end_clip, before, carry,
-                              extra + [pre], base, fit=fit)
+                              actions, base, fit)
             assert cand is not None  # it fitted when costed
             return cand
 
