@@ -2,6 +2,7 @@
 
     python bench/bench_runtime.py [--agents 500] [--frames 600]
     python bench/bench_runtime.py --crowd-target [--before REV] [--rounds 3]
+    python bench/bench_runtime.py --stack-rates [--rounds 3]
 
 ``--crowd-target`` is issue 15's crowd row: ``locomo crowd soldier --level <247x167 map> --agents
 2000 --frames 300 --budget-ms 4``, on a rooms-and-corridors map made by ``bench/gen_level.py``
@@ -259,6 +260,47 @@ def crowd_requests(tables, level, agents: int, frames: int):  # type: ignore[no-
     return asked
 
 
+def stack_rates(tables, level, rounds: int) -> None:  # type: ignore[no-untyped-def]
+    """Each stack planner (``--stacks batch``, ``adaptive``, ``sequential``) answering a frame's stack
+    requests, at 1, 2, 5, 20, 100 and 1,000 requests a frame, side by side: CPU time
+    (``time.process_time``) per frame, the planners alternating frame by frame on the same requests
+    (a crowd's own, as it makes them: some standing at the start of a path, most moving), each
+    frame's plans read back as the planner's objects (what the runtime delivers); the median over
+    the frames of ``rounds`` rounds."""
+    import statistics
+
+    from toolkit.planning import Planner
+    from toolkit.runtime.stacks import STACK_PLANNERS, StackRequest
+
+    mixes = {"a crowd's own requests (300 agents on arena, as it makes them)": crowd_requests(tables, level, 300, 400),
+             "characters' second segments on arena (bench_runtime's batch requests)": batch_requests(tables, level,
+                                                                                                   2000)}
+    names = ("batch", "adaptive", "sequential")
+    for label, asked in mixes.items():
+        standing = sum(not r[0].moving for r in asked)
+        print(f"\n{label}: {len(asked):,} requests, {standing:,} standing; CPU ms per frame, median of the "
+              f"frames of {rounds} rounds:\n")
+        print("| requests a frame | batch | adaptive | sequential | batch / sequential |")
+        print("|---:|---:|---:|---:|---:|")
+        planners = {name: STACK_PLANNERS[name](Planner(tables)) for name in names}
+        for n in (1, 2, 5, 20, 100, 1000):
+            times: dict[str, list[float]] = {name: [] for name in names}
+            frames = max(4, min(40, 2000 // n))
+            for r in range(rounds):
+                for f in range(frames):
+                    lo = (r * frames + f) * n
+                    chunk = [asked[(lo + j) % len(asked)] for j in range(n)]
+                    for name in (names if f % 2 == 0 else names[::-1]):
+                        requests = [StackRequest(k, st, segs, i, lambda _p: None, st.moving)
+                                    for k, (st, segs, i) in enumerate(chunk)]
+                        start = time.process_time()
+                        planners[name].plan(requests)
+                        times[name].append(time.process_time() - start)
+            med = {name: statistics.median(v) * 1000 for name, v in times.items()}
+            print(f"| {n:,} | {med['batch']:.3f} | {med['adaptive']:.3f} | {med['sequential']:.3f} | "
+                  f"**{med['batch'] / med['sequential']:.2f}** |")
+
+
 CROWD_ARGS = ["--agents", "2000", "--frames", "300", "--budget-ms", "4"]
 
 
@@ -373,7 +415,16 @@ def main() -> None:
     parser.add_argument("--crowd-target", action="store_true", help="issue 15's crowd row, before and after")
     parser.add_argument("--before", default="de8fc81", help="the revision the crowd target is compared with")
     parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--stack-rates", action="store_true",
+                        help="the stack planners side by side at 1-1,000 requests a frame")
     args = parser.parse_args()
+    if args.stack_rates:
+        print(f"machine: {machine()}")
+        print(f"date: {time.strftime('%Y-%m-%d %H:%M')}; load {os.getloadavg()}")
+        stack_rates(compile_file(ROOT / "animsets" / "soldier.yaml").tables,
+                    load_grid_map(ROOT / "tests" / "data" / "levels" / "arena.map"), args.rounds)
+        print(f"\nload after: {os.getloadavg()}")
+        return
     if args.crowd_target:
         print(f"machine: {machine()}")
         print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")

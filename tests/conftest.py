@@ -119,3 +119,15 @@ def data_paths(node, prefix=()):  # type: ignore[no-untyped-def]
     elif isinstance(node, list):
         for i, v in enumerate(node):
             yield from data_paths(v, (*prefix, i))
+
+
+@pytest.fixture(scope="module")
+def vectorise_every_batch():  # type: ignore[no-untyped-def]
+    """Every batch goes through the batch driver's vectorised pass, however small (tests of the two
+    drivers' equality; by default a small batch is planned one at a time: ``batch.worth_vectorising``)."""
+    from toolkit.planning import batch
+
+    kept = batch.VECTORISE_FIXED_US
+    batch.VECTORISE_FIXED_US = -1.0
+    yield
+    batch.VECTORISE_FIXED_US = kept

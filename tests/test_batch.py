@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -11,6 +12,9 @@ from conftest import ANIMSETS, FUZZ
 from toolkit.compile.compiler import compile_file
 from toolkit.planning import CharacterState, Planner, Segment
 from toolkit.planning.batch import PLAN_DIRECT, PLAN_MOVING, PLAN_START, BatchPlanner, CharacterBatch, PathTable
+
+pytestmark = pytest.mark.usefixtures("vectorise_every_batch")
+"""The two drivers compared: every batch through the vectorised pass, however small."""
 
 SETS = {name: compile_file(ANIMSETS / f"{name}.yaml").tables for name in ("soldier", "civilian", "sentry")}
 

@@ -19,6 +19,9 @@ from toolkit.planning import CharacterState, Planner, Segment
 from toolkit.planning.ends import BY_KIND, ENTRIES, After, EndTable, Offer
 from toolkit.planning.model import wrap
 
+pytestmark = pytest.mark.usefixtures("vectorise_every_batch")
+"""The two drivers compared: every batch through the vectorised pass, however small."""
+
 SOLDIER = compile_file(ANIMSETS / "soldier.yaml").tables
 F = frozenset
 

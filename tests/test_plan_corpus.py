@@ -20,6 +20,9 @@ from toolkit.planning import CharacterState, Planner, Segment
 sys.path.insert(0, str(ROOT / "bench"))
 from gen_plan_corpus import CORPUS, plan_record, segment_record  # noqa: E402
 
+pytestmark = pytest.mark.usefixtures("vectorise_every_batch")
+"""The two drivers compared: every batch through the vectorised pass, however small."""
+
 with gzip.open(CORPUS, "rt") as _f:
     RECORDED = json.load(_f)["sets"]
 

@@ -170,8 +170,12 @@ def test_cli_crowd_bad_options(args, message):
     assert result.exit_code == 2 and message in result.output
 
 
-def test_batch_planning_gives_the_same_plans_as_one_at_a_time():
+def test_batch_planning_gives_the_same_plans_as_one_at_a_time(monkeypatch):
     import random
+
+    from toolkit.planning import batch as batch_module
+
+    monkeypatch.setattr(batch_module, "VECTORISE_FIXED_US", -1.0)  # 40 characters: vectorised only when told
 
     import numpy as np
 
@@ -211,6 +215,43 @@ def test_batch_planning_gives_the_same_plans_as_one_at_a_time():
 
 
 # -- batched stacks, sliced paths, random points ----------------------------------------------------
+
+def test_a_batch_too_small_to_repay_the_vectorised_pass_is_planned_one_at_a_time_with_the_same_plans():
+    """``BatchPlanner.worth_vectorising``: asked for the cheapest way, a few characters, or a few
+    hundred all moving, go one at a time (``vectorised`` all false, every plan in ``others``), read
+    back as objects and as arrays as the vectorised pass's; fifty standing characters, or a thousand
+    moving, go through the vectorised pass."""
+    from toolkit.planning import CharacterState, Segment
+    from toolkit.planning.batch import BatchPlanner, CharacterBatch, PathTable
+
+    planner = Planner(SOLDIER)
+    run = SOLDIER.state_index("transfer:run")
+    segments = [Segment(0, (2.5, 11.5), (30.5, 11.5), frozenset(), frozenset()),
+                Segment(1, (30.5, 11.5), (30.5, 30.5), frozenset(), frozenset())]
+    standing = CharacterState(SOLDIER.default_state, (2.5, 11.5), 90.0, 90.0, False)
+    moving = CharacterState(run, (2.5, 11.5), 0.0, 0.0, True, 0.25, 0.0)
+
+    def batch_of(states):  # type: ignore[no-untyped-def]
+        return CharacterBatch.from_states(states, [0] * len(states), [0] * len(states))
+
+    worth = BatchPlanner.worth_vectorising  # (moving, standing)
+    assert not worth(3, 0) and not worth(0, 3) and not worth(400, 0) and not worth(7, 7) and not worth(4, 16)
+    assert worth(0, 50) and worth(1000, 0) and worth(100, 40)
+
+    states = [moving, standing, moving]
+    small = BatchPlanner(planner).plan(batch_of(states), PathTable.from_segments([segments]), cheapest=True)
+    assert not small.vectorised.any() and sorted(small.others) == [0, 1, 2]
+    one_by_one = [Planner(SOLDIER).plan_segment(s, segments, 0) for s in states]
+    assert [(p.actions, p.end, p.cost, p.goal) for p in small.plans()] == \
+        [(p.actions, p.end, p.cost, p.goal) for p in one_by_one]
+    vectorised = BatchPlanner(planner).plan(batch_of(states), PathTable.from_segments([segments]))  # (always)
+    assert vectorised.vectorised.all()
+    got, want = small.stacks(), vectorised.stacks()
+    assert got.count.tolist() == want.count.tolist()
+    assert [got.end(k) for k in range(3)] == [want.end(k) for k in range(3)]
+    total = int(want.count.sum())
+    assert [got.action(j) for j in range(total)] == [want.action(j) for j in range(total)]
+
 
 def test_the_stack_requests_of_a_frame_are_planned_as_one_batch_with_the_planners_plans():
     from toolkit.planning import CharacterState, Segment

@@ -18,9 +18,16 @@ from .ends import AFTER, After
 from .model import Action, CharacterState, PlanningError, Point, Segment, along, wrap
 
 
-def _no_minus_zero(value: float, digits: int) -> float:
-    """``value`` rounded as the note prints it, a rounded -0 made 0 (notes never read "-0.0 deg")."""
-    return round(value, digits) + 0.0
+def _signed_tenths(value: float) -> str:
+    """``value`` with its sign and one decimal, a -0.0 printed +0.0 (notes never read "-0.0 deg")."""
+    text = f"{value:+.1f}"
+    return "+0.0" if text == "-0.0" else text
+
+
+def _signed_units(value: float) -> str:
+    """``value`` with its sign and no decimals, a -0 printed +0."""
+    text = f"{value:+.0f}"
+    return "+0" if text == "-0" else text
 
 
 _SIGNED_DEGREES: dict[float, str] = {}
@@ -78,14 +85,14 @@ def step_action(t: PlanTables, clip: int, start: Point, end: Point, facing: floa
     """A step (direct transition) stretched from its authored ``step`` metres to ``remaining``."""
     stretch = remaining / step
     return Action(_A_DIRECT, t.names[clip], start, end, facing, facing, trigger, stretch, 1.0, t.dur[clip],
-                  segment, f"warped {_no_minus_zero((stretch - 1) * 100, 0):+.0f}% to {remaining:.2f} m", None,
+                  segment, f"warped {_signed_units((stretch - 1) * 100)}% to {remaining:.2f} m", None,
                   None, 0.0, 0.0, stretch)
 
 
 def start_action(t: PlanTables, clip: int, start: Point, end: Point, facing: float, heading: float, trigger: float,
                  correction: float, segment: int) -> Action:
     """A start (pretransfer) steered by ``correction`` degrees off its authored direction."""
-    note = f"direction {_signed_degrees(t.dir[clip])}, corrected {_no_minus_zero(correction, 1):+.1f} deg"
+    note = f"direction {_signed_degrees(t.dir[clip])}, corrected {_signed_tenths(correction)} deg"
     return Action(_A_PRETRANSFER, t.names[clip], start, end, facing, heading, trigger, 1.0, 1.0, t.dur[clip],
                   segment, note, FEET[t.exit[clip]], None, 0.0, correction, 1.0)
 
@@ -104,7 +111,7 @@ def end_action(t: PlanTables, kind: EndKind, clip: int, start: Point, end: Point
     after = AFTER[kind]
     note = ""
     if after is _CLIP_GAIT:
-        note = f"turn {_signed_degrees(t.turn[clip])}, warp {_no_minus_zero(warp, 1):+.1f} deg"
+        note = f"turn {_signed_degrees(t.turn[clip])}, warp {_signed_tenths(warp)} deg"
     elif after is _TRAVERSAL:
         note = "takeoff"
     return Action(_A_POSTTRANSFER, t.names[clip], start, end, heading_in, heading_out, trigger, 1.0, rate,

@@ -19,7 +19,10 @@ bit (a property test holds it): ``BatchPlan.segment_plan(k)`` equals ``Planner.p
 Left to the planner, one at a time, and returned in the same ``BatchPlan``: characters in a
 traversal, a moving character for whom nothing fits (the squeezed stop), a standing one whose
 segment is already covered (a turn in place) or who would need a second stance change.
-``BatchPlan.vectorised`` says which were which.
+``BatchPlan.vectorised`` says which were which. Asked for the cheapest way (``plan_batch``, the
+runtime's stack planner), a batch too small to repay the vectorised pass's fixed cost
+(``worth_vectorising``: a few characters, or a few hundred all moving) is planned one character at
+a time, the same plans.
 """
 
 from __future__ import annotations
@@ -77,8 +80,17 @@ _A_DIRECT = ActionKind.DIRECT
 _A_EXTRA = ActionKind.EXTRA
 _A_STANCE = ActionKind.STANCE
 _E_STOP = EndKind.STOP
+_SAME_GAIT, _STANDING, _TRAVERSAL = After.SAME_GAIT, After.STANDING, After.TRAVERSAL
 _JUMP_OFFER = list(Offer).index(Offer.JUMP_FLAG)
 
+VECTORISE_FIXED_US = 1000.0
+"""What the vectorised pass costs whatever the batch's size, in microseconds (0.6-1.7 ms CPU for
+1-4 characters on the shared 2-core Xeon, by load), and what it saves against planning one at a time,
+per moving and per standing character, reading the plans back as objects (there: 16 against 18 us
+a moving character, 35-45 against 60-100 a standing one, by where on its path it stands; the figure
+taken for it is the least). A batch is vectorised when what it saves passes the fixed cost
+(``BatchPlanner.worth_vectorising``); else its characters are planned one at a time."""
+VECTORISE_SAVES_US = (2.0, 25.0)
 SINGLE_PASS_PAIRS = 4000
 """Up to this many (standing character, gait) pairs are scored in one pass; past it, in two (the
 gaits' branch and bound: fewer pairs scored, for the cost of a second pass)."""
@@ -141,7 +153,9 @@ class BatchPlan:
         """Character k's plan as the planner's objects (equal to ``Planner.plan_segment``'s)."""
         if k in self.others:
             return self.others[k]
-        return self._read(k, {name: a[k] for name, a in self.arrays.items()})
+        c = self.chars
+        return self._read({name: a[k] for name, a in self.arrays.items()}, c.character(k), int(c.path[k]),
+                          int(c.segment[k]))
 
     def stacks(self) -> Stacks:
         """Every character's action stack and end state as arrays (``stacks.Stacks``; the same
@@ -149,27 +163,42 @@ class BatchPlan:
         return read_stacks(self)
 
     def plans(self) -> list[SegmentPlan]:
-        rows = {name: a.tolist() for name, a in self.arrays.items()}
-        return [self.others[k] if k in self.others else self._read(k, {n: v[k] for n, v in rows.items()})
-                for k in range(len(self))]
-
-    def _read(self, k: int, r: dict) -> SegmentPlan:
-        p = self.core
+        """Every character's plan as the planner's objects (``segment_plan`` of each; the arrays read
+        as lists once)."""
+        others = self.others
+        if len(others) == len(self):
+            return [others[k] for k in range(len(self))]
+        names = list(self.arrays)
+        rows = zip(*[a.tolist() for a in self.arrays.values()], strict=True)
         c = self.chars
-        state = c.character(k)
+        x, y = c.position[:, 0].tolist(), c.position[:, 1].tolist()
+        states = zip(c.state.tolist(), x, y, c.facing.tolist(), c.heading.tolist(), c.moving.tolist(),
+                     c.phase.tolist(), c.offset.tolist(), c.path.tolist(), c.segment.tolist(), strict=True)
+        out = []
+        for k, (row, (st, px, py, facing, heading, moving, phase, offset, path, i)) in enumerate(
+                zip(rows, states, strict=True)):
+            if k in others:
+                out.append(others[k])
+            else:
+                state = CharacterState(st, (px, py), facing, heading, moving, phase, offset)
+                out.append(self._read(dict(zip(names, row, strict=True)), state, path, i))
+        return out
+
+    def _read(self, r: dict, state: CharacterState, path: int, i: int) -> SegmentPlan:
+        """A character's plan from its row ``r`` of the arrays, its state and its (path, segment)."""
+        p = self.core
         first = int(r.get("route_clip", -1))
         if first < 0:
-            return self._read_from(k, r, state)
-        seg = self.paths.segments[int(c.path[k])][int(c.segment[k])]
+            return self._read_from(r, state, path, i)
+        seg = self.paths.segments[path][i]
         action = direct_action(p, first, state, seg.index, state.offset, _A_STANCE)
-        plan = self._read_from(k, r, after_direct(p, first, state))
+        plan = self._read_from(r, after_direct(p, first, state), path, i)
         plan.actions.insert(0, action)
         return plan
 
-    def _read_from(self, k: int, r: dict, start: CharacterState) -> SegmentPlan:  # noqa: C901 - a branch per end
+    def _read_from(self, r: dict, start: CharacterState, path: int, i: int,
+                   ) -> SegmentPlan:  # noqa: C901 - a branch per end
         p = self.core
-        c = self.chars
-        path, i = int(c.path[k]), int(c.segment[k])
         segments = self.paths.segments[path]
         seg = segments[i]
         heading = seg.heading
@@ -212,16 +241,16 @@ class BatchPlan:
             end_pos = (float(r["tr_end_x"]), float(r["tr_end_y"]))
             actions.append(transfer_action(p, gait, pos, end_pos, heading, float(r["tr_at"]), s, rate,
                                            float(r["tr_duration"]), float(r["distance"]), seg.index,
-                                           after is After.SAME_GAIT))
+                                           after is _SAME_GAIT))
             pos = end_pos
         end_state = int(r["end_state"])
         end_heading = float(r["end_heading"])
         end = CharacterState(end_state, end_position, end_heading, end_heading, bool(r["end_moving"]),
                              float(r["end_phase"]), float(r["end_offset"]))
-        if after is not After.SAME_GAIT:
+        if after is not _SAME_GAIT:
             post_end = (float(r["post_end_x"]), float(r["post_end_y"]))
             trigger = float(r["trigger"])
-            if after is After.STANDING:
+            if after is _STANDING:
                 actions.append(end_action(p, goal, clip, pos, post_end, heading, float(r["post_heading_out"]),
                                           trigger, rate, seg.index))
                 f = int(r["then_clip"])
@@ -230,7 +259,7 @@ class BatchPlan:
                                                 seg.length - p.then_len[clip])
                     actions.append(direct_action(p, f, stop_state, seg.index, seg.length - p.then_len[clip],
                                                  _A_DIRECT, "then"))
-            elif after is After.TRAVERSAL:
+            elif after is _TRAVERSAL:
                 actions.append(end_action(p, goal, clip, pos, seg.end, heading, heading, trigger, rate, seg.index))
             else:
                 actions.append(end_action(p, goal, clip, pos, post_end, heading, float(r["post_heading_out"]),
@@ -760,8 +789,10 @@ class BatchPlanner:
         }
 
     # -- the batch --------------------------------------------------------------------------------
-    def plan(self, chars: CharacterBatch, paths: PathTable) -> BatchPlan:
-        """Plan every character's current segment (see the module's docstring).
+    def plan(self, chars: CharacterBatch, paths: PathTable, cheapest: bool = False) -> BatchPlan:
+        """Plan every character's current segment (see the module's docstring); with ``cheapest``, a
+        batch too small to repay the vectorised pass (``worth_vectorising``) is planned one character
+        at a time instead (the same plans; ``arrays`` then empty, ``stacks()`` and ``plans()`` as ever).
 
         Characters standing in a stance are planned as ``Planner._idle_options`` ranks their options:
         a step, a start into each allowed gait, and, for a gait with no start from the stance unless
@@ -769,8 +800,26 @@ class BatchPlanner:
         stance. The options after a stance change are costed for every route that might be taken
         (before the bound is known), so that every start of every character, and every moving
         character's end, is scored in one pass."""
+        moving = int(np.count_nonzero(chars.moving))
+        if cheapest and not self.worth_vectorising(moving, len(chars) - moving):
+            return self._left_to_the_planner(BatchPlan(self.core, chars, paths, np.zeros(len(chars), dtype=bool)))
         with np.errstate(divide="ignore", invalid="ignore"):  # (once: inf and nan are masked where they arise)
             return self._plan(chars, paths)
+
+    @staticmethod
+    def worth_vectorising(moving: int, standing: int) -> bool:
+        """Whether a batch of ``moving`` and ``standing`` characters costs less in the vectorised
+        pass than one at a time (``VECTORISE_FIXED_US`` against ``VECTORISE_SAVES_US``)."""
+        per_moving, per_standing = VECTORISE_SAVES_US
+        return per_moving * moving + per_standing * standing > VECTORISE_FIXED_US
+
+    def _left_to_the_planner(self, result: BatchPlan) -> BatchPlan:
+        """Plan the characters ``result`` has not planned (``vectorised`` false) one at a time."""
+        chars, paths = result.chars, result.paths
+        for c in _idx(~result.vectorised).tolist():
+            segments = paths.segments[int(chars.path[c])]
+            result.others[c] = self.one.plan_segment(chars.character(c), segments, int(chars.segment[c]))
+        return result
 
     def _plan(self, chars: CharacterBatch, paths: PathTable) -> BatchPlan:  # noqa: PLR0915 - one pass, in order
         n = len(chars)
@@ -996,11 +1045,7 @@ class BatchPlanner:
         if len(f):
             put(idle[f], self._failsafe(s0[f], seg_all[idle[f]], chars.facing[idle[f]], chars.offset[idle[f]], paths,
                                         sure))
-        result = BatchPlan(self.core, chars, paths, vectorised, {}, arrays)
-        for c in _idx(~vectorised).tolist():
-            segments = paths.segments[int(chars.path[c])]
-            result.others[c] = self.one.plan_segment(chars.character(c), segments, int(chars.segment[c]))
-        return result
+        return self._left_to_the_planner(BatchPlan(self.core, chars, paths, vectorised, {}, arrays))
 
     def _first_pass(self, stance: np.ndarray, gaits: np.ndarray, ai: np.ndarray, ag: np.ndarray, pair: np.ndarray,
                     remaining: np.ndarray, goes_on: np.ndarray, m0: int, evaluate: Callable, mov: np.ndarray,
@@ -1105,10 +1150,11 @@ def batch_of(requests: Sequence[tuple[CharacterState, list[Segment], int]]) -> t
 
 def plan_batch(planner: SegmentPlanner | BatchPlanner,
                requests: Sequence[tuple[CharacterState, list[Segment], int]]) -> BatchPlan:
-    """Plan each (state, segments, i) as one batch (a ``BatchPlanner`` kept, or one made for the planner)."""
+    """Plan each (state, segments, i) as one batch (a ``BatchPlanner`` kept, or one made for the
+    planner), the cheapest way (``BatchPlanner.plan``'s ``cheapest``)."""
     batcher = planner if isinstance(planner, BatchPlanner) else BatchPlanner(planner)
     chars, paths = batch_of(requests)
-    return batcher.plan(chars, paths)
+    return batcher.plan(chars, paths, cheapest=True)
 
 
 __all__ = ["BatchPlan", "BatchPlanner", "CharacterBatch", "PathTable", "Stacks", "batch_of", "flag_bits",

@@ -74,7 +74,7 @@ class Segment(tuple):  # noqa: SLOT001 - an immutable record; slots are empty be
 
     def __new__(cls, index: int, start: Point, end: Point, flags: frozenset[str],
                 end_flags: frozenset[str]) -> Segment:
-        heading = heading_of(start, end)
+        heading = math.degrees(math.atan2(end[1] - start[1], end[0] - start[0]))  # heading_of, inline
         r = math.radians(heading)
         return tuple.__new__(cls, (index, start, end, flags, end_flags, math.dist(start, end), heading,
                                    math.cos(r), math.sin(r)))

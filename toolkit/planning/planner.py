@@ -870,7 +870,7 @@ class Planner:
             return cand
 
         cost = self._fill_cost(segments, i, gait, remaining - s_pre, goal, end_clip, before, base, fit)
-        return [_Candidate(cost, [], None, goal, make=make)]
+        return [_Candidate(cost, [], None, goal, [], make)]
 
     def _via_route(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
                    depth: int, visited: frozenset[int], unasked: float = 0.0) -> list[_Candidate]:

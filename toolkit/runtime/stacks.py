@@ -93,6 +93,13 @@ class BatchStackPlanner:
         if not requests:
             return []
         start = time.perf_counter()
+        moving = sum(1 for r in requests if r.state.moving)
+        if not BatchPlanner.worth_vectorising(moving, len(requests) - moving):
+            # too few to repay the vectorised pass: the batch driver would plan them one at a time
+            # (``BatchPlanner.plan``); without building its arrays first
+            plans = [self.planner.plan_segment(r.state, r.segments, r.index) for r in requests]
+            self.cost.observe(len(requests), (time.perf_counter() - start) * 1000.0)
+            return plans
         paths: list[list[Segment]] = []
         seen: dict[int, int] = {}
         ids = []
@@ -105,7 +112,7 @@ class BatchStackPlanner:
         table = PathTable.from_segments(paths)
         chars = CharacterBatch.from_states([r.state for r in requests], ids, [r.index for r in requests])
         result = self.batcher.plan(chars, table)
-        plans = [result.segment_plan(k) for k in range(len(requests))]
+        plans = result.plans()
         self.cost.observe(len(requests), (time.perf_counter() - start) * 1000.0)
         return plans
 
