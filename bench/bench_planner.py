@@ -83,13 +83,19 @@ def main() -> None:
     every = mix(tables)
     # The bar, side by side in this process: one networkx shortest path on a graph of
     # 30 states and 200 clips, against one segment planned from a stance and along a path. Rounds
-    # alternate so that the load other processes put on the machine falls on both alike.
+    # alternate so that the load other processes put on the machine falls on both alike; each is
+    # timed twice: wall time per call (the median of 300 calls), and CPU time (``time.process_time``)
+    # of 300 calls together, which leaves out the time other processes take.
     query = shortest_path_query()
     rounds: dict[str, list[float]] = {"nx": [], "idle": [], "moving": [], "alone": []}
-    for _ in range(7):
-        rounds["nx"].append(timed(query, 300))
-        rounds["idle"].append(timed(lambda: fresh(idle, 0), 300))
-        rounds["moving"].append(timed(lambda: fresh(moving, 1), 300))
+    cpu: dict[str, list[float]] = {"nx": [], "idle": [], "moving": []}
+    for _ in range(9):
+        for key, fn in (("nx", query), ("idle", lambda: fresh(idle, 0)), ("moving", lambda: fresh(moving, 1))):
+            rounds[key].append(timed(fn, 300))
+            start = time.process_time()
+            for _ in range(300):
+                fn()
+            cpu[key].append((time.process_time() - start) / 300)
         # the planning alone: each call a new path (no memo carried), its segments built before the clock
         paths = [[Segment(k, points[k], points[k + 1], frozenset(), frozenset()) for k in range(3)]
                  for _ in range(300)]
@@ -100,11 +106,16 @@ def main() -> None:
             times.append(time.perf_counter() - start)
         rounds["alone"].append(statistics.median(times))
     nx_t, idle_t, moving_t, alone_t = (statistics.median(rounds[k]) for k in ("nx", "idle", "moving", "alone"))
-    print(f"| networkx.shortest_path, 30 states, 200 clips (same process, alternating rounds) | "
+    print(f"| networkx.shortest_path, 30 states, 200 clips (same process, alternating rounds; wall) | "
           f"{nx_t * 1e6:.0f} us | one segment from a stance **{idle_t * 1e6:.0f} us** ({idle_t / nx_t:.2f}x; "
           f"without building the path's 3 segments {alone_t * 1e6:.0f} us, {alone_t / nx_t:.2f}x); "
           f"while moving {moving_t * 1e6:.0f} us ({moving_t / nx_t:.2f}x); every segment along 200 den312d paths, "
           f"median {every * 1e6:.0f} us ({every / nx_t:.2f}x) |")
+    c_nx, c_idle, c_moving = (statistics.median(cpu[k]) for k in ("nx", "idle", "moving"))
+    pairs = sorted(i / n for i, n in zip(cpu["idle"], cpu["nx"], strict=True))
+    print(f"| the same, CPU time of 300 calls a round, median of 9 rounds | {c_nx * 1e6:.1f} us | one segment from a "
+          f"stance **{c_idle * 1e6:.1f} us ({c_idle / c_nx:.2f}x**; round by round {pairs[0]:.2f}-{pairs[-1]:.2f}x) | "
+          f"while moving {c_moving * 1e6:.1f} us ({c_moving / c_nx:.2f}x) |")
 
 
 def shortest_path_query():  # type: ignore[no-untyped-def]
