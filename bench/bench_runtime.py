@@ -188,15 +188,16 @@ def batch_planning(tables, requests, label: str, sequential: bool) -> None:  # t
     chars = CharacterBatch.from_states([r[0] for r in requests], range(len(requests)), [r[2] for r in requests])
     setup = time.perf_counter() - start
     batcher = Planner(tables).batch_planner
-    runs, plans_only = [], []
+    runs, plans_only, cpu = [], [], []
     for _ in range(8):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         result = batcher.plan(chars, table)
         middle = time.perf_counter()
         result.stacks()
         runs.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
         plans_only.append(middle - start)
-    first, runs, plans_only = runs[0], runs[1:], plans_only[1:]
+    first, runs, plans_only, cpu = runs[0], runs[1:], plans_only[1:], cpu[1:]
     start = time.perf_counter()
     result.plans()
     read = time.perf_counter() - start
@@ -204,7 +205,8 @@ def batch_planning(tables, requests, label: str, sequential: bool) -> None:  # t
     line = (f"| {label}: {len(requests):,} characters' next segment ({moving:,} moving, "
             f"{len(requests) - moving:,} standing; {len(result.others)} left to the planner) | batch and read back "
             f"**{statistics.median(runs) * 1000:.1f} ms** (min {min(runs) * 1000:.1f}; first batch "
-            f"{first * 1000:.1f}; planning alone {statistics.median(plans_only) * 1000:.1f}) | arrays built "
+            f"{first * 1000:.1f}; planning alone {statistics.median(plans_only) * 1000:.1f}; CPU time median "
+            f"**{statistics.median(cpu) * 1000:.1f}**, min {min(cpu) * 1000:.1f}) | arrays built "
             f"{setup * 1000:.0f} ms; read back as objects instead {read * 1000:.0f} ms")
     if sequential:
         one = Planner(tables)
@@ -242,7 +244,8 @@ def batch_scaling(tables, requests) -> None:  # type: ignore[no-untyped-def]
 
 
 def crowd_requests(tables, level, agents: int, frames: int):  # type: ignore[no-untyped-def]
-    """The (state, segments, i) requests a crowd run makes of its planner, as it makes them."""
+    """The (state, segments, i) requests a crowd run makes of its planner, as it makes them (planned
+    one at a time, so that each goes through ``Planner.plan_segment``)."""
     from toolkit.planning import Planner
 
     asked = []
@@ -254,7 +257,7 @@ def crowd_requests(tables, level, agents: int, frames: int):  # type: ignore[no-
 
     Planner.plan_segment = recorded  # type: ignore[method-assign]
     try:
-        run_crowd(tables, level, agents, frames, budget_ms=2.0, seed=7, retarget_s=10.0)
+        run_crowd(tables, level, agents, frames, budget_ms=2.0, seed=7, retarget_s=10.0, stacks="sequential")
     finally:
         Planner.plan_segment = plan_segment  # type: ignore[method-assign]
     return asked
