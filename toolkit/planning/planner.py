@@ -265,7 +265,8 @@ class Planner:
 
     def plan_segments(self, requests: Sequence[tuple[CharacterState, list[Segment], int]]) -> list[SegmentPlan]:
         """Plan many characters' segments as one batch (``toolkit.planning.batch``: vectorised over
-        the characters; the same plans as ``plan_segment`` one at a time), as the planner's objects."""
+        the characters, or one at a time when too few to repay that; the same plans as
+        ``plan_segment`` one at a time), as the planner's objects."""
         return self.plan_batch(requests).plans()
 
     def plan_batch(self, requests: Sequence[tuple[CharacterState, list[Segment], int]]) -> BatchPlan:
@@ -757,13 +758,17 @@ class Planner:
         else:
             out += [found[gait] for gait in gaits if gait in found]
         later = without if depth < 2 else ()
+        least = best  # the least cost in ``out`` (when it holds any)
         for gait in later:
             # Branch and bound: the stance change plus covering the rest at the gait's top speed is a
             # lower bound of anything that route gives; skip it when something cheaper is in hand.
             bound = self._route_time[stance][gait] + remaining / self._top_speed[gait]
-            if out and bound >= min(c.cost for c in out):
+            if out and bound >= least:
                 continue
-            out += self._via_route(state, segments, i, gait, depth, visited | {stance}, unasked)
+            routed = self._via_route(state, segments, i, gait, depth, visited | {stance}, unasked)
+            if routed:
+                out += routed
+                least = min(least, min(c.cost for c in routed))
         return out
 
     def _ways_from(self, stance: int, flags: frozenset[str]) -> tuple[list[int], list[tuple], list[int], float]:
