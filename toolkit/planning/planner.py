@@ -160,8 +160,8 @@ class Planner:
             self._turn_order.append(([posts[k].turn % 360.0 for k in order], order))
         self._ways: dict[tuple[int, frozenset[str]], tuple[list[int], list[tuple], list[int], float]] = {}
         self._memos: dict[int, tuple[list[Segment], dict[tuple, object]]] = {}
-        self._last_path: list[Segment] | None = None
-        self._last_memo: dict[tuple, object] = {}
+        self._last: tuple[list[Segment] | None, dict[tuple, object]] = (None, {})
+        """The path last asked about and its memo (``_memo``)."""
 
     # -- foot phase and speed scale -------------------------------------------------------------
     def fit_scale(self, gait: int, distance: float | np.ndarray, phase0: float | np.ndarray,
@@ -306,15 +306,16 @@ class Planner:
         ``MEMO_PATHS`` paths are remembered (a memo holds its path's list, so a planner that kept
         every path it was ever asked about would keep them all alive, and the garbage collector
         would walk them all: planning from a stance took 1.6x as long with 20,000 kept)."""
-        if segments is self._last_path:
-            return self._last_memo
+        last = self._last  # (one attribute: read and written whole)
+        if last[0] is segments:
+            return last[1]
         memos = self._memos
         entry = memos.get(id(segments))
         if entry is None or entry[0] is not segments:
             if len(memos) >= MEMO_PATHS:
                 del memos[next(iter(memos))]
             entry = memos[id(segments)] = (segments, {})
-        self._last_path, self._last_memo = segments, entry[1]
+        self._last = entry
         return entry[1]
 
     def _end_table(self, gait: int, segments: list[Segment], i: int) -> list[EndRow]:
