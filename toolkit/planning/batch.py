@@ -154,7 +154,7 @@ class BatchPlan:
         if k in self.others:
             return self.others[k]
         c = self.chars
-        return self._read({name: a[k] for name, a in self.arrays.items()}, c.character(k), int(c.path[k]),
+        return self._read({name: a[k].tolist() for name, a in self.arrays.items()}, c.character(k), int(c.path[k]),
                           int(c.segment[k]))
 
     def stacks(self) -> Stacks:
@@ -185,9 +185,10 @@ class BatchPlan:
         return out
 
     def _read(self, r: dict, state: CharacterState, path: int, i: int) -> SegmentPlan:
-        """A character's plan from its row ``r`` of the arrays, its state and its (path, segment)."""
+        """A character's plan from its row ``r`` of the arrays (as Python values: ``tolist``), its
+        state and its (path, segment)."""
         p = self.core
-        first = int(r.get("route_clip", -1))
+        first = r.get("route_clip", -1)
         if first < 0:
             return self._read_from(r, state, path, i)
         seg = self.paths.segments[path][i]
@@ -202,9 +203,9 @@ class BatchPlan:
         segments = self.paths.segments[path]
         seg = segments[i]
         heading = seg.heading
-        kind = int(r["kind"])
-        clip = int(r["clip"])
-        end_position = (float(r["end_x"]), float(r["end_y"]))
+        kind = r["kind"]
+        clip = r["clip"]
+        end_position = (r["end_x"], r["end_y"])
         if kind == PLAN_FAILSAFE:  # made as the planner makes it (the same clips, counted above)
             made, end, cost, warns = failsafe(p, start, seg)
             return SegmentPlan(i, made, end, _E_STOP, warns, cost)
@@ -215,45 +216,45 @@ class BatchPlan:
             pos = (seg.start[0] + seg.ux * offset, seg.start[1] + seg.uy * offset)
             action = step_action(p, clip, pos, seg.end, facing, offset, remaining, length, seg.index)
             end = CharacterState(start.state, seg.end, facing, facing, False, 0.0, 0.0)
-            return SegmentPlan(i, [action], end, _E_STOP, [], float(r["cost"]))
-        gait = start.state if kind == PLAN_MOVING else p.dst[int(r["start_clip"])]
-        goal = KIND_OF_CODE[int(r["goal"])]
+            return SegmentPlan(i, [action], end, _E_STOP, [], r["cost"])
+        gait = start.state if kind == PLAN_MOVING else p.dst[r["start_clip"]]
+        goal = KIND_OF_CODE[r["goal"]]
         after = AFTER[goal]
-        s, rate = float(r["speed_scale"]), float(r["playback_rate"])
+        s, rate = r["speed_scale"], r["playback_rate"]
         actions: list[Action] = []
         warnings: list[str] = []
         if kind == PLAN_START:  # the turns in place and the start, as the planner makes them
             offset = start.offset
             at = (seg.start[0] + seg.ux * offset, seg.start[1] + seg.uy * offset)
             state = CharacterState(start.state, at, start.facing, start.heading, start.moving, start.phase, offset)
-            for t in [int(v) for v in r["turn_seq"] if int(v) >= 0]:
+            for t in [v for v in r["turn_seq"] if v >= 0]:
                 actions.append(direct_action(p, t, state, seg.index, offset, _A_EXTRA))
                 state = after_direct(p, t, state)
-            first = int(r["start_clip"])
+            first = r["start_clip"]
             correction = wrap(heading - state.facing - p.dir[first])
             s_pre = p.space[first]
             actions.append(start_action(p, first, at, (at[0] + seg.ux * s_pre, at[1] + seg.uy * s_pre), state.facing,
                                         heading, offset, correction, seg.index))
-        if not bool(r["foot_ok"]):
+        if not r["foot_ok"]:
             warnings.append(wrong_foot_warning(p, seg.index, clip, gait))
-        pos = (float(r["tr_start_x"]), float(r["tr_start_y"]))
-        if bool(r["has_transfer"]):
-            end_pos = (float(r["tr_end_x"]), float(r["tr_end_y"]))
-            actions.append(transfer_action(p, gait, pos, end_pos, heading, float(r["tr_at"]), s, rate,
-                                           float(r["tr_duration"]), float(r["distance"]), seg.index,
+        pos = (r["tr_start_x"], r["tr_start_y"])
+        if r["has_transfer"]:
+            end_pos = (r["tr_end_x"], r["tr_end_y"])
+            actions.append(transfer_action(p, gait, pos, end_pos, heading, r["tr_at"], s, rate,
+                                           r["tr_duration"], r["distance"], seg.index,
                                            after is _SAME_GAIT))
             pos = end_pos
-        end_state = int(r["end_state"])
-        end_heading = float(r["end_heading"])
-        end = CharacterState(end_state, end_position, end_heading, end_heading, bool(r["end_moving"]),
-                             float(r["end_phase"]), float(r["end_offset"]))
+        end_state = r["end_state"]
+        end_heading = r["end_heading"]
+        end = CharacterState(end_state, end_position, end_heading, end_heading, r["end_moving"],
+                             r["end_phase"], r["end_offset"])
         if after is not _SAME_GAIT:
-            post_end = (float(r["post_end_x"]), float(r["post_end_y"]))
-            trigger = float(r["trigger"])
+            post_end = (r["post_end_x"], r["post_end_y"])
+            trigger = r["trigger"]
             if after is _STANDING:
-                actions.append(end_action(p, goal, clip, pos, post_end, heading, float(r["post_heading_out"]),
+                actions.append(end_action(p, goal, clip, pos, post_end, heading, r["post_heading_out"],
                                           trigger, rate, seg.index))
-                f = int(r["then_clip"])
+                f = r["then_clip"]
                 if f >= 0:
                     stop_state = CharacterState(p.dst[clip], post_end, heading, heading, False, 0.0,
                                                 seg.length - p.then_len[clip])
@@ -262,9 +263,9 @@ class BatchPlan:
             elif after is _TRAVERSAL:
                 actions.append(end_action(p, goal, clip, pos, seg.end, heading, heading, trigger, rate, seg.index))
             else:
-                actions.append(end_action(p, goal, clip, pos, post_end, heading, float(r["post_heading_out"]),
-                                          trigger, rate, seg.index, float(r["warp"])))
-        return SegmentPlan(i, actions, end, goal, warnings, float(r["cost"]))
+                actions.append(end_action(p, goal, clip, pos, post_end, heading, r["post_heading_out"],
+                                          trigger, rate, seg.index, r["warp"]))
+        return SegmentPlan(i, actions, end, goal, warnings, r["cost"])
 
 
 class _TurnFinder:
