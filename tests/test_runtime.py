@@ -237,6 +237,8 @@ def test_a_batch_too_small_to_repay_the_vectorised_pass_is_planned_one_at_a_time
     worth = BatchPlanner.worth_vectorising  # (moving, standing)
     assert not worth(3, 0) and not worth(0, 3) and not worth(400, 0) and not worth(7, 7) and not worth(4, 16)
     assert worth(0, 50) and worth(1000, 0) and worth(100, 40)
+    might = BatchPlanner.might_be_worth_vectorising  # (count): were they all standing
+    assert not might(1) and not might(40) and might(41) and might(1000)
 
     states = [moving, standing, moving]
     small = BatchPlanner(planner).plan(batch_of(states), PathTable.from_segments([segments]), cheapest=True)

@@ -814,6 +814,12 @@ class BatchPlanner:
         per_moving, per_standing = VECTORISE_SAVES_US
         return per_moving * moving + per_standing * standing > VECTORISE_FIXED_US
 
+    @staticmethod
+    def might_be_worth_vectorising(count: int) -> bool:
+        """Whether a batch of ``count`` characters could be worth vectorising (if every one were of
+        the kind that saves the most); when not, they need not be counted."""
+        return count * max(VECTORISE_SAVES_US) > VECTORISE_FIXED_US
+
     def _left_to_the_planner(self, result: BatchPlan) -> BatchPlan:
         """Plan the characters ``result`` has not planned (``vectorised`` false) one at a time."""
         chars, paths = result.chars, result.paths

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 from ..planning import CharacterState, Planner, Segment, SegmentPlan
-from ..planning.batch import VECTORISE_FIXED_US, VECTORISE_SAVES_US, BatchPlanner, CharacterBatch, PathTable
+from ..planning.batch import BatchPlanner, CharacterBatch, PathTable
 
 
 @dataclass(eq=False)
@@ -94,9 +94,11 @@ class BatchStackPlanner:
             return []
         start = time.perf_counter()
         n = len(requests)
-        # (a batch too small to be worth it even if all stood is not counted)
-        moving = sum(1 for r in requests if r.state.moving) if n * max(VECTORISE_SAVES_US) > VECTORISE_FIXED_US else n
-        if not BatchPlanner.worth_vectorising(moving, n - moving):
+        vectorise = False
+        if BatchPlanner.might_be_worth_vectorising(n):  # (else not even worth counting)
+            moving = sum(1 for r in requests if r.state.moving)
+            vectorise = BatchPlanner.worth_vectorising(moving, n - moving)
+        if not vectorise:
             # too few to repay the vectorised pass: the batch driver would plan them one at a time
             # (``BatchPlanner.plan``); without building its arrays first
             plans = [self.planner.plan_segment(r.state, r.segments, r.index) for r in requests]
