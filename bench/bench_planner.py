@@ -151,9 +151,10 @@ def mix(tables) -> float:  # type: ignore[no-untyped-def]
 
     level = load_grid_map(ROOT / "tests" / "data" / "levels" / "den312d.map")
     options = ProcessOptions.from_tables(tables)
+    assert level.passable is not None
     free = np.argwhere(level.passable)
     rng = np.random.default_rng(11)
-    paths = []
+    paths: list[list[Segment]] = []
     while len(paths) < 200:
         a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
         if abs(int(a[0]) - int(b[0])) + abs(int(a[1]) - int(b[1])) < 10:
@@ -162,7 +163,8 @@ def mix(tables) -> float:  # type: ignore[no-untyped-def]
         paths.append([Segment(i, path.points[i], path.points[i + 1], path.flags[i], path.flags[i + 1])
                       for i in range(len(path.points) - 1)])
     planner = Planner(tables)
-    idle_times, moving_times = [], []
+    idle_times: list[float] = []
+    moving_times: list[float] = []
     for segments in paths:
         state = CharacterState(tables.default_state, segments[0].start, segments[0].heading, segments[0].heading,
                                False)
