@@ -2,6 +2,7 @@
 
     python bench/bench_runtime.py [--agents 500] [--frames 600]
     python bench/bench_runtime.py --crowd-target [--before REV] [--rounds 3]
+    python bench/bench_runtime.py --stack-rates [--rounds 3]
 
 ``--crowd-target`` is issue 15's crowd row: ``locomo crowd soldier --level <247x167 map> --agents
 2000 --frames 300 --budget-ms 4``, on a rooms-and-corridors map made by ``bench/gen_level.py``
@@ -187,15 +188,16 @@ def batch_planning(tables, requests, label: str, sequential: bool) -> None:  # t
     chars = CharacterBatch.from_states([r[0] for r in requests], range(len(requests)), [r[2] for r in requests])
     setup = time.perf_counter() - start
     batcher = Planner(tables).batch_planner
-    runs, plans_only = [], []
+    runs, plans_only, cpu = [], [], []
     for _ in range(8):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         result = batcher.plan(chars, table)
         middle = time.perf_counter()
         result.stacks()
         runs.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
         plans_only.append(middle - start)
-    first, runs, plans_only = runs[0], runs[1:], plans_only[1:]
+    first, runs, plans_only, cpu = runs[0], runs[1:], plans_only[1:], cpu[1:]
     start = time.perf_counter()
     result.plans()
     read = time.perf_counter() - start
@@ -203,7 +205,8 @@ def batch_planning(tables, requests, label: str, sequential: bool) -> None:  # t
     line = (f"| {label}: {len(requests):,} characters' next segment ({moving:,} moving, "
             f"{len(requests) - moving:,} standing; {len(result.others)} left to the planner) | batch and read back "
             f"**{statistics.median(runs) * 1000:.1f} ms** (min {min(runs) * 1000:.1f}; first batch "
-            f"{first * 1000:.1f}; planning alone {statistics.median(plans_only) * 1000:.1f}) | arrays built "
+            f"{first * 1000:.1f}; planning alone {statistics.median(plans_only) * 1000:.1f}; CPU time median "
+            f"**{statistics.median(cpu) * 1000:.1f}**, min {min(cpu) * 1000:.1f}) | arrays built "
             f"{setup * 1000:.0f} ms; read back as objects instead {read * 1000:.0f} ms")
     if sequential:
         one = Planner(tables)
@@ -241,7 +244,8 @@ def batch_scaling(tables, requests) -> None:  # type: ignore[no-untyped-def]
 
 
 def crowd_requests(tables, level, agents: int, frames: int):  # type: ignore[no-untyped-def]
-    """The (state, segments, i) requests a crowd run makes of its planner, as it makes them."""
+    """The (state, segments, i) requests a crowd run makes of its planner, as it makes them (planned
+    one at a time, so that each goes through ``Planner.plan_segment``)."""
     from toolkit.planning import Planner
 
     asked = []
@@ -253,10 +257,51 @@ def crowd_requests(tables, level, agents: int, frames: int):  # type: ignore[no-
 
     Planner.plan_segment = recorded  # type: ignore[method-assign]
     try:
-        run_crowd(tables, level, agents, frames, budget_ms=2.0, seed=7, retarget_s=10.0)
+        run_crowd(tables, level, agents, frames, budget_ms=2.0, seed=7, retarget_s=10.0, stacks="sequential")
     finally:
         Planner.plan_segment = plan_segment  # type: ignore[method-assign]
     return asked
+
+
+def stack_rates(tables, level, rounds: int) -> None:  # type: ignore[no-untyped-def]
+    """Each stack planner (``--stacks batch``, ``adaptive``, ``sequential``) answering a frame's stack
+    requests, at 1, 2, 5, 20, 100 and 1,000 requests a frame, side by side: CPU time
+    (``time.process_time``) per frame, the planners alternating frame by frame on the same requests
+    (a crowd's own, as it makes them: some standing at the start of a path, most moving), each
+    frame's plans read back as the planner's objects (what the runtime delivers); the median over
+    the frames of ``rounds`` rounds."""
+    import statistics
+
+    from toolkit.planning import Planner
+    from toolkit.runtime.stacks import STACK_PLANNERS, StackRequest
+
+    mixes = {"a crowd's own requests (300 agents on arena, as it makes them)": crowd_requests(tables, level, 300, 400),
+             "characters' second segments on arena (bench_runtime's batch requests)": batch_requests(tables, level,
+                                                                                                   2000)}
+    names = ("batch", "adaptive", "sequential")
+    for label, asked in mixes.items():
+        standing = sum(not r[0].moving for r in asked)
+        print(f"\n{label}: {len(asked):,} requests, {standing:,} standing; CPU ms per frame, median of the "
+              f"frames of {rounds} rounds:\n")
+        print("| requests a frame | batch | adaptive | sequential | batch / sequential |")
+        print("|---:|---:|---:|---:|---:|")
+        planners = {name: STACK_PLANNERS[name](Planner(tables)) for name in names}
+        for n in (1, 2, 5, 20, 100, 1000):
+            times: dict[str, list[float]] = {name: [] for name in names}
+            frames = max(4, min(40, 2000 // n))
+            for r in range(rounds):
+                for f in range(frames):
+                    lo = (r * frames + f) * n
+                    chunk = [asked[(lo + j) % len(asked)] for j in range(n)]
+                    for name in (names if f % 2 == 0 else names[::-1]):
+                        requests = [StackRequest(k, st, segs, i, lambda _p: None, st.moving)
+                                    for k, (st, segs, i) in enumerate(chunk)]
+                        start = time.process_time()
+                        planners[name].plan(requests)
+                        times[name].append(time.process_time() - start)
+            med = {name: statistics.median(v) * 1000 for name, v in times.items()}
+            print(f"| {n:,} | {med['batch']:.3f} | {med['adaptive']:.3f} | {med['sequential']:.3f} | "
+                  f"**{med['batch'] / med['sequential']:.2f}** |")
 
 
 CROWD_ARGS = ["--agents", "2000", "--frames", "300", "--budget-ms", "4"]
@@ -311,7 +356,11 @@ print(json.dumps({"p50": float(np.percentile(p, 50)), "p99": float(np.percentile
                   "over45": int((p > 4.5).sum()), "answered": len(r.latencies), "requests": r.requests,
                   "lat50": float(np.percentile(lat, 50)), "lat99": float(np.percentile(lat, 99)),
                   "forced": r.forced_stops, "wait": max(r.waits_moving, default=0), "cpu": cpu,
-                  "batches": getattr(r, "batches", None), "batched": getattr(r, "batched_requests", None)}))
+                  "batches": getattr(r, "batches", None), "batched": getattr(r, "batched_requests", None),
+                  "paths": len(getattr(r, "path_latencies", [])),
+                  "path99": float(np.percentile(getattr(r, "path_latencies", []) or [0], 99)),
+                  "path99_all": float(np.percentile((getattr(r, "path_latencies", []) +
+                                                     getattr(r, "paths_unanswered", [])) or [0], 99))}))
 """
 
 
@@ -324,7 +373,7 @@ def _crowd_child(tree: Path, level: Path, stacks: str) -> dict:  # type: ignore[
     return json.loads(out.stdout)  # type: ignore[no-any-return]
 
 
-def crowd_target(before: str, rounds: int) -> None:
+def crowd_target(before: str, rounds: int, cli: bool = True) -> None:
     import subprocess
     import tempfile
 
@@ -343,16 +392,16 @@ def crowd_target(before: str, rounds: int) -> None:
               "still waiting at the end | moving stack wait max | forced stops | jobs | batches / batched requests "
               "| wall |")
         print("|---|---|---|---|---|---|---|---|---|---|")
-        for r in range(rounds):
+        for r in range(rounds if cli else 0):
             for label, tree in ((f"before ({before[:7]})", old), ("after", ROOT)):
                 m, wall = _crowd_cli(tree, level)
                 print(_row(f"{label}, run {r + 1}", m, wall))
         print("\nThe library, budget in this thread's CPU time (time.thread_time: what the other processes on "
               "the machine take is left out):\n")
         print("| run | planning ms p50 / p99 / max | frames over 4.5 ms | requests answered (of all made) | "
-              "latency frames p50 / p99 | moving stack wait max | forced stops | batches / batched requests | "
-              "CPU |")
-        print("|---|---|---|---|---|---|---|---|---|")
+              "latency frames p50 / p99 | paths delivered | path latency p99 / with the unanswered | "
+              "moving stack wait max | forced stops | batches / batched requests | CPU |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|")
         for r in range(rounds):
             for label, tree, stacks in ((f"before ({before[:7]})", old, "-"), ("after, --stacks batch", ROOT, "batch"),
                                         ("after, --stacks adaptive", ROOT, "adaptive"),
@@ -361,6 +410,7 @@ def crowd_target(before: str, rounds: int) -> None:
                 batches = f"{m['batches']} / {m['batched']}" if m["batches"] is not None else "-"
                 print(f"| {label}, run {r + 1} | {m['p50']:.2f} / {m['p99']:.2f} / **{m['max']:.2f}** | "
                       f"{m['over45']} | **{m['answered']}** ({m['requests']}) | {m['lat50']:.0f} / {m['lat99']:.0f} | "
+                      f"**{m['paths']}** | {m['path99']:.0f} / **{m['path99_all']:.0f}** | "
                       f"{m['wait']} | {m['forced']} | {batches} | {m['cpu']:.1f} s |")
     print(f"\nuptime after: {os.getloadavg()}")
 
@@ -371,13 +421,23 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=600)
     parser.add_argument("--batch-only", action="store_true", help="only the batch planning rows")
     parser.add_argument("--crowd-target", action="store_true", help="issue 15's crowd row, before and after")
+    parser.add_argument("--library-only", action="store_true", help="with --crowd-target: skip the CLI rows")
     parser.add_argument("--before", default="de8fc81", help="the revision the crowd target is compared with")
     parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--stack-rates", action="store_true",
+                        help="the stack planners side by side at 1-1,000 requests a frame")
     args = parser.parse_args()
+    if args.stack_rates:
+        print(f"machine: {machine()}")
+        print(f"date: {time.strftime('%Y-%m-%d %H:%M')}; load {os.getloadavg()}")
+        stack_rates(compile_file(ROOT / "animsets" / "soldier.yaml").tables,
+                    load_grid_map(ROOT / "tests" / "data" / "levels" / "arena.map"), args.rounds)
+        print(f"\nload after: {os.getloadavg()}")
+        return
     if args.crowd_target:
         print(f"machine: {machine()}")
         print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
-        crowd_target(args.before, args.rounds)
+        crowd_target(args.before, args.rounds, cli=not args.library_only)
         return
     print(f"machine: {machine()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")

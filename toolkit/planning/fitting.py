@@ -179,7 +179,7 @@ def fit_one(gait: GaitRow, dist: float, phase0: float, foot: int, s_in: float = 
     best = math.inf
     s = p = 1.0
     lo, hi = p_lo - 1e-9, p_hi + 1e-9
-    ks = _KS_LIST
+    ks: tuple[float, ...] = _KS_LIST
     fresh = s_in == 1.0 and r_in == 1.0
     two_ramp = 2.0 * ramp
     if fresh and cycles < 1e9 and s_lo <= 1.0 <= s_hi and p_lo <= 1.0 <= p_hi:
