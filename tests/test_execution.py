@@ -420,3 +420,39 @@ def test_a_corner_without_room_for_the_turning_clip_s_curve_is_not_turned_there(
         "sentry_turn_run_l90"
     tight = planner.plan(points, room=[math.inf, 0.374, math.inf])
     assert [a.end_kind for a in tight.actions if a.kind == "posttransfer"] == ["stop", "stop"]
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.sampled_from([(4.0, 0.6), (1.5, 1.1), (3.5, 0.7)]),
+       st.sampled_from([(0.9, 1.1, 0.9, 1.1), (0.8, 1.15, 0.95, 1.05), (1.1, 1.4, 0.8, 1.2)]),
+       st.sampled_from([0.2, 0.4, 0.5, 2.0]), st.floats(0.0, 30.0), st.floats(0.0, 0.999), st.sampled_from([0, 1]),
+       st.floats(0.8, 1.2), st.floats(0.85, 1.15))
+def test_playback_re_aims_with_the_planner_s_fit_the_same_for_one_transfer_and_many(speed, limits, ramp, distance,
+                                                                                     phase, foot, scale, rate):
+    # the single executor re-aims with fit_one, the batch executor with fit_arrays: the same floats
+    from toolkit.execution import playback as pb
+
+    row = (*speed, *limits, (0.0, 0.5), ramp)
+    one = pb.aim(row, distance, phase, foot, scale, rate, 1.0, 1.0)
+    rows = np.array([row[:6]])
+    many = pb.aim_arrays(rows, np.array([ramp]), np.array([(0.0, 0.5)[foot]]), np.array([distance]),
+                         np.array([phase]), np.array([foot]), np.array([scale]), np.array([rate]), np.array([1.0]),
+                         np.array([1.0]))
+    assert one == (float(many[0][0]), float(many[1][0]))
+    lo, hi = limits[0], limits[1]
+    assert lo <= one[0] <= hi or one == (1.0, 1.0)
+
+
+def test_the_ramped_fit_lands_the_foot_where_the_ramp_takes_it():
+    # from scale and rate 1, ramping at 0.4/s to the fitted ones and holding them covers the distance
+    # in exactly the time the wanted foot cycles take (the right foot strikes at 0.5, the left at 0)
+    from toolkit.planning.fitting import fit_one, ramp_time
+
+    row = (4.0, 0.6, 0.9, 1.1, 0.9, 1.1, (0.0, 0.5), 0.4)
+    assert fit_one(row, 3.0, 0.5, 0)[2] is False  # 1.25 cycles: 1.5 needs more than the ramp allows
+    for distance, rate_one in ((3.3, True), (3.9, True), (4.2, False), (7.0, False)):
+        s, p, ok = fit_one(row, distance, 0.5, 0)
+        assert ok and 0.9 <= s <= 1.1 and (p == 1.0) is rate_one  # the rate helps only at a scale limit
+        time = ramp_time(distance / 4.0, s, 1.0, 0.4)
+        cycles = (p * time - (p - 1.0) * abs(p - 1.0) / (2 * 0.4)) / 0.6
+        assert abs(((0.5 + cycles) + 0.5) % 1.0 - 0.5) < 1e-9

@@ -4,8 +4,10 @@ A ``Job`` is what a worker gets (plain data: the compiled tables as bytes, a chu
 ``run_job`` returns one ``ScenarioResult`` per scenario, in order. Every step is the library's
 public one, the same as ``locomo simulate --path`` (synthetic corpora: the path is processed as a
 polyline on open ground) or ``locomo simulate --level`` (levels corpus), so a scenario's figures can
-be checked against ``locomo simulate --trace``. Worker processes keep what they loaded (tables by
-their hash, levels by path) for the next chunk.
+be checked against ``locomo simulate --trace`` — except, for now, that a level scenario's path is
+searched with the corner margin and planned with each corner's room (``_path``), which
+``simulate --level`` does not yet do. Worker processes keep what they loaded (tables by their hash,
+levels by path) for the next chunk.
 """
 
 from __future__ import annotations
