@@ -347,3 +347,112 @@ def test_a_second_re_plan_keeps_the_corners_of_the_path_still_ahead():
     assert [e["event"] for e in sim.events].count("replan") == 2
     assert (10.0, 10.0) in sim.path and sim.path[-1] == (20.0, 10.0)
     assert sim.metrics["max_lateral_deviation_m"] < 0.5
+
+
+def test_a_turning_clip_leaves_its_gait_at_the_foot_phase_the_planner_timed():
+    # The sentry's 20-degree running turn enters on the right foot (phase 0.5) and lasts one cycle: the
+    # planner times the next segment's stop from phase 0.5; playback must not restart the cycle at 0
+    # (before it did, the quick stop after this corner was entered on the foot in the air).
+    from toolkit.execution.playback import Rules
+    from toolkit.planning.core import PlanTables
+    from toolkit.quality import scenario_from_id
+    from toolkit.quality.run import run_scenario
+
+    sentry = compile_file(ANIMSETS / "sentry.yaml").tables
+    rules, core = Rules(sentry), PlanTables(sentry)
+    turn = sentry.clip_index("sentry_turn_run_l20")
+    assert rules.after_post == core.after_post and rules.after_post[turn] == pytest.approx(0.5)
+    result, replay = run_scenario("sentry", sentry, scenario_from_id("corners/a=20/L"), keep=True)
+    assert [a.clip for a in replay.actions] == ["sentry_start_f", "sentry_run_loop", "sentry_turn_run_l20",
+                                                "sentry_run_loop", "sentry_stop_quick_l"]
+    assert result.metrics["wrong_foot_entries"] == 0
+
+
+def test_a_transfer_after_a_clip_ramps_its_speed_scale_from_1():
+    # a run that stops then starts again: the second transfer's first frame is one ramp step from 1
+    tables = compile_file(ANIMSETS / "soldier.yaml").tables
+    points = [(0.0, 0.0), (9.0, 0.0), (9.0, 9.0)]
+    flags = [frozenset(), frozenset({"stop"}), frozenset()]
+    plan = Planner(tables).plan(points, flags)
+    sim = simulate(tables, plan, points, flags)
+    limit = float(tables.states["rate_change_per_s"][tables.state_index("run", "transfer")]) or 0.5
+    firsts = [k for k in range(1, len(sim.frames)) if sim.frames[k].kind == "transfer"
+              and sim.frames[k - 1].kind != "transfer"]
+    assert len(firsts) == 2
+    for k in firsts:
+        assert abs(sim.frames[k].speed_scale - 1.0) <= limit / 60 + 1e-12
+
+
+def test_a_passed_corner_is_played_along_the_arc_the_planner_checks_and_a_turning_clip_along_its_curve():
+    from toolkit.execution.executor import distance_to_path
+    from toolkit.planning.core import PlanTables
+    from toolkit.planning.sweep import ARC_PURSUIT_M, pass_cut, turn_cut
+    from toolkit.quality import scenario_from_id
+    from toolkit.quality.metrics import match_frames
+    from toolkit.quality.run import run_scenario
+
+    soldier = compile_file(ANIMSETS / "soldier.yaml").tables
+    arc = PlanTables(soldier).arc[soldier.state_index("run", "transfer")]
+    for angle, kind in ((30, "pass"), (90, "turn")):
+        result, replay = run_scenario("soldier", soldier, scenario_from_id(f"corners/a={angle}/L"), keep=True)
+        points = [tuple(p) for p in result.path["points"]]
+        for a, (lo, hi) in zip(replay.actions, match_frames(replay.frames, replay.actions), strict=True):
+            if a.end_kind != kind or hi <= lo:
+                continue
+            deepest = max(distance_to_path(points, f.x, f.y) for f in replay.frames[lo:hi])
+            if kind == "pass":  # the arc's middle, within what steering toward it cuts off
+                want = pass_cut(arc, angle, 8.0, 8.0)
+                assert want - ARC_PURSUIT_M <= deepest <= want
+            else:  # 1.3 m in and out: the curve's middle is 1.3 / 4 from the corner's lines, at most
+                half = math.dist(a.start, points[1])
+                assert half == pytest.approx(1.3) and deepest <= turn_cut(half, half, angle) + 1e-9
+                assert deepest >= turn_cut(half, half, angle) - 0.02
+
+
+def test_a_corner_without_room_for_the_turning_clip_s_curve_is_not_turned_there():
+    sentry = compile_file(ANIMSETS / "sentry.yaml").tables
+    points = [(0.0, 0.0), (8.0, 0.0), (8.0, 8.0)]
+    planner = Planner(sentry)
+    turned = planner.plan(points)
+    assert [a.end_kind for a in turned.actions if a.kind == "posttransfer"] == ["turn", "stop"]
+    # sentry_turn_run_l90 runs 1.5 m in and out: its curve goes 1.5 / 4 = 0.375 m inside the corner
+    assert [a.clip for a in planner.plan(points, room=[math.inf, 0.376, math.inf]).actions][2] == \
+        "sentry_turn_run_l90"
+    tight = planner.plan(points, room=[math.inf, 0.374, math.inf])
+    assert [a.end_kind for a in tight.actions if a.kind == "posttransfer"] == ["stop", "stop"]
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.sampled_from([(4.0, 0.6), (1.5, 1.1), (3.5, 0.7)]),
+       st.sampled_from([(0.9, 1.1, 0.9, 1.1), (0.8, 1.15, 0.95, 1.05), (1.1, 1.4, 0.8, 1.2)]),
+       st.sampled_from([0.2, 0.4, 0.5, 2.0]), st.floats(0.0, 30.0), st.floats(0.0, 0.999), st.sampled_from([0, 1]),
+       st.floats(0.8, 1.2), st.floats(0.85, 1.15))
+def test_playback_re_aims_with_the_planner_s_fit_the_same_for_one_transfer_and_many(speed, limits, ramp, distance,
+                                                                                     phase, foot, scale, rate):
+    # the single executor re-aims with fit_one, the batch executor with fit_arrays: the same floats
+    from toolkit.execution import playback as pb
+
+    row = (*speed, *limits, (0.0, 0.5), ramp)
+    one = pb.aim(row, distance, phase, foot, scale, rate, 1.0, 1.0)
+    rows = np.array([row[:6]])
+    many = pb.aim_arrays(rows, np.array([ramp]), np.array([(0.0, 0.5)[foot]]), np.array([distance]),
+                         np.array([phase]), np.array([foot]), np.array([scale]), np.array([rate]), np.array([1.0]),
+                         np.array([1.0]))
+    assert one == (float(many[0][0]), float(many[1][0]))
+    lo, hi = limits[0], limits[1]
+    assert lo <= one[0] <= hi or one == (1.0, 1.0)
+
+
+def test_the_ramped_fit_lands_the_foot_where_the_ramp_takes_it():
+    # from scale and rate 1, ramping at 0.4/s to the fitted ones and holding them covers the distance
+    # in exactly the time the wanted foot cycles take (the right foot strikes at 0.5, the left at 0)
+    from toolkit.planning.fitting import fit_one, ramp_time
+
+    row = (4.0, 0.6, 0.9, 1.1, 0.9, 1.1, (0.0, 0.5), 0.4)
+    assert fit_one(row, 3.0, 0.5, 0)[2] is False  # 1.25 cycles: 1.5 needs more than the ramp allows
+    for distance, rate_one in ((3.3, True), (3.9, True), (4.2, False), (7.0, False)):
+        s, p, ok = fit_one(row, distance, 0.5, 0)
+        assert ok and 0.9 <= s <= 1.1 and (p == 1.0) is rate_one  # the rate helps only at a scale limit
+        time = ramp_time(distance / 4.0, s, 1.0, 0.4)
+        cycles = (p * time - (p - 1.0) * abs(p - 1.0) / (2 * 0.4)) / 0.6
+        assert abs(((0.5 + cycles) + 0.5) % 1.0 - 0.5) < 1e-9
