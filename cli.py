@@ -520,13 +520,14 @@ def _resolve(animset: Path | None, level_file: Path | None, start: list[float] |
              path_file: Path | None, up: str, cell_size: float,
              corridor: CorridorSearch = CorridorSearch.shortest, radius: float | None = None,
              extents: str | None = None) -> tuple[Any, Any, str]:
-    """Tables, the processed path on its level, and a name for it (shared by plan and simulate)."""
-    from toolkit.navigation.request import route
+    """Tables, the route on its level (``toolkit.routing``: the path, the room its corners leave),
+    and a name for it (shared by plan and simulate)."""
+    from toolkit.routing import route
 
     tables = _tables_for(animset)
-    result, where = route(tables, level_file, start, goal, path_file, up, cell_size, corridor.value, radius,
-                          extents)
-    return tables, result, where
+    found, where = route(tables, level_file, start, goal, path_file, up, cell_size, corridor.value, radius,
+                         extents)
+    return tables, found, where
 
 
 def _html_target(html: Path | None) -> None:
@@ -562,10 +563,12 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
     from toolkit.documents import Layout, dumps, level_coords, plan_doc
     from toolkit.planning import plan_path
 
-    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
-                                     extents)
+    tables, found, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
+                                    extents)
+    result = found.result
     level, path = result.level, result.path
-    plan = plan_path(tables, path.points, path.flags, start_state=start_state, facing=_heading(start_heading))
+    plan = plan_path(tables, found.points, path.flags, start_state=start_state, facing=_heading(start_heading),
+                     room=found.room)
 
     def lv(point: Any) -> list[float]:
         return level_coords(point, level.scale)
@@ -807,18 +810,19 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
     from toolkit.documents import Layout, dumps, simulation_doc
     from toolkit.execution import Obstacle, simulate
     from toolkit.execution.executor import check_dt
-    from toolkit.navigation import segment_walkable
     from toolkit.planning import plan_path
 
     check_dt(dt)
-    tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
-                                     extents)
+    tables, found, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
+                                    extents)
+    result = found.result
     level, path = result.level, result.path
-    plan = plan_path(tables, path.points, path.flags, start_state=start_state, facing=_heading(start_heading))
+    plan = plan_path(tables, found.points, path.flags, start_state=start_state, facing=_heading(start_heading),
+                     room=found.room)
     scale = level.scale
     obs = [Obstacle(x * scale, y * scale, r * scale) for x, y, r in obstacles]
-    sim = simulate(tables, plan, path.points, path.flags, dt=dt, obstacles=obs,
-                   walkable=lambda p, q: segment_walkable(level, p, q))
+    sim = simulate(tables, plan, found.points, path.flags, dt=dt, obstacles=obs, walkable=found.walkable,
+                   room=found.room_for)
     if trace is not None:
         from toolkit.execution.trace import trace_csv
         from toolkit.io import write_text_atomic

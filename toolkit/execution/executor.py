@@ -89,7 +89,10 @@ class Executor:
 
     def __init__(self, tables: Tables, dt: float = 1.0 / 60.0, warp_cap: float = 0.5,
                  corridor_tolerance: float = 0.75, walkable: Callable[[Point, Point], bool] | None = None,
-                 max_replans: int = 8, leg: Leg = Leg()) -> None:
+                 max_replans: int = 8, leg: Leg = Leg(),
+                 room: Callable[[Sequence[Point]], Sequence[float] | None] | None = None) -> None:
+        """``room``: a re-plan's path -> per point, the room its corners leave (``Planner.plan``'s
+        ``room``; ``routing.Route.room_for``), as the first plan was given; None: open ground."""
         check_dt(dt)
         self.t = tables
         self.planner = Planner(tables)
@@ -97,6 +100,7 @@ class Executor:
         self.warp_cap = warp_cap
         self.corridor_tolerance = corridor_tolerance
         self.walkable = walkable
+        self.room = room
         self.max_replans = max_replans
         self.rules = pb.Rules(tables, dt=dt, warp_cap=warp_cap, leg=leg)
         self.leg = leg
@@ -312,7 +316,8 @@ class Executor:
         moving = reason == "left_corridor" and self.t.states["kind"][self.state] == 1
         state = CharacterState(self.state, self.pos, self.heading, self.heading, bool(moving), self.phase, 0.0)
         plan = self.planner.plan(cleaned_p, cleaned_f, start=state if moving else None,
-                                 start_state=None if moving else self._stance(), facing=self.heading)
+                                 start_state=None if moving else self._stance(), facing=self.heading,
+                                 room=self.room(cleaned_p) if self.room is not None else None)
         # ``seg`` counts segments of the points being played, which start at ``path_base`` of the
         # whole path once a re-plan has replaced its tail
         self.path_base += seg + 1
@@ -384,5 +389,6 @@ def distance_to_path(path: Sequence[Point], x: float, y: float) -> float:
 
 def simulate(tables: Tables, plan: Plan, points: Sequence[Point], flags: Sequence[frozenset[str]] | None = None,
              dt: float = 1.0 / 60.0, obstacles: Sequence[Obstacle] = (),
-             walkable: Callable[[Point, Point], bool] | None = None) -> Simulation:
-    return Executor(tables, dt=dt, walkable=walkable).run(plan, points, flags, obstacles)
+             walkable: Callable[[Point, Point], bool] | None = None,
+             room: Callable[[Sequence[Point]], Sequence[float] | None] | None = None) -> Simulation:
+    return Executor(tables, dt=dt, walkable=walkable, room=room).run(plan, points, flags, obstacles)

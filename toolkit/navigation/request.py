@@ -62,24 +62,37 @@ def level_path(level_file: str | Path, start: list[float], goal: list[float], ta
     return path_on_level(level, start, goal, options, corridor=corridor, radius=rad, extents=box)
 
 
-def route(tables: Any, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
-          path_file: Path | None, up: str = "y", cell_size: float = 1.0, corridor: str = DEFAULT_CORRIDOR,
-          radius: float | None = None, extents: str | None = None) -> tuple[PathResult, str]:
-    """The processed path a plan follows and the name of what it is on: a polyline file, a level file
-    with its ends, or (neither given) the bundled courtyard from DEFAULT_FROM to DEFAULT_TO."""
+def ends_of(level_file: Path | None, start: list[float] | None, goal: list[float] | None,
+            path_file: Path | None) -> tuple[Path | None, list[float] | None, list[float] | None]:
+    """What ``plan`` and ``simulate`` follow: a polyline file (level None), a level file with its
+    ends, or (neither given) the bundled courtyard from DEFAULT_FROM to DEFAULT_TO (ends given
+    override those)."""
     from ..resources import DEFAULT_FROM, DEFAULT_LEVEL, DEFAULT_TO, bundled_level
 
-    options = ProcessOptions.from_tables(tables)
     if path_file is not None:
         if level_file is not None:
             raise OptionError("give either {path} or {level}, not both", "path", "level")
-        return polyline_path(path_file, tables, options, radius), path_file.name
+        return None, start, goal
     if level_file is None:
         level_file = bundled_level(DEFAULT_LEVEL)
         start = start or DEFAULT_FROM
         goal = goal or DEFAULT_TO
     if start is None or goal is None:
         raise OptionError("give {from} X,Y[,Z] and {to} X,Y[,Z] with {level}", "from", "to", "level")
+    return level_file, start, goal
+
+
+def route(tables: Any, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
+          path_file: Path | None, up: str = "y", cell_size: float = 1.0, corridor: str = DEFAULT_CORRIDOR,
+          radius: float | None = None, extents: str | None = None) -> tuple[PathResult, str]:
+    """The processed path on a polyline file or a level file with its ends (``ends_of``), searched
+    with the clearance alone (``toolkit.routing.route`` adds the corner margin and room that
+    ``plan`` and ``simulate`` plan with), and the name of what it is on."""
+    options = ProcessOptions.from_tables(tables)
+    level_file, start, goal = ends_of(level_file, start, goal, path_file)
+    if path_file is not None:
+        return polyline_path(path_file, tables, options, radius), path_file.name
+    assert level_file is not None and start is not None and goal is not None
     return level_path(level_file, start, goal, tables, options, up, cell_size, corridor, radius,
                       extents), level_file.name
 

@@ -958,8 +958,10 @@ class Planner:
 
 
 def plan_path(tables: Tables, points: list[tuple[float, float]], flags: list[frozenset[str]] | None = None,
-              start_state: str | None = None, facing: float | None = None) -> Plan:
-    """Plan a processed path with a fresh planner. ``start_state`` names a stance."""
+              start_state: str | None = None, facing: float | None = None,
+              room: Sequence[float] | None = None) -> Plan:
+    """Plan a processed path with a fresh planner. ``start_state`` names a stance; ``room`` as
+    ``Planner.plan`` takes it (``routing.Route.room``)."""
     planner = Planner(tables)
     st = None
     if start_state is not None:
@@ -968,5 +970,5 @@ def plan_path(tables: Tables, points: list[tuple[float, float]], flags: list[fro
         except KeyError:
             stances = [n for i, n in enumerate(tables.state_names) if tables.states["kind"][i] == StateKind.STANCE]
             raise UsageError(f"unknown stance '{start_state}'; this set has: {', '.join(stances)}") from None
-    return planner.plan(points, flags, start_state=st, facing=facing)
+    return planner.plan(points, flags, start_state=st, facing=facing, room=room)
 

@@ -4,10 +4,9 @@ A ``Job`` is what a worker gets (plain data: the compiled tables as bytes, a chu
 ``run_job`` returns one ``ScenarioResult`` per scenario, in order. Every step is the library's
 public one, the same as ``locomo simulate --path`` (synthetic corpora: the path is processed as a
 polyline on open ground) or ``locomo simulate --level`` (levels corpus), so a scenario's figures can
-be checked against ``locomo simulate --trace`` — except, for now, that a level scenario's path is
-searched with the corner margin and planned with each corner's room (``_path``), which
-``simulate --level`` does not yet do. Worker processes keep what they loaded (tables by their hash,
-levels by path) for the next chunk.
+be checked against ``locomo simulate --trace``: a level scenario takes ``toolkit.routing``'s route
+(the corner margin, each corner's room, the room of the executor's re-plans), as ``simulate --level``
+does. Worker processes keep what they loaded (tables by their hash, levels by path) for the next chunk.
 """
 
 from __future__ import annotations
@@ -25,34 +24,17 @@ import numpy as np
 from ..compile.tables import Tables, tables_from_json
 from ..errors import LocomoError, NavigationError
 from ..execution import Simulation, simulate
-from ..kinds import ActionKind, ClipKind, StateKind
-from ..navigation import (
-    Level,
-    Polyline,
-    ProcessedPath,
-    ProcessOptions,
-    character_radius,
-    load_level,
-    path_from_polyline,
-    path_on_level,
-    segment_walkable,
-)
-from ..navigation.request import search_settings
+from ..kinds import ActionKind
+from ..navigation import Level, Polyline, ProcessedPath, ProcessOptions, load_level, path_from_polyline
 from ..planning import Planner
-from ..planning.core import PlanTables
 from ..planning.model import Plan
-from ..planning.sweep import pass_cut, turn_cut
-from .clearance import Hallway, LevelArea, corner_room
+from ..routing import DEFAULT_RADIUS_M, Route, radius_of, route_on_level
+from .clearance import Hallway, LevelArea
 from .corpora import HALLWAY_HALF_WIDTH_M, Scenario, path_document, random_pair, read_scen, scen_map
 from .metrics import measure
 
 DT = 1.0 / 60.0
-DEFAULT_RADIUS_M = 0.3
-"""The character's radius when the tables carry none (``settings.character_radius_m``'s default)."""
 PAIR_ATTEMPTS = 20
-MARGIN_STEPS = 3
-"""A grid path is searched with the radius plus the corner margin, then with 2/3, 1/3 of it and none,
-until one finds a route (a start or goal near a wall, a narrow passage)."""
 
 
 @dataclass(frozen=True)
@@ -91,36 +73,6 @@ def level_area(path: str) -> tuple[Level, LevelArea]:
     return level, LevelArea(level)
 
 
-def radius_of(tables: Tables) -> float:
-    """The character's radius: the set's ``settings.character_radius_m`` (compiled as
-    ``derived.character_radius_m``), else ``DEFAULT_RADIUS_M`` (the setting's default, for tables
-    compiled before it)."""
-    value = character_radius(tables)
-    return value if value is not None else DEFAULT_RADIUS_M
-
-
-def corner_margin(tables: Tables) -> float:
-    """The clearance a path keeps beyond the character's radius so that its corners can be turned:
-    the deepest a turning clip (at its own turn, ``sweep.turn_cut``) or a passed corner's arc (60
-    degrees at its gait's radius, ``sweep.pass_cut``) goes inside a corner, at most the radius."""
-    c, st = tables.clips, tables.states
-    into_gait = (c["kind"] == ClipKind.POSTTRANSFER) & (st["kind"][c["to"]] == StateKind.TRANSFER)
-    cuts = [turn_cut(float(space) / 2, float(space) / 2, float(turn))
-            for space, turn in zip(c["space"][into_gait], c["turn"][into_gait], strict=True)]
-    cuts += [pass_cut(r, 60.0, math.inf, math.inf) for r in PlanTables(tables).arc if r > 0]
-    return min(max(cuts, default=0.0), radius_of(tables))
-
-
-def corner_span(tables: Tables) -> float:
-    """How far from a corner the motion through it reaches along either segment: the longest run-in
-    of a turning clip (half its space) or tangent of an arc (a 60-degree corner at its gait's radius)."""
-    c, st = tables.clips, tables.states
-    into_gait = (c["kind"] == ClipKind.POSTTRANSFER) & (st["kind"][c["to"]] == StateKind.TRANSFER)
-    half = float(c["space"][into_gait].max()) / 2.0 if into_gait.any() else 0.0
-    arcs = PlanTables(tables).arc
-    return max([half] + [r * math.tan(math.radians(30.0)) for r in arcs])
-
-
 def open_ground(points: Sequence[tuple[float, float]], name: str) -> Level:
     """Open ground around a synthetic path (as a polyline without a corridor is read)."""
     xs, ys = [p[0] for p in points], [p[1] for p in points]
@@ -131,25 +83,19 @@ def open_ground(points: Sequence[tuple[float, float]], name: str) -> Level:
 
 
 def _path(scenario: Scenario, options: ProcessOptions, tables: Tables,
-          ) -> tuple[object, object, object, float, Level | None]:
+          ) -> tuple[object, object, object, float, Route | None]:
     """(processed path, walkable area, walkable test for the executor, the radius of the disc the
-    area is judged with: the character's; 0 on a navmesh, which Recast erodes by the agent radius
-    when it bakes it, so that its polygons are already where the centre may go; the level searched,
-    where the centre may go: None on open ground).
+    area is judged with, the route on the level: None on open ground).
 
-    On a grid map the path is searched with the character's radius plus ``corner_margin`` (room to
-    turn: the deepest its arcs and turning clips go inside a corner), else, where that finds no
-    route, with the radius alone; the planner holds every corner's arc or turning clip to the room
-    the searched level leaves there (``clearance.corner_room``)."""
+    A level scenario's path is ``routing.route_on_level``'s (as ``locomo simulate --level`` finds
+    it): the disc is the character's on grid maps, 0 on a navmesh, which Recast erodes by the agent
+    radius when it bakes it, so that its polygons are already where the centre may go."""
     if scenario.level is None:
         pts = [tuple(p) for p in scenario.points]
         poly = Polyline(list(pts), list(scenario.flags), open_ground(pts, scenario.id))  # type: ignore[arg-type]
         path = path_from_polyline(poly, options).path
         return path, Hallway(path.points, HALLWAY_HALF_WIDTH_M), None, radius_of(tables), None
     level, area = level_area(scenario.level)
-    radius = search_settings(level, tables, None, None)[0]  # as `locomo simulate --level` searches
-    margin = corner_margin(tables) if radius > 0 else 0.0
-    radii = [radius + margin * k / MARGIN_STEPS for k in range(MARGIN_STEPS, -1, -1)] if margin > 0 else [radius]
     if scenario.points:  # a .scen row: cell coordinates
         ends = [(list(scenario.points[0]), list(scenario.points[1]))]
     else:
@@ -157,24 +103,19 @@ def _path(scenario: Scenario, options: ProcessOptions, tables: Tables,
         ends = [(_level_coords(level, a), _level_coords(level, b))
                 for a, b in (random_pair(level, Path(scenario.level).name, seed, k, attempt)
                              for attempt in range(PAIR_ATTEMPTS))]
-    result = None
-    for start, goal in ends:  # the first pair with a route (at the first clearance that has one)
-        for r in radii:
-            try:
-                result = path_on_level(level, start, goal, options, radius=r)
-                break
-            except NavigationError:
-                continue
-        if result is not None:
+    found = None
+    for start, goal in ends:  # the first pair with a route
+        try:
+            found = route_on_level(level, start, goal, tables, options, level_walls=area.walls)
             break
-    if result is None:
+        except NavigationError:
+            continue
+    if found is None:
         if scenario.points:
             raise NavigationError(f"{Path(scenario.level).name}: no route between the row's start and goal")
         raise NavigationError(f"{Path(scenario.level).name}: no connected start and goal in {PAIR_ATTEMPTS} "
                               "draws")  # pragma: no cover - a level with walkable area has some connected pair
-    searched = result.level  # the clearance level the path was searched on: where the centre may go
-    disc = 0.0 if level.kind == "navmesh" else radius_of(tables)
-    return result.path, area, (lambda p, q: segment_walkable(searched, p, q)), disc, searched
+    return found.path, area, found.walkable, found.disc, found
 
 
 def _level_coords(level: Level, p: tuple[float, float]) -> list[float]:
@@ -206,18 +147,17 @@ def run_scenario(animset: str, tables: Tables, scenario: Scenario, dt: float = D
     """One scenario's result (and, with ``keep``, what it played)."""
     options = ProcessOptions.from_tables(tables)
     try:
-        path, area, walkable, disc, searched = _path(scenario, options, tables)
+        path, area, walkable, disc, found = _path(scenario, options, tables)
         points = [(float(p[0]), float(p[1])) for p in path.points]  # type: ignore[attr-defined]
         flags = list(path.flags)  # type: ignore[attr-defined]
         start_state = tables.state_index(scenario.start_stance, "stance") if scenario.start_stance else None
         planner = Planner(tables)
         t0 = time.perf_counter()
-        # against the level's own walls with the judged disc (the searched level's boundary touches
-        # the path at its corners: it was searched with the margin)
-        room = corner_room(area.walls, points, disc, corner_span(tables)) if isinstance(area, LevelArea) else None
+        room = found.room if found is not None else None
         plan: Plan = planner.plan(points, flags, start_state=start_state, facing=scenario.facing, room=room)
         planning = time.perf_counter() - t0
-        sim = simulate(tables, plan, points, flags, dt=dt, walkable=walkable)  # type: ignore[arg-type]
+        sim = simulate(tables, plan, points, flags, dt=dt, walkable=walkable,  # type: ignore[arg-type]
+                       room=found.room_for if found is not None else None)
         facing = scenario.facing if scenario.facing is not None else \
             math.degrees(math.atan2(points[1][1] - points[0][1], points[1][0] - points[0][0]))
         metrics = measure(tables, sim, points, flags, points[0], facing, area, disc, dt,  # type: ignore[arg-type]
