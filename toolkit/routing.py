@@ -4,7 +4,7 @@ One decision, used by every caller that plans on a level (the judge, ``locomo pl
 ``simulate --level``, ``evaluate``, the executor's re-plans): on a grid map the path is searched with
 the character's radius plus ``corner_margin`` (room to turn: the deepest the set's arcs and turning
 clips go inside a corner), else, where that finds no route, with 2/3, 1/3 of the margin and none
-(``MARGIN_STEPS``); the planner is then given each corner's room (``clearance.corner_room`` against
+(``MARGIN_STEPS``); the planner is then given each corner's room (``navigation.walls.corner_room`` against
 the level's own walls with the character's disc, within ``corner_span`` of the corner). A navmesh is
 searched with no clearance (Recast erodes it by the agent radius when it bakes it) and its room is
 measured with a disc of radius 0. A polyline (``--path``) is processed as it is, with no room.
@@ -34,9 +34,9 @@ from .navigation import (
 )
 from .navigation.loaders import load_level
 from .navigation.request import ends_of, polyline_path, search_settings
+from .navigation.walls import corner_room, walls
 from .planning.core import PlanTables
 from .planning.sweep import pass_cut, turn_cut
-from .quality.clearance import corner_room, walls
 
 Point = tuple[float, float]
 
@@ -90,7 +90,7 @@ class Route:
     margin: float
     """The corner margin asked for (0: none, as on a navmesh or a polyline)."""
     walls: np.ndarray | None
-    """The level's own walls (``clearance.walls``); None on a polyline (open ground or its corridor)."""
+    """The level's own walls (``navigation.walls.walls``); None on a polyline (open ground or its corridor)."""
     span: float
     """``corner_span`` of the set: how far along each segment a corner's room is measured."""
     room: tuple[float, ...] | None
@@ -122,7 +122,7 @@ def route_on_level(level: Level, start: list[float], goal: list[float], tables: 
 
     ``radius`` None is the set's clearance (``search_settings``: its character radius on grid maps, 0
     on navmeshes); given, it is the clearance searched with and the disc's radius on a grid map.
-    ``level_walls``: the level's walls when the caller has them (``clearance.walls(level)``).
+    ``level_walls``: the level's walls when the caller has them (``navigation.walls.walls(level)``).
     Raises ``NavigationError`` when no clearance down to the radius alone finds a route."""
     clearance, box = search_settings(level, tables, radius, extents)
     margin = corner_margin(tables) if clearance > 0 else 0.0

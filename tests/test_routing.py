@@ -1,0 +1,118 @@
+"""One route for a set on a level (``toolkit.routing``): the judge, ``simulate --level`` and the
+executor's re-plans search and plan the same way."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+from conftest import ROOT, cli_run
+from toolkit.compile.compiler import compile_file
+from toolkit.errors import NavigationError
+from toolkit.execution import Obstacle, simulate
+from toolkit.navigation import ProcessOptions, load_level
+from toolkit.planning import Planner
+from toolkit.quality import scenario_from_id
+from toolkit.quality.run import run_scenario
+from toolkit.routing import MARGIN_STEPS, corner_margin, radius_of, route, route_on_level
+
+ANIMSETS = ROOT / "animsets"
+LEVELS = ROOT / "tests" / "data" / "levels"
+
+
+@pytest.mark.parametrize("animset, sid", [("sentry", "levels/den312d.map.scen/50"),
+                                          ("soldier", "levels/den312d.map.scen/84")])
+def test_simulate_level_on_a_judge_scenario_plays_the_judge_s_actions_and_metrics(animset, sid):
+    # the judge stops the sentry at 2 of this path's 3 corners (no room for its running turns), the
+    # soldier at 1 of 2: simulate --level must plan the same path with the same room
+    tables = compile_file(ANIMSETS / f"{animset}.yaml").tables
+    scen = LEVELS / "den312d.map.scen"
+    scenario = scenario_from_id(sid, [LEVELS / "den312d.map", scen])
+    result, replay = run_scenario(animset, tables, scenario, keep=True)
+    assert result.error is None and result.metrics["stops_where_path_goes_on"] >= 1
+    (x0, y0), (x1, y1) = scenario.points
+    out = cli_run("simulate", str(ANIMSETS / f"{animset}.yaml"), "--level", str(LEVELS / "den312d.map"),
+                  "--from", f"{x0},{y0}", "--to", f"{x1},{y1}", "--format", "json")
+    assert out.exit_code == 0, out.output
+    doc = json.loads(out.output)
+    assert doc["actions"] == [a.as_dict() for a in replay.actions]
+    assert doc["metrics"] == replay.sim.metrics
+    assert doc["events"] == replay.sim.events
+
+
+def test_a_route_is_searched_with_the_corner_margin_and_falls_back_to_less_where_no_route(tmp_path):
+    tables = compile_file(ANIMSETS / "sentry.yaml").tables
+    options = ProcessOptions.from_tables(tables)
+    radius, margin = radius_of(tables), corner_margin(tables)
+    assert (radius, margin) == (0.3, 0.3)  # the sentry's running turns cut 0.3 m or more: the cap
+    # two rooms joined by a gap one cell wide and three long: a centre 0.6 or 0.5 m from every wall
+    # cannot pass it; the search takes the next step of the margin, radius + margin / 3
+    rows = [".....@@@....."] * 2 + ["." * 13] + [".....@@@....."] * 2
+    grid = tmp_path / "gap.map"
+    grid.write_text("type octile\nheight 5\nwidth 13\nmap\n" + "\n".join(rows) + "\n")
+    level = load_level(grid)
+    through = route_on_level(level, [1.5, 2.5], [11.5, 2.5], tables, options)
+    assert MARGIN_STEPS == 3 and through.result.radius == pytest.approx(radius + margin / 3)
+    assert (through.margin, through.disc) == (margin, radius)
+    assert through.room == (math.inf, math.inf)  # a straight path: no corner
+    # den312d's row 50 passes a doorway only at radius + 2/3 of the margin; its corners' room is
+    # measured with the disc against the level's own walls (the searched level's touches the path)
+    den = load_level(LEVELS / "den312d.map")
+    wide = route_on_level(den, [10.5, 10.5], [19.5, 24.5], tables, options)
+    assert wide.result.radius == pytest.approx(radius + 2 * margin / 3)
+    assert wide.room[0] == wide.room[-1] == math.inf and len(wide.room) == len(wide.path.points) == 5
+    assert [round(r, 3) for r in wide.room[1:-1]] == [0.2, 0.306, 0.2]
+    assert wide.room_for(wide.points) == list(wide.room)
+    walled = tmp_path / "walled.map"
+    walled.write_text("type octile\nheight 3\nwidth 5\nmap\n..@..\n..@..\n..@..\n")
+    with pytest.raises(NavigationError):
+        route_on_level(load_level(walled), [0.5, 1.5], [4.5, 1.5], tables, options)
+
+
+def test_on_a_navmesh_the_route_keeps_no_margin_and_measures_room_with_no_disc():
+    tables = compile_file(ANIMSETS / "soldier.yaml").tables
+    found, where = route(tables, None, None, None, None)  # the bundled courtyard navmesh
+    assert where == "courtyard.obj" and (found.margin, found.disc, found.result.radius) == (0.0, 0.0, 0.0)
+    assert found.room is not None and len(found.room) == len(found.path.points)
+
+
+def test_a_polyline_route_has_no_room(tmp_path):
+    tables = compile_file(ANIMSETS / "soldier.yaml").tables
+    poly = tmp_path / "p.json"
+    poly.write_text(json.dumps({"points": [[0, 0], [10, 0], [10, 10]]}))
+    found, where = route(tables, None, None, None, poly)
+    assert where == "p.json" and found.room is None and found.room_for(found.points) is None
+
+
+def test_routing_imports_first_without_a_cycle():
+    # the package-level cycle tests/test_imports.py does not see: routing before the judge's package
+    done = subprocess.run([sys.executable, "-c", "import toolkit.routing"], cwd=ROOT, capture_output=True,
+                          text=True, check=False)
+    assert done.returncode == 0, done.stderr
+
+
+def test_a_re_plan_is_held_to_the_room_the_executor_is_given_for_its_path():
+    # run into an obstacle before a 90-degree corner: with room the re-plan turns it with the running
+    # turn; with none at the corner it stops there (the room is asked for the re-planned points)
+    sentry = compile_file(ANIMSETS / "sentry.yaml").tables
+    points = [(0.0, 0.0), (12.0, 0.0), (12.0, 10.0)]
+    plan = Planner(sentry).plan(points)
+    asked: list[list[tuple[float, float]]] = []
+
+    def room(value):  # type: ignore[no-untyped-def]
+        def of(pts):  # type: ignore[no-untyped-def]
+            asked.append(list(pts))
+            return [math.inf] + [value] * (len(pts) - 2) + [math.inf]
+        return of
+
+    turned = simulate(sentry, plan, points, obstacles=[Obstacle(5.0, 0.0, 0.3)], room=room(math.inf))
+    stopped = simulate(sentry, plan, points, obstacles=[Obstacle(5.0, 0.0, 0.3)], room=room(0.0))
+    assert [e["event"] for e in turned.events] == ["obstacle_hit", "replan"]
+    assert len(asked) == 2 and asked[0] == asked[1] and asked[0][-2:] == points[1:]
+    after = [a.clip for a in turned.actions][5:]
+    assert "sentry_turn_run_l90" in after
+    assert [a.end_kind for a in stopped.actions if a.end_kind is not None] == ["stop", "stop"]

@@ -1,0 +1,104 @@
+"""A level's walls and how much room they leave at a path's corners (plain geometry over ``Level``).
+
+``walls(level)``: the polygon edges (or their parts) that no portal covers. ``corner_room``: per path
+point, how far inside its corner a disc's centre may stray from the path and stay clear of them
+(``toolkit.routing`` gives it to the planner; ``toolkit.quality.clearance`` judges with the walls).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from .level import Level
+
+Point = tuple[float, float]
+
+
+def segment_distances(xy: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(F, S) distances of F points to S segments a -> b."""
+    d = b - a
+    l2 = np.maximum((d * d).sum(axis=1), 1e-18)
+    rel = xy[:, None, :] - a[None, :, :]
+    t = np.clip((rel * d[None, :, :]).sum(axis=2) / l2[None, :], 0.0, 1.0)
+    nearest = a[None, :, :] + t[:, :, None] * d[None, :, :]
+    return np.sqrt(((xy[:, None, :] - nearest) ** 2).sum(axis=2))
+
+
+def walls(level: Level) -> np.ndarray:
+    """(W, 2, 2) wall segments: the parts of polygon edges that no portal covers."""
+    out: list[tuple[Point, Point]] = []
+    for pi, idx in enumerate(level.polys):
+        pts = level.polygon(pi)
+        portals = level.portals[pi] if pi < len(level.portals) else []
+        n = len(idx)
+        for k in range(n):
+            p, q = pts[k], pts[(k + 1) % n]
+            dx, dy = q[0] - p[0], q[1] - p[1]
+            length = math.hypot(dx, dy)
+            if length < 1e-12:
+                continue
+            covered: list[tuple[float, float]] = []
+            for portal in portals:
+                ts = []
+                for e in (portal.left, portal.right):
+                    t = ((e[0] - p[0]) * dx + (e[1] - p[1]) * dy) / (length * length)
+                    off = abs((e[0] - p[0]) * dy - (e[1] - p[1]) * dx) / length
+                    ts.append((t, off))
+                if all(off < 1e-6 * max(1.0, length) for _t, off in ts):
+                    lo, hi = sorted((ts[0][0], ts[1][0]))
+                    if hi > 1e-9 and lo < 1 - 1e-9:
+                        covered.append((max(lo, 0.0), min(hi, 1.0)))
+            covered.sort()
+            at = 0.0
+            for lo, hi in covered:
+                if lo > at + 1e-9:
+                    out.append(((p[0] + dx * at, p[1] + dy * at), (p[0] + dx * lo, p[1] + dy * lo)))
+                at = max(at, hi)
+            if at < 1 - 1e-9:
+                out.append(((p[0] + dx * at, p[1] + dy * at), q))
+    return np.asarray(out, dtype=np.float64).reshape(-1, 2, 2)
+
+
+def _segments_apart(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distances between one segment p -> q and many segments a -> b (0 where they cross)."""
+    ends = np.minimum(segment_distances(np.array([p, q]), a, b).min(axis=0),
+                      np.minimum(segment_distances(a, p[None, :], q[None, :])[:, 0],
+                                 segment_distances(b, p[None, :], q[None, :])[:, 0]))
+
+    def side(o: np.ndarray, d: np.ndarray, x: np.ndarray) -> np.ndarray:
+        return d[..., 0] * (x[..., 1] - o[..., 1]) - d[..., 1] * (x[..., 0] - o[..., 0])
+
+    d = q - p
+    e = b - a
+    crosses = (side(p, d, a) * side(p, d, b) < 0) & (side(a, e, p) * side(a, e, q) < 0)
+    return np.where(crosses, 0.0, ends)
+
+
+def corner_room(walls: np.ndarray, points: Sequence[Point], radius: float, span: float) -> list[float]:
+    """Per path point, how far inside its corner the character's centre may stray from the path
+    (metres) with its disc of ``radius`` still clear of every wall: the least distance from the path
+    within ``span`` of the corner (on either segment) to a wall, less the radius (never below 0).
+    A point within that of the path there is at least ``radius`` from every wall. The ends get inf
+    (no corner); so does a level with no walls."""
+    pts = [np.asarray(p, dtype=np.float64) for p in points]
+    out = [math.inf] * len(pts)
+    if not len(walls):
+        return out
+    a, b = walls[:, 0], walls[:, 1]
+    for k in range(1, len(pts) - 1):
+        v = pts[k]
+        best = math.inf
+        for other in (pts[k - 1], pts[k + 1]):
+            d = other - v
+            length = float(np.hypot(*d))
+            end = v + d * (min(span, length) / length) if length > 1e-12 else v
+            best = min(best, float(_segments_apart(v, end, a, b).min()))
+        out[k] = max(best - radius, 0.0)
+    return out
+
+
+
+__all__ = ["corner_room", "segment_distances", "walls"]
