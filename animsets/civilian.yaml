@@ -8,6 +8,12 @@ name: civilian
 description: Walk-only townsperson.
 default_stance: stand
 
+settings:
+  # The walk's stops are short (0.8 m) against its stride (1.5 m): a stop may be played up to half
+  # longer or shorter (a longer or shorter last step), so that a short walk from a start ends on the
+  # planted foot instead of a wrong one, or a turn in place.
+  stop_warp: 0.5
+
 stances:
   stand:
     idle: [civ_idle, civ_idle_check_phone]
@@ -62,6 +68,16 @@ direct:
   - {clip: civ_two_steps_b, from: {stance: stand}, to: {stance: stand}, displacement: [-0.9, 0.0], space: 1.0}
   - {clip: civ_two_steps_fl45, from: {stance: stand}, to: {stance: stand}, displacement: [0.8, 0.8], space: 1.25}
   - {clip: civ_two_steps_fr45, from: {stance: stand}, to: {stance: stand}, displacement: [0.8, -0.8], space: 1.25}
+  # short steps in eight directions (0.25 m: a shuffle, never a turn in place first) and back-diagonal double steps
+  - {clip: civ_step_short_l, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 0.25], space: 0.35}
+  - {clip: civ_step_short_r, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -0.25], space: 0.35}
+  - {clip: civ_step_short_b, from: {stance: stand}, to: {stance: stand}, displacement: [-0.25, 0.0], space: 0.35}
+  - {clip: civ_step_short_fl45, from: {stance: stand}, to: {stance: stand}, displacement: [0.18, 0.18], space: 0.35}
+  - {clip: civ_step_short_fr45, from: {stance: stand}, to: {stance: stand}, displacement: [0.18, -0.18], space: 0.35}
+  - {clip: civ_step_short_bl135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.18, 0.18], space: 0.35}
+  - {clip: civ_step_short_br135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.18, -0.18], space: 0.35}
+  - {clip: civ_two_steps_bl135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.75, 0.75], space: 1.21}
+  - {clip: civ_two_steps_br135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.75, -0.75], space: 1.21}
   - {clip: civ_turn_l45,  from: {stance: stand}, to: {stance: stand}, turn: 45,  space: 0.5}
   - {clip: civ_turn_r45,  from: {stance: stand}, to: {stance: stand}, turn: -45, space: 0.5}
   - {clip: civ_turn_l90,  from: {stance: stand}, to: {stance: stand}, turn: 90,  space: 0.5}
@@ -108,6 +124,15 @@ clips:
   civ_two_steps_b:      {duration: 1.4}
   civ_two_steps_fl45:   {duration: 1.2}
   civ_two_steps_fr45:   {duration: 1.2}
+  civ_step_short_l: {duration: 0.5}
+  civ_step_short_r: {duration: 0.5}
+  civ_step_short_b: {duration: 0.5}
+  civ_step_short_fl45: {duration: 0.5}
+  civ_step_short_fr45: {duration: 0.5}
+  civ_step_short_bl135: {duration: 0.5}
+  civ_step_short_br135: {duration: 0.5}
+  civ_two_steps_bl135: {duration: 1.3}
+  civ_two_steps_br135: {duration: 1.3}
   civ_turn_l45:         {duration: 0.6}
   civ_turn_r45:         {duration: 0.6}
   civ_turn_l90:         {duration: 0.8}

@@ -11,6 +11,8 @@ default_stance: stand
 
 settings:
   failsafe_turn_tolerance_deg: 45
+  # Stops (2.6 m, quick ones 1.3 m) may be played 20% longer or shorter, so the entry foot lands at speed scale 1.
+  stop_warp: 0.2
   failsafe_max_turns: 2
   max_accel_mps2: 8
 
@@ -75,6 +77,16 @@ direct:
   - {clip: sentry_two_steps_b, from: {stance: stand}, to: {stance: stand}, displacement: [-1.1, 0.0], space: 1.2}
   - {clip: sentry_two_steps_fl45, from: {stance: stand}, to: {stance: stand}, displacement: [1.0, 1.0], space: 1.5}
   - {clip: sentry_two_steps_fr45, from: {stance: stand}, to: {stance: stand}, displacement: [1.0, -1.0], space: 1.5}
+  # short steps in eight directions (0.25 m: a shuffle, never a turn in place first) and back-diagonal double steps
+  - {clip: sentry_step_short_l, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 0.25], space: 0.35}
+  - {clip: sentry_step_short_r, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -0.25], space: 0.35}
+  - {clip: sentry_step_short_b, from: {stance: stand}, to: {stance: stand}, displacement: [-0.25, 0.0], space: 0.35}
+  - {clip: sentry_step_short_fl45, from: {stance: stand}, to: {stance: stand}, displacement: [0.18, 0.18], space: 0.35}
+  - {clip: sentry_step_short_fr45, from: {stance: stand}, to: {stance: stand}, displacement: [0.18, -0.18], space: 0.35}
+  - {clip: sentry_step_short_bl135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.18, 0.18], space: 0.35}
+  - {clip: sentry_step_short_br135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.18, -0.18], space: 0.35}
+  - {clip: sentry_two_steps_bl135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.85, 0.85], space: 1.35}
+  - {clip: sentry_two_steps_br135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.85, -0.85], space: 1.35}
   - {clip: sentry_dash_fl45, from: {stance: stand}, to: {stance: stand}, displacement: [1.85, 1.85], space: 2.8}
   - {clip: sentry_dash_fr45, from: {stance: stand}, to: {stance: stand}, displacement: [1.85, -1.85], space: 2.8}
   - {clip: sentry_dash_l, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 2.6], space: 2.8}
@@ -138,5 +150,14 @@ clips:
   sentry_two_steps_b:  {duration: 1.3}
   sentry_two_steps_fl45: {duration: 1.1}
   sentry_two_steps_fr45: {duration: 1.1}
+  sentry_step_short_l: {duration: 0.5}
+  sentry_step_short_r: {duration: 0.5}
+  sentry_step_short_b: {duration: 0.5}
+  sentry_step_short_fl45: {duration: 0.5}
+  sentry_step_short_fr45: {duration: 0.5}
+  sentry_step_short_bl135: {duration: 0.5}
+  sentry_step_short_br135: {duration: 0.5}
+  sentry_two_steps_bl135: {duration: 1.2}
+  sentry_two_steps_br135: {duration: 1.2}
   sentry_turn_l90:     {duration: 0.7}
   sentry_turn_r90:     {duration: 0.7}

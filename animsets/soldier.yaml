@@ -13,6 +13,9 @@ default_stance: stand
 
 settings:
   failsafe_turn_tolerance_deg: 25
+  # The run's stops may be played up to 30% longer or shorter (0.72 m of 2.4): a run stride is 2.45 m,
+  # so some stop lands its entry foot at speed scale 1 at every distance past a start and a stop.
+  stop_warp: 0.3
   failsafe_step_max_m: 1.0
 
 stances:
@@ -146,6 +149,34 @@ direct:
   - {clip: stand_two_steps_b, from: {stance: stand}, to: {stance: stand}, displacement: [-1.0, 0.0], space: 1.1}
   - {clip: stand_two_steps_fl45, from: {stance: stand}, to: {stance: stand}, displacement: [0.85, 0.85], space: 1.3}
   - {clip: stand_two_steps_fr45, from: {stance: stand}, to: {stance: stand}, displacement: [0.85, -0.85], space: 1.3}
+  # short steps in eight directions (0.25 m: a shuffle, never a turn in place first) and back-diagonal double steps
+  - {clip: stand_step_short_f, from: {stance: stand}, to: {stance: stand}, displacement: [0.25, 0.0], space: 0.35}
+  - {clip: stand_step_short_l, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 0.25], space: 0.35}
+  - {clip: stand_step_short_r, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -0.25], space: 0.35}
+  - {clip: stand_step_short_b, from: {stance: stand}, to: {stance: stand}, displacement: [-0.25, 0.0], space: 0.35}
+  - {clip: stand_step_short_fl45, from: {stance: stand}, to: {stance: stand}, displacement: [0.18, 0.18], space: 0.35}
+  - {clip: stand_step_short_fr45, from: {stance: stand}, to: {stance: stand}, displacement: [0.18, -0.18], space: 0.35}
+  - {clip: stand_step_short_bl135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.18, 0.18], space: 0.35}
+  - {clip: stand_step_short_br135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.18, -0.18], space: 0.35}
+  - {clip: stand_two_steps_bl135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.8, 0.8], space: 1.28}
+  - {clip: stand_two_steps_br135, from: {stance: stand}, to: {stance: stand}, displacement: [-0.8, -0.8], space: 1.28}
+  # dashes: a run start and a stop as one clip, for the distances below a run start and a run stop (4.6 m)
+  - {clip: stand_dash_f, from: {stance: stand}, to: {stance: stand}, displacement: [2.8, 0.0], space: 3.0}
+  - {clip: stand_dash_fl45, from: {stance: stand}, to: {stance: stand}, displacement: [1.98, 1.98], space: 3.0}
+  - {clip: stand_dash_fr45, from: {stance: stand}, to: {stance: stand}, displacement: [1.98, -1.98], space: 3.0}
+  - {clip: stand_dash_l, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 3.0], space: 3.2}
+  - {clip: stand_dash_r, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -3.0], space: 3.2}
+  - {clip: stand_dash_bl135, from: {stance: stand}, to: {stance: stand}, displacement: [-2.33, 2.33], space: 3.5}
+  - {clip: stand_dash_br135, from: {stance: stand}, to: {stance: stand}, displacement: [-2.33, -2.33], space: 3.5}
+  - {clip: stand_dash_b, from: {stance: stand}, to: {stance: stand}, displacement: [-3.4, 0.0], space: 3.6}
+  # three steps in the other seven directions (1.6 m): short moves from a turned facing without a turn in place
+  - {clip: stand_three_steps_l, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 1.6], space: 1.8}
+  - {clip: stand_three_steps_r, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -1.6], space: 1.8}
+  - {clip: stand_three_steps_b, from: {stance: stand}, to: {stance: stand}, displacement: [-1.6, 0.0], space: 1.8}
+  - {clip: stand_three_steps_fl45, from: {stance: stand}, to: {stance: stand}, displacement: [1.15, 1.15], space: 1.8}
+  - {clip: stand_three_steps_fr45, from: {stance: stand}, to: {stance: stand}, displacement: [1.15, -1.15], space: 1.8}
+  - {clip: stand_three_steps_bl135, from: {stance: stand}, to: {stance: stand}, displacement: [-1.15, 1.15], space: 1.8}
+  - {clip: stand_three_steps_br135, from: {stance: stand}, to: {stance: stand}, displacement: [-1.15, -1.15], space: 1.8}
   # Turns in place.
   - {clip: stand_turn_l45, from: {stance: stand}, to: {stance: stand}, turn: 45,  space: 0.5}
   - {clip: stand_turn_r45, from: {stance: stand}, to: {stance: stand}, turn: -45, space: 0.5}
@@ -238,6 +269,31 @@ clips:
   stand_two_steps_b:     {duration: 1.4}
   stand_two_steps_fl45:  {duration: 1.2}
   stand_two_steps_fr45:  {duration: 1.2}
+  stand_step_short_f: {duration: 0.5}
+  stand_step_short_l: {duration: 0.5}
+  stand_step_short_r: {duration: 0.5}
+  stand_step_short_b: {duration: 0.5}
+  stand_step_short_fl45: {duration: 0.5}
+  stand_step_short_fr45: {duration: 0.5}
+  stand_step_short_bl135: {duration: 0.5}
+  stand_step_short_br135: {duration: 0.5}
+  stand_two_steps_bl135: {duration: 1.3}
+  stand_two_steps_br135: {duration: 1.3}
+  stand_dash_f: {duration: 1.4}
+  stand_dash_fl45: {duration: 1.45}
+  stand_dash_fr45: {duration: 1.45}
+  stand_dash_l: {duration: 1.5}
+  stand_dash_r: {duration: 1.5}
+  stand_dash_bl135: {duration: 1.7}
+  stand_dash_br135: {duration: 1.7}
+  stand_dash_b: {duration: 1.75}
+  stand_three_steps_l: {duration: 1.6}
+  stand_three_steps_r: {duration: 1.6}
+  stand_three_steps_b: {duration: 1.7}
+  stand_three_steps_fl45: {duration: 1.6}
+  stand_three_steps_fr45: {duration: 1.6}
+  stand_three_steps_bl135: {duration: 1.7}
+  stand_three_steps_br135: {duration: 1.7}
   stand_turn_l45:         {duration: 0.6}
   stand_turn_r45:         {duration: 0.6}
   stand_turn_l90:         {duration: 0.8}

@@ -226,16 +226,16 @@ def test_adapter_derives_the_planned_turn_warp_and_the_executed_frames_agree():
     res, sim = run_scenario("soldier", t, scenario_from_id("corners/a=60/L"), keep=True)
     turns = [facts(a, t, fields_filled(sim.actions)) for a in sim.actions if a.kind == "posttransfer"]
     planned = max(abs(f.turn_warp_deg) for f in turns)
-    assert planned == pytest.approx(15.0)  # run_turn_l45 across a 60-degree corner
+    assert planned == pytest.approx(10.0)  # run_turn_l70 across a 60-degree corner (l45's 15 before the stop warp)
     assert res.metrics["turn_warp_deg"] == pytest.approx(planned, abs=0.01)
     # The planner's own fields, once filled, are what the adapter reads; derived from the geometry
     # they are the same figures (checked against the planning branch's fields on 2,148 actions).
     turn = next(a for a in sim.actions if a.kind == "posttransfer")
-    marked = turn._replace(end_kind="turn", turn_warp_deg=15.0)
+    marked = turn._replace(end_kind="turn", turn_warp_deg=-10.0)
     assert fields_filled([marked])
     defaults = turn._replace(end_kind=None, turn_warp_deg=0.0, start_correction_deg=0.0, step_stretch=1.0)
     assert not fields_filled([defaults])
-    assert facts(marked, t, True).turn_warp_deg == 15.0 == pytest.approx(facts(marked, t, False).turn_warp_deg)
+    assert facts(marked, t, True).turn_warp_deg == -10.0 == pytest.approx(facts(marked, t, False).turn_warp_deg)
     assert facts(marked._replace(turn_warp_deg=99.0), t, True).turn_warp_deg == 99.0  # fields win when filled
     if fields_filled(sim.actions):
         for a in sim.actions:

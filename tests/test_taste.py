@@ -17,7 +17,7 @@ def _line(tmp_path: Path, length: float) -> Path:
     return p
 
 
-@pytest.mark.parametrize(("heading", "clip"), [(90.0, "stand_start_walk_r90"), (0.0, "stand_start_walk_f")])
+@pytest.mark.parametrize(("heading", "clip"), [(90.0, "stand_start_run_r90"), (0.0, "stand_start_run_f")])
 def test_start_heading_picks_the_start_that_turns_from_it(tmp_path: Path, heading: float, clip: str) -> None:
     r = run("plan", str(ANIMSETS / "soldier.yaml"), "--path", str(_line(tmp_path, 5.0)), "--start-heading",
             str(heading), "-f", "json")

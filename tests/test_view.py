@@ -358,10 +358,15 @@ def test_browser_event_names_never_overprint_each_other(open_page):
     assert _overlapping(names) == []
     assert page.locator("#timeline .event-hidden").count() == 0
     # the planner's step stretch, in the corrections lane (since the soldier's issue-17 clips, one
-    # diagonal double step where three fail-safe steps of x0.774 were played)
+    # diagonal double step where three fail-safe steps of x0.774 were played; since the stop warp and
+    # the soldier's three-step diagonals, three steps where a walk started and stopped, and stops
+    # played 13.2% and 6.7% longer so that their entry foot lands at speed scale 1)
     marks = page.eval_on_selector_all("#timeline [data-lane='corrections'] rect title",
                                       "nodes => nodes.map(n => n.textContent)")
-    assert [m for m in marks if "stretch" in m] == ["stand_two_steps_fl45: stretch ×1.159"]
+    assert [m for m in marks if "stretch" in m] == ["stand_two_steps_fl45: stretch ×1.159",
+                                                    "stand_three_steps_fl45: stretch ×1.019",
+                                                    "walk_stop_l: warp 0.13 m 7.4°, stretch ×1.132",
+                                                    "run_stop_l: stretch ×1.067"]
     # twelve events in 0.2 s: four rows of names, the rest counted under the lane's name, none overprinted
     doc["timeline"]["events"] = [{"t": 5.0 + 0.02 * k, "event": "replan", "text": f"replan {k}"} for k in range(12)]
     page = open_page(doc, "dense.html").page
@@ -512,7 +517,7 @@ def test_simulation_picture_shows_the_largest_deviation_and_labels_events(tmp_pa
     plot_simulation(COURTYARD, SOLDIER, PATH.raw_points, PATH.points, PATH.corridor, SIM, OBSTACLES, out, "sim")
     texts = _svg_texts(out)
     assert [t for t in texts if t.startswith(("obstacle hit ", "replan "))] == [
-        "obstacle hit 2.5 s", "replan 3.2 s", "obstacle hit 8.3 s", "replan 9.1 s"]
+        "obstacle hit 2.5 s", "replan 3.2 s", "obstacle hit 8.7 s", "replan 9.5 s"]  # (8.3, 9.1 before the stop warp)
 
 
 def test_crowd_and_measure_pictures_have_their_keys(tmp_path):

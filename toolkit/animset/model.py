@@ -148,6 +148,7 @@ class ClipInfo:
 class Settings:
     failsafe_turn_tolerance_deg: float = 30.0
     turn_warp_deg: float = 15.0
+    stop_warp: float = 0.2
     failsafe_max_turns: int = 3
     failsafe_step_max_m: float = 1.0
     start_direction_gap_deg: float = 90.0

@@ -232,6 +232,7 @@ def compile_animset(animset: AnimSet, source_bytes: bytes, source_name: str,
         "failsafe_turn_tolerance_deg": animset.settings.failsafe_turn_tolerance_deg,
         "failsafe_step_max_m": animset.settings.failsafe_step_max_m,
         "turn_warp_deg": animset.settings.turn_warp_deg,
+        "stop_warp": animset.settings.stop_warp,
         "turn_rate_deg_s": [0.0 if s.kind == "stance" or animset.transfers[s.name].limits.turn_rate_deg_s is None
                             else animset.transfers[s.name].limits.turn_rate_deg_s for s in states],
     }

@@ -85,17 +85,21 @@ def transfer_action(t: PlanTables, gait: int, start: Point, end: Point, heading:
 
 
 def end_action(t: PlanTables, kind: EndKind, clip: int, start: Point, end: Point, heading_in: float,
-               heading_out: float, trigger: float, rate: float, segment: int, warp: float = 0.0) -> Action:
-    """The clip that ends a segment in ``kind`` (see ``ends.ENTRIES``: the fields each kind writes)."""
+               heading_out: float, trigger: float, rate: float, segment: int, warp: float = 0.0,
+               stretch: float = 1.0) -> Action:
+    """The clip that ends a segment in ``kind`` (see ``ends.ENTRIES``: the fields each kind writes);
+    ``stretch``: a warped stop's played length / its space (``step_stretch``)."""
     after = AFTER[kind]
     note = ""
     if after is _CLIP_GAIT:
         note = f"turn {t.turn[clip]:+.0f}, warp {_no_minus_zero(warp, 1):+.1f} deg"
     elif after is _TRAVERSAL:
         note = "takeoff"
+    elif stretch != 1.0:
+        note = f"stop warped {_no_minus_zero((stretch - 1) * 100, 0):+.0f}%"
     return Action(_A_POSTTRANSFER, t.names[clip], start, end, heading_in, heading_out, trigger, 1.0, rate,
                   t.dur[clip], segment, note, FEET[t.entry[clip]], kind, warp if after is _CLIP_GAIT else 0.0, 0.0,
-                  1.0)
+                  stretch)
 
 
 def wrong_foot_warning(t: PlanTables, segment: int, clip: int, gait: int) -> str:

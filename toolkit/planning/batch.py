@@ -59,17 +59,18 @@ from .costs import (
     STEP_REACH,
     STEP_WARP_WEIGHT,
     STOP_COST,
+    STOP_WARP_WEIGHT,
     UNASKED_STANCE_COST,
     arc_fits_array,
     least_travel_array,
 )
-from .ends import AFTER, KIND_OF_CODE, OFFER_OF_CODE, After, Offer
+from .ends import AFTER, KIND_OF_CODE, OFFER_OF_CODE, After, Offer, stop_shift_arrays
 from .fitting import fit_arrays
 from .lookahead import can_finish
 from .model import Action, CharacterState, Segment, SegmentPlan, wrap
 from .numeric import frac, rem360
 from .numeric import wrap_array as _wrap
-from .paths import FAILSAFE, GAIT_FLAGS, JUMP, STOP, CharacterBatch, PathTable, flag_bits
+from .paths import FAILSAFE, FLAG_BITS, GAIT_FLAGS, JUMP, STOP, CharacterBatch, PathTable, flag_bits
 from .stacks import PLAN_DIRECT, PLAN_FAILSAFE, PLAN_MOVING, PLAN_START, Stacks, read_stacks
 
 # The kinds as module constants: an enum member looked up on its class costs ~0.2 us, a global ~20 ns.
@@ -223,7 +224,7 @@ class BatchPlan:
             trigger = float(r["trigger"])
             if after is After.STANDING:
                 actions.append(end_action(p, goal, clip, pos, post_end, heading, float(r["post_heading_out"]),
-                                          trigger, rate, seg.index))
+                                          trigger, rate, seg.index, stretch=float(r["stretch"])))
                 f = int(r["then_clip"])
                 if f >= 0:
                     stop_state = CharacterState(p.dst[clip], post_end, heading, heading, False, 0.0,
@@ -422,7 +423,7 @@ class BatchPlanner:
         self.start_rows = self.start_clip.reshape(n * n, width)  # by stance * states + gait
         self.start_dirs = np.array(p.dir + [0.0], dtype=np.float64)[self.start_rows]
         ends = (self.kind >= 0) & ~self.passing_at.reshape(self.kind.shape)
-        self.shortest_end = np.where(ends, self.before, np.inf).min(axis=1)
+        self.shortest_end = np.where(ends, self.before - self.ends.warp, np.inf).min(axis=1)
         """Per gait, the least room before its end point an end clip other than a passed corner takes."""
         self.dirs = np.array(p.dir + [0.0], dtype=np.float64)
         self.space = np.array(p.space + [0.0], dtype=np.float64)
@@ -438,6 +439,9 @@ class BatchPlanner:
                 self.tt_total[st, q], self.tt_dur[st, q], self.tt_len[st, q] = total, dur, len(seq)
                 self.tt_clips[st, q, :len(seq)] = seq
         self.has_turns = np.array([bool(t) for t in tables], dtype=bool)
+        # per gait flags' bits and stance: whether a step may be played there (``PlanTables.step_allowed``)
+        self.step_ok = np.array([[p.step_allowed(st, frozenset(name for name, bit in FLAG_BITS.items() if bits & bit))
+                                  for st in range(n)] for bits in range(GAIT_FLAGS + 1)], dtype=bool)
         self.tt_find = _TurnFinder(self.tt_total, self.tt_dur)
         # flat, by stance * width + sequence; the clips' row past the end is no turn at all
         self.tt_total_at, self.tt_dur_at = self.tt_total.ravel(), self.tt_dur.ravel()
@@ -638,12 +642,13 @@ class BatchPlanner:
             extra[is_pass] = np.where(some, np.maximum(roomy[at], 0.0), 0.0)
         # (rows gathered with take, pairs read flat: numpy's 2-D fancy indexing costs several times more)
         distance = remaining.take(pi, axis=0) - self.before_at[gc][:, None]
-        fits = np.isfinite(base.take(pi, axis=0)) & (distance >= -1e-6)
+        warp = self.ends.warp_at[gc]  # a warped stop may take less room, or more (``ends.stop_shift``)
+        fits = np.isfinite(base.take(pi, axis=0)) & ((distance + warp[:, None]) >= -1e-6)
         fl = _idx(fits.ravel())  # (end option, way in), flat
         fp = fl // ways if ways > 1 else fl
         fr = fl - fp * ways
-        d = distance.ravel()[fl]
-        d = np.where(d < 0.0, 0.0, d)
+        d0 = distance.ravel()[fl]
+        d = np.where(d0 < 0.0, 0.0, d0)
         row, col = pi[fp], pc[fp]
         g = gait[row]
         rw = row * ways + fr  # (row, way in), flat
@@ -655,7 +660,8 @@ class BatchPlanner:
         # bounded against each other: a row's score counts the next segment's travel, which its
         # option's cost does not.)
         v = self.speed[g]
-        time = np.where(d > 1e-9, d / v, 0.0)
+        dl = d - warp[fp] if self.ends.warped else d  # (the bound's least travel)
+        time = np.where(dl > 1e-9, dl / v, 0.0)
         least = least_travel_array(time, self.s_hi[g])
         bound = np.where(v > 0, fixed[fp] + least + base_at[rw], -np.inf)
         flat = fr * width + col
@@ -665,23 +671,39 @@ class BatchPlanner:
         np.minimum.at(row_bound, row, bound)
         first = _idx((bound == row_bound[row]) & np.isfinite(bound))
 
-        def costed(e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        def costed(e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
             s, rate, ok = self._fit(g[e], d[e] + extra[fp[e]], phase_at[rw[e]], feet[fp[e]])
             travel = np.where(d[e] > 1e-9, d[e] / (self.speed[g[e]] * s), 0.0)
             cost = ((fixed[fp[e]] + travel) + FIT_WEIGHT * (np.abs(s - 1) + np.abs(rate - 1))) \
                 + np.where(ok, 0.0, FOOT_MISMATCH_COST)
-            return cost + base_at[rw[e]], s, rate, ok
+            shift = np.zeros(len(e))
+            if self.ends.warped:  # a warped stop, where that costs less (``Planner._end_cost``)
+                plain = d0[e] >= -1e-6
+                s, rate, ok = np.where(plain, s, 1.0), np.where(plain, rate, 1.0), plain & ok
+                cost = np.where(plain, cost, np.inf)
+                w = _idx((warp[fp[e]] > 0.0) & (feet[fp[e]] >= 0) & ((s != 1.0) | (rate != 1.0) | ~ok))
+                if len(w):
+                    ew, gw, cw = e[w], g[e[w]], gc[fp[e[w]]]
+                    more, sh = stop_shift_arrays(self.speed[gw], self.cycle[gw],
+                                                 self.phases.ravel()[gw * 2 + feet[fp[ew]]], d0[ew],
+                                                 phase_at[rw[ew]], self.ends.space_at[cw], warp[fp[ew]])
+                    more = fixed[fp[ew]] + more
+                    take = more < cost[w]
+                    t = w[take]
+                    cost[t], shift[t], s[t], rate[t], ok[t] = more[take], sh[take], 1.0, 1.0, True
+            return cost + base_at[rw[e]], s, rate, ok, shift
 
-        c1, s1, r1, ok1 = costed(first)
+        c1, s1, r1, ok1, w1 = costed(first)
         upper = _full(n, np.inf)
         np.minimum.at(upper, row[first], c1)
         keep = bound - 1e-6 <= upper[row]
         keep[first] = False
         more = _idx(keep)
-        c2, s2, r2, ok2 = costed(more)
+        c2, s2, r2, ok2, w2 = costed(more)
         e_all = np.concatenate([first, more])
         cost = np.concatenate([c1, c2])
         s, rate, ok = np.concatenate([s1, s2]), np.concatenate([r1, r2]), np.concatenate([ok1, ok2])
+        shift = np.concatenate([w1, w2])
         d, row, flat = d[e_all], row[e_all], flat[e_all]
         # each row's cheapest pair, the first of equals in (way in, end) order
         least = _full(n, np.inf)
@@ -697,17 +719,24 @@ class BatchPlanner:
         best = order[found]
         way = best // width
         return {"rows": found, "way": way, "col": best - way * width, "alpha": alpha[found],
-                "d": d[e], "s": s[e], "rate": rate[e], "ok": ok[e]}
+                "d": d[e], "s": s[e], "rate": rate[e], "ok": ok[e], "shift": shift[e]}
 
     def _fill(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, remaining: np.ndarray,
               phase0: np.ndarray, col: np.ndarray, d: np.ndarray, s: np.ndarray, rate: np.ndarray,
-              ok: np.ndarray, start_cost: np.ndarray, alpha: np.ndarray, paths: PathTable) -> dict[str, np.ndarray]:
+              ok: np.ndarray, start_cost: np.ndarray, alpha: np.ndarray, paths: PathTable,
+              shift: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """``Planner._fill`` for many characters: the transfer over ``d`` then end column ``col``
-        (``alpha``: the corner's angle, as ``_ends`` gives it)."""
+        (``alpha``: the corner's angle, as ``_ends`` gives it; ``shift``: how much longer a warped
+        stop plays than its space, as ``_score`` picks it)."""
         gc = gait * self.width + col
         kind = self.kind_at[gc]
         clip = self.clip_at[gc]
         before, carry = self.before_at[gc], self.carry_at[gc]
+        warped = shift != 0.0 if shift is not None else np.zeros(len(gc), dtype=bool)
+        if warped.any():  # the stop's room, and the transfer before it, as ``Planner._fill`` makes them
+            assert shift is not None
+            before = np.where(warped, before + shift, before)
+            d = np.where(warped, np.maximum(remaining - before, 0.0), d)
         length, heading = paths.length[seg], paths.heading[seg]
         ux, uy = paths.ux[seg], paths.uy[seg]
         sx, sy = paths.start_x[seg], paths.start_y[seg]
@@ -731,6 +760,11 @@ class BatchPlanner:
         stop_x, stop_y = ex - ux * then_len, ey - uy * then_len  # (the same floats as ex + ux * -then_len)
         goes_on = ~last & ((paths.end_flags[seg] & (STOP | FAILSAFE)) == 0)
         stop_cost = cost + self.stop_add_at[gc]
+        space = self.ends.space_at[gc]
+        if warped.any():
+            assert shift is not None
+            stop_cost = np.where(warped, stop_cost + STOP_WARP_WEIGHT * (np.abs(shift) / np.where(warped, space, 1.0)),
+                                 stop_cost)
         stop_cost = np.where(goes_on, stop_cost + STOP_COST, stop_cost)
         then = self.then_at[gc]
         stop_cost = np.where(then >= 0, stop_cost + self.then_dur_at[gc], stop_cost)
@@ -749,6 +783,8 @@ class BatchPlanner:
             "goal": kind, "clip": clip, "distance": d, "speed_scale": s, "playback_rate": rate, "foot_ok": ok,
             "has_transfer": moves, "tr_start_x": px, "tr_start_y": py, "tr_end_x": tx, "tr_end_y": ty, "tr_at": at,
             "tr_duration": tr_duration, "trigger": trigger, "warp": warp, "then_clip": then,
+            "stretch": np.where(warped, (space + (shift if shift is not None else 0.0)) / np.where(warped, space, 1.0),
+                                1.0),
             "post_end_x": np.where(is_stop, stop_x, end_x), "post_end_y": np.where(is_stop, stop_y, end_y),
             "post_heading_out": np.where(is_stop, _wrap(heading + turn_turn, not sure), h1),
             "end_state": self.end_state_at[gc], "end_x": end_x, "end_y": end_y,
@@ -818,7 +854,8 @@ class BatchPlanner:
         # A step: the direct transition back into the stance nearest the distance and direction.
         # (only the steps that can be within reach of the direction: ``step_slot``; only for the rows
         # whose length left a step can be warped to: no step fits past 1.4 times its length)
-        near = _idx((remaining >= 1e-6) & (remaining <= self.step_reach[stance]))
+        near = _idx((remaining >= 1e-6) & (remaining <= self.step_reach[stance])
+                    & self.step_ok.ravel()[(paths.flags[seg] & GAIT_FLAGS) * len(self.stance) + stance])
         step_clip = _full(m0 + m1, -1, dtype=np.int64)
         direct = _full(m0 + m1, np.inf)
         if len(near):
@@ -835,6 +872,10 @@ class BatchPlanner:
             pick = cost.argmin(axis=1) + np.arange(len(near)) * cost.shape[1]  # flat
             step_clip[near] = slot.ravel()[pick]
             direct[near] = cost.ravel()[pick] + np.where(goes_on[near], STOP_COST, 0.0)
+        # no step points the right way: the planner turns in place first (``Planner._turned_step``),
+        # planned one at a time (rare: a short move from a turned facing)
+        turned = np.zeros(m0 + m1, dtype=bool)
+        turned[near] = ~np.isfinite(direct[near]) & self.has_turns[stance[near]]
         # Starts: every (standing state, allowed gait with a start from its stance) pair.
         allowed = self.g_allowed.take(paths.flags[seg] & GAIT_FLAGS, axis=0)
         # (a pair whose shortest start and shortest end clip cannot both fit is left out: it would find nothing)
@@ -887,7 +928,7 @@ class BatchPlanner:
             at = found * rest.shape[1] + way  # (row, way in), flat
             fill = self._fill(gait[found], seg_r[found], left_r[found], rest.ravel()[at], phase.ravel()[at],
                               best["col"], best["d"], best["s"], best["rate"], best["ok"], base.ravel()[at],
-                              best["alpha"], paths)
+                              best["alpha"], paths, best["shift"])
             offset = sum(len(q["cost"]) for q in fills)
             fills.append(fill)
             moved = int(found.searchsorted(k))  # the moving characters' rows come first
@@ -941,7 +982,7 @@ class BatchPlanner:
         bound = self.g_route_time.take(stance, axis=0) + remaining[:, None] / self.top_speed[gaits][None, :]
         again = allowed & ~self.g_has_starts.take(stance, axis=0) & ~(np.isfinite(best_here) & (bound >= best_here)) \
             & self.g_route_away.take(stance, axis=0) & (dst != visited[:, None])
-        fallback = (remaining < 1e-6) | (_row_any(again) & (visited >= 0))
+        fallback = (remaining < 1e-6) | (_row_any(again) & (visited >= 0)) | turned
         # Standing characters: their own options, then (gait by gait, unless bounded out) a route's.
         columns = [options[:m0]]
         best0 = _row_min(options[:m0])
@@ -1081,7 +1122,8 @@ class BatchPlanner:
             turns[tf] = np.where(turned, sq, self.no_turn)
         after, extra = after_at.reshape(-1, 3), extra_at.reshape(-1, 3)
         correction = _wrap((heading[:, None] - after) - self.dirs[clip3], not sure, wide=True)  # after: wrapped
-        usable = real & (np.abs(correction) <= 90.0)
+        # a start within its correction covers the direction: no turn in place before another
+        usable = real & (np.abs(correction) <= 90.0) & ~((miss3[:, :1] <= self.cap) & (miss3 > self.cap))
         base = ((extra + self.dur[clip3]) + CORRECTION_COST_PER_DEG * np.abs(correction)) \
             + OVER_CAP_COST_PER_DEG * np.maximum(0.0, np.abs(correction) - self.cap)
         return {"base": np.where(usable, base, np.inf), "rest": remaining[:, None] - self.space[clip3],

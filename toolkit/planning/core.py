@@ -19,14 +19,19 @@ import numpy as np
 
 from ..compile.tables import Tables
 from ..kinds import ClipKind, EndKind, StateKind, TransferKind
-from .costs import START_CORRECTION_DEG, TURN_CORRECTION_DEG, arc_radius, turn_rate_limit
+from .costs import START_CORRECTION_DEG, STOP_WARP, TURN_CORRECTION_DEG, arc_radius, turn_rate_limit
 from .ends import KIND_OF_CODE, OFFER_OF_CODE, EndColumn, EndTable, Offer, end_columns
 from .fitting import GaitRow
 from .model import CharacterState, Segment, SegmentPlan
 
-EndRow = tuple[EndKind, int, float, float, int, float, float]
+EndRow = tuple[EndKind, int, float, float, int, float, float, float]
 """A row of the one-character search's end table: (end kind, clip, before, carry, entry foot, fixed
-cost, extra distance the feet are fitted over)."""
+cost, extra distance the feet are fitted over, warp: how far its clip may play longer or shorter
+than its space, ``EndColumn.warp``)."""
+
+Fit = tuple[float, float, bool] | tuple[float, float, bool, float]
+"""A transfer's fit: (speed scale, playback rate, the entry foot lands), and for a warped stop its
+shift (metres it plays longer than its space: ``ends.stop_shift``) as a fourth element."""
 
 
 class TurnPost(NamedTuple):
@@ -80,6 +85,8 @@ class PlanTables:
         self.tolerance = float(tables.derived.get("failsafe_turn_tolerance_deg", 30.0))
         self.turn_warp = float(tables.derived.get("turn_warp_deg", TURN_CORRECTION_DEG))
         """How far a turning clip may be warped (the set's ``turn_warp_deg``)."""
+        self.stop_warp = float(tables.derived.get("stop_warp", STOP_WARP))
+        """How far a stop may play longer or shorter than its space, as a fraction of it (the set's ``stop_warp``)."""
         declared = list(tables.derived.get("turn_rate_deg_s") or [0.0] * len(tables.state_names))
         self.turn_rate: list[float] = [turn_rate_limit(float(v), float(d)) if v > 0 else 0.0
                                        for v, d in zip(self.speed_array.tolist(), declared, strict=True)]
@@ -138,13 +145,15 @@ class PlanTables:
         self.columns: list[list[EndColumn]] = [end_columns(self, st) for st in range(nstates)]
         self.stop_columns = [[c for c in cols if OFFER_OF_CODE[c.code] is Offer.ALWAYS] for cols in self.columns]
         """Per state, the columns always offered (stops)."""
-        self.min_stop: list[float] = [min((c.before for c in cols), default=math.inf) for cols in self.stop_columns]
+        self.min_stop: list[float] = [min((c.before - c.warp for c in cols), default=math.inf)
+                                      for cols in self.stop_columns]
+        """Per state, the least room a stop needs (a warped stop shrunk as far as it may be)."""
         self.turn_posts: list[list[TurnPost]] = [
             [TurnPost(c.clip, c.to, c.turn, c.before, KIND_OF_CODE[c.code]) for c in cols
              if OFFER_OF_CODE[c.code] is Offer.MATCHING_TURN] for cols in self.columns]
         self.takeoff_columns = [[c for c in cols if OFFER_OF_CODE[c.code] is Offer.JUMP_FLAG] for cols in self.columns]
         self.final_stop_rows: list[list[EndRow]] = [
-            [(KIND_OF_CODE[c.code], c.clip, c.before, c.carry, c.foot, c.fixed, 0.0) for c in cols]
+            [(KIND_OF_CODE[c.code], c.clip, c.before, c.carry, c.foot, c.fixed, 0.0, c.warp) for c in cols]
             for cols in self.stop_columns]
         """Per gait: its stops as end-table rows (all a final segment offers)."""
         self.loop_clip = [loops.get(st, -1) for st in range(nstates)]
@@ -175,7 +184,7 @@ class PlanTables:
         # room any end clip of a gait takes before the end point, and its quickest stop.
         self.start_costs = {key: (min(self.dur[cl] for cl in clips), max(self.space[cl] for cl in clips))
                             for key, clips in self.starts.items()}
-        self.longest_end = [max([c.before for c in self.stop_columns[st]]
+        self.longest_end = [max([c.before + c.warp for c in self.stop_columns[st]]
                                 + [self.space[cl] for cl in self.rows[st][ClipKind.POSTTRANSFER]] + [0.0])
                             for st in range(nstates)]
         self.quickest_stop = [min([self.dur[c.clip] for c in self.stop_columns[st]], default=0.0)
@@ -209,6 +218,13 @@ class PlanTables:
             gaits = slow or [min(gaits, key=lambda g: self.speed_array[g])] if gaits else gaits
         self._gait_cache[flags] = gaits
         return gaits
+
+    def step_allowed(self, stance: int, flags: frozenset[str]) -> bool:
+        """Whether a step (a direct transition) may be played in ``stance`` on a segment with
+        ``flags``: the stance is one of the gaits' it allows (a crouch area is crossed crouched), or
+        it allows none."""
+        gaits = self.allowed_gaits(flags)
+        return not gaits or any(int(self.stance_of[g]) == stance for g in gaits)
 
     def allowed_and_fastest(self, flags: frozenset[str]) -> tuple[list[int], float]:
         """The gaits a segment with ``flags`` allows, and the top speed among them (0 if none)."""
@@ -291,4 +307,4 @@ class SegmentPlanner(Protocol):
     def plan_segment(self, state: CharacterState, segments: list[Segment], i: int) -> SegmentPlan: ...
 
 
-__all__ = ["EndRow", "PlanTables", "SegmentPlanner", "TurnPost"]
+__all__ = ["EndRow", "Fit", "PlanTables", "SegmentPlanner", "TurnPost"]

@@ -35,6 +35,10 @@ DIRECT_WARP = 0.4
 """A step (direct transition) may be stretched or shrunk by this fraction of its length."""
 DIRECT_ANGLE_DEG = 30.0
 """A step may be played this far off its authored direction."""
+STOP_WARP = 0.2
+"""A stop may be played over its authored space stretched or shrunk by this fraction, so that its
+entry foot lands at speed scale 1 (instead of a wrong foot, or a slower gait): the default of the
+set's ``settings.stop_warp`` (tables that do not carry it)."""
 STEP_REACH = 1.0 + DIRECT_WARP + 0.1
 """Past this many times a stance's longest step no step fits (a bound with a margin over ``1 + DIRECT_WARP``;
 both drivers skip the steps there)."""
@@ -55,6 +59,8 @@ FIT_WEIGHT = 10.0
 Also the travel time past which the least travel cost (``least_travel``) is below the time itself."""
 STEP_WARP_WEIGHT = 5.0
 """Per unit a step is stretched or shrunk (``|played length / authored length - 1|``)."""
+STOP_WARP_WEIGHT = 5.0
+"""Per unit a stop is stretched or shrunk (``|played length / space - 1|``; ``ends.stop_shift``)."""
 FAILSAFE_COST = 20.0
 """Playing the fail-safe (turn toward the target, step there)."""
 STOP_COST = 4.0
@@ -124,7 +130,8 @@ __all__ = [
     "arc_fits_array", "arc_radius", "turn_rate_limit",
     "CORRECTION_COST_PER_DEG", "DIRECT_ANGLE_DEG", "DIRECT_WARP", "EXTRA_COST", "FAILSAFE_COST", "FIT_WEIGHT",
     "FOOT_MISMATCH_COST", "NOT_FINAL_COST", "OVER_CAP_COST_PER_DEG", "PASS_TURN_DEG", "SQUEEZED_STOP_COST",
-    "START_CORRECTION_DEG", "STEP_REACH", "STEP_WARP_WEIGHT", "STOP_COST", "TURN_CORRECTION_DEG",
+    "START_CORRECTION_DEG", "STEP_REACH", "STEP_WARP_WEIGHT", "STOP_COST", "STOP_WARP", "STOP_WARP_WEIGHT",
+    "TURN_CORRECTION_DEG",
     "UNASKED_STANCE_COST", "least_travel",
     "least_travel_array",
 ]

@@ -15,7 +15,10 @@ obstacle. Each entry says, once:
   not-final follow-up and penalty), in the named weights of ``costs.py``; the path-dependent part
   (the next segment's time, the corner's warp, stopping where the path goes on) goes with ``offered``;
 - ``after``: the state it leaves the character in (``After``);
-- ``writes``: the fields of the ``Action`` its clip is written with (beyond those every action has).
+- ``writes``: the fields of the ``Action`` its clip is written with (beyond those every action has);
+- ``warp``: how far (metres) its clip's played length may depart from its space: a stop's is the
+  set's ``stop_warp`` times its space (``stop_shift`` picks the shift that lands the stop's entry foot
+  at speed scale 1; ``costs.STOP_WARP_WEIGHT`` per unit), the other kinds' 0.
 
 ``end_columns`` turns the entries into each gait's columns (``EndColumn``), which the one-character
 search (``planner.py``) reads as rows of its end table and the batch driver (``batch.py``) as its
@@ -26,13 +29,17 @@ rules are among those below is one entry here (and a motion profile in execution
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from enum import Enum
 from typing import TYPE_CHECKING, NamedTuple
 
+import numpy as np
+
 from ..kinds import ClipKind, EndKind, StateKind, TransferKind
-from .costs import NOT_FINAL_COST
+from .costs import NOT_FINAL_COST, STOP_WARP_WEIGHT
+from .numeric import frac
 
 if TYPE_CHECKING:
     from .core import PlanTables
@@ -93,6 +100,9 @@ class EndColumn(NamedTuple):
     """The state after its clip (for a kind with no clip, the gait itself)."""
     turn: float
     """Its clip's turn (degrees; 0 where it does not turn)."""
+    warp: float = 0.0
+    """How far its clip's played length may depart from its space (metres; ``EndEntry.warp``): it
+    takes from ``before - warp`` to ``before + warp`` before the end point."""
 
 
 @dataclass(frozen=True)
@@ -108,6 +118,8 @@ class EndEntry:
     """The path-independent cost of a column with this clip (-1: no clip)."""
     after: After
     writes: tuple[str, ...]
+    warp: Callable[[PlanTables, int], float] = lambda _t, _c: 0.0
+    """How far (metres) a column with this clip may play longer or shorter than its space."""
 
 
 def _posts(t: PlanTables, gait: int) -> list[int]:
@@ -137,10 +149,17 @@ def _stop_fixed(t: PlanTables, clip: int) -> float:
     return (t.dur[clip] + t.then_dur[clip]) + (0.0 if t.final[clip] else NOT_FINAL_COST)
 
 
+def _stop_warp(t: PlanTables, clip: int) -> float:
+    """A stop's warp in metres; none from a gait whose limits leave out speed scale or rate 1 (a
+    warped stop's transfer plays at 1)."""
+    _v, _c, s_lo, s_hi, p_lo, p_hi, _ph = t.gait[t.srcs[clip]]
+    return t.stop_warp * t.space[clip] if s_lo <= 1.0 <= s_hi and p_lo <= 1.0 <= p_hi else 0.0
+
+
 ENTRIES: tuple[EndEntry, ...] = (
     EndEntry(EndKind.STOP, 0, "posttransfers into a stance", _into_stance, Offer.ALWAYS, Span.BEFORE_WITH_FOLLOW_UP,
              _stop_fixed,
-             After.STANDING, ("foot", "heading_out", "end_kind")),
+             After.STANDING, ("foot", "heading_out", "end_kind", "step_stretch"), _stop_warp),
     EndEntry(EndKind.PASS, 1, "none (the transfer steers through)", _no_clip, Offer.SHALLOW_CORNER, Span.NONE,
              lambda _t, _c: 0.0, After.SAME_GAIT, ()),
     EndEntry(EndKind.TURN, 2, "posttransfers into a gait", _into_gait, Offer.MATCHING_TURN, Span.ACROSS,
@@ -167,7 +186,7 @@ assert [e.code for e in ENTRIES] == list(range(len(ENTRIES))), "codes are the en
 def column(t: PlanTables, entry: EndEntry, gait: int, clip: int) -> EndColumn:
     """The column ``entry`` makes of ``clip`` (-1: none) when ending in ``gait``."""
     if entry.span is Span.NONE:
-        return EndColumn(entry.code, -1, 0.0, 0.0, -1, entry.fixed(t, clip), gait, 0.0)
+        return EndColumn(entry.code, -1, 0.0, 0.0, -1, entry.fixed(t, clip), gait, 0.0, 0.0)
     if entry.span is Span.ACROSS:
         half = t.space[clip] / 2.0
         before, carry = half, half
@@ -175,7 +194,8 @@ def column(t: PlanTables, entry: EndEntry, gait: int, clip: int) -> EndColumn:
         before, carry = t.space[clip] + t.then_len[clip], 0.0
     else:
         before, carry = t.space[clip], 0.0
-    return EndColumn(entry.code, clip, before, carry, t.entry[clip], entry.fixed(t, clip), t.dst[clip], t.turn[clip])
+    return EndColumn(entry.code, clip, before, carry, t.entry[clip], entry.fixed(t, clip), t.dst[clip], t.turn[clip],
+                     entry.warp(t, clip))
 
 
 def end_columns(t: PlanTables, gait: int) -> list[EndColumn]:
@@ -183,9 +203,70 @@ def end_columns(t: PlanTables, gait: int) -> list[EndColumn]:
     return [column(t, entry, gait, clip) for entry in ENTRIES for clip in entry.clips(t, gait)]
 
 
+def stop_shift(v: float, cycle: float, target: float, d0: float, phase0: float, space: float,
+               warp: float) -> tuple[float, float]:
+    """A warped stop (``EndColumn.warp`` > 0, its entry foot's phase ``target``): the shift (metres
+    its clip plays longer than its space; negative: shorter) within ``warp`` that puts the entry foot
+    down at speed scale and playback rate 1 when the transfer before it starts at ``phase0`` and
+    would be ``d0`` metres long with the stop unwarped (what is left minus the column's ``before``),
+    and that choice's cost beyond the column's fixed one (the transfer's
+    time plus ``STOP_WARP_WEIGHT`` per unit of the space); (inf, 0.0) when none is within ``warp``.
+
+    The transfer lands the foot at whole strides from its phase (``(n + delta) * speed * cycle``
+    metres, and at 0 where the foot is already down, as the fit takes it); the two whole counts
+    around the unwarped transfer's length are tried, the foot already down first, the least cost
+    taken (first of equals). ``stop_shift_arrays`` is the same element for element."""
+    stride = v * cycle
+    if stride <= 0.0:
+        return math.inf, 0.0
+    offset = target - phase0
+    delta = offset % 1.0
+    best, shift = math.inf, 0.0
+    if abs((offset + 0.5) % 1.0 - 0.5) < 0.08:  # the foot is down: the stop may start at once
+        sh = d0
+        if abs(sh) <= warp:
+            best, shift = STOP_WARP_WEIGHT * (abs(sh) / space), sh
+    n = math.floor(d0 / stride - delta)
+    for k in (n, n + 1.0):
+        units = k + delta
+        if units < 0.0:
+            continue
+        d = units * stride
+        sh = d0 - d
+        if abs(sh) <= warp:
+            cost = (d / v if d > 1e-9 else 0.0) + STOP_WARP_WEIGHT * (abs(sh) / space)
+            if cost < best:
+                best, shift = cost, sh
+    return best, shift
+
+
+def stop_shift_arrays(v: np.ndarray, cycle: np.ndarray, target: np.ndarray, d0: np.ndarray, phase0: np.ndarray,
+                      space: np.ndarray, warp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``stop_shift`` element for element (the same floats)."""
+    stride = v * cycle
+    good = stride > 0.0
+    safe = np.where(good, stride, 1.0)
+    offset = target - phase0
+    delta = frac(offset)
+    planted = np.abs(frac(offset + 0.5) - 0.5) < 0.08
+    sh = d0
+    best = np.where(good & planted & (np.abs(sh) <= warp), STOP_WARP_WEIGHT * (np.abs(sh) / space), np.inf)
+    shift = np.where(np.isfinite(best), sh, 0.0)
+    n = np.floor(d0 / safe - delta)
+    for k in (n, n + 1.0):
+        units = k + delta
+        d = units * safe
+        sh = d0 - d
+        cost = np.where(d > 1e-9, d / np.where(v > 0, v, 1.0), 0.0) + STOP_WARP_WEIGHT * (np.abs(sh) / space)
+        better = good & (units >= 0.0) & (np.abs(sh) <= warp) & (cost < best)
+        best = np.where(better, cost, best)
+        shift = np.where(better, sh, shift)
+    return best, shift
+
+
 __all__ = ["AFTER", "AFTER_OF_CODE", "BY_KIND", "ENTRIES", "KIND_OF_CODE", "OFFER_OF_CODE", "After", "EndColumn",
            "EndEntry", "Offer", "Span", "column",
-           "end_columns"]
+           "end_columns", "stop_shift", "stop_shift_arrays"]
 
 
 class EndTable:
@@ -194,11 +275,9 @@ class EndTable:
     least room a stop needs. Built once per ``PlanTables`` (``PlanTables.end_table``); the batch
     driver scores on it and both drivers' look-ahead (``lookahead.py``) reads it."""
 
-    PAD = EndColumn(-1, -1, 0.0, 0.0, -1, 0.0, 0, 0.0)
+    PAD = EndColumn(-1, -1, 0.0, 0.0, -1, 0.0, 0, 0.0, 0.0)
 
     def __init__(self, t: PlanTables) -> None:
-        import numpy as np
-
         from .paths import FLAG_BITS, GAIT_FLAGS
 
         n = len(t.state_names)
@@ -216,11 +295,19 @@ class EndTable:
         self.base = np.array([[c.fixed for c in row] for row in table], dtype=np.float64)
         self.to = np.array([[c.to for c in row] for row in table], dtype=np.int64)
         self.turn = np.array([[c.turn for c in row] for row in table], dtype=np.float64)
+        self.warp = np.array([[c.warp for c in row] for row in table], dtype=np.float64)
+        """Per (gait, column): how far its clip may play longer or shorter than its space (``EndColumn.warp``)."""
+        self.space = np.array([[t.space[c.clip] if c.clip >= 0 else 0.0 for c in row] for row in table],
+                              dtype=np.float64)
+        """Per (gait, column): its clip's space (0 without a clip)."""
         # flat, read at gait * width + column: numpy's 1-D gathers cost a fifth of its 2-D ones
         self.kind_at, self.clip_at, self.before_at, self.carry_at = (
             self.kind.ravel(), self.clip.ravel(), self.before.ravel(), self.carry.ravel())
         self.foot_at, self.base_at, self.to_at, self.turn_at = (
             self.foot.ravel(), self.base.ravel(), self.to.ravel(), self.turn.ravel())
+        self.warp_at, self.space_at = self.warp.ravel(), self.space.ravel()
+        self.warped = bool((self.warp > 0.0).any())
+        """Whether any column may be warped (a set with ``stop_warp: 0`` has none: nothing to look at)."""
         allowed = np.zeros((GAIT_FLAGS + 1, n), dtype=bool)
         fastest = np.zeros(GAIT_FLAGS + 1)
         for bits in range(GAIT_FLAGS + 1):

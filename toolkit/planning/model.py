@@ -126,7 +126,8 @@ class Action(NamedTuple):
     start_correction_deg: float = 0.0
     """Starts: how far the played start direction departs from the clip's authored direction."""
     step_stretch: float = 1.0
-    """Direct transitions and fail-safe steps: played displacement length / authored length."""
+    """Direct transitions and fail-safe steps: played displacement length / authored length; stops:
+    played length / authored space (a warped stop, within the set's ``stop_warp``)."""
 
     def as_dict(self) -> dict[str, object]:
         def r(v: float, digits: int) -> float:

@@ -5,8 +5,10 @@ moving after a turning clip at the corner, passing a shallow corner in the trans
 over an obstacle — by looking at the next segments (is there room after the corner to carry on?).
 Then it fills the segment backwards from that end: the end clip, the transfer before it (length
 and speed scale chosen so that the end clip's entry foot is down when it starts, inside the
-transfer's limits), and, from idle, the start clip (with a turn in place first when no start points
-the right way). Short moves use one direct transition (a step); a stance with no start into the
+transfer's limits; a stop may be played a little longer or shorter, within the set's ``stop_warp``,
+to land that foot at speed scale 1), and, from idle, the start clip (with a turn in place first when
+no start within its correction points the right way, never when one does). Short moves use one direct
+transition (a step; after a turn in place when no step points the right way); a stance with no start into the
 best transfer changes stance first (routes from the compiled tables); when nothing fits the
 fail-safe plays: turn toward the target, step there. Candidates are ranked by one cost (time,
 corrections, foot mismatches, stops where the path goes on, fail-safes).
@@ -44,7 +46,7 @@ from .actions import (
     wrong_foot_warning,
 )
 from .batch import BatchPlan, BatchPlanner, plan_batch
-from .core import EndRow, PlanTables, _total
+from .core import EndRow, Fit, PlanTables, _total
 from .costs import (
     ARC_COST_PER_DEG,
     CORRECTION_COST_PER_DEG,
@@ -60,11 +62,12 @@ from .costs import (
     STEP_REACH,
     STEP_WARP_WEIGHT,
     STOP_COST,
+    STOP_WARP_WEIGHT,
     UNASKED_STANCE_COST,
     arc_fits,
     least_travel,
 )
-from .ends import AFTER, KIND_OF_CODE, After
+from .ends import AFTER, KIND_OF_CODE, After, stop_shift
 from .fitting import fit_arrays, fit_one
 from .lookahead import finishes
 from .model import Action, CharacterState, Plan, PlanningError, Segment, SegmentPlan, along, wrap
@@ -174,17 +177,30 @@ class Planner:
         return fit_one(self._gait[gait], dist, phase0, foot)
 
     def _end_cost(self, gait: int, remaining: float, phase0: float, option: EndRow,
-                  ) -> tuple[float, tuple[float, float, bool]]:
+                  ) -> tuple[float, Fit]:
         """Total cost of covering ``remaining`` moving in ``gait`` and ending with ``option``
-        (an end-table row), inf when it does not fit; and the speed scale, rate and foot fit."""
+        (an end-table row), inf when it does not fit; and the speed scale, rate and foot fit. A
+        warped stop (``option[7]`` > 0) played longer or shorter (``ends.stop_shift``) where that costs
+        less: its fit then has the shift as a fourth element (speed scale and rate 1, the foot down)."""
         distance = remaining - option[2]
-        if distance < -1e-6:
+        warp = option[7]
+        if distance < -1e-6 and (warp == 0.0 or distance + warp < -1e-6):
             return math.inf, (1.0, 1.0, False)
-        distance = max(distance, 0.0)
-        fit = fit_one(self._gait[gait], distance + option[6], phase0, option[4])
-        s, p, ok = fit
-        travel = distance / (self._speed[gait] * s) if distance > 1e-9 else 0.0
-        return option[5] + travel + FIT_WEIGHT * (abs(s - 1) + abs(p - 1)) + (0.0 if ok else FOOT_MISMATCH_COST), fit
+        if distance >= -1e-6:
+            distance = max(distance, 0.0)
+            fit = fit_one(self._gait[gait], distance + option[6], phase0, option[4])
+            s, p, ok = fit
+            travel = distance / (self._speed[gait] * s) if distance > 1e-9 else 0.0
+            cost = option[5] + travel + FIT_WEIGHT * (abs(s - 1) + abs(p - 1)) + (0.0 if ok else FOOT_MISMATCH_COST)
+        else:
+            cost, fit = math.inf, (1.0, 1.0, False)
+        if warp > 0.0 and option[4] >= 0 and (fit[0] != 1.0 or fit[1] != 1.0 or not fit[2]):  # not exact as it is
+            row = self._gait[gait]
+            extra, shift = stop_shift(row[0], row[1], row[6][option[4]], remaining - option[2], phase0,
+                                      self._space[option[1]], warp)
+            if option[5] + extra < cost:
+                return option[5] + extra, (1.0, 1.0, True, shift)
+        return cost, fit
 
     def _travel_bound(self, gait: int, distance: float) -> float:
         """A lower bound of travel + speed-scale penalty over ``distance`` (metres, >= 0): the
@@ -315,17 +331,18 @@ class Planner:
         ahead_len = nxt.length
         allowed, fastest = self._allowed_and_fastest(nxt.flags)
         tail = ahead_len / fastest if fastest > 0 else 0.0
-        rows = [(goal, clip, before, carry, foot, (fixed + STOP_COST) + tail, extra)
-                for goal, clip, before, carry, foot, fixed, extra in self._final_stop_rows[gait]]
+        rows = [(goal, clip, before, carry, foot, (fixed + STOP_COST) + tail, extra, warp)
+                for goal, clip, before, carry, foot, fixed, extra, warp in self._final_stop_rows[gait]]
         if "jump" in seg.end_flags:
-            rows += [(KIND_OF_CODE[c.code], c.clip, c.before, 0.0, c.foot, c.fixed, 0.0) for c in self._takeoffs[gait]]
+            rows += [(KIND_OF_CODE[c.code], c.clip, c.before, 0.0, c.foot, c.fixed, 0.0, 0.0)
+                     for c in self._takeoffs[gait]]
             memo[key] = rows
             return rows
         alpha = wrap(nxt.heading - seg.heading)
         if (abs(alpha) <= PASS_TURN_DEG or arc_fits(self._arc[gait], seg[7], seg[8], nxt[7], nxt[8], seg[5], nxt[5])) \
                 and gait in allowed and self._can_finish(gait, segments, i + 1, 0.0, 1):
             arc = ARC_COST_PER_DEG * abs(alpha) if abs(alpha) > PASS_TURN_DEG else 0.0
-            rows.append((_E_PASS, -1, 0.0, 0.0, -1, ahead_len / max(self._speed[gait], 1e-6) + arc, 0.0))
+            rows.append((_E_PASS, -1, 0.0, 0.0, -1, ahead_len / max(self._speed[gait], 1e-6) + arc, 0.0, 0.0))
         min_stop, speed = self._min_stop, self._speed
         for c, to, turn, half, kind in self._turn_posts[gait]:
             if to not in allowed or abs((turn - alpha + 180.0) % 360.0 - 180.0) > self._turn_warp:
@@ -333,7 +350,7 @@ class Planner:
             if min_stop[to] <= (ahead_len - half) + 1e-6 or self._can_finish(to, segments, i + 1, half, 1):
                 fixed = self._dur[c] + ahead_len / max(speed[to], 1e-6)
                 fixed += CORRECTION_COST_PER_DEG * abs(wrap(alpha - turn))
-                rows.append((kind, c, half, half, self._entry[c], fixed, 0.0))
+                rows.append((kind, c, half, half, self._entry[c], fixed, 0.0, 0.0))
         memo[key] = rows
         return rows
 
@@ -347,7 +364,7 @@ class Planner:
             for r in rows:
                 if r[0] is _E_PASS:
                     foot, extra = self._pass_lookahead(gait, segments, i)
-                    rows = [(r[0], r[1], r[2], r[3], foot, r[5], extra) if r[0] is _E_PASS else r for r in rows]
+                    rows = [(r[0], r[1], r[2], r[3], foot, r[5], extra, r[7]) if r[0] is _E_PASS else r for r in rows]
                     break
             memo[key] = rows
         return rows  # type: ignore[no-any-return]
@@ -371,7 +388,7 @@ class Planner:
         return self._cached(segments, (_E_PASS, gait, i), make)  # type: ignore[no-any-return]
 
     def _best_end(self, gait: int, starts: list[list], rows: list[EndRow],
-                  resolve: Callable[[int], float] | None = None) -> tuple[float, int, int, tuple[float, float, bool]]:
+                  resolve: Callable[[int], float] | None = None) -> tuple[float, int, int, Fit]:
         """The cheapest (start, end row) pair. Each start is [remaining length, foot phase, cost so
         far, exact]: a start not exact carries a lower bound of its cost so far, and ``resolve(r)``
         gives the exact one (inf to drop it) when a pair of it has to be costed.
@@ -392,9 +409,10 @@ class Planner:
             if st[0] > FIT_WEIGHT * v:
                 return self._best_end_heap(gait, starts, rows, resolve)
             firsts.append(st[2] + st[0] / v)
-        keys = [row[5] - row[2] / v for row in rows]
+        keys = [row[5] - (row[2] + row[7]) / v for row in rows]
         least = min(keys)
-        best, best_flat, best_fit = math.inf, -1, (1.0, 1.0, False)
+        best, best_flat = math.inf, -1
+        best_fit: Fit = (1.0, 1.0, False)
         # The pair of least bound first (often the answer), then every pair whose bound is not above
         # the best in hand; a skipped pair's bound is above a cost found, so it cannot win or tie.
         r0, e0 = firsts.index(min(firsts)), keys.index(least)
@@ -414,7 +432,7 @@ class Planner:
                     if sweep and r == r0 and e == e0:
                         continue  # costed in the first sweep
                     row = rows[e]
-                    if first + keys[e] - 1e-6 > best or remaining - row[2] < -1e-6:
+                    if first + keys[e] - 1e-6 > best or (remaining - row[2]) + row[7] < -1e-6:
                         continue
                     cost, fit = end_cost(gait, remaining, phase, row)
                     cost += base
@@ -428,7 +446,7 @@ class Planner:
 
     def _best_end_heap(self, gait: int, starts: list[list], rows: list[EndRow],
                        resolve: Callable[[int], float] | None = None,
-                       ) -> tuple[float, int, int, tuple[float, float, bool]]:
+                       ) -> tuple[float, int, int, Fit]:
         """The cheapest (start, end row) pair. Each start is [remaining length, foot phase, cost so
         far, exact]: a start not exact carries a lower bound of its cost so far, and ``resolve(r)``
         gives the exact one (inf to drop it) when a pair of it has to be costed.
@@ -444,12 +462,14 @@ class Planner:
             for e in range(n):
                 row = rows[e]
                 distance = remaining - row[2]
-                if distance < -1e-6:
+                if distance + row[7] < -1e-6:
                     continue
+                distance -= row[7]  # (a warped stop may take more room: the bound's least travel)
                 d = distance / v if distance > 1e-9 else 0.0  # the travel bound, inline when <= 10 s
                 heap.append((row[5] + (d if d <= FIT_WEIGHT else self._travel_bound(gait, distance)) + base, r * n + e))
         heapq.heapify(heap)
-        best, best_flat, best_fit = math.inf, -1, (1.0, 1.0, False)
+        best, best_flat = math.inf, -1
+        best_fit: Fit = (1.0, 1.0, False)
         while heap:
             lb, flat = heapq.heappop(heap)
             if lb - 1e-9 > best:
@@ -466,8 +486,9 @@ class Planner:
                 heap = [h for h in heap if h[1] // n != r]
                 for e2 in range(n):
                     distance = start[0] - rows[e2][2]
-                    if distance >= -1e-6:
-                        heap.append((rows[e2][5] + self._travel_bound(gait, max(distance, 0.0)) + start[2], r * n + e2))
+                    if distance + rows[e2][7] >= -1e-6:
+                        heap.append((rows[e2][5] + self._travel_bound(gait, max(distance - rows[e2][7], 0.0))
+                                     + start[2], r * n + e2))
                 heapq.heapify(heap)
                 continue
             cost, fit = self._end_cost(gait, start[0], start[1], rows[e])
@@ -480,7 +501,7 @@ class Planner:
         return best, r, e, best_fit
 
     def _moving_end(self, gait: int, remaining: float, phase: float, rows: list[EndRow],
-                    ) -> tuple[int, tuple[float, float, bool]]:
+                    ) -> tuple[int, Fit]:
         """``_best_end`` for one way in with nothing spent (a moving character): the row of least
         bound first, then every row whose bound is not above the best cost in hand."""
         v = self._speed[gait]
@@ -489,14 +510,15 @@ class Planner:
             _c, _r, e, fit = self._best_end(gait, [[remaining, phase, 0.0, True]], rows)
             return e, fit
         first = remaining / v
-        keys = [row[5] - row[2] / v for row in rows]
+        keys = [row[5] - (row[2] + row[7]) / v for row in rows]
         e0 = keys.index(min(keys))
-        best, pick, best_fit = math.inf, -1, (1.0, 1.0, False)
+        best, pick = math.inf, -1
+        best_fit: Fit = (1.0, 1.0, False)
         for e in [e0] + list(range(n)):
             if first + keys[e] - 1e-6 > best or (e == e0 and pick >= 0):
                 continue
             row = rows[e]
-            if remaining - row[2] < -1e-6:
+            if (remaining - row[2]) + row[7] < -1e-6:
                 continue
             cost, fit = self._end_cost(gait, remaining, phase, row)
             if cost < best or (cost == best and e < pick):
@@ -520,12 +542,16 @@ class Planner:
     def _fill(self, state: CharacterState, seg: Segment, segments: list[Segment], i: int, gait: int,
               remaining: float, goal: EndKind, clip: int, before: float, carry: float,
               start_actions: list[Action], start_cost: float,
-              fit: tuple[float, float, bool] | None = None) -> _Candidate | None:
+              fit: Fit | None = None) -> _Candidate | None:
         """Transfer then end clip over what is left of the segment; None if it does not fit.
-        ``fit`` is the transfer's (speed scale, rate, foot lands) when already computed.
+        ``fit`` is the transfer's (speed scale, rate, foot lands) when already computed (a warped
+        stop's with its shift: ``_end_cost``).
         ``_fill_cost`` is its cost without the actions (kept in step with it: tested). What it makes
         follows the end kind's ``After`` (ends.py)."""
         after = _AFTER[goal]
+        shift = fit[3] if fit is not None and len(fit) > 3 else 0.0
+        if shift != 0.0:
+            before = before + shift
         distance = remaining - before
         if distance < -1e-6:
             return None
@@ -546,7 +572,7 @@ class Planner:
                 foot_wanted, extra = self._pass_lookahead(gait, segments, i)
                 fit_distance = distance + extra
             fit = fit_one(self._gait[gait], fit_distance, state.phase, foot_wanted)
-        s, p, ok = fit
+        s, p, ok = fit[0], fit[1], fit[2]
         if not ok:
             cost += FOOT_MISMATCH_COST
             warnings.append(wrong_foot_warning(self.core, seg.index, clip, gait))
@@ -570,9 +596,12 @@ class Planner:
             then_len = self._then_len[clip]
             seg_end = seg.end
             stop_end = (seg_end[0] + ux * -then_len, seg_end[1] + uy * -then_len)
+            space = self._space[clip]
             actions.append(end_action(self.core, goal, clip, pos, stop_end, heading, wrap(heading + self._turn[clip]),
-                                      trigger, p, seg.index))
+                                      trigger, p, seg.index, stretch=(space + shift) / space if shift else 1.0))
             cost += duration + (NOT_FINAL_COST if not self._final[clip] else 0.0)
+            if shift:
+                cost += STOP_WARP_WEIGHT * (abs(shift) / space)
             stance = self._dst[clip]
             if i < len(segments) - 1 and not (seg.end_flags & _STOP_FLAGS):
                 cost += STOP_COST
@@ -607,11 +636,12 @@ class Planner:
         return _Candidate(cost, actions, end, goal, warnings)
 
     def _fill_cost(self, segments: list[Segment], i: int, gait: int, remaining: float, goal: EndKind, clip: int,
-                   before: float, start_cost: float, fit: tuple[float, float, bool]) -> float:
+                   before: float, start_cost: float, fit: Fit) -> float:
         """The cost ``_fill`` gives, computed the same way, without making its actions."""
         after = _AFTER[goal]
-        s, p, ok = fit
-        distance = max(remaining - before, 0.0)
+        s, p, ok = fit[0], fit[1], fit[2]
+        shift = fit[3] if len(fit) > 3 else 0.0
+        distance = max(remaining - (before + shift if shift != 0.0 else before), 0.0)
         cost = start_cost
         if not ok:
             cost += FOOT_MISMATCH_COST
@@ -622,6 +652,8 @@ class Planner:
         duration = self._dur[clip]
         if after is _STANDING:
             cost += duration + (NOT_FINAL_COST if not self._final[clip] else 0.0)
+            if shift:
+                cost += STOP_WARP_WEIGHT * (abs(shift) / self._space[clip])
             if i < len(segments) - 1 and not (segments[i].end_flags & _STOP_FLAGS):
                 cost += STOP_COST
             f = self._then_first[clip]
@@ -668,7 +700,7 @@ class Planner:
         foot = ("left", "right")[int(self.entry[clip])] if self.entry[clip] >= 0 else None
         action = Action(_A_POSTTRANSFER, self.names[clip], pos, seg.end, seg.heading, seg.heading,
                         state.offset, 1.0, 1.0, float(self.duration[clip]), seg.index, foot=foot, note="squeezed stop",
-                        end_kind=_E_STOP)
+                        end_kind=_E_STOP, step_stretch=max(remaining, 0.0) / float(self.space[clip]))
         end = CharacterState(int(self.dst[clip]), seg.end, seg.heading, seg.heading, False)
         return _Candidate(SQUEEZED_STOP_COST, [action], end, _E_STOP,
                           [f"segment {seg.index}: only {remaining:.2f} m left to stop from "
@@ -771,11 +803,15 @@ class Planner:
             return extra_cost + self._dur[clip] + CORRECTION_COST_PER_DEG * abs(correction) \
                 + OVER_CAP_COST_PER_DEG * max(0.0, abs(correction) - cap)
 
+        # a start within its correction covers the direction: no turn in place before another
+        covered = miss[nearest[0]] <= cap
         table: list[list] = []
         for r, k in enumerate(nearest):
             clip = clips[r]
             pre = [remaining - self._space[clip], self._after_start[clip], 0.0, False]
-            if miss[k] > cap:  # a turn in place first, maybe: cost it only if it could win
+            if miss[k] > cap and covered:
+                pre[2], pre[3] = math.inf, True
+            elif miss[k] > cap:  # a turn in place first, maybe: cost it only if it could win
                 m = miss[k]
                 pre[2] = self._dur[clip] + min(CORRECTION_COST_PER_DEG * m + OVER_CAP_COST_PER_DEG * (m - cap),
                                                 EXTRA_COST + self._least_turn(state.state)) - 1e-6
@@ -844,6 +880,8 @@ class Planner:
         steps = self._steps[state.state]
         if not steps or remaining > self._step_reach[state.state]:
             return None  # no step (or none that can be stretched this far)
+        if not self.core.step_allowed(state.state, seg.flags):
+            return None  # the segment asks for another stance
         need = wrap(seg.heading - state.facing)
         best, pick = math.inf, -1
         for k, (_clip, step, angle, duration) in enumerate(steps):
@@ -855,13 +893,51 @@ class Planner:
                 cost = duration + STEP_WARP_WEIGHT * warp + CORRECTION_COST_PER_DEG * miss
                 if cost < best:
                     best, pick = cost, k
-        if pick < 0:
-            return None
+        turns: list[int] = []
+        if pick < 0:  # no step points the right way: turn in place first (``_turned_step``)
+            turned = self._turned_step(state, steps, need, remaining)
+            if turned is None:
+                return None
+            best, pick, turns = turned
         clip, step = steps[pick][0], steps[pick][1]
         pos = (seg.start[0] + seg.ux * state.offset, seg.start[1] + seg.uy * state.offset)
-        action = step_action(self.core, clip, pos, seg.end, state.facing, state.offset, remaining, step, seg.index)
-        end = CharacterState(state.state, seg.end, state.facing, state.facing, False, 0.0, 0.0)
-        return _Candidate(best + (STOP_COST if goes_on else 0.0), [action], end, _E_STOP)
+        actions = []
+        s = state._replace(position=pos)
+        for t in turns:
+            actions.append(direct_action(self.core, t, s, seg.index, state.offset, _A_EXTRA))
+            s = after_direct(self.core, t, s)
+        actions.append(step_action(self.core, clip, pos, seg.end, s.facing, state.offset, remaining, step, seg.index))
+        end = CharacterState(state.state, seg.end, s.facing, s.facing, False, 0.0, 0.0)
+        return _Candidate(best + (STOP_COST if goes_on else 0.0), actions, end, _E_STOP)
+
+    def _turned_step(self, state: CharacterState, steps: list[tuple[int, float, float, float]], need: float,
+                     remaining: float) -> tuple[float, int, list[int]] | None:
+        """No step within ``DIRECT_ANGLE_DEG`` of the direction needed: each step whose length can be
+        warped to ``remaining``, after the turn in place that points it nearest the way (``turn_to``),
+        costed as a start after a turn is (its turns' time and ``EXTRA_COST`` each); only steps nearer
+        the facing than the way is (the turn is toward it). The cheapest
+        (first of equals) as (cost, step, turns); None if none lands within the angle. A short move
+        from a turned facing keeps the stance it started in (instead of a stance change, or the
+        fail-safe)."""
+        best: tuple[float, int, list[int]] | None = None
+        for k, (_clip, step, angle, duration) in enumerate(steps):
+            if step <= 1e-6 or abs(angle) >= abs(need):
+                continue  # (a turn toward the way, never away from it: no turning round to step back)
+            warp = abs(remaining / step - 1.0)
+            if warp > DIRECT_WARP:
+                continue
+            turns = self._turn_to(state.state, wrap(need - angle))
+            if not turns:
+                continue
+            total = _total(self._turn, turns)
+            miss = abs((angle - (need - total) + 180.0) % 360.0 - 180.0)
+            if miss > DIRECT_ANGLE_DEG:
+                continue
+            cost = (_total(self._dur, turns) + EXTRA_COST * len(turns)) + duration + STEP_WARP_WEIGHT * warp \
+                + CORRECTION_COST_PER_DEG * miss
+            if best is None or cost < best[0]:
+                best = (cost, k, turns)
+        return best
 
     def _turn_only(self, state: CharacterState, seg: Segment) -> _Candidate:
         turns = self._turn_to(state.state, wrap(seg.heading - state.facing)) or []

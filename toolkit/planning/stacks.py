@@ -177,7 +177,8 @@ def read_stacks(plan: BatchPlan) -> Stacks:  # noqa: PLR0915 - one slot after an
     if len(m):
         g = chars.state[m].copy()
         started = kind[m] == PLAN_START
-        g[started] = t.dst_array[a["start_clip"][m[started]]]
+        if started.any():  # (a batch of moving characters alone has no start clips)
+            g[started] = t.dst_array[a["start_clip"][m[started]]]
         goal = a["goal"][m]
         after = _AFTER_OF_CODE[goal]
         has = a["has_transfer"][m]
@@ -204,7 +205,8 @@ def read_stacks(plan: BatchPlan) -> Stacks:  # noqa: PLR0915 - one slot after an
             heading_in=heading[me], heading_out=np.where(jump, heading[me], a["post_heading_out"][me]),
             trigger_at=a["trigger"][me], speed_scale=1.0, playback_rate=a["playback_rate"][me],
             duration=t.duration[clip], segment=index[me], foot=t.entry_array[clip], end_kind=ge,
-            turn_warp_deg=np.where(ae == _CLIP_GAIT, a["warp"][me], 0.0), start_correction_deg=0.0, step_stretch=1.0)
+            turn_warp_deg=np.where(ae == _CLIP_GAIT, a["warp"][me], 0.0), start_correction_deg=0.0,
+            step_stretch=np.where(ae == _STANDING, a["stretch"][me], 1.0))
         f = ((ae == _STANDING) & (a["then_clip"][me] >= 0)).nonzero()[0]
         if len(f):
             mf, fc = me[f], a["then_clip"][me[f]]

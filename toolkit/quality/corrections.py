@@ -111,6 +111,8 @@ def facts(a: Action, tables: Tables, filled: bool) -> Facts:
     start_corr = wrap(planned_turn - direction) if kind == ClipKind.PRETRANSFER else 0.0
     authored = math.hypot(own[0], own[1])
     stretch = math.dist(a.start, a.end) / authored if kind == ClipKind.DIRECT and authored > 1e-6 else 1.0
+    if stops and a.kind == ActionKind.POSTTRANSFER and space > 1e-6:  # a stop played over more or less than its space
+        stretch = math.dist(a.start, a.end) / space
     return Facts(i, end_kind, turning, stops, turn, direction, turn_warp, start_corr, stretch, own)
 
 

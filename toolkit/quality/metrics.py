@@ -50,6 +50,7 @@ METRICS: tuple[Metric, ...] = (
     Metric("start_correction_deg", "deg", "largest |executed heading change - authored direction| of a start"),
     Metric("step_stretch", "ratio", "largest |executed length / authored length - 1| of a step (direct transition)"),
     Metric("failsafe_step_scale", "ratio", "largest |executed length / authored length - 1| of a fail-safe step"),
+    Metric("stop_warp", "ratio", "largest |executed length / authored space - 1| of a stop (the set's stop_warp)"),
     Metric("speed_scale_min", "ratio", "lowest speed scale in a transfer frame"),
     Metric("speed_scale_max", "ratio", "highest speed scale in a transfer frame"),
     Metric("playback_rate_min", "ratio", "lowest playback rate in a transfer frame"),
@@ -202,7 +203,7 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
         m["final_position_error_m"] = math.dist(start, goal)
         m["final_heading_error_deg"] = 0.0
 
-    warp_m = warp_deg = turn_warp = start_corr = stretch = fs_scale = 0.0
+    warp_m = warp_deg = turn_warp = start_corr = stretch = fs_scale = stop_warp = 0.0
     for p in played:
         a, f = p.action, p.facts
         if a.kind == ActionKind.TRANSFER or p.hi <= p.lo:
@@ -226,8 +227,10 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
                 fs_scale = max(fs_scale, ratio)
             else:
                 stretch = max(stretch, ratio)
+        elif f.stops and a.kind == ActionKind.POSTTRANSFER and fwd > 1e-6:  # a stop: its space, played
+            stop_warp = max(stop_warp, abs(math.dist((x0, y0), (x1, y1)) / fwd - 1.0))
     m.update(root_warp_m=warp_m, root_warp_deg=warp_deg, turn_warp_deg=turn_warp, start_correction_deg=start_corr,
-             step_stretch=stretch, failsafe_step_scale=fs_scale)
+             step_stretch=stretch, failsafe_step_scale=fs_scale, stop_warp=stop_warp)
 
     # Speed scale and playback rate in transfer frames, and the share of each declared limit used.
     s_min = s_max = p_min = p_max = 1.0
