@@ -210,13 +210,14 @@ def test_stop_shift_is_the_same_in_python_floats_and_arrays(v, cycle, target, d0
     from toolkit.planning.ends import stop_shift, stop_shift_arrays
 
     warp = fraction * space
-    cost, shift = stop_shift(v, cycle, target, d0, phase0, space, warp)
+    cost, shift, lands = stop_shift(v, cycle, target, d0, phase0, space, warp)
     a = [np.array([x]) for x in (v, cycle, target, d0, phase0, space, warp)]
-    costs, shifts = stop_shift_arrays(*a)
-    assert (costs[0], shifts[0]) == (cost, shift)
-    if math.isfinite(cost):  # the foot lands: the transfer is whole strides from the phase
+    costs, shifts, landed = stop_shift_arrays(*a)
+    assert (costs[0], shifts[0], bool(landed[0])) == (cost, shift, lands)
+    assert math.isfinite(cost) or abs(d0) > warp  # within the warp the stop at once is always there
+    if math.isfinite(cost):
         assert abs(shift) <= warp
         d = d0 - shift
         assert d >= -1e-9
         units = (phase0 + d / (v * cycle) - target) % 1.0
-        assert min(units, 1.0 - units) < 0.08 + 1e-9
+        assert lands is (min(units, 1.0 - units) < 0.08 + 1e-9 or d > 1e-9)  # whole strides: the foot lands

@@ -206,11 +206,7 @@ def test_batch_planning_gives_the_same_plans_as_one_at_a_time():
     batch = BatchPlanner(planner).plan(CharacterBatch.from_states([r[0] for r in requests], range(len(requests)),
                                                                   [r[2] for r in requests]),
                                        PathTable.from_segments(paths))
-    # moving and standing alike; only a standing character within a step's reach whom no step points
-    # the way (it may turn in place first: ``Planner._turned_step``) is left to the planner one at a time
-    one = [k for k in range(len(requests)) if not batch.vectorised[k]]
-    assert len(one) == 1 and not requests[one[0]][0].moving
-    assert requests[one[0]][1][0].length <= planner.batch_planner.step_reach[SOLDIER.default_state]
+    assert batch.vectorised.all()  # moving and standing alike; none needed the planner one at a time
     assert [batch.segment_plan(k).actions for k in range(len(requests))] == [p.actions for p in one_by_one]
 
 

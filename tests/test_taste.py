@@ -116,3 +116,39 @@ def test_turn_warp_is_the_sets_setting_default_15() -> None:
     from toolkit.planning.core import PlanTables
 
     assert PlanTables(_tables("soldier")).turn_warp == 15.0
+
+
+def test_a_short_move_from_a_turned_facing_turns_in_place_then_steps_in_both_drivers() -> None:
+    """1.5 m behind the civilian (facing 180 off the way): no step points that way and no start and stop
+    fit, so it turns a quarter in place toward the way and side-steps (no fail-safe, the stance kept);
+    the batch driver plans the same, and its arrays read back the same actions."""
+    from toolkit.compile.compiler import compile_file
+    from toolkit.planning import CharacterState, Planner, Segment
+    from toolkit.planning.batch import BatchPlanner, CharacterBatch, PathTable
+
+    tables = compile_file(ANIMSETS / "civilian.yaml").tables
+    planner = Planner(tables)
+    segments = [Segment(0, (0.0, 0.0), (1.5, 0.0), frozenset(), frozenset())]
+    start = CharacterState(tables.default_state, (0.0, 0.0), 180.0, 180.0, False)
+    one = planner.plan_segment(start, segments, 0)
+    assert [(a.kind, a.clip) for a in one.actions] == [("extra", "civ_turn_l90"), ("direct", "civ_two_steps_l")]
+    assert one.end.state == tables.default_state and one.end.facing == -90.0 and one.end.position == (1.5, 0.0)
+    assert one.actions[1].step_stretch == pytest.approx(1.5 / 1.1)
+    batch = BatchPlanner(planner).plan(CharacterBatch.from_states([start], [0], [0]), PathTable.from_segments([segments]))
+    assert bool(batch.vectorised[0]) and batch.segment_plan(0) == one
+    stacks = batch.stacks()
+    assert [stacks.action(int(stacks.first[0]) + j) for j in range(int(stacks.count[0]))] == \
+        [a._replace(note="") for a in one.actions]
+
+
+def test_a_start_within_its_correction_rules_out_a_turn_in_place_before_another() -> None:
+    """2 m straight ahead: the civilian's forward start covers the way, so it never turns in place to
+    take a sideways start instead (it did: turn right 90, start left 90, for a foot that lands)."""
+    from toolkit.compile.compiler import compile_file
+    from toolkit.planning import Planner
+
+    tables = compile_file(ANIMSETS / "civilian.yaml").tables
+    for length in (1.75, 2.0, 2.25, 2.5, 3.0):
+        plan = Planner(tables).plan([(0.0, 0.0), (length, 0.0)], facing=0.0)
+        assert [a.kind for a in plan.actions][0] == "pretransfer", length
+        assert plan.actions[0].clip == "civ_start_walk_f" and not plan.warnings, length

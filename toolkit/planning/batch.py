@@ -180,14 +180,20 @@ class BatchPlan:
         if kind == PLAN_FAILSAFE:  # made as the planner makes it (the same clips, counted above)
             made, end, cost, warns = failsafe(p, start, seg)
             return SegmentPlan(i, made, end, _E_STOP, warns, cost)
-        if kind == PLAN_DIRECT:
-            offset, facing = start.offset, start.facing
+        if kind == PLAN_DIRECT:  # (after the turns in place, if any, as the planner makes them)
+            offset = start.offset
             remaining = seg.length - offset
             length = p.step_lengths[clip]
             pos = (seg.start[0] + seg.ux * offset, seg.start[1] + seg.uy * offset)
-            action = step_action(p, clip, pos, seg.end, facing, offset, remaining, length, seg.index)
+            made = []
+            state = start._replace(position=pos)
+            for t in [int(v) for v in r["turn_seq"] if int(v) >= 0]:
+                made.append(direct_action(p, t, state, seg.index, offset, _A_EXTRA))
+                state = after_direct(p, t, state)
+            facing = state.facing
+            made.append(step_action(p, clip, pos, seg.end, facing, offset, remaining, length, seg.index))
             end = CharacterState(start.state, seg.end, facing, facing, False, 0.0, 0.0)
-            return SegmentPlan(i, [action], end, _E_STOP, [], float(r["cost"]))
+            return SegmentPlan(i, made, end, _E_STOP, [], float(r["cost"]))
         gait = start.state if kind == PLAN_MOVING else p.dst[int(r["start_clip"])]
         goal = KIND_OF_CODE[int(r["goal"])]
         after = AFTER[goal]
@@ -681,16 +687,17 @@ class BatchPlanner:
                 plain = d0[e] >= -1e-6
                 s, rate, ok = np.where(plain, s, 1.0), np.where(plain, rate, 1.0), plain & ok
                 cost = np.where(plain, cost, np.inf)
-                w = _idx((warp[fp[e]] > 0.0) & (feet[fp[e]] >= 0) & ((s != 1.0) | (rate != 1.0) | ~ok))
+                w = _idx((warp[fp[e]] > 0.0) & ((s != 1.0) | (rate != 1.0) | ~ok))
                 if len(w):
                     ew, gw, cw = e[w], g[e[w]], gc[fp[e[w]]]
-                    more, sh = stop_shift_arrays(self.speed[gw], self.cycle[gw],
-                                                 self.phases.ravel()[gw * 2 + feet[fp[ew]]], d0[ew],
+                    fw = feet[fp[ew]]
+                    target = np.where(fw >= 0, self.phases.ravel()[gw * 2 + np.maximum(fw, 0)], phase_at[rw[ew]])
+                    more, sh, lands = stop_shift_arrays(self.speed[gw], self.cycle[gw], target, d0[ew],
                                                  phase_at[rw[ew]], self.ends.space_at[cw], warp[fp[ew]])
                     more = fixed[fp[ew]] + more
                     take = more < cost[w]
                     t = w[take]
-                    cost[t], shift[t], s[t], rate[t], ok[t] = more[take], sh[take], 1.0, 1.0, True
+                    cost[t], shift[t], s[t], rate[t], ok[t] = more[take], sh[take], 1.0, 1.0, lands[take]
             return cost + base_at[rw[e]], s, rate, ok, shift
 
         c1, s1, r1, ok1, w1 = costed(first)
@@ -872,10 +879,14 @@ class BatchPlanner:
             pick = cost.argmin(axis=1) + np.arange(len(near)) * cost.shape[1]  # flat
             step_clip[near] = slot.ravel()[pick]
             direct[near] = cost.ravel()[pick] + np.where(goes_on[near], STOP_COST, 0.0)
-        # no step points the right way: the planner turns in place first (``Planner._turned_step``),
-        # planned one at a time (rare: a short move from a turned facing)
-        turned = np.zeros(m0 + m1, dtype=bool)
-        turned[near] = ~np.isfinite(direct[near]) & self.has_turns[stance[near]]
+        # no step points the right way: a turn in place toward the way first (``Planner._turned_step``)
+        step_turns = _full(m0 + m1, self.no_turn, dtype=np.int64)  # rows of ``tt_rows``
+        step_facing = facing.copy()
+        if len(near):
+            tn = near[~np.isfinite(direct[near]) & self.has_turns[stance[near]]]
+            if len(tn):
+                self._turned_steps(tn, stance, need, remaining, facing, goes_on, sure, direct, step_clip, step_turns,
+                                   step_facing)
         # Starts: every (standing state, allowed gait with a start from its stance) pair.
         allowed = self.g_allowed.take(paths.flags[seg] & GAIT_FLAGS, axis=0)
         # (a pair whose shortest start and shortest end clip cannot both fit is left out: it would find nothing)
@@ -982,7 +993,7 @@ class BatchPlanner:
         bound = self.g_route_time.take(stance, axis=0) + remaining[:, None] / self.top_speed[gaits][None, :]
         again = allowed & ~self.g_has_starts.take(stance, axis=0) & ~(np.isfinite(best_here) & (bound >= best_here)) \
             & self.g_route_away.take(stance, axis=0) & (dst != visited[:, None])
-        fallback = (remaining < 1e-6) | (_row_any(again) & (visited >= 0)) | turned
+        fallback = (remaining < 1e-6) | (_row_any(again) & (visited >= 0))
         # Standing characters: their own options, then (gait by gait, unless bounded out) a route's.
         columns = [options[:m0]]
         best0 = _row_min(options[:m0])
@@ -1012,7 +1023,8 @@ class BatchPlanner:
             r = row[d]
             put(idle[k[d]], {"kind": _full(len(r), PLAN_DIRECT, np.int64), "clip": step_clip[r],
                              "cost": chosen[k[d]], "end_state": stance[r], "end_x": paths.end_x[seg[r]],
-                             "end_y": paths.end_y[seg[r]], "end_heading": facing[r],
+                             "end_y": paths.end_y[seg[r]], "end_heading": step_facing[r],
+                             "turn_seq": self.tt_rows.take(step_turns[r], axis=0),
                              "end_moving": np.zeros(len(r), dtype=bool), "end_phase": np.zeros(len(r)),
                              "end_offset": np.zeros(len(r))})
         # The moving characters' plans and the chosen starts', from the fills in one gather each
@@ -1042,6 +1054,47 @@ class BatchPlanner:
             segments = paths.segments[int(chars.path[c])]
             result.others[c] = self.one.plan_segment(chars.character(c), segments, int(chars.segment[c]))
         return result
+
+    def _turned_steps(self, tn: np.ndarray, stance: np.ndarray, need: np.ndarray, remaining: np.ndarray,
+                      facing: np.ndarray, goes_on: np.ndarray, sure: bool, direct: np.ndarray, step_clip: np.ndarray,
+                      step_turns: np.ndarray, step_facing: np.ndarray) -> None:
+        """``Planner._turned_step`` for rows ``tn`` (no step within the angle): each step whose length
+        warps to the distance and that is nearer the facing than the way, after the turn in place
+        nearest pointing it the way (``_TurnFinder``), the cheapest (first of equals); written into
+        ``direct``, ``step_clip``, ``step_turns`` and ``step_facing`` (the facing after the turns,
+        wrapped clip by clip as ``after_direct`` does)."""
+        st, nd, rem = stance[tn], need[tn], remaining[tn]
+        clips, length = self.step_clip.take(st, axis=0), self.step_len.take(st, axis=0)
+        angle, dur = self.step_angle.take(st, axis=0), self.step_dur.take(st, axis=0)
+        width = clips.shape[1]
+        real = (clips >= 0) & (length > 1e-6)
+        warp = np.abs(rem[:, None] / np.where(real, length, 1.0) - 1.0)
+        ok = real & ~(np.abs(angle) >= np.abs(nd)[:, None]) & (warp <= DIRECT_WARP)
+        to = _wrap(nd[:, None] - angle).ravel()
+        rows = st.repeat(width)
+        sq = rows * self.tt_total.shape[1] + self.tt_find.find(rows, to)
+        count = self.tt_len_at[sq].reshape(-1, width)
+        total = self.tt_total_at[sq].reshape(-1, width)
+        miss = np.abs(((angle - (nd[:, None] - total)) + 180.0) % 360.0 - 180.0)
+        ok &= (count > 0) & (miss <= DIRECT_ANGLE_DEG)
+        cost = np.where(ok, (((self.tt_dur_at[sq].reshape(-1, width) + EXTRA_COST * count) + dur)
+                             + STEP_WARP_WEIGHT * warp) + CORRECTION_COST_PER_DEG * miss, np.inf)
+        pick = cost.argmin(axis=1)
+        at = np.arange(len(tn)) * width + pick
+        found = np.isfinite(cost.ravel()[at])
+        f = tn[found]
+        if not len(f):
+            return
+        at = at[found]
+        direct[f] = cost.ravel()[at] + np.where(goes_on[f], STOP_COST, 0.0)
+        step_clip[f] = clips.ravel()[at]
+        step_turns[f] = sq[at]
+        after = facing[f].copy()
+        seq = self.tt_rows.take(sq[at], axis=0)
+        for j in range(seq.shape[1]):
+            q = seq[:, j] >= 0
+            after = np.where(q, _wrap(after + self.clip_turn[np.where(q, seq[:, j], 0)], not sure), after)
+        step_facing[f] = after
 
     def _first_pass(self, stance: np.ndarray, gaits: np.ndarray, ai: np.ndarray, ag: np.ndarray, pair: np.ndarray,
                     remaining: np.ndarray, goes_on: np.ndarray, m0: int, evaluate: Callable, mov: np.ndarray,

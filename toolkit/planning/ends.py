@@ -38,7 +38,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from ..kinds import ClipKind, EndKind, StateKind, TransferKind
-from .costs import NOT_FINAL_COST, STOP_WARP_WEIGHT
+from .costs import FOOT_MISMATCH_COST, NOT_FINAL_COST, STOP_WARP_WEIGHT
 from .numeric import frac
 
 if TYPE_CHECKING:
@@ -204,28 +204,31 @@ def end_columns(t: PlanTables, gait: int) -> list[EndColumn]:
 
 
 def stop_shift(v: float, cycle: float, target: float, d0: float, phase0: float, space: float,
-               warp: float) -> tuple[float, float]:
+               warp: float) -> tuple[float, float, bool]:
     """A warped stop (``EndColumn.warp`` > 0, its entry foot's phase ``target``): the shift (metres
     its clip plays longer than its space; negative: shorter) within ``warp`` that puts the entry foot
     down at speed scale and playback rate 1 when the transfer before it starts at ``phase0`` and
     would be ``d0`` metres long with the stop unwarped (what is left minus the column's ``before``),
     and that choice's cost beyond the column's fixed one (the transfer's
-    time plus ``STOP_WARP_WEIGHT`` per unit of the space); (inf, 0.0) when none is within ``warp``.
+    time plus ``STOP_WARP_WEIGHT`` per unit of the space), and whether the foot lands; (inf, 0.0,
+    False) when none is within ``warp``.
 
     The transfer lands the foot at whole strides from its phase (``(n + delta) * speed * cycle``
     metres, and at 0 where the foot is already down, as the fit takes it); the two whole counts
-    around the unwarped transfer's length are tried, the foot already down first, the least cost
-    taken (first of equals). ``stop_shift_arrays`` is the same element for element."""
+    around the unwarped transfer's length are tried, the stop at once (no transfer) first, the least
+    cost taken (first of equals). The stop at once is there whenever ``d0`` is within the warp, on
+    the wrong foot (``FOOT_MISMATCH_COST``) if that foot is not down: a stop shrunk to fit is always
+    offered where the look-ahead counts on it (``PlanTables.min_stop``). ``stop_shift_arrays`` is
+    the same element for element."""
     stride = v * cycle
     if stride <= 0.0:
-        return math.inf, 0.0
+        return math.inf, 0.0, False
     offset = target - phase0
     delta = offset % 1.0
-    best, shift = math.inf, 0.0
-    if abs((offset + 0.5) % 1.0 - 0.5) < 0.08:  # the foot is down: the stop may start at once
-        sh = d0
-        if abs(sh) <= warp:
-            best, shift = STOP_WARP_WEIGHT * (abs(sh) / space), sh
+    best, shift, lands = math.inf, 0.0, False
+    if abs(d0) <= warp:  # the stop at once (on its foot if that foot is down)
+        lands = abs((offset + 0.5) % 1.0 - 0.5) < 0.08
+        best, shift = STOP_WARP_WEIGHT * (abs(d0) / space) + (0.0 if lands else FOOT_MISMATCH_COST), d0
     n = math.floor(d0 / stride - delta)
     for k in (n, n + 1.0):
         units = k + delta
@@ -236,12 +239,12 @@ def stop_shift(v: float, cycle: float, target: float, d0: float, phase0: float, 
         if abs(sh) <= warp:
             cost = (d / v if d > 1e-9 else 0.0) + STOP_WARP_WEIGHT * (abs(sh) / space)
             if cost < best:
-                best, shift = cost, sh
-    return best, shift
+                best, shift, lands = cost, sh, True
+    return best, shift, lands
 
 
 def stop_shift_arrays(v: np.ndarray, cycle: np.ndarray, target: np.ndarray, d0: np.ndarray, phase0: np.ndarray,
-                      space: np.ndarray, warp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                      space: np.ndarray, warp: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``stop_shift`` element for element (the same floats)."""
     stride = v * cycle
     good = stride > 0.0
@@ -249,9 +252,11 @@ def stop_shift_arrays(v: np.ndarray, cycle: np.ndarray, target: np.ndarray, d0: 
     offset = target - phase0
     delta = frac(offset)
     planted = np.abs(frac(offset + 0.5) - 0.5) < 0.08
-    sh = d0
-    best = np.where(good & planted & (np.abs(sh) <= warp), STOP_WARP_WEIGHT * (np.abs(sh) / space), np.inf)
-    shift = np.where(np.isfinite(best), sh, 0.0)
+    at_once = good & (np.abs(d0) <= warp)
+    best = np.where(at_once, STOP_WARP_WEIGHT * (np.abs(d0) / space) + np.where(planted, 0.0, FOOT_MISMATCH_COST),
+                    np.inf)
+    shift = np.where(at_once, d0, 0.0)
+    lands = at_once & planted
     n = np.floor(d0 / safe - delta)
     for k in (n, n + 1.0):
         units = k + delta
@@ -261,7 +266,8 @@ def stop_shift_arrays(v: np.ndarray, cycle: np.ndarray, target: np.ndarray, d0: 
         better = good & (units >= 0.0) & (np.abs(sh) <= warp) & (cost < best)
         best = np.where(better, cost, best)
         shift = np.where(better, sh, shift)
-    return best, shift
+        lands = lands | better
+    return best, shift, lands
 
 
 __all__ = ["AFTER", "AFTER_OF_CODE", "BY_KIND", "ENTRIES", "KIND_OF_CODE", "OFFER_OF_CODE", "After", "EndColumn",

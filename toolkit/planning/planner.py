@@ -194,12 +194,13 @@ class Planner:
             cost = option[5] + travel + FIT_WEIGHT * (abs(s - 1) + abs(p - 1)) + (0.0 if ok else FOOT_MISMATCH_COST)
         else:
             cost, fit = math.inf, (1.0, 1.0, False)
-        if warp > 0.0 and option[4] >= 0 and (fit[0] != 1.0 or fit[1] != 1.0 or not fit[2]):  # not exact as it is
+        if warp > 0.0 and (fit[0] != 1.0 or fit[1] != 1.0 or not fit[2]):  # not exact as it is
             row = self._gait[gait]
-            extra, shift = stop_shift(row[0], row[1], row[6][option[4]], remaining - option[2], phase0,
-                                      self._space[option[1]], warp)
+            extra, shift, lands = stop_shift(row[0], row[1], row[6][option[4]] if option[4] >= 0 else phase0,
+                                             remaining - option[2], phase0,
+                                             self._space[option[1]], warp)
             if option[5] + extra < cost:
-                return option[5] + extra, (1.0, 1.0, True, shift)
+                return option[5] + extra, (1.0, 1.0, lands, shift)
         return cost, fit
 
     def _travel_bound(self, gait: int, distance: float) -> float:

@@ -137,13 +137,26 @@ def read_stacks(plan: BatchPlan) -> Stacks:  # noqa: PLR0915 - one slot after an
         x[r], y[r], facing[r], offset[r] = ex, ey, out, offset[r] + hyp
     ux, uy = paths.ux[seg], paths.uy[seg]
     at_x, at_y = paths.start_x[seg] + ux * offset, paths.start_y[seg] + uy * offset
-    # a step
+    # a step (after turns in place, if any: the turn slots)
     d = (vec & (kind == PLAN_DIRECT)).nonzero()[0] if len(kind) else zeros_i
     if len(d):
         clip = a["clip"][d]
+        sf = facing[d].copy()
+        seq = a["turn_seq"][d]
+        for j in range(seq.shape[1]):
+            q = (seq[:, j] >= 0).nonzero()[0]
+            if not len(q):
+                continue
+            tc = seq[q, j]
+            ex, ey, out, _ = _direct_rows(t, tc, at_x[d[q]], at_y[d[q]], sf[q])
+            add(TURN0 + j, d[q], kind=_KIND[ActionKind.EXTRA], clip=tc, start_x=at_x[d[q]], start_y=at_y[d[q]],
+                end_x=ex, end_y=ey, heading_in=sf[q], heading_out=out, trigger_at=offset[d[q]], speed_scale=1.0,
+                playback_rate=1.0, duration=t.duration[tc], segment=index[d[q]], foot=-1, end_kind=-1,
+                turn_warp_deg=0.0, start_correction_deg=0.0, step_stretch=1.0)
+            sf[q] = out
         stretch = (paths.length[seg[d]] - offset[d]) / np.array([t.step_lengths[c] for c in clip.tolist()])
         add(STEP, d, kind=_KIND[ActionKind.DIRECT], clip=clip, start_x=at_x[d], start_y=at_y[d],
-            end_x=paths.end_x[seg[d]], end_y=paths.end_y[seg[d]], heading_in=facing[d], heading_out=facing[d],
+            end_x=paths.end_x[seg[d]], end_y=paths.end_y[seg[d]], heading_in=sf, heading_out=sf,
             trigger_at=offset[d], speed_scale=stretch, playback_rate=1.0, duration=t.duration[clip],
             segment=index[d], foot=-1, end_kind=-1, turn_warp_deg=0.0, start_correction_deg=0.0,
             step_stretch=stretch)
