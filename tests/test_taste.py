@@ -134,7 +134,8 @@ def test_a_short_move_from_a_turned_facing_turns_in_place_then_steps_in_both_dri
     assert [(a.kind, a.clip) for a in one.actions] == [("extra", "civ_turn_l90"), ("direct", "civ_two_steps_l")]
     assert one.end.state == tables.default_state and one.end.facing == -90.0 and one.end.position == (1.5, 0.0)
     assert one.actions[1].step_stretch == pytest.approx(1.5 / 1.1)
-    batch = BatchPlanner(planner).plan(CharacterBatch.from_states([start], [0], [0]), PathTable.from_segments([segments]))
+    chars = CharacterBatch.from_states([start], [0], [0])
+    batch = BatchPlanner(planner).plan(chars, PathTable.from_segments([segments]))
     assert bool(batch.vectorised[0]) and batch.segment_plan(0) == one
     stacks = batch.stacks()
     assert [stacks.action(int(stacks.first[0]) + j) for j in range(int(stacks.count[0]))] == \
