@@ -10,7 +10,9 @@
 3. 512 x 512 maps generated here deterministically in Moving AI format (rooms, a maze, random
    obstacles; no 512 x 512 map ships with the project): random queries timed in-process,
    Polyanya and the earlier A* + funnel ("taut") on the same queries, alternating.
-4. Sliced queries: the time of one ``PathQuery.update(STEPS)`` slice.
+4. Sliced queries: the time of one ``PathQuery.update(STEPS)`` slice (the runtime's slice size).
+5. The compiled search's start-up: compiling it with an empty numba cache (a fresh clone's first
+   run), loading it from the cache (every later process), and the CLI's ``path`` command both ways.
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ from toolkit.errors import NavigationError  # noqa: E402
 from toolkit.navigation import PathQuery, find_path, load_grid_map, load_obj  # noqa: E402
 
 DATA = ROOT / "tests" / "data" / "levels"
-SLICE_STEPS = 64
+SLICE_STEPS = 256  # toolkit/runtime/paths.py's SLICE_STEPS
 
 
 # -- generated 512 x 512 maps --------------------------------------------------------------------------
@@ -180,6 +182,9 @@ def generated(queries: int, before: str | None = None) -> None:
     from toolkit.navigation.anyangle import polyanya_steps, prepare_mesh
 
     earlier = earlier_search(before) if before else None
+
+    def earlier_steps(*args, budget=None, **kw):  # type: ignore[no-untyped-def]
+        return earlier.polyanya_steps(*args, **kw)  # (one expansion a step: no budget to pass)
     head = f" | before ({before}) median / p95 | before / after median" if earlier else ""
     print(f"\n| 512 x 512 map | rectangles | {queries} queries: shortest median / p95 / max | taut (A* + funnel) "
           f"median / p95 | shortest / taut length | slice of {SLICE_STEPS} steps: median / max{head} |")
@@ -210,7 +215,7 @@ def generated(queries: int, before: str | None = None) -> None:
                 except NavigationError:
                     continue
                 if earlier:
-                    search_module.polyanya_steps = earlier.polyanya_steps  # type: ignore[attr-defined]
+                    search_module.polyanya_steps = earlier_steps  # type: ignore[attr-defined]
                     level.__dict__["_mesh"] = old_mesh
                     t3 = clock()
                     then = find_path(level, pa, pb)
@@ -242,25 +247,115 @@ def generated(queries: int, before: str | None = None) -> None:
                   f"{statistics.median(slices) * ms:.3f} / {max(slices) * ms:.2f} ms |{tail}")
 
 
-def clearance_cost(queries: int) -> None:
-    """Length with a 0.3 radius over the shortest length, on the open generated maps."""
-    for label, grid in (("rooms", rooms_map()), ("random obstacles", obstacles_map())):
-        from toolkit.navigation import grid_level
+def octile_distances(grid: np.ndarray, source: tuple[int, int]) -> np.ndarray:
+    """Octile shortest distances from cell ``source`` (row, col) to every cell, as the Moving AI
+    benchmarks count them: 8 moves, diagonals only where both cells beside them are passable."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
 
+    rows, cols = grid.shape
+    ids = np.arange(rows * cols).reshape(rows, cols)
+    heads, tails, weights = [], [], []
+    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        r0, r1 = 0, rows - dr
+        c0, c1 = max(0, -dc), cols - max(0, dc)
+        a = grid[r0:r1, c0:c1] & grid[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
+        if dr and dc:  # no corner cutting
+            a = a & grid[r0 + dr:r1 + dr, c0:c1] & grid[r0:r1, c0 + dc:c1 + dc]
+        u = ids[r0:r1, c0:c1][a]
+        v = ids[r0 + dr:r1 + dr, c0 + dc:c1 + dc][a]
+        heads += [u, v]
+        tails += [v, u]
+        weights += [np.full(2 * len(u), math.sqrt(2.0) if dr and dc else 1.0)]
+    graph = coo_matrix((np.concatenate(weights), (np.concatenate(heads), np.concatenate(tails))),
+                       shape=(rows * cols, rows * cols)).tocsr()
+    return dijkstra(graph, indices=int(ids[source]))
+
+
+def clearance_cost(queries: int) -> None:
+    """Length with a 0.3 radius against the octile optimum (Moving AI's published one on arena, an
+    octile Dijkstra on the generated maps) and against the shortest length without a radius, on
+    the open maps (arena, random obstacles) and the rooms map."""
+    from toolkit.navigation import grid_level
+
+    print("| map | queries | radius 0.3 length / octile optimum: mean / worst | radius 0.3 / shortest: mean / worst |")
+    print("|---|---|---|---|")
+    arena = load_grid_map(DATA / "arena.map")
+    to_octile, to_shortest = [], []
+    for line in (DATA / "arena.map.scen").read_text().splitlines()[1:]:
+        f = line.split("\t")
+        if len(f) < 9:
+            continue
+        a, b = (int(f[4]) + 0.5, int(f[5]) + 0.5), (int(f[6]) + 0.5, int(f[7]) + 0.5)
+        try:
+            kept = find_path(arena, a, b, radius=0.3)
+        except NavigationError:
+            continue  # an end closer than 0.3 to a wall
+        to_octile.append(kept.length / float(f[8]) if float(f[8]) > 0 else 1.0)
+        to_shortest.append(kept.length / max(find_path(arena, a, b).length, 1e-9))
+    print(f"| arena (Moving AI) | {len(to_octile)} of 160 | {statistics.mean(to_octile):.4f} / {max(to_octile):.4f} | "
+          f"{statistics.mean(to_shortest):.4f} / {max(to_shortest):.4f} |")
+    for label, grid in (("random obstacles 512", obstacles_map()), ("rooms 512", rooms_map())):
         level = grid_level(grid)
         free = np.argwhere(grid)
         rng = np.random.default_rng(5)
-        ratios: list[float] = []
-        while len(ratios) < queries:
+        to_octile, to_shortest = [], []
+        while len(to_octile) < queries:
             a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
             pa, pb = (a[1] + 0.5, a[0] + 0.5), (b[1] + 0.5, b[0] + 0.5)
             try:
                 kept = find_path(level, pa, pb, radius=0.3)
             except NavigationError:
                 continue
-            ratios.append(kept.length / max(find_path(level, pa, pb).length, 1e-9))
-        print(f"{label}: radius 0.3 length / shortest length over {queries} queries: "
-              f"mean {statistics.mean(ratios):.4f}, median {statistics.median(ratios):.4f}, worst {max(ratios):.4f}")
+            octile = float(octile_distances(grid, (int(a[0]), int(a[1])))[int(b[0]) * grid.shape[1] + int(b[1])])
+            to_octile.append(kept.length / octile if octile > 0 else 1.0)
+            to_shortest.append(kept.length / max(find_path(level, pa, pb).length, 1e-9))
+        print(f"| {label} | {queries} | {statistics.mean(to_octile):.4f} / {max(to_octile):.4f} | "
+              f"{statistics.mean(to_shortest):.4f} / {max(to_shortest):.4f} |")
+
+
+STARTUP = """
+import time
+t0 = time.process_time()
+import numba  # noqa: F401
+t1 = time.process_time()
+from toolkit.navigation.anyangle import warm_up
+from toolkit.navigation import _polyanya
+warm_up()
+print(t1 - t0, time.process_time() - t1, _polyanya.COMPILED)
+"""
+
+
+def startup(rounds: int = 2) -> None:
+    """CPU seconds of a new process: importing numba, then compiling (empty cache) or loading the
+    search; and the CPU (and wall) time of ``locomo path`` on arena, both ways."""
+    import os
+    import resource
+    import subprocess
+
+    print("\n| start-up (CPU s, new process) | import numba | compile or load the search | "
+          "`locomo path` arena: CPU (wall) |")
+    print("|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as tmp:
+        for r in range(rounds):
+            for label in ("empty cache: compile", "cached: load"):
+                cache = Path(tmp) / f"cache{r}"
+                env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "PYTHONPATH": str(ROOT)}
+                if label.startswith("empty"):
+                    subprocess.run(["rm", "-rf", str(cache)], check=True)
+                out = subprocess.run([sys.executable, "-c", STARTUP], cwd=ROOT, env=env, capture_output=True,
+                                     text=True, check=True).stdout.split()
+                if label.startswith("empty"):
+                    subprocess.run(["rm", "-rf", str(cache)], check=True)
+                before = resource.getrusage(resource.RUSAGE_CHILDREN)
+                t0 = time.perf_counter()
+                subprocess.run([sys.executable, "cli.py", "path", str(DATA / "arena.map"), "--from", "9,1",
+                                "--to", "41,47"], cwd=ROOT, env=env, capture_output=True, check=True)
+                wall = time.perf_counter() - t0
+                after = resource.getrusage(resource.RUSAGE_CHILDREN)
+                cpu = after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
+                print(f"| {label} (round {r + 1}) | {float(out[0]):.2f} | {float(out[1]):.2f} "
+                      f"(compiled: {out[2]}) | {cpu:.2f} s ({wall:.2f} s wall) |")
 
 
 def main() -> None:
@@ -268,18 +363,27 @@ def main() -> None:
     parser.add_argument("--queries", type=int, default=300)
     parser.add_argument("--before", default=None, help="a revision whose Polyanya is timed beside this tree's")
     parser.add_argument("--only-generated", action="store_true", help="only the 512 x 512 rows")
+    parser.add_argument("--startup", action="store_true", help="only the compile / cached-load rows")
+    parser.add_argument("--clearance", action="store_true", help="only the radius-against-octile rows")
     args = parser.parse_args()
     print(f"machine: {machine()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
     with open("/proc/loadavg") as f:
         print(f"load: {f.read().split()[:3]}")
+    if args.startup:
+        startup()
+        return
+    if args.clearance:
+        clearance_cost(min(args.queries, 50))
+        return
     if not args.only_generated:
         moving_ai()
         navmesh_vs_detour()
     generated(args.queries, args.before)
     if not args.only_generated:
         print()
-        clearance_cost(min(args.queries, 100))
+        clearance_cost(min(args.queries, 50))
+        startup()
 
 
 if __name__ == "__main__":
