@@ -85,9 +85,8 @@ def _guarded(ctx: typer.Context, job: Callable[[], T]) -> T:
         if isinstance(exc, FindingsError):
             _print_findings([f for f in exc.findings if f.severity.value != "info"], err=False)
         _fail(exc.spelled(_option) if isinstance(exc, OptionError) else str(exc), exc.exit_code)
-    except BrokenPipeError:  # the reader went away (`locomo plan | head`): stop quietly
-        sys.stderr = open(os.devnull, "w")  # noqa: SIM115 - Python flushes it at exit
-        raise typer.Exit(141) from None
+    except BrokenPipeError:  # a pipe the command writes to lost its reader (standard output's is an OutputError)
+        _fail("cannot write: the reader closed the pipe", 2)
     except KeyboardInterrupt:
         _fail("interrupted", 130)
     except Exception as exc:  # an exception here is a bug: say so, and how to report it
@@ -1100,7 +1099,8 @@ def main() -> Any:
         typer.echo(f"locomo: {exc}", err=True)
         sys.exit(exc.exit_code)
     except BrokenPipeError:
-        sys.exit(141)
+        typer.echo("locomo: cannot write: the reader closed the pipe", err=True)
+        sys.exit(2)
 
 
 if __name__ == "__main__":

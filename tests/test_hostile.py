@@ -716,19 +716,51 @@ def test_a_tab_indent_says_tabs_are_not_allowed():
 @pytest.mark.parametrize("args, stdout", [
     *((args, "full") for args in (["rules"], ["explain", "R001"], ["schema"], ["--version"], ["--help"],
                                   ["validate", str(ANIMSETS / "sentry.yaml")])),
-    (["rules"], "closed"), (["validate", str(ANIMSETS / "sentry.yaml")], "closed")])
-def test_stdout_full_or_closed_is_exit_2_with_a_message(args, stdout):
+    (["rules"], "closed"), (["validate", str(ANIMSETS / "sentry.yaml")], "closed"), (["lsp"], "closed"),
+    *((args, "gone") for args in (["rules"], ["--help"], ["--version"], ["validate", str(ANIMSETS / "sentry.yaml")]))])
+def test_stdout_full_closed_or_without_reader_is_exit_2_with_a_message(args, stdout):
     command = [sys.executable, str(ROOT / "cli.py"), *args]
     if stdout == "full":
         with open("/dev/full", "w") as full:
             done = subprocess.run(command, stdout=full, stderr=subprocess.PIPE, timeout=60, text=True)
         reason = "No space left on device"
+    elif stdout == "gone":  # `locomo rules | head -1` once head has exited: the reader closed the pipe first
+        read_end, write_end = os.pipe()
+        os.close(read_end)
+        try:
+            done = subprocess.run(command, stdout=write_end, stderr=subprocess.PIPE, timeout=60, text=True)
+        finally:
+            os.close(write_end)
+        reason = "the reader closed the pipe"
+    elif args == ["lsp"]:
+        done = subprocess.run(["bash", "-c", 'exec "$@" >&-', "_", *command], stdin=subprocess.DEVNULL,
+                              stderr=subprocess.PIPE, timeout=60, text=True)
+        assert done.returncode == 2
+        assert done.stderr == ("locomo: standard input or output is closed: the language server talks to an "
+                               "editor over both (start `locomo lsp` from the editor)\n")
+        return
     else:
         done = subprocess.run(["bash", "-c", 'exec "$@" >&-', "_", *command], stderr=subprocess.PIPE, timeout=60,
                               text=True)
         reason = "standard output is closed"
     assert done.returncode == 2
     assert done.stderr == f"locomo: cannot write to standard output: {reason}\n"
+
+
+def test_a_closed_stderr_changes_no_exit_code():
+    """Messages are not the output: with standard error closed a command still exits as it would
+    (1 for findings, 2 for an output it could not write), with no traceback and no stray file."""
+    broken = ROOT / "examples" / "broken" / "duplicate_clip.yaml"
+    command = [sys.executable, str(ROOT / "cli.py"), "validate", str(broken)]
+    done = subprocess.run(["bash", "-c", 'exec "$@" 2>&-', "_", *command], capture_output=True, timeout=60, text=True)
+    assert done.returncode == 1 and ":28:16: error R004 clip 'stop_l' is already used at line 27" in done.stdout
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        done = subprocess.run(["bash", "-c", 'exec "$@" 2>&-', "_", *command], stdout=write_end, timeout=60)
+    finally:
+        os.close(write_end)
+    assert done.returncode == 2
 
 
 # -- property tests for the long fuzz run (bench/fuzz.py): options, tables, levels --------------------

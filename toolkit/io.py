@@ -303,6 +303,7 @@ class _Closed:
 
     encoding = "utf-8"
     errors = "strict"
+    closed = True
 
     def write(self, _text: str) -> int:
         raise OSError(errno.EBADF, "standard output is closed")
@@ -326,26 +327,32 @@ def _null_on(fd: int) -> None:
 
 
 def guard_stdout() -> None:
-    """Install ``GuardedStdout`` as ``sys.stdout``. When descriptor 1 is closed, /dev/null holds its
-    place (no file the process opens gets it) and the first write to standard output is an error."""
+    """Install ``GuardedStdout`` as ``sys.stdout`` and ``GuardedStderr`` as ``sys.stderr``. When
+    descriptor 1 or 2 is closed, /dev/null holds its place (no file the process opens gets it: an
+    output file opened as descriptor 2 would receive the messages); the first write to a closed
+    standard output is an error, writes to a closed standard error are dropped."""
     import sys
 
-    try:
-        os.fstat(1)
-        closed = False
-    except OSError:
-        closed = True
-        _null_on(1)
+    closed = {}
+    for fd in (1, 2):
+        try:
+            os.fstat(fd)
+            closed[fd] = False
+        except OSError:
+            closed[fd] = True
+            _null_on(fd)
     if not isinstance(sys.stdout, GuardedStdout):
-        sys.stdout = GuardedStdout(None if closed or sys.stdout is None else sys.stdout)  # type: ignore[assignment]
+        sys.stdout = GuardedStdout(None if closed[1] or sys.stdout is None else sys.stdout)  # type: ignore[assignment]
+    if not isinstance(sys.stderr, GuardedStderr):
+        sys.stderr = GuardedStderr(None if closed[2] or sys.stderr is None else sys.stderr)  # type: ignore[assignment]
 
 
 class GuardedStdout:
     """``sys.stdout`` that turns a failed write into ``OutputError`` (exit 2) once, then goes quiet.
 
-    A reader that went away (EPIPE) stays a ``BrokenPipeError`` (the CLI stops quietly). After the
-    first failure descriptor 1 is pointed at /dev/null, so that what is still buffered does not fail
-    again when Python flushes it at exit.
+    A reader that went away (EPIPE: ``locomo rules | head -1``) is the same error: the output is
+    lost, so the command did not do its job. After the first failure descriptor 1 is pointed at
+    /dev/null, so that what is still buffered does not fail again when Python flushes it at exit.
     """
 
     def __init__(self, stream: Any) -> None:
@@ -360,11 +367,10 @@ class GuardedStdout:
             return
         self._failed = True
         _null_on(1)
-        if isinstance(exc, BrokenPipeError):
-            raise exc
         from .errors import OutputError
 
-        raise OutputError(f"cannot write to standard output: {_reason(exc)}") from None
+        reason = "the reader closed the pipe" if isinstance(exc, BrokenPipeError) else _reason(exc)
+        raise OutputError(f"cannot write to standard output: {reason}") from None
 
     def write(self, text: str) -> int:
         if not isinstance(text, str):  # how click tells a text stream from a binary one
@@ -384,6 +390,16 @@ class GuardedStdout:
             self._stream.flush()
         except OSError as exc:
             self._fail(exc)
+
+
+class GuardedStderr(GuardedStdout):
+    """``sys.stderr`` that stops writing when standard error fails (closed, full, a reader gone):
+    messages are not the command's output, so losing them does not change the exit code, and no
+    traceback is raised in the middle of reporting another error."""
+
+    def _fail(self, exc: OSError) -> None:
+        self._failed = True
+        _null_on(2)
 
 
 # -- JSON from users -------------------------------------------------------------------------------

@@ -241,6 +241,9 @@ class _NoTraceback(logging.Filter):
             record.msg = f"{record.getMessage()}: {type(record.exc_info[1]).__name__}: {record.exc_info[1]}"
             record.args = None
             record.exc_info = None
+        elif "Traceback (most recent call last)" in record.getMessage():  # pygls formats some itself
+            record.msg = record.getMessage().split("\n", 1)[0]
+            record.args = None
         return True
 
 
@@ -268,7 +271,7 @@ def serve(debug: bool = False) -> None:
     Log lines go to stderr (editors show them in the server's log); with ``debug`` they are verbose
     and keep their tracebacks.
     """
-    if sys.stdin is None or sys.stdout is None:
+    if sys.stdin is None or sys.stdout is None or getattr(sys.stdout, "closed", False):
         raise UsageError("standard input or output is closed: the language server talks to an editor "
                          "over both (start `locomo lsp` from the editor)")
     handler = logging.StreamHandler(sys.stderr)
