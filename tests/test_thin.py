@@ -34,14 +34,18 @@ def test_a_frame_time_inside_the_range_is_taken(dt):
     check_dt(dt)
 
 
-def test_the_executor_refuses_a_tiny_dt_before_playing():
+@pytest.mark.parametrize("executor", ["Executor", "BatchExecutor"])
+def test_both_executors_refuse_a_tiny_dt_before_playing(executor):
+    import toolkit.execution.batch
+    import toolkit.execution.executor
     from toolkit.compile.compiler import compile_file
-    from toolkit.execution import Executor
     from toolkit.resources import DEFAULT_ANIMSET, bundled_animset
 
     tables = compile_file(bundled_animset(DEFAULT_ANIMSET)).tables
-    with pytest.raises(OptionError, match="dt must be in"):
-        Executor(tables, dt=1e-300)
+    module = toolkit.execution.batch if executor == "BatchExecutor" else toolkit.execution.executor
+    for dt in (1e-300, float("nan"), 0.51):
+        with pytest.raises(OptionError, match=r"^dt must be in \[0.0001, 0.5\] seconds"):
+            getattr(module, executor)(tables, dt=dt)
 
 
 @pytest.mark.parametrize("args, message", [

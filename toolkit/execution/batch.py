@@ -19,6 +19,7 @@ from ..compile.tables import Tables
 from ..kinds import ActionKind
 from ..planning.model import Plan
 from . import playback as pb
+from .executor import check_dt
 from .playback import Leg, Profile
 
 
@@ -53,6 +54,7 @@ class BatchResult:
 
 class BatchExecutor:
     def __init__(self, tables: Tables, dt: float = 1.0 / 60.0, warp_cap: float = 0.5, leg: Leg = Leg()) -> None:
+        check_dt(dt)  # the single executor's frame-time range: 1e-300 would play for ever
         self.rules = pb.Rules(tables, dt=dt, warp_cap=warp_cap, leg=leg)
         self.t = tables
         self.dt = dt
