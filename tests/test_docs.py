@@ -14,11 +14,6 @@ from conftest import ROOT, edit
 from toolkit.validate import RULES, validate_text
 from toolkit.validate.rules import rule_section
 
-try:
-    import tomllib
-except ImportError:  # Python 3.10
-    import tomli as tomllib  # type: ignore[no-redef]
-
 README = (ROOT / "README.md").read_text(encoding="utf-8")
 
 
@@ -64,11 +59,59 @@ def test_the_quick_start_names_the_foot_and_clip_the_soldier_really_stops_with()
     assert claim.groups() == (last.foot, last.clip)
 
 
-def test_the_pre_commit_snippet_pins_the_release_tag_of_this_version() -> None:
-    version = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
-    snippet = next(b for b in _blocks("yaml") if "hooks: [{id: locomo-lint}]" in b)
-    assert re.search(r"rev: (\S+)", snippet).group(1) == f"v{version}"  # type: ignore[union-attr]
-    assert f'git tag -a v{version} -m "locomo {version}"' in README
+PRE_COMMIT = next(b for b in _blocks("yaml") if "entry: locomo lint --only-animsets" in b)
+"""The README's pre-commit configuration, as a user pastes it."""
+
+
+def test_the_pre_commit_snippet_is_the_published_hook_run_from_the_installed_locomo() -> None:
+    import yaml
+
+    (repo,) = yaml.safe_load(PRE_COMMIT)["repos"]
+    (hook,) = repo["hooks"]
+    (published,) = yaml.safe_load((ROOT / ".pre-commit-hooks.yaml").read_text())
+    assert repo["repo"] == "local" and hook["language"] == "system"  # no rev: nothing to tag first
+    assert {k: hook[k] for k in ("id", "name", "entry", "types")} == {
+        k: published[k] for k in ("id", "name", "entry", "types")}
+    assert "files" not in hook and "files" not in published  # every YAML file, wherever it is
+
+
+def test_the_pre_commit_snippet_stops_a_commit_of_a_broken_set_outside_animsets(tmp_path: Path) -> None:
+    """The README's configuration pasted into a fresh repository, pre-commit itself running it with
+    this tree's locomo first on the PATH: a broken set in sets/ fails, a workflow alone passes."""
+    import os
+    import shutil
+
+    pre_commit = shutil.which("pre-commit")
+    assert pre_commit, "pre-commit is a test dependency (pip install '.[test]')"
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    (bin_dir / "locomo").write_text(f'#!/bin/sh\nexec "{sys.executable}" "{ROOT / "cli.py"}" "$@"\n')
+    (bin_dir / "locomo").chmod(0o755)
+    repo = tmp_path / "project"
+    (repo / "sets").mkdir(parents=True)
+    (repo / ".github" / "workflows").mkdir(parents=True)
+    (repo / ".pre-commit-config.yaml").write_text(PRE_COMMIT)
+    (repo / ".github" / "workflows" / "ci.yml").write_text("on: push\njobs: {}\n")
+    env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}",
+           "PRE_COMMIT_HOME": str(tmp_path / "cache"), "GITHUB_ACTIONS": "", "GIT_CONFIG_GLOBAL": os.devnull,
+           "GIT_CONFIG_NOSYSTEM": "1", "GIT_AUTHOR_NAME": "t", "GIT_AUTHOR_EMAIL": "t@example.org"}
+
+    def git(*args: str) -> None:
+        subprocess.run(["git", *args], cwd=repo, env=env, check=True, capture_output=True)
+
+    def hook() -> subprocess.CompletedProcess[str]:
+        return subprocess.run([pre_commit, "run"], cwd=repo, env=env, capture_output=True, text=True, timeout=120)
+
+    git("init", "-q")
+    git("add", ".pre-commit-config.yaml", ".github/workflows/ci.yml")
+    clean = hook()
+    assert clean.returncode == 0 and "locomo lint (animation sets)" in clean.stdout and "Passed" in clean.stdout, (
+        clean.stdout + clean.stderr)
+    (repo / "sets" / "broken.yaml").write_text(SET.replace("clip: stand_turn_l90", "clip: stand_turn_l9O", 1))
+    git("add", "sets/broken.yaml")
+    broken = hook()
+    assert broken.returncode == 1 and "Failed" in broken.stdout, broken.stdout + broken.stderr
+    assert re.search(r"sets/broken\.yaml:\d+:\d+: error R001 clip 'stand_turn_l9O' is not defined", broken.stdout)
 
 
 # --- every example of `locomo explain`, applied to the README's set ---------------------------------
