@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from .level import Level, Point, build_portals, is_convex, polygon_area
+from .level import EPS, Level, Point, Portal, is_convex, polygon_area
 
 AREA_FLAGS = frozenset({"crouch", "no_run", "jump", "walk"})
 POINT_FLAGS = frozenset({"crouch", "no_run", "jump", "walk", "stop"})
@@ -62,82 +63,317 @@ def load_level(path: str | Path, *, up: str = "y", cell_size: float = 1.0) -> Le
 
 
 def load_obj(path: str | Path, *, up: str = "y") -> Level:
+    """A navmesh OBJ: one pass over the lines collects the vertex numbers and face indices as text;
+    numpy converts and checks them and computes every face's area and convexity at once (faces
+    with repeated vertices take the per-face path), so the time is linear with a small constant."""
     path = Path(path)
     if up not in ("y", "z"):
         raise InputError(f"--up must be y or z, not {up!r}")
     text = _read_text(path)
-    raw: list[tuple[float, float, float]] = []
-    faces: list[tuple[list[int], frozenset[str], int]] = []
+    lines = text.count("\n") + 1
+    if lines > MAX_OBJ_LINES:
+        raise InputError(f"{path}: {lines:,} lines, more than the {MAX_OBJ_LINES:,} an OBJ level may have")
+    coords: list[str] = []
+    vertex_lines: list[int] = []
+    faces: list[list[str]] = []
+    face_lines: list[int] = []
+    face_known: list[int] = []  # vertices defined before the face (negative indices count back from there)
+    face_flags: list[frozenset[str]] = []
     current: frozenset[str] = frozenset()
+    short: tuple[int, str] | None = None
+    corners = 0
     for number, line in enumerate(text.splitlines(), start=1):
-        parts = line.split("#", 1)[0].split()
+        parts = (line.split("#", 1)[0] if "#" in line else line).split()
         if not parts:
             continue
         tag = parts[0]
         if tag == "v":
-            try:
-                x, y, z = (float(v) for v in parts[1:4])
-            except ValueError:
-                raise InputError(f"{path}:{number}:1: a vertex needs three numbers: {line.strip()!r}") from None
-            if not all(math.isfinite(v) for v in (x, y, z)):
-                raise InputError(f"{path}:{number}:1: vertex is not finite: {line.strip()!r}")
-            if not all(abs(v) <= MAX_COORDINATE for v in (x, y, z)):
-                raise InputError(f"{path}:{number}:1: vertex coordinate beyond {MAX_COORDINATE:g}: "
-                                 f"{line.strip()[:80]!r}")
-            raw.append((x, y, z))
+            if len(parts) < 4:
+                short = short or (number, f"a vertex needs three numbers: {line.strip()[:80]!r}")
+                continue  # the file is refused; problems on earlier lines are reported first
+            coords += parts[1:4]
+            vertex_lines.append(number)
         elif tag == "f":
-            idx = []
-            for token in parts[1:]:
-                try:
-                    i = int(token.split("/")[0])
-                except ValueError:
-                    raise InputError(f"{path}:{number}:1: bad face index {token!r}") from None
-                i = i - 1 if i > 0 else len(raw) + i
-                if not 0 <= i < len(raw):
-                    raise InputError(f"{path}:{number}:1: face refers to vertex {token} of {len(raw)}")
-                idx.append(i)
-            faces.append((idx, current, number))
+            faces.append(parts[1:])
+            face_lines.append(number)
+            face_known.append(len(vertex_lines))
+            face_flags.append(current)
+            corners += len(parts) - 1
+            if len(faces) > MAX_OBJ_FACES:
+                raise InputError(f"{path}:{number}: more than {MAX_OBJ_FACES:,} faces, the most an OBJ level may "
+                                 "have")
+            if corners > MAX_OBJ_CORNERS:
+                raise InputError(f"{path}:{number}: the faces have more than {MAX_OBJ_CORNERS:,} corners in all, the "
+                                 "most an OBJ level may have")
         elif tag in ("usemtl", "g", "o"):
             names = {p.lower() for p in parts[1:]}
             current = frozenset(names & AREA_FLAGS)
+    raw, bad_vertex = _obj_vertices(coords, vertex_lines, text)
+    idx, bad_face = _obj_indices(faces, face_lines, face_known)
+    problems = [p for p in (short, bad_vertex, bad_face) if p is not None]
+    if problems:  # the first in the file, as a reader going line by line would stop at
+        number, message = min(problems)
+        raise InputError(f"{path}:{number}:1: {message}")
     if not faces:
         raise InputError(f"{path}: no faces: a navmesh OBJ has one 'f' line per walkable polygon")
-    verts = np.array([(x, z, y) if up == "y" else (x, y, z) for x, y, z in raw], dtype=np.float64)
-    polys: list[tuple[int, ...]] = []
-    flags: list[frozenset[str]] = []
-    warnings: list[str] = []
-    plan = verts[:, :2].tolist()
+    verts = raw[:, [0, 2, 1]] if up == "y" else raw
+    verts = np.ascontiguousarray(verts, dtype=np.float64)
+    polys, kept, warnings = _obj_polygons(path, verts[:, :2], faces, idx, face_lines)
+    if not polys:
+        raise InputError(f"{path}: every face is degenerate; nothing is walkable")
+    level = Level(kind="navmesh", verts=verts, polys=polys, flags=[face_flags[f] for f in kept], up=up,
+                  source=str(path), warnings=warnings)
+    build_portals(level)
+    return level
+
+
+MAX_OBJ_LINES = 2_000_000
+"""Most lines an OBJ level may have (checked before parsing, so a 256 MiB file of vertices is refused
+at once instead of parsed for a minute)."""
+MAX_OBJ_FACES = 100_000
+"""Most faces (walkable polygons) an OBJ level may have: within it the slowest shapes measured (a
+strip of 100,000 quads searched end to end, a comb searched in full) answer in about 10 s of CPU
+(docs/benchmarks.md, "Large levels")."""
+MAX_OBJ_CORNERS = 400_000
+"""Most face corners (vertex references of all faces) an OBJ level may have: four a face on average
+at the face limit (a Recast mesh has three to six); the setup's and the search's work grow with the
+corners, not only the faces (100,000 faces of six corners: 13.5 s CPU before the command's start-up)."""
+
+
+def _obj_vertices(coords: list[str], vertex_lines: list[int], text: str) -> tuple[np.ndarray, tuple[int, str] | None]:
+    """(N, 3) vertices as the file writes them, and the first that does not read, is not finite or
+    is beyond MAX_COORDINATE (its line and what is wrong), if any."""
+    try:
+        raw = np.array(coords, dtype=np.float64).reshape(-1, 3)
+    except (ValueError, OverflowError):  # numpy reads what float() reads: find the first that does not
+        for k, number in enumerate(vertex_lines):
+            try:
+                [float(v) for v in coords[3 * k:3 * k + 3]]
+            except ValueError:
+                problem = (number, f"a vertex needs three numbers: {text.splitlines()[number - 1].strip()[:80]!r}")
+                raw = np.array(coords[:3 * k], dtype=np.float64).reshape(-1, 3)
+                return raw, min(problem, _vertex_range(raw, vertex_lines, text) or problem)
+        raise  # pragma: no cover - numpy and float() agree
+    return raw, _vertex_range(raw, vertex_lines, text)
+
+
+def _vertex_range(raw: np.ndarray, vertex_lines: list[int], text: str) -> tuple[int, str] | None:
+    """The first vertex that is not finite or is beyond MAX_COORDINATE: its line and the message."""
+    bad_finite = np.logical_not(np.isfinite(raw).all(axis=1))
+    bad_range = np.logical_not((np.abs(raw) <= MAX_COORDINATE).all(axis=1))
+    if not (bad_finite.any() or bad_range.any()):
+        return None
+    k = int(np.flatnonzero(bad_finite | bad_range)[0])
+    number = vertex_lines[k]
+    line = text.splitlines()[number - 1].strip()[:80]
+    if bad_finite[k]:
+        return number, f"vertex is not finite: {line!r}"
+    return number, f"vertex coordinate beyond {MAX_COORDINATE:g}: {line!r}"
+
+
+def _obj_indices(faces: list[list[str]], face_lines: list[int],
+                 face_known: list[int]) -> tuple[np.ndarray, tuple[int, str] | None]:
+    """Every face's vertex indices, 0-based, flat (face f is ``len(faces[f])`` of them in turn), and
+    the first index that does not read or names no vertex defined before its face (its line and
+    what is wrong), if any."""
+    given_text = list(itertools.chain.from_iterable(faces))
+    tokens = [t.split("/", 1)[0] if "/" in t else t for t in given_text]
+    sizes = np.fromiter(map(len, faces), dtype=np.int64, count=len(faces))
+    known = np.repeat(np.asarray(face_known, dtype=np.int64), sizes)
+    unread = np.zeros(len(tokens), dtype=bool)
+    try:
+        given = np.array(tokens, dtype=np.int64)
+    except (ValueError, OverflowError):  # find which do not read (int() takes what numpy takes, and more digits)
+        values = []
+        for k, token in enumerate(tokens):
+            try:
+                value = int(token)
+            except ValueError:
+                value, unread[k] = 0, True
+            values.append(value if abs(value) < 2**62 else 2**62)  # past any vertex: "refers to vertex N"
+        given = np.array(values, dtype=np.int64)
+    idx = np.where(given > 0, given - 1, known + given)
+    bad = unread | (idx < 0) | (idx >= known)
+    if not bad.any():
+        return idx, None
+    k = int(np.flatnonzero(bad)[0])
+    number = face_lines[int(np.searchsorted(np.cumsum(sizes), k, "right"))]
+    if unread[k]:
+        return idx, (number, f"bad face index {given_text[k][:20]!r}")
+    return idx, (number, f"face refers to vertex {given_text[k][:20]} of {known[k]}")
+
+
+def _obj_polygons(path: Path, plan: np.ndarray, faces: list[list[str]], idx: np.ndarray,
+                  face_lines: list[int]) -> tuple[list[tuple[int, ...]], list[int], list[str]]:
+    """The walkable polygons (counter-clockwise), the faces they come from and the warnings, in the
+    file's order: repeated vertices dropped (consecutive, or by position), faces without area
+    ignored, a face that is not convex kept with a warning."""
+    sizes = np.fromiter(map(len, faces), dtype=np.int64, count=len(faces))
+    first = np.cumsum(sizes) - sizes
+    cleaned: list[tuple[int, ...] | None] = [None] * len(faces)
+    concave = np.zeros(len(faces), dtype=bool)
+    slow: list[int] = []
+    for k in np.unique(sizes).tolist():
+        rows = np.flatnonzero(sizes == k)
+        if k < 3:
+            continue  # no area whatever the vertices
+        ring = idx[first[rows][:, None] + np.arange(k)]
+        pts = plan[ring]
+        after = np.roll(pts, -1, axis=1)
+        repeated = (np.abs(pts - after) <= 1e-9).all(axis=2).any(axis=1)
+        slow += rows[repeated].tolist()
+        rows, ring, pts, after = rows[~repeated], ring[~repeated], pts[~repeated], after[~repeated]
+        area = (pts[..., 0] * after[..., 1] - after[..., 0] * pts[..., 1]).sum(axis=1) / 2.0
+        flat = np.abs(area) < 1e-9
+        rows, ring, pts, area = rows[~flat], ring[~flat], pts[~flat], area[~flat]
+        clockwise = area < 0
+        ring[clockwise] = ring[clockwise, ::-1]
+        pts[clockwise] = pts[clockwise, ::-1]
+        b, c = np.roll(pts, -1, axis=1), np.roll(pts, -2, axis=1)
+        turn = ((b[..., 0] - pts[..., 0]) * (c[..., 1] - pts[..., 1])
+                - (b[..., 1] - pts[..., 1]) * (c[..., 0] - pts[..., 0]))
+        concave[rows] = (turn < -1e-6 * np.maximum(1.0, np.abs(area))[:, None]).any(axis=1)
+        for r, polygon in zip(rows.tolist(), ring.tolist(), strict=True):
+            cleaned[r] = tuple(polygon)
+    plan_list = plan.tolist()
 
     def same(i: int, j: int) -> bool:
-        return abs(plan[i][0] - plan[j][0]) <= 1e-9 and abs(plan[i][1] - plan[j][1]) <= 1e-9
+        return abs(plan_list[i][0] - plan_list[j][0]) <= 1e-9 and abs(plan_list[i][1] - plan_list[j][1]) <= 1e-9
 
-    for idx, area, number in faces:
-        # Drop repeated vertices (consecutive, or by position), then check the polygon.
+    for r in slow:
         clean: list[int] = []
-        for i in idx:
+        for i in idx[first[r]:first[r] + sizes[r]].tolist():
             if not clean or not same(i, clean[-1]):
                 clean.append(i)
         if len(clean) > 1 and same(clean[0], clean[-1]):
             clean.pop()
-        pts: list[Point] = [(plan[i][0], plan[i][1]) for i in clean]
-        area_value = polygon_area(pts) if len(pts) >= 3 else 0.0
-        if len(pts) < 3 or abs(area_value) < 1e-9:
-            warnings.append(f"{path}:{number}: degenerate face (no area in plan) ignored")
+        pts_list: list[Point] = [(plan_list[i][0], plan_list[i][1]) for i in clean]
+        area_value = polygon_area(pts_list) if len(pts_list) >= 3 else 0.0
+        if len(pts_list) < 3 or abs(area_value) < 1e-9:
             continue
         if area_value < 0:
             clean.reverse()
-            pts.reverse()
-        if not is_convex(pts, eps=1e-6 * max(1.0, abs(area_value))):
-            warnings.append(f"{path}:{number}: face is not convex; it is used as its convex hull's "
+            pts_list.reverse()
+        concave[r] = not is_convex(pts_list, eps=1e-6 * max(1.0, abs(area_value)))
+        cleaned[r] = tuple(clean)
+    polys: list[tuple[int, ...]] = []
+    kept: list[int] = []
+    warnings: list[str] = []
+    for f, polygon in enumerate(cleaned):
+        if polygon is None:
+            warnings.append(f"{path}:{face_lines[f]}: degenerate face (no area in plan) ignored")
+            continue
+        if concave[f]:
+            warnings.append(f"{path}:{face_lines[f]}: face is not convex; it is used as its convex hull's "
                             "fan, which may cut corners")
-        polys.append(tuple(clean))
-        flags.append(area)
+        polys.append(polygon)
+        kept.append(f)
+    return polys, kept, warnings
+
+
+MAX_PORTAL_CANDIDATES = 4_000_000
+"""Most pairs of overlapping collinear edges the portal builder looks at (a sane mesh has about one
+per shared edge; a million copies of one quad stacked on each other would make 10^12)."""
+
+
+def build_portals(level: Level, height_tolerance: float = 0.5) -> None:
+    """Find neighbours: polygons sharing an edge or a collinear part of one (partial portals).
+
+    Every edge is keyed by its supporting line (direction and offset, quantised); within a line,
+    edges sorted by where they start meet those that start before they end — a range of the sorted
+    order, so the whole build is a few sorts and array operations (n log n, numpy throughout; a
+    strip of 100,000 quads on two long lines costs what any mesh of that size costs). Two edges on
+    one line in opposite directions that overlap by more than a hair make a portal, provided their
+    heights agree there (overlapping floors do not connect).
+    """
+    polys = level.polys
+    portals: list[list[Portal]] = [[] for _ in polys]
+    level.portals = portals
     if not polys:
-        raise InputError(f"{path}: every face is degenerate; nothing is walkable")
-    level = Level(kind="navmesh", verts=verts, polys=polys, flags=flags, up=up, source=str(path),
-                  warnings=warnings)
-    build_portals(level)
-    return level
+        return
+    sizes = np.fromiter((len(p) for p in polys), dtype=np.int64, count=len(polys))
+    a: np.ndarray = np.fromiter(itertools.chain.from_iterable(polys), dtype=np.int64, count=int(sizes.sum()))
+    owner: np.ndarray = np.repeat(np.arange(len(polys)), sizes)
+    first = np.cumsum(sizes) - sizes
+    here = np.arange(len(a))
+    b: np.ndarray = a[np.where(here + 1 == first[owner] + sizes[owner], first[owner], here + 1)]
+    verts = level.verts
+    px: np.ndarray = verts[a, 0]
+    py: np.ndarray = verts[a, 1]
+    qx: np.ndarray = verts[b, 0]
+    qy: np.ndarray = verts[b, 1]
+    dx: np.ndarray = qx - px
+    dy: np.ndarray = qy - py
+    length: np.ndarray = np.fromiter(map(math.hypot, dx.tolist(), dy.tolist()), dtype=np.float64, count=len(a))
+    keep = length >= EPS
+    owner, a, b, px, py, qx, qy, dx, dy, length = (v[keep] for v in (owner, a, b, px, py, qx, qy, dx, dy, length))
+    ux, uy = dx / length, dy / length
+    # Canonical undirected line: direction with positive x (or positive y when vertical).
+    flip = (ux < -1e-12) | ((np.abs(ux) <= 1e-12) & (uy < 0))
+    cx, cy = np.where(flip, -ux, ux), np.where(flip, -uy, uy)
+    sign: np.ndarray = np.where(flip, -1, 1)
+    x0, y0, x1, y1 = level.plan_bounds()
+    scale = max(1e-6, max(x1 - x0, y1 - y0, 1.0))
+    tol = 1e-6 * scale
+    offset = -cy * px + cx * py  # signed distance of the line from the origin
+    t0: np.ndarray = cx * px + cy * py
+    t1: np.ndarray = cx * qx + cy * qy
+    start: np.ndarray = np.minimum(t0, t1)
+    end: np.ndarray = np.maximum(t0, t1)
+    k1, k2 = np.rint(cx / 1e-6).astype(np.int64), np.rint(cy / 1e-6).astype(np.int64)
+    k3 = np.rint(offset / (1e-5 * scale)).astype(np.int64)
+    order = np.lexsort((start, k3, k2, k1))  # stable: ties keep polygon and edge order
+    k1, k2, k3 = k1[order], k2[order], k3[order]
+    new_line = np.r_[True, (k1[1:] != k1[:-1]) | (k2[1:] != k2[:-1]) | (k3[1:] != k3[:-1])]
+    line = np.cumsum(new_line)
+    owner, px, py, qx, qy, sign, t0, t1, start, end = (
+        v[order] for v in (owner, px, py, qx, qy, sign, t0, t1, start, end))
+    # Edge i meets the later edges of its line that start before it ends (a superset: end - tol / 2;
+    # the exact test below is the sweep's end - start > tol). Their count, from one merged sort of
+    # the starts and the ends by (line, position), starts first on ties.
+    n = len(start)
+    merged = np.lexsort((np.r_[np.zeros(n), np.ones(n)], np.r_[start, end - tol / 2], np.r_[line, line]))
+    is_start = merged < n
+    starts_before = np.cumsum(is_start)
+    reach = np.empty(n, dtype=np.int64)
+    reach[merged[~is_start] - n] = starts_before[~is_start]  # edges (sorted) that start before i ends
+    count = np.maximum(reach - np.arange(n) - 1, 0)
+    total = int(count.sum())
+    if total > MAX_PORTAL_CANDIDATES:
+        raise InputError(f"{level.source}: {total:,} pairs of overlapping collinear edges, more than the "
+                         f"{MAX_PORTAL_CANDIDATES:,} a level may have (faces stacked on each other?)")
+    i = np.repeat(np.arange(n), count)
+    j = i + 1 + (np.arange(total) - np.repeat(np.cumsum(count) - count, count))
+    lo = np.maximum(start[i], start[j])
+    hi = np.minimum(end[i], end[j])
+    ok = ((owner[i] != owner[j]) & (sign[i] != sign[j]) & (end[i] - start[j] > tol) & (hi - lo > tol))
+    i, j, lo, hi = i[ok], j[ok], lo[ok], hi[ok]
+    # The overlap, as points on edge i (running t0 -> t1).
+    span = t1[i] - t0[i]
+    s, e = (lo - t0[i]) / span, (hi - t0[i]) / span
+    s, e = np.minimum(s, e), np.maximum(s, e)
+    ex, ey = qx[i] - px[i], qy[i] - py[i]
+    p0x, p0y, p1x, p1y = px[i] + ex * s, py[i] + ey * s, px[i] + ex * e, py[i] + ey * e
+    if level.kind != "grid" and level.flat_height() is None:
+        agree = np.ones(len(i), dtype=bool)
+        za0, za1 = level.verts[a[order][i], 2], level.verts[b[order][i], 2]
+        zb0, zb1 = level.verts[a[order][j], 2], level.verts[b[order][j], 2]
+        span_j = t1[j] - t0[j]
+        for t in (lo, hi):  # heights along both edges at each end of the overlap
+            ha = za0 + (za1 - za0) * ((t - t0[i]) / span)
+            hb = zb0 + (zb1 - zb0) * ((t - t0[j]) / span_j)
+            agree &= np.abs(ha - hb) <= height_tolerance
+        i, j = i[agree], j[agree]
+        p0x, p0y, p1x, p1y = p0x[agree], p0y[agree], p1x[agree], p1y[agree]
+    # Both directions, sorted as each polygon's list is kept: by neighbour, then left, then right.
+    # Leaving a counter-clockwise polygon through its edge p->q, left is q's side.
+    source, target = np.r_[owner[i], owner[j]], np.r_[owner[j], owner[i]]
+    lx, ly, rx, ry = np.r_[p1x, p0x], np.r_[p1y, p0y], np.r_[p0x, p1x], np.r_[p0y, p1y]
+    rank = np.lexsort((ry, rx, ly, lx, target, source))
+    for si, ti, left, right in zip(source[rank].tolist(), target[rank].tolist(),
+                                   zip(lx[rank].tolist(), ly[rank].tolist(), strict=True),
+                                   zip(rx[rank].tolist(), ry[rank].tolist(), strict=True), strict=True):
+        portals[si].append(Portal(ti, left=left, right=right))
 
 
 def load_grid_map(path: str | Path, *, cell_size: float = 1.0) -> Level:
@@ -250,8 +486,6 @@ def rect_level(free: np.ndarray, xs: np.ndarray, ys: np.ndarray, *, kind: str, s
 
 def _grid_portals(level: Level, owner: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> None:
     """Portals between rectangles from cell adjacency (exact, linear in the map size)."""
-    from .level import Portal
-
     portals: list[list[Portal]] = [[] for _ in level.polys]
     # Vertical borders between columns c-1 and c, horizontal ones between rows r-1 and r.
     for axis in (1, 0):
