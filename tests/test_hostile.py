@@ -763,6 +763,18 @@ def test_a_closed_stderr_changes_no_exit_code():
     assert done.returncode == 2
 
 
+def test_a_simulation_longer_than_the_frame_limit_is_refused_before_playing(tmp_path):
+    """A 9,000 km polyline (within the coordinate limit) plans a 2.6-million-second run: playing it
+    would take hours; it used to be cut short after ~900,000 frames and exit 0 with a final error of
+    8,947 km. Now it is refused at once, naming the limit and what to change."""
+    path = tmp_path / "far.json"
+    path.write_text("[[0, 0], [9000000, 0]]")
+    result = run("simulate", "--path", str(path))
+    assert result.exit_code == 2
+    assert result.output == ("locomo: the plan lasts 2,571,429 s: 154,285,755 frames of --dt 0.0166667 s, more than "
+                             "the 300,000 a simulation plays; simulate a shorter path or a longer --dt\n")
+
+
 # -- property tests for the long fuzz run (bench/fuzz.py): options, tables, levels --------------------
 
 def assert_answered(result) -> None:  # type: ignore[no-untyped-def]

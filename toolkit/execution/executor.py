@@ -84,6 +84,19 @@ def check_dt(dt: float) -> None:
         raise OptionError(f"{{dt}} must be in [{MIN_DT:g}, {MAX_DT:g}] seconds, not {dt:g}", "dt")
 
 
+MAX_FRAMES = 300_000
+"""Most frames one simulation plays (83 minutes at 60 frames a second; about 10 s of CPU): a plan
+longer than that is refused before playing, not cut short with a wrong final error."""
+
+
+def check_frames(duration: float, dt: float) -> None:
+    """Refuse a plan of ``duration`` seconds that takes more than MAX_FRAMES frames of ``dt``."""
+    if duration / dt > MAX_FRAMES:
+        raise OptionError(f"the plan lasts {duration:,.0f} s: {duration / dt:,.0f} frames of {{dt}} {dt:g} s, more "
+                          f"than the {MAX_FRAMES:,} a simulation plays; simulate a shorter path or a longer {{dt}}",
+                          "dt")
+
+
 class Executor:
     """Plays plans made on one compiled animation set."""
 
@@ -108,6 +121,7 @@ class Executor:
             obstacles: Sequence[Obstacle] = (), start: Point | None = None,
             start_heading: float | None = None) -> Simulation:
         """Play ``plan`` (made for ``points``); ``start`` puts the character somewhere else than planned."""
+        check_frames(plan.duration, self.dt)
         points = [(float(p[0]), float(p[1])) for p in points]
         flags = list(flags) if flags is not None else [frozenset()] * len(points)
         self.frames: list[Frame] = []
