@@ -78,6 +78,10 @@ def test_a_file_of_more_lines_than_the_limit_is_refused_before_it_is_parsed(tmp_
     monkeypatch.setattr(loaders, "MAX_OBJ_LINES", 10)
     with pytest.raises(InputError, match=r"level.obj: 13 lines, more than the 10 an OBJ level may have$"):
         load_obj(write(tmp_path, "v 0 0 0\n" * 12))
+    with pytest.raises(InputError, match=r"level.obj: 13 lines, more than the 10"):  # old Mac breaks count too
+        load_obj(write(tmp_path, "v 0 0 0\r" * 12))
+    with pytest.raises(InputError, match=r"level.obj: 12 lines, more than the 10"):  # CRLF is one break
+        load_obj(write(tmp_path, "v 0 0 0\r\n" * 11))
 
 
 def test_faces_stacked_on_one_footprint_past_the_pair_limit_are_refused(tmp_path, monkeypatch):

@@ -70,7 +70,8 @@ def load_obj(path: str | Path, *, up: str = "y") -> Level:
     if up not in ("y", "z"):
         raise InputError(f"--up must be y or z, not {up!r}")
     text = _read_text(path)
-    lines = text.count("\n") + 1
+    # Every break str.splitlines() takes (a file of "\r" alone must not pass as one line), CRLF once.
+    lines = sum(text.count(b) for b in "\n\r\v\f\x1c\x1d\x1e\x85\u2028\u2029") - text.count("\r\n") + 1
     if lines > MAX_OBJ_LINES:
         raise InputError(f"{path}: {lines:,} lines, more than the {MAX_OBJ_LINES:,} an OBJ level may have")
     coords: list[str] = []
