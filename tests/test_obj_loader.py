@@ -1,5 +1,6 @@
-"""The navmesh OBJ loader and the portal builder (toolkit/navigation/loaders.py): what a file gives,
-the errors in the file's order, the limits, and portals held to a brute-force oracle."""
+"""The level loaders' reading (toolkit/navigation/loaders.py): the navmesh OBJ loader and the portal
+builder (what a file gives, the errors in the file's order, the limits, portals held to a
+brute-force oracle) and how a Moving AI map's lines are split."""
 
 from __future__ import annotations
 
@@ -155,3 +156,22 @@ def test_portals_are_every_facing_overlap_of_edges_and_nothing_else(cells, scale
     assert got == oracle(level, 0.5 * scale)
     for row in level.portals:  # each list sorted by neighbour, then left, then right
         assert row == sorted(row, key=lambda p: (p.neighbour, p.left, p.right))
+
+
+# -- Moving AI maps: only the rows the header announces are split off ---------------------------------
+
+@pytest.mark.parametrize("tail", ["", "\n" * 1_000_000, "junk\n" * 10])
+@pytest.mark.parametrize("newline", ["\n", "\r\n", "\r"])
+def test_a_map_reads_its_announced_rows_whatever_the_line_breaks_and_whatever_follows(tmp_path, newline, tail):
+    text = newline.join(["type octile", "height 3", "width 4", "map", "..@.", ".@..", "....", ""]) + tail
+    path = tmp_path / "level.map"
+    path.write_bytes(text.encode())
+    level = loaders.load_grid_map(path)
+    assert level.passable is not None and level.passable.tolist() == [
+        [True, True, False, True], [True, False, True, True], [True, True, True, True]]
+
+
+def test_a_map_with_fewer_rows_than_announced_says_how_many_it_has(tmp_path):
+    path = write(tmp_path, "type octile\nheight 3\nwidth 2\nmap\n..\n..\n", "level.map")
+    with pytest.raises(InputError, match=r"level.map: the header says 3 rows but the file has 2$"):
+        loaders.load_grid_map(path)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -28,6 +29,9 @@ PASSABLE = frozenset(".GS")
 MAX_LEVEL_BYTES = 256 * 1024 * 1024
 MAX_GRID_CELLS = 4096 * 4096
 MAX_POLYLINE_POINTS = 100_000
+_LINE_BREAK = re.compile(r"\r\n|\r|\n")
+MAX_GRID_HEADER = 65_536
+"""Characters a Moving AI map's header (the lines before ``map``) may take."""
 MAX_GRID_POLYGONS = 300_000
 """Most rectangles a grid map may break into (a 4096 x 4096 map of noise makes 3.5 million, which
 would take minutes and gigabytes): beyond it the map is refused as too fragmented."""
@@ -381,10 +385,15 @@ def load_grid_map(path: str | Path, *, cell_size: float = 1.0) -> Level:
     path = Path(path)
     if not (cell_size > 0 and math.isfinite(cell_size)):
         raise InputError(f"--cell-size must be a positive number, not {cell_size}")
-    lines = _read_text(path).splitlines()
+    text = _read_text(path)
+    # The header is a few short lines; only the rows it announces are split off the rest (at LF, CRLF
+    # or CR), so that a file of 200 million line breaks costs no list of 200 million lines.
+    head = text[:MAX_GRID_HEADER]
     header: dict[str, str] = {}
     row0 = None
-    for number, line in enumerate(lines):
+    body_at = 0
+    for number, line in enumerate(head.splitlines(keepends=True)):
+        body_at += len(line)
         words = line.split()
         if not words:
             continue
@@ -401,7 +410,16 @@ def load_grid_map(path: str | Path, *, cell_size: float = 1.0) -> Level:
         raise InputError(f"{path}: the header needs 'height N' and 'width N'") from None
     if height <= 0 or width <= 0 or height * width > MAX_GRID_CELLS:
         raise InputError(f"{path}: map size {width} x {height} is out of range")
-    rows = lines[row0:row0 + height]
+    rows: list[str] = []
+    at = body_at
+    for brk in _LINE_BREAK.finditer(text, body_at):
+        if len(rows) == height:
+            break
+        rows.append(text[at:brk.start()])
+        at = brk.end()
+    else:
+        if len(rows) < height and at < len(text):
+            rows.append(text[at:])  # a last line without a break
     if len(rows) < height:
         raise InputError(f"{path}: the header says {height} rows but the file has {len(rows)}")
     passable = np.zeros((height, width), dtype=bool)
