@@ -15,6 +15,7 @@ expanded), floors stacked on one footprint, and a file of vertices only.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import random
 import subprocess
@@ -123,9 +124,22 @@ def vertices_only(n: int) -> tuple[str, str, str]:
     return "\n".join(lines) + "\n", "0,0,0", "1,0,1"
 
 
+def polyline(n: int) -> tuple[str, str, str]:
+    """A polyline .json of n points (issue 21's 100,000-point path): a random walk of 2 m steps
+    turning up to 60 degrees at each point, which ``path`` shapes (merges, minimum segments)."""
+    rng = random.Random(0)
+    x = y = heading = 0.0
+    points = []
+    for _ in range(n):
+        points.append(f"[{x:.4f}, {y:.4f}]")
+        heading += rng.uniform(-1.05, 1.05)
+        x, y = x + 2 * math.cos(heading), y + 2 * math.sin(heading)
+    return "[" + ", ".join(points) + "]\n", "", ""
+
+
 CASES: dict[str, Callable[[int], tuple[str, str, str]]] = {
     "strip": strip, "field": field, "hexagons": hexagons, "triangles": triangles, "comb": comb, "stacked": stacked,
-    "vertices only": vertices_only,
+    "vertices only": vertices_only, "polyline": polyline,
 }
 
 
@@ -134,8 +148,9 @@ def run(path: Path, start: str, goal: str, root: Path = ROOT) -> tuple[float, fl
     by ``wait4`` so that the figures are its own."""
     with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
         wall = time.perf_counter()
-        proc = subprocess.Popen([sys.executable, str(root / "cli.py"), "path", str(path), "--from", start,
-                                 "--to", goal], stdout=out, stderr=err, cwd=root)
+        ends = ["--from", start, "--to", goal] if start else []
+        proc = subprocess.Popen([sys.executable, str(root / "cli.py"), "path", str(path), *ends], stdout=out,
+                                stderr=err, cwd=root)
         _, status, usage = os.wait4(proc.pid, 0)
         wall = time.perf_counter() - wall
         proc.returncode = os.waitstatus_to_exitcode(status)
@@ -160,7 +175,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for name in args.case or list(CASES):
             text, start, goal = CASES[name](args.polygons)
-            path = Path(tmp) / f"{name.replace(' ', '_')}.obj"
+            path = Path(tmp) / f"{name.replace(' ', '_')}.{'json' if name == 'polyline' else 'obj'}"
             path.write_text(text)
             for _ in range(args.repeat):
                 for tree, root in trees:

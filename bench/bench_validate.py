@@ -8,6 +8,7 @@ Prints Markdown rows for docs/benchmarks.md.
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import subprocess
 import sys
@@ -122,12 +123,12 @@ def worst_cases() -> None:
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / "worst.yaml"
             path.write_text(text)
-            start = time.perf_counter()
+            start, cpu = time.perf_counter(), time.process_time()
             result = validate_file(path)
-            took = time.perf_counter() - start
+            took, cpu = time.perf_counter() - start, time.process_time() - cpu
         rules = sorted({f.rule for f in result.findings})
-        print(f"| {label} ({len(text) / 1e6:.1f} MB) | library `validate_file` {took:.1f} s | findings "
-              f"{len(result.findings):,} ({', '.join(rules)}) |")
+        print(f"| {label} ({len(text) / 1e6:.1f} MB) | library `validate_file` {cpu:.1f} s CPU, {took:.1f} s wall "
+              f"(load {os.getloadavg()[0]:.1f}) | findings {len(result.findings):,} ({', '.join(rules)}) |")
 
 
 def main() -> None:

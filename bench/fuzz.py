@@ -5,7 +5,8 @@
 
 The property tests: the validator (mutated bundled sets, schema paths), navigation (random grid
 levels and paths), the planner (random paths and start states), CLI options (random values for every
-numeric option), compiled tables (random damage) and levels (random OBJ and map files).
+numeric option), compiled tables (random damage), levels (random OBJ and map files) and OBJ portals
+(random meshes against a brute-force oracle).
 
 ``--corpus`` runs every hostile input of tests/test_hostile.py's classes as a separate ``locomo``
 process with a 20 s limit and counts what the issue's targets count: tracebacks, hangs, files
@@ -33,6 +34,7 @@ TESTS = [
     "tests/test_hostile.py::test_random_option_values_are_answered_cleanly",
     "tests/test_hostile.py::test_randomly_damaged_tables_are_refused_or_plan_cleanly",
     "tests/test_hostile.py::test_random_level_files_are_answered_cleanly",
+    "tests/test_obj_loader.py::test_portals_are_every_facing_overlap_of_edges_and_nothing_else",
 ]
 LIMIT_S = 20.0
 
@@ -86,6 +88,18 @@ def corpus() -> int:
         with open(tmp / "sparse.yaml", "wb") as fh:
             fh.truncate(20 * 2**30)
         level = str(ROOT / "toolkit" / "levels" / "courtyard.obj")
+        # Large and careless levels (issue 21, third wave): past each OBJ limit, CR-only breaks,
+        # faces stacked on one footprint, a map header followed by millions of line breaks, a
+        # polyline within the coordinate limit that would take hours to simulate.
+        quad = "v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\n"
+        (tmp / "faces.obj").write_text(quad + "f 1 2 3 4\n" * 100_001)
+        (tmp / "corners.obj").write_text(quad + ("f " + " ".join(["1 2 3 4"] * 26) + "\n") * 4_000)
+        (tmp / "lines.obj").write_text("v 0 0 0\n" * 2_000_001)
+        (tmp / "cr.obj").write_text("v 0 0 0\r" * 2_000_001)
+        beside = "v 1 0 0\nv 2 0 0\nv 2 0 1\nv 1 0 1\n"
+        (tmp / "stacked.obj").write_text(quad + beside + "f 1 2 3 4\nf 5 6 7 8\n" * 3_000)
+        (tmp / "breaks.map").write_text("type octile\nheight 4096\nwidth 4096\nmap\n" + "\n" * 20_000_000)
+        (tmp / "far.json").write_text("[[0, 0], [9000000, 0]]")
         protected = {p: os.lstat(p).st_mode for p in ("/dev/null", tmp / "link.json", tmp / "folder", tmp / "fifo",
                                                       tmp / "set.yaml")}
         before_set = (tmp / "set.yaml").read_bytes()
@@ -107,6 +121,9 @@ def corpus() -> int:
               for option in ("--budget-ms", "--budget-units") for value in ("nan", "inf", "0", "-1")),
             *(["path", level, "--from", "2,0,2", "--to", "28,0,18", "--min-segment", value] for value in ("nan", "-1")),
             ["measure", "x.bvh", "--unit-scale", "0"],
+            *(["path", name, "--from", "0.5,0,0.5", "--to", "0.6,0,0.6"]
+              for name in ("faces.obj", "corners.obj", "lines.obj", "cr.obj", "stacked.obj", "breaks.map")),
+            ["simulate", "--path", "far.json"], ["plan", "--path", "far.json", "-f", "json"],
             ["plan", "--level", level, "--from", "1e308,0,0", "--to", "2,0,2"],
         ]
         for argv in cases:
@@ -117,14 +134,22 @@ def corpus() -> int:
             counts["internal errors"] += "internal error" in text
             counts["escapes or forged lines"] += "\x1b" in text or "\nset.yaml:1:1" in text
             slowest = max(slowest, (took, " ".join(argv)))
-        for argv in (["rules"], ["explain", "R001"], ["schema"], ["--version"], ["--help"], ["validate", "set.yaml"]):
-            with open("/dev/full", "w") as full:
-                code, text, took = run(argv, tmp, stdout=full.fileno())
-            counts["runs"] += 1
-            counts["hangs"] += code is None
-            counts["tracebacks"] += "Traceback" in text
-            counts["internal errors"] += "internal error" in text
-            counts["stdout failures not exit 2"] += code != 2
+        for argv in (["rules"], ["explain", "R001"], ["schema"], ["--version"], ["--help"], ["validate", "set.yaml"],
+                     ["plan", "-f", "json"], ["path", level, "--from", "2,0,2", "--to", "28,0,18"], ["lsp"]):
+            for stdout in ("full", "gone"):  # a full device; a pipe whose reader has gone (`| head -1`)
+                if stdout == "full":
+                    with open("/dev/full", "w") as full:
+                        code, text, took = run(argv, tmp, stdout=full.fileno())
+                else:
+                    read_end, write_end = os.pipe()
+                    os.close(read_end)
+                    code, text, took = run(argv, tmp, stdout=write_end)
+                    os.close(write_end)
+                counts["runs"] += 1
+                counts["hangs"] += code is None
+                counts["tracebacks"] += "Traceback" in text
+                counts["internal errors"] += "internal error" in text
+                counts["stdout failures not exit 2"] += code != 2 and argv != ["lsp"]
         for path, mode in protected.items():
             now = os.lstat(path).st_mode
             if stat.S_IFMT(now) != stat.S_IFMT(mode):
