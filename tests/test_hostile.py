@@ -775,6 +775,17 @@ def test_a_simulation_longer_than_the_frame_limit_is_refused_before_playing(tmp_
                              "the 300,000 a simulation plays; simulate a shorter path or a longer --dt\n")
 
 
+def test_a_queries_file_asking_more_than_the_limit_is_refused_before_searching(tmp_path, monkeypatch):
+    from toolkit.navigation import request
+
+    monkeypatch.setattr(request, "MAX_QUERIES", 3)
+    queries = tmp_path / "q.json"
+    queries.write_text(json.dumps([{"from": [2, 0, 2], "to": [28, 0, 18]}] * 4))
+    result = run("path", str(ROOT / "toolkit" / "levels" / "courtyard.obj"), "--queries", str(queries))
+    assert result.exit_code == 2
+    assert result.output == f"locomo: {queries}: 4 queries, more than the 3 one run answers; split the file\n"
+
+
 # -- property tests for the long fuzz run (bench/fuzz.py): options, tables, levels --------------------
 
 def assert_answered(result) -> None:  # type: ignore[no-untyped-def]

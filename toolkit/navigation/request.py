@@ -19,6 +19,9 @@ from .loaders import load_level, load_polyline
 
 MAX_QUERIES_BYTES = 64 * 1024 * 1024
 """Largest ``--queries`` file read."""
+MAX_QUERIES = 10_000
+"""Most queries one ``--queries`` file may ask (10,000 on the courtyard: ~4 s of CPU; 150,000 ran
+for minutes)."""
 
 
 def search_settings(level: Level, tables: Any, radius: float | None,
@@ -99,6 +102,8 @@ def read_queries(path: str | Path) -> list[tuple[list[float], list[float]]]:
         raise InputError(f"{path}: JSON nested too deeply") from None
     if not isinstance(doc, list):
         raise InputError(f"{path}: a queries file is a JSON list of {{\"from\": [x, y], \"to\": [x, y]}}")
+    if len(doc) > MAX_QUERIES:
+        raise InputError(f"{path}: {len(doc):,} queries, more than the {MAX_QUERIES:,} one run answers; split the file")
     out = []
     for i, item in enumerate(doc):
         ends = []
