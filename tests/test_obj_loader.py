@@ -62,17 +62,32 @@ def test_faces_keep_their_order_flags_and_warnings(tmp_path):
 # -- limits ------------------------------------------------------------------------------------------------
 
 def test_more_faces_than_the_limit_are_refused_at_the_line_past_it(tmp_path, monkeypatch):
-    monkeypatch.setattr(loaders, "MAX_OBJ_FACES", 3)
+    monkeypatch.setattr(loaders, "MAX_POLYGONS", 3)
     text = "v 0 0 0\nv 1 0 0\nv 0 0 1\n" + "f 1 2 3\n" * 4
     with pytest.raises(InputError, match=r"level.obj:7: more than 3 faces, the most an OBJ level may have$"):
         load_obj(write(tmp_path, text))
 
 
 def test_faces_of_more_corners_in_all_than_the_limit_are_refused_at_the_line_past_it(tmp_path, monkeypatch):
-    monkeypatch.setattr(loaders, "MAX_OBJ_CORNERS", 10)
+    monkeypatch.setattr(loaders, "MAX_CORNERS", 10)
     text = "v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\n" + "f 1 2 3 4\n" * 3
     with pytest.raises(InputError, match=r"level.obj:7: the faces have more than 10 corners in all, the most"):
         load_obj(write(tmp_path, text))
+
+
+def test_a_polyline_corridor_is_held_to_the_same_polygon_and_corner_limits(tmp_path, monkeypatch):
+    import json
+
+    square = [[0, 0], [1, 0], [1, 1], [0, 1]]
+    path = tmp_path / "line.json"
+    path.write_text(json.dumps({"points": [[0.5, 0.5], [0.6, 0.6]], "corridor": [square] * 3}))
+    monkeypatch.setattr(loaders, "MAX_POLYGONS", 2)
+    with pytest.raises(InputError, match=r"line.json: a corridor of 3 polygons, more than the 2 a level may have$"):
+        loaders.load_polyline(path)
+    monkeypatch.setattr(loaders, "MAX_POLYGONS", 3)
+    monkeypatch.setattr(loaders, "MAX_CORNERS", 11)
+    with pytest.raises(InputError, match=r"line.json: the corridor's polygons have more than 11 corners in all"):
+        loaders.load_polyline(path)
 
 
 def test_a_file_of_more_lines_than_the_limit_is_refused_before_it_is_parsed(tmp_path, monkeypatch):

@@ -104,11 +104,11 @@ def load_obj(path: str | Path, *, up: str = "y") -> Level:
             face_known.append(len(vertex_lines))
             face_flags.append(current)
             corners += len(parts) - 1
-            if len(faces) > MAX_OBJ_FACES:
-                raise InputError(f"{path}:{number}: more than {MAX_OBJ_FACES:,} faces, the most an OBJ level may "
+            if len(faces) > MAX_POLYGONS:
+                raise InputError(f"{path}:{number}: more than {MAX_POLYGONS:,} faces, the most an OBJ level may "
                                  "have")
-            if corners > MAX_OBJ_CORNERS:
-                raise InputError(f"{path}:{number}: the faces have more than {MAX_OBJ_CORNERS:,} corners in all, the "
+            if corners > MAX_CORNERS:
+                raise InputError(f"{path}:{number}: the faces have more than {MAX_CORNERS:,} corners in all, the "
                                  "most an OBJ level may have")
         elif tag in ("usemtl", "g", "o"):
             names = {p.lower() for p in parts[1:]}
@@ -135,14 +135,15 @@ def load_obj(path: str | Path, *, up: str = "y") -> Level:
 MAX_OBJ_LINES = 2_000_000
 """Most lines an OBJ level may have (checked before parsing, so a 256 MiB file of vertices is refused
 at once instead of parsed for a minute)."""
-MAX_OBJ_FACES = 100_000
-"""Most faces (walkable polygons) an OBJ level may have: within it the slowest shapes measured (a
-strip of 100,000 quads searched end to end, a comb searched in full) answer in about 10 s of CPU
-(docs/benchmarks.md, "Large levels")."""
-MAX_OBJ_CORNERS = 400_000
-"""Most face corners (vertex references of all faces) an OBJ level may have: four a face on average
-at the face limit (a Recast mesh has three to six); the setup's and the search's work grow with the
-corners, not only the faces (100,000 faces of six corners: 13.5 s CPU before the command's start-up)."""
+MAX_POLYGONS = 100_000
+"""Most walkable polygons a navmesh OBJ (its faces) or a polyline's corridor may have: within it the
+slowest shapes measured (a strip of 100,000 quads searched end to end, a comb searched in full)
+answer in about 12 s of CPU (docs/benchmarks.md, "Large levels")."""
+MAX_CORNERS = 400_000
+"""Most polygon corners (vertex references of all faces) a level may have: four a polygon on average
+at the polygon limit (a Recast mesh has three to six); the setup's and the search's work grow with
+the corners, not only the polygons (100,000 faces of six corners: 13.5 s CPU before the command's
+start-up)."""
 
 
 def _obj_vertices(coords: list[str], vertex_lines: list[int], text: str) -> tuple[np.ndarray, tuple[int, str] | None]:
@@ -595,6 +596,12 @@ def load_polyline(path: str | Path) -> Polyline:
         return Polyline(points, flags, level, has_corridor=False)
     if not isinstance(corridor, list) or not corridor:
         raise InputError(f"{path}: 'corridor' must be a list of convex polygons [[x, y], ...]")
+    if len(corridor) > MAX_POLYGONS:
+        raise InputError(f"{path}: a corridor of {len(corridor):,} polygons, more than the {MAX_POLYGONS:,} a level "
+                         "may have")
+    if sum(len(poly) if isinstance(poly, list) else 0 for poly in corridor) > MAX_CORNERS:
+        raise InputError(f"{path}: the corridor's polygons have more than {MAX_CORNERS:,} corners in all, the most "
+                         "a level may have")
     verts: list[tuple[float, float, float]] = []
     polys: list[tuple[int, ...]] = []
     for k, poly in enumerate(corridor):
