@@ -402,7 +402,7 @@ def test_a_huge_sparse_bvh_is_refused_by_its_size_before_reading(tmp_path):
     with open(path, "wb") as fh:
         fh.truncate(20 * 2**30)  # 20 GB of holes: reading or hashing it would take minutes and memory
     for job in (lambda: load_bvh(path), lambda: measure_cached(str(path))):
-        with pytest.raises(BvhError, match="larger than 512 MiB"):
+        with pytest.raises(BvhError, match="larger than 128 MiB"):
             job()
 
 

@@ -21,7 +21,9 @@ import numpy as np
 
 from ..errors import InputError
 
-MAX_BVH_BYTES = 512 * 1024 * 1024
+MAX_BVH_BYTES = 128 * 1024 * 1024
+"""Largest BVH file read: ~12 minutes of a 30-joint skeleton at 120 fps (clips last seconds); a 142 MB
+file measures in 7 s of CPU and 0.8 GB, so 512 MiB took ~25 s and ~3 GB."""
 MIN_FRAME_TIME = 1e-4
 MAX_FRAME_TIME = 10.0
 _AXES = {"X": 0, "Y": 1, "Z": 2}
