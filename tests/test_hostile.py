@@ -891,3 +891,12 @@ def test_a_named_set_linked_to_a_secret_never_shows_its_text(tmp_path, monkeypat
     assert result.exit_code == 1
     assert "SECRET" not in result.output and "root:x" not in result.output
     assert "animsets/x.yaml:1:1: error S001 the top level must be an object, not the text\n" in result.output
+
+
+@pytest.mark.parametrize("value", ["1e-300", "5e-324", "1e5"])
+def test_a_cell_size_no_map_could_mean_is_refused_with_its_range(value):
+    # (1e-300 gave "internal error: Maximum allowed dimension exceeded", 5e-324 a float overflow)
+    level = sorted((ROOT / "tests" / "data" / "levels").glob("*.map"))[0]
+    result = CliRunner().invoke(app, ["path", str(level), "--cell-size", value, "--from", "1,1", "--to", "3,3"])
+    assert result.exit_code == 2
+    assert "--cell-size must be between 0.001 and 1000 metres" in result.output

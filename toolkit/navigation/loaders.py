@@ -31,6 +31,10 @@ MAX_GRID_CELLS = 4096 * 4096
 MAX_POLYLINE_POINTS = 100_000
 _LINE_BREAK = re.compile(r"\r\n|\r|\n")
 MAX_GRID_HEADER = 65_536
+MIN_CELL_SIZE_M, MAX_CELL_SIZE_M = 1e-3, 1e3
+"""A grid cell from a millimetre to a kilometre: smaller or larger sizes put every coordinate out of the
+range a level takes (``MAX_COORDINATE``) or underflow it (1e-300 gave 'Maximum allowed dimension
+exceeded', 5e-324 a float overflow)."""
 """Characters a Moving AI map's header (the lines before ``map``) may take."""
 MAX_GRID_POLYGONS = 300_000
 """Most rectangles a grid map may break into (a 4096 x 4096 map of noise makes 3.5 million, which
@@ -384,8 +388,9 @@ def build_portals(level: Level, height_tolerance: float = 0.5) -> None:
 
 def load_grid_map(path: str | Path, *, cell_size: float = 1.0) -> Level:
     path = Path(path)
-    if not (cell_size > 0 and math.isfinite(cell_size)):
-        raise InputError(f"--cell-size must be a positive number, not {cell_size}")
+    if not (MIN_CELL_SIZE_M <= cell_size <= MAX_CELL_SIZE_M):  # false for NaN too
+        raise InputError(f"--cell-size must be between {MIN_CELL_SIZE_M:g} and {MAX_CELL_SIZE_M:g} metres, "
+                         f"not {cell_size:g}")
     text = _read_text(path)
     # The header is a few short lines; only the rows it announces are split off the rest (at LF, CRLF
     # or CR), so that a file of 200 million line breaks costs no list of 200 million lines.
