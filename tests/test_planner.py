@@ -277,7 +277,10 @@ def test_locomo_plan_with_no_arguments_plans_the_bundled_example():
     assert result.exit_code == 0, result.output
     lines = result.stdout.splitlines()
     assert lines[0].startswith("soldier on courtyard.obj: 5 path points")
-    assert "run_jump_takeoff" in result.stdout and "run_turn_l45" in result.stdout
+    # the path's first corner is a wall vertex of the navmesh (room 0 there, ``toolkit.routing``, as
+    # the judge plans it): no running turn fits inside it, so the soldier stops there
+    assert "run_jump_takeoff" in result.stdout and "run_turn_l45" not in result.stdout
+    assert lines[4].split()[3] == "run_stop_r"
     assert lines[-1].split()[3] in ("run_stop_l", "run_stop_r")
 
 

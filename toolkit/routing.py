@@ -13,6 +13,7 @@ measured with a disc of radius 0. A polyline (``--path``) is processed as it is,
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -55,25 +56,44 @@ def radius_of(tables: Any) -> float:
     return value if value is not None else DEFAULT_RADIUS_M
 
 
-def corner_margin(tables: Any) -> float:
-    """The clearance a path keeps beyond the character's radius so that its corners can be turned:
-    the deepest a turning clip (at its own turn, ``sweep.turn_cut``) or a passed corner's arc (60
-    degrees at its gait's radius, ``sweep.pass_cut``) goes inside a corner, at most the radius."""
+def _turn_cuts(tables: Any) -> tuple[list[float], float, list[float]]:
+    """(how deep each turning clip into a gait cuts at its own turn, the longest such clip's half
+    space, each gait's arc radius): what ``corner_margin`` and ``corner_span`` read, made once per
+    tables object (``PlanTables`` is not free: about 0.5 ms)."""
+    key = id(tables)
+    hit = _FIGURES.get(key)
+    if hit is not None and hit[0]() is tables:
+        return hit[1]
     c, st = tables.clips, tables.states
     into_gait = (c["kind"] == ClipKind.POSTTRANSFER) & (st["kind"][c["to"]] == StateKind.TRANSFER)
     cuts = [turn_cut(float(space) / 2, float(space) / 2, float(turn))
             for space, turn in zip(c["space"][into_gait], c["turn"][into_gait], strict=True)]
-    cuts += [pass_cut(r, 60.0, math.inf, math.inf) for r in PlanTables(tables).arc if r > 0]
+    half = float(c["space"][into_gait].max()) / 2.0 if into_gait.any() else 0.0
+    figures = (cuts, half, [float(r) for r in PlanTables(tables).arc])
+
+    def forget(_ref: weakref.ReferenceType[Any], k: int = key) -> None:
+        _FIGURES.pop(k, None)
+
+    _FIGURES[key] = (weakref.ref(tables, forget), figures)
+    return figures
+
+
+_FIGURES: dict[int, tuple[weakref.ReferenceType[Any], tuple[list[float], float, list[float]]]] = {}
+
+
+def corner_margin(tables: Any) -> float:
+    """The clearance a path keeps beyond the character's radius so that its corners can be turned:
+    the deepest a turning clip (at its own turn, ``sweep.turn_cut``) or a passed corner's arc (60
+    degrees at its gait's radius, ``sweep.pass_cut``) goes inside a corner, at most the radius."""
+    turns, _half, arcs = _turn_cuts(tables)
+    cuts = turns + [pass_cut(r, 60.0, math.inf, math.inf) for r in arcs if r > 0]
     return min(max(cuts, default=0.0), radius_of(tables))
 
 
 def corner_span(tables: Any) -> float:
     """How far from a corner the motion through it reaches along either segment: the longest run-in
     of a turning clip (half its space) or tangent of an arc (a 60-degree corner at its gait's radius)."""
-    c, st = tables.clips, tables.states
-    into_gait = (c["kind"] == ClipKind.POSTTRANSFER) & (st["kind"][c["to"]] == StateKind.TRANSFER)
-    half = float(c["space"][into_gait].max()) / 2.0 if into_gait.any() else 0.0
-    arcs = PlanTables(tables).arc
+    _turns, half, arcs = _turn_cuts(tables)
     return max([half] + [r * math.tan(math.radians(30.0)) for r in arcs])
 
 

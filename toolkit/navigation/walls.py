@@ -63,18 +63,22 @@ def walls(level: Level) -> np.ndarray:
 
 
 def _segments_apart(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distances between one segment p -> q and many segments a -> b (0 where they cross)."""
-    ends = np.minimum(segment_distances(np.array([p, q]), a, b).min(axis=0),
-                      np.minimum(segment_distances(a, p[None, :], q[None, :])[:, 0],
-                                 segment_distances(b, p[None, :], q[None, :])[:, 0]))
+    """(S, W) distances between segments p -> q (S, 2) and segments a -> b (W, 2) (0 where they cross)."""
+    ends = np.minimum(np.minimum(segment_distances(p, a, b), segment_distances(q, a, b)),
+                      np.minimum(segment_distances(a, p, q), segment_distances(b, p, q)).T)
 
     def side(o: np.ndarray, d: np.ndarray, x: np.ndarray) -> np.ndarray:
         return d[..., 0] * (x[..., 1] - o[..., 1]) - d[..., 1] * (x[..., 0] - o[..., 0])
 
-    d = q - p
-    e = b - a
-    crosses = (side(p, d, a) * side(p, d, b) < 0) & (side(a, e, p) * side(a, e, q) < 0)
+    d = (q - p)[:, None, :]
+    e = (b - a)[None, :, :]
+    pp, qq, aa, bb = p[:, None, :], q[:, None, :], a[None, :, :], b[None, :, :]
+    crosses = (side(pp, d, aa) * side(pp, d, bb) < 0) & (side(aa, e, pp) * side(aa, e, qq) < 0)
     return np.where(crosses, 0.0, ends)
+
+
+PAIRS_PER_BLOCK = 262_144
+"""Segment-wall pairs measured at once by ``corner_room`` (bounded memory on large levels)."""
 
 
 def corner_room(walls: np.ndarray, points: Sequence[Point], radius: float, span: float) -> list[float]:
@@ -82,23 +86,29 @@ def corner_room(walls: np.ndarray, points: Sequence[Point], radius: float, span:
     (metres) with its disc of ``radius`` still clear of every wall: the least distance from the path
     within ``span`` of the corner (on either segment) to a wall, less the radius (never below 0).
     A point within that of the path there is at least ``radius`` from every wall. The ends get inf
-    (no corner); so does a level with no walls."""
+    (no corner); so does a level with no walls. All corners' pieces of path are measured against
+    all walls at once (in blocks of ``PAIRS_PER_BLOCK`` pairs)."""
     pts = [np.asarray(p, dtype=np.float64) for p in points]
     out = [math.inf] * len(pts)
-    if not len(walls):
+    if not len(walls) or len(pts) < 3:
         return out
     a, b = walls[:, 0], walls[:, 1]
+    starts, ends = [], []
     for k in range(1, len(pts) - 1):
         v = pts[k]
-        best = math.inf
         for other in (pts[k - 1], pts[k + 1]):
             d = other - v
             length = float(np.hypot(*d))
-            end = v + d * (min(span, length) / length) if length > 1e-12 else v
-            best = min(best, float(_segments_apart(v, end, a, b).min()))
+            starts.append(v)
+            ends.append(v + d * (min(span, length) / length) if length > 1e-12 else v)
+    p, q = np.array(starts), np.array(ends)
+    block = max(1, PAIRS_PER_BLOCK // len(walls))
+    nearest = np.concatenate([_segments_apart(p[i:i + block], q[i:i + block], a, b).min(axis=1)
+                              for i in range(0, len(p), block)])
+    for k in range(1, len(pts) - 1):
+        best = min(float(nearest[2 * (k - 1)]), float(nearest[2 * (k - 1) + 1]))
         out[k] = max(best - radius, 0.0)
     return out
-
 
 
 __all__ = ["corner_room", "segment_distances", "walls"]
