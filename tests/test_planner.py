@@ -303,8 +303,13 @@ def test_locomo_plan_json_shape(tmp_path):
     ends = [a for a in doc["actions"] if a["end_kind"] is not None]
     assert {a["end_kind"] for a in ends} <= {"stop", "pass", "turn", "traverse"}
     assert doc["actions"][-1]["end_kind"] == "stop" and doc["actions"][-1]["kind"] == "posttransfer"
-    turns = [a for a in doc["actions"] if a["end_kind"] == "turn"]
-    assert turns and all(a["kind"] == "posttransfer" for a in turns)
+    # the courtyard's corners are navmesh wall vertices (room 0: no turning clip fits); a turn's
+    # shape is read on open ground
+    corner = tmp_path / "corner.json"
+    corner.write_text(json.dumps({"points": [[0, 0], [12, 0], [12, 12]]}))
+    turned = json.loads(run("plan", "-f", "json", "--path", str(corner)).stdout)
+    turns = [a for a in turned["actions"] if a["end_kind"] == "turn"]
+    assert turns and all(a["kind"] == "posttransfer" and keys == set(a) for a in turns)
     starts = [a for a in doc["actions"] if a["kind"] == "pretransfer"]
     assert starts and all(abs(a["start_correction_deg"]) <= 90.0 for a in starts)
     assert doc["actions"][-1]["end"] == [28.0, 18.0]
