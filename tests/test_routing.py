@@ -96,10 +96,11 @@ def test_routing_imports_first_without_a_cycle():
 
 
 def test_a_re_plan_is_held_to_the_room_the_executor_is_given_for_its_path():
-    # run into an obstacle before a 90-degree corner: with room the re-plan turns it with the running
-    # turn; with none at the corner it stops there (the room is asked for the re-planned points)
+    # run into an obstacle 5 m along a 20 m leg before a 90-degree corner: with room the re-plan
+    # turns it with the running turn; with none at the corner it stops there (the room is asked for
+    # the re-planned points, which end with the rest of the path)
     sentry = compile_file(ANIMSETS / "sentry.yaml").tables
-    points = [(0.0, 0.0), (12.0, 0.0), (12.0, 10.0)]
+    points = [(0.0, 0.0), (20.0, 0.0), (20.0, 10.0)]
     plan = Planner(sentry).plan(points)
     asked: list[list[tuple[float, float]]] = []
 
@@ -113,6 +114,6 @@ def test_a_re_plan_is_held_to_the_room_the_executor_is_given_for_its_path():
     stopped = simulate(sentry, plan, points, obstacles=[Obstacle(5.0, 0.0, 0.3)], room=room(0.0))
     assert [e["event"] for e in turned.events] == ["obstacle_hit", "replan"]
     assert len(asked) == 2 and asked[0] == asked[1] and asked[0][-2:] == points[1:]
-    after = [a.clip for a in turned.actions][5:]
-    assert "sentry_turn_run_l90" in after
+    ends = [[a.clip for a in sim.actions if a.end_kind is not None] for sim in (turned, stopped)]
+    assert ends[0][0] == "sentry_turn_run_l90"
     assert [a.end_kind for a in stopped.actions if a.end_kind is not None] == ["stop", "stop"]
