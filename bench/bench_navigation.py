@@ -178,13 +178,21 @@ def generated(queries: int, before: str | None = None) -> None:
     """Times are this process's CPU time (``time.process_time``): the machine is shared, and wall
     time counts what the other processes took. Every mesh is set up before timing (as a runtime
     does at load, ``prepare_mesh``)."""
-    import toolkit.navigation.search as search_module
-    from toolkit.navigation.anyangle import polyanya_steps, prepare_mesh
+    from toolkit.navigation.anyangle import prepare_mesh
+    from toolkit.navigation.search import drop_collinear, locate
 
     earlier = earlier_search(before) if before else None
 
-    def earlier_steps(*args, budget=None, **kw):  # type: ignore[no-untyped-def]
-        return earlier.polyanya_steps(*args, **kw)  # (one expansion a step: no budget to pass)
+    def earlier_find(level, pa, pb):  # type: ignore[no-untyped-def]
+        """``find_path``'s points as the earlier search gives them: both ends located, the search, the
+        collinear points dropped (as ``PathQuery`` did then)."""
+        la, lb = locate(level, pa), locate(level, pb)
+        steps = earlier.polyanya_steps(level, la.point, la.poly, lb.point, lb.poly)
+        try:
+            while True:
+                next(steps)
+        except StopIteration as stop:
+            return drop_collinear(stop.value.points)
     head = f" | before ({before}) median / p95 | before / after median" if earlier else ""
     print(f"\n| 512 x 512 map | rectangles | {queries} queries: shortest median / p95 / max | taut (A* + funnel) "
           f"median / p95 | shortest / taut length | slice of {SLICE_STEPS} steps: median / max{head} |")
@@ -215,14 +223,12 @@ def generated(queries: int, before: str | None = None) -> None:
                 except NavigationError:
                     continue
                 if earlier:
-                    search_module.polyanya_steps = earlier_steps  # type: ignore[attr-defined]
                     level.__dict__["_mesh"] = old_mesh
                     t3 = clock()
-                    then = find_path(level, pa, pb)
+                    then = earlier_find(level, pa, pb)
                     old.append(clock() - t3)
-                    search_module.polyanya_steps = polyanya_steps  # type: ignore[attr-defined]
                     level.__dict__["_mesh"] = mesh
-                    assert then.points == one.points, (pa, pb)
+                    assert then == one.points, (pa, pb)
                 shortest.append(t1 - t0)
                 taut.append(t2 - t1)
                 ratio.append(one.length / other.length if other.length > 0 else 1.0)

@@ -564,3 +564,172 @@ def walk(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, poly: 
         count += 1
         t = t_exit
     return UNSURE
+
+
+# -- whole queries in one call (the runtime's path jobs) ----------------------------------------------
+
+NEW = 4
+"""``si[STATUS]`` of a query not begun (``query`` locates the fans and seeds the heap first)."""
+N_STARTS, N_GOALS = 5, 6
+"""More ints of a query's ``si`` (8 long): how many polygons hold the start and the goal."""
+
+
+@jit
+def grid_at(xs: np.ndarray, ys: np.ndarray, owner: np.ndarray, x: float, y: float, tol: float,
+            out: np.ndarray) -> int:
+    """``Level.polygons_at`` on a grid level, into ``out`` (sorted, at most 4): the cells whose
+    borders (``xs``, ``ys``, widened by ``tol``) hold the point, by the polygon that owns each."""
+    c0 = np.searchsorted(xs, x + tol, side="right") - 1
+    c1 = np.searchsorted(xs, x - tol, side="left") - 1
+    r0 = np.searchsorted(ys, y + tol, side="right") - 1
+    r1 = np.searchsorted(ys, y - tol, side="left") - 1
+    count = 0
+    for r in (r0, r1):
+        for c in (c0, c1):
+            if 0 <= r < owner.shape[0] and 0 <= c < owner.shape[1]:
+                v = owner[r, c]
+                if v < 0:
+                    continue
+                seen = False
+                for j in range(count):
+                    if out[j] == v:
+                        seen = True
+                        break
+                if not seen:
+                    out[count] = v
+                    count += 1
+    for i in range(1, count):  # insertion sort of at most four
+        v = out[i]
+        j = i - 1
+        while j >= 0 and out[j] > v:
+            out[j + 1] = out[j]
+            j -= 1
+        out[j + 1] = v
+    return count
+
+
+@jit
+def drop_collinear(xy: np.ndarray, n: int, eps: float) -> int:
+    """``search.drop_collinear`` in place on the first ``n`` rows of ``xy``; the rows kept."""
+    m = 0
+    for i in range(n):
+        x, y = xy[i, 0], xy[i, 1]
+        if m > 0 and _dist(xy[m - 1, 0], xy[m - 1, 1], x, y) < 1e-12:
+            continue
+        while m >= 2:
+            ax, ay, bx, by = xy[m - 2, 0], xy[m - 2, 1], xy[m - 1, 0], xy[m - 1, 1]
+            scale = max(_dist(ax, ay, bx, by), _dist(bx, by, x, y), 1e-12)
+            if abs((bx - ax) * (y - ay) - (by - ay) * (x - ax)) <= eps * scale * scale and \
+                    (bx - ax) * (x - bx) + (by - ay) * (y - by) >= 0:
+                m -= 1
+            else:
+                break
+        xy[m, 0], xy[m, 1] = x, y
+        m += 1
+    return m
+
+
+@jit
+def query(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corner: np.ndarray,
+          nb: np.ndarray, twin: np.ndarray, dead: np.ndarray, eps: float, max_n: int, goal_mask: np.ndarray,
+          nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, rf: np.ndarray, ri: np.ndarray, best: np.ndarray,
+          si: np.ndarray, sf: np.ndarray, start_poly: int, goal_poly: int, starts: np.ndarray, goals: np.ndarray,
+          max_steps: int, out_xy: np.ndarray, out_polys: np.ndarray, out_entries: np.ndarray,
+          counts: np.ndarray) -> int:
+    """One whole query, resumable: the first call finds the polygons holding each end (``fan``)
+    and seeds the search (``start``); each call then expands at most ``max_steps`` nodes
+    (``search``) and, once the goal is reached, reads the path back start first into ``out_xy``
+    (collinear points dropped), ``out_polys`` and ``out_entries`` (their counts into ``counts``),
+    leaving ``goal_mask`` clear again. Returns what ``search`` returns (``status + 4 * steps``); the
+    ends in ``sf`` and ``si[STATUS] == NEW`` before the first call. Outputs have room for
+    ``len(rf) + 2`` rows; NEED_SPACE: grow the search arrays and the outputs, and call again."""
+    if si[STATUS] == NEW:
+        ns = fan(off, px, py, nb, eps, start_poly, sf[START_X], sf[START_Y], starts)
+        ng = fan(off, px, py, nb, eps, goal_poly, sf[GOAL_X], sf[GOAL_Y], goals)
+        si[N_STARTS], si[N_GOALS] = ns, ng
+        for i in range(ns):
+            for j in range(ng):
+                if starts[i] == goals[j]:  # both ends in one polygon: the straight line
+                    out_xy[0, 0], out_xy[0, 1] = sf[START_X], sf[START_Y]
+                    out_xy[1, 0], out_xy[1, 1] = sf[GOAL_X], sf[GOAL_Y]
+                    n_pts = 2 if (sf[START_X] != sf[GOAL_X] or sf[START_Y] != sf[GOAL_Y]) else 1
+                    counts[0] = drop_collinear(out_xy, n_pts, 1e-9)
+                    out_polys[0] = starts[i]
+                    counts[1], counts[2] = 1, 0
+                    si[STATUS] = FOUND
+                    return FOUND
+        for j in range(ng):
+            goal_mask[goals[j]] = True
+        si[STATUS] = RUNNING
+        start(off, px, py, nb, twin, starts, ns, nf, ni, heap, rf, ri, si, sf)
+    out = search(off, px, py, vid, corner, nb, twin, dead, eps, max_n, goal_mask, nf, ni, heap, rf, ri, best, si,
+                 sf, max_steps)
+    status = out % 4
+    if status == FOUND or status == NO_ROUTE:
+        for j in range(si[N_GOALS]):
+            goal_mask[goals[j]] = False
+    if status == FOUND:
+        n_pts, n_polys, n_entries = read_back(nf, ni, rf, ri, si, sf, out_xy, out_polys, out_entries)
+        for i in range(n_pts // 2):  # start first
+            a, b = out_xy[i, 0], out_xy[i, 1]
+            out_xy[i, 0], out_xy[i, 1] = out_xy[n_pts - 1 - i, 0], out_xy[n_pts - 1 - i, 1]
+            out_xy[n_pts - 1 - i, 0], out_xy[n_pts - 1 - i, 1] = a, b
+        out_xy[0, 0], out_xy[0, 1] = sf[START_X], sf[START_Y]
+        out_xy[n_pts - 1, 0], out_xy[n_pts - 1, 1] = sf[GOAL_X], sf[GOAL_Y]
+        for i in range(n_polys // 2):
+            t = out_polys[i]
+            out_polys[i] = out_polys[n_polys - 1 - i]
+            out_polys[n_polys - 1 - i] = t
+        for i in range(n_entries // 2):
+            a0, a1 = out_entries[i, 0], out_entries[i, 1]
+            out_entries[i, 0], out_entries[i, 1] = out_entries[n_entries - 1 - i, 0], out_entries[n_entries - 1 - i, 1]
+            out_entries[n_entries - 1 - i, 0], out_entries[n_entries - 1 - i, 1] = a0, a1
+        counts[0] = drop_collinear(out_xy, n_pts, 1e-9)
+        counts[1], counts[2] = n_polys, n_entries
+    return out
+
+
+@jit
+def segment_polys(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, xs: np.ndarray, ys: np.ndarray,
+                  owner: np.ndarray, tol: float, start_poly: int, x0: float, y0: float, x1: float, y1: float,
+                  out: np.ndarray, at: np.ndarray) -> int:
+    """``process.walk_polys``'s ray walks on a grid level: from ``start_poly`` (or, when it is -1,
+    from each polygon holding the start in turn, ``grid_at``) the polygons the segment runs through
+    (the count, into ``out``), else ``WALL`` when every walk hits a wall, else ``UNSURE``."""
+    if start_poly >= 0:
+        at[0] = start_poly
+        n = 1
+    else:
+        n = grid_at(xs, ys, owner, x0, y0, tol, at)
+    unsure = False
+    for i in range(n):
+        count = walk(off, px, py, nb, at[i], x0, y0, x1, y1, out)
+        if count > 0:
+            return count
+        if count == UNSURE:
+            unsure = True
+    return UNSURE if unsure else WALL
+
+
+@jit
+def corridor_polys(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, xs: np.ndarray,
+                   ys: np.ndarray, owner: np.ndarray, tol: float, xy: np.ndarray, n: int, out: np.ndarray,
+                   buffer: np.ndarray, at: np.ndarray) -> int:
+    """The polygons the polyline ``xy[:n]`` runs through, consecutive repeats merged (``process``'s
+    corridor of a processed path; a segment through a wall adds none): the count into ``out``, or
+    ``UNSURE`` when a segment's walk cannot tell (the caller then asks the exact search), or -3 when
+    ``out`` is full."""
+    m = 0
+    for k in range(n - 1):
+        count = segment_polys(off, px, py, nb, xs, ys, owner, tol, -1, xy[k, 0], xy[k, 1], xy[k + 1, 0],
+                              xy[k + 1, 1], buffer, at)
+        if count == UNSURE:
+            return UNSURE
+        for i in range(max(count, 0)):
+            v = buffer[i]
+            if m == 0 or out[m - 1] != v:
+                if m >= len(out):
+                    return -3
+                out[m] = v
+                m += 1
+    return m

@@ -240,6 +240,25 @@ class MeshArrays:
         """Where ``ray_walk`` writes the polygons it passes (read at once)."""
         self.pool: list[tuple[np.ndarray, ...]] = []
         """Arrays of ended searches, for the next ones."""
+        self.query_pool: list[QueryArrays] = []
+        """The same for whole queries (``Query``)."""
+        self.on_grid = level.grid is not None and level.cell_xs is not None and level.cell_ys is not None
+        """Whether points are located by the grid's cell borders (``_polyanya.grid_at``), as
+        ``Level.polygons_at`` locates them there."""
+        if self.on_grid:
+            assert level.grid is not None and level.cell_xs is not None and level.cell_ys is not None
+            self.xs = np.ascontiguousarray(level.cell_xs, dtype=np.float64)
+            self.ys = np.ascontiguousarray(level.cell_ys, dtype=np.float64)
+            self.owner = np.ascontiguousarray(level.grid, dtype=np.int64)
+        else:
+            self.xs = self.ys = np.empty(0)
+            self.owner = np.empty((0, 0), dtype=np.int64)
+        self.tol = 1e-9 * level.scale
+        self.flat = level.flat_height()
+        self.at = np.empty(max(8, len(polys) + 2), dtype=np.int64)
+        """Scratch for the polygons holding a point (read at once)."""
+        self.corridor_buffer = np.empty(4 * len(polys) + 16, dtype=np.int64)
+        """Where ``corridor_polys`` writes (read at once)."""
         self.portals: list[Portal | None] = [None] * len(pts)
         """Per slot: the level's portal crossed when entering the polygon through that edge."""
         for pi, mp in enumerate(polys):
@@ -262,6 +281,7 @@ def prepare_mesh(level: Level) -> MeshArrays:
     no search slice pays for it. Also loads (or compiles, the first time on a machine) the search."""
     mesh = build_mesh(level)
     warm_up()
+    reference_kernel()  # (``straight_polys`` checks its answer with the plain functions: loading them took 7 ms)
     return mesh
 
 
@@ -276,6 +296,12 @@ class AnyAnglePath:
 _active: ModuleType = _kernel
 """The search that runs: the compiled one, or the reference when numba is missing or fails."""
 _warm = False
+
+
+def compiled() -> ModuleType:
+    """The search module that runs (the compiled one once ``warm_up`` has loaded it, or the reference)."""
+    warm_up()
+    return _active
 
 
 def warm_up() -> None:
@@ -294,9 +320,19 @@ def warm_up() -> None:
     if _kernel.COMPILED:
         try:
             steps = polyanya_steps(tiny, a, tiny.polygons_at(a)[0], b, tiny.polygons_at(b)[0], kernel=_kernel)
-            for _ in steps:  # (every compiled function is loaded at its first call: fan, start, search, read_back)
+            for _ in steps:  # (every compiled function is loaded at its first call, a few ms each: all are called here)
                 pass
-            ray_walk(build_mesh(tiny), tiny.polygons_at(a)[0], a, b)
+            mesh = build_mesh(tiny)
+            ray_walk(mesh, tiny.polygons_at(a)[0], a, b)
+            query = Query(mesh, a, tiny.polygons_at(a)[0], b, tiny.polygons_at(b)[0], kernel=_kernel)
+            while not query.run(1 << 30):
+                pass
+            polygons_at(mesh, tiny, a)
+            xy = np.array([a, b])
+            _kernel.corridor_polys(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.xs, mesh.ys, mesh.owner, mesh.tol, xy,
+                                   2, mesh.corridor_buffer, mesh.walk_buffer, mesh.at)
+            _kernel.segment_polys(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.xs, mesh.ys, mesh.owner, mesh.tol, -1,
+                                  a[0], a[1], b[0], b[1], mesh.walk_buffer, mesh.at)
             return
         except Exception as exc:  # a numba that cannot compile the search: run it as Python
             why = f"numba could not compile it ({type(exc).__name__}: {str(exc).splitlines()[0][:200]})"
@@ -401,6 +437,119 @@ class Search:
         self._release()
         self._path = AnyAnglePath(points, polys[n_polys - 1::-1].tolist(), crossed)
         return self._path
+
+
+class QueryArrays:
+    """A whole query's arrays (``Query``): the search's state and the path's outputs, pooled per mesh."""
+
+    __slots__ = ("nf", "ni", "heap", "rf", "ri", "best", "goal_mask", "starts", "goals", "xy", "polys",
+                 "entries", "counts", "si", "sf")
+
+    def __init__(self, mesh: MeshArrays, capacity: int = 1024) -> None:
+        self.nf = np.empty((capacity, 8))
+        self.ni = np.empty((capacity, 4), dtype=np.int64)
+        self.heap = np.empty(capacity, dtype=np.int64)
+        self.rf = np.empty((capacity, 2))
+        self.ri = np.empty((capacity, 3), dtype=np.int64)
+        self.best = np.full(mesh.vertices, math.inf)
+        self.goal_mask = np.zeros(len(mesh.dead), dtype=np.bool_)
+        self.starts = np.empty(64, dtype=np.int64)
+        self.goals = np.empty(64, dtype=np.int64)
+        self.xy = np.empty((capacity + 2, 2))
+        self.polys = np.empty(capacity + 2, dtype=np.int64)
+        self.entries = np.empty((capacity + 2, 2), dtype=np.int64)
+        self.counts = np.zeros(3, dtype=np.int64)
+        self.si = np.zeros(8, dtype=np.int64)
+        self.sf = np.empty(5)
+
+    def grow(self) -> None:
+        n = 2 * len(self.nf)
+        self.nf = np.resize(self.nf, (n, 8))
+        self.ni = np.resize(self.ni, (n, 4))
+        self.heap = np.resize(self.heap, n)
+        self.rf = np.resize(self.rf, (n, 2))
+        self.ri = np.resize(self.ri, (n, 3))
+        self.xy = np.empty((n + 2, 2))
+        self.polys = np.empty(n + 2, dtype=np.int64)
+        self.entries = np.empty((n + 2, 2), dtype=np.int64)
+
+
+class Query:
+    """One shortest-path query run whole by the compiled ``_polyanya.query``, in slices: the runtime's
+    path job (the same path as ``polyanya_steps``, with one call a slice and no Python in between).
+    ``run(max_steps)`` expands at most that many nodes and says whether the query has ended; then
+    ``points``, ``polys`` and ``portals`` hold the path (start first; collinear points dropped, as
+    ``search.drop_collinear`` drops them), or ``found`` is False. The ends' polygons are given
+    (``search.locate``)."""
+
+    __slots__ = ("mesh", "kernel", "arrays", "steps", "ended", "found", "points", "polys", "entries", "_seed")
+
+    def __init__(self, mesh: MeshArrays, start: Point, start_poly: int, goal: Point, goal_poly: int,
+                 max_length: float = math.inf, kernel: ModuleType | None = None) -> None:
+        kernel = kernel if kernel is not None else _active
+        self.mesh, self.kernel = mesh, kernel
+        a = mesh.query_pool.pop() if mesh.query_pool else QueryArrays(mesh)
+        a.best.fill(math.inf)
+        a.si.fill(0)
+        a.si[kernel.STATUS] = kernel.NEW
+        sf = a.sf
+        sf[0], sf[1], sf[2], sf[3], sf[4] = start[0], start[1], goal[0], goal[1], max_length
+        self.arrays: QueryArrays | None = a
+        self.steps = 0
+        self.ended = self.found = False
+        self.points: list[Point] = []
+        self.polys: list[int] = []
+        self.entries: list[tuple[int, int]] = []
+        self._seed = (start_poly, goal_poly)
+
+    def run(self, max_steps: int) -> bool:
+        """Expand at most ``max_steps`` nodes (at least one when there is one); True once ended."""
+        a, m, kernel = self.arrays, self.mesh, self.kernel
+        if a is None:
+            return True
+        start_poly, goal_poly = self._seed
+        while True:
+            out = kernel.query(m.off, m.px, m.py, m.vid, m.corner, m.nb, m.twin, m.dead, m.eps, m.max_n,
+                               a.goal_mask, a.nf, a.ni, a.heap, a.rf, a.ri, a.best, a.si, a.sf, start_poly, goal_poly,
+                               a.starts, a.goals, max_steps, a.xy, a.polys, a.entries, a.counts)
+            status, done = out % 4, out // 4
+            self.steps += done
+            max_steps -= done
+            if status == kernel.NEED_SPACE:
+                a.grow()
+                continue
+            if status == kernel.RUNNING:
+                return False
+            break
+        self.ended = True
+        if status == kernel.FOUND:
+            self.found = True
+            n_pts, n_polys, n_entries = (int(v) for v in a.counts)
+            self.points = [(x, y) for x, y in a.xy[:n_pts].tolist()]
+            self.polys = a.polys[:n_polys].tolist()
+            self.entries = [(p, e) for p, e in a.entries[:n_entries].tolist()]
+        if len(m.query_pool) < 8:
+            m.query_pool.append(a)
+        self.arrays = None
+        return True
+
+    def portals(self) -> list[Portal]:
+        """The level's portals the path crosses, in order."""
+        off, portals = self.mesh.off, self.mesh.portals
+        out = []
+        for poly, edge in self.entries:
+            portal = portals[int(off[poly]) + edge]
+            assert portal is not None
+            out.append(portal)
+        return out
+
+
+def polygons_at(mesh: MeshArrays, level: Level, p: Point) -> list[int]:
+    """``level.polygons_at(p)``, by the compiled cell lookup on a grid."""
+    if not mesh.on_grid:
+        return level.polygons_at(p)
+    n = _active.grid_at(mesh.xs, mesh.ys, mesh.owner, p[0], p[1], mesh.tol, mesh.at)
+    return mesh.at[:n].tolist()
 
 
 _reference: ModuleType | None = None

@@ -20,6 +20,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
+from .anyangle import UNSURE, WALL, build_mesh, compiled, polygons_at, ray_walk, straight_polys
 from .level import Level, Point
 from .search import RawPath, heights_along, locate
 
@@ -94,19 +97,27 @@ def walk_polys(level: Level, p: Point, q: Point, start_poly: int | None = None) 
     A ray walk through the mesh's edges first (``anyangle.ray_walk``, compiled); where it cannot
     tell (the segment runs exactly through mesh vertices, or starts on a border), the shortest-path
     search bounded by the segment's length."""
-    from .anyangle import UNSURE, build_mesh, ray_walk, straight_polys
-
     mesh = build_mesh(level)
-    starts = [start_poly] if start_poly is not None else level.polygons_at(p)
-    unsure = False
-    for poly in starts:
-        visited = ray_walk(mesh, poly, p, q)
-        if isinstance(visited, list):
-            return visited
-        unsure = unsure or visited == UNSURE
-    if not unsure:
-        return None  # through the inside of a wall
-    ends = level.polygons_at(q)
+    if mesh.on_grid:  # the ray walks from each polygon holding p, in one compiled call
+        out = mesh.walk_buffer
+        count = compiled().segment_polys(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.xs, mesh.ys, mesh.owner, mesh.tol,
+                                         -1 if start_poly is None else start_poly, p[0], p[1], q[0], q[1], out, mesh.at)
+        if count > 0:
+            return out[:count].tolist()
+        if count == WALL:
+            return None  # through the inside of a wall
+        starts = [start_poly] if start_poly is not None else polygons_at(mesh, level, p)
+    else:
+        starts = [start_poly] if start_poly is not None else level.polygons_at(p)
+        unsure = False
+        for poly in starts:
+            visited = ray_walk(mesh, poly, p, q)
+            if isinstance(visited, list):
+                return visited
+            unsure = unsure or visited == UNSURE
+        if not unsure:
+            return None  # through the inside of a wall
+    ends = polygons_at(mesh, level, q)
     for poly in starts:
         for end in ends:
             found = straight_polys(level, p, poly, q, end)
@@ -262,17 +273,32 @@ def process_path(level: Level, raw: RawPath, options: ProcessOptions,
                              f"{options.turn_space:g} m) and the level has no room: fail-safe at point {k}")
         k += 1
 
+    polys = _corridor(level, points)
+    if not polys:
+        polys = [locate(level, points[0]).poly] if level.polygons_at(points[0]) else []
+    heights = heights_along(level, polys, points) if polys else [0.0] * len(points)
+    return ProcessedPath(points=points, heights=heights, flags=flags, corridor=polys,
+                         raw_points=list(raw.points), notes=notes)
+
+
+def _corridor(level: Level, points: list[Point]) -> list[int]:
+    """The polygons the polyline runs through, consecutive repeats merged (a segment that leaves the
+    level adds none): on a grid in one compiled call, else (or where a walk cannot tell) segment by
+    segment (``walk_polys``)."""
+    mesh = build_mesh(level)
+    if mesh.on_grid and len(points) >= 2:
+        xy = np.array(points, dtype=np.float64)
+        count = compiled().corridor_polys(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.xs, mesh.ys, mesh.owner, mesh.tol,
+                                          xy, len(points), mesh.corridor_buffer, mesh.walk_buffer, mesh.at)
+        if count >= 0:
+            return mesh.corridor_buffer[:count].tolist()
     polys: list[int] = []
     for a, b in zip(points, points[1:], strict=False):
         visited = walk_polys(level, a, b) or []
         for poly in visited:
             if not polys or polys[-1] != poly:
                 polys.append(poly)
-    if not polys:
-        polys = [locate(level, points[0]).poly] if level.polygons_at(points[0]) else []
-    heights = heights_along(level, polys, points) if polys else [0.0] * len(points)
-    return ProcessedPath(points=points, heights=heights, flags=flags, corridor=polys,
-                         raw_points=list(raw.points), notes=notes)
+    return polys
 
 
 def _spread(level: Level, points: list[Point], k: int, options: ProcessOptions) -> tuple[Point, Point] | None:

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import NavigationError
-from .anyangle import polyanya_steps
+from .anyangle import Query, build_mesh, warm_up
 from .level import Level, Point, Portal, cross
 
 
@@ -492,10 +492,24 @@ class PathQuery:
         b = self._locate(level, goal, goal_height, "goal")
         yield 1
         if self.corridor == "shortest":
-            shortest = yield from polyanya_steps(level, a.point, a.poly, b.point, b.poly,
-                                                 budget=lambda: max(self._budget, 1))
-            found = Corridor(shortest.polys, [(p.left, p.right) for p in shortest.portals])
-            points = drop_collinear(shortest.points)
+            # The whole query in the compiled search (``anyangle.Query``: the same path as
+            # ``polyanya_steps``, collinear points dropped there), one call a slice.
+            built = "_mesh_arrays" in level.__dict__
+            mesh = build_mesh(level)
+            warm_up()
+            if not built:
+                yield 1
+            query = Query(mesh, a.point, a.poly, b.point, b.poly)
+            while True:
+                before = query.steps
+                ended = query.run(max(self._budget, 1))
+                yield query.steps - before
+                if ended:
+                    break
+            if not query.found:
+                raise NavigationError("no route from the start to the goal on this level")
+            found = Corridor(query.polys, [(p.left, p.right) for p in query.portals()])
+            points = query.points
         else:
             steps = _taut_steps(level, a, b) if self.corridor == "taut" else _detour_steps(level, a, b)
             found = yield from steps
