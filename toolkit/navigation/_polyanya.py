@@ -639,7 +639,8 @@ def query(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corn
     """One whole query, resumable: the first call finds the polygons holding each end (``fan``)
     and seeds the search (``start``); each call then expands at most ``max_steps`` nodes
     (``search``) and, once the goal is reached, reads the path back start first into ``out_xy``
-    (collinear points dropped), ``out_polys`` and ``out_entries`` (their counts into ``counts``),
+    (collinear points dropped), ``out_polys`` and the edge slot each polygon was entered by in
+    ``out_entries[:, 0]`` (their counts into ``counts``),
     leaving ``goal_mask`` clear again. Returns what ``search`` returns (``status + 4 * steps``); the
     ends in ``sf`` and ``si[STATUS] == NEW`` before the first call. Outputs have room for
     ``len(rf) + 2`` rows; NEED_SPACE: grow the search arrays and the outputs, and call again."""
@@ -680,10 +681,11 @@ def query(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corn
             t = out_polys[i]
             out_polys[i] = out_polys[n_polys - 1 - i]
             out_polys[n_polys - 1 - i] = t
-        for i in range(n_entries // 2):
-            a0, a1 = out_entries[i, 0], out_entries[i, 1]
-            out_entries[i, 0], out_entries[i, 1] = out_entries[n_entries - 1 - i, 0], out_entries[n_entries - 1 - i, 1]
-            out_entries[n_entries - 1 - i, 0], out_entries[n_entries - 1 - i, 1] = a0, a1
+        for i in range((n_entries + 1) // 2):  # start first, as edge slots (off[polygon] + edge)
+            j = n_entries - 1 - i
+            a0 = off[out_entries[i, 0]] + out_entries[i, 1]
+            out_entries[i, 0] = off[out_entries[j, 0]] + out_entries[j, 1]
+            out_entries[j, 0] = a0
         counts[0] = drop_collinear(out_xy, n_pts, 1e-9)
         counts[1], counts[2] = n_polys, n_entries
     return out

@@ -281,6 +281,7 @@ def prepare_mesh(level: Level) -> MeshArrays:
     no search slice pays for it. Also loads (or compiles, the first time on a machine) the search."""
     mesh = build_mesh(level)
     warm_up()
+    level.boxes()  # (locating a point off the walkable area needs them)
     reference_kernel()  # (``straight_polys`` checks its answer with the plain functions: loading them took 7 ms)
     return mesh
 
@@ -499,7 +500,8 @@ class Query:
         self.ended = self.found = False
         self.points: list[Point] = []
         self.polys: list[int] = []
-        self.entries: list[tuple[int, int]] = []
+        self.entries: list[int] = []
+        """The edge slot (``MeshArrays``) each polygon after the first was entered by."""
         self._seed = (start_poly, goal_poly)
 
     def run(self, max_steps: int) -> bool:
@@ -527,7 +529,7 @@ class Query:
             n_pts, n_polys, n_entries = (int(v) for v in a.counts)
             self.points = [(x, y) for x, y in a.xy[:n_pts].tolist()]
             self.polys = a.polys[:n_polys].tolist()
-            self.entries = [(p, e) for p, e in a.entries[:n_entries].tolist()]
+            self.entries = a.entries[:n_entries, 0].tolist()
         if len(m.query_pool) < 8:
             m.query_pool.append(a)
         self.arrays = None
@@ -535,13 +537,8 @@ class Query:
 
     def portals(self) -> list[Portal]:
         """The level's portals the path crosses, in order."""
-        off, portals = self.mesh.off, self.mesh.portals
-        out = []
-        for poly, edge in self.entries:
-            portal = portals[int(off[poly]) + edge]
-            assert portal is not None
-            out.append(portal)
-        return out
+        portals = self.mesh.portals
+        return [portals[slot] for slot in self.entries]  # type: ignore[misc]  # (entered: never a wall)
 
 
 def polygons_at(mesh: MeshArrays, level: Level, p: Point) -> list[int]:

@@ -90,7 +90,6 @@ def locate(level: Level, point: Point, height: float | None = None, what: str = 
     """
     ext = extents if extents is not None else default_extents(level)
     hits = level.polygons_at(point)
-    spans = _spans(level)
     flat = level.flat_height()
     if height is None:
         floors = [(flat if flat is not None else level.height_at(i, point), i) for i in hits]
@@ -102,6 +101,7 @@ def locate(level: Level, point: Point, height: float | None = None, what: str = 
             h, i = min(floors)
             return Location(i, point, h)
     else:
+        spans = _spans(level)
         over = [(abs(level.height_at(i, point) - height), i) for i in hits
                 if spans[i, 0] - ext.up <= height <= spans[i, 1] + ext.up]
         if over:
@@ -478,6 +478,8 @@ class PathQuery:
     def level(self) -> Level:
         """The level searched: the given one, or its clearance level (``clearance_level``) when
         ``radius`` > 0; the path's corridor polygons are this level's. Building it is the first step."""
+        if self.radius == 0.0:
+            return self.source_level
         from .clearance import clearance_level
 
         return clearance_level(self.source_level, self.radius)
@@ -508,7 +510,7 @@ class PathQuery:
                     break
             if not query.found:
                 raise NavigationError("no route from the start to the goal on this level")
-            found = Corridor(query.polys, [(p.left, p.right) for p in query.portals()])
+            found = Corridor(query.polys, [(p.left, p.right) for p in query.portals()])  # type: ignore[union-attr]
             points = query.points
         else:
             steps = _taut_steps(level, a, b) if self.corridor == "taut" else _detour_steps(level, a, b)

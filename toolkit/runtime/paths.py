@@ -2,7 +2,7 @@
 processing of the path it found as a slice of its own.
 
 Like Detour's ``initSlicedFindPath`` / ``updateSlicedFindPath``: the search is resumable and each
-slice does at most ``slice_steps`` steps (``toolkit.navigation.PathQuery``), so that no frame
+slice does at most ``slice_steps`` steps (``toolkit.navigation.anyangle.Query``), so that no frame
 overruns its budget by more than one slice. What a slice costs is learned as the slices run
 (``PathCosts``: milliseconds per search step, and processing as a line in the corridor's length),
 and the scheduler reads that estimate before it starts the slice.
@@ -15,7 +15,9 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from ..errors import NavigationError
-from ..navigation import Extents, Level, PathQuery, ProcessedPath, ProcessOptions, RawPath, process_path
+from ..navigation import Extents, Level, ProcessedPath, ProcessOptions, RawPath, process_path
+from ..navigation.anyangle import Query, build_mesh
+from ..navigation.search import Corridor, Location, heights_along, locate
 from .stacks import CostLine
 
 Point = tuple[float, float]
@@ -50,6 +52,11 @@ class PathJob:
     path arrives, that it still starts where the agent's kept plan ends) when the first slice runs,
     not when the job is queued: a moving character's origin is the end of the segment it plays
     then, and a goal changed in between (debounced requests) is the one searched for.
+
+    The first slice locates both ends (``search.locate``) and starts the shortest-path query
+    (``anyangle.Query``: the whole search in one compiled call a slice, the path read back there);
+    each slice expands at most ``slice_steps`` nodes; the path's processing is a slice of its own.
+    The path is ``PathQuery``'s (``find_path``'s) for the same ends, to the bit.
     """
 
     def __init__(self, level: Level, ends: Callable[[], tuple[Point, Point, int]], options: ProcessOptions,
@@ -64,9 +71,10 @@ class PathJob:
         self.deliver = deliver
         self.fail = fail
         self.slice_steps = slice_steps
-        self.query: PathQuery | None = None
+        self.query: Query | None = None
         self.token = 0
         self.raw: RawPath | None = None
+        self._located: tuple[Location, Location] | None = None
 
     @property
     def started(self) -> bool:
@@ -85,22 +93,32 @@ class PathJob:
         first = self.query is None
         if self.query is None:
             origin, goal, self.token = self.ends()
-            self.query = PathQuery(self.level, origin, goal, extents=self.extents)
+            try:
+                a = locate(self.level, (float(origin[0]), float(origin[1])), None, "start", self.extents)
+                b = locate(self.level, (float(goal[0]), float(goal[1])), None, "goal", self.extents)
+            except NavigationError as exc:
+                self.fail(f"navigation: {exc}")
+                return True
+            self._located = (a, b)
+            self.query = Query(build_mesh(self.level), a.point, a.poly, b.point, b.poly)
         if self.raw is None:
-            before = self.query.steps
-            finished = self.query.update(self.slice_steps)
+            query = self.query
+            before = query.steps
+            finished = query.run(self.slice_steps)
             ms = (time.perf_counter() - start) * 1000.0
             if first:
                 self.costs.observe_first(ms)
             else:
-                self.costs.observe_search(ms, self.query.steps - before)
+                self.costs.observe_search(ms, query.steps - before)
             if not finished:
                 return False
-            try:
-                self.raw = self.query.result()
-            except NavigationError as exc:
-                self.fail(f"navigation: {exc}")
+            if not query.found:
+                self.fail("navigation: no route from the start to the goal on this level")
                 return True
+            assert self._located is not None
+            a, b = self._located
+            corridor = Corridor(query.polys, [(p.left, p.right) for p in query.portals()])
+            self.raw = RawPath(a, b, corridor, query.points, heights_along(self.level, query.polys, query.points))
             return False  # processing is a slice of its own
         processed = process_path(self.level, self.raw, self.options)
         self.costs.process.observe(len(self.raw.corridor.polys), (time.perf_counter() - start) * 1000.0)
