@@ -609,7 +609,7 @@ def grid_at(xs: np.ndarray, ys: np.ndarray, owner: np.ndarray, x: float, y: floa
 
 
 @jit
-def drop_collinear(xy: np.ndarray, n: int, eps: float) -> int:
+def _drop_collinear(xy: np.ndarray, n: int, eps: float) -> int:
     """``search.drop_collinear`` in place on the first ``n`` rows of ``xy``; the rows kept."""
     m = 0
     for i in range(n):
@@ -654,7 +654,7 @@ def query(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corn
                     out_xy[0, 0], out_xy[0, 1] = sf[START_X], sf[START_Y]
                     out_xy[1, 0], out_xy[1, 1] = sf[GOAL_X], sf[GOAL_Y]
                     n_pts = 2 if (sf[START_X] != sf[GOAL_X] or sf[START_Y] != sf[GOAL_Y]) else 1
-                    counts[0] = drop_collinear(out_xy, n_pts, 1e-9)
+                    counts[0] = _drop_collinear(out_xy, n_pts, 1e-9)
                     out_polys[0] = starts[i]
                     counts[1], counts[2] = 1, 0
                     si[STATUS] = FOUND
@@ -686,7 +686,7 @@ def query(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corn
             a0 = off[out_entries[i, 0]] + out_entries[i, 1]
             out_entries[i, 0] = off[out_entries[j, 0]] + out_entries[j, 1]
             out_entries[j, 0] = a0
-        counts[0] = drop_collinear(out_xy, n_pts, 1e-9)
+        counts[0] = _drop_collinear(out_xy, n_pts, 1e-9)
         counts[1], counts[2] = n_polys, n_entries
     return out
 

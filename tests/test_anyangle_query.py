@@ -1,0 +1,154 @@
+"""The runtime's whole queries (``anyangle.Query``: fan, seed, search and read-back in one compiled call
+a slice) and the compiled grid lookups of path processing, against what they replace: ``polyanya_steps``
+with ``drop_collinear``, ``Level.polygons_at``, the segment-by-segment corridor of ray walks."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from conftest import FUZZ
+from toolkit.errors import NavigationError
+from toolkit.navigation import grid_level, locate, process
+from toolkit.navigation.anyangle import (
+    UNSURE,
+    Query,
+    build_mesh,
+    polyanya_steps,
+    polygons_at,
+    ray_walk,
+    reference_kernel,
+    straight_polys,
+)
+from toolkit.navigation.search import drop_collinear
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "bench"))
+
+from gen_level import generate  # noqa: E402
+
+grids = st.one_of(
+    st.tuples(st.integers(3, 12), st.integers(3, 12), st.floats(0.1, 0.45), st.integers(0, 2**32 - 1))
+    .map(lambda t: np.random.default_rng(t[3]).random((t[0], t[1])) > t[2]),
+    st.tuples(st.integers(16, 28), st.integers(16, 24), st.integers(0, 10_000))
+    .map(lambda t: np.array([[c == "." for c in row] for row in generate(t[0], t[1], t[2])])),
+)
+
+
+def _ends(passable, rng):
+    """Two random free cells' points: centres, or (half the time) a cell corner for the first."""
+    free = np.argwhere(passable)
+    (r0, c0), (r1, c1) = free[rng.integers(len(free))], free[rng.integers(len(free))]
+    if rng.random() < 0.5:
+        return (float(c0 + rng.integers(0, 2)), float(r0 + rng.integers(0, 2))), (c1 + 0.5, r1 + 0.5)
+    return (c0 + rng.uniform(0.05, 0.95), r0 + rng.uniform(0.05, 0.95)), (c1 + 0.5, r1 + 0.5)
+
+
+@settings(max_examples=40 * FUZZ, deadline=None)
+@given(grids, st.integers(0, 2**32 - 1), st.integers(1, 40))
+def test_a_whole_query_gives_the_stepwise_searchs_path_portals_and_expansions_in_any_slices(passable, seed, budget):
+    if np.count_nonzero(passable) < 2:
+        return
+    rng = np.random.default_rng(seed)
+    level = grid_level(passable)
+    mesh = build_mesh(level)
+    for _ in range(4):
+        a, b = _ends(passable, rng)
+        la, lb = locate(level, a), locate(level, b)
+        steps = polyanya_steps(level, la.point, la.poly, lb.point, lb.poly)
+        done = 0
+        try:
+            while True:
+                done += next(steps)
+        except StopIteration as stop:
+            want = stop.value
+        except NavigationError:
+            want = None
+        for kernel in (None, reference_kernel()):
+            query = Query(mesh, la.point, la.poly, lb.point, lb.poly, kernel=kernel)
+            slices = 1
+            while not query.run(budget):
+                slices += 1
+            if want is None:
+                assert not query.found
+                continue
+            assert query.found and query.points == drop_collinear(want.points)
+            assert query.polys == want.polys and query.portals() == want.portals
+            assert query.steps == done and slices == max(1, -(-done // budget))
+
+
+@settings(max_examples=40 * FUZZ, deadline=None)
+@given(grids, st.integers(0, 2**32 - 1))
+def test_the_compiled_cell_lookup_finds_what_level_polygons_at_finds(passable, seed):
+    """Inside cells, on their borders and corners, and outside the map."""
+    rng = np.random.default_rng(seed)
+    level = grid_level(passable)
+    mesh = build_mesh(level)
+    rows, cols = passable.shape
+    for _ in range(30):
+        x = float(rng.integers(-1, cols + 2)) + rng.choice([0.0, 0.5, rng.uniform(0, 1)])
+        y = float(rng.integers(-1, rows + 2)) + rng.choice([0.0, 0.5, rng.uniform(0, 1)])
+        assert polygons_at(mesh, level, (x, y)) == level.polygons_at((x, y)), (x, y)
+
+
+def _segment_by_segment(level, points):
+    """The corridor as processing built it before it was compiled: a ray walk per segment from each
+    polygon holding its start, the exact bounded search where a walk cannot tell."""
+    mesh = build_mesh(level)
+    polys: list[int] = []
+    for p, q in zip(points, points[1:], strict=False):
+        visited = None
+        unsure = False
+        for poly in level.polygons_at(p):
+            walked = ray_walk(mesh, poly, p, q)
+            if isinstance(walked, list):
+                visited = walked
+                break
+            unsure = unsure or walked == UNSURE
+        if visited is None and unsure:
+            visited = next((found for poly in level.polygons_at(p) for end in level.polygons_at(q)
+                            if (found := straight_polys(level, p, poly, q, end)) is not None), None)
+        for poly in visited or []:
+            if not polys or polys[-1] != poly:
+                polys.append(poly)
+    return polys
+
+
+@settings(max_examples=40 * FUZZ, deadline=None)
+@given(grids, st.integers(0, 2**32 - 1))
+def test_the_compiled_corridor_is_the_segment_by_segment_corridor(passable, seed):
+    """Random polylines over free cells (through walls too, on cell corners too)."""
+    free = np.argwhere(passable)
+    if len(free) < 2:
+        return
+    rng = np.random.default_rng(seed)
+    level = grid_level(passable)
+    for _ in range(4):
+        points = [p for _ in range(int(rng.integers(1, 4))) for p in _ends(passable, rng)]
+        assert process._corridor(level, points) == _segment_by_segment(level, points)
+
+
+PREPARED = """
+import numba
+from toolkit.navigation import _polyanya, grid_level
+from toolkit.navigation.anyangle import prepare_mesh
+import numpy as np
+prepare_mesh(grid_level(np.ones((4, 5), dtype=bool)))
+cold = [name for name, f in vars(_polyanya).items()
+        if isinstance(f, numba.core.registry.CPUDispatcher) and not name.startswith("_") and not f.signatures]
+print(",".join(cold) or "none")
+"""
+
+
+def test_preparing_a_mesh_loads_every_compiled_function_so_none_loads_inside_a_slice():
+    """A compiled function's first call loads its machine code (4-9 ms each: a crowd frame over budget)."""
+    out = subprocess.run([sys.executable, "-c", PREPARED], cwd=ROOT, capture_output=True, text=True, timeout=120,
+                         env={**os.environ})
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "none"
