@@ -15,7 +15,7 @@ to the next (the polygon across ``nb``, -1 for a wall, and the edge's index ther
 A search's state is arrays too, so that it can stop after a bounded number of expansions and go on
 at the next call exactly where it stopped (the same result as one piece): nodes (``nf``: f, g,
 root x, y, left x, y, right x, y; ``ni``: root vertex id or -1, polygon, entering edge or FINAL,
-record), a binary heap of node indices ordered by (f, -g, index), records (``rf``: root x, y;
+record), a binary heap of (f, g, node index) rows ordered by (f, -g, index), records (``rf``: root x, y;
 ``ri``: parent record, polygon, entering edge or -1), and per vertex the least g found for it as
 a root (``best``).
 """
@@ -149,12 +149,10 @@ def fan(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, eps: fl
 
 
 @jit
-def _less(nf: np.ndarray, a: int, b: int) -> bool:
+def _less(fa: float, ga: float, a: float, fb: float, gb: float, b: float) -> bool:
     """Heap order: f, then the node further along (larger g), then the one pushed first."""
-    fa, fb = nf[a, 0], nf[b, 0]
     if fa != fb:
         return fa < fb
-    ga, gb = nf[a, 1], nf[b, 1]
     if ga != gb:
         return ga > gb
     return a < b
@@ -180,37 +178,39 @@ def _push(nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, si: np.ndarray, f: f
     ni[node, 3] = rec
     i = si[HEAP_SIZE]
     si[HEAP_SIZE] = i + 1
+    fn = float(node)
     while i > 0:
         parent = (i - 1) >> 1
-        if _less(nf, node, heap[parent]):
-            heap[i] = heap[parent]
+        if _less(f, g, fn, heap[parent, 0], heap[parent, 1], heap[parent, 2]):
+            heap[i, 0], heap[i, 1], heap[i, 2] = heap[parent, 0], heap[parent, 1], heap[parent, 2]
             i = parent
         else:
             break
-    heap[i] = node
+    heap[i, 0], heap[i, 1], heap[i, 2] = f, g, fn
 
 
 @jit
-def _pop(nf: np.ndarray, heap: np.ndarray, si: np.ndarray) -> int:
-    top = heap[0]
+def _pop(heap: np.ndarray, si: np.ndarray) -> int:
+    """The heap's rows are (f, g, node): its keys beside the node, read without touching the nodes."""
+    top = int(heap[0, 2])
     size = si[HEAP_SIZE] - 1
     si[HEAP_SIZE] = size
     if size == 0:
         return top
-    last = heap[size]
+    lf, lg, ln = heap[size, 0], heap[size, 1], heap[size, 2]
     i = 0
     while True:
         c = 2 * i + 1
         if c >= size:
             break
-        if c + 1 < size and _less(nf, heap[c + 1], heap[c]):
+        if c + 1 < size and _less(heap[c + 1, 0], heap[c + 1, 1], heap[c + 1, 2], heap[c, 0], heap[c, 1], heap[c, 2]):
             c += 1
-        if _less(nf, heap[c], last):
-            heap[i] = heap[c]
+        if _less(heap[c, 0], heap[c, 1], heap[c, 2], lf, lg, ln):
+            heap[i, 0], heap[i, 1], heap[i, 2] = heap[c, 0], heap[c, 1], heap[c, 2]
             i = c
         else:
             break
-    heap[i] = last
+    heap[i, 0], heap[i, 1], heap[i, 2] = lf, lg, ln
     return top
 
 
@@ -276,10 +276,9 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
         if steps >= max_steps:
             si[STATUS] = RUNNING
             return RUNNING + 4 * steps
-        node = heap[0]
-        if nf[node, 0] > max_length:
+        if heap[0, 0] > max_length:
             break
-        _pop(nf, heap, si)
+        node = _pop(heap, si)
         steps += 1
         g = nf[node, 1]
         x0, y0 = nf[node, 2], nf[node, 3]

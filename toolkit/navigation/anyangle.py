@@ -362,7 +362,7 @@ class Search:
             capacity = capacity if capacity is not None else 1024
             self.nf = np.empty((capacity, 8))
             self.ni = np.empty((capacity, 4), dtype=np.int64)
-            self.heap = np.empty(capacity, dtype=np.int64)
+            self.heap = np.empty((capacity, 3))
             self.rf = np.empty((capacity, 2))
             self.ri = np.empty((capacity, 3), dtype=np.int64)
             self.best = np.full(mesh.vertices, math.inf)
@@ -384,7 +384,7 @@ class Search:
         n = 2 * len(self.nf)
         self.nf = np.resize(self.nf, (n, 8))
         self.ni = np.resize(self.ni, (n, 4))
-        self.heap = np.resize(self.heap, n)
+        self.heap = np.resize(self.heap, (n, 3))
         self.rf = np.resize(self.rf, (n, 2))
         self.ri = np.resize(self.ri, (n, 3))
 
@@ -449,7 +449,7 @@ class QueryArrays:
     def __init__(self, mesh: MeshArrays, capacity: int = 1024) -> None:
         self.nf = np.empty((capacity, 8))
         self.ni = np.empty((capacity, 4), dtype=np.int64)
-        self.heap = np.empty(capacity, dtype=np.int64)
+        self.heap = np.empty((capacity, 3))
         self.rf = np.empty((capacity, 2))
         self.ri = np.empty((capacity, 3), dtype=np.int64)
         self.best = np.full(mesh.vertices, math.inf)
@@ -467,7 +467,7 @@ class QueryArrays:
         n = 2 * len(self.nf)
         self.nf = np.resize(self.nf, (n, 8))
         self.ni = np.resize(self.ni, (n, 4))
-        self.heap = np.resize(self.heap, n)
+        self.heap = np.resize(self.heap, (n, 3))
         self.rf = np.resize(self.rf, (n, 2))
         self.ri = np.resize(self.ri, (n, 3))
         self.xy = np.empty((n + 2, 2))
