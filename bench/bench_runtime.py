@@ -2,6 +2,7 @@
 
     python bench/bench_runtime.py [--agents 500] [--frames 600]
     python bench/bench_runtime.py --crowd-target [--before REV] [--rounds 3]
+    python bench/bench_runtime.py --path-costs [--before REV] [--rounds 3]
     python bench/bench_runtime.py --stack-rates [--rounds 3]
 
 ``--crowd-target`` is issue 15's crowd row: ``locomo crowd soldier --level <247x167 map> --agents
@@ -373,6 +374,74 @@ def _crowd_child(tree: Path, level: Path, stacks: str) -> dict:  # type: ignore[
     return json.loads(out.stdout)  # type: ignore[no-any-return]
 
 
+PATH_COSTS_CHILD = """
+import json, sys, time
+from toolkit.compile.compiler import compile_file
+from toolkit.navigation import load_grid_map
+from toolkit.runtime import run_crowd, paths as RP
+from toolkit.runtime import scheduler as S
+tables = compile_file("animsets/soldier.yaml").tables
+level = load_grid_map(sys.argv[1])
+acc = {k: [0, 0.0] for k in ("first", "search", "process", "stacks", "frame")}
+run = RP.PathJob.run
+def timed(self):
+    phase = "first" if self.query is None else ("search" if self.raw is None else "process")
+    t = time.thread_time(); r = run(self); acc[phase][0] += 1; acc[phase][1] += time.thread_time() - t
+    return r
+RP.PathJob.run = timed
+stacks = S.Scheduler._run_stacks
+def timed_stacks(self, *a):
+    t = time.thread_time(); stacks(self, *a); acc["stacks"][0] += 1; acc["stacks"][1] += time.thread_time() - t
+S.Scheduler._run_stacks = timed_stacks
+frame = S.Scheduler.run_frame
+def timed_frame(self):
+    t = time.thread_time(); r = frame(self); acc["frame"][0] += 1; acc["frame"][1] += time.thread_time() - t
+    return r
+S.Scheduler.run_frame = timed_frame
+r = run_crowd(tables, level, 2000, int(sys.argv[2]), budget_ms=4.0, clock=time.thread_time, stacks="batch")
+print(json.dumps({"paths": r.metrics()["paths"], **{k: v for k, v in acc.items()}}))
+"""
+
+
+def path_costs(before: str, rounds: int, frames: int = 60) -> None:
+    """Issue 15's crowd, its first ``frames`` frames (all 2,000 agents asked at frame 0): what a path
+    costs in the crowd, slice by slice (first: the ends located, the query set up and its first
+    expansions; search: a later slice; process: the path processed and delivered to its agent), what
+    the stack batches take a frame, and the rest of the scheduler's frame (outside the planning clock
+    too: ``Scheduler.pending``); this tree and ``before`` alternately, CPU time (``time.thread_time``)."""
+    import json
+    import subprocess
+    import tempfile
+
+    from gen_level import generate, write_map
+
+    with tempfile.TemporaryDirectory() as tmp:
+        level = Path(tmp) / "rooms247x167.map"
+        write_map(level, generate(247, 167, 312))
+        old = Path(tmp) / "before"
+        old.mkdir()
+        archive = subprocess.run(["git", "archive", before], cwd=ROOT, capture_output=True, check=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(old)], input=archive, check=True)
+        print(f"uptime before: {os.getloadavg()}")
+        print(f"\n| run ({frames} frames) | paths delivered | ms a slice: first / later search / processing "
+              "(count) | path work per path ms | stacks ms a frame | rest of the frame ms |")
+        print("|---|---|---|---|---|---|")
+        for r in range(rounds):
+            for label, tree in ((f"before ({before[:7]})", old), ("after", ROOT)):
+                out = subprocess.run([sys.executable, "-c", PATH_COSTS_CHILD, str(level), str(frames)], cwd=tree,
+                                     capture_output=True, text=True, check=True,
+                                     env={"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"})
+                m = json.loads(out.stdout)
+                paths = m["paths"]
+                each = " / ".join(f"{m[k][1] / max(m[k][0], 1) * 1e3:.3f} ({m[k][0]})"
+                                  for k in ("first", "search", "process"))
+                work = sum(m[k][1] for k in ("first", "search", "process"))
+                rest = (m["frame"][1] - m["stacks"][1] - work) / m["frame"][0]
+                print(f"| {label}, run {r + 1} | **{paths}** | {each} | **{work / max(paths, 1) * 1e3:.3f}** | "
+                      f"{m['stacks'][1] / m['frame'][0] * 1e3:.2f} | {rest * 1e3:.2f} |")
+        print(f"\nuptime after: {os.getloadavg()}")
+
+
 def crowd_target(before: str, rounds: int, cli: bool = True) -> None:
     import subprocess
     import tempfile
@@ -426,7 +495,13 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--stack-rates", action="store_true",
                         help="the stack planners side by side at 1-1,000 requests a frame")
+    parser.add_argument("--path-costs", action="store_true", help="with --before: what a path costs in the crowd")
     args = parser.parse_args()
+    if args.path_costs:
+        print(f"machine: {machine()}")
+        print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
+        path_costs(args.before, args.rounds)
+        return
     if args.stack_rates:
         print(f"machine: {machine()}")
         print(f"date: {time.strftime('%Y-%m-%d %H:%M')}; load {os.getloadavg()}")
