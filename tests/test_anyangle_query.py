@@ -139,16 +139,25 @@ import numba
 from toolkit.navigation import _polyanya, grid_level
 from toolkit.navigation.anyangle import prepare_mesh
 import numpy as np
-prepare_mesh(grid_level(np.ones((4, 5), dtype=bool)))
+from toolkit.navigation import find_path, segment_walkable
+level = grid_level(np.ones((4, 5), dtype=bool))
+prepare_mesh(level)
 cold = [name for name, f in vars(_polyanya).items()
         if isinstance(f, numba.core.registry.CPUDispatcher) and not name.startswith("_") and not f.signatures]
 print(",".join(cold) or "none")
+find_path(level, (1, 1), (4, 3))  # integer points: no other version compiled (~0.8 s each)
+segment_walkable(level, (1, 1), (4, 3))
+segment_walkable(level, (1, 1), (4, 3), 0)
+twice = [name for name, f in vars(_polyanya).items()
+         if isinstance(f, numba.core.registry.CPUDispatcher) and len(f.signatures) > 1]
+print(",".join(twice) or "none")
 """
 
 
 def test_preparing_a_mesh_loads_every_compiled_function_so_none_loads_inside_a_slice():
-    """A compiled function's first call loads its machine code (4-9 ms each: a crowd frame over budget)."""
+    """A compiled function's first call loads its machine code (4-9 ms each: a crowd frame over budget),
+    and integer coordinates would compile another version of it (~0.8 s): they go in as floats."""
     out = subprocess.run([sys.executable, "-c", PREPARED], cwd=ROOT, capture_output=True, text=True, timeout=120,
                          env={**os.environ})
     assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "none"
+    assert out.stdout.split() == ["none", "none"]

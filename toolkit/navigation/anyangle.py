@@ -502,7 +502,7 @@ class Query:
         self.polys: list[int] = []
         self.entries: list[int] = []
         """The edge slot (``MeshArrays``) each polygon after the first was entered by."""
-        self._seed = (start_poly, goal_poly)
+        self._seed = (int(start_poly), int(goal_poly))
 
     def run(self, max_steps: int) -> bool:
         """Expand at most ``max_steps`` nodes (at least one when there is one); True once ended."""
@@ -545,7 +545,7 @@ def polygons_at(mesh: MeshArrays, level: Level, p: Point) -> list[int]:
     """``level.polygons_at(p)``, by the compiled cell lookup on a grid."""
     if not mesh.on_grid:
         return level.polygons_at(p)
-    n = _active.grid_at(mesh.xs, mesh.ys, mesh.owner, p[0], p[1], mesh.tol, mesh.at)
+    n = _active.grid_at(mesh.xs, mesh.ys, mesh.owner, float(p[0]), float(p[1]), mesh.tol, mesh.at)
     return mesh.at[:n].tolist()
 
 
@@ -577,16 +577,18 @@ def reference_kernel() -> ModuleType:
 def _fan(mesh: MeshArrays, poly: int, p: Point, kernel: ModuleType) -> list[int]:
     """``poly`` and the polygons around it that also hold ``p`` (on a shared edge or vertex)."""
     out = np.empty(64, dtype=np.int64)
-    count = kernel.fan(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.eps, poly, p[0], p[1], out)
+    count = kernel.fan(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.eps, int(poly), float(p[0]), float(p[1]), out)
     return out[:count].tolist()
 
 
 def ray_walk(mesh: MeshArrays, poly: int, p: Point, q: Point) -> list[int] | int:
-    """The polygons the segment p -> q runs through from ``poly`` (a ray walk, compiled), or
+    """The polygons the segment p -> q runs through from ``poly`` (a ray walk, compiled; the
+    coordinates go in as floats: integers would make numba compile another version, ~0.8 s), or
     ``WALL`` when it leaves through a wall, or ``UNSURE`` when the walk cannot tell (through a
     vertex; ``straight_polys`` decides exactly)."""
     out = mesh.walk_buffer
-    count = _active.walk(mesh.off, mesh.px, mesh.py, mesh.nb, poly, p[0], p[1], q[0], q[1], out)
+    count = _active.walk(mesh.off, mesh.px, mesh.py, mesh.nb, int(poly), float(p[0]), float(p[1]), float(q[0]),
+                         float(q[1]), out)
     return out[:count].tolist() if count > 0 else int(count)
 
 

@@ -101,7 +101,8 @@ def walk_polys(level: Level, p: Point, q: Point, start_poly: int | None = None) 
     if mesh.on_grid:  # the ray walks from each polygon holding p, in one compiled call
         out = mesh.walk_buffer
         count = compiled().segment_polys(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.xs, mesh.ys, mesh.owner, mesh.tol,
-                                         -1 if start_poly is None else start_poly, p[0], p[1], q[0], q[1], out, mesh.at)
+                                         -1 if start_poly is None else int(start_poly), float(p[0]), float(p[1]),
+                                         float(q[0]), float(q[1]), out, mesh.at)
         if count > 0:
             return out[:count].tolist()
         if count == WALL:
