@@ -11,8 +11,9 @@ default_stance: stand
 
 settings:
   failsafe_turn_tolerance_deg: 45
-  # Stops (2.6 m, quick ones 1.3 m) may be played 20% longer or shorter, so the entry foot lands at speed scale 1.
-  stop_warp: 0.2
+  # Stops (2.8 m, quick ones 1.3 m) may be played 30% longer or shorter, so the entry foot lands at speed scale 1
+  # (at 20% eight straight moves of 3.75-4.5 m still entered their stop on the wrong foot; at 25% five).
+  stop_warp: 0.3
   failsafe_max_turns: 2
   max_accel_mps2: 8
 

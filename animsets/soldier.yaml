@@ -169,6 +169,9 @@ direct:
   - {clip: stand_dash_bl135, from: {stance: stand}, to: {stance: stand}, displacement: [-2.33, 2.33], space: 3.5}
   - {clip: stand_dash_br135, from: {stance: stand}, to: {stance: stand}, displacement: [-2.33, -2.33], space: 3.5}
   - {clip: stand_dash_b, from: {stance: stand}, to: {stance: stand}, displacement: [-3.4, 0.0], space: 3.6}
+  # short side dashes (2 m): below the 3 m side dash the soldier walked a start and a stop, 0.35 s slower at 2 m than at 2.25 m
+  - {clip: stand_dash_short_l, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 2.0], space: 2.2}
+  - {clip: stand_dash_short_r, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -2.0], space: 2.2}
   # three steps in the other seven directions (1.6 m): short moves from a turned facing without a turn in place
   - {clip: stand_three_steps_l, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, 1.6], space: 1.8}
   - {clip: stand_three_steps_r, from: {stance: stand}, to: {stance: stand}, displacement: [0.0, -1.6], space: 1.8}
@@ -287,6 +290,8 @@ clips:
   stand_dash_bl135: {duration: 1.7}
   stand_dash_br135: {duration: 1.7}
   stand_dash_b: {duration: 1.75}
+  stand_dash_short_l: {duration: 1.35}
+  stand_dash_short_r: {duration: 1.35}
   stand_three_steps_l: {duration: 1.6}
   stand_three_steps_r: {duration: 1.6}
   stand_three_steps_b: {duration: 1.7}
