@@ -62,17 +62,18 @@ from .costs import (
     STEP_REACH,
     STEP_WARP_WEIGHT,
     STOP_COST,
+    STOP_WARP_WEIGHT,
     UNASKED_STANCE_COST,
     arc_fits_array,
     least_travel_array,
 )
-from .ends import AFTER, KIND_OF_CODE, OFFER_OF_CODE, After, Offer
+from .ends import AFTER, KIND_OF_CODE, OFFER_OF_CODE, After, Offer, stop_shift_arrays
 from .fitting import fit_arrays
 from .lookahead import can_finish
 from .model import Action, CharacterState, Segment, SegmentPlan, wrap
 from .numeric import frac, rem360
 from .numeric import wrap_array as _wrap
-from .paths import FAILSAFE, GAIT_FLAGS, JUMP, STOP, CharacterBatch, PathTable, flag_bits
+from .paths import FAILSAFE, FLAG_BITS, GAIT_FLAGS, JUMP, STOP, CharacterBatch, PathTable, flag_bits
 from .stacks import PLAN_DIRECT, PLAN_FAILSAFE, PLAN_MOVING, PLAN_START, Stacks, read_stacks
 
 # The kinds as module constants: an enum member looked up on its class costs ~0.2 us, a global ~20 ns.
@@ -209,14 +210,20 @@ class BatchPlan:
         if kind == PLAN_FAILSAFE:  # made as the planner makes it (the same clips, counted above)
             made, end, cost, warns = failsafe(p, start, seg)
             return SegmentPlan(i, made, end, _E_STOP, warns, cost)
-        if kind == PLAN_DIRECT:
-            offset, facing = start.offset, start.facing
+        if kind == PLAN_DIRECT:  # (after the turns in place, if any, as the planner makes them)
+            offset = start.offset
             remaining = seg.length - offset
             length = p.step_lengths[clip]
             pos = (seg.start[0] + seg.ux * offset, seg.start[1] + seg.uy * offset)
-            action = step_action(p, clip, pos, seg.end, facing, offset, remaining, length, seg.index)
+            made = []
+            state = start._replace(position=pos)
+            for t in [v for v in r["turn_seq"] if v >= 0]:
+                made.append(direct_action(p, t, state, seg.index, offset, _A_EXTRA))
+                state = after_direct(p, t, state)
+            facing = state.facing
+            made.append(step_action(p, clip, pos, seg.end, facing, offset, remaining, length, seg.index))
             end = CharacterState(start.state, seg.end, facing, facing, False, 0.0, 0.0)
-            return SegmentPlan(i, [action], end, _E_STOP, [], r["cost"])
+            return SegmentPlan(i, made, end, _E_STOP, [], r["cost"])
         gait = start.state if kind == PLAN_MOVING else p.dst[r["start_clip"]]
         goal = KIND_OF_CODE[r["goal"]]
         after = AFTER[goal]
@@ -253,7 +260,7 @@ class BatchPlan:
             trigger = r["trigger"]
             if after is _STANDING:
                 actions.append(end_action(p, goal, clip, pos, post_end, heading, r["post_heading_out"],
-                                          trigger, rate, seg.index))
+                                          trigger, rate, seg.index, stretch=r["stretch"]))
                 f = r["then_clip"]
                 if f >= 0:
                     stop_state = CharacterState(p.dst[clip], post_end, heading, heading, False, 0.0,
@@ -453,7 +460,7 @@ class BatchPlanner:
         self.start_rows = self.start_clip.reshape(n * n, width)  # by stance * states + gait
         self.start_dirs = np.array(p.dir + [0.0], dtype=np.float64)[self.start_rows]
         ends = (self.kind >= 0) & ~self.passing_at.reshape(self.kind.shape)
-        self.shortest_end = np.where(ends, self.before, np.inf).min(axis=1)
+        self.shortest_end = np.where(ends, self.before - self.ends.warp, np.inf).min(axis=1)
         """Per gait, the least room before its end point an end clip other than a passed corner takes."""
         self.dirs = np.array(p.dir + [0.0], dtype=np.float64)
         self.space = np.array(p.space + [0.0], dtype=np.float64)
@@ -469,6 +476,9 @@ class BatchPlanner:
                 self.tt_total[st, q], self.tt_dur[st, q], self.tt_len[st, q] = total, dur, len(seq)
                 self.tt_clips[st, q, :len(seq)] = seq
         self.has_turns = np.array([bool(t) for t in tables], dtype=bool)
+        # per gait flags' bits and stance: whether a step may be played there (``PlanTables.step_allowed``)
+        self.step_ok = np.array([[p.step_allowed(st, frozenset(name for name, bit in FLAG_BITS.items() if bits & bit))
+                                  for st in range(n)] for bits in range(GAIT_FLAGS + 1)], dtype=bool)
         self.tt_find = _TurnFinder(self.tt_total, self.tt_dur)
         # flat, by stance * width + sequence; the clips' row past the end is no turn at all
         self.tt_total_at, self.tt_dur_at = self.tt_total.ravel(), self.tt_dur.ravel()
@@ -669,12 +679,13 @@ class BatchPlanner:
             extra[is_pass] = np.where(some, np.maximum(roomy[at], 0.0), 0.0)
         # (rows gathered with take, pairs read flat: numpy's 2-D fancy indexing costs several times more)
         distance = remaining.take(pi, axis=0) - self.before_at[gc][:, None]
-        fits = np.isfinite(base.take(pi, axis=0)) & (distance >= -1e-6)
+        warp = self.ends.warp_at[gc]  # a warped stop may take less room, or more (``ends.stop_shift``)
+        fits = np.isfinite(base.take(pi, axis=0)) & ((distance + warp[:, None]) >= -1e-6)
         fl = _idx(fits.ravel())  # (end option, way in), flat
         fp = fl // ways if ways > 1 else fl
         fr = fl - fp * ways
-        d = distance.ravel()[fl]
-        d = np.where(d < 0.0, 0.0, d)
+        d0 = distance.ravel()[fl]
+        d = np.where(d0 < 0.0, 0.0, d0)
         row, col = pi[fp], pc[fp]
         g = gait[row]
         rw = row * ways + fr  # (row, way in), flat
@@ -686,7 +697,8 @@ class BatchPlanner:
         # bounded against each other: a row's score counts the next segment's travel, which its
         # option's cost does not.)
         v = self.speed[g]
-        time = np.where(d > 1e-9, d / v, 0.0)
+        dl = d - warp[fp] if self.ends.warped else d  # (the bound's least travel)
+        time = np.where(dl > 1e-9, dl / v, 0.0)
         least = least_travel_array(time, self.s_hi[g])
         bound = np.where(v > 0, fixed[fp] + least + base_at[rw], -np.inf)
         flat = fr * width + col
@@ -696,23 +708,40 @@ class BatchPlanner:
         np.minimum.at(row_bound, row, bound)
         first = _idx((bound == row_bound[row]) & np.isfinite(bound))
 
-        def costed(e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        def costed(e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
             s, rate, ok = self._fit(g[e], d[e] + extra[fp[e]], phase_at[rw[e]], feet[fp[e]])
             travel = np.where(d[e] > 1e-9, d[e] / (self.speed[g[e]] * s), 0.0)
             cost = ((fixed[fp[e]] + travel) + FIT_WEIGHT * (np.abs(s - 1) + np.abs(rate - 1))) \
                 + np.where(ok, 0.0, FOOT_MISMATCH_COST)
-            return cost + base_at[rw[e]], s, rate, ok
+            shift = np.zeros(len(e))
+            if self.ends.warped:  # a warped stop, where that costs less (``Planner._end_cost``)
+                plain = d0[e] >= -1e-6
+                s, rate, ok = np.where(plain, s, 1.0), np.where(plain, rate, 1.0), plain & ok
+                cost = np.where(plain, cost, np.inf)
+                w = _idx((warp[fp[e]] > 0.0) & ((s != 1.0) | (rate != 1.0) | ~ok))
+                if len(w):
+                    ew, gw, cw = e[w], g[e[w]], gc[fp[e[w]]]
+                    fw = feet[fp[ew]]
+                    target = np.where(fw >= 0, self.phases.ravel()[gw * 2 + np.maximum(fw, 0)], phase_at[rw[ew]])
+                    more, sh, lands = stop_shift_arrays(self.speed[gw], self.cycle[gw], target, d0[ew],
+                                                 phase_at[rw[ew]], self.ends.space_at[cw], warp[fp[ew]])
+                    more = fixed[fp[ew]] + more
+                    take = more < cost[w]
+                    t = w[take]
+                    cost[t], shift[t], s[t], rate[t], ok[t] = more[take], sh[take], 1.0, 1.0, lands[take]
+            return cost + base_at[rw[e]], s, rate, ok, shift
 
-        c1, s1, r1, ok1 = costed(first)
+        c1, s1, r1, ok1, w1 = costed(first)
         upper = _full(n, np.inf)
         np.minimum.at(upper, row[first], c1)
         keep = bound - 1e-6 <= upper[row]
         keep[first] = False
         more = _idx(keep)
-        c2, s2, r2, ok2 = costed(more)
+        c2, s2, r2, ok2, w2 = costed(more)
         e_all = np.concatenate([first, more])
         cost = np.concatenate([c1, c2])
         s, rate, ok = np.concatenate([s1, s2]), np.concatenate([r1, r2]), np.concatenate([ok1, ok2])
+        shift = np.concatenate([w1, w2])
         d, row, flat = d[e_all], row[e_all], flat[e_all]
         # each row's cheapest pair, the first of equals in (way in, end) order
         least = _full(n, np.inf)
@@ -728,17 +757,24 @@ class BatchPlanner:
         best = order[found]
         way = best // width
         return {"rows": found, "way": way, "col": best - way * width, "alpha": alpha[found],
-                "d": d[e], "s": s[e], "rate": rate[e], "ok": ok[e]}
+                "d": d[e], "s": s[e], "rate": rate[e], "ok": ok[e], "shift": shift[e]}
 
     def _fill(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, remaining: np.ndarray,
               phase0: np.ndarray, col: np.ndarray, d: np.ndarray, s: np.ndarray, rate: np.ndarray,
-              ok: np.ndarray, start_cost: np.ndarray, alpha: np.ndarray, paths: PathTable) -> dict[str, np.ndarray]:
+              ok: np.ndarray, start_cost: np.ndarray, alpha: np.ndarray, paths: PathTable,
+              shift: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """``Planner._fill`` for many characters: the transfer over ``d`` then end column ``col``
-        (``alpha``: the corner's angle, as ``_ends`` gives it)."""
+        (``alpha``: the corner's angle, as ``_ends`` gives it; ``shift``: how much longer a warped
+        stop plays than its space, as ``_score`` picks it)."""
         gc = gait * self.width + col
         kind = self.kind_at[gc]
         clip = self.clip_at[gc]
         before, carry = self.before_at[gc], self.carry_at[gc]
+        warped = shift != 0.0 if shift is not None else np.zeros(len(gc), dtype=bool)
+        if warped.any():  # the stop's room, and the transfer before it, as ``Planner._fill`` makes them
+            assert shift is not None
+            before = np.where(warped, before + shift, before)
+            d = np.where(warped, np.maximum(remaining - before, 0.0), d)
         length, heading = paths.length[seg], paths.heading[seg]
         ux, uy = paths.ux[seg], paths.uy[seg]
         sx, sy = paths.start_x[seg], paths.start_y[seg]
@@ -762,6 +798,11 @@ class BatchPlanner:
         stop_x, stop_y = ex - ux * then_len, ey - uy * then_len  # (the same floats as ex + ux * -then_len)
         goes_on = ~last & ((paths.end_flags[seg] & (STOP | FAILSAFE)) == 0)
         stop_cost = cost + self.stop_add_at[gc]
+        space = self.ends.space_at[gc]
+        if warped.any():
+            assert shift is not None
+            stop_cost = np.where(warped, stop_cost + STOP_WARP_WEIGHT * (np.abs(shift) / np.where(warped, space, 1.0)),
+                                 stop_cost)
         stop_cost = np.where(goes_on, stop_cost + STOP_COST, stop_cost)
         then = self.then_at[gc]
         stop_cost = np.where(then >= 0, stop_cost + self.then_dur_at[gc], stop_cost)
@@ -780,6 +821,8 @@ class BatchPlanner:
             "goal": kind, "clip": clip, "distance": d, "speed_scale": s, "playback_rate": rate, "foot_ok": ok,
             "has_transfer": moves, "tr_start_x": px, "tr_start_y": py, "tr_end_x": tx, "tr_end_y": ty, "tr_at": at,
             "tr_duration": tr_duration, "trigger": trigger, "warp": warp, "then_clip": then,
+            "stretch": np.where(warped, (space + (shift if shift is not None else 0.0)) / np.where(warped, space, 1.0),
+                                1.0),
             "post_end_x": np.where(is_stop, stop_x, end_x), "post_end_y": np.where(is_stop, stop_y, end_y),
             "post_heading_out": np.where(is_stop, _wrap(heading + turn_turn, not sure), h1),
             "end_state": self.end_state_at[gc], "end_x": end_x, "end_y": end_y,
@@ -875,7 +918,8 @@ class BatchPlanner:
         # A step: the direct transition back into the stance nearest the distance and direction.
         # (only the steps that can be within reach of the direction: ``step_slot``; only for the rows
         # whose length left a step can be warped to: no step fits past 1.4 times its length)
-        near = _idx((remaining >= 1e-6) & (remaining <= self.step_reach[stance]))
+        near = _idx((remaining >= 1e-6) & (remaining <= self.step_reach[stance])
+                    & self.step_ok.ravel()[(paths.flags[seg] & GAIT_FLAGS) * len(self.stance) + stance])
         step_clip = _full(m0 + m1, -1, dtype=np.int64)
         direct = _full(m0 + m1, np.inf)
         if len(near):
@@ -892,6 +936,14 @@ class BatchPlanner:
             pick = cost.argmin(axis=1) + np.arange(len(near)) * cost.shape[1]  # flat
             step_clip[near] = slot.ravel()[pick]
             direct[near] = cost.ravel()[pick] + np.where(goes_on[near], STOP_COST, 0.0)
+        # no step points the right way: a turn in place toward the way first (``Planner._turned_step``)
+        step_turns = _full(m0 + m1, self.no_turn, dtype=np.int64)  # rows of ``tt_rows``
+        step_facing = facing.copy()
+        if len(near):
+            tn = near[~np.isfinite(direct[near]) & self.has_turns[stance[near]]]
+            if len(tn):
+                self._turned_steps(tn, stance, need, remaining, facing, goes_on, sure, direct, step_clip, step_turns,
+                                   step_facing)
         # Starts: every (standing state, allowed gait with a start from its stance) pair.
         allowed = self.g_allowed.take(paths.flags[seg] & GAIT_FLAGS, axis=0)
         # (a pair whose shortest start and shortest end clip cannot both fit is left out: it would find nothing)
@@ -944,7 +996,7 @@ class BatchPlanner:
             at = found * rest.shape[1] + way  # (row, way in), flat
             fill = self._fill(gait[found], seg_r[found], left_r[found], rest.ravel()[at], phase.ravel()[at],
                               best["col"], best["d"], best["s"], best["rate"], best["ok"], base.ravel()[at],
-                              best["alpha"], paths)
+                              best["alpha"], paths, best["shift"])
             offset = sum(len(q["cost"]) for q in fills)
             fills.append(fill)
             moved = int(found.searchsorted(k))  # the moving characters' rows come first
@@ -1028,7 +1080,8 @@ class BatchPlanner:
             r = row[d]
             put(idle[k[d]], {"kind": _full(len(r), PLAN_DIRECT, np.int64), "clip": step_clip[r],
                              "cost": chosen[k[d]], "end_state": stance[r], "end_x": paths.end_x[seg[r]],
-                             "end_y": paths.end_y[seg[r]], "end_heading": facing[r],
+                             "end_y": paths.end_y[seg[r]], "end_heading": step_facing[r],
+                             "turn_seq": self.tt_rows.take(step_turns[r], axis=0),
                              "end_moving": np.zeros(len(r), dtype=bool), "end_phase": np.zeros(len(r)),
                              "end_offset": np.zeros(len(r))})
         # The moving characters' plans and the chosen starts', from the fills in one gather each
@@ -1054,6 +1107,47 @@ class BatchPlanner:
             put(idle[f], self._failsafe(s0[f], seg_all[idle[f]], chars.facing[idle[f]], chars.offset[idle[f]], paths,
                                         sure))
         return self._left_to_the_planner(BatchPlan(self.core, chars, paths, vectorised, {}, arrays))
+
+    def _turned_steps(self, tn: np.ndarray, stance: np.ndarray, need: np.ndarray, remaining: np.ndarray,
+                      facing: np.ndarray, goes_on: np.ndarray, sure: bool, direct: np.ndarray, step_clip: np.ndarray,
+                      step_turns: np.ndarray, step_facing: np.ndarray) -> None:
+        """``Planner._turned_step`` for rows ``tn`` (no step within the angle): each step whose length
+        warps to the distance and that is nearer the facing than the way, after the turn in place
+        nearest pointing it the way (``_TurnFinder``), the cheapest (first of equals); written into
+        ``direct``, ``step_clip``, ``step_turns`` and ``step_facing`` (the facing after the turns,
+        wrapped clip by clip as ``after_direct`` does)."""
+        st, nd, rem = stance[tn], need[tn], remaining[tn]
+        clips, length = self.step_clip.take(st, axis=0), self.step_len.take(st, axis=0)
+        angle, dur = self.step_angle.take(st, axis=0), self.step_dur.take(st, axis=0)
+        width = clips.shape[1]
+        real = (clips >= 0) & (length > 1e-6)
+        warp = np.abs(rem[:, None] / np.where(real, length, 1.0) - 1.0)
+        ok = real & ~(np.abs(angle) >= np.abs(nd)[:, None]) & (warp <= DIRECT_WARP)
+        to = _wrap(nd[:, None] - angle).ravel()
+        rows = st.repeat(width)
+        sq = rows * self.tt_total.shape[1] + self.tt_find.find(rows, to)
+        count = self.tt_len_at[sq].reshape(-1, width)
+        total = self.tt_total_at[sq].reshape(-1, width)
+        miss = np.abs(((angle - (nd[:, None] - total)) + 180.0) % 360.0 - 180.0)
+        ok &= (count > 0) & (miss <= DIRECT_ANGLE_DEG)
+        cost = np.where(ok, (((self.tt_dur_at[sq].reshape(-1, width) + EXTRA_COST * count) + dur)
+                             + STEP_WARP_WEIGHT * warp) + CORRECTION_COST_PER_DEG * miss, np.inf)
+        pick = cost.argmin(axis=1)
+        at = np.arange(len(tn)) * width + pick
+        found = np.isfinite(cost.ravel()[at])
+        f = tn[found]
+        if not len(f):
+            return
+        at = at[found]
+        direct[f] = cost.ravel()[at] + np.where(goes_on[f], STOP_COST, 0.0)
+        step_clip[f] = clips.ravel()[at]
+        step_turns[f] = sq[at]
+        after = facing[f].copy()
+        seq = self.tt_rows.take(sq[at], axis=0)
+        for j in range(seq.shape[1]):
+            q = seq[:, j] >= 0
+            after = np.where(q, _wrap(after + self.clip_turn[np.where(q, seq[:, j], 0)], not sure), after)
+        step_facing[f] = after
 
     def _first_pass(self, stance: np.ndarray, gaits: np.ndarray, ai: np.ndarray, ag: np.ndarray, pair: np.ndarray,
                     remaining: np.ndarray, goes_on: np.ndarray, m0: int, evaluate: Callable, mov: np.ndarray,
@@ -1134,7 +1228,8 @@ class BatchPlanner:
             turns[tf] = np.where(turned, sq, self.no_turn)
         after, extra = after_at.reshape(-1, 3), extra_at.reshape(-1, 3)
         correction = _wrap((heading[:, None] - after) - self.dirs[clip3], not sure, wide=True)  # after: wrapped
-        usable = real & (np.abs(correction) <= 90.0)
+        # a start within its correction covers the direction: no turn in place before another
+        usable = real & (np.abs(correction) <= 90.0) & ~((miss3[:, :1] <= self.cap) & (miss3 > self.cap))
         base = ((extra + self.dur[clip3]) + CORRECTION_COST_PER_DEG * np.abs(correction)) \
             + OVER_CAP_COST_PER_DEG * np.maximum(0.0, np.abs(correction) - self.cap)
         return {"base": np.where(usable, base, np.inf), "rest": remaining[:, None] - self.space[clip3],
