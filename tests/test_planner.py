@@ -91,7 +91,8 @@ def test_a_90_degree_corner_too_close_to_the_goal_stops_turns_and_starts_again()
     first_stop = next(i for i, a in enumerate(plan.actions) if a.clip in ("run_stop_l", "run_stop_r"))
     assert plan.actions[first_stop].end == (20.0, 0.0)
     after = plan.actions[first_stop + 1]
-    assert after.kind == "pretransfer" and after.clip == "stand_start_walk_l90"
+    # the last 2 m by the short side dash, a direct move (a walk start and stop before the soldier had one)
+    assert after.kind == "direct" and after.clip == "stand_dash_short_l"
     assert_contiguous_and_reaches(plan, (20.0, 2.0))
 
 
