@@ -278,17 +278,10 @@ def test_locomo_plan_with_no_arguments_plans_the_bundled_example():
     assert result.exit_code == 0, result.output
     lines = result.stdout.splitlines()
     assert lines[0].startswith("soldier on courtyard.obj: 5 path points")
-    # the path's first corner is a wall vertex of the navmesh: room 0 there (``toolkit.routing``, as
-    # the judge plans it), no running turn fits inside it, so the soldier stops there
-    assert "run_turn_l45" not in result.stdout and lines[4].split()[3] == "run_stop_r"
+    # (navmesh corners get no room, ``toolkit.routing``: the courtyard's first corner is a wall vertex of
+    # the eroded mesh, where room 0 made the soldier stop and lose its jump)
+    assert "run_jump_takeoff" in result.stdout and "run_turn_l45" in result.stdout
     assert lines[-1].split()[3] in ("run_stop_l", "run_stop_r")
-
-
-@pytest.mark.xfail(strict=True, reason="after the stop at the first corner the plan walks the approach and "
-                   "drops the jump with no warning (planner: a jump flag reached in the walk gait)")
-def test_the_bundled_example_jumps_where_its_path_says_jump():
-    result = run("plan")
-    assert "run_jump_takeoff" in result.stdout
 
 
 def test_locomo_plan_json_shape(tmp_path):
@@ -304,8 +297,7 @@ def test_locomo_plan_json_shape(tmp_path):
     ends = [a for a in doc["actions"] if a["end_kind"] is not None]
     assert {a["end_kind"] for a in ends} <= {"stop", "pass", "turn", "traverse"}
     assert doc["actions"][-1]["end_kind"] == "stop" and doc["actions"][-1]["kind"] == "posttransfer"
-    # the courtyard's corners are navmesh wall vertices (room 0: no turning clip fits); a turn's
-    # shape is read on open ground
+    # a turn's shape, read on open ground
     corner = tmp_path / "corner.json"
     corner.write_text(json.dumps({"points": [[0, 0], [12, 0], [12, 12]]}))
     turned = json.loads(run("plan", "-f", "json", "--path", str(corner)).stdout)

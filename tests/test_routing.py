@@ -73,11 +73,12 @@ def test_a_route_is_searched_with_the_corner_margin_and_falls_back_to_less_where
         route_on_level(load_level(walled), [0.5, 1.5], [4.5, 1.5], tables, options)
 
 
-def test_on_a_navmesh_the_route_keeps_no_margin_and_measures_room_with_no_disc():
+def test_on_a_navmesh_the_route_keeps_no_margin_and_gives_its_corners_no_room():
+    # string-pulled corners lie on the eroded boundary (room 0 there made every corner a stop)
     tables = compile_file(ANIMSETS / "soldier.yaml").tables
     found, where = route(tables, None, None, None, None)  # the bundled courtyard navmesh
     assert where == "courtyard.obj" and (found.margin, found.disc, found.result.radius) == (0.0, 0.0, 0.0)
-    assert found.room is not None and len(found.room) == len(found.path.points)
+    assert found.room is None and found.room_for(found.points) is None and found.walls is not None
 
 
 def test_a_polyline_route_has_no_room(tmp_path):

@@ -6,8 +6,11 @@ the character's radius plus ``corner_margin`` (room to turn: the deepest the set
 clips go inside a corner), else, where that finds no route, with 2/3, 1/3 of the margin and none
 (``MARGIN_STEPS``); the planner is then given each corner's room (``navigation.walls.corner_room`` against
 the level's own walls with the character's disc, within ``corner_span`` of the corner). A navmesh is
-searched with no clearance (Recast erodes it by the agent radius when it bakes it) and its room is
-measured with a disc of radius 0. A polyline (``--path``) is processed as it is, with no room.
+searched with no clearance (Recast erodes it by the agent radius when it bakes it) and its corners
+are given no room: string-pulled, they lie on the eroded boundary, where the room is 0, so every corner
+was a stop (the bundled courtyard stopped at (20, 6) and lost its jump). Its arcs and turning clips
+may cut into the erosion band; keeping them out needs the navmesh path's corners moved off the boundary
+where the polygon has room, which is not built. A polyline (``--path``) is processed as it is, with no room.
 """
 
 from __future__ import annotations
@@ -126,7 +129,7 @@ class Route:
 
     def room_for(self, points: Sequence[Point]) -> list[float] | None:
         """The room of another path on this level (a re-plan's), as ``room`` is of this one."""
-        if self.walls is None:
+        if self.walls is None or self.room is None:
             return None
         return corner_room(self.walls, points, self.disc, self.span)
 
@@ -165,7 +168,7 @@ def route_on_level(level: Level, start: list[float], goal: list[float], tables: 
     points = [(float(p[0]), float(p[1])) for p in result.path.points]
     # against the level's own walls with the disc (the searched level's boundary touches the path at
     # its corners: it was searched with the margin)
-    room = tuple(corner_room(wall, points, disc, span))
+    room = None if level.kind == "navmesh" else tuple(corner_room(wall, points, disc, span))
     return Route(result, disc, margin, wall, span, room)
 
 
