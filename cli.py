@@ -558,20 +558,24 @@ def _heading(deg: float | None) -> float | None:
 def _plan(animset: Path | None, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
           path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
           cell_size: float, corridor: CorridorSearch = CorridorSearch.shortest, html: Path | None = None,
-          radius: float | None = None, extents: str | None = None, start_heading: float | None = None) -> int:
+          radius: float | None = None, extents: str | None = None, start_heading: float | None = None,
+          explain: bool = False) -> int:
     from toolkit.documents import Layout, dumps, level_coords, plan_doc
-    from toolkit.planning import plan_path
+    from toolkit.planning.explain import explain_path
 
     tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
                                      extents)
     level, path = result.level, result.path
-    plan = plan_path(tables, path.points, path.flags, start_state=start_state, facing=_heading(start_heading))
+    plan, why = explain_path(tables, path.points, path.flags, start_state=start_state, facing=_heading(start_heading))
 
     def lv(point: Any) -> list[float]:
         return level_coords(point, level.scale)
 
     if fmt is TextOrJson.json:
-        typer.echo(dumps(plan_doc(tables, result, plan), Layout.KEY_PER_LINE))
+        doc = plan_doc(tables, result, plan)
+        if explain:
+            doc["explain"] = [e.as_dict() for e in why]
+        typer.echo(dumps(doc, Layout.KEY_PER_LINE))
     else:
         typer.echo(f"{tables.animset} on {where}: {len(path.points)} path points, {path.length:.2f} m, "
                    f"{len(plan.actions)} actions, {plan.duration:.2f} s")
@@ -587,6 +591,10 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
                        f"{fx(a.duration):>5}  {a.foot or '-'}")
         for w in plan.warnings:
             typer.echo(f"warning: {w}")
+        if explain:
+            typer.echo("why each segment's stack won (cost terms in seconds; weights in toolkit/planning/costs.py):")
+            for e in why:
+                typer.echo(e.text())
     if plot is not None:
         from toolkit.view.plots import plot_plan
 
@@ -597,7 +605,8 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
         from toolkit.view import plan_document
 
         _html_page(html, plan_document(tables, level, path.points, path.flags, path.corridor, plan,
-                                       f"{tables.animset} on {where}: plan", funnel=result.raw.points))
+                                       f"{tables.animset} on {where}: plan", funnel=result.raw.points,
+                                       explanations=why))
     return 0
 
 
@@ -637,12 +646,14 @@ def plan(
     extents: str | None = _EXTENTS_OPT,
     html: Path | None = _HTML_OPT,
     start_heading: float | None = _START_HEADING_OPT,
+    explain: bool = typer.Option(False, "--explain", help="Say why each segment's stack won: its cost in named "
+                                 "terms against the runner-up's (text), or an 'explain' list (json)."),
 ) -> None:
     """Plan the action stack that follows a path and stops exactly at the goal."""
     _html_target(html)
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _plan(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot, up,
-                                       cell_size, corridor, html, radius, extents, start_heading))
+                                       cell_size, corridor, html, radius, extents, start_heading, explain))
     raise typer.Exit(code)
 
 
@@ -808,13 +819,14 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
     from toolkit.execution import Obstacle, simulate
     from toolkit.execution.executor import check_dt
     from toolkit.navigation import segment_walkable
-    from toolkit.planning import plan_path
+    from toolkit.planning.explain import explain_path
 
     check_dt(dt)
     tables, result, where = _resolve(animset, level_file, start, goal, path_file, up, cell_size, corridor, radius,
                                      extents)
     level, path = result.level, result.path
-    plan = plan_path(tables, path.points, path.flags, start_state=start_state, facing=_heading(start_heading))
+    plan, why = explain_path(tables, path.points, path.flags, start_state=start_state, facing=_heading(start_heading),
+                             explain=html is not None)
     scale = level.scale
     obs = [Obstacle(x * scale, y * scale, r * scale) for x, y, r in obstacles]
     sim = simulate(tables, plan, path.points, path.flags, dt=dt, obstacles=obs,
@@ -848,7 +860,7 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
 
         _html_page(html, simulation_document(tables, level, path.points, path.flags, path.corridor, plan, sim,
                                              f"{tables.animset} on {where}: simulation", funnel=result.raw.points,
-                                             obstacles=obs, dt=dt))
+                                             obstacles=obs, dt=dt, explanations=why))
     return 0
 
 

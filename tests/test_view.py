@@ -22,6 +22,7 @@ from toolkit.compile.compiler import compile_file
 from toolkit.execution import Obstacle, simulate
 from toolkit.navigation import ProcessOptions, load_level, path_on_level, segment_walkable
 from toolkit.planning import plan_path
+from toolkit.planning.explain import explain_path
 from toolkit.view import (
     Role,
     crowd_document,
@@ -295,15 +296,72 @@ def test_browser_plan_page_loads_clean_names_the_clips_and_scrubbing_moves_the_c
 
 
 @needs_browser
-def test_browser_clicking_a_clip_shows_its_fields_and_says_what_the_planner_does_not_expose(open_page):
+def test_browser_clicking_a_clip_shows_its_fields_and_says_a_page_without_explanations_has_no_terms(open_page):
     page = open_page(_plan_doc()).page
     page.click("#timeline .clip[data-clip='run_turn_l45']")
     assert page.inner_text("#details-title").lower() == "clip 2: run_turn_l45"
     details = page.inner_text("#details")
     assert "posttransfer" in details and "turn" in details and "right" in details
     assert "segment 0 ends in: turn" in details
-    assert "does not expose its cost terms or the runner-up" in details
+    assert "built without the planner's explanations" in details
     assert page.eval_on_selector("#map .action.selected", "n => n.dataset.index") == "2"
+
+
+def _explained_doc():  # type: ignore[no-untyped-def]
+    plan, why = explain_path(SOLDIER, PATH.points, PATH.flags)
+    return plan_document(SOLDIER, COURTYARD, PATH.points, PATH.flags, PATH.corridor, plan, "soldier plan",
+                         funnel=PATH.raw_points, explanations=why), why
+
+
+def test_plan_document_choice_is_the_explanation_its_terms_summing_to_the_segment_cost():
+    doc, why = _explained_doc()
+    segs = doc["timeline"]["segments"]
+    assert [s["choice"]["option"] for s in segs] == [e.chosen.label for e in why]
+    first = segs[0]["choice"]
+    assert first["option"] == "turn run_turn_l45 in run (from stand_start_run_f)"
+    assert first["runner_up"]["option"] == "turn run_turn_l45 in run (from stand_start_run_fr45)"
+    for s in segs:
+        ch = s["choice"]
+        assert ch["cost"] == s["cost"]
+        assert math.isclose(sum(ch["terms"].values()), ch["cost"], abs_tol=5e-4 * len(ch["terms"]))
+    assert segs[1]["choice"]["runner_up"]["terms"]["stop where the path goes on"] == 4.0
+    assert segs[2]["choice"]["runner_up"] is None  # only the take-off fits before the jump
+    assert "stop run_stop_l: needs 2.40 m before the end point, 1.50 m left" in segs[2]["choice"]["not_offered"]
+
+
+@needs_browser
+def test_browser_clicking_a_clip_shows_why_it_won_term_by_term_against_the_runner_up(open_page):
+    doc, why = _explained_doc()
+    opened = open_page(doc)
+    page = opened.page
+    page.click("#timeline .clip[data-clip='run_turn_l45']")
+    text = page.inner_text("#details .why")
+    assert "chosen: turn run_turn_l45 in run (from stand_start_run_f) (25 options weighed)" in text
+    assert "runner-up: turn run_turn_l45 in run (from stand_start_run_fr45)" in text
+    rows = page.eval_on_selector_all("#details .why table.terms tr[data-term]",
+                                     "rs => rs.map(r => [...r.cells].map(c => c.textContent))")
+    chosen, runner = why[0].chosen, why[0].runner_up
+    assert runner is not None
+    expect = {t.term.value: t.value for t in chosen.terms + chosen.lookahead}
+    assert {r[0]: r[1] for r in rows if r[1] != "–"} == {k: f"{round(v, 3):g}" for k, v in expect.items()}
+    assert ["turn in place", "–", f"{round(runner.terms[0].value, 3):g}"] in rows
+    assert page.get_attribute("#details .why tr[data-term='turn warp'] td", "title") == \
+        f"CORRECTION_COST_PER_DEG x {abs(PLAN.actions[2].turn_warp_deg):.3g}"
+    page.click("#timeline .clip[data-clip='run_stop_l']")
+    assert "runner-up: stop run_stop_r in run" in page.inner_text("#details .why")
+    assert "wrong foot" in page.inner_text("#details .why table.terms")
+    assert opened.problems == []
+
+
+@needs_browser
+def test_browser_segment_labels_stay_inside_their_segment(open_page):
+    page = open_page(_explained_doc()[0]).page
+    boxes = page.evaluate("""() => [...document.querySelectorAll('#timeline .segment-label')].map(t => {
+        const r = t.getBBox(), rect = t.previousSibling.getBBox();
+        return [t.textContent, r.x + r.width, rect.x + rect.width]; })""")
+    assert [b[0] for b in boxes][:2] == ["segment 0 · turn", "segment 1 · pass"]
+    assert any(b[0].endswith("…") for b in boxes)  # segment 2 (the take-off) is too short for its label
+    assert all(right <= end + 0.5 for _name, right, end in boxes)
 
 
 @needs_browser

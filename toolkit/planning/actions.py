@@ -16,6 +16,7 @@ from .core import PlanTables, _total
 from .costs import FAILSAFE_COST
 from .ends import AFTER, After
 from .model import Action, CharacterState, PlanningError, Point, Segment, along, wrap
+from .terms import Cost, Term
 
 
 def _no_minus_zero(value: float, digits: int) -> float:
@@ -105,10 +106,11 @@ def wrong_foot_warning(t: PlanTables, segment: int, clip: int, gait: int) -> str
             f"{t.state_names[gait]} lands on it)")
 
 
-def failsafe(t: PlanTables, state: CharacterState, seg: Segment,
+def failsafe(t: PlanTables, state: CharacterState, seg: Segment, terms: list[Cost] | None = None,
              ) -> tuple[list[Action], CharacterState, float, list[str]]:
     """What always works: turn toward the target, then step there (steps warped to fit). Returns
-    the actions, the state reached, the cost and the warning."""
+    the actions, the state reached, the cost and the warning; ``terms``, when given, gets the parts
+    of the cost (``terms.Cost``)."""
     stance = state.state
     turns = t.turn_to(stance, wrap(seg.heading - state.facing), failsafe_only=True)
     steps = [int(c) for c in t.t.failsafe_step.row(stance)]
@@ -134,7 +136,10 @@ def failsafe(t: PlanTables, state: CharacterState, seg: Segment,
                               note="fail-safe step", step_stretch=stretch))
         pos = end
     end_state = CharacterState(stance, seg.end, s.facing, s.facing, False)
-    cost = FAILSAFE_COST + _total([a.duration for a in actions], list(range(len(actions))))
+    clips = _total([a.duration for a in actions], list(range(len(actions))))
+    cost = FAILSAFE_COST + clips
+    if terms is not None:
+        terms += [Cost(Term.FAILSAFE, FAILSAFE_COST), Cost(Term.FAILSAFE_CLIPS, clips)]
     return actions, end_state, cost, [f"segment {seg.index}: fail-safe (turn and {count} step(s))"]
 
 

@@ -68,6 +68,7 @@ from .ends import AFTER, KIND_OF_CODE, After
 from .fitting import fit_arrays, fit_one
 from .lookahead import finishes
 from .model import Action, CharacterState, Plan, PlanningError, Segment, SegmentPlan, along, wrap
+from .terms import Cost, Term
 
 # The kinds as module constants: an enum member looked up on its class costs ~0.2 us, a global ~20 ns.
 _A_DIRECT = ActionKind.DIRECT
@@ -199,6 +200,22 @@ class Planner:
              start: CharacterState | None = None, start_state: int | None = None,
              facing: float | None = None) -> Plan:
         """Plan a whole path: each segment from the state the previous one ends in."""
+        segments, start = self.path_segments(points, flags, start, start_state, facing)
+        state = start
+        plans: list[SegmentPlan] = []
+        warnings: list[str] = []
+        for seg in segments:
+            sp = self.plan_segment(state, segments, seg.index)
+            plans.append(sp)
+            warnings.extend(sp.warnings)
+            state = sp.end
+        actions = [a for sp in plans for a in sp.actions]
+        return Plan(actions, plans, state, warnings)
+
+    def path_segments(self, points: list[tuple[float, float]], flags: list[frozenset[str]] | None = None,
+                      start: CharacterState | None = None, start_state: int | None = None,
+                      facing: float | None = None) -> tuple[list[Segment], CharacterState]:
+        """The segments ``plan`` plans a path as, and the state it starts in (``plan``'s arguments)."""
         if len(points) < 2:
             raise PlanningError("a path needs at least two points")
         if len(points) > MAX_PATH_POINTS:
@@ -211,16 +228,7 @@ class Planner:
                 raise PlanningError(f"the start state must be a stance, not {self.state_names[st]}")
             start = CharacterState(st, points[0], facing if facing is not None else segments[0].heading,
                                    facing if facing is not None else segments[0].heading, False)
-        state = start
-        plans: list[SegmentPlan] = []
-        warnings: list[str] = []
-        for seg in segments:
-            sp = self.plan_segment(state, segments, seg.index)
-            plans.append(sp)
-            warnings.extend(sp.warnings)
-            state = sp.end
-        actions = [a for sp in plans for a in sp.actions]
-        return Plan(actions, plans, state, warnings)
+        return segments, start
 
     def plan_segment(self, state: CharacterState, segments: list[Segment], i: int) -> SegmentPlan:
         """The action stack for segment ``i`` from ``state`` (incremental planning)."""
@@ -297,11 +305,14 @@ class Planner:
             entry = self._memos[id(segments)] = (segments, {})
         return entry[1]
 
-    def _end_table(self, gait: int, segments: list[Segment], i: int) -> list[EndRow]:
+    def _end_table(self, gait: int, segments: list[Segment], i: int,
+                   lookahead: list[tuple[Cost, ...]] | None = None) -> list[EndRow]:
         """The ways segment i can end in ``gait`` (the ends of ``_end_options``), each with the cost
         of its end clip: rows (goal, clip, before, carry, entry foot, fixed cost, extra distance to
         fit the feet over). Look-ahead cost: how long the next segment takes in the gait an end leaves
-        the character in (moving on), or in the fastest gait it allows (stopping and starting again)."""
+        the character in (moving on), or in the fastest gait it allows (stopping and starting again).
+        ``lookahead``, when given and the table is built (a path not planned before), gets each row's
+        look-ahead terms (``terms.Cost``; ``explain``)."""
         memo = self._memo(segments)
         key = ("ends", gait, i)
         rows = memo.get(key)
@@ -310,6 +321,8 @@ class Planner:
         seg = segments[i]
         if i == len(segments) - 1 or seg.end_flags & _STOP_FLAGS:
             rows = memo[key] = self._final_stop_rows[gait]
+            if lookahead is not None:
+                lookahead += [()] * len(rows)
             return rows
         nxt = segments[i + 1]
         ahead_len = nxt.length
@@ -317,8 +330,12 @@ class Planner:
         tail = ahead_len / fastest if fastest > 0 else 0.0
         rows = [(goal, clip, before, carry, foot, (fixed + STOP_COST) + tail, extra)
                 for goal, clip, before, carry, foot, fixed, extra in self._final_stop_rows[gait]]
+        if lookahead is not None:
+            lookahead += [(Cost(Term.NEXT_SEGMENT, tail, ahead_len),)] * len(rows)
         if "jump" in seg.end_flags:
             rows += [(KIND_OF_CODE[c.code], c.clip, c.before, 0.0, c.foot, c.fixed, 0.0) for c in self._takeoffs[gait]]
+            if lookahead is not None:
+                lookahead += [()] * len(self._takeoffs[gait])
             memo[key] = rows
             return rows
         alpha = wrap(nxt.heading - seg.heading)
@@ -326,6 +343,9 @@ class Planner:
                 and gait in allowed and self._can_finish(gait, segments, i + 1, 0.0, 1):
             arc = ARC_COST_PER_DEG * abs(alpha) if abs(alpha) > PASS_TURN_DEG else 0.0
             rows.append((_E_PASS, -1, 0.0, 0.0, -1, ahead_len / max(self._speed[gait], 1e-6) + arc, 0.0))
+            if lookahead is not None:
+                lookahead.append((Cost(Term.NEXT_SEGMENT, ahead_len / max(self._speed[gait], 1e-6), ahead_len),)
+                                 + ((Cost(Term.ARC, arc, abs(alpha)),) if arc else ()))
         min_stop, speed = self._min_stop, self._speed
         for c, to, turn, half, kind in self._turn_posts[gait]:
             if to not in allowed or abs((turn - alpha + 180.0) % 360.0 - 180.0) > self._turn_warp:
@@ -334,6 +354,8 @@ class Planner:
                 fixed = self._dur[c] + ahead_len / max(speed[to], 1e-6)
                 fixed += CORRECTION_COST_PER_DEG * abs(wrap(alpha - turn))
                 rows.append((kind, c, half, half, self._entry[c], fixed, 0.0))
+                if lookahead is not None:
+                    lookahead.append((Cost(Term.NEXT_SEGMENT, ahead_len / max(speed[to], 1e-6), ahead_len),))
         memo[key] = rows
         return rows
 
@@ -607,31 +629,50 @@ class Planner:
         return _Candidate(cost, actions, end, goal, warnings)
 
     def _fill_cost(self, segments: list[Segment], i: int, gait: int, remaining: float, goal: EndKind, clip: int,
-                   before: float, start_cost: float, fit: tuple[float, float, bool]) -> float:
-        """The cost ``_fill`` gives, computed the same way, without making its actions."""
+                   before: float, start_cost: float, fit: tuple[float, float, bool],
+                   terms: list[Cost] | None = None) -> float:
+        """The cost ``_fill`` gives, computed the same way, without making its actions. ``terms``,
+        when given, gets each part after ``start_cost`` as it is added (``terms.Cost``; ``explain``)."""
         after = _AFTER[goal]
         s, p, ok = fit
         distance = max(remaining - before, 0.0)
         cost = start_cost
         if not ok:
             cost += FOOT_MISMATCH_COST
+            if terms is not None:
+                terms.append(Cost(Term.WRONG_FOOT, FOOT_MISMATCH_COST))
         if distance > 1e-9:
-            cost += distance / (self._speed[gait] * s) + FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
+            travel, fitted = distance / (self._speed[gait] * s), FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
+            cost += travel + fitted
+            if terms is not None:
+                terms += [Cost(Term.TRAVEL, travel, distance), Cost(Term.FIT, fitted, abs(s - 1) + abs(p - 1))]
         if after is _SAME_GAIT:
             return cost
         duration = self._dur[clip]
+        if terms is not None:
+            terms.append(Cost(Term.END_CLIP, duration))
         if after is _STANDING:
-            cost += duration + (NOT_FINAL_COST if not self._final[clip] else 0.0)
+            not_final = NOT_FINAL_COST if not self._final[clip] else 0.0
+            cost += duration + not_final
+            if terms is not None and not_final:
+                terms.append(Cost(Term.NOT_FINAL, not_final))
             if i < len(segments) - 1 and not (segments[i].end_flags & _STOP_FLAGS):
                 cost += STOP_COST
+                if terms is not None:
+                    terms.append(Cost(Term.STOP_GOES_ON, STOP_COST))
             f = self._then_first[clip]
             if f >= 0:
                 cost += self._dur[f]
+                if terms is not None:
+                    terms.append(Cost(Term.FOLLOW_UP, self._dur[f]))
             return cost
         if after is _TRAVERSAL:
             return cost + duration
         warp = wrap(wrap(segments[i + 1].heading - segments[i].heading) - self._turn[clip])
-        return cost + (duration + CORRECTION_COST_PER_DEG * abs(warp))
+        warped = CORRECTION_COST_PER_DEG * abs(warp)
+        if terms is not None:
+            terms.append(Cost(Term.TURN_WARP, warped, abs(warp)))
+        return cost + (duration + warped)
 
     def _traverse(self, state: CharacterState, seg: Segment, actions: list[Action]) -> CharacterState:
         """Play a traversal over its fixed distance, then land (into a gait, or stopping)."""
@@ -756,20 +797,8 @@ class Planner:
 
         def base_of(r: int) -> float:
             """The exact cost of start r before its transfer (inf when it cannot be used)."""
-            clip = clips[r]
-            facing = state.facing
-            extra_cost = 0.0
-            if miss[nearest[r]] > cap:
-                found = self._turn_to(state.state, wrap(heading - dirs[clip] - facing))
-                if found:
-                    turns[r] = found
-                    facing = wrap(facing + _total(self._turn, found))
-                    extra_cost = _total(self._dur, found) + EXTRA_COST * len(found)
-            correction = wrap(heading - facing - dirs[clip])
-            if abs(correction) > 90.0:
-                return math.inf
-            return extra_cost + self._dur[clip] + CORRECTION_COST_PER_DEG * abs(correction) \
-                + OVER_CAP_COST_PER_DEG * max(0.0, abs(correction) - cap)
+            base, turns[r] = self._start_base(state.state, state.facing, heading, clips[r], miss[nearest[r]])
+            return base
 
         table: list[list] = []
         for r, k in enumerate(nearest):
@@ -814,14 +843,40 @@ class Planner:
         cost = self._fill_cost(segments, i, gait, remaining - s_pre, goal, end_clip, before, base, fit)
         return [_Candidate(cost, [], None, goal, make=make)]
 
+    def _start_base(self, stance: int, facing: float, heading: float, clip: int, miss: float,
+                    terms: list[Cost] | None = None) -> tuple[float, list[int]]:
+        """The exact cost of start ``clip`` from ``stance`` facing ``facing`` onto ``heading``, before
+        its transfer (inf when it cannot be used; a turn in place first when it misses by more than
+        the cap), and the turns in place. ``terms``, when given, gets the parts (``terms.Cost``)."""
+        cap = self._cap
+        turns: list[int] = []
+        extra_cost = turned = each = 0.0
+        if miss > cap:
+            found = self._turn_to(stance, wrap(heading - self._dir[clip] - facing))
+            if found:
+                turns = found
+                facing = wrap(facing + _total(self._turn, found))
+                turned, each = _total(self._dur, found), EXTRA_COST * len(found)
+                extra_cost = turned + each
+        correction = wrap(heading - facing - self._dir[clip])
+        if abs(correction) > 90.0:
+            return math.inf, turns
+        corrected = CORRECTION_COST_PER_DEG * abs(correction)
+        over = OVER_CAP_COST_PER_DEG * max(0.0, abs(correction) - cap)
+        if terms is not None:
+            if turns:
+                terms += [Cost(Term.TURN_IN_PLACE, turned), Cost(Term.TURNS_IN_PLACE, each, len(turns))]
+            terms += [Cost(Term.START_CLIP, self._dur[clip]), Cost(Term.START_CORRECTION, corrected, abs(correction))]
+            if over:
+                terms.append(Cost(Term.OVER_CAP, over, abs(correction) - cap))
+        return extra_cost + self._dur[clip] + corrected + over, turns
+
     def _via_route(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
                    depth: int, visited: frozenset[int], unasked: float = 0.0) -> list[_Candidate]:
         """No start from this stance into ``gait``: change stance along the best route first (at
         ``unasked`` more where nothing asks for the change: ``UNASKED_STANCE_COST``)."""
-        first = int(self.t.route_next["time"][state.state, gait])
-        if first < 0 or self.kind[first] not in (ClipKind.STANCE, ClipKind.DIRECT) \
-                or self.state_kind[self.dst[first]] != StateKind.STANCE \
-                or int(self.dst[first]) in visited:
+        first = self._route_first(state, gait, visited)
+        if first < 0:
             return []
         seg = segments[i]
         action = direct_action(self.core, first, state, seg.index, state.offset, _A_STANCE)
@@ -835,8 +890,19 @@ class Planner:
             out.append(cand)
         return out
 
-    def _direct_option(self, state: CharacterState, seg: Segment, goes_on: bool = False) -> _Candidate | None:
-        """One direct transition (a step) covering the rest of the segment, if one is close."""
+    def _route_first(self, state: CharacterState, gait: int, visited: frozenset[int]) -> int:
+        """The stance change ``_via_route`` plays first toward ``gait`` (-1: none it may take)."""
+        first = int(self.t.route_next["time"][state.state, gait])
+        if first < 0 or self.kind[first] not in (ClipKind.STANCE, ClipKind.DIRECT) \
+                or self.state_kind[self.dst[first]] != StateKind.STANCE \
+                or int(self.dst[first]) in visited:
+            return -1
+        return first
+
+    def _direct_option(self, state: CharacterState, seg: Segment, goes_on: bool = False,
+                       terms: list[Cost] | None = None) -> _Candidate | None:
+        """One direct transition (a step) covering the rest of the segment, if one is close.
+        ``terms``, when given, gets the parts of its cost (``terms.Cost``)."""
         length = seg.length
         remaining = length - state.offset
         if remaining < 1e-6:
@@ -852,11 +918,17 @@ class Planner:
             miss = abs((angle - need + 180.0) % 360.0 - 180.0)
             warp = abs(remaining / step - 1.0)
             if miss <= DIRECT_ANGLE_DEG and warp <= DIRECT_WARP:
-                cost = duration + STEP_WARP_WEIGHT * warp + CORRECTION_COST_PER_DEG * miss
+                stretch, aim = STEP_WARP_WEIGHT * warp, CORRECTION_COST_PER_DEG * miss
+                cost = duration + stretch + aim
                 if cost < best:
-                    best, pick = cost, k
+                    best, pick, parts = cost, k, (duration, stretch, warp, aim, miss)
         if pick < 0:
             return None
+        if terms is not None:
+            terms += [Cost(Term.STEP_CLIP, parts[0]), Cost(Term.STEP_STRETCH, parts[1], parts[2]),
+                      Cost(Term.STEP_DIRECTION, parts[3], parts[4])]
+            if goes_on:
+                terms.append(Cost(Term.STOP_GOES_ON, STOP_COST))
         clip, step = steps[pick][0], steps[pick][1]
         pos = (seg.start[0] + seg.ux * state.offset, seg.start[1] + seg.uy * state.offset)
         action = step_action(self.core, clip, pos, seg.end, state.facing, state.offset, remaining, step, seg.index)
@@ -883,12 +955,15 @@ def plan_path(tables: Tables, points: list[tuple[float, float]], flags: list[fro
               start_state: str | None = None, facing: float | None = None) -> Plan:
     """Plan a processed path with a fresh planner. ``start_state`` names a stance."""
     planner = Planner(tables)
-    st = None
-    if start_state is not None:
-        try:
-            st = tables.state_index(start_state, "stance")
-        except KeyError:
-            stances = [n for i, n in enumerate(tables.state_names) if tables.states["kind"][i] == StateKind.STANCE]
-            raise UsageError(f"unknown stance '{start_state}'; this set has: {', '.join(stances)}") from None
+    st = None if start_state is None else stance_index(tables, start_state)
     return planner.plan(points, flags, start_state=st, facing=facing)
+
+
+def stance_index(tables: Tables, name: str) -> int:
+    """The state index of the stance ``name`` (a ``UsageError`` naming the set's stances if none)."""
+    try:
+        return tables.state_index(name, "stance")
+    except KeyError:
+        stances = [n for i, n in enumerate(tables.state_names) if tables.states["kind"][i] == StateKind.STANCE]
+        raise UsageError(f"unknown stance '{name}'; this set has: {', '.join(stances)}") from None
 

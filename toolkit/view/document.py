@@ -30,9 +30,12 @@ The document (``version`` 1); every key is always present unless marked optional
     the executor blended out over the clip, measured from the frames; else ``None``);
   - ``SegmentDoc``: one run of consecutive actions of a segment: ``{"segment", "generation", "goal",
     "cost", "warnings", "actions": [index], "choice"}`` (``generation``: how many re-plans came before);
-    ``choice`` is what the planner says about why this stack won: ``{"cost": total, "terms": {name: value}
-    | None, "runner_up": {...} | None}`` (the current planner gives the total cost only), ``None`` for
-    stacks made by a re-plan (the executor keeps none of their ``SegmentPlan``);
+    ``choice`` is why this stack won, as ``planning.explain`` says (``SegmentExplanation.as_dict``:
+    ``{"option": words, "cost", "rank", "terms": {term: value}, "lookahead": {term: value},
+    "detail": {term: "WEIGHT x amount"}, "runner_up": the same keys | None, "options": count,
+    "not_offered": [reason]}``, the terms the planner recorded while adding the cost up), or
+    ``{"cost": total, "terms": None, "runner_up": None}`` when the page was built without the
+    explanations, ``None`` for stacks made by a re-plan (the executor keeps none of their ``SegmentPlan``);
 - ``crowd`` (crowd): ``{"frames", "dt", "stride", "agents": [{"id", "colour", "track": [x, y, x, y, ...],
   "start", "end", "distance_m"}], "track_key": legend text (says when colours repeat),
   "planning_ms": [ms per frame], "budget_ms": ms | None, "budget_units": u | None}``
@@ -55,6 +58,7 @@ from ..execution.executor import BODY_RADIUS, Obstacle, Simulation
 from ..kinds import ActionKind
 from ..navigation.level import Level
 from ..navigation.plot import frame_bounds, ground_axes
+from ..planning.explain import SegmentExplanation
 from ..planning.model import Action, Plan, heading_of, wrap
 from .palette import agent_colour, agent_key
 from .roles import COLOURS, EVENT_COLOURS, LABEL_COLOURS, PALETTE, gait_of, role
@@ -125,7 +129,8 @@ def _action(index: int, a: Action, tables: Tables, t0: float, t1: float, warp: D
     }
 
 
-def _segments(plan: Plan, actions: Sequence[Doc], replans: Sequence[float] = ()) -> list[Doc]:
+def _segments(plan: Plan, actions: Sequence[Doc], replans: Sequence[float] = (),
+              explanations: Sequence[SegmentExplanation] | None = None) -> list[Doc]:
     """Runs of consecutive actions of one segment, each with what the planner said about it.
 
     Before the first re-plan the actions are the plan's, and its ``SegmentPlan`` says how the segment
@@ -134,6 +139,7 @@ def _segments(plan: Plan, actions: Sequence[Doc], replans: Sequence[float] = ())
     last clip, when the planner filled it in (else ``None``), and the cost is unknown (``None``).
     """
     by_index = {sp.segment: sp for sp in plan.segments}
+    why = {e.segment: e.as_dict() for e in explanations or ()}
     cuts = sorted(replans)
     out: list[Doc] = []
     for a in actions:
@@ -149,7 +155,7 @@ def _segments(plan: Plan, actions: Sequence[Doc], replans: Sequence[float] = ())
         if sp is not None:
             run = {"segment": sp.segment, "generation": 0, "goal": str(sp.goal), "cost": _r(sp.cost, 4),
                    "warnings": list(sp.warnings), "actions": [a["index"]],
-                   "choice": {"cost": _r(sp.cost, 4), "terms": None, "runner_up": None}}
+                   "choice": why.get(sp.segment) or {"cost": _r(sp.cost, 4), "terms": None, "runner_up": None}}
         else:
             run = {"segment": a["segment"], "generation": generation, "goal": a["end_kind"], "cost": None,
                    "warnings": [], "actions": [a["index"]], "choice": None}
@@ -178,8 +184,10 @@ def _path_doc(points: Sequence[Sequence[float]], flags: Sequence[frozenset[str]]
 
 def plan_document(tables: Tables, level: Level | None, points: Sequence[Sequence[float]],
                   flags: Sequence[frozenset[str]], corridor: Sequence[int], plan: Plan, title: str,
-                  funnel: Sequence[Sequence[float]] = ()) -> Doc:
-    """A plan's page: its actions laid end to end at their planned durations.
+                  funnel: Sequence[Sequence[float]] = (),
+                  explanations: Sequence[SegmentExplanation] | None = None) -> Doc:
+    """A plan's page: its actions laid end to end at their planned durations; ``explanations``
+    (``planning.explain``, one per segment) say why each segment's stack won.
 
     The character is placed by interpolating each action from its start to its end (heading from
     ``heading_in`` to ``heading_out``): the plan's schedule, not a simulation (``timeline.source``
@@ -222,7 +230,7 @@ def plan_document(tables: Tables, level: Level | None, points: Sequence[Sequence
         "level": level_document(level, corridor, [*points, *funnel]),
         "path": _path_doc(points, flags, funnel),
         "timeline": {"source": "planned", "duration": _r(t, 4), "body_radius": BODY_RADIUS, "frames": frames,
-                     "actions": actions, "segments": _segments(plan, actions), "events": events,
+                     "actions": actions, "segments": _segments(plan, actions, (), explanations), "events": events,
                      "foot_marks": _foot_marks(actions), "obstacles": [],
                      "roles": {str(k): v for k, v in COLOURS.items()},
                      "role_labels": {str(k): v for k, v in LABEL_COLOURS.items()}},
@@ -281,8 +289,9 @@ def simulation_document(tables: Tables, level: Level | None, points: Sequence[Se
                         flags: Sequence[frozenset[str]], corridor: Sequence[int], plan: Plan, sim: Simulation,
                         title: str, funnel: Sequence[Sequence[float]] = (), obstacles: Sequence[Obstacle] = (),
                         start: tuple[float, float] | None = None, start_heading: float | None = None,
-                        dt: float | None = None) -> Doc:
-    """A simulation's page: every frame the executor played, the actions it played, its events.
+                        dt: float | None = None, explanations: Sequence[SegmentExplanation] | None = None) -> Doc:
+    """A simulation's page: every frame the executor played, the actions it played, its events;
+    ``explanations`` say why each of the plan's segment stacks won (``plan_document``).
 
     ``start`` and ``start_heading``: where the run began when not on the plan's first action (as given
     to ``Executor.run``); the first clip's warp is measured from there. ``dt``: the frame time the
@@ -353,7 +362,7 @@ def simulation_document(tables: Tables, level: Level | None, points: Sequence[Se
         "path": _path_doc(points, flags, funnel, replanned),
         "timeline": {"source": "simulated", "duration": _r(fr[-1].t if fr else 0.0, 4), "body_radius": BODY_RADIUS,
                      "frames": frames, "actions": actions,
-                     "segments": _segments(plan, actions, replans),
+                     "segments": _segments(plan, actions, replans, explanations),
                      "events": events, "foot_marks": _foot_marks(actions),
                      "obstacles": [[_r(o.x), _r(o.y), _r(o.r)] for o in obstacles],
                      "roles": {str(k): v for k, v in COLOURS.items()},

@@ -507,9 +507,21 @@
         var t0 = members[0].t0, t1 = members[members.length - 1].t1;
         el("rect", { x: t.x(t0), width: Math.max(1, t.x(t1) - t.x(t0)), y: 1, height: h - 2,
           fill: k % 2 ? "#e4e9ee" : "#d3dbe3" }, g);
-        var lab = el("text", { x: t.x(t0) + 3, y: h - 4 }, g);
-        lab.textContent = (s.generation ? "re-plan " + s.generation + " · " : "") + "segment " + s.segment +
+        // The label fits its segment's run (as clip names do), the whole of it in the tooltip: a short
+        // segment's label would otherwise run under the next one's.
+        var full = (s.generation ? "re-plan " + s.generation + " · " : "") + "segment " + s.segment +
           (s.goal ? " · " + s.goal : "");
+        var room = t.x(t1) - t.x(t0) - 5;
+        var tip = el("title", null, g.lastChild); tip.textContent = full;
+        if (room >= 12) {
+          var lab = el("text", { x: t.x(t0) + 3, y: h - 4, "class": "segment-label", "data-segment": s.segment }, g);
+          lab.textContent = full;
+          // measured, not guessed: shorten until the rendered text fits its run
+          for (var keep = full.length - 1; keep > 0 && lab.getComputedTextLength() > room; keep--) {
+            lab.textContent = full.slice(0, keep) + "…";
+          }
+          if (lab.getComputedTextLength() > room) g.removeChild(lab);
+        }
       });
     } });
     lanes.push({ name: "clips", height: 24, draw: function (g, t, h) {
@@ -676,17 +688,40 @@
       html("div", null, why, "segment " + seg.segment + " ends in: " + seg.goal + "; the stack's total cost " + fmt(seg.cost, 4));
       var ch = seg.choice;
       if (ch.terms) {
-        var tt = html("table", null, why);
-        var head = html("tr", null, tt); html("td", null, head, "term"); html("td", null, head, "this stack");
-        if (ch.runner_up) html("td", null, head, "runner-up");
-        Object.keys(ch.terms).forEach(function (k) {
-          var tr = html("tr", null, tt); html("td", null, tr, k); html("td", null, tr, fmt(ch.terms[k], 4));
-          if (ch.runner_up && ch.runner_up.terms) html("td", null, tr, fmt(ch.runner_up.terms[k], 4));
+        var ru = ch.runner_up;
+        html("div", { "class": "chosen" }, why, "chosen: " + ch.option + " (" + ch.options + " option" +
+          (ch.options === 1 ? "" : "s") + " weighed)");
+        html("div", { "class": "runner-up" }, why, ru ? "runner-up: " + ru.option : "runner-up: none (nothing else fits)");
+        var tt = html("table", { "class": "terms" }, why);
+        var head = html("tr", null, tt); html("th", null, head, "term"); html("th", null, head, "chosen");
+        if (ru) html("th", null, head, "runner-up");
+        var termRow = function (name, mine, theirs, detail) {
+          var tr = html("tr", { "data-term": name }, tt);
+          var td = html("td", null, tr, name);
+          if (detail) td.setAttribute("title", detail);
+          html("td", { "class": "num" }, tr, mine === undefined ? "–" : fmt(mine, 3));
+          if (ru) html("td", { "class": "num" }, tr, theirs === undefined ? "–" : fmt(theirs, 3));
+        };
+        var union = function (a, b) { return Object.keys(a).concat(Object.keys(b).filter(function (k) { return !(k in a); })); };
+        var detailOf = function (k) { return (ch.detail && ch.detail[k]) || (ru && ru.detail && ru.detail[k]) || ""; };
+        union(ch.terms, ru ? ru.terms : {}).forEach(function (k) {
+          termRow(k, ch.terms[k], ru ? ru.terms[k] : undefined, detailOf(k));
         });
-      }
-      if (!ch.terms || !ch.runner_up) {
-        html("div", { "class": "note" }, why, "The planner reports only the winning stack's total cost for this segment; " +
-          "it does not expose its cost terms or the runner-up, so they cannot be shown.");
+        var total = html("tr", { "class": "total" }, tt); html("td", null, total, "segment cost");
+        html("td", { "class": "num" }, total, fmt(ch.cost, 3)); if (ru) html("td", { "class": "num" }, total, fmt(ru.cost, 3));
+        var ahead = union(ch.lookahead, ru ? ru.lookahead : {});
+        if (ahead.length) {
+          ahead.forEach(function (k) { termRow(k, ch.lookahead[k], ru ? ru.lookahead[k] : undefined, detailOf(k)); });
+          var rank = html("tr", { "class": "total" }, tt); html("td", null, rank, "ranked by (with the look-ahead)");
+          html("td", { "class": "num" }, rank, fmt(ch.rank, 3)); if (ru) html("td", { "class": "num" }, rank, fmt(ru.rank, 3));
+        }
+        html("div", { "class": "note" }, why, "A gait's (start, end) pairs, and a moving character's ends, are ranked " +
+          "with the look-ahead; the winners of different gaits, the step and stance changes by the segment cost. " +
+          "Hover a term for its weight in costs.py.");
+        (ch.not_offered || []).forEach(function (w) { html("div", { "class": "note not-offered" }, why, "not offered: " + w); });
+      } else {
+        html("div", { "class": "note" }, why, "This page was built without the planner's explanations; only the " +
+          "winning stack's total cost is known.");
       }
       seg.warnings.forEach(function (w) { html("div", { "class": "note" }, why, "warning: " + w); });
     }
