@@ -35,7 +35,6 @@ from toolkit.view import (
     write_page,
 )
 from toolkit.view import browser as chromium
-from toolkit.view.document import _frame_actions
 
 SOLDIER = compile_file(ANIMSETS / "soldier.yaml").tables
 COURTYARD = load_level(ROOT / "toolkit" / "levels" / "courtyard.obj")
@@ -100,7 +99,8 @@ def test_plan_document_lays_the_actions_end_to_end_and_places_the_character_on_t
 
 
 def test_simulation_document_gives_every_frame_to_the_action_that_played_it_despite_the_evasive_clip():
-    owner = _frame_actions(SIM, 1 / 60)
+    owner = [f.action for f in SIM.frames]  # as the executor stamped them
+    assert _sim_doc()["timeline"]["frames"]["action"] == owner
     assert len(owner) == len(SIM.frames)
     for f, k in zip(SIM.frames, owner, strict=True):
         assert k >= 0 and (SIM.actions[k].clip, SIM.actions[k].kind) == (f.clip, f.kind)
@@ -118,6 +118,26 @@ def test_simulation_document_gives_every_frame_to_the_action_that_played_it_desp
     assert gens == sorted(gens) and gens[-1] == 2
     assert all(s["choice"] is None for s in tl["segments"] if s["generation"])
     assert doc["path"]["replanned"] != []
+
+
+def test_frames_after_a_replans_start_belong_to_its_transfer_not_to_a_corner_transfer_that_played_no_frame():
+    """The civilian hits an obstacle on its first leg and re-plans; the old plan's 0.16 m transfer past
+    a corner plays no frame, and the re-plan's transfer after its start plays 87 (at 30 fps). The view
+    once re-derived frame -> action and gave those 87 frames to the old transfer of the same clip."""
+    from toolkit.execution import Executor
+
+    civilian = compile_file(ANIMSETS / "civilian.yaml").tables
+    points = [(0.0, 0.0), (0.0, 3.0), (0.0, 15.0), (-0.7071, 15.7071), (-1.4142, 15.0), (2.8284, 10.7574)]
+    plan = plan_path(civilian, points, [frozenset()] * len(points))
+    sim = Executor(civilian, dt=1 / 30).run(plan, points, obstacles=[Obstacle(0.0, 2.3753, 0.4)])
+    owner = [f.action for f in sim.frames]
+    assert [e["event"] for e in sim.events] == ["obstacle_hit", "replan"]
+    start = next(k for k, a in enumerate(sim.actions) if a.clip == "civ_start_walk_b180")
+    after = [i for i, k in enumerate(owner) if k == start + 1]
+    assert sim.actions[start + 1].kind == "transfer" and len(after) == 87
+    assert all(sim.frames[i].clip == "civ_walk_loop" for i in after)
+    stamped = set(owner)
+    assert all(k in stamped for k, a in enumerate(sim.actions) if a.duration > 0.2)
 
 
 def test_a_clip_warped_onto_its_start_shows_the_warp_measured_from_the_frames():
@@ -138,7 +158,7 @@ def test_every_simulated_frame_belongs_to_an_action_of_its_clip_for_random_goals
     plan = plan_path(SOLDIER, path.points, path.flags)
     oy = 2.0 + (ox - 2.0) * 0.2
     sim = simulate(SOLDIER, plan, path.points, path.flags, obstacles=[Obstacle(ox, oy, r)], walkable=_walkable)
-    owner = _frame_actions(sim, 1 / 60)
+    owner = [f.action for f in sim.frames]
     for f, k in zip(sim.frames, owner, strict=True):
         assert k >= 0 and (sim.actions[k].clip, sim.actions[k].kind) == (f.clip, f.kind)
     doc = simulation_document(SOLDIER, COURTYARD, path.points, path.flags, path.corridor, plan, sim, "random")

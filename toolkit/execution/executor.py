@@ -59,6 +59,8 @@ class Frame:
     left_foot: Point | None = None
     """Where the planted left foot is (after IK), while a transfer pins it; None otherwise."""
     right_foot: Point | None = None
+    action: int = -1
+    """The index in ``Simulation.actions`` of the action this frame plays (stamped when it is listed)."""
 
 
 @dataclass
@@ -140,11 +142,12 @@ class Executor:
         while i < len(actions):
             action = actions[i]
             nxt = actions[i + 1] if i + 1 < len(actions) else None
+            since = len(self.frames)
             if action.kind == "transfer":
                 outcome = self._transfer(action, nxt)
             else:
                 outcome = self._clip(action)
-            self.played.append(action)
+            self._played(action, since)
             if outcome is not None and replans < self.max_replans:
                 replans += 1
                 replanned = self._replan(outcome, remaining_points, remaining_flags, action)
@@ -276,8 +279,9 @@ class Executor:
         if clip is not None:
             evasive = Action(ActionKind.EXTRA, self.t.clip_names[clip], self.pos, self.pos, self.heading, self.heading,
                              0.0, 1.0, 1.0, float(c["duration"][clip]), a.segment, note="evasive")
+            since = len(self.frames)
             self._clip(evasive)
-            self.played.append(evasive)
+            self._played(evasive, since)
             self.state = int(c["to"][clip])
         return "obstacle"
 
@@ -336,6 +340,15 @@ class Executor:
         return None
 
     # -- output ------------------------------------------------------------------------------------
+    def _played(self, a: Action, since: int) -> None:
+        """List ``a`` as played, and stamp its index on the frames it played from ``since`` on
+        (an evasive clip played inside a transfer is listed, and stamps its frames, first)."""
+        index = len(self.played)
+        self.played.append(a)
+        for f in self.frames[since:]:
+            if f.action < 0:
+                f.action = index
+
     def _frame(self, a: Action, left: bool, right: bool, feet: bool = False) -> None:
         self.time += self.dt
         lf = self.pinned[0] if feet and left else None

@@ -59,7 +59,7 @@ from ..kinds import ActionKind
 from ..navigation.level import Level
 from ..navigation.plot import frame_bounds, ground_axes
 from ..planning.explain import SegmentExplanation
-from ..planning.model import Action, Plan, heading_of, wrap
+from ..planning.model import Action, Plan, wrap
 from .palette import agent_colour, agent_key
 from .roles import COLOURS, EVENT_COLOURS, LABEL_COLOURS, PALETTE, gait_of, role
 
@@ -237,54 +237,6 @@ def plan_document(tables: Tables, level: Level | None, points: Sequence[Sequence
     }
 
 
-def _frame_actions(sim: Simulation, dt: float) -> list[int]:
-    """Which played action each frame belongs to (-1: none).
-
-    The executor appends frames clip by clip and names each frame's clip and kind; ``sim.actions``
-    lists the played actions nearly in that order (an evasive clip is listed before the transfer it
-    cut short, whose frames come first). So each new run of frames takes the first unclaimed action
-    of its clip and kind among the next few. A run ends where the clip or kind changes, at a re-plan
-    (stamped with the time of the interrupted action's last frame), and for a clip other than a
-    transfer after the frames it plays: ``max(1, round(duration / playback rate / dt))``, the
-    executor's own count (three fail-safe steps in a row are three runs), and for a transfer at the
-    frame that reaches its end along its line (the executor's end test; a corner passed without a
-    clip is two transfers in a row). An action that played no frame (a transfer already at its end)
-    gets none.
-    """
-    cuts = {round(float(e["t"]), 6) for e in sim.events if e.get("event") == "replan"}  # type: ignore[arg-type]
-    acts = sim.actions
-    claimed = [False] * len(acts)
-    out: list[int] = []
-    first_free = 0
-    current, left, done = -1, 0, False
-    for i, f in enumerate(sim.frames):
-        prev = sim.frames[i - 1] if i else None
-        new_run = (prev is None or f.clip != prev.clip or f.kind != prev.kind or round(prev.t, 6) in cuts
-                   or done or (current >= 0 and acts[current].kind != ActionKind.TRANSFER and left <= 0))
-        if new_run:
-            current = -1
-            for k in range(first_free, min(len(acts), first_free + 4)):
-                if not claimed[k] and acts[k].clip == f.clip and acts[k].kind == f.kind:
-                    current = k
-                    claimed[k] = True
-                    a = acts[k]
-                    left = max(1, int(round(a.duration / max(a.playback_rate, 1e-6) / dt)))
-                    break
-            while first_free < len(acts) and claimed[first_free]:
-                first_free += 1
-        left -= 1
-        done = False
-        if current >= 0 and acts[current].kind == ActionKind.TRANSFER:
-            a = acts[current]
-            length = math.dist(a.start, a.end)
-            if length > 1e-9:  # as the executor measures it
-                h = math.radians(heading_of(a.start, a.end))
-                along = (f.x - a.start[0]) * math.cos(h) + (f.y - a.start[1]) * math.sin(h)
-                done = length - along <= 1e-9
-        out.append(current)
-    return out
-
-
 def simulation_document(tables: Tables, level: Level | None, points: Sequence[Sequence[float]],
                         flags: Sequence[frozenset[str]], corridor: Sequence[int], plan: Plan, sim: Simulation,
                         title: str, funnel: Sequence[Sequence[float]] = (), obstacles: Sequence[Obstacle] = (),
@@ -299,7 +251,7 @@ def simulation_document(tables: Tables, level: Level | None, points: Sequence[Se
     """
     if dt is None:
         dt = sim.frames[1].t - sim.frames[0].t if len(sim.frames) > 1 else (sim.frames[0].t if sim.frames else 1 / 60)
-    owner = _frame_actions(sim, dt)
+    owner = [f.action for f in sim.frames]  # the executor stamps each frame with the action it plays
     spans: dict[int, list[int]] = {}
     for i, k in enumerate(owner):
         if k >= 0:
