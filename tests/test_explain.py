@@ -56,6 +56,8 @@ def check(planner: Planner, state: CharacterState, segments: list[Segment], i: i
     assert reference_pick(list(ex.options)) is c
     rest = [o for o in ex.options if o is not c]
     assert ex.runner_up is reference_pick(rest)
+    other = [o for o in ex.options if (o.end_kind, o.end_clip) != (c.end_kind, c.end_clip)]
+    assert ex.other_end is reference_pick(other)
     if c.kind is OptionKind.MOVING and ex.runner_up is not None:  # one gait: the least rank of the others
         assert ex.runner_up.rank == min(o.rank for o in rest) >= c.rank
 
@@ -86,6 +88,11 @@ def test_courtyard_segments_explained_with_their_named_terms_and_runners_up():
     assert {t.term: t.value for t in last.runner_up.terms}[Term.WRONG_FOOT] == 3.0
     assert last.not_offered == ("pass, traverse, turn: the path ends here (only stops are offered)",)
     assert why[1].runner_up is not None and Term.STOP_GOES_ON in {t.term for t in why[1].runner_up.terms}
+    # the first segment's runner-up ends the same way (another start): the best other ending passes the
+    # corner, cheaper for this segment but dearer with the look-ahead
+    other = first.other_end
+    assert other is not None and other.end_kind == EndKind.PASS and other.cost < first.chosen.cost
+    assert other.rank > first.chosen.rank
 
 
 def test_decide_takes_each_groups_least_rank_then_the_least_cost():

@@ -358,6 +358,7 @@ def test_browser_clicking_a_clip_shows_why_it_won_term_by_term_against_the_runne
     text = page.inner_text("#details .why")
     assert "chosen: turn run_turn_l45 in run (from stand_start_run_f) (25 options weighed)" in text
     assert "runner-up: turn run_turn_l45 in run (from stand_start_run_fr45)" in text
+    assert "best other ending: pass (corner passed in the gait) in run (from stand_start_run_f) · cost 5.577" in text
     rows = page.eval_on_selector_all("#details .why table.terms tr[data-term]",
                                      "rs => rs.map(r => [...r.cells].map(c => c.textContent))")
     chosen, runner = why[0].chosen, why[0].runner_up

@@ -115,12 +115,16 @@ class SegmentExplanation:
     options: tuple[Option, ...]
     """Every option weighed, in the planner's order."""
     not_offered: tuple[str, ...] = field(default=())
-    """The chosen gait's end clips that were not offered at this segment's end, each with the reason."""
+    """The ends the chosen gait has clips for that were not offered, or did not fit, each with the reason."""
+    other_end: Option | None = None
+    """What the planner would play were the chosen way of ending (end kind and clip) not there: the
+    runner-up when that ends otherwise, else the best that does (None: every option ends so)."""
 
     def as_dict(self) -> dict[str, Any]:
         """The explanation as JSON: ``choice`` of the viewer's segment documents."""
         out = self.chosen.as_dict()
         out["runner_up"] = None if self.runner_up is None else self.runner_up.as_dict()
+        out["other_end"] = None if self.other_end is None else self.other_end.as_dict()
         out["options"] = len(self.options)
         out["not_offered"] = list(self.not_offered)
         return out
@@ -138,6 +142,10 @@ class SegmentExplanation:
             gap = (r.rank - c.rank) if by == "rank" else (r.cost - c.cost)
             ranked = f", ranked {r.rank:.3f}" if r.lookahead else ""
             lines.append(f"  runner-up: {r.label}: cost {r.cost:.3f}{ranked} ({by} +{gap:.3f})")
+        o = self.other_end
+        if o is not None and o is not r:
+            lines.append(f"  best other ending: {o.label}: cost {o.cost:.3f}"
+                         + (f", ranked {o.rank:.3f}" if o.lookahead else ""))
         mine, theirs = _named(c.terms + c.lookahead), _named(r.terms + r.lookahead) if r else {}
         names = list(mine) + [n for n in theirs if n not in mine]
         width = max((len(n) for n in names), default=4)
@@ -324,7 +332,10 @@ def explain_segment(planner: Planner, state: CharacterState, segments: list[Segm
     chosen = decide(options)
     assert chosen is not None
     runner_up = decide([o for o in options if o is not chosen])
-    return SegmentExplanation(i, chosen, runner_up, tuple(options), not_offered(p, state, segments, i, chosen))
+    ending = (chosen.end_kind, chosen.end_clip)
+    other_end = decide([o for o in options if (o.end_kind, o.end_clip) != ending])
+    return SegmentExplanation(i, chosen, runner_up, tuple(options), not_offered(p, state, segments, i, chosen),
+                              other_end)
 
 
 def not_offered(p: Planner, state: CharacterState, segments: list[Segment], i: int, chosen: Option) -> tuple[str, ...]:

@@ -212,6 +212,17 @@ RENDERERS = {"text": render_text, "json": render_json, "junit": render_junit, "h
 __all__ = ["RENDERERS", "as_json", "render_html", "render_json", "render_junit", "render_text", "worst"]
 
 
+def _explanations(tables: Any, sc: Any, replay: Any) -> list[Any]:
+    """Why each segment of a replayed scenario's plan won (``planning.explain``), for its page."""
+    from ..planning import Planner
+    from ..planning.explain import explain_plan
+
+    points = [(float(p[0]), float(p[1])) for p in replay.path.points]
+    st = tables.state_index(sc.start_stance, "stance") if sc.start_stance else None
+    _plan, why = explain_plan(Planner(tables), points, list(replay.path.flags), start_state=st, facing=sc.facing)
+    return why
+
+
 def view_document(ev: Evaluation, n: int = 8) -> dict[str, Any]:
     """The evaluation as a viewer page (``toolkit.view``): per set, each failure's worst scenario as a
     simulation page with its timeline (run again here: the same frames), the set's failures as the
@@ -230,8 +241,10 @@ def view_document(ev: Evaluation, n: int = 8) -> dict[str, Any]:
                 continue
             judged = next(r for r in ev.results if r.animset == name and r.id == sid)
             marks = ev.marks.get((name, sid), [])
+            why = _explanations(ev.tables[name], by_id[sid], replay)
             doc = simulation_document(ev.tables[name], replay.level, replay.path.points, replay.path.flags,
-                                      replay.path.corridor, replay.plan, replay.sim, f"{name}: {sid}")
+                                      replay.path.corridor, replay.plan, replay.sim, f"{name}: {sid}",
+                                      explanations=why)
             entries.append(scenario(f"{name}: {sid}", {m: judged.metrics.get(m) for m in marks}, doc))
     return evaluate_document(entries, f"locomo evaluate: {len(ev.results)} scenarios, {len(ev.failures)} failure(s)",
                              summary)

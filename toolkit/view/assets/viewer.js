@@ -692,6 +692,11 @@
         html("div", { "class": "chosen" }, why, "chosen: " + ch.option + " (" + ch.options + " option" +
           (ch.options === 1 ? "" : "s") + " weighed)");
         html("div", { "class": "runner-up" }, why, ru ? "runner-up: " + ru.option : "runner-up: none (nothing else fits)");
+        var oe = ch.other_end;
+        if (oe && (!ru || oe.option !== ru.option)) {
+          html("div", { "class": "other-end" }, why, "best other ending: " + oe.option + " · cost " + fmt(oe.cost, 3) +
+            (Object.keys(oe.lookahead).length ? ", ranked " + fmt(oe.rank, 3) : ""));
+        }
         var tt = html("table", { "class": "terms" }, why);
         var head = html("tr", null, tt); html("th", null, head, "term"); html("th", null, head, "chosen");
         if (ru) html("th", null, head, "runner-up");
@@ -715,9 +720,9 @@
           var rank = html("tr", { "class": "total" }, tt); html("td", null, rank, "ranked by (with the look-ahead)");
           html("td", { "class": "num" }, rank, fmt(ch.rank, 3)); if (ru) html("td", { "class": "num" }, rank, fmt(ru.rank, 3));
         }
-        html("div", { "class": "note" }, why, "A gait's (start, end) pairs, and a moving character's ends, are ranked " +
-          "with the look-ahead; the winners of different gaits, the step and stance changes by the segment cost. " +
-          "Hover a term for its weight in costs.py.");
+        html("div", { "class": "note" }, why, (ahead.length ? "A gait's (start, end) pairs, and a moving character's " +
+          "ends, are ranked with the look-ahead; the winners of different gaits, the step and stance changes by the " +
+          "segment cost. " : "") + "Hover a term for its weight in costs.py.");
         (ch.not_offered || []).forEach(function (w) { html("div", { "class": "note not-offered" }, why, "not offered: " + w); });
       } else {
         html("div", { "class": "note" }, why, "This page was built without the planner's explanations; only the " +
