@@ -34,6 +34,7 @@ from toolkit.navigation import (  # noqa: E402
     segment_walkable,  # noqa: E402
 )
 from toolkit.planning import plan_path  # noqa: E402
+from toolkit.planning.explain import explain_path  # noqa: E402
 from toolkit.runtime import run_crowd  # noqa: E402
 from toolkit.view import browser as chromium  # noqa: E402
 from toolkit.view import crowd_document, plan_document, simulation_document, write_page  # noqa: E402
@@ -48,10 +49,10 @@ def zigzag_simulation(tables, seconds: float, folder: Path):  # type: ignore[no-
         file.write_text(json.dumps({"points": points}))
         result = path_from_polyline(load_polyline(file), ProcessOptions.from_tables(tables))
         path = result.path
-        plan = plan_path(tables, path.points, path.flags)
+        plan, why = explain_path(tables, path.points, path.flags)
         sim = simulate(tables, plan, path.points, path.flags)
         if sim.frames[-1].t >= seconds:
-            return result, plan, sim
+            return result, plan, sim, why
         legs += max(1, int(legs * (seconds / sim.frames[-1].t - 1.0)))
 
 
@@ -85,13 +86,15 @@ def main() -> int:
     pages: list[tuple[str, dict, str]] = []
 
     with tempfile.TemporaryDirectory() as tmp:
-        result, plan, sim = zigzag_simulation(tables, 60.0, Path(tmp))
+        result, plan, sim, why = zigzag_simulation(tables, 60.0, Path(tmp))
     path = result.path
     pages.append(("simulation, zigzag", simulation_document(tables, result.level, path.points, path.flags,
-                                                             path.corridor, plan, sim, "60 s zigzag"),
-                  f"{sim.frames[-1].t:.1f} s, {len(sim.frames)} frames, {len(sim.actions)} clips"))
+                                                             path.corridor, plan, sim, "60 s zigzag",
+                                                             explanations=why),
+                  f"{sim.frames[-1].t:.1f} s, {len(sim.frames)} frames, {len(sim.actions)} clips, "
+                  f"{len(why)} segments explained"))
     pages.append(("plan, zigzag", plan_document(tables, result.level, path.points, path.flags, path.corridor,
-                                                 plan, "zigzag plan"), f"{len(plan.actions)} clips"))
+                                                 plan, "zigzag plan", explanations=why), f"{len(plan.actions)} clips"))
     court = path_on_level(courtyard, [2, 0, 2], [28, 0, 18], ProcessOptions.from_tables(tables)).path
     cplan = plan_path(tables, court.points, court.flags)
     obstacles = [Obstacle(10.0, 3.8, 0.5), Obstacle(22.0, 9.0, 0.4)]
