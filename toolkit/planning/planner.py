@@ -801,6 +801,7 @@ class Planner:
             return base
 
         table: list[list] = []
+        start_base = self._start_base
         for r, k in enumerate(nearest):
             clip = clips[r]
             pre = [remaining - self._space[clip], self._after_start[clip], 0.0, False]
@@ -808,8 +809,8 @@ class Planner:
                 m = miss[k]
                 pre[2] = self._dur[clip] + min(CORRECTION_COST_PER_DEG * m + OVER_CAP_COST_PER_DEG * (m - cap),
                                                 EXTRA_COST + self._least_turn(state.state)) - 1e-6
-            else:
-                pre[2], pre[3] = base_of(r), True
+            else:  # no turn in place within the cap: its base at once
+                pre[2], pre[3] = start_base(state.state, state.facing, heading, clip, miss[k])[0], True
             table.append(pre)
         if all(p[2] == math.inf for p in table):
             return []
