@@ -342,20 +342,22 @@ class Planner:
         if (abs(alpha) <= PASS_TURN_DEG or arc_fits(self._arc[gait], seg[7], seg[8], nxt[7], nxt[8], seg[5], nxt[5])) \
                 and gait in allowed and self._can_finish(gait, segments, i + 1, 0.0, 1):
             arc = ARC_COST_PER_DEG * abs(alpha) if abs(alpha) > PASS_TURN_DEG else 0.0
-            rows.append((_E_PASS, -1, 0.0, 0.0, -1, ahead_len / max(self._speed[gait], 1e-6) + arc, 0.0))
+            ahead = ahead_len / max(self._speed[gait], 1e-6)
+            rows.append((_E_PASS, -1, 0.0, 0.0, -1, ahead + arc, 0.0))
             if lookahead is not None:
-                lookahead.append((Cost(Term.NEXT_SEGMENT, ahead_len / max(self._speed[gait], 1e-6), ahead_len),)
+                lookahead.append((Cost(Term.NEXT_SEGMENT, ahead, ahead_len),)
                                  + ((Cost(Term.ARC, arc, abs(alpha)),) if arc else ()))
         min_stop, speed = self._min_stop, self._speed
         for c, to, turn, half, kind in self._turn_posts[gait]:
             if to not in allowed or abs((turn - alpha + 180.0) % 360.0 - 180.0) > self._turn_warp:
                 continue
             if min_stop[to] <= (ahead_len - half) + 1e-6 or self._can_finish(to, segments, i + 1, half, 1):
-                fixed = self._dur[c] + ahead_len / max(speed[to], 1e-6)
+                ahead = ahead_len / max(speed[to], 1e-6)
+                fixed = self._dur[c] + ahead
                 fixed += CORRECTION_COST_PER_DEG * abs(wrap(alpha - turn))
                 rows.append((kind, c, half, half, self._entry[c], fixed, 0.0))
                 if lookahead is not None:
-                    lookahead.append((Cost(Term.NEXT_SEGMENT, ahead_len / max(speed[to], 1e-6), ahead_len),))
+                    lookahead.append((Cost(Term.NEXT_SEGMENT, ahead, ahead_len),))
         memo[key] = rows
         return rows
 
