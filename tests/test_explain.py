@@ -13,7 +13,7 @@ from conftest import FUZZ
 from conftest import cli_run as run
 from toolkit.kinds import ActionKind, EndKind
 from toolkit.planning import CharacterState, Planner, Segment
-from toolkit.planning.explain import Option, OptionKind, decide, explain_path, explain_segment
+from toolkit.planning.explain import Option, OptionKind, decide, explain_path, explain_plan, explain_segment
 from toolkit.planning.terms import Term
 
 ABS = 1e-9
@@ -56,6 +56,8 @@ def check(planner: Planner, state: CharacterState, segments: list[Segment], i: i
     assert reference_pick(list(ex.options)) is c
     rest = [o for o in ex.options if o is not c]
     assert ex.runner_up is reference_pick(rest)
+    # never the winner's twin (two gaits reached by one stance change are listed once)
+    assert ex.runner_up is None or (ex.runner_up.label, ex.runner_up.cost) != (c.label, c.cost)
     other = [o for o in ex.options if (o.end_kind, o.end_clip) != (c.end_kind, c.end_clip)]
     assert ex.other_end is reference_pick(other)
     if c.kind is OptionKind.MOVING and ex.runner_up is not None:  # one gait: the least rank of the others
@@ -152,3 +154,17 @@ def test_cli_plan_explain_prints_each_segment_against_its_runner_up_and_json_car
     assert doc["explain"][0]["terms"]["turn warp"] == 0.0244
     assert doc["explain"][0]["detail"]["turn warp"] == "CORRECTION_COST_PER_DEG x 1.22"
     assert "explain" not in json.loads(run("plan", "-f", "json").stdout)
+
+
+def test_two_gaits_reached_by_one_stance_change_are_one_option_not_the_runner_up():
+    """Generated set 7: on a crouch segment the standing character changes stance first; its two
+    crouch gaits come through the same stance change, which the planner weighs twice (the same
+    candidates). Listed once, the segment has no runner-up, not the winner's twin."""
+    tables = generated(7)
+    points = [(0.0, 0.0), (4.0, 0.0), (4.0, 3.0), (10.0, 3.5)]
+    flags = [frozenset(), frozenset({"crouch"}), frozenset(), frozenset()]
+    plan, why = explain_plan(Planner(tables), points, flags)
+    route = why[1]
+    assert route.chosen.kind is OptionKind.ROUTE and route.chosen.route == ("home_to_crouch",)
+    assert route.chosen.cost == plan.segments[1].cost
+    assert len(route.options) == 1 and route.runner_up is None

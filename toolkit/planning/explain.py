@@ -265,8 +265,15 @@ def _idle(p: Planner, state: CharacterState, segments: list[Segment], i: int, de
         if (stance, gait) in starts:
             out += _gait(p, state, segments, i, gait, starts[(stance, gait)], group())
     unasked = UNASKED_STANCE_COST if any((stance, g) in starts for g in gaits) else 0.0
+    routed: set[int] = set()
     for gait in gaits:
         if depth < 2 and (stance, gait) not in starts:
+            # Two gaits reached by the same stance change give the planner the same candidates twice (it
+            # plays the first of equals); they are listed once, so that the runner-up is another option.
+            first = p._route_first(state, gait, visited | {stance})
+            if first in routed:
+                continue
+            routed.add(first)
             out += _route(p, state, segments, i, gait, depth, visited | {stance}, unasked, groups)
     return out
 
