@@ -13,6 +13,7 @@ from conftest import FUZZ
 from conftest import cli_run as run
 from toolkit.kinds import ActionKind, EndKind
 from toolkit.planning import CharacterState, Planner, Segment
+from toolkit.planning.costs import FOOT_MISMATCH_COST
 from toolkit.planning.explain import Option, OptionKind, decide, explain_path, explain_plan, explain_segment
 from toolkit.planning.terms import Term
 
@@ -82,19 +83,18 @@ def test_courtyard_segments_explained_with_their_named_terms_and_runners_up():
     warp = first.chosen.terms[-1]
     assert warp.amount == abs(plan.actions[2].turn_warp_deg) or math.isclose(warp.amount, 1.2188, abs_tol=1e-3)
     assert math.isclose(warp.value, 0.02 * warp.amount)
-    assert first.runner_up is not None and first.runner_up.start == "stand_start_run_fr45"
-    assert [t.term for t in first.runner_up.terms][:2] == [Term.TURN_IN_PLACE, Term.TURNS_IN_PLACE]
+    # the runner-up passes the corner along an arc: cheaper for this segment, dearer with the look-ahead
+    runner = first.runner_up
+    assert runner is not None and runner.end_kind == EndKind.PASS and runner.start == "stand_start_run_f"
+    assert runner.cost < first.chosen.cost and runner.rank > first.chosen.rank
+    assert [t.term for t in runner.lookahead] == [Term.NEXT_SEGMENT, Term.ARC]
+    assert first.other_end is runner
     # the last segment: the other stop lands on the wrong foot
     last = why[3]
     assert last.runner_up is not None and last.runner_up.end_clip == "run_stop_r"
-    assert {t.term: t.value for t in last.runner_up.terms}[Term.WRONG_FOOT] == 3.0
+    assert {t.term: t.value for t in last.runner_up.terms}[Term.WRONG_FOOT] == FOOT_MISMATCH_COST
     assert last.not_offered == ("pass, traverse, turn: the path ends here (only stops are offered)",)
     assert why[1].runner_up is not None and Term.STOP_GOES_ON in {t.term for t in why[1].runner_up.terms}
-    # the first segment's runner-up ends the same way (another start): the best other ending passes the
-    # corner, cheaper for this segment but dearer with the look-ahead
-    other = first.other_end
-    assert other is not None and other.end_kind == EndKind.PASS and other.cost < first.chosen.cost
-    assert other.rank > first.chosen.rank
 
 
 def test_decide_takes_each_groups_least_rank_then_the_least_cost():
@@ -144,9 +144,9 @@ def test_explaining_leaves_the_plans_as_they_were():
 def test_cli_plan_explain_prints_each_segment_against_its_runner_up_and_json_carries_it(tmp_path):
     text = run("plan", "--explain")
     assert text.exit_code == 0, text.output
-    assert "segment 0: turn run_turn_l45 in run (from stand_start_run_f): cost 6.505" in text.stdout
-    assert "  runner-up: stop run_stop_r in run: cost 7.675" in text.stdout
-    assert "    wrong foot                   -      3.000" in text.stdout
+    assert "segment 0: turn run_turn_l45 in run (from stand_start_run_f): cost 6.510" in text.stdout
+    assert "  runner-up: stop run_stop_r in run: cost 6.919" in text.stdout
+    assert f"    wrong foot                   -      {FOOT_MISMATCH_COST:.3f}" in text.stdout
     out = run("plan", "-f", "json", "--explain")
     assert out.exit_code == 0
     doc = json.loads(out.stdout)

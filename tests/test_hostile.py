@@ -716,19 +716,74 @@ def test_a_tab_indent_says_tabs_are_not_allowed():
 @pytest.mark.parametrize("args, stdout", [
     *((args, "full") for args in (["rules"], ["explain", "R001"], ["schema"], ["--version"], ["--help"],
                                   ["validate", str(ANIMSETS / "sentry.yaml")])),
-    (["rules"], "closed"), (["validate", str(ANIMSETS / "sentry.yaml")], "closed")])
-def test_stdout_full_or_closed_is_exit_2_with_a_message(args, stdout):
+    (["rules"], "closed"), (["validate", str(ANIMSETS / "sentry.yaml")], "closed"), (["lsp"], "closed"),
+    *((args, "gone") for args in (["rules"], ["--help"], ["--version"], ["validate", str(ANIMSETS / "sentry.yaml")]))])
+def test_stdout_full_closed_or_without_reader_is_exit_2_with_a_message(args, stdout):
     command = [sys.executable, str(ROOT / "cli.py"), *args]
     if stdout == "full":
         with open("/dev/full", "w") as full:
             done = subprocess.run(command, stdout=full, stderr=subprocess.PIPE, timeout=60, text=True)
         reason = "No space left on device"
+    elif stdout == "gone":  # `locomo rules | head -1` once head has exited: the reader closed the pipe first
+        read_end, write_end = os.pipe()
+        os.close(read_end)
+        try:
+            done = subprocess.run(command, stdout=write_end, stderr=subprocess.PIPE, timeout=60, text=True)
+        finally:
+            os.close(write_end)
+        reason = "the reader closed the pipe"
+    elif args == ["lsp"]:
+        done = subprocess.run(["bash", "-c", 'exec "$@" >&-', "_", *command], stdin=subprocess.DEVNULL,
+                              stderr=subprocess.PIPE, timeout=60, text=True)
+        assert done.returncode == 2
+        assert done.stderr == ("locomo: standard input or output is closed: the language server talks to an "
+                               "editor over both (start `locomo lsp` from the editor)\n")
+        return
     else:
         done = subprocess.run(["bash", "-c", 'exec "$@" >&-', "_", *command], stderr=subprocess.PIPE, timeout=60,
                               text=True)
         reason = "standard output is closed"
     assert done.returncode == 2
     assert done.stderr == f"locomo: cannot write to standard output: {reason}\n"
+
+
+def test_a_closed_stderr_changes_no_exit_code():
+    """Messages are not the output: with standard error closed a command still exits as it would
+    (1 for findings, 2 for an output it could not write), with no traceback and no stray file."""
+    broken = ROOT / "examples" / "broken" / "duplicate_clip.yaml"
+    command = [sys.executable, str(ROOT / "cli.py"), "validate", str(broken)]
+    done = subprocess.run(["bash", "-c", 'exec "$@" 2>&-', "_", *command], capture_output=True, timeout=60, text=True)
+    assert done.returncode == 1 and ":28:16: error R004 clip 'stop_l' is already used at line 27" in done.stdout
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        done = subprocess.run(["bash", "-c", 'exec "$@" 2>&-', "_", *command], stdout=write_end, timeout=60)
+    finally:
+        os.close(write_end)
+    assert done.returncode == 2
+
+
+def test_a_simulation_longer_than_the_frame_limit_is_refused_before_playing(tmp_path):
+    """A 9,000 km polyline (within the coordinate limit) plans a 2.6-million-second run: playing it
+    would take hours; it used to be cut short after ~900,000 frames and exit 0 with a final error of
+    8,947 km. Now it is refused at once, naming the limit and what to change."""
+    path = tmp_path / "far.json"
+    path.write_text("[[0, 0], [9000000, 0]]")
+    result = run("simulate", "--path", str(path))
+    assert result.exit_code == 2
+    assert result.output == ("locomo: the plan lasts 2,571,429 s: 154,285,755 frames of --dt 0.0166667 s, more than "
+                             "the 300,000 a simulation plays; simulate a shorter path or a longer --dt\n")
+
+
+def test_a_queries_file_asking_more_than_the_limit_is_refused_before_searching(tmp_path, monkeypatch):
+    from toolkit.navigation import request
+
+    monkeypatch.setattr(request, "MAX_QUERIES", 3)
+    queries = tmp_path / "q.json"
+    queries.write_text(json.dumps([{"from": [2, 0, 2], "to": [28, 0, 18]}] * 4))
+    result = run("path", str(ROOT / "toolkit" / "levels" / "courtyard.obj"), "--queries", str(queries))
+    assert result.exit_code == 2
+    assert result.output == f"locomo: {queries}: 4 queries, more than the 3 one run answers; split the file\n"
 
 
 # -- property tests for the long fuzz run (bench/fuzz.py): options, tables, levels --------------------
@@ -836,3 +891,12 @@ def test_a_named_set_linked_to_a_secret_never_shows_its_text(tmp_path, monkeypat
     assert result.exit_code == 1
     assert "SECRET" not in result.output and "root:x" not in result.output
     assert "animsets/x.yaml:1:1: error S001 the top level must be an object, not the text\n" in result.output
+
+
+@pytest.mark.parametrize("value", ["1e-300", "5e-324", "1e5"])
+def test_a_cell_size_no_map_could_mean_is_refused_with_its_range(value):
+    # (1e-300 gave "internal error: Maximum allowed dimension exceeded", 5e-324 a float overflow)
+    level = sorted((ROOT / "tests" / "data" / "levels").glob("*.map"))[0]
+    result = CliRunner().invoke(app, ["path", str(level), "--cell-size", value, "--from", "1,1", "--to", "3,3"])
+    assert result.exit_code == 2
+    assert "--cell-size must be between 0.001 and 1000 metres" in result.output

@@ -34,14 +34,18 @@ def test_a_frame_time_inside_the_range_is_taken(dt):
     check_dt(dt)
 
 
-def test_the_executor_refuses_a_tiny_dt_before_playing():
+@pytest.mark.parametrize("executor", ["Executor", "BatchExecutor"])
+def test_both_executors_refuse_a_tiny_dt_before_playing(executor):
+    import toolkit.execution.batch
+    import toolkit.execution.executor
     from toolkit.compile.compiler import compile_file
-    from toolkit.execution import Executor
     from toolkit.resources import DEFAULT_ANIMSET, bundled_animset
 
     tables = compile_file(bundled_animset(DEFAULT_ANIMSET)).tables
-    with pytest.raises(OptionError, match="dt must be in"):
-        Executor(tables, dt=1e-300)
+    module = toolkit.execution.batch if executor == "BatchExecutor" else toolkit.execution.executor
+    for dt in (1e-300, float("nan"), 0.51):
+        with pytest.raises(OptionError, match=r"^dt must be in \[0.0001, 0.5\] seconds"):
+            getattr(module, executor)(tables, dt=dt)
 
 
 @pytest.mark.parametrize("args, message", [
@@ -207,7 +211,8 @@ def test_search_settings_default_radius_and_extents_in_level_axes():
     assert radius == 0.0 and (box.x, box.y, box.up) == (1.0, 3.0, 2.0)  # Y up: the level's Y is the height
     grid = load_grid_map(ROOT / "tests" / "data" / "levels" / "arena.map", cell_size=0.5)
     radius, box = search_settings(grid, tables, None, "1,2,3")
-    assert radius == 0.0 and (box.x, box.y, box.up) == (0.5, 1.0, 1.5)  # the soldier states no radius
+    # the soldier keeps settings.character_radius_m's default, 0.3 m
+    assert radius == 0.3 and (box.x, box.y, box.up) == (0.5, 1.0, 1.5)
     wide = dataclasses.replace(tables, derived={**tables.derived, "character_radius_m": 0.3})
     assert search_settings(grid, wide, None, None) == (0.3, None)  # grid maps keep the set's radius
     assert search_settings(navmesh, wide, None, None) == (0.0, None)  # navmeshes were eroded when baked

@@ -339,14 +339,15 @@ def test_plan_document_choice_is_the_explanation_its_terms_summing_to_the_segmen
     assert [s["choice"]["option"] for s in segs] == [e.chosen.label for e in why]
     first = segs[0]["choice"]
     assert first["option"] == "turn run_turn_l45 in run (from stand_start_run_f)"
-    assert first["runner_up"]["option"] == "turn run_turn_l45 in run (from stand_start_run_fr45)"
+    assert first["runner_up"]["option"] == "pass (corner passed in the gait) in run (from stand_start_run_f)"
     for s in segs:
         ch = s["choice"]
         assert ch["cost"] == s["cost"]
         assert math.isclose(sum(ch["terms"].values()), ch["cost"], abs_tol=5e-4 * len(ch["terms"]))
     assert segs[1]["choice"]["runner_up"]["terms"]["stop where the path goes on"] == 4.0
     assert segs[2]["choice"]["runner_up"] is None  # only the take-off fits before the jump
-    assert "stop run_stop_l: needs 2.40 m before the end point, 1.50 m left" in segs[2]["choice"]["not_offered"]
+    assert ("stop run_stop_l: needs 1.68 m before the end point (warped as far as it may be), 1.50 m left"
+            in segs[2]["choice"]["not_offered"])
 
 
 @needs_browser
@@ -356,16 +357,16 @@ def test_browser_clicking_a_clip_shows_why_it_won_term_by_term_against_the_runne
     page = opened.page
     page.click("#timeline .clip[data-clip='run_turn_l45']")
     text = page.inner_text("#details .why")
-    assert "chosen: turn run_turn_l45 in run (from stand_start_run_f) (25 options weighed)" in text
-    assert "runner-up: turn run_turn_l45 in run (from stand_start_run_fr45)" in text
-    assert "best other ending: pass (corner passed in the gait) in run (from stand_start_run_f) · cost 5.577" in text
+    assert "chosen: turn run_turn_l45 in run (from stand_start_run_f) (9 options weighed)" in text
+    assert "runner-up: pass (corner passed in the gait) in run (from stand_start_run_f)" in text
+    assert "best other ending" not in text  # the runner-up is it
     rows = page.eval_on_selector_all("#details .why table.terms tr[data-term]",
                                      "rs => rs.map(r => [...r.cells].map(c => c.textContent))")
     chosen, runner = why[0].chosen, why[0].runner_up
     assert runner is not None
     expect = {t.term.value: t.value for t in chosen.terms + chosen.lookahead}
     assert {r[0]: r[1] for r in rows if r[1] != "–"} == {k: f"{round(v, 3):g}" for k, v in expect.items()}
-    assert ["turn in place", "–", f"{round(runner.terms[0].value, 3):g}"] in rows
+    assert ["arc (look-ahead)", "–", f"{round(runner.lookahead[1].value, 3):g}"] in rows
     assert page.get_attribute("#details .why tr[data-term='turn warp'] td", "title") == \
         f"CORRECTION_COST_PER_DEG x {abs(PLAN.actions[2].turn_warp_deg):.3g}"
     page.click("#timeline .clip[data-clip='run_stop_l']")
@@ -437,10 +438,15 @@ def test_browser_event_names_never_overprint_each_other(open_page):
     assert _overlapping(names) == []
     assert page.locator("#timeline .event-hidden").count() == 0
     # the planner's step stretch, in the corrections lane (since the soldier's issue-17 clips, one
-    # diagonal double step where three fail-safe steps of x0.774 were played)
+    # diagonal double step where three fail-safe steps of x0.774 were played; since the stop warp and
+    # the soldier's three-step diagonals, three steps where a walk started and stopped, and stops
+    # played 13.2% and 6.7% longer so that their entry foot lands at speed scale 1)
     marks = page.eval_on_selector_all("#timeline [data-lane='corrections'] rect title",
                                       "nodes => nodes.map(n => n.textContent)")
-    assert [m for m in marks if "stretch" in m] == ["stand_two_steps_fl45: stretch ×1.159"]
+    assert [m for m in marks if "stretch" in m] == ["stand_two_steps_fl45: stretch ×1.159",
+                                                    "stand_three_steps_fr45: stretch ×1.015",
+                                                    "walk_stop_l: warp 0.03 m 1.7°, stretch ×0.918",
+                                                    "run_stop_l: stretch ×1.067"]
     # twelve events in 0.2 s: four rows of names, the rest counted under the lane's name, none overprinted
     doc["timeline"]["events"] = [{"t": 5.0 + 0.02 * k, "event": "replan", "text": f"replan {k}"} for k in range(12)]
     page = open_page(doc, "dense.html").page
@@ -591,7 +597,7 @@ def test_simulation_picture_shows_the_largest_deviation_and_labels_events(tmp_pa
     plot_simulation(COURTYARD, SOLDIER, PATH.raw_points, PATH.points, PATH.corridor, SIM, OBSTACLES, out, "sim")
     texts = _svg_texts(out)
     assert [t for t in texts if t.startswith(("obstacle hit ", "replan "))] == [
-        "obstacle hit 2.5 s", "replan 3.2 s", "obstacle hit 8.3 s", "replan 9.1 s"]
+        "obstacle hit 2.5 s", "replan 3.2 s", "obstacle hit 8.7 s", "replan 9.4 s"]  # (8.3, 9.1 before the stop warp)
 
 
 def test_crowd_and_measure_pictures_have_their_keys(tmp_path):

@@ -184,6 +184,9 @@ def _lookahead(p: Planner, gait: int, segments: list[Segment], i: int) -> list[t
     """Per row of the end table of segment i in ``gait``, its look-ahead terms, as the planner's
     ``_end_table`` records them when it builds the table (on a copy of the path: a fresh memo)."""
     fresh = list(segments)
+    room = p._memo(segments).get(("room",))
+    if room is not None:  # the path's corner room, which decides what is offered
+        p._memo(fresh)[("room",)] = room
     ledger: list[tuple[Cost, ...]] = []
     p._end_table(gait, fresh, i, ledger)
     p._memos.pop(id(fresh), None)
@@ -197,10 +200,8 @@ def _ends(p: Planner, gait: int, segments: list[Segment], i: int, remaining: flo
     look = _lookahead(p, gait, segments, i)
     out = []
     for e, row in enumerate(rows):
-        if remaining - row[2] < -1e-6:
-            continue
         key, fit = p._end_cost(gait, remaining, phase, row)
-        if key == math.inf:
+        if key == math.inf:  # it does not fit (the planner's own test)
             continue
         terms = list(base_terms)
         cost = p._fill_cost(segments, i, gait, remaining, row[0], row[1], row[2], base, fit, terms)
@@ -225,7 +226,11 @@ def _gait(p: Planner, state: CharacterState, segments: list[Segment], i: int, ga
     miss = [abs((p._dir[c] - need + 180.0) % 360.0 - 180.0) for c in starts]
     remaining = seg.length - state.offset
     out: list[Option] = []
-    for k in sorted(range(len(starts)), key=miss.__getitem__)[:3]:
+    nearest = sorted(range(len(starts)), key=miss.__getitem__)[:3]
+    covered = miss[nearest[0]] <= p._cap  # the planner's rule: a start within its correction covers the way
+    for k in nearest:
+        if covered and miss[k] > p._cap:
+            continue  # (no turn in place before another start then)
         clip = starts[k]
         terms: list[Cost] = []
         base, _turns = p._start_base(state.state, state.facing, seg.heading, clip, miss[k], terms)
@@ -357,8 +362,9 @@ def not_offered(p: Planner, state: CharacterState, segments: list[Segment], i: i
     out: list[str] = []
     if chosen.kind is OptionKind.MOVING:  # offered, but no room left for them
         remaining = seg.length - state.offset
-        out += [f"{r[0]} {p.names[r[1]]}: needs {r[2]:.2f} m before the end point, {remaining:.2f} m left"
-                for r in rows if remaining - r[2] < -1e-6 and r[1] >= 0]
+        out += [f"{r[0]} {p.names[r[1]]}: needs {r[2] - r[7]:.2f} m before the end point"
+                + (" (warped as far as it may be)" if r[7] > 0 else "") + f", {remaining:.2f} m left"
+                for r in rows if r[1] >= 0 and p._end_cost(gait, remaining, state.phase, r)[0] == math.inf]
     offered = {r[0] for r in rows}
     columns = [c for c in p.core.columns[gait] if KIND_OF_CODE[c.code] not in offered]
     if not columns:
@@ -408,13 +414,14 @@ def not_offered(p: Planner, state: CharacterState, segments: list[Segment], i: i
 
 def explain_plan(planner: Planner, points: list[tuple[float, float]], flags: list[frozenset[str]] | None = None,
                  start: CharacterState | None = None, start_state: int | None = None,
-                 facing: float | None = None, explain: bool = True) -> tuple[Plan, list[SegmentExplanation]]:
+                 facing: float | None = None, room: Sequence[float] | None = None,
+                 explain: bool = True) -> tuple[Plan, list[SegmentExplanation]]:
     """Plan a path (``Planner.plan``'s arguments) and explain each of its segments (none when
     ``explain`` is false: the plan alone, as ``Planner.plan`` makes it)."""
-    plan = planner.plan(points, flags, start, start_state, facing)
+    plan = planner.plan(points, flags, start, start_state, facing, room)
     if not explain:
         return plan, []
-    segments, state = planner.path_segments(points, flags, start, start_state, facing)
+    segments, state = planner.path_segments(points, flags, start, start_state, facing, room)
     out = []
     for sp in plan.segments:
         out.append(explain_segment(planner, state, segments, sp.segment))

@@ -39,6 +39,8 @@ class Term(str, Enum):
     """The duration of the clip a not-final stop must play after it (s)."""
     NOT_FINAL = "stop not final"
     """``NOT_FINAL_COST``: a stop that must be followed by another clip."""
+    STOP_WARP = "stop warp"
+    """``STOP_WARP_WEIGHT`` per unit a stop is played longer or shorter than its space (to land its foot)."""
     STOP_GOES_ON = "stop where the path goes on"
     """``STOP_COST``: stopping at a point the path goes on from."""
     TURN_WARP = "turn warp"
@@ -75,7 +77,8 @@ class Term(str, Enum):
 _WEIGHTS = {
     Term.TURNS_IN_PLACE: "EXTRA_COST", Term.START_CORRECTION: "CORRECTION_COST_PER_DEG",
     Term.OVER_CAP: "OVER_CAP_COST_PER_DEG", Term.FIT: "FIT_WEIGHT", Term.WRONG_FOOT: "FOOT_MISMATCH_COST",
-    Term.NOT_FINAL: "NOT_FINAL_COST", Term.STOP_GOES_ON: "STOP_COST", Term.TURN_WARP: "CORRECTION_COST_PER_DEG",
+    Term.NOT_FINAL: "NOT_FINAL_COST",
+    Term.STOP_WARP: "STOP_WARP_WEIGHT", Term.STOP_GOES_ON: "STOP_COST", Term.TURN_WARP: "CORRECTION_COST_PER_DEG",
     Term.STEP_STRETCH: "STEP_WARP_WEIGHT", Term.STEP_DIRECTION: "CORRECTION_COST_PER_DEG",
     Term.UNASKED_STANCE: "UNASKED_STANCE_COST", Term.FAILSAFE: "FAILSAFE_COST",
     Term.SQUEEZED_STOP: "SQUEEZED_STOP_COST", Term.ARC: "ARC_COST_PER_DEG",
