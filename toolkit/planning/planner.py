@@ -1037,6 +1037,7 @@ class Planner:
             return None  # the segment asks for another stance
         need = wrap(seg.heading - state.facing)
         best, pick = math.inf, -1
+        parts: tuple[float, ...] = ()
         for k, (_clip, step, angle, duration) in enumerate(steps):
             if step <= 1e-6:
                 continue
