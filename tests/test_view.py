@@ -22,6 +22,7 @@ from toolkit.compile.compiler import compile_file
 from toolkit.execution import Obstacle, simulate
 from toolkit.navigation import ProcessOptions, load_level, path_on_level, segment_walkable
 from toolkit.planning import plan_path
+from toolkit.planning.explain import explain_path
 from toolkit.view import (
     Role,
     crowd_document,
@@ -34,7 +35,6 @@ from toolkit.view import (
     write_page,
 )
 from toolkit.view import browser as chromium
-from toolkit.view.document import _frame_actions
 
 SOLDIER = compile_file(ANIMSETS / "soldier.yaml").tables
 COURTYARD = load_level(ROOT / "toolkit" / "levels" / "courtyard.obj")
@@ -99,7 +99,8 @@ def test_plan_document_lays_the_actions_end_to_end_and_places_the_character_on_t
 
 
 def test_simulation_document_gives_every_frame_to_the_action_that_played_it_despite_the_evasive_clip():
-    owner = _frame_actions(SIM, 1 / 60)
+    owner = [f.action for f in SIM.frames]  # as the executor stamped them
+    assert _sim_doc()["timeline"]["frames"]["action"] == owner
     assert len(owner) == len(SIM.frames)
     for f, k in zip(SIM.frames, owner, strict=True):
         assert k >= 0 and (SIM.actions[k].clip, SIM.actions[k].kind) == (f.clip, f.kind)
@@ -117,6 +118,26 @@ def test_simulation_document_gives_every_frame_to_the_action_that_played_it_desp
     assert gens == sorted(gens) and gens[-1] == 2
     assert all(s["choice"] is None for s in tl["segments"] if s["generation"])
     assert doc["path"]["replanned"] != []
+
+
+def test_frames_after_a_replans_start_belong_to_its_transfer_not_to_a_corner_transfer_that_played_no_frame():
+    """The civilian hits an obstacle on its first leg and re-plans; the old plan's 0.16 m transfer past
+    a corner plays no frame, and the re-plan's transfer after its start plays 87 (at 30 fps). The view
+    once re-derived frame -> action and gave those 87 frames to the old transfer of the same clip."""
+    from toolkit.execution import Executor
+
+    civilian = compile_file(ANIMSETS / "civilian.yaml").tables
+    points = [(0.0, 0.0), (0.0, 3.0), (0.0, 15.0), (-0.7071, 15.7071), (-1.4142, 15.0), (2.8284, 10.7574)]
+    plan = plan_path(civilian, points, [frozenset()] * len(points))
+    sim = Executor(civilian, dt=1 / 30).run(plan, points, obstacles=[Obstacle(0.0, 2.3753, 0.4)])
+    owner = [f.action for f in sim.frames]
+    assert [e["event"] for e in sim.events] == ["obstacle_hit", "replan"]
+    start = next(k for k, a in enumerate(sim.actions) if a.clip == "civ_start_walk_b180")
+    after = [i for i, k in enumerate(owner) if k == start + 1]
+    assert sim.actions[start + 1].kind == "transfer" and len(after) == 87
+    assert all(sim.frames[i].clip == "civ_walk_loop" for i in after)
+    stamped = set(owner)
+    assert all(k in stamped for k, a in enumerate(sim.actions) if a.duration > 0.2)
 
 
 def test_a_clip_warped_onto_its_start_shows_the_warp_measured_from_the_frames():
@@ -137,7 +158,7 @@ def test_every_simulated_frame_belongs_to_an_action_of_its_clip_for_random_goals
     plan = plan_path(SOLDIER, path.points, path.flags)
     oy = 2.0 + (ox - 2.0) * 0.2
     sim = simulate(SOLDIER, plan, path.points, path.flags, obstacles=[Obstacle(ox, oy, r)], walkable=_walkable)
-    owner = _frame_actions(sim, 1 / 60)
+    owner = [f.action for f in sim.frames]
     for f, k in zip(sim.frames, owner, strict=True):
         assert k >= 0 and (sim.actions[k].clip, sim.actions[k].kind) == (f.clip, f.kind)
     doc = simulation_document(SOLDIER, COURTYARD, path.points, path.flags, path.corridor, plan, sim, "random")
@@ -295,15 +316,74 @@ def test_browser_plan_page_loads_clean_names_the_clips_and_scrubbing_moves_the_c
 
 
 @needs_browser
-def test_browser_clicking_a_clip_shows_its_fields_and_says_what_the_planner_does_not_expose(open_page):
+def test_browser_clicking_a_clip_shows_its_fields_and_says_a_page_without_explanations_has_no_terms(open_page):
     page = open_page(_plan_doc()).page
     page.click("#timeline .clip[data-clip='run_turn_l45']")
     assert page.inner_text("#details-title").lower() == "clip 2: run_turn_l45"
     details = page.inner_text("#details")
     assert "posttransfer" in details and "turn" in details and "right" in details
     assert "segment 0 ends in: turn" in details
-    assert "does not expose its cost terms or the runner-up" in details
+    assert "built without the planner's explanations" in details
     assert page.eval_on_selector("#map .action.selected", "n => n.dataset.index") == "2"
+
+
+def _explained_doc():  # type: ignore[no-untyped-def]
+    plan, why = explain_path(SOLDIER, PATH.points, PATH.flags)
+    return plan_document(SOLDIER, COURTYARD, PATH.points, PATH.flags, PATH.corridor, plan, "soldier plan",
+                         funnel=PATH.raw_points, explanations=why), why
+
+
+def test_plan_document_choice_is_the_explanation_its_terms_summing_to_the_segment_cost():
+    doc, why = _explained_doc()
+    segs = doc["timeline"]["segments"]
+    assert [s["choice"]["option"] for s in segs] == [e.chosen.label for e in why]
+    first = segs[0]["choice"]
+    assert first["option"] == "turn run_turn_l45 in run (from stand_start_run_f)"
+    assert first["runner_up"]["option"] == "pass (corner passed in the gait) in run (from stand_start_run_f)"
+    for s in segs:
+        ch = s["choice"]
+        assert ch["cost"] == s["cost"]
+        assert math.isclose(sum(ch["terms"].values()), ch["cost"], abs_tol=5e-4 * len(ch["terms"]))
+    assert segs[1]["choice"]["runner_up"]["terms"]["stop where the path goes on"] == 4.0
+    assert segs[2]["choice"]["runner_up"] is None  # only the take-off fits before the jump
+    assert ("stop run_stop_l: needs 1.68 m before the end point (warped as far as it may be), 1.50 m left"
+            in segs[2]["choice"]["not_offered"])
+
+
+@needs_browser
+def test_browser_clicking_a_clip_shows_why_it_won_term_by_term_against_the_runner_up(open_page):
+    doc, why = _explained_doc()
+    opened = open_page(doc)
+    page = opened.page
+    page.click("#timeline .clip[data-clip='run_turn_l45']")
+    text = page.inner_text("#details .why")
+    assert "chosen: turn run_turn_l45 in run (from stand_start_run_f) (9 options weighed)" in text
+    assert "runner-up: pass (corner passed in the gait) in run (from stand_start_run_f)" in text
+    assert "best other ending" not in text  # the runner-up is it
+    rows = page.eval_on_selector_all("#details .why table.terms tr[data-term]",
+                                     "rs => rs.map(r => [...r.cells].map(c => c.textContent))")
+    chosen, runner = why[0].chosen, why[0].runner_up
+    assert runner is not None
+    expect = {t.term.value: t.value for t in chosen.terms + chosen.lookahead}
+    assert {r[0]: r[1] for r in rows if r[1] != "–"} == {k: f"{round(v, 3):g}" for k, v in expect.items()}
+    assert ["arc (look-ahead)", "–", f"{round(runner.lookahead[1].value, 3):g}"] in rows
+    assert page.get_attribute("#details .why tr[data-term='turn warp'] td", "title") == \
+        f"CORRECTION_COST_PER_DEG x {abs(PLAN.actions[2].turn_warp_deg):.3g}"
+    page.click("#timeline .clip[data-clip='run_stop_l']")
+    assert "runner-up: stop run_stop_r in run" in page.inner_text("#details .why")
+    assert "wrong foot" in page.inner_text("#details .why table.terms")
+    assert opened.problems == []
+
+
+@needs_browser
+def test_browser_segment_labels_stay_inside_their_segment(open_page):
+    page = open_page(_explained_doc()[0]).page
+    boxes = page.evaluate("""() => [...document.querySelectorAll('#timeline .segment-label')].map(t => {
+        const r = t.getBBox(), rect = t.previousSibling.getBBox();
+        return [t.textContent, r.x + r.width, rect.x + rect.width]; })""")
+    assert [b[0] for b in boxes][:2] == ["segment 0 · turn", "segment 1 · pass"]
+    assert any(b[0].endswith("…") for b in boxes)  # segment 2 (the take-off) is too short for its label
+    assert all(right <= end + 0.5 for _name, right, end in boxes)
 
 
 @needs_browser

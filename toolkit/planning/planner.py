@@ -74,6 +74,7 @@ from .fitting import fit_arrays, fit_one
 from .lookahead import finishes
 from .model import Action, CharacterState, Plan, PlanningError, Segment, SegmentPlan, along, wrap
 from .sweep import pass_cut, turn_cut
+from .terms import Cost, Term
 
 # The kinds as module constants: an enum member looked up on its class costs ~0.2 us, a global ~20 ns.
 _A_DIRECT = ActionKind.DIRECT
@@ -235,6 +236,24 @@ class Planner:
         point, how far inside its corner the character's centre may stray from the path with its
         disc still in the walkable area (metres; None: open ground); a passed corner's arc or a
         turning clip's curve that goes deeper is not offered there (``sweep``)."""
+        segments, start = self.path_segments(points, flags, start, start_state, facing, room)
+        state = start
+        plans: list[SegmentPlan] = []
+        warnings: list[str] = []
+        for seg in segments:
+            sp = self.plan_segment(state, segments, seg.index)
+            plans.append(sp)
+            warnings.extend(sp.warnings)
+            state = sp.end
+        actions = [a for sp in plans for a in sp.actions]
+        return Plan(actions, plans, state, warnings)
+
+    def path_segments(self, points: list[tuple[float, float]], flags: list[frozenset[str]] | None = None,
+                      start: CharacterState | None = None, start_state: int | None = None,
+                      facing: float | None = None, room: Sequence[float] | None = None,
+                      ) -> tuple[list[Segment], CharacterState]:
+        """The segments ``plan`` plans a path as (their memo holding ``room``), and the state it
+        starts in (``plan``'s arguments)."""
         if len(points) < 2:
             raise PlanningError("a path needs at least two points")
         if len(points) > MAX_PATH_POINTS:
@@ -251,16 +270,7 @@ class Planner:
                 raise PlanningError(f"the start state must be a stance, not {self.state_names[st]}")
             start = CharacterState(st, points[0], facing if facing is not None else segments[0].heading,
                                    facing if facing is not None else segments[0].heading, False)
-        state = start
-        plans: list[SegmentPlan] = []
-        warnings: list[str] = []
-        for seg in segments:
-            sp = self.plan_segment(state, segments, seg.index)
-            plans.append(sp)
-            warnings.extend(sp.warnings)
-            state = sp.end
-        actions = [a for sp in plans for a in sp.actions]
-        return Plan(actions, plans, state, warnings)
+        return segments, start
 
     def plan_segment(self, state: CharacterState, segments: list[Segment], i: int) -> SegmentPlan:
         """The action stack for segment ``i`` from ``state`` (incremental planning)."""
@@ -344,11 +354,14 @@ class Planner:
         self._last = entry
         return entry[1]
 
-    def _end_table(self, gait: int, segments: list[Segment], i: int) -> list[EndRow]:
+    def _end_table(self, gait: int, segments: list[Segment], i: int,
+                   lookahead: list[tuple[Cost, ...]] | None = None) -> list[EndRow]:
         """The ways segment i can end in ``gait`` (the ends of ``_end_options``), each with the cost
         of its end clip: rows (goal, clip, before, carry, entry foot, fixed cost, extra distance to
         fit the feet over). Look-ahead cost: how long the next segment takes in the gait an end leaves
-        the character in (moving on), or in the fastest gait it allows (stopping and starting again)."""
+        the character in (moving on), or in the fastest gait it allows (stopping and starting again).
+        ``lookahead``, when given and the table is built (a path not planned before), gets each row's
+        look-ahead terms (``terms.Cost``; ``explain``)."""
         memo = self._memo(segments)
         key = ("ends", gait, i)
         rows = memo.get(key)
@@ -358,6 +371,8 @@ class Planner:
         end_flags = seg[4]
         if i == len(segments) - 1 or end_flags & _STOP_FLAGS:
             rows = memo[key] = self._final_stop_rows[gait]
+            if lookahead is not None:
+                lookahead += [()] * len(rows)
             return rows
         nxt = segments[i + 1]
         ahead_len = nxt[5]
@@ -365,9 +380,13 @@ class Planner:
         tail = ahead_len / fastest if fastest > 0 else 0.0
         rows = [(goal, clip, before, carry, foot, (fixed + STOP_COST) + tail, extra, stop_warp)
                 for goal, clip, before, carry, foot, fixed, extra, stop_warp in self._final_stop_rows[gait]]
+        if lookahead is not None:
+            lookahead += [(Cost(Term.NEXT_SEGMENT, tail, ahead_len),)] * len(rows)
         if "jump" in end_flags:
             rows += [(KIND_OF_CODE[c.code], c.clip, c.before, 0.0, c.foot, c.fixed, 0.0, 0.0)
                      for c in self._takeoffs[gait]]
+            if lookahead is not None:
+                lookahead += [()] * len(self._takeoffs[gait])
             memo[key] = rows
             return rows
         alpha = wrap(nxt[6] - seg[6])
@@ -377,7 +396,11 @@ class Planner:
                 and gait in allowed and (corner_room == math.inf or pass_cut(self._arc[gait], alpha, seg[5], nxt[5])
                                          <= corner_room) and self._can_finish(gait, segments, i + 1, 0.0, 1):
             arc = ARC_COST_PER_DEG * abs(alpha) if abs(alpha) > PASS_TURN_DEG else 0.0
-            rows.append((_E_PASS, -1, 0.0, 0.0, -1, ahead_len / max(self._speed[gait], 1e-6) + arc, 0.0, 0.0))
+            ahead = ahead_len / max(self._speed[gait], 1e-6)
+            rows.append((_E_PASS, -1, 0.0, 0.0, -1, ahead + arc, 0.0, 0.0))
+            if lookahead is not None:
+                lookahead.append((Cost(Term.NEXT_SEGMENT, ahead, ahead_len),)
+                                 + ((Cost(Term.ARC, arc, abs(alpha)),) if arc else ()))
         min_stop, speed, warp = self._min_stop, self._speed, self._turn_warp
         for c, to, turn, half, kind in self._turns_near(gait, alpha):
             if to not in allowed or abs((turn - alpha + 180.0) % 360.0 - 180.0) > warp:
@@ -385,9 +408,12 @@ class Planner:
             if corner_room != math.inf and turn_cut(half, half, alpha) > corner_room:
                 continue  # its curve would take the disc out of the walkable area
             if min_stop[to] <= (ahead_len - half) + 1e-6 or self._can_finish(to, segments, i + 1, half, 1):
-                fixed = self._dur[c] + ahead_len / max(speed[to], 1e-6)
+                ahead = ahead_len / max(speed[to], 1e-6)
+                fixed = self._dur[c] + ahead
                 fixed += CORRECTION_COST_PER_DEG * abs(wrap(alpha - turn))
                 rows.append((kind, c, half, half, self._entry[c], fixed, 0.0, 0.0))
+                if lookahead is not None:
+                    lookahead.append((Cost(Term.NEXT_SEGMENT, ahead, ahead_len),))
         memo[key] = rows
         return rows
 
@@ -693,8 +719,9 @@ class Planner:
         return _Candidate(cost, actions, end, goal, warnings)
 
     def _fill_cost(self, segments: list[Segment], i: int, gait: int, remaining: float, goal: EndKind, clip: int,
-                   before: float, start_cost: float, fit: Fit) -> float:
-        """The cost ``_fill`` gives, computed the same way, without making its actions."""
+                   before: float, start_cost: float, fit: Fit, terms: list[Cost] | None = None) -> float:
+        """The cost ``_fill`` gives, computed the same way, without making its actions. ``terms``,
+        when given, gets each part after ``start_cost`` as it is added (``terms.Cost``; ``explain``)."""
         after = _AFTER[goal]
         s, p, ok = fit[0], fit[1], fit[2]
         shift = fit[3] if len(fit) > 3 else 0.0
@@ -702,25 +729,45 @@ class Planner:
         cost = start_cost
         if not ok:
             cost += FOOT_MISMATCH_COST
+            if terms is not None:
+                terms.append(Cost(Term.WRONG_FOOT, FOOT_MISMATCH_COST))
         if distance > 1e-9:
-            cost += distance / (self._speed[gait] * s) + FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
+            travel, fitted = distance / (self._speed[gait] * s), FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
+            cost += travel + fitted
+            if terms is not None:
+                terms += [Cost(Term.TRAVEL, travel, distance), Cost(Term.FIT, fitted, abs(s - 1) + abs(p - 1))]
         if after is _SAME_GAIT:
             return cost
         duration = self._dur[clip]
+        if terms is not None:
+            terms.append(Cost(Term.END_CLIP, duration))
         if after is _STANDING:
-            cost += duration + (NOT_FINAL_COST if not self._final[clip] else 0.0)
+            not_final = NOT_FINAL_COST if not self._final[clip] else 0.0
+            cost += duration + not_final
+            if terms is not None and not_final:
+                terms.append(Cost(Term.NOT_FINAL, not_final))
             if shift:
-                cost += STOP_WARP_WEIGHT * (abs(shift) / self._space[clip])
+                stretched = STOP_WARP_WEIGHT * (abs(shift) / self._space[clip])
+                cost += stretched
+                if terms is not None:
+                    terms.append(Cost(Term.STOP_WARP, stretched, abs(shift) / self._space[clip]))
             if i < len(segments) - 1 and not (segments[i].end_flags & _STOP_FLAGS):
                 cost += STOP_COST
+                if terms is not None:
+                    terms.append(Cost(Term.STOP_GOES_ON, STOP_COST))
             f = self._then_first[clip]
             if f >= 0:
                 cost += self._dur[f]
+                if terms is not None:
+                    terms.append(Cost(Term.FOLLOW_UP, self._dur[f]))
             return cost
         if after is _TRAVERSAL:
             return cost + duration
         warp = wrap(wrap(segments[i + 1].heading - segments[i].heading) - self._turn[clip])
-        return cost + (duration + CORRECTION_COST_PER_DEG * abs(warp))
+        warped = CORRECTION_COST_PER_DEG * abs(warp)
+        if terms is not None:
+            terms.append(Cost(Term.TURN_WARP, warped, abs(warp)))
+        return cost + (duration + warped)
 
     def _traverse(self, state: CharacterState, seg: Segment, actions: list[Action]) -> CharacterState:
         """Play a traversal over its fixed distance, then land (into a gait, or stopping)."""
@@ -860,25 +907,14 @@ class Planner:
 
         def base_of(r: int) -> float:
             """The exact cost of start r before its transfer (inf when it cannot be used)."""
-            clip = clips[r]
-            facing = facing0
-            extra_cost = 0.0
-            if miss[nearest[r]] > cap:
-                found = self._turn_to(state[0], wrap(heading - dirs[clip] - facing))
-                if found:
-                    turns[r] = found
-                    facing = wrap(facing + _total(self._turn, found))
-                    extra_cost = _total(self._dur, found) + EXTRA_COST * len(found)
-            correction = abs(wrap(heading - facing - dirs[clip]))
-            if correction > 90.0:
-                return math.inf
-            return extra_cost + self._dur[clip] + CORRECTION_COST_PER_DEG * correction \
-                + OVER_CAP_COST_PER_DEG * max(0.0, correction - cap)
+            base, turns[r] = self._start_base(state[0], facing0, heading, clips[r], miss[nearest[r]])
+            return base
 
         # a start within its correction covers the direction: no turn in place before another
         covered = miss[nearest[0]] <= cap
         table: list[list] = []
         space, after_start, dur = self._space, self._after_start, self._dur
+        start_base = self._start_base
         least_turn = -1.0
         usable = False
         for r, k in enumerate(nearest):
@@ -893,8 +929,8 @@ class Planner:
                 bound = dur[clip] + min(CORRECTION_COST_PER_DEG * m + OVER_CAP_COST_PER_DEG * (m - cap),
                                         least_turn) - 1e-6
                 table.append([remaining - space[clip], after_start[clip], bound, False])
-            else:
-                bound = base_of(r)
+            else:  # no turn in place within the cap: its exact cost at once
+                bound = start_base(state[0], facing0, heading, clip, m)[0]
                 table.append([remaining - space[clip], after_start[clip], bound, True])
             if bound != math.inf:
                 usable = True
@@ -930,14 +966,40 @@ class Planner:
         cost = self._fill_cost(segments, i, gait, remaining - s_pre, goal, end_clip, before, base, fit)
         return [_Candidate(cost, [], None, goal, [], make)]
 
+    def _start_base(self, stance: int, facing: float, heading: float, clip: int, miss: float,
+                    terms: list[Cost] | None = None) -> tuple[float, list[int]]:
+        """The exact cost of start ``clip`` from ``stance`` facing ``facing`` onto ``heading``, before
+        its transfer (inf when it cannot be used; a turn in place first when it misses by more than
+        the cap), and the turns in place. ``terms``, when given, gets the parts (``terms.Cost``)."""
+        cap = self._cap
+        turns: list[int] = []
+        extra_cost = turned = each = 0.0
+        if miss > cap:
+            found = self._turn_to(stance, wrap(heading - self._dir[clip] - facing))
+            if found:
+                turns = found
+                facing = wrap(facing + _total(self._turn, found))
+                turned, each = _total(self._dur, found), EXTRA_COST * len(found)
+                extra_cost = turned + each
+        correction = wrap(heading - facing - self._dir[clip])
+        if abs(correction) > 90.0:
+            return math.inf, turns
+        corrected = CORRECTION_COST_PER_DEG * abs(correction)
+        over = OVER_CAP_COST_PER_DEG * max(0.0, abs(correction) - cap)
+        if terms is not None:
+            if turns:
+                terms += [Cost(Term.TURN_IN_PLACE, turned), Cost(Term.TURNS_IN_PLACE, each, len(turns))]
+            terms += [Cost(Term.START_CLIP, self._dur[clip]), Cost(Term.START_CORRECTION, corrected, abs(correction))]
+            if over:
+                terms.append(Cost(Term.OVER_CAP, over, abs(correction) - cap))
+        return extra_cost + self._dur[clip] + corrected + over, turns
+
     def _via_route(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
                    depth: int, visited: frozenset[int], unasked: float = 0.0) -> list[_Candidate]:
         """No start from this stance into ``gait``: change stance along the best route first (at
         ``unasked`` more where nothing asks for the change: ``UNASKED_STANCE_COST``)."""
-        first = int(self.t.route_next["time"][state.state, gait])
-        if first < 0 or self.kind[first] not in (ClipKind.STANCE, ClipKind.DIRECT) \
-                or self.state_kind[self.dst[first]] != StateKind.STANCE \
-                or int(self.dst[first]) in visited:
+        first = self._route_first(state, gait, visited)
+        if first < 0:
             return []
         seg = segments[i]
         action = direct_action(self.core, first, state, seg.index, state.offset, _A_STANCE)
@@ -951,8 +1013,19 @@ class Planner:
             out.append(cand)
         return out
 
-    def _direct_option(self, state: CharacterState, seg: Segment, goes_on: bool = False) -> _Candidate | None:
-        """One direct transition (a step) covering the rest of the segment, if one is close."""
+    def _route_first(self, state: CharacterState, gait: int, visited: frozenset[int]) -> int:
+        """The stance change ``_via_route`` plays first toward ``gait`` (-1: none it may take)."""
+        first = int(self.t.route_next["time"][state.state, gait])
+        if first < 0 or self.kind[first] not in (ClipKind.STANCE, ClipKind.DIRECT) \
+                or self.state_kind[self.dst[first]] != StateKind.STANCE \
+                or int(self.dst[first]) in visited:
+            return -1
+        return first
+
+    def _direct_option(self, state: CharacterState, seg: Segment, goes_on: bool = False,
+                       terms: list[Cost] | None = None) -> _Candidate | None:
+        """One direct transition (a step) covering the rest of the segment, if one is close.
+        ``terms``, when given, gets the parts of its cost (``terms.Cost``)."""
         length = seg.length
         remaining = length - state.offset
         if remaining < 1e-6:
@@ -964,21 +1037,30 @@ class Planner:
             return None  # the segment asks for another stance
         need = wrap(seg.heading - state.facing)
         best, pick = math.inf, -1
+        parts: tuple[float, ...] = ()
         for k, (_clip, step, angle, duration) in enumerate(steps):
             if step <= 1e-6:
                 continue
             miss = abs((angle - need + 180.0) % 360.0 - 180.0)
             warp = abs(remaining / step - 1.0)
             if miss <= DIRECT_ANGLE_DEG and warp <= DIRECT_WARP:
-                cost = duration + STEP_WARP_WEIGHT * warp + CORRECTION_COST_PER_DEG * miss
+                stretch, aim = STEP_WARP_WEIGHT * warp, CORRECTION_COST_PER_DEG * miss
+                cost = duration + stretch + aim
                 if cost < best:
-                    best, pick = cost, k
+                    best, pick, parts = cost, k, (0.0, 0.0, duration, stretch, warp, aim, miss)
         turns: list[int] = []
         if pick < 0:  # no step points the right way: turn in place first (``_turned_step``)
             turned = self._turned_step(state, steps, need, remaining)
             if turned is None:
                 return None
-            best, pick, turns = turned
+            best, pick, turns, parts = turned
+        if terms is not None:
+            if turns:
+                terms += [Cost(Term.TURN_IN_PLACE, parts[0]), Cost(Term.TURNS_IN_PLACE, parts[1], len(turns))]
+            terms += [Cost(Term.STEP_CLIP, parts[2]), Cost(Term.STEP_STRETCH, parts[3], parts[4]),
+                      Cost(Term.STEP_DIRECTION, parts[5], parts[6])]
+            if goes_on:
+                terms.append(Cost(Term.STOP_GOES_ON, STOP_COST))
         clip, step = steps[pick][0], steps[pick][1]
         pos = (seg.start[0] + seg.ux * state.offset, seg.start[1] + seg.uy * state.offset)
         actions = []
@@ -991,15 +1073,16 @@ class Planner:
         return _Candidate(best + (STOP_COST if goes_on else 0.0), actions, end, _E_STOP)
 
     def _turned_step(self, state: CharacterState, steps: list[tuple[int, float, float, float]], need: float,
-                     remaining: float) -> tuple[float, int, list[int]] | None:
+                     remaining: float) -> tuple[float, int, list[int], tuple[float, ...]] | None:
         """No step within ``DIRECT_ANGLE_DEG`` of the direction needed: each step whose length can be
         warped to ``remaining``, after the turn in place that points it nearest the way (``turn_to``),
         costed as a start after a turn is (its turns' time and ``EXTRA_COST`` each); only steps nearer
         the facing than the way is (the turn is toward it). The cheapest
         (first of equals) as (cost, step, turns); None if none lands within the angle. A short move
         from a turned facing keeps the stance it started in (instead of a stance change, or the
-        fail-safe)."""
-        best: tuple[float, int, list[int]] | None = None
+        fail-safe). Its parts come last: (turns' time, ``EXTRA_COST`` each, the step's duration, its
+        stretch's cost, the stretch, its direction's cost, the miss) for ``terms``."""
+        best: tuple[float, int, list[int], tuple[float, ...]] | None = None
         for k, (_clip, step, angle, duration) in enumerate(steps):
             if step <= 1e-6 or abs(angle) >= abs(need):
                 continue  # (a turn toward the way, never away from it: no turning round to step back)
@@ -1013,10 +1096,11 @@ class Planner:
             miss = abs((angle - (need - total) + 180.0) % 360.0 - 180.0)
             if miss > DIRECT_ANGLE_DEG:
                 continue
-            cost = (_total(self._dur, turns) + EXTRA_COST * len(turns)) + duration + STEP_WARP_WEIGHT * warp \
-                + CORRECTION_COST_PER_DEG * miss
+            turned, each = _total(self._dur, turns), EXTRA_COST * len(turns)
+            stretch, aim = STEP_WARP_WEIGHT * warp, CORRECTION_COST_PER_DEG * miss
+            cost = (turned + each) + duration + stretch + aim
             if best is None or cost < best[0]:
-                best = (cost, k, turns)
+                best = (cost, k, turns, (turned, each, duration, stretch, warp, aim, miss))
         return best
 
     def _turn_only(self, state: CharacterState, seg: Segment) -> _Candidate:
@@ -1041,12 +1125,15 @@ def plan_path(tables: Tables, points: list[tuple[float, float]], flags: list[fro
     """Plan a processed path with a fresh planner. ``start_state`` names a stance; ``room`` as
     ``Planner.plan`` takes it (``routing.Route.room``)."""
     planner = Planner(tables)
-    st = None
-    if start_state is not None:
-        try:
-            st = tables.state_index(start_state, "stance")
-        except KeyError:
-            stances = [n for i, n in enumerate(tables.state_names) if tables.states["kind"][i] == StateKind.STANCE]
-            raise UsageError(f"unknown stance '{start_state}'; this set has: {', '.join(stances)}") from None
+    st = None if start_state is None else stance_index(tables, start_state)
     return planner.plan(points, flags, start_state=st, facing=facing, room=room)
+
+
+def stance_index(tables: Tables, name: str) -> int:
+    """The state index of the stance ``name`` (a ``UsageError`` naming the set's stances if none)."""
+    try:
+        return tables.state_index(name, "stance")
+    except KeyError:
+        stances = [n for i, n in enumerate(tables.state_names) if tables.states["kind"][i] == StateKind.STANCE]
+        raise UsageError(f"unknown stance '{name}'; this set has: {', '.join(stances)}") from None
 

@@ -132,6 +132,8 @@ class Replay(NamedTuple):
     path: ProcessedPath
     level: Level | None
     """The scenario's level (None: open ground)."""
+    room: tuple[float, ...] | None = None
+    """Per path point, the room the plan was held to (``Planner.plan``'s ``room``; None: open ground)."""
 
     @property
     def frames(self) -> list:
@@ -176,7 +178,7 @@ def run_scenario(animset: str, tables: Tables, scenario: Scenario, dt: float = D
             if not gaits or gaits[-1] != name:
                 gaits.append(name)
     level = level_area(scenario.level)[0] if scenario.level is not None else None
-    replay = Replay(sim, plan, path, level) if keep else None  # type: ignore[arg-type]
+    replay = Replay(sim, plan, path, level, None if room is None else tuple(room)) if keep else None  # type: ignore[arg-type]
     return ScenarioResult(scenario.id, animset, scenario.corpus, path_doc, metrics, None, clips, gaits), replay
 
 
