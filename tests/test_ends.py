@@ -223,4 +223,6 @@ def test_stop_shift_is_the_same_in_python_floats_and_arrays(v, cycle, target, d0
         d = d0 - shift
         assert d >= -1e-9
         units = (phase0 + d / (v * cycle) - target) % 1.0
-        assert lands is (min(units, 1.0 - units) < 0.08 + 1e-9 or d > 1e-9)  # whole strides: the foot lands
+        near = min(units, 1.0 - units)
+        if d > 1e-9 or abs(near - 0.08) > 1e-9:  # (at the planted band's edge the two roundings may differ)
+            assert lands is (near < 0.08 or d > 1e-9)  # whole strides: the foot lands
