@@ -343,6 +343,14 @@ def warm_up() -> None:
                       stacklevel=2)
 
 
+def search_arrays(mesh: MeshArrays, capacity: int) -> tuple[np.ndarray, ...]:
+    """A search's state arrays for ``capacity`` nodes (the kernel's layout): node floats and ints, the
+    heap (f, g, node), the result's floats and ints, the best g per vertex, the goal polygons' mask."""
+    return (np.empty((capacity, 8)), np.empty((capacity, 4), dtype=np.int64), np.empty((capacity, 3)),
+            np.empty((capacity, 2)), np.empty((capacity, 3), dtype=np.int64), np.full(mesh.vertices, math.inf),
+            np.zeros(len(mesh.dead), dtype=np.bool_))
+
+
 class Search:
     """One Polyanya search whose state lives in arrays between calls: ``run(max_steps)`` expands at
     most that many nodes and says whether the search has ended (``path()`` then gives the path, or
@@ -359,14 +367,8 @@ class Search:
             self.nf, self.ni, self.heap, self.rf, self.ri, self.best, self.goal_mask = mesh.pool.pop()
             self.best.fill(math.inf)
         else:
-            capacity = capacity if capacity is not None else 1024
-            self.nf = np.empty((capacity, 8))
-            self.ni = np.empty((capacity, 4), dtype=np.int64)
-            self.heap = np.empty((capacity, 3))
-            self.rf = np.empty((capacity, 2))
-            self.ri = np.empty((capacity, 3), dtype=np.int64)
-            self.best = np.full(mesh.vertices, math.inf)
-            self.goal_mask = np.zeros(len(mesh.dead), dtype=np.bool_)
+            self.nf, self.ni, self.heap, self.rf, self.ri, self.best, self.goal_mask = \
+                search_arrays(mesh, capacity if capacity is not None else 1024)
         self.goals = goals
         self.goal_mask[goals] = True
         self.si = np.zeros(5, dtype=np.int64)
@@ -447,13 +449,7 @@ class QueryArrays:
                  "entries", "counts", "si", "sf")
 
     def __init__(self, mesh: MeshArrays, capacity: int = 1024) -> None:
-        self.nf = np.empty((capacity, 8))
-        self.ni = np.empty((capacity, 4), dtype=np.int64)
-        self.heap = np.empty((capacity, 3))
-        self.rf = np.empty((capacity, 2))
-        self.ri = np.empty((capacity, 3), dtype=np.int64)
-        self.best = np.full(mesh.vertices, math.inf)
-        self.goal_mask = np.zeros(len(mesh.dead), dtype=np.bool_)
+        self.nf, self.ni, self.heap, self.rf, self.ri, self.best, self.goal_mask = search_arrays(mesh, capacity)
         self.starts = np.empty(64, dtype=np.int64)
         self.goals = np.empty(64, dtype=np.int64)
         self.xy = np.empty((capacity + 2, 2))
