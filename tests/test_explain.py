@@ -168,3 +168,15 @@ def test_two_gaits_reached_by_one_stance_change_are_one_option_not_the_runner_up
     assert route.chosen.kind is OptionKind.ROUTE and route.chosen.route == ("home_to_crouch",)
     assert route.chosen.cost == plan.segments[1].cost
     assert len(route.options) == 1 and route.runner_up is None
+
+
+def test_a_turning_clip_dropped_for_the_corners_room_is_said_so():
+    soldier = SETS["soldier"]
+    points = [(0.0, 0.0), (12.0, 0.0), (12.0, 12.0)]
+    _open, why = explain_plan(Planner(soldier), points)
+    assert why[0].chosen.end_clip == "run_turn_l90" and not any("room" in r or "disc" in r for r in why[0].not_offered)
+    # 0.05 m of room at the corner: run_turn_l90's curve (1.30 m run-in, 0.33 m inside) does not fit
+    plan, why = explain_plan(Planner(soldier), points, room=(math.inf, 0.05, math.inf))
+    assert "run_turn_l90" not in [a.clip for a in plan.actions]
+    assert ("turn: run_turn_l90 matches the corner, but its curve goes 0.33 m inside it, which leaves the "
+            "character's disc 0.05 m") in why[0].not_offered

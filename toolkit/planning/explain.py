@@ -36,7 +36,8 @@ from .actions import after_direct, failsafe
 from .costs import ARC_ROOM, PASS_TURN_DEG, UNASKED_STANCE_COST, arc_fits
 from .ends import KIND_OF_CODE, OFFER_OF_CODE, Offer
 from .model import CharacterState, Plan, Segment, wrap
-from .planner import Planner, stance_index
+from .planner import Planner, stance_index, turn_in_room
+from .sweep import pass_cut, turn_cut
 from .terms import Cost, Term
 
 _STOP_FLAGS = frozenset({"stop", "failsafe"})
@@ -380,6 +381,7 @@ def not_offered(p: Planner, state: CharacterState, segments: list[Segment], i: i
     nxt = segments[i + 1]
     alpha = wrap(nxt.heading - seg.heading)
     allowed, _fastest = p._allowed_and_fastest(nxt.flags)
+    room = p._corner_room(segments, i)
     for code in sorted({c.code for c in columns}):
         kind, offer = KIND_OF_CODE[code], OFFER_OF_CODE[code]
         cols = [c for c in columns if c.code == code]
@@ -393,6 +395,9 @@ def not_offered(p: Planner, state: CharacterState, segments: list[Segment], i: i
                            f"its tangent longer than {ARC_ROOM:g} of a segment)")
             elif gait not in allowed:
                 out.append(f"{kind}: the next segment does not allow {chosen.gait}")
+            elif not p._arc_in_room(gait, alpha, seg[5], nxt[5], room):
+                out.append(f"{kind}: {chosen.gait}'s arc goes {pass_cut(p._arc[gait], alpha, seg[5], nxt[5]):.2f} m "
+                           f"inside the corner, which leaves the character's disc {room:.2f} m")
             else:
                 out.append(f"{kind}: the next segment cannot be finished in {chosen.gait} after passing the corner")
         elif offer is Offer.MATCHING_TURN:
@@ -406,6 +411,10 @@ def not_offered(p: Planner, state: CharacterState, segments: list[Segment], i: i
             elif near.to not in allowed:
                 out.append(f"{kind}: {p.names[near.clip]} matches the corner, but the next segment does not allow "
                            f"{p.state_names[near.to]}")
+            elif not turn_in_room(near.carry, alpha, room):
+                out.append(f"{kind}: {p.names[near.clip]} matches the corner, but its curve goes "
+                           f"{turn_cut(near.carry, near.carry, alpha):.2f} m inside it, which leaves the character's "
+                           f"disc {room:.2f} m")
             else:
                 out.append(f"{kind}: {p.names[near.clip]} matches the corner, but the next segment cannot be finished "
                            f"in {p.state_names[near.to]} after its {near.carry:.2f} m")

@@ -112,6 +112,12 @@ class _Candidate:
         return self.make()
 
 
+def turn_in_room(half: float, alpha: float, room: float) -> bool:
+    """Whether a turning clip with run-in and run-out ``half`` through a corner of ``alpha`` degrees
+    keeps the disc within ``room`` (``sweep.turn_cut``; inf: open ground)."""
+    return room == math.inf or turn_cut(half, half, alpha) <= room
+
+
 class Planner:
     """Plans on one compiled animation set. Reusable for many characters and paths.
 
@@ -390,11 +396,10 @@ class Planner:
             memo[key] = rows
             return rows
         alpha = wrap(nxt[6] - seg[6])
-        room = memo.get(("room",))
-        corner_room = room[i + 1] if room is not None else math.inf  # type: ignore[index]
+        corner_room = self._corner_room(segments, i)
         if (abs(alpha) <= PASS_TURN_DEG or arc_fits(self._arc[gait], seg[7], seg[8], nxt[7], nxt[8], seg[5], nxt[5])) \
-                and gait in allowed and (corner_room == math.inf or pass_cut(self._arc[gait], alpha, seg[5], nxt[5])
-                                         <= corner_room) and self._can_finish(gait, segments, i + 1, 0.0, 1):
+                and gait in allowed and self._arc_in_room(gait, alpha, seg[5], nxt[5], corner_room) \
+                and self._can_finish(gait, segments, i + 1, 0.0, 1):
             arc = ARC_COST_PER_DEG * abs(alpha) if abs(alpha) > PASS_TURN_DEG else 0.0
             ahead = ahead_len / max(self._speed[gait], 1e-6)
             rows.append((_E_PASS, -1, 0.0, 0.0, -1, ahead + arc, 0.0, 0.0))
@@ -405,7 +410,7 @@ class Planner:
         for c, to, turn, half, kind in self._turns_near(gait, alpha):
             if to not in allowed or abs((turn - alpha + 180.0) % 360.0 - 180.0) > warp:
                 continue
-            if corner_room != math.inf and turn_cut(half, half, alpha) > corner_room:
+            if not turn_in_room(half, alpha, corner_room):
                 continue  # its curve would take the disc out of the walkable area
             if min_stop[to] <= (ahead_len - half) + 1e-6 or self._can_finish(to, segments, i + 1, half, 1):
                 ahead = ahead_len / max(speed[to], 1e-6)
@@ -416,6 +421,15 @@ class Planner:
                     lookahead.append((Cost(Term.NEXT_SEGMENT, ahead, ahead_len),))
         memo[key] = rows
         return rows
+
+    def _corner_room(self, segments: list[Segment], i: int) -> float:
+        """The room the corner at the end of segment i leaves (``plan``'s ``room``; inf: open ground)."""
+        room = self._memo(segments).get(("room",))
+        return room[i + 1] if room is not None else math.inf  # type: ignore[index]
+
+    def _arc_in_room(self, gait: int, alpha: float, len0: float, len1: float, room: float) -> bool:
+        """Whether the gait's arc through a corner of ``alpha`` degrees keeps the disc within ``room``."""
+        return room == math.inf or pass_cut(self._arc[gait], alpha, len0, len1) <= room
 
     def _turns_near(self, gait: int, alpha: float) -> list[TurnPost]:
         """The gait's turning clips whose turn may be within the warp limit of a corner of ``alpha``
