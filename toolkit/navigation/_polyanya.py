@@ -114,6 +114,15 @@ def _cross(ox: float, oy: float, ax: float, ay: float, bx: float, by: float) -> 
 
 
 @jit
+def _holds(values: np.ndarray, count: int, v: int) -> bool:
+    """Whether ``v`` is among ``values[:count]``."""
+    for j in range(count):
+        if values[j] == v:
+            return True
+    return False
+
+
+@jit
 def fan(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, eps: float, poly: int,
         x: float, y: float, out: np.ndarray) -> int:
     """``poly`` and the polygons around it that also hold (x, y) (on a shared edge or vertex), into
@@ -131,12 +140,7 @@ def fan(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, eps: fl
             v = nb[e]
             if v < 0:
                 continue
-            seen = False
-            for j in range(count):
-                if out[j] == v:
-                    seen = True
-                    break
-            if seen:
+            if _holds(out, count, v):
                 continue
             f = e0 + (k + 1) % n
             ax, ay, bx, by = px[e], py[e], px[f], py[f]
@@ -243,11 +247,7 @@ def start(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, twin:
             v = nb[e]
             if v < 0:
                 continue
-            inside = False
-            for j in range(n_starts):
-                if starts[j] == v:
-                    inside = True
-            if inside:
+            if _holds(starts, n_starts, v):
                 continue
             f = e0 + (k + 1) % n
             ax, ay, bx, by = px[e], py[e], px[f], py[f]
@@ -589,12 +589,7 @@ def grid_at(xs: np.ndarray, ys: np.ndarray, owner: np.ndarray, x: float, y: floa
                 v = owner[r, c]
                 if v < 0:
                     continue
-                seen = False
-                for j in range(count):
-                    if out[j] == v:
-                        seen = True
-                        break
-                if not seen:
+                if not _holds(out, count, v):
                     out[count] = v
                     count += 1
     for i in range(1, count):  # insertion sort of at most four
