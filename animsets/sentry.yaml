@@ -3,7 +3,8 @@
 # A sentry robot on a short leash: it stands, runs and stops, with the fewest clips that still
 # prove sound (and, since issue 17, the few more a designer adds so plans pass the quality judge).
 # Starts in eight directions, stops on either foot (a full and a quick, hard stop), 20, 45, 70, 90, 110,
-# 135, 160 and 180 degree running turns; for short moves steps, double steps and dashes in eight directions.
+# 135, 160 and 180 degree running turns, sharp 45, 60 and 70 degree ones for tight corridors; for short
+# moves steps, double steps and dashes in eight directions.
 format: 1
 name: sentry
 description: Bipedal sentry robot; runs only, no walk, no crouch.
@@ -60,6 +61,24 @@ transfers:
       - {clip: sentry_turn_run_l90, to: {transfer: run}, turn: 90,  space: 3.0, entry_foot: right}
       - {clip: sentry_turn_run_r90, to: {transfer: run}, turn: -90, space: 3.0, entry_foot: left}
       - {clip: sentry_turn_run_180, to: {transfer: run}, turn: 180, space: 3.5, entry_foot: left}
+      # Sharp running turns (issue 17, den312d's 1-3 m corridors): the sentry brakes into the corner to about
+      # 2.5-3 m/s, plants and pushes off along the new line, so its path through the corner is tight (1.5-1.8 m
+      # of floor where the flowing turns above take 2.4-3.2 m) and it is slower (a mean 2.1-2.8 m/s over the clip
+      # against the flowing turns' 3.4). At 2.5-3 m/s the curve's tightest radius (0.8-1.1 m) is within the
+      # 8 m/s^2 of max_accel_mps2. Captured planting either foot, as a mocap session records a cut, so the
+      # approach need not be re-timed. On open ground the flowing turns stay cheaper where one matches.
+      - {clip: sentry_cut_l45_lf, to: {transfer: run}, turn: 45, space: 1.8, entry_foot: left}
+      - {clip: sentry_cut_l45_rf, to: {transfer: run}, turn: 45, space: 1.8, entry_foot: right}
+      - {clip: sentry_cut_r45_lf, to: {transfer: run}, turn: -45, space: 1.8, entry_foot: left}
+      - {clip: sentry_cut_r45_rf, to: {transfer: run}, turn: -45, space: 1.8, entry_foot: right}
+      - {clip: sentry_cut_l60_lf, to: {transfer: run}, turn: 60, space: 1.6, entry_foot: left}
+      - {clip: sentry_cut_l60_rf, to: {transfer: run}, turn: 60, space: 1.6, entry_foot: right}
+      - {clip: sentry_cut_r60_lf, to: {transfer: run}, turn: -60, space: 1.6, entry_foot: left}
+      - {clip: sentry_cut_r60_rf, to: {transfer: run}, turn: -60, space: 1.6, entry_foot: right}
+      - {clip: sentry_cut_l70_lf, to: {transfer: run}, turn: 70, space: 1.5, entry_foot: left}
+      - {clip: sentry_cut_l70_rf, to: {transfer: run}, turn: 70, space: 1.5, entry_foot: right}
+      - {clip: sentry_cut_r70_lf, to: {transfer: run}, turn: -70, space: 1.5, entry_foot: left}
+      - {clip: sentry_cut_r70_rf, to: {transfer: run}, turn: -70, space: 1.5, entry_foot: right}
 
 direct:
   - {clip: sentry_step_f,   from: {stance: stand}, to: {stance: stand}, displacement: [0.7, 0.0], space: 0.8}
@@ -128,6 +147,18 @@ clips:
   sentry_turn_run_l90: {duration: 0.9}
   sentry_turn_run_r90: {duration: 0.9}
   sentry_turn_run_180: {duration: 1.2}
+  sentry_cut_l45_lf: {duration: 0.6}
+  sentry_cut_l45_rf: {duration: 0.6}
+  sentry_cut_r45_lf: {duration: 0.6}
+  sentry_cut_r45_rf: {duration: 0.6}
+  sentry_cut_l60_lf: {duration: 0.6}
+  sentry_cut_l60_rf: {duration: 0.6}
+  sentry_cut_r60_lf: {duration: 0.6}
+  sentry_cut_r60_rf: {duration: 0.6}
+  sentry_cut_l70_lf: {duration: 0.6}
+  sentry_cut_l70_rf: {duration: 0.6}
+  sentry_cut_r70_lf: {duration: 0.6}
+  sentry_cut_r70_rf: {duration: 0.6}
   sentry_step_f:       {duration: 0.7}
   sentry_step_short_f: {duration: 0.5}
   sentry_two_steps_f:  {duration: 1.1}

@@ -1,8 +1,8 @@
 # yaml-language-server: $schema=../schemas/animset.schema.json
 #
 # The default animation set: an infantry soldier who stands and crouches, walks, runs and
-# crouch-walks, starts in eight directions, stops on either foot, turns while running, turns in
-# place, takes single steps and jumps over low obstacles from a run.
+# crouch-walks, starts in eight directions, stops on either foot, turns while running (flowing, and sharp
+# ones for tight corridors), turns in place, takes single steps and jumps over low obstacles from a run.
 #
 # Angles are degrees, positive to the left; lengths are metres; times are seconds.
 # Spaces are hand-tweaked: the floor a clip needs along its travel direction.
@@ -95,6 +95,27 @@ transfers:
       - {clip: run_turn_l135,   to: {transfer: run}, turn: 135,  space: 3.0, entry_foot: right}
       - {clip: run_turn_r135,   to: {transfer: run}, turn: -135, space: 3.0, entry_foot: left}
       - {clip: run_turn_180,    to: {transfer: run}, turn: 180,  space: 3.2, entry_foot: left}
+      # The 45 and 70 degree flowing turns captured on the other foot too: a run start leaves on the left foot,
+      # so an 8 m leg into a left turn landed the right foot only at the limit of the speed scale (or not at all:
+      # the soldier stopped at 65-75 degree left corners), and the sharp turns below won on open ground.
+      - {clip: run_turn_l45_lf, to: {transfer: run}, turn: 45, space: 2.0, entry_foot: left}
+      - {clip: run_turn_r45_rf, to: {transfer: run}, turn: -45, space: 2.0, entry_foot: right}
+      - {clip: run_turn_l70_lf, to: {transfer: run}, turn: 70, space: 2.3, entry_foot: left}
+      - {clip: run_turn_r70_rf, to: {transfer: run}, turn: -70, space: 2.3, entry_foot: right}
+      # Sharp running turns for tight corridors (issue 17: den312d's 1-3 m ones stopped the soldier at 60-76 degree
+      # corners): he brakes into the corner to about 2-2.5 m/s, plants and pushes off along the new line, so the
+      # clip takes 1.4-1.5 m of floor (the flowing turns above 2.3-2.6 m) over one run cycle (0.7 s: a mean
+      # 2.0-2.1 m/s, against their 3.3); at that speed the curve's tightest radius (0.8-1.0 m) asks well under
+      # max_accel_mps2. Captured planting either foot, so the approach need not be re-timed; on open ground the
+      # flowing turns stay cheaper where one matches.
+      - {clip: run_cut_l60_lf, to: {transfer: run}, turn: 60, space: 1.5, entry_foot: left}
+      - {clip: run_cut_l60_rf, to: {transfer: run}, turn: 60, space: 1.5, entry_foot: right}
+      - {clip: run_cut_r60_lf, to: {transfer: run}, turn: -60, space: 1.5, entry_foot: left}
+      - {clip: run_cut_r60_rf, to: {transfer: run}, turn: -60, space: 1.5, entry_foot: right}
+      - {clip: run_cut_l70_lf, to: {transfer: run}, turn: 70, space: 1.4, entry_foot: left}
+      - {clip: run_cut_l70_rf, to: {transfer: run}, turn: 70, space: 1.4, entry_foot: right}
+      - {clip: run_cut_r70_lf, to: {transfer: run}, turn: -70, space: 1.4, entry_foot: left}
+      - {clip: run_cut_r70_rf, to: {transfer: run}, turn: -70, space: 1.4, entry_foot: right}
       - {clip: run_to_walk,     to: {transfer: walk}, space: 1.8, entry_foot: right}
       - {clip: run_jump_takeoff, to: {transfer: jump_over}, space: 1.5, entry_foot: left}
       # A hard stop that leaves the soldier off balance: not final, the recovery must follow.
@@ -245,6 +266,18 @@ clips:
   run_turn_l135:          {duration: 0.95}
   run_turn_r135:          {duration: 0.95}
   run_turn_180:           {duration: 1.1}
+  run_turn_l45_lf: {duration: 0.6}
+  run_turn_r45_rf: {duration: 0.6}
+  run_turn_l70_lf: {duration: 0.7}
+  run_turn_r70_rf: {duration: 0.7}
+  run_cut_l60_lf: {duration: 0.7}
+  run_cut_l60_rf: {duration: 0.7}
+  run_cut_r60_lf: {duration: 0.7}
+  run_cut_r60_rf: {duration: 0.7}
+  run_cut_l70_lf: {duration: 0.7}
+  run_cut_l70_rf: {duration: 0.7}
+  run_cut_r70_lf: {duration: 0.7}
+  run_cut_r70_rf: {duration: 0.7}
   run_to_walk:            {duration: 0.8}
   run_jump_takeoff:       {duration: 0.4}
   run_stop_skid:          {duration: 0.8}

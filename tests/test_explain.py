@@ -74,7 +74,7 @@ def test_courtyard_segments_explained_with_their_named_terms_and_runners_up():
     path = path_on_level(level, [2, 0, 2], [28, 0, 18], ProcessOptions.from_tables(tables)).path
     plan, why = explain_path(tables, path.points, path.flags)
     assert [e.chosen.label for e in why] == [
-        "turn run_turn_l45 in run (from stand_start_run_f)", "pass (corner passed in the gait) in run",
+        "turn run_turn_l45_lf in run (from stand_start_run_f)", "pass (corner passed in the gait) in run",
         "traverse run_jump_takeoff in run", "stop run_stop_l in run"]
     assert [e.chosen.cost for e in why] == [sp.cost for sp in plan.segments]
     first = why[0]
@@ -83,12 +83,14 @@ def test_courtyard_segments_explained_with_their_named_terms_and_runners_up():
     warp = first.chosen.terms[-1]
     assert warp.amount == abs(plan.actions[2].turn_warp_deg) or math.isclose(warp.amount, 1.2188, abs_tol=1e-3)
     assert math.isclose(warp.value, 0.02 * warp.amount)
-    # the runner-up passes the corner along an arc: cheaper for this segment, dearer with the look-ahead
+    # the runner-up is the same turn captured on the other foot (the start leaves on the left one)
     runner = first.runner_up
-    assert runner is not None and runner.end_kind == EndKind.PASS and runner.start == "stand_start_run_f"
-    assert runner.cost < first.chosen.cost and runner.rank > first.chosen.rank
-    assert [t.term for t in runner.lookahead] == [Term.NEXT_SEGMENT, Term.ARC]
+    assert runner is not None and runner.end_clip == "run_turn_l45" and runner.rank > first.chosen.rank
     assert first.other_end is runner
+    # passing the corner along an arc: cheaper for this segment, dearer with the look-ahead
+    (arc,) = [o for o in first.options if o.end_kind == EndKind.PASS and o.start == "stand_start_run_f"]
+    assert arc.cost < first.chosen.cost and arc.rank > first.chosen.rank
+    assert [t.term for t in arc.lookahead] == [Term.NEXT_SEGMENT, Term.ARC]
     # the last segment: the other stop lands on the wrong foot
     last = why[3]
     assert last.runner_up is not None and last.runner_up.end_clip == "run_stop_r"
@@ -144,8 +146,8 @@ def test_explaining_leaves_the_plans_as_they_were():
 def test_cli_plan_explain_prints_each_segment_against_its_runner_up_and_json_carries_it(tmp_path):
     text = run("plan", "--explain")
     assert text.exit_code == 0, text.output
-    assert "segment 0: turn run_turn_l45 in run (from stand_start_run_f): cost 6.510" in text.stdout
-    assert "  runner-up: stop run_stop_r in run: cost 6.919" in text.stdout
+    assert "segment 0: turn run_turn_l45_lf in run (from stand_start_run_f): cost 6.093" in text.stdout
+    assert "  runner-up: turn run_turn_l45 in run (from stand_start_run_f): cost 6.510" in text.stdout
     assert f"    wrong foot                   -      {FOOT_MISMATCH_COST:.3f}" in text.stdout
     out = run("plan", "-f", "json", "--explain")
     assert out.exit_code == 0

@@ -245,17 +245,17 @@ def test_adapter_derives_the_planned_turn_warp_and_the_executed_frames_agree():
     res, sim = run_scenario("soldier", t, scenario_from_id("corners/a=80/L"), keep=True)
     turns = [facts(a, t, fields_filled(sim.actions)) for a in sim.actions if a.kind == "posttransfer"]
     planned = max(abs(f.turn_warp_deg) for f in turns)
-    assert planned == pytest.approx(10.0)  # run_turn_l90 across an 80-degree corner (a 60-degree one is now
+    assert planned == pytest.approx(10.0)  # run_turn_l70_lf across an 80-degree corner (a 60-degree one is now
     # passed along the run's arc)
     assert res.metrics["turn_warp_deg"] == pytest.approx(planned, abs=0.01)
     # The planner's own fields, once filled, are what the adapter reads; derived from the geometry
     # they are the same figures (checked against the planning branch's fields on 2,148 actions).
     turn = next(a for a in sim.actions if a.kind == "posttransfer")
-    marked = turn._replace(end_kind="turn", turn_warp_deg=-10.0)
+    marked = turn._replace(end_kind="turn", turn_warp_deg=10.0)
     assert fields_filled([marked])
     defaults = turn._replace(end_kind=None, turn_warp_deg=0.0, start_correction_deg=0.0, step_stretch=1.0)
     assert not fields_filled([defaults])
-    assert facts(marked, t, True).turn_warp_deg == -10.0 == pytest.approx(facts(marked, t, False).turn_warp_deg)
+    assert facts(marked, t, True).turn_warp_deg == 10.0 == pytest.approx(facts(marked, t, False).turn_warp_deg)
     assert facts(marked._replace(turn_warp_deg=99.0), t, True).turn_warp_deg == 99.0  # fields win when filled
     if fields_filled(sim.actions):
         for a in sim.actions:
@@ -465,7 +465,8 @@ def test_the_poor_example_validates_and_the_judge_fails_it_saying_why(tmp_path):
 
 
 def test_json_has_the_documented_shape_and_junit_one_case_per_scenario(tmp_path):
-    ev = evaluate([("soldier", tables("soldier"))], ["zigzag", "corners"], jobs=1)
+    # (the thin set: the soldier passes these corpora since its sharp turns and both-foot flowing ones)
+    ev = evaluate([("poor", compile_file(POOR).tables)], ["zigzag", "corners"], jobs=1)
     doc = as_json(ev)
     assert set(doc) >= {"animsets", "scenarios", "summary", "thresholds", "failures"}
     s = doc["scenarios"][0]
@@ -476,7 +477,7 @@ def test_json_has_the_documented_shape_and_junit_one_case_per_scenario(tmp_path)
     cases = root.findall(".//testcase")
     assert [c.get("name") for c in cases] == [r.id for r in ev.results]
     failed = {c.get("name") for c in cases if c.find("failure") is not None}
-    assert failed == {r.id for r in ev.results if ev.marks[("soldier", r.id)]}
+    assert failed == {r.id for r in ev.results if ev.marks[("poor", r.id)]}
     html = render_html(ev)
     assert "<svg" in html and "coverage atlas" in html and "worst scenarios" in html
     assert "src=" not in html and "href=" not in html and "<script" not in html  # nothing fetched
@@ -715,15 +716,15 @@ def test_an_unreadable_level_is_a_usage_error_before_anything_runs(tmp_path):
 def test_html_option_writes_the_viewer_page_of_each_failures_worst_scenario(tmp_path):
     from toolkit.quality.report import view_document, worst
 
-    ev = evaluate([("soldier", tables("soldier"))], ["zigzag"], jobs=1)
+    ev = evaluate([("poor", compile_file(POOR).tables)], ["zigzag"], jobs=1)  # (the soldier passes zigzag)
     doc = view_document(ev)
     assert doc["kind"] == "evaluate"
-    assert [s["name"] for s in doc["scenarios"]] == [f"soldier: {sid}" for sid in worst(ev, "soldier")]
+    assert [s["name"] for s in doc["scenarios"]] == [f"poor: {sid}" for sid in worst(ev, "poor")]
     assert all(s["document"]["kind"] == "simulation" for s in doc["scenarios"])
     first = doc["scenarios"][0]
-    assert set(first["summary"]) == set(ev.marks[("soldier", first["name"].split(": ", 1)[1])])
+    assert set(first["summary"]) == set(ev.marks[("poor", first["name"].split(": ", 1)[1])])
     page = tmp_path / "ev.html"
-    result = CliRunner().invoke(app, ["evaluate", str(ANIMSETS / "soldier.yaml"), "--corpus", "zigzag", "-j", "1",
+    result = CliRunner().invoke(app, ["evaluate", str(POOR), "--corpus", "zigzag", "-j", "1",
                                       "--html", str(page)])
     assert result.exit_code == 1 and page.read_text().startswith("<!DOCTYPE html>")
     bad = CliRunner().invoke(app, ["evaluate", "--corpus", "zigzag", "--html", str(tmp_path / "ev.txt")])

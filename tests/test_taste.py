@@ -155,3 +155,50 @@ def test_a_start_within_its_correction_rules_out_a_turn_in_place_before_another(
         plan = Planner(tables).plan([(0.0, 0.0), (length, 0.0)], facing=0.0)
         assert [a.kind for a in plan.actions][0] == "pretransfer", length
         assert plan.actions[0].clip == "civ_start_walk_f" and not plan.warnings, length
+
+
+@pytest.mark.parametrize("name", ["soldier"])
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_a_tight_corridors_jog_is_run_through_with_sharp_turns_not_stops(name: str, side: float) -> None:
+    # den312d's corridors: a 2 x 1 cell jog (two 63.4-degree corners 2.24 m apart) where the path keeps
+    # 0.2 m of room inside each corner: the flowing running turns go 0.26-0.30 m deep, the sharp ones
+    # 0.17-0.18 m; both drivers run through (no stop before the goal), the sharp turns' curves within the room
+    from toolkit.kinds import ActionKind, EndKind
+    from toolkit.planning import Planner
+    from toolkit.planning.sweep import turn_cut
+
+    tables = _tables(name)
+    points = [(0.0, 0.0), (20.0, 0.0), (21.0, 2.0 * side), (41.0, 2.0 * side)]
+    room = [float("inf"), 0.2, 0.2, float("inf")]
+    planner = Planner(tables)
+    plan = planner.plan(points, room=room)
+    ends = [a for a in plan.actions if a.kind == ActionKind.POSTTRANSFER]
+    assert [a.end_kind for a in ends] == [EndKind.TURN, EndKind.TURN, EndKind.STOP]
+    assert all("_cut_" in a.clip for a in ends[:2])
+    for a in ends[:2]:
+        half = tables.clips["space"][tables.clip_index(a.clip)] / 2.0
+        assert turn_cut(half, half, 63.43) <= 0.2
+    segments, state = planner.path_segments(points, room=room)
+    for sp in plan.segments[:2]:  # the batch driver plans each segment as the search does
+        (batch,) = planner.plan_segments([(state, segments, sp.segment)])
+        assert [a.clip for a in batch.actions] == [a.clip for a in sp.actions] and batch.cost == sp.cost
+        state = sp.end
+
+
+def test_a_turning_clips_look_ahead_counts_the_next_segment_after_its_carry() -> None:
+    # the clip covers half its space of the next segment itself: ranked by the rest of it (a sharp turn
+    # that carries 0.7 m is not favoured over a flowing one that carries 1.15 m by double-counting)
+    from toolkit.planning import Planner
+    from toolkit.planning.explain import explain_plan
+    from toolkit.planning.terms import Term
+
+    tables = _tables("soldier")
+    _plan, (first, _second) = explain_plan(Planner(tables), [(0.0, 0.0), (8.0, 0.0), (8.0, 8.0)])
+    turns = [o for o in first.options if o.end_kind.value == "turn"]
+    assert turns
+    for o in turns:
+        half = tables.clips["space"][tables.clip_index(o.end_clip)] / 2.0
+        (ahead,) = [c for c in o.lookahead if c.term is Term.NEXT_SEGMENT]
+        assert ahead.amount == pytest.approx(8.0 - half)
+        speed = float(tables.states["speed"][tables.clips["to"][tables.clip_index(o.end_clip)]])
+        assert ahead.value == pytest.approx((8.0 - half) / speed)

@@ -65,7 +65,7 @@ def _sim_doc():  # type: ignore[no-untyped-def]
 
 def test_roles_tell_stops_turns_takeoffs_and_landings_apart_on_the_courtyard_plan():
     roles = {a.clip: role(a, SOLDIER) for a in PLAN.actions}
-    assert roles == {"stand_start_run_f": Role.START, "run_loop": Role.GAIT, "run_turn_l45": Role.TURN,
+    assert roles == {"stand_start_run_f": Role.START, "run_loop": Role.GAIT, "run_turn_l45_lf": Role.TURN,
                      "run_jump_takeoff": Role.TAKEOFF, "jump_over_low": Role.TRAVERSAL,
                      "jump_land_run": Role.LANDING, "run_stop_l": Role.STOP}
 
@@ -291,14 +291,14 @@ def test_browser_plan_page_loads_clean_names_the_clips_and_scrubbing_moves_the_c
     names = page.eval_on_selector_all("#timeline .clip", "nodes => nodes.map(n => n.dataset.clip)")
     assert names == [a.clip for a in PLAN.actions]
     shown = page.text_content("#timeline")
-    for clip in ("stand_start_run_f", "run_loop", "run_turn_l45", "run_stop_l"):
+    for clip in ("stand_start_run_f", "run_loop", "run_turn_l45_lf", "run_stop_l"):
         assert clip in shown
     assert _character(page) == {"x": 2, "y": 2}
     # the scrub bar, by keyboard: to the end is the goal
     page.focus("#scrub")
     page.keyboard.press("End")
     assert _character(page) == {"x": 28, "y": 18}
-    assert page.inner_text("#time") == "10.13 / 10.13 s"
+    assert page.inner_text("#time") == "10.12 / 10.12 s"
     # dragging on the timeline: half way is somewhere on the long run
     box = page.locator("#timeline").bounding_box()
     assert box is not None
@@ -318,10 +318,10 @@ def test_browser_plan_page_loads_clean_names_the_clips_and_scrubbing_moves_the_c
 @needs_browser
 def test_browser_clicking_a_clip_shows_its_fields_and_says_a_page_without_explanations_has_no_terms(open_page):
     page = open_page(_plan_doc()).page
-    page.click("#timeline .clip[data-clip='run_turn_l45']")
-    assert page.inner_text("#details-title").lower() == "clip 2: run_turn_l45"
+    page.click("#timeline .clip[data-clip='run_turn_l45_lf']")
+    assert page.inner_text("#details-title").lower() == "clip 2: run_turn_l45_lf"
     details = page.inner_text("#details")
-    assert "posttransfer" in details and "turn" in details and "right" in details
+    assert "posttransfer" in details and "turn" in details and "left" in details
     assert "segment 0 ends in: turn" in details
     assert "built without the planner's explanations" in details
     assert page.eval_on_selector("#map .action.selected", "n => n.dataset.index") == "2"
@@ -338,8 +338,8 @@ def test_plan_document_choice_is_the_explanation_its_terms_summing_to_the_segmen
     segs = doc["timeline"]["segments"]
     assert [s["choice"]["option"] for s in segs] == [e.chosen.label for e in why]
     first = segs[0]["choice"]
-    assert first["option"] == "turn run_turn_l45 in run (from stand_start_run_f)"
-    assert first["runner_up"]["option"] == "pass (corner passed in the gait) in run (from stand_start_run_f)"
+    assert first["option"] == "turn run_turn_l45_lf in run (from stand_start_run_f)"
+    assert first["runner_up"]["option"] == "turn run_turn_l45 in run (from stand_start_run_f)"
     for s in segs:
         ch = s["choice"]
         assert ch["cost"] == s["cost"]
@@ -355,10 +355,10 @@ def test_browser_clicking_a_clip_shows_why_it_won_term_by_term_against_the_runne
     doc, why = _explained_doc()
     opened = open_page(doc)
     page = opened.page
-    page.click("#timeline .clip[data-clip='run_turn_l45']")
+    page.click("#timeline .clip[data-clip='run_turn_l45_lf']")
     text = page.inner_text("#details .why")
-    assert "chosen: turn run_turn_l45 in run (from stand_start_run_f) (9 options weighed)" in text
-    assert "runner-up: pass (corner passed in the gait) in run (from stand_start_run_f)" in text
+    assert "chosen: turn run_turn_l45_lf in run (from stand_start_run_f) (10 options weighed)" in text
+    assert "runner-up: turn run_turn_l45 in run (from stand_start_run_f)" in text  # the other foot
     assert "best other ending" not in text  # the runner-up is it
     rows = page.eval_on_selector_all("#details .why table.terms tr[data-term]",
                                      "rs => rs.map(r => [...r.cells].map(c => c.textContent))")
@@ -366,7 +366,7 @@ def test_browser_clicking_a_clip_shows_why_it_won_term_by_term_against_the_runne
     assert runner is not None
     expect = {t.term.value: t.value for t in chosen.terms + chosen.lookahead}
     assert {r[0]: r[1] for r in rows if r[1] != "–"} == {k: f"{round(v, 3):g}" for k, v in expect.items()}
-    assert ["arc (look-ahead)", "–", f"{round(runner.lookahead[1].value, 3):g}"] in rows
+    assert runner.end_clip == "run_turn_l45" and runner.rank > chosen.rank
     assert page.get_attribute("#details .why tr[data-term='turn warp'] td", "title") == \
         f"CORRECTION_COST_PER_DEG x {abs(PLAN.actions[2].turn_warp_deg):.3g}"
     page.click("#timeline .clip[data-clip='run_stop_l']")
@@ -443,8 +443,8 @@ def test_browser_event_names_never_overprint_each_other(open_page):
     # played 13.2% and 6.7% longer so that their entry foot lands at speed scale 1)
     marks = page.eval_on_selector_all("#timeline [data-lane='corrections'] rect title",
                                       "nodes => nodes.map(n => n.textContent)")
-    assert [m for m in marks if "stretch" in m] == ["stand_two_steps_fl45: stretch ×1.159",
-                                                    "stand_three_steps_fr45: stretch ×1.015",
+    assert [m for m in marks if "stretch" in m] == ["stand_two_steps_fl45: stretch ×1.166",
+                                                    "stand_three_steps_fr45: stretch ×1.02",
                                                     "walk_stop_l: warp 0.03 m 1.7°, stretch ×0.918",
                                                     "run_stop_l: stretch ×1.067"]
     # twelve events in 0.2 s: four rows of names, the rest counted under the lane's name, none overprinted
@@ -597,7 +597,7 @@ def test_simulation_picture_shows_the_largest_deviation_and_labels_events(tmp_pa
     plot_simulation(COURTYARD, SOLDIER, PATH.raw_points, PATH.points, PATH.corridor, SIM, OBSTACLES, out, "sim")
     texts = _svg_texts(out)
     assert [t for t in texts if t.startswith(("obstacle hit ", "replan "))] == [
-        "obstacle hit 2.5 s", "replan 3.2 s", "obstacle hit 8.7 s", "replan 9.4 s"]  # (8.3, 9.1 before the stop warp)
+        "obstacle hit 2.3 s", "replan 3.1 s", "obstacle hit 8.9 s", "replan 9.7 s"]  # (8.7, 9.4 before the both-foot turns)
 
 
 def test_crowd_and_measure_pictures_have_their_keys(tmp_path):
@@ -674,9 +674,9 @@ def test_browser_corrections_lane_shows_the_planners_corrections_by_clip(open_pa
     page = opened.page
     titles = page.eval_on_selector_all("#timeline [data-lane='corrections'] rect title",
                                        "nodes => nodes.map(n => n.textContent)")
-    assert titles == ["stand_start_run_f: start corr. -15.6°", "run_turn_l45: turn warp 4.3°",
+    assert titles == ["stand_start_run_f: start corr. -15.6°", "run_turn_l45_lf: turn warp 4.3°",
                       "run_stop_l: stretch ×1.063"]
-    page.click("#timeline .clip[data-clip='run_turn_l45']")
+    page.click("#timeline .clip[data-clip='run_turn_l45_lf']")
     assert "turn warp\t4.25°" in page.inner_text("#details")
     assert opened.problems == []
 
@@ -696,8 +696,8 @@ def test_browser_timeline_zooms_in_time_and_seeks_inside_the_zoomed_window(open_
     assert ticks[0] != "0 s"  # the window no longer starts at 0
     page.mouse.click(lanes_left + 1, y)
     t = page.eval_on_selector("#scrub", "n => Number(n.value)") / 30.0
-    span = 10.13 / 1.25 ** 5
-    assert (10.13 - span) / 2 - 0.1 < t < (10.13 - span) / 2 + 0.2
+    span = 10.12 / 1.25 ** 5
+    assert (10.12 - span) / 2 - 0.1 < t < (10.12 - span) / 2 + 0.2
     page.mouse.dblclick(middle, y)
     ticks = page.eval_on_selector_all("#timeline .axis text", "nodes => nodes.map(n => n.textContent)")
     assert ticks[0] == "0 s"

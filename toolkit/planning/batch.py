@@ -625,7 +625,7 @@ class BatchPlanner:
         r, c, to, gc = r[ok], c[ok], to[ok], gc[ok]
         rows.append(r)
         cols.append(c)
-        fixed.append((self.base_at[gc] + ahead[r] / self.inv_speed[to])
+        fixed.append((self.base_at[gc] + np.maximum(ahead[r] - half[ok], 0.0) / self.inv_speed[to])
                      + CORRECTION_COST_PER_DEG * np.abs(_wrap(alpha[r] - self.turn_at[gc], not sure)))
         # take-offs
         jr = _idx(jump)

@@ -413,12 +413,13 @@ class Planner:
             if not turn_in_room(half, alpha, corner_room):
                 continue  # its curve would take the disc out of the walkable area
             if min_stop[to] <= (ahead_len - half) + 1e-6 or self._can_finish(to, segments, i + 1, half, 1):
-                ahead = ahead_len / max(speed[to], 1e-6)
+                rest = max(ahead_len - half, 0.0)  # the clip itself covers its carry of the next segment
+                ahead = rest / max(speed[to], 1e-6)
                 fixed = self._dur[c] + ahead
                 fixed += CORRECTION_COST_PER_DEG * abs(wrap(alpha - turn))
                 rows.append((kind, c, half, half, self._entry[c], fixed, 0.0, 0.0))
                 if lookahead is not None:
-                    lookahead.append((Cost(Term.NEXT_SEGMENT, ahead, ahead_len),))
+                    lookahead.append((Cost(Term.NEXT_SEGMENT, ahead, rest),))
         memo[key] = rows
         return rows
 
