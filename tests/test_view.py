@@ -597,7 +597,7 @@ def test_simulation_picture_shows_the_largest_deviation_and_labels_events(tmp_pa
     plot_simulation(COURTYARD, SOLDIER, PATH.raw_points, PATH.points, PATH.corridor, SIM, OBSTACLES, out, "sim")
     texts = _svg_texts(out)
     assert [t for t in texts if t.startswith(("obstacle hit ", "replan "))] == [
-        "obstacle hit 2.3 s", "replan 3.1 s", "obstacle hit 8.9 s", "replan 9.7 s"]  # (8.7, 9.4 before the both-foot turns)
+        "obstacle hit 2.3 s", "replan 3.1 s", "obstacle hit 8.9 s", "replan 9.7 s"]  # (8.7, 9.4 before both-foot turns)
 
 
 def test_crowd_and_measure_pictures_have_their_keys(tmp_path):
