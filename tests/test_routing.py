@@ -24,12 +24,12 @@ ANIMSETS = ROOT / "animsets"
 LEVELS = ROOT / "tests" / "data" / "levels"
 
 
-@pytest.mark.parametrize("animset, sid", [("sentry", "levels/den312d.map.scen/50"),
-                                          ("soldier", "levels/den312d.map.scen/50")])
+@pytest.mark.parametrize("animset, sid", [("sentry", "levels/den312d.map.scen/302"),
+                                          ("soldier", "levels/den312d.map.scen/302")])
 def test_simulate_level_on_a_judge_scenario_plays_the_judge_s_actions_and_metrics(animset, sid):
-    # the judge stops the sentry at 1 of this path's 3 corners (after a 1 m first leg), the soldier at 1
-    # (walking on from that leg, with no walking turn near 60 degrees): simulate --level must plan the
-    # same path with the same room
+    # the judge stops both at the second corner of a 2.24 m jog (the sentry's sharp turn would enter on
+    # the wrong foot, the soldier's curve leaves no room): simulate --level must plan the same path with
+    # the same room
     tables = compile_file(ANIMSETS / f"{animset}.yaml").tables
     scen = LEVELS / "den312d.map.scen"
     scenario = scenario_from_id(sid, [LEVELS / "den312d.map", scen])

@@ -202,3 +202,43 @@ def test_a_turning_clips_look_ahead_counts_the_next_segment_after_its_carry() ->
         assert ahead.amount == pytest.approx(8.0 - half)
         speed = float(tables.states["speed"][tables.clips["to"][tables.clip_index(o.end_clip)]])
         assert ahead.value == pytest.approx((8.0 - half) / speed)
+
+
+def test_a_start_that_does_not_fit_a_short_first_leg_is_played_across_its_shallow_corner() -> None:
+    # den312d (10.5, 10.5) -> (19.5, 24.5): a path searched clear of the walls leaves a 1 m first leg, then
+    # turns 14 degrees; the sentry's starts need 2 m or more. It started with a double step and stopped at
+    # the corner; now its start runs straight from where it stands to 1 m along the next leg, cutting the
+    # corner 0.12 m deep (room 0.2), and the run goes on (both drivers, the explanation the planner's).
+    import math
+
+    from toolkit.kinds import ActionKind, EndKind
+    from toolkit.planning import Planner
+    from toolkit.planning.explain import OptionKind, explain_plan
+    from toolkit.planning.model import CharacterState
+
+    tables = _tables("sentry")
+    points = [(10.5, 10.5), (10.5, 11.5), (12.5, 19.5), (19.5, 21.5), (19.5, 24.5)]
+    room = [math.inf, 0.2, 0.31, 0.2, math.inf]
+    planner = Planner(tables)
+    plan, why = explain_plan(planner, points, room=room)
+    first = plan.segments[0]
+    assert first.goal is EndKind.PASS and [a.kind for a in first.actions] == [ActionKind.PRETRANSFER]
+    start = first.actions[0]
+    space = float(tables.clips["space"][tables.clip_index(start.clip)])
+    assert math.dist(start.start, start.end) == pytest.approx(space)
+    assert start.heading_out == pytest.approx(plan.segments[1].actions[0].heading_in)
+    # the start's line passes inside the corner within its room
+    (x0, y0), (x1, y1), (cx, cy) = start.start, start.end, points[1]
+    depth = abs((x1 - x0) * (cy - y0) - (y1 - y0) * (cx - x0)) / space
+    assert 0.05 < depth <= 0.2
+    end = first.end
+    assert end.moving and end.offset == pytest.approx(math.dist(points[1], start.end))
+    assert [sp.goal for sp in plan.segments].count(EndKind.STOP) == 1  # at the goal only
+    assert why[0].chosen.kind is OptionKind.ACROSS and why[0].chosen.cost == first.cost
+    segments, state = planner.path_segments(points, room=room)
+    assert isinstance(state, CharacterState)
+    (batch,) = planner.plan_segments([(state, segments, 0)])  # the batch driver leaves it to the search
+    assert [a.clip for a in batch.actions] == [start.clip] and batch.cost == first.cost
+    # no room for the cut (a corridor's corner as tight as the disc): a step and a stop, as before
+    tight = planner.plan(points, room=[math.inf, 0.05, 0.31, 0.2, math.inf])
+    assert tight.segments[0].goal is EndKind.STOP

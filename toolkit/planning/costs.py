@@ -20,6 +20,11 @@ TURN_CORRECTION_DEG = 15.0
 ``settings.turn_warp_deg`` (tables that do not carry it)."""
 PASS_TURN_DEG = 12.0
 """Corners shallower than this are steered through by the transfer, with no clip, wherever they are."""
+ACROSS_START_DEG = 30.0
+"""A standing character whose segment is shorter than every start into a gait may play a start across
+the segment's corner onto the next one, where the corner turns at most this much (its straight line
+cutting the corner within the corner's room): the run starts along the path, instead of a step to the
+corner and a stop there."""
 ARC_MAX_COS = 0.5
 """Corners up to 60 degrees (the cosine of the angle at least this) may be passed along an arc;
 sharper ones are for turning clips (authored motion) or a stop."""
@@ -129,7 +134,8 @@ def least_travel_array(time: np.ndarray, s_hi: np.ndarray) -> np.ndarray:
 
 
 __all__ = [
-    "ARC_COST_PER_DEG", "ARC_MAX_COS", "ARC_ROOM", "TURN_ACCEL_MPS2", "TURN_RATE_MAX_DEG_S", "arc_fits",
+    "ACROSS_START_DEG", "ARC_COST_PER_DEG", "ARC_MAX_COS", "ARC_ROOM", "TURN_ACCEL_MPS2", "TURN_RATE_MAX_DEG_S",
+    "arc_fits",
     "arc_fits_array", "arc_radius", "turn_rate_limit",
     "CORRECTION_COST_PER_DEG", "DIRECT_ANGLE_DEG", "DIRECT_WARP", "EXTRA_COST", "FAILSAFE_COST", "FIT_WEIGHT",
     "FOOT_MISMATCH_COST", "NOT_FINAL_COST", "OVER_CAP_COST_PER_DEG", "PASS_TURN_DEG", "SQUEEZED_STOP_COST",

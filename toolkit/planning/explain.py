@@ -50,6 +50,9 @@ class OptionKind(str, Enum):
     """From a stance: a start into a gait, the transfer, the end clip (or a corner passed)."""
     MOVING = "transfer, end"
     """Already moving: the transfer and the way the segment ends."""
+    ACROSS = "start across the corner"
+    """From a stance, on a segment shorter than the gait's starts: a start played across the corner
+    onto the next segment (``Planner._across_options``)."""
     STEP = "step"
     """One direct transition covering the rest of the segment."""
     ROUTE = "stance change first"
@@ -91,6 +94,8 @@ class Option:
         if self.kind in (OptionKind.GAIT, OptionKind.MOVING, OptionKind.ROUTE) and self.gait is not None:
             end = f"{self.end_kind} " + (self.end_clip or "(corner passed in the gait)")
             text = f"{end} in {self.gait}" + (f" (from {self.start})" if self.start else "")
+        elif self.kind is OptionKind.ACROSS:
+            text = f"{self.start} across the corner in {self.gait}"
         elif self.kind is OptionKind.STEP or (self.kind is OptionKind.ROUTE and self.end_clip):
             text = f"step {self.end_clip}"
         else:
@@ -270,6 +275,12 @@ def _idle(p: Planner, state: CharacterState, segments: list[Segment], i: int, de
     for gait in gaits:
         if (stance, gait) in starts:
             out += _gait(p, state, segments, i, gait, starts[(stance, gait)], group())
+    if goes_on:
+        ledger: list[tuple[int, int, list[Cost]]] = []
+        across = p._across_options(state, segments, i, p._ways_from(stance, seg.flags)[1], ledger)
+        for cand, (gait, clip, parts) in zip(across, ledger, strict=True):
+            out.append(Option(OptionKind.ACROSS, EndKind.PASS, cand.cost, cand.cost, tuple(parts),
+                              gait=p.state_names[gait], start=p.names[clip], group=group()))
     unasked = UNASKED_STANCE_COST if any((stance, g) in starts for g in gaits) else 0.0
     routed: set[int] = set()
     for gait in gaits:

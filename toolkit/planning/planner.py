@@ -50,6 +50,7 @@ from .actions import (
 from .batch import BatchPlan, BatchPlanner, plan_batch
 from .core import EndRow, Fit, PlanTables, TurnPost, _total
 from .costs import (
+    ACROSS_START_DEG,
     ARC_COST_PER_DEG,
     CORRECTION_COST_PER_DEG,
     DIRECT_ANGLE_DEG,
@@ -88,6 +89,7 @@ _E_STOP = EndKind.STOP
 _AFTER = AFTER
 _STANDING, _SAME_GAIT, _TRAVERSAL = After.STANDING, After.SAME_GAIT, After.TRAVERSAL
 _STOP_FLAGS = frozenset({"stop", "failsafe"})
+_NOT_ACROSS = frozenset({"stop", "failsafe", "jump"})
 _COST = attrgetter("cost")
 MAX_PATH_POINTS = 100_000
 _FEW_TURNS = 4
@@ -867,6 +869,11 @@ class Planner:
             out = list(found.values())
         else:
             out += [found[gait] for gait in gaits if gait in found]
+        if goes_on:
+            across = self._across_options(state, segments, i, ways)
+            if across:
+                out += across
+                best = min(best, min(c.cost for c in across))
         later = without if depth < 2 else ()
         least = best  # the least cost in ``out`` (when it holds any)
         for gait in later:
@@ -879,6 +886,65 @@ class Planner:
             if routed:
                 out += routed
                 least = min(least, min(c.cost for c in routed))
+        return out
+
+    def _across_options(self, state: CharacterState, segments: list[Segment], i: int, ways: list[tuple],
+                        ledger: list[tuple[int, int, list[Cost]]] | None = None) -> list[_Candidate]:
+        """A standing character on a segment shorter than every start into a gait: each such start,
+        within its correction of the next segment's heading, played along a straight line from where
+        the character stands to the point on the next segment its space reaches, across the corner
+        (at most ``ACROSS_START_DEG``; the line's deepest point inside the corner within the corner's
+        room), from which the next segment can be finished in the gait. It ends the segment moving, that
+        far into the next one (``EndKind.PASS``: the corner passed in the start). ``ledger``, when
+        given, gets each candidate's (gait, start clip, cost terms) (``explain``)."""
+        seg = segments[i]
+        if i >= len(segments) - 1 or seg[4] & _NOT_ACROSS:
+            return []
+        remaining = seg[5] - state[6]
+        nxt = segments[i + 1]
+        alpha = wrap(nxt[6] - seg[6])
+        if abs(alpha) > ACROSS_START_DEG:
+            return []
+        allowed, _fastest = self._allowed_and_fastest(nxt[3])
+        room = self._corner_room(segments, i)
+        rad = math.radians(alpha)
+        ca, sa = math.cos(rad), abs(math.sin(rad))
+        facing0 = state[2]
+        heading = nxt[6]
+        need = wrap(heading - facing0)
+        space, dirs = self._space, self._dir
+        out: list[_Candidate] = []
+        for _k, gait, clips, _quickest, _widest in ways:
+            if gait not in allowed or min(space[c] for c in clips) <= remaining + 1e-6:
+                continue  # (a start fits the segment: the segment's own options start there)
+            for clip in clips:
+                s = space[clip]
+                carry = math.sqrt(s * s - (remaining * sa) ** 2) - remaining * ca
+                if carry > nxt[5] + 1e-6 or (room != math.inf and remaining * carry * sa / s > room):
+                    continue
+                if not (self._min_stop[gait] <= (nxt[5] - carry) + 1e-6
+                        or self._can_finish(gait, segments, i + 1, carry, 1)):
+                    continue
+                miss = abs((dirs[clip] - need + 180.0) % 360.0 - 180.0)
+                if miss > self._cap:
+                    continue  # (no turn in place first: a start that points the way or none)
+                terms: list[Cost] | None = [] if ledger is not None else None
+                base, _turns = self._start_base(state[0], facing0, heading, clip, miss, terms)
+                if base == math.inf:
+                    continue
+                if ledger is not None and terms is not None:
+                    ledger.append((gait, clip, terms))
+
+                def make(gait: int = gait, clip: int = clip, carry: float = carry, base: float = base) -> _Candidate:
+                    offset = state[6]
+                    pos = (seg[1][0] + seg[7] * offset, seg[1][1] + seg[8] * offset)
+                    end = (seg[2][0] + nxt[7] * carry, seg[2][1] + nxt[8] * carry)
+                    correction = wrap(heading - facing0 - dirs[clip])
+                    actions = [start_action(self.core, clip, pos, end, facing0, heading, offset, correction, seg[0])]
+                    moving = CharacterState(gait, end, heading, heading, True, self._after_start[clip], carry)
+                    return _Candidate(base, actions, moving, _E_PASS, [])
+
+                out.append(_Candidate(base, [], None, _E_PASS, [], make))
         return out
 
     def _ways_from(self, stance: int, flags: frozenset[str]) -> tuple[list[int], list[tuple], list[int], float]:
