@@ -210,12 +210,7 @@ def test_batch_planning_gives_the_same_plans_as_one_at_a_time(monkeypatch):
     batch = BatchPlanner(planner).plan(CharacterBatch.from_states([r[0] for r in requests], range(len(requests)),
                                                                   [r[2] for r in requests]),
                                        PathTable.from_segments(paths))
-    # moving and standing alike; none needed the planner one at a time but a standing one whose segment is
-    # shorter than its gait's starts, the start played across the corner (``Planner._across_options``)
-    searched = [k for k in range(len(requests)) if not batch.vectorised[k]]
-    assert len(searched) <= 2
-    assert all(not requests[k][0].moving and one_by_one[k].goal == "pass"
-               and [a.kind for a in one_by_one[k].actions] == ["pretransfer"] for k in searched)
+    assert batch.vectorised.all()  # moving and standing alike; none needed the planner one at a time
     assert [batch.segment_plan(k).actions for k in range(len(requests))] == [p.actions for p in one_by_one]
 
 

@@ -208,7 +208,9 @@ def test_a_start_that_does_not_fit_a_short_first_leg_is_played_across_its_shallo
     # den312d (10.5, 10.5) -> (19.5, 24.5): a path searched clear of the walls leaves a 1 m first leg, then
     # turns 14 degrees; the sentry's starts need 2 m or more. It started with a double step and stopped at
     # the corner; now its start runs straight from where it stands to 1 m along the next leg, cutting the
-    # corner 0.12 m deep (room 0.2), and the run goes on (both drivers, the explanation the planner's).
+    # corner 0.12 m deep (room 0.2), and the run goes on (the explanation the planner's). Only where the
+    # corners' room is known (a route on a level): a path given without it, as the batch driver's and the
+    # runtime's are, is planned as before.
     import math
 
     from toolkit.kinds import ActionKind, EndKind
@@ -237,8 +239,9 @@ def test_a_start_that_does_not_fit_a_short_first_leg_is_played_across_its_shallo
     assert why[0].chosen.kind is OptionKind.ACROSS and why[0].chosen.cost == first.cost
     segments, state = planner.path_segments(points, room=room)
     assert isinstance(state, CharacterState)
-    (batch,) = planner.plan_segments([(state, segments, 0)])  # the batch driver leaves it to the search
+    (batch,) = planner.plan_segments([(state, segments, 0)])  # (a small batch: planned by the search)
     assert [a.clip for a in batch.actions] == [start.clip] and batch.cost == first.cost
+    assert planner.plan(points).segments[0].goal is EndKind.STOP  # no room given: a step and a stop
     # no room for the cut (a corridor's corner as tight as the disc): a step and a stop, as before
     tight = planner.plan(points, room=[math.inf, 0.05, 0.31, 0.2, math.inf])
     assert tight.segments[0].goal is EndKind.STOP

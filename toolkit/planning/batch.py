@@ -47,7 +47,6 @@ from .actions import (
 )
 from .core import PlanTables, SegmentPlanner
 from .costs import (
-    ACROSS_START_DEG,
     ARC_COST_PER_DEG,
     CORRECTION_COST_PER_DEG,
     DIRECT_ANGLE_DEG,
@@ -954,12 +953,7 @@ class BatchPlanner:
         passes = goes_on & ((np.abs(alpha) <= PASS_TURN_DEG)
                             | arc_fits_array(self.arc_min, paths.ux[seg], paths.uy[seg], paths.ux[nx_], paths.uy[nx_],
                                              paths.length[seg], paths.length[nx_]))
-        shortest = self.g_shortest_start.take(stance, axis=0)
-        room = remaining[:, None] - shortest
-        # a start across a shallow corner, on a segment shorter than a gait's starts, is the planner's
-        # (``Planner._across_options``): the rows where one may be offered are left to it
-        across = goes_on & ((paths.end_flags[seg] & JUMP) == 0) & (np.abs(alpha) <= ACROSS_START_DEG) \
-            & _row_any(allowed & self.g_has_starts.take(stance, axis=0) & (room <= 1e-6))
+        room = remaining[:, None] - self.g_shortest_start.take(stance, axis=0)
         fit = room - np.where(passes[:, None], 0.0, self.shortest_end[gaits][None, :]) >= -1e-6
         af = _idx((allowed & self.g_has_starts.take(stance, axis=0) & (remaining >= 1e-6)[:, None] & fit).ravel())
         ai = af // per
@@ -1056,7 +1050,7 @@ class BatchPlanner:
         bound = self.g_route_time.take(stance, axis=0) + remaining[:, None] / self.top_speed[gaits][None, :]
         again = allowed & ~self.g_has_starts.take(stance, axis=0) & ~(np.isfinite(best_here) & (bound >= best_here)) \
             & self.g_route_away.take(stance, axis=0) & (dst != visited[:, None])
-        fallback = (remaining < 1e-6) | across | (_row_any(again) & (visited >= 0))
+        fallback = (remaining < 1e-6) | (_row_any(again) & (visited >= 0))
         # Standing characters: their own options, then (gait by gait, unless bounded out) a route's.
         columns = [options[:m0]]
         best0 = _row_min(options[:m0])

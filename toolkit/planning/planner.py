@@ -172,6 +172,12 @@ class Planner:
             order = sorted(range(len(posts)), key=lambda k, posts=posts: posts[k].turn % 360.0)  # type: ignore[misc]
             self._turn_order.append(([posts[k].turn % 360.0 for k in order], order))
         self._ways: dict[tuple[int, frozenset[str]], tuple[list[int], list[tuple], list[int], float]] = {}
+        reach = [0.0] * len(self.state_names)
+        for (stance, _gait), clips in core.starts.items():
+            reach[stance] = max(reach[stance], min(self._space[c] for c in clips))
+        self._across_reach = reach
+        """Per stance, the longest of its gaits' shortest starts: a segment at least this long has a start
+        that fits it into every gait (no start across its corner, ``_across_options``)."""
         self._memos: dict[int, tuple[list[Segment], dict[tuple, object]]] = {}
         self._last: tuple[list[Segment] | None, dict[tuple, object]] = (None, {})
         """The path last asked about and its memo (``_memo``)."""
@@ -869,7 +875,7 @@ class Planner:
             out = list(found.values())
         else:
             out += [found[gait] for gait in gaits if gait in found]
-        if goes_on:
+        if goes_on and remaining < self._across_reach[stance]:
             across = self._across_options(state, segments, i, ways)
             if across:
                 out += across
@@ -894,7 +900,8 @@ class Planner:
         within its correction of the next segment's heading, played along a straight line from where
         the character stands to the point on the next segment its space reaches, across the corner
         (at most ``ACROSS_START_DEG``; the line's deepest point inside the corner within the corner's
-        room), from which the next segment can be finished in the gait. It ends the segment moving, that
+        room, so only where the path's room is known: ``plan(room=...)``, a route on a level), from
+        which the next segment can be finished in the gait. It ends the segment moving, that
         far into the next one (``EndKind.PASS``: the corner passed in the start). ``ledger``, when
         given, gets each candidate's (gait, start clip, cost terms) (``explain``)."""
         seg = segments[i]
@@ -905,8 +912,11 @@ class Planner:
         alpha = wrap(nxt[6] - seg[6])
         if abs(alpha) > ACROSS_START_DEG:
             return []
+        rooms = self._memo(segments).get(("room",))
+        if rooms is None:
+            return []  # (a path given without its corners' room: no corner is cut by a start)
+        room: float = rooms[i + 1]  # type: ignore[index]
         allowed, _fastest = self._allowed_and_fastest(nxt[3])
-        room = self._corner_room(segments, i)
         rad = math.radians(alpha)
         ca, sa = math.cos(rad), abs(math.sin(rad))
         facing0 = state[2]
@@ -920,7 +930,7 @@ class Planner:
             for clip in clips:
                 s = space[clip]
                 carry = math.sqrt(s * s - (remaining * sa) ** 2) - remaining * ca
-                if carry > nxt[5] + 1e-6 or (room != math.inf and remaining * carry * sa / s > room):
+                if carry > nxt[5] + 1e-6 or remaining * carry * sa / s > room:
                     continue
                 if not (self._min_stop[gait] <= (nxt[5] - carry) + 1e-6
                         or self._can_finish(gait, segments, i + 1, carry, 1)):
