@@ -163,9 +163,9 @@ def _less(fa: float, ga: float, a: float, fb: float, gb: float, b: float) -> boo
 
 
 @jit
-def _push(nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, si: np.ndarray, f: float, g: float,
-          rx: float, ry: float, rvid: int, lx: float, ly: float, qx: float, qy: float, poly: int,
-          edge: int, rec: int) -> None:
+def _node(nf: np.ndarray, ni: np.ndarray, si: np.ndarray, f: float, g: float, rx: float, ry: float, rvid: int,
+          lx: float, ly: float, qx: float, qy: float, poly: int, edge: int, rec: int) -> None:
+    """A new search node, not on the heap yet (``search`` puts it there, or expands it at once)."""
     node = si[N_NODES]
     si[N_NODES] = node + 1
     nf[node, 0] = f
@@ -180,6 +180,10 @@ def _push(nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, si: np.ndarray, f: f
     ni[node, 1] = poly
     ni[node, 2] = edge
     ni[node, 3] = rec
+
+
+@jit
+def _heap_insert(heap: np.ndarray, si: np.ndarray, f: float, g: float, node: int) -> None:
     i = si[HEAP_SIZE]
     si[HEAP_SIZE] = i + 1
     fn = float(node)
@@ -191,6 +195,16 @@ def _push(nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, si: np.ndarray, f: f
         else:
             break
     heap[i, 0], heap[i, 1], heap[i, 2] = f, g, fn
+
+
+@jit
+def _push(nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, si: np.ndarray, f: float, g: float,
+          rx: float, ry: float, rvid: int, lx: float, ly: float, qx: float, qy: float, poly: int,
+          edge: int, rec: int) -> None:
+    """A new node, on the heap."""
+    node = si[N_NODES]
+    _node(nf, ni, si, f, g, rx, ry, rvid, lx, ly, qx, qy, poly, edge, rec)
+    _heap_insert(heap, si, f, g, node)
 
 
 @jit
@@ -260,25 +274,45 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
            nb: np.ndarray, twin: np.ndarray, dead: np.ndarray, eps: float, max_n: int, goal_mask: np.ndarray,
            nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, rf: np.ndarray, ri: np.ndarray, best: np.ndarray,
            si: np.ndarray, sf: np.ndarray, max_steps: int) -> int:
-    """Expand at most ``max_steps`` nodes (each node popped is a step); returns the status (also
-    kept in ``si[STATUS]``, with the final node in ``si[FINAL_NODE]`` when FOUND) and the steps
-    done as ``status + 4 * steps``."""
+    """Expand at most ``max_steps`` nodes (each node popped, or expanded at once, is a step); returns
+    the status (also kept in ``si[STATUS]``, with the final node in ``si[FINAL_NODE]`` when FOUND)
+    and the steps done as ``status + 4 * steps``."""
     gx, gy, max_length = sf[GOAL_X], sf[GOAL_Y], sf[MAX_LENGTH]
     inf = math.inf
     steps = 0
     cap_nodes, cap_recs = nf.shape[0], rf.shape[0]
     need = 3 * max_n + 2
     cuts = np.empty(4)
-    while si[HEAP_SIZE] > 0:
-        if si[N_NODES] + need > cap_nodes or si[N_RECS] + 2 > cap_recs:
-            si[STATUS] = NEED_SPACE
-            return NEED_SPACE + 4 * steps
-        if steps >= max_steps:
-            si[STATUS] = RUNNING
-            return RUNNING + 4 * steps
-        if heap[0, 0] > max_length:
-            break
-        node = _pop(heap, si)
+    first = si[N_NODES]  # the nodes made by the last expansion: first .. si[N_NODES] - 1
+    while True:
+        # The last expansion's successors go on the heap, but a single one that would be popped next
+        # (less than the heap's top, in the heap's order) is expanded at once: the same expansions
+        # in the same order, without its push and pop (intermediate pruning, Cui et al. 2017; about
+        # half the expansions on grid levels have one successor).
+        node = -1
+        last = si[N_NODES]
+        if last - first == 1 and ni[first, 2] != FINAL and steps < max_steps and \
+                last + need <= cap_nodes and si[N_RECS] + 2 <= cap_recs and \
+                (si[HEAP_SIZE] == 0 or _less(nf[first, 0], nf[first, 1], float(first), heap[0, 0], heap[0, 1],
+                                             heap[0, 2])):
+            if nf[first, 0] > max_length:
+                break
+            node = first
+        else:
+            for k in range(first, last):
+                _heap_insert(heap, si, nf[k, 0], nf[k, 1], k)
+            if si[HEAP_SIZE] == 0:
+                break
+            if si[N_NODES] + need > cap_nodes or si[N_RECS] + 2 > cap_recs:
+                si[STATUS] = NEED_SPACE
+                return NEED_SPACE + 4 * steps
+            if steps >= max_steps:
+                si[STATUS] = RUNNING
+                return RUNNING + 4 * steps
+            if heap[0, 0] > max_length:
+                break
+            node = _pop(heap, si)
+        first = last
         steps += 1
         g = nf[node, 1]
         x0, y0 = nf[node, 2], nf[node, 3]
@@ -309,7 +343,7 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
             else:
                 bx, by = (left_x, left_y) if bend == 1 else (right_x, right_y)
                 cost = g + _dist(x0, y0, bx, by) + _dist(bx, by, gx, gy)
-            _push(nf, ni, heap, si, cost, cost, x0, y0, root_vid, bx, by, inf if bend == 0 else 0.0, 0.0, poly,
+            _node(nf, ni, si, cost, cost, x0, y0, root_vid, bx, by, inf if bend == 0 else 0.0, 0.0, poly,
                   FINAL, here)
             continue
         e0 = off[poly]
@@ -348,7 +382,7 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
                     continue
                 e2 = e0 + (k + 1) % n
                 ax, ay, bx, by = px[e], py[e], px[e2], py[e2]
-                _push(nf, ni, heap, si, g + _h(x0, y0, bx, by, ax, ay, gx, gy), g, x0, y0, root_vid, bx, by, ax, ay,
+                _node(nf, ni, si, g + _h(x0, y0, bx, by, ax, ay, gx, gy), g, x0, y0, root_vid, bx, by, ax, ay,
                       v, twin[e], here)
             continue
         left_corner = left_is_v and corner[e_left]
@@ -384,7 +418,7 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
             la = lx * (pay - y0) - ly * (pax - x0)
             lb = lx * (pby - y0) - ly * (pbx - x0)
             if ra >= 0.0 and rb >= 0.0 and la <= 0.0 and lb <= 0.0:  # all of the edge is seen
-                _push(nf, ni, heap, si, g + _h(x0, y0, pbx, pby, pax, pay, gx, gy), g, x0, y0, root_vid,
+                _node(nf, ni, si, g + _h(x0, y0, pbx, pby, pax, pay, gx, gy), g, x0, y0, root_vid,
                       pbx, pby, pax, pay, v, twin[e], here)
                 continue
             if (not right_corner and ra <= 0.0 and rb <= 0.0 and (ra < 0.0 or rb < 0.0)) or \
@@ -426,14 +460,14 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
                 # Seen from the root, a successor's left end is toward b, its right toward a.
                 if rm < 0.0:
                     if right_corner:
-                        _push(nf, ni, heap, si, g_right + _h(right_x, right_y, p1x, p1y, p0x, p0y, gx, gy), g_right,
+                        _node(nf, ni, si, g_right + _h(right_x, right_y, p1x, p1y, p0x, p0y, gx, gy), g_right,
                               right_x, right_y, key_right, p1x, p1y, p0x, p0y, v, twin[e], here)
                 elif lm > 0.0:
                     if left_corner:
-                        _push(nf, ni, heap, si, g_left + _h(left_x, left_y, p1x, p1y, p0x, p0y, gx, gy), g_left,
+                        _node(nf, ni, si, g_left + _h(left_x, left_y, p1x, p1y, p0x, p0y, gx, gy), g_left,
                               left_x, left_y, key_left, p1x, p1y, p0x, p0y, v, twin[e], here)
                 else:
-                    _push(nf, ni, heap, si, g + _h(x0, y0, p1x, p1y, p0x, p0y, gx, gy), g, x0, y0, root_vid,
+                    _node(nf, ni, si, g + _h(x0, y0, p1x, p1y, p0x, p0y, gx, gy), g, x0, y0, root_vid,
                           p1x, p1y, p0x, p0y, v, twin[e], here)
     si[STATUS] = NO_ROUTE
     return NO_ROUTE + 4 * steps
@@ -729,3 +763,4 @@ def corridor_polys(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarr
                 out[m] = v
                 m += 1
     return m
+
