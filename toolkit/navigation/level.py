@@ -197,9 +197,15 @@ class Level:
             rows, cols = len(owner), len(owner[0])
             tol = 1e-9 * self.scale
             # A point on a cell border belongs to the cells on both sides.
-            cs = {bisect.bisect_right(xs, p[0] + tol) - 1, bisect.bisect_left(xs, p[0] - tol) - 1}
-            rs = {bisect.bisect_right(ys, p[1] + tol) - 1, bisect.bisect_left(ys, p[1] - tol) - 1}
-            hits = {owner[r][c] for r in rs for c in cs if 0 <= r < rows and 0 <= c < cols and owner[r][c] >= 0}
+            x, y = p[0], p[1]
+            c0, c1 = bisect.bisect_right(xs, x + tol) - 1, bisect.bisect_left(xs, x - tol) - 1
+            r0, r1 = bisect.bisect_right(ys, y + tol) - 1, bisect.bisect_left(ys, y - tol) - 1
+            if c0 == c1 and r0 == r1:  # inside one cell (the usual case)
+                if 0 <= r0 < rows and 0 <= c0 < cols and owner[r0][c0] >= 0:
+                    return [owner[r0][c0]]
+                return []
+            hits = {owner[r][c] for r in {r0, r1} for c in {c0, c1}
+                    if 0 <= r < rows and 0 <= c < cols and owner[r][c] >= 0}
             return sorted(hits)
         b = self.boxes()
         candidates = np.flatnonzero((b[:, 0] <= p[0] + 1e-7) & (b[:, 2] >= p[0] - 1e-7)

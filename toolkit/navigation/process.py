@@ -257,15 +257,18 @@ def process_path(level: Level, raw: RawPath, options: ProcessOptions,
 
     # 5. Opposite sharp turns too close together.
     k = 1
+    t_next: float | None = None  # the turn at point k, when the last step computed it and moved nothing
     while k < len(points) - 2:
-        t1 = turn_angle(points[k - 1], points[k], points[k + 1])
+        t1 = t_next if t_next is not None else turn_angle(points[k - 1], points[k], points[k + 1])
         t2 = turn_angle(points[k], points[k + 1], points[k + 2])
+        t_next = t2
         gap = math.dist(points[k], points[k + 1])
         if abs(t1) > options.sharp_turn_deg and abs(t2) > options.sharp_turn_deg and t1 * t2 < 0 \
                 and gap < options.turn_space:
             moved = _spread(level, points, k, options)
             if moved is not None:
                 points[k], points[k + 1] = moved
+                t_next = None
                 notes.append(f"moved the turns at points {k} and {k + 1} apart to "
                              f"{math.dist(*moved):.2f} m")
             else:

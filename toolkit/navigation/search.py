@@ -88,9 +88,11 @@ def locate(level: Level, point: Point, height: float | None = None, what: str = 
     lies within the plan extents (and whose span holds the height) is taken, and the point moves to
     that closest point. ``extents`` defaults to ``default_extents(level)``.
     """
-    ext = extents if extents is not None else default_extents(level)
-    hits = level.polygons_at(point)
     flat = level.flat_height()
+    hits = level.polygons_at(point)
+    if height is None and flat is not None and hits:  # one floor: the first polygon holding the point
+        return Location(hits[0], point, flat)
+    ext = extents if extents is not None else default_extents(level)
     if height is None:
         floors = [(flat if flat is not None else level.height_at(i, point), i) for i in hits]
         heights = sorted({round(h, 3) for h, _ in floors})
