@@ -19,6 +19,7 @@ from toolkit.navigation import grid_level, locate, process
 from toolkit.navigation.anyangle import (
     UNSURE,
     Query,
+    QueryBatch,
     build_mesh,
     polyanya_steps,
     polygons_at,
@@ -81,6 +82,40 @@ def test_a_whole_query_gives_the_stepwise_searchs_path_portals_and_expansions_in
             assert query.found and query.points == drop_collinear(want.points)
             assert query.polys == want.polys and query.portals() == want.portals
             assert query.steps == done and slices == max(1, -(-done // budget))
+
+
+@settings(max_examples=30 * FUZZ, deadline=None)
+@given(grids, st.integers(0, 2**32 - 1), st.integers(1, 300))
+def test_a_batch_answers_each_query_as_query_does_with_at_most_its_budget_a_run(passable, seed, budget):
+    """Points, polygons, entries and expansions to the bit, unreachable goals too, compiled and
+    reference; 40 queries a batch, so that its outputs grow."""
+    if np.count_nonzero(passable) < 2:
+        return
+    rng = np.random.default_rng(seed)
+    level = grid_level(passable)
+    mesh = build_mesh(level)
+    ends = [tuple(locate(level, p) for p in _ends(passable, rng)) for _ in range(40)]
+    for kernel in (None, reference_kernel()):
+        want, steps = [], []
+        for la, lb in ends:
+            query = Query(mesh, la.point, la.poly, lb.point, lb.poly, kernel=kernel)
+            query.run(1 << 40)
+            want.append((query.points, query.polys, query.entries) if query.found else None)
+            steps.append(query.steps)
+        batch = QueryBatch(mesh, kernel=kernel)
+        for la, lb in ends:
+            batch.add(la.point, la.poly, lb.point, lb.poly)
+        runs = 0
+        while not batch.done:
+            assert batch.run(budget) <= budget
+            runs += 1
+            assert runs <= 10_000
+        for q, path in enumerate(want):
+            assert batch.ended(q) and batch.found(q) == (path is not None) and batch.steps[q] == steps[q]
+            if path is not None:
+                assert batch.path(q) == path
+                assert batch.portals(q) == [mesh.portals[slot] for slot in path[2]]
+        batch.close()
 
 
 @settings(max_examples=40 * FUZZ, deadline=None)

@@ -719,6 +719,78 @@ def query(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corn
     return out
 
 
+BATCH_CURSOR, BATCH_COUNT, BATCH_HELD = 0, 1, 2
+"""Ints of a batch's state (``query_batch``): the query being answered, how many there are, and
+whether the search arrays hold it (0 no, 1 searching, 2 found and not yet copied out)."""
+NEED_OUTPUT = 4
+"""``query_batch``'s answer when its output arrays are full (grow them and call again); its answers
+are ``code + 8 * expansions``."""
+
+
+@jit
+def query_batch(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corner: np.ndarray,
+                nb: np.ndarray, twin: np.ndarray, dead: np.ndarray, eps: float, max_n: int, goal_mask: np.ndarray,
+                nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, rf: np.ndarray, ri: np.ndarray, best: np.ndarray,
+                si: np.ndarray, sf: np.ndarray, starts: np.ndarray, goals: np.ndarray, xy: np.ndarray,
+                polys: np.ndarray, entries: np.ndarray, counts: np.ndarray, ends: np.ndarray, end_polys: np.ndarray,
+                status: np.ndarray, steps: np.ndarray, out_xy: np.ndarray, out_polys: np.ndarray,
+                out_entries: np.ndarray, offsets: np.ndarray, bi: np.ndarray, max_steps: int) -> int:
+    """Many queries (``query``) answered one after the other in one call, sharing one set of search
+    arrays, with at most ``max_steps`` expansions in all (the last query begun may stop part-way and
+    go on at the next call, as ``query`` does). Query ``q`` goes from ``ends[q, :2]`` (in polygon
+    ``end_polys[q, 0]``) to ``ends[q, 2:]`` (``end_polys[q, 1]``); when it ends, ``status[q]`` is FOUND
+    or NO_ROUTE (NEW before), ``steps[q]`` its expansions, and a path found is appended to the outputs:
+    its points to ``out_xy``, its polygons to ``out_polys``, the edge slots it entered them by to
+    ``out_entries``, their ends in ``offsets[q + 1]`` (points, polygons, entries; ``offsets[0]`` zeros).
+    Returns RUNNING (queries remain: call again), FOUND (all answered), NEED_SPACE (grow the search
+    arrays and their outputs, ``xy``, ``polys``, ``entries``) or NEED_OUTPUT (grow ``out_*``), each
+    plus 8 * the expansions done."""
+    total = 0
+    while bi[BATCH_CURSOR] < bi[BATCH_COUNT]:
+        q = bi[BATCH_CURSOR]
+        if bi[BATCH_HELD] == 0:
+            if total >= max_steps:
+                return RUNNING + 8 * total
+            best[:] = math.inf
+            si[:] = 0
+            si[STATUS] = NEW
+            sf[START_X], sf[START_Y], sf[GOAL_X], sf[GOAL_Y] = ends[q, 0], ends[q, 1], ends[q, 2], ends[q, 3]
+            sf[MAX_LENGTH] = math.inf
+            bi[BATCH_HELD] = 1
+        if bi[BATCH_HELD] == 1:
+            out = query(off, px, py, vid, corner, nb, twin, dead, eps, max_n, goal_mask, nf, ni, heap, rf, ri, best,
+                        si, sf, end_polys[q, 0], end_polys[q, 1], starts, goals, max_steps - total, xy, polys,
+                        entries, counts)
+            state, done = out % 4, out // 4
+            total += done
+            steps[q] += done
+            if state == NEED_SPACE:
+                return NEED_SPACE + 8 * total
+            if state == RUNNING:
+                return RUNNING + 8 * total
+            if state == NO_ROUTE:
+                status[q] = NO_ROUTE
+                offsets[q + 1, 0], offsets[q + 1, 1], offsets[q + 1, 2] = offsets[q, 0], offsets[q, 1], offsets[q, 2]
+                bi[BATCH_HELD] = 0
+                bi[BATCH_CURSOR] = q + 1
+                continue
+            bi[BATCH_HELD] = 2
+        n_pts, n_polys, n_entries = counts[0], counts[1], counts[2]
+        o_pts, o_polys, o_entries = offsets[q, 0], offsets[q, 1], offsets[q, 2]
+        if o_pts + n_pts > len(out_xy) or o_polys + n_polys > len(out_polys) or \
+                o_entries + n_entries > len(out_entries):
+            return NEED_OUTPUT + 8 * total
+        out_xy[o_pts:o_pts + n_pts] = xy[:n_pts]
+        out_polys[o_polys:o_polys + n_polys] = polys[:n_polys]
+        out_entries[o_entries:o_entries + n_entries] = entries[:n_entries, 0]
+        offsets[q + 1, 0], offsets[q + 1, 1] = o_pts + n_pts, o_polys + n_polys
+        offsets[q + 1, 2] = o_entries + n_entries
+        status[q] = FOUND
+        bi[BATCH_HELD] = 0
+        bi[BATCH_CURSOR] = q + 1
+    return FOUND + 8 * total
+
+
 @jit
 def segment_polys(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, xs: np.ndarray, ys: np.ndarray,
                   owner: np.ndarray, tol: float, start_poly: int, x0: float, y0: float, x1: float, y1: float,

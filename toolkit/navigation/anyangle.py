@@ -329,6 +329,10 @@ def warm_up() -> None:
             while not query.run(1 << 30):
                 pass
             polygons_at(mesh, tiny, a)
+            batch = QueryBatch(mesh, kernel=_kernel)
+            batch.add(a, tiny.polygons_at(a)[0], b, tiny.polygons_at(b)[0])
+            batch.run(1 << 30)
+            batch.close()
             xy = np.array([a, b])
             _kernel.corridor_polys(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.xs, mesh.ys, mesh.owner, mesh.tol, xy,
                                    2, mesh.corridor_buffer, mesh.walk_buffer, mesh.at)
@@ -535,6 +539,106 @@ class Query:
         """The level's portals the path crosses, in order."""
         portals = self.mesh.portals
         return [portals[slot] for slot in self.entries]  # type: ignore[misc]  # (entered: never a wall)
+
+
+class QueryBatch:
+    """Many shortest-path queries answered by one compiled call a slice (``_polyanya.query_batch``):
+    each ``run(max_steps)`` expands at most that many nodes in all, the queries one after the other
+    in the order added (the last one begun may stop part-way and go on at the next ``run``), and
+    returns how many it expanded. A query's answer is the one ``Query`` gives for the same ends (the
+    same points, polygons and entries, to the bit); it saves a compiled call and its Python per query
+    (~8 us on a 451-polygon level). The ends' polygons are given (``search.locate``).
+
+    A runtime with many path requests in a frame adds them (``add``), runs the batch with the slice's
+    budget, and reads what has ended (``ended``, ``found``, ``path``) after each run."""
+
+    def __init__(self, mesh: MeshArrays, kernel: ModuleType | None = None) -> None:
+        self.mesh = mesh
+        self.kernel = kernel if kernel is not None else _active
+        self.arrays = mesh.query_pool.pop() if mesh.query_pool else QueryArrays(mesh)
+        self.ends = np.empty((16, 4))
+        self.end_polys = np.empty((16, 2), dtype=np.int64)
+        self.status = np.full(16, self.kernel.NEW, dtype=np.int64)
+        self.steps = np.zeros(16, dtype=np.int64)
+        """Expansions per query so far."""
+        self.offsets = np.zeros((17, 3), dtype=np.int64)
+        self.out_xy = np.empty((256, 2))
+        self.out_polys = np.empty(256, dtype=np.int64)
+        self.out_entries = np.empty(256, dtype=np.int64)
+        self.bi = np.zeros(3, dtype=np.int64)
+
+    def __len__(self) -> int:
+        return int(self.bi[self.kernel.BATCH_COUNT])
+
+    def add(self, start: Point, start_poly: int, goal: Point, goal_poly: int) -> int:
+        """Queue a query; its index."""
+        q = len(self)
+        if q == len(self.ends):
+            n = 2 * q
+            self.ends = np.resize(self.ends, (n, 4))
+            self.end_polys = np.resize(self.end_polys, (n, 2))
+            self.status = np.resize(self.status, n)
+            self.steps = np.resize(self.steps, n)
+            self.offsets = np.resize(self.offsets, (n + 1, 3))
+        self.ends[q] = (start[0], start[1], goal[0], goal[1])
+        self.end_polys[q] = (start_poly, goal_poly)
+        self.status[q] = self.kernel.NEW
+        self.steps[q] = 0
+        self.bi[self.kernel.BATCH_COUNT] = q + 1
+        return q
+
+    @property
+    def done(self) -> bool:
+        """Whether every query added has ended."""
+        return int(self.bi[self.kernel.BATCH_CURSOR]) == len(self)
+
+    def run(self, max_steps: int) -> int:
+        """Answer queries, expanding at most ``max_steps`` nodes in all; the expansions done."""
+        a, m, kernel = self.arrays, self.mesh, self.kernel
+        total = 0
+        while not self.done:
+            out = kernel.query_batch(m.off, m.px, m.py, m.vid, m.corner, m.nb, m.twin, m.dead, m.eps, m.max_n,
+                                     a.goal_mask, a.nf, a.ni, a.heap, a.rf, a.ri, a.best, a.si, a.sf, a.starts,
+                                     a.goals, a.xy, a.polys, a.entries, a.counts, self.ends, self.end_polys,
+                                     self.status, self.steps, self.out_xy, self.out_polys, self.out_entries,
+                                     self.offsets, self.bi, max_steps - total)
+            code, done = out % 8, out // 8
+            total += done
+            if code == kernel.NEED_SPACE:
+                a.grow()
+            elif code == kernel.NEED_OUTPUT:
+                self.out_xy = np.resize(self.out_xy, (2 * len(self.out_xy) + len(a.xy), 2))
+                self.out_polys = np.resize(self.out_polys, 2 * len(self.out_polys) + len(a.polys))
+                self.out_entries = np.resize(self.out_entries, 2 * len(self.out_entries) + len(a.entries))
+            elif code == kernel.RUNNING:
+                break
+        return total
+
+    def ended(self, q: int) -> bool:
+        return int(self.status[q]) != self.kernel.NEW
+
+    def found(self, q: int) -> bool:
+        return int(self.status[q]) == self.kernel.FOUND
+
+    def path(self, q: int) -> tuple[list[Point], list[int], list[int]]:
+        """Query ``q``'s path (found): points start first, polygons, and the edge slots it entered
+        them by (``Query.points``, ``polys``, ``entries``)."""
+        if not self.found(q):
+            raise NavigationError("no route from the start to the goal on this level" if self.ended(q)
+                                  else "the query has not ended")
+        o0, o1 = self.offsets[q].tolist(), self.offsets[q + 1].tolist()
+        points = [(x, y) for x, y in self.out_xy[o0[0]:o1[0]].tolist()]
+        return points, self.out_polys[o0[1]:o1[1]].tolist(), self.out_entries[o0[2]:o1[2]].tolist()
+
+    def portals(self, q: int) -> list[Portal]:
+        """The level's portals query ``q``'s path crosses, in order."""
+        return [self.mesh.portals[slot] for slot in self.path(q)[2]]  # type: ignore[misc]
+
+    def close(self) -> None:
+        """Give the search arrays back to the mesh's pool (the batch can run no more)."""
+        if self.arrays is not None and len(self.mesh.query_pool) < 8:
+            self.mesh.query_pool.append(self.arrays)
+        self.arrays = None  # type: ignore[assignment]
 
 
 def polygons_at(mesh: MeshArrays, level: Level, p: Point) -> list[int]:
