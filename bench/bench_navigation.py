@@ -155,23 +155,19 @@ def navmesh_vs_detour() -> None:
           f"worst length / Detour - 1 = {worst:.1e}")
 
 
-def earlier_search(rev: str):  # type: ignore[no-untyped-def]
-    """``polyanya_steps`` and ``Mesh`` as revision ``rev`` of anyangle.py has them (to time the
-    search before and after side by side, in one process, on the same queries)."""
-    import importlib.util
+def earlier_navigation(rev: str):  # type: ignore[no-untyped-def]
+    """``toolkit.navigation`` as revision ``rev`` has it, importable beside this tree's (its whole
+    ``toolkit`` package extracted as ``toolkit_before``), to time both side by side in one process on
+    the same queries. Its compiled search is cached in the temporary copy."""
+    import importlib
     import subprocess
 
-    text = subprocess.run(["git", "show", f"{rev}:toolkit/navigation/anyangle.py"], cwd=ROOT, capture_output=True,
-                          text=True, check=True).stdout
-    text = text.replace("from ..errors", "from toolkit.errors").replace("from .level", "from toolkit.navigation.level")
-    path = Path(tempfile.mkdtemp()) / "earlier_anyangle.py"
-    path.write_text(text)
-    spec = importlib.util.spec_from_file_location("earlier_anyangle", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["earlier_anyangle"] = module  # (dataclasses look their module up)
-    spec.loader.exec_module(module)
-    return module
+    where = Path(tempfile.mkdtemp())
+    archive = subprocess.run(["git", "archive", rev, "toolkit"], cwd=ROOT, capture_output=True, check=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(where)], input=archive, check=True)
+    (where / "toolkit").rename(where / "toolkit_before")
+    sys.path.insert(0, str(where))
+    return importlib.import_module("toolkit_before.navigation")
 
 
 def generated(queries: int, before: str | None = None) -> None:
@@ -179,20 +175,8 @@ def generated(queries: int, before: str | None = None) -> None:
     time counts what the other processes took. Every mesh is set up before timing (as a runtime
     does at load, ``prepare_mesh``)."""
     from toolkit.navigation.anyangle import prepare_mesh
-    from toolkit.navigation.search import drop_collinear, locate
 
-    earlier = earlier_search(before) if before else None
-
-    def earlier_find(level, pa, pb):  # type: ignore[no-untyped-def]
-        """``find_path``'s points as the earlier search gives them: both ends located, the search, the
-        collinear points dropped (as ``PathQuery`` did then)."""
-        la, lb = locate(level, pa), locate(level, pb)
-        steps = earlier.polyanya_steps(level, la.point, la.poly, lb.point, lb.poly)
-        try:
-            while True:
-                next(steps)
-        except StopIteration as stop:
-            return drop_collinear(stop.value.points)
+    earlier = earlier_navigation(before) if before else None
     head = f" | before ({before}) median / p95 | before / after median" if earlier else ""
     print(f"\n| 512 x 512 map | rectangles | {queries} queries: shortest median / p95 / max | taut (A* + funnel) "
           f"median / p95 | shortest / taut length | slice of {SLICE_STEPS} steps: median / max{head} |")
@@ -201,12 +185,11 @@ def generated(queries: int, before: str | None = None) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for label, grid in (("rooms", rooms_map()), ("maze", maze_map()), ("random obstacles", obstacles_map())):
             level = load_grid_map(write_map(grid, Path(tmp) / f"{label.replace(' ', '_')}.map"))
-            mesh = prepare_mesh(level)
-            old_mesh = None
+            prepare_mesh(level)
+            old_level = None
             if earlier:
-                old_mesh = earlier.Mesh(level)
-                for pi in range(len(level.polys)):
-                    old_mesh.poly(pi)
+                old_level = earlier.load_grid_map(Path(tmp) / f"{label.replace(' ', '_')}.map")
+                earlier.anyangle.prepare_mesh(old_level)
             # One component: queries between cells that reach each other.
             free = np.argwhere(grid)
             rng = np.random.default_rng(11)
@@ -223,12 +206,10 @@ def generated(queries: int, before: str | None = None) -> None:
                 except NavigationError:
                     continue
                 if earlier:
-                    level.__dict__["_mesh"] = old_mesh
                     t3 = clock()
-                    then = earlier_find(level, pa, pb)
+                    then = earlier.find_path(old_level, pa, pb)
                     old.append(clock() - t3)
-                    level.__dict__["_mesh"] = mesh
-                    assert then == one.points, (pa, pb)
+                    assert then.points == one.points, (pa, pb)
                 shortest.append(t1 - t0)
                 taut.append(t2 - t1)
                 ratio.append(one.length / other.length if other.length > 0 else 1.0)
@@ -251,6 +232,111 @@ def generated(queries: int, before: str | None = None) -> None:
                   f"{statistics.median(taut) * ms:.2f} / {taut[int(0.95 * len(taut))] * ms:.2f} ms | "
                   f"mean {statistics.mean(ratio):.4f}, worst {max(ratio):.4f} | "
                   f"{statistics.median(slices) * ms:.3f} / {max(slices) * ms:.2f} ms |{tail}")
+
+
+def crowd_map(queries: int, before: str | None, rounds: int) -> None:
+    """Issue 15's crowd level (the 247 x 167 rooms map of bench/gen_level.py, seed 312): what one path
+    costs a crowd, stage by stage, as ``runtime.paths.PathJob`` does it (both ends located, the whole
+    query, the raw path, processing with the soldier set's options), CPU microseconds a path, this
+    tree and ``before`` alternately on the same random ends; then the same queries through one
+    ``QueryBatch`` (one run, and runs of the runtime's slice)."""
+    import random
+
+    from gen_level import generate
+    from gen_level import write_map as write_rows
+
+    from toolkit.compile.compiler import compile_file
+    from toolkit.navigation import anyangle, search
+
+    trees = {"after": sys.modules["toolkit.navigation"]}
+    if before:
+        trees[f"before ({before})"] = earlier_navigation(before)
+    tables = compile_file(ROOT / "animsets" / "soldier.yaml").tables
+    clock = time.process_time
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "rooms247x167.map"
+        write_rows(path, generate(247, 167, 312))
+        levels = {name: nav.load_grid_map(path) for name, nav in trees.items()}
+    meshes = {name: trees[name].anyangle.prepare_mesh(level) for name, level in levels.items()}
+    level = levels["after"]
+    free = np.argwhere(level.grid >= 0)
+    rng = random.Random(5)
+    ends = []
+    for _ in range(queries):
+        a, b = free[rng.randrange(len(free))], free[rng.randrange(len(free))]
+        ends.append(((a[1] + rng.random(), a[0] + rng.random()), (b[1] + rng.random(), b[0] + rng.random())))
+    print(f"\nCrowd level (247 x 167 rooms, {len(level.polys)} rectangles), {queries} random queries, "
+          f"CPU us a path (best of {rounds} rounds, the trees alternating):\n")
+    print("| tree | locate both ends | query (search) | raw path | processing | all | expansions mean / p50 / p95 |")
+    print("|---|---|---|---|---|---|---|")
+    best: dict[str, list[float]] = {name: [math.inf] * 4 for name in trees}
+    points: dict[str, list[list[tuple[float, float]]]] = {}
+    expansions: dict[str, list[int]] = {}
+    for _ in range(rounds):
+        for name, nav in trees.items():
+            lv, mesh = levels[name], meshes[name]
+            options = nav.process.ProcessOptions.from_tables(tables)
+            spent = [0.0] * 4
+            got, steps = [], []
+            for pa, pb in ends:
+                t0 = clock()
+                la = nav.search.locate(lv, pa, None, "start")
+                lb = nav.search.locate(lv, pb, None, "goal")
+                t1 = clock()
+                query = nav.anyangle.Query(mesh, la.point, la.poly, lb.point, lb.poly)
+                query.run(1 << 40)
+                t2 = clock()
+                corridor = nav.search.Corridor(query.polys, [(p.left, p.right) for p in query.portals()])
+                raw = nav.search.RawPath(la, lb, corridor, query.points,
+                                         nav.search.heights_along(lv, query.polys, query.points))
+                t3 = clock()
+                nav.process.process_path(lv, raw, options)
+                t4 = clock()
+                for k, dt in enumerate((t1 - t0, t2 - t1, t3 - t2, t4 - t3)):
+                    spent[k] += dt
+                got.append(query.points)
+                steps.append(query.steps)
+            best[name] = [min(b, s) for b, s in zip(best[name], spent, strict=True)]
+            points[name], expansions[name] = got, steps
+    for name in trees:
+        us = [v / queries * 1e6 for v in best[name]]
+        s = sorted(expansions[name])
+        print(f"| {name} | {us[0]:.1f} | {us[1]:.1f} | {us[2]:.1f} | {us[3]:.1f} | **{sum(us):.1f}** | "
+              f"{statistics.mean(s):.1f} / {s[len(s) // 2]} / {s[int(0.95 * len(s))]} |")
+    for name in trees:
+        if name != "after":
+            same = sum(a == b for a, b in zip(points[name], points["after"], strict=True))
+            worst = max(abs(_length(a) - _length(b)) for a, b in zip(points[name], points["after"], strict=True))
+            print(f"\nThe same points as {name}: {same} of {queries} (length difference at most {worst:.1e} m)")
+    located = [(search.locate(level, pa), search.locate(level, pb)) for pa, pb in ends]
+    mesh = meshes["after"]
+    print("\n| `QueryBatch` of all the queries | runs | CPU us a query | the same paths as `Query` |")
+    print("|---|---|---|---|")
+    want = []
+    for la, lb in located:
+        query = anyangle.Query(mesh, la.point, la.poly, lb.point, lb.poly)
+        query.run(1 << 40)
+        want.append((query.points, query.polys, query.entries))
+    for budget in (1 << 40, SLICE_STEPS):
+        spent_best = math.inf
+        for _ in range(rounds):
+            batch = anyangle.QueryBatch(mesh)
+            for la, lb in located:
+                batch.add(la.point, la.poly, lb.point, lb.poly)
+            runs = 0
+            t0 = clock()
+            while not batch.done:
+                batch.run(budget)
+                runs += 1
+            spent_best = min(spent_best, clock() - t0)
+            same = all(batch.path(q) == want[q] for q in range(len(want)))
+            batch.close()
+        label = "one run" if budget > SLICE_STEPS else f"runs of {budget} expansions"
+        print(f"| {label} | {runs} | {spent_best / queries * 1e6:.1f} | {same} |")
+
+
+def _length(points) -> float:  # type: ignore[no-untyped-def]
+    return sum(math.dist(a, b) for a, b in zip(points, points[1:], strict=False))
 
 
 def octile_distances(grid: np.ndarray, source: tuple[int, int]) -> np.ndarray:
@@ -371,6 +457,8 @@ def main() -> None:
     parser.add_argument("--only-generated", action="store_true", help="only the 512 x 512 rows")
     parser.add_argument("--startup", action="store_true", help="only the compile / cached-load rows")
     parser.add_argument("--clearance", action="store_true", help="only the radius-against-octile rows")
+    parser.add_argument("--crowd-map", action="store_true", help="only issue 15's crowd level, stage by stage")
+    parser.add_argument("--rounds", type=int, default=3, help="with --crowd-map: rounds, the best kept")
     args = parser.parse_args()
     print(f"machine: {machine()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
@@ -381,6 +469,9 @@ def main() -> None:
         return
     if args.clearance:
         clearance_cost(min(args.queries, 50))
+        return
+    if args.crowd_map:
+        crowd_map(args.queries, args.before, args.rounds)
         return
     if not args.only_generated:
         moving_ai()

@@ -85,6 +85,29 @@ def test_a_whole_query_gives_the_stepwise_searchs_path_portals_and_expansions_in
 
 
 @settings(max_examples=30 * FUZZ, deadline=None)
+@given(grids, st.integers(0, 2**32 - 1))
+def test_expanding_a_single_successor_at_once_keeps_the_heaps_expansions(passable, seed):
+    """Intermediate pruning (``search``): in slices of one expansion every successor goes through the
+    heap (a slice ends before the next expansion), so a whole run must give the same path, portals
+    and number of expansions as the one-expansion slices, compiled and reference."""
+    if np.count_nonzero(passable) < 2:
+        return
+    rng = np.random.default_rng(seed)
+    level = grid_level(passable)
+    mesh = build_mesh(level)
+    for _ in range(4):
+        la, lb = (locate(level, p) for p in _ends(passable, rng))
+        for kernel in (None, reference_kernel()):
+            whole = Query(mesh, la.point, la.poly, lb.point, lb.poly, kernel=kernel)
+            assert whole.run(1 << 40)
+            heap_only = Query(mesh, la.point, la.poly, lb.point, lb.poly, kernel=kernel)
+            while not heap_only.run(1):
+                pass
+            assert (whole.found, whole.points, whole.polys, whole.entries, whole.steps) == \
+                (heap_only.found, heap_only.points, heap_only.polys, heap_only.entries, heap_only.steps)
+
+
+@settings(max_examples=30 * FUZZ, deadline=None)
 @given(grids, st.integers(0, 2**32 - 1), st.integers(1, 300))
 def test_a_batch_answers_each_query_as_query_does_with_at_most_its_budget_a_run(passable, seed, budget):
     """Points, polygons, entries and expansions to the bit, unreachable goals too, compiled and
