@@ -442,7 +442,8 @@ def startup(rounds: int = 2) -> None:
                 before = resource.getrusage(resource.RUSAGE_CHILDREN)
                 t0 = time.perf_counter()
                 subprocess.run([sys.executable, "cli.py", "path", str(DATA / "arena.map"), "--from", "9,1",
-                                "--to", "41,47"], cwd=ROOT, env=env, capture_output=True, check=True)
+                                "--to", "41,47", "--radius", "0"],  # (the start is on a wall's corner)
+                               cwd=ROOT, env=env, capture_output=True, check=True)
                 wall = time.perf_counter() - t0
                 after = resource.getrusage(resource.RUSAGE_CHILDREN)
                 cpu = after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
