@@ -111,7 +111,7 @@ def test_expanding_a_single_successor_at_once_keeps_the_heaps_expansions(passabl
 @given(grids, st.integers(0, 2**32 - 1), st.integers(1, 300))
 def test_a_batch_answers_each_query_as_query_does_with_at_most_its_budget_a_run(passable, seed, budget):
     """Points, polygons, entries and expansions to the bit, unreachable goals too, compiled and
-    reference; 40 queries a batch, so that its outputs grow."""
+    reference; 40 queries a batch, so that its outputs grow, half of them added after a first run."""
     if np.count_nonzero(passable) < 2:
         return
     rng = np.random.default_rng(seed)
@@ -126,7 +126,10 @@ def test_a_batch_answers_each_query_as_query_does_with_at_most_its_budget_a_run(
             want.append((query.points, query.polys, query.entries) if query.found else None)
             steps.append(query.steps)
         batch = QueryBatch(mesh, kernel=kernel)
-        for la, lb in ends:
+        for la, lb in ends[:20]:
+            batch.add(la.point, la.poly, lb.point, lb.poly)
+        assert batch.run(budget) <= budget  # (a batch is a queue: queries join it while it runs)
+        for la, lb in ends[20:]:
             batch.add(la.point, la.poly, lb.point, lb.poly)
         runs = 0
         while not batch.done:
