@@ -19,6 +19,7 @@ from toolkit.navigation import grid_level, locate, process
 from toolkit.navigation.anyangle import (
     UNSURE,
     Query,
+    QueryBatch,
     build_mesh,
     polyanya_steps,
     polygons_at,
@@ -81,6 +82,66 @@ def test_a_whole_query_gives_the_stepwise_searchs_path_portals_and_expansions_in
             assert query.found and query.points == drop_collinear(want.points)
             assert query.polys == want.polys and query.portals() == want.portals
             assert query.steps == done and slices == max(1, -(-done // budget))
+
+
+@settings(max_examples=30 * FUZZ, deadline=None)
+@given(grids, st.integers(0, 2**32 - 1))
+def test_expanding_a_single_successor_at_once_keeps_the_heaps_expansions(passable, seed):
+    """Intermediate pruning (``search``): in slices of one expansion every successor goes through the
+    heap (a slice ends before the next expansion), so a whole run must give the same path, portals
+    and number of expansions as the one-expansion slices, compiled and reference."""
+    if np.count_nonzero(passable) < 2:
+        return
+    rng = np.random.default_rng(seed)
+    level = grid_level(passable)
+    mesh = build_mesh(level)
+    for _ in range(4):
+        la, lb = (locate(level, p) for p in _ends(passable, rng))
+        for kernel in (None, reference_kernel()):
+            whole = Query(mesh, la.point, la.poly, lb.point, lb.poly, kernel=kernel)
+            assert whole.run(1 << 40)
+            heap_only = Query(mesh, la.point, la.poly, lb.point, lb.poly, kernel=kernel)
+            while not heap_only.run(1):
+                pass
+            assert (whole.found, whole.points, whole.polys, whole.entries, whole.steps) == \
+                (heap_only.found, heap_only.points, heap_only.polys, heap_only.entries, heap_only.steps)
+
+
+@settings(max_examples=30 * FUZZ, deadline=None)
+@given(grids, st.integers(0, 2**32 - 1), st.integers(1, 300))
+def test_a_batch_answers_each_query_as_query_does_with_at_most_its_budget_a_run(passable, seed, budget):
+    """Points, polygons, entries and expansions to the bit, unreachable goals too, compiled and
+    reference; 40 queries a batch, so that its outputs grow, half of them added after a first run."""
+    if np.count_nonzero(passable) < 2:
+        return
+    rng = np.random.default_rng(seed)
+    level = grid_level(passable)
+    mesh = build_mesh(level)
+    ends = [tuple(locate(level, p) for p in _ends(passable, rng)) for _ in range(40)]
+    for kernel in (None, reference_kernel()):
+        want, steps = [], []
+        for la, lb in ends:
+            query = Query(mesh, la.point, la.poly, lb.point, lb.poly, kernel=kernel)
+            query.run(1 << 40)
+            want.append((query.points, query.polys, query.entries) if query.found else None)
+            steps.append(query.steps)
+        batch = QueryBatch(mesh, kernel=kernel)
+        for la, lb in ends[:20]:
+            batch.add(la.point, la.poly, lb.point, lb.poly)
+        assert batch.run(budget) <= budget  # (a batch is a queue: queries join it while it runs)
+        for la, lb in ends[20:]:
+            batch.add(la.point, la.poly, lb.point, lb.poly)
+        runs = 0
+        while not batch.done:
+            assert batch.run(budget) <= budget
+            runs += 1
+            assert runs <= 10_000
+        for q, path in enumerate(want):
+            assert batch.ended(q) and batch.found(q) == (path is not None) and batch.steps[q] == steps[q]
+            if path is not None:
+                assert batch.path(q) == path
+                assert batch.portals(q) == [mesh.portals[slot] for slot in path[2]]
+        batch.close()
 
 
 @settings(max_examples=40 * FUZZ, deadline=None)
