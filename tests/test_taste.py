@@ -155,3 +155,93 @@ def test_a_start_within_its_correction_rules_out_a_turn_in_place_before_another(
         plan = Planner(tables).plan([(0.0, 0.0), (length, 0.0)], facing=0.0)
         assert [a.kind for a in plan.actions][0] == "pretransfer", length
         assert plan.actions[0].clip == "civ_start_walk_f" and not plan.warnings, length
+
+
+@pytest.mark.parametrize("name", ["soldier"])
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_a_tight_corridors_jog_is_run_through_with_sharp_turns_not_stops(name: str, side: float) -> None:
+    # den312d's corridors: a 2 x 1 cell jog (two 63.4-degree corners 2.24 m apart) where the path keeps
+    # 0.2 m of room inside each corner: the flowing running turns go 0.26-0.30 m deep, the sharp ones
+    # 0.17-0.18 m; both drivers run through (no stop before the goal), the sharp turns' curves within the room
+    from toolkit.kinds import ActionKind, EndKind
+    from toolkit.planning import Planner
+    from toolkit.planning.sweep import turn_cut
+
+    tables = _tables(name)
+    points = [(0.0, 0.0), (20.0, 0.0), (21.0, 2.0 * side), (41.0, 2.0 * side)]
+    room = [float("inf"), 0.2, 0.2, float("inf")]
+    planner = Planner(tables)
+    plan = planner.plan(points, room=room)
+    ends = [a for a in plan.actions if a.kind == ActionKind.POSTTRANSFER]
+    assert [a.end_kind for a in ends] == [EndKind.TURN, EndKind.TURN, EndKind.STOP]
+    assert all("_cut_" in a.clip for a in ends[:2])
+    for a in ends[:2]:
+        half = tables.clips["space"][tables.clip_index(a.clip)] / 2.0
+        assert turn_cut(half, half, 63.43) <= 0.2
+    segments, state = planner.path_segments(points, room=room)
+    for sp in plan.segments[:2]:  # the batch driver plans each segment as the search does
+        (batch,) = planner.plan_segments([(state, segments, sp.segment)])
+        assert [a.clip for a in batch.actions] == [a.clip for a in sp.actions] and batch.cost == sp.cost
+        state = sp.end
+
+
+def test_a_turning_clips_look_ahead_counts_the_next_segment_after_its_carry() -> None:
+    # the clip covers half its space of the next segment itself: ranked by the rest of it (a sharp turn
+    # that carries 0.7 m is not favoured over a flowing one that carries 1.15 m by double-counting)
+    from toolkit.planning import Planner
+    from toolkit.planning.explain import explain_plan
+    from toolkit.planning.terms import Term
+
+    tables = _tables("soldier")
+    _plan, (first, _second) = explain_plan(Planner(tables), [(0.0, 0.0), (8.0, 0.0), (8.0, 8.0)])
+    turns = [o for o in first.options if o.end_kind.value == "turn"]
+    assert turns
+    for o in turns:
+        half = tables.clips["space"][tables.clip_index(o.end_clip)] / 2.0
+        (ahead,) = [c for c in o.lookahead if c.term is Term.NEXT_SEGMENT]
+        assert ahead.amount == pytest.approx(8.0 - half)
+        speed = float(tables.states["speed"][tables.clips["to"][tables.clip_index(o.end_clip)]])
+        assert ahead.value == pytest.approx((8.0 - half) / speed)
+
+
+def test_a_start_that_does_not_fit_a_short_first_leg_is_played_across_its_shallow_corner() -> None:
+    # den312d (10.5, 10.5) -> (19.5, 24.5): a path searched clear of the walls leaves a 1 m first leg, then
+    # turns 14 degrees; the sentry's starts need 2 m or more. It started with a double step and stopped at
+    # the corner; now its start runs straight from where it stands to 1 m along the next leg, cutting the
+    # corner 0.12 m deep (room 0.2), and the run goes on (the explanation the planner's). Only where the
+    # corners' room is known (a route on a level): a path given without it, as the batch driver's and the
+    # runtime's are, is planned as before.
+    import math
+
+    from toolkit.kinds import ActionKind, EndKind
+    from toolkit.planning import Planner
+    from toolkit.planning.explain import OptionKind, explain_plan
+    from toolkit.planning.model import CharacterState
+
+    tables = _tables("sentry")
+    points = [(10.5, 10.5), (10.5, 11.5), (12.5, 19.5), (19.5, 21.5), (19.5, 24.5)]
+    room = [math.inf, 0.2, 0.31, 0.2, math.inf]
+    planner = Planner(tables)
+    plan, why = explain_plan(planner, points, room=room)
+    first = plan.segments[0]
+    assert first.goal is EndKind.PASS and [a.kind for a in first.actions] == [ActionKind.PRETRANSFER]
+    start = first.actions[0]
+    space = float(tables.clips["space"][tables.clip_index(start.clip)])
+    assert math.dist(start.start, start.end) == pytest.approx(space)
+    assert start.heading_out == pytest.approx(plan.segments[1].actions[0].heading_in)
+    # the start's line passes inside the corner within its room
+    (x0, y0), (x1, y1), (cx, cy) = start.start, start.end, points[1]
+    depth = abs((x1 - x0) * (cy - y0) - (y1 - y0) * (cx - x0)) / space
+    assert 0.05 < depth <= 0.2
+    end = first.end
+    assert end.moving and end.offset == pytest.approx(math.dist(points[1], start.end))
+    assert [sp.goal for sp in plan.segments].count(EndKind.STOP) == 1  # at the goal only
+    assert why[0].chosen.kind is OptionKind.ACROSS and why[0].chosen.cost == first.cost
+    segments, state = planner.path_segments(points, room=room)
+    assert isinstance(state, CharacterState)
+    (batch,) = planner.plan_segments([(state, segments, 0)])  # (a small batch: planned by the search)
+    assert [a.clip for a in batch.actions] == [start.clip] and batch.cost == first.cost
+    assert planner.plan(points).segments[0].goal is EndKind.STOP  # no room given: a step and a stop
+    # no room for the cut (a corridor's corner as tight as the disc): a step and a stop, as before
+    tight = planner.plan(points, room=[math.inf, 0.05, 0.31, 0.2, math.inf])
+    assert tight.segments[0].goal is EndKind.STOP
