@@ -21,7 +21,7 @@ SOLDIER = compile_file(ANIMSETS / "soldier.yaml").tables
 ARENA = load_grid_map(ROOT / "tests" / "data" / "levels" / "arena.map")
 
 
-def test_priorities_run_moving_stacks_first_then_idle_then_paths_under_a_tight_budget():
+def test_moving_stacks_run_first_then_paths_and_idle_stacks_oldest_first_the_path_on_a_tie():
     order: list[str] = []
     scheduler = Scheduler(budget_units=2)
     for name, priority in (("path-a", Priority.PATH), ("idle-a", Priority.IDLE_STACK), ("path-b", Priority.PATH),
@@ -29,10 +29,26 @@ def test_priorities_run_moving_stacks_first_then_idle_then_paths_under_a_tight_b
         scheduler.submit(Job(priority, 0, lambda name=name: order.append(name), units=1))
     first = scheduler.run_frame()
     assert order == ["moving-a", "moving-b"] and first.deferred == 3
-    scheduler.run_frame()
-    assert order[2:] == ["idle-a", "path-a"]
-    third = scheduler.run_frame()
-    assert order[4:] == ["path-b"] and third.waits == [2]
+    scheduler.run_frame()  # all three queued in frame 0: the paths first
+    assert order[2:] == ["path-a", "path-b"]
+    scheduler.submit(Job(Priority.PATH, 1, lambda: order.append("path-c"), units=1))  # queued in frame 2
+    third = scheduler.run_frame()  # idle-a (frame 0) is older than path-c (frame 2)
+    assert order[4:] == ["idle-a", "path-c"] and third.waits == [2, 0]
+
+
+def test_an_idle_stack_waits_only_for_the_paths_queued_before_it_and_a_queued_path_is_not_starved():
+    order: list[str] = []
+    scheduler = Scheduler(budget_units=1)
+    scheduler.submit(Job(Priority.IDLE_STACK, 0, lambda: order.append("idle-0"), units=1))
+    scheduler.run_frame()  # (nothing else queued)
+    for f in range(1, 7):  # each frame a new path and a new idle stack are queued, one unit of budget
+        scheduler.submit(Job(Priority.PATH, f, lambda f=f: order.append(f"path-{f}"), units=1))
+        scheduler.submit(Job(Priority.IDLE_STACK, f, lambda f=f: order.append(f"idle-{f}"), units=1))
+        scheduler.run_frame()
+    # one entry a frame, always the oldest queued (a path before the stack queued with it): neither
+    # kind waits for work queued after it, so neither starves
+    assert order == ["idle-0", "path-1", "idle-1", "path-2", "idle-2", "path-3", "idle-3"]
+    assert Scheduler.path_first(4, 4) and Scheduler.path_first(3, 4) and not Scheduler.path_first(5, 4)
 
 
 def test_a_frame_overruns_by_at_most_the_job_that_was_running():
@@ -323,7 +339,7 @@ def test_a_sliced_job_runs_again_first_in_its_queue_and_a_slice_starts_only_when
     # a slice whose estimate exceeds what is left waits for the next frame (the frame does not overrun)
     scheduler.submit(Job(Priority.PATH, 2, lambda: (now.__setitem__(0, now[0] + 0.0035), True)[1],
                          cost_ms=lambda: 3.5))
-    scheduler.submit(Job(Priority.IDLE_STACK, 3, lambda: now.__setitem__(0, now[0] + 0.001), cost_ms=lambda: 1.0))
+    scheduler.submit(Job(Priority.MOVING_STACK, 3, lambda: now.__setitem__(0, now[0] + 0.001), cost_ms=lambda: 1.0))
     stats = scheduler.run_frame()
     assert stats.jobs == 1 and stats.spent_ms == pytest.approx(1.0)  # only the 1 ms job: 3.5 > 3 left
     stats = scheduler.run_frame()

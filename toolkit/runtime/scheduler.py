@@ -1,12 +1,21 @@
-"""A per-frame planning budget with three priorities, deferring the lowest first.
+"""A per-frame planning budget: moving characters' stacks first, then the oldest of the rest.
 
-Planning is spiky and execution cheap. Work waits in three priorities; each frame the scheduler
-runs the highest first (action stacks for moving characters, then for idle ones, then new
-navigation paths), oldest first within a priority, and starts work only while budget is left.
+Planning is spiky and execution cheap. Each frame the scheduler runs, while budget is left:
 
-- Stack requests (``StackRequest``) queued by the frame go to the ``StackPlanner`` as **one** batch
-  job: every moving character's request, then as many idle ones as the planner's estimate says
-  fit in the budget (the rest wait, oldest first).
+1. every action stack of a **moving** character (``Priority.MOVING_STACK``): these never wait —
+   a late one makes its character stop on the spot;
+2. then paths (``Priority.PATH``) and idle characters' stacks (``Priority.IDLE_STACK``) **oldest
+   first**, by the frame each was queued, a path first when both were queued in the same frame
+   (``Scheduler.older_first``). Neither kind starves the other: whatever is queued later waits
+   for what was queued earlier. A standing character without a path cannot move, and one with a
+   path but no stack cannot either; the path goes first on a tie because each delivered path
+   brings a stack request (so when 2,000 characters ask at once, their paths arrive first and
+   then their stacks, instead of each path waiting for all the stacks of the paths before it).
+
+- Stack requests (``StackRequest``) go to the ``StackPlanner`` in batches: the frame's first
+  batch holds every moving character's request and the idle ones older than every queued path,
+  while the planner's estimate says they fit; after the paths, the idle ones left get a second
+  batch when budget remains (the rest wait, oldest first).
 - Jobs run in slices (Detour's ``updateSlicedFindPath``): ``Job.run`` does one bounded slice and
   returns False while work remains; the job stays first in its queue for the next slice, in this
   frame or a later one. A job may say what its next slice should cost (``Job.cost_ms``); the
@@ -31,11 +40,11 @@ from .stacks import StackPlanner, StackRequest
 
 class Priority(IntEnum):
     PATH = 0
-    """A new navigation path (lowest: deferred first)."""
+    """A new navigation path (served oldest first with idle stacks; first on a tie)."""
     IDLE_STACK = 1
-    """An action stack for a standing character."""
+    """An action stack for a standing character (served oldest first with paths)."""
     MOVING_STACK = 2
-    """An action stack for a moving character (highest)."""
+    """An action stack for a moving character (highest: never waits for the others)."""
 
 
 @dataclass(eq=False)
@@ -80,7 +89,7 @@ class FrameStats:
     """How long the last slice of the frame took: the overrun may not exceed it."""
     slices: int = 0
     batch_size: int = 0
-    """Stack requests planned this frame (in one batch)."""
+    """Stack requests planned this frame (in its batches: at most two)."""
     over_estimate_ms: float = 0.0
     """How much the slice that overran the budget took beyond its own estimate (0 if none overran)."""
 
@@ -107,6 +116,8 @@ class Scheduler:
                                                               Priority.IDLE_STACK: deque()}
         self._live: dict[int, list[Job | StackRequest]] = {}
         """Each agent's queued work that is not cancelled."""
+        self._count = 0
+        """How many entries ``_live`` holds (``pending()`` without walking every agent)."""
         self.frame = 0
         self.batches = 0
         self.batched_requests = 0
@@ -117,6 +128,7 @@ class Scheduler:
         job.cancelled = False
         self.queues[job.priority].append(job)
         self._live.setdefault(job.agent, []).append(job)
+        self._count += 1
 
     def request_stack(self, request: StackRequest) -> None:
         """Queue a stack request for the next batch (needs a ``StackPlanner``)."""
@@ -125,6 +137,7 @@ class Scheduler:
         request.submitted = self.frame
         self.requests[_priority(request)].append(request)
         self._live.setdefault(request.agent, []).append(request)
+        self._count += 1
 
     def cancel(self, agent: int, priority: Priority | None = None) -> int:
         """Drop an agent's queued jobs and stack requests (all, or of one priority); how many. (They
@@ -140,6 +153,7 @@ class Scheduler:
             else:
                 keep.append(entry)
         dropped = len(live) - len(keep)
+        self._count -= dropped
         if keep:
             self._live[agent] = keep
         else:
@@ -150,13 +164,15 @@ class Scheduler:
         live = self._live.get(entry.agent)
         if live is not None:
             live.remove(entry)
+            self._count -= 1
             if not live:
                 del self._live[entry.agent]
 
     def pending(self, agent: int | None = None) -> int:
+        """Queued work not cancelled: an agent's, or everyone's."""
         if agent is not None:
             return len(self._live.get(agent, ()))
-        return sum(len(v) for v in self._live.values())
+        return self._count
 
     # -- a frame -----------------------------------------------------------------------------------
     def run_frame(self) -> FrameStats:
@@ -184,20 +200,20 @@ class Scheduler:
             if self.budget_ms is not None and stats.spent_ms > self.budget_ms:
                 stats.over_estimate_ms = max(stats.over_estimate_ms, stats.last_job_ms - estimate_ms)
 
-        self._run_stacks(stats, fits, ran)
-        for priority in sorted(Priority, reverse=True):
-            queue = self.queues[priority]
-            while queue:
-                if queue[0].cancelled:
-                    queue.popleft()
-                    continue
+        def serve(choose: Callable[[], deque[Job] | None]) -> bool:
+            """Run slices from the queue ``choose()`` names while they fit; False when the budget (or
+            a slice that does not fit) stopped it, True when there was nothing left to run."""
+            while True:
+                queue = choose()
+                if queue is None:
+                    return True
                 if self.budget_units is not None and spent_units >= self.budget_units:
-                    break
+                    return False
                 if self.budget_ms is not None and left_ms() <= 0.0:
-                    break
+                    return False
                 pick = self._next_fitting(queue, fits)
                 if pick is None:
-                    break
+                    return False
                 job = queue[pick]
                 estimate = job.cost_ms() if job.cost_ms is not None else 0.0
                 admitted = self.clock()  # a slice's cost runs from the check that let it in
@@ -210,10 +226,15 @@ class Scheduler:
                     self._done(job)
                     stats.jobs += 1
                     stats.waits.append(self.frame - job.submitted)
-                    stats.priorities.append(priority)
-            else:
-                continue
-            break  # out of budget: lower priorities wait too
+                    stats.priorities.append(job.priority)
+
+        path_since = self._oldest(Priority.PATH)
+        self._run_stacks(stats, left_ms, ran, idle_before=path_since)
+        if serve(lambda: self._head(Priority.MOVING_STACK)):
+            serve(self._older_of_idle_and_path)
+        # what the paths left of the budget: the idle stacks queued after them (and any moving request
+        # a delivered path made this frame), while they fit
+        self._run_stacks(stats, left_ms, ran, idle_before=None, units_spent=spent_units)
         for queue in self.queues.values():
             if queue and queue[0].ran_frame != self.frame:
                 queue[0].waited += 1
@@ -221,6 +242,32 @@ class Scheduler:
         stats.deferred = self.pending()
         self.frame += 1
         return stats
+
+    @staticmethod
+    def path_first(path_queued: int, idle_queued: int) -> bool:
+        """Whether a path queued in frame ``path_queued`` runs before an idle character's stack queued
+        in frame ``idle_queued``: the older first, the path on a tie (the one rule between the two)."""
+        return path_queued <= idle_queued
+
+    def _head(self, priority: Priority) -> deque[Job] | None:
+        """The queue of ``priority`` with its cancelled head jobs dropped; None when it is empty."""
+        queue = self.queues[priority]
+        while queue and queue[0].cancelled:
+            queue.popleft()
+        return queue if queue else None
+
+    def _oldest(self, priority: Priority) -> int | None:
+        """The frame the oldest live job of ``priority`` was queued (None: none queued)."""
+        queue = self._head(priority)
+        return queue[0].submitted if queue is not None else None
+
+    def _older_of_idle_and_path(self) -> deque[Job] | None:
+        """Of the idle-stack and the path job queues, the one whose head was queued first
+        (``path_first``); None when both are empty."""
+        idle, path = self._head(Priority.IDLE_STACK), self._head(Priority.PATH)
+        if idle is None or path is None:
+            return idle if path is None else path
+        return path if self.path_first(path[0].submitted, idle[0].submitted) else idle
 
     @staticmethod
     def _next_fitting(queue: deque[Job], fits: Callable[[float, float], bool]) -> int | None:
@@ -234,49 +281,68 @@ class Scheduler:
                 return k
         return None
 
-    def _run_stacks(self, stats: FrameStats, fits: Callable[[float, float], bool],
-                    ran: Callable[[float, float, float], None]) -> None:
-        """The frame's stack requests as one batch: every moving one, then idle ones while they fit."""
+    def _run_stacks(self, stats: FrameStats, left_ms: Callable[[], float],
+                    ran: Callable[[float, float, float], None], idle_before: int | None,
+                    units_spent: float | None = None) -> None:
+        """One batch of stack requests. The frame's first batch (``units_spent`` None) takes every
+        moving one, fitting or not, then idle ones while they fit, and with ``idle_before`` (the
+        frame the oldest queued path was queued) only the idle ones that go before that path
+        (``path_first``). A second batch, after the paths (``units_spent``: the work units spent so
+        far), takes moving then idle requests only while they fit what is left. A planner that
+        plans one request at a time stops when the budget is spent (``StackPlanner.plan``): the
+        requests it did not reach stay first in their queues."""
         if self.stacks is None:
             return
-        for q in self.requests.values():
+        moving, idle = self.requests[Priority.MOVING_STACK], self.requests[Priority.IDLE_STACK]
+        for q in (moving, idle):
             while q and q[0].cancelled:
                 q.popleft()
-        moving, idle = self.requests[Priority.MOVING_STACK], self.requests[Priority.IDLE_STACK]
         if not moving and not idle:
             return
-        chosen = [r for r in moving if not r.cancelled]
-        count = len(chosen)
-        units_left = (self.budget_units - STACK_UNITS * count) if self.budget_units is not None else 0.0
-        taken_idle = 0
-        for r in idle:
-            if r.cancelled:
-                taken_idle += 1
-                continue
-            if self.budget_units is not None:
-                if units_left < STACK_UNITS and chosen:
-                    break
+        second = units_spent is not None
+        left = left_ms() if self.budget_ms is not None else 0.0  # (nothing runs while the batch is chosen)
+        units_left = self.budget_units - (units_spent or 0.0) if self.budget_units is not None else 0.0
+        chosen: list[StackRequest] = []
+        must = 0
+        """The first ``must`` chosen are planned whatever the budget (moving characters' stacks)."""
+        for priority, queue in ((Priority.MOVING_STACK, moving), (Priority.IDLE_STACK, idle)):
+            for r in queue:
+                if r.cancelled:
+                    continue
+                if priority is Priority.MOVING_STACK and not second:  # moving ones never wait
+                    must += 1
+                else:
+                    if priority is Priority.IDLE_STACK and idle_before is not None and \
+                            self.path_first(idle_before, r.submitted):
+                        break  # this one and those after it were queued after the oldest path
+                    if self.budget_units is not None:
+                        if units_left < STACK_UNITS and (chosen or second):
+                            break
+                    elif (chosen or second) and not self.stacks.estimate_ms(len(chosen) + 1) <= left:
+                        break  # (the first request of an empty frame goes alone even if it does not fit)
                 units_left -= STACK_UNITS
-            elif chosen and not fits(self.stacks.estimate_ms(len(chosen) + 1), 0.0):
-                break
-            chosen.append(r)
-            taken_idle += 1
+                chosen.append(r)
+            else:
+                continue
+            break  # a request that does not fit: the ones after it wait too
         if not chosen:
             return
         estimate = self.stacks.estimate_ms(len(chosen))
         admitted = self.clock()
-        plans = self.stacks.plan(chosen)
-        moving.clear()
-        for _ in range(taken_idle):
-            idle.popleft()
-        for r in chosen:
+        plans = self.stacks.plan(chosen, left_ms if self.budget_ms is not None else None, keep=must)
+        planned = chosen[:len(plans)]  # (a prefix of the chosen: of the moving queue, then of the idle one)
+        done = {id(r) for r in planned}
+        for q in (moving, idle):
+            while q and (q[0].cancelled or id(q[0]) in done):
+                q.popleft()
+        for r in planned:
             self._done(r)
-        for r, plan in zip(chosen, plans, strict=True):
+        for r, plan in zip(planned, plans, strict=True):
             r.deliver(plan)
             stats.waits.append(self.frame - r.submitted)
             stats.priorities.append(Priority.MOVING_STACK if r.moving else Priority.IDLE_STACK)
-        ran(admitted, estimate, STACK_UNITS * len(chosen))
+        ran(admitted, estimate, STACK_UNITS * len(planned))
         stats.jobs += 1
-        stats.batch_size = len(chosen)
+        stats.batch_size += len(planned)
         self.batches += 1
-        self.batched_requests += len(chosen)
+        self.batched_requests += len(planned)

@@ -38,8 +38,12 @@ class StackRequest:
 class StackPlanner(Protocol):
     """What the scheduler calls to plan the stack requests of a frame."""
 
-    def plan(self, requests: Sequence[StackRequest]) -> list[SegmentPlan]:
-        """The plans, in the order of ``requests``."""
+    def plan(self, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None = None,
+             keep: int = 0) -> list[SegmentPlan]:
+        """The plans, in the order of ``requests``: all of them, or — when ``left_ms`` (what is
+        left of the frame's budget) is given and the requests are planned one at a time — those of
+        a prefix: planning stops before a request past the first ``keep`` (and past the first)
+        when what is left is less than one request is expected to cost."""
         ...
 
     def estimate_ms(self, count: int) -> float:
@@ -81,15 +85,31 @@ class CostLine:
         return self.fixed + self.per_item * count
 
 
+def one_at_a_time(planner: Planner, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None,
+                  keep: int, per_item_ms: float) -> list[SegmentPlan]:
+    """``Planner.plan_segment`` for each request in turn, stopping (``StackPlanner.plan``) before a
+    request past the first ``keep`` when less than ``per_item_ms`` is left."""
+    plans = []
+    for k, r in enumerate(requests):
+        if left_ms is not None and k >= max(keep, 1) and left_ms() < per_item_ms:
+            break
+        plans.append(planner.plan_segment(r.state, r.segments, r.index))
+    return plans
+
+
 class BatchStackPlanner:
     """The batch driver behind the protocol: one ``BatchPlanner`` for the planner, kept."""
 
     def __init__(self, planner: Planner) -> None:
         self.planner = planner
         self.batcher = BatchPlanner(planner)
-        self.cost = CostLine(fixed=1.0, per_item=0.04)
+        self.cost = CostLine(fixed=0.0, per_item=0.06)
+        """What a batch planned one at a time costs (too few to repay the vectorised pass)."""
+        self.vector_cost = CostLine(fixed=1.0, per_item=0.04)
+        """What a batch through the vectorised pass costs."""
 
-    def plan(self, requests: Sequence[StackRequest]) -> list[SegmentPlan]:
+    def plan(self, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None = None,
+             keep: int = 0) -> list[SegmentPlan]:
         if not requests:
             return []
         start = time.perf_counter()
@@ -101,8 +121,8 @@ class BatchStackPlanner:
         if not vectorise:
             # too few to repay the vectorised pass: the batch driver would plan them one at a time
             # (``BatchPlanner.plan``); without building its arrays first
-            plans = [self.planner.plan_segment(r.state, r.segments, r.index) for r in requests]
-            self.cost.observe(len(requests), (time.perf_counter() - start) * 1000.0)
+            plans = one_at_a_time(self.planner, requests, left_ms, keep, self.cost.per_item)
+            self.cost.observe(len(plans), (time.perf_counter() - start) * 1000.0)
             return plans
         paths: list[list[Segment]] = []
         seen: dict[int, int] = {}
@@ -117,11 +137,14 @@ class BatchStackPlanner:
         chars = CharacterBatch.from_states([r.state for r in requests], ids, [r.index for r in requests])
         result = self.batcher.plan(chars, table)
         plans = result.plans()
-        self.cost.observe(len(requests), (time.perf_counter() - start) * 1000.0)
+        self.vector_cost.observe(len(requests), (time.perf_counter() - start) * 1000.0)
         return plans
 
     def estimate_ms(self, count: int) -> float:
-        return self.cost.predict(count)
+        """One at a time's line; for a batch that may go through the vectorised pass (which plans
+        all or nothing, whatever the budget) the larger of the two lines."""
+        one = self.cost.predict(count)
+        return max(one, self.vector_cost.predict(count)) if BatchPlanner.might_be_worth_vectorising(count) else one
 
 
 class SequentialStackPlanner:
@@ -131,11 +154,12 @@ class SequentialStackPlanner:
         self.planner = planner
         self.cost = CostLine(fixed=0.0, per_item=0.06)
 
-    def plan(self, requests: Sequence[StackRequest]) -> list[SegmentPlan]:
+    def plan(self, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None = None,
+             keep: int = 0) -> list[SegmentPlan]:
         start = time.perf_counter()
-        plans = [self.planner.plan_segment(r.state, r.segments, r.index) for r in requests]
-        if requests:
-            self.cost.observe(len(requests), (time.perf_counter() - start) * 1000.0)
+        plans = one_at_a_time(self.planner, requests, left_ms, keep, self.cost.per_item)
+        if plans:
+            self.cost.observe(len(plans), (time.perf_counter() - start) * 1000.0)
         return plans
 
     def estimate_ms(self, count: int) -> float:
@@ -151,10 +175,11 @@ class AdaptiveStackPlanner:
         self.batch = BatchStackPlanner(planner)
         self.sequential = SequentialStackPlanner(planner)
 
-    def plan(self, requests: Sequence[StackRequest]) -> list[SegmentPlan]:
+    def plan(self, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None = None,
+             keep: int = 0) -> list[SegmentPlan]:
         n = len(requests)
         way = self.batch if self.batch.estimate_ms(n) < self.sequential.estimate_ms(n) else self.sequential
-        return way.plan(requests)
+        return way.plan(requests, left_ms, keep)
 
     def estimate_ms(self, count: int) -> float:
         return min(self.batch.estimate_ms(count), self.sequential.estimate_ms(count))

@@ -1,0 +1,148 @@
+"""The scheduler's policy between moving stacks, paths and idle stacks, on a fake clock: moving
+characters' stacks never wait, paths and idle stacks go oldest first (the path on a tie), stacks
+planned one at a time stop when the budget is spent, and ``pending()`` counts what is queued."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from toolkit.runtime import Job, Priority, Scheduler, StackRequest
+from toolkit.runtime.stacks import one_at_a_time
+
+
+class ClockPlanner:
+    """``plan_segment`` takes ``ms`` of the fake clock and answers the request's index."""
+
+    def __init__(self, now: list[float], ms: float) -> None:
+        self.now, self.ms = now, ms
+
+    def plan_segment(self, state: Any, segments: Any, index: int) -> Any:
+        self.now[0] += self.ms / 1000.0
+        return index
+
+
+class FixedStacks:
+    """A stack planner whose requests each take ``ms`` of the fake clock, planned one at a time
+    (``stacks.one_at_a_time``, as the runtime's planners do below the vectorised pass)."""
+
+    def __init__(self, now: list[float], ms: float) -> None:
+        self.planner, self.ms = ClockPlanner(now, ms), ms
+        self.calls: list[int] = []
+
+    def plan(self, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None = None,
+             keep: int = 0) -> list[Any]:
+        plans = one_at_a_time(self.planner, requests, left_ms, keep, self.ms)  # type: ignore[arg-type]
+        self.calls.append(len(plans))
+        return plans
+
+    def estimate_ms(self, count: int) -> float:
+        return self.ms * count
+
+
+def setup(budget_ms: float, stack_ms: float) -> tuple[list[float], Scheduler, list[str]]:
+    now = [0.0]
+    return now, Scheduler(budget_ms=budget_ms, clock=lambda: now[0], stacks=FixedStacks(now, stack_ms)), []
+
+
+def path(now: list[float], order: list[str], name: str, ms: float) -> Job:
+    def run() -> None:
+        now[0] += ms / 1000.0
+        order.append(name)
+    return Job(Priority.PATH, 0, run, cost_ms=lambda: ms)
+
+
+def stack(order: list[str], name: str, moving: bool, agent: int = 1) -> StackRequest:
+    return StackRequest(agent, None, [], 0, lambda _plan: order.append(name), moving=moving)  # type: ignore[arg-type]
+
+
+def test_a_moving_stack_is_never_deferred_for_a_path_even_one_queued_before_it():
+    now, scheduler, order = setup(budget_ms=2.0, stack_ms=1.5)
+    for k in range(3):
+        scheduler.submit(path(now, order, f"path-{k}", 1.0))
+    scheduler.run_frame()  # frame 0: two paths
+    assert order == ["path-0", "path-1"]
+    scheduler.request_stack(stack(order, "moving", moving=True))
+    scheduler.request_stack(stack(order, "moving-2", moving=True, agent=2))
+    stats = scheduler.run_frame()  # frame 1: both moving stacks (3 ms: over the budget), path-2 waits
+    assert order[2:] == ["moving", "moving-2"] and stats.waits == [0, 0] and stats.spent_ms == 3.0
+    assert stats.priorities == [Priority.MOVING_STACK] * 2
+    scheduler.run_frame()
+    assert order[4:] == ["path-2"]
+
+
+def test_idle_stacks_wait_for_the_paths_queued_before_or_with_them_and_take_what_the_paths_leave():
+    now, scheduler, order = setup(budget_ms=4.0, stack_ms=0.5)
+    scheduler.request_stack(stack(order, "idle-old", moving=False))  # frame 0
+    scheduler.run_frame()
+    assert order == ["idle-old"]
+    for k in range(3):  # frame 1: three 1 ms paths and four 0.5 ms idle stacks
+        scheduler.submit(path(now, order, f"path-{k}", 1.0))
+    for k in range(4):
+        scheduler.request_stack(stack(order, f"idle-{k}", moving=False, agent=10 + k))
+    stats = scheduler.run_frame()
+    # the paths first (queued in the same frame), then the 1 ms they left: two of the stacks
+    assert order[1:] == ["path-0", "path-1", "path-2", "idle-0", "idle-1"]
+    assert stats.spent_ms == 4.0 and scheduler.pending() == 2
+    scheduler.submit(path(now, order, "path-new", 1.0))  # frame 2: a path queued after the two stacks
+    stats = scheduler.run_frame()
+    assert order[6:] == ["idle-2", "idle-3", "path-new"] and stats.waits == [1, 1, 0]
+
+
+def test_stacks_planned_one_at_a_time_stop_when_the_budget_is_spent_and_the_rest_go_first_next_frame():
+    now, scheduler, order = setup(budget_ms=4.0, stack_ms=1.0)
+    stacks = scheduler.stacks
+    assert isinstance(stacks, FixedStacks)
+    stacks.estimate_ms = lambda count: 0.5 * count  # type: ignore[method-assign]  # (half what they take)
+    for k in range(7):
+        scheduler.request_stack(stack(order, f"idle-{k}", moving=False, agent=k))
+    stats = scheduler.run_frame()  # all 7 admitted on the estimate (3.5 ms); planning stops at 4 ms
+    assert order == [f"idle-{k}" for k in range(4)] and stats.spent_ms == 4.0 and stacks.calls == [4]
+    assert scheduler.pending() == 3 and stats.batch_size == 4
+    scheduler.request_stack(stack(order, "moving", moving=True, agent=99))
+    stats = scheduler.run_frame()  # the moving one first, then the three left, oldest first
+    assert order[4:] == ["moving", "idle-4", "idle-5", "idle-6"] and stats.waits == [0, 1, 1, 1]
+
+
+def test_moving_stacks_past_the_budget_are_all_planned_even_one_at_a_time():
+    now, scheduler, order = setup(budget_ms=2.0, stack_ms=1.0)
+    for k in range(5):
+        scheduler.request_stack(stack(order, f"moving-{k}", moving=True, agent=k))
+    scheduler.request_stack(stack(order, "idle", moving=False, agent=9))
+    stats = scheduler.run_frame()
+    assert order == [f"moving-{k}" for k in range(5)] and stats.spent_ms == 5.0 and scheduler.pending() == 1
+
+
+OPS = st.lists(st.tuples(st.sampled_from(["path", "idle", "moving", "cancel", "frame"]), st.integers(0, 5)),
+               max_size=60)
+
+
+@settings(max_examples=150, deadline=None)
+@given(OPS)
+def test_pending_counts_the_live_work_and_no_moving_stack_ever_waits(ops):
+    """Over any sequence of submits, stack requests, cancels and frames: ``pending()`` (a count kept
+    as work comes and goes) equals what the agents have live, every moving request is planned in the
+    frame after it was made, and every idle stack or path eventually runs (none starves)."""
+    now, scheduler, order = setup(budget_ms=3.0, stack_ms=0.7)
+    made = 0
+    for op, agent in ops:
+        if op == "path":
+            scheduler.submit(Job(Priority.PATH, agent, lambda: now.__setitem__(0, now[0] + 0.0008),
+                                 cost_ms=lambda: 0.8))
+        elif op in ("idle", "moving"):
+            scheduler.request_stack(stack(order, f"{op}-{made}", moving=op == "moving", agent=agent))
+            made += 1
+        elif op == "cancel":
+            scheduler.cancel(agent)
+        else:
+            stats = scheduler.run_frame()
+            assert all(w == 0 for w, p in zip(stats.waits, stats.priorities, strict=True)
+                       if p is Priority.MOVING_STACK)
+            assert not any(not r.cancelled for r in scheduler.requests[Priority.MOVING_STACK])
+        assert scheduler.pending() == sum(len(v) for v in scheduler._live.values())
+    for _ in range(60):
+        scheduler.run_frame()
+    assert scheduler.pending() == 0
