@@ -390,8 +390,8 @@ def timed(self):
     return r
 RP.PathJob.run = timed
 stacks = S.Scheduler._run_stacks
-def timed_stacks(self, *a):
-    t = time.thread_time(); stacks(self, *a); acc["stacks"][0] += 1; acc["stacks"][1] += time.thread_time() - t
+def timed_stacks(self, *a, **k):
+    t = time.thread_time(); stacks(self, *a, **k); acc["stacks"][0] += 1; acc["stacks"][1] += time.thread_time() - t
 S.Scheduler._run_stacks = timed_stacks
 frame = S.Scheduler.run_frame
 def timed_frame(self):

@@ -29,6 +29,7 @@ stack requests declare.
 from __future__ import annotations
 
 import itertools
+import math
 import time
 from collections import deque
 from collections.abc import Callable
@@ -181,18 +182,15 @@ class Scheduler:
         stats = FrameStats(self.frame, 0.0, 0.0, 0, 0)
         spent_units = 0.0
 
+        last = [start]
+        """When the last slice ended (a slice's check reads it: one clock reading a slice)."""
+
         def left_ms() -> float:
             return self.budget_ms - (self.clock() - start) * 1000.0 if self.budget_ms is not None else 0.0
 
-        def fits(estimate_ms: float, units: float) -> bool:
-            if self.budget_units is not None:
-                return spent_units < self.budget_units
-            left = left_ms()
-            return left > 0.0 and (estimate_ms <= left or stats.slices == 0)
-
         def ran(admitted: float, estimate_ms: float, units: float) -> None:
             nonlocal spent_units
-            ended = self.clock()
+            ended = last[0] = self.clock()
             stats.last_job_ms = (ended - admitted) * 1000.0
             stats.spent_ms = (ended - start) * 1000.0  # planning time: up to the end of the last slice
             spent_units += units
@@ -207,22 +205,26 @@ class Scheduler:
                 queue = choose()
                 if queue is None:
                     return True
-                if self.budget_units is not None and spent_units >= self.budget_units:
-                    return False
-                if self.budget_ms is not None and left_ms() <= 0.0:
-                    return False
-                pick = self._next_fitting(queue, fits)
+                if self.budget_units is not None:
+                    if spent_units >= self.budget_units:
+                        return False
+                    left = math.inf
+                else:
+                    left = self.budget_ms - (last[0] - start) * 1000.0 if self.budget_ms is not None else 0.0
+                    if left <= 0.0:
+                        return False
+                pick = self._next_fitting(queue, left, alone=stats.slices == 0)
                 if pick is None:
                     return False
-                job = queue[pick]
-                estimate = job.cost_ms() if job.cost_ms is not None else 0.0
-                admitted = self.clock()  # a slice's cost runs from the check that let it in
+                k, estimate = pick
+                job = queue[k]
+                admitted = last[0]  # a slice's cost runs from the check that let it in
                 finished = job.run() is not False
                 job.slices += 1
                 job.waited, job.ran_frame = 0, self.frame
                 ran(admitted, estimate, job.units)
                 if finished:
-                    del queue[pick]
+                    del queue[k]
                     self._done(job)
                     stats.jobs += 1
                     stats.waits.append(self.frame - job.submitted)
@@ -270,15 +272,19 @@ class Scheduler:
         return path if self.path_first(path[0].submitted, idle[0].submitted) else idle
 
     @staticmethod
-    def _next_fitting(queue: deque[Job], fits: Callable[[float, float], bool]) -> int | None:
-        """The first of the queue's first ``LOOK_PAST`` jobs whose next slice fits; the head of the
+    def _next_fitting(queue: deque[Job], left_ms: float, alone: bool) -> tuple[int, float] | None:
+        """The first of the queue's first ``LOOK_PAST`` jobs whose next slice fits ``left_ms`` (any,
+        when it would run ``alone`` in the frame), with that slice's estimate; the head of the
         queue when it has waited ``FORCE_AFTER`` frames (then it runs, alone if need be)."""
         head = queue[0]
         if head.waited >= FORCE_AFTER:
-            return 0
+            return 0, head.cost_ms() if head.cost_ms is not None else 0.0
         for k, job in enumerate(itertools.islice(queue, LOOK_PAST)):
-            if not job.cancelled and fits(job.cost_ms() if job.cost_ms is not None else 0.0, job.units):
-                return k
+            if job.cancelled:
+                continue
+            estimate = job.cost_ms() if job.cost_ms is not None else 0.0
+            if estimate <= left_ms or alone:
+                return k, estimate
         return None
 
     def _run_stacks(self, stats: FrameStats, left_ms: Callable[[], float],
