@@ -173,9 +173,9 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
     planner = Planner(tables)
     options = ProcessOptions.from_tables(tables)
     scheduler = Scheduler(budget_ms=budget_ms, budget_units=budget_units, clock=clock,
-                          stacks=STACK_PLANNERS[stacks](planner))
+                          stacks=STACK_PLANNERS[stacks](planner, clock))
     points = RandomPoints(level)
-    costs = PathCosts()
+    costs = PathCosts(clock=clock)
     rules = Rules(tables, dt=dt)
     crowd = [Agent(k, level, planner, options, scheduler, points.sample(rng), path_costs=costs, rules=rules,
                    extents=extents) for k in range(agents)]

@@ -36,6 +36,9 @@ class PathCosts:
     twice a later slice, measured apart so that neither estimate is off by the other)."""
     process: CostLine = field(default_factory=lambda: CostLine(fixed=0.1, per_item=0.02))
     """Processing a found path, per polygon of its corridor."""
+    clock: Callable[[], float] = time.perf_counter
+    """What the slices are timed by: the scheduler's clock, so that the estimates are in the budget's
+    own time (CPU time, when the budget is CPU time)."""
 
     def observe_search(self, ms: float, steps: int) -> None:
         if steps > 0:  # (an interrupted slice counts at most three times the estimate, as in CostLine)
@@ -89,7 +92,7 @@ class PathJob:
         return self.costs.process.predict(len(self.raw.corridor.polys))
 
     def run(self) -> bool:
-        start = time.perf_counter()
+        start = self.costs.clock()
         first = self.query is None
         if self.query is None:
             origin, goal, self.token = self.ends()
@@ -105,7 +108,7 @@ class PathJob:
             query = self.query
             before = query.steps
             finished = query.run(self.slice_steps)
-            ms = (time.perf_counter() - start) * 1000.0
+            ms = (self.costs.clock() - start) * 1000.0
             if first:
                 self.costs.observe_first(ms)
             else:
@@ -121,6 +124,6 @@ class PathJob:
             self.raw = RawPath(a, b, corridor, query.points, heights_along(self.level, query.polys, query.points))
             return False  # processing is a slice of its own
         processed = process_path(self.level, self.raw, self.options)
-        self.costs.process.observe(len(self.raw.corridor.polys), (time.perf_counter() - start) * 1000.0)
+        self.costs.process.observe(len(self.raw.corridor.polys), (self.costs.clock() - start) * 1000.0)
         self.deliver(processed, self.token)
         return True

@@ -98,10 +98,13 @@ def one_at_a_time(planner: Planner, requests: Sequence[StackRequest], left_ms: C
 
 
 class BatchStackPlanner:
-    """The batch driver behind the protocol: one ``BatchPlanner`` for the planner, kept."""
+    """The batch driver behind the protocol: one ``BatchPlanner`` for the planner, kept. ``clock``
+    is what its costs are measured by: the scheduler's (``Scheduler.clock``), so that its estimates
+    are in the budget's own time (CPU time, when the budget is CPU time)."""
 
-    def __init__(self, planner: Planner) -> None:
+    def __init__(self, planner: Planner, clock: Callable[[], float] = time.perf_counter) -> None:
         self.planner = planner
+        self.clock = clock
         self.batcher = BatchPlanner(planner)
         self.cost = CostLine(fixed=0.0, per_item=0.06)
         """What a batch planned one at a time costs (too few to repay the vectorised pass)."""
@@ -112,7 +115,7 @@ class BatchStackPlanner:
              keep: int = 0) -> list[SegmentPlan]:
         if not requests:
             return []
-        start = time.perf_counter()
+        start = self.clock()
         n = len(requests)
         vectorise = False
         if BatchPlanner.might_be_worth_vectorising(n):  # (else not even worth counting)
@@ -122,7 +125,7 @@ class BatchStackPlanner:
             # too few to repay the vectorised pass: the batch driver would plan them one at a time
             # (``BatchPlanner.plan``); without building its arrays first
             plans = one_at_a_time(self.planner, requests, left_ms, keep, self.cost.per_item)
-            self.cost.observe(len(plans), (time.perf_counter() - start) * 1000.0)
+            self.cost.observe(len(plans), (self.clock() - start) * 1000.0)
             return plans
         paths: list[list[Segment]] = []
         seen: dict[int, int] = {}
@@ -137,7 +140,7 @@ class BatchStackPlanner:
         chars = CharacterBatch.from_states([r.state for r in requests], ids, [r.index for r in requests])
         result = self.batcher.plan(chars, table)
         plans = result.plans()
-        self.vector_cost.observe(len(requests), (time.perf_counter() - start) * 1000.0)
+        self.vector_cost.observe(len(requests), (self.clock() - start) * 1000.0)
         return plans
 
     def estimate_ms(self, count: int) -> float:
@@ -148,18 +151,20 @@ class BatchStackPlanner:
 
 
 class SequentialStackPlanner:
-    """The same protocol, planned one request at a time by ``Planner.plan_segment``."""
+    """The same protocol, planned one request at a time by ``Planner.plan_segment`` (``clock`` as
+    ``BatchStackPlanner``'s)."""
 
-    def __init__(self, planner: Planner) -> None:
+    def __init__(self, planner: Planner, clock: Callable[[], float] = time.perf_counter) -> None:
         self.planner = planner
+        self.clock = clock
         self.cost = CostLine(fixed=0.0, per_item=0.06)
 
     def plan(self, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None = None,
              keep: int = 0) -> list[SegmentPlan]:
-        start = time.perf_counter()
+        start = self.clock()
         plans = one_at_a_time(self.planner, requests, left_ms, keep, self.cost.per_item)
         if plans:
-            self.cost.observe(len(plans), (time.perf_counter() - start) * 1000.0)
+            self.cost.observe(len(plans), (self.clock() - start) * 1000.0)
         return plans
 
     def estimate_ms(self, count: int) -> float:
@@ -171,9 +176,9 @@ class AdaptiveStackPlanner:
     each batch goes the way whose fitted cost line predicts less for its size (both lines learn
     from the batches they plan; the same plans either way)."""
 
-    def __init__(self, planner: Planner) -> None:
-        self.batch = BatchStackPlanner(planner)
-        self.sequential = SequentialStackPlanner(planner)
+    def __init__(self, planner: Planner, clock: Callable[[], float] = time.perf_counter) -> None:
+        self.batch = BatchStackPlanner(planner, clock)
+        self.sequential = SequentialStackPlanner(planner, clock)
 
     def plan(self, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None = None,
              keep: int = 0) -> list[SegmentPlan]:
@@ -185,6 +190,6 @@ class AdaptiveStackPlanner:
         return min(self.batch.estimate_ms(count), self.sequential.estimate_ms(count))
 
 
-STACK_PLANNERS: dict[str, Callable[[Planner], StackPlanner]] = {
+STACK_PLANNERS: dict[str, Callable[[Planner, Callable[[], float]], StackPlanner]] = {
     "batch": BatchStackPlanner, "sequential": SequentialStackPlanner, "adaptive": AdaptiveStackPlanner}
 """The stack planners by the name ``run_crowd`` and ``locomo crowd --stacks`` take."""
