@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from toolkit.runtime import Job, Priority, Scheduler, StackRequest
-from toolkit.runtime.stacks import one_at_a_time
+from toolkit.runtime.stacks import ONE_REQUEST_TAIL, one_at_a_time
 
 
 class ClockPlanner:
@@ -27,7 +27,8 @@ class ClockPlanner:
 
 class FixedStacks:
     """A stack planner whose requests each take ``ms`` of the fake clock, planned one at a time
-    (``stacks.one_at_a_time``, as the runtime's planners do below the vectorised pass)."""
+    (``stacks.one_at_a_time``, as the runtime's planners do below the vectorised pass; its tail
+    reserve is then exactly one request, ``ms``)."""
 
     def __init__(self, now: list[float], ms: float) -> None:
         self.planner, self.ms = ClockPlanner(now, ms), ms
@@ -35,7 +36,8 @@ class FixedStacks:
 
     def plan(self, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None = None,
              keep: int = 0) -> list[Any]:
-        plans = one_at_a_time(self.planner, requests, left_ms, keep, self.ms)  # type: ignore[arg-type]
+        plans = one_at_a_time(self.planner, requests, left_ms, keep,  # type: ignore[arg-type]
+                              self.ms / ONE_REQUEST_TAIL)
         self.calls.append(len(plans))
         return plans
 
@@ -105,6 +107,23 @@ def test_stacks_planned_one_at_a_time_stop_when_the_budget_is_spent_and_the_rest
     scheduler.request_stack(stack(order, "moving", moving=True, agent=99))
     stats = scheduler.run_frame()  # the moving one first, then the three left, oldest first
     assert order[4:] == ["moving", "idle-4", "idle-5", "idle-6"] and stats.waits == [0, 1, 1, 1]
+
+
+def test_one_at_a_time_stops_before_a_request_when_less_than_the_tail_reserve_is_left():
+    now = [0.0]
+    planner = ClockPlanner(now, 0.1)
+    left = lambda: 1.05 - now[0] * 1000.0  # noqa: E731 - 1.05 ms of budget on the fake clock
+    requests = [stack([], f"r{k}", moving=False) for k in range(20)]
+    # a mean of 0.1 ms a request: stop once less than ONE_REQUEST_TAIL * 0.1 ms (0.4) is left: before
+    # the 8th request 1.05 - 0.7 = 0.35 ms is left
+    assert ONE_REQUEST_TAIL == 4.0
+    plans = one_at_a_time(planner, requests, left, 0, 0.1)  # type: ignore[arg-type]
+    assert len(plans) == 7 and plans == [0] * 7
+    now[0] = 0.0
+    assert len(one_at_a_time(planner, requests, left, 15, 0.1)) == 15  # ``keep``: planned whatever is left
+    now[0] = 0.5  # the budget already spent: the first request still runs (a batch makes progress)
+    assert len(one_at_a_time(planner, requests, left, 0, 0.1)) == 1
+    assert len(one_at_a_time(planner, requests, None, 0, 0.1)) == 20  # no budget given: all of them
 
 
 def test_moving_stacks_past_the_budget_are_all_planned_even_one_at_a_time():

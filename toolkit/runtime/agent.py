@@ -18,10 +18,11 @@ import math
 from dataclasses import dataclass, field
 from enum import Enum
 
+from ..errors import NavigationError
 from ..execution import playback as pb
 from ..execution.playback import ClipStart, Rules
 from ..kinds import ActionKind
-from ..navigation import Extents, Level, ProcessedPath, ProcessOptions
+from ..navigation import Extents, Level, Location, ProcessedPath, ProcessOptions, locate
 from ..planning import Action, CharacterState, Planner, Segment, SegmentPlan
 from ..planning.model import wrap
 from .paths import PathCosts, PathJob
@@ -91,6 +92,12 @@ class Agent:
             self.rules = Rules(self.planner.t)
         self.state = CharacterState(self.planner.t.default_state, self.position, self.heading, self.heading, False)
         self.goal: Point | None = None
+        self.goal_at: tuple[Point, Location] | None = None
+        """The goal and where it lies on the level, located when the request was accepted (Detour's
+        ``requestMoveTarget`` takes the target's polygon too): the path job does not locate it again."""
+        self.standing_at: tuple[Point, Location] | None = self._locate(self.position, "start")
+        """Where the agent stands and where that lies on the level, located when it was placed
+        (Detour's ``addAgent``); None once it has moved (its path's first slice locates the origin)."""
         self.points: list[Point] = []
         self.flags: list[frozenset[str]] = []
         self.segments: list[Segment] = []
@@ -111,6 +118,7 @@ class Agent:
             reason = f"navigation: the goal ({goal[0]:.2f}, {goal[1]:.2f}) is off the walkable area"
             self._say(f"rejected request: {reason}")
             return False, reason
+        self.goal_at = self._locate(goal, "goal")
         if self.path_job is not None and self.pending_since is not None and \
                 (frame - self.pending_since <= self.debounce_frames or
                  (self.path_work is not None and not self.path_work.started)):
@@ -143,10 +151,25 @@ class Agent:
                             cost_ms=self.path_work.cost_ms)
         self.scheduler.submit(self.path_job)
 
-    def _ends(self) -> tuple[Point, Point, int]:
+    def _locate(self, point: Point, what: str) -> tuple[Point, Location] | None:
+        """``point`` and its location, found as a path job locates its ends (None where that fails:
+        the job will locate it again and fail with the reason)."""
+        try:
+            return point, locate(self.level, (float(point[0]), float(point[1])), None, what, self.extents)
+        except NavigationError:
+            return None
+
+    def _ends(self) -> tuple[Point | Location, Point | Location, int]:
+        """A path's ends when its search starts, located where the agent already knows them."""
         origin, kept = self._origin()
         assert self.goal is not None
-        return origin, self.goal, kept
+        start: Point | Location = origin
+        if self.standing_at is not None and kept < 0 and self.standing_at[0] == origin:
+            start = self.standing_at[1]
+        goal: Point | Location = self.goal
+        if self.goal_at is not None and self.goal_at[0] == goal:
+            goal = self.goal_at[1]
+        return start, goal, kept
 
     def _origin(self) -> tuple[Point, int]:
         """Where a new path starts: the end of the segment being played (kept), or where the agent
@@ -229,6 +252,7 @@ class Agent:
                 budget -= step
                 u = head.elapsed / a.duration if a.duration > 0 else 1.0
                 self.position, self.heading = self._pose(head, u)
+                self.standing_at = None
                 if head.elapsed >= a.duration - 1e-12:
                     self.queue.pop(0)
             if self._queued_s() < LOOKAHEAD_S and self.next_segment < len(self.segments):
@@ -271,6 +295,7 @@ class Agent:
         self.stack_asked = None
         seg = self.segments[self.next_segment]
         self.position = seg.start
+        self.standing_at = None
         self.state = CharacterState(stance, seg.start, self.heading, self.heading, False)
         self._say("next stack late: stopped on the spot, waiting idle")
         self._set_status(Status.WAITING)

@@ -56,13 +56,16 @@ class PathJob:
     not when the job is queued: a moving character's origin is the end of the segment it plays
     then, and a goal changed in between (debounced requests) is the one searched for.
 
-    The first slice locates both ends (``search.locate``) and starts the shortest-path query
+    The first slice locates both ends (``search.locate``; an end ``ends()`` gives as a ``Location``
+    is taken as located: the agent locates its goal when it accepts the request, and where it
+    stands when it is placed) and starts the shortest-path query
     (``anyangle.Query``: the whole search in one compiled call a slice, the path read back there);
     each slice expands at most ``slice_steps`` nodes; the path's processing is a slice of its own.
     The path is ``PathQuery``'s (``find_path``'s) for the same ends, to the bit.
     """
 
-    def __init__(self, level: Level, ends: Callable[[], tuple[Point, Point, int]], options: ProcessOptions,
+    def __init__(self, level: Level, ends: Callable[[], tuple[Point | Location, Point | Location, int]],
+                 options: ProcessOptions,
                  costs: PathCosts, deliver: Callable[[ProcessedPath, int], None], fail: Callable[[str], None],
                  slice_steps: int = SLICE_STEPS, extents: Extents | None = None) -> None:
         self.level = level
@@ -97,8 +100,10 @@ class PathJob:
         if self.query is None:
             origin, goal, self.token = self.ends()
             try:
-                a = locate(self.level, (float(origin[0]), float(origin[1])), None, "start", self.extents)
-                b = locate(self.level, (float(goal[0]), float(goal[1])), None, "goal", self.extents)
+                a = origin if isinstance(origin, Location) else \
+                    locate(self.level, (float(origin[0]), float(origin[1])), None, "start", self.extents)
+                b = goal if isinstance(goal, Location) else \
+                    locate(self.level, (float(goal[0]), float(goal[1])), None, "goal", self.extents)
             except NavigationError as exc:
                 self.fail(f"navigation: {exc}")
                 return True

@@ -43,7 +43,7 @@ class StackPlanner(Protocol):
         """The plans, in the order of ``requests``: all of them, or — when ``left_ms`` (what is
         left of the frame's budget) is given and the requests are planned one at a time — those of
         a prefix: planning stops before a request past the first ``keep`` (and past the first)
-        when what is left is less than one request is expected to cost."""
+        when what is left is less than one request may cost (``ONE_REQUEST_TAIL``)."""
         ...
 
     def estimate_ms(self, count: int) -> float:
@@ -85,13 +85,21 @@ class CostLine:
         return self.fixed + self.per_item * count
 
 
+ONE_REQUEST_TAIL = 4.0
+"""One request may take this many times the mean cost of a request: planned one at a time, a
+batch stops before a request when less than that is left (in the 2,000-agent crowd a standing
+character's request took 0.17 ms on average, p50 0.12, p99 0.64, max 1.16; a moving one's 0.09,
+p99 0.28), so that the end of a frame goes to slices whose cost is known better (paths)."""
+
+
 def one_at_a_time(planner: Planner, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None,
                   keep: int, per_item_ms: float) -> list[SegmentPlan]:
     """``Planner.plan_segment`` for each request in turn, stopping (``StackPlanner.plan``) before a
-    request past the first ``keep`` when less than ``per_item_ms`` is left."""
+    request past the first ``keep`` when less than ``ONE_REQUEST_TAIL * per_item_ms`` is left."""
     plans = []
+    reserve = ONE_REQUEST_TAIL * per_item_ms
     for k, r in enumerate(requests):
-        if left_ms is not None and k >= max(keep, 1) and left_ms() < per_item_ms:
+        if left_ms is not None and k >= max(keep, 1) and left_ms() < reserve:
             break
         plans.append(planner.plan_segment(r.state, r.segments, r.index))
     return plans
