@@ -7,6 +7,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from typing import Any
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -44,6 +45,9 @@ class FixedStacks:
     def estimate_ms(self, count: int) -> float:
         return self.ms * count
 
+    def capacity(self, left_ms: float) -> int:
+        return int(left_ms / self.estimate_ms(1) + 1e-9)
+
 
 def setup(budget_ms: float, stack_ms: float) -> tuple[list[float], Scheduler, list[str]]:
     now = [0.0]
@@ -77,7 +81,7 @@ def test_a_moving_stack_is_never_deferred_for_a_path_even_one_queued_before_it()
 
 
 def test_idle_stacks_wait_for_the_paths_queued_before_or_with_them_and_take_what_the_paths_leave():
-    now, scheduler, order = setup(budget_ms=4.0, stack_ms=0.5)
+    now, scheduler, order = setup(budget_ms=4.1, stack_ms=0.5)
     scheduler.request_stack(stack(order, "idle-old", moving=False))  # frame 0
     scheduler.run_frame()
     assert order == ["idle-old"]
@@ -86,7 +90,8 @@ def test_idle_stacks_wait_for_the_paths_queued_before_or_with_them_and_take_what
     for k in range(4):
         scheduler.request_stack(stack(order, f"idle-{k}", moving=False, agent=10 + k))
     stats = scheduler.run_frame()
-    # the paths first (queued in the same frame), then the 1 ms they left: two of the stacks
+    # the paths first (queued in the same frame), then the 1.1 ms they left: two of the stacks (the
+    # batch's capacity is read for what is left once it is chosen, CHOOSING_MS later)
     assert order[1:] == ["path-0", "path-1", "path-2", "idle-0", "idle-1"]
     assert stats.spent_ms == 4.0 and scheduler.pending() == 2
     scheduler.submit(path(now, order, "path-new", 1.0))  # frame 2: a path queued after the two stacks
@@ -99,6 +104,7 @@ def test_stacks_planned_one_at_a_time_stop_when_the_budget_is_spent_and_the_rest
     stacks = scheduler.stacks
     assert isinstance(stacks, FixedStacks)
     stacks.estimate_ms = lambda count: 0.5 * count  # type: ignore[method-assign]  # (half what they take)
+    assert stacks.capacity(4.0) == 8
     for k in range(7):
         scheduler.request_stack(stack(order, f"idle-{k}", moving=False, agent=k))
     stats = scheduler.run_frame()  # all 7 admitted on the estimate (3.5 ms); planning stops at 4 ms
@@ -165,3 +171,45 @@ def test_pending_counts_the_live_work_and_no_moving_stack_ever_waits(ops):
     for _ in range(60):
         scheduler.run_frame()
     assert scheduler.pending() == 0
+
+
+def test_the_batch_stack_planner_vectorises_only_a_batch_whose_estimate_fits_else_plans_one_at_a_time():
+    from conftest import ANIMSETS
+    from toolkit.compile.compiler import compile_file
+    from toolkit.planning import CharacterState, Planner, Segment
+    from toolkit.runtime import BatchStackPlanner
+
+    tables = compile_file(ANIMSETS / "soldier.yaml").tables
+    planner = Planner(tables)
+    segments = [Segment(0, (2.5, 11.5), (30.5, 11.5), frozenset(), frozenset()),
+                Segment(1, (30.5, 11.5), (30.5, 40.5), frozenset(), frozenset())]
+    state = CharacterState(tables.default_state, (2.5, 11.5), 0.0, 0.0, False)
+    requests = [StackRequest(k, state, segments, 0, lambda _p: None, moving=False) for k in range(50)]
+    want = Planner(tables).plan_segment(state, segments, 0).actions
+
+    def fresh() -> BatchStackPlanner:
+        b = BatchStackPlanner(planner)
+        b.cost.fixed, b.cost.per_item = 0.0, 0.1
+        b.vector_cost.fixed, b.vector_cost.per_item = 1.0, 0.02
+        return b
+
+    b = fresh()  # one at a time: 40 in 4 ms; vectorised: (4 / 1.15 - 1) / 0.02 = 123
+    assert b.capacity(4.0) == 123 and b.capacity(0.5) == 5  # (a vectorised 25 would not be worth it)
+    assert b.estimate_ms(20) == pytest.approx(2.0) and b.estimate_ms(50) == pytest.approx(1.15 * 2.0)
+    plans = b.plan(requests, left_ms=lambda: 4.0)  # vector_ms(50) = 2.3 fits: all 50, vectorised
+    assert len(plans) == 50 and b.vector_cost._sums[0] > 0 and b.cost._sums[0] == 0
+    assert all(p.actions == want for p in plans)
+
+    b = fresh()
+    made = [0]
+    plan_segment = planner.plan_segment
+
+    def counted(*args):  # type: ignore[no-untyped-def]
+        made[0] += 1
+        return plan_segment(*args)
+
+    b.planner = type("Counted", (), {"plan_segment": staticmethod(counted)})()  # type: ignore[assignment]
+    plans = b.plan(requests, left_ms=lambda: 1.05 - 0.1 * made[0])  # 2.3 > 1.05: one at a time, stopping
+    assert len(plans) == 7 == made[0] and b.vector_cost._sums[0] == 0 and b.cost._sums[0] > 0
+    assert all(p.actions == want for p in plans)
+    assert len(b.plan(requests, left_ms=lambda: 1.05, keep=50)) == 50  # all kept: vectorised whatever is left

@@ -71,6 +71,9 @@ LOOK_PAST = 8
 """How far into a queue the scheduler looks for a job whose next slice fits what is left."""
 FORCE_AFTER = 3
 """Frames the head of a queue may wait for its slice to fit; then it runs even if it does not."""
+CHOOSING_MS = 0.05
+"""What choosing a stack batch may take before it is planned (its capacity is read for what will be
+left then: a planner that checks the budget again, e.g. before a vectorised pass, still finds it fits)."""
 STACK_UNITS = 1.0
 """Work units of one stack request (when the budget is in units)."""
 
@@ -306,7 +309,8 @@ class Scheduler:
         if not moving and not idle:
             return
         second = units_spent is not None
-        left = left_ms() if self.budget_ms is not None else 0.0  # (nothing runs while the batch is chosen)
+        # (nothing runs while the batch is chosen: what is left, and so how many fit, is read once)
+        capacity = self.stacks.capacity(left_ms() - CHOOSING_MS) if self.budget_ms is not None else 0
         units_left = self.budget_units - (units_spent or 0.0) if self.budget_units is not None else 0.0
         chosen: list[StackRequest] = []
         must = 0
@@ -324,7 +328,7 @@ class Scheduler:
                     if self.budget_units is not None:
                         if units_left < STACK_UNITS and (chosen or second):
                             break
-                    elif (chosen or second) and not self.stacks.estimate_ms(len(chosen) + 1) <= left:
+                    elif (chosen or second) and len(chosen) >= capacity:
                         break  # (the first request of an empty frame goes alone even if it does not fit)
                 units_left -= STACK_UNITS
                 chosen.append(r)

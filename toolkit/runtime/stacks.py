@@ -50,6 +50,12 @@ class StackPlanner(Protocol):
         """What planning ``count`` requests together is expected to take."""
         ...
 
+    def capacity(self, left_ms: float) -> int:
+        """The most requests a batch is expected to plan within ``left_ms`` (the largest count
+        whose ``estimate_ms`` fits: not always the first that does not fit minus one, when a
+        larger batch goes a cheaper way)."""
+        ...
+
 
 @dataclass
 class CostLine:
@@ -84,6 +90,12 @@ class CostLine:
     def predict(self, count: int) -> float:
         return self.fixed + self.per_item * count
 
+    def capacity(self, ms: float) -> int:
+        """The largest count the line predicts within ``ms`` (0 when not even one)."""
+        if self.per_item <= 0.0:
+            return 1_000_000 if ms >= self.fixed else 0
+        return max(int((ms - self.fixed) / self.per_item), 0)
+
 
 ONE_REQUEST_TAIL = 4.0
 """One request may take this many times the mean cost of a request: planned one at a time, a
@@ -105,6 +117,11 @@ def one_at_a_time(planner: Planner, requests: Sequence[StackRequest], left_ms: C
     return plans
 
 
+VECTOR_SPREAD = 0.15
+"""How far above its fitted line a vectorised batch may run (in the crowd: a median of 3.51 ms and a
+maximum of 4.05 for 60 standing requests)."""
+
+
 class BatchStackPlanner:
     """The batch driver behind the protocol: one ``BatchPlanner`` for the planner, kept. ``clock``
     is what its costs are measured by: the scheduler's (``Scheduler.clock``), so that its estimates
@@ -116,8 +133,16 @@ class BatchStackPlanner:
         self.batcher = BatchPlanner(planner)
         self.cost = CostLine(fixed=0.0, per_item=0.06)
         """What a batch planned one at a time costs (too few to repay the vectorised pass)."""
-        self.vector_cost = CostLine(fixed=1.0, per_item=0.04)
-        """What a batch through the vectorised pass costs."""
+        self.vector_cost = CostLine(fixed=1.5, per_item=0.06)
+        """What a batch through the vectorised pass costs (the prior: the 2,000-agent crowd's
+        standing requests, CPU time, 55 in 4.6 ms inside the crowd; 41 in 2.8, 60 in 3.5, 100 in 5.0,
+        200 in 8.0 ms taken out of it and planned again, warm). At a 4 ms budget no batch that may
+        vectorise (over 40) fits: the crowd plans one at a time, stopping when the budget is spent."""
+
+    def vector_ms(self, count: int) -> float:
+        """What a vectorised batch of ``count`` may take: its line and ``VECTOR_SPREAD`` above (it
+        plans all or nothing, so its estimate must hold for the batch, not on average)."""
+        return self.vector_cost.predict(count) * (1.0 + VECTOR_SPREAD)
 
     def plan(self, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None = None,
              keep: int = 0) -> list[SegmentPlan]:
@@ -128,7 +153,9 @@ class BatchStackPlanner:
         vectorise = False
         if BatchPlanner.might_be_worth_vectorising(n):  # (else not even worth counting)
             moving = sum(1 for r in requests if r.state.moving)
-            vectorise = BatchPlanner.worth_vectorising(moving, n - moving)
+            # worth it, and within what is left of the budget (else one at a time, stopping in time)
+            vectorise = BatchPlanner.worth_vectorising(moving, n - moving) and \
+                (left_ms is None or keep >= n or self.vector_ms(n) <= left_ms())
         if not vectorise:
             # too few to repay the vectorised pass: the batch driver would plan them one at a time
             # (``BatchPlanner.plan``); without building its arrays first
@@ -152,10 +179,16 @@ class BatchStackPlanner:
         return plans
 
     def estimate_ms(self, count: int) -> float:
-        """One at a time's line; for a batch that may go through the vectorised pass (which plans
-        all or nothing, whatever the budget) the larger of the two lines."""
+        """One at a time's line; for a batch that may go through the vectorised pass the smaller of
+        that and ``vector_ms`` (``plan`` vectorises only a batch whose ``vector_ms`` fits what is
+        left; one at a time stops when the budget is spent)."""
         one = self.cost.predict(count)
-        return max(one, self.vector_cost.predict(count)) if BatchPlanner.might_be_worth_vectorising(count) else one
+        return min(one, self.vector_ms(count)) if BatchPlanner.might_be_worth_vectorising(count) else one
+
+    def capacity(self, left_ms: float) -> int:
+        one = self.cost.capacity(left_ms)
+        vector = self.vector_cost.capacity(left_ms / (1.0 + VECTOR_SPREAD))
+        return max(one, vector) if BatchPlanner.might_be_worth_vectorising(vector) else one
 
 
 class SequentialStackPlanner:
@@ -178,6 +211,9 @@ class SequentialStackPlanner:
     def estimate_ms(self, count: int) -> float:
         return self.cost.predict(count)
 
+    def capacity(self, left_ms: float) -> int:
+        return self.cost.capacity(left_ms)
+
 
 class AdaptiveStackPlanner:
     """The batch driver for batches large enough to repay its fixed cost, one at a time below that:
@@ -196,6 +232,9 @@ class AdaptiveStackPlanner:
 
     def estimate_ms(self, count: int) -> float:
         return min(self.batch.estimate_ms(count), self.sequential.estimate_ms(count))
+
+    def capacity(self, left_ms: float) -> int:
+        return max(self.batch.capacity(left_ms), self.sequential.capacity(left_ms))
 
 
 STACK_PLANNERS: dict[str, Callable[[Planner, Callable[[], float]], StackPlanner]] = {
