@@ -21,9 +21,10 @@ from ..navigation.search import Corridor, Location, heights_along, locate
 from .stacks import CostLine
 
 Point = tuple[float, float]
-SLICE_STEPS = 256
-"""Search steps per slice (a step locates an end or expands one search node: ~0.3 us compiled, so
-that a slice of 256 is ~0.1 ms with its call overhead)."""
+SLICE_STEPS = 512
+"""Search steps per slice (a step expands one search node: ~0.3 us compiled, so that a slice of 512
+is ~0.1-0.2 ms with its call overhead; on the 247 x 167 rooms map 89 % of the searches end in their
+first slice, against 57 % at 256, which saved 6-8 % of a path's cost standalone)."""
 
 
 @dataclass
