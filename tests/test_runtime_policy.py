@@ -193,8 +193,9 @@ def test_the_batch_stack_planner_vectorises_only_a_batch_whose_estimate_fits_els
         b.vector_cost.fixed, b.vector_cost.per_item = 1.0, 0.02
         return b
 
-    b = fresh()  # one at a time: 40 in 4 ms; vectorised: (4 / 1.15 - 1) / 0.02 = 123
-    assert b.capacity(4.0) == 123 and b.capacity(0.5) == 5  # (a vectorised 25 would not be worth it)
+    b = fresh()  # vectorised: (4 / 1.15 - 1) / 0.02 = 123; one at a time (the last with its tail reserve
+    # of ONE_REQUEST_TAIL = 4 requests): (0.55 - 3 * 0.1) / 0.1 = 2.5, so 2 in 0.55 ms
+    assert b.capacity(4.0) == 123 and b.capacity(0.55) == 2 and b.capacity(0.35) == 0
     assert b.estimate_ms(20) == pytest.approx(2.0) and b.estimate_ms(50) == pytest.approx(1.15 * 2.0)
     plans = b.plan(requests, left_ms=lambda: 4.0)  # vector_ms(50) = 2.3 fits: all 50, vectorised
     assert len(plans) == 50 and b.vector_cost._sums[0] > 0 and b.cost._sums[0] == 0

@@ -90,11 +90,13 @@ class CostLine:
     def predict(self, count: int) -> float:
         return self.fixed + self.per_item * count
 
-    def capacity(self, ms: float) -> int:
-        """The largest count the line predicts within ``ms`` (0 when not even one)."""
+    def capacity(self, ms: float, tail: float = 1.0) -> int:
+        """The largest count the line predicts within ``ms`` (0 when not even one), the last item
+        given ``tail`` times the cost of one (``ONE_REQUEST_TAIL``: the reserve a request planned
+        one at a time needs left before it starts)."""
         if self.per_item <= 0.0:
             return 1_000_000 if ms >= self.fixed else 0
-        return max(int((ms - self.fixed) / self.per_item), 0)
+        return max(int((ms - self.fixed - (tail - 1.0) * self.per_item) / self.per_item), 0)
 
 
 ONE_REQUEST_TAIL = 4.0
@@ -186,7 +188,7 @@ class BatchStackPlanner:
         return min(one, self.vector_ms(count)) if BatchPlanner.might_be_worth_vectorising(count) else one
 
     def capacity(self, left_ms: float) -> int:
-        one = self.cost.capacity(left_ms)
+        one = self.cost.capacity(left_ms, ONE_REQUEST_TAIL)
         vector = self.vector_cost.capacity(left_ms / (1.0 + VECTOR_SPREAD))
         return max(one, vector) if BatchPlanner.might_be_worth_vectorising(vector) else one
 
@@ -212,7 +214,7 @@ class SequentialStackPlanner:
         return self.cost.predict(count)
 
     def capacity(self, left_ms: float) -> int:
-        return self.cost.capacity(left_ms)
+        return self.cost.capacity(left_ms, ONE_REQUEST_TAIL)
 
 
 class AdaptiveStackPlanner:
