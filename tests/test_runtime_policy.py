@@ -214,3 +214,43 @@ def test_the_batch_stack_planner_vectorises_only_a_batch_whose_estimate_fits_els
     assert len(plans) == 7 == made[0] and b.vector_cost._sums[0] == 0 and b.cost._sums[0] > 0
     assert all(p.actions == want for p in plans)
     assert len(b.plan(requests, left_ms=lambda: 1.05, keep=50)) == 50  # all kept: vectorised whatever is left
+
+
+def test_an_agent_locates_its_goal_on_request_and_its_start_when_placed_and_its_path_job_does_not_again(
+        monkeypatch):
+    from conftest import ANIMSETS, ROOT
+    from toolkit.compile.compiler import compile_file
+    from toolkit.navigation import ProcessOptions, find_path, load_grid_map, process_path
+    from toolkit.planning import Planner
+    from toolkit.runtime import BatchStackPlanner
+    from toolkit.runtime import paths as runtime_paths
+    from toolkit.runtime.agent import Agent
+
+    tables = compile_file(ANIMSETS / "soldier.yaml").tables
+    arena = load_grid_map(ROOT / "tests" / "data" / "levels" / "arena.map")
+    options = ProcessOptions.from_tables(tables)
+    planner = Planner(tables)
+    scheduler = Scheduler(budget_units=10, stacks=BatchStackPlanner(planner))
+    a = Agent(0, arena, planner, options, scheduler, (2.5, 11.5))
+    assert a.standing_at is not None and a.standing_at[0] == (2.5, 11.5)
+    assert a.request((40.5, 40.5), 0) == (True, "accepted")
+    assert a.goal_at is not None and a.goal_at[0] == (40.5, 40.5)
+    located: list[object] = []
+    real = runtime_paths.locate
+    monkeypatch.setattr(runtime_paths, "locate", lambda *args: located.append(args) or real(*args))
+    scheduler.run_frame()  # the path, searched and processed (units: one slice each, 10 units)
+    assert located == [] and a.paths == 1
+    assert a.points == process_path(arena, find_path(arena, (2.5, 11.5), (40.5, 40.5)), options).points
+    # a goal off the walkable area is refused at the request, as before
+    accepted, reason = a.request((0.5, 0.5), 1)
+    assert not accepted and "off the walkable area" in reason
+    # once it has moved, the origin of a new path is located by the path job
+    for f in range(1, 40):
+        scheduler.run_frame()
+        a.update(f, 1 / 60)
+    assert a.standing_at is None
+    a.request((10.5, 5.5), 40)
+    for f in range(40, 45):
+        scheduler.run_frame()
+        a.update(f, 1 / 60)
+    assert len(located) == 1 and located[0][2] is None and located[0][3] == "start"
