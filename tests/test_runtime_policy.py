@@ -132,6 +132,21 @@ def test_one_at_a_time_stops_before_a_request_when_less_than_the_tail_reserve_is
     assert len(one_at_a_time(planner, requests, None, 0, 0.1)) == 20  # no budget given: all of them
 
 
+def test_a_moving_stack_requested_by_a_path_delivered_mid_frame_is_planned_in_that_frame():
+    now, scheduler, order = setup(budget_ms=2.0, stack_ms=1.0)
+
+    def delivered() -> None:  # a moving character's new path arrives: it asks for its next stack
+        now[0] += 0.002  # (the path took the whole budget)
+        order.append("path")
+        scheduler.request_stack(stack(order, "moving", moving=True))
+        scheduler.request_stack(stack(order, "idle", moving=False, agent=2))
+
+    scheduler.submit(Job(Priority.PATH, 1, delivered, cost_ms=lambda: 2.0))
+    stats = scheduler.run_frame()
+    assert order == ["path", "moving"] and stats.spent_ms == 3.0 and scheduler.pending() == 1
+    assert stats.waits == [0, 0] and stats.priorities == [Priority.PATH, Priority.MOVING_STACK]
+
+
 def test_moving_stacks_past_the_budget_are_all_planned_even_one_at_a_time():
     now, scheduler, order = setup(budget_ms=2.0, stack_ms=1.0)
     for k in range(5):

@@ -14,8 +14,9 @@ Planning is spiky and execution cheap. Each frame the scheduler runs, while budg
 
 - Stack requests (``StackRequest``) go to the ``StackPlanner`` in batches: the frame's first
   batch holds every moving character's request and the idle ones older than every queued path,
-  while the planner's estimate says they fit; after the paths, the idle ones left get a second
-  batch when budget remains (the rest wait, oldest first).
+  while the planner's estimate says they fit; after the paths, a second batch takes any moving
+  request a delivered path made (whatever is left) and the idle ones left while budget remains
+  (the rest wait, oldest first).
 - Jobs run in slices (Detour's ``updateSlicedFindPath``): ``Job.run`` does one bounded slice and
   returns False while work remains; the job stays first in its queue for the next slice, in this
   frame or a later one. A job may say what its next slice should cost (``Job.cost_ms``); the
@@ -293,13 +294,14 @@ class Scheduler:
     def _run_stacks(self, stats: FrameStats, left_ms: Callable[[], float],
                     ran: Callable[[float, float, float], None], idle_before: int | None,
                     units_spent: float | None = None) -> None:
-        """One batch of stack requests. The frame's first batch (``units_spent`` None) takes every
-        moving one, fitting or not, then idle ones while they fit, and with ``idle_before`` (the
-        frame the oldest queued path was queued) only the idle ones that go before that path
-        (``path_first``). A second batch, after the paths (``units_spent``: the work units spent so
-        far), takes moving then idle requests only while they fit what is left. A planner that
-        plans one request at a time stops when the budget is spent (``StackPlanner.plan``): the
-        requests it did not reach stay first in their queues."""
+        """One batch of stack requests: every moving one, fitting or not (they never wait: in the
+        second batch those a delivered path made during the frame), then idle ones while they fit.
+        The frame's first batch (``units_spent`` None) takes, with ``idle_before`` (the frame the
+        oldest queued path was queued), only the idle ones that go before that path
+        (``path_first``); the second, after the paths (``units_spent``: the work units spent so far),
+        the idle ones left while they fit what is left. A planner that plans one request at a time
+        stops when the budget is spent (``StackPlanner.plan``): the requests it did not reach stay
+        first in their queues."""
         if self.stacks is None:
             return
         moving, idle = self.requests[Priority.MOVING_STACK], self.requests[Priority.IDLE_STACK]
@@ -319,7 +321,7 @@ class Scheduler:
             for r in queue:
                 if r.cancelled:
                     continue
-                if priority is Priority.MOVING_STACK and not second:  # moving ones never wait
+                if priority is Priority.MOVING_STACK:  # moving ones never wait
                     must += 1
                 else:
                     if priority is Priority.IDLE_STACK and idle_before is not None and \
