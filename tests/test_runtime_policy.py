@@ -204,7 +204,7 @@ def test_the_batch_stack_planner_vectorises_only_a_batch_whose_estimate_fits_els
 
     def fresh() -> BatchStackPlanner:
         b = BatchStackPlanner(planner)
-        b.cost.fixed, b.cost.per_item = 0.0, 0.1
+        b.cost.fixed, b.cost.per_item, b.cost.mean_item = 0.0, 0.1, 0.1
         b.vector_cost.fixed, b.vector_cost.per_item = 1.0, 0.02
         return b
 
@@ -269,3 +269,16 @@ def test_an_agent_locates_its_goal_on_request_and_its_start_when_placed_and_its_
         scheduler.run_frame()
         a.update(f, 1 / 60)
     assert len(located) == 1 and located[0][2] is None and located[0][3] == "start"
+
+
+def test_a_cost_line_keeps_the_mean_item_apart_from_its_fit_and_reserves_its_tail_with_it():
+    from toolkit.runtime.stacks import CostLine
+
+    line = CostLine(fixed=0.0, per_item=0.1)
+    assert line.mean_item == pytest.approx(0.1)
+    for count, ms in ((10, 3.0), (20, 3.2), (30, 3.4)) * 30:  # a fit with most of the cost in ``fixed``
+        line.observe(count, ms)
+    assert line.per_item == pytest.approx(0.02, abs=1e-6) and line.fixed == pytest.approx(2.8, abs=1e-4)
+    # each batch's ms per item (0.3, 0.16, 0.113): the running mean sits between them, far above the slope
+    assert 0.113 < line.mean_item < 0.3
+    assert line.capacity(4.0) == 60 and line.capacity(4.0, tail=4.0) == int((4.0 - 3 * line.mean_item - 2.8) / 0.02)

@@ -66,11 +66,21 @@ class CostLine:
     per_item: float
     decay: float = 0.97
     _sums: list[float] = field(default_factory=lambda: [0.0] * 5)  # w, wn, wnn, wy, wny
+    mean_item: float = -1.0
+    """What one item has taken on average (ms / count of each batch, a running mean): the size of
+    one request whatever the fit's split into fixed and per item (a least-squares slope over noisy
+    batches can come out small, with the cost in ``fixed``). Starts at ``predict(1)``."""
+
+    def __post_init__(self) -> None:
+        if self.mean_item < 0.0:
+            self.mean_item = self.predict(1)
 
     def observe(self, count: int, ms: float) -> None:
         # A slice the machine interrupted (another process ran) says nothing about the work: an
         # observation counts at most three times what was expected (and 0.05 ms).
         ms = min(ms, 3.0 * max(self.predict(count), 0.05))
+        if count > 0:
+            self.mean_item += 0.05 * (ms / count - self.mean_item)
         s = self._sums
         d = self.decay
         for k, v in enumerate((1.0, count, count * count, ms, count * ms)):
@@ -91,12 +101,13 @@ class CostLine:
         return self.fixed + self.per_item * count
 
     def capacity(self, ms: float, tail: float = 1.0) -> int:
-        """The largest count the line predicts within ``ms`` (0 when not even one), the last item
-        given ``tail`` times the cost of one (``ONE_REQUEST_TAIL``: the reserve a request planned
-        one at a time needs left before it starts)."""
+        """The largest count the line predicts within ``ms`` (0 when not even one), with ``tail - 1``
+        mean items more left at the end (``ONE_REQUEST_TAIL``: the reserve a request planned one at
+        a time needs left before it starts)."""
+        ms -= (tail - 1.0) * self.mean_item
         if self.per_item <= 0.0:
             return 1_000_000 if ms >= self.fixed else 0
-        return max(int((ms - self.fixed - (tail - 1.0) * self.per_item) / self.per_item), 0)
+        return max(int((ms - self.fixed) / self.per_item), 0)
 
 
 ONE_REQUEST_TAIL = 4.0
@@ -107,11 +118,12 @@ p99 0.28), so that the end of a frame goes to slices whose cost is known better 
 
 
 def one_at_a_time(planner: Planner, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None,
-                  keep: int, per_item_ms: float) -> list[SegmentPlan]:
+                  keep: int, item_ms: float) -> list[SegmentPlan]:
     """``Planner.plan_segment`` for each request in turn, stopping (``StackPlanner.plan``) before a
-    request past the first ``keep`` when less than ``ONE_REQUEST_TAIL * per_item_ms`` is left."""
+    request past the first ``keep`` when less than ``ONE_REQUEST_TAIL * item_ms`` (the mean request,
+    ``CostLine.mean_item``) is left."""
     plans = []
-    reserve = ONE_REQUEST_TAIL * per_item_ms
+    reserve = ONE_REQUEST_TAIL * item_ms
     for k, r in enumerate(requests):
         if left_ms is not None and k >= max(keep, 1) and left_ms() < reserve:
             break
@@ -161,7 +173,7 @@ class BatchStackPlanner:
         if not vectorise:
             # too few to repay the vectorised pass: the batch driver would plan them one at a time
             # (``BatchPlanner.plan``); without building its arrays first
-            plans = one_at_a_time(self.planner, requests, left_ms, keep, self.cost.per_item)
+            plans = one_at_a_time(self.planner, requests, left_ms, keep, self.cost.mean_item)
             self.cost.observe(len(plans), (self.clock() - start) * 1000.0)
             return plans
         paths: list[list[Segment]] = []
@@ -205,7 +217,7 @@ class SequentialStackPlanner:
     def plan(self, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None = None,
              keep: int = 0) -> list[SegmentPlan]:
         start = self.clock()
-        plans = one_at_a_time(self.planner, requests, left_ms, keep, self.cost.per_item)
+        plans = one_at_a_time(self.planner, requests, left_ms, keep, self.cost.mean_item)
         if plans:
             self.cost.observe(len(plans), (self.clock() - start) * 1000.0)
         return plans
