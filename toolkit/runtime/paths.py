@@ -23,8 +23,8 @@ from .stacks import CostLine
 Point = tuple[float, float]
 SLICE_STEPS = 512
 """Search steps per slice (a step expands one search node: ~0.3 us compiled, so that a slice of 512
-is ~0.1-0.2 ms with its call overhead; on the 247 x 167 rooms map 89 % of the searches end in their
-first slice, against 57 % at 256, which saved 6-8 % of a path's cost standalone)."""
+is ~0.1-0.2 ms with its call overhead; on the 247 x 167 rooms map at least 89 % of the searches end in
+their first slice, against 57 % at 256, which saved 6-8 % of a path's cost standalone)."""
 
 
 @dataclass

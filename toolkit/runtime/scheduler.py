@@ -6,7 +6,7 @@ Planning is spiky and execution cheap. Each frame the scheduler runs, while budg
    a late one makes its character stop on the spot;
 2. then paths (``Priority.PATH``) and idle characters' stacks (``Priority.IDLE_STACK``) **oldest
    first**, by the frame each was queued, a path first when both were queued in the same frame
-   (``Scheduler.older_first``). Neither kind starves the other: whatever is queued later waits
+   (``Scheduler.path_first``). Neither kind starves the other: whatever is queued later waits
    for what was queued earlier. A standing character without a path cannot move, and one with a
    path but no stack cannot either; the path goes first on a tie because each delivered path
    brings a stack request (so when 2,000 characters ask at once, their paths arrive first and
