@@ -286,7 +286,7 @@ def stack_rates(tables, level, rounds: int) -> None:  # type: ignore[no-untyped-
               f"frames of {rounds} rounds:\n")
         print("| requests a frame | batch | adaptive | sequential | batch / sequential |")
         print("|---:|---:|---:|---:|---:|")
-        planners = {name: STACK_PLANNERS[name](Planner(tables)) for name in names}
+        planners = {name: STACK_PLANNERS[name](Planner(tables), time.process_time) for name in names}
         for n in (1, 2, 5, 20, 100, 1000):
             times: dict[str, list[float]] = {name: [] for name in names}
             frames = max(4, min(40, 2000 // n))
@@ -468,8 +468,9 @@ def crowd_target(before: str, rounds: int, cli: bool = True) -> None:
         print("\nThe library, budget in this thread's CPU time (time.thread_time: what the other processes on "
               "the machine take is left out):\n")
         print("| run | planning ms p50 / p99 / max | frames over 4.5 ms | requests answered (of all made) | "
-              "latency frames p50 / p99 | paths delivered | path latency p99 / with the unanswered | "
-              "moving stack wait max | forced stops | batches / batched requests | CPU |")
+              "request latency (first clip) frames p50 / p99 | paths delivered | "
+              "path latency p99 / with the unanswered | moving stack wait max | forced stops | "
+              "batches / batched requests | CPU |")
         print("|---|---|---|---|---|---|---|---|---|---|---|")
         for r in range(rounds):
             for label, tree, stacks in ((f"before ({before[:7]})", old, "-"), ("after, --stacks batch", ROOT, "batch"),
