@@ -21,9 +21,10 @@ from ..navigation.search import Corridor, Location, heights_along, locate
 from .stacks import CostLine
 
 Point = tuple[float, float]
-SLICE_STEPS = 256
-"""Search steps per slice (a step locates an end or expands one search node: ~0.3 us compiled, so
-that a slice of 256 is ~0.1 ms with its call overhead)."""
+SLICE_STEPS = 512
+"""Search steps per slice (a step expands one search node: ~0.3 us compiled, so that a slice of 512
+is ~0.1-0.2 ms with its call overhead; on the 247 x 167 rooms map at least 89 % of the searches end in
+their first slice, against 57 % at 256, which saved 6-8 % of a path's cost standalone)."""
 
 
 @dataclass
@@ -36,6 +37,9 @@ class PathCosts:
     twice a later slice, measured apart so that neither estimate is off by the other)."""
     process: CostLine = field(default_factory=lambda: CostLine(fixed=0.1, per_item=0.02))
     """Processing a found path, per polygon of its corridor."""
+    clock: Callable[[], float] = time.perf_counter
+    """What the slices are timed by: the scheduler's clock, so that the estimates are in the budget's
+    own time (CPU time, when the budget is CPU time)."""
 
     def observe_search(self, ms: float, steps: int) -> None:
         if steps > 0:  # (an interrupted slice counts at most three times the estimate, as in CostLine)
@@ -53,13 +57,16 @@ class PathJob:
     not when the job is queued: a moving character's origin is the end of the segment it plays
     then, and a goal changed in between (debounced requests) is the one searched for.
 
-    The first slice locates both ends (``search.locate``) and starts the shortest-path query
+    The first slice locates both ends (``search.locate``; an end ``ends()`` gives as a ``Location``
+    is taken as located: the agent locates its goal when it accepts the request, and where it
+    stands when it is placed) and starts the shortest-path query
     (``anyangle.Query``: the whole search in one compiled call a slice, the path read back there);
     each slice expands at most ``slice_steps`` nodes; the path's processing is a slice of its own.
     The path is ``PathQuery``'s (``find_path``'s) for the same ends, to the bit.
     """
 
-    def __init__(self, level: Level, ends: Callable[[], tuple[Point, Point, int]], options: ProcessOptions,
+    def __init__(self, level: Level, ends: Callable[[], tuple[Point | Location, Point | Location, int]],
+                 options: ProcessOptions,
                  costs: PathCosts, deliver: Callable[[ProcessedPath, int], None], fail: Callable[[str], None],
                  slice_steps: int = SLICE_STEPS, extents: Extents | None = None) -> None:
         self.level = level
@@ -89,13 +96,15 @@ class PathJob:
         return self.costs.process.predict(len(self.raw.corridor.polys))
 
     def run(self) -> bool:
-        start = time.perf_counter()
+        start = self.costs.clock()
         first = self.query is None
         if self.query is None:
             origin, goal, self.token = self.ends()
             try:
-                a = locate(self.level, (float(origin[0]), float(origin[1])), None, "start", self.extents)
-                b = locate(self.level, (float(goal[0]), float(goal[1])), None, "goal", self.extents)
+                a = origin if isinstance(origin, Location) else \
+                    locate(self.level, (float(origin[0]), float(origin[1])), None, "start", self.extents)
+                b = goal if isinstance(goal, Location) else \
+                    locate(self.level, (float(goal[0]), float(goal[1])), None, "goal", self.extents)
             except NavigationError as exc:
                 self.fail(f"navigation: {exc}")
                 return True
@@ -105,7 +114,7 @@ class PathJob:
             query = self.query
             before = query.steps
             finished = query.run(self.slice_steps)
-            ms = (time.perf_counter() - start) * 1000.0
+            ms = (self.costs.clock() - start) * 1000.0
             if first:
                 self.costs.observe_first(ms)
             else:
@@ -121,6 +130,6 @@ class PathJob:
             self.raw = RawPath(a, b, corridor, query.points, heights_along(self.level, query.polys, query.points))
             return False  # processing is a slice of its own
         processed = process_path(self.level, self.raw, self.options)
-        self.costs.process.observe(len(self.raw.corridor.polys), (time.perf_counter() - start) * 1000.0)
+        self.costs.process.observe(len(self.raw.corridor.polys), (self.costs.clock() - start) * 1000.0)
         self.deliver(processed, self.token)
         return True
