@@ -115,6 +115,7 @@ def test_wheel_ships_schemas_and_sets_and_runs_from_elsewhere(tmp_path):
     assert "cli.py" in names
     assert "toolkit/schemas/animset.schema.json" in names
     assert "toolkit/animsets/soldier.yaml" in names
+    assert {"toolkit/view/assets/viewer.js", "toolkit/view/assets/viewer.css"} <= set(names)  # the plan page's viewer
     site = tmp_path / "site"
     zipfile.ZipFile(wheel).extractall(site)
     elsewhere = tmp_path / "elsewhere"
