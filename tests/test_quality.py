@@ -65,8 +65,8 @@ def act(kind: str, clip: str, start, end, h_in: float, h_out: float, duration: f
 
 
 def fr(clip: str, kind: str, x: float, y: float, h: float, left: bool = True, right: bool = True,
-       scale: float = 1.0, rate: float = 1.0) -> Frame:
-    return Frame(0.0, clip, kind, x, y, h, scale, rate, left, right)
+       scale: float = 1.0, rate: float = 1.0, phase: float | None = None) -> Frame:
+    return Frame(0.0, clip, kind, x, y, h, scale, rate, left, right, phase=phase)
 
 
 def run_hand(frames, actions, points, flags=None, start=(0.0, 0.0), facing=0.0, area=None, radius=0.35,
@@ -119,19 +119,30 @@ def test_heading_rate_is_held_to_the_gait_s_limit_in_transfers_and_to_a_clip_s_o
 
 
 def test_stop_entered_on_the_foot_that_is_in_the_air_is_a_wrong_foot_entry():
+    # the soldier's run: left foot planted over phases [0, 0.35] of a 0.7 s cycle; a frame of 0.1 s
+    # is 1/7 of a cycle at playback rate 1
     a = [act("transfer", "run_loop", (0.0, 0.0), (1.0, 0.0), 0, 0),
          act("posttransfer", "run_stop_l", (1.0, 0.0), (3.4, 0.0), 0, 0, foot="left")]
+
+    def entry(phase: float, rate: float = 1.0, left: bool = False) -> float:
+        frames = [fr("run_loop", "transfer", 0.5, 0, 0, phase=(phase - 1 / 7) % 1.0, left=left, right=True),
+                  fr("run_loop", "transfer", 1.0, 0, 0, left=left, right=True, rate=rate, phase=phase),
+                  fr("run_stop_l", "posttransfer", 2.0, 0, 0), fr("run_stop_l", "posttransfer", 3.4, 0, 0)]
+        return run_hand(frames, a, [(0.0, 0.0), (3.4, 0.0)])["wrong_foot_entries"]
+
+    assert entry(0.72) == 1  # in the air, it strikes 0.28 cycle (1.96 frames) after the stop starts
+    assert entry(0.86) == 0 and entry(0.86, rate=0.85) == 1  # 0.14 cycle: 0.98 frames at rate 1, 1.15 at 0.85
+    assert entry(0.9) == 0  # it strikes 0.7 frames after: on time (frame quantisation)
+    assert entry(1.0 - 1e-15) == 0  # strikes as the stop starts, rounding left it a hair short of 0
+    assert entry(0.2, left=True) == 0  # planted
+    # The foot is never seen planted in the transfer (a transfer after a turning clip, shorter than the
+    # swing): its phase still says it strikes as the stop starts (den312d row 201, civilian: a 12-frame
+    # transfer; counting back how long the foot had been in the air could not see it and counted it).
+    assert entry(1.0 - 1e-15, left=False) == 0
     frames = [fr("run_loop", "transfer", 0.5, 0, 0), fr("run_loop", "transfer", 1.0, 0, 0, left=False, right=True),
               fr("run_stop_l", "posttransfer", 2.0, 0, 0), fr("run_stop_l", "posttransfer", 3.4, 0, 0)]
     m = run_hand(frames, a, [(0.0, 0.0), (3.4, 0.0)])
-    assert m["wrong_foot_entries"] == 1  # in the air for 1 frame of a 4.55-frame swing (0.65 x 0.7 s / 0.1 s)
-    # In the air for 4 frames, it strikes within the next frame: on time.
-    late = [fr("run_loop", "transfer", 0.0, 0, 0)] + [fr("run_loop", "transfer", 0.2 * k, 0, 0, left=False)
-                                                      for k in range(1, 5)]
-    assert run_hand(late + frames[2:], a, [(0.0, 0.0), (3.4, 0.0)])["wrong_foot_entries"] == 0
-    early = [fr("run_loop", "transfer", 0.0, 0, 0)] + [fr("run_loop", "transfer", 0.3 * k, 0, 0, left=False)
-                                                       for k in range(1, 4)]
-    assert run_hand(early + frames[2:], a, [(0.0, 0.0), (3.4, 0.0)])["wrong_foot_entries"] == 1  # 1.55 frames off
+    assert m["wrong_foot_entries"] == 1  # no phase, foot in the air: not on time
     assert m["final_position_error_m"] == 0.0 and m["final_heading_error_deg"] == 0.0
     assert m["duration_s"] == pytest.approx(0.4)
     assert m["distance_m"] == pytest.approx(3.4)

@@ -112,6 +112,8 @@ class BatchExecutor:
         planned_scale, planned_rate = np.ones(n), np.ones(n)
         target_phase = np.full(n, np.nan)
         target_foot = np.zeros(n, dtype=np.int64)
+        beyond = np.zeros(n)
+        through = np.zeros(n, dtype=bool)
         gait_of = np.zeros(n, dtype=np.int64)
         fit_rows = np.array([row[:6] for row in rules.gait_row], dtype=np.float64).reshape(-1, 6)
         fit_ramp = np.array([row[7] for row in rules.gait_row], dtype=np.float64)
@@ -129,6 +131,7 @@ class BatchExecutor:
                 is_transfer[c] = True
                 nxt = actions[c][idx[c] + 1] if idx[c] + 1 < len(actions[c]) else None
                 ux[c], uy[c], length[c], nux[c], nuy[c], tangent[c], arc_r[c] = rules.transfer_line(a, nxt)
+                through[c] = nxt is not None and nxt.kind == ActionKind.TRANSFER
                 turn_rate[c] = rules.turn_rate[gait]
                 speed[c] = float(st["speed"][gait])
                 cycle[c] = float(st["cycle_length"][gait]) or 1.0
@@ -139,11 +142,11 @@ class BatchExecutor:
                 planned_rate[c] = a.playback_rate
                 left_lo[c], left_hi[c] = st["left_phase"][gait]
                 right_lo[c], right_hi[c] = st["right_phase"][gait]
-                nxt = actions[c][idx[c] + 1] if idx[c] + 1 < len(actions[c]) else None
+                foot, beyond[c] = pb.aim_target(actions[c], int(idx[c]))
                 target_phase[c] = np.nan
-                if nxt is not None and nxt.foot is not None and nxt.kind == ActionKind.POSTTRANSFER:
-                    target_phase[c] = left_lo[c] if nxt.foot == "left" else right_lo[c]
-                    target_foot[c] = 0 if nxt.foot == "left" else 1
+                if foot >= 0:
+                    target_phase[c] = left_lo[c] if foot == 0 else right_lo[c]
+                    target_foot[c] = foot
                 gait_of[c] = gait
                 contact_fraction[c] = (float(left_hi[c]) - float(left_lo[c])) % 1.0
                 rate[c] = min(max(rate[c], p_lo[c]), p_hi[c])
@@ -213,18 +216,19 @@ class BatchExecutor:
             if len(T):
                 rem = remaining[T]
                 wanted, wanted_rate = planned_scale[T].copy(), planned_rate[T].copy()
-                aim = ~np.isnan(target_phase[T]) & (rem > pb.AIM_FEET_FROM_M)
+                aim = ~np.isnan(target_phase[T]) & (rem + beyond[T] > pb.AIM_FEET_FROM_M)
                 if aim.any():  # re-aimed by the planner's own fit (``playback.aim``)
                     r = T[aim]
                     g = gait_of[r]
-                    wanted[aim], wanted_rate[aim] = pb.aim_arrays(fit_rows[g], fit_ramp[g], target_phase[r], rem[aim],
+                    wanted[aim], wanted_rate[aim] = pb.aim_arrays(fit_rows[g], fit_ramp[g], target_phase[r],
+                                                                  rem[aim] + beyond[r],
                                                                   phase[r], target_foot[r], scale[r], rate[r],
                                                                   planned_scale[r], planned_rate[r])
                 f = pb.transfer_frame(x[T], y[T], along[T], rem, scale[T], rate[T], phase[T], wanted, speed[T],
                                       cycle[T], s_lo[T], s_hi[T], p_lo[T], p_hi[T], limit[T], wanted_rate,
                                       s0x[T], s0y[T], ux[T], uy[T], left_lo[T], left_hi[T], right_lo[T],
                                       right_hi[T], contact_fraction[T], dt, heading[T], length[T], nux[T], nuy[T],
-                                      turn_rate[T], tangent[T], arc_r[T])
+                                      turn_rate[T], tangent[T], arc_r[T], through[T])
                 max_rate_change[T] = np.maximum(max_rate_change[T], np.abs(f.rate - rate[T]) / dt)
                 x[T], y[T], heading[T] = f.x, f.y, f.heading
                 scale[T], rate[T], phase[T] = f.scale, f.rate, f.phase

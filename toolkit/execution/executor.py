@@ -61,6 +61,9 @@ class Frame:
     right_foot: Point | None = None
     action: int = -1
     """The index in ``Simulation.actions`` of the action this frame plays (stamped when it is listed)."""
+    phase: float | None = None
+    """A transfer's foot-cycle phase after this frame (``left``/``right`` are read from it: a foot is
+    planted inside its gait's contact phases); None on other clips, which play their own feet."""
 
 
 @dataclass
@@ -162,7 +165,7 @@ class Executor:
             nxt = actions[i + 1] if i + 1 < len(actions) else None
             since = len(self.frames)
             if action.kind == "transfer":
-                outcome = self._transfer(action, nxt)
+                outcome = self._transfer(action, nxt, *pb.aim_target(actions, i))
             else:
                 outcome = self._clip(action)
             self._played(action, since)
@@ -210,7 +213,9 @@ class Executor:
         return event
 
     # -- transfers ---------------------------------------------------------------------------------
-    def _transfer(self, a: Action, nxt: Action | None) -> str | None:
+    def _transfer(self, a: Action, nxt: Action | None, target_foot: int = -1, beyond: float = 0.0) -> str | None:
+        """Play transfer ``a`` to its end, its speed scale aimed at ``target_foot`` wanted ``beyond``
+        metres past its end (``playback.aim_target``)."""
         gait = self.gait_of_loop.get(a.clip, self.state)
         self.state = gait
         st = self.t.states
@@ -224,10 +229,8 @@ class Executor:
         contact_fraction = (left_hi - left_lo) % 1.0
         ux, uy, length, nux, nuy, tangent, arc_r = self.rules.transfer_line(a, nxt)
         turn_rate = self.rules.turn_rate[gait]
-        target_foot = -1
-        if nxt is not None and nxt.foot is not None and nxt.kind == ActionKind.POSTTRANSFER:
-            target_foot = 0 if nxt.foot == "left" else 1
         row = self.rules.gait_row[gait]
+        through = nxt is not None and nxt.kind == ActionKind.TRANSFER  # a passed corner: no short last step
         self.rate = min(max(self.rate, p_lo), p_hi)
         steps = 0
         while True:
@@ -236,14 +239,14 @@ class Executor:
             if remaining <= 1e-9 or steps > 100000:
                 break
             wanted, wanted_rate = a.speed_scale, a.playback_rate
-            if target_foot >= 0 and remaining > pb.AIM_FEET_FROM_M:  # re-aimed by the planner's own fit
-                wanted, wanted_rate = pb.aim(row, remaining, self.phase, target_foot, self.scale, self.rate,
-                                             a.speed_scale, a.playback_rate)
+            if target_foot >= 0 and remaining + beyond > pb.AIM_FEET_FROM_M:  # re-aimed by the planner's own fit
+                wanted, wanted_rate = pb.aim(row, remaining + beyond, self.phase, target_foot, self.scale,
+                                             self.rate, a.speed_scale, a.playback_rate)
             lateral = -(self.pos[0] - a.start[0]) * uy + (self.pos[1] - a.start[1]) * ux  # before the step
             f = pb.transfer_frame(self.pos[0], self.pos[1], along, remaining, self.scale, self.rate, self.phase,
                                   wanted, v, cycle, s_lo, s_hi, p_lo, p_hi, limit, wanted_rate, a.start[0],
                                   a.start[1], ux, uy, left_lo, left_hi, right_lo, right_hi, contact_fraction,
-                                  self.dt, self.heading, length, nux, nuy, turn_rate, tangent, arc_r)
+                                  self.dt, self.heading, length, nux, nuy, turn_rate, tangent, arc_r, through)
             self.max_rate_change = max(self.max_rate_change, abs(f.rate - self.rate) / self.dt)
             self.pos, self.heading = (f.x, f.y), f.heading
             self.scale, self.rate, self.phase = f.scale, f.rate, f.phase
@@ -251,7 +254,7 @@ class Executor:
             self.slide_raw += f.slide
             self._feet(f.left, f.right, f.ahead)
             self.scales.append(self.scale)
-            self._frame(a, f.left, f.right, feet=True)
+            self._frame(a, f.left, f.right, feet=True, phase=f.phase)
             steps += 1
             if abs(lateral) > self.corridor_tolerance:
                 self.events.append({"t": round(self.time, 4), "event": "left_corridor", "clip": a.clip,
@@ -370,13 +373,13 @@ class Executor:
             if f.action < 0:
                 f.action = index
 
-    def _frame(self, a: Action, left: bool, right: bool, feet: bool = False) -> None:
+    def _frame(self, a: Action, left: bool, right: bool, feet: bool = False, phase: float | None = None) -> None:
         self.time += self.dt
         lf = self.pinned[0] if feet and left else None
         rf = self.pinned[1] if feet and right else None
         self.frames.append(Frame(round(self.time, 6), a.clip, a.kind, self.pos[0], self.pos[1], self.heading,
                                  self.scale if a.kind == "transfer" else 1.0, self.rate, bool(left), bool(right),
-                                 lf, rf))
+                                 lf, rf, phase=None if phase is None else float(phase)))
 
     def _metrics(self, goal: Point, final_heading: float, replans: int) -> dict[str, float]:
         lateral = [self._distance_to_path(f.x, f.y) for f in self.frames] or [0.0]

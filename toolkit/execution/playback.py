@@ -24,6 +24,7 @@ takes Python floats (one character) or numpy arrays (many) and gives the same nu
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import IntEnum
 from typing import Any
@@ -200,6 +201,24 @@ def aim(row: GaitRow, remaining: float, phase: float, foot: int, scale: float, r
     return (s, p) if ok else (planned_scale, planned_rate)
 
 
+def aim_target(actions: Sequence[Action], i: int) -> tuple[int, float]:
+    """The foot transfer ``actions[i]`` aims at (0 left, 1 right; -1 none) and how far past its own
+    end that foot is wanted: the entry foot of the end clip that follows it unbroken — past corners
+    passed in the gait, the next transfers' planned lengths added — as the planner fits a passed
+    corner's transfer to the next segment's end clip (``Planner._pass_lookahead``). Aiming only at an
+    end clip right after it, a chain of passes played its planned scales unaimed and left the last,
+    short transfer a foot cycle it could not make up (den312d: a turn 12 frames late)."""
+    gait = actions[i].clip
+    extra = 0.0
+    j = i + 1
+    while j < len(actions) and actions[j].kind == ActionKind.TRANSFER and actions[j].clip == gait:
+        extra += math.dist(actions[j].start, actions[j].end)
+        j += 1
+    if j < len(actions) and actions[j].kind == ActionKind.POSTTRANSFER and actions[j].foot is not None:
+        return (0 if actions[j].foot == "left" else 1), extra
+    return -1, 0.0
+
+
 def aim_arrays(rows: np.ndarray, ramp: np.ndarray, foot_phase: np.ndarray, remaining: np.ndarray,
                phase: np.ndarray, foot: np.ndarray, scale: np.ndarray, rate: np.ndarray, planned_scale: np.ndarray,
                planned_rate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -211,11 +230,13 @@ def aim_arrays(rows: np.ndarray, ramp: np.ndarray, foot_phase: np.ndarray, remai
 
 
 def steer(x: Num, y: Num, heading: Num, start_x: Num, start_y: Num, ux: Num, uy: Num, length: Num, nux: Num,
-          nuy: Num, along: Num, speed: Num, move: Num, max_turn: Num, tangent: Num = 0.0,
-          arc_r: Num = 0.0) -> tuple[Num, Num, Num]:
+          nuy: Num, along: Num, speed: Num, step: Num, max_turn: Num, tangent: Num = 0.0,
+          arc_r: Num = 0.0, remaining: Num = math.inf) -> tuple[Num, Num, Num, Num]:
     """One frame of a transfer: toward a point ahead on its line (back onto it) — past the line's
     end onto the next line (``nux``, ``nuy``) — the heading turned at most ``max_turn`` degrees from
-    ``heading``. New x, y, heading. A corner passed in the gait (``tangent`` > 0) is rounded by the
+    ``heading``, a ``step`` long but no further along the line than the ``remaining`` metres to its
+    end (measured along the line: the step is longer than that when it is not parallel to it).
+    New x, y, heading and the step's length. A corner passed in the gait (``tangent`` > 0) is rounded by the
     arc of radius ``arc_r`` tangent to both lines ``tangent`` metres from the corner
     (``planning.sweep.pass_arc``, what the planner checked against the walls), steered toward from
     ``sweep.ARC_LOOKAHEAD_M`` ahead."""
@@ -245,11 +266,18 @@ def steer(x: Num, y: Num, heading: Num, start_x: Num, start_y: Num, ux: Num, uy:
         want = np.degrees(np.arctan2(ay - y, ax - x))
         h = heading + np.clip(wrap(want - heading), -max_turn, max_turn)
         r = np.radians(h)
-        return x + np.cos(r) * move, y + np.sin(r) * move, wrap(h)
-    want = math.degrees(math.atan2(ay - y, ax - x))
-    h = heading + min(max(wrap(want - heading), -max_turn), max_turn)
-    r = math.radians(h)
-    return x + math.cos(r) * move, y + math.sin(r) * move, wrap(h)
+        fx, fy = np.cos(r), np.sin(r)
+    else:
+        want = math.degrees(math.atan2(ay - y, ax - x))
+        h = heading + min(max(wrap(want - heading), -max_turn), max_turn)
+        r = math.radians(h)
+        fx, fy = math.cos(r), math.sin(r)
+    # Capping the step at ``remaining`` itself (not along the line) ended a transfer whose heading
+    # is off its line (rounding a passed corner) in frames of ever shorter steps: the character stood
+    # still for 2-4 frames at each corner while its feet went on.
+    forward = fx * ux + fy * uy
+    move = minimum(step, select(forward > 1e-9, remaining / maximum(forward, 1e-9), step))
+    return x + fx * move, y + fy * move, wrap(h), move
 
 
 def select(cond: Num, a: Num, b: Num) -> Num:
@@ -298,18 +326,19 @@ def transfer_frame(x: Num, y: Num, along: Num, remaining: Num, scale: Num, rate:
                    start_x: Num, start_y: Num, ux: Num, uy: Num, left_lo: Num, left_hi: Num, right_lo: Num,
                    right_hi: Num, contact_fraction: Num, dt: float, heading: Num = 0.0, length: Num = 0.0,
                    nux: Num = 0.0, nuy: Num = 0.0, turn_rate: Num = 1e9, tangent: Num = 0.0,
-                   arc_r: Num = 0.0) -> TransferFrame:
+                   arc_r: Num = 0.0, through: Num = False) -> TransferFrame:
     """One frame of a transfer: the speed scale ramped toward ``wanted`` and the playback rate toward
     its planned value (both at most ``limit`` per second, inside their limits), the step steered back
     onto the line (and past its end onto the next, ``nux``, ``nuy``) turning at most ``turn_rate``
     degrees per second (a passed corner along its arc: ``tangent``, ``arc_r``, see ``steer``), the
-    foot cycle advanced and the planted feet's slide."""
+    foot cycle advanced and the planted feet's slide. The step stops at the line's end unless the
+    transfer goes ``through`` it into the next transfer (a corner passed in the gait), which then
+    starts where the character is: no short frame at a passed corner."""
     scale = clip(ramp(scale, wanted, limit, dt), s_lo, s_hi)
     rate = clip(ramp(rate, planned_rate, limit, dt), p_lo, p_hi)
     speed = v * scale
-    move = minimum(speed * dt, remaining)
-    x, y, heading = steer(x, y, heading, start_x, start_y, ux, uy, length, nux, nuy, along, speed, move,
-                          turn_rate * dt, tangent, arc_r)
+    x, y, heading, move = steer(x, y, heading, start_x, start_y, ux, uy, length, nux, nuy, along, speed, speed * dt,
+                                turn_rate * dt, tangent, arc_r, select(through, math.inf, remaining))
     phase = (phase + dt * rate / cycle) % 1.0
     left, right = planted(phase, left_lo, left_hi), planted(phase, right_lo, right_hi)
     feet_down = left * 1.0 + right * 1.0

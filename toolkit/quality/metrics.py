@@ -365,27 +365,22 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
 def _foot_on_time(tables: Tables, frames: Sequence[object], transfer: Played, lo: int, foot: Foot,
                   dt: float) -> bool:
     """Whether ``foot`` is planted in the frame before frame ``lo`` (the transfer's last), or strikes
-    within ``FOOT_TOLERANCE_FRAMES``: it has been in the air, back through the transfer's frames, for
-    all of its swing (the gait's unplanted share of the cycle at the frame's playback rate) but that."""
-    def down(f: object) -> bool:
-        return bool(f.left if foot == Foot.LEFT else f.right)  # type: ignore[attr-defined]
-
-    if down(frames[lo - 1]):
+    within ``FOOT_TOLERANCE_FRAMES`` after it: the transfer's executed foot-cycle phase there
+    (``Frame.phase``) is that close before the foot's contact starts, at the frame's playback rate.
+    (Read from the phase, not from how long the foot has been seen in the air: a transfer after a
+    clip can be shorter than the foot's swing, and a clip's frames carry no foot cycle.)"""
+    last = frames[lo - 1]
+    if last.left if foot == Foot.LEFT else last.right:  # type: ignore[attr-defined]
         return True
-    st = tables.states
     gait = int(tables.clips["from"][transfer.facts.clip]) if transfer.facts.clip >= 0 else -1
-    if gait < 0:
+    phase = last.phase  # type: ignore[attr-defined]
+    if gait < 0 or phase is None:
         return False
-    a, b = (float(v) for v in st["left_phase" if foot == Foot.LEFT else "right_phase"][gait])
-    planted = (b - a) % 1.0
-    rate = max(float(frames[lo - 1].playback_rate), 1e-6)  # type: ignore[attr-defined]
-    swing = (1.0 - planted) * float(st["cycle_length"][gait]) / rate / dt
-    air = 0
-    k = lo - 1
-    while k >= transfer.lo and not down(frames[k]):
-        air += 1
-        k -= 1
-    return k >= transfer.lo and air >= swing - FOOT_TOLERANCE_FRAMES
+    st = tables.states
+    strike = float(st["left_phase" if foot == Foot.LEFT else "right_phase"][gait][0])
+    rate = max(float(last.playback_rate), 1e-6)  # type: ignore[attr-defined]
+    ahead = (strike - float(phase)) % 1.0 * float(st["cycle_length"][gait]) / rate / dt
+    return ahead <= FOOT_TOLERANCE_FRAMES
 
 
 HEADING_RATE_TOLERANCE_DEG_S = 1e-6
