@@ -222,7 +222,8 @@ def test_stop_shift_is_the_same_in_python_floats_and_arrays(v, cycle, target, d0
         assert abs(shift) <= warp
         d = d0 - shift
         assert d >= -1e-9
-        units = (phase0 + d / (v * cycle) - target) % 1.0
-        near = min(units, 1.0 - units)
-        if d > 1e-9 or abs(near - 0.08) > 1e-9:  # (at the planted band's edge the two roundings may differ)
-            assert lands is (near < 0.08 or d > 1e-9)  # whole strides: the foot lands
+        units = (phase0 + d / (v * cycle) - target) % 1.0  # cycles since the foot struck
+        planted = units >= 1.0 - 1e-12 or units <= 1e-12 or units < 0.08 or (1.0 - units) * cycle <= 0.01
+        edges = (abs(units - 0.08), abs((1.0 - units) * cycle - 0.01))
+        if d > 1e-9 or min(edges) > 1e-9:  # (at the planted band's edges the two roundings may differ)
+            assert lands is (planted or d > 1e-9)  # whole strides: the foot lands; at once: planted or striking

@@ -8,10 +8,10 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from conftest import ANIMSETS
+from conftest import ANIMSETS, FUZZ
 from conftest import cli_run as run
 from toolkit.compile.compiler import compile_file
 from toolkit.execution import Executor, Obstacle, simulate, two_bone_ik
@@ -457,3 +457,159 @@ def test_the_ramped_fit_lands_the_foot_where_the_ramp_takes_it():
         time = ramp_time(distance / 4.0, s, 1.0, 0.4)
         cycles = (p * time - (p - 1.0) * abs(p - 1.0) / (2 * 0.4)) / 0.6
         assert abs(((0.5 + cycles) + 0.5) % 1.0 - 0.5) < 1e-9
+
+
+# -- feet at the end clips: the plan's foot is the one played --------------------------------------
+
+def entry_frames_off(tables, sim):  # type: ignore[no-untyped-def]
+    """Per posttransfer played straight after a transfer: how many frames before its entry foot
+    strikes the clip starts (the executed phase of the transfer's last frame against the foot's
+    contact; 0 when the foot is planted), and the clip."""
+    from toolkit.quality.metrics import match_frames
+
+    st = tables.states
+    out = []
+    for a, (lo, _hi) in zip(sim.actions, match_frames(sim.frames, sim.actions), strict=True):
+        last = sim.frames[lo - 1] if lo > 0 else None
+        if a.kind != "posttransfer" or a.foot is None or last is None or last.kind != "transfer":
+            continue
+        gait = int(tables.clips["from"][tables.clip_index(a.clip)])
+        lo_, hi_ = (float(v) for v in st[f"{a.foot}_phase"][gait])
+        inside = lo_ <= last.phase <= hi_ if lo_ <= hi_ else (last.phase >= lo_ or last.phase <= hi_)
+        ahead = 0.0 if inside else (lo_ - last.phase) % 1.0 * float(st["cycle_length"][gait]) / last.playback_rate
+        out.append((a.clip, ahead * 60))
+    return out
+
+
+def test_a_chain_of_passed_corners_lands_the_turn_after_it_on_its_planned_foot():
+    # den312d .scen row 103 (Moving AI, MIT licence), the sentry: the plan the planner made at 853d653
+    # for the route (tests/data/sentry_pass_chain_plan.json: the points, the corners' room, the
+    # actions). Three corners passed in the run, then a 20-degree turn on the right foot; the plan
+    # warns of nothing. The passed transfers used to play their planned scales unaimed (only the
+    # last, 1.1 m one aimed at the turn) and stood still for 2-4 frames at each passed corner: the
+    # right foot struck 11.7 frames before the turn started and had lifted again (a wrong-foot entry).
+    from conftest import ROOT
+    from toolkit.kinds import ActionKind, EndKind
+    from toolkit.planning.model import CharacterState, Plan
+
+    sentry = compile_file(ANIMSETS / "sentry.yaml").tables
+    doc = json.loads((ROOT / "tests" / "data" / "sentry_pass_chain_plan.json").read_text())
+    actions = [Action(ActionKind(d["kind"]), d["clip"], tuple(d["start"]), tuple(d["end"]), d["heading_in"],
+                      d["heading_out"], d["trigger_at"], d["speed_scale"], d["playback_rate"], d["duration"],
+                      d["segment"], d["note"], d["foot"], None if d["end_kind"] is None else EndKind(d["end_kind"]),
+                      d["turn_warp_deg"], d["start_correction_deg"], d["step_stretch"]) for d in doc["actions"]]
+    points = [tuple(p) for p in doc["points"]]
+    assert [(a.kind, a.end_kind) for a in actions[4:9]] == [("transfer", "pass")] * 3 + [("transfer", None),
+                                                                                       ("posttransfer", "turn")]
+    assert actions[8].clip == "sentry_turn_run_l20" and actions[8].foot == "right"
+    plan = Plan(actions, [], CharacterState(sentry.default_state, points[-1], 0.0, 0.0, False), [])
+    sim = simulate(sentry, plan, points)
+    offs = entry_frames_off(sentry, sim)
+    assert [c for c, _ in offs] == ["sentry_stop_r", "sentry_turn_run_l20", "sentry_stop_quick_r"]
+    assert all(off <= 1.0 for _, off in offs), offs
+    # the chain's first transfer aims at the turn's foot over the route past its own corner's arc:
+    # the next lines less their corners' tangents, plus the arcs
+    from toolkit.execution import Rules
+
+    rules = Rules(sentry)
+    aim = rules.aim_target(actions, 4)
+    corners = [rules.corner(actions[k], actions[k + 1]) for k in (4, 5, 6)]
+    want = sum(math.dist(actions[k].start, actions[k].end) for k in (5, 6, 7)) - corners[0][0] \
+        - 2 * sum(t for t, _, _ in corners[1:]) + sum(r * turn for _, r, turn in corners[1:])
+    assert aim.foot == 1 and aim.beyond == pytest.approx(want, abs=1e-12)
+    assert (aim.prev_tangent, aim.prev_radius) == (0, 0)
+    assert all(t > 0 for t, _, _ in corners)
+    # every transfer frame moves its step, but the last one before a clip (no standing still at a corner)
+    frames = sim.frames
+    for k in range(1, len(frames) - 1):
+        f, nxt = frames[k], frames[k + 1]
+        if f.kind == "transfer" and frames[k - 1].kind == "transfer" and nxt.kind == "transfer":
+            step = math.dist((f.x, f.y), (frames[k - 1].x, frames[k - 1].y))
+            assert step >= 0.5 * 4.0 * 0.9 / 60, k  # the run's 4 m/s at its lowest scale 0.9
+
+
+def test_a_stop_after_a_short_transfer_behind_a_turn_is_judged_on_the_executed_phase():
+    # den312d .scen row 201, the civilian (route and room copied): civ_walk_turn_l20 leaves the walk
+    # at phase 0.826, a 0.26 m (12-frame) transfer follows, then civ_walk_stop_l. The left foot strikes
+    # as the stop starts (phase 1 - 6e-16 in the transfer's last frame); the judge counted it as a
+    # wrong-foot entry because the transfer is shorter than the foot's swing.
+    from toolkit.quality.clearance import Hallway
+    from toolkit.quality.metrics import measure
+
+    civilian = compile_file(ANIMSETS / "civilian.yaml").tables
+    points = [(10.5, 11.5), (12.5625, 19.4375), (19.4375, 21.5625), (27.4375, 45.5625), (27.4375, 50.4375),
+              (20.5625, 57.5625), (19.5625, 60.5625), (14.4375, 76.4375), (13.5, 77.5)]
+    room = [math.inf, 0.2335, 0.2472, 0.1375, 0.1375, 0.2534, 0.2508, 0.2508, math.inf]
+    plan = Planner(civilian).plan(points, room=room)
+    assert plan.warnings == []
+    assert [a.clip for a in plan.actions[-3:]] == ["civ_walk_turn_l20", "civ_walk_loop", "civ_walk_stop_l"]
+    sim = simulate(civilian, plan, points)
+    short = [f for f in sim.frames if f.kind == "transfer"][-12:]
+    assert not any(f.left for f in short)  # the left foot is never seen down in the transfer
+    assert short[-1].phase == pytest.approx(1.0, abs=1e-9)  # ... and strikes as the stop starts
+    assert all(off <= 1.0 for _, off in entry_frames_off(civilian, sim))
+    flags = [frozenset()] * len(points)
+    m = measure(civilian, sim, points, flags, points[0], plan.actions[0].heading_in, Hallway(points, 50.0), 0.0,
+                1 / 60, planned=plan.actions)
+    assert m["wrong_foot_entries"] == 0
+
+
+def test_a_stop_straight_after_a_turning_clip_on_a_foot_still_in_the_air_is_planned_as_wrong():
+    # civ_walk_turn_l90 leaves the walk at phase 0.9565, 0.05 s (3 frames) before the left foot
+    # strikes; civ_walk_stop_l straight after it starts on that foot in the air. The planner took a
+    # foot within 0.08 cycle of its strike as landed (no warning); the judge counts it (a foot strikes
+    # within one frame or it is wrong).
+    from toolkit.planning.fitting import STRIKE_WAIT_S, planted_now
+
+    civilian = compile_file(ANIMSETS / "civilian.yaml").tables
+    plan = Planner(civilian).plan([(0.0, 0.0), (3.0, 0.0), (3.0, 1.0)])
+    assert [a.clip for a in plan.actions][-2:] == ["civ_walk_turn_l90", "civ_walk_stop_l"]
+    assert plan.warnings == ["segment 1: 'civ_walk_stop_l' starts on the wrong foot (no speed scale inside the "
+                             "limits of walk lands on it)"]
+    assert not planted_now(1.0 - 0.9565217391304349, 1.15)  # 0.05 s to go
+    assert planted_now(STRIKE_WAIT_S / 1.15, 1.15) and planted_now(-0.079, 1.15) and not planted_now(-0.081, 1.15)
+
+
+_RANDOM: dict[int, object] = {}
+
+
+def random_tables(seed: int):  # type: ignore[no-untyped-def]
+    """``bench/gen_animset.random_set(seed)``, compiled once."""
+    if seed not in _RANDOM:
+        import sys
+        import tempfile
+        from pathlib import Path
+
+        from conftest import ROOT
+
+        sys.path.insert(0, str(ROOT / "bench"))
+        from gen_animset import random_set
+
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / f"random_{seed}.yaml"
+            path.write_text(random_set(seed))
+            _RANDOM[seed] = compile_file(path).tables
+    return _RANDOM[seed]
+
+
+@settings(max_examples=30 * FUZZ, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.sampled_from(["civilian", "sentry", "soldier", 3, 7, 11, 19, 23, 31]),
+       st.lists(st.tuples(st.sampled_from([0.0, 10.0, -15.0, 25.0, -40.0, 60.0, -90.0, 135.0]),
+                          st.floats(0.5, 12.0)), min_size=1, max_size=6))
+def test_every_posttransfer_starts_on_its_planned_foot_where_the_plan_warns_of_none(which, legs):
+    # the invariant of issue 17: where the plan says its end clips land their feet, the executed
+    # frames plant the planned foot at each (or strike it within a frame), on the bundled sets and
+    # generated ones (bench/gen_animset.random_set), over paths with corners passed in the gait
+    tables = compile_file(ANIMSETS / f"{which}.yaml").tables if isinstance(which, str) else random_tables(which)
+    points, heading = [(0.0, 0.0)], 0.0
+    for turn, length in legs:
+        heading += turn
+        x, y = points[-1]
+        points.append((x + length * math.cos(math.radians(heading)), y + length * math.sin(math.radians(heading))))
+    plan = Planner(tables).plan(points)
+    if plan.warnings:
+        return
+    sim = simulate(tables, plan, points)
+    assume(sim.metrics["replans"] == 0)  # a re-plan's own warnings are not in ``plan``
+    offs = entry_frames_off(tables, sim)
+    assert all(off <= 1.0 + 1e-9 for _, off in offs), offs

@@ -456,7 +456,7 @@ def test_a_start_costed_before_it_is_built_costs_the_same_built(tables, legs, fa
 def _fit_all_counts(v, c, s_lo, s_hi, p_lo, p_hi, foot_phase, dist, phase0, feet, ramp):
     """The speed-scale fit over all four counts (fit_arrays before it looked at two), each count's
     column as ``fitting._fit_column`` makes it (the ramped scale and rate)."""
-    from toolkit.planning.fitting import _fit_column
+    from toolkit.planning.fitting import _fit_column, planted_now
 
     free = feet < 0
     target = np.where(free, phase0, foot_phase)
@@ -472,7 +472,7 @@ def _fit_all_counts(v, c, s_lo, s_hi, p_lo, p_hi, foot_phase, dist, phase0, feet
     s = np.where(found & ~free, scale[rows, best], 1.0)
     p = np.where(found & ~free, rate[rows, best], 1.0)
     still = dist <= 1e-9
-    near = np.abs(((target - phase0) + 0.5) % 1.0 - 0.5) < 0.08
+    near = planted_now(target - phase0, c)  # no distance left: planted, or about to strike
     ok = np.where(still, near, found) | free
     degenerate = (v <= 0) | (c <= 0)
     return np.where(still | degenerate, 1.0, s), np.where(still | degenerate, 1.0, p), ok | degenerate

@@ -298,15 +298,10 @@ def _trace_counts(trace: Path, t, points) -> dict[str, float]:  # type: ignore[n
             gait = int(c["from"][clip])
             lo, hi = (float(v) for v in t.states[f"{foot}_phase"][gait])
             last = runs[k - 1][-1]
-            swing_s = (1 - (hi - lo) % 1.0) * float(t.states["cycle_length"][gait]) / float(last["playback_rate"])
-            air = 0
-            for row in reversed(runs[k - 1]):
-                if row[f"{foot}_foot_planted"] == "1":
-                    break
-                air += 1
-            else:
-                air = -1  # never planted in this transfer: no swing to measure
-            if last[f"{foot}_foot_planted"] != "1" and not (air >= 0 and air / 60 >= swing_s - 1 / 60):
+            # in the air: it must strike within a frame, by the phase the trace gives (6 places)
+            to_strike = (lo - float(last["foot_phase"])) % 1.0 * float(t.states["cycle_length"][gait]) / float(
+                last["playback_rate"])
+            if last[f"{foot}_foot_planted"] != "1" and to_strike > 1 / 60 + 1e-5:
                 wrong += 1
     stops = 0
     xs = np.array([float(r["x"]) for r in rows])

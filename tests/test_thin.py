@@ -294,7 +294,8 @@ def test_trace_has_a_row_a_frame_in_level_units():
     assert rows[0] == ",".join(TRACE_COLUMNS) and len(rows) == 1 + len(sim.frames)
     f = sim.frames[1]
     assert rows[2] == (f"{f.t:.4f},{f.clip},{f.kind},{f.x / 2:.4f},{f.y / 2:.4f},{f.heading:.3f},"
-                       f"{f.speed_scale:.4f},{f.playback_rate:.4f},{int(f.left)},{int(f.right)}")
+                       f"{f.speed_scale:.4f},{f.playback_rate:.4f},{int(f.left)},{int(f.right)},"
+                       + ("" if f.phase is None else f"{f.phase:.6f}"))
 
 
 # -- measure: which files, and one unreadable file among many ------------------------------------

@@ -112,7 +112,7 @@ class BatchExecutor:
         planned_scale, planned_rate = np.ones(n), np.ones(n)
         target_phase = np.full(n, np.nan)
         target_foot = np.zeros(n, dtype=np.int64)
-        beyond = np.zeros(n)
+        beyond, prev_tangent, prev_radius, turn = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
         through = np.zeros(n, dtype=bool)
         gait_of = np.zeros(n, dtype=np.int64)
         fit_rows = np.array([row[:6] for row in rules.gait_row], dtype=np.float64).reshape(-1, 6)
@@ -142,7 +142,10 @@ class BatchExecutor:
                 planned_rate[c] = a.playback_rate
                 left_lo[c], left_hi[c] = st["left_phase"][gait]
                 right_lo[c], right_hi[c] = st["right_phase"][gait]
-                foot, beyond[c] = pb.aim_target(actions[c], int(idx[c]))
+                aim_at = rules.aim_target(actions[c], int(idx[c]))
+                foot, beyond[c] = aim_at.foot, aim_at.beyond
+                prev_tangent[c], prev_radius[c] = aim_at.prev_tangent, aim_at.prev_radius
+                turn[c] = rules.corner(a, nxt)[2]
                 target_phase[c] = np.nan
                 if foot >= 0:
                     target_phase[c] = left_lo[c] if foot == 0 else right_lo[c]
@@ -216,12 +219,14 @@ class BatchExecutor:
             if len(T):
                 rem = remaining[T]
                 wanted, wanted_rate = planned_scale[T].copy(), planned_rate[T].copy()
-                aim = ~np.isnan(target_phase[T]) & (rem + beyond[T] > pb.AIM_FEET_FROM_M)
-                if aim.any():  # re-aimed by the planner's own fit (``playback.aim``)
+                route = pb.route_left(x[T], y[T], s0x[T], s0y[T], ux[T], uy[T], length[T], nux[T], nuy[T], tangent[T],
+                                      arc_r[T], turn[T], prev_tangent[T], prev_radius[T]) + beyond[T]
+                aim = ~np.isnan(target_phase[T]) & (route > pb.AIM_FEET_FROM_M)
+                if aim.any():  # re-aimed by the planner's own fit over the route (``playback.aim``)
                     r = T[aim]
                     g = gait_of[r]
                     wanted[aim], wanted_rate[aim] = pb.aim_arrays(fit_rows[g], fit_ramp[g], target_phase[r],
-                                                                  rem[aim] + beyond[r],
+                                                                  route[aim],
                                                                   phase[r], target_foot[r], scale[r], rate[r],
                                                                   planned_scale[r], planned_rate[r])
                 f = pb.transfer_frame(x[T], y[T], along[T], rem, scale[T], rate[T], phase[T], wanted, speed[T],

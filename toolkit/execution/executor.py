@@ -62,8 +62,10 @@ class Frame:
     action: int = -1
     """The index in ``Simulation.actions`` of the action this frame plays (stamped when it is listed)."""
     phase: float | None = None
-    """A transfer's foot-cycle phase after this frame (``left``/``right`` are read from it: a foot is
-    planted inside its gait's contact phases); None on other clips, which play their own feet."""
+    """The foot-cycle phase of the gait after this frame: a transfer's (``left``/``right`` are read
+    from it: a foot is planted inside its gait's contact phases), and on the last frame of a clip
+    into a gait (a start, a turning clip) the phase it leaves the gait in; None on other frames
+    (clips play their own feet)."""
 
 
 @dataclass
@@ -165,7 +167,7 @@ class Executor:
             nxt = actions[i + 1] if i + 1 < len(actions) else None
             since = len(self.frames)
             if action.kind == "transfer":
-                outcome = self._transfer(action, nxt, *pb.aim_target(actions, i))
+                outcome = self._transfer(action, nxt, self.rules.aim_target(actions, i))
             else:
                 outcome = self._clip(action)
             self._played(action, since)
@@ -209,13 +211,15 @@ class Executor:
             self._frame(a, True, True)
         self.pinned_ok = [False, False]
         self.phase = self.rules.phase_after(a, self.phase)
+        if self.rules.into_gait(a) and self.frames:  # the phase the clip leaves its gait in
+            self.frames[-1].phase = self.phase
         self.scale = 1.0  # a clip plays its own motion: the next transfer ramps from scale 1
         return event
 
     # -- transfers ---------------------------------------------------------------------------------
-    def _transfer(self, a: Action, nxt: Action | None, target_foot: int = -1, beyond: float = 0.0) -> str | None:
-        """Play transfer ``a`` to its end, its speed scale aimed at ``target_foot`` wanted ``beyond``
-        metres past its end (``playback.aim_target``)."""
+    def _transfer(self, a: Action, nxt: Action | None, aim: pb.Aim) -> str | None:
+        """Play transfer ``a`` to its end, its speed scale aimed at the foot of ``aim``
+        (``Rules.aim_target``) over the route still to go."""
         gait = self.gait_of_loop.get(a.clip, self.state)
         self.state = gait
         st = self.t.states
@@ -229,6 +233,8 @@ class Executor:
         contact_fraction = (left_hi - left_lo) % 1.0
         ux, uy, length, nux, nuy, tangent, arc_r = self.rules.transfer_line(a, nxt)
         turn_rate = self.rules.turn_rate[gait]
+        turn = self.rules.corner(a, nxt)[2]
+        target_foot = aim.foot
         row = self.rules.gait_row[gait]
         through = nxt is not None and nxt.kind == ActionKind.TRANSFER  # a passed corner: no short last step
         self.rate = min(max(self.rate, p_lo), p_hi)
@@ -239,9 +245,12 @@ class Executor:
             if remaining <= 1e-9 or steps > 100000:
                 break
             wanted, wanted_rate = a.speed_scale, a.playback_rate
-            if target_foot >= 0 and remaining + beyond > pb.AIM_FEET_FROM_M:  # re-aimed by the planner's own fit
-                wanted, wanted_rate = pb.aim(row, remaining + beyond, self.phase, target_foot, self.scale,
-                                             self.rate, a.speed_scale, a.playback_rate)
+            if target_foot >= 0:  # re-aimed by the planner's own fit over the route to the end clip
+                route = pb.route_left(self.pos[0], self.pos[1], a.start[0], a.start[1], ux, uy, length, nux, nuy,
+                                      tangent, arc_r, turn, aim.prev_tangent, aim.prev_radius) + aim.beyond
+                if route > pb.AIM_FEET_FROM_M:
+                    wanted, wanted_rate = pb.aim(row, route, self.phase, target_foot, self.scale, self.rate,
+                                                 a.speed_scale, a.playback_rate)
             lateral = -(self.pos[0] - a.start[0]) * uy + (self.pos[1] - a.start[1]) * ux  # before the step
             f = pb.transfer_frame(self.pos[0], self.pos[1], along, remaining, self.scale, self.rate, self.phase,
                                   wanted, v, cycle, s_lo, s_hi, p_lo, p_hi, limit, wanted_rate, a.start[0],

@@ -201,22 +201,28 @@ def aim(row: GaitRow, remaining: float, phase: float, foot: int, scale: float, r
     return (s, p) if ok else (planned_scale, planned_rate)
 
 
-def aim_target(actions: Sequence[Action], i: int) -> tuple[int, float]:
-    """The foot transfer ``actions[i]`` aims at (0 left, 1 right; -1 none) and how far past its own
-    end that foot is wanted: the entry foot of the end clip that follows it unbroken — past corners
-    passed in the gait, the next transfers' planned lengths added — as the planner fits a passed
-    corner's transfer to the next segment's end clip (``Planner._pass_lookahead``). Aiming only at an
-    end clip right after it, a chain of passes played its planned scales unaimed and left the last,
-    short transfer a foot cycle it could not make up (den312d: a turn 12 frames late)."""
-    gait = actions[i].clip
-    extra = 0.0
-    j = i + 1
-    while j < len(actions) and actions[j].kind == ActionKind.TRANSFER and actions[j].clip == gait:
-        extra += math.dist(actions[j].start, actions[j].end)
-        j += 1
-    if j < len(actions) and actions[j].kind == ActionKind.POSTTRANSFER and actions[j].foot is not None:
-        return (0 if actions[j].foot == "left" else 1), extra
-    return -1, 0.0
+def route_left(x: Num, y: Num, start_x: Num, start_y: Num, ux: Num, uy: Num, length: Num, nux: Num, nuy: Num,
+               tangent: Num, arc_r: Num, turn: Num, prev_tangent: Num, prev_radius: Num) -> Num:
+    """How far a transfer's route goes on from where the character is (``x``, ``y``) to the end T2 of
+    the arc that rounds the corner at its end (``tangent``, radius ``arc_r``, ``turn`` radians onto
+    the next line ``nux``, ``nuy``; 0, 0, 0: to the line's end): the rest of the arc of the corner it
+    started at (``prev_tangent``, ``prev_radius``) while still on it, the straight part, its own arc
+    (``steer``'s route, which the character follows). On an arc, the arc still to go is read from
+    where the character is along the line the arc leads onto (a point of an arc of radius r is
+    ``r sin(angle to go)`` before T2 along it): the same measure before and after the transfer
+    switches, so the estimate does not jump at a passed corner. The line's length is what the
+    planner timed; the arcs cut the corners shorter."""
+    arr = _array(x)
+    asin = np.arcsin if arr else math.asin
+    along = (x - start_x) * ux + (y - start_y) * uy
+    s1 = length - tangent
+    on_prev = along < prev_tangent
+    back = clip((prev_tangent - along) / select(prev_radius > 0.0, prev_radius, 1.0), 0.0, 1.0)
+    lead = select(on_prev, prev_radius * asin(back) + maximum(s1 - prev_tangent, 0.0), maximum(s1 - along, 0.0))
+    beyond_corner = (x - start_x - ux * length) * nux + (y - start_y - uy * length) * nuy  # along the next line
+    to_go = clip((tangent - beyond_corner) / select(arc_r > 0.0, arc_r, 1.0), 0.0, 1.0)
+    own = select(along > s1, arc_r * minimum(asin(to_go), turn), lead + arc_r * turn)
+    return select(tangent > 0.0, own, lead)
 
 
 def aim_arrays(rows: np.ndarray, ramp: np.ndarray, foot_phase: np.ndarray, remaining: np.ndarray,
@@ -350,6 +356,19 @@ def transfer_frame(x: Num, y: Num, along: Num, remaining: Num, scale: Num, rate:
 # -- the clip table ------------------------------------------------------------------------------------
 
 @dataclass(frozen=True, slots=True)
+class Aim:
+    """What a transfer aims its feet at (``Rules.aim_target``)."""
+
+    foot: int
+    """0 left, 1 right: the entry foot of the end clip it leads to; -1 none."""
+    beyond: float
+    """Metres of route from the end of its own corner's arc to that clip."""
+    prev_tangent: float
+    """The arc of the corner it starts at (tangent length, radius; 0, 0 for none)."""
+    prev_radius: float
+
+
+@dataclass(frozen=True, slots=True)
 class ClipStart:
     """What playing a non-transfer clip from where the character is needs, decided at its start."""
 
@@ -420,6 +439,39 @@ class Rules:
                     tangent, arc_r = pass_arc(self.arc[gait], turn, d, nd)
         return ux, uy, d, nux, nuy, tangent, arc_r
 
+    def corner(self, a: Action, nxt: Action | None) -> tuple[float, float, float]:
+        """The arc transfer ``a`` rounds the corner at its end along (tangent length, radius, turn
+        in radians; 0, 0, 0 for none)."""
+        ux, uy, _d, nux, nuy, tangent, arc_r = self.transfer_line(a, nxt)
+        if tangent <= 0.0:
+            return 0.0, 0.0, 0.0
+        return tangent, arc_r, math.atan2(abs(ux * nuy - uy * nux), ux * nux + uy * nuy)
+
+    def aim_target(self, actions: Sequence[Action], i: int) -> Aim:
+        """What transfer ``actions[i]`` aims its feet at: the entry foot of the end clip that follows
+        it unbroken — past the corners passed in the gait after it, as the planner fits a passed
+        corner's transfer to the next segment's end clip (``Planner._pass_lookahead``) — and how far
+        the route goes past its own corner's arc to that clip (the next transfers' lines with their
+        arcs: ``route_left``), with the arc of the corner it starts at. Aiming only at an end clip
+        right after it, a chain of passes played its planned scales unaimed and left the last, short
+        transfer a foot cycle it could not make up (den312d: a turn 12 frames late)."""
+        a = actions[i]
+        prev = actions[i - 1] if i > 0 else None
+        prev_t = prev_r = 0.0
+        if prev is not None and prev.kind == ActionKind.TRANSFER and prev.clip == a.clip:
+            prev_t, prev_r, _ = self.corner(prev, a)
+        own_t, _r, _turn = self.corner(a, actions[i + 1] if i + 1 < len(actions) else None)
+        beyond = 0.0
+        j = i + 1
+        while j < len(actions) and actions[j].kind == ActionKind.TRANSFER and actions[j].clip == a.clip:
+            t, r, turn = self.corner(actions[j], actions[j + 1] if j + 1 < len(actions) else None)
+            beyond += max(math.dist(actions[j].start, actions[j].end) - own_t - t, 0.0) + r * turn
+            own_t = t
+            j += 1
+        if j < len(actions) and actions[j].kind == ActionKind.POSTTRANSFER and actions[j].foot is not None:
+            return Aim(0 if actions[j].foot == "left" else 1, beyond, prev_t, prev_r)
+        return Aim(-1, 0.0, prev_t, prev_r)
+
     def profile(self, a: Action) -> tuple[Profile, float]:
         """The clip's motion profile and, for starts and stops, its end (or start) speed in units of
         its mean speed; from the clip's kind and its destination state's kind in the tables."""
@@ -466,6 +518,12 @@ class Rules:
         while the drag stays within the leg's reach. (Before IK, after IK.)"""
         after = np.maximum(0.0, miss - self.leg.reach) if _array(miss) else max(0.0, miss - self.leg.reach)
         return miss, after
+
+    def into_gait(self, a: Action) -> bool:
+        """Whether clip ``a`` leaves the character in a gait (a start, a turning clip, a take-off)."""
+        i = self.clip_index.get(a.clip)
+        return i is not None and ActionKind(a.kind) in (ActionKind.PRETRANSFER, ActionKind.POSTTRANSFER) and \
+            self.state_kind[self.dst[i]] is not StateKind.STANCE
 
     def phase_after(self, a: Action, phase: float) -> float:
         """The foot-cycle phase when clip ``a`` has played: a start leaves on its foot, a turning

@@ -68,10 +68,10 @@ from .costs import (
     least_travel_array,
 )
 from .ends import AFTER, KIND_OF_CODE, OFFER_OF_CODE, After, Offer, stop_shift_arrays
-from .fitting import fit_arrays
+from .fitting import fit_arrays, phase_after
 from .lookahead import can_finish
 from .model import Action, CharacterState, Segment, SegmentPlan, wrap
-from .numeric import frac, rem360
+from .numeric import rem360
 from .numeric import wrap_array as _wrap
 from .paths import FAILSAFE, FLAG_BITS, GAIT_FLAGS, JUMP, STOP, CharacterBatch, PathTable, flag_bits
 from .stacks import PLAN_DIRECT, PLAN_FAILSAFE, PLAN_MOVING, PLAN_START, Stacks, read_stacks
@@ -787,7 +787,7 @@ class BatchPlanner:
         tx, ty = px + ux * d, py + uy * d
         tr_duration = d / (v * s)
         cost = np.where(moves, cost + (tr_duration + FIT_WEIGHT * (np.abs(s - 1) + np.abs(rate - 1))), cost)
-        phase = np.where(d > 0, frac(phase0 + d * rate / (v * s * self.cycle[gait])), phase0)
+        phase = np.where(d > 0, phase_after(phase0, d, v, self.cycle[gait], s, rate, self.ramp[gait]), phase0)
         trigger = length - before
         last = left == 0
         nxt = np.where(last, seg, seg + 1)

@@ -39,6 +39,7 @@ import numpy as np
 
 from ..kinds import ClipKind, EndKind, StateKind, TransferKind
 from .costs import FOOT_MISMATCH_COST, NOT_FINAL_COST, STOP_WARP_WEIGHT
+from .fitting import planted_now
 from .numeric import frac
 
 if TYPE_CHECKING:
@@ -227,7 +228,7 @@ def stop_shift(v: float, cycle: float, target: float, d0: float, phase0: float, 
     delta = offset % 1.0
     best, shift, lands = math.inf, 0.0, False
     if abs(d0) <= warp:  # the stop at once (on its foot if that foot is down)
-        lands = abs((offset + 0.5) % 1.0 - 0.5) < 0.08
+        lands = bool(planted_now(offset, cycle))
         best, shift = STOP_WARP_WEIGHT * (abs(d0) / space) + (0.0 if lands else FOOT_MISMATCH_COST), d0
     n = math.floor(d0 / stride - delta)
     for k in (n, n + 1.0):
@@ -251,7 +252,7 @@ def stop_shift_arrays(v: np.ndarray, cycle: np.ndarray, target: np.ndarray, d0: 
     safe = np.where(good, stride, 1.0)
     offset = target - phase0
     delta = frac(offset)
-    planted = np.abs(frac(offset + 0.5) - 0.5) < 0.08
+    planted = planted_now(offset, cycle)
     at_once = good & (np.abs(d0) <= warp)
     best = np.where(at_once, STOP_WARP_WEIGHT * (np.abs(d0) / space) + np.where(planted, 0.0, FOOT_MISMATCH_COST),
                     np.inf)

@@ -27,6 +27,27 @@ DEFAULT_RAMP_PER_S = 0.5
 """A gait's ramp when it declares no ``rate_change_per_s`` (0)."""
 
 
+PLANTED_SINCE = 0.08
+"""A foot that struck at most this much of a cycle ago counts as planted (its contact lasts longer)."""
+STRIKE_WAIT_S = 0.01
+"""A foot that strikes at most this many seconds from now lands an end clip that starts now (within
+the judge's one frame at 60 frames a second: ``quality.metrics.FOOT_TOLERANCE_FRAMES``)."""
+
+
+def planted_now(offset, cycle):  # type: ignore[no-untyped-def]
+    """Whether the foot whose strike is ``offset`` cycles after the current phase (the strike's
+    phase minus it, any real) lands an end clip that starts now, with no distance left to run: it
+    struck less than ``PLANTED_SINCE`` of a cycle ago, or strikes within ``STRIKE_WAIT_S``
+    (``cycle`` seconds long). Floats or arrays, the same operations. (It was within 0.08 cycle
+    either way: a stop right after a turning clip that leaves the gait 0.05 s before its foot
+    strikes was planned as on its foot, and played 3 frames early.)"""
+    if isinstance(offset, np.ndarray):
+        ahead = frac(offset)
+        return (ahead >= 1.0 - PLANTED_SINCE) | (ahead <= 1e-12) | (ahead * cycle <= STRIKE_WAIT_S)
+    ahead = offset % 1.0
+    return ahead >= 1.0 - PLANTED_SINCE or ahead <= 1e-12 or ahead * cycle <= STRIKE_WAIT_S
+
+
 def ramp_of(declared: float) -> float:
     """A gait's ramp per second: the declared ``rate_change_per_s``, else ``DEFAULT_RAMP_PER_S``."""
     return declared if declared > 0 else DEFAULT_RAMP_PER_S
@@ -67,6 +88,19 @@ def ramp_time(amount, value, start, ramp):  # type: ignore[no-untyped-def]
     if q > 0.0:
         return (math.sqrt(start * start + 2.0 * ramp * amount) - start) / ramp
     return (start - math.sqrt(max(start * start - 2.0 * ramp * amount, 0.0))) / ramp
+
+def phase_after(phase0, dist, v, cycle, s, p, ramp):  # type: ignore[no-untyped-def]
+    """The foot phase after a transfer of ``dist`` metres fitted from scale and rate 1 (the fit's
+    model): the scale ramps to ``s`` and the rate to ``p`` at ``ramp`` per second and holds them, as
+    playback plays it; floats or arrays. (Taken at s and p all along, the phase after a passed corner
+    was off by the ramp: a zero-length end after it, e.g. a take-off right at the next segment's
+    start, was then judged on a phase the frames never reach.)"""
+    time = ramp_time(dist / v, s, 1.0, ramp)
+    q = p - 1.0
+    if isinstance(time, np.ndarray):
+        return frac(phase0 + (p * time - q * np.abs(q) / (2.0 * ramp)) / cycle)
+    return (phase0 + (p * time - q * abs(q) / (2.0 * ramp)) / cycle) % 1.0
+
 
 _KS = np.array([-1.0, 0.0, 1.0, 2.0])
 _KS_LIST = (-1.0, 0.0, 1.0, 2.0)
@@ -149,7 +183,7 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
             p = np.where(found & ~free, rate[rows, best], 1.0)
     # No distance left: only a foot that is already (nearly) planted lands.
     still = dist <= 1e-9
-    near = np.abs(frac(offset + 0.5) - 0.5) < 0.08
+    near = planted_now(offset, c)
     ok = np.where(still, near, found) | free
     if regular:
         return np.where(still, 1.0, s), np.where(still, 1.0, p), ok
@@ -169,7 +203,7 @@ def fit_one(gait: GaitRow, dist: float, phase0: float, foot: int, s_in: float = 
         return 1.0, 1.0, True
     target = phase0 if foot < 0 else phases[foot]
     if dist <= 1e-9:  # no distance left: only a foot that is already (nearly) planted lands
-        return 1.0, 1.0, foot < 0 or abs(((target - phase0) + 0.5) % 1.0 - 0.5) < 0.08
+        return 1.0, 1.0, foot < 0 or bool(planted_now(target - phase0, c))
     if foot < 0:
         return 1.0, 1.0, True
     cycles = dist / (v * c)
@@ -218,4 +252,5 @@ def fit_one(gait: GaitRow, dist: float, phase0: float, foot: int, s_in: float = 
     return (s, p, True) if best != math.inf else (1.0, 1.0, False)
 
 
-__all__ = ["DEFAULT_RAMP_PER_S", "GaitRow", "fit_arrays", "fit_one", "ramp_of", "ramp_time", "ramped"]
+__all__ = ["DEFAULT_RAMP_PER_S", "PLANTED_SINCE", "STRIKE_WAIT_S", "GaitRow", "fit_arrays", "fit_one", "phase_after",
+           "planted_now", "ramp_of", "ramp_time", "ramped"]

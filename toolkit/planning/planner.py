@@ -70,7 +70,7 @@ from .costs import (
     least_travel,
 )
 from .ends import AFTER, KIND_OF_CODE, After, stop_shift
-from .fitting import fit_arrays, fit_one
+from .fitting import fit_arrays, fit_one, phase_after
 from .lookahead import finishes
 from .model import Action, CharacterState, Plan, PlanningError, Segment, SegmentPlan, along, wrap
 from .sweep import pass_cut, turn_cut
@@ -681,7 +681,8 @@ class Planner:
                                            seg.index, after is _SAME_GAIT))
             cost += duration + FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
             pos = end_pos
-        phase = (state.phase + distance * p / (v * s * self._cycle[gait])) % 1.0 if distance > 0 else state.phase
+        phase = phase_after(state.phase, distance, v, self._cycle[gait], s, p, self._gait[gait][7]) \
+            if distance > 0 else state.phase
         trigger = length - before
         if after is _SAME_GAIT:
             nxt = segments[i + 1]

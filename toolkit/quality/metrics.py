@@ -341,10 +341,16 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
         if not before:
             continue
         prev_p = before[-1]
+        prev_clip = prev_p.facts.clip
         if prev_p.action.kind == ActionKind.TRANSFER:
-            wrong += 0 if _foot_on_time(tables, frames, prev_p, p.lo, entry, dt) else 1
-        elif prev_p.facts.clip >= 0 and int(c["kind"][prev_p.facts.clip]) == ClipKind.PRETRANSFER:
-            wrong += 0 if int(c["exit_foot"][prev_p.facts.clip]) == int(entry) else 1
+            gait = int(c["from"][prev_clip]) if prev_clip >= 0 else -1
+            wrong += 0 if _foot_on_time(tables, frames[p.lo - 1], gait, entry, dt) else 1
+        elif prev_clip >= 0 and int(c["kind"][prev_clip]) == ClipKind.PRETRANSFER:
+            wrong += 0 if int(c["exit_foot"][prev_clip]) == int(entry) else 1
+        elif prev_clip >= 0 and frames[p.lo - 1].phase is not None:  # type: ignore[attr-defined]
+            # straight from a clip into the gait (a turning clip, nothing left to run between):
+            # the foot at the phase it left the gait in
+            wrong += 0 if _foot_on_time(tables, frames[p.lo - 1], int(c["to"][prev_clip]), entry, dt) else 1
     m["wrong_foot_entries"] = wrong
     sm = sim.metrics  # type: ignore[attr-defined]
     m["foot_slide_cm_per_m"] = float(sm["foot_slide_cm_per_m"])
@@ -362,25 +368,22 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
     return {k: (round(float(v), 6) + 0.0 if not isinstance(v, int) else v) for k, v in m.items()}
 
 
-def _foot_on_time(tables: Tables, frames: Sequence[object], transfer: Played, lo: int, foot: Foot,
-                  dt: float) -> bool:
-    """Whether ``foot`` is planted in the frame before frame ``lo`` (the transfer's last), or strikes
-    within ``FOOT_TOLERANCE_FRAMES`` after it: the transfer's executed foot-cycle phase there
+def _foot_on_time(tables: Tables, last: object, gait: int, foot: Foot, dt: float) -> bool:
+    """Whether ``foot`` is planted in frame ``last`` (the last before a posttransfer), or strikes
+    within ``FOOT_TOLERANCE_FRAMES`` after it: the executed foot-cycle phase of ``gait`` there
     (``Frame.phase``) is that close before the foot's contact starts, at the frame's playback rate.
     (Read from the phase, not from how long the foot has been seen in the air: a transfer after a
     clip can be shorter than the foot's swing, and a clip's frames carry no foot cycle.)"""
-    last = frames[lo - 1]
-    if last.left if foot == Foot.LEFT else last.right:  # type: ignore[attr-defined]
-        return True
-    gait = int(tables.clips["from"][transfer.facts.clip]) if transfer.facts.clip >= 0 else -1
     phase = last.phase  # type: ignore[attr-defined]
-    if gait < 0 or phase is None:
-        return False
+    if phase is None or gait < 0:
+        return bool(last.left if foot == Foot.LEFT else last.right)  # type: ignore[attr-defined]
     st = tables.states
-    strike = float(st["left_phase" if foot == Foot.LEFT else "right_phase"][gait][0])
+    lo, hi = (float(v) for v in st["left_phase" if foot == Foot.LEFT else "right_phase"][gait])
+    if lo <= phase <= hi if lo <= hi else (phase >= lo or phase <= hi):
+        return True
     rate = max(float(last.playback_rate), 1e-6)  # type: ignore[attr-defined]
-    ahead = (strike - float(phase)) % 1.0 * float(st["cycle_length"][gait]) / rate / dt
-    return ahead <= FOOT_TOLERANCE_FRAMES
+    ahead = (lo - float(phase)) % 1.0 * float(st["cycle_length"][gait]) / rate / dt
+    return ahead <= FOOT_TOLERANCE_FRAMES + 1e-9  # (rounding of the phase's sum)
 
 
 HEADING_RATE_TOLERANCE_DEG_S = 1e-6
