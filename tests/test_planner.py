@@ -464,8 +464,10 @@ def _fit_all_counts(v, c, s_lo, s_hi, p_lo, p_hi, foot_phase, dist, phase0, feet
         cycles = dist / (v * c)
         delta = (target - phase0) % 1.0
         wanted = np.floor(cycles - delta)[:, None] + np.array([-1.0, 0.0, 1.0, 2.0])[None, :] + delta[:, None]
+        hold = np.minimum(np.maximum(1.0, p_lo), p_hi)  # from 1 as far as the limits allow, held there
         cost, scale, rate = _fit_column((dist / v)[:, None], c[:, None], wanted, s_lo[:, None], s_hi[:, None],
-                                        (p_lo - 1e-9)[:, None], (p_hi + 1e-9)[:, None], ramp[:, None])
+                                        (p_lo - 1e-9)[:, None], (p_hi + 1e-9)[:, None], ramp[:, None],
+                                        np.minimum(np.maximum(1.0, s_lo), s_hi)[:, None], hold[:, None], hold[:, None])
     best = np.argmin(cost, axis=1)
     rows = np.arange(len(dist))
     found = np.isfinite(cost[rows, best])

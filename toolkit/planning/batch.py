@@ -787,7 +787,8 @@ class BatchPlanner:
         tx, ty = px + ux * d, py + uy * d
         tr_duration = d / (v * s)
         cost = np.where(moves, cost + (tr_duration + FIT_WEIGHT * (np.abs(s - 1) + np.abs(rate - 1))), cost)
-        phase = np.where(d > 0, phase_after(phase0, d, v, self.cycle[gait], s, rate, self.ramp[gait]), phase0)
+        phase = np.where(d > 0, phase_after(phase0, d, v, self.cycle[gait], s, rate, self.ramp[gait], self.s_lo[gait],
+                                            self.s_hi[gait], self.p_lo[gait], self.p_hi[gait]), phase0)
         trigger = length - before
         last = left == 0
         nxt = np.where(last, seg, seg + 1)

@@ -89,16 +89,22 @@ def ramp_time(amount, value, start, ramp):  # type: ignore[no-untyped-def]
         return (math.sqrt(start * start + 2.0 * ramp * amount) - start) / ramp
     return (start - math.sqrt(max(start * start - 2.0 * ramp * amount, 0.0))) / ramp
 
-def phase_after(phase0, dist, v, cycle, s, p, ramp):  # type: ignore[no-untyped-def]
-    """The foot phase after a transfer of ``dist`` metres fitted from scale and rate 1 (the fit's
-    model): the scale ramps to ``s`` and the rate to ``p`` at ``ramp`` per second and holds them, as
-    playback plays it; floats or arrays. (Taken at s and p all along, the phase after a passed corner
-    was off by the ramp: a zero-length end after it, e.g. a take-off right at the next segment's
-    start, was then judged on a phase the frames never reach.)"""
-    time = ramp_time(dist / v, s, 1.0, ramp)
-    q = p - 1.0
-    if isinstance(time, np.ndarray):
+def phase_after(phase0, dist, v, cycle, s, p, ramp, s_lo=1.0, s_hi=1.0, p_lo=1.0,  # type: ignore[no-untyped-def]
+                p_hi=1.0):
+    """The foot phase after a transfer of ``dist`` metres fitted after a clip (the fit's model):
+    the scale ramps to ``s`` and the rate to ``p`` at ``ramp`` per second from 1 as far as the
+    limits allow (``s_lo``..``p_hi``; playback clamps into them), and holds them, as playback plays
+    it; floats or arrays. (Taken at s and p all along, the phase after a passed corner was off by the
+    ramp: a zero-length end after it, e.g. a take-off right at the next segment's start, was then
+    judged on a phase the frames never reach.)"""
+    if isinstance(dist, np.ndarray) or isinstance(s, np.ndarray):
+        s0, r0 = np.minimum(np.maximum(1.0, s_lo), s_hi), np.minimum(np.maximum(1.0, p_lo), p_hi)
+        time = ramp_time(dist / v, s, s0, ramp)
+        q = p - r0
         return frac(phase0 + (p * time - q * np.abs(q) / (2.0 * ramp)) / cycle)
+    s0, r0 = min(max(1.0, s_lo), s_hi), min(max(1.0, p_lo), p_hi)
+    time = ramp_time(dist / v, s, s0, ramp)
+    q = p - r0
     return (phase0 + (p * time - q * abs(q) / (2.0 * ramp)) / cycle) % 1.0
 
 
@@ -109,21 +115,22 @@ _KS_LIST = (-1.0, 0.0, 1.0, 2.0)
 
 def _fit_column(dv: np.ndarray, cycle: np.ndarray, wanted: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
                 rate_lo: np.ndarray, rate_hi: np.ndarray, ramp: np.ndarray, s_in: np.ndarray | float = 1.0,
-                r_in: np.ndarray | float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                r_in: np.ndarray | float = 1.0, hold: np.ndarray | float = 1.0,
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One count's column of ``fit_arrays`` (or, broadcast, several): its cost (inf where no scale
     and rate inside the limits, the rate's widened by 1e-9 each way, land the foot), scale, rate.
     ``dv``: the distance over the speed (seconds at scale 1); ``wanted``: foot cycles to play.
     The same steps as ``fit_one``'s loop body."""
     usable = wanted > 1e-9
     played = wanted * cycle  # seconds of cycle at rate 1
-    time = ramp_time(played, 1.0, r_in, ramp)
+    time = ramp_time(played, hold, r_in, ramp)
     scale, reach = ramped(dv, time, s_in, ramp)
     inside = reach & (scale >= s_lo) & (scale <= s_hi)
     bound = np.where(reach, np.where(scale > s_hi, s_hi, s_lo), np.where(dv > time, s_hi, s_lo))
     scale = np.where(inside, scale, bound)
     t_bound = ramp_time(dv, scale, s_in, ramp)
     rate, got = ramped(played, t_bound, r_in, ramp)
-    rate = np.where(inside, 1.0, rate)
+    rate = np.where(inside, hold, rate)
     good = usable & (inside | got) & (rate >= rate_lo) & (rate <= rate_hi)
     return np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf), scale, rate
 
@@ -171,11 +178,12 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
             s = np.where(use, np.where(second, s1, s0), 1.0)
             p = np.where(use, np.where(second, r1, r0), 1.0)
         else:
-            ones = np.ones(len(dist))
+            hold = np.minimum(np.maximum(1.0, p_lo), p_hi)  # the rate held while the scale fits
+            start_s = np.minimum(np.maximum(1.0, s_lo), s_hi) if s_in is None else s_in  # after a clip: 1,
+            start_r = hold if r_in is None else r_in  # as far as the limits allow (playback clamps into them)
             cost, scale, rate = _fit_column(dv[:, None], c[:, None], (base[:, None] + _KS[None, :]) + delta[:, None],
                                             s_lo[:, None], s_hi[:, None], rate_lo[:, None], rate_hi[:, None],
-                                            ramp[:, None], (ones if s_in is None else s_in)[:, None],
-                                            (ones if r_in is None else r_in)[:, None])
+                                            ramp[:, None], start_s[:, None], start_r[:, None], hold[:, None])
             best = np.argmin(cost, axis=1)
             rows = np.arange(len(dist))
             found = np.isfinite(cost[rows, best])
@@ -192,15 +200,23 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
 
 
 
-def fit_one(gait: GaitRow, dist: float, phase0: float, foot: int, s_in: float = 1.0,
-            r_in: float = 1.0) -> tuple[float, float, bool]:
+def fit_one(gait: GaitRow, dist: float, phase0: float, foot: int, s_in: float | None = None,
+            r_in: float | None = None) -> tuple[float, float, bool]:
     """``fit_arrays`` for one (distance, start phase, foot), in plain Python (the same arithmetic);
     ``gait`` is the gait's (speed, cycle, scale limits, rate limits, (left, right) phases, ramp).
-    ``s_in``, ``r_in``: the scale and rate the transfer has now (the planner: 1, as after a clip;
-    playback: what it plays, when it re-aims)."""
+    ``s_in``, ``r_in``: the scale and rate the transfer has now (the planner: None, after a clip: 1
+    as far as the limits allow, which playback clamps into; playback: what it plays, when it
+    re-aims). While the scale fits, the rate is held at 1 as far as its limits allow (``hold``): a
+    gait whose rate limits leave out 1 was fitted as if it played at 1, and landed its feet up to 2.5
+    frames early.)"""
     v, c, s_lo, s_hi, p_lo, p_hi, phases, ramp = gait
     if v <= 0 or c <= 0:
         return 1.0, 1.0, True
+    hold = min(max(1.0, p_lo), p_hi)
+    if s_in is None:
+        s_in = min(max(1.0, s_lo), s_hi)
+    if r_in is None:
+        r_in = hold
     target = phase0 if foot < 0 else phases[foot]
     if dist <= 1e-9:  # no distance left: only a foot that is already (nearly) planted lands
         return 1.0, 1.0, foot < 0 or bool(planted_now(target - phase0, c))
@@ -214,7 +230,7 @@ def fit_one(gait: GaitRow, dist: float, phase0: float, foot: int, s_in: float = 
     s = p = 1.0
     lo, hi = p_lo - 1e-9, p_hi + 1e-9
     ks: tuple[float, ...] = _KS_LIST
-    fresh = s_in == 1.0 and r_in == 1.0
+    fresh = s_in == 1.0 and r_in == 1.0 and hold == 1.0
     two_ramp = 2.0 * ramp
     if fresh and cycles < 1e9 and s_lo <= 1.0 <= s_hi and p_lo <= 1.0 <= p_hi:
         # the two counts around the exact one, as ``fit_arrays`` looks at (the same least: see there)
@@ -237,9 +253,9 @@ def fit_one(gait: GaitRow, dist: float, phase0: float, foot: int, s_in: float = 
             else:
                 scale = 1.0
         else:
-            time = ramp_time(played, 1.0, r_in, ramp)
+            time = ramp_time(played, hold, r_in, ramp)
             scale, reach = ramped(dv, time, s_in, ramp)
-        rate = 1.0
+        rate = hold
         if not (reach and s_lo <= scale <= s_hi):  # at a scale limit: the rate makes up the rest
             scale = (s_hi if scale > s_hi else s_lo) if reach else (s_hi if dv > time else s_lo)
             rate, got = ramped(played, ramp_time(dv, scale, s_in, ramp), r_in, ramp)

@@ -681,7 +681,8 @@ class Planner:
                                            seg.index, after is _SAME_GAIT))
             cost += duration + FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
             pos = end_pos
-        phase = phase_after(state.phase, distance, v, self._cycle[gait], s, p, self._gait[gait][7]) \
+        row = self._gait[gait]
+        phase = phase_after(state.phase, distance, v, self._cycle[gait], s, p, row[7], *row[2:6]) \
             if distance > 0 else state.phase
         trigger = length - before
         if after is _SAME_GAIT:
