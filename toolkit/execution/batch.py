@@ -110,6 +110,8 @@ class BatchExecutor:
         s_lo, s_hi, p_lo, p_hi = np.ones(n), np.ones(n), np.ones(n), np.ones(n)
         limit = np.full(n, 0.5)
         planned_scale, planned_rate = np.ones(n), np.ones(n)
+        held_scale, held_rate = np.ones(n), np.ones(n)  # ``Executor.last_aim``
+        has_held = np.zeros(n, dtype=bool)
         target_phase = np.full(n, np.nan)
         target_foot = np.zeros(n, dtype=np.int64)
         beyond, prev_tangent, prev_radius, turn = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
@@ -140,6 +142,8 @@ class BatchExecutor:
                 limit[c] = float(st["rate_change_per_s"][gait]) or 0.5
                 planned_scale[c] = a.speed_scale
                 planned_rate[c] = a.playback_rate
+                if not has_held[c]:
+                    held_scale[c], held_rate[c] = a.speed_scale, a.playback_rate
                 left_lo[c], left_hi[c] = st["left_phase"][gait]
                 right_lo[c], right_hi[c] = st["right_phase"][gait]
                 aim_at = rules.aim_target(actions[c], int(idx[c]))
@@ -155,6 +159,7 @@ class BatchExecutor:
                 rate[c] = min(max(rate[c], p_lo[c]), p_hi[c])
                 return
             is_transfer[c] = False
+            has_held[c] = False
             cs = rules.start_clip(a, (float(x[c]), float(y[c])), float(heading[c]))
             ox[c], oy[c] = cs.offset
             rx[c], ry[c] = cs.residual
@@ -228,7 +233,8 @@ class BatchExecutor:
                     wanted[aim], wanted_rate[aim] = pb.aim_arrays(fit_rows[g], fit_ramp[g], target_phase[r],
                                                                   route[aim],
                                                                   phase[r], target_foot[r], scale[r], rate[r],
-                                                                  planned_scale[r], planned_rate[r])
+                                                                  held_scale[r], held_rate[r])
+                    held_scale[r], held_rate[r], has_held[r] = wanted[aim], wanted_rate[aim], True
                 f = pb.transfer_frame(x[T], y[T], along[T], rem, scale[T], rate[T], phase[T], wanted, speed[T],
                                       cycle[T], s_lo[T], s_hi[T], p_lo[T], p_hi[T], limit[T], wanted_rate,
                                       s0x[T], s0y[T], ux[T], uy[T], left_lo[T], left_hi[T], right_lo[T],

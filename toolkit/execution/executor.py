@@ -144,6 +144,9 @@ class Executor:
         self.heading = start_heading if start_heading is not None else first.heading_in
         self.scale = 1.0
         self.rate = 1.0
+        self.last_aim: tuple[float, float] | None = None
+        """The scale and rate the transfers since the last clip were last aimed at (``pb.aim``'s
+        fallback where no scale and rate land the foot any more)."""
         self.max_rate_change = 0.0
         self.phase = 0.0
         self.state = plan.segments[0].end.state if plan.segments else self.t.default_state
@@ -214,6 +217,7 @@ class Executor:
         if self.rules.into_gait(a) and self.frames:  # the phase the clip leaves its gait in
             self.frames[-1].phase = self.phase
         self.scale = 1.0  # a clip plays its own motion: the next transfer ramps from scale 1
+        self.last_aim = None
         return event
 
     # -- transfers ---------------------------------------------------------------------------------
@@ -249,8 +253,9 @@ class Executor:
                 route = pb.route_left(self.pos[0], self.pos[1], a.start[0], a.start[1], ux, uy, length, nux, nuy,
                                       tangent, arc_r, turn, aim.prev_tangent, aim.prev_radius) + aim.beyond
                 if route > pb.AIM_FEET_FROM_M:
-                    wanted, wanted_rate = pb.aim(row, route, self.phase, target_foot, self.scale, self.rate,
-                                                 a.speed_scale, a.playback_rate)
+                    held = self.last_aim if self.last_aim is not None else (a.speed_scale, a.playback_rate)
+                    wanted, wanted_rate = pb.aim(row, route, self.phase, target_foot, self.scale, self.rate, *held)
+                    self.last_aim = (wanted, wanted_rate)
             lateral = -(self.pos[0] - a.start[0]) * uy + (self.pos[1] - a.start[1]) * ux  # before the step
             f = pb.transfer_frame(self.pos[0], self.pos[1], along, remaining, self.scale, self.rate, self.phase,
                                   wanted, v, cycle, s_lo, s_hi, p_lo, p_hi, limit, wanted_rate, a.start[0],

@@ -191,14 +191,17 @@ def planted(phase: Num, lo: Num, hi: Num) -> Num:
     return phase >= lo or phase <= hi
 
 
-def aim(row: GaitRow, remaining: float, phase: float, foot: int, scale: float, rate: float, planned_scale: float,
-        planned_rate: float) -> tuple[float, float]:
+def aim(row: GaitRow, remaining: float, phase: float, foot: int, scale: float, rate: float, held_scale: float,
+        held_rate: float) -> tuple[float, float]:
     """The speed scale and playback rate a transfer ramps toward so that ``foot`` plants as its end
     clip starts, ``remaining`` metres on: the planner's fit (``fitting.fit_one``) from the scale, rate
-    and phase it plays now, the same model of the ramp the plan was fitted with (the planned ones
-    where no scale and rate inside the limits land it)."""
+    and phase it plays now, the same model of the ramp the plan was fitted with; where no scale and
+    rate inside the limits land it, the ones held (what the transfers since the last clip were last
+    aimed at, else the planned ones). (Falling back to the planned ones instead switched a fit
+    riding its limits to another foot cycle mid-transfer, one the ramp could no longer reach: a
+    generated gait whose scale limits leave out 1 entered its stop 11.5 frames early.)"""
     s, p, ok = fit_one(row, remaining, phase, foot, scale, rate)
-    return (s, p) if ok else (planned_scale, planned_rate)
+    return (s, p) if ok else (held_scale, held_rate)
 
 
 def route_left(x: Num, y: Num, start_x: Num, start_y: Num, ux: Num, uy: Num, length: Num, nux: Num, nuy: Num,
@@ -226,13 +229,13 @@ def route_left(x: Num, y: Num, start_x: Num, start_y: Num, ux: Num, uy: Num, len
 
 
 def aim_arrays(rows: np.ndarray, ramp: np.ndarray, foot_phase: np.ndarray, remaining: np.ndarray,
-               phase: np.ndarray, foot: np.ndarray, scale: np.ndarray, rate: np.ndarray, planned_scale: np.ndarray,
-               planned_rate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+               phase: np.ndarray, foot: np.ndarray, scale: np.ndarray, rate: np.ndarray, held_scale: np.ndarray,
+               held_rate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``aim`` for many transfers (``fitting.fit_arrays``: the same numbers); ``rows`` their gaits'
     (speed, cycle, scale and rate limits) columns."""
     s, p, ok = fit_arrays(rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3], rows[:, 4], rows[:, 5], foot_phase,
                           remaining, phase, foot, ramp, s_in=scale, r_in=rate)
-    return np.where(ok, s, planned_scale), np.where(ok, p, planned_rate)
+    return np.where(ok, s, held_scale), np.where(ok, p, held_rate)
 
 
 def steer(x: Num, y: Num, heading: Num, start_x: Num, start_y: Num, ux: Num, uy: Num, length: Num, nux: Num,
