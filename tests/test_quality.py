@@ -99,6 +99,42 @@ def test_turning_clip_played_as_68_degrees_has_a_turn_warp_of_23_and_a_root_warp
     assert m["max_heading_rate_deg_per_s"] == pytest.approx(300.0)  # 0 -> 30 in one frame
 
 
+def _warped_turn_and_straight_runs() -> tuple[dict[str, float], dict[str, float]]:
+    out = (1 + math.cos(math.radians(68)), math.sin(math.radians(68)))
+    turn = run_hand([fr("run_loop", "transfer", -0.5, 0, 0), fr("run_loop", "transfer", 0, 0, 0, left=False),
+                     fr("run_turn_l45", "posttransfer", 1.0, 0.5, 50),
+                     fr("run_turn_l45", "posttransfer", out[0], out[1], 68),
+                     fr("run_loop", "transfer", out[0] + 0.5, out[1], 68)],
+                    [act("transfer", "run_loop", (-1.0, 0.0), (0.0, 0.0), 0, 0),
+                     act("posttransfer", "run_turn_l45", (0.0, 0.0), out, 0, 68, foot="right", duration=0.3),
+                     act("transfer", "run_loop", out, (out[0] + 0.5, out[1]), 68, 68)],
+                    [(-1.0, 0.0), (1.0, 0.0), (out[0] + 0.5, out[1])], start=(-1.0, 0.0))
+    straight = run_hand([fr("run_loop", "transfer", 0.5, 0, 0), fr("run_loop", "transfer", 1.0, 0, 0)],
+                        [act("transfer", "run_loop", (0.0, 0.0), (1.0, 0.0), 0, 0)], [(0.0, 0.0), (1.0, 0.0)])
+    return turn, straight
+
+
+def test_a_run_with_no_turning_clip_has_no_turn_warp_and_the_p95_is_over_the_runs_that_turn():
+    turn, straight = _warped_turn_and_straight_runs()
+    assert turn["turn_warp_deg"] == pytest.approx(23.0)
+    assert "turn_warp_deg" not in straight and straight["root_warp_deg"] == 0.0
+    # 20 straight runs and one turn warped by 23: the old definition (a 0 per straight run) put the p95
+    # at 0 and passed; over the one run that turns it is 23 and fails the 10-degree threshold.
+    rs = [ScenarioResult(f"straight/{i}", "s", "straight", {}, dict(straight)) for i in range(20)]
+    rs.append(ScenarioResult("corners/a=68/L", "s", "corners", {}, dict(turn)))
+    summary = summarise(rs)
+    assert summary["s"]["turn_warp_deg"]["n"] == 1 and summary["s"]["turn_warp_deg"]["p95"] == pytest.approx(23.0)
+    assert summary["s"]["root_warp_deg"]["n"] == 21
+    diluted = [r.metrics.get("turn_warp_deg", 0.0) for r in rs]
+    assert float(np.percentile(diluted, 95)) == 0.0
+    failed = {f.metric: f for f in check(rs, summary, DEFAULT_THRESHOLDS)}
+    assert failed["turn_warp_deg"].value == pytest.approx(23.0)
+    assert failed["turn_warp_deg"].scenarios == ["corners/a=68/L"]
+    only_straight = summarise(rs[:20])
+    assert "turn_warp_deg" not in only_straight["s"]
+    assert "turn_warp_deg" not in {f.metric for f in check(rs[:20], only_straight, DEFAULT_THRESHOLDS)}
+
+
 def test_heading_rate_is_held_to_the_gait_s_limit_in_transfers_and_to_a_clip_s_own_rotation():
     from toolkit.quality.metrics import turn_rate_limits
 
@@ -693,7 +729,8 @@ def test_metrics_hold_their_invariants_on_generated_paths(name, legs, facing):
     # the planner and the playback keep every frame within the heading rate of what plays in it
     assert m["heading_rate_over_limit_frames"] == 0 and m["heading_rate_limit_share"] <= 1.0 + 1e-9
     # a turning clip's warp and a start's correction are parts of the root's turn beyond its own
-    assert m["turn_warp_deg"] <= m["root_warp_deg"] + 1e-6 and m["start_correction_deg"] <= m["root_warp_deg"] + 1e-6
+    assert m.get("turn_warp_deg", 0.0) <= m["root_warp_deg"] + 1e-6
+    assert m["start_correction_deg"] <= m["root_warp_deg"] + 1e-6
     assert m["duration_s"] == pytest.approx(len(sim.frames) / 60)
     assert all(v >= 0 for k, v in m.items() if not k.startswith(("speed_scale_m", "playback_rate_m")))
 

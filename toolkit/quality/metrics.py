@@ -47,7 +47,8 @@ METRICS: tuple[Metric, ...] = (
            by_construction=True),
     Metric("root_warp_m", "m", "the most any clip's root ended away from where its own motion takes it"),
     Metric("root_warp_deg", "deg", "the most any clip's root was turned beyond its own turn"),
-    Metric("turn_warp_deg", "deg", "largest |executed heading change - authored turn| of a posttransfer into a gait"),
+    Metric("turn_warp_deg", "deg", "largest |executed heading change - authored turn| of a posttransfer into a gait; "
+           "absent from a run that plays none"),
     Metric("start_correction_deg", "deg", "largest |executed heading change - authored direction| of a start"),
     Metric("step_stretch", "ratio", "largest |executed length / authored length - 1| of a step (direct transition)"),
     Metric("failsafe_step_scale", "ratio", "largest |executed length / authored length - 1| of a fail-safe step"),
@@ -208,6 +209,7 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
         m["final_heading_error_deg"] = 0.0
 
     warp_m = warp_deg = turn_warp = start_corr = stretch = fs_scale = stop_warp = 0.0
+    turned = False
     for p in played:
         a, f = p.action, p.facts
         if a.kind == ActionKind.TRANSFER or p.hi <= p.lo:
@@ -221,6 +223,7 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
         warp_deg = max(warp_deg, abs(wrap(h1 - (h0 + turn))))
         executed_turn = wrap(h1 - h0)
         if f.turning:
+            turned = True
             turn_warp = max(turn_warp, abs(wrap(executed_turn - f.authored_turn)))
         if f.clip >= 0 and int(c["kind"][f.clip]) == ClipKind.PRETRANSFER:
             start_corr = max(start_corr, abs(wrap(executed_turn - f.authored_direction)))
@@ -233,8 +236,10 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
                 stretch = max(stretch, ratio)
         elif f.stops and a.kind == ActionKind.POSTTRANSFER and fwd > 1e-6:  # a stop: its space, played
             stop_warp = max(stop_warp, abs(math.dist((x0, y0), (x1, y1)) / fwd - 1.0))
-    m.update(root_warp_m=warp_m, root_warp_deg=warp_deg, turn_warp_deg=turn_warp, start_correction_deg=start_corr,
+    m.update(root_warp_m=warp_m, root_warp_deg=warp_deg, start_correction_deg=start_corr,
              step_stretch=stretch, failsafe_step_scale=fs_scale, stop_warp=stop_warp)
+    if turned:  # a run with no turning clip into a gait has no turn warp (not 0: it would dilute the p95)
+        m["turn_warp_deg"] = turn_warp
 
     # Speed scale and playback rate in transfer frames, and the share of each declared limit used.
     s_min = s_max = p_min = p_max = 1.0
