@@ -47,6 +47,10 @@ transfers:
       - {clip: civ_walk_turn_r135, to: {transfer: walk}, turn: -135, space: 1.0, entry_foot: right}
       - {clip: civ_walk_turn_l70, to: {transfer: walk}, turn: 70, space: 1.1, entry_foot: left}
       - {clip: civ_walk_turn_r70, to: {transfer: walk}, turn: -70, space: 1.1, entry_foot: right}
+      # 60-degree walking turns: indoor corridors meet at 53-59 degrees (den312d's diagonals), midway
+      # between the 45 and 70 clips, where either was warped 11-13 degrees.
+      - {clip: civ_walk_turn_l60, to: {transfer: walk}, turn: 60, space: 1.1, entry_foot: left}
+      - {clip: civ_walk_turn_r60, to: {transfer: walk}, turn: -60, space: 1.1, entry_foot: right}
       - {clip: civ_walk_turn_l110, to: {transfer: walk}, turn: 110, space: 1.05, entry_foot: left}
       - {clip: civ_walk_turn_r110, to: {transfer: walk}, turn: -110, space: 1.05, entry_foot: right}
       - {clip: civ_walk_turn_l160, to: {transfer: walk}, turn: 160, space: 1.0, entry_foot: left}
@@ -105,6 +109,8 @@ clips:
   civ_walk_turn_r135:   {duration: 1.2}
   civ_walk_turn_l70:    {duration: 1.05}
   civ_walk_turn_r70:    {duration: 1.05}
+  civ_walk_turn_l60:    {duration: 1.0}
+  civ_walk_turn_r60:    {duration: 1.0}
   civ_walk_turn_l110:   {duration: 1.15}
   civ_walk_turn_r110:   {duration: 1.15}
   civ_walk_turn_l160:   {duration: 1.25}

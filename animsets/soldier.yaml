@@ -102,6 +102,10 @@ transfers:
       - {clip: run_turn_r45_rf, to: {transfer: run}, turn: -45, space: 2.0, entry_foot: right}
       - {clip: run_turn_l70_lf, to: {transfer: run}, turn: 70, space: 2.3, entry_foot: left}
       - {clip: run_turn_r70_rf, to: {transfer: run}, turn: -70, space: 2.3, entry_foot: right}
+      # ... and the 20 degree ones: a 30 degree corner after the start took the left-foot 45 warped 15 (the
+      # right-foot 20 landed no foot within the speed scale).
+      - {clip: run_turn_l20_lf, to: {transfer: run}, turn: 20, space: 1.9, entry_foot: left}
+      - {clip: run_turn_r20_rf, to: {transfer: run}, turn: -20, space: 1.9, entry_foot: right}
       # Sharp running turns for tight corridors (issue 17: den312d's 1-3 m ones stopped the soldier at 60-76 degree
       # corners): he brakes into the corner to about 2-2.5 m/s, plants and pushes off along the new line, so the
       # clip takes 1.4-1.5 m of floor (the flowing turns above 2.3-2.6 m) over one run cycle (0.7 s: a mean
@@ -268,6 +272,8 @@ clips:
   run_turn_180:           {duration: 1.1}
   run_turn_l45_lf: {duration: 0.6}
   run_turn_r45_rf: {duration: 0.6}
+  run_turn_l20_lf: {duration: 0.55}
+  run_turn_r20_rf: {duration: 0.55}
   run_turn_l70_lf: {duration: 0.7}
   run_turn_r70_rf: {duration: 0.7}
   run_cut_l60_lf: {duration: 0.7}

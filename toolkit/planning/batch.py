@@ -63,6 +63,7 @@ from .costs import (
     STEP_WARP_WEIGHT,
     STOP_COST,
     STOP_WARP_WEIGHT,
+    TURN_WARP_COST_PER_DEG,
     UNASKED_STANCE_COST,
     arc_fits_array,
     least_travel_array,
@@ -626,7 +627,7 @@ class BatchPlanner:
         rows.append(r)
         cols.append(c)
         fixed.append((self.base_at[gc] + np.maximum(ahead[r] - half[ok], 0.0) / self.inv_speed[to])
-                     + CORRECTION_COST_PER_DEG * np.abs(_wrap(alpha[r] - self.turn_at[gc], not sure)))
+                     + TURN_WARP_COST_PER_DEG * np.abs(_wrap(alpha[r] - self.turn_at[gc], not sure)))
         # take-offs
         jr = _idx(jump)
         if len(jr):
@@ -813,7 +814,7 @@ class BatchPlanner:
         nux, nuy = paths.ux[nxt], paths.uy[nxt]
         turn_turn = self.clip_turn_at[gc]
         warp = _wrap(alpha - turn_turn, not sure)
-        turn_cost = cost + (dur + CORRECTION_COST_PER_DEG * np.abs(warp))
+        turn_cost = cost + (dur + TURN_WARP_COST_PER_DEG * np.abs(warp))
         is_jump = self.traversal_at[gc]
         is_pass = self.passing_at[gc]
         end_x = np.where(is_turn, ex + nux * carry, ex)

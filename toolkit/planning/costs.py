@@ -52,6 +52,11 @@ both drivers skip the steps there)."""
 CORRECTION_COST_PER_DEG = 0.02
 """Per degree a clip is played off its authored angle: a start's correction, a turning clip's warp,
 a step's direction miss."""
+TURN_WARP_COST_PER_DEG = 0.1
+"""Per degree a turning clip is played off its authored turn: three times a start's correction, so
+that a speed scale a few percent off 1 (``FIT_WEIGHT``), the next clip over or another foot's is
+taken before a clip warped to the set's limit (at 0.02 a 15-degree warp cost what 3% of speed scale
+did, and a fifth of the turning runs of each set played a clip warped 13-15 degrees)."""
 ARC_COST_PER_DEG = 0.05
 """Per degree of a corner passed along an arc (corners within ``PASS_TURN_DEG``: none): an arc
 ranks below a turning clip that matches the corner closely (authored motion first)."""
@@ -140,7 +145,7 @@ __all__ = [
     "CORRECTION_COST_PER_DEG", "DIRECT_ANGLE_DEG", "DIRECT_WARP", "EXTRA_COST", "FAILSAFE_COST", "FIT_WEIGHT",
     "FOOT_MISMATCH_COST", "NOT_FINAL_COST", "OVER_CAP_COST_PER_DEG", "PASS_TURN_DEG", "SQUEEZED_STOP_COST",
     "START_CORRECTION_DEG", "STEP_REACH", "STEP_WARP_WEIGHT", "STOP_COST", "STOP_WARP", "STOP_WARP_WEIGHT",
-    "TURN_CORRECTION_DEG",
+    "TURN_CORRECTION_DEG", "TURN_WARP_COST_PER_DEG",
     "UNASKED_STANCE_COST", "least_travel",
     "least_travel_array",
 ]

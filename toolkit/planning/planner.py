@@ -66,6 +66,7 @@ from .costs import (
     STEP_WARP_WEIGHT,
     STOP_COST,
     STOP_WARP_WEIGHT,
+    TURN_WARP_COST_PER_DEG,
     UNASKED_STANCE_COST,
     arc_fits,
     least_travel,
@@ -424,7 +425,7 @@ class Planner:
                 rest = max(ahead_len - half, 0.0)  # the clip itself covers its carry of the next segment
                 ahead = rest / max(speed[to], 1e-6)
                 fixed = self._dur[c] + ahead
-                fixed += CORRECTION_COST_PER_DEG * abs(wrap(alpha - turn))
+                fixed += TURN_WARP_COST_PER_DEG * abs(wrap(alpha - turn))
                 rows.append((kind, c, half, half, self._entry[c], fixed, 0.0, 0.0))
                 if lookahead is not None:
                     lookahead.append((Cost(Term.NEXT_SEGMENT, ahead, rest),))
@@ -739,7 +740,7 @@ class Planner:
         turn = self._turn[clip]
         warp = wrap(wrap(h - heading) - turn)
         actions.append(end_action(self.core, goal, clip, pos, out_pos, heading, h, trigger, p, seg.index, warp))
-        cost += duration + CORRECTION_COST_PER_DEG * abs(warp)
+        cost += duration + TURN_WARP_COST_PER_DEG * abs(warp)
         end = CharacterState(to, out_pos, h, h, True, self._after_post[clip], carry)
         return _Candidate(cost, actions, end, goal, warnings)
 
@@ -789,7 +790,7 @@ class Planner:
         if after is _TRAVERSAL:
             return cost + duration
         warp = wrap(wrap(segments[i + 1].heading - segments[i].heading) - self._turn[clip])
-        warped = CORRECTION_COST_PER_DEG * abs(warp)
+        warped = TURN_WARP_COST_PER_DEG * abs(warp)
         if terms is not None:
             terms.append(Cost(Term.TURN_WARP, warped, abs(warp)))
         return cost + (duration + warped)

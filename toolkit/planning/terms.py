@@ -44,7 +44,7 @@ class Term(str, Enum):
     STOP_GOES_ON = "stop where the path goes on"
     """``STOP_COST``: stopping at a point the path goes on from."""
     TURN_WARP = "turn warp"
-    """``CORRECTION_COST_PER_DEG`` per degree a turning clip is warped to match the corner."""
+    """``TURN_WARP_COST_PER_DEG`` per degree a turning clip is warped to match the corner."""
     STEP_CLIP = "step clip"
     """The step's (direct transition's) duration (s)."""
     STEP_STRETCH = "step stretch"
@@ -78,7 +78,7 @@ _WEIGHTS = {
     Term.TURNS_IN_PLACE: "EXTRA_COST", Term.START_CORRECTION: "CORRECTION_COST_PER_DEG",
     Term.OVER_CAP: "OVER_CAP_COST_PER_DEG", Term.FIT: "FIT_WEIGHT", Term.WRONG_FOOT: "FOOT_MISMATCH_COST",
     Term.NOT_FINAL: "NOT_FINAL_COST",
-    Term.STOP_WARP: "STOP_WARP_WEIGHT", Term.STOP_GOES_ON: "STOP_COST", Term.TURN_WARP: "CORRECTION_COST_PER_DEG",
+    Term.STOP_WARP: "STOP_WARP_WEIGHT", Term.STOP_GOES_ON: "STOP_COST", Term.TURN_WARP: "TURN_WARP_COST_PER_DEG",
     Term.STEP_STRETCH: "STEP_WARP_WEIGHT", Term.STEP_DIRECTION: "CORRECTION_COST_PER_DEG",
     Term.UNASKED_STANCE: "UNASKED_STANCE_COST", Term.FAILSAFE: "FAILSAFE_COST",
     Term.SQUEEZED_STOP: "SQUEEZED_STOP_COST", Term.ARC: "ARC_COST_PER_DEG",
