@@ -528,7 +528,8 @@ def test_json_has_the_documented_shape_and_junit_one_case_per_scenario(tmp_path)
 
 def test_cli_baseline_round_trip_and_a_worsened_set_names_metric_and_scenario(tmp_path, monkeypatch):
     """The baseline is left as written; the set is made worse (its 90 degree running turns authored
-    as 60 degree ones, so every 90 degree corner warps 30 degrees more)."""
+    as 60 degree ones: no clip is within its warp of a 90 degree corner after a short leg, and the
+    sentry stops there)."""
     runner = CliRunner()
     base = tmp_path / "base.json"
     sentry = str(ANIMSETS / "sentry.yaml")
@@ -548,9 +549,9 @@ def test_cli_baseline_round_trip_and_a_worsened_set_names_metric_and_scenario(tm
     worse = runner.invoke(app, ["evaluate", str(worse_set), "--corpus", "zigzag", "-j", "1", "--baseline", str(base)])
     assert base.read_text() == written
     assert worse.exit_code == 1, worse.output
-    (line,) = [x for x in worse.output.splitlines() if x.startswith("  FAIL turn_warp_deg")]
-    assert line.startswith("  FAIL turn_warp_deg: 15 > 1e-06 (regression: worse than the baseline in ")
-    assert "scenario(s): zigzag/a=" in line
+    (line,) = [x for x in worse.output.splitlines() if x.startswith("  FAIL stops_where_path_goes_on")]
+    assert line == ("  FAIL stops_where_path_goes_on: 2 > 1e-06 (regression: worse than the baseline in 2 scenario(s)); "
+                    "2 scenario(s): zigzag/a=90/g=4, zigzag/a=90/g=6")
 
 
 def test_a_baseline_without_the_run_s_scenarios_fails_and_says_how_many():

@@ -368,7 +368,7 @@ def test_browser_clicking_a_clip_shows_why_it_won_term_by_term_against_the_runne
     assert {r[0]: r[1] for r in rows if r[1] != "–"} == {k: f"{round(v, 3):g}" for k, v in expect.items()}
     assert runner.end_clip == "run_turn_l45" and runner.rank > chosen.rank
     assert page.get_attribute("#details .why tr[data-term='turn warp'] td", "title") == \
-        f"CORRECTION_COST_PER_DEG x {abs(PLAN.actions[2].turn_warp_deg):.3g}"
+        f"TURN_WARP_COST_PER_DEG x {abs(PLAN.actions[2].turn_warp_deg):.3g}"
     page.click("#timeline .clip[data-clip='run_stop_l']")
     assert "runner-up: stop run_stop_r in run" in page.inner_text("#details .why")
     assert "wrong foot" in page.inner_text("#details .why table.terms")
