@@ -106,6 +106,10 @@ transfers:
       # right-foot 20 landed no foot within the speed scale).
       - {clip: run_turn_l20_lf, to: {transfer: run}, turn: 20, space: 1.9, entry_foot: left}
       - {clip: run_turn_r20_rf, to: {transfer: run}, turn: -20, space: 1.9, entry_foot: right}
+      # 30 degree flowing turns between the 20s and the 45s: grid routes bend at 26.6 and 33.7 degrees (1:2 and
+      # 2:3 diagonals), 12.5 degrees from either, and those corners played a turn warped 11-12.7 degrees.
+      - {clip: run_turn_l30, to: {transfer: run}, turn: 30, space: 1.95, entry_foot: right}
+      - {clip: run_turn_r30, to: {transfer: run}, turn: -30, space: 1.95, entry_foot: left}
       # Sharp running turns for tight corridors (issue 17: den312d's 1-3 m ones stopped the soldier at 60-76 degree
       # corners): he brakes into the corner to about 2-2.5 m/s, plants and pushes off along the new line, so the
       # clip takes 1.4-1.5 m of floor (the flowing turns above 2.3-2.6 m) over one run cycle (0.7 s: a mean
@@ -274,6 +278,8 @@ clips:
   run_turn_r45_rf: {duration: 0.6}
   run_turn_l20_lf: {duration: 0.55}
   run_turn_r20_rf: {duration: 0.55}
+  run_turn_l30: {duration: 0.58}
+  run_turn_r30: {duration: 0.58}
   run_turn_l70_lf: {duration: 0.7}
   run_turn_r70_rf: {duration: 0.7}
   run_cut_l60_lf: {duration: 0.7}
