@@ -550,8 +550,8 @@ def test_cli_baseline_round_trip_and_a_worsened_set_names_metric_and_scenario(tm
     assert base.read_text() == written
     assert worse.exit_code == 1, worse.output
     (line,) = [x for x in worse.output.splitlines() if x.startswith("  FAIL stops_where_path_goes_on")]
-    assert line == ("  FAIL stops_where_path_goes_on: 2 > 1e-06 (regression: worse than the baseline in 2 scenario(s)); "
-                    "2 scenario(s): zigzag/a=90/g=4, zigzag/a=90/g=6")
+    assert line == ("  FAIL stops_where_path_goes_on: 2 > 1e-06 (regression: worse than the baseline in "
+                    "2 scenario(s)); 2 scenario(s): zigzag/a=90/g=4, zigzag/a=90/g=6")
 
 
 def test_a_baseline_without_the_run_s_scenarios_fails_and_says_how_many():
