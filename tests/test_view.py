@@ -357,7 +357,7 @@ def test_browser_clicking_a_clip_shows_why_it_won_term_by_term_against_the_runne
     page = opened.page
     page.click("#timeline .clip[data-clip='run_turn_l45_lf']")
     text = page.inner_text("#details .why")
-    assert "chosen: turn run_turn_l45_lf in run (from stand_start_run_f) (10 options weighed)" in text
+    assert "chosen: turn run_turn_l45_lf in run (from stand_start_run_f) (11 options weighed)" in text
     assert "runner-up: turn run_turn_l45 in run (from stand_start_run_f)" in text  # the other foot
     assert "best other ending" not in text  # the runner-up is it
     rows = page.eval_on_selector_all("#details .why table.terms tr[data-term]",
