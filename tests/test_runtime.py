@@ -532,3 +532,96 @@ def test_a_crowd_with_a_radius_walks_the_clearance_level_and_locates_with_the_ex
     assert ARENA.polygons_at((3.1, 1.1)) and not kept.polygons_at((3.1, 1.1))
     with pytest.raises(ValueError, match="radius must be"):
         run_crowd(SOLDIER, ARENA, agents=2, frames=2, budget_units=4, radius=-1.0)
+
+
+def test_batched_path_searches_deliver_what_find_path_and_process_path_find_in_queue_order():
+    """Path jobs sharing one ``PathSearches`` (slices of 40 expansions, at most 3 searches begun a
+    slice, so that searches span slices and slices answer several): each delivered path is
+    ``process_path(find_path(...))``'s, a job cancelled before its search is never begun nor
+    delivered, a goal with no route fails with the navigation reason, and each slice's work is
+    bounded (at most 3 searches begun)."""
+    import random
+
+    from toolkit.navigation import find_path, grid_level, process_path
+    from toolkit.runtime import PathCosts, PathJob, PathSearches, RandomPoints
+
+    options = ProcessOptions.from_tables(SOLDIER)
+    costs = PathCosts()
+    searches = PathSearches(ARENA, costs, steps=40, max_queries=3)
+    scheduler = Scheduler(budget_units=2)
+    rng = random.Random(4)
+    points = RandomPoints(ARENA)
+    ends = [(points.sample(rng), points.sample(rng)) for _ in range(40)]
+    got: dict[int, list] = {}
+    begun: list[int] = []
+    jobs = []
+    for k, (o, g) in enumerate(ends):
+        def ask(k: int = k, o: tuple = o, g: tuple = g) -> tuple:
+            begun.append(k)
+            return o, g, k
+        work = PathJob(ARENA, ask, options, costs, deliver=lambda p, t: got.setdefault(t, []).append(p),
+                       fail=pytest.fail, searches=searches)
+        job = Job(Priority.PATH, k, work.run, cost_ms=work.cost_ms)
+        work.entry = job
+        scheduler.submit(job)
+        jobs.append(work)
+    for k in (5, 6, 30):
+        scheduler.cancel(k)
+    slices_before = searches.slices
+    for _ in range(400):
+        if not scheduler.pending():
+            break
+        before = len(begun)
+        stats = scheduler.run_frame()
+        assert len(begun) - before <= 3 * stats.slices  # at most 3 searches begun a slice
+    assert not scheduler.pending() and searches.slices > slices_before
+    assert sorted(got) == [k for k in range(40) if k not in (5, 6, 30)]
+    assert not {5, 6, 30} & set(begun) and sorted(begun) == sorted(set(begun))
+    for k, paths in got.items():
+        o, g = ends[k]
+        want = process_path(ARENA, find_path(ARENA, o, g), options)
+        assert len(paths) == 1 and paths[0].points == want.points and paths[0].flags == want.flags
+    # no route: the job fails with the reason, in its own slice
+    grid = np.ones((5, 9), dtype=bool)
+    grid[:, 4] = False
+    walled = grid_level(grid)
+    failed: list[str] = []
+    lone = PathSearches(walled, PathCosts())
+    job = PathJob(walled, lambda: ((1.5, 2.5), (7.5, 2.5), -1), ProcessOptions(), PathCosts(),
+                  deliver=lambda p, t: pytest.fail("no path exists"), fail=failed.append, searches=lone)
+    while not job.run():
+        pass
+    assert failed == ["navigation: no route from the start to the goal on this level"]
+
+
+def test_a_crowd_searches_in_batches_and_its_paths_are_find_paths():
+    """``run_crowd`` answers its agents' searches in batched slices (``PathSearches``), and every
+    path processed in it is ``find_path``'s for the same ends."""
+    from toolkit.navigation import find_path
+    from toolkit.runtime import paths as runtime_paths
+
+    seen: list = []
+    real = runtime_paths.process_path
+
+    def record(level, raw, options):  # type: ignore[no-untyped-def]
+        seen.append((level, raw))
+        return real(level, raw, options)
+
+    calls = []
+    slice_real = runtime_paths.PathSearches.run_slice
+
+    def counted(self, job):  # type: ignore[no-untyped-def]
+        calls.append(len(self.members))
+        return slice_real(self, job)
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(runtime_paths, "process_path", record)
+    mp.setattr(runtime_paths.PathSearches, "run_slice", counted)
+    try:
+        result = run_crowd(SOLDIER, ARENA, 60, 40, budget_units=6)
+    finally:
+        mp.undo()
+    assert result.paths >= 60 and len(seen) >= 60
+    assert len(calls) < len(seen)  # several searches a slice
+    for level, raw in seen:
+        assert raw.points == find_path(level, raw.start.point, raw.goal.point).points

@@ -25,7 +25,7 @@ from ..kinds import ActionKind
 from ..navigation import Extents, Level, Location, ProcessedPath, ProcessOptions, locate
 from ..planning import Action, CharacterState, Planner, Segment, SegmentPlan
 from ..planning.model import wrap
-from .paths import PathCosts, PathJob
+from .paths import PathCosts, PathJob, PathSearches
 from .scheduler import Job, Priority, Scheduler
 from .stacks import StackRequest
 
@@ -81,6 +81,9 @@ class Agent:
     """Paths searched again because the plan had moved past their origin when they arrived."""
     path_costs: PathCosts = field(default_factory=PathCosts)
     """What path slices cost on this level (shared by a crowd's agents)."""
+    path_searches: PathSearches | None = None
+    """The level's batched path searches (shared by a crowd's agents: one compiled call answers
+    several agents' searches); None: each path searches by a ``Query`` of its own (the same paths)."""
     extents: Extents | None = None
     """Half-extents path ends are located with (``PathQuery``; None: the default)."""
     rules: Rules | None = None
@@ -146,9 +149,10 @@ class Agent:
 
     def _submit_path(self) -> None:
         self.path_work = PathJob(self.level, self._ends, self.options, self.path_costs, deliver=self._path_found,
-                                 fail=self._path_failed, extents=self.extents)
+                                 fail=self._path_failed, extents=self.extents, searches=self.path_searches)
         self.path_job = Job(Priority.PATH, self.id, self.path_work.run, units=1.0, label="path",
                             cost_ms=self.path_work.cost_ms)
+        self.path_work.entry = self.path_job
         self.scheduler.submit(self.path_job)
 
     def _locate(self, point: Point, what: str) -> tuple[Point, Location] | None:

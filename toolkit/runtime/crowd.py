@@ -23,7 +23,7 @@ from ..navigation import Extents, Level, ProcessOptions, clearance_level
 from ..navigation.anyangle import prepare_mesh
 from ..planning import Planner
 from .agent import Agent, Status
-from .paths import PathCosts
+from .paths import PathCosts, PathSearches
 from .scheduler import Priority, Scheduler
 from .stacks import STACK_PLANNERS
 
@@ -176,9 +176,10 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
                           stacks=STACK_PLANNERS[stacks](planner, clock))
     points = RandomPoints(level)
     costs = PathCosts(clock=clock)
+    searches = PathSearches(level, costs)
     rules = Rules(tables, dt=dt)
     crowd = [Agent(k, level, planner, options, scheduler, points.sample(rng), path_costs=costs, rules=rules,
-                   extents=extents) for k in range(agents)]
+                   extents=extents, path_searches=searches) for k in range(agents)]
     # The crowd's long-lived objects (level, tables, agents) leave the collector's generations for
     # the run, so that a full collection does not walk them inside a frame (with 2,000 agents one
     # took ~40 ms of a 4 ms budget); they are handed back at the end.

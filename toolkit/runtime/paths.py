@@ -11,12 +11,14 @@ and the scheduler reads that estimate before it starts the slice.
 from __future__ import annotations
 
 import time
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Protocol
 
 from ..errors import NavigationError
 from ..navigation import Extents, Level, ProcessedPath, ProcessOptions, RawPath, process_path
-from ..navigation.anyangle import Query, build_mesh
+from ..navigation.anyangle import Query, QueryBatch, build_mesh
 from ..navigation.search import Corridor, Location, heights_along, locate
 from .stacks import CostLine
 
@@ -25,6 +27,12 @@ SLICE_STEPS = 512
 """Search steps per slice (a step expands one search node: ~0.3 us compiled, so that a slice of 512
 is ~0.1-0.2 ms with its call overhead; on the 247 x 167 rooms map at least 89 % of the searches end in
 their first slice, against 57 % at 256, which saved 6-8 % of a path's cost standalone)."""
+BATCH_STEPS = 1024
+"""Search steps of one batched slice (``PathSearches``): all the queries it answers share them."""
+BATCH_QUERIES = 32
+"""The most searches one batched slice begins (each costs its ends and, when it ends, its read-back:
+a bound on the slice's work whatever the queries' lengths)."""
+NO_ROUTE = "navigation: no route from the start to the goal on this level"
 
 
 @dataclass
@@ -48,6 +56,102 @@ class PathCosts:
     def observe_first(self, ms: float) -> None:
         self.first_slice += 0.05 * (min(ms, 3.0 * self.first_slice) - self.first_slice)
 
+    batch_slice: float = 0.4
+    """A batched search slice (``PathSearches.run_slice``: ``BATCH_STEPS`` expansions shared by the
+    searches it begins and goes on with, their ends and their paths read back)."""
+
+    def observe_batch(self, ms: float) -> None:
+        self.batch_slice += 0.05 * (min(ms, 3.0 * self.batch_slice) - self.batch_slice)
+
+
+class Cancellable(Protocol):
+    cancelled: bool
+
+
+class PathSearches:
+    """One level's path searches answered together: a batched slice (``run_slice``) begins the
+    searches of the path jobs queued first (in the order they were queued: ``enqueue``) and goes on
+    with those begun, all in one compiled call (``anyangle.QueryBatch``) of at most ``steps``
+    expansions in all, then reads back the paths that ended. A job's path is ``Query``'s for the same
+    ends, to the bit (``QueryBatch``'s answers are), so the crowd's paths are ``find_path``'s.
+
+    A slice begins searches while those begun and not ended are expected (the mean expansions a
+    search has taken) to need fewer than its steps, and at most ``BATCH_QUERIES``; it always begins
+    the job that runs it. Its work is bounded by its steps and that count: a frame overruns by at
+    most one slice, as with ``Query``'s slices. A job whose scheduler entry was cancelled before its
+    search began is skipped; one cancelled after is answered and dropped."""
+
+    def __init__(self, level: Level, costs: PathCosts, steps: int = BATCH_STEPS,
+                 max_queries: int = BATCH_QUERIES) -> None:
+        self.level = level
+        self.mesh = build_mesh(level)
+        self.costs = costs
+        self.steps = steps
+        self.max_queries = max_queries
+        self.batch = QueryBatch(self.mesh)
+        self.members: dict[int, PathJob] = {}
+        """The batch's searches not read back yet, by query index."""
+        self.waiting: deque[PathJob] = deque()
+        """Jobs queued whose search has not begun, oldest first."""
+        self.mean_steps = 200.0
+        """Expansions a search has taken (a running mean): how many searches a slice begins."""
+        self.slices = 0
+        self.searches = 0
+
+    def enqueue(self, job: PathJob) -> None:
+        self.waiting.append(job)
+
+    def _begin(self, job: PathJob) -> None:
+        located = job.begin()
+        if located is not None:
+            a, b = located
+            q = self.batch.add(a.point, a.poly, b.point, b.poly)
+            job.query = q
+            self.members[q] = job
+
+    def run_slice(self, job: PathJob) -> None:
+        """One batched slice, run by ``job`` (whose search begins in it if it has not)."""
+        start = self.costs.clock()
+        batch, members = self.batch, self.members
+        expected = 0.0
+        for q in members:
+            if not batch.ended(q):
+                expected += max(self.mean_steps - float(batch.steps[q]), 1.0)
+        begun = 0
+        if not job.started:  # the job the scheduler chose first, then the others in the order queued
+            self._begin(job)
+            begun += 1
+        while self.waiting and expected + begun * self.mean_steps < self.steps and begun < self.max_queries:
+            other = self.waiting.popleft()
+            if other.started or other.failure is not None or (other.entry is not None and other.entry.cancelled):
+                continue
+            self._begin(other)
+            begun += 1
+        if members:
+            batch.run(self.steps)
+            for q in [q for q in members if batch.ended(q)]:
+                done = members.pop(q)
+                self.mean_steps += 0.05 * (float(batch.steps[q]) - self.mean_steps)
+                self.searches += 1
+                if done.entry is not None and done.entry.cancelled:
+                    continue
+                if not batch.found(q):
+                    done.failure = NO_ROUTE
+                    continue
+                points, polys, entries = batch.path(q)
+                portals = self.mesh.portals
+                assert done._located is not None
+                a, b = done._located
+                corridor = Corridor(polys, [(p.left, p.right)  # type: ignore[union-attr]  # (entered: never a wall)
+                                            for p in (portals[e] for e in entries)])
+                done.raw = RawPath(a, b, corridor, points, heights_along(self.level, polys, points))
+            if batch.done:  # every search read back: a fresh batch (its arrays stay bounded)
+                batch.close()
+                self.batch = QueryBatch(self.mesh)
+                self.members = {}
+        self.slices += 1
+        self.costs.observe_batch((self.costs.clock() - start) * 1000.0)
+
 
 class PathJob:
     """One agent's path: ``run`` does one slice, False while work remains.
@@ -68,7 +172,8 @@ class PathJob:
     def __init__(self, level: Level, ends: Callable[[], tuple[Point | Location, Point | Location, int]],
                  options: ProcessOptions,
                  costs: PathCosts, deliver: Callable[[ProcessedPath, int], None], fail: Callable[[str], None],
-                 slice_steps: int = SLICE_STEPS, extents: Extents | None = None) -> None:
+                 slice_steps: int = SLICE_STEPS, extents: Extents | None = None,
+                 searches: PathSearches | None = None) -> None:
         self.level = level
         self.extents = extents
         """Half-extents the ends are located with (Detour's ``findNearestPoly``; None: the default)."""
@@ -78,10 +183,19 @@ class PathJob:
         self.deliver = deliver
         self.fail = fail
         self.slice_steps = slice_steps
-        self.query: Query | None = None
+        self.searches = searches
+        """The level's batched searches this job's search runs in (None: a ``Query`` of its own)."""
+        self.entry: Cancellable | None = None
+        """The scheduler's entry for this job (its ``cancelled`` flag: a batched slice skips it)."""
+        self.query: Query | int | None = None
+        """The search: its ``Query``, or its index in the batch of ``searches``."""
         self.token = 0
         self.raw: RawPath | None = None
+        self.failure: str | None = None
+        """Why the search found no path (set by a batched slice; reported in this job's next slice)."""
         self._located: tuple[Location, Location] | None = None
+        if searches is not None:
+            searches.enqueue(self)
 
     @property
     def started(self) -> bool:
@@ -89,29 +203,50 @@ class PathJob:
 
     def cost_ms(self) -> float:
         """What the next slice should take."""
+        if self.searches is not None and self.raw is None:
+            return 0.01 if self.failure is not None else self.costs.batch_slice
         if self.query is None:
             return self.costs.first_slice
         if self.raw is None:
             return self.costs.per_step * self.slice_steps
         return self.costs.process.predict(len(self.raw.corridor.polys))
 
+    def begin(self) -> tuple[Location, Location] | None:
+        """Read the ends and locate them (the search begins); None when one cannot be located (the
+        reason is this job's ``failure``, reported in its next slice)."""
+        origin, goal, self.token = self.ends()
+        try:
+            a = origin if isinstance(origin, Location) else \
+                locate(self.level, (float(origin[0]), float(origin[1])), None, "start", self.extents)
+            b = goal if isinstance(goal, Location) else \
+                locate(self.level, (float(goal[0]), float(goal[1])), None, "goal", self.extents)
+        except NavigationError as exc:
+            self.failure = f"navigation: {exc}"
+            return None
+        self._located = (a, b)
+        return a, b
+
     def run(self) -> bool:
         start = self.costs.clock()
+        if self.searches is not None and self.raw is None:
+            if self.failure is None:
+                self.searches.run_slice(self)
+            if self.failure is not None:
+                self.fail(self.failure)
+                return True
+            return False  # (processing is a slice of its own)
         first = self.query is None
         if self.query is None:
-            origin, goal, self.token = self.ends()
-            try:
-                a = origin if isinstance(origin, Location) else \
-                    locate(self.level, (float(origin[0]), float(origin[1])), None, "start", self.extents)
-                b = goal if isinstance(goal, Location) else \
-                    locate(self.level, (float(goal[0]), float(goal[1])), None, "goal", self.extents)
-            except NavigationError as exc:
-                self.fail(f"navigation: {exc}")
+            if self.begin() is None:
+                assert self.failure is not None
+                self.fail(self.failure)
                 return True
-            self._located = (a, b)
+            assert self._located is not None
+            a, b = self._located
             self.query = Query(build_mesh(self.level), a.point, a.poly, b.point, b.poly)
         if self.raw is None:
             query = self.query
+            assert isinstance(query, Query)
             before = query.steps
             finished = query.run(self.slice_steps)
             ms = (self.costs.clock() - start) * 1000.0
@@ -122,7 +257,7 @@ class PathJob:
             if not finished:
                 return False
             if not query.found:
-                self.fail("navigation: no route from the start to the goal on this level")
+                self.fail(NO_ROUTE)
                 return True
             assert self._located is not None
             a, b = self._located
