@@ -27,11 +27,14 @@ SLICE_STEPS = 512
 """Search steps per slice (a step expands one search node: ~0.3 us compiled, so that a slice of 512
 is ~0.1-0.2 ms with its call overhead; on the 247 x 167 rooms map at least 89 % of the searches end in
 their first slice, against 57 % at 256, which saved 6-8 % of a path's cost standalone)."""
-BATCH_STEPS = 1024
+BATCH_STEPS = 512
 """Search steps of one batched slice (``PathSearches``): all the queries it answers share them."""
-BATCH_QUERIES = 32
+BATCH_QUERIES = 16
 """The most searches one batched slice begins (each costs its ends and, when it ends, its read-back:
 a bound on the slice's work whatever the queries' lengths)."""
+BATCH_SIZE = 64
+"""Searches one ``QueryBatch`` holds before a fresh one takes over (when all of its are read back):
+its output arrays stay small, so no slice pays for growing them much."""
 NO_ROUTE = "navigation: no route from the start to the goal on this level"
 
 
@@ -56,12 +59,22 @@ class PathCosts:
     def observe_first(self, ms: float) -> None:
         self.first_slice += 0.05 * (min(ms, 3.0 * self.first_slice) - self.first_slice)
 
-    batch_slice: float = 0.4
+    batch_slice: float = 0.2
     """A batched search slice (``PathSearches.run_slice``: ``BATCH_STEPS`` expansions shared by the
     searches it begins and goes on with, their ends and their paths read back)."""
 
+    batch_spread: float = 0.1
+    """How far a batched slice strays from ``batch_slice`` (a running mean of the absolute error)."""
+
     def observe_batch(self, ms: float) -> None:
-        self.batch_slice += 0.05 * (min(ms, 3.0 * self.batch_slice) - self.batch_slice)
+        ms = min(ms, 3.0 * self.batch_slice)
+        self.batch_spread += 0.05 * (abs(ms - self.batch_slice) - self.batch_spread)
+        self.batch_slice += 0.05 * (ms - self.batch_slice)
+
+    def batch_estimate(self) -> float:
+        """What a batched slice is expected to take at most, near enough: its mean and twice its spread
+        (the slices vary with how many searches they begin and read back)."""
+        return self.batch_slice + 2.0 * self.batch_spread
 
 
 class Cancellable(Protocol):
@@ -112,45 +125,60 @@ class PathSearches:
     def run_slice(self, job: PathJob) -> None:
         """One batched slice, run by ``job`` (whose search begins in it if it has not)."""
         start = self.costs.clock()
-        batch, members = self.batch, self.members
-        expected = 0.0
-        for q in members:
-            if not batch.ended(q):
-                expected += max(self.mean_steps - float(batch.steps[q]), 1.0)
-        begun = 0
-        if not job.started:  # the job the scheduler chose first, then the others in the order queued
-            self._begin(job)
-            begun += 1
-        while self.waiting and expected + begun * self.mean_steps < self.steps and begun < self.max_queries:
-            other = self.waiting.popleft()
-            if other.started or other.failure is not None or (other.entry is not None and other.entry.cancelled):
-                continue
-            self._begin(other)
-            begun += 1
-        if members:
-            batch.run(self.steps)
+        left = self.steps
+        first = True
+        quota = self.max_queries
+        while True:
+            batch, members = self.batch, self.members
+            expected = 0.0
+            for q in members:
+                if not batch.ended(q):
+                    expected += max(self.mean_steps - float(batch.steps[q]), 1.0)
+            begun = 0
+            if first and not job.started:  # the job the scheduler chose first, then the others in the order queued
+                self._begin(job)
+                begun += 1
+            first = False
+            room = BATCH_SIZE - len(batch)
+            while self.waiting and expected + begun * self.mean_steps < left and begun < min(quota, room):
+                other = self.waiting.popleft()
+                if other.started or other.failure is not None or (other.entry is not None and other.entry.cancelled):
+                    continue
+                self._begin(other)
+                begun += 1
+            quota -= begun
+            if not members:
+                break
+            left -= batch.run(left)
             for q in [q for q in members if batch.ended(q)]:
-                done = members.pop(q)
-                self.mean_steps += 0.05 * (float(batch.steps[q]) - self.mean_steps)
-                self.searches += 1
-                if done.entry is not None and done.entry.cancelled:
-                    continue
-                if not batch.found(q):
-                    done.failure = NO_ROUTE
-                    continue
-                points, polys, entries = batch.path(q)
-                portals = self.mesh.portals
-                assert done._located is not None
-                a, b = done._located
-                corridor = Corridor(polys, [(p.left, p.right)  # type: ignore[union-attr]  # (entered: never a wall)
-                                            for p in (portals[e] for e in entries)])
-                done.raw = RawPath(a, b, corridor, points, heights_along(self.level, polys, points))
-            if batch.done:  # every search read back: a fresh batch (its arrays stay bounded)
+                self._read_back(q, members.pop(q))
+            if not batch.done:
+                break
+            if len(batch) >= BATCH_SIZE:  # every search read back: a fresh batch (its arrays stay bounded)
                 batch.close()
                 self.batch = QueryBatch(self.mesh)
                 self.members = {}
+            if left <= 0 or quota <= 0 or not self.waiting:
+                break
         self.slices += 1
         self.costs.observe_batch((self.costs.clock() - start) * 1000.0)
+
+    def _read_back(self, q: int, done: PathJob) -> None:
+        batch = self.batch
+        self.mean_steps += 0.05 * (float(batch.steps[q]) - self.mean_steps)
+        self.searches += 1
+        if done.entry is not None and done.entry.cancelled:
+            return
+        if not batch.found(q):
+            done.failure = NO_ROUTE
+            return
+        points, polys, entries = batch.path(q)
+        portals = self.mesh.portals
+        assert done._located is not None
+        a, b = done._located
+        corridor = Corridor(polys, [(p.left, p.right)  # type: ignore[union-attr]  # (entered: never a wall)
+                                    for p in (portals[e] for e in entries)])
+        done.raw = RawPath(a, b, corridor, points, heights_along(self.level, polys, points))
 
 
 class PathJob:
@@ -204,7 +232,7 @@ class PathJob:
     def cost_ms(self) -> float:
         """What the next slice should take."""
         if self.searches is not None and self.raw is None:
-            return 0.01 if self.failure is not None else self.costs.batch_slice
+            return 0.01 if self.failure is not None else self.costs.batch_estimate()
         if self.query is None:
             return self.costs.first_slice
         if self.raw is None:
