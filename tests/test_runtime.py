@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from cli import app
@@ -614,14 +616,40 @@ def test_a_crowd_searches_in_batches_and_its_paths_are_find_paths():
         calls.append(len(self.members))
         return slice_real(self, job)
 
+    from toolkit.planning.model import Segment
+
+    found_real = Agent._path_found
+    kept_paths = []
+
+    def found(self, tail, kept):  # type: ignore[no-untyped-def]
+        found_real(self, tail, kept)
+        kept_paths.append(kept >= 0 and self.path_job is None)
+        # the segments (kept ones reused) are those of the points, made afresh
+        assert self.segments == [Segment(i, self.points[i], self.points[i + 1], self.flags[i], self.flags[i + 1])
+                                 for i in range(len(self.points) - 1)] or len(self.points) < 2
+
     mp = pytest.MonkeyPatch()
     mp.setattr(runtime_paths, "process_path", record)
     mp.setattr(runtime_paths.PathSearches, "run_slice", counted)
+    mp.setattr(Agent, "_path_found", found)
     try:
-        result = run_crowd(SOLDIER, ARENA, 60, 40, budget_units=6)
+        result = run_crowd(SOLDIER, ARENA, 60, 40, budget_units=6, retarget_s=0.2)
     finally:
         mp.undo()
     assert result.paths >= 60 and len(seen) >= 60
     assert len(calls) < len(seen)  # several searches a slice
+    assert any(kept_paths)  # (some arrived while their agents moved: their kept segments were reused)
     for level, raw in seen:
         assert raw.points == find_path(level, raw.start.point, raw.goal.point).points
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.floats(-50, 50), st.floats(-50, 50)), min_size=1, max_size=12),
+       st.integers(0, 12), st.sampled_from([frozenset(), frozenset({"crouch"}), frozenset({"jump", "stop"})]))
+def test_segment_chain_makes_the_segments_segment_makes(points, first, flag):
+    from toolkit.planning.model import Segment
+
+    flags = [flag if k % 2 else frozenset() for k in range(len(points))]
+    want = [Segment(i, points[i], points[i + 1], flags[i], flags[i + 1]) for i in range(first, len(points) - 1)]
+    got = Segment.chain(points, flags, first)
+    assert [tuple(g) for g in got] == [tuple(w) for w in want] and all(type(g) is Segment for g in got)

@@ -626,8 +626,8 @@ class QueryBatch:
         if not self.found(q):
             raise NavigationError("no route from the start to the goal on this level" if self.ended(q)
                                   else "the query has not ended")
-        o0, o1 = self.offsets[q].tolist(), self.offsets[q + 1].tolist()
-        points = [(x, y) for x, y in self.out_xy[o0[0]:o1[0]].tolist()]
+        o0, o1 = self.offsets[q:q + 2].tolist()
+        points: list[Point] = list(map(tuple, self.out_xy[o0[0]:o1[0]].tolist()))  # type: ignore[arg-type]
         return points, self.out_polys[o0[1]:o1[1]].tolist(), self.out_entries[o0[2]:o1[2]].tolist()
 
     def portals(self, q: int) -> list[Portal]:

@@ -79,6 +79,21 @@ class Segment(tuple):  # noqa: SLOT001 - an immutable record; slots are empty be
         return tuple.__new__(cls, (index, start, end, flags, end_flags, math.dist(start, end), heading,
                                    math.cos(r), math.sin(r)))
 
+    @classmethod
+    def chain(cls, points: list[Point], flags: list[frozenset[str]], first: int = 0) -> list[Segment]:
+        """``[Segment(i, points[i], points[i + 1], flags[i], flags[i + 1]) for i in range(first,
+        len(points) - 1)]``, the same tuples made without a call per segment (a runtime builds a
+        path's segments each time one arrives)."""
+        new, atan2, degrees, radians, cos, sin, dist = (tuple.__new__, math.atan2, math.degrees, math.radians,
+                                                        math.cos, math.sin, math.dist)
+        out = []
+        for i in range(first, len(points) - 1):
+            start, end = points[i], points[i + 1]
+            heading = degrees(atan2(end[1] - start[1], end[0] - start[0]))
+            r = radians(heading)
+            out.append(new(cls, (i, start, end, flags[i], flags[i + 1], dist(start, end), heading, cos(r), sin(r))))
+        return out
+
     def __getnewargs__(self) -> tuple:  # type: ignore[override]
         return tuple(self[:5])
 

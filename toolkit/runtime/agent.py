@@ -213,8 +213,10 @@ class Agent:
             self.segments = []
             self._set_status(Status.ARRIVED)
             return
-        self.segments = [Segment(i, self.points[i], self.points[i + 1], self.flags[i], self.flags[i + 1])
-                         for i in range(len(self.points) - 1)]
+        if kept >= 0:  # the kept segments are the same tuples (their points and flags did not change)
+            self.segments = self.segments[:keep_until] + Segment.chain(self.points, self.flags, keep_until)
+        else:
+            self.segments = Segment.chain(self.points, self.flags)
         self._say(f"path of {len(self.points)} points ({len(tail.points)} new)")
         if not self.queue or self._queued_s() < LOOKAHEAD_S:
             self._ask_stack()

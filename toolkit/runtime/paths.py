@@ -102,6 +102,9 @@ class PathSearches:
         self.steps = steps
         self.max_queries = max_queries
         self.batch = QueryBatch(self.mesh)
+        self.portal_ends: list[tuple[Point, Point] | None] = [None if p is None else (p.left, p.right)
+                                                                for p in self.mesh.portals]
+        """Each edge slot's portal as the corridor holds it (left, right; None: a wall, never entered)."""
         self.members: dict[int, PathJob] = {}
         """The batch's searches not read back yet, by query index."""
         self.waiting: deque[PathJob] = deque()
@@ -173,11 +176,9 @@ class PathSearches:
             done.failure = NO_ROUTE
             return
         points, polys, entries = batch.path(q)
-        portals = self.mesh.portals
         assert done._located is not None
         a, b = done._located
-        corridor = Corridor(polys, [(p.left, p.right)  # type: ignore[union-attr]  # (entered: never a wall)
-                                    for p in (portals[e] for e in entries)])
+        corridor = Corridor(polys, list(map(self.portal_ends.__getitem__, entries)))  # type: ignore[arg-type]  # (entered: never a wall)
         done.raw = RawPath(a, b, corridor, points, heights_along(self.level, polys, points))
 
 
