@@ -1,11 +1,13 @@
-"""Path jobs in slices: a ``PathQuery`` advanced a bounded number of steps per slice, then the
+"""Path jobs in slices: a path's search advanced a bounded number of steps per slice, then the
 processing of the path it found as a slice of its own.
 
 Like Detour's ``initSlicedFindPath`` / ``updateSlicedFindPath``: the search is resumable and each
-slice does at most ``slice_steps`` steps (``toolkit.navigation.anyangle.Query``), so that no frame
-overruns its budget by more than one slice. What a slice costs is learned as the slices run
-(``PathCosts``: milliseconds per search step, and processing as a line in the corridor's length),
-and the scheduler reads that estimate before it starts the slice.
+slice does a bounded amount of work, so that no frame overruns its budget by more than one slice.
+In a crowd the searches of many jobs share their slices (``PathSearches``: one compiled call,
+``anyangle.QueryBatch``, answers the queued searches in order, ``BATCH_STEPS`` expansions a slice in
+all); a job on its own runs its own ``anyangle.Query``, ``slice_steps`` a slice. Either way the path
+is ``find_path``'s. What a slice costs is learned as the slices run (``PathCosts``), and the
+scheduler reads that estimate before it starts the slice.
 """
 
 from __future__ import annotations
@@ -28,7 +30,9 @@ SLICE_STEPS = 512
 is ~0.1-0.2 ms with its call overhead; on the 247 x 167 rooms map at least 89 % of the searches end in
 their first slice, against 57 % at 256, which saved 6-8 % of a path's cost standalone)."""
 BATCH_STEPS = 512
-"""Search steps of one batched slice (``PathSearches``): all the queries it answers share them."""
+"""Search steps of one batched slice (``PathSearches``): all the queries it answers share them. In
+issue 15's crowd a slice of 512 takes 0.17-0.19 ms CPU (p50; p99 0.44-0.50) and answers ~2.5
+searches; slices of 1,024 took 0.38 ms (p99 0.75, max 1.04) and pushed single frames to 4.6 ms."""
 BATCH_QUERIES = 16
 """The most searches one batched slice begins (each costs its ends and, when it ends, its read-back:
 a bound on the slice's work whatever the queries' lengths)."""
@@ -195,6 +199,9 @@ class PathJob:
     stands when it is placed) and starts the shortest-path query
     (``anyangle.Query``: the whole search in one compiled call a slice, the path read back there);
     each slice expands at most ``slice_steps`` nodes; the path's processing is a slice of its own.
+    With ``searches`` (a crowd's shared ``PathSearches``) the search runs in the batched slices
+    instead: the job's slice runs one (which may answer the searches of the jobs queued after it,
+    whose next slice is then their processing), its ends read when its search begins there.
     The path is ``PathQuery``'s (``find_path``'s) for the same ends, to the bit.
     """
 
