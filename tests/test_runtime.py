@@ -653,30 +653,3 @@ def test_segment_chain_makes_the_segments_segment_makes(points, first, flag):
     want = [Segment(i, points[i], points[i + 1], flags[i], flags[i + 1]) for i in range(first, len(points) - 1)]
     got = Segment.chain(points, flags, first)
     assert [tuple(g) for g in got] == [tuple(w) for w in want] and all(type(g) is Segment for g in got)
-
-
-def test_a_batched_path_slice_near_the_end_of_a_frame_is_sized_to_what_is_left():
-    """``PathSearches`` with the scheduler's ``left_ms``: a slice does the expansions its cost line
-    says fit what is left (at least ``LEAST_BATCH_STEPS``, at most its steps); between frames (the
-    budget infinite) and when the budget is in units, all of its steps."""
-    from toolkit.runtime import PathCosts, PathSearches
-    from toolkit.runtime.paths import LEAST_BATCH_STEPS
-
-    costs = PathCosts()
-    left = [4.0]
-    searches = PathSearches(ARENA, costs, steps=512, left_ms=lambda: left[0])
-    line = costs.batch
-    assert searches.next_steps() == 512
-    left[0] = line.fixed + 2.0 * costs.batch_spread + 100 * line.per_item + 1e-9
-    assert searches.next_steps() == 100
-    assert searches.estimate_ms() == pytest.approx(line.predict(100) + 2.0 * costs.batch_spread)
-    left[0] = 0.0
-    assert searches.next_steps() == LEAST_BATCH_STEPS
-    assert Scheduler(budget_units=3).left_ms() == math.inf and Scheduler(budget_ms=4).left_ms() == math.inf
-    now = [0.0]
-    scheduler = Scheduler(budget_ms=4.0, clock=lambda: now[0])
-    seen: list[float] = []
-    scheduler.submit(Job(Priority.PATH, 0, lambda: (now.__setitem__(0, 0.001), seen.append(scheduler.left_ms()))[0]
-                         is None, cost_ms=lambda: 1.0))
-    scheduler.run_frame()
-    assert seen == [pytest.approx(3.0)] and scheduler.left_ms() == math.inf

@@ -12,7 +12,6 @@ scheduler reads that estimate before it starts the slice.
 
 from __future__ import annotations
 
-import math
 import time
 from collections import deque
 from collections.abc import Callable
@@ -37,9 +36,6 @@ searches; slices of 1,024 took 0.38 ms (p99 0.75, max 1.04) and pushed single fr
 BATCH_QUERIES = 16
 """The most searches one batched slice begins (each costs its ends and, when it ends, its read-back:
 a bound on the slice's work whatever the queries' lengths)."""
-LEAST_BATCH_STEPS = 64
-"""The fewest expansions a batched slice does: at the end of a frame a slice is sized to what is left
-(``Scheduler.left_ms``), down to this."""
 BATCH_SIZE = 64
 """Searches one ``QueryBatch`` holds before a fresh one takes over (when all of its are read back):
 its output arrays stay small, so no slice pays for growing them much."""
@@ -67,29 +63,22 @@ class PathCosts:
     def observe_first(self, ms: float) -> None:
         self.first_slice += 0.05 * (min(ms, 3.0 * self.first_slice) - self.first_slice)
 
-    batch: CostLine = field(default_factory=lambda: CostLine(fixed=0.03, per_item=0.0004))
-    """A batched search slice (``PathSearches.run_slice``) as a line in the expansions it may do: the
-    compiled call, the searches it begins and reads back, and their expansions."""
-    batch_spread: float = 0.02
-    """How far a batched slice strays from its line (a running mean of the absolute error)."""
+    batch_slice: float = 0.2
+    """A batched search slice (``PathSearches.run_slice``: ``BATCH_STEPS`` expansions shared by the
+    searches it begins and goes on with, their ends and their paths read back)."""
 
-    def observe_batch(self, steps: int, ms: float) -> None:
-        ms = min(ms, 3.0 * max(self.batch.predict(steps), 0.05))
-        self.batch_spread += 0.05 * (abs(ms - self.batch.predict(steps)) - self.batch_spread)
-        self.batch.observe(steps, ms)
+    batch_spread: float = 0.1
+    """How far a batched slice strays from ``batch_slice`` (a running mean of the absolute error)."""
 
-    def batch_ms(self, steps: int) -> float:
-        """What a batched slice of ``steps`` expansions is expected to take at most, near enough: its
-        line and twice its spread (the slices vary with how many searches they begin and read back)."""
-        return self.batch.predict(steps) + 2.0 * self.batch_spread
+    def observe_batch(self, ms: float) -> None:
+        ms = min(ms, 3.0 * self.batch_slice)
+        self.batch_spread += 0.05 * (abs(ms - self.batch_slice) - self.batch_spread)
+        self.batch_slice += 0.05 * (ms - self.batch_slice)
 
-    def batch_steps(self, left_ms: float, most: int, least: int) -> int:
-        """The expansions a batched slice may do within ``left_ms`` (within ``least..most``)."""
-        room = left_ms - 2.0 * self.batch_spread - self.batch.fixed
-        if not math.isfinite(room) or self.batch.per_item <= 0.0:
-            return most
-        fit = int(room / self.batch.per_item)
-        return max(least, min(most, fit))
+    def batch_estimate(self) -> float:
+        """What a batched slice is expected to take at most, near enough: its mean and twice its spread
+        (the slices vary with how many searches they begin and read back)."""
+        return self.batch_slice + 2.0 * self.batch_spread
 
 
 class Cancellable(Protocol):
@@ -110,10 +99,7 @@ class PathSearches:
     search began is skipped; one cancelled after is answered and dropped."""
 
     def __init__(self, level: Level, costs: PathCosts, steps: int = BATCH_STEPS,
-                 max_queries: int = BATCH_QUERIES, left_ms: Callable[[], float] | None = None) -> None:
-        self.left_ms = left_ms
-        """What is left of the frame's budget (``Scheduler.left_ms``): a slice near the end of a frame
-        is sized to it (at least ``LEAST_BATCH_STEPS``); None: every slice does ``steps``."""
+                 max_queries: int = BATCH_QUERIES) -> None:
         self.level = level
         self.mesh = build_mesh(level)
         self.costs = costs
@@ -135,16 +121,6 @@ class PathSearches:
     def enqueue(self, job: PathJob) -> None:
         self.waiting.append(job)
 
-    def next_steps(self) -> int:
-        """The expansions the next slice may do."""
-        if self.left_ms is None:
-            return self.steps
-        return self.costs.batch_steps(self.left_ms(), self.steps, min(LEAST_BATCH_STEPS, self.steps))
-
-    def estimate_ms(self) -> float:
-        """What the next slice should take."""
-        return self.costs.batch_ms(self.next_steps())
-
     def _begin(self, job: PathJob) -> None:
         located = job.begin()
         if located is not None:
@@ -156,7 +132,7 @@ class PathSearches:
     def run_slice(self, job: PathJob) -> None:
         """One batched slice, run by ``job`` (whose search begins in it if it has not)."""
         start = self.costs.clock()
-        left = planned = self.next_steps()
+        left = self.steps
         first = True
         quota = self.max_queries
         while True:
@@ -192,7 +168,7 @@ class PathSearches:
             if left <= 0 or quota <= 0 or not self.waiting:
                 break
         self.slices += 1
-        self.costs.observe_batch(planned, (self.costs.clock() - start) * 1000.0)
+        self.costs.observe_batch((self.costs.clock() - start) * 1000.0)
 
     def _read_back(self, q: int, done: PathJob) -> None:
         batch = self.batch
@@ -264,7 +240,7 @@ class PathJob:
     def cost_ms(self) -> float:
         """What the next slice should take."""
         if self.searches is not None and self.raw is None:
-            return 0.01 if self.failure is not None else self.searches.estimate_ms()
+            return 0.01 if self.failure is not None else self.costs.batch_estimate()
         if self.query is None:
             return self.costs.first_slice
         if self.raw is None:

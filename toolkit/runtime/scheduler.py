@@ -124,8 +124,6 @@ class Scheduler:
         self._count = 0
         """How many entries ``_live`` holds (``pending()`` without walking every agent)."""
         self.frame = 0
-        self._started: float | None = None
-        """When the running frame started (None between frames)."""
         self.batches = 0
         self.batched_requests = 0
 
@@ -182,16 +180,9 @@ class Scheduler:
         return self._count
 
     # -- a frame -----------------------------------------------------------------------------------
-    def left_ms(self) -> float:
-        """What is left of the running frame's budget in milliseconds (a job may size its slice to
-        it); infinite between frames or when the budget is in work units."""
-        if self._started is None or self.budget_ms is None:
-            return math.inf
-        return self.budget_ms - (self.clock() - self._started) * 1000.0
-
     def run_frame(self) -> FrameStats:
         """Run work for one frame within the budget; the rest waits for later frames."""
-        start = self._started = self.clock()
+        start = self.clock()
         stats = FrameStats(self.frame, 0.0, 0.0, 0, 0)
         spent_units = 0.0
 
@@ -256,7 +247,6 @@ class Scheduler:
         stats.spent_units = spent_units
         stats.deferred = self.pending()
         self.frame += 1
-        self._started = None
         return stats
 
     @staticmethod
