@@ -423,6 +423,8 @@ def path_costs(before: str, rounds: int, frames: int = 60) -> None:
         archive = subprocess.run(["git", "archive", before], cwd=ROOT, capture_output=True, check=True).stdout
         subprocess.run(["tar", "-x", "-C", str(old)], input=archive, check=True)
         print(f"uptime before: {os.getloadavg()}")
+        print("\n(A tree whose crowd batches its searches, runtime.paths.PathSearches, runs them as the search slices "
+              "of the jobs that ran them: there 'first' and 'later search' count batched slices, not paths.)")
         print(f"\n| run ({frames} frames) | paths delivered | ms a slice: first / later search / processing "
               "(count) | path work per path ms | stacks ms a frame | rest of the frame ms |")
         print("|---|---|---|---|---|---|")
