@@ -102,7 +102,12 @@ def phase_after(phase0, dist, v, cycle, s, p, ramp, s_lo=1.0, s_hi=1.0, p_lo=1.0
         time = ramp_time(dist / v, s, s0, ramp)
         q = p - r0
         return frac(phase0 + (p * time - q * np.abs(q) / (2.0 * ramp)) / cycle)
-    s0, r0 = min(max(1.0, s_lo), s_hi), min(max(1.0, p_lo), p_hi)
+    s0 = s_lo if s_lo > 1.0 else 1.0  # min(max(1.0, s_lo), s_hi) and the same of the rate, without calls
+    if s_hi < s0:
+        s0 = s_hi
+    r0 = p_lo if p_lo > 1.0 else 1.0
+    if p_hi < r0:
+        r0 = p_hi
     time = ramp_time(dist / v, s, s0, ramp)
     q = p - r0
     return (phase0 + (p * time - q * abs(q) / (2.0 * ramp)) / cycle) % 1.0
@@ -212,9 +217,13 @@ def fit_one(gait: GaitRow, dist: float, phase0: float, foot: int, s_in: float | 
     v, c, s_lo, s_hi, p_lo, p_hi, phases, ramp = gait
     if v <= 0 or c <= 0:
         return 1.0, 1.0, True
-    hold = min(max(1.0, p_lo), p_hi)
+    hold = p_lo if p_lo > 1.0 else 1.0  # min(max(1.0, p_lo), p_hi), without two calls (the hot path)
+    if p_hi < hold:
+        hold = p_hi
     if s_in is None:
-        s_in = min(max(1.0, s_lo), s_hi)
+        s_in = s_lo if s_lo > 1.0 else 1.0  # min(max(1.0, s_lo), s_hi), likewise
+        if s_hi < s_in:
+            s_in = s_hi
     if r_in is None:
         r_in = hold
     target = phase0 if foot < 0 else phases[foot]

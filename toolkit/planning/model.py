@@ -62,6 +62,11 @@ class CharacterState(NamedTuple):
         return self._replace(**changes)  # type: ignore[arg-type]
 
 
+_new, _atan2, _degrees, _radians, _cos, _sin, _dist = (tuple.__new__, math.atan2, math.degrees, math.radians, math.cos,
+                                                       math.sin, math.dist)
+"""What ``Segment`` is made with, bound once (a runtime makes a path's segments each time one arrives)."""
+
+
 class Segment(tuple):  # noqa: SLOT001 - an immutable record; slots are empty below
     """One straight piece of a path: ``Segment(index, start, end, flags, end_flags)``.
 
@@ -74,10 +79,9 @@ class Segment(tuple):  # noqa: SLOT001 - an immutable record; slots are empty be
 
     def __new__(cls, index: int, start: Point, end: Point, flags: frozenset[str],
                 end_flags: frozenset[str]) -> Segment:
-        heading = math.degrees(math.atan2(end[1] - start[1], end[0] - start[0]))  # heading_of, inline
-        r = math.radians(heading)
-        return tuple.__new__(cls, (index, start, end, flags, end_flags, math.dist(start, end), heading,
-                                   math.cos(r), math.sin(r)))
+        heading = _degrees(_atan2(end[1] - start[1], end[0] - start[0]))  # heading_of, inline
+        r = _radians(heading)
+        return _new(cls, (index, start, end, flags, end_flags, _dist(start, end), heading, _cos(r), _sin(r)))
 
     @classmethod
     def chain(cls, points: list[Point], flags: list[frozenset[str]], first: int = 0) -> list[Segment]:
