@@ -355,6 +355,14 @@ def search_arrays(mesh: MeshArrays, capacity: int) -> tuple[np.ndarray, ...]:
             np.zeros(len(mesh.dead), dtype=np.bool_))
 
 
+def grown_arrays(nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, rf: np.ndarray,
+                 ri: np.ndarray) -> tuple[np.ndarray, ...]:
+    """``search_arrays``' node arrays at twice their capacity, their rows kept."""
+    n = 2 * len(nf)
+    return (np.resize(nf, (n, 8)), np.resize(ni, (n, 4)), np.resize(heap, (n, 3)), np.resize(rf, (n, 2)),
+            np.resize(ri, (n, 3)))
+
+
 class Search:
     """One Polyanya search whose state lives in arrays between calls: ``run(max_steps)`` expands at
     most that many nodes and says whether the search has ended (``path()`` then gives the path, or
@@ -387,12 +395,7 @@ class Search:
                      len(starts), self.nf, self.ni, self.heap, self.rf, self.ri, self.si, self.sf)
 
     def _grow(self) -> None:
-        n = 2 * len(self.nf)
-        self.nf = np.resize(self.nf, (n, 8))
-        self.ni = np.resize(self.ni, (n, 4))
-        self.heap = np.resize(self.heap, (n, 3))
-        self.rf = np.resize(self.rf, (n, 2))
-        self.ri = np.resize(self.ri, (n, 3))
+        self.nf, self.ni, self.heap, self.rf, self.ri = grown_arrays(self.nf, self.ni, self.heap, self.rf, self.ri)
 
     def _release(self) -> None:
         """Give the arrays back to the mesh's pool (the search has ended and been read)."""
@@ -464,12 +467,8 @@ class QueryArrays:
         self.sf = np.empty(5)
 
     def grow(self) -> None:
-        n = 2 * len(self.nf)
-        self.nf = np.resize(self.nf, (n, 8))
-        self.ni = np.resize(self.ni, (n, 4))
-        self.heap = np.resize(self.heap, (n, 3))
-        self.rf = np.resize(self.rf, (n, 2))
-        self.ri = np.resize(self.ri, (n, 3))
+        self.nf, self.ni, self.heap, self.rf, self.ri = grown_arrays(self.nf, self.ni, self.heap, self.rf, self.ri)
+        n = len(self.nf)
         self.xy = np.empty((n + 2, 2))
         self.polys = np.empty(n + 2, dtype=np.int64)
         self.entries = np.empty((n + 2, 2), dtype=np.int64)
