@@ -146,6 +146,22 @@ def decision_costs(tables, level, agents: int = 300):  # type: ignore[no-untyped
     return (planning + following) / frames_total, reactive / frames_total, planning / (planning + following)
 
 
+def crowd_level_and_tree(tmp: Path, before: str) -> tuple[Path, Path]:
+    """The crowd target's level (the generated 247 x 167 rooms map, seed 312) and revision ``before``
+    unpacked beside it, both in ``tmp``."""
+    import subprocess
+
+    from gen_level import generate, write_map
+
+    level = tmp / "rooms247x167.map"
+    write_map(level, generate(247, 167, 312))
+    old = tmp / "before"
+    old.mkdir()
+    archive = subprocess.run(["git", "archive", before], cwd=ROOT, capture_output=True, check=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(old)], input=archive, check=True)
+    return level, old
+
+
 def batch_requests(tables, level, count: int, seed: int = 5):  # type: ignore[no-untyped-def]
     """``count`` characters on their own random paths, each about to plan its second segment (from
     the state its first left it in: still running after a turning clip, or stopped at a corner)."""
@@ -413,15 +429,8 @@ def path_costs(before: str, rounds: int, frames: int = 60) -> None:
     import subprocess
     import tempfile
 
-    from gen_level import generate, write_map
-
     with tempfile.TemporaryDirectory() as tmp:
-        level = Path(tmp) / "rooms247x167.map"
-        write_map(level, generate(247, 167, 312))
-        old = Path(tmp) / "before"
-        old.mkdir()
-        archive = subprocess.run(["git", "archive", before], cwd=ROOT, capture_output=True, check=True).stdout
-        subprocess.run(["tar", "-x", "-C", str(old)], input=archive, check=True)
+        level, old = crowd_level_and_tree(Path(tmp), before)
         print(f"uptime before: {os.getloadavg()}")
         print("\n(A tree whose crowd batches its searches, runtime.paths.PathSearches, runs them as the search slices "
               "of the jobs that ran them: there 'first' and 'later search' count batched slices, not paths.)")
@@ -445,18 +454,10 @@ def path_costs(before: str, rounds: int, frames: int = 60) -> None:
 
 
 def crowd_target(before: str, rounds: int, cli: bool = True) -> None:
-    import subprocess
     import tempfile
 
-    from gen_level import generate, write_map
-
     with tempfile.TemporaryDirectory() as tmp:
-        level = Path(tmp) / "rooms247x167.map"
-        write_map(level, generate(247, 167, 312))
-        old = Path(tmp) / "before"
-        old.mkdir()
-        archive = subprocess.run(["git", "archive", before], cwd=ROOT, capture_output=True, check=True).stdout
-        subprocess.run(["tar", "-x", "-C", str(old)], input=archive, check=True)
+        level, old = crowd_level_and_tree(Path(tmp), before)
         print(f"uptime before: {os.getloadavg()}")
         print("\nThe CLI, budget in wall time:\n")
         print("| run | planning ms p50 / p99 / max | frames over 4 ms | request latency frames p50 / p99 | "
