@@ -36,7 +36,8 @@ within the length bound), or the arrays are full (grow them and call again)."""
 
 # scalars of a search: ints ``si``, floats ``sf``
 N_NODES, HEAP_SIZE, N_RECS, STATUS, FINAL_NODE = 0, 1, 2, 3, 4
-START_X, START_Y, GOAL_X, GOAL_Y, MAX_LENGTH = 0, 1, 2, 3, 4
+START_X, START_Y, GOAL_X, GOAL_Y, MAX_LENGTH, START_BOUND = 0, 1, 2, 3, 4, 5
+SF_SIZE = 6
 
 COMPILED = False
 """Whether the functions below are numba-compiled (False: plain Python, the fallback)."""
@@ -120,6 +121,117 @@ def _holds(values: np.ndarray, count: int, v: int) -> bool:
         if values[j] == v:
             return True
     return False
+
+
+@jit
+def _bound(land: np.ndarray, gb: np.ndarray, sf: np.ndarray, v: int) -> float:
+    """A lower bound of the shortest distance from vertex ``v`` (or the start, -1) to the goal, by
+    the landmarks (ALT: Goldberg and Harrelson 2005): for each landmark L, |d(L, goal) - d(L, v)|
+    with d(L, v) exact (``land[v]``, ``landmark_distances``) and d(L, goal) bounded from both sides
+    (``gb``, ``end_bounds``); a vertex that no landmark reaching the goal reaches is infinitely far,
+    and one with NaN distances (where regions touch at a point: two points) has no bound.
+    Shrunk by a relative 1e-9 so that rounding never makes it exceed the true distance; kept in
+    ``gb`` for the rest of the query (a root is the root of many nodes)."""
+    if v < 0:
+        return sf[START_BOUND]
+    k = land.shape[1]
+    if k == 0:
+        return 0.0
+    out = gb[2 * k + v]
+    if out > -0.5:  # (-1: not computed yet; a bound is never below -1e-9)
+        return out
+    out = 0.0
+    for j in range(k):
+        d, hi = land[v, j], gb[k + j]
+        if hi == math.inf or d != d:
+            continue  # (the landmark does not reach the goal, or the vertex is two points)
+        if d == math.inf:
+            out = math.inf  # (the landmark reaches the goal and not the vertex: neither does the goal)
+            break
+        a = gb[j] - d
+        if a > out:
+            out = a
+        if d - hi > out:
+            out = d - hi
+    if out < math.inf:
+        out = out - 1e-9 * (1.0 + out)
+    gb[2 * k + v] = out
+    return out
+
+
+@jit
+def _end_side(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, sland: np.ndarray,
+              polys: np.ndarray, n: int, x: float, y: float, lo: np.ndarray, hi: np.ndarray) -> None:
+    """Bounds of d(L, p) for every landmark L into ``lo`` and ``hi``, for the point p = (x, y) in each
+    of the convex polygons ``polys[:n]`` (-inf and inf when the landmark reaches none), from
+    ``sland``: per edge slot, the distance from L to the slot's vertex by paths whose last leg is in
+    the slot's polygon (a vertex where regions touch at a point is two points, one a side). From
+    above, the least d(L, v) + |v - p| over their vertices v. From below, the greater of the greatest
+    d(L, v) - |v - p| and what the way in costs at least: a shortest path to p enters the last of
+    these polygons it enters through an open edge (a, b) (or starts at L, one of its vertices) and
+    goes straight on, so it is at least the least over their open edges of (d(L, a) + d(L, b) - |ab|) / 2
+    (the least d(L, q) of a point q on the edge, by the triangle inequality from both ends) + the
+    distance from p to the edge."""
+    k = sland.shape[1]
+    way_in = np.full(k, math.inf)
+    lo[:] = -math.inf
+    hi[:] = math.inf
+    for i in range(n):
+        p = polys[i]
+        e0, e1 = off[p], off[p + 1]
+        for e in range(e0, e1):
+            r = _dist(px[e], py[e], x, y)
+            for j in range(k):
+                d = sland[e, j]
+                if d - r > lo[j]:
+                    lo[j] = d - r
+                if d + r < hi[j]:
+                    hi[j] = d + r
+                if d == 0.0 and r < way_in[j]:
+                    way_in[j] = r
+            if nb[e] < 0:
+                continue
+            f = e0 + (e - e0 + 1) % (e1 - e0)
+            ax, ay, bx, by = px[e], py[e], px[f], py[f]
+            length = _dist(ax, ay, bx, by)
+            dx, dy = bx - ax, by - ay
+            t = ((x - ax) * dx + (y - ay) * dy) / max(length * length, 1e-300)
+            t = min(1.0, max(0.0, t))
+            to_edge = _dist(ax + dx * t, ay + dy * t, x, y) - length / 2.0
+            for j in range(k):
+                w = (sland[e, j] + sland[f, j]) / 2.0 + to_edge
+                if w < way_in[j]:
+                    way_in[j] = w
+    for j in range(k):
+        if hi[j] == math.inf:
+            lo[j] = -math.inf  # (no landmark way to p: (inf - r) above)
+        elif way_in[j] > lo[j]:
+            lo[j] = way_in[j]
+
+
+@jit
+def end_bounds(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, sland: np.ndarray, gb: np.ndarray,
+               starts: np.ndarray, n_starts: int, goals: np.ndarray, n_goals: int, sf: np.ndarray) -> None:
+    """A query's landmark state (``_bound``): with k landmarks, d(L, goal) from below in ``gb[:k]``
+    and from above in ``gb[k:2k]``, the vertices' bounds not computed yet (-1) in ``gb[2k:]``, and the
+    start's bound in ``sf[START_BOUND]``."""
+    k = sland.shape[1]
+    if k == 0:
+        sf[START_BOUND] = 0.0
+        return
+    gb[2 * k:] = -1.0
+    _end_side(off, px, py, nb, sland, goals, n_goals, sf[GOAL_X], sf[GOAL_Y], gb[:k], gb[k:2 * k])
+    slo, shi = np.empty(k), np.empty(k)
+    _end_side(off, px, py, nb, sland, starts, n_starts, sf[START_X], sf[START_Y], slo, shi)
+    start_bound = 0.0
+    for j in range(k):
+        if shi[j] == math.inf or gb[k + j] == math.inf:
+            continue  # (the landmark reaches neither end, or one only: no route, which the search finds)
+        if gb[j] - shi[j] > start_bound:
+            start_bound = gb[j] - shi[j]
+        if slo[j] - gb[k + j] > start_bound:
+            start_bound = slo[j] - gb[k + j]
+    sf[START_BOUND] = start_bound - 1e-9 * (1.0 + start_bound)
 
 
 @jit
@@ -249,8 +361,9 @@ def _record(rf: np.ndarray, ri: np.ndarray, si: np.ndarray, x: float, y: float, 
 def start(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, twin: np.ndarray,
           starts: np.ndarray, n_starts: int, nf: np.ndarray, ni: np.ndarray, heap: np.ndarray,
           rf: np.ndarray, ri: np.ndarray, si: np.ndarray, sf: np.ndarray) -> None:
-    """The first nodes: from the start through every open edge of the polygons holding it."""
-    x, y, gx, gy = sf[START_X], sf[START_Y], sf[GOAL_X], sf[GOAL_Y]
+    """The first nodes: from the start through every open edge of the polygons holding it (f at
+    least the start's landmark bound, ``sf[START_BOUND]``: ``end_bounds``)."""
+    x, y, gx, gy, lb = sf[START_X], sf[START_Y], sf[GOAL_X], sf[GOAL_Y], sf[START_BOUND]
     for s in range(n_starts):
         sp = starts[s]
         rec = _record(rf, ri, si, x, y, -1, sp, -1)
@@ -265,18 +378,20 @@ def start(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, twin:
                 continue
             f = e0 + (k + 1) % n
             ax, ay, bx, by = px[e], py[e], px[f], py[f]
-            _push(nf, ni, heap, si, _h(x, y, bx, by, ax, ay, gx, gy), 0.0, x, y, -1, bx, by, ax, ay, v, twin[e],
-                  rec)
+            _push(nf, ni, heap, si, max(_h(x, y, bx, by, ax, ay, gx, gy), lb), 0.0, x, y, -1, bx, by, ax, ay, v,
+                  twin[e], rec)
 
 
 @jit
 def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corner: np.ndarray,
-           nb: np.ndarray, twin: np.ndarray, dead: np.ndarray, eps: float, max_n: int, goal_mask: np.ndarray,
-           nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, rf: np.ndarray, ri: np.ndarray, best: np.ndarray,
-           si: np.ndarray, sf: np.ndarray, max_steps: int) -> int:
+           nb: np.ndarray, twin: np.ndarray, dead: np.ndarray, eps: float, max_n: int, land: np.ndarray,
+           gb: np.ndarray, goal_mask: np.ndarray, nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, rf: np.ndarray,
+           ri: np.ndarray, best: np.ndarray, si: np.ndarray, sf: np.ndarray, max_steps: int) -> int:
     """Expand at most ``max_steps`` nodes (each node popped, or expanded at once, is a step); returns
     the status (also kept in ``si[STATUS]``, with the final node in ``si[FINAL_NODE]`` when FOUND)
-    and the steps done as ``status + 4 * steps``."""
+    and the steps done as ``status + 4 * steps``. A node's f is g plus the greater of two lower
+    bounds of what is left: the straight way through its interval (``_h``) and its root's landmark
+    bound (``_bound``; ``land`` with no columns: none)."""
     gx, gy, max_length = sf[GOAL_X], sf[GOAL_Y], sf[MAX_LENGTH]
     inf = math.inf
     steps = 0
@@ -375,6 +490,7 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
                     continue
                 best[root_vid] = min(best[root_vid], g)
                 here = _record(rf, ri, si, x0, y0, here, poly, -1)
+            root_lb = _bound(land, gb, sf, root_vid)
             for k in range(n):
                 e = e0 + k
                 v = nb[e]
@@ -382,8 +498,8 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
                     continue
                 e2 = e0 + (k + 1) % n
                 ax, ay, bx, by = px[e], py[e], px[e2], py[e2]
-                _node(nf, ni, si, g + _h(x0, y0, bx, by, ax, ay, gx, gy), g, x0, y0, root_vid, bx, by, ax, ay,
-                      v, twin[e], here)
+                _node(nf, ni, si, g + max(_h(x0, y0, bx, by, ax, ay, gx, gy), root_lb), g, x0, y0, root_vid, bx, by,
+                      ax, ay, v, twin[e], here)
             continue
         left_corner = left_is_v and corner[e_left]
         right_corner = right_is_v and corner[e_right]
@@ -402,6 +518,9 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
                 right_corner = False
             elif g_right < known:
                 best[key_right] = g_right
+        root_lb = _bound(land, gb, sf, root_vid)
+        left_lb = _bound(land, gb, sf, key_left) if left_corner else 0.0
+        right_lb = _bound(land, gb, sf, key_right) if right_corner else 0.0
         # Each vertex's side of the two rays, once: > 0 left of root->right (inside), < 0 right of it;
         # < 0 right of root->left (inside), > 0 left of it. The open edges counter-clockwise from the
         # entering one.
@@ -418,7 +537,7 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
             la = lx * (pay - y0) - ly * (pax - x0)
             lb = lx * (pby - y0) - ly * (pbx - x0)
             if ra >= 0.0 and rb >= 0.0 and la <= 0.0 and lb <= 0.0:  # all of the edge is seen
-                _node(nf, ni, si, g + _h(x0, y0, pbx, pby, pax, pay, gx, gy), g, x0, y0, root_vid,
+                _node(nf, ni, si, g + max(_h(x0, y0, pbx, pby, pax, pay, gx, gy), root_lb), g, x0, y0, root_vid,
                       pbx, pby, pax, pay, v, twin[e], here)
                 continue
             if (not right_corner and ra <= 0.0 and rb <= 0.0 and (ra < 0.0 or rb < 0.0)) or \
@@ -460,14 +579,16 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
                 # Seen from the root, a successor's left end is toward b, its right toward a.
                 if rm < 0.0:
                     if right_corner:
-                        _node(nf, ni, si, g_right + _h(right_x, right_y, p1x, p1y, p0x, p0y, gx, gy), g_right,
+                        _node(nf, ni, si, g_right + max(_h(right_x, right_y, p1x, p1y, p0x, p0y, gx, gy), right_lb),
+                              g_right,
                               right_x, right_y, key_right, p1x, p1y, p0x, p0y, v, twin[e], here)
                 elif lm > 0.0:
                     if left_corner:
-                        _node(nf, ni, si, g_left + _h(left_x, left_y, p1x, p1y, p0x, p0y, gx, gy), g_left,
+                        _node(nf, ni, si, g_left + max(_h(left_x, left_y, p1x, p1y, p0x, p0y, gx, gy), left_lb),
+                              g_left,
                               left_x, left_y, key_left, p1x, p1y, p0x, p0y, v, twin[e], here)
                 else:
-                    _node(nf, ni, si, g + _h(x0, y0, p1x, p1y, p0x, p0y, gx, gy), g, x0, y0, root_vid,
+                    _node(nf, ni, si, g + max(_h(x0, y0, p1x, p1y, p0x, p0y, gx, gy), root_lb), g, x0, y0, root_vid,
                           p1x, p1y, p0x, p0y, v, twin[e], here)
     si[STATUS] = NO_ROUTE
     return NO_ROUTE + 4 * steps
@@ -503,6 +624,36 @@ def read_back(nf: np.ndarray, ni: np.ndarray, rf: np.ndarray, ri: np.ndarray, si
             n_entries += 1
         rec = ri[rec, 0]
     return n_pts, n_polys, n_entries
+
+
+@jit
+def node_distances(off: np.ndarray, px: np.ndarray, py: np.ndarray, nf: np.ndarray, ni: np.ndarray, si: np.ndarray,
+                   sf: np.ndarray, starts: np.ndarray, n_starts: int, out: np.ndarray) -> None:
+    """After a search with no goal run until its heap is empty (``landmark_distances``): per edge
+    slot, the shortest distance from the start to the slot's vertex by paths whose last leg is in
+    the slot's polygon, into ``out`` (filled with inf before; inf where none reaches). The vertices of
+    the polygons holding the start are seen straight; a vertex of any other is reached through a
+    node's interval into the polygon (convex: the way through the interval, ``_h``, is a path), and
+    the least of these over every node is the shortest (the nodes of an exhaustive Polyanya cover
+    every point of every polygon, as they cover a goal's)."""
+    x, y = sf[START_X], sf[START_Y]
+    for i in range(n_starts):
+        p = starts[i]
+        for e in range(off[p], off[p + 1]):
+            d = _dist(x, y, px[e], py[e])
+            if d < out[e]:
+                out[e] = d
+    for node in range(si[N_NODES]):
+        if ni[node, 2] == FINAL:
+            continue
+        g = nf[node, 1]
+        x0, y0 = nf[node, 2], nf[node, 3]
+        lx, ly, rx, ry = nf[node, 4], nf[node, 5], nf[node, 6], nf[node, 7]
+        p = ni[node, 1]
+        for e in range(off[p], off[p + 1]):
+            d = g + _h(x0, y0, lx, ly, rx, ry, px[e], py[e])
+            if d < out[e]:
+                out[e] = d
 
 
 @jit
@@ -659,13 +810,15 @@ def _drop_collinear(xy: np.ndarray, n: int, eps: float) -> int:
 
 @jit
 def query(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corner: np.ndarray,
-          nb: np.ndarray, twin: np.ndarray, dead: np.ndarray, eps: float, max_n: int, goal_mask: np.ndarray,
+          nb: np.ndarray, twin: np.ndarray, dead: np.ndarray, eps: float, max_n: int, land: np.ndarray,
+          sland: np.ndarray, gb: np.ndarray, goal_mask: np.ndarray,
           nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, rf: np.ndarray, ri: np.ndarray, best: np.ndarray,
           si: np.ndarray, sf: np.ndarray, start_poly: int, goal_poly: int, starts: np.ndarray, goals: np.ndarray,
           max_steps: int, out_xy: np.ndarray, out_polys: np.ndarray, out_entries: np.ndarray,
           counts: np.ndarray) -> int:
-    """One whole query, resumable: the first call finds the polygons holding each end (``fan``)
-    and seeds the search (``start``); each call then expands at most ``max_steps`` nodes
+    """One whole query, resumable: the first call finds the polygons holding each end (``fan``),
+    the landmark bounds (``end_bounds``) and seeds the search (``start``); each call then expands
+    at most ``max_steps`` nodes
     (``search``) and, once the goal is reached, reads the path back start first into ``out_xy``
     (collinear points dropped), ``out_polys`` and the edge slot each polygon was entered by in
     ``out_entries[:, 0]`` (their counts into ``counts``),
@@ -690,9 +843,10 @@ def query(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corn
         for j in range(ng):
             goal_mask[goals[j]] = True
         si[STATUS] = RUNNING
+        end_bounds(off, px, py, nb, sland, gb, starts, ns, goals, ng, sf)
         start(off, px, py, nb, twin, starts, ns, nf, ni, heap, rf, ri, si, sf)
-    out = search(off, px, py, vid, corner, nb, twin, dead, eps, max_n, goal_mask, nf, ni, heap, rf, ri, best, si,
-                 sf, max_steps)
+    out = search(off, px, py, vid, corner, nb, twin, dead, eps, max_n, land, gb, goal_mask, nf, ni, heap, rf, ri,
+                 best, si, sf, max_steps)
     status = out % 4
     if status == FOUND or status == NO_ROUTE:
         for j in range(si[N_GOALS]):
@@ -729,7 +883,8 @@ are ``code + 8 * expansions``."""
 
 @jit
 def query_batch(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corner: np.ndarray,
-                nb: np.ndarray, twin: np.ndarray, dead: np.ndarray, eps: float, max_n: int, goal_mask: np.ndarray,
+                nb: np.ndarray, twin: np.ndarray, dead: np.ndarray, eps: float, max_n: int, land: np.ndarray,
+                sland: np.ndarray, gb: np.ndarray, goal_mask: np.ndarray,
                 nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, rf: np.ndarray, ri: np.ndarray, best: np.ndarray,
                 si: np.ndarray, sf: np.ndarray, starts: np.ndarray, goals: np.ndarray, xy: np.ndarray,
                 polys: np.ndarray, entries: np.ndarray, counts: np.ndarray, ends: np.ndarray, end_polys: np.ndarray,
@@ -758,9 +913,9 @@ def query_batch(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray
             sf[MAX_LENGTH] = math.inf
             bi[BATCH_HELD] = 1
         if bi[BATCH_HELD] == 1:
-            out = query(off, px, py, vid, corner, nb, twin, dead, eps, max_n, goal_mask, nf, ni, heap, rf, ri, best,
-                        si, sf, end_polys[q, 0], end_polys[q, 1], starts, goals, max_steps - total, xy, polys,
-                        entries, counts)
+            out = query(off, px, py, vid, corner, nb, twin, dead, eps, max_n, land, sland, gb, goal_mask, nf, ni, heap,
+                        rf, ri, best, si, sf, end_polys[q, 0], end_polys[q, 1], starts, goals, max_steps - total, xy,
+                        polys, entries, counts)
             state, done = out % 4, out // 4
             total += done
             steps[q] += done

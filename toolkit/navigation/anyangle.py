@@ -235,6 +235,13 @@ class MeshArrays:
         self.nb = np.array([v for mp in polys for v in mp.nbs], dtype=np.int64)
         self.twin = np.array([t for mp in polys for t in mp.twins], dtype=np.int64)
         self.dead = np.array(mesh.dead_end, dtype=np.bool_)
+        self.land = np.empty((self.vertices, 0))
+        """Per vertex id, its shortest distance from each landmark (``add_landmarks``; no columns: the
+        search's bound is the straight way alone)."""
+        self.slot_land = np.empty((len(self.vid), 0))
+        """Per edge slot, the same by paths whose last leg is in the slot's polygon."""
+        self.landmarks = np.empty(0, dtype=np.int64)
+        """The landmarks' vertex ids (each a column of ``land``)."""
         self.eps = mesh.eps
         self.walk_buffer = np.empty(len(polys) + 2, dtype=np.int64)
         """Where ``ray_walk`` writes the polygons it passes (read at once)."""
@@ -267,11 +274,126 @@ class MeshArrays:
                     self.portals[int(self.off[pi]) + k] = polys[v].portals[mp.twins[k]]
 
 
+def landmark_state(mesh: MeshArrays) -> np.ndarray:
+    """A query's landmark bounds (``_polyanya.end_bounds``): 2 per landmark and 1 per vertex."""
+    return np.empty(2 * mesh.land.shape[1] + mesh.vertices)
+
+
+def landmark_distances(mesh: MeshArrays, source: Point, poly: int, kernel: ModuleType | None = None) -> np.ndarray:
+    """The shortest distance from ``source`` (in polygon ``poly``) to every mesh vertex, per edge slot:
+    by paths whose last leg is in the slot's polygon (inf where none reaches; the least over a
+    vertex's slots is its distance). One Polyanya with no goal run until nothing is left to expand
+    (``_polyanya.node_distances``; dead ends are entered too, their vertices are needed)."""
+    kernel = kernel if kernel is not None else _active
+    nf, ni, heap, rf, ri, best, goal_mask = search_arrays(mesh, 4096)
+    starts = np.empty(64, dtype=np.int64)
+    x, y = float(source[0]), float(source[1])
+    n_starts = kernel.fan(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.eps, int(poly), x, y, starts)
+    si = np.zeros(5, dtype=np.int64)
+    sf = np.array([x, y, x, y, math.inf, 0.0])  # (the goal only orders the expansions: near the source first)
+    none, gb, open_ends = np.empty((mesh.vertices, 0)), np.empty(0), np.zeros(len(mesh.dead), dtype=np.bool_)
+    kernel.start(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.twin, starts, n_starts, nf, ni, heap, rf, ri, si, sf)
+    while True:
+        out = kernel.search(mesh.off, mesh.px, mesh.py, mesh.vid, mesh.corner, mesh.nb, mesh.twin, open_ends, mesh.eps,
+                            mesh.max_n, none, gb, goal_mask, nf, ni, heap, rf, ri, best, si, sf, 1 << 62)
+        if out % 4 != kernel.NEED_SPACE:
+            break
+        nf, ni, heap, rf, ri = grown_arrays(nf, ni, heap, rf, ri)
+    distances = np.full(len(mesh.vid), math.inf)
+    kernel.node_distances(mesh.off, mesh.px, mesh.py, nf, ni, si, sf, starts, n_starts, distances)
+    return distances
+
+
+def split_vertices(mesh: MeshArrays) -> np.ndarray:
+    """Per vertex id: whether the polygons around it fall apart into parts that meet only there
+    (regions touching at a point; the search does not pass through such a point)."""
+    poly_of_slot = np.searchsorted(mesh.off, np.arange(len(mesh.vid)), side="right") - 1
+    around: dict[int, set[int]] = {}
+    joined: dict[int, list[tuple[int, int]]] = {}
+    for e in range(len(mesh.vid)):
+        v, p = int(mesh.vid[e]), int(poly_of_slot[e])
+        around.setdefault(v, set()).add(p)
+        q = int(mesh.nb[e])  # (the edge from this vertex on: the polygon across holds it too)
+        if q >= 0:
+            joined.setdefault(v, []).append((p, q))
+        n0, n1 = int(mesh.off[p]), int(mesh.off[p + 1])
+        before = n0 + (e - n0 - 1) % (n1 - n0)  # (the edge into this vertex)
+        q = int(mesh.nb[before])
+        if q >= 0:
+            joined.setdefault(v, []).append((p, q))
+    split = np.zeros(mesh.vertices, dtype=np.bool_)
+    for v, polys in around.items():
+        if len(polys) < 2:
+            continue
+        part = {p: p for p in polys}  # (each polygon's part, merged along the edges at the vertex)
+        for p, q in joined.get(v, []):
+            if q in part and part[p] != part[q]:
+                old, new = part[q], part[p]
+                part = {r: new if s == old else s for r, s in part.items()}
+        split[v] = len(set(part.values())) > 1
+    return split
+
+
+def add_landmarks(mesh: MeshArrays, count: int, kernel: ModuleType | None = None) -> None:
+    """Give the mesh ``count`` landmarks (at vertices, each the farthest by path from those chosen
+    before: a corner of the map first, then one in each part the others do not reach) and their
+    exact distances (``slot_land`` per edge slot, ``land`` per vertex: NaN at a split vertex), so that
+    the search's bound of what is left is also |d(L, goal) - d(L, root)| (ALT); a level's one-off
+    cost, like building the mesh."""
+    mesh.pool.clear()  # (their landmark state has the old size)
+    mesh.query_pool.clear()
+    mesh.land = np.empty((mesh.vertices, 0))
+    mesh.slot_land = np.empty((len(mesh.vid), 0))
+    mesh.landmarks = np.empty(0, dtype=np.int64)
+    if mesh.vertices == 0 or count <= 0:
+        return
+    poly_of_slot = np.searchsorted(mesh.off, np.arange(len(mesh.vid)), side="right") - 1
+    first_slot = np.full(mesh.vertices, -1, dtype=np.int64)
+    first_slot[mesh.vid[::-1]] = np.arange(len(mesh.vid))[::-1]
+
+    def from_vertex(v: int) -> tuple[np.ndarray, np.ndarray]:
+        e = int(first_slot[v])
+        by_slot = landmark_distances(mesh, (float(mesh.px[e]), float(mesh.py[e])), int(poly_of_slot[e]), kernel)
+        by_vertex = np.full(mesh.vertices, math.inf)
+        np.minimum.at(by_vertex, mesh.vid, by_slot)
+        return by_slot, by_vertex
+
+    d0 = from_vertex(0)[1]  # (only to find a far first landmark)
+    v = int(np.argmax(np.where(np.isfinite(d0), d0, -1.0)))
+    nearest = np.full(mesh.vertices, math.inf)
+    """Per vertex: its distance from the nearest landmark so far (inf: none reaches it)."""
+    slots: list[np.ndarray] = []
+    vertices: list[np.ndarray] = []
+    chosen: list[int] = []
+    for _ in range(count):
+        chosen.append(v)
+        by_slot, by_vertex = from_vertex(v)
+        slots.append(by_slot)
+        vertices.append(by_vertex)
+        np.minimum(nearest, by_vertex, out=nearest)
+        v = int(np.argmax(nearest))
+        if nearest[v] <= 0.0:
+            break  # (every vertex is a landmark)
+    land = np.stack(vertices, axis=1)
+    land[split_vertices(mesh)] = math.nan
+    mesh.land = np.ascontiguousarray(land)
+    mesh.slot_land = np.ascontiguousarray(np.stack(slots, axis=1))
+    mesh.landmarks = np.array(chosen, dtype=np.int64)
+
+
+LANDMARKS = 16
+"""How many landmarks a level's mesh gets (``add_landmarks``): on issue 15's 247 x 167 rooms level,
+16 take 2.2x fewer expansions a query than none (89.9 against 198.9), 32 2.5x, each ~1.5 ms to build
+and 8 bytes a vertex and a slot."""
+
+
 def build_mesh(level: Level) -> MeshArrays:
-    """The conforming mesh of a level, flattened for the search (built once, cached on the level)."""
+    """The conforming mesh of a level, flattened for the search, with its landmarks (built once,
+    cached on the level)."""
     cached = level.__dict__.get("_mesh_arrays")
     if cached is None:
         cached = MeshArrays(Mesh(level))
+        add_landmarks(cached, LANDMARKS)
         level.__dict__["_mesh_arrays"] = cached
     return cached
 
@@ -384,15 +506,19 @@ class Search:
         self.goals = goals
         self.goal_mask[goals] = True
         self.si = np.zeros(5, dtype=np.int64)
-        self.sf = np.array([start[0], start[1], goal[0], goal[1], max_length])
+        self.sf = np.array([start[0], start[1], goal[0], goal[1], max_length, 0.0])
+        self.gb = landmark_state(mesh)
         self.start, self.goal = start, goal
         self.status = kernel.RUNNING
         self.steps = 0
         self._path: AnyAnglePath | None = None
         while len(starts) * (mesh.max_n + 1) > len(self.nf):
             self._grow()
-        kernel.start(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.twin, np.array(starts, dtype=np.int64),
-                     len(starts), self.nf, self.ni, self.heap, self.rf, self.ri, self.si, self.sf)
+        starts_array, goals_array = np.array(starts, dtype=np.int64), np.array(goals, dtype=np.int64)
+        kernel.end_bounds(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.slot_land, self.gb, starts_array, len(starts),
+                          goals_array, len(goals), self.sf)
+        kernel.start(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.twin, starts_array, len(starts), self.nf, self.ni,
+                     self.heap, self.rf, self.ri, self.si, self.sf)
 
     def _grow(self) -> None:
         self.nf, self.ni, self.heap, self.rf, self.ri = grown_arrays(self.nf, self.ni, self.heap, self.rf, self.ri)
@@ -410,9 +536,9 @@ class Search:
         """Expand at most ``max_steps`` nodes (at least one when there is one); True once ended."""
         m, kernel = self.mesh, self.kernel
         while self.status in (kernel.RUNNING, kernel.NEED_SPACE) and max_steps > 0:
-            out = kernel.search(m.off, m.px, m.py, m.vid, m.corner, m.nb, m.twin, m.dead, m.eps, m.max_n,
-                                 self.goal_mask, self.nf, self.ni, self.heap, self.rf, self.ri, self.best, self.si,
-                                 self.sf, max_steps)
+            out = kernel.search(m.off, m.px, m.py, m.vid, m.corner, m.nb, m.twin, m.dead, m.eps, m.max_n, m.land,
+                                self.gb, self.goal_mask, self.nf, self.ni, self.heap, self.rf, self.ri, self.best,
+                                self.si, self.sf, max_steps)
             self.status, done = out % 4, out // 4
             self.steps += done
             max_steps -= done
@@ -453,7 +579,7 @@ class QueryArrays:
     """A whole query's arrays (``Query``): the search's state and the path's outputs, pooled per mesh."""
 
     __slots__ = ("nf", "ni", "heap", "rf", "ri", "best", "goal_mask", "starts", "goals", "xy", "polys",
-                 "entries", "counts", "si", "sf")
+                 "entries", "counts", "si", "sf", "gb")
 
     def __init__(self, mesh: MeshArrays, capacity: int = 1024) -> None:
         self.nf, self.ni, self.heap, self.rf, self.ri, self.best, self.goal_mask = search_arrays(mesh, capacity)
@@ -464,7 +590,9 @@ class QueryArrays:
         self.entries = np.empty((capacity + 2, 2), dtype=np.int64)
         self.counts = np.zeros(3, dtype=np.int64)
         self.si = np.zeros(8, dtype=np.int64)
-        self.sf = np.empty(5)
+        self.sf = np.empty(_kernel.SF_SIZE)
+        self.gb = landmark_state(mesh)
+        """The query's landmark bounds of d(landmark, goal) (``_polyanya.end_bounds``)."""
 
     def grow(self) -> None:
         self.nf, self.ni, self.heap, self.rf, self.ri = grown_arrays(self.nf, self.ni, self.heap, self.rf, self.ri)
@@ -510,9 +638,9 @@ class Query:
             return True
         start_poly, goal_poly = self._seed
         while True:
-            out = kernel.query(m.off, m.px, m.py, m.vid, m.corner, m.nb, m.twin, m.dead, m.eps, m.max_n,
-                               a.goal_mask, a.nf, a.ni, a.heap, a.rf, a.ri, a.best, a.si, a.sf, start_poly, goal_poly,
-                               a.starts, a.goals, max_steps, a.xy, a.polys, a.entries, a.counts)
+            out = kernel.query(m.off, m.px, m.py, m.vid, m.corner, m.nb, m.twin, m.dead, m.eps, m.max_n, m.land,
+                               m.slot_land, a.gb, a.goal_mask, a.nf, a.ni, a.heap, a.rf, a.ri, a.best, a.si, a.sf,
+                               start_poly, goal_poly, a.starts, a.goals, max_steps, a.xy, a.polys, a.entries, a.counts)
             status, done = out % 4, out // 4
             self.steps += done
             max_steps -= done
@@ -597,10 +725,10 @@ class QueryBatch:
         total = 0
         while not self.done:
             out = kernel.query_batch(m.off, m.px, m.py, m.vid, m.corner, m.nb, m.twin, m.dead, m.eps, m.max_n,
-                                     a.goal_mask, a.nf, a.ni, a.heap, a.rf, a.ri, a.best, a.si, a.sf, a.starts,
-                                     a.goals, a.xy, a.polys, a.entries, a.counts, self.ends, self.end_polys,
-                                     self.status, self.steps, self.out_xy, self.out_polys, self.out_entries,
-                                     self.offsets, self.bi, max_steps - total)
+                                     m.land, m.slot_land, a.gb, a.goal_mask, a.nf, a.ni, a.heap, a.rf, a.ri, a.best,
+                                     a.si, a.sf, a.starts, a.goals, a.xy, a.polys, a.entries, a.counts, self.ends,
+                                     self.end_polys, self.status, self.steps, self.out_xy, self.out_polys,
+                                     self.out_entries, self.offsets, self.bi, max_steps - total)
             code, done = out % 8, out // 8
             total += done
             if code == kernel.NEED_SPACE:
