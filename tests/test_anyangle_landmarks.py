@@ -88,7 +88,7 @@ def test_each_landmarks_distance_to_a_vertex_is_the_shortest_paths_length(passab
 
 @settings(max_examples=25 * FUZZ, deadline=None)
 @given(grids, st.integers(0, 2**32 - 1))
-def test_the_bounds_of_a_root_and_an_edge_are_never_more_than_their_distance_to_the_goal(passable, seed):
+def test_the_bound_a_root_gets_is_never_more_than_its_distance_to_the_goal(passable, seed):
     free = np.argwhere(passable)
     if len(free) < 2:
         return
@@ -122,15 +122,6 @@ def test_the_bounds_of_a_root_and_an_edge_are_never_more_than_their_distance_to_
             true = _query_length(mesh, (float(mesh.px[e]), float(mesh.py[e])), int(poly_of_slot[e]), lg.point, lg.poly)
             bound = plain._bound(mesh.land, gb, sf, v)
             assert bound <= true, (v, bound, true)
-        # An edge's bound is below every point's of it (its ends and middle: the point's shortest path).
-        for e in rng.choice(len(mesh.vid), size=min(12, len(mesh.vid)), replace=False).tolist():
-            p = int(poly_of_slot[e])
-            f = int(mesh.off[p]) + (e - int(mesh.off[p]) + 1) % (int(mesh.off[p + 1]) - int(mesh.off[p]))
-            bound = plain._edge_bound(mesh.edge_land, gb, e)
-            for t in (0.0, 0.5, 1.0):
-                point = (float(mesh.px[e] + t * (mesh.px[f] - mesh.px[e])),
-                         float(mesh.py[e] + t * (mesh.py[f] - mesh.py[e])))
-                assert bound <= _query_length(mesh, point, p, lg.point, lg.poly), (e, t)
 
 
 @settings(max_examples=15 * FUZZ, deadline=None)

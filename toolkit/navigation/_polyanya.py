@@ -160,51 +160,6 @@ def _bound(land: np.ndarray, gb: np.ndarray, sf: np.ndarray, v: int) -> float:
 
 
 @jit
-def _edge_bound(eland: np.ndarray, gb: np.ndarray, e: int) -> float:
-    """A lower bound of the shortest distance to the goal from any point p of the edge from slot
-    ``e``'s vertex a to the next vertex b of its polygon, by the landmarks: d(L, p) is within
-    (d(L, a) + d(L, b)) / 2 -+ |ab| / 2 (the triangle inequality from both ends; ``eland[e]``: the
-    middle values, then the half length), so |d(L, goal) - d(L, p)| is at least the gap to
-    d(L, goal)'s bounds (``gb``) less |ab| / 2; inf when a landmark reaching the goal does not reach
-    the edge. Shrunk as ``_bound``."""
-    k = eland.shape[1] - 1
-    out = 0.0
-    for j in range(k):
-        hi = gb[k + j]
-        if hi == math.inf:
-            continue
-        mid = eland[e, j]
-        if mid == math.inf:
-            return math.inf
-        if gb[j] - mid > out:
-            out = gb[j] - mid
-        if mid - hi > out:
-            out = mid - hi
-    out -= eland[e, k]
-    if out <= 0.0:
-        return 0.0
-    return out - 1e-9 * (1.0 + out)
-
-
-@jit
-def _f(g: float, h: float, lb: float, eb: float, x0: float, y0: float, ax: float, ay: float, bx: float,
-       by: float) -> float:
-    """A successor's f: g + the greatest of three lower bounds of what is left, the straight way
-    through its interval [a, b] (``h``), its root's landmark bound (``lb``), and the way from the
-    root to the interval + the landmark bound of the interval's edge (``eb``; never the greatest
-    when 0, the way to the interval being at most ``h``)."""
-    best = h if h > lb else lb
-    if eb > 0.0:
-        dx, dy = bx - ax, by - ay
-        t = ((x0 - ax) * dx + (y0 - ay) * dy) / max(dx * dx + dy * dy, 1e-300)
-        t = min(1.0, max(0.0, t))
-        w = eb + _hypot(ax + dx * t - x0, ay + dy * t - y0)
-        if w > best:
-            best = w
-    return g + best
-
-
-@jit
 def _end_side(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, sland: np.ndarray,
               polys: np.ndarray, n: int, x: float, y: float, lo: np.ndarray, hi: np.ndarray) -> None:
     """Bounds of d(L, p) for every landmark L into ``lo`` and ``hi``, for the point p = (x, y) in each
@@ -430,14 +385,13 @@ def start(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, twin:
 @jit
 def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corner: np.ndarray,
            nb: np.ndarray, twin: np.ndarray, dead: np.ndarray, eps: float, max_n: int, land: np.ndarray,
-           eland: np.ndarray, gb: np.ndarray, goal_mask: np.ndarray, nf: np.ndarray, ni: np.ndarray,
-           heap: np.ndarray, rf: np.ndarray, ri: np.ndarray, best: np.ndarray, si: np.ndarray, sf: np.ndarray,
-           max_steps: int) -> int:
+           gb: np.ndarray, goal_mask: np.ndarray, nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, rf: np.ndarray,
+           ri: np.ndarray, best: np.ndarray, si: np.ndarray, sf: np.ndarray, max_steps: int) -> int:
     """Expand at most ``max_steps`` nodes (each node popped, or expanded at once, is a step); returns
     the status (also kept in ``si[STATUS]``, with the final node in ``si[FINAL_NODE]`` when FOUND)
-    and the steps done as ``status + 4 * steps``. A node's f is g plus the greatest of three lower
-    bounds of what is left (``_f``): the straight way through its interval (``_h``), its root's
-    landmark bound (``_bound``) and its edge's (``_edge_bound``; ``land`` with no columns: none)."""
+    and the steps done as ``status + 4 * steps``. A node's f is g plus the greater of two lower
+    bounds of what is left: the straight way through its interval (``_h``) and its root's landmark
+    bound (``_bound``; ``land`` with no columns: none)."""
     gx, gy, max_length = sf[GOAL_X], sf[GOAL_Y], sf[MAX_LENGTH]
     inf = math.inf
     steps = 0
@@ -544,9 +498,8 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
                     continue
                 e2 = e0 + (k + 1) % n
                 ax, ay, bx, by = px[e], py[e], px[e2], py[e2]
-                eb = _edge_bound(eland, gb, e)
-                _node(nf, ni, si, _f(g, _h(x0, y0, bx, by, ax, ay, gx, gy), root_lb, eb, x0, y0, ax, ay, bx, by), g,
-                      x0, y0, root_vid, bx, by, ax, ay, v, twin[e], here)
+                _node(nf, ni, si, g + max(_h(x0, y0, bx, by, ax, ay, gx, gy), root_lb), g, x0, y0, root_vid, bx, by,
+                      ax, ay, v, twin[e], here)
             continue
         left_corner = left_is_v and corner[e_left]
         right_corner = right_is_v and corner[e_right]
@@ -584,14 +537,12 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
             la = lx * (pay - y0) - ly * (pax - x0)
             lb = lx * (pby - y0) - ly * (pbx - x0)
             if ra >= 0.0 and rb >= 0.0 and la <= 0.0 and lb <= 0.0:  # all of the edge is seen
-                eb = _edge_bound(eland, gb, e)
-                _node(nf, ni, si, _f(g, _h(x0, y0, pbx, pby, pax, pay, gx, gy), root_lb, eb, x0, y0, pax, pay, pbx,
-                                     pby), g, x0, y0, root_vid, pbx, pby, pax, pay, v, twin[e], here)
+                _node(nf, ni, si, g + max(_h(x0, y0, pbx, pby, pax, pay, gx, gy), root_lb), g, x0, y0, root_vid,
+                      pbx, pby, pax, pay, v, twin[e], here)
                 continue
             if (not right_corner and ra <= 0.0 and rb <= 0.0 and (ra < 0.0 or rb < 0.0)) or \
                     (not left_corner and la >= 0.0 and lb >= 0.0 and (la > 0.0 or lb > 0.0)):
                 continue  # beside the cone, with no corner to turn at
-            eb = _edge_bound(eland, gb, e)
             cuts[0] = 0.0
             cuts[1] = 1.0
             m = 2
@@ -628,17 +579,17 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
                 # Seen from the root, a successor's left end is toward b, its right toward a.
                 if rm < 0.0:
                     if right_corner:
-                        _node(nf, ni, si, _f(g_right, _h(right_x, right_y, p1x, p1y, p0x, p0y, gx, gy), right_lb, eb,
-                                             right_x, right_y, p0x, p0y, p1x, p1y), g_right,
+                        _node(nf, ni, si, g_right + max(_h(right_x, right_y, p1x, p1y, p0x, p0y, gx, gy), right_lb),
+                              g_right,
                               right_x, right_y, key_right, p1x, p1y, p0x, p0y, v, twin[e], here)
                 elif lm > 0.0:
                     if left_corner:
-                        _node(nf, ni, si, _f(g_left, _h(left_x, left_y, p1x, p1y, p0x, p0y, gx, gy), left_lb, eb,
-                                             left_x, left_y, p0x, p0y, p1x, p1y), g_left,
+                        _node(nf, ni, si, g_left + max(_h(left_x, left_y, p1x, p1y, p0x, p0y, gx, gy), left_lb),
+                              g_left,
                               left_x, left_y, key_left, p1x, p1y, p0x, p0y, v, twin[e], here)
                 else:
-                    _node(nf, ni, si, _f(g, _h(x0, y0, p1x, p1y, p0x, p0y, gx, gy), root_lb, eb, x0, y0, p0x, p0y,
-                                         p1x, p1y), g, x0, y0, root_vid, p1x, p1y, p0x, p0y, v, twin[e], here)
+                    _node(nf, ni, si, g + max(_h(x0, y0, p1x, p1y, p0x, p0y, gx, gy), root_lb), g, x0, y0, root_vid,
+                          p1x, p1y, p0x, p0y, v, twin[e], here)
     si[STATUS] = NO_ROUTE
     return NO_ROUTE + 4 * steps
 
@@ -860,7 +811,7 @@ def _drop_collinear(xy: np.ndarray, n: int, eps: float) -> int:
 @jit
 def query(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corner: np.ndarray,
           nb: np.ndarray, twin: np.ndarray, dead: np.ndarray, eps: float, max_n: int, land: np.ndarray,
-          sland: np.ndarray, eland: np.ndarray, gb: np.ndarray, goal_mask: np.ndarray,
+          sland: np.ndarray, gb: np.ndarray, goal_mask: np.ndarray,
           nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, rf: np.ndarray, ri: np.ndarray, best: np.ndarray,
           si: np.ndarray, sf: np.ndarray, start_poly: int, goal_poly: int, starts: np.ndarray, goals: np.ndarray,
           max_steps: int, out_xy: np.ndarray, out_polys: np.ndarray, out_entries: np.ndarray,
@@ -894,7 +845,7 @@ def query(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corn
         si[STATUS] = RUNNING
         end_bounds(off, px, py, nb, sland, gb, starts, ns, goals, ng, sf)
         start(off, px, py, nb, twin, starts, ns, nf, ni, heap, rf, ri, si, sf)
-    out = search(off, px, py, vid, corner, nb, twin, dead, eps, max_n, land, eland, gb, goal_mask, nf, ni, heap, rf, ri,
+    out = search(off, px, py, vid, corner, nb, twin, dead, eps, max_n, land, gb, goal_mask, nf, ni, heap, rf, ri,
                  best, si, sf, max_steps)
     status = out % 4
     if status == FOUND or status == NO_ROUTE:
@@ -933,7 +884,7 @@ are ``code + 8 * expansions``."""
 @jit
 def query_batch(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corner: np.ndarray,
                 nb: np.ndarray, twin: np.ndarray, dead: np.ndarray, eps: float, max_n: int, land: np.ndarray,
-                sland: np.ndarray, eland: np.ndarray, gb: np.ndarray, goal_mask: np.ndarray,
+                sland: np.ndarray, gb: np.ndarray, goal_mask: np.ndarray,
                 nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, rf: np.ndarray, ri: np.ndarray, best: np.ndarray,
                 si: np.ndarray, sf: np.ndarray, starts: np.ndarray, goals: np.ndarray, xy: np.ndarray,
                 polys: np.ndarray, entries: np.ndarray, counts: np.ndarray, ends: np.ndarray, end_polys: np.ndarray,
@@ -962,9 +913,9 @@ def query_batch(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray
             sf[MAX_LENGTH] = math.inf
             bi[BATCH_HELD] = 1
         if bi[BATCH_HELD] == 1:
-            out = query(off, px, py, vid, corner, nb, twin, dead, eps, max_n, land, sland, eland, gb, goal_mask, nf, ni,
-                        heap, rf, ri, best, si, sf, end_polys[q, 0], end_polys[q, 1], starts, goals,
-                        max_steps - total, xy, polys, entries, counts)
+            out = query(off, px, py, vid, corner, nb, twin, dead, eps, max_n, land, sland, gb, goal_mask, nf, ni, heap,
+                        rf, ri, best, si, sf, end_polys[q, 0], end_polys[q, 1], starts, goals, max_steps - total, xy,
+                        polys, entries, counts)
             state, done = out % 4, out // 4
             total += done
             steps[q] += done

@@ -240,9 +240,6 @@ class MeshArrays:
         search's bound is the straight way alone)."""
         self.slot_land = np.empty((len(self.vid), 0))
         """Per edge slot, the same by paths whose last leg is in the slot's polygon."""
-        self.edge_land = np.zeros((len(self.vid), 1))
-        """Per edge slot, the middle of ``slot_land`` at its two ends, then half the edge's length
-        (``_polyanya._edge_bound``)."""
         self.landmarks = np.empty(0, dtype=np.int64)
         """The landmarks' vertex ids (each a column of ``land``)."""
         self.eps = mesh.eps
@@ -298,8 +295,7 @@ def landmark_distances(mesh: MeshArrays, source: Point, poly: int, kernel: Modul
     kernel.start(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.twin, starts, n_starts, nf, ni, heap, rf, ri, si, sf)
     while True:
         out = kernel.search(mesh.off, mesh.px, mesh.py, mesh.vid, mesh.corner, mesh.nb, mesh.twin, open_ends, mesh.eps,
-                            mesh.max_n, none, np.zeros((len(mesh.vid), 1)), gb, goal_mask, nf, ni, heap, rf, ri, best,
-                            si, sf, 1 << 62)
+                            mesh.max_n, none, gb, goal_mask, nf, ni, heap, rf, ri, best, si, sf, 1 << 62)
         if out % 4 != kernel.NEED_SPACE:
             break
         nf, ni, heap, rf, ri = grown_arrays(nf, ni, heap, rf, ri)
@@ -348,7 +344,6 @@ def add_landmarks(mesh: MeshArrays, count: int, kernel: ModuleType | None = None
     mesh.query_pool.clear()
     mesh.land = np.empty((mesh.vertices, 0))
     mesh.slot_land = np.empty((len(mesh.vid), 0))
-    mesh.edge_land = np.zeros((len(mesh.vid), 1))
     mesh.landmarks = np.empty(0, dtype=np.int64)
     if mesh.vertices == 0 or count <= 0:
         return
@@ -383,12 +378,6 @@ def add_landmarks(mesh: MeshArrays, count: int, kernel: ModuleType | None = None
     land[split_vertices(mesh)] = math.nan
     mesh.land = np.ascontiguousarray(land)
     mesh.slot_land = np.ascontiguousarray(np.stack(slots, axis=1))
-    slots_after = np.arange(len(mesh.vid)) + 1  # (each slot's next in its polygon)
-    last = mesh.off[1:] - 1
-    slots_after[last] = mesh.off[:-1]
-    half = np.hypot(mesh.px[slots_after] - mesh.px, mesh.py[slots_after] - mesh.py) / 2.0
-    mesh.edge_land = np.ascontiguousarray(np.column_stack([(mesh.slot_land + mesh.slot_land[slots_after]) / 2.0,
-                                                           half]))
     mesh.landmarks = np.array(chosen, dtype=np.int64)
 
 
@@ -548,8 +537,8 @@ class Search:
         m, kernel = self.mesh, self.kernel
         while self.status in (kernel.RUNNING, kernel.NEED_SPACE) and max_steps > 0:
             out = kernel.search(m.off, m.px, m.py, m.vid, m.corner, m.nb, m.twin, m.dead, m.eps, m.max_n, m.land,
-                                m.edge_land, self.gb, self.goal_mask, self.nf, self.ni, self.heap, self.rf, self.ri,
-                                self.best, self.si, self.sf, max_steps)
+                                self.gb, self.goal_mask, self.nf, self.ni, self.heap, self.rf, self.ri, self.best,
+                                self.si, self.sf, max_steps)
             self.status, done = out % 4, out // 4
             self.steps += done
             max_steps -= done
@@ -650,9 +639,8 @@ class Query:
         start_poly, goal_poly = self._seed
         while True:
             out = kernel.query(m.off, m.px, m.py, m.vid, m.corner, m.nb, m.twin, m.dead, m.eps, m.max_n, m.land,
-                               m.slot_land, m.edge_land, a.gb, a.goal_mask, a.nf, a.ni, a.heap, a.rf, a.ri, a.best,
-                               a.si, a.sf, start_poly, goal_poly, a.starts, a.goals, max_steps, a.xy, a.polys,
-                               a.entries, a.counts)
+                               m.slot_land, a.gb, a.goal_mask, a.nf, a.ni, a.heap, a.rf, a.ri, a.best, a.si, a.sf,
+                               start_poly, goal_poly, a.starts, a.goals, max_steps, a.xy, a.polys, a.entries, a.counts)
             status, done = out % 4, out // 4
             self.steps += done
             max_steps -= done
@@ -737,9 +725,9 @@ class QueryBatch:
         total = 0
         while not self.done:
             out = kernel.query_batch(m.off, m.px, m.py, m.vid, m.corner, m.nb, m.twin, m.dead, m.eps, m.max_n,
-                                     m.land, m.slot_land, m.edge_land, a.gb, a.goal_mask, a.nf, a.ni, a.heap, a.rf,
-                                     a.ri, a.best, a.si, a.sf, a.starts, a.goals, a.xy, a.polys, a.entries, a.counts,
-                                     self.ends, self.end_polys, self.status, self.steps, self.out_xy, self.out_polys,
+                                     m.land, m.slot_land, a.gb, a.goal_mask, a.nf, a.ni, a.heap, a.rf, a.ri, a.best,
+                                     a.si, a.sf, a.starts, a.goals, a.xy, a.polys, a.entries, a.counts, self.ends,
+                                     self.end_polys, self.status, self.steps, self.out_xy, self.out_polys,
                                      self.out_entries, self.offsets, self.bi, max_steps - total)
             code, done = out % 8, out // 8
             total += done
