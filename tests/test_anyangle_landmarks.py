@@ -136,7 +136,10 @@ def test_compiled_and_reference_give_the_same_landmark_distances(passable, seed)
     where = locate(level, (c + 0.5, r + 0.5))
     compiled = landmark_distances(mesh, where.point, where.poly)
     plain = landmark_distances(mesh, where.point, where.poly, kernel=reference_kernel())
-    assert np.array_equal(compiled, plain)
+    assert compiled is not None and plain is not None
+    assert np.array_equal(compiled[0], plain[0]) and compiled[1] == plain[1]
+    if compiled[1] > 1:  # (a budget it does not fit in: no distances)
+        assert landmark_distances(mesh, where.point, where.poly, max_steps=compiled[1] - 1) is None
 
 
 def test_landmarks_take_fewer_expansions_for_the_oracles_lengths_on_a_rooms_level():
@@ -176,3 +179,5 @@ def test_a_navmesh_gets_landmarks_and_no_bound_at_a_vertex_where_regions_touch()
     assert np.all(np.isnan(mesh.land[split])) and not np.any(np.isnan(mesh.land[~split]))
     add_landmarks(mesh, 0)
     assert mesh.land.shape == (mesh.vertices, 0) and mesh.slot_land.shape == (len(mesh.vid), 0)
+    add_landmarks(mesh, 16, max_steps=10)  # (too little to set even one up: none, and the search as before)
+    assert mesh.land.shape == (mesh.vertices, 0) and len(mesh.landmarks) == 0

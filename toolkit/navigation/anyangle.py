@@ -279,11 +279,13 @@ def landmark_state(mesh: MeshArrays) -> np.ndarray:
     return np.empty(2 * mesh.land.shape[1] + mesh.vertices)
 
 
-def landmark_distances(mesh: MeshArrays, source: Point, poly: int, kernel: ModuleType | None = None) -> np.ndarray:
+def landmark_distances(mesh: MeshArrays, source: Point, poly: int, kernel: ModuleType | None = None,
+                       max_steps: int = 1 << 62) -> tuple[np.ndarray, int] | None:
     """The shortest distance from ``source`` (in polygon ``poly``) to every mesh vertex, per edge slot:
     by paths whose last leg is in the slot's polygon (inf where none reaches; the least over a
     vertex's slots is its distance). One Polyanya with no goal run until nothing is left to expand
-    (``_polyanya.node_distances``; dead ends are entered too, their vertices are needed)."""
+    (``_polyanya.node_distances``; dead ends are entered too, their vertices are needed), and the
+    expansions it took; None when that is more than ``max_steps``."""
     kernel = kernel if kernel is not None else _active
     nf, ni, heap, rf, ri, best, goal_mask = search_arrays(mesh, 4096)
     starts = np.empty(64, dtype=np.int64)
@@ -293,15 +295,19 @@ def landmark_distances(mesh: MeshArrays, source: Point, poly: int, kernel: Modul
     sf = np.array([x, y, x, y, math.inf, 0.0])  # (the goal only orders the expansions: near the source first)
     none, gb, open_ends = np.empty((mesh.vertices, 0)), np.empty(0), np.zeros(len(mesh.dead), dtype=np.bool_)
     kernel.start(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.twin, starts, n_starts, nf, ni, heap, rf, ri, si, sf)
+    steps = 0
     while True:
         out = kernel.search(mesh.off, mesh.px, mesh.py, mesh.vid, mesh.corner, mesh.nb, mesh.twin, open_ends, mesh.eps,
-                            mesh.max_n, none, gb, goal_mask, nf, ni, heap, rf, ri, best, si, sf, 1 << 62)
+                            mesh.max_n, none, gb, goal_mask, nf, ni, heap, rf, ri, best, si, sf, max_steps - steps)
+        steps += out // 4
+        if out % 4 == kernel.RUNNING:
+            return None
         if out % 4 != kernel.NEED_SPACE:
             break
         nf, ni, heap, rf, ri = grown_arrays(nf, ni, heap, rf, ri)
     distances = np.full(len(mesh.vid), math.inf)
     kernel.node_distances(mesh.off, mesh.px, mesh.py, nf, ni, si, sf, starts, n_starts, distances)
-    return distances
+    return distances, int(steps)
 
 
 def split_vertices(mesh: MeshArrays) -> np.ndarray:
@@ -334,31 +340,55 @@ def split_vertices(mesh: MeshArrays) -> np.ndarray:
     return split
 
 
-def add_landmarks(mesh: MeshArrays, count: int, kernel: ModuleType | None = None) -> None:
-    """Give the mesh ``count`` landmarks (at vertices, each the farthest by path from those chosen
-    before: a corner of the map first, then one in each part the others do not reach) and their
-    exact distances (``slot_land`` per edge slot, ``land`` per vertex: NaN at a split vertex), so that
-    the search's bound of what is left is also |d(L, goal) - d(L, root)| (ALT); a level's one-off
-    cost, like building the mesh."""
+LANDMARK_STEPS = 1 << 19
+"""The most expansions a level's landmarks may take to set up, all of them: their searches are
+exhaustive, cheap on grid levels with rooms and corridors (3-10 expansions a polygon: the 247 x 167
+rooms level's 16 in 26 ms) but not on an open field of small polygons (~130 a polygon: one of
+100,000 hexagons took 35 s), where the straight-line bound is good anyway. Each landmark's search
+may also take at most ``LANDMARK_STEPS_PER_POLYGON`` a polygon; one that does not end within what
+it may take is not used, nor any after it."""
+LANDMARK_STEPS_PER_POLYGON = 16
+LANDMARK_BYTES = 32 << 20
+"""The most memory a level's landmark distances may take (8 bytes a vertex and an edge slot each)."""
+
+
+def add_landmarks(mesh: MeshArrays, count: int, kernel: ModuleType | None = None,
+                  max_steps: int = LANDMARK_STEPS) -> None:
+    """Give the mesh up to ``count`` landmarks (at vertices, each the farthest by path from those
+    chosen before: a corner of the map first, then one in each part the others do not reach) and
+    their exact distances (``slot_land`` per edge slot, ``land`` per vertex: NaN at a split vertex),
+    so that the search's bound of what is left is also |d(L, goal) - d(L, root)| (ALT); a level's
+    one-off cost, like building the mesh, within ``max_steps`` expansions and ``LANDMARK_BYTES``."""
     mesh.pool.clear()  # (their landmark state has the old size)
     mesh.query_pool.clear()
     mesh.land = np.empty((mesh.vertices, 0))
     mesh.slot_land = np.empty((len(mesh.vid), 0))
     mesh.landmarks = np.empty(0, dtype=np.int64)
+    count = min(count, LANDMARK_BYTES // (8 * (len(mesh.vid) + mesh.vertices) or 1))
     if mesh.vertices == 0 or count <= 0:
         return
     poly_of_slot = np.searchsorted(mesh.off, np.arange(len(mesh.vid)), side="right") - 1
     first_slot = np.full(mesh.vertices, -1, dtype=np.int64)
     first_slot[mesh.vid[::-1]] = np.arange(len(mesh.vid))[::-1]
 
-    def from_vertex(v: int) -> tuple[np.ndarray, np.ndarray]:
+    left = [max_steps]
+
+    def from_vertex(v: int) -> tuple[np.ndarray, np.ndarray] | None:
         e = int(first_slot[v])
-        by_slot = landmark_distances(mesh, (float(mesh.px[e]), float(mesh.py[e])), int(poly_of_slot[e]), kernel)
+        found = landmark_distances(mesh, (float(mesh.px[e]), float(mesh.py[e])), int(poly_of_slot[e]), kernel,
+                                   min(left[0], LANDMARK_STEPS_PER_POLYGON * len(mesh.dead) + 1024))
+        if found is None:
+            return None
+        by_slot, steps = found
+        left[0] -= steps
         by_vertex = np.full(mesh.vertices, math.inf)
         np.minimum.at(by_vertex, mesh.vid, by_slot)
         return by_slot, by_vertex
 
-    d0 = from_vertex(0)[1]  # (only to find a far first landmark)
+    seed = from_vertex(0)  # (only to find a far first landmark)
+    if seed is None:
+        return
+    d0 = seed[1]
     v = int(np.argmax(np.where(np.isfinite(d0), d0, -1.0)))
     nearest = np.full(mesh.vertices, math.inf)
     """Per vertex: its distance from the nearest landmark so far (inf: none reaches it)."""
@@ -366,14 +396,19 @@ def add_landmarks(mesh: MeshArrays, count: int, kernel: ModuleType | None = None
     vertices: list[np.ndarray] = []
     chosen: list[int] = []
     for _ in range(count):
+        found = from_vertex(v)
+        if found is None:
+            break
         chosen.append(v)
-        by_slot, by_vertex = from_vertex(v)
+        by_slot, by_vertex = found
         slots.append(by_slot)
         vertices.append(by_vertex)
         np.minimum(nearest, by_vertex, out=nearest)
         v = int(np.argmax(nearest))
         if nearest[v] <= 0.0:
             break  # (every vertex is a landmark)
+    if not chosen:
+        return
     land = np.stack(vertices, axis=1)
     land[split_vertices(mesh)] = math.nan
     mesh.land = np.ascontiguousarray(land)
