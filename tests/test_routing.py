@@ -14,7 +14,7 @@ from conftest import ROOT, cli_run
 from toolkit.compile.compiler import compile_file
 from toolkit.errors import NavigationError
 from toolkit.execution import Obstacle, simulate
-from toolkit.navigation import ProcessOptions, load_level
+from toolkit.navigation import ProcessOptions, load_level, segment_walkable
 from toolkit.planning import Planner
 from toolkit.quality import scenario_from_id
 from toolkit.quality.run import run_scenario
@@ -60,13 +60,21 @@ def test_a_route_is_searched_with_the_corner_margin_and_falls_back_to_less_where
     assert MARGIN_STEPS == 3 and through.result.radius == pytest.approx(radius + margin / 3)
     assert (through.margin, through.disc) == (margin, radius)
     assert through.room == (math.inf, math.inf)  # a straight path: no corner
-    # den312d's row 50 passes a doorway only at radius + 2/3 of the margin; its corners' room is
-    # measured with the disc against the level's own walls (the searched level's touches the path)
+    # den312d's row 50: both ends lie 0.5 m from a wall, nearer than radius + margin, so the search moves
+    # them 0.1 m out at the full margin and puts them back as the path's ends (searched at radius + 2/3 of
+    # the margin, every corner had less room: 0.2 / 0.306 / 0.2); the corners' room is measured with the
+    # disc against the level's own walls (the searched level's touches the path)
     den = load_level(LEVELS / "den312d.map")
     wide = route_on_level(den, [10.5, 10.5], [19.5, 24.5], tables, options)
-    assert wide.result.radius == pytest.approx(radius + 2 * margin / 3)
+    assert wide.result.radius == pytest.approx(radius + margin)
+    assert wide.points[0] == (10.5, 10.5) and wide.points[-1] == (19.5, 24.5)
+    assert [tuple(round(v, 6) for v in p) for p in (wide.result.raw.points[0], wide.result.raw.points[-1])] == \
+        [(10.4, 10.5), (19.6, 24.5)]
     assert wide.room[0] == wide.room[-1] == math.inf and len(wide.room) == len(wide.path.points) == 5
-    assert [round(r, 3) for r in wide.room[1:-1]] == [0.2, 0.306, 0.2]
+    assert [round(r, 3) for r in wide.room[1:-1]] == [0.2, 0.428, 0.226]
+    # the executor's detour test holds the real ends (they are off the level searched at the margin)
+    assert wide.walkable(wide.points[0], wide.points[1]) and wide.walkable(wide.points[-2], wide.points[-1])
+    assert not segment_walkable(wide.result.level, wide.points[0], wide.points[1])
     assert wide.room_for(wide.points) == list(wide.room)
     walled = tmp_path / "walled.map"
     walled.write_text("type octile\nheight 3\nwidth 5\nmap\n..@..\n..@..\n..@..\n")

@@ -4,7 +4,12 @@ One decision, used by every caller that plans on a level (the judge, ``locomo pl
 ``simulate --level``, ``evaluate``, the executor's re-plans): on a grid map the path is searched with
 the character's radius plus ``corner_margin`` (room to turn: the deepest the set's arcs and turning
 clips go inside a corner), else, where that finds no route, with 2/3, 1/3 of the margin and none
-(``MARGIN_STEPS``); the planner is then given each corner's room (``navigation.walls.corner_room`` against
+(``MARGIN_STEPS``). Where the margin finds no route only because an end lies nearer a wall than
+radius plus margin (a random pair drawn beside a wall), that end is moved out to the nearest point
+with the margin's clearance for the search (``ends_off_the_wall``: at most ``END_SHIFT`` of the
+margin) and put back as the path's end point, so the corners keep their margin: with the whole route
+searched at the radius alone, every corner of it touched a wall (room 0), and the civilian and the
+soldier stopped there (R1: 14 of the civilian's 16 stops, 19 of the soldier's 41). The planner is then given each corner's room (``navigation.walls.corner_room`` against
 the level's own walls with the character's disc, within ``corner_span`` of the corner). A navmesh is
 searched with no clearance (Recast erodes it by the agent radius when it bakes it) and its corners
 are given no room: string-pulled, they lie on the eroded boundary, where the room is 0, so every corner
@@ -18,7 +23,7 @@ from __future__ import annotations
 import math
 import weakref
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -36,7 +41,9 @@ from .navigation import (
     path_on_level,
     segment_walkable,
 )
+from .navigation.clearance import clearance_level
 from .navigation.loaders import load_level
+from .navigation.search import Extents
 from .navigation.request import ends_of, polyline_path, search_settings
 from .navigation.walls import corner_room, walls
 from .planning.core import PlanTables
@@ -47,6 +54,8 @@ Point = tuple[float, float]
 DEFAULT_RADIUS_M = 0.3
 """The character's radius when the tables carry none (``settings.character_radius_m``'s default)."""
 MARGIN_STEPS = 3
+END_SHIFT = 2.0
+"""How far (times the margin tried, in plan x and y) ``ends_off_the_wall`` may move an end for the search."""
 """A grid path is searched with the radius plus the corner margin, then with 2/3, 1/3 of it and none,
 until one finds a route (a start or goal near a wall, a narrow passage)."""
 
@@ -118,6 +127,9 @@ class Route:
     """``corner_span`` of the set: how far along each segment a corner's room is measured."""
     room: tuple[float, ...] | None
     """Per point of ``path``, the room its corner leaves (``Planner.plan(room=...)``); None: no room."""
+    walk_level: Level | None = None
+    """Where the centre may go when the ends were moved off a wall for the search (``ends_off_the_wall``:
+    the level at the radius alone, which holds the real ends); None: ``result.level``."""
 
     @property
     def path(self) -> ProcessedPath:
@@ -135,7 +147,7 @@ class Route:
 
     def walkable(self, p: Point, q: Point) -> bool:
         """Whether the segment p -> q lies in the level searched (the executor's detour test)."""
-        return segment_walkable(self.result.level, p, q)
+        return segment_walkable(self.walk_level if self.walk_level is not None else self.result.level, p, q)
 
 
 def route_on_level(level: Level, start: list[float], goal: list[float], tables: Any, options: ProcessOptions,
@@ -153,12 +165,18 @@ def route_on_level(level: Level, start: list[float], goal: list[float], tables: 
         else [clearance]
     result: PathResult | None = None
     error: NavigationError | None = None
+    walk_level: Level | None = None
     for r in steps:
         try:
             result = path_on_level(level, start, goal, options, corridor=corridor, radius=r, extents=box)
             break
         except NavigationError as exc:
             error = exc
+        if box is None and r > clearance:  # the ends moved off the wall for the search, then put back
+            result = ends_off_the_wall(level, start, goal, options, corridor, clearance, r)
+            if result is not None:
+                walk_level = clearance_level(level, clearance)
+                break
     if result is None:
         assert error is not None
         raise error
@@ -169,7 +187,34 @@ def route_on_level(level: Level, start: list[float], goal: list[float], tables: 
     # against the level's own walls with the disc (the searched level's boundary touches the path at
     # its corners: it was searched with the margin)
     room = None if level.kind == "navmesh" else tuple(corner_room(wall, points, disc, span))
-    return Route(result, disc, margin, wall, span, room)
+    return Route(result, disc, margin, wall, span, room, walk_level)
+
+
+def ends_off_the_wall(level: Level, start: list[float], goal: list[float], options: ProcessOptions, corridor: str,
+                      clearance: float, radius: float) -> PathResult | None:
+    """The path searched with clearance ``radius`` between ``start`` and ``goal`` each moved (when it
+    lies nearer a wall than that) to the nearest point that has it, within ``END_SHIFT`` times
+    ``radius - clearance``; the real ends then put back as the path's first and last points. None
+    when no such point is near, no route joins them, or the leg from a real end to the path's next
+    point leaves the level at ``clearance`` (the character's radius)."""
+    reach = END_SHIFT * (radius - clearance)
+    try:
+        found = path_on_level(level, start, goal, options, corridor=corridor, radius=radius,
+                              extents=Extents(reach, reach, 0.0))
+    except NavigationError:
+        return None
+    pts = list(found.path.points)
+    if len(pts) < 2:
+        return None
+    a, b = level.from_level(start)[0], level.from_level(goal)[0]
+    near = clearance_level(level, clearance)
+    if len(pts) == 2:
+        if not segment_walkable(near, a, b):
+            return None
+    elif not (segment_walkable(near, a, pts[1]) and segment_walkable(near, pts[-2], b)):
+        return None
+    pts[0], pts[-1] = a, b
+    return replace(found, path=replace(found.path, points=pts))
 
 
 def route(tables: Any, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
@@ -188,5 +233,5 @@ def route(tables: Any, level_file: Path | None, start: list[float] | None, goal:
     return route_on_level(level, start, goal, tables, options, corridor, radius, extents), level_file.name
 
 
-__all__ = ["DEFAULT_RADIUS_M", "MARGIN_STEPS", "Route", "corner_margin", "corner_span", "radius_of", "route",
-           "route_on_level"]
+__all__ = ["DEFAULT_RADIUS_M", "END_SHIFT", "MARGIN_STEPS", "Route", "corner_margin", "corner_span",
+           "ends_off_the_wall", "radius_of", "route", "route_on_level"]
