@@ -9,8 +9,9 @@ radius plus margin (a random pair drawn beside a wall), that end is moved out to
 with the margin's clearance for the search (``ends_off_the_wall``: at most ``END_SHIFT`` of the
 margin) and put back as the path's end point, so the corners keep their margin: with the whole route
 searched at the radius alone, every corner of it touched a wall (room 0), and the civilian and the
-soldier stopped there (R1: 14 of the civilian's 16 stops, 19 of the soldier's 41). The planner is then given each corner's room (``navigation.walls.corner_room`` against
-the level's own walls with the character's disc, within ``corner_span`` of the corner). A navmesh is
+soldier stopped there (R1: 14 of the civilian's 16 stops, 19 of the soldier's 41). The planner is then
+given each corner's room (``navigation.walls.corner_room`` against the level's own walls with the
+character's disc, within ``corner_span`` of the corner). A navmesh is
 searched with no clearance (Recast erodes it by the agent radius when it bakes it) and its corners
 are given no room: string-pulled, they lie on the eroded boundary, where the room is 0, so every corner
 was a stop (the bundled courtyard stopped at (20, 6) and lost its jump). Its arcs and turning clips
@@ -43,8 +44,8 @@ from .navigation import (
 )
 from .navigation.clearance import clearance_level
 from .navigation.loaders import load_level
-from .navigation.search import Extents
 from .navigation.request import ends_of, polyline_path, search_settings
+from .navigation.search import Extents
 from .navigation.walls import corner_room, walls
 from .planning.core import PlanTables
 from .planning.sweep import pass_cut, turn_cut
