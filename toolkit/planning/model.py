@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from operator import itemgetter
 from typing import NamedTuple
 
 from ..errors import LocomoError
@@ -67,7 +66,24 @@ _new, _atan2, _degrees, _radians, _cos, _sin, _dist = (tuple.__new__, math.atan2
 """What ``Segment`` is made with, bound once (a runtime makes a path's segments each time one arrives)."""
 
 
-class Segment(tuple):  # noqa: SLOT001 - an immutable record; slots are empty below
+class _SegmentFields(NamedTuple):
+    """``Segment``'s fields: what it is made with, then what is computed from them once. (Named-tuple
+    fields read as fast as an index, 16 ns, where a property over ``itemgetter`` took 28-51 ns; the
+    planner reads some twenty a segment.)"""
+
+    index: int  # type: ignore[assignment]  # (shadows tuple.index, as the property did)
+    start: Point
+    end: Point
+    flags: frozenset[str]
+    end_flags: frozenset[str]
+    length: float
+    heading: float
+    ux: float
+    """cos and sin of the heading: ``along(p, seg.heading, d) == (p[0] + seg.ux * d, p[1] + seg.uy * d)``."""
+    uy: float
+
+
+class Segment(_SegmentFields):
     """One straight piece of a path: ``Segment(index, start, end, flags, end_flags)``.
 
     ``flags`` are the flags of the start point (crouch, no_run, ...), which hold along it;
@@ -77,7 +93,7 @@ class Segment(tuple):  # noqa: SLOT001 - an immutable record; slots are empty be
 
     __slots__ = ()
 
-    def __new__(cls, index: int, start: Point, end: Point, flags: frozenset[str],
+    def __new__(cls, index: int, start: Point, end: Point, flags: frozenset[str],  # type: ignore[misc]
                 end_flags: frozenset[str]) -> Segment:
         heading = _degrees(_atan2(end[1] - start[1], end[0] - start[0]))  # heading_of, inline
         r = _radians(heading)
@@ -105,16 +121,14 @@ class Segment(tuple):  # noqa: SLOT001 - an immutable record; slots are empty be
         return (f"Segment(index={self[0]!r}, start={self[1]!r}, end={self[2]!r}, flags={self[3]!r}, "
                 f"end_flags={self[4]!r})")
 
-    index = property(itemgetter(0))
-    start = property(itemgetter(1))
-    end = property(itemgetter(2))
-    flags = property(itemgetter(3))
-    end_flags = property(itemgetter(4))
-    length = property(itemgetter(5))
-    heading = property(itemgetter(6))
-    ux = property(itemgetter(7))
-    """cos and sin of the heading: ``along(p, seg.heading, d) == (p[0] + seg.ux * d, p[1] + seg.uy * d)``."""
-    uy = property(itemgetter(8))
+    def _replace(self, **changes: object) -> Segment:  # type: ignore[override]
+        """A copy with some of the five made-with fields changed (the rest computed again)."""
+        fields = dict(zip(self._fields[:5], self[:5], strict=True))
+        unknown = set(changes) - set(fields)
+        if unknown:
+            raise ValueError(f"a Segment is made with {', '.join(self._fields[:5])}, not {', '.join(sorted(unknown))}")
+        fields.update(changes)
+        return Segment(**fields)  # type: ignore[arg-type]
 
 
 class Action(NamedTuple):
