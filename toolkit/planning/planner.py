@@ -507,6 +507,10 @@ class Planner:
         separable, start part + row part (``rem / v + base`` and ``fixed - before / v``), and the two
         sorted lists are walked with early exits; otherwise pairs go through a heap.
         Returns (cost, start, row, fit), cost inf and -1s if nothing fits."""
+        if len(starts) == 1 and starts[0][3]:  # one way in, exact (a start that points the way)
+            st = starts[0]
+            cost, e, fit = self._one_way_end(gait, st[0], st[1], rows, st[2])
+            return cost, (-1 if e < 0 else 0), e, fit
         v = self._speed[gait]
         n = len(rows)
         if v <= 0 or not n:
@@ -607,30 +611,36 @@ class Planner:
         r, e = divmod(best_flat, n)
         return best, r, e, best_fit
 
-    def _moving_end(self, gait: int, remaining: float, phase: float, rows: list[EndRow],
-                    ) -> tuple[int, Fit]:
-        """``_best_end`` for one way in with nothing spent (a moving character): the row of least
-        bound first, then every row whose bound is not above the best cost in hand."""
+    def _one_way_end(self, gait: int, remaining: float, phase: float, rows: list[EndRow], base: float = 0.0,
+                     ) -> tuple[float, int, Fit]:
+        """``_best_end`` for one way in, exact, ``base`` spent before it (a moving character: 0; a
+        start that points the way): the row of least bound first, then every row whose bound is not
+        above the best cost in hand, as ``_best_end``'s two sweeps cost them. Returns (cost, row, fit),
+        inf and -1 if nothing fits."""
         v = self._speed[gait]
         n = len(rows)
-        if v <= 0 or not n or remaining > FIT_WEIGHT * v:
-            _c, _r, e, fit = self._best_end(gait, [[remaining, phase, 0.0, True]], rows)
-            return e, fit
-        first = remaining / v
+        if v <= 0 or not n:
+            return math.inf, -1, (1.0, 1.0, False)
+        if remaining > FIT_WEIGHT * v:
+            c, _r, e, fit = self._best_end_heap(gait, [[remaining, phase, base, True]], rows)
+            return c, e, fit
+        first = base + remaining / v
         keys = [row[5] - (row[2] + row[7]) / v for row in rows]
         e0 = keys.index(min(keys))
         best, pick = math.inf, -1
         best_fit: Fit = (1.0, 1.0, False)
+        end_cost = self._end_cost
         for e in [e0] + list(range(n)):
             if first + keys[e] - 1e-6 > best or (e == e0 and pick >= 0):
                 continue
             row = rows[e]
             if (remaining - row[2]) + row[7] < -1e-6:
                 continue
-            cost, fit = self._end_cost(gait, remaining, phase, row)
+            cost, fit = end_cost(gait, remaining, phase, row)
+            cost += base
             if cost < best or (cost == best and e < pick):
                 best, pick, best_fit = cost, e, fit
-        return pick, best_fit
+        return best, pick, best_fit
 
     # -- moving -----------------------------------------------------------------------------------
     def _moving_options(self, state: CharacterState, segments: list[Segment], i: int) -> list[_Candidate]:
@@ -638,7 +648,7 @@ class Planner:
         gait = state.state
         remaining = seg.length - state.offset
         rows = self._score_rows(gait, segments, i)
-        k, fit = self._moving_end(gait, remaining, state.phase, rows)
+        _cost, k, fit = self._one_way_end(gait, remaining, state.phase, rows)
         if k < 0:
             return []
         goal, clip, before, carry = rows[k][:4]
@@ -996,40 +1006,42 @@ class Planner:
         # steered further; past that, a larger correction still beats stepping the whole way.
         cap = self._cap
         nearest = sorted(range(len(starts)), key=miss.__getitem__)[:3] if len(starts) > 1 else [0]
-        clips = [starts[k] for k in nearest]
-        turns: list[list[int]] = [[], [], []]
-
-        def base_of(r: int) -> float:
-            """The exact cost of start r before its transfer (inf when it cannot be used)."""
-            base, turns[r] = self._start_base(state[0], facing0, heading, clips[r], miss[nearest[r]])
-            return base
-
         # a start within its correction covers the direction: no turn in place before another
         covered = miss[nearest[0]] <= cap
+        # The ways in costed: [remaining, phase after, cost so far (a lower bound when not exact),
+        # exact], for the nearest starts that can be used, in their order (ties go to the first).
         table: list[list] = []
+        clips: list[int] = []
+        misses: list[float] = []
         space, after_start, dur = self._space, self._after_start, self._dur
-        start_base = self._start_base
         least_turn = -1.0
-        usable = False
-        for r, k in enumerate(nearest):
-            clip = clips[r]
+        for k in nearest:
+            clip = starts[k]
             m = miss[k]
-            if m > cap and covered:  # (a start within its correction covers the way: not this one)
-                bound = math.inf
+            if m <= cap:  # no turn in place within the cap: its exact cost at once
+                bound = self._start_base(state[0], facing0, heading, clip, m)[0]
+                if bound == math.inf:
+                    continue
                 table.append([remaining - space[clip], after_start[clip], bound, True])
-            elif m > cap:  # a turn in place first, maybe: cost it only if it could win
+            elif covered:
+                continue  # (a start within its correction covers the way: not this one)
+            else:  # a turn in place first, maybe: cost it only if it could win
                 if least_turn < 0.0:
                     least_turn = EXTRA_COST + self._least_turn(state[0])
                 bound = dur[clip] + min(CORRECTION_COST_PER_DEG * m + OVER_CAP_COST_PER_DEG * (m - cap),
                                         least_turn) - 1e-6
                 table.append([remaining - space[clip], after_start[clip], bound, False])
-            else:  # no turn in place within the cap: its exact cost at once
-                bound = start_base(state[0], facing0, heading, clip, m)[0]
-                table.append([remaining - space[clip], after_start[clip], bound, True])
-            if bound != math.inf:
-                usable = True
-        if not usable:
+            clips.append(clip)
+            misses.append(m)
+        if not table:
             return []
+        turns: list[list[int]] = [[], [], []]  # (at most three ways in)
+
+        def base_of(r: int) -> float:
+            """The exact cost of start r before its transfer (inf when it cannot be used)."""
+            base, turns[r] = self._start_base(state[0], facing0, heading, clips[r], misses[r])
+            return base
+
         total, r, e, fit = self._best_end(gait, table, rows, base_of)
         if r < 0:
             return []
