@@ -91,6 +91,7 @@ _AFTER = AFTER
 _STANDING, _SAME_GAIT, _TRAVERSAL = After.STANDING, After.SAME_GAIT, After.TRAVERSAL
 _STOP_FLAGS = frozenset({"stop", "failsafe"})
 _NOT_ACROSS = frozenset({"stop", "failsafe", "jump"})
+# (Flags are tested with ``isdisjoint``: ``flags & _STOP_FLAGS`` makes a set each time.)
 _COST = attrgetter("cost")
 MAX_PATH_POINTS = 100_000
 _FEW_TURNS = 4
@@ -370,21 +371,22 @@ class Planner:
         return entry[1]
 
     def _end_table(self, gait: int, segments: list[Segment], i: int,
-                   lookahead: list[tuple[Cost, ...]] | None = None) -> list[EndRow]:
+                   lookahead: list[tuple[Cost, ...]] | None = None, memo: dict | None = None) -> list[EndRow]:
         """The ways segment i can end in ``gait`` (the ends of ``_end_options``), each with the cost
         of its end clip: rows (goal, clip, before, carry, entry foot, fixed cost, extra distance to
         fit the feet over). Look-ahead cost: how long the next segment takes in the gait an end leaves
         the character in (moving on), or in the fastest gait it allows (stopping and starting again).
         ``lookahead``, when given and the table is built (a path not planned before), gets each row's
-        look-ahead terms (``terms.Cost``; ``explain``)."""
-        memo = self._memo(segments)
+        look-ahead terms (``terms.Cost``; ``explain``). ``memo``: the path's memo, when in hand."""
+        if memo is None:
+            memo = self._memo(segments)
         key = ("ends", gait, i)
         rows = memo.get(key)
         if rows is not None:
             return rows  # type: ignore[no-any-return]
         seg = segments[i]
         end_flags = seg[4]
-        if i == len(segments) - 1 or end_flags & _STOP_FLAGS:
+        if i == len(segments) - 1 or not _STOP_FLAGS.isdisjoint(end_flags):
             rows = memo[key] = self._final_stop_rows[gait]
             if lookahead is not None:
                 lookahead += [()] * len(rows)
@@ -405,7 +407,7 @@ class Planner:
             memo[key] = rows
             return rows
         alpha = wrap(nxt[6] - seg[6])
-        corner_room = self._corner_room(segments, i)
+        corner_room = self._corner_room(segments, i, memo)
         if (abs(alpha) <= PASS_TURN_DEG or arc_fits(self._arc[gait], seg[7], seg[8], nxt[7], nxt[8], seg[5], nxt[5])) \
                 and gait in allowed and self._arc_in_room(gait, alpha, seg[5], nxt[5], corner_room) \
                 and self._can_finish(gait, segments, i + 1, 0.0, 1):
@@ -432,9 +434,10 @@ class Planner:
         memo[key] = rows
         return rows
 
-    def _corner_room(self, segments: list[Segment], i: int) -> float:
-        """The room the corner at the end of segment i leaves (``plan``'s ``room``; inf: open ground)."""
-        room = self._memo(segments).get(("room",))
+    def _corner_room(self, segments: list[Segment], i: int, memo: dict | None = None) -> float:
+        """The room the corner at the end of segment i leaves (``plan``'s ``room``; inf: open ground).
+        ``memo``: the path's memo, when in hand."""
+        room = (self._memo(segments) if memo is None else memo).get(("room",))
         return room[i + 1] if room is not None else math.inf  # type: ignore[index]
 
     def _arc_in_room(self, gait: int, alpha: float, len0: float, len1: float, room: float) -> bool:
@@ -467,7 +470,7 @@ class Planner:
         key = ("rows", gait, i)
         rows = memo.get(key)
         if rows is None:
-            rows = self._end_table(gait, segments, i)
+            rows = self._end_table(gait, segments, i, None, memo)
             for r in rows:
                 if r[0] is _E_PASS:
                     foot, extra = self._pass_lookahead(gait, segments, i)
@@ -702,8 +705,8 @@ class Planner:
             cost += duration + FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
             pos = end_pos
         row = self._gait[gait]
-        phase = phase_after(state.phase, distance, v, self._cycle[gait], s, p, row[7], *row[2:6]) \
-            if distance > 0 else state.phase
+        phase = phase_after(state.phase, distance, v, self._cycle[gait], s, p, row[7], row[2], row[3], row[4],
+                            row[5]) if distance > 0 else state.phase
         trigger = length - before
         if after is _SAME_GAIT:
             nxt = segments[i + 1]
@@ -722,7 +725,7 @@ class Planner:
             if shift:
                 cost += STOP_WARP_WEIGHT * (abs(shift) / space)
             stance = self._dst[clip]
-            if i < len(segments) - 1 and not (seg.end_flags & _STOP_FLAGS):
+            if i < len(segments) - 1 and _STOP_FLAGS.isdisjoint(seg.end_flags):
                 cost += STOP_COST
             f = self._then_first[clip]
             if f >= 0:  # a not-final stop: play what must follow, ending on the end point
@@ -787,7 +790,7 @@ class Planner:
                 cost += stretched
                 if terms is not None:
                     terms.append(Cost(Term.STOP_WARP, stretched, abs(shift) / self._space[clip]))
-            if i < len(segments) - 1 and not (segments[i].end_flags & _STOP_FLAGS):
+            if i < len(segments) - 1 and _STOP_FLAGS.isdisjoint(segments[i].end_flags):
                 cost += STOP_COST
                 if terms is not None:
                     terms.append(Cost(Term.STOP_GOES_ON, STOP_COST))
@@ -853,7 +856,7 @@ class Planner:
         stance = state.state
         remaining = seg.length - state.offset
         out: list[_Candidate] = []
-        goes_on = i < len(segments) - 1 and not (seg.end_flags & _STOP_FLAGS)
+        goes_on = i < len(segments) - 1 and _STOP_FLAGS.isdisjoint(seg.end_flags)
         direct = self._direct_option(state, seg, goes_on)
         if direct is not None:
             out.append(direct)
@@ -918,7 +921,7 @@ class Planner:
         far into the next one (``EndKind.PASS``: the corner passed in the start). ``ledger``, when
         given, gets each candidate's (gait, start clip, cost terms) (``explain``)."""
         seg = segments[i]
-        if i >= len(segments) - 1 or seg[4] & _NOT_ACROSS:
+        if i >= len(segments) - 1 or not _NOT_ACROSS.isdisjoint(seg[4]):
             return []
         remaining = seg[5] - state[6]
         nxt = segments[i + 1]
@@ -996,18 +999,23 @@ class Planner:
         facing0 = state[2]
         need = wrap(heading - facing0)
         dirs = self._dir
-        # How far each start is from the direction needed; the three nearest are tried.
+        # A set whose starts and turns are coarse (it says so with its fail-safe tolerance) gets
+        # steered further; past that, a larger correction still beats stepping the whole way.
+        cap = self._cap
+        # How far each start is from the direction needed; the three nearest are tried (the first
+        # of equals first). A start within its correction covers the direction: no turn in place
+        # before another, so only those within it are tried then (the nearest three's first ones).
         miss = [abs((dirs[c] - need + 180.0) % 360.0 - 180.0) for c in starts]
+        within = [k for k, m in enumerate(miss) if m <= cap]
+        covered = bool(within)
+        if len(within) == 1:
+            nearest = within
+        else:
+            nearest = sorted(within or range(len(starts)), key=miss.__getitem__)[:3]
         rows = self._score_rows(gait, segments, i)
         if not rows:
             return []
         remaining = seg[5] - state[6]
-        # A set whose starts and turns are coarse (it says so with its fail-safe tolerance) gets
-        # steered further; past that, a larger correction still beats stepping the whole way.
-        cap = self._cap
-        nearest = sorted(range(len(starts)), key=miss.__getitem__)[:3] if len(starts) > 1 else [0]
-        # a start within its correction covers the direction: no turn in place before another
-        covered = miss[nearest[0]] <= cap
         # The ways in costed: [remaining, phase after, cost so far (a lower bound when not exact),
         # exact], for the nearest starts that can be used, in their order (ties go to the first).
         table: list[list] = []
