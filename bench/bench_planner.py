@@ -7,12 +7,21 @@ the quickest. It knows nothing of feet, speed scales, turns or look-ahead, so it
 than the planner; it is the floor a graph search per query costs.
 
     python bench/bench_planner.py
+    python bench/bench_planner.py --before TREE [--rounds 15]
+
+``--before TREE`` measures only the issue's bar, side by side in one process: the ``toolkit`` of
+TREE (a source tree, e.g. one made with ``git archive``) is imported under another name next to
+this tree's, and rounds of networkx, TREE and this tree alternate (CPU time).
 """
 
 from __future__ import annotations
 
+import argparse
+import importlib
+import shutil
 import statistics
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -57,12 +66,33 @@ def timed(fn, repeats: int) -> float:  # type: ignore[no-untyped-def]
     return statistics.median(times)
 
 
+SET = "soldier"
+"""The bundled set the bench plans on."""
+POINTS = [(0.0, 0.0), (12.0, 0.0), (12.0, 12.0), (0.0, 12.0)]
+"""The bench's path: a 12 m segment from idle ending in a 90-degree turn, then two more."""
+
+
+def describe(tables) -> str:  # type: ignore[no-untyped-def]
+    """The set planned on, with the counts that make a segment's search longer."""
+    kinds = tables.clips["kind"].tolist()
+    return (f"animsets/{SET}.yaml: {len(tables.state_names)} states, {len(kinds)} clips "
+            f"({sum(1 for k in kinds if k == 3)} ends and turning clips, {sum(1 for k in kinds if k == 2)} starts)")
+
+
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--before", type=Path, help="a source tree to measure side by side with this one")
+    parser.add_argument("--rounds", type=int, default=30, help="alternating rounds of --before (300 calls each)")
+    args = parser.parse_args()
     print(f"machine: {machine()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
-    tables = compile_file(ROOT / "animsets" / "soldier.yaml").tables
+    if args.before is not None:
+        side_by_side_trees(args.before, args.rounds)
+        return
+    tables = compile_file(ROOT / "animsets" / f"{SET}.yaml").tables
+    print(f"set: {describe(tables)}")
     planner = Planner(tables)
-    points = [(0.0, 0.0), (12.0, 0.0), (12.0, 12.0), (0.0, 12.0)]
+    points = POINTS
     segments = [Segment(i, points[i], points[i + 1], frozenset(), frozenset()) for i in range(3)]
     idle = CharacterState(tables.default_state, points[0], 0.0, 0.0, False)
     moving = planner.plan_segment(idle, segments, 0).end
@@ -116,6 +146,69 @@ def main() -> None:
     print(f"| the same, CPU time of 300 calls a round, median of 9 rounds | {c_nx * 1e6:.1f} us | one segment from a "
           f"stance **{c_idle * 1e6:.1f} us ({c_idle / c_nx:.2f}x**; round by round {pairs[0]:.2f}-{pairs[-1]:.2f}x) | "
           f"while moving {c_moving * 1e6:.1f} us ({c_moving / c_nx:.2f}x) |")
+
+
+def stance_calls(package: str, root: Path):  # type: ignore[no-untyped-def]
+    """The bench's two calls on the tree whose ``toolkit`` is importable as ``package``: one
+    segment from a stance and one while moving, each on a new path (its 3 segments made inside)."""
+    compiler = importlib.import_module(f"{package}.compile.compiler")
+    planning = importlib.import_module(f"{package}.planning")
+    tables = compiler.compile_file(root / "animsets" / f"{SET}.yaml").tables
+    planner = planning.Planner(tables)
+    seg, points, none = planning.Segment, POINTS, frozenset()
+    idle = planning.CharacterState(tables.default_state, points[0], 0.0, 0.0, False)
+    moving = planner.plan_segment(idle, [seg(k, points[k], points[k + 1], none, none) for k in range(3)], 0).end
+
+    def from_stance() -> None:
+        planner.plan_segment(idle, [seg(k, points[k], points[k + 1], none, none) for k in range(3)], 0)
+
+    def while_moving() -> None:
+        planner.plan_segment(moving, [seg(k, points[k], points[k + 1], none, none) for k in range(3)], 1)
+
+    return tables, from_stance, while_moving
+
+
+def side_by_side_trees(before: Path, rounds: int) -> None:
+    """The issue's bar for TREE and this tree in one process, rounds alternating (CPU time)."""
+    before = before.resolve()
+    if not (before / "toolkit" / "__init__.py").is_file() or not (before / "animsets" / f"{SET}.yaml").is_file():
+        raise SystemExit(f"{before} is not a source tree (no toolkit/ and animsets/{SET}.yaml)")
+    with tempfile.TemporaryDirectory() as tmp:
+        shutil.copytree(before / "toolkit", Path(tmp) / "toolkit_before",
+                        ignore=shutil.ignore_patterns("__pycache__"))
+        if (before / "schemas").is_dir():  # (the package finds the set's schema beside it)
+            shutil.copytree(before / "schemas", Path(tmp) / "schemas")
+        sys.path.insert(0, tmp)
+        tables, idle_b, moving_b = stance_calls("toolkit_before", before)
+        tables_a, idle_a, moving_a = stance_calls("toolkit", ROOT)
+        print(f"set: before {describe(tables)}; this tree {describe(tables_a)}")
+        query = shortest_path_query()
+        calls = {"nx": query, "before": idle_b, "this": idle_a, "before moving": moving_b, "this moving": moving_a}
+        cpu: dict[str, list[float]] = {k: [] for k in calls}
+        for fn in calls.values():  # warm up
+            for _ in range(100):
+                fn()
+        for r in range(rounds):
+            order = list(calls.items()) if r % 2 == 0 else [next(iter(calls.items()))] + list(calls.items())[:0:-1]
+            for key, fn in order:
+                start = time.process_time()
+                for _ in range(300):
+                    fn()
+                cpu[key].append((time.process_time() - start) / 300)
+    med = {k: statistics.median(v) for k, v in cpu.items()}
+
+    def ratio(key: str) -> str:
+        pairs = sorted(a / n for a, n in zip(cpu[key], cpu["nx"], strict=True))
+        return f"{statistics.median(pairs):.3f}x (round by round {pairs[0]:.2f}-{pairs[-1]:.2f}x)"
+
+    print(f"| {rounds} alternating rounds of 300 calls, CPU time | networkx {med['nx'] * 1e6:.1f} us |")
+    print(f"| one segment from a stance, before ({before}) | {med['before'] * 1e6:.1f} us | {ratio('before')} |")
+    print(f"| one segment from a stance, this tree | {med['this'] * 1e6:.1f} us | {ratio('this')} |")
+    print(f"| while moving, before / this tree | {med['before moving'] * 1e6:.1f} / {med['this moving'] * 1e6:.1f} us "
+          f"| {ratio('before moving')} / {ratio('this moving')} |")
+    pairs = sorted(a / b for a, b in zip(cpu["this"], cpu["before"], strict=True))
+    print(f"| this tree / before, from a stance, round by round | {statistics.median(pairs):.3f}x "
+          f"({pairs[0]:.2f}-{pairs[-1]:.2f}x) |")
 
 
 def shortest_path_query():  # type: ignore[no-untyped-def]
