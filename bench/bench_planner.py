@@ -155,7 +155,8 @@ def stance_calls(package: str, root: Path):  # type: ignore[no-untyped-def]
     planning = importlib.import_module(f"{package}.planning")
     tables = compiler.compile_file(root / "animsets" / f"{SET}.yaml").tables
     planner = planning.Planner(tables)
-    seg, points, none = planning.Segment, POINTS, frozenset()
+    seg, points = planning.Segment, POINTS
+    none: frozenset[str] = frozenset()
     idle = planning.CharacterState(tables.default_state, points[0], 0.0, 0.0, False)
     moving = planner.plan_segment(idle, [seg(k, points[k], points[k + 1], none, none) for k in range(3)], 0).end
 
