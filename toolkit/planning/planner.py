@@ -173,6 +173,9 @@ class Planner:
         for posts in core.turn_posts:
             order = sorted(range(len(posts)), key=lambda k, posts=posts: posts[k].turn % 360.0)  # type: ignore[misc]
             self._turn_order.append(([posts[k].turn % 360.0 for k in order], order))
+        self._near: dict[tuple[int, int, int, bool], list[TurnPost]] = {}
+        """``_turns_near``'s answers by (gait, bisection window): every corner angle whose window
+        falls between the same two turns gets the same clips."""
         self._ways: dict[tuple[int, frozenset[str]], tuple[list[int], list[tuple], list[int], float]] = {}
         reach = [0.0] * len(self.state_names)
         for (stance, _gait), clips in core.starts.items():
@@ -448,7 +451,7 @@ class Planner:
         """The gait's turning clips whose turn may be within the warp limit of a corner of ``alpha``
         degrees, in their table order: all of them when there are few, else those a bisection of
         their turns (kept sorted, mod 360) finds within the limit and a margin (the caller tests
-        each exactly)."""
+        each exactly). The list is shared: not to be changed."""
         posts = self._turn_posts[gait]
         if len(posts) <= _FEW_TURNS:
             return posts
@@ -457,12 +460,15 @@ class Planner:
         if reach >= 180.0:
             return posts
         lo, hi = (alpha - reach) % 360.0, (alpha + reach) % 360.0
-        if lo <= hi:
-            near = order[bisect_left(keys, lo):bisect_right(keys, hi)]
-        else:  # the window crosses 0
-            near = order[bisect_left(keys, lo):] + order[:bisect_right(keys, hi)]
-        near.sort()
-        return [posts[k] for k in near]
+        a, b = bisect_left(keys, lo), bisect_right(keys, hi)
+        window = (gait, a, b, lo <= hi)
+        got = self._near.get(window)
+        if got is None:
+            # (when lo > hi the window crosses 0)
+            near = order[a:b] if lo <= hi else order[a:] + order[:b]
+            near.sort()
+            got = self._near[window] = [posts[k] for k in near]
+        return got
 
     def _score_rows(self, gait: int, segments: list[Segment], i: int) -> list[EndRow]:
         """The end table with a passed corner's rows aimed at the next segment's end clip."""
