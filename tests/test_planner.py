@@ -448,9 +448,14 @@ def test_a_start_costed_before_it_is_built_costs_the_same_built(tables, legs, fa
         starts = planner._starts.get((stance, gait))
         if not starts:
             continue
-        for cand in planner._start_options(state, segments, 0, gait, starts):
+        for cand, now in zip(planner._start_options(state, segments, 0, gait, starts),
+                             planner._start_options(state, segments, 0, gait, starts, build=True), strict=True):
             assert cand.actions == [] and cand.make is not None
-            assert cand.built().cost == cand.cost
+            built = cand.built()
+            assert built.cost == cand.cost
+            # built at once (the first gait costed from a stance): the same candidate
+            assert now.make is None and (now.cost, now.actions, now.end, now.goal, now.warnings) == (
+                built.cost, built.actions, built.end, built.goal, built.warnings)
 
 
 def _fit_all_counts(v, c, s_lo, s_hi, p_lo, p_hi, foot_phase, dist, phase0, feet, ramp):

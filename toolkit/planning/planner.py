@@ -886,13 +886,15 @@ class Planner:
             bounds.sort()
         best = direct.cost if direct is not None else math.inf
         found: dict[int, _Candidate] = {}
+        first = True  # the gait of least bound: its start is built at once (it is chosen nine times in ten)
         for bound, _k, gait, clips in bounds:
             if bound - 1e-9 > best:
                 break
-            for cand in self._start_options(state, segments, i, gait, clips):
+            for cand in self._start_options(state, segments, i, gait, clips, first):
                 found[gait] = cand
                 if cand.cost < best:
                     best = cand.cost
+            first = False
         if len(found) == 1 and not out:
             out = list(found.values())
         else:
@@ -997,9 +999,11 @@ class Planner:
         return got
 
     def _start_options(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
-                       starts: Sequence[int]) -> list[_Candidate]:
+                       starts: Sequence[int], build: bool = False) -> list[_Candidate]:
         """The best start into ``gait`` (turning to face first if need be) and its best end, costed;
-        its actions are built only if it is chosen (``_Candidate.make``)."""
+        its actions are built only if it is chosen (``_Candidate.make``), or at once when ``build``
+        (the first gait costed from a stance, which wins in nine calls of ten on den312d paths: its
+        cost is then ``_fill``'s, the same as ``_fill_cost``'s, tested)."""
         seg = segments[i]
         heading = seg[6]
         facing0 = state[2]
@@ -1083,6 +1087,8 @@ class Planner:
             assert cand is not None  # it fitted when costed
             return cand
 
+        if build:
+            return [make()]
         cost = self._fill_cost(segments, i, gait, remaining - s_pre, goal, end_clip, before, base, fit)
         return [_Candidate(cost, [], None, goal, [], make)]
 
