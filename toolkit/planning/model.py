@@ -7,7 +7,9 @@ Angles are degrees in the plan, counter-clockwise from +x; headings are absolute
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 from typing import NamedTuple
 
 from ..errors import LocomoError
@@ -59,6 +61,13 @@ class CharacterState(NamedTuple):
 
     def at(self, **changes: object) -> CharacterState:
         return self._replace(**changes)  # type: ignore[arg-type]
+
+
+state_of: Callable[[tuple[int, Point, float, float, bool, float, float]], CharacterState] = partial(
+    tuple.__new__, CharacterState)
+"""``CharacterState`` made from its seven fields given as one tuple, in order: ``state_of((state, position,
+facing, heading, moving, phase, offset))`` is ``CharacterState(state, ...)`` without the named tuple's
+``__new__``, a Python function (0.37 against 0.7 us; the planner makes two or three a segment)."""
 
 
 _new, _atan2, _degrees, _radians, _cos, _sin, _dist = (tuple.__new__, math.atan2, math.degrees, math.radians, math.cos,
@@ -179,7 +188,7 @@ class Action(NamedTuple):
         }
 
 
-@dataclass
+@dataclass(slots=True)
 class SegmentPlan:
     segment: int
     actions: list[Action]

@@ -74,7 +74,7 @@ from .costs import (
 from .ends import AFTER, KIND_OF_CODE, After, stop_shift
 from .fitting import fit_arrays, fit_one, phase_after
 from .lookahead import finishes
-from .model import Action, CharacterState, Plan, PlanningError, Segment, SegmentPlan, along, wrap
+from .model import Action, CharacterState, Plan, PlanningError, Segment, SegmentPlan, along, state_of, wrap
 from .sweep import pass_cut, turn_cut
 from .terms import Cost, Term
 
@@ -717,7 +717,7 @@ class Planner:
         if after is _SAME_GAIT:
             nxt = segments[i + 1]
             h = nxt.heading
-            end = CharacterState(gait, seg.end, h, h, True, phase, 0.0)
+            end = state_of((gait, seg.end, h, h, True, phase, 0.0))
             return _Candidate(cost, actions, end, goal, warnings)
         duration = self._dur[clip]
         if after is _STANDING:
@@ -735,21 +735,21 @@ class Planner:
                 cost += STOP_COST
             f = self._then_first[clip]
             if f >= 0:  # a not-final stop: play what must follow, ending on the end point
-                end = CharacterState(stance, stop_end, heading, heading, False, 0.0, length - then_len)
+                end = state_of((stance, stop_end, heading, heading, False, 0.0, length - then_len))
                 actions.append(direct_action(self.core, f, end, seg.index, length - then_len, _A_DIRECT,
                                              "then"))
                 cost += self._dur[f]
                 followed = after_direct(self.core, f, end)
-                end = CharacterState(followed.state, seg_end, followed.facing, followed.heading, False, 0.0, 0.0)
+                end = state_of((followed.state, seg_end, followed.facing, followed.heading, False, 0.0, 0.0))
             else:
-                end = CharacterState(stance, seg_end, heading, heading, False, 0.0, 0.0)
+                end = state_of((stance, seg_end, heading, heading, False, 0.0, 0.0))
             return _Candidate(cost, actions, end, goal, warnings)
         if after is _TRAVERSAL:
             to = self._dst[clip]
             actions.append(end_action(self.core, goal, clip, pos, seg.end, heading, heading, trigger, p, seg.index))
             cost += duration
             h = segments[i + 1].heading
-            end = CharacterState(to, seg.end, h, h, True, 0.0, 0.0)
+            end = state_of((to, seg.end, h, h, True, 0.0, 0.0))
             return _Candidate(cost, actions, end, goal, warnings)
         # A turning clip across the corner: half before it, half into the next segment.
         nxt = segments[i + 1]
@@ -760,7 +760,7 @@ class Planner:
         warp = wrap(wrap(h - heading) - turn)
         actions.append(end_action(self.core, goal, clip, pos, out_pos, heading, h, trigger, p, seg.index, warp))
         cost += duration + TURN_WARP_COST_PER_DEG * abs(warp)
-        end = CharacterState(to, out_pos, h, h, True, self._after_post[clip], carry)
+        end = state_of((to, out_pos, h, h, True, self._after_post[clip], carry))
         return _Candidate(cost, actions, end, goal, warnings)
 
     def _fill_cost(self, segments: list[Segment], i: int, gait: int, remaining: float, goal: EndKind, clip: int,
@@ -1081,7 +1081,7 @@ class Planner:
             correction = wrap(heading - facing - dirs[clip])
             start_end = (pos[0] + seg[7] * s_pre, pos[1] + seg[8] * s_pre)
             actions.append(start_action(self.core, clip, pos, start_end, facing, heading, offset, correction, seg[0]))
-            moving = CharacterState(gait, start_end, heading, heading, True, after_start[clip], offset + s_pre)
+            moving = state_of((gait, start_end, heading, heading, True, after_start[clip], offset + s_pre))
             cand = self._fill(moving, seg, segments, i, gait, remaining - s_pre, goal, end_clip, before, carry,
                               actions, base, fit)
             assert cand is not None  # it fitted when costed
