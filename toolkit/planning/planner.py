@@ -639,8 +639,12 @@ class Planner:
         best, pick = math.inf, -1
         best_fit: Fit = (1.0, 1.0, False)
         end_cost = self._end_cost
-        for e in [e0] + list(range(n)):
-            if first + keys[e] - 1e-6 > best or (e == e0 and pick >= 0):
+        for e in range(-1, n):  # (-1: the row of least bound, first)
+            if e < 0:
+                e = e0
+            elif e == e0 and pick >= 0:
+                continue
+            if first + keys[e] - 1e-6 > best:
                 continue
             row = rows[e]
             if (remaining - row[2]) + row[7] < -1e-6:
