@@ -11,7 +11,9 @@ than the planner; it is the floor a graph search per query costs.
 
 ``--before TREE`` measures only the issue's bar, side by side in one process: the ``toolkit`` of
 TREE (a source tree, e.g. one made with ``git archive``) is imported under another name next to
-this tree's, and rounds of networkx, TREE and this tree alternate (CPU time).
+this tree's, and rounds of networkx, TREE and this tree alternate (CPU time). With ``--batch`` it
+also times, the same way, the batch targets' call (``bench_runtime.py --batch-only``: 1,000 and
+10,000 characters' next segments on arena, ``BatchPlanner.plan`` then ``stacks()``) on both trees.
 """
 
 from __future__ import annotations
@@ -83,11 +85,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--before", type=Path, help="a source tree to measure side by side with this one")
     parser.add_argument("--rounds", type=int, default=30, help="alternating rounds of --before (300 calls each)")
+    parser.add_argument("--batch", action="store_true", help="with --before: the batch targets' call on both trees too")
     args = parser.parse_args()
     print(f"machine: {machine()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
     if args.before is not None:
-        side_by_side_trees(args.before, args.rounds)
+        side_by_side_trees(args.before, args.rounds, args.batch)
         return
     tables = compile_file(ROOT / "animsets" / f"{SET}.yaml").tables
     print(f"set: {describe(tables)}")
@@ -169,7 +172,45 @@ def stance_calls(package: str, root: Path):  # type: ignore[no-untyped-def]
     return tables, from_stance, while_moving
 
 
-def side_by_side_trees(before: Path, rounds: int) -> None:
+def batch_call(package: str, root: Path, count: int):  # type: ignore[no-untyped-def]
+    """``bench_runtime.py --batch-only``'s timed call on the tree importable as ``package``: ``count``
+    characters on their own random arena paths about to plan their second segment, planned as one
+    batch and read back (``BatchPlanner.plan`` then ``BatchPlan.stacks()``), the arrays built before."""
+    import numpy as np
+
+    compiler = importlib.import_module(f"{package}.compile.compiler")
+    navigation = importlib.import_module(f"{package}.navigation")
+    planning = importlib.import_module(f"{package}.planning")
+    batch = importlib.import_module(f"{package}.planning.batch")
+    tables = compiler.compile_file(root / "animsets" / f"{SET}.yaml").tables
+    level = navigation.load_grid_map(ROOT / "tests" / "data" / "levels" / "arena.map")
+    planner = planning.Planner(tables)
+    options = navigation.ProcessOptions.from_tables(tables)
+    free = np.argwhere(level.passable)
+    rng = np.random.default_rng(5)
+    requests: list[tuple] = []
+    while len(requests) < count:
+        a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
+        path = navigation.path_on_level(level, [a[1] + 0.5, a[0] + 0.5], [b[1] + 0.5, b[0] + 0.5], options).path
+        if len(path.points) < 3:
+            continue
+        segments = [planning.Segment(i, path.points[i], path.points[i + 1], path.flags[i], path.flags[i + 1])
+                    for i in range(len(path.points) - 1)]
+        first = planner.plan_segment(planning.CharacterState(tables.default_state, path.points[0], 0.0, 0.0, False),
+                                     segments, 0)
+        requests.append((first.end, segments, 1))
+    table = batch.PathTable.from_segments([r[1] for r in requests])
+    chars = batch.CharacterBatch.from_states([r[0] for r in requests], range(len(requests)), [r[2] for r in requests])
+    batcher = planning.Planner(tables).batch_planner
+
+    def run() -> None:
+        batcher.plan(chars, table).stacks()
+
+    run()  # (the first batch is timed apart in bench_runtime)
+    return run
+
+
+def side_by_side_trees(before: Path, rounds: int, batches: bool = False) -> None:
     """The issue's bar for TREE and this tree in one process, rounds alternating (CPU time)."""
     before = before.resolve()
     if not (before / "toolkit" / "__init__.py").is_file() or not (before / "animsets" / f"{SET}.yaml").is_file():
@@ -182,6 +223,14 @@ def side_by_side_trees(before: Path, rounds: int) -> None:
         sys.path.insert(0, tmp)
         tables, idle_b, moving_b = stance_calls("toolkit_before", before)
         tables_a, idle_a, moving_a = stance_calls("toolkit", ROOT)
+        batch_cpu: dict[tuple[int, str], list[float]] = {}
+        for count in (1000, 10000) if batches else ():
+            runs = {"before": batch_call("toolkit_before", before, count), "this": batch_call("toolkit", ROOT, count)}
+            for r in range(7):
+                for key, fn in runs.items() if r % 2 == 0 else list(runs.items())[::-1]:
+                    start = time.process_time()
+                    fn()
+                    batch_cpu.setdefault((count, key), []).append(time.process_time() - start)
         print(f"set: before {describe(tables)}; this tree {describe(tables_a)}")
         query = shortest_path_query()
         calls = {"nx": query, "before": idle_b, "this": idle_a, "before moving": moving_b, "this moving": moving_a}
@@ -210,6 +259,11 @@ def side_by_side_trees(before: Path, rounds: int) -> None:
     pairs = sorted(a / b for a, b in zip(cpu["this"], cpu["before"], strict=True))
     print(f"| this tree / before, from a stance, round by round | {statistics.median(pairs):.3f}x "
           f"({pairs[0]:.2f}-{pairs[-1]:.2f}x) |")
+    for count in (1000, 10000) if batches else ():
+        b, a = batch_cpu[(count, "before")], batch_cpu[(count, "this")]
+        print(f"| batch of {count:,} next segments with read-back, 7 alternating batches, CPU median (min) | before "
+              f"{statistics.median(b) * 1e3:.1f} ({min(b) * 1e3:.1f}) ms | this tree {statistics.median(a) * 1e3:.1f} "
+              f"({min(a) * 1e3:.1f}) ms |")
 
 
 def shortest_path_query():  # type: ignore[no-untyped-def]
