@@ -1058,13 +1058,16 @@ class Planner:
         if not table:
             return []
         turns: list[list[int]] = [[], [], []]  # (at most three ways in)
+        resolve: Callable[[int], float] | None = None  # (covered: every way in is exact already)
+        if not covered:
+            def base_of(r: int) -> float:
+                """The exact cost of start r before its transfer (inf when it cannot be used)."""
+                base, turns[r] = self._start_base(state[0], facing0, heading, clips[r], misses[r])
+                return base
 
-        def base_of(r: int) -> float:
-            """The exact cost of start r before its transfer (inf when it cannot be used)."""
-            base, turns[r] = self._start_base(state[0], facing0, heading, clips[r], misses[r])
-            return base
+            resolve = base_of
 
-        total, r, e, fit = self._best_end(gait, table, rows, base_of)
+        total, r, e, fit = self._best_end(gait, table, rows, resolve)
         if r < 0:
             return []
         clip, base = clips[r], table[r][2]
@@ -1111,17 +1114,17 @@ class Planner:
                 facing = wrap(facing + _total(self._turn, found))
                 turned, each = _total(self._dur, found), EXTRA_COST * len(found)
                 extra_cost = turned + each
-        correction = wrap(heading - facing - self._dir[clip])
-        if abs(correction) > 90.0:
+        correction = abs(wrap(heading - facing - self._dir[clip]))
+        if correction > 90.0:
             return math.inf, turns
-        corrected = CORRECTION_COST_PER_DEG * abs(correction)
-        over = OVER_CAP_COST_PER_DEG * max(0.0, abs(correction) - cap)
+        corrected = CORRECTION_COST_PER_DEG * correction
+        over = OVER_CAP_COST_PER_DEG * (correction - cap) if correction > cap else 0.0
         if terms is not None:
             if turns:
                 terms += [Cost(Term.TURN_IN_PLACE, turned), Cost(Term.TURNS_IN_PLACE, each, len(turns))]
-            terms += [Cost(Term.START_CLIP, self._dur[clip]), Cost(Term.START_CORRECTION, corrected, abs(correction))]
+            terms += [Cost(Term.START_CLIP, self._dur[clip]), Cost(Term.START_CORRECTION, corrected, correction)]
             if over:
-                terms.append(Cost(Term.OVER_CAP, over, abs(correction) - cap))
+                terms.append(Cost(Term.OVER_CAP, over, correction - cap))
         return extra_cost + self._dur[clip] + corrected + over, turns
 
     def _via_route(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
