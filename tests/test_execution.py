@@ -570,6 +570,57 @@ def test_a_stop_straight_after_a_turning_clip_on_a_foot_still_in_the_air_is_plan
     assert planted_now(STRIKE_WAIT_S / 1.15, 1.15) and planted_now(-0.079, 1.15) and not planted_now(-0.081, 1.15)
 
 
+def test_an_end_clip_lands_late_on_a_foot_that_struck_just_before_it_where_its_strike_is_out_of_reach():
+    # den312d, random pair 31 of seed 1 (Moving AI, MIT licence; route and room copied), the soldier:
+    # run_turn_l30 leaves the run 0.13 s before a 60-degree corner. No scale and rate inside the
+    # run's limits land either foot's strike at the corner (the fit planned run_cut_l60_lf on the
+    # wrong foot, warned); at the fastest scale and slowest rate the right foot strikes 0.02 s
+    # (0.03 cycle, under PLANTED_SINCE) before the corner, so run_cut_l60_rf starts on it, planted.
+    from toolkit.planning.fitting import PLANTED_SINCE
+    from toolkit.quality.clearance import Hallway
+    from toolkit.quality.metrics import match_frames, measure
+
+    soldier = compile_file(ANIMSETS / "soldier.yaml").tables
+    points = [(45.47767, 66.671849), (34.6, 67.6), (29.4, 67.6), (27.4, 66.6), (27.4, 62.4), (29.4, 45.4),
+              (30.4, 44.4), (37.4, 42.4), (56.093667, 41.376525)]
+    room = [math.inf, 0.3, 0.3, 0.3, 0.3, 0.366, 0.4417, 0.3319, math.inf]
+    plan = Planner(soldier).plan(points, room=room)
+    assert plan.warnings == []
+    seg2 = [a for a in plan.actions if a.segment == 2]
+    assert [a.clip for a in seg2] == ["run_loop", "run_cut_l60_rf"] and seg2[1].foot == "right"
+    assert (seg2[0].speed_scale, seg2[0].playback_rate) == (1.15, 0.9)  # the run's fastest scale, slowest rate
+    sim = simulate(soldier, plan, points)
+    spans = match_frames(sim.frames, sim.actions)
+    k = next(i for i, a in enumerate(sim.actions) if a.clip == "run_cut_l60_rf")
+    phase = sim.frames[spans[k][0] - 1].phase
+    assert 0.5 < phase <= 0.5 + PLANTED_SINCE  # struck (the right foot at 0.5), and not long ago
+    assert phase == pytest.approx(0.5321, abs=1e-4)
+    assert all(off <= 1.0 for _, off in entry_frames_off(soldier, sim))
+    m = measure(soldier, sim, points, [frozenset()] * len(points), points[0], plan.actions[0].heading_in,
+                Hallway(points, 50.0), 0.0, 1 / 60, planned=plan.actions)
+    assert m["wrong_foot_entries"] == 0
+
+
+def test_the_fit_lands_a_foot_late_only_within_planted_since_of_its_strike():
+    # the sentry's run: 4 m/s, a 0.6 s cycle, right foot striking at 0.5; scale and rate 0.9-1.1,
+    # ramped at 0.4/s. A transfer starting as the right foot strikes cannot bring it down again
+    # within 0.6 s: 0.12 m (0.05 cycle at scale 1) still lands it late, at the limits; 0.4 m
+    # (0.17 cycle, the foot lifting) does not.
+    from toolkit.planning.fitting import PLANTED_SINCE, fit_arrays, fit_one, landed_late, phase_after
+
+    row = (4.0, 0.6, 0.9, 1.1, 0.9, 1.1, (0.0, 0.5), 0.4)
+    assert fit_one(row, 0.12, 0.5, 1) == (1.1, 0.9, True)
+    assert fit_one(row, 0.4, 0.5, 1) == (1.0, 1.0, False)
+    late = phase_after(0.5, 0.12, 4.0, 0.6, 1.1, 0.9, 0.4, 0.9, 1.1, 0.9, 1.1) - 0.5
+    assert 0.0 < late < PLANTED_SINCE and late == pytest.approx(0.049407, abs=1e-6)  # 0.05 at scale 1
+    assert not landed_late(0.1, 0.6, 1.1, 0.9, 1.0, 1.0, 0.4, 0.0)  # 0.167 cycle since the strike
+    # the batch fit: the same
+    one = [fit_one(row, d, 0.5, 1) for d in (0.12, 0.4)]
+    s, p, ok = fit_arrays(*(np.full(2, x) for x in row[:6]), np.full(2, 0.5), np.array([0.12, 0.4]), np.full(2, 0.5),
+                          np.array([1, 1]), np.full(2, 0.4))
+    assert one == [(float(a), float(b), bool(c)) for a, b, c in zip(s, p, ok, strict=True)]
+
+
 _RANDOM: dict[int, object] = {}
 
 

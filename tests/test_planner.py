@@ -456,7 +456,7 @@ def test_a_start_costed_before_it_is_built_costs_the_same_built(tables, legs, fa
 def _fit_all_counts(v, c, s_lo, s_hi, p_lo, p_hi, foot_phase, dist, phase0, feet, ramp):
     """The speed-scale fit over all four counts (fit_arrays before it looked at two), each count's
     column as ``fitting._fit_column`` makes it (the ramped scale and rate)."""
-    from toolkit.planning.fitting import _fit_column, planted_now
+    from toolkit.planning.fitting import _fit_column, landed_late, planted_now
 
     free = feet < 0
     target = np.where(free, phase0, foot_phase)
@@ -473,6 +473,13 @@ def _fit_all_counts(v, c, s_lo, s_hi, p_lo, p_hi, foot_phase, dist, phase0, feet
     found = np.isfinite(cost[rows, best])
     s = np.where(found & ~free, scale[rows, best], 1.0)
     p = np.where(found & ~free, rate[rows, best], 1.0)
+    # the strike out of reach: the foot lands late if, at the fastest scale and slowest rate, it
+    # struck at most PLANTED_SINCE of a cycle before the end clip starts (landed_late)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        late = ~found & ~free & (dist > 1e-9) & (v > 0) & (c > 0) & landed_late(
+            dist / v, c, s_hi, p_lo, np.minimum(np.maximum(1.0, s_lo), s_hi), hold, ramp, target - phase0)
+    found = found | late
+    s, p = np.where(late, s_hi, s), np.where(late, p_lo, p)
     still = dist <= 1e-9
     near = planted_now(target - phase0, c)  # no distance left: planted, or about to strike
     ok = np.where(still, near, found) | free

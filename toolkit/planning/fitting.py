@@ -7,7 +7,11 @@ them. The fit is made for that ramp (``ramped``, ``ramp_time``, written once): t
 distance with the scale ramping from ``s_in`` to s, and the foot cycles played in that time with the
 rate ramping from ``r_in`` to p, must bring the wanted foot down as the end clip starts. Playback
 re-aims every frame with the same fit from the scale, rate, phase and distance it has, so the foot
-timing the planner chose is the one played. ``fit_one`` is the fit for one candidate in plain Python
+timing the planner chose is the one played. Where the strike is out of reach because the foot
+cycle runs ahead of the distance (a short transfer after a clip), the foot still lands if, at the
+fastest scale and slowest rate, it struck at most ``PLANTED_SINCE`` of a cycle before the end clip
+starts (``landed_late``): the tolerance a foot planted with no distance left has (``planted_now``).
+``fit_one`` is the fit for one candidate in plain Python
 (the one-character search and playback), ``fit_arrays`` the same arithmetic element for element
 (the batch driver); tests hold them equal.
 """
@@ -89,6 +93,35 @@ def ramp_time(amount, value, start, ramp):  # type: ignore[no-untyped-def]
         return (math.sqrt(start * start + 2.0 * ramp * amount) - start) / ramp
     return (start - math.sqrt(max(start * start - 2.0 * ramp * amount, 0.0))) / ramp
 
+def ramp_integral(value, start, ramp, time):  # type: ignore[no-untyped-def]
+    """What a value ramping from ``start`` toward ``value`` at ``ramp`` per second, then held,
+    integrates to over ``time`` seconds (the ramp completed or not); floats or arrays."""
+    q = value - start
+    done = value * time - q * abs(q) / (2.0 * ramp)
+    during = start * time + (0.5 * ramp * time * time) * (np.sign(q) if isinstance(q, np.ndarray) else
+                                                           (1.0 if q > 0.0 else (-1.0 if q < 0.0 else 0.0)))
+    if isinstance(done, np.ndarray):
+        return np.where(time * ramp >= np.abs(q), done, during)
+    return done if time * ramp >= abs(q) else during
+
+
+def landed_late(dv, c, s_hi, p_lo, s_in, r_in, ramp, offset):  # type: ignore[no-untyped-def]
+    """Where the wanted foot's strike is out of reach because the foot cycle runs ahead of the
+    distance (the foot would strike before the end clip starts, and the fit cannot slow the cycle
+    enough): whether it still lands, the transfer ramping from ``s_in``, ``r_in`` toward the fastest
+    scale ``s_hi`` and the slowest rate ``p_lo`` (the fewest foot cycles over the distance, ``dv``
+    seconds at scale 1): the foot then struck at most ``PLANTED_SINCE`` of a cycle before the clip
+    starts (its contact lasts longer; the same tolerance as a foot planted with no distance left,
+    ``planted_now``). ``offset``: the strike's phase minus the start phase. The fit is then
+    ``(s_hi, p_lo)``, which costs what those limits cost (an exact landing elsewhere stays cheaper).
+    Floats or arrays, the same operations."""
+    time = ramp_time(dv, s_hi, s_in, ramp)
+    played = ramp_integral(p_lo, r_in, ramp, time) / c
+    if isinstance(played, np.ndarray):
+        return frac(played - offset) <= PLANTED_SINCE
+    return (played - offset) % 1.0 <= PLANTED_SINCE
+
+
 def phase_after(phase0, dist, v, cycle, s, p, ramp, s_lo=1.0, s_hi=1.0, p_lo=1.0,  # type: ignore[no-untyped-def]
                 p_hi=1.0):
     """The foot phase after a transfer of ``dist`` metres fitted after a clip (the fit's model):
@@ -100,8 +133,7 @@ def phase_after(phase0, dist, v, cycle, s, p, ramp, s_lo=1.0, s_hi=1.0, p_lo=1.0
     if isinstance(dist, np.ndarray) or isinstance(s, np.ndarray):
         s0, r0 = np.minimum(np.maximum(1.0, s_lo), s_hi), np.minimum(np.maximum(1.0, p_lo), p_hi)
         time = ramp_time(dist / v, s, s0, ramp)
-        q = p - r0
-        return frac(phase0 + (p * time - q * np.abs(q) / (2.0 * ramp)) / cycle)
+        return frac(phase0 + ramp_integral(p, r0, ramp, time) / cycle)
     s0 = s_lo if s_lo > 1.0 else 1.0  # min(max(1.0, s_lo), s_hi) and the same of the rate, without calls
     if s_hi < s0:
         s0 = s_hi
@@ -109,8 +141,7 @@ def phase_after(phase0, dist, v, cycle, s, p, ramp, s_lo=1.0, s_hi=1.0, p_lo=1.0
     if p_hi < r0:
         r0 = p_hi
     time = ramp_time(dist / v, s, s0, ramp)
-    q = p - r0
-    return (phase0 + (p * time - q * abs(q) / (2.0 * ramp)) / cycle) % 1.0
+    return (phase0 + ramp_integral(p, r0, ramp, time) / cycle) % 1.0
 
 
 _KS = np.array([-1.0, 0.0, 1.0, 2.0])
@@ -194,6 +225,16 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
             found = np.isfinite(cost[rows, best])
             s = np.where(found & ~free, scale[rows, best], 1.0)
             p = np.where(found & ~free, rate[rows, best], 1.0)
+        late = ~found & ~free & (dist > 1e-9) & (v > 0) & (c > 0)
+        if late.any():  # the strike out of reach: landed late, at the limits (``landed_late``, as ``fit_one``)
+            w = np.flatnonzero(late)
+            start_s = np.minimum(np.maximum(1.0, s_lo[w]), s_hi[w]) if s_in is None else s_in[w]
+            start_r = np.minimum(np.maximum(1.0, p_lo[w]), p_hi[w]) if r_in is None else r_in[w]
+            landed = landed_late(dv[w], c[w], s_hi[w], p_lo[w], start_s, start_r, ramp[w], offset[w])
+            found, s, p = found.copy(), s.copy(), p.copy()
+            found[w] = landed
+            s[w] = np.where(landed, s_hi[w], s[w])
+            p[w] = np.where(landed, p_lo[w], p[w])
     # No distance left: only a foot that is already (nearly) planted lands.
     still = dist <= 1e-9
     near = planted_now(offset, c)
@@ -274,8 +315,12 @@ def fit_one(gait: GaitRow, dist: float, phase0: float, foot: int, s_in: float | 
             cost = abs(scale - 1) + abs(rate - 1)
             if cost < best:
                 best, s, p = cost, scale, rate
-    return (s, p, True) if best != math.inf else (1.0, 1.0, False)
+    if best != math.inf:
+        return s, p, True
+    if landed_late(dv, c, s_hi, p_lo, s_in, r_in, ramp, target - phase0):
+        return s_hi, p_lo, True
+    return 1.0, 1.0, False
 
 
 __all__ = ["DEFAULT_RAMP_PER_S", "PLANTED_SINCE", "STRIKE_WAIT_S", "GaitRow", "fit_arrays", "fit_one", "phase_after",
-           "planted_now", "ramp_of", "ramp_time", "ramped"]
+           "landed_late", "planted_now", "ramp_integral", "ramp_of", "ramp_time", "ramped"]
