@@ -2,7 +2,7 @@
 #
 # A sentry robot on a short leash: it stands, runs and stops, with the fewest clips that still
 # prove sound (and, since issue 17, the few more a designer adds so plans pass the quality judge).
-# Starts in eight directions, stops on either foot (a full and a quick, hard stop), 20, 45, 70, 90, 110,
+# Starts in eight directions, stops on either foot (a full, a medium and a quick, hard stop), 20, 45, 70, 90, 110,
 # 135, 160 and 180 degree running turns, sharp 45, 60 and 70 degree ones for tight corridors; for short
 # moves steps, double steps and dashes in eight directions.
 format: 1
@@ -46,6 +46,13 @@ transfers:
       - {clip: sentry_stop_r,     to: {stance: stand}, space: 2.8, entry_foot: right}
       - {clip: sentry_stop_quick_l, to: {stance: stand}, space: 1.3, entry_foot: left}
       - {clip: sentry_stop_quick_r, to: {stance: stand}, space: 1.3, entry_foot: right}
+      # A medium stop (issue 17, feet): 2.0 m from the run's 4 m/s (4 m/s^2, half of max_accel_mps2), between the
+      # quick and the full stop. Played within stop_warp, a stop on the foot a start or a turning clip leaves the run
+      # on covered 0.91-1.69 m after the clip (quick) and 1.96 m on (full), the other foot 1.2 m later: 1.7-1.95 m
+      # after a clip had no stop on either foot (den312d, 60 rows and random pairs: quick stops entered on the
+      # wrong foot 0.1-0.2 s after a clip). With it every length from 0.91 m has a stop on some foot.
+      - {clip: sentry_stop_mid_l, to: {stance: stand}, space: 2.0, entry_foot: left}
+      - {clip: sentry_stop_mid_r, to: {stance: stand}, space: 2.0, entry_foot: right}
       - {clip: sentry_turn_run_l20, to: {transfer: run}, turn: 20,  space: 2.2, entry_foot: right}
       - {clip: sentry_turn_run_r20, to: {transfer: run}, turn: -20, space: 2.2, entry_foot: left}
       - {clip: sentry_turn_run_l45, to: {transfer: run}, turn: 45,  space: 2.4, entry_foot: right}
@@ -132,6 +139,8 @@ clips:
   sentry_stop_r:       {duration: 1.2}
   sentry_stop_quick_l: {duration: 0.8}
   sentry_stop_quick_r: {duration: 0.8}
+  sentry_stop_mid_l:   {duration: 1.0}
+  sentry_stop_mid_r:   {duration: 1.0}
   sentry_turn_run_l20: {duration: 0.6}
   sentry_turn_run_r20: {duration: 0.6}
   sentry_turn_run_l45: {duration: 0.7}

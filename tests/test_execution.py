@@ -364,8 +364,8 @@ def test_a_turning_clip_leaves_its_gait_at_the_foot_phase_the_planner_timed():
     assert rules.after_post == core.after_post and rules.after_post[turn] == pytest.approx(0.5)
     result, replay = run_scenario("sentry", sentry, scenario_from_id("corners/a=20/L"), keep=True)
     assert [a.clip for a in replay.actions] == ["sentry_start_f", "sentry_run_loop", "sentry_turn_run_l20",
-                                                "sentry_run_loop", "sentry_stop_l"]  # (the quick stop
-    # before the stop warp: the warped stop lands its foot at speed scale 1)
+                                                "sentry_run_loop", "sentry_stop_mid_r"]  # (the quick stop
+    # before the stop warp, then the full stop warped; the medium stop lands its foot unwarped)
     assert result.metrics["wrong_foot_entries"] == 0
 
 

@@ -24,17 +24,19 @@ ANIMSETS = ROOT / "animsets"
 LEVELS = ROOT / "tests" / "data" / "levels"
 
 
-@pytest.mark.parametrize("animset, sid", [("sentry", "levels/den312d.map.scen/302"),
-                                          ("soldier", "levels/den312d.map.scen/302")])
-def test_simulate_level_on_a_judge_scenario_plays_the_judge_s_actions_and_metrics(animset, sid):
-    # the judge stops both at the second corner of a 2.24 m jog (the sentry's sharp turn would enter on
-    # the wrong foot, the soldier's curve leaves no room): simulate --level must plan the same path with
-    # the same room
+@pytest.mark.parametrize("animset, sid, stops", [("sentry", "levels/den312d.map.scen/302", 1),
+                                                 ("soldier", "levels/den312d.map.scen/302", 0)])
+def test_simulate_level_on_a_judge_scenario_plays_the_judge_s_actions_and_metrics(animset, sid, stops):
+    # the judge stops the sentry at the second corner of a 2.24 m jog (its sharp turn would enter on the
+    # wrong foot); the soldier stopped there too until its run_turn_l30 could start on the right foot
+    # 0.02 s after it struck (fitting.landed_late): simulate --level must plan the same path with the
+    # same room
     tables = compile_file(ANIMSETS / f"{animset}.yaml").tables
     scen = LEVELS / "den312d.map.scen"
     scenario = scenario_from_id(sid, [LEVELS / "den312d.map", scen])
     result, replay = run_scenario(animset, tables, scenario, keep=True)
-    assert result.error is None and result.metrics["stops_where_path_goes_on"] >= 1
+    assert result.error is None and result.metrics["stops_where_path_goes_on"] == stops
+    assert result.metrics["wrong_foot_entries"] == 0
     (x0, y0), (x1, y1) = scenario.points
     out = cli_run("simulate", str(ANIMSETS / f"{animset}.yaml"), "--level", str(LEVELS / "den312d.map"),
                   "--from", f"{x0},{y0}", "--to", f"{x1},{y1}", "--format", "json")
