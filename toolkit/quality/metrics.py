@@ -336,27 +336,7 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
     m["heading_rate_limit_share"] = share
 
     # Feet in the executed frames.
-    wrong = 0
-    for n, p in enumerate(played):
-        a = p.action
-        if a.kind != ActionKind.POSTTRANSFER or a.foot is None or p.hi <= p.lo:
-            continue
-        entry = Foot.LEFT if a.foot == Foot.LEFT.label else Foot.RIGHT
-        before = [q for q in played[:n] if q.hi > q.lo]
-        if not before:
-            continue
-        prev_p = before[-1]
-        prev_clip = prev_p.facts.clip
-        if prev_p.action.kind == ActionKind.TRANSFER:
-            gait = int(c["from"][prev_clip]) if prev_clip >= 0 else -1
-            wrong += 0 if _foot_on_time(tables, frames[p.lo - 1], gait, entry, dt) else 1
-        elif prev_clip >= 0 and int(c["kind"][prev_clip]) == ClipKind.PRETRANSFER:
-            wrong += 0 if int(c["exit_foot"][prev_clip]) == int(entry) else 1
-        elif prev_clip >= 0 and frames[p.lo - 1].phase is not None:  # type: ignore[attr-defined]
-            # straight from a clip into the gait (a turning clip, nothing left to run between):
-            # the foot at the phase it left the gait in
-            wrong += 0 if _foot_on_time(tables, frames[p.lo - 1], int(c["to"][prev_clip]), entry, dt) else 1
-    m["wrong_foot_entries"] = wrong
+    m["wrong_foot_entries"] = len(wrong_entries(tables, frames, played, dt))
     sm = sim.metrics  # type: ignore[attr-defined]
     m["foot_slide_cm_per_m"] = float(sm["foot_slide_cm_per_m"])
     m["foot_slide_after_ik_cm_per_m"] = float(sm["foot_slide_after_ik_cm_per_m"])
@@ -371,6 +351,39 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
     m["distance_m"] = float(np.hypot(np.diff(np.r_[start[0], xs]), np.diff(np.r_[start[1], ys])).sum()) if frames \
         else 0.0
     return {k: (round(float(v), 6) + 0.0 if not isinstance(v, int) else v) for k, v in m.items()}
+
+
+def wrong_entries(tables: Tables, frames: Sequence[object], played: Sequence[Played], dt: float) -> list[int]:
+    """The played posttransfers (indices into ``played``) whose entry foot is not planted in the
+    frame before them, nor strikes within ``FOOT_TOLERANCE_FRAMES`` after it (``_foot_on_time``):
+    after a transfer, at the executed foot phase of its gait; after a start, its exit foot; straight
+    after a clip into a gait (a turning clip, nothing left to run between), at the phase it left the
+    gait in. The judge's ``wrong_foot_entries`` is their count."""
+    c = tables.clips
+    wrong: list[int] = []
+    for n, p in enumerate(played):
+        a = p.action
+        if a.kind != ActionKind.POSTTRANSFER or a.foot is None or p.hi <= p.lo:
+            continue
+        entry = Foot.LEFT if a.foot == Foot.LEFT.label else Foot.RIGHT
+        before = [q for q in played[:n] if q.hi > q.lo]
+        if not before:
+            continue
+        prev_p = before[-1]
+        prev_clip = prev_p.facts.clip
+        last = frames[p.lo - 1]
+        if prev_p.action.kind == ActionKind.TRANSFER:
+            gait = int(c["from"][prev_clip]) if prev_clip >= 0 else -1
+            on_time = _foot_on_time(tables, last, gait, entry, dt)
+        elif prev_clip >= 0 and int(c["kind"][prev_clip]) == ClipKind.PRETRANSFER:
+            on_time = int(c["exit_foot"][prev_clip]) == int(entry)
+        elif prev_clip >= 0 and last.phase is not None:  # type: ignore[attr-defined]
+            on_time = _foot_on_time(tables, last, int(c["to"][prev_clip]), entry, dt)
+        else:
+            on_time = True
+        if not on_time:
+            wrong.append(n)
+    return wrong
 
 
 def _foot_on_time(tables: Tables, last: object, gait: int, foot: Foot, dt: float) -> bool:
@@ -479,4 +492,5 @@ def regrets(durations: dict[float, float], window: float = REGRET_WINDOW_M) -> d
     return out
 
 
-__all__ = ["BY_NAME", "METRICS", "METRIC_NAMES", "Metric", "TIMING_METRICS", "match_frames", "measure", "regrets"]
+__all__ = ["BY_NAME", "METRICS", "METRIC_NAMES", "Metric", "TIMING_METRICS", "match_frames", "measure", "regrets",
+           "wrong_entries"]
