@@ -171,7 +171,10 @@ def test_cli_crowd_json(tmp_path):
     assert set(m["planning_ms"]) == {"p50", "p99", "max"} and set(m["wait_frames"]) == {"p50", "p99", "max"}
     for key in ("budget_overrun_ms_max", "deferrals", "forced_stops"):
         assert key in m
-    assert m["overrun_beyond_one_job_ms_max"] == 0.0  # no job starts once the budget is spent
+    # measured on the real clock, so only its presence here: a moving character's stack is planned
+    # even when the budget is spent (it never waits), which a loaded machine can make non-zero; "no
+    # job starts once the budget is spent" is held on a fake clock (test_a_frame_overruns_by_at_most_...)
+    assert m["overrun_beyond_one_job_ms_max"] >= 0.0
     assert (tmp_path / "c.png").read_bytes().startswith(b"\x89PNG")
 
 
