@@ -428,7 +428,8 @@ def build_mesh(level: Level) -> MeshArrays:
     cached = level.__dict__.get("_mesh_arrays")
     if cached is None:
         cached = MeshArrays(Mesh(level))
-        add_landmarks(cached, LANDMARKS)
+        # (the plain Python search, where numba is missing, is ~50x slower an expansion: a budget to match)
+        add_landmarks(cached, LANDMARKS, max_steps=LANDMARK_STEPS if _active.COMPILED else LANDMARK_STEPS // 32)
         level.__dict__["_mesh_arrays"] = cached
     return cached
 
