@@ -194,6 +194,14 @@ def _intersection(p: Point, q: Point, a: Point, b: Point) -> Point | None:
 def process_path(level: Level, raw: RawPath, options: ProcessOptions,
                  point_flags: list[frozenset[str]] | None = None) -> ProcessedPath:
     """Shape a funnel path for animations (see the module docstring for the steps)."""
+    if point_flags is None and _unchanged(level, raw, options):
+        points = list(raw.points)
+        polys = _corridor(level, points)
+        if not polys:
+            polys = [locate(level, points[0]).poly] if level.polygons_at(points[0]) else []
+        heights = heights_along(level, polys, points) if polys else [0.0] * len(points)
+        return ProcessedPath(points=points, heights=heights, flags=[_NO_FLAGS] * len(points), corridor=polys,
+                             raw_points=list(raw.points), notes=[])
     notes: list[str] = []
     flags = list(point_flags) if point_flags is not None else [frozenset()] * len(raw.points)
     points, flags = _area_entries(level, raw, flags)
@@ -283,6 +291,47 @@ def process_path(level: Level, raw: RawPath, options: ProcessOptions,
     heights = heights_along(level, polys, points) if polys else [0.0] * len(points)
     return ProcessedPath(points=points, heights=heights, flags=flags, corridor=polys,
                          raw_points=list(raw.points), notes=notes)
+
+
+_NO_FLAGS: frozenset[str] = frozenset()
+
+
+def _unchanged(level: Level, raw: RawPath, options: ProcessOptions) -> bool:
+    """Whether ``process_path`` (without point flags) leaves the raw points as they are, their flags
+    empty and no note: no area flags along the corridor (step 1 adds nothing and, without a ``jump``
+    flag, step 3 neither), no two points closer than ``merge_tolerance`` (step 2), no segment shorter
+    than ``min_segment`` (step 4), no two opposite sharp turns closer than ``turn_space`` (step 5).
+    The same tests the steps make, on the same floats (a heading per segment, as ``turn_angle``
+    computes them), so that the fast path's result is the full one's, to the bit; the common case
+    in a crowd (the full steps run where any of them would change something)."""
+    points = raw.points
+    polys = raw.corridor.polys
+    if len(polys) >= 2:
+        level_flags = level.flags
+        for poly in polys:
+            if level_flags[poly]:
+                return False
+    n = len(points)
+    if n < 2:
+        return True
+    shortest = options.merge_tolerance
+    if options.min_segment > 0 and options.min_segment - 1e-9 > shortest:
+        shortest = options.min_segment - 1e-9
+    atan2, dist = math.atan2, math.dist
+    gaps = [dist(a, b) for a, b in zip(points, points[1:], strict=False)]
+    if min(gaps) < shortest:
+        return False
+    if n < 4:
+        return True
+    headings = [atan2(b[1] - a[1], b[0] - a[0]) for a, b in zip(points, points[1:], strict=False)]
+    sharp, space, degrees = options.sharp_turn_deg, options.turn_space, math.degrees
+    t1 = (degrees(headings[1] - headings[0]) + 180.0) % 360.0 - 180.0
+    for k in range(1, n - 2):
+        t2 = (degrees(headings[k + 1] - headings[k]) + 180.0) % 360.0 - 180.0
+        if abs(t1) > sharp and abs(t2) > sharp and t1 * t2 < 0 and gaps[k] < space:
+            return False
+        t1 = t2
+    return True
 
 
 def _corridor(level: Level, points: list[Point]) -> list[int]:
