@@ -3,6 +3,7 @@
     python bench/bench_runtime.py [--agents 500] [--frames 600]
     python bench/bench_runtime.py --crowd-target [--before REV] [--rounds 3]
     python bench/bench_runtime.py --path-costs [--before REV] [--rounds 3]
+    python bench/bench_runtime.py --path-split [--before REV] [--rounds 3]
     python bench/bench_runtime.py --stack-rates [--rounds 3]
 
 ``--crowd-target`` is issue 15's crowd row: ``locomo crowd soldier --level <247x167 map> --agents
@@ -452,6 +453,73 @@ def path_costs(before: str, rounds: int, frames: int = 60) -> None:
                       f"{m['stacks'][1] / m['frame'][0] * 1e3:.2f} | {rest * 1e3:.2f} |")
         print(f"\nuptime after: {os.getloadavg()}")
 
+PATH_SPLIT_CHILD = """
+import json, sys, time
+from toolkit.compile.compiler import compile_file
+from toolkit.navigation import load_grid_map
+from toolkit.runtime import run_crowd, paths as RP, agent as A
+from toolkit.runtime import scheduler as S
+tables = compile_file("animsets/soldier.yaml").tables
+level = load_grid_map(sys.argv[1])
+run_crowd(tables, level, 20, 5, budget_ms=4.0, clock=time.thread_time, stacks="batch")  # (numba compiles per tree)
+acc = {}
+def wrap(owner, name, key):
+    f = getattr(owner, name, None)
+    if f is None:  # (an older tree without it)
+        return
+    def g(*a, **k):
+        t = time.thread_time(); r = f(*a, **k); d = time.thread_time() - t
+        c = acc.setdefault(key, [0, 0.0]); c[0] += 1; c[1] += d
+        return r
+    setattr(owner, name, g)
+wrap(getattr(RP, "QueryBatch", None), "run", "search")
+wrap(getattr(RP, "PathSearches", None), "_begin", "begin")
+wrap(getattr(RP, "PathSearches", None), "_read_back", "read_back")
+wrap(RP, "process_path", "process")
+wrap(A.Agent, "_path_found", "deliver")
+wrap(RP.PathJob, "run", "path_slices")
+wrap(S.Scheduler, "_run_stacks", "stacks")
+wrap(S.Scheduler, "run_frame", "frame")
+r = run_crowd(tables, level, 2000, int(sys.argv[2]), budget_ms=4.0, clock=time.thread_time, stacks="batch")
+print(json.dumps({"paths": r.metrics()["paths"], **acc}))
+"""
+
+
+def path_split(before: str, rounds: int, frames: int = 60) -> None:
+    """Issue 15's crowd, its first ``frames`` frames: a path's work split by function, CPU time
+    (``time.thread_time``) per path delivered: the batched search (``QueryBatch.run``), its ends
+    located and begun, the read-back, the processing (``process_path``), the agent's delivery (its
+    segments and its stack request), the path slices' own overhead (what ``PathJob.run`` takes
+    beyond those), the stack batches and the scheduler's rest of the frame. Each timed function
+    pays its wrapper (~1 us a call). ``before`` and this tree alternately."""
+    import json
+    import subprocess
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        level, old = crowd_level_and_tree(Path(tmp), before)
+        print(f"uptime before: {os.getloadavg()}")
+        print(f"\n| run ({frames} frames) | paths | us a path: search / begin / read-back / processing / delivery / "
+              "path slices' rest / stacks / scheduler's rest | all |")
+        print("|---|---|---|---|")
+        for r in range(rounds):
+            for label, tree in ((f"before ({before[:7]})", old), ("after", ROOT)):
+                out = subprocess.run([sys.executable, "-c", PATH_SPLIT_CHILD, str(level), str(frames)], cwd=tree,
+                                     capture_output=True, text=True, check=True,
+                                     env={"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"})
+                m = json.loads(out.stdout)
+                n = max(m["paths"], 1)
+                us = {k: 0.0 for k in ("search", "begin", "read_back", "process", "deliver", "path_slices", "stacks")}
+                us.update({k: v[1] / n * 1e6 for k, v in m.items() if k != "paths"})
+                slices_rest = us["path_slices"] - us["search"] - us["begin"] - us["read_back"] - us["process"] \
+                    - us["deliver"]
+                rest = us["frame"] - us["path_slices"] - us["stacks"]
+                parts = [us["search"], us["begin"], us["read_back"], us["process"], us["deliver"], slices_rest,
+                         us["stacks"], rest]
+                print(f"| {label}, run {r + 1} | {m['paths']} | {' / '.join(f'{x:.1f}' for x in parts)} | "
+                      f"**{us['frame']:.1f}** |")
+        print(f"\nuptime after: {os.getloadavg()}")
+
 
 def crowd_target(before: str, rounds: int, cli: bool = True) -> None:
     import tempfile
@@ -500,7 +568,14 @@ def main() -> None:
     parser.add_argument("--stack-rates", action="store_true",
                         help="the stack planners side by side at 1-1,000 requests a frame")
     parser.add_argument("--path-costs", action="store_true", help="with --before: what a path costs in the crowd")
+    parser.add_argument("--path-split", action="store_true",
+                        help="with --before: a path's work in the crowd split by function")
     args = parser.parse_args()
+    if args.path_split:
+        print(f"machine: {machine()}")
+        print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
+        path_split(args.before, args.rounds)
+        return
     if args.path_costs:
         print(f"machine: {machine()}")
         print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
