@@ -70,6 +70,26 @@ transfers:
       - {clip: walk_turn_r90,  to: {transfer: walk}, turn: -90, space: 1.2, entry_foot: right}
       - {clip: walk_turn_180,  to: {transfer: walk}, turn: 180, space: 1.0, entry_foot: left}
       - {clip: walk_to_run,    to: {transfer: run},  space: 1.6, entry_foot: left}
+      # Walking turns between the 90s, as the civilian has them: grid routes bend at 18-27, 34-45 and 53-63 degrees,
+      # and a walk with only 90/180 turns stopped at every one of them (den312d's one-cell jogs and doors, where the
+      # run's turns cut too deep). A walking turn is one stride (about 1.1-1.3 m over 0.9-1.15 s), planted on the
+      # inside foot as the 90s are: the shallow ones keep nearly the walk's pace (1.45 m/s at 20 degrees), the sharp
+      # ones slow to about 0.9 m/s, as the 180 does, so the curve's radius stays at 0.4-0.6 m (a fraction of the run's
+      # sharp cuts) and fits a one-cell corner with the corner margin the route keeps.
+      - {clip: walk_turn_l20,  to: {transfer: walk}, turn: 20,   space: 1.3,  entry_foot: left}
+      - {clip: walk_turn_r20,  to: {transfer: walk}, turn: -20,  space: 1.3,  entry_foot: right}
+      - {clip: walk_turn_l45,  to: {transfer: walk}, turn: 45,   space: 1.25, entry_foot: left}
+      - {clip: walk_turn_r45,  to: {transfer: walk}, turn: -45,  space: 1.25, entry_foot: right}
+      - {clip: walk_turn_l60,  to: {transfer: walk}, turn: 60,   space: 1.2,  entry_foot: left}
+      - {clip: walk_turn_r60,  to: {transfer: walk}, turn: -60,  space: 1.2,  entry_foot: right}
+      - {clip: walk_turn_l70,  to: {transfer: walk}, turn: 70,   space: 1.2,  entry_foot: left}
+      - {clip: walk_turn_r70,  to: {transfer: walk}, turn: -70,  space: 1.2,  entry_foot: right}
+      - {clip: walk_turn_l110, to: {transfer: walk}, turn: 110,  space: 1.15, entry_foot: left}
+      - {clip: walk_turn_r110, to: {transfer: walk}, turn: -110, space: 1.15, entry_foot: right}
+      - {clip: walk_turn_l135, to: {transfer: walk}, turn: 135,  space: 1.1,  entry_foot: left}
+      - {clip: walk_turn_r135, to: {transfer: walk}, turn: -135, space: 1.1,  entry_foot: right}
+      - {clip: walk_turn_l160, to: {transfer: walk}, turn: 160,  space: 1.05, entry_foot: left}
+      - {clip: walk_turn_r160, to: {transfer: walk}, turn: -160, space: 1.05, entry_foot: right}
 
   run:
     stance: stand
@@ -256,6 +276,20 @@ clips:
   walk_turn_r90:          {duration: 1.0}
   walk_turn_180:          {duration: 1.2}
   walk_to_run:            {duration: 0.7}
+  walk_turn_l20:          {duration: 0.9}
+  walk_turn_r20:          {duration: 0.9}
+  walk_turn_l45:          {duration: 0.9}
+  walk_turn_r45:          {duration: 0.9}
+  walk_turn_l60:          {duration: 0.95}
+  walk_turn_r60:          {duration: 0.95}
+  walk_turn_l70:          {duration: 0.95}
+  walk_turn_r70:          {duration: 0.95}
+  walk_turn_l110:         {duration: 1.05}
+  walk_turn_r110:         {duration: 1.05}
+  walk_turn_l135:         {duration: 1.1}
+  walk_turn_r135:         {duration: 1.1}
+  walk_turn_l160:         {duration: 1.15}
+  walk_turn_r160:         {duration: 1.15}
   run_loop:               {duration: 0.7, loop: true}
   run_stop_l:             {duration: 1.1}
   run_stop_r:             {duration: 1.1}

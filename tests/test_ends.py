@@ -32,14 +32,19 @@ CASES: dict[EndKind, tuple[list[tuple[float, float]], list[frozenset[str]]]] = {
     EndKind.PASS: ([(0.0, 0.0), (10.0, 0.0), (20.0, 1.5)], [F(), F(), F()]),
     EndKind.TURN: ([(0.0, 0.0), (10.0, 0.0), (12.0, 10.0)], [F(), F(), F()]),
     EndKind.TRAVERSE: ([(0.0, 0.0), (10.0, 0.0), (16.0, 0.0)], [F(), F({"jump"}), F()]),
+    EndKind.SLOW: ([(0.0, 0.0), (20.0, 0.0), (21.0, 1.0), (40.0, 1.0)], [F(), F(), F(), F()]),
 }
-"""A path whose first segment ends in the kind (the turn is 79 degrees, warped from a 90 within the 15-degree limit)."""
+"""A path whose first segment ends in the kind (the turn is 79 degrees, warped from a 90 within the 15-degree limit;
+the slow-down is a run into a 45-degree jog of 1.41 m, which no running turn's carry leaves room to finish)."""
+MOVING = {EndKind.SLOW: "run"}
+"""The kinds offered only to a moving character: the gait it runs the first segment in (else it stands)."""
 
 
-def both_drivers(points, flags):  # type: ignore[no-untyped-def]
+def both_drivers(points, flags, moving=None):  # type: ignore[no-untyped-def]
     planner = Planner(SOLDIER)
     segments = [Segment(i, points[i], points[i + 1], flags[i], flags[i + 1]) for i in range(len(points) - 1)]
-    start = CharacterState(SOLDIER.default_state, points[0], 0.0, 0.0, False)
+    start = CharacterState(SOLDIER.default_state, points[0], 0.0, 0.0, False) if moving is None else \
+        CharacterState(SOLDIER.state_index(moving, "transfer"), points[0], 0.0, 0.0, True, 0.0, 0.0)
     one = planner.plan_segment(start, segments, 0)
     batch = planner.plan_segments([(start, segments, 0)])[0]
     return segments, one, batch
@@ -52,13 +57,21 @@ def test_every_end_kind_has_a_case_and_an_entry():
 
 @pytest.mark.parametrize("kind", list(CASES), ids=str)
 def test_each_end_kind_is_planned_by_both_drivers_and_named_on_its_clip(kind):
-    segments, one, batch = both_drivers(*CASES[kind])
+    segments, one, batch = both_drivers(*CASES[kind], MOVING.get(kind))
     assert one == batch
     assert one.goal is kind
     ending = [a for a in one.actions if a.end_kind is not None]
+    entry = BY_KIND[kind]
+    if entry.after is After.SLOWER_GAIT:  # the gait change, then the slower gait's own way through the corner
+        assert [a.end_kind for a in ending] == [kind, EndKind.TURN]
+        change, turn = ending
+        assert change.kind is turn.kind is ActionKind.POSTTRANSFER and change.turn_warp_deg == 0.0
+        slower = int(SOLDIER.clips["to"][SOLDIER.clip_names.index(change.clip)])
+        assert int(SOLDIER.clips["from"][SOLDIER.clip_names.index(turn.clip)]) == slower
+        assert one.end.moving and one.end.state == slower
+        return
     assert [a.end_kind for a in ending] == [kind]  # exactly one clip ends the segment
     a = ending[0]
-    entry = BY_KIND[kind]
     if entry.after is After.SAME_GAIT:  # no end clip: the transfer passes the corner, in the same gait
         started = next(b for b in one.actions if b.kind is ActionKind.PRETRANSFER)
         gait = int(SOLDIER.clips["to"][SOLDIER.clip_names.index(started.clip)])
@@ -90,7 +103,8 @@ def test_a_start_carries_its_correction_and_a_step_its_stretch():
 
 
 def test_offers_say_when_each_kind_is_looked_at():
-    assert [e.offered for e in ENTRIES] == [Offer.ALWAYS, Offer.SHALLOW_CORNER, Offer.MATCHING_TURN, Offer.JUMP_FLAG]
+    assert [e.offered for e in ENTRIES] == [Offer.ALWAYS, Offer.SHALLOW_CORNER, Offer.MATCHING_TURN, Offer.JUMP_FLAG,
+                                            Offer.STOPPED_CORNER]
     planner = Planner(SOLDIER)
     table = EndTable(planner.core)
     run = SOLDIER.state_index("run")

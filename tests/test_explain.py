@@ -95,7 +95,7 @@ def test_courtyard_segments_explained_with_their_named_terms_and_runners_up():
     last = why[3]
     assert last.runner_up is not None and last.runner_up.end_clip == "run_stop_r"
     assert {t.term: t.value for t in last.runner_up.terms}[Term.WRONG_FOOT] == FOOT_MISMATCH_COST
-    assert last.not_offered == ("pass, traverse, turn: the path ends here (only stops are offered)",)
+    assert last.not_offered == ("pass, slow, traverse, turn: the path ends here (only stops are offered)",)
     assert why[1].runner_up is not None and Term.STOP_GOES_ON in {t.term for t in why[1].runner_up.terms}
 
 

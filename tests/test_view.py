@@ -357,7 +357,8 @@ def test_browser_clicking_a_clip_shows_why_it_won_term_by_term_against_the_runne
     page = opened.page
     page.click("#timeline .clip[data-clip='run_turn_l45_lf']")
     text = page.inner_text("#details .why")
-    assert "chosen: turn run_turn_l45_lf in run (from stand_start_run_f) (11 options weighed)" in text
+    # (12: the walk start's walk_turn_l45 among them)
+    assert "chosen: turn run_turn_l45_lf in run (from stand_start_run_f) (12 options weighed)" in text
     assert "runner-up: turn run_turn_l45 in run (from stand_start_run_f)" in text  # the other foot
     assert "best other ending" not in text  # the runner-up is it
     rows = page.eval_on_selector_all("#details .why table.terms tr[data-term]",
@@ -407,7 +408,8 @@ def test_browser_simulation_page_shows_events_obstacles_and_feet(open_page):
     labels = page.eval_on_selector_all("#timeline [data-lane='events'] text",
                                        "nodes => nodes.map(n => n.firstChild.nodeValue)")
     assert labels == ["events", "obstacle hit", "replan", "obstacle hit", "replan"]
-    assert page.locator("#timeline [data-lane='left foot'] rect").count() > 10
+    # (10 plants: after the second re-plan a dash and three steps, where a walk started and stopped before)
+    assert page.locator("#timeline [data-lane='left foot'] rect").count() >= 10
     page.click("#timeline .clip[data-clip='run_stop_skid'] >> nth=0")
     assert "played outside the plan" in page.inner_text("#details")
 
@@ -441,12 +443,15 @@ def test_browser_event_names_never_overprint_each_other(open_page):
     # diagonal double step where three fail-safe steps of x0.774 were played; since the stop warp and
     # the soldier's three-step diagonals, three steps where a walk started and stopped, and stops
     # played 13.2% and 6.7% longer so that their entry foot lands at speed scale 1; since the planner
-    # takes the phase after a passed corner with the speed-scale ramp, the re-planned walk stop 15.8% shorter)
+    # takes the phase after a passed corner with the speed-scale ramp, the re-planned walk stop 15.8% shorter;
+    # since the soldier's walking turns, the walk's best way on that 2.55 m leg is walk_turn_r45, which costs
+    # more than a dash: a dash and three steps where the walk started and stopped)
     marks = page.eval_on_selector_all("#timeline [data-lane='corrections'] rect title",
                                       "nodes => nodes.map(n => n.textContent)")
     assert [m for m in marks if "stretch" in m] == ["stand_two_steps_fl45: stretch ×1.166",
                                                     "stand_three_steps_fr45: stretch ×1.02",
-                                                    "walk_stop_l: warp 0.03 m 1.5°, stretch ×0.842",
+                                                    "stand_dash_fl45: stretch ×0.913",
+                                                    "stand_three_steps_f: stretch ×0.833",
                                                     "run_stop_l: stretch ×1.067"]
     # twelve events in 0.2 s: four rows of names, the rest counted under the lane's name, none overprinted
     doc["timeline"]["events"] = [{"t": 5.0 + 0.02 * k, "event": "replan", "text": f"replan {k}"} for k in range(12)]

@@ -63,6 +63,8 @@ class EndKind(str, Enum):
     PASS = "pass"
     TURN = "turn"
     TRAVERSE = "traverse"
+    SLOW = "slow"
+    """Slowed to a slower gait inside the segment (a gait-change clip), which then takes the corner."""
 
     def __str__(self) -> str:
         return self.value

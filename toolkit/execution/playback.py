@@ -32,9 +32,9 @@ from typing import Any
 import numpy as np
 
 from ..compile.tables import Tables
-from ..kinds import ActionKind, ClipKind, EndKind, StateKind
+from ..kinds import ActionKind, ClipKind, EndKind, StateKind, TransferKind
 from ..planning.core import PlanTables
-from ..planning.costs import turn_rate_limit
+from ..planning.costs import PASS_TURN_DEG, turn_rate_limit
 from ..planning.fitting import GaitRow, fit_arrays, fit_one
 from ..planning.model import Action
 from ..planning.sweep import ARC_LOOKAHEAD_M, pass_arc
@@ -52,6 +52,10 @@ class Profile(IntEnum):
     ACCEL = 2
     DECEL = 3
     CURVE = 4
+    RAMP = 5
+    """A gait change (a posttransfer into another gait, no turn: slowing down before a corner, speeding
+    up after it): the speed ramps linearly from the gait it leaves (``ratio`` times the clip's mean
+    speed, at most 2) to what its space and duration leave at its end (2 - ``ratio`` times)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -127,11 +131,17 @@ def curve_at(u: Num, curve: np.ndarray) -> Num:
     return float(curve[lo_i]) * (1 - part) + float(curve[lo_i + 1]) * part
 
 
+def speed_ramp(u: Num, ratio: Num) -> Num:
+    """0 -> 1 with the speed going linearly from ``ratio`` to 2 - ``ratio`` times the mean speed."""
+    return ratio * u + (1 - ratio) * u * u
+
+
 def progress(profile: Num, u: Num, ratio: Num, curve: np.ndarray | None = None) -> Num:
     """Fraction of a clip's path covered at normalised time u, by its profile."""
     if _array(profile):
         f = np.where(profile == Profile.SMOOTH, smooth(u), np.where(profile == Profile.LINEAR, u, np.where(
-            profile == Profile.ACCEL, accel(u, ratio), decel(u, ratio))))
+            profile == Profile.ACCEL, accel(u, ratio), np.where(profile == Profile.RAMP, speed_ramp(u, ratio),
+                                                                decel(u, ratio)))))
         f = np.where((profile == Profile.ACCEL) | (profile == Profile.DECEL), np.clip(f, 0.0, 1.0), f)
         on_curve = profile == Profile.CURVE
         if on_curve.any() and curve is not None:
@@ -146,6 +156,8 @@ def progress(profile: Num, u: Num, ratio: Num, curve: np.ndarray | None = None) 
         return clip(accel(u, ratio), 0.0, 1.0)
     if profile == Profile.DECEL:
         return clip(decel(u, ratio), 0.0, 1.0)
+    if profile == Profile.RAMP:
+        return speed_ramp(u, ratio)
     return smooth(u)
 
 
@@ -405,6 +417,12 @@ class Rules:
         self.src = [int(x) for x in c["from"]]
         self.dst = [int(x) for x in c["to"]]
         self.state_kind = [StateKind(int(k)) for k in st["kind"]]
+        gaits = {k for k, (sk, tk) in enumerate(zip(st["kind"], st["transfer_kind"], strict=True))
+                 if StateKind(int(sk)) is StateKind.TRANSFER and int(tk) == TransferKind.GAIT}
+        self.gait_change = [int(k) == ClipKind.POSTTRANSFER and self.src[i] in gaits and self.dst[i] in gaits
+                            and self.src[i] != self.dst[i] and abs(float(c["turn"][i])) <= PASS_TURN_DEG
+                            for i, k in enumerate(c["kind"])]
+        """Per clip, whether it changes gait with no turn (``Profile.RAMP``): a run's into the walk, and back."""
         self.has_curve = [bool(x) for x in c["has_curve"]]
         self.gait_of_loop = {name: self.src[i] for i, name in enumerate(tables.clip_names)
                              if self.clip_kind[i] is ClipKind.LOOP}
@@ -488,6 +506,9 @@ class Rules:
         dist = math.dist(a.start, a.end)
         if dist < 1e-9 or v <= 0:
             return Profile.SMOOTH, 0.0
+        if kind is ActionKind.POSTTRANSFER and self.gait_change[i]:  # slowing down or speeding up
+            duration = a.duration / max(a.playback_rate, 1e-6)
+            return Profile.RAMP, min(max(v * duration / dist, 0.0), 2.0)
         if kind is ActionKind.POSTTRANSFER and self.state_kind[self.dst[i]] is not StateKind.STANCE:
             return Profile.LINEAR, 0.0  # a turning clip, a take-off or a landing: it keeps moving
         duration = a.duration / max(a.playback_rate, 1e-6)

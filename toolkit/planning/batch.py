@@ -384,6 +384,17 @@ class BatchPlanner:
         # per gait: how many stop columns (the first ones; the pass column follows), the turn angles
         # of its turning columns (after the pass column; nan where none)
         self.n_stops = e.n_stops
+        self.slows = np.array([any(OFFER_OF_CODE[c.code] is Offer.STOPPED_CORNER for c in cols) for cols in columns]
+                              + [False], dtype=bool)
+        """Per gait, whether it may slow down before a corner (``EndKind.SLOW``): asked of the planner
+        where its vectorised end is a stop at a corner the path goes on."""
+        least_turn = [min([c.before for c in cols if OFFER_OF_CODE[c.code] is Offer.MATCHING_TURN], default=math.inf)
+                      for cols in columns]
+        self.slow_room = np.array([min([c.before + least_turn[c.to] for c in cols
+                                        if OFFER_OF_CODE[c.code] is Offer.STOPPED_CORNER], default=math.inf)
+                                   for cols in columns] + [math.inf], dtype=np.float64)
+        """Per gait, the least room a slow-down takes before the corner (its clip's space and the slower
+        gait's shortest turning clip's run-in): with less left, the planner finds none (not asked)."""
         self.arc = p.arc_array
         self.arc_min = np.float64(min([p.arc[g] for g in p.gaits] + [math.inf]))
         """The least arc radius of any gait: a corner no gait can pass along an arc is passed by none."""
@@ -757,7 +768,7 @@ class BatchPlanner:
         e = e[found]
         best = order[found]
         way = best // width
-        return {"rows": found, "way": way, "col": best - way * width, "alpha": alpha[found],
+        return {"rows": found, "way": way, "col": best - way * width, "alpha": alpha[found], "rank": least[found],
                 "d": d[e], "s": s[e], "rate": rate[e], "ok": ok[e], "shift": shift[e]}
 
     def _fill(self, gait: np.ndarray, seg: np.ndarray, left: np.ndarray, remaining: np.ndarray,
@@ -870,6 +881,8 @@ class BatchPlanner:
         """Plan the characters ``result`` has not planned (``vectorised`` false) one at a time."""
         chars, paths = result.chars, result.paths
         for c in _idx(~result.vectorised).tolist():
+            if c in result.others:
+                continue  # (slowed down: planned already)
             segments = paths.segments[int(chars.path[c])]
             result.others[c] = self.one.plan_segment(chars.character(c), segments, int(chars.segment[c]))
         return result
@@ -969,6 +982,7 @@ class BatchPlanner:
         fills: list[dict[str, np.ndarray]] = []
         moving_to: list[np.ndarray] = []
         moving_from: list[np.ndarray] = []
+        moving_rank: list[np.ndarray] = []
         pair_row = _full(npair, -1, dtype=np.int64)
         pair_cost = _full(npair, np.inf)
         pair_found = np.zeros(npair, dtype=bool)
@@ -1004,6 +1018,7 @@ class BatchPlanner:
             moved = int(found.searchsorted(k))  # the moving characters' rows come first
             moving_to.append(moving[found[:moved]])
             moving_from.append(offset + np.arange(moved))
+            moving_rank.append(best["rank"][:moved])
             if not len(pairs):
                 return
             p = pairs[found[moved:] - k]
@@ -1108,7 +1123,25 @@ class BatchPlanner:
         if len(f):
             put(idle[f], self._failsafe(s0[f], seg_all[idle[f]], chars.facing[idle[f]], chars.offset[idle[f]], paths,
                                         sure))
-        return self._left_to_the_planner(BatchPlan(self.core, chars, paths, vectorised, {}, arrays))
+        result = BatchPlan(self.core, chars, paths, vectorised, {}, arrays)
+        # Moving characters whose own best end is a stop at a corner the path goes on, in a gait that
+        # may slow down before it: the planner's slow-down (``SegmentPlanner.slow_down``), against the
+        # stop's rank from this pass, one at a time; the stop stays where slowing down is no better.
+        if self.slows.any() and moving_to:
+            done_m = np.concatenate(moving_to)
+            rank_m = np.concatenate(moving_rank)
+            g_m, s_m = st[done_m], seg_all[done_m]
+            goes_on_m = (left_all[done_m] > 0) & ((paths.end_flags[s_m] & (STOP | FAILSAFE | JUMP)) == 0)
+            left_m = paths.length[s_m] - chars.offset[done_m]
+            ask = _idx(self.slows[g_m] & goes_on_m & ~arrays["end_moving"][done_m]
+                       & (left_m >= self.slow_room[g_m] - 1e-6))
+            for c, rank in zip(done_m[ask].tolist(), rank_m[ask].tolist(), strict=True):
+                segments = paths.segments[int(chars.path[c])]
+                slowed = self.one.slow_down(chars.character(c), segments, int(chars.segment[c]), rank)
+                if slowed is not None:
+                    vectorised[c] = False
+                    result.others[c] = slowed
+        return self._left_to_the_planner(result)
 
     def _turned_steps(self, tn: np.ndarray, stance: np.ndarray, need: np.ndarray, remaining: np.ndarray,
                       facing: np.ndarray, goes_on: np.ndarray, sure: bool, direct: np.ndarray, step_clip: np.ndarray,

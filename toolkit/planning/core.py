@@ -19,7 +19,7 @@ import numpy as np
 
 from ..compile.tables import Tables
 from ..kinds import ClipKind, EndKind, StateKind, TransferKind
-from .costs import START_CORRECTION_DEG, STOP_WARP, TURN_CORRECTION_DEG, arc_radius, turn_rate_limit
+from .costs import PASS_TURN_DEG, START_CORRECTION_DEG, STOP_WARP, TURN_CORRECTION_DEG, arc_radius, turn_rate_limit
 from .ends import KIND_OF_CODE, OFFER_OF_CODE, EndColumn, EndTable, Offer, end_columns
 from .fitting import GaitRow, ramp_of
 from .model import CharacterState, Segment, SegmentPlan
@@ -153,6 +153,13 @@ class PlanTables:
             [TurnPost(c.clip, c.to, c.turn, c.before, KIND_OF_CODE[c.code]) for c in cols
              if OFFER_OF_CODE[c.code] is Offer.MATCHING_TURN] for cols in self.columns]
         self.takeoff_columns = [[c for c in cols if OFFER_OF_CODE[c.code] is Offer.JUMP_FLAG] for cols in self.columns]
+        self.fasters: list[list[int]] = [
+            [c for c in (self.rows[g][ClipKind.POSTTRANSFER] if g in self.gaits else [])
+             if self.skind[self.dst[c]] == StateKind.TRANSFER and self.tkind[self.dst[c]] == TransferKind.GAIT
+             and abs(self.turn[c]) <= PASS_TURN_DEG and self.speed[self.dst[c]] > self.speed[g]]
+            for g in range(nstates)]
+        """Per gait, its clips into a faster gait with no turn (a walk's into the run): what a character
+        slowed down for a corner speeds up with after it (``Planner._speed_tail``)."""
         self.final_stop_rows: list[list[EndRow]] = [
             [(KIND_OF_CODE[c.code], c.clip, c.before, c.carry, c.foot, c.fixed, 0.0, c.warp) for c in cols]
             for cols in self.stop_columns]
@@ -300,12 +307,18 @@ class PlanTables:
 
 
 class SegmentPlanner(Protocol):
-    """What the batch driver needs of the one-character search: the tables it plans on, and
-    ``plan_segment`` for the characters the vectorised pass leaves (``planner.Planner`` is one)."""
+    """What the batch driver needs of the one-character search: the tables it plans on,
+    ``plan_segment`` for the characters the vectorised pass leaves and ``slow_down`` for those it
+    ends with a stop where the path goes on (``planner.Planner`` is one)."""
 
     core: PlanTables
 
     def plan_segment(self, state: CharacterState, segments: list[Segment], i: int) -> SegmentPlan: ...
+
+    def slow_down(self, state: CharacterState, segments: list[Segment], i: int, rank: float) -> SegmentPlan | None:
+        """A moving character's slow-down before corner i + 1 where it ranks below ``rank`` (its own
+        best end's, a stop's), as ``plan_segment`` would plan it; None where the stop stays."""
+        ...
 
 
 __all__ = ["EndRow", "Fit", "PlanTables", "SegmentPlanner", "TurnPost"]

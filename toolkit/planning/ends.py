@@ -38,7 +38,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from ..kinds import ClipKind, EndKind, StateKind, TransferKind
-from .costs import FOOT_MISMATCH_COST, NOT_FINAL_COST, STOP_WARP_WEIGHT
+from .costs import FOOT_MISMATCH_COST, NOT_FINAL_COST, PASS_TURN_DEG, STOP_WARP_WEIGHT
 from .fitting import planted_now
 from .numeric import frac
 
@@ -59,6 +59,11 @@ class Offer(Enum):
     segment allows, from which the next segment can be finished after the carry."""
     JUMP_FLAG = "jump flag"
     """At an end point flagged ``jump``, into a traversal that allows jumping."""
+    STOPPED_CORNER = "stopped corner"
+    """To a moving character, at a corner the path goes on where the gait's own best end is a stop:
+    a clip into a slower gait the segment allows, after which that gait's own way through the
+    corner (a passed corner or a turning clip) ends the segment. Not counted on by the look-ahead
+    (``EndTable.ahead``) nor offered from a stance (a start into the slower gait is)."""
 
 
 class Span(Enum):
@@ -71,6 +76,9 @@ class Span(Enum):
     """before = the clip's space and its follow-up's length; carry 0."""
     ACROSS = "half before, half after"
     """before = carry = half the clip's space."""
+    BEFORE_SLOWER = "wholly before, the slower gait's way through the corner after it"
+    """before = the clip's space (the slower gait's transfer and end take more, found per corner);
+    carry 0."""
 
 
 class After(Enum):
@@ -80,6 +88,8 @@ class After(Enum):
     SAME_GAIT = "moving on in the same gait along the next segment, the foot phase carried"
     CLIP_GAIT = "moving in the clip's gait, carry metres into the next segment, at the phase after the clip"
     TRAVERSAL = "in the traversal at the end point, along the next segment"
+    SLOWER_GAIT = ("moving in the clip's (slower) gait inside the segment, at the phase after the clip: that gait's "
+                   "own end follows, and leaves the character as its kind does")
 
 
 class EndColumn(NamedTuple):
@@ -142,6 +152,15 @@ def _into_jump(t: PlanTables, gait: int) -> list[int]:
             and t.state_flags[t.dst[c]] in (None, "jump")]
 
 
+def _into_slower(t: PlanTables, gait: int) -> list[int]:
+    """Gait changes (no turn) into a slower gait: what a run slows to a walk with before a corner."""
+    if t.tkind[gait] != TransferKind.GAIT:
+        return []
+    return [c for c in _into_gait(t, gait)
+            if abs(t.turn[c]) <= PASS_TURN_DEG
+            and t.dst[c] != gait and t.speed[t.dst[c]] < t.speed[gait]]
+
+
 def _no_clip(_t: PlanTables, _gait: int) -> list[int]:
     return [-1]
 
@@ -167,6 +186,8 @@ ENTRIES: tuple[EndEntry, ...] = (
              lambda t, c: t.dur[c], After.CLIP_GAIT, ("foot", "heading_out", "end_kind", "turn_warp_deg")),
     EndEntry(EndKind.TRAVERSE, 3, "posttransfers into a traversal that allows jumping", _into_jump,
              Offer.JUMP_FLAG, Span.BEFORE, lambda t, c: t.dur[c], After.TRAVERSAL, ("foot", "end_kind")),
+    EndEntry(EndKind.SLOW, 4, "posttransfers into a slower gait, with no turn", _into_slower, Offer.STOPPED_CORNER,
+             Span.BEFORE_SLOWER, lambda t, c: t.dur[c], After.SLOWER_GAIT, ("foot", "end_kind")),
 )
 """Every kind of segment end, in column order (a gait's stops first; ties go to the first column)."""
 
@@ -180,7 +201,8 @@ AFTER_OF_CODE = tuple(e.after for e in ENTRIES)
 OFFER_OF_CODE = tuple(e.offered for e in ENTRIES)
 KIND_OF_CODE = tuple(e.kind for e in ENTRIES)
 """``EndKind`` by column code."""
-STOP, PASS, TURN, TRAVERSE = (BY_KIND[k].code for k in (EndKind.STOP, EndKind.PASS, EndKind.TURN, EndKind.TRAVERSE))
+STOP, PASS, TURN, TRAVERSE, SLOW = (BY_KIND[k].code for k in (EndKind.STOP, EndKind.PASS, EndKind.TURN,
+                                                               EndKind.TRAVERSE, EndKind.SLOW))
 assert [e.code for e in ENTRIES] == list(range(len(ENTRIES))), "codes are the entries' places"
 
 
@@ -191,6 +213,8 @@ def column(t: PlanTables, entry: EndEntry, gait: int, clip: int) -> EndColumn:
     if entry.span is Span.ACROSS:
         half = t.space[clip] / 2.0
         before, carry = half, half
+    elif entry.span is Span.BEFORE_SLOWER:
+        before, carry = t.space[clip], 0.0
     elif entry.span is Span.BEFORE_WITH_FOLLOW_UP:
         before, carry = t.space[clip] + t.then_len[clip], 0.0
     else:
@@ -344,10 +368,10 @@ class EndTable:
         self.n_stops = (self.offer == always).sum(axis=1).astype(np.int64)
         """Per gait, how many columns are always offered (its first ones: stops)."""
         # per gait, the columns the look-ahead asks about (a passed corner, turning clips, take-offs;
-        # what is always offered is one test), as (offer, before, to, turn, carry)
+        # what is always offered is one test; slowing down is not counted on), as (offer, before, to, turn, carry)
         self.ahead: list[list[tuple[Offer, float, int, float, float]]] = [
             [(OFFER_OF_CODE[c.code], c.before, c.to, c.turn, c.carry) for c in cols
-             if OFFER_OF_CODE[c.code] is not Offer.ALWAYS] for cols in columns]
+             if OFFER_OF_CODE[c.code] not in (Offer.ALWAYS, Offer.STOPPED_CORNER)] for cols in columns]
         angles = np.array(t.turn + t.dir + [a for st in t.steps for (_c, _l, a, _d) in st], dtype=np.float64)
         self.angles_ok = bool(((angles >= -180.0) & (angles <= 180.0)).all())
         """Every clip's turn and direction, and every step's angle, in [-180, 180] (as compiled sets

@@ -41,6 +41,7 @@ from .sweep import pass_cut, turn_cut
 from .terms import Cost, Term
 
 _STOP_FLAGS = frozenset({"stop", "failsafe"})
+_NOT_ACROSS = frozenset({"stop", "failsafe", "jump"})
 
 
 class OptionKind(str, Enum):
@@ -87,13 +88,17 @@ class Option:
     """The stance-change clips played first."""
     group: int = 0
     """Options of one group are ranked by ``rank``; the groups' winners by ``cost``."""
+    change: str | None = None
+    """A gait-change clip played inside the segment before the end: slowing down before the corner
+    (``EndKind.SLOW``; ``gait`` is then the slower one) or speeding up (``gait`` the faster one)."""
 
     @property
     def label(self) -> str:
         """The option in words: ``"stop run_stop_l in run (from stand_start_run_f)"``."""
         if self.kind in (OptionKind.GAIT, OptionKind.MOVING, OptionKind.ROUTE) and self.gait is not None:
             end = f"{self.end_kind} " + (self.end_clip or "(corner passed in the gait)")
-            text = f"{end} in {self.gait}" + (f" (from {self.start})" if self.start else "")
+            text = (f"{self.change}, then " if self.change else "") + f"{end} in {self.gait}" \
+                + (f" (from {self.start})" if self.start else "")
         elif self.kind is OptionKind.ACROSS:
             text = f"{self.start} across the corner in {self.gait}"
         elif self.kind is OptionKind.STEP or (self.kind is OptionKind.ROUTE and self.end_clip):
@@ -106,6 +111,7 @@ class Option:
         """The option as JSON: its words, figures and terms by name (``term.value``)."""
         return {"option": self.label, "kind": self.kind.name.lower(), "end_kind": str(self.end_kind),
                 "gait": self.gait, "start": self.start, "end_clip": self.end_clip, "route": list(self.route),
+                "change": self.change,
                 "cost": _r(self.cost), "rank": _r(self.rank), "terms": _named(self.terms),
                 "lookahead": _named(self.lookahead), "detail": _detail(self.terms + self.lookahead)}
 
@@ -221,7 +227,33 @@ def _moving(p: Planner, state: CharacterState, segments: list[Segment], i: int) 
     if p._speed[gait] <= 0:
         return []
     remaining = segments[i].length - state.offset
-    return _ends(p, gait, segments, i, remaining, state.phase, 0.0, [], 0, OptionKind.MOVING, None)
+    out = _ends(p, gait, segments, i, remaining, state.phase, 0.0, [], 0, OptionKind.MOVING, None)
+    best = decide(out)
+    seg = segments[i]
+    if p._slows[gait] and (best is None or best.end_kind is EndKind.STOP) and i < len(segments) - 1 \
+            and not (seg.end_flags & _NOT_ACROSS):  # the planner's rule (``Planner._moving_options``)
+        slow = _slow(p, state, segments, i, gait, remaining)
+        if best is None or any(o.rank < best.rank for o in slow):
+            return out + slow
+    return out
+
+
+def _slow(p: Planner, state: CharacterState, segments: list[Segment], i: int, gait: int,
+          remaining: float) -> list[Option]:
+    """The ways to slow down before the corner (``Planner._slow_ways``), as options of the moving group."""
+    parts: list[list[Cost]] = []
+    out = []
+    for (rank, cost, c, way, left, _fit1, fit2, _run_in, tail), terms in zip(
+            p._slow_ways(state, segments, i, gait, remaining, parts), parts, strict=True):
+        slower = p._dst[c]
+        terms = list(terms)
+        total = p._fill_cost(segments, i, slower, left, way[0], way[1], way[2], cost, fit2, terms)
+        if tail is not None:  # (its parts are among the terms already)
+            total += tail[3]
+        out.append(Option(OptionKind.MOVING, EndKind.SLOW, total, rank, tuple(terms),
+                          (Cost(Term.NEXT_SEGMENT, rank - total),), p.state_names[slower], None,
+                          p.names[way[1]] if way[1] >= 0 else None, change=p.names[c]))
+    return out
 
 
 def _gait(p: Planner, state: CharacterState, segments: list[Segment], i: int, gait: int, starts: Sequence[int],
@@ -398,6 +430,9 @@ def not_offered(p: Planner, state: CharacterState, segments: list[Segment], i: i
         cols = [c for c in columns if c.code == code]
         if offer is Offer.JUMP_FLAG:
             out.append(f"{kind}: the point is not flagged jump")
+        elif offer is Offer.STOPPED_CORNER:
+            out.append(f"{kind}: " + ("offered only to a moving character" if not state.moving else
+                                      f"{chosen.gait} has a way on here, or slowing down is no quicker than stopping"))
         elif offer is Offer.SHALLOW_CORNER:
             arc = arc_fits(p._arc[gait], seg[7], seg[8], nxt[7], nxt[8], seg[5], nxt[5])
             if abs(alpha) > PASS_TURN_DEG and not arc:

@@ -38,6 +38,7 @@ from ..compile.tables import Tables
 from ..errors import UsageError
 from ..kinds import ActionKind, ClipKind, EndKind, StateKind, TransferKind
 from .actions import (
+    FEET,
     after_direct,
     direct_action,
     end_action,
@@ -71,7 +72,7 @@ from .costs import (
     arc_fits,
     least_travel,
 )
-from .ends import AFTER, KIND_OF_CODE, After, stop_shift
+from .ends import AFTER, KIND_OF_CODE, OFFER_OF_CODE, After, Offer, stop_shift
 from .fitting import fit_arrays, fit_one, phase_after
 from .lookahead import finishes
 from .model import Action, CharacterState, Plan, PlanningError, Segment, SegmentPlan, along, wrap
@@ -86,9 +87,10 @@ _A_STANCE = ActionKind.STANCE
 _A_TRANSFER = ActionKind.TRANSFER
 _E_PASS = EndKind.PASS
 _E_STOP = EndKind.STOP
+_E_SLOW = EndKind.SLOW
 
 _AFTER = AFTER
-_STANDING, _SAME_GAIT, _TRAVERSAL = After.STANDING, After.SAME_GAIT, After.TRAVERSAL
+_STANDING, _SAME_GAIT, _TRAVERSAL, _CLIP_GAIT = After.STANDING, After.SAME_GAIT, After.TRAVERSAL, After.CLIP_GAIT
 _STOP_FLAGS = frozenset({"stop", "failsafe"})
 _NOT_ACROSS = frozenset({"stop", "failsafe", "jump"})
 _COST = attrgetter("cost")
@@ -162,6 +164,11 @@ class Planner:
         self._start_costs, self._longest_end, self._quickest_stop = (core.start_costs, core.longest_end,
                                                                      core.quickest_stop)
         self._ends = core.end_table
+        self._slows: list[list[int]] = [[c.clip for c in cols if OFFER_OF_CODE[c.code] is Offer.STOPPED_CORNER]
+                                        for cols in core.columns]
+        """Per gait, its clips into a slower gait (``EndKind.SLOW``'s columns), in column order."""
+        self._fasters = core.fasters
+        """Per gait, its clips into a faster gait (``PlanTables.fasters``: a slow-down's way back, ``_speed_tail``)."""
         self._arc, self._turn_warp = core.arc, core.turn_warp
         self._step_reach = [STEP_REACH * max([st[1] for st in steps if st[1] > 1e-6], default=-math.inf)
                             for steps in core.steps]
@@ -415,6 +422,19 @@ class Planner:
             if lookahead is not None:
                 lookahead.append((Cost(Term.NEXT_SEGMENT, ahead, ahead_len),)
                                  + ((Cost(Term.ARC, arc, abs(alpha)),) if arc else ()))
+        rows += self._turn_rows(gait, segments, i, alpha, corner_room, allowed, lookahead)
+        memo[key] = rows
+        return rows
+
+    def _turn_rows(self, gait: int, segments: list[Segment], i: int, alpha: float, corner_room: float,
+                   allowed: Sequence[int] | frozenset[int], lookahead: list[tuple[Cost, ...]] | None = None,
+                   ) -> list[EndRow]:
+        """The end-table rows of ``gait``'s turning clips across corner i + 1 (of ``alpha`` degrees,
+        leaving ``corner_room``): each within the warp limit, into a gait the next segment allows, its
+        curve within the room, the next segment still finishable after its carry (``_end_table``'s,
+        and a slow-down's ways through the corner)."""
+        rows: list[EndRow] = []
+        ahead_len = segments[i + 1][5]
         min_stop, speed, warp = self._min_stop, self._speed, self._turn_warp
         for c, to, turn, half, kind in self._turns_near(gait, alpha):
             if to not in allowed or abs((turn - alpha + 180.0) % 360.0 - 180.0) > warp:
@@ -429,7 +449,6 @@ class Planner:
                 rows.append((kind, c, half, half, self._entry[c], fixed, 0.0, 0.0))
                 if lookahead is not None:
                     lookahead.append((Cost(Term.NEXT_SEGMENT, ahead, rest),))
-        memo[key] = rows
         return rows
 
     def _corner_room(self, segments: list[Segment], i: int) -> float:
@@ -639,12 +658,195 @@ class Planner:
         remaining = seg.length - state.offset
         rows = self._score_rows(gait, segments, i)
         k, fit = self._moving_end(gait, remaining, state.phase, rows)
+        if self._slows[gait] and (k < 0 or _AFTER[rows[k][0]] is _STANDING) and i < len(segments) - 1 \
+                and not (seg[4] & _NOT_ACROSS):  # (the batch driver asks ``slow_down`` on the same terms)
+            rank = self._end_cost(gait, remaining, state.phase, rows[k])[0] if k >= 0 else math.inf
+            slow = self._slow_down(state, segments, i, gait, remaining, rank)
+            if slow is not None:
+                return [slow]
         if k < 0:
             return []
         goal, clip, before, carry = rows[k][:4]
         cand = self._fill(state, seg, segments, i, gait, remaining, goal, clip, before, carry,
                           start_actions=[], start_cost=0.0, fit=fit)
         return [cand] if cand is not None else []
+
+    def slow_down(self, state: CharacterState, segments: list[Segment], i: int, rank: float) -> SegmentPlan | None:
+        """``SegmentPlanner.slow_down``: the batch driver's moving character (not in a traversal)
+        whose own best end, of ``rank``, is a stop at corner i + 1 where the path goes on."""
+        seg = segments[i]
+        slow = self._slow_down(state, segments, i, state.state, seg.length - state.offset, rank)
+        if slow is None:
+            return None
+        return SegmentPlan(i, slow.actions, slow.end, slow.goal, slow.warnings, slow.cost)  # type: ignore[arg-type]
+
+    def _lead_cost(self, gait: int, distance: float, fit: Fit, clip: int, terms: list[Cost]) -> float:
+        """The cost of a transfer of ``distance`` in ``gait`` at ``fit`` and the gait-change ``clip``
+        after it (``_slow_ways``, ``_speed_tail``), its parts recorded in ``terms``."""
+        s, p, ok = fit[0], fit[1], fit[2]
+        travel = distance / (self._speed[gait] * s) if distance > 1e-9 else 0.0
+        fitted = FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
+        cost = travel + fitted
+        terms += [Cost(Term.TRAVEL, travel, distance), Cost(Term.FIT, fitted, abs(s - 1) + abs(p - 1))]
+        if not ok:
+            cost += FOOT_MISMATCH_COST
+            terms.append(Cost(Term.WRONG_FOOT, FOOT_MISMATCH_COST))
+        cost += self._dur[clip]
+        terms.append(Cost(Term.GAIT_CHANGE, self._dur[clip]))
+        return cost
+
+    def _slow_ways(self, state: CharacterState, segments: list[Segment], i: int, gait: int, remaining: float,
+                   terms: list[list[Cost]] | None = None,
+                   ) -> list[tuple[float, float, int, EndRow, float, tuple[float, float, bool], Fit, float,
+                                   tuple[int, float, tuple[float, float, bool], float, float] | None]]:
+        """Every way a moving character can slow down before corner i + 1 (``EndKind.SLOW``): a
+        clip into a slower gait the segment allows (``_slows``), then one of that gait's turning clips
+        across the corner (``_turn_rows``: as its end table offers them). The slower gait's part is
+        as short as lands its end's entry foot at speed scale 1 from the phase after the clip (a
+        stride more where that does not fit); the transfer before the clip is fitted to land the
+        clip's own entry foot.
+        After a turning clip, the character speeds up again on the next segment where that ranks lower
+        (``_speed_tail``). Each as (rank, cost, clip, the slower gait's row, the metres left for it,
+        the fit before the clip, the slower gait's fit, the run-in before the clip, the speed-up or
+        None); rank is the cost plus the slower gait's row's look-ahead (the speed-up's and the
+        faster gait's instead, where it speeds up), as ``_moving_end`` ranks a row; ``terms``, when
+        given, gets each way's parts but the slower gait's end (the run-in, the clip, the speed-up)."""
+        seg = segments[i]
+        allowed, _fastest = self._allowed_and_fastest(seg[3])
+        allowed_next = self._allowed_and_fastest(segments[i + 1][3])[0]
+        alpha = wrap(segments[i + 1][6] - seg[6])
+        room = self._corner_room(segments, i)
+        out = []
+        for c in self._slows[gait]:
+            slower = self._dst[c]
+            if slower not in allowed:
+                continue
+            ways = self._turn_rows(slower, segments, i, alpha, room, allowed_next)
+            if not ways:
+                continue
+            space, phase = self._space[c], self._after_post[c]
+            row2 = self._gait[slower]
+            stride = row2[0] * row2[1]
+            for way in ways:
+                target = row2[6][way[4]] if way[4] >= 0 else phase
+                # the slower gait's transfer before its end (and a passed corner's on to the next end clip)
+                lead = (((target - phase) % 1.0) * stride - way[6]) % stride if stride > 0 else 0.0
+                for w in (lead, lead + stride):  # (a stride more only where the least does not fit)
+                    left = way[2] + w
+                    run_in = remaining - space - left
+                    if run_in < -1e-6:
+                        break
+                    run_in = max(run_in, 0.0)
+                    cost2, fit2 = self._end_cost(slower, left, phase, way)
+                    if cost2 == math.inf:
+                        continue
+                    fit1 = fit_one(self._gait[gait], run_in, state.phase, self._entry[c])
+                    parts: list[Cost] = []
+                    cost = self._lead_cost(gait, run_in, fit1, c, parts)
+                    rank = cost + cost2
+                    tail_parts: list[Cost] = []
+                    tail = self._speed_tail(slower, way, segments, i, tail_parts)
+                    if tail is not None:  # sped up again after the corner: its look-ahead instead of the walk's
+                        rest = max(segments[i + 1][5] - way[3], 0.0)
+                        sped = (cost + (cost2 - rest / max(self._speed[slower], 1e-6))) + tail[3] + tail[4]
+                        if sped < rank:
+                            rank = sped
+                        else:
+                            tail, tail_parts = None, []
+                    out.append((rank, cost, c, way, left, fit1, fit2, run_in, tail))
+                    if terms is not None:
+                        terms.append(parts + tail_parts)
+                    break
+        return out
+
+    def _speed_tail(self, slower: int, way: EndRow, segments: list[Segment], i: int, parts: list[Cost],
+                    ) -> tuple[int, float, tuple[float, float, bool], float, float] | None:
+        """After a slow-down's turning clip across corner i + 1 (``way``), the clip back into the faster
+        gait (``PlanTables.fasters``) on the next segment as soon as its entry foot is down at speed
+        scale 1, where that gait is allowed and can still finish the segment: (clip, metres of the
+        slower gait before it, that transfer's fit, its cost with the clip's, the look-ahead of the rest
+        of the segment in the faster gait); None where none fits. Its parts are added to ``parts``."""
+        if _AFTER[way[0]] is not _CLIP_GAIT or i + 1 >= len(segments):
+            return None
+        nxt = segments[i + 1]
+        allowed = self._allowed_and_fastest(nxt[3])[0]
+        row = self._gait[slower]
+        stride = row[0] * row[1]
+        phase = self._after_post[way[1]]
+        for u in self._fasters[slower]:
+            faster = self._dst[u]
+            foot = self._entry[u]
+            if faster not in allowed:
+                continue
+            lead = ((row[6][foot] - phase) % 1.0) * stride if foot >= 0 and stride > 0 else 0.0
+            offset = way[3] + lead + self._space[u]
+            if not (self._min_stop[faster] <= (nxt[5] - offset) + 1e-6
+                    or self._can_finish(faster, segments, i + 1, offset, 1)):
+                continue
+            fit = fit_one(row, lead, phase, foot)
+            cost = self._lead_cost(slower, lead, fit, u, parts)
+            return u, lead, fit, cost, max(nxt[5] - offset, 0.0) / max(self._speed[faster], 1e-6)
+        return None
+
+    def _slow_down(self, state: CharacterState, segments: list[Segment], i: int, gait: int, remaining: float,
+                   rank: float) -> _Candidate | None:
+        """Slow down before corner i + 1 instead of stopping there (``_slow_ways``' cheapest, the
+        first of equals), when its rank is below ``rank`` (the stop's); None otherwise."""
+        best = None
+        for option in self._slow_ways(state, segments, i, gait, remaining):
+            if option[0] < rank and (best is None or option[0] < best[0]):
+                best = option
+        if best is None:
+            return None
+        _rank, cost, c, way, left, fit1, fit2, run_in, tail = best
+        seg = segments[i]
+        s, p, ok = fit1
+        at = seg.length - remaining
+        pos = (seg.start[0] + seg.ux * at, seg.start[1] + seg.uy * at)
+        actions: list[Action] = []
+        warnings: list[str] = []
+        if not ok:
+            warnings.append(wrong_foot_warning(self.core, seg.index, c, gait))
+        v = self._speed[gait]
+        if run_in > 1e-9:
+            end_pos = (pos[0] + seg.ux * run_in, pos[1] + seg.uy * run_in)
+            actions.append(transfer_action(self.core, gait, pos, end_pos, seg.heading, at, s, p, run_in / (v * s),
+                                           run_in, seg.index))
+            pos = end_pos
+        space = self._space[c]  # (the clip starts on its entry foot: the phase after it is the clip's own)
+        out = (pos[0] + seg.ux * space, pos[1] + seg.uy * space)
+        actions.append(end_action(self.core, _E_SLOW, c, pos, out, seg.heading, seg.heading, at + run_in, p,
+                                  seg.index))
+        slower = self._dst[c]
+        state2 = CharacterState(slower, out, seg.heading, seg.heading, True, self._after_post[c], seg.length - left)
+        cand = self._fill(state2, seg, segments, i, slower, left, way[0], way[1], way[2], way[3],
+                          start_actions=actions, start_cost=cost, fit=fit2)
+        if cand is None:
+            return None
+        cand.goal = _E_SLOW
+        cand.warnings = warnings + cand.warnings
+        if tail is not None:  # the clip back into the faster gait on the next segment
+            assert cand.end is not None
+            u, lead, fit3, tail_cost, _ahead = tail
+            nxt = segments[i + 1]
+            s3, p3, ok3 = fit3
+            at2 = cand.end.offset
+            pos = cand.end.position
+            if not ok3:
+                cand.warnings.append(wrong_foot_warning(self.core, seg.index, u, slower))
+            if lead > 1e-9:
+                end_pos = (pos[0] + nxt.ux * lead, pos[1] + nxt.uy * lead)
+                cand.actions.append(transfer_action(self.core, slower, pos, end_pos, nxt.heading, seg.length + at2, s3,
+                                                    p3, lead / (self._speed[slower] * s3), lead, seg.index))
+                pos = end_pos
+            out = (pos[0] + nxt.ux * self._space[u], pos[1] + nxt.uy * self._space[u])
+            cand.actions.append(Action(_A_POSTTRANSFER, self.names[u], pos, out, nxt.heading, nxt.heading,
+                                       seg.length + at2 + lead, 1.0, p3, self._dur[u], seg.index,
+                                       f"speed up to {self.state_names[self._dst[u]]}", FEET[self._entry[u]]))
+            cand.end = CharacterState(self._dst[u], out, nxt.heading, nxt.heading, True, self._after_post[u],
+                                      at2 + lead + self._space[u])
+            cand.cost += tail_cost
+        return cand
 
     def _fill(self, state: CharacterState, seg: Segment, segments: list[Segment], i: int, gait: int,
               remaining: float, goal: EndKind, clip: int, before: float, carry: float,

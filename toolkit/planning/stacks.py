@@ -35,7 +35,9 @@ _END = {k: i for i, k in enumerate(KIND_OF_CODE)}
 _FOOT = {None: -1, "left": 0, "right": 1}
 _AFTERS = list(After)
 _AFTER_OF_CODE = np.array([_AFTERS.index(a) for a in AFTER_OF_CODE], dtype=np.int64)
-_STANDING, _SAME_GAIT, _CLIP_GAIT, _TRAVERSAL = (_AFTERS.index(a) for a in After)
+_STANDING, _SAME_GAIT, _CLIP_GAIT, _TRAVERSAL = (_AFTERS.index(a) for a in (After.STANDING, After.SAME_GAIT,
+                                                                              After.CLIP_GAIT, After.TRAVERSAL))
+# (After.SLOWER_GAIT is never vectorised: a slowed-down segment is planned one at a time, read from its objects)
 FIELDS = ("kind", "clip", "start_x", "start_y", "end_x", "end_y", "heading_in", "heading_out", "trigger_at",
           "speed_scale", "playback_rate", "duration", "segment", "foot", "end_kind", "turn_warp_deg",
           "start_correction_deg", "step_stretch")

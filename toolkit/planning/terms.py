@@ -61,6 +61,9 @@ class Term(str, Enum):
     """The fail-safe's turn and steps' durations (s)."""
     SQUEEZED_STOP = "squeezed stop"
     """``SQUEEZED_STOP_COST``: nothing fits a moving character, which stops as soon as it can."""
+    GAIT_CHANGE = "gait change"
+    """A clip into another gait inside the segment (s): slowing down before a corner (``EndKind.SLOW``),
+    or speeding up after one; the travel, fit and wrong foot before it are their own terms."""
     NEXT_SEGMENT = "next segment (look-ahead)"
     """Look-ahead: the next segment's length at the speed the end leaves the character able to cover
     it in (s). Ranks the ways a segment can end; not part of the segment's own cost."""
