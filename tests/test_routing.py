@@ -24,17 +24,18 @@ ANIMSETS = ROOT / "animsets"
 LEVELS = ROOT / "tests" / "data" / "levels"
 
 
-@pytest.mark.parametrize("animset, sid", [("sentry", "levels/den312d.map.scen/302"),
-                                          ("soldier", "levels/den312d.map.scen/302")])
-def test_simulate_level_on_a_judge_scenario_plays_the_judge_s_actions_and_metrics(animset, sid):
-    # the judge stops both at the second corner of a 2.24 m jog (the sentry's sharp turn would enter on
-    # the wrong foot, the soldier's curve leaves no room): simulate --level must plan the same path with
-    # the same room
+@pytest.mark.parametrize("animset, sid, stops", [("sentry", "levels/den312d.map.scen/302", 1),
+                                                 ("soldier", "levels/den312d.map.scen/302", 0)])
+def test_simulate_level_on_a_judge_scenario_plays_the_judge_s_actions_and_metrics(animset, sid, stops):
+    # the judge stops the sentry at the second corner of a 2.24 m jog (its sharp turn would enter on the
+    # wrong foot); the soldier, whose running turns' curves leave no room there, slows to a walk for it
+    # (EndKind.SLOW) and runs again after it: simulate --level must plan the same path with the same room
     tables = compile_file(ANIMSETS / f"{animset}.yaml").tables
     scen = LEVELS / "den312d.map.scen"
     scenario = scenario_from_id(sid, [LEVELS / "den312d.map", scen])
     result, replay = run_scenario(animset, tables, scenario, keep=True)
-    assert result.error is None and result.metrics["stops_where_path_goes_on"] >= 1
+    assert result.error is None and result.metrics["stops_where_path_goes_on"] == stops
+    assert ("walk" in result.gaits) is (animset == "soldier")
     (x0, y0), (x1, y1) = scenario.points
     out = cli_run("simulate", str(ANIMSETS / f"{animset}.yaml"), "--level", str(LEVELS / "den312d.map"),
                   "--from", f"{x0},{y0}", "--to", f"{x1},{y1}", "--format", "json")
@@ -76,6 +77,10 @@ def test_a_route_is_searched_with_the_corner_margin_and_falls_back_to_less_where
     assert wide.walkable(wide.points[0], wide.points[1]) and wide.walkable(wide.points[-2], wide.points[-1])
     assert not segment_walkable(wide.result.level, wide.points[0], wide.points[1])
     assert wide.room_for(wide.points) == list(wide.room)
+    # den312d's row 0: the start moved out turned at once (a 0.14 m leg, a fail-safe step); the corner it
+    # made is dropped where the real start sees past it
+    row0 = route_on_level(den, [10.5, 11.5], [13.5, 12.5], tables, options)
+    assert row0.result.radius == pytest.approx(radius + margin) and row0.points == [(10.5, 11.5), (13.5, 12.5)]
     walled = tmp_path / "walled.map"
     walled.write_text("type octile\nheight 3\nwidth 5\nmap\n..@..\n..@..\n..@..\n")
     with pytest.raises(NavigationError):

@@ -204,18 +204,24 @@ def ends_off_the_wall(level: Level, start: list[float], goal: list[float], optio
                               extents=Extents(reach, reach, 0.0))
     except NavigationError:
         return None
-    pts = list(found.path.points)
+    path = found.path
+    pts, heights, flags = list(path.points), list(path.heights), list(path.flags)
     if len(pts) < 2:
         return None
     a, b = level.from_level(start)[0], level.from_level(goal)[0]
     near = clearance_level(level, clearance)
-    if len(pts) == 2:
-        if not segment_walkable(near, a, b):
-            return None
-    elif not (segment_walkable(near, a, pts[1]) and segment_walkable(near, pts[-2], b)):
-        return None
     pts[0], pts[-1] = a, b
-    return replace(found, path=replace(found.path, points=pts))
+    # a corner the moved end made (within the shift of the real end) is dropped where the real end sees
+    # past it: else a leg of a few centimetres, stepped or a fail-safe (den312d row 0: 0.14 m)
+    for first in (True, False):
+        while len(pts) > 2:
+            k, after, end = (1, 2, a) if first else (len(pts) - 2, len(pts) - 3, b)
+            if flags[k] or math.dist(end, pts[k]) > reach or not segment_walkable(near, end, pts[after]):
+                break
+            del pts[k], heights[k], flags[k]
+    if not all(segment_walkable(near, p, q) for p, q in ((pts[0], pts[1]), (pts[-2], pts[-1]))):
+        return None
+    return replace(found, path=replace(path, points=pts, heights=heights, flags=flags))
 
 
 def route(tables: Any, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
