@@ -98,6 +98,10 @@ MAX_PATH_POINTS = 100_000
 _FEW_TURNS = 4
 """A gait with at most this many turning clips has them all tested at a corner (``_turns_near``)."""
 MEMO_PATHS = 64
+SHORT_AFTER_SLOW = 2.0
+"""A slow-down whose turning clip leaves less than this many strides of the slower gait of the next
+segment ranks with that segment's own best end (``Planner._next_end``: its feet fitted), not its length
+at the gait's speed: a jog after the corner (den312d's 1.41 m) may leave no room to land the next foot."""
 """How many paths' memos a planner keeps (``Planner._memo``), the oldest forgotten first."""
 
 
@@ -709,15 +713,14 @@ class Planner:
         (``_speed_tail``). Each as (rank, cost, clip, the slower gait's row, the metres left for it,
         the fit before the clip, the slower gait's fit, the run-in before the clip, the speed-up or
         None); rank is the cost plus the slower gait's row's look-ahead (the speed-up's and the
-        faster gait's instead, where it speeds up; the next segment's own stop where it only stops:
-        ``_last_stop``), as ``_moving_end`` ranks a row; ``terms``, when
+        faster gait's instead, where it speeds up; the next segment's own best end where it is
+        shorter than ``SHORT_AFTER_SLOW`` strides: ``_next_end``), as ``_moving_end`` ranks a row; ``terms``, when
         given, gets each way's parts but the slower gait's end (the run-in, the clip, the speed-up)."""
         seg = segments[i]
         allowed, _fastest = self._allowed_and_fastest(seg[3])
         allowed_next = self._allowed_and_fastest(segments[i + 1][3])[0]
         alpha = wrap(segments[i + 1][6] - seg[6])
         room = self._corner_room(segments, i)
-        last_after = i + 1 == len(segments) - 1 or bool(segments[i + 1][4] & _STOP_FLAGS)
         out = []
         for c in self._slows[gait]:
             slower = self._dst[c]
@@ -746,10 +749,10 @@ class Planner:
                     parts: list[Cost] = []
                     cost = self._lead_cost(gait, run_in, fit1, c, parts)
                     rank = cost + cost2
-                    if last_after:  # the next segment only stops: its stop, feet fitted, is the look-ahead
-                        rest = max(segments[i + 1][5] - way[3], 0.0)
+                    rest = max(segments[i + 1][5] - way[3], 0.0)
+                    if rest < SHORT_AFTER_SLOW * stride:  # too short to re-time the feet: plan it as it will be
                         rank = (cost + (cost2 - rest / max(self._speed[slower], 1e-6))) \
-                            + self._last_stop(slower, rest, self._after_post[way[1]])
+                            + self._next_end(slower, segments, i + 1, rest, self._after_post[way[1]])
                     tail_parts: list[Cost] = []
                     tail = self._speed_tail(slower, way, segments, i, tail_parts)
                     if tail is not None:  # sped up again after the corner: its look-ahead instead of the walk's
@@ -765,12 +768,13 @@ class Planner:
                     break
         return out
 
-    def _last_stop(self, gait: int, remaining: float, phase: float) -> float:
-        """The least cost of a stop of ``gait`` over ``remaining`` metres from ``phase`` (``_end_cost``
-        over its stops: the feet fitted, a wrong foot costed): a slow-down's look-ahead where the next
-        segment only stops (its turning clip's carry may leave no room to land the foot)."""
-        return min([self._end_cost(gait, remaining, phase, row)[0] for row in self._final_stop_rows[gait]],
-                   default=math.inf)
+    def _next_end(self, gait: int, segments: list[Segment], i: int, remaining: float, phase: float) -> float:
+        """The rank of segment i's best end in ``gait`` over ``remaining`` metres from ``phase``
+        (``_moving_end`` over its end table: the feet fitted, a wrong foot costed): a slow-down's
+        look-ahead where its turning clip leaves a next segment too short to re-time the feet."""
+        rows = self._score_rows(gait, segments, i)
+        k, _fit = self._moving_end(gait, remaining, phase, rows)
+        return self._end_cost(gait, remaining, phase, rows[k])[0] if k >= 0 else math.inf
 
     def _speed_tail(self, slower: int, way: EndRow, segments: list[Segment], i: int, parts: list[Cost],
                     ) -> tuple[int, float, tuple[float, float, bool], float, float] | None:
