@@ -100,8 +100,8 @@ _FEW_TURNS = 4
 MEMO_PATHS = 64
 SHORT_AFTER_SLOW = 2.0
 """A slow-down whose turning clip leaves less than this many strides of the slower gait of the next
-segment ranks with that segment's own best end (``Planner._next_end``: its feet fitted), not its length
-at the gait's speed: a jog after the corner (den312d's 1.41 m) may leave no room to land the next foot."""
+segment ranks with a wrong foot at that segment's own best end (``Planner._next_foot``): a jog after the
+corner (den312d's 1.41 m) may leave no room to land the next foot."""
 """How many paths' memos a planner keeps (``Planner._memo``), the oldest forgotten first."""
 
 
@@ -713,8 +713,9 @@ class Planner:
         (``_speed_tail``). Each as (rank, cost, clip, the slower gait's row, the metres left for it,
         the fit before the clip, the slower gait's fit, the run-in before the clip, the speed-up or
         None); rank is the cost plus the slower gait's row's look-ahead (the speed-up's and the
-        faster gait's instead, where it speeds up; the next segment's own best end where it is
-        shorter than ``SHORT_AFTER_SLOW`` strides: ``_next_end``), as ``_moving_end`` ranks a row; ``terms``, when
+        faster gait's instead, where it speeds up; and a wrong foot at the next segment's own best end
+        where it is shorter than ``SHORT_AFTER_SLOW`` strides: ``_next_foot``), as ``_moving_end``
+        ranks a row; ``terms``, when
         given, gets each way's parts but the slower gait's end (the run-in, the clip, the speed-up)."""
         seg = segments[i]
         allowed, _fastest = self._allowed_and_fastest(seg[3])
@@ -750,9 +751,8 @@ class Planner:
                     cost = self._lead_cost(gait, run_in, fit1, c, parts)
                     rank = cost + cost2
                     rest = max(segments[i + 1][5] - way[3], 0.0)
-                    if rest < SHORT_AFTER_SLOW * stride:  # too short to re-time the feet: plan it as it will be
-                        rank = (cost + (cost2 - rest / max(self._speed[slower], 1e-6))) \
-                            + self._next_end(slower, segments, i + 1, rest, self._after_post[way[1]])
+                    if rest < SHORT_AFTER_SLOW * stride:  # too short to re-time the feet: its end's foot counts
+                        rank += self._next_foot(slower, segments, i + 1, rest, self._after_post[way[1]])
                     tail_parts: list[Cost] = []
                     tail = self._speed_tail(slower, way, segments, i, tail_parts)
                     if tail is not None:  # sped up again after the corner: its look-ahead instead of the walk's
@@ -768,13 +768,14 @@ class Planner:
                     break
         return out
 
-    def _next_end(self, gait: int, segments: list[Segment], i: int, remaining: float, phase: float) -> float:
-        """The rank of segment i's best end in ``gait`` over ``remaining`` metres from ``phase``
-        (``_moving_end`` over its end table: the feet fitted, a wrong foot costed): a slow-down's
-        look-ahead where its turning clip leaves a next segment too short to re-time the feet."""
+    def _next_foot(self, gait: int, segments: list[Segment], i: int, remaining: float, phase: float) -> float:
+        """``FOOT_MISMATCH_COST`` where segment i's best end in ``gait`` over ``remaining`` metres from
+        ``phase`` (``_moving_end`` over its end table) lands the wrong foot, inf where none fits, else
+        0: a slow-down's look-ahead where its turning clip leaves a next segment too short to re-time
+        the feet."""
         rows = self._score_rows(gait, segments, i)
-        k, _fit = self._moving_end(gait, remaining, phase, rows)
-        return self._end_cost(gait, remaining, phase, rows[k])[0] if k >= 0 else math.inf
+        k, fit = self._moving_end(gait, remaining, phase, rows)
+        return math.inf if k < 0 else 0.0 if fit[2] else FOOT_MISMATCH_COST
 
     def _speed_tail(self, slower: int, way: EndRow, segments: list[Segment], i: int, parts: list[Cost],
                     ) -> tuple[int, float, tuple[float, float, bool], float, float] | None:
