@@ -7,12 +7,23 @@ the quickest. It knows nothing of feet, speed scales, turns or look-ahead, so it
 than the planner; it is the floor a graph search per query costs.
 
     python bench/bench_planner.py
+    python bench/bench_planner.py --before TREE [--rounds 15]
+
+``--before TREE`` measures only the issue's bar, side by side in one process: the ``toolkit`` of
+TREE (a source tree, e.g. one made with ``git archive``) is imported under another name next to
+this tree's, and rounds of networkx, TREE and this tree alternate (CPU time). With ``--batch`` it
+also times, the same way, the batch targets' call (``bench_runtime.py --batch-only``: 1,000 and
+10,000 characters' next segments on arena, ``BatchPlanner.plan`` then ``stacks()``) on both trees.
 """
 
 from __future__ import annotations
 
+import argparse
+import importlib
+import shutil
 import statistics
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -57,12 +68,34 @@ def timed(fn, repeats: int) -> float:  # type: ignore[no-untyped-def]
     return statistics.median(times)
 
 
+SET = "soldier"
+"""The bundled set the bench plans on."""
+POINTS = [(0.0, 0.0), (12.0, 0.0), (12.0, 12.0), (0.0, 12.0)]
+"""The bench's path: a 12 m segment from idle ending in a 90-degree turn, then two more."""
+
+
+def describe(tables) -> str:  # type: ignore[no-untyped-def]
+    """The set planned on, with the counts that make a segment's search longer."""
+    kinds = tables.clips["kind"].tolist()
+    return (f"animsets/{SET}.yaml: {len(tables.state_names)} states, {len(kinds)} clips "
+            f"({sum(1 for k in kinds if k == 3)} ends and turning clips, {sum(1 for k in kinds if k == 2)} starts)")
+
+
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--before", type=Path, help="a source tree to measure side by side with this one")
+    parser.add_argument("--rounds", type=int, default=30, help="alternating rounds of --before (300 calls each)")
+    parser.add_argument("--batch", action="store_true", help="with --before: the batch targets' call on both trees too")
+    args = parser.parse_args()
     print(f"machine: {machine()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
-    tables = compile_file(ROOT / "animsets" / "soldier.yaml").tables
+    if args.before is not None:
+        side_by_side_trees(args.before, args.rounds, args.batch)
+        return
+    tables = compile_file(ROOT / "animsets" / f"{SET}.yaml").tables
+    print(f"set: {describe(tables)}")
     planner = Planner(tables)
-    points = [(0.0, 0.0), (12.0, 0.0), (12.0, 12.0), (0.0, 12.0)]
+    points = POINTS
     segments = [Segment(i, points[i], points[i + 1], frozenset(), frozenset()) for i in range(3)]
     idle = CharacterState(tables.default_state, points[0], 0.0, 0.0, False)
     moving = planner.plan_segment(idle, segments, 0).end
@@ -116,6 +149,121 @@ def main() -> None:
     print(f"| the same, CPU time of 300 calls a round, median of 9 rounds | {c_nx * 1e6:.1f} us | one segment from a "
           f"stance **{c_idle * 1e6:.1f} us ({c_idle / c_nx:.2f}x**; round by round {pairs[0]:.2f}-{pairs[-1]:.2f}x) | "
           f"while moving {c_moving * 1e6:.1f} us ({c_moving / c_nx:.2f}x) |")
+
+
+def stance_calls(package: str, root: Path):  # type: ignore[no-untyped-def]
+    """The bench's two calls on the tree whose ``toolkit`` is importable as ``package``: one
+    segment from a stance and one while moving, each on a new path (its 3 segments made inside)."""
+    compiler = importlib.import_module(f"{package}.compile.compiler")
+    planning = importlib.import_module(f"{package}.planning")
+    tables = compiler.compile_file(root / "animsets" / f"{SET}.yaml").tables
+    planner = planning.Planner(tables)
+    seg, points = planning.Segment, POINTS
+    none: frozenset[str] = frozenset()
+    idle = planning.CharacterState(tables.default_state, points[0], 0.0, 0.0, False)
+    moving = planner.plan_segment(idle, [seg(k, points[k], points[k + 1], none, none) for k in range(3)], 0).end
+
+    def from_stance() -> None:
+        planner.plan_segment(idle, [seg(k, points[k], points[k + 1], none, none) for k in range(3)], 0)
+
+    def while_moving() -> None:
+        planner.plan_segment(moving, [seg(k, points[k], points[k + 1], none, none) for k in range(3)], 1)
+
+    return tables, from_stance, while_moving
+
+
+def batch_call(package: str, root: Path, count: int):  # type: ignore[no-untyped-def]
+    """``bench_runtime.py --batch-only``'s timed call on the tree importable as ``package``: ``count``
+    characters on their own random arena paths about to plan their second segment, planned as one
+    batch and read back (``BatchPlanner.plan`` then ``BatchPlan.stacks()``), the arrays built before."""
+    import numpy as np
+
+    compiler = importlib.import_module(f"{package}.compile.compiler")
+    navigation = importlib.import_module(f"{package}.navigation")
+    planning = importlib.import_module(f"{package}.planning")
+    batch = importlib.import_module(f"{package}.planning.batch")
+    tables = compiler.compile_file(root / "animsets" / f"{SET}.yaml").tables
+    level = navigation.load_grid_map(ROOT / "tests" / "data" / "levels" / "arena.map")
+    planner = planning.Planner(tables)
+    options = navigation.ProcessOptions.from_tables(tables)
+    free = np.argwhere(level.passable)
+    rng = np.random.default_rng(5)
+    requests: list[tuple] = []
+    while len(requests) < count:
+        a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
+        path = navigation.path_on_level(level, [a[1] + 0.5, a[0] + 0.5], [b[1] + 0.5, b[0] + 0.5], options).path
+        if len(path.points) < 3:
+            continue
+        segments = [planning.Segment(i, path.points[i], path.points[i + 1], path.flags[i], path.flags[i + 1])
+                    for i in range(len(path.points) - 1)]
+        first = planner.plan_segment(planning.CharacterState(tables.default_state, path.points[0], 0.0, 0.0, False),
+                                     segments, 0)
+        requests.append((first.end, segments, 1))
+    table = batch.PathTable.from_segments([r[1] for r in requests])
+    chars = batch.CharacterBatch.from_states([r[0] for r in requests], range(len(requests)), [r[2] for r in requests])
+    batcher = planning.Planner(tables).batch_planner
+
+    def run() -> None:
+        batcher.plan(chars, table).stacks()
+
+    run()  # (the first batch is timed apart in bench_runtime)
+    return run
+
+
+def side_by_side_trees(before: Path, rounds: int, batches: bool = False) -> None:
+    """The issue's bar for TREE and this tree in one process, rounds alternating (CPU time)."""
+    before = before.resolve()
+    if not (before / "toolkit" / "__init__.py").is_file() or not (before / "animsets" / f"{SET}.yaml").is_file():
+        raise SystemExit(f"{before} is not a source tree (no toolkit/ and animsets/{SET}.yaml)")
+    with tempfile.TemporaryDirectory() as tmp:
+        shutil.copytree(before / "toolkit", Path(tmp) / "toolkit_before",
+                        ignore=shutil.ignore_patterns("__pycache__"))
+        if (before / "schemas").is_dir():  # (the package finds the set's schema beside it)
+            shutil.copytree(before / "schemas", Path(tmp) / "schemas")
+        sys.path.insert(0, tmp)
+        tables, idle_b, moving_b = stance_calls("toolkit_before", before)
+        tables_a, idle_a, moving_a = stance_calls("toolkit", ROOT)
+        batch_cpu: dict[tuple[int, str], list[float]] = {}
+        for count in (1000, 10000) if batches else ():
+            runs = {"before": batch_call("toolkit_before", before, count), "this": batch_call("toolkit", ROOT, count)}
+            for r in range(7):
+                for key, fn in runs.items() if r % 2 == 0 else list(runs.items())[::-1]:
+                    start = time.process_time()
+                    fn()
+                    batch_cpu.setdefault((count, key), []).append(time.process_time() - start)
+        print(f"set: before {describe(tables)}; this tree {describe(tables_a)}")
+        query = shortest_path_query()
+        calls = {"nx": query, "before": idle_b, "this": idle_a, "before moving": moving_b, "this moving": moving_a}
+        cpu: dict[str, list[float]] = {k: [] for k in calls}
+        for fn in calls.values():  # warm up
+            for _ in range(100):
+                fn()
+        for r in range(rounds):
+            order = list(calls.items()) if r % 2 == 0 else [next(iter(calls.items()))] + list(calls.items())[:0:-1]
+            for key, fn in order:
+                start = time.process_time()
+                for _ in range(300):
+                    fn()
+                cpu[key].append((time.process_time() - start) / 300)
+    med = {k: statistics.median(v) for k, v in cpu.items()}
+
+    def ratio(key: str) -> str:
+        pairs = sorted(a / n for a, n in zip(cpu[key], cpu["nx"], strict=True))
+        return f"{statistics.median(pairs):.3f}x (round by round {pairs[0]:.2f}-{pairs[-1]:.2f}x)"
+
+    print(f"| {rounds} alternating rounds of 300 calls, CPU time | networkx {med['nx'] * 1e6:.1f} us |")
+    print(f"| one segment from a stance, before ({before}) | {med['before'] * 1e6:.1f} us | {ratio('before')} |")
+    print(f"| one segment from a stance, this tree | {med['this'] * 1e6:.1f} us | {ratio('this')} |")
+    print(f"| while moving, before / this tree | {med['before moving'] * 1e6:.1f} / {med['this moving'] * 1e6:.1f} us "
+          f"| {ratio('before moving')} / {ratio('this moving')} |")
+    pairs = sorted(a / b for a, b in zip(cpu["this"], cpu["before"], strict=True))
+    print(f"| this tree / before, from a stance, round by round | {statistics.median(pairs):.3f}x "
+          f"({pairs[0]:.2f}-{pairs[-1]:.2f}x) |")
+    for count in (1000, 10000) if batches else ():
+        b, a = batch_cpu[(count, "before")], batch_cpu[(count, "this")]
+        print(f"| batch of {count:,} next segments with read-back, 7 alternating batches, CPU median (min) | before "
+              f"{statistics.median(b) * 1e3:.1f} ({min(b) * 1e3:.1f}) ms | this tree {statistics.median(a) * 1e3:.1f} "
+              f"({min(a) * 1e3:.1f}) ms |")
 
 
 def shortest_path_query():  # type: ignore[no-untyped-def]
