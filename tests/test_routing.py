@@ -78,6 +78,10 @@ def test_a_route_is_searched_with_the_corner_margin_and_falls_back_to_less_where
     assert wide.walkable(wide.points[0], wide.points[1]) and wide.walkable(wide.points[-2], wide.points[-1])
     assert not segment_walkable(wide.result.level, wide.points[0], wide.points[1])
     assert wide.room_for(wide.points) == list(wide.room)
+    # den312d's row 0: the start moved out turned at once (a 0.14 m leg, a fail-safe step); the corner it
+    # made is dropped where the real start sees past it
+    row0 = route_on_level(den, [10.5, 11.5], [13.5, 12.5], tables, options)
+    assert row0.result.radius == pytest.approx(radius + margin) and row0.points == [(10.5, 11.5), (13.5, 12.5)]
     walled = tmp_path / "walled.map"
     walled.write_text("type octile\nheight 3\nwidth 5\nmap\n..@..\n..@..\n..@..\n")
     with pytest.raises(NavigationError):
