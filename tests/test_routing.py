@@ -15,10 +15,21 @@ from toolkit.compile.compiler import compile_file
 from toolkit.errors import NavigationError
 from toolkit.execution import Obstacle, simulate
 from toolkit.navigation import ProcessOptions, load_level
+from toolkit.navigation.walls import corner_room, walls
 from toolkit.planning import Planner
 from toolkit.quality import scenario_from_id
 from toolkit.quality.run import run_scenario
-from toolkit.routing import MARGIN_STEPS, corner_margin, radius_of, route, route_on_level
+from toolkit.routing import (
+    MARGIN_STEPS,
+    WIDEN_MIN_GAIN_M,
+    corner_margin,
+    merge_corners,
+    merge_length,
+    radius_of,
+    route,
+    route_on_level,
+    widen_corners,
+)
 
 ANIMSETS = ROOT / "animsets"
 LEVELS = ROOT / "tests" / "data" / "levels"
@@ -66,7 +77,8 @@ def test_a_route_is_searched_with_the_corner_margin_and_falls_back_to_less_where
     wide = route_on_level(den, [10.5, 10.5], [19.5, 24.5], tables, options)
     assert wide.result.radius == pytest.approx(radius + 2 * margin / 3)
     assert wide.room[0] == wide.room[-1] == math.inf and len(wide.room) == len(wide.path.points) == 5
-    assert [round(r, 3) for r in wide.room[1:-1]] == [0.2, 0.306, 0.2]
+    # the last corner is taken 0.025 m wider, as far as the searched level lets its legs follow (widen_corners)
+    assert [round(r, 3) for r in wide.room[1:-1]] == [0.2, 0.306, 0.225]
     assert wide.room_for(wide.points) == list(wide.room)
     walled = tmp_path / "walled.map"
     walled.write_text("type octile\nheight 3\nwidth 5\nmap\n..@..\n..@..\n..@..\n")
@@ -119,3 +131,52 @@ def test_a_re_plan_is_held_to_the_room_the_executor_is_given_for_its_path():
     ends = [[a.clip for a in sim.actions if a.end_kind is not None] for sim in (turned, stopped)]
     assert ends[0][0] == "sentry_turn_run_l90"
     assert [a.end_kind for a in stopped.actions if a.end_kind is not None] == ["stop", "stop"]
+
+
+def _open_grid(tmp_path, rows):
+    grid = tmp_path / "g.map"
+    grid.write_text(f"type octile\nheight {len(rows)}\nwidth {len(rows[0])}\nmap\n" + "\n".join(rows) + "\n")
+    return load_level(grid)
+
+
+def test_two_corners_a_short_leg_apart_are_merged_where_the_legs_meet_or_at_the_leg_s_middle(tmp_path):
+    level = _open_grid(tmp_path, ["." * 12] * 12)
+    none = frozenset()
+    # two left turns of 45 degrees 1.41 m apart: one corner of 90 where the legs before and after meet
+    pts, fl = merge_corners(level, [(1.0, 1.0), (5.0, 1.0), (6.0, 2.0), (6.0, 6.0)], [none] * 4, 1.5)
+    assert pts == [(1.0, 1.0), (6.0, 1.0), (6.0, 6.0)] and fl == [none] * 3
+    # a jog (left 45, right 45): the legs never meet; one point at the short leg's middle
+    pts, _ = merge_corners(level, [(1.0, 1.0), (5.0, 1.0), (6.0, 2.0), (10.0, 2.0)], [none] * 4, 1.5)
+    assert pts == [(1.0, 1.0), (5.5, 1.5), (10.0, 2.0)]
+    # a leg as long as the shortest turning clip, or a flagged corner: kept
+    assert merge_corners(level, [(1.0, 1.0), (5.0, 1.0), (6.0, 2.0), (6.0, 6.0)], [none] * 4, 1.4)[0] == \
+        [(1.0, 1.0), (5.0, 1.0), (6.0, 2.0), (6.0, 6.0)]
+    flagged = [none, frozenset({"stop"}), none, none]
+    assert merge_corners(level, [(1.0, 1.0), (5.0, 1.0), (6.0, 2.0), (6.0, 6.0)], flagged, 1.5)[1] == flagged
+    # where the legs meet is walled: the middle instead; both walled: kept
+    walled = _open_grid(tmp_path, ["......@....."] + ["." * 12] * 11)  # the cell x 6-7, y 0-1
+    hooked = [(1.0, 0.5), (5.3, 0.5), (6.5, 1.7), (6.5, 6.0)]
+    assert merge_corners(walled, hooked, [none] * 4, 2.0)[0] == [(1.0, 0.5), (5.9, 1.1), (6.5, 6.0)]
+    assert merge_corners(_open_grid(tmp_path, ["......@....."] * 2 + ["." * 12] * 10), hooked, [none] * 4,
+                         2.0)[0] == hooked
+    sentry = compile_file(ANIMSETS / "sentry.yaml").tables
+    assert merge_length(sentry) == 1.5  # the sharp 70-degree cuts' space
+
+
+def test_a_corner_short_of_the_margin_is_moved_outward_along_its_bisector_and_gains_room(tmp_path):
+    # a wall cell (x 5-6, y 5-6); the path runs north past it 0.32 m from it and turns left around
+    # its corner (6, 6), 0.45 m from it: 0.02 m of room for a disc of 0.3
+    level = _open_grid(tmp_path, ["." * 12] * 5 + [".....@......"] + ["." * 12] * 6)
+    wall = walls(level)
+    none = frozenset()
+    pts = [(6.3182, 0.5), (6.3182, 6.3182), (0.5, 6.3182)]
+    rooms = corner_room(wall, pts, 0.3, 1.75)
+    assert 0.0 < rooms[1] < 0.3 - WIDEN_MIN_GAIN_M
+    moved, got = widen_corners(level, wall, pts, [none] * 3, rooms, 0.3, 1.75, 0.3)
+    (x, y) = moved[1]
+    assert moved[0] == pts[0] and moved[2] == pts[2]
+    assert x - pts[1][0] == pytest.approx(y - pts[1][1]) and x > pts[1][0]  # outward (north-east) along the bisector
+    assert got[1] == pytest.approx(corner_room(wall, moved, 0.3, 1.75)[1]) and got[1] >= rooms[1] + WIDEN_MIN_GAIN_M
+    # room enough already, or a flagged corner: not moved
+    assert widen_corners(level, wall, pts, [none] * 3, rooms, 0.3, 1.75, rooms[1])[0] == pts
+    assert widen_corners(level, wall, pts, [none, frozenset({"crouch"}), none], rooms, 0.3, 1.75, 0.3)[0] == pts

@@ -4,7 +4,10 @@ One decision, used by every caller that plans on a level (the judge, ``locomo pl
 ``simulate --level``, ``evaluate``, the executor's re-plans): on a grid map the path is searched with
 the character's radius plus ``corner_margin`` (room to turn: the deepest the set's arcs and turning
 clips go inside a corner), else, where that finds no route, with 2/3, 1/3 of the margin and none
-(``MARGIN_STEPS``); the planner is then given each corner's room (``navigation.walls.corner_room`` against
+(``MARGIN_STEPS``); where a narrow passage made the search keep less than the whole margin, each
+corner short of it is moved away from its inside, as far as the searched level lets both its
+segments follow (``widen_corners``: the way a runner takes a corner wide where the floor allows);
+the planner is then given each corner's room (``navigation.walls.corner_room`` against
 the level's own walls with the character's disc, within ``corner_span`` of the corner). A navmesh is
 searched with no clearance (Recast erodes it by the agent radius when it bakes it) and its corners
 are given no room: string-pulled, they lie on the eroded boundary, where the room is 0, so every corner
@@ -37,6 +40,7 @@ from .navigation import (
     segment_walkable,
 )
 from .navigation.loaders import load_level
+from .navigation.process import walk_polys
 from .navigation.request import ends_of, polyline_path, search_settings
 from .navigation.walls import corner_room, walls
 from .planning.core import PlanTables
@@ -47,6 +51,12 @@ Point = tuple[float, float]
 DEFAULT_RADIUS_M = 0.3
 """The character's radius when the tables carry none (``settings.character_radius_m``'s default)."""
 MARGIN_STEPS = 3
+WIDEN_STEPS = (1.0, 0.75, 0.5, 0.25)
+"""A corner with less room than the margin is tried moved outward by the room it lacks (along the
+outside of its bisector, scaled so the room it gains is that), then by these fractions of it."""
+WIDEN_MIN_GAIN_M = 0.02
+"""A corner is moved only where its room grows by at least this much (and no neighbour's room drops
+below the margin it had reached)."""
 """A grid path is searched with the radius plus the corner margin, then with 2/3, 1/3 of it and none,
 until one finds a route (a start or goal near a wall, a narrow passage)."""
 
@@ -59,10 +69,11 @@ def radius_of(tables: Any) -> float:
     return value if value is not None else DEFAULT_RADIUS_M
 
 
-def _turn_cuts(tables: Any) -> tuple[list[float], float, list[float]]:
+def _turn_cuts(tables: Any) -> tuple[list[float], float, list[float], float]:
     """(how deep each turning clip into a gait cuts at its own turn, the longest such clip's half
-    space, each gait's arc radius): what ``corner_margin`` and ``corner_span`` read, made once per
-    tables object (``PlanTables`` is not free: about 0.5 ms)."""
+    space, each gait's arc radius, the shortest such clip's space): what ``corner_margin``,
+    ``corner_span`` and ``merge_length`` read, made once per tables object (``PlanTables`` is not
+    free: about 0.5 ms)."""
     key = id(tables)
     hit = _FIGURES.get(key)
     if hit is not None and hit[0]() is tables:
@@ -72,7 +83,8 @@ def _turn_cuts(tables: Any) -> tuple[list[float], float, list[float]]:
     cuts = [turn_cut(float(space) / 2, float(space) / 2, float(turn))
             for space, turn in zip(c["space"][into_gait], c["turn"][into_gait], strict=True)]
     half = float(c["space"][into_gait].max()) / 2.0 if into_gait.any() else 0.0
-    figures = (cuts, half, [float(r) for r in PlanTables(tables).arc])
+    shortest = float(c["space"][into_gait].min()) if into_gait.any() else 0.0
+    figures = (cuts, half, [float(r) for r in PlanTables(tables).arc], shortest)
 
     def forget(_ref: weakref.ReferenceType[Any], k: int = key) -> None:
         _FIGURES.pop(k, None)
@@ -81,14 +93,14 @@ def _turn_cuts(tables: Any) -> tuple[list[float], float, list[float]]:
     return figures
 
 
-_FIGURES: dict[int, tuple[weakref.ReferenceType[Any], tuple[list[float], float, list[float]]]] = {}
+_FIGURES: dict[int, tuple[weakref.ReferenceType[Any], tuple[list[float], float, list[float], float]]] = {}
 
 
 def corner_margin(tables: Any) -> float:
     """The clearance a path keeps beyond the character's radius so that its corners can be turned:
     the deepest a turning clip (at its own turn, ``sweep.turn_cut``) or a passed corner's arc (60
     degrees at its gait's radius, ``sweep.pass_cut``) goes inside a corner, at most the radius."""
-    turns, _half, arcs = _turn_cuts(tables)
+    turns, _half, arcs, _shortest = _turn_cuts(tables)
     cuts = turns + [pass_cut(r, 60.0, math.inf, math.inf) for r in arcs if r > 0]
     return min(max(cuts, default=0.0), radius_of(tables))
 
@@ -96,8 +108,15 @@ def corner_margin(tables: Any) -> float:
 def corner_span(tables: Any) -> float:
     """How far from a corner the motion through it reaches along either segment: the longest run-in
     of a turning clip (half its space) or tangent of an arc (a 60-degree corner at its gait's radius)."""
-    _turns, half, arcs = _turn_cuts(tables)
+    _turns, half, arcs, _shortest = _turn_cuts(tables)
     return max([half] + [r * math.tan(math.radians(30.0)) for r in arcs])
+
+
+def merge_length(tables: Any) -> float:
+    """A leg shorter than this between two corners is merged into one corner where the level allows
+    (``merge_corners``): the shortest turning clip's space, so that neither corner can be turned in
+    the gait with the other's clip under way (0: a set with no turning clips merges nothing)."""
+    return _turn_cuts(tables)[3]
 
 
 @dataclass(frozen=True)
@@ -168,8 +187,115 @@ def route_on_level(level: Level, start: list[float], goal: list[float], tables: 
     points = [(float(p[0]), float(p[1])) for p in result.path.points]
     # against the level's own walls with the disc (the searched level's boundary touches the path at
     # its corners: it was searched with the margin)
-    room = None if level.kind == "navmesh" else tuple(corner_room(wall, points, disc, span))
-    return Route(result, disc, margin, wall, span, room)
+    if level.kind == "navmesh":
+        return Route(result, disc, margin, wall, span, None)
+    flags = list(result.path.flags)
+    if margin > 0:
+        points, flags = merge_corners(result.level, points, flags, merge_length(tables))
+    rooms = corner_room(wall, points, disc, span)
+    if margin > 0 and any(r < margin - 1e-9 for r in rooms):
+        points, rooms = widen_corners(result.level, wall, points, flags, rooms, disc, span, margin)
+    if points != [(float(p[0]), float(p[1])) for p in result.path.points]:
+        result = _with_points(result, points, flags)
+    return Route(result, disc, margin, wall, span, tuple(rooms))
+
+
+def merge_corners(searched: Level, points: list[Point], flags: list[frozenset[str]], shortest: float,
+                  ) -> tuple[list[Point], list[frozenset[str]]]:
+    """Two corners without flags joined by a leg shorter than ``shortest`` (``merge_length``) made one
+    corner where the level allows: (the points, their flags). The one corner is where the legs before
+    and after meet, extended (two turns the same way: the corner taken wide, one turn of their sum),
+    else the short leg's middle (a jog: a turn of what is left of the two); the first of these whose
+    two legs stay in ``searched`` (the level the path was searched in, so the centre keeps the
+    search's clearance from every wall)."""
+    pts, fl = list(points), list(flags)
+    k = 1
+    while k < len(pts) - 2:
+        (ax, ay), (vx, vy), (wx, wy), (bx, by) = pts[k - 1], pts[k], pts[k + 1], pts[k + 2]
+        leg = math.hypot(wx - vx, wy - vy)
+        if leg >= shortest or fl[k] or fl[k + 1]:
+            k += 1
+            continue
+        la, lb = math.hypot(vx - ax, vy - ay), math.hypot(bx - wx, by - wy)
+        candidates: list[Point] = []
+        if la > 1e-9 and lb > 1e-9:
+            ix, iy, ox, oy = (vx - ax) / la, (vy - ay) / la, (bx - wx) / lb, (by - wy) / lb
+            det = ix * oy - iy * ox  # lines v + s * in and w - t * out meet where s * in + t * out = w - v
+            if abs(det) > 1e-9:
+                s_ = ((wx - vx) * oy - (wy - vy) * ox) / det
+                t_ = (ix * (wy - vy) - iy * (wx - vx)) / det
+                if 0.0 <= s_ <= 2.0 * leg and 0.0 <= t_ <= 2.0 * leg:
+                    candidates.append((vx + ix * s_, vy + iy * s_))
+        candidates.append(((vx + wx) / 2.0, (vy + wy) / 2.0))
+        for x in candidates:
+            if walk_polys(searched, pts[k - 1], x) is not None and walk_polys(searched, x, pts[k + 2]) is not None:
+                pts[k:k + 2] = [x]
+                del fl[k + 1]
+                break
+        else:
+            k += 1
+    return pts, fl
+
+
+def widen_corners(searched: Level, wall: np.ndarray, points: list[Point], flags: list[frozenset[str]],
+                  rooms: list[float], disc: float, span: float, margin: float) -> tuple[list[Point], list[float]]:
+    """Corners with less room than ``margin`` moved away from their inside where the level allows:
+    (the points, their room). A corner without flags is moved outward along its bisector by what its
+    room lacks (divided by the cosine of half its turn: what moving the corner gains at its segments)
+    or ``WIDEN_STEPS`` of that, the first move whose two segments stay in ``searched`` (the level the
+    path was searched in, so the centre keeps the search's clearance from every wall) and that gains
+    ``WIDEN_MIN_GAIN_M`` without taking a neighbour's room below ``margin`` (or below what it had);
+    each corner in path order, its room measured as ``corner_room`` does, against the level's walls."""
+    pts, room = list(points), list(rooms)
+    for k in range(1, len(pts) - 1):
+        if room[k] >= margin - 1e-9 or flags[k]:
+            continue
+        (ax, ay), (vx, vy), (bx, by) = pts[k - 1], pts[k], pts[k + 1]
+        la, lb = math.hypot(vx - ax, vy - ay), math.hypot(bx - vx, by - vy)
+        if la < 1e-9 or lb < 1e-9:
+            continue
+        ix, iy, ox, oy = (vx - ax) / la, (vy - ay) / la, (bx - vx) / lb, (by - vy) / lb
+        wx, wy = ix - ox, iy - oy  # away from the inside of the corner
+        w = math.hypot(wx, wy)
+        if w < 0.05:  # under about 3 degrees: no inside to speak of
+            continue
+        wx, wy = wx / w, wy / w
+        gain = max(math.sqrt(max(1.0 + (ix * ox + iy * oy), 0.0) / 2.0), 0.3)  # cos(turn / 2)
+        lo, hi = max(k - 2, 0), min(k + 3, len(pts))
+        for f in WIDEN_STEPS:
+            d = (margin - room[k]) / gain * f
+            moved = (vx + wx * d, vy + wy * d)
+            if walk_polys(searched, pts[k - 1], moved) is None or walk_polys(searched, moved, pts[k + 1]) is None:
+                continue
+            local = pts[lo:hi]
+            local[k - lo] = moved
+            got = corner_room(wall, local, disc, span)
+            around = [(j, got[j - lo]) for j in (k - 1, k + 1) if 0 < j < len(pts) - 1]
+            if got[k - lo] < room[k] + WIDEN_MIN_GAIN_M or \
+                    any(r < min(room[j], margin) - 1e-9 for j, r in around):
+                continue
+            pts[k] = moved
+            room[k] = got[k - lo]
+            for j, r in around:
+                room[j] = r
+            break
+    return pts, room
+
+
+def _with_points(result: PathResult, points: list[Point], flags: list[frozenset[str]]) -> PathResult:
+    """``result`` with its path's points moved or merged (``widen_corners``, ``merge_corners``; a grid
+    level: heights 0), its corridor the polygons the new polyline runs through."""
+    old = result.path
+    polys: list[int] = []
+    for p, q in zip(points, points[1:], strict=False):
+        for poly in walk_polys(result.level, p, q) or []:
+            if not polys or polys[-1] != poly:
+                polys.append(poly)
+    path = ProcessedPath(points=list(points), heights=[0.0] * len(points), flags=list(flags),
+                         corridor=polys or list(old.corridor), raw_points=list(old.raw_points),
+                         notes=old.notes + [f"corners merged or moved outward to leave room to turn: {len(points)} "
+                                            f"points (were {len(old.points)})"])
+    return PathResult(result.level, result.raw, path, result.radius)
 
 
 def route(tables: Any, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
@@ -188,5 +314,5 @@ def route(tables: Any, level_file: Path | None, start: list[float] | None, goal:
     return route_on_level(level, start, goal, tables, options, corridor, radius, extents), level_file.name
 
 
-__all__ = ["DEFAULT_RADIUS_M", "MARGIN_STEPS", "Route", "corner_margin", "corner_span", "radius_of", "route",
-           "route_on_level"]
+__all__ = ["DEFAULT_RADIUS_M", "MARGIN_STEPS", "WIDEN_MIN_GAIN_M", "WIDEN_STEPS", "Route", "corner_margin",
+           "corner_span", "merge_corners", "merge_length", "radius_of", "route", "route_on_level", "widen_corners"]
