@@ -30,6 +30,15 @@ stances:
       - {clip: sentry_start_fr45,  transfer: run, direction: -45,  space: 2.1, exit_foot: right}
       - {clip: sentry_start_bl135, transfer: run, direction: 135,  space: 2.4, exit_foot: left}
       - {clip: sentry_start_br135, transfer: run, direction: -135, space: 2.4, exit_foot: right}
+      # Short starts (issue 17, den312d's 1-3 m first legs): a hard push-off, the first two strides short and
+      # quick, at speed by 1.2-1.4 m (the full starts above ease in over 2.0-2.6 m). From standing to the run's
+      # 4 m/s in 1.2 m is 16 / 2.4 = 6.7 m/s^2 (1.3 m: 6.2, 1.4 m: 5.7), within the 8 m/s^2 of max_accel_mps2;
+      # 0.7-0.8 s at a mean 1.7 m/s. Captured straight ahead and leaving at 45 and 90 degrees.
+      - {clip: sentry_start_short_f,    transfer: run, direction: 0,   space: 1.2, exit_foot: right}
+      - {clip: sentry_start_short_fl45, transfer: run, direction: 45,  space: 1.3, exit_foot: left}
+      - {clip: sentry_start_short_fr45, transfer: run, direction: -45, space: 1.3, exit_foot: right}
+      - {clip: sentry_start_short_l90,  transfer: run, direction: 90,  space: 1.4, exit_foot: left}
+      - {clip: sentry_start_short_r90,  transfer: run, direction: -90, space: 1.4, exit_foot: right}
     failsafe:
       turn: [sentry_turn_l90, sentry_turn_r90]
       step: [sentry_step_f]
@@ -127,6 +136,11 @@ clips:
   sentry_start_fr45:   {duration: 0.95}
   sentry_start_bl135:  {duration: 1.1}
   sentry_start_br135:  {duration: 1.1}
+  sentry_start_short_f:    {duration: 0.7}
+  sentry_start_short_fl45: {duration: 0.75}
+  sentry_start_short_fr45: {duration: 0.75}
+  sentry_start_short_l90:  {duration: 0.8}
+  sentry_start_short_r90:  {duration: 0.8}
   sentry_run_loop:     {duration: 1.2, loop: true}
   sentry_stop_l:       {duration: 1.2}
   sentry_stop_r:       {duration: 1.2}

@@ -207,8 +207,9 @@ def test_a_turning_clips_look_ahead_counts_the_next_segment_after_its_carry() ->
 def test_a_start_that_does_not_fit_a_short_first_leg_is_played_across_its_shallow_corner() -> None:
     # den312d (10.5, 10.5) -> (19.5, 24.5): a path searched clear of the walls leaves a 1 m first leg, then
     # turns 14 degrees; the sentry's starts need 2 m or more. It started with a double step and stopped at
-    # the corner; now its start runs straight from where it stands to 1 m along the next leg, cutting the
-    # corner 0.12 m deep (room 0.2), and the run goes on (the explanation the planner's). Only where the
+    # the corner; now its start runs straight from where it stands to along the next leg, cutting the corner
+    # (0.12 m deep with its 2 m start; 0.04 m with the short 1.2 m start authored in the fifth wave, room 0.2),
+    # and the run goes on (the explanation the planner's). Only where the
     # corners' room is known (a route on a level): a path given without it, as the batch driver's and the
     # runtime's are, is planned as before.
     import math
@@ -232,7 +233,7 @@ def test_a_start_that_does_not_fit_a_short_first_leg_is_played_across_its_shallo
     # the start's line passes inside the corner within its room
     (x0, y0), (x1, y1), (cx, cy) = start.start, start.end, points[1]
     depth = abs((x1 - x0) * (cy - y0) - (y1 - y0) * (cx - x0)) / space
-    assert 0.05 < depth <= 0.2
+    assert start.clip == "sentry_start_short_f" and 0.03 < depth <= 0.05
     end = first.end
     assert end.moving and end.offset == pytest.approx(math.dist(points[1], start.end))
     assert [sp.goal for sp in plan.segments].count(EndKind.STOP) == 1  # at the goal only
@@ -243,5 +244,5 @@ def test_a_start_that_does_not_fit_a_short_first_leg_is_played_across_its_shallo
     assert [a.clip for a in batch.actions] == [start.clip] and batch.cost == first.cost
     assert planner.plan(points).segments[0].goal is EndKind.STOP  # no room given: a step and a stop
     # no room for the cut (a corridor's corner as tight as the disc): a step and a stop, as before
-    tight = planner.plan(points, room=[math.inf, 0.05, 0.31, 0.2, math.inf])
+    tight = planner.plan(points, room=[math.inf, 0.03, 0.31, 0.2, math.inf])
     assert tight.segments[0].goal is EndKind.STOP

@@ -20,11 +20,12 @@ TURN_CORRECTION_DEG = 15.0
 ``settings.turn_warp_deg`` (tables that do not carry it)."""
 PASS_TURN_DEG = 12.0
 """Corners shallower than this are steered through by the transfer, with no clip, wherever they are."""
-ACROSS_START_DEG = 30.0
+ACROSS_START_DEG = 60.0
 """A standing character whose segment is shorter than every start into a gait may play a start across
 the segment's corner onto the next one, where the corner turns at most this much (its straight line
 cutting the corner within the corner's room): the run starts along the path, instead of a step to the
-corner and a stop there."""
+corner and a stop there. (30 until issue 17's fifth wave: with the sentry's short starts, 1.2-1.4 m,
+a start that barely reaches past a 30-60 degree corner cuts it by a few centimetres, within the room.)"""
 ARC_MAX_COS = 0.5
 """Corners up to 60 degrees (the cosine of the angle at least this) may be passed along an arc;
 sharper ones are for turning clips (authored motion) or a stop."""
