@@ -2,9 +2,9 @@
 #
 # A sentry robot on a short leash: it stands, runs and stops, with the fewest clips that still
 # prove sound (and, since issue 17, the few more a designer adds so plans pass the quality judge).
-# Starts in eight directions, stops on either foot (a full and a quick, hard stop), 20, 45, 70, 90, 110,
-# 135, 160 and 180 degree running turns, sharp 45, 60 and 70 degree ones for tight corridors; for short
-# moves steps, double steps and dashes in eight directions.
+# Starts in eight directions (and short, hard ones straight, at 45 and at 90 degrees), stops on either foot
+# (a full and a quick, hard stop), 20, 45, 70, 90, 110, 135, 160 and 180 degree running turns, sharp 45, 60,
+# 70 and 90 degree ones for tight corridors; for short moves steps, double steps and dashes in eight directions.
 format: 1
 name: sentry
 description: Bipedal sentry robot; runs only, no walk, no crouch.
@@ -88,6 +88,15 @@ transfers:
       - {clip: sentry_cut_l70_rf, to: {transfer: run}, turn: 70, space: 1.5, entry_foot: right}
       - {clip: sentry_cut_r70_lf, to: {transfer: run}, turn: -70, space: 1.5, entry_foot: left}
       - {clip: sentry_cut_r70_rf, to: {transfer: run}, turn: -70, space: 1.5, entry_foot: right}
+      # Sharp 90s (issue 17, fifth wave; den312d's right-angled doorways, where the flowing 90's 3 m curve cuts
+      # 0.37 m): braking from 4 to about 2 m/s over the 0.8 m run-in (12 / 1.6 = 7.5 m/s^2), round a curve whose
+      # tightest radius is about 0.57 m (2^2 / 0.57 = 7.0 m/s^2 sideways), and back to 4 m/s over the 0.8 m run-out
+      # (7.5 m/s^2): all within the 8 m/s^2 of max_accel_mps2. 0.75 s with the plant, a mean 2.1 m/s (the flowing 90:
+      # 3.3 m/s). Planting either foot.
+      - {clip: sentry_cut_l90_lf, to: {transfer: run}, turn: 90, space: 1.6, entry_foot: left}
+      - {clip: sentry_cut_l90_rf, to: {transfer: run}, turn: 90, space: 1.6, entry_foot: right}
+      - {clip: sentry_cut_r90_lf, to: {transfer: run}, turn: -90, space: 1.6, entry_foot: left}
+      - {clip: sentry_cut_r90_rf, to: {transfer: run}, turn: -90, space: 1.6, entry_foot: right}
 
 direct:
   - {clip: sentry_step_f,   from: {stance: stand}, to: {stance: stand}, displacement: [0.7, 0.0], space: 0.8}
@@ -173,6 +182,10 @@ clips:
   sentry_cut_l70_rf: {duration: 0.6}
   sentry_cut_r70_lf: {duration: 0.6}
   sentry_cut_r70_rf: {duration: 0.6}
+  sentry_cut_l90_lf: {duration: 0.75}
+  sentry_cut_l90_rf: {duration: 0.75}
+  sentry_cut_r90_lf: {duration: 0.75}
+  sentry_cut_r90_rf: {duration: 0.75}
   sentry_step_f:       {duration: 0.7}
   sentry_step_short_f: {duration: 0.5}
   sentry_two_steps_f:  {duration: 1.1}

@@ -412,14 +412,17 @@ def test_a_passed_corner_is_played_along_the_arc_the_planner_checks_and_a_turnin
 
 def test_a_corner_without_room_for_the_turning_clip_s_curve_is_not_turned_there():
     sentry = compile_file(ANIMSETS / "sentry.yaml").tables
-    points = [(0.0, 0.0), (8.0, 0.0), (8.0, 8.0)]
+    points = [(0.0, 0.0), (12.0, 0.0), (12.0, 12.0)]
     planner = Planner(sentry)
     turned = planner.plan(points)
     assert [a.end_kind for a in turned.actions if a.kind == "posttransfer"] == ["turn", "stop"]
     # sentry_turn_run_l90 runs 1.5 m in and out: its curve goes 1.5 / 4 = 0.375 m inside the corner
     assert [a.clip for a in planner.plan(points, room=[math.inf, 0.376, math.inf]).actions][2] == \
         "sentry_turn_run_l90"
-    tight = planner.plan(points, room=[math.inf, 0.374, math.inf])
+    # short of that, the sharp 90 (0.8 m in and out: 0.2 m inside); short of that too, a stop
+    sharp = planner.plan(points, room=[math.inf, 0.374, math.inf])
+    assert [a.clip for a in sharp.actions if a.kind == "posttransfer"][0].startswith("sentry_cut_l90_")
+    tight = planner.plan(points, room=[math.inf, 0.199, math.inf])
     assert [a.end_kind for a in tight.actions if a.kind == "posttransfer"] == ["stop", "stop"]
 
 

@@ -527,8 +527,8 @@ def test_json_has_the_documented_shape_and_junit_one_case_per_scenario(tmp_path)
 
 
 def test_cli_baseline_round_trip_and_a_worsened_set_names_metric_and_scenario(tmp_path, monkeypatch):
-    """The baseline is left as written; the set is made worse (its 90 degree running turns authored
-    as 60 degree ones: no clip is within its warp of a 90 degree corner after a short leg, and the
+    """The baseline is left as written; the set is made worse (its 90 degree running turns, flowing and
+    sharp, authored as 60 degree ones: no clip is within its warp of a 90 degree corner after a short leg, and the
     sentry stops there)."""
     runner = CliRunner()
     base = tmp_path / "base.json"
@@ -539,7 +539,8 @@ def test_cli_baseline_round_trip_and_a_worsened_set_names_metric_and_scenario(tm
     (tmp_path / "locomo.toml").write_text("[evaluate]\n" + "\n".join(f"{t.metric} = false" for t in DEFAULT_THRESHOLDS))
     text = (ANIMSETS / "sentry.yaml").read_text()
     worse_text = text.replace("turn: 90,  space: 3.0", "turn: 60,  space: 3.0").replace(
-        "turn: -90, space: 3.0", "turn: -60, space: 3.0")
+        "turn: -90, space: 3.0", "turn: -60, space: 3.0").replace(  # (and the sharp 90s)
+        "turn: 90, space: 1.6", "turn: 60, space: 1.6").replace("turn: -90, space: 1.6", "turn: -60, space: 1.6")
     assert worse_text.count("60,  space: 3.0") == 1 and worse_text.count("-60, space: 3.0") == 1
     worse_set = tmp_path / "sentry.yaml"
     worse_set.write_text(worse_text.replace("$schema=../schemas/", f"$schema={ROOT}/schemas/"))
