@@ -4,11 +4,17 @@ One decision, used by every caller that plans on a level (the judge, ``locomo pl
 ``simulate --level``, ``evaluate``, the executor's re-plans): on a grid map the path is searched with
 the character's radius plus ``corner_margin`` (room to turn: the deepest the set's arcs and turning
 clips go inside a corner), else, where that finds no route, with 2/3, 1/3 of the margin and none
-(``MARGIN_STEPS``); where a narrow passage made the search keep less than the whole margin, each
-corner short of it is moved away from its inside, as far as the searched level lets both its
-segments follow (``widen_corners``: the way a runner takes a corner wide where the floor allows);
-the planner is then given each corner's room (``navigation.walls.corner_room`` against
-the level's own walls with the character's disc, within ``corner_span`` of the corner). A navmesh is
+(``MARGIN_STEPS``). Where the margin finds no route only because an end lies nearer a wall than
+radius plus margin (a random pair drawn beside a wall), that end is moved out to the nearest point
+with the margin's clearance for the search (``ends_off_the_wall``: at most ``END_SHIFT`` of the
+margin) and put back as the path's end point, so the corners keep their margin: with the whole route
+searched at the radius alone, every corner of it touched a wall (room 0), and the civilian and the
+soldier stopped there (R1: 14 of the civilian's 16 stops, 19 of the soldier's 41). Two corners a
+short leg apart are then made one (``merge_corners``), and where a narrow passage made the search
+keep less than the whole margin, each corner short of it is moved away from its inside, as far as
+the level lets both its legs follow (``widen_corners``: the way a runner takes a corner wide where
+the floor allows). The planner is then given each corner's room (``navigation.walls.corner_room``
+against the level's own walls with the character's disc, within ``corner_span`` of the corner). A navmesh is
 searched with no clearance (Recast erodes it by the agent radius when it bakes it) and its corners
 are given no room: string-pulled, they lie on the eroded boundary, where the room is 0, so every corner
 was a stop (the bundled courtyard stopped at (20, 6) and lost its jump). Its arcs and turning clips
@@ -21,7 +27,7 @@ from __future__ import annotations
 import math
 import weakref
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -39,9 +45,11 @@ from .navigation import (
     path_on_level,
     segment_walkable,
 )
+from .navigation.clearance import clearance_level
 from .navigation.loaders import load_level
 from .navigation.process import walk_polys
 from .navigation.request import ends_of, polyline_path, search_settings
+from .navigation.search import Extents
 from .navigation.walls import corner_room, walls
 from .planning.core import PlanTables
 from .planning.sweep import pass_cut, turn_cut
@@ -51,14 +59,16 @@ Point = tuple[float, float]
 DEFAULT_RADIUS_M = 0.3
 """The character's radius when the tables carry none (``settings.character_radius_m``'s default)."""
 MARGIN_STEPS = 3
+"""A grid path is searched with the radius plus the corner margin, then with 2/3, 1/3 of it and none,
+until one finds a route (a start or goal near a wall, a narrow passage)."""
+END_SHIFT = 2.0
+"""How far (times the margin tried, in plan x and y) ``ends_off_the_wall`` may move an end for the search."""
 WIDEN_STEPS = (1.0, 0.75, 0.5, 0.25)
 """A corner with less room than the margin is tried moved outward by the room it lacks (along the
 outside of its bisector, scaled so the room it gains is that), then by these fractions of it."""
 WIDEN_MIN_GAIN_M = 0.02
 """A corner is moved only where its room grows by at least this much (and no neighbour's room drops
 below the margin it had reached)."""
-"""A grid path is searched with the radius plus the corner margin, then with 2/3, 1/3 of it and none,
-until one finds a route (a start or goal near a wall, a narrow passage)."""
 
 
 def radius_of(tables: Any) -> float:
@@ -137,6 +147,9 @@ class Route:
     """``corner_span`` of the set: how far along each segment a corner's room is measured."""
     room: tuple[float, ...] | None
     """Per point of ``path``, the room its corner leaves (``Planner.plan(room=...)``); None: no room."""
+    walk_level: Level | None = None
+    """Where the centre may go when the ends were moved off a wall for the search (``ends_off_the_wall``:
+    the level at the radius alone, which holds the real ends); None: ``result.level``."""
 
     @property
     def path(self) -> ProcessedPath:
@@ -154,7 +167,7 @@ class Route:
 
     def walkable(self, p: Point, q: Point) -> bool:
         """Whether the segment p -> q lies in the level searched (the executor's detour test)."""
-        return segment_walkable(self.result.level, p, q)
+        return segment_walkable(self.walk_level if self.walk_level is not None else self.result.level, p, q)
 
 
 def route_on_level(level: Level, start: list[float], goal: list[float], tables: Any, options: ProcessOptions,
@@ -172,12 +185,18 @@ def route_on_level(level: Level, start: list[float], goal: list[float], tables: 
         else [clearance]
     result: PathResult | None = None
     error: NavigationError | None = None
+    walk_level: Level | None = None
     for r in steps:
         try:
             result = path_on_level(level, start, goal, options, corridor=corridor, radius=r, extents=box)
             break
         except NavigationError as exc:
             error = exc
+        if box is None and r > clearance:  # the ends moved off the wall for the search, then put back
+            result = ends_off_the_wall(level, start, goal, options, corridor, clearance, r)
+            if result is not None:
+                walk_level = clearance_level(level, clearance)
+                break
     if result is None:
         assert error is not None
         raise error
@@ -188,16 +207,17 @@ def route_on_level(level: Level, start: list[float], goal: list[float], tables: 
     # against the level's own walls with the disc (the searched level's boundary touches the path at
     # its corners: it was searched with the margin)
     if level.kind == "navmesh":
-        return Route(result, disc, margin, wall, span, None)
+        return Route(result, disc, margin, wall, span, None, walk_level)
     flags = list(result.path.flags)
+    free = walk_level if walk_level is not None else result.level  # where the centre may go (the real ends too)
     if margin > 0:
-        points, flags = merge_corners(result.level, points, flags, merge_length(tables))
+        points, flags = merge_corners(free, points, flags, merge_length(tables))
     rooms = corner_room(wall, points, disc, span)
     if margin > 0 and any(r < margin - 1e-9 for r in rooms):
-        points, rooms = widen_corners(result.level, wall, points, flags, rooms, disc, span, margin)
+        points, rooms = widen_corners(free, wall, points, flags, rooms, disc, span, margin)
     if points != [(float(p[0]), float(p[1])) for p in result.path.points]:
         result = _with_points(result, points, flags)
-    return Route(result, disc, margin, wall, span, tuple(rooms))
+    return Route(result, disc, margin, wall, span, tuple(rooms), walk_level)
 
 
 def merge_corners(searched: Level, points: list[Point], flags: list[frozenset[str]], shortest: float,
@@ -298,6 +318,33 @@ def _with_points(result: PathResult, points: list[Point], flags: list[frozenset[
     return PathResult(result.level, result.raw, path, result.radius)
 
 
+def ends_off_the_wall(level: Level, start: list[float], goal: list[float], options: ProcessOptions, corridor: str,
+                      clearance: float, radius: float) -> PathResult | None:
+    """The path searched with clearance ``radius`` between ``start`` and ``goal`` each moved (when it
+    lies nearer a wall than that) to the nearest point that has it, within ``END_SHIFT`` times
+    ``radius - clearance``; the real ends then put back as the path's first and last points. None
+    when no such point is near, no route joins them, or the leg from a real end to the path's next
+    point leaves the level at ``clearance`` (the character's radius)."""
+    reach = END_SHIFT * (radius - clearance)
+    try:
+        found = path_on_level(level, start, goal, options, corridor=corridor, radius=radius,
+                              extents=Extents(reach, reach, 0.0))
+    except NavigationError:
+        return None
+    pts = list(found.path.points)
+    if len(pts) < 2:
+        return None
+    a, b = level.from_level(start)[0], level.from_level(goal)[0]
+    near = clearance_level(level, clearance)
+    if len(pts) == 2:
+        if not segment_walkable(near, a, b):
+            return None
+    elif not (segment_walkable(near, a, pts[1]) and segment_walkable(near, pts[-2], b)):
+        return None
+    pts[0], pts[-1] = a, b
+    return replace(found, path=replace(found.path, points=pts))
+
+
 def route(tables: Any, level_file: Path | None, start: list[float] | None, goal: list[float] | None,
           path_file: Path | None, up: str = "y", cell_size: float = 1.0, corridor: str = DEFAULT_CORRIDOR,
           radius: float | None = None, extents: str | None = None) -> tuple[Route, str]:
@@ -314,5 +361,6 @@ def route(tables: Any, level_file: Path | None, start: list[float] | None, goal:
     return route_on_level(level, start, goal, tables, options, corridor, radius, extents), level_file.name
 
 
-__all__ = ["DEFAULT_RADIUS_M", "MARGIN_STEPS", "WIDEN_MIN_GAIN_M", "WIDEN_STEPS", "Route", "corner_margin",
-           "corner_span", "merge_corners", "merge_length", "radius_of", "route", "route_on_level", "widen_corners"]
+__all__ = ["DEFAULT_RADIUS_M", "END_SHIFT", "MARGIN_STEPS", "WIDEN_MIN_GAIN_M", "WIDEN_STEPS", "Route",
+           "corner_margin", "corner_span", "ends_off_the_wall", "merge_corners", "merge_length", "radius_of", "route",
+           "route_on_level", "widen_corners"]
