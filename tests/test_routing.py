@@ -35,17 +35,18 @@ ANIMSETS = ROOT / "animsets"
 LEVELS = ROOT / "tests" / "data" / "levels"
 
 
-@pytest.mark.parametrize("animset, sid", [("sentry", "levels/den312d.map.scen/302"),
-                                          ("soldier", "levels/den312d.map.scen/302")])
-def test_simulate_level_on_a_judge_scenario_plays_the_judge_s_actions_and_metrics(animset, sid):
-    # the judge stops both at the second corner of a 2.24 m jog (the sentry's sharp turn would enter on
-    # the wrong foot, the soldier's curve leaves no room): simulate --level must plan the same path with
-    # the same room
+@pytest.mark.parametrize("animset, sid, stops", [("sentry", "levels/den312d.map.scen/302", 0),
+                                                 ("soldier", "levels/den312d.map.scen/302", 0)])
+def test_simulate_level_on_a_judge_scenario_plays_the_judge_s_actions_and_metrics(animset, sid, stops):
+    # the judge stopped both at the second corner of a 2.24 m jog (the sentry's sharp turn would enter on
+    # the wrong foot, the soldier's curve leaves no room); their routes now make the jog's two corners
+    # one (shorter than their merge lengths, 2.7 and 2.1 m) and both run it through: simulate --level
+    # must plan the same path with the same room
     tables = compile_file(ANIMSETS / f"{animset}.yaml").tables
     scen = LEVELS / "den312d.map.scen"
     scenario = scenario_from_id(sid, [LEVELS / "den312d.map", scen])
     result, replay = run_scenario(animset, tables, scenario, keep=True)
-    assert result.error is None and result.metrics["stops_where_path_goes_on"] >= 1
+    assert result.error is None and result.metrics["stops_where_path_goes_on"] == stops
     (x0, y0), (x1, y1) = scenario.points
     out = cli_run("simulate", str(ANIMSETS / f"{animset}.yaml"), "--level", str(LEVELS / "den312d.map"),
                   "--from", f"{x0},{y0}", "--to", f"{x1},{y1}", "--format", "json")
@@ -157,7 +158,7 @@ def test_two_corners_a_short_leg_apart_are_merged_where_the_legs_meet_or_at_the_
     # a jog (left 45, right 45): the legs never meet; one point at the short leg's middle
     pts, _ = merge_corners(level, [(1.0, 1.0), (5.0, 1.0), (6.0, 2.0), (10.0, 2.0)], [none] * 4, 1.5)
     assert pts == [(1.0, 1.0), (5.5, 1.5), (10.0, 2.0)]
-    # a leg as long as the shortest turning clip, or a flagged corner: kept
+    # a leg as long as the merge length, or a flagged corner: kept
     assert merge_corners(level, [(1.0, 1.0), (5.0, 1.0), (6.0, 2.0), (6.0, 6.0)], [none] * 4, 1.4)[0] == \
         [(1.0, 1.0), (5.0, 1.0), (6.0, 2.0), (6.0, 6.0)]
     flagged = [none, frozenset({"stop"}), none, none]
@@ -168,8 +169,8 @@ def test_two_corners_a_short_leg_apart_are_merged_where_the_legs_meet_or_at_the_
     assert merge_corners(walled, hooked, [none] * 4, 2.0)[0] == [(1.0, 0.5), (5.9, 1.1), (6.5, 6.0)]
     assert merge_corners(_open_grid(tmp_path, ["......@....."] * 2 + ["." * 12] * 10), hooked, [none] * 4,
                          2.0)[0] == hooked
-    sentry = compile_file(ANIMSETS / "sentry.yaml").tables
-    assert merge_length(sentry) == 1.5  # the sharp 70-degree cuts' space
+    # the sentry: its sharp 70-degree cuts' 1.5 m and half its run's 2.4 m stride
+    assert merge_length(compile_file(ANIMSETS / "sentry.yaml").tables) == pytest.approx(1.5 + 1.2)
 
 
 def test_a_corner_short_of_the_margin_is_moved_outward_along_its_bisector_and_gains_room(tmp_path):

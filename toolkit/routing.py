@@ -81,9 +81,8 @@ def radius_of(tables: Any) -> float:
 
 def _turn_cuts(tables: Any) -> tuple[list[float], float, list[float], float]:
     """(how deep each turning clip into a gait cuts at its own turn, the longest such clip's half
-    space, each gait's arc radius, the shortest such clip's space): what ``corner_margin``,
-    ``corner_span`` and ``merge_length`` read, made once per tables object (``PlanTables`` is not
-    free: about 0.5 ms)."""
+    space, each gait's arc radius, ``merge_length``): what ``corner_margin``, ``corner_span`` and
+    ``merge_length`` read, made once per tables object (``PlanTables`` is not free: about 0.5 ms)."""
     key = id(tables)
     hit = _FIGURES.get(key)
     if hit is not None and hit[0]() is tables:
@@ -93,8 +92,11 @@ def _turn_cuts(tables: Any) -> tuple[list[float], float, list[float], float]:
     cuts = [turn_cut(float(space) / 2, float(space) / 2, float(turn))
             for space, turn in zip(c["space"][into_gait], c["turn"][into_gait], strict=True)]
     half = float(c["space"][into_gait].max()) / 2.0 if into_gait.any() else 0.0
-    shortest = float(c["space"][into_gait].min()) if into_gait.any() else 0.0
-    figures = (cuts, half, [float(r) for r in PlanTables(tables).arc], shortest)
+    pt = PlanTables(tables)
+    turning = {int(g) for g in c["from"][into_gait]}
+    half_stride = max([pt.gait[g][0] * pt.gait[g][1] / 2.0 for g in turning], default=0.0)
+    merge = float(c["space"][into_gait].min()) + half_stride if into_gait.any() else 0.0
+    figures = (cuts, half, [float(r) for r in pt.arc], merge)
 
     def forget(_ref: weakref.ReferenceType[Any], k: int = key) -> None:
         _FIGURES.pop(k, None)
@@ -124,8 +126,12 @@ def corner_span(tables: Any) -> float:
 
 def merge_length(tables: Any) -> float:
     """A leg shorter than this between two corners is merged into one corner where the level allows
-    (``merge_corners``): the shortest turning clip's space, so that neither corner can be turned in
-    the gait with the other's clip under way (0: a set with no turning clips merges nothing)."""
+    (``merge_corners``): the shortest turning clip's space (the run-out of one turn and the run-in of
+    the next, at their shortest) and the longest half stride of the gaits that turn (a foot lands every
+    half stride, and the next clip must start on its foot: with less than that left between the two
+    clips the foot is down only by chance, and the character stopped: R1, 9 of the sentry's 23 stops,
+    after its 20-degree turn's 1.1 m carry on den312d's 2.24 m legs). 0: a set with no turning clips
+    merges nothing."""
     return _turn_cuts(tables)[3]
 
 
@@ -226,8 +232,8 @@ def merge_corners(searched: Level, points: list[Point], flags: list[frozenset[st
     corner where the level allows: (the points, their flags). The one corner is where the legs before
     and after meet, extended (two turns the same way: the corner taken wide, one turn of their sum),
     else the short leg's middle (a jog: a turn of what is left of the two); the first of these whose
-    two legs stay in ``searched`` (the level the path was searched in, so the centre keeps the
-    search's clearance from every wall)."""
+    two legs stay in ``searched`` (where the centre may go: the level searched, or the one at the
+    radius alone where the ends were moved off a wall for the search, ``Route.walk_level``)."""
     pts, fl = list(points), list(flags)
     k = 1
     while k < len(pts) - 2:
@@ -262,8 +268,8 @@ def widen_corners(searched: Level, wall: np.ndarray, points: list[Point], flags:
     """Corners with less room than ``margin`` moved away from their inside where the level allows:
     (the points, their room). A corner without flags is moved outward along its bisector by what its
     room lacks (divided by the cosine of half its turn: what moving the corner gains at its segments)
-    or ``WIDEN_STEPS`` of that, the first move whose two segments stay in ``searched`` (the level the
-    path was searched in, so the centre keeps the search's clearance from every wall) and that gains
+    or ``WIDEN_STEPS`` of that, the first move whose two segments stay in ``searched`` (where the
+    centre may go, as ``merge_corners`` has it) and that gains
     ``WIDEN_MIN_GAIN_M`` without taking a neighbour's room below ``margin`` (or below what it had);
     each corner in path order, its room measured as ``corner_room`` does, against the level's walls."""
     pts, room = list(points), list(rooms)
