@@ -39,14 +39,16 @@ LEVELS = ROOT / "tests" / "data" / "levels"
                                                  ("soldier", "levels/den312d.map.scen/302", 0)])
 def test_simulate_level_on_a_judge_scenario_plays_the_judge_s_actions_and_metrics(animset, sid, stops):
     # the judge stopped both at the second corner of a 2.24 m jog (the sentry's sharp turn would enter on
-    # the wrong foot, the soldier's curve leaves no room); their routes now make the jog's two corners
-    # one (shorter than their merge lengths, 2.7 and 2.1 m) and both run it through: simulate --level
-    # must plan the same path with the same room
+    # the wrong foot, the soldier's curve left no room); the soldier's run_turn_l30 now starts on the right
+    # foot 0.02 s after it struck (fitting.landed_late), and the sentry's route makes the jog's two corners
+    # one (shorter than its merge length, 2.7 m): both run it through. simulate --level must plan the same
+    # path with the same room
     tables = compile_file(ANIMSETS / f"{animset}.yaml").tables
     scen = LEVELS / "den312d.map.scen"
     scenario = scenario_from_id(sid, [LEVELS / "den312d.map", scen])
     result, replay = run_scenario(animset, tables, scenario, keep=True)
     assert result.error is None and result.metrics["stops_where_path_goes_on"] == stops
+    assert result.metrics["wrong_foot_entries"] == 0
     (x0, y0), (x1, y1) = scenario.points
     out = cli_run("simulate", str(ANIMSETS / f"{animset}.yaml"), "--level", str(LEVELS / "den312d.map"),
                   "--from", f"{x0},{y0}", "--to", f"{x1},{y1}", "--format", "json")
