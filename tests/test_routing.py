@@ -84,10 +84,11 @@ def test_a_route_is_searched_with_the_corner_margin_and_falls_back_to_less_where
     assert wide.points[0] == (10.5, 10.5) and wide.points[-1] == (19.5, 24.5)
     assert [tuple(round(v, 6) for v in p) for p in (wide.result.raw.points[0], wide.result.raw.points[-1])] == \
         [(10.4, 10.5), (19.6, 24.5)]
-    assert wide.room[0] == wide.room[-1] == math.inf and len(wide.room) == len(wide.path.points) == 5
-    # (searched: 0.2 / 0.428 / 0.226; the last corner then taken wider, as far as its legs may follow,
-    # the middle one keeping the whole margin: widen_corners)
-    assert [round(r, 3) for r in wide.room[1:-1]] == [0.2, 0.423, 0.248]
+    assert wide.room[0] == wide.room[-1] == math.inf and len(wide.room) == len(wide.path.points) == 4
+    # (searched: five points, rooms 0.2 / 0.428 / 0.226; the 1.1 m hook from the real start to the
+    # searched one is dropped, the start's line to the next corner walkable at the radius: merge_corners;
+    # the last corner then taken wider, as far as its legs may follow: widen_corners)
+    assert [round(r, 3) for r in wide.room[1:-1]] == [0.41, 0.248]
     # the executor's detour test holds the real ends (they are off the level searched at the margin)
     assert wide.walkable(wide.points[0], wide.points[1]) and wide.walkable(wide.points[-2], wide.points[-1])
     assert not segment_walkable(wide.result.level, wide.points[0], wide.points[1])
@@ -171,6 +172,14 @@ def test_two_corners_a_short_leg_apart_are_merged_where_the_legs_meet_or_at_the_
     assert merge_corners(walled, hooked, [none] * 4, 2.0)[0] == [(1.0, 0.5), (5.9, 1.1), (6.5, 6.0)]
     assert merge_corners(_open_grid(tmp_path, ["......@....."] * 2 + ["." * 12] * 10), hooked, [none] * 4,
                          2.0)[0] == hooked
+    # a short last (or first) leg: its corner dropped where the line from the end past it is walkable
+    assert merge_corners(level, [(1.0, 1.0), (6.0, 1.0), (6.2, 1.3)], [none] * 3, 1.5) == \
+        ([(1.0, 1.0), (6.2, 1.3)], [none] * 2)
+    assert merge_corners(level, [(6.2, 1.3), (6.0, 1.0), (1.0, 1.0)], [none] * 3, 1.5)[0] == [(6.2, 1.3), (1.0, 1.0)]
+    hook = [(9.5, 0.3), (7.2, 1.1), (6.5, 1.1)]  # round the corner of the wall cell x 6-7, y 0-1 (0.7 m)
+    assert merge_corners(walled, hook, [none] * 3, 1.5)[0] == hook  # the line to the goal crosses the cell
+    assert merge_corners(level, hook, [none] * 3, 1.5)[0] == [(9.5, 0.3), (6.5, 1.1)]  # no cell there
+    assert merge_corners(level, hook, [none] * 3, 0.7)[0] == hook  # as long as the merge length: kept
     # the sentry: its sharp 70-degree cuts' 1.5 m and half its run's 2.4 m stride
     assert merge_length(compile_file(ANIMSETS / "sentry.yaml").tables) == pytest.approx(1.5 + 1.2)
 

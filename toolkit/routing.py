@@ -233,7 +233,10 @@ def merge_corners(searched: Level, points: list[Point], flags: list[frozenset[st
     and after meet, extended (two turns the same way: the corner taken wide, one turn of their sum),
     else the short leg's middle (a jog: a turn of what is left of the two); the first of these whose
     two legs stay in ``searched`` (where the centre may go: the level searched, or the one at the
-    radius alone where the ends were moved off a wall for the search, ``Route.walk_level``)."""
+    radius alone where the ends were moved off a wall for the search, ``Route.walk_level``). Then a
+    first or last leg shorter than ``shortest`` loses its corner where the line from the path's end to
+    the point past that corner stays in ``searched`` (a hook the search left by an end beside a wall:
+    R1, the sentry stopped 0.3 m before its goal twice)."""
     pts, fl = list(points), list(flags)
     k = 1
     while k < len(pts) - 2:
@@ -260,6 +263,15 @@ def merge_corners(searched: Level, points: list[Point], flags: list[frozenset[st
                 break
         else:
             k += 1
+    # a short first or last leg: its corner dropped where the line from the end past it stays walkable
+    for first in (True, False):
+        if len(pts) < 3:
+            break
+        k = 1 if first else len(pts) - 2
+        end, far = (pts[0], pts[2]) if first else (pts[-1], pts[-3])
+        if math.dist(end, pts[k]) < shortest and not fl[k] and walk_polys(searched, far, end) is not None:
+            del pts[k]
+            del fl[k]
     return pts, fl
 
 
