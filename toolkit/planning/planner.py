@@ -74,7 +74,7 @@ from .costs import (
 from .ends import AFTER, KIND_OF_CODE, After, stop_shift
 from .fitting import fit_arrays, fit_one, phase_after
 from .lookahead import finishes
-from .model import Action, CharacterState, Plan, PlanningError, Segment, SegmentPlan, along, wrap
+from .model import Action, CharacterState, Plan, PlanningError, Segment, SegmentPlan, along, state_of, wrap
 from .sweep import pass_cut, turn_cut
 from .terms import Cost, Term
 
@@ -91,6 +91,7 @@ _AFTER = AFTER
 _STANDING, _SAME_GAIT, _TRAVERSAL = After.STANDING, After.SAME_GAIT, After.TRAVERSAL
 _STOP_FLAGS = frozenset({"stop", "failsafe"})
 _NOT_ACROSS = frozenset({"stop", "failsafe", "jump"})
+# (Flags are tested with ``isdisjoint``: ``flags & _STOP_FLAGS`` makes a set each time.)
 _COST = attrgetter("cost")
 MAX_PATH_POINTS = 100_000
 _FEW_TURNS = 4
@@ -172,6 +173,9 @@ class Planner:
         for posts in core.turn_posts:
             order = sorted(range(len(posts)), key=lambda k, posts=posts: posts[k].turn % 360.0)  # type: ignore[misc]
             self._turn_order.append(([posts[k].turn % 360.0 for k in order], order))
+        self._near: dict[tuple[int, int, int, bool], list[TurnPost]] = {}
+        """``_turns_near``'s answers by (gait, bisection window): every corner angle whose window
+        falls between the same two turns gets the same clips."""
         self._ways: dict[tuple[int, frozenset[str]], tuple[list[int], list[tuple], list[int], float]] = {}
         reach = [0.0] * len(self.state_names)
         for (stance, _gait), clips in core.starts.items():
@@ -370,21 +374,22 @@ class Planner:
         return entry[1]
 
     def _end_table(self, gait: int, segments: list[Segment], i: int,
-                   lookahead: list[tuple[Cost, ...]] | None = None) -> list[EndRow]:
+                   lookahead: list[tuple[Cost, ...]] | None = None, memo: dict | None = None) -> list[EndRow]:
         """The ways segment i can end in ``gait`` (the ends of ``_end_options``), each with the cost
         of its end clip: rows (goal, clip, before, carry, entry foot, fixed cost, extra distance to
         fit the feet over). Look-ahead cost: how long the next segment takes in the gait an end leaves
         the character in (moving on), or in the fastest gait it allows (stopping and starting again).
         ``lookahead``, when given and the table is built (a path not planned before), gets each row's
-        look-ahead terms (``terms.Cost``; ``explain``)."""
-        memo = self._memo(segments)
+        look-ahead terms (``terms.Cost``; ``explain``). ``memo``: the path's memo, when in hand."""
+        if memo is None:
+            memo = self._memo(segments)
         key = ("ends", gait, i)
         rows = memo.get(key)
         if rows is not None:
             return rows  # type: ignore[no-any-return]
         seg = segments[i]
         end_flags = seg[4]
-        if i == len(segments) - 1 or end_flags & _STOP_FLAGS:
+        if i == len(segments) - 1 or not _STOP_FLAGS.isdisjoint(end_flags):
             rows = memo[key] = self._final_stop_rows[gait]
             if lookahead is not None:
                 lookahead += [()] * len(rows)
@@ -405,7 +410,7 @@ class Planner:
             memo[key] = rows
             return rows
         alpha = wrap(nxt[6] - seg[6])
-        corner_room = self._corner_room(segments, i)
+        corner_room = self._corner_room(segments, i, memo)
         if (abs(alpha) <= PASS_TURN_DEG or arc_fits(self._arc[gait], seg[7], seg[8], nxt[7], nxt[8], seg[5], nxt[5])) \
                 and gait in allowed and self._arc_in_room(gait, alpha, seg[5], nxt[5], corner_room) \
                 and self._can_finish(gait, segments, i + 1, 0.0, 1):
@@ -432,9 +437,10 @@ class Planner:
         memo[key] = rows
         return rows
 
-    def _corner_room(self, segments: list[Segment], i: int) -> float:
-        """The room the corner at the end of segment i leaves (``plan``'s ``room``; inf: open ground)."""
-        room = self._memo(segments).get(("room",))
+    def _corner_room(self, segments: list[Segment], i: int, memo: dict | None = None) -> float:
+        """The room the corner at the end of segment i leaves (``plan``'s ``room``; inf: open ground).
+        ``memo``: the path's memo, when in hand."""
+        room = (self._memo(segments) if memo is None else memo).get(("room",))
         return room[i + 1] if room is not None else math.inf  # type: ignore[index]
 
     def _arc_in_room(self, gait: int, alpha: float, len0: float, len1: float, room: float) -> bool:
@@ -445,7 +451,7 @@ class Planner:
         """The gait's turning clips whose turn may be within the warp limit of a corner of ``alpha``
         degrees, in their table order: all of them when there are few, else those a bisection of
         their turns (kept sorted, mod 360) finds within the limit and a margin (the caller tests
-        each exactly)."""
+        each exactly). The list is shared: not to be changed."""
         posts = self._turn_posts[gait]
         if len(posts) <= _FEW_TURNS:
             return posts
@@ -454,12 +460,15 @@ class Planner:
         if reach >= 180.0:
             return posts
         lo, hi = (alpha - reach) % 360.0, (alpha + reach) % 360.0
-        if lo <= hi:
-            near = order[bisect_left(keys, lo):bisect_right(keys, hi)]
-        else:  # the window crosses 0
-            near = order[bisect_left(keys, lo):] + order[:bisect_right(keys, hi)]
-        near.sort()
-        return [posts[k] for k in near]
+        a, b = bisect_left(keys, lo), bisect_right(keys, hi)
+        window = (gait, a, b, lo <= hi)
+        got = self._near.get(window)
+        if got is None:
+            # (when lo > hi the window crosses 0)
+            near = order[a:b] if lo <= hi else order[a:] + order[:b]
+            near.sort()
+            got = self._near[window] = [posts[k] for k in near]
+        return got
 
     def _score_rows(self, gait: int, segments: list[Segment], i: int) -> list[EndRow]:
         """The end table with a passed corner's rows aimed at the next segment's end clip."""
@@ -467,7 +476,7 @@ class Planner:
         key = ("rows", gait, i)
         rows = memo.get(key)
         if rows is None:
-            rows = self._end_table(gait, segments, i)
+            rows = self._end_table(gait, segments, i, None, memo)
             for r in rows:
                 if r[0] is _E_PASS:
                     foot, extra = self._pass_lookahead(gait, segments, i)
@@ -507,6 +516,10 @@ class Planner:
         separable, start part + row part (``rem / v + base`` and ``fixed - before / v``), and the two
         sorted lists are walked with early exits; otherwise pairs go through a heap.
         Returns (cost, start, row, fit), cost inf and -1s if nothing fits."""
+        if len(starts) == 1 and starts[0][3]:  # one way in, exact (a start that points the way)
+            st = starts[0]
+            cost, e, fit = self._one_way_end(gait, st[0], st[1], rows, st[2])
+            return cost, (-1 if e < 0 else 0), e, fit
         v = self._speed[gait]
         n = len(rows)
         if v <= 0 or not n:
@@ -607,30 +620,40 @@ class Planner:
         r, e = divmod(best_flat, n)
         return best, r, e, best_fit
 
-    def _moving_end(self, gait: int, remaining: float, phase: float, rows: list[EndRow],
-                    ) -> tuple[int, Fit]:
-        """``_best_end`` for one way in with nothing spent (a moving character): the row of least
-        bound first, then every row whose bound is not above the best cost in hand."""
+    def _one_way_end(self, gait: int, remaining: float, phase: float, rows: list[EndRow], base: float = 0.0,
+                     ) -> tuple[float, int, Fit]:
+        """``_best_end`` for one way in, exact, ``base`` spent before it (a moving character: 0; a
+        start that points the way): the row of least bound first, then every row whose bound is not
+        above the best cost in hand, as ``_best_end``'s two sweeps cost them. Returns (cost, row, fit),
+        inf and -1 if nothing fits."""
         v = self._speed[gait]
         n = len(rows)
-        if v <= 0 or not n or remaining > FIT_WEIGHT * v:
-            _c, _r, e, fit = self._best_end(gait, [[remaining, phase, 0.0, True]], rows)
-            return e, fit
-        first = remaining / v
+        if v <= 0 or not n:
+            return math.inf, -1, (1.0, 1.0, False)
+        if remaining > FIT_WEIGHT * v:
+            c, _r, e, fit = self._best_end_heap(gait, [[remaining, phase, base, True]], rows)
+            return c, e, fit
+        first = base + remaining / v
         keys = [row[5] - (row[2] + row[7]) / v for row in rows]
         e0 = keys.index(min(keys))
         best, pick = math.inf, -1
         best_fit: Fit = (1.0, 1.0, False)
-        for e in [e0] + list(range(n)):
-            if first + keys[e] - 1e-6 > best or (e == e0 and pick >= 0):
+        end_cost = self._end_cost
+        for e in range(-1, n):  # (-1: the row of least bound, first)
+            if e < 0:
+                e = e0
+            elif e == e0 and pick >= 0:
+                continue
+            if first + keys[e] - 1e-6 > best:
                 continue
             row = rows[e]
             if (remaining - row[2]) + row[7] < -1e-6:
                 continue
-            cost, fit = self._end_cost(gait, remaining, phase, row)
+            cost, fit = end_cost(gait, remaining, phase, row)
+            cost += base
             if cost < best or (cost == best and e < pick):
                 best, pick, best_fit = cost, e, fit
-        return pick, best_fit
+        return best, pick, best_fit
 
     # -- moving -----------------------------------------------------------------------------------
     def _moving_options(self, state: CharacterState, segments: list[Segment], i: int) -> list[_Candidate]:
@@ -638,7 +661,7 @@ class Planner:
         gait = state.state
         remaining = seg.length - state.offset
         rows = self._score_rows(gait, segments, i)
-        k, fit = self._moving_end(gait, remaining, state.phase, rows)
+        _cost, k, fit = self._one_way_end(gait, remaining, state.phase, rows)
         if k < 0:
             return []
         goal, clip, before, carry = rows[k][:4]
@@ -692,13 +715,13 @@ class Planner:
             cost += duration + FIT_WEIGHT * (abs(s - 1) + abs(p - 1))
             pos = end_pos
         row = self._gait[gait]
-        phase = phase_after(state.phase, distance, v, self._cycle[gait], s, p, row[7], *row[2:6]) \
-            if distance > 0 else state.phase
+        phase = phase_after(state.phase, distance, v, self._cycle[gait], s, p, row[7], row[2], row[3], row[4],
+                            row[5]) if distance > 0 else state.phase
         trigger = length - before
         if after is _SAME_GAIT:
             nxt = segments[i + 1]
             h = nxt.heading
-            end = CharacterState(gait, seg.end, h, h, True, phase, 0.0)
+            end = state_of((gait, seg.end, h, h, True, phase, 0.0))
             return _Candidate(cost, actions, end, goal, warnings)
         duration = self._dur[clip]
         if after is _STANDING:
@@ -712,25 +735,25 @@ class Planner:
             if shift:
                 cost += STOP_WARP_WEIGHT * (abs(shift) / space)
             stance = self._dst[clip]
-            if i < len(segments) - 1 and not (seg.end_flags & _STOP_FLAGS):
+            if i < len(segments) - 1 and _STOP_FLAGS.isdisjoint(seg.end_flags):
                 cost += STOP_COST
             f = self._then_first[clip]
             if f >= 0:  # a not-final stop: play what must follow, ending on the end point
-                end = CharacterState(stance, stop_end, heading, heading, False, 0.0, length - then_len)
+                end = state_of((stance, stop_end, heading, heading, False, 0.0, length - then_len))
                 actions.append(direct_action(self.core, f, end, seg.index, length - then_len, _A_DIRECT,
                                              "then"))
                 cost += self._dur[f]
                 followed = after_direct(self.core, f, end)
-                end = CharacterState(followed.state, seg_end, followed.facing, followed.heading, False, 0.0, 0.0)
+                end = state_of((followed.state, seg_end, followed.facing, followed.heading, False, 0.0, 0.0))
             else:
-                end = CharacterState(stance, seg_end, heading, heading, False, 0.0, 0.0)
+                end = state_of((stance, seg_end, heading, heading, False, 0.0, 0.0))
             return _Candidate(cost, actions, end, goal, warnings)
         if after is _TRAVERSAL:
             to = self._dst[clip]
             actions.append(end_action(self.core, goal, clip, pos, seg.end, heading, heading, trigger, p, seg.index))
             cost += duration
             h = segments[i + 1].heading
-            end = CharacterState(to, seg.end, h, h, True, 0.0, 0.0)
+            end = state_of((to, seg.end, h, h, True, 0.0, 0.0))
             return _Candidate(cost, actions, end, goal, warnings)
         # A turning clip across the corner: half before it, half into the next segment.
         nxt = segments[i + 1]
@@ -741,7 +764,7 @@ class Planner:
         warp = wrap(wrap(h - heading) - turn)
         actions.append(end_action(self.core, goal, clip, pos, out_pos, heading, h, trigger, p, seg.index, warp))
         cost += duration + TURN_WARP_COST_PER_DEG * abs(warp)
-        end = CharacterState(to, out_pos, h, h, True, self._after_post[clip], carry)
+        end = state_of((to, out_pos, h, h, True, self._after_post[clip], carry))
         return _Candidate(cost, actions, end, goal, warnings)
 
     def _fill_cost(self, segments: list[Segment], i: int, gait: int, remaining: float, goal: EndKind, clip: int,
@@ -777,7 +800,7 @@ class Planner:
                 cost += stretched
                 if terms is not None:
                     terms.append(Cost(Term.STOP_WARP, stretched, abs(shift) / self._space[clip]))
-            if i < len(segments) - 1 and not (segments[i].end_flags & _STOP_FLAGS):
+            if i < len(segments) - 1 and _STOP_FLAGS.isdisjoint(segments[i].end_flags):
                 cost += STOP_COST
                 if terms is not None:
                     terms.append(Cost(Term.STOP_GOES_ON, STOP_COST))
@@ -843,7 +866,7 @@ class Planner:
         stance = state.state
         remaining = seg.length - state.offset
         out: list[_Candidate] = []
-        goes_on = i < len(segments) - 1 and not (seg.end_flags & _STOP_FLAGS)
+        goes_on = i < len(segments) - 1 and _STOP_FLAGS.isdisjoint(seg.end_flags)
         direct = self._direct_option(state, seg, goes_on)
         if direct is not None:
             out.append(direct)
@@ -867,13 +890,15 @@ class Planner:
             bounds.sort()
         best = direct.cost if direct is not None else math.inf
         found: dict[int, _Candidate] = {}
+        first = True  # the gait of least bound: its start is built at once (it is chosen nine times in ten)
         for bound, _k, gait, clips in bounds:
             if bound - 1e-9 > best:
                 break
-            for cand in self._start_options(state, segments, i, gait, clips):
+            for cand in self._start_options(state, segments, i, gait, clips, first):
                 found[gait] = cand
                 if cand.cost < best:
                     best = cand.cost
+            first = False
         if len(found) == 1 and not out:
             out = list(found.values())
         else:
@@ -908,7 +933,7 @@ class Planner:
         far into the next one (``EndKind.PASS``: the corner passed in the start). ``ledger``, when
         given, gets each candidate's (gait, start clip, cost terms) (``explain``)."""
         seg = segments[i]
-        if i >= len(segments) - 1 or seg[4] & _NOT_ACROSS:
+        if i >= len(segments) - 1 or not _NOT_ACROSS.isdisjoint(seg[4]):
             return []
         remaining = seg[5] - state[6]
         nxt = segments[i + 1]
@@ -978,59 +1003,71 @@ class Planner:
         return got
 
     def _start_options(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
-                       starts: Sequence[int]) -> list[_Candidate]:
+                       starts: Sequence[int], build: bool = False) -> list[_Candidate]:
         """The best start into ``gait`` (turning to face first if need be) and its best end, costed;
-        its actions are built only if it is chosen (``_Candidate.make``)."""
+        its actions are built only if it is chosen (``_Candidate.make``), or at once when ``build``
+        (the first gait costed from a stance, which wins in nine calls of ten on den312d paths: its
+        cost is then ``_fill``'s, the same as ``_fill_cost``'s, tested)."""
         seg = segments[i]
         heading = seg[6]
         facing0 = state[2]
         need = wrap(heading - facing0)
         dirs = self._dir
-        # How far each start is from the direction needed; the three nearest are tried.
+        # A set whose starts and turns are coarse (it says so with its fail-safe tolerance) gets
+        # steered further; past that, a larger correction still beats stepping the whole way.
+        cap = self._cap
+        # How far each start is from the direction needed; the three nearest are tried (the first
+        # of equals first). A start within its correction covers the direction: no turn in place
+        # before another, so only those within it are tried then (the nearest three's first ones).
         miss = [abs((dirs[c] - need + 180.0) % 360.0 - 180.0) for c in starts]
+        within = [k for k, m in enumerate(miss) if m <= cap]
+        covered = bool(within)
+        if len(within) == 1:
+            nearest = within
+        else:
+            nearest = sorted(within or range(len(starts)), key=miss.__getitem__)[:3]
         rows = self._score_rows(gait, segments, i)
         if not rows:
             return []
         remaining = seg[5] - state[6]
-        # A set whose starts and turns are coarse (it says so with its fail-safe tolerance) gets
-        # steered further; past that, a larger correction still beats stepping the whole way.
-        cap = self._cap
-        nearest = sorted(range(len(starts)), key=miss.__getitem__)[:3] if len(starts) > 1 else [0]
-        clips = [starts[k] for k in nearest]
-        turns: list[list[int]] = [[], [], []]
-
-        def base_of(r: int) -> float:
-            """The exact cost of start r before its transfer (inf when it cannot be used)."""
-            base, turns[r] = self._start_base(state[0], facing0, heading, clips[r], miss[nearest[r]])
-            return base
-
-        # a start within its correction covers the direction: no turn in place before another
-        covered = miss[nearest[0]] <= cap
+        # The ways in costed: [remaining, phase after, cost so far (a lower bound when not exact),
+        # exact], for the nearest starts that can be used, in their order (ties go to the first).
         table: list[list] = []
+        clips: list[int] = []
+        misses: list[float] = []
         space, after_start, dur = self._space, self._after_start, self._dur
-        start_base = self._start_base
         least_turn = -1.0
-        usable = False
-        for r, k in enumerate(nearest):
-            clip = clips[r]
+        for k in nearest:
+            clip = starts[k]
             m = miss[k]
-            if m > cap and covered:  # (a start within its correction covers the way: not this one)
-                bound = math.inf
+            if m <= cap:  # no turn in place within the cap: its exact cost at once
+                bound = self._start_base(state[0], facing0, heading, clip, m)[0]
+                if bound == math.inf:
+                    continue
                 table.append([remaining - space[clip], after_start[clip], bound, True])
-            elif m > cap:  # a turn in place first, maybe: cost it only if it could win
+            elif covered:
+                continue  # (a start within its correction covers the way: not this one)
+            else:  # a turn in place first, maybe: cost it only if it could win
                 if least_turn < 0.0:
                     least_turn = EXTRA_COST + self._least_turn(state[0])
                 bound = dur[clip] + min(CORRECTION_COST_PER_DEG * m + OVER_CAP_COST_PER_DEG * (m - cap),
                                         least_turn) - 1e-6
                 table.append([remaining - space[clip], after_start[clip], bound, False])
-            else:  # no turn in place within the cap: its exact cost at once
-                bound = start_base(state[0], facing0, heading, clip, m)[0]
-                table.append([remaining - space[clip], after_start[clip], bound, True])
-            if bound != math.inf:
-                usable = True
-        if not usable:
+            clips.append(clip)
+            misses.append(m)
+        if not table:
             return []
-        total, r, e, fit = self._best_end(gait, table, rows, base_of)
+        turns: list[list[int]] = [[], [], []]  # (at most three ways in)
+        resolve: Callable[[int], float] | None = None  # (covered: every way in is exact already)
+        if not covered:
+            def base_of(r: int) -> float:
+                """The exact cost of start r before its transfer (inf when it cannot be used)."""
+                base, turns[r] = self._start_base(state[0], facing0, heading, clips[r], misses[r])
+                return base
+
+            resolve = base_of
+
+        total, r, e, fit = self._best_end(gait, table, rows, resolve)
         if r < 0:
             return []
         clip, base = clips[r], table[r][2]
@@ -1051,12 +1088,14 @@ class Planner:
             correction = wrap(heading - facing - dirs[clip])
             start_end = (pos[0] + seg[7] * s_pre, pos[1] + seg[8] * s_pre)
             actions.append(start_action(self.core, clip, pos, start_end, facing, heading, offset, correction, seg[0]))
-            moving = CharacterState(gait, start_end, heading, heading, True, after_start[clip], offset + s_pre)
+            moving = state_of((gait, start_end, heading, heading, True, after_start[clip], offset + s_pre))
             cand = self._fill(moving, seg, segments, i, gait, remaining - s_pre, goal, end_clip, before, carry,
                               actions, base, fit)
             assert cand is not None  # it fitted when costed
             return cand
 
+        if build:
+            return [make()]
         cost = self._fill_cost(segments, i, gait, remaining - s_pre, goal, end_clip, before, base, fit)
         return [_Candidate(cost, [], None, goal, [], make)]
 
@@ -1075,17 +1114,17 @@ class Planner:
                 facing = wrap(facing + _total(self._turn, found))
                 turned, each = _total(self._dur, found), EXTRA_COST * len(found)
                 extra_cost = turned + each
-        correction = wrap(heading - facing - self._dir[clip])
-        if abs(correction) > 90.0:
+        correction = abs(wrap(heading - facing - self._dir[clip]))
+        if correction > 90.0:
             return math.inf, turns
-        corrected = CORRECTION_COST_PER_DEG * abs(correction)
-        over = OVER_CAP_COST_PER_DEG * max(0.0, abs(correction) - cap)
+        corrected = CORRECTION_COST_PER_DEG * correction
+        over = OVER_CAP_COST_PER_DEG * (correction - cap) if correction > cap else 0.0
         if terms is not None:
             if turns:
                 terms += [Cost(Term.TURN_IN_PLACE, turned), Cost(Term.TURNS_IN_PLACE, each, len(turns))]
-            terms += [Cost(Term.START_CLIP, self._dur[clip]), Cost(Term.START_CORRECTION, corrected, abs(correction))]
+            terms += [Cost(Term.START_CLIP, self._dur[clip]), Cost(Term.START_CORRECTION, corrected, correction)]
             if over:
-                terms.append(Cost(Term.OVER_CAP, over, abs(correction) - cap))
+                terms.append(Cost(Term.OVER_CAP, over, correction - cap))
         return extra_cost + self._dur[clip] + corrected + over, turns
 
     def _via_route(self, state: CharacterState, segments: list[Segment], i: int, gait: int,
