@@ -15,22 +15,34 @@ from toolkit.compile.compiler import compile_file
 from toolkit.errors import NavigationError
 from toolkit.execution import Obstacle, simulate
 from toolkit.navigation import ProcessOptions, load_level, segment_walkable
+from toolkit.navigation.walls import corner_room, walls
 from toolkit.planning import Planner
 from toolkit.quality import scenario_from_id
 from toolkit.quality.run import run_scenario
-from toolkit.routing import MARGIN_STEPS, corner_margin, radius_of, route, route_on_level
+from toolkit.routing import (
+    MARGIN_STEPS,
+    WIDEN_MIN_GAIN_M,
+    corner_margin,
+    merge_corners,
+    merge_length,
+    radius_of,
+    route,
+    route_on_level,
+    widen_corners,
+)
 
 ANIMSETS = ROOT / "animsets"
 LEVELS = ROOT / "tests" / "data" / "levels"
 
 
-@pytest.mark.parametrize("animset, sid, stops", [("sentry", "levels/den312d.map.scen/302", 1),
+@pytest.mark.parametrize("animset, sid, stops", [("sentry", "levels/den312d.map.scen/302", 0),
                                                  ("soldier", "levels/den312d.map.scen/302", 0)])
 def test_simulate_level_on_a_judge_scenario_plays_the_judge_s_actions_and_metrics(animset, sid, stops):
-    # the judge stops the sentry at the second corner of a 2.24 m jog (its sharp turn would enter on the
-    # wrong foot); the soldier stopped there too until its run_turn_l30 could start on the right foot
-    # 0.02 s after it struck (fitting.landed_late): simulate --level must plan the same path with the
-    # same room
+    # the judge stopped both at the second corner of a 2.24 m jog (the sentry's sharp turn would enter on
+    # the wrong foot, the soldier's curve left no room); the soldier's run_turn_l30 now starts on the right
+    # foot 0.02 s after it struck (fitting.landed_late), and the sentry's route makes the jog's two corners
+    # one (shorter than its merge length, 2.7 m): both run it through. simulate --level must plan the same
+    # path with the same room
     tables = compile_file(ANIMSETS / f"{animset}.yaml").tables
     scen = LEVELS / "den312d.map.scen"
     scenario = scenario_from_id(sid, [LEVELS / "den312d.map", scen])
@@ -72,8 +84,11 @@ def test_a_route_is_searched_with_the_corner_margin_and_falls_back_to_less_where
     assert wide.points[0] == (10.5, 10.5) and wide.points[-1] == (19.5, 24.5)
     assert [tuple(round(v, 6) for v in p) for p in (wide.result.raw.points[0], wide.result.raw.points[-1])] == \
         [(10.4, 10.5), (19.6, 24.5)]
-    assert wide.room[0] == wide.room[-1] == math.inf and len(wide.room) == len(wide.path.points) == 5
-    assert [round(r, 3) for r in wide.room[1:-1]] == [0.2, 0.428, 0.226]
+    assert wide.room[0] == wide.room[-1] == math.inf and len(wide.room) == len(wide.path.points) == 4
+    # (searched: five points, rooms 0.2 / 0.428 / 0.226; the 1.1 m hook from the real start to the
+    # searched one is dropped, the start's line to the next corner walkable at the radius: merge_corners;
+    # the last corner then taken wider, as far as its legs may follow: widen_corners)
+    assert [round(r, 3) for r in wide.room[1:-1]] == [0.41, 0.248]
     # the executor's detour test holds the real ends (they are off the level searched at the margin)
     assert wide.walkable(wide.points[0], wide.points[1]) and wide.walkable(wide.points[-2], wide.points[-1])
     assert not segment_walkable(wide.result.level, wide.points[0], wide.points[1])
@@ -133,3 +148,60 @@ def test_a_re_plan_is_held_to_the_room_the_executor_is_given_for_its_path():
     ends = [[a.clip for a in sim.actions if a.end_kind is not None] for sim in (turned, stopped)]
     assert ends[0][0] == "sentry_turn_run_l90"
     assert [a.end_kind for a in stopped.actions if a.end_kind is not None] == ["stop", "stop"]
+
+
+def _open_grid(tmp_path, rows):
+    grid = tmp_path / "g.map"
+    grid.write_text(f"type octile\nheight {len(rows)}\nwidth {len(rows[0])}\nmap\n" + "\n".join(rows) + "\n")
+    return load_level(grid)
+
+
+def test_two_corners_a_short_leg_apart_are_merged_where_the_legs_meet_or_at_the_leg_s_middle(tmp_path):
+    level = _open_grid(tmp_path, ["." * 12] * 12)
+    none = frozenset()
+    # two left turns of 45 degrees 1.41 m apart: one corner of 90 where the legs before and after meet
+    pts, fl = merge_corners(level, [(1.0, 1.0), (5.0, 1.0), (6.0, 2.0), (6.0, 6.0)], [none] * 4, 1.5)
+    assert pts == [(1.0, 1.0), (6.0, 1.0), (6.0, 6.0)] and fl == [none] * 3
+    # a jog (left 45, right 45): the legs never meet; one point at the short leg's middle
+    pts, _ = merge_corners(level, [(1.0, 1.0), (5.0, 1.0), (6.0, 2.0), (10.0, 2.0)], [none] * 4, 1.5)
+    assert pts == [(1.0, 1.0), (5.5, 1.5), (10.0, 2.0)]
+    # a leg as long as the merge length, or a flagged corner: kept
+    assert merge_corners(level, [(1.0, 1.0), (5.0, 1.0), (6.0, 2.0), (6.0, 6.0)], [none] * 4, 1.4)[0] == \
+        [(1.0, 1.0), (5.0, 1.0), (6.0, 2.0), (6.0, 6.0)]
+    flagged = [none, frozenset({"stop"}), none, none]
+    assert merge_corners(level, [(1.0, 1.0), (5.0, 1.0), (6.0, 2.0), (6.0, 6.0)], flagged, 1.5)[1] == flagged
+    # where the legs meet is walled: the middle instead; both walled: kept
+    walled = _open_grid(tmp_path, ["......@....."] + ["." * 12] * 11)  # the cell x 6-7, y 0-1
+    hooked = [(1.0, 0.5), (5.3, 0.5), (6.5, 1.7), (6.5, 6.0)]
+    assert merge_corners(walled, hooked, [none] * 4, 2.0)[0] == [(1.0, 0.5), (5.9, 1.1), (6.5, 6.0)]
+    assert merge_corners(_open_grid(tmp_path, ["......@....."] * 2 + ["." * 12] * 10), hooked, [none] * 4,
+                         2.0)[0] == hooked
+    # a short last (or first) leg: its corner dropped where the line from the end past it is walkable
+    assert merge_corners(level, [(1.0, 1.0), (6.0, 1.0), (6.2, 1.3)], [none] * 3, 1.5) == \
+        ([(1.0, 1.0), (6.2, 1.3)], [none] * 2)
+    assert merge_corners(level, [(6.2, 1.3), (6.0, 1.0), (1.0, 1.0)], [none] * 3, 1.5)[0] == [(6.2, 1.3), (1.0, 1.0)]
+    hook = [(9.5, 0.3), (7.2, 1.1), (6.5, 1.1)]  # round the corner of the wall cell x 6-7, y 0-1 (0.7 m)
+    assert merge_corners(walled, hook, [none] * 3, 1.5)[0] == hook  # the line to the goal crosses the cell
+    assert merge_corners(level, hook, [none] * 3, 1.5)[0] == [(9.5, 0.3), (6.5, 1.1)]  # no cell there
+    assert merge_corners(level, hook, [none] * 3, 0.7)[0] == hook  # as long as the merge length: kept
+    # the sentry: its sharp 70-degree cuts' 1.5 m and half its run's 2.4 m stride
+    assert merge_length(compile_file(ANIMSETS / "sentry.yaml").tables) == pytest.approx(1.5 + 1.2)
+
+
+def test_a_corner_short_of_the_margin_is_moved_outward_along_its_bisector_and_gains_room(tmp_path):
+    # a wall cell (x 5-6, y 5-6); the path runs north past it 0.32 m from it and turns left around
+    # its corner (6, 6), 0.45 m from it: 0.02 m of room for a disc of 0.3
+    level = _open_grid(tmp_path, ["." * 12] * 5 + [".....@......"] + ["." * 12] * 6)
+    wall = walls(level)
+    none = frozenset()
+    pts = [(6.3182, 0.5), (6.3182, 6.3182), (0.5, 6.3182)]
+    rooms = corner_room(wall, pts, 0.3, 1.75)
+    assert 0.0 < rooms[1] < 0.3 - WIDEN_MIN_GAIN_M
+    moved, got = widen_corners(level, wall, pts, [none] * 3, rooms, 0.3, 1.75, 0.3)
+    (x, y) = moved[1]
+    assert moved[0] == pts[0] and moved[2] == pts[2]
+    assert x - pts[1][0] == pytest.approx(y - pts[1][1]) and x > pts[1][0]  # outward (north-east) along the bisector
+    assert got[1] == pytest.approx(corner_room(wall, moved, 0.3, 1.75)[1]) and got[1] >= rooms[1] + WIDEN_MIN_GAIN_M
+    # room enough already, or a flagged corner: not moved
+    assert widen_corners(level, wall, pts, [none] * 3, rooms, 0.3, 1.75, rooms[1])[0] == pts
+    assert widen_corners(level, wall, pts, [none, frozenset({"crouch"}), none], rooms, 0.3, 1.75, 0.3)[0] == pts
