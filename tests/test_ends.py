@@ -18,6 +18,7 @@ from conftest import ANIMSETS, FUZZ
 from toolkit.compile.compiler import compile_file
 from toolkit.kinds import ActionKind, EndKind
 from toolkit.planning import CharacterState, Planner, Segment
+from toolkit.planning.costs import steer_allowance, steer_split
 from toolkit.planning.ends import BY_KIND, ENTRIES, After, EndTable, Offer
 from toolkit.planning.model import wrap
 
@@ -69,8 +70,12 @@ def test_each_end_kind_is_planned_by_both_drivers_and_named_on_its_clip(kind):
     if "turn_warp_deg" in entry.writes:
         clip_turn = float(SOLDIER.clips["turn"][SOLDIER.clip_names.index(a.clip)])
         corner = wrap(segments[1].heading - segments[0].heading)
-        assert a.turn_warp_deg == wrap(corner - clip_turn)
-        assert abs(a.turn_warp_deg) > 1.0  # 73 degrees is no clip's turn
+        core = Planner(SOLDIER).core
+        half = core.space[SOLDIER.clip_names.index(a.clip)] / 2.0
+        allow = steer_allowance(segments[1].length - half, core.steer_per_m[one.end.state])
+        own, steered = steer_split(wrap(corner - clip_turn), allow)
+        assert a.turn_warp_deg == own  # the clip's own warp; the run after it steers the rest
+        assert abs(wrap(corner - clip_turn)) > 1.0 and steered != 0.0  # 73 degrees is no clip's turn
     else:
         assert a.turn_warp_deg == 0.0
 

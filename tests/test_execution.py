@@ -544,9 +544,11 @@ def test_a_stop_after_a_short_transfer_behind_a_turn_is_judged_on_the_executed_p
     assert plan.warnings == []
     assert [a.clip for a in plan.actions[-3:]] == ["civ_walk_turn_l20", "civ_walk_loop", "civ_walk_stop_l"]
     sim = simulate(civilian, plan, points)
-    short = [f for f in sim.frames if f.kind == "transfer"][-12:]
-    assert not any(f.left for f in short)  # the left foot is never seen down in the transfer
-    assert short[-1].phase == pytest.approx(1.0, abs=1e-9)  # ... and strikes as the stop starts
+    # (the walk after the turn steers the 3.5 degrees the clip leaves of the 23.5-degree corner: a 13th
+    # frame, of 0.1 mm, finishes the transfer's line)
+    short = [f for f in sim.frames if f.kind == "transfer"][-13:]
+    assert not any(f.left for f in short[:-1])  # the left foot is not seen down before the transfer's end
+    assert short[-2].phase == pytest.approx(1.0, abs=1e-9)  # ... and strikes within a frame of the stop's start
     assert all(off <= 1.0 for _, off in entry_frames_off(civilian, sim))
     flags = [frozenset()] * len(points)
     m = measure(civilian, sim, points, flags, points[0], plan.actions[0].heading_in, Hallway(points, 50.0), 0.0,

@@ -22,6 +22,7 @@ from cli import app
 from conftest import ANIMSETS, FUZZ, ROOT
 from toolkit.compile.compiler import compile_file
 from toolkit.execution import Frame
+from toolkit.planning.costs import STEER_AFTER_TURN_DEG
 from toolkit.planning.model import Action
 from toolkit.quality import corpora, evaluate, scenario_from_id
 from toolkit.quality.clearance import Hallway, LevelArea, walls
@@ -292,8 +293,11 @@ def test_adapter_derives_the_planned_turn_warp_and_the_executed_frames_agree():
     res, sim = run_scenario("soldier", t, scenario_from_id("corners/a=80/L"), keep=True)
     turns = [facts(a, t, fields_filled(sim.actions)) for a in sim.actions if a.kind == "posttransfer"]
     planned = max(abs(f.turn_warp_deg) for f in turns)
-    assert planned == pytest.approx(10.0)  # run_turn_l70_lf across an 80-degree corner (a 60-degree one is now
-    # passed along the run's arc)
+    # run_turn_l70_lf across an 80-degree corner (a 60-degree one is now passed along the run's arc): the
+    # clip played as authored, the 10 degrees left steered by the run after it (STEER_AFTER_TURN_DEG)
+    assert planned == 0.0
+    assert max(abs(facts(a, t, False).turn_warp_deg) for a in sim.actions if a.kind == "posttransfer") == \
+        pytest.approx(10.0)  # the geometry: the clip's turn against the corner
     assert res.metrics["turn_warp_deg"] == pytest.approx(planned, abs=0.01)
     # The planner's own fields, once filled, are what the adapter reads; derived from the geometry
     # they are the same figures (checked against the planning branch's fields on 2,148 actions).
@@ -307,8 +311,10 @@ def test_adapter_derives_the_planned_turn_warp_and_the_executed_frames_agree():
     if fields_filled(sim.actions):
         for a in sim.actions:
             f1, f0 = facts(a, t, True), facts(a, t, False)
-            assert (f1.turn_warp_deg, f1.start_correction_deg, f1.step_stretch) == pytest.approx(
-                (f0.turn_warp_deg, f0.start_correction_deg, f0.step_stretch), abs=1e-9)
+            assert (f1.start_correction_deg, f1.step_stretch) == pytest.approx(
+                (f0.start_correction_deg, f0.step_stretch), abs=1e-9)
+            # a turning clip's field is its own warp; the geometry's is that plus what the loop after it steers
+            assert abs(f0.turn_warp_deg - f1.turn_warp_deg) <= STEER_AFTER_TURN_DEG + 1e-9
 
 
 # -- against `locomo simulate --trace` ----------------------------------------------------------------
@@ -497,7 +503,9 @@ def test_the_poor_example_validates_and_the_judge_fails_it_saying_why(tmp_path):
     assert result.exit_code == 1, result.output
     doc = json.loads(out.read_text())
     failed = {f["metric"] for f in doc["failures"]}
-    assert {"clearance_violation_frames", "stops_where_path_goes_on", "turn_warp_deg"} <= failed
+    # (turn warp no longer: its 90-degree turns are played as authored within 12 degrees of a corner, the
+    # walk after them steering the rest, and warped by no more than 3 degrees up to the limit's 15)
+    assert {"clearance_violation_frames", "stops_where_path_goes_on"} <= failed
     clearance = next(f for f in doc["failures"] if f["metric"] == "clearance_violation_frames")
     assert "corners/a=90/L" in clearance["scenarios"]
     text = runner.invoke(app, ["evaluate", str(POOR), "--corpus", "corners", "-j", "1"])

@@ -6,8 +6,10 @@ import json
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from conftest import ANIMSETS
+from conftest import ANIMSETS, FUZZ
 from conftest import cli_run as run
 
 
@@ -245,3 +247,106 @@ def test_a_start_that_does_not_fit_a_short_first_leg_is_played_across_its_shallo
     # no room for the cut (a corridor's corner as tight as the disc): a step and a stop, as before
     tight = planner.plan(points, room=[math.inf, 0.05, 0.31, 0.2, math.inf])
     assert tight.segments[0].goal is EndKind.STOP
+
+
+# -- a turning clip's warp: only what the loop after it cannot steer, and never beyond the limit ----
+
+_DEN312D_S1_7 = [(21.67, 9.78), (28.4, 26.6), (29.4, 27.6), (41.16, 29.76)]
+"""den312d random pair s=1/7, the soldier: a 23-degree corner passed along the run's arc 1.41 m before
+a 35-degree one turned by ``run_turn_r20``, whose clip starts before the arc has finished turning."""
+
+
+def _clip_warps(tables, sim):  # type: ignore[no-untyped-def]
+    """Per turning clip played: (executed heading change - authored turn, its action)."""
+    from toolkit.kinds import ActionKind, EndKind
+    from toolkit.planning.model import wrap
+    from toolkit.quality.metrics import match_frames
+
+    out = []
+    for a, (lo, hi) in zip(sim.actions, match_frames(sim.frames, sim.actions), strict=True):
+        if a.kind == ActionKind.POSTTRANSFER and a.end_kind is EndKind.TURN and lo > 0 and hi > lo:
+            turn = float(tables.clips["turn"][tables.clip_index(a.clip)])
+            out.append((wrap(sim.frames[hi - 1].heading - sim.frames[lo - 1].heading) - turn, a))
+    return out
+
+
+def test_a_turning_clip_that_starts_before_an_arc_has_finished_is_not_warped_beyond_the_limit() -> None:
+    """The heading the clip starts off by (the arc's last 5 degrees) is kept through it and steered by
+    the run after it, so the clip is played warped by what the plan gave it and never beyond the set's
+    ``turn_warp_deg``. Played with the plan's whole warp on the clip (as planned before the run after a
+    clip steered part of the corner), the clip ended on the next line from 5 degrees off: 19.6 degrees
+    warped, over the limit of 15."""
+    from toolkit.execution import simulate
+    from toolkit.planning import Planner
+    from toolkit.planning.model import Plan, wrap
+
+    tables = _tables("soldier")
+    points = _DEN312D_S1_7
+    plan = Planner(tables).plan(points)
+    # the same plan with no part of the corner left to the run after the clip: its whole warp on the clip
+    whole = [a._replace(turn_warp_deg=wrap(wrap(a.heading_out - a.heading_in)
+                                           - float(tables.clips["turn"][tables.clip_index(a.clip)])))
+             if a.end_kind is not None and a.end_kind.value == "turn" else a for a in plan.actions]
+    assert [round(a.turn_warp_deg, 1) for a in whole if a.end_kind is not None and a.end_kind.value == "turn"] \
+        == [-14.6]
+    for actions in (plan.actions, whole):
+        p = Plan(actions, plan.segments, plan.final, plan.warnings)
+        sim = simulate(tables, p, points, [frozenset()] * len(points))
+        ((executed, a),) = _clip_warps(tables, sim)
+        before = sim.frames[sim.frames.index(next(f for f in sim.frames if f.clip == a.clip)) - 1]
+        assert abs(wrap(before.heading - a.heading_in)) > 4.0  # the arc not finished when the clip starts
+        assert executed == pytest.approx(a.turn_warp_deg, abs=1e-6)  # played warped as planned
+        assert abs(executed) <= 15.0
+        assert sim.metrics["final_position_error_m"] < 0.02
+
+
+@settings(max_examples=12 * FUZZ, deadline=None, derandomize=FUZZ == 1)
+@given(angle=st.floats(15.0, 170.0), side=st.sampled_from(["L", "R"]), name=st.sampled_from(["soldier", "civilian"]))
+def test_a_turning_clip_is_played_warped_as_planned_and_the_loop_steers_the_rest_within_its_rate(
+        angle: float, side: str, name: str) -> None:
+    """Any corner: each turning clip's executed warp is its action's ``turn_warp_deg`` (within the set's
+    limit); the corner's rest (its turn against the clip's, at most ``STEER_AFTER_TURN_DEG``) is
+    turned by the transfer after it onto the next line, no frame faster than the gait's turn rate,
+    the disc in the hallway and the goal reached."""
+    from toolkit.planning.costs import STEER_AFTER_TURN_DEG
+    from toolkit.planning.model import wrap
+    from toolkit.quality.corpora import corner
+    from toolkit.quality.run import run_scenario
+
+    tables = _tables(name)
+    res, replay = run_scenario(name, tables, corner(round(angle, 1), side), keep=True)
+    assert res.error is None and replay is not None
+    for executed, a in _clip_warps(tables, replay.sim):
+        assert executed == pytest.approx(a.turn_warp_deg, abs=1e-6) and abs(executed) <= 15.0
+        turn = float(tables.clips["turn"][tables.clip_index(a.clip)])
+        assert abs(wrap(wrap(a.heading_out - a.heading_in) - turn) - a.turn_warp_deg) <= STEER_AFTER_TURN_DEG + 1e-9
+    m = res.metrics
+    assert m["heading_rate_over_limit_frames"] == 0 and m["clearance_violation_frames"] == 0
+    assert m["final_position_error_m"] < 0.02 and m["final_heading_error_deg"] < 2.0
+
+
+def test_the_run_after_a_turning_clip_steers_the_corner_it_left_onto_the_next_line() -> None:
+    """An 80-degree corner, the soldier: ``run_turn_l70_lf`` played as authored (no warp), then the run
+    turns the 10 degrees left, at no more than its turn rate, and is on the next line's heading before
+    its stop."""
+    from toolkit.execution.playback import Rules
+    from toolkit.kinds import ActionKind
+    from toolkit.planning.model import wrap
+    from toolkit.quality.corpora import corner
+    from toolkit.quality.run import run_scenario
+
+    tables = _tables("soldier")
+    res, replay = run_scenario("soldier", tables, corner(80.0, "L"), keep=True)
+    assert replay is not None
+    ((executed, turn),) = _clip_warps(tables, replay.sim)
+    assert turn.clip == "run_turn_l70_lf" and turn.turn_warp_deg == 0.0 and executed == pytest.approx(0.0, abs=1e-6)
+    frames = replay.sim.frames
+    k = max(i for i, f in enumerate(frames) if f.clip == turn.clip)
+    assert wrap(turn.heading_out - frames[k].heading) == pytest.approx(10.0, abs=0.1)  # left to steer
+    after = [f for f in frames[k + 1:] if f.kind == ActionKind.TRANSFER]
+    limit = Rules(tables).turn_rate[int(tables.clips["from"][tables.clip_index(after[0].clip)])]
+    steps = [abs(wrap(f1.heading - f0.heading)) / (f1.t - f0.t)
+             for f0, f1 in zip([frames[k], *after], after, strict=False)]
+    assert max(steps) <= limit * (1.0 + 1e-4) and max(steps) > 0.5 * limit  # steered, at the gait's rate
+    assert abs(wrap(turn.heading_out - after[-1].heading)) < 0.5  # back along the next line before the stop
+    assert res.metrics["heading_rate_over_limit_frames"] == 0

@@ -441,12 +441,14 @@ def test_browser_event_names_never_overprint_each_other(open_page):
     # diagonal double step where three fail-safe steps of x0.774 were played; since the stop warp and
     # the soldier's three-step diagonals, three steps where a walk started and stopped, and stops
     # played 13.2% and 6.7% longer so that their entry foot lands at speed scale 1; since the planner
-    # takes the phase after a passed corner with the speed-scale ramp, the re-planned walk stop 15.8% shorter)
+    # takes the phase after a passed corner with the speed-scale ramp, the re-planned walk stop 15.8% shorter;
+    # since the run after a turning clip steers what the clip leaves of the corner, the re-plan's three steps
+    # start from a pose a few millimetres away: x1.018, the walk stop x0.841)
     marks = page.eval_on_selector_all("#timeline [data-lane='corrections'] rect title",
                                       "nodes => nodes.map(n => n.textContent)")
     assert [m for m in marks if "stretch" in m] == ["stand_two_steps_fl45: stretch ×1.166",
-                                                    "stand_three_steps_fr45: stretch ×1.02",
-                                                    "walk_stop_l: warp 0.03 m 1.5°, stretch ×0.842",
+                                                    "stand_three_steps_fr45: stretch ×1.018",
+                                                    "walk_stop_l: warp 0.03 m 1.5°, stretch ×0.841",
                                                     "run_stop_l: stretch ×1.067"]
     # twelve events in 0.2 s: four rows of names, the rest counted under the lane's name, none overprinted
     doc["timeline"]["events"] = [{"t": 5.0 + 0.02 * k, "event": "replan", "text": f"replan {k}"} for k in range(12)]

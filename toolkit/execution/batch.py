@@ -172,7 +172,7 @@ class BatchExecutor:
             n_frames[c] = cs.frames
             k[c] = 0
             s1x[c], s1y[c] = a.end
-            h_in[c], h_out[c] = a.heading_in, a.heading_out
+            h_in[c], h_out[c] = a.heading_in, a.heading_out if cs.heading_out is None else cs.heading_out
             curved[c] = cs.control is not None
             cx[c], cy[c] = cs.control if cs.control is not None else (0.0, 0.0)
             prof[c] = cs.profile

@@ -204,7 +204,8 @@ class Executor:
             u = k / c.frames
             x, y, heading = pb.clip_frame(a.start[0], a.start[1], a.end[0], a.end[1], control[0], control[1],
                                           c.control is not None, c.profile, c.ratio, c.curve, c.offset[0],
-                                          c.offset[1], c.residual[0], c.residual[1], a.heading_in, a.heading_out,
+                                          c.offset[1], c.residual[0], c.residual[1], a.heading_in,
+                                          a.heading_out if c.heading_out is None else c.heading_out,
                                           c.heading_offset, u, c.correction)
             old = self.pos
             self.pos = (x, y)

@@ -389,6 +389,12 @@ class ClipStart:
     curve: np.ndarray | None
     correction: float = 0.0
     """The planner's correction of the clip's own turn (a turning clip's warp, a start's correction)."""
+    heading_out: float | None = None
+    """The heading it ends at (None: the action's ``heading_out``). A turning clip into a gait
+    (``EndKind.TURN``) ends at the heading it starts at plus its authored turn plus its planned warp
+    (``Action.turn_warp_deg``), so that it is never played warped beyond what the planner chose: a
+    heading it starts off by (an arc before it not finished turning) and what its warp leaves of the
+    corner are steered by the transfer after it, at the gait's turn rate (``steer``)."""
 
 
 class Rules:
@@ -406,6 +412,8 @@ class Rules:
         self.dst = [int(x) for x in c["to"]]
         self.state_kind = [StateKind(int(k)) for k in st["kind"]]
         self.has_curve = [bool(x) for x in c["has_curve"]]
+        self.turn = [float(x) for x in c["turn"]]
+        """Per clip, its authored turn (degrees)."""
         self.gait_of_loop = {name: self.src[i] for i, name in enumerate(tables.clip_names)
                              if self.clip_kind[i] is ClipKind.LOOP}
         self.samples = int(c["progress"].shape[1])
@@ -513,8 +521,11 @@ class Rules:
         kind = ActionKind(a.kind)
         correction = a.start_correction_deg if kind is ActionKind.PRETRANSFER else \
             a.turn_warp_deg if kind is ActionKind.POSTTRANSFER else 0.0
+        h_out = None
+        if kind is ActionKind.POSTTRANSFER and a.end_kind is EndKind.TURN and i is not None:
+            h_out = wrap(heading + self.turn[i] + a.turn_warp_deg)
         return ClipStart(frames, profile, ratio, offset, residual, miss, missed, wrap(heading - a.heading_in),
-                         turn_control(a), curve, correction)
+                         turn_control(a), curve, correction, h_out)
 
     def warp_slide(self, miss: Num) -> tuple[Num, Num]:
         """Foot slide of a warp: it drags whichever foot is planted by its length; IK pins the foot

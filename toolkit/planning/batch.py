@@ -59,14 +59,15 @@ from .costs import (
     OVER_CAP_COST_PER_DEG,
     PASS_TURN_DEG,
     START_CORRECTION_DEG,
+    STEER_AFTER_TURN_DEG,
     STEP_REACH,
     STEP_WARP_WEIGHT,
     STOP_COST,
     STOP_WARP_WEIGHT,
-    TURN_WARP_COST_PER_DEG,
     UNASKED_STANCE_COST,
     arc_fits_array,
     least_travel_array,
+    turn_warp_cost_array,
 )
 from .ends import AFTER, KIND_OF_CODE, OFFER_OF_CODE, After, Offer, stop_shift_arrays
 from .fitting import fit_arrays, phase_after
@@ -335,6 +336,7 @@ class BatchPlanner:
         self.foot, self.base, self.to, self.turn = e.foot, e.base, e.to, e.turn
         speeds = np.array(p.speed, dtype=np.float64)
         self.inv_speed = np.maximum(speeds, 1e-6)  # what the look-ahead divides by
+        self.steer_per_m = p.steer_per_m_array
         self.min_stop = e.min_stop
         self.speed = speeds
         self.cycle = np.array(p.cycle, dtype=np.float64)
@@ -626,8 +628,10 @@ class BatchPlanner:
         r, c, to, gc = r[ok], c[ok], to[ok], gc[ok]
         rows.append(r)
         cols.append(c)
-        fixed.append((self.base_at[gc] + np.maximum(ahead[r] - half[ok], 0.0) / self.inv_speed[to])
-                     + TURN_WARP_COST_PER_DEG * np.abs(_wrap(alpha[r] - self.turn_at[gc], not sure)))
+        rest = np.maximum(ahead[r] - half[ok], 0.0)
+        allow = np.minimum(STEER_AFTER_TURN_DEG, rest * self.steer_per_m[to])  # costs.steer_allowance
+        fixed.append((self.base_at[gc] + rest / self.inv_speed[to])
+                     + turn_warp_cost_array(_wrap(alpha[r] - self.turn_at[gc], not sure), allow))
         # take-offs
         jr = _idx(jump)
         if len(jr):
@@ -814,7 +818,10 @@ class BatchPlanner:
         nux, nuy = paths.ux[nxt], paths.uy[nxt]
         turn_turn = self.clip_turn_at[gc]
         warp = _wrap(alpha - turn_turn, not sure)
-        turn_cost = cost + (dur + TURN_WARP_COST_PER_DEG * np.abs(warp))
+        allow = np.minimum(STEER_AFTER_TURN_DEG, np.maximum(paths.length[nxt] - carry, 0.0)
+                           * self.steer_per_m[self.to_at[gc]])  # costs.steer_allowance
+        turn_cost = cost + (dur + turn_warp_cost_array(warp, allow))
+        warp = warp - np.minimum(np.maximum(warp, -allow), allow)  # the clip's own (costs.steer_split)
         is_jump = self.traversal_at[gc]
         is_pass = self.passing_at[gc]
         end_x = np.where(is_turn, ex + nux * carry, ex)

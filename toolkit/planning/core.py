@@ -19,7 +19,7 @@ import numpy as np
 
 from ..compile.tables import Tables
 from ..kinds import ClipKind, EndKind, StateKind, TransferKind
-from .costs import START_CORRECTION_DEG, STOP_WARP, TURN_CORRECTION_DEG, arc_radius, turn_rate_limit
+from .costs import START_CORRECTION_DEG, STOP_WARP, TURN_CORRECTION_DEG, arc_radius, steer_per_m, turn_rate_limit
 from .ends import KIND_OF_CODE, OFFER_OF_CODE, EndColumn, EndTable, Offer, end_columns
 from .fitting import GaitRow, ramp_of
 from .model import CharacterState, Segment, SegmentPlan
@@ -95,6 +95,10 @@ class PlanTables:
                                  for v, r in zip(self.speed_array.tolist(), self.turn_rate, strict=True)]
         """Per state, the radius of the arc its loop passes a corner along (``costs.arc_fits``)."""
         self.arc_array = np.array(self.arc, dtype=np.float64)
+        self.steer_per_m: list[float] = [steer_per_m(float(v), r)
+                                         for v, r in zip(self.speed_array.tolist(), self.turn_rate, strict=True)]
+        """Per state, the degrees its loop may steer per metre left after a turning clip (``costs.steer_per_m``)."""
+        self.steer_per_m_array = np.array(self.steer_per_m, dtype=np.float64)
         loops: dict[int, int] = {}
         for clip in range(len(self.names)):
             if self.kind[clip] == ClipKind.LOOP:

@@ -141,7 +141,9 @@ class Action(NamedTuple):
     take-off, the squeezed stop) and on the transfer that passes a corner; ``None`` on the rest
     (starts, turns in place, stance changes, steps, fail-safe clips, landings)."""
     turn_warp_deg: float = 0.0
-    """Turning clips: how far the played turn departs from the clip's authored turn (played - authored)."""
+    """Turning clips: how far the played turn departs from the clip's authored turn (played - authored).
+    What is left of the corner (``heading_out - heading_in`` minus the authored turn and this, at most
+    ``costs.STEER_AFTER_TURN_DEG``) the transfer after the clip steers, at the gait's turn rate."""
     start_correction_deg: float = 0.0
     """Starts: how far the played start direction departs from the clip's authored direction."""
     step_stretch: float = 1.0

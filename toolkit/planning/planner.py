@@ -62,6 +62,7 @@ from .costs import (
     OVER_CAP_COST_PER_DEG,
     PASS_TURN_DEG,
     SQUEEZED_STOP_COST,
+    STEER_COST_PER_DEG,
     STEP_REACH,
     STEP_WARP_WEIGHT,
     STOP_COST,
@@ -70,6 +71,9 @@ from .costs import (
     UNASKED_STANCE_COST,
     arc_fits,
     least_travel,
+    steer_allowance,
+    steer_split,
+    turn_warp_cost,
 )
 from .ends import AFTER, KIND_OF_CODE, After, stop_shift
 from .fitting import fit_arrays, fit_one, phase_after
@@ -163,6 +167,7 @@ class Planner:
                                                                      core.quickest_stop)
         self._ends = core.end_table
         self._arc, self._turn_warp = core.arc, core.turn_warp
+        self._steer_per_m = core.steer_per_m
         self._step_reach = [STEP_REACH * max([st[1] for st in steps if st[1] > 1e-6], default=-math.inf)
                             for steps in core.steps]
         self._traversal = [k == StateKind.TRANSFER and t == TransferKind.TRAVERSAL
@@ -425,7 +430,7 @@ class Planner:
                 rest = max(ahead_len - half, 0.0)  # the clip itself covers its carry of the next segment
                 ahead = rest / max(speed[to], 1e-6)
                 fixed = self._dur[c] + ahead
-                fixed += TURN_WARP_COST_PER_DEG * abs(wrap(alpha - turn))
+                fixed += turn_warp_cost(wrap(alpha - turn), steer_allowance(rest, self._steer_per_m[to]))
                 rows.append((kind, c, half, half, self._entry[c], fixed, 0.0, 0.0))
                 if lookahead is not None:
                     lookahead.append((Cost(Term.NEXT_SEGMENT, ahead, rest),))
@@ -739,8 +744,10 @@ class Planner:
         out_pos = (seg.end[0] + nxt.ux * carry, seg.end[1] + nxt.uy * carry)
         turn = self._turn[clip]
         warp = wrap(wrap(h - heading) - turn)
-        actions.append(end_action(self.core, goal, clip, pos, out_pos, heading, h, trigger, p, seg.index, warp))
-        cost += duration + TURN_WARP_COST_PER_DEG * abs(warp)
+        allow = steer_allowance(max(nxt.length - carry, 0.0), self._steer_per_m[to])
+        own, _steered = steer_split(warp, allow)  # the clip warped by own, the loop after it steering the rest
+        actions.append(end_action(self.core, goal, clip, pos, out_pos, heading, h, trigger, p, seg.index, own))
+        cost += duration + turn_warp_cost(warp, allow)
         end = CharacterState(to, out_pos, h, h, True, self._after_post[clip], carry)
         return _Candidate(cost, actions, end, goal, warnings)
 
@@ -789,10 +796,15 @@ class Planner:
             return cost
         if after is _TRAVERSAL:
             return cost + duration
-        warp = wrap(wrap(segments[i + 1].heading - segments[i].heading) - self._turn[clip])
-        warped = TURN_WARP_COST_PER_DEG * abs(warp)
+        nxt = segments[i + 1]
+        warp = wrap(wrap(nxt.heading - segments[i].heading) - self._turn[clip])
+        allow = steer_allowance(max(nxt.length - self._space[clip] / 2.0, 0.0), self._steer_per_m[self._dst[clip]])
+        warped = turn_warp_cost(warp, allow)
         if terms is not None:
-            terms.append(Cost(Term.TURN_WARP, warped, abs(warp)))
+            own, steered = steer_split(warp, allow)
+            terms.append(Cost(Term.TURN_WARP, TURN_WARP_COST_PER_DEG * abs(own), abs(own)))
+            if steered:
+                terms.append(Cost(Term.TURN_STEER, STEER_COST_PER_DEG * abs(steered), abs(steered)))
         return cost + (duration + warped)
 
     def _traverse(self, state: CharacterState, seg: Segment, actions: list[Action]) -> CharacterState:
