@@ -350,3 +350,6 @@ def test_the_run_after_a_turning_clip_steers_the_corner_it_left_onto_the_next_li
     assert max(steps) <= limit * (1.0 + 1e-4) and max(steps) > 0.5 * limit  # steered, at the gait's rate
     assert abs(wrap(turn.heading_out - after[-1].heading)) < 0.5  # back along the next line before the stop
     assert res.metrics["heading_rate_over_limit_frames"] == 0
+    # the judge's figures: the clip warped 0, the 10 degrees left for the run after it to steer
+    assert res.metrics["turn_warp_deg"] == pytest.approx(0.0, abs=1e-6)
+    assert res.metrics["turn_steer_deg"] == pytest.approx(10.0, abs=0.1)

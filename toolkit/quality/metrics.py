@@ -49,6 +49,8 @@ METRICS: tuple[Metric, ...] = (
     Metric("root_warp_deg", "deg", "the most any clip's root was turned beyond its own turn"),
     Metric("turn_warp_deg", "deg", "largest |executed heading change - authored turn| of a posttransfer into a gait; "
            "absent from a run that plays none"),
+    Metric("turn_steer_deg", "deg", "largest heading a turning clip into a gait leaves the transfer after it to steer "
+           "onto the next line (its corner's turn beyond the clip's played one); absent from a run that plays none"),
     Metric("start_correction_deg", "deg", "largest |executed heading change - authored direction| of a start"),
     Metric("step_stretch", "ratio", "largest |executed length / authored length - 1| of a step (direct transition)"),
     Metric("failsafe_step_scale", "ratio", "largest |executed length / authored length - 1| of a fail-safe step"),
@@ -208,7 +210,7 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
         m["final_position_error_m"] = math.dist(start, goal)
         m["final_heading_error_deg"] = 0.0
 
-    warp_m = warp_deg = turn_warp = start_corr = stretch = fs_scale = stop_warp = 0.0
+    warp_m = warp_deg = turn_warp = turn_steer = start_corr = stretch = fs_scale = stop_warp = 0.0
     turned = False
     for p in played:
         a, f = p.action, p.facts
@@ -225,6 +227,7 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
         if f.turning:
             turned = True
             turn_warp = max(turn_warp, abs(wrap(executed_turn - f.authored_turn)))
+            turn_steer = max(turn_steer, abs(wrap(a.heading_out - h1)))
         if f.clip >= 0 and int(c["kind"][f.clip]) == ClipKind.PRETRANSFER:
             start_corr = max(start_corr, abs(wrap(executed_turn - f.authored_direction)))
         authored = math.hypot(fwd, left)
@@ -240,6 +243,7 @@ def measure(tables: Tables, sim: object, points: Sequence[Point], flags: Sequenc
              step_stretch=stretch, failsafe_step_scale=fs_scale, stop_warp=stop_warp)
     if turned:  # a run with no turning clip into a gait has no turn warp (not 0: it would dilute the p95)
         m["turn_warp_deg"] = turn_warp
+        m["turn_steer_deg"] = turn_steer
 
     # Speed scale and playback rate in transfer frames, and the share of each declared limit used.
     s_min = s_max = p_min = p_max = 1.0
