@@ -13,7 +13,7 @@ from conftest import FUZZ
 from conftest import cli_run as run
 from toolkit.kinds import ActionKind, EndKind
 from toolkit.planning import CharacterState, Planner, Segment
-from toolkit.planning.costs import FOOT_MISMATCH_COST, STEER_COST_PER_DEG
+from toolkit.planning.costs import FOOT_MISMATCH_COST, TURN_WARP_COST_PER_DEG
 from toolkit.planning.explain import Option, OptionKind, decide, explain_path, explain_plan, explain_segment
 from toolkit.planning.terms import Term
 
@@ -84,7 +84,7 @@ def test_courtyard_segments_explained_with_their_named_terms_and_runners_up():
     # 1.2 degrees off the corner: all of it steered by the run after the clip, the clip played unwarped
     assert warp.amount == abs(plan.actions[2].turn_warp_deg) == 0.0 and warp.value == 0.0
     assert math.isclose(steered.amount, 1.2188, abs_tol=1e-3)
-    assert math.isclose(steered.value, STEER_COST_PER_DEG * steered.amount)
+    assert math.isclose(steered.value, TURN_WARP_COST_PER_DEG * steered.amount)  # one price a degree, either way
     # the runner-up is the same turn captured on the other foot (the start leaves on the left one)
     runner = first.runner_up
     assert runner is not None and runner.end_clip == "run_turn_l45" and runner.rank > first.chosen.rank
@@ -148,16 +148,16 @@ def test_explaining_leaves_the_plans_as_they_were():
 def test_cli_plan_explain_prints_each_segment_against_its_runner_up_and_json_carries_it(tmp_path):
     text = run("plan", "--explain")
     assert text.exit_code == 0, text.output
-    assert "segment 0: turn run_turn_l45_lf in run (from stand_start_run_f): cost 6.129" in text.stdout
-    assert "  runner-up: turn run_turn_l45 in run (from stand_start_run_f): cost 6.547" in text.stdout
+    assert "segment 0: turn run_turn_l45_lf in run (from stand_start_run_f): cost 6.190" in text.stdout
+    assert "  runner-up: turn run_turn_l45 in run (from stand_start_run_f): cost 6.608" in text.stdout
     assert f"    wrong foot                   -      {FOOT_MISMATCH_COST:.3f}" in text.stdout
     out = run("plan", "-f", "json", "--explain")
     assert out.exit_code == 0
     doc = json.loads(out.stdout)
     assert [e["option"] for e in doc["explain"]][-1] == "stop run_stop_l in run"
     assert doc["explain"][0]["terms"]["turn warp"] == 0.0
-    assert doc["explain"][0]["terms"]["turn steered"] == 0.0609
-    assert doc["explain"][0]["detail"]["turn steered"] == "STEER_COST_PER_DEG x 1.22"
+    assert doc["explain"][0]["terms"]["turn steered"] == 0.1219
+    assert doc["explain"][0]["detail"]["turn steered"] == "TURN_WARP_COST_PER_DEG x 1.22"
     assert "explain" not in json.loads(run("plan", "-f", "json").stdout)
 
 

@@ -64,10 +64,10 @@ from .costs import (
     STEP_WARP_WEIGHT,
     STOP_COST,
     STOP_WARP_WEIGHT,
+    TURN_WARP_COST_PER_DEG,
     UNASKED_STANCE_COST,
     arc_fits_array,
     least_travel_array,
-    turn_warp_cost_array,
 )
 from .ends import AFTER, KIND_OF_CODE, OFFER_OF_CODE, After, Offer, stop_shift_arrays
 from .fitting import fit_arrays, phase_after
@@ -628,10 +628,8 @@ class BatchPlanner:
         r, c, to, gc = r[ok], c[ok], to[ok], gc[ok]
         rows.append(r)
         cols.append(c)
-        rest = np.maximum(ahead[r] - half[ok], 0.0)
-        allow = np.minimum(STEER_AFTER_TURN_DEG, rest * self.steer_per_m[to])  # costs.steer_allowance
-        fixed.append((self.base_at[gc] + rest / self.inv_speed[to])
-                     + turn_warp_cost_array(_wrap(alpha[r] - self.turn_at[gc], not sure), allow))
+        fixed.append((self.base_at[gc] + np.maximum(ahead[r] - half[ok], 0.0) / self.inv_speed[to])
+                     + TURN_WARP_COST_PER_DEG * np.abs(_wrap(alpha[r] - self.turn_at[gc], not sure)))
         # take-offs
         jr = _idx(jump)
         if len(jr):
@@ -818,9 +816,9 @@ class BatchPlanner:
         nux, nuy = paths.ux[nxt], paths.uy[nxt]
         turn_turn = self.clip_turn_at[gc]
         warp = _wrap(alpha - turn_turn, not sure)
+        turn_cost = cost + (dur + TURN_WARP_COST_PER_DEG * np.abs(warp))
         allow = np.minimum(STEER_AFTER_TURN_DEG, np.maximum(paths.length[nxt] - carry, 0.0)
                            * self.steer_per_m[self.to_at[gc]])  # costs.steer_allowance
-        turn_cost = cost + (dur + turn_warp_cost_array(warp, allow))
         warp = warp - np.minimum(np.maximum(warp, -allow), allow)  # the clip's own (costs.steer_split)
         is_jump = self.traversal_at[gc]
         is_pass = self.passing_at[gc]

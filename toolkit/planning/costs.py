@@ -44,7 +44,10 @@ STEER_AFTER_TURN_DEG = PASS_TURN_DEG
 """A turning clip's warp is taken, up to this many degrees, by steering the loop after the clip
 onto the next segment (no more than a corner the gait steers through with no clip at all,
 ``PASS_TURN_DEG``): the clip is played warped only by the rest (``Action.turn_warp_deg``), and the
-transfer after it turns the heading left at the gait's turn rate (``playback.steer``)."""
+transfer after it turns the heading left at the gait's turn rate (``playback.steer``). The plan
+prices a degree of the corner the clip's authored turn misses at ``TURN_WARP_COST_PER_DEG`` either
+way (warped or steered): which clip is chosen, and so every stop and foot, is as before; only where
+the miss is played changes."""
 STEER_SHARE = 0.5
 """... and at most what the gait's turn rate turns over this share of the metres the next segment
 leaves after the clip (``steer_allowance``; the rest of them for steering back onto the line)."""
@@ -71,9 +74,6 @@ ranks below a turning clip that matches the corner closely (authored motion firs
 OVER_CAP_COST_PER_DEG = 0.2
 """Per degree of a start's correction beyond the cap (``max(START_CORRECTION_DEG, the set's
 fail-safe tolerance)``), on top of ``CORRECTION_COST_PER_DEG``."""
-STEER_COST_PER_DEG = ARC_COST_PER_DEG
-"""Per degree of a turning clip's warp steered by the loop after it (``STEER_AFTER_TURN_DEG``): the
-price of a degree of a corner passed along an arc, the same motion."""
 FIT_WEIGHT = 10.0
 """Per unit the transfer's speed scale and playback rate depart from 1: ``FIT_WEIGHT * (|s - 1| + |p - 1|)``
 (both drivers write that product inline, in its place in their sums: the float order is part of the plan).
@@ -153,19 +153,6 @@ def steer_allowance(rest: float, per_m: float) -> float:
     return min(STEER_AFTER_TURN_DEG, rest * per_m)
 
 
-def turn_warp_cost(warp: float, allow: float) -> float:
-    """The cost of a turning clip ``warp`` degrees off its corner, ``allow`` of them steerable after
-    it: ``TURN_WARP_COST_PER_DEG`` per degree the clip is warped, ``STEER_COST_PER_DEG`` per degree steered."""
-    own, steered = steer_split(warp, allow)
-    return TURN_WARP_COST_PER_DEG * abs(own) + STEER_COST_PER_DEG * abs(steered)
-
-
-def turn_warp_cost_array(warp: np.ndarray, allow: np.ndarray) -> np.ndarray:
-    """``turn_warp_cost`` element for element (the same floats)."""
-    steered = np.minimum(np.maximum(warp, -allow), allow)
-    return TURN_WARP_COST_PER_DEG * np.abs(warp - steered) + STEER_COST_PER_DEG * np.abs(steered)
-
-
 def least_travel(time: float, s_hi: float) -> float:
     """A lower bound of travel time plus the fit penalty over a distance that takes ``time`` seconds
     at speed scale 1, the scale at most ``max(s_hi, 1)``: min over s of time / s + FIT_WEIGHT (s - 1),
@@ -189,8 +176,8 @@ __all__ = [
     "CORRECTION_COST_PER_DEG", "DIRECT_ANGLE_DEG", "DIRECT_WARP", "EXTRA_COST", "FAILSAFE_COST", "FIT_WEIGHT",
     "FOOT_MISMATCH_COST", "NOT_FINAL_COST", "OVER_CAP_COST_PER_DEG", "PASS_TURN_DEG", "SQUEEZED_STOP_COST",
     "START_CORRECTION_DEG", "STEP_REACH", "STEP_WARP_WEIGHT", "STOP_COST", "STOP_WARP", "STOP_WARP_WEIGHT",
-    "TURN_CORRECTION_DEG", "TURN_WARP_COST_PER_DEG", "STEER_AFTER_TURN_DEG", "STEER_COST_PER_DEG", "STEER_SHARE",
-    "steer_allowance", "steer_per_m", "steer_split", "turn_warp_cost", "turn_warp_cost_array",
+    "TURN_CORRECTION_DEG", "TURN_WARP_COST_PER_DEG", "STEER_AFTER_TURN_DEG", "STEER_SHARE",
+    "steer_allowance", "steer_per_m", "steer_split",
     "UNASKED_STANCE_COST", "least_travel",
     "least_travel_array",
 ]

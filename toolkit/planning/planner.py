@@ -62,7 +62,6 @@ from .costs import (
     OVER_CAP_COST_PER_DEG,
     PASS_TURN_DEG,
     SQUEEZED_STOP_COST,
-    STEER_COST_PER_DEG,
     STEP_REACH,
     STEP_WARP_WEIGHT,
     STOP_COST,
@@ -73,7 +72,6 @@ from .costs import (
     least_travel,
     steer_allowance,
     steer_split,
-    turn_warp_cost,
 )
 from .ends import AFTER, KIND_OF_CODE, After, stop_shift
 from .fitting import fit_arrays, fit_one, phase_after
@@ -430,7 +428,7 @@ class Planner:
                 rest = max(ahead_len - half, 0.0)  # the clip itself covers its carry of the next segment
                 ahead = rest / max(speed[to], 1e-6)
                 fixed = self._dur[c] + ahead
-                fixed += turn_warp_cost(wrap(alpha - turn), steer_allowance(rest, self._steer_per_m[to]))
+                fixed += TURN_WARP_COST_PER_DEG * abs(wrap(alpha - turn))
                 rows.append((kind, c, half, half, self._entry[c], fixed, 0.0, 0.0))
                 if lookahead is not None:
                     lookahead.append((Cost(Term.NEXT_SEGMENT, ahead, rest),))
@@ -747,7 +745,7 @@ class Planner:
         allow = steer_allowance(max(nxt.length - carry, 0.0), self._steer_per_m[to])
         own, _steered = steer_split(warp, allow)  # the clip warped by own, the loop after it steering the rest
         actions.append(end_action(self.core, goal, clip, pos, out_pos, heading, h, trigger, p, seg.index, own))
-        cost += duration + turn_warp_cost(warp, allow)
+        cost += duration + TURN_WARP_COST_PER_DEG * abs(warp)
         end = CharacterState(to, out_pos, h, h, True, self._after_post[clip], carry)
         return _Candidate(cost, actions, end, goal, warnings)
 
@@ -798,13 +796,13 @@ class Planner:
             return cost + duration
         nxt = segments[i + 1]
         warp = wrap(wrap(nxt.heading - segments[i].heading) - self._turn[clip])
-        allow = steer_allowance(max(nxt.length - self._space[clip] / 2.0, 0.0), self._steer_per_m[self._dst[clip]])
-        warped = turn_warp_cost(warp, allow)
-        if terms is not None:
+        warped = TURN_WARP_COST_PER_DEG * abs(warp)
+        if terms is not None:  # the clip's own warp and what the loop after it steers, at one price a degree
+            allow = steer_allowance(max(nxt.length - self._space[clip] / 2.0, 0.0), self._steer_per_m[self._dst[clip]])
             own, steered = steer_split(warp, allow)
             terms.append(Cost(Term.TURN_WARP, TURN_WARP_COST_PER_DEG * abs(own), abs(own)))
             if steered:
-                terms.append(Cost(Term.TURN_STEER, STEER_COST_PER_DEG * abs(steered), abs(steered)))
+                terms.append(Cost(Term.TURN_STEER, TURN_WARP_COST_PER_DEG * abs(steered), abs(steered)))
         return cost + (duration + warped)
 
     def _traverse(self, state: CharacterState, seg: Segment, actions: list[Action]) -> CharacterState:

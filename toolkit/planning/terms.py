@@ -46,8 +46,8 @@ class Term(str, Enum):
     TURN_WARP = "turn warp"
     """``TURN_WARP_COST_PER_DEG`` per degree a turning clip is warped to match the corner."""
     TURN_STEER = "turn steered"
-    """``STEER_COST_PER_DEG`` per degree of a turning clip's miss of the corner the loop after it steers
-    (``costs.STEER_AFTER_TURN_DEG``)."""
+    """``TURN_WARP_COST_PER_DEG`` per degree of a turning clip's miss of the corner the loop after it
+    steers (``costs.STEER_AFTER_TURN_DEG``): the same price as a degree the clip is warped."""
     STEP_CLIP = "step clip"
     """The step's (direct transition's) duration (s)."""
     STEP_STRETCH = "step stretch"
@@ -82,7 +82,7 @@ _WEIGHTS = {
     Term.OVER_CAP: "OVER_CAP_COST_PER_DEG", Term.FIT: "FIT_WEIGHT", Term.WRONG_FOOT: "FOOT_MISMATCH_COST",
     Term.NOT_FINAL: "NOT_FINAL_COST",
     Term.STOP_WARP: "STOP_WARP_WEIGHT", Term.STOP_GOES_ON: "STOP_COST", Term.TURN_WARP: "TURN_WARP_COST_PER_DEG",
-    Term.TURN_STEER: "STEER_COST_PER_DEG",
+    Term.TURN_STEER: "TURN_WARP_COST_PER_DEG",
     Term.STEP_STRETCH: "STEP_WARP_WEIGHT", Term.STEP_DIRECTION: "CORRECTION_COST_PER_DEG",
     Term.UNASKED_STANCE: "UNASKED_STANCE_COST", Term.FAILSAFE: "FAILSAFE_COST",
     Term.SQUEEZED_STOP: "SQUEEZED_STOP_COST", Term.ARC: "ARC_COST_PER_DEG",
