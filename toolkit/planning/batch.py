@@ -59,6 +59,7 @@ from .costs import (
     OVER_CAP_COST_PER_DEG,
     PASS_TURN_DEG,
     START_CORRECTION_DEG,
+    STEER_AFTER_TURN_DEG,
     STEP_REACH,
     STEP_WARP_WEIGHT,
     STOP_COST,
@@ -335,6 +336,7 @@ class BatchPlanner:
         self.foot, self.base, self.to, self.turn = e.foot, e.base, e.to, e.turn
         speeds = np.array(p.speed, dtype=np.float64)
         self.inv_speed = np.maximum(speeds, 1e-6)  # what the look-ahead divides by
+        self.steer_per_m = p.steer_per_m_array
         self.min_stop = e.min_stop
         self.speed = speeds
         self.cycle = np.array(p.cycle, dtype=np.float64)
@@ -826,6 +828,9 @@ class BatchPlanner:
         turn_turn = self.clip_turn_at[gc]
         warp = _wrap(alpha - turn_turn, not sure)
         turn_cost = cost + (dur + TURN_WARP_COST_PER_DEG * np.abs(warp))
+        allow = np.minimum(STEER_AFTER_TURN_DEG, np.maximum(paths.length[nxt] - carry, 0.0)
+                           * self.steer_per_m[self.to_at[gc]])  # costs.steer_allowance
+        warp = warp - np.minimum(np.maximum(warp, -allow), allow)  # the clip's own (costs.steer_split)
         is_jump = self.traversal_at[gc]
         is_pass = self.passing_at[gc]
         end_x = np.where(is_turn, ex + nux * carry, ex)

@@ -63,6 +63,7 @@ from .costs import (
     OVER_CAP_COST_PER_DEG,
     PASS_TURN_DEG,
     SQUEEZED_STOP_COST,
+    STEER_AFTER_TURN_DEG,
     STEP_REACH,
     STEP_WARP_WEIGHT,
     STOP_COST,
@@ -71,6 +72,8 @@ from .costs import (
     UNASKED_STANCE_COST,
     arc_fits,
     least_travel,
+    steer_allowance,
+    steer_split,
 )
 from .ends import AFTER, KIND_OF_CODE, OFFER_OF_CODE, After, Offer, stop_shift
 from .fitting import fit_arrays, fit_one, phase_after
@@ -175,6 +178,7 @@ class Planner:
         self._fasters = core.fasters
         """Per gait, its clips into a faster gait (``PlanTables.fasters``: a slow-down's way back, ``_speed_tail``)."""
         self._arc, self._turn_warp = core.arc, core.turn_warp
+        self._steer_per_m = core.steer_per_m
         self._step_reach = [STEP_REACH * max([st[1] for st in steps if st[1] > 1e-6], default=-math.inf)
                             for steps in core.steps]
         self._traversal = [k == StateKind.TRANSFER and t == TransferKind.TRAVERSAL
@@ -981,7 +985,14 @@ class Planner:
         out_pos = (seg.end[0] + nxt.ux * carry, seg.end[1] + nxt.uy * carry)
         turn = self._turn[clip]
         warp = wrap(wrap(h - heading) - turn)
-        actions.append(end_action(self.core, goal, clip, pos, out_pos, heading, h, trigger, p, seg.index, warp))
+        # the clip warped by own, the loop after it steering the rest: costs.steer_allowance and
+        # steer_split inline (the same floats; this runs for every plan's turning clip)
+        rest = nxt.length - carry
+        allow = (rest if rest > 0.0 else 0.0) * self._steer_per_m[to]
+        if allow > STEER_AFTER_TURN_DEG:
+            allow = STEER_AFTER_TURN_DEG
+        own = warp - (-allow if warp < -allow else allow if warp > allow else warp)
+        actions.append(end_action(self.core, goal, clip, pos, out_pos, heading, h, trigger, p, seg.index, own))
         cost += duration + TURN_WARP_COST_PER_DEG * abs(warp)
         end = state_of((to, out_pos, h, h, True, self._after_post[clip], carry))
         return _Candidate(cost, actions, end, goal, warnings)
@@ -1031,10 +1042,15 @@ class Planner:
             return cost
         if after is _TRAVERSAL:
             return cost + duration
-        warp = wrap(wrap(segments[i + 1].heading - segments[i].heading) - self._turn[clip])
+        nxt = segments[i + 1]
+        warp = wrap(wrap(nxt.heading - segments[i].heading) - self._turn[clip])
         warped = TURN_WARP_COST_PER_DEG * abs(warp)
-        if terms is not None:
-            terms.append(Cost(Term.TURN_WARP, warped, abs(warp)))
+        if terms is not None:  # the clip's own warp and what the loop after it steers, at one price a degree
+            allow = steer_allowance(max(nxt.length - self._space[clip] / 2.0, 0.0), self._steer_per_m[self._dst[clip]])
+            own, steered = steer_split(warp, allow)
+            terms.append(Cost(Term.TURN_WARP, TURN_WARP_COST_PER_DEG * abs(own), abs(own)))
+            if steered:
+                terms.append(Cost(Term.TURN_STEER, TURN_WARP_COST_PER_DEG * abs(steered), abs(steered)))
         return cost + (duration + warped)
 
     def _traverse(self, state: CharacterState, seg: Segment, actions: list[Action]) -> CharacterState:
