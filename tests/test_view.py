@@ -446,7 +446,8 @@ def test_browser_event_names_never_overprint_each_other(open_page):
     # takes the phase after a passed corner with the speed-scale ramp, the re-planned walk stop 15.8% shorter;
     # since the soldier's walking turns, the walk's best way on that 2.55 m leg is walk_turn_r45, which costs
     # more than a dash: a dash and three steps where the walk started and stopped; since the run after a
-    # turning clip steers what the clip leaves of the corner, the three steps start a few millimetres away: x1.018, the dash x0.912)
+    # turning clip steers what the clip leaves of the corner, the re-plan starts a few millimetres away:
+    # the three steps x1.018, the dash x0.912)
     marks = page.eval_on_selector_all("#timeline [data-lane='corrections'] rect title",
                                       "nodes => nodes.map(n => n.textContent)")
     assert [m for m in marks if "stretch" in m] == ["stand_two_steps_fl45: stretch ×1.166",
