@@ -412,14 +412,17 @@ def test_a_passed_corner_is_played_along_the_arc_the_planner_checks_and_a_turnin
 
 def test_a_corner_without_room_for_the_turning_clip_s_curve_is_not_turned_there():
     sentry = compile_file(ANIMSETS / "sentry.yaml").tables
-    points = [(0.0, 0.0), (8.0, 0.0), (8.0, 8.0)]
+    points = [(0.0, 0.0), (12.0, 0.0), (12.0, 12.0)]
     planner = Planner(sentry)
     turned = planner.plan(points)
     assert [a.end_kind for a in turned.actions if a.kind == "posttransfer"] == ["turn", "stop"]
     # sentry_turn_run_l90 runs 1.5 m in and out: its curve goes 1.5 / 4 = 0.375 m inside the corner
     assert [a.clip for a in planner.plan(points, room=[math.inf, 0.376, math.inf]).actions][2] == \
         "sentry_turn_run_l90"
-    tight = planner.plan(points, room=[math.inf, 0.374, math.inf])
+    # short of that, the sharp 90 (0.8 m in and out: 0.2 m inside); short of that too, a stop
+    sharp = planner.plan(points, room=[math.inf, 0.374, math.inf])
+    assert [a.clip for a in sharp.actions if a.kind == "posttransfer"][0].startswith("sentry_cut_l90_")
+    tight = planner.plan(points, room=[math.inf, 0.199, math.inf])
     assert [a.end_kind for a in tight.actions if a.kind == "posttransfer"] == ["stop", "stop"]
 
 
@@ -544,9 +547,11 @@ def test_a_stop_after_a_short_transfer_behind_a_turn_is_judged_on_the_executed_p
     assert plan.warnings == []
     assert [a.clip for a in plan.actions[-3:]] == ["civ_walk_turn_l20", "civ_walk_loop", "civ_walk_stop_l"]
     sim = simulate(civilian, plan, points)
-    short = [f for f in sim.frames if f.kind == "transfer"][-12:]
-    assert not any(f.left for f in short)  # the left foot is never seen down in the transfer
-    assert short[-1].phase == pytest.approx(1.0, abs=1e-9)  # ... and strikes as the stop starts
+    # (the walk after the turn steers the 3.5 degrees the clip leaves of the 23.5-degree corner: a 13th
+    # frame, of 0.1 mm, finishes the transfer's line)
+    short = [f for f in sim.frames if f.kind == "transfer"][-13:]
+    assert not any(f.left for f in short[:-1])  # the left foot is not seen down before the transfer's end
+    assert short[-2].phase == pytest.approx(1.0, abs=1e-9)  # ... and strikes within a frame of the stop's start
     assert all(off <= 1.0 for _, off in entry_frames_off(civilian, sim))
     flags = [frozenset()] * len(points)
     m = measure(civilian, sim, points, flags, points[0], plan.actions[0].heading_in, Hallway(points, 50.0), 0.0,

@@ -79,10 +79,12 @@ def test_courtyard_segments_explained_with_their_named_terms_and_runners_up():
     assert [e.chosen.cost for e in why] == [sp.cost for sp in plan.segments]
     first = why[0]
     assert [t.term for t in first.chosen.terms] == [Term.START_CLIP, Term.START_CORRECTION, Term.TRAVEL, Term.FIT,
-                                                    Term.END_CLIP, Term.TURN_WARP]
-    warp = first.chosen.terms[-1]
-    assert warp.amount == abs(plan.actions[2].turn_warp_deg) or math.isclose(warp.amount, 1.2188, abs_tol=1e-3)
-    assert math.isclose(warp.value, TURN_WARP_COST_PER_DEG * warp.amount)
+                                                    Term.END_CLIP, Term.TURN_WARP, Term.TURN_STEER]
+    warp, steered = first.chosen.terms[-2:]
+    # 1.2 degrees off the corner: all of it steered by the run after the clip, the clip played unwarped
+    assert warp.amount == abs(plan.actions[2].turn_warp_deg) == 0.0 and warp.value == 0.0
+    assert math.isclose(steered.amount, 1.2188, abs_tol=1e-3)
+    assert math.isclose(steered.value, TURN_WARP_COST_PER_DEG * steered.amount)  # one price a degree, either way
     # the runner-up is the same turn captured on the other foot (the start leaves on the left one)
     runner = first.runner_up
     assert runner is not None and runner.end_clip == "run_turn_l45" and runner.rank > first.chosen.rank
@@ -95,7 +97,7 @@ def test_courtyard_segments_explained_with_their_named_terms_and_runners_up():
     last = why[3]
     assert last.runner_up is not None and last.runner_up.end_clip == "run_stop_r"
     assert {t.term: t.value for t in last.runner_up.terms}[Term.WRONG_FOOT] == FOOT_MISMATCH_COST
-    assert last.not_offered == ("pass, traverse, turn: the path ends here (only stops are offered)",)
+    assert last.not_offered == ("pass, slow, traverse, turn: the path ends here (only stops are offered)",)
     assert why[1].runner_up is not None and Term.STOP_GOES_ON in {t.term for t in why[1].runner_up.terms}
 
 
@@ -153,8 +155,9 @@ def test_cli_plan_explain_prints_each_segment_against_its_runner_up_and_json_car
     assert out.exit_code == 0
     doc = json.loads(out.stdout)
     assert [e["option"] for e in doc["explain"]][-1] == "stop run_stop_l in run"
-    assert doc["explain"][0]["terms"]["turn warp"] == 0.1219
-    assert doc["explain"][0]["detail"]["turn warp"] == "TURN_WARP_COST_PER_DEG x 1.22"
+    assert doc["explain"][0]["terms"]["turn warp"] == 0.0
+    assert doc["explain"][0]["terms"]["turn steered"] == 0.1219
+    assert doc["explain"][0]["detail"]["turn steered"] == "TURN_WARP_COST_PER_DEG x 1.22"
     assert "explain" not in json.loads(run("plan", "-f", "json").stdout)
 
 

@@ -20,11 +20,12 @@ TURN_CORRECTION_DEG = 15.0
 ``settings.turn_warp_deg`` (tables that do not carry it)."""
 PASS_TURN_DEG = 12.0
 """Corners shallower than this are steered through by the transfer, with no clip, wherever they are."""
-ACROSS_START_DEG = 30.0
+ACROSS_START_DEG = 60.0
 """A standing character whose segment is shorter than every start into a gait may play a start across
 the segment's corner onto the next one, where the corner turns at most this much (its straight line
 cutting the corner within the corner's room): the run starts along the path, instead of a step to the
-corner and a stop there."""
+corner and a stop there. (30 until issue 17's fifth wave: with the sentry's short starts, 1.2-1.4 m,
+a start that barely reaches past a 30-60 degree corner cuts it by a few centimetres, within the room.)"""
 ARC_MAX_COS = 0.5
 """Corners up to 60 degrees (the cosine of the angle at least this) may be passed along an arc;
 sharper ones are for turning clips (authored motion) or a stop."""
@@ -40,6 +41,17 @@ DIRECT_WARP = 0.4
 """A step (direct transition) may be stretched or shrunk by this fraction of its length."""
 DIRECT_ANGLE_DEG = 30.0
 """A step may be played this far off its authored direction."""
+STEER_AFTER_TURN_DEG = PASS_TURN_DEG
+"""A turning clip's warp is taken, up to this many degrees, by steering the loop after the clip
+onto the next segment (no more than a corner the gait steers through with no clip at all,
+``PASS_TURN_DEG``): the clip is played warped only by the rest (``Action.turn_warp_deg``), and the
+transfer after it turns the heading left at the gait's turn rate (``playback.steer``). The plan
+prices a degree of the corner the clip's authored turn misses at ``TURN_WARP_COST_PER_DEG`` either
+way (warped or steered): which clip is chosen, and so every stop and foot, is as before; only where
+the miss is played changes."""
+STEER_SHARE = 0.5
+"""... and at most what the gait's turn rate turns over this share of the metres the next segment
+leaves after the clip (``steer_allowance``; the rest of them for steering back onto the line)."""
 STOP_WARP = 0.2
 """A stop may be played over its authored space stretched or shrunk by this fraction, so that its
 entry foot lands at speed scale 1 (instead of a wrong foot, or a slower gait): the default of the
@@ -122,6 +134,26 @@ def arc_fits_array(radius: np.ndarray, ux0: np.ndarray, uy0: np.ndarray, ux1: np
     return (dot >= ARC_MAX_COS) & (radius * (cross / (1.0 + dot)) <= ARC_ROOM * np.minimum(len0, len1))
 
 
+def steer_per_m(speed: float, rate_deg_s: float) -> float:
+    """Degrees a gait at ``speed`` turned at ``rate_deg_s`` may steer per metre of segment left after a
+    turning clip (``STEER_SHARE`` of them turning; 0 for a gait that does not move)."""
+    return STEER_SHARE * rate_deg_s / speed if speed > 0.0 else 0.0
+
+
+def steer_split(warp: float, allow: float) -> tuple[float, float]:
+    """A turning clip's warp (degrees off the corner) as (what the clip is warped by, what the loop
+    after it steers), the steered part at most ``allow`` either way: ``min(allow, STEER_AFTER_TURN_DEG,
+    rest * steer_per_m)`` (``steer_allowance``)."""
+    steered = min(max(warp, -allow), allow)
+    return warp - steered, steered
+
+
+def steer_allowance(rest: float, per_m: float) -> float:
+    """How far (degrees) the loop may steer after a turning clip that leaves ``rest`` metres of the
+    next segment, in a gait that steers ``per_m`` degrees a metre (``steer_per_m``)."""
+    return min(STEER_AFTER_TURN_DEG, rest * per_m)
+
+
 def least_travel(time: float, s_hi: float) -> float:
     """A lower bound of travel time plus the fit penalty over a distance that takes ``time`` seconds
     at speed scale 1, the scale at most ``max(s_hi, 1)``: min over s of time / s + FIT_WEIGHT (s - 1),
@@ -145,7 +177,8 @@ __all__ = [
     "CORRECTION_COST_PER_DEG", "DIRECT_ANGLE_DEG", "DIRECT_WARP", "EXTRA_COST", "FAILSAFE_COST", "FIT_WEIGHT",
     "FOOT_MISMATCH_COST", "NOT_FINAL_COST", "OVER_CAP_COST_PER_DEG", "PASS_TURN_DEG", "SQUEEZED_STOP_COST",
     "START_CORRECTION_DEG", "STEP_REACH", "STEP_WARP_WEIGHT", "STOP_COST", "STOP_WARP", "STOP_WARP_WEIGHT",
-    "TURN_CORRECTION_DEG", "TURN_WARP_COST_PER_DEG",
+    "TURN_CORRECTION_DEG", "TURN_WARP_COST_PER_DEG", "STEER_AFTER_TURN_DEG", "STEER_SHARE",
+    "steer_allowance", "steer_per_m", "steer_split",
     "UNASKED_STANCE_COST", "least_travel",
     "least_travel_array",
 ]
