@@ -608,9 +608,9 @@ def test_a_crowd_searches_in_batches_and_its_paths_are_find_paths():
     seen: list = []
     real = runtime_paths.process_path
 
-    def record(level, raw, options):  # type: ignore[no-untyped-def]
+    def record(level, raw, options, **hint):  # type: ignore[no-untyped-def]
         seen.append((level, raw))
-        return real(level, raw, options)
+        return real(level, raw, options, **hint)  # (the job's keeps_raw_points, asked once)
 
     calls = []
     slice_real = runtime_paths.PathSearches.run_slice

@@ -1,10 +1,11 @@
-"""Path processing's fast path (``process._unchanged``): where the steps would change nothing, the
+"""Path processing's fast path (``process.keeps_raw_points``): where the steps would change nothing, the
 raw points are taken as they are; the result is the full steps' result, to the bit."""
 
 from __future__ import annotations
 
 import random
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +27,7 @@ def rooms(width: int, height: int, seed: int):  # type: ignore[no-untyped-def]
 
 def full_steps(level, raw, options, monkeypatch):  # type: ignore[no-untyped-def]
     with monkeypatch.context() as m:
-        m.setattr(P, "_unchanged", lambda *a: False)
+        m.setattr(P, "keeps_raw_points", lambda *a: False)
         return process_path(level, raw, options)
 
 
@@ -55,7 +56,7 @@ def test_the_fast_path_is_taken_on_most_crowd_paths_and_gives_the_full_steps_res
     taken = {o: 0 for o in OPTIONS}
     for raw in raws:
         for options in OPTIONS:
-            taken[options] += P._unchanged(level, raw, options)
+            taken[options] += P.keeps_raw_points(level, raw, options)
             assert process_path(level, raw, options) == full_steps(level, raw, options, monkeypatch)
     # the default and the soldier's tolerances take it on most paths; the wide ones on fewer: both branches run
     assert taken[OPTIONS[0]] > 30 and taken[OPTIONS[1]] > 30
@@ -84,5 +85,29 @@ def test_a_corridor_with_area_flags_never_takes_the_fast_path(monkeypatch):  # t
     through = [r for r in raws if any(level.flags[p] for p in r.corridor.polys) and len(r.corridor.polys) >= 2]
     assert len(through) > 10
     for raw in through:
-        assert not P._unchanged(level, raw, OPTIONS[1])
+        assert not P.keeps_raw_points(level, raw, OPTIONS[1])
         assert process_path(level, raw, OPTIONS[1]) == full_steps(level, raw, OPTIONS[1], monkeypatch)
+
+
+def test_a_path_job_estimates_and_learns_its_processing_on_the_line_of_the_steps_it_takes():  # type: ignore[no-untyped-def]
+    from toolkit.runtime.paths import PathCosts, PathJob
+
+    level = rooms(60, 40, 312)
+    raw = next(r for r in pairs(level, 60, 1)
+               if P.keeps_raw_points(level, r, OPTIONS[1]) and not P.keeps_raw_points(level, r, OPTIONS[2]))
+    ends = (raw.start.point, raw.goal.point)
+    for options in (OPTIONS[1], OPTIONS[2]):
+        keeps = P.keeps_raw_points(level, raw, options)
+        costs = PathCosts(clock=time.thread_time)
+        delivered: list = []
+        job = PathJob(level, lambda: (ends[0], ends[1], 0), options, costs,
+                      deliver=lambda p, t, out=delivered: out.append(p), fail=lambda why: None)
+        while job.raw is None:
+            job.run()
+        line, other = (costs.process, costs.process_full) if keeps else (costs.process_full, costs.process)
+        assert job.cost_ms() == line.predict(len(job.raw.corridor.polys))
+        before, untouched = list(line._sums), list(other._sums)
+        assert job.run()
+        assert line._sums != before and other._sums == untouched
+        assert delivered == [process_path(level, find_path(level, *ends), options)]
+    # (the soldier's tolerances keep this path's points, the wide ones change them: both lines ran)

@@ -192,9 +192,12 @@ def _intersection(p: Point, q: Point, a: Point, b: Point) -> Point | None:
 
 
 def process_path(level: Level, raw: RawPath, options: ProcessOptions,
-                 point_flags: list[frozenset[str]] | None = None) -> ProcessedPath:
-    """Shape a funnel path for animations (see the module docstring for the steps)."""
-    if point_flags is None and _unchanged(level, raw, options):
+                 point_flags: list[frozenset[str]] | None = None, *, unchanged: bool | None = None) -> ProcessedPath:
+    """Shape a funnel path for animations (see the module docstring for the steps). ``unchanged``:
+    what ``keeps_raw_points(level, raw, options)`` gave, when the caller has asked it already."""
+    if unchanged is None:
+        unchanged = point_flags is None and keeps_raw_points(level, raw, options)
+    if unchanged and point_flags is None:
         points = list(raw.points)
         polys = _corridor(level, points)
         if not polys:
@@ -296,7 +299,7 @@ def process_path(level: Level, raw: RawPath, options: ProcessOptions,
 _NO_FLAGS: frozenset[str] = frozenset()
 
 
-def _unchanged(level: Level, raw: RawPath, options: ProcessOptions) -> bool:
+def keeps_raw_points(level: Level, raw: RawPath, options: ProcessOptions) -> bool:
     """Whether ``process_path`` (without point flags) leaves the raw points as they are, their flags
     empty and no note: no area flags along the corridor (step 1 adds nothing and, without a ``jump``
     flag, step 3 neither), no two points closer than ``merge_tolerance`` (step 2), no segment shorter

@@ -21,6 +21,7 @@ from typing import Protocol
 from ..errors import NavigationError
 from ..navigation import Extents, Level, ProcessedPath, ProcessOptions, RawPath, process_path
 from ..navigation.anyangle import Query, QueryBatch, build_mesh
+from ..navigation.process import keeps_raw_points
 from ..navigation.search import Corridor, Location, heights_along, locate
 from .stacks import CostLine
 
@@ -51,7 +52,12 @@ class PathCosts:
     """A job's first slice: the query set up, both ends located, the search's first steps (about
     twice a later slice, measured apart so that neither estimate is off by the other)."""
     process: CostLine = field(default_factory=lambda: CostLine(fixed=0.1, per_item=0.02))
-    """Processing a found path, per polygon of its corridor."""
+    """Processing a found path that keeps its raw points (``keeps_raw_points``: most paths, ~0.02-0.03
+    ms), per polygon of its corridor."""
+    process_full: CostLine = field(default_factory=lambda: CostLine(fixed=0.3, per_item=0.02))
+    """Processing a path the steps change (points merged, removed, moved apart, fail-safes: the
+    walkability checks make it 0.1-0.7 ms), per polygon of its corridor: a line of its own, so that
+    the scheduler does not start one on the few microseconds left that the common case needs."""
     clock: Callable[[], float] = time.perf_counter
     """What the slices are timed by: the scheduler's clock, so that the estimates are in the budget's
     own time (CPU time, when the budget is CPU time)."""
@@ -227,6 +233,8 @@ class PathJob:
         """The search: its ``Query``, or its index in the batch of ``searches``."""
         self.token = 0
         self.raw: RawPath | None = None
+        self._keeps: bool | None = None
+        """Whether the found path keeps its raw points (``keeps_raw_points``, asked once)."""
         self.failure: str | None = None
         """Why the search found no path (set by a batched slice; reported in this job's next slice)."""
         self._located: tuple[Location, Location] | None = None
@@ -245,7 +253,14 @@ class PathJob:
             return self.costs.first_slice
         if self.raw is None:
             return self.costs.per_step * self.slice_steps
-        return self.costs.process.predict(len(self.raw.corridor.polys))
+        return self._process_line().predict(len(self.raw.corridor.polys))
+
+    def _process_line(self) -> CostLine:
+        """The cost line of this job's processing (the raw path's points kept, or the full steps)."""
+        assert self.raw is not None
+        if self._keeps is None:
+            self._keeps = keeps_raw_points(self.level, self.raw, self.options)
+        return self.costs.process if self._keeps else self.costs.process_full
 
     def begin(self) -> tuple[Location, Location] | None:
         """Read the ends and locate them (the search begins); None when one cannot be located (the
@@ -300,7 +315,8 @@ class PathJob:
             corridor = Corridor(query.polys, [(p.left, p.right) for p in query.portals()])
             self.raw = RawPath(a, b, corridor, query.points, heights_along(self.level, query.polys, query.points))
             return False  # processing is a slice of its own
-        processed = process_path(self.level, self.raw, self.options)
-        self.costs.process.observe(len(self.raw.corridor.polys), (self.costs.clock() - start) * 1000.0)
+        line = self._process_line()
+        processed = process_path(self.level, self.raw, self.options, unchanged=self._keeps)
+        line.observe(len(self.raw.corridor.polys), (self.costs.clock() - start) * 1000.0)
         self.deliver(processed, self.token)
         return True
