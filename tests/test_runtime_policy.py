@@ -282,3 +282,22 @@ def test_a_cost_line_keeps_the_mean_item_apart_from_its_fit_and_reserves_its_tai
     # each batch's ms per item (0.3, 0.16, 0.113): the running mean sits between them, far above the slope
     assert 0.113 < line.mean_item < 0.3
     assert line.capacity(4.0) == 60 and line.capacity(4.0, tail=4.0) == int((4.0 - 3 * line.mean_item - 2.8) / 0.02)
+
+
+def test_a_full_batch_of_idle_stacks_leaves_room_for_a_path_due_to_run_whatever_is_left():
+    """Idle stacks queued before a path fill every frame, so the path waits; once it has waited
+    ``FORCE_AFTER`` frames it runs whatever is left, and the batch before it leaves its estimate free:
+    no frame goes over the budget by the forced slice (it went 3.5 + 1.0 ms)."""
+    from toolkit.runtime.scheduler import FORCE_AFTER
+
+    now, scheduler, order = setup(budget_ms=4.0, stack_ms=0.5)
+    for k in range(60):
+        scheduler.request_stack(stack(order, f"idle-{k}", moving=False, agent=k + 10))
+    spent = [scheduler.run_frame().spent_ms]
+    scheduler.submit(path(now, order, "path", 1.0))
+    while "path" not in order:
+        spent.append(scheduler.run_frame().spent_ms)
+    assert len(spent) == FORCE_AFTER + 2  # frame 0, then FORCE_AFTER frames waited, then the forced one
+    assert spent[:-1] == pytest.approx([3.5] * (FORCE_AFTER + 1))  # seven stacks a frame (4 - 0.05 choosing)
+    assert spent[-1] == pytest.approx(3.5)  # five stacks (4 - 0.05 - 1.0 reserved) and the path: 4.5 without
+    assert order.index("path") == len(order) - 1

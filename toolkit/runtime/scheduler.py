@@ -275,6 +275,17 @@ class Scheduler:
             return idle if path is None else path
         return path if self.path_first(path[0].submitted, idle[0].submitted) else idle
 
+    def _forced_ms(self) -> float:
+        """The estimate of the slices due to run this frame whatever is left (a queue's head that has
+        waited ``FORCE_AFTER`` frames, ``_next_fitting``): the idle stacks of a batch leave room for
+        them, so that the frame does not overrun by a forced slice after a full batch."""
+        total = 0.0
+        for priority in (Priority.PATH, Priority.IDLE_STACK):
+            queue = self._head(priority)
+            if queue is not None and queue[0].waited >= FORCE_AFTER and queue[0].cost_ms is not None:
+                total += queue[0].cost_ms()
+        return total
+
     @staticmethod
     def _next_fitting(queue: deque[Job], left_ms: float, alone: bool) -> tuple[int, float] | None:
         """The first of the queue's first ``LOOK_PAST`` jobs whose next slice fits ``left_ms`` (any,
@@ -312,7 +323,8 @@ class Scheduler:
             return
         second = units_spent is not None
         # (nothing runs while the batch is chosen: what is left, and so how many fit, is read once)
-        capacity = self.stacks.capacity(left_ms() - CHOOSING_MS) if self.budget_ms is not None else 0
+        capacity = (self.stacks.capacity(left_ms() - CHOOSING_MS - self._forced_ms())
+                    if self.budget_ms is not None else 0)
         units_left = self.budget_units - (units_spent or 0.0) if self.budget_units is not None else 0.0
         chosen: list[StackRequest] = []
         must = 0
