@@ -3,15 +3,31 @@
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
+from hypothesis import strategies as st
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "bench"))
+
+from gen_level import generate  # noqa: E402
+
 FUZZ = max(1, int(os.environ.get("LOCOMO_FUZZ_SCALE", "1")))
 """Multiplies the property tests' example counts (bench/fuzz.py runs them long)."""
 ANIMSETS = ROOT / "animsets"
 BROKEN = ROOT / "examples" / "broken"
+
+GRIDS = st.one_of(
+    st.tuples(st.integers(3, 12), st.integers(3, 12), st.floats(0.1, 0.45), st.integers(0, 2**32 - 1))
+    .map(lambda t: np.random.default_rng(t[3]).random((t[0], t[1])) > t[2]),
+    st.tuples(st.integers(16, 28), st.integers(16, 24), st.integers(0, 10_000))
+    .map(lambda t: np.array([[c == "." for c in row] for row in generate(t[0], t[1], t[2])])),
+)
+"""Free-cell grids for the any-angle property tests: random noise (3-12 cells a side) or generated
+rooms (``bench/gen_level.py``, 16-28 x 16-24)."""
 
 # A small, valid walk-only set; tests edit it with str.replace to make one mistake at a time.
 BASE = """\

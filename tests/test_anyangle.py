@@ -16,6 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import FUZZ
+from conftest import GRIDS as grids
 from toolkit.errors import NavigationError
 from toolkit.navigation import _polyanya as kernel
 from toolkit.navigation import clearance_level, find_path, grid_level, locate
@@ -50,12 +51,6 @@ def length(points) -> float:
     return sum(math.dist(p, q) for p, q in zip(points, points[1:], strict=False))
 
 
-grids = st.one_of(
-    st.tuples(st.integers(3, 12), st.integers(3, 12), st.floats(0.1, 0.45), st.integers(0, 2**32 - 1))
-    .map(lambda t: np.random.default_rng(t[3]).random((t[0], t[1])) > t[2]),
-    st.tuples(st.integers(16, 28), st.integers(16, 24), st.integers(0, 10_000))
-    .map(lambda t: np.array([[c == "." for c in row] for row in generate(t[0], t[1], t[2])])),
-)
 
 
 def test_the_search_is_compiled_here():

@@ -15,6 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import FUZZ
+from conftest import GRIDS as grids
 from toolkit.navigation import _polyanya as kernel
 from toolkit.navigation import grid_level, load_obj, locate
 from toolkit.navigation.anyangle import (
@@ -35,13 +36,6 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 from gen_level import generate  # noqa: E402
 from visibility_oracle import VisibilityOracle  # noqa: E402
-
-grids = st.one_of(
-    st.tuples(st.integers(3, 12), st.integers(3, 12), st.floats(0.1, 0.45), st.integers(0, 2**32 - 1))
-    .map(lambda t: np.random.default_rng(t[3]).random((t[0], t[1])) > t[2]),
-    st.tuples(st.integers(16, 28), st.integers(16, 24), st.integers(0, 10_000))
-    .map(lambda t: np.array([[c == "." for c in row] for row in generate(t[0], t[1], t[2])])),
-)
 
 
 def _vertex_points(mesh: MeshArrays) -> tuple[np.ndarray, np.ndarray]:

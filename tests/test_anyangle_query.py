@@ -14,6 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import FUZZ
+from conftest import GRIDS as grids
 from toolkit.errors import NavigationError
 from toolkit.navigation import grid_level, locate, process
 from toolkit.navigation.anyangle import (
@@ -32,14 +33,6 @@ from toolkit.navigation.search import drop_collinear
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "bench"))
 
-from gen_level import generate  # noqa: E402
-
-grids = st.one_of(
-    st.tuples(st.integers(3, 12), st.integers(3, 12), st.floats(0.1, 0.45), st.integers(0, 2**32 - 1))
-    .map(lambda t: np.random.default_rng(t[3]).random((t[0], t[1])) > t[2]),
-    st.tuples(st.integers(16, 28), st.integers(16, 24), st.integers(0, 10_000))
-    .map(lambda t: np.array([[c == "." for c in row] for row in generate(t[0], t[1], t[2])])),
-)
 
 
 def _ends(passable, rng):
