@@ -736,7 +736,8 @@ class BatchPlanner:
         def costed(e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
             s, rate, ok = self._fit(g[e], d[e] + extra[fp[e]], phase_at[rw[e]], feet[fp[e]])
             travel = np.where(d[e] > 1e-9, d[e] / (self.speed[g[e]] * s), 0.0)
-            cost = ((fixed[fp[e]] + travel) + FIT_WEIGHT * (np.abs(s - 1) + np.abs(rate - 1))) \
+            fitted = np.where(d[e] > 1e-9, FIT_WEIGHT * (np.abs(s - 1) + np.abs(rate - 1)), 0.0)  # (no transfer: none)
+            cost = ((fixed[fp[e]] + travel) + fitted) \
                 + np.where(ok, 0.0, FOOT_MISMATCH_COST)
             shift = np.zeros(len(e))
             if self.ends.warped:  # a warped stop, where that costs less (``Planner._end_cost``)

@@ -240,7 +240,8 @@ class Planner:
             fit = fit_one(self._gait[gait], distance + option[6], phase0, option[4])
             s, p, ok = fit
             travel = distance / (self._speed[gait] * s) if distance > 1e-9 else 0.0
-            cost = option[5] + travel + FIT_WEIGHT * (abs(s - 1) + abs(p - 1)) + (0.0 if ok else FOOT_MISMATCH_COST)
+            fitted = FIT_WEIGHT * (abs(s - 1) + abs(p - 1)) if distance > 1e-9 else 0.0  # (no transfer: none)
+            cost = option[5] + travel + fitted + (0.0 if ok else FOOT_MISMATCH_COST)
         else:
             cost, fit = math.inf, (1.0, 1.0, False)
         if warp > 0.0 and (fit[0] != 1.0 or fit[1] != 1.0 or not fit[2]):  # not exact as it is
