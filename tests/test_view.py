@@ -132,13 +132,9 @@ def test_frames_after_a_replans_start_belong_to_its_transfer_not_to_a_corner_tra
     sim = Executor(civilian, dt=1 / 30).run(plan, points, obstacles=[Obstacle(0.0, 2.3753, 0.4)])
     owner = [f.action for f in sim.frames]
     assert [e["event"] for e in sim.events] == ["obstacle_hit", "replan"]
-    # (the re-plan's last start; since issue 17's turning clips rank with the foot they leave for a
-    # stop straight after them it is civ_start_walk_l90 and a 3.454 s transfer, before civ_start_walk_b180
-    # and 2.87 s: 87 frames)
-    start = max(k for k, a in enumerate(sim.actions[:-1]) if a.kind == "pretransfer"
-                and sim.actions[k + 1].kind == "transfer")
+    start = next(k for k, a in enumerate(sim.actions) if a.clip == "civ_start_walk_b180")
     after = [i for i, k in enumerate(owner) if k == start + 1]
-    assert sim.actions[start].clip == "civ_start_walk_l90" and len(after) == 104
+    assert sim.actions[start + 1].kind == "transfer" and len(after) == 87
     assert all(sim.frames[i].clip == "civ_walk_loop" for i in after)
     stamped = set(owner)
     assert all(k in stamped for k, a in enumerate(sim.actions) if a.duration > 0.2)
@@ -451,13 +447,13 @@ def test_browser_event_names_never_overprint_each_other(open_page):
     # since the soldier's walking turns, the walk's best way on that 2.55 m leg is walk_turn_r45, which costs
     # more than a dash: a dash and three steps where the walk started and stopped; since the run after a
     # turning clip steers what the clip leaves of the corner, the re-plan starts a few millimetres away:
-    # the three steps x1.018, the dash x0.912; since a turning clip ranks with the foot it leaves for the stop
-    # after it, the re-plan plays walk_stop_l shrunk 15.9% where the dash and three steps were)
+    # the three steps x1.018, the dash x0.912)
     marks = page.eval_on_selector_all("#timeline [data-lane='corrections'] rect title",
                                       "nodes => nodes.map(n => n.textContent)")
     assert [m for m in marks if "stretch" in m] == ["stand_two_steps_fl45: stretch ×1.166",
                                                     "stand_three_steps_fr45: stretch ×1.018",
-                                                    "walk_stop_l: warp 0.03 m 1.5°, stretch ×0.841",
+                                                    "stand_dash_fl45: stretch ×0.912",
+                                                    "stand_three_steps_f: stretch ×0.833",
                                                     "run_stop_l: stretch ×1.067"]
     # twelve events in 0.2 s: four rows of names, the rest counted under the lane's name, none overprinted
     doc["timeline"]["events"] = [{"t": 5.0 + 0.02 * k, "event": "replan", "text": f"replan {k}"} for k in range(12)]

@@ -58,7 +58,6 @@ from .costs import (
     NOT_FINAL_COST,
     OVER_CAP_COST_PER_DEG,
     PASS_TURN_DEG,
-    SHORT_AFTER_SLOW,
     START_CORRECTION_DEG,
     STEER_AFTER_TURN_DEG,
     STEP_REACH,
@@ -337,7 +336,6 @@ class BatchPlanner:
         self.foot, self.base, self.to, self.turn = e.foot, e.base, e.to, e.turn
         speeds = np.array(p.speed, dtype=np.float64)
         self.inv_speed = np.maximum(speeds, 1e-6)  # what the look-ahead divides by
-        self.stride_of = np.array([g[0] * g[1] for g in p.gait], dtype=np.float64)  # metres a foot cycle
         self.steer_per_m = p.steer_per_m_array
         self.min_stop = e.min_stop
         self.speed = speeds
@@ -641,17 +639,8 @@ class BatchPlanner:
         r, c, to, gc = r[ok], c[ok], to[ok], gc[ok]
         rows.append(r)
         cols.append(c)
-        rest = np.maximum(ahead[r] - half[ok], 0.0)
-        turn_fixed = ((self.base_at[gc] + rest / self.inv_speed[to])
-                      + TURN_WARP_COST_PER_DEG * np.abs(_wrap(alpha[r] - self.turn_at[gc], not sure)))
-        short = _idx(rest < SHORT_AFTER_SLOW * self.stride_of[to])
-        if len(short):  # a wrong foot at the next segment's own end, left too short to re-time the feet
-            gs = seg[r[short]]
-            path = np.searchsorted(paths.first, gs, side="right") - 1
-            for k, pi, gi in zip(short.tolist(), path.tolist(), gs.tolist(), strict=True):
-                turn_fixed[k] += self.one.turn_foot(int(to[k]), paths.segments[pi], gi - int(paths.first[pi]),
-                                                    float(rest[k]), int(self.clip_at[gc[k]]))
-        fixed.append(turn_fixed)
+        fixed.append((self.base_at[gc] + np.maximum(ahead[r] - half[ok], 0.0) / self.inv_speed[to])
+                     + TURN_WARP_COST_PER_DEG * np.abs(_wrap(alpha[r] - self.turn_at[gc], not sure)))
         # take-offs
         jr = _idx(jump)
         if len(jr):

@@ -327,10 +327,6 @@ class SegmentPlanner(Protocol):
 
     def plan_segment(self, state: CharacterState, segments: list[Segment], i: int) -> SegmentPlan: ...
 
-    def turn_foot(self, to: int, segments: list[Segment], i: int, rest: float, c: int) -> float:
-        """A turning clip's wrong foot at the next segment's own end (``Planner.turn_foot``)."""
-        ...
-
     def slow_down(self, state: CharacterState, segments: list[Segment], i: int, rank: float) -> SegmentPlan | None:
         """A moving character's slow-down before corner i + 1 where it ranks below ``rank`` (its own
         best end's, a stop's), as ``plan_segment`` would plan it; None where the stop stays."""

@@ -92,15 +92,6 @@ FOOT_MISMATCH_COST = 4.9
 under ``UNASKED_STANCE_COST``, so that a slower gait or another stop is taken before a wrong foot,
 but a wrong foot before a crouch nobody asked for (issue 17: at 3.0 the civilian and the soldier
 entered 1 and 10 straight-corpus stops on the wrong foot where another plan lands on the right one)."""
-SHORT_AFTER_SLOW = 2.0
-"""A turning clip (a slow-down's too) that leaves less than this many strides of its gait on the next
-segment ranks with a wrong foot at that segment's own best end (``Planner._next_foot``,
-``Planner.turn_foot``): a jog after the corner (den312d's 1.41 m) may leave no room to land the next foot."""
-TURN_FOOT_COST = 1.0
-"""A turning clip whose exit phase leaves the next segment's own best end (fewer than
-``SHORT_AFTER_SLOW`` strides on) on the wrong foot (``Planner.turn_foot``): a preference among the
-turning clips (another one's exit foot lands it), far under ``STOP_COST`` so that it does not stop
-before the corner instead."""
 NOT_FINAL_COST = 0.5
 """A stop that is not final (a clip must follow it)."""
 EXTRA_COST = 1.0
@@ -184,8 +175,7 @@ __all__ = [
     "arc_fits",
     "arc_fits_array", "arc_radius", "turn_rate_limit",
     "CORRECTION_COST_PER_DEG", "DIRECT_ANGLE_DEG", "DIRECT_WARP", "EXTRA_COST", "FAILSAFE_COST", "FIT_WEIGHT",
-    "FOOT_MISMATCH_COST", "NOT_FINAL_COST", "OVER_CAP_COST_PER_DEG", "PASS_TURN_DEG", "SHORT_AFTER_SLOW",
-    "SQUEEZED_STOP_COST", "TURN_FOOT_COST",
+    "FOOT_MISMATCH_COST", "NOT_FINAL_COST", "OVER_CAP_COST_PER_DEG", "PASS_TURN_DEG", "SQUEEZED_STOP_COST",
     "START_CORRECTION_DEG", "STEP_REACH", "STEP_WARP_WEIGHT", "STOP_COST", "STOP_WARP", "STOP_WARP_WEIGHT",
     "TURN_CORRECTION_DEG", "TURN_WARP_COST_PER_DEG", "STEER_AFTER_TURN_DEG", "STEER_SHARE",
     "steer_allowance", "steer_per_m", "steer_split",

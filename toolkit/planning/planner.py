@@ -62,14 +62,12 @@ from .costs import (
     NOT_FINAL_COST,
     OVER_CAP_COST_PER_DEG,
     PASS_TURN_DEG,
-    SHORT_AFTER_SLOW,
     SQUEEZED_STOP_COST,
     STEER_AFTER_TURN_DEG,
     STEP_REACH,
     STEP_WARP_WEIGHT,
     STOP_COST,
     STOP_WARP_WEIGHT,
-    TURN_FOOT_COST,
     TURN_WARP_COST_PER_DEG,
     UNASKED_STANCE_COST,
     arc_fits,
@@ -104,6 +102,10 @@ MAX_PATH_POINTS = 100_000
 _FEW_TURNS = 4
 """A gait with at most this many turning clips has them all tested at a corner (``_turns_near``)."""
 MEMO_PATHS = 64
+SHORT_AFTER_SLOW = 2.0
+"""A slow-down whose turning clip leaves less than this many strides of the slower gait of the next
+segment ranks with a wrong foot at that segment's own best end (``Planner._next_foot``): a jog after the
+corner (den312d's 1.41 m) may leave no room to land the next foot."""
 """How many paths' memos a planner keeps (``Planner._memo``), the oldest forgotten first."""
 
 
@@ -458,12 +460,9 @@ class Planner:
                 ahead = rest / max(speed[to], 1e-6)
                 fixed = self._dur[c] + ahead
                 fixed += TURN_WARP_COST_PER_DEG * abs(wrap(alpha - turn))
-                foot = self.turn_foot(to, segments, i, rest, c)
-                fixed += foot
                 rows.append((kind, c, half, half, self._entry[c], fixed, 0.0, 0.0))
                 if lookahead is not None:
-                    lookahead.append((Cost(Term.NEXT_SEGMENT, ahead, rest),)
-                                     + ((Cost(Term.WRONG_FOOT, foot),) if foot else ()))
+                    lookahead.append((Cost(Term.NEXT_SEGMENT, ahead, rest),))
         return rows
 
     def _corner_room(self, segments: list[Segment], i: int, memo: dict | None = None) -> float:
@@ -795,18 +794,6 @@ class Planner:
                         terms.append(parts + tail_parts)
                     break
         return out
-
-    def turn_foot(self, to: int, segments: list[Segment], i: int, rest: float, c: int) -> float:
-        """``TURN_FOOT_COST`` where turning clip ``c`` across corner i + 1 leaves ``rest`` metres
-        of the next segment in gait ``to``, fewer than ``SHORT_AFTER_SLOW`` strides (too short to
-        re-time the feet), and that segment's own best end from the clip's exit phase lands the wrong
-        foot (``_next_foot``); else 0 (issue 17: a stop straight after a turning clip whose exit foot is
-        not the stop's). Both drivers add it last to the clip's fixed cost."""
-        row = self._gait[to]
-        if not rest < SHORT_AFTER_SLOW * (row[0] * row[1]) or i + 2 > len(segments):
-            return 0.0
-        foot = self._next_foot(to, segments, i + 1, rest, self._after_post[c])
-        return TURN_FOOT_COST if foot == FOOT_MISMATCH_COST else 0.0
 
     def _next_foot(self, gait: int, segments: list[Segment], i: int, remaining: float, phase: float) -> float:
         """``FOOT_MISMATCH_COST`` where segment i's best end in ``gait`` over ``remaining`` metres from
