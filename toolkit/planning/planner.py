@@ -63,7 +63,6 @@ from .costs import (
     OVER_CAP_COST_PER_DEG,
     PASS_TURN_DEG,
     SQUEEZED_STOP_COST,
-    STEER_AFTER_TURN_DEG,
     STEP_REACH,
     STEP_WARP_WEIGHT,
     STOP_COST,
@@ -986,13 +985,8 @@ class Planner:
         out_pos = (seg.end[0] + nxt.ux * carry, seg.end[1] + nxt.uy * carry)
         turn = self._turn[clip]
         warp = wrap(wrap(h - heading) - turn)
-        # the clip warped by own, the loop after it steering the rest: costs.steer_allowance and
-        # steer_split inline (the same floats; this runs for every plan's turning clip)
-        rest = nxt.length - carry
-        allow = (rest if rest > 0.0 else 0.0) * self._steer_per_m[to]
-        if allow > STEER_AFTER_TURN_DEG:
-            allow = STEER_AFTER_TURN_DEG
-        own = warp - (-allow if warp < -allow else allow if warp > allow else warp)
+        # the clip warped by own, the loop after it steering the rest
+        own, _steered = steer_split(warp, steer_allowance(max(nxt.length - carry, 0.0), self._steer_per_m[to]))
         actions.append(end_action(self.core, goal, clip, pos, out_pos, heading, h, trigger, p, seg.index, own))
         cost += duration + TURN_WARP_COST_PER_DEG * abs(warp)
         end = state_of((to, out_pos, h, h, True, self._after_post[clip], carry))
