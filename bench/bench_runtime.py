@@ -383,10 +383,16 @@ print(json.dumps({"p50": float(np.percentile(p, 50)), "p99": float(np.percentile
 
 
 def _crowd_child(tree: Path, level: Path, stacks: str) -> dict:  # type: ignore[type-arg]
+
+    return _child(CROWD_CHILD, tree, level, stacks)
+
+
+def _child(script: str, tree: Path, *args: object) -> dict:  # type: ignore[type-arg]
+    """``script``'s JSON answer, run on ``tree``'s own toolkit in a fresh interpreter with ``args``."""
     import json
     import subprocess
 
-    out = subprocess.run([sys.executable, "-c", CROWD_CHILD, str(level), stacks], cwd=tree, capture_output=True,
+    out = subprocess.run([sys.executable, "-c", script, *map(str, args)], cwd=tree, capture_output=True,
                          text=True, check=True, env={"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"})
     return json.loads(out.stdout)  # type: ignore[no-any-return]
 
@@ -426,8 +432,6 @@ def path_costs(before: str, rounds: int, frames: int = 60) -> None:
     expansions; search: a later slice; process: the path processed and delivered to its agent), what
     the stack batches take a frame, and the rest of the scheduler's frame (outside the planning clock
     too: ``Scheduler.pending``); this tree and ``before`` alternately, CPU time (``time.thread_time``)."""
-    import json
-    import subprocess
     import tempfile
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -440,10 +444,7 @@ def path_costs(before: str, rounds: int, frames: int = 60) -> None:
         print("|---|---|---|---|---|---|")
         for r in range(rounds):
             for label, tree in ((f"before ({before[:7]})", old), ("after", ROOT)):
-                out = subprocess.run([sys.executable, "-c", PATH_COSTS_CHILD, str(level), str(frames)], cwd=tree,
-                                     capture_output=True, text=True, check=True,
-                                     env={"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"})
-                m = json.loads(out.stdout)
+                m = _child(PATH_COSTS_CHILD, tree, level, frames)
                 paths = m["paths"]
                 each = " / ".join(f"{m[k][1] / max(m[k][0], 1) * 1e3:.3f} ({m[k][0]})"
                                   for k in ("first", "search", "process"))
@@ -492,8 +493,6 @@ def path_split(before: str, rounds: int, frames: int = 60) -> None:
     segments and its stack request), the path slices' own overhead (what ``PathJob.run`` takes
     beyond those), the stack batches and the scheduler's rest of the frame. Each timed function
     pays its wrapper (~1 us a call). ``before`` and this tree alternately."""
-    import json
-    import subprocess
     import tempfile
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -504,10 +503,7 @@ def path_split(before: str, rounds: int, frames: int = 60) -> None:
         print("|---|---|---|---|")
         for r in range(rounds):
             for label, tree in ((f"before ({before[:7]})", old), ("after", ROOT)):
-                out = subprocess.run([sys.executable, "-c", PATH_SPLIT_CHILD, str(level), str(frames)], cwd=tree,
-                                     capture_output=True, text=True, check=True,
-                                     env={"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"})
-                m = json.loads(out.stdout)
+                m = _child(PATH_SPLIT_CHILD, tree, level, frames)
                 n = max(m["paths"], 1)
                 us = {k: 0.0 for k in ("search", "begin", "read_back", "process", "deliver", "path_slices", "stacks")}
                 us.update({k: v[1] / n * 1e6 for k, v in m.items() if k != "paths"})
