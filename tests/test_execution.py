@@ -188,12 +188,59 @@ def test_cli_simulate_bad_options(args, message):
 
 # -- one playback: the batch executor plays the single executor's frames -----------------------------
 
+def agent_frames(tables, plan, leg=None, feet=True):  # type: ignore[no-untyped-def]
+    """Every frame a runtime agent plays of ``plan``, handed its segments' stacks as the scheduler
+    hands them (``Agent._stack_done``), one ``update`` of 1/60 s a frame: (x, y, heading) rows and
+    the agent's steps (``playback.Step``: feet)."""
+    from conftest import ROOT
+    from toolkit.execution import Leg, Rules
+    from toolkit.navigation import ProcessOptions, load_grid_map
+    from toolkit.runtime import Agent, Scheduler
+
+    global ARENA
+    if ARENA is None:
+        ARENA = load_grid_map(ROOT / "tests" / "data" / "levels" / "arena.map")
+    first = plan.actions[0]
+    agent = Agent(0, ARENA, Planner(tables), ProcessOptions.from_tables(tables), Scheduler(budget_units=1),
+                  first.start, first.heading_in, rules=Rules(tables, leg=leg or Leg()), feet=feet)
+    for segment in plan.segments:
+        agent._stack_done(segment)
+    poses, steps = [], []
+    frame = 0
+    while agent.queue and frame < 100_000:
+        agent.update(frame, 1 / 60)
+        frame += 1
+        poses.append((agent.position[0], agent.position[1], agent.heading))
+        steps.append(getattr(agent, "step", None))
+    return np.array(poses).reshape(-1, 3), steps
+
+
+ARENA = None
+
+
+def assert_agent_plays_the_executors_frames(tables, plan, single, leg=None):  # type: ignore[no-untyped-def]
+    """An agent of the runtime playing ``plan`` gives ``single``'s frames (the executor's): position,
+    heading, planted feet and where they are pinned, frame by frame."""
+    poses, steps = agent_frames(tables, plan, leg)
+    np.testing.assert_allclose(poses, np.array([[f.x, f.y, f.heading] for f in single.frames]).reshape(-1, 3),
+                               rtol=0, atol=1e-9)
+    assert [(s.left, s.right) for s in steps] == [(f.left, f.right) for f in single.frames]
+    for name in ("left_foot", "right_foot"):
+        got = np.array([getattr(s, name) or (np.nan, np.nan) for s in steps]).reshape(-1, 2)
+        want = np.array([getattr(f, name) or (np.nan, np.nan) for f in single.frames]).reshape(-1, 2)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-9, equal_nan=True)
+
+
 def assert_same_frames(tables, plans, paths, leg=None):  # type: ignore[no-untyped-def]
-    """Every frame of every character: position, heading, planted feet and where they are pinned."""
+    """Every frame of every character: position, heading, planted feet and where they are pinned; the
+    batch executor's and a runtime agent's against the single executor's."""
     from toolkit.execution import BatchExecutor, Leg
 
     leg = leg or Leg()
     singles = [Executor(tables, leg=leg).run(plan, points) for plan, points in zip(plans, paths, strict=True)]
+    for plan, single in zip(plans, singles, strict=True):
+        if not single.metrics["replans"]:  # (an agent plays what it is given: no re-plans)
+            assert_agent_plays_the_executors_frames(tables, plan, single, leg)
     batch = BatchExecutor(tables, leg=leg).run(plans, [p[-1] for p in paths], record=True)
     trace = batch.trace
     assert trace is not None
@@ -673,3 +720,71 @@ def test_every_posttransfer_starts_on_its_planned_foot_where_the_plan_warns_of_n
     assume(sim.metrics["replans"] == 0)  # a re-plan's own warnings are not in ``plan``
     offs = entry_frames_off(tables, sim)
     assert all(off <= 1.0 + 1e-9 for _, off in offs), offs
+
+
+# -- the runtime's agents play by the executor's playback (issue 15 "one playback", issue 17) ------
+
+def legs_path(legs):  # type: ignore[no-untyped-def]
+    points, heading = [(0.0, 0.0)], 0.0
+    for turn, length in legs:
+        heading += turn
+        x, y = points[-1]
+        points.append((x + length * math.cos(math.radians(heading)), y + length * math.sin(math.radians(heading))))
+    return points
+
+
+def steered_turns(tables, plan):  # type: ignore[no-untyped-def]
+    """The turning clips of ``plan`` whose authored turn plus warp leave part of the corner to steer
+    after them: (index in plan.actions, the heading the clip ends at, degrees steered)."""
+    from toolkit.execution import Rules
+    from toolkit.execution.playback import wrap
+    from toolkit.kinds import ActionKind, EndKind
+
+    rules = Rules(tables)
+    out = []
+    for k, a in enumerate(plan.actions):
+        if a.kind == ActionKind.POSTTRANSFER and a.end_kind is EndKind.TURN:
+            ends = a.heading_in + rules.turn[rules.clip_index[a.clip]] + a.turn_warp_deg
+            steered = wrap(a.heading_out - ends)
+            if abs(steered) > 0.5:
+                out.append((k, ends, steered))
+    return out
+
+
+def test_an_agent_ends_a_turning_clip_at_its_planned_heading_and_steers_the_rest_as_the_executor():
+    """The soldier's 100-degree corner: ``run_turn_l90`` unwarped, its 10 degrees steered by the run
+    after it (warp3). The agent played the whole 100 inside the clip (its heading_out): 10 degrees
+    of warp the planner never chose, ending the clip at 100 where the executor ends it at 90."""
+    points = legs_path([(0.0, 12.0), (100.0, 10.0)])
+    plan = PLANNER.plan(points)
+    (k, ends, steered), = steered_turns(SOLDIER, plan)
+    assert plan.actions[k].clip == "run_turn_l90" and steered == pytest.approx(10.0, abs=0.01)
+    single = Executor(SOLDIER).run(plan, points)
+    last = max(i for i, f in enumerate(single.frames) if f.action == k)
+    assert single.frames[last].heading == pytest.approx(ends, abs=1e-6)
+    poses, _ = agent_frames(SOLDIER, plan)
+    assert poses[last, 2] == pytest.approx(ends, abs=1e-6)  # not the corner's 100 (heading_out)
+    assert_agent_plays_the_executors_frames(SOLDIER, plan, single)
+    # a crowd's agents leave the feet unpinned (nothing reads them): the same frames, no foot pinned
+    unpinned, steps = agent_frames(SOLDIER, plan, feet=False)
+    assert np.array_equal(unpinned, poses)
+    assert [(s.left, s.right) for s in steps] == [(f.left, f.right) for f in single.frames]
+    assert all(s.left_foot is None and s.right_foot is None for s in steps)
+    assert any(f.left_foot is not None for f in single.frames)
+
+
+@settings(max_examples=12 * FUZZ, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.sampled_from(["civilian", "sentry", "soldier", "generated", 3, 11, 23]),
+       st.lists(st.tuples(st.sampled_from([0.0, 25.0, -38.0, 52.0, -75.0, 100.0, -130.0, 15.0]),
+                          st.floats(2.0, 12.0)), min_size=2, max_size=4))
+def test_an_agent_plays_the_single_executors_frames_through_steered_turning_clips(which, legs):
+    """Bundled and generated sets (``gen_animset.generate``, ``random_set``), paths whose corners ask
+    for turning clips whose miss is steered after them: the agent's frames are the executor's."""
+    tables = (compile_file(ANIMSETS / f"{which}.yaml").tables if which in ("civilian", "sentry", "soldier")
+              else generated_tables() if which == "generated" else random_tables(int(which)))
+    points = legs_path(legs)
+    plan = Planner(tables).plan(points)
+    assume(steered_turns(tables, plan))
+    single = Executor(tables).run(plan, points)
+    assume(single.metrics["replans"] == 0)
+    assert_agent_plays_the_executors_frames(tables, plan, single)

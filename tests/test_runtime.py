@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 
 import numpy as np
 import pytest
@@ -426,35 +425,6 @@ def test_the_crowd_can_plan_its_stacks_one_at_a_time_with_the_same_protocol():
     assert batch.positions == single.positions and batch.latencies == single.latencies  # same plans, same order
     with pytest.raises(ValueError, match="stacks must be one of"):
         run_crowd(SOLDIER, ARENA, agents=1, frames=1, budget_units=1, stacks="magic")
-
-
-def test_agents_move_by_the_playback_rules_a_start_accelerates_and_a_stop_slows_to_rest():
-    from toolkit.execution.playback import Profile, Rules, clip_frame
-
-    a, scheduler = agent()
-    a.request((40.5, 40.5), 0)
-    step(a, scheduler, 2)
-    rules = Rules(SOLDIER)
-    seen = set()
-    for f in range(2, 900):
-        head = a.queue[0] if a.queue else None
-        scheduler.run_frame()
-        a.update(f, 1 / 60)
-        if head is None or head.clip is None or head not in a.queue:
-            continue
-        act, u = head.action, head.elapsed / head.action.duration
-        profile, ratio = rules.profile(act)
-        c = head.clip
-        ctrl = c.control or (0.0, 0.0)
-        want = clip_frame(act.start[0], act.start[1], act.end[0], act.end[1], ctrl[0], ctrl[1], c.control is not None,
-                          profile, ratio, c.curve, 0, 0, 0, 0, act.heading_in, act.heading_out, 0, u, c.correction)
-        assert a.position == pytest.approx(want[:2], abs=1e-12) and a.heading == pytest.approx(want[2], abs=1e-9)
-        seen.add(profile)
-        if profile is Profile.ACCEL and 0.2 < u < 0.5:  # a start covers less than its share of the way early on
-            assert math.dist(act.start, a.position) < u * math.dist(act.start, act.end)
-        if profile is Profile.DECEL and 0.5 < u < 0.8:  # a stop has covered more than its share late on
-            assert math.dist(act.start, a.position) > u * math.dist(act.start, act.end)
-    assert {Profile.ACCEL, Profile.DECEL} <= seen
 
 
 def test_a_slice_too_large_for_what_is_left_lets_a_smaller_one_behind_it_run_and_runs_after_three_frames():

@@ -140,21 +140,9 @@ class Executor:
         self.played: list[Action] = []
         self.time = 0.0
         first = plan.actions[0]
-        self.pos: Point = start if start is not None else first.start
-        self.heading = start_heading if start_heading is not None else first.heading_in
-        self.scale = 1.0
-        self.rate = 1.0
-        self.last_aim: tuple[float, float] | None = None
-        """The scale and rate the transfers since the last clip were last aimed at (``pb.aim``'s
-        fallback where no scale and rate land the foot any more)."""
-        self.max_rate_change = 0.0
-        self.phase = 0.0
-        self.state = plan.segments[0].end.state if plan.segments else self.t.default_state
-        self.pinned: list[Point] = [(0.0, 0.0), (0.0, 0.0)]  # (left, right) feet pinned while planted
-        self.pinned_ok = [False, False]
-        self.slide_raw = 0.0
-        self.slide_ik = 0.0
-        self.travelled = 0.0
+        self.player = pb.Player(self.rules, start if start is not None else first.start,
+                                start_heading if start_heading is not None else first.heading_in,
+                                plan.segments[0].end.state if plan.segments else self.t.default_state)
         self.scales: list[float] = []
         self.path = list(points)
         self.path_base = 0  # where the points being played (the last re-plan's) start in self.path
@@ -167,10 +155,9 @@ class Executor:
         i = 0
         while i < len(actions):
             action = actions[i]
-            nxt = actions[i + 1] if i + 1 < len(actions) else None
             since = len(self.frames)
             if action.kind == "transfer":
-                outcome = self._transfer(action, nxt, self.rules.aim_target(actions, i))
+                outcome = self._transfer(actions, i)
             else:
                 outcome = self._clip(action)
             self._played(action, since)
@@ -190,118 +177,45 @@ class Executor:
     # -- clips -------------------------------------------------------------------------------------
     def _clip(self, a: Action) -> str | None:
         """A non-transfer clip, warped from where the character is onto its planned end."""
-        c = self.rules.start_clip(a, self.pos, self.heading)
+        c = self.player.begin([a], 0)
+        assert c is not None
         event = None
         if c.missed:
             self.events.append({"t": round(self.time, 4), "event": "missed_start", "clip": a.clip,
                                 "distance_m": round(c.missed, 4)})
             event = "missed_start"
-        raw, after_ik = self.rules.warp_slide(c.miss)
-        self.slide_raw += raw
-        self.slide_ik += after_ik
-        control = c.control if c.control is not None else (0.0, 0.0)
-        for k in range(1, c.frames + 1):
-            u = k / c.frames
-            x, y, heading = pb.clip_frame(a.start[0], a.start[1], a.end[0], a.end[1], control[0], control[1],
-                                          c.control is not None, c.profile, c.ratio, c.curve, c.offset[0],
-                                          c.offset[1], c.residual[0], c.residual[1], a.heading_in,
-                                          a.heading_out if c.heading_out is None else c.heading_out,
-                                          c.heading_offset, u, c.correction)
-            old = self.pos
-            self.pos = (x, y)
-            self.heading = heading
-            self._ramp_rate(a.playback_rate, pb.RATE_EASE_PER_S)
-            self.travelled += math.dist(old, self.pos)
+        while not self.player.done():
+            self.player.step()
             self._frame(a, True, True)
-        self.pinned_ok = [False, False]
-        self.phase = self.rules.phase_after(a, self.phase)
+        self.player.end()
         if self.rules.into_gait(a) and self.frames:  # the phase the clip leaves its gait in
-            self.frames[-1].phase = self.phase
-        self.scale = 1.0  # a clip plays its own motion: the next transfer ramps from scale 1
-        self.last_aim = None
+            self.frames[-1].phase = self.player.phase
         return event
 
     # -- transfers ---------------------------------------------------------------------------------
-    def _transfer(self, a: Action, nxt: Action | None, aim: pb.Aim) -> str | None:
-        """Play transfer ``a`` to its end, its speed scale aimed at the foot of ``aim``
-        (``Rules.aim_target``) over the route still to go."""
-        gait = self.gait_of_loop.get(a.clip, self.state)
-        self.state = gait
-        st = self.t.states
-        v = float(st["speed"][gait])
-        cycle = float(st["cycle_length"][gait]) or 1.0
-        s_lo, s_hi = (float(x) for x in st["speed_scale"][gait])
-        p_lo, p_hi = (float(x) for x in st["playback_rate"][gait])
-        limit = float(st["rate_change_per_s"][gait]) or 0.5
-        left_lo, left_hi = (float(x) for x in st["left_phase"][gait])
-        right_lo, right_hi = (float(x) for x in st["right_phase"][gait])
-        contact_fraction = (left_hi - left_lo) % 1.0
-        ux, uy, length, nux, nuy, tangent, arc_r = self.rules.transfer_line(a, nxt)
-        turn_rate = self.rules.turn_rate[gait]
-        turn = self.rules.corner(a, nxt)[2]
-        target_foot = aim.foot
-        row = self.rules.gait_row[gait]
-        through = nxt is not None and nxt.kind == ActionKind.TRANSFER  # a passed corner: no short last step
-        self.rate = min(max(self.rate, p_lo), p_hi)
-        steps = 0
-        while True:
-            along = (self.pos[0] - a.start[0]) * ux + (self.pos[1] - a.start[1]) * uy
-            remaining = length - along
-            if remaining <= 1e-9 or steps > 100000:
-                break
-            wanted, wanted_rate = a.speed_scale, a.playback_rate
-            if target_foot >= 0:  # re-aimed by the planner's own fit over the route to the end clip
-                route = pb.route_left(self.pos[0], self.pos[1], a.start[0], a.start[1], ux, uy, length, nux, nuy,
-                                      tangent, arc_r, turn, aim.prev_tangent, aim.prev_radius) + aim.beyond
-                if route > pb.AIM_FEET_FROM_M:
-                    held = self.last_aim if self.last_aim is not None else (a.speed_scale, a.playback_rate)
-                    wanted, wanted_rate = pb.aim(row, route, self.phase, target_foot, self.scale, self.rate, *held)
-                    self.last_aim = (wanted, wanted_rate)
-            lateral = -(self.pos[0] - a.start[0]) * uy + (self.pos[1] - a.start[1]) * ux  # before the step
-            f = pb.transfer_frame(self.pos[0], self.pos[1], along, remaining, self.scale, self.rate, self.phase,
-                                  wanted, v, cycle, s_lo, s_hi, p_lo, p_hi, limit, wanted_rate, a.start[0],
-                                  a.start[1], ux, uy, left_lo, left_hi, right_lo, right_hi, contact_fraction,
-                                  self.dt, self.heading, length, nux, nuy, turn_rate, tangent, arc_r, through)
-            self.max_rate_change = max(self.max_rate_change, abs(f.rate - self.rate) / self.dt)
-            self.pos, self.heading = (f.x, f.y), f.heading
-            self.scale, self.rate, self.phase = f.scale, f.rate, f.phase
-            self.travelled += f.move
-            self.slide_raw += f.slide
-            self._feet(f.left, f.right, f.ahead)
-            self.scales.append(self.scale)
+    def _transfer(self, actions: Sequence[Action], i: int) -> str | None:
+        """Play transfer ``actions[i]`` to its end, its speed scale aimed at the foot of the end clip
+        after it (``Rules.aim_target``) over the route still to go."""
+        a = actions[i]
+        player = self.player
+        player.begin(actions, i)
+        while not player.done():
+            f = player.step()
+            self.scales.append(player.scale)
             self._frame(a, f.left, f.right, feet=True, phase=f.phase)
-            steps += 1
-            if abs(lateral) > self.corridor_tolerance:
+            if abs(f.lateral) > self.corridor_tolerance:
                 self.events.append({"t": round(self.time, 4), "event": "left_corridor", "clip": a.clip,
-                                    "lateral_m": round(lateral, 4)})
+                                    "lateral_m": round(f.lateral, 4)})
                 return "left_corridor"
             hit = self._obstacle_hit()
             if hit is not None:
-                return self._evade(a, gait, hit)
+                return self._evade(a, player.state, hit)
         return None
-
-    def _ramp_rate(self, target: float, limit: float) -> None:
-        new = pb.ramp(self.rate, target, limit, self.dt)
-        self.max_rate_change = max(self.max_rate_change, abs(new - self.rate) / self.dt)
-        self.rate = new
-
-    # -- feet --------------------------------------------------------------------------------------
-    def _feet(self, left: bool, right: bool, ahead: float) -> None:
-        """Pin planted feet where they strike; two-bone IK holds them there while the leg reaches,
-        else they are dragged (``playback.pin_feet``)."""
-        h = math.radians(self.heading)
-        fx, fy = math.cos(h), math.sin(h)
-        for foot, side, down in ((0, 1.0, left), (1, -1.0, right)):
-            px, py, slide = pb.pin_foot(self.leg, self.pos[0], self.pos[1], fx, fy, side, down, self.pinned_ok[foot],
-                                        self.pinned[foot][0], self.pinned[foot][1], ahead)
-            self.pinned[foot] = (px, py)
-            self.pinned_ok[foot] = down
-            self.slide_ik += slide
 
     # -- obstacles and re-planning -----------------------------------------------------------------
     def _obstacle_hit(self) -> int | None:
         for k, o in enumerate(self.obstacles):
-            if k not in self.hit and math.hypot(self.pos[0] - o.x, self.pos[1] - o.y) < o.r + BODY_RADIUS:
+            if k not in self.hit and math.hypot(self.player.pos[0] - o.x, self.player.pos[1] - o.y) < o.r + BODY_RADIUS:
                 return k
         return None
 
@@ -315,12 +229,13 @@ class Executor:
         self.events.append({"t": round(self.time, 4), "event": "obstacle_hit", "obstacle": k,
                             "evasive_clip": self.t.clip_names[clip] if clip is not None else None})
         if clip is not None:
-            evasive = Action(ActionKind.EXTRA, self.t.clip_names[clip], self.pos, self.pos, self.heading, self.heading,
+            p = self.player
+            evasive = Action(ActionKind.EXTRA, self.t.clip_names[clip], p.pos, p.pos, p.heading, p.heading,
                              0.0, 1.0, 1.0, float(c["duration"][clip]), a.segment, note="evasive")
             since = len(self.frames)
             self._clip(evasive)
             self._played(evasive, since)
-            self.state = int(c["to"][clip])
+            self.player.state = int(c["to"][clip])
         return "obstacle"
 
     def _replan(self, reason: str, points: list[Point], flags: list[frozenset[str]],
@@ -332,7 +247,7 @@ class Executor:
         rest_flags = list(flags[seg + 1:])
         if not rest:
             return None
-        start: list[Point] = [self.pos]
+        start: list[Point] = [self.player.pos]
         start_flags: list[frozenset[str]] = [frozenset()]
         if reason == "obstacle":
             o = self.obstacles[max(self.hit)]
@@ -349,10 +264,11 @@ class Executor:
                 cleaned_f.append(f)
         if len(cleaned_p) < 2:
             return None
-        moving = reason == "left_corridor" and self.t.states["kind"][self.state] == 1
-        state = CharacterState(self.state, self.pos, self.heading, self.heading, bool(moving), self.phase, 0.0)
+        moving = reason == "left_corridor" and self.t.states["kind"][self.player.state] == 1
+        me = self.player
+        state = CharacterState(me.state, me.pos, me.heading, me.heading, bool(moving), me.phase, 0.0)
         plan = self.planner.plan(cleaned_p, cleaned_f, start=state if moving else None,
-                                 start_state=None if moving else self._stance(), facing=self.heading,
+                                 start_state=None if moving else self._stance(), facing=self.player.heading,
                                  room=self.room(cleaned_p) if self.room is not None else None)
         # ``seg`` counts segments of the points being played, which start at ``path_base`` of the
         # whole path once a re-plan has replaced its tail
@@ -364,17 +280,17 @@ class Executor:
 
     def _stance(self) -> int:
         st = self.t.states
-        return int(st["stance"][self.state]) if st["kind"][self.state] == 1 else int(self.state)
+        return int(st["stance"][self.player.state]) if st["kind"][self.player.state] == 1 else int(self.player.state)
 
     def _detour(self, o: Obstacle, towards: Point) -> Point | None:
-        h = math.atan2(towards[1] - self.pos[1], towards[0] - self.pos[0])
+        h = math.atan2(towards[1] - self.player.pos[1], towards[0] - self.player.pos[0])
         side = (-math.sin(h), math.cos(h))
-        rel = (self.pos[0] - o.x) * side[0] + (self.pos[1] - o.y) * side[1]
+        rel = (self.player.pos[0] - o.x) * side[0] + (self.player.pos[1] - o.y) * side[1]
         sign = 1.0 if rel >= 0 else -1.0
         clearance = o.r + BODY_RADIUS + 0.6
         for s in (sign, -sign):
             p = (o.x + side[0] * clearance * s, o.y + side[1] * clearance * s)
-            if self.walkable is None or (self.walkable(self.pos, p) and self.walkable(p, towards)):
+            if self.walkable is None or (self.walkable(self.player.pos, p) and self.walkable(p, towards)):
                 return p
         return None
 
@@ -390,30 +306,31 @@ class Executor:
 
     def _frame(self, a: Action, left: bool, right: bool, feet: bool = False, phase: float | None = None) -> None:
         self.time += self.dt
-        lf = self.pinned[0] if feet and left else None
-        rf = self.pinned[1] if feet and right else None
-        self.frames.append(Frame(round(self.time, 6), a.clip, a.kind, self.pos[0], self.pos[1], self.heading,
-                                 self.scale if a.kind == "transfer" else 1.0, self.rate, bool(left), bool(right),
+        p = self.player
+        lf = p.pinned[0] if feet and left else None
+        rf = p.pinned[1] if feet and right else None
+        self.frames.append(Frame(round(self.time, 6), a.clip, a.kind, p.pos[0], p.pos[1], p.heading,
+                                 p.scale if a.kind == "transfer" else 1.0, p.rate, bool(left), bool(right),
                                  lf, rf, phase=None if phase is None else float(phase)))
 
     def _metrics(self, goal: Point, final_heading: float, replans: int) -> dict[str, float]:
         lateral = [self._distance_to_path(f.x, f.y) for f in self.frames] or [0.0]
-        metres = max(self.travelled, 1e-9)
+        metres = max(self.player.travelled, 1e-9)
         scales = self.scales or [1.0]
         return {
-            "final_position_error_m": round(math.dist(self.pos, goal), 6),
-            "final_heading_error_deg": round(abs(wrap(self.heading - final_heading)), 4),
+            "final_position_error_m": round(math.dist(self.player.pos, goal), 6),
+            "final_heading_error_deg": round(abs(wrap(self.player.heading - final_heading)), 4),
             "max_lateral_deviation_m": round(max(lateral), 4),
             "p95_lateral_deviation_m": round(float(np.percentile(lateral, 95)), 4),
-            "foot_slide_cm_per_m": round(100 * self.slide_raw / metres, 4),
-            "foot_slide_after_ik_cm_per_m": round(100 * self.slide_ik / metres, 4),
+            "foot_slide_cm_per_m": round(100 * self.player.slide_raw / metres, 4),
+            "foot_slide_after_ik_cm_per_m": round(100 * self.player.slide_ik / metres, 4),
             "min_speed_scale": round(min(scales), 4),
             "max_speed_scale": round(max(scales), 4),
-            "max_playback_rate_change_per_s": round(self.max_rate_change, 4),
+            "max_playback_rate_change_per_s": round(self.player.max_rate_change, 4),
             "replans": replans,
             "failsafes": sum(1 for a in self.played if a.kind == "failsafe"),
             "duration_s": round(self.time, 4),
-            "distance_m": round(self.travelled, 4),
+            "distance_m": round(self.player.travelled, 4),
         }
 
     def _distance_to_path(self, x: float, y: float) -> float:

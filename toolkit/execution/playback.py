@@ -604,7 +604,212 @@ def pin_foot(leg: Leg, x: Num, y: Num, fx: Num, fy: Num, side: float, down: Num,
     px = select(new, hip_x + fx * ahead, pinned_x)
     py = select(new, hip_y + fy * ahead, pinned_y)
     held = down & had if _array(down) else (down and had)
+    if not _array(held) and not held:  # one foot not held: nothing for IK to move (the same numbers)
+        return px, py, 0.0
     _kx, _ky, _kz, foot_x, foot_y, _fz, error = two_bone_ik_xyz(hip_x, hip_y, leg.hip_height, px, py, 0.0,
                                                                 leg.upper, leg.lower, fx, fy, 0.0)
     moved = held & (error >= 1e-9) if _array(held) else (held and error >= 1e-9)
     return select(moved, foot_x, px), select(moved, foot_y, py), select(moved, error, 0.0)
+
+
+# -- one character, frame by frame -----------------------------------------------------------------
+
+@dataclass(slots=True)
+class Step:
+    """One frame one character played (``Player.step``)."""
+
+    x: float
+    y: float
+    heading: float
+    left: bool
+    """Whether the left foot is planted (a clip plays its own feet: both)."""
+    right: bool
+    left_foot: Point | None
+    """Where the planted left foot is pinned (after IK) while a transfer pins it; None otherwise."""
+    right_foot: Point | None
+    phase: float | None
+    """A transfer's foot-cycle phase after the frame; None in a clip."""
+    lateral: float
+    """A transfer's distance from its line before the step (0 in a clip)."""
+
+
+class Player:
+    """One character playing actions frame by frame by the rules above: what the single executor
+    (``executor.Executor``) and the runtime's agents (``runtime.agent.Agent``) both move through,
+    so that an agent playing a plan gives the executor's frames (positions, headings, feet). The
+    batch executor plays the same rules over many characters in numpy passes.
+
+    An action is played as ``begin`` (from where the character is), ``step`` until ``done``,
+    ``end``. A transfer reads the actions after it (its corner's arc, the foot its speed scale aims
+    at: ``Rules.transfer_line``, ``Rules.aim_target``) when it begins, and again on ``ahead`` when
+    more actions arrive while it plays (an agent's next stack)."""
+
+    def __init__(self, rules: Rules, pos: Point, heading: float, state: int, feet: bool = True) -> None:
+        """``feet``: pin the planted feet by IK in transfers (``Step.left_foot``, ``right_foot`` and the slide
+        after IK); without, the same positions, headings and planted feet, none pinned."""
+        self.rules = rules
+        self.feet = feet
+        self.dt = rules.dt
+        self.pos = pos
+        self.heading = heading
+        self.state = state
+        """The gait (or stance) the character is in: a transfer's gait once it begins."""
+        self.scale = 1.0
+        self.rate = 1.0
+        self.phase = 0.0
+        self.last_aim: tuple[float, float] | None = None
+        """The scale and rate the transfers since the last clip were last aimed at (``aim``'s
+        fallback where no scale and rate land the foot any more)."""
+        self.pinned: list[Point] = [(0.0, 0.0), (0.0, 0.0)]  # (left, right) feet pinned while planted
+        self.pinned_ok = [False, False]
+        self.slide_raw = 0.0
+        self.slide_ik = 0.0
+        self.travelled = 0.0
+        self.max_rate_change = 0.0
+        self.action: Action | None = None
+        self.clip: ClipStart | None = None
+        """The clip being played (``Rules.start_clip``); None in a transfer."""
+        self.k = 0
+        """Frames of the clip played."""
+        self.steps = 0
+        """Frames of the transfer played."""
+
+    # -- an action -------------------------------------------------------------------------------------
+    def begin(self, actions: Sequence[Action], i: int) -> ClipStart | None:
+        """Start ``actions[i]`` from where the character is; a clip's start (its warp) is returned."""
+        a = actions[i]
+        self.action = a
+        if a.kind == ActionKind.TRANSFER:
+            self.clip = None
+            self.steps = 0
+            gait = self.rules.gait_of_loop.get(a.clip, self.state)
+            self.state = gait
+            st = self.rules.t.states
+            self.v = float(st["speed"][gait])
+            self.cycle = float(st["cycle_length"][gait]) or 1.0
+            self.s_lo, self.s_hi = (float(x) for x in st["speed_scale"][gait])
+            self.p_lo, self.p_hi = (float(x) for x in st["playback_rate"][gait])
+            self.limit = float(st["rate_change_per_s"][gait]) or 0.5
+            self.left_lo, self.left_hi = (float(x) for x in st["left_phase"][gait])
+            self.right_lo, self.right_hi = (float(x) for x in st["right_phase"][gait])
+            self.contact_fraction = (self.left_hi - self.left_lo) % 1.0
+            self.turn_rate = self.rules.turn_rate[gait]
+            self.row = self.rules.gait_row[gait]
+            self.ahead(actions, i)
+            self.rate = min(max(self.rate, self.p_lo), self.p_hi)
+            return None
+        c = self.rules.start_clip(a, self.pos, self.heading)
+        raw, after_ik = self.rules.warp_slide(c.miss)
+        self.slide_raw += raw
+        self.slide_ik += after_ik
+        self.clip = c
+        self.k = 0
+        self.control = c.control if c.control is not None else (0.0, 0.0)
+        self.h_out = a.heading_out if c.heading_out is None else c.heading_out
+        return c
+
+    def ahead(self, actions: Sequence[Action], i: int) -> None:
+        """Read what transfer ``actions[i]`` (being played) steers onto and aims its feet at from the
+        actions after it."""
+        a = actions[i]
+        nxt = actions[i + 1] if i + 1 < len(actions) else None
+        self.line = self.rules.transfer_line(a, nxt)
+        self.turn = self.rules.corner(a, nxt)[2]
+        self.aim_at = self.rules.aim_target(actions, i)
+        self.through = nxt is not None and nxt.kind == ActionKind.TRANSFER  # a passed corner: no short last step
+
+    def done(self) -> bool:
+        """Whether the action begun has played out: a clip its frames, a transfer its line."""
+        if self.clip is not None:
+            return self.k >= self.clip.frames
+        a = self.action
+        assert a is not None
+        ux, uy, length = self.line[0], self.line[1], self.line[2]
+        along = (self.pos[0] - a.start[0]) * ux + (self.pos[1] - a.start[1]) * uy
+        return length - along <= 1e-9 or self.steps > 100000
+
+    def left_s(self) -> float:
+        """Seconds the action begun has still to play: a clip its frames, a transfer what is left of its
+        line at the speed it plays now."""
+        if self.clip is not None:
+            return (self.clip.frames - self.k) * self.dt
+        a = self.action
+        assert a is not None
+        along = (self.pos[0] - a.start[0]) * self.line[0] + (self.pos[1] - a.start[1]) * self.line[1]
+        return max(self.line[2] - along, 0.0) / max(self.v * self.scale, 1e-6)
+
+    def step(self) -> Step:
+        """Play one frame of the action begun (not ``done``)."""
+        a = self.action
+        assert a is not None
+        c = self.clip
+        if c is not None:
+            self.k += 1
+            u = self.k / c.frames
+            control = self.control
+            x, y, heading = clip_frame(a.start[0], a.start[1], a.end[0], a.end[1], control[0], control[1],
+                                       c.control is not None, c.profile, c.ratio, c.curve, c.offset[0], c.offset[1],
+                                       c.residual[0], c.residual[1], a.heading_in, self.h_out, c.heading_offset, u,
+                                       c.correction)
+            old = self.pos
+            self.pos = (x, y)
+            self.heading = heading
+            new = ramp(self.rate, a.playback_rate, RATE_EASE_PER_S, self.dt)
+            self.max_rate_change = max(self.max_rate_change, abs(new - self.rate) / self.dt)
+            self.rate = new
+            self.travelled += math.dist(old, self.pos)
+            return Step(x, y, heading, True, True, None, None, None, 0.0)
+        ux, uy, length, nux, nuy, tangent, arc_r = self.line
+        pos = self.pos
+        along = (pos[0] - a.start[0]) * ux + (pos[1] - a.start[1]) * uy
+        remaining = length - along
+        wanted, wanted_rate = a.speed_scale, a.playback_rate
+        target = self.aim_at
+        if target.foot >= 0:  # re-aimed by the planner's own fit over the route to the end clip
+            route = route_left(pos[0], pos[1], a.start[0], a.start[1], ux, uy, length, nux, nuy, tangent, arc_r,
+                               self.turn, target.prev_tangent, target.prev_radius) + target.beyond
+            if route > AIM_FEET_FROM_M:
+                held = self.last_aim if self.last_aim is not None else (a.speed_scale, a.playback_rate)
+                wanted, wanted_rate = aim(self.row, route, self.phase, target.foot, self.scale, self.rate, *held)
+                self.last_aim = (wanted, wanted_rate)
+        lateral = -(pos[0] - a.start[0]) * uy + (pos[1] - a.start[1]) * ux  # before the step
+        f = transfer_frame(pos[0], pos[1], along, remaining, self.scale, self.rate, self.phase, wanted, self.v,
+                           self.cycle, self.s_lo, self.s_hi, self.p_lo, self.p_hi, self.limit, wanted_rate,
+                           a.start[0], a.start[1], ux, uy, self.left_lo, self.left_hi, self.right_lo, self.right_hi,
+                           self.contact_fraction, self.dt, self.heading, length, nux, nuy, self.turn_rate, tangent,
+                           arc_r, self.through)
+        self.max_rate_change = max(self.max_rate_change, abs(f.rate - self.rate) / self.dt)
+        self.pos, self.heading = (f.x, f.y), f.heading
+        self.scale, self.rate, self.phase = f.scale, f.rate, f.phase
+        self.travelled += f.move
+        self.slide_raw += f.slide
+        self.steps += 1
+        if not self.feet:
+            return Step(f.x, f.y, f.heading, f.left, f.right, None, None, f.phase, lateral)
+        self._feet(f.left, f.right, f.ahead)
+        return Step(f.x, f.y, f.heading, f.left, f.right, self.pinned[0] if f.left else None,
+                    self.pinned[1] if f.right else None, f.phase, lateral)
+
+    def end(self) -> None:
+        """After a clip has played its frames: the feet unpinned, the foot cycle where the clip leaves
+        it (``Rules.phase_after``), the speed scale back to 1 (a clip plays its own motion), no aim held."""
+        if self.clip is None:
+            return
+        assert self.action is not None
+        self.pinned_ok = [False, False]
+        self.phase = self.rules.phase_after(self.action, self.phase)
+        self.scale = 1.0
+        self.last_aim = None
+
+    def _feet(self, left: bool, right: bool, ahead: float) -> None:
+        """Pin planted feet where they strike; two-bone IK holds them there while the leg reaches,
+        else they are dragged (``pin_foot``)."""
+        h = math.radians(self.heading)
+        fx, fy = math.cos(h), math.sin(h)
+        leg = self.rules.leg
+        for foot, side, down in ((0, 1.0, left), (1, -1.0, right)):
+            px, py, slide = pin_foot(leg, self.pos[0], self.pos[1], fx, fy, side, down, self.pinned_ok[foot],
+                                     self.pinned[foot][0], self.pinned[foot][1], ahead)
+            self.pinned[foot] = (px, py)
+            self.pinned_ok[foot] = down
+            self.slide_ik += slide

@@ -24,7 +24,6 @@ from ..execution.playback import ClipStart, Rules
 from ..kinds import ActionKind
 from ..navigation import Extents, Level, Location, ProcessedPath, ProcessOptions, locate
 from ..planning import Action, CharacterState, Planner, Segment, SegmentPlan
-from ..planning.model import wrap
 from .paths import PathCosts, PathJob, PathSearches
 from .scheduler import Job, Priority, Scheduler
 from .stacks import StackRequest
@@ -47,9 +46,11 @@ class Status(str, Enum):
 @dataclass
 class Playing:
     action: Action
-    elapsed: float = 0.0
+    started: bool = False
+    """Whether the player has begun it (``playback.Player.begin``)."""
     clip: ClipStart | None = None
-    """How a non-transfer clip plays (``playback.Rules.start_clip``), once it has started."""
+    """How a non-transfer clip plays (``playback.Rules.start_clip``, from where the character was), once
+    it has started."""
 
 
 @dataclass
@@ -89,6 +90,10 @@ class Agent:
     rules: Rules | None = None
     """The playback rules the clips move by (shared by a crowd's agents; made from the planner's
     tables when not given)."""
+    feet: bool = True
+    """Whether playback pins the planted feet by IK each frame (``playback.Player``'s ``feet``): a crowd
+    whose feet nothing reads leaves it off (the same positions and headings, a quarter of a transfer
+    frame's cost less)."""
 
     def __post_init__(self) -> None:
         if self.rules is None:
@@ -112,6 +117,14 @@ class Agent:
         self.pending_since: int | None = None
         self.answered_by_stack = False
         self.frame = 0
+        self.player = pb.Player(self.rules, self.position, self.heading, self.state.state, self.feet)
+        """What moves the character, frame by frame: the executor's playback (``playback.Player``)."""
+        self.step: pb.Step | None = None
+        """The last frame played (position, heading, feet)."""
+        self.previous: Action | None = None
+        """The action played before the queue's head (a transfer reads the corner it starts at)."""
+        self.clock = 0.0
+        """Time given to ``update`` not yet played as a frame of the rules' ``dt``."""
 
     # -- requests ---------------------------------------------------------------------------------
     def request(self, goal: Point, frame: int) -> tuple[bool, str]:
@@ -231,6 +244,8 @@ class Agent:
     def _stack_done(self, plan: SegmentPlan) -> None:
         self.stack_asked = None
         self.queue += [Playing(a) for a in plan.actions]
+        if self.queue and self.queue[0].started and self.queue[0].action.kind == ActionKind.TRANSFER:
+            self.player.ahead(*self._ahead())  # a transfer playing now reads the actions after it again
         self.state = plan.end
         self.next_segment += 1
         if self.answered_by_stack and self.pending_since is not None and self.path_job is None:
@@ -241,29 +256,27 @@ class Agent:
         self._set_status(Status.ARRIVING if last else Status.MOVING)
 
     def _queued_s(self) -> float:
-        return sum(p.action.duration - p.elapsed for p in self.queue)
+        if not self.queue:
+            return 0.0
+        head = self.queue[0]
+        rest = sum(p.action.duration for p in self.queue[1:])
+        return rest + (self.player.left_s() if head.started else head.action.duration)
 
     # -- playing ------------------------------------------------------------------------------------
     def update(self, frame: int, dt: float) -> None:
-        """Advance the clips by one frame; ask for the next stack ahead of time; stop if it is late."""
+        """Advance the clips by ``dt`` (frames of the rules' ``dt``: the executor's playback); ask for
+        the next stack ahead of time; stop if it is late."""
         self.frame = frame
         if self.queue:
-            budget = dt
-            while self.queue and budget > 0:
-                head = self.queue[0]
-                a = head.action
-                left = a.duration - head.elapsed
-                step = min(left, budget)
-                head.elapsed += step
-                budget -= step
-                u = head.elapsed / a.duration if a.duration > 0 else 1.0
-                self.position, self.heading = self._pose(head, u)
-                self.standing_at = None
-                if head.elapsed >= a.duration - 1e-12:
-                    self.queue.pop(0)
+            assert self.rules is not None
+            self.clock += dt
+            while self.queue and self.clock >= self.rules.dt * (1.0 - 1e-9):
+                self.clock -= self.rules.dt
+                self._play_frame()
             if self._queued_s() < LOOKAHEAD_S and self.next_segment < len(self.segments):
                 self._ask_stack()
             if not self.queue:
+                self.clock = 0.0
                 if self.next_segment >= len(self.segments):
                     self._set_status(Status.ARRIVED)
                 elif self.state.moving:
@@ -271,22 +284,36 @@ class Agent:
         elif self.status is Status.WAITING and self.stack_asked is None and self.next_segment < len(self.segments):
             self._ask_stack()
 
-    def _pose(self, head: Playing, u: float) -> tuple[Point, float]:
-        """Where the clip playing puts the character at normalised time u, by the playback rules
-        (its motion profile and arc; a transfer runs its line at its planned speed)."""
-        a = head.action
-        if a.kind == ActionKind.TRANSFER:
-            return (a.start[0] + (a.end[0] - a.start[0]) * u, a.start[1] + (a.end[1] - a.start[1]) * u), \
-                wrap(a.heading_in + wrap(a.heading_out - a.heading_in) * u)
-        if head.clip is None:
-            assert self.rules is not None
-            head.clip = self.rules.start_clip(a, a.start, a.heading_in)  # planned start: nothing to warp
-        c = head.clip
-        control = c.control if c.control is not None else (0.0, 0.0)
-        x, y, heading = pb.clip_frame(a.start[0], a.start[1], a.end[0], a.end[1], control[0], control[1],
-                                      c.control is not None, c.profile, c.ratio, c.curve, 0.0, 0.0, 0.0, 0.0,
-                                      a.heading_in, a.heading_out, 0.0, u, c.correction)
-        return (x, y), heading
+    def _ahead(self) -> tuple[list[Action], int]:
+        """The actions from the one played before the queue's head on, and the head's index in them."""
+        actions = [p.action for p in self.queue]
+        if self.previous is None:
+            return actions, 0
+        return [self.previous, *actions], 1
+
+    def _play_frame(self) -> None:
+        """One frame of the queue's head (``playback.Player``, as the executor plays it): an action
+        begins from where the character is when the one before it has played out."""
+        p = self.player
+        while self.queue:
+            head = self.queue[0]
+            if not head.started:
+                head.clip = p.begin(*self._ahead())
+                head.started = True
+            if not p.done():
+                break
+            self._finish()
+        if not self.queue:
+            return
+        self.step = p.step()
+        self.position, self.heading = p.pos, p.heading
+        self.standing_at = None
+        if p.done():
+            self._finish()
+
+    def _finish(self) -> None:
+        self.player.end()
+        self.previous = self.queue.pop(0).action
 
     def _forced_stop(self) -> None:
         """The next stack is late: stop on the spot and wait idle (the late job is re-planned from idle)."""
@@ -303,6 +330,9 @@ class Agent:
         self.position = seg.start
         self.standing_at = None
         self.state = CharacterState(stance, seg.start, self.heading, self.heading, False)
+        assert self.rules is not None
+        self.player = pb.Player(self.rules, seg.start, self.heading, stance, self.feet)  # standing: all anew
+        self.previous = None
         self._say("next stack late: stopped on the spot, waiting idle")
         self._set_status(Status.WAITING)
         self._ask_stack()

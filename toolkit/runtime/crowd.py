@@ -179,7 +179,7 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
     searches = PathSearches(level, costs)
     rules = Rules(tables, dt=dt)
     crowd = [Agent(k, level, planner, options, scheduler, points.sample(rng), path_costs=costs, rules=rules,
-                   extents=extents, path_searches=searches) for k in range(agents)]
+                   feet=False, extents=extents, path_searches=searches) for k in range(agents)]
     # The crowd's long-lived objects (level, tables, agents) leave the collector's generations for
     # the run, so that a full collection does not walk them inside a frame (with 2,000 agents one
     # took ~40 ms of a 4 ms budget); they are handed back at the end.
