@@ -119,6 +119,10 @@ def test_an_obstacle_plays_an_evasive_clip_then_re_plans_and_still_reaches_the_g
     assert any(a.note == "evasive" for a in sim.actions)
     assert sim.metrics["replans"] == 1
     assert sim.metrics["final_position_error_m"] <= 0.02
+    # the final heading against the plan played (the re-plan's, 7.1 degrees off the first plan's 0: the
+    # metric read the first plan's and reported 7.125 for a character that ended as re-planned)
+    assert sim.actions[-1].heading_out == pytest.approx(7.125, abs=0.01)
+    assert sim.metrics["final_heading_error_deg"] <= 1e-6
     # The re-planned path passes the obstacle outside its radius plus the body's.
     assert all(math.hypot(f.x - 10.0, f.y - 0.2) > 0.5 for f in sim.frames if f.t > sim.events[1]["t"])
 

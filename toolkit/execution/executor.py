@@ -170,7 +170,7 @@ class Executor:
                     actions = actions[: i + 1] + new.actions
             i += 1
         goal = points[-1]
-        final_heading = plan.actions[-1].heading_out
+        final_heading = self.played[-1].heading_out  # the plan played (a re-plan's, after one), as the judge reads it
         return Simulation(self.frames, self.played, self.events, self._metrics(goal, final_heading, replans),
                           goal, self.path)
 
