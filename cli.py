@@ -509,6 +509,7 @@ def path(
                                         "each a path answer (as -f json) or {\"error\": ...}, in order."),
 ) -> None:
     """Find the path on a level and shape it for animations (points and corridor)."""
+    _out_targets(None, plot)
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _path(level, start_xy, goal_xy, animset, fmt, plot, up, cell_size, min_segment,
                                        corridor, radius, extents, queries))
@@ -529,10 +530,23 @@ def _resolve(animset: Path | None, level_file: Path | None, start: list[float] |
     return tables, found, where
 
 
-def _html_target(html: Path | None) -> None:
-    """Refuse an --html target that would not open as a page, before any work is done."""
+def _out_targets(html: Path | None, plot: Path | None = None, trace: Path | None = None) -> None:
+    """Refuse an --html, --plot or --trace target that could not be written (or would not open as a page,
+    a picture), before any work is done: the outputs are written after it."""
+    from toolkit.errors import InputError
+    from toolkit.io import check_target
+    from toolkit.navigation.plot import plot_format
+
     if html is not None and html.suffix.lower() not in (".html", ".htm"):
         _fail(f"--html {html}: the page is HTML; give a file ending in .html", 2)
+    try:
+        if plot is not None:
+            plot_format(plot)
+        for out in (html, plot, trace):
+            if out is not None:
+                check_target(out)
+    except InputError as exc:
+        _fail(str(exc), exc.exit_code)
 
 
 def _html_page(out: Path, doc: dict[str, Any]) -> None:
@@ -652,7 +666,7 @@ def plan(
                                  "terms against the runner-up's (text), or an 'explain' list (json)."),
 ) -> None:
     """Plan the action stack that follows a path and stops exactly at the goal."""
-    _html_target(html)
+    _out_targets(html, plot)
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _plan(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot, up,
                                        cell_size, corridor, html, radius, extents, start_heading, explain))
@@ -756,6 +770,7 @@ def measure_cmd(
                                             "(default: the current folder)."),
 ) -> None:
     """Measure clips from motion capture: duration, speed, displacement, turn, space, foot contacts."""
+    _out_targets(None, plot)
     code = _guarded(ctx, lambda: _measure(paths, fmt, plot, unit_scale, up, root, relative_to))
     raise typer.Exit(code)
 
@@ -890,7 +905,7 @@ def simulate(
     start_heading: float | None = _START_HEADING_OPT,
 ) -> None:
     """Play the plan frame by frame and report how close the character came to where it was asked to go."""
-    _html_target(html)
+    _out_targets(html, plot, trace)
     start_xy, goal_xy = _coords(start), _coords(goal)
     obstacles = [_obstacle(o) for o in (obstacle or [])]
     code = _guarded(ctx, lambda: _simulate(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot,
@@ -978,7 +993,7 @@ def crowd(
                               "machine take)."),
 ) -> None:
     """Run a crowd with random goals and a re-targeting AI under a per-frame planning budget."""
-    _html_target(html)
+    _out_targets(html, plot)
     code = _guarded(ctx, lambda: _crowd(animset, level, agents, frames, budget_ms, budget_units, seed, fmt, plot, up,
                                         cell_size, html, stacks, radius, extents, clock))
     raise typer.Exit(code)
@@ -1092,7 +1107,7 @@ def evaluate_cmd(
                                      "scenario, openable with its timeline."),
 ) -> None:
     """Judge how good the motion is: corpora of paths planned and played, measured, held to thresholds."""
-    _html_target(html)
+    _out_targets(html)
     code = _guarded(ctx, lambda: _evaluate(animsets or [], corpus or [], level or [], scenarios, seed, jobs,
                                            scheduler, fmt, output, baseline, write_baseline, atlas, html))
     raise typer.Exit(code)

@@ -190,6 +190,27 @@ def test_cli_simulate_bad_options(args, message):
     assert result.exit_code == 2 and message in result.output
 
 
+@pytest.mark.parametrize("option, name, message", [
+    ("--plot", "out.bmp", "plots are svg, png or pdf"), ("--html", "no/such/folder/out.html", "does not exist"),
+    ("--trace", "no/such/folder/t.csv", "does not exist"), ("--plot", "no/such/folder/out.png", "does not exist"),
+    ("--trace", ".", "is a folder")])
+def test_cli_simulate_refuses_an_output_it_cannot_write_before_it_simulates(tmp_path, option, name, message):
+    # an output checked only once it was written: a plot named out.bmp or an --html page in a missing
+    # folder printed the whole simulation (and wrote the trace) before failing with exit 2
+    trace = tmp_path / "trace.csv"
+    result = run("simulate", option, str(tmp_path / name), *(["--trace", str(trace)] if option != "--trace" else []))
+    assert result.exit_code == 2 and message in result.output
+    assert result.stdout == "" and not trace.exists()
+
+
+def test_cli_plot_without_a_suffix_is_an_svg_even_in_a_dotted_folder(tmp_path):
+    (tmp_path / "run.1").mkdir()
+    out = tmp_path / "run.1" / "plan"
+    result = run("plan", "--plot", str(out))  # refused before: the folder's '.1/plan' was read as the suffix
+    assert result.exit_code == 0, result.output
+    assert out.read_bytes().startswith(b"<?xml")
+
+
 # -- one playback: the batch executor plays the single executor's frames -----------------------------
 
 def agent_frames(tables, plan, leg=None, feet=True):  # type: ignore[no-untyped-def]

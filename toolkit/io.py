@@ -257,6 +257,17 @@ def write_bytes_atomic(path: str | os.PathLike[str], data: bytes,
     _replace_regular(target, data)
 
 
+def check_target(path: str | os.PathLike[str]) -> None:
+    """Refuse, before any work is done, an output ``write_bytes_atomic`` would refuse once it is done:
+    its folder missing, or a folder given for the file (``InputError``, exit 2, with the reason)."""
+    target = Path(path)
+    if target.is_dir():
+        raise InputError(f"{path}: is a folder; give a file name for the output")
+    folder = target.parent if str(target.parent) else Path(".")
+    if not folder.is_dir():
+        raise InputError(f"{target}: folder {folder} does not exist")
+
+
 def _replace_regular(target: Path, data: bytes) -> None:
     folder = target.parent if str(target.parent) else Path(".")
     if not folder.is_dir():

@@ -164,6 +164,22 @@ def place_labels(ax: Any, labels: Sequence[tuple[float, float, str, str, int]], 
     return dropped
 
 
+PLOT_FORMATS = ("svg", "png", "pdf")
+"""The picture formats a plot is saved in, by the output's suffix."""
+
+
+def plot_format(out: str | os.PathLike[str]) -> str:
+    """The format a plot named ``out`` is saved in: its suffix (none: svg); ``InputError`` for another."""
+    from pathlib import Path
+
+    from ..errors import InputError
+
+    fmt = Path(out).suffix.lower().lstrip(".") or "svg"
+    if fmt not in PLOT_FORMATS:
+        raise InputError(f"{out}: plots are svg, png or pdf")
+    return fmt
+
+
 def save(fig, out: str | os.PathLike[str]) -> None:  # type: ignore[no-untyped-def]
     """Save atomically; the format follows the suffix (svg, png, pdf)."""
     import matplotlib.pyplot as plt
@@ -171,10 +187,11 @@ def save(fig, out: str | os.PathLike[str]) -> None:  # type: ignore[no-untyped-d
     from ..errors import InputError
     from ..io import write_bytes_atomic
 
-    fmt = str(out).rsplit(".", 1)[-1].lower() if "." in str(out) else "svg"
-    if fmt not in ("svg", "png", "pdf"):
+    try:
+        fmt = plot_format(out)
+    except InputError:
         plt.close(fig)
-        raise InputError(f"{out}: plots are svg, png or pdf")
+        raise
     import matplotlib
 
     buffer = io.BytesIO()
