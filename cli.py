@@ -573,7 +573,7 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
           path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
           cell_size: float, corridor: CorridorSearch = CorridorSearch.shortest, html: Path | None = None,
           radius: float | None = None, extents: str | None = None, start_heading: float | None = None,
-          explain: bool = False) -> int:
+          explain: bool = False, end_stance: str | None = None) -> int:
     from toolkit.documents import Layout, dumps, level_coords, plan_doc
     from toolkit.planning.explain import explain_path
 
@@ -582,7 +582,7 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
     result = found.result
     level, path = result.level, result.path
     plan, why = explain_path(tables, found.points, path.flags, start_state=start_state, facing=_heading(start_heading),
-                             room=found.room)
+                             room=found.room, end_stance=end_stance)
 
     def lv(point: Any) -> list[float]:
         return level_coords(point, level.scale)
@@ -636,6 +636,8 @@ _TO_OPT = typer.Option(None, "--to", help="Goal X,Y[,Z].")
 _PATH_OPT = typer.Option(None, "--path", help="A polyline .json to follow instead of a level.")
 _START_STATE_OPT = typer.Option(None, "--start-state", help="The stance the character starts in (default: the "
                                 "set's default stance).")
+_END_STANCE_OPT = typer.Option(None, "--end-stance", help="The stance to end in at the goal (default: the one "
+                                "the character started in, unless the goal's flags ask for another).")
 _START_HEADING_OPT = typer.Option(None, "--start-heading", help="The way the character faces at the start, degrees "
                                   "counter-clockwise from +x (default: along the path's first segment).")
 _UP_OPT = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z.")
@@ -662,6 +664,7 @@ def plan(
     extents: str | None = _EXTENTS_OPT,
     html: Path | None = _HTML_OPT,
     start_heading: float | None = _START_HEADING_OPT,
+    end_stance: str | None = _END_STANCE_OPT,
     explain: bool = typer.Option(False, "--explain", help="Say why each segment's stack won: its cost in named "
                                  "terms against the runner-up's (text), or an 'explain' list (json)."),
 ) -> None:
@@ -669,7 +672,8 @@ def plan(
     _out_targets(html, plot)
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _plan(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot, up,
-                                       cell_size, corridor, html, radius, extents, start_heading, explain))
+                                       cell_size, corridor, html, radius, extents, start_heading, explain,
+                                       end_stance))
     raise typer.Exit(code)
 
 
@@ -831,7 +835,8 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
               path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
               cell_size: float, dt: float, obstacles: list[tuple[float, float, float]], trace: Path | None,
               corridor: CorridorSearch = CorridorSearch.shortest, html: Path | None = None,
-              radius: float | None = None, extents: str | None = None, start_heading: float | None = None) -> int:
+              radius: float | None = None, extents: str | None = None, start_heading: float | None = None,
+              end_stance: str | None = None) -> int:
     from toolkit.documents import Layout, dumps, simulation_doc
     from toolkit.execution import Obstacle, simulate
     from toolkit.execution.executor import check_dt
@@ -843,7 +848,7 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
     result = found.result
     level, path = result.level, result.path
     plan, why = explain_path(tables, found.points, path.flags, start_state=start_state, facing=_heading(start_heading),
-                             explain=html is not None, room=found.room)
+                             explain=html is not None, room=found.room, end_stance=end_stance)
     scale = level.scale
     obs = [Obstacle(x * scale, y * scale, r * scale) for x, y, r in obstacles]
     sim = simulate(tables, plan, found.points, path.flags, dt=dt, obstacles=obs, walkable=found.walkable,
@@ -903,6 +908,7 @@ def simulate(
     extents: str | None = _EXTENTS_OPT,
     html: Path | None = _HTML_OPT,
     start_heading: float | None = _START_HEADING_OPT,
+    end_stance: str | None = _END_STANCE_OPT,
 ) -> None:
     """Play the plan frame by frame and report how close the character came to where it was asked to go."""
     _out_targets(html, plot, trace)
@@ -910,7 +916,7 @@ def simulate(
     obstacles = [_obstacle(o) for o in (obstacle or [])]
     code = _guarded(ctx, lambda: _simulate(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot,
                                            up, cell_size, dt, obstacles, trace, corridor, html, radius,
-                                           extents, start_heading))
+                                           extents, start_heading, end_stance))
     raise typer.Exit(code)
 
 

@@ -139,10 +139,13 @@ class Executor:
         self.events: list[dict[str, object]] = []
         self.played: list[Action] = []
         self.time = 0.0
-        first = plan.actions[0]
-        self.player = pb.Player(self.rules, start if start is not None else first.start,
-                                start_heading if start_heading is not None else first.heading_in,
-                                plan.segments[0].end.state if plan.segments else self.t.default_state)
+        # (a plan of no actions, at the goal already: the character stands where the plan leaves it)
+        first = plan.actions[0] if plan.actions else None
+        self.player = pb.Player(self.rules, start if start is not None else
+                                first.start if first is not None else plan.final.position,
+                                start_heading if start_heading is not None else
+                                first.heading_in if first is not None else plan.final.heading,
+                                plan.segments[0].end.state if plan.segments else plan.final.state)
         self.scales: list[float] = []
         self.path = list(points)
         self.path_base = 0  # where the points being played (the last re-plan's) start in self.path
@@ -170,7 +173,8 @@ class Executor:
                     actions = actions[: i + 1] + new.actions
             i += 1
         goal = points[-1]
-        final_heading = self.played[-1].heading_out  # the plan played (a re-plan's, after one), as the judge reads it
+        # the plan played (a re-plan's, after one), as the judge reads it
+        final_heading = self.played[-1].heading_out if self.played else plan.final.heading
         return Simulation(self.frames, self.played, self.events, self._metrics(goal, final_heading, replans),
                           goal, self.path)
 

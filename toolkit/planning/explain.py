@@ -470,10 +470,10 @@ def not_offered(p: Planner, state: CharacterState, segments: list[Segment], i: i
 def explain_plan(planner: Planner, points: list[tuple[float, float]], flags: list[frozenset[str]] | None = None,
                  start: CharacterState | None = None, start_state: int | None = None,
                  facing: float | None = None, room: Sequence[float] | None = None,
-                 explain: bool = True) -> tuple[Plan, list[SegmentExplanation]]:
+                 explain: bool = True, end_state: int | None = None) -> tuple[Plan, list[SegmentExplanation]]:
     """Plan a path (``Planner.plan``'s arguments) and explain each of its segments (none when
     ``explain`` is false: the plan alone, as ``Planner.plan`` makes it)."""
-    plan = planner.plan(points, flags, start, start_state, facing, room)
+    plan = planner.plan(points, flags, start, start_state, facing, room, end_state)
     if not explain:
         return plan, []
     segments, state = planner.path_segments(points, flags, start, start_state, facing, room)
@@ -486,11 +486,14 @@ def explain_plan(planner: Planner, points: list[tuple[float, float]], flags: lis
 
 def explain_path(tables: Tables, points: list[tuple[float, float]], flags: list[frozenset[str]] | None = None,
                  start_state: str | None = None, facing: float | None = None, explain: bool = True,
-                 room: Sequence[float] | None = None) -> tuple[Plan, list[SegmentExplanation]]:
-    """``plan_path`` and each segment explained (``start_state`` names a stance; ``room`` the corners'
-    room, ``Planner.plan``; ``explain_plan``)."""
+                 room: Sequence[float] | None = None, end_stance: str | None = None,
+                 ) -> tuple[Plan, list[SegmentExplanation]]:
+    """``plan_path`` and each segment explained (``start_state`` and ``end_stance`` name stances;
+    ``room`` the corners' room, ``Planner.plan``; ``explain_plan``)."""
     st = None if start_state is None else stance_index(tables, start_state)
-    return explain_plan(Planner(tables), points, flags, start_state=st, facing=facing, room=room, explain=explain)
+    end = None if end_stance is None else stance_index(tables, end_stance)
+    return explain_plan(Planner(tables), points, flags, start_state=st, facing=facing, room=room, explain=explain,
+                        end_state=end)
 
 
 __all__ = ["Option", "OptionKind", "SegmentExplanation", "decide", "explain_path", "explain_plan", "explain_segment",

@@ -265,11 +265,15 @@ class Planner:
     # -- the plan -------------------------------------------------------------------------------
     def plan(self, points: list[tuple[float, float]], flags: list[frozenset[str]] | None = None,
              start: CharacterState | None = None, start_state: int | None = None,
-             facing: float | None = None, room: Sequence[float] | None = None) -> Plan:
+             facing: float | None = None, room: Sequence[float] | None = None,
+             end_state: int | None = None) -> Plan:
         """Plan a whole path: each segment from the state the previous one ends in. ``room``: per
         point, how far inside its corner the character's centre may stray from the path with its
         disc still in the walkable area (metres; None: open ground); a passed corner's arc or a
-        turning clip's curve that goes deeper is not offered there (``sweep``)."""
+        turning clip's curve that goes deeper is not offered there (``sweep``). ``end_state``: the
+        stance to end in (None: the one the path leaves the character in, its start stance unless a
+        flag asks for another); reached at the goal by the quickest route of stance changes
+        (``Tables.route``). A path of one point (at the goal already) plays nothing but that."""
         segments, start = self.path_segments(points, flags, start, start_state, facing, room)
         state = start
         plans: list[SegmentPlan] = []
@@ -280,7 +284,25 @@ class Planner:
             warnings.extend(sp.warnings)
             state = sp.end
         actions = [a for sp in plans for a in sp.actions]
+        if end_state is not None and end_state != state.state:
+            state = self._end_in(state, end_state, max(len(segments) - 1, 0), actions)
         return Plan(actions, plans, state, warnings)
+
+    def _end_in(self, state: CharacterState, stance: int, segment: int, actions: list[Action]) -> CharacterState:
+        """Append to ``actions`` the stance changes from ``state`` (stopped at the goal) to ``stance``."""
+        names = self.state_names
+        if self.state_kind[stance] != StateKind.STANCE:
+            raise PlanningError(f"the end state must be a stance, not {names[stance]}")
+        try:
+            route = self.t.route(state.state, stance)
+        except LookupError:
+            route = []
+        if not route or any(self.kind[c] not in (ClipKind.STANCE, ClipKind.DIRECT) for c in route):
+            raise PlanningError(f"{names[state.state]} has no stance change to {names[stance]} in this set")
+        for clip in route:
+            actions.append(direct_action(self.core, clip, state, segment, state.offset, _A_STANCE))
+            state = after_direct(self.core, clip, state)
+        return state
 
     def path_segments(self, points: list[tuple[float, float]], flags: list[frozenset[str]] | None = None,
                       start: CharacterState | None = None, start_state: int | None = None,
@@ -288,8 +310,8 @@ class Planner:
                       ) -> tuple[list[Segment], CharacterState]:
         """The segments ``plan`` plans a path as (their memo holding ``room``), and the state it
         starts in (``plan``'s arguments)."""
-        if len(points) < 2:
-            raise PlanningError("a path needs at least two points")
+        if not points:
+            raise PlanningError("a path needs at least one point (one: at the goal already)")
         if len(points) > MAX_PATH_POINTS:
             raise PlanningError(f"a path of more than {MAX_PATH_POINTS:,} points; plan it in parts")
         flags = flags or [frozenset()] * len(points)
@@ -302,8 +324,8 @@ class Planner:
             st = self.t.default_state if start_state is None else start_state
             if self.state_kind[st] != StateKind.STANCE:
                 raise PlanningError(f"the start state must be a stance, not {self.state_names[st]}")
-            start = CharacterState(st, points[0], facing if facing is not None else segments[0].heading,
-                                   facing if facing is not None else segments[0].heading, False)
+            heading = facing if facing is not None else segments[0].heading if segments else 0.0
+            start = CharacterState(st, points[0], heading, heading, False)
         return segments, start
 
     def plan_segment(self, state: CharacterState, segments: list[Segment], i: int) -> SegmentPlan:
@@ -1484,12 +1506,13 @@ class Planner:
 
 def plan_path(tables: Tables, points: list[tuple[float, float]], flags: list[frozenset[str]] | None = None,
               start_state: str | None = None, facing: float | None = None,
-              room: Sequence[float] | None = None) -> Plan:
-    """Plan a processed path with a fresh planner. ``start_state`` names a stance; ``room`` as
-    ``Planner.plan`` takes it (``routing.Route.room``)."""
+              room: Sequence[float] | None = None, end_stance: str | None = None) -> Plan:
+    """Plan a processed path with a fresh planner. ``start_state`` and ``end_stance`` name stances;
+    ``room`` as ``Planner.plan`` takes it (``routing.Route.room``)."""
     planner = Planner(tables)
     st = None if start_state is None else stance_index(tables, start_state)
-    return planner.plan(points, flags, start_state=st, facing=facing, room=room)
+    end = None if end_stance is None else stance_index(tables, end_stance)
+    return planner.plan(points, flags, start_state=st, facing=facing, room=room, end_state=end)
 
 
 def stance_index(tables: Tables, name: str) -> int:
