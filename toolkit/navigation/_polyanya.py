@@ -398,6 +398,7 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
     cap_nodes, cap_recs = nf.shape[0], rf.shape[0]
     need = 3 * max_n + 2
     cuts = np.empty(4)
+    k2 = 2 * land.shape[1]
     first = si[N_NODES]  # the nodes made by the last expansion: first .. si[N_NODES] - 1
     while True:
         # The last expansion's successors go on the heap, but a single one that would be popped next
@@ -490,7 +491,9 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
                     continue
                 best[root_vid] = min(best[root_vid], g)
                 here = _record(rf, ri, si, x0, y0, here, poly, -1)
-            root_lb = _bound(land, gb, sf, root_vid)
+            root_lb = sf[START_BOUND] if root_vid < 0 else gb[k2 + root_vid] if k2 else 0.0
+            if root_lb < -0.5:
+                root_lb = _bound(land, gb, sf, root_vid)
             for k in range(n):
                 e = e0 + k
                 v = nb[e]
@@ -518,9 +521,20 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
                 right_corner = False
             elif g_right < known:
                 best[key_right] = g_right
-        root_lb = _bound(land, gb, sf, root_vid)
-        left_lb = _bound(land, gb, sf, key_left) if left_corner else 0.0
-        right_lb = _bound(land, gb, sf, key_right) if right_corner else 0.0
+        # (each vertex's bound is computed once a query and kept in ``gb``: read here, so that the
+        # call, and its reference counting of three arrays, is paid once a vertex, not once a use)
+        root_lb = sf[START_BOUND] if root_vid < 0 else gb[k2 + root_vid] if k2 else 0.0
+        if root_lb < -0.5:
+            root_lb = _bound(land, gb, sf, root_vid)
+        left_lb = right_lb = 0.0
+        if left_corner and k2:
+            left_lb = gb[k2 + key_left]
+            if left_lb < -0.5:
+                left_lb = _bound(land, gb, sf, key_left)
+        if right_corner and k2:
+            right_lb = gb[k2 + key_right]
+            if right_lb < -0.5:
+                right_lb = _bound(land, gb, sf, key_right)
         # Each vertex's side of the two rays, once: > 0 left of root->right (inside), < 0 right of it;
         # < 0 right of root->left (inside), > 0 left of it. The open edges counter-clockwise from the
         # entering one.
