@@ -38,6 +38,9 @@ within the length bound), or the arrays are full (grow them and call again)."""
 N_NODES, HEAP_SIZE, N_RECS, STATUS, FINAL_NODE = 0, 1, 2, 3, 4
 START_X, START_Y, GOAL_X, GOAL_Y, MAX_LENGTH, START_BOUND = 0, 1, 2, 3, 4, 5
 SF_SIZE = 6
+ACTIVE = 3
+"""How many landmarks bound a successor's interval (``search``): those whose bound at the start is
+greatest (each costs every successor a few operations; the root's bound uses all of them)."""
 
 COMPILED = False
 """Whether the functions below are numba-compiled (False: plain Python, the fallback)."""
@@ -124,6 +127,15 @@ def _holds(values: np.ndarray, count: int, v: int) -> bool:
 
 
 @jit
+def _holds_float(values: np.ndarray, count: int, v: int) -> bool:
+    """Whether ``v`` is among ``values[:count]`` (integers kept as floats)."""
+    for j in range(count):
+        if values[j] == v:
+            return True
+    return False
+
+
+@jit
 def _bound(land: np.ndarray, gb: np.ndarray, sf: np.ndarray, v: int) -> float:
     """A lower bound of the shortest distance from vertex ``v`` (or the start, -1) to the goal, by
     the landmarks (ALT: Goldberg and Harrelson 2005): for each landmark L, |d(L, goal) - d(L, v)|
@@ -157,6 +169,15 @@ def _bound(land: np.ndarray, gb: np.ndarray, sf: np.ndarray, v: int) -> float:
         out = out - 1e-9 * (1.0 + out)
     gb[2 * k + v] = out
     return out
+
+
+@jit
+def _seg_dist(x: float, y: float, ax: float, ay: float, bx: float, by: float) -> float:
+    """The distance from (x, y) to the segment a-b."""
+    dx, dy = bx - ax, by - ay
+    l2 = dx * dx + dy * dy
+    t = 0.0 if l2 <= 0.0 else min(1.0, max(0.0, ((x - ax) * dx + (y - ay) * dy) / l2))
+    return _dist(x, y, ax + dx * t, ay + dy * t)
 
 
 @jit
@@ -213,8 +234,10 @@ def _end_side(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, s
 def end_bounds(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, sland: np.ndarray, gb: np.ndarray,
                starts: np.ndarray, n_starts: int, goals: np.ndarray, n_goals: int, sf: np.ndarray) -> None:
     """A query's landmark state (``_bound``): with k landmarks, d(L, goal) from below in ``gb[:k]``
-    and from above in ``gb[k:2k]``, the vertices' bounds not computed yet (-1) in ``gb[2k:]``, and the
-    start's bound in ``sf[START_BOUND]``."""
+    and from above in ``gb[k:2k]``, the vertices' bounds not computed yet (-1) in ``gb[2k:2k + V]``,
+    in its last k places the landmarks ``search`` bounds successors' intervals with (the ``ACTIVE``
+    whose bound of the start is greatest, as floats; -1 after them), and the start's bound in
+    ``sf[START_BOUND]``."""
     k = sland.shape[1]
     if k == 0:
         sf[START_BOUND] = 0.0
@@ -232,6 +255,20 @@ def end_bounds(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, 
         if slo[j] - gb[k + j] > start_bound:
             start_bound = slo[j] - gb[k + j]
     sf[START_BOUND] = start_bound - 1e-9 * (1.0 + start_bound)
+    # The landmarks the successors' interval bounds use (``search``): the ACTIVE best at the start.
+    base = len(gb) - k
+    gb[base:] = -1.0
+    for a in range(min(ACTIVE, k)):
+        pick, value = -1, -math.inf
+        for j in range(k):
+            if shi[j] == math.inf or gb[k + j] == math.inf or _holds_float(gb[base:base + a], a, j):
+                continue
+            c = max(gb[j] - shi[j], slo[j] - gb[k + j])
+            if c > value:
+                pick, value = j, c
+        if pick < 0:
+            break
+        gb[base + a] = pick
 
 
 @jit
@@ -389,16 +426,33 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
            ri: np.ndarray, best: np.ndarray, si: np.ndarray, sf: np.ndarray, max_steps: int) -> int:
     """Expand at most ``max_steps`` nodes (each node popped, or expanded at once, is a step); returns
     the status (also kept in ``si[STATUS]``, with the final node in ``si[FINAL_NODE]`` when FOUND)
-    and the steps done as ``status + 4 * steps``. A node's f is g plus the greater of two lower
-    bounds of what is left: the straight way through its interval (``_h``) and its root's landmark
-    bound (``_bound``; ``land`` with no columns: none)."""
+    and the steps done as ``status + 4 * steps``. A node's f is g plus the greatest of three lower
+    bounds of what is left: the straight way through its interval (``_h``), its root's landmark
+    bound (``_bound``; ``land`` with no columns: none), and the root's distance to the interval plus
+    a landmark bound of the way on from any point q of it (for the query's ``ACTIVE`` landmarks L,
+    |d(L, goal) - d(L, q)| with d(L, q) within [max(d(L, a) - |aq|, d(L, b) - |bq|), min(d(L, a) + |aq|,
+    d(L, b) + |bq|)] for the edge's ends a and b, the triangle inequality along the edge; the start's
+    own nodes and those of a root on the entering edge's line go without it). Each is at most the
+    length of any path through the node, so the first final node popped is still optimal (the third
+    is not monotone along a path, which Polyanya's pruning does not need: it compares g, and the heap
+    top)."""
     gx, gy, max_length = sf[GOAL_X], sf[GOAL_Y], sf[MAX_LENGTH]
     inf = math.inf
     steps = 0
     cap_nodes, cap_recs = nf.shape[0], rf.shape[0]
     need = 3 * max_n + 2
     cuts = np.empty(4)
-    k2 = 2 * land.shape[1]
+    k_land = land.shape[1]
+    k2 = 2 * k_land
+    active = np.empty(ACTIVE, dtype=np.int64)
+    n_active = 0
+    if k_land > 0:
+        for a in range(min(ACTIVE, k_land)):
+            j = int(gb[len(gb) - k_land + a])
+            if j < 0:
+                break
+            active[a] = j
+            n_active += 1
     first = si[N_NODES]  # the nodes made by the last expansion: first .. si[N_NODES] - 1
     while True:
         # The last expansion's successors go on the heap, but a single one that would be popped next
@@ -550,32 +604,34 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
             rb = rx * (pby - y0) - ry * (pbx - x0)
             la = lx * (pay - y0) - ly * (pax - x0)
             lb = lx * (pby - y0) - ly * (pbx - x0)
-            if ra >= 0.0 and rb >= 0.0 and la <= 0.0 and lb <= 0.0:  # all of the edge is seen
-                _node(nf, ni, si, g + max(_h(x0, y0, pbx, pby, pax, pay, gx, gy), root_lb), g, x0, y0, root_vid,
-                      pbx, pby, pax, pay, v, twin[e], here)
-                continue
-            if (not right_corner and ra <= 0.0 and rb <= 0.0 and (ra < 0.0 or rb < 0.0)) or \
-                    (not left_corner and la >= 0.0 and lb >= 0.0 and (la > 0.0 or lb > 0.0)):
-                continue  # beside the cone, with no corner to turn at
+            whole = ra >= 0.0 and rb >= 0.0 and la <= 0.0 and lb <= 0.0  # all of the edge is seen
             cuts[0] = 0.0
             cuts[1] = 1.0
             m = 2
-            if (ra < 0.0 < rb) or (rb < 0.0 < ra):
-                cuts[m] = ra / (ra - rb)
-                m += 1
-            if (la < 0.0 < lb) or (lb < 0.0 < la):
-                cuts[m] = la / (la - lb)
-                m += 1
-            for i in range(1, m):  # insertion sort of at most four
-                c = cuts[i]
-                j = i - 1
-                while j >= 0 and cuts[j] > c:
-                    cuts[j + 1] = cuts[j]
-                    j -= 1
-                cuts[j + 1] = c
+            if not whole:
+                if (not right_corner and ra <= 0.0 and rb <= 0.0 and (ra < 0.0 or rb < 0.0)) or \
+                        (not left_corner and la >= 0.0 and lb >= 0.0 and (la > 0.0 or lb > 0.0)):
+                    continue  # beside the cone, with no corner to turn at
+                if (ra < 0.0 < rb) or (rb < 0.0 < ra):
+                    cuts[m] = ra / (ra - rb)
+                    m += 1
+                if (la < 0.0 < lb) or (lb < 0.0 < la):
+                    cuts[m] = la / (la - lb)
+                    m += 1
+                for i in range(1, m):  # insertion sort of at most four
+                    c = cuts[i]
+                    j = i - 1
+                    while j >= 0 and cuts[j] > c:
+                        cuts[j + 1] = cuts[j]
+                        j -= 1
+                    cuts[j + 1] = c
+            # The edge's ends' landmark distances bound those of its points (see below).
+            va, vb = vid[e], vid[e2]
+            edge_ok = n_active > 0
+            ab = _dist(pax, pay, pbx, pby) if edge_ok else 0.0
             for j in range(m - 1):
                 t0, t1 = cuts[j], cuts[j + 1]
-                if t1 - t0 <= 1e-12:
+                if not whole and t1 - t0 <= 1e-12:
                     continue
                 if t0 == 0.0:
                     p0x, p0y = pax, pay
@@ -585,25 +641,39 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
                     p1x, p1y = pbx, pby
                 else:
                     p1x, p1y = pax + (pbx - pax) * t1, pay + (pby - pay) * t1
-                if _dist(p0x, p0y, p1x, p1y) <= eps:
+                if not whole and _dist(p0x, p0y, p1x, p1y) <= eps:
                     continue
-                tm = (t0 + t1) / 2.0
-                rm = ra + (rb - ra) * tm
-                lm = la + (lb - la) * tm
-                # Seen from the root, a successor's left end is toward b, its right toward a.
-                if rm < 0.0:
-                    if right_corner:
-                        _node(nf, ni, si, g_right + max(_h(right_x, right_y, p1x, p1y, p0x, p0y, gx, gy), right_lb),
-                              g_right,
-                              right_x, right_y, key_right, p1x, p1y, p0x, p0y, v, twin[e], here)
-                elif lm > 0.0:
-                    if left_corner:
-                        _node(nf, ni, si, g_left + max(_h(left_x, left_y, p1x, p1y, p0x, p0y, gx, gy), left_lb),
-                              g_left,
-                              left_x, left_y, key_left, p1x, p1y, p0x, p0y, v, twin[e], here)
-                else:
-                    _node(nf, ni, si, g + max(_h(x0, y0, p1x, p1y, p0x, p0y, gx, gy), root_lb), g, x0, y0, root_vid,
-                          p1x, p1y, p0x, p0y, v, twin[e], here)
+                # Seen from the root, a successor's left end is toward b, its right toward a; a part
+                # beside the cone is rooted at the corner on its side.
+                sx, sy, sg, svid, slb = x0, y0, g, root_vid, root_lb
+                if not whole:
+                    tm = (t0 + t1) / 2.0
+                    if ra + (rb - ra) * tm < 0.0:
+                        if not right_corner:
+                            continue
+                        sx, sy, sg, svid, slb = right_x, right_y, g_right, key_right, right_lb
+                    elif la + (lb - la) * tm > 0.0:
+                        if not left_corner:
+                            continue
+                        sx, sy, sg, svid, slb = left_x, left_y, g_left, key_left, left_lb
+                rest = max(_h(sx, sy, p1x, p1y, p0x, p0y, gx, gy), slb)
+                if edge_ok:
+                    # A path through this part goes from its root to a point q of it, then on to the
+                    # goal: at least the root's distance to the part plus a bound of d(q, goal),
+                    # |d(L, goal) - d(L, q)| with d(L, q) within what the edge's ends allow.
+                    ap1, bp0 = t1 * ab, (1.0 - t0) * ab
+                    eb = 0.0
+                    for a in range(n_active):
+                        jl = active[a]
+                        da, db = land[va, jl], land[vb, jl]
+                        if not (abs(da) < inf and abs(db) < inf):
+                            continue  # (an end where regions touch at a point, NaN, or not reached)
+                        lo_q = max(da - ap1, db - bp0, (da + db - ab) / 2.0)
+                        hi_q = min(da + ap1, db + bp0, (da + db + ab) / 2.0)
+                        eb = max(eb, gb[jl] - hi_q, lo_q - gb[k_land + jl])
+                    eb -= 1e-9 * (1.0 + eb)
+                    rest = max(rest, _seg_dist(sx, sy, p0x, p0y, p1x, p1y) + eb)
+                _node(nf, ni, si, sg + rest, sg, sx, sy, svid, p1x, p1y, p0x, p0y, v, twin[e], here)
     si[STATUS] = NO_ROUTE
     return NO_ROUTE + 4 * steps
 

@@ -275,8 +275,8 @@ class MeshArrays:
 
 
 def landmark_state(mesh: MeshArrays) -> np.ndarray:
-    """A query's landmark bounds (``_polyanya.end_bounds``): 2 per landmark and 1 per vertex."""
-    return np.empty(2 * mesh.land.shape[1] + mesh.vertices)
+    """A query's landmark bounds (``_polyanya.end_bounds``): 3 per landmark and 1 per vertex."""
+    return np.empty(3 * mesh.land.shape[1] + mesh.vertices)
 
 
 def landmark_distances(mesh: MeshArrays, source: Point, poly: int, kernel: ModuleType | None = None,
