@@ -51,7 +51,7 @@ def _identity(fn):  # type: ignore[no-untyped-def]
     return fn
 
 
-jit = _identity
+jit = jit_no_refs = _identity
 if os.environ.get("LOCOMO_NO_JIT", "") not in ("", "0"):
     WHY_NOT_COMPILED = "LOCOMO_NO_JIT is set"
 else:
@@ -61,6 +61,10 @@ else:
         WHY_NOT_COMPILED = f"numba is not installed ({exc})"
     else:
         jit = numba.njit(cache=True, nogil=True)
+        jit_no_refs = numba.njit(cache=True, nogil=True, _nrt=False)
+        """For the search's small functions that allocate nothing (``_bound``, the heap's): compiled
+        without numba's reference counting, which otherwise counts each array a call is given up and
+        down (two atomic operations: they were 12% of a query's time)."""
         COMPILED = True
 
 
@@ -135,7 +139,7 @@ def _holds_float(values: np.ndarray, count: int, v: int) -> bool:
     return False
 
 
-@jit
+@jit_no_refs
 def _bound(land: np.ndarray, gb: np.ndarray, sf: np.ndarray, v: int) -> float:
     """A lower bound of the shortest distance from vertex ``v`` (or the start, -1) to the goal, by
     the landmarks (ALT: Goldberg and Harrelson 2005): for each landmark L, |d(L, goal) - d(L, v)|
@@ -331,7 +335,7 @@ def _node(nf: np.ndarray, ni: np.ndarray, si: np.ndarray, f: float, g: float, rx
     ni[node, 3] = rec
 
 
-@jit
+@jit_no_refs
 def _heap_insert(heap: np.ndarray, si: np.ndarray, f: float, g: float, node: int) -> None:
     i = si[HEAP_SIZE]
     si[HEAP_SIZE] = i + 1
@@ -356,7 +360,7 @@ def _push(nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, si: np.ndarray, f: f
     _heap_insert(heap, si, f, g, node)
 
 
-@jit
+@jit_no_refs
 def _pop(heap: np.ndarray, si: np.ndarray) -> int:
     """The heap's rows are (f, g, node): its keys beside the node, read without touching the nodes."""
     top = int(heap[0, 2])
