@@ -40,9 +40,10 @@ def _run(mesh, a, pa: int, b, pb: int, module) -> tuple[QueryArrays, int, int]: 
         arrays.si[module.STATUS] = module.NEW
         arrays.sf[:5] = (a[0], a[1], b[0], b[1], math.inf)
         out = module.query(mesh.off, mesh.px, mesh.py, mesh.vid, mesh.corner, mesh.nb, mesh.twin, mesh.dead, mesh.eps,
-                           mesh.max_n, mesh.land, mesh.slot_land, arrays.gb, arrays.goal_mask, arrays.nf, arrays.ni,
-                           arrays.heap, arrays.rf, arrays.ri, arrays.best, arrays.si, arrays.sf, pa, pb, arrays.starts,
-                           arrays.goals, 1 << 40, arrays.xy, arrays.polys, arrays.entries, arrays.counts)
+                           mesh.max_n, mesh.land, mesh.slot_land, mesh.cover, mesh.cover_off, arrays.gb,
+                           arrays.goal_mask, arrays.nf, arrays.ni, arrays.heap, arrays.rf, arrays.ri, arrays.best,
+                           arrays.si, arrays.sf, pa, pb, arrays.starts, arrays.goals, 1 << 40, arrays.xy,
+                           arrays.polys, arrays.entries, arrays.counts)
         if out % 4 != module.NEED_SPACE:
             return arrays, out % 4, out // 4
         arrays.goal_mask[:] = False

@@ -105,7 +105,8 @@ def test_the_bound_a_root_gets_is_never_more_than_its_distance_to_the_goal(passa
         ng = plain.fan(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.eps, lg.poly, lg.point[0], lg.point[1], goals)
         sf = np.array([ls.point[0], ls.point[1], lg.point[0], lg.point[1], math.inf, 0.0])
         gb = landmark_state(mesh)
-        plain.end_bounds(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.slot_land, gb, starts, ns, goals, ng, sf)
+        plain.end_bounds(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.slot_land, mesh.cover, mesh.cover_off, gb, starts,
+                         ns, goals, ng, sf)
         k = mesh.land.shape[1]
         for j in range(k):  # d(L, goal) from below and from above (equal, up to rounding, when tight)
             assert gb[j] <= gb[k + j] + 1e-12 * max(1.0, abs(gb[k + j]))
@@ -175,3 +176,33 @@ def test_a_navmesh_gets_landmarks_and_no_bound_at_a_vertex_where_regions_touch()
     assert mesh.land.shape == (mesh.vertices, 0) and mesh.slot_land.shape == (len(mesh.vid), 0)
     add_landmarks(mesh, 16, max_steps=10)  # (too little to set even one up: none, and the search as before)
     assert mesh.land.shape == (mesh.vertices, 0) and len(mesh.landmarks) == 0
+
+
+@settings(max_examples=15 * FUZZ, deadline=None)
+@given(grids, st.integers(0, 2**32 - 1))
+def test_a_landmarks_exact_distance_to_a_goal_is_the_shortest_paths_length(passable, seed):
+    free = np.argwhere(passable)
+    if len(free) < 1:
+        return
+    rng = np.random.default_rng(seed)
+    level = grid_level(passable)
+    mesh = build_mesh(level)
+    k = mesh.land.shape[1]
+    assert mesh.cover_off.shape == (len(mesh.dead) * k + 1,) and mesh.cover_off[-1] == len(mesh.cover)
+    first, poly_of_slot = _vertex_points(mesh)
+    plain = reference_kernel()
+    goals = np.empty(64, dtype=np.int64)
+    for _ in range(3):
+        r, c = free[rng.integers(len(free))]
+        if rng.random() < 0.3:  # (on a cell corner: held by up to four polygons)
+            goal = (float(c + rng.integers(0, 2)), float(r + rng.integers(0, 2)))
+        else:
+            goal = (c + rng.uniform(0.05, 0.95), r + rng.uniform(0.05, 0.95))
+        lg = locate(level, goal)
+        ng = plain.fan(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.eps, lg.poly, lg.point[0], lg.point[1], goals)
+        for j, lv in enumerate(mesh.landmarks[:4].tolist()):
+            e = int(first[lv])
+            want = _query_length(mesh, (float(mesh.px[e]), float(mesh.py[e])), int(poly_of_slot[e]), lg.point, lg.poly)
+            for module in (plain, kernel):
+                got = module._goal_distance(mesh.cover, mesh.cover_off, k, j, goals, ng, lg.point[0], lg.point[1])
+                assert got == want or abs(got - want) <= 1e-9 * max(1.0, want), (j, goal, got, want)

@@ -235,13 +235,15 @@ def _end_side(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, s
 
 
 @jit
-def end_bounds(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, sland: np.ndarray, gb: np.ndarray,
-               starts: np.ndarray, n_starts: int, goals: np.ndarray, n_goals: int, sf: np.ndarray) -> None:
+def end_bounds(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, sland: np.ndarray, cover: np.ndarray,
+               cover_off: np.ndarray, gb: np.ndarray, starts: np.ndarray, n_starts: int, goals: np.ndarray,
+               n_goals: int, sf: np.ndarray) -> None:
     """A query's landmark state (``_bound``): with k landmarks, d(L, goal) from below in ``gb[:k]``
     and from above in ``gb[k:2k]``, the vertices' bounds not computed yet (-1) in ``gb[2k:2k + V]``,
     in its last k places the landmarks ``search`` bounds successors' intervals with (the ``ACTIVE``
     whose bound of the start is greatest, as floats; -1 after them), and the start's bound in
-    ``sf[START_BOUND]``."""
+    ``sf[START_BOUND]``. For those landmarks d(L, goal) is exact when the mesh keeps their searches'
+    nodes (``cover``, ``_goal_distance``)."""
     k = sland.shape[1]
     if k == 0:
         sf[START_BOUND] = 0.0
@@ -250,18 +252,8 @@ def end_bounds(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, 
     _end_side(off, px, py, nb, sland, goals, n_goals, sf[GOAL_X], sf[GOAL_Y], gb[:k], gb[k:2 * k])
     slo, shi = np.empty(k), np.empty(k)
     _end_side(off, px, py, nb, sland, starts, n_starts, sf[START_X], sf[START_Y], slo, shi)
-    start_bound = 0.0
-    for j in range(k):
-        if shi[j] == math.inf or gb[k + j] == math.inf:
-            continue  # (the landmark reaches neither end, or one only: no route, which the search finds)
-        if gb[j] - shi[j] > start_bound:
-            start_bound = gb[j] - shi[j]
-        if slo[j] - gb[k + j] > start_bound:
-            start_bound = slo[j] - gb[k + j]
-    sf[START_BOUND] = start_bound - 1e-9 * (1.0 + start_bound)
     # The landmarks the successors' interval bounds use (``search``): the ACTIVE best at the start.
     base = len(gb) - k
-    gb[base:] = -1.0
     for a in range(min(ACTIVE, k)):
         pick, value = -1, -math.inf
         for j in range(k):
@@ -273,7 +265,41 @@ def end_bounds(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, 
         if pick < 0:
             break
         gb[base + a] = pick
+        if cover_off.shape[0] > 1:
+            d = _goal_distance(cover, cover_off, k, pick, goals, n_goals, sf[GOAL_X], sf[GOAL_Y])
+            if d < math.inf:
+                gb[pick] = max(gb[pick], d - 1e-9 * (1.0 + d))
+                gb[k + pick] = min(gb[k + pick], d + 1e-9 * (1.0 + d))
+    start_bound = 0.0
+    for j in range(k):
+        if shi[j] == math.inf or gb[k + j] == math.inf:
+            continue  # (the landmark reaches neither end, or one only: no route, which the search finds)
+        if gb[j] - shi[j] > start_bound:
+            start_bound = gb[j] - shi[j]
+        if slo[j] - gb[k + j] > start_bound:
+            start_bound = slo[j] - gb[k + j]
+    sf[START_BOUND] = start_bound - 1e-9 * (1.0 + start_bound)
 
+
+@jit_no_refs
+def _goal_distance(cover: np.ndarray, cover_off: np.ndarray, k: int, j: int, goals: np.ndarray, n_goals: int,
+                  x: float, y: float) -> float:
+    """d(L_j, p) for the point p = (x, y) in each of the polygons ``goals[:n_goals]``, exactly, from
+    landmark j's exhaustive search (``anyangle.add_landmarks``): the least over the nodes it made
+    into those polygons of g + the way through the node's interval to p (``_h``: a path, the polygon
+    being convex), the rows ``cover_off[p * k + j] .. cover_off[p * k + j + 1] - 1`` of ``cover``
+    (g, root x, y, left x, y, right x, y; the polygons around the landmark seen straight, as a
+    node with an interval of the landmark alone). Its nodes cover every point of every polygon, as a
+    goal's search covers the goal (``node_distances``), so the least is the distance; inf where it
+    reaches none of them."""
+    out = math.inf
+    for i in range(n_goals):
+        row = goals[i] * k + j
+        for r in range(cover_off[row], cover_off[row + 1]):
+            d = cover[r, 0] + _h(cover[r, 1], cover[r, 2], cover[r, 3], cover[r, 4], cover[r, 5], cover[r, 6], x, y)
+            if d < out:
+                out = d
+    return out
 
 @jit
 def fan(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, eps: float, poly: int,
@@ -899,7 +925,7 @@ def _drop_collinear(xy: np.ndarray, n: int, eps: float) -> int:
 @jit
 def query(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corner: np.ndarray,
           nb: np.ndarray, twin: np.ndarray, dead: np.ndarray, eps: float, max_n: int, land: np.ndarray,
-          sland: np.ndarray, gb: np.ndarray, goal_mask: np.ndarray,
+          sland: np.ndarray, cover: np.ndarray, cover_off: np.ndarray, gb: np.ndarray, goal_mask: np.ndarray,
           nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, rf: np.ndarray, ri: np.ndarray, best: np.ndarray,
           si: np.ndarray, sf: np.ndarray, start_poly: int, goal_poly: int, starts: np.ndarray, goals: np.ndarray,
           max_steps: int, out_xy: np.ndarray, out_polys: np.ndarray, out_entries: np.ndarray,
@@ -931,7 +957,7 @@ def query(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corn
         for j in range(ng):
             goal_mask[goals[j]] = True
         si[STATUS] = RUNNING
-        end_bounds(off, px, py, nb, sland, gb, starts, ns, goals, ng, sf)
+        end_bounds(off, px, py, nb, sland, cover, cover_off, gb, starts, ns, goals, ng, sf)
         start(off, px, py, nb, twin, starts, ns, nf, ni, heap, rf, ri, si, sf)
     out = search(off, px, py, vid, corner, nb, twin, dead, eps, max_n, land, gb, goal_mask, nf, ni, heap, rf, ri,
                  best, si, sf, max_steps)
@@ -972,7 +998,7 @@ are ``code + 8 * expansions``."""
 @jit
 def query_batch(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corner: np.ndarray,
                 nb: np.ndarray, twin: np.ndarray, dead: np.ndarray, eps: float, max_n: int, land: np.ndarray,
-                sland: np.ndarray, gb: np.ndarray, goal_mask: np.ndarray,
+                sland: np.ndarray, cover: np.ndarray, cover_off: np.ndarray, gb: np.ndarray, goal_mask: np.ndarray,
                 nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, rf: np.ndarray, ri: np.ndarray, best: np.ndarray,
                 si: np.ndarray, sf: np.ndarray, starts: np.ndarray, goals: np.ndarray, xy: np.ndarray,
                 polys: np.ndarray, entries: np.ndarray, counts: np.ndarray, ends: np.ndarray, end_polys: np.ndarray,
@@ -1001,9 +1027,9 @@ def query_batch(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray
             sf[MAX_LENGTH] = math.inf
             bi[BATCH_HELD] = 1
         if bi[BATCH_HELD] == 1:
-            out = query(off, px, py, vid, corner, nb, twin, dead, eps, max_n, land, sland, gb, goal_mask, nf, ni, heap,
-                        rf, ri, best, si, sf, end_polys[q, 0], end_polys[q, 1], starts, goals, max_steps - total, xy,
-                        polys, entries, counts)
+            out = query(off, px, py, vid, corner, nb, twin, dead, eps, max_n, land, sland, cover, cover_off, gb,
+                        goal_mask, nf, ni, heap, rf, ri, best, si, sf, end_polys[q, 0], end_polys[q, 1], starts,
+                        goals, max_steps - total, xy, polys, entries, counts)
             state, done = out % 4, out // 4
             total += done
             steps[q] += done

@@ -242,6 +242,11 @@ class MeshArrays:
         """Per edge slot, the same by paths whose last leg is in the slot's polygon."""
         self.landmarks = np.empty(0, dtype=np.int64)
         """The landmarks' vertex ids (each a column of ``land``)."""
+        self.cover = np.empty((0, 7))
+        """The nodes of each landmark's search, by polygon entered (g, root x, y, left x, y, right x, y):
+        exact landmark distances to a query's goal (``_polyanya._goal_distance``); rows
+        ``cover_off[p * k + j] .. cover_off[p * k + j + 1] - 1`` for polygon p and landmark j."""
+        self.cover_off = np.zeros(1, dtype=np.int64)
         self.eps = mesh.eps
         self.walk_buffer = np.empty(len(polys) + 2, dtype=np.int64)
         """Where ``ray_walk`` writes the polygons it passes (read at once)."""
@@ -280,12 +285,15 @@ def landmark_state(mesh: MeshArrays) -> np.ndarray:
 
 
 def landmark_distances(mesh: MeshArrays, source: Point, poly: int, kernel: ModuleType | None = None,
-                       max_steps: int = 1 << 62) -> tuple[np.ndarray, int] | None:
+                       max_steps: int = 1 << 62) -> tuple[np.ndarray, int, np.ndarray, np.ndarray] | None:
     """The shortest distance from ``source`` (in polygon ``poly``) to every mesh vertex, per edge slot:
     by paths whose last leg is in the slot's polygon (inf where none reaches; the least over a
     vertex's slots is its distance). One Polyanya with no goal run until nothing is left to expand
     (``_polyanya.node_distances``; dead ends are entered too, their vertices are needed), and the
-    expansions it took; None when that is more than ``max_steps``."""
+    expansions it took; None when that is more than ``max_steps``. Also the search's nodes into each
+    polygon (rows g, root x, y, left x, y, right x, y, and their polygons), with a row of g 0 and an
+    interval of the source alone for each polygon holding the source: what
+    ``_polyanya._goal_distance`` takes the least way through to a point of the polygon."""
     kernel = kernel if kernel is not None else _active
     nf, ni, heap, rf, ri, best, goal_mask = search_arrays(mesh, 4096)
     starts = np.empty(64, dtype=np.int64)
@@ -307,8 +315,11 @@ def landmark_distances(mesh: MeshArrays, source: Point, poly: int, kernel: Modul
         nf, ni, heap, rf, ri = grown_arrays(nf, ni, heap, rf, ri)
     distances = np.full(len(mesh.vid), math.inf)
     kernel.node_distances(mesh.off, mesh.px, mesh.py, nf, ni, si, sf, starts, n_starts, distances)
-    return distances, int(steps)
-
+    n = int(si[kernel.N_NODES])
+    made = ni[:n, 2] != kernel.FINAL
+    rows = np.concatenate([np.tile([0.0, x, y, x, y, x, y], (n_starts, 1)), nf[:n][made, 1:8]])
+    polys = np.concatenate([starts[:n_starts], ni[:n, 1][made]])
+    return distances, int(steps), rows, polys
 
 def split_vertices(mesh: MeshArrays) -> np.ndarray:
     """Per vertex id: whether the polygons around it fall apart into parts that meet only there
@@ -364,6 +375,8 @@ def add_landmarks(mesh: MeshArrays, count: int, kernel: ModuleType | None = None
     mesh.land = np.empty((mesh.vertices, 0))
     mesh.slot_land = np.empty((len(mesh.vid), 0))
     mesh.landmarks = np.empty(0, dtype=np.int64)
+    mesh.cover = np.empty((0, 7))
+    mesh.cover_off = np.zeros(1, dtype=np.int64)
     count = min(count, LANDMARK_BYTES // (8 * (len(mesh.vid) + mesh.vertices) or 1))
     if mesh.vertices == 0 or count <= 0:
         return
@@ -372,6 +385,7 @@ def add_landmarks(mesh: MeshArrays, count: int, kernel: ModuleType | None = None
     first_slot[mesh.vid[::-1]] = np.arange(len(mesh.vid))[::-1]
 
     left = [max_steps]
+    covers: list[tuple[np.ndarray, np.ndarray]] = []
 
     def from_vertex(v: int) -> tuple[np.ndarray, np.ndarray] | None:
         e = int(first_slot[v])
@@ -379,15 +393,17 @@ def add_landmarks(mesh: MeshArrays, count: int, kernel: ModuleType | None = None
                                    min(left[0], LANDMARK_STEPS_PER_POLYGON * len(mesh.dead) + 1024))
         if found is None:
             return None
-        by_slot, steps = found
+        by_slot, steps, rows, polys = found
         left[0] -= steps
         by_vertex = np.full(mesh.vertices, math.inf)
         np.minimum.at(by_vertex, mesh.vid, by_slot)
+        covers.append((rows, polys))
         return by_slot, by_vertex
 
     seed = from_vertex(0)  # (only to find a far first landmark)
     if seed is None:
         return
+    covers.clear()
     d0 = seed[1]
     v = int(np.argmax(np.where(np.isfinite(d0), d0, -1.0)))
     nearest = np.full(mesh.vertices, math.inf)
@@ -414,6 +430,15 @@ def add_landmarks(mesh: MeshArrays, count: int, kernel: ModuleType | None = None
     mesh.land = np.ascontiguousarray(land)
     mesh.slot_land = np.ascontiguousarray(np.stack(slots, axis=1))
     mesh.landmarks = np.array(chosen, dtype=np.int64)
+    # Each landmark's nodes by (polygon, landmark), for exact distances to a goal, where they fit.
+    k, n_polys = len(chosen), len(mesh.dead)
+    rows = np.concatenate([r for r, _ in covers[:k]])
+    keys = np.concatenate([p * k + j for j, (_, p) in enumerate(covers[:k])])
+    if 8 * (rows.size + land.size + mesh.slot_land.size + n_polys * k) <= LANDMARK_BYTES:
+        order = np.argsort(keys, kind="stable")
+        mesh.cover = np.ascontiguousarray(rows[order])
+        mesh.cover_off = np.zeros(n_polys * k + 1, dtype=np.int64)
+        np.cumsum(np.bincount(keys, minlength=n_polys * k), out=mesh.cover_off[1:])
 
 
 LANDMARKS = 16
@@ -551,8 +576,8 @@ class Search:
         while len(starts) * (mesh.max_n + 1) > len(self.nf):
             self._grow()
         starts_array, goals_array = np.array(starts, dtype=np.int64), np.array(goals, dtype=np.int64)
-        kernel.end_bounds(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.slot_land, self.gb, starts_array, len(starts),
-                          goals_array, len(goals), self.sf)
+        kernel.end_bounds(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.slot_land, mesh.cover, mesh.cover_off, self.gb,
+                          starts_array, len(starts), goals_array, len(goals), self.sf)
         kernel.start(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.twin, starts_array, len(starts), self.nf, self.ni,
                      self.heap, self.rf, self.ri, self.si, self.sf)
 
@@ -675,8 +700,9 @@ class Query:
         start_poly, goal_poly = self._seed
         while True:
             out = kernel.query(m.off, m.px, m.py, m.vid, m.corner, m.nb, m.twin, m.dead, m.eps, m.max_n, m.land,
-                               m.slot_land, a.gb, a.goal_mask, a.nf, a.ni, a.heap, a.rf, a.ri, a.best, a.si, a.sf,
-                               start_poly, goal_poly, a.starts, a.goals, max_steps, a.xy, a.polys, a.entries, a.counts)
+                               m.slot_land, m.cover, m.cover_off, a.gb, a.goal_mask, a.nf, a.ni, a.heap, a.rf, a.ri,
+                               a.best, a.si, a.sf, start_poly, goal_poly, a.starts, a.goals, max_steps, a.xy,
+                               a.polys, a.entries, a.counts)
             status, done = out % 4, out // 4
             self.steps += done
             max_steps -= done
@@ -761,10 +787,11 @@ class QueryBatch:
         total = 0
         while not self.done:
             out = kernel.query_batch(m.off, m.px, m.py, m.vid, m.corner, m.nb, m.twin, m.dead, m.eps, m.max_n,
-                                     m.land, m.slot_land, a.gb, a.goal_mask, a.nf, a.ni, a.heap, a.rf, a.ri, a.best,
-                                     a.si, a.sf, a.starts, a.goals, a.xy, a.polys, a.entries, a.counts, self.ends,
-                                     self.end_polys, self.status, self.steps, self.out_xy, self.out_polys,
-                                     self.out_entries, self.offsets, self.bi, max_steps - total)
+                                     m.land, m.slot_land, m.cover, m.cover_off, a.gb, a.goal_mask, a.nf, a.ni,
+                                     a.heap, a.rf, a.ri, a.best, a.si, a.sf, a.starts, a.goals, a.xy, a.polys,
+                                     a.entries, a.counts, self.ends, self.end_polys, self.status, self.steps,
+                                     self.out_xy, self.out_polys, self.out_entries, self.offsets, self.bi,
+                                     max_steps - total)
             code, done = out % 8, out // 8
             total += done
             if code == kernel.NEED_SPACE:
