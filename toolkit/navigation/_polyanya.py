@@ -61,7 +61,7 @@ else:
         WHY_NOT_COMPILED = f"numba is not installed ({exc})"
     else:
         jit = numba.njit(cache=True, nogil=True)
-        jit_no_refs = numba.njit(cache=True, nogil=True, _nrt=False)
+        jit_no_refs = numba.njit(cache=True, nogil=True, _nrt=False)  # type: ignore[call-overload]
         """For the search's small functions that allocate nothing (``_bound``, the heap's): compiled
         without numba's reference counting, which otherwise counts each array a call is given up and
         down (two atomic operations: they were 12% of a query's time)."""

@@ -360,7 +360,8 @@ may also take at most ``LANDMARK_STEPS_PER_POLYGON`` a polygon; one that does no
 it may take is not used, nor any after it."""
 LANDMARK_STEPS_PER_POLYGON = 16
 LANDMARK_BYTES = 32 << 20
-"""The most memory a level's landmark distances may take (8 bytes a vertex and an edge slot each)."""
+"""The most memory a level's landmark distances may take (8 bytes a vertex and an edge slot each), and
+with them their searches' nodes (``MeshArrays.cover``, 56 bytes a node: left out when they do not fit)."""
 
 
 def add_landmarks(mesh: MeshArrays, count: int, kernel: ModuleType | None = None,
@@ -369,7 +370,8 @@ def add_landmarks(mesh: MeshArrays, count: int, kernel: ModuleType | None = None
     chosen before: a corner of the map first, then one in each part the others do not reach) and
     their exact distances (``slot_land`` per edge slot, ``land`` per vertex: NaN at a split vertex),
     so that the search's bound of what is left is also |d(L, goal) - d(L, root)| (ALT); a level's
-    one-off cost, like building the mesh, within ``max_steps`` expansions and ``LANDMARK_BYTES``."""
+    one-off cost, like building the mesh, within ``max_steps`` expansions and ``LANDMARK_BYTES``.
+    Their searches' nodes are kept by polygon too (``cover``), for exact distances to a goal."""
     mesh.pool.clear()  # (their landmark state has the old size)
     mesh.query_pool.clear()
     mesh.land = np.empty((mesh.vertices, 0))
