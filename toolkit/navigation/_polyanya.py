@@ -130,15 +130,6 @@ def _holds(values: np.ndarray, count: int, v: int) -> bool:
     return False
 
 
-@jit
-def _holds_float(values: np.ndarray, count: int, v: int) -> bool:
-    """Whether ``v`` is among ``values[:count]`` (integers kept as floats)."""
-    for j in range(count):
-        if values[j] == v:
-            return True
-    return False
-
-
 @jit_no_refs
 def _bound(land: np.ndarray, gb: np.ndarray, sf: np.ndarray, v: int) -> float:
     """A lower bound of the shortest distance from vertex ``v`` (or the start, -1) to the goal, by
@@ -250,21 +241,22 @@ def end_bounds(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, 
         return
     gb[2 * k:] = -1.0
     _end_side(off, px, py, nb, sland, goals, n_goals, sf[GOAL_X], sf[GOAL_Y], gb[:k], gb[k:2 * k])
-    slo, shi = np.empty(k), np.empty(k)
+    slo, shi, rank = np.empty(k), np.empty(k), np.empty(k)
     _end_side(off, px, py, nb, sland, starts, n_starts, sf[START_X], sf[START_Y], slo, shi)
     # The landmarks the successors' interval bounds use (``search``): the ACTIVE best at the start.
     base = len(gb) - k
+    for j in range(k):  # (each landmark's bound of the start; -inf where it has none)
+        rank[j] = -math.inf if shi[j] == math.inf or gb[k + j] == math.inf else \
+            max(gb[j] - shi[j], slo[j] - gb[k + j])
     for a in range(min(ACTIVE, k)):
         pick, value = -1, -math.inf
         for j in range(k):
-            if shi[j] == math.inf or gb[k + j] == math.inf or _holds_float(gb[base:base + a], a, j):
-                continue
-            c = max(gb[j] - shi[j], slo[j] - gb[k + j])
-            if c > value:
-                pick, value = j, c
+            if rank[j] > value:
+                pick, value = j, rank[j]
         if pick < 0:
             break
         gb[base + a] = pick
+        rank[pick] = -math.inf
         if cover_off.shape[0] > 1:
             d = _goal_distance(cover, cover_off, k, pick, goals, n_goals, sf[GOAL_X], sf[GOAL_Y])
             if d < math.inf:
@@ -474,15 +466,10 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
     cuts = np.empty(4)
     k_land = land.shape[1]
     k2 = 2 * k_land
-    active = np.empty(ACTIVE, dtype=np.int64)
+    a_base = len(gb) - k_land  # (the query's active landmarks: ``end_bounds``)
     n_active = 0
-    if k_land > 0:
-        for a in range(min(ACTIVE, k_land)):
-            j = int(gb[len(gb) - k_land + a])
-            if j < 0:
-                break
-            active[a] = j
-            n_active += 1
+    while n_active < min(ACTIVE, k_land) and gb[a_base + n_active] >= 0.0:
+        n_active += 1
     first = si[N_NODES]  # the nodes made by the last expansion: first .. si[N_NODES] - 1
     while True:
         # The last expansion's successors go on the heap, but a single one that would be popped next
@@ -694,7 +681,7 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
                     ap1, bp0 = t1 * ab, (1.0 - t0) * ab
                     eb = 0.0
                     for a in range(n_active):
-                        jl = active[a]
+                        jl = int(gb[a_base + a])
                         da, db = land[va, jl], land[vb, jl]
                         if not (abs(da) < inf and abs(db) < inf):
                             continue  # (an end where regions touch at a point, NaN, or not reached)
