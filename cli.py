@@ -509,6 +509,7 @@ def path(
                                         "each a path answer (as -f json) or {\"error\": ...}, in order."),
 ) -> None:
     """Find the path on a level and shape it for animations (points and corridor)."""
+    _out_targets(None, plot)
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _path(level, start_xy, goal_xy, animset, fmt, plot, up, cell_size, min_segment,
                                        corridor, radius, extents, queries))
@@ -529,10 +530,23 @@ def _resolve(animset: Path | None, level_file: Path | None, start: list[float] |
     return tables, found, where
 
 
-def _html_target(html: Path | None) -> None:
-    """Refuse an --html target that would not open as a page, before any work is done."""
+def _out_targets(html: Path | None, plot: Path | None = None, trace: Path | None = None) -> None:
+    """Refuse an --html, --plot or --trace target that could not be written (or would not open as a page,
+    a picture), before any work is done: the outputs are written after it."""
+    from toolkit.errors import InputError
+    from toolkit.io import check_target
+    from toolkit.navigation.plot import plot_format
+
     if html is not None and html.suffix.lower() not in (".html", ".htm"):
         _fail(f"--html {html}: the page is HTML; give a file ending in .html", 2)
+    try:
+        if plot is not None:
+            plot_format(plot)
+        for out in (html, plot, trace):
+            if out is not None:
+                check_target(out)
+    except InputError as exc:
+        _fail(str(exc), exc.exit_code)
 
 
 def _html_page(out: Path, doc: dict[str, Any]) -> None:
@@ -559,7 +573,7 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
           path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
           cell_size: float, corridor: CorridorSearch = CorridorSearch.shortest, html: Path | None = None,
           radius: float | None = None, extents: str | None = None, start_heading: float | None = None,
-          explain: bool = False) -> int:
+          explain: bool = False, end_stance: str | None = None) -> int:
     from toolkit.documents import Layout, dumps, level_coords, plan_doc
     from toolkit.planning.explain import explain_path
 
@@ -568,7 +582,7 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
     result = found.result
     level, path = result.level, result.path
     plan, why = explain_path(tables, found.points, path.flags, start_state=start_state, facing=_heading(start_heading),
-                             room=found.room)
+                             room=found.room, end_stance=end_stance)
 
     def lv(point: Any) -> list[float]:
         return level_coords(point, level.scale)
@@ -622,6 +636,8 @@ _TO_OPT = typer.Option(None, "--to", help="Goal X,Y[,Z].")
 _PATH_OPT = typer.Option(None, "--path", help="A polyline .json to follow instead of a level.")
 _START_STATE_OPT = typer.Option(None, "--start-state", help="The stance the character starts in (default: the "
                                 "set's default stance).")
+_END_STANCE_OPT = typer.Option(None, "--end-stance", help="The stance to end in at the goal (default: the one "
+                                "the character started in, unless the goal's flags ask for another).")
 _START_HEADING_OPT = typer.Option(None, "--start-heading", help="The way the character faces at the start, degrees "
                                   "counter-clockwise from +x (default: along the path's first segment).")
 _UP_OPT = typer.Option("y", "--up", help="Up axis of an OBJ navmesh: y or z.")
@@ -648,14 +664,16 @@ def plan(
     extents: str | None = _EXTENTS_OPT,
     html: Path | None = _HTML_OPT,
     start_heading: float | None = _START_HEADING_OPT,
+    end_stance: str | None = _END_STANCE_OPT,
     explain: bool = typer.Option(False, "--explain", help="Say why each segment's stack won: its cost in named "
                                  "terms against the runner-up's (text), or an 'explain' list (json)."),
 ) -> None:
     """Plan the action stack that follows a path and stops exactly at the goal."""
-    _html_target(html)
+    _out_targets(html, plot)
     start_xy, goal_xy = _coords(start), _coords(goal)
     code = _guarded(ctx, lambda: _plan(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot, up,
-                                       cell_size, corridor, html, radius, extents, start_heading, explain))
+                                       cell_size, corridor, html, radius, extents, start_heading, explain,
+                                       end_stance))
     raise typer.Exit(code)
 
 
@@ -756,6 +774,7 @@ def measure_cmd(
                                             "(default: the current folder)."),
 ) -> None:
     """Measure clips from motion capture: duration, speed, displacement, turn, space, foot contacts."""
+    _out_targets(None, plot)
     code = _guarded(ctx, lambda: _measure(paths, fmt, plot, unit_scale, up, root, relative_to))
     raise typer.Exit(code)
 
@@ -816,7 +835,8 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
               path_file: Path | None, start_state: str | None, fmt: TextOrJson, plot: Path | None, up: str,
               cell_size: float, dt: float, obstacles: list[tuple[float, float, float]], trace: Path | None,
               corridor: CorridorSearch = CorridorSearch.shortest, html: Path | None = None,
-              radius: float | None = None, extents: str | None = None, start_heading: float | None = None) -> int:
+              radius: float | None = None, extents: str | None = None, start_heading: float | None = None,
+              end_stance: str | None = None) -> int:
     from toolkit.documents import Layout, dumps, simulation_doc
     from toolkit.execution import Obstacle, simulate
     from toolkit.execution.executor import check_dt
@@ -828,7 +848,7 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
     result = found.result
     level, path = result.level, result.path
     plan, why = explain_path(tables, found.points, path.flags, start_state=start_state, facing=_heading(start_heading),
-                             explain=html is not None, room=found.room)
+                             explain=html is not None, room=found.room, end_stance=end_stance)
     scale = level.scale
     obs = [Obstacle(x * scale, y * scale, r * scale) for x, y, r in obstacles]
     sim = simulate(tables, plan, found.points, path.flags, dt=dt, obstacles=obs, walkable=found.walkable,
@@ -888,14 +908,15 @@ def simulate(
     extents: str | None = _EXTENTS_OPT,
     html: Path | None = _HTML_OPT,
     start_heading: float | None = _START_HEADING_OPT,
+    end_stance: str | None = _END_STANCE_OPT,
 ) -> None:
     """Play the plan frame by frame and report how close the character came to where it was asked to go."""
-    _html_target(html)
+    _out_targets(html, plot, trace)
     start_xy, goal_xy = _coords(start), _coords(goal)
     obstacles = [_obstacle(o) for o in (obstacle or [])]
     code = _guarded(ctx, lambda: _simulate(animset, level, start_xy, goal_xy, path_file, start_state, fmt, plot,
                                            up, cell_size, dt, obstacles, trace, corridor, html, radius,
-                                           extents, start_heading))
+                                           extents, start_heading, end_stance))
     raise typer.Exit(code)
 
 
@@ -978,7 +999,7 @@ def crowd(
                               "machine take)."),
 ) -> None:
     """Run a crowd with random goals and a re-targeting AI under a per-frame planning budget."""
-    _html_target(html)
+    _out_targets(html, plot)
     code = _guarded(ctx, lambda: _crowd(animset, level, agents, frames, budget_ms, budget_units, seed, fmt, plot, up,
                                         cell_size, html, stacks, radius, extents, clock))
     raise typer.Exit(code)
@@ -1092,7 +1113,7 @@ def evaluate_cmd(
                                      "scenario, openable with its timeline."),
 ) -> None:
     """Judge how good the motion is: corpora of paths planned and played, measured, held to thresholds."""
-    _html_target(html)
+    _out_targets(html)
     code = _guarded(ctx, lambda: _evaluate(animsets or [], corpus or [], level or [], scenarios, seed, jobs,
                                            scheduler, fmt, output, baseline, write_baseline, atlas, html))
     raise typer.Exit(code)
