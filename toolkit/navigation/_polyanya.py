@@ -38,6 +38,9 @@ within the length bound), or the arrays are full (grow them and call again)."""
 N_NODES, HEAP_SIZE, N_RECS, STATUS, FINAL_NODE = 0, 1, 2, 3, 4
 START_X, START_Y, GOAL_X, GOAL_Y, MAX_LENGTH, START_BOUND = 0, 1, 2, 3, 4, 5
 SF_SIZE = 6
+ACTIVE = 3
+"""How many landmarks bound a successor's interval (``search``): those whose bound at the start is
+greatest (each costs every successor a few operations; the root's bound uses all of them)."""
 
 COMPILED = False
 """Whether the functions below are numba-compiled (False: plain Python, the fallback)."""
@@ -48,7 +51,7 @@ def _identity(fn):  # type: ignore[no-untyped-def]
     return fn
 
 
-jit = _identity
+jit = jit_no_refs = _identity
 if os.environ.get("LOCOMO_NO_JIT", "") not in ("", "0"):
     WHY_NOT_COMPILED = "LOCOMO_NO_JIT is set"
 else:
@@ -58,6 +61,10 @@ else:
         WHY_NOT_COMPILED = f"numba is not installed ({exc})"
     else:
         jit = numba.njit(cache=True, nogil=True)
+        jit_no_refs = numba.njit(cache=True, nogil=True, _nrt=False)  # type: ignore[call-overload]
+        """For the search's small functions that allocate nothing (``_bound``, the heap's): compiled
+        without numba's reference counting, which otherwise counts each array a call is given up and
+        down (two atomic operations: they were 12% of a query's time)."""
         COMPILED = True
 
 
@@ -123,7 +130,7 @@ def _holds(values: np.ndarray, count: int, v: int) -> bool:
     return False
 
 
-@jit
+@jit_no_refs
 def _bound(land: np.ndarray, gb: np.ndarray, sf: np.ndarray, v: int) -> float:
     """A lower bound of the shortest distance from vertex ``v`` (or the start, -1) to the goal, by
     the landmarks (ALT: Goldberg and Harrelson 2005): for each landmark L, |d(L, goal) - d(L, v)|
@@ -157,6 +164,15 @@ def _bound(land: np.ndarray, gb: np.ndarray, sf: np.ndarray, v: int) -> float:
         out = out - 1e-9 * (1.0 + out)
     gb[2 * k + v] = out
     return out
+
+
+@jit
+def _seg_dist(x: float, y: float, ax: float, ay: float, bx: float, by: float) -> float:
+    """The distance from (x, y) to the segment a-b."""
+    dx, dy = bx - ax, by - ay
+    l2 = dx * dx + dy * dy
+    t = 0.0 if l2 <= 0.0 else min(1.0, max(0.0, ((x - ax) * dx + (y - ay) * dy) / l2))
+    return _dist(x, y, ax + dx * t, ay + dy * t)
 
 
 @jit
@@ -210,19 +226,42 @@ def _end_side(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, s
 
 
 @jit
-def end_bounds(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, sland: np.ndarray, gb: np.ndarray,
-               starts: np.ndarray, n_starts: int, goals: np.ndarray, n_goals: int, sf: np.ndarray) -> None:
+def end_bounds(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, sland: np.ndarray, cover: np.ndarray,
+               cover_off: np.ndarray, gb: np.ndarray, starts: np.ndarray, n_starts: int, goals: np.ndarray,
+               n_goals: int, sf: np.ndarray) -> None:
     """A query's landmark state (``_bound``): with k landmarks, d(L, goal) from below in ``gb[:k]``
-    and from above in ``gb[k:2k]``, the vertices' bounds not computed yet (-1) in ``gb[2k:]``, and the
-    start's bound in ``sf[START_BOUND]``."""
+    and from above in ``gb[k:2k]``, the vertices' bounds not computed yet (-1) in ``gb[2k:2k + V]``,
+    in its last k places the landmarks ``search`` bounds successors' intervals with (the ``ACTIVE``
+    whose bound of the start is greatest, as floats; -1 after them), and the start's bound in
+    ``sf[START_BOUND]``. For those landmarks d(L, goal) is exact when the mesh keeps their searches'
+    nodes (``cover``, ``_goal_distance``)."""
     k = sland.shape[1]
     if k == 0:
         sf[START_BOUND] = 0.0
         return
     gb[2 * k:] = -1.0
     _end_side(off, px, py, nb, sland, goals, n_goals, sf[GOAL_X], sf[GOAL_Y], gb[:k], gb[k:2 * k])
-    slo, shi = np.empty(k), np.empty(k)
+    slo, shi, rank = np.empty(k), np.empty(k), np.empty(k)
     _end_side(off, px, py, nb, sland, starts, n_starts, sf[START_X], sf[START_Y], slo, shi)
+    # The landmarks the successors' interval bounds use (``search``): the ACTIVE best at the start.
+    base = len(gb) - k
+    for j in range(k):  # (each landmark's bound of the start; -inf where it has none)
+        rank[j] = -math.inf if shi[j] == math.inf or gb[k + j] == math.inf else \
+            max(gb[j] - shi[j], slo[j] - gb[k + j])
+    for a in range(min(ACTIVE, k)):
+        pick, value = -1, -math.inf
+        for j in range(k):
+            if rank[j] > value:
+                pick, value = j, rank[j]
+        if pick < 0:
+            break
+        gb[base + a] = pick
+        rank[pick] = -math.inf
+        if cover_off.shape[0] > 1:
+            d = _goal_distance(cover, cover_off, k, pick, goals, n_goals, sf[GOAL_X], sf[GOAL_Y])
+            if d < math.inf:
+                gb[pick] = max(gb[pick], d - 1e-9 * (1.0 + d))
+                gb[k + pick] = min(gb[k + pick], d + 1e-9 * (1.0 + d))
     start_bound = 0.0
     for j in range(k):
         if shi[j] == math.inf or gb[k + j] == math.inf:
@@ -233,6 +272,26 @@ def end_bounds(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, 
             start_bound = slo[j] - gb[k + j]
     sf[START_BOUND] = start_bound - 1e-9 * (1.0 + start_bound)
 
+
+@jit_no_refs
+def _goal_distance(cover: np.ndarray, cover_off: np.ndarray, k: int, j: int, goals: np.ndarray, n_goals: int,
+                  x: float, y: float) -> float:
+    """d(L_j, p) for the point p = (x, y) in each of the polygons ``goals[:n_goals]``, exactly, from
+    landmark j's exhaustive search (``anyangle.add_landmarks``): the least over the nodes it made
+    into those polygons of g + the way through the node's interval to p (``_h``: a path, the polygon
+    being convex), the rows ``cover_off[p * k + j] .. cover_off[p * k + j + 1] - 1`` of ``cover``
+    (g, root x, y, left x, y, right x, y; the polygons around the landmark seen straight, as a
+    node with an interval of the landmark alone). Its nodes cover every point of every polygon, as a
+    goal's search covers the goal (``node_distances``), so the least is the distance; inf where it
+    reaches none of them."""
+    out = math.inf
+    for i in range(n_goals):
+        row = goals[i] * k + j
+        for r in range(cover_off[row], cover_off[row + 1]):
+            d = cover[r, 0] + _h(cover[r, 1], cover[r, 2], cover[r, 3], cover[r, 4], cover[r, 5], cover[r, 6], x, y)
+            if d < out:
+                out = d
+    return out
 
 @jit
 def fan(off: np.ndarray, px: np.ndarray, py: np.ndarray, nb: np.ndarray, eps: float, poly: int,
@@ -294,7 +353,7 @@ def _node(nf: np.ndarray, ni: np.ndarray, si: np.ndarray, f: float, g: float, rx
     ni[node, 3] = rec
 
 
-@jit
+@jit_no_refs
 def _heap_insert(heap: np.ndarray, si: np.ndarray, f: float, g: float, node: int) -> None:
     i = si[HEAP_SIZE]
     si[HEAP_SIZE] = i + 1
@@ -319,7 +378,7 @@ def _push(nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, si: np.ndarray, f: f
     _heap_insert(heap, si, f, g, node)
 
 
-@jit
+@jit_no_refs
 def _pop(heap: np.ndarray, si: np.ndarray) -> int:
     """The heap's rows are (f, g, node): its keys beside the node, read without touching the nodes."""
     top = int(heap[0, 2])
@@ -389,15 +448,28 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
            ri: np.ndarray, best: np.ndarray, si: np.ndarray, sf: np.ndarray, max_steps: int) -> int:
     """Expand at most ``max_steps`` nodes (each node popped, or expanded at once, is a step); returns
     the status (also kept in ``si[STATUS]``, with the final node in ``si[FINAL_NODE]`` when FOUND)
-    and the steps done as ``status + 4 * steps``. A node's f is g plus the greater of two lower
-    bounds of what is left: the straight way through its interval (``_h``) and its root's landmark
-    bound (``_bound``; ``land`` with no columns: none)."""
+    and the steps done as ``status + 4 * steps``. A node's f is g plus the greatest of three lower
+    bounds of what is left: the straight way through its interval (``_h``), its root's landmark
+    bound (``_bound``; ``land`` with no columns: none), and the root's distance to the interval plus
+    a landmark bound of the way on from any point q of it (for the query's ``ACTIVE`` landmarks L,
+    |d(L, goal) - d(L, q)| with d(L, q) within [max(d(L, a) - |aq|, d(L, b) - |bq|), min(d(L, a) + |aq|,
+    d(L, b) + |bq|)] for the edge's ends a and b, the triangle inequality along the edge; the start's
+    own nodes and those of a root on the entering edge's line go without it). Each is at most the
+    length of any path through the node, so the first final node popped is still optimal (the third
+    is not monotone along a path, which Polyanya's pruning does not need: it compares g, and the heap
+    top)."""
     gx, gy, max_length = sf[GOAL_X], sf[GOAL_Y], sf[MAX_LENGTH]
     inf = math.inf
     steps = 0
     cap_nodes, cap_recs = nf.shape[0], rf.shape[0]
     need = 3 * max_n + 2
     cuts = np.empty(4)
+    k_land = land.shape[1]
+    k2 = 2 * k_land
+    a_base = len(gb) - k_land  # (the query's active landmarks: ``end_bounds``)
+    n_active = 0
+    while n_active < min(ACTIVE, k_land) and gb[a_base + n_active] >= 0.0:
+        n_active += 1
     first = si[N_NODES]  # the nodes made by the last expansion: first .. si[N_NODES] - 1
     while True:
         # The last expansion's successors go on the heap, but a single one that would be popped next
@@ -490,7 +562,9 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
                     continue
                 best[root_vid] = min(best[root_vid], g)
                 here = _record(rf, ri, si, x0, y0, here, poly, -1)
-            root_lb = _bound(land, gb, sf, root_vid)
+            root_lb = sf[START_BOUND] if root_vid < 0 else gb[k2 + root_vid] if k2 else 0.0
+            if root_lb < -0.5:
+                root_lb = _bound(land, gb, sf, root_vid)
             for k in range(n):
                 e = e0 + k
                 v = nb[e]
@@ -518,9 +592,20 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
                 right_corner = False
             elif g_right < known:
                 best[key_right] = g_right
-        root_lb = _bound(land, gb, sf, root_vid)
-        left_lb = _bound(land, gb, sf, key_left) if left_corner else 0.0
-        right_lb = _bound(land, gb, sf, key_right) if right_corner else 0.0
+        # (each vertex's bound is computed once a query and kept in ``gb``: read here, so that the
+        # call, and its reference counting of three arrays, is paid once a vertex, not once a use)
+        root_lb = sf[START_BOUND] if root_vid < 0 else gb[k2 + root_vid] if k2 else 0.0
+        if root_lb < -0.5:
+            root_lb = _bound(land, gb, sf, root_vid)
+        left_lb = right_lb = 0.0
+        if left_corner and k2:
+            left_lb = gb[k2 + key_left]
+            if left_lb < -0.5:
+                left_lb = _bound(land, gb, sf, key_left)
+        if right_corner and k2:
+            right_lb = gb[k2 + key_right]
+            if right_lb < -0.5:
+                right_lb = _bound(land, gb, sf, key_right)
         # Each vertex's side of the two rays, once: > 0 left of root->right (inside), < 0 right of it;
         # < 0 right of root->left (inside), > 0 left of it. The open edges counter-clockwise from the
         # entering one.
@@ -536,32 +621,34 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
             rb = rx * (pby - y0) - ry * (pbx - x0)
             la = lx * (pay - y0) - ly * (pax - x0)
             lb = lx * (pby - y0) - ly * (pbx - x0)
-            if ra >= 0.0 and rb >= 0.0 and la <= 0.0 and lb <= 0.0:  # all of the edge is seen
-                _node(nf, ni, si, g + max(_h(x0, y0, pbx, pby, pax, pay, gx, gy), root_lb), g, x0, y0, root_vid,
-                      pbx, pby, pax, pay, v, twin[e], here)
-                continue
-            if (not right_corner and ra <= 0.0 and rb <= 0.0 and (ra < 0.0 or rb < 0.0)) or \
-                    (not left_corner and la >= 0.0 and lb >= 0.0 and (la > 0.0 or lb > 0.0)):
-                continue  # beside the cone, with no corner to turn at
+            whole = ra >= 0.0 and rb >= 0.0 and la <= 0.0 and lb <= 0.0  # all of the edge is seen
             cuts[0] = 0.0
             cuts[1] = 1.0
             m = 2
-            if (ra < 0.0 < rb) or (rb < 0.0 < ra):
-                cuts[m] = ra / (ra - rb)
-                m += 1
-            if (la < 0.0 < lb) or (lb < 0.0 < la):
-                cuts[m] = la / (la - lb)
-                m += 1
-            for i in range(1, m):  # insertion sort of at most four
-                c = cuts[i]
-                j = i - 1
-                while j >= 0 and cuts[j] > c:
-                    cuts[j + 1] = cuts[j]
-                    j -= 1
-                cuts[j + 1] = c
+            if not whole:
+                if (not right_corner and ra <= 0.0 and rb <= 0.0 and (ra < 0.0 or rb < 0.0)) or \
+                        (not left_corner and la >= 0.0 and lb >= 0.0 and (la > 0.0 or lb > 0.0)):
+                    continue  # beside the cone, with no corner to turn at
+                if (ra < 0.0 < rb) or (rb < 0.0 < ra):
+                    cuts[m] = ra / (ra - rb)
+                    m += 1
+                if (la < 0.0 < lb) or (lb < 0.0 < la):
+                    cuts[m] = la / (la - lb)
+                    m += 1
+                for i in range(1, m):  # insertion sort of at most four
+                    c = cuts[i]
+                    j = i - 1
+                    while j >= 0 and cuts[j] > c:
+                        cuts[j + 1] = cuts[j]
+                        j -= 1
+                    cuts[j + 1] = c
+            # The edge's ends' landmark distances bound those of its points (see below).
+            va, vb = vid[e], vid[e2]
+            edge_ok = n_active > 0
+            ab = _dist(pax, pay, pbx, pby) if edge_ok else 0.0
             for j in range(m - 1):
                 t0, t1 = cuts[j], cuts[j + 1]
-                if t1 - t0 <= 1e-12:
+                if not whole and t1 - t0 <= 1e-12:
                     continue
                 if t0 == 0.0:
                     p0x, p0y = pax, pay
@@ -571,25 +658,39 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
                     p1x, p1y = pbx, pby
                 else:
                     p1x, p1y = pax + (pbx - pax) * t1, pay + (pby - pay) * t1
-                if _dist(p0x, p0y, p1x, p1y) <= eps:
+                if not whole and _dist(p0x, p0y, p1x, p1y) <= eps:
                     continue
-                tm = (t0 + t1) / 2.0
-                rm = ra + (rb - ra) * tm
-                lm = la + (lb - la) * tm
-                # Seen from the root, a successor's left end is toward b, its right toward a.
-                if rm < 0.0:
-                    if right_corner:
-                        _node(nf, ni, si, g_right + max(_h(right_x, right_y, p1x, p1y, p0x, p0y, gx, gy), right_lb),
-                              g_right,
-                              right_x, right_y, key_right, p1x, p1y, p0x, p0y, v, twin[e], here)
-                elif lm > 0.0:
-                    if left_corner:
-                        _node(nf, ni, si, g_left + max(_h(left_x, left_y, p1x, p1y, p0x, p0y, gx, gy), left_lb),
-                              g_left,
-                              left_x, left_y, key_left, p1x, p1y, p0x, p0y, v, twin[e], here)
-                else:
-                    _node(nf, ni, si, g + max(_h(x0, y0, p1x, p1y, p0x, p0y, gx, gy), root_lb), g, x0, y0, root_vid,
-                          p1x, p1y, p0x, p0y, v, twin[e], here)
+                # Seen from the root, a successor's left end is toward b, its right toward a; a part
+                # beside the cone is rooted at the corner on its side.
+                sx, sy, sg, svid, slb = x0, y0, g, root_vid, root_lb
+                if not whole:
+                    tm = (t0 + t1) / 2.0
+                    if ra + (rb - ra) * tm < 0.0:
+                        if not right_corner:
+                            continue
+                        sx, sy, sg, svid, slb = right_x, right_y, g_right, key_right, right_lb
+                    elif la + (lb - la) * tm > 0.0:
+                        if not left_corner:
+                            continue
+                        sx, sy, sg, svid, slb = left_x, left_y, g_left, key_left, left_lb
+                rest = max(_h(sx, sy, p1x, p1y, p0x, p0y, gx, gy), slb)
+                if edge_ok:
+                    # A path through this part goes from its root to a point q of it, then on to the
+                    # goal: at least the root's distance to the part plus a bound of d(q, goal),
+                    # |d(L, goal) - d(L, q)| with d(L, q) within what the edge's ends allow.
+                    ap1, bp0 = t1 * ab, (1.0 - t0) * ab
+                    eb = 0.0
+                    for a in range(n_active):
+                        jl = int(gb[a_base + a])
+                        da, db = land[va, jl], land[vb, jl]
+                        if not (abs(da) < inf and abs(db) < inf):
+                            continue  # (an end where regions touch at a point, NaN, or not reached)
+                        lo_q = max(da - ap1, db - bp0, (da + db - ab) / 2.0)
+                        hi_q = min(da + ap1, db + bp0, (da + db + ab) / 2.0)
+                        eb = max(eb, gb[jl] - hi_q, lo_q - gb[k_land + jl])
+                    eb -= 1e-9 * (1.0 + eb)
+                    rest = max(rest, _seg_dist(sx, sy, p0x, p0y, p1x, p1y) + eb)
+                _node(nf, ni, si, sg + rest, sg, sx, sy, svid, p1x, p1y, p0x, p0y, v, twin[e], here)
     si[STATUS] = NO_ROUTE
     return NO_ROUTE + 4 * steps
 
@@ -811,7 +912,7 @@ def _drop_collinear(xy: np.ndarray, n: int, eps: float) -> int:
 @jit
 def query(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corner: np.ndarray,
           nb: np.ndarray, twin: np.ndarray, dead: np.ndarray, eps: float, max_n: int, land: np.ndarray,
-          sland: np.ndarray, gb: np.ndarray, goal_mask: np.ndarray,
+          sland: np.ndarray, cover: np.ndarray, cover_off: np.ndarray, gb: np.ndarray, goal_mask: np.ndarray,
           nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, rf: np.ndarray, ri: np.ndarray, best: np.ndarray,
           si: np.ndarray, sf: np.ndarray, start_poly: int, goal_poly: int, starts: np.ndarray, goals: np.ndarray,
           max_steps: int, out_xy: np.ndarray, out_polys: np.ndarray, out_entries: np.ndarray,
@@ -843,7 +944,7 @@ def query(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corn
         for j in range(ng):
             goal_mask[goals[j]] = True
         si[STATUS] = RUNNING
-        end_bounds(off, px, py, nb, sland, gb, starts, ns, goals, ng, sf)
+        end_bounds(off, px, py, nb, sland, cover, cover_off, gb, starts, ns, goals, ng, sf)
         start(off, px, py, nb, twin, starts, ns, nf, ni, heap, rf, ri, si, sf)
     out = search(off, px, py, vid, corner, nb, twin, dead, eps, max_n, land, gb, goal_mask, nf, ni, heap, rf, ri,
                  best, si, sf, max_steps)
@@ -884,7 +985,7 @@ are ``code + 8 * expansions``."""
 @jit
 def query_batch(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, corner: np.ndarray,
                 nb: np.ndarray, twin: np.ndarray, dead: np.ndarray, eps: float, max_n: int, land: np.ndarray,
-                sland: np.ndarray, gb: np.ndarray, goal_mask: np.ndarray,
+                sland: np.ndarray, cover: np.ndarray, cover_off: np.ndarray, gb: np.ndarray, goal_mask: np.ndarray,
                 nf: np.ndarray, ni: np.ndarray, heap: np.ndarray, rf: np.ndarray, ri: np.ndarray, best: np.ndarray,
                 si: np.ndarray, sf: np.ndarray, starts: np.ndarray, goals: np.ndarray, xy: np.ndarray,
                 polys: np.ndarray, entries: np.ndarray, counts: np.ndarray, ends: np.ndarray, end_polys: np.ndarray,
@@ -913,9 +1014,9 @@ def query_batch(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray
             sf[MAX_LENGTH] = math.inf
             bi[BATCH_HELD] = 1
         if bi[BATCH_HELD] == 1:
-            out = query(off, px, py, vid, corner, nb, twin, dead, eps, max_n, land, sland, gb, goal_mask, nf, ni, heap,
-                        rf, ri, best, si, sf, end_polys[q, 0], end_polys[q, 1], starts, goals, max_steps - total, xy,
-                        polys, entries, counts)
+            out = query(off, px, py, vid, corner, nb, twin, dead, eps, max_n, land, sland, cover, cover_off, gb,
+                        goal_mask, nf, ni, heap, rf, ri, best, si, sf, end_polys[q, 0], end_polys[q, 1], starts,
+                        goals, max_steps - total, xy, polys, entries, counts)
             state, done = out % 4, out // 4
             total += done
             steps[q] += done
