@@ -21,7 +21,7 @@ from enum import Enum
 from ..errors import NavigationError
 from ..execution import playback as pb
 from ..execution.playback import ClipStart, Rules
-from ..kinds import ActionKind
+from ..kinds import ActionKind, StateKind, TransferKind
 from ..navigation import Extents, Level, Location, ProcessedPath, ProcessOptions, locate
 from ..planning import Action, CharacterState, Planner, Segment, SegmentPlan
 from .paths import PathCosts, PathJob, PathSearches
@@ -31,6 +31,8 @@ from .stacks import StackRequest
 Point = tuple[float, float]
 LOOKAHEAD_S = 0.5
 """Ask for the next segment's stack this long before the current one runs out."""
+MIN_PIECE_M = 0.5
+"""A re-targeted path leaves the old path's next leg at its end rather than this close to it."""
 
 
 class Status(str, Enum):
@@ -114,6 +116,8 @@ class Agent:
         self.stack_asked: StackRequest | None = None
         self.path_job: Job | None = None
         self.path_work: PathJob | None = None
+        self.searched_from: Point | None = None
+        """Where the last path search began (``_origin`` when its ends were read)."""
         self.pending_since: int | None = None
         self.answered_by_stack = False
         self.frame = 0
@@ -179,6 +183,7 @@ class Agent:
     def _ends(self) -> tuple[Point | Location, Point | Location, int]:
         """A path's ends when its search starts, located where the agent already knows them."""
         origin, kept = self._origin()
+        self.searched_from = origin
         assert self.goal is not None
         start: Point | Location = origin
         if self.standing_at is not None and kept < 0 and self.standing_at[0] == origin:
@@ -189,11 +194,34 @@ class Agent:
         return start, goal, kept
 
     def _origin(self) -> tuple[Point, int]:
-        """Where a new path starts: the end of the segment being played (kept), or where the agent
-        stands; and how many segments are kept (-1: none)."""
+        """Where a new path starts, and how many segments are kept (-1: none): where the agent stands,
+        or, while moving, where the kept plan (the stacks queued) really leaves the character. A kept
+        plan that ends standing leaves it at the end of its segment (the corner); one that ends moving
+        (a turning clip, a corner passed along an arc, any end with ``offset > 0``) has committed the
+        character to the next leg of the old path, at its heading: the new path starts further along
+        that leg (``_leave_point``), so that the first new stack goes on from where the kept one ends
+        and turns (or stops and turns) into the new path at a corner it has room for."""
         if self.segments and self.next_segment > 0 and self.queue:
-            return self.segments[self.next_segment - 1].end, self.next_segment
+            k = self.next_segment
+            if self.state.moving and k < len(self.segments):
+                return self._leave_point(self.segments[k]), k
+            return self.segments[k - 1].end, k
         return self.position, -1
+
+    def _leave_point(self, leg: Segment) -> Point:
+        """Where a character the kept plan leaves moving on ``leg`` (``state.offset`` into it, at its
+        heading) can leave it: past that offset by the room the gait's widest stop or turning clip
+        takes and one foot cycle (its phase), or the leg's end where less than ``MIN_PIECE_M`` of it
+        would be left; the leg's end for a traversal (a jump: its landing commits to the leg)."""
+        core = self.planner.core
+        g = self.state.state
+        if core.skind[g] != StateKind.TRANSFER or core.tkind[g] != TransferKind.GAIT:
+            return leg.end
+        room = max([c.before for c in core.stop_columns[g]] + [p.half for p in core.turn_posts[g]], default=math.inf)
+        at = self.state.offset + room + float(core.cycle_array[g])
+        if not math.isfinite(at) or at >= leg.length - MIN_PIECE_M:
+            return leg.end
+        return (leg.start[0] + leg.ux * at, leg.start[1] + leg.uy * at)
 
     def _path_failed(self, reason: str) -> None:
         self.path_job = self.path_work = None
@@ -202,7 +230,8 @@ class Agent:
     def _path_found(self, tail: ProcessedPath, kept: int) -> None:
         """A path job's result: the new path after what is kept (what plays now, to its segment's end)."""
         self.path_job = self.path_work = None
-        if self._origin()[1] != kept:  # planned past (or stopped short of) where this path starts
+        origin, now = self._origin()
+        if now != kept or origin != self.searched_from:  # planned past (or stopped short of) where it starts
             self.path_restarts += 1
             self._say("path arrived after the plan moved on: searching again from the new origin")
             self._submit_path()
@@ -212,7 +241,12 @@ class Agent:
             self.path_latencies.append(self.scheduler.frame - self.pending_since)
         self.answered_by_stack = True  # the request is answered when this path's first stack is planned
         keep_until = self.next_segment
-        if kept >= 0:
+        if kept >= 0 and origin != self.points[keep_until]:
+            # The kept plan leaves the character on the old path's next leg: the leg's covered part,
+            # to where the new path starts, is a segment of the path (the first new stack's).
+            self.points = self.points[:keep_until + 1] + [origin] + tail.points[1:]
+            self.flags = self.flags[:keep_until + 1] + tail.flags
+        elif kept >= 0:
             self.points = self.points[:keep_until + 1] + tail.points[1:]
             self.flags = self.flags[:keep_until + 1] + tail.flags[1:]
         else:
