@@ -1,7 +1,7 @@
 """How closely a crowd's re-targeted agents follow their plans: frames off their planned line.
 
     python bench/bench_retarget.py --level MAP [--agents 40] [--frames 600] [--seed 0] [--budget-units 20]
-        [--tree DIR] [-f json]
+        [--retarget-s 10] [--tree DIR] [-f json]
 
 Runs ``run_crowd`` (the AI re-targets each agent about every 10 s; moving agents keep the stack being
 played) and, after every agent's frame, measures: on a transfer frame, the root's distance to the
@@ -31,7 +31,8 @@ def _line_distance(p: tuple[float, float], a: tuple[float, float], b: tuple[floa
     return math.hypot(p[0] - (a[0] + t * dx), p[1] - (a[1] + t * dy))
 
 
-def measure(level_file: Path, agents: int, frames: int, seed: int, budget_units: float) -> dict[str, object]:
+def measure(level_file: Path, agents: int, frames: int, seed: int, budget_units: float,
+            retarget_s: float = 10.0) -> dict[str, object]:
     from toolkit.compile.compiler import load_or_compile
     from toolkit.kinds import ActionKind
     from toolkit.navigation import load_level
@@ -70,7 +71,7 @@ def measure(level_file: Path, agents: int, frames: int, seed: int, budget_units:
     Agent.update = update  # type: ignore[method-assign]
     try:
         result = run_crowd(tables, level, agents, frames, budget_units=budget_units, seed=seed, radius=radius,
-                           extents=box)
+                           extents=box, retarget_s=retarget_s)
     finally:
         Agent.update = original  # type: ignore[method-assign]
     m = result.metrics()
@@ -89,12 +90,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--frames", type=int, default=600)
     parser.add_argument("--seed", type=int, action="append")
     parser.add_argument("--budget-units", type=float, default=20.0)
+    parser.add_argument("--retarget-s", type=float, default=10.0, help="the AI re-targets each agent about this "
+                        "often (0: never; arrived agents get a new goal)")
     parser.add_argument("--tree", type=Path, help="run this checkout's toolkit instead of this one's")
     parser.add_argument("-f", "--format", choices=["text", "json"], default="text")
     args = parser.parse_args(argv)
     root = (args.tree or Path(__file__).resolve().parent.parent).resolve()
     sys.path.insert(0, str(root))
-    rows = [measure(level, args.agents, args.frames, seed, args.budget_units)
+    rows = [measure(level, args.agents, args.frames, seed, args.budget_units, args.retarget_s)
             for level in args.level for seed in (args.seed or [0])]
     if args.format == "json":
         print(json.dumps(rows, indent=1))
@@ -102,7 +105,8 @@ def main(argv: list[str] | None = None) -> int:
         for r in rows:
             print(f"{r['level']} seed {r['seed']}: off-line (> {OFF_LINE_M} m) {r['off_line_frames']} of "
                   f"{r['transfer_frames']} transfer frames, max {r['off_line_max_m']} m; off walkable "
-                  f"{r['off_walkable_frames']} of {r['frames']}, in a wall {r['in_wall_frames']}; heading step max {r['heading_step_max_deg']} deg; "
+                  f"{r['off_walkable_frames']} of {r['frames']}, in a wall {r['in_wall_frames']}; "
+                  f"heading step max {r['heading_step_max_deg']} deg; "
                   f"arrivals {r['arrivals']}, failed {r['failed']}, forced stops {r['forced_stops']}, "
                   f"restarts {r['path_restarts']}; worst {r['worst']}")
     return 0
