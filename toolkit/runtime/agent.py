@@ -6,8 +6,10 @@ the stacks it gets, reports its status back (idle, planning, moving, arriving, a
 failed) and keeps a decision log.
 
 Requests are handled patiently: a request within ``debounce_frames`` of the last one replaces it
-instead of starting anew; while moving, a new goal keeps the current segment's stack and the path
-up to that segment's end, and only the tail after it is replaced; clips already playing finish. A
+instead of starting anew; while moving, a new goal keeps the stacks queued and the path they play,
+and the new path goes on from where they leave the character (a stack that ends moving, past its
+corner on the old path's next leg, keeps that leg to where the character has room to turn or stop);
+clips already playing finish. A
 moving character whose next stack is late plays its stop (on the spot) and waits idle rather than
 freezing or running off its path.
 """
