@@ -559,18 +559,24 @@ def test_a_stop_after_a_short_transfer_behind_a_turn_is_judged_on_the_executed_p
     assert m["wrong_foot_entries"] == 0
 
 
-def test_a_stop_straight_after_a_turning_clip_on_a_foot_still_in_the_air_is_planned_as_wrong():
+def test_a_stop_straight_after_a_turning_clip_on_a_foot_still_in_the_air_is_priced_and_avoided():
     # civ_walk_turn_l90 leaves the walk at phase 0.9565, 0.05 s (3 frames) before the left foot
     # strikes; civ_walk_stop_l straight after it starts on that foot in the air. The planner took a
     # foot within 0.08 cycle of its strike as landed (no warning); the judge counts it (a foot strikes
     # within one frame or it is wrong).
+    from toolkit.planning.costs import TURN_FOOT_COST
     from toolkit.planning.fitting import STRIKE_WAIT_S, planted_now
 
     civilian = compile_file(ANIMSETS / "civilian.yaml").tables
-    plan = Planner(civilian).plan([(0.0, 0.0), (3.0, 0.0), (3.0, 1.0)])
-    assert [a.clip for a in plan.actions][-2:] == ["civ_walk_turn_l90", "civ_walk_stop_l"]
-    assert plan.warnings == ["segment 1: 'civ_walk_stop_l' starts on the wrong foot (no speed scale inside the "
-                             "limits of walk lands on it)"]
+    planner = Planner(civilian)
+    segments = planner.path_segments([(0.0, 0.0), (3.0, 0.0), (3.0, 1.0)])[0]
+    walk, turn = civilian.state_index("walk"), civilian.clip_index("civ_walk_turn_l90")
+    half = float(civilian.clips["space"][turn]) / 2
+    # (since issue 17's feet5 the turning clip ranks with that wrong foot, TURN_FOOT_COST, and the plan
+    # stops before the corner and steps the last metre instead: no warning)
+    assert planner.turn_foot(walk, segments, 0, segments[1].length - half, turn) == TURN_FOOT_COST
+    plan = planner.plan([(0.0, 0.0), (3.0, 0.0), (3.0, 1.0)])
+    assert [a.clip for a in plan.actions][-2:] == ["civ_walk_stop_l", "civ_two_steps_l"] and plan.warnings == []
     assert not planted_now(1.0 - 0.9565217391304349, 1.15)  # 0.05 s to go
     assert planted_now(STRIKE_WAIT_S / 1.15, 1.15) and planted_now(-0.079, 1.15) and not planted_now(-0.081, 1.15)
 

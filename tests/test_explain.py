@@ -52,7 +52,7 @@ def check(planner: Planner, state: CharacterState, segments: list[Segment], i: i
     for o in ex.options:
         assert math.isclose(math.fsum(t.value for t in o.terms), o.cost, rel_tol=0.0, abs_tol=ABS), o
         assert math.isclose(o.cost + math.fsum(t.value for t in o.lookahead), o.rank, rel_tol=0.0, abs_tol=ABS), o
-        assert all(t.term in (Term.NEXT_SEGMENT, Term.ARC) for t in o.lookahead)
+        assert all(t.term in (Term.NEXT_SEGMENT, Term.ARC, Term.WRONG_FOOT) for t in o.lookahead)
         assert not any(t.term in (Term.NEXT_SEGMENT, Term.ARC) for t in o.terms)
     assert reference_pick(list(ex.options)) is c
     rest = [o for o in ex.options if o is not c]

@@ -54,6 +54,7 @@ from .costs import (
     EXTRA_COST,
     FAILSAFE_COST,
     FIT_WEIGHT,
+    FOOT_GRID_M,
     FOOT_MISMATCH_COST,
     NOT_FINAL_COST,
     OVER_CAP_COST_PER_DEG,
@@ -64,6 +65,7 @@ from .costs import (
     STEP_WARP_WEIGHT,
     STOP_COST,
     STOP_WARP_WEIGHT,
+    TURN_FOOT_COST,
     TURN_WARP_COST_PER_DEG,
     UNASKED_STANCE_COST,
     arc_fits_array,
@@ -364,6 +366,14 @@ class BatchPlanner:
         self.disp = np.array(p.disp + [[0.0, 0.0]], dtype=np.float64).reshape(-1, 2)
         self.after_post = np.array([p.phase_after_post(cl) for cl in range(len(p.names))] + [0.0], dtype=np.float64)
         self.moving_gait = np.isin(np.arange(n), p.gaits)
+        gait_of = np.arange(n).repeat(width)
+        inv_v = 1.0 / np.maximum(speeds[gait_of], 1e-12)
+        pays = STOP_WARP_WEIGHT / np.where(e.space_at > 0, e.space_at, 1.0) < inv_v
+        self.warp_pays_at = np.where(pays, e.warp_at, 0.0)
+        """Per (gait, column), flat: how much of a warped stop's warp its bound may take off the transfer:
+        all of it where a metre of the stop played longer costs less than the metre of transfer it saves
+        (``STOP_WARP_WEIGHT`` / space under 1 / speed), else none (a warped stop then costs at least the
+        unwarped transfer's time, ``ends.stop_shift``): fewer stops are costed, the same answer."""
         # what filling a plan reads of its end column, per (gait, column), flat: the clip's duration,
         # the not-final stop's clip after it (``then``), the state, phase and offset the end leaves
         clip = self.clip_at
@@ -412,7 +422,22 @@ class BatchPlanner:
         self.turn_angle_padded = np.column_stack([self.turn_angle, _full(n, np.nan)])  # the slot past the end
         self._slots_flat = self.turn_slots.reshape(n * 360, -1)  # by gait * 360 + bin
         self._slot_angles = self.turn_angle_padded[np.arange(n)[:, None, None], self.turn_slots].reshape(n * 360, -1)
+        self.foot_grid = self._foot_grid(planner)
         self._idle_tables()
+
+    def _foot_grid(self, planner: SegmentPlanner) -> np.ndarray:
+        """Per clip, ``planner.stop_foot_grid`` of each turning clip's gait and exit phase (the wrong
+        foot of the stop a short next segment that ends the path would end in, per ``FOOT_GRID_M``
+        of it), as a padded boolean matrix read flat (other clips' rows, and past a row's end, false:
+        ``Planner.turn_foot``'s test)."""
+        p = self.core
+        turning = sorted({c for c in self.clip_at[self.turning_at].tolist() if c >= 0})
+        rows = {c: planner.stop_foot_grid(p.dst[c], float(self.after_post[c])) for c in turning}
+        width = max([len(r) for r in rows.values()] + [1])
+        grid = np.zeros((len(p.names) + 1, width), dtype=bool)
+        for c, r in rows.items():
+            grid[c, :len(r)] = r
+        return grid
 
     @staticmethod
     def _slots(angles: np.ndarray, reach: float) -> np.ndarray:
@@ -639,8 +664,29 @@ class BatchPlanner:
         r, c, to, gc = r[ok], c[ok], to[ok], gc[ok]
         rows.append(r)
         cols.append(c)
-        fixed.append((self.base_at[gc] + np.maximum(ahead[r] - half[ok], 0.0) / self.inv_speed[to])
-                     + TURN_WARP_COST_PER_DEG * np.abs(_wrap(alpha[r] - self.turn_at[gc], not sure)))
+        rest = np.maximum(ahead[r] - half[ok], 0.0)
+        turn_fixed = ((self.base_at[gc] + rest / self.inv_speed[to])
+                      + TURN_WARP_COST_PER_DEG * np.abs(_wrap(alpha[r] - self.turn_at[gc], not sure)))
+        grid = self.foot_grid
+        at = (rest / FOOT_GRID_M).astype(np.int64)
+        nx, lr = nxt[r], left[r]
+        ef = paths.end_flags[nx]
+        after = np.where(lr >= 2, nx + 1, nx)  # the segment after the next one (where there is one)
+        least = self.min_stop[to]  # the least stop a gait the corner after the next segment is passed or turned in has
+        if self.ends.lowering_turn.shape[1] and np.isfinite(self.ends.lowering_stop[to]).any():
+            alpha2 = _wrap(paths.heading[after] - paths.heading[nx], not paths.bounded)
+            for j in range(self.ends.lowering_turn.shape[1]):
+                turn, room = self.ends.lowering_turn[to, j], self.ends.lowering_stop[to, j]
+                near = np.abs(rem360((turn - alpha2) + 180.0) - 180.0) <= self.turn_warp
+                least = np.where(near & (room < least), room, least)
+        stops = (lr == 1) | ((ef & (STOP | FAILSAFE)) != 0) | (
+            (lr >= 2) & ((ef & JUMP) == 0) & ((lr == 2) | ((paths.end_flags[after] & (STOP | FAILSAFE)) != 0))
+            & (paths.length[after] + 1e-6 < least))  # (``Planner.turn_foot``)
+        short = _idx((at < grid.shape[1]) & stops)
+        if len(short):  # the stop that ends the next segment, too short to re-time the feet, on the wrong foot
+            k = short[grid.ravel()[self.clip_at[gc[short]] * grid.shape[1] + at[short]]]
+            turn_fixed[k] += TURN_FOOT_COST
+        fixed.append(turn_fixed)
         # take-offs
         jr = _idx(jump)
         if len(jr):
@@ -711,7 +757,7 @@ class BatchPlanner:
         # bounded against each other: a row's score counts the next segment's travel, which its
         # option's cost does not.)
         v = self.speed[g]
-        dl = d - warp[fp] if self.ends.warped else d  # (the bound's least travel)
+        dl = d - self.warp_pays_at[gc][fp] if self.ends.warped else d  # (the bound's least travel)
         time = np.where(dl > 1e-9, dl / v, 0.0)
         least = least_travel_array(time, self.s_hi[g])
         bound = np.where(v > 0, fixed[fp] + least + base_at[rw], -np.inf)
@@ -723,28 +769,33 @@ class BatchPlanner:
         first = _idx((bound == row_bound[row]) & np.isfinite(bound))
 
         def costed(e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-            s, rate, ok = self._fit(g[e], d[e] + extra[fp[e]], phase_at[rw[e]], feet[fp[e]])
-            travel = np.where(d[e] > 1e-9, d[e] / (self.speed[g[e]] * s), 0.0)
-            fitted = np.where(d[e] > 1e-9, FIT_WEIGHT * (np.abs(s - 1) + np.abs(rate - 1)), 0.0)  # (no transfer: none)
-            cost = ((fixed[fp[e]] + travel) + fitted) \
+            q, ge, de, we = fp[e], g[e], d[e], rw[e]  # (each gathered once)
+            ph, fq, fe = phase_at[we], fixed[q], feet[q]
+            s, rate, ok = self._fit(ge, de + extra[q], ph, fe)
+            moves = de > 1e-9
+            travel = np.where(moves, de / (self.speed[ge] * s), 0.0)
+            fitted = np.where(moves, FIT_WEIGHT * (np.abs(s - 1) + np.abs(rate - 1)), 0.0)  # (no transfer: none)
+            cost = ((fq + travel) + fitted) \
                 + np.where(ok, 0.0, FOOT_MISMATCH_COST)
             shift = np.zeros(len(e))
             if self.ends.warped:  # a warped stop, where that costs less (``Planner._end_cost``)
-                plain = d0[e] >= -1e-6
-                s, rate, ok = np.where(plain, s, 1.0), np.where(plain, rate, 1.0), plain & ok
-                cost = np.where(plain, cost, np.inf)
-                w = _idx((warp[fp[e]] > 0.0) & ((s != 1.0) | (rate != 1.0) | ~ok))
+                d0e = d0[e]
+                plain = d0e >= -1e-6
+                if not plain.all():
+                    s, rate, ok = np.where(plain, s, 1.0), np.where(plain, rate, 1.0), plain & ok
+                    cost = np.where(plain, cost, np.inf)
+                wq = warp[q]
+                w = _idx((wq > 0.0) & ((s != 1.0) | (rate != 1.0) | ~ok))
                 if len(w):
-                    ew, gw, cw = e[w], g[e[w]], gc[fp[e[w]]]
-                    fw = feet[fp[ew]]
-                    target = np.where(fw >= 0, self.phases.ravel()[gw * 2 + np.maximum(fw, 0)], phase_at[rw[ew]])
-                    more, sh, lands = stop_shift_arrays(self.speed[gw], self.cycle[gw], target, d0[ew],
-                                                 phase_at[rw[ew]], self.ends.space_at[cw], warp[fp[ew]])
-                    more = fixed[fp[ew]] + more
+                    gw, fw, pw = ge[w], fe[w], ph[w]
+                    target = np.where(fw >= 0, self.phases.ravel()[gw * 2 + np.maximum(fw, 0)], pw)
+                    more, sh, lands = stop_shift_arrays(self.speed[gw], self.cycle[gw], target, d0e[w],
+                                                        pw, self.ends.space_at[gc[q[w]]], wq[w])
+                    more = fq[w] + more
                     take = more < cost[w]
                     t = w[take]
                     cost[t], shift[t], s[t], rate[t], ok[t] = more[take], sh[take], 1.0, 1.0, lands[take]
-            return cost + base_at[rw[e]], s, rate, ok, shift
+            return cost + base_at[we], s, rate, ok, shift
 
         c1, s1, r1, ok1, w1 = costed(first)
         upper = _full(n, np.inf)

@@ -327,6 +327,11 @@ class SegmentPlanner(Protocol):
 
     def plan_segment(self, state: CharacterState, segments: list[Segment], i: int) -> SegmentPlan: ...
 
+    def stop_foot_grid(self, gait: int, phase: float) -> tuple[bool, ...]:
+        """Whether a stop that ends the path lands the wrong foot, per ``FOOT_GRID_M`` of what is left
+        after a turning clip (``Planner.stop_foot_grid``)."""
+        ...
+
     def slow_down(self, state: CharacterState, segments: list[Segment], i: int, rank: float) -> SegmentPlan | None:
         """A moving character's slow-down before corner i + 1 where it ranks below ``rank`` (its own
         best end's, a stop's), as ``plan_segment`` would plan it; None where the stop stays."""

@@ -92,6 +92,23 @@ FOOT_MISMATCH_COST = 4.9
 under ``UNASKED_STANCE_COST``, so that a slower gait or another stop is taken before a wrong foot,
 but a wrong foot before a crouch nobody asked for (issue 17: at 3.0 the civilian and the soldier
 entered 1 and 10 straight-corpus stops on the wrong foot where another plan lands on the right one)."""
+SHORT_AFTER_SLOW = 2.0
+"""A turning clip (a slow-down's too) that leaves less than this many strides of its gait on the next
+segment ranks with a wrong foot at that segment's own best end (``Planner._next_foot``,
+``Planner.turn_foot``): a jog after the corner (den312d's 1.41 m) may leave no room to land the next foot."""
+FOOT_GRID_M = 0.01
+"""The step of the table ``Planner.stop_foot_grid`` keeps per turning clip: whether the stop a next
+segment of that many metres (rounded down to it) ends in lands its entry foot is worked out once per
+gait and exit phase, at each step up to ``SHORT_AFTER_SLOW`` strides, and read by both drivers (a
+look-up instead of a stop's fit per turning clip and corner)."""
+TURN_FOOT_COST = FOOT_MISMATCH_COST
+"""A turning clip whose exit phase leaves the stop that ends the path (or a stop flag) fewer than
+``SHORT_AFTER_SLOW`` strides on, too short to re-time the feet, with no stop that lands its entry foot
+(``Planner.turn_foot``): the wrong foot that stop will be planned on, at its own price (issue 17,
+feet5). At 1.0 (feet4) the look-ahead priced it a fifth of what the stop then paid, and a turning clip
+into a stop on the wrong foot still ranked under a stop before the corner and a step to the goal
+(the soldier's quick stop at once after run_turn_l45_lf, 4.9 + 1.4 of warp, against run_stop_r and
+stand_dash_fl45)."""
 NOT_FINAL_COST = 0.5
 """A stop that is not final (a clip must follow it)."""
 EXTRA_COST = 1.0
@@ -175,7 +192,8 @@ __all__ = [
     "arc_fits",
     "arc_fits_array", "arc_radius", "turn_rate_limit",
     "CORRECTION_COST_PER_DEG", "DIRECT_ANGLE_DEG", "DIRECT_WARP", "EXTRA_COST", "FAILSAFE_COST", "FIT_WEIGHT",
-    "FOOT_MISMATCH_COST", "NOT_FINAL_COST", "OVER_CAP_COST_PER_DEG", "PASS_TURN_DEG", "SQUEEZED_STOP_COST",
+    "FOOT_GRID_M", "FOOT_MISMATCH_COST", "NOT_FINAL_COST", "OVER_CAP_COST_PER_DEG", "PASS_TURN_DEG", "SHORT_AFTER_SLOW",
+    "SQUEEZED_STOP_COST", "TURN_FOOT_COST",
     "START_CORRECTION_DEG", "STEP_REACH", "STEP_WARP_WEIGHT", "STOP_COST", "STOP_WARP", "STOP_WARP_WEIGHT",
     "TURN_CORRECTION_DEG", "TURN_WARP_COST_PER_DEG", "STEER_AFTER_TURN_DEG", "STEER_SHARE",
     "steer_allowance", "steer_per_m", "steer_split",

@@ -276,18 +276,24 @@ def stop_shift_arrays(v: np.ndarray, cycle: np.ndarray, target: np.ndarray, d0: 
     safe = np.where(good, stride, 1.0)
     offset = target - phase0
     delta = frac(offset)
-    planted = planted_now(offset, cycle)
-    at_once = good & (np.abs(d0) <= warp)
-    best = np.where(at_once, STOP_WARP_WEIGHT * (np.abs(d0) / space) + np.where(planted, 0.0, FOOT_MISMATCH_COST),
-                    np.inf)
-    shift = np.where(at_once, d0, 0.0)
-    lands = at_once & planted
+    size = np.abs(d0)
+    at_once = good & (size <= warp)
+    best = np.full(len(d0), np.inf)
+    shift = np.zeros(len(d0))
+    lands = np.zeros(len(d0), dtype=bool)
+    once = np.flatnonzero(at_once)
+    if len(once):  # (the stop at once: the planted test on those alone, the same values)
+        planted = planted_now(offset[once], cycle[once])
+        best[once] = STOP_WARP_WEIGHT * (size[once] / space[once]) + np.where(planted, 0.0, FOOT_MISMATCH_COST)
+        shift[once] = d0[once]
+        lands[once] = planted
     n = np.floor(d0 / safe - delta)
+    speed = np.where(v > 0, v, 1.0)
     for k in (n, n + 1.0):
         units = k + delta
         d = units * safe
         sh = d0 - d
-        cost = np.where(d > 1e-9, d / np.where(v > 0, v, 1.0), 0.0) + STOP_WARP_WEIGHT * (np.abs(sh) / space)
+        cost = np.where(d > 1e-9, d / speed, 0.0) + STOP_WARP_WEIGHT * (np.abs(sh) / space)
         better = good & (units >= 0.0) & (np.abs(sh) <= warp) & (cost < best)
         best = np.where(better, cost, best)
         shift = np.where(better, sh, shift)
@@ -372,6 +378,19 @@ class EndTable:
         self.ahead: list[list[tuple[Offer, float, int, float, float]]] = [
             [(OFFER_OF_CODE[c.code], c.before, c.to, c.turn, c.carry) for c in cols
              if OFFER_OF_CODE[c.code] not in (Offer.ALWAYS, Offer.STOPPED_CORNER)] for cols in columns]
+        self.lowering: list[list[tuple[float, float]]] = [
+            [(turn, self.min_stop_list[to]) for offer, _b, to, turn, _c in self.ahead[g]
+             if offer is Offer.MATCHING_TURN and self.min_stop_list[to] < self.min_stop_list[g]] for g in range(n)]
+        """Per gait, its turning clips into a gait whose stops take less room than its own, as (turn,
+        that room): a segment that ends the path and is shorter than the gait's least stop can be
+        entered in it from a corner only by one of these, where it matches the corner
+        (``Planner.turn_foot``: else the segment before the corner ends in a stop for certain)."""
+        k = max([len(row) for row in self.lowering] + [1])
+        self.lowering_turn = np.full((n, k), np.nan)
+        self.lowering_stop = np.full((n, k), np.inf)
+        for g, row in enumerate(self.lowering):
+            for j, (turn, room) in enumerate(row):
+                self.lowering_turn[g, j], self.lowering_stop[g, j] = turn, room
         angles = np.array(t.turn + t.dir + [a for st in t.steps for (_c, _l, a, _d) in st], dtype=np.float64)
         self.angles_ok = bool(((angles >= -180.0) & (angles <= 180.0)).all())
         """Every clip's turn and direction, and every step's angle, in [-180, 180] (as compiled sets

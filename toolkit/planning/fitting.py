@@ -159,6 +159,9 @@ def _fit_column(dv: np.ndarray, cycle: np.ndarray, wanted: np.ndarray, s_lo: np.
     The same steps as ``fit_one``'s loop body."""
     usable = wanted > 1e-9
     played = wanted * cycle  # seconds of cycle at rate 1
+    if s_in.__class__ is float and r_in.__class__ is float and hold.__class__ is float \
+            and s_in == 1.0 and r_in == 1.0 and hold == 1.0:
+        return _fit_column_fresh(dv, played, usable, s_lo, s_hi, rate_lo, rate_hi, ramp)
     time = ramp_time(played, hold, r_in, ramp)
     scale, reach = ramped(dv, time, s_in, ramp)
     inside = reach & (scale >= s_lo) & (scale <= s_hi)
@@ -168,6 +171,26 @@ def _fit_column(dv: np.ndarray, cycle: np.ndarray, wanted: np.ndarray, s_lo: np.
     rate, got = ramped(played, t_bound, r_in, ramp)
     rate = np.where(inside, hold, rate)
     good = usable & (inside | got) & (rate >= rate_lo) & (rate <= rate_hi)
+    return np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf), scale, rate
+
+
+def _fit_column_fresh(dv: np.ndarray, played: np.ndarray, usable: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
+                      rate_lo: np.ndarray, rate_hi: np.ndarray, ramp: np.ndarray,
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``_fit_column`` from scale and rate 1 with the rate held at 1 (``fit_one``'s fresh path), the
+    same values: the cycle's time is what it plays (``ramp_time(played, 1, 1, ramp)`` to the bit where
+    usable), and the rate is worked out only where the scale leaves its limits (elsewhere it is held)."""
+    scale, reach = ramped(dv, played, 1.0, ramp)
+    inside = reach & (scale >= s_lo) & (scale <= s_hi)
+    out = np.flatnonzero(~inside)
+    rate = np.ones(len(dv))
+    ok = inside.copy()
+    if len(out):
+        so, sh, sl = scale[out], s_hi[out], s_lo[out]
+        bound = np.where(reach[out], np.where(so > sh, sh, sl), np.where(dv[out] > played[out], sh, sl))
+        scale[out] = bound
+        rate[out], ok[out] = ramped(played[out], ramp_time(dv[out], bound, 1.0, ramp[out]), 1.0, ramp[out])
+    good = usable & ok & (rate >= rate_lo) & (rate <= rate_hi)
     return np.where(good, np.abs(scale - 1) + np.abs(rate - 1), np.inf), scale, rate
 
 
@@ -237,12 +260,18 @@ def fit_arrays(v: np.ndarray, c: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray,
             p[w] = np.where(landed, p_lo[w], p[w])
     # No distance left: only a foot that is already (nearly) planted lands.
     still = dist <= 1e-9
-    near = planted_now(offset, c)
-    ok = np.where(still, near, found) | free
+    at = np.flatnonzero(still)
+    if len(at):  # (the few with no distance: the planted test on them alone, the same values)
+        ok = found.copy()
+        ok[at] = planted_now(offset[at], c[at])
+        ok |= free
+        s, p = np.where(still, 1.0, s), np.where(still, 1.0, p)
+    else:
+        ok = found | free
     if regular:
-        return np.where(still, 1.0, s), np.where(still, 1.0, p), ok
+        return s, p, ok
     degenerate = (v <= 0) | (c <= 0)  # a gait that does not move: nothing to fit
-    return np.where(still | degenerate, 1.0, s), np.where(still | degenerate, 1.0, p), ok | degenerate
+    return np.where(degenerate, 1.0, s), np.where(degenerate, 1.0, p), ok | degenerate
 
 
 

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import heapq
 import math
+import weakref
 from bisect import bisect_left, bisect_right
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -58,15 +59,18 @@ from .costs import (
     DIRECT_WARP,
     EXTRA_COST,
     FIT_WEIGHT,
+    FOOT_GRID_M,
     FOOT_MISMATCH_COST,
     NOT_FINAL_COST,
     OVER_CAP_COST_PER_DEG,
     PASS_TURN_DEG,
+    SHORT_AFTER_SLOW,
     SQUEEZED_STOP_COST,
     STEP_REACH,
     STEP_WARP_WEIGHT,
     STOP_COST,
     STOP_WARP_WEIGHT,
+    TURN_FOOT_COST,
     TURN_WARP_COST_PER_DEG,
     UNASKED_STANCE_COST,
     arc_fits,
@@ -101,11 +105,9 @@ MAX_PATH_POINTS = 100_000
 _FEW_TURNS = 4
 """A gait with at most this many turning clips has them all tested at a corner (``_turns_near``)."""
 MEMO_PATHS = 64
-SHORT_AFTER_SLOW = 2.0
-"""A slow-down whose turning clip leaves less than this many strides of the slower gait of the next
-segment ranks with a wrong foot at that segment's own best end (``Planner._next_foot``): a jog after the
-corner (den312d's 1.41 m) may leave no room to land the next foot."""
 """How many paths' memos a planner keeps (``Planner._memo``), the oldest forgotten first."""
+_FOOT_GRIDS: dict[int, tuple[weakref.ref, dict]] = {}
+"""``Planner.stop_foot_grid``'s tables, per compiled set (by its id, with a weak reference to it)."""
 
 
 @dataclass(slots=True)
@@ -459,9 +461,12 @@ class Planner:
                 ahead = rest / max(speed[to], 1e-6)
                 fixed = self._dur[c] + ahead
                 fixed += TURN_WARP_COST_PER_DEG * abs(wrap(alpha - turn))
+                foot = self.turn_foot(to, segments, i, rest, c)
+                fixed += foot
                 rows.append((kind, c, half, half, self._entry[c], fixed, 0.0, 0.0))
                 if lookahead is not None:
-                    lookahead.append((Cost(Term.NEXT_SEGMENT, ahead, rest),))
+                    lookahead.append((Cost(Term.NEXT_SEGMENT, ahead, rest),)
+                                     + ((Cost(Term.WRONG_FOOT, foot),) if foot else ()))
         return rows
 
     def _corner_room(self, segments: list[Segment], i: int, memo: dict | None = None) -> float:
@@ -793,6 +798,56 @@ class Planner:
                         terms.append(parts + tail_parts)
                     break
         return out
+
+    def turn_foot(self, to: int, segments: list[Segment], i: int, rest: float, c: int) -> float:
+        """``TURN_FOOT_COST`` where turning clip ``c`` across corner i + 1 leaves ``rest`` metres of
+        the next segment in gait ``to``, that segment ends in a stop for certain (it ends the path or
+        at a stop flag, or the one after it does and is shorter than any stop a gait that corner could
+        be passed or turned into has: ``EndTable.lowering``) and no stop
+        from the clip's exit phase over those metres lands its entry foot (``stop_foot_grid``, fewer
+        than ``SHORT_AFTER_SLOW`` strides: too short to re-time the feet); else 0 (issue 17: a stop
+        straight after a turning clip whose exit foot is not the stop's). Both drivers add it last to
+        the clip's fixed cost."""
+        n = len(segments)
+        if i + 2 > n:
+            return 0.0
+        if i + 2 < n and _STOP_FLAGS.isdisjoint(segments[i + 1][4]):  # the next segment goes on ...
+            after = segments[i + 2]
+            if "jump" in segments[i + 1][4] or (i + 3 < n and _STOP_FLAGS.isdisjoint(after[4])):
+                return 0.0  # ... and may end otherwise than in a stop
+            least = self._min_stop[to]  # (a corner passed or turned in the gait: its own stops)
+            lowering = self._ends.lowering[to]
+            if lowering:
+                alpha = wrap(after[6] - segments[i + 1][6])
+                for turn, room in lowering:
+                    if abs((turn - alpha + 180.0) % 360.0 - 180.0) <= self._turn_warp and room < least:
+                        least = room
+            if not after[5] + 1e-6 < least:
+                return 0.0  # the one after it ends the path, but some way through that corner fits it
+        grid = self.stop_foot_grid(to, self._after_post[c])
+        k = int(rest / FOOT_GRID_M)
+        return TURN_FOOT_COST if k < len(grid) and grid[k] else 0.0
+
+    def stop_foot_grid(self, gait: int, phase: float) -> tuple[bool, ...]:
+        """Per ``FOOT_GRID_M`` of a segment that ends the path, from 0 to ``SHORT_AFTER_SLOW`` strides of
+        ``gait``: whether its best stop over that many metres from ``phase`` (``_one_way_end`` over the
+        gait's stops) lands the wrong foot. Worked out once per compiled set (shared by its planners)."""
+        memo = _FOOT_GRIDS.get(id(self.core.t))
+        if memo is None or memo[0]() is not self.core.t:
+            memo = _FOOT_GRIDS[id(self.core.t)] = (weakref.ref(self.core.t), {})
+        grids = memo[1]
+        key = (gait, phase)
+        grid = grids.get(key)
+        if grid is None:
+            row = self._gait[gait]
+            steps = int(SHORT_AFTER_SLOW * (row[0] * row[1]) / FOOT_GRID_M) + 1
+            rows = self._final_stop_rows[gait]
+            out = []
+            for k in range(steps):
+                _cost, e, fit = self._one_way_end(gait, k * FOOT_GRID_M, phase, rows)
+                out.append(e >= 0 and not fit[2])
+            grid = grids[key] = tuple(out)
+        return grid  # type: ignore[no-any-return]
 
     def _next_foot(self, gait: int, segments: list[Segment], i: int, remaining: float, phase: float) -> float:
         """``FOOT_MISMATCH_COST`` where segment i's best end in ``gait`` over ``remaining`` metres from
