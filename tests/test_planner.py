@@ -216,8 +216,8 @@ def test_a_plan_is_the_concatenation_of_segment_plans_from_the_state_reached():
 def test_bad_start_states_are_refused():
     with pytest.raises(PlanningError, match="must be a stance"):
         PLANNER.plan([(0.0, 0.0), (5.0, 0.0)], start_state=SOLDIER.state_index("transfer:run"))
-    with pytest.raises(PlanningError, match="at least two points"):
-        PLANNER.plan([(0.0, 0.0)])
+    # (a path of one point plans nothing since a9f5c14: the goal is where the character stands)
+    assert PLANNER.plan([(0.0, 0.0)]).actions == []
 
 
 @settings(max_examples=80 * FUZZ, deadline=None)
