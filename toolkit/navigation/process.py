@@ -67,14 +67,66 @@ class ProcessOptions:
         return cls(**values)
 
 
-@dataclass
+_NO_FLAGS: frozenset[str] = frozenset()
+
+
+class _Computed:
+    """A ``ProcessedPath`` field computed when first read (``ProcessedPath._compute``), unless given."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.slot = "_" + name
+
+    def __get__(self, obj: ProcessedPath | None, owner: type | None = None) -> list | None:  # type: ignore[type-arg]
+        if obj is None:
+            return None  # (the field's default: computed)
+        value = obj.__dict__.get(self.slot)
+        if value is None:
+            obj._compute()
+            value = obj.__dict__[self.slot]
+        return value  # type: ignore[no-any-return]
+
+    def __set__(self, obj: ProcessedPath, value: list | None) -> None:  # type: ignore[type-arg]
+        obj.__dict__[self.slot] = value
+
+
+@dataclass(kw_only=True)
 class ProcessedPath:
+    """A processed path: its ``points`` (start first), their ``heights`` and ``flags``, the ``corridor``
+    of polygons the points run through, the search's ``raw_points`` and the ``notes`` of what
+    processing changed.
+
+    Made with ``level`` and without ``heights`` or ``corridor`` (as ``process_path`` makes it), those
+    are computed when first read, on the points as they were made (``_corridor`` and
+    ``heights_along``: the same lists as computing them at once; a crowd's agent reads the points and
+    the flags only, and the corridor walk is the largest part of processing a path)."""
+
     points: list[Point]
-    heights: list[float]
+    heights: list[float] = _Computed()  # type: ignore[assignment]
     flags: list[frozenset[str]]
-    corridor: list[int]
+    corridor: list[int] = _Computed()  # type: ignore[assignment]
     raw_points: list[Point]
     notes: list[str] = field(default_factory=list)
+    level: Level | None = field(default=None, repr=False, compare=False)
+    """The level the heights and the corridor are computed on when not given."""
+
+    def __post_init__(self) -> None:
+        lazy = self.__dict__.get("_heights") is None or self.__dict__.get("_corridor") is None
+        if lazy and self.level is None:
+            raise ValueError("give the heights and the corridor, or the level they are computed on")
+        self._shape: tuple[Point, ...] | None = tuple(self.points) if lazy else None
+        """The points the corridor and the heights are computed on (a caller that changes ``points``
+        afterwards does not change them)."""
+
+    def _compute(self) -> None:
+        assert self.level is not None and self._shape is not None
+        level, points = self.level, list(self._shape)
+        polys = _corridor(level, points)
+        if not polys:
+            polys = [locate(level, points[0]).poly] if level.polygons_at(points[0]) else []
+        if self.__dict__.get("_corridor") is None:
+            self.corridor = polys
+        if self.__dict__.get("_heights") is None:
+            self.heights = heights_along(level, polys, points) if polys else [0.0] * len(points)
 
     @property
     def length(self) -> float:
@@ -199,12 +251,7 @@ def process_path(level: Level, raw: RawPath, options: ProcessOptions,
         unchanged = point_flags is None and keeps_raw_points(level, raw, options)
     if unchanged and point_flags is None:
         points = list(raw.points)
-        polys = _corridor(level, points)
-        if not polys:
-            polys = [locate(level, points[0]).poly] if level.polygons_at(points[0]) else []
-        heights = heights_along(level, polys, points) if polys else [0.0] * len(points)
-        return ProcessedPath(points=points, heights=heights, flags=[_NO_FLAGS] * len(points), corridor=polys,
-                             raw_points=list(raw.points), notes=[])
+        return ProcessedPath(points=points, flags=[_NO_FLAGS] * len(points), raw_points=list(points), level=level)
     notes: list[str] = []
     flags = list(point_flags) if point_flags is not None else [frozenset()] * len(raw.points)
     points, flags = _area_entries(level, raw, flags)
@@ -288,15 +335,8 @@ def process_path(level: Level, raw: RawPath, options: ProcessOptions,
                              f"{options.turn_space:g} m) and the level has no room: fail-safe at point {k}")
         k += 1
 
-    polys = _corridor(level, points)
-    if not polys:
-        polys = [locate(level, points[0]).poly] if level.polygons_at(points[0]) else []
-    heights = heights_along(level, polys, points) if polys else [0.0] * len(points)
-    return ProcessedPath(points=points, heights=heights, flags=flags, corridor=polys,
-                         raw_points=list(raw.points), notes=notes)
+    return ProcessedPath(points=points, flags=flags, raw_points=list(raw.points), notes=notes, level=level)
 
-
-_NO_FLAGS: frozenset[str] = frozenset()
 
 
 def keeps_raw_points(level: Level, raw: RawPath, options: ProcessOptions) -> bool:

@@ -23,6 +23,7 @@ from ..navigation import Extents, Level, ProcessedPath, ProcessOptions, RawPath,
 from ..navigation.anyangle import Query, QueryBatch, build_mesh
 from ..navigation.process import keeps_raw_points
 from ..navigation.search import Corridor, Location, heights_along, locate
+from .scheduler import Job
 from .stacks import CostLine
 
 Point = tuple[float, float]
@@ -91,12 +92,19 @@ class Cancellable(Protocol):
     cancelled: bool
 
 
+
 class PathSearches:
     """One level's path searches answered together: a batched slice (``run_slice``) begins the
     searches of the path jobs queued first (in the order they were queued: ``enqueue``) and goes on
     with those begun, all in one compiled call (``anyangle.QueryBatch``) of at most ``steps``
     expansions in all, then reads back the paths that ended. A job's path is ``Query``'s for the same
     ends, to the bit (``QueryBatch``'s answers are), so the crowd's paths are ``find_path``'s.
+
+    A path read back that keeps its raw points (``keeps_raw_points``: most of a crowd's) is processed
+    and delivered there, in the slice that found it (its processing is a list copy: the corridor is
+    computed if read, ``ProcessedPath``), and its job leaves the scheduler finished (``retire``: a
+    slice a path the less); a path the processing steps change gets a slice of its own (0.1-0.7 ms).
+    Without ``retire`` only the job that runs the slice is delivered there.
 
     A slice begins searches while those begun and not ended are expected (the mean expansions a
     search has taken) to need fewer than its steps, and at most ``BATCH_QUERIES``; it always begins
@@ -105,8 +113,12 @@ class PathSearches:
     search began is skipped; one cancelled after is answered and dropped."""
 
     def __init__(self, level: Level, costs: PathCosts, steps: int = BATCH_STEPS,
-                 max_queries: int = BATCH_QUERIES) -> None:
+                 max_queries: int = BATCH_QUERIES,
+                 retire: Callable[[Job], None] | None = None) -> None:
         self.level = level
+        self.retire = retire
+        """What finishes the scheduler entry of a job whose path a slice run by another job delivered
+        (``Scheduler.retire``; None: such a path waits for its job's own slice)."""
         self.mesh = build_mesh(level)
         self.costs = costs
         self.steps = steps
@@ -164,7 +176,7 @@ class PathSearches:
                 break
             left -= batch.run(left)
             for q in [q for q in members if batch.ended(q)]:
-                self._read_back(q, members.pop(q))
+                self._read_back(q, members.pop(q), job)
             if not batch.done:
                 break
             if len(batch) >= BATCH_SIZE:  # every search read back: a fresh batch (its arrays stay bounded)
@@ -176,7 +188,7 @@ class PathSearches:
         self.slices += 1
         self.costs.observe_batch((self.costs.clock() - start) * 1000.0)
 
-    def _read_back(self, q: int, done: PathJob) -> None:
+    def _read_back(self, q: int, done: PathJob, runner: PathJob) -> None:
         batch = self.batch
         self.mean_steps += 0.05 * (float(batch.steps[q]) - self.mean_steps)
         self.searches += 1
@@ -190,6 +202,11 @@ class PathSearches:
         a, b = done._located
         corridor = Corridor(polys, list(map(self.portal_ends.__getitem__, entries)))  # type: ignore[arg-type]  # (entered: never a wall)
         done.raw = RawPath(a, b, corridor, points, heights_along(self.level, polys, points))
+        if (done is runner or done.entry is None or self.retire is not None) and done.keeps_raw_points():
+            if done is not runner and done.entry is not None:
+                assert self.retire is not None and isinstance(done.entry, Job)
+                self.retire(done.entry)
+            done.finish()
 
 
 class PathJob:
@@ -235,6 +252,8 @@ class PathJob:
         self.raw: RawPath | None = None
         self._keeps: bool | None = None
         """Whether the found path keeps its raw points (``keeps_raw_points``, asked once)."""
+        self.delivered = False
+        """Whether the path was processed and delivered (in a batched slice: ``PathSearches``)."""
         self.failure: str | None = None
         """Why the search found no path (set by a batched slice; reported in this job's next slice)."""
         self._located: tuple[Location, Location] | None = None
@@ -247,6 +266,8 @@ class PathJob:
 
     def cost_ms(self) -> float:
         """What the next slice should take."""
+        if self.delivered:
+            return 0.0
         if self.searches is not None and self.raw is None:
             return 0.01 if self.failure is not None else self.costs.batch_estimate()
         if self.query is None:
@@ -255,12 +276,23 @@ class PathJob:
             return self.costs.per_step * self.slice_steps
         return self._process_line().predict(len(self.raw.corridor.polys))
 
+    def keeps_raw_points(self) -> bool:
+        """Whether the found path keeps its raw points (``process.keeps_raw_points``, asked once)."""
+        if self._keeps is None:
+            assert self.raw is not None
+            self._keeps = keeps_raw_points(self.level, self.raw, self.options)
+        return self._keeps
+
     def _process_line(self) -> CostLine:
         """The cost line of this job's processing (the raw path's points kept, or the full steps)."""
-        assert self.raw is not None
-        if self._keeps is None:
-            self._keeps = keeps_raw_points(self.level, self.raw, self.options)
-        return self.costs.process if self._keeps else self.costs.process_full
+        return self.costs.process if self.keeps_raw_points() else self.costs.process_full
+
+    def finish(self) -> None:
+        """Process the found path and deliver it (a batched slice does, for a path that keeps its raw
+        points: its processing is ``process_path``'s without a slice of its own)."""
+        assert self.raw is not None and not self.delivered
+        self.delivered = True
+        self.deliver(process_path(self.level, self.raw, self.options, unchanged=self.keeps_raw_points()), self.token)
 
     def begin(self) -> tuple[Location, Location] | None:
         """Read the ends and locate them (the search begins); None when one cannot be located (the
@@ -279,13 +311,15 @@ class PathJob:
 
     def run(self) -> bool:
         start = self.costs.clock()
+        if self.delivered:  # (by a batched slice another job ran, outside a scheduler)
+            return True
         if self.searches is not None and self.raw is None:
             if self.failure is None:
                 self.searches.run_slice(self)
             if self.failure is not None:
                 self.fail(self.failure)
                 return True
-            return False  # (processing is a slice of its own)
+            return self.delivered  # (a path the steps change is processed in a slice of its own)
         first = self.query is None
         if self.query is None:
             if self.begin() is None:

@@ -123,6 +123,8 @@ class Scheduler:
         """Each agent's queued work that is not cancelled."""
         self._count = 0
         """How many entries ``_live`` holds (``pending()`` without walking every agent)."""
+        self._retired: list[Job] = []
+        """Jobs finished by another job's slice since the frame began (``retire``)."""
         self.frame = 0
         self.batches = 0
         self.batched_requests = 0
@@ -164,6 +166,16 @@ class Scheduler:
         else:
             del self._live[agent]
         return dropped
+
+    def retire(self, job: Job) -> None:
+        """Finish a queued job whose work a slice of another job did (a batched path slice found and
+        delivered its path): it leaves its queue unrun, skipped as a cancelled one is, and counts as a
+        job finished this frame."""
+        if job.cancelled:
+            return
+        job.cancelled = True
+        self._done(job)
+        self._retired.append(job)
 
     def _done(self, entry: Job | StackRequest) -> None:
         live = self._live.get(entry.agent)
@@ -244,6 +256,11 @@ class Scheduler:
         for queue in self.queues.values():
             if queue and queue[0].ran_frame != self.frame:
                 queue[0].waited += 1
+        for job in self._retired:
+            stats.jobs += 1
+            stats.waits.append(self.frame - job.submitted)
+            stats.priorities.append(job.priority)
+        self._retired.clear()
         stats.spent_units = spent_units
         stats.deferred = self.pending()
         self.frame += 1
