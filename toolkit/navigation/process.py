@@ -357,9 +357,7 @@ def keeps_raw_points(level: Level, raw: RawPath, options: ProcessOptions) -> boo
     n = len(points)
     if n < 2:
         return True
-    shortest = options.merge_tolerance
-    if options.min_segment > 0 and options.min_segment - 1e-9 > shortest:
-        shortest = options.min_segment - 1e-9
+    shortest = shortest_gap(options)
     atan2, dist = math.atan2, math.dist
     gaps = [dist(a, b) for a, b in zip(points, points[1:], strict=False)]
     if min(gaps) < shortest:
@@ -375,6 +373,38 @@ def keeps_raw_points(level: Level, raw: RawPath, options: ProcessOptions) -> boo
             return False
         t1 = t2
     return True
+
+
+def shortest_gap(options: ProcessOptions) -> float:
+    """The shortest gap between two points that processing leaves as it is: under it step 2 merges
+    them or step 4 removes one (``keeps_raw_points``)."""
+    shortest = options.merge_tolerance
+    if options.min_segment > 0 and options.min_segment - 1e-9 > shortest:
+        shortest = options.min_segment - 1e-9
+    return shortest
+
+
+def area_flagged(level: Level) -> np.ndarray:
+    """Whether each polygon of ``level`` has area flags (``_process.raw_points_kept``'s ``flagged``)."""
+    return np.array([bool(f) for f in level.flags], dtype=np.bool_)
+
+
+def batch_keeps_raw_points(batch: object, q: int, flagged: np.ndarray, options: ProcessOptions) -> bool | None:
+    """``keeps_raw_points`` for query ``q`` of an ``anyangle.QueryBatch`` (found), on its output arrays,
+    compiled (``_process.raw_points_kept``); None where the compiled floats cannot tell (a gap or a turn
+    within ``_process.SURE`` of what it is compared with): then ask ``keeps_raw_points``."""
+    from . import _process
+
+    verdict = _process.raw_points_kept(batch.offsets, q, batch.out_xy, batch.out_polys,  # type: ignore[attr-defined]
+                                       flagged, shortest_gap(options), options.sharp_turn_deg, options.turn_space)
+    return None if verdict == _process.UNSURE else verdict == _process.KEPT
+
+
+def warm_up_batch_checks() -> None:
+    """Compile ``batch_keeps_raw_points``'s kernel (or load it from numba's cache) before a frame."""
+    from . import _process
+
+    _process.warm_up()
 
 
 def _corridor(level: Level, points: list[Point]) -> list[int]:

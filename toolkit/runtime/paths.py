@@ -21,7 +21,7 @@ from typing import Protocol
 from ..errors import NavigationError
 from ..navigation import Extents, Level, ProcessedPath, ProcessOptions, RawPath, process_path
 from ..navigation.anyangle import Query, QueryBatch, build_mesh
-from ..navigation.process import keeps_raw_points
+from ..navigation.process import area_flagged, batch_keeps_raw_points, keeps_raw_points, warm_up_batch_checks
 from ..navigation.search import Corridor, Location, heights_along, locate
 from .scheduler import Job
 from .stacks import CostLine
@@ -41,6 +41,10 @@ a bound on the slice's work whatever the queries' lengths)."""
 BATCH_SIZE = 64
 """Searches one ``QueryBatch`` holds before a fresh one takes over (when all of its are read back):
 its output arrays stay small, so no slice pays for growing them much."""
+SMALLEST_SLICE = 0.25
+"""With the room a slice is let into known (``PathSearches.room``): the least share of a full batched
+slice's steps and searches one may run (its estimate is that share of a full one's), so that what is
+left of a frame after the full slices goes to a smaller one instead of nothing."""
 NO_ROUTE = "navigation: no route from the start to the goal on this level"
 
 
@@ -114,8 +118,12 @@ class PathSearches:
 
     def __init__(self, level: Level, costs: PathCosts, steps: int = BATCH_STEPS,
                  max_queries: int = BATCH_QUERIES,
-                 retire: Callable[[Job], None] | None = None) -> None:
+                 retire: Callable[[Job], None] | None = None, room: Callable[[], float] | None = None) -> None:
         self.level = level
+        self.room = room
+        """What is left of the frame's budget for the slice about to run (ms; ``Scheduler.room_ms``):
+        where it is less than a full slice's estimate the slice runs that share of its steps and of the
+        searches it may begin (at least ``SMALLEST_SLICE``). None: every slice is a full one."""
         self.retire = retire
         """What finishes the scheduler entry of a job whose path a slice run by another job delivered
         (``Scheduler.retire``; None: such a path waits for its job's own slice)."""
@@ -127,6 +135,9 @@ class PathSearches:
         self.portal_ends: list[tuple[Point, Point] | None] = [None if p is None else (p.left, p.right)
                                                                 for p in self.mesh.portals]
         """Each edge slot's portal as the corridor holds it (left, right; None: a wall, never entered)."""
+        self.flagged = area_flagged(level)
+        warm_up_batch_checks()  # (compiled before the first slice)
+        """Whether each polygon has area flags (the compiled ``keeps_raw_points``)."""
         self.members: dict[int, PathJob] = {}
         """The batch's searches not read back yet, by query index."""
         self.waiting: deque[PathJob] = deque()
@@ -150,9 +161,15 @@ class PathSearches:
     def run_slice(self, job: PathJob) -> None:
         """One batched slice, run by ``job`` (whose search begins in it if it has not)."""
         start = self.costs.clock()
-        left = self.steps
+        left, quota = self.steps, self.max_queries
+        full = True
+        if self.room is not None:
+            share = self.room() / self.costs.batch_estimate()
+            if share < 1.0:  # the end of a frame: a smaller slice (its cost is not learned from)
+                full = False
+                share = max(share, SMALLEST_SLICE)
+                left, quota = max(int(left * share), 1), max(int(quota * share), 1)
         first = True
-        quota = self.max_queries
         while True:
             batch, members = self.batch, self.members
             expected = 0.0
@@ -186,7 +203,14 @@ class PathSearches:
             if left <= 0 or quota <= 0 or not self.waiting:
                 break
         self.slices += 1
-        self.costs.observe_batch((self.costs.clock() - start) * 1000.0)
+        if full:
+            self.costs.observe_batch((self.costs.clock() - start) * 1000.0)
+
+    def slice_estimate(self) -> float:
+        """What the next batched slice is expected to take at most: a full one's (``PathCosts.batch_estimate``),
+        or with ``room`` the smallest one's (a slice sizes itself to the room it is let into)."""
+        full = self.costs.batch_estimate()
+        return full * SMALLEST_SLICE if self.room is not None else full
 
     def _read_back(self, q: int, done: PathJob, runner: PathJob) -> None:
         batch = self.batch
@@ -202,6 +226,7 @@ class PathSearches:
         a, b = done._located
         corridor = Corridor(polys, list(map(self.portal_ends.__getitem__, entries)))  # type: ignore[arg-type]  # (entered: never a wall)
         done.raw = RawPath(a, b, corridor, points, heights_along(self.level, polys, points))
+        done._keeps = batch_keeps_raw_points(batch, q, self.flagged, done.options)  # (None: it cannot tell)
         if (done is runner or done.entry is None or self.retire is not None) and done.keeps_raw_points():
             if done is not runner and done.entry is not None:
                 assert self.retire is not None and isinstance(done.entry, Job)
@@ -269,7 +294,7 @@ class PathJob:
         if self.delivered:
             return 0.0
         if self.searches is not None and self.raw is None:
-            return 0.01 if self.failure is not None else self.costs.batch_estimate()
+            return 0.01 if self.failure is not None else self.searches.slice_estimate()
         if self.query is None:
             return self.costs.first_slice
         if self.raw is None:

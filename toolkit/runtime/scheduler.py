@@ -123,6 +123,9 @@ class Scheduler:
         """Each agent's queued work that is not cancelled."""
         self._count = 0
         """How many entries ``_live`` holds (``pending()`` without walking every agent)."""
+        self.room_ms = math.inf
+        """What was left of the budget when the slice running now was let in (ms; inf with a budget in
+        work units): a slice that sizes its work to it (``PathSearches``) reads it."""
         self._retired: list[Job] = []
         """Jobs finished by another job's slice since the frame began (``retire``)."""
         self.frame = 0
@@ -235,6 +238,7 @@ class Scheduler:
                 k, estimate = pick
                 job = queue[k]
                 admitted = last[0]  # a slice's cost runs from the check that let it in
+                self.room_ms = left
                 finished = job.run() is not False
                 job.slices += 1
                 job.waited, job.ran_frame = 0, self.frame
