@@ -464,18 +464,23 @@ tables = compile_file("animsets/soldier.yaml").tables
 level = load_grid_map(sys.argv[1])
 run_crowd(tables, level, 20, 5, budget_ms=4.0, clock=time.thread_time, stacks="batch")  # (numba compiles per tree)
 acc = {}
+inner = [0.0]  # time of the timed calls inside the one running (each key counts its own time only)
 def wrap(owner, name, key):
     f = getattr(owner, name, None)
     if f is None:  # (an older tree without it)
         return
     def g(*a, **k):
+        outer = inner[0]; inner[0] = 0.0
         t = time.thread_time(); r = f(*a, **k); d = time.thread_time() - t
-        c = acc.setdefault(key, [0, 0.0]); c[0] += 1; c[1] += d
+        c = acc.setdefault(key, [0, 0.0]); c[0] += 1; c[1] += d - inner[0]
+        inner[0] = outer + d
         return r
     setattr(owner, name, g)
 wrap(getattr(RP, "QueryBatch", None), "run", "search")
 wrap(getattr(RP, "PathSearches", None), "_begin", "begin")
 wrap(getattr(RP, "PathSearches", None), "_read_back", "read_back")
+wrap(RP, "keeps_raw_points", "keeps")
+wrap(RP, "batch_keeps_raw_points", "keeps")
 wrap(RP, "process_path", "process")
 wrap(A.Agent, "_path_found", "deliver")
 wrap(RP.PathJob, "run", "path_slices")
@@ -489,31 +494,29 @@ print(json.dumps({"paths": r.metrics()["paths"], **acc}))
 def path_split(before: str, rounds: int, frames: int = 60) -> None:
     """Issue 15's crowd, its first ``frames`` frames: a path's work split by function, CPU time
     (``time.thread_time``) per path delivered: the batched search (``QueryBatch.run``), its ends
-    located and begun, the read-back, the processing (``process_path``), the agent's delivery (its
-    segments and its stack request), the path slices' own overhead (what ``PathJob.run`` takes
-    beyond those), the stack batches and the scheduler's rest of the frame. Each timed function
-    pays its wrapper (~1 us a call). ``before`` and this tree alternately."""
+    located and begun, the read-back, the check whether processing keeps the raw points
+    (``keeps_raw_points``, compiled or not), the processing (``process_path``), the agent's delivery
+    (its segments and its stack request), the path slices' own overhead (what ``PathJob.run`` takes
+    beyond those), the stack batches and the scheduler's rest of the frame. Each function's own
+    time (the timed functions it calls are counted under theirs, wherever they are called from);
+    each pays its wrapper (~1 us a call). ``before`` and this tree alternately."""
     import tempfile
 
     with tempfile.TemporaryDirectory() as tmp:
         level, old = crowd_level_and_tree(Path(tmp), before)
         print(f"uptime before: {os.getloadavg()}")
-        print(f"\n| run ({frames} frames) | paths | us a path: search / begin / read-back / processing / delivery / "
-              "path slices' rest / stacks / scheduler's rest | all |")
+        print(f"\n| run ({frames} frames) | paths | us a path: search / begin / read-back / keeps check / processing "
+              "/ delivery / path slices' rest / stacks / scheduler's rest | all |")
         print("|---|---|---|---|")
         for r in range(rounds):
             for label, tree in ((f"before ({before[:7]})", old), ("after", ROOT)):
                 m = _child(PATH_SPLIT_CHILD, tree, level, frames)
                 n = max(m["paths"], 1)
-                us = {k: 0.0 for k in ("search", "begin", "read_back", "process", "deliver", "path_slices", "stacks")}
+                keys = ("search", "begin", "read_back", "keeps", "process", "deliver", "path_slices", "stacks", "frame")
+                us = {k: 0.0 for k in keys}
                 us.update({k: v[1] / n * 1e6 for k, v in m.items() if k != "paths"})
-                slices_rest = us["path_slices"] - us["search"] - us["begin"] - us["read_back"] - us["process"] \
-                    - us["deliver"]
-                rest = us["frame"] - us["path_slices"] - us["stacks"]
-                parts = [us["search"], us["begin"], us["read_back"], us["process"], us["deliver"], slices_rest,
-                         us["stacks"], rest]
-                print(f"| {label}, run {r + 1} | {m['paths']} | {' / '.join(f'{x:.1f}' for x in parts)} | "
-                      f"**{us['frame']:.1f}** |")
+                print(f"| {label}, run {r + 1} | {m['paths']} | {' / '.join(f'{us[k]:.1f}' for k in keys)} | "
+                      f"**{sum(us.values()):.1f}** |")
         print(f"\nuptime after: {os.getloadavg()}")
 
 

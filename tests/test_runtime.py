@@ -600,17 +600,19 @@ def test_batched_path_searches_deliver_what_find_path_and_process_path_find_in_q
 
 
 def test_a_crowd_searches_in_batches_and_its_paths_are_find_paths():
-    """``run_crowd`` answers its agents' searches in batched slices (``PathSearches``), and every
-    path processed in it is ``find_path``'s for the same ends."""
-    from toolkit.navigation import find_path
+    """``run_crowd`` answers its agents' searches in batched slices (``PathSearches``), most of its
+    paths delivered in the slice that found them, and every path delivered in it is
+    ``process_path(find_path(...))``'s for the same ends, every field (the corridor and the heights,
+    computed when read, too)."""
+    from toolkit.navigation import ProcessOptions, find_path, process_path
     from toolkit.runtime import paths as runtime_paths
 
     seen: list = []
-    real = runtime_paths.process_path
+    real = runtime_paths.PathJob.finish
 
-    def record(level, raw, options, **hint):  # type: ignore[no-untyped-def]
-        seen.append((level, raw))
-        return real(level, raw, options, **hint)  # (the job's keeps_raw_points, asked once)
+    def record(self, path):  # type: ignore[no-untyped-def]
+        seen.append((self.level, self._located, self.raw is None, path))
+        return real(self, path)
 
     calls = []
     slice_real = runtime_paths.PathSearches.run_slice
@@ -632,7 +634,7 @@ def test_a_crowd_searches_in_batches_and_its_paths_are_find_paths():
                                  for i in range(len(self.points) - 1)] or len(self.points) < 2
 
     mp = pytest.MonkeyPatch()
-    mp.setattr(runtime_paths, "process_path", record)
+    mp.setattr(runtime_paths.PathJob, "finish", record)
     mp.setattr(runtime_paths.PathSearches, "run_slice", counted)
     mp.setattr(Agent, "_path_found", found)
     try:
@@ -642,8 +644,10 @@ def test_a_crowd_searches_in_batches_and_its_paths_are_find_paths():
     assert result.paths >= 60 and len(seen) >= 60
     assert len(calls) < len(seen)  # several searches a slice
     assert any(kept_paths)  # (some arrived while their agents moved: their kept segments were reused)
-    for level, raw in seen:
-        assert raw.points == find_path(level, raw.start.point, raw.goal.point).points
+    assert sum(fast for _, _, fast, _ in seen) > len(seen) // 2  # (processed from the found points alone)
+    options = ProcessOptions.from_tables(SOLDIER)
+    for level, (a, b), _, path in seen:
+        assert path == process_path(level, find_path(level, a.point, b.point), options)
 
 
 @settings(max_examples=60, deadline=None)

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import _process
 from .anyangle import UNSURE, WALL, build_mesh, compiled, polygons_at, ray_walk, straight_polys
 from .level import Level, Point
 from .search import RawPath, heights_along, locate
@@ -250,8 +251,7 @@ def process_path(level: Level, raw: RawPath, options: ProcessOptions,
     if unchanged is None:
         unchanged = point_flags is None and keeps_raw_points(level, raw, options)
     if unchanged and point_flags is None:
-        points = list(raw.points)
-        return ProcessedPath(points=points, flags=[_NO_FLAGS] * len(points), raw_points=list(points), level=level)
+        return unchanged_path(level, raw.points)
     notes: list[str] = []
     flags = list(point_flags) if point_flags is not None else [frozenset()] * len(raw.points)
     points, flags = _area_entries(level, raw, flags)
@@ -339,6 +339,13 @@ def process_path(level: Level, raw: RawPath, options: ProcessOptions,
 
 
 
+def unchanged_path(level: Level, raw_points: list[Point]) -> ProcessedPath:
+    """What ``process_path`` gives for a raw path with these points when it keeps them
+    (``keeps_raw_points``): the points as they are, no flags, no notes."""
+    points = list(raw_points)
+    return ProcessedPath(points=points, flags=[_NO_FLAGS] * len(points), raw_points=list(points), level=level)
+
+
 def keeps_raw_points(level: Level, raw: RawPath, options: ProcessOptions) -> bool:
     """Whether ``process_path`` (without point flags) leaves the raw points as they are, their flags
     empty and no note: no area flags along the corridor (step 1 adds nothing and, without a ``jump``
@@ -393,8 +400,6 @@ def batch_keeps_raw_points(batch: object, q: int, flagged: np.ndarray, options: 
     """``keeps_raw_points`` for query ``q`` of an ``anyangle.QueryBatch`` (found), on its output arrays,
     compiled (``_process.raw_points_kept``); None where the compiled floats cannot tell (a gap or a turn
     within ``_process.SURE`` of what it is compared with): then ask ``keeps_raw_points``."""
-    from . import _process
-
     verdict = _process.raw_points_kept(batch.offsets, q, batch.out_xy, batch.out_polys,  # type: ignore[attr-defined]
                                        flagged, shortest_gap(options), options.sharp_turn_deg, options.turn_space)
     return None if verdict == _process.UNSURE else verdict == _process.KEPT
@@ -402,8 +407,6 @@ def batch_keeps_raw_points(batch: object, q: int, flagged: np.ndarray, options: 
 
 def warm_up_batch_checks() -> None:
     """Compile ``batch_keeps_raw_points``'s kernel (or load it from numba's cache) before a frame."""
-    from . import _process
-
     _process.warm_up()
 
 

@@ -12,6 +12,7 @@ scheduler reads that estimate before it starts the slice.
 
 from __future__ import annotations
 
+import math
 import time
 from collections import deque
 from collections.abc import Callable
@@ -21,7 +22,13 @@ from typing import Protocol
 from ..errors import NavigationError
 from ..navigation import Extents, Level, ProcessedPath, ProcessOptions, RawPath, process_path
 from ..navigation.anyangle import Query, QueryBatch, build_mesh
-from ..navigation.process import area_flagged, batch_keeps_raw_points, keeps_raw_points, warm_up_batch_checks
+from ..navigation.process import (
+    area_flagged,
+    batch_keeps_raw_points,
+    keeps_raw_points,
+    unchanged_path,
+    warm_up_batch_checks,
+)
 from ..navigation.search import Corridor, Location, heights_along, locate
 from .scheduler import Job
 from .stacks import CostLine
@@ -163,8 +170,11 @@ class PathSearches:
         start = self.costs.clock()
         left, quota = self.steps, self.max_queries
         full = True
+        until = math.inf
         if self.room is not None:
-            share = self.room() / self.costs.batch_estimate()
+            room_ms = self.room()
+            until = start + room_ms / 1000.0
+            share = room_ms / self.costs.batch_estimate()
             if share < 1.0:  # the end of a frame: a smaller slice (its cost is not learned from)
                 full = False
                 share = max(share, SMALLEST_SLICE)
@@ -193,14 +203,14 @@ class PathSearches:
                 break
             left -= batch.run(left)
             for q in [q for q in members if batch.ended(q)]:
-                self._read_back(q, members.pop(q), job)
+                self._read_back(q, members.pop(q), job, until)
             if not batch.done:
                 break
             if len(batch) >= BATCH_SIZE:  # every search read back: a fresh batch (its arrays stay bounded)
                 batch.close()
                 self.batch = QueryBatch(self.mesh)
                 self.members = {}
-            if left <= 0 or quota <= 0 or not self.waiting:
+            if left <= 0 or quota <= 0 or not self.waiting or (until < math.inf and self.costs.clock() >= until):
                 break
         self.slices += 1
         if full:
@@ -212,7 +222,9 @@ class PathSearches:
         full = self.costs.batch_estimate()
         return full * SMALLEST_SLICE if self.room is not None else full
 
-    def _read_back(self, q: int, done: PathJob, runner: PathJob) -> None:
+    def _read_back(self, q: int, done: PathJob, runner: PathJob, until: float = math.inf) -> None:
+        """Read query ``q``'s answer into its job; a path that keeps its raw points is delivered here
+        while the slice's room lasts (the clock before ``until``), else in its job's next slice."""
         batch = self.batch
         self.mean_steps += 0.05 * (float(batch.steps[q]) - self.mean_steps)
         self.searches += 1
@@ -222,16 +234,26 @@ class PathSearches:
             done.failure = NO_ROUTE
             return
         points, polys, entries = batch.path(q)
+        keeps = batch_keeps_raw_points(batch, q, self.flagged, done.options)  # (None: it cannot tell)
+        here = (done is runner or done.entry is None or self.retire is not None) and \
+            (until == math.inf or self.costs.clock() < until)
+        if keeps and here:  # the points as found: processed without the raw path made
+            self._finish(done, runner, unchanged_path(self.level, points))
+            return
         assert done._located is not None
         a, b = done._located
         corridor = Corridor(polys, list(map(self.portal_ends.__getitem__, entries)))  # type: ignore[arg-type]  # (entered: never a wall)
         done.raw = RawPath(a, b, corridor, points, heights_along(self.level, polys, points))
-        done._keeps = batch_keeps_raw_points(batch, q, self.flagged, done.options)  # (None: it cannot tell)
-        if (done is runner or done.entry is None or self.retire is not None) and done.keeps_raw_points():
-            if done is not runner and done.entry is not None:
-                assert self.retire is not None and isinstance(done.entry, Job)
-                self.retire(done.entry)
-            done.finish()
+        done._keeps = keeps
+        if here and done.keeps_raw_points():
+            self._finish(done, runner, process_path(self.level, done.raw, done.options, unchanged=True))
+
+    def _finish(self, done: PathJob, runner: PathJob, path: ProcessedPath) -> None:
+        """Deliver ``done``'s processed path in the slice ``runner`` runs (another job's: retired)."""
+        if done is not runner and done.entry is not None:
+            assert self.retire is not None and isinstance(done.entry, Job)
+            self.retire(done.entry)
+        done.finish(path)
 
 
 class PathJob:
@@ -312,12 +334,11 @@ class PathJob:
         """The cost line of this job's processing (the raw path's points kept, or the full steps)."""
         return self.costs.process if self.keeps_raw_points() else self.costs.process_full
 
-    def finish(self) -> None:
-        """Process the found path and deliver it (a batched slice does, for a path that keeps its raw
-        points: its processing is ``process_path``'s without a slice of its own)."""
-        assert self.raw is not None and not self.delivered
+    def finish(self, path: ProcessedPath) -> None:
+        """Deliver the processed path (once)."""
+        assert not self.delivered
         self.delivered = True
-        self.deliver(process_path(self.level, self.raw, self.options, unchanged=self.keeps_raw_points()), self.token)
+        self.deliver(path, self.token)
 
     def begin(self) -> tuple[Location, Location] | None:
         """Read the ends and locate them (the search begins); None when one cannot be located (the
@@ -377,5 +398,5 @@ class PathJob:
         line = self._process_line()
         processed = process_path(self.level, self.raw, self.options, unchanged=self._keeps)
         line.observe(len(self.raw.corridor.polys), (self.costs.clock() - start) * 1000.0)
-        self.deliver(processed, self.token)
+        self.finish(processed)
         return True
