@@ -38,11 +38,11 @@ SLICE_STEPS = 512
 """Search steps per slice (a step expands one search node: ~0.3 us compiled, so that a slice of 512
 is ~0.1-0.2 ms with its call overhead; on the 247 x 167 rooms map at least 89 % of the searches end in
 their first slice, against 57 % at 256, which saved 6-8 % of a path's cost standalone)."""
-BATCH_STEPS = 512
+BATCH_STEPS = 1024
 """Search steps of one batched slice (``PathSearches``): all the queries it answers share them. In
 issue 15's crowd a slice of 512 takes 0.17-0.19 ms CPU (p50; p99 0.44-0.50) and answers ~2.5
 searches; slices of 1,024 took 0.38 ms (p99 0.75, max 1.04) and pushed single frames to 4.6 ms."""
-BATCH_QUERIES = 16
+BATCH_QUERIES = 32
 """The most searches one batched slice begins (each costs its ends and, when it ends, its read-back:
 a bound on the slice's work whatever the queries' lengths)."""
 BATCH_SIZE = 64
