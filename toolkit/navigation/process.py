@@ -343,7 +343,10 @@ def unchanged_path(level: Level, raw_points: list[Point]) -> ProcessedPath:
     """What ``process_path`` gives for a raw path with these points when it keeps them
     (``keeps_raw_points``): the points as they are, no flags, no notes."""
     points = list(raw_points)
-    return ProcessedPath(points=points, flags=[_NO_FLAGS] * len(points), raw_points=list(points), level=level)
+    path = ProcessedPath.__new__(ProcessedPath)  # (the fields set as ``__init__`` would, without its calls)
+    path.__dict__.update(points=points, _heights=None, flags=[_NO_FLAGS] * len(points), _corridor=None,
+                         raw_points=list(points), notes=[], level=level, _shape=tuple(points))
+    return path
 
 
 def keeps_raw_points(level: Level, raw: RawPath, options: ProcessOptions) -> bool:
@@ -403,6 +406,13 @@ def batch_keeps_raw_points(batch: object, q: int, flagged: np.ndarray, options: 
     verdict = _process.raw_points_kept(batch.offsets, q, batch.out_xy, batch.out_polys,  # type: ignore[attr-defined]
                                        flagged, shortest_gap(options), options.sharp_turn_deg, options.turn_space)
     return None if verdict == _process.UNSURE else verdict == _process.KEPT
+
+
+def batch_points(batch: object, q: int) -> list[Point]:
+    """Query ``q``'s path points of an ``anyangle.QueryBatch`` (found), start first: ``batch.path(q)[0]``
+    without reading its polygons and entries."""
+    o = batch.offsets  # type: ignore[attr-defined]
+    return list(map(tuple, batch.out_xy[o[q, 0]:o[q + 1, 0]].tolist()))  # type: ignore[attr-defined, arg-type]
 
 
 def warm_up_batch_checks() -> None:

@@ -25,6 +25,7 @@ from ..navigation.anyangle import Query, QueryBatch, build_mesh
 from ..navigation.process import (
     area_flagged,
     batch_keeps_raw_points,
+    batch_points,
     keeps_raw_points,
     unchanged_path,
     warm_up_batch_checks,
@@ -202,7 +203,12 @@ class PathSearches:
             if not members:
                 break
             left -= batch.run(left)
-            for q in [q for q in members if batch.ended(q)]:
+            ended = []
+            for q in members:  # (in the order added, which is the order the batch answers them)
+                if not batch.ended(q):
+                    break
+                ended.append(q)
+            for q in ended:
                 self._read_back(q, members.pop(q), job, until)
             if not batch.done:
                 break
@@ -233,13 +239,13 @@ class PathSearches:
         if not batch.found(q):
             done.failure = NO_ROUTE
             return
-        points, polys, entries = batch.path(q)
         keeps = batch_keeps_raw_points(batch, q, self.flagged, done.options)  # (None: it cannot tell)
         here = (done is runner or done.entry is None or self.retire is not None) and \
             (until == math.inf or self.costs.clock() < until)
         if keeps and here:  # the points as found: processed without the raw path made
-            self._finish(done, runner, unchanged_path(self.level, points))
+            self._finish(done, runner, unchanged_path(self.level, batch_points(batch, q)))
             return
+        points, polys, entries = batch.path(q)
         assert done._located is not None
         a, b = done._located
         corridor = Corridor(polys, list(map(self.portal_ends.__getitem__, entries)))  # type: ignore[arg-type]  # (entered: never a wall)
