@@ -539,12 +539,14 @@ def test_a_crowd_with_a_radius_walks_the_clearance_level_and_locates_with_the_ex
         run_crowd(SOLDIER, ARENA, agents=2, frames=2, budget_units=4, radius=-1.0)
 
 
-def test_batched_path_searches_deliver_what_find_path_and_process_path_find_in_queue_order():
+@pytest.mark.parametrize("retire", [False, True])
+def test_batched_path_searches_deliver_what_find_path_and_process_path_find_in_queue_order(retire):
     """Path jobs sharing one ``PathSearches`` (slices of 40 expansions, at most 3 searches begun a
     slice, so that searches span slices and slices answer several): each delivered path is
     ``process_path(find_path(...))``'s, a job cancelled before its search is never begun nor
     delivered, a goal with no route fails with the navigation reason, and each slice's work is
-    bounded (at most 3 searches begun)."""
+    bounded (at most 3 searches begun). With ``retire`` (``Scheduler.retire``) the paths a slice
+    finds are delivered in it, their jobs counted finished and gone from the scheduler."""
     import random
 
     from toolkit.navigation import find_path, grid_level, process_path
@@ -552,8 +554,8 @@ def test_batched_path_searches_deliver_what_find_path_and_process_path_find_in_q
 
     options = ProcessOptions.from_tables(SOLDIER)
     costs = PathCosts()
-    searches = PathSearches(ARENA, costs, steps=40, max_queries=3)
     scheduler = Scheduler(budget_units=2)
+    searches = PathSearches(ARENA, costs, steps=40, max_queries=3, retire=scheduler.retire if retire else None)
     rng = random.Random(4)
     points = RandomPoints(ARENA)
     ends = [(points.sample(rng), points.sample(rng)) for _ in range(40)]
@@ -573,13 +575,21 @@ def test_batched_path_searches_deliver_what_find_path_and_process_path_find_in_q
     for k in (5, 6, 30):
         scheduler.cancel(k)
     slices_before = searches.slices
+    finished = slices = 0
     for _ in range(400):
         if not scheduler.pending():
             break
-        before = len(begun)
+        before, delivered_before = len(begun), len(got)
         stats = scheduler.run_frame()
         assert len(begun) - before <= 3 * stats.slices  # at most 3 searches begun a slice
+        finished += stats.jobs
+        slices += stats.slices
+        assert stats.jobs == len(got) - delivered_before  # (each delivered path's job counted once)
     assert not scheduler.pending() and searches.slices > slices_before
+    assert finished == 37 and all(not q for q in scheduler.queues.values() if any(not j.cancelled for j in q))
+    # the slices that were not batched searches process a path found by another job's slice: none with retire
+    own = slices - (searches.slices - slices_before)
+    assert (own == 0) == retire and own < 37
     assert sorted(got) == [k for k in range(40) if k not in (5, 6, 30)]
     assert not {5, 6, 30} & set(begun) and sorted(begun) == sorted(set(begun))
     for k, paths in got.items():
@@ -660,3 +670,38 @@ def test_segment_chain_makes_the_segments_segment_makes(points, first, flag):
     want = [Segment(i, points[i], points[i + 1], flags[i], flags[i + 1]) for i in range(first, len(points) - 1)]
     got = Segment.chain(points, flags, first)
     assert [tuple(g) for g in got] == [tuple(w) for w in want] and all(type(g) is Segment for g in got)
+
+
+def test_a_batched_slice_sizes_itself_to_the_room_it_is_let_into_and_delivers_only_while_it_lasts():
+    """``PathSearches(room=...)``: a slice let into less room than a full slice's estimate expands
+    that share of its steps and begins that share of its searches (at least ``SMALLEST_SLICE``, at
+    least one), its estimate to the scheduler is the smallest slice's, its time is not learned from;
+    a path found once the room is spent is delivered in its job's next slice, not in this one."""
+    import random
+
+    from toolkit.runtime import PathCosts, PathJob, PathSearches, RandomPoints
+    from toolkit.runtime.paths import SMALLEST_SLICE
+
+    options = ProcessOptions.from_tables(SOLDIER)
+    room = [0.5]
+    costs = PathCosts(batch_slice=1.0, batch_spread=0.0)
+    searches = PathSearches(ARENA, costs, steps=400, max_queries=8, room=lambda: room[0])
+    assert searches.slice_estimate() == pytest.approx(SMALLEST_SLICE)
+    rng = random.Random(2)
+    points = RandomPoints(ARENA)
+    got: list = []
+    jobs = [PathJob(ARENA, lambda o=points.sample(rng), g=points.sample(rng): (o, g, 0), options, costs,
+                    deliver=lambda p, t: got.append(p), fail=pytest.fail, searches=searches) for _ in range(12)]
+    searches.run_slice(jobs[0])  # half the room of a full slice: 200 expansions, 4 searches at most
+    assert sum(int(s) for s in searches.batch.steps[:len(searches.batch)]) <= 200 and len(searches.batch) <= 4
+    assert (costs.batch_slice, costs.batch_spread) == (1.0, 0.0)  # (not learned from)
+    room[0] = 0.0  # no room: the smallest slice, and what it finds waits for its job's slice
+    delivered = len(got)
+    while not any(j.raw is not None for j in jobs):
+        searches.run_slice(next(j for j in jobs if not j.delivered))
+        assert len(got) == delivered
+    waiting = next(j for j in jobs if j.raw is not None)
+    assert not waiting.delivered and waiting.run() and len(got) == delivered + 1
+    room[0] = 10.0  # a full slice: learned from
+    searches.run_slice(next(j for j in jobs if not j.delivered))
+    assert costs.batch_slice != 1.0

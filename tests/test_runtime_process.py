@@ -111,3 +111,121 @@ def test_a_path_job_estimates_and_learns_its_processing_on_the_line_of_the_steps
         assert line._sums != before and other._sums == untouched
         assert delivered == [process_path(level, find_path(level, *ends), options)]
     # (the soldier's tolerances keep this path's points, the wide ones change them: both lines ran)
+
+
+def batch_answers(level, count: int, seed: int):  # type: ignore[no-untyped-def]
+    """A ``QueryBatch`` run to the end over ``count`` random pairs of polygon centres, and the
+    indices of the queries it found a path for."""
+    from toolkit.navigation.anyangle import QueryBatch, build_mesh
+    from toolkit.navigation.search import locate
+
+    rng = random.Random(seed)
+    centres = [level.verts[list(poly), :2].mean(axis=0) for poly in level.polys]
+    batch = QueryBatch(build_mesh(level))
+    for _ in range(count):
+        a, b = (locate(level, (float(c[0]), float(c[1]))) for c in (rng.choice(centres), rng.choice(centres)))
+        batch.add(a.point, a.poly, b.point, b.poly)
+    while not batch.done:
+        batch.run(10_000)
+    return batch, [q for q in range(count) if batch.found(q)]
+
+
+def raw_of(batch, q):  # type: ignore[no-untyped-def]
+    from toolkit.navigation.search import Corridor, RawPath
+
+    points, polys, _ = batch.path(q)
+    return RawPath(None, None, Corridor(polys, []), points)  # type: ignore[arg-type]  # (the check reads points and polygons)
+
+
+def adversarial(raw, options: ProcessOptions, k: int) -> list[ProcessOptions]:  # type: ignore[no-untyped-def]
+    """Tolerances set to this path's own gaps and turns, exactly: where a compiled float and a Python
+    one could fall on either side."""
+    import dataclasses
+    import math
+
+    pts = raw.points
+    gaps = [math.dist(a, b) for a, b in zip(pts, pts[1:], strict=False)]
+    turns = [abs(P.turn_angle(pts[i - 1], pts[i], pts[i + 1])) for i in range(1, len(pts) - 1)]
+    if not gaps:
+        return []
+    gap, turn = gaps[k % len(gaps)], turns[k % len(turns)] if turns else 60.0
+    return [dataclasses.replace(options, merge_tolerance=gap), dataclasses.replace(options, min_segment=gap + 1e-9),
+            dataclasses.replace(options, turn_space=gap, sharp_turn_deg=min(turn, 179.0) - 1e-3),
+            dataclasses.replace(options, sharp_turn_deg=turn, turn_space=max(gaps) + 1.0)]
+
+
+@settings(max_examples=12, deadline=None)
+@given(seed=st.integers(0, 10_000), merge=st.floats(0.01, 1.0), min_segment=st.floats(0.0, 8.0),
+       space=st.floats(0.5, 15.0), sharp=st.floats(10.0, 120.0), k=st.integers(0, 50))
+def test_the_compiled_keeps_check_is_the_python_one_wherever_it_answers(seed, merge, min_segment, space, sharp, k):  # type: ignore[no-untyped-def]
+    """``batch_keeps_raw_points`` (compiled, on a batch's output arrays) gives ``keeps_raw_points``'
+    verdict on generated maps with generated tolerances, and on tolerances set exactly to a path's own
+    gaps and turns it answers that verdict or None (then the Python check decides)."""
+    level = rooms(32, 24, seed)
+    for poly in range(seed % 5, len(level.polys), 7):
+        level.flags[poly] = frozenset({"crouch"})
+    flagged = P.area_flagged(level)
+    options = ProcessOptions(merge_tolerance=merge, min_segment=min_segment, turn_space=space, sharp_turn_deg=sharp)
+    batch, found = batch_answers(level, 8, seed)
+    answered = 0
+    for q in found:
+        raw = raw_of(batch, q)
+        assert P.batch_points(batch, q) == raw.points
+        for opts in [options, ProcessOptions(), *adversarial(raw, options, k)]:
+            verdict = P.batch_keeps_raw_points(batch, q, flagged, opts)
+            assert verdict is None or verdict == P.keeps_raw_points(level, raw, opts)
+            answered += verdict is not None
+    assert not found or answered > 0
+
+
+def test_the_compiled_keeps_check_leaves_a_tie_to_python_and_answers_the_rest():
+    """A tolerance equal to a gap of the path (``math.dist``'s float) is a tie the compiled floats
+    might break the other way: it answers None there; with the tolerances away from every gap and
+    turn it answers (on the crowd-sized rooms map, every one of 60 paths)."""
+    import dataclasses
+    import math
+
+    level = rooms(60, 40, 312)
+    flagged = P.area_flagged(level)
+    batch, found = batch_answers(level, 60, 1)
+    assert len(found) == 60
+    for q in found:
+        raw = raw_of(batch, q)
+        assert P.batch_keeps_raw_points(batch, q, flagged, OPTIONS[1]) == P.keeps_raw_points(level, raw, OPTIONS[1])
+        if len(raw.points) >= 2:
+            gap = min(math.dist(a, b) for a, b in zip(raw.points, raw.points[1:], strict=False))
+            assert P.batch_keeps_raw_points(batch, q, flagged, dataclasses.replace(OPTIONS[1], merge_tolerance=gap,
+                                                                                    min_segment=0.0)) is None
+
+
+def test_a_processed_path_computes_its_corridor_and_heights_when_read_as_they_were_computed_before(monkeypatch):  # type: ignore[no-untyped-def]
+    """``process_path``'s corridor and heights are computed when first read, on the points as they
+    were processed: the lists ``_corridor`` and ``heights_along`` give for them (what was computed at
+    once before), also after the caller changes ``points``; ``unchanged_path`` is the path the
+    dataclass makes; ``dataclasses.replace`` keeps working."""
+    import dataclasses
+
+    from toolkit.navigation.search import heights_along
+
+    level = rooms(60, 40, 312)
+    calls = []
+    real = P._corridor
+    monkeypatch.setattr(P, "_corridor", lambda lv, pts: calls.append(1) or real(lv, pts))
+    for raw in pairs(level, 20, 4):
+        for options in OPTIONS:
+            path = process_path(level, raw, options)
+            assert not calls  # (nothing read yet)
+            points = list(path.points)
+            path.points.append((0.0, 0.0))  # a caller's change does not change what they are computed on
+            assert path.corridor == real(level, points) and len(calls) == 1
+            assert path.heights == heights_along(level, path.corridor, points) and len(calls) == 1
+            calls.clear()
+        made = P.ProcessedPath(points=list(raw.points), flags=[frozenset()] * len(raw.points),
+                               raw_points=list(raw.points), level=level)
+        quick = P.unchanged_path(level, raw.points)
+        assert quick == made and quick.__dict__.keys() == made.__dict__.keys()
+        moved = dataclasses.replace(quick, points=quick.points[:1])
+        assert moved.corridor == quick.corridor and moved.points == quick.points[:1]
+        calls.clear()
+    with pytest.raises(ValueError, match="the level they are computed on"):
+        P.ProcessedPath(points=[(0.0, 0.0)], flags=[frozenset()], raw_points=[(0.0, 0.0)])
