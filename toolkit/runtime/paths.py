@@ -49,6 +49,11 @@ a bound on the slice's work whatever the queries' lengths)."""
 BATCH_SIZE = 64
 """Searches one ``QueryBatch`` holds before a fresh one takes over (when all of its are read back):
 its output arrays stay small, so no slice pays for growing them much."""
+CHUNK_STEPS = 128
+"""Near the end of a frame (less room than two full slices' estimate) a batched slice runs its search in
+calls of this many expansions, checking the clock between them (a call costs ~3.5 us): after a batch
+of stacks (the search's arrays out of the cache) 128 expansions took 0.2-0.3 ms, ten times their
+share of a warm slice."""
 SMALLEST_SLICE = 0.25
 """With the room a slice is let into known (``PathSearches.room``): the least share of a full batched
 slice's steps and searches one may run (its estimate is that share of a full one's), so that what is
@@ -172,10 +177,14 @@ class PathSearches:
         left, quota = self.steps, self.max_queries
         full = True
         until = math.inf
+        chunk = left
+        near_end = False
         if self.room is not None:
             room_ms = self.room()
             until = start + room_ms / 1000.0
             share = room_ms / self.costs.batch_estimate()
+            if share < 2.0:  # near the end of the frame: searches begun and run in chunks while the room lasts
+                near_end, chunk = True, CHUNK_STEPS
             if share < 1.0:  # the end of a frame: a smaller slice (its cost is not learned from)
                 full = False
                 share = max(share, SMALLEST_SLICE)
@@ -194,6 +203,8 @@ class PathSearches:
             first = False
             room = BATCH_SIZE - len(batch)
             while self.waiting and expected + begun * self.mean_steps < left and begun < min(quota, room):
+                if near_end and begun and self.costs.clock() >= until:
+                    break  # (locating a moving character's origin took up to 0.26 ms)
                 other = self.waiting.popleft()
                 if other.started or other.failure is not None or (other.entry is not None and other.entry.cancelled):
                     continue
@@ -202,7 +213,11 @@ class PathSearches:
             quota -= begun
             if not members:
                 break
-            left -= batch.run(left)
+            while True:
+                ran = batch.run(min(left, chunk))
+                left -= ran
+                if left <= 0 or batch.done or ran == 0 or (near_end and self.costs.clock() >= until):
+                    break
             ended = []
             for q in members:  # (in the order added, which is the order the batch answers them)
                 if not batch.ended(q):
