@@ -49,8 +49,11 @@ a bound on the slice's work whatever the queries' lengths)."""
 BATCH_SIZE = 64
 """Searches one ``QueryBatch`` holds before a fresh one takes over (when all of its are read back):
 its output arrays stay small, so no slice pays for growing them much."""
+NEAR_END = 1.25
+"""A batched slice let into less room than this many full slices' estimates is the frame's last (it
+checks the clock as it goes: ``CHUNK_STEPS``): in the crowd target the last one or two of a frame."""
 CHUNK_STEPS = 128
-"""Near the end of a frame (less room than two full slices' estimate) a batched slice runs its search in
+"""Near the end of a frame (``NEAR_END``) a batched slice runs its search in
 calls of this many expansions, checking the clock between them (a call costs ~3.5 us): after a batch
 of stacks (the search's arrays out of the cache) 128 expansions took 0.2-0.3 ms, ten times their
 share of a warm slice."""
@@ -183,7 +186,7 @@ class PathSearches:
             room_ms = self.room()
             until = start + room_ms / 1000.0
             share = room_ms / self.costs.batch_estimate()
-            if share < 2.0:  # near the end of the frame: searches begun and run in chunks while the room lasts
+            if share < NEAR_END:  # the frame's last slice: searches begun and run in chunks while the room lasts
                 near_end, chunk = True, CHUNK_STEPS
             if share < 1.0:  # the end of a frame: a smaller slice (its cost is not learned from)
                 full = False
