@@ -49,14 +49,16 @@ a bound on the slice's work whatever the queries' lengths)."""
 BATCH_SIZE = 64
 """Searches one ``QueryBatch`` holds before a fresh one takes over (when all of its are read back):
 its output arrays stay small, so no slice pays for growing them much."""
-NEAR_END = 1.25
-"""A batched slice let into less room than this many full slices' estimates is the frame's last (it
-checks the clock as it goes: ``CHUNK_STEPS``): in the crowd target the last one or two of a frame."""
+NEAR_END = 2.0
+"""A batched slice let into less room than this many full slices' estimates is one of the frame's last:
+it checks the clock as it goes (between deliveries, before beginning a search, between calls of the
+search that each expand a quarter of what the room left is expected to hold, at least ``CHUNK_STEPS``:
+after a batch of stacks the search ran 2-3 times slower an expansion than in a warm slice)."""
 CHUNK_STEPS = 128
-"""Near the end of a frame (``NEAR_END``) a batched slice runs its search in
-calls of this many expansions, checking the clock between them (a call costs ~3.5 us): after a batch
-of stacks (the search's arrays out of the cache) 128 expansions took 0.2-0.3 ms, ten times their
-share of a warm slice."""
+"""The fewest expansions of one call of a batched slice's search near the end of a frame (``NEAR_END``;
+a call costs ~3.5 us): after a batch of stacks (the search's arrays out of the cache) 128 expansions
+took 0.2-0.3 ms, ten times their share of a warm slice; early in a run, before the estimates are
+learned, full slices took twice theirs."""
 SMALLEST_SLICE = 0.25
 """With the room a slice is let into known (``PathSearches.room``): the least share of a full batched
 slice's steps and searches one may run (its estimate is that share of a full one's), so that what is
@@ -90,11 +92,12 @@ class PathCosts:
     def observe_first(self, ms: float) -> None:
         self.first_slice += 0.05 * (min(ms, 3.0 * self.first_slice) - self.first_slice)
 
-    batch_slice: float = 0.2
+    batch_slice: float = 0.6
     """A batched search slice (``PathSearches.run_slice``: ``BATCH_STEPS`` expansions shared by the
-    searches it begins and goes on with, their ends and their paths read back)."""
+    searches it begins and goes on with, their ends and their paths read back and delivered; in issue
+    15's crowd 0.55-0.6 ms CPU a slice of 1,024, learned from 0.2 it ran the first frames over 4.5 ms)."""
 
-    batch_spread: float = 0.1
+    batch_spread: float = 0.2
     """How far a batched slice strays from ``batch_slice`` (a running mean of the absolute error)."""
 
     def observe_batch(self, ms: float) -> None:
@@ -182,12 +185,14 @@ class PathSearches:
         until = math.inf
         chunk = left
         near_end = False
+        per_step = 0.0
         if self.room is not None:
             room_ms = self.room()
             until = start + room_ms / 1000.0
             share = room_ms / self.costs.batch_estimate()
-            if share < NEAR_END:  # the frame's last slice: searches begun and run in chunks while the room lasts
-                near_end, chunk = True, CHUNK_STEPS
+            if share < NEAR_END:  # the frame's last slices: searches begun and run in chunks while the room lasts
+                near_end = True
+                per_step = self.costs.batch_estimate() / self.steps  # (ms an expansion, as full slices go)
             if share < 1.0:  # the end of a frame: a smaller slice (its cost is not learned from)
                 full = False
                 share = max(share, SMALLEST_SLICE)
@@ -217,6 +222,8 @@ class PathSearches:
             if not members:
                 break
             while True:
+                if near_end:  # a quarter of what the room left is expected to hold, at least CHUNK_STEPS
+                    chunk = max(CHUNK_STEPS, int(0.25 * (until - self.costs.clock()) * 1000.0 / per_step))
                 ran = batch.run(min(left, chunk))
                 left -= ran
                 if left <= 0 or batch.done or ran == 0 or (near_end and self.costs.clock() >= until):
