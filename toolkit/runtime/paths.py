@@ -54,11 +54,11 @@ NEAR_END = 2.0
 it checks the clock as it goes (between deliveries, before beginning a search, between calls of the
 search that each expand a quarter of what the room left is expected to hold, at least ``CHUNK_STEPS``:
 after a batch of stacks the search ran 2-3 times slower an expansion than in a warm slice)."""
-CHUNK_STEPS = 128
+CHUNK_STEPS = 64
 """The fewest expansions of one call of a batched slice's search near the end of a frame (``NEAR_END``;
 a call costs ~3.5 us): after a batch of stacks (the search's arrays out of the cache) 128 expansions
-took 0.2-0.3 ms, ten times their share of a warm slice; early in a run, before the estimates are
-learned, full slices took twice theirs."""
+took 0.2-0.3 ms, ten times their share of a warm slice (at 128 such a call still took frames to 4.5-4.6
+ms at load 6-7); early in a run, before the estimates are learned, full slices took twice theirs."""
 SMALLEST_SLICE = 0.25
 """With the room a slice is let into known (``PathSearches.room``): the least share of a full batched
 slice's steps and searches one may run (its estimate is that share of a full one's), so that what is
