@@ -509,12 +509,14 @@ def test_a_crowd_with_a_radius_walks_the_clearance_level_and_locates_with_the_ex
         run_crowd(SOLDIER, ARENA, agents=2, frames=2, budget_units=4, radius=-1.0)
 
 
-def test_batched_path_searches_deliver_what_find_path_and_process_path_find_in_queue_order():
+@pytest.mark.parametrize("retire", [False, True])
+def test_batched_path_searches_deliver_what_find_path_and_process_path_find_in_queue_order(retire):
     """Path jobs sharing one ``PathSearches`` (slices of 40 expansions, at most 3 searches begun a
     slice, so that searches span slices and slices answer several): each delivered path is
     ``process_path(find_path(...))``'s, a job cancelled before its search is never begun nor
     delivered, a goal with no route fails with the navigation reason, and each slice's work is
-    bounded (at most 3 searches begun)."""
+    bounded (at most 3 searches begun). With ``retire`` (``Scheduler.retire``) the paths a slice
+    finds are delivered in it, their jobs counted finished and gone from the scheduler."""
     import random
 
     from toolkit.navigation import find_path, grid_level, process_path
@@ -522,8 +524,8 @@ def test_batched_path_searches_deliver_what_find_path_and_process_path_find_in_q
 
     options = ProcessOptions.from_tables(SOLDIER)
     costs = PathCosts()
-    searches = PathSearches(ARENA, costs, steps=40, max_queries=3)
     scheduler = Scheduler(budget_units=2)
+    searches = PathSearches(ARENA, costs, steps=40, max_queries=3, retire=scheduler.retire if retire else None)
     rng = random.Random(4)
     points = RandomPoints(ARENA)
     ends = [(points.sample(rng), points.sample(rng)) for _ in range(40)]
@@ -543,13 +545,21 @@ def test_batched_path_searches_deliver_what_find_path_and_process_path_find_in_q
     for k in (5, 6, 30):
         scheduler.cancel(k)
     slices_before = searches.slices
+    finished = slices = 0
     for _ in range(400):
         if not scheduler.pending():
             break
-        before = len(begun)
+        before, delivered_before = len(begun), len(got)
         stats = scheduler.run_frame()
         assert len(begun) - before <= 3 * stats.slices  # at most 3 searches begun a slice
+        finished += stats.jobs
+        slices += stats.slices
+        assert stats.jobs == len(got) - delivered_before  # (each delivered path's job counted once)
     assert not scheduler.pending() and searches.slices > slices_before
+    assert finished == 37 and all(not q for q in scheduler.queues.values() if any(not j.cancelled for j in q))
+    # the slices that were not batched searches process a path found by another job's slice: none with retire
+    own = slices - (searches.slices - slices_before)
+    assert (own == 0) == retire and own < 37
     assert sorted(got) == [k for k in range(40) if k not in (5, 6, 30)]
     assert not {5, 6, 30} & set(begun) and sorted(begun) == sorted(set(begun))
     for k, paths in got.items():
@@ -570,17 +580,19 @@ def test_batched_path_searches_deliver_what_find_path_and_process_path_find_in_q
 
 
 def test_a_crowd_searches_in_batches_and_its_paths_are_find_paths():
-    """``run_crowd`` answers its agents' searches in batched slices (``PathSearches``), and every
-    path processed in it is ``find_path``'s for the same ends."""
-    from toolkit.navigation import find_path
+    """``run_crowd`` answers its agents' searches in batched slices (``PathSearches``), most of its
+    paths delivered in the slice that found them, and every path delivered in it is
+    ``process_path(find_path(...))``'s for the same ends, every field (the corridor and the heights,
+    computed when read, too)."""
+    from toolkit.navigation import ProcessOptions, find_path, process_path
     from toolkit.runtime import paths as runtime_paths
 
     seen: list = []
-    real = runtime_paths.process_path
+    real = runtime_paths.PathJob.finish
 
-    def record(level, raw, options, **hint):  # type: ignore[no-untyped-def]
-        seen.append((level, raw))
-        return real(level, raw, options, **hint)  # (the job's keeps_raw_points, asked once)
+    def record(self, path):  # type: ignore[no-untyped-def]
+        seen.append((self.level, self._located, self.raw is None, path))
+        return real(self, path)
 
     calls = []
     slice_real = runtime_paths.PathSearches.run_slice
@@ -602,7 +614,7 @@ def test_a_crowd_searches_in_batches_and_its_paths_are_find_paths():
                                  for i in range(len(self.points) - 1)] or len(self.points) < 2
 
     mp = pytest.MonkeyPatch()
-    mp.setattr(runtime_paths, "process_path", record)
+    mp.setattr(runtime_paths.PathJob, "finish", record)
     mp.setattr(runtime_paths.PathSearches, "run_slice", counted)
     mp.setattr(Agent, "_path_found", found)
     try:
@@ -612,8 +624,10 @@ def test_a_crowd_searches_in_batches_and_its_paths_are_find_paths():
     assert result.paths >= 60 and len(seen) >= 60
     assert len(calls) < len(seen)  # several searches a slice
     assert any(kept_paths)  # (some arrived while their agents moved: their kept segments were reused)
-    for level, raw in seen:
-        assert raw.points == find_path(level, raw.start.point, raw.goal.point).points
+    assert sum(fast for _, _, fast, _ in seen) > len(seen) // 2  # (processed from the found points alone)
+    options = ProcessOptions.from_tables(SOLDIER)
+    for level, (a, b), _, path in seen:
+        assert path == process_path(level, find_path(level, a.point, b.point), options)
 
 
 @settings(max_examples=60, deadline=None)
@@ -626,3 +640,38 @@ def test_segment_chain_makes_the_segments_segment_makes(points, first, flag):
     want = [Segment(i, points[i], points[i + 1], flags[i], flags[i + 1]) for i in range(first, len(points) - 1)]
     got = Segment.chain(points, flags, first)
     assert [tuple(g) for g in got] == [tuple(w) for w in want] and all(type(g) is Segment for g in got)
+
+
+def test_a_batched_slice_sizes_itself_to_the_room_it_is_let_into_and_delivers_only_while_it_lasts():
+    """``PathSearches(room=...)``: a slice let into less room than a full slice's estimate expands
+    that share of its steps and begins that share of its searches (at least ``SMALLEST_SLICE``, at
+    least one), its estimate to the scheduler is the smallest slice's, its time is not learned from;
+    a path found once the room is spent is delivered in its job's next slice, not in this one."""
+    import random
+
+    from toolkit.runtime import PathCosts, PathJob, PathSearches, RandomPoints
+    from toolkit.runtime.paths import SMALLEST_SLICE
+
+    options = ProcessOptions.from_tables(SOLDIER)
+    room = [0.5]
+    costs = PathCosts(batch_slice=1.0, batch_spread=0.0)
+    searches = PathSearches(ARENA, costs, steps=400, max_queries=8, room=lambda: room[0])
+    assert searches.slice_estimate() == pytest.approx(SMALLEST_SLICE)
+    rng = random.Random(2)
+    points = RandomPoints(ARENA)
+    got: list = []
+    jobs = [PathJob(ARENA, lambda o=points.sample(rng), g=points.sample(rng): (o, g, 0), options, costs,
+                    deliver=lambda p, t: got.append(p), fail=pytest.fail, searches=searches) for _ in range(12)]
+    searches.run_slice(jobs[0])  # half the room of a full slice: 200 expansions, 4 searches at most
+    assert sum(int(s) for s in searches.batch.steps[:len(searches.batch)]) <= 200 and len(searches.batch) <= 4
+    assert (costs.batch_slice, costs.batch_spread) == (1.0, 0.0)  # (not learned from)
+    room[0] = 0.0  # no room: the smallest slice, and what it finds waits for its job's slice
+    delivered = len(got)
+    while not any(j.raw is not None for j in jobs):
+        searches.run_slice(next(j for j in jobs if not j.delivered))
+        assert len(got) == delivered
+    waiting = next(j for j in jobs if j.raw is not None)
+    assert not waiting.delivered and waiting.run() and len(got) == delivered + 1
+    room[0] = 10.0  # a full slice: learned from
+    searches.run_slice(next(j for j in jobs if not j.delivered))
+    assert costs.batch_slice != 1.0

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import _process
 from .anyangle import UNSURE, WALL, build_mesh, compiled, polygons_at, ray_walk, straight_polys
 from .level import Level, Point
 from .search import RawPath, heights_along, locate
@@ -67,14 +68,66 @@ class ProcessOptions:
         return cls(**values)
 
 
-@dataclass
+_NO_FLAGS: frozenset[str] = frozenset()
+
+
+class _Computed:
+    """A ``ProcessedPath`` field computed when first read (``ProcessedPath._compute``), unless given."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.slot = "_" + name
+
+    def __get__(self, obj: ProcessedPath | None, owner: type | None = None) -> list | None:  # type: ignore[type-arg]
+        if obj is None:
+            return None  # (the field's default: computed)
+        value = obj.__dict__.get(self.slot)
+        if value is None:
+            obj._compute()
+            value = obj.__dict__[self.slot]
+        return value  # type: ignore[no-any-return]
+
+    def __set__(self, obj: ProcessedPath, value: list | None) -> None:  # type: ignore[type-arg]
+        obj.__dict__[self.slot] = value
+
+
+@dataclass(kw_only=True)
 class ProcessedPath:
+    """A processed path: its ``points`` (start first), their ``heights`` and ``flags``, the ``corridor``
+    of polygons the points run through, the search's ``raw_points`` and the ``notes`` of what
+    processing changed.
+
+    Made with ``level`` and without ``heights`` or ``corridor`` (as ``process_path`` makes it), those
+    are computed when first read, on the points as they were made (``_corridor`` and
+    ``heights_along``: the same lists as computing them at once; a crowd's agent reads the points and
+    the flags only, and the corridor walk is the largest part of processing a path)."""
+
     points: list[Point]
-    heights: list[float]
+    heights: list[float] = _Computed()  # type: ignore[assignment]
     flags: list[frozenset[str]]
-    corridor: list[int]
+    corridor: list[int] = _Computed()  # type: ignore[assignment]
     raw_points: list[Point]
     notes: list[str] = field(default_factory=list)
+    level: Level | None = field(default=None, repr=False, compare=False)
+    """The level the heights and the corridor are computed on when not given."""
+
+    def __post_init__(self) -> None:
+        lazy = self.__dict__.get("_heights") is None or self.__dict__.get("_corridor") is None
+        if lazy and self.level is None:
+            raise ValueError("give the heights and the corridor, or the level they are computed on")
+        self._shape: tuple[Point, ...] | None = tuple(self.points) if lazy else None
+        """The points the corridor and the heights are computed on (a caller that changes ``points``
+        afterwards does not change them)."""
+
+    def _compute(self) -> None:
+        assert self.level is not None and self._shape is not None
+        level, points = self.level, list(self._shape)
+        polys = _corridor(level, points)
+        if not polys:
+            polys = [locate(level, points[0]).poly] if level.polygons_at(points[0]) else []
+        if self.__dict__.get("_corridor") is None:
+            self.corridor = polys
+        if self.__dict__.get("_heights") is None:
+            self.heights = heights_along(level, polys, points) if polys else [0.0] * len(points)
 
     @property
     def length(self) -> float:
@@ -198,13 +251,7 @@ def process_path(level: Level, raw: RawPath, options: ProcessOptions,
     if unchanged is None:
         unchanged = point_flags is None and keeps_raw_points(level, raw, options)
     if unchanged and point_flags is None:
-        points = list(raw.points)
-        polys = _corridor(level, points)
-        if not polys:
-            polys = [locate(level, points[0]).poly] if level.polygons_at(points[0]) else []
-        heights = heights_along(level, polys, points) if polys else [0.0] * len(points)
-        return ProcessedPath(points=points, heights=heights, flags=[_NO_FLAGS] * len(points), corridor=polys,
-                             raw_points=list(raw.points), notes=[])
+        return unchanged_path(level, raw.points)
     notes: list[str] = []
     flags = list(point_flags) if point_flags is not None else [frozenset()] * len(raw.points)
     points, flags = _area_entries(level, raw, flags)
@@ -288,15 +335,18 @@ def process_path(level: Level, raw: RawPath, options: ProcessOptions,
                              f"{options.turn_space:g} m) and the level has no room: fail-safe at point {k}")
         k += 1
 
-    polys = _corridor(level, points)
-    if not polys:
-        polys = [locate(level, points[0]).poly] if level.polygons_at(points[0]) else []
-    heights = heights_along(level, polys, points) if polys else [0.0] * len(points)
-    return ProcessedPath(points=points, heights=heights, flags=flags, corridor=polys,
-                         raw_points=list(raw.points), notes=notes)
+    return ProcessedPath(points=points, flags=flags, raw_points=list(raw.points), notes=notes, level=level)
 
 
-_NO_FLAGS: frozenset[str] = frozenset()
+
+def unchanged_path(level: Level, raw_points: list[Point]) -> ProcessedPath:
+    """What ``process_path`` gives for a raw path with these points when it keeps them
+    (``keeps_raw_points``): the points as they are, no flags, no notes."""
+    points = list(raw_points)
+    path = ProcessedPath.__new__(ProcessedPath)  # (the fields set as ``__init__`` would, without its calls)
+    path.__dict__.update(points=points, _heights=None, flags=[_NO_FLAGS] * len(points), _corridor=None,
+                         raw_points=list(points), notes=[], level=level, _shape=tuple(points))
+    return path
 
 
 def keeps_raw_points(level: Level, raw: RawPath, options: ProcessOptions) -> bool:
@@ -317,9 +367,7 @@ def keeps_raw_points(level: Level, raw: RawPath, options: ProcessOptions) -> boo
     n = len(points)
     if n < 2:
         return True
-    shortest = options.merge_tolerance
-    if options.min_segment > 0 and options.min_segment - 1e-9 > shortest:
-        shortest = options.min_segment - 1e-9
+    shortest = shortest_gap(options)
     atan2, dist = math.atan2, math.dist
     gaps = [dist(a, b) for a, b in zip(points, points[1:], strict=False)]
     if min(gaps) < shortest:
@@ -335,6 +383,41 @@ def keeps_raw_points(level: Level, raw: RawPath, options: ProcessOptions) -> boo
             return False
         t1 = t2
     return True
+
+
+def shortest_gap(options: ProcessOptions) -> float:
+    """The shortest gap between two points that processing leaves as it is: under it step 2 merges
+    them or step 4 removes one (``keeps_raw_points``)."""
+    shortest = options.merge_tolerance
+    if options.min_segment > 0 and options.min_segment - 1e-9 > shortest:
+        shortest = options.min_segment - 1e-9
+    return shortest
+
+
+def area_flagged(level: Level) -> np.ndarray:
+    """Whether each polygon of ``level`` has area flags (``_process.raw_points_kept``'s ``flagged``)."""
+    return np.array([bool(f) for f in level.flags], dtype=np.bool_)
+
+
+def batch_keeps_raw_points(batch: object, q: int, flagged: np.ndarray, options: ProcessOptions) -> bool | None:
+    """``keeps_raw_points`` for query ``q`` of an ``anyangle.QueryBatch`` (found), on its output arrays,
+    compiled (``_process.raw_points_kept``); None where the compiled floats cannot tell (a gap or a turn
+    within ``_process.SURE`` of what it is compared with): then ask ``keeps_raw_points``."""
+    verdict = _process.raw_points_kept(batch.offsets, q, batch.out_xy, batch.out_polys,  # type: ignore[attr-defined]
+                                       flagged, shortest_gap(options), options.sharp_turn_deg, options.turn_space)
+    return None if verdict == _process.UNSURE else verdict == _process.KEPT
+
+
+def batch_points(batch: object, q: int) -> list[Point]:
+    """Query ``q``'s path points of an ``anyangle.QueryBatch`` (found), start first: ``batch.path(q)[0]``
+    without reading its polygons and entries."""
+    o = batch.offsets  # type: ignore[attr-defined]
+    return list(map(tuple, batch.out_xy[o[q, 0]:o[q + 1, 0]].tolist()))  # type: ignore[attr-defined, arg-type]
+
+
+def warm_up_batch_checks() -> None:
+    """Compile ``batch_keeps_raw_points``'s kernel (or load it from numba's cache) before a frame."""
+    _process.warm_up()
 
 
 def _corridor(level: Level, points: list[Point]) -> list[int]:

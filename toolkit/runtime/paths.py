@@ -12,6 +12,7 @@ scheduler reads that estimate before it starts the slice.
 
 from __future__ import annotations
 
+import math
 import time
 from collections import deque
 from collections.abc import Callable
@@ -21,8 +22,16 @@ from typing import Protocol
 from ..errors import NavigationError
 from ..navigation import Extents, Level, ProcessedPath, ProcessOptions, RawPath, process_path
 from ..navigation.anyangle import Query, QueryBatch, build_mesh
-from ..navigation.process import keeps_raw_points
+from ..navigation.process import (
+    area_flagged,
+    batch_keeps_raw_points,
+    batch_points,
+    keeps_raw_points,
+    unchanged_path,
+    warm_up_batch_checks,
+)
 from ..navigation.search import Corridor, Location, heights_along, locate
+from .scheduler import Job
 from .stacks import CostLine
 
 Point = tuple[float, float]
@@ -30,16 +39,30 @@ SLICE_STEPS = 512
 """Search steps per slice (a step expands one search node: ~0.3 us compiled, so that a slice of 512
 is ~0.1-0.2 ms with its call overhead; on the 247 x 167 rooms map at least 89 % of the searches end in
 their first slice, against 57 % at 256, which saved 6-8 % of a path's cost standalone)."""
-BATCH_STEPS = 512
+BATCH_STEPS = 1024
 """Search steps of one batched slice (``PathSearches``): all the queries it answers share them. In
 issue 15's crowd a slice of 512 takes 0.17-0.19 ms CPU (p50; p99 0.44-0.50) and answers ~2.5
 searches; slices of 1,024 took 0.38 ms (p99 0.75, max 1.04) and pushed single frames to 4.6 ms."""
-BATCH_QUERIES = 16
+BATCH_QUERIES = 32
 """The most searches one batched slice begins (each costs its ends and, when it ends, its read-back:
 a bound on the slice's work whatever the queries' lengths)."""
 BATCH_SIZE = 64
 """Searches one ``QueryBatch`` holds before a fresh one takes over (when all of its are read back):
 its output arrays stay small, so no slice pays for growing them much."""
+NEAR_END = 2.0
+"""A batched slice let into less room than this many full slices' estimates is one of the frame's last:
+it checks the clock as it goes (between deliveries, before beginning a search, between calls of the
+search that each expand a quarter of what the room left is expected to hold, at least ``CHUNK_STEPS``:
+after a batch of stacks the search ran 2-3 times slower an expansion than in a warm slice)."""
+CHUNK_STEPS = 64
+"""The fewest expansions of one call of a batched slice's search near the end of a frame (``NEAR_END``;
+a call costs ~3.5 us): after a batch of stacks (the search's arrays out of the cache) 128 expansions
+took 0.2-0.3 ms, ten times their share of a warm slice (at 128 such a call still took frames to 4.5-4.6
+ms at load 6-7); early in a run, before the estimates are learned, full slices took twice theirs."""
+SMALLEST_SLICE = 0.25
+"""With the room a slice is let into known (``PathSearches.room``): the least share of a full batched
+slice's steps and searches one may run (its estimate is that share of a full one's), so that what is
+left of a frame after the full slices goes to a smaller one instead of nothing."""
 NO_ROUTE = "navigation: no route from the start to the goal on this level"
 
 
@@ -69,11 +92,12 @@ class PathCosts:
     def observe_first(self, ms: float) -> None:
         self.first_slice += 0.05 * (min(ms, 3.0 * self.first_slice) - self.first_slice)
 
-    batch_slice: float = 0.2
+    batch_slice: float = 0.6
     """A batched search slice (``PathSearches.run_slice``: ``BATCH_STEPS`` expansions shared by the
-    searches it begins and goes on with, their ends and their paths read back)."""
+    searches it begins and goes on with, their ends and their paths read back and delivered; in issue
+    15's crowd 0.55-0.6 ms CPU a slice of 1,024, learned from 0.2 it ran the first frames over 4.5 ms)."""
 
-    batch_spread: float = 0.1
+    batch_spread: float = 0.2
     """How far a batched slice strays from ``batch_slice`` (a running mean of the absolute error)."""
 
     def observe_batch(self, ms: float) -> None:
@@ -91,12 +115,19 @@ class Cancellable(Protocol):
     cancelled: bool
 
 
+
 class PathSearches:
     """One level's path searches answered together: a batched slice (``run_slice``) begins the
     searches of the path jobs queued first (in the order they were queued: ``enqueue``) and goes on
     with those begun, all in one compiled call (``anyangle.QueryBatch``) of at most ``steps``
     expansions in all, then reads back the paths that ended. A job's path is ``Query``'s for the same
     ends, to the bit (``QueryBatch``'s answers are), so the crowd's paths are ``find_path``'s.
+
+    A path read back that keeps its raw points (``keeps_raw_points``: most of a crowd's) is processed
+    and delivered there, in the slice that found it (its processing is a list copy: the corridor is
+    computed if read, ``ProcessedPath``), and its job leaves the scheduler finished (``retire``: a
+    slice a path the less); a path the processing steps change gets a slice of its own (0.1-0.7 ms).
+    Without ``retire`` only the job that runs the slice is delivered there.
 
     A slice begins searches while those begun and not ended are expected (the mean expansions a
     search has taken) to need fewer than its steps, and at most ``BATCH_QUERIES``; it always begins
@@ -105,8 +136,16 @@ class PathSearches:
     search began is skipped; one cancelled after is answered and dropped."""
 
     def __init__(self, level: Level, costs: PathCosts, steps: int = BATCH_STEPS,
-                 max_queries: int = BATCH_QUERIES) -> None:
+                 max_queries: int = BATCH_QUERIES,
+                 retire: Callable[[Job], None] | None = None, room: Callable[[], float] | None = None) -> None:
         self.level = level
+        self.room = room
+        """What is left of the frame's budget for the slice about to run (ms; ``Scheduler.room_ms``):
+        where it is less than a full slice's estimate the slice runs that share of its steps and of the
+        searches it may begin (at least ``SMALLEST_SLICE``). None: every slice is a full one."""
+        self.retire = retire
+        """What finishes the scheduler entry of a job whose path a slice run by another job delivered
+        (``Scheduler.retire``; None: such a path waits for its job's own slice)."""
         self.mesh = build_mesh(level)
         self.costs = costs
         self.steps = steps
@@ -115,6 +154,9 @@ class PathSearches:
         self.portal_ends: list[tuple[Point, Point] | None] = [None if p is None else (p.left, p.right)
                                                                 for p in self.mesh.portals]
         """Each edge slot's portal as the corridor holds it (left, right; None: a wall, never entered)."""
+        self.flagged = area_flagged(level)
+        warm_up_batch_checks()  # (compiled before the first slice)
+        """Whether each polygon has area flags (the compiled ``keeps_raw_points``)."""
         self.members: dict[int, PathJob] = {}
         """The batch's searches not read back yet, by query index."""
         self.waiting: deque[PathJob] = deque()
@@ -138,9 +180,24 @@ class PathSearches:
     def run_slice(self, job: PathJob) -> None:
         """One batched slice, run by ``job`` (whose search begins in it if it has not)."""
         start = self.costs.clock()
-        left = self.steps
+        left, quota = self.steps, self.max_queries
+        full = True
+        until = math.inf
+        chunk = left
+        near_end = False
+        per_step = 0.0
+        if self.room is not None:
+            room_ms = self.room()
+            until = start + room_ms / 1000.0
+            share = room_ms / self.costs.batch_estimate()
+            if share < NEAR_END:  # the frame's last slices: searches begun and run in chunks while the room lasts
+                near_end = True
+                per_step = self.costs.batch_estimate() / self.steps  # (ms an expansion, as full slices go)
+            if share < 1.0:  # the end of a frame: a smaller slice (its cost is not learned from)
+                full = False
+                share = max(share, SMALLEST_SLICE)
+                left, quota = max(int(left * share), 1), max(int(quota * share), 1)
         first = True
-        quota = self.max_queries
         while True:
             batch, members = self.batch, self.members
             expected = 0.0
@@ -154,6 +211,8 @@ class PathSearches:
             first = False
             room = BATCH_SIZE - len(batch)
             while self.waiting and expected + begun * self.mean_steps < left and begun < min(quota, room):
+                if near_end and begun and self.costs.clock() >= until:
+                    break  # (locating a moving character's origin took up to 0.26 ms)
                 other = self.waiting.popleft()
                 if other.started or other.failure is not None or (other.entry is not None and other.entry.cancelled):
                     continue
@@ -162,21 +221,41 @@ class PathSearches:
             quota -= begun
             if not members:
                 break
-            left -= batch.run(left)
-            for q in [q for q in members if batch.ended(q)]:
-                self._read_back(q, members.pop(q))
+            while True:
+                if near_end:  # a quarter of what the room left is expected to hold, at least CHUNK_STEPS
+                    chunk = max(CHUNK_STEPS, int(0.25 * (until - self.costs.clock()) * 1000.0 / per_step))
+                ran = batch.run(min(left, chunk))
+                left -= ran
+                if left <= 0 or batch.done or ran == 0 or (near_end and self.costs.clock() >= until):
+                    break
+            ended = []
+            for q in members:  # (in the order added, which is the order the batch answers them)
+                if not batch.ended(q):
+                    break
+                ended.append(q)
+            for q in ended:
+                self._read_back(q, members.pop(q), job, until)
             if not batch.done:
                 break
             if len(batch) >= BATCH_SIZE:  # every search read back: a fresh batch (its arrays stay bounded)
                 batch.close()
                 self.batch = QueryBatch(self.mesh)
                 self.members = {}
-            if left <= 0 or quota <= 0 or not self.waiting:
+            if left <= 0 or quota <= 0 or not self.waiting or (until < math.inf and self.costs.clock() >= until):
                 break
         self.slices += 1
-        self.costs.observe_batch((self.costs.clock() - start) * 1000.0)
+        if full:
+            self.costs.observe_batch((self.costs.clock() - start) * 1000.0)
 
-    def _read_back(self, q: int, done: PathJob) -> None:
+    def slice_estimate(self) -> float:
+        """What the next batched slice is expected to take at most: a full one's (``PathCosts.batch_estimate``),
+        or with ``room`` the smallest one's (a slice sizes itself to the room it is let into)."""
+        full = self.costs.batch_estimate()
+        return full * SMALLEST_SLICE if self.room is not None else full
+
+    def _read_back(self, q: int, done: PathJob, runner: PathJob, until: float = math.inf) -> None:
+        """Read query ``q``'s answer into its job; a path that keeps its raw points is delivered here
+        while the slice's room lasts (the clock before ``until``), else in its job's next slice."""
         batch = self.batch
         self.mean_steps += 0.05 * (float(batch.steps[q]) - self.mean_steps)
         self.searches += 1
@@ -185,11 +264,27 @@ class PathSearches:
         if not batch.found(q):
             done.failure = NO_ROUTE
             return
+        keeps = batch_keeps_raw_points(batch, q, self.flagged, done.options)  # (None: it cannot tell)
+        here = (done is runner or done.entry is None or self.retire is not None) and \
+            (until == math.inf or self.costs.clock() < until)
+        if keeps and here:  # the points as found: processed without the raw path made
+            self._finish(done, runner, unchanged_path(self.level, batch_points(batch, q)))
+            return
         points, polys, entries = batch.path(q)
         assert done._located is not None
         a, b = done._located
         corridor = Corridor(polys, list(map(self.portal_ends.__getitem__, entries)))  # type: ignore[arg-type]  # (entered: never a wall)
         done.raw = RawPath(a, b, corridor, points, heights_along(self.level, polys, points))
+        done._keeps = keeps
+        if here and done.keeps_raw_points():
+            self._finish(done, runner, process_path(self.level, done.raw, done.options, unchanged=True))
+
+    def _finish(self, done: PathJob, runner: PathJob, path: ProcessedPath) -> None:
+        """Deliver ``done``'s processed path in the slice ``runner`` runs (another job's: retired)."""
+        if done is not runner and done.entry is not None:
+            assert self.retire is not None and isinstance(done.entry, Job)
+            self.retire(done.entry)
+        done.finish(path)
 
 
 class PathJob:
@@ -235,6 +330,8 @@ class PathJob:
         self.raw: RawPath | None = None
         self._keeps: bool | None = None
         """Whether the found path keeps its raw points (``keeps_raw_points``, asked once)."""
+        self.delivered = False
+        """Whether the path was processed and delivered (in a batched slice: ``PathSearches``)."""
         self.failure: str | None = None
         """Why the search found no path (set by a batched slice; reported in this job's next slice)."""
         self._located: tuple[Location, Location] | None = None
@@ -247,20 +344,32 @@ class PathJob:
 
     def cost_ms(self) -> float:
         """What the next slice should take."""
+        if self.delivered:
+            return 0.0
         if self.searches is not None and self.raw is None:
-            return 0.01 if self.failure is not None else self.costs.batch_estimate()
+            return 0.01 if self.failure is not None else self.searches.slice_estimate()
         if self.query is None:
             return self.costs.first_slice
         if self.raw is None:
             return self.costs.per_step * self.slice_steps
         return self._process_line().predict(len(self.raw.corridor.polys))
 
+    def keeps_raw_points(self) -> bool:
+        """Whether the found path keeps its raw points (``process.keeps_raw_points``, asked once)."""
+        if self._keeps is None:
+            assert self.raw is not None
+            self._keeps = keeps_raw_points(self.level, self.raw, self.options)
+        return self._keeps
+
     def _process_line(self) -> CostLine:
         """The cost line of this job's processing (the raw path's points kept, or the full steps)."""
-        assert self.raw is not None
-        if self._keeps is None:
-            self._keeps = keeps_raw_points(self.level, self.raw, self.options)
-        return self.costs.process if self._keeps else self.costs.process_full
+        return self.costs.process if self.keeps_raw_points() else self.costs.process_full
+
+    def finish(self, path: ProcessedPath) -> None:
+        """Deliver the processed path (once)."""
+        assert not self.delivered
+        self.delivered = True
+        self.deliver(path, self.token)
 
     def begin(self) -> tuple[Location, Location] | None:
         """Read the ends and locate them (the search begins); None when one cannot be located (the
@@ -279,13 +388,15 @@ class PathJob:
 
     def run(self) -> bool:
         start = self.costs.clock()
+        if self.delivered:  # (by a batched slice another job ran, outside a scheduler)
+            return True
         if self.searches is not None and self.raw is None:
             if self.failure is None:
                 self.searches.run_slice(self)
             if self.failure is not None:
                 self.fail(self.failure)
                 return True
-            return False  # (processing is a slice of its own)
+            return self.delivered  # (a path the steps change is processed in a slice of its own)
         first = self.query is None
         if self.query is None:
             if self.begin() is None:
@@ -318,5 +429,5 @@ class PathJob:
         line = self._process_line()
         processed = process_path(self.level, self.raw, self.options, unchanged=self._keeps)
         line.observe(len(self.raw.corridor.polys), (self.costs.clock() - start) * 1000.0)
-        self.deliver(processed, self.token)
+        self.finish(processed)
         return True
