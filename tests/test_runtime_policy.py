@@ -301,3 +301,21 @@ def test_a_full_batch_of_idle_stacks_leaves_room_for_a_path_due_to_run_whatever_
     assert spent[:-1] == pytest.approx([3.5] * (FORCE_AFTER + 1))  # seven stacks a frame (4 - 0.05 choosing)
     assert spent[-1] == pytest.approx(3.5)  # five stacks (4 - 0.05 - 1.0 reserved) and the path: 4.5 without
     assert order.index("path") == len(order) - 1
+
+
+@pytest.mark.parametrize("name", ["batch", "sequential", "adaptive"])
+def test_every_stack_planner_builds_the_turning_clips_foot_grids_before_the_first_frame(name: str) -> None:
+    """``Planner.turn_foot`` reads a grid per turning clip; built at its first question, one took
+    13-18 ms inside a frame of ``--stacks sequential`` (the crowd target's planning max 18.5 ms)."""
+    from conftest import ANIMSETS
+    from toolkit.compile.compiler import compile_file
+    from toolkit.planning import Planner
+    from toolkit.planning.planner import _FOOT_GRIDS
+    from toolkit.runtime.stacks import STACK_PLANNERS
+
+    tables = compile_file(ANIMSETS / "soldier.yaml").tables
+    planner = Planner(tables)
+    STACK_PLANNERS[name](planner, lambda: 0.0)
+    grids = _FOOT_GRIDS[id(tables)][1]
+    wanted = {(to, float(planner.core.after_post[c])) for posts in planner.core.turn_posts for c, to, *_ in posts}
+    assert wanted and wanted <= set(grids)

@@ -426,13 +426,12 @@ class BatchPlanner:
         self._idle_tables()
 
     def _foot_grid(self, planner: SegmentPlanner) -> np.ndarray:
-        """Per clip, ``planner.stop_foot_grid`` of each turning clip's gait and exit phase (the wrong
+        """Per clip, ``planner.stop_foot_grids``: each turning clip's, into its gait from its exit phase (the wrong
         foot of the stop a short next segment that ends the path would end in, per ``FOOT_GRID_M``
         of it), as a padded boolean matrix read flat (other clips' rows, and past a row's end, false:
         ``Planner.turn_foot``'s test)."""
         p = self.core
-        turning = sorted({c for c in self.clip_at[self.turning_at].tolist() if c >= 0})
-        rows = {c: planner.stop_foot_grid(p.dst[c], float(self.after_post[c])) for c in turning}
+        rows = planner.stop_foot_grids()  # (every turning clip's, as the one planner reads them)
         width = max([len(r) for r in rows.values()] + [1])
         grid = np.zeros((len(p.names) + 1, width), dtype=bool)
         for c, r in rows.items():

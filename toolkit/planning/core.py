@@ -327,9 +327,9 @@ class SegmentPlanner(Protocol):
 
     def plan_segment(self, state: CharacterState, segments: list[Segment], i: int) -> SegmentPlan: ...
 
-    def stop_foot_grid(self, gait: int, phase: float) -> tuple[bool, ...]:
-        """Whether a stop that ends the path lands the wrong foot, per ``FOOT_GRID_M`` of what is left
-        after a turning clip (``Planner.stop_foot_grid``)."""
+    def stop_foot_grids(self) -> dict[int, tuple[bool, ...]]:
+        """Per turning clip, whether a stop that ends the path lands the wrong foot, per ``FOOT_GRID_M``
+        of what is left after it (``Planner.stop_foot_grids``)."""
         ...
 
     def slow_down(self, state: CharacterState, segments: list[Segment], i: int, rank: float) -> SegmentPlan | None:

@@ -850,6 +850,13 @@ class Planner:
         k = int(rest / FOOT_GRID_M)
         return TURN_FOOT_COST if k < len(grid) and grid[k] else 0.0
 
+    def stop_foot_grids(self) -> dict[int, tuple[bool, ...]]:
+        """``stop_foot_grid`` of every turning clip (into its gait, from its exit phase), worked out
+        now: what a runtime asks before its first frame (left to ``turn_foot``'s first question, a
+        grid took 13-18 ms inside one frame of a crowd planned one request at a time)."""
+        return {c: self.stop_foot_grid(to, float(self._after_post[c]))
+                for posts in self._turn_posts for c, to, *_ in posts}
+
     def stop_foot_grid(self, gait: int, phase: float) -> tuple[bool, ...]:
         """Per ``FOOT_GRID_M`` of a segment that ends the path, from 0 to ``SHORT_AFTER_SLOW`` strides of
         ``gait``: whether its best stop over that many metres from ``phase`` (``_one_way_end`` over the

@@ -213,6 +213,7 @@ class SequentialStackPlanner:
         self.planner = planner
         self.clock = clock
         self.cost = CostLine(fixed=0.0, per_item=0.06)
+        planner.stop_foot_grids()  # before the first frame, not inside one (the batch driver's are built with it)
 
     def plan(self, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None = None,
              keep: int = 0) -> list[SegmentPlan]:
