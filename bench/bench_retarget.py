@@ -17,23 +17,17 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
 OFF_LINE_M = 0.75
 
 
-def _line_distance(p: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
-    dx, dy = b[0] - a[0], b[1] - a[1]
-    n = dx * dx + dy * dy
-    t = 0.0 if n <= 0 else max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / n))
-    return math.hypot(p[0] - (a[0] + t * dx), p[1] - (a[1] + t * dy))
-
 
 def measure(level_file: Path, agents: int, frames: int, seed: int, budget_units: float,
             retarget_s: float = 10.0) -> dict[str, object]:
     from toolkit.compile.compiler import load_or_compile
+    from toolkit.execution.executor import distance_to_path
     from toolkit.kinds import ActionKind
     from toolkit.navigation import load_level
     from toolkit.navigation.request import search_settings
@@ -61,7 +55,7 @@ def measure(level_file: Path, agents: int, frames: int, seed: int, budget_units:
         seen["heading_step_max_deg"] = max(seen["heading_step_max_deg"], turn)
         act = self.player.action
         if act is not None and act.kind == ActionKind.TRANSFER and self.player.clip is None:
-            d = _line_distance(self.position, act.start, act.end)
+            d = distance_to_path((act.start, act.end), *self.position)
             seen["transfer_frames"] += 1
             if d > OFF_LINE_M:
                 seen["off_line_frames"] += 1

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 from conftest import ANIMSETS, FUZZ, ROOT
 from toolkit.compile.compiler import compile_file
+from toolkit.execution.executor import distance_to_path
 from toolkit.kinds import ActionKind, EndKind
 from toolkit.navigation import ProcessOptions, grid_level, load_grid_map
 from toolkit.planning import Action, Planner
@@ -27,12 +28,6 @@ OFF_LINE_M = 0.75
 GAP_M = 0.1
 """How far an action may begin from where the one played before it ended (as planned)."""
 
-
-def _line_distance(p: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
-    dx, dy = b[0] - a[0], b[1] - a[1]
-    n = dx * dx + dy * dy
-    t = 0.0 if n <= 0 else max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / n))
-    return math.hypot(p[0] - (a[0] + t * dx), p[1] - (a[1] + t * dy))
 
 
 def _turning_end_queued(a: Agent) -> bool:
@@ -62,7 +57,7 @@ def _run(level, start, goal, new_goal, when, frames: int = 2400):  # type: ignor
             played.append(a.previous)
         act = a.player.action
         if at is not None and act is not None and act.kind == ActionKind.TRANSFER and a.player.clip is None:
-            worst = max(worst, _line_distance(a.position, act.start, act.end))
+            worst = max(worst, distance_to_path((act.start, act.end), *a.position))
         if at is not None and a.status is Status.ARRIVED:
             break
     return at, worst, played, a
