@@ -10,7 +10,7 @@ import gc
 import itertools
 import random
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -36,10 +36,38 @@ MAX_FRAMES = 1_000_000
 """Longest run, in frames (4.6 hours at 60 per second)."""
 
 
+SAMPLE_ATTEMPTS = 100
+"""Draws ``RandomPoints.sample`` makes for a point over one floor before it gives the last one."""
+
+
+def largest_region(level: Level, areas: Sequence[float]) -> set[int]:
+    """The polygons of the level's largest connected region (its portals' components) by the
+    polygons' ``areas``: a crowd's characters and goals are drawn there, so that every goal has a
+    route from every start."""
+    seen: set[int] = set()
+    best: tuple[float, set[int]] = (-1.0, set())
+    for first in range(len(level.polys)):
+        if first in seen:
+            continue
+        region, todo = {first}, [first]
+        while todo:
+            for portal in level.portals[todo.pop()] if level.portals else ():
+                if portal.neighbour not in region:
+                    region.add(portal.neighbour)
+                    todo.append(portal.neighbour)
+        seen |= region
+        area = sum(areas[i] for i in region)
+        if area > best[0]:
+            best = (area, region)
+    return best[1]
+
+
 class RandomPoints:
-    """Uniformly random walkable points of one level: polygons weighted by area, then a triangle of
-    the polygon's fan by area. The areas and the cumulative weights are computed once, here (a
-    point costs two binary searches)."""
+    """Uniformly random walkable points of one level's largest connected region (``largest_region``;
+    on a level of one region, all of it): polygons weighted by area, then a triangle of the
+    polygon's fan by area; on a level of several floors, a point over more than one floor in plan
+    is drawn again (the plan point alone would not say which floor). The areas and the cumulative
+    weights are computed once, here (a point costs two binary searches)."""
 
     def __init__(self, level: Level) -> None:
         self.level = level
@@ -53,11 +81,20 @@ class RandomPoints:
             self.fans.append(tris)
             self.fan_weights.append(list(itertools.accumulate(w)))
             areas.append(sum(w) / 2)
-        self.cumulative = list(itertools.accumulate(areas))
+        region = largest_region(level, areas)
+        self.cumulative = list(itertools.accumulate(a if i in region else 0.0 for i, a in enumerate(areas)))
         if not self.cumulative or self.cumulative[-1] <= 0:
             raise ValueError("the level has no walkable area")
+        self.one_floor = level.flat_height() is not None
 
     def sample(self, rng: random.Random) -> Point:
+        for _ in range(SAMPLE_ATTEMPTS):
+            p = self._draw(rng)
+            if self.one_floor or len({round(self.level.height_at(i, p), 3) for i in self.level.polygons_at(p)}) <= 1:
+                break
+        return p
+
+    def _draw(self, rng: random.Random) -> Point:
         i = rng.choices(range(len(self.cumulative)), cum_weights=self.cumulative)[0]
         a, b, c = rng.choices(self.fans[i], cum_weights=self.fan_weights[i])[0]
         r1, r2 = rng.random(), rng.random()
