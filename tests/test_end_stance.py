@@ -83,3 +83,24 @@ def test_cli_end_stance_and_a_goal_where_the_character_stands(tmp_path: Path) ->
     doc = json.loads(r.output)
     assert doc["actions"] == [] and doc["metrics"]["duration_s"] == 0.0
     assert doc["metrics"]["final_position_error_m"] == 0.0
+
+
+def test_a_replan_keeps_the_end_stance() -> None:
+    # the bundled courtyard; the obstacle makes the executor re-plan the tail (it dropped the stance change)
+    r = run("simulate", "--end-stance", "crouch", "--obstacle", "12,4,0.8", "-f", "json")
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.output)
+    assert [e["reason"] for e in doc["events"] if e["event"] == "replan"] == ["obstacle"]
+    assert [a["clip"] for a in doc["actions"]][-2:] == ["run_stop_l", "stand_to_crouch"]
+
+
+def test_one_point_from_a_moving_start_is_refused(soldier) -> None:  # type: ignore[no-untyped-def]
+    from toolkit.planning import CharacterState, Planner, PlanningError
+
+    run_state = soldier.state_index("transfer:run")
+    moving = CharacterState(run_state, (0.0, 0.0), 0.0, 0.0, True)
+    planner = Planner(soldier)
+    with pytest.raises(PlanningError, match="a path of one point from a moving start: nowhere to stop"):
+        planner.plan([(0.0, 0.0)], start=moving)
+    with pytest.raises(PlanningError, match="a path of one point from a moving start"):
+        planner.plan([(0.0, 0.0)], start=moving, end_state=soldier.state_index("crouch"))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -143,9 +144,11 @@ def test_a_moving_agent_starved_of_planning_stops_and_waits_then_goes_on():
     assert a.state.moving  # the first segment ends in a running turn: the next stack is needed moving
     frame = 2
     while not a.forced_stops and frame < 2000:  # the scheduler is starved: no job runs
+        was = a.position
         a.update(frame, 1 / 60)
         frame += 1
     assert a.forced_stops == 1 and a.status is Status.WAITING
+    assert math.dist(a.position, was) < 0.15  # on the spot: one frame's move at most (it jumped back 0.9 m)
     assert any("stopped on the spot" in m for _, m in a.log)
     waiting = [r for r in scheduler.requests[Priority.IDLE_STACK] if not r.cancelled]
     assert scheduler.pending(0) == 1 and len(waiting) == 1 and not waiting[0].moving  # re-asked, from idle

@@ -139,6 +139,7 @@ class Executor:
         self.events: list[dict[str, object]] = []
         self.played: list[Action] = []
         self.time = 0.0
+        self.end_state = plan.end_state  # a re-plan ends in the stance the plan was asked to end in
         # (a plan of no actions, at the goal already: the character stands where the plan leaves it)
         first = plan.actions[0] if plan.actions else None
         self.player = pb.Player(self.rules, start if start is not None else
@@ -273,7 +274,8 @@ class Executor:
         state = CharacterState(me.state, me.pos, me.heading, me.heading, bool(moving), me.phase, 0.0)
         plan = self.planner.plan(cleaned_p, cleaned_f, start=state if moving else None,
                                  start_state=None if moving else self._stance(), facing=self.player.heading,
-                                 room=self.room(cleaned_p) if self.room is not None else None)
+                                 room=self.room(cleaned_p) if self.room is not None else None,
+                                 end_state=self.end_state)
         # ``seg`` counts segments of the points being played, which start at ``path_base`` of the
         # whole path once a re-plan has replaced its tail
         self.path_base += seg + 1

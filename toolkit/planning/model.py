@@ -207,6 +207,8 @@ class Plan:
     segments: list[SegmentPlan]
     final: CharacterState
     warnings: list[str]
+    end_state: int | None = None
+    """The stance it was asked to end in (``Planner.plan``'s ``end_state``; a re-plan keeps it)."""
 
     @property
     def duration(self) -> float:

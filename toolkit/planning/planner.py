@@ -277,6 +277,8 @@ class Planner:
         flag asks for another); reached at the goal by the quickest route of stance changes
         (``Tables.route``). A path of one point (at the goal already) plays nothing but that."""
         segments, start = self.path_segments(points, flags, start, start_state, facing, room)
+        if not segments and start.moving:
+            raise PlanningError("a path of one point from a moving start: nowhere to stop")
         state = start
         plans: list[SegmentPlan] = []
         warnings: list[str] = []
@@ -288,13 +290,16 @@ class Planner:
         actions = [a for sp in plans for a in sp.actions]
         if end_state is not None and end_state != state.state:
             state = self._end_in(state, end_state, max(len(segments) - 1, 0), actions)
-        return Plan(actions, plans, state, warnings)
+        return Plan(actions, plans, state, warnings, end_state)
 
     def _end_in(self, state: CharacterState, stance: int, segment: int, actions: list[Action]) -> CharacterState:
         """Append to ``actions`` the stance changes from ``state`` (stopped at the goal) to ``stance``."""
         names = self.state_names
         if self.state_kind[stance] != StateKind.STANCE:
             raise PlanningError(f"the end state must be a stance, not {names[stance]}")
+        if state.moving:  # (a path ends stopped; a jump's landing may leave it moving)
+            raise PlanningError(f"the plan ends moving in {names[state.state]}: no stance change to {names[stance]} "
+                                "from there")
         try:
             route = self.t.route(state.state, stance)
         except LookupError:

@@ -23,7 +23,7 @@ from enum import Enum
 from ..errors import NavigationError
 from ..execution import playback as pb
 from ..execution.playback import ClipStart, Rules
-from ..kinds import ActionKind, StateKind, TransferKind
+from ..kinds import ActionKind, ClipKind, StateKind, TransferKind
 from ..navigation import Extents, Level, Location, ProcessedPath, ProcessOptions, locate
 from ..planning import Action, CharacterState, Planner, Segment, SegmentPlan
 from .paths import PathCosts, PathJob, PathSearches
@@ -357,17 +357,23 @@ class Agent:
         t = self.planner.t
         c = t.clips
         gait = self.state.state
-        stops = [i for i in range(len(t.clip_names)) if c["kind"][i] == 3 and c["from"][i] == gait
-                 and t.states["kind"][int(c["to"][i])] == 0]
+        stops = [i for i in range(len(t.clip_names)) if c["kind"][i] == ClipKind.POSTTRANSFER and c["from"][i] == gait
+                 and t.states["kind"][int(c["to"][i])] == StateKind.STANCE]
         stance = int(c["to"][min(stops, key=lambda i: float(c["space"][i]))]) if stops else t.default_state
         self.scheduler.cancel(self.id, Priority.MOVING_STACK)
         self.stack_asked = None
         seg = self.segments[self.next_segment]
-        self.position = seg.start
+        # where it is: at the segment's start, or past it when the last stack ended in a clip that
+        # carries into the segment (a turning clip); it was moved back to the start, up to metres
+        here = self.position
+        dx, dy = seg.end[0] - seg.start[0], seg.end[1] - seg.start[1]
+        length = math.hypot(dx, dy)
+        offset = 0.0 if length <= 0 else \
+            min(max(((here[0] - seg.start[0]) * dx + (here[1] - seg.start[1]) * dy) / length, 0.0), length)
         self.standing_at = None
-        self.state = CharacterState(stance, seg.start, self.heading, self.heading, False)
+        self.state = CharacterState(stance, here, self.heading, self.heading, False, 0.0, offset)
         assert self.rules is not None
-        self.player = pb.Player(self.rules, seg.start, self.heading, stance, self.feet)  # standing: all anew
+        self.player = pb.Player(self.rules, here, self.heading, stance, self.feet)  # standing: all anew
         self.previous = None
         self._say("next stack late: stopped on the spot, waiting idle")
         self._set_status(Status.WAITING)
