@@ -103,6 +103,19 @@ def test_an_agent_reports_status_and_arrives():
     assert messages[0] == "status idle -> planning" and messages[-1].endswith("-> arrived")
 
 
+def test_a_forced_stop_stops_where_the_agent_is_and_it_still_arrives():
+    a, scheduler = agent()
+    a.request((40.5, 40.5), 0)
+    step(a, scheduler, 60)  # running along the first segment; the next one starts at (31, 35)
+    here = a.position
+    assert a.state.moving and math.dist(here, a.segments[a.next_segment].start) > 10
+    a.queue.clear()  # its stack played out, the next one late: what ``update`` then does
+    a._forced_stop()
+    assert a.position == here and a.state.position == here and not a.state.moving  # it jumped to (31, 35)
+    step(a, scheduler, 1500, 60)
+    assert a.status is Status.ARRIVED and a.position == pytest.approx((40.5, 40.5))
+
+
 def test_invalid_requests_are_refused_with_the_subsystem_that_failed():
     a, _ = agent()
     ok, reason = a.request((0.5, 0.5), 0)  # a wall
