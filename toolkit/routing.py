@@ -49,8 +49,8 @@ from .navigation.clearance import clearance_level
 from .navigation.loaders import load_level
 from .navigation.process import walk_polys
 from .navigation.request import ends_of, polyline_path, search_settings
-from .navigation.search import Extents
-from .navigation.walls import corner_room, walls
+from .navigation.search import Extents, heights_along
+from .navigation.walls import corner_room, wall_heights, walls
 from .planning.core import PlanTables
 from .planning.sweep import pass_cut, turn_cut
 
@@ -156,6 +156,9 @@ class Route:
     walk_level: Level | None = None
     """Where the centre may go when the ends were moved off a wall for the search (``ends_off_the_wall``:
     the level at the radius alone, which holds the real ends); None: ``result.level``."""
+    wall_height: np.ndarray | None = None
+    """On a navmesh, the floor's height at each wall's ends (``walls.wall_heights``): a corner's room is
+    measured against its own floor's walls; None: every wall bounds every point (a flat level)."""
 
     @property
     def path(self) -> ProcessedPath:
@@ -169,7 +172,8 @@ class Route:
         """The room of another path on this level (a re-plan's), as ``room`` is of this one."""
         if self.walls is None or self.room is None:
             return None
-        return corner_room(self.walls, points, self.disc, self.span)
+        heights = heights_near(self.path, points) if self.wall_height is not None else None
+        return corner_room(self.walls, points, self.disc, self.span, heights, self.wall_height)
 
     def walkable(self, p: Point, q: Point) -> bool:
         """Whether the segment p -> q lies in the level searched (the executor's detour test)."""
@@ -210,11 +214,11 @@ def route_on_level(level: Level, start: list[float], goal: list[float], tables: 
     wall = walls(level) if level_walls is None else level_walls
     span = corner_span(tables)
     points = [(float(p[0]), float(p[1])) for p in result.path.points]
+    flags = list(result.path.flags)
+    if level.kind == "navmesh":
+        return _navmesh_route(result, tables, wall, span)
     # against the level's own walls with the disc (the searched level's boundary touches the path at
     # its corners: it was searched with the margin)
-    if level.kind == "navmesh":
-        return Route(result, disc, margin, wall, span, None, walk_level)
-    flags = list(result.path.flags)
     free = walk_level if walk_level is not None else result.level  # where the centre may go (the real ends too)
     if margin > 0:
         points, flags = merge_corners(free, points, flags, merge_length(tables))
@@ -226,7 +230,63 @@ def route_on_level(level: Level, start: list[float], goal: list[float], tables: 
     return Route(result, disc, margin, wall, span, tuple(rooms), walk_level)
 
 
+def _navmesh_route(result: PathResult, tables: Any, wall: np.ndarray, span: float) -> Route:
+    """The route on a navmesh, its corners given room to turn: the navmesh is where the centre may go
+    (Recast eroded it by the agent radius when it baked it: the disc is 0), and its string-pulled path
+    bends at the eroded boundary's vertices, where the room is 0 (a turning clip or an arc cut into the
+    erosion band at every corner: N1, 905 / 350 / 528 frames outside the mesh, up to 0.17 m). So, as on
+    a grid map: two corners a short leg apart are made one (``merge_corners``) and every corner with
+    less room than ``corner_margin`` is moved away from its inside as far as the mesh lets both its legs
+    follow (``widen_corners``); the planner is given each corner's room against the mesh's walls of
+    the corner's own floor (``walls.wall_heights``: a bridge over a corner is not its wall), and where
+    no move gives a corner room the planner knows it has none. Walks start on the polygon of the
+    point's own floor (``_FloorWalk``)."""
+    level = result.level
+    margin = corner_margin(tables)
+    path = result.path
+    points = [(float(p[0]), float(p[1])) for p in path.points]
+    flags = list(path.flags)
+    heights = [float(h) for h in path.heights]
+    wall_h = wall_heights(level) if len(wall) == len(walls(level)) else None
+    walk = _FloorWalk(level)
+    if margin > 0:
+        points, flags = merge_corners(level, points, flags, merge_length(tables), heights=heights, walk=walk)
+        heights = heights_near(path, points)
+    rooms = corner_room(wall, points, 0.0, span, heights, wall_h)
+    if margin > 0 and any(r < margin - 1e-9 for r in rooms):
+        points, rooms = widen_corners(level, wall, points, flags, rooms, 0.0, span, margin, heights=heights,
+                                      wall_height=wall_h, walk=walk)
+    if points != [(float(p[0]), float(p[1])) for p in path.points]:
+        result = _with_points(result, points, flags, heights)
+    return Route(result, 0.0, margin, wall, span, tuple(rooms), None, wall_h)
+
+
+class _FloorWalk:
+    """Whether a segment stays on a navmesh, walked from the polygon of its start's own floor: where
+    floors overlap in plan, the one whose height at the start is nearest ``height`` (a walk from the
+    floor above would follow the wrong floor's portals)."""
+
+    def __init__(self, level: Level) -> None:
+        self.level = level
+
+    def __call__(self, p: Point, q: Point, height: float | None) -> bool:
+        level = self.level
+        starts = level.polygons_at(p)
+        if height is not None and len(starts) > 1:
+            starts = [min(starts, key=lambda s: abs(level.height_at(s, p) - height))]
+        return any(walk_polys(level, p, q, s) is not None for s in starts) if starts else False
+
+
+Walk = Any
+"""``walk(p, q, height at p) -> bool``: whether the segment p -> q stays walkable (``_FloorWalk``)."""
+
+
+def _plain_walk(level: Level) -> Walk:
+    return lambda p, q, _h: walk_polys(level, p, q) is not None
+
+
 def merge_corners(searched: Level, points: list[Point], flags: list[frozenset[str]], shortest: float,
+                  heights: Sequence[float] | None = None, walk: Walk | None = None,
                   ) -> tuple[list[Point], list[frozenset[str]]]:
     """Two corners without flags joined by a leg shorter than ``shortest`` (``merge_length``) made one
     corner where the level allows: (the points, their flags). The one corner is where the legs before
@@ -236,8 +296,11 @@ def merge_corners(searched: Level, points: list[Point], flags: list[frozenset[st
     radius alone where the ends were moved off a wall for the search, ``Route.walk_level``). Then a
     first or last leg shorter than ``shortest`` loses its corner where the line from the path's end to
     the point past that corner stays in ``searched`` (a hook the search left by an end beside a wall:
-    R1, the sentry stopped 0.3 m before its goal twice)."""
+    R1, the sentry stopped 0.3 m before its goal twice). ``walk`` and ``heights`` (per point): how
+    walkability is tested, from which floor (``_FloorWalk`` on a navmesh); default: ``walk_polys``."""
     pts, fl = list(points), list(flags)
+    hs: list[float | None] = list(heights) if heights is not None else [None] * len(pts)
+    walks = walk if walk is not None else _plain_walk(searched)
     k = 1
     while k < len(pts) - 2:
         (ax, ay), (vx, vy), (wx, wy), (bx, by) = pts[k - 1], pts[k], pts[k + 1], pts[k + 2]
@@ -257,9 +320,12 @@ def merge_corners(searched: Level, points: list[Point], flags: list[frozenset[st
                     candidates.append((vx + ix * s_, vy + iy * s_))
         candidates.append(((vx + wx) / 2.0, (vy + wy) / 2.0))
         for x in candidates:
-            if walk_polys(searched, pts[k - 1], x) is not None and walk_polys(searched, x, pts[k + 2]) is not None:
+            h0, h1 = hs[k], hs[k + 1]
+            hx = None if h0 is None or h1 is None else (h0 + h1) / 2.0  # (near both corners: their floor)
+            if walks(pts[k - 1], x, hs[k - 1]) and walks(x, pts[k + 2], hx):
                 pts[k:k + 2] = [x]
                 del fl[k + 1]
+                hs[k:k + 2] = [hx]
                 break
         else:
             k += 1
@@ -268,23 +334,29 @@ def merge_corners(searched: Level, points: list[Point], flags: list[frozenset[st
         if len(pts) < 3:
             break
         k = 1 if first else len(pts) - 2
-        end, far = (pts[0], pts[2]) if first else (pts[-1], pts[-3])
-        if math.dist(end, pts[k]) < shortest and not fl[k] and walk_polys(searched, far, end) is not None:
+        end, far, h_far = (pts[0], pts[2], hs[2]) if first else (pts[-1], pts[-3], hs[-3])
+        if math.dist(end, pts[k]) < shortest and not fl[k] and walks(far, end, h_far):
             del pts[k]
             del fl[k]
+            del hs[k]
     return pts, fl
 
 
 def widen_corners(searched: Level, wall: np.ndarray, points: list[Point], flags: list[frozenset[str]],
-                  rooms: list[float], disc: float, span: float, margin: float) -> tuple[list[Point], list[float]]:
+                  rooms: list[float], disc: float, span: float, margin: float, heights: Sequence[float] | None = None,
+                  wall_height: np.ndarray | None = None, walk: Walk | None = None) -> tuple[list[Point], list[float]]:
     """Corners with less room than ``margin`` moved away from their inside where the level allows:
     (the points, their room). A corner without flags is moved outward along its bisector by what its
     room lacks (divided by the cosine of half its turn: what moving the corner gains at its segments)
     or ``WIDEN_STEPS`` of that, the first move whose two segments stay in ``searched`` (where the
     centre may go, as ``merge_corners`` has it) and that gains
     ``WIDEN_MIN_GAIN_M`` without taking a neighbour's room below ``margin`` (or below what it had);
-    each corner in path order, its room measured as ``corner_room`` does, against the level's walls."""
+    each corner in path order, its room measured as ``corner_room`` does, against the level's walls
+    (with ``heights`` per point and ``wall_height``, those of its floor). ``walk`` as ``merge_corners``
+    takes it."""
     pts, room = list(points), list(rooms)
+    hs: list[float | None] = list(heights) if heights is not None else [None] * len(pts)
+    walks = walk if walk is not None else _plain_walk(searched)
     for k in range(1, len(pts) - 1):
         if room[k] >= margin - 1e-9 or flags[k]:
             continue
@@ -303,11 +375,11 @@ def widen_corners(searched: Level, wall: np.ndarray, points: list[Point], flags:
         for f in WIDEN_STEPS:
             d = (margin - room[k]) / gain * f
             moved = (vx + wx * d, vy + wy * d)
-            if walk_polys(searched, pts[k - 1], moved) is None or walk_polys(searched, moved, pts[k + 1]) is None:
+            if not walks(pts[k - 1], moved, hs[k - 1]) or not walks(moved, pts[k + 1], hs[k]):
                 continue
             local = pts[lo:hi]
             local[k - lo] = moved
-            got = corner_room(wall, local, disc, span)
+            got = corner_room(wall, local, disc, span, None if heights is None else list(heights)[lo:hi], wall_height)
             around = [(j, got[j - lo]) for j in (k - 1, k + 1) if 0 < j < len(pts) - 1]
             if got[k - lo] < room[k] + WIDEN_MIN_GAIN_M or \
                     any(r < min(room[j], margin) - 1e-9 for j, r in around):
@@ -320,16 +392,45 @@ def widen_corners(searched: Level, wall: np.ndarray, points: list[Point], flags:
     return pts, room
 
 
-def _with_points(result: PathResult, points: list[Point], flags: list[frozenset[str]]) -> PathResult:
-    """``result`` with its path's points moved or merged (``widen_corners``, ``merge_corners``; a grid
-    level: heights 0), its corridor the polygons the new polyline runs through."""
-    old = result.path
+def heights_near(path: ProcessedPath, points: Sequence[Point]) -> list[float]:
+    """Per point, the height of ``path`` where it passes nearest in plan (linear along each segment):
+    the floor of a point moved a little off the path (a widened or merged corner, a re-plan's)."""
+    pts = np.asarray(path.points, dtype=np.float64).reshape(-1, 2)
+    hs = np.asarray(path.heights, dtype=np.float64)
+    if len(pts) < 2:
+        return [float(hs[0]) if len(hs) else 0.0] * len(points)
+    a, b = pts[:-1], pts[1:]
+    d = b - a
+    l2 = np.maximum((d * d).sum(axis=1), 1e-18)
+    out = []
+    for p in points:
+        t = np.clip(((np.asarray(p) - a) * d).sum(axis=1) / l2, 0.0, 1.0)
+        gap = ((a + t[:, None] * d - np.asarray(p)) ** 2).sum(axis=1)
+        j = int(np.argmin(gap))
+        out.append(float(hs[j] + t[j] * (hs[j + 1] - hs[j])))
+    return out
+
+
+def _with_points(result: PathResult, points: list[Point], flags: list[frozenset[str]],
+                 heights: Sequence[float] | None = None) -> PathResult:
+    """``result`` with its path's points moved or merged (``widen_corners``, ``merge_corners``), their
+    ``heights`` (None: a grid level, 0), its corridor the polygons the new polyline runs through."""
+    old, level = result.path, result.level
     polys: list[int] = []
-    for p, q in zip(points, points[1:], strict=False):
-        for poly in walk_polys(result.level, p, q) or []:
+    floors = heights is not None and level.kind == "navmesh"
+    for k, (p, q) in enumerate(zip(points, points[1:], strict=False)):
+        start = None
+        if floors:  # each leg walked from its start's own floor (floors over floors)
+            assert heights is not None
+            under = level.polygons_at(p)
+            start = min(under, key=lambda s: abs(level.height_at(s, p) - heights[k])) if under else None
+        for poly in walk_polys(level, p, q, start) or []:
             if not polys or polys[-1] != poly:
                 polys.append(poly)
-    path = ProcessedPath(points=list(points), heights=[0.0] * len(points), flags=list(flags),
+    if floors and polys:
+        heights = heights_along(level, polys, points)
+    path = ProcessedPath(points=list(points), heights=list(heights) if heights is not None else [0.0] * len(points),
+                         flags=list(flags),
                          corridor=polys or list(old.corridor), raw_points=list(old.raw_points),
                          notes=old.notes + [f"corners merged or moved outward to leave room to turn: {len(points)} "
                                             f"points (were {len(old.points)})"])
@@ -386,5 +487,5 @@ def route(tables: Any, level_file: Path | None, start: list[float] | None, goal:
 
 
 __all__ = ["DEFAULT_RADIUS_M", "END_SHIFT", "MARGIN_STEPS", "WIDEN_MIN_GAIN_M", "WIDEN_STEPS", "Route",
-           "corner_margin", "corner_span", "ends_off_the_wall", "merge_corners", "merge_length", "radius_of", "route",
+           "corner_margin", "corner_span", "ends_off_the_wall", "heights_near", "merge_corners", "merge_length", "radius_of", "route",
            "route_on_level", "widen_corners"]

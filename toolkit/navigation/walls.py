@@ -1,8 +1,10 @@
 """A level's walls and how much room they leave at a path's corners (plain geometry over ``Level``).
 
-``walls(level)``: the polygon edges (or their parts) that no portal covers. ``corner_room``: per path
-point, how far inside its corner a disc's centre may stray from the path and stay clear of them
-(``toolkit.routing`` gives it to the planner; ``toolkit.quality.clearance`` judges with the walls).
+``walls(level)``: the polygon edges (or their parts) that no portal covers; ``wall_heights(level)``:
+the floor's height at each one's ends (a navmesh with floors over floors: a wall bounds its own floor
+only). ``corner_room``: per path point, how far inside its corner a disc's centre may stray from the
+path and stay clear of them (``toolkit.routing`` gives it to the planner; ``toolkit.quality.clearance``
+judges with the walls).
 """
 
 from __future__ import annotations
@@ -27,15 +29,37 @@ def segment_distances(xy: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarra
     return np.sqrt(((xy[:, None, :] - nearest) ** 2).sum(axis=2))
 
 
+FLOOR_GAP_M = 1.0
+"""A wall bounds the floor of a point whose height lies within this of the wall's heights (its ends'
+range, widened by this): half of Recast's default agent height (2 m), the least gap between two
+floors a character stands on, one over the other."""
+
+
 def walls(level: Level) -> np.ndarray:
     """(W, 2, 2) wall segments: the parts of polygon edges that no portal covers."""
-    out: list[tuple[Point, Point]] = []
+    return _walls3(level)[:, :, :2]
+
+
+def wall_heights(level: Level) -> np.ndarray:
+    """(W, 2) the height of the floor at each end of ``walls(level)``'s segments, in the same order."""
+    return _walls3(level)[:, :, 2]
+
+
+def _walls3(level: Level) -> np.ndarray:
+    """(W, 2, 3) wall segments with their heights (plan x, plan y, height), cached on the level."""
+    cached = level.__dict__.get("_walls3")
+    if cached is not None and cached[0] == len(level.polys):
+        return cached[1]  # type: ignore[no-any-return]
+    out: list[tuple[tuple[float, float, float], tuple[float, float, float]]] = []
+    vl = level.verts
     for pi, idx in enumerate(level.polys):
         pts = level.polygon(pi)
+        hs = [float(vl[v][2]) for v in idx]
         portals = level.portals[pi] if pi < len(level.portals) else []
         n = len(idx)
         for k in range(n):
             p, q = pts[k], pts[(k + 1) % n]
+            hp, hq = hs[k], hs[(k + 1) % n]
             dx, dy = q[0] - p[0], q[1] - p[1]
             length = math.hypot(dx, dy)
             if length < 1e-12:
@@ -53,13 +77,20 @@ def walls(level: Level) -> np.ndarray:
                         covered.append((max(lo, 0.0), min(hi, 1.0)))
             covered.sort()
             at = 0.0
+
+            def at_t(t: float, p: Point = p, dx: float = dx, dy: float = dy, hp: float = hp, hq: float = hq,
+                     ) -> tuple[float, float, float]:
+                return (p[0] + dx * t, p[1] + dy * t, hp + (hq - hp) * t)
+
             for lo, hi in covered:
                 if lo > at + 1e-9:
-                    out.append(((p[0] + dx * at, p[1] + dy * at), (p[0] + dx * lo, p[1] + dy * lo)))
+                    out.append((at_t(at), at_t(lo)))
                 at = max(at, hi)
             if at < 1 - 1e-9:
-                out.append(((p[0] + dx * at, p[1] + dy * at), q))
-    return np.asarray(out, dtype=np.float64).reshape(-1, 2, 2)
+                out.append((at_t(at), (q[0], q[1], hq)))
+    arr = np.asarray(out, dtype=np.float64).reshape(-1, 2, 3)
+    level.__dict__["_walls3"] = (len(level.polys), arr)
+    return arr
 
 
 def _segments_apart(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -81,13 +112,17 @@ PAIRS_PER_BLOCK = 262_144
 """Segment-wall pairs measured at once by ``corner_room`` (bounded memory on large levels)."""
 
 
-def corner_room(walls: np.ndarray, points: Sequence[Point], radius: float, span: float) -> list[float]:
+def corner_room(walls: np.ndarray, points: Sequence[Point], radius: float, span: float,
+                heights: Sequence[float] | None = None, wall_height: np.ndarray | None = None) -> list[float]:
     """Per path point, how far inside its corner the character's centre may stray from the path
     (metres) with its disc of ``radius`` still clear of every wall: the least distance from the path
     within ``span`` of the corner (on either segment) to a wall, less the radius (never below 0).
     A point within that of the path there is at least ``radius`` from every wall. The ends get inf
     (no corner); so does a level with no walls. All corners' pieces of path are measured against
-    all walls at once (in blocks of ``PAIRS_PER_BLOCK`` pairs)."""
+    all walls at once (in blocks of ``PAIRS_PER_BLOCK`` pairs). With ``heights`` (per point) and
+    ``wall_height`` (``wall_heights``, per wall), a corner is measured only against the walls of its
+    own floor (``FLOOR_GAP_M``): on a navmesh with floors over floors, a bridge's edge above a corner
+    leaves it all its room."""
     pts = [np.asarray(p, dtype=np.float64) for p in points]
     out = [math.inf] * len(pts)
     if not len(walls) or len(pts) < 3:
@@ -103,12 +138,20 @@ def corner_room(walls: np.ndarray, points: Sequence[Point], radius: float, span:
             ends.append(v + d * (min(span, length) / length) if length > 1e-12 else v)
     p, q = np.array(starts), np.array(ends)
     block = max(1, PAIRS_PER_BLOCK // len(walls))
-    nearest = np.concatenate([_segments_apart(p[i:i + block], q[i:i + block], a, b).min(axis=1)
-                              for i in range(0, len(p), block)])
+    if heights is not None and wall_height is not None:
+        h = np.repeat(np.asarray(heights, dtype=np.float64)[1:-1], 2)  # per piece: its corner's height
+        lo, hi = wall_height.min(axis=1) - FLOOR_GAP_M, wall_height.max(axis=1) + FLOOR_GAP_M
+        other = (h[:, None] < lo[None, :]) | (h[:, None] > hi[None, :])  # (pieces, W): another floor's wall
+        nearest = np.concatenate([np.where(other[i:i + block], np.inf,
+                                           _segments_apart(p[i:i + block], q[i:i + block], a, b)).min(axis=1)
+                                  for i in range(0, len(p), block)])
+    else:
+        nearest = np.concatenate([_segments_apart(p[i:i + block], q[i:i + block], a, b).min(axis=1)
+                                  for i in range(0, len(p), block)])
     for k in range(1, len(pts) - 1):
         best = min(float(nearest[2 * (k - 1)]), float(nearest[2 * (k - 1) + 1]))
-        out[k] = max(best - radius, 0.0)
+        out[k] = max(best - radius, 0.0) if math.isfinite(best) else math.inf
     return out
 
 
-__all__ = ["corner_room", "segment_distances", "walls"]
+__all__ = ["FLOOR_GAP_M", "corner_room", "segment_distances", "wall_heights", "walls"]
