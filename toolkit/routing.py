@@ -66,6 +66,8 @@ END_SHIFT = 2.0
 WIDEN_STEPS = (1.0, 0.75, 0.5, 0.25)
 """A corner with less room than the margin is tried moved outward by the room it lacks (along the
 outside of its bisector, scaled so the room it gains is that), then by these fractions of it."""
+WIDEN_PASSES = 3
+"""How many times ``widen_corners`` goes over a navmesh path's corners (``trade``)."""
 WIDEN_MIN_GAIN_M = 0.02
 """A corner is moved only where its room grows by at least this much (and no neighbour's room drops
 below the margin it had reached)."""
@@ -255,7 +257,7 @@ def _navmesh_route(result: PathResult, tables: Any, wall: np.ndarray, span: floa
     rooms = corner_room(wall, points, 0.0, span, heights, wall_h)
     if margin > 0 and any(r < margin - 1e-9 for r in rooms):
         points, rooms = widen_corners(level, wall, points, flags, rooms, 0.0, span, margin, heights=heights,
-                                      wall_height=wall_h, walk=walk)
+                                      wall_height=wall_h, walk=walk, trade=True)
     if points != [(float(p[0]), float(p[1])) for p in path.points]:
         result = _with_points(result, points, flags, heights)
     return Route(result, 0.0, margin, wall, span, tuple(rooms), None, wall_h)
@@ -344,7 +346,8 @@ def merge_corners(searched: Level, points: list[Point], flags: list[frozenset[st
 
 def widen_corners(searched: Level, wall: np.ndarray, points: list[Point], flags: list[frozenset[str]],
                   rooms: list[float], disc: float, span: float, margin: float, heights: Sequence[float] | None = None,
-                  wall_height: np.ndarray | None = None, walk: Walk | None = None) -> tuple[list[Point], list[float]]:
+                  wall_height: np.ndarray | None = None, walk: Walk | None = None,
+                  trade: bool = False) -> tuple[list[Point], list[float]]:
     """Corners with less room than ``margin`` moved away from their inside where the level allows:
     (the points, their room). A corner without flags is moved outward along its bisector by what its
     room lacks (divided by the cosine of half its turn: what moving the corner gains at its segments)
@@ -353,43 +356,67 @@ def widen_corners(searched: Level, wall: np.ndarray, points: list[Point], flags:
     ``WIDEN_MIN_GAIN_M`` without taking a neighbour's room below ``margin`` (or below what it had);
     each corner in path order, its room measured as ``corner_room`` does, against the level's walls
     (with ``heights`` per point and ``wall_height``, those of its floor). ``walk`` as ``merge_corners``
-    takes it."""
+    takes it. With ``trade`` (a navmesh, where every corner starts with no room), a move may take
+    some of a neighbour's room where the least room of the three corners (each counted up to the
+    margin, the least first, then the next: ``_leximin_gain``) grows by ``WIDEN_MIN_GAIN_M``, and the
+    corners are gone over again (``WIDEN_PASSES``) so that a neighbour that gave room gets it back
+    where the level has it."""
     pts, room = list(points), list(rooms)
     hs: list[float | None] = list(heights) if heights is not None else [None] * len(pts)
     walks = walk if walk is not None else _plain_walk(searched)
-    for k in range(1, len(pts) - 1):
-        if room[k] >= margin - 1e-9 or flags[k]:
-            continue
-        (ax, ay), (vx, vy), (bx, by) = pts[k - 1], pts[k], pts[k + 1]
-        la, lb = math.hypot(vx - ax, vy - ay), math.hypot(bx - vx, by - vy)
-        if la < 1e-9 or lb < 1e-9:
-            continue
-        ix, iy, ox, oy = (vx - ax) / la, (vy - ay) / la, (bx - vx) / lb, (by - vy) / lb
-        wx, wy = ix - ox, iy - oy  # away from the inside of the corner
-        w = math.hypot(wx, wy)
-        if w < 0.05:  # under about 3 degrees: no inside to speak of
-            continue
-        wx, wy = wx / w, wy / w
-        gain = max(math.sqrt(max(1.0 + (ix * ox + iy * oy), 0.0) / 2.0), 0.3)  # cos(turn / 2)
-        lo, hi = max(k - 2, 0), min(k + 3, len(pts))
-        for f in WIDEN_STEPS:
-            d = (margin - room[k]) / gain * f
-            moved = (vx + wx * d, vy + wy * d)
-            if not walks(pts[k - 1], moved, hs[k - 1]) or not walks(moved, pts[k + 1], hs[k]):
+    for _ in range(WIDEN_PASSES if trade else 1):
+        moved_any = False
+        for k in range(1, len(pts) - 1):
+            if room[k] >= margin - 1e-9 or flags[k]:
                 continue
-            local = pts[lo:hi]
-            local[k - lo] = moved
-            got = corner_room(wall, local, disc, span, None if heights is None else list(heights)[lo:hi], wall_height)
-            around = [(j, got[j - lo]) for j in (k - 1, k + 1) if 0 < j < len(pts) - 1]
-            if got[k - lo] < room[k] + WIDEN_MIN_GAIN_M or \
-                    any(r < min(room[j], margin) - 1e-9 for j, r in around):
+            (ax, ay), (vx, vy), (bx, by) = pts[k - 1], pts[k], pts[k + 1]
+            la, lb = math.hypot(vx - ax, vy - ay), math.hypot(bx - vx, by - vy)
+            if la < 1e-9 or lb < 1e-9:
                 continue
-            pts[k] = moved
-            room[k] = got[k - lo]
-            for j, r in around:
-                room[j] = r
+            ix, iy, ox, oy = (vx - ax) / la, (vy - ay) / la, (bx - vx) / lb, (by - vy) / lb
+            wx, wy = ix - ox, iy - oy  # away from the inside of the corner
+            w = math.hypot(wx, wy)
+            if w < 0.05:  # under about 3 degrees: no inside to speak of
+                continue
+            wx, wy = wx / w, wy / w
+            gain = max(math.sqrt(max(1.0 + (ix * ox + iy * oy), 0.0) / 2.0), 0.3)  # cos(turn / 2)
+            lo, hi = max(k - 2, 0), min(k + 3, len(pts))
+            for f in WIDEN_STEPS:
+                d = (margin - room[k]) / gain * f
+                moved = (vx + wx * d, vy + wy * d)
+                if not walks(pts[k - 1], moved, hs[k - 1]) or not walks(moved, pts[k + 1], hs[k]):
+                    continue
+                local = pts[lo:hi]
+                local[k - lo] = moved
+                got = corner_room(wall, local, disc, span, None if heights is None else list(heights)[lo:hi],
+                                  wall_height)
+                around = [(j, got[j - lo]) for j in (k - 1, k + 1) if 0 < j < len(pts) - 1]
+                if trade:
+                    ok = _leximin_gain([room[k]] + [room[j] for j, _r in around],
+                                       [got[k - lo]] + [r for _j, r in around], margin) >= WIDEN_MIN_GAIN_M
+                else:
+                    ok = got[k - lo] >= room[k] + WIDEN_MIN_GAIN_M and \
+                        not any(r < min(room[j], margin) - 1e-9 for j, r in around)
+                if not ok:
+                    continue
+                pts[k] = moved
+                room[k] = got[k - lo]
+                for j, r in around:
+                    room[j] = r
+                moved_any = True
+                break
+        if not moved_any:
             break
     return pts, room
+
+
+def _leximin_gain(before: Sequence[float], after: Sequence[float], cap: float) -> float:
+    """How much ``after`` betters ``before`` where it first differs, each counted up to ``cap`` and
+    sorted, the least first (negative: worse there; 0: the same)."""
+    for b, a in zip(sorted(min(r, cap) for r in before), sorted(min(r, cap) for r in after), strict=True):
+        if abs(a - b) > 1e-9:
+            return a - b
+    return 0.0
 
 
 def heights_near(path: ProcessedPath, points: Sequence[Point]) -> list[float]:
@@ -486,6 +513,6 @@ def route(tables: Any, level_file: Path | None, start: list[float] | None, goal:
     return route_on_level(level, start, goal, tables, options, corridor, radius, extents), level_file.name
 
 
-__all__ = ["DEFAULT_RADIUS_M", "END_SHIFT", "MARGIN_STEPS", "WIDEN_MIN_GAIN_M", "WIDEN_STEPS", "Route",
+__all__ = ["DEFAULT_RADIUS_M", "END_SHIFT", "MARGIN_STEPS", "WIDEN_MIN_GAIN_M", "WIDEN_PASSES", "WIDEN_STEPS", "Route",
            "corner_margin", "corner_span", "ends_off_the_wall", "heights_near", "merge_corners", "merge_length", "radius_of", "route",
            "route_on_level", "widen_corners"]
