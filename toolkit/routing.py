@@ -110,13 +110,17 @@ def _turn_cuts(tables: Any) -> tuple[list[float], float, list[float], float]:
 _FIGURES: dict[int, tuple[weakref.ReferenceType[Any], tuple[list[float], float, list[float], float]]] = {}
 
 
-def corner_margin(tables: Any) -> float:
+def corner_margin(tables: Any, capped: bool = True) -> float:
     """The clearance a path keeps beyond the character's radius so that its corners can be turned:
     the deepest a turning clip (at its own turn, ``sweep.turn_cut``) or a passed corner's arc (60
-    degrees at its gait's radius, ``sweep.pass_cut``) goes inside a corner, at most the radius."""
+    degrees at its gait's radius, ``sweep.pass_cut``) goes inside a corner, at most the radius (a grid
+    path is searched with it: more closes narrow passages). ``capped`` False: all of it (a navmesh's
+    corners are moved off the boundary where the polygon has room, ``_navmesh_route``; no search
+    is narrowed by it)."""
     turns, _half, arcs, _shortest = _turn_cuts(tables)
     cuts = turns + [pass_cut(r, 60.0, math.inf, math.inf) for r in arcs if r > 0]
-    return min(max(cuts, default=0.0), radius_of(tables))
+    deepest = max(cuts, default=0.0)
+    return min(deepest, radius_of(tables)) if capped else deepest
 
 
 def corner_span(tables: Any) -> float:
@@ -244,7 +248,7 @@ def _navmesh_route(result: PathResult, tables: Any, wall: np.ndarray, span: floa
     no move gives a corner room the planner knows it has none. Walks start on the polygon of the
     point's own floor (``_FloorWalk``)."""
     level = result.level
-    margin = corner_margin(tables)
+    margin = corner_margin(tables, capped=False)
     path = result.path
     points = [(float(p[0]), float(p[1])) for p in path.points]
     flags = list(path.flags)
