@@ -364,29 +364,34 @@ def widen_corners(searched: Level, wall: np.ndarray, points: list[Point], flags:
     some of a neighbour's room where the least room of the three corners (each counted up to the
     margin, the least first, then the next: ``_leximin_gain``) grows by ``WIDEN_MIN_GAIN_M``, and the
     corners are gone over again (``WIDEN_PASSES``) so that a neighbour that gave room gets it back
-    where the level has it."""
+    where the level has it; each corner moves along its own outward direction as the search left
+    it (the obstacle it bends round is on that corner's inside: a neighbour's move can flip the turn
+    of a slight corner, whose new "outside" is then the wall), and never further than the margin
+    (over the cosine of half its turn) from where it was."""
     pts, room = list(points), list(rooms)
     hs: list[float | None] = list(heights) if heights is not None else [None] * len(pts)
     walks = walk if walk is not None else _plain_walk(searched)
+    outward = [_outward(pts, k) for k in range(len(pts))]  # (trade: each corner's, as the search left it)
+    shift = [0.0] * len(pts)  # (trade: how far each corner has been moved along it)
     for _ in range(WIDEN_PASSES if trade else 1):
         moved_any = False
         for k in range(1, len(pts) - 1):
             if room[k] >= margin - 1e-9 or flags[k]:
                 continue
-            (ax, ay), (vx, vy), (bx, by) = pts[k - 1], pts[k], pts[k + 1]
-            la, lb = math.hypot(vx - ax, vy - ay), math.hypot(bx - vx, by - vy)
-            if la < 1e-9 or lb < 1e-9:
+            here = outward[k] if trade else _outward(pts, k)
+            if here is None:
                 continue
-            ix, iy, ox, oy = (vx - ax) / la, (vy - ay) / la, (bx - vx) / lb, (by - vy) / lb
-            wx, wy = ix - ox, iy - oy  # away from the inside of the corner
-            w = math.hypot(wx, wy)
-            if w < 0.05:  # under about 3 degrees: no inside to speak of
-                continue
-            wx, wy = wx / w, wy / w
-            gain = max(math.sqrt(max(1.0 + (ix * ox + iy * oy), 0.0) / 2.0), 0.3)  # cos(turn / 2)
+            wx, wy, gain = here
+            vx, vy = pts[k]
+            if trade:  # from where the search left it, at most the move that gives the whole margin
+                vx, vy = vx - wx * shift[k], vy - wy * shift[k]
             lo, hi = max(k - 2, 0), min(k + 3, len(pts))
             for f in WIDEN_STEPS:
                 d = (margin - room[k]) / gain * f
+                if trade:
+                    d = min(shift[k] + d, margin / gain)
+                    if d <= shift[k] + 1e-9:
+                        break
                 moved = (vx + wx * d, vy + wy * d)
                 if not walks(pts[k - 1], moved, hs[k - 1]) or not walks(moved, pts[k + 1], hs[k]):
                     continue
@@ -404,6 +409,7 @@ def widen_corners(searched: Level, wall: np.ndarray, points: list[Point], flags:
                 if not ok:
                     continue
                 pts[k] = moved
+                shift[k] = d
                 room[k] = got[k - lo]
                 for j, r in around:
                     room[j] = r
@@ -412,6 +418,24 @@ def widen_corners(searched: Level, wall: np.ndarray, points: list[Point], flags:
         if not moved_any:
             break
     return pts, room
+
+
+def _outward(pts: Sequence[Point], k: int) -> tuple[float, float, float] | None:
+    """The unit direction away from the inside of corner ``k`` (along its bisector) and the cosine
+    of half its turn (at least 0.3: what moving the corner gains at its segments); None: an end, a
+    leg of no length or a turn under about 3 degrees (no inside to speak of)."""
+    if k <= 0 or k >= len(pts) - 1:
+        return None
+    (ax, ay), (vx, vy), (bx, by) = pts[k - 1], pts[k], pts[k + 1]
+    la, lb = math.hypot(vx - ax, vy - ay), math.hypot(bx - vx, by - vy)
+    if la < 1e-9 or lb < 1e-9:
+        return None
+    ix, iy, ox, oy = (vx - ax) / la, (vy - ay) / la, (bx - vx) / lb, (by - vy) / lb
+    wx, wy = ix - ox, iy - oy
+    w = math.hypot(wx, wy)
+    if w < 0.05:
+        return None
+    return wx / w, wy / w, max(math.sqrt(max(1.0 + (ix * ox + iy * oy), 0.0) / 2.0), 0.3)
 
 
 def _leximin_gain(before: Sequence[float], after: Sequence[float], cap: float) -> float:

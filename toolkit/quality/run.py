@@ -115,7 +115,7 @@ def _path(scenario: Scenario, options: ProcessOptions, tables: Tables,
             raise NavigationError(f"{Path(scenario.level).name}: no route between the row's start and goal")
         raise NavigationError(f"{Path(scenario.level).name}: no connected start and goal in {PAIR_ATTEMPTS} "
                               "draws")  # pragma: no cover - a level with walkable area has some connected pair
-    return found.path, area, found.walkable, found.disc, found
+    return found.path, area.on_floor(found.path), found.walkable, found.disc, found
 
 
 def _level_coords(level: Level, p: tuple[float, float]) -> list[float]:
