@@ -103,12 +103,19 @@ def test_a_route_is_searched_with_the_corner_margin_and_falls_back_to_less_where
         route_on_level(load_level(walled), [0.5, 1.5], [4.5, 1.5], tables, options)
 
 
-def test_on_a_navmesh_the_route_keeps_no_margin_and_gives_its_corners_no_room():
-    # string-pulled corners lie on the eroded boundary (room 0 there made every corner a stop)
+def test_on_a_navmesh_the_route_moves_its_corners_off_the_boundary_and_gives_them_their_room():
+    # string-pulled corners lie on the eroded boundary (room 0 there made every corner a stop; no room
+    # at all let the arcs cut the erosion band): the courtyard's corner at (20, 6) is moved outward with
+    # the set's whole margin (no search is narrowed by it) and still turns on the run, then jumps
     tables = compile_file(ANIMSETS / "soldier.yaml").tables
     found, where = route(tables, None, None, None, None)  # the bundled courtyard navmesh
-    assert where == "courtyard.obj" and (found.margin, found.disc, found.result.radius) == (0.0, 0.0, 0.0)
-    assert found.room is None and found.room_for(found.points) is None and found.walls is not None
+    margin = corner_margin(tables, capped=False)
+    assert where == "courtyard.obj" and (found.margin, found.disc, found.result.radius) == (margin, 0.0, 0.0)
+    assert margin > corner_margin(tables) == radius_of(tables)  # (a grid map's is capped at the radius)
+    assert found.room is not None and found.room_for(found.points) == list(found.room) and found.walls is not None
+    assert math.dist(found.result.raw.points[1], (20.0, 6.0)) < 1e-6 and found.room[1] > 0.3
+    plan = Planner(tables).plan(found.points, list(found.path.flags), room=found.room)
+    assert [a.clip for a in plan.actions][2:5] == ["run_turn_l45_lf", "run_loop", "run_jump_takeoff"]
 
 
 def test_a_polyline_route_has_no_room(tmp_path):
