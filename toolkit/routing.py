@@ -68,6 +68,11 @@ WIDEN_STEPS = (1.0, 0.75, 0.5, 0.25)
 outside of its bisector, scaled so the room it gains is that), then by these fractions of it."""
 WIDEN_PASSES = 3
 """How many times ``widen_corners`` goes over a navmesh path's corners (``trade``)."""
+WIDEN_REACH = 1.5
+"""On a navmesh (``widen_corners``' ``trade``), a corner moves at most this many times the margin
+(over the cosine of half its turn) from where the search left it: the legs turn with it, so a move of
+the margin alone leaves a little less room than the margin (the civilian's 70-90 degree corners:
+0.108-0.134 of its 0.138)."""
 WIDEN_MIN_GAIN_M = 0.02
 """A corner is moved only where its room grows by at least this much (and no neighbour's room drops
 below the margin it had reached)."""
@@ -366,12 +371,14 @@ def widen_corners(searched: Level, wall: np.ndarray, points: list[Point], flags:
     corners are gone over again (``WIDEN_PASSES``) so that a neighbour that gave room gets it back
     where the level has it; each corner moves along its own outward direction as the search left
     it (the obstacle it bends round is on that corner's inside: a neighbour's move can flip the turn
-    of a slight corner, whose new "outside" is then the wall), and never further than the margin
+    of a slight corner, whose new "outside" is then the wall; a corner of under 3 degrees moves off
+    the wall it grazes, ``_off_the_wall``), and never further than ``WIDEN_REACH`` times the margin
     (over the cosine of half its turn) from where it was."""
     pts, room = list(points), list(rooms)
     hs: list[float | None] = list(heights) if heights is not None else [None] * len(pts)
     walks = walk if walk is not None else _plain_walk(searched)
-    outward = [_outward(pts, k) for k in range(len(pts))]  # (trade: each corner's, as the search left it)
+    # (trade: each corner's, as the search left it; a corner of under 3 degrees too, off the wall it grazes)
+    outward = [_outward(pts, k) or _off_the_wall(pts, k, wall) if trade else None for k in range(len(pts))]
     shift = [0.0] * len(pts)  # (trade: how far each corner has been moved along it)
     for _ in range(WIDEN_PASSES if trade else 1):
         moved_any = False
@@ -389,7 +396,7 @@ def widen_corners(searched: Level, wall: np.ndarray, points: list[Point], flags:
             for f in WIDEN_STEPS:
                 d = (margin - room[k]) / gain * f
                 if trade:
-                    d = min(shift[k] + d, margin / gain)
+                    d = min(shift[k] + d, WIDEN_REACH * margin / gain)
                     if d <= shift[k] + 1e-9:
                         break
                 moved = (vx + wx * d, vy + wy * d)
@@ -436,6 +443,32 @@ def _outward(pts: Sequence[Point], k: int) -> tuple[float, float, float] | None:
     if w < 0.05:
         return None
     return wx / w, wy / w, max(math.sqrt(max(1.0 + (ix * ox + iy * oy), 0.0) / 2.0), 0.3)
+
+
+def _off_the_wall(pts: Sequence[Point], k: int, wall: np.ndarray) -> tuple[float, float, float] | None:
+    """For a corner of under about 3 degrees (``_outward`` has none): the unit normal of its legs'
+    mean direction on the side away from the walls that meet at the corner (a string-pulled path
+    grazing a boundary vertex on a straight line: the wall is on one side), and a gain of 1; None: an
+    end, no wall at the corner, or walls on both sides."""
+    if k <= 0 or k >= len(pts) - 1 or not len(wall):
+        return None
+    (ax, ay), (vx, vy), (bx, by) = pts[k - 1], pts[k], pts[k + 1]
+    dx, dy = bx - ax, by - ay
+    length = math.hypot(dx, dy)
+    if length < 1e-9:
+        return None
+    dx, dy = dx / length, dy / length
+    ends = wall.reshape(-1, 2)
+    at = np.hypot(ends[:, 0] - vx, ends[:, 1] - vy) < 1e-6  # wall ends at the corner
+    if not at.any():
+        return None
+    other = wall[:, ::-1].reshape(-1, 2)[at]  # the far end of each wall that ends there
+    side = dx * (other[:, 1] - vy) - dy * (other[:, 0] - vx)  # > 0: left of the path
+    if (side > 1e-9).all():
+        return dy, -dx, 1.0  # the walls on the left: move right
+    if (side < -1e-9).all():
+        return -dy, dx, 1.0
+    return None
 
 
 def _leximin_gain(before: Sequence[float], after: Sequence[float], cap: float) -> float:
@@ -541,6 +574,6 @@ def route(tables: Any, level_file: Path | None, start: list[float] | None, goal:
     return route_on_level(level, start, goal, tables, options, corridor, radius, extents), level_file.name
 
 
-__all__ = ["DEFAULT_RADIUS_M", "END_SHIFT", "MARGIN_STEPS", "WIDEN_MIN_GAIN_M", "WIDEN_PASSES", "WIDEN_STEPS", "Route",
+__all__ = ["DEFAULT_RADIUS_M", "END_SHIFT", "MARGIN_STEPS", "WIDEN_MIN_GAIN_M", "WIDEN_PASSES", "WIDEN_REACH", "WIDEN_STEPS", "Route",
            "corner_margin", "corner_span", "ends_off_the_wall", "heights_near", "merge_corners", "merge_length", "radius_of", "route",
            "route_on_level", "widen_corners"]
