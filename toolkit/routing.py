@@ -367,7 +367,8 @@ def widen_corners(searched: Level, wall: np.ndarray, points: list[Point], flags:
     (with ``heights`` per point and ``wall_height``, those of its floor). ``walk`` as ``merge_corners``
     takes it. With ``trade`` (a navmesh, where every corner starts with no room), a move may take
     some of a neighbour's room where the least room of the three corners (each counted up to the
-    margin, the least first, then the next: ``_leximin_gain``) grows by ``WIDEN_MIN_GAIN_M``, and the
+    margin, the least first, then the next: ``_leximin_gain``) grows by ``WIDEN_MIN_GAIN_M`` (or half
+    of what the corner lacks, when it lacks less than twice that: the civilian's 0.12 of 0.138), and the
     corners are gone over again (``WIDEN_PASSES``) so that a neighbour that gave room gets it back
     where the level has it; each corner moves along its own outward direction as the search left
     it (the obstacle it bends round is on that corner's inside: a neighbour's move can flip the turn
@@ -408,8 +409,8 @@ def widen_corners(searched: Level, wall: np.ndarray, points: list[Point], flags:
                                   wall_height)
                 around = [(j, got[j - lo]) for j in (k - 1, k + 1) if 0 < j < len(pts) - 1]
                 if trade:
-                    ok = _leximin_gain([room[k]] + [room[j] for j, _r in around],
-                                       [got[k - lo]] + [r for _j, r in around], margin) >= WIDEN_MIN_GAIN_M
+                    ok = _leximin_gain([room[k]] + [room[j] for j, _r in around], [got[k - lo]] + [r for _j, r in around],
+                                       margin) >= min(WIDEN_MIN_GAIN_M, (margin - room[k]) / 2.0)
                 else:
                     ok = got[k - lo] >= room[k] + WIDEN_MIN_GAIN_M and \
                         not any(r < min(room[j], margin) - 1e-9 for j, r in around)
