@@ -45,8 +45,8 @@ def test_a_navmesh_corner_is_moved_off_the_eroded_boundary_and_the_run_stays_on_
     assert math.dist(raw, (6.51069, -5.80015)) < 1e-3 and 0.55 < math.dist(raw, found.points[1]) < 0.58
     assert found.room_for(found.points) == list(found.room)
     # played, the centre never leaves the mesh (Recast eroded it by the agent radius: disc 0)
-    from toolkit.planning import Planner
     from toolkit.execution import simulate
+    from toolkit.planning import Planner
     plan = Planner(soldier).plan(found.points, list(found.path.flags), room=found.room)
     sim = simulate(soldier, plan, found.points, list(found.path.flags), walkable=found.walkable,
                    room=found.room_for)

@@ -15,11 +15,15 @@ keep less than the whole margin, each corner short of it is moved away from its 
 the level lets both its legs follow (``widen_corners``: the way a runner takes a corner wide where
 the floor allows). The planner is then given each corner's room (``navigation.walls.corner_room``
 against the level's own walls with the character's disc, within ``corner_span`` of the corner). A navmesh is
-searched with no clearance (Recast erodes it by the agent radius when it bakes it) and its corners
-are given no room: string-pulled, they lie on the eroded boundary, where the room is 0, so every corner
-was a stop (the bundled courtyard stopped at (20, 6) and lost its jump). Its arcs and turning clips
-may cut into the erosion band; keeping them out needs the navmesh path's corners moved off the boundary
-where the polygon has room, which is not built. A polyline (``--path``) is processed as it is, with no room.
+searched with no clearance (Recast erodes it by the agent radius when it bakes it: the mesh is where
+the centre may go, the disc is 0), and its string-pulled corners lie on the eroded boundary's
+vertices, where the room is 0: given no room, arcs and turning clips cut the erosion band at every
+corner (N1 at 296a6e3: 905 / 350 / 528 frames off the mesh, up to 0.17 m); given that room, every
+corner was a stop. So a navmesh path's corners are merged and moved off the boundary as a grid
+path's are, with the set's whole margin (``corner_margin(capped=False)``: no search is narrowed by
+it), a corner trading a little of a neighbour's room for its own (``widen_corners``' ``trade``),
+each walk from its point's own floor and each corner's room against its own floor's walls
+(``_navmesh_route``). A polyline (``--path``) is processed as it is, with no room.
 """
 
 from __future__ import annotations
@@ -157,7 +161,7 @@ class Route:
     """The radius of the character's disc the room (and the judge) measure with: the character's on
     a grid map, 0 on a navmesh (eroded when baked) and on a polyline."""
     margin: float
-    """The corner margin asked for (0: none, as on a navmesh or a polyline)."""
+    """The corner margin asked for (0: none, as on a polyline; on a navmesh all of it, uncapped)."""
     walls: np.ndarray | None
     """The level's own walls (``navigation.walls.walls``); None on a polyline (open ground or its corridor)."""
     span: float
@@ -409,8 +413,9 @@ def widen_corners(searched: Level, wall: np.ndarray, points: list[Point], flags:
                                   wall_height)
                 around = [(j, got[j - lo]) for j in (k - 1, k + 1) if 0 < j < len(pts) - 1]
                 if trade:
-                    ok = _leximin_gain([room[k]] + [room[j] for j, _r in around], [got[k - lo]] + [r for _j, r in around],
-                                       margin) >= min(WIDEN_MIN_GAIN_M, (margin - room[k]) / 2.0)
+                    before = [room[k]] + [room[j] for j, _r in around]
+                    ok = _leximin_gain(before, [got[k - lo]] + [r for _j, r in around], margin) >= \
+                        min(WIDEN_MIN_GAIN_M, (margin - room[k]) / 2.0)
                 else:
                     ok = got[k - lo] >= room[k] + WIDEN_MIN_GAIN_M and \
                         not any(r < min(room[j], margin) - 1e-9 for j, r in around)
@@ -509,10 +514,9 @@ def _with_points(result: PathResult, points: list[Point], flags: list[frozenset[
     floors = heights is not None and level.kind == "navmesh"
     for k, (p, q) in enumerate(zip(points, points[1:], strict=False)):
         start = None
-        if floors:  # each leg walked from its start's own floor (floors over floors)
-            assert heights is not None
-            under = level.polygons_at(p)
-            start = min(under, key=lambda s: abs(level.height_at(s, p) - heights[k])) if under else None
+        if floors and heights is not None:  # each leg walked from its start's own floor (floors over floors)
+            under, h = level.polygons_at(p), heights[k]
+            start = min(under, key=lambda s: abs(level.height_at(s, p) - h)) if under else None
         for poly in walk_polys(level, p, q, start) or []:
             if not polys or polys[-1] != poly:
                 polys.append(poly)
@@ -575,6 +579,6 @@ def route(tables: Any, level_file: Path | None, start: list[float] | None, goal:
     return route_on_level(level, start, goal, tables, options, corridor, radius, extents), level_file.name
 
 
-__all__ = ["DEFAULT_RADIUS_M", "END_SHIFT", "MARGIN_STEPS", "WIDEN_MIN_GAIN_M", "WIDEN_PASSES", "WIDEN_REACH", "WIDEN_STEPS", "Route",
-           "corner_margin", "corner_span", "ends_off_the_wall", "heights_near", "merge_corners", "merge_length", "radius_of", "route",
-           "route_on_level", "widen_corners"]
+__all__ = ["DEFAULT_RADIUS_M", "END_SHIFT", "MARGIN_STEPS", "WIDEN_MIN_GAIN_M", "WIDEN_PASSES", "WIDEN_REACH",
+           "WIDEN_STEPS", "Route", "corner_margin", "corner_span", "ends_off_the_wall", "heights_near", "merge_corners",
+           "merge_length", "radius_of", "route", "route_on_level", "widen_corners"]
