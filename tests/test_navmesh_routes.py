@@ -17,7 +17,7 @@ from toolkit.navigation.walls import FLOOR_GAP_M, corner_room, wall_heights, wal
 from toolkit.quality import scenario_from_id
 from toolkit.quality.clearance import FloorArea, LevelArea
 from toolkit.quality.run import run_scenario
-from toolkit.routing import _FloorWalk, corner_margin, route_on_level, widen_corners
+from toolkit.routing import WIDEN_REACH, _FloorWalk, corner_margin, route_on_level, widen_corners
 
 ANIMSETS = ROOT / "animsets"
 NAVMESH = ROOT / "tests" / "data" / "levels" / "nav_test.navmesh.obj"
@@ -89,7 +89,8 @@ def test_widening_on_a_navmesh_trades_a_little_of_a_neighbour_s_room_for_a_corne
 def test_a_navmesh_corner_is_moved_along_its_own_outward_direction_not_one_a_neighbour_flipped(mesh):
     # N1 soldier 31: a 45-degree corner 2.2 m before a 14-degree one on a wall's tip; moving the first
     # (along a bisector recomputed each pass) flipped the second's turn, whose "outside" was then the
-    # wall: the first drifted 1.6 m off and the second kept room 0 (a stop)
+    # wall: the first drifted 1.6 m off and the second kept room 0 (a stop); each moves at most
+    # WIDEN_REACH x margin / cos(half its turn) from where the search left it
     soldier = _tables("soldier")
     found = route_on_level(mesh, [3.6974332189229484, -2.26952, 8.63457044026142],
                            [16.83219294732737, -2.26952, 1.8079154610882355], soldier,
@@ -97,7 +98,7 @@ def test_a_navmesh_corner_is_moved_along_its_own_outward_direction_not_one_a_nei
     margin = corner_margin(soldier, capped=False)
     assert found.room is not None and len(found.points) == 4 and min(found.room[1:-1]) > 0.53
     for moved, raw in zip(found.points[1:-1], found.result.raw.points[1:-1], strict=True):
-        assert math.dist(moved, raw) <= margin / math.cos(math.radians(45.0 / 2)) + 1e-9
+        assert math.dist(moved, raw) <= WIDEN_REACH * margin / math.cos(math.radians(45.0 / 2)) + 1e-9
 
 
 def test_a_corner_is_measured_against_its_own_floor_s_walls():
