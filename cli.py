@@ -190,6 +190,7 @@ def validate(
         from toolkit.resources import DEFAULT_ANIMSET, bundled_animset
 
         paths = [bundled_animset(DEFAULT_ANIMSET)]
+    paths = _named(paths)
     code = _guarded(ctx, lambda: _validate(paths, fmt, strict, config, output))
     raise typer.Exit(code)
 
@@ -297,12 +298,20 @@ def _print_findings(findings: list[Any], err: bool = True) -> None:
         typer.echo(printable(f.text()), err=err)
 
 
+def _named(paths: list[Path]) -> list[Path]:
+    """Each argument as ``resources.animset_argument`` reads it: a bare bundled name is that set."""
+    from toolkit.resources import animset_argument
+
+    return [animset_argument(p) for p in paths]
+
+
 def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bool) -> int:
     from toolkit.compile.compiler import compile_file, output_format
     from toolkit.compile.output import Freshness, check_output_name, freshness
     from toolkit.errors import FindingsError
     from toolkit.io import write_bytes_atomic
 
+    [animset] = _named([animset])
     if not check:
         check_output_name(out, fmt.value if fmt else None)
     try:
@@ -336,7 +345,7 @@ def _compile(animset: Path, out: Path | None, fmt: TableFormat | None, check: bo
 @app.command("compile")
 def compile_(
     ctx: typer.Context,
-    animset: Path = typer.Argument(..., help="The animation set (YAML)."),
+    animset: Path = typer.Argument(..., help="The animation set (YAML, or a bundled set's name)."),
     out: Path | None = typer.Argument(None, help="With --check: the compiled file to check."),
     output: Path | None = typer.Option(None, "--output", "-o", help="Where to write the tables "
                                        "(default: ./NAME.tables.json)."),
@@ -362,6 +371,7 @@ def _graph(animset: Path, output: Path | None) -> int:
     from toolkit.findings import Severity
     from toolkit.validate import validate_paths
 
+    [animset] = _named([animset])
     report = validate_paths([animset])  # the project's rule configuration applies, as in validate
     for message in report.unreadable:
         _fail(message, 2)
@@ -627,7 +637,8 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
 
 
 # Options shared by the commands that take a set and a level (plan, simulate, path, crowd).
-_ANIMSET_ARG = typer.Argument(None, help="Animation set (.yaml) or compiled tables (default: the bundled soldier).")
+_ANIMSET_ARG = typer.Argument(None, help="Animation set (.yaml), compiled tables or a bundled set's name: "
+                              "soldier, sentry, civilian (default: soldier).")
 _LEVEL_OPT = typer.Option(None, "--level", help="A navmesh .obj or a Moving AI .map (default: the bundled "
                           "courtyard, from 2,0,2 to 28,0,18).")
 _FROM_OPT = typer.Option(None, "--from", help="Start X,Y[,Z] in the level's own coordinates (grid maps: cell "
@@ -975,7 +986,8 @@ def _crowd(animset: Path | None, level_file: Path, agents: int, frames: int, bud
 @app.command()
 def crowd(
     ctx: typer.Context,
-    animset: Path | None = typer.Argument(None, help="Animation set (.yaml) or compiled tables (default: soldier)."),
+    animset: Path | None = typer.Argument(None, help="Animation set (.yaml), compiled tables or a bundled "
+                                         "set's name (default: soldier)."),
     level: Path = typer.Option(..., "--level", help="A navmesh .obj or a Moving AI .map."),
     agents: int = typer.Option(50, "--agents", help="How many characters."),
     frames: int = typer.Option(600, "--frames", help="How many frames to run (60 per second)."),
@@ -1027,8 +1039,7 @@ def _evaluate(animsets: list[Path], corpora: list[str], levels: list[Path], scen
     from toolkit.quality.report import RENDERERS
     from toolkit.resources import bundled_dir
 
-    if not animsets:
-        animsets = sorted(bundled_dir("animsets").glob("*.yaml"))
+    animsets = _named(animsets) if animsets else sorted(bundled_dir("animsets").glob("*.yaml"))
     for level in levels:
         if not level.is_file():
             raise UsageError(f"{level}: no such level file")

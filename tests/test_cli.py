@@ -53,6 +53,31 @@ def test_missing_file_is_a_usage_error(workdir):
     assert "nope.yaml: no such file or folder" in result.output
 
 
+def test_a_bundled_sets_name_is_that_set(workdir):
+    """`locomo crowd soldier ...` as issue 15 writes it: a bare name that is no file is the bundled set."""
+    plan = run("plan", "sentry", "-f", "json")
+    assert plan.exit_code == 0, plan.output
+    assert json.loads(plan.stdout)["animset"] == "sentry"
+    assert run("validate", "civilian").stdout.splitlines()[-1] == "1 file checked: 0 error(s), 0 warning(s), 2 info(s)"
+    assert run("compile", "civilian", "c.json").exit_code == 0 and (workdir / "c.json").is_file()
+    arena = str(Path(__file__).parent / "data" / "levels" / "arena.map")
+    crowd = run("crowd", "soldier", "--level", arena, "--agents", "3", "--frames", "5", "--budget-ms", "4")
+    assert crowd.exit_code == 0, crowd.output
+
+
+def test_a_bare_name_that_is_no_set_lists_the_bundled_ones(workdir):
+    result = run("plan", "soldir")
+    assert result.exit_code == 2
+    assert "soldir: no such file, and no bundled set of that name (bundled: civilian, sentry, soldier)" in result.output
+
+
+def test_a_file_of_a_bundled_name_wins_and_a_path_is_never_a_name(workdir):
+    (workdir / "sentry").write_text("not tables")  # a file named like a bundled set is that file
+    assert run("plan", "sentry").output == "locomo: sentry:1:1: invalid JSON: Expecting value\n"
+    assert run("plan", "sets/soldier").output == \
+        "locomo: sets/soldier: no such tables file; compile one with `locomo compile`\n"
+
+
 def test_folder_without_yaml_is_a_usage_error(workdir):
     (workdir / "empty").mkdir()
     result = run("validate", "empty")

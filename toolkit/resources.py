@@ -6,6 +6,7 @@ ships them inside the package as ``toolkit/schemas`` and ``toolkit/animsets``.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 _HERE = Path(__file__).resolve().parent
@@ -25,6 +26,23 @@ def schema_path(name: str = "animset") -> Path:
 
 def bundled_animset(name: str = "soldier") -> Path:
     return bundled_dir("animsets") / f"{name}.yaml"
+
+
+def bundled_animsets() -> list[str]:
+    """The names of the bundled animation sets (``soldier``, ...), sorted."""
+    return sorted(p.stem for p in bundled_dir("animsets").glob("*.yaml"))
+
+
+def animset_argument(path: str | os.PathLike[str]) -> Path:
+    """The file an animation-set argument names: ``path`` itself when it exists or looks like a
+    path (a folder part or a suffix), else the bundled set of that name (``locomo plan sentry``).
+    A bare name that is neither is left as given: the reader says there is no such file."""
+    given = Path(path)
+    text = os.fspath(path)
+    if given.exists() or given.is_symlink() or given.suffix or "/" in text or os.sep in text:
+        return given
+    bundled = bundled_animset(given.name)
+    return bundled if bundled.is_file() else given
 
 
 def bundled_level(name: str = "courtyard.obj") -> Path:
