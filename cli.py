@@ -622,9 +622,10 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
             for e in why:
                 typer.echo(e.text())
     if plot is not None:
+        from toolkit.navigation.plot import Floor
         from toolkit.view.plots import plot_plan
 
-        plot_plan(level, tables, result.raw.points, path.points, path.corridor, plan, plot,
+        plot_plan(Floor.of(found), tables, result.raw.points, path.points, path.corridor, plan, plot,
                   f"{tables.animset} on {where}: {len(plan.actions)} actions, {plan.duration:.1f} s")
         typer.echo(f"wrote {plot}", err=True)
     if html is not None:
@@ -883,9 +884,10 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
         for e in sim.events:
             typer.echo("  event: " + ", ".join(f"{k}={figure(v)}" for k, v in e.items()))
     if plot is not None:
+        from toolkit.navigation.plot import Floor
         from toolkit.view.plots import plot_simulation
 
-        plot_simulation(level, tables, result.raw.points, path.points, path.corridor, sim, obs, plot,
+        plot_simulation(Floor.of(found), tables, result.raw.points, path.points, path.corridor, sim, obs, plot,
                         f"{tables.animset} on {where}: planned vs executed")
         typer.echo(f"wrote {plot}", err=True)
     if html is not None:

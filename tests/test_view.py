@@ -582,6 +582,7 @@ def test_every_colour_drawn_on_a_map_is_far_from_every_other():
     # obstacles and every clip role (the start and goal markers reuse the start and stop clips' colours,
     # on purpose: the same meaning, and a marker's shape tells them from a stroke)
     shared = {"walkable": P.WALKABLE, "corridor": P.CORRIDOR, "not walkable": P.BLOCKED, "flagged": P.FLAGGED,
+              "centre's limit": P.LIMIT,
               "funnel": P.FUNNEL, "planned": P.PLANNED, "executed": P.EXECUTED, "obstacle": P.OBSTACLE,
               **{f"clip: {r}": c for r, c in P.COLOURS.items()}}
     assert len(P.COLOURS) == len(Role)
@@ -606,6 +607,40 @@ def test_simulation_picture_shows_the_largest_deviation_and_labels_events(tmp_pa
     texts = _svg_texts(out)
     assert [t for t in texts if t.startswith(("obstacle hit ", "replan "))] == [
         "obstacle hit 2.3 s", "replan 3.1 s", "obstacle hit 8.9 s", "replan 9.7 s"]  # (8.7, 9.4 before both-foot turns)
+
+
+def test_plan_and_simulation_pictures_draw_the_level_as_loaded_and_the_disc_nearest_a_wall(tmp_path):
+    """The floor plan is the map itself, not the search's shrunk copy (whose margin made a root 0.74 m from
+    the wall's corner look like it walked into it), with the centre's limit dashed and the disc where the
+    character comes nearest a wall, its room said as the judge measures it."""
+    import csv
+
+    import numpy as np
+
+    from toolkit.quality.clearance import LevelArea
+
+    data = ROOT / "tests" / "data" / "levels"
+    out = tmp_path / "a.svg"
+    result = run("simulate", "sentry", "--level", str(data / "arena.map"), "--from", "5,5", "--to", "40,40",
+                 "--plot", str(out))
+    assert result.exit_code == 0, result.output
+    texts = _svg_texts(out)
+    assert "centre's limit (0.3 m from walls)" in texts
+    assert "nearest a wall: 0.44 m clear (disc 0.3 m)" in texts
+    assert run("plan", "sentry", "--level", str(data / "arena.map"), "--from", "5,5", "--to", "40,40",
+               "--plot", str(tmp_path / "p.svg")).exit_code == 0
+    assert "centre's limit (0.3 m from walls)" in _svg_texts(tmp_path / "p.svg")
+    # a navmesh has no disc (Recast eroded it): the root against the mesh, the figure the judge's
+    out = tmp_path / "n.svg"
+    sim = run("simulate", "--level", str(data / "nav_test.navmesh.obj"), "--from", "13,-2.27,-16.3",
+              "--to", "1.7,-2.27,22", "--plot", str(out), "--trace", str(tmp_path / "t.csv"))
+    assert sim.exit_code == 0, sim.output
+    rows = list(csv.DictReader((tmp_path / "t.csv").open()))
+    xy = np.array([(float(r["x"]), float(r["y"])) for r in rows])
+    reach = float(LevelArea(load_level(data / "nav_test.navmesh.obj")).penetration(xy, 0.0).max())
+    words = f"cuts a wall by {reach:.2f} m" if reach > 1e-9 else f"{-reach:.2f} m clear"
+    assert f"nearest a wall: {words} (root)" in _svg_texts(out)
+    assert not any(t.startswith("centre's limit") for t in _svg_texts(out))
 
 
 def test_crowd_and_measure_pictures_have_their_keys(tmp_path):

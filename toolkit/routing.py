@@ -156,6 +156,8 @@ class Route:
     walk_level: Level | None = None
     """Where the centre may go when the ends were moved off a wall for the search (``ends_off_the_wall``:
     the level at the radius alone, which holds the real ends); None: ``result.level``."""
+    source: Level | None = None
+    """The level as loaded, before any clearance (the pictures draw its floor plan); None on a polyline."""
 
     @property
     def path(self) -> ProcessedPath:
@@ -213,7 +215,7 @@ def route_on_level(level: Level, start: list[float], goal: list[float], tables: 
     # against the level's own walls with the disc (the searched level's boundary touches the path at
     # its corners: it was searched with the margin)
     if level.kind == "navmesh":
-        return Route(result, disc, margin, wall, span, None, walk_level)
+        return Route(result, disc, margin, wall, span, None, walk_level, level)
     flags = list(result.path.flags)
     free = walk_level if walk_level is not None else result.level  # where the centre may go (the real ends too)
     if margin > 0:
@@ -223,7 +225,7 @@ def route_on_level(level: Level, start: list[float], goal: list[float], tables: 
         points, rooms = widen_corners(free, wall, points, flags, rooms, disc, span, margin)
     if points != [(float(p[0]), float(p[1])) for p in result.path.points]:
         result = _with_points(result, points, flags)
-    return Route(result, disc, margin, wall, span, tuple(rooms), walk_level)
+    return Route(result, disc, margin, wall, span, tuple(rooms), walk_level, level)
 
 
 def merge_corners(searched: Level, points: list[Point], flags: list[frozenset[str]], shortest: float,

@@ -2,8 +2,11 @@
 
 The level reads as a floor plan: what is not walkable is the grey background, walkable polygons are
 pale, the corridor the path crosses is blue-tinted, flagged areas (jump, crouch) are hatched orange;
-the legend says so. ``place_labels`` puts text where it overprints nothing already placed. The colours
-are toolkit/view/palette.py's, shared with every picture and the HTML pages.
+the legend says so. A ``Floor`` draws the level as loaded (its own walls), the corridor on the level
+searched (shrunk by the clearance and corner margin) and, with a radius, the centre's limit dashed:
+so a root that comes near a wall is shown against the wall itself, not the search's margin.
+``place_labels`` puts text where it overprints nothing already placed. The colours are
+toolkit/view/palette.py's, shared with every picture and the HTML pages.
 """
 
 from __future__ import annotations
@@ -11,7 +14,8 @@ from __future__ import annotations
 import io
 import os
 from collections.abc import Callable, Sequence
-from typing import Any
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 from ..view.palette import (
     BLOCKED,
@@ -21,12 +25,16 @@ from ..view.palette import (
     FLAGGED_EDGE,
     FUNNEL,
     GOAL,
+    LIMIT,
     PLANNED,
     START,
     WALKABLE,
     WALKABLE_EDGE,
 )
 from .level import Level, Point
+
+if TYPE_CHECKING:
+    from ..routing import Route
 
 POLYLINE_MARGIN = 3.0
 """Metres shown around the paths on a level with no edges of its own (a polyline's, or none)."""
@@ -51,17 +59,52 @@ def ground_axes(level: Level | None) -> tuple[str, str]:
     return ("x", "z") if level is not None and level.kind == "navmesh" and level.up == "y" else ("x", "y")
 
 
-def new_figure(level: Level, title: str, corridor: Sequence[int] = (), ax: Any = None,
+@dataclass(frozen=True)
+class Floor:
+    """What a picture draws under a path: ``level`` as loaded (its walls are the real ones),
+    ``searched`` the level the path's corridor indexes (``level`` shrunk by the clearance and the corner
+    margin; ``level`` itself when nothing was shrunk), and ``radius`` the character's disc: above 0 the
+    centre's limit (``level`` at that radius) is drawn dashed."""
+
+    level: Level
+    searched: Level
+    radius: float = 0.0
+
+    @classmethod
+    def of(cls, route: Route) -> Floor:
+        """The floor of a route (``toolkit.routing.Route``): its level as loaded when it has one."""
+        searched = route.result.level
+        return cls(route.source if route.source is not None else searched, searched, route.disc)
+
+    def limit(self) -> Level | None:
+        """Where the centre may go at ``radius`` (None: no radius, or a level that is not shrunk)."""
+        from .clearance import clearance_level
+
+        if self.radius <= 0.0 or self.level.kind != "grid":
+            return None
+        return clearance_level(self.level, self.radius)
+
+
+def floor_of(level: Level | Floor) -> Floor:
+    return level if isinstance(level, Floor) else Floor(level, level)
+
+
+def new_figure(level: Level | Floor, title: str, corridor: Sequence[int] = (), ax: Any = None,
                focus: Sequence[Point] = ()):  # type: ignore[no-untyped-def]
     """A figure (or the given axes) with the level drawn as a floor plan; returns (fig, ax).
 
-    ``focus``: points to frame when the level has no edges of its own (a polyline's level).
+    ``level`` a Level, or a ``Floor`` (the level as loaded, the corridor on the level searched, the
+    centre's limit dashed). ``focus``: points to frame when the level has no edges of its own (a
+    polyline's level).
     """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.collections import PolyCollection
+    from matplotlib.collections import LineCollection, PolyCollection
+
+    floor = floor_of(level)
+    level, searched = floor.level, floor.searched
 
     x0, y0, x1, y1 = frame_bounds(level, focus)
     span = max(x1 - x0, y1 - y0, 1e-6)
@@ -75,8 +118,14 @@ def new_figure(level: Level, title: str, corridor: Sequence[int] = (), ax: Any =
     ax.add_collection(PolyCollection(polys, facecolors=WALKABLE, edgecolors=WALKABLE_EDGE, linewidths=0.4))
     chosen = sorted(set(corridor))
     if chosen:
-        ax.add_collection(PolyCollection([polys[i] for i in chosen], facecolors=CORRIDOR, edgecolors=CORRIDOR_EDGE,
-                                         linewidths=0.5, zorder=1))
+        on = [searched.polygon(i) for i in chosen] if searched is not level else [polys[i] for i in chosen]
+        ax.add_collection(PolyCollection(on, facecolors=CORRIDOR, edgecolors=CORRIDOR_EDGE, linewidths=0.5, zorder=1))
+    limit = floor.limit()
+    if limit is not None:
+        from .walls import walls
+
+        ax.add_collection(LineCollection(list(walls(limit)), colors=LIMIT, linewidths=0.7, linestyles=(0, (3, 2)),
+                                         zorder=2))
     flagged = [i for i in range(len(level.polys)) if level.flags[i]]
     if flagged:
         ax.add_collection(PolyCollection([polys[i] for i in flagged], facecolors=FLAGGED, edgecolors=FLAGGED_EDGE,
@@ -96,13 +145,16 @@ def new_figure(level: Level, title: str, corridor: Sequence[int] = (), ax: Any =
     return fig, ax
 
 
-def level_legend(level: Level, corridor: Sequence[int] = ()) -> list[Any]:
-    """Legend handles for what ``new_figure`` draws: walkable, corridor, not walkable, flagged."""
+def level_legend(level: Level | Floor, corridor: Sequence[int] = ()) -> list[Any]:
+    """Legend handles for what ``new_figure`` draws: walkable, corridor, not walkable, flagged, the limit."""
+    from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
+    floor = floor_of(level)
+    level = floor.level
     flagged = any(level.flags)
     bounded = level.kind != "polyline"
-    handles = []
+    handles: list[Any] = []
     if bounded:
         handles.append(Patch(facecolor=WALKABLE, edgecolor="#90a4ae", label="walkable"))
     if corridor:
@@ -111,10 +163,13 @@ def level_legend(level: Level, corridor: Sequence[int] = ()) -> list[Any]:
         handles.append(Patch(facecolor=BLOCKED, label="not walkable"))
     if flagged:
         handles.append(Patch(facecolor=FLAGGED, edgecolor=FLAGGED_EDGE, hatch="//", label="flagged area"))
+    if floor.limit() is not None:
+        handles.append(Line2D([], [], color=LIMIT, lw=0.9, ls=(0, (3, 2)),
+                              label=f"centre's limit ({floor.radius:g} m from walls)"))
     return handles
 
 
-def legend(ax: Any, level: Level, corridor: Sequence[int] = (), extra: Sequence[Any] = (), target: Any = None,
+def legend(ax: Any, level: Level | Floor, corridor: Sequence[int] = (), extra: Sequence[Any] = (), target: Any = None,
            **kwargs: Any) -> Any:
     """The axes' own labelled artists, then the level's handles; outside the plot on the right (or in
     ``target``, an axes of its own)."""
@@ -203,7 +258,7 @@ def save(fig, out: str | os.PathLike[str]) -> None:  # type: ignore[no-untyped-d
     write_bytes_atomic(out, buffer.getvalue())
 
 
-def plot_path(level: Level, raw: Sequence[Point], points: Sequence[Point], flags: Sequence[frozenset[str]],
+def plot_path(level: Level | Floor, raw: Sequence[Point], points: Sequence[Point], flags: Sequence[frozenset[str]],
               corridor: Sequence[int], out: str | os.PathLike[str], title: str,
               extra: Callable[..., None] | None = None) -> None:
     fig, ax = new_figure(level, title, corridor, focus=[*raw, *points])

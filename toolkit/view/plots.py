@@ -26,7 +26,9 @@ from ..navigation.plot import (
     GOAL,
     PLANNED,
     START,
+    Floor,
     draw_path,
+    floor_of,
     frame_bounds,
     legend,
     new_figure,
@@ -65,8 +67,8 @@ def _ends(ax: Any, points: Sequence[Point]) -> None:
         ax.plot([points[-1][0]], [points[-1][1]], "*", color=GOAL, ms=12, label="goal", zorder=7)
 
 
-def plot_plan(level: Level, tables: Tables, raw: Sequence[Point], points: Sequence[Point], corridor: Sequence[int],
-              plan: Plan, out: str | os.PathLike[str], title: str) -> None:
+def plot_plan(level: Level | Floor, tables: Tables, raw: Sequence[Point], points: Sequence[Point],
+              corridor: Sequence[int], plan: Plan, out: str | os.PathLike[str], title: str) -> None:
     """The plan on its level: path, every clip by role with its name, start and goal."""
     fig, ax = new_figure(level, title, corridor, focus=[*raw, *points])
     draw_path(ax, raw, "--", FUNNEL, "funnel path", 1.0)
@@ -84,10 +86,25 @@ def plot_plan(level: Level, tables: Tables, raw: Sequence[Point], points: Sequen
     save(fig, out)
 
 
-def plot_simulation(level: Level, tables: Tables, raw: Sequence[Point], points: Sequence[Point],
+def closest_to_a_wall(floor: Floor, xy: np.ndarray) -> tuple[int, float] | None:
+    """(frame, how far the disc of ``floor.radius`` reaches past the nearest real wall: <= 0 clear)
+    at the executed frame that comes nearest a wall of the level as loaded; None on a level with no
+    walls of its own (a polyline) or no frames. The judge's clearance measure
+    (``quality.clearance.LevelArea``), so the picture and ``clearance_violation_frames`` agree."""
+    from ..quality.clearance import LevelArea
+
+    if not len(xy) or floor.level.kind == "polyline":
+        return None
+    reach = LevelArea(floor.level).penetration(xy, floor.radius)
+    k = int(np.argmax(reach))
+    return (k, float(reach[k])) if math.isfinite(float(reach[k])) else None
+
+
+def plot_simulation(level: Level | Floor, tables: Tables, raw: Sequence[Point], points: Sequence[Point],
                     corridor: Sequence[int], sim: Simulation, obstacles: Sequence[Obstacle],
                     out: str | os.PathLike[str], title: str) -> None:
-    """Planned against executed: the map with a zoomed inset at the largest deviation, and the
+    """Planned against executed: the map with a zoomed inset at the largest deviation, the character's
+    disc where it comes nearest a wall (with how much room it keeps, or how far it cuts in), and the
     deviation over time with the events under it."""
     import matplotlib.pyplot as plt
     from matplotlib.patches import Circle
@@ -97,7 +114,8 @@ def plot_simulation(level: Level, tables: Tables, raw: Sequence[Point], points: 
     followed = sim.path or list(points)
     dev = np.array([distance_to_path(followed, f.x, f.y) for f in sim.frames])
     focus = [*points, *map(tuple, xy)]
-    x0, y0, x1, y1 = frame_bounds(level, focus)
+    floor = floor_of(level)
+    x0, y0, x1, y1 = frame_bounds(floor.level, focus)
     aspect = max(0.25, min(1.5, (y1 - y0 + 1e-9) / (x1 - x0 + 1e-9)))
     # map and deviation strip on the left; the legend and the zoom on the right, each in its own axes
     fig = plt.figure(figsize=(12.5, 9.0 * aspect + 2.6))
@@ -114,6 +132,16 @@ def plot_simulation(level: Level, tables: Tables, raw: Sequence[Point], points: 
         draw_path(ax, followed, ":", PLANNED, "re-planned path", 1.4)
     if len(xy):
         ax.plot(xy[:, 0], xy[:, 1], "-", color=EXECUTED, lw=1.2, label="executed root path", zorder=5)
+    near = closest_to_a_wall(floor, xy)
+    if near is not None:
+        k, reach = near
+        cut = reach > 1e-9
+        colour = "#c62828" if cut else "#37474f"
+        words = (f"cuts a wall by {reach:.2f} m" if cut else f"{-reach:.2f} m clear") + \
+            (f" (disc {floor.radius:g} m)" if floor.radius > 0 else " (root)")
+        ax.add_patch(Circle((xy[k, 0], xy[k, 1]), max(floor.radius, 0.05), facecolor="none", edgecolor=colour,
+                            lw=1.4, zorder=6))
+        ax.plot([], [], "o", mfc="none", mec=colour, ms=9, label=f"nearest a wall: {words}")
     for o in obstacles:
         ax.add_patch(Circle((o.x, o.y), o.r, facecolor=OBSTACLE, alpha=0.55, edgecolor="none", zorder=4))
     if obstacles:
@@ -137,12 +165,12 @@ def plot_simulation(level: Level, tables: Tables, raw: Sequence[Point], points: 
         r = max(0.8, 4.0 * float(dev[worst]))
         cx, cy = xy[worst]
         inset = fig.add_subplot(side[1])
-        new_figure(level, "", corridor, ax=inset)
+        new_figure(floor, "", corridor, ax=inset)
         draw_path(inset, followed, "-", PLANNED, "", 1.8)
         inset.plot(xy[:, 0], xy[:, 1], "-", color=EXECUTED, lw=1.4)
         inset.plot([cx], [cy], "o", ms=4, color=EXECUTED)
         inset.set_xlim(cx - r, cx + r)
-        lo, hi = (cy + r, cy - r) if level.kind == "grid" else (cy - r, cy + r)
+        lo, hi = (cy + r, cy - r) if floor.level.kind == "grid" else (cy - r, cy + r)
         inset.set_ylim(lo, hi)
         inset.set_title(f"largest deviation {dev[worst]:.2f} m (zoom)", fontsize=8)
         inset.set_xlabel("")
