@@ -629,9 +629,10 @@ def _plan(animset: Path | None, level_file: Path | None, start: list[float] | No
                   f"{tables.animset} on {where}: {len(plan.actions)} actions, {plan.duration:.1f} s")
         typer.echo(f"wrote {plot}", err=True)
     if html is not None:
+        from toolkit.navigation.plot import Floor
         from toolkit.view import plan_document
 
-        _html_page(html, plan_document(tables, level, path.points, path.flags, path.corridor, plan,
+        _html_page(html, plan_document(tables, Floor.of(found), path.points, path.flags, path.corridor, plan,
                                        f"{tables.animset} on {where}: plan", funnel=result.raw.points,
                                        explanations=why))
     return 0
@@ -891,9 +892,10 @@ def _simulate(animset: Path | None, level_file: Path | None, start: list[float] 
                         f"{tables.animset} on {where}: planned vs executed")
         typer.echo(f"wrote {plot}", err=True)
     if html is not None:
+        from toolkit.navigation.plot import Floor
         from toolkit.view import simulation_document
 
-        _html_page(html, simulation_document(tables, level, path.points, path.flags, path.corridor, plan, sim,
+        _html_page(html, simulation_document(tables, Floor.of(found), path.points, path.flags, path.corridor, plan, sim,
                                              f"{tables.animset} on {where}: simulation", funnel=result.raw.points,
                                              obstacles=obs, dt=dt, explanations=why))
     return 0

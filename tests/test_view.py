@@ -643,6 +643,48 @@ def test_plan_and_simulation_pictures_draw_the_level_as_loaded_and_the_disc_near
     assert not any(t.startswith("centre's limit") for t in _svg_texts(out))
 
 
+def _arena_sentry_plan_doc():  # type: ignore[no-untyped-def]
+    from toolkit.compile.compiler import load_or_compile
+    from toolkit.navigation.plot import Floor
+    from toolkit.routing import route
+    from toolkit.view import plan_document
+
+    sentry = load_or_compile("sentry")
+    found, _ = route(sentry, ROOT / "tests" / "data" / "levels" / "arena.map", [5, 5], [40, 40], None)
+    plan = plan_path(sentry, found.points, found.path.flags, room=found.room)
+    return plan_document(sentry, Floor.of(found), found.points, found.path.flags, found.path.corridor, plan, "t")
+
+
+@needs_browser
+def test_browser_page_keys_the_centres_limit_and_draws_it_dashed(open_page):
+    opened = open_page(_arena_sentry_plan_doc())
+    assert opened.problems == []
+    assert "centre's limit (0.3 m from walls)" in opened.page.text_content("#legend")
+    assert opened.page.eval_on_selector_all("#map path[stroke-dasharray='4 3']", "n => n.length") == 1
+
+
+def test_the_page_draws_the_level_as_loaded_the_corridor_searched_and_the_centres_limit():
+    from toolkit.compile.compiler import load_or_compile
+    from toolkit.navigation.clearance import clearance_level
+    from toolkit.navigation.plot import Floor
+    from toolkit.navigation.walls import walls
+    from toolkit.routing import route
+    from toolkit.view import plan_document
+
+    sentry = load_or_compile("sentry")
+    found, _ = route(sentry, ROOT / "tests" / "data" / "levels" / "arena.map", [5, 5], [40, 40], None)
+    plan = plan_path(sentry, found.points, found.path.flags, room=found.room)
+    lv = plan_document(sentry, Floor.of(found), found.points, found.path.flags, found.path.corridor, plan,
+                       "t")["level"]
+    loaded, searched = found.source, found.result.level
+    assert loaded is not None and loaded is not searched
+    assert len(lv["polygons"]) == len(loaded.polys) != len(searched.polys)
+    assert len(lv["corridor_polygons"]) == len(set(found.path.corridor)) > 0
+    assert lv["limit_radius"] == 0.3 and len(lv["limit"]) == len(walls(clearance_level(loaded, 0.3)))
+    bare = plan_document(sentry, searched, found.points, found.path.flags, found.path.corridor, plan, "t")["level"]
+    assert bare["limit"] == [] and bare["limit_radius"] == 0.0 and len(bare["polygons"]) == len(searched.polys)
+
+
 def test_crowd_and_measure_pictures_have_their_keys(tmp_path):
     from toolkit.mocap.measure import measure
     from toolkit.view.plots import plot_crowd, plot_measure

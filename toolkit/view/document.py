@@ -11,8 +11,12 @@ The document (``version`` 1); every key is always present unless marked optional
   ``palette``: ``{"colours": {name: colour}, "events": {event: colour}}`` (the pictures' colours);
   ``summary``: ``{name: number | str}`` shown in the header (the metrics);
 - ``level``: ``{"polygons": [[x, y, x, y, ...], ...], "flags": {poly: [flag, ...]}, "corridor": [poly],
+  "corridor_polygons": [[x, y, ...]], "limit": [[x0, y0, x1, y1]], "limit_radius": m,
   "bounds": [x0, y0, x1, y1], "flip_y": bool, "axis_names": [x name, y name] (``"x"``, ``"y"`` or ``"z"``),
-  "axes": [x label, y label]}`` (labels for people: ``"x (m)"``);
+  "axes": [x label, y label]}`` (labels for people: ``"x (m)"``). ``polygons`` are the level as loaded
+  (``navigation.plot.Floor``); ``corridor`` indexes the level searched (shrunk by the clearance and corner
+  margin) and ``corridor_polygons`` are those polygons, the ones the page tints; ``limit`` the segments of
+  the centre's limit (the level at the character's radius ``limit_radius``; ``[]`` and 0 with none);
 - ``path`` (plan, simulation): ``{"planned": [[x, y]], "flags": [[flag]], "funnel": [[x, y]],
   "replanned": [[x, y]]}`` (``replanned``: the path the executor followed after re-plans, else ``[]``);
 - ``timeline`` (plan, simulation): ``{"source": "planned" | "simulated", "duration": s, "body_radius": m,
@@ -57,7 +61,8 @@ from ..compile.tables import Tables
 from ..execution.executor import BODY_RADIUS, Obstacle, Simulation
 from ..kinds import ActionKind
 from ..navigation.level import Level
-from ..navigation.plot import frame_bounds, ground_axes
+from ..navigation.plot import Floor, floor_of, frame_bounds, ground_axes
+from ..navigation.walls import walls
 from ..planning.explain import SegmentExplanation
 from ..planning.model import Action, Plan, wrap
 from .palette import agent_colour, agent_key
@@ -85,22 +90,32 @@ def _palette() -> Doc:
     return {"colours": dict(PALETTE), "events": dict(EVENT_COLOURS)}
 
 
-def level_document(level: Level | None, corridor: Sequence[int] = (), focus: Sequence[Sequence[float]] = ()) -> Doc:
-    """The level as the page draws it: walkable polygons (flat x, y lists), flags, the corridor.
+def level_document(level: Level | Floor | None, corridor: Sequence[int] = (),
+                   focus: Sequence[Sequence[float]] = ()) -> Doc:
+    """The level as the page draws it: walkable polygons (flat x, y lists), flags, the corridor, the
+    centre's limit. ``level`` a Level or a ``navigation.plot.Floor`` (the level as loaded, the corridor
+    on the level searched, the limit at the radius), as the pictures draw it.
 
     Framed as the pictures are (``navigation.plot.frame_bounds``: a polyline's level, or none, a
     scenario that kept only its path, frames ``focus``, the paths). Without a level nothing is
     walkable-drawn.
     """
-    x0, y0, x1, y1 = frame_bounds(level, [(float(p[0]), float(p[1])) for p in focus])
-    names = ground_axes(level)
-    out: Doc = {"polygons": [], "flags": {}, "corridor": [], "bounds": [_r(x0), _r(y0), _r(x1), _r(y1)],
+    floor = floor_of(level) if level is not None else None
+    shown = floor.level if floor is not None else None
+    x0, y0, x1, y1 = frame_bounds(shown, [(float(p[0]), float(p[1])) for p in focus])
+    names = ground_axes(shown)
+    out: Doc = {"polygons": [], "flags": {}, "corridor": [], "corridor_polygons": [], "limit": [],
+                "limit_radius": 0.0, "bounds": [_r(x0), _r(y0), _r(x1), _r(y1)],
                 "flip_y": False, "axis_names": list(names), "axes": [f"{n} (m)" for n in names]}
-    if level is None:
+    if floor is None:
         return out
-    out.update(polygons=[[_r(v) for p in level.polygon(i) for v in p] for i in range(len(level.polys))],
-               flags={str(i): sorted(f) for i, f in enumerate(level.flags) if f},
-               corridor=sorted(set(int(c) for c in corridor)), flip_y=level.kind == "grid")
+    lv, chosen = floor.level, sorted(set(int(c) for c in corridor))
+    limit = floor.limit()
+    out.update(polygons=[[_r(v) for p in lv.polygon(i) for v in p] for i in range(len(lv.polys))],
+               flags={str(i): sorted(f) for i, f in enumerate(lv.flags) if f}, corridor=chosen,
+               corridor_polygons=[[_r(v) for p in floor.searched.polygon(i) for v in p] for i in chosen],
+               limit=[] if limit is None else [[_r(float(v)) for v in w.ravel()] for w in walls(limit)],
+               limit_radius=floor.radius if limit is not None else 0.0, flip_y=lv.kind == "grid")
     return out
 
 
@@ -182,7 +197,7 @@ def _path_doc(points: Sequence[Sequence[float]], flags: Sequence[frozenset[str]]
             "funnel": [_pt(p) for p in funnel], "replanned": [_pt(p) for p in replanned]}
 
 
-def plan_document(tables: Tables, level: Level | None, points: Sequence[Sequence[float]],
+def plan_document(tables: Tables, level: Level | Floor | None, points: Sequence[Sequence[float]],
                   flags: Sequence[frozenset[str]], corridor: Sequence[int], plan: Plan, title: str,
                   funnel: Sequence[Sequence[float]] = (),
                   explanations: Sequence[SegmentExplanation] | None = None) -> Doc:
@@ -237,7 +252,7 @@ def plan_document(tables: Tables, level: Level | None, points: Sequence[Sequence
     }
 
 
-def simulation_document(tables: Tables, level: Level | None, points: Sequence[Sequence[float]],
+def simulation_document(tables: Tables, level: Level | Floor | None, points: Sequence[Sequence[float]],
                         flags: Sequence[frozenset[str]], corridor: Sequence[int], plan: Plan, sim: Simulation,
                         title: str, funnel: Sequence[Sequence[float]] = (), obstacles: Sequence[Obstacle] = (),
                         start: tuple[float, float] | None = None, start_heading: float | None = None,

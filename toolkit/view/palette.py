@@ -73,7 +73,8 @@ FEET = {"left": "#1e88e5", "right": "#fb8c00"}
 
 PALETTE = {"planned": PLANNED, "executed": EXECUTED, "funnel": FUNNEL, "walkable": WALKABLE,
            "walkEdge": WALKABLE_EDGE, "corridor": CORRIDOR, "corridorEdge": CORRIDOR_EDGE, "blocked": BLOCKED,
-           "flagged": FLAGGED, "flagEdge": FLAGGED_EDGE, "obstacle": OBSTACLE, "start": START, "goal": GOAL,
+           "flagged": FLAGGED, "flagEdge": FLAGGED_EDGE, "limit": LIMIT, "obstacle": OBSTACLE, "start": START,
+           "goal": GOAL,
            "left": FEET["left"], "right": FEET["right"]}
 """The colours the HTML page draws with (it reads them from the document), the pictures' own."""
 

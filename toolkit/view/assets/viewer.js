@@ -138,8 +138,20 @@
     var all = lv.polygons.map(function (_, i) { return i; });
     el("path", { d: polyPath(all), fill: C.walkable, stroke: C.walkEdge, "stroke-width": 0.6,
       "vector-effect": "non-scaling-stroke" }, root);
-    if (lv.corridor.length) {
-      el("path", { d: polyPath(lv.corridor), fill: C.corridor, stroke: C.corridorEdge, "stroke-width": 0.6,
+    if (lv.corridor_polygons.length) {  // the level searched: shrunk by the clearance, so its own polygons
+      var dc = [];
+      lv.corridor_polygons.forEach(function (p) {
+        if (p.length < 6) return;
+        dc.push("M" + p[0] + " " + Y(p[1]));
+        for (var k = 2; k < p.length; k += 2) dc.push("L" + p[k] + " " + Y(p[k + 1]));
+        dc.push("Z");
+      });
+      el("path", { d: dc.join(""), fill: C.corridor, stroke: C.corridorEdge, "stroke-width": 0.6,
+        "vector-effect": "non-scaling-stroke" }, root);
+    }
+    if (lv.limit.length) {  // the centre's limit: the character's radius from the walls, dashed
+      el("path", { d: lv.limit.map(function (w) { return "M" + w[0] + " " + Y(w[1]) + "L" + w[2] + " " + Y(w[3]); })
+        .join(""), fill: "none", stroke: C.limit, "stroke-width": 0.9, "stroke-dasharray": "4 3",
         "vector-effect": "non-scaling-stroke" }, root);
     }
     var flagged = Object.keys(lv.flags).map(Number);
@@ -481,6 +493,8 @@
       { label: "walkable", colour: C.walkable, border: "#90a4ae" },
       { label: "corridor", colour: C.corridor, border: C.corridorEdge },
       { label: "not walkable", colour: C.blocked },
+      { label: "centre's limit (" + doc.level.limit_radius + " m from walls)", colour: C.limit, shape: "line",
+        dashed: true, skip: !doc.level.limit.length },
       { label: "flagged area", colour: C.flagged, border: C.flagEdge, skip: !Object.keys(doc.level.flags).length },
       { label: "character (disc, facing)", colour: C.character, shape: "disc" },
       { label: "start", colour: C.start, shape: "disc" }, { label: "goal", colour: C.goal, shape: "disc" }
