@@ -29,6 +29,25 @@ GRIDS = st.one_of(
 """Free-cell grids for the any-angle property tests: random noise (3-12 cells a side) or generated
 rooms (``bench/gen_level.py``, 16-28 x 16-24)."""
 
+
+def inside(cell, rng) -> tuple[float, float]:  # type: ignore[no-untyped-def]
+    """A random point strictly inside grid cell ``(row, col)`` (x = col, y = row), off its edges."""
+    r, c = cell
+    return (c + rng.uniform(0.05, 0.95), r + rng.uniform(0.05, 0.95))
+
+
+def mesh_case(passable, seed: int, cells: int = 2):  # type: ignore[no-untyped-def]
+    """A generated grid's property-test case: (free cells, rng, level, its navigation mesh), or None
+    when the grid has fewer than ``cells`` free cells (nothing to ask)."""
+    from toolkit.navigation import grid_level
+    from toolkit.navigation.anyangle import build_mesh
+
+    free = np.argwhere(passable)
+    if len(free) < cells:
+        return None
+    level = grid_level(passable)
+    return free, np.random.default_rng(seed), level, build_mesh(level)
+
 # A small, valid walk-only set; tests edit it with str.replace to make one mistake at a time.
 BASE = """\
 format: 1

@@ -15,7 +15,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import FUZZ
+from conftest import FUZZ, inside
 from conftest import GRIDS as grids
 from toolkit.errors import NavigationError
 from toolkit.navigation import _polyanya as kernel
@@ -68,7 +68,7 @@ def test_compiled_and_reference_searches_give_the_oracles_shortest_path(passable
     oracle = VisibilityOracle(passable)
     for _ in range(3):
         (r0, c0), (r1, c1) = free[rng.integers(len(free))], free[rng.integers(len(free))]
-        a, b = (c0 + rng.uniform(0.05, 0.95), r0 + rng.uniform(0.05, 0.95)), (c1 + 0.5, r1 + 0.5)
+        a, b = inside((r0, c0), rng), (c1 + 0.5, r1 + 0.5)
         expected = oracle.shortest(a, b)
         if expected == math.inf:
             for reference in (False, True):
@@ -190,5 +190,5 @@ def test_the_compiled_ray_walk_says_walkable_exactly_where_the_oracle_sees_a_fre
         if rng.random() < 0.5:
             a, b = (float(c0 + rng.integers(0, 2)), float(r0 + rng.integers(0, 2))), (c1 + 0.5, r1 + 0.5)
         else:
-            a, b = (c0 + rng.uniform(0.05, 0.95), r0 + rng.uniform(0.05, 0.95)), (c1 + 0.5, r1 + 0.5)
+            a, b = inside((r0, c0), rng), (c1 + 0.5, r1 + 0.5)
         assert segment_walkable(level, a, b) == oracle.free(a, b), (a, b)

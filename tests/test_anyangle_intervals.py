@@ -14,7 +14,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import FUZZ
+from conftest import FUZZ, inside, mesh_case
 from conftest import GRIDS as grids
 from toolkit.navigation import _polyanya as kernel
 from toolkit.navigation import grid_level, locate
@@ -53,15 +53,13 @@ def _run(mesh, a, pa: int, b, pb: int, module) -> tuple[QueryArrays, int, int]: 
 @settings(max_examples=20 * FUZZ, deadline=None)
 @given(grids, st.integers(0, 2**32 - 1))
 def test_no_node_is_priced_above_a_real_path_through_its_interval(passable, seed):
-    free = np.argwhere(passable)
-    if len(free) < 2:
+    case = mesh_case(passable, seed)
+    if case is None:
         return
-    rng = np.random.default_rng(seed)
-    level = grid_level(passable)
-    mesh = build_mesh(level)
+    free, rng, level, mesh = case
     (r0, c0), (r1, c1) = free[rng.integers(len(free))], free[rng.integers(len(free))]
-    start = (c0 + rng.uniform(0.05, 0.95), r0 + rng.uniform(0.05, 0.95))
-    goal = (c1 + rng.uniform(0.05, 0.95), r1 + rng.uniform(0.05, 0.95))
+    start = inside((r0, c0), rng)
+    goal = inside((r1, c1), rng)
     ls, lg = locate(level, start), locate(level, goal)
     arrays, status, _ = _run(mesh, ls.point, ls.poly, lg.point, lg.poly, kernel)
     if status != kernel.FOUND:
@@ -97,7 +95,7 @@ def test_the_interval_bound_takes_fewer_expansions_for_the_oracles_lengths(monke
     cases = []
     for _ in range(20):
         (r0, c0), (r1, c1) = free[rng.integers(len(free))], free[rng.integers(len(free))]
-        cases.append(((c0 + rng.uniform(0.05, 0.95), r0 + rng.uniform(0.05, 0.95)), (c1 + 0.5, r1 + 0.5)))
+        cases.append((inside((r0, c0), rng), (c1 + 0.5, r1 + 0.5)))
     used = plain.ACTIVE
     assert kernel.ACTIVE == used > 0
     steps = {}

@@ -14,7 +14,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import FUZZ
+from conftest import FUZZ, inside, mesh_case
 from conftest import GRIDS as grids
 from toolkit.navigation import _polyanya as kernel
 from toolkit.navigation import grid_level, load_obj, locate
@@ -83,12 +83,10 @@ def test_each_landmarks_distance_to_a_vertex_is_the_shortest_paths_length(passab
 @settings(max_examples=25 * FUZZ, deadline=None)
 @given(grids, st.integers(0, 2**32 - 1))
 def test_the_bound_a_root_gets_is_never_more_than_its_distance_to_the_goal(passable, seed):
-    free = np.argwhere(passable)
-    if len(free) < 2:
+    case = mesh_case(passable, seed)
+    if case is None:
         return
-    rng = np.random.default_rng(seed)
-    level = grid_level(passable)
-    mesh = build_mesh(level)
+    free, rng, level, mesh = case
     plain = reference_kernel()
     first, poly_of_slot = _vertex_points(mesh)
     corners = sorted({int(v) for v in mesh.vid[mesh.corner]})
@@ -97,8 +95,8 @@ def test_the_bound_a_root_gets_is_never_more_than_its_distance_to_the_goal(passa
         if rng.random() < 0.3:  # (a goal on a cell corner: held by up to four polygons, maybe two regions)
             goal = (float(c1 + rng.integers(0, 2)), float(r1 + rng.integers(0, 2)))
         else:
-            goal = (c1 + rng.uniform(0.05, 0.95), r1 + rng.uniform(0.05, 0.95))
-        start = (c0 + rng.uniform(0.05, 0.95), r0 + rng.uniform(0.05, 0.95))
+            goal = inside((r1, c1), rng)
+        start = inside((r0, c0), rng)
         ls, lg = locate(level, start), locate(level, goal)
         starts, goals = np.empty(64, dtype=np.int64), np.empty(64, dtype=np.int64)
         ns = plain.fan(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.eps, ls.poly, ls.point[0], ls.point[1], starts)
@@ -150,7 +148,7 @@ def test_landmarks_take_fewer_expansions_for_the_oracles_lengths_on_a_rooms_leve
     with_steps = without_steps = 0
     for _ in range(40):
         (r0, c0), (r1, c1) = free[rng.integers(len(free))], free[rng.integers(len(free))]
-        a, b = (c0 + rng.uniform(0.05, 0.95), r0 + rng.uniform(0.05, 0.95)), (c1 + 0.5, r1 + 0.5)
+        a, b = inside((r0, c0), rng), (c1 + 0.5, r1 + 0.5)
         la, lb = locate(level, a), locate(level, b)
         lengths = []
         for m in (mesh, bare):
@@ -181,12 +179,10 @@ def test_a_navmesh_gets_landmarks_and_no_bound_at_a_vertex_where_regions_touch()
 @settings(max_examples=15 * FUZZ, deadline=None)
 @given(grids, st.integers(0, 2**32 - 1))
 def test_a_landmarks_exact_distance_to_a_goal_is_the_shortest_paths_length(passable, seed):
-    free = np.argwhere(passable)
-    if len(free) < 1:
+    case = mesh_case(passable, seed, 1)
+    if case is None:
         return
-    rng = np.random.default_rng(seed)
-    level = grid_level(passable)
-    mesh = build_mesh(level)
+    free, rng, level, mesh = case
     k = mesh.land.shape[1]
     assert mesh.cover_off.shape == (len(mesh.dead) * k + 1,) and mesh.cover_off[-1] == len(mesh.cover)
     first, poly_of_slot = _vertex_points(mesh)
@@ -197,7 +193,7 @@ def test_a_landmarks_exact_distance_to_a_goal_is_the_shortest_paths_length(passa
         if rng.random() < 0.3:  # (on a cell corner: held by up to four polygons)
             goal = (float(c + rng.integers(0, 2)), float(r + rng.integers(0, 2)))
         else:
-            goal = (c + rng.uniform(0.05, 0.95), r + rng.uniform(0.05, 0.95))
+            goal = inside((r, c), rng)
         lg = locate(level, goal)
         ng = plain.fan(mesh.off, mesh.px, mesh.py, mesh.nb, mesh.eps, lg.poly, lg.point[0], lg.point[1], goals)
         for j, lv in enumerate(mesh.landmarks[:4].tolist()):

@@ -13,7 +13,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import FUZZ
+from conftest import FUZZ, inside
 from conftest import GRIDS as grids
 from toolkit.errors import NavigationError
 from toolkit.navigation import grid_level, locate, process
@@ -41,7 +41,7 @@ def _ends(passable, rng):
     (r0, c0), (r1, c1) = free[rng.integers(len(free))], free[rng.integers(len(free))]
     if rng.random() < 0.5:
         return (float(c0 + rng.integers(0, 2)), float(r0 + rng.integers(0, 2))), (c1 + 0.5, r1 + 0.5)
-    return (c0 + rng.uniform(0.05, 0.95), r0 + rng.uniform(0.05, 0.95)), (c1 + 0.5, r1 + 0.5)
+    return inside((r0, c0), rng), (c1 + 0.5, r1 + 0.5)
 
 
 @settings(max_examples=40 * FUZZ, deadline=None)
