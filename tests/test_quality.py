@@ -822,3 +822,32 @@ def test_the_character_radius_is_a_set_setting_compiled_into_the_tables_and_judg
         xy = np.array([(f.x, f.y) for f in replay.frames])
         # and so do the executed frames (corners passed or turned only where their curve has room)
         assert (area.penetration(xy, radius) <= 1e-9).all() and result.metrics["clearance_violation_frames"] == 0
+
+
+@settings(max_examples=25 * FUZZ, deadline=None)
+@given(st.sampled_from(["soldier", "sentry", "civilian"]), st.integers(0, 2**32 - 1))
+def test_the_planner_evaluate_keeps_plans_what_a_new_planner_plans(name, seed):
+    """``kept_planner``: one planner a set, its caches warm from earlier scenarios; the plans are a new
+    planner's, action for action (so the judge's figures do not depend on the order it runs them)."""
+    from toolkit.errors import NavigationError
+    from toolkit.planning import Planner
+    from toolkit.quality.run import kept_planner
+    from toolkit.routing import route
+
+    tables = _kept_tables(name)
+    rng = np.random.default_rng(seed)
+    arena = ROOT / "tests" / "data" / "levels" / "arena.map"
+    try:
+        found, _ = route(tables, arena, list(rng.uniform(2, 47, 2)), list(rng.uniform(2, 47, 2)), None)
+    except NavigationError:
+        return
+    flags = list(found.path.flags)
+    kept = kept_planner(tables)
+    assert kept is kept_planner(tables)
+    assert kept.plan(found.points, flags, room=found.room).actions == \
+        Planner(tables).plan(found.points, flags, room=found.room).actions
+
+
+@lru_cache(maxsize=3)
+def _kept_tables(name):  # type: ignore[no-untyped-def]
+    return compile_file(ANIMSETS / f"{name}.yaml").tables

@@ -15,7 +15,7 @@ from ..findings import printable
 from . import atlas as atlas_mod
 from .evaluate import Evaluation
 from .metrics import BY_NAME, METRIC_NAMES
-from .run import run_scenario
+from .run import kept_planner, run_scenario
 
 KEY_METRICS = ("stops_where_path_goes_on", "corners", "failsafe_segments", "segments", "turn_warp_deg",
                "start_correction_deg", "root_warp_m", "root_warp_deg", "step_stretch", "duration_regret_s",
@@ -215,12 +215,11 @@ __all__ = ["RENDERERS", "as_json", "render_html", "render_json", "render_junit",
 
 def _explanations(tables: Any, sc: Any, replay: Any) -> list[Any]:
     """Why each segment of a replayed scenario's plan won (``planning.explain``), for its page."""
-    from ..planning import Planner
     from ..planning.explain import explain_plan
 
     points = [(float(p[0]), float(p[1])) for p in replay.path.points]
     st = tables.state_index(sc.start_stance, "stance") if sc.start_stance else None
-    plan, why = explain_plan(Planner(tables), points, list(replay.path.flags), start_state=st, facing=sc.facing,
+    plan, why = explain_plan(kept_planner(tables), points, list(replay.path.flags), start_state=st, facing=sc.facing,
                              room=replay.room)
     assert [sp.cost for sp in plan.segments] == [sp.cost for sp in replay.plan.segments], "the scenario's plan"
     return why
