@@ -171,6 +171,8 @@ class Route:
     walk_level: Level | None = None
     """Where the centre may go when the ends were moved off a wall for the search (``ends_off_the_wall``:
     the level at the radius alone, which holds the real ends); None: ``result.level``."""
+    source: Level | None = None
+    """The level as loaded, before any clearance (the pictures draw its floor plan); None on a polyline."""
     wall_height: np.ndarray | None = None
     """On a navmesh, the floor's height at each wall's ends (``walls.wall_heights``): a corner's room is
     measured against its own floor's walls; None: every wall bounds every point (a flat level)."""
@@ -242,7 +244,7 @@ def route_on_level(level: Level, start: list[float], goal: list[float], tables: 
         points, rooms = widen_corners(free, wall, points, flags, rooms, disc, span, margin)
     if points != [(float(p[0]), float(p[1])) for p in result.path.points]:
         result = _with_points(result, points, flags)
-    return Route(result, disc, margin, wall, span, tuple(rooms), walk_level)
+    return Route(result, disc, margin, wall, span, tuple(rooms), walk_level, level)
 
 
 def _navmesh_route(result: PathResult, tables: Any, wall: np.ndarray, span: float) -> Route:
@@ -273,7 +275,7 @@ def _navmesh_route(result: PathResult, tables: Any, wall: np.ndarray, span: floa
                                       wall_height=wall_h, walk=walk, trade=True)
     if points != [(float(p[0]), float(p[1])) for p in path.points]:
         result = _with_points(result, points, flags, heights)
-    return Route(result, 0.0, margin, wall, span, tuple(rooms), None, wall_h)
+    return Route(result, 0.0, margin, wall, span, tuple(rooms), None, level, wall_h)
 
 
 class _FloorWalk:
