@@ -851,3 +851,39 @@ def test_the_planner_evaluate_keeps_plans_what_a_new_planner_plans(name, seed):
 @lru_cache(maxsize=3)
 def _kept_tables(name):  # type: ignore[no-untyped-def]
     return compile_file(ANIMSETS / f"{name}.yaml").tables
+
+
+def _stops(sid: str, group: str, stops: int, corners: int, warp: float = 0.0) -> ScenarioResult:
+    return ScenarioResult(sid, "s", "levels", {}, {"stops_where_path_goes_on": float(stops), "corners": float(corners),
+                                                   "turn_warp_deg": warp}, group=group)
+
+
+def test_a_share_holds_on_each_level_apart_not_only_pooled_over_the_run():
+    """R1 at 296a6e3: the sentry stopped at 11 of 239 corners (4.6%, passed), 5 of 46 on arena alone (11%)."""
+    stop_t = [t for t in DEFAULT_THRESHOLDS if t.metric == "stops_where_path_goes_on"]
+    arena = [_stops(f"levels/arena.map/s=1/{i}", "levels/arena.map", 1 if i < 5 else 0, 2) for i in range(23)]
+    den = [_stops(f"levels/den312d.map/s=1/{i}", "levels/den312d.map", 1 if i < 6 else 0, 4) for i in range(48)]
+    rs = arena + den
+    summary = summarise(rs)
+    assert summary["s"]["stops_where_path_goes_on"]["total"] / summary["s"]["corners"]["total"] == 11 / 238
+    [f] = check(rs, summary, stop_t)
+    assert (f.group, f.value, f.detail) == ("levels/arena.map", round(5 / 46, 6),
+                                            "stops_where_path_goes_on per corners <= 0.05 on levels/arena.map")
+    assert f.scenarios == [f"levels/arena.map/s=1/{i}" for i in range(5)]
+    from toolkit.quality.evaluate import Evaluation
+
+    assert as_json(Evaluation(["s"], [], rs, summary, tuple(stop_t), [f]))["failures"][0]["group"] == "levels/arena.map"
+    assert "FAIL stops_where_path_goes_on on levels/arena.map: 0.108696 > 0.05" in \
+        render_text(Evaluation(["s"], [], rs, summary, tuple(stop_t), [f]))
+    # a level too small to be judged apart (1 stop of 19 corners: one event alone would fail it) is not,
+    # and a run of one group is judged once
+    small = [_stops("levels/tiny.map/0", "levels/tiny.map", 1, 19)] + den
+    assert check(small, summarise(small), stop_t) == []
+    assert check(arena, summarise(arena), stop_t)[0].group == ""
+    # a percentile too: p95 over 20 scenarios of one level, not over fewer
+    warp_t = [t for t in DEFAULT_THRESHOLDS if t.metric == "turn_warp_deg"]
+    warped = [_stops(f"levels/a.map/{i}", "levels/a.map", 0, 1, 12.0 if i < 3 else 0.0) for i in range(20)]
+    calm = [_stops(f"levels/b.map/{i}", "levels/b.map", 0, 1) for i in range(60)]
+    fails = check(warped + calm, summarise(warped + calm), warp_t)
+    assert [(f.group, f.value) for f in fails] == [("levels/a.map", 12.0)]
+    assert check(warped[1:] + calm, summarise(warped[1:] + calm), warp_t) == []

@@ -2,8 +2,13 @@
 
 Per set and metric the summary gives p50, p95, max and total over the scenarios that have the metric.
 A ``Threshold`` bounds one statistic of one metric (``share``: the metric's total over another
-metric's total, e.g. stops where the path goes on per corner). The defaults are the targets the
-bundled sets are held to (issue 17); ``[tool.locomo.evaluate]`` overrides them::
+metric's total, e.g. stops where the path goes on per corner). It holds for a set's whole run and,
+for shares and percentiles, for each group of it apart (a corpus, or one level: ``run.group_of``):
+pooled over two maps, the sentry stopped at 4.6% of corners while on arena alone it stopped at 11%.
+A group is judged apart once it is big enough that one event alone cannot fail it (a share's
+denominator at least ``1 / limit``; ``GROUP_MIN_SCENARIOS`` scenarios for a percentile). The
+defaults are the targets the bundled sets are held to (issue 17); ``[tool.locomo.evaluate]``
+overrides them::
 
     [tool.locomo.evaluate]
     turn_warp_deg = {p95 = 8.0}                                  # tighter
@@ -37,6 +42,10 @@ DETERMINISTIC_BAND = 1e-6
 """Figures are rounded to 1e-6: a change smaller than that is noise."""
 TIMING_FACTOR = 2.0
 TIMING_FLOOR_US = 50.0
+GROUP_MIN_SCENARIOS = 20
+"""A percentile is judged on a group apart from ``GROUP_MIN_SCENARIOS`` scenarios up (p95 of fewer is the max)."""
+GROUPED_STATS = frozenset({"share", "p50", "p95"})
+"""The statistics a group can fail apart from its whole run (a max or a total of a part never exceeds the whole's)."""
 HIGHER_IS_WORSE = frozenset(m for m in METRIC_NAMES if m not in {
     "corners", "segments", "distance_m", "duration_s", "speed_scale_min", "speed_scale_max",
     "playback_rate_min", "playback_rate_max"})
@@ -88,11 +97,13 @@ class Failure:
     """threshold, regression, timing, baseline (scenarios the baseline lacks) or error."""
     stat: str = "max"
     detail: str = ""
+    group: str = ""
+    """The group that fails apart (``run.group_of``: ``levels/arena.map``); "" the set's whole run."""
 
     def as_dict(self) -> dict[str, Any]:
         return {"animset": self.animset, "metric": self.metric, "value": _num(self.value),
                 "threshold": _num(self.threshold), "scenarios": self.scenarios, "kind": self.kind,
-                "stat": self.stat, "detail": self.detail}
+                "stat": self.stat, "detail": self.detail, "group": self.group}
 
 
 def _num(v: float) -> float | None:
@@ -192,22 +203,41 @@ def check(results: Sequence[ScenarioResult], summary: dict[str, dict[str, dict[s
         if broken:
             failures.append(Failure(animset, "error", float(len(broken)), 0.0, broken, "error", "total",
                                     "scenarios that could not be planned or played"))
+        groups = list(dict.fromkeys(r.group for r in rs if not r.error))
         for t in thresholds:
-            s = per.get(t.metric)
-            if s is None:
+            if t.metric not in per:
                 continue
-            if t.stat == "share":
-                denom = per.get(t.of or "", {}).get("total", 0.0)
-                value = s["total"] / denom if denom > 0 else 0.0
-                named = [r.id for r in rs if r.metrics.get(t.metric, 0) > 0]
-            else:
-                value = s[t.stat]
-                named = [r.id for r in rs if r.metrics.get(t.metric, -math.inf) > t.limit + 1e-12] \
-                    if t.stat != "total" else [r.id for r in rs if r.metrics.get(t.metric, 0) > 0]
-            if value > t.limit + 1e-12:
-                failures.append(Failure(animset, t.metric, _r(value), t.limit, named, "threshold", t.stat,
-                                        t.describe()))
+            failures += _held(animset, t, rs, per, "")
+            if len(groups) > 1 and t.stat in GROUPED_STATS:
+                for g in groups:
+                    part = [r for r in rs if r.group == g]
+                    failures += _held(animset, t, part, summarise(part)[animset], g)
     return failures
+
+
+def _held(animset: str, t: Threshold, rs: Sequence[ScenarioResult], per: dict[str, dict[str, float]],
+          group: str) -> list[Failure]:
+    """``t`` on the scenarios ``rs`` (summarised as ``per``): [] when it holds (or, for a group, when the
+    group is too small to be judged apart), else its failure naming the scenarios that count."""
+    s = per.get(t.metric)
+    if s is None:
+        return []
+    if t.stat == "share":
+        denom = per.get(t.of or "", {}).get("total", 0.0)
+        if group and denom * t.limit < 1.0:
+            return []
+        value = s["total"] / denom if denom > 0 else 0.0
+        named = [r.id for r in rs if r.metrics.get(t.metric, 0) > 0]
+    else:
+        if group and s["n"] < GROUP_MIN_SCENARIOS:
+            return []
+        value = s[t.stat]
+        named = [r.id for r in rs if r.metrics.get(t.metric, -math.inf) > t.limit + 1e-12] \
+            if t.stat != "total" else [r.id for r in rs if r.metrics.get(t.metric, 0) > 0]
+    if value <= t.limit + 1e-12:
+        return []
+    return [Failure(animset, t.metric, _r(value), t.limit, named, "threshold", t.stat,
+                    t.describe() + (f" on {group}" if group else ""), group)]
 
 
 def mark(results: Sequence[ScenarioResult], failures: Sequence[Failure]) -> dict[tuple[str, str], list[str]]:

@@ -65,7 +65,8 @@ def render_text(ev: Evaluation) -> str:
                          f"{flag}")
         fails = [f for f in ev.failures if f.animset == name]
         for f in fails:
-            lines.append(f"  FAIL {f.metric}: {f.value:g} > {f.threshold:g} ({f.kind}: {f.detail}); "
+            where = f" on {f.group}" if f.group else ""
+            lines.append(f"  FAIL {f.metric}{where}: {f.value:g} > {f.threshold:g} ({f.kind}: {f.detail}); "
                          f"{len(f.scenarios)} scenario(s): {_names(f.scenarios)}")
         for r in rs:
             if r.error:

@@ -57,6 +57,14 @@ class ScenarioResult:
     """What was played, as ``kind:clip`` (for the coverage atlas)."""
     gaits: list[str] = field(default_factory=list)
     """The transfers played, by state name, in order (repeats merged)."""
+    group: str = ""
+    """What the judge also holds apart (``judge.check``): the corpus, or a levels scenario's
+    ``levels/<level file>`` (``group_of``); a share pooled over several maps hides a map that fails."""
+
+
+def group_of(scenario: Scenario) -> str:
+    """``scenario``'s group: its corpus, and for a level its file's name (``levels/arena.map``)."""
+    return scenario.corpus if scenario.level is None else f"{scenario.corpus}/{Path(scenario.level).name}"
 
 
 @lru_cache(maxsize=8)
@@ -184,7 +192,8 @@ def run_scenario(animset: str, tables: Tables, scenario: Scenario, dt: float = D
                           planned=plan.actions)
     except (LocomoError, KeyError) as exc:
         message = str(exc) if not isinstance(exc, KeyError) else f"unknown stance {exc}"
-        return ScenarioResult(scenario.id, animset, scenario.corpus, scenario.path_dict(), {}, message), None
+        return ScenarioResult(scenario.id, animset, scenario.corpus, scenario.path_dict(), {}, message,
+                              group=group_of(scenario)), None
     segments = max(len(points) - 1, 1)
     metrics["planning_us_per_segment"] = round(1e6 * planning / segments, 1)
     path_doc = path_document(scenario, points, flags)
@@ -197,7 +206,8 @@ def run_scenario(animset: str, tables: Tables, scenario: Scenario, dt: float = D
                 gaits.append(name)
     level = level_area(scenario.level)[0] if scenario.level is not None else None
     replay = Replay(sim, plan, path, level, None if room is None else tuple(room)) if keep else None  # type: ignore[arg-type]
-    return ScenarioResult(scenario.id, animset, scenario.corpus, path_doc, metrics, None, clips, gaits), replay
+    return ScenarioResult(scenario.id, animset, scenario.corpus, path_doc, metrics, None, clips, gaits,
+                          group_of(scenario)), replay
 
 
 def run_job(job: Job) -> list[ScenarioResult]:
