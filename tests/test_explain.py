@@ -148,16 +148,17 @@ def test_explaining_leaves_the_plans_as_they_were():
 def test_cli_plan_explain_prints_each_segment_against_its_runner_up_and_json_carries_it(tmp_path):
     text = run("plan", "--explain")
     assert text.exit_code == 0, text.output
-    assert "segment 0: turn run_turn_l45_lf in run (from stand_start_run_f): cost 6.190" in text.stdout
-    assert "  runner-up: turn run_turn_l45 in run (from stand_start_run_f): cost 6.608" in text.stdout
+    # (the courtyard's corner at (20, 6) is moved off the navmesh's eroded boundary: a 51-degree turn)
+    assert "segment 0: turn run_turn_l45_lf in run (from stand_start_run_f): cost 6.850" in text.stdout
+    assert "  runner-up: turn run_turn_l45 in run (from stand_start_run_f): cost 6.945" in text.stdout
     assert f"    wrong foot                   -      {FOOT_MISMATCH_COST:.3f}" in text.stdout
     out = run("plan", "-f", "json", "--explain")
     assert out.exit_code == 0
     doc = json.loads(out.stdout)
     assert [e["option"] for e in doc["explain"]][-1] == "stop run_stop_l in run"
     assert doc["explain"][0]["terms"]["turn warp"] == 0.0
-    assert doc["explain"][0]["terms"]["turn steered"] == 0.1219
-    assert doc["explain"][0]["detail"]["turn steered"] == "TURN_WARP_COST_PER_DEG x 1.22"
+    assert doc["explain"][0]["terms"]["turn steered"] == 0.6148
+    assert doc["explain"][0]["detail"]["turn steered"] == "TURN_WARP_COST_PER_DEG x 6.15"
     assert "explain" not in json.loads(run("plan", "-f", "json").stdout)
 
 
