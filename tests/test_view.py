@@ -638,7 +638,9 @@ def test_plan_and_simulation_pictures_draw_the_level_as_loaded_and_the_disc_near
     rows = list(csv.DictReader((tmp_path / "t.csv").open()))
     xy = np.array([(float(r["x"]), float(r["y"])) for r in rows])
     reach = float(LevelArea(load_level(data / "nav_test.navmesh.obj")).penetration(xy, 0.0).max())
-    words = f"cuts a wall by {reach:.2f} m" if reach > 1e-9 else f"{-reach:.2f} m clear"
+    # (the corner is moved off the eroded boundary now: the nearest is the goal, on the boundary, which
+    # the trace's 0.1 mm rounding may put a hair outside)
+    words = f"cuts a wall by {reach:.2f} m" if reach > 1e-4 else f"{0.0 - min(reach, 0.0):.2f} m clear"
     assert f"nearest a wall: {words} (root)" in _svg_texts(out)
     assert not any(t.startswith("centre's limit") for t in _svg_texts(out))
 

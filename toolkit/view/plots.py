@@ -135,9 +135,9 @@ def plot_simulation(level: Level | Floor, tables: Tables, raw: Sequence[Point], 
     near = closest_to_a_wall(floor, xy)
     if near is not None:
         k, reach = near
-        cut = reach > 1e-9
+        cut = reach > 1e-9  # (clear: 0.0 - reach, never "-0.00")
         colour = "#c62828" if cut else "#37474f"
-        words = (f"cuts a wall by {reach:.2f} m" if cut else f"{-reach:.2f} m clear") + \
+        words = (f"cuts a wall by {reach:.2f} m" if cut else f"{0.0 - reach:.2f} m clear") + \
             (f" (disc {floor.radius:g} m)" if floor.radius > 0 else " (root)")
         ax.add_patch(Circle((xy[k, 0], xy[k, 1]), max(floor.radius, 0.05), facecolor="none", edgecolor=colour,
                             lw=1.4, zorder=6))
