@@ -3,12 +3,13 @@ moved off the eroded boundary with room to turn, floors over floors kept apart (
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, cli_run
 from toolkit.compile.compiler import compile_file
 from toolkit.navigation import ProcessOptions, load_level
 from toolkit.navigation.level import Level
@@ -129,11 +130,29 @@ def test_the_judge_takes_a_centre_off_its_floor_as_outside_even_under_another_fl
     judged = area.on_floor(path)
     assert isinstance(judged, FloorArea)
     xy = np.array([(9.5, 2.0), (10.5, 2.0), (10.5, 7.0)])
-    # plan only: (10.5, 2) lies in floor 1's square, so it counted as inside (-0.5: the nearest edge,
-    # floor 1's at x = 8... no: floor 0's at x = 10 is 0.5 away)
+    # plan only: (10.5, 2) lies in floor 1's square, so it counted as inside (-0.5: floor 0's edge at x = 10)
     assert list(area.penetration(xy, 0.0)) == pytest.approx([-0.5, -0.5, 0.5])
     # on the path's floor: 0.5 m off it under floor 1, and floor 1's edge at y = 5 is no wall of floor 0
     assert list(judged.penetration(xy, 0.0)) == pytest.approx([-0.5, 0.5, 0.5])
     # a flat level (a grid map, the courtyard) has no floors: judged as before
     assert area.on_floor(path) is not area and LevelArea(load_level(ROOT / "tests" / "data" / "levels" / "arena.map")
                                                          ).on_floor(path).__class__ is LevelArea
+
+
+def test_simulate_level_on_the_navmesh_plays_the_judge_s_route_and_actions(mesh):
+    # (a guard, not a fix: main took one route too, the old one) the judge and `locomo simulate --level`
+    # take one route on a navmesh (its corners moved, its room,
+    # the floors): N1 sentry 48 (five corners, up to 0.55 m of room each), from its ends in the OBJ's axes
+    sentry = _tables("sentry")
+    scenario = scenario_from_id("levels/nav_test.navmesh.obj/s=1/48", [NAVMESH])
+    result, replay = run_scenario("sentry", sentry, scenario, keep=True)
+    assert result.error is None and replay is not None and len(replay.path.points) == 7
+    ends = [mesh.to_level(p, h) for p, h in ((replay.path.points[0], replay.path.heights[0]),
+                                           (replay.path.points[-1], replay.path.heights[-1]))]
+    out = cli_run("simulate", str(ANIMSETS / "sentry.yaml"), "--level", str(NAVMESH),
+                  "--from", ",".join(f"{v!r}" for v in ends[0]), "--to", ",".join(f"{v!r}" for v in ends[1]),
+                  "--format", "json")
+    assert out.exit_code == 0, out.output
+    doc = json.loads(out.output)
+    assert doc["actions"] == [a.as_dict() for a in replay.actions]
+    assert doc["metrics"] == replay.sim.metrics
