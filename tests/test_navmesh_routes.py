@@ -8,16 +8,20 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from conftest import ROOT, cli_run
+from conftest import FUZZ, ROOT, cli_run
 from toolkit.compile.compiler import compile_file
+from toolkit.errors import NavigationError
 from toolkit.navigation import ProcessOptions, load_level
 from toolkit.navigation.level import Level
 from toolkit.navigation.process import ProcessedPath
 from toolkit.navigation.walls import FLOOR_GAP_M, corner_room, wall_heights, walls
 from toolkit.quality import scenario_from_id
 from toolkit.quality.clearance import FloorArea, LevelArea
-from toolkit.quality.run import run_scenario
+from toolkit.quality.corpora import random_pair
+from toolkit.quality.run import _level_coords, run_scenario
 from toolkit.routing import WIDEN_REACH, _FloorWalk, corner_margin, route_on_level, widen_corners
 
 ANIMSETS = ROOT / "animsets"
@@ -156,3 +160,31 @@ def test_simulate_level_on_the_navmesh_plays_the_judge_s_route_and_actions(mesh)
     doc = json.loads(out.output)
     assert doc["actions"] == [a.as_dict() for a in replay.actions]
     assert doc["metrics"] == replay.sim.metrics
+
+
+SETS = {name: _tables(name) for name in ("civilian", "sentry", "soldier")}
+
+
+@settings(max_examples=30 * FUZZ, deadline=None)
+@given(st.sampled_from(sorted(SETS)), st.integers(0, 10_000))
+def test_a_navmesh_route_keeps_its_ends_its_legs_on_the_mesh_and_measures_its_own_room(name, k):
+    # over random pairs on the mesh: the real ends are kept, every leg walks from its start's own floor
+    # through portals only, the room is what the re-plans measure (room_for), and the tightest corner
+    # has at least the room the search's tightest corner had
+    mesh = load_level(NAVMESH)
+    tables = SETS[name]
+    a, b = (_level_coords(mesh, p) for p in random_pair(mesh, "nav_test.navmesh.obj", 9, k))
+    try:
+        found = route_on_level(mesh, a, b, tables, ProcessOptions.from_tables(tables))
+    except NavigationError:
+        return  # (another region of the mesh: no route)
+    raw = found.result.raw.points
+    assert found.points[0] == pytest.approx(raw[0]) and found.points[-1] == pytest.approx(raw[-1])
+    walk = _FloorWalk(mesh)
+    heights = list(found.path.heights)
+    for i, (p, q) in enumerate(zip(found.points, found.points[1:], strict=False)):
+        assert walk(p, q, heights[i]), (i, p, q)
+    assert found.room is not None and found.room_for(found.points) == pytest.approx(list(found.room))
+    wall, wh = walls(mesh), wall_heights(mesh)
+    before = corner_room(wall, list(raw), 0.0, found.span, list(found.result.raw.heights), wh)
+    assert min(found.room[1:-1], default=math.inf) >= min(before[1:-1], default=math.inf) - 1e-9
