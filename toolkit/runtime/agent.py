@@ -35,6 +35,10 @@ LOOKAHEAD_S = 0.5
 """Ask for the next segment's stack this long before the current one runs out."""
 MIN_PIECE_M = 0.5
 """A re-targeted path leaves the old path's next leg at its end rather than this close to it."""
+ARRIVAL_TOLERANCE_M = 0.02
+"""A character whose plan has played out this far or further from its goal has not arrived (the
+judge's arrival threshold): a clip begun beyond the playback's warp cap leaves the rest of its miss
+to a re-plan, as the executor's ``missed_start`` does."""
 
 
 class Status(str, Enum):
@@ -74,6 +78,8 @@ class Agent:
     log: list[tuple[int, str]] = field(default_factory=list)
     forced_stops: int = 0
     arrivals: int = 0
+    off_goal_replans: int = 0
+    """Plans that played out more than ``ARRIVAL_TOLERANCE_M`` from the goal, re-planned from there to it."""
     request_frames: list[int] = field(default_factory=list)
     latencies: list[int] = field(default_factory=list)
     """Frames from a request to the first clip of its plan."""
@@ -104,6 +110,8 @@ class Agent:
             self.rules = Rules(self.planner.t)
         self.state = CharacterState(self.planner.t.default_state, self.position, self.heading, self.heading, False)
         self.goal: Point | None = None
+        self.off_goal_for: Point | None = None
+        """The goal a played-out plan was last re-planned to (``_played_out``: once a goal)."""
         self.goal_at: tuple[Point, Location] | None = None
         """The goal and where it lies on the level, located when the request was accepted (Detour's
         ``requestMoveTarget`` takes the target's polygon too): the path job does not locate it again."""
@@ -314,11 +322,25 @@ class Agent:
             if not self.queue:
                 self.clock = 0.0
                 if self.next_segment >= len(self.segments):
-                    self._set_status(Status.ARRIVED)
+                    self._played_out()
                 elif self.state.moving:
                     self._forced_stop()
         elif self.status is Status.WAITING and self.stack_asked is None and self.next_segment < len(self.segments):
             self._ask_stack()
+
+    def _played_out(self) -> None:
+        """The last stack has played: arrived where the character stands within ``ARRIVAL_TOLERANCE_M``
+        of the goal; further off (a clip begun beyond the warp cap, the rest of its miss kept), the
+        rest is planned from where it stands, once a goal (then it is arrived, the miss said)."""
+        off = math.dist(self.position, self.goal) if self.goal is not None else 0.0
+        if off <= ARRIVAL_TOLERANCE_M or self.off_goal_for == self.goal:
+            self._set_status(Status.ARRIVED, f"{off:.2f} m off the goal" if off > ARRIVAL_TOLERANCE_M else "")
+            return
+        assert self.goal is not None
+        self.off_goal_replans += 1
+        self.off_goal_for = self.goal
+        self._say(f"played out {off:.2f} m off the goal: planning the rest from here")
+        self.request(self.goal, self.frame)
 
     def _ahead(self) -> tuple[list[Action], int]:
         """The actions from the one played before the queue's head on, and the head's index in them."""
