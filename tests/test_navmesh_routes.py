@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from conftest import FUZZ, ROOT, cli_run
@@ -167,6 +167,7 @@ SETS = {name: _tables(name) for name in ("civilian", "sentry", "soldier")}
 
 @settings(max_examples=30 * FUZZ, deadline=None)
 @given(st.sampled_from(sorted(SETS)), st.integers(0, 10_000))
+@example("sentry", 29)  # a widened corner's room measured at its old height (0.555 m; 0.633 at its own floor)
 def test_a_navmesh_route_keeps_its_ends_its_legs_on_the_mesh_and_measures_its_own_room(name, k):
     # over random pairs on the mesh: the real ends are kept, every leg walks from its start's own floor
     # through portals only, the room is what the re-plans measure (room_for), and the tightest corner

@@ -275,6 +275,9 @@ def _navmesh_route(result: PathResult, tables: Any, wall: np.ndarray, span: floa
                                       wall_height=wall_h, walk=walk, trade=True)
     if points != [(float(p[0]), float(p[1])) for p in path.points]:
         result = _with_points(result, points, flags, heights)
+        # the moved corners' own floor heights (``_with_points`` reads them off the mesh; widening measured
+        # with the old corner's): the room measured as a re-plan's is (``room_for``)
+        rooms = corner_room(wall, points, 0.0, span, list(result.path.heights), wall_h)
     return Route(result, 0.0, margin, wall, span, tuple(rooms), None, level, wall_h)
 
 
