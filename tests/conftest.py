@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import settings
 from hypothesis import strategies as st
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -17,6 +18,14 @@ from gen_level import generate  # noqa: E402
 
 FUZZ = max(1, int(os.environ.get("LOCOMO_FUZZ_SCALE", "1")))
 """Multiplies the property tests' example counts (bench/fuzz.py runs them long)."""
+RANDOM = FUZZ > 1 or os.environ.get("LOCOMO_FUZZ_RANDOM") == "1"
+"""Whether the property tests draw new examples each run. By default they do not: the suite (CI's
+and ``python -m pytest -q``) plays the same generated examples every time, so a run's verdict is
+the code's, not the draw's (a random draw found a 1-in-hundreds runtime case mid-session and would
+have failed CI at random). ``LOCOMO_FUZZ_SCALE=N`` (``bench/fuzz.py``) or ``LOCOMO_FUZZ_RANDOM=1``
+hunts: fresh examples each run, N times as many; a failure found is pinned with ``@example``."""
+settings.register_profile("locomo", derandomize=not RANDOM, database=None if not RANDOM else settings().database)
+settings.load_profile("locomo")
 ANIMSETS = ROOT / "animsets"
 BROKEN = ROOT / "examples" / "broken"
 
