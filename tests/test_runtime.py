@@ -337,8 +337,8 @@ def test_moving_stack_requests_all_go_first_and_idle_ones_only_while_the_budget_
 
 
 def test_a_sliced_job_runs_again_first_in_its_queue_and_a_slice_starts_only_when_its_estimate_fits():
-    now = [0.0]
-    scheduler = Scheduler(budget_ms=4.0, clock=lambda: now[0])
+    now = [0.0]  # (the order alone, each estimate trusted: miss=1, overrun_ms=0; the margin is held below)
+    scheduler = Scheduler(budget_ms=4.0, clock=lambda: now[0], miss=1.0, overrun_ms=0.0)
     work = {"a": 5, "b": 1}  # slices left
     order: list[str] = []
 
@@ -444,8 +444,8 @@ def test_the_crowd_can_plan_its_stacks_one_at_a_time_with_the_same_protocol():
 
 
 def test_a_slice_too_large_for_what_is_left_lets_a_smaller_one_behind_it_run_and_runs_after_three_frames():
-    now = [0.0]
-    scheduler = Scheduler(budget_ms=4.0, clock=lambda: now[0])
+    now = [0.0]  # (as above: each estimate trusted)
+    scheduler = Scheduler(budget_ms=4.0, clock=lambda: now[0], miss=1.0, overrun_ms=0.0)
     order: list[str] = []
 
     def job(name: str, ms: float) -> Job:
@@ -658,36 +658,86 @@ def test_segment_chain_makes_the_segments_segment_makes(points, first, flag):
     assert [tuple(g) for g in got] == [tuple(w) for w in want] and all(type(g) is Segment for g in got)
 
 
-def test_a_batched_slice_sizes_itself_to_the_room_it_is_let_into_and_delivers_only_while_it_lasts():
-    """``PathSearches(room=...)``: a slice let into less room than a full slice's estimate expands
-    that share of its steps and begins that share of its searches (at least ``SMALLEST_SLICE``, at
-    least one), its estimate to the scheduler is the smallest slice's, its time is not learned from;
-    a path found once the room is spent is delivered in its job's next slice, not in this one."""
-    import random
+@settings(max_examples=60, deadline=None)
+@given(budget=st.floats(1.0, 8.0), jobs=st.lists(st.tuples(st.floats(0.0, 1.0), st.lists(st.floats(0.0, 3.0),
+                                                                                   min_size=1, max_size=4)),
+                                          min_size=1, max_size=60))
+def test_no_frame_ends_past_its_budget_and_overrun_while_no_slice_takes_over_miss_times_its_estimate(budget, jobs):
+    """``budget``'s rule, by construction: a slice starts only when the frame's deadline allows its
+    estimate, so a frame whose slices each take up to ``MISS`` times their estimates ends within
+    ``OVERRUN_MS`` of its budget (jobs of 1-4 slices, estimates up to what a frame's start allows,
+    each slice taking 0-3 times its estimate: the adversary's worst). Before the rule a slice started
+    when its estimate fitted what was left, and a slice 3 times its estimate took the frame 2 of its
+    estimates past the budget."""
+    from toolkit.runtime.budget import MISS, OVERRUN_MS, startable
 
-    from toolkit.runtime import PathCosts, PathJob, PathSearches, RandomPoints
-    from toolkit.runtime.paths import SMALLEST_SLICE
+    now = [0.0]
+    scheduler = Scheduler(budget_ms=budget, clock=lambda: now[0])
+    largest = startable(budget)  # (larger ones run alone at a frame's start: the rule's stated exception)
+    for k, (share, misses) in enumerate(jobs):
+        estimate = share * largest
+        left = list(misses)
 
-    options = ProcessOptions.from_tables(SOLDIER)
-    room = [0.5]
-    costs = PathCosts(batch_slice=1.0, batch_spread=0.0)
-    searches = PathSearches(ARENA, costs, steps=400, max_queries=8, room=lambda: room[0])
-    assert searches.slice_estimate() == pytest.approx(SMALLEST_SLICE)
-    rng = random.Random(2)
-    points = RandomPoints(ARENA)
-    got: list = []
-    jobs = [PathJob(ARENA, lambda o=points.sample(rng), g=points.sample(rng): (o, g, 0), options, costs,
-                    deliver=lambda p, t: got.append(p), fail=pytest.fail, searches=searches) for _ in range(12)]
-    searches.run_slice(jobs[0])  # half the room of a full slice: 200 expansions, 4 searches at most
-    assert sum(int(s) for s in searches.batch.steps[:len(searches.batch)]) <= 200 and len(searches.batch) <= 4
-    assert (costs.batch_slice, costs.batch_spread) == (1.0, 0.0)  # (not learned from)
-    room[0] = 0.0  # no room: the smallest slice, and what it finds waits for its job's slice
-    delivered = len(got)
-    while not any(j.raw is not None for j in jobs):
-        searches.run_slice(next(j for j in jobs if not j.delivered))
-        assert len(got) == delivered
-    waiting = next(j for j in jobs if j.raw is not None)
-    assert not waiting.delivered and waiting.run() and len(got) == delivered + 1
-    room[0] = 10.0  # a full slice: learned from
-    searches.run_slice(next(j for j in jobs if not j.delivered))
-    assert costs.batch_slice != 1.0
+        def run(estimate: float = estimate, left: list = left) -> bool:
+            now[0] += left.pop(0) * estimate / 1000.0
+            return not left
+        scheduler.submit(Job(Priority.PATH, k, run, cost_ms=lambda e=estimate: e))
+    for _ in range(400):
+        if not scheduler.pending():
+            break
+        stats = scheduler.run_frame()
+        assert stats.spent_ms <= budget + OVERRUN_MS + 1e-9
+    assert not scheduler.pending() and MISS == 3.0
+
+
+def test_a_crowd_on_a_clock_whose_work_misses_its_estimates_keeps_every_frame_within_its_budget_and_overrun(
+        monkeypatch):
+    """``run_crowd`` on a deterministic clock that each piece of planning work advances by a cost
+    model (not wall time): an expansion 0.5 us, three times that in the first call after a stack
+    request (the search's arrays out of the cache), a search begun 30 us (every 7th 90: a moving
+    character's origin located), a path read back and delivered 40 us (every 5th 120), a stack
+    request 100 us — each miss within ``MISS`` of the running means the runtime learns. Every frame
+    ends within ``OVERRUN_MS`` of its 4 ms budget (the scheduler and the batched path slices start
+    each piece only when the frame's deadline allows it, the clock read again after it), the
+    budget is used, and the crowd is served: paths delivered, no moving stack waits, no forced stop."""
+    from toolkit.navigation import anyangle
+    from toolkit.runtime import paths as runtime_paths
+    from toolkit.runtime.budget import OVERRUN_MS
+
+    now = [0.0]
+    cold = [False]
+    counts = {"begin": 0, "read": 0}
+    run = anyangle.QueryBatch.run
+
+    def expand(self, steps):  # type: ignore[no-untyped-def]
+        ran = run(self, steps)
+        now[0] += ran * 0.5e-6 * (3.0 if cold[0] else 1.0)
+        cold[0] = False
+        return ran
+    begin = runtime_paths.PathSearches._begin
+
+    def begun(self, job):  # type: ignore[no-untyped-def]
+        counts["begin"] += 1
+        now[0] += 90e-6 if counts["begin"] % 7 == 0 else 30e-6
+        return begin(self, job)
+    read_back = runtime_paths.PathSearches._read_back
+
+    def read(self, *args):  # type: ignore[no-untyped-def]
+        counts["read"] += 1
+        now[0] += 120e-6 if counts["read"] % 5 == 0 else 40e-6
+        return read_back(self, *args)
+    plan_segment = Planner.plan_segment
+
+    def planned(self, *args, **kwargs):  # type: ignore[no-untyped-def]
+        now[0] += 100e-6
+        cold[0] = True
+        return plan_segment(self, *args, **kwargs)
+    monkeypatch.setattr(anyangle.QueryBatch, "run", expand)
+    monkeypatch.setattr(runtime_paths.PathSearches, "_begin", begun)
+    monkeypatch.setattr(runtime_paths.PathSearches, "_read_back", read)
+    monkeypatch.setattr(Planner, "plan_segment", planned)
+    result = run_crowd(SOLDIER, ARENA, agents=300, frames=40, budget_ms=4.0, clock=lambda: now[0])
+    m = result.metrics()
+    assert max(result.planning_ms) <= 4.0 + OVERRUN_MS + 1e-9, max(result.planning_ms)
+    assert max(result.planning_ms) > 3.9  # (the frames are full: the budget is used, not left)
+    assert m["paths"] >= 300 and m["wait_frames"]["max"] == 0 and m["forced_stops"] == 0

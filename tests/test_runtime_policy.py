@@ -36,9 +36,9 @@ class FixedStacks:
         self.calls: list[int] = []
 
     def plan(self, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None = None,
-             keep: int = 0) -> list[Any]:
+             keep: int = 0, deliver: Callable[[int, Any], None] | None = None) -> list[Any]:
         plans = one_at_a_time(self.planner, requests, left_ms, keep,  # type: ignore[arg-type]
-                              self.ms / ONE_REQUEST_TAIL)
+                              self.ms / ONE_REQUEST_TAIL, deliver)
         self.calls.append(len(plans))
         return plans
 
@@ -51,7 +51,10 @@ class FixedStacks:
 
 def setup(budget_ms: float, stack_ms: float) -> tuple[list[float], Scheduler, list[str]]:
     now = [0.0]
-    return now, Scheduler(budget_ms=budget_ms, clock=lambda: now[0], stacks=FixedStacks(now, stack_ms)), []
+    # (the policy alone: a slice starts when its estimate fits what is left, ``miss=1, overrun_ms=0``;
+    # the deadline's margin is held in test_runtime.py)
+    return now, Scheduler(budget_ms=budget_ms, clock=lambda: now[0], stacks=FixedStacks(now, stack_ms),
+                          miss=1.0, overrun_ms=0.0), []
 
 
 def path(now: list[float], order: list[str], name: str, ms: float) -> Job:
@@ -208,11 +211,16 @@ def test_the_batch_stack_planner_vectorises_only_a_batch_whose_estimate_fits_els
         b.vector_cost.fixed, b.vector_cost.per_item = 1.0, 0.02
         return b
 
-    b = fresh()  # vectorised: (4 / 1.15 - 1) / 0.02 = 123; one at a time (the last with its tail reserve
-    # of ONE_REQUEST_TAIL = 4 requests): (0.55 - 3 * 0.1) / 0.1 = 2.5, so 2 in 0.55 ms
-    assert b.capacity(4.0) == 123 and b.capacity(0.55) == 2 and b.capacity(0.35) == 0
+    b = fresh()  # vectorised, within what the deadline lets start with 16 ms left (budget.startable:
+    # (16 + OVERRUN_MS) / MISS = 5.4): (5.4 / 1.15 - 1) / 0.02 = 184; one at a time (the last with its
+    # tail reserve of ONE_REQUEST_TAIL = 4 requests): (0.55 - 3 * 0.1) / 0.1 = 2.5, so 2 in 0.55 ms
+    assert b.capacity(16.0) == 184 and b.capacity(0.55) == 2 and b.capacity(0.35) == 0
+    assert b.capacity(4.0) == 37  # (4 ms: startable 1.4, vectorised 10 — not worth it —; one at a time 37)
     assert b.estimate_ms(20) == pytest.approx(2.0) and b.estimate_ms(50) == pytest.approx(1.15 * 2.0)
-    plans = b.plan(requests, left_ms=lambda: 4.0)  # vector_ms(50) = 2.3 fits: all 50, vectorised
+    plans = b.plan(requests, left_ms=lambda: 4.0)  # vector_ms(50) = 2.3 > 1.4 startable: one at a time
+    assert len(plans) == 50 and b.vector_cost._sums[0] == 0 and b.cost._sums[0] > 0
+    b = fresh()
+    plans = b.plan(requests, left_ms=lambda: 8.0)  # 2.3 <= 2.733: all 50, vectorised
     assert len(plans) == 50 and b.vector_cost._sums[0] > 0 and b.cost._sums[0] == 0
     assert all(p.actions == want for p in plans)
 

@@ -213,7 +213,7 @@ def run_crowd(tables: Tables, level: Level, agents: int, frames: int, budget_ms:
                           stacks=STACK_PLANNERS[stacks](planner, clock))
     points = RandomPoints(level)
     costs = PathCosts(clock=clock)
-    searches = PathSearches(level, costs, retire=scheduler.retire, room=lambda: scheduler.room_ms)
+    searches = PathSearches(level, costs, retire=scheduler.retire, deadline=lambda: scheduler.deadline)
     rules = Rules(tables, dt=dt)
     crowd = [Agent(k, level, planner, options, scheduler, points.sample(rng), path_costs=costs, rules=rules,
                    feet=False, extents=extents, path_searches=searches) for k in range(agents)]

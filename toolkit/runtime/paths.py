@@ -7,12 +7,12 @@ In a crowd the searches of many jobs share their slices (``PathSearches``: one c
 ``anyangle.QueryBatch``, answers the queued searches in order, ``BATCH_STEPS`` expansions a slice in
 all); a job on its own runs its own ``anyangle.Query``, ``slice_steps`` a slice. Either way the path
 is ``find_path``'s. What a slice costs is learned as the slices run (``PathCosts``), and the
-scheduler reads that estimate before it starts the slice.
+scheduler reads that estimate before it starts the slice; a batched slice under a frame's deadline
+runs piece by piece, each piece held to the deadline's rule (``budget``, ``_Pieces``).
 """
 
 from __future__ import annotations
 
-import math
 import time
 from collections import deque
 from collections.abc import Callable
@@ -31,6 +31,7 @@ from ..navigation.process import (
     warm_up_batch_checks,
 )
 from ..navigation.search import Corridor, Location, heights_along, locate
+from .budget import Deadline
 from .scheduler import Job
 from .stacks import CostLine
 
@@ -49,20 +50,9 @@ a bound on the slice's work whatever the queries' lengths)."""
 BATCH_SIZE = 64
 """Searches one ``QueryBatch`` holds before a fresh one takes over (when all of its are read back):
 its output arrays stay small, so no slice pays for growing them much."""
-NEAR_END = 2.0
-"""A batched slice let into less room than this many full slices' estimates is one of the frame's last:
-it checks the clock as it goes (between deliveries, before beginning a search, between calls of the
-search that each expand a quarter of what the room left is expected to hold, at least ``CHUNK_STEPS``:
-after a batch of stacks the search ran 2-3 times slower an expansion than in a warm slice)."""
-CHUNK_STEPS = 64
-"""The fewest expansions of one call of a batched slice's search near the end of a frame (``NEAR_END``;
-a call costs ~3.5 us): after a batch of stacks (the search's arrays out of the cache) 128 expansions
-took 0.2-0.3 ms, ten times their share of a warm slice (at 128 such a call still took frames to 4.5-4.6
-ms at load 6-7); early in a run, before the estimates are learned, full slices took twice theirs."""
-SMALLEST_SLICE = 0.25
-"""With the room a slice is let into known (``PathSearches.room``): the least share of a full batched
-slice's steps and searches one may run (its estimate is that share of a full one's), so that what is
-left of a frame after the full slices goes to a smaller one instead of nothing."""
+SMALLEST_CHUNK = 32
+"""The fewest expansions a call of a batched slice's search makes when the frame's deadline sizes it
+(a call costs ~3.5 us beside its expansions): with room for fewer the slice ends there."""
 NO_ROUTE = "navigation: no route from the start to the goal on this level"
 
 
@@ -110,6 +100,47 @@ class PathCosts:
         (the slices vary with how many searches they begin and read back)."""
         return self.batch_slice + 2.0 * self.batch_spread
 
+    # The pieces of a batched slice that the frame's deadline sizes one by one (``PathSearches``):
+    # each estimate is a running mean of what that piece took there.
+    begin: float = 0.03
+    """A search begun: its ends read (a moving character's origin located) and added to the batch."""
+    deliver: float = 0.04
+    """A search read back: its path checked, processed (points kept) and delivered to its agent."""
+    call: float = 0.004
+    """A call of the batched search, beside its expansions."""
+    step: float = 0.0005
+    """An expansion of the batched search (a running mean, learned from the calls the deadline sized)."""
+    step_spread: float = 0.0002
+    """How far an expansion's cost strays from ``step`` (a running mean of the absolute error: after a
+    stack batch an expansion took 2-3 times its warm cost, the search's arrays out of the cache)."""
+
+    def chunk_estimate(self, steps: int) -> float:
+        """What a call of ``steps`` expansions may take: the call and its expansions at ``step`` and
+        twice its spread."""
+        return self.call + steps * (self.step + 2.0 * self.step_spread)
+
+    def chunk_steps(self, ms: float) -> int:
+        """The most expansions a call estimated within ``ms`` may make (``chunk_estimate``)."""
+        return max(int((ms - self.call) / (self.step + 2.0 * self.step_spread)), 0)
+
+    def observe_chunk(self, steps: int, ms: float) -> None:
+        """Learn from a call of ``steps`` expansions that took ``ms`` (at most three times its estimate)."""
+        if steps > 0:
+            each = (min(ms, 3.0 * self.chunk_estimate(steps)) - self.call) / steps
+            self.step_spread += 0.05 * (abs(each - self.step) - self.step_spread)
+            self.step += 0.05 * (each - self.step)
+
+    def observe_piece(self, what: str, ms: float) -> None:
+        """Learn what a search begun (``"begin"``) or read back (``"deliver"``) took (a running mean; an
+        interrupted one counts at most three times the estimate, as in ``CostLine``)."""
+        was = getattr(self, what)
+        setattr(self, what, was + 0.05 * (min(ms, 3.0 * was) - was))
+
+    def piece_estimate(self) -> float:
+        """The largest of a batched slice's first pieces (a search begun, a call of ``SMALLEST_CHUNK``
+        expansions, a path read back): what a slice that sizes itself to the deadline needs to start."""
+        return max(self.begin, self.deliver, self.chunk_estimate(SMALLEST_CHUNK))
+
 
 class Cancellable(Protocol):
     cancelled: bool
@@ -137,12 +168,16 @@ class PathSearches:
 
     def __init__(self, level: Level, costs: PathCosts, steps: int = BATCH_STEPS,
                  max_queries: int = BATCH_QUERIES,
-                 retire: Callable[[Job], None] | None = None, room: Callable[[], float] | None = None) -> None:
+                 retire: Callable[[Job], None] | None = None,
+                 deadline: Callable[[], Deadline | None] | None = None) -> None:
         self.level = level
-        self.room = room
-        """What is left of the frame's budget for the slice about to run (ms; ``Scheduler.room_ms``):
-        where it is less than a full slice's estimate the slice runs that share of its steps and of the
-        searches it may begin (at least ``SMALLEST_SLICE``). None: every slice is a full one."""
+        self.deadline = deadline
+        """The frame's deadline when a slice runs (``Scheduler.deadline``): the slice runs piece by piece —
+        each search begun, each call of the search (sized to what the deadline lets start), each path
+        read back — starting each only when the deadline allows its estimate (``budget``, ``_Pieces``),
+        its first piece always (the scheduler let the slice in by that piece's estimate,
+        ``slice_estimate``). None, or a deadline of None (a budget in work units): every slice is a
+        whole one, bounded by its steps and searches."""
         self.retire = retire
         """What finishes the scheduler entry of a job whose path a slice run by another job delivered
         (``Scheduler.retire``; None: such a path waits for its job's own slice)."""
@@ -179,25 +214,15 @@ class PathSearches:
 
     def run_slice(self, job: PathJob) -> None:
         """One batched slice, run by ``job`` (whose search begins in it if it has not)."""
-        start = self.costs.clock()
+        costs = self.costs
+        start = costs.clock()
+        deadline = self.deadline() if self.deadline is not None else None
+        pieces = None if deadline is None else _Pieces(deadline, costs, start)
+        """The pieces one by one, against the frame's deadline (None: a budget in work units, or no
+        deadline given: the whole slice, bounded by its steps and searches)."""
         left, quota = self.steps, self.max_queries
-        full = True
-        until = math.inf
-        chunk = left
-        near_end = False
-        per_step = 0.0
-        if self.room is not None:
-            room_ms = self.room()
-            until = start + room_ms / 1000.0
-            share = room_ms / self.costs.batch_estimate()
-            if share < NEAR_END:  # the frame's last slices: searches begun and run in chunks while the room lasts
-                near_end = True
-                per_step = self.costs.batch_estimate() / self.steps  # (ms an expansion, as full slices go)
-            if share < 1.0:  # the end of a frame: a smaller slice (its cost is not learned from)
-                full = False
-                share = max(share, SMALLEST_SLICE)
-                left, quota = max(int(left * share), 1), max(int(quota * share), 1)
         first = True
+        stop = False
         while True:
             batch, members = self.batch, self.members
             expected = 0.0
@@ -205,57 +230,70 @@ class PathSearches:
                 if not batch.ended(q):
                     expected += max(self.mean_steps - float(batch.steps[q]), 1.0)
             begun = 0
-            if first and not job.started:  # the job the scheduler chose first, then the others in the order queued
-                self._begin(job)
-                begun += 1
+            begin_self = first and not job.started
             first = False
             room = BATCH_SIZE - len(batch)
-            while self.waiting and expected + begun * self.mean_steps < left and begun < min(quota, room):
-                if near_end and begun and self.costs.clock() >= until:
-                    break  # (locating a moving character's origin took up to 0.26 ms)
-                other = self.waiting.popleft()
-                if other.started or other.failure is not None or (other.entry is not None and other.entry.cancelled):
-                    continue
+            while (begin_self or (self.waiting and expected + begun * self.mean_steps < left)) and \
+                    begun < min(quota, room):
+                if begin_self:  # the job the scheduler chose first, then the others in the order queued
+                    other, begin_self = job, False
+                else:
+                    other = self.waiting.popleft()
+                    if other.started or other.failure is not None or \
+                            (other.entry is not None and other.entry.cancelled):
+                        continue
+                if pieces is not None and not pieces.may(costs.begin):
+                    self.waiting.appendleft(other)
+                    stop = True
+                    break
                 self._begin(other)
                 begun += 1
+                if pieces is not None:
+                    pieces.begins += 1
             quota -= begun
             if not members:
                 break
-            while True:
-                if near_end:  # a quarter of what the room left is expected to hold, at least CHUNK_STEPS
-                    chunk = max(CHUNK_STEPS, int(0.25 * (until - self.costs.clock()) * 1000.0 / per_step))
-                ran = batch.run(min(left, chunk))
-                left -= ran
-                if left <= 0 or batch.done or ran == 0 or (near_end and self.costs.clock() >= until):
+            while not stop and not batch.done:
+                steps = left if pieces is None else pieces.chunk_steps(left)
+                if steps == 0:
+                    stop = True
                     break
-            ended = []
-            for q in members:  # (in the order added, which is the order the batch answers them)
+                ran = batch.run(steps)
+                left -= ran
+                if pieces is None or left <= 0 or ran == 0:
+                    break
+            for q in list(members):  # (in the order added, which is the order the batch answers them)
                 if not batch.ended(q):
                     break
-                ended.append(q)
-            for q in ended:
-                self._read_back(q, members.pop(q), job, until)
-            if not batch.done:
+                if pieces is not None and not pieces.may(costs.deliver):
+                    stop = True
+                    break
+                self._read_back(q, members.pop(q), job)
+                if pieces is not None:
+                    pieces.delivers += 1
+            if stop or not batch.done:
                 break
-            if len(batch) >= BATCH_SIZE:  # every search read back: a fresh batch (its arrays stay bounded)
+            if len(batch) >= BATCH_SIZE and not members:  # every search read back: a fresh batch (bounded arrays)
                 batch.close()
                 self.batch = QueryBatch(self.mesh)
                 self.members = {}
-            if left <= 0 or quota <= 0 or not self.waiting or (until < math.inf and self.costs.clock() >= until):
+            if left <= 0 or quota <= 0 or not self.waiting:
                 break
         self.slices += 1
-        if full:
-            self.costs.observe_batch((self.costs.clock() - start) * 1000.0)
+        if pieces is None:
+            costs.observe_batch((costs.clock() - start) * 1000.0)
+        else:
+            pieces.read()  # (what the last pieces took, learned)
 
     def slice_estimate(self) -> float:
-        """What the next batched slice is expected to take at most: a full one's (``PathCosts.batch_estimate``),
-        or with ``room`` the smallest one's (a slice sizes itself to the room it is let into)."""
-        full = self.costs.batch_estimate()
-        return full * SMALLEST_SLICE if self.room is not None else full
+        """What the next batched slice is expected to take at most: a whole one's
+        (``PathCosts.batch_estimate``), or with a ``deadline`` its first piece's (the slice sizes
+        itself, piece by piece, to what the deadline lets start: ``PathCosts.piece_estimate``)."""
+        return self.costs.piece_estimate() if self.deadline is not None else self.costs.batch_estimate()
 
-    def _read_back(self, q: int, done: PathJob, runner: PathJob, until: float = math.inf) -> None:
+    def _read_back(self, q: int, done: PathJob, runner: PathJob) -> None:
         """Read query ``q``'s answer into its job; a path that keeps its raw points is delivered here
-        while the slice's room lasts (the clock before ``until``), else in its job's next slice."""
+        (where its job is the runner or ``retire`` finishes it), else in its job's next slice."""
         batch = self.batch
         self.mean_steps += 0.05 * (float(batch.steps[q]) - self.mean_steps)
         self.searches += 1
@@ -265,8 +303,7 @@ class PathSearches:
             done.failure = NO_ROUTE
             return
         keeps = batch_keeps_raw_points(batch, q, self.flagged, done.options)  # (None: it cannot tell)
-        here = (done is runner or done.entry is None or self.retire is not None) and \
-            (until == math.inf or self.costs.clock() < until)
+        here = done is runner or done.entry is None or self.retire is not None
         if keeps and here:  # the points as found: processed without the raw path made
             self._finish(done, runner, unchanged_path(self.level, batch_points(batch, q)))
             return
@@ -285,6 +322,69 @@ class PathSearches:
             assert self.retire is not None and isinstance(done.entry, Job)
             self.retire(done.entry)
         done.finish(path)
+
+
+class _Pieces:
+    """A batched slice run piece by piece against the frame's deadline (``budget``): each piece starts
+    only when its estimate is within the credit the deadline gave at the last clock reading (what
+    may start then, ``Deadline.startable_ms``, less the estimates of the pieces started since), the
+    clock read again when it is not — so a run of pieces whose estimates add up to what the deadline
+    allowed costs one reading, and none takes the frame past its limit unless a piece misses its
+    estimate by more than ``budget.MISS``. The slice's first piece starts whatever the credit (the
+    scheduler let the slice in by its estimate). At each reading the pieces since are learned from
+    (their time shared out in proportion to their estimates)."""
+
+    __slots__ = ("deadline", "costs", "now", "credit", "first", "begins", "delivers", "steps", "calls")
+
+    def __init__(self, deadline: Deadline, costs: PathCosts, now: float) -> None:
+        self.deadline, self.costs, self.now = deadline, costs, now
+        self.credit = deadline.startable_ms(now)
+        self.first = True
+        self.begins = self.delivers = self.steps = self.calls = 0
+
+    def may(self, estimate: float) -> bool:
+        """Whether a piece estimated at ``estimate`` ms may start (its estimate taken from the credit)."""
+        if self.first or estimate <= self.credit or (self.read() and estimate <= self.credit):
+            self.first = False
+            self.credit -= estimate
+            return True
+        return False
+
+    def chunk_steps(self, left: int) -> int:
+        """How many expansions the next call of the search may make (at most ``left``; 0: none fits)."""
+        costs = self.costs
+        steps = min(left, costs.chunk_steps(self.credit))
+        if steps < min(left, SMALLEST_CHUNK) and not self.first:
+            self.read()
+            steps = min(left, costs.chunk_steps(self.credit))
+            if steps < min(left, SMALLEST_CHUNK):
+                return 0
+        steps = max(steps, min(left, SMALLEST_CHUNK))
+        self.first = False
+        self.credit -= costs.chunk_estimate(steps)
+        self.steps += steps
+        self.calls += 1
+        return steps
+
+    def read(self) -> bool:
+        """Read the clock: the credit is what the deadline lets start now; the pieces since the last
+        reading are learned from. (True, for ``may``.)"""
+        costs = self.costs
+        now = costs.clock()
+        chunk = costs.chunk_estimate(self.steps) + costs.call * (self.calls - 1) if self.calls else 0.0
+        predicted = self.begins * costs.begin + self.delivers * costs.deliver + chunk
+        if predicted > 0.0:
+            pace = (now - self.now) * 1000.0 / predicted
+            if self.begins:
+                costs.observe_piece("begin", costs.begin * pace)
+            if self.delivers:
+                costs.observe_piece("deliver", costs.deliver * pace)
+            if self.calls == 1:
+                costs.observe_chunk(self.steps, chunk * pace)
+        self.begins = self.delivers = self.steps = self.calls = 0
+        self.now = now
+        self.credit = self.deadline.startable_ms(now)
+        return True
 
 
 class PathJob:

@@ -20,8 +20,12 @@ Planning is spiky and execution cheap. Each frame the scheduler runs, while budg
 - Jobs run in slices (Detour's ``updateSlicedFindPath``): ``Job.run`` does one bounded slice and
   returns False while work remains; the job stays first in its queue for the next slice, in this
   frame or a later one. A job may say what its next slice should cost (``Job.cost_ms``); the
-  scheduler starts a slice only when that fits what is left, so a frame overruns its budget by at
-  most what one slice took beyond its estimate (one slice). A job that returns None ran whole.
+  scheduler reads the clock after every slice and starts one only when the frame's ``Deadline``
+  allows its estimate (``budget``: it fits what is left, and ``MISS`` times it fits what is left and
+  ``OVERRUN_MS``), so no frame ends more than ``OVERRUN_MS`` past its budget unless a slice takes more
+  than ``MISS`` times its estimate. A job that returns None ran whole. A sliced job that checks the
+  deadline itself (``Scheduler.deadline``: a path search's slice, piece by piece) says what its first
+  piece costs.
 
 The budget is milliseconds of wall time, or — for deterministic tests — work units that jobs and
 stack requests declare.
@@ -37,6 +41,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import IntEnum
 
+from ..planning import SegmentPlan
+from .budget import MISS, OVERRUN_MS, Deadline
 from .stacks import StackPlanner, StackRequest
 
 
@@ -107,7 +113,8 @@ def _priority(entry: Job | StackRequest) -> Priority:
 
 class Scheduler:
     def __init__(self, budget_ms: float | None = None, budget_units: float | None = None,
-                 clock: Callable[[], float] = time.perf_counter, stacks: StackPlanner | None = None) -> None:
+                 clock: Callable[[], float] = time.perf_counter, stacks: StackPlanner | None = None,
+                 overrun_ms: float = OVERRUN_MS, miss: float = MISS) -> None:
         if (budget_ms is None) == (budget_units is None):
             raise ValueError("give a budget in milliseconds or in work units (one of them)")
         if (budget_ms is not None and budget_ms <= 0) or (budget_units is not None and budget_units <= 0):
@@ -116,6 +123,10 @@ class Scheduler:
         self.budget_units = budget_units
         self.clock = clock
         self.stacks = stacks
+        self.overrun_ms, self.miss = overrun_ms, miss
+        """The frame's ``Deadline`` rule (``budget``): what a frame may take past its budget when no slice
+        takes more than ``miss`` times its estimate (``miss=1, overrun_ms=0``: a slice starts when its
+        estimate fits what is left, and a frame overruns by what one slice took beyond it)."""
         self.queues: dict[Priority, deque[Job]] = {p: deque() for p in Priority}
         self.requests: dict[Priority, deque[StackRequest]] = {Priority.MOVING_STACK: deque(),
                                                               Priority.IDLE_STACK: deque()}
@@ -123,9 +134,9 @@ class Scheduler:
         """Each agent's queued work that is not cancelled."""
         self._count = 0
         """How many entries ``_live`` holds (``pending()`` without walking every agent)."""
-        self.room_ms = math.inf
-        """What was left of the budget when the slice running now was let in (ms; inf with a budget in
-        work units): a slice that sizes its work to it (``PathSearches``) reads it."""
+        self.deadline: Deadline | None = None
+        """The frame's deadline (``budget.Deadline``; None with a budget in work units): a slice that
+        sizes its work piece by piece (``PathSearches``) reads it."""
         self._retired: list[Job] = []
         """Jobs finished by another job's slice since the frame began (``retire``)."""
         self.frame = 0
@@ -200,6 +211,8 @@ class Scheduler:
         start = self.clock()
         stats = FrameStats(self.frame, 0.0, 0.0, 0, 0)
         spent_units = 0.0
+        deadline = self.deadline = (Deadline(self.clock, start, self.budget_ms, self.overrun_ms, self.miss)
+                                    if self.budget_ms is not None else None)
 
         last = [start]
         """When the last slice ended (a slice's check reads it: one clock reading a slice)."""
@@ -224,21 +237,20 @@ class Scheduler:
                 queue = choose()
                 if queue is None:
                     return True
-                if self.budget_units is not None:
-                    if spent_units >= self.budget_units:
+                if deadline is None:
+                    if spent_units >= (self.budget_units or 0.0):
                         return False
-                    left = math.inf
-                else:
-                    left = self.budget_ms - (last[0] - start) * 1000.0 if self.budget_ms is not None else 0.0
-                    if left <= 0.0:
+                    startable = math.inf
+                else:  # (the clock as the last slice ended: one reading a slice)
+                    if deadline.left_ms(last[0]) <= 0.0:
                         return False
-                pick = self._next_fitting(queue, left, alone=stats.slices == 0)
+                    startable = deadline.startable_ms(last[0])
+                pick = self._next_fitting(queue, startable, alone=stats.slices == 0)
                 if pick is None:
                     return False
                 k, estimate = pick
                 job = queue[k]
                 admitted = last[0]  # a slice's cost runs from the check that let it in
-                self.room_ms = left
                 finished = job.run() is not False
                 job.slices += 1
                 job.waited, job.ran_frame = 0, self.frame
@@ -308,8 +320,9 @@ class Scheduler:
         return total
 
     @staticmethod
-    def _next_fitting(queue: deque[Job], left_ms: float, alone: bool) -> tuple[int, float] | None:
-        """The first of the queue's first ``LOOK_PAST`` jobs whose next slice fits ``left_ms`` (any,
+    def _next_fitting(queue: deque[Job], startable_ms: float, alone: bool) -> tuple[int, float] | None:
+        """The first of the queue's first ``LOOK_PAST`` jobs whose next slice's estimate is within
+        ``startable_ms`` (what the frame's ``Deadline`` lets start; any,
         when it would run ``alone`` in the frame), with that slice's estimate; the head of the
         queue when it has waited ``FORCE_AFTER`` frames (then it runs, alone if need be)."""
         head = queue[0]
@@ -319,7 +332,7 @@ class Scheduler:
             if job.cancelled:
                 continue
             estimate = job.cost_ms() if job.cost_ms is not None else 0.0
-            if estimate <= left_ms or alone:
+            if estimate <= startable_ms or alone:
                 return k, estimate
         return None
 
@@ -374,7 +387,19 @@ class Scheduler:
             return
         estimate = self.stacks.estimate_ms(len(chosen))
         admitted = self.clock()
-        plans = self.stacks.plan(chosen, left_ms if self.budget_ms is not None else None, keep=must)
+        delivered = [0]
+
+        def deliver(k: int, plan: SegmentPlan) -> None:  # (as each is made: inside the budget's checks)
+            r = chosen[k]
+            r.deliver(plan)
+            stats.waits.append(self.frame - r.submitted)
+            stats.priorities.append(Priority.MOVING_STACK if r.moving else Priority.IDLE_STACK)
+            delivered[0] = k + 1
+
+        plans = self.stacks.plan(chosen, left_ms if self.budget_ms is not None else None, keep=must,
+                                 deliver=deliver)
+        for k in range(delivered[0], len(plans)):  # (a planner that hands them back only at the end)
+            deliver(k, plans[k])
         planned = chosen[:len(plans)]  # (a prefix of the chosen: of the moving queue, then of the idle one)
         done = {id(r) for r in planned}
         for q in (moving, idle):
@@ -382,10 +407,6 @@ class Scheduler:
                 q.popleft()
         for r in planned:
             self._done(r)
-        for r, plan in zip(planned, plans, strict=True):
-            r.deliver(plan)
-            stats.waits.append(self.frame - r.submitted)
-            stats.priorities.append(Priority.MOVING_STACK if r.moving else Priority.IDLE_STACK)
         ran(admitted, estimate, STACK_UNITS * len(planned))
         stats.jobs += 1
         stats.batch_size += len(planned)

@@ -19,6 +19,7 @@ from typing import Protocol
 
 from ..planning import CharacterState, Planner, Segment, SegmentPlan
 from ..planning.batch import BatchPlanner, CharacterBatch, PathTable
+from .budget import MISS, startable
 
 
 @dataclass(eq=False)
@@ -39,11 +40,14 @@ class StackPlanner(Protocol):
     """What the scheduler calls to plan the stack requests of a frame."""
 
     def plan(self, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None = None,
-             keep: int = 0) -> list[SegmentPlan]:
+             keep: int = 0, deliver: Callable[[int, SegmentPlan], None] | None = None) -> list[SegmentPlan]:
         """The plans, in the order of ``requests``: all of them, or — when ``left_ms`` (what is
         left of the frame's budget) is given and the requests are planned one at a time — those of
         a prefix: planning stops before a request past the first ``keep`` (and past the first)
-        when what is left is less than one request may cost (``ONE_REQUEST_TAIL``)."""
+        when what is left is less than one request may cost (``ONE_REQUEST_TAIL``). ``deliver``
+        (given the request's index and its plan) is called for each plan as soon as it is made —
+        one at a time, before what is left is read for the next — so that handing the plans to
+        their characters is inside the budget's checks and in the costs learned."""
         ...
 
     def estimate_ms(self, count: int) -> float:
@@ -114,20 +118,27 @@ ONE_REQUEST_TAIL = 4.0
 """One request may take this many times the mean cost of a request: planned one at a time, a
 batch stops before a request when less than that is left (in the 2,000-agent crowd a standing
 character's request took 0.17 ms on average, p50 0.12, p99 0.64, max 1.16; a moving one's 0.09,
-p99 0.28), so that the end of a frame goes to slices whose cost is known better (paths)."""
+p99 0.28), so that the end of a frame goes to slices whose cost is known better (paths). At least
+``budget.MISS``: a request started is one the frame's ``Deadline`` allows (what is left is at least
+``MISS`` times its estimate, the mean request)."""
+assert ONE_REQUEST_TAIL >= MISS
 
 
 def one_at_a_time(planner: Planner, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None,
-                  keep: int, item_ms: float) -> list[SegmentPlan]:
-    """``Planner.plan_segment`` for each request in turn, stopping (``StackPlanner.plan``) before a
-    request past the first ``keep`` when less than ``ONE_REQUEST_TAIL * item_ms`` (the mean request,
-    ``CostLine.mean_item``) is left."""
+                  keep: int, item_ms: float,
+                  deliver: Callable[[int, SegmentPlan], None] | None = None) -> list[SegmentPlan]:
+    """``Planner.plan_segment`` for each request in turn (each plan delivered before the next, with
+    ``deliver``), stopping (``StackPlanner.plan``) before a request past the first ``keep`` when
+    less than ``ONE_REQUEST_TAIL * item_ms`` (the mean request, ``CostLine.mean_item``) is left."""
     plans = []
     reserve = ONE_REQUEST_TAIL * item_ms
     for k, r in enumerate(requests):
         if left_ms is not None and k >= max(keep, 1) and left_ms() < reserve:
             break
-        plans.append(planner.plan_segment(r.state, r.segments, r.index))
+        plan = planner.plan_segment(r.state, r.segments, r.index)
+        plans.append(plan)
+        if deliver is not None:
+            deliver(k, plan)
     return plans
 
 
@@ -159,7 +170,7 @@ class BatchStackPlanner:
         return self.vector_cost.predict(count) * (1.0 + VECTOR_SPREAD)
 
     def plan(self, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None = None,
-             keep: int = 0) -> list[SegmentPlan]:
+             keep: int = 0, deliver: Callable[[int, SegmentPlan], None] | None = None) -> list[SegmentPlan]:
         if not requests:
             return []
         start = self.clock()
@@ -169,11 +180,11 @@ class BatchStackPlanner:
             moving = sum(1 for r in requests if r.state.moving)
             # worth it, and within what is left of the budget (else one at a time, stopping in time)
             vectorise = BatchPlanner.worth_vectorising(moving, n - moving) and \
-                (left_ms is None or keep >= n or self.vector_ms(n) <= left_ms())
+                (left_ms is None or keep >= n or self.vector_ms(n) <= startable(left_ms()))
         if not vectorise:
             # too few to repay the vectorised pass: the batch driver would plan them one at a time
             # (``BatchPlanner.plan``); without building its arrays first
-            plans = one_at_a_time(self.planner, requests, left_ms, keep, self.cost.mean_item)
+            plans = one_at_a_time(self.planner, requests, left_ms, keep, self.cost.mean_item, deliver)
             self.cost.observe(len(plans), (self.clock() - start) * 1000.0)
             return plans
         paths: list[list[Segment]] = []
@@ -189,19 +200,22 @@ class BatchStackPlanner:
         chars = CharacterBatch.from_states([r.state for r in requests], ids, [r.index for r in requests])
         result = self.batcher.plan(chars, table)
         plans = result.plans()
+        if deliver is not None:
+            for k, plan in enumerate(plans):
+                deliver(k, plan)
         self.vector_cost.observe(len(requests), (self.clock() - start) * 1000.0)
         return plans
 
     def estimate_ms(self, count: int) -> float:
         """One at a time's line; for a batch that may go through the vectorised pass the smaller of
-        that and ``vector_ms`` (``plan`` vectorises only a batch whose ``vector_ms`` fits what is
-        left; one at a time stops when the budget is spent)."""
+        that and ``vector_ms`` (``plan`` vectorises only a batch whose ``vector_ms`` the frame's
+        deadline allows, ``budget.startable``; one at a time stops when the budget is spent)."""
         one = self.cost.predict(count)
         return min(one, self.vector_ms(count)) if BatchPlanner.might_be_worth_vectorising(count) else one
 
     def capacity(self, left_ms: float) -> int:
         one = self.cost.capacity(left_ms, ONE_REQUEST_TAIL)
-        vector = self.vector_cost.capacity(left_ms / (1.0 + VECTOR_SPREAD))
+        vector = self.vector_cost.capacity(startable(left_ms) / (1.0 + VECTOR_SPREAD))
         return max(one, vector) if BatchPlanner.might_be_worth_vectorising(vector) else one
 
 
@@ -216,9 +230,9 @@ class SequentialStackPlanner:
         planner.stop_foot_grids()  # before the first frame, not inside one (the batch driver's are built with it)
 
     def plan(self, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None = None,
-             keep: int = 0) -> list[SegmentPlan]:
+             keep: int = 0, deliver: Callable[[int, SegmentPlan], None] | None = None) -> list[SegmentPlan]:
         start = self.clock()
-        plans = one_at_a_time(self.planner, requests, left_ms, keep, self.cost.mean_item)
+        plans = one_at_a_time(self.planner, requests, left_ms, keep, self.cost.mean_item, deliver)
         if plans:
             self.cost.observe(len(plans), (self.clock() - start) * 1000.0)
         return plans
@@ -240,10 +254,10 @@ class AdaptiveStackPlanner:
         self.sequential = SequentialStackPlanner(planner, clock)
 
     def plan(self, requests: Sequence[StackRequest], left_ms: Callable[[], float] | None = None,
-             keep: int = 0) -> list[SegmentPlan]:
+             keep: int = 0, deliver: Callable[[int, SegmentPlan], None] | None = None) -> list[SegmentPlan]:
         n = len(requests)
         way = self.batch if self.batch.estimate_ms(n) < self.sequential.estimate_ms(n) else self.sequential
-        return way.plan(requests, left_ms, keep)
+        return way.plan(requests, left_ms, keep, deliver)
 
     def estimate_ms(self, count: int) -> float:
         return min(self.batch.estimate_ms(count), self.sequential.estimate_ms(count))
