@@ -743,19 +743,22 @@ class QueryBatch:
     A runtime with many path requests in a frame adds them (``add``), runs the batch with the slice's
     budget, and reads what has ended (``ended``, ``found``, ``path``) after each run."""
 
-    def __init__(self, mesh: MeshArrays, kernel: ModuleType | None = None) -> None:
+    def __init__(self, mesh: MeshArrays, kernel: ModuleType | None = None, capacity: int = 16,
+                 output: int = 256) -> None:
+        # (``capacity`` queries and ``output`` path rows before the arrays grow: a caller that knows
+        # how many it adds sizes them once)
         self.mesh = mesh
         self.kernel = kernel if kernel is not None else _active
         self.arrays = mesh.query_pool.pop() if mesh.query_pool else QueryArrays(mesh)
-        self.ends = np.empty((16, 4))
-        self.end_polys = np.empty((16, 2), dtype=np.int64)
-        self.status = np.full(16, self.kernel.NEW, dtype=np.int64)
-        self.steps = np.zeros(16, dtype=np.int64)
+        self.ends = np.empty((capacity, 4))
+        self.end_polys = np.empty((capacity, 2), dtype=np.int64)
+        self.status = np.full(capacity, self.kernel.NEW, dtype=np.int64)
+        self.steps = np.zeros(capacity, dtype=np.int64)
         """Expansions per query so far."""
-        self.offsets = np.zeros((17, 3), dtype=np.int64)
-        self.out_xy = np.empty((256, 2))
-        self.out_polys = np.empty(256, dtype=np.int64)
-        self.out_entries = np.empty(256, dtype=np.int64)
+        self.offsets = np.zeros((capacity + 1, 3), dtype=np.int64)
+        self.out_xy = np.empty((output, 2))
+        self.out_polys = np.empty(output, dtype=np.int64)
+        self.out_entries = np.empty(output, dtype=np.int64)
         self.bi = np.zeros(3, dtype=np.int64)
 
     def __len__(self) -> int:
@@ -782,6 +785,11 @@ class QueryBatch:
     def done(self) -> bool:
         """Whether every query added has ended."""
         return int(self.bi[self.kernel.BATCH_CURSOR]) == len(self)
+
+    @property
+    def cursor(self) -> int:
+        """The first query that has not ended (they end in the order added)."""
+        return int(self.bi[self.kernel.BATCH_CURSOR])
 
     def run(self, max_steps: int) -> int:
         """Answer queries, expanding at most ``max_steps`` nodes in all; the expansions done."""

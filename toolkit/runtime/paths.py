@@ -21,7 +21,7 @@ from typing import Protocol
 
 from ..errors import NavigationError
 from ..navigation import Extents, Level, ProcessedPath, ProcessOptions, RawPath, process_path
-from ..navigation.anyangle import Query, QueryBatch, build_mesh
+from ..navigation.anyangle import Query, QueryArrays, QueryBatch, build_mesh
 from ..navigation.process import (
     area_flagged,
     batch_keeps_raw_points,
@@ -40,16 +40,24 @@ SLICE_STEPS = 512
 """Search steps per slice (a step expands one search node: ~0.3 us compiled, so that a slice of 512
 is ~0.1-0.2 ms with its call overhead; on the 247 x 167 rooms map at least 89 % of the searches end in
 their first slice, against 57 % at 256, which saved 6-8 % of a path's cost standalone)."""
-BATCH_STEPS = 1024
+BATCH_STEPS = 4096
 """Search steps of one batched slice (``PathSearches``): all the queries it answers share them. In
 issue 15's crowd a slice of 512 takes 0.17-0.19 ms CPU (p50; p99 0.44-0.50) and answers ~2.5
 searches; slices of 1,024 took 0.38 ms (p99 0.75, max 1.04) and pushed single frames to 4.6 ms."""
-BATCH_QUERIES = 32
+BATCH_QUERIES = 64
 """The most searches one batched slice begins (each costs its ends and, when it ends, its read-back:
 a bound on the slice's work whatever the queries' lengths)."""
 BATCH_SIZE = 64
 """Searches one ``QueryBatch`` holds before a fresh one takes over (when all of its are read back):
 its output arrays stay small, so no slice pays for growing them much."""
+SEARCH_NODES = 4096
+"""Search nodes the arrays a crowd's batches search with are made for before the first frame (and
+touched then: a fresh array's first writes fault its pages in, inside a slice: 0.25-0.3 ms of CPU in
+the crowd's first frames, as did growing them from 1,024 nodes there)."""
+BATCH_OUTPUT = 32 * BATCH_SIZE
+"""Path rows (points, polygons, entries) a fresh ``QueryBatch`` is made with: on the 247 x 167 rooms
+map 64 crowd paths filled ~650 points and ~1,100 polygons (max 1,307); made at 256 rows, a batch grew
+its arrays 3-4 times (and its query arrays twice, from 16), ~1 us a path in ``np.resize``."""
 SMALLEST_CHUNK = 32
 """The fewest expansions a call of a batched slice's search makes when the frame's deadline sizes it
 (a call costs ~3.5 us beside its expansions): with room for fewer the slice ends there."""
@@ -100,46 +108,54 @@ class PathCosts:
         (the slices vary with how many searches they begin and read back)."""
         return self.batch_slice + 2.0 * self.batch_spread
 
-    # The pieces of a batched slice that the frame's deadline sizes one by one (``PathSearches``):
-    # each estimate is a running mean of what that piece took there.
-    begin: float = 0.03
+    # The pieces of a batched slice that the frame's deadline sizes one by one (``PathSearches``),
+    # each timed on its own there: what it is expected to take at most is its mean and twice its spread.
+    begin: PieceCost = field(default_factory=lambda: PieceCost(0.02, 0.01))
     """A search begun: its ends read (a moving character's origin located) and added to the batch."""
-    deliver: float = 0.04
+    deliver: PieceCost = field(default_factory=lambda: PieceCost(0.03, 0.01))
     """A search read back: its path checked, processed (points kept) and delivered to its agent."""
+    step: PieceCost = field(default_factory=lambda: PieceCost(0.0005, 0.0002))
+    """An expansion of the batched search (after a stack batch an expansion took 2-3 times its warm cost,
+    the search's arrays out of the cache: the spread)."""
     call: float = 0.004
     """A call of the batched search, beside its expansions."""
-    step: float = 0.0005
-    """An expansion of the batched search (a running mean, learned from the calls the deadline sized)."""
-    step_spread: float = 0.0002
-    """How far an expansion's cost strays from ``step`` (a running mean of the absolute error: after a
-    stack batch an expansion took 2-3 times its warm cost, the search's arrays out of the cache)."""
 
     def chunk_estimate(self, steps: int) -> float:
-        """What a call of ``steps`` expansions may take: the call and its expansions at ``step`` and
-        twice its spread."""
-        return self.call + steps * (self.step + 2.0 * self.step_spread)
+        """What a call of ``steps`` expansions may take."""
+        return self.call + steps * self.step.estimate()
 
     def chunk_steps(self, ms: float) -> int:
         """The most expansions a call estimated within ``ms`` may make (``chunk_estimate``)."""
-        return max(int((ms - self.call) / (self.step + 2.0 * self.step_spread)), 0)
+        return max(int((ms - self.call) / self.step.estimate()), 0)
 
     def observe_chunk(self, steps: int, ms: float) -> None:
-        """Learn from a call of ``steps`` expansions that took ``ms`` (at most three times its estimate)."""
-        if steps > 0:
-            each = (min(ms, 3.0 * self.chunk_estimate(steps)) - self.call) / steps
-            self.step_spread += 0.05 * (abs(each - self.step) - self.step_spread)
-            self.step += 0.05 * (each - self.step)
-
-    def observe_piece(self, what: str, ms: float) -> None:
-        """Learn what a search begun (``"begin"``) or read back (``"deliver"``) took (a running mean; an
-        interrupted one counts at most three times the estimate, as in ``CostLine``)."""
-        was = getattr(self, what)
-        setattr(self, what, was + 0.05 * (min(ms, 3.0 * was) - was))
+        """Learn from a call of ``steps`` expansions that took ``ms``."""
+        if steps >= SMALLEST_CHUNK:
+            self.step.observe((min(ms, 3.0 * self.chunk_estimate(steps)) - self.call) / steps)
 
     def piece_estimate(self) -> float:
         """The largest of a batched slice's first pieces (a search begun, a call of ``SMALLEST_CHUNK``
         expansions, a path read back): what a slice that sizes itself to the deadline needs to start."""
-        return max(self.begin, self.deliver, self.chunk_estimate(SMALLEST_CHUNK))
+        return max(self.begin.estimate(), self.deliver.estimate(), self.chunk_estimate(SMALLEST_CHUNK))
+
+
+@dataclass
+class PieceCost:
+    """What one piece of work takes (ms): a running mean and a running mean of its absolute error."""
+
+    mean: float
+    spread: float
+
+    def estimate(self) -> float:
+        """What the piece is expected to take at most, near enough: its mean and twice its spread."""
+        return self.mean + 2.0 * self.spread
+
+    def observe(self, ms: float) -> None:
+        """Learn from a piece that took ``ms`` (one the machine interrupted counts at most three times
+        the estimate, as in ``CostLine``)."""
+        ms = min(ms, 3.0 * self.estimate())
+        self.spread += 0.05 * (abs(ms - self.mean) - self.spread)
+        self.mean += 0.05 * (ms - self.mean)
 
 
 class Cancellable(Protocol):
@@ -185,7 +201,13 @@ class PathSearches:
         self.costs = costs
         self.steps = steps
         self.max_queries = max_queries
-        self.batch = QueryBatch(self.mesh)
+        if not self.mesh.query_pool:  # (sized and touched before the first frame: SEARCH_NODES)
+            arrays = QueryArrays(self.mesh, SEARCH_NODES)
+            for name in QueryArrays.__slots__:
+                a = getattr(arrays, name)
+                a[...] = a  # (each page written once, its values kept)
+            self.mesh.query_pool.append(arrays)
+        self.batch = QueryBatch(self.mesh, capacity=BATCH_SIZE, output=BATCH_OUTPUT)
         self.portal_ends: list[tuple[Point, Point] | None] = [None if p is None else (p.left, p.right)
                                                                 for p in self.mesh.portals]
         """Each edge slot's portal as the corridor holds it (left, right; None: a wall, never entered)."""
@@ -225,10 +247,11 @@ class PathSearches:
         stop = False
         while True:
             batch, members = self.batch, self.members
-            expected = 0.0
-            for q in members:
-                if not batch.ended(q):
-                    expected += max(self.mean_steps - float(batch.steps[q]), 1.0)
+            # what the searches begun and not ended are expected to need (queries end in the order
+            # added: those from the batch's cursor on, the one there part-way)
+            at, count = batch.cursor, len(batch)
+            expected = 0.0 if at >= count else \
+                max(self.mean_steps - float(batch.steps[at]), 1.0) + (count - at - 1) * max(self.mean_steps, 1.0)
             begun = 0
             begin_self = first and not job.started
             first = False
@@ -248,8 +271,6 @@ class PathSearches:
                     break
                 self._begin(other)
                 begun += 1
-                if pieces is not None:
-                    pieces.begins += 1
             quota -= begun
             if not members:
                 break
@@ -269,21 +290,19 @@ class PathSearches:
                     stop = True
                     break
                 self._read_back(q, members.pop(q), job)
-                if pieces is not None:
-                    pieces.delivers += 1
             if stop or not batch.done:
                 break
             if len(batch) >= BATCH_SIZE and not members:  # every search read back: a fresh batch (bounded arrays)
                 batch.close()
-                self.batch = QueryBatch(self.mesh)
+                self.batch = QueryBatch(self.mesh, capacity=BATCH_SIZE, output=BATCH_OUTPUT)
                 self.members = {}
             if left <= 0 or quota <= 0 or not self.waiting:
                 break
         self.slices += 1
         if pieces is None:
             costs.observe_batch((costs.clock() - start) * 1000.0)
-        else:
-            pieces.read()  # (what the last pieces took, learned)
+        elif pieces.since == 1:
+            pieces.read()  # (the last piece, timed alone: learned from)
 
     def slice_estimate(self) -> float:
         """What the next batched slice is expected to take at most: a whole one's
@@ -325,66 +344,72 @@ class PathSearches:
 
 
 class _Pieces:
-    """A batched slice run piece by piece against the frame's deadline (``budget``): each piece starts
+    """A batched slice run piece by piece against the frame's deadline (``budget``): a piece starts
     only when its estimate is within the credit the deadline gave at the last clock reading (what
-    may start then, ``Deadline.startable_ms``, less the estimates of the pieces started since), the
-    clock read again when it is not — so a run of pieces whose estimates add up to what the deadline
-    allowed costs one reading, and none takes the frame past its limit unless a piece misses its
-    estimate by more than ``budget.MISS``. The slice's first piece starts whatever the credit (the
-    scheduler let the slice in by its estimate). At each reading the pieces since are learned from
-    (their time shared out in proportion to their estimates)."""
+    may start then, ``Deadline.startable_ms``, less the estimates of the pieces started since); when
+    it is not, the clock is read again and the credit is what may start now. The estimates started
+    on one credit add up to at most what the deadline allowed at its reading, so no run of pieces
+    takes the frame past its limit unless a piece misses its estimate by more than ``budget.MISS``;
+    early in a frame a run of pieces costs one reading, near its end (little credit) every piece is
+    followed by one. A piece timed alone (the only one between two readings) is learned from
+    (``PathCosts``: near the ends of frames, where the estimates matter). The slice's first piece
+    starts whatever the credit (the scheduler let the slice in by its estimate)."""
 
-    __slots__ = ("deadline", "costs", "now", "credit", "first", "begins", "delivers", "steps", "calls")
+    __slots__ = ("deadline", "costs", "now", "credit", "first", "since", "last", "steps")
 
     def __init__(self, deadline: Deadline, costs: PathCosts, now: float) -> None:
         self.deadline, self.costs, self.now = deadline, costs, now
         self.credit = deadline.startable_ms(now)
         self.first = True
-        self.begins = self.delivers = self.steps = self.calls = 0
+        self.since = 0
+        """Pieces started since the last reading."""
+        self.last: PieceCost | None = None
+        """The cost of the last piece started (None: a call of the search, of ``steps`` expansions)."""
+        self.steps = 0
 
-    def may(self, estimate: float) -> bool:
-        """Whether a piece estimated at ``estimate`` ms may start (its estimate taken from the credit)."""
-        if self.first or estimate <= self.credit or (self.read() and estimate <= self.credit):
-            self.first = False
-            self.credit -= estimate
-            return True
-        return False
+    def may(self, cost: PieceCost) -> bool:
+        """Whether a piece of ``cost`` may start (its estimate then taken from the credit)."""
+        estimate = cost.estimate()
+        if not (self.first or estimate <= self.credit):
+            self.read()
+            if estimate > self.credit:
+                return False
+        self.first = False
+        self.credit -= estimate
+        self.since += 1
+        self.last = cost
+        return True
 
     def chunk_steps(self, left: int) -> int:
-        """How many expansions the next call of the search may make (at most ``left``; 0: none fits)."""
+        """How many expansions the next call of the search may make (at most ``left``; 0: none may)."""
         costs = self.costs
+        least = min(left, SMALLEST_CHUNK)
         steps = min(left, costs.chunk_steps(self.credit))
-        if steps < min(left, SMALLEST_CHUNK) and not self.first:
+        if steps < least and not self.first:
             self.read()
             steps = min(left, costs.chunk_steps(self.credit))
-            if steps < min(left, SMALLEST_CHUNK):
+            if steps < least:
                 return 0
-        steps = max(steps, min(left, SMALLEST_CHUNK))
+        steps = max(steps, least)
         self.first = False
         self.credit -= costs.chunk_estimate(steps)
-        self.steps += steps
-        self.calls += 1
+        self.since += 1
+        self.last, self.steps = None, steps
         return steps
 
-    def read(self) -> bool:
-        """Read the clock: the credit is what the deadline lets start now; the pieces since the last
-        reading are learned from. (True, for ``may``.)"""
-        costs = self.costs
-        now = costs.clock()
-        chunk = costs.chunk_estimate(self.steps) + costs.call * (self.calls - 1) if self.calls else 0.0
-        predicted = self.begins * costs.begin + self.delivers * costs.deliver + chunk
-        if predicted > 0.0:
-            pace = (now - self.now) * 1000.0 / predicted
-            if self.begins:
-                costs.observe_piece("begin", costs.begin * pace)
-            if self.delivers:
-                costs.observe_piece("deliver", costs.deliver * pace)
-            if self.calls == 1:
-                costs.observe_chunk(self.steps, chunk * pace)
-        self.begins = self.delivers = self.steps = self.calls = 0
+    def read(self) -> None:
+        """Read the clock: the credit is what the deadline lets start now; a piece timed alone since the
+        last reading is learned from."""
+        now = self.costs.clock()
+        if self.since == 1:
+            ms = (now - self.now) * 1000.0
+            if self.last is None:
+                self.costs.observe_chunk(self.steps, ms)
+            else:
+                self.last.observe(ms)
+        self.since = 0
         self.now = now
         self.credit = self.deadline.startable_ms(now)
-        return True
 
 
 class PathJob:
