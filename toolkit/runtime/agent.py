@@ -112,7 +112,12 @@ class Agent:
         (Detour's ``addAgent``); None once it has moved (its path's first slice locates the origin)."""
         self.points: list[Point] = []
         self.flags: list[frozenset[str]] = []
-        self.segments: list[Segment] = []
+        self._segments: list[Segment] = []
+        self._unbuilt: tuple[list[Segment], list[Point], list[frozenset[str]]] | None = None
+        """A new path's segments not built yet: the list they go in and the points and flags they are
+        built from (``segments`` builds them when first read, a stack request's ``prepare`` when it
+        is planned: in a crowd's burst of new paths the characters' first stacks wait behind the
+        paths, and building the segments there is planning work those paths wait for)."""
         self.next_segment = 0
         self.queue: list[Playing] = []
         self.stack_asked: StackRequest | None = None
@@ -131,6 +136,22 @@ class Agent:
         """The action played before the queue's head (a transfer reads the corner it starts at)."""
         self.clock = 0.0
         """Time given to ``update`` not yet played as a frame of the rules' ``dt``."""
+
+    @property
+    def segments(self) -> list[Segment]:
+        """The path's segments (``Segment.chain`` of ``points`` and ``flags``), built when first read."""
+        if self._unbuilt is not None:
+            _build(*self._unbuilt)
+            self._unbuilt = None
+        return self._segments
+
+    @segments.setter
+    def segments(self, value: list[Segment]) -> None:
+        self._segments, self._unbuilt = value, None
+
+    def _segment_count(self) -> int:
+        """``len(self.segments)`` without building them."""
+        return len(self.points) - 1 if self._unbuilt is not None else len(self._segments)
 
     # -- requests ---------------------------------------------------------------------------------
     def request(self, goal: Point, frame: int) -> tuple[bool, str]:
@@ -203,7 +224,7 @@ class Agent:
         character to the next leg of the old path, at its heading: the new path starts further along
         that leg (``_leave_point``), so that the first new stack goes on from where the kept one ends
         and turns (or stops and turns) into the new path at a corner it has room for."""
-        if self.segments and self.next_segment > 0 and self.queue:
+        if self.queue and self.next_segment > 0 and self.segments:
             k = self.next_segment
             if self.state.moving and k < len(self.segments):
                 return self._leave_point(self.segments[k]), k
@@ -264,17 +285,20 @@ class Agent:
             return
         if kept >= 0:  # the kept segments are the same tuples (their points and flags did not change)
             self.segments = self.segments[:keep_until] + Segment.chain(self.points, self.flags, keep_until)
-        else:
-            self.segments = Segment.chain(self.points, self.flags)
+        else:  # built when first read, or when the first stack is planned (``StackRequest.prepare``)
+            self.segments = []
+            self._unbuilt = (self._segments, self.points, self.flags)
         self._say(f"path of {len(self.points)} points ({len(tail.points)} new)")
         if not self.queue or self._queued_s() < LOOKAHEAD_S:
             self._ask_stack()
 
     def _ask_stack(self) -> None:
-        if self.next_segment >= len(self.segments) or self.stack_asked is not None:
+        if self.next_segment >= self._segment_count() or self.stack_asked is not None:
             return
-        self.stack_asked = StackRequest(self.id, self.state, self.segments, self.next_segment, self._stack_done,
-                                        moving=bool(self.state.moving))
+        unbuilt = self._unbuilt
+        self.stack_asked = StackRequest(self.id, self.state, self._segments, self.next_segment, self._stack_done,
+                                        moving=bool(self.state.moving),
+                                        prepare=None if unbuilt is None else lambda: _build(*unbuilt))
         self.scheduler.request_stack(self.stack_asked)
 
     def _stack_done(self, plan: SegmentPlan) -> None:
@@ -395,3 +419,9 @@ class Agent:
 
     def distance_to_goal(self) -> float:
         return math.dist(self.position, self.goal) if self.goal is not None else 0.0
+
+
+def _build(into: list[Segment], points: list[Point], flags: list[frozenset[str]]) -> None:
+    """Fill ``into`` (empty: not built yet) with the segments of ``points`` and ``flags``."""
+    if not into:
+        into.extend(Segment.chain(points, flags))

@@ -34,6 +34,17 @@ class StackRequest:
     moving: bool
     submitted: int = 0
     cancelled: bool = False
+    prepare: Callable[[], None] | None = None
+    """What fills ``segments`` (in place) before the request is planned: an agent hands over a new
+    path's segments unbuilt (``Agent``: the burst of a crowd's new paths does not build the segments
+    of characters whose first stack waits behind those paths). ``path()`` calls it."""
+
+    def path(self) -> list[Segment]:
+        """``segments``, filled (``prepare``) — what a stack planner plans from."""
+        if self.prepare is not None:
+            self.prepare()
+            self.prepare = None
+        return self.segments
 
 
 class StackPlanner(Protocol):
@@ -135,7 +146,7 @@ def one_at_a_time(planner: Planner, requests: Sequence[StackRequest], left_ms: C
     for k, r in enumerate(requests):
         if left_ms is not None and k >= max(keep, 1) and left_ms() < reserve:
             break
-        plan = planner.plan_segment(r.state, r.segments, r.index)
+        plan = planner.plan_segment(r.state, r.path(), r.index)
         plans.append(plan)
         if deliver is not None:
             deliver(k, plan)
@@ -191,10 +202,11 @@ class BatchStackPlanner:
         seen: dict[int, int] = {}
         ids = []
         for r in requests:
-            key = id(r.segments)
+            segments = r.path()
+            key = id(segments)
             if key not in seen:
                 seen[key] = len(paths)
-                paths.append(r.segments)
+                paths.append(segments)
             ids.append(seen[key])
         table = PathTable.from_segments(paths)
         chars = CharacterBatch.from_states([r.state for r in requests], ids, [r.index for r in requests])
