@@ -7,12 +7,12 @@ In a crowd the searches of many jobs share their slices (``PathSearches``: one c
 ``anyangle.QueryBatch``, answers the queued searches in order, ``BATCH_STEPS`` expansions a slice in
 all); a job on its own runs its own ``anyangle.Query``, ``slice_steps`` a slice. Either way the path
 is ``find_path``'s. What a slice costs is learned as the slices run (``PathCosts``), and the
-scheduler reads that estimate before it starts the slice.
+scheduler reads that estimate before it starts the slice; a batched slice under a frame's deadline
+runs piece by piece, each piece held to the deadline's rule (``budget``, ``_Pieces``).
 """
 
 from __future__ import annotations
 
-import math
 import time
 from collections import deque
 from collections.abc import Callable
@@ -21,7 +21,7 @@ from typing import Protocol
 
 from ..errors import NavigationError
 from ..navigation import Extents, Level, ProcessedPath, ProcessOptions, RawPath, process_path
-from ..navigation.anyangle import Query, QueryBatch, build_mesh
+from ..navigation.anyangle import Query, QueryArrays, QueryBatch, build_mesh
 from ..navigation.process import (
     area_flagged,
     batch_keeps_raw_points,
@@ -31,6 +31,7 @@ from ..navigation.process import (
     warm_up_batch_checks,
 )
 from ..navigation.search import Corridor, Location, heights_along, locate
+from .budget import Deadline
 from .scheduler import Job
 from .stacks import CostLine
 
@@ -39,30 +40,27 @@ SLICE_STEPS = 512
 """Search steps per slice (a step expands one search node: ~0.3 us compiled, so that a slice of 512
 is ~0.1-0.2 ms with its call overhead; on the 247 x 167 rooms map at least 89 % of the searches end in
 their first slice, against 57 % at 256, which saved 6-8 % of a path's cost standalone)."""
-BATCH_STEPS = 1024
+BATCH_STEPS = 4096
 """Search steps of one batched slice (``PathSearches``): all the queries it answers share them. In
 issue 15's crowd a slice of 512 takes 0.17-0.19 ms CPU (p50; p99 0.44-0.50) and answers ~2.5
 searches; slices of 1,024 took 0.38 ms (p99 0.75, max 1.04) and pushed single frames to 4.6 ms."""
-BATCH_QUERIES = 32
+BATCH_QUERIES = 64
 """The most searches one batched slice begins (each costs its ends and, when it ends, its read-back:
 a bound on the slice's work whatever the queries' lengths)."""
 BATCH_SIZE = 64
 """Searches one ``QueryBatch`` holds before a fresh one takes over (when all of its are read back):
 its output arrays stay small, so no slice pays for growing them much."""
-NEAR_END = 2.0
-"""A batched slice let into less room than this many full slices' estimates is one of the frame's last:
-it checks the clock as it goes (between deliveries, before beginning a search, between calls of the
-search that each expand a quarter of what the room left is expected to hold, at least ``CHUNK_STEPS``:
-after a batch of stacks the search ran 2-3 times slower an expansion than in a warm slice)."""
-CHUNK_STEPS = 64
-"""The fewest expansions of one call of a batched slice's search near the end of a frame (``NEAR_END``;
-a call costs ~3.5 us): after a batch of stacks (the search's arrays out of the cache) 128 expansions
-took 0.2-0.3 ms, ten times their share of a warm slice (at 128 such a call still took frames to 4.5-4.6
-ms at load 6-7); early in a run, before the estimates are learned, full slices took twice theirs."""
-SMALLEST_SLICE = 0.25
-"""With the room a slice is let into known (``PathSearches.room``): the least share of a full batched
-slice's steps and searches one may run (its estimate is that share of a full one's), so that what is
-left of a frame after the full slices goes to a smaller one instead of nothing."""
+SEARCH_NODES = 4096
+"""Search nodes the arrays a crowd's batches search with are made for before the first frame (and
+touched then: a fresh array's first writes fault its pages in, inside a slice: 0.25-0.3 ms of CPU in
+the crowd's first frames, as did growing them from 1,024 nodes there)."""
+BATCH_OUTPUT = 32 * BATCH_SIZE
+"""Path rows (points, polygons, entries) a fresh ``QueryBatch`` is made with: on the 247 x 167 rooms
+map 64 crowd paths filled ~650 points and ~1,100 polygons (max 1,307); made at 256 rows, a batch grew
+its arrays 3-4 times (and its query arrays twice, from 16), ~1 us a path in ``np.resize``."""
+SMALLEST_CHUNK = 32
+"""The fewest expansions a call of a batched slice's search makes when the frame's deadline sizes it
+(a call costs ~3.5 us beside its expansions): with room for fewer the slice ends there."""
 NO_ROUTE = "navigation: no route from the start to the goal on this level"
 
 
@@ -110,6 +108,55 @@ class PathCosts:
         (the slices vary with how many searches they begin and read back)."""
         return self.batch_slice + 2.0 * self.batch_spread
 
+    # The pieces of a batched slice that the frame's deadline sizes one by one (``PathSearches``),
+    # each timed on its own there: what it is expected to take at most is its mean and twice its spread.
+    begin: PieceCost = field(default_factory=lambda: PieceCost(0.02, 0.01))
+    """A search begun: its ends read (a moving character's origin located) and added to the batch."""
+    deliver: PieceCost = field(default_factory=lambda: PieceCost(0.03, 0.01))
+    """A search read back: its path checked, processed (points kept) and delivered to its agent."""
+    step: PieceCost = field(default_factory=lambda: PieceCost(0.0005, 0.0002))
+    """An expansion of the batched search (after a stack batch an expansion took 2-3 times its warm cost,
+    the search's arrays out of the cache: the spread)."""
+    call: float = 0.004
+    """A call of the batched search, beside its expansions."""
+
+    def chunk_estimate(self, steps: int) -> float:
+        """What a call of ``steps`` expansions may take."""
+        return self.call + steps * self.step.estimate()
+
+    def chunk_steps(self, ms: float) -> int:
+        """The most expansions a call estimated within ``ms`` may make (``chunk_estimate``)."""
+        return max(int((ms - self.call) / self.step.estimate()), 0)
+
+    def observe_chunk(self, steps: int, ms: float) -> None:
+        """Learn from a call of ``steps`` expansions that took ``ms``."""
+        if steps >= SMALLEST_CHUNK:
+            self.step.observe((min(ms, 3.0 * self.chunk_estimate(steps)) - self.call) / steps)
+
+    def piece_estimate(self) -> float:
+        """The largest of a batched slice's first pieces (a search begun, a call of ``SMALLEST_CHUNK``
+        expansions, a path read back): what a slice that sizes itself to the deadline needs to start."""
+        return max(self.begin.estimate(), self.deliver.estimate(), self.chunk_estimate(SMALLEST_CHUNK))
+
+
+@dataclass
+class PieceCost:
+    """What one piece of work takes (ms): a running mean and a running mean of its absolute error."""
+
+    mean: float
+    spread: float
+
+    def estimate(self) -> float:
+        """What the piece is expected to take at most, near enough: its mean and twice its spread."""
+        return self.mean + 2.0 * self.spread
+
+    def observe(self, ms: float) -> None:
+        """Learn from a piece that took ``ms`` (one the machine interrupted counts at most three times
+        the estimate, as in ``CostLine``)."""
+        ms = min(ms, 3.0 * self.estimate())
+        self.spread += 0.05 * (abs(ms - self.mean) - self.spread)
+        self.mean += 0.05 * (ms - self.mean)
+
 
 class Cancellable(Protocol):
     cancelled: bool
@@ -137,12 +184,16 @@ class PathSearches:
 
     def __init__(self, level: Level, costs: PathCosts, steps: int = BATCH_STEPS,
                  max_queries: int = BATCH_QUERIES,
-                 retire: Callable[[Job], None] | None = None, room: Callable[[], float] | None = None) -> None:
+                 retire: Callable[[Job], None] | None = None,
+                 deadline: Callable[[], Deadline | None] | None = None) -> None:
         self.level = level
-        self.room = room
-        """What is left of the frame's budget for the slice about to run (ms; ``Scheduler.room_ms``):
-        where it is less than a full slice's estimate the slice runs that share of its steps and of the
-        searches it may begin (at least ``SMALLEST_SLICE``). None: every slice is a full one."""
+        self.deadline = deadline
+        """The frame's deadline when a slice runs (``Scheduler.deadline``): the slice runs piece by piece —
+        each search begun, each call of the search (sized to what the deadline lets start), each path
+        read back — starting each only when the deadline allows its estimate (``budget``, ``_Pieces``),
+        its first piece always (the scheduler let the slice in by that piece's estimate,
+        ``slice_estimate``). None, or a deadline of None (a budget in work units): every slice is a
+        whole one, bounded by its steps and searches."""
         self.retire = retire
         """What finishes the scheduler entry of a job whose path a slice run by another job delivered
         (``Scheduler.retire``; None: such a path waits for its job's own slice)."""
@@ -150,7 +201,13 @@ class PathSearches:
         self.costs = costs
         self.steps = steps
         self.max_queries = max_queries
-        self.batch = QueryBatch(self.mesh)
+        if not self.mesh.query_pool:  # (sized and touched before the first frame: SEARCH_NODES)
+            arrays = QueryArrays(self.mesh, SEARCH_NODES)
+            for name in QueryArrays.__slots__:
+                a = getattr(arrays, name)
+                a[...] = a  # (each page written once, its values kept)
+            self.mesh.query_pool.append(arrays)
+        self.batch = QueryBatch(self.mesh, capacity=BATCH_SIZE, output=BATCH_OUTPUT)
         self.portal_ends: list[tuple[Point, Point] | None] = [None if p is None else (p.left, p.right)
                                                                 for p in self.mesh.portals]
         """Each edge slot's portal as the corridor holds it (left, right; None: a wall, never entered)."""
@@ -179,83 +236,83 @@ class PathSearches:
 
     def run_slice(self, job: PathJob) -> None:
         """One batched slice, run by ``job`` (whose search begins in it if it has not)."""
-        start = self.costs.clock()
+        costs = self.costs
+        start = costs.clock()
+        deadline = self.deadline() if self.deadline is not None else None
+        pieces = None if deadline is None else _Pieces(deadline, costs, start)
+        """The pieces one by one, against the frame's deadline (None: a budget in work units, or no
+        deadline given: the whole slice, bounded by its steps and searches)."""
         left, quota = self.steps, self.max_queries
-        full = True
-        until = math.inf
-        chunk = left
-        near_end = False
-        per_step = 0.0
-        if self.room is not None:
-            room_ms = self.room()
-            until = start + room_ms / 1000.0
-            share = room_ms / self.costs.batch_estimate()
-            if share < NEAR_END:  # the frame's last slices: searches begun and run in chunks while the room lasts
-                near_end = True
-                per_step = self.costs.batch_estimate() / self.steps  # (ms an expansion, as full slices go)
-            if share < 1.0:  # the end of a frame: a smaller slice (its cost is not learned from)
-                full = False
-                share = max(share, SMALLEST_SLICE)
-                left, quota = max(int(left * share), 1), max(int(quota * share), 1)
         first = True
+        stop = False
         while True:
             batch, members = self.batch, self.members
-            expected = 0.0
-            for q in members:
-                if not batch.ended(q):
-                    expected += max(self.mean_steps - float(batch.steps[q]), 1.0)
+            # what the searches begun and not ended are expected to need (queries end in the order
+            # added: those from the batch's cursor on, the one there part-way)
+            at, count = batch.cursor, len(batch)
+            expected = 0.0 if at >= count else \
+                max(self.mean_steps - float(batch.steps[at]), 1.0) + (count - at - 1) * max(self.mean_steps, 1.0)
             begun = 0
-            if first and not job.started:  # the job the scheduler chose first, then the others in the order queued
-                self._begin(job)
-                begun += 1
+            begin_self = first and not job.started
             first = False
             room = BATCH_SIZE - len(batch)
-            while self.waiting and expected + begun * self.mean_steps < left and begun < min(quota, room):
-                if near_end and begun and self.costs.clock() >= until:
-                    break  # (locating a moving character's origin took up to 0.26 ms)
-                other = self.waiting.popleft()
-                if other.started or other.failure is not None or (other.entry is not None and other.entry.cancelled):
-                    continue
+            while (begin_self or (self.waiting and expected + begun * self.mean_steps < left)) and \
+                    begun < min(quota, room):
+                if begin_self:  # the job the scheduler chose first, then the others in the order queued
+                    other, begin_self = job, False
+                else:
+                    other = self.waiting.popleft()
+                    if other.started or other.failure is not None or \
+                            (other.entry is not None and other.entry.cancelled):
+                        continue
+                if pieces is not None and not pieces.may(costs.begin):
+                    self.waiting.appendleft(other)
+                    stop = True
+                    break
                 self._begin(other)
                 begun += 1
             quota -= begun
             if not members:
                 break
-            while True:
-                if near_end:  # a quarter of what the room left is expected to hold, at least CHUNK_STEPS
-                    chunk = max(CHUNK_STEPS, int(0.25 * (until - self.costs.clock()) * 1000.0 / per_step))
-                ran = batch.run(min(left, chunk))
-                left -= ran
-                if left <= 0 or batch.done or ran == 0 or (near_end and self.costs.clock() >= until):
+            while not stop and not batch.done:
+                steps = left if pieces is None else pieces.chunk_steps(left)
+                if steps == 0:
+                    stop = True
                     break
-            ended = []
-            for q in members:  # (in the order added, which is the order the batch answers them)
+                ran = batch.run(steps)
+                left -= ran
+                if pieces is None or left <= 0 or ran == 0:
+                    break
+            for q in list(members):  # (in the order added, which is the order the batch answers them)
                 if not batch.ended(q):
                     break
-                ended.append(q)
-            for q in ended:
-                self._read_back(q, members.pop(q), job, until)
-            if not batch.done:
+                if pieces is not None and not pieces.may(costs.deliver):
+                    stop = True
+                    break
+                self._read_back(q, members.pop(q), job)
+            if stop or not batch.done:
                 break
-            if len(batch) >= BATCH_SIZE:  # every search read back: a fresh batch (its arrays stay bounded)
+            if len(batch) >= BATCH_SIZE and not members:  # every search read back: a fresh batch (bounded arrays)
                 batch.close()
-                self.batch = QueryBatch(self.mesh)
+                self.batch = QueryBatch(self.mesh, capacity=BATCH_SIZE, output=BATCH_OUTPUT)
                 self.members = {}
-            if left <= 0 or quota <= 0 or not self.waiting or (until < math.inf and self.costs.clock() >= until):
+            if left <= 0 or quota <= 0 or not self.waiting:
                 break
         self.slices += 1
-        if full:
-            self.costs.observe_batch((self.costs.clock() - start) * 1000.0)
+        if pieces is None:
+            costs.observe_batch((costs.clock() - start) * 1000.0)
+        elif pieces.since == 1:
+            pieces.read()  # (the last piece, timed alone: learned from)
 
     def slice_estimate(self) -> float:
-        """What the next batched slice is expected to take at most: a full one's (``PathCosts.batch_estimate``),
-        or with ``room`` the smallest one's (a slice sizes itself to the room it is let into)."""
-        full = self.costs.batch_estimate()
-        return full * SMALLEST_SLICE if self.room is not None else full
+        """What the next batched slice is expected to take at most: a whole one's
+        (``PathCosts.batch_estimate``), or with a ``deadline`` its first piece's (the slice sizes
+        itself, piece by piece, to what the deadline lets start: ``PathCosts.piece_estimate``)."""
+        return self.costs.piece_estimate() if self.deadline is not None else self.costs.batch_estimate()
 
-    def _read_back(self, q: int, done: PathJob, runner: PathJob, until: float = math.inf) -> None:
+    def _read_back(self, q: int, done: PathJob, runner: PathJob) -> None:
         """Read query ``q``'s answer into its job; a path that keeps its raw points is delivered here
-        while the slice's room lasts (the clock before ``until``), else in its job's next slice."""
+        (where its job is the runner or ``retire`` finishes it), else in its job's next slice."""
         batch = self.batch
         self.mean_steps += 0.05 * (float(batch.steps[q]) - self.mean_steps)
         self.searches += 1
@@ -265,8 +322,7 @@ class PathSearches:
             done.failure = NO_ROUTE
             return
         keeps = batch_keeps_raw_points(batch, q, self.flagged, done.options)  # (None: it cannot tell)
-        here = (done is runner or done.entry is None or self.retire is not None) and \
-            (until == math.inf or self.costs.clock() < until)
+        here = done is runner or done.entry is None or self.retire is not None
         if keeps and here:  # the points as found: processed without the raw path made
             self._finish(done, runner, unchanged_path(self.level, batch_points(batch, q)))
             return
@@ -285,6 +341,75 @@ class PathSearches:
             assert self.retire is not None and isinstance(done.entry, Job)
             self.retire(done.entry)
         done.finish(path)
+
+
+class _Pieces:
+    """A batched slice run piece by piece against the frame's deadline (``budget``): a piece starts
+    only when its estimate is within the credit the deadline gave at the last clock reading (what
+    may start then, ``Deadline.startable_ms``, less the estimates of the pieces started since); when
+    it is not, the clock is read again and the credit is what may start now. The estimates started
+    on one credit add up to at most what the deadline allowed at its reading, so no run of pieces
+    takes the frame past its limit unless a piece misses its estimate by more than ``budget.MISS``;
+    early in a frame a run of pieces costs one reading, near its end (little credit) every piece is
+    followed by one. A piece timed alone (the only one between two readings) is learned from
+    (``PathCosts``: near the ends of frames, where the estimates matter). The slice's first piece
+    starts whatever the credit (the scheduler let the slice in by its estimate)."""
+
+    __slots__ = ("deadline", "costs", "now", "credit", "first", "since", "last", "steps")
+
+    def __init__(self, deadline: Deadline, costs: PathCosts, now: float) -> None:
+        self.deadline, self.costs, self.now = deadline, costs, now
+        self.credit = deadline.startable_ms(now)
+        self.first = True
+        self.since = 0
+        """Pieces started since the last reading."""
+        self.last: PieceCost | None = None
+        """The cost of the last piece started (None: a call of the search, of ``steps`` expansions)."""
+        self.steps = 0
+
+    def may(self, cost: PieceCost) -> bool:
+        """Whether a piece of ``cost`` may start (its estimate then taken from the credit)."""
+        estimate = cost.estimate()
+        if not (self.first or estimate <= self.credit):
+            self.read()
+            if estimate > self.credit:
+                return False
+        self.first = False
+        self.credit -= estimate
+        self.since += 1
+        self.last = cost
+        return True
+
+    def chunk_steps(self, left: int) -> int:
+        """How many expansions the next call of the search may make (at most ``left``; 0: none may)."""
+        costs = self.costs
+        least = min(left, SMALLEST_CHUNK)
+        steps = min(left, costs.chunk_steps(self.credit))
+        if steps < least and not self.first:
+            self.read()
+            steps = min(left, costs.chunk_steps(self.credit))
+            if steps < least:
+                return 0
+        steps = max(steps, least)
+        self.first = False
+        self.credit -= costs.chunk_estimate(steps)
+        self.since += 1
+        self.last, self.steps = None, steps
+        return steps
+
+    def read(self) -> None:
+        """Read the clock: the credit is what the deadline lets start now; a piece timed alone since the
+        last reading is learned from."""
+        now = self.costs.clock()
+        if self.since == 1:
+            ms = (now - self.now) * 1000.0
+            if self.last is None:
+                self.costs.observe_chunk(self.steps, ms)
+            else:
+                self.last.observe(ms)
+        self.since = 0
+        self.now = now
+        self.credit = self.deadline.startable_ms(now)
 
 
 class PathJob:
