@@ -100,6 +100,13 @@ transfers:
     posttransfer:
       - {clip: run_stop_l,      to: {stance: stand}, space: 2.4, entry_foot: left}
       - {clip: run_stop_r,      to: {stance: stand}, space: 2.4, entry_foot: right}
+      # Quick stops (issue 17): the run's stops take 1.68-3.12 m warped, so a short last leg after a turning clip or a
+      # passed corner (den312d's 1.7-1.9 m legs off its 1:2 diagonals) often had no stop on the foot the run left
+      # down. A harder braking stop, 3.5 m/s to rest in 1.6 m over 0.9 s (3.9 m/s^2, under max_accel_mps2), on
+      # either foot, 0.3 s of it to settle: 0.33 s dearer over the last 2.4 m than a long stop, taken where no long one
+      # lands its foot near speed scale 1.
+      - {clip: run_stop_quick_l, to: {stance: stand}, space: 1.6, entry_foot: left}
+      - {clip: run_stop_quick_r, to: {stance: stand}, space: 1.6, entry_foot: right}
       - {clip: run_turn_l20,    to: {transfer: run}, turn: 20,   space: 1.9, entry_foot: right}
       - {clip: run_turn_r20,    to: {transfer: run}, turn: -20,  space: 1.9, entry_foot: left}
       - {clip: run_turn_l70, to: {transfer: run}, turn: 70, space: 2.3, entry_foot: right}
@@ -293,6 +300,8 @@ clips:
   run_loop:               {duration: 0.7, loop: true}
   run_stop_l:             {duration: 1.1}
   run_stop_r:             {duration: 1.1}
+  run_stop_quick_l:       {duration: 1.2}
+  run_stop_quick_r:       {duration: 1.2}
   run_turn_l20:           {duration: 0.55}
   run_turn_r20:           {duration: 0.55}
   run_turn_l70:            {duration: 0.7}

@@ -374,6 +374,25 @@ class BatchPlanner:
         all of it where a metre of the stop played longer costs less than the metre of transfer it saves
         (``STOP_WARP_WEIGHT`` / space under 1 / speed), else none (a warped stop then costs at least the
         unwarped transfer's time, ``ends.stop_shift``): fewer stops are costed, the same answer."""
+        # Each gait's stops split by their bound's row-free part (fixed cost less the room they take over the
+        # speed): the least ("eager") are costed with the other ends; the rest ("lazy": the soldier's quick
+        # stops and skid) only for rows whose best so far reaches a bound of theirs (``_score``).
+        ns = [int(k) for k in e.n_stops]
+        reach_at = self.before_at + self.warp_pays_at
+        keys = [[float(self.base_at[st * width + c] - reach_at[st * width + c] / max(float(speeds[st]), 1e-12))
+                 for c in range(ns[st])] for st in range(n)]
+        eager = [[c for c in range(ns[st]) if keys[st][c] <= min(keys[st]) + 1e-9] for st in range(n)]
+        lazy = [[c for c in range(ns[st]) if c not in eager[st]] for st in range(n)]
+        wide = max([1] + [len(x) for x in eager + lazy])
+        self.eager_n = np.array([len(x) for x in eager] + [0], dtype=np.int64)
+        self.eager_cols = np.array([x + [0] * (wide - len(x)) for x in eager] + [[0] * wide], dtype=np.int64)
+        self.lazy_n = np.array([len(x) for x in lazy] + [0], dtype=np.int64)
+        self.lazy_cols = np.array([x + [0] * (wide - len(x)) for x in lazy] + [[0] * wide], dtype=np.int64)
+        self.lazy_base = np.array([min((float(self.base_at[st * width + c]) for c in lazy[st]), default=np.inf)
+                                   for st in range(n)] + [np.inf])
+        self.lazy_reach = np.array([max((float(reach_at[st * width + c]) for c in lazy[st]), default=0.0)
+                                    for st in range(n)] + [0.0])
+        self.has_lazy = bool(self.lazy_n.any())
         # what filling a plan reads of its end column, per (gait, column), flat: the clip's duration,
         # the not-final stop's clip after it (``then``), the state, phase and offset the end leaves
         clip = self.clip_at
@@ -581,7 +600,7 @@ class BatchPlanner:
 
     # -- the end table, vectorised ------------------------------------------------------------------
     def _ends(self, st: np.ndarray, seg: np.ndarray, left: np.ndarray, paths: PathTable,
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """For characters in gait ``st`` ending global segment ``seg`` (``left`` segments after it
         on their path): the end options offered (``Planner._end_table``), as (row, column) pairs of
         the gait's column table, with each one's fixed cost. Stops are always offered; a passed
@@ -590,7 +609,11 @@ class BatchPlanner:
         The rows ``pr`` (returned last) where a passed corner may be offered have their next
         segment's end options too (what a passed corner aims the feet at; no corner passed there),
         as rows ``n + j`` for ``pr[j]`` (n rows given): both tables in one pass, with one look-ahead.
-        Last, each row's corner angle (the next segment's heading off this one's, wrapped)."""
+        Then each row's corner angle (the next segment's heading off this one's, wrapped), whether it
+        ends in a stop for certain and its stops' look-ahead (``STOP_COST`` and the next segment's
+        time at the fastest gait it allows, where the path goes on). A row's own stops are its gait's
+        eager ones (``eager_cols``: ``_score`` adds the lazy ones where they can win); the next
+        segments' are all of them (a passed corner aims at the least fixed cost of the whole table)."""
         w, states = self.width, len(self.inv_speed)
 
         def rows_of(st: np.ndarray, seg: np.ndarray, left: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -602,6 +625,7 @@ class BatchPlanner:
             return final, jump, nxt, paths.flags[nxt] & GAIT_FLAGS, alpha
 
         final, jump, nxt, bits, alpha = rows_of(st, seg, left)
+        own = len(st)
         stays = ~final & ~jump
         arcs = arc_fits_array(self.arc[st], paths.ux[seg], paths.uy[seg], paths.ux[nxt], paths.uy[nxt],
                               paths.length[seg], paths.length[nxt])
@@ -615,16 +639,22 @@ class BatchPlanner:
             stays = ~final & ~jump
         ahead = paths.length[nxt]
         rows, cols, fixed = [], [], []
-        # the stops: the first columns of each gait
+        # the stops: the first columns of each gait (the rows' own: the eager ones, ``lazy`` later;
+        # the next segments' all of them, for what a passed corner aims at)
+        fastest = self.fastest[bits]
+        tail = np.where(fastest > 0, ahead / np.where(fastest > 0, fastest, 1.0), 0.0)
         count = self.n_stops[st]
+        if self.has_lazy:
+            count = np.concatenate([self.eager_n[st[:own]], count[own:]]) if len(pr) else self.eager_n[st]
         r = np.arange(len(st)).repeat(count)
         c = np.arange(len(r)) - (count.cumsum() - count).repeat(count)
+        if self.has_lazy:
+            mine = r < own
+            c[mine] = self.eager_cols[st[r[mine]], c[mine]]
         base = self.base_at[st[r] * w + c]
-        fastest = self.fastest[bits[r]]
-        tail = np.where(fastest > 0, ahead[r] / np.where(fastest > 0, fastest, 1.0), 0.0)
         rows.append(r)
         cols.append(c)
-        fixed.append(np.where(final[r], base, (base + STOP_COST) + tail))
+        fixed.append(np.where(final[r], base, (base + STOP_COST) + tail[r]))
         sure = self.angles_ok and paths.bounded  # table angles and headings in [-180, 180]
         # a passed corner, and the turning clips across the corner: those within the correction of
         # the corner's angle (looked at only among the few a corner of about this angle can match:
@@ -695,7 +725,7 @@ class BatchPlanner:
             rows.append(r)
             cols.append(c)
             fixed.append(self.base_at[st[r] * w + c])
-        return np.concatenate(rows), np.concatenate(cols), np.concatenate(fixed), pr, alpha
+        return np.concatenate(rows), np.concatenate(cols), np.concatenate(fixed), pr, alpha, final[:own], tail[:own]
 
     def _fit(self, gait: np.ndarray, dist: np.ndarray, phase0: np.ndarray, feet: np.ndarray,
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -714,7 +744,7 @@ class BatchPlanner:
         and for each its way in, end column, distance, speed scale, rate, foot fit and corner angle."""
         n, ways = remaining.shape
         width = self.width
-        ei, ec, efixed, pr, alpha = self._ends(gait, seg, left, paths)
+        ei, ec, efixed, pr, alpha, final, tail = self._ends(gait, seg, left, paths)
         mine = ei < n  # the rows' own end options; the others are the next segments' of ``pr``
         pi, pc, fixed = ei[mine], ec[mine], efixed[mine]
         gc = gait[pi] * width + pc  # (gait, column), flat
@@ -802,6 +832,53 @@ class BatchPlanner:
         keep = bound - 1e-6 <= upper[row]
         keep[first] = False
         more = _idx(keep)
+        if self.has_lazy:  # the lazy stops, for the rows whose best so far reaches their least bound
+            lg = self.lazy_n[gait] > 0
+            reach = np.maximum(remaining - self.lazy_reach[gait][:, None], 0.0) / self.inv_speed[gait][:, None]
+            lb = (self.lazy_base[gait] + np.where(final, 0.0, STOP_COST + tail))[:, None] \
+                + least_travel_array(np.where(reach > 1e-9, reach, 0.0), self.s_hi[gait][:, None]) + base
+            lr = _idx(lg & (lb.min(axis=1) - 1e-6 <= upper))
+            if len(lr):
+                count = self.lazy_n[gait[lr]]
+                r = lr.repeat(count)
+                k = np.arange(len(r)) - (count.cumsum() - count).repeat(count)
+                c = self.lazy_cols[gait[r], k]
+                gcl = gait[r] * width + c
+                bl = self.base_at[gcl]
+                fl_ = np.where(final[r], bl, (bl + STOP_COST) + tail[r])
+                distance = remaining.take(r, axis=0) - self.before_at[gcl][:, None]
+                wl = self.ends.warp_at[gcl]
+                fits = np.isfinite(base.take(r, axis=0)) & ((distance + wl[:, None]) >= -1e-6)
+                fl = _idx(fits.ravel())
+                q = fl // ways if ways > 1 else fl
+                d0l = distance.ravel()[fl]
+                dd = np.where(d0l < 0.0, 0.0, d0l)
+                rowl = r[q]
+                gl = gait[rowl]
+                rwl = rowl * ways + (fl - q * ways)
+                vl = self.speed[gl]
+                dll = dd - self.warp_pays_at[gcl][q] if self.ends.warped else dd
+                tl = np.where(dll > 1e-9, dll / vl, 0.0)
+                bound_l = np.where(vl > 0, fl_[q] + least_travel_array(tl, self.s_hi[gl]) + base_at[rwl], -np.inf)
+                keep = _idx(bound_l - 1e-6 <= upper[rowl])
+                if len(keep):  # (appended to the pairs: ``costed`` reads them as its own)
+                    at0, n0 = len(pi), len(fp)
+                    q = q[keep]
+                    fp = np.concatenate([fp, q + at0])
+                    fixed = np.concatenate([fixed, fl_])
+                    feet = np.concatenate([feet, self.foot_at[gcl]])
+                    extra = np.concatenate([extra, np.zeros(len(gcl))])
+                    warp = np.concatenate([warp, wl])
+                    gc = np.concatenate([gc, gcl])
+                    pi = np.concatenate([pi, r])
+                    g = np.concatenate([g, gl[keep]])
+                    d = np.concatenate([d, dd[keep]])
+                    d0 = np.concatenate([d0, d0l[keep]])
+                    rw = np.concatenate([rw, rwl[keep]])
+                    row = np.concatenate([row, rowl[keep]])
+                    flat = np.concatenate([flat, (fl - (fl // ways if ways > 1 else fl) * ways)[keep] * width
+                                           + c[q]])
+                    more = np.concatenate([more, np.arange(n0, len(fp))])
         c2, s2, r2, ok2, w2 = costed(more)
         e_all = np.concatenate([first, more])
         cost = np.concatenate([c1, c2])

@@ -1,0 +1,61 @@
+"""The soldier's short last legs after a turning clip and a passed corner stop on the foot the run leaves down
+(issue 17: wrong-foot entries on the wide judge)."""
+
+from __future__ import annotations
+
+import math
+
+from conftest import ANIMSETS
+from toolkit.compile.compiler import compile_file
+from toolkit.execution import simulate
+from toolkit.planning import Planner
+from toolkit.planning.batch import batch_of
+from toolkit.quality.clearance import Hallway
+from toolkit.quality.metrics import measure
+
+# den312d.map, random pairs seed 1 row 29 (route and room copied from the judge): a 45-degree running turn,
+# 4.2 m, a 20-degree turn, 2.24 m, a 31.5-degree corner passed, then 1.89 m to the goal. No stop of the run
+# (2.4 m, 1.68-3.12 m warped) started on the foot the run had down there: ``run_stop_l`` was entered with the
+# left foot 0.11 s from its strike.
+POINTS = [(27.61463307019043, 24.14840603663339), (27.6, 50.6), (24.6, 53.6), (22.6, 54.6),
+          (20.71305558227267, 54.436548790669406)]
+ROOM = [math.inf, 0.3003318292376335, 0.504984471899923, 0.13654879066940567, math.inf]
+
+
+def test_a_short_last_leg_after_a_passed_corner_takes_the_quick_stop_on_the_foot_that_is_down():
+    soldier = compile_file(ANIMSETS / "soldier.yaml").tables
+    plan = Planner(soldier).plan(POINTS, room=ROOM)
+    assert [a.clip for a in plan.actions] == ["stand_start_run_f", "run_loop", "run_turn_l45", "run_loop",
+                                              "run_loop", "run_loop", "run_stop_quick_l"]
+    assert plan.warnings == []
+    sim = simulate(soldier, plan, POINTS)
+    flags = [frozenset()] * len(POINTS)
+    m = measure(soldier, sim, POINTS, flags, POINTS[0], plan.actions[0].heading_in, Hallway(POINTS, 50.0), 0.0,
+                1 / 60, planned=plan.actions)
+    assert m["wrong_foot_entries"] == 0  # the judge's measure, in the executed frames
+    assert m["final_position_error_m"] <= 0.02
+
+
+def test_the_quick_stop_is_dearer_than_the_long_one_where_both_land():
+    # On open ground the long stops land a foot within the speed scale and stay the plan: the quick stop
+    # (1.6 m, 1.2 s: 0.33 s dearer over the last 2.4 m) is taken only where they cannot.
+    soldier = compile_file(ANIMSETS / "soldier.yaml").tables
+    for length in (6.0, 9.5, 14.0, 23.0):
+        plan = Planner(soldier).plan([(0.0, 0.0), (length, 0.0)])
+        assert plan.actions[-1].clip in ("run_stop_l", "run_stop_r"), length
+
+
+def test_both_drivers_plan_the_quick_stop_alike():
+    soldier = compile_file(ANIMSETS / "soldier.yaml").tables
+    planner = Planner(soldier)
+    segments, start = planner.path_segments(POINTS, room=ROOM)
+    state, asked, expected = start, [], []
+    for i in range(len(segments)):
+        asked.append((state, segments, i))
+        expected.append(planner.plan_segment(state, segments, i))
+        state = expected[-1].end
+    batch = planner.batch_planner.plan(*batch_of(asked))
+    assert bool(batch.vectorised.all())
+    for g, e in zip(batch.plans(), expected, strict=True):
+        assert (g.actions, g.end, g.goal, g.warnings, g.cost) == (e.actions, e.end, e.goal, e.warnings, e.cost)
+    assert expected[-1].actions[-1].clip == "run_stop_quick_l"
