@@ -151,6 +151,12 @@ transfers:
       - {clip: run_cut_l70_rf, to: {transfer: run}, turn: 70, space: 1.4, entry_foot: right}
       - {clip: run_cut_r70_lf, to: {transfer: run}, turn: -70, space: 1.4, entry_foot: left}
       - {clip: run_cut_r70_rf, to: {transfer: run}, turn: -70, space: 1.4, entry_foot: right}
+      # ... and at 45 degrees (1.5 m, 0.65 s): den312d's 2.24 m legs between a 27 and a 42 degree corner left 0.26 m of
+      # run between a 30-degree turn and a flowing 45's 1 m run-in, too little to bring either foot down (S row 65).
+      - {clip: run_cut_l45_lf, to: {transfer: run}, turn: 45, space: 1.5, entry_foot: left}
+      - {clip: run_cut_l45_rf, to: {transfer: run}, turn: 45, space: 1.5, entry_foot: right}
+      - {clip: run_cut_r45_lf, to: {transfer: run}, turn: -45, space: 1.5, entry_foot: left}
+      - {clip: run_cut_r45_rf, to: {transfer: run}, turn: -45, space: 1.5, entry_foot: right}
       - {clip: run_to_walk,     to: {transfer: walk}, space: 1.8, entry_foot: right}
       - {clip: run_jump_takeoff, to: {transfer: jump_over}, space: 1.5, entry_foot: left}
       # A hard stop that leaves the soldier off balance: not final, the recovery must follow.
@@ -333,6 +339,10 @@ clips:
   run_cut_l70_rf: {duration: 0.7}
   run_cut_r70_lf: {duration: 0.7}
   run_cut_r70_rf: {duration: 0.7}
+  run_cut_l45_lf: {duration: 0.65}
+  run_cut_l45_rf: {duration: 0.65}
+  run_cut_r45_lf: {duration: 0.65}
+  run_cut_r45_rf: {duration: 0.65}
   run_to_walk:            {duration: 0.8}
   run_jump_takeoff:       {duration: 0.4}
   run_stop_skid:          {duration: 0.8}

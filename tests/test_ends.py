@@ -143,15 +143,16 @@ def test_a_warped_stop_keeps_the_run_where_the_authored_stop_does_not_fit():
 
 
 def test_a_warped_stop_lands_its_foot_at_speed_scale_1_instead_of_a_wrong_foot():
-    """6.25 m: a transfer of 1.65 m lands neither foot within the run's limits; the right foot lands
-    at 1.225 m (half a stride), the stop played 0.425 m longer (within 20% of 2.4 m)."""
+    """6.1 m: a transfer of 1.5 m lands neither foot within the run's limits; the right foot lands
+    at 1.225 m (half a stride), the stop played 0.275 m longer (within 20% of 2.4 m). (At 6.25 m the
+    quick stop lands the left foot unwarped after one stride.)"""
     planner = Planner(SOLDIER)
-    plan = planner.plan([(0.0, 0.0), (6.25, 0.0)])
+    plan = planner.plan([(0.0, 0.0), (6.1, 0.0)])
     assert [a.clip for a in plan.actions] == ["stand_start_run_f", "run_loop", "run_stop_r"]
     transfer, stop = plan.actions[1], plan.actions[2]
     assert (transfer.speed_scale, transfer.playback_rate) == (1.0, 1.0)
     assert math.dist(transfer.start, transfer.end) == pytest.approx(3.5 * 0.7 / 2)
-    assert stop.step_stretch == pytest.approx((2.4 + 0.425) / 2.4) and not plan.warnings
+    assert stop.step_stretch == pytest.approx((2.4 + 0.275) / 2.4) and not plan.warnings
 
 
 def test_without_a_stop_warp_the_set_walks_the_short_distance(tmp_path):

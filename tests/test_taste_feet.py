@@ -59,3 +59,23 @@ def test_both_drivers_plan_the_quick_stop_alike():
     for g, e in zip(batch.plans(), expected, strict=True):
         assert (g.actions, g.end, g.goal, g.warnings, g.cost) == (e.actions, e.end, e.goal, e.warnings, e.cost)
     assert expected[-1].actions[-1].clip == "run_stop_quick_l"
+
+
+# den312d.map.scen row 65 (route and room copied from the judge): a 30-degree running turn into a 2.24 m leg,
+# then a 42-degree corner. The flowing 45s' 1 m run-in left 0.26 m of run after the 30's carry: neither foot
+# came down in it (``run_turn_r45`` was entered with the left foot 0.037 s from its strike).
+TWO_TURNS = [(10.5, 12.5), (12.4, 19.6), (18.6, 19.6), (20.6, 18.6), (24.5, 8.5)]
+TWO_TURNS_ROOM = [math.inf, 0.30000000000000143, 0.30000000000000143, 0.47585118455143943, math.inf]
+
+
+def test_two_running_turns_a_short_leg_apart_take_the_sharp_45_on_the_foot_that_is_down():
+    soldier = compile_file(ANIMSETS / "soldier.yaml").tables
+    plan = Planner(soldier).plan(TWO_TURNS, room=TWO_TURNS_ROOM)
+    assert [a.clip for a in plan.actions if a.clip != "run_loop"] == [
+        "stand_start_run_f", "run_turn_r70_rf", "run_turn_r30", "run_cut_r45_lf", "run_stop_l"]
+    assert plan.warnings == []
+    sim = simulate(soldier, plan, TWO_TURNS)
+    flags = [frozenset()] * len(TWO_TURNS)
+    m = measure(soldier, sim, TWO_TURNS, flags, TWO_TURNS[0], plan.actions[0].heading_in,
+                Hallway(TWO_TURNS, 50.0), 0.0, 1 / 60, planned=plan.actions)
+    assert m["wrong_foot_entries"] == 0
