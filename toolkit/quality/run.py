@@ -57,11 +57,37 @@ class ScenarioResult:
     """What was played, as ``kind:clip`` (for the coverage atlas)."""
     gaits: list[str] = field(default_factory=list)
     """The transfers played, by state name, in order (repeats merged)."""
+    group: str = ""
+    """What the judge also holds apart (``judge.check``): the corpus, or a levels scenario's
+    ``levels/<level file>`` (``group_of``); a share pooled over several maps hides a map that fails."""
+
+
+def group_of(scenario: Scenario) -> str:
+    """``scenario``'s group: its corpus, and for a level its file's name (``levels/arena.map``)."""
+    return scenario.corpus if scenario.level is None else f"{scenario.corpus}/{Path(scenario.level).name}"
 
 
 @lru_cache(maxsize=8)
 def _tables(data: bytes) -> Tables:
     return tables_from_json(data)
+
+
+_PLANNERS: dict[int, Planner] = {}
+KEPT_PLANNERS = 8
+"""How many sets' planners a process keeps (the sets a run judges: a worker reads each set once)."""
+
+
+def kept_planner(tables: Tables) -> Planner:
+    """The planner this process keeps for ``tables``, as a game keeps one per set: its look-up tables
+    (ends, foot grids) are built by its first plan, not again for every scenario, so
+    ``planning_us_per_segment`` is the planning a running game pays (a new planner's first plan cost
+    ~1 ms more than a kept one's 0.1 ms on arena). Plans do not depend on it (test)."""
+    planner = _PLANNERS.get(id(tables))
+    if planner is None or planner.t is not tables:
+        if len(_PLANNERS) >= KEPT_PLANNERS:
+            _PLANNERS.pop(next(iter(_PLANNERS)))
+        planner = _PLANNERS[id(tables)] = Planner(tables)
+    return planner
 
 
 @lru_cache(maxsize=8)
@@ -153,7 +179,7 @@ def run_scenario(animset: str, tables: Tables, scenario: Scenario, dt: float = D
         points = [(float(p[0]), float(p[1])) for p in path.points]  # type: ignore[attr-defined]
         flags = list(path.flags)  # type: ignore[attr-defined]
         start_state = tables.state_index(scenario.start_stance, "stance") if scenario.start_stance else None
-        planner = Planner(tables)
+        planner = kept_planner(tables)
         t0 = time.perf_counter()
         room = found.room if found is not None else None
         plan: Plan = planner.plan(points, flags, start_state=start_state, facing=scenario.facing, room=room)
@@ -166,7 +192,8 @@ def run_scenario(animset: str, tables: Tables, scenario: Scenario, dt: float = D
                           planned=plan.actions)
     except (LocomoError, KeyError) as exc:
         message = str(exc) if not isinstance(exc, KeyError) else f"unknown stance {exc}"
-        return ScenarioResult(scenario.id, animset, scenario.corpus, scenario.path_dict(), {}, message), None
+        return ScenarioResult(scenario.id, animset, scenario.corpus, scenario.path_dict(), {}, message,
+                              group=group_of(scenario)), None
     segments = max(len(points) - 1, 1)
     metrics["planning_us_per_segment"] = round(1e6 * planning / segments, 1)
     path_doc = path_document(scenario, points, flags)
@@ -179,7 +206,8 @@ def run_scenario(animset: str, tables: Tables, scenario: Scenario, dt: float = D
                 gaits.append(name)
     level = level_area(scenario.level)[0] if scenario.level is not None else None
     replay = Replay(sim, plan, path, level, None if room is None else tuple(room)) if keep else None  # type: ignore[arg-type]
-    return ScenarioResult(scenario.id, animset, scenario.corpus, path_doc, metrics, None, clips, gaits), replay
+    return ScenarioResult(scenario.id, animset, scenario.corpus, path_doc, metrics, None, clips, gaits,
+                          group_of(scenario)), replay
 
 
 def run_job(job: Job) -> list[ScenarioResult]:
