@@ -85,9 +85,12 @@ def test_courtyard_segments_explained_with_their_named_terms_and_runners_up():
     assert warp.amount == abs(plan.actions[2].turn_warp_deg) == 0.0 and warp.value == 0.0
     assert math.isclose(steered.amount, 1.2188, abs_tol=1e-3)
     assert math.isclose(steered.value, TURN_WARP_COST_PER_DEG * steered.amount)  # one price a degree, either way
-    # the runner-up is the same turn captured on the other foot (the start leaves on the left one)
+    # the runner-up is the sharp 45 on the same foot (its 0.65 s clip and shorter run-in cost more here), then
+    # the flowing turn captured on the other foot (the start leaves on the left one)
     runner = first.runner_up
-    assert runner is not None and runner.end_clip == "run_turn_l45" and runner.rank > first.chosen.rank
+    assert runner is not None and runner.end_clip == "run_cut_l45_lf" and runner.rank > first.chosen.rank
+    other_foot = [o for o in first.options if o.end_clip == "run_turn_l45" and o.start == "stand_start_run_f"]
+    assert other_foot and min(o.rank for o in other_foot) > runner.rank
     assert first.other_end is runner
     # passing the corner along an arc: cheaper for this segment, dearer with the look-ahead
     (arc,) = [o for o in first.options if o.end_kind == EndKind.PASS and o.start == "stand_start_run_f"]
@@ -149,7 +152,7 @@ def test_cli_plan_explain_prints_each_segment_against_its_runner_up_and_json_car
     text = run("plan", "--explain")
     assert text.exit_code == 0, text.output
     assert "segment 0: turn run_turn_l45_lf in run (from stand_start_run_f): cost 6.190" in text.stdout
-    assert "  runner-up: turn run_turn_l45 in run (from stand_start_run_f): cost 6.608" in text.stdout
+    assert "  runner-up: turn run_cut_l45_lf in run (from stand_start_run_f): cost 6.412" in text.stdout
     assert f"    wrong foot                   -      {FOOT_MISMATCH_COST:.3f}" in text.stdout
     out = run("plan", "-f", "json", "--explain")
     assert out.exit_code == 0
