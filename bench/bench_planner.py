@@ -86,11 +86,13 @@ def main() -> None:
     parser.add_argument("--before", type=Path, help="a source tree to measure side by side with this one")
     parser.add_argument("--rounds", type=int, default=30, help="alternating rounds of --before (300 calls each)")
     parser.add_argument("--batch", action="store_true", help="with --before: the batch targets' call on both trees too")
+    parser.add_argument("--batch-rounds", type=int, default=7,
+                        help="with --batch: alternating batches of each size and tree (the ratio's median is printed)")
     args = parser.parse_args()
     print(f"machine: {machine()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
     if args.before is not None:
-        side_by_side_trees(args.before, args.rounds, args.batch)
+        side_by_side_trees(args.before, args.rounds, args.batch, args.batch_rounds)
         return
     tables = compile_file(ROOT / "animsets" / f"{SET}.yaml").tables
     print(f"set: {describe(tables)}")
@@ -210,7 +212,7 @@ def batch_call(package: str, root: Path, count: int):  # type: ignore[no-untyped
     return run
 
 
-def side_by_side_trees(before: Path, rounds: int, batches: bool = False) -> None:
+def side_by_side_trees(before: Path, rounds: int, batches: bool = False, batch_rounds: int = 7) -> None:
     """The issue's bar for TREE and this tree in one process, rounds alternating (CPU time)."""
     before = before.resolve()
     if not (before / "toolkit" / "__init__.py").is_file() or not (before / "animsets" / f"{SET}.yaml").is_file():
@@ -226,7 +228,7 @@ def side_by_side_trees(before: Path, rounds: int, batches: bool = False) -> None
         batch_cpu: dict[tuple[int, str], list[float]] = {}
         for count in (1000, 10000) if batches else ():
             runs = {"before": batch_call("toolkit_before", before, count), "this": batch_call("toolkit", ROOT, count)}
-            for r in range(7):
+            for r in range(batch_rounds):
                 for key, fn in runs.items() if r % 2 == 0 else list(runs.items())[::-1]:
                     start = time.process_time()
                     fn()
@@ -261,9 +263,11 @@ def side_by_side_trees(before: Path, rounds: int, batches: bool = False) -> None
           f"({pairs[0]:.2f}-{pairs[-1]:.2f}x) |")
     for count in (1000, 10000) if batches else ():
         b, a = batch_cpu[(count, "before")], batch_cpu[(count, "this")]
-        print(f"| batch of {count:,} next segments with read-back, 7 alternating batches, CPU median (min) | before "
-              f"{statistics.median(b) * 1e3:.1f} ({min(b) * 1e3:.1f}) ms | this tree {statistics.median(a) * 1e3:.1f} "
-              f"({min(a) * 1e3:.1f}) ms |")
+        ratio_b = statistics.median(x / y for x, y in zip(a, b, strict=True))
+        print(f"| batch of {count:,} next segments with read-back, {len(b)} alternating batches, CPU median (min) | "
+              f"before {statistics.median(b) * 1e3:.1f} ({min(b) * 1e3:.1f}) ms | this tree "
+              f"{statistics.median(a) * 1e3:.1f} ({min(a) * 1e3:.1f}) ms | this / before, batch by batch, median "
+              f"{ratio_b:.3f} |")
 
 
 def shortest_path_query():  # type: ignore[no-untyped-def]
