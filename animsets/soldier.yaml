@@ -102,11 +102,12 @@ transfers:
       - {clip: run_stop_r,      to: {stance: stand}, space: 2.4, entry_foot: right}
       # Quick stops (issue 17): the run's stops take 1.68-3.12 m warped, so a short last leg after a turning clip or a
       # passed corner (den312d's 1.7-1.9 m legs off its 1:2 diagonals) often had no stop on the foot the run left
-      # down. A harder braking stop, 3.5 m/s to rest in 1.6 m over 0.9 s (3.9 m/s^2, under max_accel_mps2), on
-      # either foot, 0.3 s of it to settle: 0.33 s dearer over the last 2.4 m than a long stop, taken where no long one
-      # lands its foot near speed scale 1.
-      - {clip: run_stop_quick_l, to: {stance: stand}, space: 1.6, entry_foot: left}
-      - {clip: run_stop_quick_r, to: {stance: stand}, space: 1.6, entry_foot: right}
+      # down. A harder braking stop, 3.5 m/s to rest in 1.8 m (1.26-2.34 m warped) over 1.0 s (3.4 m/s^2, under
+      # max_accel_mps2), on either foot, then 0.2 s to settle: 0.27 s dearer over the last 2.4 m than a long stop, taken
+      # where no long one lands its foot near speed scale 1. (At 1.6 m it also fitted a 2.24 m jog between two sharp
+      # cuts, and the soldier stopped and started again in the jog where it ran through.)
+      - {clip: run_stop_quick_l, to: {stance: stand}, space: 1.8, entry_foot: left}
+      - {clip: run_stop_quick_r, to: {stance: stand}, space: 1.8, entry_foot: right}
       - {clip: run_turn_l20,    to: {transfer: run}, turn: 20,   space: 1.9, entry_foot: right}
       - {clip: run_turn_r20,    to: {transfer: run}, turn: -20,  space: 1.9, entry_foot: left}
       - {clip: run_turn_l70, to: {transfer: run}, turn: 70, space: 2.3, entry_foot: right}

@@ -31,7 +31,7 @@ def test_lazy_stops_are_planned_by_the_batch_as_one_at_a_time_where_they_win_and
     run = soldier.state_index("run")
     asked, expected = [], []
     for k in range(240):
-        length = 1.2 + 0.05 * k
+        length = 1.3 + 0.05 * k
         heading = 7.0 * k
         end = (length * math.cos(math.radians(heading)), length * math.sin(math.radians(heading)))
         segments = [Segment(0, (0.0, 0.0), end, frozenset(), frozenset())]

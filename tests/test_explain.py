@@ -96,10 +96,11 @@ def test_courtyard_segments_explained_with_their_named_terms_and_runners_up():
     (arc,) = [o for o in first.options if o.end_kind == EndKind.PASS and o.start == "stand_start_run_f"]
     assert arc.cost < first.chosen.cost and arc.rank > first.chosen.rank
     assert [t.term for t in arc.lookahead] == [Term.NEXT_SEGMENT, Term.ARC]
-    # the last segment: the other stop lands on the wrong foot
+    # the last segment: the quick stop on the same foot is the runner-up, the other long stop lands on the wrong foot
     last = why[3]
-    assert last.runner_up is not None and last.runner_up.end_clip == "run_stop_r"
-    assert {t.term: t.value for t in last.runner_up.terms}[Term.WRONG_FOOT] == FOOT_MISMATCH_COST
+    assert last.runner_up is not None and last.runner_up.end_clip == "run_stop_quick_l"
+    (other,) = [o for o in last.options if o.end_clip == "run_stop_r"]
+    assert {t.term: t.value for t in other.terms}[Term.WRONG_FOOT] == FOOT_MISMATCH_COST
     assert last.not_offered == ("pass, slow, traverse, turn: the path ends here (only stops are offered)",)
     assert why[1].runner_up is not None and Term.STOP_GOES_ON in {t.term for t in why[1].runner_up.terms}
 
@@ -153,7 +154,8 @@ def test_cli_plan_explain_prints_each_segment_against_its_runner_up_and_json_car
     assert text.exit_code == 0, text.output
     assert "segment 0: turn run_turn_l45_lf in run (from stand_start_run_f): cost 6.190" in text.stdout
     assert "  runner-up: turn run_cut_l45_lf in run (from stand_start_run_f): cost 6.412" in text.stdout
-    assert f"    wrong foot                   -      {FOOT_MISMATCH_COST:.3f}" in text.stdout
+    # (the last segment's runner-up is the quick stop on the same foot: no wrong-foot row to print since it came)
+    assert "  runner-up: stop run_stop_quick_l in run: cost 2.698 (rank +0.763)" in text.stdout
     out = run("plan", "-f", "json", "--explain")
     assert out.exit_code == 0
     doc = json.loads(out.stdout)

@@ -165,7 +165,7 @@ def test_not_final_stops_are_followed_by_their_then_clip_and_end_on_the_goal():
     text = text.replace("      - {clip: run_stop_r,      to: {stance: stand}, space: 2.4, entry_foot: right}\n", "")
     text = text.replace("  run_stop_l:             {duration: 1.1}\n  run_stop_r:             {duration: 1.1}\n", "")
     for foot in ("l", "r"):  # (and the quick stops)
-        text = text.replace(f"      - {{clip: run_stop_quick_{foot}, to: {{stance: stand}}, space: 1.6, entry_foot: "
+        text = text.replace(f"      - {{clip: run_stop_quick_{foot}, to: {{stance: stand}}, space: 1.8, entry_foot: "
                             f"{'left' if foot == 'l' else 'right'}}}\n", "")
         text = text.replace(f"  run_stop_quick_{foot}:       {{duration: 1.2}}\n", "")
     assert "run_stop_quick" not in text

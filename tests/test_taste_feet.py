@@ -22,11 +22,12 @@ POINTS = [(27.61463307019043, 24.14840603663339), (27.6, 50.6), (24.6, 53.6), (2
 ROOM = [math.inf, 0.3003318292376335, 0.504984471899923, 0.13654879066940567, math.inf]
 
 
-def test_a_short_last_leg_after_a_passed_corner_takes_the_quick_stop_on_the_foot_that_is_down():
+def test_a_short_last_leg_after_a_passed_corner_is_reached_with_a_quick_stop_on_the_foot_that_is_down():
+    # the quick stop lands the left foot at the last corner, three steps take the 1.89 m leg
     soldier = compile_file(ANIMSETS / "soldier.yaml").tables
     plan = Planner(soldier).plan(POINTS, room=ROOM)
     assert [a.clip for a in plan.actions] == ["stand_start_run_f", "run_loop", "run_turn_l45", "run_loop",
-                                              "run_loop", "run_loop", "run_stop_quick_l"]
+                                              "run_loop", "run_stop_quick_l", "stand_three_steps_fl45"]
     assert plan.warnings == []
     sim = simulate(soldier, plan, POINTS)
     flags = [frozenset()] * len(POINTS)
@@ -36,13 +37,17 @@ def test_a_short_last_leg_after_a_passed_corner_takes_the_quick_stop_on_the_foot
     assert m["final_position_error_m"] <= 0.02
 
 
-def test_the_quick_stop_is_dearer_than_the_long_one_where_both_land():
-    # On open ground the long stops land a foot within the speed scale and stay the plan: the quick stop
-    # (1.6 m, 1.2 s: 0.33 s dearer over the last 2.4 m) is taken only where they cannot.
+def test_on_open_ground_the_long_stops_stay_the_plan_mostly_and_every_straight_run_lands_its_stop():
+    # 5-30 m straight ahead, every 0.25 m: the quick stop (1.8 m, 1.2 s: 0.27 s dearer over the last 2.4 m) is
+    # taken where the long ones land only further from speed scale 1 (19 of 101), every stop on its foot
     soldier = compile_file(ANIMSETS / "soldier.yaml").tables
-    for length in (6.0, 9.5, 14.0, 23.0):
-        plan = Planner(soldier).plan([(0.0, 0.0), (length, 0.0)])
-        assert plan.actions[-1].clip in ("run_stop_l", "run_stop_r"), length
+    ends = []
+    for k in range(101):
+        plan = Planner(soldier).plan([(0.0, 0.0), (5.0 + 0.25 * k, 0.0)])
+        assert plan.warnings == [], k
+        ends.append(plan.actions[-1].clip)
+    assert sum(c in ("run_stop_l", "run_stop_r") for c in ends) == 82
+    assert sum(c.startswith("run_stop_quick_") for c in ends) == 19
 
 
 def test_both_drivers_plan_the_quick_stop_alike():
@@ -58,7 +63,7 @@ def test_both_drivers_plan_the_quick_stop_alike():
     assert bool(batch.vectorised.all())
     for g, e in zip(batch.plans(), expected, strict=True):
         assert (g.actions, g.end, g.goal, g.warnings, g.cost) == (e.actions, e.end, e.goal, e.warnings, e.cost)
-    assert expected[-1].actions[-1].clip == "run_stop_quick_l"
+    assert [a.clip for sp in expected for a in sp.actions][-2] == "run_stop_quick_l"
 
 
 # den312d.map.scen row 65 (route and room copied from the judge): a 30-degree running turn into a 2.24 m leg,
