@@ -339,13 +339,14 @@ def test_plan_document_choice_is_the_explanation_its_terms_summing_to_the_segmen
     assert [s["choice"]["option"] for s in segs] == [e.chosen.label for e in why]
     first = segs[0]["choice"]
     assert first["option"] == "turn run_turn_l45_lf in run (from stand_start_run_f)"
-    assert first["runner_up"]["option"] == "turn run_turn_l45 in run (from stand_start_run_f)"
+    assert first["runner_up"]["option"] == "turn run_cut_l45_lf in run (from stand_start_run_f)"  # the sharp 45
     for s in segs:
         ch = s["choice"]
         assert ch["cost"] == s["cost"]
         assert math.isclose(sum(ch["terms"].values()), ch["cost"], abs_tol=5e-4 * len(ch["terms"]))
     assert segs[1]["choice"]["runner_up"]["terms"]["stop where the path goes on"] == 4.0
-    assert segs[2]["choice"]["runner_up"] is None  # only the take-off fits before the jump
+    # before the jump, beside the take-off, only the quick stop fits (warped 17% shorter)
+    assert segs[2]["choice"]["runner_up"]["end_clip"] == "run_stop_quick_l"
     assert ("stop run_stop_l: needs 1.68 m before the end point (warped as far as it may be), 1.50 m left"
             in segs[2]["choice"]["not_offered"])
 
@@ -357,9 +358,9 @@ def test_browser_clicking_a_clip_shows_why_it_won_term_by_term_against_the_runne
     page = opened.page
     page.click("#timeline .clip[data-clip='run_turn_l45_lf']")
     text = page.inner_text("#details .why")
-    # (12: the walk start's walk_turn_l45 among them)
-    assert "chosen: turn run_turn_l45_lf in run (from stand_start_run_f) (12 options weighed)" in text
-    assert "runner-up: turn run_turn_l45 in run (from stand_start_run_f)" in text  # the other foot
+    # (16: the walk start's walk_turn_l45 and the soldier's four sharp 45s among them)
+    assert "chosen: turn run_turn_l45_lf in run (from stand_start_run_f) (16 options weighed)" in text
+    assert "runner-up: turn run_cut_l45_lf in run (from stand_start_run_f)" in text  # the sharp 45, same foot
     assert "best other ending" not in text  # the runner-up is it
     rows = page.eval_on_selector_all("#details .why table.terms tr[data-term]",
                                      "rs => rs.map(r => [...r.cells].map(c => c.textContent))")
@@ -367,12 +368,11 @@ def test_browser_clicking_a_clip_shows_why_it_won_term_by_term_against_the_runne
     assert runner is not None
     expect = {t.term.value: t.value for t in chosen.terms + chosen.lookahead}
     assert {r[0]: r[1] for r in rows if r[1] != "–"} == {k: f"{round(v, 3):g}" for k, v in expect.items()}
-    assert runner.end_clip == "run_turn_l45" and runner.rank > chosen.rank
+    assert runner.end_clip == "run_cut_l45_lf" and runner.rank > chosen.rank
     assert page.get_attribute("#details .why tr[data-term='turn warp'] td", "title") == \
         f"TURN_WARP_COST_PER_DEG x {abs(PLAN.actions[2].turn_warp_deg):.3g}"
     page.click("#timeline .clip[data-clip='run_stop_l']")
-    assert "runner-up: stop run_stop_r in run" in page.inner_text("#details .why")
-    assert "wrong foot" in page.inner_text("#details .why table.terms")
+    assert "runner-up: stop run_stop_quick_l in run" in page.inner_text("#details .why")  # (the same foot)
     assert opened.problems == []
 
 
@@ -410,7 +410,7 @@ def test_browser_simulation_page_shows_events_obstacles_and_feet(open_page):
     assert labels == ["events", "obstacle hit", "replan", "obstacle hit", "replan"]
     # (10 plants: after the second re-plan a dash and three steps, where a walk started and stopped before)
     assert page.locator("#timeline [data-lane='left foot'] rect").count() >= 10
-    page.click("#timeline .clip[data-clip='run_stop_skid'] >> nth=0")
+    page.click("#timeline .clip[data-clip='run_stop_quick_l'] >> nth=0")  # (the evasive stop: the shortest)
     assert "played outside the plan" in page.inner_text("#details")
 
 
@@ -606,7 +606,8 @@ def test_simulation_picture_shows_the_largest_deviation_and_labels_events(tmp_pa
     plot_simulation(COURTYARD, SOLDIER, PATH.raw_points, PATH.points, PATH.corridor, SIM, OBSTACLES, out, "sim")
     texts = _svg_texts(out)
     assert [t for t in texts if t.startswith(("obstacle hit ", "replan "))] == [
-        "obstacle hit 2.3 s", "replan 3.1 s", "obstacle hit 8.9 s", "replan 9.7 s"]  # (8.7, 9.4 before both-foot turns)
+        "obstacle hit 2.3 s", "replan 3.5 s", "obstacle hit 9.4 s", "replan 10.6 s"]  # (the evasive stop the quick one:
+    # 1.2 s where the skid took 0.8; 8.9, 9.7 before it, 8.7, 9.4 before both-foot turns)
 
 
 def test_plan_and_simulation_pictures_draw_the_level_as_loaded_and_the_disc_nearest_a_wall(tmp_path):
