@@ -152,17 +152,19 @@ def test_explaining_leaves_the_plans_as_they_were():
 def test_cli_plan_explain_prints_each_segment_against_its_runner_up_and_json_carries_it(tmp_path):
     text = run("plan", "--explain")
     assert text.exit_code == 0, text.output
-    assert "segment 0: turn run_turn_l45_lf in run (from stand_start_run_f): cost 6.190" in text.stdout
-    assert "  runner-up: turn run_cut_l45_lf in run (from stand_start_run_f): cost 6.412" in text.stdout
-    # (the last segment's runner-up is the quick stop on the same foot: no wrong-foot row to print since it came)
+    # (the courtyard's corner at (20, 6) is moved off the navmesh's eroded boundary: a 51-degree turn)
+    assert "segment 0: turn run_turn_l45_lf in run (from stand_start_run_f): cost 6.850" in text.stdout
+    # (the runner-up the sharp 45 on the other foot; the last segment's the quick stop on the same foot: no
+    # wrong-foot row to print since the soldier has them)
+    assert "  runner-up: turn run_cut_l45_rf in run (from stand_start_run_f): cost 6.837" in text.stdout
     assert "  runner-up: stop run_stop_quick_l in run: cost 2.698 (rank +0.763)" in text.stdout
     out = run("plan", "-f", "json", "--explain")
     assert out.exit_code == 0
     doc = json.loads(out.stdout)
     assert [e["option"] for e in doc["explain"]][-1] == "stop run_stop_l in run"
     assert doc["explain"][0]["terms"]["turn warp"] == 0.0
-    assert doc["explain"][0]["terms"]["turn steered"] == 0.1219
-    assert doc["explain"][0]["detail"]["turn steered"] == "TURN_WARP_COST_PER_DEG x 1.22"
+    assert doc["explain"][0]["terms"]["turn steered"] == 0.6148
+    assert doc["explain"][0]["detail"]["turn steered"] == "TURN_WARP_COST_PER_DEG x 6.15"
     assert "explain" not in json.loads(run("plan", "-f", "json").stdout)
 
 
