@@ -100,6 +100,14 @@ transfers:
     posttransfer:
       - {clip: run_stop_l,      to: {stance: stand}, space: 2.4, entry_foot: left}
       - {clip: run_stop_r,      to: {stance: stand}, space: 2.4, entry_foot: right}
+      # Quick stops (issue 17): the run's stops take 1.68-3.12 m warped, so a short last leg after a turning clip or a
+      # passed corner (den312d's 1.7-1.9 m legs off its 1:2 diagonals) often had no stop on the foot the run left
+      # down. A harder braking stop, 3.5 m/s to rest in 1.8 m (1.26-2.34 m warped) over 1.0 s (3.4 m/s^2, under
+      # max_accel_mps2), on either foot, then 0.2 s to settle: 0.27 s dearer over the last 2.4 m than a long stop, taken
+      # where no long one lands its foot near speed scale 1. (At 1.6 m it also fitted a 2.24 m jog between two sharp
+      # cuts, and the soldier stopped and started again in the jog where it ran through.)
+      - {clip: run_stop_quick_l, to: {stance: stand}, space: 1.8, entry_foot: left}
+      - {clip: run_stop_quick_r, to: {stance: stand}, space: 1.8, entry_foot: right}
       - {clip: run_turn_l20,    to: {transfer: run}, turn: 20,   space: 1.9, entry_foot: right}
       - {clip: run_turn_r20,    to: {transfer: run}, turn: -20,  space: 1.9, entry_foot: left}
       - {clip: run_turn_l70, to: {transfer: run}, turn: 70, space: 2.3, entry_foot: right}
@@ -144,6 +152,12 @@ transfers:
       - {clip: run_cut_l70_rf, to: {transfer: run}, turn: 70, space: 1.4, entry_foot: right}
       - {clip: run_cut_r70_lf, to: {transfer: run}, turn: -70, space: 1.4, entry_foot: left}
       - {clip: run_cut_r70_rf, to: {transfer: run}, turn: -70, space: 1.4, entry_foot: right}
+      # ... and at 45 degrees (1.5 m, 0.65 s): den312d's 2.24 m legs between a 27 and a 42 degree corner left 0.26 m of
+      # run between a 30-degree turn and a flowing 45's 1 m run-in, too little to bring either foot down (S row 65).
+      - {clip: run_cut_l45_lf, to: {transfer: run}, turn: 45, space: 1.5, entry_foot: left}
+      - {clip: run_cut_l45_rf, to: {transfer: run}, turn: 45, space: 1.5, entry_foot: right}
+      - {clip: run_cut_r45_lf, to: {transfer: run}, turn: -45, space: 1.5, entry_foot: left}
+      - {clip: run_cut_r45_rf, to: {transfer: run}, turn: -45, space: 1.5, entry_foot: right}
       - {clip: run_to_walk,     to: {transfer: walk}, space: 1.8, entry_foot: right}
       - {clip: run_jump_takeoff, to: {transfer: jump_over}, space: 1.5, entry_foot: left}
       # A hard stop that leaves the soldier off balance: not final, the recovery must follow.
@@ -293,6 +307,8 @@ clips:
   run_loop:               {duration: 0.7, loop: true}
   run_stop_l:             {duration: 1.1}
   run_stop_r:             {duration: 1.1}
+  run_stop_quick_l:       {duration: 1.2}
+  run_stop_quick_r:       {duration: 1.2}
   run_turn_l20:           {duration: 0.55}
   run_turn_r20:           {duration: 0.55}
   run_turn_l70:            {duration: 0.7}
@@ -324,6 +340,10 @@ clips:
   run_cut_l70_rf: {duration: 0.7}
   run_cut_r70_lf: {duration: 0.7}
   run_cut_r70_rf: {duration: 0.7}
+  run_cut_l45_lf: {duration: 0.65}
+  run_cut_l45_rf: {duration: 0.65}
+  run_cut_r45_lf: {duration: 0.65}
+  run_cut_r45_rf: {duration: 0.65}
   run_to_walk:            {duration: 0.8}
   run_jump_takeoff:       {duration: 0.4}
   run_stop_skid:          {duration: 0.8}

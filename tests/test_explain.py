@@ -85,18 +85,22 @@ def test_courtyard_segments_explained_with_their_named_terms_and_runners_up():
     assert warp.amount == abs(plan.actions[2].turn_warp_deg) == 0.0 and warp.value == 0.0
     assert math.isclose(steered.amount, 1.2188, abs_tol=1e-3)
     assert math.isclose(steered.value, TURN_WARP_COST_PER_DEG * steered.amount)  # one price a degree, either way
-    # the runner-up is the same turn captured on the other foot (the start leaves on the left one)
+    # the runner-up is the sharp 45 on the same foot (its 0.65 s clip and shorter run-in cost more here), then
+    # the flowing turn captured on the other foot (the start leaves on the left one)
     runner = first.runner_up
-    assert runner is not None and runner.end_clip == "run_turn_l45" and runner.rank > first.chosen.rank
+    assert runner is not None and runner.end_clip == "run_cut_l45_lf" and runner.rank > first.chosen.rank
+    other_foot = [o for o in first.options if o.end_clip == "run_turn_l45" and o.start == "stand_start_run_f"]
+    assert other_foot and min(o.rank for o in other_foot) > runner.rank
     assert first.other_end is runner
     # passing the corner along an arc: cheaper for this segment, dearer with the look-ahead
     (arc,) = [o for o in first.options if o.end_kind == EndKind.PASS and o.start == "stand_start_run_f"]
     assert arc.cost < first.chosen.cost and arc.rank > first.chosen.rank
     assert [t.term for t in arc.lookahead] == [Term.NEXT_SEGMENT, Term.ARC]
-    # the last segment: the other stop lands on the wrong foot
+    # the last segment: the quick stop on the same foot is the runner-up, the other long stop lands on the wrong foot
     last = why[3]
-    assert last.runner_up is not None and last.runner_up.end_clip == "run_stop_r"
-    assert {t.term: t.value for t in last.runner_up.terms}[Term.WRONG_FOOT] == FOOT_MISMATCH_COST
+    assert last.runner_up is not None and last.runner_up.end_clip == "run_stop_quick_l"
+    (other,) = [o for o in last.options if o.end_clip == "run_stop_r"]
+    assert {t.term: t.value for t in other.terms}[Term.WRONG_FOOT] == FOOT_MISMATCH_COST
     assert last.not_offered == ("pass, slow, traverse, turn: the path ends here (only stops are offered)",)
     assert why[1].runner_up is not None and Term.STOP_GOES_ON in {t.term for t in why[1].runner_up.terms}
 
@@ -150,8 +154,10 @@ def test_cli_plan_explain_prints_each_segment_against_its_runner_up_and_json_car
     assert text.exit_code == 0, text.output
     # (the courtyard's corner at (20, 6) is moved off the navmesh's eroded boundary: a 51-degree turn)
     assert "segment 0: turn run_turn_l45_lf in run (from stand_start_run_f): cost 6.850" in text.stdout
-    assert "  runner-up: turn run_turn_l45 in run (from stand_start_run_f): cost 6.945" in text.stdout
-    assert f"    wrong foot                   -      {FOOT_MISMATCH_COST:.3f}" in text.stdout
+    # (the runner-up the sharp 45 on the other foot; the last segment's the quick stop on the same foot: no
+    # wrong-foot row to print since the soldier has them)
+    assert "  runner-up: turn run_cut_l45_rf in run (from stand_start_run_f): cost 6.837" in text.stdout
+    assert "  runner-up: stop run_stop_quick_l in run: cost 2.698 (rank +0.763)" in text.stdout
     out = run("plan", "-f", "json", "--explain")
     assert out.exit_code == 0
     doc = json.loads(out.stdout)
