@@ -873,7 +873,8 @@ def test_a_share_holds_on_each_level_apart_not_only_pooled_over_the_run():
     from toolkit.quality.evaluate import Evaluation
 
     assert as_json(Evaluation(["s"], [], rs, summary, tuple(stop_t), [f]))["failures"][0]["group"] == "levels/arena.map"
-    assert "FAIL stops_where_path_goes_on on levels/arena.map: 0.108696 > 0.05" in \
+    assert "FAIL stops_where_path_goes_on: 0.108696 > 0.05 (threshold: stops_where_path_goes_on per corners <= 0.05 " \
+        "on levels/arena.map); 5 scenario(s)" in \
         render_text(Evaluation(["s"], [], rs, summary, tuple(stop_t), [f]))
     # a level too small to be judged apart (1 stop of 19 corners: one event alone would fail it) is not,
     # and a run of one group is judged once
@@ -887,3 +888,24 @@ def test_a_share_holds_on_each_level_apart_not_only_pooled_over_the_run():
     fails = check(warped + calm, summarise(warped + calm), warp_t)
     assert [(f.group, f.value) for f in fails] == [("levels/a.map", 12.0)]
     assert check(warped[1:] + calm, summarise(warped[1:] + calm), warp_t) == []
+
+
+def test_the_evaluate_page_draws_a_level_scenario_on_its_level_as_loaded_and_its_corridor_searched():
+    """``evaluate --html``: the scenario's corridor indexes the level searched (shrunk by the clearance);
+    drawn on the loaded level's polygons it tinted cells the path never crossed (review, 14 of 40 samples)."""
+    from toolkit.quality.report import view_document
+
+    sentry = compile_file(ANIMSETS / "sentry.yaml").tables
+    arena = ROOT / "tests" / "data" / "levels" / "arena.map"
+    ev = evaluate([("sentry", sentry)], ["levels"], levels=[arena], scenarios=20, seed=1, jobs=1)
+    assert ev.failures, "arena's sentry fails the per-level stops share: a page to draw"
+    doc = view_document(ev, n=1)["scenarios"][0]["document"]
+    sid = doc["title"].split(": ", 1)[1]
+    res, replay = run_scenario("sentry", sentry, next(s for s in ev.scenarios if s.id == sid), keep=True)
+    assert replay is not None and replay.route is not None
+    lv = doc["level"]
+    assert len(lv["polygons"]) == len(replay.route.source.polys)
+    searched = replay.route.result.level
+    assert lv["corridor_polygons"] == [[round(float(v), 3) + 0.0 for p in searched.polygon(i) for v in p]
+                                       for i in sorted(set(replay.path.corridor))]
+    assert lv["limit_radius"] == 0.3

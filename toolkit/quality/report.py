@@ -65,8 +65,7 @@ def render_text(ev: Evaluation) -> str:
                          f"{flag}")
         fails = [f for f in ev.failures if f.animset == name]
         for f in fails:
-            where = f" on {f.group}" if f.group else ""
-            lines.append(f"  FAIL {f.metric}{where}: {f.value:g} > {f.threshold:g} ({f.kind}: {f.detail}); "
+            lines.append(f"  FAIL {f.metric}: {f.value:g} > {f.threshold:g} ({f.kind}: {f.detail}); "
                          f"{len(f.scenarios)} scenario(s): {_names(f.scenarios)}")
         for r in rs:
             if r.error:
@@ -230,6 +229,7 @@ def view_document(ev: Evaluation, n: int = 8) -> dict[str, Any]:
     """The evaluation as a viewer page (``toolkit.view``): per set, each failure's worst scenario as a
     simulation page with its timeline (run again here: the same frames), the set's failures as the
     page's summary."""
+    from ..navigation.plot import Floor
     from ..view import evaluate_document, scenario, simulation_document
 
     entries = []
@@ -245,7 +245,8 @@ def view_document(ev: Evaluation, n: int = 8) -> dict[str, Any]:
             judged = next(r for r in ev.results if r.animset == name and r.id == sid)
             marks = ev.marks.get((name, sid), [])
             why = _explanations(ev.tables[name], by_id[sid], replay)
-            doc = simulation_document(ev.tables[name], replay.level, replay.path.points, replay.path.flags,
+            floor = Floor.of(replay.route) if replay.route is not None else replay.level
+            doc = simulation_document(ev.tables[name], floor, replay.path.points, replay.path.flags,
                                       replay.path.corridor, replay.plan, replay.sim, f"{name}: {sid}",
                                       explanations=why)
             entries.append(scenario(f"{name}: {sid}", {m: judged.metrics.get(m) for m in marks}, doc))

@@ -160,6 +160,9 @@ class Replay(NamedTuple):
     """The scenario's level (None: open ground)."""
     room: tuple[float, ...] | None = None
     """Per path point, the room the plan was held to (``Planner.plan``'s ``room``; None: open ground)."""
+    route: Route | None = None
+    """The route on the level (None: open ground): the level searched, whose polygons the path's
+    corridor indexes, and the disc (``navigation.plot.Floor.of``)."""
 
     @property
     def frames(self) -> list:
@@ -205,7 +208,7 @@ def run_scenario(animset: str, tables: Tables, scenario: Scenario, dt: float = D
             if not gaits or gaits[-1] != name:
                 gaits.append(name)
     level = level_area(scenario.level)[0] if scenario.level is not None else None
-    replay = Replay(sim, plan, path, level, None if room is None else tuple(room)) if keep else None  # type: ignore[arg-type]
+    replay = Replay(sim, plan, path, level, None if room is None else tuple(room), found) if keep else None  # type: ignore[arg-type]
     return ScenarioResult(scenario.id, animset, scenario.corpus, path_doc, metrics, None, clips, gaits,
                           group_of(scenario)), replay
 
