@@ -644,6 +644,24 @@ def test_plan_and_simulation_pictures_draw_the_level_as_loaded_and_the_disc_near
     words = f"cuts a wall by {reach:.2f} m" if reach > 1e-4 else f"{0.0 - min(reach, 0.0):.2f} m clear"
     assert f"nearest a wall: {words} (root)" in _svg_texts(out)
     assert not any(t.startswith("centre's limit") for t in _svg_texts(out))
+    # floors over floors: each frame against its path's own floor's walls, as the judge measures (the
+    # walls of the floor above put it "0.00 m clear" where the judge measured 0.46)
+    from toolkit.compile.compiler import load_or_compile
+    from toolkit.navigation.plot import Floor
+    from toolkit.routing import route
+    from toolkit.view.plots import closest_to_a_wall
+
+    mesh, ends = data / "nav_test.navmesh.obj", (["33.270", "-1.964", "10.684"], ["38.192", "4.536", "7.118"])
+    out = tmp_path / "f.svg"
+    sim = run("simulate", "--level", str(mesh), "--from", ",".join(ends[0]), "--to", ",".join(ends[1]),
+              "--plot", str(out), "--trace", str(tmp_path / "f.csv"))
+    assert sim.exit_code == 0, sim.output
+    assert "nearest a wall: 0.46 m clear (root)" in _svg_texts(out)
+    found, _ = route(load_or_compile("soldier"), mesh, [float(v) for v in ends[0]], [float(v) for v in ends[1]], None)
+    xy = np.array([(float(r["x"]), float(r["y"])) for r in csv.DictReader((tmp_path / "f.csv").open())])
+    near = closest_to_a_wall(Floor.of(found), xy)
+    judged = LevelArea(found.source).on_floor(found.path).penetration(xy, 0.0).max()
+    assert near is not None and near[1] == pytest.approx(float(judged), abs=1e-9)
 
 
 def _arena_sentry_plan_doc():  # type: ignore[no-untyped-def]

@@ -35,6 +35,7 @@ from .level import Level, Point
 
 if TYPE_CHECKING:
     from ..routing import Route
+    from .process import ProcessedPath
 
 POLYLINE_MARGIN = 3.0
 """Metres shown around the paths on a level with no edges of its own (a polyline's, or none)."""
@@ -69,12 +70,14 @@ class Floor:
     level: Level
     searched: Level
     radius: float = 0.0
+    path: ProcessedPath | None = None
+    """The route's path, whose floor a position is judged on (a navmesh with floors over floors)."""
 
     @classmethod
     def of(cls, route: Route) -> Floor:
         """The floor of a route (``toolkit.routing.Route``): its level as loaded when it has one."""
         searched = route.result.level
-        return cls(route.source if route.source is not None else searched, searched, route.disc)
+        return cls(route.source if route.source is not None else searched, searched, route.disc, route.path)
 
     def limit(self) -> Level | None:
         """Where the centre may go at ``radius`` (None: no radius, or a level that is not shrunk)."""

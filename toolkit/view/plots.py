@@ -95,7 +95,9 @@ def closest_to_a_wall(floor: Floor, xy: np.ndarray) -> tuple[int, float] | None:
 
     if not len(xy) or floor.level.kind == "polyline":
         return None
-    reach = LevelArea(floor.level).penetration(xy, floor.radius)
+    area = LevelArea(floor.level)
+    judged = area.on_floor(floor.path) if floor.path is not None else area  # each frame on its path's floor
+    reach = judged.penetration(xy, floor.radius)
     k = int(np.argmax(reach))
     return (k, float(reach[k])) if math.isfinite(float(reach[k])) else None
 
@@ -139,7 +141,8 @@ def plot_simulation(level: Level | Floor, tables: Tables, raw: Sequence[Point], 
         colour = "#c62828" if cut else "#37474f"
         words = (f"cuts a wall by {reach:.2f} m" if cut else f"{0.0 - reach:.2f} m clear") + \
             (f" (disc {floor.radius:g} m)" if floor.radius > 0 else " (root)")
-        ax.add_patch(Circle((xy[k, 0], xy[k, 1]), max(floor.radius, 0.05), facecolor="none", edgecolor=colour,
+        ax.add_patch(Circle((xy[k, 0], xy[k, 1]), max(floor.radius, 0.006 * (x1 - x0 + y1 - y0)), facecolor="none",
+                            edgecolor=colour,
                             lw=1.4, zorder=6))
         ax.plot([], [], "o", mfc="none", mec=colour, ms=9, label=f"nearest a wall: {words}")
     for o in obstacles:
