@@ -190,8 +190,7 @@ def validate(
         from toolkit.resources import DEFAULT_ANIMSET, bundled_animset
 
         paths = [bundled_animset(DEFAULT_ANIMSET)]
-    paths = _named(paths)
-    code = _guarded(ctx, lambda: _validate(paths, fmt, strict, config, output))
+    code = _guarded(ctx, lambda: _validate(_named(paths), fmt, strict, config, output))
     raise typer.Exit(code)
 
 

@@ -65,8 +65,10 @@ def test_a_bundled_sets_name_is_that_set(workdir):
     assert crowd.exit_code == 0, crowd.output
 
 
-def test_a_bare_name_that_is_no_set_lists_the_bundled_ones(workdir):
-    result = run("plan", "soldir")
+@pytest.mark.parametrize("command", [["plan"], ["simulate"], ["validate"], ["compile"], ["graph"], ["evaluate"],
+                                     ["crowd", "--level", "x.map", "--budget-ms", "4"]])
+def test_a_bare_name_that_is_no_set_lists_the_bundled_ones(workdir, command):
+    result = run(*command[:1], "soldir", *command[1:])
     assert result.exit_code == 2
     assert "soldir: no such file, and no bundled set of that name (bundled: civilian, sentry, soldier)" in result.output
 

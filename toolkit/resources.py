@@ -36,13 +36,18 @@ def bundled_animsets() -> list[str]:
 def animset_argument(path: str | os.PathLike[str]) -> Path:
     """The file an animation-set argument names: ``path`` itself when it exists or looks like a
     path (a folder part or a suffix), else the bundled set of that name (``locomo plan sentry``).
-    A bare name that is neither is left as given: the reader says there is no such file."""
+    A bare name that is neither raises ``InputError`` naming the bundled sets (exit 2)."""
+    from .errors import InputError
+
     given = Path(path)
     text = os.fspath(path)
     if given.exists() or given.is_symlink() or given.suffix or "/" in text or os.sep in text:
         return given
     bundled = bundled_animset(given.name)
-    return bundled if bundled.is_file() else given
+    if not bundled.is_file():
+        raise InputError(f"{path}: no such file, and no bundled set of that name (bundled: "
+                         f"{', '.join(bundled_animsets())})")
+    return bundled
 
 
 def bundled_level(name: str = "courtyard.obj") -> Path:

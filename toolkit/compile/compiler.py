@@ -281,18 +281,12 @@ def load_or_compile(path: str | os.PathLike[str] | None) -> Tables:
     """The tables a command runs on: compiled in memory from a YAML set (``.yaml``/``.yml``), else read
     from a compiled tables file; ``None`` is the bundled default set, a bare name that is no file a
     bundled set (``resources.animset_argument``)."""
-    from ..errors import InputError
-    from ..resources import DEFAULT_ANIMSET, animset_argument, bundled_animset, bundled_animsets
+    from ..resources import DEFAULT_ANIMSET, animset_argument, bundled_animset
     from .check import load_tables
 
     if path is None:
         return compile_file(bundled_animset(DEFAULT_ANIMSET)).tables
-    named = animset_argument(path)
-    if named == Path(path) and not named.exists() and not named.is_symlink() and not named.suffix \
-            and "/" not in os.fspath(path) and os.sep not in os.fspath(path):
-        raise InputError(f"{path}: no such file, and no bundled set of that name (bundled: "
-                         f"{', '.join(bundled_animsets())})")
-    path = named
+    path = animset_argument(path)
     if Path(path).suffix.lower() in (".yaml", ".yml"):
         return compile_file(path).tables
     return load_tables(Path(path))
