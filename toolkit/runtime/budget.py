@@ -14,7 +14,11 @@ with 0.05 left, none above 0.05), so a frame ends at ``budget + OVERRUN_MS`` at 
 stopping short of its budget. ``Deadline.startable_ms`` is the largest estimate that may start.
 
 Exceptions, by design (each said where it is decided): a moving character's stack never waits
-(``Scheduler``: it is planned first in the frame, whatever it costs), the first slice of a frame
+(``Scheduler``: those queued are planned first in the frame, whatever they cost; those a path
+delivered during the frame made are planned at its end, after the paths, whatever they cost: the
+rule does not reserve room for them, so a frame whose paths bring moving stacks may end past
+``budget + OVERRUN_MS`` by their cost, ~0.1 ms each in issue 15's crowd; a review built a frame of
+4.8 ms on a 4 ms budget from them with every piece on its estimate), the first slice of a frame
 runs whatever its estimate (a job larger than any room must run some time: alone), and the head
 of a queue that has waited ``FORCE_AFTER`` frames runs (no starvation); in each of those only the
 first piece is exempt, a sliced job's later pieces are held to the rule.
