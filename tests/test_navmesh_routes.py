@@ -186,6 +186,15 @@ def test_a_navmesh_route_keeps_its_ends_its_legs_on_the_mesh_and_measures_its_ow
     for i, (p, q) in enumerate(zip(found.points, found.points[1:], strict=False)):
         assert walk(p, q, heights[i]), (i, p, q)
     assert found.room is not None and found.room_for(found.points) == pytest.approx(list(found.room))
-    wall, wh = walls(mesh), wall_heights(mesh)
-    before = corner_room(wall, list(raw), 0.0, found.span, list(found.result.raw.heights), wh)
-    assert min(found.room[1:-1], default=math.inf) >= min(before[1:-1], default=math.inf) - 1e-9
+    # every corner widening moved has more room than it had where it was (against the same route
+    # unwidened: the search's own corners all have 0 room on an eroded mesh, a bound against those could
+    # not fail); 83 corners moved over 180 draws of the three sets, each gained
+    from unittest import mock
+
+    import toolkit.routing as routing
+
+    with mock.patch.object(routing, "widen_corners", lambda _lv, _w, pts, _f, rooms, *a, **k: (pts, rooms)):
+        plain = route_on_level(mesh, a, b, tables, ProcessOptions.from_tables(tables))
+    assert plain.room is not None and len(plain.points) == len(found.points)
+    moved = [i for i in range(1, len(found.points) - 1) if found.points[i] != plain.points[i]]
+    assert all(found.room[i] > plain.room[i] for i in moved), [(i, plain.room[i], found.room[i]) for i in moved]
