@@ -45,6 +45,26 @@ def inside(cell, rng) -> tuple[float, float]:  # type: ignore[no-untyped-def]
     return (c + rng.uniform(0.05, 0.95), r + rng.uniform(0.05, 0.95))
 
 
+def one_at_a_time(planner, segments, state):  # type: ignore[no-untyped-def]
+    """``segments`` planned one at a time from ``state`` (as the runtime asks): every
+    (state, segments, i) asked, and the plans; the batch driver is held to the same plans."""
+    asked, plans = [], []
+    for i in range(len(segments)):
+        asked.append((state, segments, i))
+        plans.append(planner.plan_segment(state, segments, i))
+        state = plans[-1].end
+    return asked, plans
+
+
+def vectorised(planner, asked):  # type: ignore[no-untyped-def]
+    """The batch driver's plans of ``asked``, every one planned in its vectorised pass."""
+    from toolkit.planning.batch import batch_of
+
+    batch = planner.batch_planner.plan(*batch_of(asked))
+    assert bool(batch.vectorised.all())
+    return batch.plans()
+
+
 def mesh_case(passable, seed: int, cells: int = 2):  # type: ignore[no-untyped-def]
     """A generated grid's property-test case: (free cells, rng, level, its navigation mesh), or None
     when the grid has fewer than ``cells`` free cells (nothing to ask)."""

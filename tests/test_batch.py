@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import ANIMSETS, FUZZ
+from conftest import ANIMSETS, FUZZ, one_at_a_time
 from toolkit.compile.compiler import compile_file
 from toolkit.planning import CharacterState, Planner, Segment
 from toolkit.planning.batch import PLAN_DIRECT, PLAN_MOVING, PLAN_START, BatchPlanner, CharacterBatch, PathTable
@@ -28,13 +28,7 @@ legs = st.lists(st.tuples(st.sampled_from([0.3, 0.8, 1.5, 2.2, 3.0, 6.0, 12.0, 2
 def walk(planner, points, flags, stance, facing):
     """Plan a path one segment at a time; every (state, segments, i) asked, and the plans."""
     segments = [Segment(i, points[i], points[i + 1], flags[i], flags[i + 1]) for i in range(len(points) - 1)]
-    state = CharacterState(stance, points[0], facing, facing, False)
-    asked, plans = [], []
-    for i in range(len(segments)):
-        asked.append((state, segments, i))
-        plans.append(planner.plan_segment(state, segments, i))
-        state = plans[-1].end
-    return asked, plans
+    return one_at_a_time(planner, segments, CharacterState(stance, points[0], facing, facing, False))
 
 
 def walk_all(tables, planner, characters):

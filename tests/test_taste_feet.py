@@ -5,11 +5,10 @@ from __future__ import annotations
 
 import math
 
-from conftest import ANIMSETS
+from conftest import ANIMSETS, one_at_a_time, vectorised
 from toolkit.compile.compiler import compile_file
 from toolkit.execution import simulate
 from toolkit.planning import Planner
-from toolkit.planning.batch import batch_of
 from toolkit.quality.clearance import Hallway
 from toolkit.quality.metrics import measure
 
@@ -54,14 +53,8 @@ def test_both_drivers_plan_the_quick_stop_alike():
     soldier = compile_file(ANIMSETS / "soldier.yaml").tables
     planner = Planner(soldier)
     segments, start = planner.path_segments(POINTS, room=ROOM)
-    state, asked, expected = start, [], []
-    for i in range(len(segments)):
-        asked.append((state, segments, i))
-        expected.append(planner.plan_segment(state, segments, i))
-        state = expected[-1].end
-    batch = planner.batch_planner.plan(*batch_of(asked))
-    assert bool(batch.vectorised.all())
-    for g, e in zip(batch.plans(), expected, strict=True):
+    asked, expected = one_at_a_time(planner, segments, start)
+    for g, e in zip(vectorised(planner, asked), expected, strict=True):
         assert (g.actions, g.end, g.goal, g.warnings, g.cost) == (e.actions, e.end, e.goal, e.warnings, e.cost)
     assert [a.clip for sp in expected for a in sp.actions][-2] == "run_stop_quick_l"
 

@@ -4,22 +4,14 @@ from __future__ import annotations
 
 import math
 
-from conftest import ANIMSETS
+from conftest import ANIMSETS, one_at_a_time, vectorised
 from toolkit.compile.compiler import compile_file
 from toolkit.planning import Planner
-from toolkit.planning.batch import batch_of
 from toolkit.planning.costs import TURN_FOOT_COST
 
 # arena.map, random pair seed 3 row 47 (route and room copied): a 45-degree corner, then 2.2 m to the goal
 POINTS = [(14.83710120021173, 35.88494254927952), (14.4, 35.6), (14.4, 14.4), (15.736547776230584, 12.728067772596871)]
 ROOM = [math.inf, 0.3, 0.3, math.inf]
-
-
-def vectorised(planner: Planner, asked: list) -> list:  # type: ignore[type-arg]
-    """The batch driver's plans of ``asked``, every one planned in its vectorised pass."""
-    batch = planner.batch_planner.plan(*batch_of(asked))
-    assert bool(batch.vectorised.all())
-    return batch.plans()
 
 
 def test_the_turning_clip_whose_exit_foot_the_stop_after_it_starts_on_is_taken():
@@ -44,11 +36,7 @@ def test_both_drivers_plan_the_turn_and_its_stop_alike():
     sentry = compile_file(ANIMSETS / "sentry.yaml").tables
     planner = Planner(sentry)
     segments, start = planner.path_segments(POINTS, room=ROOM)
-    state, asked, expected = start, [], []
-    for i in range(len(segments)):
-        asked.append((state, segments, i))
-        expected.append(planner.plan_segment(state, segments, i))
-        state = expected[-1].end
+    asked, expected = one_at_a_time(planner, segments, start)
     got = vectorised(planner, asked)
     for g, e in zip(got, expected, strict=True):
         assert (g.actions, g.end, g.goal, g.warnings, g.cost) == (e.actions, e.end, e.goal, e.warnings, e.cost)
@@ -72,10 +60,7 @@ def test_the_stop_is_certain_where_the_leg_after_the_next_one_is_too_short_for_a
         rest = segments[2].length - 0.5
         assert planner.turn_foot(run, segments, 1, rest, clip("sentry_turn_run_l45")) == wrong
         assert planner.turn_foot(run, segments, 1, rest, clip("sentry_cut_l45_rf")) == 0.0
-        state, asked, expected = Planner(sentry).path_segments(points, room=ROOM + [math.inf])[1], [], []
-        for i in range(len(segments)):  # both drivers alike
-            asked.append((state, segments, i))
-            expected.append(planner.plan_segment(state, segments, i))
-            state = expected[-1].end
+        start = Planner(sentry).path_segments(points, room=ROOM + [math.inf])[1]
+        asked, expected = one_at_a_time(planner, segments, start)  # both drivers alike
         got = vectorised(planner, asked)
         assert [(g.actions, g.end, g.cost) for g in got] == [(e.actions, e.end, e.cost) for e in expected]
