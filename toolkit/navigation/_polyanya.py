@@ -122,6 +122,18 @@ def _cross(ox: float, oy: float, ax: float, ay: float, bx: float, by: float) -> 
 
 
 @jit
+def _sort_few(values: np.ndarray, count: int) -> None:
+    """``values[:count]`` sorted in place, ascending (an insertion sort: count is at most four)."""
+    for i in range(1, count):
+        v = values[i]
+        j = i - 1
+        while j >= 0 and values[j] > v:
+            values[j + 1] = values[j]
+            j -= 1
+        values[j + 1] = v
+
+
+@jit
 def _holds(values: np.ndarray, count: int, v: int) -> bool:
     """Whether ``v`` is among ``values[:count]``."""
     for j in range(count):
@@ -635,13 +647,7 @@ def search(off: np.ndarray, px: np.ndarray, py: np.ndarray, vid: np.ndarray, cor
                 if (la < 0.0 < lb) or (lb < 0.0 < la):
                     cuts[m] = la / (la - lb)
                     m += 1
-                for i in range(1, m):  # insertion sort of at most four
-                    c = cuts[i]
-                    j = i - 1
-                    while j >= 0 and cuts[j] > c:
-                        cuts[j + 1] = cuts[j]
-                        j -= 1
-                    cuts[j + 1] = c
+                _sort_few(cuts, m)
             # The edge's ends' landmark distances bound those of its points (see below).
             va, vb = vid[e], vid[e2]
             edge_ok = n_active > 0
@@ -878,13 +884,7 @@ def grid_at(xs: np.ndarray, ys: np.ndarray, owner: np.ndarray, x: float, y: floa
                 if not _holds(out, count, v):
                     out[count] = v
                     count += 1
-    for i in range(1, count):  # insertion sort of at most four
-        v = out[i]
-        j = i - 1
-        while j >= 0 and out[j] > v:
-            out[j + 1] = out[j]
-            j -= 1
-        out[j + 1] = v
+    _sort_few(out, count)
     return count
 
 
