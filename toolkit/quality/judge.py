@@ -204,14 +204,15 @@ def check(results: Sequence[ScenarioResult], summary: dict[str, dict[str, dict[s
             failures.append(Failure(animset, "error", float(len(broken)), 0.0, broken, "error", "total",
                                     "scenarios that could not be planned or played"))
         groups = list(dict.fromkeys(r.group for r in rs if not r.error))
+        parts = {g: [r for r in rs if r.group == g] for g in groups} if len(groups) > 1 else {}
+        part_summaries = {g: summarise(part)[animset] for g, part in parts.items()}  # once a group, not a threshold
         for t in thresholds:
             if t.metric not in per:
                 continue
             failures += _held(animset, t, rs, per, "")
-            if len(groups) > 1 and t.stat in GROUPED_STATS:
-                for g in groups:
-                    part = [r for r in rs if r.group == g]
-                    failures += _held(animset, t, part, summarise(part)[animset], g)
+            if t.stat in GROUPED_STATS:
+                for g, part in parts.items():
+                    failures += _held(animset, t, part, part_summaries[g], g)
     return failures
 
 
